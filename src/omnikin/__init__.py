@@ -1,0 +1,27 @@
+"""omnikin — kinematics, control and simulation of omnidirectional (omni/mecanum) wheeled robots.
+
+Implements and checks Siradjuddin et al., "A General Inverse Kinematic Formulation and Control
+Schemes for Omnidirectional Robots": the generic inverse kinematics G(θ) of any n-wheel layout
+(Eq.24–27), least-squares forward kinematics (Eq.28), the model-based and P-I control laws
+(Eq.36, Eq.38) and the paper's simulations.
+
+Frames follow REP-103 (x forward, y left, counter-clockwise positive); SI units; wheel speeds are
+wheel spin in rad/s.  ``import omnikin`` loads numpy and PyYAML only.
+"""
+
+from . import presets
+from .config import load_robot, robot_from_mapping
+from .errors import (ConfigError, ExpressionError, GeometryError, IllConditionedWarning,
+                     OmnikinError, OmnikinWarning, SimulationError)
+from .geometry import se2_exp, unwrap_angles, wrap_angle
+from .kinematics import Robot, Wheel
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Wheel", "Robot", "presets", "load_robot", "robot_from_mapping",
+    "wrap_angle", "unwrap_angles", "se2_exp",
+    "OmnikinError", "GeometryError", "ConfigError", "ExpressionError", "SimulationError",
+    "OmnikinWarning", "IllConditionedWarning",
+    "__version__",
+]

@@ -1,0 +1,93 @@
+"""The ``omnikin`` command line: parse → call the library → print or save.
+
+Commands are loaded lazily (``omnikin --help`` imports no plotting or physics code).  Every
+:class:`~omnikin.OmnikinError` becomes one line on stderr and exit status 2; an unexpected error
+exits 1 with a short message and the hint to rerun with ``--debug`` (which shows the traceback).
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import sys
+
+import click
+
+from ..errors import OmnikinError
+
+__all__ = ["main", "cli"]
+
+#: command name → (module, attribute, one-line help).  Modules live beside this file.
+COMMANDS = {
+    "check": ("check", "check", "Describe a robot file: wheels, rank, conditioning, G(θ)."),
+    "simulate": ("simulate", "simulate", "Run a scenario file; write CSV and metrics JSON."),
+    "reproduce": ("reproduce", "reproduce", "Reproduce the paper's Figures 7-12 and a report."),
+    "plot": ("plot", "plot", "Re-plot a saved simulation CSV as the three panels."),
+    "animate": ("animate", "animate", "Animate a scenario as a GIF."),
+    "sweep": ("sweep", "sweep", "Sweep controller gains over a scenario (batch engine)."),
+    "bench": ("bench", "bench", "Run the benchmarks and print a table of ratios."),
+    "physics": ("physics", "physics", "Validate the kinematics on a MuJoCo roller-level model."),
+}
+
+
+class _LazyGroup(click.Group):
+    def list_commands(self, ctx):
+        return sorted(name for name, spec in COMMANDS.items() if self._exists(spec[0]))
+
+    @staticmethod
+    def _exists(module: str) -> bool:
+        return importlib.util.find_spec(f"{__name__}.{module}") is not None
+
+    def get_command(self, ctx, name):
+        spec = COMMANDS.get(name)
+        if spec is None or not self._exists(spec[0]):
+            return None
+        return getattr(importlib.import_module(f"{__name__}.{spec[0]}"), spec[1])
+
+    def format_commands(self, ctx, formatter):
+        rows = [(n, COMMANDS[n][2]) for n in self.list_commands(ctx)]
+        if rows:
+            with formatter.section("Commands"):
+                formatter.write_dl(rows)
+
+
+@click.group(cls=_LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="omnikin")
+@click.option("--debug", is_flag=True, help="Show tracebacks of errors.")
+def cli(debug: bool) -> None:
+    """omnikin: kinematics, control and simulation of omni/mecanum robots."""
+
+
+def main(argv=None) -> int:
+    """Entry point of the ``omnikin`` console script; returns the exit status."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in args
+    try:
+        cli.main(args=args, prog_name="omnikin", standalone_mode=False)
+    except click.exceptions.Exit as exc:
+        return int(exc.exit_code or 0)
+    except click.exceptions.Abort:
+        click.echo("omnikin: aborted", err=True)
+        return 130
+    except click.ClickException as exc:
+        exc.show()
+        return 2
+    except OmnikinError as exc:
+        if debug:
+            raise
+        click.echo(f"omnikin: error: {' '.join(str(exc).split())}", err=True)
+        return 2
+    except KeyboardInterrupt:
+        click.echo("omnikin: interrupted", err=True)
+        return 130
+    except Exception as exc:  # noqa: BLE001 - the CLI's last line of defence
+        if debug:
+            raise
+        click.echo(f"omnikin: internal error: {type(exc).__name__}: {exc} "
+                   f"(rerun with --debug for the traceback)", err=True)
+        return 1
+    return 0
+
+
+def run() -> None:  # console-script target
+    sys.exit(main())

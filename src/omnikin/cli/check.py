@@ -1,0 +1,58 @@
+"""``omnikin check ROBOT.yaml``: the robot as omnikin understands it."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import click
+import numpy as np
+
+from ..config import load_robot
+
+
+def robot_report(robot, theta: float) -> dict:
+    """The facts ``check`` prints, as plain data (also its ``--json`` output)."""
+    return {
+        "name": robot.name,
+        "n_wheels": robot.n_wheels,
+        "wheels": [
+            {"index": i + 1, "kind": w.kind, "x": w.x, "y": w.y, "alpha_deg": w.alpha_deg,
+             "beta_deg": w.beta_deg, "radius": w.radius}
+            for i, w in enumerate(robot.wheels)
+        ],
+        "rank": robot.rank,
+        "condition_number": robot.condition_number,
+        "singular_values": robot.singular_values.tolist(),
+        "controllable": robot.is_controllable(theta),
+        "theta_rad": theta,
+        "inverse_jacobian": robot.inverse_jacobian(theta).tolist(),
+    }
+
+
+@click.command()
+@click.argument("robot_file", type=click.Path(dir_okay=False))
+@click.option("--theta-deg", type=float, default=0.0, show_default=True,
+              help="Heading θ at which to print G(θ), in degrees.")
+@click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
+def check(robot_file: str, theta_deg: float, as_json: bool) -> None:
+    """Describe ROBOT_FILE: wheel table, rank, condition number, controllability, G(θ)."""
+    if not math.isfinite(theta_deg):
+        raise click.BadParameter(f"{theta_deg!r}: must be finite", param_hint="--theta-deg")
+    robot = load_robot(robot_file)
+    rep = robot_report(robot, math.radians(theta_deg))
+    if as_json:
+        click.echo(json.dumps(rep, indent=2))
+        return
+    click.echo(f"robot: {rep['name'] or robot_file} ({rep['n_wheels']} wheels)")
+    click.echo(f"{'wheel':>5} {'kind':>8} {'x [m]':>9} {'y [m]':>9} {'alpha[deg]':>10} "
+               f"{'beta[deg]':>9} {'r [m]':>7}")
+    for w in rep["wheels"]:
+        click.echo(f"{'W' + str(w['index']):>5} {w['kind']:>8} {w['x']:9.4f} {w['y']:9.4f} "
+                   f"{w['alpha_deg']:10.3f} {w['beta_deg']:9.3f} {w['radius']:7.4f}")
+    click.echo(f"rank G = {rep['rank']} (3 needed: omnidirectional)")
+    click.echo(f"condition number = {rep['condition_number']:.6g}")
+    click.echo(f"controllable (Eq.29-30, A = 0, B = G^+): {'yes' if rep['controllable'] else 'no'}")
+    click.echo(f"G(theta = {theta_deg:g} deg) [rad/s per (m/s, m/s, rad/s)]:")
+    with np.printoptions(precision=6, suppress=True, linewidth=120):
+        click.echo(str(np.array(rep["inverse_jacobian"])))

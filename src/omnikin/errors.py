@@ -1,0 +1,46 @@
+"""The one family of errors and warnings omnikin raises.
+
+Every error the library raises on purpose is an :class:`OmnikinError`; the CLI turns those into a
+one-line message and exit status 2.  The subclasses that describe bad values also derive from
+:class:`ValueError` so that ``except ValueError`` in user code keeps working.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "OmnikinError",
+    "GeometryError",
+    "ConfigError",
+    "ExpressionError",
+    "SimulationError",
+    "OmnikinWarning",
+    "IllConditionedWarning",
+]
+
+
+class OmnikinError(Exception):
+    """Base class of every error omnikin raises deliberately."""
+
+
+class GeometryError(OmnikinError, ValueError):
+    """A wheel or a robot whose geometry cannot work (degenerate, non-finite, out of range)."""
+
+
+class ConfigError(OmnikinError, ValueError):
+    """A robot or scenario file (or mapping) that is not what the schema expects."""
+
+
+class ExpressionError(ConfigError):
+    """A trajectory expression outside the whitelisted language."""
+
+
+class SimulationError(OmnikinError, ValueError):
+    """Simulation settings that cannot work (unstable step, non-finite values, bad shapes)."""
+
+
+class OmnikinWarning(UserWarning):
+    """Base class of omnikin's warnings."""
+
+
+class IllConditionedWarning(OmnikinWarning):
+    """A robot whose inverse Jacobian is close to singular (see ``Robot.condition_number``)."""

@@ -1,0 +1,142 @@
+"""Reading data files safely and writing results atomically.
+
+* :func:`read_yaml` — size-limited, UTF-8 only, safe YAML (no object-building tags) that also
+  refuses aliases (no alias bombs), duplicate keys and deep nesting.  A file is data.
+* :func:`atomic_write_text`, :func:`atomic_write_bytes`, :func:`atomic_path` — write to a temporary
+  name in the destination folder, flush and fsync, then ``os.replace`` it into place, so an existing
+  result is never left half-written, even when the process is killed mid-write.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from pathlib import Path
+
+import yaml
+
+from .errors import ConfigError
+
+__all__ = ["MAX_FILE_BYTES", "MAX_NESTING", "read_yaml", "parse_yaml", "atomic_write_text",
+           "atomic_write_bytes", "atomic_path"]
+
+#: Robot and scenario files larger than this are refused before parsing.
+MAX_FILE_BYTES = 1_000_000
+#: Deepest nesting of mappings/lists accepted in a file.
+MAX_NESTING = 32
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """SafeLoader without aliases, duplicate keys or deep nesting."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._depth = 0
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            raise yaml.MarkedYAMLError(
+                None, None, f"aliases (*{event.anchor}) are not accepted: write the value out",
+                event.start_mark)
+        self._depth += 1
+        try:
+            if self._depth > MAX_NESTING:
+                event = self.peek_event()
+                raise yaml.MarkedYAMLError(
+                    None, None, f"nesting deeper than {MAX_NESTING} levels", event.start_mark)
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen = {}
+            for key_node, _ in node.value:
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    hash(key)
+                except TypeError:
+                    raise yaml.MarkedYAMLError(None, None, "a mapping key must be a plain value",
+                                               key_node.start_mark) from None
+                if key in seen:
+                    raise yaml.MarkedYAMLError(
+                        None, None, f"duplicate key {key!r} (first at line {seen[key]})",
+                        key_node.start_mark)
+                seen[key] = key_node.start_mark.line + 1
+        return super().construct_mapping(node, deep=deep)
+
+
+def parse_yaml(text: str, source: str = "<string>"):
+    """Parse YAML text with the strict safe loader; errors name ``source`` and the line."""
+    try:
+        return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 - _StrictLoader is a SafeLoader
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark
+        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
+        what = " ".join(str(p) for p in (exc.context, exc.problem) if p)
+        raise ConfigError(f"{source}: {where}{what}") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{source}: not valid YAML: {' '.join(str(exc).split())}") from None
+    except RecursionError:
+        raise ConfigError(f"{source}: nesting too deep") from None
+
+
+def read_yaml(path, *, max_bytes: int = MAX_FILE_BYTES):
+    """Read and parse a YAML data file; size is checked before anything is parsed."""
+    p = Path(path)
+    try:
+        size = p.stat().st_size
+        if not p.is_file():
+            raise ConfigError(f"{p}: not a regular file")
+        if size > max_bytes:
+            raise ConfigError(f"{p}: file is {size} bytes; the limit is {max_bytes} bytes")
+        with p.open("rb") as fh:
+            raw = fh.read(max_bytes + 1)
+    except OSError as exc:
+        raise ConfigError(f"{p}: cannot read: {exc.strerror or exc}") from None
+    if len(raw) > max_bytes:
+        raise ConfigError(f"{p}: file is larger than the limit of {max_bytes} bytes")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{p}: not UTF-8 text (invalid byte at offset {exc.start})") from None
+    return parse_yaml(text, str(p))
+
+
+@contextlib.contextmanager
+def atomic_path(path, suffix: str | None = None):
+    """Yield a temporary path beside ``path``; on success it is renamed onto ``path``.
+
+    On any exception the temporary file is removed and ``path`` is untouched.  ``suffix`` defaults
+    to the destination's, so writers that pick a format from the file name (matplotlib, Pillow)
+    still do.
+    """
+    dest = Path(path)
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=suffix or dest.suffix or ".tmp",
+                               dir=dest.parent)
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        with open(tmp, "rb+") as fh:
+            os.fsync(fh.fileno())
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, dest)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def atomic_write_bytes(path, data: bytes) -> Path:
+    """Write ``data`` to ``path`` atomically (temporary file + fsync + rename)."""
+    with atomic_path(path) as tmp:
+        tmp.write_bytes(data)
+    return Path(path)
+
+
+def atomic_write_text(path, text: str) -> Path:
+    """Write UTF-8 ``text`` to ``path`` atomically."""
+    return atomic_write_bytes(path, text.encode("utf-8"))

@@ -1,0 +1,103 @@
+"""Planar rotations, angle wrapping and the SE(2) exponential.
+
+Plain functions on arrays (the layer under :class:`~omnikin.kinematics.robot.Robot`).  Frames follow
+REP-103: x forward, y left, angles counter-clockwise positive, radians.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = [
+    "rotation",
+    "wrap_angle",
+    "unwrap_angles",
+    "body_to_world",
+    "world_to_body",
+    "se2_exp",
+    "integrate_body_twist",
+]
+
+
+def rotation(theta: float) -> np.ndarray:
+    """Rotation matrix R(θ) of Eq.11: body → world for planar vectors, shape (2, 2)."""
+    c, s = math.cos(theta), math.sin(theta)
+    return np.array([[c, -s], [s, c]])
+
+
+def wrap_angle(angle):
+    """Wrap angles to the half-open interval (−π, π].
+
+    Works elementwise on arrays.  ``wrap_angle(-pi)`` is ``pi``.
+    """
+    a = np.asarray(angle, dtype=float)
+    wrapped = np.pi - np.mod(np.pi - a, 2.0 * np.pi)
+    if wrapped.ndim == 0:
+        return float(wrapped)
+    return wrapped
+
+
+def unwrap_angles(angles) -> np.ndarray:
+    """Remove 2π jumps from a sequence of headings (``numpy.unwrap`` along the last axis)."""
+    return np.unwrap(np.asarray(angles, dtype=float), axis=-1)
+
+
+def world_to_body(velocity, theta):
+    """Rotate world-frame rates (ẋ, ẏ, θ̇) into the body twist (v_x, v_y, ω): diag(R(θ)ᵀ, 1) (Eq.14).
+
+    ``velocity`` has shape (..., 3) and ``theta`` broadcasts against ``velocity[..., 0]``.
+    """
+    v = np.asarray(velocity, dtype=float)
+    c, s = np.cos(theta), np.sin(theta)
+    out = np.empty(np.broadcast_shapes(v.shape, np.shape(c) + (3,)))
+    out[..., 0] = c * v[..., 0] + s * v[..., 1]
+    out[..., 1] = -s * v[..., 0] + c * v[..., 1]
+    out[..., 2] = v[..., 2]
+    return out
+
+
+def body_to_world(twist, theta):
+    """Rotate a body twist (v_x, v_y, ω) into world-frame rates (ẋ, ẏ, θ̇): diag(R(θ), 1) (Eq.11)."""
+    v = np.asarray(twist, dtype=float)
+    c, s = np.cos(theta), np.sin(theta)
+    out = np.empty(np.broadcast_shapes(v.shape, np.shape(c) + (3,)))
+    out[..., 0] = c * v[..., 0] - s * v[..., 1]
+    out[..., 1] = s * v[..., 0] + c * v[..., 1]
+    out[..., 2] = v[..., 2]
+    return out
+
+
+def se2_exp(twist, dt):
+    """Displacement (dx, dy, dθ) in the *starting body frame* after moving with a constant body
+    twist (v_x, v_y, ω) for ``dt`` seconds — the exponential map of se(2).
+
+    Uses series expansions of sin(φ)/φ and (1 − cos φ)/φ near φ = ωdt = 0 so that the result is
+    accurate to rounding for every φ.  Works on (..., 3) arrays.
+    """
+    v = np.asarray(twist, dtype=float)
+    phi = v[..., 2] * dt
+    small = np.abs(phi) < 1e-4
+    phi_safe = np.where(small, 1.0, phi)
+    phi2 = phi * phi
+    a = np.where(small, 1.0 - phi2 / 6.0 + phi2 * phi2 / 120.0, np.sin(phi_safe) / phi_safe)
+    b = np.where(small, phi / 2.0 - phi * phi2 / 24.0 + phi * phi2 * phi2 / 720.0,
+                 (1.0 - np.cos(phi_safe)) / phi_safe)
+    vx, vy = v[..., 0] * dt, v[..., 1] * dt
+    out = np.empty(np.broadcast_shapes(v.shape, np.shape(phi) + (3,)))
+    out[..., 0] = a * vx - b * vy
+    out[..., 1] = b * vx + a * vy
+    out[..., 2] = phi
+    return out
+
+
+def integrate_body_twist(pose, twist, dt):
+    """New world pose after a constant body twist over ``dt`` (exact; SE(2) exponential).
+
+    ``pose`` (x, y, θ) and ``twist`` (v_x, v_y, ω) have shape (..., 3).  θ is not wrapped, so a
+    heading history stays continuous.
+    """
+    p = np.asarray(pose, dtype=float)
+    delta = se2_exp(twist, dt)
+    return p + body_to_world(delta, p[..., 2])

@@ -1,0 +1,268 @@
+"""A robot of n omni/mecanum wheels: its inverse Jacobian G(θ) (Eq.24–27), least-squares forward
+kinematics (Eq.28, erratum 2) and the omnidirectionality / controllability checks (Eq.29–30)."""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Iterable
+
+import numpy as np
+
+from ..errors import GeometryError, IllConditionedWarning
+from ..geometry import body_to_world, world_to_body
+from .wheel import Wheel
+
+__all__ = ["Robot", "RANK_TOLERANCE", "CONDITION_WARNING_THRESHOLD", "COINCIDENT_TOLERANCE"]
+
+#: A singular value of G below this fraction of the largest counts as zero (lost motion).
+RANK_TOLERANCE = 1e-9
+#: Construction warns (:class:`~omnikin.errors.IllConditionedWarning`) above this condition number.
+CONDITION_WARNING_THRESHOLD = 1e6
+#: Two wheel centres closer than this [m] are the same place: a :class:`GeometryError`.
+COINCIDENT_TOLERANCE = 1e-6
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a = np.ascontiguousarray(a, dtype=float)
+    a.setflags(write=False)
+    return a
+
+
+def _wheel_list(indices) -> str:
+    return ", ".join(f"W{i + 1}" for i in indices)
+
+
+def describe_lost_motion(twist: np.ndarray) -> str:
+    """Words for a body twist (v_x, v_y, ω) that a degenerate robot cannot produce."""
+    v = np.asarray(twist, dtype=float)
+    v = v / np.linalg.norm(v)
+    vx, vy, w = (float(c) for c in v)
+    if abs(vx) < 1e-9 and abs(vy) < 1e-9:
+        return "cannot rotate in place (body twist (0, 0, ω))"
+    if abs(w) < 1e-9:
+        heading = math.degrees(math.atan2(vy, vx))
+        return (f"cannot translate along the body direction ({vx:.4g}, {vy:.4g}) "
+                f"[{heading:.4g} deg]")
+    px, py = -vy / w, vx / w
+    return (f"cannot rotate about the body point ({px:.4g}, {py:.4g}) m "
+            f"(body twist (v_x, v_y, ω) ∝ ({vx:.4g}, {vy:.4g}, {w:.4g}))")
+
+
+class Robot:
+    """An omnidirectional robot: any number n ≥ 3 of omni and mecanum wheels in any layout.
+
+    Everything that does not depend on the heading is computed once here: the body Jacobian
+    G_b = G(0) (rows g_i(0) of Eq.25), its least-squares pseudo-inverse G_b† = (G_bᵀG_b)⁻¹G_bᵀ and
+    its singular values.  Then G(θ) = G_b·diag(R(θ)ᵀ, 1) and G(θ)† = diag(R(θ), 1)·G_b†, so no
+    call after construction computes a decomposition.
+
+    Velocities are ordered (ẋ, ẏ, θ̇) in the world frame (what the paper calls ξ_B/S) or
+    (v_x, v_y, ω) in the body frame; wheel speeds are wheel spin u_i in rad/s, positive along α_i.
+
+    Raises
+    ------
+    GeometryError
+        Fewer than three wheels, two wheels at one place, or a layout that cannot produce every
+        planar motion (rank G < 3) — the message names the lost motion and the wheels.
+
+    Examples
+    --------
+    >>> from omnikin import presets
+    >>> robot = presets.three_omni(l=0.5, radius=0.05)
+    >>> robot.wheel_speeds([0.0, 0.0, 1.0], theta=0.0).round(12)   # spin in place at 1 rad/s
+    array([10., 10., 10.])
+    """
+
+    __slots__ = ("_wheels", "_name", "_gb", "_gb_pinv", "_sv", "__weakref__")
+
+    def __init__(self, wheels: Iterable[Wheel], *, name: str | None = None) -> None:
+        wheels = tuple(wheels)
+        for i, w in enumerate(wheels):
+            if not isinstance(w, Wheel):
+                raise GeometryError(f"wheels[{i}] = {w!r}: must be an omnikin.Wheel")
+        if len(wheels) < 3:
+            raise GeometryError(
+                f"a robot needs at least 3 wheels to move in the plane (x, y, θ); got {len(wheels)}")
+        pos = np.array([(w.x, w.y) for w in wheels])
+        d = np.linalg.norm(pos[:, None, :] - pos[None, :, :], axis=-1)
+        i, j = np.nonzero(np.triu(d < COINCIDENT_TOLERANCE, k=1))
+        if i.size:
+            a, b = int(i[0]), int(j[0])
+            raise GeometryError(
+                f"wheels W{a + 1} and W{b + 1} are both at ({pos[a, 0]:.6g}, {pos[a, 1]:.6g}) m: "
+                f"two wheels cannot occupy one place (model a double wheel as one wheel)")
+        gb = np.stack([w.body_row() for w in wheels])
+        u, sv, vt = np.linalg.svd(gb, full_matrices=False)
+        lost = sv < RANK_TOLERANCE * sv[0]
+        if lost.any():
+            null = vt[lost]
+            what = "; ".join(describe_lost_motion(v) for v in null)
+            raise GeometryError(
+                f"robot is not omnidirectional (rank G = {int((~lost).sum())} < 3): it {what}; "
+                f"no wheel senses that motion ({_wheel_list(range(len(wheels)))} all turn 0 rad/s "
+                f"for it), so the wheels can neither drive nor resist it")
+        self._wheels = wheels
+        self._name = None if name is None else str(name)
+        self._gb = _readonly(gb)
+        self._gb_pinv = _readonly((vt.T / sv) @ u.T)
+        self._sv = _readonly(sv)
+        if self.condition_number > CONDITION_WARNING_THRESHOLD:
+            warnings.warn(
+                f"robot{'' if name is None else ' ' + repr(name)} is nearly singular: condition "
+                f"number of G is {self.condition_number:.3g} (> {CONDITION_WARNING_THRESHOLD:.0e}); "
+                f"small wheel-speed errors become large motion errors",
+                IllConditionedWarning, stacklevel=2)
+
+    # ----------------------------------------------------------------------------- description
+    @property
+    def wheels(self) -> tuple[Wheel, ...]:
+        return self._wheels
+
+    @property
+    def name(self) -> str | None:
+        return self._name
+
+    @property
+    def n_wheels(self) -> int:
+        return len(self._wheels)
+
+    @property
+    def radii(self) -> np.ndarray:
+        """Wheel radii r_i [m], shape (n,)."""
+        return np.array([w.radius for w in self._wheels])
+
+    @property
+    def positions(self) -> np.ndarray:
+        """Wheel centres (x_i, y_i) in the body frame [m], shape (n, 2)."""
+        return np.array([(w.x, w.y) for w in self._wheels])
+
+    @property
+    def characteristic_length(self) -> float:
+        """L: root-mean-square distance of the wheel centres from the body origin [m].
+
+        Converts a yaw rate into a speed (L·ω) wherever linear and angular motion are compared.
+        """
+        return float(np.sqrt(np.mean(np.sum(self.positions ** 2, axis=1))))
+
+    @property
+    def body_jacobian(self) -> np.ndarray:
+        """G_b = G(0), shape (n, 3): u = G_b·(v_x, v_y, ω) for a body twist.  Read-only."""
+        return self._gb
+
+    @property
+    def body_pseudo_inverse(self) -> np.ndarray:
+        """G_b† = (G_bᵀG_b)⁻¹G_bᵀ, shape (3, n): least-squares body twist from wheel speeds."""
+        return self._gb_pinv
+
+    @property
+    def singular_values(self) -> np.ndarray:
+        """Singular values of G(θ) (the same for every θ), largest first."""
+        return self._sv
+
+    @property
+    def rank(self) -> int:
+        """Rank of G(θ); always 3 for a constructed robot."""
+        return int(np.sum(self._sv >= RANK_TOLERANCE * self._sv[0]))
+
+    @property
+    def condition_number(self) -> float:
+        """σ_max/σ_min of G(θ) in SI units (independent of θ)."""
+        return float(self._sv[0] / self._sv[-1])
+
+    # ------------------------------------------------------------------------------ kinematics
+    def inverse_jacobian(self, theta) -> np.ndarray:
+        """G(θ) of Eq.26, rows g_i(θ) of Eq.25: shape (n, 3), or (*θ.shape, n, 3) for an array.
+
+        G(θ) = G_b·diag(R(θ)ᵀ, 1): maps world-frame rates (ẋ, ẏ, θ̇) to wheel spin [rad/s].
+        """
+        th = np.asarray(theta, dtype=float)
+        c, s = np.cos(th)[..., None], np.sin(th)[..., None]
+        gb = self._gb
+        out = np.empty(th.shape + gb.shape)
+        out[..., 0] = gb[:, 0] * c - gb[:, 1] * s
+        out[..., 1] = gb[:, 0] * s + gb[:, 1] * c
+        out[..., 2] = gb[:, 2]
+        return out
+
+    def forward_jacobian(self, theta) -> np.ndarray:
+        """G(θ)† = diag(R(θ), 1)·G_b†, shape (3, n) (or (*θ.shape, 3, n)): Eq.28 as least squares."""
+        th = np.asarray(theta, dtype=float)
+        c, s = np.cos(th)[..., None], np.sin(th)[..., None]
+        p = self._gb_pinv
+        out = np.empty(th.shape + p.shape)
+        out[..., 0, :] = c * p[0] - s * p[1]
+        out[..., 1, :] = s * p[0] + c * p[1]
+        out[..., 2, :] = p[2]
+        return out
+
+    def wheel_speeds(self, velocity, theta) -> np.ndarray:
+        """u = G(θ)·(ẋ, ẏ, θ̇) (Eq.27): wheel spin [rad/s] for world-frame rates at heading θ.
+
+        ``velocity`` has shape (3,) or (..., 3); ``theta`` broadcasts against ``velocity[..., 0]``.
+        Returns shape (..., n).
+        """
+        return world_to_body(velocity, theta) @ self._gb.T
+
+    def body_wheel_speeds(self, twist) -> np.ndarray:
+        """u = G_b·(v_x, v_y, ω): wheel spin [rad/s] for a body twist, shape (..., n)."""
+        return np.asarray(twist, dtype=float) @ self._gb.T
+
+    def body_twist(self, wheel_speeds) -> np.ndarray:
+        """Least-squares body twist (v_x, v_y, ω) = G_b†·u that best explains the wheel speeds."""
+        return np.asarray(wheel_speeds, dtype=float) @ self._gb_pinv.T
+
+    def world_velocity(self, wheel_speeds, theta) -> np.ndarray:
+        """World-frame rates (ẋ, ẏ, θ̇) = G(θ)†·u, the least-squares solution of Eq.27.
+
+        The printed Eq.28 uses Gᵀ(GGᵀ)⁻¹, which does not exist for n > 3 (erratum 2); this is
+        (GᵀG)⁻¹Gᵀ.  Wheel speeds no rigid motion explains leave a :meth:`residual`.
+        """
+        return body_to_world(self.body_twist(wheel_speeds), theta)
+
+    def residual(self, wheel_speeds) -> np.ndarray:
+        """u − G·G†·u, shape (..., n): the part of the wheel speeds that no rigid motion explains.
+
+        Zero (to rounding) for consistent wheel speeds; its size measures slip or a wheel at odds
+        with the others.  It does not depend on θ.
+        """
+        u = np.asarray(wheel_speeds, dtype=float)
+        return u - self.body_twist(u) @ self._gb.T
+
+    # ------------------------------------------------------------------------------ analysis
+    def state_space(self, theta: float = 0.0):
+        """The kinematic state-space model of Eq.29 at heading θ: A = 0 (3×3), B = G(θ)† (3×n)."""
+        return np.zeros((3, 3)), self.forward_jacobian(float(theta))
+
+    def controllability_matrix(self, theta: float = 0.0) -> np.ndarray:
+        """𝒞 = [B, AB, A²B] of Eq.30 from python-control's ``ctrb`` (A = 0, B = G(θ)†)."""
+        import control  # heavy (scipy); only when asked
+
+        a, b = self.state_space(theta)
+        return np.asarray(control.ctrb(a, b))
+
+    def is_controllable(self, theta: float = 0.0) -> bool:
+        """rank 𝒞 = dim(x) = 3 (Eq.30 with erratum 3: the rank to reach is 3, not n)."""
+        return int(np.linalg.matrix_rank(self.controllability_matrix(theta))) == 3
+
+    def shifted(self, center) -> "Robot":
+        """The same robot with its body origin moved to ``center`` (x, y) [m].
+
+        Rotating about ``center`` (WPILib's ``centerOfRotation``) is rotating this robot about its
+        origin: every wheel position shifts by −center; drive directions and rollers stay.
+        """
+        cx, cy = (float(c) for c in center)
+        return Robot([Wheel(w.x - cx, w.y - cy, w.alpha, w.beta, w.radius) for w in self._wheels],
+                     name=self._name)
+
+    # ------------------------------------------------------------------------------ dunder
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Robot) and self._wheels == other._wheels
+
+    def __hash__(self) -> int:
+        return hash(self._wheels)
+
+    def __repr__(self) -> str:
+        kinds = {w.kind for w in self._wheels}
+        label = "" if self._name is None else f"{self._name!r}, "
+        return f"Robot({label}{self.n_wheels} wheels: {'/'.join(sorted(kinds))})"
