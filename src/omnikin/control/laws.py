@@ -1,0 +1,167 @@
+"""The paper's two control laws (Sec IV), as frozen value types.
+
+Both return a world-frame velocity command v = (ẋ, ẏ, θ̇); the wheel command is u = G(θ)·v
+(Eq.27), see :meth:`Controller.command`.  Errors follow Eq.31, e = x − x*, with the heading
+component wrapped to (−π, π] unless ``wrap_heading=False`` (the paper's literal behaviour: θ* is
+atan2's principal value (Eq.48) and e_θ is not wrapped, which makes the 2π "spikes" of Sec V.B).
+
+All methods are vectorised over leading axes, so the batch engine and the reference simulator use
+the same arithmetic.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import SimulationError
+from ..geometry import wrap_angle
+
+__all__ = ["tracking_error", "ExponentialController", "PIController"]
+
+
+def tracking_error(pose, reference, wrap_heading: bool = True) -> np.ndarray:
+    """e = x − x* (Eq.31), shape (..., 3); e_θ wrapped to (−π, π] when ``wrap_heading``."""
+    e = np.asarray(pose, dtype=float) - np.asarray(reference, dtype=float)
+    if wrap_heading:
+        e[..., 2] = wrap_angle(e[..., 2])
+    return e
+
+
+def _gain(name: str, value, *, allow_zero: bool = False) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise SimulationError(f"{name} = {value!r}: must be a number") from None
+    if isinstance(value, bool) or not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
+        raise SimulationError(f"{name} = {value!r}: must be a finite number "
+                              f"{'>= 0' if allow_zero else '> 0'}")
+    return v
+
+
+class _Law:
+    """Shared behaviour of the two laws."""
+
+    wrap_heading: bool
+
+    def initial_state(self, shape=()) -> np.ndarray:
+        """Controller memory at t = 0: the error integral (zeros, shape (*shape, 3))."""
+        return np.zeros(tuple(shape) + (3,))
+
+    def reset(self, state: np.ndarray) -> np.ndarray:
+        """A cleared controller memory of the same shape (the integral set to zero)."""
+        return np.zeros_like(state)
+
+    def command(self, robot, pose, reference, reference_velocity, state=None) -> np.ndarray:
+        """Wheel command u = G(θ)·v [rad/s] (Eq.36 / Eq.38) for the pose's heading θ."""
+        p = np.asarray(pose, dtype=float)
+        e = tracking_error(p, reference, self.wrap_heading)
+        st = self.initial_state(p.shape[:-1]) if state is None else state
+        return robot.wheel_speeds(self.velocity(e, reference_velocity, st), p[..., 2])
+
+    def spectral_radius(self, dt: float) -> float:
+        """Largest |eigenvalue| of the discrete closed loop per axis with step ``dt`` (ideal plant,
+        no saturation).  The loop converges only if it is < 1."""
+        return float(np.max(np.abs(np.linalg.eigvals(self.discrete_loop(dt)))))
+
+
+@dataclass(frozen=True)
+class ExponentialController(_Law):
+    """Model-based law of Eq.35–36: v = ẋ* + λ(x* − x), so that ė = −λe (Eq.32).
+
+    Parameters
+    ----------
+    gain : float
+        λ > 0 [1/s], the rate of the exponential decrease of the error (the paper's Sec V.A
+        calls it "α = 0.8"; erratum 5).
+    wrap_heading : bool
+        Wrap the heading error to (−π, π] (default).  ``False`` reproduces the paper literally.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> c = ExponentialController(gain=0.8)
+    >>> c.velocity(np.array([1.0, -2.0, 0.5]), np.zeros(3), c.initial_state())
+    array([-0.8,  1.6, -0.4])
+    """
+
+    gain: float
+    wrap_heading: bool = True
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "gain", _gain("gain", self.gain))
+        object.__setattr__(self, "wrap_heading", bool(self.wrap_heading))
+
+    @property
+    def name(self) -> str:
+        return "model-based"
+
+    def velocity(self, error, reference_velocity, state) -> np.ndarray:
+        """v = ẋ* − λ·e (Eq.35 with e = x − x*)."""
+        return np.asarray(reference_velocity, dtype=float) - self.gain * np.asarray(error)
+
+    def update_state(self, state, error, dt: float, saturated=False) -> np.ndarray:
+        """The law has no memory: returns ``state`` unchanged."""
+        return state
+
+    def discrete_loop(self, dt: float) -> np.ndarray:
+        """e_{k+1} = (1 − λ·dt)·e_k per axis (Euler step of the ideal plant)."""
+        return np.array([[1.0 - self.gain * dt]])
+
+
+@dataclass(frozen=True)
+class PIController(_Law):
+    """P-I law of Eq.37–38: v = ẋ* + k_p(x* − x) + k_i∫₀ᵗ(x* − x)dτ.
+
+    The integral is the controller's state, discretised as a forward rectangle: I₀ = 0 and
+    I_{k+1} = I_k + dt·(x*_k − x_k), so the command at t_k uses the integral over [0, t_k)
+    (the integral runs over [0, t], erratum 5).  Anti-windup by conditional integration: while
+    the wheel-speed limit scales the command down (``saturated``), the integral is held.  Per
+    axis the closed loop is e″ + k_p e′ + k_i e = 0.
+
+    Parameters
+    ----------
+    kp : float
+        Proportional gain k_p > 0 [1/s].
+    ki : float
+        Integral gain k_i ≥ 0 [1/s²] (the paper's text calls it "derivative"; erratum 5).
+    wrap_heading : bool
+        As for :class:`ExponentialController`.
+    anti_windup : bool
+        Hold the integral while saturated (default ``True``).
+    """
+
+    kp: float
+    ki: float
+    wrap_heading: bool = True
+    anti_windup: bool = True
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "kp", _gain("kp", self.kp))
+        object.__setattr__(self, "ki", _gain("ki", self.ki, allow_zero=True))
+        object.__setattr__(self, "wrap_heading", bool(self.wrap_heading))
+        object.__setattr__(self, "anti_windup", bool(self.anti_windup))
+
+    @property
+    def name(self) -> str:
+        return "P-I"
+
+    def velocity(self, error, reference_velocity, state) -> np.ndarray:
+        """v = ẋ* − k_p·e + k_i·I with I = ∫(x* − x)dt the state (Eq.37)."""
+        return (np.asarray(reference_velocity, dtype=float) - self.kp * np.asarray(error)
+                + self.ki * np.asarray(state))
+
+    def update_state(self, state, error, dt: float, saturated=False) -> np.ndarray:
+        """I_{k+1} = I_k − dt·e_k, held where ``saturated`` and anti-windup is on."""
+        new = np.asarray(state) - dt * np.asarray(error)
+        if self.anti_windup:
+            hold = np.asarray(saturated, dtype=bool)
+            if hold.any():
+                new = np.where(hold[..., None], state, new)
+        return new
+
+    def discrete_loop(self, dt: float) -> np.ndarray:
+        """(e, J)_{k+1} = [[1 − k_p·dt, −k_i·dt], [dt, 1]]·(e, J)_k with J = Σ e·dt."""
+        return np.array([[1.0 - self.kp * dt, -self.ki * dt], [dt, 1.0]])

@@ -1,0 +1,35 @@
+"""Wheel-speed limits that keep the direction of travel.
+
+u = G(θ)·v is linear in the commanded velocity v, so scaling the whole wheel vector by one factor
+scales the realised twist by the same factor: the robot slows down along the commanded direction
+instead of veering (clipping wheels one by one would change the direction).  This is WPILib's
+``desaturate``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["saturation_scale", "desaturate"]
+
+
+def saturation_scale(wheel_speeds, limit) -> np.ndarray | float:
+    """The factor s ∈ (0, 1] with max_i |s·u_i| ≤ limit: min(1, limit / max_i |u_i|).
+
+    ``wheel_speeds`` has shape (..., n); the result has shape (...).  ``limit`` [rad/s] > 0 and may
+    be a scalar or broadcast against the leading axes.
+    """
+    u = np.asarray(wheel_speeds, dtype=float)
+    peak = np.max(np.abs(u), axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(peak > limit, np.asarray(limit, dtype=float) / np.where(peak > 0, peak, 1.0), 1.0)
+    return float(s) if s.ndim == 0 else s
+
+
+def desaturate(wheel_speeds, limit) -> np.ndarray:
+    """Wheel speeds scaled so that none exceeds ``limit`` in magnitude, direction kept.
+
+    Returns a new array; ``u`` is unchanged when already within the limit.
+    """
+    u = np.asarray(wheel_speeds, dtype=float)
+    return u * np.asarray(saturation_scale(u, limit))[..., None]

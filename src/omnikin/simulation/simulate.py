@@ -1,0 +1,154 @@
+"""``simulate``: one closed-loop run of a controller driving the paper's ideal plant."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import SimulationError
+from ..geometry import wrap_angle
+from ..kinematics.robot import Robot
+from ..control.laws import tracking_error
+from ..control.limits import saturation_scale
+from .plant import INTEGRATORS, MotorLag, step_pose
+from .result import SimulationResult
+
+__all__ = ["simulate", "time_grid", "MAX_STEPS", "check_settings"]
+
+#: The most samples one run may have (guards against a dt typo: 1e-9 s over an hour).
+MAX_STEPS = 10_000_000
+
+
+def _finite(name: str, value, *, positive: bool = False) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise SimulationError(f"{name} = {value!r}: must be a number") from None
+    if isinstance(value, bool) or not math.isfinite(v):
+        raise SimulationError(f"{name} = {value!r}: must be a finite number")
+    if positive and v <= 0:
+        raise SimulationError(f"{name} = {value!r}: must be > 0")
+    return v
+
+
+def time_grid(duration: float, dt: float) -> np.ndarray:
+    """t_k = k·dt for k = 0 … K−1 with t_{K−1} < duration (tolerant of rounding in duration/dt)."""
+    k = duration / dt
+    n = int(round(k)) if abs(k - round(k)) < 1e-9 * max(1.0, k) else int(math.ceil(k))
+    return np.arange(n) * dt
+
+
+def check_settings(controller, duration, dt, integrator, wheel_speed_limit):
+    """Validate run settings before any step; returns (duration, dt, limit)."""
+    duration = _finite("duration", duration, positive=True)
+    dt = _finite("dt", dt, positive=True)
+    if dt > duration:
+        raise SimulationError(f"dt = {dt!r} s is longer than duration = {duration!r} s")
+    if duration / dt > MAX_STEPS:
+        raise SimulationError(f"duration/dt = {duration / dt:.3g} steps; at most {MAX_STEPS} "
+                              f"are allowed in one run")
+    if integrator not in INTEGRATORS:
+        raise SimulationError(f"integrator = {integrator!r}: must be one of "
+                              f"{', '.join(INTEGRATORS)}")
+    limit = None if wheel_speed_limit is None else _finite("wheel_speed_limit",
+                                                           wheel_speed_limit, positive=True)
+    rho = controller.spectral_radius(dt)
+    if not rho < 1.0:
+        raise SimulationError(
+            f"the discrete closed loop of {type(controller).__name__} with dt = {dt:g} s diverges "
+            f"(spectral radius {rho:.4g} >= 1; for the model-based law lambda*dt must be < 2): "
+            f"reduce the gains or dt")
+    return duration, dt, limit
+
+
+def simulate(robot: Robot, controller, target, initial_pose, duration: float, dt: float, *,
+             integrator: str = "exact", wheel_speed_limit: float | None = None,
+             motor_time_constant: float | None = None) -> SimulationResult:
+    """Simulate ``controller`` steering ``robot`` towards ``target`` from ``initial_pose``.
+
+    At each sample t_k = k·dt (t < duration): the error e_k = x_k − x*(t_k) (Eq.31), the command
+    u_k = G(θ_k)·v_k of Eq.36 or Eq.38, the optional wheel-speed limit (the whole vector scaled
+    so max|u_i| ≤ limit, which keeps the direction of travel), the optional first-order motor lag,
+    then the plant moves with the least-squares body twist G_b†u (Eq.28) held over the step.
+
+    Parameters
+    ----------
+    robot : Robot
+    controller : ExponentialController or PIController
+    target : a target with ``evaluate(t) -> (pose (K,3), velocity (K,3))`` (see omnikin.targets)
+    initial_pose : (x, y, θ) [m, m, rad]
+    duration, dt : float [s]
+    integrator : ``"exact"`` (zero-order hold + SE(2) exponential, default) or ``"euler"`` (the
+        paper's ẋ = G†u forward Euler step)
+    wheel_speed_limit : float or None
+        u_max [rad/s] applied to every wheel.
+    motor_time_constant : float or None
+        τ [s] of a first-order motor lag (None: ideal motors, as in the paper).
+
+    Raises
+    ------
+    SimulationError
+        Settings that cannot work — non-positive or non-finite dt/duration, dt > duration, a gain
+        that makes the discrete loop diverge (e.g. λ·dt ≥ 2), a bad integrator name — before any
+        step runs; a non-finite value during the run (naming the step).
+    """
+    if not isinstance(robot, Robot):
+        raise SimulationError(f"robot = {robot!r}: must be an omnikin.Robot")
+    duration, dt, limit = check_settings(controller, duration, dt, integrator, wheel_speed_limit)
+    x0 = np.asarray(initial_pose, dtype=float)
+    if x0.shape != (3,) or not np.all(np.isfinite(x0)):
+        raise SimulationError(f"initial_pose = {initial_pose!r}: must be 3 finite numbers "
+                              f"(x [m], y [m], theta [rad])")
+    lag = None if motor_time_constant is None else MotorLag(
+        _finite("motor_time_constant", motor_time_constant, positive=True), dt)
+
+    t = time_grid(duration, dt)
+    ref, ref_vel = target.evaluate(t)
+    ref = np.array(ref, dtype=float)
+    ref_vel = np.asarray(ref_vel, dtype=float)
+    if ref.shape != (t.size, 3) or ref_vel.shape != (t.size, 3):
+        raise SimulationError(f"target.evaluate returned shapes {ref.shape}, {ref_vel.shape}; "
+                              f"expected ({t.size}, 3) each")
+    bad = ~(np.all(np.isfinite(ref), axis=1) & np.all(np.isfinite(ref_vel), axis=1))
+    if bad.any():
+        raise SimulationError(f"the target is not finite at t = {t[np.argmax(bad)]:g} s")
+    if not controller.wrap_heading:
+        ref[:, 2] = wrap_angle(ref[:, 2])   # literal Eq.48: atan2's principal value
+
+    k_steps, n = t.size, robot.n_wheels
+    pose = np.empty((k_steps, 3))
+    err = np.empty((k_steps, 3))
+    u_log = np.empty((k_steps, n))
+    sat = np.ones(k_steps)
+    gb_pinv_t = robot.body_pseudo_inverse.T
+    state = controller.initial_state()
+    x = x0.copy()
+    u_actual = np.zeros(n)
+    for k in range(k_steps):
+        pose[k] = x
+        e = tracking_error(x, ref[k], controller.wrap_heading)
+        err[k] = e
+        v = controller.velocity(e, ref_vel[k], state)
+        u = robot.wheel_speeds(v, x[2])
+        saturated = False
+        if limit is not None:
+            s = saturation_scale(u, limit)
+            if s < 1.0:
+                u = u * s
+                sat[k] = s
+                saturated = True
+        u_log[k] = u
+        state = controller.update_state(state, e, dt, saturated)
+        if lag is not None:
+            u_actual = lag(u_actual, u)
+            u_plant = u_actual
+        else:
+            u_plant = u
+        x = step_pose(x, u_plant @ gb_pinv_t, dt, integrator)
+        if not np.all(np.isfinite(x)):
+            raise SimulationError(f"the simulation diverged at t = {t[k]:g} s (step {k}): the "
+                                  f"pose is no longer finite")
+    return SimulationResult(t=t, pose=pose, reference=ref, reference_velocity=ref_vel, error=err,
+                            wheel_speeds=u_log, saturation=sat, dt=dt, integrator=integrator,
+                            robot=robot, controller=controller, target=target)
