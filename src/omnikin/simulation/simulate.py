@@ -64,7 +64,7 @@ def check_settings(controller, duration, dt, integrator, wheel_speed_limit):
 
 def simulate(robot: Robot, controller, target, initial_pose, duration: float, dt: float, *,
              integrator: str = "exact", wheel_speed_limit: float | None = None,
-             motor_time_constant: float | None = None) -> SimulationResult:
+             motor_time_constant: float | None = None, progress=None) -> SimulationResult:
     """Simulate ``controller`` steering ``robot`` towards ``target`` from ``initial_pose``.
 
     At each sample t_k = k·dt (t < duration): the error e_k = x_k − x*(t_k) (Eq.31), the command
@@ -85,6 +85,8 @@ def simulate(robot: Robot, controller, target, initial_pose, duration: float, dt
         u_max [rad/s] applied to every wheel.
     motor_time_constant : float or None
         τ [s] of a first-order motor lag (None: ideal motors, as in the paper).
+    progress : callable or None
+        Called as ``progress(k, K)`` about every 1 % of the steps (for progress bars).
 
     Raises
     ------
@@ -125,7 +127,10 @@ def simulate(robot: Robot, controller, target, initial_pose, duration: float, dt
     state = controller.initial_state()
     x = x0.copy()
     u_actual = np.zeros(n)
+    every = max(1, k_steps // 100)
     for k in range(k_steps):
+        if progress is not None and k % every == 0:
+            progress(k, k_steps)
         pose[k] = x
         e = tracking_error(x, ref[k], controller.wrap_heading)
         err[k] = e
@@ -149,6 +154,8 @@ def simulate(robot: Robot, controller, target, initial_pose, duration: float, dt
         if not np.all(np.isfinite(x)):
             raise SimulationError(f"the simulation diverged at t = {t[k]:g} s (step {k}): the "
                                   f"pose is no longer finite")
+    if progress is not None:
+        progress(k_steps, k_steps)
     return SimulationResult(t=t, pose=pose, reference=ref, reference_velocity=ref_vel, error=err,
                             wheel_speeds=u_log, saturation=sat, dt=dt, integrator=integrator,
                             robot=robot, controller=controller, target=target)

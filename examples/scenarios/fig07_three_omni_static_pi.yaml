@@ -1,0 +1,9 @@
+# Paper Fig. 7 (d-f): three omni wheels, static target, P-I law.
+name: "three omni, static, P-I"
+robot: ../robots/three_omni.yaml
+controller: {type: pi, kp: 0.8, ki: 0.4}     # Scheme 2, Eq.38
+target: {type: static, x: 7.5, y: 8.0, theta_deg: 170}
+initial_pose: {x: 0.2, y: 0.2, theta_deg: -90}
+duration: 12      # s
+dt: 0.01          # s
+integrator: euler # the paper's forward-Euler step of Eq.28 (omnikin's default is exact)

@@ -1,0 +1,24 @@
+"""``omnikin reproduce [--out DIR]``: the paper's Figures 7–12 and the claims report."""
+
+from __future__ import annotations
+
+import time
+
+import click
+
+from ._common import use_agg_backend
+
+
+@click.command()
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="out",
+              show_default=True, help="Folder for fig07.png … fig12.png, report.md, report.json.")
+def reproduce(out_dir: str) -> None:
+    """Run the paper's six experiments with both schemes; write figures and the report."""
+    use_agg_backend()
+    from ..reproduction import EXPERIMENTS, reproduce as run
+
+    t0 = time.perf_counter()
+    run(out_dir, progress=lambda exp: click.echo(f"simulated {exp.stem}: {exp.title}", err=True))
+    names = ", ".join(e.stem + ".png" for e in EXPERIMENTS)
+    click.echo(f"wrote {names}, fig11_literal.png, report.md and report.json to {out_dir}/ "
+               f"in {time.perf_counter() - t0:.1f} s")
