@@ -77,6 +77,11 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
 
 
 def load_robot(path) -> Robot:
-    """Read a robot file (YAML, safe loading only).  Raises :class:`~omnikin.ConfigError`."""
+    """Read a robot file (YAML, safe loading only).
+
+    Raises :class:`~omnikin.ConfigError` for a file that cannot be read or does not follow the
+    schema, and :class:`~omnikin.GeometryError` for a valid file describing a robot that cannot
+    work (degenerate layout, β = ±90°, ...); both messages start with the file name.
+    """
     p = Path(path)
     return robot_from_mapping(read_yaml(p), str(p))

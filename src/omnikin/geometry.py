@@ -31,9 +31,19 @@ def wrap_angle(angle):
     """Wrap angles to the half-open interval (−π, π].
 
     Works elementwise on arrays.  ``wrap_angle(-pi)`` is ``pi``.
+
+    Examples
+    --------
+    >>> wrap_angle(-math.pi) == math.pi
+    True
+    >>> wrap_angle(np.array([0.0, 7.0])).round(6)
+    array([0.      , 0.716815])
     """
     a = np.asarray(angle, dtype=float)
     wrapped = np.pi - np.mod(np.pi - a, 2.0 * np.pi)
+    # np.mod may round up to exactly 2π for angles a few ulps above π (e.g. nextafter(π, 4)),
+    # which would give −π: outside the interval.
+    wrapped = np.where(wrapped <= -np.pi, np.pi, wrapped)
     if wrapped.ndim == 0:
         return float(wrapped)
     return wrapped
@@ -75,6 +85,13 @@ def se2_exp(twist, dt):
 
     Uses series expansions of sin(φ)/φ and (1 − cos φ)/φ near φ = ωdt = 0 so that the result is
     accurate to rounding for every φ.  Works on (..., 3) arrays.
+
+    Examples
+    --------
+    Half a turn at 1 m/s forward and π rad/s ends 2/π m to the left of the start, facing back:
+
+    >>> se2_exp([1.0, 0.0, math.pi], 1.0).round(6)
+    array([0.      , 0.63662 , 3.141593])
     """
     v = np.asarray(twist, dtype=float)
     phi = v[..., 2] * dt
@@ -82,8 +99,9 @@ def se2_exp(twist, dt):
     phi_safe = np.where(small, 1.0, phi)
     phi2 = phi * phi
     a = np.where(small, 1.0 - phi2 / 6.0 + phi2 * phi2 / 120.0, np.sin(phi_safe) / phi_safe)
+    # (1 − cos φ)/φ written as 2 sin²(φ/2)/φ: 1 − cos φ cancels catastrophically for small φ.
     b = np.where(small, phi / 2.0 - phi * phi2 / 24.0 + phi * phi2 * phi2 / 720.0,
-                 (1.0 - np.cos(phi_safe)) / phi_safe)
+                 2.0 * np.sin(0.5 * phi_safe) ** 2 / phi_safe)
     vx, vy = v[..., 0] * dt, v[..., 1] * dt
     out = np.empty(np.broadcast_shapes(v.shape, np.shape(phi) + (3,)))
     out[..., 0] = a * vx - b * vy

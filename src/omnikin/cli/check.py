@@ -31,7 +31,9 @@ def robot_report(robot, theta: float) -> dict:
 
 
 @click.command()
-@click.argument("robot_file", type=click.Path(dir_okay=False))
+# No click-side checks on the path: load_robot reports a missing file or a directory as one
+# ConfigError line (click's own check would print a three-line usage error instead).
+@click.argument("robot_file", type=click.Path())
 @click.option("--theta-deg", type=float, default=0.0, show_default=True,
               help="Heading θ at which to print G(θ), in degrees.")
 @click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")

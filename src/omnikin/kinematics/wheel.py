@@ -16,11 +16,14 @@ BETA_LIMIT_MARGIN = 1e-6
 
 
 def _finite(name: str, value) -> float:
+    # float() would also accept True and text such as "0.5": neither is a number here.
+    if isinstance(value, (bool, str, bytes, bytearray)):
+        raise GeometryError(f"{name} = {value!r}: must be a real number")
     try:
         v = float(value)
     except (TypeError, ValueError):
         raise GeometryError(f"{name} = {value!r}: must be a real number") from None
-    if isinstance(value, bool) or not math.isfinite(v):
+    if not math.isfinite(v):
         raise GeometryError(f"{name} = {value!r}: must be a finite real number")
     return v
 
