@@ -255,11 +255,29 @@ def test_python_object_tags_are_refused_without_executing(tmp_path):
     marker = tmp_path / "pwned"
     p = _write(tmp_path, f"name: !!python/object/apply:os.system ['touch {marker}']\n"
                          + _wheels(*W_OK))
-    with pytest.raises(ConfigError, match=rf"^{re.escape(str(p))}: line 1, .*could not determine "
-                                          r"a constructor for the tag "
-                                          r"'tag:yaml\.org,2002:python/object/apply:os\.system'"):
+    with pytest.raises(ConfigError, match=rf"^{re.escape(str(p))}: line 1, .*the tag "
+                                          r"'tag:yaml\.org,2002:python/object/apply:os\.system' "
+                                          r"is not accepted"):
         load_robot(p)
     assert not marker.exists()
+
+
+@pytest.mark.parametrize("text", [
+    "name: !!binary aGVsbG8=\n", "name: !!set {a}\n", "name: !!omap [a: 1]\n",
+    "name: !!timestamp 2001-01-01\n", "name: !custom 1\n",
+], ids=["binary", "set", "omap", "timestamp", "local-tag"])
+def test_object_building_tags_are_refused(tmp_path, text):
+    p = _write(tmp_path, text + _wheels(*W_OK))
+    with pytest.raises(ConfigError, match=rf"^{re.escape(str(p))}: line 1, .*the tag .* is not "
+                                          r"accepted: files are plain data"):
+        load_robot(p)
+
+
+def test_dates_stay_strings_and_are_refused_as_numbers(tmp_path):
+    p = _write(tmp_path, _wheels("x: 2001-12-14, y: 0, alpha_deg: 0, beta_deg: 0, radius: 0.05",
+                                 *W_OK[1:], W_OK[0]))
+    with pytest.raises(ConfigError, match=r"wheels\[0\]\.x = '2001-12-14': must be a number"):
+        load_robot(p)
 
 
 def test_non_utf8_bytes_are_refused(tmp_path):

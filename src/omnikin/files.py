@@ -27,8 +27,14 @@ MAX_FILE_BYTES = 1_000_000
 MAX_NESTING = 32
 
 
+#: Explicit tags a data file may carry: the plain YAML types, nothing that builds objects.
+ALLOWED_TAGS = frozenset(f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float", "bool",
+                                                             "null", "seq", "map"))
+
+
 class _StrictLoader(yaml.SafeLoader):
-    """SafeLoader without aliases, duplicate keys or deep nesting."""
+    """SafeLoader without aliases, explicit object tags, timestamps, duplicate keys or deep
+    nesting."""
 
     def __init__(self, stream):
         super().__init__(stream)
@@ -40,6 +46,11 @@ class _StrictLoader(yaml.SafeLoader):
             raise yaml.MarkedYAMLError(
                 None, None, f"aliases (*{event.anchor}) are not accepted: write the value out",
                 event.start_mark)
+        event = self.peek_event()
+        tag = getattr(event, "tag", None)
+        if tag not in (None, "!") and tag not in ALLOWED_TAGS:
+            raise yaml.MarkedYAMLError(
+                None, None, f"the tag {tag!r} is not accepted: files are plain data", event.start_mark)
         self._depth += 1
         try:
             if self._depth > MAX_NESTING:
@@ -49,6 +60,12 @@ class _StrictLoader(yaml.SafeLoader):
             return super().compose_node(parent, index)
         finally:
             self._depth -= 1
+
+    # dates stay strings: a timestamp is never a valid value here, and "must be a number" beats
+    # a datetime object in an error message
+    yaml_implicit_resolvers = {
+        k: [(tag, rx) for tag, rx in v if tag != "tag:yaml.org,2002:timestamp"]
+        for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
 
     def construct_mapping(self, node, deep=False):
         if isinstance(node, yaml.MappingNode):

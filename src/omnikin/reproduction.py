@@ -160,6 +160,24 @@ def measure_claims(runs: dict, extra: dict) -> dict:
                 "peak_wheel_speed_after_transient": _peak_u_after(res),
                 "heading_rate_min": float(np.min(np.diff(res.pose[:, 2]))) / res.dt,
             }
+            if exp.kind == "moving":
+                after = _after(res)
+                robot = res.robot
+                th = res.pose[after, 2]
+                ff = robot.wheel_speeds(res.reference_velocity[after], th)
+                ff_turn = robot.wheel_speeds(res.reference_velocity[after] * [0.0, 0.0, 1.0], th)
+                fb = res.wheel_speeds[after] - ff
+                rate = np.abs(res.reference_velocity[:, 2])
+                peaks = (rate[1:-1] > rate[:-2]) & (rate[1:-1] >= rate[2:]) & (
+                    rate[1:-1] > 0.5 * rate.max())
+                entry[name].update({
+                    "target_heading_rate_peak": float(rate.max()),
+                    "target_heading_rate_peaks_count": int(np.sum(peaks)),
+                    "peak_wheel_speed_feedforward_after_transient": float(np.max(np.abs(ff))),
+                    "peak_wheel_speed_feedforward_turning_after_transient": float(
+                        np.max(np.abs(ff_turn))),
+                    "peak_wheel_speed_feedback_after_transient": float(np.max(np.abs(fb))),
+                })
         out[exp.kind][exp.stem] = entry
     for stem, (model, pi) in extra["literal"].items():
         out["errata"].setdefault("heading_wrap", {})[stem] = {
@@ -253,10 +271,10 @@ def _collect(progress=None):
 
 
 # ----------------------------------------------------------------------------------- report
-def _fmt(x, digits=3):
+def _fmt(x, digits=3, unit=""):
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "never (outside the band at t = 12 s)"
-    return f"{x:.{digits}g}"
+        return "not within 12 s"
+    return f"{x:.{digits}g}{unit}"
 
 
 def render_report(numbers: dict) -> str:
@@ -303,8 +321,8 @@ def render_report(numbers: dict) -> str:
         for name, lab in (("model_based", "model-based"), ("pi", "P-I")):
             d = s[stem][name]
             ts = d["settling_time"]
-            w(f"| {stem} | {lab} | {_fmt(ts['0.05'])} s | {_fmt(ts['0.02'])} s | "
-              f"{_fmt(ts['0.01'])} s | {_fmt(d['settling_time_1cm'])} s | "
+            w(f"| {stem} | {lab} | {_fmt(ts['0.05'], unit=' s')} | {_fmt(ts['0.02'], unit=' s')} | "
+              f"{_fmt(ts['0.01'], unit=' s')} | {_fmt(d['settling_time_1cm'], unit=' s')} | "
               f"{100 * d['overshoot']:.1f} % | "
               f"({', '.join(f'{x:.2g}' for x in d['final_error'])}) |")
     w("")
@@ -352,26 +370,36 @@ def render_report(numbers: dict) -> str:
     fl = er["dt_floor"]
     w("")
     w(f"**Fig. 10: \"the robot approaches the moving target with small errors at t = 10 s\"** — "
-      f"*holds only roughly*: the target runs a 2 m circle at 4π ≈ 12.6 m/s, and the sampled "
+      f"*holds*: {mv['fig10']['model_based']['position_error_at_10s']:.3g} m (model-based) and "
+      f"{mv['fig10']['pi']['position_error_at_10s']:.3g} m (P-I) at t = 10 s on a 2 m circle run "
+      f"at 4π ≈ 12.6 m/s. The sampled "
       f"law leaves a discretisation floor proportional to dt: RMS position error after the "
       f"transient {fl['fig10']['0.02']:.3g} m, {fl['fig10']['0.01']:.3g} m, "
       f"{fl['fig10']['0.005']:.3g} m for dt = 0.02, 0.01, 0.005 s (model-based). The error "
       f"never reaches zero, as the text says, because the feedforward ẋ*(t_k) is held over a step "
       f"while the target curves away.")
     hw = er["heading_wrap"]
-    w(f"\n**Fig. 11: \"big sudden control signals at every corner of the curve\"** — *an artefact "
-      f"of the unwrapped atan2 heading* (erratum 14). With the literal θ* = atan2(ẏ*, ẋ*) "
-      f"(principal value) and no wrapping, e_θ jumps by 2π "
-      f"{hw['fig11']['model_based']['heading_error_jumps_literal']} times in 12 s and the peak "
-      f"|u| after the transient is "
-      f"{hw['fig11']['model_based']['peak_wheel_speed_after_transient_literal']:.4g} rad/s "
-      f"(model-based) / {hw['fig11']['pi']['peak_wheel_speed_after_transient_literal']:.4g} "
-      f"rad/s (P-I); with the heading error wrapped there are "
-      f"{hw['fig11']['model_based']['heading_error_jumps_wrapped']} jumps and the peak is "
-      f"{hw['fig11']['model_based']['peak_wheel_speed_after_transient_wrapped']:.4g} / "
-      f"{hw['fig11']['pi']['peak_wheel_speed_after_transient_wrapped']:.4g} rad/s. "
-      f"What remains at the tight turns of the figure-8 is the (continuous) feedforward θ̇* of "
-      f"Eq.50, not a spike.")
+    f11 = mv["fig11"]["model_based"]
+    w(f"\n**Fig. 11: \"big sudden control signals at every corner of the curve ... due to big "
+      f"error between the current robot orientation and the target orientation\"** — *the spikes "
+      f"are real, the explanation is not.* The tangent heading θ* of the figure-8 turns at up to "
+      f"{f11['target_heading_rate_peak']:.3g} rad/s at the four corners of each lap "
+      f"({f11['target_heading_rate_peaks_count']} in 12 s); the feedforward term "
+      f"G(θ)ẋ* of Eq.36 turns that into wheel-speed peaks of up to "
+      f"{f11['peak_wheel_speed_feedforward_turning_after_transient']:.4g} rad/s from θ̇* alone "
+      f"(all feedforward: {f11['peak_wheel_speed_feedforward_after_transient']:.4g} rad/s), while "
+      f"the heading error stays below {f11['heading_error_max_after_transient']:.3g} rad after the "
+      f"transient and the feedback part of u peaks at "
+      f"{f11['peak_wheel_speed_feedback_after_transient']:.3g} rad/s. The literal atan2 heading "
+      f"(principal value, no wrapping, erratum 14) adds 2π jumps of e_θ — "
+      f"{hw['fig11']['model_based']['heading_error_jumps_literal']} in 12 s — each worth "
+      f"λ·2π of commanded yaw rate; wrapping the heading error removes them "
+      f"({hw['fig11']['model_based']['heading_error_jumps_wrapped']} jumps) but not the corner "
+      f"peaks: peak |u| after the transient is "
+      f"{hw['fig11']['model_based']['peak_wheel_speed_after_transient_literal']:.4g} rad/s literal "
+      f"and {hw['fig11']['model_based']['peak_wheel_speed_after_transient_wrapped']:.4g} rad/s "
+      f"wrapped (model-based). Decoupling translation and heading (the paper's future work), or a "
+      f"heading reference that does not follow the tangent, is what would remove them.")
     w("\n| experiment | scheme | 2π jumps of e_θ: literal / wrapped | peak |u| t ≥ 6 s: literal / "
       "wrapped [rad/s] |")
     w("|---|---|---|---|")
@@ -382,10 +410,18 @@ def render_report(numbers: dict) -> str:
               f"{x['heading_error_jumps_wrapped']} | "
               f"{x['peak_wheel_speed_after_transient_literal']:.4g} / "
               f"{x['peak_wheel_speed_after_transient_wrapped']:.4g} |")
-    w(f"\n**Fig. 12: \"both schemes have demonstrated the successful tracking\"** — RMS position "
-      f"error after the transient {mv['fig12']['model_based']['position_error_rms_after_transient']:.3g} m "
-      f"(model-based), {mv['fig12']['pi']['position_error_rms_after_transient']:.3g} m (P-I), "
-      f"on a sinusoid of amplitude 4 m: tracking holds, with the same O(dt) floor.\n")
+    f12 = mv["fig12"]["model_based"]
+    w(f"\n**Fig. 12: \"both schemes have demonstrated the successful tracking\"** — *holds for "
+      f"the position*: RMS position error after the transient "
+      f"{f12['position_error_rms_after_transient']:.3g} m (model-based), "
+      f"{mv['fig12']['pi']['position_error_rms_after_transient']:.3g} m (P-I), on a sinusoid of "
+      f"amplitude 4 m, with the same O(dt) floor (dt = 0.02 / 0.01 / 0.005 s: "
+      f"{fl['fig12']['0.02']:.3g} / {fl['fig12']['0.01']:.3g} / {fl['fig12']['0.005']:.3g} m). "
+      f"The heading lags at the crests, where the tangent turns at "
+      f"{f12['target_heading_rate_peak']:.3g} rad/s: max |e_θ| "
+      f"{f12['heading_error_max_after_transient']:.3g} rad, and the wheels are asked for "
+      f"{f12['peak_wheel_speed_after_transient']:.4g} rad/s (about "
+      f"{f12['peak_wheel_speed_after_transient'] * 60 / (2 * math.pi):.0f} rpm).\n")
 
     w("## Effect of the errata\n")
     k = er["kinematics"]

@@ -10,6 +10,7 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import sys
+import warnings
 
 import click
 
@@ -58,19 +59,31 @@ def cli(debug: bool) -> None:
     """omnikin: kinematics, control and simulation of omni/mecanum robots."""
 
 
+def _one_line_warning(message, category, filename, lineno, file=None, line=None):
+    click.echo(f"omnikin: warning: {' '.join(str(message).split())}", err=True)
+
+
 def main(argv=None) -> int:
     """Entry point of the ``omnikin`` console script; returns the exit status."""
     args = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in args
     try:
-        cli.main(args=args, prog_name="omnikin", standalone_mode=False)
+        with warnings.catch_warnings():
+            if not debug:
+                warnings.showwarning = _one_line_warning
+            cli.main(args=args, prog_name="omnikin", standalone_mode=False)
     except click.exceptions.Exit as exc:
         return int(exc.exit_code or 0)
     except click.exceptions.Abort:
         click.echo("omnikin: aborted", err=True)
         return 130
+    except click.UsageError as exc:
+        hint = f" (see 'omnikin {exc.ctx.command_path.split(' ', 1)[-1]} --help')" if (
+            exc.ctx is not None and " " in exc.ctx.command_path) else " (see 'omnikin --help')"
+        click.echo(f"omnikin: error: {' '.join(exc.format_message().split())}{hint}", err=True)
+        return 2
     except click.ClickException as exc:
-        exc.show()
+        click.echo(f"omnikin: error: {' '.join(exc.format_message().split())}", err=True)
         return 2
     except OmnikinError as exc:
         if debug:
