@@ -121,12 +121,19 @@ def scenario_from_mapping(data, source: str = "<scenario>", base_dir: Path | Non
     scenario = Scenario(robot=robot, controller=controller, target=target, initial_pose=pose,
                         duration=duration, dt=dt, integrator=integrator, wheel_speed_limit=limit,
                         motor_time_constant=tau, name=name)
-    try:
-        from .simulation.simulate import check_settings
+    from .simulation.simulate import check_settings, time_grid
 
+    try:
         check_settings(controller, duration, dt, integrator, limit)
     except SimulationError as exc:
-        raise f.fail(str(exc)) from None
+        # the fields are valid one by one here: what is left is the gain-vs-dt stability check
+        # (name the controller) or too many steps (name dt)
+        stable = controller.spectral_radius(dt) < 1.0
+        raise (f / ("dt" if stable else "controller")).fail(str(exc)) from None
+    try:   # a target undefined somewhere in the run (1/(t - 0.5)) is refused here, not mid-run
+        target.evaluate(time_grid(duration, dt))
+    except SimulationError as exc:
+        raise (f / "target").fail(str(exc)) from None
     return scenario
 
 

@@ -31,6 +31,8 @@ def tracking_error(pose, reference, wrap_heading: bool = True) -> np.ndarray:
 
 
 def _gain(name: str, value, *, allow_zero: bool = False) -> float:
+    if isinstance(value, (str, bytes)):   # float("0.8") would parse: a gain is a number, not text
+        raise SimulationError(f"{name} = {value!r}: must be a number")
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -163,5 +165,11 @@ class PIController(_Law):
         return new
 
     def discrete_loop(self, dt: float) -> np.ndarray:
-        """(e, J)_{k+1} = [[1 − k_p·dt, −k_i·dt], [dt, 1]]·(e, J)_k with J = Σ e·dt."""
+        """(e, J)_{k+1} = [[1 − k_p·dt, −k_i·dt], [dt, 1]]·(e, J)_k with J = Σ e·dt.
+
+        With k_i = 0 the integral does not feed back (its mode at z = 1 never reaches e), so the
+        loop is the proportional one, [[1 − k_p·dt]].
+        """
+        if self.ki == 0.0:
+            return np.array([[1.0 - self.kp * dt]])
         return np.array([[1.0 - self.kp * dt, -self.ki * dt], [dt, 1.0]])

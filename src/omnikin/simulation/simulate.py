@@ -21,6 +21,8 @@ MAX_STEPS = 10_000_000
 
 
 def _finite(name: str, value, *, positive: bool = False) -> float:
+    if isinstance(value, (str, bytes)):   # float("0.01") would parse: a setting is a number
+        raise SimulationError(f"{name} = {value!r}: must be a number")
     try:
         v = float(value)
     except (TypeError, ValueError):
