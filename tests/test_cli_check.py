@@ -128,7 +128,7 @@ BAD = {
               "  - *w\n  - *w\n", r"bad\.yaml: line 3, column 5: aliases \(\*w\) are not "
                                   r"accepted"),
     "python-tag": ("name: !!python/object/apply:os.system ['echo pwned']\n" + TRI,
-                   r"bad\.yaml: line 1, .*could not determine a constructor"),
+                   r"bad\.yaml: line 1, .*the tag .*python/object/apply:os.system.* is not accepted"),
     "non-utf8": (b"name: \xff\n" + TRI.encode(), r"bad\.yaml: not UTF-8 text"),
     "two-wheels": ("\n".join(TRI.splitlines()[:3]) + "\n",
                    r"bad\.yaml: wheels = .*: must have at least 3 entries, has 2"),

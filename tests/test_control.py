@@ -472,3 +472,21 @@ def test_anti_windup_holds_the_integral_while_saturated_and_overshoots_less():
     held, wound = runs[True].metrics(), runs[False].metrics()
     assert wound.overshoot > held.overshoot + 0.1
     assert np.linalg.norm(runs[True].error[-1]) < 1e-2 * np.linalg.norm(runs[True].error[0])
+
+
+@pytest.mark.parametrize("limit", [0.0, -1.0, float("nan"), float("inf")],
+                         ids=["zero", "negative", "nan", "inf"])
+def test_desaturate_refuses_a_limit_that_is_not_a_positive_speed(limit):
+    from omnikin.control import desaturate
+    from omnikin.errors import SimulationError
+
+    with pytest.raises(SimulationError, match=r"limit = .*: must be a finite wheel speed > 0"):
+        desaturate([1.0, -2.0, 0.5], limit)
+
+
+def test_desaturate_refuses_non_finite_wheel_speeds():
+    from omnikin.control import desaturate
+    from omnikin.errors import SimulationError
+
+    with pytest.raises(SimulationError, match=r"non-finite"):
+        desaturate([1.0, float("inf"), 0.5], 1.0)

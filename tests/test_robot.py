@@ -435,3 +435,10 @@ def test_equality_hash_and_repr():
     mixed = Robot([Wheel(0.2, 0.1, 0.0, -Q, R), Wheel(-0.2, 0.1, PI / 2, 0.0, R),
                    Wheel(-0.2, -0.1, PI / 2, 0.0, R), Wheel(0.2, -0.1, 0.0, Q, R)])
     assert repr(mixed) == "Robot(4 wheels: mecanum/omni)"
+
+
+@pytest.mark.parametrize("center", [(1.0,), (1.0, 2.0, 3.0), ("a", 1.0), "ab", (float("nan"), 0.0)],
+                         ids=["short", "long", "string-entry", "string", "nan"])
+def test_shifted_refuses_a_bad_center(center):
+    with pytest.raises(GeometryError, match=r"center = .*: expected a finite \(x, y\) point"):
+        presets.four_mecanum().shifted(center)

@@ -544,3 +544,24 @@ def test_csv_is_written_atomically(tmp_path, monkeypatch):
         _run(duration=2.0).to_csv(path)
     assert path.read_text() == before                              # untouched
     assert sorted(os.listdir(tmp_path)) == ["run.csv"]
+
+
+def test_exact_integrator_divergence_is_refused_not_returned():
+    """λ·dt = 1.99 passes the per-axis check but, with a 3 rad heading error, the exact
+    integrator's position loop does not contract (λ·dt > φ·cot(φ/2)): simulate must raise, not
+    return a finite but absurd run."""
+    from omnikin.errors import SimulationError
+    from omnikin.targets import StaticTarget
+
+    with pytest.raises(SimulationError, match=r"closed loop diverged at t = .* s: position error"):
+        simulate(presets.three_omni(), ExponentialController(199.0), StaticTarget((1.0, 1.0, 3.0)),
+                 (0.0, 0.0, 0.0), 20.0, 0.01, integrator="exact")
+
+
+def test_unstable_pi_message_names_the_pi_rule():
+    from omnikin.errors import SimulationError
+    from omnikin.targets import StaticTarget
+
+    with pytest.raises(SimulationError, match=r"eigenvalues of \[\[1 - kp\*dt, -ki\*dt\], \[dt, 1\]\]"):
+        simulate(presets.three_omni(), PIController(250.0, 0.4), StaticTarget((1.0, 1.0, 0.0)),
+                 (0.0, 0.0, 0.0), 1.0, 0.01)

@@ -9,17 +9,25 @@ Frames follow REP-103 (x forward, y left, counter-clockwise positive); SI units;
 wheel spin in rad/s.  ``import omnikin`` loads numpy and PyYAML only.
 """
 
-from . import presets
+from . import conventions, presets
 from .config import load_robot, robot_from_mapping
+from .control import ExponentialController, PIController, desaturate
 from .errors import (ConfigError, ExpressionError, GeometryError, IllConditionedWarning,
                      OmnikinError, OmnikinWarning, SimulationError)
 from .geometry import se2_exp, unwrap_angles, wrap_angle
 from .kinematics import Robot, Wheel
+from .odometry import Odometry
+from .scenario import Scenario, load_scenario
+from .simulation import Metrics, SimulationResult, simulate
+from .targets import PrintedPaperTarget, StaticTarget, Target, TrajectoryTarget, paper_moving_target
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "Wheel", "Robot", "presets", "load_robot", "robot_from_mapping",
+    "Wheel", "Robot", "presets", "conventions", "load_robot", "robot_from_mapping",
+    "ExponentialController", "PIController", "desaturate",
+    "Target", "StaticTarget", "TrajectoryTarget", "PrintedPaperTarget", "paper_moving_target",
+    "simulate", "SimulationResult", "Metrics", "Scenario", "load_scenario", "Odometry",
     "wrap_angle", "unwrap_angles", "se2_exp",
     "OmnikinError", "GeometryError", "ConfigError", "ExpressionError", "SimulationError",
     "OmnikinWarning", "IllConditionedWarning",

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import SimulationError
+
 __all__ = ["saturation_scale", "desaturate"]
 
 
@@ -20,6 +22,11 @@ def saturation_scale(wheel_speeds, limit) -> np.ndarray | float:
     be a scalar or broadcast against the leading axes.
     """
     u = np.asarray(wheel_speeds, dtype=float)
+    lim = np.asarray(limit, dtype=float)
+    if not (np.all(np.isfinite(lim)) and np.all(lim > 0)):
+        raise SimulationError(f"limit = {limit!r}: must be a finite wheel speed > 0 [rad/s]")
+    if not np.all(np.isfinite(u)):
+        raise SimulationError("wheel_speeds contain non-finite values: nothing to scale")
     peak = np.max(np.abs(u), axis=-1)
     with np.errstate(divide="ignore", invalid="ignore"):
         s = np.where(peak > limit, np.asarray(limit, dtype=float) / np.where(peak > 0, peak, 1.0), 1.0)

@@ -251,7 +251,13 @@ class Robot:
         Rotating about ``center`` (WPILib's ``centerOfRotation``) is rotating this robot about its
         origin: every wheel position shifts by −center; drive directions and rollers stay.
         """
-        cx, cy = (float(c) for c in center)
+        try:
+            c = None if isinstance(center, (str, bytes)) else np.asarray(center, dtype=float)
+        except (TypeError, ValueError):
+            c = None
+        if c is None or c.shape != (2,) or not np.all(np.isfinite(c)):
+            raise GeometryError(f"center = {center!r}: expected a finite (x, y) point [m]")
+        cx, cy = float(c[0]), float(c[1])
         return Robot([Wheel(w.x - cx, w.y - cy, w.alpha, w.beta, w.radius) for w in self._wheels],
                      name=self._name)
 

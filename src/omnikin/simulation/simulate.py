@@ -18,6 +18,9 @@ __all__ = ["simulate", "time_grid", "MAX_STEPS", "check_settings"]
 
 #: The most samples one run may have (guards against a dt typo: 1e-9 s over an hour).
 MAX_STEPS = 10_000_000
+#: A run whose position error exceeds this many times (initial error + target span + 1 m) has
+#: diverged: :func:`simulate` raises instead of returning absurd (if finite) numbers.
+DIVERGENCE_FACTOR = 1000.0
 
 
 def _finite(name: str, value, *, positive: bool = False) -> float:
@@ -57,10 +60,11 @@ def check_settings(controller, duration, dt, integrator, wheel_speed_limit):
                                                            wheel_speed_limit, positive=True)
     rho = controller.spectral_radius(dt)
     if not rho < 1.0:
+        rule = ("lambda*dt must be < 2" if controller.discrete_loop(dt).shape == (1, 1) else
+                "the eigenvalues of [[1 - kp*dt, -ki*dt], [dt, 1]] must lie inside the unit circle")
         raise SimulationError(
             f"the discrete closed loop of {type(controller).__name__} with dt = {dt:g} s diverges "
-            f"(spectral radius {rho:.4g} >= 1; for the model-based law lambda*dt must be < 2): "
-            f"reduce the gains or dt")
+            f"(spectral radius {rho:.4g} >= 1; {rule}): reduce the gains or dt")
     return duration, dt, limit
 
 
@@ -130,11 +134,20 @@ def simulate(robot: Robot, controller, target, initial_pose, duration: float, dt
     x = x0.copy()
     u_actual = np.zeros(n)
     every = max(1, k_steps // 100)
+    span = float(np.max(np.ptp(ref[:, :2], axis=0)))
+    e0 = tracking_error(x0, ref[0], controller.wrap_heading)
+    diverged2 = (DIVERGENCE_FACTOR * (math.hypot(e0[0], e0[1]) + span + 1.0)) ** 2
     for k in range(k_steps):
         if progress is not None and k % every == 0:
             progress(k, k_steps)
         pose[k] = x
         e = tracking_error(x, ref[k], controller.wrap_heading)
+        if e[0] * e[0] + e[1] * e[1] > diverged2:
+            raise SimulationError(
+                f"the closed loop diverged at t = {t[k]:g} s: position error "
+                f"{math.hypot(e[0], e[1]):.3g} m (the discrete loop only contracts for small "
+                f"enough gain*dt and turn per step; with the exact integrator lambda*dt must stay "
+                f"below phi*cot(phi/2), phi the heading change per step): reduce the gains or dt")
         err[k] = e
         v = controller.velocity(e, ref_vel[k], state)
         u = robot.wheel_speeds(v, x[2])
