@@ -13,6 +13,7 @@ import numpy as np
 __all__ = [
     "rotation",
     "wrap_angle",
+    "wrap_scalar",
     "unwrap_angles",
     "body_to_world",
     "world_to_body",
@@ -47,6 +48,12 @@ def wrap_angle(angle):
     if wrapped.ndim == 0:
         return float(wrapped)
     return wrapped
+
+
+def wrap_scalar(angle: float) -> float:
+    """:func:`wrap_angle` for one Python float, without array overhead (same result)."""
+    w = math.pi - (math.pi - angle) % (2.0 * math.pi)
+    return math.pi if w <= -math.pi else w
 
 
 def unwrap_angles(angles) -> np.ndarray:

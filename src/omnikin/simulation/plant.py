@@ -18,8 +18,29 @@ __all__ = ["INTEGRATORS", "step_pose", "MotorLag"]
 INTEGRATORS = ("exact", "euler")
 
 
+def _step_one(pose: np.ndarray, twist: np.ndarray, dt: float, exact: bool) -> np.ndarray:
+    """:func:`step_pose` for a single pose, in scalar arithmetic (the same formulas as
+    :func:`omnikin.geometry.se2_exp`, without the array overhead of one-element calls)."""
+    x, y, th = float(pose[0]), float(pose[1]), float(pose[2])
+    vx, vy, w = float(twist[0]) * dt, float(twist[1]) * dt, float(twist[2])
+    phi = w * dt
+    if exact:
+        if abs(phi) < 1e-4:
+            p2 = phi * phi
+            a = 1.0 - p2 / 6.0 + p2 * p2 / 120.0
+            b = phi / 2.0 - phi * p2 / 24.0 + phi * p2 * p2 / 720.0
+        else:
+            a = math.sin(phi) / phi
+            b = 2.0 * math.sin(0.5 * phi) ** 2 / phi
+        vx, vy = a * vx - b * vy, b * vx + a * vy
+    c, s = math.cos(th), math.sin(th)
+    return np.array([x + (c * vx - s * vy), y + (s * vx + c * vy), th + phi])
+
+
 def step_pose(pose, body_twist, dt: float, integrator: str) -> np.ndarray:
     """Pose after one step of ``dt`` with the body twist (v_x, v_y, ω) held constant."""
+    if integrator in INTEGRATORS and np.ndim(pose) == 1 and np.ndim(body_twist) == 1:
+        return _step_one(pose, body_twist, dt, integrator == "exact")
     if integrator == "exact":
         return integrate_body_twist(pose, body_twist, dt)
     if integrator == "euler":

@@ -7,11 +7,11 @@ import math
 import numpy as np
 
 from ..errors import SimulationError
-from ..geometry import wrap_angle
+from ..geometry import wrap_angle, wrap_scalar
 from ..kinematics.robot import Robot
 from ..control.laws import tracking_error
 from ..control.limits import saturation_scale
-from .plant import INTEGRATORS, MotorLag, step_pose
+from .plant import INTEGRATORS, MotorLag, _step_one
 from .result import SimulationResult
 
 __all__ = ["simulate", "time_grid", "MAX_STEPS", "check_settings"]
@@ -129,19 +129,24 @@ def simulate(robot: Robot, controller, target, initial_pose, duration: float, dt
     err = np.empty((k_steps, 3))
     u_log = np.empty((k_steps, n))
     sat = np.ones(k_steps)
-    gb_pinv_t = robot.body_pseudo_inverse.T
+    gb = robot.body_jacobian
+    gb_pinv = robot.body_pseudo_inverse
+    exact = integrator == "exact"
+    wrap = controller.wrap_heading
     state = controller.initial_state()
     x = x0.copy()
     u_actual = np.zeros(n)
     every = max(1, k_steps // 100)
     span = float(np.max(np.ptp(ref[:, :2], axis=0)))
-    e0 = tracking_error(x0, ref[0], controller.wrap_heading)
+    e0 = tracking_error(x0, ref[0], wrap)
     diverged2 = (DIVERGENCE_FACTOR * (math.hypot(e0[0], e0[1]) + span + 1.0)) ** 2
     for k in range(k_steps):
         if progress is not None and k % every == 0:
             progress(k, k_steps)
         pose[k] = x
-        e = tracking_error(x, ref[k], controller.wrap_heading)
+        e = x - ref[k]                                   # Eq.31
+        if wrap:
+            e[2] = wrap_scalar(e[2])
         if e[0] * e[0] + e[1] * e[1] > diverged2:
             raise SimulationError(
                 f"the closed loop diverged at t = {t[k]:g} s: position error "
@@ -149,14 +154,15 @@ def simulate(robot: Robot, controller, target, initial_pose, duration: float, dt
                 f"enough gain*dt and turn per step; with the exact integrator lambda*dt must stay "
                 f"below phi*cot(phi/2), phi the heading change per step): reduce the gains or dt")
         err[k] = e
-        v = controller.velocity(e, ref_vel[k], state)
-        u = robot.wheel_speeds(v, x[2])
+        v = controller.velocity(e, ref_vel[k], state)  # world-frame command (Eq.35 / Eq.37)
+        c, sn = math.cos(x[2]), math.sin(x[2])
+        u = gb @ np.array([c * v[0] + sn * v[1], -sn * v[0] + c * v[1], v[2]])   # Eq.27
         saturated = False
         if limit is not None:
-            s = saturation_scale(u, limit)
-            if s < 1.0:
-                u = u * s
-                sat[k] = s
+            scale = saturation_scale(u, limit)
+            if scale < 1.0:
+                u = u * scale
+                sat[k] = scale
                 saturated = True
         u_log[k] = u
         state = controller.update_state(state, e, dt, saturated)
@@ -165,8 +171,8 @@ def simulate(robot: Robot, controller, target, initial_pose, duration: float, dt
             u_plant = u_actual
         else:
             u_plant = u
-        x = step_pose(x, u_plant @ gb_pinv_t, dt, integrator)
-        if not np.all(np.isfinite(x)):
+        x = _step_one(x, gb_pinv @ u_plant, dt, exact)      # Eq.28 (least squares) + integrator
+        if not (math.isfinite(x[0]) and math.isfinite(x[1]) and math.isfinite(x[2])):
             raise SimulationError(f"the simulation diverged at t = {t[k]:g} s (step {k}): the "
                                   f"pose is no longer finite")
     if progress is not None:
