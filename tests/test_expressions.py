@@ -348,3 +348,19 @@ _CLEAN = st.recursive(
 @given(_CLEAN)
 def test_fuzz_grammar_only(text):
     _check_outcome(text)
+
+
+@pytest.mark.parametrize("text, value", [("0.2862**-0.2969", 0.2862 ** -0.2969),
+                                         ("2**0.5", 2 ** 0.5), ("(0.5**0.5)**2", 0.5)],
+                         ids=["fuzz-found-huge-integer", "sqrt2", "nested"])
+def test_constant_to_a_fractional_power_is_a_number_not_a_huge_rational(text, value):
+    """Found by the grammar fuzzer: sympy factored exact rationals into integers of thousands
+    of digits (then failed to print them).  Constant powers are evaluated to 30 digits."""
+    e = parse_expression(text)
+    assert float(e.value) == pytest.approx(value, rel=1e-15)
+    assert e.first == 0
+
+
+def test_constant_power_that_is_not_real_is_refused():
+    with pytest.raises(ExpressionError, match=r"is not a finite real number \(column 1\)"):
+        parse_expression("(-8)**(1/3)")

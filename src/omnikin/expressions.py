@@ -699,6 +699,15 @@ class _Builder:
                               self.col(node.right))
             if base.is_zero and exponent.is_extended_negative:
                 raise _Reject(f"division by zero ('{self.segment(node)}')", self.col(node))
+            if base.is_number and not exponent.is_integer:
+                # A constant to a fractional power: sympy would factor the exact rationals
+                # (0.2862**-0.2969 builds integers of thousands of digits).  Its derivative is
+                # zero either way, so a 30-digit value loses nothing that matters.
+                value = sp.Pow(base, exponent, evaluate=False).evalf(30)
+                if not (value.is_real and value.is_finite):
+                    raise _Reject(f"'{self.segment(node)}' is not a finite real number",
+                                  self.col(node))
+                return value, _LEAF
             cost = _cost_function([cbase])
         else:   # b**x = exp(x log b)
             cost = _cost_function([_cost_product([cexp, _cost_function([cbase])])])
