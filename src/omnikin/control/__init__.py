@@ -1,7 +1,10 @@
-"""Control laws of the paper (Sec IV) and wheel-speed limits."""
+"""Control laws of the paper (Sec IV), their gain design, and wheel-speed limits."""
 
+from .design import (exponential_for_settling_time, lqr_exponential, lqr_pi,
+                     pi_for_damping)
 from .laws import ExponentialController, PIController, tracking_error
 from .limits import desaturate, saturation_scale
 
 __all__ = ["ExponentialController", "PIController", "tracking_error", "desaturate",
-           "saturation_scale"]
+           "saturation_scale", "exponential_for_settling_time", "pi_for_damping",
+           "lqr_exponential", "lqr_pi"]
