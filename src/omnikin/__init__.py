@@ -18,7 +18,7 @@ from .geometry import se2_exp, unwrap_angles, wrap_angle
 from .kinematics import Robot, Wheel
 from .odometry import Odometry
 from .scenario import Scenario, load_scenario
-from .simulation import Metrics, SimulationResult, simulate
+from .simulation import BatchResult, Metrics, SimulationResult, simulate, simulate_batch
 from .targets import PrintedPaperTarget, StaticTarget, Target, TrajectoryTarget, paper_moving_target
 
 __version__ = "0.1.0"
@@ -27,7 +27,7 @@ __all__ = [
     "Wheel", "Robot", "presets", "conventions", "load_robot", "robot_from_mapping",
     "ExponentialController", "PIController", "desaturate",
     "Target", "StaticTarget", "TrajectoryTarget", "PrintedPaperTarget", "paper_moving_target",
-    "simulate", "SimulationResult", "Metrics", "Scenario", "load_scenario", "Odometry",
+    "simulate", "simulate_batch", "BatchResult", "SimulationResult", "Metrics", "Scenario", "load_scenario", "Odometry",
     "wrap_angle", "unwrap_angles", "se2_exp",
     "OmnikinError", "GeometryError", "ConfigError", "ExpressionError", "SimulationError",
     "OmnikinWarning", "IllConditionedWarning",

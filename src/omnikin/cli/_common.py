@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import json
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -27,6 +28,21 @@ def output_path(out_dir: str | Path, name: str) -> Path:
     if resolved.parent != base.resolve():
         raise ConfigError(f"output name {name!r}: would be written outside {base}")
     return base / candidate
+
+
+def check_output_dir(out: str | Path, option: str = "--out", *, file: bool = False) -> Path:
+    """Refuse, before any work, an output folder (or, with ``file=True``, the folder of an output
+    file) that cannot be created or written: its nearest existing ancestor must be a writable
+    folder.  Nothing is created here."""
+    base = Path(out)
+    probe = (base.parent if file else base).absolute()
+    while not probe.exists() and probe != probe.parent:
+        probe = probe.parent
+    if not probe.is_dir():
+        raise ConfigError(f"{option} {base}: {probe} is not a folder")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise ConfigError(f"{option} {base}: {probe} is not writable")
+    return base
 
 
 def _clean(value):

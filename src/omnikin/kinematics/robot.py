@@ -74,7 +74,7 @@ class Robot:
     array([10., 10., 10.])
     """
 
-    __slots__ = ("_wheels", "_name", "_gb", "_gb_pinv", "_sv", "__weakref__")
+    __slots__ = ("_wheels", "_name", "_gb", "_gb_pinv", "_sv", "_ik1", "_fk1", "__weakref__")
 
     def __init__(self, wheels: Iterable[Wheel], *, name: str | None = None) -> None:
         wheels = tuple(wheels)
@@ -107,6 +107,7 @@ class Robot:
         self._gb = _readonly(gb)
         self._gb_pinv = _readonly((vt.T / sv) @ u.T)
         self._sv = _readonly(sv)
+        self._ik1 = self._fk1 = None   # single-command kernels, built on first use (fast.py)
         if self.condition_number > CONDITION_WARNING_THRESHOLD:
             warnings.warn(
                 f"robot{'' if name is None else ' ' + repr(name)} is nearly singular: condition "
@@ -200,9 +201,17 @@ class Robot:
         """u = G(θ)·(ẋ, ẏ, θ̇) (Eq.27): wheel spin [rad/s] for world-frame rates at heading θ.
 
         ``velocity`` has shape (3,) or (..., 3); ``theta`` broadcasts against ``velocity[..., 0]``.
-        Returns shape (..., n).
+        Returns shape (..., n).  One command (three numbers and a scalar θ) takes a fast path
+        (:mod:`omnikin.kinematics.fast`) with the same arithmetic.
         """
-        return world_to_body(velocity, theta) @ self._gb.T
+        try:
+            u = self._ik1(velocity, theta)
+        except TypeError:           # not built yet (None is not callable)
+            self._build_fast()
+            u = self._ik1(velocity, theta)
+        if u is None:
+            u = world_to_body(velocity, theta) @ self._gb.T
+        return u
 
     def body_wheel_speeds(self, twist) -> np.ndarray:
         """u = G_b·(v_x, v_y, ω): wheel spin [rad/s] for a body twist, shape (..., n)."""
@@ -218,7 +227,20 @@ class Robot:
         The printed Eq.28 uses Gᵀ(GGᵀ)⁻¹, which does not exist for n > 3 (erratum 2); this is
         (GᵀG)⁻¹Gᵀ.  Wheel speeds no rigid motion explains leave a :meth:`residual`.
         """
-        return body_to_world(self.body_twist(wheel_speeds), theta)
+        try:
+            v = self._fk1(wheel_speeds, theta)
+        except TypeError:           # not built yet
+            self._build_fast()
+            v = self._fk1(wheel_speeds, theta)
+        if v is None:
+            v = body_to_world(self.body_twist(wheel_speeds), theta)
+        return v
+
+    def _build_fast(self) -> None:
+        from .fast import single_wheel_speeds, single_world_velocity
+
+        self._ik1 = single_wheel_speeds(self._gb)
+        self._fk1 = single_world_velocity(self._gb_pinv)
 
     def residual(self, wheel_speeds) -> np.ndarray:
         """u − G·G†·u, shape (..., n): the part of the wheel speeds that no rigid motion explains.

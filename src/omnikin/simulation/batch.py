@@ -1,0 +1,622 @@
+"""``simulate_batch``: many closed loops of one robot in one pass — the batch engine.
+
+Each run is :func:`~omnikin.simulation.simulate.simulate` (same loop, same arithmetic, same
+validation) towards a static target pose, or towards one shared target object, with its own
+initial pose, target and (optionally) gains.  The metrics of
+:mod:`~omnikin.simulation.metrics` are computed online, so memory is O(N) unless samples are
+asked for (``store_every``).
+
+Two backends compute the same thing: ``"numba"`` (compiled SIMD kernels in
+:mod:`~omnikin.simulation._kernels`, blocks of runs spread over the cores; numba is imported on
+the first call, never at ``import omnikin``) and ``"numpy"`` (vectorised over the runs, one
+Python step per sample).  Both agree with ``simulate`` run by run to rounding (tests hold them to
+1e-12); neither is bit-identical to it, because numpy's 3- and n-term dot products go through
+BLAS, whose summation order depends on the CPU.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import io
+import math
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..control.laws import ExponentialController, PIController
+from ..errors import SimulationError
+from ..files import atomic_write_text
+from ..geometry import wrap_angle
+from ..kinematics.robot import Robot
+from .metrics import DEFAULT_ABS_TOL, DEFAULT_REL_TOL
+from .plant import MotorLag
+from .simulate import DIVERGENCE_FACTOR, _finite, check_settings, time_grid
+
+__all__ = ["simulate_batch", "BatchResult", "BACKENDS", "gain_names", "numba_available",
+           "MAX_STORED_VALUES"]
+
+#: ``backend`` values: ``"auto"`` is ``"numba"`` when numba imports, else ``"numpy"``.
+BACKENDS = ("auto", "numba", "numpy")
+#: The most numbers ``store_every`` may keep (N × samples × (7 + n)); 2e8 doubles = 1.6 GB.
+MAX_STORED_VALUES = 200_000_000
+
+_OUT_COLUMNS = 16   # the kernels' per-run output row (see _kernels.OUT_COLUMNS)
+
+
+def gain_names(controller) -> tuple[str, ...]:
+    """The gains a run may override: ``("gain",)`` (λ) or ``("kp", "ki")``."""
+    if isinstance(controller, ExponentialController):
+        return ("gain",)
+    if isinstance(controller, PIController):
+        return ("kp", "ki")
+    raise SimulationError(f"controller = {controller!r}: simulate_batch runs an "
+                          f"ExponentialController or a PIController")
+
+
+_NUMBA: list = []
+
+
+def numba_available() -> bool:
+    """Whether the numba backend can run here (imports numba on the first call)."""
+    if not _NUMBA:
+        try:
+            from . import _kernels  # noqa: F401  (imports numba)
+            _NUMBA.append(True)
+        except ImportError:
+            _NUMBA.append(False)
+    return _NUMBA[0]
+
+
+def _readonly(a):
+    if a is None:
+        return None
+    a = np.ascontiguousarray(a)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class BatchResult:
+    """Per-run metrics of N closed loops (definitions of :mod:`omnikin.simulation.metrics`).
+
+    Attributes
+    ----------
+    final_error : (N, 3) e = x − x* at the last sample [m, m, rad]
+    settling_time : (N,) first sample time after which every component stays in its band
+        max(rel_tol·|e_c(0)|, abs_tol) [s]; ``inf`` if the last sample is outside
+    settling_time_components : (N, 3) the same per component (x, y, θ)
+    overshoot : (N,) largest fraction by which a component crosses to the other side of zero
+    iae : (N,) ∫‖e‖dt (rectangle rule over the samples)
+    peak_wheel_speed : (N,) max over samples and wheels of |u_i| [rad/s] (after the limit)
+    gains : mapping of gain name (``"gain"``, or ``"kp"`` and ``"ki"``) to its (N,) values
+    initial_poses : (N, 3)
+    targets : (N, 3) the static target poses, or None for a shared moving ``target``
+    target : the target object, if one was given (else None)
+    t : (K_s,) times of the stored samples, or None (``store_every`` not given)
+    pose, error : (N, K_s, 3) stored samples, or None
+    wheel_speeds : (N, K_s, n) stored wheel commands [rad/s], or None
+    saturation : (N, K_s) stored wheel-speed limit factors (1 = not limited), or None
+    n_steps : samples per run (K); ``t`` holds every ``store_every``-th of them
+    backend : ``"numba"`` or ``"numpy"``, the engine that ran
+
+    All arrays are read-only.
+    """
+
+    final_error: np.ndarray
+    settling_time: np.ndarray
+    settling_time_components: np.ndarray
+    overshoot: np.ndarray
+    iae: np.ndarray
+    peak_wheel_speed: np.ndarray
+    gains: Mapping
+    initial_poses: np.ndarray
+    targets: np.ndarray | None
+    t: np.ndarray | None
+    pose: np.ndarray | None
+    error: np.ndarray | None
+    wheel_speeds: np.ndarray | None
+    saturation: np.ndarray | None
+    duration: float
+    dt: float
+    n_steps: int
+    integrator: str
+    wheel_speed_limit: float | None
+    motor_time_constant: float | None
+    rel_tol: float
+    abs_tol: float
+    backend: str
+    robot: Robot = field(repr=False)
+    controller: object = field(repr=False)
+    target: object = field(default=None, repr=False)
+
+    @property
+    def n_runs(self) -> int:
+        return self.final_error.shape[0]
+
+    def __len__(self) -> int:
+        return self.n_runs
+
+    def controller_for(self, run: int):
+        """The controller of run ``run`` (the batch's controller with that run's gains)."""
+        return dataclasses.replace(self.controller,
+                                   **{k: float(v[run]) for k, v in self.gains.items()})
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """Per-run columns, in CSV order: ``run``, the gains, the metrics (SI units)."""
+        cols = {"run": np.arange(self.n_runs)}
+        cols.update(self.gains)
+        cols.update({
+            "settling_time": self.settling_time,
+            "overshoot": self.overshoot,
+            "iae": self.iae,
+            "peak_wheel_speed": self.peak_wheel_speed,
+            "final_error_x": self.final_error[:, 0],
+            "final_error_y": self.final_error[:, 1],
+            "final_error_theta": self.final_error[:, 2],
+            "settling_time_x": self.settling_time_components[:, 0],
+            "settling_time_y": self.settling_time_components[:, 1],
+            "settling_time_theta": self.settling_time_components[:, 2],
+        })
+        return cols
+
+    def to_csv_text(self) -> str:
+        cols = self.columns()
+        buf = io.StringIO()
+        table = np.column_stack([np.asarray(v, dtype=float) for v in cols.values()])
+        fmt = ["%d"] + ["%.17g"] * (len(cols) - 1)
+        np.savetxt(buf, table, delimiter=",", fmt=fmt, header=",".join(cols), comments="")
+        return buf.getvalue()
+
+    def to_csv(self, path) -> None:
+        """One row per run (:meth:`columns`), written atomically; ``inf`` for never settled."""
+        atomic_write_text(path, self.to_csv_text())
+
+
+# --------------------------------------------------------------------------------- validation
+def _numbers(value) -> np.ndarray | None:
+    """``value`` as a float array if it holds only real numbers (not text, not booleans)."""
+    try:
+        a = np.asarray(value)
+    except (TypeError, ValueError):    # ragged nesting
+        return None
+    if a.dtype.kind == "O":
+        try:
+            a = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            return None
+        if any(isinstance(x, (str, bytes, bool, np.bool_)) for x in np.ravel(np.asarray(
+                value, dtype=object))):
+            return None
+    elif a.dtype.kind not in "iuf":
+        return None
+    return a.astype(float, copy=False)
+
+
+def _runs_of(name: str, value, shape_tail: tuple, what: str) -> np.ndarray:
+    a = _numbers(value)
+    if a is None:
+        raise SimulationError(f"{name} = {value!r}: must be {what}")
+    if a.shape == shape_tail:
+        a = a[None]
+    if a.ndim != len(shape_tail) + 1 or a.shape[1:] != shape_tail or a.shape[0] < 1:
+        raise SimulationError(f"{name} has shape {a.shape}: must be {what}")
+    bad = ~np.all(np.isfinite(a.reshape(a.shape[0], -1)), axis=1)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise SimulationError(f"{name}[{i}] = {a[i].tolist()!r}: must be finite")
+    return a
+
+
+def _broadcast_runs(named: dict) -> int:
+    sizes = {k: a.shape[0] for k, a in named.items() if a.shape[0] != 1}
+    if len(set(sizes.values())) > 1:
+        listed = ", ".join(f"{k} has {v}" for k, v in sizes.items())
+        raise SimulationError(f"the number of runs disagrees ({listed}): give one value or "
+                              f"the same number N of each")
+    return next(iter(sizes.values()), 1)
+
+
+def _check_gains(controller, gains, n_runs: int, settings: tuple, where=None) -> np.ndarray:
+    """(N, 2) per-run (λ or k_p, k_i), every distinct value validated like the controller.
+
+    ``settings`` = (duration, dt, integrator, wheel_speed_limit); ``where(run, values)`` names a
+    failing run in the error (default ``gains['kp'][3] = 2.0, ...``).
+    """
+    names = gain_names(controller)
+    if gains is None:
+        gains = {}
+    if not isinstance(gains, Mapping):
+        raise SimulationError(f"gains = {gains!r}: must be a mapping of gain name to values "
+                              f"({', '.join(repr(n) for n in names)})")
+    unknown = sorted(set(gains) - set(names), key=str)
+    if unknown:
+        raise SimulationError(f"gains has unknown key {unknown[0]!r}: {type(controller).__name__} "
+                              f"takes {', '.join(repr(n) for n in names)}")
+    cols = []
+    for name in names:
+        if name not in gains:
+            cols.append(np.full(n_runs, float(getattr(controller, name))))
+            continue
+        raw = gains[name]
+        v = _numbers(raw)
+        if v is None:
+            raise SimulationError(f"gains[{name!r}] = {raw!r}: must be numbers")
+        if v.ndim == 0:
+            v = np.full(n_runs, float(v))
+        if v.ndim != 1 or v.shape[0] not in (1, n_runs):
+            raise SimulationError(f"gains[{name!r}] has shape {v.shape}: must be one number or "
+                                  f"({n_runs},), one per run")
+        cols.append(np.broadcast_to(v, (n_runs,)).astype(float))
+    table = np.column_stack(cols + [np.zeros(n_runs)] * (2 - len(cols)))
+    uniq, first = np.unique(table[:, :len(names)], axis=0, return_index=True)
+    order = np.argsort(first)                       # report the first bad run in run order
+    dt = settings[1]
+
+    def fail(exc, row, i):
+        values = dict(zip(names, (float(x) for x in row)))
+        label = (where(int(i), values) if where is not None else
+                 ", ".join(f"gains[{n!r}][{i}] = {values[n]!r}" for n in names if n in gains))
+        raise SimulationError(f"{label}: {exc}" if label else str(exc)) from None
+
+    controllers = []
+    for j in order:
+        try:
+            controllers.append(dataclasses.replace(
+                controller, **dict(zip(names, (float(x) for x in uniq[j])))))
+        except SimulationError as exc:
+            fail(exc, uniq[j], first[j])
+    # the controllers' spectral_radius(dt), one batched eigvals call per loop shape
+    loops = [c.discrete_loop(dt) for c in controllers]
+    rho = np.empty(len(loops))
+    for shape in {m.shape for m in loops}:
+        idx = [k for k, m in enumerate(loops) if m.shape == shape]
+        eig = np.linalg.eigvals(np.stack([loops[k] for k in idx]))
+        rho[idx] = np.max(np.abs(eig), axis=-1)
+    for k in np.flatnonzero(~(rho < 1.0)):
+        try:
+            check_settings(controllers[k], *settings)    # raises, with simulate's message
+        except SimulationError as exc:
+            fail(exc, uniq[order[k]], first[order[k]])
+    return np.ascontiguousarray(table)
+
+
+def _reference(target, t, wrap: bool):
+    ref, ref_vel = target.evaluate(t)
+    ref = np.array(ref, dtype=float)
+    ref_vel = np.array(ref_vel, dtype=float)
+    if ref.shape != (t.size, 3) or ref_vel.shape != (t.size, 3):
+        raise SimulationError(f"target.evaluate returned shapes {ref.shape}, {ref_vel.shape}; "
+                              f"expected ({t.size}, 3) each")
+    bad = ~(np.all(np.isfinite(ref), axis=1) & np.all(np.isfinite(ref_vel), axis=1))
+    if bad.any():
+        raise SimulationError(f"the target is not finite at t = {t[np.argmax(bad)]:g} s")
+    if not wrap:
+        ref[:, 2] = wrap_angle(ref[:, 2])   # literal Eq.48: atan2's principal value
+    return ref, ref_vel
+
+
+# ------------------------------------------------------------------------------------- engine
+def simulate_batch(robot: Robot, controller, initial_poses, targets, duration: float, dt: float,
+                   *, integrator: str = "exact", wheel_speed_limit: float | None = None,
+                   motor_time_constant: float | None = None, gains=None,
+                   store_every: int | None = None, rel_tol: float = DEFAULT_REL_TOL,
+                   abs_tol: float = DEFAULT_ABS_TOL, backend: str = "auto",
+                   threads: int | None = None) -> BatchResult:
+    """Simulate N closed loops of ``robot`` at once and return their metrics.
+
+    Run i is ``simulate(robot, controller_i, StaticTarget(targets[i]), initial_poses[i],
+    duration, dt, integrator=..., wheel_speed_limit=..., motor_time_constant=...)``, where
+    ``controller_i`` is ``controller`` with run i's entries of ``gains``.
+
+    Parameters
+    ----------
+    robot : Robot
+    controller : ExponentialController or PIController
+        The law, its heading wrap and anti-windup, and the gains of every run not in ``gains``.
+    initial_poses : (N, 3) or (3,)
+        x₀ = (x [m], y [m], θ [rad]) per run, or one pose for every run.
+    targets : (N, 3) or (3,), or a target object
+        Static target poses x* per run (or one for all), or one object with
+        ``evaluate(t) -> (pose (K, 3), velocity (K, 3))`` that every run follows (it may move).
+    duration, dt : float [s]
+    integrator, wheel_speed_limit, motor_time_constant
+        As for :func:`~omnikin.simulation.simulate.simulate`.
+    gains : mapping, optional
+        Per-run gains by the controller's field names: ``{"gain": λ}`` for the model-based
+        law, ``{"kp": k_p, "ki": k_i}`` (either or both) for P-I; each value one number or
+        (N,) numbers.  Every distinct value is validated like the controller (positive, finite,
+        spectral radius of the discrete loop < 1) before any step runs.
+    store_every : int, optional
+        Keep pose, error, wheel speeds and limit factor at samples 0, s, 2s, … (memory
+        N × K/s); by default no trajectory is kept (memory O(N)).
+    rel_tol, abs_tol : float
+        The settling band of :mod:`~omnikin.simulation.metrics`.
+    backend : ``"auto"``, ``"numba"`` or ``"numpy"``
+    threads : int, optional
+        Threads for the numba backend (default: the CPUs this process may use).
+
+    Raises
+    ------
+    SimulationError
+        Everything :func:`simulate` rejects, shapes that do not give N runs, unknown gain names
+        — before any step; a run whose pose stops being finite (naming the run and the step).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from omnikin import presets
+    >>> from omnikin.control import ExponentialController
+    >>> lam = np.array([0.5, 1.0, 2.0])
+    >>> res = simulate_batch(presets.four_mecanum(), ExponentialController(1.0), [0, 0, 0],
+    ...                      [1.0, 0.5, 0.3], duration=10.0, dt=0.01, gains={"gain": lam},
+    ...                      backend="numpy")
+    >>> res.settling_time          # faster with a larger lambda (2% band)
+    array([7.81, 3.9 , 1.94])
+    """
+    if not isinstance(robot, Robot):
+        raise SimulationError(f"robot = {robot!r}: must be an omnikin.Robot")
+    gain_names(controller)
+    duration, dt, limit = check_settings(controller, duration, dt, integrator, wheel_speed_limit)
+    lag = None if motor_time_constant is None else MotorLag(
+        _finite("motor_time_constant", motor_time_constant, positive=True), dt)
+    rel_tol = _finite("rel_tol", rel_tol)
+    abs_tol = _finite("abs_tol", abs_tol)
+    if rel_tol < 0 or abs_tol < 0:
+        raise SimulationError(f"rel_tol = {rel_tol!r}, abs_tol = {abs_tol!r}: must be >= 0")
+    if store_every is not None and (isinstance(store_every, bool)
+                                    or not isinstance(store_every, (int, np.integer))
+                                    or store_every < 1):
+        raise SimulationError(f"store_every = {store_every!r}: must be an integer >= 1 "
+                              f"(or None to keep no samples)")
+    if backend not in BACKENDS:
+        raise SimulationError(f"backend = {backend!r}: must be one of {', '.join(BACKENDS)}")
+    if threads is not None and (isinstance(threads, bool)
+                                or not isinstance(threads, (int, np.integer)) or threads < 1):
+        raise SimulationError(f"threads = {threads!r}: must be an integer >= 1")
+
+    t = time_grid(duration, dt)
+    k_steps, n = t.size, robot.n_wheels
+    wrap = controller.wrap_heading
+    x0 = _runs_of("initial_poses", initial_poses, (3,),
+                  "(N, 3) or (3,) finite numbers (x [m], y [m], theta [rad])")
+    target_obj = None
+    ref = ref_vel = np.zeros((1, 3))
+    if hasattr(targets, "evaluate"):
+        target_obj = targets
+        ref, ref_vel = _reference(targets, t, wrap)
+        moving = bool(np.any(ref != ref[0]) or np.any(ref_vel != 0.0))
+        tgt = ref[:1].copy()
+        if not moving:
+            ref = ref_vel = np.zeros((1, 3))
+    else:
+        moving = False
+        tgt = _runs_of("targets", targets, (3,),
+                       "(N, 3) or (3,) finite target poses, or a target object").copy()
+        if not wrap:
+            tgt[:, 2] = wrap_angle(tgt[:, 2])
+    gain_rows = {} if gains is None or not isinstance(gains, Mapping) else {
+        k: np.atleast_1d(np.asarray(v, dtype=object)) for k, v in gains.items()}
+    n_runs = _broadcast_runs({"initial_poses": x0, "targets": tgt,
+                              **{f"gains[{k!r}]": v for k, v in gain_rows.items() if v.ndim == 1}})
+    gain_table = _check_gains(controller, gains, n_runs,
+                              (duration, dt, integrator, wheel_speed_limit))
+    x0 = np.ascontiguousarray(np.broadcast_to(x0, (n_runs, 3)))
+    tgt = np.ascontiguousarray(np.broadcast_to(tgt, (n_runs, 3)))
+    # simulate's divergence guard: |e_xy| beyond 1000·(|e_xy(0)| + target span + 1 m)
+    span = float(np.max(np.ptp(ref[:, :2], axis=0))) if moving else 0.0
+    start = ref[0] if moving else tgt
+    offsets = np.broadcast_to(x0[:, :2] - start[..., :2], (n_runs, 2)).tolist()
+    div2 = np.array([(DIVERGENCE_FACTOR * (math.hypot(a, b) + span + 1.0)) ** 2
+                     for a, b in offsets])
+
+    every = 0 if store_every is None else int(store_every)
+    n_stored = 0 if every == 0 else -(-k_steps // every)
+    if n_runs * n_stored * (7 + n) > MAX_STORED_VALUES:
+        raise SimulationError(
+            f"store_every = {store_every}: {n_runs} runs x {n_stored} samples x {7 + n} values "
+            f"exceed {MAX_STORED_VALUES:.0e} numbers; store fewer samples (a larger "
+            f"store_every) or fewer runs")
+    store = (np.empty((n_runs, n_stored, 3)), np.empty((n_runs, n_stored, 3)),
+             np.empty((n_runs, n_stored, n)), np.empty((n_runs, n_stored)))
+
+    use = backend
+    if backend == "auto":
+        use = "numba" if numba_available() else "numpy"
+    elif backend == "numba" and not numba_available():
+        raise SimulationError("backend = 'numba': numba is not installed (pip install "
+                              "'omnikin[fast]'), or use backend='numpy'")
+    is_pi = isinstance(controller, PIController)
+    anti_windup = bool(getattr(controller, "anti_windup", False))
+    args = (x0, tgt, gain_table, div2, np.ascontiguousarray(ref), np.ascontiguousarray(ref_vel),
+            moving, is_pi, anti_windup, wrap, integrator == "exact",
+            math.inf if limit is None else limit, 0.0 if lag is None else lag.blend,
+            k_steps, dt, rel_tol, abs_tol, every)
+    out = np.empty((n_runs, _OUT_COLUMNS))
+    if use == "numba":
+        _run_numba(robot, args, out, store, threads)
+    else:
+        _run_numpy(robot, *args, out, *store)
+
+    _raise_failed(out, t, x0, tgt if not moving else ref)
+    e0 = out[:, 3:6]
+    last = out[:, 6:9]
+    ts = np.where(last < 0, t[0], np.where(last == k_steps - 1, np.inf, (last + 1.0) * dt))
+    moving_c = np.abs(e0) > abs_tol
+    crossing = out[:, 9:12] / np.where(moving_c, np.abs(e0), 1.0)
+    overshoot = np.max(np.where(moving_c, np.maximum(crossing, 0.0), 0.0), axis=1)
+    iae = out[:, 12] * (dt if k_steps > 1 else 0.0)
+    names = gain_names(controller)
+    stored = every > 0
+    return BatchResult(
+        final_error=_readonly(out[:, 0:3]),
+        settling_time=_readonly(np.max(ts, axis=1)),
+        settling_time_components=_readonly(ts),
+        overshoot=_readonly(overshoot),
+        iae=_readonly(iae),
+        peak_wheel_speed=_readonly(out[:, 13]),
+        gains={name: _readonly(gain_table[:, i]) for i, name in enumerate(names)},
+        initial_poses=_readonly(x0),
+        targets=None if moving else _readonly(tgt),
+        t=_readonly(t[::every]) if stored else None,
+        pose=_readonly(store[0]) if stored else None,
+        error=_readonly(store[1]) if stored else None,
+        wheel_speeds=_readonly(store[2]) if stored else None,
+        saturation=_readonly(store[3]) if stored else None,
+        duration=duration, dt=dt, n_steps=k_steps, integrator=integrator,
+        wheel_speed_limit=limit,
+        motor_time_constant=None if motor_time_constant is None else float(motor_time_constant),
+        rel_tol=rel_tol, abs_tol=abs_tol, backend=use,
+        robot=robot, controller=controller, target=target_obj)
+
+
+def _raise_failed(out, t, x0, start) -> None:
+    """simulate's run-time errors, for the first run that failed (in run order)."""
+    bad, far = out[:, 14], out[:, 15]
+    failed = (bad >= 0) | (far >= 0)
+    if not failed.any():
+        return
+    i = int(np.argmax(failed))
+    if far[i] >= 0 and (bad[i] < 0 or far[i] <= bad[i]):
+        k = int(far[i])
+        raise SimulationError(
+            f"run {i}: the closed loop diverged at t = {t[k]:g} s: the position error left "
+            f"{DIVERGENCE_FACTOR:g} x (initial error + target span + 1 m) (the discrete loop "
+            f"only contracts for small enough gain*dt and turn per step; with the exact "
+            f"integrator lambda*dt must stay below phi*cot(phi/2), phi the heading change per "
+            f"step): reduce the gains or dt")
+    k = int(bad[i])
+    raise SimulationError(f"run {i}: the simulation diverged at t = {t[k]:g} s (step {k}): "
+                          f"the pose is no longer finite")
+
+
+def _cpu_count() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+def _run_numba(robot, args, out, store, threads) -> None:
+    from concurrent.futures import ThreadPoolExecutor
+
+    from . import _kernels as kn
+
+    wheels = kn.wheel_table(robot.body_jacobian, robot.body_pseudo_inverse)
+    n_runs = args[0].shape[0]
+    blocks = kn.n_blocks(n_runs)
+    workers = max(1, min(threads or _cpu_count(), blocks))
+    edges = np.linspace(0, blocks, workers + 1).round().astype(int)
+
+    def part(i):
+        kn.run_blocks(wheels, *args, out, *store, int(edges[i]), int(edges[i + 1]))
+
+    kn.run_blocks(wheels, *args, out, *store, 0, 0)   # compile (or load) once, on this thread
+    if workers == 1:
+        part(0)
+        return
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        for f in [pool.submit(part, i) for i in range(workers)]:
+            f.result()
+
+
+def _run_numpy(robot, x0, tgt, gain_table, div2, ref_pose, ref_vel, moving, is_pi, anti_windup,
+               wrap, exact, limit, blend, n_steps, dt, rel_tol, abs_tol, store_every,
+               out, store_pose, store_err, store_u, store_sat) -> None:
+    """The kernels' loop, vectorised over the runs with numpy (same operations, same order)."""
+    gb = robot.body_jacobian
+    gp = robot.body_pseudo_inverse
+    n_runs, n = x0.shape[0], gb.shape[0]
+    x, y, th = (x0[:, c].copy() for c in range(3))
+    g1, g2 = gain_table[:, 0], gain_table[:, 1]
+    integral = np.zeros((3, n_runs))
+    ua = np.zeros((n, n_runs))
+    last = np.full((3, n_runs), -1.0)
+    over = np.full((3, n_runs), -np.inf)
+    acc = np.zeros(n_runs)
+    comp = np.zeros(n_runs)
+    peak = np.zeros(n_runs)
+    bad = np.full(n_runs, -1.0)
+    far = np.full(n_runs, -1.0)
+    e_init = band = sign = None
+    e = np.empty((3, n_runs))
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        for k in range(n_steps):
+            if moving:
+                tx, ty, tt = ref_pose[k]
+                rv = ref_vel[k]
+            else:
+                tx, ty, tt = tgt[:, 0], tgt[:, 1], tgt[:, 2]
+                rv = (0.0, 0.0, 0.0)
+            e[0] = x - tx
+            e[1] = y - ty
+            e[2] = th - tt
+            if wrap:
+                e[2] = wrap_angle(e[2])
+            far = np.where((e[0] * e[0] + e[1] * e[1] > div2) & (far < 0), float(k), far)
+            if k == 0:
+                e_init = e.copy()
+                band = np.maximum(rel_tol * np.abs(e_init), abs_tol)
+                sign = np.sign(e_init)
+            last = np.where(np.abs(e) > band, float(k), last)
+            over = np.maximum(over, -sign * e)
+            norm = np.sqrt((e[0] * e[0] + e[1] * e[1]) + e[2] * e[2])
+            tot = acc + norm
+            comp += np.where(np.abs(acc) >= norm, (acc - tot) + norm, (norm - tot) + acc)
+            acc = tot
+            v = [rv[c] - g1 * e[c] for c in range(3)]
+            if is_pi:
+                v = [v[c] + g2 * integral[c] for c in range(3)]
+            c, s = np.cos(th), np.sin(th)
+            b0 = c * v[0] + s * v[1]
+            b1 = -s * v[0] + c * v[1]
+            b2 = v[2]
+            u = (b0 * gb[:, 0:1] + b1 * gb[:, 1:2]) + b2 * gb[:, 2:3]      # (n, N)
+            pk = np.max(np.abs(u), axis=0)
+            sc = np.where(pk > limit, limit / pk, 1.0)
+            peak = np.maximum(peak, pk * sc)
+            u = u * sc
+            if blend > 0.0:
+                ua = ua + blend * (u - ua)
+                up = ua
+            else:
+                up = u
+            w0, w1, w2 = up[0] * gp[0, 0], up[0] * gp[1, 0], up[0] * gp[2, 0]
+            for i in range(1, n):
+                w0 = w0 + up[i] * gp[0, i]
+                w1 = w1 + up[i] * gp[1, i]
+                w2 = w2 + up[i] * gp[2, i]
+            if is_pi:
+                new = integral - dt * e
+                integral = np.where(anti_windup & (sc < 1.0), integral, new)
+            if store_every and k % store_every == 0:
+                ks = k // store_every
+                store_pose[:, ks] = np.column_stack([x, y, th])
+                store_err[:, ks] = e.T
+                store_u[:, ks] = u.T
+                store_sat[:, ks] = sc
+            phi = w2 * dt
+            vx, vy = w0 * dt, w1 * dt
+            if exact:       # plant._step_one: A = sin φ/φ, B = 2 sin²(φ/2)/φ, series near 0
+                small = np.abs(phi) < 1e-4
+                phs = np.where(small, 1.0, phi)
+                p2 = phi * phi
+                fa = np.where(small, (1.0 - p2 / 6.0) + p2 * p2 / 120.0, np.sin(phs) / phs)
+                sh = np.sin(0.5 * phs)
+                fb = np.where(small, (phi / 2.0 - phi * p2 / 24.0) + phi * p2 * p2 / 720.0,
+                              2.0 * (sh * sh) / phs)
+                vx, vy = fa * vx - fb * vy, fb * vx + fa * vy
+            x = x + (c * vx - s * vy)
+            y = y + (s * vx + c * vy)
+            th = th + phi
+            ok = np.isfinite(x) & np.isfinite(y) & np.isfinite(th)
+            bad = np.where(~ok & (bad < 0), float(k), bad)
+    out[:, 0:3] = e.T
+    out[:, 3:6] = e_init.T
+    out[:, 6:9] = last.T
+    out[:, 9:12] = over.T
+    out[:, 12] = acc + comp
+    out[:, 13] = peak
+    out[:, 14] = bad
+    out[:, 15] = far
