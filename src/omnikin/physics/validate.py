@@ -25,7 +25,7 @@ from ..errors import OmnikinWarning, SimulationError
 from ..geometry import integrate_body_twist, wrap_angle
 from ..kinematics.robot import Robot
 from ..simulation.result import SimulationResult
-from ..simulation.simulate import check_settings, time_grid
+from ..simulation.simulate import check_pose, check_settings, reference_samples, time_grid
 from .model import PhysicsModel, _body_twists
 
 __all__ = ["DEFAULT_SPEED", "twist_error", "default_twists", "TwistCase", "OpenLoopReport",
@@ -262,21 +262,9 @@ def closed_loop(model: PhysicsModel, controller, target, initial_pose, duration:
     if substeps < 1 or abs(ratio - substeps) > 1e-9 * max(1.0, ratio):
         raise SimulationError(f"dt = {dt!r} s: must be a whole multiple of the physics timestep "
                               f"{model.timestep:g} s")
-    x0 = np.asarray(initial_pose, dtype=float)
-    if x0.shape != (3,) or not np.all(np.isfinite(x0)):
-        raise SimulationError(f"initial_pose = {initial_pose!r}: must be 3 finite numbers "
-                              f"(x [m], y [m], theta [rad])")
+    x0 = check_pose(initial_pose)
     t = time_grid(duration, dt)
-    ref, ref_vel = target.evaluate(t)
-    ref = np.array(ref, dtype=float)
-    ref_vel = np.asarray(ref_vel, dtype=float)
-    if ref.shape != (t.size, 3) or ref_vel.shape != (t.size, 3):
-        raise SimulationError(f"target.evaluate returned shapes {ref.shape}, {ref_vel.shape}; "
-                              f"expected ({t.size}, 3) each")
-    if not (np.all(np.isfinite(ref)) and np.all(np.isfinite(ref_vel))):
-        raise SimulationError("the target is not finite on the time grid")
-    if not controller.wrap_heading:
-        ref[:, 2] = wrap_angle(ref[:, 2])
+    ref, ref_vel = reference_samples(target, t, controller.wrap_heading)
     n = kin.n_wheels
     peak = 0.0
     pose = np.empty((t.size, 3))

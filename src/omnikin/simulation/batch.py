@@ -32,7 +32,8 @@ from ..geometry import wrap_angle
 from ..kinematics.robot import Robot
 from .metrics import DEFAULT_ABS_TOL, DEFAULT_REL_TOL
 from .plant import MotorLag
-from .simulate import DIVERGENCE_FACTOR, _finite, check_settings, time_grid
+from .simulate import (DIVERGENCE_FACTOR, _finite, check_settings, reference_samples,
+                       time_grid)
 
 __all__ = ["simulate_batch", "BatchResult", "BACKENDS", "gain_names", "numba_available",
            "MAX_STORED_VALUES"]
@@ -282,21 +283,6 @@ def _check_gains(controller, gains, n_runs: int, settings: tuple, where=None) ->
     return np.ascontiguousarray(table)
 
 
-def _reference(target, t, wrap: bool):
-    ref, ref_vel = target.evaluate(t)
-    ref = np.array(ref, dtype=float)
-    ref_vel = np.array(ref_vel, dtype=float)
-    if ref.shape != (t.size, 3) or ref_vel.shape != (t.size, 3):
-        raise SimulationError(f"target.evaluate returned shapes {ref.shape}, {ref_vel.shape}; "
-                              f"expected ({t.size}, 3) each")
-    bad = ~(np.all(np.isfinite(ref), axis=1) & np.all(np.isfinite(ref_vel), axis=1))
-    if bad.any():
-        raise SimulationError(f"the target is not finite at t = {t[np.argmax(bad)]:g} s")
-    if not wrap:
-        ref[:, 2] = wrap_angle(ref[:, 2])   # literal Eq.48: atan2's principal value
-    return ref, ref_vel
-
-
 # ------------------------------------------------------------------------------------- engine
 def simulate_batch(robot: Robot, controller, initial_poses, targets, duration: float, dt: float,
                    *, integrator: str = "exact", wheel_speed_limit: float | None = None,
@@ -385,7 +371,7 @@ def simulate_batch(robot: Robot, controller, initial_poses, targets, duration: f
     ref = ref_vel = np.zeros((1, 3))
     if hasattr(targets, "evaluate"):
         target_obj = targets
-        ref, ref_vel = _reference(targets, t, wrap)
+        ref, ref_vel = reference_samples(targets, t, wrap)
         moving = bool(np.any(ref != ref[0]) or np.any(ref_vel != 0.0))
         tgt = ref[:1].copy()
         if not moving:

@@ -14,7 +14,8 @@ from ..control.limits import saturation_scale
 from .plant import INTEGRATORS, MotorLag, _step_one
 from .result import SimulationResult
 
-__all__ = ["simulate", "time_grid", "MAX_STEPS", "check_settings"]
+__all__ = ["simulate", "time_grid", "MAX_STEPS", "check_settings", "check_pose",
+           "reference_samples"]
 
 #: The most samples one run may have (guards against a dt typo: 1e-9 s over an hour).
 MAX_STEPS = 10_000_000
@@ -68,6 +69,32 @@ def check_settings(controller, duration, dt, integrator, wheel_speed_limit):
     return duration, dt, limit
 
 
+def check_pose(initial_pose) -> np.ndarray:
+    """The initial pose as a finite (3,) array, or a :class:`SimulationError`."""
+    x0 = np.asarray(initial_pose, dtype=float)
+    if x0.shape != (3,) or not np.all(np.isfinite(x0)):
+        raise SimulationError(f"initial_pose = {initial_pose!r}: must be 3 finite numbers "
+                              f"(x [m], y [m], theta [rad])")
+    return x0
+
+
+def reference_samples(target, t: np.ndarray, wrap_heading: bool):
+    """x*(t_k), ẋ*(t_k) on the grid, checked (shape, finite).  With ``wrap_heading=False`` the
+    heading is atan2's principal value, as Eq.48 literally gives it."""
+    ref, ref_vel = target.evaluate(t)
+    ref = np.array(ref, dtype=float)
+    ref_vel = np.array(ref_vel, dtype=float)
+    if ref.shape != (t.size, 3) or ref_vel.shape != (t.size, 3):
+        raise SimulationError(f"target.evaluate returned shapes {ref.shape}, {ref_vel.shape}; "
+                              f"expected ({t.size}, 3) each")
+    bad = ~(np.all(np.isfinite(ref), axis=1) & np.all(np.isfinite(ref_vel), axis=1))
+    if bad.any():
+        raise SimulationError(f"the target is not finite at t = {t[np.argmax(bad)]:g} s")
+    if not wrap_heading:
+        ref[:, 2] = wrap_angle(ref[:, 2])   # literal Eq.48: atan2's principal value
+    return ref, ref_vel
+
+
 def simulate(robot: Robot, controller, target, initial_pose, duration: float, dt: float, *,
              integrator: str = "exact", wheel_speed_limit: float | None = None,
              motor_time_constant: float | None = None, progress=None) -> SimulationResult:
@@ -104,25 +131,12 @@ def simulate(robot: Robot, controller, target, initial_pose, duration: float, dt
     if not isinstance(robot, Robot):
         raise SimulationError(f"robot = {robot!r}: must be an omnikin.Robot")
     duration, dt, limit = check_settings(controller, duration, dt, integrator, wheel_speed_limit)
-    x0 = np.asarray(initial_pose, dtype=float)
-    if x0.shape != (3,) or not np.all(np.isfinite(x0)):
-        raise SimulationError(f"initial_pose = {initial_pose!r}: must be 3 finite numbers "
-                              f"(x [m], y [m], theta [rad])")
+    x0 = check_pose(initial_pose)
     lag = None if motor_time_constant is None else MotorLag(
         _finite("motor_time_constant", motor_time_constant, positive=True), dt)
 
     t = time_grid(duration, dt)
-    ref, ref_vel = target.evaluate(t)
-    ref = np.array(ref, dtype=float)
-    ref_vel = np.asarray(ref_vel, dtype=float)
-    if ref.shape != (t.size, 3) or ref_vel.shape != (t.size, 3):
-        raise SimulationError(f"target.evaluate returned shapes {ref.shape}, {ref_vel.shape}; "
-                              f"expected ({t.size}, 3) each")
-    bad = ~(np.all(np.isfinite(ref), axis=1) & np.all(np.isfinite(ref_vel), axis=1))
-    if bad.any():
-        raise SimulationError(f"the target is not finite at t = {t[np.argmax(bad)]:g} s")
-    if not controller.wrap_heading:
-        ref[:, 2] = wrap_angle(ref[:, 2])   # literal Eq.48: atan2's principal value
+    ref, ref_vel = reference_samples(target, t, controller.wrap_heading)
 
     k_steps, n = t.size, robot.n_wheels
     pose = np.empty((k_steps, 3))
