@@ -191,7 +191,10 @@ def test_residual_is_independent_of_heading_and_orthogonal_to_range(robot, theta
     rng = np.random.default_rng(0)
     u = rng.normal(size=robot.n_wheels)
     res = robot.residual(u)
-    _rel_close(robot.inverse_jacobian(theta).T @ res, np.zeros(3), rel=1e-11)
+    g = robot.inverse_jacobian(theta)
+    # rounding in the residual is ~eps·cond(G)·‖u‖, and Gᵀ multiplies it by up to ‖G‖
+    _rel_close(g.T @ res, np.zeros(3), rel=1e-11,
+               scale=float(np.linalg.norm(g, 2) * np.linalg.norm(u)))
 
 
 @given(robots(), st.lists(headings(), min_size=1, max_size=6), st.data())

@@ -1,7 +1,10 @@
 """Reading data files safely and writing results atomically.
 
 * :func:`read_yaml` — size-limited, UTF-8 only, safe YAML (no object-building tags) that also
-  refuses aliases (no alias bombs), duplicate keys and deep nesting.  A file is data.
+  refuses aliases (no alias bombs), duplicate keys, deep nesting and more than
+  :data:`MAX_NODES` values; numbers are read as in YAML 1.2.  A file is data.  libyaml scans
+  the text when PyYAML has it (the checks are the same without it), so refusing any file within
+  the size limit takes well under a second (docs/hardening.md).
 * :func:`atomic_write_text`, :func:`atomic_write_bytes`, :func:`atomic_path` — write to a temporary
   name in the destination folder, flush and fsync, then ``os.replace`` it into place, so an existing
   result is never left half-written, even when the process is killed mid-write.
@@ -11,20 +14,32 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
 import tempfile
 from pathlib import Path
 
 import yaml
+from yaml.composer import Composer
+from yaml.constructor import SafeConstructor
+from yaml.resolver import Resolver
+
+try:
+    from yaml.cyaml import CParser as _CParser
+except ImportError:  # pragma: no cover - PyYAML without libyaml
+    _CParser = None
 
 from .errors import ConfigError
 
-__all__ = ["MAX_FILE_BYTES", "MAX_NESTING", "read_yaml", "parse_yaml", "atomic_write_text",
-           "atomic_write_bytes", "atomic_path"]
+__all__ = ["MAX_FILE_BYTES", "MAX_NESTING", "MAX_NODES", "read_yaml", "parse_yaml",
+           "atomic_write_text", "atomic_write_bytes", "atomic_path"]
 
 #: Robot and scenario files larger than this are refused before parsing.
 MAX_FILE_BYTES = 1_000_000
 #: Deepest nesting of mappings/lists accepted in a file.
 MAX_NESTING = 32
+#: Most values (scalars, lists and mappings, keys included) accepted in a file: a robot of 64
+#: wheels has about a thousand.  Bounds the time and memory of parsing whatever the file holds.
+MAX_NODES = 20_000
 
 
 #: Explicit tags a data file may carry: the plain YAML types, nothing that builds objects.
@@ -32,13 +47,34 @@ ALLOWED_TAGS = frozenset(f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float
                                                              "null", "seq", "map"))
 
 
-class _StrictLoader(yaml.SafeLoader):
-    """SafeLoader without aliases, explicit object tags, timestamps, duplicate keys or deep
-    nesting."""
+#: Numbers as YAML 1.2 reads them: decimal integers, and decimals with a dot or an exponent
+#: (``1e-3`` is a float, PyYAML's YAML 1.1 default reads it as a string).  The YAML 1.1 forms
+#: that silently change a value — octal ``017`` (= 15), sexagesimal ``1:30`` (= 90) — are left as
+#: strings, so that they are refused as "must be a number" instead of misread.
+_INT = re.compile(r"^[-+]?(?:0|[1-9][0-9_]*)$")
+_FLOAT = re.compile(r"^(?:[-+]?(?:\.[0-9][0-9_]*|[0-9][0-9_]*\.[0-9_]*|[0-9][0-9_]*(?=[eE]))"
+                    r"(?:[eE][-+]?[0-9]+)?|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$")
+_NUMBER_TAGS = ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float", "tag:yaml.org,2002:timestamp")
 
-    def __init__(self, stream):
-        super().__init__(stream)
+
+def _implicit_resolvers() -> dict:
+    table = {k: [(tag, rx) for tag, rx in v if tag not in _NUMBER_TAGS]
+             for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+    for first in "-+0123456789":
+        table.setdefault(first, []).extend([("tag:yaml.org,2002:int", _INT),
+                                            ("tag:yaml.org,2002:float", _FLOAT)])
+    table.setdefault(".", []).append(("tag:yaml.org,2002:float", _FLOAT))
+    return {k: v for k, v in table.items() if v}
+
+
+class _Strict:
+    """The checks shared by the strict loaders: no aliases, no explicit object tags, no
+    timestamps, no duplicate keys, at most :data:`MAX_NESTING` levels and :data:`MAX_NODES`
+    values."""
+
+    def _start(self) -> None:
         self._depth = 0
+        self._nodes = 0
 
     def compose_node(self, parent, index):
         if self.check_event(yaml.AliasEvent):
@@ -50,11 +86,16 @@ class _StrictLoader(yaml.SafeLoader):
         tag = getattr(event, "tag", None)
         if tag not in (None, "!") and tag not in ALLOWED_TAGS:
             raise yaml.MarkedYAMLError(
-                None, None, f"the tag {tag!r} is not accepted: files are plain data", event.start_mark)
+                None, None, f"the tag {tag!r} is not accepted: files are plain data",
+                event.start_mark)
+        self._nodes += 1
+        if self._nodes > MAX_NODES:
+            raise yaml.MarkedYAMLError(
+                None, None, f"more than {MAX_NODES} values (list entries, keys and values); a "
+                            f"robot or scenario file needs far fewer", event.start_mark)
         self._depth += 1
         try:
             if self._depth > MAX_NESTING:
-                event = self.peek_event()
                 raise yaml.MarkedYAMLError(
                     None, None, f"nesting deeper than {MAX_NESTING} levels", event.start_mark)
             return super().compose_node(parent, index)
@@ -62,10 +103,8 @@ class _StrictLoader(yaml.SafeLoader):
             self._depth -= 1
 
     # dates stay strings: a timestamp is never a valid value here, and "must be a number" beats
-    # a datetime object in an error message
-    yaml_implicit_resolvers = {
-        k: [(tag, rx) for tag, rx in v if tag != "tag:yaml.org,2002:timestamp"]
-        for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+    # a datetime object in an error message; numbers as in YAML 1.2 (see _FLOAT)
+    yaml_implicit_resolvers = _implicit_resolvers()
 
     def construct_mapping(self, node, deep=False):
         if isinstance(node, yaml.MappingNode):
@@ -85,19 +124,48 @@ class _StrictLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
+class _StrictLoader(_Strict, yaml.SafeLoader):
+    """The pure-Python strict loader (used when PyYAML is built without libyaml)."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._start()
+
+
+if _CParser is not None:
+    class _StrictCLoader(_Strict, Composer, _CParser, SafeConstructor, Resolver):
+        """The same checks on libyaml's events (30-200 times faster than the pure-Python
+        scanner): the nodes are still composed here, one event at a time."""
+
+        def __init__(self, stream):
+            _CParser.__init__(self, stream)
+            SafeConstructor.__init__(self)
+            Resolver.__init__(self)
+            Composer.__init__(self)
+            self._start()
+else:  # pragma: no cover - PyYAML without libyaml
+    _StrictCLoader = _StrictLoader
+
+
 def parse_yaml(text: str, source: str = "<string>"):
     """Parse YAML text with the strict safe loader; errors name ``source`` and the line."""
     try:
-        return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 - _StrictLoader is a SafeLoader
+        return yaml.load(text, Loader=_StrictCLoader)  # noqa: S506 - a SafeConstructor
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
         what = " ".join(str(p) for p in (exc.context, exc.problem) if p)
         raise ConfigError(f"{source}: {where}{what}") from None
+    except yaml.reader.ReaderError as exc:     # characters YAML does not allow (NUL, ESC, ...)
+        char = exc.character if isinstance(exc.character, int) else ord(exc.character[:1] or " ")
+        raise ConfigError(f"{source}: character #x{char:04x} at offset {exc.position} is not "
+                          f"accepted: {exc.reason}") from None
     except yaml.YAMLError as exc:
         raise ConfigError(f"{source}: not valid YAML: {' '.join(str(exc).split())}") from None
     except RecursionError:
         raise ConfigError(f"{source}: nesting too deep") from None
+    except UnicodeError:   # lone surrogates in a str given to parse_yaml directly
+        raise ConfigError(f"{source}: not valid Unicode text") from None
 
 
 def read_yaml(path, *, max_bytes: int = MAX_FILE_BYTES):

@@ -93,7 +93,7 @@ def scenario_from_mapping(data, source: str = "<scenario>", base_dir: Path | Non
                                   "dt"), optional=_KEYS)
     raw_robot = m["robot"]
     if isinstance(raw_robot, str):
-        path = Path(raw_robot)
+        path = Path((f / "robot").string(raw_robot))
         if not path.is_absolute():
             path = (base_dir or Path(".")) / path
         try:
@@ -121,15 +121,14 @@ def scenario_from_mapping(data, source: str = "<scenario>", base_dir: Path | Non
     scenario = Scenario(robot=robot, controller=controller, target=target, initial_pose=pose,
                         duration=duration, dt=dt, integrator=integrator, wheel_speed_limit=limit,
                         motor_time_constant=tau, name=name)
-    from .simulation.simulate import check_settings, time_grid
+    from .simulation.simulate import MAX_STEPS, check_settings, time_grid
 
     try:
         check_settings(controller, duration, dt, integrator, limit)
     except SimulationError as exc:
-        # the fields are valid one by one here: what is left is the gain-vs-dt stability check
-        # (name the controller) or too many steps (name dt)
-        stable = controller.spectral_radius(dt) < 1.0
-        raise (f / ("dt" if stable else "controller")).fail(str(exc)) from None
+        # the fields are valid one by one here: what is left is too many steps (name dt) or the
+        # gain-vs-dt stability check (name the controller)
+        raise (f / ("dt" if duration / dt > MAX_STEPS else "controller")).fail(str(exc)) from None
     try:   # a target undefined somewhere in the run (1/(t - 0.5)) is refused here, not mid-run
         target.evaluate(time_grid(duration, dt))
     except SimulationError as exc:

@@ -45,7 +45,10 @@ class Field:
         allowed = set(required) | set(optional)
         for key in value:
             if not isinstance(key, str) or key not in allowed:
-                raise (self / str(key)).fail(
+                # a key is shown as written only if it is short printable text (no escapes)
+                shown = key if isinstance(key, str) and key.isprintable() and len(key) <= 60 \
+                    else _show(key)
+                raise (self / shown).fail(
                     f"unknown key; expected one of: {', '.join(sorted(allowed))}")
         for key in required:
             if key not in value:
@@ -90,6 +93,8 @@ class Field:
             raise self.error(value, "must be a string")
         if len(value) > max_len:
             raise self.fail(f"string of {len(value)} characters; at most {max_len} are accepted")
+        if not value.isprintable():     # terminal escapes, newlines, lone surrogates
+            raise self.error(value, "must be printable text (no control characters)")
         if choices is not None and value not in choices:
             raise self.error(value, f"must be one of: {', '.join(choices)}")
         return value

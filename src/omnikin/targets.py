@@ -60,7 +60,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from .errors import ConfigError, ExpressionError, SimulationError
-from .expressions import Expression, parse_expression
+from .expressions import MAX_LITERAL, Expression, parse_expression
 from .schema import Field
 
 __all__ = [
@@ -91,6 +91,7 @@ PRINTED_DENOMINATOR_FLOOR = 1e-3
 _TURN_TOLERANCE = 0.1   # rad: |wrapped Δatan2 − trapezoid ∫θ̇*| on an accepted interval
 _MAX_TURN = 1.0         # rad: largest |θ̇*|·h at the ends of an accepted interval
 _BLOCK = 1024           # base steps added at a time (8 s)
+_MAX_PENDING = 16384    # unresolved intervals bisected at once; more: the heading is undefined
 _TWO_PI = 2.0 * math.pi
 
 #: Eq.51–52: x*(t), y*(t) of the three moving targets (t in seconds; the period is 1 s).
@@ -281,6 +282,14 @@ class _TangentHeading:
                     wb = np.concatenate([wm[~left], wb[~right]])
                     oka = np.concatenate([oka[~left], okm[~right]])
                     okb = np.concatenate([okm[~left], okb[~right]])
+                    # An interval that starts at an undefined point is never accepted, nor is the
+                    # one that ends there, to its left: the stop lies left of it, so drop it (else
+                    # a trajectory that stops doubles the pending intervals at every bisection).
+                    if not oka.all():
+                        ta, tb, pa, pb, wa, wb, oka, okb = (
+                            v[oka] for v in (ta, tb, pa, pb, wa, wb, oka, okb))
+                    if ta.size > _MAX_PENDING:      # unresolvable here: the heading stops
+                        break
                 if ta.size:
                     stop = float(ta.min())
             all_tau = np.concatenate([tau] + extra_tau)
@@ -645,6 +654,7 @@ def target_from_mapping(data, field: Field) -> Target:
             f = field / key
             value = m[key]
             if isinstance(value, (int, float)) and not isinstance(value, bool):
+                f.number(value, limit=MAX_LITERAL)      # inf, nan: "must be a finite number"
                 text = repr(value)
             elif isinstance(value, str):
                 text = value

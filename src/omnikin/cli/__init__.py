@@ -59,8 +59,15 @@ def cli(debug: bool) -> None:
     """omnikin: kinematics, control and simulation of omni/mecanum robots."""
 
 
+def _one_line(text) -> str:
+    """``text`` on one line, whitespace collapsed, control characters escaped (``\\x1b``)."""
+    flat = " ".join(str(text).split())
+    return flat if flat.isprintable() else "".join(
+        c if c.isprintable() else repr(c)[1:-1] for c in flat)
+
+
 def _one_line_warning(message, category, filename, lineno, file=None, line=None):
-    click.echo(f"omnikin: warning: {' '.join(str(message).split())}", err=True)
+    click.echo(f"omnikin: warning: {_one_line(message)}", err=True)
 
 
 def main(argv=None) -> int:
@@ -80,15 +87,21 @@ def main(argv=None) -> int:
     except click.UsageError as exc:
         hint = f" (see 'omnikin {exc.ctx.command_path.split(' ', 1)[-1]} --help')" if (
             exc.ctx is not None and " " in exc.ctx.command_path) else " (see 'omnikin --help')"
-        click.echo(f"omnikin: error: {' '.join(exc.format_message().split())}{hint}", err=True)
+        click.echo(f"omnikin: error: {_one_line(exc.format_message())}{hint}", err=True)
         return 2
     except click.ClickException as exc:
-        click.echo(f"omnikin: error: {' '.join(exc.format_message().split())}", err=True)
+        click.echo(f"omnikin: error: {_one_line(exc.format_message())}", err=True)
         return 2
     except OmnikinError as exc:
         if debug:
             raise
-        click.echo(f"omnikin: error: {' '.join(str(exc).split())}", err=True)
+        click.echo(f"omnikin: error: {_one_line(exc)}", err=True)
+        return 2
+    except OSError as exc:      # the system refused a read or a write (disk full, permissions)
+        if debug:
+            raise
+        where = f"{exc.filename}: " if exc.filename else ""
+        click.echo(f"omnikin: error: {_one_line(where + (exc.strerror or str(exc)))}", err=True)
         return 2
     except KeyboardInterrupt:
         click.echo("omnikin: interrupted", err=True)
@@ -96,7 +109,9 @@ def main(argv=None) -> int:
     except Exception as exc:  # noqa: BLE001 - the CLI's last line of defence
         if debug:
             raise
-        click.echo(f"omnikin: internal error: {type(exc).__name__}: {exc} "
+        text = _one_line(exc)
+        text = text if len(text) <= 200 else text[:197] + "..."
+        click.echo(f"omnikin: internal error: {type(exc).__name__}: {text} "
                    f"(rerun with --debug for the traceback)", err=True)
         return 1
     return 0

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from ._common import use_agg_backend
+from ._common import check_output_dir, use_agg_backend
 
 
 @click.command()
@@ -22,6 +22,7 @@ def animate(scenario_file: str, out_file: str, fps: int, max_frames: int) -> Non
     from ..scenario import load_scenario
 
     scenario = load_scenario(scenario_file)
+    check_output_dir(out_file, file=True)
     result = scenario.run()
     animate_result(result, out_file, fps=fps, max_frames=max_frames, title=scenario.name)
     click.echo(f"wrote {out_file}")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -11,10 +12,12 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..simulation.result import csv_header
-from ._common import use_agg_backend
+from ._common import check_output_dir, use_agg_backend
 
 #: CSV files larger than this are refused (a simulation of 10⁶ samples × 8 wheels is ~300 MB).
 MAX_CSV_BYTES = 500_000_000
+#: Longest header line read (a robot of 10 000 wheels has a header of about 70 000 characters).
+MAX_HEADER_CHARS = 100_000
 
 
 @dataclass(frozen=True)
@@ -34,12 +37,17 @@ def read_result_csv(path) -> _Loaded:
         if size > MAX_CSV_BYTES:
             raise ConfigError(f"{p}: file is {size} bytes; the limit is {MAX_CSV_BYTES}")
         with p.open("r", encoding="utf-8") as fh:
-            header = fh.readline().strip().split(",")
+            first = fh.readline(MAX_HEADER_CHARS + 1)
+            header = first.strip().split(",")
             n = len(header) - 10
-            if n < 3 or header != csv_header(n):
+            if len(first) > MAX_HEADER_CHARS or n < 3 or header != csv_header(n):
                 raise ConfigError(f"{p}: header is not an omnikin result header "
                                   f"(t,x,y,theta,x_ref,...,u_1,...,u_n)")
-            data = np.loadtxt(fh, delimiter=",", ndmin=2)
+            with warnings.catch_warnings():     # "input contained no data": said below
+                warnings.simplefilter("ignore")
+                data = np.loadtxt(fh, delimiter=",", ndmin=2)
+    except ConfigError:
+        raise
     except OSError as exc:
         raise ConfigError(f"{p}: cannot read: {exc.strerror or exc}") from None
     except UnicodeDecodeError:
@@ -69,6 +77,7 @@ def plot(result_csv: str, out_file: str, title: str | None) -> None:
     from ..plotting import plot_result
 
     loaded = read_result_csv(result_csv)
+    check_output_dir(out_file, file=True)
     axes = plot_result(loaded, title=title or Path(result_csv).stem)
     with atomic_path(out_file) as tmp:
         axes[0].figure.savefig(tmp, dpi=100)

@@ -6,7 +6,7 @@ import time
 
 import click
 
-from ._common import use_agg_backend
+from ._common import check_output_dir, use_agg_backend
 
 
 @click.command()
@@ -14,6 +14,7 @@ from ._common import use_agg_backend
               show_default=True, help="Folder for fig07.png … fig12.png, report.md, report.json.")
 def reproduce(out_dir: str) -> None:
     """Run the paper's six experiments with both schemes; write figures and the report."""
+    check_output_dir(out_dir)
     use_agg_backend()
     from ..reproduction import EXPERIMENTS, reproduce as run
 

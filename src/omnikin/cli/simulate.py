@@ -9,7 +9,7 @@ import click
 
 from ..scenario import load_scenario
 from ..simulation.simulate import time_grid
-from ._common import output_path, progress_bar, write_json
+from ._common import check_output_dir, output_path, progress_bar, write_json
 
 
 def describe(scenario) -> dict:
@@ -46,6 +46,7 @@ def simulate(scenario_file: str, out_dir: str, rel_tol: float, abs_tol: float) -
     stem = Path(scenario_file).stem
     csv_path = output_path(out_dir, f"{stem}.csv")
     json_path = output_path(out_dir, f"{stem}.metrics.json")
+    check_output_dir(out_dir)
     steps = time_grid(scenario.duration, scenario.dt).size
     with progress_bar(f"simulating {stem}", steps) as progress:
         result = scenario.run(progress=progress)
