@@ -3,7 +3,8 @@ of the hypothesis examples run.
 
 Profiles (choose with the environment variable ``HYPOTHESIS_PROFILE``):
 
-* ``ci`` (default) — 400 examples per property, no deadline: the kinematics and simulator
+* ``ci`` (default) — 400 examples per property, no deadline, derandomised (the same examples on
+  every run, so CI is reproducible; explore with ``fuzz``): the kinematics and simulator
   properties run well over 10⁴ examples in total and the whole suite stays within a few minutes.
   (A test with its own ``@settings(max_examples=...)`` keeps its number.)
 * ``fuzz`` — 5000 examples per property, for a long local or nightly run
@@ -32,6 +33,7 @@ if _TESTS not in sys.path:
     sys.path.insert(0, _TESTS)
 
 settings.register_profile("ci", max_examples=400, deadline=None, print_blob=True,
+                          derandomize=True, database=None,
                           suppress_health_check=[HealthCheck.too_slow])
 settings.register_profile("fuzz", max_examples=5000, deadline=None, print_blob=True,
                           suppress_health_check=[HealthCheck.too_slow])

@@ -199,8 +199,18 @@ def test_pi_discrete_loop_is_the_euler_step_of_the_second_order_loop(kp, ki, dt)
     """(e, J) ↦ (e + dt(−k_p e − k_i J), J + dt·e): characteristic z² − (2 − k_p dt)z +
     (1 − k_p dt + k_i dt²), so the spectral radius is the largest root's magnitude."""
     c = PIController(kp, ki)
-    roots = np.roots([1.0, -(2.0 - kp * dt), 1.0 - kp * dt + ki * dt * dt])
-    assert c.spectral_radius(dt) == pytest.approx(float(np.max(np.abs(roots))), rel=1e-9)
+    b, q = 2.0 - kp * dt, 1.0 - kp * dt + ki * dt * dt
+    roots = np.roots([1.0, -b, q])
+    # np.roots is off by ~√eps at a double root (critical damping, e.g. kp = ki = 4): there the
+    # exact answer is |b|/2
+    disc = b * b - 4.0 * q
+    tol = 1e-9 if abs(disc) > 1e-6 else 1e-7
+    assert c.spectral_radius(dt) == pytest.approx(float(np.max(np.abs(roots))), rel=tol)
+
+
+def test_pi_spectral_radius_is_exact_at_critical_damping():
+    # kp² = 4ki: a double root z = 1 − kp·dt/2 (a Jordan block; eigvals would be off by ~1e-8)
+    assert PIController(4.0, 4.0).spectral_radius(0.015625) == 0.96875
 
 
 @pytest.mark.parametrize("kp, dt", [(0.8, 0.01), (150.0, 0.01)], ids=["paper", "overshooting-step"])

@@ -66,7 +66,17 @@ class _Law:
     def spectral_radius(self, dt: float) -> float:
         """Largest |eigenvalue| of the discrete closed loop per axis with step ``dt`` (ideal plant,
         no saturation).  The loop converges only if it is < 1."""
-        return float(np.max(np.abs(np.linalg.eigvals(self.discrete_loop(dt)))))
+        m = self.discrete_loop(dt)
+        if m.shape == (1, 1):
+            return float(abs(m[0, 0]))
+        # 2×2: roots of z² − tr·z + det, in closed form — exact at a double root, where a
+        # numerical eigensolver is off by ~√eps (the Jordan block of critical damping)
+        tr, det = float(m[0, 0] + m[1, 1]), float(m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0])
+        disc = tr * tr - 4.0 * det
+        if disc < 0.0:
+            return math.sqrt(det)
+        root = math.sqrt(disc)
+        return max(abs(tr + root), abs(tr - root)) / 2.0
 
 
 @dataclass(frozen=True)
