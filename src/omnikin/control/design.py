@@ -19,21 +19,12 @@ import math
 
 import numpy as np
 
+from .._checks import positive_number as _positive
 from ..errors import SimulationError
 from .laws import ExponentialController, PIController
 
 __all__ = ["exponential_for_settling_time", "pi_for_damping", "lqr_exponential", "lqr_pi",
            "error_model"]
-
-
-def _positive(name: str, value) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise SimulationError(f"{name} = {value!r}: must be a number") from None
-    if isinstance(value, (bool, str, bytes)) or not (math.isfinite(v) and v > 0):
-        raise SimulationError(f"{name} = {value!r}: must be a finite number > 0")
-    return v
 
 
 def exponential_for_settling_time(settling_time: float, tolerance: float = 0.02,

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._checks import positive_number as _gain
 from ..errors import SimulationError
 from ..geometry import wrap_angle
 
@@ -28,19 +29,6 @@ def tracking_error(pose, reference, wrap_heading: bool = True) -> np.ndarray:
     if wrap_heading:
         e[..., 2] = wrap_angle(e[..., 2])
     return e
-
-
-def _gain(name: str, value, *, allow_zero: bool = False) -> float:
-    if isinstance(value, (str, bytes)):   # float("0.8") would parse: a gain is a number, not text
-        raise SimulationError(f"{name} = {value!r}: must be a number")
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise SimulationError(f"{name} = {value!r}: must be a number") from None
-    if isinstance(value, bool) or not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
-        raise SimulationError(f"{name} = {value!r}: must be a finite number "
-                              f"{'>= 0' if allow_zero else '> 0'}")
-    return v
 
 
 class _Law:

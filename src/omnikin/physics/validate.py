@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._checks import positive_number as _positive
 from ..control.laws import tracking_error
 from ..control.limits import saturation_scale
 from ..errors import OmnikinWarning, SimulationError
@@ -128,16 +129,6 @@ class OpenLoopReport:
             "max_error": float(self.max_error),
             "real_time_factor": float(self.real_time_factor),
         }
-
-
-def _positive(name, value) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise SimulationError(f"{name} = {value!r}: must be a number") from None
-    if isinstance(value, bool) or not math.isfinite(v) or v <= 0:
-        raise SimulationError(f"{name} = {value!r}: must be a finite number > 0")
-    return v
 
 
 def _kinematics(pm: PhysicsModel, kinematics) -> Robot:
