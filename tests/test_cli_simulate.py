@@ -65,7 +65,7 @@ def test_metrics_json_uses_the_settling_band_options(tmp_path, capsys):
                  "--abs-tol", "1e-12"]) == 0
     doc = _strict_json((tmp_path / "fig07_three_omni_static_model.metrics.json").read_text())
     assert doc["metrics"]["settling_time"] is None
-    assert "settling time inf s" in capsys.readouterr().out
+    assert "settling time not within the run" in capsys.readouterr().out
 
 
 def test_the_same_run_through_the_library(tmp_path):

@@ -53,7 +53,9 @@ def simulate(scenario_file: str, out_dir: str, rel_tol: float, abs_tol: float) -
     metrics = result.metrics(rel_tol=rel_tol, abs_tol=abs_tol)
     result.to_csv(csv_path)
     write_json(json_path, {"scenario": describe(scenario), "metrics": metrics.to_dict()})
-    click.echo(f"{stem}: {steps} steps; settling time {metrics.settling_time:.4g} s "
+    settle = (f"{metrics.settling_time:.4g} s" if math.isfinite(metrics.settling_time)
+              else "not within the run")
+    click.echo(f"{stem}: {steps} steps; settling time {settle} "
                f"(band max({rel_tol:g}*|e0|, {abs_tol:g})); final error "
                f"({', '.join(f'{x:.3g}' for x in metrics.final_error)}); peak |u| "
                f"{metrics.peak_wheel_speed:.4g} rad/s")
