@@ -335,3 +335,13 @@ def test_deep_nesting_is_refused():
 def test_moderate_nesting_is_fine():
     depth = MAX_NESTING - 2
     assert parse_yaml("[" * depth + "1" + "]" * depth) is not None
+
+
+@pytest.mark.parametrize("path", [None, 5, b"robot.yaml"], ids=["none", "int", "bytes"])
+def test_load_functions_refuse_a_path_that_is_not_a_file_name(path):
+    from omnikin import load_scenario
+
+    with pytest.raises(ConfigError, match=r"path = .*: expected a file name"):
+        load_robot(path)
+    with pytest.raises(ConfigError, match=r"path = .*: expected a file name"):
+        load_scenario(path)

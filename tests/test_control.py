@@ -500,3 +500,15 @@ def test_desaturate_refuses_non_finite_wheel_speeds():
 
     with pytest.raises(SimulationError, match=r"non-finite"):
         desaturate([1.0, float("inf"), 0.5], 1.0)
+
+
+@pytest.mark.parametrize("u, limit, match", [
+    ("abc", 1.0, r"expected numbers"), ([], 1.0, r"wheel_speeds has shape \(0,\)"),
+    ([1.0, 2.0], "2", r"limit = '2': must be a finite wheel speed"),
+], ids=["text", "empty", "text-limit"])
+def test_desaturate_refuses_what_is_not_a_wheel_vector(u, limit, match):
+    from omnikin.control import desaturate
+    from omnikin.errors import SimulationError
+
+    with pytest.raises(SimulationError, match=match):
+        desaturate(u, limit)

@@ -316,3 +316,11 @@ def test_bad_inputs_raise_geometry_error(call, match):
         call()
     assert isinstance(info.value, ValueError)
     assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("heading", ["x", True, float("nan")], ids=["text", "bool", "nan"])
+def test_odometry_step_refuses_a_heading_that_is_not_an_angle(heading):
+    from omnikin.odometry import odometry_step
+
+    with pytest.raises(GeometryError, match=r"heading = .*: must be finite \(radians\)"):
+        odometry_step(presets.four_mecanum(), (0.0, 0.0, 0.0), [0.1, 0.1, 0.1, 0.1], heading)

@@ -44,7 +44,7 @@ def _mecanum(l1, l2, betas, radius=R):
 
 def _eq25_row(w: Wheel, theta: float) -> np.ndarray:
     """g_i(θ) of Eq.25, typed in from the printed formula (with this wheel's radius)."""
-    a, b, t = w.alpha, w.beta, math.tan(w.beta)
+    a, t = w.alpha, math.tan(w.beta)
     return np.array([
         -math.sin(a + theta) * t + math.cos(a + theta),
         math.sin(a + theta) + math.cos(a + theta) * t,
@@ -445,3 +445,44 @@ def test_equality_hash_and_repr():
 def test_shifted_refuses_a_bad_center(center):
     with pytest.raises(GeometryError, match=r"center = .*: expected a finite \(x, y\) point"):
         presets.four_mecanum().shifted(center)
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda r: r.wheel_speeds("abc", 0.0), r"velocity = 'abc': expected 3 numbers"),
+    (lambda r: r.wheel_speeds([1.0, 2.0], 0.0), r"velocity has shape \(2,\): expected \(3,\)"),
+    (lambda r: r.wheel_speeds([float("nan"), 0.0, 0.0], 0.0), r"velocity contains non-finite"),
+    (lambda r: r.wheel_speeds([1.0, 2.0, 3.0], None), r"theta = None: must be finite"),
+    (lambda r: r.wheel_speeds([1.0, 2.0, 3.0], "x"), r"theta = 'x': expected a heading"),
+    (lambda r: r.wheel_speeds([1.0, 2.0, 3.0], True), r"theta = True: expected a heading"),
+    (lambda r: r.wheel_speeds([1.0, 2.0, 3.0], float("inf")), r"theta = inf: must be finite"),
+    (lambda r: r.world_velocity([1.0, 2.0, 3.0], 0.0), r"wheel_speeds has shape \(3,\): expected \(4,\)"),
+    (lambda r: r.residual([1.0, 2.0, 3.0, float("nan")]), r"wheel_speeds contains non-finite"),
+    (lambda r: r.inverse_jacobian("a"), r"theta = 'a': expected a heading"),
+    (lambda r: r.state_space("a"), r"theta = 'a': expected a heading"),
+], ids=["text", "short", "nan", "theta-none", "theta-text", "theta-bool", "theta-inf", "fk-short",
+        "residual-nan", "jacobian-text", "state-space-text"])
+def test_bad_arguments_raise_geometry_errors(call, match):
+    with pytest.raises(GeometryError, match=match):
+        call(presets.four_mecanum())
+
+
+@pytest.mark.parametrize("radius, match", [(1e-320, r"radius = 1e-320: must lie between 1e-06"),
+                                           (1e-300, r"radius = 1e-300: must lie between"),
+                                           (1e308, r"radius = 1e\+308: must lie between")],
+                         ids=["denormal", "tiny", "huge"])
+def test_radii_outside_the_physical_range_are_refused(radius, match):
+    with pytest.raises(GeometryError, match=match):
+        Wheel(0.3, 0.0, 1.0, 0.0, radius)
+
+
+def test_too_many_wheels_are_refused_before_any_quadratic_work():
+    from omnikin.kinematics.robot import MAX_ROBOT_WHEELS
+
+    wheels = [Wheel(0.1 * i, 0.0, 1.0, 0.0, 0.05) for i in range(MAX_ROBOT_WHEELS + 1)]
+    with pytest.raises(GeometryError, match=rf"a robot of {MAX_ROBOT_WHEELS + 1} wheels: at most"):
+        Robot(wheels)
+
+
+def test_name_must_be_text():
+    with pytest.raises(GeometryError, match=r"name = 5: must be a string"):
+        Robot(presets.three_omni().wheels, name=5)

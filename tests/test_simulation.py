@@ -565,3 +565,41 @@ def test_unstable_pi_message_names_the_pi_rule():
     with pytest.raises(SimulationError, match=r"eigenvalues of \[\[1 - kp\*dt, -ki\*dt\], \[dt, 1\]\]"):
         simulate(presets.three_omni(), PIController(250.0, 0.4), StaticTarget((1.0, 1.0, 0.0)),
                  (0.0, 0.0, 0.0), 1.0, 0.01)
+
+
+def test_negligible_gain_is_refused_as_not_contracting_not_as_diverging():
+    from omnikin.errors import SimulationError
+    from omnikin.targets import StaticTarget
+
+    with pytest.raises(SimulationError, match=r"does not contract .*the gains are negligible"):
+        simulate(presets.three_omni(), ExponentialController(1e-320), StaticTarget((1.0, 0.0, 0.0)),
+                 (0.0, 0.0, 0.0), 1.0, 0.01)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(controller="pi"), r"controller = 'pi': must be an ExponentialController or a PIController"),
+    (dict(target=(1.0, 2.0, 0.0)), r"target = \(1.0, 2.0, 0.0\): must be a target with evaluate"),
+    (dict(initial_pose="abc"), r"initial_pose = 'abc': must be 3 finite numbers"),
+    (dict(initial_pose={"x": 1}), r"initial_pose = \{'x': 1\}: must be 3 finite numbers"),
+    (dict(initial_pose=(1e300, 0.0, 0.0)), r"initial_pose = .*: must lie within 1e\+09"),
+    (dict(progress=5), r"progress = 5: must be a callable"),
+], ids=["controller-string", "target-tuple", "pose-string", "pose-dict", "pose-huge", "progress"])
+def test_wrong_kinds_of_argument_are_refused_with_omnikin_errors(kwargs, match):
+    from omnikin.errors import SimulationError
+    from omnikin.targets import StaticTarget
+
+    args = dict(controller=ExponentialController(0.8), target=StaticTarget((1.0, 0.0, 0.0)),
+                initial_pose=(0.0, 0.0, 0.0), progress=None)
+    args.update(kwargs)
+    with pytest.raises(SimulationError, match=match):
+        simulate(presets.three_omni(), args["controller"], args["target"], args["initial_pose"],
+                 1.0, 0.01, progress=args["progress"])
+
+
+def test_huge_static_target_is_refused_before_the_run():
+    from omnikin.errors import SimulationError
+    from omnikin.targets import StaticTarget
+
+    with pytest.raises(SimulationError, match=r"target is farther than 1e\+09 from the origin"):
+        simulate(presets.three_omni(), ExponentialController(0.8), StaticTarget((1e300, 0.0, 0.0)),
+                 (0.0, 0.0, 0.0), 1.0, 0.01)

@@ -492,3 +492,12 @@ def test_target_from_mapping(data, check):
 def test_target_from_mapping_errors(data, error, pattern):
     with pytest.raises(error, match=pattern):
         target_from_mapping(data, F)
+
+
+def test_static_target_from_degrees_refuses_text():
+    from omnikin.errors import SimulationError
+    from omnikin.targets import StaticTarget
+
+    with pytest.raises(SimulationError, match=r"theta_deg = 'x': must be a number \(degrees\)"):
+        StaticTarget.from_degrees(1.0, 2.0, "x")
+    assert StaticTarget.from_degrees(1.0, 2.0, 90).theta == pytest.approx(math.pi / 2, abs=0)

@@ -83,5 +83,5 @@ def load_robot(path) -> Robot:
     schema, and :class:`~omnikin.GeometryError` for a valid file describing a robot that cannot
     work (degenerate layout, β = ±90°, ...); both messages start with the file name.
     """
-    p = Path(path)
-    return robot_from_mapping(read_yaml(p), str(p))
+    data = read_yaml(path)            # checks the path's type first
+    return robot_from_mapping(data, str(Path(path)))

@@ -170,6 +170,8 @@ def parse_yaml(text: str, source: str = "<string>"):
 
 def read_yaml(path, *, max_bytes: int = MAX_FILE_BYTES):
     """Read and parse a YAML data file; size is checked before anything is parsed."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise ConfigError(f"path = {path!r}: expected a file name")
     p = Path(path)
     try:
         size = p.stat().st_size

@@ -96,8 +96,12 @@ def odometry_step(robot: Robot, pose, wheel_angle_deltas, heading=None):
     twist = robot.body_twist(d)                                     # G_b†·Δφ (Eq.28, erratum 2)
     residual = robot.residual(d)
     if heading is not None:
-        h = np.asarray(heading, dtype=float)
-        if not np.all(np.isfinite(h)):
+        try:
+            h = (None if isinstance(heading, (str, bytes, bool))
+                 else np.asarray(heading, dtype=float))
+        except (TypeError, ValueError):
+            h = None
+        if h is None or not np.all(np.isfinite(h)):
             raise GeometryError(f"heading = {_show(heading)}: must be finite (radians)")
         twist = np.array(np.broadcast_to(twist, np.broadcast_shapes(twist.shape, h.shape + (3,))))
         twist[..., 2] = wrap_angle(h - p[..., 2])

@@ -17,14 +17,13 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from . import presets
 from .control.laws import ExponentialController, PIController
-from .geometry import wrap_angle
 from .simulation.simulate import simulate
 
 __all__ = ["Experiment", "EXPERIMENTS", "PAPER_DT", "PAPER_DURATION", "PAPER_LAMBDA", "PAPER_KP",
@@ -300,8 +299,8 @@ def render_report(numbers: dict) -> str:
       "(errata 8–11).")
     w(f"- Gains λ = {st['lambda']}, k_p = {st['kp']}, k_i = {st['ki']} (the text's \"α = 0.8\" is "
       f"λ, erratum 5); the integral of Eq.37 runs over [0, t] as a forward rectangle sum.")
-    w(f"- The text gives an initial pose only for the three-omni moving case; all three moving "
-      f"cases start at (0.2 m, 0.2 m, −30°).")
+    w("- The text gives an initial pose only for the three-omni moving case; all three moving "
+      "cases start at (0.2 m, 0.2 m, −30°).")
     w("- The heading error is wrapped to (−π, π] in the figures. The literal reading (θ* = atan2's "
       "principal value, no wrapping) is measured below and drawn in `fig11_literal.png`. With "
       "wrapping, the Fig. 7 robot turns the short way (−90° → −190° ≡ 170°, 100°) instead of "

@@ -138,5 +138,6 @@ def scenario_from_mapping(data, source: str = "<scenario>", base_dir: Path | Non
 
 def load_scenario(path) -> Scenario:
     """Read a scenario file (safe YAML).  Raises :class:`~omnikin.ConfigError`."""
+    data = read_yaml(path)            # checks the path's type first
     p = Path(path)
-    return scenario_from_mapping(read_yaml(p), str(p), p.parent)
+    return scenario_from_mapping(data, str(p), p.parent)

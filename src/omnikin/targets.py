@@ -172,6 +172,12 @@ class StaticTarget:
     @classmethod
     def from_degrees(cls, x: float, y: float, theta_deg: float) -> "StaticTarget":
         """A static target with the heading in degrees."""
+        if isinstance(theta_deg, (bool, str, bytes)) or not isinstance(theta_deg, (int, float)):
+            try:
+                theta_deg = float(theta_deg)      # numpy scalars
+            except (TypeError, ValueError):
+                raise SimulationError(f"theta_deg = {theta_deg!r}: must be a number "
+                                      f"(degrees)") from None
         return cls((x, y, math.radians(theta_deg)))
 
     @property

@@ -213,9 +213,11 @@ def sweep(scenario_file: str, lam, kp, ki, out_dir: str, rel_tol: float, abs_tol
     t0 = time.perf_counter()
     if n_points * steps >= PROGRESS_MIN_STEPS and sys.stderr.isatty():
         with click.progressbar(length=n_points, label=f"sweeping {stem}", file=sys.stderr) as bar:
-            def progress(done, _total, _seen=[0]):
-                bar.update(done - _seen[0])
-                _seen[0] = done
+            seen = [0]
+
+            def progress(done, _total):
+                bar.update(done - seen[0])
+                seen[0] = done
             columns, engine = run_sweep(scenario, points, rel_tol=rel_tol, abs_tol=abs_tol,
                                         backend=backend, progress=progress)
     else:

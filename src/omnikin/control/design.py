@@ -4,8 +4,8 @@
 With the ideal plant each axis of the error obeys a scalar linear system, the same for every robot
 (the wheels cancel: u = G(θ)v and ẋ = G†u = v):
 
-* model-based law (Eq.36): ė = −λe, discretised (Euler, the loop the simulator runs)
-  e_{k+1} = (1 − λ·dt)e_k;
+* model-based law (Eq.36): ė = −λe, discretised (the simulator's ``integrator="euler"`` loop;
+  the exact integrator matches it while the heading does not turn) e_{k+1} = (1 − λ·dt)e_k;
 * P-I law (Eq.38): with J = ∫e dt, ë + k_p ė + k_i e = 0, discretised with the controller's forward
   rectangle (e, J)_{k+1} = [[1 − k_p·dt, −k_i·dt], [dt, 1]](e, J)_k.
 
@@ -31,8 +31,9 @@ def exponential_for_settling_time(settling_time: float, tolerance: float = 0.02,
                                   dt: float | None = None, **kwargs) -> ExponentialController:
     """λ such that every error component falls to ``tolerance``·|e(0)| at ``settling_time``.
 
-    Continuous time (Eq.32): λ = ln(1/tol)/t_s.  With ``dt`` the sampled loop (1 − λ·dt)^k is
-    matched exactly: λ = (1 − tol^(dt/t_s))/dt.  Extra keyword arguments go to the controller.
+    Continuous time (Eq.32): λ = ln(1/tol)/t_s.  With ``dt`` the sampled Euler loop
+    (1 − λ·dt)^k is matched exactly: λ = (1 − tol^(dt/t_s))/dt.  Extra keyword arguments go to
+    the controller.
     """
     ts = _positive("settling_time", settling_time)
     tol = _positive("tolerance", tolerance)

@@ -17,7 +17,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._checks import positive_number as _gain
-from ..errors import SimulationError
 from ..geometry import wrap_angle
 
 __all__ = ["tracking_error", "ExponentialController", "PIController"]

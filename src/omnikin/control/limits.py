@@ -21,10 +21,16 @@ def saturation_scale(wheel_speeds, limit) -> np.ndarray | float:
     ``wheel_speeds`` has shape (..., n); the result has shape (...).  ``limit`` [rad/s] > 0 and may
     be a scalar or broadcast against the leading axes.
     """
-    u = np.asarray(wheel_speeds, dtype=float)
-    lim = np.asarray(limit, dtype=float)
-    if not (np.all(np.isfinite(lim)) and np.all(lim > 0)):
+    try:
+        u = np.asarray(wheel_speeds, dtype=float)
+        lim = None if isinstance(limit, (str, bytes, bool)) else np.asarray(limit, dtype=float)
+    except (TypeError, ValueError):
+        raise SimulationError(f"wheel_speeds = {wheel_speeds!r}, limit = {limit!r}: expected "
+                              f"numbers [rad/s]") from None
+    if lim is None or not (np.all(np.isfinite(lim)) and np.all(lim > 0)):
         raise SimulationError(f"limit = {limit!r}: must be a finite wheel speed > 0 [rad/s]")
+    if u.ndim == 0 or u.shape[-1] == 0:
+        raise SimulationError(f"wheel_speeds has shape {u.shape}: expected (..., n) with n >= 1")
     if not np.all(np.isfinite(u)):
         raise SimulationError("wheel_speeds contain non-finite values: nothing to scale")
     peak = np.max(np.abs(u), axis=-1)
@@ -38,5 +44,5 @@ def desaturate(wheel_speeds, limit) -> np.ndarray:
 
     Returns a new array; ``u`` is unchanged when already within the limit.
     """
-    u = np.asarray(wheel_speeds, dtype=float)
-    return u * np.asarray(saturation_scale(u, limit))[..., None]
+    scale = saturation_scale(wheel_speeds, limit)       # validates both
+    return np.asarray(wheel_speeds, dtype=float) * np.asarray(scale)[..., None]

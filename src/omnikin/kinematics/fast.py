@@ -12,9 +12,9 @@ generated code ≈ 0.45× robotpy-wpimath's ``fromFieldRelativeSpeeds`` + ``toWh
 looping over row tuples ≈ 0.65×; numpy ``G_b @ (R(θ)ᵀv)`` ≈ 0.8×; the general path ≈ 4.8×.
 About 210 ns of each call is ``numpy.array`` of the result.
 
-The functions return ``None`` for anything that is not one command — ``theta`` not a real scalar,
-an array that is not 1-D, the wrong number of values — so that the caller falls back to the
-general path (which also raises the proper errors)::
+The functions return ``None`` for anything that is not one finite command — ``theta`` not a real
+scalar, an array that is not 1-D, the wrong number of values, NaN or inf — so that the caller
+falls back to the general path (which raises the proper errors)::
 
     u = self._fast_wheel_speeds(velocity, theta)
     if u is None:
@@ -86,6 +86,10 @@ def single_wheel_speeds(body_jacobian) -> Callable:
         f"{_literal(a)} * bx + {_literal(b)} * by + {_literal(m)} * w" for a, b, m in gb)
     source = ("def wheel_speeds(velocity, theta):\n" + _PROLOGUE.format(arg="velocity")
               + "        vx, vy, w = velocity\n"
+              # x - x == 0 only for finite x: NaN/inf take the general path, which refuses them
+              + "        if not (vx - vx == 0.0 and vy - vy == 0.0 and w - w == 0.0\n"
+              + "                and theta - theta == 0.0):\n"
+              + "            return None\n"
               + "        c = _cos(theta)\n"
               + "        s = _sin(theta)\n"
               + "        bx = c * vx + s * vy\n"      # R(θ)ᵀ (ẋ, ẏ): the body twist (Eq.14)
@@ -109,7 +113,10 @@ def single_world_velocity(body_pseudo_inverse) -> Callable:
         f"        t{r} = " + " + ".join(f"{_literal(gp[r, i])} * u{i}" for i in range(n)) + "\n"
         for r in range(3))
     source = ("def world_velocity(wheel_speeds, theta):\n" + _PROLOGUE.format(arg="wheel_speeds")
-              + f"        {names}, = wheel_speeds\n" + twist
+              + f"        {names}, = wheel_speeds\n"
+              + "        if not (" + " and ".join(f"u{i} - u{i} == 0.0" for i in range(n))
+              + " and theta - theta == 0.0):\n"
+              + "            return None\n" + twist
               + "        c = _cos(theta)\n"
               + "        s = _sin(theta)\n"
               + "        return _array([c * t0 - s * t1, s * t0 + c * t1, t2])\n" + _EPILOGUE)

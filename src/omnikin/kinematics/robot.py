@@ -13,7 +13,8 @@ from ..errors import GeometryError, IllConditionedWarning
 from ..geometry import body_to_world, world_to_body
 from .wheel import Wheel
 
-__all__ = ["Robot", "RANK_TOLERANCE", "CONDITION_WARNING_THRESHOLD", "COINCIDENT_TOLERANCE"]
+__all__ = ["Robot", "RANK_TOLERANCE", "CONDITION_WARNING_THRESHOLD", "COINCIDENT_TOLERANCE",
+           "MAX_ROBOT_WHEELS"]
 
 #: A singular value of G below this fraction of the largest counts as zero (lost motion).
 RANK_TOLERANCE = 1e-9
@@ -21,6 +22,8 @@ RANK_TOLERANCE = 1e-9
 CONDITION_WARNING_THRESHOLD = 1e6
 #: Two wheel centres closer than this [m] are the same place: a :class:`GeometryError`.
 COINCIDENT_TOLERANCE = 1e-6
+#: The most wheels a robot may have (robot files allow fewer, see ``config.MAX_WHEELS``).
+MAX_ROBOT_WHEELS = 1024
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -31,6 +34,32 @@ def _readonly(a: np.ndarray) -> np.ndarray:
 
 def _wheel_list(indices) -> str:
     return ", ".join(f"W{i + 1}" for i in indices)
+
+
+def _vectors(name: str, value, size: int) -> np.ndarray:
+    """``value`` as a finite float array of shape (..., size), or a GeometryError."""
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise GeometryError(f"{name} = {value!r}: expected {size} numbers (or an array of shape "
+                            f"(..., {size}))") from None
+    if a.ndim == 0 or a.shape[-1] != size:
+        raise GeometryError(f"{name} has shape {a.shape}: expected ({size},) or (..., {size})")
+    if not np.all(np.isfinite(a)):
+        raise GeometryError(f"{name} contains non-finite values")
+    return a
+
+
+def _headings(theta) -> np.ndarray:
+    if isinstance(theta, (bool, str, bytes)):
+        raise GeometryError(f"theta = {theta!r}: expected a heading in radians")
+    try:
+        th = np.asarray(theta, dtype=float)
+    except (TypeError, ValueError):
+        raise GeometryError(f"theta = {theta!r}: expected a heading in radians") from None
+    if not np.all(np.isfinite(th)):
+        raise GeometryError(f"theta = {theta!r}: must be finite")
+    return th
 
 
 def describe_lost_motion(twist: np.ndarray) -> str:
@@ -78,6 +107,9 @@ class Robot:
 
     def __init__(self, wheels: Iterable[Wheel], *, name: str | None = None) -> None:
         wheels = tuple(wheels)
+        if len(wheels) > MAX_ROBOT_WHEELS:
+            raise GeometryError(f"a robot of {len(wheels)} wheels: at most {MAX_ROBOT_WHEELS} "
+                                f"are accepted")
         for i, w in enumerate(wheels):
             if not isinstance(w, Wheel):
                 raise GeometryError(f"wheels[{i}] = {w!r}: must be an omnikin.Wheel")
@@ -93,6 +125,10 @@ class Robot:
                 f"wheels W{a + 1} and W{b + 1} are both at ({pos[a, 0]:.6g}, {pos[a, 1]:.6g}) m: "
                 f"two wheels cannot occupy one place (model a double wheel as one wheel)")
         gb = np.stack([w.body_row() for w in wheels])
+        if not np.all(np.isfinite(gb)):     # e.g. a radius of 1e-320: 1/r overflows
+            bad = int(np.argmax(~np.all(np.isfinite(gb), axis=1)))
+            raise GeometryError(f"wheel W{bad + 1} gives non-finite wheel speeds (radius "
+                                f"{wheels[bad].radius!r} m): not a physical wheel")
         u, sv, vt = np.linalg.svd(gb, full_matrices=False)
         lost = sv < RANK_TOLERANCE * sv[0]
         if lost.any():
@@ -103,9 +139,15 @@ class Robot:
                 f"no wheel senses that motion ({_wheel_list(range(len(wheels)))} all turn 0 rad/s "
                 f"for it), so the wheels can neither drive nor resist it")
         self._wheels = wheels
-        self._name = None if name is None else str(name)
+        if name is not None and not isinstance(name, str):
+            raise GeometryError(f"name = {name!r}: must be a string")
+        self._name = name
         self._gb = _readonly(gb)
-        self._gb_pinv = _readonly((vt.T / sv) @ u.T)
+        pinv = (vt.T / sv) @ u.T
+        if not np.all(np.isfinite(pinv)):
+            raise GeometryError(f"the wheel geometry is out of numerical range (singular values "
+                                f"{sv[0]:.3g} ... {sv[-1]:.3g}): check the radii and positions")
+        self._gb_pinv = _readonly(pinv)
         self._sv = _readonly(sv)
         self._ik1 = self._fk1 = None   # single-command kernels, built on first use (fast.py)
         if self.condition_number > CONDITION_WARNING_THRESHOLD:
@@ -177,7 +219,7 @@ class Robot:
 
         G(θ) = G_b·diag(R(θ)ᵀ, 1): maps world-frame rates (ẋ, ẏ, θ̇) to wheel spin [rad/s].
         """
-        th = np.asarray(theta, dtype=float)
+        th = _headings(theta)
         c, s = np.cos(th)[..., None], np.sin(th)[..., None]
         gb = self._gb
         out = np.empty(th.shape + gb.shape)
@@ -188,7 +230,7 @@ class Robot:
 
     def forward_jacobian(self, theta) -> np.ndarray:
         """G(θ)† = diag(R(θ), 1)·G_b†, shape (3, n) (or (*θ.shape, 3, n)): Eq.28 as least squares."""
-        th = np.asarray(theta, dtype=float)
+        th = _headings(theta)
         c, s = np.cos(th)[..., None], np.sin(th)[..., None]
         p = self._gb_pinv
         out = np.empty(th.shape + p.shape)
@@ -204,22 +246,20 @@ class Robot:
         Returns shape (..., n).  One command (three numbers and a scalar θ) takes a fast path
         (:mod:`omnikin.kinematics.fast`) with the same arithmetic.
         """
-        try:
-            u = self._ik1(velocity, theta)
-        except TypeError:           # not built yet (None is not callable)
+        if self._ik1 is None:
             self._build_fast()
-            u = self._ik1(velocity, theta)
+        u = self._ik1(velocity, theta)
         if u is None:
-            u = world_to_body(velocity, theta) @ self._gb.T
+            u = world_to_body(_vectors("velocity", velocity, 3), _headings(theta)) @ self._gb.T
         return u
 
     def body_wheel_speeds(self, twist) -> np.ndarray:
         """u = G_b·(v_x, v_y, ω): wheel spin [rad/s] for a body twist, shape (..., n)."""
-        return np.asarray(twist, dtype=float) @ self._gb.T
+        return _vectors("twist", twist, 3) @ self._gb.T
 
     def body_twist(self, wheel_speeds) -> np.ndarray:
         """Least-squares body twist (v_x, v_y, ω) = G_b†·u that best explains the wheel speeds."""
-        return np.asarray(wheel_speeds, dtype=float) @ self._gb_pinv.T
+        return _vectors("wheel_speeds", wheel_speeds, self.n_wheels) @ self._gb_pinv.T
 
     def world_velocity(self, wheel_speeds, theta) -> np.ndarray:
         """World-frame rates (ẋ, ẏ, θ̇) = G(θ)†·u, the least-squares solution of Eq.27.
@@ -227,13 +267,11 @@ class Robot:
         The printed Eq.28 uses Gᵀ(GGᵀ)⁻¹, which does not exist for n > 3 (erratum 2); this is
         (GᵀG)⁻¹Gᵀ.  Wheel speeds no rigid motion explains leave a :meth:`residual`.
         """
-        try:
-            v = self._fk1(wheel_speeds, theta)
-        except TypeError:           # not built yet
+        if self._fk1 is None:
             self._build_fast()
-            v = self._fk1(wheel_speeds, theta)
+        v = self._fk1(wheel_speeds, theta)
         if v is None:
-            v = body_to_world(self.body_twist(wheel_speeds), theta)
+            v = body_to_world(self.body_twist(wheel_speeds), _headings(theta))
         return v
 
     def _build_fast(self) -> None:
@@ -248,13 +286,13 @@ class Robot:
         Zero (to rounding) for consistent wheel speeds; its size measures slip or a wheel at odds
         with the others.  It does not depend on θ.
         """
-        u = np.asarray(wheel_speeds, dtype=float)
+        u = _vectors("wheel_speeds", wheel_speeds, self.n_wheels)
         return u - self.body_twist(u) @ self._gb.T
 
     # ------------------------------------------------------------------------------ analysis
     def state_space(self, theta: float = 0.0):
         """The kinematic state-space model of Eq.29 at heading θ: A = 0 (3×3), B = G(θ)† (3×n)."""
-        return np.zeros((3, 3)), self.forward_jacobian(float(theta))
+        return np.zeros((3, 3)), self.forward_jacobian(float(_headings(theta)))
 
     def controllability_matrix(self, theta: float = 0.0) -> np.ndarray:
         """𝒞 = [B, AB, A²B] of Eq.30 from python-control's ``ctrb`` (A = 0, B = G(θ)†)."""

@@ -9,10 +9,14 @@ import numpy as np
 
 from ..errors import GeometryError
 
-__all__ = ["Wheel", "BETA_LIMIT_MARGIN"]
+__all__ = ["Wheel", "BETA_LIMIT_MARGIN", "RADIUS_RANGE", "POSITION_LIMIT"]
 
 #: |β| may approach 90° no closer than this (radians): tan β, and so every wheel speed, diverges.
 BETA_LIMIT_MARGIN = 1e-6
+#: Radii outside this range [m] are not wheels (and 1/r leaves the floating-point range).
+RADIUS_RANGE = (1e-6, 1e3)
+#: Wheel centres farther than this from the body origin [m] are refused.
+POSITION_LIMIT = 1e6
 
 
 def _finite(name: str, value) -> float:
@@ -43,7 +47,8 @@ class Wheel:
         β_i, angle of the rollers' free-sliding direction measured from the wheel frame's y axis
         [rad]: 0 for an omni wheel, ±π/4 for a mecanum wheel, any value with |β| < π/2.
     radius : float
-        Wheel radius r_i [m], > 0.  Each wheel has its own (the paper assumes one r for all).
+        Wheel radius r_i [m], in :data:`RADIUS_RANGE` (1 µm to 1 km).  Each wheel has its own
+        (the paper assumes one r for all).  |x|, |y| ≤ :data:`POSITION_LIMIT`.
 
     Examples
     --------
@@ -63,6 +68,13 @@ class Wheel:
             object.__setattr__(self, name, _finite(name, getattr(self, name)))
         if self.radius <= 0.0:
             raise GeometryError(f"radius = {self.radius!r}: must be > 0 (metres)")
+        if not RADIUS_RANGE[0] <= self.radius <= RADIUS_RANGE[1]:
+            raise GeometryError(f"radius = {self.radius!r}: must lie between {RADIUS_RANGE[0]:g} "
+                                f"and {RADIUS_RANGE[1]:g} m")
+        for name in ("x", "y"):
+            if abs(getattr(self, name)) > POSITION_LIMIT:
+                raise GeometryError(f"{name} = {getattr(self, name)!r}: must be at most "
+                                    f"{POSITION_LIMIT:g} m from the body origin")
         if abs(self.beta) >= math.pi / 2 - BETA_LIMIT_MARGIN:
             raise GeometryError(
                 f"beta = {self.beta!r} rad ({math.degrees(self.beta):.6g} deg): must lie strictly "

@@ -268,13 +268,8 @@ def _check_gains(controller, gains, n_runs: int, settings: tuple, where=None) ->
                 controller, **dict(zip(names, (float(x) for x in uniq[j])))))
         except SimulationError as exc:
             fail(exc, uniq[j], first[j])
-    # the controllers' spectral_radius(dt), one batched eigvals call per loop shape
-    loops = [c.discrete_loop(dt) for c in controllers]
-    rho = np.empty(len(loops))
-    for shape in {m.shape for m in loops}:
-        idx = [k for k, m in enumerate(loops) if m.shape == shape]
-        eig = np.linalg.eigvals(np.stack([loops[k] for k in idx]))
-        rho[idx] = np.max(np.abs(eig), axis=-1)
+    # the controllers' own spectral_radius(dt): the same (closed-form) test simulate applies
+    rho = np.array([c.spectral_radius(dt) for c in controllers])
     for k in np.flatnonzero(~(rho < 1.0)):
         try:
             check_settings(controllers[k], *settings)    # raises, with simulate's message

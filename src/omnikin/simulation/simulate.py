@@ -10,12 +10,11 @@ from ..errors import SimulationError
 from ..geometry import wrap_angle, wrap_scalar
 from ..kinematics.robot import Robot
 from ..control.laws import tracking_error
-from ..control.limits import saturation_scale
 from .plant import INTEGRATORS, MotorLag, _step_one
 from .result import SimulationResult
 
-__all__ = ["simulate", "time_grid", "MAX_STEPS", "check_settings", "check_pose",
-           "reference_samples"]
+__all__ = ["simulate", "time_grid", "MAX_STEPS", "POSE_LIMIT", "check_settings", "check_parts",
+           "check_pose", "reference_samples"]
 
 #: The most samples one run may have (guards against a dt typo: 1e-9 s over an hour).
 MAX_STEPS = 10_000_000
@@ -45,6 +44,19 @@ def time_grid(duration: float, dt: float) -> np.ndarray:
     return np.arange(n) * dt
 
 
+def check_parts(controller, target, progress=None) -> None:
+    """Refuse a controller, target or progress callback that cannot play its part."""
+    if not all(callable(getattr(controller, m, None)) for m in (
+            "velocity", "update_state", "initial_state", "spectral_radius")):
+        raise SimulationError(f"controller = {controller!r}: must be an ExponentialController or "
+                              f"a PIController (or have their methods)")
+    if not callable(getattr(target, "evaluate", None)):
+        raise SimulationError(f"target = {target!r}: must be a target with evaluate(t) (e.g. "
+                              f"omnikin.StaticTarget((x, y, theta)))")
+    if progress is not None and not callable(progress):
+        raise SimulationError(f"progress = {progress!r}: must be a callable progress(k, K)")
+
+
 def check_settings(controller, duration, dt, integrator, wheel_speed_limit):
     """Validate run settings before any step; returns (duration, dt, limit)."""
     duration = _finite("duration", duration, positive=True)
@@ -63,18 +75,35 @@ def check_settings(controller, duration, dt, integrator, wheel_speed_limit):
     if not rho < 1.0:
         rule = ("lambda*dt must be < 2" if controller.discrete_loop(dt).shape == (1, 1) else
                 "the eigenvalues of [[1 - kp*dt, -ki*dt], [dt, 1]] must lie inside the unit circle")
+        if np.all(np.abs(np.linalg.eigvals(controller.discrete_loop(dt)) - 1.0) < 1e-9):
+            raise SimulationError(
+                f"the discrete closed loop of {type(controller).__name__} with dt = {dt:g} s does "
+                f"not contract (spectral radius {rho:.4g}): the gains are negligible for this dt")
         raise SimulationError(
             f"the discrete closed loop of {type(controller).__name__} with dt = {dt:g} s diverges "
             f"(spectral radius {rho:.4g} >= 1; {rule}): reduce the gains or dt")
     return duration, dt, limit
 
 
-def check_pose(initial_pose) -> np.ndarray:
-    """The initial pose as a finite (3,) array, or a :class:`SimulationError`."""
-    x0 = np.asarray(initial_pose, dtype=float)
-    if x0.shape != (3,) or not np.all(np.isfinite(x0)):
-        raise SimulationError(f"initial_pose = {initial_pose!r}: must be 3 finite numbers "
+#: Poses and targets farther than this from the origin [m, rad] are refused (the arithmetic of a
+#: run, squared distances included, must stay far inside the floating-point range).
+POSE_LIMIT = 1e9
+
+
+def check_pose(initial_pose, name: str = "initial_pose") -> np.ndarray:
+    """The initial pose as a finite (3,) array within :data:`POSE_LIMIT`, or a
+    :class:`SimulationError`."""
+    try:
+        x0 = None if isinstance(initial_pose, (str, bytes)) else np.asarray(initial_pose,
+                                                                            dtype=float)
+    except (TypeError, ValueError):
+        x0 = None
+    if x0 is None or x0.shape != (3,) or not np.all(np.isfinite(x0)):
+        raise SimulationError(f"{name} = {initial_pose!r}: must be 3 finite numbers "
                               f"(x [m], y [m], theta [rad])")
+    if np.max(np.abs(x0)) > POSE_LIMIT:
+        raise SimulationError(f"{name} = {initial_pose!r}: must lie within {POSE_LIMIT:g} of the "
+                              f"origin")
     return x0
 
 
@@ -90,6 +119,10 @@ def reference_samples(target, t: np.ndarray, wrap_heading: bool):
     bad = ~(np.all(np.isfinite(ref), axis=1) & np.all(np.isfinite(ref_vel), axis=1))
     if bad.any():
         raise SimulationError(f"the target is not finite at t = {t[np.argmax(bad)]:g} s")
+    far = np.max(np.abs(ref), axis=1) > POSE_LIMIT
+    if far.any():
+        raise SimulationError(f"the target is farther than {POSE_LIMIT:g} from the origin at "
+                              f"t = {t[np.argmax(far)]:g} s")
     if not wrap_heading:
         ref[:, 2] = wrap_angle(ref[:, 2])   # literal Eq.48: atan2's principal value
     return ref, ref_vel
@@ -130,6 +163,7 @@ def simulate(robot: Robot, controller, target, initial_pose, duration: float, dt
     """
     if not isinstance(robot, Robot):
         raise SimulationError(f"robot = {robot!r}: must be an omnikin.Robot")
+    check_parts(controller, target, progress)
     duration, dt, limit = check_settings(controller, duration, dt, integrator, wheel_speed_limit)
     x0 = check_pose(initial_pose)
     lag = None if motor_time_constant is None else MotorLag(
@@ -173,8 +207,9 @@ def simulate(robot: Robot, controller, target, initial_pose, duration: float, dt
         u = gb @ np.array([c * v[0] + sn * v[1], -sn * v[0] + c * v[1], v[2]])   # Eq.27
         saturated = False
         if limit is not None:
-            scale = saturation_scale(u, limit)
-            if scale < 1.0:
+            peak = float(np.max(np.abs(u)))
+            if peak > limit:                    # saturation_scale, inlined (limit checked once)
+                scale = limit / peak
                 u = u * scale
                 sat[k] = scale
                 saturated = True
