@@ -207,6 +207,9 @@ def measure_claims(runs: dict, extra: dict) -> dict:
                     for name, a, b in (("model_based", model, runs[stem][0]),
                                        ("pi", pi, runs[stem][1]))}
     out["errata"]["integrator_max_pose_difference"] = ex
+    out["errata"]["exact_integrator_rms_position_error_after_transient"] = {
+        stem: float(np.sqrt(np.mean(_pos_err(model)[_after(model)] ** 2)))
+        for stem, (model, _pi) in extra["exact"].items() if stem in extra["literal"]}
     out["errata"]["dt_floor"] = extra["dt_floor"]
     out["errata"]["radius_independence"] = extra["radius"]
     out["errata"]["kinematics"] = extra["kinematics"]
@@ -376,7 +379,9 @@ def render_report(numbers: dict) -> str:
       f"transient {fl['fig10']['0.02']:.3g} m, {fl['fig10']['0.01']:.3g} m, "
       f"{fl['fig10']['0.005']:.3g} m for dt = 0.02, 0.01, 0.005 s (model-based). The error "
       f"never reaches zero, as the text says, because the feedforward ẋ*(t_k) is held over a step "
-      f"while the target curves away.")
+      f"while the target curves away. With the exact (zero-order-hold SE(2)) integrator the "
+      f"circle — one constant body twist — is tracked to "
+      f"{er['exact_integrator_rms_position_error_after_transient']['fig10']:.2g} m RMS.")
     hw = er["heading_wrap"]
     f11 = mv["fig11"]["model_based"]
     w(f"\n**Fig. 11: \"big sudden control signals at every corner of the curve ... due to big "
