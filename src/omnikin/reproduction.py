@@ -381,7 +381,8 @@ def render_report(numbers: dict) -> str:
       f"never reaches zero, as the text says, because the feedforward ẋ*(t_k) is held over a step "
       f"while the target curves away. With the exact (zero-order-hold SE(2)) integrator the "
       f"circle — one constant body twist — is tracked to "
-      f"{er['exact_integrator_rms_position_error_after_transient']['fig10']:.2g} m RMS.")
+      f"{er['exact_integrator_rms_position_error_after_transient']['fig10']:.2g} m RMS for "
+      f"t ≥ 6 s, and that error is the transient still decaying as e^(−λt), not a floor.")
     hw = er["heading_wrap"]
     f11 = mv["fig11"]["model_based"]
     w(f"\n**Fig. 11: \"big sudden control signals at every corner of the curve ... due to big "
