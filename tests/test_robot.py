@@ -448,15 +448,15 @@ def test_shifted_refuses_a_bad_center(center):
 
 
 @pytest.mark.parametrize("call, match", [
-    (lambda r: r.wheel_speeds("abc", 0.0), r"velocity = 'abc': expected 3 numbers"),
-    (lambda r: r.wheel_speeds([1.0, 2.0], 0.0), r"velocity has shape \(2,\): expected \(3,\)"),
-    (lambda r: r.wheel_speeds([float("nan"), 0.0, 0.0], 0.0), r"velocity contains non-finite"),
+    (lambda r: r.wheel_speeds("abc", 0.0), r"velocity = 'abc': must be an array of real numbers"),
+    (lambda r: r.wheel_speeds([1.0, 2.0], 0.0), r"velocity has shape \(2,\): expected \(\.\.\., 3\), one entry per world rate"),
+    (lambda r: r.wheel_speeds([float("nan"), 0.0, 0.0], 0.0), r"velocity = \[nan, 0\.0, 0\.0\]: entries must be finite"),
     (lambda r: r.wheel_speeds([1.0, 2.0, 3.0], None), r"theta = None: must be finite"),
     (lambda r: r.wheel_speeds([1.0, 2.0, 3.0], "x"), r"theta = 'x': expected a heading"),
     (lambda r: r.wheel_speeds([1.0, 2.0, 3.0], True), r"theta = True: expected a heading"),
     (lambda r: r.wheel_speeds([1.0, 2.0, 3.0], float("inf")), r"theta = inf: must be finite"),
-    (lambda r: r.world_velocity([1.0, 2.0, 3.0], 0.0), r"wheel_speeds has shape \(3,\): expected \(4,\)"),
-    (lambda r: r.residual([1.0, 2.0, 3.0, float("nan")]), r"wheel_speeds contains non-finite"),
+    (lambda r: r.world_velocity([1.0, 2.0, 3.0], 0.0), r"wheel_speeds has shape \(3,\): expected \(\.\.\., 4\), one entry per wheel"),
+    (lambda r: r.residual([1.0, 2.0, 3.0, float("nan")]), r"wheel_speeds = .*: entries must be finite"),
     (lambda r: r.inverse_jacobian("a"), r"theta = 'a': expected a heading"),
     (lambda r: r.state_space("a"), r"theta = 'a': expected a heading"),
 ], ids=["text", "short", "nan", "theta-none", "theta-text", "theta-bool", "theta-inf", "fk-short",

@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import math
 
-from .errors import SimulationError
+import numpy as np
+
+from .errors import GeometryError, SimulationError
+from .schema import _show
 
 
 def positive_number(name: str, value, *, allow_zero: bool = False,
@@ -24,3 +27,22 @@ def positive_number(name: str, value, *, allow_zero: bool = False,
     if isinstance(value, bool) or not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
         raise error(f"{name} = {value!r}: must be a finite number {'>= 0' if allow_zero else '> 0'}")
     return v
+
+
+def finite_array(name: str, value, size: int | None, what: str, *, axis: int = -1,
+                 error: type[Exception] = GeometryError) -> np.ndarray:
+    """``value`` as a finite float array whose ``axis`` has length ``size`` (any length ≥ 1 for
+    ``None``); ``what`` names one entry along that axis (``"wheel of the robot"``)."""
+    try:
+        a = None if isinstance(value, (str, bytes)) else np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        a = None
+    if a is None:
+        raise error(f"{name} = {_show(value)}: must be an array of real numbers")
+    if a.ndim == 0 or not -a.ndim <= axis < a.ndim or (size is not None and a.shape[axis] != size):
+        n = "n" if size is None else size
+        expected = f"(..., {n})" if axis == -1 else f"length {n} along axis {axis}"
+        raise error(f"{name} has shape {a.shape}: expected {expected}, one entry per {what}")
+    if not np.all(np.isfinite(a)):
+        raise error(f"{name} = {_show(value)}: entries must be finite")
+    return a

@@ -35,6 +35,7 @@ import operator
 
 import numpy as np
 
+from ._checks import finite_array as _array
 from .errors import GeometryError
 from .geometry import body_to_world, world_to_body, wrap_angle
 from .kinematics.robot import Robot
@@ -97,23 +98,6 @@ def _scalar(name: str, value, *, positive: bool = False) -> float:
     if positive and v <= 0.0:
         raise GeometryError(f"{name} = {value!r}: must be > 0")
     return v
-
-
-def _array(name: str, value, size: int | None, what: str, *, axis: int = -1) -> np.ndarray:
-    """A finite float array whose ``axis`` has length ``size`` (any length ≥ 1 for ``None``);
-    ``what`` names one entry along that axis."""
-    try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise GeometryError(f"{name} = {_show(value)}: must be an array of real numbers") from None
-    if a.ndim == 0 or not -a.ndim <= axis < a.ndim or (size is not None and a.shape[axis] != size):
-        n = "n" if size is None else size
-        expected = f"(..., {n})" if axis == -1 else f"length {n} along axis {axis}"
-        raise GeometryError(
-            f"{name} has shape {a.shape}: expected {expected}, one entry per {what}")
-    if not np.all(np.isfinite(a)):
-        raise GeometryError(f"{name} = {_show(value)}: entries must be finite")
-    return a
 
 
 def _angle(name: str, value) -> np.ndarray:

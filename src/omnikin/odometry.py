@@ -27,6 +27,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ._checks import finite_array as _finite_array
 from .errors import GeometryError
 from .geometry import integrate_body_twist, wrap_angle
 from .kinematics.robot import Robot
@@ -34,19 +35,6 @@ from .kinematics.wheel import _finite
 from .schema import _show
 
 __all__ = ["Odometry", "odometry_step"]
-
-
-def _finite_array(name: str, value, size: int, what: str) -> np.ndarray:
-    try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise GeometryError(f"{name} = {_show(value)}: must be an array of real numbers") from None
-    if a.ndim == 0 or a.shape[-1] != size:
-        raise GeometryError(
-            f"{name} has shape {a.shape}: expected (..., {size}), one entry per {what}")
-    if not np.all(np.isfinite(a)):
-        raise GeometryError(f"{name} = {_show(value)}: entries must be finite")
-    return a
 
 
 def _check_robot(robot) -> Robot:

@@ -9,6 +9,7 @@ from collections.abc import Iterable
 
 import numpy as np
 
+from .._checks import finite_array as _finite_array
 from ..errors import GeometryError, IllConditionedWarning
 from ..geometry import body_to_world, world_to_body
 from .wheel import Wheel
@@ -34,20 +35,6 @@ def _readonly(a: np.ndarray) -> np.ndarray:
 
 def _wheel_list(indices) -> str:
     return ", ".join(f"W{i + 1}" for i in indices)
-
-
-def _vectors(name: str, value, size: int) -> np.ndarray:
-    """``value`` as a finite float array of shape (..., size), or a GeometryError."""
-    try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise GeometryError(f"{name} = {value!r}: expected {size} numbers (or an array of shape "
-                            f"(..., {size}))") from None
-    if a.ndim == 0 or a.shape[-1] != size:
-        raise GeometryError(f"{name} has shape {a.shape}: expected ({size},) or (..., {size})")
-    if not np.all(np.isfinite(a)):
-        raise GeometryError(f"{name} contains non-finite values")
-    return a
 
 
 def _headings(theta) -> np.ndarray:
@@ -250,16 +237,16 @@ class Robot:
             self._build_fast()
         u = self._ik1(velocity, theta)
         if u is None:
-            u = world_to_body(_vectors("velocity", velocity, 3), _headings(theta)) @ self._gb.T
+            u = world_to_body(_finite_array("velocity", velocity, 3, "world rate (ẋ, ẏ, θ̇)"), _headings(theta)) @ self._gb.T
         return u
 
     def body_wheel_speeds(self, twist) -> np.ndarray:
         """u = G_b·(v_x, v_y, ω): wheel spin [rad/s] for a body twist, shape (..., n)."""
-        return _vectors("twist", twist, 3) @ self._gb.T
+        return _finite_array("twist", twist, 3, "body twist component (v_x, v_y, ω)") @ self._gb.T
 
     def body_twist(self, wheel_speeds) -> np.ndarray:
         """Least-squares body twist (v_x, v_y, ω) = G_b†·u that best explains the wheel speeds."""
-        return _vectors("wheel_speeds", wheel_speeds, self.n_wheels) @ self._gb_pinv.T
+        return _finite_array("wheel_speeds", wheel_speeds, self.n_wheels, "wheel") @ self._gb_pinv.T
 
     def world_velocity(self, wheel_speeds, theta) -> np.ndarray:
         """World-frame rates (ẋ, ẏ, θ̇) = G(θ)†·u, the least-squares solution of Eq.27.
@@ -286,7 +273,7 @@ class Robot:
         Zero (to rounding) for consistent wheel speeds; its size measures slip or a wheel at odds
         with the others.  It does not depend on θ.
         """
-        u = _vectors("wheel_speeds", wheel_speeds, self.n_wheels)
+        u = _finite_array("wheel_speeds", wheel_speeds, self.n_wheels, "wheel")
         return u - self.body_twist(u) @ self._gb.T
 
     # ------------------------------------------------------------------------------ analysis
