@@ -46,3 +46,16 @@ def finite_array(name: str, value, size: int | None, what: str, *, axis: int = -
     if not np.all(np.isfinite(a)):
         raise error(f"{name} = {_show(value)}: entries must be finite")
     return a
+
+
+def finite_angles(name: str, value, *, error: type[Exception] = GeometryError) -> np.ndarray:
+    """``value`` as a finite float array of angles [rad] (text and booleans refused)."""
+    try:
+        a = None if isinstance(value, (str, bytes, bool)) else np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        a = None
+    if a is None:
+        raise error(f"{name} = {_show(value)}: must be an angle in radians")
+    if not np.all(np.isfinite(a)):
+        raise error(f"{name} = {_show(value)}: must be finite (radians)")
+    return a

@@ -35,6 +35,7 @@ import operator
 
 import numpy as np
 
+from ._checks import finite_angles as _angle
 from ._checks import finite_array as _array
 from .errors import GeometryError
 from .geometry import body_to_world, world_to_body, wrap_angle
@@ -98,16 +99,6 @@ def _scalar(name: str, value, *, positive: bool = False) -> float:
     if positive and v <= 0.0:
         raise GeometryError(f"{name} = {value!r}: must be > 0")
     return v
-
-
-def _angle(name: str, value) -> np.ndarray:
-    try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise GeometryError(f"{name} = {_show(value)}: must be an angle in radians") from None
-    if not np.all(np.isfinite(a)):
-        raise GeometryError(f"{name} = {_show(value)}: must be finite (radians)")
-    return a
 
 
 def _radii(radius, n: int) -> np.ndarray:

@@ -9,6 +9,7 @@ from collections.abc import Iterable
 
 import numpy as np
 
+from .._checks import finite_angles as _finite_angles
 from .._checks import finite_array as _finite_array
 from ..errors import GeometryError, IllConditionedWarning
 from ..geometry import body_to_world, world_to_body
@@ -38,15 +39,7 @@ def _wheel_list(indices) -> str:
 
 
 def _headings(theta) -> np.ndarray:
-    if isinstance(theta, (bool, str, bytes)):
-        raise GeometryError(f"theta = {theta!r}: expected a heading in radians")
-    try:
-        th = np.asarray(theta, dtype=float)
-    except (TypeError, ValueError):
-        raise GeometryError(f"theta = {theta!r}: expected a heading in radians") from None
-    if not np.all(np.isfinite(th)):
-        raise GeometryError(f"theta = {theta!r}: must be finite")
-    return th
+    return _finite_angles("theta", theta)
 
 
 def describe_lost_motion(twist: np.ndarray) -> str:
