@@ -42,7 +42,6 @@ from .geometry import body_to_world, world_to_body, wrap_angle
 from .kinematics.robot import Robot
 from .kinematics.wheel import Wheel, _finite
 from .presets import four_mecanum
-from .schema import _show
 
 __all__ = [
     # the paper
