@@ -10,6 +10,29 @@ from .errors import GeometryError, SimulationError
 from .schema import _show
 
 
+def number(name: str, value, *, low: float | None = None, high: float | None = None,
+           low_open: bool = True, high_open: bool = True,
+           error: type[Exception] = SimulationError) -> float:
+    """``value`` as a finite float, optionally within (low, high) — each end open unless
+    ``low_open``/``high_open`` is False.  Text and booleans are refused.  Messages:
+    ``must be a number``, ``must be a finite number``, ``must be > 0 and <= 1`` …"""
+    if isinstance(value, (str, bytes)):
+        raise error(f"{name} = {value!r}: must be a number")
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise error(f"{name} = {value!r}: must be a number") from None
+    if isinstance(value, bool) or not math.isfinite(v):
+        raise error(f"{name} = {value!r}: must be a finite number")
+    bad_low = low is not None and (v <= low if low_open else v < low)
+    bad_high = high is not None and (v >= high if high_open else v > high)
+    if bad_low or bad_high:
+        lo = "" if low is None else f"{'>' if low_open else '>='} {low:g}"
+        hi = "" if high is None else f"{'<' if high_open else '<='} {high:g}"
+        raise error(f"{name} = {value!r}: must be {' and '.join(x for x in (lo, hi) if x)}")
+    return v
+
+
 def positive_number(name: str, value, *, allow_zero: bool = False,
                     error: type[Exception] = SimulationError) -> float:
     """``value`` as a float that is finite and > 0 (≥ 0 with ``allow_zero``).

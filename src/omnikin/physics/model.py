@@ -45,6 +45,7 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from .._checks import number as _number
 from ..errors import OmnikinError, OmnikinWarning, SimulationError
 from ..kinematics.robot import Robot
 from ..kinematics.wheel import Wheel
@@ -97,24 +98,6 @@ def _mujoco():
             f"the physics model needs MuJoCo, which cannot be imported ({exc}); install it with "
             f"`pip install omnikin[physics]`") from None
     return mujoco
-
-
-def _number(name: str, value, *, low: float | None = None, high: float | None = None,
-            low_open: bool = True, high_open: bool = True) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise SimulationError(f"{name} = {value!r}: must be a number") from None
-    if isinstance(value, bool) or not math.isfinite(v):
-        raise SimulationError(f"{name} = {value!r}: must be a finite number")
-    bad_low = low is not None and (v <= low if low_open else v < low)
-    bad_high = high is not None and (v >= high if high_open else v > high)
-    if bad_low or bad_high:
-        lo = "" if low is None else f"{'>' if low_open else '>='} {low:g}"
-        hi = "" if high is None else f"{'<' if high_open else '<='} {high:g}"
-        want = " and ".join(s for s in (lo, hi) if s)
-        raise SimulationError(f"{name} = {value!r}: must be {want}")
-    return v
 
 
 @dataclass(frozen=True)

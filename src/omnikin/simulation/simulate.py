@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from .._checks import number
 from ..errors import SimulationError
 from ..geometry import wrap_angle, wrap_scalar
 from ..kinematics.robot import Robot
@@ -24,17 +25,7 @@ DIVERGENCE_FACTOR = 1000.0
 
 
 def _finite(name: str, value, *, positive: bool = False) -> float:
-    if isinstance(value, (str, bytes)):   # float("0.01") would parse: a setting is a number
-        raise SimulationError(f"{name} = {value!r}: must be a number")
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise SimulationError(f"{name} = {value!r}: must be a number") from None
-    if isinstance(value, bool) or not math.isfinite(v):
-        raise SimulationError(f"{name} = {value!r}: must be a finite number")
-    if positive and v <= 0:
-        raise SimulationError(f"{name} = {value!r}: must be > 0")
-    return v
+    return number(name, value, low=0.0 if positive else None)
 
 
 def time_grid(duration: float, dt: float) -> np.ndarray:
