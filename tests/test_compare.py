@@ -74,7 +74,9 @@ def test_cli_writes_table_json_and_figure(tmp_path, capsys):
     assert main(["compare", str(_short(tmp_path)), "--controllers", "model,decoupled,mpc",
                  "--out", str(out), "--transient", "0.2"]) == 0
     captured = capsys.readouterr()
-    assert "decoupled" in captured.out and captured.err == ""
+    assert "decoupled" in captured.out
+    # the figure-8's tangent heading needs 95 rad/s of these 60: said once, and the run goes on
+    assert captured.err.count("\n") == 1 and "needs wheel speeds up to 95.5 rad/s" in captured.err
     assert sorted(os.listdir(out)) == ["short.compare.csv", "short.compare.json",
                                        "short.compare.png"]
     data = json.loads((out / "short.compare.json").read_text())

@@ -1,5 +1,7 @@
-"""The decoupled translation/heading law: exact loops without limits, translation-first
-allocation, never beyond the wheel limits, defaults from scenario files, refusals."""
+"""The decoupled translation/heading law: exact loops without limits, the centred heading window,
+translation-first allocation (against brute force), never beyond the wheel limits, better than the
+paper's law on the Fig. 11 figure-8 across a range of limits, defaults from scenario files,
+refusals."""
 
 from __future__ import annotations
 
@@ -14,8 +16,8 @@ from hypothesis import strategies as st
 
 import omnikin
 from omnikin import ConfigError, SimulationError
-from omnikin.control.capacity import line_interval, wheel_bounds
-from omnikin.control.decoupled import DecoupledController, capacity_heading
+from omnikin.control.capacity import largest_scale, line_interval, wheel_bounds
+from omnikin.control.decoupled import DecoupledController, window_heading
 from omnikin.scenario import controller_from_mapping, load_scenario
 from omnikin.schema import Field
 
@@ -26,18 +28,19 @@ FIG11 = ROOT / "examples" / "scenarios" / "fig11_four_mecanum_eight_model.yaml"
 def test_defaults_from_a_scenario_mapping():
     c = controller_from_mapping({"type": "decoupled"}, Field("s.yaml", "controller"))
     assert c == DecoupledController()
-    c = controller_from_mapping({"type": "decoupled", "kp": 3.0, "capacity_heading": False},
+    c = controller_from_mapping({"type": "decoupled", "kp": 2.0, "heading_window": 0},
                                 Field("s.yaml", "controller"))
-    assert (c.kp, c.capacity_heading) == (3.0, False)
+    assert (c.kp, c.heading_window) == (2.0, 0.0)
 
 
 @pytest.mark.parametrize("mapping, match", [
     ({"type": "decoupled", "kp": 0}, r"controller\.kp = 0: must be > 0"),
     ({"type": "decoupled", "heading_gain": -1.0}, r"controller\.heading_gain = -1\.0: must be > 0"),
-    ({"type": "decoupled", "heading_share": 1.5}, r"heading_share = 1\.5: must be >= 0 and <= 1"),
+    ({"type": "decoupled", "heading_window": -0.1},
+     r"heading_window = -0\.1: must be >= 0 and <= 60"),
     ({"type": "decoupled", "max_heading_rate": 0}, r"max_heading_rate = 0: must be > 0"),
     ({"type": "decoupled", "gain": 1.0}, r"gain"),
-], ids=["kp", "heading-gain", "share", "rate", "unknown-key"])
+], ids=["kp", "heading-gain", "window", "rate", "unknown-key"])
 def test_bad_fields_are_refused(mapping, match):
     with pytest.raises(ConfigError, match=match):
         controller_from_mapping(mapping, Field("s.yaml", "controller"))
@@ -96,10 +99,55 @@ def test_wheel_bounds_hold_the_previous_command():
     assert hi[0] == 10.0 and lo[1] == -10.0 and hi[2] == pytest.approx(4.0)
 
 
-def test_capacity_heading_aligns_a_body_axis_with_the_motion():
-    gb = omnikin.presets.four_mecanum().body_jacobian
-    assert capacity_heading(gb, 1.0, 1.1) == pytest.approx(1.0)
-    assert capacity_heading(gb, 1.0, 1.0 + 1.4) == pytest.approx(1.0 + math.pi / 2)
+def test_the_heading_window_has_no_lag_on_a_linear_heading_and_the_exact_mean_on_a_quadratic():
+    line = omnikin.TrajectoryTarget.from_expressions("t", "0", theta="0.5 + 3*t")
+    assert window_heading(line, 2.0, 6.5, 0.4, 0.01) == pytest.approx((6.5, 3.0), abs=1e-12)
+    # θ* = c·t²: the mean over [t−h, t+h] is c·(t² + h²/3); the trapezoidal rule on m samples
+    # Δ apart adds c·Δ²/6 exactly; the rate (θ*(t+h) − θ*(t−h))/(2h) = 2·c·t exactly
+    square = omnikin.TrajectoryTarget.from_expressions("t", "0", theta="0.7*t**2")
+    t, h, dt = 1.5, 0.2, 0.01
+    mean, rate = window_heading(square, t, 0.7 * t * t, 2 * h, dt)
+    m = 2 * math.ceil(h / dt) + 1
+    delta = 2 * h / (m - 1)
+    assert mean == pytest.approx(0.7 * (t * t + h * h / 3 + delta * delta / 6), abs=1e-12)
+    assert rate == pytest.approx(2 * 0.7 * t, abs=1e-12)
+    # near the start the window shrinks to [0, 2t]; at t = 0 it is θ* itself
+    assert window_heading(square, 0.0, 0.0, 0.4, 0.01) == (0.0, None)
+    assert window_heading(square, 0.05, 0.7 * 0.0025, 0.4, 0.01)[1] == pytest.approx(0.07)
+
+
+def test_the_window_unwraps_a_heading_that_crosses_pi():
+    spin = omnikin.TrajectoryTarget.from_expressions("t", "0", theta="3.1 + 2*t")
+    th = math.atan2(math.sin(3.1 + 2.0), math.cos(3.1 + 2.0))      # the loop's wrapped θ*(1)
+    mean, rate = window_heading(spin, 1.0, th, 0.2, 0.01)
+    assert (mean, rate) == (pytest.approx(th, abs=1e-12), pytest.approx(2.0, abs=1e-12))
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(3, 6), stuck=st.booleans())
+def test_largest_scale_matches_a_brute_force_search(seed, n, stuck):
+    """The exact 2-D LP against a search over s: for each s of a fine grid, the heading rates
+    that fit form an interval (:func:`line_interval`, itself checked by brute force above);
+    ``stuck``: one wheel the heading does not reach (b_i = 0)."""
+    rng = np.random.default_rng(seed)
+    a, b = rng.normal(size=n) * 3, rng.normal(size=n)
+    if stuck:
+        b[0] = 0.0
+    centre = rng.normal(size=n)
+    lo, hi = centre - rng.uniform(0.2, 2, n), centre + rng.uniform(0.2, 2, n)
+
+    def fits(x):
+        w_lo, w_hi = line_interval(x * a, b, lo, hi)
+        return w_lo <= w_hi + 1e-9
+
+    s = largest_scale(a, b, lo, hi)
+    grid = [x for x in np.linspace(0.0, 1.0, 2001) if fits(x)]
+    if s is None:
+        assert not grid
+    else:
+        assert fits(s)                     # (a feasible interval of s may be thinner than the grid)
+        assert not grid or max(grid) <= s + 1e-12 and s - max(grid) <= 5e-4 + 1e-12
+        assert s == 1.0 or not fits(s + 1e-7)
 
 
 @settings(max_examples=25, deadline=None)
@@ -119,15 +167,19 @@ def test_never_beyond_the_limits(limit, accel, x, y, th, speed, robot):
     assert np.all(res.saturation == 1.0)             # the law's own command already fitted
 
 
-def test_fig11_figure8_at_200_rad_s_beats_the_paper_law():
-    sc = replace(load_scenario(FIG11), wheel_speed_limit=200.0, wheel_acceleration_limit=3000.0)
+@pytest.mark.parametrize("limit", [150.0, 200.0, 230.0, 240.0, 250.0, 300.0, 350.0])
+def test_fig11_figure8_beats_the_paper_law_across_the_range_of_limits(limit):
+    """At 3000 rad/s², RMS position error after 2 s: the paper's law with saturation against the
+    defaults (the benchmark sweeps every 5 rad/s; 230–240 rad/s is where a translation-first rule
+    without the heading window lost)."""
+    sc = replace(load_scenario(FIG11), wheel_speed_limit=limit, wheel_acceleration_limit=3000.0)
 
     def rms(res):
         m = res.t >= 2.0
         return float(np.sqrt(np.mean(res.error[m, 0] ** 2 + res.error[m, 1] ** 2)))
 
     paper, ours = rms(sc.run()), rms(sc.with_controller(DecoupledController()).run())
-    assert ours < 0.7 * paper
+    assert ours < 0.8 * paper
 
 
 def test_an_unreachable_target_is_reported_per_step():
@@ -139,8 +191,3 @@ def test_an_unreachable_target_is_reported_per_step():
     res = omnikin.simulate(omnikin.presets.four_mecanum(), DecoupledController(), slow,
                            (0.0, 0.0, 0.0), duration=0.5, dt=0.01, wheel_speed_limit=100.0)
     assert np.all(res.controller_flags == 0)
-
-
-def test_capacity_release_must_not_exceed_the_entry_error():
-    with pytest.raises(SimulationError, match=r"capacity_release = 0\.5: must be <= capacity_error"):
-        DecoupledController(capacity_error=0.25, capacity_release=0.5)

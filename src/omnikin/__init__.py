@@ -23,7 +23,8 @@ from .kinematics import FeasibleRegion, Robot, Wheel, feasible_region
 from .odometry import Odometry
 from .scenario import Scenario, load_scenario
 from .simulation import BatchResult, Metrics, SimulationResult, simulate, simulate_batch
-from .targets import PrintedPaperTarget, StaticTarget, Target, TrajectoryTarget, paper_moving_target
+from .targets import (PrintedPaperTarget, StaticTarget, Target, TrajectoryTarget, WheelDemand,
+                      paper_moving_target, wheel_demand)
 
 __version__ = "0.1.0"
 
@@ -47,6 +48,7 @@ __all__ = [
     "ExponentialController", "PIController", "desaturate",
     "DecoupledController", "MPCController", "LimitedController", "TwistLimiter", "AxisLimits",
     "Target", "StaticTarget", "TrajectoryTarget", "PrintedPaperTarget", "paper_moving_target",
+    "WheelDemand", "wheel_demand",
     "simulate", "simulate_batch", "BatchResult", "SimulationResult", "Metrics", "Scenario", "load_scenario", "Odometry",
     "time_optimal_trajectory", "Trajectory", "RecordedTarget",
     "wrap_angle", "unwrap_angles", "se2_exp",

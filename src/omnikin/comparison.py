@@ -121,6 +121,7 @@ class Comparison:
     results: dict
     rows: tuple
     transient: float
+    demand: object = None       # WheelDemand of the target against the limits, or None
 
     def row(self, name: str) -> ComparisonRow:
         return self.rows[self.names.index(name)]
@@ -140,7 +141,9 @@ class Comparison:
         return {"scenario": sc.name, "robot": sc.robot.name, "duration": sc.duration, "dt": sc.dt,
                 "wheel_speed_limit": sc.wheel_speed_limit,
                 "wheel_acceleration_limit": sc.wheel_acceleration_limit,
-                "transient": self.transient, "rows": [r.to_dict() for r in self.rows]}
+                "transient": self.transient,
+                "target_demand": None if self.demand is None else self.demand.to_dict(),
+                "rows": [r.to_dict() for r in self.rows]}
 
     def to_text(self) -> str:
         """A fixed-width table for a terminal."""
@@ -219,7 +222,8 @@ def compare(scenario, controllers, *, transient: float | None = None,
         results[name] = res
         rows.append(_row(name, res, timed.times, transient, scenario.wheel_speed_limit,
                          scenario.wheel_acceleration_limit))
-    return Comparison(scenario, tuple(names), results, tuple(rows), float(transient))
+    return Comparison(scenario, tuple(names), results, tuple(rows), float(transient),
+                      scenario.wheel_demand())
 
 
 def plot_comparison(comparison: Comparison, fig=None):

@@ -52,7 +52,7 @@ from .kinematics.robot import Robot
 from .schema import Field
 from .simulation.plant import INTEGRATORS
 from .targets import (PAPER_MOVING_TARGETS, PrintedPaperTarget, StaticTarget, TrajectoryTarget,
-                      paper_moving_target)
+                      paper_moving_target, wheel_demand)
 
 __all__ = ["Scenario", "load_scenario", "scenario_from_mapping", "controller_from_mapping",
            "target_from_mapping", "sensing_from_mapping", "robot_from_field", "CONTROLLERS"]
@@ -96,6 +96,17 @@ class Scenario:
 
     def with_controller(self, controller) -> "Scenario":
         return replace(self, controller=controller)
+
+    def wheel_demand(self):
+        """What following the target exactly asks of the wheels over the run, against the
+        scenario's limits (:func:`omnikin.targets.wheel_demand`); ``None`` without limits."""
+        if self.wheel_speed_limit is None and self.wheel_acceleration_limit is None:
+            return None
+        from .simulation.simulate import time_grid
+
+        return wheel_demand(self.robot, self.target, time_grid(self.duration, self.dt),
+                            wheel_speed_limit=self.wheel_speed_limit,
+                            wheel_acceleration_limit=self.wheel_acceleration_limit)
 
 
 #: ``controller: {type: NAME, ...}`` in scenario files → the controller class.  A class here is

@@ -9,7 +9,7 @@ from pathlib import Path
 import click
 
 from ..files import atomic_path, atomic_write_text, write_json
-from ._common import check_output_dir, output_path, use_agg_backend
+from ._common import check_output_dir, output_path, use_agg_backend, warn_target_demand
 
 
 @click.command()
@@ -41,6 +41,7 @@ def compare(scenario_file: str, controllers: str, out_dir: str, transient, no_fi
     check_output_dir(out_dir)
     if not no_figure:
         use_agg_backend()
+    warn_target_demand(scenario, scenario_file)
     table = run_compare(scenario, names, transient=transient)
     click.echo(table.to_text())
     Path(out_dir).mkdir(parents=True, exist_ok=True)

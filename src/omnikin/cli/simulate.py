@@ -13,7 +13,7 @@ from .._checks import printable
 from ..budget import check_csv_disk
 from ..errors import ConfigError
 from ._common import RESERVED_STEMS, check_output_dir, check_output_files, output_path, \
-    progress_bar
+    progress_bar, warn_target_demand
 from ..files import atomic_paths, errors_name, json_text
 
 
@@ -75,6 +75,7 @@ def simulate(scenario_file: str, out_dir: str, rel_tol: float, abs_tol: float,
                            option="--log")
     steps = time_grid(scenario.duration, scenario.dt).size
     check_csv_disk(steps, scenario.robot.n_wheels)
+    warn_target_demand(scenario, scenario_file)
     with progress_bar(f"simulating {stem}", steps) as progress:
         result = scenario.run(progress=progress)
     metrics = result.metrics(rel_tol=rel_tol, abs_tol=abs_tol)

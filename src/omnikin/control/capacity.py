@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-__all__ = ["wheel_bounds", "line_interval", "clip_to_bounds"]
+__all__ = ["wheel_bounds", "line_interval", "largest_scale", "clip_to_bounds"]
 
 #: Bounds are tightened by this relative margin so that a command on the edge of the box still
 #: passes the loop's own limits after rounding.
@@ -72,3 +72,45 @@ def line_interval(c, d, lo, hi):
 def clip_to_bounds(u, lo, hi) -> np.ndarray:
     """u clipped wheel by wheel into [lo, hi] (the exact final safety step of a law)."""
     return np.minimum(np.maximum(np.asarray(u, dtype=float), lo), hi)
+
+
+def largest_scale(a, b, lo, hi):
+    """The largest s ∈ [0, 1] for which some x puts s·a + x·b in the box [lo, hi] (a 2-D linear
+    program in (s, x), solved exactly by eliminating x: Fourier–Motzkin), or ``None`` when no
+    s ∈ [0, 1] has one.
+
+    For each wheel with b_i ≠ 0 the box gives x ≥ l_i(s) and x ≤ h_i(s), both affine in s; some x
+    exists exactly when l_i(s) ≤ h_j(s) for every pair (i, j) — each an affine inequality in s —
+    and lo_k ≤ s·a_k ≤ hi_k for the wheels with b_k = 0.
+
+    >>> largest_scale(np.array([2.0, 2.0]), np.array([1.0, -1.0]), -np.ones(2), np.ones(2))
+    0.5
+    >>> largest_scale(np.array([1.0, 1.0]), np.array([1.0, 1.0]), np.array([5.0, -1.0]),
+    ...               np.array([6.0, 0.0])) is None
+    True
+    """
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
+    s_lo, s_hi = 0.0, 1.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        on = b != 0.0
+        pos = b[on] > 0.0
+        bo, ao = b[on], a[on]
+        # x ≥ (low_i − s·a_i)/b_i and x ≤ (high_i − s·a_i)/b_i, with low/high swapped for b_i < 0
+        low = np.where(pos, lo[on], hi[on]) / bo
+        high = np.where(pos, hi[on], lo[on]) / bo
+        slope = -ao / bo
+        # l_i(s) ≤ h_j(s):  (slope_i − slope_j)·s ≤ high_j − low_i  for every pair
+        c = (slope[:, None] - slope[None, :]).ravel()
+        d = (high[None, :] - low[:, None]).ravel()
+        # the wheels that the heading term does not reach: lo_k ≤ s·a_k ≤ hi_k
+        c = np.concatenate([c, a[~on], -a[~on]])
+        d = np.concatenate([d, hi[~on], -lo[~on]])
+        if np.any((c == 0.0) & (d < 0.0)):
+            return None
+        up, down = c > 0.0, c < 0.0
+        if up.any():
+            s_hi = min(s_hi, float(np.min(d[up] / c[up])))
+        if down.any():
+            s_lo = max(s_lo, float(np.max(d[down] / c[down])))
+    return s_hi if s_lo <= s_hi else None

@@ -49,6 +49,7 @@ report that compares the two.
 """
 
 from .base import StaticTarget, Target
+from .demand import WheelDemand, wheel_demand
 from .heading import HEADING_GRID_STEP, HEADING_MAX_BISECTIONS, MAX_HEADING_TIME
 from .printed import (PRINTED_DENOMINATOR_FLOOR, PRINTED_PAPER_DERIVATIVES, PrintedPaperTarget,
                       printed_paper_derivatives)
@@ -67,4 +68,6 @@ __all__ = [
     "HEADING_GRID_STEP",
     "HEADING_MAX_BISECTIONS",
     "MAX_HEADING_TIME",
+    "WheelDemand",
+    "wheel_demand",
 ]
