@@ -131,3 +131,20 @@ def test_time_optimal_lap_stays_within_the_limits():
     assert row["speed_limit_excess"] <= 1e-9 and row["acceleration_limit_excess"] <= 1e-6
     assert row["rms_position_error"] < 0.2
     assert "| 250 | " in real_robot_section({"time_optimal": lap})
+
+
+def test_real_robot_report_says_what_each_moving_target_asks_of_the_wheels():
+    """At the real robot's 32.7 rad/s the paper's moving targets need 8.6× (Fig. 10: a circle
+    at constant body-frame wheel speeds, no acceleration), 9.7× (Fig. 11) and ~49× (Fig. 12) the
+    limit at their peak; the static targets need nothing and are left out."""
+    from omnikin.real_robot import run_real_robot, real_robot_section
+
+    real = run_real_robot(controllers=("model",))
+    d10, d11 = real["fig10_three_omni_circle_model"]["target_demand"], \
+        real["fig11_four_mecanum_eight_model"]["target_demand"]
+    assert d10["over_speed_fraction"] == 1.0 and d10["peak_acceleration"] < 1e-6
+    assert 310.0 < d11["peak_speed"] < 320.0
+    assert real["fig07_three_omni_static_model"]["target_demand"]["peak_speed"] == 0.0
+    text = real_robot_section({"real": real})
+    table = text[text.index("asks of the wheels"):]
+    assert "| fig11 | 318 | 9.7 |" in table and "| fig07 |" not in table

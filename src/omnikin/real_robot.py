@@ -124,6 +124,19 @@ def real_robot_section(numbers: dict) -> str:
                              f"{_fmt(r['rms_position_error'])} | {_fmt(r['rms_heading_error'])} | "
                              f"{_fmt(r['settling_time'])} | {_fmt(r['limit_active_time'])} | "
                              f"{_fmt(r['step_time_median'] * 1e3)} | {r['flagged_steps']} |")
+        lines += ["", "What following each moving target exactly asks of the wheels "
+                  "(`omnikin.wheel_demand`; a static target asks for nothing: a robot on it "
+                  "stands still):", "",
+                  "| scenario | peak wheel speed [rad/s] | × limit | peak wheel acceleration "
+                  "[rad/s²] | × limit | samples beyond the speed limit |", "|---|---|---|---|---|---|"]
+        for stem in SEC_V_SCENARIOS:
+            d = real.get(stem, {}).get("target_demand")
+            if d and d["peak_speed"] > 0.0:
+                lines.append(f"| {stem.split('_')[0]} | {_fmt(d['peak_speed'])} | "
+                             f"{_fmt(d['peak_speed'] / lim['wheel_speed_limit'], 2)} | "
+                             f"{_fmt(d['peak_acceleration'])} | "
+                             f"{_fmt(d['peak_acceleration'] / d['wheel_acceleration_limit'], 2)} | "
+                             f"{d['over_speed_fraction']:.0%} |")
         lines.append("")
     sweep = numbers.get("sweep")
     if sweep:
