@@ -191,3 +191,17 @@ def test_an_unreachable_target_is_reported_per_step():
     res = omnikin.simulate(omnikin.presets.four_mecanum(), DecoupledController(), slow,
                            (0.0, 0.0, 0.0), duration=0.5, dt=0.01, wheel_speed_limit=100.0)
     assert np.all(res.controller_flags == 0)
+
+
+def test_the_block_read_ahead_equals_reading_the_target_at_every_step(monkeypatch):
+    """The law keeps the target's headings of the next BLOCK steps in its state; reading them
+    afresh at every step (BLOCK = 0) gives the same run."""
+    from omnikin.control import decoupled
+
+    sc = replace(load_scenario(FIG11), duration=3.0, wheel_speed_limit=220.0,
+                 wheel_acceleration_limit=3000.0).with_controller(DecoupledController())
+    cached = sc.run()
+    monkeypatch.setattr(decoupled, "BLOCK", 0)
+    fresh = sc.run()
+    np.testing.assert_allclose(cached.wheel_speeds, fresh.wheel_speeds, rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(cached.controller_flags, fresh.controller_flags)

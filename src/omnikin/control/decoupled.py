@@ -10,14 +10,17 @@ translation first.
 The law (e = x − x*, Eq.31; θ continuous; w(·) wraps to (−π, π])
 ----------------------------------------------------------------------------------------------
 *Heading reference.*  First the target's heading averaged over a window W centred on now, read
-ahead along the target (h = min(W/2, t); θ* unwrapped over the window):
+ahead along the target at the loop's own sample times (h = dt·min(round(W/(2·dt)), k) at step k,
+so the window never reaches before t = 0; θ* unwrapped over the window):
 
     θ_w(t) = 1/(2h) ∫_{t−h}^{t+h} θ*(τ) dτ,      θ̇_w(t) = (θ*(t+h) − θ*(t−h)) / (2h)
 
-(trapezoidal rule on samples at most dt apart, at most 65; θ_w = θ* for W = 0 or h = 0).  A
-centred average has no lag: θ_w = θ* wherever θ* is linear in t, and at a figure-8 corner the
-turn starts before the corner and ends after it, at a fraction of θ*'s peak rate.  Then a
-rate-limited follower (state θ_r, θ_r,0 = θ_0), with k̄_r = min(k_r, 1/dt):
+(the trapezoidal rule on the samples t ± j·dt; θ_w = θ* for W = 0 or h = 0).  A centred
+average has no lag: θ_w = θ* wherever θ* is linear in t, and at a figure-8 corner the turn
+starts before the corner and ends after it, at a fraction of θ*'s peak rate.  The law reads the
+target in blocks of :data:`BLOCK` steps ahead and keeps them in its state, so most steps cost
+no target evaluation.  Then a rate-limited follower (state θ_r, θ_r,0 = θ_0), with
+k̄_r = min(k_r, 1/dt):
 
     θ̇_r = clip(θ̇_w − k̄_r·w(θ_r − θ_w), −ω_r,max, ω_r,max),      θ_r,k+1 = θ_r,k + dt·θ̇_r
 
@@ -102,44 +105,55 @@ from ..geometry import wrap_scalar
 from .capacity import clip_to_bounds, largest_scale, line_interval, wheel_bounds
 from .controller import ControlOutput, ControlStep
 
-__all__ = ["DecoupledController", "DecoupledState", "window_heading", "LIMITED"]
+__all__ = ["DecoupledController", "DecoupledState", "window_heading", "window_average", "LIMITED",
+           "BLOCK"]
 
 #: The step flag of a step on which the wheel limits could not carry the translation the loop
 #: asked for (s* < 1): the target is not trackable there, reported per step, never silently.
 LIMITED = 3
 
-#: The most target samples one step reads for the heading window.
-MAX_WINDOW_SAMPLES = 65
+#: How many steps ahead the law reads the target at once for the heading window.
+BLOCK = 128
+
+
+def window_average(samples, dt: float):
+    """(mean, rate) of the heading samples θ*(t − h), …, θ*(t + h), dt apart (an odd number,
+    already unwrapped): the trapezoidal mean and (θ*(t+h) − θ*(t−h))/(2h).
+
+    >>> window_average(np.array([1.0, 1.5, 2.0, 2.5, 3.0]), 0.1)      # linear: no lag
+    (2.0, 5.0)
+    """
+    th = np.asarray(samples, dtype=float)
+    steps = th.size - 1
+    mean = float((np.sum(th) - 0.5 * (th[0] + th[-1])) / steps)
+    return mean, float((th[-1] - th[0]) / (steps * dt))
 
 
 def window_heading(target, t: float, heading: float, window: float, dt: float):
-    """(θ_w, θ̇_w): the target's heading averaged over ``window`` [s] centred on ``t`` (the
-    half-width shrinks to t near the start), with its exact rate (module documentation).
-    ``heading`` is θ*(t) as the loop sees it: the samples are unwrapped next to it.
+    """(θ_w, θ̇_w) at time t = k·dt (module documentation): the target's heading averaged over
+    ``window`` [s] centred on t, sampled dt apart, with its rate (``None`` when the window is
+    empty).  ``heading`` is θ*(t) as the loop sees it; the samples are unwrapped next to it.
 
     >>> import omnikin
     >>> turn = omnikin.TrajectoryTarget.from_expressions("t", "0", theta="2*t")
     >>> [round(v, 12) for v in window_heading(turn, 1.0, 2.0, 0.2, 0.01)]   # linear: no lag
     [2.0, 2.0]
     """
-    half = min(0.5 * window, t)
-    if half <= 0.0:
+    n = min(round(0.5 * window / dt), round(t / dt))
+    if n <= 0:
         return heading, None
-    m = min(MAX_WINDOW_SAMPLES, 2 * math.ceil(half / dt) + 1)
-    times = np.linspace(t - half, t + half, m)
-    pose, _ = target.evaluate(times)
+    pose, _ = target.evaluate(t + dt * np.arange(-n, n + 1))
     th = np.unwrap(np.asarray(pose, dtype=float)[:, 2])
-    th += heading - th[m // 2]                   # the middle sample is t itself
-    mean = float(np.sum(th[1:] + th[:-1]) * 0.5 / (m - 1))
-    return mean, float((th[-1] - th[0]) / (2.0 * half))
+    return window_average(th + (heading - th[n]), dt)
 
 
 @dataclass(frozen=True)
 class DecoupledState:
     """The law's memory: the rate-limited heading reference θ_r [rad] (``None`` before the first
-    step)."""
+    step), and the block of target headings read ahead (first step index, unwrapped samples)."""
 
     heading_reference: float | None = None
+    block: tuple | None = None
 
 
 @dataclass(frozen=True)
@@ -181,9 +195,15 @@ class DecoupledController:
         """u_k (module documentation); the new state carries θ_r,k+1."""
         th = float(s.pose[2])
         th_w, rate_w = float(s.reference[2]), float(s.reference_velocity[2])
-        if self.heading_window > 0.0:
-            th_w, window_rate = window_heading(s.target, s.t, th_w, self.heading_window, s.dt)
-            rate_w = rate_w if window_rate is None else window_rate
+        block = state.block
+        n = min(round(0.5 * self.heading_window / s.dt), s.k)
+        if n > 0:
+            if block is None or s.k - n < block[0] or s.k + n >= block[0] + block[1].size:
+                first = s.k - n
+                pose, _ = s.target.evaluate(s.dt * np.arange(first, s.k + n + 1 + BLOCK))
+                block = (first, np.unwrap(np.asarray(pose, dtype=float)[:, 2]))
+            ahead = block[1][s.k - n - block[0]:s.k + n + 1 - block[0]]
+            th_w, rate_w = window_average(ahead + (th_w - ahead[n]), s.dt)
         th_r = th if state.heading_reference is None else state.heading_reference
         k_r = min(self.reference_gain, 1.0 / s.dt)
         rate = rate_w - k_r * wrap_scalar(th_r - th_w)
@@ -196,7 +216,8 @@ class DecoupledController:
         omega = rate - self.heading_gain * wrap_scalar(th - th_r)
         u, scale = self.allocate(a, gb[:, 2], omega, s.previous_command,
                                  s.wheel_speed_limit, s.wheel_acceleration_limit, s.dt)
-        return ControlOutput(u, DecoupledState(th_r + s.dt * rate), LIMITED if scale < 1.0 else 0)
+        return ControlOutput(u, DecoupledState(th_r + s.dt * rate, block),
+                             LIMITED if scale < 1.0 else 0)
 
     @staticmethod
     def allocate(a, b, omega: float, previous, speed_limit, accel_limit, dt: float):
