@@ -12,6 +12,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from omnikin import GeometryError, IllConditionedWarning, Robot, Wheel, presets
+from omnikin.errors import RollerPatternWarning
 from omnikin.kinematics.robot import (CONDITION_WARNING_THRESHOLD, COINCIDENT_TOLERANCE,
                                       RANK_TOLERANCE)
 from strategies import headings, reals, robots, velocities
@@ -392,7 +393,8 @@ def test_near_singular_robot_warns_but_works():
     # authority is tiny: condition number ≈ 1e7 > 1e6, rank still 3.
     wheels = _mecanum(0.2, 0.2 + 1e-7, [Q, -Q, Q, -Q])
     with pytest.warns(IllConditionedWarning, match=r"nearly singular: condition number of G "
-                                                   r"is 1e\+07"):
+                                                   r"is 1e\+07"), \
+            pytest.warns(RollerPatternWarning, match=r"with every roller mirrored"):
         robot = Robot(wheels, name="almost-square")
     assert robot.rank == 3
     assert CONDITION_WARNING_THRESHOLD < robot.condition_number < 1 / RANK_TOLERANCE
