@@ -205,3 +205,38 @@ def test_the_block_read_ahead_equals_reading_the_target_at_every_step(monkeypatc
     fresh = sc.run()
     np.testing.assert_allclose(cached.wheel_speeds, fresh.wheel_speeds, rtol=0, atol=1e-9)
     np.testing.assert_array_equal(cached.controller_flags, fresh.controller_flags)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), omega=st.floats(-30.0, 30.0))
+def test_the_allocation_never_turns_the_heading_against_its_loop(seed, omega):
+    """With limits binding, the heading rate sent lies between 0 and the loop's ω whenever some
+    translation scale allows it; the command is always in the box."""
+    rng = np.random.default_rng(seed)
+    gb = omnikin.presets.four_mecanum().body_jacobian
+    a = gb[:, :2] @ rng.normal(size=2) * 8.0
+    b = gb[:, 2]
+    prev = rng.uniform(-100.0, 100.0, 4)
+    u, s = DecoupledController.allocate(a, b, omega, prev, 120.0, 3000.0, 0.01)
+    lo, hi = wheel_bounds(prev, 120.0, 3000.0, 0.01)
+    assert np.all(u >= lo) and np.all(u <= hi)
+    band = largest_scale(np.append(a, 0.0), np.append(b, 1.0), np.append(lo, min(0.0, omega)),
+                         np.append(hi, max(0.0, omega)))
+    if band is not None:
+        assert s == pytest.approx(band, abs=1e-12)
+        w = float(np.dot(u - s * a, b) / np.dot(b, b))
+        assert min(0.0, omega) - 1e-9 <= w <= max(0.0, omega) + 1e-9
+
+
+def test_three_omni_circle_the_translation_never_spins_the_robot_up():
+    """Fig. 10 at 180 rad/s, 3000 rad/s²: taking any heading rate that lets the translation
+    through spun the robot up and lost it (5× the paper's error); with the heading kept between 0
+    and its loop's command the decoupled law beats the paper's law there."""
+    sc = replace(load_scenario(ROOT / "examples" / "scenarios" / "fig10_three_omni_circle_model.yaml"),
+                 wheel_speed_limit=180.0, wheel_acceleration_limit=3000.0)
+
+    def rms(res):
+        m = res.t >= 2.0
+        return float(np.sqrt(np.mean(res.error[m, 0] ** 2 + res.error[m, 1] ** 2)))
+
+    assert rms(sc.with_controller(DecoupledController()).run()) < rms(sc.run())

@@ -38,19 +38,22 @@ B = {lo ≤ u ≤ hi} of the speed limit L and the acceleration limit a_max
 s ∈ [0, 1] the part of the translation served and ω' the heading rate, form a convex polygon in
 (s, ω').  The law sends
 
-1. s* = the largest s of the polygon (:func:`~omnikin.control.capacity.largest_scale`, exact):
-   the translation keeps its direction and loses as little speed as the wheels allow — 1 when it
-   fits, whatever the heading then gets;
-2. ω* = ω clipped to the heading rates [ω_lo, ω_hi] that still fit with s* (a 1-D interval:
-   :func:`~omnikin.control.capacity.line_interval`) — the heading gets what is left, all of its
-   command when that fits;
+1. s* = the largest s of the polygon with ω' between 0 and ω
+   (:func:`~omnikin.control.capacity.largest_scale`, exact): the translation keeps its direction
+   and loses as little speed as the wheels allow — 1 when it fits — and the heading may give up
+   any part of its command for it, but is never turned against its loop or faster than it asks;
+   only if no such point exists (the wheels are still turning the other way), over every ω';
+2. ω* = ω clipped to the heading rates [ω_lo, ω_hi] that still fit with s* (within the same
+   band; a 1-D interval: :func:`~omnikin.control.capacity.line_interval`) — the heading gets
+   what is left, all of its command when that fits;
 3. u = s*·a + ω*·b.  When no s ∈ [0, 1] fits at all (the wheels are moving too fast for one step
    of a_max to reach any such command), u = u_{k−1} + r·(a + b·ω − u_{k−1}) with the largest
    r ∈ [0, 1] in B — never beyond a limit.
 
-Step 1 may use any heading rate, so the translation is not held back by the heading's share of
-the acceleration budget: the wheels, already turning for the heading, keep turning while they
-carry the translation.  Each step's flag (:attr:`omnikin.SimulationResult.controller_flags`) is
+Step 1 lets the heading rate be anything between 0 and the loop's, so the translation is not held
+back by the heading's share of the acceleration budget: wheels already turning for the heading
+keep turning while they carry the translation.  It never spins the robot up to make room (that
+costs the translation on the next steps).  Each step's flag (:attr:`omnikin.SimulationResult.controller_flags`) is
 0, or ``LIMITED`` (3) when the translation had to be scaled (s* < 1): the target cannot be
 tracked within the limits there.
 
@@ -63,7 +66,7 @@ early instead, so a tangent heading stays in step with the path.
 Parameters
 ----------
 kp : float
-    k_p > 0 [1/s], translation gain (default 3).
+    k_p > 0 [1/s], translation gain (default 1.5).
 heading_gain : float
     k_θ > 0 [1/s], heading gain (default 3).
 heading_window : float
@@ -161,7 +164,7 @@ class DecoupledController:
     """Decoupled translation/heading law under wheel limits (see the module documentation for
     the equations)."""
 
-    kp: float = 3.0
+    kp: float = 1.5
     heading_gain: float = 3.0
     heading_window: float = 0.4
     reference_gain: float = 50.0
@@ -229,14 +232,18 @@ class DecoupledController:
         lo, hi = wheel_bounds(previous, speed_limit, accel_limit, dt)
         if np.all(u >= lo) and np.all(u <= hi):
             return u, 1.0
-        scale = largest_scale(a, b, lo, hi)
-        if scale is not None:
-            w_lo, w_hi = line_interval(scale * a, b, lo, hi)
-            if w_lo <= w_hi:
-                w = min(max(omega, w_lo), w_hi)
-            else:                             # s* on the polygon's edge: rounding only
-                w = 0.5 * (w_lo + w_hi) if math.isfinite(w_lo + w_hi) else 0.0
-            return clip_to_bounds(scale * a + b * w, lo, hi), scale
+        # the heading rate between 0 and ω (one more row of the box: 0·s + 1·ω'), else any
+        rows = (np.append(a, 0.0), np.append(b, 1.0), np.append(lo, min(0.0, omega)),
+                np.append(hi, max(0.0, omega)))
+        for aa, bb, ll, hh in (rows, (a, b, lo, hi)):
+            scale = largest_scale(aa, bb, ll, hh)
+            if scale is not None:
+                w_lo, w_hi = line_interval(scale * aa, bb, ll, hh)
+                if w_lo <= w_hi:
+                    w = min(max(omega, w_lo), w_hi)
+                else:                         # s* on the polygon's edge: rounding only
+                    w = 0.5 * (w_lo + w_hi) if math.isfinite(w_lo + w_hi) else 0.0
+                return clip_to_bounds(scale * a + b * w, lo, hi), scale
         p = np.asarray(previous, dtype=float)
         r = min(max(line_interval(p, u - p, lo, hi)[1], 0.0), 1.0)
         return clip_to_bounds(p + r * (u - p), lo, hi), 0.0
