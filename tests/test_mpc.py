@@ -162,3 +162,113 @@ def test_an_unreachable_target_is_reported_per_step():
                            duration=0.3, dt=0.01, wheel_speed_limit=100.0,
                            wheel_acceleration_limit=3000.0)
     assert not np.any(res.controller_flags == 3)
+
+
+# --------------------------------------------------------------- the scaled QP and the tail (issue 12)
+def _lockstep(controllers, target, pose, steps, limit=200.0, accel=3000.0, dt=0.01):
+    """Feed the same steps to each controller (the first one's commands drive the robot)."""
+    states = [c.start(ROBOT, dt) for c in controllers]
+    pose, u, outs = np.asarray(pose, dtype=float), np.zeros(4), []
+    for k in range(steps):
+        ref, vel = target.evaluate(np.array([k * dt]))
+        s = ControlStep(k, k * dt, dt, pose, ref[0], vel[0], pose - ref[0], target, ROBOT, u,
+                        limit, accel)
+        step = [c.step(s, st) for c, st in zip(controllers, states)]
+        outs.append(step)
+        u = np.asarray(step[0].wheel_speeds)
+        pose = pose + dt * ROBOT.world_velocity(u, pose[2])
+    return outs, states
+
+
+def test_the_dual_warm_start_gives_the_cold_start_solution():
+    # tolerance 1e-6 on the scaled QP (v in m/s): the body twist to ~1e-3 m/s, the wheel speeds
+    # (whose internal mode costs only the tiny wheel weight) to a few hundredths of a rad/s
+    kw = dict(tolerance=1e-6, max_iter=20000)
+    outs, states = _lockstep([MPCController(**kw), MPCController(warm_start=False, **kw)],
+                             omnikin.paper_moving_target("four_mecanum"), (1.2, 0.9, 1.107), 40)
+    f = np.asarray(ROBOT.body_pseudo_inverse)
+    for warm, cold in outs:
+        assert warm.flag == cold.flag and warm.flag in (0, 3)
+        du = np.asarray(warm.wheel_speeds) - np.asarray(cold.wheel_speeds)
+        assert np.max(np.abs(du)) < 0.1 and np.max(np.abs(f @ du)) < 2e-3
+    assert states[0].iterations < states[1].iterations     # and the warm start is cheaper
+
+
+def test_the_qp_is_the_same_anywhere_on_the_floor():
+    # the target enters relative to the pose: moving both by 50 m gives the same commands
+    near = omnikin.TrajectoryTarget.from_expressions("0.3 + 0.5*sin(2*t)", "0.5*sin(4*t)")
+    far = omnikin.TrajectoryTarget.from_expressions("50.3 + 0.5*sin(2*t)", "-50 + 0.5*sin(4*t)")
+    c = MPCController()
+    a, _ = _lockstep([c], near, (0.0, 0.0, 0.2), 15)
+    b, _ = _lockstep([c], far, (50.0, -50.0, 0.2), 15)
+    for (x,), (y,) in zip(a, b):
+        np.testing.assert_allclose(x.wheel_speeds, y.wheel_speeds, rtol=0, atol=1e-6)
+        assert x.flag == y.flag
+
+
+def test_a_step_stopped_by_the_time_limit_is_flagged_1_and_safe():
+    limit, accel = 100.0, 1000.0
+    res = omnikin.simulate(ROBOT, MPCController(time_limit=1e-7),
+                           omnikin.TrajectoryTarget.from_expressions("3*sin(5*t)", "2*t"),
+                           (0.0, 0.0, 0.0), duration=0.2, dt=0.01, wheel_speed_limit=limit,
+                           wheel_acceleration_limit=accel)
+    assert np.all(res.controller_flags == 1)
+    u = res.wheel_speeds
+    assert np.all(np.isfinite(u)) and np.max(np.abs(u)) <= limit * (1 + 1e-9)
+    du = np.abs(np.diff(np.vstack([np.zeros(4), u]), axis=0))
+    assert np.max(du) <= accel * 0.01 * (1 + 1e-6)
+    assert np.all(res.saturation == 1.0)
+
+
+def test_a_generous_time_limit_changes_nothing():
+    target = omnikin.StaticTarget((0.4, -0.3, 0.5))
+    runs = [omnikin.simulate(ROBOT, c, target, (0.0, 0.0, 0.0), duration=0.3, dt=0.01,
+                             wheel_speed_limit=50.0, wheel_acceleration_limit=500.0)
+            for c in (MPCController(horizon=10), MPCController(horizon=10, time_limit=10.0))]
+    np.testing.assert_array_equal(runs[0].wheel_speeds, runs[1].wheel_speeds)
+    assert not np.any(runs[1].controller_flags == 1)
+
+
+@pytest.mark.parametrize("mapping, match", [
+    ({"type": "mpc", "time_limit": 0}, r"controller\.time_limit = 0: must be > 0 and <= 1000"),
+    ({"type": "mpc", "time_limit": "fast"},
+     r"controller\.time_limit = a string of 4 characters: must be a number"),
+    ({"type": "mpc", "warm_start": "yes"}, r"controller\.warm_start"),
+], ids=["time-limit-0", "time-limit-text", "warm-start-text"])
+def test_bad_new_fields_are_refused(mapping, match):
+    with pytest.raises(ConfigError, match=match):
+        controller_from_mapping(mapping, Field("s.yaml", "controller"))
+
+
+def test_new_fields_from_a_scenario_mapping():
+    c = controller_from_mapping({"type": "mpc", "time_limit": 0.004, "warm_start": False},
+                                Field("s.yaml", "controller"))
+    assert c == MPCController(time_limit=0.004, warm_start=False)
+    assert controller_from_mapping({"type": "mpc", "time_limit": None},
+                                   Field("s.yaml", "controller")).time_limit is None
+
+
+def test_without_limits_the_qp_has_open_bounds_and_tracks():
+    res = omnikin.simulate(ROBOT, MPCController(horizon=10), omnikin.StaticTarget((0.5, 0.2, 0.3)),
+                           (0.0, 0.0, 0.0), duration=1.0, dt=0.01)
+    assert np.all(res.controller_flags == 0) and np.all(np.isfinite(res.wheel_speeds))
+    assert np.max(np.abs(res.error[-1])) < 1e-3
+
+
+@settings(max_examples=25, deadline=None)
+@given(horizon=st.integers(1, 25), limit=st.floats(5.0, 400.0), accel=st.floats(50.0, 8000.0),
+       frac=st.lists(st.floats(-1.0, 1.0), min_size=4, max_size=4),
+       goal=st.tuples(st.floats(-20, 20), st.floats(-20, 20), st.floats(-7, 7)),
+       pose=st.tuples(st.floats(-20, 20), st.floats(-20, 20), st.floats(-7, 7)))
+def test_one_step_from_any_state_stays_in_the_box(horizon, limit, accel, frac, goal, pose):
+    c = MPCController(horizon=horizon)
+    state = c.start(ROBOT, 0.01)
+    prev = limit * np.asarray(frac)
+    target = omnikin.StaticTarget(goal)
+    for k in range(2):                   # the first step (hold) and a warm-started one
+        out = _step(c, state, pose, target, prev, limit=limit, accel=accel, k=k)
+        u = np.asarray(out.wheel_speeds)
+        assert np.all(np.isfinite(u)) and out.flag in (0, 1, 3)
+        assert np.max(np.abs(u)) <= limit * (1 + 1e-9)
+        assert np.max(np.abs(u - prev)) <= accel * 0.01 * (1 + 1e-6)
+        prev = u

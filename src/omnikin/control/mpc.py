@@ -3,35 +3,48 @@ r"""Model-predictive control under hard wheel speed and acceleration limits (OSQ
 At every sample t_k the controller solves one quadratic program over the next N steps of the
 target, x*_{k+1} … x*_{k+N} (read ahead with ``target.evaluate``), on the kinematic model of
 Eq.28 linearised about predicted headings θ̄_j (the previous solution shifted by one step; the
-current heading for j = 0):
+current heading for j = 0).  Its variables are the displacements δ_j = x_{k+j} − x_k from the
+pose now (j = 1 … N) and the scaled wheel speeds v_j = u_j / σ (j = 0 … N − 1):
 
 .. math::
 
-    \min_{x, u}\; \sum_{j=1}^{N} (x_j - x^*_{k+j})^T Q (x_j - x^*_{k+j})
-        + \sum_{j=0}^{N-1} u_j^T R\, u_j + (u_j - u_{j-1})^T S\, (u_j - u_{j-1})
+    \min_{\delta, v}\; \sum_{j=1}^{N} (\delta_j - (x^*_{k+j} - x_k))^T Q (\delta_j - (x^*_{k+j} - x_k))
+        + \sigma^2 \sum_{j=0}^{N-1} v_j^T R\, v_j + (v_j - v_{j-1})^T S\, (v_j - v_{j-1})
 
-subject to, for j = 0 … N − 1,
+subject to
 
-    x_{j+1} = x_j + dt·M(θ̄_j)·u_j,      M(θ) = diag(R(θ), 1)·G_b†     (x_0 = x_k, the pose now)
-    |u_j| ≤ L                           (wheel-speed limit, per wheel — hard)
-    |u_j − u_{j−1}| ≤ a_max·dt          (acceleration limit, u_{−1} = the previous command — hard)
+    δ_{j+1} = δ_j + dt·σ·M(θ̄_j)·v_j,  j = 0 … N − 1,   M(θ) = diag(R(θ), 1)·G_b†   (δ_0 = 0)
+    σ·v_0 ∈ B_k                   (the box of both limits from u_{k−1}: capacity.wheel_bounds)
+    |σ·v_j| ≤ L,                  j = 1 … N − 1   (wheel-speed limit, per wheel — hard)
+    |σ·(v_j − v_{j−1})| ≤ a_max·dt, j = 1 … N − 1   (acceleration limit — hard)
 
-with Q = diag(q_p, q_p, q_θ), R = r·I, S = s·I.  Tracking is a soft cost and the only hard
-constraints are on the inputs, which u_j = u_{−1} always satisfies: the QP is feasible for every
-target, reachable or not (an infeasible target is tracked as well as the wheels allow).  The
-heading reference is unwrapped next to the current heading, so the robot turns the short way.
+with v_{−1} = u_{k−1}/σ (the previous command), Q = diag(q_p, q_p, q_θ), R = r·I, S = s·I, and
+the command u_k = σ·v_0.  This is the QP on poses x_j and wheel speeds u_j written in other
+units: σ = 1 / max |(G_b†)_{xy}| [rad/s] is the wheel speed of about 1 m/s, so v is in m/s and δ
+in m, and the target enters relative to the pose.  OSQP's tolerances are then an accuracy in
+those units, the same anywhere on the floor (with x_j and u_j in rad/s, the relative tolerance
+grew with the distance of the target from the origin, and a step "solved" to 1e-4 could miss the
+optimum by centimetres).  Tracking is a soft cost and the only hard constraints are on the
+inputs, which v_j = v_{−1} always satisfies: the QP is feasible for every target, reachable or
+not (an infeasible target is tracked as well as the wheels allow).  The heading reference is
+unwrapped next to the current heading, so the robot turns the short way.
 
-The QP (3N + nN variables) is set up once in :meth:`MPCController.start` and kept in the state;
-each step updates q, l, u and the heading-dependent values of the constraint matrix (its sparsity
-pattern is fixed), and warm-starts OSQP from the previous solution shifted by one step.
+The QP (3N + nN variables, 3N + 2nN − n constraints) is set up once in
+:meth:`MPCController.start` and kept in the state; each step updates q, l, u and the
+heading-dependent values of the constraint matrix (its sparsity pattern is fixed; OSQP
+refactorises its KKT matrix once per step for them), and warm-starts OSQP from the previous
+primal and dual solution shifted by one step (the first step from holding u_{k−1}).  OSQP stops
+on its primal and dual residuals (``tolerance``, checked every 10 iterations; its duality-gap
+test is off: it added iterations and no accuracy here), adapts ρ every 50 iterations, and
+stops at ``max_iter`` iterations or, if given, after ``time_limit`` seconds.
 
 Each step's flag: 0 solved; 3 (``LIMITED``) solved, but the command is on a wheel limit and the
-predicted pose misses the target (an unreachable target, reported per step); 1 not solved to tolerance (OSQP "solved inaccurate" or its
-iteration limit) — the solution is used; 2 solver failure or a non-finite solution — the
-fallback command decelerates every wheel as fast as the acceleration limit allows (direction
-kept), or stops if there is none.  In every case the command is finally clipped wheel by wheel
-onto the box of both limits (:func:`omnikin.control.capacity.wheel_bounds`), so no limit is ever
-exceeded.
+predicted pose misses the target (an unreachable target, reported per step); 1 not solved to
+tolerance (OSQP "solved inaccurate", its iteration limit or its time limit) — the solution
+reached is used; 2 solver failure or a non-finite solution — the fallback command decelerates
+every wheel as fast as the acceleration limit allows (direction kept), or stops if there is
+none.  In every case the command is finally clipped wheel by wheel onto the box of both limits
+(:func:`omnikin.control.capacity.wheel_bounds`), so no limit is ever exceeded.
 
 Requires the ``mpc`` extra: ``pip install "omnikin[mpc]"``.
 
@@ -69,7 +82,9 @@ LIMITED = 3
 
 #: The longest horizon accepted [steps].
 MAX_HORIZON = 500
-_BIG = 1e20          # OSQP's "no bound"
+#: The OSQP settings besides the tolerances, the iteration and the time limit (module docs).
+_OSQP_SETTINGS = dict(verbose=False, warm_starting=True, polishing=False, check_termination=10,
+                      check_dualgap=False, adaptive_rho=True, adaptive_rho_interval=50)
 
 
 def _osqp():
@@ -89,15 +104,19 @@ class MPCState:
     ----------
     solver : osqp.OSQP
         The one problem object of the run (never rebuilt).
+    scale : float
+        σ [rad/s]: u_j = σ·v_j (module documentation).
     setups : int
         How many times a QP was set up (1 for a run).
     solves, iterations : int
         Steps solved and OSQP iterations summed over them.
+    last_iterations : int
+        OSQP's iterations at the last step.
     last_status : str
         OSQP's status at the last step.
     """
 
-    def __init__(self, solver, a_data, dyn_pos, f_xy, f_th, n, horizon, dt):
+    def __init__(self, solver, a_data, dyn_pos, f_xy, f_th, n, horizon, dt, scale):
         self.solver = solver
         self.a_data = a_data
         self.dyn_pos = dyn_pos
@@ -106,10 +125,14 @@ class MPCState:
         self.n = n
         self.horizon = horizon
         self.dt = dt
-        self.z = None
+        self.scale = scale
+        self.z = None            # the last solution (δ, v) …
+        self.y = None            # … its dual …
+        self.pose = None         # … and the pose it was solved from
         self.setups = 1
         self.solves = 0
         self.iterations = 0
+        self.last_iterations = 0
         self.last_status = ""
 
 
@@ -128,12 +151,20 @@ class MPCController:
     max_iter : int
         OSQP's iteration limit per step (default 500); a step that reaches it is flagged 1.
     tolerance : float
-        OSQP's absolute and relative tolerance (default 1e-4).
+        OSQP's absolute and relative tolerance (default 1e-4), on the scaled QP.
     tracking_tolerance : float
         > 0 [m]: a solved step is flagged ``LIMITED`` (3) when its command is on a wheel limit and
         the pose predicted one step ahead misses the target by more than this (default 0.02 m).
     wrap_heading : bool
         Turn the short way to the target heading (default ``True``).
+    time_limit : float or None
+        > 0 [s]: OSQP's wall-time limit per step, a real-time guard (default ``None``: none, so
+        that a run does not depend on the machine's load).  A step stopped by it is flagged 1; its
+        command is the iterate reached, clipped onto the limits like every command.
+    warm_start : bool
+        Start each solve from the previous primal and dual solution shifted by one step
+        (default ``True``); ``False`` starts every solve from zero (slower; the same solution
+        to the tolerance).
     """
 
     horizon: int = 20
@@ -145,6 +176,8 @@ class MPCController:
     tolerance: float = 1e-4
     tracking_tolerance: float = 0.02
     wrap_heading: bool = True
+    time_limit: float | None = None
+    warm_start: bool = True
 
     def __post_init__(self) -> None:
         h = self.horizon
@@ -159,7 +192,13 @@ class MPCController:
         m = self.max_iter
         if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or not 1 <= m <= 10**6:
             raise SimulationError(f"max_iter = {m!r}: must be a whole number >= 1 and <= 1e6")
+        object.__setattr__(self, "max_iter", int(m))
+        if self.time_limit is not None:
+            object.__setattr__(self, "time_limit",
+                               number("time_limit", self.time_limit, low=0.0, high=1e3,
+                                      high_open=False))
         object.__setattr__(self, "wrap_heading", flag("wrap_heading", self.wrap_heading))
+        object.__setattr__(self, "warm_start", flag("warm_start", self.warm_start))
 
     @property
     def name(self) -> str:
@@ -174,12 +213,13 @@ class MPCController:
         n, N = robot.n_wheels, self.horizon
         nx, nu = 3 * N, n * N
         f = np.asarray(robot.body_pseudo_inverse, dtype=float)       # (3, n): twist = F u
+        scale = 1.0 / float(np.max(np.abs(f[:2])))                   # σ: u = σ v
         q = np.tile([self.position_weight, self.position_weight, self.heading_weight], N)
         d = sparse.eye(nu, format="csc") - sparse.eye(nu, k=-n, format="csc")
-        p_u = self.wheel_weight * sparse.eye(nu) + self.rate_weight * (d.T @ d)
-        p_mat = sparse.block_diag([sparse.diags(q), p_u], format="csc")
+        p_v = scale ** 2 * (self.wheel_weight * sparse.eye(nu) + self.rate_weight * (d.T @ d))
+        p_mat = sparse.block_diag([sparse.diags(q), p_v], format="csc")
         rows, cols, vals, dyn = [], [], [], []
-        for j in range(N):                       # dynamics: x_{j+1} − x_j − dt·M_j·u_j = 0
+        for j in range(N):                       # dynamics: δ_{j+1} − δ_j − dt·σ·M_j·v_j = 0
             for r in range(3):
                 rows.append(3 * j + r); cols.append(3 * j + r); vals.append(1.0)
                 if j > 0:
@@ -188,34 +228,36 @@ class MPCController:
                     if r < 2:
                         dyn.append(len(vals))
                     rows.append(3 * j + r); cols.append(nx + n * j + i)
-                    vals.append(-dt * f[r, i] if r < 2 else -dt * f[2, i])
-        for i in range(nu):                      # |u| ≤ L
+                    vals.append(-dt * scale * f[r, i])
+        for i in range(nu):                      # |σ v_j| ≤ L (j = 0: the box B_k)
             rows.append(nx + i); cols.append(nx + i); vals.append(1.0)
-        for i in range(nu):                      # |u_j − u_{j−1}| ≤ a·dt
-            rows.append(nx + nu + i); cols.append(nx + i); vals.append(1.0)
-            if i >= n:
-                rows.append(nx + nu + i); cols.append(nx + i - n); vals.append(-1.0)
+        for i in range(n, nu):                   # |σ (v_j − v_{j−1})| ≤ a·dt, j ≥ 1
+            rows.append(nx + nu + i - n); cols.append(nx + i); vals.append(1.0)
+            rows.append(nx + nu + i - n); cols.append(nx + i - n); vals.append(-1.0)
         rows, cols, vals = np.array(rows), np.array(cols), np.array(vals)
         order = np.lexsort((rows, cols))         # CSC order, explicit zeros kept
         inverse = np.empty_like(order)
         inverse[order] = np.arange(order.size)
-        m_rows = nx + 2 * nu
+        m_rows = nx + 2 * nu - n
         indptr = np.concatenate([[0], np.cumsum(np.bincount(cols, minlength=nx + nu))])
         a_data = vals[order].copy()
         a_mat = sparse.csc_matrix((a_data.copy(), rows[order], indptr), shape=(m_rows, nx + nu))
         solver = osqp.OSQP()
-        lower = np.full(m_rows, -_BIG)
-        upper = np.full(m_rows, _BIG)
+        lower = np.full(m_rows, -np.inf)
+        upper = np.full(m_rows, np.inf)
         lower[:nx] = upper[:nx] = 0.0
-        solver.setup(p_mat, np.zeros(nx + nu), a_mat, lower, upper, verbose=False,
-                     warm_starting=True, polishing=False, eps_abs=self.tolerance,
-                     eps_rel=self.tolerance, max_iter=self.max_iter, check_termination=10)
-        return MPCState(solver, a_data, inverse[np.array(dyn)], f[:2], f[2], n, N, dt)
+        settings = dict(_OSQP_SETTINGS, eps_abs=self.tolerance, eps_rel=self.tolerance,
+                        max_iter=self.max_iter)
+        if self.time_limit is not None:
+            settings["time_limit"] = self.time_limit
+        solver.setup(p_mat, np.zeros(nx + nu), a_mat, lower, upper, **settings)
+        return MPCState(solver, a_data, inverse[np.array(dyn)], f[:2], f[2], n, N, dt,
+                        scale)
 
     def step(self, s: ControlStep, state: MPCState) -> ControlOutput:
-        """Update and solve the QP; u_k = u_0 of its solution, clipped onto the limits."""
-        n, N, dt = state.n, state.horizon, s.dt
-        nx = 3 * N
+        """Update and solve the QP; u_k = σ·v_0 of its solution, clipped onto the limits."""
+        n, N, dt, scale = state.n, state.horizon, s.dt, state.scale
+        nx, nu = 3 * N, n * N
         p = np.asarray(s.previous_command, dtype=float)
         box_lo, box_hi = wheel_bounds(p, s.wheel_speed_limit, s.wheel_acceleration_limit, dt)
         x = np.asarray(s.pose, dtype=float)
@@ -223,63 +265,76 @@ class MPCController:
         ref, _ = s.target.evaluate(times)
         ref = np.array(ref, dtype=float)
         if self.wrap_heading:
-            shift = 2.0 * math.pi * round((x[2] - float(s.reference[2])) / (2.0 * math.pi))
-            ref[:, 2] += shift
+            ref[:, 2] += 2.0 * math.pi * round((x[2] - float(s.reference[2])) / (2.0 * math.pi))
+        ref -= x                                 # the target relative to the pose now
+        z = state.z
         # predicted headings: the previous solution shifted by one step
-        if state.z is not None:
-            th = np.concatenate([[x[2]], state.z[5:nx:3]])
+        if z is not None:
+            th = np.concatenate([[x[2]], state.pose[2] + z[5:nx:3]])
         else:
             th = np.full(N, x[2])
-        c, sn = np.cos(th), np.sin(th)
+        c, sn = np.cos(th)[:, None], np.sin(th)[:, None]
         fx, fy = state.f_xy
         blocks = np.empty((N, 2, n))
-        blocks[:, 0] = -dt * (c[:, None] * fx - sn[:, None] * fy)
-        blocks[:, 1] = -dt * (sn[:, None] * fx + c[:, None] * fy)
+        blocks[:, 0] = (-dt * scale) * (c * fx - sn * fy)
+        blocks[:, 1] = (-dt * scale) * (sn * fx + c * fy)
         state.a_data[state.dyn_pos] = blocks.reshape(-1)
-        qvec = np.concatenate([-(ref * np.array([self.position_weight, self.position_weight,
-                                                  self.heading_weight])).reshape(-1),
-                               np.zeros(n * N)])
-        qvec[nx:nx + n] = -self.rate_weight * p
-        lim = _BIG if s.wheel_speed_limit is None else float(s.wheel_speed_limit)
-        step = _BIG if s.wheel_acceleration_limit is None else float(s.wheel_acceleration_limit) * dt
-        lower = np.concatenate([np.zeros(nx), np.full(n * N, -lim), np.full(n * N, -step)])
-        upper = np.concatenate([np.zeros(nx), np.full(n * N, lim), np.full(n * N, step)])
-        lower[:3], upper[:3] = x, x
-        lower[nx:nx + n], upper[nx:nx + n] = box_lo, box_hi
-        lower[nx + n * N:nx + n * N + n] = box_lo      # the row of u_0 is u_0 itself
-        upper[nx + n * N:nx + n * N + n] = box_hi
+        qvec = np.zeros(nx + nu)
+        qvec[:nx] = -(ref * np.array([self.position_weight, self.position_weight,
+                                      self.heading_weight])).reshape(-1)
+        qvec[nx:nx + n] = -self.rate_weight * scale * p
+        lim = math.inf if s.wheel_speed_limit is None else float(s.wheel_speed_limit) / scale
+        step = (math.inf if s.wheel_acceleration_limit is None
+                else float(s.wheel_acceleration_limit) * dt / scale)
+        lower = np.concatenate([np.zeros(nx), np.full(nu, -lim), np.full(nu - n, -step)])
+        upper = np.concatenate([np.zeros(nx), np.full(nu, lim), np.full(nu - n, step)])
+        lower[nx:nx + n], upper[nx:nx + n] = box_lo / scale, box_hi / scale
         solver = state.solver
         solver.update(q=qvec, l=lower, u=upper, Ax=state.a_data)
-        if state.z is not None:
-            z = state.z
-            shifted = np.concatenate([z[3:nx], z[nx - 3:nx], z[nx + n:], z[-n:]])
-            solver.warm_start(x=shifted)
+        if not self.warm_start:
+            solver.warm_start(x=np.zeros(nx + nu), y=np.zeros(nx + 2 * nu - n))
+        elif z is not None:                      # shifted by one step, the last step repeated
+            d = z[:nx].reshape(N, 3) + (state.pose - x)
+            d = np.concatenate([d[1:], d[-1:]])
+            v = np.concatenate([z[nx + n:], z[-n:]])
+            y = state.y
+            ys = np.concatenate([y[3:nx], y[nx - 3:nx], y[nx + n:nx + nu], np.zeros(n),
+                                 y[nx + nu + n:], np.zeros(n)]) if N > 1 else \
+                np.concatenate([y[:nx], np.zeros(n)])
+            solver.warm_start(x=np.concatenate([d.reshape(-1), v]), y=ys)
+        else:                                    # first step: hold the previous command
+            v0 = np.clip(p, box_lo, box_hi) / scale
+            drift = np.concatenate([-blocks[0] @ v0, [dt * scale * float(state.f_th @ v0)]])
+            solver.warm_start(x=np.concatenate([np.outer(np.arange(1, N + 1), drift).reshape(-1),
+                                                np.tile(v0, N)]))
         flag, u = 0, None
         try:
             res = solver.solve(raise_error=False)
             status, code = str(res.info.status), int(res.info.status_val)
-            sol = np.asarray(res.x, dtype=float)
-            state.iterations += int(res.info.iter)
+            sol = np.array(res.x, dtype=float)
+            dual = np.array(res.y, dtype=float)
+            state.last_iterations = int(res.info.iter)
+            state.iterations += state.last_iterations
         except Exception as exc:  # noqa: BLE001 - any solver failure becomes flag 2
-            status, code, sol = f"error: {exc}", -1, None
+            status, code, sol, dual = f"error: {exc}", -1, None, None
         state.solves += 1
         state.last_status = status
-        ok = sol is not None and sol.shape == (nx + n * N,) and bool(np.all(np.isfinite(sol)))
+        ok = (sol is not None and sol.shape == (nx + nu,) and bool(np.all(np.isfinite(sol)))
+              and dual.shape == (nx + 2 * nu - n,) and bool(np.all(np.isfinite(dual))))
         if ok and code == 1:                  # OSQP_SOLVED
-            u = sol[nx:nx + n]
+            u = scale * sol[nx:nx + n]
         elif ok and code in (2, 7, 8):        # solved inaccurate, iteration or time limit
-            flag, u = 1, sol[nx:nx + n]
+            flag, u = 1, scale * sol[nx:nx + n]
         else:
             flag = 2
         if u is None:                         # fallback: brake within the acceleration limit
-            state.z = None
+            state.z = state.y = state.pose = None
             u = self.fallback(p, s.wheel_acceleration_limit, dt)
         else:
-            state.z = sol
+            state.z, state.y, state.pose = sol, dual, x.copy()
         u = clip_to_bounds(u, box_lo, box_hi)
         if flag == 0:
-            pred = sol[:3]                    # x_1, the pose predicted one step ahead
-            miss = math.hypot(pred[0] - ref[0, 0], pred[1] - ref[0, 1])
+            miss = math.hypot(sol[0] - ref[0, 0], sol[1] - ref[0, 1])    # δ_1 against x*_{k+1}
             near = 1e-3 * float(np.max(np.minimum(box_hi - box_lo, 1e6)))   # QP tolerance
             if miss > self.tracking_tolerance and (np.any(u <= box_lo + near)
                                                    or np.any(u >= box_hi - near)):
