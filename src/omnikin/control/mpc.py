@@ -33,10 +33,12 @@ The QP (3N + nN variables, 3N + 2nN − n constraints) is set up once in
 :meth:`MPCController.start` and kept in the state; each step updates q, l, u and the
 heading-dependent values of the constraint matrix (its sparsity pattern is fixed; OSQP
 refactorises its KKT matrix once per step for them), and warm-starts OSQP from the previous
-primal and dual solution shifted by one step (the first step from holding u_{k−1}).  OSQP stops
-on its primal and dual residuals (``tolerance``, checked every 10 iterations; its duality-gap
-test is off: it added iterations and no accuracy here), adapts ρ every 50 iterations, and
-stops at ``max_iter`` iterations or, if given, after ``time_limit`` seconds.
+primal and dual solution shifted by one step, the last step repeated.  OSQP's duals of the
+dynamics rows are −Σ_{i>j} Q(δ_i − (x*_{k+i} − x_k)), so each shifted one also gets the new last
+step's term.  The first step starts from holding u_{k−1}.  OSQP stops on its primal and dual
+residuals (``tolerance``, checked every 10 iterations; its duality-gap test is off: it added
+iterations and no accuracy here), adapts ρ every 50 iterations, and stops at ``max_iter``
+iterations or, if given, after ``time_limit`` seconds.
 
 Each step's flag: 0 solved; 3 (``LIMITED``) solved, but the command is on a wheel limit and the
 predicted pose misses the target (an unreachable target, reported per step); 1 not solved to
@@ -280,8 +282,8 @@ class MPCController:
         blocks[:, 1] = (-dt * scale) * (sn * fx + c * fy)
         state.a_data[state.dyn_pos] = blocks.reshape(-1)
         qvec = np.zeros(nx + nu)
-        qvec[:nx] = -(ref * np.array([self.position_weight, self.position_weight,
-                                      self.heading_weight])).reshape(-1)
+        weights = np.array([self.position_weight, self.position_weight, self.heading_weight])
+        qvec[:nx] = -(ref * weights).reshape(-1)
         qvec[nx:nx + n] = -self.rate_weight * scale * p
         lim = math.inf if s.wheel_speed_limit is None else float(s.wheel_speed_limit) / scale
         step = (math.inf if s.wheel_acceleration_limit is None
@@ -298,9 +300,13 @@ class MPCController:
             d = np.concatenate([d[1:], d[-1:]])
             v = np.concatenate([z[nx + n:], z[-n:]])
             y = state.y
-            ys = np.concatenate([y[3:nx], y[nx - 3:nx], y[nx + n:nx + nu], np.zeros(n),
+            # the dual of dynamics row j is −Σ_{i>j} Q(δ_i − (x*_{k+i} − x_k)): shifted, each
+            # gains the tracking term of the new last step
+            tail = -weights * (d[-1] - ref[-1])
+            y_dyn = np.concatenate([y[3:nx].reshape(N - 1, 3) + tail, tail[None]]).reshape(-1)
+            ys = np.concatenate([y_dyn, y[nx + n:nx + nu], np.zeros(n),
                                  y[nx + nu + n:], np.zeros(n)]) if N > 1 else \
-                np.concatenate([y[:nx], np.zeros(n)])
+                np.concatenate([y_dyn, np.zeros(n)])
             solver.warm_start(x=np.concatenate([d.reshape(-1), v]), y=ys)
         else:                                    # first step: hold the previous command
             v0 = np.clip(p, box_lo, box_hi) / scale
