@@ -4,10 +4,11 @@ OSQP iterations, flags and tracking on the Fig. 11 figure-8 (four mecanum, horiz
 rounds on one machine; then the Fig. 11 wheel-limit sweep 150…350 rad/s.  Writes
 ``benchmarks/results/mpc.json``.
 
-    PYTHONPATH=src python benchmarks/bench_mpc.py [--rounds 5] [--before REV] [--quick]
+    PYTHONPATH=src python benchmarks/bench_mpc.py [--rounds 5] [--before REV] [--real] [--quick]
 
 ``--before REV`` adds the MPC of a git revision (``src/omnikin/control/mpc.py`` at REV, e.g. the
-commit before a change) as one more configuration, measured in the same rounds.
+commit before a change) as one more configuration, measured in the same rounds.  ``--real``
+adds the moving Sec V targets at a real robot's limits, where every step is hopeless.
 
 The wall time of a step includes the time the process waited for a core; the CPU time does not.
 On a shared machine the wall-clock tail (p99, max) is set by the other processes' load; the CPU
@@ -30,7 +31,7 @@ import numpy as np
 
 from omnikin.control.mpc import MPCController
 from omnikin.files import json_safe, write_json
-from omnikin.real_robot import limit_sweep
+from omnikin.real_robot import SEC_V_SCENARIOS, RealLimits, limit_sweep
 from omnikin.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -142,6 +143,31 @@ def summary(runs: list) -> dict:
     return out
 
 
+def real_robot(configs) -> dict:
+    """The moving Sec V targets (Fig. 10–12) at a real robot's limits: every step hopeless."""
+    limits, out = RealLimits(), {}
+    names = ["default", "time limit 4 ms"] + [k for k in configs if k.startswith("before")]
+    print("\nSec V moving targets at a real robot's limits (one run each)")
+    for stem in SEC_V_SCENARIOS[3:]:
+        sc = load_scenario(ROOT / "examples" / "scenarios" / f"{stem}.yaml")
+        sc = replace(sc, wheel_speed_limit=limits.wheel_speed_limit,
+                     wheel_acceleration_limit=limits.wheel_acceleration_limit(sc.robot))
+        out[stem] = {}
+        for name in names:
+            r = run_once(sc, configs.get(name) or CONFIGS[name])
+            s = {"wall": dist(r["wall"]), "cpu": dist(r["cpu"]),
+                 "iterations_median": float(np.median(r["iterations"])),
+                 **{k: r[k] for k in ("rms_position_error", "flags")}}
+            out[stem][name] = s
+            print(f"  {stem[:26]:<26} {name:<18} wall p50/p99/max "
+                  f"{'/'.join(ms(s['wall'][k]) for k in ('median', 'p99', 'max'))} ms, CPU "
+                  f"{'/'.join(ms(s['cpu'][k]) for k in ('median', 'p99', 'max'))} ms, iterations "
+                  f"p50 {s['iterations_median']:.0f}, flags "
+                  f"{'/'.join(str(s['flags'][k]) for k in '0123')}, rms "
+                  f"{s['rms_position_error']:.3f} m")
+    return out
+
+
 def ms(x) -> str:
     return f"{x * 1e3:.2f}"
 
@@ -151,6 +177,8 @@ def main() -> None:
     p.add_argument("--rounds", type=int, default=5, help="interleaved rounds (default 5)")
     p.add_argument("--before", metavar="REV", help="also the MPC of this git revision")
     p.add_argument("--quick", action="store_true", help="2 rounds, default only, no sweep")
+    p.add_argument("--real", action="store_true",
+                   help="also the moving Sec V targets at a real robot's limits (hopeless)")
     args = p.parse_args()
     t0 = time.perf_counter()
     configs = dict(CONFIGS)
@@ -206,6 +234,8 @@ def main() -> None:
                             for n in sweep)
             print(f"{lim:>6.0f} {rows['model'][i]['rms_position_error']:>8.4f} "
                   f"{rows['decoupled'][i]['rms_position_error']:>10.4f}{cells}")
+    if args.real:
+        numbers["real"] = real_robot(configs)
     RESULTS.mkdir(exist_ok=True)
     write_json(RESULTS / "mpc.json", json_safe(numbers))
     print(f"wrote {RESULTS / 'mpc.json'} ({time.perf_counter() - t0:.0f} s)")

@@ -116,6 +116,9 @@ class MPCState:
         OSQP's iterations at the last step.
     last_status : str
         OSQP's status at the last step.
+    z, y, pose : numpy.ndarray or None
+        The last solution (δ, v), its dual and the pose it was solved from (``None`` before the
+        first step and after a failed one).
     """
 
     def __init__(self, solver, a_data, dyn_pos, f_xy, f_th, n, horizon, dt, scale):
@@ -128,9 +131,9 @@ class MPCState:
         self.horizon = horizon
         self.dt = dt
         self.scale = scale
-        self.z = None            # the last solution (δ, v) …
-        self.y = None            # … its dual …
-        self.pose = None         # … and the pose it was solved from
+        self.z = None
+        self.y = None
+        self.pose = None
         self.setups = 1
         self.solves = 0
         self.iterations = 0
@@ -296,7 +299,9 @@ class MPCController:
         if not self.warm_start:
             solver.warm_start(x=np.zeros(nx + nu), y=np.zeros(nx + 2 * nu - n))
         elif z is not None:                      # shifted by one step, the last step repeated
-            d = z[:nx].reshape(N, 3) + (state.pose - x)
+            moved = state.pose - x                # the last pose seen from this one
+            moved[2] = math.remainder(moved[2], 2.0 * math.pi)
+            d = z[:nx].reshape(N, 3) + moved
             d = np.concatenate([d[1:], d[-1:]])
             v = np.concatenate([z[nx + n:], z[-n:]])
             y = state.y
