@@ -272,3 +272,17 @@ def test_one_step_from_any_state_stays_in_the_box(horizon, limit, accel, frac, g
         assert np.max(np.abs(u)) <= limit * (1 + 1e-9)
         assert np.max(np.abs(u - prev)) <= accel * 0.01 * (1 + 1e-6)
         prev = u
+
+
+def test_the_duals_of_the_dynamics_rows_are_the_summed_tracking_errors():
+    # the identity the shifted dual warm start relies on (module documentation)
+    c = MPCController(horizon=12, tolerance=1e-9, max_iter=100000)
+    state = c.start(ROBOT, 0.01)
+    target = omnikin.TrajectoryTarget.from_expressions("1 + 0.5*t", "0.3*sin(3*t)", "0.2")
+    pose = np.array([0.9, 0.1, 0.1])
+    _step(c, state, pose, target, np.array([5.0, -3.0, 2.0, 1.0]), k=3)
+    ref, _ = target.evaluate(0.03 + 0.01 * np.arange(1, 13))
+    err = state.z[:36].reshape(12, 3) - (ref - pose)
+    q = np.array([c.position_weight, c.position_weight, c.heading_weight])
+    expected = -np.cumsum((q * err)[::-1], axis=0)[::-1]        # −Σ_{i≥j+1} Q e_i for row j
+    np.testing.assert_allclose(state.y[:36].reshape(12, 3), expected, rtol=0, atol=1e-6)
