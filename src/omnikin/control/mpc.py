@@ -35,7 +35,8 @@ heading-dependent values of the constraint matrix (its sparsity pattern is fixed
 refactorises its KKT matrix once per step for them), and warm-starts OSQP from the previous
 primal and dual solution shifted by one step, the last step repeated.  OSQP's duals of the
 dynamics rows are −Σ_{i>j} Q(δ_i − (x*_{k+i} − x_k)), so each shifted one also gets the new last
-step's term.  The first step starts from holding u_{k−1}.  OSQP stops on its primal and dual
+step's term; the dual of v_0's box B_k is the sum of the old duals of v_1's speed and rate rows
+(B_k is those two constraints, now on v_0).  The first step starts from holding u_{k−1}.  OSQP stops on its primal and dual
 residuals (``tolerance``, checked every 10 iterations; its duality-gap test is off: it added
 iterations and no accuracy here), adapts ρ every 50 iterations, and stops at ``max_iter``
 iterations or, if given, after ``time_limit`` seconds.
@@ -311,9 +312,12 @@ class MPCController:
             # gains the tracking term of the new last step
             tail = -weights * (d[-1] - ref[-1])
             y_dyn = np.concatenate([y[3:nx].reshape(N - 1, 3) + tail, tail[None]]).reshape(-1)
-            ys = np.concatenate([y_dyn, y[nx + n:nx + nu], np.zeros(n),
-                                 y[nx + nu + n:], np.zeros(n)]) if N > 1 else \
-                np.concatenate([y_dyn, np.zeros(n)])
+            if N > 1:                            # v_1's rate row becomes part of v_0's box
+                box = np.concatenate([y[nx + n:nx + 2 * n] + y[nx + nu:nx + nu + n],
+                                      y[nx + 2 * n:nx + nu], np.zeros(n)])
+                ys = np.concatenate([y_dyn, box, y[nx + nu + n:], np.zeros(n)])
+            else:
+                ys = np.concatenate([y_dyn, np.zeros(n)])
             solver.warm_start(x=np.concatenate([d.reshape(-1), v]), y=ys)
         else:                                    # first step: hold the previous command
             v0 = np.clip(p, box_lo, box_hi) / scale
