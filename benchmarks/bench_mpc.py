@@ -23,6 +23,7 @@ import importlib.util
 import os
 import subprocess
 import sys
+import tempfile
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -84,15 +85,18 @@ class Timed:
 
 
 def module_at(rev: str):
-    """``omnikin.control.mpc`` as it was at git revision ``rev`` (a separate module object)."""
+    """``omnikin.control.mpc`` as it was at git revision ``rev`` (a separate module object,
+    imported from a temporary copy of the file as ``omnikin.control.mpc_at_<rev>``)."""
     src = subprocess.run(["git", "-C", str(ROOT), "show", f"{rev}:src/omnikin/control/mpc.py"],
                          capture_output=True, text=True, check=True).stdout
     name = f"omnikin.control.mpc_at_{rev.replace('-', '_').replace('.', '_')}"
-    spec = importlib.util.spec_from_loader(name, loader=None)
-    mod = importlib.util.module_from_spec(spec)
-    mod.__package__ = "omnikin.control"
-    sys.modules[name] = mod                  # dataclasses look their module up there
-    exec(compile(src, f"{rev}:src/omnikin/control/mpc.py", "exec"), mod.__dict__)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "mpc.py"
+        path.write_text(src, encoding="utf-8")
+        spec = importlib.util.spec_from_file_location(name, path)
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[name] = mod              # dataclasses look their module up there
+        spec.loader.exec_module(mod)
     return mod
 
 

@@ -164,7 +164,7 @@ def test_an_unreachable_target_is_reported_per_step():
     assert not np.any(res.controller_flags == 3)
 
 
-# --------------------------------------------------------------- the scaled QP and the tail (issue 12)
+# ------------------------------------------------------------ the scaled QP and the tail (issue 12)
 def _lockstep(controllers, target, pose, steps, limit=200.0, accel=3000.0, dt=0.01):
     """Feed the same steps to each controller (the first one's commands drive the robot)."""
     states = [c.start(ROBOT, dt) for c in controllers]
@@ -183,7 +183,7 @@ def _lockstep(controllers, target, pose, steps, limit=200.0, accel=3000.0, dt=0.
 def test_the_dual_warm_start_gives_the_cold_start_solution():
     # tolerance 1e-6 on the scaled QP (v in m/s): the body twist to ~1e-3 m/s, the wheel speeds
     # (whose internal mode costs only the tiny wheel weight) to a few hundredths of a rad/s
-    kw = dict(tolerance=1e-6, max_iter=20000)
+    kw = {"tolerance": 1e-6, "max_iter": 20000}
     outs, states = _lockstep([MPCController(**kw), MPCController(warm_start=False, **kw)],
                              omnikin.paper_moving_target("four_mecanum"), (1.2, 0.9, 1.107), 40)
     f = np.asarray(ROBOT.body_pseudo_inverse)

@@ -8,8 +8,9 @@ pose now (j = 1 … N) and the scaled wheel speeds v_j = u_j / σ (j = 0 … N �
 
 .. math::
 
-    \min_{\delta, v}\; \sum_{j=1}^{N} (\delta_j - (x^*_{k+j} - x_k))^T Q (\delta_j - (x^*_{k+j} - x_k))
-        + \sigma^2 \sum_{j=0}^{N-1} v_j^T R\, v_j + (v_j - v_{j-1})^T S\, (v_j - v_{j-1})
+    \min_{\delta, v}\; \sum_{j=1}^{N} e_j^T Q\, e_j
+        + \sigma^2 \sum_{j=0}^{N-1} v_j^T R\, v_j + (v_j - v_{j-1})^T S\, (v_j - v_{j-1}),
+    \qquad e_j = \delta_j - (x^*_{k+j} - x_k)
 
 subject to
 
@@ -33,13 +34,14 @@ The QP (3N + nN variables, 3N + 2nN − n constraints) is set up once in
 :meth:`MPCController.start` and kept in the state; each step updates q, l, u and the
 heading-dependent values of the constraint matrix (its sparsity pattern is fixed; OSQP
 refactorises its KKT matrix once per step for them), and warm-starts OSQP from the previous
-primal and dual solution shifted by one step, the last step repeated.  OSQP's duals of the
-dynamics rows are −Σ_{i>j} Q(δ_i − (x*_{k+i} − x_k)), so each shifted one also gets the new last
-step's term; the dual of v_0's box B_k is the sum of the old duals of v_1's speed and rate rows
-(B_k is those two constraints, now on v_0).  The first step starts from holding u_{k−1}.  OSQP stops on its primal and dual
-residuals (``tolerance``, checked every 10 iterations; its duality-gap test is off: it added
-iterations and no accuracy here), adapts ρ every 50 iterations, and stops at ``max_iter``
-iterations or, if given, after ``time_limit`` seconds.
+primal and dual solution shifted by one step, the last step repeated.  OSQP is given half the
+cost above, and its duals of the dynamics rows are then −Σ_{i>j} Q e_i, so each shifted one
+also gets the new last step's term; the dual of v_0's box B_k is the sum of the old duals of
+v_1's speed and rate rows (B_k is those two constraints, now on v_0).  The first step starts
+from holding u_{k−1}.  OSQP stops on its primal and dual residuals (``tolerance``, checked
+every 10 iterations; its duality-gap test is off: it added iterations and no accuracy here),
+adapts ρ every 50 iterations, and stops at ``max_iter`` iterations or, if given, after
+``time_limit`` seconds.
 
 Each step's flag: 0 solved; 3 (``LIMITED``) solved, but the command is on a wheel limit and the
 predicted pose misses the target (an unreachable target, reported per step); 1 not solved to
@@ -86,8 +88,9 @@ LIMITED = 3
 #: The longest horizon accepted [steps].
 MAX_HORIZON = 500
 #: The OSQP settings besides the tolerances, the iteration and the time limit (module docs).
-_OSQP_SETTINGS = dict(verbose=False, warm_starting=True, polishing=False, check_termination=10,
-                      check_dualgap=False, adaptive_rho=True, adaptive_rho_interval=50)
+_OSQP_SETTINGS = {"verbose": False, "warm_starting": True, "polishing": False,
+                  "check_termination": 10, "check_dualgap": False, "adaptive_rho": True,
+                  "adaptive_rho_interval": 50}
 
 
 def _osqp():
@@ -308,8 +311,8 @@ class MPCController:
             d = np.concatenate([d[1:], d[-1:]])
             v = np.concatenate([z[nx + n:], z[-n:]])
             y = state.y
-            # the dual of dynamics row j is −Σ_{i>j} Q(δ_i − (x*_{k+i} − x_k)): shifted, each
-            # gains the tracking term of the new last step
+            # the dual of dynamics row j is −Σ_{i>j} Q e_i: shifted, each gains the new last
+            # step's term
             tail = -weights * (d[-1] - ref[-1])
             y_dyn = np.concatenate([y[3:nx].reshape(N - 1, 3) + tail, tail[None]]).reshape(-1)
             if N > 1:                            # v_1's rate row becomes part of v_0's box
