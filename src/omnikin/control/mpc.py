@@ -167,11 +167,11 @@ class MPCController:
     wrap_heading : bool
         Turn the short way to the target heading (default ``True``).
     time_limit : float or None
-        > 0 [s]: OSQP's wall-time limit per solve, a real-time guard (default ``None``: none, so
+        > 0 [s]: OSQP's wall-time limit per step, a real-time guard (default ``None``: none, so
         that a run does not depend on the machine's load).  A step stopped by it is flagged 1; its
-        command is the iterate reached, clipped onto the limits like every command.  The rest of
-        the step (reading the target ahead, the update and refactorisation; ~0.3 ms) is not
-        counted in it.
+        command is the iterate reached, clipped onto the limits like every command.  OSQP counts
+        its update (the refactorisation) and solve in it, and its setup at the first step; the
+        rest of the step (reading the target ahead, building the update; ~0.2 ms) comes on top.
     warm_start : bool
         Start each solve from the previous primal and dual solution shifted by one step
         (default ``True``); ``False`` starts every solve from zero (slower; the same solution
