@@ -23,9 +23,9 @@ with v_{−1} = u_{k−1}/σ (the previous command), Q = diag(q_p, q_p, q_θ), R
 the command u_k = σ·v_0.  This is the QP on poses x_j and wheel speeds u_j written in other
 units: σ = 1 / max |(G_b†)_{xy}| [rad/s] is the wheel speed of about 1 m/s, so v is in m/s and δ
 in m, and the target enters relative to the pose.  OSQP's tolerances are then an accuracy in
-those units, the same anywhere on the floor (with x_j and u_j in rad/s, the relative tolerance
-grew with the distance of the target from the origin, and a step "solved" to 1e-4 could miss the
-optimum by centimetres).  Tracking is a soft cost and the only hard constraints are on the
+those units, the same anywhere on the floor (with x_j and u_j in rad/s the relative tolerance
+grew with the target's distance from the origin: the tracking error varied 2.5× with OSQP's
+settings, and the same problem 50 m away gave other commands).  Tracking is a soft cost and the only hard constraints are on the
 inputs, which v_j = v_{−1} always satisfies: the QP is feasible for every target, reachable or
 not (an infeasible target is tracked as well as the wheels allow).  The heading reference is
 unwrapped next to the current heading, so the robot turns the short way.
