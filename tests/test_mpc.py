@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 import omnikin
 from omnikin import ConfigError, SimulationError
 from omnikin.control.controller import ControlStep
-from omnikin.control.mpc import MAX_HORIZON, MPCController
+from omnikin.control.mpc import BLOCK, MAX_HORIZON, MPCController
 from omnikin.scenario import controller_from_mapping
 from omnikin.schema import Field
 
@@ -286,3 +286,45 @@ def test_the_duals_of_the_dynamics_rows_are_the_summed_tracking_errors():
     q = np.array([c.position_weight, c.position_weight, c.heading_weight])
     expected = -np.cumsum((q * err)[::-1], axis=0)[::-1]        # −Σ_{i≥j+1} Q e_i for row j
     np.testing.assert_allclose(state.y[:36].reshape(12, 3), expected, rtol=0, atol=1e-6)
+
+
+def test_the_block_read_ahead_equals_reading_the_target_at_every_step(monkeypatch):
+    """MPC keeps the target's next N + BLOCK poses in its state; reading the N poses afresh at
+    every step (BLOCK = 0) gives the same run."""
+    import omnikin.control.mpc as mpc
+
+    calls = []
+
+    class Counted(omnikin.TrajectoryTarget):
+        def evaluate(self, t):
+            calls.append(np.size(t))
+            return super().evaluate(t)
+
+    def run():
+        calls.clear()
+        target = Counted.from_expressions("1.2 + 0.7*sin(2*pi*t)", "0.9 + 0.7*sin(4*pi*t)")
+        return omnikin.simulate(ROBOT, MPCController(), target, (0.2, 0.2, -0.5), duration=3.0,
+                                dt=0.01, wheel_speed_limit=200.0, wheel_acceleration_limit=3000.0)
+
+    cached = run()
+    reads = list(calls)
+    monkeypatch.setattr(mpc, "BLOCK", 0)
+    fresh = run()
+    # the sample times differ in the last bit (t_r + (k − r + j)·dt against t_k + j·dt)
+    np.testing.assert_allclose(cached.wheel_speeds, fresh.wheel_speeds, rtol=0, atol=1e-6)
+    np.testing.assert_array_equal(cached.controller_flags, fresh.controller_flags)
+    assert reads.count(20 + 128) == 3 and calls.count(20) == 300      # 300 steps
+
+
+def test_steps_off_the_time_grid_read_the_target_afresh():
+    c = MPCController(horizon=5)
+    state = c.start(ROBOT, 0.01)
+    target = omnikin.TrajectoryTarget.from_expressions("t", "0")
+    read_at = []
+    for k, t in ((0, 0.0), (1, 0.01), (2, 0.5), (3, 0.51)):  # a jump in time at step 2
+        ref, vel = target.evaluate(np.array([t]))
+        c.step(ControlStep(k, t, 0.01, np.zeros(3), ref[0], vel[0], -ref[0], target, ROBOT,
+                           np.zeros(4), 100.0, 1000.0), state)
+        read_at.append(state.block[:2])
+    assert read_at == [(0, 0.0), (0, 0.0), (2, 0.5), (2, 0.5)]
+    np.testing.assert_allclose(state.block[3][:, 0], 0.5 + 0.01 * np.arange(1, 5 + BLOCK + 1))
