@@ -9,7 +9,10 @@ that fails — a robot that cannot work, an unstable gain, a run that diverges �
 Ideal plant: the cases of one robot go through :func:`omnikin.simulate_batch` together (per-run
 gains, initial poses and static targets); a batch that raises is split in halves until the
 failing cases are alone.  Physics plant: each case is a closed loop on the MuJoCo model
-(:func:`omnikin.physics.closed_loop`), one compiled model per robot and process.
+(:func:`omnikin.physics.closed_loop`), one compiled model per robot and process.  Sensing study on
+the ideal plant: each case is :func:`omnikin.simulate` with the case's sensors, estimator, slip
+detector and imperfections (:func:`omnikin.study.sensing.case_sensing`), its sensor seed derived
+from the study's seed and the case id — on a worker as here, whatever the chunk.
 """
 
 from __future__ import annotations
@@ -24,16 +27,23 @@ import numpy as np
 
 from ..errors import OmnikinError
 from ..scenario import scenario_from_mapping
+from .spec import case_id
 from .metrics import design_metrics, run_metrics
-from .parameters import case_robot, is_geometry
+from .parameters import case_pose, case_robot, is_geometry, is_grouping
+from .sensing import case_sensing, estimation_metrics, sensor_seed
 
 __all__ = ["chunk_task", "chunk_payload", "chunk_table", "run_chunk", "STRING_COLUMNS",
-           "FIXED_COLUMNS", "table_columns"]
+           "INTEGER_COLUMNS", "FIXED_COLUMNS", "SEED_COLUMN", "table_columns"]
 
-#: The columns every chunk table starts with; then the parameters, then the metrics.
+#: The columns every chunk table starts with; then (with sensors) :data:`SEED_COLUMN`, then the
+#: parameters, then the metrics.
 FIXED_COLUMNS = ("case", "case_id", "status", "reason", "note")
-#: Columns holding text (the rest are numbers; ``case`` is an integer).
+#: The sensor seed of each case, in the tables of studies whose cases read sensors.
+SEED_COLUMN = "sensor_seed"
+#: Columns holding text (the rest are numbers).
 STRING_COLUMNS = frozenset({"case_id", "status", "reason", "note"})
+#: Columns holding whole numbers.
+INTEGER_COLUMNS = frozenset({"case", SEED_COLUMN})
 
 _BASE: dict = {}
 _MODELS: dict = {}
@@ -41,7 +51,8 @@ _MODELS: dict = {}
 
 def table_columns(study) -> tuple[str, ...]:
     """Column names of a study's table, in order."""
-    return FIXED_COLUMNS + tuple(p.name for p in study.parameters) + tuple(study.metrics)
+    return (FIXED_COLUMNS + ((SEED_COLUMN,) if study.has_sensors else ())
+            + tuple(p.name for p in study.parameters) + tuple(study.metrics))
 
 
 def chunk_task(study, *, threads: int | None = None) -> dict:
@@ -49,7 +60,8 @@ def chunk_task(study, *, threads: int | None = None) -> dict:
     return {"fingerprint": study.fingerprint, "source": study.source,
             "base_data": study.base_data, "plant": study.plant, "physics": dict(study.physics),
             "parameters": study.parameters, "metrics": study.metrics,
-            "columns": table_columns(study), "threads": threads}
+            "columns": table_columns(study), "threads": threads, "sensing": study.sensing,
+            "seed": study.seed if study.has_sensors else None}
 
 
 def chunk_payload(study, chunk) -> np.ndarray:
@@ -74,6 +86,8 @@ def chunk_table(study, chunk, result: Mapping) -> dict[str, np.ndarray]:
     ids = np.empty(n, dtype=object)
     ids[:] = [study.ids[i] for i in chunk.cases]
     table = {"case": idx, "case_id": ids, "status": status, **text}
+    if study.has_sensors:
+        table[SEED_COLUMN] = study.sensor_seeds[idx].copy()
     values = study.values[idx]
     table.update({p.name: values[:, j].copy() for j, p in enumerate(study.parameters)})
     table.update({m: np.asarray(result["metrics"][m], dtype=float).reshape(n)
@@ -101,10 +115,6 @@ def _reason(exc: BaseException) -> str:
 
 def _notes(caught) -> str:
     return "; ".join(dict.fromkeys(" ".join(str(w.message).split()) for w in caught))
-
-
-def _grouping(p) -> bool:
-    return is_geometry(p) or p.family in ("wheel_speed_limit", "motor_time_constant")
 
 
 class _Rows:
@@ -135,7 +145,7 @@ def run_chunk(task: Mapping, values) -> dict:
     n = values.shape[0]
     col = {p.name: j for j, p in enumerate(params)}
     out = _Rows(n, task["metrics"])
-    gcols = [j for j, p in enumerate(params) if _grouping(p)]
+    gcols = [j for j, p in enumerate(params) if is_grouping(p)]
     if gcols and n:
         _, first, inverse = np.unique(values[:, gcols], axis=0, return_index=True,
                                       return_inverse=True)
@@ -143,7 +153,8 @@ def run_chunk(task: Mapping, values) -> dict:
         groups = [np.flatnonzero(inverse == g) for g in np.argsort(first, kind="stable")]
     else:
         groups = [np.arange(n)]
-    run_group = _physics_group if task["plant"] == "physics" else _ideal_group
+    run_group = (_physics_group if task["plant"] == "physics" else
+                 _sensing_group if task.get("sensing") else _ideal_group)
     for rows in groups:
         run_group(task, scenario, values, rows, col, out)
     return {"failed": out.status == "failed",
@@ -153,14 +164,19 @@ def run_chunk(task: Mapping, values) -> dict:
 
 
 def _group_robot(task, scenario, values, rows, col):
-    """(robot, wheel_speed_limit, motor_time_constant, note) of a group, or raises."""
+    """(robot, controller, wheel_speed_limit, motor_time_constant, note) of a group (the
+    controller with the group's whole-number fields), or raises."""
     first = {name: float(values[rows[0], j]) for name, j in col.items()}
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         robot = case_robot(scenario.robot, first, task["parameters"])
+        fixed = {p.field: int(first[p.name]) for p in task["parameters"]
+                 if p.family == "controller" and p.integer}
+        controller = dataclasses.replace(scenario.controller, **fixed) if fixed else \
+            scenario.controller
     limit = first.get("wheel_speed_limit", scenario.wheel_speed_limit)
     tau = first.get("motor_time_constant", scenario.motor_time_constant)
-    return robot, limit, tau, _notes(caught)
+    return robot, controller, limit, tau, _notes(caught)
 
 
 def _poses(base, values, rows, col, family: str) -> np.ndarray:
@@ -174,23 +190,24 @@ def _poses(base, values, rows, col, family: str) -> np.ndarray:
     return out
 
 
-def _gains(scenario, names, values, rows, col) -> dict[str, np.ndarray]:
-    return {n: (values[rows, col[f"controller.{n}"]] if f"controller.{n}" in col else
-                np.full(len(rows), float(getattr(scenario.controller, n)))) for n in names}
+def _gains(task, values, rows, col) -> dict[str, np.ndarray]:
+    """The per-run controller values of the rows: the varied number fields (whole-number fields
+    are per group)."""
+    return {p.field: values[rows, col[p.name]] for p in task["parameters"]
+            if p.family == "controller" and not p.integer}
 
 
 def _ideal_group(task, scenario, values, rows, col, out: _Rows) -> None:
-    from ..simulation.batch import gain_names, simulate_batch
+    from ..simulation.batch import simulate_batch
 
     try:
-        robot, limit, tau, note = _group_robot(task, scenario, values, rows, col)
+        robot, controller, limit, tau, note = _group_robot(task, scenario, values, rows, col)
         design = design_metrics(robot, limit, task["metrics"])
     except OmnikinError as exc:
         out.fail(rows, _reason(exc))
         return
-    names = gain_names(scenario.controller)
     static = getattr(scenario.target, "is_static", False)
-    gains = _gains(scenario, names, values, rows, col)
+    gains = _gains(task, values, rows, col)
     poses = _poses(scenario.initial_pose, values, rows, col, "initial_pose")
     targets = _poses(scenario.target.pose, values, rows, col, "target") if static else None
 
@@ -199,12 +216,13 @@ def _ideal_group(task, scenario, values, rows, col, out: _Rows) -> None:
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
                 res = simulate_batch(
-                    robot, scenario.controller, poses[lo:hi],
+                    robot, controller, poses[lo:hi],
                     targets[lo:hi] if static else scenario.target,
                     scenario.duration, scenario.dt, integrator=scenario.integrator,
                     wheel_speed_limit=limit, motor_time_constant=tau,
                     wheel_acceleration_limit=scenario.wheel_acceleration_limit,
-                    gains={k: v[lo:hi] for k, v in gains.items()}, threads=task.get("threads"))
+                    gains={k: v[lo:hi] for k, v in gains.items()} or None,
+                    threads=task.get("threads"))
         except OmnikinError as exc:
             if hi - lo == 1:
                 out.fail(rows[lo:hi], _reason(exc), note)
@@ -226,12 +244,8 @@ def _ideal_group(task, scenario, values, rows, col, out: _Rows) -> None:
 
 def _physics_group(task, scenario, values, rows, col, out: _Rows) -> None:
     from ..physics import closed_loop, load_model
-    from ..simulation.batch import gain_names
-    from ..targets import StaticTarget
 
-    try:
-        robot, limit, _tau, note = _group_robot(task, scenario, values, rows, col)
-        design = design_metrics(robot, limit, task["metrics"])
+    def model_of(robot):
         key = (task["fingerprint"], tuple(values[rows[0], j] for j, p in enumerate(
             task["parameters"]) if is_geometry(p)))
         model = _MODELS.get(key)
@@ -240,23 +254,67 @@ def _physics_group(task, scenario, values, rows, col, out: _Rows) -> None:
             if len(_MODELS) >= 4:
                 _MODELS.pop(next(iter(_MODELS)))
             _MODELS[key] = model
+        return model
+
+    def run(model, robot, controller, target, pose, limit, tau, sensing):
+        return closed_loop(model, controller, target, pose, scenario.duration, scenario.dt,
+                           wheel_speed_limit=limit, sensors=sensing["sensors"],
+                           estimator=sensing["estimator"],
+                           slip_detector=sensing["slip_detector"])
+
+    _per_case(task, scenario, values, rows, col, out, model_of, run)
+
+
+def _sensing_group(task, scenario, values, rows, col, out: _Rows) -> None:
+    from ..simulation.simulate import simulate
+
+    def run(_model, robot, controller, target, pose, limit, tau, sensing):
+        return simulate(robot, controller, target, pose, scenario.duration, scenario.dt,
+                        integrator=scenario.integrator, wheel_speed_limit=limit,
+                        wheel_acceleration_limit=scenario.wheel_acceleration_limit,
+                        motor_time_constant=tau, **sensing)
+
+    _per_case(task, scenario, values, rows, col, out, None, run)
+
+
+_NO_SENSING = {"sensors": None, "estimator": None, "slip_detector": None, "imperfections": None}
+
+
+def _per_case(task, scenario, values, rows, col, out: _Rows, model_of, run) -> None:
+    """Each row its own closed loop ``run(...)`` (the MuJoCo loop or :func:`omnikin.simulate`):
+    the case's controller values, poses and sensing; metrics on the true pose."""
+    from ..targets import StaticTarget
+
+    try:
+        robot, controller0, limit, tau, note = _group_robot(task, scenario, values, rows, col)
+        design = design_metrics(robot, limit, task["metrics"])
+        model = None if model_of is None else model_of(robot)
     except OmnikinError as exc:
         out.fail(rows, _reason(exc))
         return
-    names = gain_names(scenario.controller)
-    gains = _gains(scenario, names, values, rows, col)
-    poses = _poses(scenario.initial_pose, values, rows, col, "initial_pose")
+    params = task["parameters"]
+    names = [p.name for p in params]
     static = any(k.startswith("target.") for k in col)
-    targets = _poses(scenario.target.pose, values, rows, col, "target") if static else None
-    for k, r in enumerate(rows):
-        target = StaticTarget(tuple(targets[k])) if static else scenario.target
+    sensing = task.get("sensing")
+    for r in rows:
+        case = dict(zip(names, (float(v) for v in values[r])))
+        target = StaticTarget(case_pose(scenario.target.pose, case, "target")) if static else \
+            scenario.target
+        gains = {p.field: case[p.name] for p in params
+                 if p.family == "controller" and not p.integer}
         try:
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
-                controller = dataclasses.replace(
-                    scenario.controller, **{n: float(v[k]) for n, v in gains.items()})
-                res = closed_loop(model, controller, target, tuple(poses[k]), scenario.duration,
-                                  scenario.dt, wheel_speed_limit=limit)
+                controller = dataclasses.replace(controller0, **gains) if gains else controller0
+                if sensing:
+                    seed = None if task.get("seed") is None else sensor_seed(
+                        task["seed"], case_id(case))
+                    kw = case_sensing(task["base_data"], case, params, seed, robot,
+                                      scenario.dt, source=task["source"])
+                else:
+                    kw = _NO_SENSING
+                res = run(model, robot, controller, target,
+                          case_pose(scenario.initial_pose, case, "initial_pose"), limit, tau, kw)
         except OmnikinError as exc:
             out.fail([r], _reason(exc), note)
             continue
@@ -265,6 +323,10 @@ def _physics_group(task, scenario, values, rows, col, out: _Rows) -> None:
                                    [mt.peak_wheel_speed], [mt.final_error], scenario.duration,
                                    task["metrics"]).items():
             out.metrics[name][r] = v[0]
+        if sensing:
+            for name, v in estimation_metrics(res, kw["imperfections"], kw["slip_detector"],
+                                              task["metrics"]).items():
+                out.metrics[name][r] = v
         for name, v in design.items():
             out.metrics[name][r] = v
         out.note[r] = "; ".join(x for x in (note, _notes(caught)) if x)

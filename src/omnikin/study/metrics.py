@@ -1,7 +1,9 @@
 """The metrics a study can keep per case: name → unit, sense (which way is better), meaning.
 
 Run metrics come from the run (the batch engine's or the physics loop's, the definitions of
-:mod:`omnikin.simulation.metrics`); design metrics come from the robot alone.
+:mod:`omnikin.simulation.metrics`, on the TRUE pose also when the controller sees an estimate);
+design metrics come from the robot alone; estimation metrics compare a sensing case's estimate
+with the true pose (:func:`omnikin.study.sensing.estimation_metrics`).
 """
 
 from __future__ import annotations
@@ -16,13 +18,16 @@ __all__ = ["StudyMetric", "METRICS", "top_speed_slowest", "design_metrics", "run
 
 @dataclass(frozen=True)
 class StudyMetric:
-    """A column of the results table: ``sense`` is ``"min"`` or ``"max"`` (the better way)."""
+    """A column of the results table: ``sense`` is ``"min"`` or ``"max"`` (the better way);
+    ``needs`` names what the base scenario must have besides (``estimator``, ``slip_detector``,
+    ``slip_events``)."""
 
     name: str
     unit: str
     sense: str
     meaning: str
     needs_limit: bool = False
+    needs: tuple[str, ...] = ()
 
 
 METRICS = {m.name: m for m in (
@@ -37,6 +42,19 @@ METRICS = {m.name: m for m in (
                 "top translation speed in the slowest direction at the wheel speed limit",
                 needs_limit=True),
     StudyMetric("condition_number", "1", "min", "condition number of G_b"),
+    StudyMetric("estimate_final_error", "m", "min",
+                "‖(x̂ − x, ŷ − y)‖ at the last sample: the estimate's position error",
+                needs=("estimator",)),
+    StudyMetric("estimate_rms_error", "m", "min",
+                "RMS over the run of ‖(x̂ − x, ŷ − y)‖", needs=("estimator",)),
+    StudyMetric("estimate_final_heading_error", "rad", "min",
+                "|θ̂ − θ| at the last sample (wrapped)", needs=("estimator",)),
+    StudyMetric("slip_detection_rate", "1", "max",
+                "injected slip events flagged during the event or its window + hold time after "
+                "it, as a fraction of the events", needs=("slip_detector", "slip_events")),
+    StudyMetric("slip_false_alarms", "1", "min",
+                "flagged episodes starting outside every injected event (and its window + hold "
+                "time)", needs=("slip_detector",)),
 )}
 
 

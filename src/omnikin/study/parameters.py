@@ -5,13 +5,13 @@ Parameter names (``wheels[i]`` counts from 0, like the error messages of robot f
     wheels[i].x  wheels[i].y  wheels[i].alpha_deg  wheels[i].beta_deg  wheels[i].radius
     wheels[*].<field>      every wheel at once, wheel i getting signs[i]·value
     controller.gain        (model-based law, λ)  controller.kp  controller.ki   (P-I law)
+    controller.<field>     any number of another registered law (controller.horizon of MPC)
     initial_pose.x  initial_pose.y  initial_pose.theta_deg
     target.x  target.y  target.theta_deg                    (static targets only)
     wheel_speed_limit  motor_time_constant
+    sensors.*  estimator.*  slip_detector.*  slip.*  latency   (:mod:`omnikin.study.sensing`)
 
-The families ``sensor_noise.*`` and ``slip.*`` are reserved for the sensing and slip models: they
-are refused, by name, until a study can vary them.  A new family is one entry of :data:`FAMILIES`
-and one branch of :func:`apply_scalars` (or its own applier): nothing else reads names.
+A new family is one entry of :data:`FAMILIES` and its locator: nothing else reads names.
 
 Values: ``{grid: [a, b, ...]}``, ``{linspace: [a, b, n]}`` (every value is a case axis),
 ``{uniform: [a, b]}``, ``{normal: [mu, sigma]}`` (drawn ``samples`` times from ``seed``).
@@ -19,6 +19,7 @@ Values: ``{grid: [a, b, ...]}``, ``{linspace: [a, b, n]}`` (every value is a cas
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 import zlib
@@ -27,13 +28,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import GeometryError
+from ..errors import GeometryError, OmnikinError
 from ..kinematics.robot import Robot
 from ..kinematics.wheel import Wheel
 from ..schema import Field
+from .sensing import INTEGER_NAMES, SENSING_FAMILIES, check_sensing_values, locate_sensing
 
 __all__ = ["WHEEL_FIELDS", "POSE_FIELDS", "FAMILIES", "RESERVED", "MAX_GRID", "Parameter",
-           "parse_parameter", "random_draws", "case_robot", "case_pose", "is_geometry"]
+           "parse_parameter", "random_draws", "case_robot", "case_pose", "is_geometry",
+           "is_grouping", "controller_fields"]
 
 #: Wheel fields a study may vary (robot-file names; degrees where the name says so).
 WHEEL_FIELDS = ("x", "y", "alpha_deg", "beta_deg", "radius")
@@ -42,14 +45,17 @@ POSE_FIELDS = ("x", "y", "theta_deg")
 #: Family → the names it accepts (for messages).
 FAMILIES = {
     "wheels": "wheels[i].<field> or wheels[*].<field>, field one of " + ", ".join(WHEEL_FIELDS),
-    "controller": "controller.gain (model-based), controller.kp, controller.ki (P-I)",
+    "controller": "controller.gain (model-based), controller.kp, controller.ki (P-I), "
+                  "controller.<number field> (other laws)",
     "initial_pose": "initial_pose." + "|".join(POSE_FIELDS),
     "target": "target." + "|".join(POSE_FIELDS) + " (static targets)",
     "wheel_speed_limit": "wheel_speed_limit [rad/s]",
     "motor_time_constant": "motor_time_constant [s]",
+    **SENSING_FAMILIES,
 }
-#: Families planned by other models (sensing, slip): named in the refusal, not yet accepted.
-RESERVED = ("sensor_noise", "slip")
+#: Names that are no family but read like one: the family to use instead.
+RESERVED = {"sensor_noise": "sensors.<sensor>.<field> (the scenario's keys, e.g. "
+                            "sensors.encoders.noise, sensors.pose.noise.x)"}
 #: The most values of one grid axis.
 MAX_GRID = 100_000
 
@@ -72,6 +78,7 @@ class Parameter:
     kind : ``grid`` (``linspace`` becomes a grid), ``uniform`` or ``normal``
     values : the grid values (``kind == "grid"``)
     args : (a, b) of ``uniform`` or (mu, sigma) of ``normal``
+    integer : the quantity takes whole numbers (grid values only)
     """
 
     name: str
@@ -82,6 +89,7 @@ class Parameter:
     kind: str
     values: tuple[float, ...] = ()
     args: tuple[float, float] = (0.0, 0.0)
+    integer: bool = False
 
     @property
     def is_random(self) -> bool:
@@ -93,17 +101,44 @@ def is_geometry(p: Parameter) -> bool:
     return p.family == "wheels"
 
 
+def is_grouping(p: Parameter) -> bool:
+    """Whether cases differing in ``p`` need their own batch on the ideal plant: the robot, the
+    settings :func:`omnikin.simulate_batch` takes once, and whole-number controller fields
+    (per-run gains are numbers)."""
+    return (is_geometry(p) or p.family in ("wheel_speed_limit", "motor_time_constant")
+            or (p.family == "controller" and p.integer))
+
+
+def controller_fields(controller) -> dict[str, bool]:
+    """The controller fields a study may vary → whether each takes whole numbers: the gains of
+    the batch kernels' law (``gain``; ``kp``, ``ki``), or every ``float``/``int`` field of another
+    dataclass law."""
+    law = getattr(controller, "kernel_law", None)
+    if law is not None:
+        return {n: False for n in law.gain_names}
+    out = {}
+    for x in dataclasses.fields(controller) if dataclasses.is_dataclass(controller) else ():
+        kind = x.type if isinstance(x.type, str) else getattr(x.type, "__name__", "")
+        if kind in ("float", "int"):
+            out[x.name] = kind == "int"
+    return out
+
+
 def _known_names() -> str:
     return "; ".join(FAMILIES.values())
 
 
-def _locate(name: str, f: Field, robot: Robot, controller_fields: tuple[str, ...],
-            static_target: bool):
+def _locate(name: str, f: Field, robot: Robot, controller, static_target: bool, scenario,
+            plant: str):
     """(family, field, index) of a parameter name, or a ConfigError saying what is accepted."""
     head = name.split(".", 1)[0].split("[", 1)[0]
     if head in RESERVED:
-        return f.fail(f"{head} parameters are not study parameters yet (the name is reserved "
-                      f"for the {head.replace('_', ' ')} model); accepted: {_known_names()}")
+        return f.fail(f"{head}: {head.replace('_', ' ')} is varied by its scenario key: "
+                      f"{RESERVED[head]}; accepted: {_known_names()}")
+    if scenario is not None:
+        where = locate_sensing(name, f, scenario, plant)
+        if where is not None:
+            return where
     m = _WHEEL.match(name)
     if m:
         which, field = m.groups()
@@ -121,11 +156,18 @@ def _locate(name: str, f: Field, robot: Robot, controller_fields: tuple[str, ...
     if m:
         family, field = m.groups()
         if family == "controller":
+            fields = controller_fields(controller)
+            if getattr(controller, "kernel_law", None) is None:
+                if field not in fields:
+                    return f.fail(f"the base scenario's controller ({type(controller).__name__})"
+                                  f" has no number field {field!r}; expected one of: "
+                                  f"{', '.join(f'controller.{n}' for n in fields)}")
+                return (family, field, None)
             if field not in ("gain", "kp", "ki"):
                 return f.fail("unknown controller gain; expected controller.gain, controller.kp "
                               "or controller.ki")
-            if field not in controller_fields:
-                kind = "model-based (controller.gain)" if controller_fields == ("gain",) else \
+            if field not in fields:
+                kind = "model-based (controller.gain)" if tuple(fields) == ("gain",) else \
                     "P-I (controller.kp, controller.ki)"
                 return f.fail(f"the base scenario's controller is {kind}")
             return (family, field, None)
@@ -140,14 +182,40 @@ def _locate(name: str, f: Field, robot: Robot, controller_fields: tuple[str, ...
     return f.fail(f"unknown parameter; accepted: {_known_names()}")
 
 
-def parse_parameter(name, spec, f: Field, *, robot: Robot, controller_fields: tuple[str, ...],
-                    static_target: bool) -> Parameter:
-    """One entry of ``parameters:`` (``name: {grid: [...]}`` etc.) → :class:`Parameter`."""
+def parse_parameter(name, spec, f: Field, *, robot: Robot, controller, static_target: bool,
+                    scenario=None, base_data=None, plant: str = "ideal") -> Parameter:
+    """One entry of ``parameters:`` (``name: {grid: [...]}`` etc.) → :class:`Parameter`.
+
+    ``scenario`` and ``base_data`` (the base scenario and its plain data) enable the sensing
+    families; each value of a sensing parameter is checked with the scenario's own rules."""
     if not isinstance(name, str) or not name.isprintable() or len(name) > 80:
         raise f.error(name, "must be a parameter name (text)")
-    where = _locate(name, f, robot, controller_fields, static_target)
+    where = _locate(name, f, robot, controller, static_target, scenario, plant)
     if not isinstance(where, tuple):
         raise where
+    p = _parse_values(name, spec, f, robot, where)
+    if p.family == "controller" and controller_fields(controller)[p.field]:
+        p = dataclasses.replace(p, integer=True)
+        if p.is_random:
+            raise f.fail("takes whole numbers: give a grid (or linspace) of them")
+        for i, v in enumerate(p.values):
+            if v != math.floor(v):
+                raise (f / "grid" / i).error(v, "must be a whole number")
+    if p.family == "controller" and getattr(controller, "kernel_law", None) is None:
+        for v in dict.fromkeys(p.values if not p.is_random else
+                               (p.args if p.kind == "uniform" else ())):
+            try:         # the law's own checks of the value
+                dataclasses.replace(controller, **{p.field: int(v) if p.integer else v})
+            except OmnikinError as exc:
+                raise f.fail(f"the value {v:g} is refused: {exc}") from None
+    if scenario is not None and (p.family, p.field) in INTEGER_NAMES:
+        p = dataclasses.replace(p, integer=True)
+    if scenario is not None and p.family in SENSING_FAMILIES:
+        check_sensing_values(p, f, base_data, robot, scenario.dt)
+    return p
+
+
+def _parse_values(name, spec, f: Field, robot: Robot, where) -> Parameter:
     family, field, index = where
     optional = _KINDS + (("signs",) if family == "wheels" and index is None else ())
     m = f.mapping(spec, optional=optional)

@@ -35,12 +35,14 @@ def check_cost(study: Study, *, max_cases: int | None = DEFAULT_MAX_CASES,
         raise SimulationError(f"{study.source}: {n} cases: more than --max-cases {max_cases} "
                               f"(estimate {n} x {steps} steps x {wheels} wheels = {cost:.3g} "
                               f"wheel-steps)")
-    limit = DEFAULT_BUDGET[study.plant] if budget is None else float(budget)
+    limit = DEFAULT_BUDGET[study.engine] if budget is None else float(budget)
     if cost > limit:
+        what = {"ideal": "the ideal plant", "physics": "the physics plant",
+                "sensing": "a sensing study (one closed loop per case, about 3e4 wheel-steps/s "
+                           "per core)"}[study.engine]
         raise SimulationError(f"{study.source}: {n} cases x {steps} steps x {wheels} wheels = "
-                              f"{cost:.3g} wheel-steps: above the budget of {limit:.3g} for the "
-                              f"{study.plant} plant (raise it with --budget, or vary fewer "
-                              f"values)")
+                              f"{cost:.3g} wheel-steps: above the budget of {limit:.3g} for "
+                              f"{what} (raise it with --budget, or vary fewer values)")
     return cost
 
 

@@ -12,7 +12,7 @@ Schema (``docs/studies.md``)::
       wheels[*].x: {linspace: [0.15, 0.35, 5], signs: [1, -1, -1, 1]}
       controller.gain: {uniform: [0.5, 2.0]}
     samples: 8                       # random draws per grid point (with uniform/normal)
-    seed: 1                          # seed of the draws (with uniform/normal)
+    seed: 1                          # seed of the draws and of each case's sensor noise
     metrics: [top_speed_slowest, mean_error]   # default: every metric that applies
     summary: {best: mean_error, pareto: [top_speed_slowest, mean_error], top: 5}
     chunk_size: 4096                 # optional: cases per chunk
@@ -20,6 +20,11 @@ Schema (``docs/studies.md``)::
 The cases are the grid's Cartesian product (first parameter slowest) times ``samples`` random
 draws; every grid point sees the same draws (common random numbers), so designs are compared on
 equal terms.  Each case has a stable id, the hash of its canonical parameters.
+
+A base scenario with sensing (``sensors``, ``estimator``, ``slip_detector``, ``slip``,
+``latency``) or a sensing parameter (:mod:`omnikin.study.sensing`) makes a *sensing study*: each
+case is its own closed loop (:func:`omnikin.simulate`, or the MuJoCo loop), in small chunks, and
+its sensor seed is derived from ``seed`` and the case id.
 """
 
 from __future__ import annotations
@@ -38,8 +43,9 @@ from ..errors import ConfigError, OmnikinError
 from ..files import read_yaml
 from ..scenario import Scenario, robot_from_field, scenario_from_mapping
 from ..schema import Field
-from .metrics import METRICS
-from .parameters import Parameter, is_geometry, parse_parameter, random_draws
+from .metrics import METRICS, StudyMetric
+from .parameters import Parameter, is_grouping, parse_parameter, random_draws
+from .sensing import is_sensing, sensor_seed
 
 __all__ = ["Study", "Case", "Chunk", "load_study", "study_from_mapping", "canonical_json",
            "case_id", "robot_mapping", "PLANTS", "MAX_CASES", "DEFAULT_CHUNK_SIZE",
@@ -51,10 +57,12 @@ PLANTS = ("ideal", "physics")
 MAX_CASES = 10_000_000
 #: The most random draws per grid point.
 MAX_SAMPLES = 1_000_000
-#: Cases per chunk by plant: big enough for the batch engine, small enough to balance physics.
-DEFAULT_CHUNK_SIZE = {"ideal": 4096, "physics": 1}
-#: Default bound on cases × steps × wheels, by plant (``--budget``).
-DEFAULT_BUDGET = {"ideal": 1e11, "physics": 5e7}
+#: Cases per chunk by engine: big enough for the batch engine, small enough to balance physics;
+#: a sensing study takes n_cases // 16 cases per chunk, from 1 to this.
+DEFAULT_CHUNK_SIZE = {"ideal": 4096, "physics": 1, "sensing": 8}
+#: Default bound on cases × steps × wheels, by engine (``--budget``): the batch engine runs about
+#: 1e8 wheel-steps/s, one closed loop with sensing (a Python loop) 3e4, the MuJoCo loop 1e4.
+DEFAULT_BUDGET = {"ideal": 1e11, "physics": 5e7, "sensing": 1e8}
 
 _KEYS = ("name", "scenario", "robot", "plant", "parameters", "samples", "seed", "metrics",
          "summary", "chunk_size")
@@ -129,6 +137,9 @@ class Study:
     best, pareto, top : the summary's ranking metric, Pareto pair and number of best cases
     chunk_size : cases per chunk
     fingerprint : SHA-256 of the study's canonical content, referenced files included
+
+    ``seed`` also seeds the sensor noise of a study whose cases have sensors
+    (:func:`~omnikin.study.sensing.sensor_seed` of it and the case id).
     """
 
     name: str
@@ -148,6 +159,37 @@ class Study:
     fingerprint: str
 
     @property
+    def sensing(self) -> bool:
+        """Whether each case runs its own closed loop with sensing or slip (the base scenario
+        sets sensing keys, or a parameter varies them)."""
+        b = self.base
+        return (any(getattr(b, k, None) is not None for k in ("sensors", "estimator",
+                                                               "slip_detector", "imperfections"))
+                or any(is_sensing(p.family) for p in self.parameters))
+
+    @property
+    def engine(self) -> str:
+        """``"ideal"`` (the batch engine), ``"sensing"`` (one :func:`omnikin.simulate` per case)
+        or ``"physics"`` (one MuJoCo loop per case): the key of the defaults by engine."""
+        if self.plant == "physics":
+            return "physics"
+        return "sensing" if self.sensing else "ideal"
+
+    @property
+    def has_sensors(self) -> bool:
+        """Whether the cases read sensors (then each has a ``sensor_seed``)."""
+        return self.base.sensors is not None
+
+    @functools.cached_property
+    def sensor_seeds(self) -> np.ndarray:
+        """(n_cases,) int64 sensor seed of every case (:func:`sensor_seed`); empty without
+        sensors (read-only)."""
+        out = np.array([sensor_seed(self.seed, i) for i in self.ids] if self.has_sensors
+                       else [], dtype=np.int64)
+        out.setflags(write=False)
+        return out
+
+    @property
     def n_cases(self) -> int:
         """Number of cases, known without generating them."""
         grid = [len(p.values) for p in self.parameters if not p.is_random]
@@ -162,7 +204,8 @@ class Study:
 
     @property
     def cost(self) -> float:
-        """cases × steps × wheels, the estimate bounded before a study starts."""
+        """cases × steps × wheels, the estimate bounded before a study starts (against the
+        budget of its :attr:`engine`)."""
         return float(self.n_cases) * self.n_steps * self.base.robot.n_wheels
 
     @functools.cached_property
@@ -205,11 +248,13 @@ class Study:
     def group_key(self, case: Case) -> tuple:
         """Cases with equal keys share one robot and the run settings simulate_batch takes
         once (wheel_speed_limit, motor_time_constant)."""
-        return tuple(case.params[p.name] for p in self.parameters if _grouping(p))
+        return tuple(case.params[p.name] for p in self.parameters if is_grouping(p))
 
     @functools.cached_property
     def chunks(self) -> tuple[Chunk, ...]:
-        cols = [j for j, p in enumerate(self.parameters) if _grouping(p)]
+        # a sensing case is its own run: chunks follow the case order, balanced
+        cols = [] if self.engine == "sensing" else [
+            j for j, p in enumerate(self.parameters) if is_grouping(p)]
         if cols:
             _, first, inverse = np.unique(self.values[:, cols], axis=0, return_index=True,
                                           return_inverse=True)
@@ -229,10 +274,6 @@ class Study:
                 chunks.append(Chunk(len(chunks), f"{len(chunks):06d}-{digest.hexdigest()[:10]}",
                                     part))
         return tuple(chunks)
-
-
-def _grouping(p: Parameter) -> bool:
-    return is_geometry(p) or p.family in ("wheel_speed_limit", "motor_time_constant")
 
 
 def _resolve_base(m: Mapping, f: Field, base_dir: Path) -> tuple[Scenario, dict, str]:
@@ -295,12 +336,11 @@ def study_from_mapping(data, source: str = "<study>", base_dir: Path | None = No
     name = Path(source).stem if m.get("name") is None else (f / "name").string(m["name"],
                                                                                max_len=200)
     plant, physics = _plant(m.get("plant"), f, scenario)
-    sensing = [k for k in ("sensors", "estimator", "slip_detector", "imperfections")
-               if getattr(scenario, k, None) is not None]
-    if sensing:
-        raise f.fail(f"the scenario sets {', '.join(sensing)}: studies run the batch engine and "
-                     f"the physics loop, which do not model sensing or slip yet; remove them")
     if plant == "physics":
+        if scenario.imperfections is not None:
+            raise f.fail("plant physics: the scenario's slip/latency (injected imperfections) "
+                         "are not modelled by the MuJoCo closed loop (its slip is the physics' "
+                         "own); remove them, or use the ideal plant")
         if scenario.motor_time_constant is not None:
             raise f.fail("plant physics: the scenario's motor_time_constant does not apply (the "
                          "MuJoCo actuators have their own dynamics); remove it")
@@ -315,8 +355,6 @@ def study_from_mapping(data, source: str = "<study>", base_dir: Path | None = No
             raise f.fail(f"plant physics: the scenario's dt = {scenario.dt:g} s must be a whole "
                          f"multiple of the physics timestep {step:g} s")
 
-    from ..simulation.batch import gain_names
-
     fpar = f / "parameters"
     entries = m["parameters"]
     if not isinstance(entries, Mapping):
@@ -325,8 +363,9 @@ def study_from_mapping(data, source: str = "<study>", base_dir: Path | None = No
         raise fpar.fail("lists no parameter to vary")
     static = bool(getattr(scenario.target, "is_static", False))
     params = tuple(parse_parameter(k, v, fpar / k, robot=scenario.robot,
-                                   controller_fields=gain_names(scenario.controller),
-                                   static_target=static) for k, v in entries.items())
+                                   controller=scenario.controller, static_target=static,
+                                   scenario=scenario, base_data=base_data, plant=plant)
+                   for k, v in entries.items())
     wheel_fields: dict[tuple[str, int], str] = {}
     for p in params:
         if p.family == "motor_time_constant" and plant == "physics":
@@ -339,7 +378,15 @@ def study_from_mapping(data, source: str = "<study>", base_dir: Path | None = No
             if other is not None:
                 raise (fpar / p.name).fail(f"sets wheels[{i}].{p.field}, which {other} sets too")
             wheel_fields[(p.field, i)] = p.name
+    events = [p for p in params if p.family == "slip" and p.field.startswith("events.")]
+    for p in events:
+        for q in events:
+            if q is not p and q.field == p.field and (p.index is None or q.index is None) \
+                    and q.index != p.index:
+                raise (fpar / q.name).fail(f"sets {p.field.replace('events', 'slip.events')} "
+                                           f"of an event {p.name} sets too")
     random = [p for p in params if p.is_random]
+    sensors = scenario.sensors is not None
     if random:
         for key in ("samples", "seed"):
             if key not in m:
@@ -354,15 +401,32 @@ def study_from_mapping(data, source: str = "<study>", base_dir: Path | None = No
                                          f"and {top}")
         samples, seed = int(m["samples"]), int(m["seed"])
     else:
-        for key in ("samples", "seed"):
+        for key in ("samples",) + (() if sensors else ("seed",)):
             if key in m:
                 raise (f / key).fail("only with random parameters ({uniform: ...} or "
-                                     "{normal: ...}); every grid point is one case")
+                                     "{normal: ...}); every grid point is one case"
+                                     + ("" if key == "samples" else
+                                        " (or with sensors: the seed of their noise)"))
         samples, seed = 1, None
+        if sensors:        # the sensor noise's seed: the study's, else the scenario's
+            raw = m.get("seed", base_data.get("seed"))
+            raw = 0 if raw is None else raw
+            if isinstance(raw, bool) or not isinstance(raw, int) or not 0 <= raw <= 2 ** 63 - 1:
+                raise (f / "seed").error(raw, f"must be a whole number between 0 and "
+                                              f"{2 ** 63 - 1}")
+            seed = int(raw)
 
-    metrics = _metrics(m.get("metrics"), f / "metrics", scenario, plant)
+    detector = scenario.slip_detector is not None or any(p.family == "slip_detector"
+                                                         for p in params)
+    metrics = _metrics(m.get("metrics"), f / "metrics", scenario, plant, detector=detector)
     best, pareto, top = _summary(m.get("summary"), f / "summary", metrics)
-    chunk = DEFAULT_CHUNK_SIZE[plant]
+    n_grid = math.prod(len(p.values) for p in params if not p.is_random)
+    per_case = plant == "ideal" and (
+        any(getattr(scenario, k, None) is not None for k in ("sensors", "estimator",
+                                                              "slip_detector", "imperfections"))
+        or any(is_sensing(p.family) for p in params))
+    chunk = (min(DEFAULT_CHUNK_SIZE["sensing"], max(1, n_grid * samples // 16)) if per_case
+             else DEFAULT_CHUNK_SIZE[plant])
     if "chunk_size" in m:
         v = (f / "chunk_size").number(m["chunk_size"], minimum=1, maximum=1_000_000)
         if not isinstance(m["chunk_size"], int):
@@ -387,19 +451,34 @@ def study_from_mapping(data, source: str = "<study>", base_dir: Path | None = No
     return study
 
 
-def _metrics(raw, f: Field, scenario: Scenario, plant: str) -> tuple[str, ...]:
-    limited = scenario.wheel_speed_limit is not None
+def _metrics(raw, f: Field, scenario: Scenario, plant: str, *, detector: bool
+             ) -> tuple[str, ...]:
+    imp = scenario.imperfections
+    have = {"limit": scenario.wheel_speed_limit is not None,
+            "estimator": scenario.estimator is not None, "slip_detector": detector,
+            "slip_events": detector and imp is not None and bool(imp.slip_events)}
+    why = {"limit": "needs the scenario's wheel_speed_limit (the top speed is where a wheel "
+                    "reaches it)",
+           "estimator": "needs an estimator (the base scenario's estimator: and sensors:)",
+           "slip_detector": "needs a slip detector (slip_detector: in the base scenario, or a "
+                            "slip_detector.* parameter)",
+           "slip_events": "needs a slip detector and injected slip events (slip: {events: "
+                          "[...]} in the base scenario)"}
+
+    def needs(metric: StudyMetric) -> list[str]:
+        return (["limit"] if metric.needs_limit else []) + list(metric.needs)
+
     if raw is None:
-        return tuple(k for k, v in METRICS.items() if limited or not v.needs_limit)
+        return tuple(k for k, v in METRICS.items() if all(have[x] for x in needs(v)))
     names = f.sequence(raw, min_len=1, max_len=len(METRICS))
     out = []
     for i, n in enumerate(names):
         name = (f / i).string(n, choices=tuple(METRICS))
         if name in out:
             raise (f / i).error(n, "is listed twice")
-        if METRICS[name].needs_limit and not limited:
-            raise (f / i).error(n, "needs the scenario's wheel_speed_limit (the top speed is "
-                                   "where a wheel reaches it)")
+        for x in needs(METRICS[name]):
+            if not have[x]:
+                raise (f / i).error(n, why[x])
         out.append(name)
     return tuple(out)
 

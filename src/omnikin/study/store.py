@@ -23,7 +23,7 @@ import numpy as np
 
 from ..errors import ConfigError, install_hint
 from ..files import atomic_path, atomic_write_text
-from .execute import STRING_COLUMNS, table_columns
+from .execute import INTEGER_COLUMNS, STRING_COLUMNS, table_columns
 
 __all__ = ["FORMATS", "StudyStore", "open_store", "pyarrow_available", "read_table",
            "write_table"]
@@ -49,7 +49,7 @@ def _typed(columns: dict, names) -> dict[str, np.ndarray]:
         if name in STRING_COLUMNS:
             out[name] = np.empty(len(values), dtype=object)
             out[name][:] = [v if isinstance(v, str) else str(v) for v in values]
-        elif name == "case":
+        elif name in INTEGER_COLUMNS:
             out[name] = np.asarray(values, dtype=np.int64)
         else:
             out[name] = np.asarray(values, dtype=float)
@@ -75,7 +75,7 @@ def write_table(path, columns: dict, names, fmt: str) -> Path:
     n = len(cols[names[0]]) if names else 0
     for i in range(n):
         w.writerow([cols[k][i] if k in STRING_COLUMNS else
-                    (int(cols[k][i]) if k == "case" else repr(float(cols[k][i])))
+                    (int(cols[k][i]) if k in INTEGER_COLUMNS else repr(float(cols[k][i])))
                     for k in names])
     atomic_write_text(path, buf.getvalue())
     return Path(path)
@@ -97,7 +97,9 @@ def read_table(path, names=None) -> dict[str, np.ndarray]:
             header, body = rows[0], rows[1:]
             raw = {k: [r[j] for r in body] for j, k in enumerate(header)}
             for k in raw:
-                if k not in STRING_COLUMNS:
+                if k in INTEGER_COLUMNS:
+                    raw[k] = [int(v) for v in raw[k]]
+                elif k not in STRING_COLUMNS:
                     raw[k] = [float(v) for v in raw[k]]
     except ImportError:
         raise ConfigError(f"{p}: reading Parquet needs pyarrow ({install_hint('cluster')})"
