@@ -252,7 +252,10 @@ def test_cli_runs_in_process_and_writes_table_summary_and_figures(tmp_path, caps
     out = tmp_path / "out"
     assert main(["study", str(path), "--out", str(out), "--in-process"]) == 0
     cap = capsys.readouterr()
-    assert cap.err == ""
+    # stderr is no terminal here: plain progress lines (the first and the last at this speed)
+    assert cap.err.splitlines()[0] == "study cli study: 0/3 chunks, 0 failed cases, 0 s"
+    assert re.fullmatch(r"study cli study: 3/3 chunks, 2 failed cases, \d+ s",
+                        cap.err.splitlines()[-1])
     lines = cap.out.splitlines()
     assert lines[0] == ("study cli study: 6 cases in 3 chunks, ideal plant, 300 steps each "
                         "(7.2e+03 wheel-steps)")
@@ -284,8 +287,9 @@ def test_cli_without_dask_runs_in_process_and_says_how_to_install(tmp_path, caps
     path.write_text(STUDY_YAML)
     assert main(["study", str(path), "--out", str(tmp_path / "o"), "--no-plot"]) == 0
     err = capsys.readouterr().err
-    assert err == (f'omnikin: dask.distributed is not installed: running in this process '
-                   f'({install_hint("cluster")} to run on a Dask cluster)\n')
+    assert err.splitlines()[0] == (f'omnikin: dask.distributed is not installed: running in '
+                                   f'this process ({install_hint("cluster")} to run on a Dask '
+                                   f'cluster)')
     assert main(["study", str(path), "--out", str(tmp_path / "p"), "--scheduler",
                  "tcp://127.0.0.1:8786"]) == 2
     assert capsys.readouterr().err == (f'omnikin: error: --scheduler needs dask.distributed '
@@ -293,7 +297,7 @@ def test_cli_without_dask_runs_in_process_and_says_how_to_install(tmp_path, caps
 
 
 CLI_BAD = [
-    ("unknown", "  slip.ratio: {grid: [0.1]}\n", r"slip parameters are not study parameters yet"),
+    ("unknown", "  slip.ratio: {grid: [0.1]}\n", r"unknown slip parameter; accepted: "),
     ("budget", None, r"above the budget of 10 for the ideal plant \(raise it with --budget"),
     ("max-cases", None, r"6 cases: more than the 5 accepted"),
 ]
@@ -358,6 +362,7 @@ def test_cli_interrupted_says_how_many_chunks_are_saved(tmp_path, capsys, monkey
     out = tmp_path / "out"
     assert main(["study", str(path), "--out", str(out), "--in-process"]) == 130
     err = capsys.readouterr().err
+    err = err.split("\n", 1)[1]          # after the first progress line (stderr is no terminal)
     assert err.startswith(f"omnikin: interrupted: 1 of 3 chunks are saved in {out}; run the "
                           f"same command again to resume\n")
     assert err.endswith("omnikin: aborted\n")

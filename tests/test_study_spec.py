@@ -199,11 +199,17 @@ BAD = [
      r"s.yaml: parameters.wheels\[\*\].colour: unknown wheel field 'colour'"),
     ("unknown-name", {"parameters": {"payload": {"grid": [1]}}},
      r"parameters.payload: unknown parameter; accepted: wheels\[i\]"),
-    ("noise-reserved", {"parameters": {"sensor_noise.position": {"grid": [0.01]}}},
-     r"sensor_noise parameters are not study parameters yet \(the name is reserved "
-     r"for the sensor noise model"),
-    ("slip-reserved", {"parameters": {"slip.ratio": {"grid": [0.1]}}},
-     r"parameters.slip.ratio: slip parameters are not study parameters yet"),
+    ("noise-by-scenario-key", {"parameters": {"sensor_noise.position": {"grid": [0.01]}}},
+     r"parameters.sensor_noise.position: sensor_noise: sensor noise is varied by its scenario "
+     r"key: sensors.<sensor>.<field> \(the scenario's keys, e.g. sensors.encoders.noise"),
+    ("slip-unknown", {"parameters": {"slip.ratio": {"grid": [0.1]}}},
+     r"parameters.slip.ratio: unknown slip parameter; accepted: slip.traction_limit, "
+     r"slip.events\[i\].<field>"),
+    ("sensors-without-estimator", {"parameters": {"sensors.encoders.noise": {"grid": [0.01]}}},
+     r"parameters.sensors.encoders.noise: sensors.\* varies what the estimator sees: the base "
+     r"scenario needs an estimator:"),
+    ("no-slip-event", {"parameters": {"slip.events[0].fraction": {"grid": [0.1]}}},
+     r"slip.events\[0\].fraction: varies a slip event: the base scenario has none"),
     ("wheel-index", {"parameters": {"wheels[4].x": {"grid": [1]}}},
      r"the base robot has 4 wheels \(wheels\[0\] .. wheels\[3\]\)"),
     ("wrong-gain", {"parameters": {"controller.kp": {"grid": [1]}}},
@@ -318,17 +324,9 @@ def test_example_study_file_loads():
     assert s.pareto == ("top_speed_slowest", "mean_error")
 
 
-def test_a_scenario_with_sensing_or_slip_is_refused_not_ignored():
-    pytest.importorskip("omnikin.sensing")
+def test_a_scenario_with_sensors_but_no_estimator_is_refused_before_any_case_runs():
     data = {"scenario": base_scenario(sensors={"gyro": {"noise_density": 2e-4}}, seed=1),
             "parameters": {"controller.gain": {"grid": [1]}}}
-    try:
-        from omnikin.scenario import scenario_from_mapping
-
-        scenario_from_mapping(data["scenario"], "x.yaml")
-    except ConfigError:
-        pytest.skip("this sensors mapping is not the scenario schema's")
-    with pytest.raises(ConfigError, match=r"s.yaml: the scenario sets sensors: studies run the "
-                                          r"batch engine and the physics loop, which do not model "
-                                          r"sensing or slip yet"):
+    with pytest.raises(ConfigError, match=r"s.yaml: scenario: sensors/slip_detector given "
+                                          r"without an estimator: pass estimator="):
         study_from_mapping(data, "s.yaml")

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import contextlib
 import sys
+import time
 
 import click
 
@@ -21,15 +22,41 @@ def _slug(name: str) -> str:
     return "".join(c if c.isalnum() or c in "-_" else "_" for c in name)
 
 
+class _Lines:
+    """Progress for a stderr that is no terminal (CI logs, nohup): one plain line at most every
+    ``every`` seconds, and one when the last chunk is written."""
+
+    def __init__(self, label: str, every: float) -> None:
+        self.label, self.every = label, every
+        self.t0 = time.monotonic()
+        self.first = None
+        self.last = -float("inf")
+
+    def __call__(self, done: int, total: int, failed: int) -> None:
+        now = time.monotonic()
+        if self.first is None:
+            self.first = done
+        if done < total and now - self.last < self.every:
+            return
+        self.last = now
+        elapsed = now - self.t0
+        text = f"{self.label}: {done}/{total} chunks, {failed} failed cases, {elapsed:.0f} s"
+        if self.first:
+            text += f" ({self.first} already saved)"
+        if self.first < done < total:
+            text += f", ~{elapsed / (done - self.first) * (total - done):.0f} s left"
+        click.echo(text, err=True)
+
+
 @contextlib.contextmanager
-def _progress(label: str, total: int):
+def _progress(label: str, total: int, every: float):
     if not sys.stderr.isatty():
-        yield None
+        yield _Lines(label, every)
         return
     with click.progressbar(length=total, label=label, file=sys.stderr) as bar:
         seen = [None]
 
-        def update(done, _total):
+        def update(done, _total, _failed):
             if seen[0] is None:
                 seen[0] = done
                 bar.update(done)
@@ -54,14 +81,17 @@ def _progress(label: str, total: int):
               show_default=True, help="Refuse studies of more cases.")
 @click.option("--budget", type=click.FloatRange(min=1.0), default=None,
               help="Refuse studies whose cases x steps x wheels exceed this "
-                   "(default 1e11 ideal, 5e7 physics).")
+                   "(default 1e11 ideal, 1e8 sensing, 5e7 physics).")
 @click.option("--format", "fmt", type=click.Choice(FORMATS), default="auto", show_default=True,
               help="Chunk and results tables: Parquet (pyarrow) or CSV.")
 @click.option("--timeout", type=click.FloatRange(0.1, 600), default=5.0, show_default=True,
               help="Seconds to wait for --scheduler to answer.")
 @click.option("--no-plot", is_flag=True, help="Write no figures (no matplotlib).")
+@click.option("--progress-every", "every", type=click.FloatRange(0, 3600), default=5.0,
+              show_default=True, help="Seconds between progress lines when stderr is not a "
+                                      "terminal (0: a line per chunk).")
 def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, max_cases: int,
-          budget, fmt: str, timeout: float, no_plot: bool) -> None:
+          budget, fmt: str, timeout: float, no_plot: bool, every: float) -> None:
     """Run the study STUDY_FILE into --out: one row per case (parameters, status, metrics),
     a summary (best cases, Pareto front) and a figure of each metric against each parameter.
 
@@ -84,12 +114,14 @@ def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, m
         click.echo(f"omnikin: dask.distributed is not installed: running in this process "
                    f"({INSTALL_HINT} to run on a Dask cluster)", err=True)
         use_dask = False
+    kind = f"{spec.plant} plant" + (", sensing: one closed loop per case" if spec.sensing
+                                    else "")
     click.echo(f"study {spec.name}: {spec.n_cases} cases in {len(spec.chunks)} chunks, "
-               f"{spec.plant} plant, {spec.n_steps} steps each ({cost:.3g} wheel-steps)")
+               f"{kind}, {spec.n_steps} steps each ({cost:.3g} wheel-steps)")
 
     def go(client):
-        with _progress(f"study {spec.name}", len(spec.chunks)) as progress:
-            return run_study(spec, out_dir, client=client, fmt=fmt, progress=progress,
+        with _progress(f"study {spec.name}", len(spec.chunks), every) as report:
+            return run_study(spec, out_dir, client=client, fmt=fmt, report=report,
                              max_cases=max_cases, budget=budget)
 
     try:

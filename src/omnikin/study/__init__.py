@@ -15,6 +15,10 @@ machine or on a Dask cluster, resumable, with every finished chunk saved.
 >>> study.cases[0].params
 {'wheels[*].beta_deg': 30.0, 'controller.gain': 0.5}
 
+A base scenario with sensors, an estimator or slip, or a parameter such as
+``sensors.encoders.noise`` or ``slip.events[0].fraction``, makes a sensing study: each case is its
+own closed loop with its own sensor seed (``omnikin.study.sensing``).
+
 Importing this package imports neither Dask nor pyarrow nor matplotlib; see ``docs/studies.md``.
 """
 
@@ -23,6 +27,7 @@ from .cluster import (CONNECT_TIMEOUT, INSTALL_HINT, ClusterUnavailableError, da
 from .execute import chunk_payload, chunk_table, chunk_task, run_chunk, table_columns
 from .metrics import METRICS, StudyMetric, top_speed_slowest
 from .parameters import FAMILIES, RESERVED, Parameter
+from .sensing import SENSING_FAMILIES, estimation_metrics, sensor_seed
 from .run import DEFAULT_MAX_CASES, StudyRun, check_cost, run_study
 from .spec import (DEFAULT_BUDGET, DEFAULT_CHUNK_SIZE, MAX_CASES, PLANTS, Case, Chunk, Study,
                    canonical_json, case_id, load_study, study_from_mapping)
@@ -39,5 +44,5 @@ __all__ = [
     "dask_available", "dashboard_link",
     "ClusterUnavailableError", "METRICS", "FAMILIES", "RESERVED", "PLANTS", "FORMATS",
     "MAX_CASES", "DEFAULT_MAX_CASES", "DEFAULT_BUDGET", "DEFAULT_CHUNK_SIZE", "INSTALL_HINT",
-    "CONNECT_TIMEOUT",
+    "CONNECT_TIMEOUT", "SENSING_FAMILIES", "sensor_seed", "estimation_metrics",
 ]

@@ -13,6 +13,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 from ..errors import SimulationError
 from .execute import chunk_payload, chunk_table, chunk_task, run_chunk
 from .spec import DEFAULT_BUDGET, Study
@@ -73,7 +75,7 @@ class StudyRun:
 
 def run_study(study: Study, out, *, client=None, threads: int | None = None,
               fmt: str = "auto", progress=None, max_cases: int | None = DEFAULT_MAX_CASES,
-              budget: float | None = None) -> StudyRun:
+              budget: float | None = None, report=None) -> StudyRun:
     """Run ``study`` into the folder ``out`` (see :mod:`omnikin.study.store`).
 
     Parameters
@@ -86,6 +88,8 @@ def run_study(study: Study, out, *, client=None, threads: int | None = None,
     fmt : ``"auto"``, ``"parquet"`` or ``"csv"``
     progress : callable, optional
         ``progress(done, total)`` after each chunk is written (done counts skipped chunks).
+    report : callable, optional
+        ``report(done, total, failed)`` likewise, with the failed cases of the chunks run now.
     max_cases, budget
         The bounds of :func:`check_cost`, checked before anything is written.
 
@@ -111,18 +115,28 @@ def run_study(study: Study, out, *, client=None, threads: int | None = None,
     todo = [c for c in study.chunks if c.id not in done]
     total = len(study.chunks)
     finished = total - len(todo)
+    failed = 0
+
+    def written(chunk, result) -> None:
+        nonlocal finished, failed
+        store.write_chunk(chunk, chunk_table(study, chunk, result))
+        finished += 1
+        failed += int(np.count_nonzero(result["failed"]))
+        if progress is not None:
+            progress(finished, total)
+        if report is not None:
+            report(finished, total, failed)
+
     if progress is not None:
         progress(finished, total)
+    if report is not None:
+        report(finished, total, failed)
     if client is None:
         task = chunk_task(study, threads=threads)
         for chunk in todo:
-            result = run_chunk(task, chunk_payload(study, chunk))
-            store.write_chunk(chunk, chunk_table(study, chunk, result))
-            finished += 1
-            if progress is not None:
-                progress(finished, total)
+            written(chunk, run_chunk(task, chunk_payload(study, chunk)))
     else:
-        finished = _run_on_dask(client, study, store, todo, threads, progress, finished, total)
+        _run_on_dask(client, study, todo, threads, written)
     table = store.assemble()
     write_table(store.results_path, table, store.columns, store.format)
     return StudyRun(study=study, store=store, table=table, chunks_run=len(todo),
@@ -130,7 +144,7 @@ def run_study(study: Study, out, *, client=None, threads: int | None = None,
                     results=store.results_path)
 
 
-def _run_on_dask(client, study, store, todo, threads, progress, finished, total) -> int:
+def _run_on_dask(client, study, todo, threads, written) -> None:
     from distributed import as_completed
 
     task = chunk_task(study, threads=1 if threads is None else threads)
@@ -152,11 +166,7 @@ def _run_on_dask(client, study, store, todo, threads, progress, finished, total)
                 raise SimulationError(f"chunk {chunk.id} could not be run on the cluster "
                                       f"({kind}: {text}); the finished chunks are saved: rerun "
                                       f"the same command to resume") from None
-            store.write_chunk(chunk, chunk_table(study, chunk, result))
+            written(chunk, result)
             fut.release()
-            finished += 1
-            if progress is not None:
-                progress(finished, total)
     finally:
         client.cancel(futures)
-    return finished

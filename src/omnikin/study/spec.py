@@ -336,6 +336,12 @@ def study_from_mapping(data, source: str = "<study>", base_dir: Path | None = No
     name = Path(source).stem if m.get("name") is None else (f / "name").string(m["name"],
                                                                                max_len=200)
     plant, physics = _plant(m.get("plant"), f, scenario)
+    from ..sensing.pipeline import check_sensing
+
+    try:        # what simulate refuses (sensors without an estimator): refused before any case
+        check_sensing(scenario.sensors, scenario.estimator, scenario.slip_detector)
+    except OmnikinError as exc:
+        raise f.fail(f"scenario: {exc}") from None
     if plant == "physics":
         if scenario.imperfections is not None:
             raise f.fail("plant physics: the scenario's slip/latency (injected imperfections) "
