@@ -170,3 +170,14 @@ def test_silent_scheduler_address_is_an_error_within_seconds(tmp_path, capsys, s
     assert err.startswith(f"omnikin: error: --scheduler tcp://127.0.0.1:{port}: no Dask "
                           f"scheduler answered within 1 s") and err.count("\n") == 1
     assert not (tmp_path / "out").exists()
+
+
+def test_a_sensing_study_on_the_cluster_equals_the_in_process_run(client, tmp_path):
+    from test_study_sensing import sensing_study
+
+    s = sensing_study(chunk_size=3)          # several cases per chunk, chunks on both workers
+    ref = run_study(s, tmp_path / "here")
+    run = run_study(s, tmp_path / "there", client=client)
+    assert run.chunks_run == len(s.chunks) == 3
+    assert equal_tables(run.table, ref.table)
+    assert (run.table["status"] == "ok").all() and len(set(run.table["sensor_seed"])) == 8
