@@ -13,6 +13,8 @@
   per chunk (task + cases out, table back), the time to write one chunk file, Dask's time per
   task beyond the compute.
 * Physics plant: cases/s of a small physics study on 1 and 2 workers (and in-process).
+* Sensing study (ideal plant, EKF with encoders, gyro and a pose sensor, slip detector, one
+  injected slip; each case its own closed loop): cases/s in-process and on 1 and 2 workers.
 
 Prints a table and writes ``benchmarks/results/study.json`` (atomically).  Not a test.
 """
@@ -67,6 +69,30 @@ def physics_study(cases: int):
         "plant": {"type": "physics", "rollers": 10},
         "parameters": {"controller.gain": {"linspace": [0.5, 0.5 + 0.1 * (cases - 1), cases]}},
         "metrics": ["iae", "final_error"]}, "bench-physics.yaml")
+
+
+def sensing_study(cases: int, chunk: int | None = None):
+    from omnikin.study import study_from_mapping
+
+    noise = np.linspace(0.0, 2e-3, cases // 2).round(9).tolist()
+    data = {
+        "name": "bench sensing",
+        "scenario": {"robot": {"preset": "four_mecanum"},
+                     "controller": {"type": "exponential", "gain": 2.0},
+                     "target": {"type": "trajectory", "x": "sin(t)", "y": "1 - cos(t)"},
+                     "initial_pose": {"x": 0, "y": 0}, "duration": 10.0, "dt": 0.01,
+                     "wheel_speed_limit": 40,
+                     "sensors": {"encoders": {}, "gyro": {"noise_density": 2e-4, "bias": 2e-3},
+                                 "pose": {"rate": 10, "latency": 0.05}},
+                     "estimator": {"type": "ekf"}, "slip_detector": {},
+                     "slip": {"events": [{"wheel": 2, "start": 4.0, "duration": 0.5,
+                                          "fraction": 0.3}]}},
+        "parameters": {"sensors.encoders.noise": {"grid": noise},
+                       "slip.events[0].fraction": {"grid": [0.1, 0.4]}},
+        "seed": 1, "metrics": ["mean_error", "estimate_rms_error", "slip_detection_rate"]}
+    if chunk is not None:
+        data["chunk_size"] = chunk
+    return study_from_mapping(data, "bench-sensing.yaml")
 
 
 def engine_only(study) -> float:
@@ -168,6 +194,17 @@ def main(argv=None) -> int:
                     t_phys[key] = min(t_phys[key], run_study(
                         phys, Path(tmp) / f"p{key[0]}{r}", client=client).elapsed)
 
+        sens = sensing_study(8 if args.quick else 32)
+        t_sens = dict.fromkeys(("in-process", "1 worker", "2 workers"), math.inf)
+        with dask_client(workers=1, dashboard=False) as one, \
+                dask_client(workers=2, dashboard=False) as two:
+            run_study(sensing_study(2), Path(tmp) / "sw1", client=one)    # imports, warm caches
+            run_study(sensing_study(2), Path(tmp) / "sw2", client=two)
+            for r in range(repeats):
+                for key, client in (("in-process", None), ("1 worker", one), ("2 workers", two)):
+                    t_sens[key] = min(t_sens[key], run_study(
+                        sens, Path(tmp) / f"s{key[0]}{r}", client=client).elapsed)
+
     rate = {"batch engine in-process (2 threads)": robot_steps / t_engine,
             "study in-process": robot_steps / t_inproc,
             "study on LocalCluster (2 workers x 1 thread)": robot_steps / t_cluster}
@@ -178,6 +215,13 @@ def main(argv=None) -> int:
     out["dask_overhead_s_per_chunk"] = max(0.0, (t_cluster - t_engine) * 2 / chunks)
     out["physics_cases_per_s"] = {k: phys.n_cases / v for k, v in t_phys.items()}
     out["physics_cases"] = phys.n_cases
+    out["sensing_cases_per_s"] = {k: sens.n_cases / v for k, v in t_sens.items()}
+    out["sensing_cases"], out["sensing_chunks"] = sens.n_cases, len(sens.chunks)
+    out["sensing_steps"] = sens.n_steps
+    try:
+        out["load_average"] = list(__import__("os").getloadavg())
+    except OSError:
+        pass
 
     print(f"ideal plant: {study.n_cases} cases x {steps} steps in {chunks} chunks of {chunk}")
     for k, v in rate.items():
@@ -194,6 +238,12 @@ def main(argv=None) -> int:
     print(f"physics plant: {phys.n_cases} cases of {phys.n_steps} control steps")
     for k, v in out["physics_cases_per_s"].items():
         print(f"  {k:12s} {v:.3g} cases/s")
+    print(f"sensing study: {sens.n_cases} cases of {sens.n_steps} steps (EKF, slip detector) in "
+          f"{len(sens.chunks)} chunks")
+    for k, v in out["sensing_cases_per_s"].items():
+        print(f"  {k:12s} {v:.3g} cases/s")
+    if "load_average" in out:
+        print("load average at the end: " + ", ".join(f"{x:.2f}" for x in out["load_average"]))
     from omnikin.files import atomic_write_text
 
     atomic_write_text(RESULTS, json.dumps(out, indent=2) + "\n")

@@ -47,6 +47,9 @@ def _typed(columns: dict, names) -> dict[str, np.ndarray]:
     for name in names:
         values = columns[name]
         if name in STRING_COLUMNS:
+            if isinstance(values, np.ndarray) and values.dtype == object:
+                out[name] = values      # chunk_table's and read_table's text (pyarrow checks it)
+                continue
             out[name] = np.empty(len(values), dtype=object)
             out[name][:] = [v if isinstance(v, str) else str(v) for v in values]
         elif name in INTEGER_COLUMNS:
@@ -64,7 +67,7 @@ def write_table(path, columns: dict, names, fmt: str) -> Path:
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        table = pa.table({k: (pa.array(list(v), type=pa.string()) if k in STRING_COLUMNS
+        table = pa.table({k: (pa.array(v, type=pa.string()) if k in STRING_COLUMNS
                               else pa.array(v)) for k, v in cols.items()})
         with atomic_path(path) as tmp:
             pq.write_table(table, str(tmp))
@@ -118,6 +121,7 @@ class StudyStore:
     """The output folder of one study (see the module docstring)."""
 
     def __init__(self, out: Path, study, fmt: str) -> None:
+        self._written: dict[str, dict] = {}      # chunk id -> the table this process wrote
         self.out = Path(out)
         self.study = study
         self.format = fmt
@@ -148,14 +152,19 @@ class StudyStore:
         if cases != list(chunk.cases):
             raise ConfigError(f"chunk {chunk.id}: the table holds cases {cases[:5]}..., not the "
                               f"chunk's {list(chunk.cases)[:5]}...")
-        return write_table(self.chunk_path(chunk), columns, self.columns, self.format)
+        path = write_table(self.chunk_path(chunk), columns, self.columns, self.format)
+        # what the file now holds (both formats round-trip every value exactly): the final
+        # table needs no second read of it
+        self._written[chunk.id] = _typed(columns, self.columns)
+        return path
 
     def read_chunk(self, chunk) -> dict[str, np.ndarray]:
         return read_table(self.chunk_path(chunk), self.columns)
 
     def assemble(self) -> dict[str, np.ndarray]:
-        """Every case's row, in case order, from the chunk files (all must exist)."""
-        parts = [self.read_chunk(c) for c in self.study.chunks]
+        """Every case's row, in case order, from the chunk files (all must exist; those this
+        store wrote are taken as written)."""
+        parts = [self._written.get(c.id) or self.read_chunk(c) for c in self.study.chunks]
         table = {k: np.concatenate([p[k] for p in parts]) for k in self.columns}
         order = np.argsort(table["case"], kind="stable")
         table = {k: v[order] for k, v in table.items()}
