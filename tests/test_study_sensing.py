@@ -6,7 +6,6 @@ decoupled); every refusal named; progress lines when stderr is no terminal."""
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import math
 import re
@@ -23,7 +22,6 @@ from omnikin.sensing import Gyro, KalmanFilter, PoseSensor, Sensors, SlipDetecto
 from omnikin.simulation.plant import PlantImperfections, SlipEvent
 from omnikin.study import check_cost, load_study, run_study, study_from_mapping
 from omnikin.study.execute import chunk_payload, chunk_table, chunk_task, run_chunk
-from omnikin.study.parameters import case_pose, case_robot
 
 from test_study_run import equal_tables
 

@@ -27,8 +27,8 @@ from .cluster import (CONNECT_TIMEOUT, INSTALL_HINT, ClusterUnavailableError, da
 from .execute import chunk_payload, chunk_table, chunk_task, run_chunk, table_columns
 from .metrics import METRICS, StudyMetric, top_speed_slowest
 from .parameters import FAMILIES, RESERVED, Parameter
-from .sensing import SENSING_FAMILIES, estimation_metrics, sensor_seed
 from .run import DEFAULT_MAX_CASES, StudyRun, check_cost, run_study
+from .sensing import SENSING_FAMILIES, estimation_metrics, sensor_seed
 from .spec import (DEFAULT_BUDGET, DEFAULT_CHUNK_SIZE, MAX_CASES, PLANTS, Case, Chunk, Study,
                    canonical_json, case_id, load_study, study_from_mapping)
 from .store import FORMATS, StudyStore, open_store, read_table, write_table

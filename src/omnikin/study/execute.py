@@ -27,10 +27,10 @@ import numpy as np
 
 from ..errors import OmnikinError
 from ..scenario import scenario_from_mapping
-from .spec import case_id
 from .metrics import design_metrics, run_metrics
 from .parameters import case_pose, case_robot, is_geometry, is_grouping
 from .sensing import case_sensing, estimation_metrics, sensor_seed
+from .spec import case_id
 
 __all__ = ["chunk_task", "chunk_payload", "chunk_table", "run_chunk", "STRING_COLUMNS",
            "INTEGER_COLUMNS", "FIXED_COLUMNS", "SEED_COLUMN", "table_columns"]
