@@ -6,6 +6,7 @@ decoupled); every refusal named; progress lines when stderr is no terminal."""
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import math
 import re
@@ -13,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 import omnikin
 from omnikin import ConfigError, SimulationError
@@ -384,3 +387,27 @@ def test_the_ekf_robustness_example_runs_and_shows_what_it_claims(tmp_path):
     # the EKF's estimate stays within a centimetre up to 1e-3 rad, within 2 cm at 1e-2
     assert np.all(t["estimate_rms_error"][noise <= 1e-3] < 0.01)
     assert np.all(t["estimate_rms_error"] < 0.02)
+
+
+@given(seed=st.integers(0, 2 ** 63 - 1), noise=st.floats(0.0, 1.0),
+       fraction=st.floats(-1.0, 1.0).filter(lambda x: x != 0.0))
+def test_a_cases_sensing_is_the_base_with_its_values_and_the_base_is_untouched(seed, noise,
+                                                                               fraction):
+    from omnikin.study.sensing import case_sensing, sensor_seed
+
+    s = SENSING_FOR_PROPERTY
+    before = copy.deepcopy(dict(s.base_data))
+    params = {"sensors.encoders.noise": noise, "slip.events[*].fraction": fraction}
+    cid = "%016x" % (seed % 2 ** 64)
+    kw = case_sensing(s.base_data, params, s.parameters, sensor_seed(seed, cid), s.base.robot,
+                      s.base.dt)
+    assert kw["sensors"].encoders.noise == noise and kw["sensors"].seed == seed_of(seed, cid)
+    assert 0 <= kw["sensors"].seed < 2 ** 53 and float(kw["sensors"].seed) == kw["sensors"].seed
+    assert [e.fraction for e in kw["imperfections"].slip_events] == [fraction]
+    assert kw["sensors"].gyro == s.base.sensors.gyro and kw["estimator"] == s.base.estimator
+    assert dict(s.base_data) == before
+
+
+SENSING_FOR_PROPERTY = study_from_mapping({"scenario": sensing_scenario(), "parameters": {
+    "sensors.encoders.noise": {"grid": [0.0]}, "slip.events[*].fraction": {"grid": [0.1]}}},
+    "prop.yaml")

@@ -162,10 +162,7 @@ class Study:
     def sensing(self) -> bool:
         """Whether each case runs its own closed loop with sensing or slip (the base scenario
         sets sensing keys, or a parameter varies them)."""
-        b = self.base
-        return (any(getattr(b, k, None) is not None for k in ("sensors", "estimator",
-                                                               "slip_detector", "imperfections"))
-                or any(is_sensing(p.family) for p in self.parameters))
+        return _sensing(self.base, self.parameters)
 
     @property
     def engine(self) -> str:
@@ -274,6 +271,12 @@ class Study:
                 chunks.append(Chunk(len(chunks), f"{len(chunks):06d}-{digest.hexdigest()[:10]}",
                                     part))
         return tuple(chunks)
+
+
+def _sensing(scenario: Scenario, parameters) -> bool:
+    return (any(getattr(scenario, k, None) is not None
+                for k in ("sensors", "estimator", "slip_detector", "imperfections"))
+            or any(is_sensing(p.family) for p in parameters))
 
 
 def _resolve_base(m: Mapping, f: Field, base_dir: Path) -> tuple[Scenario, dict, str]:
@@ -427,12 +430,8 @@ def study_from_mapping(data, source: str = "<study>", base_dir: Path | None = No
     metrics = _metrics(m.get("metrics"), f / "metrics", scenario, plant, detector=detector)
     best, pareto, top = _summary(m.get("summary"), f / "summary", metrics)
     n_grid = math.prod(len(p.values) for p in params if not p.is_random)
-    per_case = plant == "ideal" and (
-        any(getattr(scenario, k, None) is not None for k in ("sensors", "estimator",
-                                                              "slip_detector", "imperfections"))
-        or any(is_sensing(p.family) for p in params))
-    chunk = (min(DEFAULT_CHUNK_SIZE["sensing"], max(1, n_grid * samples // 16)) if per_case
-             else DEFAULT_CHUNK_SIZE[plant])
+    chunk = (min(DEFAULT_CHUNK_SIZE["sensing"], max(1, n_grid * samples // 16))
+             if plant == "ideal" and _sensing(scenario, params) else DEFAULT_CHUNK_SIZE[plant])
     if "chunk_size" in m:
         v = (f / "chunk_size").number(m["chunk_size"], minimum=1, maximum=1_000_000)
         if not isinstance(m["chunk_size"], int):
