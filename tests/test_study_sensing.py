@@ -411,3 +411,22 @@ def test_a_cases_sensing_is_the_base_with_its_values_and_the_base_is_untouched(s
 SENSING_FOR_PROPERTY = study_from_mapping({"scenario": sensing_scenario(), "parameters": {
     "sensors.encoders.noise": {"grid": [0.0]}, "slip.events[*].fraction": {"grid": [0.1]}}},
     "prop.yaml")
+
+
+def test_replicates_are_independent_noise_draws_of_one_setting(tmp_path):
+    s = study_from_mapping({"scenario": sensing_scenario(duration=1.0), "seed": 2,
+                            "parameters": {"sensors.encoders.noise": {"grid": [1e-3]},
+                                           "replicate": {"linspace": [0, 2, 3]}}}, "r.yaml")
+    run = run_study(s, tmp_path / "out")
+    t = run.table
+    assert t["replicate"].tolist() == [0.0, 1.0, 2.0] and (t["status"] == "ok").all()
+    assert len(set(t["sensor_seed"].tolist())) == 3
+    assert len(set(t["estimate_rms_error"].tolist())) == 3     # three noise sequences
+    with pytest.raises(ConfigError, match=r"parameters.replicate: replicate changes only the "
+                                          r"case's sensor seed: the base scenario has no sensors"):
+        study_from_mapping({"scenario": {k: v for k, v in sensing_scenario().items() if k not in
+                                         ("sensors", "estimator", "slip_detector")},
+                            "parameters": {"replicate": {"grid": [0, 1]}}}, "r.yaml")
+    with pytest.raises(ConfigError, match=r"replicate.grid\[1\] = 0.5: must be a whole number"):
+        study_from_mapping({"scenario": sensing_scenario(), "parameters": {
+            "replicate": {"grid": [0, 0.5]}}}, "r.yaml")

@@ -10,6 +10,8 @@ A sensing parameter is the scenario key it varies (``docs/estimation.md``)::
     slip_detector.threshold  slip_detector.hold_time  slip_detector.window
     slip.traction_limit  slip.events[i].start|duration|fraction|wheel  (slip.events[*].<field>)
     latency                                                  (command latency, control steps)
+    replicate              whole numbers that change only the case id, hence its sensor seed:
+                           {grid: [0, 1, 2, 3]} is four noise draws of every other case
 
 A case's sensing is the base scenario's sensing keys with the case's values written in, read by
 :func:`omnikin.scenario.sensing_from_mapping` — the scenario file's own rules and messages — and
@@ -50,7 +52,7 @@ DETECTOR_FIELDS = ("threshold", "hold_time", "window")
 EVENT_FIELDS = ("start", "duration", "fraction", "wheel")
 #: Parameters (their field, within their family) that take whole numbers only.
 INTEGER_NAMES = {("sensors", "encoders.counts_per_revolution"), ("slip", "events.wheel"),
-                 ("latency", "latency")}
+                 ("latency", "latency"), ("replicate", "replicate")}
 #: Family → the names it accepts (for messages).
 SENSING_FAMILIES = {
     "sensors": "; ".join(f"sensors.{s}." + "|".join(v) for s, v in SENSOR_FIELDS.items()),
@@ -59,6 +61,7 @@ SENSING_FAMILIES = {
     "slip": "slip.traction_limit, slip.events[i].<field> or slip.events[*].<field>, field one "
             "of " + ", ".join(EVENT_FIELDS),
     "latency": "latency [whole control steps]",
+    "replicate": "replicate [whole numbers: one sensor-noise draw each]",
 }
 #: The scenario's sensing keys (what a case's sensing mapping holds).
 _KEYS = ("sensors", "estimator", "slip_detector", "slip", "latency", "seed")
@@ -94,6 +97,11 @@ def locate_sensing(name: str, f: Field, scenario, plant: str):
                       f"estimator: (and sensors:), see docs/estimation.md")
     if name == "latency":
         return ("latency", "latency", None)
+    if name == "replicate":
+        if scenario.sensors is None:
+            return f.fail("replicate changes only the case's sensor seed: the base scenario has "
+                          "no sensors (every replicate would be the same run)")
+        return ("replicate", "replicate", None)
     m = _SENSOR.match(name)
     if m:
         sensor, field = m.groups()
@@ -159,7 +167,7 @@ def sensing_mapping(base_data: Mapping, params: Mapping[str, float], parameters,
     """
     m = {k: copy.deepcopy(base_data[k]) for k in _KEYS if k in base_data}
     for p in parameters:
-        if not is_sensing(p.family) or p.name not in params:
+        if not is_sensing(p.family) or p.family == "replicate" or p.name not in params:
             continue
         v = float(params[p.name])
         value = int(v) if (p.family, p.field) in INTEGER_NAMES else v
