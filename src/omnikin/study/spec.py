@@ -11,6 +11,7 @@ Schema (``docs/studies.md``)::
       wheels[*].beta_deg: {grid: [30, 45, 60], signs: [-1, 1, -1, 1]}
       wheels[*].x: {linspace: [0.15, 0.35, 5], signs: [1, -1, -1, 1]}
       controller.gain: {uniform: [0.5, 2.0]}
+      sensors.encoders.noise: {grid: [0, 1.0e-3]}   # sensing keys: omnikin.study.sensing
     samples: 8                       # random draws per grid point (with uniform/normal)
     seed: 1                          # seed of the draws and of each case's sensor noise
     metrics: [top_speed_slowest, mean_error]   # default: every metric that applies
