@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import pickle
 import platform
 import sys
@@ -139,7 +140,8 @@ def main(argv=None) -> int:
     steps = study.n_steps
     robot_steps = study.n_cases * steps
     out = {"python": platform.python_version(), "cases": study.n_cases, "steps": steps,
-           "chunks": len(study.chunks), "chunk_size": chunk}
+           "chunks": len(study.chunks), "chunk_size": chunk,
+           "load_average_start": list(os.getloadavg())}
 
     engine_only(ideal_study(1, 64, 64))                        # compile / load the kernels
     repeats = 2 if args.quick else 3
@@ -218,10 +220,7 @@ def main(argv=None) -> int:
     out["sensing_cases_per_s"] = {k: sens.n_cases / v for k, v in t_sens.items()}
     out["sensing_cases"], out["sensing_chunks"] = sens.n_cases, len(sens.chunks)
     out["sensing_steps"] = sens.n_steps
-    try:
-        out["load_average"] = list(__import__("os").getloadavg())
-    except OSError:
-        pass
+    out["load_average_end"] = list(os.getloadavg())
 
     print(f"ideal plant: {study.n_cases} cases x {steps} steps in {chunks} chunks of {chunk}")
     for k, v in rate.items():
@@ -242,8 +241,9 @@ def main(argv=None) -> int:
           f"{len(sens.chunks)} chunks")
     for k, v in out["sensing_cases_per_s"].items():
         print(f"  {k:12s} {v:.3g} cases/s")
-    if "load_average" in out:
-        print("load average at the end: " + ", ".join(f"{x:.2f}" for x in out["load_average"]))
+    print("load average (1, 5, 15 min) at the start: "
+          + ", ".join(f"{x:.2f}" for x in out["load_average_start"]) + "; at the end: "
+          + ", ".join(f"{x:.2f}" for x in out["load_average_end"]) + " (the machine is shared)")
     from omnikin.files import atomic_write_text
 
     atomic_write_text(RESULTS, json.dumps(out, indent=2) + "\n")
