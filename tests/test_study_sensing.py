@@ -7,6 +7,7 @@ decoupled); every refusal named; progress lines when stderr is no terminal."""
 from __future__ import annotations
 
 import copy
+import dataclasses
 import hashlib
 import math
 import re
@@ -289,6 +290,30 @@ def test_an_mpc_study_on_the_batch_engine_equals_simulate_case_by_case(tmp_path)
                                           r"horizon = 0"):
         study_from_mapping({"scenario": sc, "parameters": {
             "controller.horizon": {"grid": [0, 4]}}}, "mpc.yaml")
+
+
+@pytest.mark.parametrize("kind", ["decoupled", "exponential", "pi"])
+def test_every_registered_law_runs_in_a_study(kind, tmp_path):
+    from omnikin.scenario import CONTROLLERS
+
+    ctrl = {"exponential": {"gain": 1.5}, "pi": {"kp": 1.5, "ki": 0.3}}.get(kind, {})
+    sc = {"robot": {"preset": "four_mecanum"}, "controller": {"type": kind, **ctrl},
+          "target": {"type": "static", "x": 0.5, "y": 0.2, "theta_deg": 20},
+          "initial_pose": {"x": 0, "y": 0}, "duration": 2.0, "dt": 0.01,
+          "wheel_speed_limit": 40}
+    s = study_from_mapping({"scenario": sc, "parameters": {
+        "controller.kp" if kind != "exponential" else "controller.gain": {"grid": [1.0, 2.0]},
+        "initial_pose.x": {"grid": [0.0, -0.2]}}}, "law.yaml")
+    run = run_study(s, tmp_path / "out")
+    assert run.table["status"].tolist() == ["ok"] * 4
+    for i, c in enumerate(s.cases):
+        gain = {k.split(".")[1]: v for k, v in c.params.items() if k.startswith("controller.")}
+        law = dataclasses.replace(s.base.controller, **gain)
+        assert isinstance(law, CONTROLLERS[kind])
+        m = omnikin.simulate(s.base.robot, law, s.base.target,
+                             (c.params["initial_pose.x"], 0, 0), 2.0, 0.01,
+                             wheel_speed_limit=40.0).metrics()
+        np.testing.assert_allclose(run.table["iae"][i], m.iae, rtol=1e-12)
 
 
 def test_a_monte_carlo_study_with_sensing_and_mpc_runs_end_to_end(tmp_path, capsys):
