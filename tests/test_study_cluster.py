@@ -137,7 +137,14 @@ def test_killed_study_process_resumes_without_redoing_a_chunk(study_file, refere
 
 
 def _finished(out):
-    return {k: v for k, v in files(out).items() if not k.startswith(".")}
+    """The finished chunk files of a study that may still be running: its temporary files (dot
+    names) are skipped before they are looked at, since they are renamed at any moment."""
+    found = {}
+    for p in (out / "chunks").iterdir():
+        if not p.name.startswith("."):
+            st = p.stat()                # a finished chunk is never renamed or removed
+            found[p.name] = (st.st_ino, st.st_mtime_ns)
+    return found
 
 
 def _closed_port() -> int:
