@@ -196,12 +196,12 @@ def test_an_unreachable_target_is_reported_per_step():
 def test_the_block_read_ahead_equals_reading_the_target_at_every_step(monkeypatch):
     """The law keeps the target's headings of the next BLOCK steps in its state; reading them
     afresh at every step (BLOCK = 0) gives the same run."""
-    from omnikin.control import decoupled
+    from omnikin.control import read_ahead
 
     sc = replace(load_scenario(FIG11), duration=3.0, wheel_speed_limit=220.0,
                  wheel_acceleration_limit=3000.0).with_controller(DecoupledController())
     cached = sc.run()
-    monkeypatch.setattr(decoupled, "BLOCK", 0)
+    monkeypatch.setattr(read_ahead, "BLOCK", 0)
     fresh = sc.run()
     np.testing.assert_allclose(cached.wheel_speeds, fresh.wheel_speeds, rtol=0, atol=1e-9)
     np.testing.assert_array_equal(cached.controller_flags, fresh.controller_flags)

@@ -15,7 +15,8 @@ from hypothesis import strategies as st
 import omnikin
 from omnikin import ConfigError, SimulationError
 from omnikin.control.controller import ControlStep
-from omnikin.control.mpc import BLOCK, MAX_HORIZON, MPCController
+from omnikin.control.mpc import MAX_HORIZON, MPCController
+from omnikin.control.read_ahead import BLOCK
 from omnikin.scenario import controller_from_mapping
 from omnikin.schema import Field
 
@@ -291,7 +292,7 @@ def test_the_duals_of_the_dynamics_rows_are_the_summed_tracking_errors():
 def test_the_block_read_ahead_equals_reading_the_target_at_every_step(monkeypatch):
     """MPC keeps the target's next N + BLOCK poses in its state; reading the N poses afresh at
     every step (BLOCK = 0) gives the same run."""
-    import omnikin.control.mpc as mpc
+    import omnikin.control.read_ahead as read_ahead
 
     calls = []
 
@@ -308,7 +309,7 @@ def test_the_block_read_ahead_equals_reading_the_target_at_every_step(monkeypatc
 
     cached = run()
     reads = list(calls)
-    monkeypatch.setattr(mpc, "BLOCK", 0)
+    monkeypatch.setattr(read_ahead, "BLOCK", 0)
     fresh = run()
     # the sample times differ in the last bit (t_r + (k − r + j)·dt against t_k + j·dt)
     np.testing.assert_allclose(cached.wheel_speeds, fresh.wheel_speeds, rtol=0, atol=1e-6)

@@ -18,8 +18,8 @@ so the window never reaches before t = 0; θ* unwrapped over the window):
 (the trapezoidal rule on the samples t ± j·dt; θ_w = θ* for W = 0 or h = 0).  A centred
 average has no lag: θ_w = θ* wherever θ* is linear in t, and at a figure-8 corner the turn
 starts before the corner and ends after it, at a fraction of θ*'s peak rate.  The law reads the
-target in blocks of :data:`BLOCK` steps ahead and keeps them in its state, so most steps cost
-no target evaluation.  Then a rate-limited follower (state θ_r, θ_r,0 = θ_0), with
+target in blocks ahead and keeps them in its state (:mod:`omnikin.control.read_ahead`), so most
+steps cost no target evaluation.  Then a rate-limited follower (state θ_r, θ_r,0 = θ_0), with
 k̄_r = min(k_r, 1/dt):
 
     θ̇_r = clip(θ̇_w − k̄_r·w(θ_r − θ_w), −ω_r,max, ω_r,max),      θ_r,k+1 = θ_r,k + dt·θ̇_r
@@ -107,17 +107,13 @@ from ..errors import SimulationError
 from ..geometry import wrap_scalar
 from .capacity import clip_to_bounds, largest_scale, line_interval, wheel_bounds
 from .controller import ControlOutput, ControlStep
+from .read_ahead import target_poses
 
-__all__ = ["DecoupledController", "DecoupledState", "window_heading", "window_average", "LIMITED",
-           "BLOCK"]
+__all__ = ["DecoupledController", "DecoupledState", "window_heading", "window_average", "LIMITED"]
 
 #: The step flag of a step on which the wheel limits could not carry the translation the loop
 #: asked for (s* < 1): the target is not trackable there, reported per step, never silently.
 LIMITED = 3
-
-#: How many steps ahead the law reads the target at once for the heading window.
-BLOCK = 128
-
 
 def window_average(samples, dt: float):
     """(mean, rate) of the heading samples θ*(t − h), …, θ*(t + h), dt apart (an odd number,
@@ -153,7 +149,8 @@ def window_heading(target, t: float, heading: float, window: float, dt: float):
 @dataclass(frozen=True)
 class DecoupledState:
     """The law's memory: the rate-limited heading reference θ_r [rad] (``None`` before the first
-    step), and the block of target headings read ahead (first step index, unwrapped samples)."""
+    step), and the block of the target read ahead
+    (:func:`omnikin.control.read_ahead.target_poses`)."""
 
     heading_reference: float | None = None
     block: tuple | None = None
@@ -201,11 +198,8 @@ class DecoupledController:
         block = state.block
         n = min(round(0.5 * self.heading_window / s.dt), s.k)
         if n > 0:
-            if block is None or s.k - n < block[0] or s.k + n >= block[0] + block[1].size:
-                first = s.k - n
-                pose, _ = s.target.evaluate(s.dt * np.arange(first, s.k + n + 1 + BLOCK))
-                block = (first, np.unwrap(np.asarray(pose, dtype=float)[:, 2]))
-            ahead = block[1][s.k - n - block[0]:s.k + n + 1 - block[0]]
+            poses, block = target_poses(s, block, -n, 2 * n + 1)
+            ahead = np.unwrap(poses[:, 2])
             th_w, rate_w = window_average(ahead + (th_w - ahead[n]), s.dt)
         th_r = th if state.heading_reference is None else state.heading_reference
         k_r = min(self.reference_gain, 1.0 / s.dt)

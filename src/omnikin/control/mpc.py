@@ -1,8 +1,9 @@
 r"""Model-predictive control under hard wheel speed and acceleration limits (OSQP).
 
 At every sample t_k the controller solves one quadratic program over the next N steps of the
-target, x*_{k+1} … x*_{k+N} (read ahead with ``target.evaluate``, :data:`BLOCK` steps beyond
-the horizon at once, and kept while the steps keep to that time grid), on the kinematic model of
+target, x*_{k+1} … x*_{k+N} (read ahead with ``target.evaluate``,
+:data:`~omnikin.control.read_ahead.BLOCK` steps beyond the horizon at once, and kept while the
+steps keep to that time grid: :mod:`omnikin.control.read_ahead`), on the kinematic model of
 Eq.28 linearised about predicted headings θ̄_j (the previous solution shifted by one step; the
 current heading for j = 0).  Its variables are the displacements δ_j = x_{k+j} − x_k from the
 pose now (j = 1 … N) and the scaled wheel speeds v_j = u_j / σ (j = 0 … N − 1):
@@ -79,8 +80,9 @@ from .._checks import flag, number
 from ..errors import SimulationError
 from .capacity import clip_to_bounds, wheel_bounds
 from .controller import ControlOutput, ControlStep
+from .read_ahead import target_poses
 
-__all__ = ["MPCController", "MPCState", "MAX_HORIZON", "LIMITED", "BLOCK"]
+__all__ = ["MPCController", "MPCState", "MAX_HORIZON", "LIMITED"]
 
 #: The step flag of a solved step whose command sits on a wheel limit while the predicted pose
 #: misses the target by more than ``tracking_tolerance``: the target is not trackable there.
@@ -88,28 +90,10 @@ LIMITED = 3
 
 #: The longest horizon accepted [steps].
 MAX_HORIZON = 500
-#: How many steps beyond the horizon MPC reads the target at once (kept in its state).
-BLOCK = 128
 #: The OSQP settings besides the tolerances, the iteration and the time limit (module docs).
 _OSQP_SETTINGS = {"verbose": False, "warm_starting": True, "polishing": False,
                   "check_termination": 10, "check_dualgap": False, "adaptive_rho": True,
                   "adaptive_rho_interval": 50}
-
-
-def _read_ahead(s: ControlStep, state: MPCState, horizon: int) -> np.ndarray:
-    """x*_{k+1} … x*_{k+N} (a new (N, 3) array): the target read at t_k + j·dt in blocks of
-    :data:`BLOCK` steps ahead, kept in the state while the steps keep to that time grid."""
-    block = state.block
-    if block is not None:
-        k0, t0, dt0, samples = block
-        i = s.k - k0
-        if (dt0 == s.dt and 0 <= i and i + horizon <= len(samples)
-                and abs(s.t - (t0 + i * s.dt)) <= 1e-9 * (1.0 + abs(s.t))):
-            return samples[i:i + horizon].copy()
-    pose, _ = s.target.evaluate(s.t + s.dt * np.arange(1, horizon + BLOCK + 1))
-    samples = np.array(pose, dtype=float)
-    state.block = (s.k, float(s.t), float(s.dt), samples)
-    return samples[:horizon].copy()
 
 
 def _osqp():
@@ -143,7 +127,8 @@ class MPCState:
         The last solution (δ, v), its dual and the pose it was solved from (``None`` before the
         first step and after a failed one).
     block : tuple or None
-        The target read ahead: (step index k, t_k, dt, poses at t_k + dt … t_k + (N + BLOCK)·dt).
+        The target read ahead (:func:`omnikin.control.read_ahead.target_poses`): step index k,
+        t_k, dt, the poses at t_k + dt … t_k + (N + BLOCK)·dt, and 1 (the first at step k + 1).
     """
 
     def __init__(self, solver, a_data, dyn_pos, f_xy, f_th, n, horizon, dt, scale):
@@ -193,8 +178,8 @@ class MPCController:
         that a run does not depend on the machine's load).  A step stopped by it is flagged 1; its
         command is the iterate reached, clipped onto the limits like every command.  OSQP counts
         its update (the refactorisation) and solve in it, and its setup at the first step; the
-        rest of the step (building the update, reading the target ahead every :data:`BLOCK`
-        steps; ~0.1 ms) comes on top.
+        rest of the step (building the update, reading the target ahead every
+        :data:`~omnikin.control.read_ahead.BLOCK` steps; ~0.1 ms) comes on top.
     warm_start : bool
         Start each solve from the previous primal and dual solution shifted by one step
         (default ``True``); ``False`` starts every solve from zero (slower; the same solution
@@ -295,7 +280,8 @@ class MPCController:
         p = np.asarray(s.previous_command, dtype=float)
         box_lo, box_hi = wheel_bounds(p, s.wheel_speed_limit, s.wheel_acceleration_limit, dt)
         x = np.asarray(s.pose, dtype=float)
-        ref = _read_ahead(s, state, N)
+        ahead, state.block = target_poses(s, state.block, 1, N)
+        ref = ahead.copy()
         if self.wrap_heading:
             ref[:, 2] += 2.0 * math.pi * round((x[2] - float(s.reference[2])) / (2.0 * math.pi))
         ref -= x                                 # the target relative to the pose now
