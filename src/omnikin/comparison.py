@@ -223,7 +223,7 @@ def compare(scenario, controllers, *, transient: float | None = None,
         rows.append(_row(name, res, timed.times, transient, scenario.wheel_speed_limit,
                          scenario.wheel_acceleration_limit))
     return Comparison(scenario, tuple(names), results, tuple(rows), float(transient),
-                      scenario.wheel_demand())
+                      scenario.wheel_demand)
 
 
 def plot_comparison(comparison: Comparison, fig=None):

@@ -37,6 +37,7 @@ Schema (README, "Scenario files")::
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -97,9 +98,12 @@ class Scenario:
     def with_controller(self, controller) -> "Scenario":
         return replace(self, controller=controller)
 
+    @functools.cached_property
     def wheel_demand(self):
         """What following the target exactly asks of the wheels over the run, against the
-        scenario's limits (:func:`omnikin.targets.wheel_demand`); ``None`` without limits."""
+        scenario's limits (:func:`omnikin.targets.wheel_demand`); ``None`` without limits.
+        Computed once per scenario (the CLI warns with it before the run, the comparison keeps
+        it)."""
         if self.wheel_speed_limit is None and self.wheel_acceleration_limit is None:
             return None
         from .simulation.simulate import time_grid

@@ -135,7 +135,7 @@ def use_agg_backend() -> None:
 def warn_target_demand(scenario, label: str) -> None:
     """One line on stderr when the scenario's target needs more than its wheel limits (the run
     still happens: every controller reports the limited steps)."""
-    demand = scenario.wheel_demand()
+    demand = scenario.wheel_demand
     if demand is not None and not demand.within_limits:
         click.echo(f"omnikin: warning: {printable(label)}: {demand.message()}; no controller can "
                    f"follow it there (the run marks those steps: saturation, controller flags)",

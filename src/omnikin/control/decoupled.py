@@ -115,6 +115,7 @@ __all__ = ["DecoupledController", "DecoupledState", "window_heading", "window_av
 #: asked for (s* < 1): the target is not trackable there, reported per step, never silently.
 LIMITED = 3
 
+
 def window_average(samples, dt: float):
     """(mean, rate) of the heading samples θ*(t − h), …, θ*(t + h), dt apart (an odd number,
     already unwrapped): the trapezoidal mean and (θ*(t+h) − θ*(t−h))/(2h).
