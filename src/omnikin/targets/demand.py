@@ -113,10 +113,7 @@ def wheel_demand(robot, target, t, *, wheel_speed_limit: float | None = None,
     pose, vel = np.asarray(pose, dtype=float), np.asarray(vel, dtype=float)
     if not (np.all(np.isfinite(pose)) and np.all(np.isfinite(vel))):
         raise SimulationError("the target is not finite at the sample times")
-    c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
-    body = np.column_stack([c * vel[:, 0] + s * vel[:, 1], -s * vel[:, 0] + c * vel[:, 1],
-                            vel[:, 2]])
-    u = body @ np.asarray(robot.body_jacobian, dtype=float).T          # (K, n)
+    u = robot.wheel_speeds(vel, pose[:, 2])                            # (K, n), Eq.27
     speed = np.max(np.abs(u), axis=1)
     k_speed = int(np.argmax(speed))
     if times.size > 1:
