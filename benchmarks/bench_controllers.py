@@ -21,11 +21,11 @@ from pathlib import Path
 
 import numpy as np
 
-from omnikin.comparison import compare
+from omnikin.paper.comparison import compare
 from omnikin.files import json_safe, write_json
-from omnikin.real_robot import (DEFAULT_SWEEP, limit_sweep, real_robot_section, run_real_robot,
+from omnikin.paper.real_robot import (DEFAULT_SWEEP, limit_sweep, real_robot_section, run_real_robot,
                                 time_optimal_lap)
-from omnikin.scenario import load_scenario
+from omnikin.formats.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
@@ -69,8 +69,8 @@ def draw_figures(folder: Path, fig11, sweep) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from omnikin.comparison import plot_comparison
-    from omnikin.real_robot import RealLimits, plot_sweep
+    from omnikin.paper.comparison import plot_comparison
+    from omnikin.paper.real_robot import RealLimits, plot_sweep
 
     folder.mkdir(parents=True, exist_ok=True)
     fig = plot_comparison(fig11)

@@ -32,8 +32,8 @@ import numpy as np
 
 from omnikin.control.mpc import MPCController
 from omnikin.files import json_safe, write_json
-from omnikin.real_robot import SEC_V_SCENARIOS, RealLimits, limit_sweep
-from omnikin.scenario import load_scenario
+from omnikin.paper.real_robot import SEC_V_SCENARIOS, RealLimits, limit_sweep
+from omnikin.formats.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"

@@ -3,7 +3,7 @@
     python benchmarks/run.py [--quick]
 
 The same as ``omnikin bench --out benchmarks/results`` (the code lives in
-:mod:`omnikin.cli.bench`, so that an installed omnikin can benchmark itself): single-command IK/FK
+:mod:`omnikin.bench.suite`, so that an installed omnikin can benchmark itself): single-command IK/FK
 against robotpy-wpimath, the paper-literal loop, batch throughput of ``simulate_batch`` and the
 ``import omnikin`` time, every ratio measured in this run.  Not a test: it reports numbers.
 """
@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from omnikin.cli.bench import format_table, run_benchmarks, write_report
+from omnikin.bench.suite import format_table, run_benchmarks, write_report
 
 RESULTS = Path(__file__).resolve().parent / "results"
 

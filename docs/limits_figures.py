@@ -11,7 +11,7 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 
 import omnikin  # noqa: E402
-from omnikin.plotting_limits import limits_figure, trajectory_figure  # noqa: E402
+from omnikin.figures.limits import limits_figure, trajectory_figure  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "docs" / "figures"

@@ -13,7 +13,7 @@ pytest.importorskip("matplotlib")
 PIL = pytest.importorskip("PIL")
 
 from omnikin import load_scenario  # noqa: E402
-from omnikin.animation import animate_result, animation_frames  # noqa: E402
+from omnikin.figures.animation import animate_result, animation_frames  # noqa: E402
 from omnikin.cli import main  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]

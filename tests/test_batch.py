@@ -220,7 +220,7 @@ def test_random_robots_equal_simulate(robot, exact, limited, law, seed):
 def test_paper_literal_baseline_is_the_same_simulation():
     """The benchmark's paper-literal loop (Eq.25 per step + pinv) simulates what the engine
     simulates (Euler, unwrapped error): the speed comparison compares like with like."""
-    from omnikin.cli.bench import paper_literal_run
+    from omnikin.bench.suite import paper_literal_run
 
     robot = presets.four_mecanum()
     final = paper_literal_run(robot, X0[0], TARGETS[0], 0.8, DT, 50)

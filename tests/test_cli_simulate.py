@@ -15,7 +15,7 @@ import yaml
 
 from omnikin import SimulationError
 from omnikin.cli import main
-from omnikin.scenario import Scenario, load_scenario
+from omnikin.formats.scenario import Scenario, load_scenario
 from omnikin.simulation import csv_header
 
 ROOT = Path(__file__).resolve().parents[1]

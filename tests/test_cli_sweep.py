@@ -16,8 +16,9 @@ import yaml
 
 from omnikin.cli import main
 from omnikin.cli import sweep as sweep_cli
+from omnikin.study import gain_sweep
 from omnikin.cli.sweep import parse_grid
-from omnikin.scenario import load_scenario
+from omnikin.formats.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples" / "scenarios"
@@ -189,9 +190,9 @@ def test_chunked_progress_gives_the_same_columns():
     scenario = load_scenario(MODEL)
     points = {"gain": np.linspace(0.3, 2.5, 600)}
     calls = []
-    chunked, _ = sweep_cli.run_sweep(scenario, points, rel_tol=0.02, abs_tol=1e-3,
+    chunked, _ = gain_sweep.run_sweep(scenario, points, rel_tol=0.02, abs_tol=1e-3,
                                      backend="auto", progress=lambda k, n: calls.append((k, n)))
-    whole, _ = sweep_cli.run_sweep(scenario, points, rel_tol=0.02, abs_tol=1e-3, backend="auto")
+    whole, _ = gain_sweep.run_sweep(scenario, points, rel_tol=0.02, abs_tol=1e-3, backend="auto")
     assert calls[-1] == (600, 600) and len(calls) == 3          # chunks of 256
     assert list(chunked) == list(whole)
     for key in whole:
@@ -233,7 +234,7 @@ def test_moving_target_sweep_has_a_tracking_metric(tmp_path, capsys):
     scenario = load_scenario(MOVING)
     run = scenario.with_controller(dataclasses.replace(scenario.controller, kp=2.0)).run()
     late = run.t >= 0.5 * scenario.duration
-    stride = max(1, run.t.size // sweep_cli.TRACKING_SAMPLES)
+    stride = max(1, run.t.size // gain_sweep.TRACKING_SAMPLES)
     keep = np.zeros(run.t.size, dtype=bool)
     keep[::stride] = True
     e = np.hypot(run.error[late & keep, 0], run.error[late & keep, 1])
@@ -242,5 +243,5 @@ def test_moving_target_sweep_has_a_tracking_metric(tmp_path, capsys):
     from matplotlib.figure import Figure  # noqa: F401  (the figure module is importable)
 
     cols = {k: data[:, i] for i, k in enumerate(header)}
-    fig = sweep_cli.sweep_figure(cols, {"kp": data[:, 0], "ki": np.array([0.4])}, "t")
+    fig = gain_sweep.sweep_figure(cols, {"kp": data[:, 0], "ki": np.array([0.4])}, "t")
     assert fig.axes[0].get_ylabel() == "RMS position error, 2nd half [m]"

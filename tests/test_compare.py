@@ -1,4 +1,4 @@
-"""``omnikin compare`` and omnikin.comparison: several controllers on one scenario, a metrics
+"""``omnikin compare`` and omnikin.paper.comparison: several controllers on one scenario, a metrics
 table (CSV + JSON + printed) and a figure; bad input → exit 2, nothing written."""
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ import yaml
 import omnikin
 from omnikin import SimulationError
 from omnikin.cli import main
-from omnikin.comparison import compare, controller_for
-from omnikin.scenario import Scenario, load_scenario
+from omnikin.paper.comparison import compare, controller_for
+from omnikin.formats.scenario import Scenario, load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 FIG11 = ROOT / "examples" / "scenarios" / "fig11_four_mecanum_eight_model.yaml"
@@ -105,7 +105,7 @@ def test_cli_bad_scenario_field_exits_2(tmp_path, capsys):
 
 
 def test_real_robot_limits_and_report_section(tmp_path):
-    from omnikin.real_robot import RealLimits, limit_sweep, real_robot_section
+    from omnikin.paper.real_robot import RealLimits, limit_sweep, real_robot_section
 
     lim = RealLimits()
     assert lim.wheel_speed_limit == pytest.approx(312 * 2 * np.pi / 60, rel=1e-15)
@@ -123,7 +123,7 @@ def test_real_robot_limits_and_report_section(tmp_path):
 
 def test_time_optimal_lap_stays_within_the_limits():
     pytest.importorskip("toppra")
-    from omnikin.real_robot import real_robot_section, time_optimal_lap
+    from omnikin.paper.real_robot import real_robot_section, time_optimal_lap
 
     lap = time_optimal_lap(speed_limits=(250.0,), controllers=("model",), samples=61)
     assert 1.0 < lap["lap_time"][0] < 2.0              # slower than the paper's 1 s lap
@@ -137,7 +137,7 @@ def test_real_robot_report_says_what_each_moving_target_asks_of_the_wheels():
     """At the real robot's 32.7 rad/s the paper's moving targets need 8.6× (Fig. 10: a circle
     at constant body-frame wheel speeds, no acceleration), 9.7× (Fig. 11) and ~49× (Fig. 12) the
     limit at their peak; the static targets need nothing and are left out."""
-    from omnikin.real_robot import run_real_robot, real_robot_section
+    from omnikin.paper.real_robot import run_real_robot, real_robot_section
 
     real = run_real_robot(controllers=("model",))
     d10, d11 = real["fig10_three_omni_circle_model"]["target_demand"], \

@@ -13,7 +13,7 @@ import pytest
 
 from omnikin import (ConfigError, GeometryError, OmnikinError, load_robot, presets,
                      robot_from_mapping)
-from omnikin.config import MAX_WHEELS
+from omnikin.formats.robot_file import MAX_WHEELS
 from omnikin.files import MAX_FILE_BYTES, MAX_NESTING, parse_yaml, read_yaml
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "robots"

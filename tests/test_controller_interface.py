@@ -255,7 +255,7 @@ def test_acceleration_limit_in_batch_runs_the_general_path_and_equals_simulate()
 # ------------------------------------------------------------- scenario files: one line
 def test_a_new_law_is_one_registry_line_for_scenario_files(monkeypatch):
     from omnikin import ConfigError
-    from omnikin.scenario import CONTROLLERS, scenario_from_mapping
+    from omnikin.formats.scenario import CONTROLLERS, scenario_from_mapping
 
     @dataclasses.dataclass(frozen=True)
     class Checked(BodyFrameP):

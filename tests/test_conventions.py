@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from strategies import headings, reals, robots, velocities
 
 from omnikin import Robot, Wheel, presets
-from omnikin import conventions as cv
+from omnikin.interop import conventions as cv
 from omnikin.control.limits import desaturate
 from omnikin.errors import GeometryError
 

@@ -18,8 +18,8 @@ import omnikin
 from omnikin import ConfigError, SimulationError
 from omnikin.control.capacity import largest_scale, line_interval, wheel_bounds
 from omnikin.control.decoupled import DecoupledController, window_heading
-from omnikin.scenario import controller_from_mapping, load_scenario
-from omnikin.schema import Field
+from omnikin.formats.scenario import controller_from_mapping, load_scenario
+from omnikin.formats.schema import Field
 
 ROOT = Path(__file__).resolve().parents[1]
 FIG11 = ROOT / "examples" / "scenarios" / "fig11_four_mecanum_eight_model.yaml"
@@ -155,7 +155,7 @@ def test_largest_scale_matches_a_brute_force_search(seed, n, stuck):
        x=st.floats(-3, 3), y=st.floats(-3, 3), th=st.floats(-3, 3),
        speed=st.floats(0.2, 6.0), robot=st.sampled_from(["four_mecanum", "three_omni"]))
 def test_never_beyond_the_limits(limit, accel, x, y, th, speed, robot):
-    r = getattr(omnikin.presets, robot)()
+    r = getattr(omnikin.kinematics.presets, robot)()
     target = omnikin.TrajectoryTarget.from_expressions(
         f"{x} + {speed}*cos(3*t)", f"{y} + {speed}*sin(5*t)")
     res = omnikin.simulate(r, DecoupledController(), target, (0.0, 0.0, th), duration=0.4,

@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 import omnikin
 from omnikin import presets
 from omnikin.errors import SimulationError
-from omnikin.odometry import Odometry
+from omnikin.kinematics.odometry import Odometry
 from omnikin.sensing import (Gyro, GyroOdometry, KalmanFilter, PoseSensor, SensorReading,
                              Sensors, SlipDetector, WheelEncoders, WheelOdometry)
 from omnikin.simulation.plant import PlantImperfections, SlipEvent

@@ -18,8 +18,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from omnikin import ConfigError, ExpressionError
-from omnikin import expressions as ex
-from omnikin.expressions import Expression, parse_expression, time_symbol
+from omnikin.targets import expressions as ex
+from omnikin.targets.expressions import Expression, parse_expression, time_symbol
 
 #: Time bounds here catch a hang or work done before a refusal, not speed (speed targets are
 #: benchmarks): each is the bound on a quiet machine times this slack for a shared, loaded one.
@@ -264,7 +264,7 @@ def test_from_sympy():
 
 
 def test_import_omnikin_does_not_load_sympy():
-    code = ("import sys, omnikin, omnikin.expressions, omnikin.targets; "
+    code = ("import sys, omnikin, omnikin.targets.expressions, omnikin.targets; "
             "print('sympy' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)

@@ -29,14 +29,14 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from omnikin import ConfigError, IllConditionedWarning, Robot, Wheel
-from omnikin import expressions as ex
+from omnikin.targets import expressions as ex
 from omnikin.cli import main
 from omnikin.simulation import result as result_module
 from omnikin.cli._common import output_path
-from omnikin.config import MAX_WHEELS, robot_from_mapping
+from omnikin.formats.robot_file import MAX_WHEELS, robot_from_mapping
 from omnikin.files import MAX_FILE_BYTES, MAX_NESTING, MAX_NODES, read_yaml
 from omnikin.kinematics.robot import CONDITION_WARNING_THRESHOLD
-from omnikin.scenario import Scenario
+from omnikin.formats.scenario import Scenario
 from omnikin.simulation import csv_header
 
 #: Time bounds here catch a hang or work done before a refusal, not speed (speed targets are

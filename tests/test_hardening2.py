@@ -23,7 +23,7 @@ from hypothesis import strategies as st
 from omnikin import ConfigError, GeometryError, Robot, SimulationError, Wheel, budget, presets
 from omnikin._checks import describe, printable
 from omnikin.cli import main
-from omnikin.config import robot_from_mapping
+from omnikin.formats.robot_file import robot_from_mapping
 from omnikin.control import ExponentialController
 from omnikin.files import atomic_paths, parse_yaml, read_yaml
 from omnikin.simulation import SimulationResult
@@ -602,7 +602,7 @@ SMOOTH = st.sampled_from(["sin(t**2)", "t", "cos(3*t) + t", "exp(-t)*sin(5*t)", 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(SMOOTH, SMOOTH, st.floats(0.5, 20.0))
 def test_smooth_paths_are_never_refused_by_the_bound_check(x, y, duration):
-    from omnikin.expressions import check_target_between_samples, parse_expression
+    from omnikin.targets.expressions import check_target_between_samples, parse_expression
     from omnikin.targets import TrajectoryTarget
     target = TrajectoryTarget(parse_expression(x), parse_expression(y))
     check_target_between_samples(target, 0.0, duration)
@@ -611,7 +611,7 @@ def test_smooth_paths_are_never_refused_by_the_bound_check(x, y, duration):
 @settings(max_examples=40, deadline=None)
 @given(st.floats(0.05, 6.0), st.floats(1.0, 4.0))
 def test_a_shifted_pole_is_always_found(at, scale):
-    from omnikin.expressions import parse_expression, unbounded_between
+    from omnikin.targets.expressions import parse_expression, unbounded_between
     e = parse_expression(f"{scale!r}/(t - {at!r})")
     found = unbounded_between(e.value, 0.0, 6.5)
     assert found is not None and abs(found - at) < 1e-6
@@ -630,6 +630,6 @@ def test_x_t_y_sin_t_squared_runs(tmp_path, capsys):
     ("t - 1 + sin(10**15)", math.sin(1e15)),
     ("sin(10**15)*t", math.sin(1e15))])
 def test_constant_folding_keeps_its_digits(text, expected):
-    from omnikin.expressions import parse_expression
+    from omnikin.targets.expressions import parse_expression
     value = parse_expression(text)(np.array([1.0]))[0]
     assert value == pytest.approx(expected, rel=1e-12, abs=1e-12)

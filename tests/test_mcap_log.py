@@ -16,7 +16,7 @@ import pytest
 
 import omnikin
 from omnikin import SimulationError, presets
-from omnikin.config import robot_from_mapping
+from omnikin.formats.robot_file import robot_from_mapping
 from omnikin.files import parse_yaml
 from omnikin.interop import MCAP_TOPICS, write_mcap
 from omnikin.interop.mcap_log import SCHEMAS, McapUnavailableError

@@ -17,8 +17,8 @@ from omnikin import ConfigError, SimulationError
 from omnikin.control.controller import ControlStep
 from omnikin.control.mpc import MAX_HORIZON, MPCController
 from omnikin.control.read_ahead import BLOCK
-from omnikin.scenario import controller_from_mapping
-from omnikin.schema import Field
+from omnikin.formats.scenario import controller_from_mapping
+from omnikin.formats.schema import Field
 
 ROBOT = omnikin.presets.four_mecanum()
 

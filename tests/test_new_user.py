@@ -195,7 +195,7 @@ def test_missing_mujoco_gives_the_quoted_hint(monkeypatch):
 
 
 def test_missing_ffmpeg_gives_the_quoted_hint(monkeypatch, tmp_path):
-    from omnikin.animation import animate_result
+    from omnikin.figures.animation import animate_result
 
     res = load_scenario(SCENARIOS / "fig07_three_omni_static_model.yaml").run()
     monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)

@@ -14,9 +14,9 @@ from hypothesis import strategies as st
 from strategies import reals
 
 from omnikin import presets
-from omnikin import conventions as cv
+from omnikin.interop import conventions as cv
 from omnikin.errors import GeometryError
-from omnikin.odometry import Odometry, odometry_step
+from omnikin.kinematics.odometry import Odometry, odometry_step
 
 wpimath_kinematics = pytest.importorskip("wpimath.kinematics")
 wpimath_geometry = pytest.importorskip("wpimath.geometry")
@@ -320,7 +320,7 @@ def test_bad_inputs_raise_geometry_error(call, match):
 
 @pytest.mark.parametrize("heading", ["x", True, float("nan")], ids=["text", "bool", "nan"])
 def test_odometry_step_refuses_a_heading_that_is_not_an_angle(heading):
-    from omnikin.odometry import odometry_step
+    from omnikin.kinematics.odometry import odometry_step
 
     with pytest.raises(GeometryError, match=r"heading = .*: must be (an angle in radians|finite \(radians\))"):
         odometry_step(presets.four_mecanum(), (0.0, 0.0, 0.0), [0.1, 0.1, 0.1, 0.1], heading)

@@ -12,7 +12,7 @@ import omnikin
 from omnikin import ConfigError, RecordedTarget, SimulationError
 from omnikin.planning import recorded as recorded_module
 from omnikin.planning import target_from_planning_mapping
-from omnikin.schema import Field
+from omnikin.formats.schema import Field
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "examples" / "scenarios"

@@ -13,7 +13,7 @@ matplotlib.use("Agg", force=True)
 
 from omnikin import presets  # noqa: E402
 from omnikin.control import ExponentialController, PIController  # noqa: E402
-from omnikin.plotting import paper_figure, plot_result, plot_wheel_speeds  # noqa: E402
+from omnikin.figures.run import paper_figure, plot_result, plot_wheel_speeds  # noqa: E402
 from omnikin.simulation import simulate  # noqa: E402
 from omnikin.targets import StaticTarget, paper_moving_target  # noqa: E402
 
@@ -134,7 +134,7 @@ def test_posture_view_holds_the_overshoot_and_its_arrows():
 def test_save_figure_writes_the_format_of_the_extension(tmp_path, ext, magic):
     from matplotlib.figure import Figure
 
-    from omnikin.plotting import save_figure
+    from omnikin.figures.run import save_figure
 
     fig = Figure()
     fig.subplots().plot([0, 1], [1, 0])
@@ -148,7 +148,7 @@ def test_save_figure_refuses_other_extensions(tmp_path):
     from matplotlib.figure import Figure
 
     from omnikin import ConfigError
-    from omnikin.plotting import save_figure
+    from omnikin.figures.run import save_figure
 
     with pytest.raises(ConfigError, match=r"fig\.jpg: a figure is written as \.png, \.svg, "
                                           r"\.pdf \(by the extension\); got \.jpg"):
@@ -161,8 +161,8 @@ def test_plot_robot_draws_the_top_rollers_as_an_x_for_the_paper_robot():
     centre (the X pattern); an omni wheel's along its drive direction."""
     from matplotlib.figure import Figure
 
-    from omnikin.drawing import roller_axis_top_view, wheel_shapes
-    from omnikin.plotting import plot_robot
+    from omnikin.figures.robot import roller_axis_top_view, wheel_shapes
+    from omnikin.figures.run import plot_robot
 
     robot = presets.four_mecanum()
     for w, sh in zip(robot.wheels, wheel_shapes(robot)):

@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given
 
 from omnikin import GeometryError, Robot, presets
-from omnikin.presets import DEFAULT_RADIUS, PRESETS, four_mecanum, six_omni, three_omni
+from omnikin.kinematics.presets import DEFAULT_RADIUS, PRESETS, four_mecanum, six_omni, three_omni
 from strategies import headings, reals
 
 PI = math.pi

@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 
 from omnikin import (ConfigError, GeometryError, OmnikinWarning, Robot, RollerPatternWarning, Wheel,
                      load_robot, presets)
-from omnikin.conventions import (reverse_drive_directions, robot_from_ros2_mecanum,
+from omnikin.interop.conventions import (reverse_drive_directions, robot_from_ros2_mecanum,
                                  robot_from_ros2_omni, robot_from_wpilib_mecanum,
                                  to_ros2_mecanum_order)
 from omnikin.files import parse_yaml

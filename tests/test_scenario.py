@@ -1,4 +1,4 @@
-"""Scenario files (:mod:`omnikin.scenario`): every example loads and runs, robots inline, by preset
+"""Scenario files (:mod:`omnikin.formats.scenario`): every example loads and runs, robots inline, by preset
 or by a path relative to the scenario file, and every mistake is refused with a message naming
 the file and the field."""
 
@@ -15,7 +15,7 @@ import yaml
 
 from omnikin import ConfigError, ExpressionError, RecordedTarget, Trajectory, presets
 from omnikin.control import ExponentialController, PIController
-from omnikin.scenario import Scenario, load_scenario, scenario_from_mapping
+from omnikin.formats.scenario import Scenario, load_scenario, scenario_from_mapping
 from omnikin.simulation import simulate
 from omnikin.targets import StaticTarget, TrajectoryTarget
 

@@ -14,7 +14,7 @@ import omnikin
 from omnikin import ConfigError, SimulationResult, presets
 from omnikin.control import ControlOutput, ExponentialController
 from omnikin.errors import SimulationError
-from omnikin.scenario import load_scenario
+from omnikin.formats.scenario import load_scenario
 from omnikin.sensing import (Gyro, GyroOdometry, KalmanFilter, PoseSensor, Sensors, SlipDetector,
                              WheelEncoders, WheelOdometry)
 from omnikin.simulation import csv_header
@@ -279,7 +279,7 @@ def test_plot_estimate_draws_truth_against_estimate():
     pytest.importorskip("matplotlib")
     from matplotlib.figure import Figure
 
-    from omnikin.plotting import plot_estimate, plot_result
+    from omnikin.figures.run import plot_estimate, plot_result
 
     res = run(robot=presets.six_omni(), sensors=FULL, estimator=KalmanFilter(),
               slip_detector=SlipDetector(),

@@ -294,7 +294,7 @@ def test_an_mpc_study_on_the_batch_engine_equals_simulate_case_by_case(tmp_path)
 
 @pytest.mark.parametrize("kind", ["decoupled", "exponential", "pi"])
 def test_every_registered_law_runs_in_a_study(kind, tmp_path):
-    from omnikin.scenario import CONTROLLERS
+    from omnikin.formats.scenario import CONTROLLERS
 
     ctrl = {"exponential": {"gain": 1.5}, "pi": {"kp": 1.5, "ki": 0.3}}.get(kind, {})
     sc = {"robot": {"preset": "four_mecanum"}, "controller": {"type": kind, **ctrl},

@@ -16,8 +16,8 @@ from hypothesis import strategies as st
 import omnikin
 from omnikin import SimulationError, wheel_demand
 from omnikin.cli import main
-from omnikin.comparison import compare
-from omnikin.scenario import load_scenario
+from omnikin.paper.comparison import compare
+from omnikin.formats.scenario import load_scenario
 
 
 @settings(max_examples=30, deadline=None)
@@ -26,7 +26,7 @@ from omnikin.scenario import load_scenario
        spin=st.floats(-4.0, 4.0))
 def test_demand_is_the_inverse_kinematics_along_the_target(robot, ax, ay, w, spin):
     """u*(t) = G(θ*)·ẋ*: peak speed and per-step change against Robot.wheel_speeds (Eq.27)."""
-    r = getattr(omnikin.presets, robot)()
+    r = getattr(omnikin.kinematics.presets, robot)()
     target = omnikin.TrajectoryTarget.from_expressions(
         f"{ax}*sin({w}*t)", f"{ay}*cos({w}*t)", theta=f"{spin}*t")
     t = np.arange(200) * 0.01

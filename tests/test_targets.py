@@ -13,11 +13,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from omnikin import ConfigError, ExpressionError, SimulationError
-from omnikin.schema import Field
+from omnikin.formats.schema import Field
 from omnikin.targets import (MAX_HEADING_TIME, PAPER_MOVING_TARGETS, PRINTED_DENOMINATOR_FLOOR,
                              PrintedPaperTarget, StaticTarget, Target, TrajectoryTarget,
                              paper_moving_target, printed_paper_derivatives)
-from omnikin.scenario import target_from_mapping
+from omnikin.formats.scenario import target_from_mapping
 
 PI = math.pi
 TOL = 1e-12

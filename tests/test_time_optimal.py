@@ -309,7 +309,7 @@ def test_arrays_are_read_only():
 
 def test_figures_draw_without_pyplot(tmp_path):
     pytest.importorskip("matplotlib")
-    from omnikin.plotting_limits import (limits_figure, plot_feasible_polygon,
+    from omnikin.figures.limits import (limits_figure, plot_feasible_polygon,
                                          plot_trajectory_wheels, trajectory_figure)
 
     traj = time_optimal_trajectory(MECANUM, WIGGLE, wheel_speed_limit=L, wheel_acceleration_limit=ACC)

@@ -19,7 +19,7 @@ from scipy.spatial.transform import Rotation
 
 from omnikin import (ConfigError, GeometryError, MissingDependencyError, OmnikinWarning,
                      load_robot, presets)
-from omnikin.conventions import robot_from_ros2_omni
+from omnikin.interop.conventions import robot_from_ros2_omni
 from omnikin.interop import (read_urdf, robot_from_urdf, robot_to_yaml, wheel_joint_names,
                              write_robot_yaml)
 from omnikin.interop.urdf import MAX_URDF_BYTES

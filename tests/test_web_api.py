@@ -23,10 +23,10 @@ from hypothesis import given, settings
 
 import omnikin
 from omnikin import presets
-from omnikin.config import robot_from_mapping
+from omnikin.formats.robot_file import robot_from_mapping
 from omnikin.errors import ConfigError
 from omnikin.files import parse_yaml, read_yaml
-from omnikin.scenario import load_scenario
+from omnikin.formats.scenario import load_scenario
 from omnikin.web import api
 
 pytest.importorskip("starlette", reason="the web extra (pip install \"omnikin[web]\") is missing")

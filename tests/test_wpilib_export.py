@@ -16,7 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from omnikin import GeometryError, Robot, RollerPatternWarning, Wheel, presets
-from omnikin.conventions import robot_from_wpilib_mecanum
+from omnikin.interop.conventions import robot_from_wpilib_mecanum
 from omnikin.interop import NotExpressibleError, to_wpilib_mecanum
 
 wpimath = pytest.importorskip("wpimath")

@@ -41,6 +41,7 @@ COMMANDS = {
     "fk": ("fk", "fk", "Body twist and residual for wheel speeds (forward kinematics)."),
     "study": ("study", "study", "Run a design/robustness study (Dask or in-process), resumable."),
     "serve": ("serve", "serve", "Serve the robot designer page in the browser (omnikin[web])."),
+    "examples": ("examples", "examples", "Copy the example robots, scenarios and studies out."),
 }
 
 

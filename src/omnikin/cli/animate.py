@@ -19,15 +19,15 @@ from ._common import check_output_dir, check_output_files, use_agg_backend
 @click.option("--max-frames", type=click.IntRange(2, 2000), default=240, show_default=True)
 def animate(scenario_file: str, out_file: str, fps: int, max_frames: int) -> None:
     """Simulate SCENARIO_FILE and animate the robot, to scale, following its target."""
-    from ..animation import ANIMATION_FORMATS
+    from ..figures.animation import ANIMATION_FORMATS
 
     if Path(out_file).suffix.lower().lstrip(".") not in ANIMATION_FORMATS:
         raise click.BadParameter(f"{out_file!r}: must end in "
                                  f"{' or '.join('.' + f for f in ANIMATION_FORMATS)}",
                                  param_hint="--out")
     use_agg_backend()
-    from ..animation import animate_result, animation_frames, check_frame_budget
-    from ..scenario import load_scenario
+    from ..figures.animation import animate_result, animation_frames, check_frame_budget
+    from ..formats.scenario import load_scenario
     from ..simulation.simulate import time_grid
 
     scenario = load_scenario(scenario_file)

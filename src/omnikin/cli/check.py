@@ -9,7 +9,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from ..config import load_robot
+from ..formats.robot_file import load_robot
 from ._common import check_output_dir
 
 
@@ -19,7 +19,7 @@ def _draw(robot, out_file: str, title: str) -> None:
     use_agg_backend()
     from matplotlib.figure import Figure
 
-    from ..plotting import plot_robot, save_figure
+    from ..figures.run import plot_robot, save_figure
 
     fig = Figure(figsize=(6.5, 5.5), layout="constrained")
     ax = fig.subplots()
@@ -62,7 +62,7 @@ def check(robot_file: str, theta_deg: float, as_json: bool, out_file: str | None
     if not math.isfinite(theta_deg):
         raise click.BadParameter(f"{theta_deg!r}: must be finite", param_hint="--theta-deg")
     if out_file is not None:
-        from ..plotting import FIGURE_FORMATS    # (matplotlib loads only when drawing)
+        from ..figures.run import FIGURE_FORMATS    # (matplotlib loads only when drawing)
 
         if Path(out_file).suffix.lower().lstrip(".") not in FIGURE_FORMATS:
             raise click.BadParameter(f"{out_file!r}: must end in "

@@ -23,8 +23,8 @@ from ._common import check_output_dir, output_path, use_agg_backend, warn_target
 @click.option("--no-figure", is_flag=True, help="Skip the figure (no matplotlib needed).")
 def compare(scenario_file: str, controllers: str, out_dir: str, transient, no_figure) -> None:
     """Run SCENARIO_FILE with each of --controllers; write a figure and a metrics table."""
-    from ..comparison import compare as run_compare, controller_for, plot_comparison
-    from ..scenario import load_scenario
+    from ..paper.comparison import compare as run_compare, controller_for, plot_comparison
+    from ..formats.scenario import load_scenario
 
     if transient is not None and not (math.isfinite(transient) and transient >= 0):
         raise click.BadParameter(f"{transient!r}: must be a finite number >= 0",

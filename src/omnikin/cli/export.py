@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from ..config import load_robot
+from ..formats.robot_file import load_robot
 from ..files import atomic_write_text
 from ..interop.ros2 import to_ros2_control
 from ..interop.wpilib import to_wpilib_mecanum

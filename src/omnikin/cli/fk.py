@@ -8,7 +8,7 @@ import math
 import click
 import numpy as np
 
-from ..config import load_robot
+from ..formats.robot_file import load_robot
 from ..errors import GeometryError
 from ..geometry import body_to_world
 from ._lists import number_list

@@ -8,7 +8,7 @@ import math
 import click
 import numpy as np
 
-from ..config import load_robot
+from ..formats.robot_file import load_robot
 from ..geometry import world_to_body
 
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from ..interop.robot_file import write_robot_yaml
+from ..formats.robot_yaml import write_robot_yaml
 from ..interop.ros2 import read_ros2_parameters
 from ._common import check_output_dir
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from ..config import load_robot
+from ..formats.robot_file import load_robot
 from ..kinematics.feasibility import feasible_region
 from ..files import write_json
 from ._common import check_output_dir, use_agg_backend
@@ -49,7 +49,7 @@ def limits(robot_file: str, limit_text: str, json_file: str | None, png_file: st
     fastest and slowest directions of travel (exact, body frame, at ω = 0)."""
     limit = scalar_or_list(limit_text, "--wheel-speed-limit")
     if png_file is not None:
-        from ..plotting import FIGURE_FORMATS    # (matplotlib loads only when drawing)
+        from ..figures.run import FIGURE_FORMATS    # (matplotlib loads only when drawing)
 
         if Path(png_file).suffix.lower().lstrip(".") not in FIGURE_FORMATS:
             raise click.BadParameter(f"{png_file!r}: must end in "
@@ -63,8 +63,8 @@ def limits(robot_file: str, limit_text: str, json_file: str | None, png_file: st
     rep = limits_report(robot, region)
     if png_file is not None:
         use_agg_backend()
-        from ..plotting import save_figure
-        from ..plotting_limits import limits_figure
+        from ..figures.run import save_figure
+        from ..figures.limits import limits_figure
 
         fig = limits_figure(region, title=f"{robot.name or robot_file}: feasible body twists "
                                           f"(|u_i| ≤ {limit_text} rad/s)")

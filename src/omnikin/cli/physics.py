@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from ..config import load_robot
+from ..formats.robot_file import load_robot
 from ..errors import SimulationError
 from ..files import atomic_path
 from ..budget import check_physics

@@ -29,7 +29,7 @@ def plot(result_csv: str, out_file: str, title: str | None) -> None:
         raise click.BadParameter(f"{out_file!r}: must end in .png, .svg or .pdf",
                                  param_hint="--out")
     use_agg_backend()
-    from ..plotting import plot_result, save_figure
+    from ..figures.run import plot_result, save_figure
 
     check_output_dir(out_file, file=True)
     check_output_files([out_file], inputs=[result_csv])

@@ -21,7 +21,7 @@ def reproduce(out_dir: str, figure_format: str, real_robot: bool) -> None:
     """Run the paper's six experiments with both schemes; write figures and the report."""
     check_output_dir(out_dir)
     use_agg_backend()
-    from ..reproduction import EXPERIMENTS, reproduce as run
+    from ..paper.reproduction import EXPERIMENTS, reproduce as run
 
     t0 = time.perf_counter()
     run(out_dir, progress=lambda exp: click.echo(f"simulated {exp.stem}: {exp.title}", err=True),

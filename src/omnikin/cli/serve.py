@@ -6,7 +6,7 @@ import socket
 
 import click
 
-from ..config import load_robot
+from ..formats.robot_file import load_robot
 
 
 @click.command()

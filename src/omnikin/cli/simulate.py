@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from ..scenario import load_scenario
+from ..formats.scenario import load_scenario
 from ..simulation.simulate import time_grid
 from .._checks import printable
 from ..budget import check_csv_disk

@@ -9,7 +9,6 @@ over the second half of the run, and draw it in the first panel."""
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import sys
 import time
@@ -21,31 +20,14 @@ import numpy as np
 from ..control.laws import ExponentialController
 from ..budget import check_sweep
 from ..files import atomic_paths
-from ..scenario import load_scenario
+from ..formats.scenario import load_scenario
 from ..errors import SimulationError
-from ..simulation.batch import BACKENDS, gain_names, simulate_batch
+from ..simulation.batch import BACKENDS, gain_names
 from ..simulation.metrics import DEFAULT_ABS_TOL, DEFAULT_REL_TOL
 from ..simulation.simulate import time_grid
-from ..targets import StaticTarget
-from ._common import PROGRESS_MIN_STEPS, check_output_dir, check_output_files, output_path, \
-    use_agg_backend
-
-#: The most gain points one sweep may have (all axes together).
-MAX_POINTS = 100_000
-#: The metrics of each point, in CSV order after the gains: (column, label, unit).
-METRICS = (("settling_time", "settling time", "s"), ("overshoot", "overshoot", "1"),
-           ("iae", "IAE ∫‖e‖dt", "m·s"), ("peak_wheel_speed", "peak |u|", "rad/s"))
-_EXTRA = ("final_error_x", "final_error_y", "final_error_theta", "settling_time_x",
-          "settling_time_y", "settling_time_theta")
-#: CLI option (and CSV column) of each controller field.
-_OPTION = {"gain": "lambda", "kp": "kp", "ki": "ki"}
-#: The tracking metric of moving-target sweeps (CSV column, label, unit).
-TRACKING = ("tracking_rms", "RMS position error, 2nd half", "m")
-#: Stored samples per run for the tracking metric (the batch engine's ``store_every``).
-TRACKING_SAMPLES = 400
-#: Points per batch call when samples are stored (bounds the memory of a moving-target sweep).
-STORED_CHUNK = 2048
-
+from ..study.gain_sweep import (MAX_POINTS, TRACKING, OPTION, csv_text, run_sweep,
+                                stable_points, sweep_figure)
+from ._common import PROGRESS_MIN_STEPS, check_output_dir, check_output_files, output_path, use_agg_backend
 
 def parse_grid(spec: str, option: str, *, allow_zero: bool = False) -> np.ndarray:
     """``"a:b:n"`` → n evenly spaced values from a to b (``numpy.linspace``); ``"a"`` → [a]."""
@@ -90,152 +72,14 @@ def _axes(controller, lam, kp, ki) -> dict[str, np.ndarray]:
     for field, spec in given.items():
         if spec is not None and field not in names:
             kind = "model-based" if isinstance(controller, ExponentialController) else "P-I"
-            wanted = " and/or ".join(f"--{_OPTION[n]}" for n in names)
+            wanted = " and/or ".join(f"--{OPTION[n]}" for n in names)
             raise click.BadParameter(f"the scenario's controller is {kind}: sweep {wanted}",
-                                     param_hint=f"--{_OPTION[field]}")
+                                     param_hint=f"--{OPTION[field]}")
     if all(given[n] is None for n in names):
-        wanted = " and/or ".join(f"--{_OPTION[n]} a:b:n" for n in names)
+        wanted = " and/or ".join(f"--{OPTION[n]} a:b:n" for n in names)
         raise click.UsageError(f"nothing to sweep: give {wanted}")
     return {n: (np.array([float(getattr(controller, n))]) if given[n] is None else
-                parse_grid(given[n], _OPTION[n], allow_zero=(n == "ki"))) for n in names}
-
-
-def stable_points(scenario, points: dict[str, np.ndarray]) -> np.ndarray:
-    """(N,) bool: the discrete closed loop of each point is stable with the scenario's dt (the
-    controller's own ``spectral_radius(dt) < 1``, the test ``simulate`` applies).  A gain the
-    controller refuses outright (e.g. negative) is an error, not an unstable point."""
-    names = list(points)
-    table = np.column_stack([points[k] for k in names])
-    uniq, inverse = np.unique(table, axis=0, return_inverse=True)
-    ok = np.empty(len(uniq), dtype=bool)
-    for j, row in enumerate(uniq):
-        values = dict(zip(names, (float(v) for v in row)))
-        try:
-            ctrl = dataclasses.replace(scenario.controller, **values)
-        except SimulationError as exc:
-            where = ", ".join(f"--{_OPTION[k]} point {v:g}" for k, v in values.items())
-            raise SimulationError(f"{where}: {exc}") from None
-        radius = getattr(ctrl, "spectral_radius", None)
-        if radius is not None:
-            ok[j] = radius(scenario.dt) < 1.0
-        else:     # any other controller: its own start-up check decides
-            try:
-                ctrl.start(scenario.robot, scenario.dt)
-                ok[j] = True
-            except SimulationError:
-                ok[j] = False
-    return ok[inverse.ravel()]
-
-
-def is_moving(target) -> bool:
-    """True for any target but a :class:`~omnikin.StaticTarget` (its reference moves)."""
-    return not isinstance(target, StaticTarget)
-
-
-def run_sweep(scenario, points: dict[str, np.ndarray], *, rel_tol: float, abs_tol: float,
-              backend: str, progress=None) -> tuple[dict[str, np.ndarray], str]:
-    """The metrics of every point (columns of the CSV) and the engine that ran.
-
-    Unstable points (:func:`stable_points`) are not run: ``stable`` is 0 and their metrics are
-    ``nan``.  Moving targets add the ``tracking_rms`` column.  ``progress(done, total)``, if
-    given, is called after each chunk of points.
-    """
-    n_points = next(iter(points.values())).size
-    stable = stable_points(scenario, points)
-    moving = is_moving(scenario.target)
-    run_idx = np.flatnonzero(stable)
-    n_run = run_idx.size
-    chunk = n_run if progress is None else max(256, -(-n_run // 50))
-    store_every = None
-    if moving:
-        steps = time_grid(scenario.duration, scenario.dt).size
-        store_every = max(1, steps // TRACKING_SAMPLES)
-        chunk = min(chunk, STORED_CHUNK)
-    keys = [m[0] for m in METRICS] + list(_EXTRA) + ([TRACKING[0]] if moving else [])
-    values = {k: np.full(n_points, np.nan) for k in keys}
-    engine = backend
-    for start in range(0, n_run, max(chunk, 1)):
-        sel = run_idx[start:start + chunk]
-        res = simulate_batch(
-            scenario.robot, scenario.controller, scenario.initial_pose, scenario.target,
-            scenario.duration, scenario.dt, integrator=scenario.integrator,
-            wheel_speed_limit=scenario.wheel_speed_limit,
-            motor_time_constant=scenario.motor_time_constant,
-            gains={k: v[sel] for k, v in points.items()}, rel_tol=rel_tol, abs_tol=abs_tol,
-            backend=backend, store_every=store_every)
-        engine = res.backend
-        cols = res.columns()
-        for k in keys:
-            if k != TRACKING[0]:
-                values[k][sel] = cols[k]
-        if moving:
-            late = res.t >= 0.5 * scenario.duration
-            err = np.hypot(res.error[:, late, 0], res.error[:, late, 1])
-            values[TRACKING[0]][sel] = np.sqrt(np.mean(err ** 2, axis=1))
-        if progress is not None:
-            progress(start + sel.size, n_run)
-    columns = {_OPTION[k]: v for k, v in points.items()}
-    columns.update(values)
-    columns["stable"] = stable.astype(float)
-    return columns, engine
-
-
-def csv_text(columns: dict[str, np.ndarray]) -> str:
-    """Header line, then one row per point (``%.17g``; ``inf`` for a run that never settled)."""
-    table = np.column_stack([np.asarray(v, dtype=float) for v in columns.values()])
-    lines = [",".join(columns)]
-    lines += [",".join(f"{x:.17g}" for x in row) for row in table]
-    return "\n".join(lines) + "\n"
-
-
-def sweep_figure(columns: dict[str, np.ndarray], axes: dict[str, np.ndarray], title: str):
-    """Lines of the four metrics over one gain, or their heat maps over two (k_p × k_i).
-
-    A moving-target sweep shows the tracking error (``tracking_rms``) instead of the settling
-    time; unstable points are marked (lines) or grey (heat maps).
-    """
-    from matplotlib.figure import Figure
-
-    varying = [k for k, v in axes.items() if v.size > 1]
-    fig = Figure(figsize=(10.5, 7.5), layout="constrained")
-    panels = fig.subplots(2, 2)
-    fig.suptitle(title)
-    metrics = ((TRACKING,) + METRICS[1:]) if TRACKING[0] in columns else METRICS
-    unstable = np.asarray(columns["stable"]) == 0
-    for ax, (key, label, unit) in zip(panels.flat, metrics):
-        values = np.asarray(columns[key], dtype=float)
-        never = np.isinf(values)
-        if len(varying) <= 1:
-            name = varying[0] if varying else next(iter(axes))
-            x = columns[_OPTION[name]]
-            ax.plot(x, np.where(np.isfinite(values), values, np.nan), marker="o", ms=3, lw=1.2)
-            for mask, what, colour in ((never, "never settles", "tab:orange"),
-                                       (unstable, "unstable: not run", "tab:red")):
-                if mask.any():    # marked along the top edge (axes coordinates in y)
-                    ax.plot(x[mask], np.full(mask.sum(), 0.97), "x", color=colour,
-                            transform=ax.get_xaxis_transform(), label=what)
-            if never.any() or unstable.any():
-                ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0,
-                          fontsize="small")
-            ax.set_xlabel(_symbol(name))
-            ax.set_ylabel(f"{label} [{unit}]")
-            ax.grid(True, alpha=0.3)
-        else:
-            kx, ky = varying
-            grid = np.ma.masked_invalid(values.reshape(axes[kx].size, axes[ky].size).T)
-            mesh = ax.pcolormesh(axes[kx], axes[ky], grid, shading="nearest", cmap="viridis")
-            mesh.cmap.set_bad("lightgray")
-            fig.colorbar(mesh, ax=ax, label=f"{label} [{unit}]")
-            ax.set_xlabel(_symbol(kx))
-            ax.set_ylabel(_symbol(ky))
-            notes = [w for m, w in ((never, "never settles"), (unstable, "unstable")) if m.any()]
-            if notes:
-                ax.set_title(f"grey: {' or '.join(notes)}", fontsize="small")
-    return fig
-
-
-def _symbol(field: str) -> str:
-    return {"gain": "λ [1/s]", "kp": "k_p [1/s]", "ki": "k_i [1/s²]"}[field]
+                parse_grid(given[n], OPTION[n], allow_zero=(n == "ki"))) for n in names}
 
 
 @click.command()
@@ -301,7 +145,7 @@ def sweep(scenario_file: str, lam, kp, ki, out_dir: str, rel_tol: float, abs_tol
     figure = None
     if not no_plot:
         use_agg_backend()
-        names = ", ".join(f"{_OPTION[k]} {v[0]:g}..{v[-1]:g} ({v.size})" for k, v in axes.items()
+        names = ", ".join(f"{OPTION[k]} {v[0]:g}..{v[-1]:g} ({v.size})" for k, v in axes.items()
                           if v.size > 1) or "one point"
         figure = sweep_figure(columns, axes, f"{scenario.name or stem}: {names}")
     with atomic_paths(csv_path, *([] if figure is None else [png_path])) as tmps:
@@ -312,7 +156,7 @@ def sweep(scenario_file: str, lam, kp, ki, out_dir: str, rel_tol: float, abs_tol
     settle = np.asarray(columns["settling_time"])
     summary = f"{stem}: {n_points} gain points x {steps} steps in {elapsed:.3g} s ({engine})"
     def at(i):
-        return ", ".join(f"{_OPTION[k]} = {points[k][i]:.4g}" for k in points)
+        return ", ".join(f"{OPTION[k]} = {points[k][i]:.4g}" for k in points)
 
     if TRACKING[0] in columns:
         track = np.asarray(columns[TRACKING[0]])

@@ -10,7 +10,7 @@ runs into MCAP for Foxglove.
   ``MecanumDriveKinematics``, wheel order and m/s conversion, as JSON, Java or Python.
 * :mod:`~omnikin.interop.mcap_log` — :func:`write_mcap`: a simulation as an MCAP file with
   Foxglove's well-known schemas (needs the optional extra ``pip install "omnikin[ros]"``).
-* :mod:`~omnikin.interop.robot_file` — :func:`robot_to_yaml`, :func:`write_robot_yaml`: a robot
+* :mod:`~omnikin.formats.robot_yaml` — :func:`robot_to_yaml`, :func:`write_robot_yaml`: a robot
   as a robot file that :func:`omnikin.load_robot` reads back.
 
 Submodules load on first use: ``import omnikin`` imports none of them (and never ``mcap`` or
@@ -38,8 +38,8 @@ _WHERE = {
     "NotExpressibleError": "ros2",
     "to_wpilib_mecanum": "wpilib", "WpilibMecanum": "wpilib",
     "write_mcap": "mcap_log", "MCAP_TOPICS": "mcap_log",
-    "robot_to_mapping": "robot_file", "robot_to_yaml": "robot_file",
-    "write_robot_yaml": "robot_file",
+    "robot_to_mapping": "omnikin.formats.robot_yaml", "robot_to_yaml": "omnikin.formats.robot_yaml",
+    "write_robot_yaml": "omnikin.formats.robot_yaml",
 }
 
 
@@ -47,7 +47,8 @@ def __getattr__(name: str):
     module = _WHERE.get(name)
     if module is None:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    path = module if module.startswith("omnikin.") else f"{__name__}.{module}"
+    value = getattr(importlib.import_module(path), name)
     globals()[name] = value
     return value
 

@@ -40,7 +40,7 @@ import numpy as np
 from ..errors import MissingDependencyError, SimulationError, install_hint
 from ..files import atomic_path
 from ..kinematics.robot import Robot
-from .robot_file import robot_to_yaml
+from ..formats.robot_yaml import robot_to_yaml
 
 __all__ = ["McapUnavailableError", "MCAP_TOPICS", "SCHEMAS", "write_mcap", "yaw_quaternion",
            "require_mcap"]

@@ -16,8 +16,8 @@ Each controller can express only some robots (their parameter definitions in ros
 
 Everything else is refused with :class:`NotExpressibleError`, whose message names each condition
 broken.  The parameters are checked against omnikin's adapters
-(:func:`omnikin.conventions.robot_from_ros2_omni`,
-:func:`~omnikin.conventions.robot_from_ros2_mecanum`):
+(:func:`omnikin.interop.conventions.robot_from_ros2_omni`,
+:func:`~omnikin.interop.conventions.robot_from_ros2_mecanum`):
 the exported controller's inverse kinematics equals the robot's, row by row up to the flipped
 wheels, to 1e-7 relative (the conditions hold to 1e-9) or the export fails.
 
@@ -41,13 +41,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..conventions import (PAPER_MECANUM_ORDER, ROS2_MECANUM_ORDER, robot_from_ros2_mecanum,
-                           robot_from_ros2_omni)
+from .conventions import PAPER_MECANUM_ORDER, ROS2_MECANUM_ORDER, robot_from_ros2_mecanum, robot_from_ros2_omni
 from ..errors import ConfigError, GeometryError, OmnikinWarning
 from ..files import read_yaml
 from ..geometry import wrap_angle
 from ..kinematics.robot import Robot
-from ..schema import Field
+from ..formats.schema import Field
 
 __all__ = ["OMNI_TYPE", "MECANUM_TYPE", "NotExpressibleError", "Ros2Controller", "Ros2Import",
            "ros2_conditions", "to_ros2_control", "read_ros2_parameters",
@@ -519,8 +518,8 @@ def read_ros2_parameters(path_or_mapping, *, controller: str | None = None) -> R
     Returns
     -------
     Ros2Import
-        For omni: the controller's robot (:func:`omnikin.conventions.robot_from_ros2_omni`, wheels
-        in ``wheel_names`` order); for mecanum: :func:`~omnikin.conventions.robot_from_ros2_mecanum`
+        For omni: the controller's robot (:func:`omnikin.interop.conventions.robot_from_ros2_omni`, wheels
+        in ``wheel_names`` order); for mecanum: :func:`~omnikin.interop.conventions.robot_from_ros2_mecanum`
         (wheels in the paper's order FL, RL, RR, FR, half of k along x and half along y — the
         controller's kinematics do not depend on the split).
 

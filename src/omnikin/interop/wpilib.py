@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..conventions import WPILIB_MECANUM_ORDER, robot_from_wpilib_mecanum
+from .conventions import WPILIB_MECANUM_ORDER, robot_from_wpilib_mecanum
 from ..errors import GeometryError
 from ..kinematics.robot import Robot
 from .ros2 import NotExpressibleError, mecanum_corners
@@ -154,7 +154,7 @@ class WpilibMecanum:
 def to_wpilib_mecanum(robot: Robot) -> WpilibMecanum:
     """The WPILib form of a four-mecanum ``robot`` (see the module docstring).
 
-    The result is checked against :func:`omnikin.conventions.robot_from_wpilib_mecanum`: the
+    The result is checked against :func:`omnikin.interop.conventions.robot_from_wpilib_mecanum`: the
     kinematics WPILib builds from these positions equal the robot's, wheel by wheel (times
     sign·r), to 1e-7 relative (the conditions hold to 1e-9).
 

@@ -321,7 +321,7 @@ def plot_comparison(ideal: SimulationResult, physics: SimulationResult, axes, *,
     """Ideal plant and physics side by side on three Axes: (a) paths in the x–y plane with the
     target, (b) position error ‖(e_x, e_y)‖ [m] and |e_θ| [rad] against t, (c) wheel commands
     u_i(t) (ideal dashed, physics solid).  Returns the artists drawn."""
-    from ..plotting import WHEEL_COLORS
+    from ..figures.run import WHEEL_COLORS
 
     a0, a1, a2 = axes
     arts = []

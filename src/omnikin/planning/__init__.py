@@ -6,7 +6,7 @@ only when a path or a recorded target is built.
 
 from .path import PosePath, pose_path
 from .recorded import RecordedTarget, read_recorded_csv
-from .scenario_targets import PLANNING_TARGET_TYPES, target_from_planning_mapping
+from ..formats.planning_targets import PLANNING_TARGET_TYPES, target_from_planning_mapping
 from .time_optimal import time_optimal_trajectory
 from .trajectory import Trajectory
 

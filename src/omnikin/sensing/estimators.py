@@ -6,7 +6,7 @@ the pose estimate and, for the Kalman filter, its covariance):
 
 :class:`WheelOdometry`
     Dead reckoning from the encoder increments with the SE(2)-exact
-    :class:`omnikin.odometry.Odometry` (G_b†·Δφ, then the planar exponential).
+    :class:`omnikin.kinematics.odometry.Odometry` (G_b†·Δφ, then the planar exponential).
 :class:`GyroOdometry`
     The same, with the heading taken from the gyro, as WPILib's ``MecanumDriveOdometry`` does
     (the wheels give the translation only).
@@ -57,7 +57,7 @@ import numpy as np
 from .._checks import number
 from ..errors import SimulationError
 from ..geometry import integrate_body_twist, wrap_scalar
-from ..odometry import Odometry
+from ..kinematics.odometry import Odometry
 from .sensors import Sensors
 
 __all__ = ["WheelOdometry", "GyroOdometry", "KalmanFilter", "ESTIMATORS", "check_estimator",
@@ -74,7 +74,7 @@ def _needs(sensors, what: str, who: str) -> None:
 
 @dataclass(frozen=True)
 class WheelOdometry:
-    """Wheel odometry (:class:`omnikin.odometry.Odometry`) from the encoders."""
+    """Wheel odometry (:class:`omnikin.kinematics.odometry.Odometry`) from the encoders."""
 
     def start(self, robot, dt: float, initial_pose, sensors: Sensors) -> "OdometryEstimator":
         _needs(sensors, "encoders", "WheelOdometry")

@@ -34,7 +34,7 @@ from .._arrays import readonly
 from .._checks import number
 from ..control.controller import check_controller, wraps_heading
 from ..errors import SimulationError
-from ..expressions import check_target_between_samples
+from ..targets.expressions import check_target_between_samples
 from ..files import atomic_write_text
 from ..geometry import wrap_angle
 from ..kinematics.robot import Robot

@@ -228,8 +228,8 @@ class SimulationResult:
                    target=None, estimate=est, slip=slip)
 
     def plot(self, axes=None, **kwargs):
-        """Posture, wheel commands and errors on three axes (see :mod:`omnikin.plotting`)."""
-        from ..plotting import plot_result  # matplotlib only when asked
+        """Posture, wheel commands and errors on three axes (see :mod:`omnikin.figures.run`)."""
+        from ..figures.run import plot_result  # matplotlib only when asked
 
         return plot_result(self, axes=axes, **kwargs)
 

@@ -10,7 +10,7 @@ from .._checks import number, real_array
 from ..budget import check_simulation
 from ..control.controller import check_controller, wraps_heading
 from ..errors import SimulationError
-from ..expressions import check_target_between_samples
+from ..targets.expressions import check_target_between_samples
 from ..geometry import wrap_angle
 from ..kinematics.robot import Robot
 from .loop import run_closed_loop

@@ -26,7 +26,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from ..errors import OmnikinError
-from ..scenario import scenario_from_mapping
+from ..formats.scenario import scenario_from_mapping
 from .metrics import design_metrics, run_metrics
 from .parameters import case_pose, case_robot, is_geometry, is_grouping
 from .sensing import case_sensing, estimation_metrics, sensor_seed

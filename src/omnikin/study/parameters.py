@@ -31,7 +31,7 @@ import numpy as np
 from ..errors import GeometryError, OmnikinError
 from ..kinematics.robot import Robot
 from ..kinematics.wheel import Wheel
-from ..schema import Field
+from ..formats.schema import Field
 from .sensing import INTEGER_NAMES, SENSING_FAMILIES, check_sensing_values, locate_sensing
 
 __all__ = ["WHEEL_FIELDS", "POSE_FIELDS", "FAMILIES", "RESERVED", "MAX_GRID", "Parameter",

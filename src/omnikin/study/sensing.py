@@ -14,7 +14,7 @@ A sensing parameter is the scenario key it varies (``docs/estimation.md``)::
                            {grid: [0, 1, 2, 3]} is four noise draws of every other case
 
 A case's sensing is the base scenario's sensing keys with the case's values written in, read by
-:func:`omnikin.scenario.sensing_from_mapping` — the scenario file's own rules and messages — and
+:func:`omnikin.formats.scenario.sensing_from_mapping` — the scenario file's own rules and messages — and
 its sensor ``seed`` is :func:`sensor_seed` of the study's seed and the case id, so a case reads the
 same noise whatever chunk or worker runs it.
 
@@ -36,7 +36,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from ..errors import ConfigError
-from ..schema import Field
+from ..formats.schema import Field
 
 __all__ = ["SENSING_FAMILIES", "SENSOR_FIELDS", "DETECTOR_FIELDS", "EVENT_FIELDS",
            "INTEGER_NAMES", "locate_sensing", "is_sensing", "sensor_seed", "sensing_mapping",
@@ -163,7 +163,7 @@ def _mapping(value) -> dict:
 def sensing_mapping(base_data: Mapping, params: Mapping[str, float], parameters,
                     seed: int | None) -> dict:
     """The sensing keys of the base scenario with the case's values written in (and the sensor
-    ``seed`` when there are sensors): a mapping for :func:`omnikin.scenario.sensing_from_mapping`.
+    ``seed`` when there are sensors): a mapping for :func:`omnikin.formats.scenario.sensing_from_mapping`.
     """
     m = {k: copy.deepcopy(base_data[k]) for k in _KEYS if k in base_data}
     for p in parameters:
@@ -208,7 +208,7 @@ def case_sensing(base_data: Mapping, params: Mapping[str, float], parameters, se
     """``sensors``, ``estimator``, ``slip_detector``, ``imperfections`` of one case (keyword
     arguments of :func:`omnikin.simulate`); a setting that cannot work is a ConfigError naming
     the scenario key."""
-    from ..scenario import sensing_from_mapping
+    from ..formats.scenario import sensing_from_mapping
 
     m = sensing_mapping(base_data, params, parameters, seed)
     out = sensing_from_mapping(m, Field(source), robot, dt)

@@ -42,8 +42,8 @@ import numpy as np
 
 from ..errors import ConfigError, OmnikinError
 from ..files import read_yaml
-from ..scenario import Scenario, robot_from_field, scenario_from_mapping
-from ..schema import Field
+from ..formats.scenario import Scenario, robot_from_field, scenario_from_mapping
+from ..formats.schema import Field
 from .metrics import METRICS, StudyMetric
 from .parameters import Parameter, is_grouping, parse_parameter, random_draws
 from .sensing import is_sensing, sensor_seed

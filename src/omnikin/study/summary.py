@@ -181,9 +181,9 @@ def best_design_region(study, summary: dict):
 
 
 def region_figure(study, summary: dict):
-    """The feasible-speed region of the best design (:func:`omnikin.plotting_limits.limits_figure`:
+    """The feasible-speed region of the best design (:func:`omnikin.figures.limits.limits_figure`:
     the ω = 0 polygon, slices at several yaw rates, the 3-D polytope), or None."""
-    from ..plotting_limits import limits_figure
+    from ..figures.limits import limits_figure
 
     found = best_design_region(study, summary)
     if found is None:

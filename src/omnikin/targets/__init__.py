@@ -6,7 +6,7 @@ Every target follows the :class:`Target` protocol: ``evaluate(t)`` takes a float
 sampling.
 
 A :class:`TrajectoryTarget` takes x*(t) and y*(t) with exact first and second derivatives
-(symbolic, :mod:`omnikin.expressions`) and, unless an explicit θ*(t) is given, the tangent
+(symbolic, :mod:`omnikin.targets.expressions`) and, unless an explicit θ*(t) is given, the tangent
 heading of Eq.48, θ* = atan2(ẏ*, ẋ*), with the rate of Eq.50 as it should be printed (erratum 8):
 
     θ̇* = (ẋ*ÿ* − ẏ*ẍ*) / (ẋ*² + ẏ*²).

@@ -11,7 +11,7 @@ from types import MappingProxyType
 import numpy as np
 
 from ..errors import SimulationError
-from ..expressions import parse_expression
+from .expressions import parse_expression
 from .base import as_times
 from .heading import TangentHeading
 from .trajectory import PAPER_MOVING_TARGETS, check_paper_name

@@ -10,7 +10,7 @@ from types import MappingProxyType
 import numpy as np
 
 from ..errors import ConfigError, SimulationError
-from ..expressions import Expression, parse_expression
+from .expressions import Expression, parse_expression
 from .base import as_times
 from .heading import TangentHeading
 
@@ -80,7 +80,7 @@ class TrajectoryTarget:
     @classmethod
     def from_expressions(cls, x: str, y: str, theta: str | None = None, *,
                          name: str | None = None) -> "TrajectoryTarget":
-        """A target from expressions in the language of :mod:`omnikin.expressions`.
+        """A target from expressions in the language of :mod:`omnikin.targets.expressions`.
 
         Raises :class:`~omnikin.ExpressionError` naming the argument and column.
 
@@ -107,7 +107,7 @@ class TrajectoryTarget:
         >>> target.expressions["x"]
         '2*cos(2*pi*t)'
         """
-        from ..expressions import time_symbol
+        from .expressions import time_symbol
 
         def build(f, key):
             if callable(f):

@@ -6,7 +6,7 @@ a second implementation of the kinematics: every number comes from :class:`~omni
 
 Everything the page sends is checked exactly like a robot or scenario file: a robot goes
 through :func:`omnikin.robot_from_mapping`, a drive through
-:func:`omnikin.scenario.scenario_from_mapping`, an uploaded file through the strict YAML reader
+:func:`omnikin.formats.scenario.scenario_from_mapping`, an uploaded file through the strict YAML reader
 with its size cap.  The page can never name a file (a scenario's ``robot:`` must be an inline
 mapping), and the cost of a drive, steps × wheels, is bounded before it starts.  Errors are
 :class:`~omnikin.OmnikinError` s whose one-line messages name the field; :func:`error_report`
@@ -29,15 +29,15 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ..config import MAX_WHEELS, robot_from_mapping
+from ..formats.robot_file import MAX_WHEELS, robot_from_mapping
 from ..control.limits import saturation_scale
 from ..errors import ConfigError, GeometryError, OmnikinError
 from ..files import MAX_FILE_BYTES, parse_yaml
 from ..kinematics.feasibility import feasible_region
 from ..kinematics.robot import RANK_TOLERANCE, Robot, describe_lost_motion
 from ..kinematics.wheel import Wheel
-from ..presets import PRESETS
-from ..schema import Field
+from ..kinematics.presets import PRESETS
+from ..formats.schema import Field
 
 __all__ = ["SOURCE", "MAX_WHEELS", "MAX_BODY_BYTES", "MAX_DRIVE_STEPS", "MAX_DRIVE_WHEEL_STEPS",
            "MAX_FRAMES",
@@ -297,7 +297,7 @@ def _check_drive_cost(m: Mapping, f: Field) -> None:
 def _scenario(data):
     """A :class:`~omnikin.Scenario` from page data: the scenario-file schema with an inline robot,
     its cost bounded first."""
-    from ..scenario import scenario_from_mapping
+    from ..formats.scenario import scenario_from_mapping
 
     f = Field(SOURCE)
     m = f.mapping(data, required=("robot", "controller", "target", "initial_pose", "duration",
@@ -414,7 +414,7 @@ def read_upload(raw: bytes, size: int | None = None) -> dict:
 def presets(examples_dir: Path | None = None) -> list[dict]:
     """The robots the page offers: the paper's presets and the robot files of ``examples_dir``
     (read with the strict reader; a file that fails is left out)."""
-    from ..config import load_robot
+    from ..formats.robot_file import load_robot
 
     out = []
     with warnings.catch_warnings():

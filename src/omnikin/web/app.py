@@ -27,6 +27,7 @@ import warnings
 from importlib import resources
 from pathlib import Path
 
+from ..data import example_path
 from ..errors import ConfigError, OmnikinError
 from . import api
 
@@ -34,8 +35,8 @@ __all__ = ["create_app", "WebUnavailableError", "require_web_stack", "DEFAULT_EX
 
 _log = logging.getLogger("omnikin.web")
 
-#: The repository's example robots (present in a source checkout; the page lists them if found).
-DEFAULT_EXAMPLES = Path(__file__).resolve().parents[3] / "examples" / "robots"
+#: The example robots shipped with the package (the page lists them beside the presets).
+DEFAULT_EXAMPLES = example_path("robots")
 #: A request larger than this is read to its end (and dropped) before the refusal, so that a
 #: browser still uploading sees the answer; beyond it the connection is simply closed.
 DRAIN_LIMIT = 64 * 1024 * 1024
@@ -119,7 +120,7 @@ def create_app(robot=None, *, examples_dir=DEFAULT_EXAMPLES, allowed_hosts=None)
     from starlette.routing import Mount, Route
     from starlette.staticfiles import StaticFiles
 
-    from ..presets import four_mecanum
+    from ..kinematics.presets import four_mecanum
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

@@ -1,6 +1,6 @@
 """Shapes of a robot for figures and animations, as plain arrays in the body frame [m].
 
-No matplotlib here: :mod:`omnikin.plotting` and :mod:`omnikin.animation` draw these shapes.
+No matplotlib here: :mod:`omnikin.figures.run` and :mod:`omnikin.figures.animation` draw these shapes.
 """
 
 from __future__ import annotations

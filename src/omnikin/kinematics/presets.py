@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import math
 
-from .kinematics.robot import Robot
-from .kinematics.wheel import Wheel
+from .robot import Robot
+from .wheel import Wheel
 
 __all__ = ["DEFAULT_RADIUS", "three_omni", "four_mecanum", "six_omni", "PRESETS"]
 

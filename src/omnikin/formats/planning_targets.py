@@ -24,7 +24,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from ..errors import ConfigError, SimulationError
-from .recorded import RecordedTarget
+from ..planning.recorded import RecordedTarget
 
 __all__ = ["PLANNING_TARGET_TYPES", "target_from_planning_mapping", "MAX_WAYPOINTS"]
 
@@ -35,7 +35,7 @@ MAX_WAYPOINTS = 10_000
 
 
 def _waypoints(m, field, robot, wheel_speed_limit, wheel_acceleration_limit):
-    from .time_optimal import time_optimal_trajectory
+    from ..planning.time_optimal import time_optimal_trajectory
 
     pts = (field / "points").sequence(m["points"], min_len=2, max_len=MAX_WAYPOINTS)
     rows, with_heading = [], []
@@ -75,12 +75,12 @@ def target_from_planning_mapping(data, field, robot, wheel_speed_limit=None,
                                  wheel_acceleration_limit=None, base_dir=None):
     """A :class:`~omnikin.Trajectory` or :class:`RecordedTarget` from a scenario's ``target:``.
 
-    ``field`` is the :class:`omnikin.schema.Field` of the mapping; ``wheel_speed_limit`` and
+    ``field`` is the :class:`omnikin.formats.schema.Field` of the mapping; ``wheel_speed_limit`` and
     ``wheel_acceleration_limit`` the scenario's (already checked) limits; ``base_dir`` the folder
     that relative ``file:`` paths start from.
 
     >>> from omnikin import presets
-    >>> from omnikin.schema import Field
+    >>> from omnikin.formats.schema import Field
     >>> target = target_from_planning_mapping(
     ...     {"type": "waypoints", "points": [{"x": 0, "y": 0}, {"x": 3, "y": 0}]},
     ...     Field("s.yaml", "target"), presets.four_mecanum(), wheel_speed_limit=60)

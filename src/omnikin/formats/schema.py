@@ -8,8 +8,8 @@ import math
 import re
 from collections.abc import Mapping
 
-from ._checks import describe, printable, show
-from .errors import ConfigError
+from .._checks import describe, printable, show
+from ..errors import ConfigError
 
 __all__ = ["Field"]
 

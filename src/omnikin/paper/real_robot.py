@@ -26,6 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..data import example_path
+
 __all__ = ["RealLimits", "SEC_V_SCENARIOS", "run_real_robot", "limit_sweep", "plot_sweep",
            "time_optimal_lap",
            "real_robot_section", "DEFAULT_SWEEP"]
@@ -57,7 +59,7 @@ class RealLimits:
 
 
 def _scenario_dir() -> Path:
-    return Path(__file__).resolve().parents[2] / "examples" / "scenarios"
+    return example_path("scenarios")
 
 
 def run_real_robot(scenario_dir=None, controllers=("model", "pi", "decoupled", "mpc"),
@@ -65,7 +67,7 @@ def run_real_robot(scenario_dir=None, controllers=("model", "pi", "decoupled", "
     """The six Sec V scenarios with ``limits``: ``{stem: Comparison.to_dict()}`` plus
     ``"limits"``.  ``scenario_dir`` defaults to the repository's examples/scenarios."""
     from .comparison import compare
-    from .scenario import load_scenario
+    from ..formats.scenario import load_scenario
 
     folder = Path(scenario_dir) if scenario_dir is not None else _scenario_dir()
     out = {"limits": {"wheel_speed_limit": limits.wheel_speed_limit,
@@ -83,7 +85,7 @@ def limit_sweep(scenario_path=None, speed_limits=DEFAULT_SWEEP, acceleration_lim
     """The Fig. 11 figure-8 (or ``scenario_path``) for each wheel-speed limit:
     ``{"limits": [...], "rows": {controller: [ComparisonRow dict per limit]}}``."""
     from .comparison import compare
-    from .scenario import load_scenario
+    from ..formats.scenario import load_scenario
 
     path = scenario_path or _scenario_dir() / "fig11_four_mecanum_eight_model.yaml"
     base = load_scenario(path)
@@ -196,8 +198,8 @@ def time_optimal_lap(speed_limits=(150, 200, 250, 300, 350), acceleration_limit=
     controller.  Returns ``{"speed_limits", "lap_time": [s per limit], "rows": {controller:
     [ComparisonRow dict per limit]}}``; the paper's lap takes 1 s."""
     from .comparison import compare
-    from .planning import time_optimal_trajectory
-    from .scenario import load_scenario
+    from ..planning import time_optimal_trajectory
+    from ..formats.scenario import load_scenario
 
     path = scenario_path or _scenario_dir() / "fig11_four_mecanum_eight_model.yaml"
     base = load_scenario(path)

@@ -42,18 +42,17 @@ from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from .config import load_robot, robot_from_mapping
-from .control.decoupled import DecoupledController
-from .control.laws import ExponentialController, PIController
-from .control.mpc import MPCController
-from .errors import ConfigError, ExpressionError, OmnikinError, SimulationError
-from .expressions import MAX_LITERAL, check_target_between_samples, parse_expression
-from .files import read_yaml
-from .kinematics.robot import Robot
+from .robot_file import load_robot, robot_from_mapping
+from ..control.decoupled import DecoupledController
+from ..control.laws import ExponentialController, PIController
+from ..control.mpc import MPCController
+from ..errors import ConfigError, ExpressionError, OmnikinError, SimulationError
+from ..targets.expressions import MAX_LITERAL, check_target_between_samples, parse_expression
+from ..files import read_yaml
+from ..kinematics.robot import Robot
 from .schema import Field
-from .simulation.plant import INTEGRATORS
-from .targets import (PAPER_MOVING_TARGETS, PrintedPaperTarget, StaticTarget, TrajectoryTarget,
-                      paper_moving_target, wheel_demand)
+from ..simulation.plant import INTEGRATORS
+from ..targets import PAPER_MOVING_TARGETS, PrintedPaperTarget, StaticTarget, TrajectoryTarget, paper_moving_target, wheel_demand
 
 __all__ = ["Scenario", "load_scenario", "scenario_from_mapping", "controller_from_mapping",
            "target_from_mapping", "sensing_from_mapping", "robot_from_field", "CONTROLLERS"]
@@ -85,7 +84,7 @@ class Scenario:
 
     def run(self, progress=None):
         """Simulate the scenario; returns a :class:`~omnikin.simulation.SimulationResult`."""
-        from .simulation.simulate import simulate
+        from ..simulation.simulate import simulate
 
         return simulate(self.robot, self.controller, self.target, self.initial_pose,
                         self.duration, self.dt, integrator=self.integrator,
@@ -106,7 +105,7 @@ class Scenario:
         it)."""
         if self.wheel_speed_limit is None and self.wheel_acceleration_limit is None:
             return None
-        from .simulation.simulate import time_grid
+        from ..simulation.simulate import time_grid
 
         return wheel_demand(self.robot, self.target, time_grid(self.duration, self.dt),
                             wheel_speed_limit=self.wheel_speed_limit,
@@ -257,7 +256,7 @@ def scenario_from_mapping(data, source: str = "<scenario>", base_dir: Path | Non
     robot = robot_from_field(m["robot"], f / "robot", base_dir)
     controller = controller_from_mapping(m["controller"], f / "controller")
     # -- planning targets (waypoints, recorded; issue 11) --
-    from .planning import PLANNING_TARGET_TYPES, target_from_planning_mapping
+    from ..planning import PLANNING_TARGET_TYPES, target_from_planning_mapping
 
     if isinstance(m["target"], Mapping) and m["target"].get("type") in PLANNING_TARGET_TYPES:
         raw, raw_acc = m.get("wheel_speed_limit"), m.get("wheel_acceleration_limit")
@@ -289,7 +288,7 @@ def scenario_from_mapping(data, source: str = "<scenario>", base_dir: Path | Non
                         duration=duration, dt=dt, integrator=integrator, wheel_speed_limit=limit,
                         motor_time_constant=tau, name=name, wheel_acceleration_limit=accel,
                         **sensing)
-    from .simulation.simulate import check_settings, time_grid
+    from ..simulation.simulate import check_settings, time_grid
 
     try:
         check_settings(duration, dt, integrator, limit, tau)
@@ -335,8 +334,8 @@ def sensing_from_mapping(m, f: Field, robot: Robot, dt: float) -> dict:
     """The sensing parts of a scenario mapping ``m`` (keys ``sensors``, ``estimator``,
     ``slip_detector``, ``slip``, ``latency``, ``seed``) as keyword arguments of
     :class:`Scenario`; errors name the file and the field."""
-    from .sensing import ESTIMATORS, Gyro, PoseSensor, Sensors, SlipDetector, WheelEncoders
-    from .simulation.plant import PlantImperfections, SlipEvent
+    from ..sensing import ESTIMATORS, Gyro, PoseSensor, Sensors, SlipDetector, WheelEncoders
+    from ..simulation.plant import PlantImperfections, SlipEvent
 
     out = {}
     sensors = None

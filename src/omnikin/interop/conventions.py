@@ -35,14 +35,14 @@ import operator
 
 import numpy as np
 
-from ._checks import finite_angles as _angle
-from ._checks import finite_array as _array
-from ._checks import number
-from .errors import GeometryError
-from .geometry import body_to_world, world_to_body, wrap_angle
-from .kinematics.robot import Robot
-from .kinematics.wheel import Wheel
-from .presets import four_mecanum
+from .._checks import finite_angles as _angle
+from .._checks import finite_array as _array
+from .._checks import number
+from ..errors import GeometryError
+from ..geometry import body_to_world, world_to_body, wrap_angle
+from ..kinematics.robot import Robot
+from ..kinematics.wheel import Wheel
+from ..kinematics.presets import four_mecanum
 
 __all__ = [
     # the paper
@@ -292,7 +292,7 @@ def robot_from_ros2_mecanum(sum_of_robot_center_projection_on_X_Y_axis: float,  
     r = ``kinematics.wheels_radius``, and commands ω_FL = (v_x − v_y − kω)/r,
     ω_FR = (v_x + v_y + kω)/r, ω_RR = (v_x − v_y + kω)/r, ω_RL = (v_x + v_y − kω)/r for the body
     twist (v_x, v_y, ω): WPILib's formulas divided by r.  That is
-    :func:`omnikin.presets.four_mecanum` (Table I, Eq.40) with l1 + l2 = k.  How k splits into l1
+    :func:`omnikin.kinematics.presets.four_mecanum` (Table I, Eq.40) with l1 + l2 = k.  How k splits into l1
     and l2 changes the wheel positions but not one entry of G(θ).  The controller's
     ``kinematics.base_frame_offset`` is not modelled (it is taken as zero).
 
@@ -362,7 +362,7 @@ def robot_from_ros2_omni(robot_radius: float, wheel_radius: float, n_wheels: int
     wheel (β_i = 0) at R(cos θ_i, sin θ_i) driving along α_i = θ_i − 90° (clockwise around the
     body).
 
-    The paper's own omni robots (:func:`omnikin.presets.three_omni`, ``six_omni``) drive along
+    The paper's own omni robots (:func:`omnikin.kinematics.presets.three_omni`, ``six_omni``) drive along
     α_i = θ_i + 90° instead, so each wheel's positive spin is the **opposite** sense: the same
     physical motion has u_ros2 = −u_paper.  :func:`reverse_drive_directions` maps one robot to
     the other and :func:`flip_spin_sense` maps the wheel speeds.  ``three_omni(l, r)`` has the G(θ)

@@ -1,6 +1,6 @@
 """Several controllers on one scenario: the runs and a table of metrics (``omnikin compare``).
 
-:func:`compare` runs a :class:`~omnikin.scenario.Scenario` once per controller (same robot,
+:func:`compare` runs a :class:`~omnikin.formats.scenario.Scenario` once per controller (same robot,
 target, start, limits and integrator) and measures each run (:class:`ComparisonRow`):
 
 * settling time (the run's :meth:`~omnikin.SimulationResult.metrics`; ``inf`` if never settled);
@@ -16,12 +16,12 @@ target, start, limits and integrator) and measures each run (:class:`ComparisonR
 Controllers are named as in ``omnikin compare --controllers``: ``model`` (the paper's
 model-based law, Eq.36), ``pi`` (P-I, Eq.38) — each with the scenario's own gains when the
 scenario uses that law, else the paper's (λ = 0.8; k_p = 0.8, k_i = 0.4) — ``decoupled`` and
-``mpc`` with their defaults, or any type of :data:`omnikin.scenario.CONTROLLERS` with its
+``mpc`` with their defaults, or any type of :data:`omnikin.formats.scenario.CONTROLLERS` with its
 defaults.
 
 >>> import omnikin
->>> from omnikin.comparison import compare
->>> from omnikin.scenario import Scenario
+>>> from omnikin.paper.comparison import compare
+>>> from omnikin.formats.scenario import Scenario
 >>> sc = Scenario(omnikin.presets.three_omni(), omnikin.ExponentialController(0.8),
 ...               omnikin.StaticTarget((1.0, 0.0, 0.0)), (0.0, 0.0, 0.0), 3.0, 0.01,
 ...               wheel_speed_limit=20.0, wheel_acceleration_limit=400.0)
@@ -42,8 +42,8 @@ from dataclasses import asdict, dataclass, fields, replace
 
 import numpy as np
 
-from .control.laws import ExponentialController, PIController
-from .errors import SimulationError
+from ..control.laws import ExponentialController, PIController
+from ..errors import SimulationError
 
 __all__ = ["ComparisonRow", "Comparison", "compare", "controller_for", "CONTROLLER_NAMES",
            "DEFAULT_TRANSIENT", "plot_comparison"]
@@ -56,7 +56,7 @@ CONTROLLER_NAMES = ("model", "pi", "decoupled", "mpc")
 
 def controller_for(name: str, scenario):
     """The controller called ``name`` (module documentation) for ``scenario``."""
-    from .scenario import CONTROLLERS
+    from ..formats.scenario import CONTROLLERS
 
     if not isinstance(name, str):
         raise SimulationError(f"controller name {name!r}: must be text")

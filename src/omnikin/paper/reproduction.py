@@ -22,10 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import presets
-from .control.laws import ExponentialController, PIController
-from .errors import ConfigError
-from .simulation.simulate import simulate
+from ..kinematics import presets
+from ..control.laws import ExponentialController, PIController
+from ..errors import ConfigError
+from ..simulation.simulate import simulate
 
 __all__ = ["Experiment", "EXPERIMENTS", "PAPER_DT", "PAPER_DURATION", "PAPER_LAMBDA", "PAPER_KP",
            "PAPER_KI", "run_experiment", "measure_claims", "render_report", "reproduce"]
@@ -60,7 +60,7 @@ class Experiment:
         return presets.PRESETS[self.robot]()
 
     def make_target(self, printed: bool = False):
-        from .targets import PrintedPaperTarget, StaticTarget, paper_moving_target
+        from ..targets import PrintedPaperTarget, StaticTarget, paper_moving_target
 
         if self.kind == "static":
             return StaticTarget(self.target_pose)
@@ -476,11 +476,11 @@ def reproduce(out_dir="out", *, progress=None, figure_format: str = "png",
     """Run everything, write ``fig07.png`` … ``fig12.png``, ``fig11_literal.png`` (or .svg /
     .pdf by ``figure_format``), ``report.md`` and ``report.json`` into ``out_dir`` (each
     atomically).  With ``real_robot`` the report also holds "The paper on a real robot"
-    (:mod:`omnikin.real_robot`: the six scenarios at a real motor's limits, a sweep of wheel
+    (:mod:`omnikin.paper.real_robot`: the six scenarios at a real motor's limits, a sweep of wheel
     limits and the time-optimal lap; about 2 minutes more).  Returns the numbers.
     """
-    from .files import atomic_write_text, write_json
-    from .plotting import FIGURE_FORMATS, paper_figure, save_figure
+    from ..files import atomic_write_text, write_json
+    from ..figures.run import FIGURE_FORMATS, paper_figure, save_figure
 
     if figure_format not in FIGURE_FORMATS:
         raise ConfigError(f"figure_format = {figure_format!r}: must be one of "

@@ -27,11 +27,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ._checks import finite_array as _finite_array
-from ._checks import finite_angles, number, show
-from .errors import GeometryError
-from .geometry import integrate_body_twist, wrap_angle
-from .kinematics.robot import Robot
+from .._checks import finite_array as _finite_array
+from .._checks import finite_angles, number, show
+from ..errors import GeometryError
+from ..geometry import integrate_body_twist, wrap_angle
+from .robot import Robot
 
 __all__ = ["Odometry", "odometry_step"]
 

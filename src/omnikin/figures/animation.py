@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .drawing import robot_outline, to_world, wheel_shapes
+from .robot import robot_outline, to_world, wheel_shapes
 
 __all__ = ["robot_outline", "animate_result", "ANIMATION_FORMATS", "animation_frames",
            "check_frame_budget"]
@@ -42,7 +42,7 @@ def check_frame_budget(n_frames: int, ext: str, dpi: int = 80) -> None:
     7 × 7 inch figure at ``dpi``) exceed the animation budget of :mod:`omnikin.budget`.  An
     MP4 is streamed to ffmpeg one frame at a time."""
     if ext == "gif":
-        from .budget import check_animation
+        from ..budget import check_animation
 
         check_animation(n_frames, 7 * dpi, 7 * dpi)
 
@@ -51,7 +51,7 @@ def _ffmpeg():
     try:
         import imageio_ffmpeg
     except ImportError:
-        from .errors import MissingDependencyError, install_hint
+        from ..errors import MissingDependencyError, install_hint
 
         raise MissingDependencyError(f"writing MP4 needs ffmpeg from the imageio-ffmpeg package: "
                                      f"{install_hint('video')}") from None
@@ -71,7 +71,7 @@ def animate_result(result, path, *, fps: int = 15, max_frames: int = 240, trail:
     Raises :class:`~omnikin.ConfigError` for another extension and
     :class:`~omnikin.errors.MissingDependencyError` for MP4 without ``imageio-ffmpeg``.
     """
-    from .errors import ConfigError
+    from ..errors import ConfigError
 
     ext = Path(path).suffix.lower().lstrip(".")
     if ext not in ANIMATION_FORMATS:
@@ -83,7 +83,7 @@ def animate_result(result, path, *, fps: int = 15, max_frames: int = 240, trail:
     frames = animation_frames(result.t, fps, max_frames)
     check_frame_budget(len(frames), ext, dpi)
     render = _Renderer(result, trail=trail, title=title, dpi=dpi)
-    from .files import atomic_path
+    from ..files import atomic_path
 
     with atomic_path(path) as tmp:
         if ext == "gif":

@@ -64,7 +64,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .errors import ExpressionError
+from ..errors import ExpressionError
 
 __all__ = [
     "unbounded_between",

@@ -24,13 +24,13 @@ import inspect
 from collections.abc import Mapping
 from pathlib import Path
 
-from ._checks import describe
-from .errors import GeometryError
-from .files import read_yaml
+from .._checks import describe
+from ..errors import GeometryError
+from ..files import read_yaml
 from .plausibility import check_wheel_lengths, check_wheel_radius
-from .presets import PRESETS
-from .kinematics.robot import Robot
-from .kinematics.wheel import Wheel
+from ..kinematics.presets import PRESETS
+from ..kinematics.robot import Robot
+from ..kinematics.wheel import Wheel
 from .schema import Field
 
 __all__ = ["MAX_WHEELS", "load_robot", "robot_from_mapping"]

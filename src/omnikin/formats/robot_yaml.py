@@ -3,7 +3,7 @@
 angles in degrees (back to radians within 1e-15).
 
 >>> from omnikin import presets
->>> from omnikin.config import robot_from_mapping
+>>> from omnikin.formats.robot_file import robot_from_mapping
 >>> from omnikin.files import parse_yaml
 >>> robot = presets.four_mecanum(l1=0.25, l2=0.1, radius=0.05)
 >>> print(robot_to_yaml(robot).splitlines()[2])

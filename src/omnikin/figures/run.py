@@ -195,7 +195,7 @@ def plot_robot(robot, ax, *, labels: bool = True):
     >>> from omnikin import presets
     >>> artists = plot_robot(presets.four_mecanum(), Figure().subplots())
     """
-    from .drawing import robot_outline, wheel_shapes
+    from .robot import robot_outline, wheel_shapes
 
     outline = robot_outline(robot)
     shapes = wheel_shapes(robot)
@@ -243,8 +243,8 @@ def save_figure(fig, path, *, dpi: int = 100):
     """
     from pathlib import Path
 
-    from .errors import ConfigError
-    from .files import atomic_path
+    from ..errors import ConfigError
+    from ..files import atomic_path
 
     ext = Path(path).suffix.lower().lstrip(".")
     if ext not in FIGURE_FORMATS:

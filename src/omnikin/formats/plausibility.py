@@ -4,7 +4,7 @@ unit (a wheel radius of 76.2 m that was 76.2 mm, wheels 150 m from the centre, `
 A value implausible for its unit gives an :class:`~omnikin.errors.ImplausibleValueWarning` that
 says what it would be in the likely unit; a value no wheeled robot can have is refused with a
 :class:`~omnikin.errors.ConfigError`.  The functions take the file layer's field (anything with
-``fail(message)`` and a printable ``source``/``path``, e.g. :class:`omnikin.schema.Field`).
+``fail(message)`` and a printable ``source``/``path``, e.g. :class:`omnikin.formats.schema.Field`).
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import warnings
 
-from .errors import ImplausibleValueWarning
+from ..errors import ImplausibleValueWarning
 
 __all__ = ["RADIUS_PLAUSIBLE", "RADIUS_ABSURD", "DISTANCE_PLAUSIBLE", "check_wheel_radius",
            "check_wheel_lengths", "check_radians", "likely_metres"]
