@@ -40,9 +40,17 @@ from .._arrays import readonly
 from .._checks import number
 from ..errors import GeometryError, SimulationError
 
-__all__ = ["FeasibleRegion", "feasible_region", "max_speed", "wheel_limits", "DirectionalSpeed"]
+__all__ = ["FeasibleRegion", "feasible_region", "max_speed", "wheel_limits", "DirectionalSpeed",
+           "SPEED_LIMIT_RANGE", "MAX_LIMIT_RATIO", "speed_limits"]
 
 _ACTIVE_TOL = 1e-9     # relative: a constraint with |g·ξ|/L ≥ 1 − this is active at ξ
+
+#: The wheel speed limits [rad/s] the feasible region accepts: from 1e-3 rad/s (a wheel turning
+#: once in an hour and a half) to 1e5 rad/s (a million rpm, far above any motor).  Outside it a
+#: limit is a typing mistake, not a robot (docs/hardening.md).
+SPEED_LIMIT_RANGE = (1e-3, 1e5)
+#: Largest ratio of the highest to the lowest per-wheel limit.
+MAX_LIMIT_RATIO = 1e6
 
 
 def wheel_limits(limit, n_wheels: int, name: str = "wheel_speed_limit",
@@ -75,6 +83,29 @@ def wheel_limits(limit, n_wheels: int, name: str = "wheel_speed_limit",
         i = int(np.argmax(bad))
         where = "" if scalar else f"[{i}]"
         raise SimulationError(f"{name}{where} = {float(a[i])!r}: must be a finite number > 0 [{unit}]")
+    return a
+
+
+def speed_limits(limit, n_wheels: int, name: str = "wheel_speed_limit") -> np.ndarray:
+    """:func:`wheel_limits`, each also within :data:`SPEED_LIMIT_RANGE` [rad/s] and the highest
+    at most :data:`MAX_LIMIT_RATIO` times the lowest.
+
+    >>> speed_limits(1e-200, 3)
+    Traceback (most recent call last):
+    ...
+    omnikin.errors.SimulationError: wheel_speed_limit = 1e-200: must be between 0.001 and 100000 rad/s
+    """
+    a = wheel_limits(limit, n_wheels, name)
+    low, high = SPEED_LIMIT_RANGE
+    bad = (a < low) | (a > high)
+    if bad.any():
+        i = int(np.argmax(bad))
+        where = "" if np.ndim(limit) == 0 else f"[{i}]"
+        raise SimulationError(f"{name}{where} = {float(a[i])!r}: must be between {low:g} and "
+                              f"{high:g} rad/s")
+    if a.max() > MAX_LIMIT_RATIO * a.min():
+        raise SimulationError(f"{name}: the highest limit ({a.max():g} rad/s) is more than "
+                              f"{MAX_LIMIT_RATIO:g} times the lowest ({a.min():g} rad/s)")
     return a
 
 
@@ -335,9 +366,20 @@ def _polytope_vertices(gb: np.ndarray, limits: np.ndarray) -> np.ndarray:
     recomputed by least squares from all the constraints active at it, deduplicated by that set."""
     from scipy.spatial import ConvexHull   # scipy comes with python-control; only loaded here
 
+    # scale-free: the hull is computed on the points with each column scaled to at most 1
+    # (a linear map D keeps the hull's faces), and the vertices are mapped back by D, so the
+    # result does not depend on the units of the limits or of the robot's size
     a = gb / limits[:, None]
-    pts = np.concatenate([a, -a])
-    hull = ConvexHull(pts)
+    col = np.max(np.abs(a), axis=0)
+    if not np.all(np.isfinite(col) & (col > 0)):
+        raise GeometryError("the wheel constraints do not bound every body twist (a zero "
+                            "column of G_b): no feasible region")
+    pts = np.concatenate([a, -a]) / col
+    try:
+        hull = ConvexHull(pts)
+    except Exception as exc:      # qhull: a flat point set (rank G_b < 3 to rounding)
+        raise GeometryError(f"the wheel constraints do not bound a region of body twists "
+                            f"(qhull: {type(exc).__name__}): is rank G_b = 3?") from None
     found = {}
     for simplex in hull.simplices:
         p = pts[simplex]
@@ -352,8 +394,9 @@ def _polytope_vertices(gb: np.ndarray, limits: np.ndarray) -> np.ndarray:
             continue
         sol, *_ = np.linalg.lstsq(pts[active], np.ones(active.size), rcond=None)
         found[key] = sol
-    v = np.array(list(found.values()))
-    order = np.lexsort((np.arctan2(v[:, 1], v[:, 0]), np.round(v[:, 2], 12)))
+    v = np.array(list(found.values())) / col
+    order = np.lexsort((np.arctan2(v[:, 1], v[:, 0]),
+                        np.round(v[:, 2] / np.max(np.abs(v[:, 2])), 12)))
     return v[order]
 
 
@@ -361,7 +404,9 @@ def feasible_region(robot, wheel_speed_limit) -> FeasibleRegion:
     """The exact region of body twists ``robot`` can make with every |u_i| ≤ ``wheel_speed_limit``.
 
     ``wheel_speed_limit`` [rad/s] is a scalar or one value per wheel.  Raises
-    :class:`~omnikin.SimulationError` for a limit that is not a finite number > 0.
+    :class:`~omnikin.SimulationError` for a limit that is not a finite number within
+    :data:`SPEED_LIMIT_RANGE` (1e-3 to 1e5 rad/s), or per-wheel limits whose highest is more
+    than :data:`MAX_LIMIT_RATIO` times the lowest.  The polytope is computed scale-free.
 
     >>> from omnikin import presets
     >>> region = feasible_region(presets.three_omni(l=0.5, radius=0.05), 60.0)
@@ -372,6 +417,6 @@ def feasible_region(robot, wheel_speed_limit) -> FeasibleRegion:
     (3.0, 30.0)
     """
     gb = np.asarray(robot.body_jacobian, dtype=float)
-    limits = wheel_limits(wheel_speed_limit, gb.shape[0])
+    limits = speed_limits(wheel_speed_limit, gb.shape[0])
     return FeasibleRegion(readonly(gb, copy=True), readonly(limits, copy=True),
                           readonly(_polytope_vertices(gb, limits), copy=True))
