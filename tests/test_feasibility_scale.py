@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from omnikin import SimulationError, presets
-from omnikin.config import load_robot
+from omnikin.formats.robot_file import load_robot
 from omnikin.kinematics.feasibility import MAX_LIMIT_RATIO, SPEED_LIMIT_RANGE, feasible_region
 
 ROOT = Path(__file__).resolve().parents[1]
