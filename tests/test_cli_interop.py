@@ -1,6 +1,6 @@
 """``omnikin import-urdf``, ``export ros2``, ``export wpilib``, ``import-ros2`` and
 ``simulate --log``: exit 0 with what they say they wrote; bad input → exit 2, one line on stderr,
-no traceback, nothing written.  Also runs the README's round-trip commands."""
+no traceback, nothing written.  Also runs the round-trip commands of docs/interop.md."""
 
 from __future__ import annotations
 
@@ -277,7 +277,7 @@ def test_simulate_log_bad_path_writes_nothing(tmp_path, capsys, log, pattern):
 
 # -------------------------------------------------------------------------------------- README
 def _readme_commands() -> list[list[str]]:
-    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    text = (ROOT / "docs" / "interop.md").read_text(encoding="utf-8")
     section = text.split("## Round trips with ROS and Foxglove", 1)[1].split("\n## ", 1)[0]
     block = re.search(r"```bash\n(.*?)```", section, flags=re.S).group(1)
     joined = re.sub(r"\\\n\s*", " ", block)
@@ -302,7 +302,7 @@ def test_readme_round_trip_commands_run(tmp_path, capsys, monkeypatch):
 
 
 def test_readme_mcap_example_prints_what_it_says(tmp_path, capsys, monkeypatch):
-    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    text = (ROOT / "docs" / "interop.md").read_text(encoding="utf-8")
     section = text.split("## Round trips with ROS and Foxglove", 1)[1].split("\n## ", 1)[0]
     code = re.search(r"```python\n(.*?)```", section, flags=re.S).group(1)
     expected = [line[2:] for line in code.splitlines() if line.startswith("# ")]

@@ -21,6 +21,8 @@ broken.  The parameters are checked against omnikin's adapters
 the exported controller's inverse kinematics equals the robot's, row by row up to the flipped
 wheels, to 1e-7 relative (the conditions hold to 1e-9) or the export fails.
 
+Examples
+--------
 >>> from omnikin import presets
 >>> ctrl = to_ros2_control(presets.four_mecanum(l1=0.25, l2=0.1, radius=0.05))
 >>> ctrl.kind, ctrl.parameters["kinematics"]["sum_of_robot_center_projection_on_X_Y_axis"]

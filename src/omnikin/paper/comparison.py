@@ -19,6 +19,8 @@ scenario uses that law, else the paper's (λ = 0.8; k_p = 0.8, k_i = 0.4) — ``
 ``mpc`` with their defaults, or any type of :data:`omnikin.formats.scenario.CONTROLLERS` with its
 defaults.
 
+Examples
+--------
 >>> import omnikin
 >>> from omnikin.paper.comparison import compare
 >>> from omnikin.formats.scenario import Scenario

@@ -69,10 +69,21 @@ def time_optimal_trajectory(robot, poses, *, wheel_speed_limit, wheel_accelerati
     grid_points : points of the path discretisation (default: max(600, M − 1), at most 20000;
         the poses are always grid points).
 
-    Returns a :class:`~omnikin.planning.Trajectory` that starts and ends at rest; it is a target
-    for :func:`omnikin.simulate`.  Raises :class:`~omnikin.SimulationError` (naming the pose for
-    bad poses) and, without toppra, an error with the install hint.
+    Returns
+    -------
+    Trajectory
+        A :class:`~omnikin.planning.Trajectory` that starts and ends at rest; it is a target for
+        :func:`omnikin.simulate`.
 
+    Raises
+    ------
+    SimulationError
+        Bad poses (naming the pose), or a path the limits cannot time.
+    MissingDependencyError
+        toppra is not installed (with the install hint).
+
+    Examples
+    --------
     >>> import omnikin
     >>> from omnikin import presets
     >>> robot = presets.four_mecanum(l1=0.25, l2=0.1, radius=0.05)
