@@ -98,3 +98,23 @@ def test_dir_lists_the_public_api_and_no_internals():
 def test_unknown_attribute_is_an_attribute_error():
     with pytest.raises(AttributeError, match="has no attribute 'config'"):
         omnikin.config  # noqa: B018 - the old module path is gone (CHANGELOG 0.2.0)
+
+
+def test_every_missing_extra_is_one_error_class():
+    """Each optional extra's 'not installed' error is a MissingDependencyError (one except
+    clause catches them all)."""
+    from omnikin.errors import MissingDependencyError
+    from omnikin.interop.mcap_log import McapUnavailableError
+    from omnikin.physics.model import PhysicsUnavailableError
+    from omnikin.planning.solver import PlanningUnavailableError
+    from omnikin.study.cluster import ClusterUnavailableError
+    from omnikin.web.app import WebUnavailableError
+
+    for cls in (McapUnavailableError, PhysicsUnavailableError, PlanningUnavailableError,
+                ClusterUnavailableError, WebUnavailableError):
+        assert issubclass(cls, MissingDependencyError), cls
+    others = [f"{p.relative_to(SRC)}: {line}" for p in SRC.rglob("*.py")
+              for line in p.read_text(encoding="utf-8").splitlines()
+              if line.startswith("class ") and "UnavailableError(" in line
+              and "MissingDependencyError" not in line]
+    assert not others

@@ -15,12 +15,13 @@ the same arithmetic.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from .._checks import flag, number
-from ..errors import SimulationError
+from ..errors import OmnikinWarning, SimulationError
 from ..geometry import wrap_angle
 from .controller import ControlOutput, ControlStep, KernelLaw
 
@@ -67,6 +68,7 @@ class _Law:
         step ``dt`` contracts (:meth:`spectral_radius` < 1)."""
         rho = self.spectral_radius(dt)
         if rho < 1.0:
+            self._warn_alternating(dt)
             return
         m = self.discrete_loop(dt)
         rule = ("lambda*dt must be < 2" if m.shape == (1, 1) else
@@ -78,6 +80,25 @@ class _Law:
         raise SimulationError(
             f"the discrete closed loop of {type(self).__name__} with dt = {dt:g} s diverges "
             f"(spectral radius {rho:.4g} >= 1; {rule}): reduce the gains or dt")
+
+    def _warn_alternating(self, dt: float) -> None:
+        """Warn when the sampled loop converges but flips the error's sign every step (an
+        eigenvalue of the per-axis loop below 0: λ·dt > 1, or k_p·dt > 1 for P-I)."""
+        m = self.discrete_loop(dt)
+        if not np.any(np.real(np.linalg.eigvals(m)) < 0.0):
+            return
+        name = "lambda" if isinstance(self, ExponentialController) else "kp"
+        gain = (1.0 - float(m[0, 0])) / dt
+        if m.shape == (1, 1):
+            what = (f"{name}*dt = {gain * dt:.4g} > 1: the sampled error changes sign every step "
+                    f"(e[k+1] = (1 - {name}*dt)*e[k] = {1 - gain * dt:.4g}*e[k]) instead of "
+                    f"decaying like exp(-{name}*t); {name} [1/s] is the rate at which the error "
+                    f"decays, so with dt = {dt:g} s choose {name} <= 1/dt = {1 / dt:.4g} 1/s")
+        else:
+            what = (f"with dt = {dt:g} s the sampled error changes sign every step (the loop "
+                    f"[[1 - kp*dt, -ki*dt], [dt, 1]] has a negative eigenvalue; kp*dt = "
+                    f"{gain * dt:.4g}); kp [1/s] is the error's decay rate: keep kp*dt <= 1")
+        warnings.warn(f"{type(self).__name__}: {what}", OmnikinWarning, stacklevel=4)
 
     # ------------------------------------------------------------------ the array layer
 

@@ -1,6 +1,6 @@
 """Adapters to and from the conventions of the tools omnikin users come from.
 
-Wheel order, sign and units are where omni/mecanum software goes wrong (see ``CONVENTIONS.md``).
+Wheel order, sign and units are where omni/mecanum software goes wrong (see ``docs/conventions.md``).
 omnikin's own convention is the paper's: world pose (x, y, θ) and world-frame rates (ẋ, ẏ, θ̇),
 body twist (v_x, v_y, ω), REP-103 axes (x forward, y left, counter-clockwise positive), wheel
 speeds u as wheel *spin* in rad/s, positive along the wheel's drive direction α_i, wheels in the

@@ -46,7 +46,8 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from .._checks import number as _number
-from ..errors import OmnikinError, OmnikinWarning, SimulationError, install_hint
+from ..errors import (MissingDependencyError, OmnikinError, OmnikinWarning, SimulationError,
+                      install_hint)
 from ..kinematics.robot import Robot
 from ..kinematics.wheel import Wheel
 
@@ -86,7 +87,7 @@ CHASSIS_THICKNESS = 0.05
 RESOLVED_PITCH_FRACTION = 0.3
 
 
-class PhysicsUnavailableError(OmnikinError, ImportError):
+class PhysicsUnavailableError(MissingDependencyError):
     """MuJoCo is not installed (``pip install "omnikin[physics]"``)."""
 
 

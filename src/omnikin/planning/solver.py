@@ -22,7 +22,7 @@ import logging
 
 import numpy as np
 
-from ..errors import OmnikinError, SimulationError
+from ..errors import MissingDependencyError, OmnikinError, SimulationError
 
 __all__ = ["path_twists", "solve_parametrization", "conservative_speed_bound", "speed_bound",
            "time_grid_of", "default_grid", "check_grid_points", "INSTALL_HINT",
@@ -31,7 +31,7 @@ __all__ = ["path_twists", "solve_parametrization", "conservative_speed_bound", "
 INSTALL_HINT = 'time-optimal trajectories need toppra: pip install "omnikin[planning]"'
 
 
-class PlanningUnavailableError(OmnikinError, ImportError):
+class PlanningUnavailableError(MissingDependencyError):
     """toppra is not installed (``pip install "omnikin[planning]"``)."""
 _END_REFINEMENT = 5      # halvings of the first and last grid interval
 _SUBSAMPLES = 8          # samples inside each grid interval for the conservative speed bound

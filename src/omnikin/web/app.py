@@ -28,7 +28,7 @@ from importlib import resources
 from pathlib import Path
 
 from ..data import example_path
-from ..errors import ConfigError, OmnikinError
+from ..errors import ConfigError, MissingDependencyError, OmnikinError
 from . import api
 
 __all__ = ["create_app", "WebUnavailableError", "require_web_stack", "DEFAULT_EXAMPLES"]
@@ -42,7 +42,7 @@ DEFAULT_EXAMPLES = example_path("robots")
 DRAIN_LIMIT = 64 * 1024 * 1024
 
 
-class WebUnavailableError(OmnikinError, ImportError):
+class WebUnavailableError(MissingDependencyError):
     """The web stack (Starlette, uvicorn) is not installed (``pip install "omnikin[web]"``)."""
 
 
