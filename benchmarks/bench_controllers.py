@@ -34,7 +34,7 @@ RESULTS = ROOT / "benchmarks" / "results"
 def fig11_at_200():
     sc = replace(load_scenario(ROOT / "examples/scenarios/fig11_four_mecanum_eight_model.yaml"),
                  wheel_speed_limit=200.0, wheel_acceleration_limit=3000.0)
-    return compare(sc, ["model", "decoupled", "mpc"])
+    return compare(sc, ["exponential", "decoupled", "mpc"])
 
 
 def mpc_timing(table=None) -> dict:
@@ -52,9 +52,9 @@ def other_sweeps() -> dict:
     for stem, limits in OTHER_SWEEPS.items():
         for accel in (3000.0, 20000.0):
             sw = limit_sweep(ROOT / "examples" / "scenarios" / f"{stem}.yaml", speed_limits=limits,
-                             acceleration_limit=accel, controllers=("model", "decoupled"))
+                             acceleration_limit=accel, controllers=("exponential", "decoupled"))
             ratios = [d["rms_position_error"] / m["rms_position_error"]
-                      for m, d in zip(sw["rows"]["model"], sw["rows"]["decoupled"])]
+                      for m, d in zip(sw["rows"]["exponential"], sw["rows"]["decoupled"])]
             out[f"{stem}@{accel:g}"] = {**sw, "ratios": ratios}
             print(f"  {stem} at {accel:g} rad/s², limits {limits[0]}–{limits[-1]} rad/s: "
                   f"decoupled/model RMS position worst {max(ratios):.2f}, mean "
@@ -84,7 +84,7 @@ def draw_figures(folder: Path, fig11, sweep) -> None:
     sc = load_scenario(ROOT / "examples/scenarios/fig08_four_mecanum_static_model.yaml")
     sc = replace(sc, wheel_speed_limit=lim.wheel_speed_limit,
                  wheel_acceleration_limit=lim.wheel_acceleration_limit(sc.robot))
-    fig = plot_comparison(compare(sc, ["model", "pi", "decoupled", "mpc"]))
+    fig = plot_comparison(compare(sc, ["exponential", "pi", "decoupled", "mpc"]))
     fig.savefig(folder / "real-robot-fig08.png", dpi=70)
     plt.close(fig)
     print(f"wrote the figures into {folder}")
@@ -101,16 +101,16 @@ def main() -> None:
     m = timing["mpc"]
     print(f"MPC horizon 20, Fig.11 at 200 rad/s: step p50 {m['step_time_median'] * 1e3:.3f} ms, "
           f"p99 {m['step_time_p99'] * 1e3:.3f} ms, flagged {m['flagged_steps']} of 1200")
-    for c in ("model", "decoupled", "mpc"):
+    for c in ("exponential", "decoupled", "mpc"):
         r = timing[c]
         print(f"  {c:<10} rms pos {r['rms_position_error']:.4f} m  (ratio to model "
-              f"{r['rms_position_error'] / timing['model']['rms_position_error']:.3f}); "
+              f"{r['rms_position_error'] / timing['exponential']['rms_position_error']:.3f}); "
               f"rms heading {r['rms_heading_error']:.3f} rad; limit active "
               f"{r['limit_active_time']:.2f} s")
     sweep = limit_sweep(speed_limits=(150, 250, 350) if args.quick else DEFAULT_SWEEP)
     numbers = {"sweep": sweep}
     ratios = [d["rms_position_error"] / m["rms_position_error"]
-              for m, d in zip(sweep["rows"]["model"], sweep["rows"]["decoupled"])]
+              for m, d in zip(sweep["rows"]["exponential"], sweep["rows"]["decoupled"])]
     print(f"Fig. 11 sweep: decoupled/model RMS position worst {max(ratios):.2f}, mean "
           f"{sum(ratios) / len(ratios):.2f}")
     if not args.quick:

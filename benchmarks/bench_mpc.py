@@ -230,13 +230,13 @@ def main() -> None:
         print("\nsweep (3000 rad/s²): RMS position error after 2 s [m]; MPC flags 1; "
               "MPC iterations p99")
         head = "".join(f"{n[:16]:>18}" for n in sweep)
-        print(f"{'limit':>6} {'model':>8} {'decoupled':>10}{head}")
+        print(f"{'limit':>6} {'exponential':>11} {'decoupled':>10}{head}")
         for i, lim in enumerate(SWEEP):
             rows = official["rows"]
             cells = "".join(f"{sweep[n][i]['rms_position_error']:>8.4f} "
                             f"{sweep[n][i]['flags']['1']:>3} {sweep[n][i]['iterations_p99']:>5.0f}"
                             for n in sweep)
-            print(f"{lim:>6.0f} {rows['model'][i]['rms_position_error']:>8.4f} "
+            print(f"{lim:>6.0f} {rows['exponential'][i]['rms_position_error']:>11.4f} "
                   f"{rows['decoupled'][i]['rms_position_error']:>10.4f}{cells}")
     if args.real:
         numbers["real"] = real_robot(configs)

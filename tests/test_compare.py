@@ -34,8 +34,8 @@ def _short(tmp_path, **extra) -> Path:
 
 def test_library_table_measures_each_run(tmp_path):
     sc = load_scenario(_short(tmp_path))
-    table = compare(sc, ["model", "pi", "decoupled", "mpc"], transient=0.2)
-    assert table.names == ("model", "pi", "decoupled", "mpc")
+    table = compare(sc, ["exponential", "pi", "decoupled", "mpc"], transient=0.2)
+    assert table.names == ("exponential", "pi", "decoupled", "mpc")
     for name in table.names:
         row, res = table.row(name), table.results[name]
         m = res.t >= 0.2
@@ -45,7 +45,7 @@ def test_library_table_measures_each_run(tmp_path):
         assert row.speed_limit_excess <= 1e-9 and row.acceleration_limit_excess <= 1e-6
         assert 0.0 <= row.limit_active_time <= 0.6 + 1e-9
         assert row.step_time_median > 0.0
-    assert table.row("model").flagged_steps == 0
+    assert table.row("exponential").flagged_steps == 0
     assert table.to_csv_text().splitlines()[0].startswith("controller,settling_time,")
     assert json.loads(json.dumps(omnikin.files.json_safe(table.to_dict())))["rows"][3][
         "controller"] == "mpc"
@@ -54,17 +54,17 @@ def test_library_table_measures_each_run(tmp_path):
 def test_model_and_pi_keep_the_scenario_gains(tmp_path):
     sc = load_scenario(_short(tmp_path, controller={"type": "pi", "kp": 1.2, "ki": 0.3}))
     assert controller_for("pi", sc) == omnikin.PIController(1.2, 0.3)
-    assert controller_for("model", sc) == omnikin.ExponentialController(0.8)
-    with pytest.raises(SimulationError, match="controller name 'lqr': expected one of model, pi"):
+    assert controller_for("exponential", sc) == omnikin.ExponentialController(0.8)
+    with pytest.raises(SimulationError, match="controller name .lqr.: expected one of exponential, pi"):
         controller_for("lqr", sc)
 
 
 def test_bad_transient_and_duplicates(tmp_path):
     sc = load_scenario(_short(tmp_path))
     with pytest.raises(SimulationError, match=r"transient = 5\.0: must be >= 0 s and shorter"):
-        compare(sc, ["model"], transient=5.0)
+        compare(sc, ["exponential"], transient=5.0)
     with pytest.raises(SimulationError, match="each controller may appear only once"):
-        compare(sc, ["model", "model"])
+        compare(sc, ["exponential", "exponential"])
     with pytest.raises(SimulationError, match=r"controllers = \[\]"):
         compare(sc, [])
 
@@ -80,7 +80,7 @@ def test_cli_writes_table_json_and_figure(tmp_path, capsys):
     assert sorted(os.listdir(out)) == ["short.compare.csv", "short.compare.json",
                                        "short.compare.png"]
     data = json.loads((out / "short.compare.json").read_text())
-    assert [r["controller"] for r in data["rows"]] == ["model", "decoupled", "mpc"]
+    assert [r["controller"] for r in data["rows"]] == ["exponential", "decoupled", "mpc"]
     assert (out / "short.compare.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -112,10 +112,10 @@ def test_real_robot_limits_and_report_section(tmp_path):
     assert lim.wheel_acceleration_limit(omnikin.presets.four_mecanum()) == pytest.approx(
         0.6 * 9.81 / 0.05, rel=1e-15)
     sweep = limit_sweep(_short(tmp_path), speed_limits=(40.0, 80.0), acceleration_limit=1500.0,
-                        controllers=("model", "decoupled"), transient=0.2)
+                        controllers=("exponential", "decoupled"), transient=0.2)
     assert sweep["speed_limits"] == [40.0, 80.0]
     assert all(r["peak_wheel_speed"] <= 40.0 for r in
-               (sweep["rows"]["model"][0], sweep["rows"]["decoupled"][0]))
+               (sweep["rows"]["exponential"][0], sweep["rows"]["decoupled"][0]))
     text = real_robot_section({"sweep": sweep})
     assert text.startswith("## The paper on a real robot")
     assert "| 40 | " in text and "| 80 | " in text
@@ -125,9 +125,9 @@ def test_time_optimal_lap_stays_within_the_limits():
     pytest.importorskip("toppra")
     from omnikin.paper.real_robot import real_robot_section, time_optimal_lap
 
-    lap = time_optimal_lap(speed_limits=(250.0,), controllers=("model",), samples=61)
+    lap = time_optimal_lap(speed_limits=(250.0,), controllers=("exponential",), samples=61)
     assert 1.0 < lap["lap_time"][0] < 2.0              # slower than the paper's 1 s lap
-    row = lap["rows"]["model"][0]
+    row = lap["rows"]["exponential"][0]
     assert row["speed_limit_excess"] <= 1e-9 and row["acceleration_limit_excess"] <= 1e-6
     assert row["rms_position_error"] < 0.2
     assert "| 250 | " in real_robot_section({"time_optimal": lap})
@@ -139,7 +139,7 @@ def test_real_robot_report_says_what_each_moving_target_asks_of_the_wheels():
     limit at their peak; the static targets need nothing and are left out."""
     from omnikin.paper.real_robot import run_real_robot, real_robot_section
 
-    real = run_real_robot(controllers=("model",))
+    real = run_real_robot(controllers=("exponential",))
     d10, d11 = real["fig10_three_omni_circle_model"]["target_demand"], \
         real["fig11_four_mecanum_eight_model"]["target_demand"]
     assert d10["over_speed_fraction"] == 1.0 and d10["peak_acceleration"] < 1e-6

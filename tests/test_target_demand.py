@@ -116,7 +116,7 @@ def test_simulate_and_compare_warn_in_one_line_and_still_run(tmp_path, capsys):
 
 def test_the_comparison_carries_the_demand_only_with_limits(tmp_path):
     sc = load_scenario(_scenario(tmp_path, 30.0))
-    assert compare(sc, ["model"]).demand.peak_speed == pytest.approx(40.0, rel=1e-12)
+    assert compare(sc, ["exponential"]).demand.peak_speed == pytest.approx(40.0, rel=1e-12)
     from dataclasses import replace
 
-    assert compare(replace(sc, wheel_speed_limit=None), ["model"]).demand is None
+    assert compare(replace(sc, wheel_speed_limit=None), ["exponential"]).demand is None

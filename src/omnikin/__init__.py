@@ -39,7 +39,8 @@ _PUBLIC = {
     "ExponentialController": "control", "PIController": "control", "desaturate": "control",
     "DecoupledController": "control.decoupled", "MPCController": "control.mpc",
     "LimitedController": "control.twist_limiter", "TwistLimiter": "control.twist_limiter",
-    "AxisLimits": "control.twist_limiter",
+    "AxisLimits": "control.twist_limiter", "register_controller": "control.registry",
+    "register_estimator": "sensing.estimators",
     # targets and planning
     "Target": "targets", "StaticTarget": "targets", "TrajectoryTarget": "targets",
     "PrintedPaperTarget": "targets", "paper_moving_target": "targets",

@@ -14,8 +14,8 @@ from ._common import check_output_dir, output_path, use_agg_backend, warn_target
 
 @click.command()
 @click.argument("scenario_file", type=click.Path(dir_okay=False))
-@click.option("--controllers", default="model,pi,decoupled,mpc", show_default=True,
-              help="Comma-separated: model, pi, decoupled, mpc (or any scenario controller type).")
+@click.option("--controllers", default="exponential,pi,decoupled,mpc", show_default=True,
+              help="Comma-separated registered laws: exponential, pi, decoupled, mpc, or any law added with omnikin.control.registry.register_controller.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="out",
               show_default=True, help="Folder for <scenario>.compare.{png,csv,json}.")
 @click.option("--transient", type=float, default=None,

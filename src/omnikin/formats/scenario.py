@@ -46,6 +46,7 @@ from .robot_file import load_robot, robot_from_mapping
 from ..control.decoupled import DecoupledController
 from ..control.laws import ExponentialController, PIController
 from ..control.mpc import MPCController
+from ..control.registry import CONTROLLERS as _CONTROLLER_REGISTRY
 from ..errors import ConfigError, ExpressionError, OmnikinError, SimulationError
 from ..targets.expressions import MAX_LITERAL, check_target_between_samples, parse_expression
 from ..files import read_yaml
@@ -112,17 +113,10 @@ class Scenario:
                             wheel_acceleration_limit=self.wheel_acceleration_limit)
 
 
-#: ``controller: {type: NAME, ...}`` in scenario files → the controller class.  A class here is
-#: a frozen dataclass implementing :class:`omnikin.control.Controller`; its fields are the keys
-#: a scenario may give (those without a default are required), read by their annotated type
-#: (``float``, ``int``, ``bool``) and validated by the class itself.  Adding a law to scenario
-#: files is one line here.
-CONTROLLERS = {
-    "exponential": ExponentialController,
-    "pi": PIController,
-    "decoupled": DecoupledController,
-    "mpc": MPCController,
-}
+#: ``controller: {type: NAME, ...}`` in scenario files → the controller class: the one registry
+#: of laws, :data:`omnikin.control.registry.CONTROLLERS` (add a law with
+#: :func:`omnikin.control.registry.register_controller`).
+CONTROLLERS = _CONTROLLER_REGISTRY
 
 
 def controller_from_mapping(data, f: Field):

@@ -28,8 +28,8 @@ Examples
 ...               omnikin.StaticTarget((1.0, 0.0, 0.0)), (0.0, 0.0, 0.0), 3.0, 0.01,
 ...               wheel_speed_limit=20.0, wheel_acceleration_limit=400.0)
 >>> table = compare(sc, ["model", "decoupled"], transient=1.0)
->>> [row.controller for row in table.rows]
-['model', 'decoupled']
+>>> [row.controller for row in table.rows]       # 'model' is the old name of 'exponential'
+['exponential', 'decoupled']
 >>> all(row.peak_wheel_speed <= 20.0 for row in table.rows)
 True
 """
@@ -53,24 +53,20 @@ __all__ = ["ComparisonRow", "Comparison", "compare", "controller_for", "CONTROLL
 #: The default transient excluded from the RMS errors [s] (capped at half the run).
 DEFAULT_TRANSIENT = 2.0
 #: The short names ``omnikin compare`` knows besides the scenario controller types.
-CONTROLLER_NAMES = ("model", "pi", "decoupled", "mpc")
+CONTROLLER_NAMES = ("exponential", "pi", "decoupled", "mpc")
 
 
 def controller_for(name: str, scenario):
-    """The controller called ``name`` (module documentation) for ``scenario``."""
-    from ..formats.scenario import CONTROLLERS
+    """The controller called ``name`` for ``scenario``: the scenario's own law when it is of
+    that type (its gains kept), else the registered law with its defaults
+    (:mod:`omnikin.control.registry`; ``model`` is an alias of ``exponential``)."""
+    from ..control.registry import CONTROLLERS, canonical_name, default_controller
 
-    if not isinstance(name, str):
-        raise SimulationError(f"controller name {name!r}: must be text")
+    name = canonical_name(name)
     own = scenario.controller
-    if name == "model":
-        return own if isinstance(own, ExponentialController) else ExponentialController(0.8)
-    if name == "pi":
-        return own if isinstance(own, PIController) else PIController(0.8, 0.4)
-    if name in CONTROLLERS:
-        return CONTROLLERS[name]()
-    choices = ", ".join(dict.fromkeys(CONTROLLER_NAMES + tuple(CONTROLLERS)))
-    raise SimulationError(f"controller name {name!r}: expected one of {choices}")
+    if type(own) is CONTROLLERS[name]:
+        return own
+    return default_controller(name)
 
 
 class _Timed:
@@ -209,7 +205,9 @@ def compare(scenario, controllers, *, transient: float | None = None,
               and 0.0 <= transient < scenario.duration):
         raise SimulationError(f"transient = {transient!r}: must be >= 0 s and shorter than the "
                               f"run ({scenario.duration:g} s)")
-    built = [(c, controller_for(c, scenario)) if isinstance(c, str) else
+    from ..control.registry import canonical_name
+
+    built = [(canonical_name(c), controller_for(c, scenario)) if isinstance(c, str) else
              (getattr(c, "name", type(c).__name__), c) for c in items]
     names = [n for n, _ in built]
     if len(set(names)) != len(names):

@@ -62,7 +62,7 @@ def _scenario_dir() -> Path:
     return example_path("scenarios")
 
 
-def run_real_robot(scenario_dir=None, controllers=("model", "pi", "decoupled", "mpc"),
+def run_real_robot(scenario_dir=None, controllers=("exponential", "pi", "decoupled", "mpc"),
                    limits: RealLimits = RealLimits(), transient: float = 2.0) -> dict:
     """The six Sec V scenarios with ``limits``: ``{stem: Comparison.to_dict()}`` plus
     ``"limits"``.  ``scenario_dir`` defaults to the repository's examples/scenarios."""
@@ -81,7 +81,7 @@ def run_real_robot(scenario_dir=None, controllers=("model", "pi", "decoupled", "
 
 
 def limit_sweep(scenario_path=None, speed_limits=DEFAULT_SWEEP, acceleration_limit=3000.0,
-                controllers=("model", "decoupled", "mpc"), transient: float = 2.0) -> dict:
+                controllers=("exponential", "decoupled", "mpc"), transient: float = 2.0) -> dict:
     """The Fig. 11 figure-8 (or ``scenario_path``) for each wheel-speed limit:
     ``{"limits": [...], "rows": {controller: [ComparisonRow dict per limit]}}``."""
     from .comparison import compare
@@ -190,7 +190,7 @@ def plot_sweep(sweep: dict, ax=None):
 
 
 def time_optimal_lap(speed_limits=(150, 200, 250, 300, 350), acceleration_limit=3000.0,
-                     controllers=("model", "decoupled", "mpc"), scenario_path=None,
+                     controllers=("exponential", "decoupled", "mpc"), scenario_path=None,
                      samples: int = 201) -> dict:
     """The other way to meet the limits: re-time one lap of the Fig. 11 figure-8 (the target's
     poses over its 1 s period, tangent heading) with :func:`omnikin.time_optimal_trajectory`

@@ -60,7 +60,8 @@ from ..geometry import integrate_body_twist, wrap_scalar
 from ..kinematics.odometry import Odometry
 from .sensors import Sensors
 
-__all__ = ["WheelOdometry", "GyroOdometry", "KalmanFilter", "ESTIMATORS", "check_estimator",
+__all__ = ["WheelOdometry", "GyroOdometry", "KalmanFilter", "ESTIMATORS", "register_estimator",
+           "check_estimator",
            "OdometryEstimator", "KalmanEstimator"]
 
 
@@ -153,6 +154,46 @@ class KalmanFilter:
 #: ``estimator: {type: NAME, ...}`` in scenario files → the estimator class (fields read by their
 #: annotated type, as for controllers).
 ESTIMATORS = {"odometry": WheelOdometry, "gyro_odometry": GyroOdometry, "ekf": KalmanFilter}
+
+
+def register_estimator(name: str, cls: type, *, replace: bool = False) -> None:
+    """Make an estimator known to scenario files as ``estimator: {type: name, ...}``.
+
+    Parameters
+    ----------
+    name : str
+        Lower-case identifier (``[a-z][a-z0-9_]*``).
+    cls : type
+        A dataclass with ``start(robot, dt, initial_pose, sensors)``; its float fields are the keys
+        a scenario may give.
+    replace : bool
+        Allow replacing a registered estimator of the same name.
+
+    Raises
+    ------
+    SimulationError
+        A bad name, a class without ``start``, or a name already taken.
+
+    Examples
+    --------
+    >>> register_estimator("ekf", KalmanFilter)
+    Traceback (most recent call last):
+    ...
+    omnikin.errors.SimulationError: estimator name 'ekf' is already registered (pass replace=True to replace it)
+    """
+    import dataclasses
+    import re
+
+    if not isinstance(name, str) or not re.fullmatch(r"[a-z][a-z0-9_]{0,39}", name):
+        raise SimulationError(f"estimator name {name!r}: must be a lower-case identifier")
+    if not (isinstance(cls, type) and dataclasses.is_dataclass(cls)
+            and callable(getattr(cls, "start", None))):
+        raise SimulationError(f"estimator {name!r}: must be a dataclass with "
+                              f"start(robot, dt, initial_pose, sensors)")
+    if name in ESTIMATORS and not replace:
+        raise SimulationError(f"estimator name {name!r} is already registered "
+                              f"(pass replace=True to replace it)")
+    ESTIMATORS[name] = cls
 
 
 def check_estimator(estimator) -> None:

@@ -1,0 +1,172 @@
+"""One registry of control laws, one name per law.
+
+A law registered here works everywhere a law is named: scenario files (``controller: {type:
+NAME, ...}``), ``omnikin compare --controllers NAME,...``, studies (their scenario's
+controller) and the designer page.  The built-in names:
+
+=============  ===========================================  ==========================
+name           class                                        defaults (``compare``)
+=============  ===========================================  ==========================
+exponential    :class:`~omnikin.ExponentialController`      λ = 0.8 (the paper's)
+pi             :class:`~omnikin.PIController`               k_p = 0.8, k_i = 0.4
+decoupled      :class:`~omnikin.DecoupledController`        its own
+mpc            :class:`~omnikin.MPCController`              its own (needs OSQP)
+=============  ===========================================  ==========================
+
+``model`` (the name ``compare`` used in 0.1 for the exponential law) is still accepted there and
+means ``exponential``.
+
+Examples
+--------
+>>> import dataclasses, omnikin
+>>> from omnikin.control import ControlOutput
+>>> from omnikin.control.registry import register_controller, default_controller, CONTROLLERS
+>>> @dataclasses.dataclass(frozen=True)
+... class Creep:
+...     speed: float = 0.1
+...     def start(self, robot, dt):
+...         return None
+...     def step(self, s, state):
+...         return ControlOutput(s.robot.wheel_speeds((self.speed, 0.0, 0.0), s.pose[2]), state)
+>>> register_controller("creep", Creep)
+>>> default_controller("creep")
+Creep(speed=0.1)
+>>> default_controller("exponential")
+ExponentialController(gain=0.8, wrap_heading=True)
+>>> del CONTROLLERS["creep"]
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+from collections.abc import Callable
+
+from ..errors import SimulationError
+from .decoupled import DecoupledController
+from .laws import ExponentialController, PIController
+from .mpc import MPCController
+
+__all__ = ["CONTROLLERS", "ALIASES", "register_controller", "default_controller",
+           "controller_names", "canonical_name"]
+
+#: name → controller class (a frozen dataclass with ``start`` and ``step``; its fields are the
+#: keys a scenario file may give, read by their annotated type).
+CONTROLLERS: dict[str, type] = {
+    "exponential": ExponentialController,
+    "pi": PIController,
+    "decoupled": DecoupledController,
+    "mpc": MPCController,
+}
+
+#: names accepted for a registered law (0.1's ``compare`` names).
+ALIASES: dict[str, str] = {"model": "exponential"}
+
+#: name → the default instance for ``compare`` (for classes whose fields all have defaults the
+#: class itself is called).
+_DEFAULTS: dict[str, Callable[[], object]] = {
+    "exponential": lambda: ExponentialController(0.8),
+    "pi": lambda: PIController(0.8, 0.4),
+}
+
+_NAME = re.compile(r"[a-z][a-z0-9_]{0,39}")
+
+
+def register_controller(name: str, cls: type, *, default: Callable[[], object] | None = None,
+                        replace: bool = False) -> None:
+    """Make a control law known by ``name`` to scenario files, ``compare``, studies and the page.
+
+    Parameters
+    ----------
+    name : str
+        Lower-case identifier (``[a-z][a-z0-9_]*``, at most 40 characters).
+    cls : type
+        A dataclass implementing :class:`omnikin.control.Controller` (``start`` and ``step``).
+        Its init fields are the keys ``controller: {type: name, ...}`` may give.
+    default : callable, optional
+        Makes the instance ``compare`` runs; default ``cls()`` (every field needs a default then).
+    replace : bool
+        Allow replacing a registered law of the same name.
+
+    Raises
+    ------
+    SimulationError
+        A bad name, a class that is not a dataclass controller, or a name already taken.
+
+    Examples
+    --------
+    >>> register_controller("Bad Name", ExponentialController)
+    Traceback (most recent call last):
+    ...
+    omnikin.errors.SimulationError: controller name 'Bad Name': must be a lower-case identifier ([a-z][a-z0-9_]*, at most 40 characters)
+    """
+    if not isinstance(name, str) or not _NAME.fullmatch(name):
+        raise SimulationError(f"controller name {name!r}: must be a lower-case identifier "
+                              f"([a-z][a-z0-9_]*, at most 40 characters)")
+    if not (isinstance(cls, type) and dataclasses.is_dataclass(cls)
+            and callable(getattr(cls, "start", None)) and callable(getattr(cls, "step", None))):
+        raise SimulationError(f"controller {name!r}: {getattr(cls, '__name__', type(cls).__name__)}"
+                              f" must be a dataclass with start(robot, dt) and step(s, state)")
+    if (name in CONTROLLERS or name in ALIASES) and not replace:
+        raise SimulationError(f"controller name {name!r} is already registered "
+                              f"(pass replace=True to replace it)")
+    CONTROLLERS[name] = cls
+    if default is not None:
+        _DEFAULTS[name] = default
+    else:
+        _DEFAULTS.pop(name, None)
+
+
+def canonical_name(name: str) -> str:
+    """The registered name for ``name`` (an alias resolved).
+
+    Raises
+    ------
+    SimulationError
+        ``name`` is neither registered nor an alias (the message lists the names).
+
+    Examples
+    --------
+    >>> canonical_name("model")
+    'exponential'
+    """
+    if not isinstance(name, str):
+        raise SimulationError(f"controller name of type {type(name).__name__}: must be text")
+    name = ALIASES.get(name, name)
+    if name not in CONTROLLERS:
+        raise SimulationError(f"controller name {name!r}: expected one of "
+                              f"{', '.join(controller_names())}")
+    return name
+
+
+def controller_names() -> tuple[str, ...]:
+    """The registered names, built-in first.
+
+    Examples
+    --------
+    >>> controller_names()[:4]
+    ('exponential', 'pi', 'decoupled', 'mpc')
+    """
+    return tuple(CONTROLLERS)
+
+
+def default_controller(name: str):
+    """The law called ``name`` with its default parameters.
+
+    Raises
+    ------
+    SimulationError
+        Unknown name, or a registered class that needs parameters and has no ``default``.
+
+    Examples
+    --------
+    >>> default_controller("pi")
+    PIController(kp=0.8, ki=0.4, wrap_heading=True, anti_windup=True)
+    """
+    name = canonical_name(name)
+    make = _DEFAULTS.get(name, CONTROLLERS[name])
+    try:
+        return make()
+    except TypeError as exc:
+        raise SimulationError(f"controller {name!r} needs parameters ({exc}); register it with "
+                              f"default=... to give it defaults") from None
