@@ -34,7 +34,7 @@ COMMANDS = {
     "physics": ("physics", "physics", "Validate the kinematics on a MuJoCo roller-level model."),
     "import-urdf": ("import_urdf", "import_urdf", "Make a robot file from a URDF (or xacro) file."),
     "import-ros2": ("import_ros2", "import_ros2", "Make a robot file from ros2 controller parameters."),
-    "export": ("export", "export", "Export a robot file: ros2 (ros2_control parameters), wpilib."),
+    "export": ("export", "export", "Export a robot file: ros2 (ros2_control parameters), wpilib, c."),
     "compare": ("compare", "compare", "Run one scenario with several controllers; table + figure."),
     "limits": ("limits", "limits", "Top speeds of a robot under a wheel speed limit (exact)."),
     "ik": ("ik", "ik", "Wheel speeds for a velocity or body twist (inverse kinematics)."),

@@ -11,14 +11,15 @@ from ..formats.robot_file import load_robot
 from ..files import atomic_write_text
 from ..interop.ros2 import to_ros2_control
 from ..interop.wpilib import to_wpilib_mecanum
-from ._common import check_output_dir
+from ..errors import ConfigError
+from ._common import check_output_dir, printable
 from .import_urdf import split_list
 
 
 @click.group("export", invoke_without_command=True)
 @click.pass_context
 def export(ctx) -> None:
-    """Export a robot file to the tools of the robot stack (ros2, wpilib)."""
+    """Export a robot file to the tools of the robot stack (ros2, wpilib) or as C code (c)."""
     if ctx.invoked_subcommand is None:      # bare `omnikin export`: the normal help
         click.echo(ctx.get_help())
 
@@ -72,3 +73,32 @@ def wpilib(robot_file, fmt, out) -> None:
     form = to_wpilib_mecanum(load_robot(robot_file))
     text = {"json": form.to_json, "java": form.to_java, "python": form.to_python}[fmt]()
     _emit(text, out)
+
+
+@export.command("c")
+@click.argument("robot_file", type=click.Path())
+@click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False),
+              help="New (or empty) folder for P.h, P.c, main.c and arduino/P_drive/.")
+@click.option("--double/--float", "double", default=True, show_default=True,
+              help="The float type of the generated code.")
+@click.option("--prefix", default="omnikin", show_default=True,
+              help="Prefix of every generated name (a C identifier).")
+def c_code(robot_file, out_dir, double, prefix) -> None:
+    """Write C99 code of ROBOT_FILE for a microcontroller: kinematics (G_b's entries as
+    literals), least-squares forward kinematics, the slip residual, desaturation, an exact
+    odometry step and the paper's two laws; no heap, only <math.h>."""
+    from ..interop.c_export import check_prefix, to_c, write_c
+
+    check_prefix(prefix)
+    out = Path(out_dir)
+    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+        raise ConfigError(f"--out {printable(out)}: exists and is not an empty folder (the C "
+                          f"files are written into a new or empty folder only)")
+    check_output_dir(out)
+    robot = load_robot(robot_file)
+    code = to_c(robot, c_type="double" if double else "float", prefix=prefix,
+                source_name=Path(robot_file).name)
+    written = write_c(code, out)
+    click.echo(f"wrote {len(written)} files to {printable(out)}: {prefix}.h, {prefix}.c, main.c, "
+               f"arduino/{prefix}_drive/ ({robot.n_wheels} wheels, "
+               f"{'double' if double else 'float'})")
