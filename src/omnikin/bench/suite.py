@@ -37,7 +37,9 @@ __all__ = ["run_benchmarks", "format_table", "paper_literal_run"]
 
 #: The batch benchmark of the issue: robots × steps, dt [s], gain λ [1/s].
 BATCH_ROBOTS, BATCH_STEPS, BATCH_DT, BATCH_GAIN = 10_000, 1200, 0.01, 0.8
-TARGETS = {"ik": (1.0, 0.6), "fk": (1.0, None), "batch": 1e8, "import_ms": 150.0}
+TARGETS = {"ik": (1.0, 0.6), "fk": (1.0, None), "batch": 1e8, "import_ms": 150.0,
+           # the control-loop entry points (issue 26): IK <= 0.5x, FK <= 0.7x wpimath
+           "ik_tuple": 0.5, "fk_tuple": 0.7}
 
 
 # ---------------------------------------------------------------------------------- timing
@@ -106,10 +108,13 @@ def bench_single(quick: bool = False) -> dict:
     vel = [vx, vy, w]
     u = robot.wheel_speeds(vel, th)
     ik = {"omnikin Robot.wheel_speeds": lambda: robot.wheel_speeds(vel, th),
+          "omnikin Robot.wheel_speeds_tuple": lambda: robot.wheel_speeds_tuple(vx, vy, w, th),
           "omnikin general numpy path": lambda: world_to_body(vel, th) @ gb.T,
           "paper-literal G(θ) from Eq.25 + numpy": lambda: np.array(
               [_eq25_row(wh, th) for wh in robot.wheels]) @ np.array(vel)}
+    ut = tuple(u.tolist())
     fk = {"omnikin Robot.world_velocity": lambda: robot.world_velocity(u, th),
+          "omnikin Robot.world_velocity_tuple": lambda: robot.world_velocity_tuple(ut, th),
           "omnikin general numpy path": lambda: body_to_world(u @ gp.T, th),
           "paper-literal pinv(G(θ)) @ u": lambda: np.linalg.pinv(np.array(
               [_eq25_row(wh, th) for wh in robot.wheels])) @ u}
@@ -265,6 +270,8 @@ def run_benchmarks(quick: bool = False) -> dict:
                 continue
             ratio = None if ref is None else s["best"] / ref["best"]
             goal = target if name.startswith("omnikin Robot.") else None
+            if name.endswith("_tuple"):
+                goal = TARGETS[f"{group}_tuple"]
             rows.append({"benchmark": f"{label}: {name}", "value": s["best"] * 1e9,
                          "median": s["median"] * 1e9, "unit": "ns/call",
                          "reference": "wpimath", "reference_value": None if ref is None

@@ -31,7 +31,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-__all__ = ["SCALAR_TYPES", "ENTRY_TYPES", "single_wheel_speeds", "single_world_velocity", "FastKinematics"]
+__all__ = ["SCALAR_TYPES", "ENTRY_TYPES", "single_wheel_speeds", "single_world_velocity",
+           "tuple_wheel_speeds", "tuple_world_velocity", "FastKinematics"]
 
 #: Types of ``theta`` the fast path accepts (anything else takes the general path).
 SCALAR_TYPES = frozenset({float, int, np.float64, np.float32, np.int64, np.int32})
@@ -128,6 +129,55 @@ def single_world_velocity(body_pseudo_inverse) -> Callable:
               + "        s = _sin(theta)\n"
               + "        return _array([c * t0 - s * t1, s * t0 + c * t1, t2])\n" + _EPILOGUE)
     return _build("world_velocity", source)
+
+
+def tuple_wheel_speeds(body_jacobian) -> Callable:
+    """``f(vx, vy, omega, theta)``: the wheel speeds u = G(θ)·(ẋ, ẏ, θ̇) [rad/s] as a tuple of
+    floats, for one command given as four real numbers — the control-loop entry point
+    (:meth:`omnikin.Robot.wheel_speeds_tuple`).  No array is made; the checks (real, finite) are
+    the arithmetic's own: anything else returns ``None``.
+    """
+    gb = np.asarray(body_jacobian, dtype=float)
+    rows = ",\n            ".join(
+        f"{_literal(a)} * bx + {_literal(b)} * by + {_literal(m)} * w" for a, b, m in gb)
+    source = ("def wheel_speeds_tuple(vx, vy, w, theta):\n"
+              "    if not (vx.__class__ in _ENTRIES and vy.__class__ in _ENTRIES\n"
+              "            and w.__class__ in _ENTRIES and theta.__class__ in _SCALARS\n"
+              "            and vx - vx == 0.0 and vy - vy == 0.0 and w - w == 0.0\n"
+              "            and theta - theta == 0.0):\n"
+              "        return None\n"
+              "    c = _cos(theta)\n"
+              "    s = _sin(theta)\n"
+              "    bx = c * vx + s * vy\n"
+              "    by = c * vy - s * vx\n"
+              f"    return (\n            {rows},)\n")
+    return _build("wheel_speeds_tuple", source)
+
+
+def tuple_world_velocity(body_pseudo_inverse) -> Callable:
+    """``f(wheel_speeds, theta)``: (ẋ, ẏ, θ̇) = R(θ)·G_b†·u as a tuple of three floats, for n
+    real wheel speeds (any sequence) and a real θ; anything else returns ``None``
+    (:meth:`omnikin.Robot.world_velocity_tuple`)."""
+    gp = np.asarray(body_pseudo_inverse, dtype=float)
+    n = gp.shape[1]
+    names = ", ".join(f"u{i}" for i in range(n))
+    twist = "".join(
+        f"    t{r} = " + " + ".join(f"{_literal(gp[r, i])} * u{i}" for i in range(n)) + "\n"
+        for r in range(3))
+    source = ("def world_velocity_tuple(wheel_speeds, theta):\n"
+              "    try:\n"
+              f"        {names}, = wheel_speeds\n"
+              "    except (TypeError, ValueError):\n"
+              "        return None\n"
+              "    if not (" + " and ".join(f"u{i}.__class__ in _ENTRIES" for i in range(n))
+              + " and theta.__class__ in _SCALARS and "
+              + " and ".join(f"u{i} - u{i} == 0.0" for i in range(n))
+              + " and theta - theta == 0.0):\n"
+              "        return None\n" + twist
+              + "    c = _cos(theta)\n"
+              "    s = _sin(theta)\n"
+              "    return (c * t0 - s * t1, s * t0 + c * t1, t2)\n")
+    return _build("world_velocity_tuple", source)
 
 
 class FastKinematics:

@@ -106,6 +106,10 @@ def describe_lost_motion(twist: np.ndarray) -> str:
             f"(body twist (v_x, v_y, ω) ∝ ({vx:.4g}, {vy:.4g}, {w:.4g}))")
 
 
+#: Robot slots that hold generated single-command code (rebuilt after unpickling).
+_KERNELS = frozenset({"_ik1", "_fk1", "_ikt", "_fkt"})
+
+
 class Robot:
     """An omnidirectional robot: any number n ≥ 3 of omni and mecanum wheels in any layout.
 
@@ -131,7 +135,8 @@ class Robot:
     array([10., 10., 10.])
     """
 
-    __slots__ = ("_wheels", "_name", "_gb", "_gb_pinv", "_sv", "_ik1", "_fk1", "__weakref__")
+    __slots__ = ("_wheels", "_name", "_gb", "_gb_pinv", "_sv", "_ik1", "_fk1", "_ikt", "_fkt",
+                 "__weakref__")
 
     def __init__(self, wheels: Iterable[Wheel], *, name: str | None = None) -> None:
         wheels = tuple(wheels)
@@ -189,6 +194,7 @@ class Robot:
         self._gb_pinv = readonly(pinv)
         self._sv = readonly(sv)
         self._ik1 = self._fk1 = None   # single-command kernels, built on first use (fast.py)
+        self._ikt = self._fkt = None   # their tuple forms (wheel_speeds_tuple, world_velocity_tuple)
         if self.condition_number > CONDITION_WARNING_THRESHOLD:
             warnings.warn(
                 f"robot{'' if name is None else ' ' + repr(name)} is nearly singular: condition "
@@ -300,6 +306,99 @@ class Robot:
         if u is None:           # not one real command: the general path (which refuses complex)
             u = world_to_body(_finite_array("velocity", velocity, 3, "world rate (ẋ, ẏ, θ̇)"), _headings(theta)) @ self._gb.T
         return u
+
+    def __getstate__(self):
+        # the single-command kernels are generated code (not picklable): rebuilt on first use
+        return (None, {name: (None if name in _KERNELS else getattr(self, name))
+                       for name in self.__slots__ if name != "__weakref__"})
+
+    def __setstate__(self, state):
+        for name, value in state[1].items():
+            object.__setattr__(self, name, value)
+
+    def wheel_speeds_tuple(self, vx: float, vy: float, omega: float,
+                           theta: float) -> tuple[float, ...]:
+        """The control-loop form of :meth:`wheel_speeds`: one world-frame command as four numbers
+        in, the n wheel speeds [rad/s] as a tuple of floats out, with no array made.
+
+        Meant for a loop that runs 50–250 times a second (robotpy's ``robotPeriodic``, a ROS 2
+        timer): about half the time of robotpy-wpimath's ``fromFieldRelativeSpeeds`` +
+        ``toWheelSpeeds`` (``python benchmarks/run.py``).  The inputs are checked (real and
+        finite; else the :meth:`wheel_speeds` error); the arithmetic is :meth:`wheel_speeds`'s.
+
+        Parameters
+        ----------
+        vx, vy : float
+            World-frame velocity (ẋ, ẏ) [m/s].
+        omega : float
+            Rotation rate θ̇ [rad/s].
+        theta : float
+            Heading θ [rad].
+
+        Returns
+        -------
+        tuple of float
+            u_1 … u_n [rad/s] in the robot's wheel order.
+
+        Raises
+        ------
+        GeometryError
+            An input that is not a finite real number.
+
+        Examples
+        --------
+        >>> from omnikin import presets
+        >>> robot = presets.four_mecanum(l1=0.25, l2=0.1, radius=0.05)
+        >>> [round(u, 9) for u in robot.wheel_speeds_tuple(0.5, 0.0, 0.0, 0.0)]
+        [10.0, 10.0, 10.0, 10.0]
+        """
+        f = self._ikt
+        if f is None:
+            from .fast import tuple_wheel_speeds
+
+            f = self._ikt = tuple_wheel_speeds(self._gb)
+        u = f(vx, vy, omega, theta)
+        if u is None:
+            return tuple(self.wheel_speeds([vx, vy, omega], theta).tolist())  # raises the error
+        return u
+
+    def world_velocity_tuple(self, wheel_speeds, theta: float) -> tuple[float, float, float]:
+        """The control-loop form of :meth:`world_velocity`: n wheel speeds [rad/s] (any
+        sequence) and the heading θ [rad] in, (ẋ, ẏ, θ̇) as a tuple of floats out.
+
+        Parameters
+        ----------
+        wheel_speeds : sequence of float
+            u_1 … u_n [rad/s] in the robot's wheel order.
+        theta : float
+            Heading θ [rad].
+
+        Returns
+        -------
+        tuple of float
+            (ẋ, ẏ, θ̇) [m/s, m/s, rad/s], the least-squares solution (Eq.28).
+
+        Raises
+        ------
+        GeometryError
+            Wrong count, or a value that is not a finite real number.
+
+        Examples
+        --------
+        >>> from omnikin import presets
+        >>> robot = presets.four_mecanum(l1=0.25, l2=0.1, radius=0.05)
+        >>> [round(v, 9) + 0.0 for v in robot.world_velocity_tuple([10.0] * 4, 0.0)]
+        [0.5, 0.0, 0.0]
+        """
+        f = self._fkt
+        if f is None:
+            from .fast import tuple_world_velocity
+
+            f = self._fkt = tuple_world_velocity(self._gb_pinv)
+        v = f(wheel_speeds, theta)
+        if v is None:
+            return tuple(self.world_velocity(wheel_speeds, theta).tolist())   # raises the error
+        return v
 
     def body_wheel_speeds(self, twist) -> np.ndarray:
         """u = G_b·(v_x, v_y, ω): wheel spin [rad/s] for a body twist, shape (..., n)."""
