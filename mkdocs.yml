@@ -45,6 +45,7 @@ nav:
       - Figures and notebooks: figures.md
       - ROS, WPILib and Foxglove: interop.md
       - Physics (MuJoCo): physics.md
+      - On the robot (C, control loops): on-robot.md
       - Hostile input: hardening.md
       - Errata of the paper: errata.md
       - Performance: performance.md

@@ -40,7 +40,7 @@ _PUBLIC = {
     "DecoupledController": "control.decoupled", "MPCController": "control.mpc",
     "LimitedController": "control.twist_limiter", "TwistLimiter": "control.twist_limiter",
     "AxisLimits": "control.twist_limiter", "register_controller": "control.registry",
-    "register_estimator": "sensing.estimators",
+    "register_estimator": "sensing.estimators", "DriveLoop": "control.runtime",
     # targets and planning
     "Target": "targets", "StaticTarget": "targets", "TrajectoryTarget": "targets",
     "PrintedPaperTarget": "targets", "paper_moving_target": "targets",
