@@ -1,4 +1,4 @@
-"""The README's Python example runs and prints what it says."""
+"""The Python examples of the README and of the guide pages run and print what they say."""
 
 from __future__ import annotations
 
@@ -7,11 +7,16 @@ from pathlib import Path
 
 import pytest
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+#: pages whose every ``python`` block is a complete, runnable example
+PAGES = [README] + [ROOT / "docs" / f"{name}.md" for name in
+                    ("getting-started", "controllers", "figures", "performance", "on-robot")]
 
 
-def _python_blocks() -> list[str]:
-    return re.findall(r"```python\n(.*?)```", README.read_text(encoding="utf-8"), flags=re.S)
+def _python_blocks() -> list[tuple[str, str]]:
+    return [(page.name, block) for page in PAGES for block in
+            re.findall(r"```python\n(.*?)```", page.read_text(encoding="utf-8"), flags=re.S)]
 
 
 def test_readme_has_a_quick_start_with_two_commands():
@@ -26,8 +31,8 @@ def test_readme_has_a_quick_start_with_two_commands():
 @pytest.mark.parametrize("index", range(len(_python_blocks())))
 def test_readme_python_example_runs(index, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
-    code = _python_blocks()[index]
-    exec(compile(code, f"README.md block {index}", "exec"), {})  # noqa: S102 - our own README
+    page, code = _python_blocks()[index]
+    exec(compile(code, f"{page} block {index}", "exec"), {})  # noqa: S102 - our own README
     printed = capsys.readouterr().out.split()
     # the settling time the README quotes is the one the code prints
     quoted = re.search(r"settling_time\)\s+# 2 % band: ([0-9.]+) s", code)
