@@ -9,6 +9,8 @@ Profiles (choose with the environment variable ``HYPOTHESIS_PROFILE``):
   (A test with its own ``@settings(max_examples=...)`` keeps its number.)
 * ``fuzz`` — 5000 examples per property, for a long local or nightly run
   (``HYPOTHESIS_PROFILE=fuzz pytest tests``).
+* ``fuzz-ci`` — 1000 examples per property with a fixed seed: the second, bounded pass of
+  ``.ci/run`` over the kinematics, capacity and decoupled-law properties.
 * ``quick`` — 40 examples per property, for a fast edit-test loop.
 
 At the end of a run the terminal summary prints ``hypothesis examples run: N`` (every execution of
@@ -38,6 +40,10 @@ settings.register_profile("ci", max_examples=400, deadline=None, print_blob=True
 settings.register_profile("fuzz", max_examples=5000, deadline=None, print_blob=True,
                           suppress_health_check=[HealthCheck.too_slow])
 settings.register_profile("quick", max_examples=40, deadline=None, print_blob=True)
+# CI's second pass (.ci/run): 1000 examples per property from a fixed seed (pytest
+# --hypothesis-seed), so it explores beyond ``ci`` and still gives the same verdict every run.
+settings.register_profile("fuzz-ci", max_examples=1000, deadline=None, print_blob=True,
+                          database=None, suppress_health_check=[HealthCheck.too_slow])
 PROFILE = os.environ.get("HYPOTHESIS_PROFILE", "ci")
 settings.load_profile(PROFILE)
 

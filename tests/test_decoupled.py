@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import omnikin
@@ -125,6 +125,7 @@ def test_the_window_unwraps_a_heading_that_crosses_pi():
 
 @settings(max_examples=60, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), n=st.integers(3, 6), stuck=st.booleans())
+@example(seed=4033575, n=3, stuck=True)   # the stuck wheel an ulp past its bound (issue 27)
 def test_largest_scale_matches_a_brute_force_search(seed, n, stuck):
     """The exact 2-D LP against a search over s: for each s of a fine grid, the heading rates
     that fit form an interval (:func:`line_interval`, itself checked by brute force above);

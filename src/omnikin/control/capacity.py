@@ -113,4 +113,18 @@ def largest_scale(a, b, lo, hi):
             s_hi = min(s_hi, float(np.min(d[up] / c[up])))
         if down.any():
             s_lo = max(s_lo, float(np.max(d[down] / c[down])))
-    return s_hi if s_lo <= s_hi else None
+    if s_lo > s_hi:
+        return None
+    # s_hi is exact up to the rounding of d/c: a wheel may then sit an ulp outside its bound
+    # at s_hi·a (the fuzz profile found one, issue 27).  Step s down until the box holds in
+    # floating point as line_interval checks it (at most ~1e-9 relative).
+    step = max(abs(s_hi), 1e-300) * 2.0 ** -52
+    for _ in range(24):
+        x_lo, x_hi = line_interval(s_hi * a, b, lo, hi)
+        if x_lo <= x_hi:
+            return s_hi
+        s_hi = max(s_hi - step, 0.0)
+        step *= 2.0
+        if s_hi < s_lo:
+            return None
+    return None
