@@ -73,11 +73,15 @@ def _cli(capsys, *args):
     return status, captured.out, captured.err
 
 
-def _assert_refused(capsys, args, pattern: str, *, out: Path | None = None):
+def _assert_refused(capsys, args, pattern: str, *, out: Path | None = None,
+                    warning: str | None = None):
     """Exit 2, one line ``omnikin: error: <pattern>`` on stderr, nothing on stdout, nothing
-    written."""
+    written; with ``warning``, exactly one warning line matching it before the error."""
     status, stdout, stderr = _cli(capsys, *args)
     lines = stderr.splitlines()
+    if warning is not None:
+        assert re.match("omnikin: warning: " + warning, lines[0]), stderr
+        lines = lines[1:]
     assert status == 2, stderr
     assert len(lines) == 1, stderr
     assert re.match("omnikin: error: " + pattern, lines[0]), lines[0]
@@ -699,7 +703,7 @@ def test_divergence_during_the_run_writes_nothing(tmp_path, capsys):
     _write(out / "s.csv", "old\n")
     _assert_refused(capsys, ["simulate", scenario, "--out", out],
                     r"the closed loop diverged at t = [0-9.]+ s: position error .* m .*: reduce "
-                    r"the gains or dt$")
+                    r"the gains or dt$", warning=r"ExponentialController: lambda\*dt = 1\.99 > 1")
     assert sorted(p.name for p in out.iterdir()) == ["s.csv"]
     assert (out / "s.csv").read_text() == "old\n"
 
@@ -717,7 +721,10 @@ def test_divergence_during_the_run_writes_nothing(tmp_path, capsys):
 def test_edge_settings_give_finite_outputs_and_strict_json(tmp_path, capsys, changes):
     scenario = _write(tmp_path / "s.yaml", _scenario_text(**changes))
     status, _, err = _cli(capsys, "simulate", scenario, "--out", tmp_path)
-    assert status == 0 and err == "", err
+    expected = ("omnikin: warning: ExponentialController: lambda*dt = 1.999 > 1"
+                if changes.get("controller", {}).get("gain") == 199.9 else None)
+    assert status == 0 and (err == "" if expected is None else
+                            err.startswith(expected) and err.count("\n") == 1), err
     doc = _assert_finite_outputs(tmp_path, "s", steps=200)
     assert doc["metrics"]["settling_time"] is None or math.isfinite(doc["metrics"]["settling_time"])
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import click
 
-from .._checks import printable
+from .._checks import printable, show
 from ..errors import ConfigError
 
 #: Scenario stems whose ``simulate`` outputs would take another command's output names
@@ -25,7 +25,7 @@ def output_path(out_dir: str | Path, name: str) -> Path:
     base = Path(out_dir)
     candidate = Path(name)
     if candidate.is_absolute() or len(candidate.parts) != 1 or name in ("", ".", ".."):
-        raise ConfigError(f"output name {name!r}: must be a plain file name inside {base}")
+        raise ConfigError(f"output name {show(name)}: must be a plain file name inside {base}")
     try:
         resolved = (base / candidate).resolve()
         inside = resolved.parent == base.resolve()

@@ -8,6 +8,7 @@ from pathlib import Path
 import click
 
 from ._common import check_output_dir, check_output_files, use_agg_backend
+from .._checks import show
 
 
 @click.command()
@@ -22,7 +23,7 @@ def animate(scenario_file: str, out_file: str, fps: int, max_frames: int) -> Non
     from ..figures.animation import ANIMATION_FORMATS
 
     if Path(out_file).suffix.lower().lstrip(".") not in ANIMATION_FORMATS:
-        raise click.BadParameter(f"{out_file!r}: must end in "
+        raise click.BadParameter(f"{show(out_file)}: must end in "
                                  f"{' or '.join('.' + f for f in ANIMATION_FORMATS)}",
                                  param_hint="--out")
     use_agg_backend()

@@ -11,6 +11,7 @@ import numpy as np
 
 from ..formats.robot_file import load_robot
 from ._common import check_output_dir
+from .._checks import show
 
 
 def _draw(robot, out_file: str, title: str) -> None:
@@ -60,12 +61,12 @@ def robot_report(robot, theta: float) -> dict:
 def check(robot_file: str, theta_deg: float, as_json: bool, out_file: str | None) -> None:
     """Describe ROBOT_FILE: wheel table, rank, condition number, controllability, G(θ)."""
     if not math.isfinite(theta_deg):
-        raise click.BadParameter(f"{theta_deg!r}: must be finite", param_hint="--theta-deg")
+        raise click.BadParameter(f"{show(theta_deg)}: must be finite", param_hint="--theta-deg")
     if out_file is not None:
         from ..figures.run import FIGURE_FORMATS    # (matplotlib loads only when drawing)
 
         if Path(out_file).suffix.lower().lstrip(".") not in FIGURE_FORMATS:
-            raise click.BadParameter(f"{out_file!r}: must end in "
+            raise click.BadParameter(f"{show(out_file)}: must end in "
                                      f"{', '.join('.' + f for f in FIGURE_FORMATS[:-1])} or "
                                      f".{FIGURE_FORMATS[-1]}", param_hint="--out")
         check_output_dir(out_file, file=True)

@@ -10,6 +10,7 @@ import click
 
 from ..files import atomic_path, atomic_write_text, write_json
 from ._common import check_output_dir, output_path, use_agg_backend, warn_target_demand
+from .._checks import show
 
 
 @click.command()
@@ -27,11 +28,11 @@ def compare(scenario_file: str, controllers: str, out_dir: str, transient, no_fi
     from ..formats.scenario import load_scenario
 
     if transient is not None and not (math.isfinite(transient) and transient >= 0):
-        raise click.BadParameter(f"{transient!r}: must be a finite number >= 0",
+        raise click.BadParameter(f"{show(transient)}: must be a finite number >= 0",
                                  param_hint="--transient")
     names = [c.strip() for c in controllers.split(",")]
     if not all(names):
-        raise click.BadParameter(f"{controllers!r}: expected names separated by commas",
+        raise click.BadParameter(f"{show(controllers)}: expected names separated by commas",
                                  param_hint="--controllers")
     scenario = load_scenario(scenario_file)
     for name in names:                      # refuse a bad name before any run

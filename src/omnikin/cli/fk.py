@@ -12,6 +12,7 @@ from ..formats.robot_file import load_robot
 from ..errors import GeometryError
 from ..geometry import body_to_world
 from ._lists import number_list
+from .._checks import show
 
 
 @click.command()
@@ -25,7 +26,7 @@ def fk(robot_file: str, speeds_text: str, theta_deg: float, as_json: bool) -> No
     """Least-squares body twist G_b†·u and world rates (Eq.28) of ROBOT_FILE for the wheel
     speeds, and the residual u − G_b·G_b†·u that no rigid motion explains (slip, a bad wheel)."""
     if not math.isfinite(theta_deg):
-        raise click.BadParameter(f"{theta_deg!r}: must be finite", param_hint="--theta-deg")
+        raise click.BadParameter(f"{show(theta_deg)}: must be finite", param_hint="--theta-deg")
     u = np.array(number_list(speeds_text, "--wheel-speeds"))
     robot = load_robot(robot_file)
     if u.size != robot.n_wheels:

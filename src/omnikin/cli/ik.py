@@ -9,12 +9,13 @@ import click
 import numpy as np
 
 from ..formats.robot_file import load_robot
+from .._checks import show
 from ..geometry import world_to_body
 
 
 def _finite(value: float, option: str) -> float:
     if not math.isfinite(value):
-        raise click.BadParameter(f"{value!r}: must be finite", param_hint=option)
+        raise click.BadParameter(f"{show(value)}: must be finite", param_hint=option)
     return value
 
 

@@ -12,13 +12,14 @@ from ..errors import ConfigError
 from ..formats.robot_yaml import write_robot_yaml
 from ..interop.urdf import read_urdf, wheel_joint_names
 from ._common import check_output_dir
+from .._checks import show
 
 
 def split_list(text: str, option: str) -> list[str]:
     """``"a, b,c"`` → ``["a", "b", "c"]``; an empty entry is a usage error."""
     items = [s.strip() for s in text.split(",")]
     if not all(items):
-        raise click.BadParameter(f"{text!r}: expected a comma-separated list with no empty "
+        raise click.BadParameter(f"{show(text)}: expected a comma-separated list with no empty "
                                  f"entries", param_hint=option)
     return items
 
@@ -31,7 +32,7 @@ def numbers(text: str, option: str, *, positive: bool = False) -> list[float]:
         except ValueError:
             raise click.BadParameter(f"{item!r}: not a number", param_hint=option) from None
         if not math.isfinite(v) or (positive and v <= 0):
-            raise click.BadParameter(f"{item!r}: must be a finite number"
+            raise click.BadParameter(f"{show(item)}: must be a finite number"
                                      f"{' > 0' if positive else ''}", param_hint=option)
         values.append(v)
     return values

@@ -12,6 +12,7 @@ from ..kinematics.feasibility import feasible_region
 from ..files import write_json
 from ._common import check_output_dir, use_agg_backend
 from ._lists import scalar_or_list
+from .._checks import show
 
 
 def limits_report(robot, region) -> dict:
@@ -52,7 +53,7 @@ def limits(robot_file: str, limit_text: str, json_file: str | None, png_file: st
         from ..figures.run import FIGURE_FORMATS    # (matplotlib loads only when drawing)
 
         if Path(png_file).suffix.lower().lstrip(".") not in FIGURE_FORMATS:
-            raise click.BadParameter(f"{png_file!r}: must end in "
+            raise click.BadParameter(f"{show(png_file)}: must end in "
                                      f"{', '.join('.' + f for f in FIGURE_FORMATS[:-1])} or "
                                      f".{FIGURE_FORMATS[-1]}", param_hint="--out")
     robot = load_robot(robot_file)

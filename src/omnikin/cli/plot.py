@@ -8,7 +8,7 @@ import click
 import numpy as np
 
 from ..simulation.result import SimulationResult
-from .._checks import printable
+from .._checks import printable, show
 from ..budget import check_plot
 from ..errors import ConfigError
 from ._common import check_output_dir, check_output_files, use_agg_backend
@@ -26,7 +26,7 @@ PLOT_MAX_MAGNITUDE = 1e100
 def plot(result_csv: str, out_file: str, title: str | None) -> None:
     """Plot RESULT_CSV (from ``omnikin simulate``): posture, wheel speeds and errors."""
     if Path(out_file).suffix.lower().lstrip(".") not in ("png", "svg", "pdf"):
-        raise click.BadParameter(f"{out_file!r}: must end in .png, .svg or .pdf",
+        raise click.BadParameter(f"{show(out_file)}: must end in .png, .svg or .pdf",
                                  param_hint="--out")
     use_agg_backend()
     from ..figures.run import plot_result, save_figure

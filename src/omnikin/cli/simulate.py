@@ -9,7 +9,7 @@ import click
 
 from ..formats.scenario import load_scenario
 from ..simulation.simulate import time_grid
-from .._checks import printable
+from .._checks import printable, show
 from ..budget import check_csv_disk
 from ..errors import ConfigError
 from ._common import RESERVED_STEMS, check_output_dir, check_output_files, output_path, \
@@ -51,7 +51,7 @@ def simulate(scenario_file: str, out_dir: str, rel_tol: float, abs_tol: float,
     """Simulate SCENARIO_FILE; write the samples (CSV) and the metrics (JSON) into --out."""
     for name, v in (("--rel-tol", rel_tol), ("--abs-tol", abs_tol)):
         if not (math.isfinite(v) and v > 0):
-            raise click.BadParameter(f"{v!r}: must be a finite number > 0", param_hint=name)
+            raise click.BadParameter(f"{show(v)}: must be a finite number > 0", param_hint=name)
     if log_file is not None:
         from ..interop.mcap_log import require_mcap
 

@@ -28,6 +28,7 @@ from ..simulation.simulate import time_grid
 from ..study.gain_sweep import (MAX_POINTS, TRACKING, OPTION, csv_text, run_sweep,
                                 stable_points, sweep_figure)
 from ._common import PROGRESS_MIN_STEPS, check_output_dir, check_output_files, output_path, use_agg_backend
+from .._checks import show
 
 def parse_grid(spec: str, option: str, *, allow_zero: bool = False) -> np.ndarray:
     """``"a:b:n"`` → n evenly spaced values from a to b (``numpy.linspace``); ``"a"`` → [a]."""
@@ -48,7 +49,7 @@ def parse_grid(spec: str, option: str, *, allow_zero: bool = False) -> np.ndarra
     if len(parts) == 1:
         return np.array([number(parts[0])])
     if len(parts) != 3:
-        raise click.BadParameter(f"{spec!r}: expected a:b:n (n values from a to b) or one number",
+        raise click.BadParameter(f"{show(spec)}: expected a:b:n (n values from a to b) or one number",
                                  param_hint=hint)
     a, b = number(parts[0]), number(parts[1])
     try:
@@ -106,7 +107,7 @@ def sweep(scenario_file: str, lam, kp, ki, out_dir: str, rel_tol: float, abs_tol
     """
     for name, v in (("--rel-tol", rel_tol), ("--abs-tol", abs_tol)):
         if not (math.isfinite(v) and v > 0):
-            raise click.BadParameter(f"{v!r}: must be a finite number > 0", param_hint=name)
+            raise click.BadParameter(f"{show(v)}: must be a finite number > 0", param_hint=name)
     scenario = load_scenario(scenario_file)
     axes = _axes(scenario.controller, lam, kp, ki)
     n_points = math.prod(v.size for v in axes.values())

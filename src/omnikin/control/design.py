@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from .._checks import number
+from .._checks import number, show
 from ..errors import SimulationError
 from .laws import ExponentialController, PIController
 
@@ -38,12 +38,12 @@ def exponential_for_settling_time(settling_time: float, tolerance: float = 0.02,
     ts = number("settling_time", settling_time, low=0.0)
     tol = number("tolerance", tolerance, low=0.0)
     if tol >= 1:
-        raise SimulationError(f"tolerance = {tolerance!r}: must be < 1 (a fraction of e(0))")
+        raise SimulationError(f"tolerance = {show(tolerance)}: must be < 1 (a fraction of e(0))")
     if dt is None:
         return ExponentialController(math.log(1.0 / tol) / ts, **kwargs)
     h = number("dt", dt, low=0.0)
     if h >= ts:
-        raise SimulationError(f"dt = {dt!r}: must be shorter than settling_time = {ts!r}")
+        raise SimulationError(f"dt = {show(dt)}: must be shorter than settling_time = {ts!r}")
     return ExponentialController(-math.expm1(math.log(tol) * h / ts) / h, **kwargs)
 
 

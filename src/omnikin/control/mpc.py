@@ -76,7 +76,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import flag, number
+from .._checks import flag, number, show
 from ..errors import SimulationError
 from .capacity import clip_to_bounds, wheel_bounds
 from .controller import ControlOutput, ControlStep
@@ -201,7 +201,7 @@ class MPCController:
     def __post_init__(self) -> None:
         h = self.horizon
         if isinstance(h, bool) or not isinstance(h, (int, np.integer)):
-            raise SimulationError(f"horizon = {h!r}: must be a whole number of steps")
+            raise SimulationError(f"horizon = {show(h)}: must be a whole number of steps")
         if not 1 <= h <= MAX_HORIZON:
             raise SimulationError(f"horizon = {h}: must be >= 1 and <= {MAX_HORIZON} steps")
         object.__setattr__(self, "horizon", int(h))
@@ -210,7 +210,7 @@ class MPCController:
             object.__setattr__(self, key, number(key, getattr(self, key), low=0.0))
         m = self.max_iter
         if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or not 1 <= m <= 10**6:
-            raise SimulationError(f"max_iter = {m!r}: must be a whole number >= 1 and <= 1e6")
+            raise SimulationError(f"max_iter = {show(m)}: must be a whole number >= 1 and <= 1e6")
         object.__setattr__(self, "max_iter", int(m))
         if self.time_limit is not None:
             object.__setattr__(self, "time_limit",

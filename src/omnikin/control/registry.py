@@ -46,6 +46,7 @@ from ..errors import SimulationError
 from .decoupled import DecoupledController
 from .laws import ExponentialController, PIController
 from .mpc import MPCController
+from .._checks import show
 
 __all__ = ["CONTROLLERS", "ALIASES", "register_controller", "default_controller",
            "controller_names", "canonical_name"]
@@ -101,7 +102,7 @@ def register_controller(name: str, cls: type, *, default: Callable[[], object] |
     omnikin.errors.SimulationError: controller name 'Bad Name': must be a lower-case identifier ([a-z][a-z0-9_]*, at most 40 characters)
     """
     if not isinstance(name, str) or not _NAME.fullmatch(name):
-        raise SimulationError(f"controller name {name!r}: must be a lower-case identifier "
+        raise SimulationError(f"controller name {show(name)}: must be a lower-case identifier "
                               f"([a-z][a-z0-9_]*, at most 40 characters)")
     if not (isinstance(cls, type) and dataclasses.is_dataclass(cls)
             and callable(getattr(cls, "start", None)) and callable(getattr(cls, "step", None))):
@@ -134,7 +135,7 @@ def canonical_name(name: str) -> str:
         raise SimulationError(f"controller name of type {type(name).__name__}: must be text")
     name = ALIASES.get(name, name)
     if name not in CONTROLLERS:
-        raise SimulationError(f"controller name {name!r}: expected one of "
+        raise SimulationError(f"controller name {show(name)}: expected one of "
                               f"{', '.join(controller_names())}")
     return name
 

@@ -54,7 +54,7 @@ import math
 
 import numpy as np
 
-from .._checks import number
+from .._checks import number, show
 from ..errors import SimulationError
 from ..geometry import wrap_scalar
 from ..kinematics.robot import Robot
@@ -197,12 +197,12 @@ class DriveLoop:
         angles = tuple([float(a) * scale for a in wheel_angles])
         for a in angles:
             if not a - a == 0.0:
-                raise SimulationError(f"wheel_angles at t = {t!r}: must be finite numbers")
+                raise SimulationError(f"wheel_angles at t = {show(t)}: must be finite numbers")
         x, y, th = self.pose
         last = self._last
         if last is not None:
             if not t > self._t_last:
-                raise SimulationError(f"t = {t!r}: must increase (last step at {self._t_last!r})")
+                raise SimulationError(f"t = {show(t)}: must increase (last step at {self._t_last!r})")
             d = [a - b for a, b in zip(angles, last)]
             bx, by, w = self._fk(d, 0.0)            # the body increment G_b†·Δφ
             res2 = 0.0                               # |Δφ − G_b·G_b†·Δφ|²

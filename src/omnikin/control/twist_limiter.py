@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._checks import number
+from .._checks import number, show
 from ..errors import SimulationError
 from .controller import ControlOutput, ControlStep, check_controller, controller_name
 
@@ -76,13 +76,13 @@ class AxisLimits:
         for key, sign in _SIGNS.items():
             value = getattr(self, key)
             if isinstance(value, (str, bytes, bool)):
-                raise SimulationError(f"{key} = {value!r}: must be a number or NaN (off)")
+                raise SimulationError(f"{key} = {show(value)}: must be a number or NaN (off)")
             try:
                 v = float(value)
             except (TypeError, ValueError):
-                raise SimulationError(f"{key} = {value!r}: must be a number or NaN (off)") from None
+                raise SimulationError(f"{key} = {show(value)}: must be a number or NaN (off)") from None
             if math.isinf(v) or (not math.isnan(v) and v * sign < 0):
-                raise SimulationError(f"{key} = {value!r}: must be {'>=' if sign > 0 else '<='} 0 "
+                raise SimulationError(f"{key} = {show(value)}: must be {'>=' if sign > 0 else '<='} 0 "
                                       f"or NaN (off)")
             object.__setattr__(self, key, v)
 
@@ -186,7 +186,7 @@ class LimitedController:
     def __post_init__(self) -> None:
         check_controller(self.inner)
         if not isinstance(self.limiter, TwistLimiter):
-            raise SimulationError(f"limiter = {self.limiter!r}: must be a TwistLimiter")
+            raise SimulationError(f"limiter = {show(self.limiter)}: must be a TwistLimiter")
         if self.reference_timeout is not None:
             object.__setattr__(self, "reference_timeout",
                                number("reference_timeout", self.reference_timeout, low=0.0,

@@ -12,6 +12,7 @@ True
 """
 
 from __future__ import annotations
+from .._checks import show
 
 from pathlib import Path
 
@@ -48,5 +49,5 @@ def example_path(kind: str | None = None) -> Path:
     if kind is None:
         return root
     if kind not in EXAMPLE_KINDS:
-        raise ValueError(f"kind = {kind!r}: expected one of {', '.join(EXAMPLE_KINDS)}")
+        raise ValueError(f"kind = {show(kind)}: expected one of {', '.join(EXAMPLE_KINDS)}")
     return root / kind

@@ -20,6 +20,7 @@ import math
 from ..errors import GeometryError
 from ..files import atomic_write_text
 from ..kinematics.robot import Robot
+from .._checks import describe
 
 __all__ = ["robot_to_mapping", "robot_to_yaml", "write_robot_yaml"]
 
@@ -33,7 +34,7 @@ def robot_to_mapping(robot: Robot) -> dict:
     """The robot file's contents as plain data: ``{name?, wheels: [{x, y, alpha_deg, beta_deg,
     radius}, ...]}`` (SI lengths, degrees)."""
     if not isinstance(robot, Robot):
-        raise GeometryError(f"robot = {robot!r}: must be an omnikin.Robot")
+        raise GeometryError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     data: dict = {} if robot.name is None else {"name": robot.name}
     data["wheels"] = [{"x": w.x, "y": w.y, "alpha_deg": math.degrees(w.alpha),
                        "beta_deg": math.degrees(w.beta), "radius": w.radius}

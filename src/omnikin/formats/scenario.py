@@ -38,16 +38,14 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 from .robot_file import load_robot, robot_from_mapping
-from ..control.decoupled import DecoupledController
-from ..control.laws import ExponentialController, PIController
-from ..control.mpc import MPCController
 from ..control.registry import CONTROLLERS as _CONTROLLER_REGISTRY
-from ..errors import ConfigError, ExpressionError, OmnikinError, SimulationError
+from ..errors import ConfigError, ExpressionError, OmnikinError, OmnikinWarning, SimulationError
 from ..targets.expressions import MAX_LITERAL, check_target_between_samples, parse_expression
 from ..files import read_yaml
 from ..kinematics.robot import Robot
@@ -289,7 +287,9 @@ def scenario_from_mapping(data, source: str = "<scenario>", base_dir: Path | Non
     except SimulationError as exc:   # the fields are valid one by one: too many steps is left
         raise (f / "dt").fail(str(exc)) from None
     try:
-        controller.start(robot, dt)   # the gain-vs-dt stability check of the paper's laws
+        with warnings.catch_warnings():   # the run warns (once) about a gain*dt above 1
+            warnings.simplefilter("ignore", OmnikinWarning)
+            controller.start(robot, dt)   # the gain-vs-dt stability check of the paper's laws
     except SimulationError as exc:
         raise (f / "controller").fail(str(exc)) from None
     try:   # a target undefined somewhere in the run (1/(t - 0.5), tan(t)) is refused here

@@ -43,6 +43,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..kinematics.robot import Robot
+from .._checks import show
 
 __all__ = ["CCode", "to_c", "write_c", "check_prefix", "C_TYPES"]
 
@@ -156,7 +157,7 @@ def to_c(robot: Robot, *, c_type: str = "double", prefix: str = "omnikin",
     if not isinstance(robot, Robot):
         raise ConfigError(f"robot of type {type(robot).__name__}: must be an omnikin.Robot")
     if c_type not in C_TYPES:
-        raise ConfigError(f"c_type = {c_type!r}: expected one of {', '.join(C_TYPES)}")
+        raise ConfigError(f"c_type = {show(c_type)}: expected one of {', '.join(C_TYPES)}")
     p = check_prefix(prefix)
     files = {f"{p}.h": _header(robot, c_type, p, source_name), f"{p}.c": _source(robot, c_type, p),
              "main.c": _main(robot, c_type, p)}

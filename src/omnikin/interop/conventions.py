@@ -35,7 +35,7 @@ import operator
 
 import numpy as np
 
-from .._checks import finite_angles as _angle
+from .._checks import finite_angles as _angle, describe, show
 from .._checks import finite_array as _array
 from .._checks import number
 from ..errors import GeometryError
@@ -97,7 +97,7 @@ _PAPER_FROM_MR = (1, 2, 0)
 def _scalar(name: str, value, *, positive: bool = False) -> float:
     v = number(name, value, error=GeometryError)
     if positive and v <= 0.0:
-        raise GeometryError(f"{name} = {value!r}: must be > 0")
+        raise GeometryError(f"{name} = {show(value)}: must be > 0")
     return v
 
 
@@ -330,7 +330,7 @@ def robot_from_ros2_mecanum(sum_of_robot_center_projection_on_X_Y_axis: float,  
     l1 = k / 2.0 if half_wheelbase is None else _scalar("half_wheelbase", half_wheelbase)
     if not 0.0 < l1 < k:
         raise GeometryError(
-            f"half_wheelbase = {half_wheelbase!r}: must lie strictly between 0 and "
+            f"half_wheelbase = {show(half_wheelbase)}: must lie strictly between 0 and "
             f"sum_of_robot_center_projection_on_X_Y_axis = {k!r} (l1 + l2 = k, both > 0)")
     return Robot(four_mecanum(l1=l1, l2=k - l1, radius=r).wheels, name=name)
 
@@ -407,7 +407,7 @@ def robot_from_ros2_omni(robot_radius: float, wheel_radius: float, n_wheels: int
         n = None
     if n is None or isinstance(n_wheels, bool) or n < 3:
         raise GeometryError(
-            f"n_wheels = {n_wheels!r}: must be an integer >= 3 "
+            f"n_wheels = {show(n_wheels)}: must be an integer >= 3 "
             f"(omni_wheel_drive_controller needs at least 3 wheels)")
     offset = _scalar("wheel_offset", wheel_offset)
     theta = offset + 2.0 * math.pi * np.arange(n) / n
@@ -437,7 +437,7 @@ def reverse_drive_directions(robot: Robot, *, name: str | None = None) -> Robot:
         A new robot, wheels in the same order.
     """
     if not isinstance(robot, Robot):
-        raise GeometryError(f"robot = {robot!r}: must be an omnikin.Robot")
+        raise GeometryError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     wheels = [Wheel(w.x, w.y, wrap_angle(w.alpha + math.pi), w.beta, w.radius)
               for w in robot.wheels]
     return Robot(wheels, name=robot.name if name is None else name)
@@ -509,7 +509,7 @@ def modern_robotics_H(robot: Robot, phi) -> np.ndarray:  # noqa: N802 (the book'
     array([10., 10., 10.])
     """
     if not isinstance(robot, Robot):
-        raise GeometryError(f"robot = {robot!r}: must be an omnikin.Robot")
+        raise GeometryError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     return np.take(robot.inverse_jacobian(_angle("phi", phi)), _MR_FROM_PAPER, axis=-1)
 
 
@@ -527,5 +527,5 @@ def modern_robotics_F(robot: Robot) -> np.ndarray:  # noqa: N802 (the book's sym
         F; rows (ω, v_bx, v_by), columns the robot's wheels.
     """
     if not isinstance(robot, Robot):
-        raise GeometryError(f"robot = {robot!r}: must be an omnikin.Robot")
+        raise GeometryError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     return np.take(robot.body_pseudo_inverse, _MR_FROM_PAPER, axis=-2)

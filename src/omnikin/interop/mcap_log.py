@@ -41,6 +41,7 @@ from ..errors import MissingDependencyError, SimulationError, install_hint
 from ..files import atomic_path
 from ..kinematics.robot import Robot
 from ..formats.robot_yaml import robot_to_yaml
+from .._checks import show
 
 __all__ = ["McapUnavailableError", "MCAP_TOPICS", "SCHEMAS", "write_mcap", "yaw_quaternion",
            "require_mcap"]
@@ -291,20 +292,20 @@ def write_mcap(result, path, *, every: int = 1, start_time: float = 0.0,
     if not isinstance(robot, Robot):
         raise SimulationError("result.robot: must be an omnikin.Robot")
     if isinstance(every, bool) or not isinstance(every, int) or every < 1:
-        raise SimulationError(f"every = {every!r}: must be an integer >= 1")
+        raise SimulationError(f"every = {show(every)}: must be an integer >= 1")
     if isinstance(start_time, bool) or not isinstance(start_time, (int, float)) \
             or not math.isfinite(start_time) or not 0 <= start_time < 1e10:
-        raise SimulationError(f"start_time = {start_time!r}: must be a finite time >= 0 "
+        raise SimulationError(f"start_time = {show(start_time)}: must be a finite time >= 0 "
                               f"[s since 1970]")
     for name, frame in (("world_frame", world_frame), ("base_frame", base_frame),
                         ("target_frame", target_frame)):
         if not (isinstance(frame, str) and frame and frame.isprintable() and len(frame) <= 100):
-            raise SimulationError(f"{name} = {frame!r}: must be a short printable frame name")
+            raise SimulationError(f"{name} = {show(frame)}: must be a short printable frame name")
     if len({world_frame, base_frame, target_frame}) != 3:
         raise SimulationError("world_frame, base_frame and target_frame must differ")
     codecs = {"zstd": "ZSTD", "lz4": "LZ4", "none": "NONE"}
     if compression not in codecs:
-        raise SimulationError(f"compression = {compression!r}: must be one of "
+        raise SimulationError(f"compression = {show(compression)}: must be one of "
                               f"{', '.join(codecs)}")
     writer_class, compression_type = require_mcap()
 

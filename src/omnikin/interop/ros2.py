@@ -49,6 +49,7 @@ from ..files import read_yaml
 from ..geometry import wrap_angle
 from ..kinematics.robot import Robot
 from ..formats.schema import Field
+from .._checks import describe, show
 
 __all__ = ["OMNI_TYPE", "MECANUM_TYPE", "NotExpressibleError", "Ros2Controller", "Ros2Import",
            "ros2_conditions", "to_ros2_control", "read_ros2_parameters",
@@ -334,12 +335,12 @@ def ros2_conditions(robot: Robot, kind: str) -> list[str]:
     """The conditions ``robot`` breaks for ``kind`` = ``"omni"`` or ``"mecanum"`` (empty: the
     controller can express it)."""
     if not isinstance(robot, Robot):
-        raise GeometryError(f"robot = {robot!r}: must be an omnikin.Robot")
+        raise GeometryError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     if kind == "omni":
         return _omni_layout(robot).broken
     if kind == "mecanum":
         return _mecanum_layout(robot).broken
-    raise GeometryError(f"kind = {kind!r}: must be 'omni' or 'mecanum'")
+    raise GeometryError(f"kind = {show(kind)}: must be 'omni' or 'mecanum'")
 
 
 def _check_rows(robot: Robot, reference: Robot, order, flipped) -> None:
@@ -363,7 +364,7 @@ def _joint_names(joint_names, robot: Robot, kind: str, corners=None) -> list[str
     names = list(joint_names) if not isinstance(joint_names, str) else None
     if names is None or len(names) != n or not all(
             isinstance(s, str) and s and s.isprintable() and len(s) <= 200 for s in names):
-        raise GeometryError(f"joint_names = {joint_names!r}: expected {n} joint names, one per "
+        raise GeometryError(f"joint_names = {show(joint_names)}: expected {n} joint names, one per "
                             f"wheel in the robot's order (W1 first)")
     if len(set(names)) != n:
         raise GeometryError(f"joint_names = {joint_names!r}: a joint name is repeated")
@@ -396,11 +397,11 @@ def to_ros2_control(robot: Robot, kind: str = "auto", *, joint_names=None,
         Naming each condition broken (for ``"auto"``: those of both controllers).
     """
     if not isinstance(robot, Robot):
-        raise GeometryError(f"robot = {robot!r}: must be an omnikin.Robot")
+        raise GeometryError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     if kind not in ("auto", "omni", "mecanum"):
-        raise GeometryError(f"kind = {kind!r}: must be 'auto', 'omni' or 'mecanum'")
+        raise GeometryError(f"kind = {show(kind)}: must be 'auto', 'omni' or 'mecanum'")
     if isinstance(update_rate, bool) or not isinstance(update_rate, int) or update_rate <= 0:
-        raise GeometryError(f"update_rate = {update_rate!r}: must be an integer > 0 (Hz)")
+        raise GeometryError(f"update_rate = {show(update_rate)}: must be an integer > 0 (Hz)")
     rate = int(update_rate)
     label = robot.name or "the robot"
     omni = _omni_layout(robot) if kind in ("auto", "omni") else None
@@ -420,7 +421,7 @@ def to_ros2_control(robot: Robot, kind: str = "auto", *, joint_names=None,
                                   (omni.broken if omni else []) + (mec.broken if mec else []))
     name = controller_name or _DEFAULT_NAMES[kind]
     if not (isinstance(name, str) and name.replace("_", "").isalnum()):
-        raise GeometryError(f"controller_name = {name!r}: must be a ROS name (letters, digits, _)")
+        raise GeometryError(f"controller_name = {show(name)}: must be a ROS name (letters, digits, _)")
     r = float(robot.radii[0])
     if kind == "omni":
         layout = omni

@@ -30,6 +30,7 @@ from .conventions import WPILIB_MECANUM_ORDER, robot_from_wpilib_mecanum
 from ..errors import GeometryError
 from ..kinematics.robot import Robot
 from .ros2 import NotExpressibleError, mecanum_corners
+from .._checks import describe
 
 __all__ = ["WpilibMecanum", "to_wpilib_mecanum"]
 
@@ -165,7 +166,7 @@ def to_wpilib_mecanum(robot: Robot) -> WpilibMecanum:
         driving along the body x axis).
     """
     if not isinstance(robot, Robot):
-        raise GeometryError(f"robot = {robot!r}: must be an omnikin.Robot")
+        raise GeometryError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     pattern = mecanum_corners(robot, "MecanumDriveKinematics")
     broken, corners, flipped = pattern.broken, pattern.corners, pattern.flipped
     if broken:

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._arrays import readonly
-from .._checks import number
+from .._checks import number, show
 from ..errors import GeometryError, SimulationError
 
 __all__ = ["FeasibleRegion", "feasible_region", "max_speed", "wheel_limits", "DirectionalSpeed",
@@ -64,11 +64,11 @@ def wheel_limits(limit, n_wheels: int, name: str = "wheel_speed_limit",
     [60.0, 60.0, 60.0]
     """
     if isinstance(limit, (str, bytes, bool)) or limit is None:
-        raise SimulationError(f"{name} = {limit!r}: must be a number > 0 [{unit}] or one per wheel")
+        raise SimulationError(f"{name} = {show(limit)}: must be a number > 0 [{unit}] or one per wheel")
     try:
         a = np.asarray(limit, dtype=float)
     except (TypeError, ValueError):
-        raise SimulationError(f"{name} = {limit!r}: must be a number > 0 [{unit}] or one per "
+        raise SimulationError(f"{name} = {show(limit)}: must be a number > 0 [{unit}] or one per "
                               f"wheel") from None
     if a.ndim == 0:
         a = np.full(n_wheels, float(a))
@@ -115,7 +115,7 @@ def _directions(direction) -> np.ndarray:
     except (TypeError, ValueError):
         d = None
     if d is None or d.ndim == 0 or d.shape[-1] != 3:
-        raise GeometryError(f"direction = {direction!r}: expected a body twist (v_x, v_y, ω) of "
+        raise GeometryError(f"direction = {show(direction)}: expected a body twist (v_x, v_y, ω) of "
                             f"shape (3,) or (..., 3)")
     if not np.all(np.isfinite(d)):
         raise GeometryError(f"direction = {direction!r}: entries must be finite")
@@ -165,6 +165,29 @@ class FeasibleRegion:
     body_jacobian: np.ndarray
     wheel_speed_limit: np.ndarray
     vertices: np.ndarray
+
+    def _facts(self) -> list[tuple[str, str]]:
+        lim = self.wheel_speed_limit
+        fast, slow = self.fastest_direction(), self.slowest_direction()
+        same = float(np.ptp(lim)) == 0.0
+        return [
+            ("wheels", f"{self.n_wheels} wheels, |u_i| ≤ " + (
+                f"{lim[0]:.4g} rad/s" if same else f"{lim.min():.4g} … {lim.max():.4g} rad/s")),
+            ("polytope", f"{self.vertices.shape[0]} vertices, {2 * self.n_wheels} half-spaces"),
+            ("fastest", f"{fast.speed:.4g} m/s at {fast.angle_deg:.4g}° (body frame)"),
+            ("slowest", f"{slow.speed:.4g} m/s at {slow.angle_deg:.4g}°"),
+            ("turning in place", f"{self.max_rotation_rate:.4g} rad/s"),
+        ]
+
+    def __repr__(self) -> str:
+        f = dict(self._facts())
+        return (f"FeasibleRegion({f['wheels']}; {f['polytope']}; fastest {f['fastest']}, "
+                f"slowest {f['slowest']}, {f['turning in place']} turning in place)")
+
+    def _repr_html_(self) -> str:
+        from .._display import facts_table
+
+        return facts_table("FeasibleRegion", self._facts())
 
     # ------------------------------------------------------------------ the polytope
     @property
@@ -245,7 +268,7 @@ class FeasibleRegion:
         """Top translational speed [m/s] along the body direction angle(s) [rad] at ω = 0."""
         a = np.asarray(direction_angle, dtype=float)
         if not np.all(np.isfinite(a)):
-            raise GeometryError(f"direction_angle = {direction_angle!r}: must be finite (radians)")
+            raise GeometryError(f"direction_angle = {show(direction_angle)}: must be finite (radians)")
         d = np.stack([np.cos(a), np.sin(a), np.zeros_like(a)], axis=-1)
         return self.max_speed(d)
 

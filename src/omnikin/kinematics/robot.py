@@ -10,7 +10,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from .._arrays import readonly
-from .._checks import finite_angles as _finite_angles
+from .._checks import finite_angles as _finite_angles, show
 from .._checks import finite_array as _finite_array
 from ..errors import GeometryError, IllConditionedWarning, RollerPatternWarning
 from ..geometry import body_to_world, world_to_body
@@ -145,7 +145,7 @@ class Robot:
                                 f"are accepted")
         for i, w in enumerate(wheels):
             if not isinstance(w, Wheel):
-                raise GeometryError(f"wheels[{i}] = {w!r}: must be an omnikin.Wheel")
+                raise GeometryError(f"wheels[{i}] = {show(w)}: must be an omnikin.Wheel")
         if len(wheels) < 3:
             raise GeometryError(
                 f"a robot needs at least 3 wheels to move in the plane (x, y, θ); got {len(wheels)}")
@@ -184,7 +184,7 @@ class Robot:
                 f"{_roller_hint(wheels)}")
         self._wheels = wheels
         if name is not None and not isinstance(name, str):
-            raise GeometryError(f"name = {name!r}: must be a string")
+            raise GeometryError(f"name = {show(name)}: must be a string")
         self._name = name
         self._gb = readonly(gb)
         pinv = (vt.T / sv) @ u.T

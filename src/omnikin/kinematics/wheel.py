@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import number
+from .._checks import number, show
 from ..errors import GeometryError
 
 __all__ = ["Wheel", "BETA_LIMIT_MARGIN", "RADIUS_RANGE", "POSITION_LIMIT"]
@@ -59,9 +59,9 @@ class Wheel:
         for name in ("x", "y", "alpha", "beta", "radius"):
             object.__setattr__(self, name, _finite(name, getattr(self, name)))
         if self.radius <= 0.0:
-            raise GeometryError(f"radius = {self.radius!r}: must be > 0 (metres)")
+            raise GeometryError(f"radius = {show(self.radius)}: must be > 0 (metres)")
         if not RADIUS_RANGE[0] <= self.radius <= RADIUS_RANGE[1]:
-            raise GeometryError(f"radius = {self.radius!r}: must lie between {RADIUS_RANGE[0]:g} "
+            raise GeometryError(f"radius = {show(self.radius)}: must lie between {RADIUS_RANGE[0]:g} "
                                 f"and {RADIUS_RANGE[1]:g} m")
         for name in ("x", "y"):
             if abs(getattr(self, name)) > POSITION_LIMIT:

@@ -44,8 +44,8 @@ from dataclasses import asdict, dataclass, fields, replace
 
 import numpy as np
 
-from ..control.laws import ExponentialController, PIController
 from ..errors import SimulationError
+from .._checks import show
 
 __all__ = ["ComparisonRow", "Comparison", "compare", "controller_for", "CONTROLLER_NAMES",
            "DEFAULT_TRANSIENT", "plot_comparison"]
@@ -203,7 +203,7 @@ def compare(scenario, controllers, *, transient: float | None = None,
         transient = min(DEFAULT_TRANSIENT, scenario.duration / 2.0)
     elif not (isinstance(transient, (int, float)) and math.isfinite(transient)
               and 0.0 <= transient < scenario.duration):
-        raise SimulationError(f"transient = {transient!r}: must be >= 0 s and shorter than the "
+        raise SimulationError(f"transient = {show(transient)}: must be >= 0 s and shorter than the "
                               f"run ({scenario.duration:g} s)")
     from ..control.registry import canonical_name
 

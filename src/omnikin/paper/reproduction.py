@@ -26,6 +26,7 @@ from ..kinematics import presets
 from ..control.laws import ExponentialController, PIController
 from ..errors import ConfigError
 from ..simulation.simulate import simulate
+from .._checks import show
 
 __all__ = ["Experiment", "EXPERIMENTS", "PAPER_DT", "PAPER_DURATION", "PAPER_LAMBDA", "PAPER_KP",
            "PAPER_KI", "run_experiment", "measure_claims", "render_report", "reproduce"]
@@ -483,7 +484,7 @@ def reproduce(out_dir="out", *, progress=None, figure_format: str = "png",
     from ..figures.run import FIGURE_FORMATS, paper_figure, save_figure
 
     if figure_format not in FIGURE_FORMATS:
-        raise ConfigError(f"figure_format = {figure_format!r}: must be one of "
+        raise ConfigError(f"figure_format = {show(figure_format)}: must be one of "
                           f"{', '.join(FIGURE_FORMATS)}")
 
     out = Path(out_dir)

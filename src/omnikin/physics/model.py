@@ -45,8 +45,8 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
-from .._checks import number as _number
-from ..errors import (MissingDependencyError, OmnikinError, OmnikinWarning, SimulationError,
+from .._checks import number as _number, describe, show
+from ..errors import (MissingDependencyError, OmnikinWarning, SimulationError,
                       install_hint)
 from ..kinematics.robot import Robot
 from ..kinematics.wheel import Wheel
@@ -153,7 +153,7 @@ class PhysicsOptions:
         n = self.rollers
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not (
                 MIN_ROLLERS <= int(n) <= MAX_ROLLERS):
-            raise SimulationError(f"rollers = {n!r}: must be a whole number from {MIN_ROLLERS} "
+            raise SimulationError(f"rollers = {show(n)}: must be a whole number from {MIN_ROLLERS} "
                                   f"to {MAX_ROLLERS} (rollers per wheel)")
         object.__setattr__(self, "rollers", int(n))
         checks = {
@@ -219,7 +219,7 @@ def roller_gain(rollers: int) -> float:
     """
     n = int(rollers)
     if n < MIN_ROLLERS:
-        raise SimulationError(f"rollers = {rollers!r}: must be >= {MIN_ROLLERS}")
+        raise SimulationError(f"rollers = {show(rollers)}: must be >= {MIN_ROLLERS}")
     x = math.pi / n
     return math.sin(x) / x
 
@@ -293,7 +293,7 @@ def build_model(robot: Robot, rollers: int = DEFAULT_ROLLERS, **settings) -> str
     (40, 4)
     """
     if not isinstance(robot, Robot):
-        raise SimulationError(f"robot = {robot!r}: must be an omnikin.Robot")
+        raise SimulationError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     opt = PhysicsOptions.from_settings(rollers, **settings)
     _check_damping(robot, opt)
     return _mjcf(robot, opt)
@@ -515,7 +515,7 @@ def body_twists(quat: np.ndarray, qvel: np.ndarray) -> np.ndarray:
 def load_model(robot: Robot, rollers: int = DEFAULT_ROLLERS, **settings) -> PhysicsModel:
     """Build (:func:`build_model`) and compile the model of ``robot``: a :class:`PhysicsModel`."""
     if not isinstance(robot, Robot):
-        raise SimulationError(f"robot = {robot!r}: must be an omnikin.Robot")
+        raise SimulationError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     opt = PhysicsOptions.from_settings(rollers, **settings)
     _check_damping(robot, opt)
     text = _mjcf(robot, opt)

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import number
+from .._checks import number, describe, show
 from ..control.controller import wraps_heading
 from ..errors import OmnikinWarning, SimulationError
 from ..geometry import integrate_body_twist, wrap_angle
@@ -59,7 +59,7 @@ def default_twists(robot: Robot, speed: float = DEFAULT_SPEED) -> np.ndarray:
     Returns shape (12, 3).
     """
     if not (isinstance(robot, Robot)):
-        raise SimulationError(f"robot = {robot!r}: must be an omnikin.Robot")
+        raise SimulationError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     dirs = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [-1, 0, 0], [0, -1, 0], [0, 0, -1],
                      [1, 1, 0], [1, -1, 0], [1, 0, 1], [0, 1, -1], [1, 1, 1], [-1, 1, 1]], float)
     dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
@@ -134,11 +134,11 @@ class OpenLoopReport:
 
 def _kinematics(pm: PhysicsModel, kinematics) -> Robot:
     if not isinstance(pm, PhysicsModel):
-        raise SimulationError(f"model = {pm!r}: must be an omnikin.physics.PhysicsModel "
+        raise SimulationError(f"model = {show(pm)}: must be an omnikin.physics.PhysicsModel "
                               f"(see omnikin.physics.load_model)")
     kin = pm.robot if kinematics is None else kinematics
     if not isinstance(kin, Robot) or kin.n_wheels != pm.robot.n_wheels:
-        raise SimulationError(f"kinematics = {kinematics!r}: must be an omnikin.Robot with "
+        raise SimulationError(f"kinematics = {show(kinematics)}: must be an omnikin.Robot with "
                               f"{pm.robot.n_wheels} wheels like the model's")
     return kin
 

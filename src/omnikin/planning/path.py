@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import SimulationError
+from .._checks import show
 
 __all__ = ["PosePath", "pose_path", "HEADINGS", "MAX_POSES"]
 
@@ -111,7 +112,7 @@ def pose_path(poses, *, heading: str | None = None, length_scale: float = 1.0) -
     if heading is None:
         heading = "poses" if p.shape[1] == 3 else "tangent"
     if heading not in HEADINGS:
-        raise SimulationError(f"heading = {heading!r}: must be one of {', '.join(HEADINGS)}")
+        raise SimulationError(f"heading = {show(heading)}: must be one of {', '.join(HEADINGS)}")
     if heading == "poses" and p.shape[1] == 2:
         raise SimulationError("heading = 'poses' needs poses of shape (M, 3) (x, y, θ); these are "
                               "(M, 2): use heading='tangent'")

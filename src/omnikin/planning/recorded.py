@@ -24,6 +24,7 @@ import numpy as np
 
 from .._arrays import readonly
 from ..errors import ConfigError, SimulationError
+from .._checks import show
 
 __all__ = ["RecordedTarget", "read_recorded_csv", "MAX_CSV_BYTES", "MAX_SAMPLES", "CSV_COLUMNS"]
 
@@ -38,7 +39,7 @@ _NUMBER = re.compile(r"^[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?$")
 
 def _read_text(path) -> tuple[str, str]:
     if not isinstance(path, (str, os.PathLike)):
-        raise ConfigError(f"path = {path!r}: expected a file name")
+        raise ConfigError(f"path = {show(path)}: expected a file name")
     p = Path(path)
     try:
         if not p.is_file():

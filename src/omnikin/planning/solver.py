@@ -22,7 +22,8 @@ import logging
 
 import numpy as np
 
-from ..errors import MissingDependencyError, OmnikinError, SimulationError
+from .._checks import show
+from ..errors import MissingDependencyError, SimulationError
 
 __all__ = ["path_twists", "solve_parametrization", "conservative_speed_bound", "speed_bound",
            "time_grid_of", "default_grid", "check_grid_points", "INSTALL_HINT",
@@ -222,6 +223,6 @@ def check_grid_points(value) -> int | None:
         return None
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not (
             2 <= int(value) <= 200_000):
-        raise SimulationError(f"grid_points = {value!r}: must be an integer from 2 to 200000")
+        raise SimulationError(f"grid_points = {show(value)}: must be an integer from 2 to 200000")
     return int(value)
 

@@ -71,6 +71,32 @@ class Trajectory:
         """Time to the end of the path [s]."""
         return float(self.grid_times[-1])
 
+    def _facts(self) -> list[tuple[str, str]]:
+        lim = np.asarray(self.wheel_speed_limit)
+        acc = self.wheel_acceleration_limit
+        u = np.abs(np.asarray(self.wheel_speeds))
+        start, end = self.pose[0], self.pose[-1]
+        return [
+            ("robot", f"{self.robot.n_wheels}-wheel robot {getattr(self.robot, 'name', '')!r}"),
+            ("duration", f"{self.duration:.4g} s, {self.t.size} samples at dt = {self.dt:g} s"),
+            ("path", f"{float(self.grid[-1]):.4g} m from ({start[0]:.4g}, {start[1]:.4g}) to "
+                     f"({end[0]:.4g}, {end[1]:.4g}) m"),
+            ("top speed", f"{float(self.speed.max()):.4g} m/s"),
+            ("wheel limits", f"|u| ≤ {lim.min():.4g} rad/s" + (
+                "" if acc is None else f", |u̇| ≤ {np.asarray(acc).min():.4g} rad/s²")),
+            ("peak |u|", f"{float(u.max()):.4g} rad/s"),
+        ]
+
+    def __repr__(self) -> str:
+        f = dict(self._facts())
+        return (f"Trajectory({f['robot']}, {f['duration']}; {f['path']}; top speed "
+                f"{f['top speed']}, peak |u| {f['peak |u|']} within {f['wheel limits']})")
+
+    def _repr_html_(self) -> str:
+        from .._display import facts_table
+
+        return facts_table("Trajectory", self._facts())
+
     @property
     def speed(self) -> np.ndarray:
         """Translational speed √(ẋ² + ẏ²) at the samples [m/s], shape (K,)."""

@@ -54,7 +54,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import number
+from .._checks import number, show
 from ..errors import SimulationError
 from ..geometry import integrate_body_twist, wrap_scalar
 from ..kinematics.odometry import Odometry
@@ -185,10 +185,10 @@ def register_estimator(name: str, cls: type, *, replace: bool = False) -> None:
     import re
 
     if not isinstance(name, str) or not re.fullmatch(r"[a-z][a-z0-9_]{0,39}", name):
-        raise SimulationError(f"estimator name {name!r}: must be a lower-case identifier")
+        raise SimulationError(f"estimator name {show(name)}: must be a lower-case identifier")
     if not (isinstance(cls, type) and dataclasses.is_dataclass(cls)
             and callable(getattr(cls, "start", None))):
-        raise SimulationError(f"estimator {name!r}: must be a dataclass with "
+        raise SimulationError(f"estimator {show(name)}: must be a dataclass with "
                               f"start(robot, dt, initial_pose, sensors)")
     if name in ESTIMATORS and not replace:
         raise SimulationError(f"estimator name {name!r} is already registered "

@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._arrays import readonly
-from .._checks import number
+from .._checks import number, describe, show
 from ..control.controller import check_controller, wraps_heading
 from ..errors import SimulationError
 from ..targets.expressions import check_target_between_samples
@@ -214,7 +214,7 @@ def _numbers(value) -> np.ndarray | None:
 def _runs_of(name: str, value, shape_tail: tuple, what: str) -> np.ndarray:
     a = _numbers(value)
     if a is None:
-        raise SimulationError(f"{name} = {value!r}: must be {what}")
+        raise SimulationError(f"{name} = {show(value)}: must be {what}")
     if a.shape == shape_tail:
         a = a[None]
     if a.ndim != len(shape_tail) + 1 or a.shape[1:] != shape_tail or a.shape[0] < 1:
@@ -250,7 +250,7 @@ def check_gains(controller, gains, n_runs: int, robot, dt: float, where=None) ->
     if gains is None:
         gains = {}
     if not isinstance(gains, Mapping):
-        raise SimulationError(f"gains = {gains!r}: must be a mapping of gain name to values "
+        raise SimulationError(f"gains = {show(gains)}: must be a mapping of gain name to values "
                               f"({', '.join(repr(n) for n in names)})")
     unknown = sorted(set(gains) - set(names), key=str)
     if unknown:
@@ -266,7 +266,7 @@ def check_gains(controller, gains, n_runs: int, robot, dt: float, where=None) ->
         raw = gains[name]
         v = _numbers(raw)
         if v is None:
-            raise SimulationError(f"gains[{name!r}] = {raw!r}: must be numbers")
+            raise SimulationError(f"gains[{name!r}] = {show(raw)}: must be numbers")
         if v.ndim == 0:
             v = np.full(n_runs, float(v))
         elif v.ndim == 1 and v.shape[0] == 1:
@@ -356,7 +356,7 @@ def simulate_batch(robot: Robot, controller, initial_poses, targets, duration: f
     array([7.81, 3.9 , 1.94])
     """
     if not isinstance(robot, Robot):
-        raise SimulationError(f"robot = {robot!r}: must be an omnikin.Robot")
+        raise SimulationError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     check_controller(controller)
     duration, dt, limit, tau = check_settings(duration, dt, integrator, wheel_speed_limit,
                                               motor_time_constant)
@@ -367,13 +367,13 @@ def simulate_batch(robot: Robot, controller, initial_poses, targets, duration: f
     if store_every is not None and (isinstance(store_every, bool)
                                     or not isinstance(store_every, (int, np.integer))
                                     or store_every < 1):
-        raise SimulationError(f"store_every = {store_every!r}: must be an integer >= 1 "
+        raise SimulationError(f"store_every = {show(store_every)}: must be an integer >= 1 "
                               f"(or None to keep no samples)")
     if backend not in BACKENDS:
-        raise SimulationError(f"backend = {backend!r}: must be one of {', '.join(BACKENDS)}")
+        raise SimulationError(f"backend = {show(backend)}: must be one of {', '.join(BACKENDS)}")
     if threads is not None and (isinstance(threads, bool)
                                 or not isinstance(threads, (int, np.integer)) or threads < 1):
-        raise SimulationError(f"threads = {threads!r}: must be an integer >= 1")
+        raise SimulationError(f"threads = {show(threads)}: must be an integer >= 1")
     law = getattr(controller, "kernel_law", None)
     if law is None and backend in ("numba", "numpy"):
         raise SimulationError(f"backend = {backend!r}: {type(controller).__name__} declares no "

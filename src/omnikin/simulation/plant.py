@@ -50,7 +50,7 @@ def step_pose(pose, body_twist, dt: float, integrator: str) -> np.ndarray:
     if integrator == "euler":
         p = np.asarray(pose, dtype=float)
         return p + dt * body_to_world(body_twist, p[..., 2])
-    raise SimulationError(f"integrator = {integrator!r}: must be one of {', '.join(INTEGRATORS)}")
+    raise SimulationError(f"integrator = {show(integrator)}: must be one of {', '.join(INTEGRATORS)}")
 
 
 class MotorLag:
@@ -61,7 +61,7 @@ class MotorLag:
 
     def __init__(self, time_constant: float, dt: float) -> None:
         if not (math.isfinite(time_constant) and time_constant > 0):
-            raise SimulationError(f"motor_time_constant = {time_constant!r}: must be a finite "
+            raise SimulationError(f"motor_time_constant = {show(time_constant)}: must be a finite "
                                   f"number > 0 [s] (or None for an ideal motor)")
         self.blend = -math.expm1(-dt / time_constant)
 
@@ -186,7 +186,7 @@ class IdealPlant:
                  motor_time_constant: float | None = None,
                  imperfections: PlantImperfections | None = None) -> None:
         if integrator not in INTEGRATORS:
-            raise SimulationError(f"integrator = {integrator!r}: must be one of "
+            raise SimulationError(f"integrator = {show(integrator)}: must be one of "
                                   f"{', '.join(INTEGRATORS)}")
         self._pinv = robot.body_pseudo_inverse
         self._x = np.array(pose, dtype=float)

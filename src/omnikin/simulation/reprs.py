@@ -7,10 +7,11 @@ the few numbers one looks at first (settling time, final error, peak wheel speed
 
 from __future__ import annotations
 
-import html
 import math
 
 import numpy as np
+
+from .._display import facts_table
 
 __all__ = ["result_repr", "result_html", "batch_repr", "batch_html"]
 
@@ -62,11 +63,7 @@ def _result_facts(result) -> list[tuple[str, str]]:
     ]
 
 
-def _table(title: str, facts) -> str:
-    rows = "".join(f"<tr><th style='text-align:left'>{html.escape(k)}</th>"
-                   f"<td style='text-align:left'>{html.escape(v)}</td></tr>" for k, v in facts)
-    return f"<table><caption style='text-align:left'><b>{html.escape(title)}</b></caption>" \
-           f"{rows}</table>"
+_table = facts_table
 
 
 def result_repr(result) -> str:

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .._checks import number, real_array
+from .._checks import number, real_array, describe, show
 from ..budget import check_simulation
 from ..control.controller import check_controller, wraps_heading
 from ..errors import SimulationError
@@ -39,7 +39,7 @@ def check_parts(controller, target, progress=None) -> None:
         raise SimulationError(f"target = {type(target).__name__} object: must be a target with "
                               f"evaluate(t) (e.g. omnikin.StaticTarget((x, y, theta)))")
     if progress is not None and not callable(progress):
-        raise SimulationError(f"progress = {progress!r}: must be a callable progress(k, K)")
+        raise SimulationError(f"progress = {show(progress)}: must be a callable progress(k, K)")
 
 
 def check_settings(duration, dt, integrator: str = "exact", wheel_speed_limit=None,
@@ -54,7 +54,7 @@ def check_settings(duration, dt, integrator: str = "exact", wheel_speed_limit=No
         raise SimulationError(f"duration/dt = {duration / dt:.3g} steps; at most {MAX_STEPS} "
                               f"are allowed in one run")
     if integrator not in INTEGRATORS:
-        raise SimulationError(f"integrator = {integrator!r}: must be one of "
+        raise SimulationError(f"integrator = {show(integrator)}: must be one of "
                               f"{', '.join(INTEGRATORS)}")
     limit = None if wheel_speed_limit is None else number("wheel_speed_limit",
                                                           wheel_speed_limit, low=0.0)
@@ -78,10 +78,10 @@ def check_pose(initial_pose, name: str = "initial_pose") -> np.ndarray:
     :class:`SimulationError`."""
     x0 = real_array(initial_pose)       # complex, booleans, text, mappings: refused
     if x0 is None or x0.shape != (3,) or not np.all(np.isfinite(x0)):
-        raise SimulationError(f"{name} = {initial_pose!r}: must be 3 finite numbers "
+        raise SimulationError(f"{name} = {show(initial_pose)}: must be 3 finite numbers "
                               f"(x [m], y [m], theta [rad])")
     if np.max(np.abs(x0)) > POSE_LIMIT:
-        raise SimulationError(f"{name} = {initial_pose!r}: must lie within {POSE_LIMIT:g} of the "
+        raise SimulationError(f"{name} = {show(initial_pose)}: must lie within {POSE_LIMIT:g} of the "
                               f"origin")
     return x0
 
@@ -163,7 +163,7 @@ def simulate(robot: Robot, controller, target, initial_pose, duration: float, dt
         step runs; a non-finite value during the run (naming the step).
     """
     if not isinstance(robot, Robot):
-        raise SimulationError(f"robot = {robot!r}: must be an omnikin.Robot")
+        raise SimulationError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     if not callable(getattr(target, "evaluate", None)) and not isinstance(target, (str, bytes)):
         try:            # a pose is a static target, as in simulate_batch
             target = StaticTarget(tuple(check_pose(target, "target")))

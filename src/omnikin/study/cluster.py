@@ -12,6 +12,7 @@ import logging
 import os
 
 from ..errors import MissingDependencyError, SimulationError, install_hint
+from .._checks import show
 
 __all__ = ["ClusterUnavailableError", "INSTALL_HINT", "dask_available", "dask_client",
            "dashboard_link", "cpu_count", "CONNECT_TIMEOUT"]
@@ -59,7 +60,7 @@ def dask_client(scheduler: str | None = None, *, workers: int | None = None,
     distributed = _distributed()
     if scheduler is not None:
         if not isinstance(scheduler, str) or not scheduler.strip():
-            raise SimulationError(f"--scheduler {scheduler!r}: expected an address such as "
+            raise SimulationError(f"--scheduler {show(scheduler)}: expected an address such as "
                                   f"tcp://HOST:8786")
         try:
             _probe(scheduler, timeout)
@@ -75,7 +76,7 @@ def dask_client(scheduler: str | None = None, *, workers: int | None = None,
         return
     n = cpu_count() if workers is None else workers
     if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 1024:
-        raise SimulationError(f"--workers {workers!r}: must be a whole number from 1 to 1024")
+        raise SimulationError(f"--workers {show(workers)}: must be a whole number from 1 to 1024")
     # the scheduler's HTTP server (the dashboard, if bokeh is there) on a free loopback port
     show = bool(dashboard and importlib.util.find_spec("bokeh"))
     cluster = distributed.LocalCluster(

@@ -47,6 +47,7 @@ from ..formats.schema import Field
 from .metrics import METRICS, StudyMetric
 from .parameters import Parameter, is_grouping, parse_parameter, random_draws
 from .sensing import is_sensing, sensor_seed
+from .._checks import show
 
 __all__ = ["Study", "Case", "Chunk", "load_study", "study_from_mapping", "canonical_json",
            "case_id", "robot_mapping", "PLANTS", "MAX_CASES", "DEFAULT_CHUNK_SIZE",
@@ -80,7 +81,7 @@ def canonical_json(params: Mapping[str, float]) -> str:
     for k, v in params.items():
         x = float(v)
         if not math.isfinite(x):
-            raise ConfigError(f"parameter {k} = {v!r}: must be finite")
+            raise ConfigError(f"parameter {k} = {show(v)}: must be finite")
         clean[str(k)] = x + 0.0
     return json.dumps(clean, sort_keys=True, separators=(",", ":"), allow_nan=False)
 

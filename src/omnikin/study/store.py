@@ -24,6 +24,7 @@ import numpy as np
 from ..errors import ConfigError, install_hint
 from ..files import atomic_path, atomic_write_text
 from .execute import INTEGER_COLUMNS, STRING_COLUMNS, table_columns
+from .._checks import show
 
 __all__ = ["FORMATS", "StudyStore", "open_store", "pyarrow_available", "read_table",
            "write_table"]
@@ -189,7 +190,7 @@ def open_store(out, study, fmt: str = "auto", *, create: bool = True) -> StudySt
     this study began (same fingerprint; its format is kept).  Refuses a folder written by
     another study and a non-empty folder that is not a study folder."""
     if fmt not in FORMATS:
-        raise ConfigError(f"format = {fmt!r}: must be one of {', '.join(FORMATS)}")
+        raise ConfigError(f"format = {show(fmt)}: must be one of {', '.join(FORMATS)}")
     base = Path(out)
     if base.exists() and not base.is_dir():
         raise ConfigError(f"--out {base}: not a folder")

@@ -15,6 +15,7 @@ from .expressions import parse_expression
 from .base import as_times
 from .heading import TangentHeading
 from .trajectory import PAPER_MOVING_TARGETS, check_paper_name
+from .._checks import show
 
 __all__ = ["PrintedPaperTarget", "printed_paper_derivatives", "PRINTED_PAPER_DERIVATIVES",
            "PRINTED_DENOMINATOR_FLOOR"]
@@ -58,7 +59,7 @@ def printed_paper_derivatives(name: str, t, *,
     name = check_paper_name(name)
     t = as_times(t)
     if not (isinstance(floor, (int, float)) and math.isfinite(floor) and floor > 0):
-        raise SimulationError(f"floor = {floor!r}: must be a finite number > 0")
+        raise SimulationError(f"floor = {show(floor)}: must be a finite number > 0")
     _, _, printed = _printed_expressions(name)
     out = {key: printed[key](t) for key in ("x_dot", "y_dot", "x_ddot", "y_ddot")}
     den = out["x_dot"] + out["y_dot"]

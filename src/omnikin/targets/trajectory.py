@@ -13,6 +13,7 @@ from ..errors import ConfigError, SimulationError
 from .expressions import Expression, parse_expression
 from .base import as_times
 from .heading import TangentHeading
+from .._checks import show
 
 __all__ = ["TrajectoryTarget", "paper_moving_target", "PAPER_MOVING_TARGETS", "require_finite",
            "check_paper_name"]
@@ -69,10 +70,10 @@ class TrajectoryTarget:
                 continue
             if not isinstance(value, Expression):
                 raise SimulationError(
-                    f"TrajectoryTarget.{key} = {value!r}: expected an omnikin Expression (use "
+                    f"TrajectoryTarget.{key} = {show(value)}: expected an omnikin Expression (use "
                     "TrajectoryTarget.from_expressions or .from_functions)")
         if self.name is not None and not isinstance(self.name, str):
-            raise SimulationError(f"TrajectoryTarget.name = {self.name!r}: must be a string")
+            raise SimulationError(f"TrajectoryTarget.name = {show(self.name)}: must be a string")
         if self.theta is None:
             object.__setattr__(self, "_heading", TangentHeading(self._rates, self.label))
 

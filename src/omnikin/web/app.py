@@ -25,7 +25,6 @@ import logging
 import threading
 import warnings
 from importlib import resources
-from pathlib import Path
 
 from ..data import example_path
 from ..errors import ConfigError, MissingDependencyError, OmnikinError
