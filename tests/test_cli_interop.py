@@ -68,7 +68,6 @@ def test_import_urdf_omni_with_beta_and_radius(tmp_path, capsys):
 
 
 def test_import_urdf_xacro(tmp_path, capsys):
-    pytest.importorskip("xacro")
     out = tmp_path / "x.yaml"
     status, stdout, _ = _run(capsys, "import-urdf", DATA / "urdf" / "mecanum_demo.urdf.xacro",
                              "--wheels", DEMO_JOINTS, "--mecanum", "--out", out)

@@ -104,25 +104,23 @@ def test_wheel_order_follows_the_joints_given():
 
 
 def test_xacro_twin_expands_to_the_same_robot():
-    pytest.importorskip("xacro")
     read = read_urdf(DEMO_XACRO, DEMO_JOINTS, mecanum=True)
     assert read.xacro
     assert read.robot == robot_from_urdf(DEMO, DEMO_JOINTS, mecanum=True)
 
 
-def test_xacro_include_through_find_names_the_package(tmp_path):
-    pytest.importorskip("xacro")
+def test_xacro_include_through_find_is_refused_even_trusted(tmp_path):
     path = tmp_path / "inc.urdf.xacro"
     path.write_text('<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro">'
                     '<xacro:include filename="$(find my_robot_description)/urdf/wheels.xacro"/>'
                     '<link name="base_link"/></robot>')
-    with pytest.raises(ConfigError, match=r"\$\(find my_robot_description\) was replaced by a "
-                                          r"placeholder path"):
-        read_urdf(path, DEMO_JOINTS, mecanum=True)
+    with pytest.raises(ConfigError, match=r"inc\.urdf\.xacro: xacro: <xacro:include>: refused: "
+                                          r"an include through \$\(find \.\.\.\): omnikin never "
+                                          r"resolves ROS packages"):
+        read_urdf(path, DEMO_JOINTS, mecanum=True, trust=True)
 
 
 def test_xacro_includes_relative_to_the_file(tmp_path):
-    pytest.importorskip("xacro")
     (tmp_path / "robot.urdf.xacro").write_text(
         '<robot name="inc" xmlns:xacro="http://www.ros.org/wiki/xacro">'
         '<xacro:include filename="parts/demo.xacro"/></robot>')
@@ -131,15 +129,18 @@ def test_xacro_includes_relative_to_the_file(tmp_path):
     body = re.sub(r"<gazebo>.*?</gazebo>", "", body, flags=re.S)   # no $(find) in the include
     (tmp_path / "parts" / "demo.xacro").write_text(
         f'<robot xmlns:xacro="http://www.ros.org/wiki/xacro">{body}</robot>')
-    assert robot_from_urdf(tmp_path / "robot.urdf.xacro", DEMO_JOINTS, mecanum=True) == \
-        robot_from_urdf(DEMO, DEMO_JOINTS, mecanum=True)
+    assert robot_from_urdf(tmp_path / "robot.urdf.xacro", DEMO_JOINTS, mecanum=True,
+                           trust=True) == robot_from_urdf(DEMO, DEMO_JOINTS, mecanum=True)
 
 
-def test_xacro_text_is_expanded_too():
-    pytest.importorskip("xacro")
+def test_xacro_text_is_expanded_when_asked():
     text = DEMO_XACRO.read_text()
-    assert robot_from_urdf(text, DEMO_JOINTS, mecanum=True) == \
+    assert robot_from_urdf(text, DEMO_JOINTS, mecanum=True, xacro=True) == \
         robot_from_urdf(DEMO, DEMO_JOINTS, mecanum=True)
+    with pytest.raises(ConfigError, match=r"<urdf>: has <xacro:\.\.\.> elements, but it is a URDF "
+                                          r"file and xacro is not expanded in it \(pass "
+                                          r"xacro=True if it is meant as xacro\)"):
+        robot_from_urdf(text, DEMO_JOINTS, mecanum=True)
 
 
 def test_omni_robot_through_fixed_mounts_is_the_ros2_omni_layout():
@@ -417,22 +418,17 @@ def test_not_utf8_and_not_a_file(tmp_path):
         read_urdf(3, OMNI_JOINTS, beta=0.0)
 
 
-def test_xacro_without_the_package_says_how_to_install(monkeypatch):
+def test_xacro_needs_no_xacro_package(monkeypatch):
     monkeypatch.setitem(sys.modules, "xacro", None)          # import xacro -> ImportError
-    with pytest.raises(MissingDependencyError, match=r'mecanum_demo\.urdf\.xacro: a xacro file .*'
-                                                     r'needs the xacro package: pip install '
-                                                     r'"omnikin\[ros\]" \(from a checkout: pip '
-                                                     r'install -e "\.\[ros\]"\)'):
-        read_urdf(DEMO_XACRO, DEMO_JOINTS, mecanum=True)
+    assert read_urdf(DEMO_XACRO, DEMO_JOINTS, mecanum=True).robot == \
+        robot_from_urdf(DEMO, DEMO_JOINTS, mecanum=True)
 
 
 def test_xacro_that_fails_is_reported_without_its_contents(tmp_path):
-    pytest.importorskip("xacro")
     path = tmp_path / "broken.urdf.xacro"
     path.write_text(DEMO_XACRO.read_text().replace("${wheel_radius}", "${secret_value}"))
-    with pytest.raises(ConfigError, match=r"broken\.urdf\.xacro: xacro could not expand the file "
-                                          r"\(XacroException; without a ROS environment \$\(find "
-                                          r"gz_ros2_control_demos\) was replaced by a placeholder "
-                                          r"path\); run xacro on it to see why") as info:
+    with pytest.raises(ConfigError, match=r"broken\.urdf\.xacro: xacro: <sphere radius>: a name "
+                                          r"that is no property defined before it, nor pi, e, "
+                                          r"True or False") as info:
         read_urdf(path, DEMO_JOINTS, mecanum=True)
     assert "secret_value" not in str(info.value)

@@ -50,18 +50,35 @@ def numbers(text: str, option: str, *, positive: bool = False) -> list[float]:
               help="Wheel radius [m], one or one per wheel (default: the collision geometry).")
 @click.option("--base-link", default=None, help="Body frame link (default base_link).")
 @click.option("--name", default=None, help="Robot name (default the URDF's).")
+@click.option("--trust-xacro", is_flag=True,
+              help="Follow <xacro:include> of files inside the xacro file's folder (refused "
+                   "without it; $(eval), $(env), load_yaml and files outside stay refused).")
+@click.option("--xacro-arg", "xacro_args", multiple=True, metavar="NAME=VALUE",
+              help="Value of a <xacro:arg> (repeatable).")
 @click.option("--out", required=True, type=click.Path(dir_okay=False),
               help="Robot file (YAML) to write.")
-def import_urdf(urdf_file, wheels, beta_deg, mecanum, radius, base_link, name, out) -> None:
-    """Make a robot file from URDF_FILE (a .urdf, or a xacro file when xacro is installed).
+def import_urdf(urdf_file, wheels, beta_deg, mecanum, radius, base_link, name, trust_xacro,
+                xacro_args, out) -> None:
+    """Make a robot file from URDF_FILE (a .urdf, or a .xacro / .urdf.xacro file).
+
+    A .urdf file is never expanded as xacro. A .xacro file is expanded by omnikin's own
+    whitelist expander (properties, arithmetic, args, macros, if/unless); it never runs code
+    or reads the environment, and reads other files only with --trust-xacro.
 
     Wheel positions come from the joint origins composed down from the base link, drive
     directions from the joint axes (the wheel rolls along axis x z), radii from the wheel links'
     collision cylinders or spheres. The roller angle beta is not in URDF: give --beta-deg or
     --mecanum.
     """
+    xargs = {}
+    for item in xacro_args:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip().isidentifier():
+            raise click.BadParameter(f"{item!r}: expected NAME=VALUE", param_hint="--xacro-arg")
+        xargs[key.strip()] = value
+    xacro_options = {"trust": trust_xacro, "xacro_args": xargs or None}
     if wheels is None:
-        candidates = wheel_joint_names(urdf_file)
+        candidates = wheel_joint_names(urdf_file, **xacro_options)
         raise click.UsageError(f"give --wheels J1,J2,... (the robot's wheel order W1, W2, ...); "
                                f"the continuous and revolute joints of {urdf_file} are: "
                                f"{', '.join(candidates) or 'none'}")
@@ -84,7 +101,7 @@ def import_urdf(urdf_file, wheels, beta_deg, mecanum, radius, base_link, name, o
     if out_path.exists() and Path(urdf_file).exists() and out_path.samefile(urdf_file):
         raise ConfigError(f"--out {out}: is the URDF file itself")
     read = read_urdf(urdf_file, joints, beta=beta, mecanum=mecanum, radius=radii,
-                     base_link=base_link, name=name)
+                     base_link=base_link, name=name, **xacro_options)
     robot = read.robot
     how = " (xacro expanded)" if read.xacro else ""
     click.echo(f"read {urdf_file}{how}: {robot.n_wheels} wheels below {read.base_link!r}")

@@ -15,14 +15,14 @@ What URDF holds and what it does not:
   the paper's Table I (β = −45° where x·y > 0, i.e. front-left and rear-right; +45° where
   x·y < 0), which needs wheels that drive along the body x axis.
 
-The file is data: it is read with ``xml.etree`` after a size check, and a document with a DOCTYPE
-or entity declaration is refused before parsing (no entity expansion, no external entities).
-xacro files (a ``xmlns:xacro`` namespace, ``<xacro:...>`` elements or ``${...}`` /
-``$(...)`` substitutions) are expanded with the ``xacro`` package's Python API when it is
-installed; without a ROS environment ``$(find pkg)`` is replaced by a placeholder path (the
-gz_ros2_control demos use it only to name the simulator's controller file).  Note that xacro is a
-macro language: it evaluates ``${...}`` as (restricted) Python expressions and follows
-``<xacro:include>``, so expand only xacro files you trust.
+The file is data and never runs code: it is read after a size check and a document with a
+DOCTYPE or entity declaration is refused before parsing (no entity expansion, no external
+entities; :mod:`omnikin.interop.safe_xml`).  Only a file whose name says it is xacro
+(``.xacro``, ``.urdf.xacro``; for text, ``xacro=True``) is expanded, by omnikin's own whitelist
+expander (:mod:`omnikin.interop.xacro`: properties, arithmetic, args, macros, if/unless; never
+``$(eval)``, the environment or Python); a ``.urdf`` file is never expanded, so ``${...}`` in it
+is plain text.  ``<xacro:include>`` is followed only with ``trust=True`` and only inside the
+file's folder.
 
 >>> text = '''<robot name="tri">
 ...   <link name="base_link"/>
@@ -53,14 +53,14 @@ import warnings
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, replace
 from pathlib import Path
-from xml.parsers import expat
 
 import numpy as np
 
-from ..errors import (ConfigError, GeometryError, MissingDependencyError, OmnikinWarning,
-                      install_hint)
+from ..errors import ConfigError, GeometryError, OmnikinWarning
 from ..kinematics.robot import Robot
 from ..kinematics.wheel import Wheel
+from .safe_xml import MAX_XML_ELEMENTS, parse_xml
+from .xacro import XACRO_NS, expand_xacro, is_xacro_path
 
 __all__ = ["MAX_URDF_BYTES", "MAX_URDF_ELEMENTS", "UrdfWheel", "UrdfImport", "read_urdf",
            "robot_from_urdf", "wheel_joint_names"]
@@ -68,16 +68,19 @@ __all__ = ["MAX_URDF_BYTES", "MAX_URDF_ELEMENTS", "UrdfWheel", "UrdfImport", "re
 #: URDF (and xacro) files larger than this are refused before parsing.
 MAX_URDF_BYTES = 5_000_000
 #: Most XML elements accepted in one document.
-MAX_URDF_ELEMENTS = 200_000
+MAX_URDF_ELEMENTS = MAX_XML_ELEMENTS
+#: Largest |coordinate| [m] of a joint origin or axis component accepted.
+MAX_URDF_COORDINATE = 1e3
+#: Largest |angle| [rad] of a joint origin's roll, pitch or yaw accepted (about 160 turns).
+MAX_URDF_ANGLE = 1e3
 #: A spin axis may tilt out of the floor plane by at most this angle (approximate rpy values such
 #: as 1.5708 tilt it by a few micro-radians; a wheel whose axis points up cannot roll).
 MAX_AXIS_TILT_DEG = 1.0
 #: Wheels closer than this to an axis of the base frame have no quadrant (``mecanum=True``).
 QUADRANT_TOLERANCE = 1e-9
 
-_XACRO_NS = "http://www.ros.org/wiki/xacro"
 _SUBSTITUTION = re.compile(r"\$[{(]")
-_FIND = re.compile(r"\$\(find ([A-Za-z0-9_]+)\)")
+_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 _WHEEL_JOINT_TYPES = ("continuous", "revolute")
 
 
@@ -126,16 +129,6 @@ class UrdfImport:
 
 
 # ------------------------------------------------------------------------------------ reading
-class _Refused(Exception):
-    pass
-
-
-def _refuse(what: str):
-    def handler(*_args):
-        raise _Refused(what)
-    return handler
-
-
 def _read_source(path_or_text, max_bytes: int) -> tuple[str, str, Path | None]:
     """(text, source name, path or None).  Text is anything that starts with '<'."""
     if isinstance(path_or_text, (bytes, bytearray)):
@@ -171,88 +164,29 @@ def _read_source(path_or_text, max_bytes: int) -> tuple[str, str, Path | None]:
     return text, source, path
 
 
-def _parse_xml(text: str, source: str) -> ET.Element:
-    """Parse without DTDs: a DOCTYPE, an entity declaration or an external entity is refused
-    (no entity expansion of any kind), as is a document of more than MAX_URDF_ELEMENTS."""
-    if "<!DOCTYPE" in text or "<!ENTITY" in text:
-        raise ConfigError(f"{source}: DOCTYPE and ENTITY declarations are not accepted (a URDF "
-                          f"file needs none; entities can expand without bound)")
-    # a first pass with expat's own handlers catches what a text search could miss
-    checker = expat.ParserCreate()
-    count = [0]
-
-    def start(_name, _attrs):
-        count[0] += 1
-        if count[0] > MAX_URDF_ELEMENTS:
-            raise _Refused(f"more than {MAX_URDF_ELEMENTS} elements")
-
-    checker.StartElementHandler = start
-    checker.StartDoctypeDeclHandler = _refuse("a DOCTYPE declaration")
-    checker.EntityDeclHandler = _refuse("an ENTITY declaration")
-    checker.ExternalEntityRefHandler = _refuse("an external entity")
-    checker.SetParamEntityParsing(expat.XML_PARAM_ENTITY_PARSING_NEVER)
-    try:
-        checker.Parse(text, True)
-    except _Refused as exc:
-        raise ConfigError(f"{source}: {exc} is not accepted") from None
-    except expat.ExpatError as exc:
-        raise ConfigError(f"{source}: not well-formed XML (line {exc.lineno}, column "
-                          f"{exc.offset + 1}): {expat.ErrorString(exc.code)}") from None
-    return ET.fromstring(text)
-
-
-def _uses_xacro(root: ET.Element) -> bool:
-    for el in root.iter():
-        if isinstance(el.tag, str) and el.tag.startswith("{" + _XACRO_NS + "}"):
-            return True
-        if any(_SUBSTITUTION.search(v) for v in el.attrib.values()):
-            return True
-        if el.text and _SUBSTITUTION.search(el.text):
-            return True
-    return False
-
-
-def _unresolved_finds(text: str) -> tuple[str, list[str]]:
-    """Without a ROS environment ``$(find pkg)`` cannot be resolved: put a placeholder path in its
-    place (harmless where it only names a file for the simulator, as in the gz_ros2_control
-    demos; an include through it fails and the error names the package)."""
-    try:
-        import ament_index_python  # noqa: F401
-    except ImportError:
-        packages = sorted(set(_FIND.findall(text)))
-        return _FIND.sub(lambda m: f"/ros-package-not-found/{m.group(1)}", text), packages
-    return text, []
-
-
-def _expand_xacro(text: str, source: str, path: Path | None) -> str:
-    try:
-        import xacro
-    except ImportError:
-        raise MissingDependencyError(
-            f"{source}: a xacro file (it uses xacro elements or ${{...}} substitutions); "
-            f"reading it needs the xacro package: {install_hint('ros')}") from None
-    text, packages = _unresolved_finds(text)
-    try:
-        xacro.init_stacks(None if path is None else str(path))   # includes relative to the file
-        doc = xacro.parse(text)
-        xacro.process_doc(doc)
-        return doc.toxml()
-    except Exception as exc:  # noqa: BLE001 - xacro raises many kinds; the file is not ours
-        why = (f"; without a ROS environment $(find {', '.join(packages)}) was replaced by a "
-               f"placeholder path" if packages else "")
-        raise ConfigError(f"{source}: xacro could not expand the file ({type(exc).__name__}"
-                          f"{why}); run xacro on it to see why") from None
+def _xacro_elements(root: ET.Element) -> bool:
+    return any(isinstance(el.tag, str) and el.tag.startswith("{" + XACRO_NS + "}")
+               for el in root.iter())
 
 
 # ------------------------------------------------------------------------------------ geometry
-def _floats(text, n: int, what: str, source: str) -> np.ndarray:
+def _floats(text, n: int, what: str, source: str, *, limit: float = MAX_URDF_COORDINATE,
+            unit: str = "m", unexpanded: bool = False) -> np.ndarray:
+    """``n`` finite numbers of at most ``limit`` in magnitude (decimal literals only: no ``inf``,
+    ``nan``, ``1_000``); a ``${...}`` left in a file that was not expanded gets a hint."""
     parts = (text or "").split()
-    try:
-        values = np.array([float(p) for p in parts])
-    except ValueError:
-        values = None
-    if values is None or values.size != n or not np.all(np.isfinite(values)):
-        raise ConfigError(f"{source}: {what} = {_shown(text)}: expected {n} finite numbers")
+    if len(parts) != n or not all(_NUMBER.fullmatch(p) for p in parts):
+        hint = ""
+        if unexpanded and text and _SUBSTITUTION.search(text):
+            hint = ("; this is a URDF file and xacro is not expanded in it (rename it .xacro or "
+                    ".urdf.xacro if it is meant as xacro)")
+        raise ConfigError(f"{source}: {what} = {_shown(text)}: expected {n} finite "
+                          f"number{'s' if n > 1 else ''}{hint}")
+    values = np.array([float(p) for p in parts])
+    if not np.all(np.isfinite(values)) or np.any(np.abs(values) > limit):
+        raise ConfigError(f"{source}: {what} = {_shown(text)}: expected {n} finite "
+                          f"number{'s' if n > 1 else ''} of at most {limit:g}{' ' + unit if unit else ''} "
+                          f"in magnitude")
     return values
 
 
@@ -267,14 +201,16 @@ def _rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
     return rz @ ry @ rx
 
 
-def _origin(el: ET.Element, what: str, source: str) -> np.ndarray:
+def _origin(el: ET.Element, what: str, source: str, unexpanded: bool = False) -> np.ndarray:
     """The 4×4 transform of an ``<origin>`` child (identity when absent)."""
     t = np.eye(4)
     origin = el.find("origin")
     if origin is None:
         return t
-    xyz = _floats(origin.get("xyz", "0 0 0"), 3, f"{what} origin xyz", source)
-    rpy = _floats(origin.get("rpy", "0 0 0"), 3, f"{what} origin rpy", source)
+    xyz = _floats(origin.get("xyz", "0 0 0"), 3, f"{what} origin xyz", source,
+                  unexpanded=unexpanded)
+    rpy = _floats(origin.get("rpy", "0 0 0"), 3, f"{what} origin rpy", source,
+                  limit=MAX_URDF_ANGLE, unit="rad", unexpanded=unexpanded)
     t[:3, :3] = _rpy_matrix(*rpy)
     t[:3, 3] = xyz
     return t
@@ -283,11 +219,12 @@ def _origin(el: ET.Element, what: str, source: str) -> np.ndarray:
 class _Tree:
     """Links and joints of one ``<robot>``, indexed by name."""
 
-    def __init__(self, root: ET.Element, source: str) -> None:
+    def __init__(self, root: ET.Element, source: str, unexpanded: bool = False) -> None:
         if root.tag != "robot":
             raise ConfigError(f"{source}: the root element is <{_tag(root.tag)}>; a URDF file's "
                               f"is <robot>")
         self.source = source
+        self.unexpanded = unexpanded      # a URDF file: ${...} in it is text (for messages)
         self.name = root.get("name")
         self.links: dict[str, ET.Element] = {}
         self.joints: dict[str, ET.Element] = {}
@@ -314,6 +251,15 @@ class _Tree:
             self.parent_joint[child] = name
         if not self.links:
             raise ConfigError(f"{source}: no <link> elements: not a URDF robot")
+        for name, el in self.joints.items():
+            for end in ("parent", "child"):
+                link = el.find(end).get("link")
+                if link not in self.links:
+                    raise ConfigError(f"{source}: joint {name!r}: its {end} link {link!r} is "
+                                      f"not defined (no <link name={link!r}>)")
+
+    def origin(self, el: ET.Element, what: str) -> np.ndarray:
+        return _origin(el, what, self.source, self.unexpanded)
 
     def _name(self, el: ET.Element, kind: str) -> str:
         name = el.get("name")
@@ -345,7 +291,7 @@ class _Tree:
     def chain_transform(self, joint: str, base: str) -> np.ndarray:
         """Base-frame transform of ``joint``'s frame (joint positions zero)."""
         source = self.source
-        t = _origin(self.joints[joint], f"joint {joint!r}", source)
+        t = self.origin(self.joints[joint], f"joint {joint!r}")
         link = self.joints[joint].find("parent").get("link")
         seen = {joint}
         while link != base:
@@ -356,7 +302,7 @@ class _Tree:
             if up in seen:
                 raise ConfigError(f"{source}: the joints above {joint!r} form a loop")
             seen.add(up)
-            t = _origin(self.joints[up], f"joint {up!r}", source) @ t
+            t = self.origin(self.joints[up], f"joint {up!r}") @ t
             link = self.joints[up].find("parent").get("link")
         return t
 
@@ -384,14 +330,14 @@ def _collision_radius(tree: _Tree, link: str) -> tuple[float, str] | None:
         cyl = geom.find("cylinder")
         if cyl is not None:
             r = _floats(cyl.get("radius"), 1, f"link {link!r} collision cylinder radius",
-                        tree.source)[0]
+                        tree.source, unexpanded=tree.unexpanded)[0]
             return float(r), "collision cylinder"
         sph = geom.find("sphere")
         if sph is not None:
-            offset = _origin(col, f"link {link!r} collision", tree.source)[:3, 3]
+            offset = tree.origin(col, f"link {link!r} collision")[:3, 3]
             if np.all(np.abs(offset) < 1e-9):    # a sphere on the axis (not a roller)
                 r = _floats(sph.get("radius"), 1, f"link {link!r} collision sphere radius",
-                            tree.source)[0]
+                            tree.source, unexpanded=tree.unexpanded)[0]
                 spheres.append(float(r))
     return (spheres[0], "collision sphere") if spheres else None
 
@@ -433,7 +379,8 @@ def _read_wheel(tree: _Tree, joint: str, base: str, radius: float | None) -> Urd
     t = tree.chain_transform(joint, base)
     axis_el = el.find("axis")
     axis = _floats("1 0 0" if axis_el is None else axis_el.get("xyz", "1 0 0"), 3,
-                   f"joint {joint!r} axis xyz", source)
+                   f"joint {joint!r} axis xyz", source, unit="",
+                   unexpanded=tree.unexpanded)
     norm = float(np.linalg.norm(axis))
     if norm == 0.0:
         raise ConfigError(f"{source}: joint {joint!r} axis is the zero vector")
@@ -513,28 +460,40 @@ def _x_pattern(wheels, source: str, base: str) -> list[float]:
     return betas
 
 
-def _load_tree(path_or_text, max_bytes: int) -> tuple[_Tree, bool]:
-    """The parsed robot tree, and whether xacro expanded the file."""
+def _load_tree(path_or_text, max_bytes: int, xacro: bool | None = None, trust: bool = False,
+               xacro_args=None) -> tuple[_Tree, bool]:
+    """The parsed robot tree, and whether it was expanded as xacro: a file named ``.xacro`` is
+    (or text with ``xacro=True``); anything else is URDF and never expanded."""
     text, source, path = _read_source(path_or_text, max_bytes)
-    root = _parse_xml(text, source)
-    expanded = _uses_xacro(root) or (path is not None and path.suffix == ".xacro")
+    root = parse_xml(text, source, MAX_URDF_ELEMENTS)
+    expanded = (path is not None and is_xacro_path(path)) if xacro is None else bool(xacro)
     if expanded:
-        text = _expand_xacro(text, source, path)
-        if len(text.encode("utf-8")) > max_bytes:
-            raise ConfigError(f"{source}: the xacro expansion is larger than {max_bytes} bytes")
-        root = _parse_xml(text, source)
-    return _Tree(root, source), expanded
+        root = expand_xacro(root, source, path, trust=trust, args=xacro_args,
+                            max_chars=max_bytes)
+    else:
+        if xacro_args:
+            raise ConfigError(f"{source}: xacro arguments given, but the file is not expanded "
+                              f"as xacro (its name does not end in .xacro)")
+        if _xacro_elements(root):
+            how = ("name it .xacro or .urdf.xacro" if path is not None
+                   else "pass xacro=True")
+            raise ConfigError(f"{source}: has <xacro:...> elements, but it is a URDF file and "
+                              f"xacro is not expanded in it ({how} if it is meant as xacro)")
+    return _Tree(root, source, unexpanded=not expanded), expanded
 
 
-def wheel_joint_names(path_or_text, *, max_bytes: int = MAX_URDF_BYTES) -> list[str]:
+def wheel_joint_names(path_or_text, *, max_bytes: int = MAX_URDF_BYTES,
+                      xacro: bool | None = None, trust: bool = False,
+                      xacro_args=None) -> list[str]:
     """The ``continuous`` and ``revolute`` joints of a URDF (or xacro) file, in file order: the
-    candidates for ``read_urdf(..., wheels=...)``."""
-    return _load_tree(path_or_text, max_bytes)[0].wheel_joints()
+    candidates for ``read_urdf(..., wheels=...)`` (the keywords as there)."""
+    return _load_tree(path_or_text, max_bytes, xacro, trust, xacro_args)[0].wheel_joints()
 
 
 def read_urdf(path_or_text, wheels, *, beta=None, mecanum: bool = False, radius=None,
               base_link: str | None = None, name: str | None = None,
-              max_bytes: int = MAX_URDF_BYTES) -> UrdfImport:
+              max_bytes: int = MAX_URDF_BYTES, xacro: bool | None = None, trust: bool = False,
+              xacro_args=None) -> UrdfImport:
     """Read the wheels of a URDF (or xacro) robot; see the module docstring.
 
     Parameters
@@ -555,7 +514,16 @@ def read_urdf(path_or_text, wheels, *, beta=None, mecanum: bool = False, radius=
     name : str, optional
         Name of the robot; default the URDF's ``<robot name>``.
     max_bytes : int
-        Size limit of the file (and of the xacro expansion).
+        Size limit of the file (and of the xacro expansion, checked while it is made).
+    xacro : bool, optional
+        Expand as xacro; default: only a file whose name ends in ``.xacro`` (text: never).
+        A ``.urdf`` file is never expanded: ``${...}`` in it is plain text.
+    trust : bool
+        Follow ``<xacro:include>`` of files inside the top file's folder (default: refused).
+        Even trusted, ``$(eval)``, ``$(env)``, ``$(optenv)``, ``load_yaml`` and includes
+        outside the folder are refused.
+    xacro_args : mapping of str to str, optional
+        Values of the file's ``<xacro:arg>`` arguments (over their defaults).
 
     Returns
     -------
@@ -564,14 +532,15 @@ def read_urdf(path_or_text, wheels, *, beta=None, mecanum: bool = False, radius=
     Raises
     ------
     ConfigError
-        A file that is too large, not UTF-8, not well-formed, holds a DOCTYPE or entity, is a
-        xacro file without the xacro package, lacks a joint, has a joint not connected to the
-        base link, a spin axis that is not horizontal, or no radius for a wheel — the message
-        names the file and the joint.
+        A file that is too large, not UTF-8, not well-formed, holds a DOCTYPE or entity, a
+        xacro construct that is refused or a xacro bound reached (:mod:`omnikin.interop.xacro`),
+        lacks a joint or a link a joint names, has a joint not connected to the base link, a
+        number that is not finite or absurdly large, a spin axis that is not horizontal, or no
+        radius for a wheel — the message names the file and the joint or element.
     GeometryError
         Wheels that do not make an omnidirectional robot.
     """
-    tree, expanded = _load_tree(path_or_text, max_bytes)
+    tree, expanded = _load_tree(path_or_text, max_bytes, xacro, trust, xacro_args)
     source = tree.source
     try:
         joints = None if isinstance(wheels, (str, bytes)) else list(wheels)
@@ -630,8 +599,10 @@ def read_urdf(path_or_text, wheels, *, beta=None, mecanum: bool = False, radius=
 
 
 def robot_from_urdf(path_or_text, wheels, *, beta=None, mecanum: bool = False, radius=None,
-                    base_link: str | None = None, name: str | None = None) -> Robot:
+                    base_link: str | None = None, name: str | None = None,
+                    xacro: bool | None = None, trust: bool = False, xacro_args=None) -> Robot:
     """The :class:`~omnikin.Robot` of a URDF (or xacro) file; :func:`read_urdf` with only the
     robot returned (see there for the parameters and errors)."""
     return read_urdf(path_or_text, wheels, beta=beta, mecanum=mecanum, radius=radius,
-                     base_link=base_link, name=name).robot
+                     base_link=base_link, name=name, xacro=xacro, trust=trust,
+                     xacro_args=xacro_args).robot
