@@ -46,6 +46,7 @@ from ..errors import ConfigError, GeometryError, OmnikinWarning
 from ..files import read_yaml
 from ..geometry import wrap_angle
 from ..kinematics.robot import Robot
+from ..formats.robot_file import MAX_WHEELS
 from ..formats.schema import Field
 
 __all__ = ["OMNI_TYPE", "MECANUM_TYPE", "NotExpressibleError", "Ros2Controller", "Ros2Import",
@@ -59,6 +60,8 @@ _TYPES = {"omni": OMNI_TYPE, "mecanum": MECANUM_TYPE}
 _DEFAULT_NAMES = {"omni": "omni_wheel_drive_controller", "mecanum": "mecanum_drive_controller"}
 #: Geometry tolerance of the conditions (relative to the robot's size, or radians).
 TOLERANCE = 1e-9
+#: Largest |angle| [rad] accepted in a parameter file (wheel_offset, base_frame_offset.theta).
+MAX_ROS2_ANGLE = 1e3
 _CORNER_SIGNS = {"front_left": (1, 1), "front_right": (1, -1), "rear_right": (-1, -1),
                  "rear_left": (-1, 1)}
 #: The X pattern (Table I): tan β per corner for a wheel driving along +x.
@@ -561,10 +564,10 @@ def read_ros2_parameters(path_or_mapping, *, controller: str | None = None) -> R
                                              "wheel_radius"), optional=tuple(params))
             names = [_joint(v, fp / "wheel_names" / i) for i, v in enumerate(
                 (fp / "wheel_names").sequence(m["wheel_names"], min_len=3,
-                                                       max_len=1024))]
+                                              max_len=MAX_WHEELS))]
             if len(set(names)) != len(names):
                 raise (fp / "wheel_names").fail("a joint name is repeated")
-            offset = (fp / "wheel_offset").number(m["wheel_offset"], limit=1e6)
+            offset = (fp / "wheel_offset").number(m["wheel_offset"], limit=MAX_ROS2_ANGLE)
             big_r = (fp / "robot_radius").number(m["robot_radius"], positive=True, limit=1e3)
             r = (fp / "wheel_radius").number(m["wheel_radius"], positive=True, limit=1e3)
             robot = robot_from_ros2_omni(big_r, r, len(names), offset, name=robot_name)
@@ -586,7 +589,8 @@ def read_ros2_parameters(path_or_mapping, *, controller: str | None = None) -> R
         if "base_frame_offset" in kin:
             fo = fk / "base_frame_offset"
             off = fo.mapping(kin["base_frame_offset"], optional=("x", "y", "theta"))
-            values = [(fo / a).number(off.get(a, 0.0)) for a in ("x", "y", "theta")]
+            values = [(fo / a).number(off.get(a, 0.0), limit=MAX_ROS2_ANGLE if a == "theta"
+                                      else 1e3) for a in ("x", "y", "theta")]
             if any(values):
                 raise fo.fail("a non-zero base frame offset is not modelled by omnikin; the "
                               "robot's kinematic centre must be base_link (offset 0)")

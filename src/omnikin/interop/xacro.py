@@ -55,6 +55,7 @@ result before it is computed, so ``9**9**9`` costs nothing), :data:`MAX_STRING_C
 from __future__ import annotations
 
 import ast
+import functools
 import math
 import os
 import re
@@ -85,7 +86,7 @@ MAX_NESTING = 150
 #: Most elements the expansion may create (counted as they are created).
 MAX_EXPANDED_ELEMENTS = 20_000
 #: Most units of work: elements visited, expression nodes evaluated, substitutions made.
-MAX_STEPS = 1_000_000
+MAX_STEPS = 200_000
 #: Most ``<xacro:include>`` files read in one expansion.
 MAX_INCLUDES = 100
 #: Deepest nesting of an expression's syntax tree.
@@ -333,14 +334,17 @@ class _Expander:
             raise self.fail(f"an expression of {len(text)} characters (at most "
                             f"{MAX_EXPRESSION_CHARS})")
         try:
-            tree = ast.parse(text.strip(), mode="eval")
+            body = _parse(text.strip())
         except (SyntaxError, ValueError, RecursionError, MemoryError):
             raise self.fail("an expression that is not valid syntax") from None
         try:
-            _refuse_escapes(tree)
-            value = self.node(tree.body, scope, 0)
+            if isinstance(body, str):
+                raise _Fail(body)
+            value = self.node(body, scope, 0)
         except _Fail as exc:
             raise self.fail(f"refused: {exc}" if exc.refused else str(exc)) from None
+        except ConfigError:
+            raise
         except (ZeroDivisionError, OverflowError, ValueError, TypeError) as exc:
             kind = {ZeroDivisionError: "a division by zero", OverflowError: "an overflow",
                     }.get(type(exc), "an operation on values of the wrong kind or range "
@@ -650,6 +654,7 @@ class _Expander:
             raise self.fail("a xacro element that is no macro defined before it, nor one "
                             "omnikin supports (property, arg, macro, if, unless, insert_block, "
                             "include, call)")
+        self.step()
         self.macro_depth += 1
         try:
             if self.macro_depth > MAX_MACRO_DEPTH:
@@ -731,6 +736,18 @@ class _Expander:
             self.children(root, out, scope, target.parent)
         finally:
             self.files.pop()
+
+
+@functools.lru_cache(maxsize=1024)
+def _parse(text: str):
+    """The syntax tree of an expression, or why it is refused (macros repeat the same
+    expressions: each is parsed once).  The trees are only read, never changed."""
+    tree = ast.parse(text, mode="eval")
+    try:
+        _refuse_escapes(tree)
+    except _Fail as exc:
+        return str(exc)
+    return tree.body
 
 
 def _refuse_escapes(tree: ast.AST) -> None:
