@@ -753,11 +753,13 @@ def _parse(text: str):
 def _refuse_escapes(tree: ast.AST) -> None:
     """The constructs xacro's own evaluation offers for reaching files or Python, named first
     (before anything is evaluated) so the message says what was refused."""
-    for node in ast.walk(tree):
+    nodes = list(ast.walk(tree))
+    for node in nodes:
         if isinstance(node, ast.Attribute) and node.attr == "load_yaml":
             raise _Fail(_FORBIDDEN["load_yaml"])
         if isinstance(node, ast.Name) and node.id in ("python", "xacro", "load_yaml"):
             raise _Fail(_FORBIDDEN[node.id])
+    for node in nodes:
         if isinstance(node, ast.Attribute) and node.attr.startswith("_"):
             raise _Fail("attribute access ('.') is not accepted (only math.<function> and "
                         "math.pi)")
