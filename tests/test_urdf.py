@@ -17,7 +17,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from omnikin import (ConfigError, GeometryError, MissingDependencyError, OmnikinWarning,
+from omnikin import (ConfigError, GeometryError, OmnikinWarning,
                      load_robot, presets)
 from omnikin.interop.conventions import robot_from_ros2_omni
 from omnikin.interop import (read_urdf, robot_from_urdf, robot_to_yaml, wheel_joint_names,

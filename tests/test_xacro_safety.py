@@ -18,9 +18,21 @@ import pytest
 from omnikin import ConfigError
 from omnikin.cli import main
 from omnikin.formats.robot_file import MAX_WHEELS
-from omnikin.interop import read_ros2_parameters, read_urdf, robot_from_urdf, wheel_joint_names
-from omnikin.interop.xacro import (MAX_EXPANDED_ELEMENTS, MAX_MACRO_DEPTH, MAX_NESTING,
-                                   MAX_STEPS, MAX_STRING_CHARS)
+from omnikin.interop import (
+    read_ros2_parameters,
+    read_urdf,
+    robot_from_urdf,
+    wheel_joint_names,
+)
+from omnikin.interop.safe_xml import parse_xml
+from omnikin.interop.xacro import (
+    MAX_EXPANDED_ELEMENTS,
+    MAX_MACRO_DEPTH,
+    MAX_NESTING,
+    MAX_STEPS,
+    MAX_STRING_CHARS,
+    expand_xacro,
+)
 
 DATA = Path(__file__).resolve().parent / "data" / "urdf"
 NS = 'xmlns:xacro="http://www.ros.org/wiki/xacro"'
@@ -94,8 +106,8 @@ def test_text_that_spells_eval_after_substitution_stays_text(tmp_path):
     ("python.vars()", r"the 'python' namespace \(Python builtins\) is not available"),
     ("python.type(0).mro()", r"the 'python' namespace"),
     ("python.type(0).mro()[-1].__subclasses__()", r"the 'python' namespace"),
-    ("[c for c in ().__class__.__base__.__subclasses__() if c.__name__ == 'BuiltinImporter']"
-     "[0].load_module('os').system('touch CANARY')", r"attribute access \('\.'\) is not accepted"),
+    (("[c for c in ().__class__.__base__.__subclasses__() if c.__name__ == 'BuiltinImporter']"
+     "[0].load_module('os').system('touch CANARY')"), r"attribute access \('\.'\) is not accepted"),
     ("__import__('os').system('touch CANARY')", r"names starting with __ are not accepted"),
     ("open('CANARY', 'w')", r"a call of a function that is not whitelisted"),
     ("getattr(0, 'real')", r"a call of a function that is not whitelisted"),
@@ -145,8 +157,8 @@ def test_load_yaml_is_refused_and_nothing_is_read(tmp_path, capsys, expression):
     ("$(optenv OMNIKIN_TEST_SECRET)", r"refused: \$\(optenv \.\.\.\) would read the environment"),
     ("$(optenv OMNIKIN_TEST_SECRET 0.03)", r"refused: \$\(optenv \.\.\.\)"),
     ("$(anon x)", r"refused: \$\(anon \.\.\.\) is not supported"),
-    ("$(something else)", r"refused: this \$\(\.\.\.\) is not supported \(only \$\(arg NAME\) "
-                          r"and \$\(find PACKAGE\)\)"),
+    ("$(something else)", (r"refused: this \$\(\.\.\.\) is not supported \(only \$\(arg NAME\) "
+                          r"and \$\(find PACKAGE\)\)")),
 ], ids=["env", "optenv", "optenv-default", "anon", "unknown"])
 def test_the_environment_is_never_read(tmp_path, monkeypatch, substitution, pattern, where):
     """Wherever it stands (the robot's name, which goes into the written file, a number, a
@@ -451,6 +463,7 @@ def test_scopes_and_unknown_names(tmp_path):
         ('<xacro:macro name="m" params="a"/><xacro:m a="1" b="2"/>',
          r"a macro call with a parameter the macro does not declare"),
         ('<xacro:if value="maybe"/>', r"<xacro:if> value is neither true/false nor a number"),
+        ('<xacro:if value="1e400"/>', r"<xacro:if> value: a number larger than 1e\+30"),
         ('<xacro:property name="x" value="$(arg nothing)"/>',
          r"\$\(arg \.\.\.\) of an argument that has no value"),
         ('<link name="${1 +}"/>', r"an expression that is not valid syntax"),
@@ -458,6 +471,13 @@ def test_scopes_and_unknown_names(tmp_path):
     ]:
         with pytest.raises(ConfigError, match=r"r\.urdf\.xacro: xacro: .*" + pattern):
             read_urdf(_write(tmp_path / "r.urdf.xacro", body + _wheels()), JOINTS, beta=0.0)
+
+
+def test_text_around_directives_is_kept():
+    root = parse_xml(f'<robot {NS}><p>a<xacro:if value="1">b</xacro:if>c${{1+1}}</p>'
+                     f'<xacro:property name="x" value="2"/>tail ${{x}}</robot>', "<x>")
+    out = expand_xacro(root, "<x>")
+    assert out.find("p").text == "abc2" and out.find("p").tail == "tail 2"
 
 
 def test_the_xacro_package_is_never_imported(monkeypatch):
@@ -515,15 +535,15 @@ def test_a_joint_whose_child_link_is_missing_is_refused_even_with_a_radius(tmp_p
 
 
 @pytest.mark.parametrize("rpy, xyz, pattern", [
-    ("0 0 1e308", None, r"joint 'j1' origin rpy = '0 0 1e308': expected 3 finite numbers of at "
-                        r"most 1000 rad in magnitude"),
+    ("0 0 1e308", None, (r"joint 'j1' origin rpy = '0 0 1e308': expected 3 finite numbers of at "
+                        r"most 1000 rad in magnitude")),
     ("0 0 -1e308", None, r"joint 'j1' origin rpy = '0 0 -1e308': expected 3 finite numbers of at most 1000"),
     ("0 1e4 0", None, r"joint 'j1' origin rpy = '0 1e4 0': expected 3 finite numbers of at most 1000 rad"),
     ("0 0 inf", None, r"joint 'j1' origin rpy = '0 0 inf': expected 3 finite numbers$"),
     ("0 0 nan", None, r"joint 'j1' origin rpy = '0 0 nan': expected 3 finite numbers$"),
     ("0 0 1_0", None, r"joint 'j1' origin rpy = '0 0 1_0': expected 3 finite numbers$"),
-    (None, "1e308 0 0", r"joint 'j0' origin xyz = '1e308 0 0': expected 3 finite numbers of at "
-                        r"most 1000 m"),
+    (None, "1e308 0 0", (r"joint 'j0' origin xyz = '1e308 0 0': expected 3 finite numbers of at "
+                        r"most 1000 m")),
 ], ids=["yaw-1e308", "yaw-minus", "pitch-1e4", "inf", "nan", "underscore", "xyz"])
 def test_absurd_urdf_numbers_are_refused(tmp_path, capsys, rpy, xyz, pattern):
     text = f"<robot name='r'>{_wheels(yaw1=rpy)}</robot>"

@@ -67,9 +67,20 @@ from ..errors import ConfigError
 from ..files import read_regular
 from .safe_xml import parse_xml
 
-__all__ = ["XACRO_NS", "FUNCTIONS", "MAX_EXPRESSION_CHARS", "MAX_MAGNITUDE", "MAX_STRING_CHARS",
-           "MAX_MACRO_DEPTH", "MAX_NESTING", "MAX_EXPANDED_ELEMENTS", "MAX_STEPS",
-           "MAX_INCLUDES", "expand_xacro", "is_xacro_path"]
+__all__ = [
+    "FUNCTIONS",
+    "MAX_EXPANDED_ELEMENTS",
+    "MAX_EXPRESSION_CHARS",
+    "MAX_INCLUDES",
+    "MAX_MACRO_DEPTH",
+    "MAX_MAGNITUDE",
+    "MAX_NESTING",
+    "MAX_STEPS",
+    "MAX_STRING_CHARS",
+    "XACRO_NS",
+    "expand_xacro",
+    "is_xacro_path",
+]
 
 XACRO_NS = "http://www.ros.org/wiki/xacro"
 
@@ -152,7 +163,7 @@ class _Macro:
 
 @dataclass
 class _Scope:
-    parent: "_Scope | None" = None
+    parent: _Scope | None = None
     props: dict = field(default_factory=dict)
     blocks: dict = field(default_factory=dict)     # block properties / params: list of elements
     macros: dict = field(default_factory=dict)
@@ -166,7 +177,7 @@ class _Scope:
             scope = scope.parent
         return False, None
 
-    def top(self) -> "_Scope":
+    def top(self) -> _Scope:
         scope = self
         while scope.parent is not None:
             scope = scope.parent
@@ -265,7 +276,7 @@ class _Expander:
             raise self.fail(f"the expansion is larger than {self.max_chars} characters (the "
                             f"limit for one xacro file)")
 
-    def enter(self):
+    def too_deep(self):
         if self.nesting > MAX_NESTING:
             raise self.fail(f"elements, macro calls and includes nest more than {MAX_NESTING} "
                             f"deep")
@@ -514,7 +525,7 @@ class _Expander:
         self.attributes(root, out, scope)
         self.count(out)
         out.text = self.string(root.text, scope, (root.tag, "text"))
-        self.children(root, out, scope, self.top_folder)
+        self.children(root, out, scope, self.top_folder, text=False)
         return out
 
     def attributes(self, el: ET.Element, out: ET.Element, scope: _Scope) -> None:
@@ -525,7 +536,11 @@ class _Expander:
                 out.set(k, v)
 
     def children(self, el: ET.Element, out: ET.Element, scope: _Scope,
-                 folder: Path | None) -> None:
+                 folder: Path | None, text: bool = True) -> None:
+        """The content of a directive (``if``, a macro's body, an included file) into ``out``:
+        its text, then its elements."""
+        if text and el.text and el.text.strip():
+            self.append_text(out, self.string(el.text, scope, (el.tag, "text")))
         for child in el:
             self.element(child, out, scope, folder)
 
@@ -539,12 +554,14 @@ class _Expander:
             self.step(0)
         self.nesting += 1
         if self.nesting > MAX_NESTING:
-            self.enter()
+            self.too_deep()
         before = self.where
         self.where = tag
         try:
             if tag.startswith(_PREFIX):
                 self.directive(tag[len(_PREFIX):], el, out, scope, folder)
+                if el.tail and el.tail.strip():       # text after a directive stays
+                    self.append_text(out, self.string(el.tail, scope, (tag, "text after")))
                 return
             new = ET.SubElement(out, tag)
             self.attributes(el, new, scope)
@@ -561,6 +578,13 @@ class _Expander:
         finally:
             self.where = before
             self.nesting -= 1
+
+    def append_text(self, out: ET.Element, text: str) -> None:
+        self.add_chars(len(text))
+        if len(out):
+            out[-1].tail = (out[-1].tail or "") + text
+        else:
+            out.text = (out.text or "") + text
 
     def directive(self, kind: str, el: ET.Element, out: ET.Element, scope: _Scope,
                   folder: Path | None) -> None:
@@ -602,7 +626,10 @@ class _Expander:
     def condition(self, el: ET.Element, scope: _Scope, where: str) -> bool:
         value = self.value(self.required(el, "value", where), scope, f"{where} value")
         if isinstance(value, str):
-            value = _literal(value)
+            try:
+                value = _literal(value)
+            except _Fail as exc:
+                raise self.fail(f"{where} value: {exc}") from None
         if isinstance(value, str):
             raise self.fail(f"{where} value is neither true/false nor a number")
         return bool(value)
@@ -631,8 +658,7 @@ class _Expander:
 
     def define_macro(self, el: ET.Element, scope: _Scope, folder: Path | None) -> None:
         name = self.required(el, "name", "<xacro:macro>")
-        if name.startswith("xacro:"):
-            name = name[len("xacro:"):]
+        name = name.removeprefix("xacro:")
         params = []
         for word in (el.get("params") or "").split():
             kind = "**" if word.startswith("**") else "*" if word.startswith("*") else ""
@@ -685,7 +711,7 @@ class _Expander:
                             inner.props[pname] = value
                     if not ok and default is not None:
                         inner.props[pname] = self.value(default, scope,
-                                                        f"<xacro:macro> default")
+                                                        "<xacro:macro> default")
                         ok = True
                     if not ok:
                         raise self.fail("a macro call without a value for a parameter that has "
