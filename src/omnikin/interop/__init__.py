@@ -3,6 +3,8 @@ runs into MCAP for Foxglove.
 
 * :mod:`~omnikin.interop.urdf` — :func:`robot_from_urdf`, :func:`read_urdf`: wheel positions,
   drive directions and radii from a URDF (or xacro) file; β is given, URDF has no roller angle.
+  xacro files are expanded by omnikin's own whitelist expander (:mod:`~omnikin.interop.xacro`:
+  no code, no environment, includes only inside the file's folder with ``trust=True``).
 * :mod:`~omnikin.interop.ros2` — :func:`to_ros2_control` (parameter YAML of
   ``omni_wheel_drive_controller`` / ``mecanum_drive_controller``, or a refusal naming each
   condition the robot breaks) and :func:`read_ros2_parameters` (the reverse).
@@ -13,8 +15,8 @@ runs into MCAP for Foxglove.
 * :mod:`~omnikin.formats.robot_yaml` — :func:`robot_to_yaml`, :func:`write_robot_yaml`: a robot
   as a robot file that :func:`omnikin.load_robot` reads back.
 
-Submodules load on first use: ``import omnikin`` imports none of them (and never ``mcap`` or
-``xacro``, which are imported inside the functions that need them).
+Submodules load on first use: ``import omnikin`` imports none of them (and never ``mcap``, which
+is imported inside the functions that need it).
 """
 
 from __future__ import annotations
