@@ -14,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from omnikin import ConfigError
 from omnikin.cli import main
@@ -565,3 +567,69 @@ def test_an_absurd_number_from_xacro_is_refused_the_same_way(tmp_path):
     with pytest.raises(ConfigError, match=r"joint 'j1' origin rpy = '0 0 100000000000000000000'"
                                           r": expected 3 finite numbers of at most 1000 rad"):
         read_urdf(path, JOINTS, beta=0.0)
+
+
+# ------------------------------------------------------------------------- properties (fuzz)
+_TOKENS = ["1", "2.5", "1e3", "9", "0", "-", "+", "*", "/", "**", "//", "%", "(", ")", " ",
+           "pi", "r", "s", "sin", "sqrt", "min", "max", "int", "float", ",", ".", "[", "]",
+           "'a'", "'\\x28'", "python", "xacro", "load_yaml", "__class__", "mro", "not", "and",
+           "or", "if", "else", "==", "<", "lambda", ":", "$", "{", "}", "$(", "eval", "env",
+           "arg", "find"]
+
+
+@given(st.lists(st.sampled_from(_TOKENS), max_size=25).map("".join))
+def test_any_expression_is_a_value_or_a_config_error(expression):
+    """Whatever a ``${...}`` holds, expanding it gives a value or a ConfigError naming the place
+    (never another exception, never a hang)."""
+    root = parse_xml(f'<robot {NS}><xacro:property name="r" value="0.5"/>'
+                     f'<xacro:property name="s" value="text"/>'
+                     f'<link name="a"><cylinder radius="${{{_attr(expression)}}}"/></link>'
+                     f'</robot>', "<x>")
+    try:
+        out = expand_xacro(root, "<x>")
+    except ConfigError as exc:
+        assert str(exc).startswith("<x>: xacro: ")
+    else:
+        assert isinstance(out.find(".//cylinder").get("radius"), str)
+
+
+def _attr(text: str) -> str:
+    return text.replace("&", "&amp;").replace("<", "&lt;").replace('"', "&quot;")
+
+
+@given(st.text(alphabet="${}()'\"\\ x.1+*_aevlnrgfid<>&", max_size=40))
+def test_any_attribute_text_is_text_or_a_config_error(text):
+    root = parse_xml(f'<robot {NS}><link name="{_attr(text)}"/></robot>', "<x>")
+    try:
+        out = expand_xacro(root, "<x>")
+    except ConfigError as exc:
+        assert str(exc).startswith("<x>: xacro: ")
+    else:
+        if "$" not in text:
+            assert out.find("link").get("name") == text
+
+
+_SNIPPETS = [
+    '<xacro:property name="p" value="${p * 2}"/>', '<xacro:property name="p" value="1"/>',
+    '<xacro:property name="b"><l a="${p}"/><xacro:insert_block name="b"/></xacro:property>',
+    '<xacro:insert_block name="b"/>', '<xacro:macro name="m" params="q:=1 *blk">'
+    '<xacro:insert_block name="blk"/><xacro:m><x/></xacro:m></xacro:macro>',
+    '<xacro:macro name="n" params="q:=^|2"><n q="${q}"/><xacro:n/><xacro:n/></xacro:macro>',
+    "<xacro:m><y/></xacro:m>", "<xacro:n/>", '<xacro:if value="${p > 2}"><xacro:n/></xacro:if>',
+    '<xacro:unless value="0"><z/></xacro:unless>', '<xacro:arg name="a" default="3"/>',
+    '<k v="$(arg a)"/>', '<xacro:call macro="n"/>', "<w>", "</w>",
+]
+
+
+@given(st.lists(st.sampled_from(_SNIPPETS), max_size=12).map("".join))
+def test_any_document_of_directives_expands_within_bounds_or_is_refused(body):
+    try:
+        root = parse_xml(f"<robot {NS}>{body}</robot>", "<x>")
+    except ConfigError:
+        return                                              # unbalanced <w>: not XML
+    try:
+        out = expand_xacro(root, "<x>")
+    except ConfigError as exc:
+        assert str(exc).startswith("<x>: xacro: ")
+    else:
+        assert sum(1 for _ in out.iter()) <= MAX_EXPANDED_ELEMENTS + 1

@@ -80,7 +80,7 @@ MAX_AXIS_TILT_DEG = 1.0
 QUADRANT_TOLERANCE = 1e-9
 
 _SUBSTITUTION = re.compile(r"\$[{(]")
-_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
 _WHEEL_JOINT_TYPES = ("continuous", "revolute")
 
 

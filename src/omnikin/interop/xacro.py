@@ -59,6 +59,7 @@ import functools
 import math
 import os
 import re
+import warnings
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -122,7 +123,7 @@ _FORBIDDEN = {
     "math": "'math' only as math.<function>",
 }
 _LEXER = re.compile(r"\$\$+[{(]|\$\{[^}]*\}|\$\([^)]*\)|[^$]+|\$")
-_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
 _EXTENSIONS_REFUSED = {
     "eval": "$(eval ...) is Python code and is never run",
     "env": "$(env ...) would read the environment",
@@ -768,7 +769,9 @@ class _Expander:
 def _parse(text: str):
     """The syntax tree of an expression, or why it is refused (macros repeat the same
     expressions: each is parsed once).  The trees are only read, never changed."""
-    tree = ast.parse(text, mode="eval")
+    with warnings.catch_warnings():           # "invalid decimal literal" for 1if: an error here
+        warnings.simplefilter("ignore", SyntaxWarning)
+        tree = ast.parse(text, mode="eval")
     try:
         _refuse_escapes(tree)
     except _Fail as exc:
