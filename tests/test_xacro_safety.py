@@ -612,8 +612,8 @@ def test_any_attribute_text_is_text_or_a_config_error(text):
 _SNIPPETS = [
     '<xacro:property name="p" value="${p * 2}"/>', '<xacro:property name="p" value="1"/>',
     '<xacro:property name="b"><l a="${p}"/><xacro:insert_block name="b"/></xacro:property>',
-    '<xacro:insert_block name="b"/>', '<xacro:macro name="m" params="q:=1 *blk">'
-    '<xacro:insert_block name="blk"/><xacro:m><x/></xacro:m></xacro:macro>',
+    '<xacro:insert_block name="b"/>', ('<xacro:macro name="m" params="q:=1 *blk">'
+    '<xacro:insert_block name="blk"/><xacro:m><x/></xacro:m></xacro:macro>'),
     '<xacro:macro name="n" params="q:=^|2"><n q="${q}"/><xacro:n/><xacro:n/></xacro:macro>',
     "<xacro:m><y/></xacro:m>", "<xacro:n/>", '<xacro:if value="${p > 2}"><xacro:n/></xacro:if>',
     '<xacro:unless value="0"><z/></xacro:unless>', '<xacro:arg name="a" default="3"/>',
