@@ -44,6 +44,7 @@ nav:
       - Controllers: controllers.md
       - Figures and notebooks: figures.md
       - ROS, WPILib and Foxglove: interop.md
+      - URDF and xacro import: xacro.md
       - Physics (MuJoCo): physics.md
       - Hostile input: hardening.md
       - Errata of the paper: errata.md
