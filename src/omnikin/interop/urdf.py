@@ -425,7 +425,7 @@ def _friction_beta(tree: _Tree, link: str, rotation: np.ndarray, alpha: float,
         g = np.array([float(v) for v in (fdir.text or "").split()])
     except ValueError:
         return None
-    if g.shape != (3,) or not np.all(np.isfinite(g)):
+    if g.shape != (3,) or not np.all(np.isfinite(g)) or np.any(np.abs(g) > MAX_URDF_COORDINATE):
         return None
     frame = next((v for k, v in fdir.attrib.items() if k.endswith("expressed_in")), None)
     if frame is None:
