@@ -633,3 +633,11 @@ def test_any_document_of_directives_expands_within_bounds_or_is_refused(body):
         assert str(exc).startswith("<x>: xacro: ")
     else:
         assert sum(1 for _ in out.iter()) <= MAX_EXPANDED_ELEMENTS + 1
+
+
+def test_long_plain_text_with_a_dollar_is_not_a_bomb(tmp_path):
+    """The file's own text is bounded by its size: only what substitutions make is limited."""
+    text = "$5 " * 20_000
+    path = _write(tmp_path / "r.urdf.xacro", _wheels() + f"<gazebo><plugin>{text}${{1}}</plugin>"
+                                                        f"</gazebo>")
+    assert read_urdf(path, JOINTS, beta=0.0).robot.n_wheels == 3

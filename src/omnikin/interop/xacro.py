@@ -293,25 +293,29 @@ class _Expander:
         self.where = what
         try:
             parts = []
+            made = 0               # characters substituted (the file's own text is bounded)
             for m in _LEXER.finditer(text):
                 token = m.group()
                 self.step()
                 if token.startswith("$$"):
                     parts.append(token[1:])
-                elif token.startswith("${"):
-                    parts.append(self.expression(token[2:-1], scope))
+                    continue
+                if token.startswith("${"):
+                    part = self.expression(token[2:-1], scope)
                 elif token.startswith("$("):
-                    parts.append(self.extension(token[2:-1]))
+                    part = self.extension(token[2:-1])
                 elif token == "$" and text[m.end():m.end() + 1] in ("{", "("):
                     raise self.fail("a ${ or $( without its closing bracket")
                 else:
                     parts.append(token)
+                    continue
+                parts.append(part)
+                made += len(part) if isinstance(part, str) else 0
+                if made > MAX_STRING_CHARS:
+                    raise self.fail(f"a substitution longer than {MAX_STRING_CHARS} characters")
             if len(parts) == 1:
                 return parts[0]
-            joined = "".join(_text(p) for p in parts)
-            if len(joined) > MAX_STRING_CHARS:
-                raise self.fail(f"a substitution longer than {MAX_STRING_CHARS} characters")
-            return joined
+            return "".join(_text(p) for p in parts)
         finally:
             self.where = before
 
