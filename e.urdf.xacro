@@ -1,1 +1,0 @@
-<robot name="b" xmlns:xacro="http://www.ros.org/wiki/xacro"><link name="base_link"><collision><geometry><cylinder radius="${python.vars}" length="1"/></geometry></collision></link></robot>
