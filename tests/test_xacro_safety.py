@@ -28,6 +28,7 @@ from omnikin.interop import (
 )
 from omnikin.interop.safe_xml import parse_xml
 from omnikin.interop.xacro import (
+    MAX_CALLS,
     MAX_EXPANDED_ELEMENTS,
     MAX_MACRO_DEPTH,
     MAX_NESTING,
@@ -297,21 +298,30 @@ def _levels(leaf: str, levels: int = 8, calls: int = 10) -> str:
 
 
 def test_a_macro_bomb_is_refused_while_it_expands(tmp_path, capsys):
-    """8 levels x 10 calls would make 10**8 elements: refused when the limit is passed."""
+    """8 levels x 10 calls would make 10**8 elements: refused when the calls pass the limit."""
     path = _write(tmp_path / "bomb.urdf.xacro", _levels('<link name="x"/>'))
     assert path.stat().st_size < 1400
-    with pytest.raises(ConfigError, match=rf"bomb\.urdf\.xacro: xacro: <link>: the expansion "
-                                          rf"makes more than {MAX_EXPANDED_ELEMENTS} elements"):
+    pattern = rf"the expansion makes more than {MAX_CALLS} macro calls and block insertions"
+    with pytest.raises(ConfigError, match=r"bomb\.urdf\.xacro: xacro: <xacro:m0>: " + pattern):
         read_urdf(path, JOINTS, beta=0.0)
     _cli_refuses(capsys, tmp_path, ("import-urdf", path, "--wheels", ",".join(JOINTS),
-                                    "--beta-deg", "0"), rf"more than {MAX_EXPANDED_ELEMENTS} "
-                                                       rf"elements")
+                                    "--beta-deg", "0"), pattern)
+
+
+def test_elements_are_counted_as_they_are_made(tmp_path):
+    body = ('<xacro:property name="b">' + "<x/>" * 100 + "</xacro:property>"
+            + '<xacro:insert_block name="b"/>' * 300)
+    path = _write(tmp_path / "b.urdf.xacro", body)
+    with pytest.raises(ConfigError, match=rf"<x>: the expansion makes more than "
+                                          rf"{MAX_EXPANDED_ELEMENTS} elements"):
+        read_urdf(path, JOINTS, beta=0.0)
 
 
 def test_work_that_makes_no_elements_is_bounded_too(tmp_path):
-    path = _write(tmp_path / "b.urdf.xacro",
-                  _levels('<xacro:property name="p" value="${1 + 2 * 3}"/>'))
-    with pytest.raises(ConfigError, match=rf"the expansion takes more than {MAX_STEPS} steps"):
+    expression = "max(" + ",".join(["1"] * 450) + ")"          # 452 nodes, nested 2 deep
+    path = _write(tmp_path / "b.urdf.xacro", f'<a b="${{{expression}}}"/>' * 600)
+    with pytest.raises(ConfigError, match=rf"<a b>: the expansion takes more than {MAX_STEPS} "
+                                          rf"steps"):
         read_urdf(path, JOINTS, beta=0.0)
 
 
@@ -326,7 +336,7 @@ def test_work_that_makes_no_elements_is_bounded_too(tmp_path):
         f'<xacro:property name="b{i}"><xacro:insert_block name="b{i - 1}"/>'
         f'<xacro:insert_block name="b{i - 1}"/></xacro:property>' for i in range(1, 30))
      + '<xacro:insert_block name="b29"/>',
-     rf"more than {MAX_EXPANDED_ELEMENTS} elements"),
+     rf"more than {MAX_CALLS} macro calls and block insertions"),
     ('<xacro:macro name="m"><xacro:m/></xacro:macro><xacro:m/>',
      rf"macro calls nest more than {MAX_MACRO_DEPTH} deep"),
     ("<a>" * 1000 + "</a>" * 1000, rf"nest more than {MAX_NESTING} deep"),

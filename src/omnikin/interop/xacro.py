@@ -35,7 +35,7 @@ Expression text is never echoed in a message (the element and attribute are name
 Bounds, checked while expanding (not after): see the module constants
 :data:`MAX_EXPRESSION_CHARS`, :data:`MAX_MAGNITUDE` (a power is refused from the logarithm of its
 result before it is computed, so ``9**9**9`` costs nothing), :data:`MAX_STRING_CHARS`,
-:data:`MAX_MACRO_DEPTH`, :data:`MAX_NESTING`, :data:`MAX_EXPANDED_ELEMENTS`,
+:data:`MAX_MACRO_DEPTH`, :data:`MAX_NESTING`, :data:`MAX_CALLS`, :data:`MAX_EXPANDED_ELEMENTS`,
 :data:`MAX_STEPS`, :data:`MAX_INCLUDES`, and the output size ``max_chars``.
 
 >>> text = '''<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro">
@@ -70,6 +70,7 @@ from .safe_xml import parse_xml
 
 __all__ = [
     "FUNCTIONS",
+    "MAX_CALLS",
     "MAX_EXPANDED_ELEMENTS",
     "MAX_EXPRESSION_CHARS",
     "MAX_INCLUDES",
@@ -95,6 +96,8 @@ MAX_STRING_CHARS = 10_000
 MAX_MACRO_DEPTH = 32
 #: Deepest nesting of elements, macro calls, conditionals and includes being expanded together.
 MAX_NESTING = 150
+#: Most macro calls and block insertions in one expansion (a bomb multiplies these first).
+MAX_CALLS = 5_000
 #: Most elements the expansion may create (counted as they are created).
 MAX_EXPANDED_ELEMENTS = 20_000
 #: Most units of work: elements visited, expression nodes evaluated, substitutions made.
@@ -246,6 +249,7 @@ class _Expander:
         self.chars = 0
         self.steps = 0
         self.includes = 0
+        self.calls = 0
         self.include_bytes = 0
         self.nesting = 0
         self.macro_depth = 0
@@ -276,6 +280,12 @@ class _Expander:
         if self.chars > self.max_chars:
             raise self.fail(f"the expansion is larger than {self.max_chars} characters (the "
                             f"limit for one xacro file)")
+
+    def count_call(self) -> None:
+        self.calls += 1
+        if self.calls > MAX_CALLS:
+            raise self.fail(f"the expansion makes more than {MAX_CALLS} macro calls and block "
+                            f"insertions (the limit for one xacro file)")
 
     def too_deep(self):
         if self.nesting > MAX_NESTING:
@@ -610,6 +620,7 @@ class _Expander:
             found, block = scope.lookup("blocks", name)
             if not found:
                 raise self.fail("<xacro:insert_block> of a block that is not defined")
+            self.count_call()
             for item in block:
                 self.element(item, out, scope, folder)
         elif kind == "include":
@@ -686,6 +697,7 @@ class _Expander:
                             "omnikin supports (property, arg, macro, if, unless, insert_block, "
                             "include, call)")
         self.step()
+        self.count_call()
         self.macro_depth += 1
         try:
             if self.macro_depth > MAX_MACRO_DEPTH:
