@@ -44,6 +44,7 @@ nav:
       - Controllers: controllers.md
       - Figures and notebooks: figures.md
       - ROS, WPILib and Foxglove: interop.md
+      - URDF and xacro import: xacro.md
       - Physics (MuJoCo): physics.md
       - On the robot (C, control loops): on-robot.md
       - Hostile input: hardening.md
