@@ -455,8 +455,57 @@ class Robot:
 
     # ------------------------------------------------------------------------------ analysis
     def state_space(self, theta: float = 0.0):
-        """The kinematic state-space model of Eq.29 at heading θ: A = 0 (3×3), B = G(θ)† (3×n)."""
+        """The kinematic state-space model of Eq.29 at heading θ: A = 0 (3×3), B = G(θ)† (3×n).
+
+        Returns the tuple ``(A, B)``; :meth:`state_space_model` gives the same model as a
+        python-control ``StateSpace``.
+        """
         return np.zeros((3, 3)), self.forward_jacobian(float(_headings(theta)))
+
+    def state_space_model(self, theta: float = 0.0, dt: float | None = None):
+        """Eq.29 as a python-control ``StateSpace``: ẋ = A x + B u, y = x, at heading θ.
+
+        Parameters
+        ----------
+        theta : float
+            Heading θ [rad] at which G(θ)† is taken.
+        dt : float, optional
+            Sample time [s]: the zero-order-hold discrete model x_{k+1} = x_k + dt·B·u_k
+            (exact, A = 0); default the continuous model.
+
+        Returns
+        -------
+        control.StateSpace
+            Inputs the n wheel speeds [rad/s] (``u1`` … ``un``), states and outputs the pose
+            (``x``, ``y``, ``theta``) [m, m, rad].
+
+        Raises
+        ------
+        GeometryError
+            A ``dt`` that is not a finite time > 0.
+
+        Examples
+        --------
+        >>> from omnikin import presets
+        >>> sys = presets.four_mecanum().state_space_model()
+        >>> sys.ninputs, sys.nstates, sys.noutputs
+        (4, 3, 3)
+        >>> presets.four_mecanum().state_space_model(dt=0.01).dt
+        0.01
+        """
+        import control   # a dependency of omnikin, imported only here (import omnikin stays fast)
+
+        a, b = self.state_space(theta)
+        names = dict(inputs=[f"u{i + 1}" for i in range(self.n_wheels)],
+                     states=["x", "y", "theta"], outputs=["x", "y", "theta"])
+        c, d = np.eye(3), np.zeros((3, self.n_wheels))
+        if dt is None:
+            return control.ss(a, b, c, d, **names)
+        step = float(dt) if isinstance(dt, (int, float, np.floating)) and not isinstance(
+            dt, bool) else math.nan
+        if not (math.isfinite(step) and step > 0.0):
+            raise GeometryError(f"dt = {show(dt)}: must be a finite sample time > 0 [s]")
+        return control.ss(np.eye(3), step * b, c, d, step, **names)
 
     def controllability_matrix(self, theta: float = 0.0) -> np.ndarray:
         """𝒞 = [B, AB, A²B] of Eq.30 (A = 0, B = G(θ)†), shape (3, 3n).
