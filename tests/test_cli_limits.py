@@ -59,7 +59,7 @@ def test_limits_json_and_figure(capsys, tmp_path):
 @pytest.mark.parametrize("limit, match", [
     ("0", r"wheel_speed_limit = 0.0: must be a finite number > 0"),
     ("60,60", r"wheel_speed_limit has shape \(2,\): expected a scalar or \(4,\)"),
-    ("sixty", r"--wheel-speed-limit.*entry 1 \('sixty'\) is not a number"),
+    ("sixty", r"--wheel-speed-limit.*entry 1 \('sixty'\) is not a wheel speed: give a number in rad/s, rpm"),
     ("inf", r"--wheel-speed-limit.*must be finite"),
 ], ids=["zero", "count", "text", "inf"])
 def test_limits_bad_limit_is_one_line_and_writes_nothing(capsys, tmp_path, limit, match):

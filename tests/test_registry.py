@@ -114,3 +114,40 @@ def test_unknown_name_lists_the_registered_ones():
     with pytest.raises(omnikin.SimulationError, match="'lqr': expected one of exponential, pi, "
                                                       "decoupled, mpc"):
         canonical_name("lqr")
+
+
+def test_compare_names_what_it_compares_with_each_law_s_gains(tmp_path, capsys):
+    fig11 = omnikin.data.example_path("scenarios") / "fig11_four_mecanum_eight_model.yaml"
+    assert main(["compare", str(fig11), "--controllers", "exponential,pi", "--no-figure",
+                 "--wheel-speed-limit", "1800rpm", "--wheel-acceleration-limit", "3000",
+                 "--transient", "1", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith("four mecanum, figure-8, model-based: exponential vs pi, "
+                             "four-mecanum, |u| ≤ 188.5 rad/s, |du/dt| ≤ 3000 rad/s²")
+    rows = {line.split()[0]: line for line in out if line.startswith(("exponential", "pi "))}
+    assert rows["exponential"].split()[1] == "moving" and rows["exponential"].endswith("gain=0.8")
+    assert rows["pi"].endswith("kp=0.8, ki=0.4")
+    data = json.loads((tmp_path / f"{fig11.stem}.compare.json").read_text())
+    assert data["target_moving"] is True
+    assert data["wheel_speed_limit"] == pytest.approx(1800 * 2 * np.pi / 60, rel=1e-15)
+    assert [r["gains"] for r in data["rows"]] == ["gain=0.8", "kp=0.8, ki=0.4"]
+
+
+@pytest.mark.parametrize("args, match", [
+    (["--wheel-speed-limit", "500rpn"], "is not a wheel speed: give a number in rad/s, rpm"),
+    (["--wheel-speed-limit", "60,60"], "one value for every wheel"),
+    (["--wheel-speed-limit", "-5"], "must be > 0"),
+    (["--wheel-acceleration-limit", "1_000"], "is not a wheel acceleration"),
+])
+def test_compare_limit_options_refuse(tmp_path, capsys, args, match):
+    assert main(["compare", str(FIG07), "--no-figure", "--out", str(tmp_path / "o"), *args]) == 2
+    assert match in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+def test_limits_takes_rpm(capsys):
+    robot = str(omnikin.data.example_path("robots") / "four_mecanum.yaml")
+    assert main(["limits", robot, "--wheel-speed-limit", "573rpm"]) == 0
+    rpm = capsys.readouterr().out
+    assert main(["limits", robot, "--wheel-speed-limit", repr(573 * 2 * np.pi / 60)]) == 0
+    assert capsys.readouterr().out == rpm

@@ -1,8 +1,9 @@
-"""``omnikin compare SCENARIO.yaml --controllers model,pi,decoupled,mpc --out DIR``: one scenario,
-several controllers → a figure, a metrics table (CSV + JSON) and the table on stdout."""
+"""``omnikin compare SCENARIO.yaml --controllers exponential,pi,decoupled,mpc --out DIR``: one
+scenario, several controllers → a figure, a metrics table (CSV + JSON) and the table on stdout."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -10,7 +11,17 @@ import click
 
 from ..files import atomic_path, atomic_write_text, write_json
 from ._common import check_output_dir, output_path, use_agg_backend, warn_target_demand
+from ._lists import wheel_acceleration_limit, wheel_speed_limit
 from .._checks import show
+
+
+def _one(value, option: str) -> float:
+    if isinstance(value, list):
+        raise click.BadParameter("one value for every wheel (a per-wheel list is not a scenario "
+                                 "limit)", param_hint=option)
+    if not value > 0.0:
+        raise click.BadParameter(f"{value:g}: must be > 0", param_hint=option)
+    return value
 
 
 @click.command()
@@ -22,7 +33,13 @@ from .._checks import show
 @click.option("--transient", type=float, default=None,
               help="Seconds excluded from the RMS errors [default: 2, at most half the run].")
 @click.option("--no-figure", is_flag=True, help="Skip the figure (no matplotlib needed).")
-def compare(scenario_file: str, controllers: str, out_dir: str, transient, no_figure) -> None:
+@click.option("--wheel-speed-limit", "speed_text", default=None, metavar="L",
+              help="Override the scenario's wheel speed limit: rad/s, or rpm with the suffix "
+                   "(500rpm), at the wheel.")
+@click.option("--wheel-acceleration-limit", "accel_text", default=None, metavar="A",
+              help="Override the scenario's wheel acceleration limit [rad/s^2] (or rpm/s).")
+def compare(scenario_file: str, controllers: str, out_dir: str, transient, no_figure,
+            speed_text, accel_text) -> None:
     """Run SCENARIO_FILE with each of --controllers; write a figure and a metrics table."""
     from ..paper.comparison import compare as run_compare, controller_for, plot_comparison
     from ..formats.scenario import load_scenario
@@ -34,7 +51,15 @@ def compare(scenario_file: str, controllers: str, out_dir: str, transient, no_fi
     if not all(names):
         raise click.BadParameter(f"{show(controllers)}: expected names separated by commas",
                                  param_hint="--controllers")
+    limits = {}
+    if speed_text is not None:
+        limits["wheel_speed_limit"] = _one(wheel_speed_limit(speed_text), "--wheel-speed-limit")
+    if accel_text is not None:
+        limits["wheel_acceleration_limit"] = _one(wheel_acceleration_limit(accel_text),
+                                                  "--wheel-acceleration-limit")
     scenario = load_scenario(scenario_file)
+    if limits:
+        scenario = dataclasses.replace(scenario, **limits)
     for name in names:                      # refuse a bad name before any run
         controller_for(name, scenario)
     stem = Path(scenario_file).stem

@@ -11,7 +11,7 @@ from ..formats.robot_file import load_robot
 from ..kinematics.feasibility import feasible_region
 from ..files import write_json
 from ._common import check_output_dir, use_agg_backend
-from ._lists import scalar_or_list
+from ._lists import wheel_speed_limit
 from .._checks import show
 
 
@@ -39,7 +39,7 @@ def limits_report(robot, region) -> dict:
 @click.command()
 @click.argument("robot_file", type=click.Path())
 @click.option("--wheel-speed-limit", "limit_text", required=True, metavar="L or L1,L2,...",
-              help="Top wheel speed [rad/s]: one value, or one per wheel (W1 first).")
+              help="Top wheel speed: rad/s, or rpm with the suffix (500rpm), at the wheel; one value, or one per wheel (W1 first). From the motors: omnikin drivetrain.")
 @click.option("--json", "json_file", type=click.Path(dir_okay=False), default=None,
               help="Also write the report (polygon, vertices, half-spaces) as JSON to this file.")
 @click.option("--out", "png_file", type=click.Path(dir_okay=False), default=None,
@@ -48,7 +48,7 @@ def limits_report(robot, region) -> dict:
 def limits(robot_file: str, limit_text: str, json_file: str | None, png_file: str | None) -> None:
     """Top speeds of ROBOT_FILE under a wheel speed limit: forward, sideways, rotation, and the
     fastest and slowest directions of travel (exact, body frame, at ω = 0)."""
-    limit = scalar_or_list(limit_text, "--wheel-speed-limit")
+    limit = wheel_speed_limit(limit_text)
     if png_file is not None:
         from ..figures.run import FIGURE_FORMATS    # (matplotlib loads only when drawing)
 

@@ -47,7 +47,8 @@ import numpy as np
 from ..errors import SimulationError
 from .._checks import show
 
-__all__ = ["ComparisonRow", "Comparison", "compare", "controller_for", "CONTROLLER_NAMES",
+__all__ = ["ComparisonRow", "Comparison", "compare", "controller_for", "law_parameters",
+           "CONTROLLER_NAMES",
            "DEFAULT_TRANSIENT", "plot_comparison"]
 
 #: The default transient excluded from the RMS errors [s] (capped at half the run).
@@ -105,9 +106,33 @@ class ComparisonRow:
     limited_steps: int
     speed_limit_excess: float
     acceleration_limit_excess: float
+    gains: str = ""            # the law's parameters, e.g. "gain=0.8" or "kp=0.8, ki=0.4"
 
     def to_dict(self) -> dict:
         return asdict(self)
+
+
+def law_parameters(controller) -> str:
+    """The numeric parameters of a dataclass law as ``"name=value, ..."`` (``""`` otherwise).
+
+    >>> from omnikin import PIController
+    >>> law_parameters(PIController(0.8, 0.4))
+    'kp=0.8, ki=0.4'
+    """
+    import dataclasses
+
+    inner = getattr(controller, "inner", None)
+    if inner is not None and not dataclasses.is_dataclass(controller):
+        controller = inner
+    if not dataclasses.is_dataclass(controller):
+        return ""
+    out = []
+    for f in dataclasses.fields(controller):
+        v = getattr(controller, f.name, None)
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            continue
+        out.append(f"{f.name}={v:.4g}")
+    return ", ".join(out)
 
 
 @dataclass(frozen=True, eq=False)
@@ -136,25 +161,45 @@ class Comparison:
 
     def to_dict(self) -> dict:
         sc = self.scenario
-        return {"scenario": sc.name, "robot": sc.robot.name, "duration": sc.duration, "dt": sc.dt,
+        return {"title": self.title, "scenario": sc.name, "robot": sc.robot.name,
+                "target_moving": not getattr(sc.target, "is_static", True),
+                "duration": sc.duration, "dt": sc.dt,
                 "wheel_speed_limit": sc.wheel_speed_limit,
                 "wheel_acceleration_limit": sc.wheel_acceleration_limit,
                 "transient": self.transient,
                 "target_demand": None if self.demand is None else self.demand.to_dict(),
                 "rows": [r.to_dict() for r in self.rows]}
 
+    @property
+    def title(self) -> str:
+        """What was compared: ``"fig11: exponential vs decoupled vs mpc, four-mecanum, |u| ≤ 200
+        rad/s, |du/dt| ≤ 3000 rad/s²"``."""
+        sc = self.scenario
+        limits = []
+        if sc.wheel_speed_limit is not None:
+            limits.append(f"|u| ≤ {sc.wheel_speed_limit:.4g} rad/s")
+        if sc.wheel_acceleration_limit is not None:
+            limits.append(f"|du/dt| ≤ {sc.wheel_acceleration_limit:.4g} rad/s²")
+        robot = getattr(sc.robot, "name", None) or f"{sc.robot.n_wheels}-wheel robot"
+        return ", ".join([f"{sc.name or 'scenario'}: {' vs '.join(self.names)}", robot]
+                         + (limits or ["no wheel limits"]))
+
     def to_text(self) -> str:
-        """A fixed-width table for a terminal."""
+        """A fixed-width table for a terminal: the title, then one row per law.  On a moving
+        target nothing settles: the tracking metric is the RMS position error after the
+        transient, and ``settle`` says ``moving``."""
+        moving = not getattr(self.scenario.target, "is_static", True)
         head = (f"{'controller':<12} {'settle[s]':>9} {'rms pos[m]':>10} {'rms th[rad]':>11} "
                 f"{'peak u':>8} {'peak du/dt':>10} {'limit[s]':>8} {'step p50':>9} "
-                f"{'step p99':>9} {'flags':>5} {'limited':>7}")
-        lines = [head]
+                f"{'step p99':>9} {'flags':>5} {'limited':>7}  gains")
+        lines = [self.title, f"(RMS errors after t = {self.transient:g} s)", head]
         for r in self.rows:
-            lines.append(f"{r.controller:<12} {r.settling_time:>9.3g} {r.rms_position_error:>10.4g} "
+            settle = "moving" if moving else f"{r.settling_time:.3g}"
+            lines.append(f"{r.controller:<12} {settle:>9} {r.rms_position_error:>10.4g} "
                          f"{r.rms_heading_error:>11.4g} {r.peak_wheel_speed:>8.4g} "
                          f"{r.peak_wheel_acceleration:>10.4g} {r.limit_active_time:>8.3g} "
                          f"{r.step_time_median * 1e3:>7.3g}ms {r.step_time_p99 * 1e3:>7.3g}ms "
-                         f"{r.flagged_steps:>5d} {r.limited_steps:>7d}")
+                         f"{r.flagged_steps:>5d} {r.limited_steps:>7d}  {r.gains}")
         return "\n".join(lines)
 
 
@@ -220,8 +265,9 @@ def compare(scenario, controllers, *, transient: float | None = None,
         res = replace(scenario, controller=timed).run()
         res = replace(res, controller=ctrl)
         results[name] = res
-        rows.append(_row(name, res, timed.times, transient, scenario.wheel_speed_limit,
-                         scenario.wheel_acceleration_limit))
+        rows.append(replace(_row(name, res, timed.times, transient, scenario.wheel_speed_limit,
+                                 scenario.wheel_acceleration_limit),
+                            gains=law_parameters(ctrl)))
     return Comparison(scenario, tuple(names), results, tuple(rows), float(transient),
                       scenario.wheel_demand)
 
@@ -254,6 +300,6 @@ def plot_comparison(comparison: Comparison, fig=None):
         a.grid(alpha=0.3)
     ax[0, 0].set_aspect("equal", adjustable="datalim")
     ax[0, 0].legend(fontsize=8)
-    fig.suptitle(sc.name or "comparison", fontsize=11)
+    fig.suptitle(comparison.title, fontsize=11)
     fig.tight_layout()
     return fig
