@@ -285,7 +285,7 @@ def test_cli_without_dask_runs_in_process_and_says_how_to_install(tmp_path, caps
     monkeypatch.setattr(study_cli, "dask_available", lambda: False)
     path = tmp_path / "study.yaml"
     path.write_text(STUDY_YAML)
-    assert main(["study", str(path), "--out", str(tmp_path / "o"), "--no-plot"]) == 0
+    assert main(["study", str(path), "--out", str(tmp_path / "o"), "--no-plot", "--dask"]) == 0
     err = capsys.readouterr().err
     assert err.splitlines()[0] == (f'omnikin: dask.distributed is not installed: running in '
                                    f'this process ({install_hint("cluster")} to run on a Dask '
@@ -388,3 +388,22 @@ def test_region_figure_draws_the_best_designs_exact_feasible_polygon(design_run)
     np.testing.assert_array_equal(line[:-1], poly)
     slowest = region.slowest_direction().speed
     assert slowest == pytest.approx(best["top_speed_slowest"], rel=1e-12)
+
+
+def test_a_small_study_runs_in_process_by_default_and_says_so(tmp_path, capsys, monkeypatch):
+    from omnikin.cli import study as study_cli
+
+    def no_cluster(*args, **kwargs):
+        raise AssertionError("a small study must not start a Dask cluster")
+
+    monkeypatch.setattr(study_cli, "dask_client", no_cluster)
+    path = tmp_path / "study.yaml"
+    path.write_text(STUDY_YAML)
+    assert main(["study", str(path), "--out", str(tmp_path / "o"), "--no-plot"]) == 0
+    captured = capsys.readouterr()
+    assert re.search(r"^small study \([0-9.e+]+ wheel-steps\): running in this process "
+                     r"\(--dask for a local Dask cluster\)$", captured.err, re.M)
+    assert "bokeh" not in captured.out + captured.err
+    assert main(["study", str(path), "--out", str(tmp_path / "p"), "--in-process",
+                 "--dask"]) == 2
+    assert "drop --scheduler/--workers/--dask" in capsys.readouterr().err

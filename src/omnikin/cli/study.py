@@ -67,6 +67,13 @@ def _progress(label: str, total: int, every: float):
         yield update
 
 
+#: Studies of at most this many wheel-steps (cases × steps × wheels) run in this process unless
+#: a cluster is asked for: a LocalCluster takes seconds to start (a 27-case study ran 23.7 s on
+#: one and 8.3 s in-process, issue 27), while the batch engine runs ~1e8 wheel-steps/s and a
+#: sensing closed loop ~1e6.  Physics studies always parallelise.
+SMALL_STUDY = {"ideal": 2e8, "sensing": 2e6, "physics": 0.0}
+
+
 @click.command()
 @click.argument("study_file", type=click.Path(dir_okay=False))
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), required=True,
@@ -77,6 +84,9 @@ def _progress(label: str, total: int, every: float):
 @click.option("--workers", type=click.IntRange(1, 1024), default=None,
               help="Worker processes of the local Dask cluster (default: the cores).")
 @click.option("--in-process", is_flag=True, help="Run in this process (no Dask).")
+@click.option("--dask", "force_dask", is_flag=True,
+              help="Use a local Dask cluster even for a small study (which runs in this process "
+                   "by default: starting a cluster costs more than it saves).")
 @click.option("--max-cases", type=click.IntRange(1, MAX_CASES), default=DEFAULT_MAX_CASES,
               show_default=True, help="Refuse studies of more cases.")
 @click.option("--budget", type=click.FloatRange(min=1.0), default=None,
@@ -90,16 +100,17 @@ def _progress(label: str, total: int, every: float):
 @click.option("--progress-every", "every", type=click.FloatRange(0, 3600), default=5.0,
               show_default=True, help="Seconds between progress lines when stderr is not a "
                                       "terminal (0: a line per chunk).")
-def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, max_cases: int,
-          budget, fmt: str, timeout: float, no_plot: bool, every: float) -> None:
+def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, force_dask: bool,
+          max_cases: int, budget, fmt: str, timeout: float, no_plot: bool, every: float) -> None:
     """Run the study STUDY_FILE into --out: one row per case (parameters, status, metrics),
     a summary (best cases, Pareto front) and a figure of each metric against each parameter.
 
     Each chunk of cases is saved when it finishes; an interrupted study resumes where it
     stopped when the same command runs again.  A case that fails is recorded with its reason.
     """
-    if in_process and (scheduler or workers):
-        raise click.UsageError("--in-process runs no Dask cluster: drop --scheduler/--workers")
+    if in_process and (scheduler or workers or force_dask):
+        raise click.UsageError("--in-process runs no Dask cluster: drop --scheduler/--workers/"
+                               "--dask")
     if scheduler and workers:
         raise click.UsageError("--workers sizes the local cluster; a --scheduler has its own")
     spec = load_study(study_file, max_cases=max_cases)
@@ -108,6 +119,11 @@ def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, m
     open_store(out_dir, spec, fmt, create=False)     # refuse another study's folder up front
     names = [output_path(out_dir, n) for n in ("summary.json", "summary.md")]
     use_dask = not in_process
+    small = cost <= SMALL_STUDY.get(spec.plant if not spec.sensing else "sensing", 0.0)
+    if use_dask and not (scheduler or workers or force_dask) and small:
+        click.echo(f"small study ({cost:.3g} wheel-steps): running in this process (--dask for "
+                   f"a local Dask cluster)", err=True)
+        use_dask = False
     if use_dask and not dask_available():
         if scheduler:
             raise click.ClickException(f"--scheduler needs dask.distributed ({INSTALL_HINT})")
@@ -131,8 +147,8 @@ def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, m
                 where = scheduler or "a local cluster on 127.0.0.1"
                 click.echo(f"running on {where} ({n} workers)")
                 link = dashboard_link(client)
-                click.echo(f"dashboard: {link}" if link else
-                           "dashboard: not served (pip install bokeh to see one)")
+                if link:            # (without bokeh the scheduler serves none: nothing to say)
+                    click.echo(f"dashboard: {link}")
                 result = go(client)
         else:
             result = go(None)
