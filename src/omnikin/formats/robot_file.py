@@ -33,7 +33,8 @@ from ..kinematics.robot import Robot
 from ..kinematics.wheel import Wheel
 from .schema import Field
 
-__all__ = ["MAX_WHEELS", "load_robot", "robot_from_mapping"]
+__all__ = ["MAX_WHEELS", "load_robot", "robot_from_mapping", "counts_per_revolution_from_mapping",
+           "load_counts_per_revolution"]
 
 #: The most wheels a robot file may list.
 MAX_WHEELS = 64
@@ -53,7 +54,7 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
         name = (f / "preset").string(data["preset"], choices=tuple(PRESETS))
         factory = PRESETS[name]
         params = tuple(inspect.signature(factory).parameters)
-        m = f.mapping(data, required=("preset",), optional=params + ("name",))
+        m = f.mapping(data, required=("preset",), optional=params + ("name", "counts_per_revolution"))
         kwargs = {k: (f / k).number(m[k], positive=True) for k in params if k in m}
         if "radius" in kwargs:
             check_wheel_radius(f / "radius", kwargs["radius"])
@@ -70,7 +71,7 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
     if not isinstance(data, Mapping):
         raise f.fail(f"not a robot file: expected a mapping with a 'wheels' list or a 'preset' "
                      f"(it is {describe(data)})")
-    m = f.mapping(data, required=("wheels",), optional=("name",))
+    m = f.mapping(data, required=("wheels",), optional=("name", "counts_per_revolution"))
     name = None if "name" not in m else (f / "name").string(m["name"], max_len=200)
     fw = f / "wheels"
     entries = fw.sequence(m["wheels"], min_len=3, max_len=MAX_WHEELS)
@@ -93,6 +94,30 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
         return Robot(wheels, name=name)
     except GeometryError as exc:
         raise GeometryError(f.fail(str(exc)).args[0]) from None
+
+
+def counts_per_revolution_from_mapping(data, source: str = "<robot>"):
+    """The robot file's optional ``counts_per_revolution`` (encoder counts per wheel revolution,
+    for logs of ``count_<i>`` columns): a float, a tuple of one float per wheel, or None.
+
+    >>> counts_per_revolution_from_mapping({"preset": "three_omni", "counts_per_revolution": 2048})
+    2048.0
+    """
+    if not isinstance(data, Mapping) or "counts_per_revolution" not in data:
+        return None
+    f = Field(source) / "counts_per_revolution"
+    value = data["counts_per_revolution"]
+    if isinstance(value, list):
+        n = len(data["wheels"]) if isinstance(data.get("wheels"), list) else None
+        if n is not None and len(value) != n:
+            raise f.error(value, f"must be one number or a list of {n} (one per wheel)")
+        return tuple((f / i).number(v, positive=True, limit=1e12) for i, v in enumerate(value))
+    return f.number(value, positive=True, limit=1e12)
+
+
+def load_counts_per_revolution(path):
+    """``counts_per_revolution`` of a robot file (see :func:`counts_per_revolution_from_mapping`)."""
+    return counts_per_revolution_from_mapping(read_yaml(path), str(Path(path)))
 
 
 def load_robot(path) -> Robot:

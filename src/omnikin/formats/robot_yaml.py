@@ -41,12 +41,18 @@ def robot_to_mapping(robot: Robot) -> dict:
     return data
 
 
-def robot_to_yaml(robot: Robot, comments=()) -> str:
-    """The robot file's text; ``comments`` are written first, one ``# ...`` line each."""
+def robot_to_yaml(robot: Robot, comments=(), *, counts_per_revolution=None) -> str:
+    """The robot file's text; ``comments`` are written first, one ``# ...`` line each;
+    ``counts_per_revolution`` (a number or one per wheel) is written when given."""
     data = robot_to_mapping(robot)
     lines = [f"# {' '.join(str(c).split())}" for c in comments]
     if "name" in data:
         lines.append(f"name: {json.dumps(data['name'])}")   # a JSON string is a YAML string
+    if counts_per_revolution is not None:
+        cpr = counts_per_revolution
+        text = (_number(cpr) if isinstance(cpr, (int, float))
+                else "[" + ", ".join(_number(v) for v in cpr) + "]")
+        lines.append(f"counts_per_revolution: {text}")
     lines.append("wheels:")
     for w in data["wheels"]:
         body = ", ".join(f"{k}: {_number(v)}" for k, v in w.items())
@@ -54,6 +60,7 @@ def robot_to_yaml(robot: Robot, comments=()) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_robot_yaml(robot: Robot, path, comments=()):
+def write_robot_yaml(robot: Robot, path, comments=(), *, counts_per_revolution=None):
     """Write :func:`robot_to_yaml` to ``path`` atomically; returns the path."""
-    return atomic_write_text(path, robot_to_yaml(robot, comments))
+    return atomic_write_text(path, robot_to_yaml(robot, comments,
+                                                 counts_per_revolution=counts_per_revolution))
