@@ -42,6 +42,9 @@ COMMANDS = {
     "study": ("study", "study", "Run a design/robustness study (Dask or in-process), resumable."),
     "serve": ("serve", "serve", "Serve the robot designer page in the browser (omnikin[web])."),
     "examples": ("examples", "examples", "Copy the example robots, scenarios and studies out."),
+    "log": ("log", "log", "Robot logs: convert recorded logs into omnikin's log CSV."),
+    "odometry": ("odometry", "odometry", "Dead-reckon logs against their ground truth."),
+    "calibrate": ("calibrate", "calibrate", "Calibrate a robot file from logs with ground truth."),
 }
 
 

@@ -1,4 +1,5 @@
-"""Files shipped with omnikin: the example robots, scenarios, recorded paths and studies.
+"""Files shipped with omnikin: the example robots, scenarios, recorded paths, studies and real
+robots' logs (a few OptiOdom runs, MIT, with their LICENSE).
 
 They install with the package (``pip install omnikin`` from anywhere has them), and a source
 checkout sees the same files as ``examples/`` at its top.  ``omnikin examples --out DIR`` copies
@@ -18,7 +19,7 @@ from pathlib import Path
 __all__ = ["EXAMPLE_KINDS", "example_path"]
 
 #: The folders of examples, by kind.
-EXAMPLE_KINDS = ("robots", "scenarios", "paths", "studies")
+EXAMPLE_KINDS = ("robots", "scenarios", "paths", "studies", "logs")
 
 
 def example_path(kind: str | None = None) -> Path:
@@ -26,7 +27,7 @@ def example_path(kind: str | None = None) -> Path:
 
     Parameters
     ----------
-    kind : {"robots", "scenarios", "paths", "studies"} or None
+    kind : {"robots", "scenarios", "paths", "studies", "logs"} or None
         Which examples; ``None`` for the folder that holds every kind.
 
     Returns

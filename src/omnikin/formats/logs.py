@@ -57,7 +57,7 @@ from .._checks import printable, show
 from ..errors import ConfigError
 from ..files import atomic_path, open_regular
 
-__all__ = ["WheelLog", "read_log", "write_log", "log_columns", "counts_to_angles",
+__all__ = ["WheelLog", "read_log", "write_log", "write_table", "log_columns", "counts_to_angles",
            "MAX_LOG_BYTES", "MAX_LOG_ROWS", "MAX_LOG_WHEELS", "TRUTH_COLUMNS"]
 
 #: Log files larger than this are refused before they are read (10 million rows of 8 columns).
@@ -418,9 +418,16 @@ def write_log(path, log: WheelLog) -> Path:
                if getattr(log, name) is not None]
     data = np.hstack(blocks)
     with atomic_path(path) as tmp:
-        with open(tmp, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(",".join(log_columns(log)) + "\n")
-            step = 200_000
-            for k in range(0, data.shape[0], step):
-                np.savetxt(fh, data[k:k + step], fmt="%.17g", delimiter=",")
+        write_table(tmp, log_columns(log), data)
+    return Path(path)
+
+
+def write_table(path, columns: Sequence[str], data: np.ndarray) -> Path:
+    """Write a CSV of named columns (17 significant digits) to ``path`` — a plain file write,
+    for callers that already hold a temporary path (:func:`omnikin.files.atomic_paths`)."""
+    with open(path, "w", encoding="utf-8", newline="\n") as fh:
+        fh.write(",".join(columns) + "\n")
+        step = 200_000
+        for k in range(0, data.shape[0], step):
+            np.savetxt(fh, data[k:k + step], fmt="%.17g", delimiter=",")
     return Path(path)

@@ -23,6 +23,7 @@ from __future__ import annotations
 import inspect
 from collections.abc import Mapping
 from pathlib import Path
+from typing import NamedTuple
 
 from .._checks import describe
 from ..errors import GeometryError
@@ -34,10 +35,15 @@ from ..kinematics.wheel import Wheel
 from .schema import Field
 
 __all__ = ["MAX_WHEELS", "load_robot", "robot_from_mapping", "counts_per_revolution_from_mapping",
-           "load_counts_per_revolution"]
+           "load_counts_per_revolution", "tracker_from_mapping", "RobotFile", "load_robot_file"]
 
 #: The most wheels a robot file may list.
 MAX_WHEELS = 64
+
+#: Top-level keys beside the wheels that the robot does not hold but the tools read: the
+#: encoders' counts per wheel revolution (logs of counts) and the pose of the tracked
+#: (motion-capture) frame in the body frame (odometry replay, calibration).
+_EXTRA_KEYS = ("name", "counts_per_revolution", "tracker")
 
 _WHEEL_KEYS = ("x", "y", "radius", "alpha_deg", "alpha_rad", "beta_deg", "beta_rad")
 
@@ -54,7 +60,7 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
         name = (f / "preset").string(data["preset"], choices=tuple(PRESETS))
         factory = PRESETS[name]
         params = tuple(inspect.signature(factory).parameters)
-        m = f.mapping(data, required=("preset",), optional=params + ("name", "counts_per_revolution"))
+        m = f.mapping(data, required=("preset",), optional=params + _EXTRA_KEYS)
         kwargs = {k: (f / k).number(m[k], positive=True) for k in params if k in m}
         if "radius" in kwargs:
             check_wheel_radius(f / "radius", kwargs["radius"])
@@ -71,7 +77,7 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
     if not isinstance(data, Mapping):
         raise f.fail(f"not a robot file: expected a mapping with a 'wheels' list or a 'preset' "
                      f"(it is {describe(data)})")
-    m = f.mapping(data, required=("wheels",), optional=("name", "counts_per_revolution"))
+    m = f.mapping(data, required=("wheels",), optional=_EXTRA_KEYS)
     name = None if "name" not in m else (f / "name").string(m["name"], max_len=200)
     fw = f / "wheels"
     entries = fw.sequence(m["wheels"], min_len=3, max_len=MAX_WHEELS)
@@ -113,6 +119,36 @@ def counts_per_revolution_from_mapping(data, source: str = "<robot>"):
             raise f.error(value, f"must be one number or a list of {n} (one per wheel)")
         return tuple((f / i).number(v, positive=True, limit=1e12) for i, v in enumerate(value))
     return f.number(value, positive=True, limit=1e12)
+
+
+def tracker_from_mapping(data, source: str = "<robot>") -> tuple[float, float, float]:
+    """The robot file's optional ``tracker: {x, y, theta_deg}``: the pose of the tracked frame
+    (the motion-capture marker body whose pose a log's ground truth is) in the body frame
+    [m, m, rad]; (0, 0, 0) when absent.
+
+    >>> tracker_from_mapping({"tracker": {"x": 0.01, "y": 0.0, "theta_deg": 1.5}})[2]
+    0.02617993877991494
+    """
+    if not isinstance(data, Mapping) or "tracker" not in data:
+        return (0.0, 0.0, 0.0)
+    return (Field(source) / "tracker").pose(data["tracker"])
+
+
+class RobotFile(NamedTuple):
+    """A robot file's robot and the extra keys the log tools read."""
+
+    robot: Robot
+    counts_per_revolution: float | tuple | None
+    tracker: tuple[float, float, float]
+
+
+def load_robot_file(path) -> RobotFile:
+    """Read a robot file once: the robot, its ``counts_per_revolution`` and its ``tracker``."""
+    data = read_yaml(path)
+    source = str(Path(path))
+    return RobotFile(robot_from_mapping(data, source),
+                     counts_per_revolution_from_mapping(data, source),
+                     tracker_from_mapping(data, source))
 
 
 def load_counts_per_revolution(path):

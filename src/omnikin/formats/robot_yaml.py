@@ -41,9 +41,10 @@ def robot_to_mapping(robot: Robot) -> dict:
     return data
 
 
-def robot_to_yaml(robot: Robot, comments=(), *, counts_per_revolution=None) -> str:
+def robot_to_yaml(robot: Robot, comments=(), *, counts_per_revolution=None, tracker=None) -> str:
     """The robot file's text; ``comments`` are written first, one ``# ...`` line each;
-    ``counts_per_revolution`` (a number or one per wheel) is written when given."""
+    ``counts_per_revolution`` (a number or one per wheel) and ``tracker`` ((x, y, θ) [m, m,
+    rad], the tracked frame in the body frame) are written when given."""
     data = robot_to_mapping(robot)
     lines = [f"# {' '.join(str(c).split())}" for c in comments]
     if "name" in data:
@@ -53,6 +54,10 @@ def robot_to_yaml(robot: Robot, comments=(), *, counts_per_revolution=None) -> s
         text = (_number(cpr) if isinstance(cpr, (int, float))
                 else "[" + ", ".join(_number(v) for v in cpr) + "]")
         lines.append(f"counts_per_revolution: {text}")
+    if tracker is not None:
+        x, y, th = (float(v) for v in tracker)
+        lines.append(f"tracker: {{x: {_number(x)}, y: {_number(y)}, "
+                     f"theta_deg: {_number(math.degrees(th))}}}")
     lines.append("wheels:")
     for w in data["wheels"]:
         body = ", ".join(f"{k}: {_number(v)}" for k, v in w.items())
@@ -60,7 +65,9 @@ def robot_to_yaml(robot: Robot, comments=(), *, counts_per_revolution=None) -> s
     return "\n".join(lines) + "\n"
 
 
-def write_robot_yaml(robot: Robot, path, comments=(), *, counts_per_revolution=None):
+def write_robot_yaml(robot: Robot, path, comments=(), *, counts_per_revolution=None,
+                     tracker=None):
     """Write :func:`robot_to_yaml` to ``path`` atomically; returns the path."""
     return atomic_write_text(path, robot_to_yaml(robot, comments,
-                                                 counts_per_revolution=counts_per_revolution))
+                                                 counts_per_revolution=counts_per_revolution,
+                                                 tracker=tracker))

@@ -142,10 +142,10 @@ def optiodom_robot(meta: OptiOdomMetadata, name: str | None = None):
     r = [d / 2.0 for d in meta.diameters]
     if meta.kind == "omni3":
         (length,) = meta.lengths
-        wheels = [Wheel.from_degrees(length * math.cos(math.radians(phi)),
-                                     length * math.sin(math.radians(phi)),
-                                     alpha_deg=phi - 90.0, beta_deg=0.0, radius=ri)
-                  for phi, ri in zip((-60.0, 60.0, 180.0), r)]
+        h = length * math.sqrt(3.0) / 2.0
+        layout = ((length / 2.0, -h, -150.0), (length / 2.0, h, -30.0), (-length, 0.0, 90.0))
+        wheels = [Wheel.from_degrees(x, y, alpha_deg=a, beta_deg=0.0, radius=ri)
+                  for (x, y, a), ri in zip(layout, r)]
     else:
         hx, hy = meta.lengths[0] / 2.0, meta.lengths[1] / 2.0
         layout = ((hx, hy, 0.0, -45.0), (hx, -hy, 180.0, 45.0),      # FL, FR (mirrored motor)
