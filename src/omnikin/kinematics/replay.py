@@ -91,8 +91,8 @@ def dead_reckon(robot: Robot, angles, pose0=(0.0, 0.0, 0.0), *, heading=None,
         raise GeometryError(f"pose0 has shape {p0.shape}: expected (3,)")
     pinv = robot.body_pseudo_inverse if pseudo_inverse is None else pseudo_inverse
     delta = np.diff(phi, axis=0)
-    twists = delta @ pinv.T                                           # ξ_k = G_b†·Δφ_k
-    residuals = delta - twists @ robot.body_jacobian.T
+    twists = _times(delta, pinv)                                      # ξ_k = G_b†·Δφ_k
+    residuals = delta - _times(twists, robot.body_jacobian)
     if heading is not None:
         h = finite_array("heading", heading, None, "sample", axis=0)
         if h.shape != (phi.shape[0],):
@@ -102,6 +102,19 @@ def dead_reckon(robot: Robot, angles, pose0=(0.0, 0.0, 0.0), *, heading=None,
         twists = twists.copy()
         twists[:, 2] = steps
     return _integrate(p0, twists), twists, residuals
+
+
+def _times(rows: np.ndarray, matrix: np.ndarray) -> np.ndarray:
+    """rows @ matrix.T for a tall, thin ``rows`` (N, k) and a small matrix (m, k): k·m fused
+    column products, several times faster than a BLAS call on such shapes."""
+    out = np.zeros((rows.shape[0], matrix.shape[0]))
+    cols = [np.ascontiguousarray(rows[:, j]) for j in range(rows.shape[1])]
+    for i in range(matrix.shape[0]):
+        acc = out[:, i].copy()
+        for j, col in enumerate(cols):
+            acc += matrix[i, j] * col
+        out[:, i] = acc
+    return out
 
 
 def _integrate(p0: np.ndarray, twists: np.ndarray) -> np.ndarray:

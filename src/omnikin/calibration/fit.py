@@ -1,0 +1,360 @@
+"""Calibration of a robot's geometry from logs with ground truth (scipy ``least_squares``).
+
+The model (:mod:`omnikin.calibration.model`) maps the parameters to the forward kinematics
+G_b† and the tracker pose; the residuals compare the dead-reckoned motion of the tracked frame
+with the ground truth.  Two ways to compare (``method``):
+
+``"segments"`` (default)
+    Over consecutive stretches of ``segment_length`` metres of path: the motion from the start
+    of each stretch to its end, in the frame of its start (a relative pose), odometry against
+    truth.  Errors do not accumulate from one stretch to the next, so a mocap glitch or a slip
+    costs one residual, not the rest of the run; the residuals are close to independent, which
+    makes the standard errors meaningful; it is what an integrated-path fit becomes when the
+    path is cut.
+``"path"``
+    OptiOdom's choice (and UMBmark's): the pose error from the start of the run, sampled every
+    ``segment_length`` metres of path.  It fits what the final error measures, but one early
+    error moves every later residual.
+
+Both are robust (``loss``: scipy's ``soft_l1`` by default, with ``f_scale`` [m]): a mocap glitch
+of a few centimetres weighs like its square root, not its square.  The truth's heading jitters
+by degrees from sample to sample; it is smoothed over ``smooth`` seconds (a centred moving
+average of the unwrapped heading) before it is used — a relative pose rotates the whole stretch
+by the heading at its start.  Heading residuals are weighted by ``heading_weight`` [m/rad]
+(default the RMS wheel distance from the centre: a heading error counts like the arc it moves
+a wheel along).
+
+Standard errors come from the Jacobian at the solution, σ²·(JᵀJ)⁻¹ with σ² the residual variance;
+identifiability from the singular values of J with its columns normalised (:mod:`.identify`).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._checks import number, show
+from ..errors import ConfigError
+from ..geometry import wrap_angle
+from ..kinematics.replay import replay, tracker_to_body
+from ..kinematics.robot import Robot
+from .identify import Identifiability, identifiability
+from .model import DEFAULT_FIT, ParameterModel, parse_fit
+
+__all__ = ["calibrate", "Calibration", "METHODS", "LOSSES", "smooth_heading", "evaluate"]
+
+METHODS = ("segments", "path")
+LOSSES = ("linear", "soft_l1", "huber", "cauchy", "arctan")
+
+
+def smooth_heading(t: np.ndarray, theta: np.ndarray, seconds: float) -> np.ndarray:
+    """A centred moving average of the (unwrapped) heading over ``seconds`` (ends: the window
+    shrinks).  ``seconds = 0`` returns ``theta``."""
+    if seconds <= 0.0 or t.shape[0] < 3:
+        return theta
+    dt = float(np.median(np.diff(t)))
+    half = int(round(seconds / dt / 2.0))
+    if half < 1:
+        return theta
+    c = np.concatenate([[0.0], np.cumsum(theta)])
+    k = np.arange(theta.shape[0])
+    lo = np.clip(k - half, 0, theta.shape[0])
+    hi = np.clip(k + half + 1, 0, theta.shape[0])
+    return (c[hi] - c[lo]) / (hi - lo)
+
+
+@dataclass
+class _Data:
+    """Every log's increments concatenated, with what the residuals need (prepared once)."""
+
+    columns: np.ndarray          # (n, M) angle increments of all intervals of all logs, by wheel
+    block: np.ndarray            # (M,) which log each interval belongs to
+    before: np.ndarray           # (L,) index of the interval before each log's first (−1: none)
+    truth0: np.ndarray           # (L, 3) each log's (smoothed) first truth pose
+    ends: np.ndarray             # (2K,) interval index after which each residual's pose is
+                                 # taken (−1 … : the log's first sample), starts then ends
+    ends_log: np.ndarray         # (2K,) the log of each
+    truth_rel: np.ndarray        # (K, 3) the truth's relative motion of each residual
+    names: list = field(default_factory=list)
+
+
+def _prepare(logs, method: str, segment_length: float, smooth: float) -> _Data:
+    cols, blocks, before, t0 = [], [], [], []
+    ea, eb, la, rel = [], [], [], []
+    m = 0
+    for j, log in enumerate(logs):
+        tr = np.array(log.truth, dtype=float)
+        tr[:, 2] = smooth_heading(log.t, tr[:, 2], smooth)
+        d = np.diff(log.angles, axis=0)
+        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(tr[:, :2], axis=0).T))])
+        marks = np.searchsorted(arc, np.arange(segment_length, arc[-1] + 1e-12, segment_length))
+        marks = np.unique(np.concatenate([marks[marks < len(arc)], [len(arc) - 1]]))
+        marks = marks[marks > 0]
+        a = np.zeros_like(marks) if method == "path" else np.concatenate([[0], marks[:-1]])
+        rel.append(_relative(tr, a, marks))
+        # sample s > 0 of this log is the pose after global interval m + s − 1
+        ea.append(np.where(a > 0, m + a - 1, -1))
+        eb.append(m + marks - 1)
+        la.append(np.full(marks.shape, j))
+        cols.append(d)
+        blocks.append(np.full(d.shape[0], j))
+        before.append(m - 1)
+        t0.append(tr[0])
+        m += d.shape[0]
+    lg = np.concatenate(la)
+    return _Data(np.ascontiguousarray(np.concatenate(cols).T), np.concatenate(blocks),
+                 np.array(before), np.array(t0), np.concatenate(ea + eb),
+                 np.concatenate([lg, lg]), np.concatenate(rel), [log.source for log in logs])
+
+
+def _poses(data: _Data, pinv: np.ndarray, tracker: np.ndarray) -> np.ndarray:
+    """World poses of the tracked frame at the residuals' start and end samples (2K, 3), each
+    log started from its first truth pose through the tracker.
+
+    The same SE(2)-exact steps as :func:`omnikin.kinematics.replay.dead_reckon`, written for
+    speed: the world displacement of a step is the chord q·R(θ_k + φ_k/2)·(Δx_b, Δy_b) with
+    q = sin(φ/2)/(φ/2), and one cumulative sum over every log at once.
+    """
+    tx = pinv[0, 0] * data.columns[0]
+    ty = pinv[1, 0] * data.columns[0]
+    tt = pinv[2, 0] * data.columns[0]
+    for i in range(1, data.columns.shape[0]):
+        tx += pinv[0, i] * data.columns[i]
+        ty += pinv[1, i] * data.columns[i]
+        tt += pinv[2, i] * data.columns[i]
+    body0 = tracker_to_body(data.truth0, tracker)                # (L, 3)
+    c = np.cumsum(tt)
+    c_before = np.where(data.before >= 0, c[np.maximum(data.before, 0)], 0.0)
+    half = 0.5 * tt
+    psi = (body0[:, 2] - c_before)[data.block] + (c - half)       # θ_k + φ_k/2
+    q = np.divide(np.sin(half), half, out=np.ones_like(half), where=half != 0.0)
+    cs, sn = np.cos(psi), np.sin(psi)
+    wx = np.cumsum(q * (cs * tx - sn * ty))
+    wy = np.cumsum(q * (sn * tx + cs * ty))
+    k, j = data.ends, data.ends_log
+    first = k < 0
+    kk = np.maximum(k, 0)
+    b = np.maximum(data.before[j], 0)
+    has_before = data.before[j] >= 0
+    def since(arr):
+        return np.where(first, 0.0, arr[kk] - np.where(has_before, arr[b], 0.0))
+    px = body0[j, 0] + since(wx)
+    py = body0[j, 1] + since(wy)
+    th = body0[j, 2] + since(c)
+    ct, st = np.cos(th), np.sin(th)
+    out = np.empty((k.shape[0], 3))
+    out[:, 0] = px + ct * tracker[0] - st * tracker[1]
+    out[:, 1] = py + st * tracker[0] + ct * tracker[1]
+    out[:, 2] = th + tracker[2]
+    return out
+
+
+def _relative(poses: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(dx, dy) of pose b in the frame of pose a, and θ_b − θ_a."""
+    d = poses[b, :2] - poses[a, :2]
+    c, s = np.cos(poses[a, 2]), np.sin(poses[a, 2])
+    return np.stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1],
+                     poses[b, 2] - poses[a, 2]], axis=1)
+
+
+def _residuals(model: ParameterModel, data: _Data, p: np.ndarray, weight: float) -> np.ndarray:
+    _, _, _, _, _, tracker = model.unpack(p)
+    est = _poses(data, model.pseudo_inverse(p), tracker)
+    k = est.shape[0] // 2
+    r = _relative(est, np.arange(k), np.arange(k, 2 * k)) - data.truth_rel
+    r[:, 2] = wrap_angle(r[:, 2]) * weight
+    return r.ravel()
+
+
+@dataclass(frozen=True, eq=False)
+class Calibration:
+    """The result of :func:`calibrate`.
+
+    Attributes
+    ----------
+    robot : Robot
+        The calibrated robot.
+    tracker : (x, y, θ)
+        The calibrated tracked frame in the body frame [m, m, rad].
+    names : list of str
+        The fitted parameters.
+    values, std_errors, nominal : list of float
+        Each parameter in its unit (radii and lengths in m, angles in degrees, the scale as a
+        factor), its standard error and its nominal value.
+    units : list of str
+    identifiability : Identifiability
+    cost_nominal, cost : float
+        The robust cost at the nominal robot and at the solution.
+    residuals : int
+        Number of residuals (3 per stretch).
+    seconds : float
+        Wall time of the fit.
+    """
+
+    robot: Robot
+    tracker: tuple
+    names: list
+    values: list
+    std_errors: list
+    nominal: list
+    units: list
+    identifiability: Identifiability
+    cost_nominal: float
+    cost: float
+    residuals: int
+    seconds: float
+    method: str
+    p: np.ndarray
+
+    def table(self) -> list[tuple]:
+        """(name, nominal, calibrated, standard error, unit) per parameter."""
+        return list(zip(self.names, self.nominal, self.values, self.std_errors, self.units))
+
+
+def _check_logs(robot: Robot, logs) -> list:
+    from ..formats.logs import WheelLog
+
+    logs = list(logs)
+    if not logs:
+        raise ConfigError("calibrate: no logs given (at least one log with ground truth)")
+    for log in logs:
+        if not isinstance(log, WheelLog):
+            raise ConfigError(f"logs: {show(log)}: must be an omnikin WheelLog (read_log)")
+        log.require_wheels(robot.n_wheels)
+        log.require_truth("calibration fits the robot to the ground truth (x_true, y_true, "
+                          "theta_true columns)")
+    return logs
+
+
+def calibrate(robot: Robot, logs, *, fit=DEFAULT_FIT, tracker=(0.0, 0.0, 0.0),
+              method: str = "segments", segment_length: float = 1.0, loss: str = "soft_l1",
+              f_scale: float = 0.01, smooth: float = 0.2, heading_weight: float | None = None,
+              check_identifiable: bool = True) -> Calibration:
+    """Fit ``robot``'s parameters (``fit``) to the ground truth of ``logs``.
+
+    Parameters
+    ----------
+    robot : Robot
+        The nominal robot (starting point and reference of the parameters).
+    logs : sequence of WheelLog
+        Logs with ground truth, in the robot's wheel order.
+    fit : str or sequence of str
+        Kinds to fit, of ``radius, scale, tracker, position, alpha, beta`` (default: radius,
+        scale, tracker).
+    tracker : (x, y, θ)
+        The nominal tracked frame in the body frame [m, m, rad].
+    method : {"segments", "path"}
+        Relative motion over stretches, or the error from the start (module docstring).
+    segment_length : float
+        Length of a stretch / distance between samples of the path [m].
+    loss : {"soft_l1", "huber", "cauchy", "arctan", "linear"}
+        scipy's robust loss; ``"linear"`` is plain least squares.
+    f_scale : float
+        Residual size [m] where the robust loss starts to bend.
+    smooth : float
+        Window [s] of the moving average on the truth's heading (0: none).
+    heading_weight : float, optional
+        Metres per radian of heading residual; default the RMS wheel distance.
+    check_identifiable : bool
+        Refuse (:class:`ConfigError`) parameters the logs cannot separate.
+
+    Returns
+    -------
+    Calibration
+
+    Raises
+    ------
+    ConfigError
+        A log without ground truth or with another wheel count, an unknown kind, parameters
+        the logs cannot identify (the message names them and the motion that would separate
+        them).
+    """
+    from scipy.optimize import least_squares
+
+    if not isinstance(robot, Robot):
+        raise ConfigError(f"robot = {show(robot)}: must be an omnikin.Robot")
+    logs = _check_logs(robot, logs)
+    kinds = parse_fit(fit)
+    if method not in METHODS:
+        raise ConfigError(f"method = {show(method)}: expected one of {', '.join(METHODS)}")
+    if loss not in LOSSES:
+        raise ConfigError(f"loss = {show(loss)}: expected one of {', '.join(LOSSES)}")
+    segment_length = number("segment_length", segment_length, low=0.0, error=ConfigError)
+    f_scale = number("f_scale", f_scale, low=0.0, error=ConfigError)
+    smooth = number("smooth", smooth, low=0.0, low_open=False, error=ConfigError)
+    if heading_weight is None:
+        heading_weight = float(np.sqrt(np.mean(np.sum(robot.positions ** 2, axis=1))))
+    weight = number("heading_weight", heading_weight, low=0.0, low_open=False, error=ConfigError)
+    model = ParameterModel(robot, tuple(float(v) for v in tracker), kinds)
+    started = time.perf_counter()
+    data = _prepare(logs, method, segment_length, smooth)
+    p0 = np.zeros(model.size)
+    fun = lambda p: _residuals(model, data, p, weight)  # noqa: E731
+    r0 = fun(p0)
+    if r0.size < model.size:
+        raise ConfigError(f"{data.names[0]}: the logs give {r0.size} residuals for "
+                          f"{model.size} parameters: drive longer paths (or shorten "
+                          f"segment_length)")
+    jac0 = _jacobian(fun, p0, r0)
+    ident = identifiability(model, jac0)
+    if check_identifiable and ident.unidentifiable:
+        raise ConfigError(f"{_sources(data.names)}: {ident.message()}")
+    res = least_squares(fun, p0, loss=loss, f_scale=f_scale, method="trf", x_scale="jac",
+                        diff_step=1e-7, max_nfev=200)
+    p = res.x
+    jac = res.jac
+    dof = max(res.fun.size - p.size, 1)
+    sigma2 = 2.0 * res.cost / dof
+    try:
+        cov = np.linalg.inv(jac.T @ jac) * sigma2
+        std = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    except np.linalg.LinAlgError:
+        std = np.full(p.size, np.inf)
+    phys0 = model.physical(p0)
+    phys = model.physical(p)
+    ident = identifiability(model, jac)
+    cost0 = float(np.sum(_rho(r0, loss, f_scale)) * 0.5)
+    return Calibration(
+        robot=model.robot_of(p), tracker=model.tracker_of(p), names=[q[0] for q in phys],
+        values=[q[1] for q in phys], std_errors=[float(s * q[3]) for s, q in zip(std, phys)],
+        nominal=[q[1] for q in phys0], units=[q[2] for q in phys], identifiability=ident,
+        cost_nominal=cost0, cost=float(res.cost), residuals=int(res.fun.size),
+        seconds=time.perf_counter() - started, method=method, p=p)
+
+
+def _sources(names) -> str:
+    return names[0] if len(names) == 1 else f"{names[0]} and {len(names) - 1} other log(s)"
+
+
+def _rho(r: np.ndarray, loss: str, f_scale: float) -> np.ndarray:
+    z = (r / f_scale) ** 2
+    if loss == "linear":
+        rho = z
+    elif loss == "soft_l1":
+        rho = 2.0 * (np.sqrt(1.0 + z) - 1.0)
+    elif loss == "huber":
+        rho = np.where(z <= 1.0, z, 2.0 * np.sqrt(z) - 1.0)
+    elif loss == "cauchy":
+        rho = np.log1p(z)
+    else:
+        rho = np.arctan(z)
+    return rho * f_scale ** 2
+
+
+def _jacobian(fun, p: np.ndarray, r: np.ndarray, step: float = 1e-6) -> np.ndarray:
+    """Forward-difference Jacobian of the residuals at p."""
+    jac = np.empty((r.size, p.size))
+    for k in range(p.size):
+        q = p.copy()
+        q[k] += step
+        jac[:, k] = (fun(q) - r) / step
+    return jac
+
+
+def evaluate(robot: Robot, logs, tracker=(0.0, 0.0, 0.0)) -> list[dict]:
+    """:meth:`~omnikin.kinematics.replay.Replay.metrics` of every log dead-reckoned by
+    ``robot`` from its first ground-truth pose."""
+    return [replay(robot, log, tracker=tracker).metrics() for log in logs]
+
