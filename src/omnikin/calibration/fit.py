@@ -4,20 +4,23 @@ The model (:mod:`omnikin.calibration.model`) maps the parameters to the forward 
 G_b† and the tracker pose; the residuals compare the dead-reckoned motion of the tracked frame
 with the ground truth.  Two ways to compare (``method``):
 
-``"segments"`` (default)
+``"segments"``
     Over consecutive stretches of ``segment_length`` metres of path: the motion from the start
     of each stretch to its end, in the frame of its start (a relative pose), odometry against
     truth.  Errors do not accumulate from one stretch to the next, so a mocap glitch or a slip
     costs one residual, not the rest of the run; the residuals are close to independent, which
     makes the standard errors meaningful; it is what an integrated-path fit becomes when the
     path is cut.
-``"path"``
+``"path"`` (default)
     OptiOdom's choice (and UMBmark's): the pose error from the start of the run, sampled every
-    ``segment_length`` metres of path.  It fits what the final error measures, but one early
-    error moves every later residual.
+    ``segment_length`` metres of path.  It fits what the final error measures; one early error
+    moves every later residual, so its residuals are correlated (the standard errors are
+    optimistic).  On OptiOdom's runs it carries to held-out runs as well as the segments or
+    better (docs/real-data.md has both).
 
-Both are robust (``loss``: scipy's ``soft_l1`` by default, with ``f_scale`` [m]): a mocap glitch
-of a few centimetres weighs like its square root, not its square.  The truth's heading jitters
+Both are robust (``loss``: scipy's ``soft_l1`` by default, with ``f_scale`` = 0.2 m): a residual
+beyond f_scale — a mocap glitch, a marker swap — weighs like its square root, not its square,
+while the errors a drifting odometry makes (centimetres to decimetres) stay least squares.  The truth's heading jitters
 by degrees from sample to sample; it is smoothed over ``smooth`` seconds (a centred moving
 average of the unwrapped heading) before it is used — a relative pose rotates the whole stretch
 by the heading at its start.  Heading residuals are weighted by ``heading_weight`` [m/rad]
@@ -77,10 +80,12 @@ class _Data:
                                  # taken (−1 … : the log's first sample), starts then ends
     ends_log: np.ndarray         # (2K,) the log of each
     truth_rel: np.ndarray        # (K, 3) the truth's relative motion of each residual
+    weights: np.ndarray          # (K,) weight of each residual (1, or equal weight per log)
     names: list = field(default_factory=list)
 
 
-def _prepare(logs, method: str, segment_length: float, smooth: float) -> _Data:
+def _prepare(logs, method: str, segment_length: float, smooth: float,
+             balance: bool = False) -> _Data:
     cols, blocks, before, t0 = [], [], [], []
     ea, eb, la, rel = [], [], [], []
     m = 0
@@ -104,9 +109,12 @@ def _prepare(logs, method: str, segment_length: float, smooth: float) -> _Data:
         t0.append(tr[0])
         m += d.shape[0]
     lg = np.concatenate(la)
+    counts = np.bincount(lg, minlength=len(logs)).astype(float)
+    weights = np.sqrt(counts.mean() / counts[lg]) if balance else np.ones(lg.shape[0])
     return _Data(np.ascontiguousarray(np.concatenate(cols).T), np.concatenate(blocks),
                  np.array(before), np.array(t0), np.concatenate(ea + eb),
-                 np.concatenate([lg, lg]), np.concatenate(rel), [log.source for log in logs])
+                 np.concatenate([lg, lg]), np.concatenate(rel), weights,
+                 [log.source for log in logs])
 
 
 def _poses(data: _Data, pinv: np.ndarray, tracker: np.ndarray) -> np.ndarray:
@@ -165,7 +173,7 @@ def _residuals(model: ParameterModel, data: _Data, p: np.ndarray, weight: float)
     k = est.shape[0] // 2
     r = _relative(est, np.arange(k), np.arange(k, 2 * k)) - data.truth_rel
     r[:, 2] = wrap_angle(r[:, 2]) * weight
-    return r.ravel()
+    return (r * data.weights[:, None]).ravel()
 
 
 @dataclass(frozen=True, eq=False)
@@ -229,9 +237,9 @@ def _check_logs(robot: Robot, logs) -> list:
 
 
 def calibrate(robot: Robot, logs, *, fit=DEFAULT_FIT, tracker=(0.0, 0.0, 0.0),
-              method: str = "segments", segment_length: float = 1.0, loss: str = "soft_l1",
-              f_scale: float = 0.01, smooth: float = 0.2, heading_weight: float | None = None,
-              check_identifiable: bool = True) -> Calibration:
+              method: str = "path", segment_length: float = 1.0, loss: str = "soft_l1",
+              f_scale: float = 0.2, smooth: float = 0.2, heading_weight: float | None = None,
+              balance: bool = True, check_identifiable: bool = True) -> Calibration:
     """Fit ``robot``'s parameters (``fit``) to the ground truth of ``logs``.
 
     Parameters
@@ -257,6 +265,9 @@ def calibrate(robot: Robot, logs, *, fit=DEFAULT_FIT, tracker=(0.0, 0.0, 0.0),
         Window [s] of the moving average on the truth's heading (0: none).
     heading_weight : float, optional
         Metres per radian of heading residual; default the RMS wheel distance.
+    balance : bool
+        Weigh every log equally (its residuals scaled by 1/√count, the default), not every
+        metre of path: the final error of each run is what is judged.
     check_identifiable : bool
         Refuse (:class:`ConfigError`) parameters the logs cannot separate.
 
@@ -289,7 +300,7 @@ def calibrate(robot: Robot, logs, *, fit=DEFAULT_FIT, tracker=(0.0, 0.0, 0.0),
     weight = number("heading_weight", heading_weight, low=0.0, low_open=False, error=ConfigError)
     model = ParameterModel(robot, tuple(float(v) for v in tracker), kinds)
     started = time.perf_counter()
-    data = _prepare(logs, method, segment_length, smooth)
+    data = _prepare(logs, method, segment_length, smooth, balance)
     p0 = np.zeros(model.size)
     fun = lambda p: _residuals(model, data, p, weight)  # noqa: E731
     r0 = fun(p0)
