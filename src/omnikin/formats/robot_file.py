@@ -102,7 +102,8 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
         raise GeometryError(f.fail(str(exc)).args[0]) from None
 
 
-def counts_per_revolution_from_mapping(data, source: str = "<robot>"):
+def counts_per_revolution_from_mapping(data, source: str = "<robot>",
+                                       n_wheels: int | None = None):
     """The robot file's optional ``counts_per_revolution`` (encoder counts per wheel revolution,
     for logs of ``count_<i>`` columns): a float, a tuple of one float per wheel, or None.
 
@@ -114,7 +115,8 @@ def counts_per_revolution_from_mapping(data, source: str = "<robot>"):
     f = Field(source) / "counts_per_revolution"
     value = data["counts_per_revolution"]
     if isinstance(value, list):
-        n = len(data["wheels"]) if isinstance(data.get("wheels"), list) else None
+        n = n_wheels if n_wheels is not None else (
+            len(data["wheels"]) if isinstance(data.get("wheels"), list) else None)
         if n is not None and len(value) != n:
             raise f.error(value, f"must be one number or a list of {n} (one per wheel)")
         return tuple((f / i).number(v, positive=True, limit=1e12) for i, v in enumerate(value))
@@ -146,8 +148,8 @@ def load_robot_file(path) -> RobotFile:
     """Read a robot file once: the robot, its ``counts_per_revolution`` and its ``tracker``."""
     data = read_yaml(path)
     source = str(Path(path))
-    return RobotFile(robot_from_mapping(data, source),
-                     counts_per_revolution_from_mapping(data, source),
+    robot = robot_from_mapping(data, source)
+    return RobotFile(robot, counts_per_revolution_from_mapping(data, source, robot.n_wheels),
                      tracker_from_mapping(data, source))
 
 
