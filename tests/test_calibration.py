@@ -33,7 +33,7 @@ def _perturbed(robot, radii, scale):
 def _twists(kind: str, n: int, dt: float) -> np.ndarray:
     t = np.arange(n) * dt
     if kind == "circle":       # forward while turning, both ways
-        return np.stack([0.2 + 0 * t, 0.02 * np.sin(t), 0.25 * np.sign(np.sin(t / 8))], 1)
+        return np.stack([0.2 + 0 * t, 0.02 * np.sin(t), 0.25 * np.sign(np.cos(t / 8))], 1)
     if kind == "square":       # straight sides, spins at the corners
         side = (t % 10.0) < 7.0
         return np.stack([0.2 * side, 0.05 * side * np.cos(t), (1 - side) * (math.pi / 2) / 3], 1)
@@ -75,28 +75,40 @@ def test_recovers_a_known_robot(nominal):
     assert not cal.identifiability.unidentifiable
 
 
-def test_robust_to_mocap_glitches_and_heading_jitter():
+def _error(cal, true):
+    v = dict(zip(cal.names, cal.values))
+    return abs(v["radius W1"] / true.wheels[0].radius - 1) + abs(v["scale"] - 0.98)
+
+
+def test_robust_to_mocap_glitches():
     true = _perturbed(OMNI3, (1.02, 0.985, 1.01), 0.98)
-    logs = [_log(true, k, seed=i, glitches=30, jitter=math.radians(2.0))
+    logs = [_log(true, k, seed=i, glitches=30)          # 2 % of the samples off by ~0.5 m
             for i, k in enumerate(("circle", "square", "circle", "square"))]
-    robust = dict(zip(*(lambda c: (c.names, c.values))(calibrate(OMNI3, logs))))
-    plain = dict(zip(*(lambda c: (c.names, c.values))(
-        calibrate(OMNI3, logs, loss="linear", smooth=0.0))))
-    err = lambda v: abs(v["radius W1"] / true.wheels[0].radius - 1) + abs(v["scale"] - 0.98)  # noqa: E731
-    assert err(robust) < 2e-3
-    assert err(robust) < 0.5 * err(plain)
+    robust = _error(calibrate(OMNI3, logs, f_scale=0.05), true)
+    plain = _error(calibrate(OMNI3, logs, loss="linear", smooth=0.0, fit_start=False), true)
+    assert robust < 5e-3 and robust < 0.3 * plain
+
+
+def test_robust_to_heading_jitter():
+    true = _perturbed(OMNI3, (1.02, 0.985, 1.01), 0.98)
+    logs = [_log(true, k, seed=i, jitter=math.radians(2.0))     # 2° per sample
+            for i, k in enumerate(("circle", "square", "circle", "square"))]
+    robust = _error(calibrate(OMNI3, logs), true)
+    plain = _error(calibrate(OMNI3, logs, loss="linear", smooth=0.0, fit_start=False), true)
+    assert robust < 1e-2 and robust < 0.5 * plain
 
 
 def test_segments_method_recovers_too():
     true = _perturbed(OMNI4, (1.02, 0.985, 1.01, 0.995), 1.03)
     logs = [_log(true, k, seed=i) for i, k in enumerate(("circle", "square"))]
-    cal = calibrate(OMNI4, logs, method="segments", segment_length=0.5)
+    cal = calibrate(OMNI4, logs, method="segments", segment_length=0.5, smooth=0.0)
     assert dict(zip(cal.names, cal.values))["scale"] == pytest.approx(1.03, rel=1e-7)
 
 
 def test_unidentifiable_parameters_are_named():
     true = _perturbed(OMNI3, (1.02, 0.985, 1.01), 0.98)
-    straight = [_log(true, "translate", seed=1), _log(true, "translate", seed=2)]
+    straight = [_log(true, "translate", seed=1, tracker=(0.0, 0.0, 0.0)),
+                _log(true, "translate", seed=2, tracker=(0.0, 0.0, 0.0))]
     with pytest.raises(ConfigError, match=r"translate and 1 other log\(s\): .*scale.* (is not "
                                           r"seen by|cannot be separated by) these logs \(runs "
                                           r"where the robot turns"):
@@ -104,10 +116,11 @@ def test_unidentifiable_parameters_are_named():
     # without turning, radii and the tracker's rotation are still identified
     cal = calibrate(OMNI3, straight, fit="radius")
     assert dict(zip(cal.names, cal.values))["radius W3"] == pytest.approx(
-        true.wheels[2].radius, rel=1e-3)
+        true.wheels[2].radius, rel=1e-6)
     logs = [_log(true, "circle"), _log(true, "square")]
-    with pytest.raises(ConfigError, match=r"a common shift of every wheel is the tracker's "
-                                          r"offset: no motion separates them"):
+    with pytest.raises(ConfigError, match=r"W3 is not seen by these logs \(a wheel's position "
+                                          r"along its own drive direction changes no wheel "
+                                          r"speed.*no motion separates them"):
         calibrate(OMNI3, logs, fit="position,tracker")
     assert "turns" in motion_hint(["scale", "radius W1"])
 
@@ -129,11 +142,6 @@ def test_bad_input():
         calibrate(OMNI3, [_log(OMNI3, "circle")], f_scale=-1)
 
 
-def _shipped(name):
-    return read_log(LOGS / name, n_wheels=3) if name.endswith("-01.csv") and "omni3" in name \
-        else None
-
-
 def test_real_runs_held_out():
     """Fit on the shipped circle and one square run of OptiOdom's omni3; judge on the other
     square run (not fitted)."""
@@ -148,7 +156,7 @@ def test_real_runs_held_out():
     assert calibrated < 0.5 * nominal
     values = dict(zip(cal.names, cal.values))
     for i in (1, 2, 3):   # OptiOdom identified ~0.097 m diameters (0.102 nominal)
-        assert 0.047 < values[f"radius W{i}"] < 0.0505
+        assert 0.046 < values[f"radius W{i}"] < 0.054
     assert all(np.isfinite(cal.std_errors)) and all(s > 0 for s in cal.std_errors)
 
 

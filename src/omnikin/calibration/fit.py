@@ -21,9 +21,11 @@ with the ground truth.  Two ways to compare (``method``):
 Both are robust (``loss``: scipy's ``soft_l1`` by default, with ``f_scale`` = 0.2 m): a residual
 beyond f_scale — a mocap glitch, a marker swap — weighs like its square root, not its square,
 while the errors a drifting odometry makes (centimetres to decimetres) stay least squares.  The truth's heading jitters
-by degrees from sample to sample; it is smoothed over ``smooth`` seconds (a centred moving
-average of the unwrapped heading) before it is used — a relative pose rotates the whole stretch
-by the heading at its start.  Heading residuals are weighted by ``heading_weight`` [m/rad]
+by degrees from sample to sample, and the frame a residual starts from (for ``"path"``: the
+start pose of the run) turns the whole prediction with it; that heading is smoothed over
+``smooth`` seconds (a local straight-line fit, :func:`smooth_heading`, exact while the robot
+turns at a steady rate).  The heading at the end of a residual is the sample's own: its jitter
+is noise that least squares averages out.  Heading residuals are weighted by ``heading_weight`` [m/rad]
 (default the RMS wheel distance from the centre: a heading error counts like the arc it moves
 a wheel along).
 
@@ -53,19 +55,29 @@ LOSSES = ("linear", "soft_l1", "huber", "cauchy", "arctan")
 
 
 def smooth_heading(t: np.ndarray, theta: np.ndarray, seconds: float) -> np.ndarray:
-    """A centred moving average of the (unwrapped) heading over ``seconds`` (ends: the window
-    shrinks).  ``seconds = 0`` returns ``theta``."""
+    """The (unwrapped) heading smoothed by a local straight-line fit over a centred window of
+    ``seconds`` (cut at the ends of the log, where the fit is one-sided): exact for a heading
+    that changes at a constant rate, so a robot turning steadily is not biased — only where the
+    rate changes within the window (a corner).  ``seconds = 0`` returns ``theta``."""
     if seconds <= 0.0 or t.shape[0] < 3:
         return theta
-    dt = float(np.median(np.diff(t)))
-    half = int(round(seconds / dt / 2.0))
-    if half < 1:
-        return theta
-    c = np.concatenate([[0.0], np.cumsum(theta)])
-    k = np.arange(theta.shape[0])
-    lo = np.clip(k - half, 0, theta.shape[0])
-    hi = np.clip(k + half + 1, 0, theta.shape[0])
-    return (c[hi] - c[lo]) / (hi - lo)
+    n = t.shape[0]
+    tc = t - t[0]
+    zero = np.zeros(1)
+    c1 = np.concatenate([zero, np.cumsum(np.ones(n))])
+    ct = np.concatenate([zero, np.cumsum(tc)])
+    ctt = np.concatenate([zero, np.cumsum(tc * tc)])
+    cy = np.concatenate([zero, np.cumsum(theta)])
+    cty = np.concatenate([zero, np.cumsum(tc * theta)])
+    lo = np.searchsorted(tc, tc - seconds / 2.0, side="left")
+    hi = np.searchsorted(tc, tc + seconds / 2.0, side="right")
+    s0, s1, s2 = c1[hi] - c1[lo], ct[hi] - ct[lo], ctt[hi] - ctt[lo]
+    sy, sty = cy[hi] - cy[lo], cty[hi] - cty[lo]
+    det = s0 * s2 - s1 * s1
+    ok = (s0 >= 2) & (np.abs(det) > 1e-12 * np.maximum(s0 * s2, 1e-300))
+    slope = np.where(ok, (s0 * sty - s1 * sy) / np.where(ok, det, 1.0), 0.0)
+    mean_t = s1 / s0
+    return sy / s0 + slope * (tc - mean_t)
 
 
 @dataclass
@@ -91,14 +103,21 @@ def _prepare(logs, method: str, segment_length: float, smooth: float,
     m = 0
     for j, log in enumerate(logs):
         tr = np.array(log.truth, dtype=float)
-        tr[:, 2] = smooth_heading(log.t, tr[:, 2], smooth)
+        heading = smooth_heading(log.t, tr[:, 2], smooth)
         d = np.diff(log.angles, axis=0)
         arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(tr[:, :2], axis=0).T))])
         marks = np.searchsorted(arc, np.arange(segment_length, arc[-1] + 1e-12, segment_length))
         marks = np.unique(np.concatenate([marks[marks < len(arc)], [len(arc) - 1]]))
         marks = marks[marks > 0]
         a = np.zeros_like(marks) if method == "path" else np.concatenate([[0], marks[:-1]])
-        rel.append(_relative(tr, a, marks))
+        # the tracker's heading jitters: the frame a residual starts from takes the smoothed
+        # heading (path: only the start pose), the end its own sample
+        start = tr[a].copy()
+        start[:, 2] = heading[a]
+        both = np.vstack([start, tr[marks]])
+        k = np.arange(a.shape[0])
+        rel.append(_relative(both, k, k + a.shape[0]))
+        tr[0, 2] = heading[0]
         # sample s > 0 of this log is the pose after global interval m + s − 1
         ea.append(np.where(a > 0, m + a - 1, -1))
         eb.append(m + marks - 1)
@@ -117,7 +136,8 @@ def _prepare(logs, method: str, segment_length: float, smooth: float,
                  [log.source for log in logs])
 
 
-def _poses(data: _Data, pinv: np.ndarray, tracker: np.ndarray) -> np.ndarray:
+def _poses(data: _Data, pinv: np.ndarray, tracker: np.ndarray,
+           start_offsets: np.ndarray | None = None) -> np.ndarray:
     """World poses of the tracked frame at the residuals' start and end samples (2K, 3), each
     log started from its first truth pose through the tracker.
 
@@ -132,7 +152,11 @@ def _poses(data: _Data, pinv: np.ndarray, tracker: np.ndarray) -> np.ndarray:
         tx += pinv[0, i] * data.columns[i]
         ty += pinv[1, i] * data.columns[i]
         tt += pinv[2, i] * data.columns[i]
-    body0 = tracker_to_body(data.truth0, tracker)                # (L, 3)
+    start = data.truth0
+    if start_offsets is not None:                                # each run's start heading
+        start = start.copy()
+        start[:, 2] += start_offsets
+    body0 = tracker_to_body(start, tracker)                      # (L, 3)
     c = np.cumsum(tt)
     c_before = np.where(data.before >= 0, c[np.maximum(data.before, 0)], 0.0)
     half = 0.5 * tt
@@ -168,12 +192,58 @@ def _relative(poses: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _residuals(model: ParameterModel, data: _Data, p: np.ndarray, weight: float) -> np.ndarray:
-    _, _, _, _, _, tracker = model.unpack(p)
-    est = _poses(data, model.pseudo_inverse(p), tracker)
+    _, _, _, _, _, tracker = model.unpack(p[:model.size])
+    offsets = p[model.size:] if p.size > model.size else None
+    est = _poses(data, model.pseudo_inverse(p[:model.size]), tracker, offsets)
     k = est.shape[0] // 2
     r = _relative(est, np.arange(k), np.arange(k, 2 * k)) - data.truth_rel
     r[:, 2] = wrap_angle(r[:, 2]) * weight
     return (r * data.weights[:, None]).ravel()
+
+
+def _rows_of_logs(data: _Data) -> np.ndarray:
+    """The log of every residual entry (three per stretch)."""
+    k = data.ends.shape[0] // 2
+    return np.repeat(data.ends_log[:k], 3)
+
+
+def _sparsity(data: _Data, n_model: int, n_logs: int):
+    """Which residuals each parameter moves: the model's all, a run's start heading its own."""
+    from scipy.sparse import lil_matrix
+
+    rows = _rows_of_logs(data)
+    s = lil_matrix((rows.size, n_model + n_logs), dtype=int)
+    s[:, :n_model] = 1
+    for j in range(n_logs):
+        s[np.flatnonzero(rows == j), n_model + j] = 1
+    return s.tocsr()
+
+
+def _jacobian(fun, p: np.ndarray, r: np.ndarray, n_model: int, rows: np.ndarray | None,
+              step: float = 1e-6) -> np.ndarray:
+    """Forward-difference Jacobian at p; the runs' start headings (after the model's
+    parameters) move disjoint residuals, so one evaluation gives all of their columns."""
+    jac = np.zeros((r.size, p.size))
+    for k in range(n_model):
+        q = p.copy()
+        q[k] += step
+        jac[:, k] = (fun(q) - r) / step
+    if p.size > n_model:
+        q = p.copy()
+        q[n_model:] += step
+        d = (fun(q) - r) / step
+        jac[np.arange(r.size), n_model + rows] = d
+    return jac
+
+
+def _profile(jac: np.ndarray, n_model: int) -> np.ndarray:
+    """The model's columns of J with the runs' start headings projected out (their Schur
+    complement): what the data say about the model once every start heading is free."""
+    if jac.shape[1] == n_model:
+        return jac
+    jn = jac[:, n_model:]
+    coef = np.linalg.lstsq(jn, jac[:, :n_model], rcond=None)[0]
+    return jac[:, :n_model] - jn @ coef
 
 
 @dataclass(frozen=True, eq=False)
@@ -215,6 +285,7 @@ class Calibration:
     seconds: float
     method: str
     p: np.ndarray
+    start_offsets: np.ndarray
 
     def table(self) -> list[tuple]:
         """(name, nominal, calibrated, standard error, unit) per parameter."""
@@ -239,7 +310,8 @@ def _check_logs(robot: Robot, logs) -> list:
 def calibrate(robot: Robot, logs, *, fit=DEFAULT_FIT, tracker=(0.0, 0.0, 0.0),
               method: str = "path", segment_length: float = 1.0, loss: str = "soft_l1",
               f_scale: float = 0.2, smooth: float = 0.2, heading_weight: float | None = None,
-              balance: bool = True, check_identifiable: bool = True) -> Calibration:
+              balance: bool = True, fit_start: bool | None = None,
+              check_identifiable: bool = True) -> Calibration:
     """Fit ``robot``'s parameters (``fit``) to the ground truth of ``logs``.
 
     Parameters
@@ -268,6 +340,11 @@ def calibrate(robot: Robot, logs, *, fit=DEFAULT_FIT, tracker=(0.0, 0.0, 0.0),
     balance : bool
         Weigh every log equally (its residuals scaled by 1/√count, the default), not every
         metre of path: the final error of each run is what is judged.
+    fit_start : bool, optional
+        Fit each run's start heading too (a nuisance parameter per run, default for
+        ``"path"``): the tracker's heading at the first sample jitters, and with the integrated
+        path it turns the whole run.  The fitted parameters' standard errors and
+        identifiability are those with every start heading free.
     check_identifiable : bool
         Refuse (:class:`ConfigError`) parameters the logs cannot separate.
 
@@ -301,29 +378,37 @@ def calibrate(robot: Robot, logs, *, fit=DEFAULT_FIT, tracker=(0.0, 0.0, 0.0),
     model = ParameterModel(robot, tuple(float(v) for v in tracker), kinds)
     started = time.perf_counter()
     data = _prepare(logs, method, segment_length, smooth, balance)
-    p0 = np.zeros(model.size)
+    if fit_start is None:
+        fit_start = method == "path"
+    n_logs = len(logs) if fit_start else 0
+    p0 = np.zeros(model.size + n_logs)
     fun = lambda p: _residuals(model, data, p, weight)  # noqa: E731
     r0 = fun(p0)
-    if r0.size < model.size:
+    if r0.size < p0.size:
         raise ConfigError(f"{data.names[0]}: the logs give {r0.size} residuals for "
-                          f"{model.size} parameters: drive longer paths (or shorten "
+                          f"{p0.size} parameters: drive longer paths (or shorten "
                           f"segment_length)")
-    jac0 = _jacobian(fun, p0, r0)
+    rows = _rows_of_logs(data)
+    jac0 = _profile(_jacobian(fun, p0, r0, model.size, rows), model.size)
     ident = identifiability(model, jac0)
     if check_identifiable and ident.unidentifiable:
         raise ConfigError(f"{_sources(data.names)}: {ident.message()}")
+    extra = {} if not n_logs else {"jac_sparsity": _sparsity(data, model.size, n_logs),
+                                    "tr_solver": "lsmr"}
     res = least_squares(fun, p0, loss=loss, f_scale=f_scale, method="trf", x_scale="jac",
-                        diff_step=1e-7, max_nfev=200)
-    p = res.x
-    jac = res.jac
-    dof = max(res.fun.size - p.size, 1)
+                        diff_step=1e-7, max_nfev=200, **extra)
+    p_all = res.x
+    p = p_all[:model.size]
+    full = res.jac.toarray() if hasattr(res.jac, "toarray") else np.asarray(res.jac)
+    jac = _profile(full, model.size)
+    dof = max(res.fun.size - p_all.size, 1)
     sigma2 = 2.0 * res.cost / dof
     try:
         cov = np.linalg.inv(jac.T @ jac) * sigma2
         std = np.sqrt(np.clip(np.diag(cov), 0.0, None))
     except np.linalg.LinAlgError:
         std = np.full(p.size, np.inf)
-    phys0 = model.physical(p0)
+    phys0 = model.physical(p0[:model.size])
     phys = model.physical(p)
     ident = identifiability(model, jac)
     cost0 = float(np.sum(_rho(r0, loss, f_scale)) * 0.5)
@@ -332,7 +417,8 @@ def calibrate(robot: Robot, logs, *, fit=DEFAULT_FIT, tracker=(0.0, 0.0, 0.0),
         values=[q[1] for q in phys], std_errors=[float(s * q[3]) for s, q in zip(std, phys)],
         nominal=[q[1] for q in phys0], units=[q[2] for q in phys], identifiability=ident,
         cost_nominal=cost0, cost=float(res.cost), residuals=int(res.fun.size),
-        seconds=time.perf_counter() - started, method=method, p=p)
+        seconds=time.perf_counter() - started, method=method, p=p,
+        start_offsets=p_all[model.size:].copy())
 
 
 def _sources(names) -> str:
@@ -352,16 +438,6 @@ def _rho(r: np.ndarray, loss: str, f_scale: float) -> np.ndarray:
     else:
         rho = np.arctan(z)
     return rho * f_scale ** 2
-
-
-def _jacobian(fun, p: np.ndarray, r: np.ndarray, step: float = 1e-6) -> np.ndarray:
-    """Forward-difference Jacobian of the residuals at p."""
-    jac = np.empty((r.size, p.size))
-    for k in range(p.size):
-        q = p.copy()
-        q[k] += step
-        jac[:, k] = (fun(q) - r) / step
-    return jac
 
 
 def evaluate(robot: Robot, logs, tracker=(0.0, 0.0, 0.0)) -> list[dict]:

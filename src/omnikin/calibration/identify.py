@@ -10,7 +10,8 @@ vector) that moves no residual — the logs cannot separate those parameters, wh
 What separates them is the motion that makes their effects differ (:func:`motion_hint`): a
 wheel-distance scale and the tracker's offset act only when the robot turns; the tracker's
 rotation only when it translates; a common shift of every wheel position is the tracker's offset
-itself (no motion separates them: fit one of the two).
+itself, and a wheel's position along its own drive direction changes no wheel speed (no motion
+separates those: fit fewer).
 """
 
 from __future__ import annotations
@@ -72,6 +73,10 @@ def motion_hint(names) -> str:
     if "alpha" in kinds and "tracker theta" in names:
         return "a common turn of every drive direction is the tracker's rotation: no motion " \
                "separates them"
+    if {"x", "y"} & kinds:
+        return "a wheel's position along its own drive direction changes no wheel speed, and a " \
+               "common shift of every wheel is the tracker's offset: no motion separates them " \
+               "(fit the positions alone, without scale and tracker, and expect these)"
     if "scale" in kinds and ({"x", "y"} & kinds):
         return "the size scale is a common factor of the wheel positions: fit one of the two"
     if "scale" in kinds or has_tracker_xy:
