@@ -183,6 +183,12 @@ def test_cli_calibrate(tmp_path, capsys):
     assert (tmp_path / "rep" / "square2.calibration.png").is_file()
     # the calibrated robot goes straight into the other tools
     assert main(["check", str(out)]) == 0
+    assert main(["limits", str(out), "--wheel-speed-limit", "30"]) == 0
+    scenario = tmp_path / "run.yaml"
+    scenario.write_text("robot: cal.yaml\ncontroller: {type: exponential, gain: 0.8}\n"
+                        "target: {type: trajectory, x: 'cos(t)', y: 'sin(t)'}\n"
+                        "duration: 2\ndt: 0.01\n")
+    assert main(["simulate", str(scenario), "--out", str(tmp_path / "sim")]) == 0
     assert main(["odometry", str(out), str(held), "--out", str(tmp_path / "odo"),
                  "--no-figures"]) == 0
 
@@ -207,3 +213,33 @@ def test_cli_calibrate_refuses_and_writes_nothing(tmp_path, capsys):
                  "--out", str(out)]) == 2
     assert "the robot has 4 wheels" in capsys.readouterr().err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["notruth.csv", "straight.csv"]
+
+
+# ------------------------------------------------------------------ slip and sensing (items 4, 5)
+def test_slip_on_a_synthetic_log_and_on_the_shipped_omni4_run():
+    from omnikin.calibration.slip import detect_slip, sensing_statistics
+    from omnikin.interop.optiodom import convert_optiodom
+
+    log = _log(OMNI4, "circle", n=1000, dt=0.01, tracker=(0.0, 0.0, 0.0))
+    angles = np.array(log.angles)
+    angles[500:, 2] += np.clip(np.arange(angles.shape[0] - 500) * 0.01, 0, 0.3)  # W3 spins 1 rad/s
+    slipped = WheelLog(t=log.t, angles=angles, truth=log.truth, source="slip")
+    flags, events = detect_slip(OMNI4, slipped)
+    assert not flags[:500].any() and events
+    assert 5.0 <= events[0].start <= 5.2 and events[0].wheel == -1    # four wheels: not named
+    real = convert_optiodom(LOGS / "080920201015_run-01.csv")
+    flags, events = detect_slip(OMNI4, real)
+    assert (flags != 0).mean() < 0.01          # the wheels agree: the drift is not slip
+    stats = sensing_statistics(OMNI4, [real])
+    assert 1e-4 < stats["encoder_noise"] < 3e-3 and 0.0 < stats["slip_std"] < 0.1
+    with pytest.raises(ConfigError, match=r"a robot of 3 wheels has none"):
+        detect_slip(OMNI3, convert_optiodom(LOGS / "221220201934_run-01.csv"))
+
+
+def test_encoder_noise_estimate():
+    from omnikin.calibration.slip import sensing_statistics
+
+    log = _log(OMNI4, "square", n=20000, dt=0.01, tracker=(0.0, 0.0, 0.0))
+    walk = np.cumsum(np.random.default_rng(7).normal(0.0, 0.002, log.angles.shape), axis=0)
+    noisy = WheelLog(t=log.t, angles=log.angles + walk, truth=log.truth)
+    assert sensing_statistics(OMNI4, [noisy])["encoder_noise"] == pytest.approx(0.002, rel=0.03)

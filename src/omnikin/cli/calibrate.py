@@ -82,6 +82,11 @@ def calibrate(robot_file: str, logs: tuple[str, ...], out_file: str, fit_text: s
                  for n, v0, v, s, u in cal.table()]
     text = robot_to_yaml(cal.robot, comments, counts_per_revolution=spec.counts_per_revolution,
                          tracker=cal.tracker)
+    sensing = None
+    if robot.n_wheels > 3:
+        from ..calibration.slip import sensing_statistics
+
+        sensing = sensing_statistics(cal.robot, fitted)
     nominal_metrics = evaluate(robot, checks, spec.tracker) if checks else []
     calibrated_metrics = evaluate(cal.robot, checks, cal.tracker) if checks else []
     outputs = [Path(out_file)]
@@ -104,6 +109,7 @@ def calibrate(robot_file: str, logs: tuple[str, ...], out_file: str, fit_text: s
         "tracker": list(cal.tracker),
         "singular_values": cal.identifiability.singular_values.tolist(),
         "poorly_separated": cal.identifiability.describe(),
+        "sensing": sensing,
         "validate": {str(p): {"nominal": a, "calibrated": b}
                      for p, a, b in zip(validate, nominal_metrics, calibrated_metrics)},
     }
@@ -130,6 +136,10 @@ def calibrate(robot_file: str, logs: tuple[str, ...], out_file: str, fit_text: s
         click.echo(f"{n:<16} {v0:>10.5g} {v:>11.6g} ± {s:.2g}{unit}")
     for line in cal.identifiability.describe():
         click.echo(f"poorly separated by these logs: {line}")
+    if sensing is not None:
+        click.echo(f"from the wheels' residual: encoder noise {sensing['encoder_noise']:.3g} rad "
+                   f"per sample, slip {sensing['slip_std']:.3g} of each increment (sensing "
+                   f"models: WheelEncoders(noise=...), KalmanFilter(slip_std=...))")
     if checks:
         a, b = _summary(nominal_metrics), _summary(calibrated_metrics)
         click.echo(f"validation on {len(checks)} log(s), final error: position mean / max, "

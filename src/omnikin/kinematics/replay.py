@@ -90,47 +90,38 @@ def dead_reckon(robot: Robot, angles, pose0=(0.0, 0.0, 0.0), *, heading=None,
     if p0.shape != (3,):
         raise GeometryError(f"pose0 has shape {p0.shape}: expected (3,)")
     pinv = robot.body_pseudo_inverse if pseudo_inverse is None else pseudo_inverse
-    delta = np.diff(phi, axis=0)
-    twists = _times(delta, pinv)                                      # ξ_k = G_b†·Δφ_k
-    residuals = delta - _times(twists, robot.body_jacobian)
+    # wheels along the rows: a (3 × n)·(n × N) product is many times faster than (N × n)·(n × 3)
+    delta = np.diff(np.ascontiguousarray(phi.T), axis=1)             # Δφ_k, shape (n, N − 1)
+    twists = pinv @ delta                                            # ξ_k = G_b†·Δφ_k
+    residuals = delta - robot.body_jacobian @ twists
     if heading is not None:
         h = finite_array("heading", heading, None, "sample", axis=0)
         if h.shape != (phi.shape[0],):
             raise GeometryError(f"heading has shape {h.shape}: expected ({phi.shape[0]},)")
         # θ_{k+1} = θ_k + wrap(h_{k+1} − θ_k) as the loop does; θ_k ≡ h_k (mod 2π) for k ≥ 1
-        steps = wrap_angle(np.diff(np.concatenate([p0[2:3], h[1:]])))
-        twists = twists.copy()
-        twists[:, 2] = steps
-    return _integrate(p0, twists), twists, residuals
-
-
-def _times(rows: np.ndarray, matrix: np.ndarray) -> np.ndarray:
-    """rows @ matrix.T for a tall, thin ``rows`` (N, k) and a small matrix (m, k): k·m fused
-    column products, several times faster than a BLAS call on such shapes."""
-    out = np.zeros((rows.shape[0], matrix.shape[0]))
-    cols = [np.ascontiguousarray(rows[:, j]) for j in range(rows.shape[1])]
-    for i in range(matrix.shape[0]):
-        acc = out[:, i].copy()
-        for j, col in enumerate(cols):
-            acc += matrix[i, j] * col
-        out[:, i] = acc
-    return out
+        twists[2] = wrap_angle(np.diff(np.concatenate([p0[2:3], h[1:]])))
+    return _integrate(p0, twists), twists.T, residuals.T
 
 
 def _integrate(p0: np.ndarray, twists: np.ndarray) -> np.ndarray:
-    """Poses after the body increments ``twists`` from ``p0``: the SE(2) steps in closed form."""
-    n = twists.shape[0] + 1
+    """Poses after the body increments ``twists`` (3, N − 1) from ``p0``: the SE(2) steps in
+    closed form (:func:`omnikin.geometry.se2_exp`, the function the loop uses)."""
+    n = twists.shape[1] + 1
     theta = np.empty(n)
     theta[0] = p0[2]
-    theta[1:] = twists[:, 2]
+    theta[1:] = twists[2]
     np.cumsum(theta, out=theta)                     # θ_k, summed in the loop's order
-    local = se2_exp(twists, 1.0)                    # δ_k in the frame at the start of step k
+    local = se2_exp(twists.T, 1.0)                  # δ_k in the frame at the start of step k
     c, s = np.cos(theta[:-1]), np.sin(theta[:-1])
+    x = np.empty(n)
+    y = np.empty(n)
+    x[0], y[0] = p0[0], p0[1]
+    lx, ly = local[:, 0], local[:, 1]
+    x[1:] = c * lx - s * ly
+    y[1:] = s * lx + c * ly
     poses = np.empty((n, 3))
-    poses[0, :2] = p0[:2]
-    poses[1:, 0] = c * local[:, 0] - s * local[:, 1]
-    poses[1:, 1] = s * local[:, 0] + c * local[:, 1]
-    np.cumsum(poses[:, :2], axis=0, out=poses[:, :2])
+    poses[:, 0] = np.cumsum(x)
+    poses[:, 1] = np.cumsum(y)
     poses[:, 2] = theta
     return poses
 
