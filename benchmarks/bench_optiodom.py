@@ -31,7 +31,7 @@ ROOT = Path(__file__).resolve().parents[1]
 DEFAULT = next((p for p in (base / "shared" / "data" / "realdata" / "optiodom" / "data"
                             for base in (ROOT.parent, ROOT.parent.parent)) if p.is_dir()),
                ROOT.parent / "shared" / "data" / "realdata" / "optiodom" / "data")
-PLAIN = dict(loss="linear", balance=False, fit_start=False, smooth=0.0)
+PLAIN = {"loss": "linear", "balance": False, "fit_start": False, "smooth": 0.0}
 
 
 def load(data: Path):
@@ -40,7 +40,7 @@ def load(data: Path):
         kind, path, ident = meta_path.parts[-4], meta_path.parts[-3], meta_path.parts[-2]
         meta = read_optiodom_metadata(meta_path)
         runs = [read_optiodom_run(p, meta) for p in sorted(meta_path.parent.glob("*_run-*.csv"))]
-        sets[ident] = dict(kind=kind, path=path, meta=meta, runs=runs)
+        sets[ident] = {"kind": kind, "path": path, "meta": meta, "runs": runs}
     return sets
 
 
@@ -57,9 +57,9 @@ def paper_tables(data: Path) -> dict:
             if row and isinstance(row[0], str) and row[0].startswith("omni"):
                 ident = row[0].split("/")[-1]
                 if sheet.startswith("omni3"):
-                    out[ident] = dict(before=(row[7], row[8]), after=(row[15], row[16]))
+                    out[ident] = {"before": (row[7], row[8]), "after": (row[15], row[16])}
                 else:
-                    out[ident] = dict(before=(row[10], row[11]), after=(row[21], row[22]))
+                    out[ident] = {"before": (row[10], row[11]), "after": (row[21], row[22])}
     return out
 
 

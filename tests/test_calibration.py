@@ -14,7 +14,7 @@ from omnikin.calibration.identify import motion_hint
 from omnikin.cli import main
 from omnikin.data import example_path
 from omnikin.errors import ConfigError
-from omnikin.formats.logs import WheelLog, read_log, write_log
+from omnikin.formats.logs import WheelLog, write_log
 from omnikin.formats.robot_file import load_robot_file
 from omnikin.kinematics.replay import body_to_tracker, dead_reckon
 

@@ -180,7 +180,7 @@ def test_bad_input():
     with pytest.raises(ConfigError, match=r"three.csv: heading='gyro' needs a gyro_theta"):
         replay(presets.three_omni(), log, heading="gyro")
     with pytest.raises(ConfigError, match=r"three.csv: no ground truth: errors need"):
-        replay(presets.three_omni(), log).position_error
+        _ = replay(presets.three_omni(), log).position_error
     with pytest.raises(GeometryError, match=r"angles has shape \(2, 3\): expected \(\.\.\., 4\)"):
         dead_reckon(robot, np.zeros((2, 3)))
     with pytest.raises(GeometryError, match=r"tracker has shape"):

@@ -76,8 +76,8 @@ def calibrate(robot_file: str, logs: tuple[str, ...], out_file: str, fit_text: s
     cal = fit_robot(robot, fitted, fit=kinds, tracker=spec.tracker, method=method,
                     segment_length=segment_length, loss=loss, f_scale=f_scale)
     name = robot.name or Path(robot_file).stem
-    comments = [f"Calibrated from {len(fitted)} log(s) by omnikin calibrate ({method} method, "
-                f"{loss} loss, --fit {','.join(kinds)}); nominal: {Path(robot_file).name}."]
+    comments = [(f"Calibrated from {len(fitted)} log(s) by omnikin calibrate ({method} method, "
+                 f"{loss} loss, --fit {','.join(kinds)}); nominal: {Path(robot_file).name}.")]
     comments += [f"{n} = {v:.6g} {u} +/- {s:.2g} (nominal {v0:.6g})".replace("  ", " ")
                  for n, v0, v, s, u in cal.table()]
     text = robot_to_yaml(cal.robot, comments, counts_per_revolution=spec.counts_per_revolution,
