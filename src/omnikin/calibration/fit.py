@@ -359,7 +359,12 @@ def calibrate(robot: Robot, logs, *, fit=DEFAULT_FIT, tracker=(0.0, 0.0, 0.0),
         the logs cannot identify (the message names them and the motion that would separate
         them).
     """
-    from scipy.optimize import least_squares
+    try:
+        from scipy.optimize import least_squares
+    except ImportError:     # pragma: no cover - python-control brings scipy
+        from ..errors import MissingDependencyError
+
+        raise MissingDependencyError("calibrate needs scipy: pip install scipy") from None
 
     if not isinstance(robot, Robot):
         raise ConfigError(f"robot = {show(robot)}: must be an omnikin.Robot")

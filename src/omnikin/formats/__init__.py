@@ -7,7 +7,10 @@
 * :mod:`~omnikin.formats.robot_yaml` — robot files out (a :class:`~omnikin.Robot` as YAML);
 * :mod:`~omnikin.formats.scenario` — scenario files (:func:`~omnikin.load_scenario`);
 * :mod:`~omnikin.formats.planning_targets` — planned targets (waypoints, recorded paths) of a
-  scenario file.
+  scenario file;
+* :mod:`~omnikin.formats.logs` — robot logs (wheel angles or counts, ground truth, gyro) in and
+  out as omnikin's log CSV; :mod:`~omnikin.formats.log_convert` — the converters from what
+  robots record (``omnikin log convert --from ...``).
 
 Importing this package loads none of them.
 """

@@ -10,6 +10,8 @@ runs into MCAP for Foxglove.
   ``MecanumDriveKinematics``, wheel order and m/s conversion, as JSON, Java or Python.
 * :mod:`~omnikin.interop.mcap_log` — :func:`write_mcap`: a simulation as an MCAP file with
   Foxglove's well-known schemas (needs the optional extra ``pip install "omnikin[ros]"``).
+* :mod:`~omnikin.interop.optiodom` — OptiOdom's real-robot data sets (per-cycle encoder ticks,
+  motion-capture truth) as omnikin logs, and their nominal robots (docs/real-data.md).
 * :mod:`~omnikin.formats.robot_yaml` — :func:`robot_to_yaml`, :func:`write_robot_yaml`: a robot
   as a robot file that :func:`omnikin.load_robot` reads back.
 
