@@ -31,7 +31,7 @@ ROOT = Path(__file__).resolve().parents[1]
 DEFAULT = next((p for p in (base / "shared" / "data" / "realdata" / "optiodom" / "data"
                             for base in (ROOT.parent, ROOT.parent.parent)) if p.is_dir()),
                ROOT.parent / "shared" / "data" / "realdata" / "optiodom" / "data")
-PLAIN = {"loss": "linear", "balance": False, "fit_start": False, "smooth": 0.0}
+PLAIN = {"loss": "linear", "balance": False, "smooth": 0.0}
 
 
 def load(data: Path):

@@ -85,7 +85,7 @@ def test_robust_to_mocap_glitches():
     logs = [_log(true, k, seed=i, glitches=30)          # 2 % of the samples off by ~0.5 m
             for i, k in enumerate(("circle", "square", "circle", "square"))]
     robust = _error(calibrate(OMNI3, logs, f_scale=0.05), true)
-    plain = _error(calibrate(OMNI3, logs, loss="linear", smooth=0.0, fit_start=False), true)
+    plain = _error(calibrate(OMNI3, logs, loss="linear", smooth=0.0), true)
     assert robust < 5e-3 and robust < 0.3 * plain
 
 
@@ -94,7 +94,7 @@ def test_robust_to_heading_jitter():
     logs = [_log(true, k, seed=i, jitter=math.radians(2.0))     # 2° per sample
             for i, k in enumerate(("circle", "square", "circle", "square"))]
     robust = _error(calibrate(OMNI3, logs), true)
-    plain = _error(calibrate(OMNI3, logs, loss="linear", smooth=0.0, fit_start=False), true)
+    plain = _error(calibrate(OMNI3, logs, loss="linear", smooth=0.0), true)
     assert robust < 2e-2 and robust < 0.6 * plain
 
 
@@ -103,6 +103,20 @@ def test_segments_method_recovers_too():
     logs = [_log(true, k, seed=i) for i, k in enumerate(("circle", "square"))]
     cal = calibrate(OMNI4, logs, method="segments", segment_length=0.5, smooth=0.0)
     assert dict(zip(cal.names, cal.values))["scale"] == pytest.approx(1.03, rel=1e-7)
+
+
+def test_roller_angles_and_drive_directions():
+    true = Robot([Wheel(w.x, w.y, w.alpha, w.beta + math.radians(d), w.radius * k)
+                  for w, d, k in zip(OMNI4.wheels, (2, -1, 1.5, -2), (1.02, 0.99, 1.0, 1.01))])
+    logs = [_log(true, k, seed=i, tracker=(0.0, 0.0, 0.0))
+            for i, k in enumerate(("circle", "square", "translate"))]
+    cal = calibrate(OMNI4, logs, fit="radius,beta")
+    np.testing.assert_allclose(cal.robot.body_pseudo_inverse, true.body_pseudo_inverse, rtol=0,
+                               atol=1e-10)
+    assert dict(zip(cal.names, cal.values))["beta W1"] == pytest.approx(-43.0, abs=1e-7)
+    with pytest.raises(ConfigError, match=r"radius, drive direction and roller angle act on its "
+                                          r"wheel speed through two numbers only"):
+        calibrate(OMNI4, logs, fit="radius,alpha,beta")
 
 
 def test_unidentifiable_parameters_are_named():

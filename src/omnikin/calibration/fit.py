@@ -136,8 +136,7 @@ def _prepare(logs, method: str, segment_length: float, smooth: float,
                  [log.source for log in logs])
 
 
-def _poses(data: _Data, pinv: np.ndarray, tracker: np.ndarray,
-           start_offsets: np.ndarray | None = None) -> np.ndarray:
+def _poses(data: _Data, pinv: np.ndarray, tracker: np.ndarray) -> np.ndarray:
     """World poses of the tracked frame at the residuals' start and end samples (2K, 3), each
     log started from its first truth pose through the tracker.
 
@@ -152,11 +151,7 @@ def _poses(data: _Data, pinv: np.ndarray, tracker: np.ndarray,
         tx += pinv[0, i] * data.columns[i]
         ty += pinv[1, i] * data.columns[i]
         tt += pinv[2, i] * data.columns[i]
-    start = data.truth0
-    if start_offsets is not None:                                # each run's start heading
-        start = start.copy()
-        start[:, 2] += start_offsets
-    body0 = tracker_to_body(start, tracker)                      # (L, 3)
+    body0 = tracker_to_body(data.truth0, tracker)                # (L, 3)
     c = np.cumsum(tt)
     c_before = np.where(data.before >= 0, c[np.maximum(data.before, 0)], 0.0)
     half = 0.5 * tt
@@ -192,58 +187,22 @@ def _relative(poses: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _residuals(model: ParameterModel, data: _Data, p: np.ndarray, weight: float) -> np.ndarray:
-    _, _, _, _, _, tracker = model.unpack(p[:model.size])
-    offsets = p[model.size:] if p.size > model.size else None
-    est = _poses(data, model.pseudo_inverse(p[:model.size]), tracker, offsets)
+    _, _, _, _, _, tracker = model.unpack(p)
+    est = _poses(data, model.pseudo_inverse(p), tracker)
     k = est.shape[0] // 2
     r = _relative(est, np.arange(k), np.arange(k, 2 * k)) - data.truth_rel
     r[:, 2] = wrap_angle(r[:, 2]) * weight
     return (r * data.weights[:, None]).ravel()
 
 
-def _rows_of_logs(data: _Data) -> np.ndarray:
-    """The log of every residual entry (three per stretch)."""
-    k = data.ends.shape[0] // 2
-    return np.repeat(data.ends_log[:k], 3)
-
-
-def _sparsity(data: _Data, n_model: int, n_logs: int):
-    """Which residuals each parameter moves: the model's all, a run's start heading its own."""
-    from scipy.sparse import lil_matrix
-
-    rows = _rows_of_logs(data)
-    s = lil_matrix((rows.size, n_model + n_logs), dtype=int)
-    s[:, :n_model] = 1
-    for j in range(n_logs):
-        s[np.flatnonzero(rows == j), n_model + j] = 1
-    return s.tocsr()
-
-
-def _jacobian(fun, p: np.ndarray, r: np.ndarray, n_model: int, rows: np.ndarray | None,
-              step: float = 1e-6) -> np.ndarray:
-    """Forward-difference Jacobian at p; the runs' start headings (after the model's
-    parameters) move disjoint residuals, so one evaluation gives all of their columns."""
-    jac = np.zeros((r.size, p.size))
-    for k in range(n_model):
+def _jacobian(fun, p: np.ndarray, r: np.ndarray, step: float = 1e-6) -> np.ndarray:
+    """Forward-difference Jacobian of the residuals at p."""
+    jac = np.empty((r.size, p.size))
+    for k in range(p.size):
         q = p.copy()
         q[k] += step
         jac[:, k] = (fun(q) - r) / step
-    if p.size > n_model:
-        q = p.copy()
-        q[n_model:] += step
-        d = (fun(q) - r) / step
-        jac[np.arange(r.size), n_model + rows] = d
     return jac
-
-
-def _profile(jac: np.ndarray, n_model: int) -> np.ndarray:
-    """The model's columns of J with the runs' start headings projected out (their Schur
-    complement): what the data say about the model once every start heading is free."""
-    if jac.shape[1] == n_model:
-        return jac
-    jn = jac[:, n_model:]
-    coef = np.linalg.lstsq(jn, jac[:, :n_model], rcond=None)[0]
-    return jac[:, :n_model] - jn @ coef
 
 
 @dataclass(frozen=True, eq=False)
@@ -285,7 +244,6 @@ class Calibration:
     seconds: float
     method: str
     p: np.ndarray
-    start_offsets: np.ndarray
 
     def table(self) -> list[tuple]:
         """(name, nominal, calibrated, standard error, unit) per parameter."""
@@ -310,8 +268,7 @@ def _check_logs(robot: Robot, logs) -> list:
 def calibrate(robot: Robot, logs, *, fit=DEFAULT_FIT, tracker=(0.0, 0.0, 0.0),
               method: str = "path", segment_length: float = 1.0, loss: str = "soft_l1",
               f_scale: float = 0.2, smooth: float = 0.2, heading_weight: float | None = None,
-              balance: bool = True, fit_start: bool | None = None,
-              check_identifiable: bool = True) -> Calibration:
+              balance: bool = True, check_identifiable: bool = True) -> Calibration:
     """Fit ``robot``'s parameters (``fit``) to the ground truth of ``logs``.
 
     Parameters
@@ -340,11 +297,6 @@ def calibrate(robot: Robot, logs, *, fit=DEFAULT_FIT, tracker=(0.0, 0.0, 0.0),
     balance : bool
         Weigh every log equally (its residuals scaled by 1/√count, the default), not every
         metre of path: the final error of each run is what is judged.
-    fit_start : bool, optional
-        Fit each run's start heading too (a nuisance parameter per run, default for
-        ``"path"``): the tracker's heading at the first sample jitters, and with the integrated
-        path it turns the whole run.  The fitted parameters' standard errors and
-        identifiability are those with every start heading free.
     check_identifiable : bool
         Refuse (:class:`ConfigError`) parameters the logs cannot separate.
 
@@ -383,37 +335,28 @@ def calibrate(robot: Robot, logs, *, fit=DEFAULT_FIT, tracker=(0.0, 0.0, 0.0),
     model = ParameterModel(robot, tuple(float(v) for v in tracker), kinds)
     started = time.perf_counter()
     data = _prepare(logs, method, segment_length, smooth, balance)
-    if fit_start is None:
-        fit_start = method == "path"
-    n_logs = len(logs) if fit_start else 0
-    p0 = np.zeros(model.size + n_logs)
+    p0 = np.zeros(model.size)
     fun = lambda p: _residuals(model, data, p, weight)  # noqa: E731
     r0 = fun(p0)
     if r0.size < p0.size:
         raise ConfigError(f"{data.names[0]}: the logs give {r0.size} residuals for "
                           f"{p0.size} parameters: drive longer paths (or shorten "
                           f"segment_length)")
-    rows = _rows_of_logs(data)
-    jac0 = _profile(_jacobian(fun, p0, r0, model.size, rows), model.size)
-    ident = identifiability(model, jac0)
+    ident = identifiability(model, _jacobian(fun, p0, r0))
     if check_identifiable and ident.unidentifiable:
         raise ConfigError(f"{_sources(data.names)}: {ident.message()}")
-    extra = {} if not n_logs else {"jac_sparsity": _sparsity(data, model.size, n_logs),
-                                    "tr_solver": "lsmr"}
     res = least_squares(fun, p0, loss=loss, f_scale=f_scale, method="trf", x_scale="jac",
-                        diff_step=1e-7, max_nfev=200, **extra)
-    p_all = res.x
-    p = p_all[:model.size]
-    full = res.jac.toarray() if hasattr(res.jac, "toarray") else np.asarray(res.jac)
-    jac = _profile(full, model.size)
-    dof = max(res.fun.size - p_all.size, 1)
+                        diff_step=1e-7, max_nfev=200, ftol=1e-10, xtol=1e-10, gtol=1e-10)
+    p = res.x
+    jac = np.asarray(res.jac)
+    dof = max(res.fun.size - p.size, 1)
     sigma2 = 2.0 * res.cost / dof
     try:
         cov = np.linalg.inv(jac.T @ jac) * sigma2
         std = np.sqrt(np.clip(np.diag(cov), 0.0, None))
     except np.linalg.LinAlgError:
         std = np.full(p.size, np.inf)
-    phys0 = model.physical(p0[:model.size])
+    phys0 = model.physical(p0)
     phys = model.physical(p)
     ident = identifiability(model, jac)
     cost0 = float(np.sum(_rho(r0, loss, f_scale)) * 0.5)
@@ -422,8 +365,7 @@ def calibrate(robot: Robot, logs, *, fit=DEFAULT_FIT, tracker=(0.0, 0.0, 0.0),
         values=[q[1] for q in phys], std_errors=[float(s * q[3]) for s, q in zip(std, phys)],
         nominal=[q[1] for q in phys0], units=[q[2] for q in phys], identifiability=ident,
         cost_nominal=cost0, cost=float(res.cost), residuals=int(res.fun.size),
-        seconds=time.perf_counter() - started, method=method, p=p,
-        start_offsets=p_all[model.size:].copy())
+        seconds=time.perf_counter() - started, method=method, p=p)
 
 
 def _sources(names) -> str:

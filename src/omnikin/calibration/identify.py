@@ -10,7 +10,8 @@ vector) that moves no residual — the logs cannot separate those parameters, wh
 What separates them is the motion that makes their effects differ (:func:`motion_hint`): a
 wheel-distance scale and the tracker's offset act only when the robot turns; the tracker's
 rotation only when it translates; a common shift of every wheel position is the tracker's offset
-itself, and a wheel's position along its own drive direction changes no wheel speed (no motion
+itself, a wheel's position along its own drive direction changes no wheel speed, and a wheel's
+radius, drive direction and roller angle reach its speed through two numbers (no motion
 separates those: fit fewer).
 """
 
@@ -67,6 +68,10 @@ class Identifiability:
 def motion_hint(names) -> str:
     """What motion separates the named parameters (see the module docstring)."""
     kinds = {n.split()[0] for n in names}
+    if {"radius", "alpha", "beta"} <= kinds:
+        return "a wheel's radius, drive direction and roller angle act on its wheel speed " \
+               "through two numbers only (its sensitive direction and 1/r): no motion " \
+               "separates the three; fit two of them"
     has_tracker_xy = any(n in ("tracker x", "tracker y") for n in names)
     if ({"x", "y"} & kinds) and has_tracker_xy:
         return "a common shift of every wheel is the tracker's offset: no motion separates them"
