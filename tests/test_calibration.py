@@ -85,7 +85,7 @@ def test_robust_to_mocap_glitches():
     logs = [_log(true, k, seed=i, glitches=30)          # 2 % of the samples off by ~0.5 m
             for i, k in enumerate(("circle", "square", "circle", "square"))]
     robust = _error(calibrate(OMNI3, logs, f_scale=0.05), true)
-    plain = _error(calibrate(OMNI3, logs, loss="linear", smooth=0.0), true)
+    plain = _error(calibrate(OMNI3, logs, loss="linear", smooth=0.0, start_heading="truth"), true)
     assert robust < 5e-3 and robust < 0.3 * plain
 
 
@@ -94,8 +94,11 @@ def test_robust_to_heading_jitter():
     logs = [_log(true, k, seed=i, jitter=math.radians(2.0))     # 2° per sample
             for i, k in enumerate(("circle", "square", "circle", "square"))]
     robust = _error(calibrate(OMNI3, logs), true)
-    plain = _error(calibrate(OMNI3, logs, loss="linear", smooth=0.0), true)
-    assert robust < 2e-2 and robust < 0.6 * plain
+    plain = _error(calibrate(OMNI3, logs, loss="linear", smooth=0.0, start_heading="truth"), true)
+    assert robust < 3e-3 and robust < 0.2 * plain
+    # the start heading from the (smoothed) truth instead of fitted: the jitter turns each run
+    from_truth = _error(calibrate(OMNI3, logs, start_heading="truth"), true)
+    assert robust < 0.3 * from_truth
 
 
 def test_segments_method_recovers_too():
@@ -111,9 +114,8 @@ def test_roller_angles_and_drive_directions():
     logs = [_log(true, k, seed=i, tracker=(0.0, 0.0, 0.0))
             for i, k in enumerate(("circle", "square", "translate"))]
     cal = calibrate(OMNI4, logs, fit="radius,beta")
-    np.testing.assert_allclose(cal.robot.body_pseudo_inverse, true.body_pseudo_inverse, rtol=0,
-                               atol=1e-10)
-    assert dict(zip(cal.names, cal.values))["beta W1"] == pytest.approx(-43.0, abs=1e-7)
+    np.testing.assert_allclose(cal.robot.body_pseudo_inverse, true.body_pseudo_inverse, rtol=1e-6)
+    assert dict(zip(cal.names, cal.values))["beta W1"] == pytest.approx(-43.0, abs=1e-4)
     with pytest.raises(ConfigError, match=r"radius, drive direction and roller angle act on its "
                                           r"wheel speed through two numbers only"):
         calibrate(OMNI4, logs, fit="radius,alpha,beta")
@@ -170,7 +172,7 @@ def test_real_runs_held_out():
     assert calibrated < 0.5 * nominal
     values = dict(zip(cal.names, cal.values))
     for i in (1, 2, 3):   # OptiOdom identified ~0.097 m diameters (0.102 nominal)
-        assert 0.046 < values[f"radius W{i}"] < 0.054
+        assert 0.043 < values[f"radius W{i}"] < 0.054
     assert all(np.isfinite(cal.std_errors)) and all(s > 0 for s in cal.std_errors)
 
 

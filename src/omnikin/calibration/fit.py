@@ -186,13 +186,42 @@ def _relative(poses: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
                      poses[b, 2] - poses[a, 2]], axis=1)
 
 
-def _residuals(model: ParameterModel, data: _Data, p: np.ndarray, weight: float) -> np.ndarray:
+def _residuals(model: ParameterModel, data: _Data, p: np.ndarray, weight: float,
+               turn_start: bool = False, f_scale: float | None = None) -> np.ndarray:
     _, _, _, _, _, tracker = model.unpack(p)
     est = _poses(data, model.pseudo_inverse(p), tracker)
     k = est.shape[0] // 2
-    r = _relative(est, np.arange(k), np.arange(k, 2 * k)) - data.truth_rel
+    rel = _relative(est, np.arange(k), np.arange(k, 2 * k))
+    if turn_start:
+        rel = _turn_starts(rel, data, f_scale)
+    r = rel - data.truth_rel
     r[:, 2] = wrap_angle(r[:, 2]) * weight
     return (r * data.weights[:, None]).ravel()
+
+
+def _turn_starts(rel: np.ndarray, data: _Data, f_scale: float | None) -> np.ndarray:
+    """Each run's predicted path turned about its start by the angle that best lays it on the
+    truth (least squares, Procrustes: δ = atan2(Σ e×t, Σ e·t)): the start heading is then fitted
+    per run, in closed form, and the tracker's heading jitter at the first sample costs
+    nothing."""
+    lg = data.ends_log[: rel.shape[0]]
+    e, t = rel[:, :2], data.truth_rel[:, :2]
+    n = int(lg.max()) + 1
+    w = np.ones(lg.shape[0])
+    for _ in range(3 if f_scale is not None else 1):
+        cross = np.bincount(lg, w * (e[:, 0] * t[:, 1] - e[:, 1] * t[:, 0]), minlength=n)
+        dot = np.bincount(lg, w * (e[:, 0] * t[:, 0] + e[:, 1] * t[:, 1]), minlength=n)
+        delta = np.arctan2(cross, dot)[lg]
+        c, s = np.cos(delta), np.sin(delta)
+        if f_scale is not None:     # reweighted as soft_l1 does: a glitch does not turn a run
+            d2 = (c * e[:, 0] - s * e[:, 1] - t[:, 0]) ** 2 + (s * e[:, 0] + c * e[:, 1]
+                                                               - t[:, 1]) ** 2
+            w = 1.0 / np.sqrt(1.0 + d2 / f_scale ** 2)
+    out = np.empty_like(rel)
+    out[:, 0] = c * e[:, 0] - s * e[:, 1]
+    out[:, 1] = s * e[:, 0] + c * e[:, 1]
+    out[:, 2] = rel[:, 2] + delta
+    return out
 
 
 def _jacobian(fun, p: np.ndarray, r: np.ndarray, step: float = 1e-6) -> np.ndarray:
@@ -268,7 +297,8 @@ def _check_logs(robot: Robot, logs) -> list:
 def calibrate(robot: Robot, logs, *, fit=DEFAULT_FIT, tracker=(0.0, 0.0, 0.0),
               method: str = "path", segment_length: float = 1.0, loss: str = "soft_l1",
               f_scale: float = 0.2, smooth: float = 0.2, heading_weight: float | None = None,
-              balance: bool = True, check_identifiable: bool = True) -> Calibration:
+              balance: bool = True, start_heading: str | None = None,
+              check_identifiable: bool = True) -> Calibration:
     """Fit ``robot``'s parameters (``fit``) to the ground truth of ``logs``.
 
     Parameters
@@ -297,6 +327,11 @@ def calibrate(robot: Robot, logs, *, fit=DEFAULT_FIT, tracker=(0.0, 0.0, 0.0),
     balance : bool
         Weigh every log equally (its residuals scaled by 1/√count, the default), not every
         metre of path: the final error of each run is what is judged.
+    start_heading : {"fit", "truth"}, optional
+        ``"fit"`` (the default for ``"path"``): each run's start heading is fitted, in closed
+        form (the predicted path turned about its start to lie best on the truth), so the
+        tracker's heading jitter at the first sample does not turn the whole run; ``"truth"``:
+        the smoothed truth's.  ``"segments"`` always starts from the truth.
     check_identifiable : bool
         Refuse (:class:`ConfigError`) parameters the logs cannot separate.
 
@@ -335,8 +370,14 @@ def calibrate(robot: Robot, logs, *, fit=DEFAULT_FIT, tracker=(0.0, 0.0, 0.0),
     model = ParameterModel(robot, tuple(float(v) for v in tracker), kinds)
     started = time.perf_counter()
     data = _prepare(logs, method, segment_length, smooth, balance)
+    if start_heading is None:
+        start_heading = "fit" if method == "path" else "truth"
+    if start_heading not in ("fit", "truth"):
+        raise ConfigError(f"start_heading = {show(start_heading)}: expected fit or truth")
+    turn = start_heading == "fit" and method == "path"
     p0 = np.zeros(model.size)
-    fun = lambda p: _residuals(model, data, p, weight)  # noqa: E731
+    robust = None if loss == "linear" else f_scale
+    fun = lambda p: _residuals(model, data, p, weight, turn, robust)  # noqa: E731
     r0 = fun(p0)
     if r0.size < p0.size:
         raise ConfigError(f"{data.names[0]}: the logs give {r0.size} residuals for "

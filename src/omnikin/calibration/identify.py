@@ -68,10 +68,10 @@ class Identifiability:
 def motion_hint(names) -> str:
     """What motion separates the named parameters (see the module docstring)."""
     kinds = {n.split()[0] for n in names}
-    if {"radius", "alpha", "beta"} <= kinds:
+    if {"radius", "alpha"} <= kinds or {"radius", "beta"} <= kinds and "alpha" in kinds:
         return "a wheel's radius, drive direction and roller angle act on its wheel speed " \
-               "through two numbers only (its sensitive direction and 1/r): no motion " \
-               "separates the three; fit two of them"
+               "through two numbers only (its sensitive direction and 1/r): with all three " \
+               "fitted no motion separates them; fit two of them"
     has_tracker_xy = any(n in ("tracker x", "tracker y") for n in names)
     if ({"x", "y"} & kinds) and has_tracker_xy:
         return "a common shift of every wheel is the tracker's offset: no motion separates them"
