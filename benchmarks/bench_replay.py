@@ -91,7 +91,8 @@ def calibration_speed() -> bool:
     wall = time.perf_counter() - t0
     ok = wall <= 30.0
     print(f"calibration of {len(runs)} runs ({what}, {samples} samples, {cal.residuals} "
-          f"residuals, {len(cal.names)} parameters + {len(runs)} start headings): {wall:.2f} s "
+          f"residuals, {len(cal.names)} parameters, {len(runs)} start headings in closed form): "
+          f"{wall:.2f} s "
           f"(target <= 30 s): {'yes' if ok else 'NO'}")
     return ok
 
