@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from omnikin import Odometry, presets
 from omnikin.cli import main
@@ -19,6 +21,8 @@ from omnikin.interop.optiodom import optiodom_robot, read_optiodom_metadata, rea
 from omnikin.kinematics.replay import (body_to_tracker, dead_reckon, replay, replay_estimator,
                                        tracker_to_body)
 from omnikin.sensing import GyroOdometry, KalmanFilter, WheelOdometry
+
+from strategies import robots
 
 LOGS = example_path("logs")
 ROBOTS = example_path("robots")
@@ -218,3 +222,18 @@ def test_cli_odometry_bad_input_writes_nothing(tmp_path, capsys):
     assert main(["odometry", str(ROBOTS / "optiodom_omni3.yaml"), str(counts), "--out", str(out),
                  "--no-figures"]) == 0
     assert sorted(p.name for p in out.iterdir()) == ["counts.odometry.csv", "odometry.json"]
+
+
+@settings(max_examples=60, deadline=None)
+@given(robot=robots(), seed=st.integers(0, 2**31 - 1))
+def test_any_robot_replays_as_its_odometry_loop(robot, seed):
+    """Property: for any valid robot and any wheel motion, the vectorised replay is the loop."""
+    rng = np.random.default_rng(seed)
+    angles = np.vstack([np.zeros(robot.n_wheels),
+                        np.cumsum(rng.normal(0.0, 0.2, (40, robot.n_wheels)), axis=0)])
+    poses = dead_reckon(robot, angles, (0.5, -0.5, 1.0))[0]
+    odo = Odometry.start(robot, (0.5, -0.5, 1.0))
+    for k in range(1, angles.shape[0]):
+        odo = odo.update(angles[k] - angles[k - 1])
+    scale = 1.0 + float(np.max(np.abs(poses[:, :2])))
+    np.testing.assert_allclose(odo.pose, poses[-1], rtol=0, atol=1e-12 * scale)
