@@ -41,12 +41,16 @@ def _summary(metrics) -> tuple[float, float, float, float]:
               default="soft_l1", show_default=True, help="Robust loss (linear: plain LS).")
 @click.option("--f-scale", type=float, default=0.2, show_default=True,
               help="Residual [m] where the robust loss bends.")
+@click.option("--start-heading", type=click.Choice(("fit", "truth")), default=None,
+              help="Each run's start heading: fitted (default for the path method) or the "
+                   "truth's, smoothed.")
 @click.option("--counts-per-revolution", "cpr_text", default=None, metavar="C or C1,C2,...",
               help="Encoder counts per wheel revolution for logs of count_<i> columns "
                    "(default: the robot file's).")
 def calibrate(robot_file: str, logs: tuple[str, ...], out_file: str, fit_text: str,
               validate: tuple[str, ...], report_dir: str | None, method: str,
-              segment_length: float, loss: str, f_scale: float, cpr_text: str | None) -> None:
+              segment_length: float, loss: str, f_scale: float, start_heading: str | None,
+              cpr_text: str | None) -> None:
     """Fit ROBOT_FILE's wheel radii, size scale and tracked-frame pose (or what --fit names) to
     the ground truth of the LOGs, print each parameter with its standard error, and write the
     calibrated robot file.  With --validate, print nominal against calibrated final errors on
@@ -74,7 +78,8 @@ def calibrate(robot_file: str, logs: tuple[str, ...], out_file: str, fit_text: s
     for lg in checks:
         lg.require_truth("--validate compares the odometry with the ground truth")
     cal = fit_robot(robot, fitted, fit=kinds, tracker=spec.tracker, method=method,
-                    segment_length=segment_length, loss=loss, f_scale=f_scale)
+                    segment_length=segment_length, loss=loss, f_scale=f_scale,
+                    start_heading=start_heading)
     name = robot.name or Path(robot_file).stem
     comments = [(f"Calibrated from {len(fitted)} log(s) by omnikin calibrate ({method} method, "
                  f"{loss} loss, --fit {','.join(kinds)}); nominal: {Path(robot_file).name}.")]
