@@ -237,3 +237,15 @@ def test_any_robot_replays_as_its_odometry_loop(robot, seed):
         odo = odo.update(angles[k] - angles[k - 1])
     scale = 1.0 + float(np.max(np.abs(poses[:, :2])))
     np.testing.assert_allclose(odo.pose, poses[-1], rtol=0, atol=1e-12 * scale)
+
+
+def test_cli_odometry_log_without_truth(tmp_path, capsys):
+    log = tmp_path / "free.csv"
+    log.write_text("t,angle_1,angle_2,angle_3,gyro_rate\n0,0,0,0,0\n1,2,2,2,-0.5\n2,4,4,4,-0.5\n")
+    out = tmp_path / "odo"
+    assert main(["odometry", str(ROBOTS / "optiodom_omni3.yaml"), str(log), "--out", str(out),
+                 "--heading", "gyro"]) == 0
+    assert "(no truth)" in capsys.readouterr().out
+    m = json.loads((out / "odometry.json").read_text())["logs"][str(log)]
+    assert m["samples"] == 3 and "final_position_error" not in m
+    assert (out / "free.odometry.png").is_file()
