@@ -38,6 +38,7 @@ nav:
       - Sensors, slip and the EKF: estimation.md
       - Studies on Dask: studies.md
       - The robot designer: web.md
+      - Your robot's logs: real-data.md
   - Guide:
       - Conventions: conventions.md
       - Robot and scenario files: robot-files.md
@@ -66,4 +67,5 @@ nav:
       - figures: api/figures.md
       - paper: api/paper.md
       - study: api/study.md
+      - calibration: api/calibration.md
   - Changelog: changelog.md

@@ -18,7 +18,8 @@ from omnikin.formats.logs import WheelLog, read_log
 from omnikin.formats.robot_file import load_robot_file
 from omnikin.geometry import wrap_angle
 from omnikin.interop.optiodom import optiodom_robot, read_optiodom_metadata, read_optiodom_run
-from omnikin.kinematics.replay import (body_to_tracker, dead_reckon, replay, replay_estimator,
+from omnikin.sensing.replay import replay_estimator
+from omnikin.kinematics.replay import (body_to_tracker, dead_reckon, replay,
                                        tracker_to_body)
 from omnikin.sensing import GyroOdometry, KalmanFilter, WheelOdometry
 

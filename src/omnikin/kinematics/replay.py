@@ -19,7 +19,7 @@ the first ground-truth pose through that offset and reports the tracked frame's 
 estimate and truth are the same point.
 
 The same log can be fed to any estimator of :mod:`omnikin.sensing` (``start(robot, dt,
-initial_pose, sensors)`` then ``update(k, reading)``): :func:`replay_estimator` builds the
+initial_pose, sensors)`` then ``update(k, reading)``): :func:`omnikin.sensing.replay.replay_estimator` builds the
 readings (wheel angles, the gyro heading, pose fixes from the truth every ``fix_every`` samples)
 and runs it sample by sample — estimators carry state, so that path is a Python loop.
 """
@@ -31,12 +31,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._arrays import readonly
-from .._checks import finite_array, number, show
+from .._checks import finite_array, show
 from ..errors import ConfigError, GeometryError
 from ..geometry import se2_exp, wrap_angle
 from .robot import Robot
 
-__all__ = ["dead_reckon", "replay", "Replay", "replay_estimator", "tracker_to_body",
+__all__ = ["dead_reckon", "replay", "Replay", "tracker_to_body", "heading_of",
            "body_to_tracker", "HEADINGS"]
 
 #: Where :func:`replay` takes the heading from.
@@ -228,7 +228,7 @@ class Replay:
         return names
 
 
-def _heading_of(log, heading: str, tracker: np.ndarray) -> np.ndarray | None:
+def heading_of(log, heading: str, tracker: np.ndarray) -> np.ndarray | None:
     if heading == "wheels":
         return None
     if heading == "truth":
@@ -283,70 +283,10 @@ def replay(robot: Robot, log, *, tracker=(0.0, 0.0, 0.0), heading: str = "wheels
         start = log.truth[0] if log.truth is not None else (0.0, 0.0, 0.0)
     s0 = finite_array("start", start, 3, "coordinate (x, y, θ)")
     body0 = tracker_to_body(s0, x)
-    h = _heading_of(log, heading, x)
+    h = heading_of(log, heading, x)
     if h is not None and heading == "gyro":
         h = h - h[0] + body0[2]
     poses, twists, residuals = dead_reckon(robot, log.angles, body0, heading=h)
     est = body_to_tracker(poses, x)
     return Replay(t=log.t, estimate=readonly(est), truth=log.truth, twists=readonly(twists),
                   residuals=readonly(residuals), source=log.source)
-
-
-def replay_estimator(robot: Robot, log, estimator, *, sensors=None, fix_every: int | None = None,
-                     slip_detector=None):
-    """Run an estimator of :mod:`omnikin.sensing` over a log, sample by sample.
-
-    Parameters
-    ----------
-    robot : Robot
-    log : WheelLog
-    estimator : object with ``start(robot, dt, initial_pose, sensors)``
-        :class:`~omnikin.sensing.WheelOdometry`, :class:`~omnikin.sensing.GyroOdometry`,
-        :class:`~omnikin.sensing.KalmanFilter` or a user's own.
-    sensors : omnikin.sensing.Sensors, optional
-        What the estimator may assume (noise levels for the Kalman filter); default: exact
-        encoders, a gyro if the log has one, pose fixes if ``fix_every`` is given.
-    fix_every : int, optional
-        Feed the ground truth as an absolute pose fix every this many samples.
-    slip_detector : omnikin.sensing.SlipDetector, optional
-        Run on the wheel angles; its flags go to the estimator.
-
-    Returns
-    -------
-    estimate : ndarray, shape (N, 3)
-        The estimator's pose after each sample (body frame = tracked frame: no offset).
-    flags : ndarray of int, shape (N,)
-        The slip detector's flags (zeros without one).
-    """
-    from ..sensing.sensors import Gyro, PoseSensor, SensorReading, Sensors, WheelEncoders
-
-    log.require_wheels(robot.n_wheels)
-    dt = float(np.median(np.diff(log.t)))
-    gyro = _heading_of(log, "gyro", np.zeros(3)) if (
-        log.gyro_theta is not None or log.gyro_rate is not None) else None
-    if fix_every is not None:
-        fix_every = int(number("fix_every", fix_every, low=1, low_open=False))
-        log.require_truth("pose fixes are taken from it")
-    if sensors is None:
-        sensors = Sensors(encoders=WheelEncoders(counts_per_revolution=None),
-                          gyro=None if gyro is None else Gyro(),
-                          pose=None if fix_every is None else PoseSensor(
-                              rate=1.0 / (fix_every * dt)))
-    start = log.truth[0] if log.truth is not None else np.zeros(3)
-    running = estimator.start(robot, dt, tuple(start), sensors)
-    monitor = None if slip_detector is None else slip_detector.start(robot, dt)
-    out = np.empty((len(log), 3))
-    flags = np.zeros(len(log), dtype=int)
-    for k in range(len(log)):
-        fix = None
-        if fix_every is not None and k > 0 and k % fix_every == 0:
-            fix = np.array(log.truth[k])
-        reading = SensorReading(np.array(log.angles[k]),
-                                None if gyro is None else float(gyro[k] - gyro[0]),
-                                fix, k if fix is not None else -1)
-        if monitor is not None:
-            flags[k] = monitor.update(reading.wheel_angles)
-        pose, _ = running.update(k, reading, int(flags[k]))
-        out[k] = pose
-    return out, flags
-
