@@ -8,11 +8,17 @@
 * :func:`atomic_write_text`, :func:`atomic_write_bytes`, :func:`atomic_path` — write to a temporary
   name in the destination folder, flush and fsync, then ``os.replace`` it into place, so an existing
   result is never left half-written, even when the process is killed mid-write.
+* :func:`recording_reads` — while it is active, every file opened by :func:`open_regular` (and so
+  by :func:`read_regular` and :func:`read_yaml`) is recorded with its device, inode and, when read
+  whole, the SHA-256 of the bytes read; an atomic write onto a recorded file is refused.  The
+  CLI checks its outputs against this record before any work (an output never overwrites an
+  input), and a study fingerprints the content of the files it read.
 """
 
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import math
 import os
@@ -34,12 +40,15 @@ except ImportError:  # pragma: no cover - PyYAML without libyaml
     _CParser = None
 
 from ._checks import printable
+from ._reads import (FileRead, ReadLog, note_read, read_input, reads_in_progress, recording,
+                     recording_reads)
 from .errors import ConfigError
 
 __all__ = ["MAX_FILE_BYTES", "MAX_NESTING", "MAX_NODES", "MAX_INTEGER_DIGITS", "read_yaml",
            "parse_yaml", "open_regular", "read_regular", "atomic_write_text", "atomic_paths",
            "errors_name", "json_text", "write_json", "json_safe",
-           "atomic_write_bytes", "atomic_path"]
+           "atomic_write_bytes", "atomic_path", "FileRead", "ReadLog", "recording_reads",
+           "reads_in_progress", "read_input"]
 
 #: Robot and scenario files larger than this are refused before parsing.
 MAX_FILE_BYTES = 1_000_000
@@ -195,6 +204,7 @@ def parse_yaml(text: str, source: str = "<string>"):
         raise ConfigError(f"{source}: not valid Unicode text") from None
 
 
+
 def open_regular(path, max_bytes: int, what: str = "file"):
     """Open ``path`` for binary reading only if it is a regular file of at most ``max_bytes``.
 
@@ -220,6 +230,7 @@ def open_regular(path, max_bytes: int, what: str = "file"):
             raise ConfigError(f"{shown}: {what} is {st.st_size} bytes; the limit is {max_bytes} "
                               f"bytes")
         os.set_blocking(fd, True)
+        note_read(path, st)
         return os.fdopen(fd, "rb")
     except BaseException:
         os.close(fd)
@@ -233,6 +244,8 @@ def read_regular(path, max_bytes: int, what: str = "file") -> bytes:
             raw = fh.read(max_bytes + 1)
         except OSError as exc:
             raise ConfigError(f"{printable(path)}: cannot read: {exc.strerror or exc}") from None
+        if recording():
+            note_read(path, os.fstat(fh.fileno()), hashlib.sha256(raw).hexdigest())
     if len(raw) > max_bytes:
         raise ConfigError(f"{printable(path)}: {what} is larger than the limit of {max_bytes} "
                           f"bytes")
@@ -278,6 +291,12 @@ def atomic_paths(*paths, suffixes=None):
     (disk full, an error, Ctrl-C, SIGTERM) leaves every old output as it was — a CSV and its
     JSON are never left mismatched by a failed write.  Errors name the real destination."""
     dests = [Path(p) for p in paths]
+    if recording():
+        for dest in dests:
+            hit = read_input(dest)
+            if hit is not None:
+                raise ConfigError(f"{printable(dest)}: would overwrite an input of this command "
+                                  f"({printable(hit.path)})")
     temps: list[str] = []
     current = dests[0] if dests else None
     try:

@@ -18,6 +18,7 @@ import warnings
 
 import click
 
+from .._reads import recording_reads
 from ..errors import OmnikinError
 
 __all__ = ["main", "cli"]
@@ -149,7 +150,7 @@ def main(argv=None) -> int:
     args = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in args
     try:
-        with _clean_exit_on_signals():
+        with _clean_exit_on_signals(), recording_reads():   # outputs never overwrite these
             status = _main(args, debug)
         sys.stdout.flush()
         return status

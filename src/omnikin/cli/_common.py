@@ -37,16 +37,44 @@ def output_path(out_dir: str | Path, name: str) -> Path:
     return base / candidate
 
 
+def _identity(path):
+    """(device, inode) of an existing ``path`` (symbolic links followed), else ``None``."""
+    try:
+        st = os.stat(path)
+    except (OSError, ValueError):
+        return None
+    return st.st_dev, st.st_ino
+
+
 def check_output_files(outputs, inputs=(), option: str = "--out") -> None:
     """Refuse, before any work, outputs that would overwrite an input of the command
     (``simulate run.csv --out .``), two outputs that are one file, an output that is a
-    dangling symbolic link, a symlink loop or a folder, or a file that cannot be replaced."""
-    seen = {}
-    ins = {}
+    dangling symbolic link, a symlink loop or a folder, or a file that cannot be replaced.
+
+    The inputs are ``inputs`` and every file the command has read so far (the CLI records
+    them: :func:`omnikin.files.recording_reads`), such as the robot file and the recorded
+    path a scenario names.  An output is the same file as an input when it has its device
+    and inode (a hard link, a symbolic link, ``./x`` for ``x``), or, if it does not exist
+    yet, the same resolved name.  Call it after the inputs are loaded and before any work.
+    """
+    from ..files import reads_in_progress
+
+    ins = {}             # resolved name -> shown name
+    ids = {}             # (device, inode) -> shown name
+    for f in reads_in_progress():
+        ins.setdefault(f.real, f.path)
+        ids.setdefault((f.device, f.inode), f.path)
     for p in inputs:
-        with contextlib.suppress(OSError, RuntimeError):
+        with contextlib.suppress(OSError, RuntimeError, ValueError):
             ins[os.path.realpath(p)] = p
+        key = _identity(p)
+        if key is not None:
+            ids[key] = p
+    seen = {}
+    seen_ids = {}
     for out in outputs:
+        if out is None:
+            continue
         shown = printable(out)
         try:
             real = os.path.realpath(out, strict=False)
@@ -55,16 +83,38 @@ def check_output_files(outputs, inputs=(), option: str = "--out") -> None:
         if os.path.islink(out) and not os.path.exists(out):
             raise ConfigError(f"{option} {shown}: a symbolic link to a missing file (or a "
                               f"loop): remove it or choose another --out")
-        if real in ins:
+        key = _identity(out)
+        hit = ids.get(key) if key is not None else None
+        hit = ins.get(real) if hit is None else hit
+        if hit is not None:
             raise ConfigError(f"{option} {shown}: would overwrite the input "
-                              f"{printable(ins[real])}: choose another --out")
-        if real in seen:
-            raise ConfigError(f"{option} {shown}: the same file as {printable(seen[real])}")
+                              f"{printable(hit)}: choose another --out")
+        twin = seen_ids.get(key) if key is not None else None
+        twin = seen.get(real) if twin is None else twin
+        if twin is not None:
+            raise ConfigError(f"{option} {shown}: the same file as {printable(twin)}")
         seen[real] = out
+        if key is not None:
+            seen_ids[key] = out
         if os.path.isdir(out):
             raise ConfigError(f"{option} {shown}: is a folder, not a file")
         if os.path.exists(out) and not os.access(os.path.dirname(real) or ".", os.W_OK):
             raise ConfigError(f"{option} {shown}: its folder is not writable")
+
+
+def check_inputs_outside(folder, option: str = "--out") -> None:
+    """Refuse, before any work, an output ``folder`` whose files the command writes by names of
+    its own (a study's chunk files) when an input of the command lies inside it."""
+    from ..files import reads_in_progress
+
+    try:
+        base = os.path.realpath(folder)
+    except (OSError, RuntimeError, ValueError):
+        return
+    for f in reads_in_progress():
+        if os.path.commonpath([base, f.real]) == base:
+            raise ConfigError(f"{option} {printable(folder)}: holds the input {printable(f.path)}, "
+                              f"which the command could overwrite: choose another --out")
 
 
 def check_output_dir(out: str | Path, option: str = "--out", *, file: bool = False) -> Path:

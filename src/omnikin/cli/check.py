@@ -68,8 +68,9 @@ def check(robot_file: str, theta_deg: float, as_json: bool, out_file: str | None
             raise click.BadParameter(f"{out_file!r}: must end in "
                                      f"{', '.join('.' + f for f in FIGURE_FORMATS[:-1])} or "
                                      f".{FIGURE_FORMATS[-1]}", param_hint="--out")
-        check_output_dir(out_file, file=True)
     robot = load_robot(robot_file)
+    if out_file is not None:     # after the read: never over the robot file
+        check_output_dir(out_file, file=True)
     rep = robot_report(robot, math.radians(theta_deg))
     if out_file is not None:
         _draw(robot, out_file, rep["name"] or Path(robot_file).stem)

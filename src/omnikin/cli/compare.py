@@ -9,7 +9,7 @@ from pathlib import Path
 import click
 
 from ..files import atomic_path, atomic_write_text, write_json
-from ._common import check_output_dir, output_path, use_agg_backend, warn_target_demand
+from ._common import check_output_dir, check_output_files, output_path, use_agg_backend, warn_target_demand
 
 
 @click.command()
@@ -39,6 +39,8 @@ def compare(scenario_file: str, controllers: str, out_dir: str, transient, no_fi
     stem = Path(scenario_file).stem
     paths = {ext: output_path(out_dir, f"{stem}.compare.{ext}") for ext in ("csv", "json", "png")}
     check_output_dir(out_dir)
+    check_output_files([paths["csv"], paths["json"]] + ([] if no_figure else [paths["png"]]),
+                       inputs=[scenario_file])
     if not no_figure:
         use_agg_backend()
     warn_target_demand(scenario, scenario_file)

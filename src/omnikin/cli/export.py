@@ -49,9 +49,9 @@ def _emit(text: str, out: str | None, notes=()) -> None:
 def ros2(robot_file, kind, joints, controller_name, update_rate, out) -> None:
     """Write the ros2_control parameters (omni_wheel_drive_controller or
     mecanum_drive_controller) of ROBOT_FILE, or say which conditions it breaks."""
-    if out is not None:
-        check_output_dir(Path(out), "--out", file=True)
     robot = load_robot(robot_file)
+    if out is not None:     # after the read: never over the robot file (by name or inode)
+        check_output_dir(Path(out), "--out", file=True)
     names = None if joints is None else split_list(joints, "--joints")
     ctrl = to_ros2_control(robot, kind, joint_names=names, controller_name=controller_name,
                            update_rate=update_rate, source_name=str(robot_file))
@@ -67,8 +67,9 @@ def ros2(robot_file, kind, joints, controller_name, update_rate, out) -> None:
 def wpilib(robot_file, fmt, out) -> None:
     """Write WPILib's MecanumDriveKinematics form of ROBOT_FILE (module positions, wheel order
     FL, FR, RL, RR, m/s per rad/s) as JSON or a Java / Python snippet."""
-    if out is not None:
+    robot = load_robot(robot_file)
+    if out is not None:     # after the read: never over the robot file (by name or inode)
         check_output_dir(Path(out), "--out", file=True)
-    form = to_wpilib_mecanum(load_robot(robot_file))
+    form = to_wpilib_mecanum(robot)
     text = {"json": form.to_json, "java": form.to_java, "python": form.to_python}[fmt]()
     _emit(text, out)

@@ -9,7 +9,7 @@ import click
 
 from ..formats.robot_yaml import write_robot_yaml
 from ..interop.ros2 import read_ros2_parameters
-from ._common import check_output_dir
+from ._common import check_output_dir, check_output_files
 
 
 @click.command("import-ros2")
@@ -23,6 +23,7 @@ def import_ros2(params_file, controller, out) -> None:
     out_path = Path(out)
     check_output_dir(out_path, "--out", file=True)
     read = read_ros2_parameters(params_file, controller=controller)
+    check_output_files([out_path], inputs=[params_file])     # never over what was read
     robot = read.robot
     click.echo(f"read {params_file}: {read.controller_name} ({read.kind}), "
                f"{robot.n_wheels} wheels")

@@ -11,7 +11,7 @@ import click
 from ..errors import ConfigError
 from ..formats.robot_yaml import write_robot_yaml
 from ..interop.urdf import read_urdf, wheel_joint_names
-from ._common import check_output_dir
+from ._common import check_output_dir, check_output_files
 
 
 def split_list(text: str, option: str) -> list[str]:
@@ -85,6 +85,7 @@ def import_urdf(urdf_file, wheels, beta_deg, mecanum, radius, base_link, name, o
         raise ConfigError(f"--out {out}: is the URDF file itself")
     read = read_urdf(urdf_file, joints, beta=beta, mecanum=mecanum, radius=radii,
                      base_link=base_link, name=name)
+    check_output_files([out_path], inputs=[urdf_file])     # never over what was read
     robot = read.robot
     how = " (xacro expanded)" if read.xacro else ""
     click.echo(f"read {urdf_file}{how}: {robot.n_wheels} wheels below {read.base_link!r}")

@@ -11,7 +11,7 @@ from ..formats.robot_file import load_robot
 from ..errors import SimulationError
 from ..files import atomic_path
 from ..budget import check_physics
-from ._common import output_path, use_agg_backend
+from ._common import check_output_dir, check_output_files, output_path, use_agg_backend
 from ..files import write_json
 
 #: Error bounds of the acceptance test (docs/physics.md): omni-only robots, robots with mecanum.
@@ -100,6 +100,12 @@ def physics(robot_file: str, rollers: int | None, corrected: bool, json_out: str
     if n < MIN_ROLLERS:
         raise SimulationError(f"--rollers = {n}: must be >= {MIN_ROLLERS} (rollers per wheel)")
     robot = load_robot(robot_file)
+    figures = [] if out_dir is None else [
+        output_path(out_dir, f"{Path(robot_file).stem}_physics_{s[0]}.png") for s in _scenarios()]
+    if out_dir is not None:
+        check_output_dir(out_dir)
+    check_output_files([json_out], inputs=[robot_file], option="--json")     # before any work
+    check_output_files([json_out, *figures], inputs=[robot_file])
     check_physics(n, robot.n_wheels)      # bodies of the MuJoCo model, before building it
     pm = load_model(robot, rollers=n)
     kin = corrected_robot(robot, n) if corrected else None

@@ -15,7 +15,8 @@ from ..study import (DEFAULT_MAX_CASES, FORMATS, INSTALL_HINT, MAX_CASES, check_
                      dashboard_link, dask_available, dask_client, load_study, metric_figure,
                      open_store, pareto_figure, region_figure, run_study, summarize,
                      summary_markdown)
-from ._common import check_output_dir, output_path, use_agg_backend
+from ._common import check_inputs_outside, check_output_dir, check_output_files, output_path, \
+    use_agg_backend
 
 
 def _slug(name: str) -> str:
@@ -107,6 +108,13 @@ def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, m
     check_output_dir(out_dir)
     open_store(out_dir, spec, fmt, create=False)     # refuse another study's folder up front
     names = [output_path(out_dir, n) for n in ("summary.json", "summary.md")]
+    # every name the study writes, against every file it read (spec, scenario, robot, paths)
+    figures = [f"{_slug(m)}_vs_parameters.png" for m in spec.metrics] + [
+        "best_design_limits.png", "pareto.png"]
+    check_output_files(names + [output_path(out_dir, n) for n in (
+        "manifest.json", "results.csv", "results.parquet", *([] if no_plot else figures))],
+        inputs=[study_file])
+    check_inputs_outside(output_path(out_dir, "chunks"))
     use_dask = not in_process
     if use_dask and not dask_available():
         if scheduler:

@@ -43,15 +43,11 @@ def _read_text(path) -> tuple[str, str]:
     try:
         if not p.is_file():
             raise ConfigError(f"{p}: not a regular file" if p.exists() else f"{p}: no such file")
-        size = p.stat().st_size
-        if size > MAX_CSV_BYTES:
-            raise ConfigError(f"{p}: file is {size} bytes; the limit is {MAX_CSV_BYTES} bytes")
-        with p.open("rb") as fh:
-            raw = fh.read(MAX_CSV_BYTES + 1)
     except OSError as exc:
         raise ConfigError(f"{p}: cannot read: {exc.strerror or exc}") from None
-    if len(raw) > MAX_CSV_BYTES:
-        raise ConfigError(f"{p}: file is larger than the limit of {MAX_CSV_BYTES} bytes")
+    from ..files import read_regular     # checked again on the open file; recorded as read
+
+    raw = read_regular(p, MAX_CSV_BYTES)
     try:
         return str(p), raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:

@@ -55,10 +55,22 @@ def table_columns(study) -> tuple[str, ...]:
             + tuple(p.name for p in study.parameters) + tuple(study.metrics))
 
 
+#: The target a worker's base scenario is built with when the study's target was read from a
+#: file: the target itself travels with the task instead (the file is read once, where the study
+#: was loaded and fingerprinted, never again by a worker).
+_PLACEHOLDER_TARGET = {"type": "static", "x": 0.0, "y": 0.0}
+
+
 def chunk_task(study, *, threads: int | None = None) -> dict:
     """What every chunk of ``study`` needs, as plain picklable data."""
+    base, target = study.base_data, None
+    raw = base.get("target")
+    if isinstance(raw, Mapping) and "file" in raw:      # a recorded path: its samples, not a name
+        base = {**base, "target": dict(_PLACEHOLDER_TARGET)}
+        target = study.base.target
     return {"fingerprint": study.fingerprint, "source": study.source,
-            "base_data": study.base_data, "plant": study.plant, "physics": dict(study.physics),
+            "base_data": base, "target": target, "plant": study.plant,
+            "physics": dict(study.physics),
             "parameters": study.parameters, "metrics": study.metrics,
             "columns": table_columns(study), "threads": threads, "sensing": study.sensing,
             "seed": study.seed if study.has_sensors else None}
@@ -102,6 +114,8 @@ def _base_scenario(task):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")     # the study was checked where it was loaded
             scenario = scenario_from_mapping(task["base_data"], task["source"], None)
+        if task.get("target") is not None:
+            scenario = dataclasses.replace(scenario, target=task["target"])
         _BASE.clear()
         _BASE[key] = scenario
     return scenario

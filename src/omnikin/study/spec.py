@@ -41,7 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ConfigError, OmnikinError
-from ..files import read_yaml
+from ..files import read_regular, read_yaml, recording_reads
 from ..formats.scenario import Scenario, robot_from_field, scenario_from_mapping
 from ..formats.schema import Field
 from .metrics import METRICS, StudyMetric
@@ -137,7 +137,10 @@ class Study:
     metrics : the metric columns kept
     best, pareto, top : the summary's ranking metric, Pareto pair and number of best cases
     chunk_size : cases per chunk
-    fingerprint : SHA-256 of the study's canonical content, referenced files included
+    fingerprint : SHA-256 of the study's canonical content and of the content (the bytes) of
+        every file it read: scenario, robot and recorded-path files
+    inputs : (name, SHA-256) of each file the study read, in the order read (the spec itself
+        excluded: its parsed content is in the fingerprint)
 
     ``seed`` also seeds the sensor noise of a study whose cases have sensors
     (:func:`~omnikin.study.sensing.sensor_seed` of it and the case id).
@@ -158,6 +161,7 @@ class Study:
     top: int
     chunk_size: int
     fingerprint: str
+    inputs: tuple[tuple[str, str], ...] = ()
 
     @property
     def sensing(self) -> bool:
@@ -336,7 +340,9 @@ def study_from_mapping(data, source: str = "<study>", base_dir: Path | None = No
     f = Field(source)
     m = f.mapping(data, required=("scenario", "parameters"), optional=_KEYS)
     base_dir = Path(".") if base_dir is None else Path(base_dir)
-    scenario, base_data, _ = _resolve_base(m, f, base_dir)
+    with recording_reads() as log:          # every file the study reads, for its fingerprint
+        scenario, base_data, _ = _resolve_base(m, f, base_dir)
+    inputs = tuple((r.path, r.sha256 or _digest(r.path)) for r in log.files)
     name = Path(source).stem if m.get("name") is None else (f / "name").string(m["name"],
                                                                                max_len=200)
     plant, physics = _plant(m.get("plant"), f, scenario)
@@ -442,19 +448,28 @@ def study_from_mapping(data, source: str = "<study>", base_dir: Path | None = No
     canon = dict(m)
     canon["scenario"] = base_data
     canon.pop("robot", None)
+    # the content of the files read, not their names: an edited recorded path (or robot, or
+    # scenario file) is another study, and its folder's results are never mixed with this one's
     fingerprint = hashlib.sha256(json.dumps(
-        {"omnikin-study": 1, "study": canon}, sort_keys=True, separators=(",", ":"),
-        default=str).encode("utf-8")).hexdigest()
+        {"omnikin-study": 1, "study": canon, "files": [d for _, d in inputs]}, sort_keys=True,
+        separators=(",", ":"), default=str).encode("utf-8")).hexdigest()
     study = Study(name=name, source=source, base=scenario, base_data=base_data, plant=plant,
                   physics=physics, parameters=params, samples=samples, seed=seed,
                   metrics=metrics, best=best, pareto=pareto, top=top, chunk_size=chunk,
-                  fingerprint=fingerprint)
+                  fingerprint=fingerprint, inputs=inputs)
     n = study.n_cases
     if n > max_cases:
         sizes = " x ".join([f"{len(p.values)} ({p.name})" for p in params if not p.is_random]
                            + ([f"{samples} samples"] if random else []))
         raise f.fail(f"{sizes} = {n} cases: more than the {max_cases} accepted")
     return study
+
+
+def _digest(path) -> str:
+    """SHA-256 of a file read without its digest (opened, not read whole)."""
+    from ..planning.recorded import MAX_CSV_BYTES
+
+    return hashlib.sha256(read_regular(path, max(MAX_CSV_BYTES, 1 << 26))).hexdigest()
 
 
 def _metrics(raw, f: Field, scenario: Scenario, plant: str, *, detector: bool

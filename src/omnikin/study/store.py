@@ -2,13 +2,16 @@
 
 Layout::
 
-    OUT/manifest.json            the study's fingerprint, the file's SHA-256, counts, table format
+    OUT/manifest.json            the study's fingerprint, the file's SHA-256, the SHA-256 of each
+                                 file the study read, counts, table format
     OUT/chunks/<chunk id>.parquet  (or .csv) one per finished chunk, written atomically
     OUT/results.parquet          (or .csv) every case, in case order, after the last chunk
 
 A chunk file exists only complete (temporary name, fsync, rename), so a study killed at any
 moment resumes by skipping the chunks whose files exist.  A folder whose manifest has another
 fingerprint belongs to another study (or an edited one) and is refused: results are never mixed.
+The fingerprint covers the content of every file the study read (scenario, robot, recorded path),
+so a file edited between an interruption and the resume is refused by name.
 """
 
 from __future__ import annotations
@@ -180,8 +183,25 @@ def _manifest(study, fmt: str) -> dict:
         digest = None
     return {"omnikin_study": 1, "name": study.name, "source": study.source,
             "source_sha256": digest,
-            "fingerprint": study.fingerprint, "plant": study.plant, "n_cases": study.n_cases,
+            "fingerprint": study.fingerprint,
+            "inputs": [{"file": name, "sha256": digest} for name, digest in study.inputs],
+            "plant": study.plant, "n_cases": study.n_cases,
             "n_chunks": len(study.chunks), "chunk_size": study.chunk_size, "format": fmt}
+
+
+def _changed_input(manifest: dict, study):
+    """The name of a file the study read whose content differs from the one recorded in the
+    folder's manifest (same name, another SHA-256), or ``None``."""
+    from .._checks import printable
+
+    then = manifest.get("inputs")
+    if not isinstance(then, list):
+        return None
+    old = {e.get("file"): e.get("sha256") for e in then if isinstance(e, dict)}
+    for name, digest in study.inputs:
+        if name in old and old[name] != digest:
+            return printable(name)
+    return None
 
 
 def open_store(out, study, fmt: str = "auto", *, create: bool = True) -> StudyStore:
@@ -205,6 +225,12 @@ def open_store(out, study, fmt: str = "auto", *, create: bool = True) -> StudySt
             raise ConfigError(f"--out {base}: {MANIFEST} is not an omnikin study manifest; "
                               f"use another folder") from None
         if data.get("fingerprint") != study.fingerprint:
+            changed = _changed_input(data, study)
+            if changed is not None:
+                raise ConfigError(
+                    f"--out {base}: {changed} changed since this folder's results were computed "
+                    f"(this study reads it): resuming would mix results of the old and the new "
+                    f"file; restore the file, or use another --out folder")
             raise ConfigError(
                 f"--out {base}: holds results of another study ({data.get('name')!r} from "
                 f"{data.get('source')!r}, fingerprint {str(data.get('fingerprint'))[:12]}); "
