@@ -10,7 +10,6 @@ from __future__ import annotations
 import contextlib
 import importlib
 import importlib.util
-import os
 import signal
 import sys
 import threading
@@ -19,6 +18,7 @@ import warnings
 import click
 
 from .._reads import recording_reads
+from ._pipe import pipe_safe_stdout
 from ..errors import OmnikinError
 
 __all__ = ["main", "cli"]
@@ -63,7 +63,7 @@ class _LazyGroup(click.Group):
     def invoke(self, ctx):
         try:
             return super().invoke(ctx)
-        except BrokenPipeError:       # click would exit 1; main() ends quietly with 0
+        except BrokenPipeError:       # not stdout's (that one never raises: cli._pipe)
             raise PipeClosed() from None
 
     def format_commands(self, ctx, formatter):
@@ -96,7 +96,7 @@ def _one_line_warning(message, category, filename, lineno, file=None, line=None)
 
 
 class PipeClosed(Exception):
-    """The reader of stdout went away (``| head``)."""
+    """A pipe the command wrote to (not stdout: :mod:`omnikin.cli._pipe`) closed under it."""
 
 
 class Terminated(KeyboardInterrupt):
@@ -131,32 +131,25 @@ def _clean_exit_on_signals():
             signal.signal(sig, handler)
 
 
-def _quiet_stdout() -> None:
-    """The reader of stdout went away (``omnikin check r.yaml | head``): send the rest of the
-    output, and Python's flush at exit, to /dev/null."""
-    with contextlib.suppress(OSError, ValueError, AttributeError):
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
-        os.close(devnull)
-
-
 def main(argv=None) -> int:
     """Entry point of the ``omnikin`` console script; returns the exit status.
 
-    A closed stdout (``| head``) ends the command quietly with status 0: the reader had what
-    it wanted.  SIGTERM and SIGHUP end it like Ctrl-C, temporary files removed, with status
-    128 + the signal number.
+    A closed stdout (``| head``) cuts what is printed, never what is done: the rest of the
+    output goes to the null device and the command runs to its end, files written, with its
+    own exit status (:mod:`omnikin.cli._pipe`).  Another pipe closing under the command is an
+    error (status 2: the work was not done).  SIGTERM and SIGHUP end it like Ctrl-C, temporary
+    files removed, with status 128 + the signal number.
     """
     args = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in args
     try:
-        with _clean_exit_on_signals(), recording_reads():   # outputs never overwrite these
-            status = _main(args, debug)
-        sys.stdout.flush()
-        return status
+        with pipe_safe_stdout(), _clean_exit_on_signals(), recording_reads():
+            return _main(args, debug)     # recording_reads: outputs never overwrite these
     except (BrokenPipeError, PipeClosed):
-        _quiet_stdout()
-        return 0
+        with contextlib.suppress(OSError):
+            click.echo("omnikin: error: a pipe closed before the command finished: its work "
+                       "is not done", err=True)
+        return 2
     except Terminated as exc:
         with contextlib.suppress(OSError):
             click.echo(f"omnikin: terminated ({signal.Signals(exc.signum).name})", err=True)

@@ -88,7 +88,7 @@ def check_output_files(outputs, inputs=(), option: str = "--out") -> None:
         hit = ins.get(real) if hit is None else hit
         if hit is not None:
             raise ConfigError(f"{option} {shown}: would overwrite the input "
-                              f"{printable(hit)}: choose another --out")
+                              f"{printable(hit)}: choose another {option}")
         twin = seen_ids.get(key) if key is not None else None
         twin = seen.get(real) if twin is None else twin
         if twin is not None:
