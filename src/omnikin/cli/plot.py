@@ -35,7 +35,9 @@ def plot(result_csv: str, out_file: str, title: str | None) -> None:
     check_output_files([out_file], inputs=[result_csv])
     loaded = SimulationResult.from_csv(result_csv)
     check_plot(loaded.t.size, loaded.n_wheels, printable(result_csv))
-    big = float(np.max(np.abs(loaded.table())))
+    big = max(float(np.max(np.abs(a))) for a in (    # column by column: no copy of the table
+        loaded.t, loaded.pose, loaded.reference, loaded.error, loaded.wheel_speeds,
+        loaded.estimate) if a is not None)
     if big > PLOT_MAX_MAGNITUDE:     # matplotlib overflows near 1.7e308
         raise ConfigError(f"{printable(result_csv)}: values up to {big:.3g} cannot be plotted "
                           f"(at most {PLOT_MAX_MAGNITUDE:g} in magnitude)")

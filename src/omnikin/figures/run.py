@@ -7,12 +7,17 @@ notebook (or IPython with a GUI backend) shows it the way it shows every matplot
 :func:`save_figure` writes PNG, SVG or PDF by the file extension, atomically.  matplotlib is
 imported only inside these functions, never at ``import omnikin``.
 
-Legends sit outside the data area (to the right of each panel), never over the curves.
+Legends sit outside the data area (to the right of each panel), never over the curves.  A line
+of more than :data:`~omnikin.figures.decimate.MAX_LINE_POINTS` samples is drawn through its
+per-bucket extremes (:func:`~omnikin.figures.decimate.envelope_indices`): the same picture, with
+the renderer's memory bounded whatever the length of the run.
 """
 
 from __future__ import annotations
 
 import numpy as np
+
+from .decimate import envelope_indices
 
 __all__ = ["plain_text", "plot_posture", "plot_wheel_speeds", "plot_errors", "plot_result",
            "paper_figure", "plot_robot", "save_figure", "FIGURE_FORMATS", "plot_estimate",
@@ -40,6 +45,20 @@ def _is_static(reference) -> bool:
     return bool(np.all(np.ptp(reference, axis=0) == 0.0))
 
 
+def _line(ax, x, y, **kwargs):
+    """``ax.plot(x, y, ...)`` through the samples that make the picture (at most
+    MAX_LINE_POINTS of them: every extreme of x and y, the first and the last)."""
+    keep = envelope_indices(np.column_stack((x, y)))
+    return ax.plot(x[keep], y[keep], **kwargs)
+
+
+def _series(ax, t, y, **kwargs):
+    """``ax.plot(t, y, ...)`` of a time series through its per-bucket extremes of y (t
+    increases: its extremes are a bucket's ends, which are kept)."""
+    keep = envelope_indices(y)
+    return ax.plot(t[keep], y[keep], **kwargs)
+
+
 def _legend(ax, **kwargs):
     """A legend beside the panel (right of the axes), so that it never covers the data."""
     return ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0,
@@ -52,7 +71,7 @@ def plot_posture(result, ax, *, arrows: int = 14, label: str = "robot"):
     """(a)/(d): the robot's path in the x–y plane with heading arrows, the start, and the target
     (a star with its heading for a static target, its path for a moving one).  Equal axes."""
     pose, ref = result.pose, result.reference
-    artists = list(ax.plot(pose[:, 0], pose[:, 1], color="tab:blue", lw=1.6, label=label))
+    artists = list(_line(ax, pose[:, 0], pose[:, 1], color="tab:blue", lw=1.6, label=label))
     if _is_static(ref):
         artists += ax.plot(ref[0, 0], ref[0, 1], marker="*", ms=14, color="tab:red", ls="none",
                            label="target x*")
@@ -60,8 +79,8 @@ def plot_posture(result, ax, *, arrows: int = 14, label: str = "robot"):
                                  color="tab:red", angles="xy", scale_units="width", scale=12,
                                  width=0.006))
     else:
-        artists += ax.plot(ref[:, 0], ref[:, 1], color="tab:red", ls="--", lw=1.0,
-                           label="target path x*(t)")
+        artists += _line(ax, ref[:, 0], ref[:, 1], color="tab:red", ls="--", lw=1.0,
+                         label="target path x*(t)")
     idx = np.unique(np.linspace(0, len(pose) - 1, max(arrows, 2)).astype(int))
     artists.append(ax.quiver(pose[idx, 0], pose[idx, 1], np.cos(pose[idx, 2]),
                              np.sin(pose[idx, 2]), color="tab:blue", angles="xy",
@@ -70,8 +89,8 @@ def plot_posture(result, ax, *, arrows: int = 14, label: str = "robot"):
                        label="start x₀")
     est = getattr(result, "estimate", None)
     if est is not None:      # truth against what the controller saw
-        artists += ax.plot(est[:, 0], est[:, 1], color="tab:green", ls=":", lw=1.4,
-                           label="estimate x̂")
+        artists += _line(ax, est[:, 0], est[:, 1], color="tab:green", ls=":", lw=1.4,
+                         label="estimate x̂")
     # the heading arrows are 1/16 of the axes width long and are not data: margins of 12 % hold
     # them (and an overshoot's arrows) inside; "datalim" only widens one axis to equal scales
     ax.margins(0.12)
@@ -88,8 +107,8 @@ def plot_wheel_speeds(result, ax):
     u = result.wheel_speeds
     artists = []
     for i in range(u.shape[1]):
-        artists += ax.plot(result.t, u[:, i], color=WHEEL_COLORS[i % len(WHEEL_COLORS)], lw=1.1,
-                           label=f"u{i + 1} (W{i + 1})")
+        artists += _series(ax, result.t, u[:, i], color=WHEEL_COLORS[i % len(WHEEL_COLORS)],
+                           lw=1.1, label=f"u{i + 1} (W{i + 1})")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("wheel speed u [rad/s]")
     ax.grid(True, alpha=0.3)
@@ -103,7 +122,7 @@ def plot_errors(result, ax):
     artists = []
     for c, (name, color) in enumerate((("e_x [m]", "tab:blue"), ("e_y [m]", "tab:orange"),
                                        ("e_θ [rad]", "tab:green"))):
-        artists += ax.plot(result.t, e[:, c], color=color, lw=1.2, label=name)
+        artists += _series(ax, result.t, e[:, c], color=color, lw=1.2, label=name)
     ax.axhline(0.0, color="black", lw=0.6)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("error e = x − x*")
