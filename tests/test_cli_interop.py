@@ -140,7 +140,7 @@ def test_import_urdf_will_not_overwrite_its_input(tmp_path, capsys):
     status, _, err = _run(capsys, "import-urdf", copy, "--wheels", DEMO_JOINTS, "--mecanum",
                           "--out", copy)
     assert status == 2
-    _one_error_line(err, r"--out .*demo\.urdf: is the URDF file itself")
+    _one_error_line(err, r"--out .*demo\.urdf: would overwrite the input .*demo\.urdf")
     assert copy.read_bytes() == DEMO.read_bytes()
 
 

@@ -8,7 +8,6 @@ from pathlib import Path
 
 import click
 
-from ..errors import ConfigError
 from ..formats.robot_yaml import write_robot_yaml
 from ..interop.urdf import read_urdf, wheel_joint_names
 from ._common import check_output_dir, check_output_files
@@ -81,8 +80,7 @@ def import_urdf(urdf_file, wheels, beta_deg, mecanum, radius, base_link, name, o
         radii = values[0] if len(values) == 1 else values
     out_path = Path(out)
     check_output_dir(out_path, "--out", file=True)
-    if out_path.exists() and Path(urdf_file).exists() and out_path.samefile(urdf_file):
-        raise ConfigError(f"--out {out}: is the URDF file itself")
+    check_output_files([out_path], inputs=[urdf_file])
     read = read_urdf(urdf_file, joints, beta=beta, mecanum=mecanum, radius=radii,
                      base_link=base_link, name=name)
     check_output_files([out_path], inputs=[urdf_file])     # never over what was read

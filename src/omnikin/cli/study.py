@@ -106,7 +106,6 @@ def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, m
     spec = load_study(study_file, max_cases=max_cases)
     cost = check_cost(spec, max_cases=max_cases, budget=budget)
     check_output_dir(out_dir)
-    open_store(out_dir, spec, fmt, create=False)     # refuse another study's folder up front
     names = [output_path(out_dir, n) for n in ("summary.json", "summary.md")]
     # every name the study writes, against every file it read (spec, scenario, robot, paths)
     figures = [f"{_slug(m)}_vs_parameters.png" for m in spec.metrics] + [
@@ -115,6 +114,7 @@ def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, m
         "manifest.json", "results.csv", "results.parquet", *([] if no_plot else figures))],
         inputs=[study_file])
     check_inputs_outside(output_path(out_dir, "chunks"))
+    open_store(out_dir, spec, fmt, create=False)     # refuse another study's folder up front
     use_dask = not in_process
     if use_dask and not dask_available():
         if scheduler:
