@@ -34,6 +34,7 @@ import functools
 import hashlib
 import json
 import math
+import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -342,7 +343,7 @@ def study_from_mapping(data, source: str = "<study>", base_dir: Path | None = No
     base_dir = Path(".") if base_dir is None else Path(base_dir)
     with recording_reads() as log:          # every file the study reads, for its fingerprint
         scenario, base_data, _ = _resolve_base(m, f, base_dir)
-    inputs = tuple((r.path, r.sha256 or _digest(r.path)) for r in log.files)
+    inputs = tuple((_relative(r.path, base_dir), r.sha256 or _digest(r.path)) for r in log.files)
     name = Path(source).stem if m.get("name") is None else (f / "name").string(m["name"],
                                                                                max_len=200)
     plant, physics = _plant(m.get("plant"), f, scenario)
@@ -463,6 +464,14 @@ def study_from_mapping(data, source: str = "<study>", base_dir: Path | None = No
                            + ([f"{samples} samples"] if random else []))
         raise f.fail(f"{sizes} = {n} cases: more than the {max_cases} accepted")
     return study
+
+
+def _relative(path, base_dir: Path) -> str:
+    """``path`` relative to the study file's folder (the same name wherever the folders are)."""
+    try:
+        return os.path.relpath(os.path.abspath(path), os.path.abspath(base_dir))
+    except ValueError:          # another drive (Windows)
+        return str(path)
 
 
 def _digest(path) -> str:
