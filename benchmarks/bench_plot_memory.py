@@ -50,7 +50,7 @@ def peak_rss(code: str, *args: str) -> int:
     """Peak resident memory in bytes of a fresh interpreter running ``code`` (Linux: KiB)."""
     env = {**os.environ, "PYTHONPATH": str(ROOT / "src"), "MPLBACKEND": "Agg"}
     proc = subprocess.run([sys.executable, "-c", code + "; " + _REPORT, *args], env=env,
-                          capture_output=True, text=True, timeout=600)
+                          capture_output=True, text=True, timeout=600, check=False)
     if proc.returncode != 0:
         raise RuntimeError(proc.stderr[-2000:])
     line = [ln for ln in proc.stderr.splitlines() if ln.startswith("MAXRSS ")][-1]

@@ -192,7 +192,7 @@ def _closed_stdout(args, cwd):
     os.close(r)
     try:
         proc = subprocess.run([sys.executable, "-m", "omnikin", *map(str, args)], stdout=w,
-                              stderr=subprocess.PIPE, cwd=cwd, timeout=300,
+                              stderr=subprocess.PIPE, cwd=cwd, timeout=300, check=False,
                               env={**os.environ, "PYTHONPATH": str(SRC), "MPLBACKEND": "Agg"})
     finally:
         os.close(w)

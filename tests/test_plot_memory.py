@@ -36,7 +36,7 @@ def _peak_rss(code: str, *args) -> int:
     proc = subprocess.run([sys.executable, "-c", code + _REPORT, *map(str, args)],
                           env={**os.environ, "PYTHONPATH": str(ROOT / "src"),
                                "MPLBACKEND": "Agg"},
-                          capture_output=True, text=True, timeout=600)
+                          capture_output=True, text=True, timeout=600, check=False)
     assert proc.returncode == 0, proc.stderr[-2000:]
     line = [ln for ln in proc.stderr.splitlines() if ln.startswith("MAXRSS ")][-1]
     return int(line.split()[1]) * (1 if sys.platform == "darwin" else 1024)

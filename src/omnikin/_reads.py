@@ -18,8 +18,16 @@ import os
 import threading
 from dataclasses import dataclass
 
-__all__ = ["FileRead", "ReadLog", "recording_reads", "reads_in_progress", "read_input",
-           "recording", "note_read"]
+__all__ = [
+    "FileRead",
+    "ReadLog",
+    "note_read",
+    "read_input",
+    "reads_in_progress",
+    "recording",
+    "recording_reads",
+]
+
 
 @dataclass(frozen=True)
 class FileRead:
@@ -60,7 +68,8 @@ class ReadLog:
     def match(self, path) -> FileRead | None:
         """The recorded file that ``path`` names: the same inode (a hard link, a symbolic link,
         another spelling of the name), or, for a path that does not exist yet, the same
-        resolved name.  ``None`` if ``path`` names none of them."""
+        resolved name (also for a file replaced since it was read).  ``None`` if ``path``
+        names none of them."""
         try:
             st = os.stat(path)
         except (OSError, ValueError):
@@ -126,8 +135,8 @@ def reads_in_progress() -> tuple[FileRead, ...]:
 
 
 def read_input(path) -> FileRead | None:
-    """The file read in an active :func:`recording_reads` block that ``path`` names (by inode,
-    or by resolved name if ``path`` does not exist), else ``None``."""
+    """The file read in an active :func:`recording_reads` block that ``path`` names (the same
+    inode, else the same resolved name), else ``None``."""
     with _LOGS_LOCK:
         logs = list(_LOGS)
     for log in logs:

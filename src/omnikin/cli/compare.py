@@ -9,7 +9,8 @@ from pathlib import Path
 import click
 
 from ..files import atomic_path, atomic_write_text, write_json
-from ._common import check_output_dir, check_output_files, output_path, use_agg_backend, warn_target_demand
+from ._common import (check_output_dir, check_output_files, output_path, use_agg_backend,
+                      warn_target_demand)
 
 
 @click.command()
