@@ -2,7 +2,8 @@
 
 Run: ``PYTHONPATH=src python benchmarks/bench_plot_memory.py [MB] [wheels]``.  Writes a result
 CSV of about MB megabytes (random finite values, shortest round-trip text, as ``simulate`` writes
-them), then runs in fresh interpreters (a) ``omnikin plot CSV --out FILE.png`` and (b) the same
+them: noisy lines are the renderer's worst case), or takes an existing one
+(``bench_plot_memory.py run.csv``, e.g. from ``omnikin simulate``), then runs in fresh interpreters (a) ``omnikin plot CSV --out FILE.png`` and (b) the same
 imports without the command (the baseline: Python, numpy, matplotlib, omnikin), each reporting
 its peak resident memory (``resource.getrusage(RUSAGE_SELF).ru_maxrss``).  Prints
 (a - b) / CSV bytes, the number the target is about.
@@ -68,12 +69,13 @@ def plot_bytes_per_csv_byte(csv: Path, png: Path) -> tuple[float, int, int]:
     return (plot - base) / csv.stat().st_size, plot, base
 
 
-def main(megabytes: float = 30.0, wheels: int = 4) -> int:
+def main(megabytes: float = 30.0, wheels: int = 4, given: Path | None = None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
-        csv = Path(tmp) / "run.csv"
-        size = write_csv(csv, megabytes, wheels)
+        csv = Path(tmp) / "run.csv" if given is None else given
+        size = write_csv(csv, megabytes, wheels) if given is None else csv.stat().st_size
         ratio, plot, base = plot_bytes_per_csv_byte(csv, Path(tmp) / "run.png")
-    print(f"omnikin plot of a {size / 1e6:.1f} MB CSV ({wheels} wheels): peak RSS "
+    what = f"{wheels} wheels, random values" if given is None else csv.name
+    print(f"omnikin plot of a {size / 1e6:.1f} MB CSV ({what}): peak RSS "
           f"{plot / 1e6:.0f} MB, baseline (imports only) {base / 1e6:.0f} MB: "
           f"{ratio:.2f} bytes per CSV byte; target <= {TARGET:g}: "
           f"{'yes' if ratio <= TARGET else 'NO'}")
@@ -81,4 +83,6 @@ def main(megabytes: float = 30.0, wheels: int = 4) -> int:
 
 
 if __name__ == "__main__":
+    if len(sys.argv) > 1 and Path(sys.argv[1]).is_file():
+        sys.exit(main(given=Path(sys.argv[1])))
     sys.exit(main(*(float(a) if i == 0 else int(a) for i, a in enumerate(sys.argv[1:3]))))

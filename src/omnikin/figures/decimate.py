@@ -1,6 +1,6 @@
 """Fewer points for a drawn line, the same picture: per-bucket extremes (min/max decimation).
 
-A panel of a figure is about a thousand pixels wide: a line of 10⁶ samples draws no more than a
+A panel of a figure is a few hundred pixels wide: a line of 10⁶ samples draws no more than a
 line of a few thousand that keeps, in every run of consecutive samples, the first, the last and
 the samples where each coordinate is smallest and largest.  The envelope (every peak, every
 spike), the start and the end are kept exactly; matplotlib's renderer, whose memory grows with
@@ -14,8 +14,8 @@ import numpy as np
 
 __all__ = ["MAX_LINE_POINTS", "envelope_indices"]
 
-#: Most points of one drawn line (a panel is ~500-1700 pixels wide at the figures' dpi).
-MAX_LINE_POINTS = 8192
+#: Most points of one drawn line: ~1000 buckets of 4 (a panel is ~450-1700 pixels wide).
+MAX_LINE_POINTS = 4096
 
 
 def envelope_indices(columns, max_points: int = MAX_LINE_POINTS) -> np.ndarray:
