@@ -95,3 +95,48 @@ def test_a_path_keeps_its_extremes_in_x_and_y():
 def test_short_lines_are_drawn_whole():
     np.testing.assert_array_equal(envelope_indices(np.arange(MAX_LINE_POINTS, dtype=float)),
                                   np.arange(MAX_LINE_POINTS))
+
+
+def _png_pixels(result) -> np.ndarray:
+    import io
+
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    from omnikin.figures.run import plot_result
+
+    axes = plot_result(result)
+    buf = io.BytesIO()
+    axes[0].figure.savefig(buf, format="png", dpi=100)
+    plt.close(axes[0].figure)
+    buf.seek(0)
+    return plt.imread(buf)
+
+
+def test_a_long_run_looks_the_same_as_every_sample_drawn(monkeypatch):
+    """60 laps of a circle at 1 kHz with a wobble: the decimated figure and the one of every
+    sample differ only by anti-aliasing (no pixel by 0.3 in a channel, fewer than 0.2 % of
+    them by 0.1), lap for lap (cutting the path into buckets of time drew polygons)."""
+    from omnikin.figures import run as figures_run
+    from omnikin.simulation.result import SimulationResult
+
+    k = 60_000
+    t = np.arange(k) * 1e-3
+    s = 2 * np.pi * t
+    pose = np.column_stack((np.cos(s) * (1 + 0.05 * np.sin(0.1 * s)), np.sin(s), s))
+    ref = np.column_stack((np.cos(s), np.sin(s), s))
+    u = np.column_stack([np.sin(0.3 * t + i) + 0.2 * np.sin(40 * t) for i in range(3)])
+    result = SimulationResult(t=t, pose=pose, reference=ref, reference_velocity=None,
+                              error=pose - ref, wheel_speeds=u, saturation=None, dt=1e-3,
+                              integrator=None, robot=None, controller=None, target=None)
+    drawn = _png_pixels(result)
+    everything = lambda *a, **k: np.arange(len(np.asarray(a[0])))     # noqa: E731
+    monkeypatch.setattr(figures_run, "envelope_indices", everything)
+    monkeypatch.setattr(figures_run, "path_indices", everything)
+    whole = _png_pixels(result)
+    assert drawn.shape == whole.shape
+    diff = np.abs(drawn[..., :3] - whole[..., :3]).max(axis=2)
+    assert diff.max() <= 0.3, f"{(diff > 0.3).sum()} pixels differ by more than 0.3"
+    assert (diff > 0.1).mean() < 2e-3, f"{(diff > 0.1).sum()} pixels differ by more than 0.1"

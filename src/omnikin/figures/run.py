@@ -7,17 +7,18 @@ notebook (or IPython with a GUI backend) shows it the way it shows every matplot
 :func:`save_figure` writes PNG, SVG or PDF by the file extension, atomically.  matplotlib is
 imported only inside these functions, never at ``import omnikin``.
 
-Legends sit outside the data area (to the right of each panel), never over the curves.  A line
-of more than :data:`~omnikin.figures.decimate.MAX_LINE_POINTS` samples is drawn through its
-per-bucket extremes (:func:`~omnikin.figures.decimate.envelope_indices`): the same picture, with
-the renderer's memory bounded whatever the length of the run.
+Legends sit outside the data area (to the right of each panel), never over the curves.  A time
+series of more than :data:`~omnikin.figures.decimate.MAX_LINE_POINTS` samples is drawn through
+its per-bucket extremes (:func:`~omnikin.figures.decimate.envelope_indices`), and so is an x-y
+path too long to draw whole (:func:`~omnikin.figures.decimate.path_indices`): the same picture,
+with the renderer's memory bounded whatever the length of the run.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .decimate import envelope_indices
+from .decimate import envelope_indices, path_indices
 
 __all__ = ["plain_text", "plot_posture", "plot_wheel_speeds", "plot_errors", "plot_result",
            "paper_figure", "plot_robot", "save_figure", "FIGURE_FORMATS", "plot_estimate",
@@ -46,9 +47,9 @@ def _is_static(reference) -> bool:
 
 
 def _line(ax, x, y, **kwargs):
-    """``ax.plot(x, y, ...)`` through the samples that make the picture (at most
-    MAX_LINE_POINTS of them: every extreme of x and y, the first and the last)."""
-    keep = envelope_indices(np.column_stack((x, y)))
+    """``ax.plot(x, y, ...)`` of an x-y path: whole, unless it is so long (noise) that only
+    its per-bucket extremes are drawn (:func:`~omnikin.figures.decimate.path_indices`)."""
+    keep = path_indices(x, y)
     return ax.plot(x[keep], y[keep], **kwargs)
 
 
