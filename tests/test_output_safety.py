@@ -12,6 +12,7 @@ command still does all its work (files written) and exits with its own status.
 from __future__ import annotations
 
 import hashlib
+import importlib.util
 import os
 import re
 import shutil
@@ -72,6 +73,9 @@ def _link(kind: str, target: str, name: str) -> None:
         os.symlink(target, name)
 
 
+_NEEDS_MUJOCO = pytest.mark.skipif(importlib.util.find_spec("mujoco") is None,
+                                   reason="omnikin physics needs MuJoCo (omnikin[physics])")
+
 #: (id, links to make: (kind, existing input, new name), argv, output named, input named)
 CLASH = [
     ("export-wpilib-same-name", [], ["export", "wpilib", "R.yaml", "--out", "R.yaml"],
@@ -111,11 +115,18 @@ CLASH = [
      ["limits", "R.yaml", "--wheel-speed-limit", "60", "--out", "sub/l.png"], "l.png", "R.yaml"),
     ("plot-symlink", [("soft", "../run.csv", "sub/p.png")],
      ["plot", "run.csv", "--out", "sub/p.png"], "p.png", "run.csv"),
+    ("physics-json-hard-link", [("hard", "R.yaml", "sub/ph.json")],
+     ["physics", "R.yaml", "--json", "sub/ph.json"], "ph.json", "R.yaml"),
+    ("physics-figure-hard-link", [("hard", "R.yaml", "sub/R_physics_moving.png")],
+     ["physics", "R.yaml", "--out", "sub"], "R_physics_moving.png", "R.yaml"),
 ]
 
 
-@pytest.mark.parametrize("links, argv, output, source", [c[1:] for c in CLASH],
-                         ids=[c[0] for c in CLASH])
+def _case(c):
+    return pytest.param(*c[1:], id=c[0], marks=_NEEDS_MUJOCO if "physics" in c[0] else ())
+
+
+@pytest.mark.parametrize("links, argv, output, source", [_case(c) for c in CLASH])
 def test_an_output_never_overwrites_an_input(work, capsys, links, argv, output, source):
     for kind, target, name in links:
         _link(kind, target, name)
