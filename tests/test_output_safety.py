@@ -219,6 +219,8 @@ CLOSED = [
     ("simulate", ["simulate", "lap.yaml", "--out", "o"], ["o/lap.csv", "o/lap.metrics.json"]),
     ("export-ros2", ["export", "ros2", "R.yaml", "--out", "x.yaml"], ["x.yaml"]),
     ("export-wpilib", ["export", "wpilib", "R.yaml", "--out", "x.json"], ["x.json"]),
+    ("compare", ["compare", "lap.yaml", "--out", "o", "--controllers", "model,pi",
+                 "--no-figure"], ["o/lap.compare.csv", "o/lap.compare.json"]),
 ]
 
 
