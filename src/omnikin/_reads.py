@@ -1,8 +1,9 @@
 """The files a command has read: a record that its outputs are checked against.
 
 While :func:`recording_reads` is active, :func:`omnikin.files.open_regular` (and so
-:func:`~omnikin.files.read_regular` and :func:`~omnikin.files.read_yaml`, which every robot,
-scenario, study, parameter file and recorded path goes through) records each file it opens:
+:func:`~omnikin.files.read_regular` and :func:`~omnikin.files.read_yaml`, which robot,
+scenario, study and ros2 parameter files, recorded paths and result CSVs go through; a URDF is
+read by ``interop.urdf`` itself, and the CLI names it as an input) records each file it opens:
 the name, the resolved name, device and inode, and the SHA-256 of the bytes when the file is read
 whole.  The CLI runs every command inside one (``omnikin.cli.main``) and refuses, before any
 work, an output that is one of these files; :func:`omnikin.files.atomic_paths` refuses to replace
