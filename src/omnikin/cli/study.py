@@ -7,6 +7,7 @@ from __future__ import annotations
 import contextlib
 import sys
 import time
+from pathlib import Path
 
 import click
 
@@ -113,7 +114,7 @@ def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, m
     check_output_files(names + [output_path(out_dir, n) for n in (
         "manifest.json", "results.csv", "results.parquet", *([] if no_plot else figures))],
         inputs=[study_file])
-    check_inputs_outside(output_path(out_dir, "chunks"))
+    check_inputs_outside(Path(out_dir) / "chunks")
     open_store(out_dir, spec, fmt, create=False)     # refuse another study's folder up front
     use_dask = not in_process
     if use_dask and not dask_available():
