@@ -8,10 +8,9 @@ from pathlib import Path
 
 import click
 
-from ..errors import ConfigError
 from ..formats.robot_yaml import write_robot_yaml
 from ..interop.urdf import read_urdf, wheel_joint_names
-from ._common import check_output_dir
+from ._common import check_output_dir, check_output_files
 from .._checks import show
 
 
@@ -99,10 +98,10 @@ def import_urdf(urdf_file, wheels, beta_deg, mecanum, radius, base_link, name, t
         radii = values[0] if len(values) == 1 else values
     out_path = Path(out)
     check_output_dir(out_path, "--out", file=True)
-    if out_path.exists() and Path(urdf_file).exists() and out_path.samefile(urdf_file):
-        raise ConfigError(f"--out {out}: is the URDF file itself")
+    check_output_files([out_path], inputs=[urdf_file])
     read = read_urdf(urdf_file, joints, beta=beta, mecanum=mecanum, radius=radii,
                      base_link=base_link, name=name, **xacro_options)
+    check_output_files([out_path], inputs=[urdf_file])     # never over what was read
     robot = read.robot
     how = " (xacro expanded)" if read.xacro else ""
     click.echo(f"read {urdf_file}{how}: {robot.n_wheels} wheels below {read.base_link!r}")
