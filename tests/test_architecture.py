@@ -15,7 +15,7 @@ import omnikin
 SRC = Path(__file__).resolve().parents[1] / "src" / "omnikin"
 
 #: the only modules allowed loose at the top of the package (everything else lives in a package)
-TOP_MODULES = {"__init__", "__main__", "_arrays", "_checks", "_display", "budget", "errors", "files",
+TOP_MODULES = {"__init__", "__main__", "_arrays", "_checks", "_display", "_reads", "budget", "errors", "files",
                "geometry"}
 
 #: package → packages it must never import (data flows one way)

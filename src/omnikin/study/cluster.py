@@ -78,10 +78,10 @@ def dask_client(scheduler: str | None = None, *, workers: int | None = None,
     if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 1024:
         raise SimulationError(f"--workers {show(workers)}: must be a whole number from 1 to 1024")
     # the scheduler's HTTP server (the dashboard, if bokeh is there) on a free loopback port
-    show = bool(dashboard and importlib.util.find_spec("bokeh"))
+    serve_dashboard = bool(dashboard and importlib.util.find_spec("bokeh"))
     cluster = distributed.LocalCluster(
         n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-        dashboard_address="127.0.0.1:0", scheduler_kwargs={"dashboard": show},
+        dashboard_address="127.0.0.1:0", scheduler_kwargs={"dashboard": serve_dashboard},
         silence_logs=logging.ERROR)
     try:
         client = distributed.Client(cluster, set_as_default=False)
