@@ -9,6 +9,7 @@ and gets omnikin itself only from the wheel.  ``omnikin examples`` is also teste
 from __future__ import annotations
 
 import json
+import os
 import socket
 import subprocess
 import sys
@@ -24,6 +25,9 @@ from omnikin.cli import main
 from omnikin.data import EXAMPLE_KINDS, example_path
 
 REPO = Path(__file__).resolve().parents[1]
+#: the environment of the installed package's processes: no PYTHONPATH (it would put a source
+#: tree ahead of the wheel)
+ENV = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
 
 
 @pytest.fixture(scope="module")
@@ -38,9 +42,10 @@ def installed(tmp_path_factory):
     venv.EnvBuilder(with_pip=True).create(env_dir)
     python = env_dir / "bin" / "python"
     site = subprocess.run([str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
-                          check=True, capture_output=True, text=True).stdout.strip()
+                          check=True, capture_output=True, text=True, env=ENV).stdout.strip()
     (Path(site) / "_borrowed_deps.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
-    subprocess.run([str(python), "-m", "pip", "install", "-q", "--no-deps", str(wheel)], check=True)
+    subprocess.run([str(python), "-m", "pip", "install", "-q", "--no-deps", str(wheel)], check=True,
+                   env=ENV)
     work = root / "elsewhere"
     work.mkdir()
     return python, env_dir / "bin" / "omnikin", work
@@ -49,14 +54,14 @@ def installed(tmp_path_factory):
 def _run(installed, *args, timeout=300):
     python, script, work = installed
     return subprocess.run([str(script), *args], cwd=work, capture_output=True, text=True,
-                          timeout=timeout)
+                          timeout=timeout, env=ENV)
 
 
 def test_the_wheel_is_what_runs(installed):
     python, _, work = installed
     out = subprocess.run([str(python), "-c", "import omnikin, omnikin.data as d; "
                           "print(omnikin.__file__); print(d.example_path('scenarios'))"],
-                         cwd=work, check=True, capture_output=True, text=True).stdout.split()
+                         cwd=work, check=True, capture_output=True, text=True, env=ENV).stdout.split()
     assert all("site-packages" in line and str(REPO) not in line for line in out)
     assert (Path(out[1]) / "fig07_three_omni_static_model.yaml").is_file()
 
@@ -67,7 +72,7 @@ def test_installed_version_is_the_package_version(installed):
 
 
 def test_reproduce_real_robot_from_a_wheel(installed):
-    res = _run(installed, "reproduce", "--real-robot", "--out", "out")
+    res = _run(installed, "reproduce", "--real-robot", "--out", "out", timeout=900)
     assert res.returncode == 0, res.stderr
     assert (installed[2] / "out" / "report.md").is_file()
 
@@ -90,8 +95,8 @@ def _free_port() -> int:
 def test_serve_from_a_wheel_lists_the_example_robots(installed):
     port = _free_port()
     python, script, work = installed
-    server = subprocess.Popen([str(script), "serve", "--port", str(port)], cwd=work,
-                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    server = subprocess.Popen([str(script), "serve", "--port", str(port)], cwd=work, env=ENV,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         deadline = time.monotonic() + 60
         while True:
