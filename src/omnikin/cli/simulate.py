@@ -14,6 +14,7 @@ from ..budget import check_csv_disk
 from ..errors import ConfigError
 from ._common import RESERVED_STEMS, check_output_dir, check_output_files, output_path, \
     progress_bar, warn_target_demand
+from ..simulation.metrics import estimate_metrics
 from ..files import atomic_paths, errors_name, json_text
 
 
@@ -79,7 +80,11 @@ def simulate(scenario_file: str, out_dir: str, rel_tol: float, abs_tol: float,
     with progress_bar(f"simulating {stem}", steps) as progress:
         result = scenario.run(progress=progress)
     metrics = result.metrics(rel_tol=rel_tol, abs_tol=abs_tol)
-    report = json_text({"scenario": describe(scenario), "metrics": metrics.to_dict()})
+    doc = {"scenario": describe(scenario), "metrics": metrics.to_dict()}
+    sensing = estimate_metrics(result)
+    if sensing is not None:          # the estimate against the truth, the slip detections
+        doc["sensing"] = sensing
+    report = json_text(doc)
     outputs = [csv_path, json_path] + ([] if log_file is None else [Path(log_file)])
     with atomic_paths(*outputs) as temps:              # all of them, or none
         csv_tmp, json_tmp = temps[:2]

@@ -43,7 +43,7 @@ from ..kinematics.robot import Robot
 from ..formats.robot_yaml import robot_to_yaml
 from .._checks import show
 
-__all__ = ["McapUnavailableError", "MCAP_TOPICS", "SCHEMAS", "write_mcap", "yaw_quaternion",
+__all__ = ["McapUnavailableError", "MCAP_TOPICS", "ESTIMATE_TOPICS", "SCHEMAS", "write_mcap", "yaw_quaternion",
            "require_mcap"]
 
 #: Topics and their schema names.
@@ -135,7 +135,19 @@ SCHEMAS = {
                              "e_theta", "saturation")}),
     "omnikin.WheelSpeeds": _obj("omnikin.WheelSpeeds", timestamp=_TIME, name=_array(_STR),
                                 velocity=_array(_NUM)),
+    "omnikin.Estimate": _obj(
+        "omnikin.Estimate", timestamp=_TIME, t=_NUM, slip=_INT,
+        covariance=_array(_NUM),
+        **{k: _NUM for k in ("x", "y", "theta", "err_x", "err_y", "err_theta", "err_position",
+                             "std_x", "std_y", "std_theta")}),
 }
+
+#: Topics written only for a run with an estimator (``SimulationResult.estimate``): the pose the
+#: controller saw, its error against the truth, its covariance (row-major 3×3, when the
+#: estimator keeps one; its square roots as ``std_*``) and the slip detector's flag
+#: (``omnikin.simulation.metrics.SLIP_CODES``); the estimate is also a ``/tf`` frame
+#: ``<base_frame>_estimate``.
+ESTIMATE_TOPICS = {"/omnikin/estimate": "omnikin.Estimate"}
 
 
 # ----------------------------------------------------------------------------------- messages
@@ -218,6 +230,24 @@ def _target_entity(robot: Robot, ns: int, target_frame: str) -> dict:
     ring = {"pose": _pose(0, 0, 0), "size": _vec(0.4 * length, 0.4 * length, 0.002),
             "color": _color(0.2, 0.8, 0.3, 0.4)}
     return _entity(ns, target_frame, "target", arrows=[arrow], spheres=[ring])
+
+
+def _estimate_message(result, est, pose, i: int, stamp: dict, t: float) -> dict:
+    d = est[i] - pose[i]
+    d_theta = float(np.angle(np.exp(1j * d[2])))
+    cov = getattr(result, "estimate_covariance", None)
+    c = None if cov is None else np.asarray(cov[i], dtype=float)
+    slip = getattr(result, "slip", None)
+    msg = {"timestamp": stamp, "t": t, "x": float(est[i, 0]), "y": float(est[i, 1]),
+           "theta": float(est[i, 2]), "err_x": float(d[0]), "err_y": float(d[1]),
+           "err_theta": d_theta, "err_position": float(math.hypot(d[0], d[1])),
+           "slip": 0 if slip is None else int(slip[i])}
+    if c is not None and np.all(np.isfinite(c)):
+        msg["covariance"] = [float(v) for v in c.ravel()]
+        msg.update(std_x=float(math.sqrt(max(c[0, 0], 0.0))),
+                   std_y=float(math.sqrt(max(c[1, 1], 0.0))),
+                   std_theta=float(math.sqrt(max(c[2, 2], 0.0))))
+    return msg
 
 
 def require_mcap():
@@ -336,7 +366,10 @@ def write_mcap(result, path, *, every: int = 1, start_time: float = 0.0,
         writer = writer_class(fh, compression=getattr(compression_type, codecs[compression]))
         writer.start(profile="", library="omnikin")
         channels = {}
-        for topic, schema_name in MCAP_TOPICS.items():
+        est = getattr(result, "estimate", None)
+        est = None if est is None else np.asarray(est, dtype=float)
+        topics = dict(MCAP_TOPICS) | (ESTIMATE_TOPICS if est is not None else {})
+        for topic, schema_name in topics.items():
             schema_id = writer.register_schema(
                 name=schema_name, encoding="jsonschema",
                 data=json.dumps(SCHEMAS[schema_name]).encode("utf-8"))
@@ -371,6 +404,14 @@ def write_mcap(result, path, *, every: int = 1, start_time: float = 0.0,
                 "saturation": float(sat[i])})
             add("/omnikin/wheels", ns, {"timestamp": stamp, "name": names,
                                         "velocity": [float(v) for v in u[i]]})
+            if est is not None:
+                add("/omnikin/estimate", ns, _estimate_message(result, est, pose, i, stamp,
+                                                               float(t[i])))
+                add("/tf", ns, {"transforms": [
+                    {"timestamp": stamp, "parent_frame_id": world_frame,
+                     "child_frame_id": f"{base_frame}_estimate",
+                     "translation": _vec(est[i, 0], est[i, 1]),
+                     "rotation": yaw_quaternion(float(est[i, 2]))}]})
         writer.add_metadata("omnikin", {
             "robot": robot_to_yaml(robot),
             "controller": type(getattr(result, "controller", None)).__name__,

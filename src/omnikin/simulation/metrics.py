@@ -7,7 +7,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-__all__ = ["DEFAULT_REL_TOL", "DEFAULT_ABS_TOL", "Metrics", "compute_metrics", "settling_bands"]
+__all__ = ["DEFAULT_REL_TOL", "DEFAULT_ABS_TOL", "Metrics", "compute_metrics", "settling_bands",
+           "estimate_metrics", "SLIP_CODES"]
 
 #: Default settling band, relative to each component's initial error |e_c(0)| ...
 DEFAULT_REL_TOL = 0.02
@@ -109,3 +110,54 @@ def compute_metrics(t, error, wheel_speeds, *, rel_tol: float = DEFAULT_REL_TOL,
         rel_tol=float(rel_tol),
         abs_tol=float(abs_tol),
     )
+
+
+#: What the CSV's ``slip`` column (and ``SimulationResult.slip``) holds, written beside the
+#: numbers in ``metrics.json``.
+SLIP_CODES = "0: no slip detected; i >= 1: wheel i (W1 first) slipping; -1: slip detected, no wheel named"
+
+
+def estimate_metrics(result) -> dict | None:
+    """How well the estimate the controller saw followed the truth, and what the slip detector
+    flagged, for a run with an estimator (``None`` without one).
+
+    Returns
+    -------
+    dict or None
+        ``estimate_error``: RMS, max and final position error [m] and heading error [rad] of
+        x̂ − x; ``slip``: the number of flagged steps, the first flagged time [s] (``None`` if
+        none) and the wheels named, with :data:`SLIP_CODES`.
+
+    Examples
+    --------
+    >>> import omnikin
+    >>> from omnikin.sensing import Sensors, WheelEncoders, WheelOdometry
+    >>> res = omnikin.simulate(omnikin.presets.four_mecanum(), omnikin.ExponentialController(1.0),
+    ...                        (1.0, 0.0, 0.0), (0, 0, 0), 1.0, 0.01,
+    ...                        sensors=Sensors(encoders=WheelEncoders(), seed=1),
+    ...                        estimator=WheelOdometry())
+    >>> m = estimate_metrics(res)
+    >>> m["estimate_error"]["final_position"] < 1e-3, m["slip"]["flagged_steps"]
+    (True, 0)
+    """
+    est = getattr(result, "estimate", None)
+    if est is None:
+        return None
+    est, pose = np.asarray(est, dtype=float), np.asarray(result.pose, dtype=float)
+    d = est - pose
+    pos = np.hypot(d[:, 0], d[:, 1])
+    head = np.abs(np.angle(np.exp(1j * d[:, 2])))
+    slip = getattr(result, "slip", None)
+    flags = np.zeros(pose.shape[0], dtype=int) if slip is None else np.asarray(slip).astype(int)
+    hit = np.nonzero(flags != 0)[0]
+    return {
+        "estimate_error": {
+            "rms_position": float(np.sqrt(np.mean(pos ** 2))), "max_position": float(pos.max()),
+            "final_position": float(pos[-1]), "rms_heading": float(np.sqrt(np.mean(head ** 2))),
+            "max_heading": float(head.max()), "final_heading": float(head[-1]),
+            "units": "m, rad; estimate minus truth"},
+        "slip": {"flagged_steps": int(hit.size),
+                 "first_time": None if hit.size == 0 else float(result.t[hit[0]]),
+                 "wheels_named": sorted({int(w) for w in flags[hit] if w > 0}),
+                 "codes": SLIP_CODES},
+    }
