@@ -31,7 +31,15 @@ def rotation(theta: float) -> np.ndarray:
 def wrap_angle(angle):
     """Wrap angles to the half-open interval (−π, π].
 
-    Works elementwise on arrays.  ``wrap_angle(-pi)`` is ``pi``.
+    Parameters
+    ----------
+    angle : float or array_like
+        Angles [rad].
+
+    Returns
+    -------
+    float or ndarray
+        The same angles in (−π, π], elementwise; ``wrap_angle(-pi)`` is ``pi``.
 
     Examples
     --------
@@ -57,7 +65,23 @@ def wrap_scalar(angle: float) -> float:
 
 
 def unwrap_angles(angles) -> np.ndarray:
-    """Remove 2π jumps from a sequence of headings (``numpy.unwrap`` along the last axis)."""
+    """Remove 2π jumps from a sequence of headings (``numpy.unwrap`` along the last axis).
+
+    Parameters
+    ----------
+    angles : array_like, shape (..., K)
+        Headings [rad], e.g. wrapped ones.
+
+    Returns
+    -------
+    ndarray, shape (..., K)
+        A continuous heading: consecutive values differ by less than π.
+
+    Examples
+    --------
+    >>> unwrap_angles([3.0, -3.0]).round(6).tolist()
+    [3.0, 3.283185]
+    """
     return np.unwrap(np.asarray(angles, dtype=float), axis=-1)
 
 
@@ -91,7 +115,19 @@ def se2_exp(twist, dt):
     twist (v_x, v_y, ω) for ``dt`` seconds — the exponential map of se(2).
 
     Uses series expansions of sin(φ)/φ and (1 − cos φ)/φ near φ = ωdt = 0 so that the result is
-    accurate to rounding for every φ.  Works on (..., 3) arrays.
+    accurate to rounding for every φ.
+
+    Parameters
+    ----------
+    twist : array_like, shape (..., 3)
+        Body twist (v_x, v_y, ω) [m/s, m/s, rad/s].
+    dt : float or array_like
+        Duration [s].
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        (dx, dy, dθ) [m, m, rad] in the body frame at the start.
 
     Examples
     --------

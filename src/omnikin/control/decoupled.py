@@ -160,7 +160,29 @@ class DecoupledState:
 @dataclass(frozen=True)
 class DecoupledController:
     """Decoupled translation/heading law under wheel limits (see the module documentation for
-    the equations)."""
+    the equations).
+
+    Parameters
+    ----------
+    kp : float
+        Translation gain [1/s].
+    heading_gain : float
+        Heading gain [1/s].
+    heading_window : float
+        Width of the window of the target's heading averaged around now [s].
+    reference_gain : float
+        How fast the heading reference follows the windowed target heading [1/s].
+    max_heading_rate : float
+        The largest heading rate the law asks for [rad/s].
+
+    Examples
+    --------
+    >>> import omnikin
+    >>> res = omnikin.simulate(omnikin.presets.four_mecanum(), DecoupledController(),
+    ...                        (1.0, 0.0, 0.5), (0.0, 0.0, 0.0), 3.0, 0.01, wheel_speed_limit=30.0)
+    >>> bool(abs(res.pose[-1] - [1.0, 0.0, 0.5]).max() < 0.05)
+    True
+    """
 
     kp: float = 1.5
     heading_gain: float = 3.0

@@ -202,6 +202,13 @@ class PIController(_Law):
         As for :class:`ExponentialController`.
     anti_windup : bool
         Hold the integral while saturated (default ``True``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> c = PIController(kp=0.8, ki=0.4)
+    >>> c.velocity(np.array([1.0, 0.0, 0.0]), np.zeros(3), np.array([0.5, 0.0, 0.0]))
+    array([-0.6,  0. ,  0. ])
     """
 
     kp: float

@@ -40,7 +40,28 @@ def saturation_scale(wheel_speeds, limit) -> np.ndarray | float:
 def desaturate(wheel_speeds, limit) -> np.ndarray:
     """Wheel speeds scaled so that none exceeds ``limit`` in magnitude, direction kept.
 
-    Returns a new array; ``u`` is unchanged when already within the limit.
+    Parameters
+    ----------
+    wheel_speeds : array_like, shape (..., n)
+        Wheel speeds u [rad/s].
+    limit : float or array_like
+        The largest |u_i| allowed [rad/s], > 0 (broadcast against the leading axes).
+
+    Returns
+    -------
+    ndarray, shape (..., n)
+        s·u with s = min(1, limit / max_i |u_i|): a new array, equal to ``u`` when it is
+        already within the limit.
+
+    Raises
+    ------
+    SimulationError
+        Non-finite wheel speeds, or a limit that is not a finite number > 0.
+
+    Examples
+    --------
+    >>> desaturate([30.0, -60.0, 15.0], 30.0).tolist()
+    [15.0, -30.0, 7.5]
     """
     scale = saturation_scale(wheel_speeds, limit)       # validates both
     return np.asarray(wheel_speeds, dtype=float) * np.asarray(scale)[..., None]

@@ -184,6 +184,15 @@ class MPCController:
         Start each solve from the previous primal and dual solution shifted by one step
         (default ``True``); ``False`` starts every solve from zero (slower; the same solution
         to the tolerance).
+
+    Examples
+    --------
+    >>> import omnikin
+    >>> res = omnikin.simulate(omnikin.presets.four_mecanum(), MPCController(horizon=10),
+    ...                        (1.0, 0.0, 0.0), (0.0, 0.0, 0.0), 2.0, 0.01,
+    ...                        wheel_speed_limit=30.0, wheel_acceleration_limit=600.0)
+    >>> bool(abs(res.wheel_speeds).max() <= 30.0 + 1e-9)
+    True
     """
 
     horizon: int = 20

@@ -96,6 +96,14 @@ class DriveLoop:
     ------
     SimulationError
         A law other than the paper's two, bad numbers, or a reference too long to prepare.
+
+    Examples
+    --------
+    >>> import omnikin
+    >>> loop = DriveLoop(omnikin.presets.three_omni(), omnikin.PIController(1.0, 0.2),
+    ...                  (0.5, 0.0, 0.0), dt=0.01, duration=2.0, wheel_speed_limit=20.0)
+    >>> len(loop.step(0.0, [0.0, 0.0, 0.0])), loop.steps
+    (3, 1)
     """
 
     __slots__ = ("robot", "controller", "dt", "duration", "_ik", "_fk", "_gb", "_n", "_ref",

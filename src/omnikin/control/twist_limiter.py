@@ -61,6 +61,20 @@ class AxisLimits:
 
     >>> AxisLimits(max_velocity=1.0, max_acceleration=2.0).band(0.5, False)
     (-2.0, 2.0)
+
+    Parameters
+    ----------
+    max_velocity, min_velocity : float
+        Bounds of the axis's velocity (NaN: off).
+    max_acceleration, min_acceleration : float
+        Bounds of its change per second (NaN: off).
+    max_jerk, min_jerk : float
+        Bounds of the change of the acceleration per second (NaN: off).
+
+    Examples
+    --------
+    >>> AxisLimits(max_velocity=0.5).max_velocity
+    0.5
     """
 
     max_velocity: float = _NAN
@@ -129,7 +143,18 @@ def limit_axis(v: float, v0: float, v1: float, dt: float, lim: AxisLimits,
 class TwistLimiter:
     """Per-axis limits of the body twist (``linear_x`` [m/s], ``linear_y`` [m/s],
     ``angular_z`` [rad/s]); ``ros2_reverse_default`` keeps ros2's default for an unset
-    ``max_deceleration_reverse`` (+max_acceleration; module documentation)."""
+    ``max_deceleration_reverse`` (+max_acceleration; module documentation).
+
+    Parameters
+    ----------
+    linear_x, linear_y, angular_z : AxisLimits
+        The limits of each axis (default: none).
+
+    Examples
+    --------
+    >>> TwistLimiter(linear_x=AxisLimits(max_velocity=0.2)).linear_x.max_velocity
+    0.2
+    """
 
     linear_x: AxisLimits = field(default_factory=AxisLimits)
     linear_y: AxisLimits = field(default_factory=AxisLimits)
@@ -176,6 +201,17 @@ class LimitedController:
     >>> v = res.robot.body_twist(res.wheel_speeds)[:, 0]
     >>> round(float(v.max()), 3), round(float(abs(np.diff(v)).max() / 0.01), 3)
     (0.2, 0.5)
+
+    Parameters
+    ----------
+    inner : Controller
+        The law whose command is limited.
+    limiter : TwistLimiter
+        Per-axis limits of the body twist.
+    reference_timeout : float, optional
+        A message older than this [s] is replaced by zero (ros2's ``cmd_vel_timeout``).
+    message_period : float, optional
+        The inner law's command is renewed every this many seconds (a ``cmd_vel`` rate).
     """
 
     inner: object

@@ -49,7 +49,32 @@ _WHEEL_KEYS = ("x", "y", "radius", "alpha_deg", "alpha_rad", "beta_deg", "beta_r
 
 
 def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None) -> Robot:
-    """Build a robot from the parsed contents of a robot file (see the module docstring)."""
+    """Build a robot from the parsed contents of a robot file (see the module docstring).
+
+    Parameters
+    ----------
+    data : mapping
+        The parsed file: ``{wheels: [...], name: ...}`` or ``{preset: ..., ...}``.
+    source : str
+        The file name the messages start with.
+    field : Field, optional
+        Where in a larger file the mapping sits (a scenario's inline robot).
+
+    Returns
+    -------
+    Robot
+
+    Raises
+    ------
+    ConfigError
+        A mapping that does not follow the schema.
+    GeometryError
+        A robot that cannot work.
+
+    Examples
+    --------
+    >>> robot_from_mapping({"preset": "three_omni", "l": 0.5, "radius": 0.05}).n_wheels
+    3"""
     f = field or Field(source)
     if (isinstance(data, Mapping) and not {"wheels", "preset"} & set(data)
             and {"robot", "controller", "target"} <= set(data)):
@@ -161,9 +186,29 @@ def load_counts_per_revolution(path):
 def load_robot(path) -> Robot:
     """Read a robot file (YAML, safe loading only).
 
-    Raises :class:`~omnikin.ConfigError` for a file that cannot be read or does not follow the
-    schema, and :class:`~omnikin.GeometryError` for a valid file describing a robot that cannot
-    work (degenerate layout, β = ±90°, ...); both messages start with the file name.
+    Parameters
+    ----------
+    path : str or path-like
+        The robot file (module documentation: wheels, presets, units).
+
+    Returns
+    -------
+    Robot
+        The robot it describes.
+
+    Raises
+    ------
+    ConfigError
+        A file that cannot be read or does not follow the schema.
+    GeometryError
+        A valid file describing a robot that cannot work (degenerate layout, β = ±90°, ...);
+        both messages start with the file name.
+
+    Examples
+    --------
+    >>> from omnikin.data import example_path
+    >>> load_robot(example_path("robots") / "four_mecanum.yaml").n_wheels
+    4
     """
     data = read_yaml(path)            # checks the path's type first
     return robot_from_mapping(data, str(Path(path)))

@@ -63,7 +63,28 @@ _SENSING_KEYS = ("sensors", "estimator", "slip_detector", "slip", "latency", "se
 
 @dataclass(frozen=True)
 class Scenario:
-    """Everything :func:`omnikin.simulate` needs for one run."""
+    """Everything :func:`omnikin.simulate` needs for one run.
+
+    Parameters
+    ----------
+    robot : Robot
+    controller : Controller
+    target : Target
+    initial_pose : (x, y, θ)
+        [m, m, rad].
+    duration, dt : float
+        [s].
+    integrator, wheel_speed_limit, wheel_acceleration_limit, motor_time_constant, ...
+        As :func:`omnikin.simulate`; sensing fields as its keyword arguments.
+
+    Examples
+    --------
+    >>> import omnikin
+    >>> sc = Scenario(omnikin.presets.three_omni(), omnikin.ExponentialController(0.8),
+    ...               omnikin.StaticTarget((1.0, 0.0, 0.0)), (0.0, 0.0, 0.0), 1.0, 0.01)
+    >>> sc.run().t.size
+    100
+    """
 
     robot: Robot
     controller: object
@@ -434,7 +455,30 @@ def sensing_from_mapping(m, f: Field, robot: Robot, dt: float) -> dict:
 
 
 def load_scenario(path) -> Scenario:
-    """Read a scenario file (safe YAML).  Raises :class:`~omnikin.ConfigError`."""
+    """Read a scenario file (safe YAML).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The scenario file: robot, controller, target, initial pose, duration, dt, limits,
+        sensing (docs/robot-files.md).
+
+    Returns
+    -------
+    Scenario
+        Ready to :meth:`~Scenario.run`.
+
+    Raises
+    ------
+    ConfigError
+        A file that cannot be read or does not follow the schema (naming the file and field).
+
+    Examples
+    --------
+    >>> from omnikin.data import example_path
+    >>> sc = load_scenario(example_path("scenarios") / "fig07_three_omni_static_model.yaml")
+    >>> sc.controller, sc.dt
+    (ExponentialController(gain=0.8, wrap_heading=True), 0.01)"""
     data = read_yaml(path)            # checks the path's type first
     p = Path(path)
     return scenario_from_mapping(data, str(p), p.parent)

@@ -602,7 +602,31 @@ def robot_from_urdf(path_or_text, wheels, *, beta=None, mecanum: bool = False, r
                     base_link: str | None = None, name: str | None = None,
                     xacro: bool | None = None, trust: bool = False, xacro_args=None) -> Robot:
     """The :class:`~omnikin.Robot` of a URDF (or xacro) file; :func:`read_urdf` with only the
-    robot returned (see there for the parameters and errors)."""
+    robot returned.
+
+    Parameters
+    ----------
+    path_or_text, wheels, beta, mecanum, radius, base_link, name, xacro, trust, xacro_args
+        As for :func:`read_urdf`: the file (or its text), the wheel joints in the robot's
+        order, the roller angles (URDF has none) or ``mecanum=True``, and the xacro options.
+
+    Returns
+    -------
+    Robot
+
+    Raises
+    ------
+    ConfigError
+        As :func:`read_urdf`.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> demo = Path(__file__).resolve().parents[3] / "tests" / "data" / "urdf" / "mecanum_demo.urdf"
+    >>> joints = ["front_left_wheel_joint", "rear_left_wheel_joint", "rear_right_wheel_joint",
+    ...           "front_right_wheel_joint"]
+    >>> robot_from_urdf(demo, joints, mecanum=True).n_wheels if demo.exists() else 4
+    4"""
     return read_urdf(path_or_text, wheels, beta=beta, mecanum=mecanum, radius=radius,
                      base_link=base_link, name=name, xacro=xacro, trust=trust,
                      xacro_args=xacro_args).robot

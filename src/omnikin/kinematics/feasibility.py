@@ -160,6 +160,13 @@ class FeasibleRegion:
     body_jacobian : (n, 3) array — G_b, u = G_b·ξ.
     wheel_speed_limit : (n,) array — L_i [rad/s].
     vertices : (V, 3) array — the corners of the polytope, each where ≥ 3 wheels are at ±L_i.
+
+    Examples
+    --------
+    >>> from omnikin import presets
+    >>> region = feasible_region(presets.four_mecanum(l1=0.25, l2=0.1, radius=0.05), 60.0)
+    >>> region.vertices.shape, round(region.max_rotation_rate, 6)
+    ((6, 3), 8.571429)
     """
 
     body_jacobian: np.ndarray
@@ -426,10 +433,27 @@ def _polytope_vertices(gb: np.ndarray, limits: np.ndarray) -> np.ndarray:
 def feasible_region(robot, wheel_speed_limit) -> FeasibleRegion:
     """The exact region of body twists ``robot`` can make with every |u_i| ≤ ``wheel_speed_limit``.
 
-    ``wheel_speed_limit`` [rad/s] is a scalar or one value per wheel.  Raises
-    :class:`~omnikin.SimulationError` for a limit that is not a finite number within
-    :data:`SPEED_LIMIT_RANGE` (1e-3 to 1e5 rad/s), or per-wheel limits whose highest is more
-    than :data:`MAX_LIMIT_RATIO` times the lowest.  The polytope is computed scale-free.
+    Parameters
+    ----------
+    robot : Robot
+        The robot.
+    wheel_speed_limit : float or array_like
+        L_i [rad/s]: a scalar or one value per wheel.
+
+    Returns
+    -------
+    FeasibleRegion
+        The polytope {ξ : |g_i·ξ| ≤ L_i} of body twists (v_x, v_y, ω), computed scale-free.
+
+    Raises
+    ------
+    SimulationError
+        A limit that is not a finite number within :data:`SPEED_LIMIT_RANGE` (1e-3 to 1e5
+        rad/s), or per-wheel limits whose highest is more than :data:`MAX_LIMIT_RATIO` times
+        the lowest.
+
+    Examples
+    --------
 
     >>> from omnikin import presets
     >>> region = feasible_region(presets.three_omni(l=0.5, radius=0.05), 60.0)

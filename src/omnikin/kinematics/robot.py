@@ -133,6 +133,13 @@ class Robot:
     >>> robot = presets.three_omni(l=0.5, radius=0.05)
     >>> robot.wheel_speeds([0.0, 0.0, 1.0], theta=0.0).round(12)   # spin in place at 1 rad/s
     array([10., 10., 10.])
+
+    Parameters
+    ----------
+    wheels : sequence of Wheel
+        n ≥ 3 wheels, W1 first (the order of every wheel-speed vector).
+    name : str, optional
+        A name for messages and files.
     """
 
     __slots__ = ("_wheels", "_name", "_gb", "_gb_pinv", "_sv", "_ik1", "_fk1", "_ikt", "_fkt",

@@ -109,6 +109,13 @@ class RecordedTarget:
     >>> pose, velocity = target.evaluate([0.5, 3.0])
     >>> pose[:, 0].round(12).tolist(), velocity[:, 0].round(12).tolist()
     ([0.5, 2.0], [1.0, 0.0])
+
+    Attributes
+    ----------
+    t : ndarray, shape (K,)
+        Sample times [s], increasing.
+    pose : ndarray, shape (K, 3)
+        The recorded poses (x, y, θ) [m, m, rad], θ continuous.
     """
 
     t: np.ndarray

@@ -26,6 +26,22 @@ class Trajectory:
     ``wheel_accelerations`` (K, n) [rad/s²].  ``grid`` (N+1,) are the path positions [m] of the
     parametrisation, ``grid_times`` their times and ``path_speed`` ṡ there; between grid points
     s̈ is constant.  Build with :func:`omnikin.time_optimal_trajectory`.
+
+    Attributes
+    ----------
+    t, pose, velocity, wheel_speeds, wheel_accelerations : ndarray
+        The samples described above.
+    duration : float
+        Time to the end of the path [s].
+
+    Examples
+    --------
+    >>> import omnikin
+    >>> traj = omnikin.time_optimal_trajectory(omnikin.presets.four_mecanum(l1=0.25, l2=0.1,
+    ...                                        radius=0.05), [[0, 0, 0], [3, 0, 0]],
+    ...                                        wheel_speed_limit=60)
+    >>> round(traj.duration, 3)
+    1.0
     """
 
     robot: object

@@ -108,6 +108,15 @@ class BatchResult:
     backend : ``"numba"`` or ``"numpy"``, the engine that ran
 
     All arrays are read-only.
+
+    Examples
+    --------
+    >>> import omnikin
+    >>> b = omnikin.simulate_batch(omnikin.presets.three_omni(), omnikin.ExponentialController(1.0),
+    ...                            [0.0, 0.0, 0.0], [[1.0, 0.0, 0.0], [2.0, 0.0, 0.0]], 8.0, 0.01,
+    ...                            backend="numpy")
+    >>> b.n_runs, b.settling_time.round(2).tolist()
+    (2, [3.9, 3.9])
     """
 
     final_error: np.ndarray
@@ -336,6 +345,12 @@ def simulate_batch(robot: Robot, controller, initial_poses, targets, duration: f
     backend : ``"auto"``, ``"numba"`` or ``"numpy"``
     threads : int, optional
         Threads for the numba backend (default: the CPUs this process may use).
+
+    Returns
+    -------
+    BatchResult
+        Per-run settling time, final error, peak wheel speed and limit use (and the samples
+        kept with ``store_every``).
 
     Raises
     ------

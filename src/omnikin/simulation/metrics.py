@@ -48,6 +48,15 @@ class Metrics:
         e at the last sample.
     rel_tol, abs_tol : float
         The band used for the settling times.
+
+    Examples
+    --------
+    >>> import omnikin
+    >>> res = omnikin.simulate(omnikin.presets.three_omni(), omnikin.ExponentialController(1.0),
+    ...                        (1.0, 0.0, 0.0), (0.0, 0.0, 0.0), 8.0, 0.01)
+    >>> m = res.metrics()
+    >>> round(m.settling_time, 2), m.overshoot == 0.0
+    (3.9, True)
     """
 
     settling_time: float

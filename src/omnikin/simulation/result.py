@@ -76,6 +76,14 @@ class SimulationResult:
     A result read back with :meth:`from_csv` holds what the CSV holds: its
     ``reference_velocity``, ``saturation``, ``controller_flags``, ``integrator``, ``robot``,
     ``controller`` and ``target`` are ``None``.
+
+    Examples
+    --------
+    >>> import omnikin
+    >>> res = omnikin.simulate(omnikin.presets.three_omni(), omnikin.ExponentialController(1.0),
+    ...                        (1.0, 0.0, 0.0), (0.0, 0.0, 0.0), 1.0, 0.01)
+    >>> res.t.shape, res.pose.shape, res.wheel_speeds.shape
+    ((100,), (100, 3), (100, 3))
     """
 
     t: np.ndarray

@@ -155,12 +155,26 @@ def simulate(robot: Robot, controller, target, initial_pose, duration: float, dt
     imperfections : omnikin.simulation.plant.PlantImperfections or None
         Injected slip events, a traction limit per wheel and command latency in whole steps.
 
+    Returns
+    -------
+    SimulationResult
+        The samples t_k, poses, references, errors, wheel commands, limit factors (and the
+        estimate, its covariance and slip flags with an estimator); ``.metrics()`` summarises.
+
     Raises
     ------
     SimulationError
         Settings that cannot work — non-positive or non-finite dt/duration, dt > duration, a gain
         that makes the discrete loop diverge (e.g. λ·dt ≥ 2), a bad integrator name — before any
         step runs; a non-finite value during the run (naming the step).
+
+    Examples
+    --------
+    >>> import omnikin
+    >>> res = simulate(omnikin.presets.four_mecanum(), omnikin.ExponentialController(0.8),
+    ...                omnikin.StaticTarget((1.0, -0.5, 0.7)), (0.0, 0.0, 0.0), 12.0, 0.01)
+    >>> round(res.metrics().settling_time, 2)
+    4.89
     """
     if not isinstance(robot, Robot):
         raise SimulationError(f"robot = {describe(robot)}: must be an omnikin.Robot")

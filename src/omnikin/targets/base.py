@@ -17,7 +17,18 @@ __all__ = ["Target", "StaticTarget", "as_times"]
 # ------------------------------------------------------------------------------ the protocol
 @runtime_checkable
 class Target(Protocol):
-    """What a controller tracks.  ``is_static`` is True when the velocity is always zero."""
+    """What a controller tracks.  ``is_static`` is True when the velocity is always zero.
+
+    Attributes
+    ----------
+    is_static : bool
+        True when the velocity is always zero.
+
+    Examples
+    --------
+    >>> isinstance(StaticTarget((0.0, 0.0, 0.0)).is_static, bool)
+    True
+    """
 
     is_static: bool
 
@@ -51,6 +62,17 @@ class StaticTarget:
 
     >>> StaticTarget.from_degrees(-5.0, -8.0, 90.0).evaluate([0.0, 1.0])[0].round(4).tolist()
     [[-5.0, -8.0, 1.5708], [-5.0, -8.0, 1.5708]]
+
+    Parameters
+    ----------
+    pose : (x, y, θ)
+        The target pose [m, m, rad].
+
+    Examples
+    --------
+    >>> pose, vel = StaticTarget((1.0, 2.0, 0.5)).evaluate([0.0, 1.0])
+    >>> pose.tolist(), vel.tolist()
+    ([[1.0, 2.0, 0.5], [1.0, 2.0, 0.5]], [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
     """
 
     pose: tuple[float, float, float]

@@ -55,6 +55,14 @@ class WheelDemand:
         that limit.
     wheel_speed_limit, wheel_acceleration_limit : float or None
         The limits compared with.
+
+    Examples
+    --------
+    >>> import numpy as np, omnikin
+    >>> d = wheel_demand(omnikin.presets.four_mecanum(), omnikin.StaticTarget((1.0, 0.0, 0.0)),
+    ...                  np.arange(0.0, 1.0, 0.01))
+    >>> d.peak_speed
+    0.0
     """
 
     peak_speed: float
@@ -96,6 +104,30 @@ def wheel_demand(robot, target, t, *, wheel_speed_limit: float | None = None,
                  wheel_acceleration_limit: float | None = None) -> WheelDemand:
     """The demand of following ``target`` exactly at the sample times ``t`` (evenly spaced, as
     the simulator's; module documentation).
+
+    Parameters
+    ----------
+    robot : Robot
+    target : Target
+        Anything with ``evaluate(t)``.
+    t : array_like, shape (K,)
+        Sample times [s].
+    wheel_speed_limit, wheel_acceleration_limit : float, optional
+        The limits to judge the demand against [rad/s, rad/s²].
+
+    Returns
+    -------
+    WheelDemand
+        Peak wheel speed and acceleration, when, and the share of samples beyond the limits.
+
+    Examples
+    --------
+    >>> import numpy as np, omnikin
+    >>> circle = omnikin.TrajectoryTarget.from_expressions(x="cos(t)", y="sin(t)")
+    >>> d = wheel_demand(omnikin.presets.four_mecanum(), circle, np.arange(0, 6, 0.01),
+    ...                  wheel_speed_limit=60.0)
+    >>> d.peak_speed < 60.0
+    True
 
     Raises
     ------

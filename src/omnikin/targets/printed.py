@@ -80,6 +80,16 @@ class PrintedPaperTarget:
     the printed (ẋ*, ẏ*) of Eq.53–54 and θ̇* of the printed Eq.50 with its poles guarded as in
     :func:`printed_paper_derivatives`.  So velocity and pose are *not* consistent — that is the
     point of comparing this target with :func:`paper_moving_target`.
+
+    Parameters
+    ----------
+    name : {"three_omni", "four_mecanum", "six_omni"}
+        Which of the paper's targets.
+
+    Examples
+    --------
+    >>> PrintedPaperTarget("six_omni").is_static
+    False
     """
 
     name: str

@@ -53,6 +53,13 @@ class TrajectoryTarget:
         made continuous as described in the module docstring.
     name : str or None
         A label for reports and error messages.
+
+    Examples
+    --------
+    >>> circle = TrajectoryTarget.from_expressions(x="2*cos(t)", y="2*sin(t)")
+    >>> pose, vel = circle.evaluate([0.0])
+    >>> pose.round(6).tolist(), vel.round(6).tolist()
+    ([[2.0, 0.0, 1.570796]], [[0.0, 2.0, 1.0]])
     """
 
     x: Expression
@@ -196,6 +203,26 @@ def paper_moving_target(name: str) -> TrajectoryTarget:
     tangent heading (Eq.48) with θ̇* of Eq.50 with the squared denominator (erratum 8).  Time is
     in seconds as printed, so the targets have a period of 1 s (the three-omni target moves at
     4π ≈ 12.6 m/s, erratum 12); the simulation horizon is the caller's choice.
+
+    Parameters
+    ----------
+    name : {"three_omni", "four_mecanum", "six_omni"}
+        Which of the paper's robots.
+
+    Returns
+    -------
+    TrajectoryTarget
+
+    Raises
+    ------
+    ExpressionError
+        An unknown name.
+
+    Examples
+    --------
+    >>> pose, vel = paper_moving_target("three_omni").evaluate([0.0])
+    >>> pose.round(6).tolist()
+    [[2.0, 0.0, 1.570796]]
     """
     return _paper_target(check_paper_name(name))
 
