@@ -16,7 +16,7 @@ from omnikin import load_robot, presets
 from omnikin.cli import main
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "robots"
-EXAMPLE_FILES = sorted(EXAMPLES.glob("*.yaml"))
+EXAMPLE_FILES = sorted(p for p in EXAMPLES.glob("*.yaml") if not p.stem.startswith("swerve"))  # swerve: test_swerve_cli
 SCRIPT = Path(sys.executable).parent / "omnikin"
 
 TRI = """\

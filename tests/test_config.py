@@ -17,7 +17,7 @@ from omnikin.formats.robot_file import MAX_WHEELS
 from omnikin.files import MAX_FILE_BYTES, MAX_NESTING, parse_yaml, read_yaml
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "robots"
-EXAMPLE_FILES = sorted(EXAMPLES.glob("*.yaml"))
+EXAMPLE_FILES = sorted(p for p in EXAMPLES.glob("*.yaml") if not p.stem.startswith("swerve"))  # swerve: test_swerve_cli
 
 GOOD_WHEELS = """\
 wheels:

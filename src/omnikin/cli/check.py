@@ -10,6 +10,7 @@ import click
 import numpy as np
 
 from ..formats.robot_file import load_robot
+from ..kinematics.swerve import is_swerve
 from ._common import check_output_dir
 
 
@@ -69,7 +70,15 @@ def check(robot_file: str, theta_deg: float, as_json: bool, out_file: str | None
                                      f"{', '.join('.' + f for f in FIGURE_FORMATS[:-1])} or "
                                      f".{FIGURE_FORMATS[-1]}", param_hint="--out")
         check_output_dir(out_file, file=True)
-    robot = load_robot(robot_file)
+    robot = load_robot(robot_file, swerve=True)
+    if is_swerve(robot):
+        from ._swerve import print_check
+
+        if out_file is not None:
+            raise click.BadParameter("drawing a swerve robot is not supported yet",
+                                     param_hint="--out")
+        print_check(robot, robot_file, as_json)
+        return
     rep = robot_report(robot, math.radians(theta_deg))
     if out_file is not None:
         _draw(robot, out_file, rep["name"] or Path(robot_file).stem)

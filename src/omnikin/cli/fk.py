@@ -11,6 +11,7 @@ import numpy as np
 from ..formats.robot_file import load_robot
 from ..errors import GeometryError
 from ..geometry import body_to_world
+from ..kinematics.swerve import is_swerve
 from ._lists import number_list
 
 
@@ -18,16 +19,38 @@ from ._lists import number_list
 @click.argument("robot_file", type=click.Path())
 @click.option("--wheel-speeds", "speeds_text", required=True, metavar="U1,U2,...",
               help="Wheel spin u_i [rad/s], one per wheel, W1 first.")
+@click.option("--angles-deg", "angles_text", default=None, metavar="A1,A2,...",
+              help="Swerve robots: each module's steering angle [deg], one per module.")
 @click.option("--theta-deg", type=float, default=0.0, show_default=True,
               help="Heading θ [deg] for the world-frame rates.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
-def fk(robot_file: str, speeds_text: str, theta_deg: float, as_json: bool) -> None:
+def fk(robot_file: str, speeds_text: str, angles_text: str | None, theta_deg: float,
+       as_json: bool) -> None:
     """Least-squares body twist G_b†·u and world rates (Eq.28) of ROBOT_FILE for the wheel
     speeds, and the residual u − G_b·G_b†·u that no rigid motion explains (slip, a bad wheel)."""
     if not math.isfinite(theta_deg):
         raise click.BadParameter(f"{theta_deg!r}: must be finite", param_hint="--theta-deg")
     u = np.array(number_list(speeds_text, "--wheel-speeds"))
-    robot = load_robot(robot_file)
+    robot = load_robot(robot_file, swerve=True)
+    if is_swerve(robot):
+        from ._swerve import fk_report, print_fk
+
+        if angles_text is None:
+            raise click.BadParameter(f"{robot_file} is a swerve robot: give each module's "
+                                     f"angle too", param_hint="--angles-deg")
+        a = np.array(number_list(angles_text, "--angles-deg"))
+        for vals, opt in ((u, "--wheel-speeds"), (a, "--angles-deg")):
+            if vals.size != robot.n_modules:
+                raise GeometryError(f"{opt} has {vals.size} values: {robot_file} has "
+                                    f"{robot.n_modules} modules (one value each, M1 first)")
+        rep = fk_report(robot, u, a, theta_deg)
+        if as_json:
+            click.echo(json.dumps(rep, indent=2))
+        else:
+            print_fk(rep, robot_file)
+        return
+    if angles_text is not None:
+        raise click.BadParameter(f"{robot_file} has no steered modules", param_hint="--angles-deg")
     if u.size != robot.n_wheels:
         raise GeometryError(f"--wheel-speeds has {u.size} values: {robot_file} has "
                             f"{robot.n_wheels} wheels (one value each, W1 first)")

@@ -10,12 +10,18 @@ import numpy as np
 
 from ..formats.robot_file import load_robot
 from ..geometry import world_to_body
+from ..kinematics.swerve import is_swerve
 
 
 def _finite(value: float, option: str) -> float:
     if not math.isfinite(value):
         raise click.BadParameter(f"{value!r}: must be finite", param_hint=option)
     return value
+
+
+def _what(body: bool, vx: float, vy: float, omega: float, theta_deg: float) -> str:
+    return (f"body twist (v_x, v_y, ω) = ({vx:g}, {vy:g}, {omega:g})" if body else
+            f"world rates (ẋ, ẏ, θ̇) = ({vx:g}, {vy:g}, {omega:g}) at θ = {theta_deg:g} deg")
 
 
 @click.command()
@@ -29,13 +35,27 @@ def _finite(value: float, option: str) -> float:
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
 def ik(robot_file: str, vx: float, vy: float, omega: float, theta_deg: float, body: bool,
        as_json: bool) -> None:
-    """Wheel speeds u = G(θ)·(ẋ, ẏ, θ̇) [rad/s] of ROBOT_FILE (or u = G_b·(v_x, v_y, ω) with --body)."""
+    """Wheel speeds u = G(θ)·(ẋ, ẏ, θ̇) [rad/s] of ROBOT_FILE (or u = G_b·(v_x, v_y, ω) with --body).
+
+    For a swerve robot: each module's spin [rad/s] and angle [deg] in (−180, 180] (a module at
+    rest keeps its unsteered angle 0), also as "modules" in --json."""
     for v, opt in ((vx, "--vx"), (vy, "--vy"), (omega, "--omega"), (theta_deg, "--theta-deg")):
         _finite(v, opt)
-    robot = load_robot(robot_file)
+    robot = load_robot(robot_file, swerve=True)
     theta = math.radians(theta_deg)
     vel = np.array([vx, vy, omega])
     twist = vel if body else world_to_body(vel, theta)
+    if is_swerve(robot):
+        from ._swerve import ik_report, print_ik
+
+        rep = ik_report(robot, {"name": robot.name, "frame": "body" if body else "world",
+                                "theta_deg": theta_deg, "velocity": vel.tolist(),
+                                "body_twist": np.asarray(twist).tolist()}, twist)
+        if as_json:
+            click.echo(json.dumps(rep, indent=2))
+        else:
+            print_ik(rep, robot_file, _what(body, vx, vy, omega, theta_deg))
+        return
     u = robot.body_wheel_speeds(twist)
     rep = {"name": robot.name, "frame": "body" if body else "world", "theta_deg": theta_deg,
            "velocity": vel.tolist(), "body_twist": np.asarray(twist).tolist(),
@@ -45,8 +65,7 @@ def ik(robot_file: str, vx: float, vy: float, omega: float, theta_deg: float, bo
     if as_json:
         click.echo(json.dumps(rep, indent=2))
         return
-    what = (f"body twist (v_x, v_y, ω) = ({vx:g}, {vy:g}, {omega:g})" if body else
-            f"world rates (ẋ, ẏ, θ̇) = ({vx:g}, {vy:g}, {omega:g}) at θ = {theta_deg:g} deg")
+    what = _what(body, vx, vy, omega, theta_deg)
     click.echo(f"robot: {robot.name or robot_file}; {what}")
     click.echo(f"{'wheel':>5} {'u [rad/s]':>12} {'[rpm]':>10} {'r·u [m/s]':>10}")
     for i, (ui, rpm, sv) in enumerate(zip(rep["wheel_speeds"], rep["wheel_rpm"],

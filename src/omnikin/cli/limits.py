@@ -9,6 +9,7 @@ import click
 
 from ..formats.robot_file import load_robot
 from ..kinematics.feasibility import feasible_region
+from ..kinematics.swerve import is_swerve
 from ..files import write_json
 from ._common import check_output_dir, use_agg_backend
 from ._lists import scalar_or_list
@@ -55,10 +56,23 @@ def limits(robot_file: str, limit_text: str, json_file: str | None, png_file: st
             raise click.BadParameter(f"{png_file!r}: must end in "
                                      f"{', '.join('.' + f for f in FIGURE_FORMATS[:-1])} or "
                                      f".{FIGURE_FORMATS[-1]}", param_hint="--out")
-    robot = load_robot(robot_file)
+    robot = load_robot(robot_file, swerve=True)
     for path, opt in ((json_file, "--json"), (png_file, "--out")):
         if path is not None:
             check_output_dir(path, opt, file=True)
+    if is_swerve(robot):
+        from ._swerve import limits_report as swerve_report, print_limits
+
+        if png_file is not None:
+            raise click.BadParameter("drawing a swerve robot's region is not supported yet",
+                                     param_hint="--out")
+        rep = swerve_report(robot, limit)
+        if json_file is not None:
+            write_json(json_file, rep)
+        print_limits(rep, robot_file)
+        if json_file is not None:
+            click.echo(f"wrote {json_file}")
+        return
     region = feasible_region(robot, limit)
     rep = limits_report(robot, region)
     if png_file is not None:

@@ -7,6 +7,11 @@ Schema (README, "Robot files")::
       - {x: 0.25, y: 0.10, alpha_deg: 0, beta_deg: -45, radius: 0.05}
       ...
 
+or swerve modules (all wheels, n >= 2; see :mod:`omnikin.formats.swerve_file`)::
+
+    wheels:
+      - {type: swerve, x: 0.3, y: 0.3, radius: 0.05, steering_rate_limit: 20}   # rad/s
+
 or a preset of the paper with optional parameters::
 
     preset: four_mecanum      # three_omni | four_mecanum | six_omni
@@ -32,17 +37,23 @@ from ..kinematics.presets import PRESETS
 from ..kinematics.robot import Robot
 from ..kinematics.wheel import Wheel
 from .schema import Field
+from .swerve_file import is_swerve_entry, swerve_from_entries, wheel_type
 
 __all__ = ["MAX_WHEELS", "load_robot", "robot_from_mapping"]
 
 #: The most wheels a robot file may list.
 MAX_WHEELS = 64
 
-_WHEEL_KEYS = ("x", "y", "radius", "alpha_deg", "alpha_rad", "beta_deg", "beta_rad")
+_WHEEL_KEYS = ("type", "x", "y", "radius", "alpha_deg", "alpha_rad", "beta_deg", "beta_rad")
 
 
-def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None) -> Robot:
-    """Build a robot from the parsed contents of a robot file (see the module docstring)."""
+def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None, *,
+                       swerve: bool = False) -> Robot:
+    """Build a robot from the parsed contents of a robot file (see the module docstring).
+
+    With ``swerve=True`` a file of swerve modules (``type: swerve``) gives a
+    :class:`~omnikin.kinematics.swerve.SwerveRobot`; without, it is refused naming the field.
+    """
     f = field or Field(source)
     if (isinstance(data, Mapping) and not {"wheels", "preset"} & set(data)
             and {"robot", "controller", "target"} <= set(data)):
@@ -73,11 +84,21 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
     m = f.mapping(data, required=("wheels",), optional=("name",))
     name = None if "name" not in m else (f / "name").string(m["name"], max_len=200)
     fw = f / "wheels"
-    entries = fw.sequence(m["wheels"], min_len=3, max_len=MAX_WHEELS)
+    entries = fw.sequence(m["wheels"], max_len=MAX_WHEELS)
+    kinds = [is_swerve_entry(fw / i, e) for i, e in enumerate(entries)]
+    if any(kinds):
+        swerve_at = kinds.index(True)
+        if not swerve and all(kinds):
+            raise (fw / swerve_at / "type").error(
+                "swerve", "a swerve robot; this takes omni/mecanum robots only (swerve robots "
+                "work with omnikin check, ik, fk, limits and export wpilib)")
+        return swerve_from_entries(fw, f, entries, name)
+    entries = fw.sequence(entries, min_len=3)
     wheels = []
     for i, entry in enumerate(entries):
         fi = fw / i
         w = fi.mapping(entry, required=("x", "y", "radius"), optional=_WHEEL_KEYS)
+        kind = wheel_type(fi, w)
         x = (fi / "x").number(w["x"], limit=1e3)
         y = (fi / "y").number(w["y"], limit=1e3)
         radius = check_wheel_radius(fi / "radius",
@@ -88,6 +109,9 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
             wheels.append(Wheel(x, y, alpha, beta, radius))
         except GeometryError as exc:
             raise GeometryError(fi.fail(str(exc)).args[0]) from None
+        if kind is not None and kind != wheels[-1].kind:
+            raise (fi / "type").error(kind, f"but beta = {wheels[-1].beta_deg:g} deg makes it "
+                                            f"a {wheels[-1].kind} wheel (omni: beta 0)")
     check_wheel_lengths(fw, [w.radius for w in wheels], [(w.x, w.y) for w in wheels])
     try:
         return Robot(wheels, name=name)
@@ -95,12 +119,16 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
         raise GeometryError(f.fail(str(exc)).args[0]) from None
 
 
-def load_robot(path) -> Robot:
+def load_robot(path, *, swerve: bool = False) -> Robot:
     """Read a robot file (YAML, safe loading only).
+
+    ``swerve=True``: a robot of swerve modules is returned as a
+    :class:`~omnikin.kinematics.swerve.SwerveRobot` (refused otherwise: every caller that
+    expects an omni/mecanum :class:`~omnikin.Robot` stays safe).
 
     Raises :class:`~omnikin.ConfigError` for a file that cannot be read or does not follow the
     schema, and :class:`~omnikin.GeometryError` for a valid file describing a robot that cannot
     work (degenerate layout, β = ±90°, ...); both messages start with the file name.
     """
     data = read_yaml(path)            # checks the path's type first
-    return robot_from_mapping(data, str(Path(path)))
+    return robot_from_mapping(data, str(Path(path)), swerve=swerve)
