@@ -135,6 +135,9 @@ def run_closed_loop(robot, controller, target, plant, t: np.ndarray, reference: 
     if state is _START:
         state = controller.start(robot, dt)
     step = controller.step
+    # a robot whose command is not one speed per wheel (a swerve robot's (u_x, u_y) per
+    # module) says how fast its command asks the wheels to turn
+    command_peak = getattr(robot, "command_peak", None)
     u_prev = np.zeros(n)
     x = np.array(plant.pose(), dtype=float)
     if diverged2 is None:
@@ -177,7 +180,7 @@ def run_closed_loop(robot, controller, target, plant, t: np.ndarray, reference: 
             step(ControlStep(k, tk, dt, seen, reference[k], reference_velocity[k], e_seen,
                              target, robot, u_prev, limit, accel), state), n, k, tk)
         if limit is not None:
-            peak = float(np.max(np.abs(u)))
+            peak = float(np.max(np.abs(u))) if command_peak is None else command_peak(u)
             if peak > limit:
                 scale = limit / peak
                 u = u * scale
