@@ -57,9 +57,11 @@ COINCIDENT_TOLERANCE = 1e-6
 
 
 def _wrap(a: np.ndarray) -> np.ndarray:
-    """Angles wrapped to (−π, π] (elementwise; −π becomes π)."""
+    """Angles wrapped to (−π, π] (elementwise; −π becomes π; angles inside stay bit for bit)."""
+    a = np.asarray(a, dtype=float)
     w = np.pi - np.mod(np.pi - a, 2.0 * np.pi)
-    return np.where(w <= -np.pi, np.pi, w)
+    w = np.where(w <= -np.pi, np.pi, w)
+    return np.where((a > -np.pi) & (a <= np.pi), a, w)
 
 
 @dataclass(frozen=True, slots=True)
