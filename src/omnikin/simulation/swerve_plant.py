@@ -7,12 +7,14 @@ Each step of dt, for module i with commanded contact velocity (from the command'
 1. the module state to reach: spin and angle, flipped for the whole robot
    (:func:`~omnikin.kinematics.swerve_optimise.optimise_modules`, ``"robot"`` or WPILib's
    ``"module"``) from the angle a_i it has now; a module at rest keeps its angle;
-2. the module turns towards the target angle θ*_i by at most its steering rate limit × dt (the
-   shortest way), linearly in time from a_0 to a_1 over the step;
+2. the module turns towards the target angle θ*_i (the shortest way) at its steering rate limit
+   until it gets there, then holds it: a(t) goes linearly from a_0 to a_1 in
+   min(dt, |θ*_i − a_0|/rate) (at once without a limit);
 3. its wheel spins at the commanded signed speed s_i, and the contact moves with the component
    of the commanded velocity along the module: s_i·cos(θ*_i − a(t))·(cos a(t), sin a(t)) — the
    other component slides (a module pointing the wrong way cannot push).  Its mean over the step
-   is exact: (s/2)·[(cos θ*, sin θ*) + mean of (cos(2a − θ*), sin(2a − θ*))];
+   is exact: (s/2)·[(cos θ*, sin θ*) + mean of (cos(2a − θ*), sin(2a − θ*))] over the turn,
+   the aligned velocity for the rest of the step;
 4. the body moves with the least-squares body twist of those mean contact velocities (two
    equations per module, as Eq.28 for omni and mecanum wheels), held over the step and integrated
    exactly (SE(2) exponential) or by Euler.
@@ -130,7 +132,14 @@ class SwervePlant:
         step = np.clip(turn, -self._rate * self._dt, self._rate * self._dt)
         a0 = self._angles
         a1 = a0 + step
-        w = _mean_aligned(target.speeds * self._robot.radii, target.angles, a0, a1)
+        # the share of the step spent turning (at the rate limit); aligned for the rest of it
+        with np.errstate(invalid="ignore", divide="ignore"):
+            busy = np.where(np.isinf(self._rate), 0.0,
+                            np.minimum(1.0, np.abs(turn) / (self._rate * self._dt)))
+        v = target.speeds * self._robot.radii
+        sweep = _mean_aligned(v, target.angles, a0, a1)
+        held = _mean_aligned(v, target.angles, a1, a1)
+        w = busy[:, None] * sweep + (1.0 - busy[:, None]) * held
         twist = w.reshape(-1) @ self._robot.velocity_pseudo_inverse.T
         self._angles = _wrap(a1)
         self._last_twist = twist
