@@ -11,6 +11,7 @@ from ..formats.robot_file import load_robot
 from ..files import atomic_write_text
 from ..interop.ros2 import to_ros2_control
 from ..interop.wpilib import to_wpilib_mecanum
+from ..kinematics.swerve import is_swerve
 from ._common import check_output_dir
 from .import_urdf import split_list
 
@@ -66,9 +67,16 @@ def ros2(robot_file, kind, joints, controller_name, update_rate, out) -> None:
               help="File to write (default: print it).")
 def wpilib(robot_file, fmt, out) -> None:
     """Write WPILib's MecanumDriveKinematics form of ROBOT_FILE (module positions, wheel order
-    FL, FR, RL, RR, m/s per rad/s) as JSON or a Java / Python snippet."""
+    FL, FR, RL, RR, m/s per rad/s) as JSON or a Java / Python snippet; for a swerve robot its
+    SwerveDriveKinematics form (module translations, wheel radii)."""
     if out is not None:
         check_output_dir(Path(out), "--out", file=True)
-    form = to_wpilib_mecanum(load_robot(robot_file))
+    robot = load_robot(robot_file, swerve=True)
+    if is_swerve(robot):
+        from ..interop.wpilib_swerve import to_wpilib_swerve
+
+        form = to_wpilib_swerve(robot)
+    else:
+        form = to_wpilib_mecanum(robot)
     text = {"json": form.to_json, "java": form.to_java, "python": form.to_python}[fmt]()
     _emit(text, out)
