@@ -159,7 +159,7 @@ BAD = {
                r"steering_rate_limit, type, x, y$"),
     "type-typo": ("- {type: swerv, x: 0.3, y: 0.3, radius: 0.05}\n"
                   "- {type: swerve, x: -0.3, y: 0.3, radius: 0.05}",
-                  r"wheels\[0\]\.type = 'swerv': must be one of: omni, mecanum, swerve "
+                  r"wheels\[0\]\.type = 'swerv': must be one of: swerve "
                   r"\(did you mean swerve\?\)$"),
 }
 

@@ -37,14 +37,14 @@ from ..kinematics.presets import PRESETS
 from ..kinematics.robot import Robot
 from ..kinematics.wheel import Wheel
 from .schema import Field
-from .swerve_file import is_swerve_entry, swerve_from_entries, wheel_type
+from .swerve_file import is_swerve_entry, swerve_from_entries
 
 __all__ = ["MAX_WHEELS", "load_robot", "robot_from_mapping"]
 
 #: The most wheels a robot file may list.
 MAX_WHEELS = 64
 
-_WHEEL_KEYS = ("type", "x", "y", "radius", "alpha_deg", "alpha_rad", "beta_deg", "beta_rad")
+_WHEEL_KEYS = ("x", "y", "radius", "alpha_deg", "alpha_rad", "beta_deg", "beta_rad")
 
 
 def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None, *,
@@ -98,7 +98,6 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
     for i, entry in enumerate(entries):
         fi = fw / i
         w = fi.mapping(entry, required=("x", "y", "radius"), optional=_WHEEL_KEYS)
-        kind = wheel_type(fi, w)
         x = (fi / "x").number(w["x"], limit=1e3)
         y = (fi / "y").number(w["y"], limit=1e3)
         radius = check_wheel_radius(fi / "radius",
@@ -109,9 +108,6 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
             wheels.append(Wheel(x, y, alpha, beta, radius))
         except GeometryError as exc:
             raise GeometryError(fi.fail(str(exc)).args[0]) from None
-        if kind is not None and kind != wheels[-1].kind:
-            raise (fi / "type").error(kind, f"but beta = {wheels[-1].beta_deg:g} deg makes it "
-                                            f"a {wheels[-1].kind} wheel (omni: beta 0)")
     check_wheel_lengths(fw, [w.radius for w in wheels], [(w.x, w.y) for w in wheels])
     try:
         return Robot(wheels, name=name)

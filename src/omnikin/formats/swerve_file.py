@@ -20,8 +20,8 @@ __all__ = ["SWERVE_KEYS", "is_swerve_entry", "swerve_from_entries", "wheel_type"
 
 #: The keys of one swerve module entry.
 SWERVE_KEYS = ("type", "x", "y", "radius", "steering_rate_limit")
-#: The values ``type`` may take (``omni``/``mecanum`` only label a wheel given by alpha/beta).
-WHEEL_TYPES = ("omni", "mecanum", "swerve")
+#: The values ``type`` may take (omni and mecanum wheels have no ``type``: beta decides).
+WHEEL_TYPES = ("swerve",)
 
 
 def wheel_type(field: Field, entry) -> str | None:
