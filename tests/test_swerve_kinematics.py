@@ -198,3 +198,28 @@ def test_bad_modules_and_robots_are_refused():
         SQUARE.module_states([1.0, 0.0])
     with pytest.raises(GeometryError, match=r"the robot has 4 modules"):
         SQUARE.body_twist(ModuleStates([1.0] * 3, [0.0] * 3))
+
+
+# ------------------------------------------------------------------ the one-command fast path
+@settings(max_examples=300, deadline=None)
+@given(st.sampled_from(list(EXAMPLES)), st.floats(-4, 4), st.floats(-4, 4), st.floats(-8, 8),
+       st.sampled_from([list, tuple]))
+def test_fast_path_equals_the_general_path(name, vx, vy, w, kind):
+    robot = EXAMPLES[name]
+    fast = robot.module_states(kind([vx, vy, w]))
+    general = robot.module_states(np.array([vx, vy, w]))
+    assert np.allclose(fast.speeds, general.speeds, rtol=1e-15, atol=1e-300)
+    assert np.abs(np.angle(np.exp(1j * (fast.angles - general.angles)))).max() <= 1e-15
+    assert np.all(fast.angles > -math.pi) and not fast.speeds.flags.writeable
+
+
+@pytest.mark.parametrize("bad", [[1.0, 0.0, float("nan")], [1.0, float("inf"), 0.0],
+                                 [True, 0.0, 0.0], [1.0, 0.0], ["1", 0.0, 0.0]],
+                         ids=["nan", "inf", "bool", "short", "text"])
+def test_fast_path_leaves_bad_input_to_the_general_path(bad):
+    with pytest.raises(GeometryError, match=r"twist"):
+        SQUARE.module_states(bad)
+
+
+def test_fast_path_backwards_is_plus_180():
+    assert SQUARE.module_states([-1.0, -0.0, 0.0]).angles.tolist() == [math.pi] * 4

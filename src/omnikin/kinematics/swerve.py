@@ -52,6 +52,10 @@ __all__ = ["SwerveModule", "SwerveRobot", "ModuleStates", "ModuleRates", "Mobili
 REST_SPEED = 1e-6
 #: The most modules a swerve robot may have.
 MAX_MODULES = 1024
+#: The containers and number types the one-command fast path accepts (else: the general path).
+_SEQUENCES = frozenset({list, tuple})
+_new = object.__new__
+_ENTRIES = frozenset({float, int})
 #: Two module centres closer than this [m] are one place.
 COINCIDENT_TOLERANCE = 1e-6
 
@@ -181,6 +185,36 @@ class Mobility:
                 f"{self.degree_of_maneuverability}: omnidirectional once the modules are steered")
 
 
+def _one_command_kernel(modules):
+    """A plain-Python function twist → array (u_1 … u_n, a_1 … a_n) for these modules, with their
+    positions and 1/r written in as exact float literals (``repr`` round-trips), or ``None`` when
+    ``twist`` is not three finite plain numbers.  The source is built from fixed text and the
+    reprs of finite floats only.  An angle of −π is returned as π (angles in (−π, π]); a module slower than REST_SPEED at the contact gets angle 0 (the
+    fast path runs only without previous angles)."""
+    lines = ["def kernel(twist):",
+             "    if len(twist) != 3:", "        return None",
+             "    vx, vy, w = twist",
+             "    if type(vx) not in _E or type(vy) not in _E or type(w) not in _E:",
+             "        return None",
+             "    t = vx + vy + w",
+             "    if t - t != 0.0:", "        return None"]
+    speeds, angles = [], []
+    for i, m in enumerate(modules):
+        x, y, k = (f"({float(v)!r})" for v in (m.x, m.y, 1.0 / m.radius))
+        lines += [f"    cx{i} = vx - w * {y}", f"    cy{i} = vy + w * {x}",
+                  f"    v{i} = _hypot(cx{i}, cy{i})",
+                  f"    a{i} = _atan2(cy{i}, cx{i}) if v{i} > {REST_SPEED!r} else 0.0",
+                  f"    if a{i} == _MPI:", f"        a{i} = _PI"]
+        speeds.append(f"v{i} * {k}")
+        angles.append(f"a{i}")
+    lines.append(f"    return _array(({', '.join(speeds + angles)},))")
+    namespace = {"_hypot": math.hypot, "_atan2": math.atan2, "_array": np.array, "_E": _ENTRIES,
+                 "_PI": math.pi, "_MPI": -math.pi}
+    exec(compile("\n".join(lines), "<omnikin.kinematics.swerve.kernel>", "exec"),  # noqa: S102
+         namespace)
+    return namespace["kernel"]
+
+
 def is_swerve(robot) -> bool:
     """Whether ``robot`` is a :class:`SwerveRobot`."""
     return isinstance(robot, SwerveRobot)
@@ -205,7 +239,7 @@ class SwerveRobot:
     [135.0, 45.0, -135.0, -45.0]
     """
 
-    __slots__ = ("_modules", "_name", "_a", "_a_pinv", "__weakref__")
+    __slots__ = ("_modules", "_name", "_a", "_a_pinv", "_fast_rows", "_n", "__weakref__")
 
     def __init__(self, modules: Iterable[SwerveModule], *, name: str | None = None) -> None:
         modules = tuple(modules)
@@ -233,6 +267,8 @@ class SwerveRobot:
         self._name = name
         self._a = readonly(self._matrix(pos))
         self._a_pinv = readonly(np.linalg.pinv(self._a))
+        self._fast_rows = None       # the one-command kernel, built on first use
+        self._n = len(modules)
 
     @staticmethod
     def _matrix(rel: np.ndarray) -> np.ndarray:
@@ -364,6 +400,11 @@ class SwerveRobot:
         >>> s.speeds.round(12).tolist(), s.angles_deg.tolist()
         ([20.0, 20.0, 20.0, 20.0], [90.0, 90.0, 90.0, 90.0])
         """
+        if (type(twist) in _SEQUENCES and theta is None and center is None
+                and previous_angles is None and rest_speed == REST_SPEED):
+            fast = self._one_command(twist)
+            if fast is not None:
+                return fast
         xi = finite_array("twist", twist, 3, "body twist component (v_x, v_y, ω)")
         if theta is not None:
             xi = world_to_body(xi, finite_angles("theta", theta))
@@ -375,6 +416,24 @@ class SwerveRobot:
         moving = surface > rest_speed
         angles = np.where(moving, angles, _wrap(prev))
         return ModuleStates(surface / self.radii, angles)
+
+    def _one_command(self, twist) -> ModuleStates | None:
+        """The fast path of :meth:`module_states` for one body twist given as a list or tuple
+        of three plain numbers (a robot program's call per cycle): the same arithmetic in scalar
+        ``math`` (code generated once per robot with the module positions as float literals),
+        checked against the general path in the tests; ``None`` for anything else."""
+        kernel = self._fast_rows
+        if kernel is None:
+            kernel = self._fast_rows = _one_command_kernel(self._modules)
+        flat = kernel(twist)
+        if flat is None:
+            return None
+        flat.setflags(write=False)
+        out = _new(ModuleStates)
+        d = out.__dict__
+        d["speeds"] = flat[:self._n]
+        d["angles"] = flat[self._n:]
+        return out
 
     def body_twist(self, states: ModuleStates) -> np.ndarray:
         """Least-squares body twist A†·w (2 equations per module) for module states."""
