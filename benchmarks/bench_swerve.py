@@ -1,0 +1,151 @@
+"""Swerve kinematics against robotpy-wpimath in one run: IK for one command (omnikin
+``SwerveRobot.module_states`` vs ``SwerveDrive4Kinematics.toSwerveModuleStates``, both from three
+numbers, the ratio printed), and the numbers docs/swerve.md quotes: agreement with WPILib on 1000
+random cases, WPILib's translational drift after desaturating a discretised command
+(allwpilib #7332) beside omnikin's, and the yaw of the steering transition in near-90° cases
+(allwpilib #5313).  No target is asserted; run ``python benchmarks/bench_swerve.py``."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from wpimath.geometry import Rotation2d, Translation2d
+from wpimath.kinematics import ChassisSpeeds, SwerveDrive4Kinematics, SwerveModuleState
+
+from omnikin.geometry import se2_exp, wrap_angle
+from omnikin.kinematics.discretize import discretize
+from omnikin.kinematics.swerve import ModuleStates, SwerveRobot
+from omnikin.kinematics.swerve_limits import limit_discrete_twist
+from omnikin.kinematics.swerve_optimise import optimise_modules, steering_turns
+from omnikin.simulation.swerve_plant import transition_yaw
+
+R = 0.0508
+ROBOT = SwerveRobot.square(0.29, R, steering_rate_limit=12.0)
+KIN = SwerveDrive4Kinematics(*(Translation2d(*p) for p in ROBOT.positions))
+
+
+def per_call(fn, calls: int = 20000, repeats: int = 7) -> float:
+    best = math.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(calls):
+            fn()
+        best = min(best, (time.perf_counter() - t0) / calls)
+    return best
+
+
+def ik_timing() -> None:
+    ours = per_call(lambda: ROBOT.module_states([1.0, 0.5, 2.0]))
+    wpi = per_call(lambda: KIN.toSwerveModuleStates(ChassisSpeeds(1.0, 0.5, 2.0)))
+    print(f"IK one command, 4 modules: omnikin {ours * 1e6:.2f} us, wpimath "
+          f"{wpi * 1e6:.2f} us, ratio omnikin/wpimath {ours / wpi:.2f}")
+
+
+def agreement() -> None:
+    rng = np.random.default_rng(1)
+    worst = [0.0, 0.0, 0.0]
+    for _ in range(1000):
+        twist = rng.uniform([-4, -4, -8], [4, 4, 8])
+        ref = KIN.toSwerveModuleStates(ChassisSpeeds(*twist))
+        s = ROBOT.module_states(twist)
+        worst[0] = max(worst[0], float(np.max(np.abs(s.speeds * R - [m.speed for m in ref]))))
+        worst[1] = max(worst[1], float(np.max(np.abs(wrap_angle(
+            s.angles - [m.angle.radians() for m in ref])))))
+        ch = KIN.toChassisSpeeds(ref)
+        worst[2] = max(worst[2], float(np.max(np.abs(ROBOT.body_twist(s)
+                                                      - [ch.vx, ch.vy, ch.omega]))))
+    print(f"1000 random twists: |speed - WPILib| <= {worst[0]:.1e} m/s, |angle| <= "
+          f"{worst[1]:.1e} rad, |FK twist| <= {worst[2]:.1e}")
+
+
+def drift_7332() -> None:
+    rng = np.random.default_rng(7332)
+    dt = 0.02
+    wpi, ours = [], []
+    for _ in range(1000):
+        twist = rng.uniform([-5, -5, -10], [5, 5, 10])
+        top = rng.uniform(1.0, 4.0)
+        disc = ChassisSpeeds.discretize(ChassisSpeeds(*twist), dt)
+        st = SwerveDrive4Kinematics.desaturateWheelSpeeds(KIN.toSwerveModuleStates(disc), top)
+        held = KIN.toChassisSpeeds(st)
+        d = twist[:2] / np.linalg.norm(twist[:2])
+        p = se2_exp([held.vx, held.vy, held.omega], dt)
+        wpi.append(abs(p[0] * d[1] - p[1] * d[0]))
+        lim, _ = limit_discrete_twist(ROBOT, twist, dt, top / R)
+        q = se2_exp(lim, dt)
+        ours.append(abs(q[0] * d[1] - q[1] * d[0]))
+    wpi, ours = np.array(wpi), np.array(ours)
+    print(f"#7332 sideways drift per 20 ms step (1000 random saturated commands): WPILib "
+          f"desaturate(discretize) median {np.median(wpi) * 1e3:.3f} mm, max "
+          f"{wpi.max() * 1e3:.3f} mm; omnikin limit_discrete_twist max {ours.max():.1e} m")
+    # one representative case: 4 m/s forward, 6 rad/s, modules limited to 3 m/s
+    twist = np.array([4.0, 0.0, 6.0])
+    disc = ChassisSpeeds.discretize(ChassisSpeeds(*twist), dt)
+    st = SwerveDrive4Kinematics.desaturateWheelSpeeds(KIN.toSwerveModuleStates(disc), 3.0)
+    held = KIN.toChassisSpeeds(st)
+    p = se2_exp([held.vx, held.vy, held.omega], dt)
+    print(f"#7332 case vx = 4 m/s, omega = 6 rad/s, module limit 3 m/s, dt = 20 ms: WPILib "
+          f"heads {math.degrees(math.atan2(p[1], p[0])):.3f} deg off the command per step "
+          f"({abs(p[1]) * 1e3:.3f} mm sideways); omnikin "
+          f"{math.degrees(math.atan2(*se2_exp(limit_discrete_twist(ROBOT, twist, dt, 3.0 / R)[0], dt)[1::-1])):.1e} deg")
+
+
+def yaw_5313() -> None:
+    target = ModuleStates([3.0 / R] * 4, np.radians([88, 88, 88, 92]))
+    for label, cur in (("targets 88/88/88/92 from 0", np.zeros(4)),):
+        y_o = transition_yaw(ROBOT, target, cur)
+        y_w = transition_yaw(ROBOT, target, cur, optimise="module")
+        t_o = np.degrees(steering_turns(cur, optimise_modules(ROBOT, target, cur).angles))
+        t_w = np.degrees(steering_turns(cur, optimise_modules(ROBOT, target, cur,
+                                                              method="module").angles))
+        print(f"#5313 {label}, 3 m/s, 12 rad/s steering: turns omnikin {np.round(t_o, 1)} "
+              f"yaw {math.degrees(y_o):.2f} deg; WPILib {np.round(t_w, 1)} yaw "
+              f"{math.degrees(y_w):.2f} deg")
+    rng = np.random.default_rng(5313)
+    yo, yw = [], []
+    for _ in range(100):
+        base = rng.uniform(-math.pi, math.pi)
+        cur = base + np.radians(rng.uniform(-3, 3, 4))
+        vy = rng.uniform(1.0, 4.0) * rng.choice([-1, 1])
+        tw = np.array([rng.uniform(-0.05, 0.05) * abs(vy), vy, rng.uniform(-0.1, 0.1) * vy])
+        c, s = math.cos(base), math.sin(base)
+        body = np.array([c * tw[0] - s * tw[1], s * tw[0] + c * tw[1], tw[2]])
+        tg = ROBOT.module_states(body)
+        yo.append(abs(transition_yaw(ROBOT, tg, cur, dt=2e-3)))
+        yw.append(abs(transition_yaw(ROBOT, tg, cur, dt=2e-3, optimise="module")))
+    yo, yw = np.degrees(yo), np.degrees(yw)
+    print(f"#5313 100 random near-90 deg transitions: |yaw| omnikin median {np.median(yo):.2f}, "
+          f"max {yo.max():.2f} deg; WPILib median {np.median(yw):.2f}, max {yw.max():.2f} deg")
+
+
+def discretize_accuracy() -> None:
+    import mpmath
+
+    worst_o = worst_w = 0.0
+    for phi in np.geomspace(1e-6, 3.0, 200):
+        v = [3.7, -2.1, phi / 0.02]
+        with mpmath.workdps(40):
+            h = mpmath.mpf(phi) / 2
+            a = h * mpmath.cot(h)
+            x, y = mpmath.mpf(v[0]), mpmath.mpf(v[1])
+            exact = np.array([float(a * x + h * y), float(-h * x + a * y), v[2]])
+        c = ChassisSpeeds.discretize(ChassisSpeeds(*v), 0.02)
+        worst_o = max(worst_o, float(np.max(np.abs(discretize(v, 0.02) - exact))))
+        worst_w = max(worst_w, float(np.max(np.abs(np.array([c.vx, c.vy, c.omega]) - exact))))
+    print(f"discretize vs 40-digit exact, omega*dt in [1e-6, 3]: omnikin {worst_o:.1e}, "
+          f"WPILib {worst_w:.1e} m/s")
+
+
+def main() -> int:
+    ik_timing()
+    agreement()
+    drift_7332()
+    yaw_5313()
+    discretize_accuracy()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
