@@ -11,8 +11,8 @@ import math
 import time
 
 import numpy as np
-from wpimath.geometry import Rotation2d, Translation2d
-from wpimath.kinematics import ChassisSpeeds, SwerveDrive4Kinematics, SwerveModuleState
+from wpimath.geometry import Translation2d
+from wpimath.kinematics import ChassisSpeeds, SwerveDrive4Kinematics
 
 from omnikin.geometry import se2_exp, wrap_angle
 from omnikin.kinematics.discretize import discretize

@@ -109,13 +109,13 @@ def test_limits_prints_the_exact_region(capsys, tmp_path):
 
 
 def test_export_wpilib_python_builds_the_same_kinematics(capsys):
-    wpimath = pytest.importorskip("wpimath")
+    pytest.importorskip("wpimath")
     from wpimath.kinematics import ChassisSpeeds
 
     status, out, _ = _run(capsys, "export", "wpilib", SQUARE, "--format", "python")
     assert status == 0
     ns: dict = {}
-    exec(compile(out, "snippet", "exec"), ns)       # our own generated snippet
+    exec(compile(out, "snippet", "exec"), ns)  # noqa: S102 - our own generated snippet
     robot = load_robot(SQUARE, swerve=True)
     ref = ns["KINEMATICS"].toSwerveModuleStates(ChassisSpeeds(1.0, -0.5, 2.0))
     ours = robot.module_states([1.0, -0.5, 2.0])
@@ -133,35 +133,32 @@ def test_six_modules_export_to_python_and_java(capsys):
 
 
 # ------------------------------------------------------------------------ bad input
+M2 = "{type: swerve, x: -0.3, y: 0.3, radius: 0.05}"
 BAD = {
-    "no-radius": ("- {type: swerve, x: 0.3, y: 0.3}\n- {type: swerve, x: -0.3, y: 0.3, radius: 0.05}",
+    "no-radius": (["{type: swerve, x: 0.3, y: 0.3}", M2],
                   r"wheels\[0\]: missing required key 'radius'$"),
-    "one-place": ("- {type: swerve, x: 0.3, y: 0.3, radius: 0.05}\n"
-                  "- {type: swerve, x: 0.3, y: 0.3, radius: 0.05}",
-                  r"wheels\[1\]: at \(0.3, 0.3\) m, the place of wheels\[0\]: two modules cannot "
-                  r"occupy one place$"),
-    "steer-zero": ("- {type: swerve, x: 0.3, y: 0.3, radius: 0.05, steering_rate_limit: 0}\n"
-                   "- {type: swerve, x: -0.3, y: 0.3, radius: 0.05}",
+    "one-place": (["{type: swerve, x: 0.3, y: 0.3, radius: 0.05}",
+                   "{type: swerve, x: 0.3, y: 0.3, radius: 0.05}"],
+                  (r"wheels\[1\]: at \(0.3, 0.3\) m, the place of wheels\[0\]: two modules "
+                   r"cannot occupy one place$")),
+    "steer-zero": (["{type: swerve, x: 0.3, y: 0.3, radius: 0.05, steering_rate_limit: 0}", M2],
                    r"wheels\[0\]\.steering_rate_limit = 0: must be > 0$"),
-    "steer-negative": ("- {type: swerve, x: 0.3, y: 0.3, radius: 0.05, steering_rate_limit: -2}\n"
-                       "- {type: swerve, x: -0.3, y: 0.3, radius: 0.05}",
-                       r"wheels\[0\]\.steering_rate_limit = -2: must be > 0$"),
-    "mixed": ("- {type: swerve, x: 0.3, y: 0.3, radius: 0.05}\n"
-              "- {x: -0.3, y: 0.3, radius: 0.05, alpha_deg: 0, beta_deg: 0}\n"
-              "- {x: -0.3, y: -0.3, radius: 0.05, alpha_deg: 0, beta_deg: 0}",
-              r"wheels\[1\]: an omni/mecanum wheel on a robot of swerve modules \(wheels\[0\] is "
-              r"type: swerve\): mixing them is not supported"),
-    "one-module": ("- {type: swerve, x: 0.3, y: 0.3, radius: 0.05}",
+    "steer-negative": (["{type: swerve, x: 0.3, y: 0.3, radius: 0.05, steering_rate_limit: -2}",
+                        M2], r"wheels\[0\]\.steering_rate_limit = -2: must be > 0$"),
+    "mixed": (["{type: swerve, x: 0.3, y: 0.3, radius: 0.05}",
+               "{x: -0.3, y: 0.3, radius: 0.05, alpha_deg: 0, beta_deg: 0}",
+               "{x: -0.3, y: -0.3, radius: 0.05, alpha_deg: 0, beta_deg: 0}"],
+              (r"wheels\[1\]: an omni/mecanum wheel on a robot of swerve modules \(wheels\[0\] "
+               r"is type: swerve\): mixing them is not supported")),
+    "one-module": (["{type: swerve, x: 0.3, y: 0.3, radius: 0.05}"],
                    r"wheels: a swerve robot needs at least 2 modules; has 1$"),
-    "castor": ("- {type: swerve, x: 0.3, y: 0.3, radius: 0.05, castor_offset: 0.02}\n"
-               "- {type: swerve, x: -0.3, y: 0.3, radius: 0.05}",
-               r"wheels\[0\]\.castor_offset: unknown key; expected one of: radius, "
-               r"steering_rate_limit, type, x, y$"),
-    "type-typo": ("- {type: swerv, x: 0.3, y: 0.3, radius: 0.05}\n"
-                  "- {type: swerve, x: -0.3, y: 0.3, radius: 0.05}",
-                  r"wheels\[0\]\.type = 'swerv': must be one of: swerve "
-                  r"\(did you mean swerve\?\)$"),
+    "castor": (["{type: swerve, x: 0.3, y: 0.3, radius: 0.05, castor_offset: 0.02}", M2],
+               (r"wheels\[0\]\.castor_offset: unknown key; expected one of: radius, "
+                r"steering_rate_limit, type, x, y$")),
+    "type-typo": (["{type: swerv, x: 0.3, y: 0.3, radius: 0.05}", M2],
+                  r"wheels\[0\]\.type = 'swerv': must be one of: swerve \(did you mean swerve\?\)$"),
 }
+
 
 
 @pytest.mark.parametrize("case", list(BAD))
@@ -169,9 +166,9 @@ BAD = {
                                      ["limits", "--wheel-speed-limit", "60"]],
                          ids=["check", "ik", "limits"])
 def test_bad_swerve_files_are_one_line_and_exit_2(capsys, tmp_path, case, command):
-    text, message = BAD[case]
+    lines, message = BAD[case]
     path = tmp_path / "bad.yaml"
-    path.write_text("wheels:\n" + "\n".join("  " + line for line in text.splitlines()) + "\n")
+    path.write_text("wheels:\n" + "".join(f"  - {line}\n" for line in lines))
     status, out, err = _run(capsys, command[0], path, *command[1:])
     assert status == 2 and out == ""
     assert err.count("\n") == 1 and err.startswith(f"omnikin: error: {path}: ")
@@ -190,7 +187,7 @@ def test_ros2_export_refuses_a_swerve_robot_and_writes_nothing(capsys, tmp_path,
 
 
 def test_physics_refuses_a_swerve_robot_in_one_line(capsys):
-    status, out, err = _run(capsys, "physics", SQUARE)
+    status, _, err = _run(capsys, "physics", SQUARE)
     assert status == 2 and err.count("\n") == 1 and "wheels[0].type = 'swerve'" in err
 
 

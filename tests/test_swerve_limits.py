@@ -14,8 +14,12 @@ from omnikin.errors import GeometryError, SimulationError
 from omnikin.geometry import se2_exp
 from omnikin.kinematics.discretize import discretize
 from omnikin.kinematics.swerve import SwerveModule, SwerveRobot
-from omnikin.kinematics.swerve_limits import (limit_discrete_twist, limit_twist, peak_ratio,
-                                              swerve_feasible_region)
+from omnikin.kinematics.swerve_limits import (
+    limit_discrete_twist,
+    limit_twist,
+    peak_ratio,
+    swerve_feasible_region,
+)
 
 SQUARE = SwerveRobot.square(0.29, 0.0508)
 THREE = SwerveRobot([SwerveModule(0.3 * math.cos(a), 0.3 * math.sin(a), 0.05)
@@ -93,7 +97,7 @@ def _drift(twist_held, command, dt):
 
 
 def test_issue_7332_limiting_after_discretize_does_not_drift():
-    wpimath = pytest.importorskip("wpimath")
+    pytest.importorskip("wpimath")
     from wpimath.geometry import Translation2d
     from wpimath.kinematics import ChassisSpeeds, SwerveDrive4Kinematics
 

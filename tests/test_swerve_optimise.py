@@ -13,7 +13,11 @@ from hypothesis import strategies as st
 
 from omnikin.errors import GeometryError
 from omnikin.kinematics.swerve import ModuleStates, SwerveRobot
-from omnikin.kinematics.swerve_optimise import optimise_modules, split_cost, steering_turns
+from omnikin.kinematics.swerve_optimise import (
+    optimise_modules,
+    split_cost,
+    steering_turns,
+)
 from omnikin.simulation.swerve_plant import transition_yaw
 
 ROBOT = SwerveRobot.square(0.29, 0.0508, steering_rate_limit=12.0)

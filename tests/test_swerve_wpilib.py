@@ -14,16 +14,21 @@ import numpy as np
 import pytest
 
 wpimath = pytest.importorskip("wpimath")
-from wpimath.geometry import Pose2d, Rotation2d, Translation2d  # noqa: E402
-from wpimath.kinematics import (ChassisSpeeds, SwerveDrive4Kinematics,  # noqa: E402
-                                SwerveDrive4Odometry, SwerveModulePosition, SwerveModuleState)
+from wpimath.geometry import Pose2d, Rotation2d, Translation2d
+from wpimath.kinematics import (
+    ChassisSpeeds,
+    SwerveDrive4Kinematics,
+    SwerveDrive4Odometry,
+    SwerveModulePosition,
+    SwerveModuleState,
+)
 
-from omnikin.geometry import wrap_angle  # noqa: E402
-from omnikin.kinematics.discretize import discretize  # noqa: E402
-from omnikin.kinematics.swerve import ModuleStates, SwerveModule, SwerveRobot  # noqa: E402
-from omnikin.kinematics.swerve_limits import desaturate_states, limit_twist  # noqa: E402
-from omnikin.kinematics.swerve_odometry import swerve_odometry_step  # noqa: E402
-from omnikin.kinematics.swerve_optimise import optimise_modules  # noqa: E402
+from omnikin.geometry import wrap_angle
+from omnikin.kinematics.discretize import discretize
+from omnikin.kinematics.swerve import ModuleStates, SwerveModule, SwerveRobot
+from omnikin.kinematics.swerve_limits import desaturate_states, limit_twist
+from omnikin.kinematics.swerve_odometry import swerve_odometry_step
+from omnikin.kinematics.swerve_optimise import optimise_modules
 
 CASES = 1000
 TOL = 1e-12

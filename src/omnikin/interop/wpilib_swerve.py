@@ -24,7 +24,7 @@ from ..errors import GeometryError
 from ..kinematics.swerve import SwerveRobot
 from .ros2 import NotExpressibleError
 
-__all__ = ["WpilibSwerve", "to_wpilib_swerve", "PYTHON_MODULE_COUNTS"]
+__all__ = ["PYTHON_MODULE_COUNTS", "WpilibSwerve", "to_wpilib_swerve"]
 
 #: The module counts robotpy-wpimath has classes for.
 PYTHON_MODULE_COUNTS = (2, 3, 4, 6)

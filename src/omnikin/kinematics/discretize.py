@@ -24,7 +24,7 @@ import numpy as np
 from .._checks import finite_array, number
 from ..errors import GeometryError
 
-__all__ = ["discretize", "se2_log", "half_angle_cotangent"]
+__all__ = ["discretize", "half_angle_cotangent", "se2_log"]
 
 #: Below this |φ| the series 1 − φ²/12 − φ⁴/720 replaces (φ/2)·cot(φ/2).
 _SERIES = 1e-4

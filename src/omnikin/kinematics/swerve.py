@@ -44,8 +44,16 @@ from ..errors import GeometryError
 from ..geometry import body_to_world, world_to_body
 from .wheel import POSITION_LIMIT, RADIUS_RANGE
 
-__all__ = ["SwerveModule", "SwerveRobot", "ModuleStates", "ModuleRates", "Mobility",
-           "REST_SPEED", "MAX_MODULES", "is_swerve"]
+__all__ = [
+    "MAX_MODULES",
+    "REST_SPEED",
+    "Mobility",
+    "ModuleRates",
+    "ModuleStates",
+    "SwerveModule",
+    "SwerveRobot",
+    "is_swerve",
+]
 
 #: A module whose contact moves slower than this [m/s] is at rest: it keeps its previous angle
 #: (WPILib's threshold in ``toSwerveModuleStates``).
@@ -239,7 +247,7 @@ class SwerveRobot:
     [135.0, 45.0, -135.0, -45.0]
     """
 
-    __slots__ = ("_modules", "_name", "_a", "_a_pinv", "_fast_rows", "_n", "__weakref__")
+    __slots__ = ("__weakref__", "_a", "_a_pinv", "_fast_rows", "_modules", "_n", "_name")
 
     def __init__(self, modules: Iterable[SwerveModule], *, name: str | None = None) -> None:
         modules = tuple(modules)
@@ -282,7 +290,7 @@ class SwerveRobot:
 
     @classmethod
     def square(cls, half_side: float, radius: float, *, steering_rate_limit: float | None = None,
-               name: str | None = None) -> "SwerveRobot":
+               name: str | None = None) -> SwerveRobot:
         """Four modules at (±h, ±h) in WPILib's usual order FL, FR, RL, RR."""
         h = half_side
         return cls([SwerveModule(x, y, radius, steering_rate_limit)
@@ -496,7 +504,7 @@ class SwerveRobot:
         return ModuleRates(readonly(drive, copy=True), readonly(steer, copy=True),
                            readonly(acc, copy=True))
 
-    def shifted(self, center) -> "SwerveRobot":
+    def shifted(self, center) -> SwerveRobot:
         """The same robot with its body origin moved to ``center`` (x, y) [m]."""
         c = finite_array("center", center, 2, "coordinate (x, y) [m]")
         return SwerveRobot([SwerveModule(m.x - float(c[0]), m.y - float(c[1]), m.radius,

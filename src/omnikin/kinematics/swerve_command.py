@@ -34,7 +34,7 @@ __all__ = ["SwerveCommandModel"]
 class SwerveCommandModel:
     """The linear command form of a :class:`SwerveRobot` (module documentation)."""
 
-    __slots__ = ("_robot", "_gb", "_pinv", "__weakref__")
+    __slots__ = ("__weakref__", "_gb", "_pinv", "_robot")
 
     def __init__(self, robot: SwerveRobot) -> None:
         if not isinstance(robot, SwerveRobot):

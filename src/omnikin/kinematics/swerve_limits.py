@@ -46,8 +46,14 @@ from .discretize import discretize
 from .feasibility import wheel_limits
 from .swerve import ModuleStates, SwerveRobot
 
-__all__ = ["SwerveFeasibleRegion", "swerve_feasible_region", "limit_twist",
-           "limit_discrete_twist", "desaturate_states", "peak_ratio"]
+__all__ = [
+    "SwerveFeasibleRegion",
+    "desaturate_states",
+    "limit_discrete_twist",
+    "limit_twist",
+    "peak_ratio",
+    "swerve_feasible_region",
+]
 
 
 def _check(robot) -> SwerveRobot:

@@ -42,7 +42,7 @@ from .._checks import finite_array, show
 from ..errors import GeometryError
 from .swerve import REST_SPEED, ModuleStates, SwerveRobot, _wrap
 
-__all__ = ["optimise_modules", "steering_turns", "split_cost", "METHODS"]
+__all__ = ["METHODS", "optimise_modules", "split_cost", "steering_turns"]
 
 #: ``"robot"``: joint choice (this module); ``"module"``: WPILib's per-module rule.
 METHODS = ("robot", "module")

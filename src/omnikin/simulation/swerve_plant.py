@@ -82,8 +82,17 @@ class SwervePlant:
     [0.31831, 1.0, 0.0]
     """
 
-    __slots__ = ("_robot", "_model", "_x", "_dt", "_exact", "_angles", "_rate", "_method",
-                 "_last_twist")
+    __slots__ = (
+        "_angles",
+        "_dt",
+        "_exact",
+        "_last_twist",
+        "_method",
+        "_model",
+        "_rate",
+        "_robot",
+        "_x",
+    )
 
     def __init__(self, robot: SwerveRobot, pose, *, dt: float, integrator: str = "exact",
                  module_angles=None, optimise: str = "robot") -> None:
@@ -188,8 +197,13 @@ def simulate_swerve(robot: SwerveRobot, controller, target, initial_pose, durati
     from ..control.controller import wraps_heading
     from ..targets import StaticTarget
     from .loop import run_closed_loop
-    from .simulate import (check_parts, check_pose, check_settings, reference_samples,
-                           time_grid)
+    from .simulate import (
+        check_parts,
+        check_pose,
+        check_settings,
+        reference_samples,
+        time_grid,
+    )
 
     if not isinstance(robot, SwerveRobot):
         raise SimulationError(f"robot = {show(robot)}: must be an omnikin SwerveRobot")
@@ -225,7 +239,7 @@ def transition_yaw(robot: SwerveRobot, states, current_angles, *, dt: float = 1e
     rate = float(np.min(robot.steering_rate_limits))
     if duration is None:
         duration = (math.pi + 0.1) / rate
-    k = int(math.ceil(duration / dt))
+    k = math.ceil(duration / dt)
     for _ in range(k):
         plant.apply(command)
     return float(plant.pose()[2] - omega * k * dt)
