@@ -138,7 +138,24 @@ def discretize_accuracy() -> None:
           f"WPILib {worst_w:.1e} m/s")
 
 
+def physics() -> None:
+    try:
+        from omnikin.physics.swerve_model import load_swerve_model, swerve_open_loop
+        import mujoco  # noqa: F401
+    except ImportError:
+        print("MuJoCo swerve model: mujoco not installed, skipped")
+        return
+    from omnikin.formats.robot_file import load_robot
+
+    for name in ("swerve_square", "swerve_three", "swerve_six_long"):
+        robot = load_robot(f"examples/robots/{name}.yaml", swerve=True)
+        rep = swerve_open_loop(load_swerve_model(robot))
+        print(f"MuJoCo swerve model {name}: open-loop twist error max {100 * rep.max_error:.2f} % "
+              f"over 12 twists (0.5 m/s), real-time factor {rep.real_time_factor:.0f}x")
+
+
 def main() -> int:
+    physics()
     ik_timing()
     agreement()
     drift_7332()
