@@ -140,8 +140,9 @@ def discretize_accuracy() -> None:
 
 def physics() -> None:
     try:
-        from omnikin.physics.swerve_model import load_swerve_model, swerve_open_loop
         import mujoco  # noqa: F401
+
+        from omnikin.physics.swerve_model import load_swerve_model, swerve_open_loop
     except ImportError:
         print("MuJoCo swerve model: mujoco not installed, skipped")
         return

@@ -10,10 +10,13 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from omnikin.errors import SimulationError  # noqa: E402
-from omnikin.formats.robot_file import load_robot  # noqa: E402
-from omnikin.physics.swerve_model import (build_swerve_model, load_swerve_model,  # noqa: E402
-                                          swerve_open_loop)
+from omnikin.errors import SimulationError
+from omnikin.formats.robot_file import load_robot
+from omnikin.physics.swerve_model import (
+    build_swerve_model,
+    load_swerve_model,
+    swerve_open_loop,
+)
 
 NAMES = ("swerve_square", "swerve_three", "swerve_six_long")
 

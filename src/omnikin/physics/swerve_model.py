@@ -37,11 +37,24 @@ import numpy as np
 from .._checks import number, show
 from ..errors import SimulationError, install_hint
 from ..kinematics.swerve import SwerveRobot
-from .model import INTEGRATOR, SOLIMP, PhysicsUnavailableError, body_twists, compile_model
+from .model import (
+    INTEGRATOR,
+    SOLIMP,
+    PhysicsUnavailableError,
+    body_twists,
+    compile_model,
+)
 from .validate import twist_error
 
-__all__ = ["SwervePhysicsOptions", "SwervePhysicsModel", "build_swerve_model",
-           "load_swerve_model", "swerve_open_loop", "swerve_test_twists", "SwerveOpenLoopReport"]
+__all__ = [
+    "SwerveOpenLoopReport",
+    "SwervePhysicsModel",
+    "SwervePhysicsOptions",
+    "build_swerve_model",
+    "load_swerve_model",
+    "swerve_open_loop",
+    "swerve_test_twists",
+]
 
 _THICKNESS = 0.05
 
@@ -82,11 +95,11 @@ class SwervePhysicsOptions:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            kw = dict(low=0.0, high=0.05) if f.name == "timestep" else dict(low=0.0)
+            kw = {"low": 0.0, "high": 0.05} if f.name == "timestep" else {"low": 0.0}
             object.__setattr__(self, f.name, number(f.name, getattr(self, f.name), **kw))
 
     @classmethod
-    def from_settings(cls, **settings) -> "SwervePhysicsOptions":
+    def from_settings(cls, **settings) -> SwervePhysicsOptions:
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(settings) - known)
         if unknown:
