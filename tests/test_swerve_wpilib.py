@@ -322,6 +322,32 @@ def test_wpilib_off_centre_rotation_accelerations():
         assert acc == pytest.approx([-ry - rx, rx - ry], abs=EPS)
 
 
+def test_wpilib_turn_in_place_forward_accelerations():
+    acc = 106.629 * np.stack([np.cos(np.radians([135, 45, -135, -45])),
+                              np.sin(np.radians([135, 45, -135, -45]))], axis=1)
+    a = WPI.chassis_acceleration(acc)
+    assert np.allclose(a[:2], 0.0, atol=EPS) and a[2] == pytest.approx(2 * math.pi, abs=0.1)
+
+
+def test_chassis_acceleration_inverts_module_rates():
+    rng = np.random.default_rng(8185)
+    for _ in range(100):
+        xi, dxi = rng.uniform(-2, 2, 3), rng.uniform(-3, 3, 3)
+        acc = WPI.module_rates(xi, dxi).accelerations
+        expected = [dxi[0] - xi[2] * xi[1], dxi[1] + xi[2] * xi[0], dxi[2]]   # a = v̇ + ωJv
+        assert WPI.chassis_acceleration(acc) == pytest.approx(expected, abs=1e-9)
+
+
+@pytest.mark.parametrize("deltas, angles_deg, expected", [
+    ([106.629] * 4, [135, 45, -135, -45], (0.0, 0.0, 2 * math.pi)),
+    ([0.0, 150.796, 150.796, 213.258], [0, 0, -90, -45], (75.398, -75.398, 2 * math.pi)),
+    ([23.43, 23.43, 54.08, 54.08], [-140.19, -39.81, -109.44, -70.56], (0.0, -33.0, 1.5)),
+], ids=["turn-in-place", "off-centre", "off-centre-and-translation"])
+def test_wpilib_forward_kinematics_with_deltas(deltas, angles_deg, expected):
+    _, twist, _ = swerve_odometry_step(WPI, [0, 0, 0], deltas, np.radians(angles_deg))
+    assert twist == pytest.approx(expected, abs=0.1)
+
+
 # ---------------------------------------------------- WPILib's SwerveDriveOdometryTest, ported
 def test_wpilib_odometry_two_iterations():
     pose, _, _ = swerve_odometry_step(WPI, [0, 0, 0], [0.0] * 4, [0.0] * 4, heading=0.0)
@@ -340,3 +366,49 @@ def test_wpilib_odometry_gyro_offset():
     """Reset with the gyro at 90° and the field angle 0: the heading given is the field's."""
     pose, _, _ = swerve_odometry_step(WPI, [0, 0, 0], [1.0] * 4, [0.0] * 4, heading=0.0)
     assert pose == pytest.approx([1, 0, 0], abs=0.1)
+
+
+def _spline_trajectory():
+    from wpimath.trajectory import TrajectoryConfig, TrajectoryGenerator
+
+    poses = [Pose2d(0, 0, Rotation2d.fromDegrees(45)), Pose2d(3, 0, Rotation2d.fromDegrees(-90)),
+             Pose2d(0, 0, Rotation2d.fromDegrees(135)), Pose2d(-3, 0, Rotation2d.fromDegrees(-90)),
+             Pose2d(0, 0, Rotation2d.fromDegrees(45))]
+    return TrajectoryGenerator.generateTrajectory(poses, TrajectoryConfig(0.5, 2))
+
+
+ACCURACY = SwerveRobot([SwerveModule(x, y, 1.0) for x, y in ((1, 1), (1, -1), (-1, -1), (-1, 1))])
+
+
+@pytest.mark.parametrize("facing", ["trajectory", "x-axis"])
+def test_wpilib_odometry_accuracy_on_a_spline(facing):
+    """WPILib's testAccuracyFacingTrajectory / testAccuracyFacingXAxis: a figure-eight spline at
+    0.5 m/s, module noise (0.005 rad, 0.1 m/s) or none, gyro noise 0.05 rad, 20 ms steps; the
+    same bounds (final pose within 0.1 m and 10°, mean error ≤ 0.05/0.06 m, max ≤ 0.125 m)."""
+    traj = _spline_trajectory()
+    rng = np.random.default_rng(4915)
+    dt, t = 0.02, 0.0
+    pose = np.array([0.0, 0.0, 0.0])
+    errors = []
+    angles = np.zeros(4)
+    while t <= traj.totalTime():
+        st = traj.sample(t)
+        truth = np.array([st.pose.X(), st.pose.Y()])
+        if facing == "trajectory":
+            s = ACCURACY.module_states([st.velocity, 0.0, st.velocity * st.curvature],
+                                       previous_angles=angles)
+            angles = s.angles + rng.normal(0, 0.005, 4)
+            dist = (s.speeds + rng.normal(0, 0.1, 4)) * dt
+            gyro = st.pose.rotation().radians() + rng.normal(0, 0.05)
+        else:      # modules point along the path while the robot keeps facing +x
+            angles = np.full(4, st.pose.rotation().radians())
+            dist = np.full(4, st.velocity * dt + 0.5 * st.acceleration * dt * dt)
+            gyro = rng.normal(0, 0.05)
+        pose, _, _ = swerve_odometry_step(ACCURACY, pose, dist, angles, heading=gyro)
+        errors.append(float(np.hypot(*(truth - pose[:2]))))
+        t += dt
+    final_heading = math.pi / 4 if facing == "trajectory" else 0.0
+    assert abs(pose[0]) < 0.1 and abs(pose[1]) < 0.1
+    assert abs(wrap_angle(pose[2] - final_heading)) < math.radians(10)
+    assert np.mean(errors) < (0.05 if facing == "trajectory" else 0.06)
+    assert max(errors) < 0.125

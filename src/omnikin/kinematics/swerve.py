@@ -504,6 +504,24 @@ class SwerveRobot:
         return ModuleRates(readonly(drive, copy=True), readonly(steer, copy=True),
                            readonly(acc, copy=True))
 
+    def chassis_acceleration(self, accelerations, *, center=None) -> np.ndarray:
+        """Least-squares chassis acceleration (a_x, a_y, α) from module contact accelerations
+        [m/s²] in body axes, shape (..., n, 2): WPILib's ``toChassisAccelerations``, which solves
+        the 2n equations A_i = a + α·J·p_i − ω²·p_i for (a_x, a_y, ω², α) and reports a and α
+        (a = v̇ + ω·J·v, the origin's acceleration in body axes; see :meth:`module_rates`)."""
+        acc = finite_array("accelerations", accelerations, 2, "component (x, y) [m/s²]")
+        if acc.shape[-2:] != (self.n_modules, 2):
+            raise GeometryError(f"accelerations has shape {acc.shape}: expected (..., "
+                                f"{self.n_modules}, 2), one (x, y) per module")
+        rel = self._rel(center)
+        m = np.zeros((2 * self.n_modules, 4))
+        m[0::2, 0] = 1.0
+        m[1::2, 1] = 1.0
+        m[0::2, 2], m[0::2, 3] = -rel[:, 0], -rel[:, 1]
+        m[1::2, 2], m[1::2, 3] = -rel[:, 1], rel[:, 0]
+        sol = acc.reshape(acc.shape[:-2] + (-1,)) @ np.linalg.pinv(m).T
+        return sol[..., [0, 1, 3]]
+
     def shifted(self, center) -> SwerveRobot:
         """The same robot with its body origin moved to ``center`` (x, y) [m]."""
         c = finite_array("center", center, 2, "coordinate (x, y) [m]")
