@@ -186,9 +186,16 @@ def test_ros2_export_refuses_a_swerve_robot_and_writes_nothing(capsys, tmp_path,
                    f"fk, limits and export wpilib)\n")
 
 
-def test_physics_refuses_a_swerve_robot_in_one_line(capsys):
-    status, _, err = _run(capsys, "physics", SQUARE)
-    assert status == 2 and err.count("\n") == 1 and "wheels[0].type = 'swerve'" in err
+def test_physics_validates_a_swerve_robot(capsys, tmp_path):
+    pytest.importorskip("mujoco")
+    out_json = tmp_path / "phys.json"
+    status, out, _ = _run(capsys, "physics", ROBOTS / "swerve_three.yaml", "--json", out_json)
+    assert status == 0 and "steer and a drive hinge per module" in out
+    assert re.search(r"max error: 0\.\d+ % \(within the 2 % bound\)", out)
+    rep = json.loads(out_json.read_text())
+    assert len(rep["cases"]) == 12 and rep["max_error"] <= 0.02
+    status, _, err = _run(capsys, "physics", SQUARE, "--rollers", "8")
+    assert status == 2 and "--rollers, --corrected and --out are for omni/mecanum" in err
 
 
 def test_check_out_drawing_is_refused_for_swerve(capsys, tmp_path):

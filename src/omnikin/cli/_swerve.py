@@ -138,3 +138,36 @@ def print_limits(rep: dict, robot_file: str) -> None:
     click.echo(f"top forward speed at half the top rotation rate "
                f"{rep['top_forward_speed_at_half_rotation']:.6g} m/s")
     click.echo("feasible twists: one second-order cone per module (exact, not a polytope)")
+
+
+def run_physics(robot: SwerveRobot, robot_file: str, json_out: str | None, bound: float) -> None:
+    """``omnikin physics`` on a swerve robot: the open-loop table, JSON, exit 1 above ``bound``."""
+    from ..files import write_json
+    from ..physics.swerve_model import load_swerve_model, swerve_open_loop
+
+    model = load_swerve_model(robot)
+    rep = swerve_open_loop(model)
+    click.echo(f"robot: {_label(robot, robot_file)} ({robot.n_modules} swerve modules), MuJoCo "
+               f"model with a steer and a drive hinge per module, timestep "
+               f"{model.timestep * 1e3:g} ms, L = {robot.characteristic_length:.4f} m")
+    click.echo(f"{'case':>4}  {'commanded (vx, vy, w)':>28}  {'achieved (vx, vy, w)':>28}  "
+               f"{'error':>7}")
+    for i, (c, a, e) in enumerate(zip(rep.commanded, rep.achieved, rep.errors), start=1):
+        cmd = ", ".join(f"{v:7.4f}" for v in c)
+        ach = ", ".join(f"{v:7.4f}" for v in a)
+        click.echo(f"{i:>4}  ({cmd})  ({ach})  {e * 100:6.3f}%")
+    verdict = "within" if rep.max_error <= bound else "ABOVE"
+    click.echo(f"max error: {rep.max_error * 100:.3f} % ({verdict} the {bound * 100:g} % bound)")
+    click.echo(f"real-time factor: {rep.real_time_factor:.1f}x ({rep.sim_time:g} s simulated in "
+               f"{rep.wall_time:.2f} s)")
+    if json_out is not None:
+        write_json(json_out, {"cases": [{"commanded": c.tolist(), "achieved": a.tolist(),
+                                         "error": float(e)} for c, a, e in
+                                        zip(rep.commanded, rep.achieved, rep.errors)],
+                              "max_error": rep.max_error,
+                              "real_time_factor": rep.real_time_factor})
+        click.echo(f"wrote {json_out}")
+    if rep.max_error > bound:
+        click.echo(f"omnikin: physics check failed: max error {rep.max_error * 100:.3f} % is "
+                   f"above the {bound * 100:g} % bound", err=True)
+        raise click.exceptions.Exit(1)

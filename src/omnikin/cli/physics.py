@@ -8,6 +8,7 @@ from pathlib import Path
 import click
 
 from ..formats.robot_file import load_robot
+from ..kinematics.swerve import is_swerve
 from ..errors import SimulationError
 from ..files import atomic_path
 from ..budget import check_physics
@@ -93,13 +94,24 @@ def physics(robot_file: str, rollers: int | None, corrected: bool, json_out: str
 
     Exit status: 0 when the largest error is within the bound (2 % omni, 3 % with mecanum
     wheels), 1 when it is above (the outputs are still written), 2 on bad input.
+
+    A swerve robot gets a model with a steer and a drive hinge per module (a standard wheel with
+    friction); its twelve twists are commanded as module states; bound 2 %.
     """
     from ..physics import DEFAULT_ROLLERS, MIN_ROLLERS, corrected_robot, load_model, open_loop
 
     n = DEFAULT_ROLLERS if rollers is None else rollers
     if n < MIN_ROLLERS:
         raise SimulationError(f"--rollers = {n}: must be >= {MIN_ROLLERS} (rollers per wheel)")
-    robot = load_robot(robot_file)
+    robot = load_robot(robot_file, swerve=True)
+    if is_swerve(robot):
+        from ._swerve import run_physics
+
+        if rollers is not None or corrected or out_dir is not None:
+            raise click.UsageError("--rollers, --corrected and --out are for omni/mecanum robots "
+                                   "(a swerve model has standard wheels, no rollers)")
+        run_physics(robot, robot_file, json_out, OMNI_BOUND)
+        return
     check_physics(n, robot.n_wheels)      # bodies of the MuJoCo model, before building it
     pm = load_model(robot, rollers=n)
     kin = corrected_robot(robot, n) if corrected else None
