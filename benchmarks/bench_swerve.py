@@ -155,7 +155,60 @@ def physics() -> None:
               f"over 12 twists (0.5 m/s), real-time factor {rep.real_time_factor:.0f}x")
 
 
+def time_optimal_vs_wpilib() -> None:
+    """WPILib's TrajectoryGenerator + SwerveDrive4KinematicsConstraint (module speed r·L m/s,
+    path acceleration r·α) on tangent-heading paths; omnikin's swerve planner through WPILib's
+    own path points with the same module speed limit L and module drive acceleration α."""
+    from wpimath.geometry import Pose2d
+    from wpimath.trajectory import TrajectoryConfig, TrajectoryGenerator
+    from wpimath.trajectory.constraint import SwerveDrive4KinematicsConstraint
+
+    from omnikin.planning.swerve_time_optimal import (
+        module_rates,
+        swerve_time_optimal_trajectory,
+    )
+
+    lim, acc = 60.0, 150.0                       # rad/s, rad/s²: 3.05 m/s, 7.6 m/s² at the rim
+    robot = SwerveRobot.square(0.29, R)          # no steering limit: WPILib has none
+    paths = {
+        "S-curve (3 m)": (Pose2d(0, 0, 0), [Translation2d(1, 1), Translation2d(2, -1)],
+                          Pose2d(3, 0, 0)),
+        "straight (4 m)": (Pose2d(0, 0, 0), [Translation2d(2, 0)], Pose2d(4, 0, 0)),
+        "slalom (5 m)": (Pose2d(0, 0, 0.5), [Translation2d(1.5, 1.2), Translation2d(3, 0.3),
+                                             Translation2d(4, 1.5)], Pose2d(5, 2.5, 0.8)),
+    }
+    for name, (start, interior, end) in paths.items():
+        for case, wp_acc, om_acc in (("speed only", 1e6, None), ("speed + accel", R * acc, acc)):
+            config = TrajectoryConfig(10.0, wp_acc)
+            config.addConstraint(SwerveDrive4KinematicsConstraint(KIN, R * lim))
+            wp = TrajectoryGenerator.generateTrajectory(start, interior, end, config)
+            pts = np.array([[st.pose.X(), st.pose.Y()] for st in wp.states()])
+            keep = np.concatenate([[True], np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-9])
+            om = swerve_time_optimal_trajectory(robot, pts[keep], wheel_speed_limit=lim,
+                                                wheel_acceleration_limit=om_acc)
+            t = np.arange(0.0, om.duration, 1e-3)
+            spin, _ = module_rates(om, t)
+            u, du = om.wheel_state(t)
+            p, dp = u.reshape(t.size, -1, 2), du.reshape(t.size, -1, 2)
+            along = np.where(spin > 0, (p[..., 0] * dp[..., 0] + p[..., 1] * dp[..., 1])
+                             / np.where(spin > 0, spin, 1.0), 0.0)
+            # WPILib replayed through omnikin's kinematics on a 1 ms grid
+            tw = np.arange(0.0, wp.totalTime(), 1e-3)
+            sw = np.array([robot.module_states(
+                [st.velocity, 0.0, st.velocity * st.curvature]).speeds
+                for st in (wp.sample(float(tk)) for tk in tw)])
+            acc_w = np.abs(np.diff(sw, axis=0)).max() / 1e-3
+            extra = ("" if om_acc is None else
+                     f", drive acceleration omnikin {np.abs(along).max() / acc:.3f} alpha, "
+                     f"WPILib {acc_w / acc:.2f} alpha")
+            print(f"time-optimal {name}, {case}: WPILib {wp.totalTime():.3f} s, omnikin "
+                  f"{om.duration:.3f} s (WPILib/omnikin {wp.totalTime() / om.duration:.3f}); "
+                  f"peak module spin omnikin {spin.max() / lim:.4f} L, WPILib "
+                  f"{sw.max() / lim:.4f} L{extra}")
+
+
 def main() -> int:
+    time_optimal_vs_wpilib()
     physics()
     ik_timing()
     agreement()

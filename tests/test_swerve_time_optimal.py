@@ -10,10 +10,13 @@ import pytest
 
 pytest.importorskip("toppra")
 
-from omnikin.kinematics.swerve import SwerveModule, SwerveRobot  # noqa: E402
-from omnikin.planning.path import pose_path  # noqa: E402
-from omnikin.planning.swerve_time_optimal import (module_profile, module_rates,  # noqa: E402
-                                                  swerve_time_optimal_trajectory)
+from omnikin.kinematics.swerve import SwerveModule, SwerveRobot
+from omnikin.planning.path import pose_path
+from omnikin.planning.swerve_time_optimal import (
+    module_profile,
+    module_rates,
+    swerve_time_optimal_trajectory,
+)
 
 R, H, L = 0.05, 0.3, 60.0
 SQUARE = SwerveRobot.square(H, R, steering_rate_limit=12.0)
