@@ -37,8 +37,13 @@ def per_call(fn, calls: int = 20000, repeats: int = 7) -> float:
 
 
 def ik_timing() -> None:
-    ours = per_call(lambda: ROBOT.module_states([1.0, 0.5, 2.0]))
-    wpi = per_call(lambda: KIN.toSwerveModuleStates(ChassisSpeeds(1.0, 0.5, 2.0)))
+    """Interleaved repeats (a busy machine slows both alike), best repeat of each."""
+    ours_fn = lambda: ROBOT.module_states([1.0, 0.5, 2.0])  # noqa: E731
+    wpi_fn = lambda: KIN.toSwerveModuleStates(ChassisSpeeds(1.0, 0.5, 2.0))  # noqa: E731
+    ours = wpi = math.inf
+    for _ in range(15):
+        ours = min(ours, per_call(ours_fn, 5000, 1))
+        wpi = min(wpi, per_call(wpi_fn, 5000, 1))
     print(f"IK one command, 4 modules: omnikin {ours * 1e6:.2f} us, wpimath "
           f"{wpi * 1e6:.2f} us, ratio omnikin/wpimath {ours / wpi:.2f}")
 

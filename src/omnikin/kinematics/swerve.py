@@ -33,6 +33,7 @@ surface speed in m/s: r·u), angles in radians in (−π, π].
 from __future__ import annotations
 
 import math
+import struct
 from collections.abc import Iterable
 from dataclasses import dataclass
 
@@ -215,8 +216,10 @@ def _one_command_kernel(modules):
                   f"    if a{i} == _MPI:", f"        a{i} = _PI"]
         speeds.append(f"v{i} * {k}")
         angles.append(f"a{i}")
-    lines.append(f"    return _array(({', '.join(speeds + angles)},))")
-    namespace = {"_hypot": math.hypot, "_atan2": math.atan2, "_array": np.array, "_E": _ENTRIES,
+    # a read-only float64 array straight from the packed bytes (no copy, no flag to set)
+    lines.append(f"    return _frombuffer(_pack({', '.join(speeds + angles)}))")
+    namespace = {"_hypot": math.hypot, "_atan2": math.atan2, "_frombuffer": np.frombuffer,
+                 "_pack": struct.Struct(f"={2 * len(modules)}d").pack, "_E": _ENTRIES,
                  "_PI": math.pi, "_MPI": -math.pi}
     exec(compile("\n".join(lines), "<omnikin.kinematics.swerve.kernel>", "exec"),  # noqa: S102
          namespace)
@@ -436,7 +439,6 @@ class SwerveRobot:
         flat = kernel(twist)
         if flat is None:
             return None
-        flat.setflags(write=False)
         out = _new(ModuleStates)
         d = out.__dict__
         d["speeds"] = flat[:self._n]
