@@ -223,3 +223,16 @@ def test_fast_path_leaves_bad_input_to_the_general_path(bad):
 
 def test_fast_path_backwards_is_plus_180():
     assert SQUARE.module_states([-1.0, -0.0, 0.0]).angles.tolist() == [math.pi] * 4
+
+
+# ------------------------------------------------------------------ writing robot files
+@pytest.mark.parametrize("name", list(EXAMPLES))
+def test_a_swerve_robot_file_round_trips(tmp_path, name):
+    from omnikin.formats.robot_yaml import write_robot_yaml
+
+    robot = EXAMPLES[name]
+    path = write_robot_yaml(robot, tmp_path / "r.yaml", comments=["written back"])
+    assert load_robot(path, swerve=True) == robot
+    assert "  - {type: swerve, x: " in path.read_text()
+    bare = SwerveRobot([SwerveModule(0.2, 0.0, 0.04), SwerveModule(-0.2, 0.0, 0.04)])
+    assert load_robot(write_robot_yaml(bare, tmp_path / "b.yaml"), swerve=True) == bare

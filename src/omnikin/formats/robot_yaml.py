@@ -31,7 +31,17 @@ def _number(v: float) -> str:
 
 def robot_to_mapping(robot: Robot) -> dict:
     """The robot file's contents as plain data: ``{name?, wheels: [{x, y, alpha_deg, beta_deg,
-    radius}, ...]}`` (SI lengths, degrees)."""
+    radius}, ...]}`` (SI lengths, degrees); for a swerve robot ``{type: swerve, x, y, radius,
+    steering_rate_limit?}`` per module."""
+    from ..kinematics.swerve import SwerveRobot
+
+    if isinstance(robot, SwerveRobot):
+        data = {} if robot.name is None else {"name": robot.name}
+        data["wheels"] = [{"type": "swerve", "x": m.x, "y": m.y, "radius": m.radius,
+                           **({} if m.steering_rate_limit is None else
+                              {"steering_rate_limit": m.steering_rate_limit})}
+                          for m in robot.modules]
+        return data
     if not isinstance(robot, Robot):
         raise GeometryError(f"robot = {robot!r}: must be an omnikin.Robot")
     data: dict = {} if robot.name is None else {"name": robot.name}
@@ -49,7 +59,7 @@ def robot_to_yaml(robot: Robot, comments=()) -> str:
         lines.append(f"name: {json.dumps(data['name'])}")   # a JSON string is a YAML string
     lines.append("wheels:")
     for w in data["wheels"]:
-        body = ", ".join(f"{k}: {_number(v)}" for k, v in w.items())
+        body = ", ".join(f"{k}: {v if isinstance(v, str) else _number(v)}" for k, v in w.items())
         lines.append(f"  - {{{body}}}")
     return "\n".join(lines) + "\n"
 
