@@ -48,3 +48,22 @@ def test_the_generated_model_has_one_steer_and_one_drive_per_module():
     assert xml.count("<velocity ") == 6
     with pytest.raises(SimulationError, match=r"unknown swerve physics setting\(s\) rollers"):
         build_swerve_model(robot, rollers=12)
+
+
+@pytest.mark.parametrize("law", ["exponential", "pi"])
+def test_the_papers_laws_drive_the_mujoco_swerve_robot(law):
+    from omnikin import ExponentialController, PIController, StaticTarget
+    from omnikin.physics.swerve_loop import swerve_closed_loop
+    from omnikin.simulation.swerve_plant import simulate_swerve
+
+    robot = load_robot("examples/robots/swerve_square.yaml", swerve=True)
+    ctrl = ExponentialController(gain=0.8) if law == "exponential" else PIController(kp=0.8,
+                                                                                     ki=0.4)
+    target = StaticTarget((1.0, 0.5, math.pi / 2))
+    phys = swerve_closed_loop(load_swerve_model(robot), ctrl, target, (0, 0, 0), 10.0, 0.01)
+    ideal = simulate_swerve(robot, ctrl, target, (0, 0, 0), 10.0, 0.01)
+    final = np.hypot(*phys.error[-1, :2])
+    assert final < (1e-3 if law == "exponential" else 0.03)
+    assert final == pytest.approx(np.hypot(*ideal.error[-1, :2]), rel=0.15)
+    # measured 4.4 cm (the servos steer more slowly than the ideal plant's 12 rad/s at first)
+    assert np.max(np.hypot(*(phys.pose[:, :2] - ideal.pose[:, :2]).T)) < 0.06

@@ -196,12 +196,13 @@ class SwervePhysicsModel:
     def timestep(self) -> float:
         return float(self.model.opt.timestep)
 
-    def make_data(self, module_angles=None):
-        """A new ``mujoco.MjData`` at rest at the origin, the modules at ``module_angles``."""
+    def make_data(self, module_angles=None, pose=(0.0, 0.0, 0.0)):
+        """A new ``mujoco.MjData`` at rest at ``pose``, the modules at ``module_angles``."""
         mujoco = _mujoco()
         d = mujoco.MjData(self.model)
-        d.qpos[0:3] = (0.0, 0.0, float(self.robot.radii.max()))
-        d.qpos[3:7] = (1.0, 0.0, 0.0, 0.0)
+        x, y, th = (float(v) for v in pose)
+        d.qpos[0:3] = (x, y, float(self.robot.radii.max()))
+        d.qpos[3:7] = (math.cos(th / 2), 0.0, 0.0, math.sin(th / 2))
         if module_angles is not None:
             d.qpos[self.steer_qpos] = module_angles
         mujoco.mj_forward(self.model, d)
