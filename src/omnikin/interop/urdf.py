@@ -63,7 +63,7 @@ from ..kinematics.robot import Robot
 from ..kinematics.wheel import Wheel
 
 __all__ = ["MAX_URDF_BYTES", "MAX_URDF_ELEMENTS", "UrdfWheel", "UrdfImport", "read_urdf",
-           "robot_from_urdf", "wheel_joint_names"]
+           "robot_from_urdf", "wheel_joint_names", "UrdfSwerveImport", "swerve_from_urdf"]
 
 #: URDF (and xacro) files larger than this are refused before parsing.
 MAX_URDF_BYTES = 5_000_000
@@ -635,3 +635,100 @@ def robot_from_urdf(path_or_text, wheels, *, beta=None, mecanum: bool = False, r
     robot returned (see there for the parameters and errors)."""
     return read_urdf(path_or_text, wheels, beta=beta, mecanum=mecanum, radius=radius,
                      base_link=base_link, name=name).robot
+
+
+# ----------------------------------------------------------------------------- swerve robots
+@dataclass(frozen=True)
+class UrdfSwerveImport:
+    """A swerve robot read from URDF: ``robot`` and, per module (the order of ``drive_joints``),
+    the steering joint above the drive joint, and how a steering joint position q [rad] maps to
+    omnikin's module angle: a = ``angle_offset[i]`` + ``steer_sign[i]``·q (the drive direction at
+    q = 0, and −1 where the steering axis points down)."""
+
+    robot: object
+    drive_joints: tuple[str, ...]
+    steer_joints: tuple[str, ...]
+    angle_offset: tuple[float, ...]
+    steer_sign: tuple[int, ...]
+    base_link: str
+    source: str
+
+
+def swerve_from_urdf(path_or_text, drive_joints, *, radius=None, base_link: str | None = None,
+                     name: str | None = None,
+                     max_bytes: int = MAX_URDF_BYTES) -> UrdfSwerveImport:
+    """Read a swerve robot: each drive joint (horizontal spin axis) hangs from a steering joint
+    (``continuous`` or ``revolute`` about a vertical axis through the same point: no castor).
+
+    The module's position is the drive joint's origin in the base frame; the radius its link's
+    collision cylinder or centred sphere (or ``radius``); the steering rate limit the steering
+    joint's ``<limit velocity>`` when given.
+
+    Raises
+    ------
+    ConfigError
+        Naming the file and the joint: a drive joint without a steering joint above it, a
+        steering axis that is not vertical, a steering axis that misses the wheel (a castor
+        offset, not modelled), fewer than two modules, and the errors of :func:`read_urdf`.
+    GeometryError
+        Two modules at one place.
+    """
+    from ..kinematics.swerve import SwerveModule, SwerveRobot
+
+    tree, _ = _load_tree(path_or_text, max_bytes)
+    source = tree.source
+    joints = None if isinstance(drive_joints, (str, bytes)) else list(drive_joints)
+    if joints is None or not all(isinstance(j, str) for j in joints):
+        raise ConfigError(f"{source}: drive_joints = {_shown(drive_joints)}: expected a list of "
+                          f"joint names")
+    if len(joints) < 2:
+        raise ConfigError(f"{source}: {len(joints)} drive joints given; a swerve robot needs at "
+                          f"least 2 modules")
+    base = tree.base(base_link)
+    n = len(joints)
+    radii = [None] * n if radius is None else [
+        _number(r, "radius", source, positive=True) for r in _per_wheel(radius, n, "radius",
+                                                                         source)]
+    modules, steers, offsets, signs = [], [], [], []
+    for joint, r in zip(joints, radii):
+        wheel = _read_wheel(tree, joint, base, r)
+        parent = tree.joints[joint].find("parent").get("link")
+        steer = tree.parent_joint.get(parent)
+        if steer is None or tree.joints[steer].get("type") not in _WHEEL_JOINT_TYPES:
+            raise ConfigError(f"{source}: drive joint {joint!r}: no steering joint above it (its "
+                              f"parent link {parent!r} is not moved by a continuous or revolute "
+                              f"joint)")
+        t = tree.chain_transform(steer, base)
+        axis_el = tree.joints[steer].find("axis")
+        axis = _floats("1 0 0" if axis_el is None else axis_el.get("xyz", "1 0 0"), 3,
+                       f"joint {steer!r} axis xyz", source)
+        a = t[:3, :3] @ (axis / max(float(np.linalg.norm(axis)), 1e-300))
+        if abs(float(a[2])) < math.cos(math.radians(MAX_AXIS_TILT_DEG)):
+            raise ConfigError(f"{source}: steering joint {steer!r}: its axis in {base!r} is "
+                              f"({a[0]:.4g}, {a[1]:.4g}, {a[2]:.4g}), not vertical")
+        offset = math.hypot(wheel.position[0] - t[0, 3], wheel.position[1] - t[1, 3])
+        if offset > 1e-6:
+            raise ConfigError(f"{source}: steering joint {steer!r}: its axis passes {offset:.4g} m "
+                              f"from drive joint {joint!r} (a castor offset, which omnikin's "
+                              f"swerve model does not include)")
+        limit = tree.joints[steer].find("limit")
+        rate = None
+        if limit is not None and limit.get("velocity") is not None:
+            rate = float(_floats(limit.get("velocity"), 1, f"joint {steer!r} limit velocity",
+                                 source)[0])
+            if rate <= 0:
+                raise ConfigError(f"{source}: joint {steer!r} limit velocity = {rate:g}: must "
+                                  f"be > 0 (the steering rate limit, rad/s)")
+        modules.append(SwerveModule(wheel.position[0], wheel.position[1], wheel.radius, rate))
+        steers.append(steer)
+        offsets.append(float(wheel.alpha))
+        signs.append(1 if a[2] > 0 else -1)
+    robot_name = name if name is not None else tree.name
+    if robot_name is not None and (not robot_name.isprintable() or len(robot_name) > 200):
+        robot_name = None
+    try:
+        robot = SwerveRobot(modules, name=robot_name)
+    except GeometryError as exc:
+        raise GeometryError(f"{source}: drive joints {', '.join(joints)}: {exc}") from None
+    return UrdfSwerveImport(robot, tuple(joints), tuple(steers), tuple(offsets), tuple(signs),
+                            base, source)
