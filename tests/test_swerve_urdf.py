@@ -20,19 +20,19 @@ def _urdf(*, castor: float = 0.0, steer_axis: str = "0 0 1", yaw: float = 0.0,
     for name, m in zip(NAMES, SQUARE.modules):
         parent = "base_link"
         if steer:
-            parts += [f'<joint name="{name}_steer" type="continuous"><parent link="base_link"/>'
+            parts += [(f'<joint name="{name}_steer" type="continuous"><parent link="base_link"/>'
                       f'<child link="{name}_module"/><origin xyz="{m.x} {m.y} 0" '
                       f'rpy="0 0 {yaw}"/><axis xyz="{steer_axis}"/>'
-                      f'<limit effort="10" velocity="12.0"/></joint>',
+                      f'<limit effort="10" velocity="12.0"/></joint>'),
                       f'<link name="{name}_module"/>']
             parent, origin = f"{name}_module", f"{castor} 0 0"
         else:
             origin = f"{m.x} {m.y} 0"
-        parts += [f'<joint name="{name}_drive" type="continuous"><parent link="{parent}"/>'
+        parts += [(f'<joint name="{name}_drive" type="continuous"><parent link="{parent}"/>'
                   f'<child link="{name}_wheel"/><origin xyz="{origin}" rpy="0 0 0"/>'
-                  f'<axis xyz="0 1 0"/></joint>',
-                  f'<link name="{name}_wheel"><collision><geometry>'
-                  f'<cylinder radius="{m.radius}" length="0.04"/></geometry></collision></link>']
+                  f'<axis xyz="0 1 0"/></joint>'),
+                  (f'<link name="{name}_wheel"><collision><geometry>'
+                  f'<cylinder radius="{m.radius}" length="0.04"/></geometry></collision></link>')]
     return "\n".join(parts + ["</robot>"])
 
 
