@@ -198,7 +198,10 @@ def test_physics_validates_a_swerve_robot(capsys, tmp_path):
     assert status == 2 and "--rollers, --corrected and --out are for omni/mecanum" in err
 
 
-def test_check_out_drawing_is_refused_for_swerve(capsys, tmp_path):
+@pytest.mark.parametrize("command", [["check"], ["limits", "--wheel-speed-limit", "90"]],
+                         ids=["check", "limits"])
+def test_swerve_figures_are_drawn(capsys, tmp_path, command):
     png = tmp_path / "r.png"
-    status, _, err = _run(capsys, "check", SQUARE, "--out", png)
-    assert status == 2 and "not supported yet" in err and not png.exists()
+    status, out, _ = _run(capsys, command[0], SQUARE, *command[1:], "--out", png)
+    assert status == 0 and f"wrote {png}" in out
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000

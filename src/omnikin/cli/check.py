@@ -74,10 +74,23 @@ def check(robot_file: str, theta_deg: float, as_json: bool, out_file: str | None
     if is_swerve(robot):
         from ._swerve import print_check
 
-        if out_file is not None:
-            raise click.BadParameter("drawing a swerve robot is not supported yet",
-                                     param_hint="--out")
         print_check(robot, robot_file, as_json)
+        if out_file is not None:
+            from matplotlib.figure import Figure
+
+            from ..figures.run import save_figure
+            from ..figures.swerve import plot_swerve_robot
+            from ._common import use_agg_backend
+
+            use_agg_backend()
+            fig = Figure(figsize=(6.5, 5.5), layout="constrained")
+            ax = fig.subplots()
+            plot_swerve_robot(robot, ax)
+            ax.set_title(f"{robot.name or Path(robot_file).stem}: seen from above (x forward, "
+                         f"y left)", fontsize="medium")
+            save_figure(fig, out_file)
+            if not as_json:
+                click.echo(f"wrote {out_file}")
         return
     rep = robot_report(robot, math.radians(theta_deg))
     if out_file is not None:

@@ -63,15 +63,23 @@ def limits(robot_file: str, limit_text: str, json_file: str | None, png_file: st
     if is_swerve(robot):
         from ._swerve import limits_report as swerve_report, print_limits
 
-        if png_file is not None:
-            raise click.BadParameter("drawing a swerve robot's region is not supported yet",
-                                     param_hint="--out")
         rep = swerve_report(robot, limit)
+        if png_file is not None:
+            from ..figures.swerve import swerve_limits_figure
+            from ..kinematics.swerve_limits import swerve_feasible_region
+
+            use_agg_backend()
+            from ..figures.run import save_figure
+
+            fig = swerve_limits_figure(swerve_feasible_region(robot, limit), title=(
+                f"{robot.name or robot_file}: feasible translations (|u_i| ≤ {limit_text} rad/s)"))
+            save_figure(fig, png_file, dpi=90)
         if json_file is not None:
             write_json(json_file, rep)
         print_limits(rep, robot_file)
-        if json_file is not None:
-            click.echo(f"wrote {json_file}")
+        for path in (json_file, png_file):
+            if path is not None:
+                click.echo(f"wrote {path}")
         return
     region = feasible_region(robot, limit)
     rep = limits_report(robot, region)
