@@ -236,3 +236,38 @@ def test_a_swerve_robot_file_round_trips(tmp_path, name):
     assert "  - {type: swerve, x: " in path.read_text()
     bare = SwerveRobot([SwerveModule(0.2, 0.0, 0.04), SwerveModule(-0.2, 0.0, 0.04)])
     assert load_robot(write_robot_yaml(bare, tmp_path / "b.yaml"), swerve=True) == bare
+
+
+# ------------------------------------------------------------------ error paths elsewhere
+def test_error_paths_of_the_swerve_layers():
+    from omnikin import presets
+    from omnikin.errors import SimulationError
+    from omnikin.interop.ros2 import NotExpressibleError
+    from omnikin.interop.wpilib_swerve import to_wpilib_swerve
+    from omnikin.kinematics.swerve_limits import swerve_feasible_region
+    from omnikin.kinematics.swerve_odometry import swerve_odometry_step
+
+    mecanum = presets.four_mecanum()
+    with pytest.raises(GeometryError, match=r"must be an omnikin SwerveRobot"):
+        SwerveCommandModel(mecanum)
+    with pytest.raises(GeometryError, match=r"must be an omnikin SwerveRobot"):
+        swerve_odometry_step(mecanum, [0, 0, 0], [0] * 4, [0] * 4)
+    with pytest.raises(GeometryError, match=r"must be an omnikin SwerveRobot"):
+        to_wpilib_swerve(mecanum)
+    with pytest.raises(GeometryError, match=r"direction must be a non-zero twist"):
+        swerve_feasible_region(SQUARE, 60.0).max_speed([0.0, 0.0, 0.0])
+    with pytest.raises(GeometryError, match=r"accelerations has shape \(3, 2\)"):
+        SQUARE.chassis_acceleration(np.zeros((3, 2)))
+    with pytest.raises(GeometryError, match=r"previous_angles has shape \(3,\)"):
+        SQUARE.module_states([1.0, 0.0, 0.0], previous_angles=[0.0] * 3, center=(0, 0))
+    five = SwerveRobot([SwerveModule(0.3 * math.cos(a), 0.3 * math.sin(a), 0.05)
+                        for a in np.linspace(0, 2 * math.pi, 5, endpoint=False)])
+    with pytest.raises(NotExpressibleError, match=r"SwerveDrive\{2,3,4,6\}Kinematics only; .* 5 "
+                                                  r"modules"):
+        to_wpilib_swerve(five).to_python()
+    with pytest.raises(SimulationError, match=r"the swerve command has shape \(4,\)"):
+        SwervePlant(SQUARE, (0, 0, 0), dt=0.01).apply(np.zeros(4))
+    with pytest.raises(SimulationError, match=r"optimise = 'best': must be one of robot, module"):
+        SwervePlant(SQUARE, (0, 0, 0), dt=0.01, optimise="best")
+    with pytest.raises(SimulationError, match=r"must be an omnikin SwerveRobot"):
+        simulate_swerve(mecanum, ExponentialController(gain=1.0), (0, 0, 0), (1, 0, 0), 1.0, 0.01)
