@@ -26,7 +26,11 @@ from wpimath.kinematics import (
 from omnikin.geometry import wrap_angle
 from omnikin.kinematics.discretize import discretize
 from omnikin.kinematics.swerve import ModuleStates, SwerveModule, SwerveRobot
-from omnikin.kinematics.swerve_limits import desaturate_states, limit_twist
+from omnikin.kinematics.swerve_limits import (
+    desaturate_joystick,
+    desaturate_states,
+    limit_twist,
+)
 from omnikin.kinematics.swerve_odometry import swerve_odometry_step
 from omnikin.kinematics.swerve_optimise import optimise_modules
 
@@ -298,6 +302,28 @@ def test_wpilib_desaturate():
                        atol=EPS)
     neg = ModuleStates([1, 1, -2, -2], [0] * 4)
     assert np.allclose(desaturate_states(WPI, neg, 1.0).speeds, [0.5, 0.5, -1, -1], atol=EPS)
+
+
+def test_wpilib_desaturate_smooth():
+    s = ModuleStates([5, 6, 4, 7], [0] * 4)
+    out = desaturate_joystick(s, WPI.body_twist(s), 5.5, 5.5, 3.5)
+    assert np.allclose(out.speeds, np.array([5, 6, 4, 7]) * 5.5 / 7, atol=EPS)
+
+
+def test_desaturate_joystick_equals_wpilib_on_1000_random_cases():
+    rng = np.random.default_rng(4516)
+    worst = 0.0
+    for _ in range(CASES):
+        r = rng.uniform(0.03, 0.08)
+        robot, kin = _pair(_random_layout(rng), r)
+        twist = rng.uniform([-4, -4, -8], [4, 4, 8])
+        u_max, v_max, w_max = rng.uniform(1, 5), rng.uniform(1, 5), rng.uniform(2, 10)
+        ref = SwerveDrive4Kinematics.desaturateWheelSpeeds(
+            kin.toSwerveModuleStates(ChassisSpeeds(*twist)), ChassisSpeeds(*twist), u_max,
+            v_max, w_max)
+        ours = desaturate_joystick(robot.module_states(twist), twist, u_max / r, v_max, w_max)
+        worst = max(worst, float(np.max(np.abs(ours.speeds * r - [m.speed for m in ref]))))
+    assert worst <= TOL
 
 
 def test_wpilib_turn_in_place_accelerations():

@@ -193,3 +193,24 @@ def desaturate_states(robot: SwerveRobot, states: ModuleStates, wheel_speed_limi
     with np.errstate(divide="ignore"):
         k = np.min(np.where(u > 0, lim / np.where(u > 0, u, 1.0), np.inf))
     return ModuleStates(states.speeds * min(1.0, float(k)), states.angles)
+
+
+def desaturate_joystick(states: ModuleStates, twist, module_speed_limit: float,
+                        translation_limit: float, rotation_limit: float) -> ModuleStates:
+    """WPILib's ``desaturateWheelSpeeds`` overload with attainable maxima, for joystick input
+    scaled to the robot's translation and rotation maxima: k = max(|(v_x, v_y)|/v_max,
+    |ω|/ω_max), every speed times min(k·u_max/max_i|u_i|, 1) (units: ``module_speed_limit`` in
+    the states' own, rad/s for omnikin's).  Nothing changes when a maximum or every speed is 0.
+    A heuristic, not an exact limit: use :func:`limit_twist` for that."""
+    xi = finite_array("twist", twist, 3, "body twist component (v_x, v_y, ω)")
+    u_max = number("module_speed_limit", module_speed_limit, low=0.0, low_open=False,
+                   error=GeometryError)
+    v_max = number("translation_limit", translation_limit, low=0.0, low_open=False,
+                   error=GeometryError)
+    w_max = number("rotation_limit", rotation_limit, low=0.0, low_open=False,
+                   error=GeometryError)
+    real = float(np.max(np.abs(states.speeds)))
+    if v_max == 0.0 or w_max == 0.0 or real == 0.0:
+        return ModuleStates(states.speeds, states.angles)
+    k = max(math.hypot(xi[0], xi[1]) / v_max, abs(xi[2]) / w_max)
+    return ModuleStates(states.speeds * min(k * u_max / real, 1.0), states.angles)
