@@ -11,7 +11,6 @@ from ..formats.robot_file import load_robot
 from ..files import atomic_write_text
 from ..interop.ros2 import to_ros2_control
 from ..interop.wpilib import to_wpilib_mecanum
-from ..kinematics.swerve import is_swerve
 from ._common import check_output_dir
 from .import_urdf import split_list
 
@@ -71,6 +70,8 @@ def wpilib(robot_file, fmt, out) -> None:
     SwerveDriveKinematics form (module translations, wheel radii)."""
     if out is not None:
         check_output_dir(Path(out), "--out", file=True)
+    from ..kinematics.swerve import is_swerve
+
     robot = load_robot(robot_file, swerve=True)
     if is_swerve(robot):
         from ..interop.wpilib_swerve import to_wpilib_swerve
