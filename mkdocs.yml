@@ -46,6 +46,7 @@ nav:
       - Figures and notebooks: figures.md
       - ROS, WPILib and Foxglove: interop.md
       - URDF and xacro import: xacro.md
+      - Swerve drives: swerve.md
       - Physics (MuJoCo): physics.md
       - On the robot (C, control loops): on-robot.md
       - Hostile input: hardening.md

@@ -10,6 +10,7 @@ import click
 import numpy as np
 
 from ..formats.robot_file import load_robot
+from ..kinematics.swerve import is_swerve
 from ._common import check_output_dir
 from .._checks import show
 
@@ -69,9 +70,30 @@ def check(robot_file: str, theta_deg: float, as_json: bool, out_file: str | None
             raise click.BadParameter(f"{show(out_file)}: must end in "
                                      f"{', '.join('.' + f for f in FIGURE_FORMATS[:-1])} or "
                                      f".{FIGURE_FORMATS[-1]}", param_hint="--out")
-    robot = load_robot(robot_file)
+    robot = load_robot(robot_file, swerve=True)
     if out_file is not None:     # after the read: never over the robot file
         check_output_dir(out_file, file=True)
+    if is_swerve(robot):
+        from ._swerve import print_check
+
+        print_check(robot, robot_file, as_json)
+        if out_file is not None:
+            from matplotlib.figure import Figure
+
+            from ..figures.run import save_figure
+            from ..figures.swerve import plot_swerve_robot
+            from ._common import use_agg_backend
+
+            use_agg_backend()
+            fig = Figure(figsize=(6.5, 5.5), layout="constrained")
+            ax = fig.subplots()
+            plot_swerve_robot(robot, ax)
+            ax.set_title(f"{robot.name or Path(robot_file).stem}: seen from above (x forward, "
+                         f"y left)", fontsize="medium")
+            save_figure(fig, out_file)
+            if not as_json:
+                click.echo(f"wrote {out_file}")
+        return
     rep = robot_report(robot, math.radians(theta_deg))
     if out_file is not None:
         _draw(robot, out_file, rep["name"] or Path(robot_file).stem)

@@ -67,11 +67,19 @@ def ros2(robot_file, kind, joints, controller_name, update_rate, out) -> None:
               help="File to write (default: print it).")
 def wpilib(robot_file, fmt, out) -> None:
     """Write WPILib's MecanumDriveKinematics form of ROBOT_FILE (module positions, wheel order
-    FL, FR, RL, RR, m/s per rad/s) as JSON or a Java / Python snippet."""
-    robot = load_robot(robot_file)
+    FL, FR, RL, RR, m/s per rad/s) as JSON or a Java / Python snippet; for a swerve robot its
+    SwerveDriveKinematics form (module translations, wheel radii)."""
+    from ..kinematics.swerve import is_swerve
+
+    robot = load_robot(robot_file, swerve=True)
     if out is not None:     # after the read: never over the robot file (by name or inode)
         check_output_dir(Path(out), "--out", file=True)
-    form = to_wpilib_mecanum(robot)
+    if is_swerve(robot):
+        from ..interop.wpilib_swerve import to_wpilib_swerve
+
+        form = to_wpilib_swerve(robot)
+    else:
+        form = to_wpilib_mecanum(robot)
     text = {"json": form.to_json, "java": form.to_java, "python": form.to_python}[fmt]()
     _emit(text, out)
 

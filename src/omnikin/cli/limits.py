@@ -9,6 +9,7 @@ import click
 
 from ..formats.robot_file import load_robot
 from ..kinematics.feasibility import feasible_region
+from ..kinematics.swerve import is_swerve
 from ..files import write_json
 from ._common import check_output_dir, use_agg_backend
 from ._lists import wheel_speed_limit
@@ -56,10 +57,31 @@ def limits(robot_file: str, limit_text: str, json_file: str | None, png_file: st
             raise click.BadParameter(f"{show(png_file)}: must end in "
                                      f"{', '.join('.' + f for f in FIGURE_FORMATS[:-1])} or "
                                      f".{FIGURE_FORMATS[-1]}", param_hint="--out")
-    robot = load_robot(robot_file)
+    robot = load_robot(robot_file, swerve=True)
     for path, opt in ((json_file, "--json"), (png_file, "--out")):
         if path is not None:
             check_output_dir(path, opt, file=True)
+    if is_swerve(robot):
+        from ._swerve import limits_report as swerve_report, print_limits
+
+        rep = swerve_report(robot, limit)
+        if png_file is not None:
+            from ..figures.swerve import swerve_limits_figure
+            from ..kinematics.swerve_limits import swerve_feasible_region
+
+            use_agg_backend()
+            from ..figures.run import save_figure
+
+            fig = swerve_limits_figure(swerve_feasible_region(robot, limit), title=(
+                f"{robot.name or robot_file}: feasible translations (|u_i| ≤ {limit_text} rad/s)"))
+            save_figure(fig, png_file, dpi=90)
+        if json_file is not None:
+            write_json(json_file, rep)
+        print_limits(rep, robot_file)
+        for path in (json_file, png_file):
+            if path is not None:
+                click.echo(f"wrote {path}")
+        return
     region = feasible_region(robot, limit)
     rep = limits_report(robot, region)
     if png_file is not None:

@@ -7,6 +7,11 @@ Schema (README, "Robot files")::
       - {x: 0.25, y: 0.10, alpha_deg: 0, beta_deg: -45, radius: 0.05}
       ...
 
+or swerve modules (all wheels, n >= 2; see :mod:`omnikin.formats.swerve_file`)::
+
+    wheels:
+      - {type: swerve, x: 0.3, y: 0.3, radius: 0.05, steering_rate_limit: 20}   # rad/s
+
 or a preset of the paper with optional parameters::
 
     preset: four_mecanum      # three_omni | four_mecanum | six_omni
@@ -33,6 +38,7 @@ from ..kinematics.presets import PRESETS
 from ..kinematics.robot import Robot
 from ..kinematics.wheel import Wheel
 from .schema import Field
+from .swerve_file import is_swerve_entry, swerve_from_entries
 
 __all__ = ["MAX_WHEELS", "load_robot", "robot_from_mapping", "counts_per_revolution_from_mapping",
            "load_counts_per_revolution", "tracker_from_mapping", "RobotFile", "load_robot_file"]
@@ -48,8 +54,12 @@ _EXTRA_KEYS = ("name", "counts_per_revolution", "tracker")
 _WHEEL_KEYS = ("x", "y", "radius", "alpha_deg", "alpha_rad", "beta_deg", "beta_rad")
 
 
-def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None) -> Robot:
+def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None, *,
+                       swerve: bool = False) -> Robot:
     """Build a robot from the parsed contents of a robot file (see the module docstring).
+
+    With ``swerve=True`` a file of swerve modules (``type: swerve``) gives a
+    :class:`~omnikin.kinematics.swerve.SwerveRobot`; without, it is refused naming the field.
 
     Parameters
     ----------
@@ -59,6 +69,8 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
         The file name the messages start with.
     field : Field, optional
         Where in a larger file the mapping sits (a scenario's inline robot).
+    swerve : bool
+        Accept a robot of swerve modules.
 
     Returns
     -------
@@ -74,7 +86,8 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
     Examples
     --------
     >>> robot_from_mapping({"preset": "three_omni", "l": 0.5, "radius": 0.05}).n_wheels
-    3"""
+    3
+    """
     f = field or Field(source)
     if (isinstance(data, Mapping) and not {"wheels", "preset"} & set(data)
             and {"robot", "controller", "target"} <= set(data)):
@@ -105,7 +118,16 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
     m = f.mapping(data, required=("wheels",), optional=_EXTRA_KEYS)
     name = None if "name" not in m else (f / "name").string(m["name"], max_len=200)
     fw = f / "wheels"
-    entries = fw.sequence(m["wheels"], min_len=3, max_len=MAX_WHEELS)
+    entries = fw.sequence(m["wheels"], max_len=MAX_WHEELS)
+    kinds = [is_swerve_entry(fw / i, e) for i, e in enumerate(entries)]
+    if any(kinds):
+        swerve_at = kinds.index(True)
+        if not swerve and all(kinds):
+            raise (fw / swerve_at / "type").error(
+                "swerve", "a swerve robot; this takes omni/mecanum robots only (swerve robots "
+                "work with omnikin check, ik, fk, limits and export wpilib)")
+        return swerve_from_entries(fw, f, entries, name)
+    entries = fw.sequence(entries, min_len=3)
     wheels = []
     for i, entry in enumerate(entries):
         fi = fw / i
@@ -183,13 +205,19 @@ def load_counts_per_revolution(path):
     return counts_per_revolution_from_mapping(read_yaml(path), str(Path(path)))
 
 
-def load_robot(path) -> Robot:
+def load_robot(path, *, swerve: bool = False) -> Robot:
     """Read a robot file (YAML, safe loading only).
+
+    ``swerve=True``: a robot of swerve modules is returned as a
+    :class:`~omnikin.kinematics.swerve.SwerveRobot` (refused otherwise: every caller that
+    expects an omni/mecanum :class:`~omnikin.Robot` stays safe).
 
     Parameters
     ----------
     path : str or path-like
         The robot file (module documentation: wheels, presets, units).
+    swerve : bool
+        Accept a robot of swerve modules.
 
     Returns
     -------
@@ -211,4 +239,4 @@ def load_robot(path) -> Robot:
     4
     """
     data = read_yaml(path)            # checks the path's type first
-    return robot_from_mapping(data, str(Path(path)))
+    return robot_from_mapping(data, str(Path(path)), swerve=swerve)
