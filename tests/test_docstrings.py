@@ -11,7 +11,8 @@ import pytest
 
 import omnikin
 
-NAMES = [n for n in omnikin.__all__ if not n.startswith("_")]
+NAMES = [n for n in omnikin.__all__ if not n.startswith("_")
+         and (inspect.isfunction(getattr(omnikin, n)) or inspect.isclass(getattr(omnikin, n)))]
 
 
 def _section(doc: str, name: str) -> bool:
@@ -48,7 +49,5 @@ def _missing(obj) -> list[str]:
 @pytest.mark.parametrize("name", NAMES)
 def test_public_name_is_documented(name):
     obj = getattr(omnikin, name)
-    if inspect.ismodule(obj) or not (inspect.isfunction(obj) or inspect.isclass(obj)):
-        pytest.skip(f"{name} is a module or a value")
     missing = _missing(obj)
     assert not missing, f"omnikin.{name} lacks: {', '.join(missing)}"
