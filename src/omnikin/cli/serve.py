@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import socket
-
 import click
 
 from ..formats.robot_file import load_robot
@@ -14,39 +12,25 @@ from ..formats.robot_file import load_robot
 @click.option("--port", type=click.IntRange(0, 65535), default=8050, show_default=True,
               help="TCP port (0: any free port).")
 @click.option("--host", default="127.0.0.1", show_default=True,
-              help="Address to listen on; anything but loopback makes the page reachable from "
-                   "other machines.")
-def serve(robot_file: str | None, port: int, host: str) -> None:
+              help="Address to listen on (::1 for IPv6 loopback); anything but loopback makes "
+                   "the page reachable from other machines.")
+@click.option("--allow-host", "allow_hosts", multiple=True, metavar="NAME",
+              help="Another host name (or address) the server answers to, besides its own "
+                   "(repeatable; never a wildcard).")
+def serve(robot_file: str | None, port: int, host: str, allow_hosts: tuple[str, ...]) -> None:
     """Serve the robot designer page: edit wheels, see rank, G(θ), feasible speeds, drive it.
 
-    ROBOT_FILE (optional) is the design the page opens with.  Stop with Ctrl-C.
+    ROBOT_FILE (optional) is the design the page opens with.  Ctrl-C stops (a second Ctrl-C
+    at once).
     """
-    from ..web.app import create_app, require_web_stack
+    from ..web.app import require_web_stack
 
     require_web_stack()                      # one line with the install hint if missing
     robot = None if robot_file is None else load_robot(robot_file)
-    import uvicorn
+    from ..web.hosts import LOOPBACK_HOSTS, normalise_name
+    from ..web.server import serve as run
 
-    loopback = host in ("127.0.0.1", "localhost", "::1")
-    app = create_app(robot, allowed_hosts=None if loopback else ["*"])
-    family = socket.AF_INET6 if ":" in host else socket.AF_INET
-    # proto=IPPROTO_TCP: asyncio then sets TCP_NODELAY on each connection (with proto 0 it does
-    # not, and Nagle + delayed ACK hold every answer's body back by ~40 ms)
-    sock = socket.socket(family, socket.SOCK_STREAM, socket.IPPROTO_TCP)
-    try:
-        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-        sock.bind((host, port))          # an address in use is one OSError line, before serving
-    except OSError:
-        sock.close()
-        raise
-    bound = sock.getsockname()[1]
-    if not loopback:
+    if normalise_name(host) not in LOOPBACK_HOSTS | {"::1"}:
         click.echo(f"omnikin: warning: listening on {host}: the page (and the server's CPU) is "
                    f"reachable from other machines", err=True)
-    shown = f"[{host}]" if ":" in host else host
-    click.echo(f"omnikin: the designer is at http://{shown}:{bound}/ (Ctrl-C stops)", err=True)
-    server = uvicorn.Server(uvicorn.Config(app, log_level="warning", server_header=False))
-    try:
-        server.run(sockets=[sock])
-    finally:
-        sock.close()
+    run(robot, host, port, allow_hosts, echo=lambda line: click.echo(line, err=True))

@@ -25,7 +25,8 @@ import numpy as np
 from .._arrays import readonly
 from ..errors import ConfigError, SimulationError
 
-__all__ = ["RecordedTarget", "read_recorded_csv", "MAX_CSV_BYTES", "MAX_SAMPLES", "CSV_COLUMNS"]
+__all__ = ["RecordedTarget", "read_recorded_csv", "parse_recorded_csv", "MAX_CSV_BYTES",
+           "MAX_SAMPLES", "CSV_COLUMNS"]
 
 #: Recorded-path files larger than this are refused before they are read.
 MAX_CSV_BYTES = 20_000_000
@@ -61,6 +62,19 @@ def _read_text(path) -> tuple[str, str]:
 def read_recorded_csv(path) -> tuple[np.ndarray, np.ndarray]:
     """(t (K,), pose (K, 3)) from a ``t,x,y,theta`` CSV file; raises :class:`~omnikin.ConfigError`."""
     name, text = _read_text(path)
+    return parse_recorded_csv(text, name)
+
+
+def parse_recorded_csv(text: str, name: str = "<recorded path>") -> tuple[np.ndarray, np.ndarray]:
+    """(t (K,), pose (K, 3)) from the text of a ``t,x,y,theta`` CSV file (its contents, e.g. an
+    upload); errors name ``name`` and the line.
+
+    >>> t, pose = parse_recorded_csv("t,x,y,theta\\n0,0,0,0\\n1,2,0,0\\n")
+    >>> t.tolist(), pose[1].tolist()
+    ([0.0, 1.0], [2.0, 0.0, 0.0])
+    """
+    if len(text) > MAX_CSV_BYTES:
+        raise ConfigError(f"{name}: larger than the limit of {MAX_CSV_BYTES} bytes")
     lines = text.splitlines()
     header = [c.strip() for c in lines[0].split(",")] if lines else []
     if tuple(header) != CSV_COLUMNS:

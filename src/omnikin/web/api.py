@@ -7,8 +7,12 @@ a second implementation of the kinematics: every number comes from :class:`~omni
 Everything the page sends is checked exactly like a robot or scenario file: a robot goes
 through :func:`omnikin.robot_from_mapping`, a drive through
 :func:`omnikin.formats.scenario.scenario_from_mapping`, an uploaded file through the strict YAML reader
-with its size cap.  The page can never name a file (a scenario's ``robot:`` must be an inline
-mapping), and the cost of a drive, steps × wheels, is bounded before it starts.  Errors are
+with its size cap.  The page can never name a file: a scenario's ``robot:`` must be an inline
+mapping, and a recorded path is sent as its contents (``target: {type: recorded,
+content_base64: ...}``), never as ``file:``.  The cost of a drive — steps × wheels and the
+controller's own work per step (:func:`omnikin.control.work.step_work`: MPC iterations × horizon
+× wheels, the decoupled law's window) — is bounded before it starts, and a drive that still runs
+longer than :data:`DRIVE_SECONDS` is stopped.  Errors are
 :class:`~omnikin.OmnikinError` s whose one-line messages name the field; :func:`error_report`
 turns one into ``{"message", "field", "wheels"}`` for the page to show beside that field.
 
@@ -20,8 +24,12 @@ turns one into ``{"message", "field", "wheels"}`` for the page to show beside th
 
 from __future__ import annotations
 
+import base64
+import binascii
+import dataclasses
 import math
 import re
+import time
 import warnings
 from collections.abc import Mapping
 from pathlib import Path
@@ -31,7 +39,7 @@ import yaml
 
 from ..formats.robot_file import MAX_WHEELS, robot_from_mapping
 from ..control.limits import saturation_scale
-from ..errors import ConfigError, GeometryError, OmnikinError
+from ..errors import ConfigError, GeometryError, OmnikinError, SimulationError
 from ..files import MAX_FILE_BYTES, parse_yaml
 from ..kinematics.feasibility import feasible_region
 from ..kinematics.robot import RANK_TOLERANCE, Robot, describe_lost_motion
@@ -40,18 +48,30 @@ from ..kinematics.presets import PRESETS
 from ..formats.schema import Field
 
 __all__ = ["SOURCE", "MAX_WHEELS", "MAX_BODY_BYTES", "MAX_DRIVE_STEPS", "MAX_DRIVE_WHEEL_STEPS",
-           "MAX_FRAMES",
+           "MAX_FRAMES", "MAX_DRIVE_WORK", "MAX_STEP_WORK", "DRIVE_SECONDS", "MAX_UPLOAD_BYTES",
            "MAX_WHEEL_SPEED_LIMIT", "analyse", "drive", "robot_yaml", "scenario_yaml",
-           "read_upload", "presets", "robot_table", "error_report", "field_of", "strict_json"]
+           "read_upload", "upload", "presets", "robot_table", "error_report", "field_of", "strict_json"]
 
 #: The name page-sent data carries in error messages (where a file's name would be).
 SOURCE = "page"
-#: The largest request or upload accepted: the robot-file limit of the strict reader.
-MAX_BODY_BYTES = MAX_FILE_BYTES
+#: The largest file the page may upload (a robot file or a recorded path), as decoded: the
+#: robot-file limit of the strict reader [bytes].
+MAX_UPLOAD_BYTES = MAX_FILE_BYTES
+#: The largest request accepted [bytes]: an upload's base64 text (4/3 of the file) and its JSON.
+MAX_BODY_BYTES = 4 * ((MAX_UPLOAD_BYTES + 2) // 3) + 4096
 #: A drive may have at most this many steps (duration / dt) ...
 MAX_DRIVE_STEPS = 20_000
 #: ... and at most this many wheel-steps (steps × wheels): about a second of work.
 MAX_DRIVE_WHEEL_STEPS = 400_000
+#: ... and at most this much controller work (steps × :func:`omnikin.control.work.step_work`
+#: units, 50-100 ns each measured: a few seconds at worst, e.g. the MPC's default horizon 20 and
+#: max_iter 500 on 4 wheels for 300 steps, every step at its iteration limit).
+MAX_DRIVE_WORK = 200_000_000
+#: ... and at most this much in one step (one OSQP solve holds the interpreter for its length:
+#: well under a second, so that Ctrl-C and other requests are served).
+MAX_STEP_WORK = 10_000_000
+#: A drive still running after this many seconds (wall clock) is stopped and refused.
+DRIVE_SECONDS = 20.0
 #: A drive's path is sent back with at most this many frames (the animation's).
 MAX_FRAMES = 600
 #: The largest wheel-speed limit the page may ask for [rad/s].
@@ -61,6 +81,7 @@ DIRECTIONS = 72
 
 _FIELD = re.compile(r"^((?:[A-Za-z_]\w*|\[\d+\])(?:\.[A-Za-z_]\w*|\[\d+\])*)(?: = |: )")
 _WHEEL_REF = re.compile(r"\bW(\d+)\b")
+_RECORDED_KEYS = ("type", "content_base64")
 _SCENARIO_KEYS = ("name", "robot", "controller", "target", "initial_pose", "duration", "dt",
                   "integrator", "wheel_speed_limit", "motor_time_constant")
 
@@ -277,7 +298,11 @@ def analyse(data) -> dict:
 
 # --------------------------------------------------------------------------------- scenarios
 def _check_drive_cost(m: Mapping, f: Field) -> None:
-    """Refuse a drive whose steps or wheel-steps exceed the caps, before anything is built."""
+    """Refuse a drive whose steps, wheel-steps or controller work exceed the caps, before
+    anything but the controller's settings (a frozen dataclass) is built."""
+    from ..control.work import step_work
+    from ..formats.scenario import controller_from_mapping
+
     duration = (f / "duration").number(m["duration"], positive=True, limit=1e6)
     dt = (f / "dt").number(m["dt"], positive=True, limit=1e3)
     steps = duration / dt
@@ -285,39 +310,93 @@ def _check_drive_cost(m: Mapping, f: Field) -> None:
     if not isinstance(raw, Mapping):
         raise (f / "robot").fail("must be an inline robot mapping (the page cannot name files)")
     wheels = raw.get("wheels")
-    n = len(wheels) if isinstance(wheels, list) else 6     # presets have at most 6 wheels
+    preset = raw.get("preset")
+    if isinstance(wheels, list):
+        n = len(wheels)
+    elif isinstance(preset, str) and preset in PRESETS:
+        n = PRESETS[preset]().n_wheels
+    else:
+        n = 6                                      # presets have at most 6 wheels
     if steps > MAX_DRIVE_STEPS:
         raise (f / "dt").fail(f"duration/dt = {steps:.6g} steps; a drive on the page may have at "
                               f"most {MAX_DRIVE_STEPS} (raise dt or shorten the duration)")
     if steps * n > MAX_DRIVE_WHEEL_STEPS:
         raise (f / "dt").fail(f"{steps:.6g} steps × {n} wheels = {steps * n:.6g} wheel-steps; a "
                               f"drive on the page may have at most {MAX_DRIVE_WHEEL_STEPS}")
+    fc = f / "controller"
+    controller = controller_from_mapping(m["controller"], fc)
+    per_step = step_work(controller, n, dt)
+    if per_step is None:                   # only registered laws get here; refuse the unknown
+        raise fc.fail("the work of this controller cannot be bounded before the run")
+    kind = m["controller"]["type"]
+    settings = {"mpc": ("horizon", "max_iter"), "decoupled": ("heading_window",)}.get(kind, ())
+    shown = "".join(f"controller.{k} = {getattr(controller, k):g}, " for k in settings)
+    advice = " or ".join(f"controller.{k}" for k in settings)
+    work = math.ceil(steps) * per_step
+    if per_step > MAX_STEP_WORK:
+        raise fc.fail(f"one step is {per_step:.3g} work units ({shown}{n} wheels); a step on the "
+                      f"page may do at most {MAX_STEP_WORK:.3g}: lower {advice or 'the work'}")
+    if work > MAX_DRIVE_WORK:
+        raise fc.fail(f"{math.ceil(steps)} steps (duration/dt) × {per_step:.3g} work units per "
+                      f"step ({shown}{n} wheels) = {work:.3g} units; a drive on the page may do "
+                      f"at most {MAX_DRIVE_WORK:.3g}: {'lower ' + advice + ', ' if advice else ''}raise "
+                      f"dt or shorten the duration")
+
+
+def _recorded_target(raw: Mapping, f: Field):
+    """A recorded path sent by the page as its contents (never a file name)."""
+    from ..planning.recorded import RecordedTarget, parse_recorded_csv
+
+    if "file" in raw:
+        raise (f / "file").fail(
+            "the page cannot name files: upload the recorded path's contents instead "
+            "(target: {type: recorded, content_base64: <the t,x,y,theta CSV, base64>})")
+    m = f.mapping(raw, required=_RECORDED_KEYS)
+    data = _decode_base64(m["content_base64"], f / "content_base64")
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise (f / "content_base64").fail(f"not UTF-8 text (invalid byte at offset "
+                                          f"{exc.start})") from None
+    t, pose = parse_recorded_csv(text, f"{f.source}: {f.path}")
+    return RecordedTarget(t, pose, source=f"{f.source} upload")
 
 
 def _scenario(data):
-    """A :class:`~omnikin.Scenario` from page data: the scenario-file schema with an inline robot,
-    its cost bounded first."""
+    """A :class:`~omnikin.Scenario` from page data: the scenario-file schema with an inline robot
+    and any recorded path as its contents, its cost bounded first."""
     from ..formats.scenario import scenario_from_mapping
 
     f = Field(SOURCE)
     m = f.mapping(data, required=("robot", "controller", "target", "initial_pose", "duration",
                                   "dt"), optional=_SCENARIO_KEYS)
     _check_drive_cost(m, f)
+    target = m["target"]
+    recorded = None
+    if isinstance(target, Mapping) and target.get("type") == "recorded":
+        recorded = _recorded_target(target, f / "target")
+        m = {**m, "target": {"type": "static", "x": 0, "y": 0}}     # replaced below
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")      # the analysis panel shows conditioning warnings
-        return scenario_from_mapping(m, SOURCE, base_dir=None)
+        scenario = scenario_from_mapping(m, SOURCE, base_dir=None)
+    if recorded is not None:                 # a cubic spline of finite samples: finite everywhere
+        scenario = dataclasses.replace(scenario, target=recorded)
+    return scenario
 
 
 def _frames(k: int) -> np.ndarray:
     return np.unique(np.linspace(0, k - 1, min(k, MAX_FRAMES)).round().astype(int))
 
 
-def drive(data) -> dict:
+def drive(data, time_limit: float | None = None, cancel=None) -> dict:
     """Run a scenario sent by the page with :func:`omnikin.simulate`.
 
     ``data`` is a scenario-file mapping whose ``robot`` is an inline robot mapping.  Returns the
     path (at most :data:`MAX_FRAMES` frames: t, pose, reference, peak |u| per frame) and the
-    metrics.
+    metrics.  ``time_limit`` [s]: a drive still running after it (wall clock, counted from the
+    call) is stopped at its next progress report (every 1 % of the steps) with a
+    :class:`~omnikin.SimulationError`; so is a drive for which ``cancel()`` (a callable, e.g.
+    ``threading.Event.is_set``) turns true — the server stopping.
 
     >>> r = drive({"robot": {"preset": "three_omni"}, "controller": {"type": "exponential",
     ...            "gain": 0.8}, "target": {"type": "static", "x": 1, "y": 0},
@@ -325,8 +404,21 @@ def drive(data) -> dict:
     >>> r["steps"], round(r["metrics"]["settling_time"], 2)
     (1200, 4.88)
     """
+    started = time.monotonic()
     scenario = _scenario(data)
-    result = scenario.run()
+    progress = None
+    if time_limit is not None or cancel is not None:
+        def progress(k, k_steps):
+            if cancel is not None and cancel():
+                raise SimulationError(f"{SOURCE}: the drive was stopped at step {k}: the "
+                                      f"server is stopping")
+            if time_limit is not None and time.monotonic() - started > time_limit:
+                raise SimulationError(
+                    f"{SOURCE}: the drive was stopped at step {k} of {k_steps}: it ran longer "
+                    f"than {time_limit:g} s (raise dt, shorten the duration or lighten the "
+                    f"controller)")
+        progress(0, 0)
+    result = scenario.run(progress=progress)
     idx = _frames(result.t.size)
     metrics = result.metrics()
     peak = np.max(np.abs(result.wheel_speeds), axis=1)
@@ -376,23 +468,53 @@ def robot_yaml(data) -> str:
 
 
 def scenario_yaml(data) -> str:
-    """A scenario file of a drive (validated and cost-checked first), robot inline."""
+    """A scenario file of a drive (validated and cost-checked first), robot inline.  A recorded
+    path uploaded to the page is named ``recorded.csv`` (scenario files name their CSV file):
+    the header says to save the path beside the scenario under that name."""
     scenario = _scenario(data)
     m = dict(data)
     m["robot"] = robot_table(scenario.robot)
-    return _HEADER_SCENARIO + _dump(m)
+    header = _HEADER_SCENARIO
+    if isinstance(m.get("target"), Mapping) and m["target"].get("type") == "recorded":
+        m["target"] = {"type": "recorded", "file": "recorded.csv"}
+        header += "# the recorded path uploaded to the page: save it as recorded.csv beside this file\n"
+    return header + _dump(m)
+
+
+def _decode_base64(value, f: Field) -> bytes:
+    text = f.string(value, max_len=MAX_BODY_BYTES)
+    if len(text) > 4 * ((MAX_UPLOAD_BYTES + 2) // 3):
+        raise f.fail(f"the file is about {len(text) * 3 // 4} bytes; the limit is "
+                     f"{MAX_UPLOAD_BYTES} bytes")
+    try:
+        return base64.b64decode(text, validate=True)
+    except (binascii.Error, ValueError):
+        raise f.fail("must be the file's contents in base64") from None
+
+
+def upload(data) -> dict:
+    """A robot file uploaded by the page, ``{"content_base64": <its bytes in base64>}`` → its
+    wheel table (:func:`read_upload`).  The page sends the file's contents, never its name.
+
+    >>> file = base64.b64encode(b"preset: three_omni").decode()
+    >>> len(upload({"content_base64": file})["robot"]["wheels"])
+    3
+    """
+    f = Field("upload")
+    m = f.mapping(data, required=("content_base64",))
+    return read_upload(_decode_base64(m["content_base64"], f / "content_base64"))
 
 
 def read_upload(raw: bytes, size: int | None = None) -> dict:
     """A robot file uploaded by the page → its wheel table (the strict reader's rules).
 
-    ``raw`` is the file's first bytes (at most :data:`MAX_BODY_BYTES` + 1 are needed) and
+    ``raw`` is the file's first bytes (at most :data:`MAX_UPLOAD_BYTES` + 1 are needed) and
     ``size`` its full size if known.  A robot file that parses but describes a robot the library
     refuses (rank < 3) is returned with ``"error"`` so that the page can show and fix it.
     """
     total = len(raw) if size is None else size
-    if total > MAX_BODY_BYTES or len(raw) > MAX_BODY_BYTES:
-        raise ConfigError(f"upload: file is {total} bytes; the limit is {MAX_BODY_BYTES} bytes")
+    if total > MAX_UPLOAD_BYTES or len(raw) > MAX_UPLOAD_BYTES:
+        raise ConfigError(f"upload: file is {total} bytes; the limit is {MAX_UPLOAD_BYTES} bytes")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:

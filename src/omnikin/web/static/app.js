@@ -6,7 +6,10 @@ const $ = (id) => document.getElementById(id);
 const SVGNS = "http://www.w3.org/2000/svg";
 // rev: edits so far; shown: the edit the panels show; last: {rev, ms} of the last answer drawn
 const state = { dragging: false, joystick: false, rev: 0, shown: 0, inFlight: false, pending: null,
-                editAt: 0, last: null, presets: [], anim: null };
+                editAt: 0, last: null, presets: [], anim: null, limits: {}, recorded: null };
+// The server's per-start token, embedded in the page: every request carries it (another site's
+// page cannot read it, so it cannot send requests the server accepts).
+const TOKEN = document.querySelector('meta[name="omnikin-token"]').content;
 window.omnikinPage = state;          // read by the browser test (revision, timings)
 
 // ----------------------------------------------------------------------------- inputs → data
@@ -71,6 +74,7 @@ function scenarioData() {
   let target;
   if (kind === "static") target = { type: "static", x: value($("tgt-x")), y: value($("tgt-y")), theta_deg: value($("tgt-theta")) };
   else if (kind === "trajectory") target = { type: "trajectory", x: $("tgt-xt").value, y: $("tgt-yt").value };
+  else if (kind === "recorded") target = { type: "recorded", content_base64: state.recorded || "" };
   else target = { type: "paper", name: $("tgt-paper").value };
   const s = { robot: robotData(), controller: ctl, target,
               initial_pose: { x: value($("ini-x")), y: value($("ini-y")), theta_deg: value($("ini-theta")) },
@@ -80,12 +84,24 @@ function scenarioData() {
 }
 
 // ------------------------------------------------------------------------------------- server
-async function post(path, body, raw) {
-  const resp = await fetch(path, { method: "POST", body: raw ? body : JSON.stringify(body),
-    headers: { "Content-Type": raw ? "application/octet-stream" : "application/json" } });
+// Every request is JSON with the page's token (the server refuses anything else).
+async function post(path, body) {
+  const resp = await fetch(path, { method: "POST", body: JSON.stringify(body),
+    credentials: "same-origin", headers: { "Content-Type": "application/json", "X-Omnikin-Token": TOKEN } });
   const type = resp.headers.get("content-type") || "";
   const payload = type.includes("json") ? await resp.json() : await resp.text();
   return { ok: resp.ok, status: resp.status, payload };
+}
+
+// A file's contents (never its name: the server reads no file the page names) as base64,
+// refused here when larger than the server's upload limit (the server checks again).
+async function fileBase64(file, what) {
+  const limit = state.limits.max_upload_bytes;
+  if (limit && file.size > limit) throw new Error(`${what}: file is ${file.size} bytes; the limit is ${limit} bytes`);
+  const bytes = new Uint8Array(await file.arrayBuffer());
+  let bin = "";
+  for (let i = 0; i < bytes.length; i += 0x8000) bin += String.fromCharCode.apply(null, bytes.subarray(i, i + 0x8000));
+  return btoa(bin);
 }
 
 // -------------------------------------------------------------------------------- field errors
@@ -462,8 +478,8 @@ async function upload() {
   $("err-files").textContent = "";
   if (!file) return;
   let res;
-  try { res = await post("/api/upload", file, true); }
-  catch (exc) { $("err-files").textContent = `upload failed: ${exc}`; return; }
+  try { res = await post("/api/upload", { content_base64: await fileBase64(file, "upload") }); }
+  catch (exc) { $("upload").value = ""; $("err-files").textContent = exc.message || `upload failed: ${exc}`; return; }
   $("upload").value = "";
   if (!res.ok) { $("err-files").textContent = res.payload.error ? res.payload.error.message : `upload refused (${res.status})`; return; }
   setRobot(res.payload.robot);
@@ -474,10 +490,20 @@ async function upload() {
 }
 
 // ---------------------------------------------------------------------------------------- start
+async function loadRecorded() {
+  const file = $("tgt-csv").files[0];
+  state.recorded = null;
+  clearErrors($("drive-form"));
+  if (!file) return;
+  try { state.recorded = await fileBase64(file, "target"); }
+  catch (exc) { $("tgt-csv").value = ""; $("err-drive").textContent = exc.message; }
+}
+
 async function start() {
-  const resp = await fetch("/api/initial");
+  const resp = await fetch("/api/initial", { credentials: "same-origin", headers: { "X-Omnikin-Token": TOKEN } });
   const init = await resp.json();
   state.presets = init.presets;
+  state.limits = init.limits || {};
   const sel = $("preset");
   init.presets.forEach((p) => { const o = document.createElement("option"); o.value = p.id; o.textContent = p.label; sel.appendChild(o); });
   sel.addEventListener("change", () => {
@@ -497,7 +523,7 @@ async function start() {
     document.querySelectorAll(".ctl-exp").forEach((e) => { e.hidden = pi; });
   });
   $("tgt-type").addEventListener("change", () => {
-    for (const k of ["static", "trajectory", "paper"]) document.querySelectorAll(`.tgt-${k}`).forEach((e) => { e.hidden = $("tgt-type").value !== k; });
+    for (const k of ["static", "trajectory", "paper", "recorded"]) document.querySelectorAll(`.tgt-${k}`).forEach((e) => { e.hidden = $("tgt-type").value !== k; });
   });
   $("drive-form").addEventListener("submit", runDrive);
   $("drive-form").addEventListener("input", () => { clearErrors($("drive-form")); });
@@ -506,6 +532,7 @@ async function start() {
   $("download-robot").addEventListener("click", downloadRobot);
   $("download-scenario").addEventListener("click", downloadScenario);
   $("upload").addEventListener("change", upload);
+  $("tgt-csv").addEventListener("change", loadRecorded);
   update();
   const wait = () => (state.inFlight ? setTimeout(wait, 5) : (document.body.dataset.ready = "1"));
   wait();
