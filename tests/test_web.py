@@ -270,12 +270,13 @@ def test_upload_robot_files(session, tmp_path):
     assert page.locator("#wheels tbody tr").count() == 4
     assert page.input_value(wheel_cell(1, "radius")) == "0.04"
     assert page.locator("#status").inner_text().startswith("rank G = 3")
-    # 10 MB: refused by the server with the file limit, the page keeps the design
+    # 10 MB: refused with the file limit the server gives (it checks again), the page keeps
+    # the design
     page.set_input_files("#upload", files=[{"name": "huge.yaml", "mimeType": "text/yaml",
                                             "buffer": b"a" * 10_000_000}])
     page.wait_for_function("() => document.getElementById('err-files').textContent.length > 0")
     assert page.locator("#err-files").inner_text() == (
-        "upload: the request is 10000000 bytes; the limit is 1000000 bytes")
+        "upload: file is 10000000 bytes; the limit is 1000000 bytes")
     page.set_input_files("#upload", files=[{"name": "bomb.yaml", "mimeType": "text/yaml",
                                             "buffer": b"a: &a [1]\nb: *a\n"}])
     wait_for_upload_error(page, "alias")
@@ -333,6 +334,30 @@ def test_run_a_drive(session):
     page.fill("#dt", "0.01")                  # editing the field clears its error
     assert page.locator("[data-error-for=dt]").inner_text() == ""
     assert page.locator("#dt.bad").count() == 0
+
+
+def test_drive_a_recorded_path_uploaded_as_its_contents(session, tmp_path):
+    """The page sends the CSV's contents (the server reads no file the page names); the drive's
+    reference is the recorded path."""
+    page = session["page"]
+    t = np.linspace(0.0, 4.0, 41)
+    csv = "t,x,y,theta\n" + "".join(f"{a:.3f},{0.5 * a:.6f},{0.1 * a * a:.6f},0\n" for a in t)
+    path = tmp_path / "lap.csv"
+    path.write_text(csv)
+    page.select_option("#ctl-type", "exponential")
+    page.select_option("#tgt-type", "recorded")
+    page.set_input_files("#tgt-csv", str(path))
+    page.wait_for_function("() => window.omnikinPage.recorded !== null")
+    page.fill("#duration", "4")
+    done = page.evaluate("() => Number(document.body.dataset.driveDone || 0)")
+    page.click("#run")
+    page.wait_for_function("n => Number(document.body.dataset.driveDone || 0) > n", arg=done,
+                           timeout=30_000)
+    assert page.locator("#drive-metrics").inner_text().startswith("400 steps")
+    sent = page.evaluate("() => scenarioData().target")
+    assert set(sent) == {"type", "content_base64"} and "lap.csv" not in str(sent)
+    page.fill("#duration", "12")
+    page.select_option("#tgt-type", "static")
 
 
 def test_edit_latency_for_a_12_wheel_robot(session, tmp_path, artefacts):

@@ -3,6 +3,7 @@ same refusals as robot and scenario files (docs/web.md).  The browser test is te
 
 from __future__ import annotations
 
+import base64
 import contextlib
 import doctest
 import json
@@ -47,8 +48,9 @@ class Response:
 class Client:
     """A tiny HTTP client for the server under test (urllib; 127.0.0.1 only)."""
 
-    def __init__(self, port):
+    def __init__(self, port, token=""):
         self.base = f"http://127.0.0.1:{port}"
+        self.token = token
 
     def request(self, method, path, content=None, headers=None):
         req = urllib.request.Request(self.base + path, data=content, method=method,
@@ -63,8 +65,12 @@ class Client:
     def get(self, path, headers=None):
         return self.request("GET", path, headers=headers)
 
-    def post(self, path, content):
-        return self.request("POST", path, content.encode() if isinstance(content, str) else content)
+    def post(self, path, content, headers=None):
+        """A POST as the page sends it (JSON, the page's token), unless ``headers`` say other."""
+        sent = {"Content-Type": "application/json", "X-Omnikin-Token": self.token,
+                **(headers or {})}
+        return self.request("POST", path, content.encode() if isinstance(content, str) else content,
+                            headers=sent)
 
 
 @contextlib.contextmanager
@@ -82,7 +88,7 @@ def running(app):
         while not server.started:
             assert time.monotonic() < deadline, "the server did not start"
             time.sleep(0.01)
-        yield Client(sock.getsockname()[1])
+        yield Client(sock.getsockname()[1], getattr(app, "token", ""))
     finally:
         server.should_exit = True
         thread.join(10)
@@ -112,6 +118,13 @@ DEGENERATE = {"wheels": [wheel(0.5, 0.1, 0), wheel(-0.5, 0.2, 0), wheel(0.0, 0.5
 
 def post(client, path, body):
     return client.post(path, body if isinstance(body, (bytes, str)) else json.dumps(body))
+
+
+def upload(client, raw):
+    """An upload as the page sends it: the file's contents in base64, in JSON."""
+    if isinstance(raw, str):
+        raw = raw.encode()
+    return post(client, "/api/upload", {"content_base64": base64.b64encode(raw).decode()})
 
 
 # ---------------------------------------------------------------------------- the numbers
@@ -283,7 +296,7 @@ def test_upload_reads_a_robot_file(client):
     from pathlib import Path
 
     raw = (Path(__file__).resolve().parents[1] / "examples/robots/mixed_hybrid.yaml").read_bytes()
-    out = post(client, "/api/upload", raw).json()
+    out = upload(client, raw).json()
     assert out["robot"]["name"] == "hybrid-mecanum-omni"
     assert [w["radius"] for w in out["robot"]["wheels"]] == [0.05, 0.04, 0.04, 0.05]
 
@@ -291,7 +304,7 @@ def test_upload_reads_a_robot_file(client):
 def test_upload_of_a_degenerate_robot_loads_its_table_with_the_error(client):
     text = "wheels:\n" + "".join(f"  - {{x: {w['x']}, y: {w['y']}, alpha_deg: 0, beta_deg: 0, "
                                  f"radius: 0.05}}\n" for w in DEGENERATE["wheels"])
-    out = post(client, "/api/upload", text).json()
+    out = upload(client, text).json()
     assert len(out["robot"]["wheels"]) == 3 and "rank G = 2" in out["error"]
 
 
@@ -315,18 +328,25 @@ def test_hostile_upload_gets_the_command_lines_refusal(client, tmp_path, text):
         robot_from_mapping(read_yaml(path), str(path))
     except ConfigError as exc:
         cli_message = str(exc).removeprefix(f"{path}: ")
-    r = post(client, "/api/upload", text)
+    r = upload(client, text)
     assert r.status_code == 422
     assert r.json()["error"]["message"] == f"upload: {cli_message}"
     assert "hacked" not in r.text or "echo hacked" in cli_message
 
 
 def test_a_10_mb_upload_is_refused_and_the_server_keeps_serving(client):
-    r = post(client, "/api/upload", b"a" * 10_000_000)
+    body = json.dumps({"content_base64": base64.b64encode(b"a" * 10_000_000).decode()})
+    r = post(client, "/api/upload", body)
     assert r.status_code == 413
     assert r.json()["error"]["message"] == (
-        f"upload: the request is 10000000 bytes; the limit is {api.MAX_BODY_BYTES} bytes")
+        f"upload: the request is {len(body)} bytes; the limit is {api.MAX_BODY_BYTES} bytes")
     assert client.get("/api/initial").status_code == 200
+    # a file just over the limit fits in a request, and is refused as a file
+    r = upload(client, b"a" * (api.MAX_UPLOAD_BYTES + 1))
+    assert r.status_code == 422
+    assert r.json()["error"]["message"] == (
+        f"upload: file is {api.MAX_UPLOAD_BYTES + 1} bytes; the limit is {api.MAX_UPLOAD_BYTES} "
+        f"bytes")
 
 
 def test_read_upload_refuses_a_large_file_before_parsing():
@@ -433,7 +453,7 @@ def test_one_drive_at_a_time():
     bounded by one drive), and the next one runs."""
     started, release = threading.Event(), threading.Event()
 
-    def slow_drive(data):
+    def slow_drive(data, **limits):
         started.set()
         release.wait(10)
         return {"ok": True}
@@ -468,7 +488,8 @@ def test_cli_serve_refuses_a_port_in_use(capsys):
 def test_requests_that_are_not_json_are_refused(client):
     for body, match in ((b"{", "not valid JSON"), (b"\xff", "not UTF-8"),
                         (b"[" * 100_000 + b"]" * 100_000, "nested too deeply|not valid JSON"),
-                        (b"1" * 5000, "not valid JSON")):
+                        (b"1" * 5000, "an integer of 5000 digits: numbers on the page have at "
+                                      "most 30 digits")):
         r = post(client, "/api/analyse", body)
         assert r.status_code == 422
         assert re.search(match, r.json()["error"]["message"])
@@ -477,6 +498,8 @@ def test_requests_that_are_not_json_are_refused(client):
 def test_other_host_names_are_refused(client):
     assert client.get("/api/initial", headers={"Host": "evil.example"}).status_code == 400
     assert client.get("/api/initial", headers={"Host": "localhost"}).status_code == 200
+    with pytest.raises(ValueError, match="wildcards are never accepted"):
+        create_app(allowed_hosts=["*"])
 
 
 def test_page_and_assets_are_served_with_a_strict_policy(client):

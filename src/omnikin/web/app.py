@@ -97,6 +97,11 @@ async def _body(request, seconds: float = BODY_SECONDS) -> bytes:
         return await _read(request)
 
 
+def _robot_relative(path: str) -> str:
+    """The analysis names a robot's fields from the robot (``wheels[0].x``)."""
+    return path[len("robot."):] if path.startswith("robot.") else path
+
+
 def _warm_up(robot_table) -> None:
     try:
         api.analyse({"robot": robot_table})
@@ -157,7 +162,8 @@ def create_app(robot=None, *, examples_dir=DEFAULT_EXAMPLES, allowed_hosts=None,
         body.update(getattr(exc, "report", None) or {})
         return JSONResponse(body, status_code=status, headers=headers)
 
-    def endpoint(compute, *, text: bool = False, source: str = api.SOURCE, lock=None):
+    def endpoint(compute, *, text: bool = False, source: str = api.SOURCE, lock=None,
+                 rename=None):
         async def handler(request):
             try:
                 raw = await _body(request)
@@ -170,7 +176,7 @@ def create_app(robot=None, *, examples_dir=DEFAULT_EXAMPLES, allowed_hosts=None,
                                   "kind": "Timeout"}}
                 return JSONResponse(body, status_code=408, headers={"Connection": "close"})
             try:
-                arg = parse_request(raw, source)
+                arg = parse_request(raw, source, rename)
                 if lock is not None and not lock.acquire(blocking=False):
                     return JSONResponse({"error": {
                         "message": "another drive is running on this server; try again when it "
@@ -226,7 +232,7 @@ def create_app(robot=None, *, examples_dir=DEFAULT_EXAMPLES, allowed_hosts=None,
         Route("/", index),
         Route("/favicon.ico", no_icon),
         Route("/api/initial", initial_state),
-        Route("/api/analyse", endpoint(api.analyse), methods=["POST"]),
+        Route("/api/analyse", endpoint(api.analyse, rename=_robot_relative), methods=["POST"]),
         Route("/api/drive", endpoint(lambda data: api.drive(data, time_limit=drive_seconds,
                                                            cancel=stopping.is_set),
                                      lock=drive_lock), methods=["POST"]),

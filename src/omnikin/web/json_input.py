@@ -10,7 +10,7 @@ that names the field, in the words the file validators use:
 >>> parse_request(b'{"duration": NaN}')
 Traceback (most recent call last):
 ...
-omnikin.errors.ConfigError: page: duration = NaN: must be a finite number
+omnikin.errors.ConfigError: page: duration = nan: must be a finite number
 >>> parse_request(b'{"robot": {"wheels": [{"x": ' + b"1" * 5000 + b'}]}}')
 Traceback (most recent call last):
 ...
@@ -58,7 +58,8 @@ def _float(text: str):
 
 
 def _constant(name: str):
-    return _Refused(name, "must be a finite number")
+    # shown as the validators show the float (``nan``, ``inf``, ``-inf``)
+    return _Refused(repr(float(name)), "must be a finite number")
 
 
 def _find(value, path: str):
@@ -78,9 +79,11 @@ def _find(value, path: str):
     return None
 
 
-def parse_request(raw: bytes, source: str = "page"):
+def parse_request(raw: bytes, source: str = "page", rename=None):
     """The JSON value of a request body; :class:`~omnikin.ConfigError` naming ``source`` (and
-    the field, for a refused number) for anything else."""
+    the field, for a refused number) for anything else.  ``rename(path)`` gives the field's name
+    as the endpoint's validators call it (the analysis names a robot's fields from the robot:
+    ``wheels[0].x``, not ``robot.wheels[0].x``)."""
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -98,6 +101,8 @@ def parse_request(raw: bytes, source: str = "page"):
     bad = _find(value, "")
     if bad is not None:
         refused, path = bad
+        if rename is not None:
+            path = rename(path)
         where = f"{path} = " if path else "the request is "
         raise ConfigError(f"{source}: {where}{refused.shown}: {refused.why}")
     return value
