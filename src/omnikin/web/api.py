@@ -41,7 +41,7 @@ from ..formats.robot_file import MAX_WHEELS, robot_from_mapping
 from ..control.limits import saturation_scale
 from ..errors import ConfigError, GeometryError, OmnikinError, SimulationError
 from ..files import MAX_FILE_BYTES, parse_yaml
-from ..kinematics.feasibility import feasible_region
+from ..kinematics.feasibility import SPEED_LIMIT_RANGE, feasible_region
 from ..kinematics.robot import RANK_TOLERANCE, Robot, describe_lost_motion
 from ..kinematics.wheel import Wheel
 from ..kinematics.presets import PRESETS
@@ -261,6 +261,9 @@ def analyse(data) -> dict:
     twist = np.array([_number(ft, tw, k, 0.0, limit=1e3) for k in ("vx", "vy", "omega")])
     limit = _number(f, m, "wheel_speed_limit", 60.0, positive=True,
                     limit=MAX_WHEEL_SPEED_LIMIT)
+    lo, hi = SPEED_LIMIT_RANGE          # the feasible region's own range (qhull stays sane)
+    if not lo <= limit <= hi:
+        raise (f / "wheel_speed_limit").error(limit, f"must be between {lo:g} and {hi:g} rad/s")
     raw = m["robot"]
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")

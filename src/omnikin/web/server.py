@@ -97,7 +97,7 @@ def _protocol_class(request_seconds: float):
 
 
 def listen(host: str, port: int) -> socket.socket:
-    """A TCP socket bound to ``(host, port)`` (IPv6 if ``host`` has a colon), not yet listening.
+    """A TCP socket bound to ``(host, port)`` (IPv6 if ``host`` has a colon) and listening.
 
     ``proto=IPPROTO_TCP``: asyncio then sets TCP_NODELAY on each connection (with proto 0 it
     does not, and Nagle + delayed ACK hold every answer's body back by ~40 ms).
@@ -107,6 +107,7 @@ def listen(host: str, port: int) -> socket.socket:
     try:
         sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         sock.bind((host, port))          # an address in use is one OSError line, before serving
+        sock.listen(128)                 # connectable as soon as the address is printed
     except OSError:
         sock.close()
         raise
