@@ -358,7 +358,7 @@ def _serve(*args):
     # machine) are done before the signal tests' long drive
     warm = request(port, "POST", "/api/drive", json.dumps({
         **DRIVE, "duration": 0.1, "controller": {"type": "mpc", "horizon": 5},
-        "target": {"type": "trajectory", "x": "cos(t)", "y": "0"}}).encode(),
+        "target": {"type": "trajectory", "x": "cos(t)", "y": "sin(t)"}}).encode(),
         {"Content-Type": "application/json", "X-Omnikin-Token": token})
     assert warm.status == 200, warm.body
     return proc, port, token
@@ -524,3 +524,36 @@ def test_huge_and_non_finite_numbers_are_refused_by_field(site, text, field, mat
     err = r.json()["error"]
     assert err["field"] == field and re.search(match, err["message"]), err["message"]
     assert "set_int_max_str_digits" not in err["message"]
+
+
+def test_ctrl_c_is_not_swallowed_by_an_mpc_solve():
+    """OSQP catches SIGINT while it solves; a drive's MPC in a worker thread (as in `omnikin
+    serve`) swallowed every Ctrl-C that arrived mid-solve.  The MPC gives it back."""
+    pytest.importorskip("osqp", reason="the mpc extra (pip install \"omnikin[mpc]\") is missing")
+    from omnikin.control.mpc import MPCController
+
+    robot = omnikin.presets.four_mecanum()
+    law = MPCController(horizon=20, max_iter=500, tolerance=1e-12)     # every step at max_iter
+    target = omnikin.TrajectoryTarget.from_expressions("cos(t)", "sin(2*t)")
+
+    def run(duration):
+        omnikin.simulate(robot, law, target, (0.3, 0, 0), duration=duration, dt=0.01,
+                         wheel_speed_limit=30.0)
+
+    run(0.05)
+    delays = []
+    for _ in range(3):
+        worker = threading.Thread(target=run, args=(3.0,), daemon=True)
+        worker.start()
+        time.sleep(0.5)
+        t0 = time.monotonic()
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            while worker.is_alive():
+                time.sleep(0.01)
+            delays.append(None)
+        except KeyboardInterrupt:
+            delays.append(time.monotonic() - t0)
+        finally:
+            worker.join()
+    assert None not in delays and max(delays) < 1.0, delays

@@ -72,6 +72,7 @@ True
 from __future__ import annotations
 
 import math
+import signal
 from dataclasses import dataclass
 
 import numpy as np
@@ -94,6 +95,10 @@ MAX_HORIZON = 500
 _OSQP_SETTINGS = {"verbose": False, "warm_starting": True, "polishing": False,
                   "check_termination": 10, "check_dualgap": False, "adaptive_rho": True,
                   "adaptive_rho_interval": 50}
+
+
+#: OSQP's status of a solve interrupted by SIGINT (``osqp.constant("OSQP_SIGINT")``).
+_OSQP_SIGINT = 10
 
 
 def _osqp():
@@ -344,6 +349,10 @@ class MPCController:
             state.iterations += state.last_iterations
         except Exception as exc:  # noqa: BLE001 - any solver failure becomes flag 2
             status, code, sol, dual = f"error: {exc}", -1, None, None
+        if code == _OSQP_SIGINT:
+            # OSQP catches SIGINT while it solves (to stop the solve) and so swallows the
+            # user's Ctrl-C: give it back to the program (its own handler is in place again)
+            signal.raise_signal(signal.SIGINT)
         state.solves += 1
         state.last_status = status
         ok = (sol is not None and sol.shape == (nx + nu,) and bool(np.all(np.isfinite(sol)))
