@@ -32,7 +32,6 @@ import logging
 import threading
 import warnings
 from importlib import resources
-from pathlib import Path
 
 from ..data import example_path
 from ..errors import ConfigError, OmnikinError
