@@ -27,10 +27,17 @@ def serve(robot_file: str | None, port: int, host: str, allow_hosts: tuple[str, 
 
     require_web_stack()                      # one line with the install hint if missing
     robot = None if robot_file is None else load_robot(robot_file)
+    import ipaddress
+
     from ..web.hosts import LOOPBACK_HOSTS, normalise_name
     from ..web.server import serve as run
 
-    if normalise_name(host) not in LOOPBACK_HOSTS | {"::1"}:
+    name = normalise_name(host)
+    try:
+        loopback = name in LOOPBACK_HOSTS or ipaddress.ip_address(name).is_loopback
+    except ValueError:
+        loopback = False
+    if not loopback:
         click.echo(f"omnikin: warning: listening on {host}: the page (and the server's CPU) is "
                    f"reachable from other machines", err=True)
     run(robot, host, port, allow_hosts, echo=lambda line: click.echo(line, err=True))

@@ -5,7 +5,8 @@
   sending one byte a second (slowloris) is cut.  uvicorn's own keep-alive timeout
   (:data:`KEEP_ALIVE_SECONDS`) closes idle connections between requests; the app also gives a
   body :data:`omnikin.web.app.BODY_SECONDS`.  uvicorn's own 400 answers carry the security
-  headers too (:data:`omnikin.web.guard.SECURITY_HEADERS`).
+  headers too (:data:`omnikin.web.guard.SECURITY_HEADERS`).  At most :data:`MAX_CONNECTIONS`
+  connections are served at once (503 beyond).
 * **Stopping.**  The first Ctrl-C (SIGINT) or a SIGTERM stops the server gracefully: it stops
   listening, stops a running drive at its next progress report, waits at most
   :data:`GRACE_SECONDS` for answers in flight, and exits (status 130 for SIGINT, 143 for
@@ -24,8 +25,8 @@ import threading
 from .guard import SECURITY_HEADERS
 from .hosts import allowed_hosts
 
-__all__ = ["REQUEST_SECONDS", "KEEP_ALIVE_SECONDS", "GRACE_SECONDS", "listen", "build_server",
-           "serve"]
+__all__ = ["REQUEST_SECONDS", "KEEP_ALIVE_SECONDS", "GRACE_SECONDS", "MAX_CONNECTIONS", "listen",
+           "build_server", "serve"]
 
 #: A request (line, headers and body) must arrive within this many seconds of its first byte.
 REQUEST_SECONDS = 15.0
@@ -33,6 +34,8 @@ REQUEST_SECONDS = 15.0
 KEEP_ALIVE_SECONDS = 5.0
 #: The graceful stop waits at most this long for answers in flight.
 GRACE_SECONDS = 3.0
+#: Beyond this many open connections (or requests in flight) new requests are answered 503.
+MAX_CONNECTIONS = 64
 
 
 def _protocol_class(request_seconds: float):
@@ -135,7 +138,8 @@ def build_server(robot, host: str = "127.0.0.1", port: int = 0, allow_hosts=(), 
         config = uvicorn.Config(app, log_level="warning", server_header=False,
                                 http=_protocol_class(request_seconds), ws="none",
                                 lifespan="off", timeout_keep_alive=keep_alive_seconds,
-                                timeout_graceful_shutdown=GRACE_SECONDS)
+                                timeout_graceful_shutdown=GRACE_SECONDS,
+                                limit_concurrency=MAX_CONNECTIONS)
         server = _Server(config, stop=app.stop)
     except BaseException:
         sock.close()
