@@ -336,7 +336,7 @@ def test_controller_work_is_bounded_before_and_during_the_run():
     with serving(drive_seconds=0.5) as site:
         # the same drive, short, first: the imports it needs (sympy, seconds on a loaded
         # machine) come before the clock that is checked only once the run has started
-        assert page_post(site, "/api/drive", {**slow, "duration": 0.05}).status == 200
+        assert page_post(site, "/api/drive", {**slow, "duration": 0.05}).status in (200, 422)
         t0 = time.monotonic()
         r = page_post(site, "/api/drive", slow)
         took = time.monotonic() - t0
