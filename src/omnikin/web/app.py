@@ -134,6 +134,7 @@ def create_app(robot=None, *, examples_dir=DEFAULT_EXAMPLES, allowed_hosts=None,
     require_web_stack()
     from starlette.applications import Starlette
     from starlette.concurrency import run_in_threadpool
+    from starlette.requests import ClientDisconnect
     from starlette.responses import HTMLResponse, JSONResponse, PlainTextResponse, Response
     from starlette.routing import Mount, Route
     from starlette.staticfiles import StaticFiles
@@ -169,6 +170,8 @@ def create_app(robot=None, *, examples_dir=DEFAULT_EXAMPLES, allowed_hosts=None,
             except _TooLarge as exc:
                 return error(ConfigError(f"{source}: the request is {exc.size} bytes; the limit "
                                          f"is {api.MAX_BODY_BYTES} bytes"), status=413)
+            except ClientDisconnect:           # gone (or cut by the server's deadline)
+                return Response(status_code=400, headers={"Connection": "close"})
             except TimeoutError:
                 body = {"error": {"message": f"{source}: the request did not arrive within "
                                              f"{BODY_SECONDS:g} s", "field": None, "wheels": [],
