@@ -325,6 +325,13 @@ def test_controller_work_is_bounded_before_and_during_the_run():
                 "controller": {"type": "decoupled", "heading_window": 60}}
         r = page_post(site, "/api/drive", wide)
         assert r.status == 422 and "controller.heading_window = 60" in r.message
+        # timing waypoints happens before the run: their number is bounded first
+        many = {**DRIVE, "wheel_speed_limit": 60, "target": {"type": "waypoints", "points": [
+            {"x": 0.001 * i, "y": 0.0} for i in range(api.MAX_PAGE_WAYPOINTS + 1)]}}
+        t0 = time.monotonic()
+        r = page_post(site, "/api/drive", many)
+        assert r.status == 422 and r.json()["error"]["field"] == "target.points"
+        assert "at most 2000" in r.message and time.monotonic() - t0 < 2.0
         # the cap is the one the library's work model gives
         c = controller_from_mapping(MPC_ATTACK["controller"], Field("page", "controller"))
         assert step_work(c, 4, 0.01) == 300 + 70 + 1_000_000 * (500 * 7 + 500)

@@ -48,7 +48,7 @@ from ..kinematics.presets import PRESETS
 from ..formats.schema import Field
 
 __all__ = ["SOURCE", "MAX_WHEELS", "MAX_BODY_BYTES", "MAX_DRIVE_STEPS", "MAX_DRIVE_WHEEL_STEPS",
-           "MAX_FRAMES", "MAX_DRIVE_WORK", "MAX_STEP_WORK", "DRIVE_SECONDS", "MAX_UPLOAD_BYTES",
+           "MAX_FRAMES", "MAX_DRIVE_WORK", "MAX_STEP_WORK", "MAX_PAGE_WAYPOINTS", "DRIVE_SECONDS", "MAX_UPLOAD_BYTES",
            "MAX_WHEEL_SPEED_LIMIT", "analyse", "drive", "robot_yaml", "scenario_yaml",
            "read_upload", "upload", "presets", "robot_table", "error_report", "field_of", "strict_json"]
 
@@ -70,6 +70,9 @@ MAX_DRIVE_WORK = 200_000_000
 #: ... and at most this much in one step (one OSQP solve holds the interpreter for its length:
 #: well under a second, so that Ctrl-C and other requests are served).
 MAX_STEP_WORK = 10_000_000
+#: The most waypoints a drive on the page may list (timing them is ~0.4 ms a point, before the
+#: run's clock starts; scenario files allow 10 000).
+MAX_PAGE_WAYPOINTS = 2_000
 #: A drive still running after this many seconds (wall clock) is stopped and refused.
 DRIVE_SECONDS = 20.0
 #: A drive's path is sent back with at most this many frames (the animation's).
@@ -375,6 +378,10 @@ def _scenario(data):
                                   "dt"), optional=_SCENARIO_KEYS)
     _check_drive_cost(m, f)
     target = m["target"]
+    if isinstance(target, Mapping) and target.get("type") == "waypoints" and isinstance(
+            target.get("points"), list) and len(target["points"]) > MAX_PAGE_WAYPOINTS:
+        raise (f / "target" / "points").fail(f"has {len(target['points'])} entries; a drive on "
+                                             f"the page may have at most {MAX_PAGE_WAYPOINTS}")
     recorded = None
     if isinstance(target, Mapping) and target.get("type") == "recorded":
         recorded = _recorded_target(target, f / "target")
