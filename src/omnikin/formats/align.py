@@ -1,0 +1,263 @@
+"""Streams recorded at different rates, put on one time base: linear interpolation and a fitted
+time offset between two clocks (wheel encoders and a motion-capture system, say).
+
+A robot's log rarely has one clock: the encoders are read at 50–200 Hz by the robot, the ground
+truth at 100–360 Hz by the tracker, each stamped when it arrived somewhere.  Two steps put them
+together:
+
+* :func:`fit_time_offset` — the offset δ [s] to add to one stream's timestamps so that it lines
+  up with the other: the lag of largest normalised cross-correlation of two signals that
+  measure the same motion (the wheel rates measured and the wheel rates the ground truth
+  implies, Eq. 27), searched over ``|δ| <= max_offset`` on a uniform grid (FFT, so the whole
+  range costs one ``O(L log L)`` pass), then refined below the grid step by a parabola through
+  the peak and its two neighbours;
+* :func:`resample` — a stream linearly interpolated onto other timestamps, and :func:`overlap`
+  — the timestamps of one stream that the other covers.
+
+Why cross-correlation and not least squares on the signals themselves: it is blind to a scale
+error (a wrong wheel radius changes the measured rates by a factor, not their timing), which is
+exactly what a log for calibration still has.  For signals of the same scale the two have the
+same optimum.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._checks import number
+from ..errors import ConfigError
+
+__all__ = ["TimeOffset", "fit_time_offset", "resample", "overlap", "MAX_GRID"]
+
+#: Most points of the uniform grid the offset search uses (a longer log is searched on a coarser
+#: grid; the step is reported).
+MAX_GRID = 4_000_000
+
+
+@dataclass(frozen=True)
+class TimeOffset:
+    """A fitted clock offset.
+
+    Attributes
+    ----------
+    offset : float
+        δ [s]: add it to the second stream's timestamps to put them on the first one's clock.
+    correlation : float
+        The normalised cross-correlation at δ (1 = the signals agree up to a scale).
+    step : float
+        The grid step [s] of the search (δ is refined below it).
+    max_offset : float
+        The half-width [s] of the range searched.
+    """
+
+    offset: float
+    correlation: float
+    step: float
+    max_offset: float
+
+    def __str__(self) -> str:
+        return (f"time offset {self.offset * 1e3:+.2f} ms (correlation {self.correlation:.4f}, "
+                f"searched ±{self.max_offset:g} s in steps of {self.step * 1e3:.3g} ms)")
+
+
+def _times(name: str, t) -> np.ndarray:
+    a = np.asarray(t, dtype=float)
+    if a.ndim != 1 or a.size < 2:
+        raise ConfigError(f"{name}: expected at least 2 timestamps, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ConfigError(f"{name}: timestamps must be finite")
+    bad = np.flatnonzero(np.diff(a) <= 0)
+    if bad.size:
+        raise ConfigError(f"{name}: timestamps must increase (sample {bad[0] + 1} is not after "
+                          f"sample {bad[0]})")
+    return a
+
+
+def _values(name: str, values, n: int) -> np.ndarray:
+    v = np.asarray(values, dtype=float)
+    if v.ndim not in (1, 2) or v.shape[0] != n:
+        raise ConfigError(f"{name}: expected {n} samples (one per timestamp), got shape "
+                          f"{v.shape}")
+    if not np.all(np.isfinite(v)):
+        raise ConfigError(f"{name}: values must be finite")
+    return v
+
+
+def resample(t, values, t_new, *, name: str = "stream") -> np.ndarray:
+    """``values`` sampled at ``t`` linearly interpolated onto ``t_new`` (each column).
+
+    Parameters
+    ----------
+    t : array_like, shape (N,)
+        Increasing timestamps [s].
+    values : array_like, shape (N,) or (N, k)
+        The samples.
+    t_new : array_like, shape (M,)
+        Where to evaluate; must lie within ``[t[0], t[-1]]`` (no extrapolation).
+    name : str
+        The stream's name, for messages.
+
+    Returns
+    -------
+    numpy.ndarray, shape (M,) or (M, k)
+
+    Raises
+    ------
+    ConfigError
+        Timestamps not increasing or not finite, a length mismatch, or ``t_new`` outside the
+        stream.
+
+    Examples
+    --------
+    >>> resample([0.0, 1.0, 2.0], [[0.0, 10.0], [1.0, 20.0], [4.0, 30.0]], [0.5, 1.5])
+    array([[ 0.5, 15. ],
+           [ 2.5, 25. ]])
+    """
+    t = _times(f"{name}: t", t)
+    v = _values(f"{name}", values, t.size)
+    tn = np.asarray(t_new, dtype=float).ravel()
+    if tn.size and (not np.all(np.isfinite(tn)) or tn.min() < t[0] or tn.max() > t[-1]):
+        raise ConfigError(f"{name}: cannot interpolate outside its time span "
+                          f"[{t[0]:.6g}, {t[-1]:.6g}] s")
+    if v.ndim == 1:
+        return np.interp(tn, t, v)
+    return np.column_stack([np.interp(tn, t, v[:, j]) for j in range(v.shape[1])]) \
+        if v.shape[1] else np.empty((tn.size, 0))
+
+
+def overlap(t_base, t_other) -> np.ndarray:
+    """The indices of ``t_base`` that lie within ``[t_other[0], t_other[-1]]`` (where the other
+    stream can be interpolated).
+
+    >>> overlap([0.0, 1.0, 2.0, 3.0], [0.5, 2.0])
+    array([1, 2])
+    """
+    tb = np.asarray(t_base, dtype=float)
+    to = np.asarray(t_other, dtype=float)
+    return np.flatnonzero((tb >= to[0]) & (tb <= to[-1]))
+
+
+def _xcorr(x: np.ndarray, y: np.ndarray, lags: np.ndarray, size: int) -> np.ndarray:
+    """``c[m] = Σ_k x_k y_{k−m}`` for the given lags (FFT, zero padding to ``size``)."""
+    fx = np.fft.rfft(x, size)
+    fy = np.fft.rfft(y, size)
+    c = np.fft.irfft(fx * np.conj(fy), size)
+    return c[lags % size]
+
+
+def fit_time_offset(t_a, a, t_b, b, *, max_offset: float = 0.5, step: float | None = None,
+                    min_overlap: float = 0.5) -> TimeOffset:
+    """The offset δ [s] that lines stream ``b`` up with stream ``a``: ``b`` stamped ``t`` was
+    measured at ``t + δ`` on ``a``'s clock.
+
+    Both streams are interpolated onto one uniform grid (step ``step``, default the smaller of
+    the two median sample periods), the normalised cross-correlation (Pearson, summed over
+    columns) is computed for every lag within ``±max_offset`` (FFT), and the best lag is refined
+    by a parabola through it and its neighbours (sub-step accuracy for smooth signals).
+
+    Parameters
+    ----------
+    t_a, t_b : array_like, shapes (N,), (M,)
+        Increasing timestamps [s] of the two streams.
+    a, b : array_like, shapes (N,) or (N, k), (M,) or (M, k)
+        Signals measuring the same motion (same columns), e.g. wheel rates [rad/s].
+    max_offset : float
+        Half-width [s] of the search range.
+    step : float, optional
+        Grid step [s].
+    min_overlap : float
+        Lags whose overlap is below this fraction of the shorter stream are not considered.
+
+    Returns
+    -------
+    TimeOffset
+
+    Raises
+    ------
+    ConfigError
+        Bad timestamps or shapes, streams that do not overlap, signals without variation, or a
+        best offset at the edge of the range (widen ``max_offset``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(0.0, 20.0, 0.01)
+    >>> fit = fit_time_offset(t, np.sin(1.3 * t) + np.sin(0.4 * t), t,
+    ...                       np.sin(1.3 * (t + 0.0437)) + np.sin(0.4 * (t + 0.0437)))
+    >>> round(fit.offset, 4)
+    0.0437
+    """
+    ta = _times("stream a: t", t_a)
+    tb = _times("stream b: t", t_b)
+    va = _values("stream a", a, ta.size)
+    vb = _values("stream b", b, tb.size)
+    va = va.reshape(ta.size, -1)
+    vb = vb.reshape(tb.size, -1)
+    if va.shape[1] != vb.shape[1]:
+        raise ConfigError(f"the two streams have {va.shape[1]} and {vb.shape[1]} columns: "
+                          f"expected the same signals")
+    max_offset = number("max_offset", max_offset, low=0.0, high=3600.0, error=ConfigError)
+    min_overlap = number("min_overlap", min_overlap, low=0.0, high=1.0, high_open=False,
+                         error=ConfigError)
+    h = (min(float(np.median(np.diff(ta))), float(np.median(np.diff(tb)))) if step is None
+         else number("step", step, low=0.0, error=ConfigError))
+    lo = min(ta[0], tb[0]) - max_offset
+    hi = max(ta[-1], tb[-1]) + max_offset
+    if (hi - lo) / h > MAX_GRID:
+        h = (hi - lo) / MAX_GRID
+    grid = lo + h * np.arange(int(math.floor((hi - lo) / h)) + 1)
+    ia = overlap(grid, ta)
+    ib = overlap(grid, tb)
+    if ia.size < 3 or ib.size < 3:
+        raise ConfigError("the two streams are too short for a time offset fit (fewer than 3 "
+                          "grid points each)")
+    size = 1 << int(math.ceil(math.log2(2 * grid.size)))
+    big_k = int(math.ceil(max_offset / h))
+    lags = np.arange(-big_k, big_k + 1)
+    wa = np.zeros(grid.size)
+    wb = np.zeros(grid.size)
+    wa[ia] = 1.0
+    wb[ib] = 1.0
+    n = _xcorr(wa, wb, lags, size)
+    cov = np.zeros(lags.size)
+    var_a = np.zeros(lags.size)
+    var_b = np.zeros(lags.size)
+    for j in range(va.shape[1]):
+        xa = np.zeros(grid.size)
+        xb = np.zeros(grid.size)
+        xa[ia] = np.interp(grid[ia], ta, va[:, j])
+        xb[ib] = np.interp(grid[ib], tb, vb[:, j])
+        # remove each stream's mean first (better conditioned sums); the overlap means follow
+        xa[ia] -= xa[ia].mean()
+        xb[ib] -= xb[ib].mean()
+        s_ab = _xcorr(xa, xb, lags, size)
+        s_a = _xcorr(xa, wb, lags, size)
+        s_b = _xcorr(wa, xb, lags, size)
+        s_aa = _xcorr(xa * xa, wb, lags, size)
+        s_bb = _xcorr(wa, xb * xb, lags, size)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cov += s_ab - s_a * s_b / n
+            var_a += s_aa - s_a * s_a / n
+            var_b += s_bb - s_b * s_b / n
+    enough = n >= max(3.0, min_overlap * min(ia.size, ib.size) - 0.5)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        r = cov / np.sqrt(var_a * var_b)
+    ok = enough & np.isfinite(r) & (var_a > 0) & (var_b > 0)
+    if not ok.any():
+        raise ConfigError("no time offset within ±%g s gives the two streams enough overlap with "
+                          "motion in both: is there motion in the log?" % max_offset)
+    r = np.where(ok, r, -np.inf)
+    k = int(np.argmax(r))
+    # the correlation is of b shifted right by m steps: b(τ − m h) matches a(τ), so δ = m h
+    if k == 0 or k == lags.size - 1 or not (ok[k - 1] and ok[k + 1]):
+        raise ConfigError(f"the best time offset is at the edge of the range searched "
+                          f"(±{max_offset:g} s): widen the range")
+    r0, rm, rp = r[k], r[k - 1], r[k + 1]
+    curvature = rm - 2.0 * r0 + rp
+    p = 0.5 * (rm - rp) / curvature if curvature < 0 else 0.0
+    p = min(max(p, -0.5), 0.5)
+    return TimeOffset(offset=float((lags[k] + p) * h), correlation=float(min(r0, 1.0)),
+                      step=float(h), max_offset=float(max_offset))
