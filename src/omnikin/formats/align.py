@@ -30,7 +30,8 @@ import numpy as np
 from .._checks import number
 from ..errors import ConfigError
 
-__all__ = ["TimeOffset", "fit_time_offset", "resample", "overlap", "MAX_GRID"]
+__all__ = ["TimeOffset", "Aligned", "fit_time_offset", "resample", "overlap", "align_streams",
+           "wheel_rates_from_truth", "MAX_GRID"]
 
 #: Most points of the uniform grid the offset search uses (a longer log is searched on a coarser
 #: grid; the step is reported).
@@ -261,3 +262,139 @@ def fit_time_offset(t_a, a, t_b, b, *, max_offset: float = 0.5, step: float | No
     p = min(max(p, -0.5), 0.5)
     return TimeOffset(offset=float((lags[k] + p) * h), correlation=float(min(r0, 1.0)),
                       step=float(h), max_offset=float(max_offset))
+
+
+def _rates(t: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Central-difference derivative along the first axis (one-sided at the ends)."""
+    return np.gradient(values, t, axis=0)
+
+
+def wheel_rates_from_truth(robot, t, truth) -> np.ndarray:
+    """The wheel spins [rad/s] the ground truth implies, u = G(θ)·(ẋ, ẏ, θ̇) (Eq. 27), with the
+    world rates by central differences of ``truth`` (N, 3) [m, m, rad, θ unwrapped] at ``t``."""
+    t = _times("truth: t", t)
+    pose = _values("truth", truth, t.size)
+    return robot.wheel_speeds(_rates(t, pose), pose[:, 2])
+
+
+@dataclass(frozen=True)
+class Aligned:
+    """Streams on one time base (the output of :func:`align_streams`).
+
+    ``t`` [s] starts at 0 (``t0`` [s] is its time on the first stream's clock); ``angles``
+    (N, n) [rad]; ``truth`` (N, 3) or ``None``; ``gyro_rate`` [rad/s], ``gyro_theta`` [rad]
+    (N,) or ``None``; ``offset`` the fitted :class:`TimeOffset` (``None`` when it was given);
+    ``offset_applied`` [s] the offset added to the wheel (and gyro) timestamps."""
+
+    t: np.ndarray
+    angles: np.ndarray
+    truth: np.ndarray | None
+    gyro_rate: np.ndarray | None
+    gyro_theta: np.ndarray | None
+    t0: float
+    offset_applied: float
+    offset: TimeOffset | None
+
+
+def align_streams(wheel_t, angles, truth_t=None, truth=None, *, robot=None, offset="fit",
+                  onto: str = "truth", max_offset: float = 0.5, gyro_t=None, gyro_rate=None,
+                  gyro_theta=None) -> Aligned:
+    """Put the wheel angles, the ground truth and a gyro on one time base.
+
+    Parameters
+    ----------
+    wheel_t : array_like, shape (N,)
+        Increasing timestamps [s] of the wheel angles (robot clock).
+    angles : array_like, shape (N, n)
+        Cumulative wheel angles [rad], the robot's wheel order.
+    truth_t, truth : array_like, shapes (M,), (M, 3), optional
+        Timestamps [s] (tracker clock) and poses (x, y, θ) [m, m, rad], θ unwrapped.
+    robot : Robot, optional
+        Needed for ``offset="fit"``: the measured wheel rates are correlated with the rates the
+        ground truth implies (Eq. 27).
+    offset : "fit" or float
+        δ [s] added to the wheel (and gyro) timestamps, or ``"fit"`` (:func:`fit_time_offset`
+        within ``±max_offset``).  Without ground truth it must be a number.
+    onto : {"truth", "wheels"}
+        The time base: the ground truth's samples (wheel angles interpolated onto them) or the
+        wheels' (ground truth interpolated).  Only samples both streams cover are kept.
+    gyro_t, gyro_rate, gyro_theta : array_like, optional
+        A gyro on the robot clock (shifted with the wheels): rate [rad/s] and/or heading [rad].
+
+    Returns
+    -------
+    Aligned
+
+    Raises
+    ------
+    ConfigError
+        Bad streams, streams that do not overlap, or a fit that cannot be made.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from omnikin import presets
+    >>> robot = presets.three_omni()
+    >>> tt = np.arange(0.0, 10.0, 1 / 120)                       # tracker at 120 Hz
+    >>> truth = np.column_stack([0.3 * np.sin(tt), 0.2 * np.sin(0.7 * tt), 0.5 * np.sin(0.4 * tt)])
+    >>> tw = np.arange(0.0, 10.0, 1 / 100)                       # wheels at 100 Hz, 25 ms late
+    >>> from omnikin.formats.align import resample
+    >>> u = wheel_rates_from_truth(robot, tt, truth)
+    >>> angles = np.vstack([np.zeros(3), np.cumsum(0.5 * (u[1:] + u[:-1]) * np.diff(tt)[:, None], 0)])
+    >>> a = align_streams(tw + 0.025, resample(tt, angles, tw), tt, truth, robot=robot)
+    >>> round(a.offset_applied, 3), a.t.size == a.truth.shape[0] == a.angles.shape[0]
+    (-0.025, True)
+    """
+    tw = _times("wheels: t", wheel_t)
+    ang = _values("wheels: angles", angles, tw.size).reshape(tw.size, -1)
+    if onto not in ("truth", "wheels"):
+        raise ConfigError(f"onto = {onto!r}: must be 'truth' or 'wheels'")
+    has_truth = truth_t is not None and truth is not None
+    if has_truth:
+        tt = _times("truth: t", truth_t)
+        pose = _values("truth", truth, tt.size)
+        if pose.ndim != 2 or pose.shape[1] != 3:
+            raise ConfigError(f"truth: expected (x, y, theta) per sample, got shape {pose.shape}")
+    fit = None
+    if isinstance(offset, str):
+        if offset != "fit":
+            raise ConfigError(f"offset = {offset!r}: must be 'fit' or a number [s]")
+        if not has_truth:
+            raise ConfigError("offset = 'fit' needs ground truth to fit against: give the offset "
+                              "(0 when the clocks agree)")
+        if robot is None:
+            raise ConfigError("offset = 'fit' needs the robot (its kinematics relate wheel rates "
+                              "to the ground truth's motion)")
+        if ang.shape[1] != robot.n_wheels:
+            raise ConfigError(f"wheels: {ang.shape[1]} wheel angle columns for a robot of "
+                              f"{robot.n_wheels} wheels")
+        fit = fit_time_offset(tt, wheel_rates_from_truth(robot, tt, pose), tw, _rates(tw, ang),
+                              max_offset=max_offset)
+        delta = fit.offset
+    else:
+        delta = number("offset", offset, low=-3600.0, high=3600.0, error=ConfigError)
+    tw = tw + delta
+    gyro = {}
+    if gyro_t is not None:
+        tg = _times("gyro: t", gyro_t) + delta
+        for key, values in (("rate", gyro_rate), ("theta", gyro_theta)):
+            if values is not None:
+                gyro[key] = _values(f"gyro {key}", values, tg.size).reshape(-1)
+    if not has_truth:
+        base = tw
+    elif onto == "truth":
+        base = tt[overlap(tt, tw)]
+    else:
+        base = tw[overlap(tw, tt)]
+    if gyro:
+        base = base[overlap(base, tg)]
+    if base.size < 2:
+        raise ConfigError("the streams overlap in fewer than 2 samples after the time offset "
+                          f"{delta:+.4g} s: nothing to align")
+    out_angles = resample(tw, ang, base, name="wheels")
+    out_truth = resample(tt, pose, base, name="truth") if has_truth else None
+    rate = resample(tg, gyro["rate"], base, name="gyro") if "rate" in gyro else None
+    theta = resample(tg, gyro["theta"], base, name="gyro") if "theta" in gyro else None
+    t0 = float(base[0])
+    return Aligned(t=base - t0, angles=out_angles, truth=out_truth, gyro_rate=rate,
+                   gyro_theta=theta, t0=t0, offset_applied=float(delta), offset=fit)
