@@ -11,7 +11,7 @@ does not use.  Add a source by adding one entry.
 >>> convert_log("nosuch", "run.csv")
 Traceback (most recent call last):
 ...
-omnikin.errors.ConfigError: --from nosuch: unknown log source; expected one of: optiodom
+omnikin.errors.ConfigError: --from nosuch: unknown log source; expected one of: optiodom, rosbag, wpilog
 """
 
 from __future__ import annotations
@@ -39,6 +39,16 @@ CONVERTERS: dict[str, Converter] = {
     "optiodom": Converter("omnikin.interop.optiodom", "convert_optiodom", ("metadata",),
                           "OptiOdom run CSV (per-cycle encoder ticks, ground truth); "
                           "--metadata <id>_metadata.csv"),
+    "rosbag": Converter("omnikin.interop.bags", "convert_rosbag",
+                        ("robot", "wheels_topic", "truth_topic", "truth_frames", "gyro_topic",
+                         "joint_map", "time_offset", "max_offset", "onto"),
+                        "ROS bag (rosbag1 .bag, rosbag2 folder/.db3/.mcap): JointState wheels, "
+                        "PoseStamped/Odometry/tf truth, Imu gyro; --robot, --wheels-topic"),
+    "wpilog": Converter("omnikin.interop.wpilog", "convert_wpilog",
+                        ("robot", "wheel_entries", "wheel_unit", "truth_entry", "gyro_entry",
+                         "gyro_unit", "time_offset", "max_offset", "onto"),
+                        "WPILib .wpilog: encoder entries, Pose2d truth, gyro heading; "
+                        "--robot, --wheel-entries"),
 }
 
 

@@ -43,7 +43,8 @@ import numpy as np
 from .._checks import printable
 from ..errors import ConfigError, MissingDependencyError, install_hint
 
-__all__ = ["BagStreams", "BagConversion", "read_bag_streams", "bag_to_log", "wheel_aliases",
+__all__ = ["BagStreams", "BagConversion", "read_bag_streams", "bag_to_log", "convert_rosbag",
+           "wheel_aliases",
            "yaw_from_quaternion", "require_rosbags", "MAX_BAG_BYTES", "MAX_MESSAGES",
            "JOINT_STATE", "TRUTH_TYPES", "IMU"]
 
@@ -565,3 +566,23 @@ def bag_to_log(path, robot, *, wheels_topic: str, truth_topic: str | None = None
     log = WheelLog(t=a.t, angles=a.angles, truth=a.truth, gyro_theta=a.gyro_theta,
                    gyro_rate=a.gyro_rate, source=f"rosbag {Path(path).name}")
     return BagConversion(log=log, streams=s, aligned=a, notes=tuple(notes))
+
+
+def convert_rosbag(path, *, robot, wheels_topic, truth_topic=None, truth_frames=None,
+                   gyro_topic=None, joint_map=None, time_offset=None, max_offset=None,
+                   onto=None):
+    """The converter behind ``omnikin log convert --from rosbag BAG --robot ROBOT.yaml
+    --wheels-topic /joint_states [--truth-topic /mocap/pose] ...``: :func:`bag_to_log`'s log
+    (``robot`` a Robot or a robot file; ``joint_map`` a mapping or ``"NAME=1,NAME=-2,..."``;
+    ``truth_frames`` ``"PARENT:CHILD"``; ``time_offset`` ``"fit"`` or seconds).  The notes are
+    issued as :class:`~omnikin.formats.log_sources.LogNote` warnings."""
+    from ..formats.log_sources import emit_notes, parse_frames, parse_joint_map, parse_offset, \
+        resolve_robot
+
+    conv = bag_to_log(path, resolve_robot(robot), wheels_topic=wheels_topic,
+                      truth_topic=truth_topic, truth_frames=parse_frames(truth_frames),
+                      gyro_topic=gyro_topic, joint_map=parse_joint_map(joint_map),
+                      offset=parse_offset(time_offset), onto=onto or "truth",
+                      max_offset=0.5 if max_offset is None else max_offset)
+    emit_notes(conv.notes)
+    return conv.log

@@ -1,0 +1,451 @@
+"""A WPILib data log (``.wpilog``, written by ``DataLogManager``, AdvantageKit or robotpy's
+``DataLogWriter``) read as an omnikin wheel log, through robotpy's ``wpiutil.log.DataLogReader``
+(``pip install robotpy-wpiutil``; ``robotpy-wpimath`` brings it).
+
+Entries are chosen by name:
+
+* **wheels** — one selector per wheel, in the robot's wheel order, each one of
+  ``NAME`` (a ``double``, ``float`` or ``int64`` entry), ``NAME[k]`` (element k of a
+  ``double[]`` / ``float[]`` / ``int64[]`` entry), or ``NAME.field`` (a numeric field of a
+  ``struct:`` entry, e.g. ``/Drive/WheelPositions.frontLeft`` of a
+  ``struct:MecanumDriveWheelPositions``); a leading ``-`` flips the sign (an encoder mounted
+  mirrored).  A single array entry name stands for its elements 0..n−1.  ``wheel_unit`` says
+  what they hold: ``"m"`` (wheel surface distance, WPILib's ``getDistance()`` and
+  ``MecanumDriveWheelPositions``: divided by each wheel's radius), ``"rot"`` (rotations, as
+  CTRE and REV motor controllers report) or ``"rad"``.
+* **ground truth** (optional) — a ``struct:Pose2d`` entry (translation x, y [m], rotation
+  [rad]) or a ``double[]`` of 3 (x, y, θ [rad], the legacy AdvantageScope pose array).
+* **gyro** (optional) — a heading: a ``struct:Rotation2d`` entry [rad, CCW+] or a ``double``
+  entry in ``gyro_unit`` (``"rad"`` or ``"deg"``); a leading ``-`` flips it (most FRC gyros'
+  ``getAngle()`` is clockwise positive).
+
+Time stamps are the records' [µs]; entries of one log share the robot's clock, but a pose from
+a camera or a motion-capture system arrives late, so the offset between wheels and ground truth
+is fitted as for ROS bags (:func:`omnikin.formats.align.align_streams`).  Bounded: the file's
+size (:data:`MAX_WPILOG_BYTES`) and the records kept (:data:`MAX_RECORDS`).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import struct
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .._checks import printable
+from ..errors import ConfigError, MissingDependencyError, install_hint
+
+__all__ = ["WpilogStreams", "read_wpilog_streams", "wpilog_to_log", "convert_wpilog",
+           "MAX_WPILOG_BYTES", "MAX_RECORDS"]
+
+#: Largest .wpilog read [bytes].
+MAX_WPILOG_BYTES = 2 * 1024 ** 3
+#: Most records kept from the chosen entries (all of them together).
+MAX_RECORDS = 5_000_000
+
+_SELECTOR = re.compile(r"^(-?)([^\[\].]*(?:\.[^\[\].]+)*?)(?:\[(\d{1,4})\]|\.([A-Za-z_]\w*))?$")
+_PRIMITIVES = {"bool": "?", "char": "c", "int8": "b", "int16": "h", "int32": "i", "int64": "q",
+               "uint8": "B", "uint16": "H", "uint32": "I", "uint64": "Q", "float": "f",
+               "float32": "f", "double": "d", "float64": "d"}
+
+
+def _require_wpiutil():
+    try:
+        from wpiutil.log import DataLogReader
+    except ImportError as exc:
+        raise MissingDependencyError(
+            f"reading .wpilog files needs robotpy's wpiutil, which cannot be imported ({exc}); "
+            f"install it with: pip install robotpy-wpiutil (or {install_hint('logs')})"
+        ) from None
+    return DataLogReader
+
+
+@dataclass(frozen=True)
+class WpilogStreams:
+    """The streams of a .wpilog on its own timestamps [s from the first record kept]:
+    ``wheel_t`` (N,), ``wheel_angles`` (N, n) [rad]; ``truth_t``, ``truth`` (M, 3) or ``None``;
+    ``gyro_t``, ``gyro_theta`` [rad, unwrapped] or ``None``; ``notes``."""
+
+    wheel_t: np.ndarray
+    wheel_angles: np.ndarray
+    truth_t: np.ndarray | None
+    truth: np.ndarray | None
+    gyro_t: np.ndarray | None
+    gyro_theta: np.ndarray | None
+    notes: tuple[str, ...]
+
+
+# ------------------------------------------------------------------------------ struct decoding
+def _parse_schema(text: str, shown: str, type_name: str):
+    """[(field, primitive code or nested type name, count)] of a struct schema (no enums or bit
+    fields)."""
+    fields = []
+    for decl in filter(None, (d.strip() for d in text.split(";"))):
+        m = re.fullmatch(r"(?:enum\s*\{[^}]*\}\s*)?([A-Za-z_]\w*)\s+([A-Za-z_]\w*)"
+                         r"\s*(?:\[\s*(\d{1,4})\s*\])?", decl)
+        if m is None:
+            raise ConfigError(f"{shown}: struct {printable(type_name)}: a field declaration "
+                              f"that cannot be read (bit fields are not supported)")
+        kind, name, count = m.group(1), m.group(2), int(m.group(3) or 1)
+        fields.append((name, _PRIMITIVES.get(kind, kind), count))
+    return fields
+
+
+class _Structs:
+    def __init__(self, schemas: dict[str, str], shown: str) -> None:
+        self.schemas = schemas
+        self.shown = shown
+        self.layouts: dict[str, list] = {}
+
+    def layout(self, type_name: str, depth: int = 0):
+        """[(dotted field, struct code, offset)] of the numeric leaves, and the size."""
+        if depth > 8:
+            raise ConfigError(f"{self.shown}: struct {printable(type_name)}: nested too deeply")
+        if type_name in self.layouts:
+            return self.layouts[type_name]
+        if type_name not in self.schemas:
+            raise ConfigError(f"{self.shown}: no schema for struct {printable(type_name)} in the "
+                              f"log")
+        leaves, offset = [], 0
+        for name, kind, count in _parse_schema(self.schemas[type_name], self.shown, type_name):
+            for j in range(count):
+                label = name if count == 1 else f"{name}[{j}]"
+                if len(kind) == 1:
+                    leaves.append((label, kind, offset))
+                    offset += struct.calcsize("<" + kind)
+                else:
+                    inner, size = self.layout(kind, depth + 1)
+                    leaves += [(f"{label}.{f}", c, offset + o) for f, c, o in inner]
+                    offset += size
+        self.layouts[type_name] = (leaves, offset)
+        return leaves, offset
+
+    def decode(self, type_name: str, fields: list[str], data: bytes) -> list[float]:
+        leaves, size = self.layout(type_name)
+        if len(data) < size:
+            raise ConfigError(f"{self.shown}: a struct:{printable(type_name)} record of "
+                              f"{len(data)} bytes; the schema needs {size}")
+        where = {f: (c, o) for f, c, o in leaves}
+        out = []
+        for f in fields:
+            c, o = where[f]
+            out.append(float(struct.unpack_from("<" + c, data, o)[0]))
+        return out
+
+    def has(self, type_name: str, field: str) -> bool:
+        return any(f == field for f, _, _ in self.layout(type_name)[0])
+
+
+# ----------------------------------------------------------------------------------- reading
+@dataclass
+class _Want:
+    """One value to extract per record of an entry."""
+
+    entry: str
+    index: int | None = None           # element of an array entry
+    field: str | None = None           # leaf of a struct entry
+
+
+def _selector(text: str, what: str):
+    m = _SELECTOR.match(text.strip()) if isinstance(text, str) else None
+    if m is None or not m.group(2) or len(text) > 200:
+        raise ConfigError(f"{what} = {printable(text)[:60]!r}: expected an entry name, "
+                          f"NAME[k] or NAME.field (optionally with a leading '-')")
+    sign = -1.0 if m.group(1) else 1.0
+    index = None if m.group(3) is None else int(m.group(3))
+    return sign, _Want(m.group(2), index, m.group(4))
+
+
+def _scan(path: Path, names: set[str], shown: str, max_records: int):
+    """{entry name: (type, [(µs, value object)])} for the wanted entries; struct schemas."""
+    DataLogReader = _require_wpiutil()
+    if not path.is_file():
+        raise ConfigError(f"{shown}: no such file" if not path.exists() else
+                          f"{shown}: not a regular file")
+    size = path.stat().st_size
+    if size > MAX_WPILOG_BYTES:
+        raise ConfigError(f"{shown}: the log is {size} bytes; the limit is {MAX_WPILOG_BYTES} "
+                          f"bytes")
+    try:
+        reader = DataLogReader(str(path))
+        valid = reader.isValid()
+    except Exception:                 # robotpy raises what the C++ reader throws
+        valid = False
+    if not valid:
+        raise ConfigError(f"{shown}: not a WPILib data log (.wpilog)")
+    ids: dict[int, tuple[str, str]] = {}
+    schemas: dict[str, str] = {}
+    found: dict[str, tuple[str, list]] = {}
+    all_entries: dict[str, str] = {}
+    kept = 0
+    for rec in reader:
+        if rec.isControl():
+            if rec.isStart():
+                s = rec.getStartData()
+                ids[s.entry] = (s.name, s.type)
+                if len(all_entries) < 10_000:
+                    all_entries.setdefault(s.name, s.type)
+            elif rec.isFinish():
+                ids.pop(rec.getFinishEntry(), None)
+            continue
+        entry = ids.get(rec.getEntry())
+        if entry is None:
+            continue
+        name, typ = entry
+        if typ == "structschema" and name.startswith("/.schema/struct:"):
+            schemas[name[len("/.schema/struct:"):]] = bytes(rec.getRaw()).decode("utf-8",
+                                                                                  "replace")
+            continue
+        if name not in names:
+            continue
+        try:
+            if typ == "double":
+                value = rec.getDouble()
+            elif typ == "float":
+                value = rec.getFloat()
+            elif typ == "int64":
+                value = float(rec.getInteger())
+            elif typ == "double[]":
+                value = list(rec.getDoubleArray())
+            elif typ == "float[]":
+                value = list(rec.getFloatArray())
+            elif typ == "int64[]":
+                value = [float(v) for v in rec.getIntegerArray()]
+            elif typ.startswith("struct:") and not typ.endswith("[]"):
+                value = bytes(rec.getRaw())
+            else:
+                raise ConfigError(f"{shown}: entry {printable(name)} is of type "
+                                  f"{printable(typ)}: expected a number, an array of numbers "
+                                  f"or a struct")
+        except (TypeError, ValueError):
+            raise ConfigError(f"{shown}: entry {printable(name)}: a record that is not a "
+                              f"{printable(typ)}") from None
+        found.setdefault(name, (typ, []))[1].append((rec.getTimestamp(), value))
+        kept += 1
+        if kept > max_records:
+            raise ConfigError(f"{shown}: more than {max_records} records in the chosen entries")
+    missing = sorted(names - set(found))
+    if missing:
+        listed = sorted(n for n in all_entries if not n.startswith("/.schema/"))
+        shown_list = ", ".join(printable(n) for n in listed[:12]) + (
+            f" and {len(listed) - 12} more" if len(listed) > 12 else "")
+        raise ConfigError(f"{shown}: no records of entry {printable(missing[0])}; the log has "
+                          f"{shown_list or 'no entries'}")
+    return found, _Structs(schemas, shown)
+
+
+def _series(found, structs, want: _Want, shown: str, what: str):
+    """(µs stamps, values) of one selector."""
+    typ, records = found[want.entry]
+    label = printable(want.entry)
+    stamps = np.array([r[0] for r in records], dtype=np.int64)
+    if typ.startswith("struct:"):
+        type_name = typ[len("struct:"):]
+        if want.field is None or not structs.has(type_name, want.field):
+            leaves = [f for f, _, _ in structs.layout(type_name)[0]]
+            raise ConfigError(f"{shown}: {what}: entry {label} is a struct:"
+                              f"{printable(type_name)}: choose a field ({', '.join(leaves[:12])})")
+        values = np.array([structs.decode(type_name, [want.field], r[1])[0] for r in records])
+    elif typ.endswith("[]"):
+        if want.index is None:
+            raise ConfigError(f"{shown}: {what}: entry {label} is an array: choose an element "
+                              f"(NAME[k])")
+        short = [k for k, r in enumerate(records) if len(r[1]) <= want.index]
+        if short:
+            raise ConfigError(f"{shown}: {what}: entry {label} record {short[0] + 1} has "
+                              f"{len(records[short[0]][1])} elements; element {want.index} "
+                              f"was asked for")
+        values = np.array([r[1][want.index] for r in records], dtype=float)
+    else:
+        if want.index is not None or want.field is not None:
+            raise ConfigError(f"{shown}: {what}: entry {label} is a single number ({typ})")
+        values = np.array([r[1] for r in records], dtype=float)
+    if not np.all(np.isfinite(values)):
+        bad = int(np.flatnonzero(~np.isfinite(values))[0])
+        raise ConfigError(f"{shown}: {what}: entry {label} record {bad + 1} is not finite")
+    return _increasing(stamps, values, shown, label)
+
+
+def _increasing(stamps, values, shown, label):
+    order = np.argsort(stamps, kind="stable")
+    stamps, values = stamps[order], values[order]
+    keep = np.ones(stamps.size, bool)
+    keep[1:] = stamps[1:] != stamps[:-1]          # a value logged twice in one cycle: the first
+    stamps, values = stamps[keep], values[keep]
+    if stamps.size < 2:
+        raise ConfigError(f"{shown}: entry {label}: fewer than 2 records")
+    return stamps, values
+
+
+def read_wpilog_streams(path, robot, *, wheel_entries, wheel_unit: str = "m",
+                        truth_entry: str | None = None, gyro_entry: str | None = None,
+                        gyro_unit: str = "rad", max_records: int = MAX_RECORDS) -> WpilogStreams:
+    """Read the wheel, ground-truth and gyro streams of a .wpilog (see the module's notes).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The ``.wpilog`` file.
+    robot : Robot
+        The robot the log is of (wheel count; radii for ``wheel_unit="m"``).
+    wheel_entries : str or sequence of str
+        One selector per wheel in the robot's order (``NAME``, ``NAME[k]``, ``NAME.field``,
+        optionally ``-`` first), or one array entry's name; a string may list them separated
+        by commas.
+    wheel_unit : {"m", "rot", "rad"}
+        What the wheel entries hold: wheel surface distance [m], rotations, or radians.
+    truth_entry : str, optional
+        A ``struct:Pose2d`` or ``double[]`` (x, y, θ) entry.
+    gyro_entry : str, optional
+        A ``struct:Rotation2d`` or number entry (heading, ``gyro_unit``); ``-`` first flips it.
+    gyro_unit : {"rad", "deg"}
+        The unit of a number gyro entry.
+    max_records : int
+        Most records kept.
+
+    Returns
+    -------
+    WpilogStreams
+
+    Raises
+    ------
+    ConfigError
+        Not a data log, too large, an entry missing or of the wrong type, the wrong number of
+        wheel selectors, non-finite values, too many records.
+    MissingDependencyError
+        robotpy's ``wpiutil`` is not installed.
+    """
+    from ..kinematics.robot import Robot
+
+    if not isinstance(robot, Robot):
+        raise ConfigError("robot: must be an omnikin.Robot")
+    if wheel_unit not in ("m", "rot", "rad"):
+        raise ConfigError(f"wheel_unit = {wheel_unit!r}: must be 'm', 'rot' or 'rad'")
+    if gyro_unit not in ("rad", "deg"):
+        raise ConfigError(f"gyro_unit = {gyro_unit!r}: must be 'rad' or 'deg'")
+    n = robot.n_wheels
+    if isinstance(wheel_entries, str):
+        wheel_entries = [s for s in wheel_entries.split(",") if s.strip()]
+    wheel_entries = list(wheel_entries)
+    selectors = [_selector(s, "wheel_entries") for s in wheel_entries]
+    path = Path(path)
+    shown = printable(path)
+    truth_sel = None if truth_entry is None else _selector(truth_entry, "truth_entry")[1]
+    gyro_sel = None if gyro_entry is None else _selector(gyro_entry, "gyro_entry")
+    names = {w.entry for _, w in selectors}
+    names |= {w.entry for w in ([truth_sel] if truth_sel else [])}
+    names |= {gyro_sel[1].entry} if gyro_sel else set()
+    found, structs = _scan(path, names, shown, max_records)
+    if len(selectors) == 1 and found[selectors[0][1].entry][0].endswith("[]") \
+            and selectors[0][1].index is None and n > 1:
+        sign, w = selectors[0]
+        selectors = [(sign, _Want(w.entry, k)) for k in range(n)]
+    if len(selectors) != n:
+        raise ConfigError(f"wheel_entries: {len(selectors)} selector"
+                          f"{'' if len(selectors) == 1 else 's'} for a robot of {n} wheels "
+                          f"(one per wheel, in the robot's order)")
+    series = [_series(found, structs, w, shown, f"wheel {i + 1}")
+              for i, (_, w) in enumerate(selectors)]
+    notes = []
+    base = series[0][0]
+    lo, hi = max(s[0][0] for s in series), min(s[0][-1] for s in series)
+    base = base[(base >= lo) & (base <= hi)]
+    if base.size < 2:
+        raise ConfigError(f"{shown}: the wheel entries overlap in fewer than 2 records")
+    if any(s[0].size != base.size or np.any(s[0] != base) for s in series[1:]):
+        notes.append("the wheel entries are not logged at the same instants: each is "
+                     "interpolated onto the first one's")
+    cols = []
+    for (sign, _), (stamps, values), r in zip(selectors, series, robot.radii):
+        v = np.interp(base.astype(float), stamps.astype(float), values) * sign
+        cols.append(v / r if wheel_unit == "m" else v * 2.0 * math.pi if wheel_unit == "rot"
+                    else v)
+    angles = np.column_stack(cols)
+    truth_us = truth = None
+    if truth_sel is not None:
+        typ, records = found[truth_sel.entry]
+        label = printable(truth_sel.entry)
+        if typ == "struct:Pose2d":
+            fields = ["translation.x", "translation.y", "rotation.value"]
+            for f in fields:
+                if not structs.has("Pose2d", f):
+                    raise ConfigError(f"{shown}: the log's Pose2d schema has no field {f}")
+            pose = np.array([structs.decode("Pose2d", fields, r[1]) for r in records])
+        elif typ == "double[]":
+            bad = [k for k, r in enumerate(records) if len(r[1]) != 3]
+            if bad:
+                raise ConfigError(f"{shown}: truth: entry {label} record {bad[0] + 1} has "
+                                  f"{len(records[bad[0]][1])} values; expected 3 (x, y, theta)")
+            pose = np.array([r[1] for r in records], dtype=float)
+        else:
+            raise ConfigError(f"{shown}: truth: entry {label} is {printable(typ)}; expected "
+                              f"struct:Pose2d or double[] (x, y, theta)")
+        if not np.all(np.isfinite(pose)):
+            raise ConfigError(f"{shown}: truth: entry {label}: a pose is not finite")
+        stamps = np.array([r[0] for r in records], dtype=np.int64)
+        truth_us, pose = _increasing(stamps, pose, shown, label)
+        pose[:, 2] = np.unwrap(pose[:, 2])
+        truth = pose
+    gyro_us = gyro = None
+    if gyro_sel is not None:
+        sign, w = gyro_sel
+        typ = found[w.entry][0]
+        if typ == "struct:Rotation2d":
+            w = _Want(w.entry, None, w.field or "value")
+            gyro_us, gyro = _series(found, structs, w, shown, "gyro")
+        else:
+            gyro_us, gyro = _series(found, structs, w, shown, "gyro")
+            if gyro_unit == "deg":
+                gyro = np.radians(gyro)
+        gyro = np.unwrap(gyro * sign)
+    origin = min(int(x[0]) for x in (base, truth_us, gyro_us) if x is not None)
+
+    def seconds(us):
+        return None if us is None else (us - origin).astype(float) * 1e-6
+
+    return WpilogStreams(wheel_t=seconds(base), wheel_angles=angles, truth_t=seconds(truth_us),
+                         truth=truth, gyro_t=seconds(gyro_us), gyro_theta=gyro,
+                         notes=tuple(notes))
+
+
+def wpilog_to_log(path, robot, *, wheel_entries, wheel_unit: str = "m",
+                  truth_entry: str | None = None, gyro_entry: str | None = None,
+                  gyro_unit: str = "rad", offset="fit", onto: str = "truth",
+                  max_offset: float = 0.5, max_records: int = MAX_RECORDS):
+    """A .wpilog as an omnikin :class:`~omnikin.formats.logs.WheelLog`
+    (:func:`read_wpilog_streams`, then :func:`~omnikin.formats.align.align_streams`; without
+    ground truth the offset is 0 unless given).  Returns ``(log, aligned, notes)``."""
+    from ..formats.align import align_streams
+    from ..formats.logs import WheelLog
+
+    s = read_wpilog_streams(path, robot, wheel_entries=wheel_entries, wheel_unit=wheel_unit,
+                            truth_entry=truth_entry, gyro_entry=gyro_entry, gyro_unit=gyro_unit,
+                            max_records=max_records)
+    if s.truth is None and isinstance(offset, str):
+        offset = 0.0
+    a = align_streams(s.wheel_t, s.wheel_angles, s.truth_t, s.truth, robot=robot, offset=offset,
+                      onto=onto, max_offset=max_offset, gyro_t=s.gyro_t, gyro_theta=s.gyro_theta)
+    notes = list(s.notes) + ([f"wheels vs ground truth: {a.offset}"] if a.offset else [])
+    log = WheelLog(t=a.t, angles=a.angles, truth=a.truth, gyro_theta=a.gyro_theta,
+                   source=f"wpilog {Path(path).name}")
+    return log, a, tuple(notes)
+
+
+def convert_wpilog(path, *, robot, wheel_entries, wheel_unit=None, truth_entry=None,
+                   gyro_entry=None, gyro_unit=None, time_offset=None, max_offset=None,
+                   onto=None):
+    """The converter behind ``omnikin log convert --from wpilog LOG.wpilog --robot ROBOT.yaml
+    --wheel-entries ...``: :func:`wpilog_to_log`'s log (``robot`` a Robot or a robot file;
+    ``time_offset`` a number [s] or ``"fit"``)."""
+    from ..formats.log_sources import emit_notes, parse_offset, resolve_robot
+
+    log, _, notes = wpilog_to_log(
+        path, resolve_robot(robot), wheel_entries=wheel_entries, wheel_unit=wheel_unit or "m",
+        truth_entry=truth_entry, gyro_entry=gyro_entry, gyro_unit=gyro_unit or "rad",
+        offset=parse_offset(time_offset), onto=onto or "truth",
+        max_offset=0.5 if max_offset is None else max_offset)
+    emit_notes(notes)
+    return log
