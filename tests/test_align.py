@@ -40,8 +40,8 @@ def test_known_offset_recovered_below_a_sample(delta):
     robot = presets.four_mecanum()
     tw, angles, tt, truth = logged(robot, delta)
     a = align_streams(tw, angles, tt, truth, robot=robot, max_offset=0.3)
-    # better than a tenth of the shorter sample period (1/120 s): parabolic refinement
-    assert abs(a.offset_applied - delta) < 0.1 / TRACKER_HZ
+    # better than 1 % of the shorter sample period (1/120 s): parabolic refinement
+    assert abs(a.offset_applied - delta) < 0.01 / TRACKER_HZ
     assert a.offset.correlation > 0.999
     # aligned angles agree with the truth's implied angles (interpolation error only)
     assert a.t[0] == 0.0 and a.truth.shape == (a.t.size, 3) and a.angles.shape == (a.t.size, 4)

@@ -196,7 +196,7 @@ def _open_reader(path: Path, max_bytes: int):
 
 def _listing(names, limit: int = 12) -> str:
     names = sorted(names)
-    shown = [printable(n) for n in names if _NAME.match(n)][:limit]
+    shown = [printable(n)[:100] for n in names[:limit]]
     more = len(names) - len(shown)
     return ", ".join(shown) + (f" and {more} more" if more > 0 else "") if names else "none"
 
@@ -568,7 +568,7 @@ def bag_to_log(path, robot, *, wheels_topic: str, truth_topic: str | None = None
     return BagConversion(log=log, streams=s, aligned=a, notes=tuple(notes))
 
 
-def convert_rosbag(path, *, robot, wheels_topic, truth_topic=None, truth_frames=None,
+def convert_rosbag(path, *, robot=None, wheels_topic=None, truth_topic=None, truth_frames=None,
                    gyro_topic=None, joint_map=None, time_offset=None, max_offset=None,
                    onto=None):
     """The converter behind ``omnikin log convert --from rosbag BAG --robot ROBOT.yaml
@@ -579,7 +579,10 @@ def convert_rosbag(path, *, robot, wheels_topic, truth_topic=None, truth_frames=
     from ..formats.log_sources import emit_notes, parse_frames, parse_joint_map, parse_offset, \
         resolve_robot
 
-    conv = bag_to_log(path, resolve_robot(robot), wheels_topic=wheels_topic,
+    robot = resolve_robot(robot)
+    if wheels_topic is None:
+        raise ConfigError("--wheels-topic: the JointState topic is needed (e.g. /joint_states)")
+    conv = bag_to_log(path, robot, wheels_topic=wheels_topic,
                       truth_topic=truth_topic, truth_frames=parse_frames(truth_frames),
                       gyro_topic=gyro_topic, joint_map=parse_joint_map(joint_map),
                       offset=parse_offset(time_offset), onto=onto or "truth",

@@ -434,7 +434,7 @@ def wpilog_to_log(path, robot, *, wheel_entries, wheel_unit: str = "m",
     return log, a, tuple(notes)
 
 
-def convert_wpilog(path, *, robot, wheel_entries, wheel_unit=None, truth_entry=None,
+def convert_wpilog(path, *, robot=None, wheel_entries=None, wheel_unit=None, truth_entry=None,
                    gyro_entry=None, gyro_unit=None, time_offset=None, max_offset=None,
                    onto=None):
     """The converter behind ``omnikin log convert --from wpilog LOG.wpilog --robot ROBOT.yaml
@@ -442,8 +442,12 @@ def convert_wpilog(path, *, robot, wheel_entries, wheel_unit=None, truth_entry=N
     ``time_offset`` a number [s] or ``"fit"``)."""
     from ..formats.log_sources import emit_notes, parse_offset, resolve_robot
 
+    robot = resolve_robot(robot)
+    if wheel_entries is None:
+        raise ConfigError("--wheel-entries: the encoder entries are needed, one per wheel in "
+                          "the robot's order")
     log, _, notes = wpilog_to_log(
-        path, resolve_robot(robot), wheel_entries=wheel_entries, wheel_unit=wheel_unit or "m",
+        path, robot, wheel_entries=wheel_entries, wheel_unit=wheel_unit or "m",
         truth_entry=truth_entry, gyro_entry=gyro_entry, gyro_unit=gyro_unit or "rad",
         offset=parse_offset(time_offset), onto=onto or "truth",
         max_offset=0.5 if max_offset is None else max_offset)
