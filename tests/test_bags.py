@@ -351,3 +351,51 @@ def test_no_warning_without_notes(run, bags):
         warnings.simplefilter("error")
         read_bag_streams(bags["mcap"], run.robot, wheels_topic="/joint_states",
                          truth_topic="/mocap/pose")
+
+
+# ------------------------------------------------------------------------- omnikin log convert
+
+
+def _robot_file(tmp_path):
+    from omnikin.formats.robot_yaml import write_robot_yaml
+    return write_robot_yaml(presets.four_mecanum(), tmp_path / "mecanum.yaml")
+
+
+def test_cli_convert(run, bags, tmp_path, capsys):
+    from omnikin.cli import main
+    from omnikin.formats.logs import read_log
+
+    out = tmp_path / "run.csv"
+    status = main(["log", "convert", "--from", "rosbag", str(bags["sqlite3"]), "--robot",
+                   str(_robot_file(tmp_path)), "--wheels-topic", "/joint_states",
+                   "--truth-topic", "/tf", "--truth-frames", "world:robot", "--out", str(out)])
+    captured = capsys.readouterr()
+    assert status == 0, captured.err
+    assert "time offset -31" in captured.err and "wrote" in captured.out
+    log = read_log(out)
+    direct = bag_to_log(bags["sqlite3"], run.robot, wheels_topic="/joint_states",
+                        truth_topic="/tf", truth_frames=("world", "robot")).log
+    np.testing.assert_allclose(log.angles, direct.angles, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(log.truth, direct.truth, rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("args, match", [
+    (["--wheels-topic", "/nope"], "no topic /nope"),
+    (["--wheels-topic", "/joint_states", "--joint-map", "front_left_wheel_joint=9"],
+     "must be a wheel number 1..4"),
+    (["--wheels-topic", "/joint_states", "--joint-map", "oops"], "expected JOINT=WHEEL"),
+    (["--wheels-topic", "/joint_states", "--truth-topic", "/tf"], "choose one"),
+    (["--wheels-topic", "/joint_states", "--truth-frames", "a"], "expected PARENT:CHILD"),
+    (["--wheels-topic", "/joint_states", "--time-offset", "soon"], "expected 'fit' or a number"),
+    (["--wheel-entries", "/x"], "--wheel-entries: not an option of --from rosbag"),
+], ids=["topic", "map-number", "map-syntax", "tf-pairs", "frames", "offset", "wpilog-option"])
+def test_cli_convert_bad(bags, tmp_path, capsys, args, match):
+    from omnikin.cli import main
+
+    out = tmp_path / "bad.csv"
+    status = main(["log", "convert", "--from", "rosbag", str(bags["mcap"]), "--robot",
+                   str(_robot_file(tmp_path)), *args, "--out", str(out)])
+    err = capsys.readouterr().err
+    assert status == 2 and match in err and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
+    assert not out.exists()

@@ -11,6 +11,7 @@ import click
 from .._checks import printable
 from ..formats.log_convert import CONVERTERS, convert_log
 from ._common import check_output_dir, check_output_files
+from ._log_options import source_options
 
 
 @click.group("log")
@@ -19,7 +20,7 @@ def log() -> None:
 
 
 @log.command("convert")
-@click.argument("in_file", metavar="IN", type=click.Path(dir_okay=False))
+@click.argument("in_file", metavar="IN", type=click.Path())     # a rosbag2 bag is a folder
 @click.option("--from", "source", required=True, type=click.Choice(sorted(CONVERTERS)),
               help="What IN is: " + "; ".join(f"{k}: {c.help}" for k, c in
                                              sorted(CONVERTERS.items())))
@@ -27,13 +28,15 @@ def log() -> None:
               help="optiodom: the data set's <id>_metadata.csv (default: the one beside IN).")
 @click.option("--out", "out_file", required=True, type=click.Path(dir_okay=False),
               help="The omnikin log CSV to write (atomically; never half-written).")
-def convert(in_file: str, source: str, metadata: str | None, out_file: str) -> None:
+@source_options
+def convert(in_file: str, source: str, metadata: str | None, out_file: str, **options) -> None:
     """Convert the log IN (recorded by a robot) into omnikin's log CSV: t, angle_1 .. angle_n
     [rad] in the robot's wheel order, and the ground truth x_true, y_true, theta_true when IN has
     one."""
     check_output_dir(out_file, "--out", file=True)
-    check_output_files([out_file], inputs=[in_file] + ([metadata] if metadata else []))
-    result = convert_log(source, in_file, metadata=metadata)
+    check_output_files([out_file], inputs=[in_file] + [p for p in (metadata, options["robot"])
+                                                       if p])
+    result = convert_log(source, in_file, metadata=metadata, **options)
     from ..formats.logs import write_log
 
     write_log(out_file, result)
