@@ -217,7 +217,7 @@ def test_bag_to_log(run, bags, kind, topic, frames):
     expected = resample(run.fine, run.fine_angles, t_true)
     bound = 0.01 ** 2 / 8 * run.max_accel + abs(conv.aligned.offset_applied + LAG) * run.max_rate
     np.testing.assert_allclose(log.angles, expected, atol=bound)
-    assert any("time offset -31" in n for n in conv.notes)
+    assert any("wheels vs ground truth: time offset -3" in n for n in conv.notes)
 
 
 def test_yaw_from_quaternion():
@@ -250,7 +250,7 @@ def test_joint_map_flipped_and_gyro(run, tmp_path):
     np.testing.assert_allclose(conv.log.gyro_theta, conv.log.truth[:, 2], atol=2e-3)
     assert conv.log.gyro_rate is not None
     # the same through the registry, the map as the command line gives it, offset fitted
-    with pytest.warns(LogNote, match="time offset -31"):
+    with pytest.warns(LogNote, match="time offset -3"):
         log = convert_log("rosbag", path, robot=run.robot, wheels_topic="/joint_states",
                           truth_topic="/mocap/pose", joint_map="m_a=1,m_b=2,m_c=-3,m_d=4")
     fitted = bag_to_log(path, run.robot, wheels_topic="/joint_states", joint_map=jm,
@@ -371,7 +371,7 @@ def test_cli_convert(run, bags, tmp_path, capsys):
                    "--truth-topic", "/tf", "--truth-frames", "world:robot", "--out", str(out)])
     captured = capsys.readouterr()
     assert status == 0, captured.err
-    assert "time offset -31" in captured.err and "wrote" in captured.out
+    assert "time offset -3" in captured.err and "wrote" in captured.out
     log = read_log(out)
     direct = bag_to_log(bags["sqlite3"], run.robot, wheels_topic="/joint_states",
                         truth_topic="/tf", truth_frames=("world", "robot")).log

@@ -344,6 +344,8 @@ def read_wpilog_streams(path, robot, *, wheel_entries, wheel_unit: str = "m",
         sign, w = selectors[0]
         selectors = [(sign, _Want(w.entry, k)) for k in range(n)]
     if len(selectors) != n:
+        for i, (_, w) in enumerate(selectors):    # a selector of the wrong kind: say that first
+            _series(found, structs, w, shown, f"wheel {i + 1}")
         raise ConfigError(f"wheel_entries: {len(selectors)} selector"
                           f"{'' if len(selectors) == 1 else 's'} for a robot of {n} wheels "
                           f"(one per wheel, in the robot's order)")
