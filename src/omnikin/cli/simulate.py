@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 from pathlib import Path
 
@@ -42,22 +43,31 @@ def describe(scenario) -> dict:
               help="Settling band relative to each initial error component.")
 @click.option("--abs-tol", type=float, default=1e-3, show_default=True,
               help="Absolute floor of the settling band (m, rad).")
-@click.option("--log", "log_file", type=click.Path(dir_okay=False), default=None,
-              help="Also write the run as an MCAP file for Foxglove (needs omnikin[ros]).")
+@click.option("--log", "log_file", type=click.Path(), default=None,   # a .bag is a folder
+              help="Also write the run as a log: NAME.mcap (Foxglove MCAP, needs omnikin[ros]) "
+                   "or NAME.bag (a ROS 2 bag folder, MCAP storage, for ros2 bag play; needs "
+                   "omnikin[logs]).")
 @click.option("--log-every", type=click.IntRange(min=1), default=1, show_default=True,
-              help="Log every k-th sample to the MCAP file.")
+              help="Log every k-th sample to the --log file.")
 def simulate(scenario_file: str, out_dir: str, rel_tol: float, abs_tol: float,
              log_file: str | None, log_every: int) -> None:
     """Simulate SCENARIO_FILE; write the samples (CSV) and the metrics (JSON) into --out."""
     for name, v in (("--rel-tol", rel_tol), ("--abs-tol", abs_tol)):
         if not (math.isfinite(v) and v > 0):
             raise click.BadParameter(f"{v!r}: must be a finite number > 0", param_hint=name)
-    if log_file is not None:
+    bag = log_file is not None and Path(log_file).suffix == ".bag"
+    if bag:
+        from ..interop.bag_write import check_bag_output
+        from ..interop.bags import require_rosbags
+
+        check_bag_output(log_file)
+        require_rosbags()
+    elif log_file is not None:
         from ..interop.mcap_log import require_mcap
 
         if Path(log_file).suffix != ".mcap":
-            raise click.BadParameter(f"{log_file!r}: the file name must end in .mcap",
-                                     param_hint="--log")
+            raise click.BadParameter(f"{log_file!r}: the name must end in .mcap (Foxglove MCAP) "
+                                     f"or .bag (ROS 2 bag)", param_hint="--log")
         check_output_dir(log_file, "--log", file=True)
         require_mcap()
     scenario = load_scenario(scenario_file)
@@ -70,7 +80,7 @@ def simulate(scenario_file: str, out_dir: str, rel_tol: float, abs_tol: float,
     json_path = output_path(out_dir, f"{stem}.metrics.json")
     check_output_dir(out_dir)
     check_output_files([csv_path, json_path], inputs=[scenario_file])
-    if log_file is not None:
+    if log_file is not None and not bag:
         check_output_files([log_file], inputs=[scenario_file, csv_path, json_path],
                            option="--log")
     steps = time_grid(scenario.duration, scenario.dt).size
@@ -80,13 +90,18 @@ def simulate(scenario_file: str, out_dir: str, rel_tol: float, abs_tol: float,
         result = scenario.run(progress=progress)
     metrics = result.metrics(rel_tol=rel_tol, abs_tol=abs_tol)
     report = json_text({"scenario": describe(scenario), "metrics": metrics.to_dict()})
-    outputs = [csv_path, json_path] + ([] if log_file is None else [Path(log_file)])
-    with atomic_paths(*outputs) as temps:              # all of them, or none
+    outputs = [csv_path, json_path] + ([] if log_file is None or bag else [Path(log_file)])
+    if bag:
+        from ..interop.bag_write import staged_bag, write_bag
+    with staged_bag(log_file) if bag else contextlib.nullcontext() as bag_tmp, \
+            atomic_paths(*outputs) as temps:              # all of them, or none
         csv_tmp, json_tmp = temps[:2]
         with errors_name(csv_tmp), open(csv_tmp, "w", encoding="utf-8", newline="\n") as fh:
             result.write_csv(fh)           # streamed in chunks
         json_tmp.write_bytes(report.encode("utf-8"))
-        if log_file is not None:
+        if bag:
+            write_bag(result, bag_tmp, every=log_every)
+        elif log_file is not None:
             from ..interop.mcap_log import write_mcap
 
             write_mcap(result, temps[2], every=log_every)
@@ -97,4 +112,6 @@ def simulate(scenario_file: str, out_dir: str, rel_tol: float, abs_tol: float,
                f"({', '.join(f'{x:.3g}' for x in metrics.final_error)}); peak |u| "
                f"{metrics.peak_wheel_speed:.4g} rad/s")
     click.echo(f"wrote {csv_path} and {json_path}"
-               + ("" if log_file is None else f" and {log_file} (MCAP, for Foxglove)"))
+               + ("" if log_file is None else f" and {log_file} (ROS 2 bag, MCAP storage: ros2 "
+                                              f"bag play {log_file})" if bag else
+                  f" and {log_file} (MCAP, for Foxglove)"))
