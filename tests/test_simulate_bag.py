@@ -104,6 +104,25 @@ def test_round_trip(run, tmp_path, storage):
     np.testing.assert_allclose(robot.body_jacobian, run.robot.body_jacobian, atol=1e-12)
 
 
+def test_mcap_for_foxglove(run, tmp_path):
+    """The storage file is an MCAP of the ros2 profile (ros2msg schemas, CDR messages), with the
+    QoS where ros2 bag play looks for it: what Foxglove and ros2 bag play open."""
+    mcap_reader = pytest.importorskip("mcap.reader")
+    path = write_bag(run, tmp_path / "run.bag", every=50)
+    with open(path / "run.bag.mcap", "rb") as fh:
+        reader = mcap_reader.make_reader(fh)
+        assert reader.get_header().profile == "ros2"
+        summary = reader.get_summary()
+    channels = {c.topic: c for c in summary.channels.values()}
+    assert set(channels) == set(BAG_TOPICS)
+    for topic, c in channels.items():
+        schema = summary.schemas[c.schema_id]
+        assert (c.message_encoding, schema.encoding, schema.name) == ("cdr", "ros2msg",
+                                                                      BAG_TOPICS[topic])
+    qos = parse_yaml(channels["/tf_static"].metadata["offered_qos_profiles"])
+    assert qos[0]["durability"] == 1 and qos[0]["depth"] == 1       # 1 = transient local
+
+
 def test_every_and_highlevel_reader(run, tmp_path):
     path = write_bag(run, tmp_path / "run", every=7)           # a folder not named .bag
     with AnyReader([path]) as bag:

@@ -402,8 +402,9 @@ def _read_truth(reader, conns, frames, shown, topic, notes, max_messages):
     if np.any(np.abs(norm - 1.0) > 1e-3):
         raise ConfigError(f"{shown}: {printable(topic)} pose {int(np.argmax(np.abs(norm - 1)))}: "
                           f"the quaternion is not a unit quaternion (norm {norm.max():.4g})")
-    tilt = 2.0 * np.hypot(*(v[:, 2:4] * 1.0).T)        # |(x, y)| of the quaternion ~ sin(tilt/2)
-    if np.any(tilt > 0.35):
+    # the angle between the body's z axis and the world's: 2·asin|(q_x, q_y)|
+    tilt = 2.0 * np.arcsin(np.minimum(1.0, np.hypot(v[:, 2], v[:, 3])))
+    if np.any(tilt > math.radians(10.0)):
         notes.append(f"{topic}: the body is tilted by more than 10 degrees in some poses: the "
                      f"yaw of a 3D pose is used as the heading")
     theta = np.unwrap(yaw_from_quaternion(*v[:, 2:6].T))
