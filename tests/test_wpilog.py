@@ -88,6 +88,8 @@ def write_log(path, match, *, wheels="doubles", truth="pose2d", gyro=True):
             by_name = {name: a[i] * r[i] for name, i in WPILIB_TO_ROBOT.items()}
             entry.append(struct.pack("<4d", by_name["frontLeft"], by_name["frontRight"],
                                      by_name["rearLeft"], by_name["rearRight"]), match.us(t))
+        if k % 1000 == 999:     # robotpy 2026's DataLogWriter hangs when its buffer fills
+            log.flush()
         if gyro:     # clockwise positive, degrees, as most FRC gyros' getAngle()
             gyro_entry.append(-math.degrees(np.interp(t, match.tp, match.pose[:, 2])),
                               match.us(t))
@@ -98,6 +100,8 @@ def write_log(path, match, *, wheels="doubles", truth="pose2d", gyro=True):
                               match.us(t + LATENCY))
         else:
             pose_entry.append([x, y, th], match.us(t + LATENCY))
+        if k % 2000 == 1999:
+            log.flush()
     log.flush()
     log.stop()
     return path

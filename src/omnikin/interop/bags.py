@@ -50,8 +50,9 @@ __all__ = ["BagStreams", "BagConversion", "read_bag_streams", "bag_to_log", "con
 
 #: Largest bag read [bytes] (a rosbag2 folder: the sum of its files).
 MAX_BAG_BYTES = 8 * 1024 ** 3
-#: Most messages read from the chosen topics (all of them together).
-MAX_MESSAGES = 5_000_000
+#: Most messages read from the chosen topics (all of them together): about 2.5 min of reading
+#: at the ~13 000 messages per second rosbags deserialises.
+MAX_MESSAGES = 2_000_000
 
 JOINT_STATE = "sensor_msgs/msg/JointState"
 IMU = "sensor_msgs/msg/Imu"

@@ -135,6 +135,26 @@ class _Structs:
             out.append(float(struct.unpack_from("<" + c, data, o)[0]))
         return out
 
+    def column(self, type_name: str, field: str, blobs: list[bytes]) -> np.ndarray:
+        """One field of every record, as floats (one numpy view over all the records)."""
+        leaves, size = self.layout(type_name)
+        code, offset = next((c, o) for f, c, o in leaves if f == field)
+        lengths = {len(b) for b in blobs}
+        if min(lengths) < size:
+            raise ConfigError(f"{self.shown}: a struct:{printable(type_name)} record of "
+                              f"{min(lengths)} bytes; the schema needs {size}")
+        if len(lengths) != 1:
+            return np.array([self.decode(type_name, [field], b)[0] for b in blobs])
+        width = lengths.pop()
+        raw = np.frombuffer(b"".join(blobs), dtype=np.uint8).reshape(len(blobs), width)
+        itemsize = struct.calcsize("<" + code)
+        cell = np.ascontiguousarray(raw[:, offset:offset + itemsize])
+        dtype = np.dtype("?" if code == "?" else "S1" if code == "c" else "<" + code)
+        if dtype.kind not in "biuf":
+            raise ConfigError(f"{self.shown}: struct:{printable(type_name)}.{field} is not a "
+                              f"number")
+        return cell.view(dtype).ravel().astype(float)
+
     def has(self, type_name: str, field: str) -> bool:
         return any(f == field for f, _, _ in self.layout(type_name)[0])
 
@@ -248,7 +268,7 @@ def _series(found, structs, want: _Want, shown: str, what: str):
             leaves = [f for f, _, _ in structs.layout(type_name)[0]]
             raise ConfigError(f"{shown}: {what}: entry {label} is a struct:"
                               f"{printable(type_name)}: choose a field ({', '.join(leaves[:12])})")
-        values = np.array([structs.decode(type_name, [want.field], r[1])[0] for r in records])
+        values = structs.column(type_name, want.field, [r[1] for r in records])
     elif typ.endswith("[]"):
         if want.index is None:
             raise ConfigError(f"{shown}: {what}: entry {label} is an array: choose an element "
@@ -375,7 +395,8 @@ def read_wpilog_streams(path, robot, *, wheel_entries, wheel_unit: str = "m",
             for f in fields:
                 if not structs.has("Pose2d", f):
                     raise ConfigError(f"{shown}: the log's Pose2d schema has no field {f}")
-            pose = np.array([structs.decode("Pose2d", fields, r[1]) for r in records])
+            blobs = [r[1] for r in records]
+            pose = np.column_stack([structs.column("Pose2d", f, blobs) for f in fields])
         elif typ == "double[]":
             bad = [k for k, r in enumerate(records) if len(r[1]) != 3]
             if bad:
