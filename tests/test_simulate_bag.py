@@ -21,7 +21,7 @@ from rosbags.typesys import Stores, get_typestore  # noqa: E402
 import omnikin                                      # noqa: E402
 from omnikin import presets                         # noqa: E402
 from omnikin.cli import main                        # noqa: E402
-from omnikin.errors import MissingDependencyError, SimulationError   # noqa: E402
+from omnikin.errors import ConfigError, MissingDependencyError, SimulationError   # noqa: E402
 from omnikin.formats.robot_file import robot_from_mapping          # noqa: E402
 from omnikin.files import parse_yaml                 # noqa: E402
 from omnikin.geometry import integrate_body_twist   # noqa: E402
@@ -196,6 +196,16 @@ def test_failure_leaves_old_bag_and_no_outputs(tmp_path, monkeypatch, capsys):
     assert (bag / "run.bag.mcap").read_bytes() == before          # the old bag, untouched
     assert (out / f"{SCENARIO.stem}.csv").read_bytes() == csv_before
     assert sorted(os.listdir(tmp_path)) == ["out", "run.bag"]     # no staging folder left
+
+
+def test_robot_with_fewer_wheels_refused(run, tmp_path):
+    path = write_bag(run, tmp_path / "run.bag", every=40)
+    with pytest.raises(ConfigError, match="name wheel 4 but the robot has 3 wheels: is it the "
+                                          "right robot file"):
+        read_bag_streams(path, presets.three_omni(), wheels_topic="/joint_states")
+    s = read_bag_streams(path, presets.three_omni(), wheels_topic="/joint_states",
+                         joint_map={"W1": 1, "W2": 2, "W3": 3})          # on purpose: allowed
+    np.testing.assert_array_equal(s.wheel_angles.shape, (11, 3))
 
 
 def test_write_bag_errors(run, tmp_path):

@@ -61,6 +61,8 @@ TRUTH_TYPES = ("geometry_msgs/msg/PoseStamped", "geometry_msgs/msg/PoseWithCovar
                "geometry_msgs/msg/TransformStamped", "nav_msgs/msg/Odometry",
                "tf2_msgs/msg/TFMessage")
 _NAME = re.compile(r"^[A-Za-z0-9_./:~-]{1,80}$")
+#: Joint names of the numbered wheel forms of :func:`wheel_aliases` (w3, wheel_3_joint, ...).
+_NUMBERED = re.compile(r"^(w|wheel_?|joint_)(\d{1,4})(_joint)?$", re.IGNORECASE)
 
 
 def require_rosbags():
@@ -274,6 +276,12 @@ def _wheel_columns(names: tuple[str, ...], robot, joint_map, shown: str, topic: 
                     f"the robot's wheel W{i + 1} {'once' if hits else 'at all'}: give a joint "
                     f"map (--joint-map NAME=1,NAME=2,...; -k for a flipped joint)")
             wanted.append((hits[0], 1.0))
+        beyond = sorted(int(m.group(2)) for m in map(_NUMBERED.match, names)
+                        if m and int(m.group(2)) > n)
+        if beyond:
+            raise ConfigError(f"{shown}: the joints of {printable(topic)} name wheel "
+                              f"{beyond[0]} but the robot has {n} wheels: is it the right robot "
+                              f"file? (give a joint map to use some of the joints)")
     return wanted
 
 
