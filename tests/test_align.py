@@ -48,14 +48,17 @@ def test_known_offset_recovered_below_a_sample(delta):
     np.testing.assert_allclose(a.truth, resample(tt, truth, a.t + a.t0), atol=1e-12)
 
 
-def test_noisy_tracker_and_wrong_wheel_scale():
-    """Mocap noise (1 mm, 1 mrad) and wheels 5 % too large: the offset is still found."""
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_noisy_tracker_and_wrong_wheel_scale(seed):
+    """Mocap noise (1 mm, 1 mrad) and wheels 5 % too large: the offset is still found, to
+    0.2 ms with the default 40 ms smoothing (unsmoothed, the differentiated noise costs ~1 ms)."""
     robot = presets.three_omni()
-    tw, angles, tt, truth = logged(robot, 0.042, noise=1e-3, seed=3)
-    fit = fit_time_offset(tt, wheel_rates_from_truth(robot, tt, truth), tw,
-                          np.gradient(1.05 * angles, tw, axis=0), max_offset=0.2)
-    assert abs(fit.offset - 0.042) < 0.5 / TRACKER_HZ
-    assert "ms" in str(fit)
+    tw, angles, tt, truth = logged(robot, 0.042, noise=1e-3, seed=seed)
+    a = align_streams(tw, 1.05 * angles, tt, truth, robot=robot, max_offset=0.2)
+    assert abs(a.offset_applied - 0.042) < 2e-4
+    assert "ms" in str(a.offset)
+    raw = align_streams(tw, 1.05 * angles, tt, truth, robot=robot, max_offset=0.2, smooth=0.0)
+    assert abs(raw.offset_applied - 0.042) < 0.5 / TRACKER_HZ
 
 
 @settings(max_examples=12, deadline=None)

@@ -269,6 +269,20 @@ def _rates(t: np.ndarray, values: np.ndarray) -> np.ndarray:
     return np.gradient(values, t, axis=0)
 
 
+def _smoothed(t: np.ndarray, values: np.ndarray, span: float):
+    """A centred moving average over about ``span`` seconds (an odd number of samples: zero
+    phase, so it cannot shift a correlation peak), the ends that the window overhangs cut."""
+    w = int(round(span / float(np.median(np.diff(t)))))
+    w += 1 - w % 2
+    if w <= 1 or t.size <= 2 * w + 3:
+        return t, values
+    kernel = np.ones(w) / w
+    out = np.column_stack([np.convolve(values[:, j], kernel, mode="same")
+                           for j in range(values.shape[1])])
+    half = w // 2
+    return t[half:-half], out[half:-half]
+
+
 def wheel_rates_from_truth(robot, t, truth) -> np.ndarray:
     """The wheel spins [rad/s] the ground truth implies, u = G(θ)·(ẋ, ẏ, θ̇) (Eq. 27), with the
     world rates by central differences of ``truth`` (N, 3) [m, m, rad, θ unwrapped] at ``t``."""
@@ -297,8 +311,8 @@ class Aligned:
 
 
 def align_streams(wheel_t, angles, truth_t=None, truth=None, *, robot=None, offset="fit",
-                  onto: str = "truth", max_offset: float = 0.5, gyro_t=None, gyro_rate=None,
-                  gyro_theta=None) -> Aligned:
+                  onto: str = "truth", max_offset: float = 0.5, smooth: float = 0.04,
+                  gyro_t=None, gyro_rate=None, gyro_theta=None) -> Aligned:
     """Put the wheel angles, the ground truth and a gyro on one time base.
 
     Parameters
@@ -315,6 +329,10 @@ def align_streams(wheel_t, angles, truth_t=None, truth=None, *, robot=None, offs
     offset : "fit" or float
         δ [s] added to the wheel (and gyro) timestamps, or ``"fit"`` (:func:`fit_time_offset`
         within ``±max_offset``).  Without ground truth it must be a number.
+    smooth : float
+        For the fit: both rate signals are averaged over a centred window of about ``smooth``
+        seconds first (zero phase: it cannot shift the peak), which keeps a tracker's noise,
+        amplified by differentiation, out of the correlation (0: no smoothing).
     onto : {"truth", "wheels"}
         The time base: the ground truth's samples (wheel angles interpolated onto them) or the
         wheels' (ground truth interpolated).  Only samples both streams cover are kept.
@@ -368,8 +386,10 @@ def align_streams(wheel_t, angles, truth_t=None, truth=None, *, robot=None, offs
         if ang.shape[1] != robot.n_wheels:
             raise ConfigError(f"wheels: {ang.shape[1]} wheel angle columns for a robot of "
                               f"{robot.n_wheels} wheels")
-        fit = fit_time_offset(tt, wheel_rates_from_truth(robot, tt, pose), tw, _rates(tw, ang),
-                              max_offset=max_offset)
+        smooth = number("smooth", smooth, low=0.0, high=10.0, low_open=False,
+                        error=ConfigError)
+        fit = fit_time_offset(*_smoothed(tt, wheel_rates_from_truth(robot, tt, pose), smooth),
+                              *_smoothed(tw, _rates(tw, ang), smooth), max_offset=max_offset)
         delta = fit.offset
     else:
         delta = number("offset", offset, low=-3600.0, high=3600.0, error=ConfigError)
