@@ -10,17 +10,17 @@ import pytest
 
 pytest.importorskip("rosbags")
 
-from rosbags.rosbag1 import Writer as Writer1           # noqa: E402
-from rosbags.rosbag2 import StoragePlugin, Writer as Writer2   # noqa: E402
-from rosbags.typesys import Stores, get_types_from_msg, get_typestore   # noqa: E402
+from rosbags.rosbag1 import Writer as Writer1
+from rosbags.rosbag2 import StoragePlugin, Writer as Writer2
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from omnikin import presets                               # noqa: E402
-from omnikin.errors import ConfigError                   # noqa: E402
-from omnikin.formats.align import resample, wheel_rates_from_truth   # noqa: E402
-from omnikin.formats.log_convert import convert_log      # noqa: E402
-from omnikin.formats.log_sources import LogNote          # noqa: E402
+from omnikin import presets
+from omnikin.errors import ConfigError
+from omnikin.formats.align import resample, wheel_rates_from_truth
+from omnikin.formats.log_convert import convert_log
+from omnikin.formats.log_sources import LogNote
 from omnikin.interop.bags import bag_to_log, read_bag_streams, wheel_aliases, \
-    yaw_from_quaternion                                   # noqa: E402
+    yaw_from_quaternion
 
 EPOCH_NS = 1_766_000_000 * 10 ** 9     # header stamps as a real robot's: since 1970
 LAG = 0.031                      # the wheel stamps are 31 ms late
@@ -283,10 +283,10 @@ def test_wheel_aliases():
 
 # ---------------------------------------------------------------------------------- bad input
 @pytest.mark.parametrize("kwargs, match", [
-    (dict(wheels_topic="/nope"), r"no topic /nope \(the wheels\); the bag has /imu "
-                                 r"\(sensor_msgs/msg/Imu\), /joint_states"),
-    (dict(wheels_topic="/imu"), r"topic /imu is sensor_msgs/msg/Imu; the wheels must be "
-                                r"sensor_msgs/msg/JointState"),
+    (dict(wheels_topic="/nope"), (r"no topic /nope \(the wheels\); the bag has /imu "
+                                 r"\(sensor_msgs/msg/Imu\), /joint_states")),
+    (dict(wheels_topic="/imu"), (r"topic /imu is sensor_msgs/msg/Imu; the wheels must be "
+                                r"sensor_msgs/msg/JointState")),
     (dict(wheels_topic="/joint_states", truth_topic="/joint_states"),
      "the ground truth must be geometry_msgs/msg/PoseStamped or"),
     (dict(wheels_topic="/joint_states", truth_topic="/tf"),

@@ -13,21 +13,21 @@ import pytest
 
 pytest.importorskip("rosbags")
 
-from rosbags.highlevel import AnyReader            # noqa: E402
-from rosbags.interfaces import QosDurability      # noqa: E402
-from rosbags.rosbag2 import Reader as Reader2     # noqa: E402
-from rosbags.typesys import Stores, get_typestore  # noqa: E402
+from rosbags.highlevel import AnyReader
+from rosbags.interfaces import QosDurability
+from rosbags.rosbag2 import Reader as Reader2
+from rosbags.typesys import Stores, get_typestore
 
-import omnikin                                      # noqa: E402
-from omnikin import presets                         # noqa: E402
-from omnikin.cli import main                        # noqa: E402
-from omnikin.errors import ConfigError, MissingDependencyError, SimulationError   # noqa: E402
-from omnikin.formats.robot_file import robot_from_mapping          # noqa: E402
-from omnikin.files import parse_yaml                 # noqa: E402
-from omnikin.geometry import integrate_body_twist   # noqa: E402
-from omnikin.interop.bag_write import BAG_TOPICS, write_bag        # noqa: E402
-from omnikin.interop.bags import bag_to_log, read_bag_streams, require_rosbags   # noqa: E402
-from omnikin.kinematics.odometry import odometry_step               # noqa: E402
+import omnikin
+from omnikin import presets
+from omnikin.cli import main
+from omnikin.errors import ConfigError, MissingDependencyError, SimulationError
+from omnikin.formats.robot_file import robot_from_mapping
+from omnikin.files import parse_yaml
+from omnikin.geometry import integrate_body_twist
+from omnikin.interop.bag_write import BAG_TOPICS, write_bag
+from omnikin.interop.bags import bag_to_log, read_bag_streams, require_rosbags
+from omnikin.kinematics.odometry import odometry_step
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "src" / "omnikin" / "data" / "examples" / "scenarios" / \

@@ -11,15 +11,15 @@ import pytest
 wpiutil = pytest.importorskip("wpiutil")
 wpilog = pytest.importorskip("wpiutil.log")
 
-from wpimath.geometry import Pose2d, Rotation2d   # noqa: E402
-import wpiutil.wpistruct as wpistruct             # noqa: E402
+from wpimath.geometry import Pose2d, Rotation2d
+from wpiutil import wpistruct
 
-from omnikin import presets                        # noqa: E402
-from omnikin.errors import ConfigError            # noqa: E402
-from omnikin.formats.align import resample, wheel_rates_from_truth   # noqa: E402
-from omnikin.formats.log_convert import convert_log                 # noqa: E402
-from omnikin.formats.log_sources import LogNote                     # noqa: E402
-from omnikin.interop.wpilog import read_wpilog_streams, wpilog_to_log   # noqa: E402
+from omnikin import presets
+from omnikin.errors import ConfigError
+from omnikin.formats.align import resample, wheel_rates_from_truth
+from omnikin.formats.log_convert import convert_log
+from omnikin.formats.log_sources import LogNote
+from omnikin.interop.wpilog import read_wpilog_streams, wpilog_to_log
 
 BOOT_US = 7_300_000      # the FPGA clock at the first sample [µs]
 LATENCY = 0.04           # the pose arrives 40 ms after it was measured
@@ -111,8 +111,8 @@ def write_log(path, match, *, wheels="doubles", truth="pose2d", gyro=True):
     ("doubles", ["/Drive/Module0/Distance", "/Drive/Module1/Distance",
                  "-/Drive/Module2/Distance", "/Drive/Module3/Distance"], "m"),
     ("array", "/Drive/Rotations", "rot"),
-    ("struct", "/Drive/WheelPositions.frontLeft,/Drive/WheelPositions.rearLeft,"
-               "/Drive/WheelPositions.rearRight,/Drive/WheelPositions.frontRight", "m"),
+    ("struct", ("/Drive/WheelPositions.frontLeft,/Drive/WheelPositions.rearLeft,"
+               "/Drive/WheelPositions.rearRight,/Drive/WheelPositions.frontRight"), "m"),
 ], ids=["double-per-wheel", "double-array-rotations", "struct-fields"])
 def test_wpilog_to_log(match, tmp_path, wheels, selectors, unit):
     path = write_log(tmp_path / "match.wpilog", match, wheels=wheels)
@@ -202,8 +202,8 @@ def struct_log(match, tmp_path_factory):
     (dict(wheel_entries="/Nope,/Nope,/Nope,/Nope"),
      r"no records of entry /Nope; the log has /Drive/WheelPositions, /Gyro/AngleDeg, /Mocap/Pose"),
     (dict(wheel_entries="/Drive/WheelPositions"),
-     r"entry /Drive/WheelPositions is a struct:MecanumDriveWheelPositions: choose a field "
-     r"\(frontLeft, frontRight, rearLeft, rearRight\)"),
+     (r"entry /Drive/WheelPositions is a struct:MecanumDriveWheelPositions: choose a field "
+     r"\(frontLeft, frontRight, rearLeft, rearRight\)")),
     (dict(wheel_entries=["/Drive/WheelPositions.frontLeft"] * 3),
      "3 selectors for a robot of 4 wheels"),
     (dict(wheel_entries=["/Drive/WheelPositions.frontLeft"] * 4, truth_entry="/Gyro/AngleDeg"),

@@ -248,8 +248,8 @@ def fit_time_offset(t_a, a, t_b, b, *, max_offset: float = 0.5, step: float | No
         r = cov / np.sqrt(var_a * var_b)
     ok = enough & np.isfinite(r) & (var_a > 0) & (var_b > 0)
     if not ok.any():
-        raise ConfigError("no time offset within ±%g s gives the two streams enough overlap with "
-                          "motion in both: is there motion in the log?" % max_offset)
+        raise ConfigError(f"no time offset within ±{max_offset:g} s gives the two streams enough "
+                          f"overlap with motion in both: is there motion in the log?")
     r = np.where(ok, r, -np.inf)
     k = int(np.argmax(r))
     # the correlation is of b shifted right by m steps: b(τ − m h) matches a(τ), so δ = m h

@@ -68,9 +68,9 @@ _NUMBERED = re.compile(r"^(w|wheel_?|joint_)(\d{1,4})(_joint)?$", re.IGNORECASE)
 def require_rosbags():
     """The ``rosbags`` package, or :class:`~omnikin.errors.MissingDependencyError`."""
     try:
-        import rosbags.highlevel  # noqa: F401
-        import rosbags.rosbag2  # noqa: F401
-        import rosbags.typesys  # noqa: F401
+        import rosbags.highlevel
+        import rosbags.rosbag2
+        import rosbags.typesys
     except ImportError as exc:
         raise MissingDependencyError(
             f"reading or writing ROS bags needs the rosbags package, which cannot be imported "
@@ -311,7 +311,7 @@ def _read_joint_states(reader, conns, robot, joint_map, shown, topic, notes, max
             cols = np.array([index[w[0]] for w in wanted])
             signs = np.array([w[1] for w in wanted])
             layout = (names, cols, signs, tuple(w[0] for w in wanted))
-        _, cols, signs, used = layout
+        _, cols, signs, _ = layout
         pos = np.asarray(msg.position, dtype=float)
         vel = np.asarray(msg.velocity, dtype=float)
         if pos.size == len(names):
