@@ -10,6 +10,10 @@ runs into MCAP for Foxglove.
   ``MecanumDriveKinematics``, wheel order and m/s conversion, as JSON, Java or Python.
 * :mod:`~omnikin.interop.mcap_log` — :func:`write_mcap`: a simulation as an MCAP file with
   Foxglove's well-known schemas (needs the optional extra ``pip install "omnikin[ros]"``).
+* :mod:`~omnikin.interop.bags` — :func:`bag_to_log`: a ROS bag (rosbag1, rosbag2 sqlite3/MCAP,
+  through ``rosbags``) as an omnikin wheel log; :mod:`~omnikin.interop.bag_write` —
+  :func:`write_bag`: a run as a ROS 2 bag; :mod:`~omnikin.interop.wpilog` —
+  :func:`wpilog_to_log`: a WPILib ``.wpilog`` as a wheel log (``pip install "omnikin[logs]"``).
 * :mod:`~omnikin.formats.robot_yaml` — :func:`robot_to_yaml`, :func:`write_robot_yaml`: a robot
   as a robot file that :func:`omnikin.load_robot` reads back.
 
@@ -27,6 +31,7 @@ __all__ = [
     "Ros2Controller", "Ros2Import", "NotExpressibleError",
     "to_wpilib_mecanum", "WpilibMecanum",
     "write_mcap", "MCAP_TOPICS",
+    "bag_to_log", "read_bag_streams", "write_bag", "BAG_TOPICS", "wpilog_to_log",
     "robot_to_mapping", "robot_to_yaml", "write_robot_yaml",
 ]
 
@@ -38,6 +43,8 @@ _WHERE = {
     "NotExpressibleError": "ros2",
     "to_wpilib_mecanum": "wpilib", "WpilibMecanum": "wpilib",
     "write_mcap": "mcap_log", "MCAP_TOPICS": "mcap_log",
+    "bag_to_log": "bags", "read_bag_streams": "bags", "write_bag": "bag_write",
+    "BAG_TOPICS": "bag_write", "wpilog_to_log": "wpilog",
     "robot_to_mapping": "omnikin.formats.robot_yaml", "robot_to_yaml": "omnikin.formats.robot_yaml",
     "write_robot_yaml": "omnikin.formats.robot_yaml",
 }
