@@ -220,6 +220,34 @@ def test_bag_to_log(run, bags, kind, topic, frames):
     assert any("wheels vs ground truth: time offset -3" in n for n in conv.notes)
 
 
+def test_tracking_lost_dropped(run, tmp_path):
+    """Poses of NaN (a tracker that lost the body) are dropped with a note; a quaternion that is
+    not of unit norm is refused."""
+    path = tmp_path / "lost"
+    truth = run.truth.copy()
+    run_lost = Run.__new__(Run)
+    run_lost.__dict__.update(run.__dict__)
+    truth[100:130] = np.nan
+    run_lost.truth = truth
+    with Bag(path, "mcap") as bag:
+        bag.joint_states(run)
+        bag.truth(run_lost, "pose", "/mocap/pose")
+    s = read_bag_streams(path, run.robot, wheels_topic="/joint_states",
+                         truth_topic="/mocap/pose")
+    assert s.truth.shape[0] == run.tt.size - 30 and np.all(np.isfinite(s.truth))
+    assert any("30 poses with NaN or a zero quaternion (tracking lost) dropped" in n
+               for n in s.notes)
+    bad = tmp_path / "scaled"
+    with Bag(bad, "sqlite3") as b:
+        b.quat = lambda th: b.T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=2.0)
+        b.truth(run, "pose", "/mocap/pose")
+        b.joint_states(run)
+    with pytest.raises(ConfigError, match=r"/mocap/pose pose 1: the quaternion is not a unit "
+                                          r"quaternion \(norm 2\)"):
+        read_bag_streams(bad, run.robot, wheels_topic="/joint_states",
+                         truth_topic="/mocap/pose")
+
+
 def test_yaw_from_quaternion():
     th = np.linspace(-3.1, 3.1, 13)
     np.testing.assert_allclose(yaw_from_quaternion(0 * th, 0 * th, np.sin(th / 2),

@@ -155,6 +155,19 @@ def test_pose_array_and_registry(match, tmp_path):
     assert log.source == "wpilog array.wpilog"
 
 
+def test_tracking_lost_dropped(match, tmp_path):
+    lost = Match.__new__(Match)
+    lost.__dict__.update(match.__dict__)
+    lost.pose = match.pose.copy()
+    lost.pose[50:60] = np.nan
+    path = write_log(tmp_path / "lost.wpilog", lost, truth="array", gyro=False)
+    s = read_wpilog_streams(path, match.robot, wheel_entries="/Drive/Module0/Distance,"
+                            "/Drive/Module1/Distance,-/Drive/Module2/Distance,"
+                            "/Drive/Module3/Distance", truth_entry="/Mocap/PoseArray")
+    assert s.truth.shape[0] == match.tp.size - 10
+    assert s.notes == ("/Mocap/PoseArray: 10 non-finite poses (tracking lost) dropped",)
+
+
 def test_wheels_only_offset_zero(match, tmp_path):
     path = write_log(tmp_path / "w.wpilog", match, gyro=False)
     log, aligned, _ = wpilog_to_log(path, match.robot, wheel_entries="/Drive/Module0/Distance,"

@@ -404,13 +404,21 @@ def _read_truth(reader, conns, frames, shown, topic, notes, max_messages):
     (pair, samples), = by_pair.items()
     ns = _times([s for s, _ in samples], topic, notes)
     v = np.asarray([x for _, x in samples], dtype=float)
-    if not np.all(np.isfinite(v)):
-        raise ConfigError(f"{shown}: a pose on {printable(topic)} is not finite")
+    # a tracker that loses the body publishes NaN or a zero quaternion: those samples are dropped
+    with np.errstate(invalid="ignore"):
+        lost = ~np.all(np.isfinite(v), axis=1) | (np.linalg.norm(v[:, 2:6], axis=1) < 1e-6)
+    if lost.all():
+        raise ConfigError(f"{shown}: no pose on {printable(topic)} is finite")
+    if lost.any():
+        notes.append(f"{topic}: {int(lost.sum())} poses with NaN or a zero quaternion (tracking "
+                     f"lost) dropped")
+        ns, v = ns[~lost], v[~lost]
     ns, (v,) = _sorted_unique(ns, [v], topic, notes)
     norm = np.linalg.norm(v[:, 2:6], axis=1)
     if np.any(np.abs(norm - 1.0) > 1e-3):
-        raise ConfigError(f"{shown}: {printable(topic)} pose {int(np.argmax(np.abs(norm - 1)))}: "
-                          f"the quaternion is not a unit quaternion (norm {norm.max():.4g})")
+        bad = int(np.argmax(np.abs(norm - 1)))
+        raise ConfigError(f"{shown}: {printable(topic)} pose {bad + 1}: the quaternion is not a "
+                          f"unit quaternion (norm {norm[bad]:.4g})")
     # the angle between the body's z axis and the world's: 2·asin|(q_x, q_y)|
     tilt = 2.0 * np.arcsin(np.minimum(1.0, np.hypot(v[:, 2], v[:, 3])))
     if np.any(tilt > math.radians(10.0)):

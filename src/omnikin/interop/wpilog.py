@@ -406,9 +406,14 @@ def read_wpilog_streams(path, robot, *, wheel_entries, wheel_unit: str = "m",
         else:
             raise ConfigError(f"{shown}: truth: entry {label} is {printable(typ)}; expected "
                               f"struct:Pose2d or double[] (x, y, theta)")
-        if not np.all(np.isfinite(pose)):
-            raise ConfigError(f"{shown}: truth: entry {label}: a pose is not finite")
         stamps = np.array([r[0] for r in records], dtype=np.int64)
+        lost = ~np.all(np.isfinite(pose), axis=1)       # a tracker that lost the robot
+        if lost.all():
+            raise ConfigError(f"{shown}: truth: entry {label}: no pose is finite")
+        if lost.any():
+            notes.append(f"{truth_sel.entry}: {int(lost.sum())} non-finite poses (tracking "
+                         f"lost) dropped")
+            pose, stamps = pose[~lost], stamps[~lost]
         truth_us, pose = _increasing(stamps, pose, shown, label)
         pose[:, 2] = np.unwrap(pose[:, 2])
         truth = pose
