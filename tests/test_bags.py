@@ -7,6 +7,7 @@ import warnings
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings, strategies as st
 
 pytest.importorskip("rosbags")
 
@@ -299,6 +300,20 @@ def test_velocity_only_and_zero_stamps(run, tmp_path):
     np.testing.assert_allclose(s.wheel_angles, run.angles - run.angles[0], atol=2e-3)
     # receive times: logged 2 ms after the (late) stamps
     np.testing.assert_allclose(np.diff(s.wheel_t), np.diff(run.tw), atol=1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.floats(-1.0, 1.0), min_size=4, max_size=4).filter(
+    lambda q: 0.1 < np.linalg.norm(q)))
+def test_yaw_matches_scipy(q):
+    """The heading of any 3D rotation: scipy's intrinsic Z-Y-X (yaw, pitch, roll) yaw."""
+    rotation = pytest.importorskip("scipy.spatial.transform").Rotation
+    q = np.asarray(q) / np.linalg.norm(q)
+    x, y, z, w = q
+    assume(abs(2 * (w * y - z * x)) < 0.999)         # pitch ±90°: no yaw (gimbal lock)
+    yaw_ref = rotation.from_quat(q).as_euler("ZYX")[0]
+    yaw = float(yaw_from_quaternion(*q))
+    assert abs(math.remainder(yaw - yaw_ref, 2 * math.pi)) < 1e-9
 
 
 def test_wheel_aliases():

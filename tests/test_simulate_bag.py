@@ -90,6 +90,13 @@ def test_round_trip(run, tmp_path, storage):
                       for _, m in msgs["/odom"]])
     np.testing.assert_allclose(integrate_body_twist(run.pose[:-1], twist[:-1], 0.01),
                                run.pose[1:], rtol=0, atol=1e-12)
+    # … and equals WPILib's Pose2d.log (an independent SE(2) logarithm) divided by dt
+    wpimath = pytest.importorskip("wpimath.geometry")
+    for i in range(0, k - 1, 37):
+        a, b = (wpimath.Pose2d(p[0], p[1], wpimath.Rotation2d(p[2])) for p in run.pose[i:i + 2])
+        ref = a.log(b)
+        np.testing.assert_allclose(twist[i] * 0.01, (ref.dx, ref.dy, ref.dtheta), rtol=0,
+                                   atol=1e-12)
     cmd = np.array([(m.linear.x, m.linear.y, m.angular.z) for _, m in msgs["/cmd_vel"]])
     np.testing.assert_allclose(cmd, run.robot.body_twist(run.wheel_speeds), rtol=0, atol=1e-12)
     # /tf_static: the wheel links where the robot's wheels are, yawed by α_i
