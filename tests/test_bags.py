@@ -374,6 +374,30 @@ def test_not_a_bag(run, tmp_path, content, name, match):
         read_bag_streams(path, run.robot, wheels_topic="/joint_states")
 
 
+@pytest.mark.parametrize("damage", ["cut-half", "cut-last-1%", "overwritten-at-30%"])
+@pytest.mark.parametrize("kind", ["mcap", "sqlite3", "ros1"])
+def test_damaged_bag(run, tmp_path, kind, damage):
+    """A bag cut short (a recording killed mid-write, a partial copy) or with a damaged block:
+    one line, whether the damage is found when the bag is opened or when a message is read."""
+    dest = bag_path(tmp_path, kind)
+    with Bag(dest, kind) as bag:           # only the two topics read: any damage is in them
+        bag.joint_states(run)
+        bag.truth(run, "pose", "/mocap/pose")
+    store = dest if kind == "ros1" else next(p for p in dest.iterdir()
+                                             if p.suffix in (".mcap", ".db3"))
+    data = bytearray(store.read_bytes())
+    if damage.startswith("cut"):
+        data = data[:int(len(data) * (0.5 if damage == "cut-half" else 0.99))]
+    else:
+        i = int(len(data) * 0.3)
+        data[i:i + 64] = b"\xff" * 64
+    store.write_bytes(bytes(data))
+    with pytest.raises(ConfigError, match=r"(not a ROS bag that can be read|a message that "
+                                          r"cannot be read) \(\w+\)"):
+        read_bag_streams(dest, run.robot, wheels_topic="/joint_states",
+                         truth_topic="/mocap/pose")
+
+
 def test_bag_size_cap(run, bags):
     with pytest.raises(ConfigError, match="the bag is .* bytes; the limit is 1000 bytes"):
         read_bag_streams(bags["sqlite3"], run.robot, wheels_topic="/joint_states",

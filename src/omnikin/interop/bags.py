@@ -32,9 +32,11 @@ Bounded: the bag's size (:data:`MAX_BAG_BYTES`) and the number of messages read
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import re
+import struct
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -195,6 +197,16 @@ def _open_reader(path: Path, max_bytes: int):
         raise ConfigError(f"{shown}: not a ROS bag that can be read ({type(exc).__name__})"
                           ) from None
     return reader
+
+
+def _is_reader_error(exc: BaseException) -> bool:
+    """An error of rosbags (or of the decompression and struct unpacking under it) reading a
+    damaged bag, as opposed to one of ours."""
+    if isinstance(exc, (ConfigError, MemoryError)):
+        return False
+    module = type(exc).__module__ or ""
+    return module.startswith(("rosbags", "backports", "compression", "zstd", "lz4")) or \
+        isinstance(exc, (struct.error, EOFError, UnicodeDecodeError, IndexError, OSError))
 
 
 def _listing(names, limit: int = 12) -> str:
@@ -542,8 +554,14 @@ def read_bag_streams(path, robot, *, wheels_topic: str, truth_topic: str | None 
         if gconns is not None:
             gyro_t, rate, theta = _read_imu(reader, gconns, shown, gyro_topic, notes,
                                             max_messages)
+    except Exception as exc:
+        if not _is_reader_error(exc):
+            raise
+        raise ConfigError(f"{shown}: a message that cannot be read ({type(exc).__name__}): a "
+                          f"truncated or damaged bag?") from None
     finally:
-        reader.close()
+        with contextlib.suppress(Exception):
+            reader.close()
     # one origin for every stream (ns integers first: epoch times lose precision as floats)
     origin = min(int(x[0]) for x in (wns, truth_t, gyro_t) if x is not None)
 
