@@ -241,6 +241,25 @@ def test_array_too_short(match, tmp_path):
         read_wpilog_streams(path, match.robot, wheel_entries=["/Drive/Rotations[7]"] * 4)
 
 
+def test_cut_and_damaged_logs(match, tmp_path):
+    """A log cut short (the robot lost power) reads what it holds; one whose records are
+    damaged before an entry's first record says so."""
+    path = write_log(tmp_path / "full.wpilog", match, wheels="struct", gyro=False)
+    data = path.read_bytes()
+    sel = ",".join(f"/Drive/WheelPositions.{n}" for n in WPILIB_TO_ROBOT)
+    cut = tmp_path / "cut.wpilog"
+    cut.write_bytes(data[:len(data) // 4])          # the wheel records come first
+    s = read_wpilog_streams(cut, match.robot, wheel_entries=sel)
+    assert 10 < s.wheel_t.size < match.tw.size
+    np.testing.assert_allclose(s.wheel_angles, match.angles[:s.wheel_t.size], atol=1e-12)
+    damaged = tmp_path / "damaged.wpilog"
+    i = len(data) // 3
+    damaged.write_bytes(data[:i] + b"\xff" * 64 + data[i + 64:])
+    with pytest.raises(ConfigError, match=r"entry /Mocap/Pose \(struct:Pose2d\) has no records "
+                                          r"\(a log cut short or damaged\?\)"):
+        read_wpilog_streams(damaged, match.robot, wheel_entries=sel, truth_entry="/Mocap/Pose")
+
+
 def test_not_a_wpilog(match, tmp_path):
     bad = tmp_path / "x.wpilog"
     bad.write_bytes(b"WPILOG?" + bytes(64))

@@ -248,6 +248,10 @@ def _scan(path: Path, names: set[str], shown: str, max_records: int):
         if kept > max_records:
             raise ConfigError(f"{shown}: more than {max_records} records in the chosen entries")
     missing = sorted(names - set(found))
+    if missing and missing[0] in all_entries:
+        raise ConfigError(f"{shown}: entry {printable(missing[0])} "
+                          f"({printable(all_entries[missing[0]])}) has no records (a log cut "
+                          f"short or damaged?)")
     if missing:
         listed = sorted(n for n in all_entries if not n.startswith("/.schema/"))
         shown_list = ", ".join(printable(n) for n in listed[:12]) + (
