@@ -580,11 +580,57 @@ def bag_to_log(path, robot, *, wheels_topic: str, truth_topic: str | None = None
                max_offset: float = 0.5, max_messages: int = MAX_MESSAGES,
                max_bytes: int = MAX_BAG_BYTES) -> BagConversion:
     """A bag as an omnikin :class:`~omnikin.formats.logs.WheelLog`: :func:`read_bag_streams`,
-    then :func:`~omnikin.formats.align.align_streams` (``offset``: ``"fit"`` — the clock offset
-    between wheels and ground truth fitted within ``±max_offset`` s — or a number [s] added to
-    the wheel and gyro stamps; ``onto``: ``"truth"`` or ``"wheels"``, the time base).  Without
-    ground truth the offset is 0 unless given.  Parameters and errors as
-    :func:`read_bag_streams`."""
+    then :func:`~omnikin.formats.align.align_streams`.
+
+    Parameters
+    ----------
+    path, robot, wheels_topic, truth_topic, truth_frames, gyro_topic, joint_map, max_messages, \
+max_bytes
+        As :func:`read_bag_streams`.
+    offset : "fit" or float
+        ``"fit"``: the clock offset between wheels and ground truth fitted within
+        ``±max_offset`` [s]; or a number [s] added to the wheel and gyro stamps.  Without
+        ground truth the offset is 0 unless given.
+    onto : {"truth", "wheels"}
+        The time base: the ground truth's instants (wheel angles interpolated onto them) or the
+        wheels'.
+    max_offset : float
+        Half-width [s] of the offset search.
+
+    Returns
+    -------
+    BagConversion
+        ``.log`` the wheel log (``t`` from 0 s), ``.aligned`` the offset applied (and the fit),
+        ``.streams`` what was read, ``.notes`` what the reader decided.
+
+    Raises
+    ------
+    ConfigError
+        As :func:`read_bag_streams`, and streams that do not overlap or an offset at the edge
+        of the range searched.
+    MissingDependencyError
+        ``rosbags`` is not installed.
+
+    Examples
+    --------
+    A simulated run written as a ROS 2 bag and read back:
+
+    >>> import omnikin, tempfile, pathlib
+    >>> from omnikin import presets
+    >>> from omnikin.interop.bag_write import write_bag
+    >>> robot = presets.four_mecanum()
+    >>> run = omnikin.simulate(robot, omnikin.ExponentialController(0.8),
+    ...                        omnikin.StaticTarget((1.0, 0.5, 0.3)), (0.0, 0.0, 0.0),
+    ...                        duration=2.0, dt=0.01)
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     bag = write_bag(run, pathlib.Path(folder) / "run.bag")
+    ...     conv = bag_to_log(bag, robot, wheels_topic="/joint_states", truth_topic="/odom",
+    ...                       offset=0.0)
+    >>> conv.log
+    WheelLog('rosbag run.bag', 200 samples over 1.99 s, 4 wheels, truth)
+    >>> bool(abs(conv.log.truth - run.pose).max() < 1e-12)
+    True
+    """
     from ..formats.align import align_streams
     from ..formats.logs import WheelLog
 

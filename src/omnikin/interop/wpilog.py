@@ -447,9 +447,54 @@ def wpilog_to_log(path, robot, *, wheel_entries, wheel_unit: str = "m",
                   truth_entry: str | None = None, gyro_entry: str | None = None,
                   gyro_unit: str = "rad", offset="fit", onto: str = "truth",
                   max_offset: float = 0.5, max_records: int = MAX_RECORDS):
-    """A .wpilog as an omnikin :class:`~omnikin.formats.logs.WheelLog`
-    (:func:`read_wpilog_streams`, then :func:`~omnikin.formats.align.align_streams`; without
-    ground truth the offset is 0 unless given).  Returns ``(log, aligned, notes)``."""
+    """A .wpilog as an omnikin :class:`~omnikin.formats.logs.WheelLog`:
+    :func:`read_wpilog_streams`, then :func:`~omnikin.formats.align.align_streams`.
+
+    Parameters
+    ----------
+    path, robot, wheel_entries, wheel_unit, truth_entry, gyro_entry, gyro_unit, max_records
+        As :func:`read_wpilog_streams`.
+    offset : "fit" or float
+        ``"fit"``: the offset between wheels and ground truth fitted within ``±max_offset``
+        [s] (a camera or tracker pose arrives late); or a number [s] added to the wheel and
+        gyro stamps.  Without ground truth the offset is 0 unless given.
+    onto : {"truth", "wheels"}
+        The time base.
+    max_offset : float
+        Half-width [s] of the offset search.
+
+    Returns
+    -------
+    (WheelLog, Aligned, tuple of str)
+        The log (``t`` from 0 s), the alignment (offset applied, the fit) and the notes.
+
+    Raises
+    ------
+    ConfigError
+        As :func:`read_wpilog_streams`, and streams that do not overlap.
+    MissingDependencyError
+        robotpy's ``wpiutil`` is not installed.
+
+    Examples
+    --------
+    >>> import math, tempfile, pathlib
+    >>> import wpiutil, wpiutil.log
+    >>> from omnikin import presets
+    >>> robot = presets.three_omni()
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     path = str(pathlib.Path(folder) / "match.wpilog")
+    ...     log = wpiutil.DataLogWriter(path)
+    ...     wheels = wpiutil.log.DoubleArrayLogEntry(log, "/Drive/Rotations")
+    ...     for k in range(100):                 # 50 Hz, every wheel 0.01 turn per cycle
+    ...         wheels.append([0.01 * k] * 3, 1_000 + 20_000 * k)   # µs; 0 means "now"
+    ...     log.flush(); log.stop()
+    ...     out, aligned, notes = wpilog_to_log(path, robot, wheel_entries="/Drive/Rotations",
+    ...                                         wheel_unit="rot")
+    >>> out
+    WheelLog('wpilog match.wpilog', 100 samples over 1.98 s, 3 wheels)
+    >>> round(float(out.angles[-1, 0]), 12) == round(0.99 * 2 * math.pi, 12)
+    True
+    """
     from ..formats.align import align_streams
     from ..formats.logs import WheelLog
 
