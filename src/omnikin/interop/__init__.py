@@ -14,6 +14,8 @@ runs into MCAP for Foxglove.
   through ``rosbags``) as an omnikin wheel log; :mod:`~omnikin.interop.bag_write` —
   :func:`write_bag`: a run as a ROS 2 bag; :mod:`~omnikin.interop.wpilog` —
   :func:`wpilog_to_log`: a WPILib ``.wpilog`` as a wheel log (``pip install "omnikin[logs]"``).
+* :mod:`~omnikin.interop.optiodom` — OptiOdom's real-robot data sets (per-cycle encoder ticks,
+  motion-capture truth) as omnikin logs, and their nominal robots (docs/real-data.md).
 * :mod:`~omnikin.formats.robot_yaml` — :func:`robot_to_yaml`, :func:`write_robot_yaml`: a robot
   as a robot file that :func:`omnikin.load_robot` reads back.
 
