@@ -288,6 +288,34 @@ def test_joint_map_flipped_and_gyro(run, tmp_path):
     np.testing.assert_array_equal(log.truth, fitted.log.truth)
 
 
+def test_other_publishers_on_the_topic(run, tmp_path):
+    """An arm's joint states first and in between on /joint_states: skipped, counted."""
+    path = tmp_path / "shared"
+    with Bag(path, "mcap") as bag:
+        js = bag.T["sensor_msgs/msg/JointState"]
+        for k, t in enumerate(run.tw[::10]):
+            bag.write("/joint_states", "sensor_msgs/msg/JointState", t - 0.001, js(
+                header=bag.header(t - 0.001), name=["arm_shoulder", "arm_elbow"],
+                position=np.array([0.1, 0.2]), velocity=np.array([0.0, 0.0]),
+                effort=np.array([], dtype=float)))
+        bag.joint_states(run)
+    s = read_bag_streams(path, run.robot, wheels_topic="/joint_states")
+    assert s.wheel_t.size == run.tw.size
+    assert any(f"{run.tw[::10].size} messages without every wheel joint" in n for n in s.notes)
+    # only the arm: the first message's names are reported
+    arm = tmp_path / "arm"
+    with Bag(arm, "mcap") as bag:
+        js = bag.T["sensor_msgs/msg/JointState"]
+        for t in run.tw[:20]:
+            bag.write("/joint_states", "sensor_msgs/msg/JointState", t, js(
+                header=bag.header(t), name=["arm_shoulder", "arm_elbow"],
+                position=np.array([0.1, 0.2]), velocity=np.array([0.0, 0.0]),
+                effort=np.array([], dtype=float)))
+    with pytest.raises(ConfigError, match=r"the joints of /joint_states \(arm_elbow, "
+                                          r"arm_shoulder\) do not name the robot's wheel W1"):
+        read_bag_streams(arm, run.robot, wheels_topic="/joint_states")
+
+
 def test_velocity_only_and_zero_stamps(run, tmp_path):
     path = tmp_path / "vel"
     with Bag(path, "sqlite3") as bag:

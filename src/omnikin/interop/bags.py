@@ -10,7 +10,7 @@ What is read
   sense is the wheel's negative spin) or, without one, by matching the joint names to the
   robot's wheels (``W1``, ``wheel_1``, ``wheel_1_joint`` …, and for a robot with one wheel per
   quadrant ``front_left_wheel_joint``, ``fl_wheel`` …).  Other joints are ignored; messages that
-  lack a wheel joint are skipped (counted in the notes).  A JointState without positions but
+  lack a wheel joint (another publisher on the topic) are skipped (counted in the notes).  A JointState without positions but
   with ``velocity`` [rad/s] is integrated (trapezoidal rule) — the notes say so, since
   integrated velocities drift where positions would not.
 * **Ground truth** (optional) — ``geometry_msgs/msg/PoseStamped``,
@@ -301,28 +301,31 @@ def _read_joint_states(reader, conns, robot, joint_map, shown, topic, notes, max
     stamps, rows, speeds = [], [], []
     layout = None
     skipped = 0
+    first_error = None
+    layouts: dict[tuple, tuple | None] = {}      # joint names → columns, or None: not usable
     mapped = None if joint_map is None else _wheel_columns((), robot, joint_map, shown, topic)
     for conn, log_ns, raw in reader.messages(connections=conns):
         msg = reader.deserialize(raw, conn.msgtype)
         names = tuple(msg.name)
-        if layout is None or layout[0] != names:
-            if mapped is not None:
-                wanted = mapped
-            else:
-                try:
-                    wanted = _wheel_columns(names, robot, None, shown, topic)
-                except ConfigError:
-                    if layout is None and not skipped:
-                        raise              # the first message: its names are the bag's names
-                    skipped += 1
-                    continue
-            index = {s: j for j, s in enumerate(names)}
-            if any(w[0] not in index for w in wanted):
-                skipped += 1
-                continue
-            cols = np.array([index[w[0]] for w in wanted])
-            signs = np.array([w[1] for w in wanted])
-            layout = (names, cols, signs, tuple(w[0] for w in wanted))
+        if names not in layouts:
+            if len(layouts) > 1000:
+                raise ConfigError(f"{shown}: {printable(topic)}: more than 1000 different sets "
+                                  f"of joint names")
+            try:      # several publishers may share the topic (an arm's joints, casters)
+                wanted = mapped if mapped is not None else _wheel_columns(names, robot, None,
+                                                                          shown, topic)
+                index = {s: j for j, s in enumerate(names)}
+                if any(w[0] not in index for w in wanted):
+                    raise ConfigError("not every wheel joint")
+                layouts[names] = (names, np.array([index[w[0]] for w in wanted]),
+                                  np.array([w[1] for w in wanted]), tuple(w[0] for w in wanted))
+            except ConfigError as exc:
+                first_error = first_error or exc
+                layouts[names] = None
+        layout = layouts[names]
+        if layout is None:
+            skipped += 1
+            continue
         _, cols, signs, _ = layout
         pos = np.asarray(msg.position, dtype=float)
         vel = np.asarray(msg.velocity, dtype=float)
@@ -338,7 +341,9 @@ def _read_joint_states(reader, conns, robot, joint_map, shown, topic, notes, max
         stamps.append(_stamp(msg.header, log_ns))
         if len(stamps) > max_messages:
             raise ConfigError(f"{shown}: more than {max_messages} messages on {printable(topic)}")
-    if layout is None or not stamps:
+    if not stamps:
+        if joint_map is None and first_error is not None:
+            raise first_error
         if joint_map is not None:
             raise ConfigError(f"{shown}: no message on {printable(topic)} holds every joint of "
                               f"the joint map")
