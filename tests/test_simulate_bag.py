@@ -165,7 +165,7 @@ def test_cli_simulate_log_bag(tmp_path, capsys):
 
 @pytest.mark.parametrize("setup, log, match", [
     ("folder", "notabag.bag", "exists and is not a rosbag2 folder"),
-    (None, "run.txt", "the name must end in .mcap (Foxglove MCAP) or .bag (ROS 2 bag)"),
+    (None, "run.txt", "the file name must end in .mcap (Foxglove MCAP) or .bag (ROS 2 bag)"),
     ("file", "plain.bag", "exists and is not a rosbag2 folder"),
 ], ids=["foreign-folder", "suffix", "foreign-file"])
 def test_cli_bad_log(tmp_path, capsys, setup, log, match):

@@ -66,8 +66,8 @@ def simulate(scenario_file: str, out_dir: str, rel_tol: float, abs_tol: float,
         from ..interop.mcap_log import require_mcap
 
         if Path(log_file).suffix != ".mcap":
-            raise click.BadParameter(f"{log_file!r}: the name must end in .mcap (Foxglove MCAP) "
-                                     f"or .bag (ROS 2 bag)", param_hint="--log")
+            raise click.BadParameter(f"{log_file!r}: the file name must end in .mcap (Foxglove "
+                                     f"MCAP) or .bag (ROS 2 bag)", param_hint="--log")
         check_output_dir(log_file, "--log", file=True)
         require_mcap()
     scenario = load_scenario(scenario_file)
