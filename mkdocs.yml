@@ -39,6 +39,7 @@ nav:
       - Studies on Dask: studies.md
       - The robot designer: web.md
       - Your robot's logs: real-data.md
+      - ROS bags and WPILib logs: logs.md
   - Guide:
       - Conventions: conventions.md
       - Robot and scenario files: robot-files.md
