@@ -37,6 +37,8 @@ COMMANDS = {
     "export": ("export", "export", "Export a robot file: ros2 (ros2_control parameters), wpilib."),
     "compare": ("compare", "compare", "Run one scenario with several controllers; table + figure."),
     "limits": ("limits", "limits", "Top speeds of a robot under a wheel speed limit (exact)."),
+    "drivetrain": ("drivetrain", "drivetrain",
+                   "Top speed, acceleration, sprints, current draw from motors, mass, friction."),
     "ik": ("ik", "ik", "Wheel speeds for a velocity or body twist (inverse kinematics)."),
     "fk": ("fk", "fk", "Body twist and residual for wheel speeds (forward kinematics)."),
     "study": ("study", "study", "Run a design/robustness study (Dask or in-process), resumable."),

@@ -15,7 +15,8 @@ or a preset of the paper with optional parameters::
     radius: 0.05
 
 Lengths in metres; each angle as exactly one of ``<name>_deg`` / ``<name>_rad``.  Unknown keys
-are errors.
+are errors.  An optional ``drivetrain:`` section (motors, gearing, mass, friction) is checked
+here and read by :func:`omnikin.formats.drivetrain_file.load_drivetrain`.
 """
 
 from __future__ import annotations
@@ -53,7 +54,8 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
         name = (f / "preset").string(data["preset"], choices=tuple(PRESETS))
         factory = PRESETS[name]
         params = tuple(inspect.signature(factory).parameters)
-        m = f.mapping(data, required=("preset",), optional=params + ("name",))
+        m = f.mapping(data, required=("preset",), optional=params + ("name", "drivetrain"))
+        _check_drivetrain(m, f)
         kwargs = {k: (f / k).number(m[k], positive=True) for k in params if k in m}
         if "radius" in kwargs:
             check_wheel_radius(f / "radius", kwargs["radius"])
@@ -70,7 +72,8 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
     if not isinstance(data, Mapping):
         raise f.fail(f"not a robot file: expected a mapping with a 'wheels' list or a 'preset' "
                      f"(it is {describe(data)})")
-    m = f.mapping(data, required=("wheels",), optional=("name",))
+    m = f.mapping(data, required=("wheels",), optional=("name", "drivetrain"))
+    _check_drivetrain(m, f)
     name = None if "name" not in m else (f / "name").string(m["name"], max_len=200)
     fw = f / "wheels"
     entries = fw.sequence(m["wheels"], min_len=3, max_len=MAX_WHEELS)
@@ -93,6 +96,15 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
         return Robot(wheels, name=name)
     except GeometryError as exc:
         raise GeometryError(f.fail(str(exc)).args[0]) from None
+
+
+def _check_drivetrain(m, f: Field) -> None:
+    """A ``drivetrain:`` section is checked here (keys, values) and built by
+    :func:`omnikin.formats.drivetrain_file.load_drivetrain`."""
+    if "drivetrain" in m:
+        from .drivetrain_file import check_section
+
+        check_section(m["drivetrain"], f / "drivetrain")
 
 
 def load_robot(path) -> Robot:
