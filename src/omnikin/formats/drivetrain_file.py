@@ -59,7 +59,7 @@ def _settings(section, f: Field) -> dict:
         try:
             out["mass"] = check_mass("mass", value)
         except ConfigError as exc:
-            raise fm.error(value, exc.args[0].split(": ", 1)[1]) from None
+            raise fm.error(m["mass"], exc.args[0].split(": ", 1)[1]) from None
     if "gearing" in m:
         out["gearing"] = (f / "gearing").number(m["gearing"], positive=True, maximum=1e4)
     if "motors_per_wheel" in m:
@@ -71,7 +71,7 @@ def _settings(section, f: Field) -> dict:
         fe = f / "efficiency"
         e = fe.number(m["efficiency"], positive=True)
         if e > 1:
-            raise fe.error(e, "must be > 0 and <= 1 (a fraction; 97 % is 0.97)")
+            raise fe.error(m["efficiency"], "must be > 0 and <= 1 (a fraction; 97 % is 0.97)")
         out["efficiency"] = e
     if "current_limit" in m:
         out["current_limit"] = (f / "current_limit").number(m["current_limit"], positive=True,
@@ -103,7 +103,7 @@ def _settings(section, f: Field) -> dict:
         try:
             out["mu"] = check_mu("mu", mu)
         except ConfigError:
-            raise fmu.error(mu, "must be > 0 and <= 3 (a friction coefficient)") from None
+            raise fmu.error(m["mu"], "must be > 0 and <= 3 (a friction coefficient)") from None
     if "com_offset" in m:
         fc = f / "com_offset"
         c = fc.mapping(m["com_offset"], required=("x", "y"))

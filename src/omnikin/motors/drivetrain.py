@@ -32,7 +32,7 @@ from .battery import Battery
 from .dc_motor import DCMotor
 
 __all__ = ["Drivetrain", "GRAVITY", "DEFAULT_WHEEL_MASS", "CURRENT_LIMIT_KINDS",
-           "MASS_ABSURD", "WheelBounds"]
+           "MASS_ABSURD", "MASS_PLAUSIBLE", "WheelBounds", "check_mass", "check_mu"]
 
 #: Standard gravity [m/s²].
 GRAVITY = 9.80665
@@ -41,7 +41,10 @@ DEFAULT_WHEEL_MASS = 0.4
 #: ``current_limit_kind`` values.
 CURRENT_LIMIT_KINDS = ("stator", "supply")
 #: Robot masses above this [kg] are refused as absurd for a wheeled robot of omnikin's kind.
-MASS_ABSURD = 2000.0
+MASS_ABSURD = 1000.0
+#: Robot masses above this [kg] warn (ImplausibleValueWarning): perhaps typed in pounds.
+MASS_PLAUSIBLE = 150.0
+_LB = 0.45359237
 
 
 @dataclass(frozen=True)
@@ -273,12 +276,19 @@ def check_mass(name: str, value) -> float:
     """A robot mass [kg]: > 0 and at most :data:`MASS_ABSURD`; the message of a refused large
     value says what it would be in kg if it was typed in pounds."""
     m = number(name, value, low=0.0, error=ConfigError)
+    kg = m * _LB
     if m > MASS_ABSURD:
-        kg = m * 0.45359237
-        hint = (f"; if it is in pounds, that is {kg:.4g} kg: write {name}: {kg:.4g}"
-                if kg <= MASS_ABSURD else "")
         raise ConfigError(f"{name} = {m:g}: no wheeled robot of this kind weighs more than "
-                          f"{MASS_ABSURD:g} kg (masses are in kg){hint}")
+                          f"{MASS_ABSURD:g} kg (masses are in kg; {m:g} lb would be "
+                          f"{kg:.4g} kg)")
+    if m > MASS_PLAUSIBLE:
+        import warnings
+
+        from ..errors import ImplausibleValueWarning
+
+        warnings.warn(f"{name} = {m:g} kg is heavy for a robot of this kind; if it is in "
+                      f"pounds, write {name}: {kg:.4g} (kg)", ImplausibleValueWarning,
+                      stacklevel=3)
     return m
 
 
