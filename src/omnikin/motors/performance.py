@@ -337,7 +337,7 @@ def analyse(dt: Drivetrain, directions=DEFAULT_DIRECTIONS, *, distance: float = 
     d = np.stack([np.cos(ang), np.sin(ang), np.zeros_like(ang)], axis=-1)
     wheel_rate = np.max(np.abs(d @ dt.robot.body_jacobian.T), axis=1)
     return DrivetrainReport(
-        directions_deg=readonly(np.degrees(ang)), top_speed=pr.top_speed,
+        directions_deg=readonly(np.round(np.degrees(ang), 9)), top_speed=pr.top_speed,
         acceleration=readonly(rest.acceleration), binding=tuple(rest.binding),
         acceleration_at_half_speed=readonly(half.acceleration),
         binding_at_half_speed=tuple(half.binding), time_to_top_speed=readonly(t_top),
