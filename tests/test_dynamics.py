@@ -274,3 +274,29 @@ def test_analyse_reports_every_direction_and_implied_limits():
     np.testing.assert_allclose(rep.wheel_speed_limit, 6000 * math.pi / 30 / 6.75, rtol=1e-12)
     assert np.all(rep.min_bus_voltage < 12.0) and np.all(rep.peak_battery_current > 0)
     assert np.all(rep.time_to_distance > 5.0 / rep.top_speed)
+
+
+# --------------------------------------------------------------------- the drive calculators
+CONFIGS = {
+    # name: motor, gearing, wheel radius (6 in), mass (120 lb with battery and bumpers), limit
+    "4 CIM 10.71:1 6in": ("cim", 10.71, 0.0762, 54.4, None),
+    "4 NEO 8.45:1 6in 40A": ("neo", 8.45, 0.0762, 54.4, 40.0),
+}
+
+
+@pytest.mark.parametrize("name", list(CONFIGS), ids=list(CONFIGS))
+@pytest.mark.parametrize("mu", [1.0, 3.0], ids=["mu1", "mu3"])
+def test_forward_sprint_equals_the_straight_line_closed_form(name, mu):
+    from drivetrain_reference import straight_line
+
+    motor, g, r, m, lim = CONFIGS[name]
+    dt = Drivetrain(presets.four_mecanum(l1=0.26, l2=0.28, radius=r), DCMotor.from_name(motor),
+                    mass=m, gearing=g, mu=mu, current_limit=lim, wheel_inertia=0.0,
+                    battery=Battery(12.0, 0.0))
+    ref = straight_line(DCMotor.from_name(motor), gearing=g, radius=r, mass=m, mu=mu,
+                        current_limit=lim)
+    sp = sprint(dt, [0.0], rtol=1e-12)
+    assert sp.top_speed[0] == pytest.approx(ref["top_speed"], rel=1e-12)
+    assert sp.time_to_distance(5.0)[0] == pytest.approx(ref["time_to_distance"], rel=1e-6)
+    a0 = dy.acceleration_limit(dt, [0.0]).acceleration[0]
+    assert a0 == pytest.approx(ref["acceleration"], rel=1e-12)
