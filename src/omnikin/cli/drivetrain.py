@@ -7,6 +7,7 @@ import math
 from pathlib import Path
 
 import click
+import numpy as np
 
 from ..files import json_text, write_json
 from ._common import check_output_dir, use_agg_backend
@@ -128,7 +129,9 @@ def _print(robot_file, robot, dt, rep) -> None:
                    f"{rep.time_to_top_speed[j]:6.3f} {rep.distance_to_top_speed[j]:7.3f} "
                    f"{rep.time_to_distance[j]:7.3f} {rep.peak_battery_current[j]:6.0f} "
                    f"{rep.min_bus_voltage[j]:6.2f}")
-    fast, slow = int(rep.top_speed.argmax()), int(rep.top_speed.argmin())
+    v = rep.top_speed       # the first of equal speeds (to rounding), not the last
+    fast = int(np.argmax(v >= v.max() * (1 - 1e-9)))
+    slow = int(np.argmax(v <= v.min() * (1 + 1e-9)))
     click.echo(f"top speed {rep.top_speed[fast]:.4g} m/s at {deg[fast]:g} deg, "
                f"{rep.top_speed[slow]:.4g} m/s at {deg[slow]:g} deg; {key} in "
                f"{rep.time_to_distance.min():.3f} to {rep.time_to_distance.max():.3f} s")
