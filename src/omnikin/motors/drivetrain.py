@@ -213,7 +213,7 @@ class Drivetrain:
         return self.rolling_resistance * self._normal * self.robot.radii
 
     # ------------------------------------------------------------------------- torque bounds
-    def _currents(self, wheel_speeds, bus_voltage):
+    def current_range(self, wheel_speeds, bus_voltage):
         """Per-motor current range (I_low, I_high) [A] at full reverse / forward duty within the
         current limit, for wheel speeds u (..., n) and bus voltage V_b (..., 1 or scalar)."""
         m = self.motor
@@ -238,7 +238,7 @@ class Drivetrain:
         """Each wheel's torque range [N·m] (``low`` at full reverse duty, ``high`` at full
         forward), within the current limit, at wheel speeds u [rad/s] and bus voltage [V]."""
         u = np.asarray(wheel_speeds, dtype=float)
-        lo, hi = self._currents(u, bus_voltage)
+        lo, hi = self.current_range(u, bus_voltage)
         m = self.motor
         gain = self.efficiency * self.gearing * self.motors_per_wheel * m.k_t
         f = m.free_current

@@ -112,7 +112,8 @@ def simulate(robot: Robot, controller, target, initial_pose, duration: float, dt
              wheel_acceleration_limit: float | None = None,
              motor_time_constant: float | None = None, progress=None, sensors=None,
              estimator=None, slip_detector=None,
-             imperfections: PlantImperfections | None = None) -> SimulationResult:
+             imperfections: PlantImperfections | None = None,
+             drivetrain=None) -> SimulationResult:
     """Simulate ``controller`` steering ``robot`` towards ``target`` from ``initial_pose``.
 
     At each sample t_k = k·dt (t < duration): the error e_k = x_k − x*(t_k) (Eq.31), the
@@ -154,6 +155,10 @@ def simulate(robot: Robot, controller, target, initial_pose, duration: float, dt
         more than three wheels); the Kalman filter down-weights the flagged wheels.
     imperfections : omnikin.simulation.plant.PlantImperfections or None
         Injected slip events, a traction limit per wheel and command latency in whole steps.
+    drivetrain : omnikin.motors.Drivetrain or None
+        Drive this robot's motors, mass and battery instead of the ideal plant: the wheel
+        command goes to per-wheel velocity loops (:mod:`omnikin.simulation.drivetrain_plant`).
+        Its robot must be ``robot``; not with ``motor_time_constant`` or ``imperfections``.
 
     Raises
     ------
@@ -180,8 +185,11 @@ def simulate(robot: Robot, controller, target, initial_pose, duration: float, dt
     t = time_grid(duration, dt)
     ref, ref_vel = reference_samples(target, t, wraps_heading(controller))
     check_target_between_samples(target, t[0], t[-1], error=SimulationError)   # tan(t) poles
-    plant = IdealPlant(robot, x0, dt=dt, integrator=integrator, motor_time_constant=tau,
-                       imperfections=imperfections)
+    if drivetrain is None:
+        plant = IdealPlant(robot, x0, dt=dt, integrator=integrator, motor_time_constant=tau,
+                           imperfections=imperfections)
+    else:
+        plant = _drivetrain_plant(drivetrain, robot, x0, dt, tau, imperfections)
     rec = run_closed_loop(robot, controller, target, plant, t, ref, ref_vel, dt=dt,
                           wheel_speed_limit=limit, wheel_acceleration_limit=accel,
                           progress=progress, state=state, sensing=sensing)
@@ -191,6 +199,17 @@ def simulate(robot: Robot, controller, target, initial_pose, duration: float, dt
                             robot=robot, controller=controller, target=target,
                             controller_flags=rec.flags, estimate=rec.estimate,
                             estimate_covariance=rec.covariance, slip=rec.slip)
+
+
+def _drivetrain_plant(drivetrain, robot, x0, dt, tau, imperfections):
+    from .drivetrain_plant import DrivetrainPlant
+
+    if tau is not None or imperfections is not None:
+        raise SimulationError("drivetrain: give the motors' dynamics or motor_time_constant / "
+                              "imperfections, not both")
+    if getattr(drivetrain, "robot", None) != robot:
+        raise SimulationError("drivetrain.robot: must be the simulated robot")
+    return DrivetrainPlant(drivetrain, x0, dt=dt)
 
 
 def sensing_loop(robot, dt, initial_pose, sensors, estimator, slip_detector):
