@@ -14,12 +14,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-from drivetrain_reference import straight_line  # noqa: E402
+from drivetrain_reference import straight_line
 
-from omnikin import presets  # noqa: E402
-from omnikin.motors import Battery, DCMotor  # noqa: E402
-from omnikin.motors.drivetrain import Drivetrain  # noqa: E402
-from omnikin.motors.performance import sprint  # noqa: E402
+from omnikin import presets
+from omnikin.motors import Battery, DCMotor
+from omnikin.motors.drivetrain import Drivetrain
+from omnikin.motors.performance import sprint
 
 CONFIGS = [("4 x CIM, 10.71:1, 6 in, 54.4 kg", "cim", 10.71, 0.0762, 54.4, None),
            ("4 x NEO, 8.45:1, 6 in, 54.4 kg, 40 A", "neo", 8.45, 0.0762, 54.4, 40.0)]

@@ -133,7 +133,7 @@ SCHEMA_ERRORS = {
                           r"wheels\[2\]\.z: unknown key; expected one of: alpha_deg, alpha_rad, "
                           r"beta_deg, beta_rad, radius, x, y"),
     "unknown-top-key": (_wheels(*W_OK, head="colour: red\n"), ConfigError,
-                        r"colour: unknown key; expected one of: name, wheels"),
+                        r"colour: unknown key; expected one of: drivetrain, name, wheels"),
     "both-alpha": (_wheels(*_with(0, W_OK[0] + ", alpha_rad: 1.5")), ConfigError,
                    r"wheels\[0\]: give alpha_deg or alpha_rad, not both"),
     "neither-alpha": (_wheels(*_with(1, "x: -0.15, y: 0.26, beta_deg: 0, radius: 0.05")),
@@ -195,7 +195,8 @@ SCHEMA_ERRORS = {
     "preset-boolean-parameter": ("preset: six_omni\nradius: yes\n", ConfigError,
                                  r"radius = True: must be a number"),
     "preset-unknown-parameter": ("preset: three_omni\nl1: 0.2\n", ConfigError,
-                                 r"l1: unknown key; expected one of: l, name, preset, radius"),
+                                 r"l1: unknown key; expected one of: drivetrain, l, name, preset, "
+                                 r"radius"),
     "preset-and-wheels": ("preset: three_omni\n" + _wheels(*W_OK), ConfigError,
                           r"wheels: unknown key"),
     # a valid file describing an impossible robot

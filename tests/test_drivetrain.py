@@ -93,7 +93,7 @@ def test_robot_file_drivetrain_section(tmp_path):
         rolling_resistance: 0.01
         """))
     assert load_robot(p).name == "frc-mecanum"      # the section is allowed and checked
-    robot, dt = load_drivetrain(p)
+    _, dt = load_drivetrain(p)
     assert dt.motor == DCMotor.from_name("kraken-x60") and dt.gearing == 6.75
     assert (dt.mass, dt.mu, dt.current_limit, dt.current_limit_kind) == (55, 1.1, 60, "supply")
     assert dt.battery == Battery(12.6, 0.02) and dt.efficiency == 0.97

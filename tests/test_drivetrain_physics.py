@@ -9,8 +9,8 @@ import pytest
 pytest.importorskip("mujoco")
 pytest.importorskip("scipy")
 
-from omnikin import presets  # noqa: E402
-from omnikin.motors.physics_check import check_accelerations  # noqa: E402
+from omnikin import presets
+from omnikin.motors.physics_check import check_accelerations
 
 pytestmark = pytest.mark.physics
 

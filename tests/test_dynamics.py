@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from strategies import reals, robots
 
 from omnikin import presets
 from omnikin.geometry import body_to_world
@@ -17,7 +18,6 @@ from omnikin.motors import Battery, DCMotor
 from omnikin.motors import dynamics as dy
 from omnikin.motors.drivetrain import GRAVITY, Drivetrain
 from omnikin.motors.performance import analyse, speed_profile, sprint, top_speed
-from strategies import reals, robots
 
 pytest.importorskip("scipy")
 

@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from omnikin.errors import ConfigError
-from omnikin.motors import Battery, DCMotor, MOTORS
+from omnikin.motors import MOTORS, Battery, DCMotor
 from omnikin.motors.catalogue import KGF_CM, motor_spec
 
 plant = pytest.importorskip("wpimath.system.plant")

@@ -17,7 +17,7 @@ from .battery import Battery
 from .catalogue import MOTORS, motor_names
 from .dc_motor import DCMotor
 
-__all__ = ["DCMotor", "Battery", "MOTORS", "motor_names", "Drivetrain"]
+__all__ = ["MOTORS", "Battery", "DCMotor", "Drivetrain", "motor_names"]
 
 
 def __getattr__(name: str):

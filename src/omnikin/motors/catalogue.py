@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 from ..errors import ConfigError
 
-__all__ = ["MotorSpec", "MOTORS", "motor_spec", "motor_names", "KGF_CM"]
+__all__ = ["KGF_CM", "MOTORS", "MotorSpec", "motor_names", "motor_spec"]
 
 #: One kilogram-force centimetre in newton metres.
 KGF_CM = 9.80665e-2

@@ -85,7 +85,7 @@ class DCMotor:
 
     # --------------------------------------------------------------------------- catalogue
     @classmethod
-    def from_name(cls, name: str, count: int = 1) -> "DCMotor":
+    def from_name(cls, name: str, count: int = 1) -> DCMotor:
         """A motor of the catalogue (:data:`omnikin.motors.catalogue.MOTORS`) by its name.
 
         Names are WPILib's factory names in lower case with dashes (``"kraken-x60"``,
@@ -105,7 +105,7 @@ class DCMotor:
 
     # --------------------------------------------------------------------------- derived
     @property
-    def R(self) -> float:   # noqa: N802 - the symbol of WPILib and the literature
+    def R(self) -> float:
         """Winding resistance R = V_n / I_stall [Ω]."""
         return self.nominal_voltage / self.stall_current
 
@@ -167,14 +167,14 @@ class DCMotor:
         return self.free_speed
 
     # --------------------------------------------------------------------------- copies
-    def with_gearing(self, reduction: float) -> "DCMotor":
+    def with_gearing(self, reduction: float) -> DCMotor:
         """This motor behind a reduction G (G > 1 slows it): τ_stall·G, ω_free/G
         (WPILib ``withReduction``; efficiency is the drivetrain's, not applied here)."""
         g = number("reduction", reduction, low=0.0, error=ConfigError)
         return DCMotor(self.nominal_voltage, self.stall_torque * g, self.stall_current,
                        self.free_current, self.free_speed / g, name=self.name)
 
-    def with_count(self, count: int) -> "DCMotor":
+    def with_count(self, count: int) -> DCMotor:
         """``count`` of these motors on one shaft: τ_stall, I_stall and I_free times ``count``
         (WPILib's ``numMotors``)."""
         if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:

@@ -19,7 +19,6 @@ spanning the wheel centres' bounding box: I_z = m·(L² + W²)/12 about the cent
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -31,8 +30,17 @@ from ..kinematics.robot import Robot
 from .battery import Battery
 from .dc_motor import DCMotor
 
-__all__ = ["Drivetrain", "GRAVITY", "DEFAULT_WHEEL_MASS", "CURRENT_LIMIT_KINDS",
-           "MASS_ABSURD", "MASS_PLAUSIBLE", "WheelBounds", "check_mass", "check_mu"]
+__all__ = [
+    "CURRENT_LIMIT_KINDS",
+    "DEFAULT_WHEEL_MASS",
+    "GRAVITY",
+    "MASS_ABSURD",
+    "MASS_PLAUSIBLE",
+    "Drivetrain",
+    "WheelBounds",
+    "check_mass",
+    "check_mu",
+]
 
 #: Standard gravity [m/s²].
 GRAVITY = 9.80665

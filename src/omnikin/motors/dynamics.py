@@ -33,8 +33,16 @@ import numpy as np
 from ..errors import SimulationError
 from .drivetrain import Drivetrain
 
-__all__ = ["mass_matrix", "body_mass_matrix", "coriolis", "forward_dynamics",
-           "contact_forces", "AccelerationLimit", "acceleration_limit", "VERTEX_WHEEL_LIMIT"]
+__all__ = [
+    "VERTEX_WHEEL_LIMIT",
+    "AccelerationLimit",
+    "acceleration_limit",
+    "body_mass_matrix",
+    "contact_forces",
+    "coriolis",
+    "forward_dynamics",
+    "mass_matrix",
+]
 
 #: Up to this many wheels the linear programme is solved by vertex enumeration (vectorised).
 VERTEX_WHEEL_LIMIT = 6

@@ -27,8 +27,18 @@ from ..errors import SimulationError
 from .drivetrain import Drivetrain
 from .dynamics import acceleration_limit, rotation_limit
 
-__all__ = ["Sprint", "SpeedProfile", "DrivetrainReport", "top_speed", "sprint", "speed_profile",
-           "analyse", "TOP_FRACTION", "DEFAULT_DIRECTIONS", "PROFILE_POINTS"]
+__all__ = [
+    "DEFAULT_DIRECTIONS",
+    "PROFILE_POINTS",
+    "TOP_FRACTION",
+    "DrivetrainReport",
+    "SpeedProfile",
+    "Sprint",
+    "analyse",
+    "speed_profile",
+    "sprint",
+    "top_speed",
+]
 
 #: "Time to top speed" is the time to this fraction of it.
 TOP_FRACTION = 0.99
@@ -122,7 +132,8 @@ class Sprint:
                 out[j] = self.time[0]
                 continue
             row = index * len(self.directions) + j
-            out[j] = brentq(lambda t: self.solution(t)[row] - target, self.time[k - 1],
+            out[j] = brentq(lambda t, row=row, target=target: self.solution(t)[row] - target,
+                            self.time[k - 1],
                             self.time[k], xtol=1e-14, rtol=1e-14)
         return out
 

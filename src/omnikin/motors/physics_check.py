@@ -21,7 +21,7 @@ from .dc_motor import DCMotor
 from .drivetrain import Drivetrain
 from .dynamics import acceleration_limit, forward_dynamics
 
-__all__ = ["TorqueCheck", "mujoco_drivetrain", "check_accelerations"]
+__all__ = ["TorqueCheck", "check_accelerations", "mujoco_drivetrain"]
 
 
 @dataclass(frozen=True)
@@ -75,8 +75,8 @@ def check_accelerations(robot, directions_deg=tuple(range(0, 360, 30)), *,
     lim = acceleration_limit(dt, ang, 0.0, sag=False)
     predicted = forward_dynamics(dt, np.zeros((len(ang), 3)), lim.wheel_torques)
     measured = np.empty_like(predicted)
-    n_settle = int(round(settle / pm.timestep))
-    n_hold = int(round(hold / pm.timestep))
+    n_settle = round(settle / pm.timestep)
+    n_hold = round(hold / pm.timestep)
     for j, tau in enumerate(lim.wheel_torques):
         data = pm.make_data()
         data.ctrl[:] = 0.0

@@ -70,8 +70,25 @@ class DrivetrainPlant:
     [0.5, 0.0, 0.0]
     """
 
-    __slots__ = ("dt", "drivetrain", "_x", "_xi", "_phi", "_dt", "_n", "_kp", "_ff", "_prev",
-                 "_minv", "_gb", "_vbus", "_current", "traction_exceeded", "voltages", "torques")
+    __slots__ = (
+        "_current",
+        "_dt",
+        "_ff",
+        "_gb",
+        "_kp",
+        "_minv",
+        "_n",
+        "_phi",
+        "_prev",
+        "_vbus",
+        "_x",
+        "_xi",
+        "drivetrain",
+        "dt",
+        "torques",
+        "traction_exceeded",
+        "voltages",
+    )
 
     def __init__(self, drivetrain, pose, *, dt: float, kp: float | None = None,
                  substeps: int = 20) -> None:
@@ -167,7 +184,7 @@ class DrivetrainPlant:
             self._phi = self._phi + h * (gb @ mean)
             self._xi = xi1
             # the bus voltage for the next substep, from this one's battery current
-            t_now, volts, i, u = torques(xi1, vbus)
+            t_now, volts, i, _ = torques(xi1, vbus)
             supply = dt_.motors_per_wheel * float(np.sum(volts / vbus * i))
             self._current = supply
             self._vbus = max(float(dt_.battery.bus_voltage(supply)),
