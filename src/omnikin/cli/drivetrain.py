@@ -74,7 +74,11 @@ def drivetrain(robot_file, motor, gearing, mass, mu, motors_per_wheel, current_l
         if path is not None and path != "-":
             check_output_dir(path, opt, file=True)
     rep = analyse(dt, directions, distance=distance, sag=not no_sag)
-    data = {"robot": robot.name, "drivetrain": describe(dt), **rep.to_dict()}
+    from ..simulation.drivetrain_plant import feedforward_gains
+
+    ks, kv, ka = feedforward_gains(dt)
+    data = {"robot": robot.name, "drivetrain": describe(dt), **rep.to_dict(),
+            "feedforward": {"k_s": ks, "k_v": kv, "k_a": ka.tolist()}}
     if fig_file is not None:
         use_agg_backend()
         from ..figures.drivetrain import drivetrain_figure
@@ -88,6 +92,8 @@ def drivetrain(robot_file, motor, gearing, mass, mu, motors_per_wheel, current_l
     if json_file is not None:
         write_json(json_file, data)
     _print(robot_file, robot, dt, rep)
+    click.echo(f"wheel feedforward (motor model): k_S {ks:.4g} V, k_V {kv:.4g} V/(rad/s), "
+               f"k_A {', '.join(f'{a:.4g}' for a in ka)} V/(rad/s^2)")
     for path in (json_file, fig_file):
         if path is not None:
             click.echo(f"wrote {path}")
