@@ -43,9 +43,8 @@ class TorqueCheck:
 def mujoco_drivetrain(pm, motor: DCMotor, *, gearing: float = 1.0, mu: float = 1.0):
     """A :class:`Drivetrain` with the mass, inertia, centre of mass and hub inertias of the
     compiled MuJoCo model ``pm`` (a :class:`omnikin.physics.PhysicsModel`)."""
-    from ..physics.model import _mujoco
+    import mujoco       # installed: ``pm`` was compiled by it
 
-    mujoco = _mujoco()
     data = pm.make_data()
     full = np.zeros((pm.model.nv, pm.model.nv))
     mujoco.mj_fullM(pm.model, data, full)

@@ -25,7 +25,7 @@ import numpy as np
 
 from .._checks import number
 from ..errors import SimulationError
-from .plant import _step_one
+from .plant import step_pose
 
 __all__ = ["DrivetrainPlant", "feedforward_gains"]
 
@@ -180,7 +180,7 @@ class DrivetrainPlant:
             w = tau - rr * np.sign(gb @ xi0) - dt_.wheel_inertia * (gb @ acc)
             exceeded |= bool(np.any(np.abs(w) > dt_.traction_torque * (1 + 1e-9)))
             mean = 0.5 * (xi0 + xi1)
-            self._x = _step_one(self._x, mean, h, True)
+            self._x = step_pose(self._x, mean, h, "exact")
             self._phi = self._phi + h * (gb @ mean)
             self._xi = xi1
             # the bus voltage for the next substep, from this one's battery current
