@@ -19,7 +19,7 @@ rollers' free direction.  Traction holds while that size is ≤ μ·N_i.
 
 :func:`acceleration_limit` answers the largest translational acceleration along a body
 direction at a given speed under every wheel's torque range and traction: a small linear
-programme, solved exactly by enumerating its vertices (n ≤ 6 wheels) or by scipy's HiGHS.
+programme, solved exactly by enumerating its vertices (n ≤ 4 wheels) or by scipy's HiGHS.
 """
 
 from __future__ import annotations
@@ -44,8 +44,9 @@ __all__ = [
     "mass_matrix",
 ]
 
-#: Up to this many wheels the linear programme is solved by vertex enumeration (vectorised).
-VERTEX_WHEEL_LIMIT = 6
+#: Up to this many wheels the linear programme is solved by vertex enumeration (vectorised);
+#: beyond, by scipy's HiGHS, all directions and speeds in one block-diagonal programme.
+VERTEX_WHEEL_LIMIT = 4
 _TOL = 1e-9
 
 
@@ -235,10 +236,23 @@ def _solve(dt: Drivetrain, d, u, lo, hi):
     return acc, tau, traction, motor
 
 
+#: Vertices tried per batch of the vertex enumeration (bounds its memory to some 100 MB).
+_VERTEX_BATCH = 200_000
+
+
 def _vertex_lp(a_rows: np.ndarray, b_rows: np.ndarray) -> np.ndarray:
-    """max x₀ s.t. A x ≤ b over a bounded polytope, by trying every vertex (batched)."""
+    """max x₀ s.t. A x ≤ b over a bounded polytope, by trying every vertex (in batches)."""
     nd, m, kdim = a_rows.shape
     combos = np.array(list(itertools.combinations(range(m), kdim)))        # (C, k)
+    step = max(1, _VERTEX_BATCH // len(combos))
+    if nd > step:
+        return np.concatenate([_vertices(a_rows[i:i + step], b_rows[i:i + step], combos)
+                               for i in range(0, nd, step)])
+    return _vertices(a_rows, b_rows, combos)
+
+
+def _vertices(a_rows: np.ndarray, b_rows: np.ndarray, combos: np.ndarray) -> np.ndarray:
+    nd, _, kdim = a_rows.shape
     mats = a_rows[:, combos, :]                                            # (D, C, k, k)
     rhs = b_rows[:, combos]                                                # (D, C, k)
     if kdim == 1:
@@ -272,16 +286,28 @@ def _vertex_lp(a_rows: np.ndarray, b_rows: np.ndarray) -> np.ndarray:
 
 
 def _highs_lp(a_rows: np.ndarray, b_rows: np.ndarray) -> np.ndarray:
+    """The D independent programmes as one block-diagonal LP for scipy's HiGHS (maximising the
+    sum of the a's maximises each: the blocks share no variable)."""
     from scipy.optimize import linprog
+    from scipy.sparse import block_diag
 
-    nd, _, kdim = a_rows.shape
-    out = np.empty((nd, kdim))
-    c = np.zeros(kdim)
-    c[0] = -1.0
-    for i in range(nd):
-        res = linprog(c, A_ub=a_rows[i], b_ub=b_rows[i], bounds=[(None, None)] * kdim,
-                      method="highs")
-        out[i] = res.x if res.status == 0 else np.nan
+    nd, m, kdim = a_rows.shape
+    out = np.full((nd, kdim), np.nan)
+    step = max(1, 20_000 // m)
+    for i in range(0, nd, step):
+        blocks = a_rows[i:i + step]
+        c = np.zeros((len(blocks), kdim))
+        c[:, 0] = -1.0
+        res = linprog(c.ravel(), A_ub=block_diag(list(blocks), format="csr"),
+                      b_ub=b_rows[i:i + step].ravel(), bounds=(None, None), method="highs")
+        if res.status == 0:
+            out[i:i + step] = res.x.reshape(len(blocks), kdim)
+        else:           # some block infeasible: solve them one by one to find which
+            for j, blk in enumerate(blocks):
+                r1 = linprog(c[0], A_ub=blk, b_ub=b_rows[i + j], bounds=(None, None),
+                             method="highs")
+                if r1.status == 0:
+                    out[i + j] = r1.x
     return out
 
 
