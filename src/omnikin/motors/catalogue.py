@@ -15,11 +15,15 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 from dataclasses import dataclass
 
 from ..errors import ConfigError
 
 __all__ = ["KGF_CM", "MOTORS", "MotorSpec", "motor_names", "motor_spec"]
+
+#: A refused name is quoted only if it looks like a motor name.
+_NAME_LIKE = re.compile(r"[A-Za-z0-9 _.-]{1,24}")
 
 #: One kilogram-force centimetre in newton metres.
 KGF_CM = 9.80665e-2
@@ -126,6 +130,6 @@ def motor_spec(name) -> MotorSpec:
         return MOTORS[key]
     close = difflib.get_close_matches(key, list(MOTORS), n=1, cutoff=0.7)
     hint = f" (did you mean {close[0]}?)" if close else ""
-    shown = repr(name) if len(name) <= 40 and name.isprintable() else \
-        f"(a name of {len(name)} characters)"
+    # quoted only if it looks like a mistyped motor name: nothing else a file holds is echoed
+    shown = repr(name) if _NAME_LIKE.fullmatch(name) else f"(a name of {len(name)} characters)"
     raise ConfigError(f"unknown motor {shown}{hint}; known motors: {', '.join(MOTORS)}")
