@@ -12,8 +12,6 @@ import pytest
 from omnikin.cli import main
 from omnikin.motors.drivetrain import GRAVITY
 
-pytest.importorskip("scipy")
-
 ROBOTS = Path(__file__).resolve().parents[1] / "examples" / "robots"
 MECANUM = ROBOTS / "four_mecanum.yaml"
 THREE = ROBOTS / "three_omni.yaml"

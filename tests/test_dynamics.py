@@ -300,3 +300,12 @@ def test_forward_sprint_equals_the_straight_line_closed_form(name, mu):
     assert sp.time_to_distance(5.0)[0] == pytest.approx(ref["time_to_distance"], rel=1e-6)
     a0 = dy.acceleration_limit(dt, [0.0]).acceleration[0]
     assert a0 == pytest.approx(ref["acceleration"], rel=1e-12)
+
+
+def test_cumulative_simpson_is_exact_for_quadratics():
+    from omnikin.motors.performance import _cumulative_simpson
+
+    s = np.linspace(0.0, 2.0, 9)
+    y = 3 * s ** 2 - s + 0.5
+    np.testing.assert_allclose(_cumulative_simpson(y, s[1] - s[0]), s ** 3 - s ** 2 / 2 + s / 2,
+                               rtol=1e-14, atol=1e-14)

@@ -6,7 +6,8 @@ import math
 
 import numpy as np
 import pytest
-from scipy.optimize import brentq
+
+brentq = pytest.importorskip("scipy.optimize").brentq
 
 from omnikin import presets
 from omnikin.errors import SimulationError

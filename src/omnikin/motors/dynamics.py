@@ -288,8 +288,11 @@ def _vertices(a_rows: np.ndarray, b_rows: np.ndarray, combos: np.ndarray) -> np.
 def _highs_lp(a_rows: np.ndarray, b_rows: np.ndarray) -> np.ndarray:
     """The D independent programmes as one block-diagonal LP for scipy's HiGHS (maximising the
     sum of the a's maximises each: the blocks share no variable)."""
-    from scipy.optimize import linprog
-    from scipy.sparse import block_diag
+    from ._deps import scipy_module
+
+    what = "the acceleration limit of a robot of more than four wheels"
+    linprog = scipy_module("optimize", what).linprog
+    block_diag = scipy_module("sparse", what).block_diag
 
     nd, m, kdim = a_rows.shape
     out = np.full((nd, kdim), np.nan)

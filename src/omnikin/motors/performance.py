@@ -1,5 +1,8 @@
 """What a drivetrain can do, in every direction: top speed, acceleration, sprints, current draw.
 
+Only numpy is needed for up to four wheels (:func:`analyse`, :func:`speed_profile`,
+:func:`top_speed`); :func:`sprint` and larger robots need scipy.
+
 Every answer comes from :func:`omnikin.motors.dynamics.acceleration_limit`, the largest
 acceleration along a body direction at a given speed under the motors' torque-speed lines at the
 sagging battery voltage, the current limit and traction.  A *sprint* in a direction is the
@@ -25,6 +28,7 @@ import numpy as np
 from .._arrays import readonly
 from ..errors import SimulationError
 from .drivetrain import Drivetrain
+from ._deps import scipy_module
 from .dynamics import acceleration_limit, rotation_limit
 
 __all__ = [
@@ -120,7 +124,7 @@ class Sprint:
     solution: object = field(repr=False)
 
     def _first_time(self, index: int, values: np.ndarray) -> np.ndarray:
-        from scipy.optimize import brentq
+        brentq = scipy_module("optimize", "Sprint times").brentq
 
         out = np.full(len(self.directions), math.nan)
         for j, target in enumerate(values):
@@ -161,8 +165,7 @@ def sprint(dt: Drivetrain, directions=DEFAULT_DIRECTIONS, *, distance: float = 5
     SimulationError
         A direction in which the drivetrain cannot move at all (zero acceleration from rest).
     """
-    from scipy.integrate import solve_ivp
-
+    solve_ivp = scipy_module("integrate", "omnikin.motors.performance.sprint").solve_ivp
     ang = _angles(directions)
     nd = len(ang)
     v_top = top_speed(dt, ang, sag=sag)
@@ -244,11 +247,19 @@ class SpeedProfile:
                          for j in range(len(self.directions))])
 
 
+def _cumulative_simpson(y: np.ndarray, h: float) -> np.ndarray:
+    """∫ y ds from the first sample to each sample along the last axis (uniform step h, at least
+    3 samples): each interval by the parabola through it and its neighbour (h/12·(5y₀ + 8y₁ −
+    y₂), the last one mirrored), exact for quadratics."""
+    inner = h / 12.0 * (5.0 * y[..., :-2] + 8.0 * y[..., 1:-1] - y[..., 2:])
+    last = h / 12.0 * (-y[..., -3] + 8.0 * y[..., -2] + 5.0 * y[..., -1])
+    steps = np.concatenate([inner, last[..., None]], axis=-1)
+    return np.concatenate([np.zeros(y.shape[:-1] + (1,)), np.cumsum(steps, axis=-1)], axis=-1)
+
+
 def speed_profile(dt: Drivetrain, directions=DEFAULT_DIRECTIONS, *, sag: bool = True,
                   points: int = PROFILE_POINTS) -> SpeedProfile:
     """Sprints from rest in every direction, in the speed domain (:class:`SpeedProfile`)."""
-    from scipy.integrate import cumulative_simpson
-
     ang = _angles(directions)
     nd = len(ang)
     v_top = top_speed(dt, ang, sag=sag)
@@ -263,8 +274,8 @@ def speed_profile(dt: Drivetrain, directions=DEFAULT_DIRECTIONS, *, sag: bool = 
         raise SimulationError("the drivetrain stops accelerating below its top speed in some "
                               "direction (a torque range that does not contain zero)")
     dv_ds = v_top[:, None] * np.exp(-s)[None, :]
-    t = cumulative_simpson(dv_ds / a, x=s, axis=1, initial=0.0)
-    x = cumulative_simpson(v * dv_ds / a, x=s, axis=1, initial=0.0)
+    t = _cumulative_simpson(dv_ds / a, s[1] - s[0])
+    x = _cumulative_simpson(v * dv_ds / a, s[1] - s[0])
     shape = (nd, points)
     return SpeedProfile(readonly(ang), readonly(v_top), readonly(v), readonly(t), readonly(x),
                         readonly(a), readonly(lim.battery_current.reshape(shape)),

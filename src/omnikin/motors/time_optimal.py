@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._arrays import readonly
+from ._deps import scipy_module
 from ..errors import SimulationError
 from .drivetrain import Drivetrain
 from .dynamics import acceleration_limit
@@ -72,8 +73,8 @@ def straight_line_move(dt: Drivetrain, direction: float, distance: float, *, sag
     SimulationError
         A distance ≤ 0 or a direction in which the drivetrain cannot move.
     """
-    from scipy.integrate import solve_ivp
-    from scipy.optimize import brentq
+    solve_ivp = scipy_module("integrate", "straight_line_move").solve_ivp
+    brentq = scipy_module("optimize", "straight_line_move").brentq
 
     if not (math.isfinite(distance) and distance > 0):
         raise SimulationError(f"distance = {distance!r}: must be a finite number > 0 [m]")
