@@ -150,3 +150,15 @@ def test_section_on_a_wheels_robot_file(tmp_path):
     p = _file(tmp_path, "motor: neo\nmass: 6\nrolling: 1\n", robot)
     with pytest.raises(ConfigError, match="drivetrain.rolling: unknown key"):
         load_robot(p)
+
+
+def test_missing_scipy_names_what_needs_it(monkeypatch):
+    import sys
+
+    from omnikin.errors import MissingDependencyError
+    from omnikin.motors._deps import scipy_module
+
+    monkeypatch.setitem(sys.modules, "scipy.integrate", None)
+    with pytest.raises(MissingDependencyError, match=r"sprint needs scipy, which is not "
+                                                     r"installed: pip install scipy"):
+        scipy_module("integrate", "sprint")
