@@ -34,6 +34,7 @@ nav:
   - Tutorials:
       - Reproduce the paper: reproduction-report.md
       - My robot's limits: limits.md
+      - From motors to limits: drivetrain.md
       - Drive a path with real limits: real-robot.md
       - Sensors, slip and the EKF: estimation.md
       - Studies on Dask: studies.md
@@ -70,4 +71,5 @@ nav:
       - paper: api/paper.md
       - study: api/study.md
       - calibration: api/calibration.md
+      - motors: api/motors.md
   - Changelog: changelog.md

@@ -63,7 +63,8 @@ _MODULES = {
     "kinematics": "kinematics", "targets": "targets", "control": "control",
     "planning": "planning", "sensing": "sensing", "simulation": "simulation",
     "physics": "physics", "formats": "formats", "interop": "interop", "figures": "figures",
-    "paper": "paper", "study": "study", "data": "data",
+    "paper": "paper", "study": "study", "data": "data", "motors": "motors",
+    "calibration": "calibration",
 }
 
 __all__ = sorted(_PUBLIC) + sorted(_MODULES) + ["__version__"]

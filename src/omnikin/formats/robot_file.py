@@ -20,7 +20,8 @@ or a preset of the paper with optional parameters::
     radius: 0.05
 
 Lengths in metres; each angle as exactly one of ``<name>_deg`` / ``<name>_rad``.  Unknown keys
-are errors.
+are errors.  An optional ``drivetrain:`` section (motors, gearing, mass, friction) is checked
+here and read by :func:`omnikin.formats.drivetrain_file.load_drivetrain`.
 """
 
 from __future__ import annotations
@@ -49,7 +50,7 @@ MAX_WHEELS = 64
 #: Top-level keys beside the wheels that the robot does not hold but the tools read: the
 #: encoders' counts per wheel revolution (logs of counts) and the pose of the tracked
 #: (motion-capture) frame in the body frame (odometry replay, calibration).
-_EXTRA_KEYS = ("name", "counts_per_revolution", "tracker")
+_EXTRA_KEYS = ("name", "counts_per_revolution", "tracker", "drivetrain")
 
 _WHEEL_KEYS = ("x", "y", "radius", "alpha_deg", "alpha_rad", "beta_deg", "beta_rad")
 
@@ -99,6 +100,7 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
         factory = PRESETS[name]
         params = tuple(inspect.signature(factory).parameters)
         m = f.mapping(data, required=("preset",), optional=params + _EXTRA_KEYS)
+        _check_drivetrain(m, f)
         kwargs = {k: (f / k).number(m[k], positive=True) for k in params if k in m}
         if "radius" in kwargs:
             check_wheel_radius(f / "radius", kwargs["radius"])
@@ -116,6 +118,7 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
         raise f.fail(f"not a robot file: expected a mapping with a 'wheels' list or a 'preset' "
                      f"(it is {describe(data)})")
     m = f.mapping(data, required=("wheels",), optional=_EXTRA_KEYS)
+    _check_drivetrain(m, f)
     name = None if "name" not in m else (f / "name").string(m["name"], max_len=200)
     fw = f / "wheels"
     entries = fw.sequence(m["wheels"], max_len=MAX_WHEELS)
@@ -147,6 +150,15 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
         return Robot(wheels, name=name)
     except GeometryError as exc:
         raise GeometryError(f.fail(str(exc)).args[0]) from None
+
+
+def _check_drivetrain(m, f: Field) -> None:
+    """A ``drivetrain:`` section is checked here (keys, values) and built by
+    :func:`omnikin.formats.drivetrain_file.load_drivetrain`."""
+    if "drivetrain" in m:
+        from .drivetrain_file import check_section
+
+        check_section(m["drivetrain"], f / "drivetrain")
 
 
 def counts_per_revolution_from_mapping(data, source: str = "<robot>",
