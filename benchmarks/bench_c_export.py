@@ -17,8 +17,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
-from omnikin import presets  # noqa: E402
-from omnikin.interop.c_export import to_c, write_c  # noqa: E402
+from omnikin import presets
+from omnikin.interop.c_export import to_c, write_c
 
 TIMER = r"""
 #define _POSIX_C_SOURCE 199309L

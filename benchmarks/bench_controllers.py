@@ -14,12 +14,10 @@ Not a test: it reports numbers (docs/real-robot.md quotes them).
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from dataclasses import replace
 from pathlib import Path
 
-import numpy as np
 
 from omnikin.paper.comparison import compare
 from omnikin.files import json_safe, write_json

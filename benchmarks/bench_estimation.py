@@ -175,7 +175,7 @@ def _detection(target, tname, dur) -> list:
     return rows
 
 
-def main(argv=None) -> int:  # noqa: C901
+def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="shorter runs")
     ap.add_argument("--no-mujoco", action="store_true", help="skip the MuJoCo runs")

@@ -122,7 +122,7 @@ def main() -> int:
         robot = optiodom_robot(s["meta"])
         try:
             cal = calibrate(robot, s["runs"])
-        except Exception as exc:      # noqa: BLE001 - a data set that cannot identify the fit
+        except Exception as exc:
             print(f"{ident:<22} (not fitted: {exc})")
             continue
         pe, he = finals(cal.robot, s["runs"], cal.tracker)

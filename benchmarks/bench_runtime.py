@@ -16,8 +16,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
-import omnikin  # noqa: E402
-from omnikin.control.runtime import DriveLoop  # noqa: E402
+import omnikin
+from omnikin.control.runtime import DriveLoop
 
 
 def _per_call(fn, number=20000, repeat=7) -> float:

@@ -38,8 +38,8 @@ def per_call(fn, calls: int = 20000, repeats: int = 7) -> float:
 
 def ik_timing() -> None:
     """Interleaved repeats (a busy machine slows both alike), best repeat of each."""
-    ours_fn = lambda: ROBOT.module_states([1.0, 0.5, 2.0])  # noqa: E731
-    wpi_fn = lambda: KIN.toSwerveModuleStates(ChassisSpeeds(1.0, 0.5, 2.0))  # noqa: E731
+    ours_fn = lambda: ROBOT.module_states([1.0, 0.5, 2.0])
+    wpi_fn = lambda: KIN.toSwerveModuleStates(ChassisSpeeds(1.0, 0.5, 2.0))
     ours = wpi = math.inf
     for _ in range(15):
         ours = min(ours, per_call(ours_fn, 5000, 1))

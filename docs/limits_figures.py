@@ -8,10 +8,10 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import numpy as np  # noqa: E402
+import numpy as np
 
-import omnikin  # noqa: E402
-from omnikin.figures.limits import limits_figure, trajectory_figure  # noqa: E402
+import omnikin
+from omnikin.figures.limits import limits_figure, trajectory_figure
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "docs" / "figures"

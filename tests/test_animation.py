@@ -12,9 +12,9 @@ import yaml
 pytest.importorskip("matplotlib")
 PIL = pytest.importorskip("PIL")
 
-from omnikin import load_scenario  # noqa: E402
-from omnikin.figures.animation import animate_result, animation_frames  # noqa: E402
-from omnikin.cli import main  # noqa: E402
+from omnikin import load_scenario
+from omnikin.figures.animation import animate_result, animation_frames
+from omnikin.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 FIG07 = ROOT / "examples" / "scenarios" / "fig07_three_omni_static_model.yaml"

@@ -293,7 +293,7 @@ def test_other_publishers_on_the_topic(run, tmp_path):
     path = tmp_path / "shared"
     with Bag(path, "mcap") as bag:
         js = bag.T["sensor_msgs/msg/JointState"]
-        for k, t in enumerate(run.tw[::10]):
+        for t in run.tw[::10]:
             bag.write("/joint_states", "sensor_msgs/msg/JointState", t - 0.001, js(
                 header=bag.header(t - 0.001), name=["arm_shoulder", "arm_elbow"],
                 position=np.array([0.1, 0.2]), velocity=np.array([0.0, 0.0]),

@@ -9,7 +9,7 @@ import math
 import subprocess
 import sys
 import warnings
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
@@ -67,7 +67,7 @@ def _gains(controller):
     return {"kp": KPS, "ki": KIS}
 
 
-@lru_cache(maxsize=None)
+@cache
 def _reference(robot_name, law, integrator, limit, duration=3.0):
     """simulate() run by run: (results, controllers)."""
     robot, base = ROBOTS[robot_name], CONTROLLERS[law]

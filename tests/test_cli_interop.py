@@ -306,5 +306,5 @@ def test_readme_mcap_example_prints_what_it_says(tmp_path, capsys, monkeypatch):
     code = re.search(r"```python\n(.*?)```", section, flags=re.S).group(1)
     expected = [line[2:] for line in code.splitlines() if line.startswith("# ")]
     monkeypatch.chdir(tmp_path)
-    exec(compile(code, "README round trip", "exec"), {})  # noqa: S102 - our own README
+    exec(compile(code, "README round trip", "exec"), {})
     assert capsys.readouterr().out.splitlines() == expected

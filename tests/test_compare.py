@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 import os
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -16,7 +15,7 @@ import omnikin
 from omnikin import SimulationError
 from omnikin.cli import main
 from omnikin.paper.comparison import compare, controller_for
-from omnikin.formats.scenario import Scenario, load_scenario
+from omnikin.formats.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 FIG11 = ROOT / "examples" / "scenarios" / "fig11_four_mecanum_eight_model.yaml"

@@ -8,7 +8,7 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
-from omnikin.cli import main  # noqa: E402
+from omnikin.cli import main
 
 FIG07 = str(Path(__file__).resolve().parents[1] / "examples/scenarios/fig07_three_omni_static_model.yaml")
 MAGIC = {"png": b"\x89PNG", "svg": b"<?xml", "pdf": b"%PDF"}

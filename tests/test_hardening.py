@@ -322,7 +322,7 @@ def test_the_pure_python_fallback_refuses_the_same(text):
 
     for loader in (files._StrictCLoader, files._StrictLoader):
         with pytest.raises(yaml.MarkedYAMLError) as info:
-            yaml.load(text, Loader=loader)  # noqa: S506 - strict safe loaders
+            yaml.load(text, Loader=loader)
         assert info.value.problem_mark is not None
 
 
@@ -332,7 +332,7 @@ def test_the_pure_python_fallback_reads_the_examples_the_same():
     for path in sorted((ROOT / "examples").rglob("*.yaml")):
         text = path.read_text()
         assert yaml.load(text, Loader=files._StrictLoader) == \
-            yaml.load(text, Loader=files._StrictCLoader), path  # noqa: S506
+            yaml.load(text, Loader=files._StrictCLoader), path
 
 
 def test_a_million_wheels_through_the_library_is_refused_quickly():
@@ -844,7 +844,7 @@ def test_debug_shows_the_traceback_of_an_input_error(tmp_path):
 
 def test_warnings_outside_omnikin_stay_one_line(tmp_path, capsys, monkeypatch):
     def noisy(self, progress=None):
-        warnings.warn("a\nmulti-line\n\x1b[2J warning", RuntimeWarning)
+        warnings.warn("a\nmulti-line\n\x1b[2J warning", RuntimeWarning, stacklevel=2)
         raise ConfigError("stop here")
 
     monkeypatch.setattr(Scenario, "run", noisy)

@@ -4,7 +4,6 @@ wrong result with exit 0, outputs never destroyed or mismatched."""
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import re
@@ -28,7 +27,6 @@ from omnikin.control import ExponentialController
 from omnikin.files import atomic_paths, parse_yaml, read_yaml
 from omnikin.simulation import SimulationResult
 from omnikin.simulation.batch import simulate_batch
-from omnikin.simulation.result import format_rows
 
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "src"

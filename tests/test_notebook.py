@@ -4,7 +4,6 @@ results as short reprs (no array dumps)."""
 from __future__ import annotations
 
 import os
-import sys
 from pathlib import Path
 
 import pytest

@@ -19,14 +19,14 @@ import pytest
 pytestmark = pytest.mark.physics
 mujoco = pytest.importorskip("mujoco")
 
-from omnikin import OmnikinWarning, Robot, SimulationError, Wheel, load_robot, presets  # noqa: E402
-from omnikin.cli import main  # noqa: E402
-from omnikin.control.laws import ExponentialController  # noqa: E402
-from omnikin.physics import (DEFAULT_ROLLERS, PhysicsOptions, build_model,  # noqa: E402
+from omnikin import OmnikinWarning, Robot, SimulationError, Wheel, load_robot, presets
+from omnikin.cli import main
+from omnikin.control.laws import ExponentialController
+from omnikin.physics import (DEFAULT_ROLLERS, PhysicsOptions, build_model,
                              closed_loop, comparison_figure, corrected_robot, default_twists,
                              load_model, open_loop, roller_axis, roller_gain, twist_error)
-from omnikin.simulation.result import SimulationResult  # noqa: E402
-from omnikin.simulation.simulate import simulate  # noqa: E402
+from omnikin.simulation.result import SimulationResult
+from omnikin.simulation.simulate import simulate
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "robots"
 OMNI_BOUND, MECANUM_BOUND = 0.02, 0.03

@@ -132,7 +132,7 @@ def test_a_long_run_looks_the_same_as_every_sample_drawn(monkeypatch):
                               error=pose - ref, wheel_speeds=u, saturation=None, dt=1e-3,
                               integrator=None, robot=None, controller=None, target=None)
     drawn = _png_pixels(result)
-    everything = lambda *a, **k: np.arange(len(np.asarray(a[0])))     # noqa: E731
+    everything = lambda *a, **k: np.arange(len(np.asarray(a[0])))
     monkeypatch.setattr(figures_run, "envelope_indices", everything)
     monkeypatch.setattr(figures_run, "path_indices", everything)
     whole = _png_pixels(result)

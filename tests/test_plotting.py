@@ -11,11 +11,11 @@ import pytest
 matplotlib = pytest.importorskip("matplotlib")
 matplotlib.use("Agg", force=True)
 
-from omnikin import presets  # noqa: E402
-from omnikin.control import ExponentialController, PIController  # noqa: E402
-from omnikin.figures.run import paper_figure, plot_result, plot_wheel_speeds  # noqa: E402
-from omnikin.simulation import simulate  # noqa: E402
-from omnikin.targets import StaticTarget, paper_moving_target  # noqa: E402
+from omnikin import presets
+from omnikin.control import ExponentialController, PIController
+from omnikin.figures.run import paper_figure, plot_result, plot_wheel_speeds
+from omnikin.simulation import simulate
+from omnikin.targets import StaticTarget, paper_moving_target
 
 
 def _run(robot, controller, target=None, duration=2.0):
@@ -122,7 +122,7 @@ def test_posture_view_holds_the_overshoot_and_its_arrows():
     fig = Figure(figsize=(16.5, 4.8), layout="constrained")
     ax = plot_result(res, fig.subplots(1, 3))[0]
     fig.canvas.draw()
-    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    (x0, _), (_, y1) = ax.get_xlim(), ax.get_ylim()
     span = max(np.ptp(res.pose[:, 0]), np.ptp(res.pose[:, 1]))
     assert y1 - res.pose[:, 1].max() >= 0.1 * span
     assert res.pose[:, 0].min() - x0 >= 0.1 * span

@@ -32,7 +32,7 @@ def test_readme_has_a_quick_start_with_two_commands():
 def test_readme_python_example_runs(index, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     page, code = _python_blocks()[index]
-    exec(compile(code, f"{page} block {index}", "exec"), {})  # noqa: S102 - our own README
+    exec(compile(code, f"{page} block {index}", "exec"), {})
     printed = capsys.readouterr().out.split()
     # the settling time the README quotes is the one the code prints
     quoted = re.search(r"settling_time\)\s+# 2 % band: ([0-9.]+) s", code)

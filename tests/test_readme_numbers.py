@@ -52,7 +52,7 @@ def test_readme_console_output_is_what_the_command_prints(index, tmp_path, monke
     (tmp_path / "examples").symlink_to(ROOT / "examples")
     assert main(args) == 0, capsys.readouterr().err
     printed = capsys.readouterr().out.rstrip("\n").split("\n")
-    keep = lambda lines: [ln.rstrip() for ln in lines if not ln.startswith("wrote ")]  # noqa: E731
+    keep = lambda lines: [ln.rstrip() for ln in lines if not ln.startswith("wrote ")]
     if expected:
         assert keep(printed)[:len(keep(expected))] == keep(expected)
 

@@ -10,12 +10,12 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
-from omnikin import presets  # noqa: E402
-from omnikin.cli import main  # noqa: E402
-from omnikin.control import ExponentialController, PIController  # noqa: E402
-from omnikin.paper.reproduction import EXPERIMENTS, run_experiment  # noqa: E402
-from omnikin.simulation import simulate  # noqa: E402
-from omnikin.targets import StaticTarget, paper_moving_target  # noqa: E402
+from omnikin import presets
+from omnikin.cli import main
+from omnikin.control import ExponentialController, PIController
+from omnikin.paper.reproduction import EXPERIMENTS, run_experiment
+from omnikin.simulation import simulate
+from omnikin.targets import StaticTarget, paper_moving_target
 
 
 @pytest.fixture(scope="module")

@@ -60,7 +60,7 @@ def test_the_loop_is_simulate(controller, limit, target):
 def test_counts_and_a_gyro_give_the_same_loop():
     robot = presets.three_omni()
     target = omnikin.StaticTarget((0.5, 0.5, 1.0))
-    make = lambda **kw: DriveLoop(robot, omnikin.ExponentialController(1.5), target, dt=DT,  # noqa: E731
+    make = lambda **kw: DriveLoop(robot, omnikin.ExponentialController(1.5), target, dt=DT,
                                   duration=2.0, **kw)
     u_rad, p_rad, _ = _plant_run(robot, make(), 80)
     u_cnt, p_cnt, _ = _plant_run(robot, make(counts_per_revolution=2048), 80,

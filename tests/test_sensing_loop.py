@@ -4,7 +4,6 @@ every bad input is refused naming the field."""
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pytest
@@ -12,7 +11,7 @@ import yaml
 
 import omnikin
 from omnikin import ConfigError, SimulationResult, presets
-from omnikin.control import ControlOutput, ExponentialController
+from omnikin.control import ExponentialController
 from omnikin.errors import SimulationError
 from omnikin.formats.scenario import load_scenario
 from omnikin.sensing import (Gyro, GyroOdometry, KalmanFilter, PoseSensor, Sensors, SlipDetector,

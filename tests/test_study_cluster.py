@@ -17,11 +17,11 @@ import pytest
 
 pytest.importorskip("distributed")
 
-from omnikin import SimulationError  # noqa: E402
-from omnikin.cli import main  # noqa: E402
-from omnikin.study import dask_client, load_study, run_study  # noqa: E402
+from omnikin import SimulationError
+from omnikin.cli import main
+from omnikin.study import dask_client, load_study, run_study
 
-from test_study_run import equal_tables, files  # noqa: E402
+from test_study_run import equal_tables, files
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -115,7 +115,7 @@ def test_export_wpilib_python_builds_the_same_kinematics(capsys):
     status, out, _ = _run(capsys, "export", "wpilib", SQUARE, "--format", "python")
     assert status == 0
     ns: dict = {}
-    exec(compile(out, "snippet", "exec"), ns)  # noqa: S102 - our own generated snippet
+    exec(compile(out, "snippet", "exec"), ns)
     robot = load_robot(SQUARE, swerve=True)
     ref = ns["KINEMATICS"].toSwerveModuleStates(ChassisSpeeds(1.0, -0.5, 2.0))
     ours = robot.module_states([1.0, -0.5, 2.0])

@@ -33,7 +33,7 @@ from omnikin.web import api
 pytest.importorskip("starlette", reason="the web extra (pip install \"omnikin[web]\") is missing")
 pytest.importorskip("uvicorn", reason="the web extra (pip install \"omnikin[web]\") is missing")
 
-from omnikin.web.app import create_app  # noqa: E402
+from omnikin.web.app import create_app
 
 
 class Response:

@@ -34,9 +34,9 @@ from omnikin.web import api
 pytest.importorskip("starlette", reason="the web extra (pip install \"omnikin[web]\") is missing")
 pytest.importorskip("uvicorn", reason="the web extra (pip install \"omnikin[web]\") is missing")
 
-from omnikin.web.app import create_app  # noqa: E402
-from omnikin.web.hosts import allowed_hosts  # noqa: E402
-from omnikin.web.server import build_server  # noqa: E402
+from omnikin.web.app import create_app
+from omnikin.web.hosts import allowed_hosts
+from omnikin.web.server import build_server
 
 ROOT = Path(__file__).resolve().parents[1]
 DRIVE = {"robot": {"preset": "four_mecanum"}, "controller": {"type": "exponential", "gain": 0.8},
@@ -479,7 +479,7 @@ def _cut_within(port, first: bytes, drip: bytes, seconds: float) -> float:
             try:
                 if s.recv(65536) == b"":
                     return time.monotonic() - t0
-            except socket.timeout:
+            except TimeoutError:
                 pass
             except OSError:
                 return time.monotonic() - t0

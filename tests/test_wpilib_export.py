@@ -20,8 +20,8 @@ from omnikin.interop.conventions import robot_from_wpilib_mecanum
 from omnikin.interop import NotExpressibleError, to_wpilib_mecanum
 
 wpimath = pytest.importorskip("wpimath")
-from wpimath.geometry import Translation2d  # noqa: E402
-from wpimath.kinematics import ChassisSpeeds, MecanumDriveKinematics  # noqa: E402
+from wpimath.geometry import Translation2d
+from wpimath.kinematics import ChassisSpeeds, MecanumDriveKinematics
 
 ORDER = ("front_left", "front_right", "rear_left", "rear_right")
 TWISTS = np.random.default_rng(7).uniform(-3.0, 3.0, (40, 3))
@@ -78,7 +78,7 @@ def test_python_snippet_runs_and_matches():
     robot = presets.four_mecanum(l1=0.3, l2=0.2, radius=0.04)
     form = to_wpilib_mecanum(robot)
     namespace: dict = {}
-    exec(compile(form.to_python(), "snippet", "exec"), namespace)   # noqa: S102 - our own output
+    exec(compile(form.to_python(), "snippet", "exec"), namespace)
     np.testing.assert_array_equal(namespace["METERS_PER_RADIAN"],
                                   form.meters_per_second_per_radian_per_second())
     for twist in TWISTS:

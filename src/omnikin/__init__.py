@@ -67,7 +67,7 @@ _MODULES = {
     "calibration": "calibration",
 }
 
-__all__ = sorted(_PUBLIC) + sorted(_MODULES) + ["__version__"]
+__all__ = [*sorted(_PUBLIC), *sorted(_MODULES), "__version__"]  # noqa: PLE0604 - built from the tables above
 
 
 def __getattr__(name: str):

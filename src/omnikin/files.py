@@ -186,7 +186,7 @@ def parse_yaml(text: str, source: str = "<string>"):
     """Parse YAML text with the strict safe loader; errors name ``source`` and the line."""
     source = printable(source)
     try:
-        return yaml.load(text, Loader=_StrictCLoader)  # noqa: S506 - a SafeConstructor
+        return yaml.load(text, Loader=_StrictCLoader)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""

@@ -377,7 +377,7 @@ def calibrate(robot: Robot, logs, *, fit=DEFAULT_FIT, tracker=(0.0, 0.0, 0.0),
     turn = start_heading == "fit" and method == "path"
     p0 = np.zeros(model.size)
     robust = None if loss == "linear" else f_scale
-    fun = lambda p: _residuals(model, data, p, weight, turn, robust)  # noqa: E731
+    fun = lambda p: _residuals(model, data, p, weight, turn, robust)
     r0 = fun(p0)
     if r0.size < p0.size:
         raise ConfigError(f"{data.names[0]}: the logs give {r0.size} residuals for "

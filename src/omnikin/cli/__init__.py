@@ -202,7 +202,7 @@ def _main(args, debug: bool) -> int:
             raise
         click.echo("omnikin: interrupted", err=True)
         return 130
-    except Exception as exc:  # noqa: BLE001 - the CLI's last line of defence
+    except Exception as exc:
         if debug:
             raise
         text = _one_line(exc)

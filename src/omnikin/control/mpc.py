@@ -356,7 +356,7 @@ class MPCController:
             dual = np.array(res.y, dtype=float)
             state.last_iterations = int(res.info.iter)
             state.iterations += state.last_iterations
-        except Exception as exc:  # noqa: BLE001 - any solver failure becomes flag 2
+        except Exception as exc:
             status, code, sol, dual = f"error: {exc}", -1, None, None
         if code == _OSQP_SIGINT:
             # OSQP catches SIGINT while it solves (to stop the solve) and so swallows the

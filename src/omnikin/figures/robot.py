@@ -63,7 +63,7 @@ def robot_outline(robot, margin: float | None = None) -> np.ndarray:
         from scipy.spatial import ConvexHull
 
         hull = pts[ConvexHull(pts).vertices]
-    except Exception:  # noqa: BLE001 - degenerate (collinear) layouts: use a circle
+    except Exception:
         rad = float(np.max(np.linalg.norm(pts, axis=1))) + grow
         a = np.linspace(0, 2 * math.pi, 41)
         return np.column_stack([rad * np.cos(a), rad * np.sin(a)])

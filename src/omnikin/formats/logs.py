@@ -202,7 +202,7 @@ class WheelLog:
                               f": {why}")
         return self.truth
 
-    def require_wheels(self, n_wheels: int) -> "WheelLog":
+    def require_wheels(self, n_wheels: int) -> WheelLog:
         """``self`` if it has ``n_wheels`` wheel columns, else a :class:`ConfigError`."""
         if self.n_wheels != n_wheels:
             raise ConfigError(f"{self.source}: {self.n_wheels} wheel columns (angle_1 .. angle_"
@@ -210,7 +210,7 @@ class WheelLog:
                               f"angle_1 .. angle_{n_wheels} (or count_1 .. count_{n_wheels})")
         return self
 
-    def slice(self, start: int = 0, stop: int | None = None) -> "WheelLog":
+    def slice(self, start: int = 0, stop: int | None = None) -> WheelLog:
         """The samples ``start:stop`` as a new log (same source)."""
         sl = slice(start, stop)
         return replace(self, t=self.t[sl], angles=self.angles[sl],

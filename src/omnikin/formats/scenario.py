@@ -114,7 +114,7 @@ class Scenario:
                         sensors=self.sensors, estimator=self.estimator,
                         slip_detector=self.slip_detector, imperfections=self.imperfections)
 
-    def with_controller(self, controller) -> "Scenario":
+    def with_controller(self, controller) -> Scenario:
         return replace(self, controller=controller)
 
     @functools.cached_property

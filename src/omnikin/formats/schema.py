@@ -28,7 +28,7 @@ class Field:
         self.source = printable(source)     # a file name may hold terminal escapes
         self.path = path
 
-    def __truediv__(self, key) -> "Field":
+    def __truediv__(self, key) -> Field:
         if isinstance(key, int):
             return Field(self.source, f"{self.path}[{key}]")
         return Field(self.source, f"{self.path}.{key}" if self.path else str(key))

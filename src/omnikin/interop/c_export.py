@@ -303,7 +303,7 @@ def _source(robot: Robot, t: str, p: str) -> str:
     gp = np.asarray(robot.body_pseudo_inverse, dtype=float)   # the library's own G_b†
     n = robot.n_wheels
     N = f"{p.upper()}_N_WHEELS"
-    L = lambda x: _lit(x, t)  # noqa: E731
+    L = lambda x: _lit(x, t)
     ik = "\n".join(f"    u[{i}] = {L(a)} * vx + {L(b)} * vy + {L(c)} * w;"
                    for i, (a, b, c) in enumerate(gb))
     fk = "\n".join(f"    twist[{r}] = " + " + ".join(f"{L(gp[r, i])} * u[{i}]" for i in range(n))

@@ -282,7 +282,7 @@ def from_robot_relative_speeds(twist, theta) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------------- ros2_controllers
-def robot_from_ros2_mecanum(sum_of_robot_center_projection_on_X_Y_axis: float,  # noqa: N803
+def robot_from_ros2_mecanum(sum_of_robot_center_projection_on_X_Y_axis: float,
                             wheels_radius: float, *, half_wheelbase: float | None = None,
                             name: str | None = "ros2-mecanum") -> Robot:
     """The omnikin robot of a ros2_controllers ``mecanum_drive_controller``.
@@ -482,7 +482,7 @@ def from_modern_robotics_order(values, axis: int = -1) -> np.ndarray:
     return np.take(a, _PAPER_FROM_MR, axis=axis)
 
 
-def modern_robotics_H(robot: Robot, phi) -> np.ndarray:  # noqa: N802 (the book's symbol)
+def modern_robotics_H(robot: Robot, phi) -> np.ndarray:
     """H(φ) of Modern Robotics §13.2: u = H(φ)·q̇ with q̇ = (φ̇, ẋ, ẏ).
 
     Row i is h_i(φ) = (1/r_i)[1, tan γ_i] R(β_i)ᵀ [[−y_i, 1, 0], [x_i, 0, 1]] diag(1, R(φ)ᵀ),
@@ -513,7 +513,7 @@ def modern_robotics_H(robot: Robot, phi) -> np.ndarray:  # noqa: N802 (the book'
     return np.take(robot.inverse_jacobian(_angle("phi", phi)), _MR_FROM_PAPER, axis=-1)
 
 
-def modern_robotics_F(robot: Robot) -> np.ndarray:  # noqa: N802 (the book's symbol)
+def modern_robotics_F(robot: Robot) -> np.ndarray:
     """F = H(0)† of Modern Robotics §13.4: body twist V_b = (ω, v_bx, v_by) = F·Δθ from wheel
     speeds (or, per interval, wheel angle increments).
 

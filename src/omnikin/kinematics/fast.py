@@ -57,7 +57,7 @@ def _build(name: str, source: str) -> Callable:
     # The source is assembled here from fixed text and _literal() reprs of finite floats only
     # (no text from files or users reaches it), so compiling it cannot run anything else.
     namespace = dict(_GLOBALS)
-    exec(compile(source, f"<omnikin.kinematics.fast.{name}>", "exec"), namespace)  # noqa: S102
+    exec(compile(source, f"<omnikin.kinematics.fast.{name}>", "exec"), namespace)
     fn = namespace[name]
     fn.__source__ = source
     return fn
@@ -202,5 +202,5 @@ class FastKinematics:
         self.world_velocity = single_world_velocity(body_pseudo_inverse)
 
     @classmethod
-    def from_robot(cls, robot) -> "FastKinematics":
+    def from_robot(cls, robot) -> FastKinematics:
         return cls(robot.body_jacobian, robot.body_pseudo_inverse)

@@ -138,7 +138,7 @@ class Odometry:
 
     @classmethod
     def start(cls, robot: Robot, pose=(0.0, 0.0, 0.0), *, gyro_angle: float | None = None
-              ) -> "Odometry":
+              ) -> Odometry:
         """Odometry at ``pose``; with ``gyro_angle`` (the gyro's reading now) later gyro readings
         are taken relative to it, as WPILib's ``MecanumDriveOdometry(kinematics, gyroAngle, …,
         initialPose)`` does."""
@@ -147,7 +147,7 @@ class Odometry:
             return odometry
         return replace(odometry, gyro_offset=odometry.theta - number("gyro_angle", gyro_angle, error=GeometryError))
 
-    def update(self, wheel_angle_deltas, *, gyro_angle: float | None = None) -> "Odometry":
+    def update(self, wheel_angle_deltas, *, gyro_angle: float | None = None) -> Odometry:
         """The odometry after the wheels turned by ``wheel_angle_deltas`` (Δφ [rad], shape (n,),
         the robot's wheel order).  With ``gyro_angle`` [rad] the heading is the gyro's (plus
         :attr:`gyro_offset`) and only the translation comes from the wheels."""

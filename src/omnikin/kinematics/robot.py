@@ -533,7 +533,7 @@ class Robot:
         """
         return int(np.linalg.matrix_rank(self.controllability_matrix(theta))) == 3
 
-    def shifted(self, center) -> "Robot":
+    def shifted(self, center) -> Robot:
         """The same robot with its body origin moved to ``center`` (x, y) [m].
 
         Rotating about ``center`` (WPILib's ``centerOfRotation``) is rotating this robot about its

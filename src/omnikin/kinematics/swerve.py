@@ -221,7 +221,7 @@ def _one_command_kernel(modules):
     namespace = {"_hypot": math.hypot, "_atan2": math.atan2, "_frombuffer": np.frombuffer,
                  "_pack": struct.Struct(f"={2 * len(modules)}d").pack, "_E": _ENTRIES,
                  "_PI": math.pi, "_MPI": -math.pi}
-    exec(compile("\n".join(lines), "<omnikin.kinematics.swerve.kernel>", "exec"),  # noqa: S102
+    exec(compile("\n".join(lines), "<omnikin.kinematics.swerve.kernel>", "exec"),
          namespace)
     return namespace["kernel"]
 

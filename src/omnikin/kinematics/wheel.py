@@ -75,7 +75,7 @@ class Wheel:
 
     @classmethod
     def from_degrees(cls, x: float, y: float, alpha_deg: float, beta_deg: float,
-                     radius: float) -> "Wheel":
+                     radius: float) -> Wheel:
         """Build a wheel from angles in degrees (positions and radius stay in metres)."""
         return cls(x, y, math.radians(_finite("alpha_deg", alpha_deg)),
                    math.radians(_finite("beta_deg", beta_deg)), radius)

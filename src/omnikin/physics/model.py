@@ -175,7 +175,7 @@ class PhysicsOptions:
             object.__setattr__(self, "contact_timeconst", tc)
 
     @classmethod
-    def from_settings(cls, rollers=DEFAULT_ROLLERS, **settings) -> "PhysicsOptions":
+    def from_settings(cls, rollers=DEFAULT_ROLLERS, **settings) -> PhysicsOptions:
         """Options from keyword settings; an unknown name is a :class:`SimulationError`."""
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(settings) - known)

@@ -163,7 +163,7 @@ class RecordedTarget:
         object.__setattr__(self, "_spline", CubicSpline(t, p, axis=0))
 
     @classmethod
-    def from_csv(cls, path) -> "RecordedTarget":
+    def from_csv(cls, path) -> RecordedTarget:
         """Read a ``t,x,y,theta`` file (see the module docs); :class:`~omnikin.ConfigError`."""
         t, pose = read_recorded_csv(path)
         return cls(t, pose, source=str(path))

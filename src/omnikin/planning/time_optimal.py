@@ -103,7 +103,7 @@ def time_optimal_trajectory(robot, poses, *, wheel_speed_limit, wheel_accelerati
     path = pose_path(poses, heading=heading, length_scale=max(robot.characteristic_length, 1e-3))
     gb = np.asarray(robot.body_jacobian)
     n_points = points
-    for attempt in range(_REFINEMENTS + 1):
+    for _attempt in range(_REFINEMENTS + 1):
         grid = default_grid(path.knots, n_points)
         sd, _ = solve_parametrization(gb, limits, acc, path, grid)
         tg = time_grid_of(grid, sd)

@@ -61,7 +61,7 @@ class Trajectory:
 
     @classmethod
     def from_profile(cls, robot, path, grid, path_speed, grid_times, limits, acc_limits,
-                     dt: float) -> "Trajectory":
+                     dt: float) -> Trajectory:
         duration = float(grid_times[-1])
         k = int(np.floor(duration / dt + 1e-9))
         t = np.arange(k + 1) * dt

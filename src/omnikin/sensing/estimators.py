@@ -77,7 +77,7 @@ def _needs(sensors, what: str, who: str) -> None:
 class WheelOdometry:
     """Wheel odometry (:class:`omnikin.kinematics.odometry.Odometry`) from the encoders."""
 
-    def start(self, robot, dt: float, initial_pose, sensors: Sensors) -> "OdometryEstimator":
+    def start(self, robot, dt: float, initial_pose, sensors: Sensors) -> OdometryEstimator:
         _needs(sensors, "encoders", "WheelOdometry")
         return OdometryEstimator(robot, initial_pose, use_gyro=False)
 
@@ -86,7 +86,7 @@ class WheelOdometry:
 class GyroOdometry:
     """Wheel odometry with the gyro's heading (WPILib's ``Odometry.update(gyroAngle, …)``)."""
 
-    def start(self, robot, dt: float, initial_pose, sensors: Sensors) -> "OdometryEstimator":
+    def start(self, robot, dt: float, initial_pose, sensors: Sensors) -> OdometryEstimator:
         _needs(sensors, "gyro", "GyroOdometry")
         return OdometryEstimator(robot, initial_pose, use_gyro=True)
 
@@ -146,7 +146,7 @@ class KalmanFilter:
         object.__setattr__(self, "divergence_nis", number(
             "estimator.divergence_nis", self.divergence_nis, low=0.0))
 
-    def start(self, robot, dt: float, initial_pose, sensors: Sensors) -> "KalmanEstimator":
+    def start(self, robot, dt: float, initial_pose, sensors: Sensors) -> KalmanEstimator:
         _needs(sensors, "encoders", "KalmanFilter")
         return KalmanEstimator(self, robot, dt, initial_pose, sensors)
 

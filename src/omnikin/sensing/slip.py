@@ -70,7 +70,7 @@ class SlipDetector:
                                                      low=0.0, low_open=False))
         object.__setattr__(self, "window", number("slip_detector.window", self.window, low=0.0))
 
-    def start(self, robot, dt: float) -> "SlipMonitor":
+    def start(self, robot, dt: float) -> SlipMonitor:
         """The running detector for ``robot`` sampled every ``dt`` seconds."""
         return SlipMonitor(self, robot, dt)
 

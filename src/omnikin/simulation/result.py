@@ -158,7 +158,7 @@ class SimulationResult:
             self.write_csv(fh)
 
     @classmethod
-    def from_csv(cls, path) -> "SimulationResult":
+    def from_csv(cls, path) -> SimulationResult:
         """Read a CSV written by :meth:`to_csv` (the columns round-trip to the last bit).
 
         The file must be a regular file (checked on the open file: a FIFO or ``/dev/stdin``

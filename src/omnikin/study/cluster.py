@@ -115,7 +115,7 @@ def _probe(address: str, timeout: float) -> None:
     with ThreadPoolExecutor(1) as pool:       # its own event loop, whatever the caller runs
         try:
             reply = pool.submit(asyncio.run, ask()).result()
-        except asyncio.TimeoutError:
+        except TimeoutError:
             raise TimeoutError("no reply") from None
     if not isinstance(reply, dict) or reply.get("type") != "Scheduler":
         raise ValueError("the server there is not a Dask scheduler")
@@ -125,7 +125,7 @@ def dashboard_link(client) -> str | None:
     """The address of the Dask dashboard of ``client``'s scheduler, or None if it serves none."""
     try:
         services = client.scheduler_info().get("services", {})
-    except Exception:  # noqa: BLE001 - a dashboard is a convenience
+    except Exception:
         return None
     if "dashboard" not in services:
         return None

@@ -160,7 +160,7 @@ def _run_on_dask(client, study, todo, threads, written) -> None:
             chunk = by_key[fut.key]
             try:
                 result = fut.result()
-            except Exception as exc:  # noqa: BLE001 - KilledWorker and worker-side errors
+            except Exception as exc:
                 kind = type(exc).__name__
                 text = " ".join(str(exc).split())[:300]
                 raise SimulationError(f"chunk {chunk.id} could not be run on the cluster "

@@ -87,7 +87,7 @@ class StaticTarget:
         object.__setattr__(self, "pose", tuple(float(v) for v in arr))
 
     @classmethod
-    def from_degrees(cls, x: float, y: float, theta_deg: float) -> "StaticTarget":
+    def from_degrees(cls, x: float, y: float, theta_deg: float) -> StaticTarget:
         """A static target with the heading in degrees."""
         return cls((x, y, math.radians(number("theta_deg", theta_deg))))
 

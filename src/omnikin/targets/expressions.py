@@ -60,7 +60,8 @@ import re
 import warnings
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Any, Callable
+from typing import Any
+from collections.abc import Callable
 
 import numpy as np
 
@@ -228,7 +229,7 @@ class Expression:
     second: Any
 
     @classmethod
-    def from_sympy(cls, expr, *, text: str | None = None, name: str | None = None) -> "Expression":
+    def from_sympy(cls, expr, *, text: str | None = None, name: str | None = None) -> Expression:
         """An expression from trusted sympy code (or a number).
 
         A symbol named ``t`` (with any assumptions) is taken as the time; other symbols are an

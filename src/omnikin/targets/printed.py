@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cache
 from types import MappingProxyType
 
 import numpy as np
@@ -37,7 +37,7 @@ PRINTED_PAPER_DERIVATIVES = MappingProxyType({
 })
 
 
-@lru_cache(maxsize=None)
+@cache
 def _printed_expressions(name: str):
     x, y = PAPER_MOVING_TARGETS[name]
     printed = PRINTED_PAPER_DERIVATIVES[name]

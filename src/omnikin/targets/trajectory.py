@@ -4,7 +4,7 @@ moving targets (Eq.51–52)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cache
 from types import MappingProxyType
 
 import numpy as np
@@ -87,7 +87,7 @@ class TrajectoryTarget:
     # -------------------------------------------------------------------- constructors
     @classmethod
     def from_expressions(cls, x: str, y: str, theta: str | None = None, *,
-                         name: str | None = None) -> "TrajectoryTarget":
+                         name: str | None = None) -> TrajectoryTarget:
         """A target from expressions in the language of :mod:`omnikin.targets.expressions`.
 
         Raises :class:`~omnikin.ExpressionError` naming the argument and column.
@@ -104,7 +104,7 @@ class TrajectoryTarget:
                    None if theta is None else parse(theta, "theta"), name=name)
 
     @classmethod
-    def from_functions(cls, x, y, theta=None, *, name: str | None = None) -> "TrajectoryTarget":
+    def from_functions(cls, x, y, theta=None, *, name: str | None = None) -> TrajectoryTarget:
         """A target from trusted code: each of x, y, theta is a callable that takes the sympy
         time symbol and returns a sympy expression (or number), or is such an expression in a
         symbol named ``t``.  Derivatives are exact (``sympy.diff``).
@@ -190,7 +190,7 @@ def check_paper_name(name) -> str:
     return name
 
 
-@lru_cache(maxsize=None)
+@cache
 def _paper_target(name: str) -> TrajectoryTarget:
     x, y = PAPER_MOVING_TARGETS[name]
     return TrajectoryTarget.from_expressions(x, y, name=name)

@@ -104,7 +104,7 @@ def _robot_relative(path: str) -> str:
 def _warm_up(robot_table) -> None:
     try:
         api.analyse({"robot": robot_table})
-    except Exception:  # noqa: BLE001 - only a head start; the first request reports any error
+    except Exception:
         _log.debug("omnikin serve: warm-up failed", exc_info=True)
 
 
@@ -191,7 +191,7 @@ def create_app(robot=None, *, examples_dir=DEFAULT_EXAMPLES, allowed_hosts=None,
                         lock.release()
             except OmnikinError as exc:
                 return error(exc)
-            except Exception as exc:  # noqa: BLE001 - a bug must not take the server down
+            except Exception as exc:
                 _log.exception("omnikin serve: %s failed", request.url.path)
                 return JSONResponse({"error": {
                     "message": f"internal error: {type(exc).__name__} (see the server's log)",
