@@ -10,13 +10,14 @@ a finite number``, ``must be > 0``, ``must be >= 0 and < 1`` …
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 
 from .errors import GeometryError, SimulationError
 
 __all__ = ["show", "describe", "printable", "real_array", "number", "finite_array", "finite_values",
-           "finite_angles"]
+           "finite_angles", "decimal_number"]
 
 
 def show(value) -> str:
@@ -61,6 +62,38 @@ def printable(text) -> str:
     text = str(text)
     return text if text.isprintable() else "".join(
         c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
+#: A number as text, the one syntax accepted wherever a number is read from text (command-line
+#: options, CSV cells): ASCII digits, one optional dot and exponent; ``inf`` and ``nan`` are
+#: recognised so that the caller can refuse them as not finite.  Python's ``float`` also takes
+#: ``1_000``, ``0.2_5``, non-ASCII digits (``"١٢"``) and inner spaces of other kinds: never here.
+_DECIMAL_TEXT = re.compile(r"[-+]?(?:(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?"
+                           r"|inf|infinity|nan)", re.IGNORECASE)
+
+
+def decimal_number(text, *, named: bool = True) -> float:
+    """``text`` (a ``str``) as a float if it is written as a plain decimal number: ``12``,
+    ``-0.5``, ``.5``, ``1e-3`` (surrounding spaces ignored); ``inf``/``nan`` give the non-finite
+    floats, for the caller to refuse (with ``named=False`` they are not numbers).  Raises ``ValueError`` with the reason otherwise —
+    ``1_000`` and ``0.2_5`` (which ``float`` accepts), ``0x10``, ``١٢``.
+
+    >>> decimal_number(" 2.5e3 ")
+    2500.0
+    >>> decimal_number("1_000")
+    Traceback (most recent call last):
+    ...
+    ValueError: '_' in a number is not accepted (write 1000, not 1_000)
+    """
+    if not isinstance(text, str):
+        raise ValueError(f"expected text, got {describe(text)}")
+    core = text.strip(" \t")
+    if _DECIMAL_TEXT.fullmatch(core) and (named or not core.strip("+-").isalpha()):
+        return float(core)
+    if "_" in core and _DECIMAL_TEXT.fullmatch(core.replace("_", "")):
+        raise ValueError("'_' in a number is not accepted (write 1000, not 1_000)")
+    raise ValueError("not a decimal number (digits, an optional '.', an optional exponent "
+                     "like e-3)")
 
 
 def number(name: str, value, *, low: float | None = None, high: float | None = None,

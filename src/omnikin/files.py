@@ -63,9 +63,15 @@ ALLOWED_TAGS = frozenset(f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float
 #: (``1e-3`` is a float, PyYAML's YAML 1.1 default reads it as a string).  The YAML 1.1 forms
 #: that silently change a value — octal ``017`` (= 15), sexagesimal ``1:30`` (= 90) — are left as
 #: strings, so that they are refused as "must be a number" instead of misread.
-_INT = re.compile(r"^[-+]?(?:0|[1-9][0-9_]*)$")
-_FLOAT = re.compile(r"^(?:[-+]?(?:\.[0-9][0-9_]*|[0-9][0-9_]*\.[0-9_]*|[0-9][0-9_]*(?=[eE]))"
+_INT = re.compile(r"^[-+]?(?:0|[1-9][0-9]*)$")
+_FLOAT = re.compile(r"^(?:[-+]?(?:\.[0-9]+|[0-9]+\.[0-9]*|[0-9]+(?=[eE]))"
                     r"(?:[eE][-+]?[0-9]+)?|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$")
+#: A plain scalar that is a number with ``_`` in it (``1_000``, ``0.2_5``): YAML 1.1 (PyYAML's
+#: default) reads 1000 and 0.25, YAML 1.2 a string.  Neither reading is safe, so such a scalar
+#: is refused wherever it stands (quote it if it is text).
+_UNDERSCORE_NUMBER = re.compile(r"^[-+]?(?=[0-9_.]*[0-9])(?=[^_]*_)[0-9_]*\.?[0-9_]*"
+                                r"(?:[eE][-+]?[0-9_]+)?$")
+_UNDERSCORE_TAG = "tag:omnikin:underscore-number"
 _NUMBER_TAGS = ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float", "tag:yaml.org,2002:timestamp")
 
 
@@ -74,8 +80,10 @@ def _implicit_resolvers() -> dict:
              for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
     for first in "-+0123456789":
         table.setdefault(first, []).extend([("tag:yaml.org,2002:int", _INT),
-                                            ("tag:yaml.org,2002:float", _FLOAT)])
-    table.setdefault(".", []).append(("tag:yaml.org,2002:float", _FLOAT))
+                                            ("tag:yaml.org,2002:float", _FLOAT),
+                                            (_UNDERSCORE_TAG, _UNDERSCORE_NUMBER)])
+    table.setdefault(".", []).extend([("tag:yaml.org,2002:float", _FLOAT),
+                                      (_UNDERSCORE_TAG, _UNDERSCORE_NUMBER)])
     return {k: v for k, v in table.items() if v}
 
 
@@ -169,8 +177,15 @@ def _construct_int(loader, node):
     return SafeConstructor.construct_yaml_int(loader, node)
 
 
+def _refuse_underscore_number(loader, node):
+    raise yaml.MarkedYAMLError(
+        None, None, "a number with '_' in it is not accepted (YAML 1.1 reads 1_000 as 1000, "
+                    "YAML 1.2 as text): write 1000, or quote it if it is text", node.start_mark)
+
+
 for _loader in {_StrictLoader, _StrictCLoader}:
     _loader.add_constructor("tag:yaml.org,2002:int", _construct_int)
+    _loader.add_constructor(_UNDERSCORE_TAG, _refuse_underscore_number)
 
 
 def parse_yaml(text: str, source: str = "<string>"):

@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import math
+import re
 
 import click
+
+from .._checks import decimal_number, printable
 
 #: The most values one list option accepts (robot files have at most 64 wheels).
 MAX_VALUES = 1024
@@ -18,12 +21,13 @@ def number_list(text: str, option: str) -> list[float]:
     out = []
     for i, p in enumerate(parts):
         try:
-            v = float(p)
-        except ValueError:
-            raise click.BadParameter(f"entry {i + 1} ({p[:20]!r}) is not a number",
-                                     param_hint=option) from None
+            v = decimal_number(p)
+        except ValueError as exc:
+            raise click.BadParameter(f"entry {i + 1} ({printable(p[:20])!r}) is not a number: "
+                                     f"{exc}", param_hint=option) from None
         if not math.isfinite(v):
-            raise click.BadParameter(f"entry {i + 1} ({p!r}) must be finite", param_hint=option)
+            raise click.BadParameter(f"entry {i + 1} ({p[:20]!r}) must be finite",
+                                     param_hint=option)
         out.append(v)
     return out
 
@@ -32,3 +36,65 @@ def scalar_or_list(text: str, option: str):
     """One number, or one per wheel: a float or a list of floats."""
     values = number_list(text, option)
     return values[0] if len(values) == 1 else values
+
+
+class Number(click.ParamType):
+    """A click option type for one number written in decimal (``2.5``, ``-1e-3``): unlike
+    ``type=float`` it refuses ``1_000``, ``0.2_5`` and non-ASCII digits, which ``float`` reads.
+    ``low``/``high`` bound it (inclusive), as ``click.FloatRange`` does."""
+
+    name = "float"
+
+    def __init__(self, low: float | None = None, high: float | None = None) -> None:
+        self.low, self.high = low, high
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            v = float(value)
+        else:
+            try:
+                v = decimal_number(str(value))
+            except ValueError as exc:
+                self.fail(f"{printable(str(value)[:20])!r} is not a number: {exc}", param, ctx)
+        bounded = self.low is not None or self.high is not None
+        if bounded and not math.isfinite(v):
+            self.fail(f"{v!r}: must be a finite number", param, ctx)
+        if (self.low is not None and v < self.low) or (self.high is not None and v > self.high):
+            lo = "" if self.low is None else f">= {self.low:g}"
+            hi = "" if self.high is None else f"<= {self.high:g}"
+            self.fail(f"{v:g} is not in the range {' and '.join(x for x in (lo, hi) if x)}",
+                      param, ctx)
+        return v
+
+
+#: ``type=NUMBER`` for an option taking one decimal number.
+NUMBER = Number()
+
+_WHOLE = re.compile(r"[-+]?[0-9]{1,30}")
+
+
+class Whole(click.ParamType):
+    """A click option type for a whole number in decimal digits, within [low, high]: unlike
+    ``type=int``/``click.IntRange`` it refuses ``1_000`` and non-ASCII digits."""
+
+    name = "integer"
+
+    def __init__(self, low: int | None = None, high: int | None = None) -> None:
+        self.low, self.high = low, high
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, int) and not isinstance(value, bool):
+            v = value
+        else:
+            text = str(value).strip(" \t")
+            if not _WHOLE.fullmatch(text):
+                why = "'_' in a number is not accepted" if "_" in text else \
+                    "must be a whole number in decimal digits"
+                self.fail(f"{printable(text[:20])!r}: {why}", param, ctx)
+            v = int(text)
+        if (self.low is not None and v < self.low) or (self.high is not None and v > self.high):
+            lo = "" if self.low is None else f">= {self.low}"
+            hi = "" if self.high is None else f"<= {self.high}"
+            self.fail(f"{v} is not in the range {' and '.join(x for x in (lo, hi) if x)}",
+                      param, ctx)
+        return v

@@ -8,15 +8,16 @@ from pathlib import Path
 import click
 
 from ._common import check_output_dir, check_output_files, use_agg_backend
+from ._lists import Whole
 
 
 @click.command()
 @click.argument("scenario_file", type=click.Path(dir_okay=False))
 @click.option("--out", "out_file", type=click.Path(dir_okay=False), required=True,
               help="File to write: .gif, or .mp4 (needs the 'video' extra: imageio-ffmpeg).")
-@click.option("--fps", type=click.IntRange(1, 60), default=15, show_default=True,
+@click.option("--fps", type=Whole(1, 60), default=15, show_default=True,
               help="Frames per second of simulated time (the animation plays in real time).")
-@click.option("--max-frames", type=click.IntRange(2, 2000), default=240, show_default=True)
+@click.option("--max-frames", type=Whole(2, 2000), default=240, show_default=True)
 def animate(scenario_file: str, out_file: str, fps: int, max_frames: int) -> None:
     """Simulate SCENARIO_FILE and animate the robot, to scale, following its target."""
     from ..figures.animation import ANIMATION_FORMATS

@@ -11,6 +11,7 @@ import numpy as np
 
 from ..formats.robot_file import load_robot
 from ._common import check_output_dir
+from ._lists import NUMBER
 
 
 def _draw(robot, out_file: str, title: str) -> None:
@@ -51,7 +52,7 @@ def robot_report(robot, theta: float) -> dict:
 # No click-side checks on the path: load_robot reports a missing file or a directory as one
 # ConfigError line (click's own check would print a three-line usage error instead).
 @click.argument("robot_file", type=click.Path())
-@click.option("--theta-deg", type=float, default=0.0, show_default=True,
+@click.option("--theta-deg", type=NUMBER, default=0.0, show_default=True,
               help="Heading θ at which to print G(θ), in degrees.")
 @click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
 @click.option("--out", "out_file", type=click.Path(dir_okay=False), default=None,

@@ -10,6 +10,7 @@ import click
 
 from ..files import atomic_path, atomic_write_text, write_json
 from ._common import check_output_dir, output_path, use_agg_backend, warn_target_demand
+from ._lists import NUMBER
 
 
 @click.command()
@@ -18,7 +19,7 @@ from ._common import check_output_dir, output_path, use_agg_backend, warn_target
               help="Comma-separated: model, pi, decoupled, mpc (or any scenario controller type).")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="out",
               show_default=True, help="Folder for <scenario>.compare.{png,csv,json}.")
-@click.option("--transient", type=float, default=None,
+@click.option("--transient", type=NUMBER, default=None,
               help="Seconds excluded from the RMS errors [default: 2, at most half the run].")
 @click.option("--no-figure", is_flag=True, help="Skip the figure (no matplotlib needed).")
 def compare(scenario_file: str, controllers: str, out_dir: str, transient, no_figure) -> None:

@@ -13,6 +13,7 @@ from ..interop.ros2 import to_ros2_control
 from ..interop.wpilib import to_wpilib_mecanum
 from ._common import check_output_dir
 from .import_urdf import split_list
+from ._lists import Whole
 
 
 @click.group("export", invoke_without_command=True)
@@ -42,7 +43,7 @@ def _emit(text: str, out: str | None, notes=()) -> None:
 @click.option("--joints", default=None,
               help="Wheel joint names, comma-separated, in the robot's order (W1 first).")
 @click.option("--controller-name", default=None, help="Controller name (default: its type's).")
-@click.option("--update-rate", type=click.IntRange(min=1), default=100, show_default=True,
+@click.option("--update-rate", type=Whole(low=1), default=100, show_default=True,
               help="controller_manager update_rate [Hz].")
 @click.option("--out", default=None, type=click.Path(dir_okay=False),
               help="Parameter file to write (default: print it).")

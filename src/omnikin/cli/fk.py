@@ -11,14 +11,14 @@ import numpy as np
 from ..formats.robot_file import load_robot
 from ..errors import GeometryError
 from ..geometry import body_to_world
-from ._lists import number_list
+from ._lists import NUMBER, number_list
 
 
 @click.command()
 @click.argument("robot_file", type=click.Path())
 @click.option("--wheel-speeds", "speeds_text", required=True, metavar="U1,U2,...",
               help="Wheel spin u_i [rad/s], one per wheel, W1 first.")
-@click.option("--theta-deg", type=float, default=0.0, show_default=True,
+@click.option("--theta-deg", type=NUMBER, default=0.0, show_default=True,
               help="Heading θ [deg] for the world-frame rates.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
 def fk(robot_file: str, speeds_text: str, theta_deg: float, as_json: bool) -> None:

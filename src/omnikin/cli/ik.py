@@ -10,6 +10,7 @@ import numpy as np
 
 from ..formats.robot_file import load_robot
 from ..geometry import world_to_body
+from ._lists import NUMBER
 
 
 def _finite(value: float, option: str) -> float:
@@ -20,10 +21,10 @@ def _finite(value: float, option: str) -> float:
 
 @click.command()
 @click.argument("robot_file", type=click.Path())
-@click.option("--vx", type=float, default=0.0, show_default=True, help="ẋ (or v_x with --body) [m/s].")
-@click.option("--vy", type=float, default=0.0, show_default=True, help="ẏ (or v_y with --body) [m/s].")
-@click.option("--omega", type=float, default=0.0, show_default=True, help="θ̇ = ω [rad/s].")
-@click.option("--theta-deg", type=float, default=0.0, show_default=True,
+@click.option("--vx", type=NUMBER, default=0.0, show_default=True, help="ẋ (or v_x with --body) [m/s].")
+@click.option("--vy", type=NUMBER, default=0.0, show_default=True, help="ẏ (or v_y with --body) [m/s].")
+@click.option("--omega", type=NUMBER, default=0.0, show_default=True, help="θ̇ = ω [rad/s].")
+@click.option("--theta-deg", type=NUMBER, default=0.0, show_default=True,
               help="Heading θ [deg] (for a world-frame velocity).")
 @click.option("--body", is_flag=True, help="The velocity is a body twist (v_x, v_y, ω), not world rates.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")

@@ -13,6 +13,7 @@ from ..files import atomic_path
 from ..budget import check_physics
 from ._common import output_path, use_agg_backend
 from ..files import write_json
+from ._lists import Whole
 
 #: Error bounds of the acceptance test (docs/physics.md): omni-only robots, robots with mecanum.
 OMNI_BOUND = 0.02
@@ -74,7 +75,7 @@ def _closed_loop_figures(pm, out_dir: str, stem: str, kinematics=None) -> list[t
 
 @click.command()
 @click.argument("robot_file", type=click.Path(dir_okay=False))
-@click.option("--rollers", type=int, default=None,
+@click.option("--rollers", type=Whole(), default=None,
               help="Passive rollers per wheel (>= 3; default 12).")
 @click.option("--corrected", is_flag=True,
               help="Command with the finite-roller corrected kinematics (effective β), open "

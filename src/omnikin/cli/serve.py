@@ -7,11 +7,12 @@ import socket
 import click
 
 from ..formats.robot_file import load_robot
+from ._lists import Whole
 
 
 @click.command()
 @click.argument("robot_file", required=False, type=click.Path())
-@click.option("--port", type=click.IntRange(0, 65535), default=8050, show_default=True,
+@click.option("--port", type=Whole(0, 65535), default=8050, show_default=True,
               help="TCP port (0: any free port).")
 @click.option("--host", default="127.0.0.1", show_default=True,
               help="Address to listen on; anything but loopback makes the page reachable from "

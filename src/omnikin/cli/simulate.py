@@ -15,6 +15,7 @@ from ..errors import ConfigError
 from ._common import RESERVED_STEMS, check_output_dir, check_output_files, output_path, \
     progress_bar, warn_target_demand
 from ..files import atomic_paths, errors_name, json_text
+from ._lists import NUMBER, Whole
 
 
 def describe(scenario) -> dict:
@@ -38,13 +39,13 @@ def describe(scenario) -> dict:
 @click.argument("scenario_file", type=click.Path(dir_okay=False))
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="out",
               show_default=True, help="Folder for <scenario>.csv and <scenario>.metrics.json.")
-@click.option("--rel-tol", type=float, default=0.02, show_default=True,
+@click.option("--rel-tol", type=NUMBER, default=0.02, show_default=True,
               help="Settling band relative to each initial error component.")
-@click.option("--abs-tol", type=float, default=1e-3, show_default=True,
+@click.option("--abs-tol", type=NUMBER, default=1e-3, show_default=True,
               help="Absolute floor of the settling band (m, rad).")
 @click.option("--log", "log_file", type=click.Path(dir_okay=False), default=None,
               help="Also write the run as an MCAP file for Foxglove (needs omnikin[ros]).")
-@click.option("--log-every", type=click.IntRange(min=1), default=1, show_default=True,
+@click.option("--log-every", type=Whole(low=1), default=1, show_default=True,
               help="Log every k-th sample to the MCAP file.")
 def simulate(scenario_file: str, out_dir: str, rel_tol: float, abs_tol: float,
              log_file: str | None, log_every: int) -> None:

@@ -16,6 +16,7 @@ from ..study import (DEFAULT_MAX_CASES, FORMATS, INSTALL_HINT, MAX_CASES, check_
                      open_store, pareto_figure, region_figure, run_study, summarize,
                      summary_markdown)
 from ._common import check_output_dir, output_path, use_agg_backend
+from ._lists import Number, Whole
 
 
 def _slug(name: str) -> str:
@@ -74,20 +75,20 @@ def _progress(label: str, total: int, every: float):
                    "figures.  Rerun with the same folder to resume.")
 @click.option("--scheduler", metavar="ADDR", default=None,
               help="Run on the Dask scheduler at ADDR (tcp://HOST:PORT).")
-@click.option("--workers", type=click.IntRange(1, 1024), default=None,
+@click.option("--workers", type=Whole(1, 1024), default=None,
               help="Worker processes of the local Dask cluster (default: the cores).")
 @click.option("--in-process", is_flag=True, help="Run in this process (no Dask).")
-@click.option("--max-cases", type=click.IntRange(1, MAX_CASES), default=DEFAULT_MAX_CASES,
+@click.option("--max-cases", type=Whole(1, MAX_CASES), default=DEFAULT_MAX_CASES,
               show_default=True, help="Refuse studies of more cases.")
-@click.option("--budget", type=click.FloatRange(min=1.0), default=None,
+@click.option("--budget", type=Number(low=1.0), default=None,
               help="Refuse studies whose cases x steps x wheels exceed this "
                    "(default 1e11 ideal, 1e8 sensing, 5e7 physics).")
 @click.option("--format", "fmt", type=click.Choice(FORMATS), default="auto", show_default=True,
               help="Chunk and results tables: Parquet (pyarrow) or CSV.")
-@click.option("--timeout", type=click.FloatRange(0.1, 600), default=5.0, show_default=True,
+@click.option("--timeout", type=Number(0.1, 600), default=5.0, show_default=True,
               help="Seconds to wait for --scheduler to answer.")
 @click.option("--no-plot", is_flag=True, help="Write no figures (no matplotlib).")
-@click.option("--progress-every", "every", type=click.FloatRange(0, 3600), default=5.0,
+@click.option("--progress-every", "every", type=Number(0, 3600), default=5.0,
               show_default=True, help="Seconds between progress lines when stderr is not a "
                                       "terminal (0: a line per chunk).")
 def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, max_cases: int,

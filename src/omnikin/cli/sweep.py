@@ -10,6 +10,7 @@ over the second half of the run, and draw it in the first panel."""
 from __future__ import annotations
 
 import math
+import re
 import sys
 import time
 from pathlib import Path
@@ -17,6 +18,7 @@ from pathlib import Path
 import click
 import numpy as np
 
+from .._checks import decimal_number, printable
 from ..control.laws import ExponentialController
 from ..budget import check_sweep
 from ..files import atomic_paths
@@ -28,6 +30,8 @@ from ..simulation.simulate import time_grid
 from ..study.gain_sweep import (MAX_POINTS, TRACKING, OPTION, csv_text, run_sweep,
                                 stable_points, sweep_figure)
 from ._common import PROGRESS_MIN_STEPS, check_output_dir, check_output_files, output_path, use_agg_backend
+from ._lists import NUMBER
+
 
 def parse_grid(spec: str, option: str, *, allow_zero: bool = False) -> np.ndarray:
     """``"a:b:n"`` → n evenly spaced values from a to b (``numpy.linspace``); ``"a"`` → [a]."""
@@ -36,10 +40,10 @@ def parse_grid(spec: str, option: str, *, allow_zero: bool = False) -> np.ndarra
 
     def number(text):
         try:
-            v = float(text)
-        except ValueError:
-            raise click.BadParameter(f"{spec!r}: {text!r} is not a number", param_hint=hint) \
-                from None
+            v = decimal_number(text)
+        except ValueError as exc:
+            raise click.BadParameter(f"{printable(spec[:40])!r}: {printable(text[:20])!r} is not "
+                                     f"a number: {exc}", param_hint=hint) from None
         if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
             raise click.BadParameter(f"{spec!r}: {text} must be a finite number "
                                      f"{'>= 0' if allow_zero else '> 0'}", param_hint=hint)
@@ -51,11 +55,10 @@ def parse_grid(spec: str, option: str, *, allow_zero: bool = False) -> np.ndarra
         raise click.BadParameter(f"{spec!r}: expected a:b:n (n values from a to b) or one number",
                                  param_hint=hint)
     a, b = number(parts[0]), number(parts[1])
-    try:
-        n = int(parts[2])
-    except ValueError:
-        raise click.BadParameter(f"{spec!r}: n = {parts[2]!r} must be a whole number",
-                                 param_hint=hint) from None
+    if not re.fullmatch(r"[0-9]{1,30}", parts[2].strip()):
+        raise click.BadParameter(f"{printable(spec[:40])!r}: n = {printable(parts[2][:20])!r} "
+                                 f"must be a whole number in decimal digits", param_hint=hint)
+    n = int(parts[2])
     if not 1 <= n <= MAX_POINTS:
         raise click.BadParameter(f"{spec!r}: n = {n} must be between 1 and {MAX_POINTS}",
                                  param_hint=hint)
@@ -90,9 +93,9 @@ def _axes(controller, lam, kp, ki) -> dict[str, np.ndarray]:
 @click.option("--ki", metavar="A:B:N", help="P-I law: values of k_i (default: the scenario's).")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="out",
               show_default=True, help="Folder for <scenario>.sweep.csv and <scenario>.sweep.png.")
-@click.option("--rel-tol", type=float, default=DEFAULT_REL_TOL, show_default=True,
+@click.option("--rel-tol", type=NUMBER, default=DEFAULT_REL_TOL, show_default=True,
               help="Settling band relative to each initial error component.")
-@click.option("--abs-tol", type=float, default=DEFAULT_ABS_TOL, show_default=True,
+@click.option("--abs-tol", type=NUMBER, default=DEFAULT_ABS_TOL, show_default=True,
               help="Absolute floor of the settling band (m, rad).")
 @click.option("--backend", type=click.Choice(BACKENDS), default="auto", show_default=True,
               help="Batch engine: numba (compiled, all cores) or numpy.")

@@ -16,13 +16,13 @@ from __future__ import annotations
 
 import math
 import os
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .._arrays import readonly
+from .._checks import decimal_number
 from ..errors import ConfigError, SimulationError
 
 __all__ = ["RecordedTarget", "read_recorded_csv", "MAX_CSV_BYTES", "MAX_SAMPLES", "CSV_COLUMNS"]
@@ -33,7 +33,6 @@ MAX_CSV_BYTES = 20_000_000
 MAX_SAMPLES = 500_000
 #: The header of a recorded-path file.
 CSV_COLUMNS = ("t", "x", "y", "theta")
-_NUMBER = re.compile(r"^[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?$")
 
 
 def _read_text(path) -> tuple[str, str]:
@@ -76,9 +75,10 @@ def read_recorded_csv(path) -> tuple[np.ndarray, np.ndarray]:
                               f"found {len(cells)}")
         row = []
         for col, cell in zip(CSV_COLUMNS, cells):
-            if not _NUMBER.match(cell):
-                raise ConfigError(f"{name}: line {lineno}, column {col}: not a decimal number")
-            v = float(cell)
+            try:
+                v = decimal_number(cell, named=False)
+            except ValueError as exc:
+                raise ConfigError(f"{name}: line {lineno}, column {col}: {exc}") from None
             if not math.isfinite(v) or abs(v) > 1e9:
                 raise ConfigError(f"{name}: line {lineno}, column {col}: must be a finite number "
                                   f"of at most 1e9 in magnitude")
