@@ -575,7 +575,7 @@ def test_negligible_gain_is_refused_as_not_contracting_not_as_diverging():
     (dict(controller="pi"), r"controller = str object: must implement the omnikin\.control\.Controller interface"),
     (dict(target="home"), r"target = str object: must be a target with evaluate"),
     (dict(initial_pose="abc"), r"initial_pose = 'abc': must be 3 finite numbers"),
-    (dict(initial_pose={"x": 1}), r"initial_pose = \{'x': 1\}: must be 3 finite numbers"),
+    (dict(initial_pose={"x": 1}), r"initial_pose = a mapping of 1 key: must be 3 finite numbers"),
     (dict(initial_pose=(1e300, 0.0, 0.0)), r"initial_pose = .*: must lie within 1e\+09"),
     (dict(progress=5), r"progress = 5: must be a callable"),
 ], ids=["controller-string", "target-string", "pose-string", "pose-dict", "pose-huge", "progress"])

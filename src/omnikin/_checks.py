@@ -11,13 +11,14 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Iterator, Mapping, Set
 
 import numpy as np
 
 from .errors import GeometryError, SimulationError
 
 __all__ = ["show", "describe", "printable", "real_array", "number", "finite_array", "finite_values",
-           "finite_angles", "decimal_number"]
+           "finite_angles", "decimal_number", "unordered", "refuse_unordered"]
 
 
 def show(value) -> str:
@@ -45,11 +46,60 @@ def describe(value) -> str:
     if isinstance(value, (str, bytes)):
         return f"a {'string' if isinstance(value, str) else 'byte string'} of {len(value)} " \
                f"character{'' if len(value) == 1 else 's'}"
-    if isinstance(value, dict):
+    if isinstance(value, Mapping):
         return f"a mapping of {len(value)} key{'' if len(value) == 1 else 's'}"
+    if isinstance(value, Set):
+        return f"a set of {len(value)} entr{'y' if len(value) == 1 else 'ies'}"
     if isinstance(value, (list, tuple)):
         return f"a list of {len(value)} entr{'y' if len(value) == 1 else 'ies'}"
+    if isinstance(value, np.ndarray):
+        return f"an array of shape {value.shape}"
+    if isinstance(value, Iterator):
+        return f"a {type(value).__name__} (an iterator)"
     return f"a {type(value).__name__} object"
+
+
+#: Collections that are never read as a vector: their order is not the caller's (a mapping's
+#: keys, a set's hash order) or they are used up by reading (an iterator, a generator).  Text is
+#: refused as "not real numbers" by every check below.
+_UNORDERED = (Mapping, Set, Iterator)
+
+
+def unordered(value) -> str | None:
+    """Why ``value`` cannot stand for a vector, or ``None`` if it may: a mapping would be read by
+    its keys (``{0: 1, 1: 2, 2: 3}`` as (0, 1, 2)), a set in hash order, and an iterator (a
+    generator) has no length and is consumed by the first look.
+
+    >>> unordered({0: 1.0, 1: 2.0, 2: 3.0})
+    'a mapping is not a vector: pass a list, tuple or array'
+    >>> unordered([1.0, 2.0]) is None
+    True
+    """
+    if isinstance(value, _UNORDERED):
+        kind = "a mapping" if isinstance(value, Mapping) else "a set" if isinstance(value, Set) \
+            else "an iterator"
+        return f"{kind} is not a vector: pass a list, tuple or array"
+    return None
+
+
+def refuse_unordered(name: str, value, expected: str = "must be an array of real numbers", *,
+                     error: type[Exception] = GeometryError):
+    """``value`` unchanged, or ``error`` naming ``name``, the kind and size of ``value`` (never
+    its contents) and ``expected`` if it is a mapping, a set or an iterator (:func:`unordered`).
+
+    >>> refuse_unordered("velocity", {0: 1.0, 1: 2.0, 2: 3.0})
+    Traceback (most recent call last):
+    ...
+    omnikin.errors.GeometryError: velocity = a mapping of 3 keys: must be an array of real numbers (a mapping is not a vector: pass a list, tuple or array)
+    """
+    why = unordered(value)
+    if why is not None:
+        raise error(f"{name} = {describe(value)}: {expected} ({why})")
+    return value
+
+
+#: Scalars that are numbers to numpy but not real values here.
+_NOT_REAL = (bool, np.bool_, complex, np.complexfloating)
 
 
 def printable(text) -> str:
@@ -144,7 +194,9 @@ def flag(name: str, value, *, error: type[Exception] = SimulationError) -> bool:
 def finite_array(name: str, value, size: int | None, what: str, *, axis: int = -1,
                  error: type[Exception] = GeometryError) -> np.ndarray:
     """``value`` as a finite float array whose ``axis`` has length ``size`` (any length ≥ 1 for
-    ``None``); ``what`` names one entry along that axis (``"wheel of the robot"``)."""
+    ``None``); ``what`` names one entry along that axis (``"wheel of the robot"``).  Mappings,
+    sets, text and iterators are refused by their kind (:func:`unordered`)."""
+    refuse_unordered(name, value, error=error)
     a = _reals(value)
     if a is None:
         raise error(f"{name} = {show(value)}: must be an array of real numbers")
@@ -169,8 +221,8 @@ def real_array(value) -> np.ndarray | None:
 
 def _reals(value) -> np.ndarray | None:
     """``value`` as a float array if it holds only real numbers: text, booleans (``np.True_``
-    too), complex numbers and mappings are refused (None), never converted."""
-    if isinstance(value, (str, bytes, dict, bool, np.bool_, complex, np.complexfloating)):
+    too), complex numbers, mappings, sets and iterators are refused (None), never converted."""
+    if isinstance(value, _UNORDERED + _NOT_REAL + (str, bytes)):
         return None
     try:
         raw = np.asarray(value)
@@ -180,8 +232,7 @@ def _reals(value) -> np.ndarray | None:
         return None
     if raw.dtype.kind == "O" or listed:
         items = raw.ravel().tolist() if items is None else items
-        if any(isinstance(x, (str, bytes, dict, bool, np.bool_, complex, np.complexfloating))
-               for x in items):
+        if any(isinstance(x, _UNORDERED + _NOT_REAL + (str, bytes)) for x in items):
             return None
     elif raw.dtype.kind not in "iuf":
         return None
@@ -194,7 +245,9 @@ def _reals(value) -> np.ndarray | None:
 def finite_values(name: str, value, what: str, unit: str, *,
                   error: type[Exception] = GeometryError) -> np.ndarray:
     """``value`` (a number or an array of any shape) as finite floats; text, booleans and
-    complex numbers are refused.  ``what`` names one value (``"an angle"``), ``unit`` its unit."""
+    complex numbers are refused, and so are mappings, sets and iterators (:func:`unordered`).
+    ``what`` names one value (``"an angle"``), ``unit`` its unit."""
+    refuse_unordered(name, value, f"must be {what} in {unit}", error=error)
     try:
         a = (None if isinstance(value, (str, bytes, bool, np.bool_, complex, np.complexfloating))
              else np.asarray(value))

@@ -10,6 +10,9 @@ import math
 
 import numpy as np
 
+from ._checks import describe, refuse_unordered
+from .errors import GeometryError
+
 __all__ = [
     "rotation",
     "wrap_angle",
@@ -20,6 +23,16 @@ __all__ = [
     "se2_exp",
     "integrate_body_twist",
 ]
+
+
+def _floats(name: str, value) -> np.ndarray:
+    """``value`` as a float array; a mapping, set, iterator or text is refused (GeometryError
+    naming ``name``), never read by its keys or characters.  An ndarray skips the check."""
+    if type(value) is not np.ndarray:
+        refuse_unordered(name, value)
+        if isinstance(value, (str, bytes)):
+            raise GeometryError(f"{name} = {describe(value)}: must be an array of real numbers")
+    return np.asarray(value, dtype=float)
 
 
 def rotation(theta: float) -> np.ndarray:
@@ -40,7 +53,7 @@ def wrap_angle(angle):
     >>> wrap_angle(np.array([0.0, 7.0])).round(6)
     array([0.      , 0.716815])
     """
-    a = np.asarray(angle, dtype=float)
+    a = _floats("angle", angle)
     wrapped = np.pi - np.mod(np.pi - a, 2.0 * np.pi)
     # np.mod may round up to exactly 2π for angles a few ulps above π (e.g. nextafter(π, 4)),
     # which would give −π: outside the interval.
@@ -58,7 +71,7 @@ def wrap_scalar(angle: float) -> float:
 
 def unwrap_angles(angles) -> np.ndarray:
     """Remove 2π jumps from a sequence of headings (``numpy.unwrap`` along the last axis)."""
-    return np.unwrap(np.asarray(angles, dtype=float), axis=-1)
+    return np.unwrap(_floats("angles", angles), axis=-1)
 
 
 def world_to_body(velocity, theta):
@@ -66,7 +79,7 @@ def world_to_body(velocity, theta):
 
     ``velocity`` has shape (..., 3) and ``theta`` broadcasts against ``velocity[..., 0]``.
     """
-    v = np.asarray(velocity, dtype=float)
+    v = _floats("velocity", velocity)
     c, s = np.cos(theta), np.sin(theta)
     out = np.empty(np.broadcast_shapes(v.shape, np.shape(c) + (3,)))
     out[..., 0] = c * v[..., 0] + s * v[..., 1]
@@ -77,7 +90,7 @@ def world_to_body(velocity, theta):
 
 def body_to_world(twist, theta):
     """Rotate a body twist (v_x, v_y, ω) into world-frame rates (ẋ, ẏ, θ̇): diag(R(θ), 1) (Eq.11)."""
-    v = np.asarray(twist, dtype=float)
+    v = _floats("twist", twist)
     c, s = np.cos(theta), np.sin(theta)
     out = np.empty(np.broadcast_shapes(v.shape, np.shape(c) + (3,)))
     out[..., 0] = c * v[..., 0] - s * v[..., 1]
@@ -100,7 +113,7 @@ def se2_exp(twist, dt):
     >>> se2_exp([1.0, 0.0, math.pi], 1.0).round(6)
     array([0.      , 0.63662 , 3.141593])
     """
-    v = np.asarray(twist, dtype=float)
+    v = _floats("twist", twist)
     phi = v[..., 2] * dt
     small = np.abs(phi) < 1e-4
     phi_safe = np.where(small, 1.0, phi)
@@ -123,6 +136,6 @@ def integrate_body_twist(pose, twist, dt):
     ``pose`` (x, y, θ) and ``twist`` (v_x, v_y, ω) have shape (..., 3).  θ is not wrapped, so a
     heading history stays continuous.
     """
-    p = np.asarray(pose, dtype=float)
+    p = _floats("pose", pose)
     delta = se2_exp(twist, dt)
     return p + body_to_world(delta, p[..., 2])

@@ -13,7 +13,8 @@ looping over row tuples ≈ 0.65×; numpy ``G_b @ (R(θ)ᵀv)`` ≈ 0.8×; the g
 About 210 ns of each call is ``numpy.array`` of the result.
 
 The functions return ``None`` for anything that is not one finite command — ``theta`` not a real
-scalar, an array that is not 1-D, the wrong number of values, NaN or inf — so that the caller
+scalar, a command that is not a list, a tuple or a 1-D array (a mapping would unpack as its
+keys), the wrong number of values, NaN or inf — so that the caller
 falls back to the general path (which raises the proper errors)::
 
     u = self._fast_wheel_speeds(velocity, theta)
@@ -69,6 +70,8 @@ _PROLOGUE = """\
         if {arg}.ndim != 1:
             return None
         {arg} = {arg}.tolist()
+    elif type({arg}) is not list and type({arg}) is not tuple:
+        return None     # a dict would unpack as its keys, a set in hash order
     try:
 """
 _EPILOGUE = """\

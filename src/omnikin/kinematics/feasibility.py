@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._arrays import readonly
-from .._checks import number
+from .._checks import number, refuse_unordered, show
 from ..errors import GeometryError, SimulationError
 
 __all__ = ["FeasibleRegion", "feasible_region", "max_speed", "wheel_limits", "DirectionalSpeed",
@@ -110,15 +110,17 @@ def speed_limits(limit, n_wheels: int, name: str = "wheel_speed_limit") -> np.nd
 
 
 def _directions(direction) -> np.ndarray:
+    refuse_unordered("direction", direction, "expected a body twist (v_x, v_y, ω) of shape (3,) "
+                     "or (..., 3)")
     try:
         d = None if isinstance(direction, (str, bytes)) else np.asarray(direction, dtype=float)
     except (TypeError, ValueError):
         d = None
     if d is None or d.ndim == 0 or d.shape[-1] != 3:
-        raise GeometryError(f"direction = {direction!r}: expected a body twist (v_x, v_y, ω) of "
+        raise GeometryError(f"direction = {show(direction)}: expected a body twist (v_x, v_y, ω) of "
                             f"shape (3,) or (..., 3)")
     if not np.all(np.isfinite(d)):
-        raise GeometryError(f"direction = {direction!r}: entries must be finite")
+        raise GeometryError(f"direction = {show(direction)}: entries must be finite")
     zero = ~np.any(d != 0.0, axis=-1)
     if np.any(zero):
         idx = np.unravel_index(int(np.argmax(zero)), zero.shape)

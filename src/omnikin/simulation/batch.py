@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._arrays import readonly
-from .._checks import number
+from .._checks import number, real_array, refuse_unordered, show
 from ..control.controller import check_controller, wraps_heading
 from ..errors import SimulationError
 from ..targets.expressions import check_target_between_samples
@@ -192,29 +192,11 @@ class BatchResult:
 
 
 # --------------------------------------------------------------------------------- validation
-def _numbers(value) -> np.ndarray | None:
-    """``value`` as a float array if it holds only real numbers (not text, not booleans)."""
-    try:
-        a = np.asarray(value)
-    except (TypeError, ValueError):    # ragged nesting
-        return None
-    if a.dtype.kind == "O":
-        try:
-            a = np.asarray(value, dtype=float)
-        except (TypeError, ValueError):
-            return None
-        if any(isinstance(x, (str, bytes, bool, np.bool_)) for x in np.ravel(np.asarray(
-                value, dtype=object))):
-            return None
-    elif a.dtype.kind not in "iuf":
-        return None
-    return a.astype(float, copy=False)
-
-
 def _runs_of(name: str, value, shape_tail: tuple, what: str) -> np.ndarray:
-    a = _numbers(value)
+    refuse_unordered(name, value, f"must be {what}", error=SimulationError)
+    a = real_array(value)
     if a is None:
-        raise SimulationError(f"{name} = {value!r}: must be {what}")
+        raise SimulationError(f"{name} = {show(value)}: must be {what}")
     if a.shape == shape_tail:
         a = a[None]
     if a.ndim != len(shape_tail) + 1 or a.shape[1:] != shape_tail or a.shape[0] < 1:
@@ -264,9 +246,10 @@ def check_gains(controller, gains, n_runs: int, robot, dt: float, where=None) ->
             cols.append(np.full(n_runs, float(getattr(controller, name))))
             continue
         raw = gains[name]
-        v = _numbers(raw)
+        refuse_unordered(f"gains[{name!r}]", raw, "must be numbers", error=SimulationError)
+        v = real_array(raw)
         if v is None:
-            raise SimulationError(f"gains[{name!r}] = {raw!r}: must be numbers")
+            raise SimulationError(f"gains[{name!r}] = {show(raw)}: must be numbers")
         if v.ndim == 0:
             v = np.full(n_runs, float(v))
         elif v.ndim == 1 and v.shape[0] == 1:

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .._checks import number, real_array
+from .._checks import number, real_array, refuse_unordered, show
 from ..budget import check_simulation
 from ..control.controller import check_controller, wraps_heading
 from ..errors import SimulationError
@@ -76,12 +76,14 @@ POSE_LIMIT = 1e9
 def check_pose(initial_pose, name: str = "initial_pose") -> np.ndarray:
     """The initial pose as a finite (3,) array within :data:`POSE_LIMIT`, or a
     :class:`SimulationError`."""
+    refuse_unordered(name, initial_pose, "must be 3 finite numbers (x [m], y [m], theta [rad])",
+                     error=SimulationError)
     x0 = real_array(initial_pose)       # complex, booleans, text, mappings: refused
     if x0 is None or x0.shape != (3,) or not np.all(np.isfinite(x0)):
-        raise SimulationError(f"{name} = {initial_pose!r}: must be 3 finite numbers "
+        raise SimulationError(f"{name} = {show(initial_pose)}: must be 3 finite numbers "
                               f"(x [m], y [m], theta [rad])")
     if np.max(np.abs(x0)) > POSE_LIMIT:
-        raise SimulationError(f"{name} = {initial_pose!r}: must lie within {POSE_LIMIT:g} of the "
+        raise SimulationError(f"{name} = {show(initial_pose)}: must lie within {POSE_LIMIT:g} of the "
                               f"origin")
     return x0
 
@@ -164,7 +166,9 @@ def simulate(robot: Robot, controller, target, initial_pose, duration: float, dt
     """
     if not isinstance(robot, Robot):
         raise SimulationError(f"robot = {robot!r}: must be an omnikin.Robot")
-    if not callable(getattr(target, "evaluate", None)) and not isinstance(target, (str, bytes)):
+    if not callable(getattr(target, "evaluate", None)):
+        refuse_unordered("target", target, "must be a target or 3 finite numbers (x [m], y [m], "
+                         "theta [rad])", error=SimulationError)     # {0: x, 1: y, 2: θ}
         try:            # a pose is a static target, as in simulate_batch
             target = StaticTarget(tuple(check_pose(target, "target")))
         except (SimulationError, TypeError):
