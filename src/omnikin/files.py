@@ -372,13 +372,21 @@ def atomic_write_text(path, text: str) -> Path:
 
 def json_safe(value):
     """``value`` with every non-finite float (and numpy float) replaced by ``None``, tuples by
-    lists, recursively: strict JSON has no ``inf`` or ``NaN``.
+    lists, numpy scalars and arrays by Python numbers and lists, recursively: strict JSON has no
+    ``inf`` or ``NaN``.  What a ``null`` means is the field's to say (docs/hardening.md: an
+    unreached settling time, a ratio with nothing to compare).
 
     >>> json_safe({"settling_time": float("inf"), "final": (0.5, float("nan"))})
     {'settling_time': None, 'final': [0.5, None]}
     """
     if isinstance(value, (float, np.floating)):
         return float(value) if math.isfinite(value) else None
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.ndarray):
+        return json_safe(value.tolist())
     if isinstance(value, dict):
         return {k: json_safe(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
@@ -386,9 +394,11 @@ def json_safe(value):
     return value
 
 
-def json_text(data) -> str:
-    """``data`` as indented strict JSON text (non-finite floats as ``null``), one final newline."""
-    return json.dumps(json_safe(data), indent=2, allow_nan=False) + "\n"
+def json_text(data, *, indent: int | None = 2) -> str:
+    """``data`` as strict JSON text (non-finite floats as ``null``, never ``NaN`` or
+    ``Infinity``), indented, with one final newline: the one JSON writer of omnikin (files,
+    ``--json`` output, manifests, reports)."""
+    return json.dumps(json_safe(data), indent=indent, allow_nan=False) + "\n"
 
 
 def write_json(path, data) -> Path:

@@ -18,7 +18,6 @@ not tests.  Results go to ``DIR/performance.json`` (atomically) and a table on s
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import platform
@@ -31,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..files import atomic_write_text
+from ..files import atomic_write_text, json_text
 
 __all__ = ["run_benchmarks", "format_table", "paper_literal_run"]
 
@@ -348,5 +347,5 @@ def format_table(report: dict) -> str:
 
 def write_report(report: dict, out_dir) -> Path:
     path = Path(out_dir) / "performance.json"
-    atomic_write_text(path, json.dumps(report, indent=2, default=float) + "\n")
+    atomic_write_text(path, json_text(report))
     return path

@@ -19,6 +19,8 @@ import warnings
 import click
 
 from ..errors import OmnikinError
+from .._checks import printable
+from ._common import echo
 
 __all__ = ["main", "cli"]
 
@@ -80,18 +82,16 @@ class _LazyGroup(click.Group):
 def cli(ctx: click.Context, debug: bool) -> None:
     """omnikin: kinematics, control and simulation of omni/mecanum robots."""
     if ctx.invoked_subcommand is None:      # bare ``omnikin``: the normal help, exit 0
-        click.echo(ctx.get_help())
+        echo(ctx.get_help())
 
 
 def _one_line(text) -> str:
     """``text`` on one line, whitespace collapsed, control characters escaped (``\\x1b``)."""
-    flat = " ".join(str(text).split())
-    return flat if flat.isprintable() else "".join(
-        c if c.isprintable() else repr(c)[1:-1] for c in flat)
+    return printable(" ".join(str(text).split()))
 
 
 def _one_line_warning(message, category, filename, lineno, file=None, line=None):
-    click.echo(f"omnikin: warning: {_one_line(message)}", err=True)
+    echo(f"omnikin: warning: {_one_line(message)}", err=True)
 
 
 class PipeClosed(Exception):
@@ -158,7 +158,7 @@ def main(argv=None) -> int:
         return 0
     except Terminated as exc:
         with contextlib.suppress(OSError):
-            click.echo(f"omnikin: terminated ({signal.Signals(exc.signum).name})", err=True)
+            echo(f"omnikin: terminated ({signal.Signals(exc.signum).name})", err=True)
         return 128 + exc.signum
 
 
@@ -177,38 +177,38 @@ def _main(args, debug: bool) -> int:
     except click.exceptions.Abort as exc:
         if isinstance(exc.__cause__, Terminated):
             raise exc.__cause__ from None
-        click.echo("omnikin: aborted", err=True)
+        echo("omnikin: aborted", err=True)
         return 130
     except click.UsageError as exc:
         hint = f" (see 'omnikin {exc.ctx.command_path.split(' ', 1)[-1]} --help')" if (
             exc.ctx is not None and " " in exc.ctx.command_path) else " (see 'omnikin --help')"
-        click.echo(f"omnikin: error: {_one_line(exc.format_message())}{hint}", err=True)
+        echo(f"omnikin: error: {_one_line(exc.format_message())}{hint}", err=True)
         return 2
     except click.ClickException as exc:
-        click.echo(f"omnikin: error: {_one_line(exc.format_message())}", err=True)
+        echo(f"omnikin: error: {_one_line(exc.format_message())}", err=True)
         return 2
     except OmnikinError as exc:
         if debug:
             raise
-        click.echo(f"omnikin: error: {_one_line(exc)}", err=True)
+        echo(f"omnikin: error: {_one_line(exc)}", err=True)
         return 2
     except OSError as exc:      # the system refused a read or a write (disk full, permissions)
         if debug:
             raise
         where = f"{exc.filename}: " if exc.filename else ""
-        click.echo(f"omnikin: error: {_one_line(where + (exc.strerror or str(exc)))}", err=True)
+        echo(f"omnikin: error: {_one_line(where + (exc.strerror or str(exc)))}", err=True)
         return 2
     except KeyboardInterrupt as exc:
         if isinstance(exc, Terminated):
             raise
-        click.echo("omnikin: interrupted", err=True)
+        echo("omnikin: interrupted", err=True)
         return 130
     except Exception as exc:  # noqa: BLE001 - the CLI's last line of defence
         if debug:
             raise
         text = _one_line(exc)
         text = text if len(text) <= 200 else text[:197] + "..."
-        click.echo(f"omnikin: internal error: {type(exc).__name__}: {text} "
+        echo(f"omnikin: internal error: {type(exc).__name__}: {text} "
                    f"(rerun with --debug for the traceback)", err=True)
         return 1
     return status if isinstance(status, int) else 0

@@ -20,6 +20,18 @@ RESERVED_STEMS = (".sweep", ".metrics")
 PROGRESS_MIN_STEPS = 20_000
 
 
+def echo(message="", *, err: bool = False, nl: bool = True) -> None:
+    r"""``click.echo`` for every line the CLI prints: control characters (terminal escapes such
+    as ``ESC ]0;…BEL``, carriage returns, bidi overrides, U+2028) are escaped as ``\x1b``,
+    ``\r``, ``\u202e``, so nothing a file holds — a robot, wheel or scenario name, a path, an
+    error message quoting a value — can drive the terminal.  Newlines separate lines as usual.
+    """
+    text = str(message)
+    if not text.replace("\n", "").isprintable():
+        text = "\n".join(printable(line) for line in text.split("\n"))
+    click.echo(text, err=err, nl=nl)
+
+
 def output_path(out_dir: str | Path, name: str) -> Path:
     """``out_dir/name``, refusing names that would leave ``out_dir`` (``..``, absolute, slashes)."""
     base = Path(out_dir)
@@ -137,6 +149,6 @@ def warn_target_demand(scenario, label: str) -> None:
     still happens: every controller reports the limited steps)."""
     demand = scenario.wheel_demand
     if demand is not None and not demand.within_limits:
-        click.echo(f"omnikin: warning: {printable(label)}: {demand.message()}; no controller can "
+        echo(f"omnikin: warning: {printable(label)}: {demand.message()}; no controller can "
                    f"follow it there (the run marks those steps: saturation, controller flags)",
                    err=True)

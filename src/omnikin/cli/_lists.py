@@ -1,4 +1,5 @@
-"""Parsing comma-separated numbers on the command line (``--wheel-speeds 1,2,3``)."""
+"""Numbers on the command line: one number (``--vx 0.5``), comma-separated lists
+(``--wheel-speeds 1,2,3``), and the check that what a command prints from them is finite."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import math
 import re
 
 import click
+import numpy as np
 
 from .._checks import decimal_number, printable
 
@@ -98,3 +100,13 @@ class Whole(click.ParamType):
             self.fail(f"{v} is not in the range {' and '.join(x for x in (lo, hi) if x)}",
                       param, ctx)
         return v
+
+
+def refuse_overflow(options: str, results: dict) -> None:
+    """A usage error naming ``options`` if any of ``results`` (what → array or number) is not
+    finite: finite inputs whose results overflow the floating-point range (``ik --vx 1e308``)
+    are refused rather than printed as ``inf`` or ``nan``."""
+    for what, value in results.items():
+        if not np.all(np.isfinite(np.asarray(value, dtype=float))):
+            raise click.BadParameter(f"the {what} overflow the floating-point range (beyond "
+                                     f"1.8e308): give smaller values", param_hint=options)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from ._common import check_output_dir, check_output_files, use_agg_backend
+from ._common import check_output_dir, check_output_files, echo, use_agg_backend
 from ._lists import Whole
 
 
@@ -51,4 +51,4 @@ def animate(scenario_file: str, out_file: str, fps: int, max_frames: int) -> Non
                            title=scenario.name, progress=progress)
     else:
         animate_result(result, out_file, fps=fps, max_frames=max_frames, title=scenario.name)
-    click.echo(f"wrote {out_file} ({n} frames at {fps} fps)")
+    echo(f"wrote {out_file} ({n} frames at {fps} fps)")

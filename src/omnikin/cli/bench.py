@@ -6,7 +6,7 @@ from __future__ import annotations
 import click
 
 from ..bench.suite import format_table, run_benchmarks, write_report
-from ._common import check_output_dir
+from ._common import check_output_dir, echo
 
 
 @click.command()
@@ -17,5 +17,5 @@ def bench(quick: bool, out_dir: str) -> None:
     """Run the benchmarks; print a table of ratios (all measured in this run) and write JSON."""
     check_output_dir(out_dir)
     report = run_benchmarks(quick)
-    click.echo(format_table(report))
-    click.echo(f"wrote {write_report(report, out_dir)}")
+    echo(format_table(report))
+    echo(f"wrote {write_report(report, out_dir)}")

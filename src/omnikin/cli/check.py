@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 import click
 import numpy as np
 
+from ..files import json_text
 from ..formats.robot_file import load_robot
-from ._common import check_output_dir
+from ._common import check_output_dir, echo
 from ._lists import NUMBER
 
 
@@ -75,19 +75,19 @@ def check(robot_file: str, theta_deg: float, as_json: bool, out_file: str | None
     if out_file is not None:
         _draw(robot, out_file, rep["name"] or Path(robot_file).stem)
     if as_json:
-        click.echo(json.dumps(rep, indent=2))
+        echo(json_text(rep), nl=False)
         return
-    click.echo(f"robot: {rep['name'] or robot_file} ({rep['n_wheels']} wheels)")
-    click.echo(f"{'wheel':>5} {'kind':>8} {'x [m]':>9} {'y [m]':>9} {'alpha[deg]':>10} "
+    echo(f"robot: {rep['name'] or robot_file} ({rep['n_wheels']} wheels)")
+    echo(f"{'wheel':>5} {'kind':>8} {'x [m]':>9} {'y [m]':>9} {'alpha[deg]':>10} "
                f"{'beta[deg]':>9} {'r [m]':>7}")
     for w in rep["wheels"]:
-        click.echo(f"{'W' + str(w['index']):>5} {w['kind']:>8} {w['x']:9.4f} {w['y']:9.4f} "
+        echo(f"{'W' + str(w['index']):>5} {w['kind']:>8} {w['x']:9.4f} {w['y']:9.4f} "
                    f"{w['alpha_deg']:10.3f} {w['beta_deg']:9.3f} {w['radius']:7.4f}")
-    click.echo(f"rank G = {rep['rank']} (3 needed: omnidirectional)")
-    click.echo(f"condition number = {rep['condition_number']:.6g}")
-    click.echo(f"controllable (Eq.29-30, A = 0, B = G^+): {'yes' if rep['controllable'] else 'no'}")
-    click.echo(f"G(theta = {theta_deg:g} deg) [rad/s per (m/s, m/s, rad/s)]:")
+    echo(f"rank G = {rep['rank']} (3 needed: omnidirectional)")
+    echo(f"condition number = {rep['condition_number']:.6g}")
+    echo(f"controllable (Eq.29-30, A = 0, B = G^+): {'yes' if rep['controllable'] else 'no'}")
+    echo(f"G(theta = {theta_deg:g} deg) [rad/s per (m/s, m/s, rad/s)]:")
     with np.printoptions(precision=6, suppress=True, linewidth=120):
-        click.echo(str(np.array(rep["inverse_jacobian"])))
+        echo(str(np.array(rep["inverse_jacobian"])))
     if out_file is not None:
-        click.echo(f"wrote {out_file}")
+        echo(f"wrote {out_file}")

@@ -9,7 +9,7 @@ from pathlib import Path
 import click
 
 from ..files import atomic_path, atomic_write_text, write_json
-from ._common import check_output_dir, output_path, use_agg_backend, warn_target_demand
+from ._common import check_output_dir, echo, output_path, use_agg_backend, warn_target_demand
 from ._lists import NUMBER
 
 
@@ -44,7 +44,7 @@ def compare(scenario_file: str, controllers: str, out_dir: str, transient, no_fi
         use_agg_backend()
     warn_target_demand(scenario, scenario_file)
     table = run_compare(scenario, names, transient=transient)
-    click.echo(table.to_text())
+    echo(table.to_text())
     Path(out_dir).mkdir(parents=True, exist_ok=True)
     atomic_write_text(paths["csv"], table.to_csv_text())
     write_json(paths["json"], table.to_dict())
@@ -57,4 +57,4 @@ def compare(scenario_file: str, controllers: str, out_dir: str, transient, no_fi
             fig.savefig(tmp, dpi=90, format="png")
         plt.close(fig)
         written.append(paths["png"])
-    click.echo("wrote " + ", ".join(str(p) for p in written))
+    echo("wrote " + ", ".join(str(p) for p in written))

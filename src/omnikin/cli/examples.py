@@ -9,7 +9,7 @@ import click
 
 from ..data import EXAMPLE_KINDS, example_path
 from ..errors import ConfigError
-from ._common import check_output_dir, printable
+from ._common import check_output_dir, echo, printable
 
 
 @click.command("examples")
@@ -39,5 +39,5 @@ def examples(out_dir: str, kind: tuple[str, ...]) -> None:
             if f.is_file() and not f.name.startswith((".", "__")):
                 shutil.copyfile(f, out / k / f.name)
                 count += 1
-    click.echo(f"copied {count} example files into {printable(out)} "
+    echo(f"copied {count} example files into {printable(out)} "
                f"({', '.join(k for k, _ in sources)})")

@@ -11,7 +11,7 @@ from ..formats.robot_file import load_robot
 from ..files import atomic_write_text
 from ..interop.ros2 import to_ros2_control
 from ..interop.wpilib import to_wpilib_mecanum
-from ._common import check_output_dir
+from ._common import check_output_dir, echo
 from .import_urdf import split_list
 from ._lists import Whole
 
@@ -21,19 +21,19 @@ from ._lists import Whole
 def export(ctx) -> None:
     """Export a robot file to the tools of the robot stack (ros2, wpilib)."""
     if ctx.invoked_subcommand is None:      # bare `omnikin export`: the normal help
-        click.echo(ctx.get_help())
+        echo(ctx.get_help())
 
 
 def _emit(text: str, out: str | None, notes=()) -> None:
     """Print ``text`` (notes on stderr), or write it to ``out`` and say so (notes on stdout)."""
     if out is None:
-        click.echo(text, nl=False)
+        echo(text, nl=False)
     else:
         atomic_write_text(out, text)
     for note in notes:
-        click.echo(f"note: {note}", err=out is None)
+        echo(f"note: {note}", err=out is None)
     if out is not None:
-        click.echo(f"wrote {out}")
+        echo(f"wrote {out}")
 
 
 @export.command("ros2")

@@ -2,16 +2,24 @@
 
 from __future__ import annotations
 
-import json
 import math
 
 import click
 import numpy as np
 
+from ..files import json_text
 from ..formats.robot_file import load_robot
 from ..errors import GeometryError
 from ..geometry import body_to_world
-from ._lists import NUMBER, number_list
+from ._lists import NUMBER, number_list, refuse_overflow
+from ._common import echo
+
+
+def _norm(x) -> float:
+    """|x|, scaled so that it overflows only if the norm itself does (``numpy.linalg.norm`` of
+    (1e200, 1e200) is inf; this gives 1.41e200)."""
+    m = float(np.max(np.abs(x))) if np.size(x) else 0.0
+    return m * float(np.linalg.norm(np.asarray(x) / m)) if m > 0 and np.isfinite(m) else m
 
 
 @click.command()
@@ -31,25 +39,30 @@ def fk(robot_file: str, speeds_text: str, theta_deg: float, as_json: bool) -> No
     if u.size != robot.n_wheels:
         raise GeometryError(f"--wheel-speeds has {u.size} values: {robot_file} has "
                             f"{robot.n_wheels} wheels (one value each, W1 first)")
-    twist = robot.body_twist(u)
-    theta = math.radians(theta_deg)
-    world = body_to_world(twist, theta)
-    res = robot.residual(u)
-    norm_u = float(np.linalg.norm(u))
+    with np.errstate(over="ignore", invalid="ignore"):      # an overflow is refused below
+        twist = robot.body_twist(u)
+        theta = math.radians(theta_deg)
+        world = body_to_world(twist, theta)
+        res = robot.residual(u)
+        norm_u, norm_res = _norm(u), _norm(res)
+    refuse_overflow("--wheel-speeds", {"body twist components": twist, "world rates": world,
+                                       "residuals": res,
+                                       "norms |u| and |residual|": (norm_u, norm_res)})
     rep = {"name": robot.name, "wheel_speeds": u.tolist(), "theta_deg": theta_deg,
            "body_twist": twist.tolist(), "world_velocity": np.asarray(world).tolist(),
-           "residual": res.tolist(), "residual_norm": float(np.linalg.norm(res)),
-           "relative_residual": float(np.linalg.norm(res) / norm_u) if norm_u > 0 else 0.0}
+           "residual": res.tolist(), "residual_norm": norm_res,
+           "relative_residual": _norm(res / np.max(np.abs(u))) / _norm(u / np.max(np.abs(u)))
+           if norm_u > 0 else 0.0}
     if as_json:
-        click.echo(json.dumps(rep, indent=2))
+        echo(json_text(rep), nl=False)
         return
-    click.echo(f"robot: {robot.name or robot_file}; wheel speeds [rad/s] = "
+    echo(f"robot: {robot.name or robot_file}; wheel speeds [rad/s] = "
                f"({', '.join(f'{v:g}' for v in u)})")
-    click.echo("body twist (v_x, v_y, ω) = ({:.6g} m/s, {:.6g} m/s, {:.6g} rad/s)".format(*twist))
-    click.echo("world rates (ẋ, ẏ, θ̇) at θ = {:g} deg = ({:.6g}, {:.6g}, {:.6g})".format(
+    echo("body twist (v_x, v_y, ω) = ({:.6g} m/s, {:.6g} m/s, {:.6g} rad/s)".format(*twist))
+    echo("world rates (ẋ, ẏ, θ̇) at θ = {:g} deg = ({:.6g}, {:.6g}, {:.6g})".format(
         theta_deg, *rep["world_velocity"]))
-    click.echo(f"least-squares residual |u − G·G⁺·u| = {rep['residual_norm']:.3g} rad/s "
+    echo(f"least-squares residual |u − G·G⁺·u| = {rep['residual_norm']:.3g} rad/s "
                f"({100 * rep['relative_residual']:.3g} % of |u|)"
                + ("; n = 3 wheels: always 0 (no redundancy)" if robot.n_wheels == 3 else ""))
     if robot.n_wheels > 3:
-        click.echo("per wheel [rad/s]: " + ", ".join(f"W{i + 1} {r:+.3g}" for i, r in enumerate(res)))
+        echo("per wheel [rad/s]: " + ", ".join(f"W{i + 1} {r:+.3g}" for i, r in enumerate(res)))

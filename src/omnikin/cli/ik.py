@@ -2,15 +2,16 @@
 
 from __future__ import annotations
 
-import json
 import math
 
 import click
 import numpy as np
 
+from ..files import json_text
 from ..formats.robot_file import load_robot
 from ..geometry import world_to_body
-from ._lists import NUMBER
+from ._lists import NUMBER, refuse_overflow
+from ._common import echo
 
 
 def _finite(value: float, option: str) -> float:
@@ -36,20 +37,25 @@ def ik(robot_file: str, vx: float, vy: float, omega: float, theta_deg: float, bo
     robot = load_robot(robot_file)
     theta = math.radians(theta_deg)
     vel = np.array([vx, vy, omega])
-    twist = vel if body else world_to_body(vel, theta)
-    u = robot.body_wheel_speeds(twist)
-    rep = {"name": robot.name, "frame": "body" if body else "world", "theta_deg": theta_deg,
-           "velocity": vel.tolist(), "body_twist": np.asarray(twist).tolist(),
-           "wheel_speeds": u.tolist(),
-           "wheel_rpm": (u * 60.0 / (2.0 * math.pi)).tolist(),
-           "wheel_surface_speeds": (u * robot.radii).tolist()}
+    with np.errstate(over="ignore", invalid="ignore"):      # an overflow is refused below
+        twist = vel if body else world_to_body(vel, theta)
+        u = robot.body_wheel_speeds(twist)
+        rep = {"name": robot.name, "frame": "body" if body else "world", "theta_deg": theta_deg,
+               "velocity": vel.tolist(), "body_twist": np.asarray(twist).tolist(),
+               "wheel_speeds": u.tolist(),
+               "wheel_rpm": (u * 60.0 / (2.0 * math.pi)).tolist(),
+               "wheel_surface_speeds": (u * robot.radii).tolist()}
+    given = "/".join(o for v, o in ((vx, "--vx"), (vy, "--vy"), (omega, "--omega")) if v) or "--vx"
+    refuse_overflow(given, {"body twist components": twist, "wheel speeds": rep["wheel_speeds"],
+                            "wheel speeds in rpm": rep["wheel_rpm"],
+                            "surface speeds": rep["wheel_surface_speeds"]})
     if as_json:
-        click.echo(json.dumps(rep, indent=2))
+        echo(json_text(rep), nl=False)
         return
     what = (f"body twist (v_x, v_y, ω) = ({vx:g}, {vy:g}, {omega:g})" if body else
             f"world rates (ẋ, ẏ, θ̇) = ({vx:g}, {vy:g}, {omega:g}) at θ = {theta_deg:g} deg")
-    click.echo(f"robot: {robot.name or robot_file}; {what}")
-    click.echo(f"{'wheel':>5} {'u [rad/s]':>12} {'[rpm]':>10} {'r·u [m/s]':>10}")
+    echo(f"robot: {robot.name or robot_file}; {what}")
+    echo(f"{'wheel':>5} {'u [rad/s]':>12} {'[rpm]':>10} {'r·u [m/s]':>10}")
     for i, (ui, rpm, sv) in enumerate(zip(rep["wheel_speeds"], rep["wheel_rpm"],
                                           rep["wheel_surface_speeds"])):
-        click.echo(f"{'W' + str(i + 1):>5} {ui:12.6g} {rpm:10.5g} {sv:10.5g}")
+        echo(f"{'W' + str(i + 1):>5} {ui:12.6g} {rpm:10.5g} {sv:10.5g}")

@@ -9,7 +9,7 @@ import click
 
 from ..formats.robot_yaml import write_robot_yaml
 from ..interop.ros2 import read_ros2_parameters
-from ._common import check_output_dir
+from ._common import check_output_dir, echo
 
 
 @click.command("import-ros2")
@@ -24,17 +24,17 @@ def import_ros2(params_file, controller, out) -> None:
     check_output_dir(out_path, "--out", file=True)
     read = read_ros2_parameters(params_file, controller=controller)
     robot = read.robot
-    click.echo(f"read {params_file}: {read.controller_name} ({read.kind}), "
+    echo(f"read {params_file}: {read.controller_name} ({read.kind}), "
                f"{robot.n_wheels} wheels")
     for i, (w, joint) in enumerate(zip(robot.wheels, read.joint_names)):
-        click.echo(f"  W{i + 1} {joint}: x = {w.x:.6g} m, y = {w.y:.6g} m, "
+        echo(f"  W{i + 1} {joint}: x = {w.x:.6g} m, y = {w.y:.6g} m, "
                    f"alpha = {w.alpha_deg:.6g} deg, beta = {w.beta_deg:.6g} deg, "
                    f"r = {w.radius:.6g} m")
     if read.kind == "mecanum":
-        click.echo("note: mecanum_drive_controller knows only l1 + l2; the wheels are placed "
+        echo("note: mecanum_drive_controller knows only l1 + l2; the wheels are placed "
                    "with l1 = l2 (its kinematics do not depend on the split)")
     comments = [f"robot from {params_file} ({read.controller_name}) by omnikin import-ros2",
                 "wheel joints: " + ", ".join(f"W{i + 1} = {j}" for i, j in
                                              enumerate(read.joint_names))]
     write_robot_yaml(robot, out_path, comments)
-    click.echo(f"wrote {out_path}")
+    echo(f"wrote {out_path}")

@@ -10,7 +10,7 @@ import click
 from ..formats.robot_file import load_robot
 from ..kinematics.feasibility import feasible_region
 from ..files import write_json
-from ._common import check_output_dir, use_agg_backend
+from ._common import check_output_dir, echo, use_agg_backend
 from ._lists import scalar_or_list
 
 
@@ -73,16 +73,16 @@ def limits(robot_file: str, limit_text: str, json_file: str | None, png_file: st
         write_json(json_file, rep)
     lim = rep["wheel_speed_limit"]
     shown = f"{lim[0]:g}" if len(set(lim)) == 1 else ",".join(f"{v:g}" for v in lim)
-    click.echo(f"robot: {rep['name'] or robot_file} ({rep['n_wheels']} wheels), "
+    echo(f"robot: {rep['name'] or robot_file} ({rep['n_wheels']} wheels), "
                f"|u_i| <= {shown} rad/s")
-    click.echo(f"top forward speed    {rep['top_forward_speed']:.6g} m/s "
+    echo(f"top forward speed    {rep['top_forward_speed']:.6g} m/s "
                f"(backward {rep['top_backward_speed']:.6g} m/s)")
-    click.echo(f"top sideways speed   {rep['top_sideways_speed']:.6g} m/s (to the left)")
-    click.echo(f"top rotation rate    {rep['top_rotation_rate']:.6g} rad/s "
+    echo(f"top sideways speed   {rep['top_sideways_speed']:.6g} m/s (to the left)")
+    echo(f"top rotation rate    {rep['top_rotation_rate']:.6g} rad/s "
                f"({math.degrees(rep['top_rotation_rate']):.6g} deg/s)")
     f, s = rep["fastest_direction"], rep["slowest_direction"]
-    click.echo(f"fastest direction    {f['speed']:.6g} m/s at {f['angle_deg']:.4g} deg (body frame)")
-    click.echo(f"slowest direction    {s['speed']:.6g} m/s at {s['angle_deg']:.4g} deg (body frame)")
+    echo(f"fastest direction    {f['speed']:.6g} m/s at {f['angle_deg']:.4g} deg (body frame)")
+    echo(f"slowest direction    {s['speed']:.6g} m/s at {s['angle_deg']:.4g} deg (body frame)")
     for path in (json_file, png_file):
         if path is not None:
-            click.echo(f"wrote {path}")
+            echo(f"wrote {path}")

@@ -11,7 +11,7 @@ from ..formats.robot_file import load_robot
 from ..errors import SimulationError
 from ..files import atomic_path
 from ..budget import check_physics
-from ._common import output_path, use_agg_backend
+from ._common import echo, output_path, use_agg_backend
 from ..files import write_json
 from ._lists import Whole
 
@@ -107,27 +107,27 @@ def physics(robot_file: str, rollers: int | None, corrected: bool, json_out: str
     report = open_loop(pm, kinematics=kin)
     bound = acceptance_bound(robot)
     length = robot.characteristic_length
-    click.echo(f"robot: {robot.name or robot_file} ({robot.n_wheels} wheels), {n} rollers per "
+    echo(f"robot: {robot.name or robot_file} ({robot.n_wheels} wheels), {n} rollers per "
                f"wheel, timestep {pm.timestep * 1e3:g} ms, L = {length:.4f} m"
                + (", corrected kinematics" if corrected else ""))
-    click.echo(f"{'case':>4}  {'commanded (vx, vy, w)':>28}  {'achieved (vx, vy, w)':>28}  "
+    echo(f"{'case':>4}  {'commanded (vx, vy, w)':>28}  {'achieved (vx, vy, w)':>28}  "
                f"{'error':>7}  {'slip':>6}")
     for i, c in enumerate(report.cases, start=1):
         cmd = ", ".join(f"{v:7.4f}" for v in c.commanded)
         ach = ", ".join(f"{v:7.4f}" for v in c.achieved)
-        click.echo(f"{i:>4}  ({cmd})  ({ach})  {c.error * 100:6.3f}%  {c.slip_error * 100:5.2f}%")
+        echo(f"{i:>4}  ({cmd})  ({ach})  {c.error * 100:6.3f}%  {c.slip_error * 100:5.2f}%")
     verdict = "within" if report.max_error <= bound else "ABOVE"
-    click.echo(f"max error: {report.max_error * 100:.3f} % ({verdict} the {bound * 100:g} % "
+    echo(f"max error: {report.max_error * 100:.3f} % ({verdict} the {bound * 100:g} % "
                f"bound for {'omni' if bound == OMNI_BOUND else 'mecanum'} robots)")
-    click.echo(f"real-time factor: {report.real_time_factor:.1f}x "
+    echo(f"real-time factor: {report.real_time_factor:.1f}x "
                f"({report.sim_time:g} s simulated in {report.wall_time:.2f} s)")
     if json_out is not None:
         write_json(json_out, report.to_dict())
-        click.echo(f"wrote {json_out}")
+        echo(f"wrote {json_out}")
     if out_dir is not None:
         for path, note in _closed_loop_figures(pm, out_dir, Path(robot_file).stem, kin):
-            click.echo(f"wrote {path} ({note})")
+            echo(f"wrote {path} ({note})")
     if report.max_error > bound:
-        click.echo(f"omnikin: physics check failed: max error {report.max_error * 100:.3f} % is "
+        echo(f"omnikin: physics check failed: max error {report.max_error * 100:.3f} % is "
                    f"above the {bound * 100:g} % bound", err=True)
         raise click.exceptions.Exit(1)

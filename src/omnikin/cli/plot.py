@@ -11,7 +11,7 @@ from ..simulation.result import SimulationResult
 from .._checks import printable
 from ..budget import check_plot
 from ..errors import ConfigError
-from ._common import check_output_dir, check_output_files, use_agg_backend
+from ._common import check_output_dir, check_output_files, echo, use_agg_backend
 
 #: Largest |value| a plotted CSV may hold (a simulation stays within 1e9 m and its divergence
 #: guard; matplotlib's axis arithmetic overflows near the float limit).
@@ -41,4 +41,4 @@ def plot(result_csv: str, out_file: str, title: str | None) -> None:
                           f"(at most {PLOT_MAX_MAGNITUDE:g} in magnitude)")
     axes = plot_result(loaded, title=title)
     save_figure(axes[0].figure, out_file)
-    click.echo(f"wrote {out_file}")
+    echo(f"wrote {out_file}")

@@ -6,7 +6,7 @@ import time
 
 import click
 
-from ._common import check_output_dir, use_agg_backend
+from ._common import check_output_dir, echo, use_agg_backend
 
 
 @click.command()
@@ -24,8 +24,8 @@ def reproduce(out_dir: str, figure_format: str, real_robot: bool) -> None:
     from ..paper.reproduction import EXPERIMENTS, reproduce as run
 
     t0 = time.perf_counter()
-    run(out_dir, progress=lambda exp: click.echo(f"simulated {exp.stem}: {exp.title}", err=True),
+    run(out_dir, progress=lambda exp: echo(f"simulated {exp.stem}: {exp.title}", err=True),
         figure_format=figure_format, real_robot=real_robot)
     names = ", ".join(f"{e.stem}.{figure_format}" for e in EXPERIMENTS)
-    click.echo(f"wrote {names}, fig11_literal.{figure_format}, report.md and report.json to {out_dir}/ "
+    echo(f"wrote {names}, fig11_literal.{figure_format}, report.md and report.json to {out_dir}/ "
                f"in {time.perf_counter() - t0:.1f} s")

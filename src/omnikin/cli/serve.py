@@ -8,6 +8,7 @@ import click
 
 from ..formats.robot_file import load_robot
 from ._lists import Whole
+from ._common import echo
 
 
 @click.command()
@@ -42,10 +43,10 @@ def serve(robot_file: str | None, port: int, host: str) -> None:
         raise
     bound = sock.getsockname()[1]
     if not loopback:
-        click.echo(f"omnikin: warning: listening on {host}: the page (and the server's CPU) is "
+        echo(f"omnikin: warning: listening on {host}: the page (and the server's CPU) is "
                    f"reachable from other machines", err=True)
     shown = f"[{host}]" if ":" in host else host
-    click.echo(f"omnikin: the designer is at http://{shown}:{bound}/ (Ctrl-C stops)", err=True)
+    echo(f"omnikin: the designer is at http://{shown}:{bound}/ (Ctrl-C stops)", err=True)
     server = uvicorn.Server(uvicorn.Config(app, log_level="warning", server_header=False))
     try:
         server.run(sockets=[sock])

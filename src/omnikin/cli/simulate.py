@@ -12,7 +12,7 @@ from ..simulation.simulate import time_grid
 from .._checks import printable
 from ..budget import check_csv_disk
 from ..errors import ConfigError
-from ._common import RESERVED_STEMS, check_output_dir, check_output_files, output_path, \
+from ._common import RESERVED_STEMS, check_output_dir, check_output_files, echo, output_path, \
     progress_bar, warn_target_demand
 from ..files import atomic_paths, errors_name, json_text
 from ._lists import NUMBER, Whole
@@ -93,9 +93,9 @@ def simulate(scenario_file: str, out_dir: str, rel_tol: float, abs_tol: float,
             write_mcap(result, temps[2], every=log_every)
     settle = (f"{metrics.settling_time:.4g} s" if math.isfinite(metrics.settling_time)
               else "not within the run")
-    click.echo(f"{stem}: {steps} steps; settling time {settle} "
+    echo(f"{stem}: {steps} steps; settling time {settle} "
                f"(band max({rel_tol:g}*|e0|, {abs_tol:g})); final error "
                f"({', '.join(f'{x:.3g}' for x in metrics.final_error)}); peak |u| "
                f"{metrics.peak_wheel_speed:.4g} rad/s")
-    click.echo(f"wrote {csv_path} and {json_path}"
+    echo(f"wrote {csv_path} and {json_path}"
                + ("" if log_file is None else f" and {log_file} (MCAP, for Foxglove)"))

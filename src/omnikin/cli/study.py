@@ -15,7 +15,7 @@ from ..study import (DEFAULT_MAX_CASES, FORMATS, INSTALL_HINT, MAX_CASES, check_
                      dashboard_link, dask_available, dask_client, load_study, metric_figure,
                      open_store, pareto_figure, region_figure, run_study, summarize,
                      summary_markdown)
-from ._common import check_output_dir, output_path, use_agg_backend
+from ._common import check_output_dir, echo, output_path, use_agg_backend
 from ._lists import Number, Whole
 
 
@@ -46,7 +46,7 @@ class _Lines:
             text += f" ({self.first} already saved)"
         if self.first < done < total:
             text += f", ~{elapsed / (done - self.first) * (total - done):.0f} s left"
-        click.echo(text, err=True)
+        echo(text, err=True)
 
 
 @contextlib.contextmanager
@@ -112,12 +112,12 @@ def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, m
     if use_dask and not dask_available():
         if scheduler:
             raise click.ClickException(f"--scheduler needs dask.distributed ({INSTALL_HINT})")
-        click.echo(f"omnikin: dask.distributed is not installed: running in this process "
+        echo(f"omnikin: dask.distributed is not installed: running in this process "
                    f"({INSTALL_HINT} to run on a Dask cluster)", err=True)
         use_dask = False
     kind = f"{spec.plant} plant" + (", sensing: one closed loop per case" if spec.sensing
                                     else "")
-    click.echo(f"study {spec.name}: {spec.n_cases} cases in {len(spec.chunks)} chunks, "
+    echo(f"study {spec.name}: {spec.n_cases} cases in {len(spec.chunks)} chunks, "
                f"{kind}, {spec.n_steps} steps each ({cost:.3g} wheel-steps)")
 
     def go(client):
@@ -130,16 +130,16 @@ def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, m
             with dask_client(scheduler, workers=workers, timeout=timeout) as client:
                 n = len(client.scheduler_info().get("workers", {}))
                 where = scheduler or "a local cluster on 127.0.0.1"
-                click.echo(f"running on {where} ({n} workers)")
+                echo(f"running on {where} ({n} workers)")
                 link = dashboard_link(client)
-                click.echo(f"dashboard: {link}" if link else
+                echo(f"dashboard: {link}" if link else
                            "dashboard: not served (pip install bokeh to see one)")
                 result = go(client)
         else:
             result = go(None)
     except KeyboardInterrupt:
         store = open_store(out_dir, spec, fmt, create=False)
-        click.echo(f"omnikin: interrupted: {len(store.done())} of {len(spec.chunks)} chunks are "
+        echo(f"omnikin: interrupted: {len(store.done())} of {len(spec.chunks)} chunks are "
                    f"saved in {out_dir}; run the same command again to resume", err=True)
         raise
 
@@ -165,12 +165,12 @@ def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, m
             with atomic_path(path) as tmp:
                 pareto_figure(spec, result.table, summary).savefig(tmp, dpi=100)
             written.append(path)
-    click.echo(f"done: {summary['n_cases']} cases ({summary['n_failed']} failed); "
+    echo(f"done: {summary['n_cases']} cases ({summary['n_failed']} failed); "
                f"{result.chunks_run} chunks run, {result.chunks_skipped} already saved; "
                f"{result.elapsed:.3g} s")
     if summary["best"]:
         b = summary["best"][0]
         where = ", ".join(f"{p.name} = {b[p.name]:.4g}" for p in spec.parameters)
-        click.echo(f"best by {spec.best}: {b[spec.best]:.4g} at {where} (case {b['case_id']})")
-    click.echo(f"wrote {result.results}, {names[1].name}, {names[0].name}"
+        echo(f"best by {spec.best}: {b[spec.best]:.4g} at {where} (case {b['case_id']})")
+    echo(f"wrote {result.results}, {names[1].name}, {names[0].name}"
                + ("" if no_plot else f" and {len(written) - 3} figures") + f" in {out_dir}")

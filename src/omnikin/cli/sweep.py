@@ -29,7 +29,8 @@ from ..simulation.metrics import DEFAULT_ABS_TOL, DEFAULT_REL_TOL
 from ..simulation.simulate import time_grid
 from ..study.gain_sweep import (MAX_POINTS, TRACKING, OPTION, csv_text, run_sweep,
                                 stable_points, sweep_figure)
-from ._common import PROGRESS_MIN_STEPS, check_output_dir, check_output_files, output_path, use_agg_backend
+from ._common import (PROGRESS_MIN_STEPS, check_output_dir, check_output_files, echo, output_path,
+                      use_agg_backend)
 from ._lists import NUMBER
 
 
@@ -170,10 +171,10 @@ def sweep(scenario_file: str, lam, kp, ki, out_dir: str, rel_tol: float, abs_tol
         summary += f"; fastest settling {settle[best]:.4g} s at {at(best)}"
     else:
         summary += "; no point settles within the run"
-    click.echo(summary)
+    echo(summary)
     if not stable.all():
         bad = np.flatnonzero(~stable)
-        click.echo(f"omnikin: warning: {bad.size} of {n_points} gain points give an unstable "
+        echo(f"omnikin: warning: {bad.size} of {n_points} gain points give an unstable "
                    f"discrete loop with dt = {scenario.dt:g} s (first: {at(int(bad[0]))}); they "
                    f"were not run and are marked stable = 0 in the CSV", err=True)
-    click.echo(f"wrote {csv_path}" + ("" if figure is None else f" and {png_path}"))
+    echo(f"wrote {csv_path}" + ("" if figure is None else f" and {png_path}"))

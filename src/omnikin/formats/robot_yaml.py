@@ -46,7 +46,8 @@ def robot_to_yaml(robot: Robot, comments=()) -> str:
     data = robot_to_mapping(robot)
     lines = [f"# {' '.join(str(c).split())}" for c in comments]
     if "name" in data:
-        lines.append(f"name: {json.dumps(data['name'])}")   # a JSON string is a YAML string
+        # a JSON string is a YAML string
+        lines.append(f"name: {json.dumps(data['name'], allow_nan=False)}")
     lines.append("wheels:")
     for w in data["wheels"]:
         body = ", ".join(f"{k}: {_number(v)}" for k, v in w.items())

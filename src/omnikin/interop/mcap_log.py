@@ -338,7 +338,7 @@ def write_mcap(result, path, *, every: int = 1, start_time: float = 0.0,
         for topic, schema_name in MCAP_TOPICS.items():
             schema_id = writer.register_schema(
                 name=schema_name, encoding="jsonschema",
-                data=json.dumps(SCHEMAS[schema_name]).encode("utf-8"))
+                data=json.dumps(SCHEMAS[schema_name], allow_nan=False).encode("utf-8"))
             channels[topic] = writer.register_channel(topic=topic, message_encoding="json",
                                                       schema_id=schema_id)
 

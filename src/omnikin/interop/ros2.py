@@ -162,7 +162,7 @@ def _scalar_text(v) -> str:
         return repr(v + 0.0)
     if isinstance(v, int):
         return str(v)
-    return json.dumps(str(v))
+    return json.dumps(str(v), allow_nan=False)
 
 
 def _yaml_lines(data: Mapping, depth: int) -> list[str]:

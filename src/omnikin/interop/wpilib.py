@@ -21,13 +21,13 @@ array([0.5, 2. , 1. , 1.5])
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 
 import numpy as np
 
 from .conventions import WPILIB_MECANUM_ORDER, robot_from_wpilib_mecanum
 from ..errors import GeometryError
+from ..files import json_text
 from ..kinematics.robot import Robot
 from .ros2 import NotExpressibleError, mecanum_corners
 
@@ -102,7 +102,7 @@ class WpilibMecanum:
         }
 
     def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=2) + "\n"
+        return json_text(self.to_dict())
 
     def _comment_lines(self) -> list[str]:
         lines = [f"omnikin robot {self.name or '(unnamed)'} as WPILib MecanumDriveKinematics.",

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ConfigError, install_hint
-from ..files import atomic_path, atomic_write_text
+from ..files import atomic_path, atomic_write_text, json_text
 from .execute import INTEGER_COLUMNS, STRING_COLUMNS, table_columns
 
 __all__ = ["FORMATS", "StudyStore", "open_store", "pyarrow_available", "read_table",
@@ -230,5 +230,5 @@ def open_store(out, study, fmt: str = "auto", *, create: bool = True) -> StudySt
     store = StudyStore(base, study, fmt)
     if create:
         base.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(mpath, json.dumps(_manifest(study, fmt), indent=2) + "\n")
+        atomic_write_text(mpath, json_text(_manifest(study, fmt)))
     return store

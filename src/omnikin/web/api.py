@@ -32,7 +32,7 @@ import yaml
 from ..formats.robot_file import MAX_WHEELS, robot_from_mapping
 from ..control.limits import saturation_scale
 from ..errors import ConfigError, GeometryError, OmnikinError
-from ..files import MAX_FILE_BYTES, parse_yaml
+from ..files import MAX_FILE_BYTES, json_safe, parse_yaml
 from ..kinematics.feasibility import feasible_region
 from ..kinematics.robot import RANK_TOLERANCE, Robot, describe_lost_motion
 from ..kinematics.wheel import Wheel
@@ -105,13 +105,7 @@ def strict_json(value):
     >>> strict_json({"a": [1.0, float("inf"), (float("nan"), 2)], "b": "x"})
     {'a': [1.0, None, [None, 2]], 'b': 'x'}
     """
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {k: strict_json(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [strict_json(v) for v in value]
-    return value
+    return json_safe(value)
 
 
 # ------------------------------------------------------------------------------------ robots
