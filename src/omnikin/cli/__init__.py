@@ -94,6 +94,12 @@ def _one_line_warning(message, category, filename, lineno, file=None, line=None)
     echo(f"omnikin: warning: {_one_line(message)}", err=True)
 
 
+def _debug_warning(message, category, filename, lineno, file=None, line=None):
+    """With ``--debug``: the warning's class and source line too, escaped all the same."""
+    echo(f"omnikin: warning: {category.__name__}: {_one_line(message)} ({_one_line(filename)}:"
+         f"{lineno})", err=True)
+
+
 class PipeClosed(Exception):
     """The reader of stdout went away (``| head``)."""
 
@@ -165,8 +171,7 @@ def main(argv=None) -> int:
 def _main(args, debug: bool) -> int:
     try:
         with warnings.catch_warnings():
-            if not debug:
-                warnings.showwarning = _one_line_warning
+            warnings.showwarning = _debug_warning if debug else _one_line_warning
             # without standalone mode click returns the code of ``click.exceptions.Exit``
             # (``physics`` exits 1 on a failed check) instead of raising it
             status = cli.main(args=args, prog_name="omnikin", standalone_mode=False)

@@ -14,10 +14,10 @@ True
 
 from __future__ import annotations
 
-import json
 import math
 
 from ..errors import GeometryError
+from .escaping import yaml_comment, yaml_string
 from ..files import atomic_write_text
 from ..kinematics.robot import Robot
 
@@ -44,10 +44,9 @@ def robot_to_mapping(robot: Robot) -> dict:
 def robot_to_yaml(robot: Robot, comments=()) -> str:
     """The robot file's text; ``comments`` are written first, one ``# ...`` line each."""
     data = robot_to_mapping(robot)
-    lines = [f"# {' '.join(str(c).split())}" for c in comments]
+    lines = [f"# {yaml_comment(' '.join(str(c).split()))}" for c in comments]
     if "name" in data:
-        # a JSON string is a YAML string
-        lines.append(f"name: {json.dumps(data['name'], allow_nan=False)}")
+        lines.append(f"name: {yaml_string(data['name'])}")
     lines.append("wheels:")
     for w in data["wheels"]:
         body = ", ".join(f"{k}: {_number(v)}" for k, v in w.items())

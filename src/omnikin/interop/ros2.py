@@ -32,7 +32,6 @@ wheels, to 1e-7 relative (the conditions hold to 1e-9) or the export fails.
 
 from __future__ import annotations
 
-import json
 import math
 import warnings
 from collections.abc import Mapping
@@ -46,6 +45,7 @@ from ..errors import ConfigError, GeometryError, OmnikinWarning
 from ..files import read_yaml
 from ..geometry import wrap_angle
 from ..kinematics.robot import Robot
+from ..formats.escaping import yaml_comment, yaml_string
 from ..formats.schema import Field
 
 __all__ = ["OMNI_TYPE", "MECANUM_TYPE", "NotExpressibleError", "Ros2Controller", "Ros2Import",
@@ -138,8 +138,8 @@ class Ros2Controller:
         """The parameter file's text, with the notes as comments at the top."""
         header = f"{self.controller_name} ({self.type}) written by omnikin" + (
             f" from {self.source_name}" if self.source_name else "")
-        lines = [f"# {' '.join(header.split())}"]     # one comment line, whatever the name holds
-        lines += [f"# NOTE: {' '.join(n.split())}" for n in self.notes()]
+        lines = [f"# {yaml_comment(' '.join(header.split()))}"]   # one line, whatever names hold
+        lines += [f"# NOTE: {yaml_comment(' '.join(n.split()))}" for n in self.notes()]
         lines += _yaml_lines(self.to_mapping(), 0)
         return "\n".join(lines) + "\n"
 
@@ -162,7 +162,7 @@ def _scalar_text(v) -> str:
         return repr(v + 0.0)
     if isinstance(v, int):
         return str(v)
-    return json.dumps(str(v), allow_nan=False)
+    return yaml_string(str(v))
 
 
 def _yaml_lines(data: Mapping, depth: int) -> list[str]:

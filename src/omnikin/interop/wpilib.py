@@ -28,6 +28,7 @@ import numpy as np
 from .conventions import WPILIB_MECANUM_ORDER, robot_from_wpilib_mecanum
 from ..errors import GeometryError
 from ..files import json_text
+from ..formats.escaping import java_comment, python_comment
 from ..kinematics.robot import Robot
 from .ros2 import NotExpressibleError, mecanum_corners
 
@@ -117,7 +118,7 @@ class WpilibMecanum:
         """A Java class of constants (WPILib)."""
         out = ["import edu.wpi.first.math.geometry.Translation2d;",
                "import edu.wpi.first.math.kinematics.MecanumDriveKinematics;", ""]
-        out += [f"// {line}" for line in self._comment_lines()]
+        out += [f"// {java_comment(line)}" for line in self._comment_lines()]
         out.append("public final class MecanumConstants {")
         for c in WPILIB_MECANUM_ORDER:
             x, y = self.positions[c]
@@ -135,7 +136,7 @@ class WpilibMecanum:
 
     def to_python(self) -> str:
         """A robotpy (wpimath) snippet."""
-        out = [f"# {line}" for line in self._comment_lines()]
+        out = [f"# {python_comment(line)}" for line in self._comment_lines()]
         out += ["from wpimath.geometry import Translation2d",
                 "from wpimath.kinematics import MecanumDriveKinematics", ""]
         for c in WPILIB_MECANUM_ORDER:
