@@ -11,7 +11,8 @@ import numpy as np
 
 from ..errors import SimulationError
 
-__all__ = ["TangentHeading", "HEADING_GRID_STEP", "HEADING_MAX_BISECTIONS", "MAX_HEADING_TIME"]
+__all__ = ["TangentHeading", "HEADING_GRID_STEP", "HEADING_MAX_BISECTIONS", "MAX_HEADING_TIME",
+           "MAX_HEADING_BISECTION_NODES"]
 
 #: Base step of the internal grid that fixes the branch of a tangent heading [s].
 HEADING_GRID_STEP = 1.0 / 128.0
@@ -24,19 +25,25 @@ _TURN_TOLERANCE = 0.1   # rad: |wrapped Δatan2 − trapezoid ∫θ̇*| on an ac
 _MAX_TURN = 1.0         # rad: largest |θ̇*|·h at the ends of an accepted interval
 _BLOCK = 1024           # base steps added at a time (8 s)
 _MAX_PENDING = 16384    # unresolved intervals bisected at once; more: the heading is undefined
+_CHUNK = 1024           # failing base intervals bisected together
+#: Most nodes bisection may add to one heading's grid (bounds its time, ~1 s, and memory,
+#: ~80 MB); beyond, the heading counts as unresolved where the work ran out.
+#: ``x = t, y = sin(t**2)`` over 200 s needs 2e5.
+MAX_HEADING_BISECTION_NODES = 1_000_000
 _TWO_PI = 2.0 * math.pi
 
 # ------------------------------------------------------------------------------ the heading
 class _Side:
     """The grid on one side of t = 0, as τ = |t| ascending, with the summed heading."""
 
-    __slots__ = ("tau", "theta", "reach", "stop")
+    __slots__ = ("tau", "theta", "reach", "stop", "why")
 
     def __init__(self, tau, theta, reach, stop):
         self.tau = tau          # node times |t| [s], ascending, starting at 0
         self.theta = theta      # continuous heading at the nodes [rad]
         self.reach = reach      # base-grid index covered
         self.stop = stop        # τ beyond which the heading is undefined, or None
+        self.why = None         # at a stop where the trajectory still moves: why it is unresolved
 
 
 class TangentHeading:
@@ -47,6 +54,7 @@ class TangentHeading:
         self._label = label
         self._lock = threading.Lock()
         self._sides: dict[int, _Side] = {}
+        self._bisection_nodes = 0       # nodes added by bisection so far (both sides)
 
     def _values(self, t):
         vx, vy, ax, ay = self.rates(t)
@@ -91,37 +99,22 @@ class TangentHeading:
             extra_tau, extra_phi = [], []
             stop = None
             idx = np.flatnonzero(~good)
-            if idx.size:
-                ta, tb = tau[idx], tau[idx + 1]
-                pa, pb, wa, wb = phi[idx], phi[idx + 1], omega[idx], omega[idx + 1]
-                oka, okb = ok[idx], ok[idx + 1]
-                for _ in range(HEADING_MAX_BISECTIONS):
-                    if ta.size == 0:
-                        break
-                    tm = 0.5 * (ta + tb)
-                    pm, wm, okm = self._values(sign * tm)
-                    extra_tau.append(tm)
-                    extra_phi.append(pm)
-                    left = self._accept(sign * (tm - ta), pa, pm, wa, wm, oka, okm)
-                    right = self._accept(sign * (tb - tm), pm, pb, wm, wb, okm, okb)
-                    ta = np.concatenate([ta[~left], tm[~right]])
-                    tb = np.concatenate([tm[~left], tb[~right]])
-                    pa = np.concatenate([pa[~left], pm[~right]])
-                    pb = np.concatenate([pm[~left], pb[~right]])
-                    wa = np.concatenate([wa[~left], wm[~right]])
-                    wb = np.concatenate([wm[~left], wb[~right]])
-                    oka = np.concatenate([oka[~left], okm[~right]])
-                    okb = np.concatenate([okm[~left], okb[~right]])
-                    # An interval that starts at an undefined point is never accepted, nor is the
-                    # one that ends there, to its left: the stop lies left of it, so drop it (else
-                    # a trajectory that stops doubles the pending intervals at every bisection).
-                    if not oka.all():
-                        ta, tb, pa, pb, wa, wb, oka, okb = (
-                            v[oka] for v in (ta, tb, pa, pb, wa, wb, oka, okb))
-                    if ta.size > _MAX_PENDING:      # unresolvable here: the heading stops
-                        break
-                if ta.size:
-                    stop = float(ta.min())
+            # The failing intervals are bisected a chunk at a time, in time order: the pending
+            # intervals of one chunk are bounded by _MAX_PENDING whatever the span of the pass
+            # (a trajectory that turns fast at many places, sin(t**2) over 200 s, is resolved;
+            # the cap applied to the whole span once refused it at t = 8-11 s).  The work of all
+            # chunks is bounded by MAX_HEADING_BISECTION_NODES.
+            for start in range(0, idx.size, _CHUNK):
+                if self._bisection_nodes > MAX_HEADING_BISECTION_NODES:
+                    stop = float(tau[idx[start]])       # cannot afford more: the heading stops
+                    side.why = f"more than {MAX_HEADING_BISECTION_NODES:g} refinement points"
+                    break
+                stop, side.why = self._bisect(sign, tau, phi, omega, ok,
+                                              idx[start:start + _CHUNK], extra_tau, extra_phi)
+                if stop is not None:
+                    break
+            if stop is not None and side.why is None and not bad.any():
+                side.why = self._too_fast(sign, stop)
             all_tau = np.concatenate([tau] + extra_tau)
             all_phi = np.concatenate([phi] + extra_phi)
             order = np.argsort(all_tau, kind="stable")
@@ -139,7 +132,63 @@ class TangentHeading:
             side.reach = i1
             side.stop = stop
 
-    def _undefined(self, t: float) -> SimulationError:
+    def _bisect(self, sign, tau, phi, omega, ok, idx, extra_tau, extra_phi):
+        """Halve the failing base intervals ``idx`` until each piece is accepted (up to
+        :data:`HEADING_MAX_BISECTIONS` times); the new nodes go to ``extra_tau``/``extra_phi``.
+        Returns (the earliest τ left unresolved, where the heading stops, or None; why, if the
+        work bound gave out first, or None)."""
+        ta, tb = tau[idx], tau[idx + 1]
+        pa, pb, wa, wb = phi[idx], phi[idx + 1], omega[idx], omega[idx + 1]
+        oka, okb = ok[idx], ok[idx + 1]
+        for _ in range(HEADING_MAX_BISECTIONS):
+            if ta.size == 0:
+                break
+            tm = 0.5 * (ta + tb)
+            pm, wm, okm = self._values(sign * tm)
+            self._bisection_nodes += tm.size
+            extra_tau.append(tm)
+            extra_phi.append(pm)
+            left = self._accept(sign * (tm - ta), pa, pm, wa, wm, oka, okm)
+            right = self._accept(sign * (tb - tm), pm, pb, wm, wb, okm, okb)
+            ta = np.concatenate([ta[~left], tm[~right]])
+            tb = np.concatenate([tm[~left], tb[~right]])
+            pa = np.concatenate([pa[~left], pm[~right]])
+            pb = np.concatenate([pm[~left], pb[~right]])
+            wa = np.concatenate([wa[~left], wm[~right]])
+            wb = np.concatenate([wm[~left], wb[~right]])
+            oka = np.concatenate([oka[~left], okm[~right]])
+            okb = np.concatenate([okm[~left], okb[~right]])
+            # An interval that starts at an undefined point is never accepted, nor is the one
+            # that ends there, to its left: the stop lies left of it, so drop it (else a
+            # trajectory that stops doubles the pending intervals at every bisection).
+            if not oka.all():
+                ta, tb, pa, pb, wa, wb, oka, okb = (
+                    v[oka] for v in (ta, tb, pa, pb, wa, wb, oka, okb))
+            if ta.size > _MAX_PENDING:      # unresolvable here: the heading stops
+                return float(ta.min()), f"more than {_MAX_PENDING} places to refine at once"
+        return (float(ta.min()) if ta.size else None), None
+
+    def _too_fast(self, sign: int, stop: float) -> str | None:
+        """Why the heading is unresolved at ``stop`` when the trajectory still moves there: its
+        speed is more than 1e-6 of the speed one grid step away (a real stop has a speed of
+        about |acceleration| × 3e-11 s at the finest grid), so it turns faster than the finest
+        grid resolves.  None for a real stop."""
+        h = HEADING_GRID_STEP
+        vx, vy, _, _ = self.rates(sign * np.array([stop, max(stop - h, 0.0), stop + h]))
+        with np.errstate(all="ignore"):
+            speed = np.hypot(vx, vy)
+        if np.isfinite(speed).all() and speed[0] > 1e-6 * max(speed[1], speed[2]):
+            width = HEADING_GRID_STEP / 2.0 ** HEADING_MAX_BISECTIONS
+            return f"it turns by more than {_MAX_TURN:g} rad within {width:.2g} s there"
+        return None
+
+    def _undefined(self, t: float, why: str | None = None) -> SimulationError:
+        if why:
+            return SimulationError(
+                f"target {self._label}: the tangent heading theta* = atan2(y*', x*') (Eq.48) "
+                f"turns too fast to be resolved past t = {t:.6g} s ({why}), although "
+                f"the trajectory does not stop there; give an explicit theta expression or a "
+                f"shorter run")
         return SimulationError(
             f"target {self._label}: the tangent heading theta* = atan2(y*', x*') (Eq.48) is "
             f"undefined at t = {t:.6g} s: the trajectory stops there (x*' = y*' = 0), turns "
@@ -167,9 +216,9 @@ class TangentHeading:
             with self._lock:
                 side = self._side(sign)
                 self._extend(side, sign, need)
-                nodes, values, stop = side.tau, side.theta, side.stop
+                nodes, values, stop, why = side.tau, side.theta, side.stop, side.why
             if stop is not None and (nodes.size == 0 or (tau > stop).any()):
-                raise self._undefined(sign * stop)
+                raise self._undefined(sign * stop, why)
             if nodes.size == 1:
                 ref = np.full(tau.shape, values[0])
             else:
