@@ -141,3 +141,14 @@ def test_decimal_text_reads_as_float_and_any_underscore_is_refused(text, data):
         decimal_number(bad)
     with pytest.raises(ConfigError, match="a number with '_' in it is not accepted"):
         parse_yaml(f"v: {bad}")
+
+
+@pytest.mark.parametrize("value", ["1_0", "2_0.5"])
+def test_the_budget_factor_from_the_environment_refuses_underscores(monkeypatch, value):
+    from omnikin import SimulationError, budget
+
+    monkeypatch.setenv(budget.ENV, value)
+    with pytest.raises(SimulationError, match=r"OMNIKIN_BUDGET = .*: must be a finite number > 0"):
+        budget.scale()
+    monkeypatch.setenv(budget.ENV, "2.5")
+    assert budget.scale() == 2.5

@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 import os
 
-from ._checks import printable
+from ._checks import decimal_number, printable
 from .errors import ConfigError, SimulationError
 
 __all__ = ["ENV", "MEMORY_BYTES", "DISK_BYTES", "ANIMATION_BYTES", "SWEEP_WHEEL_STEPS",
@@ -61,8 +61,8 @@ def scale(value=None) -> float:
     raw = os.environ.get(ENV) if value is None else value
     if raw is None or raw == "":
         return 1.0
-    try:
-        s = float(raw)
+    try:        # text (the environment) in decimal digits only: no 1_000
+        s = decimal_number(raw) if isinstance(raw, str) else float(raw)
     except (TypeError, ValueError):
         s = math.nan
     if not (math.isfinite(s) and s > 0):
