@@ -156,7 +156,7 @@ def test_exported_python_runs_nothing_from_any_hostile_name():
     for name in HOSTILE:
         code = to_wpilib_mecanum(_robot(name)).to_python()
         namespace: dict = {}
-        exec(compile(code, "<export>", "exec"), namespace)  # noqa: S102 - the test's own output
+        exec(compile(code, "<export>", "exec"), namespace)
         assert "INJECTED" not in namespace
         assert namespace["METERS_PER_RADIAN"] == (0.05, 0.05, 0.05, 0.05)
 

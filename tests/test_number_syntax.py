@@ -48,7 +48,7 @@ def test_underscore_numbers_in_yaml_are_refused_with_line_and_column(text):
 @pytest.mark.parametrize("text", ["1_000", "0.2_5"])
 def test_the_pure_python_loader_refuses_them_too(text):
     with pytest.raises(yaml.MarkedYAMLError, match="a number with '_'"):
-        yaml.load(f"b: {text}", Loader=_StrictLoader)  # noqa: S506 - the strict safe loader
+        yaml.load(f"b: {text}", Loader=_StrictLoader)
 
 
 @pytest.mark.parametrize("text,value", [("'1_000'", "1_000"), ("snake_case", "snake_case"),

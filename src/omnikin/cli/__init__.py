@@ -214,7 +214,7 @@ def _main(args, debug: bool) -> int:
         text = _one_line(exc)
         text = text if len(text) <= 200 else text[:197] + "..."
         echo(f"omnikin: internal error: {type(exc).__name__}: {text} "
-                   f"(rerun with --debug for the traceback)", err=True)
+             f"(rerun with --debug for the traceback)", err=True)
         return 1
     return status if isinstance(status, int) else 0
 

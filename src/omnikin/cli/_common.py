@@ -150,5 +150,5 @@ def warn_target_demand(scenario, label: str) -> None:
     demand = scenario.wheel_demand
     if demand is not None and not demand.within_limits:
         echo(f"omnikin: warning: {printable(label)}: {demand.message()}; no controller can "
-                   f"follow it there (the run marks those steps: saturation, controller flags)",
-                   err=True)
+             f"follow it there (the run marks those steps: saturation, controller flags)",
+             err=True)

@@ -79,10 +79,10 @@ def check(robot_file: str, theta_deg: float, as_json: bool, out_file: str | None
         return
     echo(f"robot: {rep['name'] or robot_file} ({rep['n_wheels']} wheels)")
     echo(f"{'wheel':>5} {'kind':>8} {'x [m]':>9} {'y [m]':>9} {'alpha[deg]':>10} "
-               f"{'beta[deg]':>9} {'r [m]':>7}")
+         f"{'beta[deg]':>9} {'r [m]':>7}")
     for w in rep["wheels"]:
         echo(f"{'W' + str(w['index']):>5} {w['kind']:>8} {w['x']:9.4f} {w['y']:9.4f} "
-                   f"{w['alpha_deg']:10.3f} {w['beta_deg']:9.3f} {w['radius']:7.4f}")
+             f"{w['alpha_deg']:10.3f} {w['beta_deg']:9.3f} {w['radius']:7.4f}")
     echo(f"rank G = {rep['rank']} (3 needed: omnidirectional)")
     echo(f"condition number = {rep['condition_number']:.6g}")
     echo(f"controllable (Eq.29-30, A = 0, B = G^+): {'yes' if rep['controllable'] else 'no'}")

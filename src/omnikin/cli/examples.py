@@ -40,4 +40,4 @@ def examples(out_dir: str, kind: tuple[str, ...]) -> None:
                 shutil.copyfile(f, out / k / f.name)
                 count += 1
     echo(f"copied {count} example files into {printable(out)} "
-               f"({', '.join(k for k, _ in sources)})")
+         f"({', '.join(k for k, _ in sources)})")

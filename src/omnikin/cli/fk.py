@@ -57,12 +57,12 @@ def fk(robot_file: str, speeds_text: str, theta_deg: float, as_json: bool) -> No
         echo(json_text(rep), nl=False)
         return
     echo(f"robot: {robot.name or robot_file}; wheel speeds [rad/s] = "
-               f"({', '.join(f'{v:g}' for v in u)})")
+         f"({', '.join(f'{v:g}' for v in u)})")
     echo("body twist (v_x, v_y, ω) = ({:.6g} m/s, {:.6g} m/s, {:.6g} rad/s)".format(*twist))
     echo("world rates (ẋ, ẏ, θ̇) at θ = {:g} deg = ({:.6g}, {:.6g}, {:.6g})".format(
         theta_deg, *rep["world_velocity"]))
     echo(f"least-squares residual |u − G·G⁺·u| = {rep['residual_norm']:.3g} rad/s "
-               f"({100 * rep['relative_residual']:.3g} % of |u|)"
-               + ("; n = 3 wheels: always 0 (no redundancy)" if robot.n_wheels == 3 else ""))
+         f"({100 * rep['relative_residual']:.3g} % of |u|)"
+         + ("; n = 3 wheels: always 0 (no redundancy)" if robot.n_wheels == 3 else ""))
     if robot.n_wheels > 3:
         echo("per wheel [rad/s]: " + ", ".join(f"W{i + 1} {r:+.3g}" for i, r in enumerate(res)))

@@ -25,14 +25,14 @@ def import_ros2(params_file, controller, out) -> None:
     read = read_ros2_parameters(params_file, controller=controller)
     robot = read.robot
     echo(f"read {params_file}: {read.controller_name} ({read.kind}), "
-               f"{robot.n_wheels} wheels")
+         f"{robot.n_wheels} wheels")
     for i, (w, joint) in enumerate(zip(robot.wheels, read.joint_names)):
         echo(f"  W{i + 1} {joint}: x = {w.x:.6g} m, y = {w.y:.6g} m, "
-                   f"alpha = {w.alpha_deg:.6g} deg, beta = {w.beta_deg:.6g} deg, "
-                   f"r = {w.radius:.6g} m")
+             f"alpha = {w.alpha_deg:.6g} deg, beta = {w.beta_deg:.6g} deg, "
+             f"r = {w.radius:.6g} m")
     if read.kind == "mecanum":
         echo("note: mecanum_drive_controller knows only l1 + l2; the wheels are placed "
-                   "with l1 = l2 (its kinematics do not depend on the split)")
+             "with l1 = l2 (its kinematics do not depend on the split)")
     comments = [f"robot from {params_file} ({read.controller_name}) by omnikin import-ros2",
                 "wheel joints: " + ", ".join(f"W{i + 1} = {j}" for i, j in
                                              enumerate(read.joint_names))]

@@ -74,12 +74,12 @@ def limits(robot_file: str, limit_text: str, json_file: str | None, png_file: st
     lim = rep["wheel_speed_limit"]
     shown = f"{lim[0]:g}" if len(set(lim)) == 1 else ",".join(f"{v:g}" for v in lim)
     echo(f"robot: {rep['name'] or robot_file} ({rep['n_wheels']} wheels), "
-               f"|u_i| <= {shown} rad/s")
+         f"|u_i| <= {shown} rad/s")
     echo(f"top forward speed    {rep['top_forward_speed']:.6g} m/s "
-               f"(backward {rep['top_backward_speed']:.6g} m/s)")
+         f"(backward {rep['top_backward_speed']:.6g} m/s)")
     echo(f"top sideways speed   {rep['top_sideways_speed']:.6g} m/s (to the left)")
     echo(f"top rotation rate    {rep['top_rotation_rate']:.6g} rad/s "
-               f"({math.degrees(rep['top_rotation_rate']):.6g} deg/s)")
+         f"({math.degrees(rep['top_rotation_rate']):.6g} deg/s)")
     f, s = rep["fastest_direction"], rep["slowest_direction"]
     echo(f"fastest direction    {f['speed']:.6g} m/s at {f['angle_deg']:.4g} deg (body frame)")
     echo(f"slowest direction    {s['speed']:.6g} m/s at {s['angle_deg']:.4g} deg (body frame)")

@@ -108,19 +108,19 @@ def physics(robot_file: str, rollers: int | None, corrected: bool, json_out: str
     bound = acceptance_bound(robot)
     length = robot.characteristic_length
     echo(f"robot: {robot.name or robot_file} ({robot.n_wheels} wheels), {n} rollers per "
-               f"wheel, timestep {pm.timestep * 1e3:g} ms, L = {length:.4f} m"
-               + (", corrected kinematics" if corrected else ""))
+         f"wheel, timestep {pm.timestep * 1e3:g} ms, L = {length:.4f} m"
+         + (", corrected kinematics" if corrected else ""))
     echo(f"{'case':>4}  {'commanded (vx, vy, w)':>28}  {'achieved (vx, vy, w)':>28}  "
-               f"{'error':>7}  {'slip':>6}")
+         f"{'error':>7}  {'slip':>6}")
     for i, c in enumerate(report.cases, start=1):
         cmd = ", ".join(f"{v:7.4f}" for v in c.commanded)
         ach = ", ".join(f"{v:7.4f}" for v in c.achieved)
         echo(f"{i:>4}  ({cmd})  ({ach})  {c.error * 100:6.3f}%  {c.slip_error * 100:5.2f}%")
     verdict = "within" if report.max_error <= bound else "ABOVE"
     echo(f"max error: {report.max_error * 100:.3f} % ({verdict} the {bound * 100:g} % "
-               f"bound for {'omni' if bound == OMNI_BOUND else 'mecanum'} robots)")
+         f"bound for {'omni' if bound == OMNI_BOUND else 'mecanum'} robots)")
     echo(f"real-time factor: {report.real_time_factor:.1f}x "
-               f"({report.sim_time:g} s simulated in {report.wall_time:.2f} s)")
+         f"({report.sim_time:g} s simulated in {report.wall_time:.2f} s)")
     if json_out is not None:
         write_json(json_out, report.to_dict())
         echo(f"wrote {json_out}")
@@ -129,5 +129,5 @@ def physics(robot_file: str, rollers: int | None, corrected: bool, json_out: str
             echo(f"wrote {path} ({note})")
     if report.max_error > bound:
         echo(f"omnikin: physics check failed: max error {report.max_error * 100:.3f} % is "
-                   f"above the {bound * 100:g} % bound", err=True)
+             f"above the {bound * 100:g} % bound", err=True)
         raise click.exceptions.Exit(1)

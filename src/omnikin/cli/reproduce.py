@@ -28,4 +28,4 @@ def reproduce(out_dir: str, figure_format: str, real_robot: bool) -> None:
         figure_format=figure_format, real_robot=real_robot)
     names = ", ".join(f"{e.stem}.{figure_format}" for e in EXPERIMENTS)
     echo(f"wrote {names}, fig11_literal.{figure_format}, report.md and report.json to {out_dir}/ "
-               f"in {time.perf_counter() - t0:.1f} s")
+         f"in {time.perf_counter() - t0:.1f} s")

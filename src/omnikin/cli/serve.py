@@ -44,7 +44,7 @@ def serve(robot_file: str | None, port: int, host: str) -> None:
     bound = sock.getsockname()[1]
     if not loopback:
         echo(f"omnikin: warning: listening on {host}: the page (and the server's CPU) is "
-                   f"reachable from other machines", err=True)
+             f"reachable from other machines", err=True)
     shown = f"[{host}]" if ":" in host else host
     echo(f"omnikin: the designer is at http://{shown}:{bound}/ (Ctrl-C stops)", err=True)
     server = uvicorn.Server(uvicorn.Config(app, log_level="warning", server_header=False))

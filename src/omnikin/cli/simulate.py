@@ -94,8 +94,8 @@ def simulate(scenario_file: str, out_dir: str, rel_tol: float, abs_tol: float,
     settle = (f"{metrics.settling_time:.4g} s" if math.isfinite(metrics.settling_time)
               else "not within the run")
     echo(f"{stem}: {steps} steps; settling time {settle} "
-               f"(band max({rel_tol:g}*|e0|, {abs_tol:g})); final error "
-               f"({', '.join(f'{x:.3g}' for x in metrics.final_error)}); peak |u| "
-               f"{metrics.peak_wheel_speed:.4g} rad/s")
+         f"(band max({rel_tol:g}*|e0|, {abs_tol:g})); final error "
+         f"({', '.join(f'{x:.3g}' for x in metrics.final_error)}); peak |u| "
+         f"{metrics.peak_wheel_speed:.4g} rad/s")
     echo(f"wrote {csv_path} and {json_path}"
-               + ("" if log_file is None else f" and {log_file} (MCAP, for Foxglove)"))
+         + ("" if log_file is None else f" and {log_file} (MCAP, for Foxglove)"))

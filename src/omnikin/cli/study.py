@@ -113,12 +113,12 @@ def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, m
         if scheduler:
             raise click.ClickException(f"--scheduler needs dask.distributed ({INSTALL_HINT})")
         echo(f"omnikin: dask.distributed is not installed: running in this process "
-                   f"({INSTALL_HINT} to run on a Dask cluster)", err=True)
+             f"({INSTALL_HINT} to run on a Dask cluster)", err=True)
         use_dask = False
     kind = f"{spec.plant} plant" + (", sensing: one closed loop per case" if spec.sensing
                                     else "")
     echo(f"study {spec.name}: {spec.n_cases} cases in {len(spec.chunks)} chunks, "
-               f"{kind}, {spec.n_steps} steps each ({cost:.3g} wheel-steps)")
+         f"{kind}, {spec.n_steps} steps each ({cost:.3g} wheel-steps)")
 
     def go(client):
         with _progress(f"study {spec.name}", len(spec.chunks), every) as report:
@@ -133,14 +133,14 @@ def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, m
                 echo(f"running on {where} ({n} workers)")
                 link = dashboard_link(client)
                 echo(f"dashboard: {link}" if link else
-                           "dashboard: not served (pip install bokeh to see one)")
+                     "dashboard: not served (pip install bokeh to see one)")
                 result = go(client)
         else:
             result = go(None)
     except KeyboardInterrupt:
         store = open_store(out_dir, spec, fmt, create=False)
         echo(f"omnikin: interrupted: {len(store.done())} of {len(spec.chunks)} chunks are "
-                   f"saved in {out_dir}; run the same command again to resume", err=True)
+             f"saved in {out_dir}; run the same command again to resume", err=True)
         raise
 
     summary = summarize(spec, result.table)
@@ -166,11 +166,11 @@ def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, m
                 pareto_figure(spec, result.table, summary).savefig(tmp, dpi=100)
             written.append(path)
     echo(f"done: {summary['n_cases']} cases ({summary['n_failed']} failed); "
-               f"{result.chunks_run} chunks run, {result.chunks_skipped} already saved; "
-               f"{result.elapsed:.3g} s")
+         f"{result.chunks_run} chunks run, {result.chunks_skipped} already saved; "
+         f"{result.elapsed:.3g} s")
     if summary["best"]:
         b = summary["best"][0]
         where = ", ".join(f"{p.name} = {b[p.name]:.4g}" for p in spec.parameters)
         echo(f"best by {spec.best}: {b[spec.best]:.4g} at {where} (case {b['case_id']})")
     echo(f"wrote {result.results}, {names[1].name}, {names[0].name}"
-               + ("" if no_plot else f" and {len(written) - 3} figures") + f" in {out_dir}")
+         + ("" if no_plot else f" and {len(written) - 3} figures") + f" in {out_dir}")

@@ -175,6 +175,6 @@ def sweep(scenario_file: str, lam, kp, ki, out_dir: str, rel_tol: float, abs_tol
     if not stable.all():
         bad = np.flatnonzero(~stable)
         echo(f"omnikin: warning: {bad.size} of {n_points} gain points give an unstable "
-                   f"discrete loop with dt = {scenario.dt:g} s (first: {at(int(bad[0]))}); they "
-                   f"were not run and are marked stable = 0 in the CSV", err=True)
+             f"discrete loop with dt = {scenario.dt:g} s (first: {at(int(bad[0]))}); they "
+             f"were not run and are marked stable = 0 in the CSV", err=True)
     echo(f"wrote {csv_path}" + ("" if figure is None else f" and {png_path}"))
