@@ -24,8 +24,9 @@ from hypothesis import strategies as st
 from omnikin import Robot, presets
 from omnikin.cli import main
 from omnikin.files import parse_yaml
+from omnikin._checks import printable
 from omnikin.formats.escaping import (java_comment, java_string, python_comment, python_string,
-                                      yaml_comment, yaml_string)
+                                      xml_attribute, yaml_comment, yaml_string)
 from omnikin.formats.robot_file import load_robot
 from omnikin.formats.robot_yaml import robot_to_yaml
 from omnikin.interop.ros2 import to_ros2_control
@@ -208,6 +209,24 @@ def test_the_json_form_is_strict_and_keeps_the_name():
         text = to_wpilib_mecanum(_robot(name)).to_json()
         assert text.isascii()
         assert json.loads(text)["robot"] == name
+
+
+# ------------------------------------------------------------------------------------ XML
+@given(CODEPOINT_TEXT)
+def test_xml_attributes_parse_and_hold_the_printable_text(text):
+    import xml.etree.ElementTree as ET
+
+    assert ET.fromstring(f"<m a={xml_attribute(text)}/>").get("a") == printable(text)
+
+
+@pytest.mark.parametrize("name", HOSTILE)
+def test_mujoco_models_of_hostile_names_are_well_formed_xml(name):
+    import xml.etree.ElementTree as ET
+
+    from omnikin.physics.model import build_model
+
+    root = ET.fromstring(build_model(_robot(name), 8))
+    assert root.tag == "mujoco" and root.get("model") == printable(name)
 
 
 # ------------------------------------------------------------------------- the CLI, end to end

@@ -16,6 +16,7 @@ whatever the input, and keeps every printable character readable:
 :func:`python_string`  a Python string literal (``repr``) that holds exactly the text
 :func:`yaml_comment`   inside ``# …`` of YAML (ros2 parameter files, robot files)
 :func:`yaml_string`    a double-quoted YAML scalar that reads back as exactly the text
+:func:`xml_attribute`  a quoted XML attribute value (MuJoCo models): only printable characters
 =====================  ==========================================================================
 
 JSON output needs nothing here: :func:`omnikin.files.json_text` escapes every string
@@ -34,7 +35,7 @@ from __future__ import annotations
 from .._checks import printable
 
 __all__ = ["java_comment", "java_string", "python_comment", "python_string", "yaml_comment",
-           "yaml_string"]
+           "yaml_string", "xml_attribute"]
 
 
 def _text(value) -> str:
@@ -143,3 +144,16 @@ def yaml_string(text) -> str:
             out.append(f"\\U{ord(c):08x}")
     out.append('"')
     return "".join(out)
+
+
+def xml_attribute(text) -> str:
+    r"""A quoted XML attribute value for ``text``: non-printable characters (which XML 1.0 does
+    not allow, or would normalise: newlines, ESC, NUL) written as ````-style text first,
+    then ``&``, ``<``, ``>`` and quotes escaped.
+
+    >>> xml_attribute('a"<b>')
+    '\'a"&lt;b&gt;\\x1b\''
+    """
+    from xml.sax.saxutils import quoteattr
+
+    return quoteattr(printable(_text(text)))
