@@ -23,6 +23,7 @@ from omnikin.control.limits import desaturate
 from omnikin.geometry import body_to_world, integrate_body_twist, world_to_body
 from omnikin.kinematics.fast import FastKinematics
 from omnikin.kinematics.odometry import odometry_step
+from omnikin.sensing import KalmanFilter, Sensors, WheelOdometry
 
 ROBOT = presets.three_omni()
 N = ROBOT.n_wheels
@@ -53,6 +54,10 @@ ENTRY_POINTS = {
                               3, "initial_pose"),
     "simulate_target": (lambda v: simulate(ROBOT, ExponentialController(0.8), v,
                                            (0.0, 0.0, 0.0), 0.1, 0.01), 3, "target"),
+    "wheel_odometry_start": (lambda v: WheelOdometry().start(ROBOT, 0.01, v, Sensors()), 3,
+                             "initial_pose"),
+    "kalman_start": (lambda v: KalmanFilter().start(ROBOT, 0.01, v, Sensors()), 3,
+                     "initial_pose"),
     "batch_initial_poses": (lambda v: simulate_batch(ROBOT, ExponentialController(0.8), v,
                                                      (1.0, 0.0, 0.0), 0.1, 0.01),
                             3, "initial_poses"),

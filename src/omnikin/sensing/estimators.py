@@ -54,7 +54,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import number
+from .._checks import finite_array, number
 from ..errors import SimulationError
 from ..geometry import integrate_body_twist, wrap_scalar
 from ..kinematics.odometry import Odometry
@@ -95,7 +95,8 @@ class OdometryEstimator:
 
     def __init__(self, robot, initial_pose, *, use_gyro: bool) -> None:
         self.robot = robot
-        self.initial_pose = tuple(float(v) for v in initial_pose)
+        self.initial_pose = tuple(finite_array("initial_pose", initial_pose, 3, "coordinate "
+                                               "(x, y, theta)", error=SimulationError).tolist())
         self.use_gyro = use_gyro
         self.odometry = None
         self.previous = None
@@ -190,7 +191,8 @@ class KalmanEstimator:
         self.wheel_var = np.full(n, enc.resolution ** 2 / 6.0 + enc.noise ** 2 + 1e-18)
         g = sensors.gyro
         p0 = [config.initial_position_std ** 2] * 2 + [config.initial_heading_std ** 2]
-        x0 = list(np.array(initial_pose, dtype=float))
+        x0 = finite_array("initial_pose", initial_pose, 3, "coordinate (x, y, theta)",
+                          error=SimulationError).tolist()
         if g is None:
             self.gyro_var = self.bias_walk = None
         else:       # the bias is a state: prior N(0, bias²) (the datasheet's size), random walk
