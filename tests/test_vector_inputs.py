@@ -20,6 +20,7 @@ from omnikin import (ExponentialController, GeometryError, Odometry, SimulationE
                      wrap_angle)
 from omnikin._checks import describe, unordered
 from omnikin.control.limits import desaturate
+from omnikin.interop import conventions as cv
 from omnikin.geometry import body_to_world, integrate_body_twist, world_to_body
 from omnikin.kinematics.fast import FastKinematics
 from omnikin.kinematics.odometry import odometry_step
@@ -58,6 +59,12 @@ ENTRY_POINTS = {
                              "initial_pose"),
     "kalman_start": (lambda v: KalmanFilter().start(ROBOT, 0.01, v, Sensors()), 3,
                      "initial_pose"),
+    "to_wpilib_order": (cv.to_wpilib_order, 4, "values"),
+    "from_field_relative_speeds": (lambda v: cv.from_field_relative_speeds(v, 0.0), 3,
+                                   "velocity"),
+    "wpilib_position": (lambda v: cv.robot_from_wpilib_mecanum(v, (0.2, -0.2), (-0.2, 0.2),
+                                                               (-0.2, -0.2), 0.05), 2,
+                        "front_left"),
     "batch_initial_poses": (lambda v: simulate_batch(ROBOT, ExponentialController(0.8), v,
                                                      (1.0, 0.0, 0.0), 0.1, 0.01),
                             3, "initial_poses"),
