@@ -25,8 +25,8 @@ from omnikin import Robot, presets
 from omnikin.cli import main
 from omnikin.files import parse_yaml
 from omnikin._checks import printable
-from omnikin.formats.escaping import (java_comment, java_string, python_comment, python_string,
-                                      xml_attribute, yaml_comment, yaml_string)
+from omnikin.formats.escaping import (c_comment, java_comment, java_string, python_comment,
+                                      python_string, xml_attribute, yaml_comment, yaml_string)
 from omnikin.formats.robot_file import load_robot
 from omnikin.formats.robot_yaml import robot_to_yaml
 from omnikin.interop.ros2 import to_ros2_control
@@ -209,6 +209,40 @@ def test_the_json_form_is_strict_and_keeps_the_name():
         text = to_wpilib_mecanum(_robot(name)).to_json()
         assert text.isascii()
         assert json.loads(text)["robot"] == name
+
+
+# -------------------------------------------------------------------------------------- C
+C_HOSTILE = HOSTILE + ["x *\\ int evil_injected = 1; /* ", "x ???/\nint evil_injected = 1;",
+                       "x *\\\\/ int evil_injected = 1;", "x \\\nint evil_injected = 1;"]
+
+
+@given(CODEPOINT_TEXT)
+def test_c_comments_hold_no_comment_end_backslash_or_trigraph(text):
+    c = c_comment(text)
+    assert all(32 <= ord(ch) < 127 for ch in c)
+    assert not any(s in c for s in ("*/", "/*", "??", "\\"))
+
+
+@pytest.mark.parametrize("name", C_HOSTILE)
+def test_exported_c_of_a_hostile_name_keeps_it_in_comments(tmp_path, name):
+    """The preprocessor strips the comments: nothing of the name may be left, and the files
+    compile with every warning an error (``-Wcomment`` included)."""
+    cc = shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        pytest.skip("no C compiler")
+    from omnikin.interop.c_export import to_c
+
+    code = to_c(Robot(presets.three_omni().wheels, name=name), source_name=name)
+    for rel, text in code.files.items():
+        (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / rel).write_text(text, encoding="utf-8")
+    for rel in ("omnikin.h", "omnikin.c"):
+        pre = subprocess.run([cc, "-std=c99", "-E", "-P", "-I", str(tmp_path),
+                              str(tmp_path / rel)], check=True, capture_output=True, text=True,
+                             timeout=60).stdout
+        assert not any(w in pre for w in ("evil_injected", "System", "INJECTED", "owned")), rel
+    subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-fsyntax-only",
+                    str(tmp_path / "omnikin.c")], check=True, capture_output=True, timeout=60)
 
 
 # ------------------------------------------------------------------------------------ XML

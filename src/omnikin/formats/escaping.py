@@ -17,6 +17,8 @@ whatever the input, and keeps every printable character readable:
 :func:`yaml_comment`   inside ``# …`` of YAML (ros2 parameter files, robot files)
 :func:`yaml_string`    a double-quoted YAML scalar that reads back as exactly the text
 :func:`xml_attribute`  a quoted XML attribute value (MuJoCo models): only printable characters
+:func:`c_comment`      inside ``/* … */`` or ``// …`` of C and C++ (``export c``, the Arduino
+                       sketch): printable ASCII, no ``*/``, ``/*``, ``\`` or trigraph ``??``
 =====================  ==========================================================================
 
 JSON output needs nothing here: :func:`omnikin.files.json_text` escapes every string
@@ -35,7 +37,7 @@ from __future__ import annotations
 from .._checks import printable
 
 __all__ = ["java_comment", "java_string", "python_comment", "python_string", "yaml_comment",
-           "yaml_string", "xml_attribute"]
+           "yaml_string", "xml_attribute", "c_comment"]
 
 
 def _text(value) -> str:
@@ -157,3 +159,19 @@ def xml_attribute(text) -> str:
     from xml.sax.saxutils import quoteattr
 
     return quoteattr(printable(_text(text)))
+
+
+def c_comment(text, limit: int = 80) -> str:
+    r"""``text`` (its first ``limit`` characters) made safe inside a C or C++ comment, block or
+    line: printable ASCII only (anything else becomes ``?``), ``\`` as ``/`` (a backslash ends
+    a ``//`` comment's line into the next), then every ``??`` (a trigraph's start), ``*/`` and
+    ``/*`` broken up until none is left — in that order, so that no replacement can make one.
+
+    >>> c_comment("x *\\ int evil; ???/")
+    'x * / int evil; ? ? ?/'
+    """
+    clean = "".join(ch if 32 <= ord(ch) < 127 else "?" for ch in _text(text)[:limit])
+    clean = clean.replace("\\", "/")
+    while "??" in clean or "*/" in clean or "/*" in clean:
+        clean = clean.replace("??", "? ?").replace("*/", "* /").replace("/*", "/ *")
+    return clean
