@@ -20,6 +20,7 @@ from omnikin import (ExponentialController, GeometryError, Odometry, SimulationE
                      wrap_angle)
 from omnikin._checks import describe, unordered
 from omnikin.control.limits import desaturate
+from omnikin.control.runtime import DriveLoop
 from omnikin.interop import conventions as cv
 from omnikin.geometry import body_to_world, integrate_body_twist, world_to_body
 from omnikin.kinematics.fast import FastKinematics
@@ -37,6 +38,7 @@ ENTRY_POINTS = {
     "body_twist": (ROBOT.body_twist, N, "wheel_speeds"),
     "world_velocity": (lambda v: ROBOT.world_velocity(v, 0.0), N, "wheel_speeds"),
     "residual": (ROBOT.residual, N, "wheel_speeds"),
+    "world_velocity_tuple": (lambda v: ROBOT.world_velocity_tuple(v, 0.0), N, "wheel_speeds"),
     "max_speed": (lambda v: ROBOT.max_speed(v, 60.0), 3, "direction"),
     "shifted": (ROBOT.shifted, 2, "center"),
     "world_to_body": (lambda v: world_to_body(v, 0.0), 3, "velocity"),
@@ -65,6 +67,9 @@ ENTRY_POINTS = {
     "wpilib_position": (lambda v: cv.robot_from_wpilib_mecanum(v, (0.2, -0.2), (-0.2, 0.2),
                                                                (-0.2, -0.2), 0.05), 2,
                         "front_left"),
+    "drive_loop_step": (lambda v: DriveLoop(ROBOT, ExponentialController(0.8),
+                                            StaticTarget((1.0, 0.0, 0.0)), dt=0.01,
+                                            duration=1.0).step(0.0, v), N, "wheel_angles"),
     "batch_initial_poses": (lambda v: simulate_batch(ROBOT, ExponentialController(0.8), v,
                                                      (1.0, 0.0, 0.0), 0.1, 0.01),
                             3, "initial_poses"),

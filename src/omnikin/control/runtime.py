@@ -54,7 +54,7 @@ import math
 
 import numpy as np
 
-from .._checks import number
+from .._checks import number, refuse_unordered
 from ..errors import SimulationError
 from ..geometry import wrap_scalar
 from ..kinematics.robot import Robot
@@ -191,6 +191,10 @@ class DriveLoop:
             Wrong count of angles, a value that is not finite, or time going backwards.
         """
         n = self._n
+        k = wheel_angles.__class__
+        if k is not list and k is not tuple and k is not np.ndarray:     # not read by its keys
+            refuse_unordered("wheel_angles", wheel_angles, "must be a sequence of numbers",
+                             error=SimulationError)
         if len(wheel_angles) != n:
             raise SimulationError(f"wheel_angles has {len(wheel_angles)} values: expected {n}")
         scale = self._scale

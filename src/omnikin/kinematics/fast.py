@@ -159,7 +159,7 @@ def tuple_wheel_speeds(body_jacobian) -> Callable:
 
 def tuple_world_velocity(body_pseudo_inverse) -> Callable:
     """``f(wheel_speeds, theta)``: (ẋ, ẏ, θ̇) = R(θ)·G_b†·u as a tuple of three floats, for n
-    real wheel speeds (any sequence) and a real θ; anything else returns ``None``
+    real wheel speeds (a list, a tuple or a 1-D array) and a real θ; anything else returns ``None``
     (:meth:`omnikin.Robot.world_velocity_tuple`)."""
     gp = np.asarray(body_pseudo_inverse, dtype=float)
     n = gp.shape[1]
@@ -168,6 +168,10 @@ def tuple_world_velocity(body_pseudo_inverse) -> Callable:
         f"    t{r} = " + " + ".join(f"{_literal(gp[r, i])} * u{i}" for i in range(n)) + "\n"
         for r in range(3))
     source = ("def world_velocity_tuple(wheel_speeds, theta):\n"
+              # a dict would unpack as its keys, a set in hash order: the general path refuses
+              "    k = wheel_speeds.__class__\n"
+              "    if k is not list and k is not tuple and k is not _ndarray:\n"
+              "        return None\n"
               "    try:\n"
               f"        {names}, = wheel_speeds\n"
               "    except (TypeError, ValueError):\n"

@@ -363,8 +363,9 @@ class Robot:
         return u
 
     def world_velocity_tuple(self, wheel_speeds, theta: float) -> tuple[float, float, float]:
-        """The control-loop form of :meth:`world_velocity`: n wheel speeds [rad/s] (any
-        sequence) and the heading θ [rad] in, (ẋ, ẏ, θ̇) as a tuple of floats out.
+        """The control-loop form of :meth:`world_velocity`: n wheel speeds [rad/s] (a list, a
+        tuple or a 1-D array; never a mapping or a set) and the heading θ [rad] in, (ẋ, ẏ, θ̇)
+        as a tuple of floats out.
 
         Parameters
         ----------
