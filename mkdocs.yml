@@ -38,12 +38,14 @@ nav:
       - Sensors, slip and the EKF: estimation.md
       - Studies on Dask: studies.md
       - The robot designer: web.md
+      - Your robot's logs: real-data.md
   - Guide:
       - Conventions: conventions.md
       - Robot and scenario files: robot-files.md
       - Controllers: controllers.md
       - Figures and notebooks: figures.md
       - ROS, WPILib and Foxglove: interop.md
+      - URDF and xacro import: xacro.md
       - Physics (MuJoCo): physics.md
       - On the robot (C, control loops): on-robot.md
       - Hostile input: hardening.md
@@ -65,4 +67,5 @@ nav:
       - figures: api/figures.md
       - paper: api/paper.md
       - study: api/study.md
+      - calibration: api/calibration.md
   - Changelog: changelog.md

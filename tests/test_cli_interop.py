@@ -68,7 +68,6 @@ def test_import_urdf_omni_with_beta_and_radius(tmp_path, capsys):
 
 
 def test_import_urdf_xacro(tmp_path, capsys):
-    pytest.importorskip("xacro")
     out = tmp_path / "x.yaml"
     status, stdout, _ = _run(capsys, "import-urdf", DATA / "urdf" / "mecanum_demo.urdf.xacro",
                              "--wheels", DEMO_JOINTS, "--mecanum", "--out", out)
@@ -140,7 +139,7 @@ def test_import_urdf_will_not_overwrite_its_input(tmp_path, capsys):
     status, _, err = _run(capsys, "import-urdf", copy, "--wheels", DEMO_JOINTS, "--mecanum",
                           "--out", copy)
     assert status == 2
-    _one_error_line(err, r"--out .*demo\.urdf: is the URDF file itself")
+    _one_error_line(err, r"--out .*demo\.urdf: would overwrite the input .*demo\.urdf")
     assert copy.read_bytes() == DEMO.read_bytes()
 
 

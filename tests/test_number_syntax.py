@@ -85,7 +85,7 @@ def test_a_scenario_with_an_underscore_duration_is_refused(tmp_path):
 ], ids=["vx", "omega", "theta", "wheel-speeds", "limit", "non-ascii-digits"])
 def test_command_line_numbers_with_underscores_are_refused(capsys, args, option):
     _one_line_refusal(capsys, *args, match=rf"omnikin: error: Invalid value for '?{option}'?: .*"
-                                           rf"(is not accepted|not a decimal number)")
+                                           rf"(is not accepted|not a decimal number|is not a wheel speed)")
 
 
 @pytest.mark.parametrize("args,option", [

@@ -9,6 +9,7 @@ import numpy as np
 
 from ..files import json_text
 from ..formats.robot_file import load_robot
+from .._checks import show
 from ..geometry import world_to_body
 from ._lists import NUMBER, refuse_overflow
 from ._common import echo
@@ -16,7 +17,7 @@ from ._common import echo
 
 def _finite(value: float, option: str) -> float:
     if not math.isfinite(value):
-        raise click.BadParameter(f"{value!r}: must be finite", param_hint=option)
+        raise click.BadParameter(f"{show(value)}: must be finite", param_hint=option)
     return value
 
 

@@ -9,11 +9,12 @@ import click
 
 from ..formats.scenario import load_scenario
 from ..simulation.simulate import time_grid
-from .._checks import printable
+from .._checks import printable, show
 from ..budget import check_csv_disk
 from ..errors import ConfigError
 from ._common import RESERVED_STEMS, check_output_dir, check_output_files, echo, output_path, \
     progress_bar, warn_target_demand
+from ..simulation.metrics import estimate_metrics
 from ..files import atomic_paths, errors_name, json_text
 from ._lists import NUMBER, Whole
 
@@ -52,7 +53,7 @@ def simulate(scenario_file: str, out_dir: str, rel_tol: float, abs_tol: float,
     """Simulate SCENARIO_FILE; write the samples (CSV) and the metrics (JSON) into --out."""
     for name, v in (("--rel-tol", rel_tol), ("--abs-tol", abs_tol)):
         if not (math.isfinite(v) and v > 0):
-            raise click.BadParameter(f"{v!r}: must be a finite number > 0", param_hint=name)
+            raise click.BadParameter(f"{show(v)}: must be a finite number > 0", param_hint=name)
     if log_file is not None:
         from ..interop.mcap_log import require_mcap
 
@@ -80,7 +81,11 @@ def simulate(scenario_file: str, out_dir: str, rel_tol: float, abs_tol: float,
     with progress_bar(f"simulating {stem}", steps) as progress:
         result = scenario.run(progress=progress)
     metrics = result.metrics(rel_tol=rel_tol, abs_tol=abs_tol)
-    report = json_text({"scenario": describe(scenario), "metrics": metrics.to_dict()})
+    doc = {"scenario": describe(scenario), "metrics": metrics.to_dict()}
+    sensing = estimate_metrics(result)
+    if sensing is not None:          # the estimate against the truth, the slip detections
+        doc["sensing"] = sensing
+    report = json_text(doc)
     outputs = [csv_path, json_path] + ([] if log_file is None else [Path(log_file)])
     with atomic_paths(*outputs) as temps:              # all of them, or none
         csv_tmp, json_tmp = temps[:2]

@@ -7,6 +7,7 @@ from __future__ import annotations
 import contextlib
 import sys
 import time
+from pathlib import Path
 
 import click
 
@@ -15,7 +16,8 @@ from ..study import (DEFAULT_MAX_CASES, FORMATS, INSTALL_HINT, MAX_CASES, check_
                      dashboard_link, dask_available, dask_client, load_study, metric_figure,
                      open_store, pareto_figure, region_figure, run_study, summarize,
                      summary_markdown)
-from ._common import check_output_dir, echo, output_path, use_agg_backend
+from ._common import check_inputs_outside, check_output_dir, check_output_files, echo, \
+    output_path, use_agg_backend
 from ._lists import Number, Whole
 
 
@@ -68,6 +70,13 @@ def _progress(label: str, total: int, every: float):
         yield update
 
 
+#: Studies of at most this many wheel-steps (cases × steps × wheels) run in this process unless
+#: a cluster is asked for: a LocalCluster takes seconds to start (a 27-case study ran 23.7 s on
+#: one and 8.3 s in-process, issue 27), while the batch engine runs ~1e8 wheel-steps/s and a
+#: sensing closed loop ~1e6.  Physics studies always parallelise.
+SMALL_STUDY = {"ideal": 2e8, "sensing": 2e6, "physics": 0.0}
+
+
 @click.command()
 @click.argument("study_file", type=click.Path(dir_okay=False))
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), required=True,
@@ -78,6 +87,9 @@ def _progress(label: str, total: int, every: float):
 @click.option("--workers", type=Whole(1, 1024), default=None,
               help="Worker processes of the local Dask cluster (default: the cores).")
 @click.option("--in-process", is_flag=True, help="Run in this process (no Dask).")
+@click.option("--dask", "force_dask", is_flag=True,
+              help="Use a local Dask cluster even for a small study (which runs in this process "
+                   "by default: starting a cluster costs more than it saves).")
 @click.option("--max-cases", type=Whole(1, MAX_CASES), default=DEFAULT_MAX_CASES,
               show_default=True, help="Refuse studies of more cases.")
 @click.option("--budget", type=Number(low=1.0), default=None,
@@ -91,24 +103,37 @@ def _progress(label: str, total: int, every: float):
 @click.option("--progress-every", "every", type=Number(0, 3600), default=5.0,
               show_default=True, help="Seconds between progress lines when stderr is not a "
                                       "terminal (0: a line per chunk).")
-def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, max_cases: int,
-          budget, fmt: str, timeout: float, no_plot: bool, every: float) -> None:
+def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, force_dask: bool,
+          max_cases: int, budget, fmt: str, timeout: float, no_plot: bool, every: float) -> None:
     """Run the study STUDY_FILE into --out: one row per case (parameters, status, metrics),
     a summary (best cases, Pareto front) and a figure of each metric against each parameter.
 
     Each chunk of cases is saved when it finishes; an interrupted study resumes where it
     stopped when the same command runs again.  A case that fails is recorded with its reason.
     """
-    if in_process and (scheduler or workers):
-        raise click.UsageError("--in-process runs no Dask cluster: drop --scheduler/--workers")
+    if in_process and (scheduler or workers or force_dask):
+        raise click.UsageError("--in-process runs no Dask cluster: drop --scheduler/--workers/"
+                               "--dask")
     if scheduler and workers:
         raise click.UsageError("--workers sizes the local cluster; a --scheduler has its own")
     spec = load_study(study_file, max_cases=max_cases)
     cost = check_cost(spec, max_cases=max_cases, budget=budget)
     check_output_dir(out_dir)
-    open_store(out_dir, spec, fmt, create=False)     # refuse another study's folder up front
     names = [output_path(out_dir, n) for n in ("summary.json", "summary.md")]
+    # every name the study writes, against every file it read (spec, scenario, robot, paths)
+    figures = [f"{_slug(m)}_vs_parameters.png" for m in spec.metrics] + [
+        "best_design_limits.png", "pareto.png"]
+    check_output_files(names + [output_path(out_dir, n) for n in (
+        "manifest.json", "results.csv", "results.parquet", *([] if no_plot else figures))],
+        inputs=[study_file])
+    check_inputs_outside(Path(out_dir) / "chunks")
+    open_store(out_dir, spec, fmt, create=False)     # refuse another study's folder up front
     use_dask = not in_process
+    small = cost <= SMALL_STUDY.get(spec.plant if not spec.sensing else "sensing", 0.0)
+    if use_dask and not (scheduler or workers or force_dask) and small:
+        echo(f"small study ({cost:.3g} wheel-steps): running in this process (--dask for "
+             f"a local Dask cluster)", err=True)
+        use_dask = False
     if use_dask and not dask_available():
         if scheduler:
             raise click.ClickException(f"--scheduler needs dask.distributed ({INSTALL_HINT})")
@@ -132,8 +157,8 @@ def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, m
                 where = scheduler or "a local cluster on 127.0.0.1"
                 echo(f"running on {where} ({n} workers)")
                 link = dashboard_link(client)
-                echo(f"dashboard: {link}" if link else
-                     "dashboard: not served (pip install bokeh to see one)")
+                if link:            # (without bokeh the scheduler serves none: nothing to say)
+                    echo(f"dashboard: {link}")
                 result = go(client)
         else:
             result = go(None)

@@ -1,4 +1,5 @@
-"""Files shipped with omnikin: the example robots, scenarios, recorded paths and studies.
+"""Files shipped with omnikin: the example robots, scenarios, recorded paths, studies and real
+robots' logs (a few OptiOdom runs, MIT, with their LICENSE).
 
 They install with the package (``pip install omnikin`` from anywhere has them), and a source
 checkout sees the same files as ``examples/`` at its top.  ``omnikin examples --out DIR`` copies
@@ -12,13 +13,14 @@ True
 """
 
 from __future__ import annotations
+from .._checks import show
 
 from pathlib import Path
 
 __all__ = ["EXAMPLE_KINDS", "example_path"]
 
 #: The folders of examples, by kind.
-EXAMPLE_KINDS = ("robots", "scenarios", "paths", "studies")
+EXAMPLE_KINDS = ("robots", "scenarios", "paths", "studies", "logs")
 
 
 def example_path(kind: str | None = None) -> Path:
@@ -26,7 +28,7 @@ def example_path(kind: str | None = None) -> Path:
 
     Parameters
     ----------
-    kind : {"robots", "scenarios", "paths", "studies"} or None
+    kind : {"robots", "scenarios", "paths", "studies", "logs"} or None
         Which examples; ``None`` for the folder that holds every kind.
 
     Returns
@@ -48,5 +50,5 @@ def example_path(kind: str | None = None) -> Path:
     if kind is None:
         return root
     if kind not in EXAMPLE_KINDS:
-        raise ValueError(f"kind = {kind!r}: expected one of {', '.join(EXAMPLE_KINDS)}")
+        raise ValueError(f"kind = {show(kind)}: expected one of {', '.join(EXAMPLE_KINDS)}")
     return root / kind

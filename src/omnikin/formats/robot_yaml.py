@@ -20,6 +20,7 @@ from ..errors import GeometryError
 from .escaping import yaml_comment, yaml_string
 from ..files import atomic_write_text
 from ..kinematics.robot import Robot
+from .._checks import describe
 
 __all__ = ["robot_to_mapping", "robot_to_yaml", "write_robot_yaml"]
 
@@ -33,7 +34,7 @@ def robot_to_mapping(robot: Robot) -> dict:
     """The robot file's contents as plain data: ``{name?, wheels: [{x, y, alpha_deg, beta_deg,
     radius}, ...]}`` (SI lengths, degrees)."""
     if not isinstance(robot, Robot):
-        raise GeometryError(f"robot = {robot!r}: must be an omnikin.Robot")
+        raise GeometryError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     data: dict = {} if robot.name is None else {"name": robot.name}
     data["wheels"] = [{"x": w.x, "y": w.y, "alpha_deg": math.degrees(w.alpha),
                        "beta_deg": math.degrees(w.beta), "radius": w.radius}
@@ -41,12 +42,23 @@ def robot_to_mapping(robot: Robot) -> dict:
     return data
 
 
-def robot_to_yaml(robot: Robot, comments=()) -> str:
-    """The robot file's text; ``comments`` are written first, one ``# ...`` line each."""
+def robot_to_yaml(robot: Robot, comments=(), *, counts_per_revolution=None, tracker=None) -> str:
+    """The robot file's text; ``comments`` are written first, one ``# ...`` line each;
+    ``counts_per_revolution`` (a number or one per wheel) and ``tracker`` ((x, y, θ) [m, m,
+    rad], the tracked frame in the body frame) are written when given."""
     data = robot_to_mapping(robot)
     lines = [f"# {yaml_comment(' '.join(str(c).split()))}" for c in comments]
     if "name" in data:
         lines.append(f"name: {yaml_string(data['name'])}")
+    if counts_per_revolution is not None:
+        cpr = counts_per_revolution
+        text = (_number(cpr) if isinstance(cpr, (int, float))
+                else "[" + ", ".join(_number(v) for v in cpr) + "]")
+        lines.append(f"counts_per_revolution: {text}")
+    if tracker is not None:
+        x, y, th = (float(v) for v in tracker)
+        lines.append(f"tracker: {{x: {_number(x)}, y: {_number(y)}, "
+                     f"theta_deg: {_number(math.degrees(th))}}}")
     lines.append("wheels:")
     for w in data["wheels"]:
         body = ", ".join(f"{k}: {_number(v)}" for k, v in w.items())
@@ -54,6 +66,9 @@ def robot_to_yaml(robot: Robot, comments=()) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_robot_yaml(robot: Robot, path, comments=()):
+def write_robot_yaml(robot: Robot, path, comments=(), *, counts_per_revolution=None,
+                     tracker=None):
     """Write :func:`robot_to_yaml` to ``path`` atomically; returns the path."""
-    return atomic_write_text(path, robot_to_yaml(robot, comments))
+    return atomic_write_text(path, robot_to_yaml(robot, comments,
+                                                 counts_per_revolution=counts_per_revolution,
+                                                 tracker=tracker))

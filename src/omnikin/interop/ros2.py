@@ -48,7 +48,9 @@ from ..files import read_yaml
 from ..geometry import wrap_angle
 from ..kinematics.robot import Robot
 from ..formats.escaping import yaml_comment, yaml_string
+from ..formats.robot_file import MAX_WHEELS
 from ..formats.schema import Field
+from .._checks import describe, show
 
 __all__ = ["OMNI_TYPE", "MECANUM_TYPE", "NotExpressibleError", "Ros2Controller", "Ros2Import",
            "ros2_conditions", "to_ros2_control", "read_ros2_parameters",
@@ -61,6 +63,8 @@ _TYPES = {"omni": OMNI_TYPE, "mecanum": MECANUM_TYPE}
 _DEFAULT_NAMES = {"omni": "omni_wheel_drive_controller", "mecanum": "mecanum_drive_controller"}
 #: Geometry tolerance of the conditions (relative to the robot's size, or radians).
 TOLERANCE = 1e-9
+#: Largest |angle| [rad] accepted in a parameter file (wheel_offset, base_frame_offset.theta).
+MAX_ROS2_ANGLE = 1e3
 _CORNER_SIGNS = {"front_left": (1, 1), "front_right": (1, -1), "rear_right": (-1, -1),
                  "rear_left": (-1, 1)}
 #: The X pattern (Table I): tan β per corner for a wheel driving along +x.
@@ -334,12 +338,12 @@ def ros2_conditions(robot: Robot, kind: str) -> list[str]:
     """The conditions ``robot`` breaks for ``kind`` = ``"omni"`` or ``"mecanum"`` (empty: the
     controller can express it)."""
     if not isinstance(robot, Robot):
-        raise GeometryError(f"robot = {robot!r}: must be an omnikin.Robot")
+        raise GeometryError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     if kind == "omni":
         return _omni_layout(robot).broken
     if kind == "mecanum":
         return _mecanum_layout(robot).broken
-    raise GeometryError(f"kind = {kind!r}: must be 'omni' or 'mecanum'")
+    raise GeometryError(f"kind = {show(kind)}: must be 'omni' or 'mecanum'")
 
 
 def _check_rows(robot: Robot, reference: Robot, order, flipped) -> None:
@@ -363,7 +367,7 @@ def _joint_names(joint_names, robot: Robot, kind: str, corners=None) -> list[str
     names = list(joint_names) if not isinstance(joint_names, str) else None
     if names is None or len(names) != n or not all(
             isinstance(s, str) and s and s.isprintable() and len(s) <= 200 for s in names):
-        raise GeometryError(f"joint_names = {joint_names!r}: expected {n} joint names, one per "
+        raise GeometryError(f"joint_names = {show(joint_names)}: expected {n} joint names, one per "
                             f"wheel in the robot's order (W1 first)")
     if len(set(names)) != n:
         raise GeometryError(f"joint_names = {joint_names!r}: a joint name is repeated")
@@ -396,11 +400,11 @@ def to_ros2_control(robot: Robot, kind: str = "auto", *, joint_names=None,
         Naming each condition broken (for ``"auto"``: those of both controllers).
     """
     if not isinstance(robot, Robot):
-        raise GeometryError(f"robot = {robot!r}: must be an omnikin.Robot")
+        raise GeometryError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     if kind not in ("auto", "omni", "mecanum"):
-        raise GeometryError(f"kind = {kind!r}: must be 'auto', 'omni' or 'mecanum'")
+        raise GeometryError(f"kind = {show(kind)}: must be 'auto', 'omni' or 'mecanum'")
     if isinstance(update_rate, bool) or not isinstance(update_rate, int) or update_rate <= 0:
-        raise GeometryError(f"update_rate = {update_rate!r}: must be an integer > 0 (Hz)")
+        raise GeometryError(f"update_rate = {show(update_rate)}: must be an integer > 0 (Hz)")
     rate = int(update_rate)
     label = robot.name or "the robot"
     omni = _omni_layout(robot) if kind in ("auto", "omni") else None
@@ -420,7 +424,7 @@ def to_ros2_control(robot: Robot, kind: str = "auto", *, joint_names=None,
                                   (omni.broken if omni else []) + (mec.broken if mec else []))
     name = controller_name or _DEFAULT_NAMES[kind]
     if not (isinstance(name, str) and name.replace("_", "").isalnum()):
-        raise GeometryError(f"controller_name = {name!r}: must be a ROS name (letters, digits, _)")
+        raise GeometryError(f"controller_name = {show(name)}: must be a ROS name (letters, digits, _)")
     r = float(robot.radii[0])
     if kind == "omni":
         layout = omni
@@ -563,10 +567,10 @@ def read_ros2_parameters(path_or_mapping, *, controller: str | None = None) -> R
                                              "wheel_radius"), optional=tuple(params))
             names = [_joint(v, fp / "wheel_names" / i) for i, v in enumerate(
                 (fp / "wheel_names").sequence(m["wheel_names"], min_len=3,
-                                                       max_len=1024))]
+                                              max_len=MAX_WHEELS))]
             if len(set(names)) != len(names):
                 raise (fp / "wheel_names").fail("a joint name is repeated")
-            offset = (fp / "wheel_offset").number(m["wheel_offset"], limit=1e6)
+            offset = (fp / "wheel_offset").number(m["wheel_offset"], limit=MAX_ROS2_ANGLE)
             big_r = (fp / "robot_radius").number(m["robot_radius"], positive=True, limit=1e3)
             r = (fp / "wheel_radius").number(m["wheel_radius"], positive=True, limit=1e3)
             robot = robot_from_ros2_omni(big_r, r, len(names), offset, name=robot_name)
@@ -588,7 +592,8 @@ def read_ros2_parameters(path_or_mapping, *, controller: str | None = None) -> R
         if "base_frame_offset" in kin:
             fo = fk / "base_frame_offset"
             off = fo.mapping(kin["base_frame_offset"], optional=("x", "y", "theta"))
-            values = [(fo / a).number(off.get(a, 0.0)) for a in ("x", "y", "theta")]
+            values = [(fo / a).number(off.get(a, 0.0), limit=MAX_ROS2_ANGLE if a == "theta"
+                                      else 1e3) for a in ("x", "y", "theta")]
             if any(values):
                 raise fo.fail("a non-zero base frame offset is not modelled by omnikin; the "
                               "robot's kinematic centre must be base_link (offset 0)")

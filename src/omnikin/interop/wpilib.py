@@ -31,6 +31,7 @@ from ..files import json_text
 from ..formats.escaping import java_comment, python_comment
 from ..kinematics.robot import Robot
 from .ros2 import NotExpressibleError, mecanum_corners
+from .._checks import describe
 
 __all__ = ["WpilibMecanum", "to_wpilib_mecanum"]
 
@@ -166,7 +167,7 @@ def to_wpilib_mecanum(robot: Robot) -> WpilibMecanum:
         driving along the body x axis).
     """
     if not isinstance(robot, Robot):
-        raise GeometryError(f"robot = {robot!r}: must be an omnikin.Robot")
+        raise GeometryError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     pattern = mecanum_corners(robot, "MecanumDriveKinematics")
     broken, corners, flipped = pattern.broken, pattern.corners, pattern.flipped
     if broken:

@@ -24,6 +24,7 @@ import numpy as np
 from .._arrays import readonly
 from .._checks import decimal_number
 from ..errors import ConfigError, SimulationError
+from .._checks import show
 
 __all__ = ["RecordedTarget", "read_recorded_csv", "MAX_CSV_BYTES", "MAX_SAMPLES", "CSV_COLUMNS"]
 
@@ -37,20 +38,16 @@ CSV_COLUMNS = ("t", "x", "y", "theta")
 
 def _read_text(path) -> tuple[str, str]:
     if not isinstance(path, (str, os.PathLike)):
-        raise ConfigError(f"path = {path!r}: expected a file name")
+        raise ConfigError(f"path = {show(path)}: expected a file name")
     p = Path(path)
     try:
         if not p.is_file():
             raise ConfigError(f"{p}: not a regular file" if p.exists() else f"{p}: no such file")
-        size = p.stat().st_size
-        if size > MAX_CSV_BYTES:
-            raise ConfigError(f"{p}: file is {size} bytes; the limit is {MAX_CSV_BYTES} bytes")
-        with p.open("rb") as fh:
-            raw = fh.read(MAX_CSV_BYTES + 1)
     except OSError as exc:
         raise ConfigError(f"{p}: cannot read: {exc.strerror or exc}") from None
-    if len(raw) > MAX_CSV_BYTES:
-        raise ConfigError(f"{p}: file is larger than the limit of {MAX_CSV_BYTES} bytes")
+    from ..files import read_regular     # checked again on the open file; recorded as read
+
+    raw = read_regular(p, MAX_CSV_BYTES)
     try:
         return str(p), raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:

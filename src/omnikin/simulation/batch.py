@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._arrays import readonly
-from .._checks import number, real_array, refuse_unordered, show
+from .._checks import describe, number, real_array, refuse_unordered, show
 from ..control.controller import check_controller, wraps_heading
 from ..errors import SimulationError
 from ..targets.expressions import check_target_between_samples
@@ -232,7 +232,7 @@ def check_gains(controller, gains, n_runs: int, robot, dt: float, where=None) ->
     if gains is None:
         gains = {}
     if not isinstance(gains, Mapping):
-        raise SimulationError(f"gains = {gains!r}: must be a mapping of gain name to values "
+        raise SimulationError(f"gains = {show(gains)}: must be a mapping of gain name to values "
                               f"({', '.join(repr(n) for n in names)})")
     unknown = sorted(set(gains) - set(names), key=str)
     if unknown:
@@ -339,7 +339,7 @@ def simulate_batch(robot: Robot, controller, initial_poses, targets, duration: f
     array([7.81, 3.9 , 1.94])
     """
     if not isinstance(robot, Robot):
-        raise SimulationError(f"robot = {robot!r}: must be an omnikin.Robot")
+        raise SimulationError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     check_controller(controller)
     duration, dt, limit, tau = check_settings(duration, dt, integrator, wheel_speed_limit,
                                               motor_time_constant)
@@ -350,13 +350,13 @@ def simulate_batch(robot: Robot, controller, initial_poses, targets, duration: f
     if store_every is not None and (isinstance(store_every, bool)
                                     or not isinstance(store_every, (int, np.integer))
                                     or store_every < 1):
-        raise SimulationError(f"store_every = {store_every!r}: must be an integer >= 1 "
+        raise SimulationError(f"store_every = {show(store_every)}: must be an integer >= 1 "
                               f"(or None to keep no samples)")
     if backend not in BACKENDS:
-        raise SimulationError(f"backend = {backend!r}: must be one of {', '.join(BACKENDS)}")
+        raise SimulationError(f"backend = {show(backend)}: must be one of {', '.join(BACKENDS)}")
     if threads is not None and (isinstance(threads, bool)
                                 or not isinstance(threads, (int, np.integer)) or threads < 1):
-        raise SimulationError(f"threads = {threads!r}: must be an integer >= 1")
+        raise SimulationError(f"threads = {show(threads)}: must be an integer >= 1")
     law = getattr(controller, "kernel_law", None)
     if law is None and backend in ("numba", "numpy"):
         raise SimulationError(f"backend = {backend!r}: {type(controller).__name__} declares no "

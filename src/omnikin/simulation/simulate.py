@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .._checks import number, real_array, refuse_unordered, show
+from .._checks import describe, number, real_array, refuse_unordered, show
 from ..budget import check_simulation
 from ..control.controller import check_controller, wraps_heading
 from ..errors import SimulationError
@@ -39,7 +39,7 @@ def check_parts(controller, target, progress=None) -> None:
         raise SimulationError(f"target = {type(target).__name__} object: must be a target with "
                               f"evaluate(t) (e.g. omnikin.StaticTarget((x, y, theta)))")
     if progress is not None and not callable(progress):
-        raise SimulationError(f"progress = {progress!r}: must be a callable progress(k, K)")
+        raise SimulationError(f"progress = {show(progress)}: must be a callable progress(k, K)")
 
 
 def check_settings(duration, dt, integrator: str = "exact", wheel_speed_limit=None,
@@ -54,7 +54,7 @@ def check_settings(duration, dt, integrator: str = "exact", wheel_speed_limit=No
         raise SimulationError(f"duration/dt = {duration / dt:.3g} steps; at most {MAX_STEPS} "
                               f"are allowed in one run")
     if integrator not in INTEGRATORS:
-        raise SimulationError(f"integrator = {integrator!r}: must be one of "
+        raise SimulationError(f"integrator = {show(integrator)}: must be one of "
                               f"{', '.join(INTEGRATORS)}")
     limit = None if wheel_speed_limit is None else number("wheel_speed_limit",
                                                           wheel_speed_limit, low=0.0)
@@ -165,7 +165,7 @@ def simulate(robot: Robot, controller, target, initial_pose, duration: float, dt
         step runs; a non-finite value during the run (naming the step).
     """
     if not isinstance(robot, Robot):
-        raise SimulationError(f"robot = {robot!r}: must be an omnikin.Robot")
+        raise SimulationError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     if not callable(getattr(target, "evaluate", None)):
         refuse_unordered("target", target, "must be a target or 3 finite numbers (x [m], y [m], "
                          "theta [rad])", error=SimulationError)     # {0: x, 1: y, 2: θ}
