@@ -150,10 +150,10 @@ def yaml_string(text) -> str:
 
 def xml_attribute(text) -> str:
     r"""A quoted XML attribute value for ``text``: non-printable characters (which XML 1.0 does
-    not allow, or would normalise: newlines, ESC, NUL) written as ````-style text first,
+    not allow, or would normalise: newlines, ESC, NUL) written as ``\x1b``-style text first,
     then ``&``, ``<``, ``>`` and quotes escaped.
 
-    >>> xml_attribute('a"<b>')
+    >>> xml_attribute('a"<b>\x1b')
     '\'a"&lt;b&gt;\\x1b\''
     """
     from xml.sax.saxutils import quoteattr
