@@ -10,13 +10,15 @@ a finite number``, ``must be > 0``, ``must be >= 0 and < 1`` …
 from __future__ import annotations
 
 import math
+import re
+from collections.abc import Iterator, Mapping, Set
 
 import numpy as np
 
 from .errors import GeometryError, SimulationError
 
 __all__ = ["show", "describe", "printable", "real_array", "number", "finite_array", "finite_values",
-           "finite_angles"]
+           "finite_angles", "decimal_number", "unordered", "refuse_unordered"]
 
 
 def show(value) -> str:
@@ -44,11 +46,60 @@ def describe(value) -> str:
     if isinstance(value, (str, bytes)):
         return f"a {'string' if isinstance(value, str) else 'byte string'} of {len(value)} " \
                f"character{'' if len(value) == 1 else 's'}"
-    if isinstance(value, dict):
+    if isinstance(value, Mapping):
         return f"a mapping of {len(value)} key{'' if len(value) == 1 else 's'}"
+    if isinstance(value, Set):
+        return f"a set of {len(value)} entr{'y' if len(value) == 1 else 'ies'}"
     if isinstance(value, (list, tuple)):
         return f"a list of {len(value)} entr{'y' if len(value) == 1 else 'ies'}"
+    if isinstance(value, np.ndarray):
+        return f"an array of shape {value.shape}"
+    if isinstance(value, Iterator):
+        return f"a {type(value).__name__} (an iterator)"
     return f"a {type(value).__name__} object"
+
+
+#: Collections that are never read as a vector: their order is not the caller's (a mapping's
+#: keys, a set's hash order) or they are used up by reading (an iterator, a generator).  Text is
+#: refused as "not real numbers" by every check below.
+_UNORDERED = (Mapping, Set, Iterator)
+
+
+def unordered(value) -> str | None:
+    """Why ``value`` cannot stand for a vector, or ``None`` if it may: a mapping would be read by
+    its keys (``{0: 1, 1: 2, 2: 3}`` as (0, 1, 2)), a set in hash order, and an iterator (a
+    generator) has no length and is consumed by the first look.
+
+    >>> unordered({0: 1.0, 1: 2.0, 2: 3.0})
+    'a mapping is not a vector: pass a list, tuple or array'
+    >>> unordered([1.0, 2.0]) is None
+    True
+    """
+    if isinstance(value, _UNORDERED):
+        kind = "a mapping" if isinstance(value, Mapping) else "a set" if isinstance(value, Set) \
+            else "an iterator"
+        return f"{kind} is not a vector: pass a list, tuple or array"
+    return None
+
+
+def refuse_unordered(name: str, value, expected: str = "must be an array of real numbers", *,
+                     error: type[Exception] = GeometryError):
+    """``value`` unchanged, or ``error`` naming ``name``, the kind and size of ``value`` (never
+    its contents) and ``expected`` if it is a mapping, a set or an iterator (:func:`unordered`).
+
+    >>> refuse_unordered("velocity", {0: 1.0, 1: 2.0, 2: 3.0})
+    Traceback (most recent call last):
+    ...
+    omnikin.errors.GeometryError: velocity = a mapping of 3 keys: must be an array of real numbers (a mapping is not a vector: pass a list, tuple or array)
+    """
+    why = unordered(value)
+    if why is not None:
+        raise error(f"{name} = {describe(value)}: {expected} ({why})")
+    return value
+
+
+#: Scalars that are numbers to numpy but not real values here.
+_NOT_REAL = (bool, np.bool_, complex, np.complexfloating)
 
 
 def printable(text) -> str:
@@ -61,6 +112,38 @@ def printable(text) -> str:
     text = str(text)
     return text if text.isprintable() else "".join(
         c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
+#: A number as text, the one syntax accepted wherever a number is read from text (command-line
+#: options, CSV cells): ASCII digits, one optional dot and exponent; ``inf`` and ``nan`` are
+#: recognised so that the caller can refuse them as not finite.  Python's ``float`` also takes
+#: ``1_000``, ``0.2_5``, non-ASCII digits (``"١٢"``) and inner spaces of other kinds: never here.
+_DECIMAL_TEXT = re.compile(r"[-+]?(?:(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?"
+                           r"|inf|infinity|nan)", re.IGNORECASE)
+
+
+def decimal_number(text, *, named: bool = True) -> float:
+    """``text`` (a ``str``) as a float if it is written as a plain decimal number: ``12``,
+    ``-0.5``, ``.5``, ``1e-3`` (surrounding spaces ignored); ``inf``/``nan`` give the non-finite
+    floats, for the caller to refuse (with ``named=False`` they are not numbers).  Raises ``ValueError`` with the reason otherwise —
+    ``1_000`` and ``0.2_5`` (which ``float`` accepts), ``0x10``, ``١٢``.
+
+    >>> decimal_number(" 2.5e3 ")
+    2500.0
+    >>> decimal_number("1_000")
+    Traceback (most recent call last):
+    ...
+    ValueError: '_' in a number is not accepted (write 1000, not 1_000)
+    """
+    if not isinstance(text, str):
+        raise ValueError(f"expected text, got {describe(text)}")
+    core = text.strip(" \t")
+    if _DECIMAL_TEXT.fullmatch(core) and (named or not core.strip("+-").isalpha()):
+        return float(core)
+    if "_" in core and _DECIMAL_TEXT.fullmatch(core.replace("_", "")):
+        raise ValueError("'_' in a number is not accepted (write 1000, not 1_000)")
+    raise ValueError("not a decimal number (digits, an optional '.', an optional exponent "
+                     "like e-3)")
 
 
 def number(name: str, value, *, low: float | None = None, high: float | None = None,
@@ -111,7 +194,9 @@ def flag(name: str, value, *, error: type[Exception] = SimulationError) -> bool:
 def finite_array(name: str, value, size: int | None, what: str, *, axis: int = -1,
                  error: type[Exception] = GeometryError) -> np.ndarray:
     """``value`` as a finite float array whose ``axis`` has length ``size`` (any length ≥ 1 for
-    ``None``); ``what`` names one entry along that axis (``"wheel of the robot"``)."""
+    ``None``); ``what`` names one entry along that axis (``"wheel of the robot"``).  Mappings,
+    sets, text and iterators are refused by their kind (:func:`unordered`)."""
+    refuse_unordered(name, value, error=error)
     a = _reals(value)
     if a is None:
         raise error(f"{name} = {show(value)}: must be an array of real numbers")
@@ -136,8 +221,8 @@ def real_array(value) -> np.ndarray | None:
 
 def _reals(value) -> np.ndarray | None:
     """``value`` as a float array if it holds only real numbers: text, booleans (``np.True_``
-    too), complex numbers and mappings are refused (None), never converted."""
-    if isinstance(value, (str, bytes, dict, bool, np.bool_, complex, np.complexfloating)):
+    too), complex numbers, mappings, sets and iterators are refused (None), never converted."""
+    if isinstance(value, _UNORDERED + _NOT_REAL + (str, bytes)):
         return None
     try:
         raw = np.asarray(value)
@@ -147,8 +232,7 @@ def _reals(value) -> np.ndarray | None:
         return None
     if raw.dtype.kind == "O" or listed:
         items = raw.ravel().tolist() if items is None else items
-        if any(isinstance(x, (str, bytes, dict, bool, np.bool_, complex, np.complexfloating))
-               for x in items):
+        if any(isinstance(x, _UNORDERED + _NOT_REAL + (str, bytes)) for x in items):
             return None
     elif raw.dtype.kind not in "iuf":
         return None
@@ -161,7 +245,9 @@ def _reals(value) -> np.ndarray | None:
 def finite_values(name: str, value, what: str, unit: str, *,
                   error: type[Exception] = GeometryError) -> np.ndarray:
     """``value`` (a number or an array of any shape) as finite floats; text, booleans and
-    complex numbers are refused.  ``what`` names one value (``"an angle"``), ``unit`` its unit."""
+    complex numbers are refused, and so are mappings, sets and iterators (:func:`unordered`).
+    ``what`` names one value (``"an angle"``), ``unit`` its unit."""
+    refuse_unordered(name, value, f"must be {what} in {unit}", error=error)
     try:
         a = (None if isinstance(value, (str, bytes, bool, np.bool_, complex, np.complexfloating))
              else np.asarray(value))

@@ -20,6 +20,8 @@ import click
 from .._reads import recording_reads
 from ._pipe import pipe_safe_stdout
 from ..errors import OmnikinError
+from .._checks import printable
+from ._common import echo
 
 __all__ = ["main", "cli"]
 
@@ -86,18 +88,22 @@ class _LazyGroup(click.Group):
 def cli(ctx: click.Context, debug: bool) -> None:
     """omnikin: kinematics, control and simulation of omni/mecanum robots."""
     if ctx.invoked_subcommand is None:      # bare ``omnikin``: the normal help, exit 0
-        click.echo(ctx.get_help())
+        echo(ctx.get_help())
 
 
 def _one_line(text) -> str:
     """``text`` on one line, whitespace collapsed, control characters escaped (``\\x1b``)."""
-    flat = " ".join(str(text).split())
-    return flat if flat.isprintable() else "".join(
-        c if c.isprintable() else repr(c)[1:-1] for c in flat)
+    return printable(" ".join(str(text).split()))
 
 
 def _one_line_warning(message, category, filename, lineno, file=None, line=None):
-    click.echo(f"omnikin: warning: {_one_line(message)}", err=True)
+    echo(f"omnikin: warning: {_one_line(message)}", err=True)
+
+
+def _debug_warning(message, category, filename, lineno, file=None, line=None):
+    """With ``--debug``: the warning's class and source line too, escaped all the same."""
+    echo(f"omnikin: warning: {category.__name__}: {_one_line(message)} ({_one_line(filename)}:"
+         f"{lineno})", err=True)
 
 
 class PipeClosed(Exception):
@@ -152,20 +158,19 @@ def main(argv=None) -> int:
             return _main(args, debug)     # recording_reads: outputs never overwrite these
     except (BrokenPipeError, PipeClosed):
         with contextlib.suppress(OSError):
-            click.echo("omnikin: error: a pipe closed before the command finished: its work "
-                       "is not done", err=True)
+            echo("omnikin: error: a pipe closed before the command finished: its work "
+                 "is not done", err=True)
         return 2
     except Terminated as exc:
         with contextlib.suppress(OSError):
-            click.echo(f"omnikin: terminated ({signal.Signals(exc.signum).name})", err=True)
+            echo(f"omnikin: terminated ({signal.Signals(exc.signum).name})", err=True)
         return 128 + exc.signum
 
 
 def _main(args, debug: bool) -> int:
     try:
         with warnings.catch_warnings():
-            if not debug:
-                warnings.showwarning = _one_line_warning
+            warnings.showwarning = _debug_warning if debug else _one_line_warning
             # without standalone mode click returns the code of ``click.exceptions.Exit``
             # (``physics`` exits 1 on a failed check) instead of raising it
             status = cli.main(args=args, prog_name="omnikin", standalone_mode=False)
@@ -176,39 +181,39 @@ def _main(args, debug: bool) -> int:
     except click.exceptions.Abort as exc:
         if isinstance(exc.__cause__, Terminated):
             raise exc.__cause__ from None
-        click.echo("omnikin: aborted", err=True)
+        echo("omnikin: aborted", err=True)
         return 130
     except click.UsageError as exc:
         hint = f" (see 'omnikin {exc.ctx.command_path.split(' ', 1)[-1]} --help')" if (
             exc.ctx is not None and " " in exc.ctx.command_path) else " (see 'omnikin --help')"
-        click.echo(f"omnikin: error: {_one_line(exc.format_message())}{hint}", err=True)
+        echo(f"omnikin: error: {_one_line(exc.format_message())}{hint}", err=True)
         return 2
     except click.ClickException as exc:
-        click.echo(f"omnikin: error: {_one_line(exc.format_message())}", err=True)
+        echo(f"omnikin: error: {_one_line(exc.format_message())}", err=True)
         return 2
     except OmnikinError as exc:
         if debug:
             raise
-        click.echo(f"omnikin: error: {_one_line(exc)}", err=True)
+        echo(f"omnikin: error: {_one_line(exc)}", err=True)
         return 2
     except OSError as exc:      # the system refused a read or a write (disk full, permissions)
         if debug:
             raise
         where = f"{exc.filename}: " if exc.filename else ""
-        click.echo(f"omnikin: error: {_one_line(where + (exc.strerror or str(exc)))}", err=True)
+        echo(f"omnikin: error: {_one_line(where + (exc.strerror or str(exc)))}", err=True)
         return 2
     except KeyboardInterrupt as exc:
         if isinstance(exc, Terminated):
             raise
-        click.echo("omnikin: interrupted", err=True)
+        echo("omnikin: interrupted", err=True)
         return 130
     except Exception as exc:
         if debug:
             raise
         text = _one_line(exc)
         text = text if len(text) <= 200 else text[:197] + "..."
-        click.echo(f"omnikin: internal error: {type(exc).__name__}: {text} "
-                   f"(rerun with --debug for the traceback)", err=True)
+        echo(f"omnikin: internal error: {type(exc).__name__}: {text} "
+             f"(rerun with --debug for the traceback)", err=True)
         return 1
     return status if isinstance(status, int) else 0
 

@@ -9,8 +9,8 @@ import click
 
 from .._checks import printable
 from ..errors import ConfigError
-from ._common import check_output_dir, check_output_files, output_path, use_agg_backend
-from ._lists import scalar_or_list
+from ._common import check_output_dir, check_output_files, echo, output_path, use_agg_backend
+from ._lists import NUMBER, scalar_or_list
 
 
 def _summary(metrics) -> tuple[float, float, float, float]:
@@ -35,11 +35,11 @@ def _summary(metrics) -> tuple[float, float, float, float]:
 @click.option("--method", type=click.Choice(("path", "segments")), default="path",
               show_default=True, help="Integrated-path errors (OptiOdom) or relative motion "
                                       "over stretches.")
-@click.option("--segment-length", type=float, default=1.0, show_default=True,
+@click.option("--segment-length", type=NUMBER, default=1.0, show_default=True,
               help="Metres of path between residuals.")
 @click.option("--loss", type=click.Choice(("soft_l1", "huber", "cauchy", "arctan", "linear")),
               default="soft_l1", show_default=True, help="Robust loss (linear: plain LS).")
-@click.option("--f-scale", type=float, default=0.2, show_default=True,
+@click.option("--f-scale", type=NUMBER, default=0.2, show_default=True,
               help="Residual [m] where the robust loss bends.")
 @click.option("--start-heading", type=click.Choice(("fit", "truth")), default=None,
               help="Each run's start heading: fitted (default for the path method) or the "
@@ -133,23 +133,23 @@ def calibrate(robot_file: str, logs: tuple[str, ...], out_file: str, fit_text: s
                                     title=f"{printable(Path(p).name)}: {name}, nominal and "
                                           f"calibrated")
                 fig.savefig(tmp, format="png", dpi=90)
-    click.echo(f"calibrated {name} from {len(fitted)} log(s): {method} method, {loss} loss, "
-               f"{cal.residuals} residuals, {cal.seconds:.2f} s")
-    click.echo(f"{'parameter':<16} {'nominal':>10} {'calibrated':>11}   std error")
+    echo(f"calibrated {name} from {len(fitted)} log(s): {method} method, {loss} loss, "
+         f"{cal.residuals} residuals, {cal.seconds:.2f} s")
+    echo(f"{'parameter':<16} {'nominal':>10} {'calibrated':>11}   std error")
     for n, v0, v, s, u in cal.table():
         unit = f" {u}" if u else ""
-        click.echo(f"{n:<16} {v0:>10.5g} {v:>11.6g} ± {s:.2g}{unit}")
+        echo(f"{n:<16} {v0:>10.5g} {v:>11.6g} ± {s:.2g}{unit}")
     for line in cal.identifiability.describe():
-        click.echo(f"poorly separated by these logs: {line}")
+        echo(f"poorly separated by these logs: {line}")
     if sensing is not None:
-        click.echo(f"from the wheels' residual: encoder noise {sensing['encoder_noise']:.3g} rad "
-                   f"per sample, slip {sensing['slip_std']:.3g} of each increment (sensing "
-                   f"models: WheelEncoders(noise=...), KalmanFilter(slip_std=...))")
+        echo(f"from the wheels' residual: encoder noise {sensing['encoder_noise']:.3g} rad "
+             f"per sample, slip {sensing['slip_std']:.3g} of each increment (sensing "
+             f"models: WheelEncoders(noise=...), KalmanFilter(slip_std=...))")
     if checks:
         a, b = _summary(nominal_metrics), _summary(calibrated_metrics)
-        click.echo(f"validation on {len(checks)} log(s), final error: position mean / max, "
-                   f"heading mean / max")
-        click.echo(f"  nominal     {a[0]:.4f} / {a[1]:.4f} m   {a[2]:.2f} / {a[3]:.2f} deg")
-        click.echo(f"  calibrated  {b[0]:.4f} / {b[1]:.4f} m   {b[2]:.2f} / {b[3]:.2f} deg")
-    click.echo(f"wrote {printable(out_file)}" + (f" and the report in {printable(report_dir)}"
+        echo(f"validation on {len(checks)} log(s), final error: position mean / max, "
+             f"heading mean / max")
+        echo(f"  nominal     {a[0]:.4f} / {a[1]:.4f} m   {a[2]:.2f} / {a[3]:.2f} deg")
+        echo(f"  calibrated  {b[0]:.4f} / {b[1]:.4f} m   {b[2]:.2f} / {b[3]:.2f} deg")
+    echo(f"wrote {printable(out_file)}" + (f" and the report in {printable(report_dir)}"
                                                  if report_dir else ""))

@@ -2,16 +2,17 @@
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 import click
 import numpy as np
 
+from ..files import json_text
 from ..formats.robot_file import load_robot
 from ..kinematics.swerve import is_swerve
-from ._common import check_output_dir
+from ._common import check_output_dir, echo
+from ._lists import NUMBER
 from .._checks import show
 
 
@@ -53,7 +54,7 @@ def robot_report(robot, theta: float) -> dict:
 # No click-side checks on the path: load_robot reports a missing file or a directory as one
 # ConfigError line (click's own check would print a three-line usage error instead).
 @click.argument("robot_file", type=click.Path())
-@click.option("--theta-deg", type=float, default=0.0, show_default=True,
+@click.option("--theta-deg", type=NUMBER, default=0.0, show_default=True,
               help="Heading θ at which to print G(θ), in degrees.")
 @click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
 @click.option("--out", "out_file", type=click.Path(dir_okay=False), default=None,
@@ -92,25 +93,25 @@ def check(robot_file: str, theta_deg: float, as_json: bool, out_file: str | None
                          f"y left)", fontsize="medium")
             save_figure(fig, out_file)
             if not as_json:
-                click.echo(f"wrote {out_file}")
+                echo(f"wrote {out_file}")
         return
     rep = robot_report(robot, math.radians(theta_deg))
     if out_file is not None:
         _draw(robot, out_file, rep["name"] or Path(robot_file).stem)
     if as_json:
-        click.echo(json.dumps(rep, indent=2))
+        echo(json_text(rep), nl=False)
         return
-    click.echo(f"robot: {rep['name'] or robot_file} ({rep['n_wheels']} wheels)")
-    click.echo(f"{'wheel':>5} {'kind':>8} {'x [m]':>9} {'y [m]':>9} {'alpha[deg]':>10} "
-               f"{'beta[deg]':>9} {'r [m]':>7}")
+    echo(f"robot: {rep['name'] or robot_file} ({rep['n_wheels']} wheels)")
+    echo(f"{'wheel':>5} {'kind':>8} {'x [m]':>9} {'y [m]':>9} {'alpha[deg]':>10} "
+         f"{'beta[deg]':>9} {'r [m]':>7}")
     for w in rep["wheels"]:
-        click.echo(f"{'W' + str(w['index']):>5} {w['kind']:>8} {w['x']:9.4f} {w['y']:9.4f} "
-                   f"{w['alpha_deg']:10.3f} {w['beta_deg']:9.3f} {w['radius']:7.4f}")
-    click.echo(f"rank G = {rep['rank']} (3 needed: omnidirectional)")
-    click.echo(f"condition number = {rep['condition_number']:.6g}")
-    click.echo(f"controllable (Eq.29-30, A = 0, B = G^+): {'yes' if rep['controllable'] else 'no'}")
-    click.echo(f"G(theta = {theta_deg:g} deg) [rad/s per (m/s, m/s, rad/s)]:")
+        echo(f"{'W' + str(w['index']):>5} {w['kind']:>8} {w['x']:9.4f} {w['y']:9.4f} "
+             f"{w['alpha_deg']:10.3f} {w['beta_deg']:9.3f} {w['radius']:7.4f}")
+    echo(f"rank G = {rep['rank']} (3 needed: omnidirectional)")
+    echo(f"condition number = {rep['condition_number']:.6g}")
+    echo(f"controllable (Eq.29-30, A = 0, B = G^+): {'yes' if rep['controllable'] else 'no'}")
+    echo(f"G(theta = {theta_deg:g} deg) [rad/s per (m/s, m/s, rad/s)]:")
     with np.printoptions(precision=6, suppress=True, linewidth=120):
-        click.echo(str(np.array(rep["inverse_jacobian"])))
+        echo(str(np.array(rep["inverse_jacobian"])))
     if out_file is not None:
-        click.echo(f"wrote {out_file}")
+        echo(f"wrote {out_file}")

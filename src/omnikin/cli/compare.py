@@ -10,9 +10,9 @@ from pathlib import Path
 import click
 
 from ..files import atomic_path, atomic_write_text, write_json
-from ._common import (check_output_dir, check_output_files, output_path, use_agg_backend,
+from ._common import (check_output_dir, check_output_files, echo, output_path, use_agg_backend,
                       warn_target_demand)
-from ._lists import wheel_acceleration_limit, wheel_speed_limit
+from ._lists import NUMBER, wheel_acceleration_limit, wheel_speed_limit
 from .._checks import show
 
 
@@ -31,7 +31,7 @@ def _one(value, option: str) -> float:
               help="Comma-separated registered laws: exponential, pi, decoupled, mpc, or any law added with omnikin.control.registry.register_controller.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="out",
               show_default=True, help="Folder for <scenario>.compare.{png,csv,json}.")
-@click.option("--transient", type=float, default=None,
+@click.option("--transient", type=NUMBER, default=None,
               help="Seconds excluded from the RMS errors [default: 2, at most half the run].")
 @click.option("--no-figure", is_flag=True, help="Skip the figure (no matplotlib needed).")
 @click.option("--wheel-speed-limit", "speed_text", default=None, metavar="L",
@@ -72,7 +72,7 @@ def compare(scenario_file: str, controllers: str, out_dir: str, transient, no_fi
         use_agg_backend()
     warn_target_demand(scenario, scenario_file)
     table = run_compare(scenario, names, transient=transient)
-    click.echo(table.to_text())
+    echo(table.to_text())
     Path(out_dir).mkdir(parents=True, exist_ok=True)
     atomic_write_text(paths["csv"], table.to_csv_text())
     write_json(paths["json"], table.to_dict())
@@ -85,4 +85,4 @@ def compare(scenario_file: str, controllers: str, out_dir: str, transient, no_fi
             fig.savefig(tmp, dpi=90, format="png")
         plt.close(fig)
         written.append(paths["png"])
-    click.echo("wrote " + ", ".join(str(p) for p in written))
+    echo("wrote " + ", ".join(str(p) for p in written))

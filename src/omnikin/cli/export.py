@@ -12,8 +12,9 @@ from ..files import atomic_write_text
 from ..interop.ros2 import to_ros2_control
 from ..interop.wpilib import to_wpilib_mecanum
 from ..errors import ConfigError
-from ._common import check_output_dir, printable
+from ._common import check_output_dir, echo, printable
 from .import_urdf import split_list
+from ._lists import Whole
 
 
 @click.group("export", invoke_without_command=True)
@@ -21,19 +22,19 @@ from .import_urdf import split_list
 def export(ctx) -> None:
     """Export a robot file to the tools of the robot stack (ros2, wpilib) or as C code (c)."""
     if ctx.invoked_subcommand is None:      # bare `omnikin export`: the normal help
-        click.echo(ctx.get_help())
+        echo(ctx.get_help())
 
 
 def _emit(text: str, out: str | None, notes=()) -> None:
     """Print ``text`` (notes on stderr), or write it to ``out`` and say so (notes on stdout)."""
     if out is None:
-        click.echo(text, nl=False)
+        echo(text, nl=False)
     else:
         atomic_write_text(out, text)
     for note in notes:
-        click.echo(f"note: {note}", err=out is None)
+        echo(f"note: {note}", err=out is None)
     if out is not None:
-        click.echo(f"wrote {out}")
+        echo(f"wrote {out}")
 
 
 @export.command("ros2")
@@ -43,7 +44,7 @@ def _emit(text: str, out: str | None, notes=()) -> None:
 @click.option("--joints", default=None,
               help="Wheel joint names, comma-separated, in the robot's order (W1 first).")
 @click.option("--controller-name", default=None, help="Controller name (default: its type's).")
-@click.option("--update-rate", type=click.IntRange(min=1), default=100, show_default=True,
+@click.option("--update-rate", type=Whole(low=1), default=100, show_default=True,
               help="controller_manager update_rate [Hz].")
 @click.option("--out", default=None, type=click.Path(dir_okay=False),
               help="Parameter file to write (default: print it).")
@@ -108,6 +109,6 @@ def c_code(robot_file, out_dir, double, prefix) -> None:
     code = to_c(robot, c_type="double" if double else "float", prefix=prefix,
                 source_name=Path(robot_file).name)
     written = write_c(code, out)
-    click.echo(f"wrote {len(written)} files to {printable(out)}: {prefix}.h, {prefix}.c, main.c, "
-               f"arduino/{prefix}_drive/ ({robot.n_wheels} wheels, "
-               f"{'double' if double else 'float'})")
+    echo(f"wrote {len(written)} files to {printable(out)}: {prefix}.h, {prefix}.c, main.c, "
+         f"arduino/{prefix}_drive/ ({robot.n_wheels} wheels, "
+         f"{'double' if double else 'float'})")

@@ -10,7 +10,7 @@ import click
 
 from .._checks import printable
 from ..formats.log_convert import CONVERTERS, convert_log
-from ._common import check_output_dir, check_output_files
+from ._common import check_output_dir, check_output_files, echo
 from ._log_options import source_options
 
 
@@ -42,5 +42,5 @@ def convert(in_file: str, source: str, metadata: str | None, out_file: str, **op
     write_log(out_file, result)
     extra = [name for name, v in (("ground truth", result.truth), ("gyro_theta", result.gyro_theta),
                                   ("gyro_rate", result.gyro_rate)) if v is not None]
-    click.echo(f"wrote {printable(out_file)}: {len(result)} samples over {result.duration:.6g} s, "
-               f"{result.n_wheels} wheels" + (f", {', '.join(extra)}" if extra else ""))
+    echo(f"wrote {printable(out_file)}: {len(result)} samples over {result.duration:.6g} s, "
+         f"{result.n_wheels} wheels" + (f", {', '.join(extra)}" if extra else ""))

@@ -9,7 +9,7 @@ import click
 
 from .._checks import printable
 from ..errors import ConfigError
-from ._common import check_output_dir, output_path, use_agg_backend
+from ._common import check_output_dir, echo, output_path, use_agg_backend
 from ._lists import scalar_or_list
 
 
@@ -82,18 +82,18 @@ def odometry(robot_file: str, logs: tuple[str, ...], out_dir: str, heading: str,
                 fig.savefig(temps[k], format="png", dpi=90)
                 k += 1
         Path(temps[k]).write_text(json_text(report), encoding="utf-8")
-    click.echo(f"robot: {robot.name or robot_file} ({robot.n_wheels} wheels), heading from "
-               f"the {heading}")
-    click.echo(f"{'log':<28} {'samples':>8} {'path [m]':>9} {'final [m]':>10} "
-               f"{'final [deg]':>11} {'max [m]':>8}")
+    echo(f"robot: {robot.name or robot_file} ({robot.n_wheels} wheels), heading from "
+         f"the {heading}")
+    echo(f"{'log':<28} {'samples':>8} {'path [m]':>9} {'final [m]':>10} "
+         f"{'final [deg]':>11} {'max [m]':>8}")
     for stem, r in zip(stems, results):
         m = r.metrics()
         if r.truth is None:
-            click.echo(f"{printable(stem)[:28]:<28} {m['samples']:>8} {m['path_length']:>9.3f} "
-                       f"{'(no truth)':>10}")
+            echo(f"{printable(stem)[:28]:<28} {m['samples']:>8} {m['path_length']:>9.3f} "
+                 f"{'(no truth)':>10}")
             continue
-        click.echo(f"{printable(stem)[:28]:<28} {m['samples']:>8} {m['path_length']:>9.3f} "
-                   f"{m['final_position_error']:>10.4f} "
-                   f"{math.degrees(m['final_heading_error']):>11.3f} "
-                   f"{m['max_position_error']:>8.4f}")
-    click.echo(f"wrote {len(paths)} files into {printable(out)}")
+        echo(f"{printable(stem)[:28]:<28} {m['samples']:>8} {m['path_length']:>9.3f} "
+             f"{m['final_position_error']:>10.4f} "
+             f"{math.degrees(m['final_heading_error']):>11.3f} "
+             f"{m['max_position_error']:>8.4f}")
+    echo(f"wrote {len(paths)} files into {printable(out)}")

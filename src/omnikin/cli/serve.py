@@ -5,11 +5,13 @@ from __future__ import annotations
 import click
 
 from ..formats.robot_file import load_robot
+from ._lists import Whole
+from ._common import echo
 
 
 @click.command()
 @click.argument("robot_file", required=False, type=click.Path())
-@click.option("--port", type=click.IntRange(0, 65535), default=8050, show_default=True,
+@click.option("--port", type=Whole(0, 65535), default=8050, show_default=True,
               help="TCP port (0: any free port).")
 @click.option("--host", default="127.0.0.1", show_default=True,
               help="Address to listen on (::1 for IPv6 loopback); anything but loopback makes "
@@ -38,6 +40,6 @@ def serve(robot_file: str | None, port: int, host: str, allow_hosts: tuple[str, 
     except ValueError:
         loopback = False
     if not loopback:
-        click.echo(f"omnikin: warning: listening on {host}: the page (and the server's CPU) is "
-                   f"reachable from other machines", err=True)
-    run(robot, host, port, allow_hosts, echo=lambda line: click.echo(line, err=True))
+        echo(f"omnikin: warning: listening on {host}: the page (and the server's CPU) is "
+             f"reachable from other machines", err=True)
+    run(robot, host, port, allow_hosts, echo=lambda line: echo(line, err=True))

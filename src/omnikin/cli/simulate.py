@@ -13,10 +13,11 @@ from ..simulation.simulate import time_grid
 from .._checks import printable, show
 from ..budget import check_csv_disk
 from ..errors import ConfigError
-from ._common import RESERVED_STEMS, check_output_dir, check_output_files, output_path, \
+from ._common import RESERVED_STEMS, check_output_dir, check_output_files, echo, output_path, \
     progress_bar, warn_target_demand
 from ..simulation.metrics import estimate_metrics
 from ..files import atomic_paths, errors_name, json_text
+from ._lists import NUMBER, Whole
 
 
 def describe(scenario) -> dict:
@@ -40,15 +41,15 @@ def describe(scenario) -> dict:
 @click.argument("scenario_file", type=click.Path(dir_okay=False))
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="out",
               show_default=True, help="Folder for <scenario>.csv and <scenario>.metrics.json.")
-@click.option("--rel-tol", type=float, default=0.02, show_default=True,
+@click.option("--rel-tol", type=NUMBER, default=0.02, show_default=True,
               help="Settling band relative to each initial error component.")
-@click.option("--abs-tol", type=float, default=1e-3, show_default=True,
+@click.option("--abs-tol", type=NUMBER, default=1e-3, show_default=True,
               help="Absolute floor of the settling band (m, rad).")
 @click.option("--log", "log_file", type=click.Path(), default=None,   # a .bag is a folder
               help="Also write the run as a log: NAME.mcap (Foxglove MCAP, needs omnikin[ros]) "
                    "or NAME.bag (a ROS 2 bag folder, MCAP storage, for ros2 bag play; needs "
                    "omnikin[logs]).")
-@click.option("--log-every", type=click.IntRange(min=1), default=1, show_default=True,
+@click.option("--log-every", type=Whole(low=1), default=1, show_default=True,
               help="Log every k-th sample to the --log file.")
 def simulate(scenario_file: str, out_dir: str, rel_tol: float, abs_tol: float,
              log_file: str | None, log_every: int) -> None:
@@ -112,11 +113,11 @@ def simulate(scenario_file: str, out_dir: str, rel_tol: float, abs_tol: float,
             write_mcap(result, temps[2], every=log_every)
     settle = (f"{metrics.settling_time:.4g} s" if math.isfinite(metrics.settling_time)
               else "not within the run")
-    click.echo(f"{stem}: {steps} steps; settling time {settle} "
-               f"(band max({rel_tol:g}*|e0|, {abs_tol:g})); final error "
-               f"({', '.join(f'{x:.3g}' for x in metrics.final_error)}); peak |u| "
-               f"{metrics.peak_wheel_speed:.4g} rad/s")
-    click.echo(f"wrote {csv_path} and {json_path}"
-               + ("" if log_file is None else f" and {log_file} (ROS 2 bag, MCAP storage: ros2 "
-                                              f"bag play {log_file})" if bag else
-                  f" and {log_file} (MCAP, for Foxglove)"))
+    echo(f"{stem}: {steps} steps; settling time {settle} "
+         f"(band max({rel_tol:g}*|e0|, {abs_tol:g})); final error "
+         f"({', '.join(f'{x:.3g}' for x in metrics.final_error)}); peak |u| "
+         f"{metrics.peak_wheel_speed:.4g} rad/s")
+    echo(f"wrote {csv_path} and {json_path}"
+         + ("" if log_file is None else f" and {log_file} (ROS 2 bag, MCAP storage: ros2 "
+                                        f"bag play {log_file})" if bag else
+            f" and {log_file} (MCAP, for Foxglove)"))

@@ -16,8 +16,9 @@ from ..study import (DEFAULT_MAX_CASES, FORMATS, INSTALL_HINT, MAX_CASES, check_
                      dashboard_link, dask_available, dask_client, load_study, metric_figure,
                      open_store, pareto_figure, region_figure, run_study, summarize,
                      summary_markdown)
-from ._common import check_inputs_outside, check_output_dir, check_output_files, output_path, \
-    use_agg_backend
+from ._common import check_inputs_outside, check_output_dir, check_output_files, echo, \
+    output_path, use_agg_backend
+from ._lists import Number, Whole
 
 
 def _slug(name: str) -> str:
@@ -47,7 +48,7 @@ class _Lines:
             text += f" ({self.first} already saved)"
         if self.first < done < total:
             text += f", ~{elapsed / (done - self.first) * (total - done):.0f} s left"
-        click.echo(text, err=True)
+        echo(text, err=True)
 
 
 @contextlib.contextmanager
@@ -83,23 +84,23 @@ SMALL_STUDY = {"ideal": 2e8, "sensing": 2e6, "physics": 0.0}
                    "figures.  Rerun with the same folder to resume.")
 @click.option("--scheduler", metavar="ADDR", default=None,
               help="Run on the Dask scheduler at ADDR (tcp://HOST:PORT).")
-@click.option("--workers", type=click.IntRange(1, 1024), default=None,
+@click.option("--workers", type=Whole(1, 1024), default=None,
               help="Worker processes of the local Dask cluster (default: the cores).")
 @click.option("--in-process", is_flag=True, help="Run in this process (no Dask).")
 @click.option("--dask", "force_dask", is_flag=True,
               help="Use a local Dask cluster even for a small study (which runs in this process "
                    "by default: starting a cluster costs more than it saves).")
-@click.option("--max-cases", type=click.IntRange(1, MAX_CASES), default=DEFAULT_MAX_CASES,
+@click.option("--max-cases", type=Whole(1, MAX_CASES), default=DEFAULT_MAX_CASES,
               show_default=True, help="Refuse studies of more cases.")
-@click.option("--budget", type=click.FloatRange(min=1.0), default=None,
+@click.option("--budget", type=Number(low=1.0), default=None,
               help="Refuse studies whose cases x steps x wheels exceed this "
                    "(default 1e11 ideal, 1e8 sensing, 5e7 physics).")
 @click.option("--format", "fmt", type=click.Choice(FORMATS), default="auto", show_default=True,
               help="Chunk and results tables: Parquet (pyarrow) or CSV.")
-@click.option("--timeout", type=click.FloatRange(0.1, 600), default=5.0, show_default=True,
+@click.option("--timeout", type=Number(0.1, 600), default=5.0, show_default=True,
               help="Seconds to wait for --scheduler to answer.")
 @click.option("--no-plot", is_flag=True, help="Write no figures (no matplotlib).")
-@click.option("--progress-every", "every", type=click.FloatRange(0, 3600), default=5.0,
+@click.option("--progress-every", "every", type=Number(0, 3600), default=5.0,
               show_default=True, help="Seconds between progress lines when stderr is not a "
                                       "terminal (0: a line per chunk).")
 def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, force_dask: bool,
@@ -130,19 +131,19 @@ def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, f
     use_dask = not in_process
     small = cost <= SMALL_STUDY.get(spec.plant if not spec.sensing else "sensing", 0.0)
     if use_dask and not (scheduler or workers or force_dask) and small:
-        click.echo(f"small study ({cost:.3g} wheel-steps): running in this process (--dask for "
-                   f"a local Dask cluster)", err=True)
+        echo(f"small study ({cost:.3g} wheel-steps): running in this process (--dask for "
+             f"a local Dask cluster)", err=True)
         use_dask = False
     if use_dask and not dask_available():
         if scheduler:
             raise click.ClickException(f"--scheduler needs dask.distributed ({INSTALL_HINT})")
-        click.echo(f"omnikin: dask.distributed is not installed: running in this process "
-                   f"({INSTALL_HINT} to run on a Dask cluster)", err=True)
+        echo(f"omnikin: dask.distributed is not installed: running in this process "
+             f"({INSTALL_HINT} to run on a Dask cluster)", err=True)
         use_dask = False
     kind = f"{spec.plant} plant" + (", sensing: one closed loop per case" if spec.sensing
                                     else "")
-    click.echo(f"study {spec.name}: {spec.n_cases} cases in {len(spec.chunks)} chunks, "
-               f"{kind}, {spec.n_steps} steps each ({cost:.3g} wheel-steps)")
+    echo(f"study {spec.name}: {spec.n_cases} cases in {len(spec.chunks)} chunks, "
+         f"{kind}, {spec.n_steps} steps each ({cost:.3g} wheel-steps)")
 
     def go(client):
         with _progress(f"study {spec.name}", len(spec.chunks), every) as report:
@@ -154,17 +155,17 @@ def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, f
             with dask_client(scheduler, workers=workers, timeout=timeout) as client:
                 n = len(client.scheduler_info().get("workers", {}))
                 where = scheduler or "a local cluster on 127.0.0.1"
-                click.echo(f"running on {where} ({n} workers)")
+                echo(f"running on {where} ({n} workers)")
                 link = dashboard_link(client)
                 if link:            # (without bokeh the scheduler serves none: nothing to say)
-                    click.echo(f"dashboard: {link}")
+                    echo(f"dashboard: {link}")
                 result = go(client)
         else:
             result = go(None)
     except KeyboardInterrupt:
         store = open_store(out_dir, spec, fmt, create=False)
-        click.echo(f"omnikin: interrupted: {len(store.done())} of {len(spec.chunks)} chunks are "
-                   f"saved in {out_dir}; run the same command again to resume", err=True)
+        echo(f"omnikin: interrupted: {len(store.done())} of {len(spec.chunks)} chunks are "
+             f"saved in {out_dir}; run the same command again to resume", err=True)
         raise
 
     summary = summarize(spec, result.table)
@@ -189,12 +190,12 @@ def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, f
             with atomic_path(path) as tmp:
                 pareto_figure(spec, result.table, summary).savefig(tmp, dpi=100)
             written.append(path)
-    click.echo(f"done: {summary['n_cases']} cases ({summary['n_failed']} failed); "
-               f"{result.chunks_run} chunks run, {result.chunks_skipped} already saved; "
-               f"{result.elapsed:.3g} s")
+    echo(f"done: {summary['n_cases']} cases ({summary['n_failed']} failed); "
+         f"{result.chunks_run} chunks run, {result.chunks_skipped} already saved; "
+         f"{result.elapsed:.3g} s")
     if summary["best"]:
         b = summary["best"][0]
         where = ", ".join(f"{p.name} = {b[p.name]:.4g}" for p in spec.parameters)
-        click.echo(f"best by {spec.best}: {b[spec.best]:.4g} at {where} (case {b['case_id']})")
-    click.echo(f"wrote {result.results}, {names[1].name}, {names[0].name}"
-               + ("" if no_plot else f" and {len(written) - 3} figures") + f" in {out_dir}")
+        echo(f"best by {spec.best}: {b[spec.best]:.4g} at {where} (case {b['case_id']})")
+    echo(f"wrote {result.results}, {names[1].name}, {names[0].name}"
+         + ("" if no_plot else f" and {len(written) - 3} figures") + f" in {out_dir}")

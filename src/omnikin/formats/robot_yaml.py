@@ -14,10 +14,10 @@ True
 
 from __future__ import annotations
 
-import json
 import math
 
 from ..errors import GeometryError
+from .escaping import yaml_comment, yaml_string
 from ..files import atomic_write_text
 from ..kinematics.robot import Robot
 from .._checks import describe
@@ -57,9 +57,9 @@ def robot_to_yaml(robot: Robot, comments=(), *, counts_per_revolution=None, trac
     ``counts_per_revolution`` (a number or one per wheel) and ``tracker`` ((x, y, θ) [m, m,
     rad], the tracked frame in the body frame) are written when given."""
     data = robot_to_mapping(robot)
-    lines = [f"# {' '.join(str(c).split())}" for c in comments]
+    lines = [f"# {yaml_comment(' '.join(str(c).split()))}" for c in comments]
     if "name" in data:
-        lines.append(f"name: {json.dumps(data['name'])}")   # a JSON string is a YAML string
+        lines.append(f"name: {yaml_string(data['name'])}")
     if counts_per_revolution is not None:
         cpr = counts_per_revolution
         text = (_number(cpr) if isinstance(cpr, (int, float))

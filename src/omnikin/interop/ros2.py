@@ -34,7 +34,6 @@ Examples
 
 from __future__ import annotations
 
-import json
 import math
 import warnings
 from collections.abc import Mapping
@@ -48,6 +47,7 @@ from ..errors import ConfigError, GeometryError, OmnikinWarning
 from ..files import read_yaml
 from ..geometry import wrap_angle
 from ..kinematics.robot import Robot
+from ..formats.escaping import yaml_comment, yaml_string
 from ..formats.robot_file import MAX_WHEELS
 from ..formats.schema import Field
 from .._checks import describe, show
@@ -144,8 +144,8 @@ class Ros2Controller:
         """The parameter file's text, with the notes as comments at the top."""
         header = f"{self.controller_name} ({self.type}) written by omnikin" + (
             f" from {self.source_name}" if self.source_name else "")
-        lines = [f"# {' '.join(header.split())}"]     # one comment line, whatever the name holds
-        lines += [f"# NOTE: {' '.join(n.split())}" for n in self.notes()]
+        lines = [f"# {yaml_comment(' '.join(header.split()))}"]   # one line, whatever names hold
+        lines += [f"# NOTE: {yaml_comment(' '.join(n.split()))}" for n in self.notes()]
         lines += _yaml_lines(self.to_mapping(), 0)
         return "\n".join(lines) + "\n"
 
@@ -168,7 +168,7 @@ def _scalar_text(v) -> str:
         return repr(v + 0.0)
     if isinstance(v, int):
         return str(v)
-    return json.dumps(str(v))
+    return yaml_string(str(v))
 
 
 def _yaml_lines(data: Mapping, depth: int) -> list[str]:

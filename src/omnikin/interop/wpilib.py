@@ -21,13 +21,14 @@ array([0.5, 2. , 1. , 1.5])
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 
 import numpy as np
 
 from .conventions import WPILIB_MECANUM_ORDER, robot_from_wpilib_mecanum
 from ..errors import GeometryError
+from ..files import json_text
+from ..formats.escaping import java_comment, python_comment
 from ..kinematics.robot import Robot
 from .ros2 import NotExpressibleError, mecanum_corners
 from .._checks import describe
@@ -103,7 +104,7 @@ class WpilibMecanum:
         }
 
     def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=2) + "\n"
+        return json_text(self.to_dict())
 
     def _comment_lines(self) -> list[str]:
         lines = [f"omnikin robot {self.name or '(unnamed)'} as WPILib MecanumDriveKinematics.",
@@ -118,7 +119,7 @@ class WpilibMecanum:
         """A Java class of constants (WPILib)."""
         out = ["import edu.wpi.first.math.geometry.Translation2d;",
                "import edu.wpi.first.math.kinematics.MecanumDriveKinematics;", ""]
-        out += [f"// {line}" for line in self._comment_lines()]
+        out += [f"// {java_comment(line)}" for line in self._comment_lines()]
         out.append("public final class MecanumConstants {")
         for c in WPILIB_MECANUM_ORDER:
             x, y = self.positions[c]
@@ -136,7 +137,7 @@ class WpilibMecanum:
 
     def to_python(self) -> str:
         """A robotpy (wpimath) snippet."""
-        out = [f"# {line}" for line in self._comment_lines()]
+        out = [f"# {python_comment(line)}" for line in self._comment_lines()]
         out += ["from wpimath.geometry import Translation2d",
                 "from wpimath.kinematics import MecanumDriveKinematics", ""]
         for c in WPILIB_MECANUM_ORDER:

@@ -13,7 +13,8 @@ looping over row tuples ≈ 0.65×; numpy ``G_b @ (R(θ)ᵀv)`` ≈ 0.8×; the g
 About 210 ns of each call is ``numpy.array`` of the result.
 
 The functions return ``None`` for anything that is not one finite command — ``theta`` not a real
-scalar, an array that is not 1-D, the wrong number of values, NaN or inf — so that the caller
+scalar, a command that is not a list, a tuple or a 1-D array (a mapping would unpack as its
+keys), the wrong number of values, NaN or inf — so that the caller
 falls back to the general path (which raises the proper errors)::
 
     u = self._fast_wheel_speeds(velocity, theta)
@@ -70,6 +71,8 @@ _PROLOGUE = """\
         if {arg}.ndim != 1:
             return None
         {arg} = {arg}.tolist()
+    elif type({arg}) is not list and type({arg}) is not tuple:
+        return None     # a dict would unpack as its keys, a set in hash order
     try:
 """
 _EPILOGUE = """\
@@ -156,7 +159,7 @@ def tuple_wheel_speeds(body_jacobian) -> Callable:
 
 def tuple_world_velocity(body_pseudo_inverse) -> Callable:
     """``f(wheel_speeds, theta)``: (ẋ, ẏ, θ̇) = R(θ)·G_b†·u as a tuple of three floats, for n
-    real wheel speeds (any sequence) and a real θ; anything else returns ``None``
+    real wheel speeds (a list, a tuple or a 1-D array) and a real θ; anything else returns ``None``
     (:meth:`omnikin.Robot.world_velocity_tuple`)."""
     gp = np.asarray(body_pseudo_inverse, dtype=float)
     n = gp.shape[1]
@@ -165,6 +168,10 @@ def tuple_world_velocity(body_pseudo_inverse) -> Callable:
         f"    t{r} = " + " + ".join(f"{_literal(gp[r, i])} * u{i}" for i in range(n)) + "\n"
         for r in range(3))
     source = ("def world_velocity_tuple(wheel_speeds, theta):\n"
+              # a dict would unpack as its keys, a set in hash order: the general path refuses
+              "    k = wheel_speeds.__class__\n"
+              "    if k is not list and k is not tuple and k is not _ndarray:\n"
+              "        return None\n"
               "    try:\n"
               f"        {names}, = wheel_speeds\n"
               "    except (TypeError, ValueError):\n"

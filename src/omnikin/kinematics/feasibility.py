@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._arrays import readonly
-from .._checks import number, show
+from .._checks import number, refuse_unordered, show
 from ..errors import GeometryError, SimulationError
 
 __all__ = ["FeasibleRegion", "feasible_region", "max_speed", "wheel_limits", "DirectionalSpeed",
@@ -110,6 +110,8 @@ def speed_limits(limit, n_wheels: int, name: str = "wheel_speed_limit") -> np.nd
 
 
 def _directions(direction) -> np.ndarray:
+    refuse_unordered("direction", direction, "expected a body twist (v_x, v_y, ω) of shape (3,) "
+                     "or (..., 3)")
     try:
         d = None if isinstance(direction, (str, bytes)) else np.asarray(direction, dtype=float)
     except (TypeError, ValueError):
@@ -118,7 +120,7 @@ def _directions(direction) -> np.ndarray:
         raise GeometryError(f"direction = {show(direction)}: expected a body twist (v_x, v_y, ω) of "
                             f"shape (3,) or (..., 3)")
     if not np.all(np.isfinite(d)):
-        raise GeometryError(f"direction = {direction!r}: entries must be finite")
+        raise GeometryError(f"direction = {show(direction)}: entries must be finite")
     zero = ~np.any(d != 0.0, axis=-1)
     if np.any(zero):
         idx = np.unravel_index(int(np.argmax(zero)), zero.shape)
