@@ -276,3 +276,21 @@ def test_export_wpilib_java_of_a_robot_file_with_a_unicode_escape_name(tmp_path,
                                              "String[] a) { System.out.println(p.MecanumConstants"
                                              ".kRearRightMetersPerRadian); } }\n"}, "Main")
     assert out.strip() == "0.05"
+
+
+def test_swerve_wpilib_export_escapes_the_name():
+    """The swerve export (SwerveDriveKinematics) goes through the same per-language escaping."""
+    from omnikin.interop.wpilib_swerve import to_wpilib_swerve
+    from omnikin.kinematics.swerve import SwerveModule, SwerveRobot
+
+    robot = SwerveRobot([SwerveModule(x, y, 0.05) for x, y in
+                         ((0.3, 0.3), (0.3, -0.3), (-0.3, 0.3), (-0.3, -0.3))],
+                        name="x\\u000a static { System.exit(3); } //\nimport os")
+    form = to_wpilib_swerve(robot)
+    java = form.to_java()
+    assert "\\\\u000a" in java and "\nimport os" not in java
+    assert all(line.startswith(("//", "import", "public", "  ", "}", "")) for line in
+               java.splitlines())
+    py = form.to_python()
+    assert "\nimport os" not in py
+    assert '"NaN"' not in form.to_json() and "NaN" not in form.to_json()

@@ -763,8 +763,12 @@ def test_fuzz_numerical_settings_through_simulate(tmp_path_factory, changes):
         _assert_finite_outputs(out, "s", steps=steps)
     else:
         assert status == 2, stderr
-        assert stderr.count("\n") == 1 and "Traceback" not in stderr, stderr
-        assert re.match(r"omnikin: error: .*(diverge|must be)", stderr), stderr
+        # one error line, after at most the one warning that a gain*dt above 1 alternates
+        lines = [ln for ln in stderr.splitlines()
+                 if not re.match(r"omnikin: warning: \w+Controller: (lambda|kp)\*dt", ln)]
+        assert len(lines) == 1 and len(stderr.splitlines()) <= 2, stderr
+        assert "Traceback" not in stderr
+        assert re.match(r"omnikin: error: .*(diverge|must be)", lines[0]), stderr
         assert not out.exists() or not any(out.iterdir())
 
 

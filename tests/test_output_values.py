@@ -203,7 +203,7 @@ def test_warnings_are_escaped_with_and_without_debug(capsys):
 def test_no_command_prints_without_the_escaping_echo():
     """Every module of the CLI prints through _common.echo.  import_urdf is being reworked by a
     parallel change (issue 25, items 1-3, 14) and is converted when the two are merged."""
-    pending = {"import_urdf.py"}
+    pending: set[str] = set()
     for path in sorted((SRC / "cli").glob("*.py")):
         if path.name in pending | {"_common.py"}:
             continue
@@ -236,9 +236,9 @@ def test_a_library_warning_in_a_command_is_escaped(capsys, monkeypatch):
 
     real = check_command.load_robot
 
-    def warning_load(path):
+    def warning_load(path, **kwargs):
         warnings.warn(f"robot {ESC}", UserWarning, stacklevel=1)
-        return real(path)
+        return real(path, **kwargs)
 
     monkeypatch.setattr(check_command, "load_robot", warning_load)
     status, out, err = _run(capsys, "check", THREE)

@@ -393,7 +393,7 @@ BAD_SETTINGS = {
     "pose-nan": (dict(x0=(0.0, math.nan, 0.0)), r"initial_pose = .*: must be 3 finite numbers"),
     "pose-inf": (dict(x0=(math.inf, 0.0, 0.0)), r"initial_pose = .*: must be 3 finite numbers"),
     "pose-two-numbers": (dict(x0=(0.0, 0.0)), r"initial_pose = \(0\.0, 0\.0\): must be 3 finite"),
-    "not-a-robot": (dict(robot="three_omni"), r"robot = 'three_omni': must be an omnikin\.Robot"),
+    "not-a-robot": (dict(robot="three_omni"), r"robot = a string of 10 characters: must be an omnikin\.Robot"),
 }
 
 

@@ -3,10 +3,12 @@ this module only lays the numbers out)."""
 
 from __future__ import annotations
 
-import json
 import math
 
 import click
+
+from ..files import json_text
+from ._common import echo
 import numpy as np
 
 from ..kinematics.swerve import ModuleStates, SwerveRobot
@@ -38,19 +40,19 @@ def check_report(robot: SwerveRobot) -> dict:
 def print_check(robot: SwerveRobot, robot_file: str, as_json: bool) -> None:
     rep = check_report(robot)
     if as_json:
-        click.echo(json.dumps(rep, indent=2))
+        echo(json_text(rep))
         return
-    click.echo(f"robot: {_label(robot, robot_file)} ({robot.n_modules} swerve modules)")
-    click.echo(f"{'module':>6} {'kind':>7} {'x [m]':>9} {'y [m]':>9} {'r [m]':>7} "
+    echo(f"robot: {_label(robot, robot_file)} ({robot.n_modules} swerve modules)")
+    echo(f"{'module':>6} {'kind':>7} {'x [m]':>9} {'y [m]':>9} {'r [m]':>7} "
                f"{'steer [rad/s]':>13}")
     for m in rep["modules"]:
         rate = "-" if m["steering_rate_limit"] is None else f"{m['steering_rate_limit']:.4g}"
-        click.echo(f"{'M' + str(m['index']):>6} {'swerve':>7} {m['x']:9.4f} {m['y']:9.4f} "
+        echo(f"{'M' + str(m['index']):>6} {'swerve':>7} {m['x']:9.4f} {m['y']:9.4f} "
                    f"{m['radius']:7.4f} {rate:>13}")
-    click.echo(f"mobility: {rep['mobility']['summary']}")
-    click.echo(f"rank of the module velocity map A = {rep['rank']} (3 needed), condition "
+    echo(f"mobility: {rep['mobility']['summary']}")
+    echo(f"rank of the module velocity map A = {rep['rank']} (3 needed), condition "
                f"number = {rep['condition_number']:.6g}")
-    click.echo(f"forward kinematics: {rep['forward_kinematics_equations']} equations (2 per "
+    echo(f"forward kinematics: {rep['forward_kinematics_equations']} equations (2 per "
                f"module) for 3 unknowns, least squares; the residual is the slip signal")
 
 
@@ -65,12 +67,12 @@ def ik_report(robot: SwerveRobot, rep: dict, twist) -> dict:
 
 
 def print_ik(rep: dict, robot_file: str, what: str) -> None:
-    click.echo(f"robot: {rep['name'] or robot_file}; {what}")
-    click.echo(f"{'module':>6} {'u [rad/s]':>12} {'angle [deg]':>12} {'[rpm]':>10} "
+    echo(f"robot: {rep['name'] or robot_file}; {what}")
+    echo(f"{'module':>6} {'u [rad/s]':>12} {'angle [deg]':>12} {'[rpm]':>10} "
                f"{'r·u [m/s]':>10}")
     for i, (m, rpm, sv) in enumerate(zip(rep["modules"], rep["wheel_rpm"],
                                          rep["wheel_surface_speeds"])):
-        click.echo(f"{'M' + str(i + 1):>6} {m['speed']:12.6g} {m['angle_deg']:12.6g} "
+        echo(f"{'M' + str(i + 1):>6} {m['speed']:12.6g} {m['angle_deg']:12.6g} "
                    f"{rpm:10.5g} {sv:10.5g}")
 
 
@@ -92,16 +94,16 @@ def fk_report(robot: SwerveRobot, speeds, angles_deg, theta_deg: float) -> dict:
 
 
 def print_fk(rep: dict, robot_file: str) -> None:
-    click.echo(f"robot: {rep['name'] or robot_file}; module speeds [rad/s] = "
+    echo(f"robot: {rep['name'] or robot_file}; module speeds [rad/s] = "
                f"({', '.join(f'{v:g}' for v in rep['wheel_speeds'])}), angles [deg] = "
                f"({', '.join(f'{v:g}' for v in rep['angles_deg'])})")
-    click.echo("body twist (v_x, v_y, ω) = ({:.6g} m/s, {:.6g} m/s, {:.6g} rad/s)".format(
+    echo("body twist (v_x, v_y, ω) = ({:.6g} m/s, {:.6g} m/s, {:.6g} rad/s)".format(
         *rep["body_twist"]))
-    click.echo("world rates (ẋ, ẏ, θ̇) at θ = {:g} deg = ({:.6g}, {:.6g}, {:.6g})".format(
+    echo("world rates (ẋ, ẏ, θ̇) at θ = {:g} deg = ({:.6g}, {:.6g}, {:.6g})".format(
         rep["theta_deg"], *rep["world_velocity"]))
-    click.echo(f"least-squares residual |w − A·A⁺·w| = {rep['residual_norm']:.3g} m/s "
+    echo(f"least-squares residual |w − A·A⁺·w| = {rep['residual_norm']:.3g} m/s "
                f"({100 * rep['relative_residual']:.3g} % of the contact velocities)")
-    click.echo("per module (x, y) [m/s]: " + ", ".join(
+    echo("per module (x, y) [m/s]: " + ", ".join(
         f"M{i + 1} ({r[0]:+.3g}, {r[1]:+.3g})" for i, r in enumerate(rep["residual"])))
 
 
@@ -127,17 +129,17 @@ def limits_report(robot: SwerveRobot, limit) -> dict:
 def print_limits(rep: dict, robot_file: str) -> None:
     lim = rep["wheel_speed_limit"]
     shown = f"{lim[0]:g}" if len(set(lim)) == 1 else ",".join(f"{v:g}" for v in lim)
-    click.echo(f"robot: {rep['name'] or robot_file} ({rep['n_wheels']} swerve modules), "
+    echo(f"robot: {rep['name'] or robot_file} ({rep['n_wheels']} swerve modules), "
                f"|u_i| <= {shown} rad/s")
-    click.echo(f"top speed, every direction  {rep['top_forward_speed']:.6g} m/s at ω = 0 "
+    echo(f"top speed, every direction  {rep['top_forward_speed']:.6g} m/s at ω = 0 "
                f"(forward, backward {rep['top_backward_speed']:.6g}, sideways "
                f"{rep['top_sideways_speed']:.6g}: a swerve robot translates equally fast every "
                f"way)")
-    click.echo(f"top rotation rate           {rep['top_rotation_rate']:.6g} rad/s "
+    echo(f"top rotation rate           {rep['top_rotation_rate']:.6g} rad/s "
                f"({math.degrees(rep['top_rotation_rate']):.6g} deg/s)")
-    click.echo(f"top forward speed at half the top rotation rate "
+    echo(f"top forward speed at half the top rotation rate "
                f"{rep['top_forward_speed_at_half_rotation']:.6g} m/s")
-    click.echo("feasible twists: one second-order cone per module (exact, not a polytope)")
+    echo("feasible twists: one second-order cone per module (exact, not a polytope)")
 
 
 def run_physics(robot: SwerveRobot, robot_file: str, json_out: str | None, bound: float) -> None:
@@ -147,18 +149,18 @@ def run_physics(robot: SwerveRobot, robot_file: str, json_out: str | None, bound
 
     model = load_swerve_model(robot)
     rep = swerve_open_loop(model)
-    click.echo(f"robot: {_label(robot, robot_file)} ({robot.n_modules} swerve modules), MuJoCo "
+    echo(f"robot: {_label(robot, robot_file)} ({robot.n_modules} swerve modules), MuJoCo "
                f"model with a steer and a drive hinge per module, timestep "
                f"{model.timestep * 1e3:g} ms, L = {robot.characteristic_length:.4f} m")
-    click.echo(f"{'case':>4}  {'commanded (vx, vy, w)':>28}  {'achieved (vx, vy, w)':>28}  "
+    echo(f"{'case':>4}  {'commanded (vx, vy, w)':>28}  {'achieved (vx, vy, w)':>28}  "
                f"{'error':>7}")
     for i, (c, a, e) in enumerate(zip(rep.commanded, rep.achieved, rep.errors), start=1):
         cmd = ", ".join(f"{v:7.4f}" for v in c)
         ach = ", ".join(f"{v:7.4f}" for v in a)
-        click.echo(f"{i:>4}  ({cmd})  ({ach})  {e * 100:6.3f}%")
+        echo(f"{i:>4}  ({cmd})  ({ach})  {e * 100:6.3f}%")
     verdict = "within" if rep.max_error <= bound else "ABOVE"
-    click.echo(f"max error: {rep.max_error * 100:.3f} % ({verdict} the {bound * 100:g} % bound)")
-    click.echo(f"real-time factor: {rep.real_time_factor:.1f}x ({rep.sim_time:g} s simulated in "
+    echo(f"max error: {rep.max_error * 100:.3f} % ({verdict} the {bound * 100:g} % bound)")
+    echo(f"real-time factor: {rep.real_time_factor:.1f}x ({rep.sim_time:g} s simulated in "
                f"{rep.wall_time:.2f} s)")
     if json_out is not None:
         write_json(json_out, {"cases": [{"commanded": c.tolist(), "achieved": a.tolist(),
@@ -166,8 +168,8 @@ def run_physics(robot: SwerveRobot, robot_file: str, json_out: str | None, bound
                                         zip(rep.commanded, rep.achieved, rep.errors)],
                               "max_error": rep.max_error,
                               "real_time_factor": rep.real_time_factor})
-        click.echo(f"wrote {json_out}")
+        echo(f"wrote {json_out}")
     if rep.max_error > bound:
-        click.echo(f"omnikin: physics check failed: max error {rep.max_error * 100:.3f} % is "
+        echo(f"omnikin: physics check failed: max error {rep.max_error * 100:.3f} % is "
                    f"above the {bound * 100:g} % bound", err=True)
         raise click.exceptions.Exit(1)

@@ -10,7 +10,7 @@ import click
 import numpy as np
 
 from ..files import json_text, write_json
-from ._common import check_output_dir, use_agg_backend
+from ._common import echo, check_output_dir, use_agg_backend
 
 #: Directions printed in the table [deg] (the JSON has every analysed direction).
 _TABLE_DEG = (0, 45, 90, 135, 180, 225, 270, 315)
@@ -87,16 +87,16 @@ def drivetrain(robot_file, motor, gearing, mass, mu, motors_per_wheel, current_l
         fig = drivetrain_figure(rep, title=f"{robot.name or robot_file}: {_summary(dt)}")
         save_figure(fig, fig_file, dpi=90)
     if json_file == "-":
-        click.echo(json_text(data), nl=False)
+        echo(json_text(data), nl=False)
         return
     if json_file is not None:
         write_json(json_file, data)
     _print(robot_file, robot, dt, rep)
-    click.echo(f"wheel feedforward (motor model): k_S {ks:.4g} V, k_V {kv:.4g} V/(rad/s), "
+    echo(f"wheel feedforward (motor model): k_S {ks:.4g} V, k_V {kv:.4g} V/(rad/s), "
                f"k_A {', '.join(f'{a:.4g}' for a in ka)} V/(rad/s^2)")
     for path in (json_file, fig_file):
         if path is not None:
-            click.echo(f"wrote {path}")
+            echo(f"wrote {path}")
 
 
 def describe(dt) -> dict:
@@ -118,18 +118,18 @@ def _summary(dt) -> str:
 
 
 def _print(robot_file, robot, dt, rep) -> None:
-    click.echo(f"robot: {robot.name or robot_file} ({robot.n_wheels} wheels), {_summary(dt)}")
-    click.echo(f"battery {dt.battery.voltage:g} V, {dt.battery.resistance:g} ohm; efficiency "
+    echo(f"robot: {robot.name or robot_file} ({robot.n_wheels} wheels), {_summary(dt)}")
+    echo(f"battery {dt.battery.voltage:g} V, {dt.battery.resistance:g} ohm; efficiency "
                f"{dt.efficiency:g}; moment of inertia {dt.moment_of_inertia:.4g} kg m^2")
     key = f"{rep.distance:g} m"
-    click.echo(f"{'dir':>5} {'top':>7} {'accel from rest':>20} {'at half speed':>20} "
+    echo(f"{'dir':>5} {'top':>7} {'accel from rest':>20} {'at half speed':>20} "
                f"{'to 99% top':>14} {key:>7} {'peak':>6} {'min':>6}")
-    click.echo(f"{'[deg]':>5} {'[m/s]':>7} {'[m/s^2]':>20} {'[m/s^2]':>20} "
+    echo(f"{'[deg]':>5} {'[m/s]':>7} {'[m/s^2]':>20} {'[m/s^2]':>20} "
                f"{'[s]    [m]':>14} {'[s]':>7} {'[A]':>6} {'[V]':>6}")
     deg = rep.directions_deg
     rows = [j for j in range(len(deg)) if any(abs(deg[j] - t) < 1e-9 for t in _TABLE_DEG)]
     for j in rows or range(len(deg)):
-        click.echo(f"{deg[j]:5.0f} {rep.top_speed[j]:7.3f} "
+        echo(f"{deg[j]:5.0f} {rep.top_speed[j]:7.3f} "
                    f"{rep.acceleration[j]:7.3f} {rep.binding[j]:>12} "
                    f"{rep.acceleration_at_half_speed[j]:7.3f} {rep.binding_at_half_speed[j]:>12} "
                    f"{rep.time_to_top_speed[j]:6.3f} {rep.distance_to_top_speed[j]:7.3f} "
@@ -138,11 +138,11 @@ def _print(robot_file, robot, dt, rep) -> None:
     v = rep.top_speed       # the first of equal speeds (to rounding), not the last
     fast = int(np.argmax(v >= v.max() * (1 - 1e-9)))
     slow = int(np.argmax(v <= v.min() * (1 + 1e-9)))
-    click.echo(f"top speed {rep.top_speed[fast]:.4g} m/s at {deg[fast]:g} deg, "
+    echo(f"top speed {rep.top_speed[fast]:.4g} m/s at {deg[fast]:g} deg, "
                f"{rep.top_speed[slow]:.4g} m/s at {deg[slow]:g} deg; {key} in "
                f"{rep.time_to_distance.min():.3f} to {rep.time_to_distance.max():.3f} s")
-    click.echo(f"rotation rate {rep.rotation_rate:.4g} rad/s ({math.degrees(rep.rotation_rate):.4g}"
+    echo(f"rotation rate {rep.rotation_rate:.4g} rad/s ({math.degrees(rep.rotation_rate):.4g}"
                f" deg/s) in place, no load")
-    click.echo(f"implied limits: wheel_speed_limit {rep.wheel_speed_limit[0]:.4g} rad/s (no-load "
+    echo(f"implied limits: wheel_speed_limit {rep.wheel_speed_limit[0]:.4g} rad/s (no-load "
                f"wheel speed), wheel_acceleration_limit {rep.wheel_acceleration_limit:.4g} "
                f"rad/s^2 (reached from rest in every direction)")

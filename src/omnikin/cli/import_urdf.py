@@ -10,7 +10,7 @@ import click
 
 from ..formats.robot_yaml import write_robot_yaml
 from ..interop.urdf import read_urdf, wheel_joint_names
-from ._common import check_output_dir, check_output_files
+from ._common import echo, check_output_dir, check_output_files
 from .._checks import show
 
 
@@ -104,20 +104,20 @@ def import_urdf(urdf_file, wheels, beta_deg, mecanum, radius, base_link, name, t
     check_output_files([out_path], inputs=[urdf_file])     # never over what was read
     robot = read.robot
     how = " (xacro expanded)" if read.xacro else ""
-    click.echo(f"read {urdf_file}{how}: {robot.n_wheels} wheels below {read.base_link!r}")
+    echo(f"read {urdf_file}{how}: {robot.n_wheels} wheels below {read.base_link!r}")
     for i, w in enumerate(read.wheels):
         x, y, _ = w.position
-        click.echo(f"  W{i + 1} {w.joint}: x = {x:.6g} m, y = {y:.6g} m, "
+        echo(f"  W{i + 1} {w.joint}: x = {x:.6g} m, y = {y:.6g} m, "
                    f"alpha = {math.degrees(w.alpha):.6g} deg, r = {w.radius:.6g} m "
                    f"({w.radius_source}), beta = {math.degrees(w.beta):.6g} deg"
                    + ("" if w.friction_beta is None else
                       f" (its gazebo friction: {math.degrees(w.friction_beta):.6g} deg)"))
-    click.echo(f"robot: rank G = {robot.rank}, condition number {robot.condition_number:.6g}")
+    echo(f"robot: rank G = {robot.rank}, condition number {robot.condition_number:.6g}")
     used = ("--mecanum: " + read.beta_source) if mecanum else f"--beta-deg {beta_deg}"
-    click.echo(f"note: URDF has no roller angle beta; used {used}")
+    echo(f"note: URDF has no roller angle beta; used {used}")
     comments = [f"robot from {urdf_file}{how}, base link {read.base_link}, by omnikin import-urdf",
                 "wheel joints: " + ", ".join(f"W{i + 1} = {j}" for i, j in
                                              enumerate(read.joint_names)),
                 f"beta is not in URDF; used {used}"]
     write_robot_yaml(robot, out_path, comments)
-    click.echo(f"wrote {out_path}")
+    echo(f"wrote {out_path}")

@@ -80,7 +80,7 @@ def limits(robot_file: str, limit_text: str, json_file: str | None, png_file: st
         print_limits(rep, robot_file)
         for path in (json_file, png_file):
             if path is not None:
-                click.echo(f"wrote {path}")
+                echo(f"wrote {path}")
         return
     region = feasible_region(robot, limit)
     rep = limits_report(robot, region)

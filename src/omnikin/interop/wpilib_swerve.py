@@ -14,13 +14,14 @@ number of modules.  A Python snippet for another count is refused.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 
 import numpy as np
 
 from .._checks import show
 from ..errors import GeometryError
+from ..files import json_text
+from ..formats.escaping import java_comment, python_comment
 from ..kinematics.swerve import SwerveRobot
 from .ros2 import NotExpressibleError
 
@@ -63,7 +64,7 @@ class WpilibSwerve:
         }
 
     def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=2) + "\n"
+        return json_text(self.to_dict())
 
     def _comments(self) -> list[str]:
         return [f"omnikin robot {self.name or '(unnamed)'} as WPILib SwerveDriveKinematics.",
@@ -73,7 +74,7 @@ class WpilibSwerve:
     def to_java(self) -> str:
         out = ["import edu.wpi.first.math.geometry.Translation2d;",
                "import edu.wpi.first.math.kinematics.SwerveDriveKinematics;", ""]
-        out += [f"// {c}" for c in self._comments()]
+        out += [f"// {java_comment(c)}" for c in self._comments()]
         out.append("public final class SwerveConstants {")
         for i, (x, y) in enumerate(self.positions):
             out.append(f"  public static final Translation2d kModule{i + 1}Location = "
@@ -94,7 +95,7 @@ class WpilibSwerve:
                 f"robotpy-wpimath has SwerveDrive{{2,3,4,6}}Kinematics only; "
                 f"{self.name or 'the robot'} has {n} modules (use --format java or json)",
                 [f"{n} modules"])
-        out = [f"# {c}" for c in self._comments()]
+        out = [f"# {python_comment(c)}" for c in self._comments()]
         out += ["from wpimath.geometry import Translation2d",
                 f"from wpimath.kinematics import SwerveDrive{n}Kinematics", ""]
         for i, (x, y) in enumerate(self.positions):
