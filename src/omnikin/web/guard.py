@@ -180,7 +180,7 @@ def _is_json(value: str) -> bool:
 
 async def _refuse(send, status: int, kind: str, message: str) -> None:
     body = json.dumps({"error": {"message": message, "field": None, "wheels": [],
-                                 "kind": kind}}).encode()
+                                 "kind": kind}}, allow_nan=False).encode()
     await send({"type": "http.response.start", "status": status,
                 "headers": [(b"content-type", b"application/json"),
                             (b"content-length", str(len(body)).encode()),
