@@ -188,7 +188,7 @@ def test_every_ros2_omni_robot_exports_to_itself(big_r, r, n, offset, reverse):
     p = ctrl.parameters
     assert abs(math.remainder(p["wheel_offset"] - offset, 2 * math.pi)) < 1e-12
     assert p["robot_radius"] == pytest.approx(big_r, rel=1e-12)
-    assert p["wheel_radius"] == r
+    assert p["wheel_radius"] == pytest.approx(r, rel=1e-13)      # rounded (issue 27 item 10)
     back = read_ros2_parameters(parse_yaml(ctrl.to_yaml())).robot
     sign = -1.0 if reverse else 1.0
     np.testing.assert_allclose(sign * robot.body_jacobian, back.body_jacobian, rtol=0,

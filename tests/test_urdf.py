@@ -240,7 +240,10 @@ def test_robot_file_written_loads_back(tmp_path_factory, robot):
     write_robot_yaml(robot, path, ["a comment", "another"])
     back = load_robot(path)
     for a, b in zip(robot.wheels, back.wheels):
-        assert (a.x, a.y, a.radius) == (b.x, b.y, b.radius)          # exact
+        # rounded to 1e-14 of the robot's size (radius: of itself), issue 27 item 10
+        size = max(max(abs(w.x), abs(w.y), w.radius) for w in robot.wheels)
+        assert abs(a.x - b.x) <= 1e-14 * size and abs(a.y - b.y) <= 1e-14 * size
+        assert abs(a.radius - b.radius) <= 1e-14 * a.radius
         assert abs(a.alpha - b.alpha) < 1e-12 and abs(a.beta - b.beta) < 1e-12
     assert back.name == robot.name
 

@@ -1,6 +1,7 @@
 """A :class:`~omnikin.Robot` written as a robot file (README, "Robot files") that
-:func:`omnikin.load_robot` reads back: positions and radii exactly (shortest round-trip floats),
-angles in degrees (back to radians within 1e-15).
+:func:`omnikin.load_robot` reads back: positions rounded to 1e-14 of the robot's size, radii to
+1e-14 of themselves, angles in degrees rounded to 1e-11 deg (:mod:`omnikin.formats.rounding`), each written as the
+shortest decimal of the rounded float (no ``0.19999999999999998``).
 
 >>> from omnikin import presets
 >>> from omnikin.formats.robot_file import robot_from_mapping
@@ -21,6 +22,7 @@ from ..errors import GeometryError
 from ..files import atomic_write_text
 from ..kinematics.robot import Robot
 from .._checks import describe
+from .rounding import robot_size, round_degrees, round_length
 
 __all__ = ["robot_to_mapping", "robot_to_yaml", "write_robot_yaml"]
 
@@ -36,8 +38,11 @@ def robot_to_mapping(robot: Robot) -> dict:
     if not isinstance(robot, Robot):
         raise GeometryError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     data: dict = {} if robot.name is None else {"name": robot.name}
-    data["wheels"] = [{"x": w.x, "y": w.y, "alpha_deg": math.degrees(w.alpha),
-                       "beta_deg": math.degrees(w.beta), "radius": w.radius}
+    size = robot_size(robot)
+    data["wheels"] = [{"x": round_length(w.x, size), "y": round_length(w.y, size),
+                       "alpha_deg": round_degrees(math.degrees(w.alpha)),
+                       "beta_deg": round_degrees(math.degrees(w.beta)),
+                       "radius": round_length(w.radius)}
                       for w in robot.wheels]
     return data
 

@@ -19,7 +19,11 @@ broken.  The parameters are checked against omnikin's adapters
 (:func:`omnikin.interop.conventions.robot_from_ros2_omni`,
 :func:`~omnikin.interop.conventions.robot_from_ros2_mecanum`):
 the exported controller's inverse kinematics equals the robot's, row by row up to the flipped
-wheels, to 1e-7 relative (the conditions hold to 1e-9) or the export fails.
+wheels.  The layout conditions are judged with a measurement tolerance (0.1 % on distances,
+0.05° on angles, :data:`LENGTH_TOLERANCE`, :data:`ANGLE_TOLERANCE`): a robot typed to four
+decimals is accepted, the export writes the fitted ideal values (mean distance, mean offset,
+mean radius) and a NOTE saying how far its inverse kinematics is from the robot's; an exact robot
+matches to 1e-7 relative.
 
 Examples
 --------
@@ -29,7 +33,7 @@ Examples
 ('mecanum', 0.35)
 >>> ctrl = to_ros2_control(presets.three_omni(l=0.5, radius=0.05))
 >>> ctrl.parameters["wheel_offset"], ctrl.flipped          # the paper's omni drive the other way
-(1.0471975511965974, (0, 1, 2))
+(1.0471975511965976, (0, 1, 2))
 """
 
 from __future__ import annotations
@@ -51,6 +55,7 @@ from ..kinematics.robot import Robot
 from ..formats.robot_file import MAX_WHEELS
 from ..formats.schema import Field
 from .._checks import describe, show
+from ..formats.rounding import round_length, round_radians
 
 __all__ = ["OMNI_TYPE", "MECANUM_TYPE", "NotExpressibleError", "Ros2Controller", "Ros2Import",
            "ros2_conditions", "to_ros2_control", "read_ros2_parameters",
@@ -61,8 +66,17 @@ OMNI_TYPE = "omni_wheel_drive_controller/OmniWheelDriveController"
 MECANUM_TYPE = "mecanum_drive_controller/MecanumDriveController"
 _TYPES = {"omni": OMNI_TYPE, "mecanum": MECANUM_TYPE}
 _DEFAULT_NAMES = {"omni": "omni_wheel_drive_controller", "mecanum": "mecanum_drive_controller"}
-#: Geometry tolerance of the conditions (relative to the robot's size, or radians).
+#: Geometry tolerance of the conditions (relative to the robot's size, or radians): how exactly
+#: the robot's numbers are read (a wheel at x = 0 or 45 deg rollers).
 TOLERANCE = 1e-9
+#: Measurement tolerance of the layout conditions: distances (wheel radii, distances from the
+#: body origin, |x| + |y|) may differ by this fraction of their largest value ...
+LENGTH_TOLERANCE = 1e-3
+#: ... and angles (gaps between the wheels, drive directions, roller angles) by 0.05 deg: a robot
+#: measured or typed to four decimals (0.1732 m for 0.2 sin 60 deg) is the controller's ideal
+#: robot, and the export writes the fitted ideal values (a NOTE says by how much they differ).
+ANGLE_TOLERANCE = math.radians(0.05)
+_TOLERANCE_TEXT = "tolerance: 0.1 % on distances, angles 0.05 deg"
 #: Largest |angle| [rad] accepted in a parameter file (wheel_offset, base_frame_offset.theta).
 MAX_ROS2_ANGLE = 1e3
 _CORNER_SIGNS = {"front_left": (1, 1), "front_right": (1, -1), "rear_right": (-1, -1),
@@ -109,6 +123,8 @@ class Ros2Controller:
     flipped: tuple[int, ...]
     update_rate: int = 100
     source_name: str | None = field(default=None, compare=False)
+    #: Set when the robot matches the controller only within the measurement tolerances.
+    fitted: str | None = field(default=None, compare=False)
 
     @property
     def type(self) -> str:
@@ -129,6 +145,8 @@ class Ros2Controller:
         order = ", ".join(f"{name} = W{i + 1}" for name, i in zip(self.joint_names,
                                                                   self.wheel_order))
         notes.append(f"controller wheel order: {order}")
+        if self.fitted:
+            notes.append(self.fitted)
         return tuple(notes)
 
     def to_mapping(self) -> dict:
@@ -190,10 +208,25 @@ def _deg(a: float) -> str:
     return f"{math.degrees(a):.6g}"
 
 
+def _apart(values, target=None) -> list[str]:
+    """``values`` printed with the fewest significant digits (6 to 17) at which values that
+    differ (from each other and from ``target``) print differently: a refusal never shows
+    numbers that look equal."""
+    vals = [float(v) for v in values] + ([float(target)] if target is not None else [])
+    size = max(max(abs(v) for v in vals), 1e-300)
+    for digits in range(6, 16):
+        text = [f"{v:.{digits}g}" for v in vals]
+        # values that differ by more than rounding noise (1e-12 of the largest) must print apart
+        if all(a != b or abs(u - v) <= 1e-12 * size
+               for u, a in zip(vals, text) for v, b in zip(vals, text)):
+            break
+    return text[:len(values)]
+
+
 def _one_radius(robot: Robot) -> list[str]:
     r = robot.radii
-    if np.ptp(r) > TOLERANCE * r.max():
-        return [f"the radii differ ({', '.join(f'{x:.6g}' for x in r)} m): the controller has "
+    if np.ptp(r) > LENGTH_TOLERANCE * r.max():
+        return [f"the radii differ ({', '.join(_apart(r))} m): the controller has "
                 f"one wheel radius"]
     return []
 
@@ -210,13 +243,14 @@ class _Layout:
     offset: float = 0.0
     robot_radius: float = 0.0
     k: float = 0.0
+    wheel_radius: float = 0.0
 
 
 def _omni_layout(robot: Robot) -> _Layout:
     """The omni controller's conditions, wheel order (counter-clockwise from W1) and geometry."""
     broken = []
     n = robot.n_wheels
-    mecanum = [i for i, w in enumerate(robot.wheels) if w.beta != 0.0]
+    mecanum = [i for i, w in enumerate(robot.wheels) if abs(w.beta) > ANGLE_TOLERANCE]
     if mecanum:
         broken.append(f"{_ws(mecanum)} {'has' if len(mecanum) == 1 else 'have'} rollers at beta "
                       f"!= 0 (omni wheels, beta = 0, needed)")
@@ -224,33 +258,38 @@ def _omni_layout(robot: Robot) -> _Layout:
     pos = robot.positions
     rho = np.hypot(pos[:, 0], pos[:, 1])
     scale = max(float(rho.max()), 1e-300)
-    if np.ptp(rho) > TOLERANCE * scale:
+    if np.ptp(rho) > LENGTH_TOLERANCE * scale:
         broken.append(f"the wheels are not on one circle about the body origin (distances "
-                      f"{', '.join(f'{x:.6g}' for x in rho)} m)")
+                      f"{', '.join(_apart(rho))} m)")
     theta = np.arctan2(pos[:, 1], pos[:, 0])
     rel = np.mod(theta - theta[0], 2 * math.pi)
     rel[0] = 0.0
     order = [int(i) for i in np.argsort(rel, kind="stable")]
     gaps = np.diff(np.append(rel[order], 2 * math.pi))
-    if np.max(np.abs(gaps - 2 * math.pi / n)) > 1e-9:
+    if np.max(np.abs(gaps - 2 * math.pi / n)) > ANGLE_TOLERANCE:
         broken.append(f"the wheels are not equally spaced by 360/{n} = {360 / n:.6g} deg (gaps "
-                      f"{', '.join(_deg(g) for g in gaps)} deg going counter-clockwise from W1)")
+                      f"{', '.join(_apart(np.degrees(gaps), 360 / n))} deg going "
+                      f"counter-clockwise from W1)")
     flipped, skew = [], []
     for i, w in enumerate(robot.wheels):
         d = wrap_angle(w.alpha - theta[i])
-        if abs(d + math.pi / 2) <= 1e-9:
+        if abs(d + math.pi / 2) <= ANGLE_TOLERANCE:
             continue
-        if abs(d - math.pi / 2) <= 1e-9:
+        if abs(d - math.pi / 2) <= ANGLE_TOLERANCE:
             flipped.append(i)
         else:
             skew.append(i)
     if skew:
-        off = ", ".join(_deg(wrap_angle(robot.wheels[i].alpha - theta[i])) for i in skew)
+        devs = [math.degrees(wrap_angle(robot.wheels[i].alpha - theta[i])) for i in skew]
+        off = ", ".join(_apart(devs, 90.0 if devs[0] > 0 else -90.0))
         broken.append(f"{_ws(skew)} {'does' if len(skew) == 1 else 'do'} not drive along the "
                       f"tangent of the circle (alpha = angle of the wheel +- 90 deg needed; "
                       f"alpha - angle = {off} deg)")
-    return _Layout(broken, order, flipped, offset=float(wrap_angle(theta[0])),
-                   robot_radius=float(np.mean(rho)))
+    # the fitted ideal layout: mean distance, mean offset of the wheels from their ideal angles
+    ideal = 2 * math.pi * np.arange(n) / n
+    dev = np.array([wrap_angle(rel[order[j]] - ideal[j]) for j in range(n)])
+    return _Layout(broken, order, flipped, offset=float(wrap_angle(theta[0] + dev.mean())),
+                   robot_radius=float(np.mean(rho)), wheel_radius=float(np.mean(robot.radii)))
 
 
 def _corner(x: float, y: float, scale: float) -> str | None:
@@ -278,12 +317,13 @@ def mecanum_corners(robot: Robot, what: str) -> MecanumCorners:
         return MecanumCorners([f"it has {robot.n_wheels} wheels ({what} needs exactly four)"],
                               {}, [])
     wrong_beta = [i for i, w in enumerate(robot.wheels)
-                  if abs(abs(w.beta) - math.pi / 4) > TOLERANCE]
+                  if abs(abs(w.beta) - math.pi / 4) > ANGLE_TOLERANCE]
     if wrong_beta:
         broken.append(f"{_ws(wrong_beta)}: rollers at beta = "
                       f"{', '.join(_deg(robot.wheels[i].beta) for i in wrong_beta)} deg (45 deg "
                       f"mecanum rollers needed)")
-    off_axis = [i for i, w in enumerate(robot.wheels) if abs(math.sin(w.alpha)) > TOLERANCE]
+    off_axis = [i for i, w in enumerate(robot.wheels)
+                if abs(math.sin(w.alpha)) > math.sin(ANGLE_TOLERANCE)]
     if off_axis:
         broken.append(f"{_ws(off_axis)} {'drives' if len(off_axis) == 1 else 'drive'} at alpha "
                       f"= {', '.join(_deg(robot.wheels[i].alpha) for i in off_axis)} deg (along "
@@ -326,12 +366,12 @@ def _mecanum_layout(robot: Robot) -> _Layout:
     if corners:
         sums = np.array([abs(w.x) + abs(w.y) for w in robot.wheels])
         k = float(np.mean(sums))
-        if np.ptp(sums) > TOLERANCE * k:
+        if np.ptp(sums) > LENGTH_TOLERANCE * k:
             broken.append(f"|x| + |y| differs between the wheels "
-                          f"({', '.join(f'{s:.6g}' for s in sums)} m): the controller has one "
+                          f"({', '.join(_apart(sums))} m): the controller has one "
                           f"sum_of_robot_center_projection_on_X_Y_axis")
     order = [corners[c] for c in ROS2_MECANUM_ORDER] if corners else []
-    return _Layout(broken, order, flipped, k=k)
+    return _Layout(broken, order, flipped, k=k, wheel_radius=float(np.mean(robot.radii)))
 
 
 def ros2_conditions(robot: Robot, kind: str) -> list[str]:
@@ -346,15 +386,34 @@ def ros2_conditions(robot: Robot, kind: str) -> list[str]:
     raise GeometryError(f"kind = {show(kind)}: must be 'omni' or 'mecanum'")
 
 
-def _check_rows(robot: Robot, reference: Robot, order, flipped) -> None:
-    """Our rows (robot order) must be ± the reference's (controller order) to 1e-7 (relative)."""
+#: Largest relative difference between the robot's and the exported controller's inverse
+#: kinematics that the measurement tolerances allow (with margin): a larger one is a bug.
+_ROWS_BOUND = 1e-2
+
+
+def _check_rows(robot: Robot, reference: Robot, order, flipped) -> float:
+    """Our rows (robot order) must be ± the reference's (controller order); returns the largest
+    difference relative to the largest entry (at most 1e-7 for an exact robot; within the
+    measurement tolerances otherwise)."""
     ours = robot.body_jacobian[list(order)]
     signs = np.array([-1.0 if i in flipped else 1.0 for i in order])[:, None]
     ref = reference.body_jacobian
     scale = np.abs(ref).max()
-    if np.abs(ours - signs * ref).max() > 1e-7 * scale:   # pragma: no cover - a bug, not input
+    diff = float(np.abs(ours - signs * ref).max() / scale)
+    if diff > _ROWS_BOUND:   # pragma: no cover - a bug, not input
         raise GeometryError("internal check failed: the exported controller's kinematics "
                             "differ from the robot's")
+    return diff
+
+
+def _fitted_note(diff: float) -> str | None:
+    """The note of an export whose robot matches the controller's ideal layout only within the
+    measurement tolerances (None when it matches to 1e-7)."""
+    if diff <= 1e-7:
+        return None
+    return (f"the robot matches the controller's ideal layout within the measurement tolerance "
+            f"({_TOLERANCE_TEXT}): the parameters are the fitted ideal values, whose inverse "
+            f"kinematics differ from the robot's by {diff:.2g} of the largest entry")
 
 
 def _joint_names(joint_names, robot: Robot, kind: str, corners=None) -> list[str]:
@@ -420,20 +479,21 @@ def to_ros2_control(robot: Robot, kind: str = "auto", *, joint_names=None,
         if mec is not None:
             parts.append(f"mecanum_drive_controller: {'; '.join(mec.broken)}")
         raise NotExpressibleError(f"{label} cannot be expressed by "
-                                  f"{' nor by '.join(parts)}",
+                                  f"{' nor by '.join(parts)} ({_TOLERANCE_TEXT})",
                                   (omni.broken if omni else []) + (mec.broken if mec else []))
     name = controller_name or _DEFAULT_NAMES[kind]
     if not (isinstance(name, str) and name.replace("_", "").isalnum()):
         raise GeometryError(f"controller_name = {show(name)}: must be a ROS name (letters, digits, _)")
-    r = float(robot.radii[0])
+    r = round_length((omni if kind == "omni" else mec).wheel_radius)
     if kind == "omni":
         layout = omni
         order = layout.order
         names = _joint_names(joint_names, robot, kind)
         reference = robot_from_ros2_omni(layout.robot_radius, r, robot.n_wheels, layout.offset)
-        _check_rows(robot, reference, order, layout.flipped)
-        params = {"wheel_names": [names[i] for i in order], "wheel_offset": layout.offset,
-                  "robot_radius": layout.robot_radius, "wheel_radius": r,
+        diff = _check_rows(robot, reference, order, layout.flipped)
+        params = {"wheel_names": [names[i] for i in order],
+                  "wheel_offset": round_radians(layout.offset),
+                  "robot_radius": round_length(layout.robot_radius), "wheel_radius": r,
                   "base_frame_id": "base_link", "odom_frame_id": "odom",
                   "open_loop": False, "position_feedback": True, "enable_odom_tf": True,
                   "cmd_vel_timeout": 0.5}
@@ -447,19 +507,20 @@ def to_ros2_control(robot: Robot, kind: str = "auto", *, joint_names=None,
         ref_paper = robot_from_ros2_mecanum(layout.k, r)
         perm = [PAPER_MECANUM_ORDER.index(c) for c in ROS2_MECANUM_ORDER]
         reference = Robot([ref_paper.wheels[p] for p in perm])
-        _check_rows(robot, reference, order, layout.flipped)
+        diff = _check_rows(robot, reference, order, layout.flipped)
         params = {f"{c}_wheel_command_joint_name": names[corners[c]] for c in ROS2_MECANUM_ORDER}
         params.update({
             "kinematics": {"base_frame_offset": {"x": 0.0, "y": 0.0, "theta": 0.0},
                            "wheels_radius": r,
-                           "sum_of_robot_center_projection_on_X_Y_axis": layout.k},
+                           "sum_of_robot_center_projection_on_X_Y_axis":
+                               round_length(layout.k)},
             "reference_timeout": 0.5, "base_frame_id": "base_link", "odom_frame_id": "odom",
             "enable_odom_tf": True})
         slot_names = [names[i] for i in order]
     return Ros2Controller(kind=kind, controller_name=name, parameters=params,
                           joint_names=tuple(slot_names), wheel_order=tuple(order),
                           flipped=tuple(sorted(layout.flipped)), update_rate=rate,
-                          source_name=source_name)
+                          source_name=source_name, fitted=_fitted_note(diff))
 
 
 # ------------------------------------------------------------------------------------ import

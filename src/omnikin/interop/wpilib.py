@@ -31,6 +31,7 @@ from ..errors import GeometryError
 from ..kinematics.robot import Robot
 from .ros2 import NotExpressibleError, mecanum_corners
 from .._checks import describe
+from ..formats.rounding import robot_size, round_length
 
 __all__ = ["WpilibMecanum", "to_wpilib_mecanum"]
 
@@ -173,8 +174,10 @@ def to_wpilib_mecanum(robot: Robot) -> WpilibMecanum:
         raise NotExpressibleError(f"{robot.name or 'the robot'} cannot be expressed by WPILib's "
                                   f"MecanumDriveKinematics: {'; '.join(broken)}", broken)
     wheels = robot.wheels
-    positions = {c: (wheels[corners[c]].x, wheels[corners[c]].y) for c in WPILIB_MECANUM_ORDER}
-    radius = {c: wheels[corners[c]].radius for c in WPILIB_MECANUM_ORDER}
+    size = robot_size(robot)      # written numbers rounded to 1e-14 of the robot's size
+    positions = {c: (round_length(wheels[corners[c]].x, size),
+                     round_length(wheels[corners[c]].y, size)) for c in WPILIB_MECANUM_ORDER}
+    radius = {c: round_length(wheels[corners[c]].radius) for c in WPILIB_MECANUM_ORDER}
     sign = {c: -1 if corners[c] in flipped else 1 for c in WPILIB_MECANUM_ORDER}
     result = WpilibMecanum(robot.name, positions, radius,
                            {c: corners[c] for c in WPILIB_MECANUM_ORDER}, sign)
@@ -183,7 +186,8 @@ def to_wpilib_mecanum(robot: Robot) -> WpilibMecanum:
     # the adapter lists the wheels in paper order FL, RL, RR, FR
     paper = ("front_left", "rear_left", "rear_right", "front_right")
     ours = np.stack([robot.body_jacobian[corners[c]] * radius[c] * sign[c] for c in paper])
-    if np.abs(ours - reference.body_jacobian).max() > 1e-7 * np.abs(ours).max():
+    # 1e-2: the rollers may be 45 deg within the measurement tolerance (0.05 deg)
+    if np.abs(ours - reference.body_jacobian).max() > 1e-2 * np.abs(ours).max():
         raise GeometryError("internal check failed: WPILib's kinematics from these positions "
                             "differ from the robot's")  # pragma: no cover - a bug, not input
     return result

@@ -1,0 +1,122 @@
+"""Issue 27 (a new user, round 3): items 1, 2, 6, 10 and 13 — false refusals and alarms, float
+noise in written files, planned paths that overshoot their waypoints, figures."""
+
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+import pytest
+
+from omnikin import Robot, load_robot, presets
+from omnikin.cli import main
+from omnikin.files import parse_yaml
+from omnikin.formats.robot_yaml import robot_to_yaml
+from omnikin.formats.rounding import round_degrees, round_length, round_radians
+from omnikin.interop.ros2 import NotExpressibleError, _apart, ros2_conditions, to_ros2_control
+from omnikin.kinematics.wheel import Wheel
+
+# a three-omni robot typed by hand: wheels at 0.2 m, 120 deg apart, to four decimals
+KIWI = """name: kiwi
+wheels:
+  - {x: 0.2, y: 0.0, alpha_deg: 90, beta_deg: 0, radius: 0.05}
+  - {x: -0.1, y: 0.1732, alpha_deg: 210, beta_deg: 0, radius: 0.05}
+  - {x: -0.1, y: -0.1732, alpha_deg: 330, beta_deg: 0, radius: 0.05}
+"""
+
+
+def _run(capsys, *args):
+    status = main([str(a) for a in args])
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+# ------------------------------------------------------------------ 1: measurement tolerance
+def test_a_hand_typed_kiwi_robot_exports_with_the_fitted_ideal_values(tmp_path, capsys):
+    path = tmp_path / "kiwi.yaml"
+    path.write_text(KIWI)
+    robot = load_robot(path)
+    assert ros2_conditions(robot, "omni") == []
+    status, out, err = _run(capsys, "export", "ros2", path)
+    assert status == 0, err
+    params = parse_yaml(out)["omni_wheel_drive_controller"]["ros__parameters"]
+    rho = np.hypot(robot.positions[:, 0], robot.positions[:, 1])
+    assert params["robot_radius"] == pytest.approx(rho.mean(), rel=1e-13)
+    assert params["wheel_radius"] == 0.05 and params["wheel_offset"] == 0.0
+    note = [ln for ln in out.splitlines() if "fitted ideal values" in ln]
+    assert len(note) == 1 and "0.1 % on distances, angles 0.05 deg" in note[0]
+    # the note's number is the real difference of the controller's IK from the robot's
+    diff = float(re.search(r"by ([0-9.e+-]+) of the largest", note[0]).group(1))
+    ctrl = to_ros2_control(robot)
+    from omnikin.interop.conventions import robot_from_ros2_omni
+    ref = robot_from_ros2_omni(params["robot_radius"], 0.05, 3, 0.0)
+    got = np.abs(robot.body_jacobian + ref.body_jacobian).max() / np.abs(ref.body_jacobian).max()
+    assert got == pytest.approx(diff, rel=0.05) and 1e-7 < got < 1e-4
+    assert ctrl.flipped == (0, 1, 2)
+
+
+def test_an_exact_robot_exports_without_the_fitted_note():
+    ctrl = to_ros2_control(presets.three_omni(l=0.2, radius=0.05))
+    assert ctrl.fitted is None and not any("fitted" in n for n in ctrl.notes())
+
+
+def test_a_robot_off_by_more_than_the_tolerance_is_refused_with_numbers_that_differ(tmp_path,
+                                                                                     capsys):
+    path = tmp_path / "kiwi.yaml"
+    path.write_text(KIWI.replace("0.1732", "0.1712"))     # 1 % off: beyond 0.1 %
+    status, out, err = _run(capsys, "export", "ros2", path)
+    assert status == 2 and "Traceback" not in err
+    assert "tolerance: 0.1 % on distances, angles 0.05 deg" in err
+    dists = re.search(r"distances ([^m]+) m", err).group(1).split(", ")
+    assert len(set(dists)) == 2                        # 0.2 and 0.198266 print apart
+    gaps = re.search(r"gaps ([^d]+) deg", err).group(1).split(", ")
+    assert "120" not in gaps and len(set(gaps)) == 2
+
+
+def test_a_refusal_never_prints_numbers_that_look_equal():
+    # 0.2 and 0.2 + 2e-7 differ by far less than 6 digits show; a gap 0.0001 deg off 120
+    assert _apart([0.2, 0.2000002, 0.2]) == ["0.2", "0.2000002", "0.2"]
+    assert _apart([120.0001, 119.9999, 120.0]) == ["120.0001", "119.9999", "120"]
+    assert _apart([90.00001], 90.0) == ["90.00001"]
+    # rounding noise is not a difference
+    assert _apart([0.2, 0.19999999999999998]) == ["0.2", "0.2"]
+    # a kiwi robot whose W2 is 0.06 deg off the tangent is refused with that deviation shown
+    w = [Wheel(0.2 * math.cos(t), 0.2 * math.sin(t), t + math.pi / 2, 0.0, 0.05)
+         for t in (0.0, 2 * math.pi / 3, 4 * math.pi / 3)]
+    w[1] = Wheel(w[1].x, w[1].y, w[1].alpha + math.radians(0.06), 0.0, 0.05)
+    broken = ros2_conditions(Robot(w), "omni")
+    assert len(broken) == 1 and "alpha - angle = 90.06 deg" in broken[0]
+    w[1] = Wheel(w[1].x, w[1].y, w[1].alpha - math.radians(0.02), 0.0, 0.05)   # 0.04 deg: fine
+    assert ros2_conditions(Robot(w), "omni") == []
+
+
+# ------------------------------------------------------------------ 10: no float noise written
+def test_rounding_removes_float_noise_only():
+    assert round_length(0.19999999999999998) == 0.2
+    assert round_length(1.2246467991473531e-17, 0.2) == 0.0
+    assert round_degrees(119.99999999999999) == 120.0
+    assert round_radians(1.0471975511965974) == math.radians(60.0)
+    assert round_length(0.12024668879263975) == pytest.approx(0.12024668879263975, rel=1e-14)
+    assert repr(round_length(-1e-18, 1.0)) == "0.0"
+
+
+def test_written_robot_files_and_exports_have_no_float_noise(tmp_path, capsys):
+    robot = Robot([Wheel(0.2 * math.cos(t), 0.2 * math.sin(t), t + math.pi / 2, 0.0, 0.05)
+                   for t in (0.0, 2 * math.pi / 3, 4 * math.pi / 3)], name="kiwi")
+    text = robot_to_yaml(robot)
+    assert "e-17" not in text and "99999" not in text and "00000000" not in text, text
+    assert "alpha_deg: 210.0" in text and "x: -0.1," in text
+    out = to_ros2_control(robot).to_yaml()
+    assert "e-1" not in out and "99999" not in out and "robot_radius: 0.2\n" in out, out
+    # import-ros2 of a noisy parameter file writes clean numbers and says α is turned by 180°
+    params = tmp_path / "p.yaml"
+    params.write_text("omni:\n  ros__parameters:\n    wheel_names: [a, b, c, d]\n"
+                      "    wheel_offset: 0.0\n    robot_radius: 0.19999999999999998\n"
+                      "    wheel_radius: 0.05\n")
+    status, out, err = _run(capsys, "import-ros2", params, "--out", tmp_path / "r.yaml")
+    assert status == 0, err
+    written = (tmp_path / "r.yaml").read_text()
+    assert "e-17" not in written and "0.19999" not in written, written
+    assert "x: 0.0, y: 0.2," in written
+    assert "every alpha turned by 180 deg" in out and "every alpha turned by 180 deg" in written
