@@ -120,3 +120,30 @@ def test_written_robot_files_and_exports_have_no_float_noise(tmp_path, capsys):
     assert "e-17" not in written and "0.19999" not in written, written
     assert "x: 0.0, y: 0.2," in written
     assert "every alpha turned by 180 deg" in out and "every alpha turned by 180 deg" in written
+
+
+# ------------------------------------------------------------------ 2: a plan touching its limit
+EXAMPLES = __import__("pathlib").Path(__file__).resolve().parents[1] / "examples"
+
+
+def test_a_time_optimal_plan_on_its_limit_is_not_a_false_alarm(capsys):
+    from omnikin.formats.scenario import load_scenario
+    scenario = EXAMPLES / "scenarios" / "waypoints_four_mecanum.yaml"
+    demand = load_scenario(scenario).wheel_demand
+    # the plan touches 60 rad/s up to rounding (60.000014 today), by design
+    assert demand.peak_speed == pytest.approx(60.0, rel=1e-6) and demand.peak_speed > 60.0
+    assert demand.within_limits and demand.message() == ""
+
+
+def test_a_demand_beyond_the_limit_is_printed_apart_from_it():
+    from omnikin.targets.demand import WheelDemand
+    d = WheelDemand(60.0002, 2.0, 10.0, 0.0, 0.0, 0.004, 0.0, 60.0, None)
+    msg = d.message()
+    assert "up to 60.0002 rad/s" in msg and "limit of 60 rad/s" in msg
+    assert "0.004 (under 1%) of the samples" in msg       # never "0% of the samples"
+    from omnikin.targets.demand import wheel_demand
+    import omnikin
+    fast = omnikin.TrajectoryTarget.from_expressions("t", "0")          # u* = 20 rad/s at 1 m/s
+    robot = presets.four_mecanum()
+    assert wheel_demand(robot, fast, [0.0, 1.0], wheel_speed_limit=20.0 / (1 + 1e-7)).within_limits
+    assert not wheel_demand(robot, fast, [0.0, 1.0], wheel_speed_limit=19.99).within_limits

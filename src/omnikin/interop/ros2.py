@@ -55,6 +55,7 @@ from ..kinematics.robot import Robot
 from ..formats.robot_file import MAX_WHEELS
 from ..formats.schema import Field
 from .._checks import describe, show
+from .._apart import apart as _apart
 from ..formats.rounding import round_length, round_radians
 
 __all__ = ["OMNI_TYPE", "MECANUM_TYPE", "NotExpressibleError", "Ros2Controller", "Ros2Import",
@@ -206,21 +207,6 @@ def _yaml_lines(data: Mapping, depth: int) -> list[str]:
 # ------------------------------------------------------------------------------------ export
 def _deg(a: float) -> str:
     return f"{math.degrees(a):.6g}"
-
-
-def _apart(values, target=None) -> list[str]:
-    """``values`` printed with the fewest significant digits (6 to 17) at which values that
-    differ (from each other and from ``target``) print differently: a refusal never shows
-    numbers that look equal."""
-    vals = [float(v) for v in values] + ([float(target)] if target is not None else [])
-    size = max(max(abs(v) for v in vals), 1e-300)
-    for digits in range(6, 16):
-        text = [f"{v:.{digits}g}" for v in vals]
-        # values that differ by more than rounding noise (1e-12 of the largest) must print apart
-        if all(a != b or abs(u - v) <= 1e-12 * size
-               for u, a in zip(vals, text) for v, b in zip(vals, text)):
-            break
-    return text[:len(values)]
 
 
 def _one_radius(robot: Robot) -> list[str]:

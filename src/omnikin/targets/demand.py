@@ -12,7 +12,9 @@ decoupled law and MPC).  :func:`wheel_demand` says so before the run, in one lin
 The first step is apart: the robot starts at rest (u = 0 before the first command), so a target
 that starts moving asks for u*(0) at once; that jump is reported as ``start_speed``, not as an
 acceleration of the target.  A robot holding still needs no wheel speed at all in the kinematic
-model, so a static target is always within any limit > 0.
+model, so a static target is always within any limit > 0.  A demand beyond a limit by no more
+than :data:`ROUNDING` (1e-6) of it is within it: a time-optimal plan touches its limit by design,
+and its samples land on the limit up to rounding.
 
 >>> import omnikin
 >>> fast = omnikin.TrajectoryTarget.from_expressions("4*t", "0")          # 4 m/s along x
@@ -30,11 +32,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._apart import apart
 from .._checks import number
 from ..errors import SimulationError
 from .base import as_times
 
-__all__ = ["WheelDemand", "wheel_demand"]
+__all__ = ["ROUNDING", "WheelDemand", "wheel_demand"]
+
+#: A demand beyond a limit by at most this fraction of the limit is rounding, not beyond it.
+ROUNDING = 1e-6
 
 
 @dataclass(frozen=True)
@@ -80,16 +86,23 @@ class WheelDemand:
         """One line: what the target needs beyond the limits ('' when within them)."""
         parts = []
         if self.over_speed_fraction > 0.0:
-            parts.append(f"wheel speeds up to {self.peak_speed:.4g} rad/s (t = "
+            peak, lim = apart([self.peak_speed, self.wheel_speed_limit], start=4)
+            parts.append(f"wheel speeds up to {peak} rad/s (t = "
                          f"{self.peak_speed_time:.4g} s) against the limit of "
-                         f"{self.wheel_speed_limit:.4g} rad/s: beyond it at "
-                         f"{self.over_speed_fraction:.0%} of the samples")
+                         f"{lim} rad/s: beyond it at "
+                         f"{_share(self.over_speed_fraction)} of the samples")
         if self.over_acceleration_fraction > 0.0:
-            parts.append(f"wheel accelerations up to {self.peak_acceleration:.4g} rad/s² (t = "
+            peak, lim = apart([self.peak_acceleration, self.wheel_acceleration_limit], start=4)
+            parts.append(f"wheel accelerations up to {peak} rad/s² (t = "
                          f"{self.peak_acceleration_time:.4g} s) against the limit of "
-                         f"{self.wheel_acceleration_limit:.4g} rad/s²: beyond it at "
-                         f"{self.over_acceleration_fraction:.0%} of the steps")
+                         f"{lim} rad/s²: beyond it at "
+                         f"{_share(self.over_acceleration_fraction)} of the steps")
         return ("the target needs " + "; and ".join(parts)) if parts else ""
+
+
+def _share(fraction: float) -> str:
+    """A fraction as a percentage that is never '0%' for a fraction > 0."""
+    return f"{fraction:.0%}" if fraction >= 0.005 else f"{fraction:.2g} (under 1%)"
 
 
 def wheel_demand(robot, target, t, *, wheel_speed_limit: float | None = None,
@@ -124,7 +137,8 @@ def wheel_demand(robot, target, t, *, wheel_speed_limit: float | None = None,
     else:
         change = np.zeros(0)
         peak_acc, acc_time = 0.0, float(times[0])
-    over_speed = 0.0 if limit is None else float(np.mean(speed > limit))
-    over_acc = 0.0 if accel is None or change.size == 0 else float(np.mean(change > accel))
+    over_speed = 0.0 if limit is None else float(np.mean(speed > limit * (1.0 + ROUNDING)))
+    over_acc = (0.0 if accel is None or change.size == 0
+                else float(np.mean(change > accel * (1.0 + ROUNDING))))
     return WheelDemand(float(speed[k_speed]), float(times[k_speed]), peak_acc, acc_time,
                        float(speed[0]), over_speed, over_acc, limit, accel)
