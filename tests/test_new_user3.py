@@ -147,3 +147,63 @@ def test_a_demand_beyond_the_limit_is_printed_apart_from_it():
     robot = presets.four_mecanum()
     assert wheel_demand(robot, fast, [0.0, 1.0], wheel_speed_limit=20.0 / (1 + 1e-7)).within_limits
     assert not wheel_demand(robot, fast, [0.0, 1.0], wheel_speed_limit=19.99).within_limits
+
+
+# ------------------------------------------------------------------ 6: planned targets
+def _waypoint_scenario(tmp_path, duration):
+    text = (EXAMPLES / "scenarios" / "waypoints_four_mecanum.yaml").read_text()
+    robot = (EXAMPLES / "robots" / "four_mecanum.yaml").resolve()
+    text = text.replace("../robots/four_mecanum.yaml", str(robot))
+    text = text.replace("duration: 10", f"duration: {duration}")
+    path = tmp_path / "wp.yaml"
+    path.write_text(text)
+    return path
+
+
+def test_simulate_prints_the_plan_and_warns_when_the_run_ends_first(tmp_path, capsys):
+    from omnikin.formats.scenario import load_scenario
+    path = _waypoint_scenario(tmp_path, 3)
+    plan = load_scenario(path).target.duration
+    assert 3.5 < plan < 6.0
+    status, out, err = _run(capsys, "simulate", path, "--out", tmp_path / "out")
+    assert status == 0, err
+    assert f"time-optimal duration {plan:.4g} s (scenario duration 3 s)" in out
+    assert f"duration 3 s ends before the plan does ({plan:.4g} s)" in err
+    # the shipped scenario (duration 10 s) is long enough: no such warning
+    status, out, err = _run(capsys, "simulate", _waypoint_scenario(tmp_path, 10), "--out",
+                            tmp_path / "out2")
+    assert status == 0 and "ends before the plan" not in err and "time-optimal duration" in out
+
+
+def test_the_path_overshoot_is_measured_and_stated():
+    from omnikin.planning.path import pose_path
+    poses = [[0, 0, 0], [1.5, 0.5, 0.785], [3, 0, 1.571], [3, 2, 3.14], [0.5, 2, 3.14]]
+    path = pose_path(poses, length_scale=0.27)
+    s = np.linspace(0, path.length, 20001)
+    xy = path.evaluate(s)[0][:, :2]
+    out = np.maximum(np.maximum(-xy, 0), np.maximum(xy - [3.0, 2.0], 0))
+    assert path.overshoot == pytest.approx(np.hypot(out[:, 0], out[:, 1]).max(), rel=1e-3)
+    assert path.overshoot > 0.1                       # this spline swings out of its box
+    straight = pose_path([[0, 0, 0], [1, 0, 0], [2, 0, 0]])
+    assert straight.overshoot == 0.0
+    from omnikin.cli._plan import plan_lines
+    from omnikin.formats.scenario import load_scenario
+    notes, _ = plan_lines(load_scenario(EXAMPLES / "scenarios" / "waypoints_four_mecanum.yaml"))
+    assert any("leaves the waypoints' box" in n for n in notes)
+
+
+def test_the_posture_panel_draws_the_waypoints():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from omnikin.figures.run import plot_result
+    from omnikin.formats.scenario import load_scenario
+    scenario = load_scenario(EXAMPLES / "scenarios" / "waypoints_four_mecanum.yaml")
+    scenario = __import__("dataclasses").replace(scenario, duration=0.5)
+    result = scenario.run()
+    axes = plot_result(result)
+    lines = [ln for ln in axes[0].get_lines() if ln.get_label() == "waypoints"]
+    assert len(lines) == 1
+    np.testing.assert_allclose(np.column_stack(lines[0].get_data()),
+                               [[0, 0], [1.5, 0.5], [3, 0], [3, 2], [0.5, 2]])
+    plt.close(axes[0].figure)

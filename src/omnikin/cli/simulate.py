@@ -10,6 +10,7 @@ import click
 from ..formats.scenario import load_scenario
 from ..simulation.simulate import time_grid
 from .._checks import printable, show
+from ._plan import echo_plan
 from ..budget import check_csv_disk
 from ..errors import ConfigError
 from ._common import RESERVED_STEMS, check_output_dir, check_output_files, output_path, \
@@ -76,6 +77,7 @@ def simulate(scenario_file: str, out_dir: str, rel_tol: float, abs_tol: float,
     steps = time_grid(scenario.duration, scenario.dt).size
     check_csv_disk(steps, scenario.robot.n_wheels)
     warn_target_demand(scenario, scenario_file)
+    echo_plan(scenario, scenario_file)
     with progress_bar(f"simulating {stem}", steps) as progress:
         result = scenario.run(progress=progress)
     metrics = result.metrics(rel_tol=rel_tol, abs_tol=abs_tol)

@@ -62,6 +62,10 @@ def plot_posture(result, ax, *, arrows: int = 14, label: str = "robot"):
     else:
         artists += ax.plot(ref[:, 0], ref[:, 1], color="tab:red", ls="--", lw=1.0,
                            label="target path x*(t)")
+    points = getattr(getattr(getattr(result, "target", None), "path", None), "points", None)
+    if points is not None:        # a planned target: the waypoints it was planned through
+        artists += ax.plot(points[:, 0], points[:, 1], marker="s", ms=7, mfc="none", mew=1.4,
+                           color="tab:red", ls="none", label="waypoints", zorder=5)
     idx = np.unique(np.linspace(0, len(pose) - 1, max(arrows, 2)).astype(int))
     artists.append(ax.quiver(pose[idx, 0], pose[idx, 1], np.cos(pose[idx, 2]),
                              np.sin(pose[idx, 2]), color="tab:blue", angles="xy",

@@ -11,6 +11,12 @@ either
   continuous branch from the first segment; s is then the chord length in (x, y).  θ is C¹ (its
   second derivative jumps at the poses, with the spline's third derivative).
 
+A C² cubic spline can overshoot its poses (a sharp corner swings out: waypoints within y ≤ 3 m gave a path
+reaching y = 4.82 m): :attr:`PosePath.overshoot` says how far it leaves the poses' bounding box,
+and ``omnikin simulate`` prints it for a planned target.  A shape-preserving cubic (PCHIP) would
+not overshoot, but it is only C¹ and has q′ = 0 wherever a coordinate turns back, where the
+time-optimal timing's speed bound is infinite and its checks fail (not done: see docs/limits.md).
+
 Errors (:class:`~omnikin.SimulationError`) name the pose: fewer than two poses, non-finite values,
 a pose repeating the previous one, and — for the tangent heading — a path that stops or turns back
 on itself, where the direction of travel and hence the heading would jump.
@@ -68,10 +74,28 @@ class PosePath:
     _spline: object
     _branch_s: np.ndarray | None = None
     _branch_theta: np.ndarray | None = None
+    _points: np.ndarray | None = None
 
     @property
     def length(self) -> float:
         return float(self.knots[-1])
+
+    @property
+    def points(self) -> np.ndarray:
+        """The poses' (x, y) [m], (M, 2)."""
+        return self._points
+
+    @property
+    def overshoot(self) -> float:
+        """How far [m] the path's (x, y) leaves the bounding box of its poses (sampled 64 times
+        per segment)."""
+        frac = np.arange(64) / 64
+        k = self.knots
+        s = np.concatenate([(k[:-1, None] + np.diff(k)[:, None] * frac).ravel(), k[-1:]])
+        xy = self._spline(s)[:, :2]
+        lo, hi = self._points.min(axis=0), self._points.max(axis=0)
+        out = np.maximum(lo - xy, 0.0) + np.maximum(xy - hi, 0.0)
+        return float(np.max(np.hypot(out[:, 0], out[:, 1])))
 
     def segment_of(self, s) -> np.ndarray:
         """Index i of the segment [knots[i], knots[i+1]] that holds each s."""
@@ -97,7 +121,8 @@ class PosePath:
 
 
 def pose_path(poses, *, heading: str | None = None, length_scale: float = 1.0) -> PosePath:
-    """The C² path through ``poses`` ((M, 3) or (M, 2)); ``length_scale`` is L [m] for θ.
+    """The path through ``poses`` ((M, 3) or (M, 2)); ``length_scale`` is L [m] for θ
+    (a C² cubic spline; :attr:`PosePath.overshoot` says how far it leaves the poses' box).
 
     ``heading`` is ``"poses"`` (default for (M, 3)) or ``"tangent"`` (default, and the only
     choice, for (M, 2)).
@@ -130,9 +155,10 @@ def pose_path(poses, *, heading: str | None = None, length_scale: float = 1.0) -
         i = int(np.argmax(rep)) + 1
         raise SimulationError(f"poses[{i}] repeats poses[{i - 1}] (the same {what}): remove it")
     knots = np.concatenate([[0.0], np.cumsum(ds)])
+    points = p[:, :2].copy()
     spline = CubicSpline(knots, p, axis=0)
     if heading == "poses":
-        return PosePath(knots, heading, spline)
+        return PosePath(knots, heading, spline, _points=points)
     # the continuous branch of atan2(y', x') on a dense grid, and a check that it exists
     m = knots.size - 1
     frac = np.arange(_TANGENT_SAMPLES) / _TANGENT_SAMPLES
@@ -154,4 +180,4 @@ def pose_path(poses, *, heading: str | None = None, length_scale: float = 1.0) -
             f"poses[{near}]: the path stops or turns back on itself near this point, so the "
             f"tangent heading would jump there (infinite turn rate); give a heading per pose "
             f"(poses of shape (M, 3)) or move the points")
-    return PosePath(knots, heading, spline, dense, np.unwrap(raw))
+    return PosePath(knots, heading, spline, dense, np.unwrap(raw), points)
