@@ -207,3 +207,81 @@ def test_the_posture_panel_draws_the_waypoints():
     np.testing.assert_allclose(np.column_stack(lines[0].get_data()),
                                [[0, 0], [1.5, 0.5], [3, 0], [3, 2], [0.5, 2]])
     plt.close(axes[0].figure)
+
+
+# ------------------------------------------------------------------ 13: figures
+def _agg():
+    import matplotlib
+    matplotlib.use("Agg")
+
+
+def test_the_forward_line_is_drawn_on_top_and_dashed():
+    _agg()
+    import omnikin
+    from omnikin.figures.limits import limits_figure
+    region = omnikin.feasible_region(presets.four_mecanum(), 60.0)
+    fig = limits_figure(region)
+    lines = {ln.get_label().split(":")[0]: ln for ln in fig.axes[0].get_lines()}
+    fwd, fast = lines["forward"], lines["fastest"]
+    # a four-mecanum robot is fastest forward: the two lines coincide
+    np.testing.assert_allclose(fwd.get_xydata(), fast.get_xydata(), atol=1e-9)
+    assert fwd.get_zorder() > max(lines[k].get_zorder() for k in ("fastest", "slowest",
+                                                                  "sideways"))
+    assert fwd.get_linestyle() == "--" and fast.get_linewidth() > fwd.get_linewidth()
+    # the 3-D panel's ω label is padded away from its tick labels and inside the figure
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    FigureCanvasAgg(fig).draw()
+    ax3 = fig.axes[2]
+    box = ax3.zaxis.label.get_window_extent(fig.canvas.get_renderer())
+    assert ax3.zaxis.labelpad >= 10 and 0 <= box.x0 and box.x1 <= fig.bbox.x1
+
+
+def test_plot_titles_the_figure_with_the_csv_name(tmp_path, capsys, monkeypatch):
+    _agg()
+    import omnikin.figures.run as run
+    scenario = EXAMPLES / "scenarios" / "fig08_four_mecanum_static_pi.yaml"
+    assert _run(capsys, "simulate", scenario, "--out", tmp_path)[0] == 0
+    titles = []
+    real = run.plot_result
+    monkeypatch.setattr(run, "plot_result",
+                        lambda r, axes=None, *, title=None: titles.append(title) or real(
+                            r, axes, title=title))
+    csv = tmp_path / "fig08_four_mecanum_static_pi.csv"
+    status, out, err = _run(capsys, "plot", csv, "--out", tmp_path / "f.png")
+    assert status == 0, err
+    from omnikin.formats.scenario import load_scenario
+    name = load_scenario(scenario).name
+    assert titles == [f"{name} (PIController, robot four-mecanum)"]
+    # without the metrics file beside it: what the CSV itself says
+    (tmp_path / "fig08_four_mecanum_static_pi.metrics.json").unlink()
+    titles.clear()
+    assert _run(capsys, "plot", csv, "--out", tmp_path / "g.png")[0] == 0
+    assert re.fullmatch(r"simulated run: 4 wheels, t = 0 to [0-9.]+ s, [0-9]+ samples", titles[0])
+
+
+def test_the_heading_arrows_at_the_target_stay_inside_the_posture_panel():
+    _agg()
+    import matplotlib.pyplot as plt
+    from omnikin.figures.run import plot_posture
+    from omnikin.simulation.simulate import simulate
+    import omnikin
+    robot = presets.four_mecanum()
+    # drive 2 m along +y to a target that faces +y, in a wide panel: the target's arrow points
+    # out of the data along the short axis
+    target = omnikin.StaticTarget([0.0, 2.0, math.pi / 2])
+    result = simulate(robot, omnikin.PIController(kp=2.0, ki=0.5), target,
+                      [0.0, 0.0, math.pi / 2],
+                      duration=3.0, dt=0.01)
+    fig, ax = plt.subplots(figsize=(6, 3))
+    plot_posture(result, ax)
+    fig.canvas.draw()
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    quivers = [a for a in ax.collections if type(a).__name__ == "Quiver"]
+    assert len(quivers) == 2
+    for q in quivers:
+        # the arrow tips in data units, whatever units the quiver was drawn in
+        unit = {"xy": 1.0, "width": x1 - x0}[q.scale_units] / q.scale
+        tips = q.get_offsets() + np.column_stack([q.U, q.V]) * unit
+        assert np.all((tips[:, 0] >= x0) & (tips[:, 0] <= x1)), (tips, x0, x1)
+        assert np.all((tips[:, 1] >= y0) & (tips[:, 1] <= y1)), (tips, y0, y1)
+    plt.close(fig)

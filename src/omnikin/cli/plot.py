@@ -18,11 +18,36 @@ from ._common import check_output_dir, check_output_files, use_agg_backend
 PLOT_MAX_MAGNITUDE = 1e100
 
 
+def default_title(result_csv, loaded) -> str:
+    """The scenario's name, controller and robot from ``<stem>.metrics.json`` beside the CSV
+    (``omnikin simulate`` writes both), else the run's wheels, duration and samples."""
+    import json
+
+    from ..files import read_regular
+
+    path = Path(result_csv)
+    meta = path.with_name(f"{path.stem}.metrics.json")
+    try:
+        scenario = json.loads(read_regular(meta, 1 << 20, "metrics file"))["scenario"]
+        name, law = scenario.get("name"), scenario["controller"]["type"]
+        robot = scenario.get("robot")
+        if isinstance(name, str) and isinstance(law, str):
+            return printable(f"{name} ({law}" + (f", robot {robot}" if isinstance(robot, str)
+                                                 else "") + ")")
+    except (OSError, ValueError, KeyError, TypeError, ConfigError):
+        pass
+    t = loaded.t
+    return (f"simulated run: {loaded.n_wheels} wheels, t = {t[0]:.4g} to {t[-1]:.4g} s, "
+            f"{t.size} samples")
+
+
 @click.command()
 @click.argument("result_csv", type=click.Path(dir_okay=False))
 @click.option("--out", "out_file", type=click.Path(dir_okay=False), required=True,
               help="Figure file to write: .png, .svg or .pdf.")
-@click.option("--title", default=None, help="Figure title.")
+@click.option("--title", default=None,
+              help="Figure title (default: the scenario's name and controller from the "
+                   "metrics JSON written beside the CSV, else the run's wheels and duration).")
 def plot(result_csv: str, out_file: str, title: str | None) -> None:
     """Plot RESULT_CSV (from ``omnikin simulate``): posture, wheel speeds and errors."""
     if Path(out_file).suffix.lower().lstrip(".") not in ("png", "svg", "pdf"):
@@ -39,6 +64,8 @@ def plot(result_csv: str, out_file: str, title: str | None) -> None:
     if big > PLOT_MAX_MAGNITUDE:     # matplotlib overflows near 1.7e308
         raise ConfigError(f"{printable(result_csv)}: values up to {big:.3g} cannot be plotted "
                           f"(at most {PLOT_MAX_MAGNITUDE:g} in magnitude)")
+    if title is None:
+        title = default_title(result_csv, loaded)
     axes = plot_result(loaded, title=title)
     save_figure(axes[0].figure, out_file)
     click.echo(f"wrote {out_file}")

@@ -35,16 +35,19 @@ def plot_feasible_polygon(region, ax, *, omega: float = 0.0, label: str | None =
         artists += ax.plot(c[:, 0], c[:, 1], color="tab:blue", lw=1.5,
                            label=label or f"feasible (v_x, v_y) at ω = {omega:g} rad/s")
     if omega == 0.0:
-        marks = [("forward", 0.0, region.top_speed(0.0), "tab:green"),
-                 ("sideways", math.pi / 2, region.top_speed(math.pi / 2), "tab:orange")]
         fast, slow = region.fastest_direction(), region.slowest_direction()
-        marks += [("fastest", fast.angle, fast.speed, "tab:red"),
-                  ("slowest", slow.angle, slow.speed, "tab:purple")]
-        for name, ang, speed, color in marks:
+        # forward last, on top and dashed: it often lies on "fastest" or "slowest" (a four
+        # mecanum robot is fastest forward) and would hide under them
+        marks = [("fastest", fast.angle, fast.speed, "tab:red", "-", 2.6, 2),
+                 ("slowest", slow.angle, slow.speed, "tab:purple", "-", 2.6, 2),
+                 ("sideways", math.pi / 2, region.top_speed(math.pi / 2), "tab:orange", "-",
+                  1.2, 3),
+                 ("forward", 0.0, region.top_speed(0.0), "tab:green", "--", 1.6, 4)]
+        for name, ang, speed, color, ls, lw, z in marks:
             x, y = speed * math.cos(ang), speed * math.sin(ang)
-            artists += ax.plot([0, x], [0, y], color=color, lw=1.2,
+            artists += ax.plot([0, x], [0, y], color=color, lw=lw, ls=ls, zorder=z,
                                label=f"{name}: {speed:.3g} m/s at {math.degrees(ang):.1f}°")
-            artists += ax.plot([x], [y], marker="o", color=color, ms=4)
+            artists += ax.plot([x], [y], marker="o", color=color, ms=4, zorder=z)
     artists += ax.plot([0], [0], marker="+", color="k", ms=8)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("v_x (body, forward) [m/s]")
@@ -94,8 +97,10 @@ def plot_feasible_polytope(region, ax):
         getattr(ax, f"set_{axis}lim")(lo, hi)
     ax.set_xlabel("v_x [m/s]")
     ax.set_ylabel("v_y [m/s]")
-    ax.set_zlabel("ω [rad/s]")
-    ax.set_box_aspect(None, zoom=0.85)
+    ax.set_zlabel("ω [rad/s]", labelpad=10)
+    # zoom < 1 leaves room for the axis labels: constrained layout does not see a 3-D axes'
+    # z label, which at 0.85 fell outside the figure
+    ax.set_box_aspect(None, zoom=0.75)
     return [coll, pts]
 
 

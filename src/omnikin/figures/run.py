@@ -52,13 +52,20 @@ def plot_posture(result, ax, *, arrows: int = 14, label: str = "robot"):
     """(a)/(d): the robot's path in the x–y plane with heading arrows, the start, and the target
     (a star with its heading for a static target, its path for a moving one).  Equal axes."""
     pose, ref = result.pose, result.reference
+    # heading arrows in data units (1/16 of the drawn span for the robot, 1/12 for the target),
+    # their tips added to the data limits: no arrow is clipped at the panel's edge
+    xy = np.concatenate([pose[:, :2], ref[:, :2]])
+    span = float(np.max(np.ptp(xy, axis=0))) if len(xy) else 0.0
+    span = span if span > 0 and np.isfinite(span) else 1.0
+    tips = []
     artists = list(ax.plot(pose[:, 0], pose[:, 1], color="tab:blue", lw=1.6, label=label))
     if _is_static(ref):
         artists += ax.plot(ref[0, 0], ref[0, 1], marker="*", ms=14, color="tab:red", ls="none",
                            label="target x*")
-        artists.append(ax.quiver(ref[0, 0], ref[0, 1], np.cos(ref[0, 2]), np.sin(ref[0, 2]),
-                                 color="tab:red", angles="xy", scale_units="width", scale=12,
-                                 width=0.006))
+        u, v = span / 12 * np.cos(ref[0, 2]), span / 12 * np.sin(ref[0, 2])
+        artists.append(ax.quiver(ref[0, 0], ref[0, 1], u, v, color="tab:red", angles="xy",
+                                 scale_units="xy", scale=1.0, width=0.006))
+        tips.append([ref[0, 0] + u, ref[0, 1] + v])
     else:
         artists += ax.plot(ref[:, 0], ref[:, 1], color="tab:red", ls="--", lw=1.0,
                            label="target path x*(t)")
@@ -67,17 +74,20 @@ def plot_posture(result, ax, *, arrows: int = 14, label: str = "robot"):
         artists += ax.plot(points[:, 0], points[:, 1], marker="s", ms=7, mfc="none", mew=1.4,
                            color="tab:red", ls="none", label="waypoints", zorder=5)
     idx = np.unique(np.linspace(0, len(pose) - 1, max(arrows, 2)).astype(int))
-    artists.append(ax.quiver(pose[idx, 0], pose[idx, 1], np.cos(pose[idx, 2]),
-                             np.sin(pose[idx, 2]), color="tab:blue", angles="xy",
-                             scale_units="width", scale=16, width=0.005, label="heading θ"))
+    u, v = span / 16 * np.cos(pose[idx, 2]), span / 16 * np.sin(pose[idx, 2])
+    artists.append(ax.quiver(pose[idx, 0], pose[idx, 1], u, v, color="tab:blue", angles="xy",
+                             scale_units="xy", scale=1.0, width=0.005, label="heading θ"))
+    tips += np.column_stack([pose[idx, 0] + u, pose[idx, 1] + v]).tolist()
     artists += ax.plot(pose[0, 0], pose[0, 1], marker="o", ms=8, color="black", ls="none",
                        label="start x₀")
     est = getattr(result, "estimate", None)
     if est is not None:      # truth against what the controller saw
         artists += ax.plot(est[:, 0], est[:, 1], color="tab:green", ls=":", lw=1.4,
                            label="estimate x̂")
-    # the heading arrows are 1/16 of the axes width long and are not data: margins of 12 % hold
-    # them (and an overshoot's arrows) inside; "datalim" only widens one axis to equal scales
+    tips = np.asarray(tips, dtype=float).reshape(-1, 2)
+    ax.update_datalim(tips[np.all(np.isfinite(tips), axis=1)])
+    ax.autoscale_view()
+    # margins of 12 % hold an overshoot with room; "datalim" only widens one axis to equal scales
     ax.margins(0.12)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x [m]")
