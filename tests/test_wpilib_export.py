@@ -94,10 +94,12 @@ def test_java_snippet_holds_the_exact_positions():
     java = to_wpilib_mecanum(robot).to_java()
     found = dict(re.findall(r"k(\w+)Location = new Translation2d\(([^)]*)\)", java))
     positions = {k: tuple(float(v) for v in text.split(",")) for k, text in found.items()}
-    assert positions == {"FrontLeft": (0.30000000000000004, 1 / 3),
-                         "FrontRight": (0.30000000000000004, -1 / 3),
-                         "RearLeft": (-0.30000000000000004, 1 / 3),
-                         "RearRight": (-0.30000000000000004, -1 / 3)}
+    # written rounded to 1e-14 of the robot's size (issue 27 item 10): 0.1 + 0.2 is 0.3
+    expected = {"FrontLeft": (0.3, 1 / 3), "FrontRight": (0.3, -1 / 3),
+                "RearLeft": (-0.3, 1 / 3), "RearRight": (-0.3, -1 / 3)}
+    assert positions.keys() == expected.keys()
+    for k, (x, y) in expected.items():
+        assert positions[k][0] == x and abs(positions[k][1] - y) <= 1e-14 / 3
     assert "new MecanumDriveKinematics(kFrontLeftLocation, kFrontRightLocation, " \
            "kRearLeftLocation, kRearRightLocation)" in java
     assert "kRearRightMetersPerRadian = 0.05;" in java
