@@ -175,21 +175,41 @@ def test_simulate_prints_the_plan_and_warns_when_the_run_ends_first(tmp_path, ca
     assert status == 0 and "ends before the plan" not in err and "time-optimal duration" in out
 
 
-def test_the_path_overshoot_is_measured_and_stated():
+def test_a_path_with_headings_does_not_overshoot_its_waypoints():
     from omnikin.planning.path import pose_path
     poses = [[0, 0, 0], [1.5, 0.5, 0.785], [3, 0, 1.571], [3, 2, 3.14], [0.5, 2, 3.14]]
     path = pose_path(poses, length_scale=0.27)
     s = np.linspace(0, path.length, 20001)
-    xy = path.evaluate(s)[0][:, :2]
-    out = np.maximum(np.maximum(-xy, 0), np.maximum(xy - [3.0, 2.0], 0))
-    assert path.overshoot == pytest.approx(np.hypot(out[:, 0], out[:, 1]).max(), rel=1e-3)
-    assert path.overshoot > 0.1                       # this spline swings out of its box
-    straight = pose_path([[0, 0, 0], [1, 0, 0], [2, 0, 0]])
-    assert straight.overshoot == 0.0
+    q, d1, _ = path.evaluate(s)
+    out = np.maximum(np.maximum(-q[:, :2], 0), np.maximum(q[:, :2] - [3.0, 2.0], 0))
+    assert path.overshoot == pytest.approx(np.hypot(out[:, 0], out[:, 1]).max(), rel=1e-2)
+    # the C² spline swung out by 1.0 m here; now only the pose where every coordinate turns
+    # (3, 2, 180 deg) takes a short tangent, and the path leaves the box by under 3 cm
+    assert path.overshoot < 0.03
+    # each segment between poses whose coordinates all keep their tangents stays in its box
+    k = path.knots
+    for i in (0, 1):
+        seg = (s >= k[i]) & (s <= k[i + 1])
+        lo, hi = np.minimum(poses[i], poses[i + 1]), np.maximum(poses[i], poses[i + 1])
+        assert np.all(q[seg] >= lo - 1e-12) and np.all(q[seg] <= hi + 1e-12)
+    # the path never stops: the time-optimal timing needs |q'| > 0
+    assert np.min(np.linalg.norm(d1 * [1, 1, 0.27], axis=1)) > 0.05
+    # C¹: q' continuous at the poses
+    for knot in k[1:-1]:
+        left, right = path.evaluate([knot - 1e-9])[1], path.evaluate([knot + 1e-9])[1]
+        np.testing.assert_allclose(left, right, atol=1e-6)
+
+
+def test_the_tangent_heading_spline_states_its_overshoot():
     from omnikin.cli._plan import plan_lines
     from omnikin.formats.scenario import load_scenario
+    from omnikin.planning.path import pose_path
+    straight = pose_path([[0, 0, 0], [1, 0, 0], [2, 0, 0]])
+    assert straight.overshoot == 0.0
+    corner = pose_path([[0, 0], [3, 0], [3, 2], [0.5, 2]], heading="tangent")
+    assert corner.overshoot > 0.1
     notes, _ = plan_lines(load_scenario(EXAMPLES / "scenarios" / "waypoints_four_mecanum.yaml"))
-    assert any("leaves the waypoints' box" in n for n in notes)
+    assert not any("leaves the waypoints' box" in n for n in notes)     # 0.028 m: < 1 %
 
 
 def test_the_posture_panel_draws_the_waypoints():

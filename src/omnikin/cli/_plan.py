@@ -23,7 +23,8 @@ def plan_lines(scenario) -> tuple[list[str], list[str]]:
     over = float(path.overshoot)
     if over > 0.01 * max(size, 1e-12):
         lo, hi = points.min(axis=0), points.max(axis=0)
-        notes.append(f"the planned path (a C² cubic spline) leaves the waypoints' box "
+        kind = "C² spline" if path.heading == "tangent" else "path"
+        notes.append(f"the planned {kind} leaves the waypoints' box "
                      f"x {lo[0]:.4g}..{hi[0]:.4g} m, y {lo[1]:.4g}..{hi[1]:.4g} m by up to "
                      f"{over:.3g} m")
     warnings = []

@@ -1,21 +1,25 @@
 """A smooth geometric path q(s) = (x, y, θ)(s) through a list of world poses.
 
-The poses are joined by a C² cubic spline (scipy's ``CubicSpline``, not-a-knot ends) in the path
-parameter s, the cumulative distance between consecutive poses measured in (x, y, L·θ) [m], with
+The poses are joined in the path parameter s, the cumulative distance between consecutive poses measured in (x, y, L·θ) [m], with
 L the robot's characteristic length (so that a turn on the spot has a length).  The heading is
 either
 
-* ``"poses"``: θ(s) is the spline through the poses' θ, taken as given (not wrapped: 170° then
-  −170° is a turn of −340°; unwrap first for the short way), or
+* ``"poses"``: θ(s) is taken from the poses' θ as given (not wrapped: 170° then −170° is a turn
+  of −340°; unwrap first for the short way).  x, y and θ are joined by a shape-preserving C¹
+  cubic (Fritsch–Carlson / PCHIP tangents on the chord-length parameter): between two poses
+  each coordinate stays between its values there, so the path does not overshoot its poses.
+  Where those tangents would stop the path (every coordinate at a turning point or flat at a
+  pose) the pose takes a short Bessel (Catmull–Rom) tangent instead, and the path may leave the
+  poses' box there by a few % of a segment (:attr:`PosePath.overshoot` measures it: 0.028 m for
+  ``examples/scenarios/waypoints_four_mecanum.yaml``, whose C² spline swung out by 1.0 m).  q″
+  jumps at the poses; the time-optimal timing needs only q′ continuous and > 0 (its grid holds
+  every pose).  Or
 * ``"tangent"``: θ(s) = atan2(y′, x′), the direction of travel (as WPILib does), on its
-  continuous branch from the first segment; s is then the chord length in (x, y).  θ is C¹ (its
-  second derivative jumps at the poses, with the spline's third derivative).
-
-A C² cubic spline can overshoot its poses (a sharp corner swings out: waypoints within y ≤ 3 m gave a path
-reaching y = 4.82 m): :attr:`PosePath.overshoot` says how far it leaves the poses' bounding box,
-and ``omnikin simulate`` prints it for a planned target.  A shape-preserving cubic (PCHIP) would
-not overshoot, but it is only C¹ and has q′ = 0 wherever a coordinate turns back, where the
-time-optimal timing's speed bound is infinite and its checks fail (not done: see docs/limits.md).
+  continuous branch from the first segment; s is then the chord length in (x, y).  Its turn rate
+  is made of x″, y″, so the points are joined by a C² cubic spline (scipy's ``CubicSpline``,
+  not-a-knot ends) and θ is C¹ (its second derivative jumps at the poses).  Such a spline can
+  overshoot its points at a sharp corner: :attr:`PosePath.overshoot` says by how much, and
+  ``omnikin simulate`` says it when it is more than 1 % of the waypoints' size.
 
 Errors (:class:`~omnikin.SimulationError`) name the pose: fewer than two poses, non-finite values,
 a pose repeating the previous one, and — for the tangent heading — a path that stops or turns back
@@ -120,9 +124,40 @@ class PosePath:
                 np.column_stack([x1, y1, th1]), np.column_stack([x2, y2, th2]))
 
 
+#: A pose whose shape-preserving tangent is shorter than this (|q′| in the (x, y, L·θ) metric,
+#: where a straight segment has |q′| = 1) would make the path nearly stop there.
+_MIN_TANGENT = 0.1
+
+
+def _monotone_hermite(knots, p, ds, length_scale):
+    """The C¹ cubic Hermite path through ``p`` with Fritsch–Carlson (PCHIP) tangents: each
+    coordinate stays between its values at the ends of each segment, so the path does not
+    overshoot its poses.  Where those tangents would (nearly) stop the path (|q′| < 0.1: every
+    coordinate at a turning point or flat there) the pose takes the Bessel tangent's direction
+    (Catmull–Rom on the chord-length parameter) with |q′| = 0.1 instead: the path keeps moving
+    (the time-optimal timing needs |q′| > 0) and may leave the poses' box near that pose only,
+    by a few % of the segment's length."""
+    from scipy.interpolate import CubicHermiteSpline, PchipInterpolator
+
+    d = PchipInterpolator(knots, p, axis=0).derivative()(knots)
+    slope = np.diff(p, axis=0) / ds[:, None]
+    bessel = np.empty_like(p)
+    bessel[0], bessel[-1] = slope[0], slope[-1]
+    h0, h1 = ds[:-1, None], ds[1:, None]
+    bessel[1:-1] = (slope[:-1] * h1 + slope[1:] * h0) / (h0 + h1)
+    metric = np.array([1.0, 1.0, length_scale])                  # s is measured in (x, y, L·θ)
+    short = np.linalg.norm(d * metric, axis=1) < _MIN_TANGENT
+    # the Bessel direction, no longer than _MIN_TANGENT: the path moves on, and swings out of
+    # the box by a fraction of that (about 0.15·|q′|·segment length at most)
+    size = np.linalg.norm(bessel * metric, axis=1)
+    shrink = np.minimum(1.0, _MIN_TANGENT / np.maximum(size, 1e-300))[:, None]
+    d[short] = (bessel * shrink)[short]
+    return CubicHermiteSpline(knots, p, d, axis=0)
+
+
 def pose_path(poses, *, heading: str | None = None, length_scale: float = 1.0) -> PosePath:
     """The path through ``poses`` ((M, 3) or (M, 2)); ``length_scale`` is L [m] for θ
-    (a C² cubic spline; :attr:`PosePath.overshoot` says how far it leaves the poses' box).
+    (module documentation: shape-preserving C¹ for ``"poses"``, C² for ``"tangent"``).
 
     ``heading`` is ``"poses"`` (default for (M, 3)) or ``"tangent"`` (default, and the only
     choice, for (M, 2)).
@@ -156,9 +191,10 @@ def pose_path(poses, *, heading: str | None = None, length_scale: float = 1.0) -
         raise SimulationError(f"poses[{i}] repeats poses[{i - 1}] (the same {what}): remove it")
     knots = np.concatenate([[0.0], np.cumsum(ds)])
     points = p[:, :2].copy()
-    spline = CubicSpline(knots, p, axis=0)
     if heading == "poses":
-        return PosePath(knots, heading, spline, _points=points)
+        return PosePath(knots, heading, _monotone_hermite(knots, p, ds, length_scale),
+                        _points=points)
+    spline = CubicSpline(knots, p, axis=0)
     # the continuous branch of atan2(y', x') on a dense grid, and a check that it exists
     m = knots.size - 1
     frac = np.arange(_TANGENT_SAMPLES) / _TANGENT_SAMPLES

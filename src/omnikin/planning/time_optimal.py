@@ -1,6 +1,7 @@
 """Time-optimal trajectories for any omni/mecanum robot under wheel speed (and acceleration) limits.
 
-:func:`time_optimal_trajectory` joins world poses by a C² path (:mod:`.path`) and times it with
+:func:`time_optimal_trajectory` joins world poses by a path (:mod:`.path`: shape-preserving C¹
+with headings, C² with the tangent heading) and times it with
 toppra (:mod:`.solver`) so that the robot starts and ends at rest and reaches the end as soon as
 the wheels allow: every |u_i| ≤ L_i and, when given, every |u̇_i| ≤ α_i.  The limits act on the
 wheels of the real robot (through G(θ) along the path), not on a chassis speed.
@@ -58,7 +59,7 @@ def time_optimal_trajectory(robot, poses, *, wheel_speed_limit, wheel_accelerati
     ----------
     robot : Robot
     poses : (M, 3) world poses (x, y, θ) [m, m, rad], or (M, 2) points (x, y), M ≥ 2, passed in
-        order and joined by a C² cubic spline (:func:`omnikin.planning.path.pose_path`).
+        order and joined by :func:`omnikin.planning.path.pose_path` (no overshoot with headings).
     wheel_speed_limit : L_i [rad/s], a scalar or one per wheel (> 0).
     wheel_acceleration_limit : α_i [rad/s²], a scalar or one per wheel, or None (speed only:
         the robot then reaches the path's top speed at once).
