@@ -54,8 +54,7 @@ from ..geometry import wrap_angle
 from ..kinematics.robot import Robot
 from ..formats.robot_file import MAX_WHEELS
 from ..formats.schema import Field
-from .._checks import describe, show
-from .._apart import apart as _apart
+from .._checks import apart as _apart, describe, show
 from ..formats.rounding import round_length, round_radians
 
 __all__ = ["OMNI_TYPE", "MECANUM_TYPE", "NotExpressibleError", "Ros2Controller", "Ros2Import",

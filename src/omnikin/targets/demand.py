@@ -32,8 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._apart import apart
-from .._checks import number
+from .._checks import apart, number
 from ..errors import SimulationError
 from .base import as_times
 
