@@ -1,7 +1,7 @@
 """A :class:`~omnikin.Robot` written as a robot file (README, "Robot files") that
 :func:`omnikin.load_robot` reads back: positions rounded to 1e-14 of the robot's size, radii to
-1e-14 of themselves, angles in degrees rounded to 1e-11 deg (:mod:`omnikin.formats.rounding`), each written as the
-shortest decimal of the rounded float (no ``0.19999999999999998``).
+1e-14 of themselves, angles in degrees to 1e-11 deg (:mod:`omnikin.formats.rounding`), each
+written as the shortest decimal of the rounded float (no ``0.19999999999999998``).
 
 >>> from omnikin import presets
 >>> from omnikin.formats.robot_file import robot_from_mapping

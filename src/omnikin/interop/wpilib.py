@@ -158,7 +158,8 @@ def to_wpilib_mecanum(robot: Robot) -> WpilibMecanum:
 
     The result is checked against :func:`omnikin.interop.conventions.robot_from_wpilib_mecanum`: the
     kinematics WPILib builds from these positions equal the robot's, wheel by wheel (times
-    sign·r), to 1e-7 relative (the conditions hold to 1e-9).
+    sign·r), to 1e-2 relative (the conditions hold within the measurement tolerance of
+    :mod:`omnikin.interop.ros2`: 0.05 deg on the roller angles; 1e-7 for an exact robot).
 
     Raises
     ------
