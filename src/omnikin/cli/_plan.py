@@ -3,10 +3,10 @@ its path leaves the waypoints' box, and a warning when the run ends before the p
 
 from __future__ import annotations
 
-import click
 import numpy as np
 
 from .._checks import printable
+from ._common import echo
 
 
 def plan_lines(scenario) -> tuple[list[str], list[str]]:
@@ -39,6 +39,6 @@ def echo_plan(scenario, label: str) -> None:
     """Print :func:`plan_lines`: notes on stdout, warnings on stderr."""
     notes, warnings = plan_lines(scenario)
     for n in notes:
-        click.echo(n)
+        echo(n)
     for w in warnings:
-        click.echo(f"omnikin: warning: {printable(label)}: {w}", err=True)
+        echo(f"omnikin: warning: {printable(label)}: {w}", err=True)
