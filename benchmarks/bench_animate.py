@@ -26,15 +26,20 @@ def main() -> int:
             out = Path(tmp) / f"eight.{ext}"
             for _ in range(RUNS):
                 t0 = time.perf_counter()
-                subprocess.run([sys.executable, "-m", "omnikin", "animate", str(SCENARIO),
-                                "--out", str(out)], check=True, capture_output=True)
+                subprocess.run(
+                    [sys.executable, "-m", "omnikin", "animate", str(SCENARIO), "--out", str(out)],
+                    check=True,
+                    capture_output=True,
+                )
                 times.append(time.perf_counter() - t0)
             size = out.stat().st_size
         worst = max(times)
         ok = worst <= TARGET_S and size <= TARGET_BYTES
-        print(f"omnikin animate fig11 -> .{ext}: best {min(times):.2f} s, worst {worst:.2f} s "
-              f"over {RUNS} runs, {size / 1e6:.2f} MB; target <= {TARGET_S:g} s and "
-              f"<= {TARGET_BYTES / 1e6:g} MB: {'yes' if ok else 'NO'}")
+        print(
+            f"omnikin animate fig11 -> .{ext}: best {min(times):.2f} s, worst {worst:.2f} s "
+            f"over {RUNS} runs, {size / 1e6:.2f} MB; target <= {TARGET_S:g} s and "
+            f"<= {TARGET_BYTES / 1e6:g} MB: {'yes' if ok else 'NO'}"
+        )
         results[ext] = {"seconds": times, "bytes": size}
     print(f"load average {os.getloadavg()[0]:.2f}")
     out_dir = Path(__file__).parent / "results"

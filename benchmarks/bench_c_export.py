@@ -49,9 +49,14 @@ int main(void) {
 def _size(cc: str, args: list[str], source: Path, tmp: Path) -> int:
     obj = tmp / "o.o"
     subprocess.run([cc, *args, "-c", str(source), "-o", str(obj)], check=True)
-    out = subprocess.run([shutil.which("size") or "size", str(obj)], check=True,
-                         capture_output=True, text=True).stdout.splitlines()[1].split()
-    return int(out[0]) + int(out[1])      # text + data: what goes to flash
+    out = (
+        subprocess.run(
+            [shutil.which("size") or "size", str(obj)], check=True, capture_output=True, text=True
+        )
+        .stdout.splitlines()[1]
+        .split()
+    )
+    return int(out[0]) + int(out[1])  # text + data: what goes to flash
 
 
 def main() -> int:
@@ -67,10 +72,27 @@ def main() -> int:
         write_c(to_c(robot, c_type="float"), tmp / "flt")
         (tmp / "dbl" / "bench.c").write_text(TIMER)
         exe = tmp / "bench"
-        subprocess.run([cc, "-std=c99", "-O2", "-I", str(tmp / "dbl"), str(tmp / "dbl" / "bench.c"),
-                        str(tmp / "dbl" / "omnikin.c"), "-o", str(exe), "-lm"], check=True)
-        ik, odo = (float(x) for x in subprocess.run([str(exe)], check=True, capture_output=True,
-                                                    text=True).stdout.split())
+        subprocess.run(
+            [
+                cc,
+                "-std=c99",
+                "-O2",
+                "-I",
+                str(tmp / "dbl"),
+                str(tmp / "dbl" / "bench.c"),
+                str(tmp / "dbl" / "omnikin.c"),
+                "-o",
+                str(exe),
+                "-lm",
+            ],
+            check=True,
+        )
+        ik, odo = (
+            float(x)
+            for x in subprocess.run(
+                [str(exe)], check=True, capture_output=True, text=True
+            ).stdout.split()
+        )
         results["ik_world_ns"], results["odometry_step_ns"] = ik, odo
         print(f"C ik_world (double, -O2): {ik:.1f} ns per call (target <= 50)")
         print(f"C odometry_step (double, -O2): {odo:.1f} ns per call (target <= 100)")
@@ -81,11 +103,14 @@ def main() -> int:
         avr = shutil.which("avr-gcc")
         if avr:
             for kind in ("dbl", "flt"):
-                n = _size(avr, ["-std=c99", "-Os", "-mmcu=atmega328p"], tmp / kind / "omnikin.c",
-                          tmp)
+                n = _size(
+                    avr, ["-std=c99", "-Os", "-mmcu=atmega328p"], tmp / kind / "omnikin.c", tmp
+                )
                 results[f"avr_Os_bytes_{kind}"] = n
-                print(f"avr-gcc -Os -mmcu=atmega328p ({'double' if kind == 'dbl' else 'float'}):"
-                      f" {n} bytes of flash (target <= 8192, without libm)")
+                print(
+                    f"avr-gcc -Os -mmcu=atmega328p ({'double' if kind == 'dbl' else 'float'}):"
+                    f" {n} bytes of flash (target <= 8192, without libm)"
+                )
         else:
             print("avr-gcc not installed (apt-get install gcc-avr avr-libc): AVR size not measured")
     out = Path(__file__).resolve().parent / "results"

@@ -21,8 +21,13 @@ from pathlib import Path
 
 from omnikin.paper.comparison import compare
 from omnikin.files import json_safe, write_json
-from omnikin.paper.real_robot import (DEFAULT_SWEEP, limit_sweep, real_robot_section, run_real_robot,
-                                time_optimal_lap)
+from omnikin.paper.real_robot import (
+    DEFAULT_SWEEP,
+    limit_sweep,
+    real_robot_section,
+    run_real_robot,
+    time_optimal_lap,
+)
 from omnikin.formats.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -30,8 +35,11 @@ RESULTS = ROOT / "benchmarks" / "results"
 
 
 def fig11_at_200():
-    sc = replace(load_scenario(ROOT / "examples/scenarios/fig11_four_mecanum_eight_model.yaml"),
-                 wheel_speed_limit=200.0, wheel_acceleration_limit=3000.0)
+    sc = replace(
+        load_scenario(ROOT / "examples/scenarios/fig11_four_mecanum_eight_model.yaml"),
+        wheel_speed_limit=200.0,
+        wheel_acceleration_limit=3000.0,
+    )
     return compare(sc, ["exponential", "decoupled", "mpc"])
 
 
@@ -41,22 +49,32 @@ def mpc_timing(table=None) -> dict:
 
 
 #: The other moving targets of Sec V over ranges of limits (paper's law against the decoupled law).
-OTHER_SWEEPS = {"fig10_three_omni_circle_model": (100, 140, 160, 180, 200, 220, 260, 300),
-                "fig12_six_omni_sinusoid_model": (300, 400, 500, 600, 800, 1000, 1600)}
+OTHER_SWEEPS = {
+    "fig10_three_omni_circle_model": (100, 140, 160, 180, 200, 220, 260, 300),
+    "fig12_six_omni_sinusoid_model": (300, 400, 500, 600, 800, 1000, 1600),
+}
 
 
 def other_sweeps() -> dict:
     out = {}
     for stem, limits in OTHER_SWEEPS.items():
         for accel in (3000.0, 20000.0):
-            sw = limit_sweep(ROOT / "examples" / "scenarios" / f"{stem}.yaml", speed_limits=limits,
-                             acceleration_limit=accel, controllers=("exponential", "decoupled"))
-            ratios = [d["rms_position_error"] / m["rms_position_error"]
-                      for m, d in zip(sw["rows"]["exponential"], sw["rows"]["decoupled"])]
+            sw = limit_sweep(
+                ROOT / "examples" / "scenarios" / f"{stem}.yaml",
+                speed_limits=limits,
+                acceleration_limit=accel,
+                controllers=("exponential", "decoupled"),
+            )
+            ratios = [
+                d["rms_position_error"] / m["rms_position_error"]
+                for m, d in zip(sw["rows"]["exponential"], sw["rows"]["decoupled"])
+            ]
             out[f"{stem}@{accel:g}"] = {**sw, "ratios": ratios}
-            print(f"  {stem} at {accel:g} rad/s², limits {limits[0]}–{limits[-1]} rad/s: "
-                  f"decoupled/model RMS position worst {max(ratios):.2f}, mean "
-                  f"{sum(ratios) / len(ratios):.2f}")
+            print(
+                f"  {stem} at {accel:g} rad/s², limits {limits[0]}–{limits[-1]} rad/s: "
+                f"decoupled/model RMS position worst {max(ratios):.2f}, mean "
+                f"{sum(ratios) / len(ratios):.2f}"
+            )
     return out
 
 
@@ -80,8 +98,11 @@ def draw_figures(folder: Path, fig11, sweep) -> None:
     plt.close(ax.figure)
     lim = RealLimits()
     sc = load_scenario(ROOT / "examples/scenarios/fig08_four_mecanum_static_model.yaml")
-    sc = replace(sc, wheel_speed_limit=lim.wheel_speed_limit,
-                 wheel_acceleration_limit=lim.wheel_acceleration_limit(sc.robot))
+    sc = replace(
+        sc,
+        wheel_speed_limit=lim.wheel_speed_limit,
+        wheel_acceleration_limit=lim.wheel_acceleration_limit(sc.robot),
+    )
     fig = plot_comparison(compare(sc, ["exponential", "pi", "decoupled", "mpc"]))
     fig.savefig(folder / "real-robot-fig08.png", dpi=70)
     plt.close(fig)
@@ -97,20 +118,28 @@ def main() -> None:
     fig11 = fig11_at_200()
     timing = mpc_timing(fig11)
     m = timing["mpc"]
-    print(f"MPC horizon 20, Fig.11 at 200 rad/s: step p50 {m['step_time_median'] * 1e3:.3f} ms, "
-          f"p99 {m['step_time_p99'] * 1e3:.3f} ms, flagged {m['flagged_steps']} of 1200")
+    print(
+        f"MPC horizon 20, Fig.11 at 200 rad/s: step p50 {m['step_time_median'] * 1e3:.3f} ms, "
+        f"p99 {m['step_time_p99'] * 1e3:.3f} ms, flagged {m['flagged_steps']} of 1200"
+    )
     for c in ("exponential", "decoupled", "mpc"):
         r = timing[c]
-        print(f"  {c:<10} rms pos {r['rms_position_error']:.4f} m  (ratio to model "
-              f"{r['rms_position_error'] / timing['exponential']['rms_position_error']:.3f}); "
-              f"rms heading {r['rms_heading_error']:.3f} rad; limit active "
-              f"{r['limit_active_time']:.2f} s")
+        print(
+            f"  {c:<10} rms pos {r['rms_position_error']:.4f} m  (ratio to model "
+            f"{r['rms_position_error'] / timing['exponential']['rms_position_error']:.3f}); "
+            f"rms heading {r['rms_heading_error']:.3f} rad; limit active "
+            f"{r['limit_active_time']:.2f} s"
+        )
     sweep = limit_sweep(speed_limits=(150, 250, 350) if args.quick else DEFAULT_SWEEP)
     numbers = {"sweep": sweep}
-    ratios = [d["rms_position_error"] / m["rms_position_error"]
-              for m, d in zip(sweep["rows"]["exponential"], sweep["rows"]["decoupled"])]
-    print(f"Fig. 11 sweep: decoupled/model RMS position worst {max(ratios):.2f}, mean "
-          f"{sum(ratios) / len(ratios):.2f}")
+    ratios = [
+        d["rms_position_error"] / m["rms_position_error"]
+        for m, d in zip(sweep["rows"]["exponential"], sweep["rows"]["decoupled"])
+    ]
+    print(
+        f"Fig. 11 sweep: decoupled/model RMS position worst {max(ratios):.2f}, mean "
+        f"{sum(ratios) / len(ratios):.2f}"
+    )
     if not args.quick:
         numbers["other_sweeps"] = other_sweeps()
         numbers["real"] = run_real_robot()
@@ -129,8 +158,10 @@ def main() -> None:
             worst_speed = max([worst_speed] + [r["speed_limit_excess"] for r in v["rows"]])
             worst_acc = max([worst_acc] + [r["acceleration_limit_excess"] for r in v["rows"]])
     print(real_robot_section(numbers))
-    print(f"largest relative excess over all runs: speed {worst_speed:.3g}, "
-          f"acceleration {worst_acc:.3g}  ({time.perf_counter() - t0:.0f} s)")
+    print(
+        f"largest relative excess over all runs: speed {worst_speed:.3g}, "
+        f"acceleration {worst_acc:.3g}  ({time.perf_counter() - t0:.0f} s)"
+    )
     if args.figures is not None:
         draw_figures(args.figures, fig11, sweep)
     RESULTS.mkdir(exist_ok=True)

@@ -40,9 +40,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="one repeat each")
     repeats = 1 if parser.parse_args().quick else 3
-    frc = Drivetrain(presets.four_mecanum(l1=0.26, l2=0.28, radius=0.0762),
-                     DCMotor.from_name("kraken-x60"), mass=55.0, gearing=6.75, mu=1.1,
-                     current_limit=60.0)
+    frc = Drivetrain(
+        presets.four_mecanum(l1=0.26, l2=0.28, radius=0.0762),
+        DCMotor.from_name("kraken-x60"),
+        mass=55.0,
+        gearing=6.75,
+        mu=1.1,
+        current_limit=60.0,
+    )
     rng = np.random.default_rng(1)
     ang = rng.uniform(-np.pi, np.pi, 3840)
     speed = rng.uniform(0.0, 6.0, 3840)
@@ -50,18 +55,22 @@ def main() -> None:
     old = dy.VERTEX_WHEEL_LIMIT
     dy.VERTEX_WHEEL_LIMIT = 0
     try:
-        t_highs, lim_h = _best(lambda: dy.acceleration_limit(frc, ang, speed, sag=False),
-                               repeats)
+        t_highs, lim_h = _best(lambda: dy.acceleration_limit(frc, ang, speed, sag=False), repeats)
     finally:
         dy.VERTEX_WHEEL_LIMIT = old
-    agree = float(np.nanmax(np.abs(lim_v.acceleration - lim_h.acceleration)
-                            / np.abs(lim_h.acceleration)))
+    agree = float(
+        np.nanmax(np.abs(lim_v.acceleration - lim_h.acceleration) / np.abs(lim_h.acceleration))
+    )
     directions = np.radians(np.arange(0, 360, 15))
     t_profile, pr = _best(lambda: speed_profile(frc, directions), repeats)
     t_sprint, sp = _best(lambda: sprint(frc, directions, rtol=1e-8), 1)
     diff = float(np.max(np.abs(pr.time_to_distance(5.0) / sp.time_to_distance(5.0) - 1)))
-    six = Drivetrain(load_robot(ROOT / "examples" / "robots" / "six_omni.yaml"),
-                     DCMotor.from_name("neo"), mass=30.0, gearing=12.0)
+    six = Drivetrain(
+        load_robot(ROOT / "examples" / "robots" / "six_omni.yaml"),
+        DCMotor.from_name("neo"),
+        mass=30.0,
+        gearing=12.0,
+    )
     t_four, _ = _best(lambda: analyse(frc, 24), repeats)
     t_six, _ = _best(lambda: analyse(six, 12), 1)
     rows = {

@@ -28,9 +28,17 @@ from omnikin.interop.optiodom import optiodom_robot, read_optiodom_metadata, rea
 
 ROOT = Path(__file__).resolve().parents[1]
 #: ../shared/data/realdata beside the checkout (a worktree one folder deeper looks one higher)
-DEFAULT = next((p for p in (base / "shared" / "data" / "realdata" / "optiodom" / "data"
-                            for base in (ROOT.parent, ROOT.parent.parent)) if p.is_dir()),
-               ROOT.parent / "shared" / "data" / "realdata" / "optiodom" / "data")
+DEFAULT = next(
+    (
+        p
+        for p in (
+            base / "shared" / "data" / "realdata" / "optiodom" / "data"
+            for base in (ROOT.parent, ROOT.parent.parent)
+        )
+        if p.is_dir()
+    ),
+    ROOT.parent / "shared" / "data" / "realdata" / "optiodom" / "data",
+)
 PLAIN = {"loss": "linear", "balance": False, "smooth": 0.0}
 
 
@@ -84,8 +92,10 @@ def upstream_final(robot, log):
 
 def finals(robot, logs, tracker=(0.0, 0.0, 0.0)):
     m = evaluate(robot, logs, tracker)
-    return (np.array([x["final_position_error"] for x in m]),
-            np.degrees([x["final_heading_error"] for x in m]))
+    return (
+        np.array([x["final_position_error"] for x in m]),
+        np.degrees([x["final_heading_error"] for x in m]),
+    )
 
 
 def main() -> int:
@@ -93,10 +103,14 @@ def main() -> int:
     sets = load(data)
     paper = paper_tables(data)
     print(f"OptiOdom data: {data} ({sum(len(s['runs']) for s in sets.values())} runs)")
-    print("\n1. nominal dead reckoning, largest final error over a data set's runs "
-          "(position m / heading deg)")
-    print(f"{'data set':<22} {'runs':>4}  {'paper before':>16}  {'omnikin (exact)':>16}  "
-          f"{'upstream step':>16}")
+    print(
+        "\n1. nominal dead reckoning, largest final error over a data set's runs "
+        "(position m / heading deg)"
+    )
+    print(
+        f"{'data set':<22} {'runs':>4}  {'paper before':>16}  {'omnikin (exact)':>16}  "
+        f"{'upstream step':>16}"
+    )
     worst = [0.0, 0.0]
     for ident, s in sets.items():
         robot = optiodom_robot(s["meta"])
@@ -104,17 +118,23 @@ def main() -> int:
         up = np.array([upstream_final(robot, lg) for lg in s["runs"]])
         ref = paper.get(ident, {}).get("before")
         shown = f"{ref[0]:.4f} / {ref[1]:6.3f}" if ref else "(no data.xlsx)"
-        print(f"{s['kind'] + ' ' + s['path'][:4] + ' ' + ident:<22} {len(s['runs']):>4}  "
-              f"{shown:>16}  {pe.max():.4f} / {he.max():6.3f}  "
-              f"{up[:, 0].max():.4f} / {math.degrees(up[:, 1].max()):6.3f}")
+        print(
+            f"{s['kind'] + ' ' + s['path'][:4] + ' ' + ident:<22} {len(s['runs']):>4}  "
+            f"{shown:>16}  {pe.max():.4f} / {he.max():6.3f}  "
+            f"{up[:, 0].max():.4f} / {math.degrees(up[:, 1].max()):6.3f}"
+        )
         if ref:
             worst = [max(worst[0], abs(pe.max() - ref[0])), max(worst[1], abs(he.max() - ref[1]))]
     if paper:
-        print(f"largest difference to the paper (exact step): {worst[0] * 100:.2f} cm, "
-              f"{worst[1]:.3f} deg (target <= 2 cm, 0.5 deg)")
+        print(
+            f"largest difference to the paper (exact step): {worst[0] * 100:.2f} cm, "
+            f"{worst[1]:.3f} deg (target <= 2 cm, 0.5 deg)"
+        )
 
-    print("\n2. calibrated on a data set, judged on the same runs (the paper's 'after'), "
-          "largest final error")
+    print(
+        "\n2. calibrated on a data set, judged on the same runs (the paper's 'after'), "
+        "largest final error"
+    )
     print(f"{'data set':<22} {'paper after':>16}  {'omnikin':>16}  {'fit s':>6}")
     for ident, s in sets.items():
         if len(s["runs"]) < 2:
@@ -128,11 +148,15 @@ def main() -> int:
         pe, he = finals(cal.robot, s["runs"], cal.tracker)
         ref = paper.get(ident, {}).get("after")
         shown = f"{ref[0]:.4f} / {ref[1]:6.3f}" if ref else "-"
-        print(f"{s['kind'] + ' ' + s['path'][:4] + ' ' + ident:<22} {shown:>16}  "
-              f"{pe.max():.4f} / {he.max():6.3f}  {cal.seconds:6.2f}")
+        print(
+            f"{s['kind'] + ' ' + s['path'][:4] + ' ' + ident:<22} {shown:>16}  "
+            f"{pe.max():.4f} / {he.max():6.3f}  {cal.seconds:6.2f}"
+        )
 
-    print("\n3. held out (fitted on half the circle and square runs, judged on the others; both "
-          "halves), final position error mean / max [m], heading mean [deg]")
+    print(
+        "\n3. held out (fitted on half the circle and square runs, judged on the others; both "
+        "halves), final position error mean / max [m], heading mean [deg]"
+    )
     table = {}
     for kind in ("omni3", "omni4"):
         by_path = {}
@@ -148,7 +172,7 @@ def main() -> int:
                         test.setdefault(path, []).extend(s["runs"] if fold == 0 else [])
                         continue
                     train += s["runs"][fold::2]
-                    test.setdefault(path, []).extend(s["runs"][1 - fold::2])
+                    test.setdefault(path, []).extend(s["runs"][1 - fold :: 2])
             fits = {"nominal": (robot, (0.0, 0.0, 0.0))}
             for name, kw in (("plain LS", PLAIN), ("omnikin", {})):
                 c = calibrate(robot, train, **kw)
@@ -159,8 +183,10 @@ def main() -> int:
                     cell = table.setdefault((kind, path, name), [[], []])
                     cell[0] += pe.tolist()
                     cell[1] += he.tolist()
-    print(f"{'robot':<6} {'path':<9} {'runs':>4}  {'nominal':>22}  {'plain LS':>22}  "
-          f"{'omnikin':>22}  {'omnikin/nominal':>15}")
+    print(
+        f"{'robot':<6} {'path':<9} {'runs':>4}  {'nominal':>22}  {'plain LS':>22}  "
+        f"{'omnikin':>22}  {'omnikin/nominal':>15}"
+    )
     for kind in ("omni3", "omni4"):
         allrows = {n: [[], []] for n in ("nominal", "plain LS", "omnikin")}
         for path in ("circular", "square", "joystick"):
@@ -170,33 +196,51 @@ def main() -> int:
             for n, c in zip(allrows, cells):
                 allrows[n][0] += c[0]
                 allrows[n][1] += c[1]
-            text = "  ".join(f"{np.mean(c[0]):.3f} / {np.max(c[0]):.3f} {np.mean(c[1]):5.1f}°"
-                             for c in cells)
-            print(f"{kind:<6} {path:<9} {len(cells[0][0]):>4}  {text}  "
-                  f"{np.mean(cells[2][0]) / np.mean(cells[0][0]):>15.2f}")
+            text = "  ".join(
+                f"{np.mean(c[0]):.3f} / {np.max(c[0]):.3f} {np.mean(c[1]):5.1f}°" for c in cells
+            )
+            print(
+                f"{kind:<6} {path:<9} {len(cells[0][0]):>4}  {text}  "
+                f"{np.mean(cells[2][0]) / np.mean(cells[0][0]):>15.2f}"
+            )
         cells = list(allrows.values())
-        text = "  ".join(f"{np.mean(c[0]):.3f} / {np.max(c[0]):.3f} {np.mean(c[1]):5.1f}°"
-                         for c in cells)
-        print(f"{kind:<6} {'all':<9} {len(cells[0][0]):>4}  {text}  "
-              f"{np.mean(cells[2][0]) / np.mean(cells[0][0]):>15.2f}")
+        text = "  ".join(
+            f"{np.mean(c[0]):.3f} / {np.max(c[0]):.3f} {np.mean(c[1]):5.1f}°" for c in cells
+        )
+        print(
+            f"{kind:<6} {'all':<9} {len(cells[0][0]):>4}  {text}  "
+            f"{np.mean(cells[2][0]) / np.mean(cells[0][0]):>15.2f}"
+        )
 
     print("\n4. across path types (all runs): fitted on → judged on, final position error mean [m]")
     for kind in ("omni3", "omni4"):
-        groups = {p: [lg for s in sets.values() if s["kind"] == kind and s["path"] == p
-                      for lg in s["runs"]] for p in ("circular", "square")}
+        groups = {
+            p: [
+                lg
+                for s in sets.values()
+                if s["kind"] == kind and s["path"] == p
+                for lg in s["runs"]
+            ]
+            for p in ("circular", "square")
+        }
         robot = optiodom_robot(next(s["meta"] for s in sets.values() if s["kind"] == kind))
         nominal = {p: finals(robot, g)[0].mean() for p, g in groups.items()}
         print(f"{kind}: nominal circles {nominal['circular']:.3f}, squares {nominal['square']:.3f}")
-        for name, train in (("circles", groups["circular"]), ("squares", groups["square"]),
-                            ("both", groups["circular"] + groups["square"])):
+        for name, train in (
+            ("circles", groups["circular"]),
+            ("squares", groups["square"]),
+            ("both", groups["circular"] + groups["square"]),
+        ):
             t0 = time.perf_counter()
             c = calibrate(robot, train)
             judged = {p: finals(c.robot, g, c.tracker)[0].mean() for p, g in groups.items()}
             radii = [v for n, v in zip(c.names, c.values) if n.startswith("radius")]
             scale = dict(zip(c.names, c.values))["scale"]
-            print(f"  fitted on {name:<8} → circles {judged['circular']:.3f}, squares "
-                  f"{judged['square']:.3f}; diameters {', '.join(f'{2 * r:.4f}' for r in radii)}"
-                  f" m, scale {scale:.4f} ({time.perf_counter() - t0:.1f} s)")
+            print(
+                f"  fitted on {name:<8} → circles {judged['circular']:.3f}, squares "
+                f"{judged['square']:.3f}; diameters {', '.join(f'{2 * r:.4f}' for r in radii)}"
+                f" m, scale {scale:.4f} ({time.perf_counter() - t0:.1f} s)"
+            )
     return 0
 
 

@@ -22,8 +22,14 @@ from pathlib import Path
 
 from omnikin import load_robot, presets
 from omnikin.files import atomic_write_text
-from omnikin.physics import (PhysicsOptions, closed_loop, corrected_robot, default_twists,
-                             load_model, open_loop)
+from omnikin.physics import (
+    PhysicsOptions,
+    closed_loop,
+    corrected_robot,
+    default_twists,
+    load_model,
+    open_loop,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results" / "physics.json"
@@ -60,7 +66,7 @@ def stepping_rtf(pm, seconds: float = 5.0, repeats: int = 5) -> float:
     d = pm.make_data()
     pm.command(d, robot.body_wheel_speeds(default_twists(robot)[10]))
     n = int(round(seconds / pm.timestep))
-    mujoco.mj_step(pm.model, d, n // 5)   # settle first
+    mujoco.mj_step(pm.model, d, n // 5)  # settle first
     best = math.inf
     for _ in range(repeats):
         t0 = time.perf_counter()
@@ -74,8 +80,14 @@ def closed_loop_rtf(pm) -> float:
     from omnikin.targets import StaticTarget
 
     t0 = time.perf_counter()
-    closed_loop(pm, ExponentialController(gain=0.8), StaticTarget((1.0, 0.5, math.pi / 2)),
-                (0.0, 0.0, 0.0), 10.0, 0.01)
+    closed_loop(
+        pm,
+        ExponentialController(gain=0.8),
+        StaticTarget((1.0, 0.5, math.pi / 2)),
+        (0.0, 0.0, 0.0),
+        10.0,
+        0.01,
+    )
     return 10.0 / (time.perf_counter() - t0)
 
 
@@ -89,8 +101,12 @@ def run(rollers_list, quick: bool) -> dict:
             plain = open_loop(pm)
             fixed = open_loop(pm, kinematics=corrected_robot(robot, n))
             row = {
-                "robot": label, "kind": kind, "rollers": n, "bound": bound,
-                "max_error": plain.max_error, "max_error_corrected": fixed.max_error,
+                "robot": label,
+                "kind": kind,
+                "rollers": n,
+                "bound": bound,
+                "max_error": plain.max_error,
+                "max_error_corrected": fixed.max_error,
                 "max_slip_error": max(c.slip_error for c in plain.cases),
                 "max_tracking_error": max(c.tracking_error for c in plain.cases),
                 "max_relative_drift": max(c.relative_drift for c in plain.cases),
@@ -99,12 +115,15 @@ def run(rollers_list, quick: bool) -> dict:
                 "cases": plain.to_dict()["cases"],
             }
             rows.append(row)
-            print(f"{label:26s} {kind:8s} N={n:<3d} "
-                  f"max {row['max_error'] * 100:6.3f} %  "
-                  f"corrected {row['max_error_corrected'] * 100:6.3f} %  "
-                  f"(bound {bound * 100:g} %)  slip {row['max_slip_error'] * 100:5.2f} %  "
-                  f"RTF step {row['stepping_rtf']:6.1f}x  "
-                  f"validation {row['validation_rtf']:6.1f}x", flush=True)
+            print(
+                f"{label:26s} {kind:8s} N={n:<3d} "
+                f"max {row['max_error'] * 100:6.3f} %  "
+                f"corrected {row['max_error_corrected'] * 100:6.3f} %  "
+                f"(bound {bound * 100:g} %)  slip {row['max_slip_error'] * 100:5.2f} %  "
+                f"RTF step {row['stepping_rtf']:6.1f}x  "
+                f"validation {row['validation_rtf']:6.1f}x",
+                flush=True,
+            )
     mec = load_model(presets.four_mecanum())
     return {
         "rows": rows,
@@ -116,8 +135,13 @@ def run(rollers_list, quick: bool) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="N = 12 only, shorter timings")
-    ap.add_argument("--rollers", type=int, nargs="*", default=None,
-                    help="roller counts to test (default 10 12 16)")
+    ap.add_argument(
+        "--rollers",
+        type=int,
+        nargs="*",
+        default=None,
+        help="roller counts to test (default 10 12 16)",
+    )
     args = ap.parse_args(argv)
     rollers_list = args.rollers or ([12] if args.quick else [10, 12, 16])
     pinned = pin_one_core()
@@ -125,10 +149,15 @@ def main(argv=None) -> int:
 
     t0 = time.perf_counter()
     out = run(rollers_list, args.quick)
-    out["meta"] = {"mujoco": mujoco.__version__, "python": sys.version.split()[0],
-                   "machine": platform.machine(), "cpu": platform.processor() or "unknown",
-                   "affinity": pinned, "wall_time_s": time.perf_counter() - t0,
-                   "timestep_s": PhysicsOptions().timestep}
+    out["meta"] = {
+        "mujoco": mujoco.__version__,
+        "python": sys.version.split()[0],
+        "machine": platform.machine(),
+        "cpu": platform.processor() or "unknown",
+        "affinity": pinned,
+        "wall_time_s": time.perf_counter() - t0,
+        "timestep_s": PhysicsOptions().timestep,
+    }
     print()
     print("summary (max normalised twist error over 12 twists at 0.5 m/s):")
     print(f"{'robot':26s} " + " ".join(f"{'N=' + str(n):>16s}" for n in rollers_list))
@@ -138,15 +167,19 @@ def main(argv=None) -> int:
             r = next(r for r in out["rows"] if r["robot"] == label and r["rollers"] == n)
             cells.append(f"{r['max_error'] * 100:6.2f}→{r['max_error_corrected'] * 100:5.2f} %")
         print(f"{label:26s} " + " ".join(f"{c:>16s}" for c in cells))
-    print(f"four_mecanum real-time factor, one core: stepping "
-          f"{out['four_mecanum_stepping_rtf']:.1f}x, closed loop (100 Hz control) "
-          f"{out['four_mecanum_closed_loop_rtf']:.1f}x")
+    print(
+        f"four_mecanum real-time factor, one core: stepping "
+        f"{out['four_mecanum_stepping_rtf']:.1f}x, closed loop (100 Hz control) "
+        f"{out['four_mecanum_closed_loop_rtf']:.1f}x"
+    )
     ok = all(r["max_error"] <= r["bound"] for r in out["rows"] if r["rollers"] >= 10)
     ok = ok and out["four_mecanum_stepping_rtf"] >= 10.0
     out["acceptance_met"] = ok
     atomic_write_text(RESULTS, json.dumps(out, indent=2, allow_nan=False) + "\n")
-    print(f"acceptance (≤ 2 % omni, ≤ 3 % mecanum at N ≥ 10; ≥ 10x real time): "
-          f"{'met' if ok else 'NOT met'}; wrote {RESULTS.relative_to(ROOT)}")
+    print(
+        f"acceptance (≤ 2 % omni, ≤ 3 % mecanum at N ≥ 10; ≥ 10x real time): "
+        f"{'met' if ok else 'NOT met'}; wrote {RESULTS.relative_to(ROOT)}"
+    )
     return 0
 
 

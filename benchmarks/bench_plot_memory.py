@@ -21,11 +21,15 @@ TARGET = 4.0
 ROOT = Path(__file__).resolve().parents[1]
 
 #: Imports of ``omnikin plot`` without reading anything: the baseline process.
-_BASELINE = ("import matplotlib; matplotlib.use('Agg'); import matplotlib.pyplot, numpy; "
-             "import omnikin.cli.plot, omnikin.figures.run, omnikin.simulation.result; "
-             "import omnikin.cli._common as c; c.use_agg_backend()")
-_REPORT = ("import resource, sys; "
-           "sys.stderr.write('MAXRSS %d\\n' % resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
+_BASELINE = (
+    "import matplotlib; matplotlib.use('Agg'); import matplotlib.pyplot, numpy; "
+    "import omnikin.cli.plot, omnikin.figures.run, omnikin.simulation.result; "
+    "import omnikin.cli._common as c; c.use_agg_backend()"
+)
+_REPORT = (
+    "import resource, sys; "
+    "sys.stderr.write('MAXRSS %d\\n' % resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"
+)
 
 
 def write_csv(path: Path, megabytes: float, wheels: int) -> int:
@@ -50,8 +54,14 @@ def write_csv(path: Path, megabytes: float, wheels: int) -> int:
 def peak_rss(code: str, *args: str) -> int:
     """Peak resident memory in bytes of a fresh interpreter running ``code`` (Linux: KiB)."""
     env = {**os.environ, "PYTHONPATH": str(ROOT / "src"), "MPLBACKEND": "Agg"}
-    proc = subprocess.run([sys.executable, "-c", code + "; " + _REPORT, *args], env=env,
-                          capture_output=True, text=True, timeout=600, check=False)
+    proc = subprocess.run(
+        [sys.executable, "-c", code + "; " + _REPORT, *args],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+    )
     if proc.returncode != 0:
         raise RuntimeError(proc.stderr[-2000:])
     line = [ln for ln in proc.stderr.splitlines() if ln.startswith("MAXRSS ")][-1]
@@ -62,8 +72,10 @@ def peak_rss(code: str, *args: str) -> int:
 def plot_bytes_per_csv_byte(csv: Path, png: Path) -> tuple[float, int, int]:
     """(peak RSS increase of ``omnikin plot`` over the baseline per CSV byte, plot peak,
     baseline peak)."""
-    run = ("import sys; from omnikin.cli import main; rc = main(['plot', sys.argv[1], '--out', "
-           "sys.argv[2]]); assert rc == 0, rc")
+    run = (
+        "import sys; from omnikin.cli import main; rc = main(['plot', sys.argv[1], '--out', "
+        "sys.argv[2]]); assert rc == 0, rc"
+    )
     base = peak_rss(_BASELINE)
     plot = peak_rss(run, str(csv), str(png))
     return (plot - base) / csv.stat().st_size, plot, base
@@ -75,10 +87,12 @@ def main(megabytes: float = 30.0, wheels: int = 4, given: Path | None = None) ->
         size = write_csv(csv, megabytes, wheels) if given is None else csv.stat().st_size
         ratio, plot, base = plot_bytes_per_csv_byte(csv, Path(tmp) / "run.png")
     what = f"{wheels} wheels, random values" if given is None else csv.name
-    print(f"omnikin plot of a {size / 1e6:.1f} MB CSV ({what}): peak RSS "
-          f"{plot / 1e6:.0f} MB, baseline (imports only) {base / 1e6:.0f} MB: "
-          f"{ratio:.2f} bytes per CSV byte; target <= {TARGET:g}: "
-          f"{'yes' if ratio <= TARGET else 'NO'}")
+    print(
+        f"omnikin plot of a {size / 1e6:.1f} MB CSV ({what}): peak RSS "
+        f"{plot / 1e6:.0f} MB, baseline (imports only) {base / 1e6:.0f} MB: "
+        f"{ratio:.2f} bytes per CSV byte; target <= {TARGET:g}: "
+        f"{'yes' if ratio <= TARGET else 'NO'}"
+    )
     return 0 if ratio <= TARGET else 1
 
 

@@ -44,10 +44,12 @@ def replay_speed() -> bool:
     loop_rate = k / (time.perf_counter() - t0)
     diff = float(np.max(np.abs(np.array(odo.pose) - poses[k])))
     ok = rate >= 1e6 and diff <= 1e-12
-    print(f"replay: {n} samples in {best:.3f} s = {rate:.3g} samples/s (target >= 1e6); the "
-          f"Odometry loop {loop_rate:.3g} samples/s ({rate / loop_rate:.0f}x slower); after "
-          f"{k} samples the two differ by {diff:.2g} m (target <= 1e-12): "
-          f"{'yes' if ok else 'NO'}")
+    print(
+        f"replay: {n} samples in {best:.3f} s = {rate:.3g} samples/s (target >= 1e6); the "
+        f"Odometry loop {loop_rate:.3g} samples/s ({rate / loop_rate:.0f}x slower); after "
+        f"{k} samples the two differ by {diff:.2g} m (target <= 1e-12): "
+        f"{'yes' if ok else 'NO'}"
+    )
     return ok
 
 
@@ -56,8 +58,12 @@ def hundred_runs():
         import bench_optiodom
 
         sets = bench_optiodom.load(bench_optiodom.DEFAULT)
-        runs = [lg for s in sets.values() if s["kind"] == "omni3" and s["path"] != "joystick"
-                for lg in s["runs"]]
+        runs = [
+            lg
+            for s in sets.values()
+            if s["kind"] == "omni3" and s["path"] != "joystick"
+            for lg in s["runs"]
+        ]
         meta = next(s["meta"] for s in sets.values() if s["kind"] == "omni3")
         from omnikin.interop.optiodom import optiodom_robot
 
@@ -70,8 +76,12 @@ def hundred_runs():
     from omnikin import Robot, Wheel
 
     robot = load_robot(example_path("robots") / "optiodom_omni3.yaml")
-    true = Robot([Wheel(w.x * 0.98, w.y * 0.98, w.alpha, w.beta, w.radius * k)
-                  for w, k in zip(robot.wheels, (1.02, 0.985, 1.01))])
+    true = Robot(
+        [
+            Wheel(w.x * 0.98, w.y * 0.98, w.alpha, w.beta, w.radius * k)
+            for w, k in zip(robot.wheels, (1.02, 0.985, 1.01))
+        ]
+    )
     runs = []
     dt, n = 0.04, 1500
     t = np.arange(n) * dt
@@ -90,10 +100,12 @@ def calibration_speed() -> bool:
     cal = calibrate(robot, runs)
     wall = time.perf_counter() - t0
     ok = wall <= 30.0
-    print(f"calibration of {len(runs)} runs ({what}, {samples} samples, {cal.residuals} "
-          f"residuals, {len(cal.names)} parameters, {len(runs)} start headings in closed form): "
-          f"{wall:.2f} s "
-          f"(target <= 30 s): {'yes' if ok else 'NO'}")
+    print(
+        f"calibration of {len(runs)} runs ({what}, {samples} samples, {cal.residuals} "
+        f"residuals, {len(cal.names)} parameters, {len(runs)} start headings in closed form): "
+        f"{wall:.2f} s "
+        f"(target <= 30 s): {'yes' if ok else 'NO'}"
+    )
     return ok
 
 

@@ -20,20 +20,36 @@ def main() -> int:
     for _ in range(RUNS):
         with tempfile.TemporaryDirectory() as out:
             t0 = time.perf_counter()
-            subprocess.run([sys.executable, "-m", "omnikin", "reproduce", "--out", out],
-                           check=True, capture_output=True)
+            subprocess.run(
+                [sys.executable, "-m", "omnikin", "reproduce", "--out", out],
+                check=True,
+                capture_output=True,
+            )
             times.append(time.perf_counter() - t0)
             simulated = json.loads((Path(out) / "report.json").read_text())["settings"][
-                "simulation_seconds"]
+                "simulation_seconds"
+            ]
     best, worst = min(times), max(times)
-    print(f"omnikin reproduce: best {best:.2f} s, worst {worst:.2f} s over {RUNS} runs "
-          f"(simulations {simulated:.2f} s of the last); target <= {TARGET_S:g} s: "
-          f"{'yes' if worst <= TARGET_S else 'NO'}; load average {os.getloadavg()[0]:.2f}")
+    print(
+        f"omnikin reproduce: best {best:.2f} s, worst {worst:.2f} s over {RUNS} runs "
+        f"(simulations {simulated:.2f} s of the last); target <= {TARGET_S:g} s: "
+        f"{'yes' if worst <= TARGET_S else 'NO'}; load average {os.getloadavg()[0]:.2f}"
+    )
     out_dir = Path(__file__).parent / "results"
     out_dir.mkdir(exist_ok=True)
-    (out_dir / "reproduce.json").write_text(json.dumps(
-        {"seconds": times, "best": best, "worst": worst, "target": TARGET_S,
-         "simulation_seconds": simulated}, indent=2) + "\n")
+    (out_dir / "reproduce.json").write_text(
+        json.dumps(
+            {
+                "seconds": times,
+                "best": best,
+                "worst": worst,
+                "target": TARGET_S,
+                "simulation_seconds": simulated,
+            },
+            indent=2,
+        )
+        + "\n"
+    )
     return 0
 
 

@@ -24,7 +24,7 @@ HEAVY = ("control", "scipy", "matplotlib", "sympy", "numba", "mujoco")
 
 
 def _median_wall(args: list[str]) -> tuple[float, list[float]]:
-    subprocess.run(args, check=True, capture_output=True)          # warm the bytecode cache
+    subprocess.run(args, check=True, capture_output=True)  # warm the bytecode cache
     times = []
     for _ in range(RUNS):
         t0 = time.perf_counter()
@@ -45,17 +45,26 @@ def main() -> int:
         med, times = _median_wall(args)
         results[label] = {"median_s": med, "seconds": times}
         target = TARGETS.get(label)
-        verdict = "" if target is None else (f"; target <= {target:g} s: "
-                                             f"{'yes' if med <= target else 'NO'}")
-        print(f"{label}: median {med * 1e3:.0f} ms over {RUNS} fresh processes "
-              f"(min {min(times) * 1e3:.0f}, max {max(times) * 1e3:.0f}){verdict}")
-    code = ("import contextlib, io, sys\nfrom omnikin.cli import main\n"
-            "with contextlib.redirect_stdout(io.StringIO()):\n    main(['check', %r])\n"
-            "print(','.join(m for m in %r if m in sys.modules))" % (str(ROBOT), HEAVY))
-    loaded = subprocess.run([py, "-c", code], check=True, capture_output=True,
-                            text=True).stdout.strip()
-    print(f"heavy modules loaded by check: {loaded or 'none'}; "
-          f"load average {os.getloadavg()[0]:.2f}")
+        verdict = (
+            ""
+            if target is None
+            else (f"; target <= {target:g} s: {'yes' if med <= target else 'NO'}")
+        )
+        print(
+            f"{label}: median {med * 1e3:.0f} ms over {RUNS} fresh processes "
+            f"(min {min(times) * 1e3:.0f}, max {max(times) * 1e3:.0f}){verdict}"
+        )
+    code = (
+        "import contextlib, io, sys\nfrom omnikin.cli import main\n"
+        "with contextlib.redirect_stdout(io.StringIO()):\n    main(['check', %r])\n"
+        "print(','.join(m for m in %r if m in sys.modules))" % (str(ROBOT), HEAVY)
+    )
+    loaded = subprocess.run(
+        [py, "-c", code], check=True, capture_output=True, text=True
+    ).stdout.strip()
+    print(
+        f"heavy modules loaded by check: {loaded or 'none'}; load average {os.getloadavg()[0]:.2f}"
+    )
     results["check_heavy_modules"] = loaded.split(",") if loaded else []
     out_dir = Path(__file__).parent / "results"
     out_dir.mkdir(exist_ok=True)

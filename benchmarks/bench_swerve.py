@@ -44,8 +44,10 @@ def ik_timing() -> None:
     for _ in range(15):
         ours = min(ours, per_call(ours_fn, 5000, 1))
         wpi = min(wpi, per_call(wpi_fn, 5000, 1))
-    print(f"IK one command, 4 modules: omnikin {ours * 1e6:.2f} us, wpimath "
-          f"{wpi * 1e6:.2f} us, ratio omnikin/wpimath {ours / wpi:.2f}")
+    print(
+        f"IK one command, 4 modules: omnikin {ours * 1e6:.2f} us, wpimath "
+        f"{wpi * 1e6:.2f} us, ratio omnikin/wpimath {ours / wpi:.2f}"
+    )
 
 
 def agreement() -> None:
@@ -56,13 +58,17 @@ def agreement() -> None:
         ref = KIN.toSwerveModuleStates(ChassisSpeeds(*twist))
         s = ROBOT.module_states(twist)
         worst[0] = max(worst[0], float(np.max(np.abs(s.speeds * R - [m.speed for m in ref]))))
-        worst[1] = max(worst[1], float(np.max(np.abs(wrap_angle(
-            s.angles - [m.angle.radians() for m in ref])))))
+        worst[1] = max(
+            worst[1], float(np.max(np.abs(wrap_angle(s.angles - [m.angle.radians() for m in ref]))))
+        )
         ch = KIN.toChassisSpeeds(ref)
-        worst[2] = max(worst[2], float(np.max(np.abs(ROBOT.body_twist(s)
-                                                      - [ch.vx, ch.vy, ch.omega]))))
-    print(f"1000 random twists: |speed - WPILib| <= {worst[0]:.1e} m/s, |angle| <= "
-          f"{worst[1]:.1e} rad, |FK twist| <= {worst[2]:.1e}")
+        worst[2] = max(
+            worst[2], float(np.max(np.abs(ROBOT.body_twist(s) - [ch.vx, ch.vy, ch.omega])))
+        )
+    print(
+        f"1000 random twists: |speed - WPILib| <= {worst[0]:.1e} m/s, |angle| <= "
+        f"{worst[1]:.1e} rad, |FK twist| <= {worst[2]:.1e}"
+    )
 
 
 def drift_7332() -> None:
@@ -82,19 +88,23 @@ def drift_7332() -> None:
         q = se2_exp(lim, dt)
         ours.append(abs(q[0] * d[1] - q[1] * d[0]))
     wpi, ours = np.array(wpi), np.array(ours)
-    print(f"#7332 sideways drift per 20 ms step (1000 random saturated commands): WPILib "
-          f"desaturate(discretize) median {np.median(wpi) * 1e3:.3f} mm, max "
-          f"{wpi.max() * 1e3:.3f} mm; omnikin limit_discrete_twist max {ours.max():.1e} m")
+    print(
+        f"#7332 sideways drift per 20 ms step (1000 random saturated commands): WPILib "
+        f"desaturate(discretize) median {np.median(wpi) * 1e3:.3f} mm, max "
+        f"{wpi.max() * 1e3:.3f} mm; omnikin limit_discrete_twist max {ours.max():.1e} m"
+    )
     # one representative case: 4 m/s forward, 6 rad/s, modules limited to 3 m/s
     twist = np.array([4.0, 0.0, 6.0])
     disc = ChassisSpeeds.discretize(ChassisSpeeds(*twist), dt)
     st = SwerveDrive4Kinematics.desaturateWheelSpeeds(KIN.toSwerveModuleStates(disc), 3.0)
     held = KIN.toChassisSpeeds(st)
     p = se2_exp([held.vx, held.vy, held.omega], dt)
-    print(f"#7332 case vx = 4 m/s, omega = 6 rad/s, module limit 3 m/s, dt = 20 ms: WPILib "
-          f"heads {math.degrees(math.atan2(p[1], p[0])):.3f} deg off the command per step "
-          f"({abs(p[1]) * 1e3:.3f} mm sideways); omnikin "
-          f"{math.degrees(math.atan2(*se2_exp(limit_discrete_twist(ROBOT, twist, dt, 3.0 / R)[0], dt)[1::-1])):.1e} deg")
+    print(
+        f"#7332 case vx = 4 m/s, omega = 6 rad/s, module limit 3 m/s, dt = 20 ms: WPILib "
+        f"heads {math.degrees(math.atan2(p[1], p[0])):.3f} deg off the command per step "
+        f"({abs(p[1]) * 1e3:.3f} mm sideways); omnikin "
+        f"{math.degrees(math.atan2(*se2_exp(limit_discrete_twist(ROBOT, twist, dt, 3.0 / R)[0], dt)[1::-1])):.1e} deg"
+    )
 
 
 def yaw_5313() -> None:
@@ -103,11 +113,14 @@ def yaw_5313() -> None:
         y_o = transition_yaw(ROBOT, target, cur)
         y_w = transition_yaw(ROBOT, target, cur, optimise="module")
         t_o = np.degrees(steering_turns(cur, optimise_modules(ROBOT, target, cur).angles))
-        t_w = np.degrees(steering_turns(cur, optimise_modules(ROBOT, target, cur,
-                                                              method="module").angles))
-        print(f"#5313 {label}, 3 m/s, 12 rad/s steering: turns omnikin {np.round(t_o, 1)} "
-              f"yaw {math.degrees(y_o):.2f} deg; WPILib {np.round(t_w, 1)} yaw "
-              f"{math.degrees(y_w):.2f} deg")
+        t_w = np.degrees(
+            steering_turns(cur, optimise_modules(ROBOT, target, cur, method="module").angles)
+        )
+        print(
+            f"#5313 {label}, 3 m/s, 12 rad/s steering: turns omnikin {np.round(t_o, 1)} "
+            f"yaw {math.degrees(y_o):.2f} deg; WPILib {np.round(t_w, 1)} yaw "
+            f"{math.degrees(y_w):.2f} deg"
+        )
     rng = np.random.default_rng(5313)
     yo, yw = [], []
     for _ in range(100):
@@ -121,8 +134,10 @@ def yaw_5313() -> None:
         yo.append(abs(transition_yaw(ROBOT, tg, cur, dt=2e-3)))
         yw.append(abs(transition_yaw(ROBOT, tg, cur, dt=2e-3, optimise="module")))
     yo, yw = np.degrees(yo), np.degrees(yw)
-    print(f"#5313 100 random near-90 deg transitions: |yaw| omnikin median {np.median(yo):.2f}, "
-          f"max {yo.max():.2f} deg; WPILib median {np.median(yw):.2f}, max {yw.max():.2f} deg")
+    print(
+        f"#5313 100 random near-90 deg transitions: |yaw| omnikin median {np.median(yo):.2f}, "
+        f"max {yo.max():.2f} deg; WPILib median {np.median(yw):.2f}, max {yw.max():.2f} deg"
+    )
 
 
 def discretize_accuracy() -> None:
@@ -139,8 +154,10 @@ def discretize_accuracy() -> None:
         c = ChassisSpeeds.discretize(ChassisSpeeds(*v), 0.02)
         worst_o = max(worst_o, float(np.max(np.abs(discretize(v, 0.02) - exact))))
         worst_w = max(worst_w, float(np.max(np.abs(np.array([c.vx, c.vy, c.omega]) - exact))))
-    print(f"discretize vs 40-digit exact, omega*dt in [1e-6, 3]: omnikin {worst_o:.1e}, "
-          f"WPILib {worst_w:.1e} m/s")
+    print(
+        f"discretize vs 40-digit exact, omega*dt in [1e-6, 3]: omnikin {worst_o:.1e}, "
+        f"WPILib {worst_w:.1e} m/s"
+    )
 
 
 def physics() -> None:
@@ -156,8 +173,10 @@ def physics() -> None:
     for name in ("swerve_square", "swerve_three", "swerve_six_long"):
         robot = load_robot(f"examples/robots/{name}.yaml", swerve=True)
         rep = swerve_open_loop(load_swerve_model(robot))
-        print(f"MuJoCo swerve model {name}: open-loop twist error max {100 * rep.max_error:.2f} % "
-              f"over 12 twists (0.5 m/s), real-time factor {rep.real_time_factor:.0f}x")
+        print(
+            f"MuJoCo swerve model {name}: open-loop twist error max {100 * rep.max_error:.2f} % "
+            f"over 12 twists (0.5 m/s), real-time factor {rep.real_time_factor:.0f}x"
+        )
 
 
 def time_optimal_vs_wpilib() -> None:
@@ -173,14 +192,20 @@ def time_optimal_vs_wpilib() -> None:
         swerve_time_optimal_trajectory,
     )
 
-    lim, acc = 60.0, 150.0                       # rad/s, rad/s²: 3.05 m/s, 7.6 m/s² at the rim
-    robot = SwerveRobot.square(0.29, R)          # no steering limit: WPILib has none
+    lim, acc = 60.0, 150.0  # rad/s, rad/s²: 3.05 m/s, 7.6 m/s² at the rim
+    robot = SwerveRobot.square(0.29, R)  # no steering limit: WPILib has none
     paths = {
-        "S-curve (3 m)": (Pose2d(0, 0, 0), [Translation2d(1, 1), Translation2d(2, -1)],
-                          Pose2d(3, 0, 0)),
+        "S-curve (3 m)": (
+            Pose2d(0, 0, 0),
+            [Translation2d(1, 1), Translation2d(2, -1)],
+            Pose2d(3, 0, 0),
+        ),
         "straight (4 m)": (Pose2d(0, 0, 0), [Translation2d(2, 0)], Pose2d(4, 0, 0)),
-        "slalom (5 m)": (Pose2d(0, 0, 0.5), [Translation2d(1.5, 1.2), Translation2d(3, 0.3),
-                                             Translation2d(4, 1.5)], Pose2d(5, 2.5, 0.8)),
+        "slalom (5 m)": (
+            Pose2d(0, 0, 0.5),
+            [Translation2d(1.5, 1.2), Translation2d(3, 0.3), Translation2d(4, 1.5)],
+            Pose2d(5, 2.5, 0.8),
+        ),
     }
     for name, (start, interior, end) in paths.items():
         for case, wp_acc, om_acc in (("speed only", 1e6, None), ("speed + accel", R * acc, acc)):
@@ -189,27 +214,39 @@ def time_optimal_vs_wpilib() -> None:
             wp = TrajectoryGenerator.generateTrajectory(start, interior, end, config)
             pts = np.array([[st.pose.X(), st.pose.Y()] for st in wp.states()])
             keep = np.concatenate([[True], np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-9])
-            om = swerve_time_optimal_trajectory(robot, pts[keep], wheel_speed_limit=lim,
-                                                wheel_acceleration_limit=om_acc)
+            om = swerve_time_optimal_trajectory(
+                robot, pts[keep], wheel_speed_limit=lim, wheel_acceleration_limit=om_acc
+            )
             t = np.arange(0.0, om.duration, 1e-3)
             spin, _ = module_rates(om, t)
             u, du = om.wheel_state(t)
             p, dp = u.reshape(t.size, -1, 2), du.reshape(t.size, -1, 2)
-            along = np.where(spin > 0, (p[..., 0] * dp[..., 0] + p[..., 1] * dp[..., 1])
-                             / np.where(spin > 0, spin, 1.0), 0.0)
+            along = np.where(
+                spin > 0,
+                (p[..., 0] * dp[..., 0] + p[..., 1] * dp[..., 1]) / np.where(spin > 0, spin, 1.0),
+                0.0,
+            )
             # WPILib replayed through omnikin's kinematics on a 1 ms grid
             tw = np.arange(0.0, wp.totalTime(), 1e-3)
-            sw = np.array([robot.module_states(
-                [st.velocity, 0.0, st.velocity * st.curvature]).speeds
-                for st in (wp.sample(float(tk)) for tk in tw)])
+            sw = np.array(
+                [
+                    robot.module_states([st.velocity, 0.0, st.velocity * st.curvature]).speeds
+                    for st in (wp.sample(float(tk)) for tk in tw)
+                ]
+            )
             acc_w = np.abs(np.diff(sw, axis=0)).max() / 1e-3
-            extra = ("" if om_acc is None else
-                     f", drive acceleration omnikin {np.abs(along).max() / acc:.3f} alpha, "
-                     f"WPILib {acc_w / acc:.2f} alpha")
-            print(f"time-optimal {name}, {case}: WPILib {wp.totalTime():.3f} s, omnikin "
-                  f"{om.duration:.3f} s (WPILib/omnikin {wp.totalTime() / om.duration:.3f}); "
-                  f"peak module spin omnikin {spin.max() / lim:.4f} L, WPILib "
-                  f"{sw.max() / lim:.4f} L{extra}")
+            extra = (
+                ""
+                if om_acc is None
+                else f", drive acceleration omnikin {np.abs(along).max() / acc:.3f} alpha, "
+                f"WPILib {acc_w / acc:.2f} alpha"
+            )
+            print(
+                f"time-optimal {name}, {case}: WPILib {wp.totalTime():.3f} s, omnikin "
+                f"{om.duration:.3f} s (WPILib/omnikin {wp.totalTime() / om.duration:.3f}); "
+                f"peak module spin omnikin {spin.max() / lim:.4f} L, WPILib "
+                f"{sw.max() / lim:.4f} L{extra}"
+            )
 
 
 def main() -> int:

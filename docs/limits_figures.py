@@ -23,15 +23,27 @@ def main() -> None:
     for path in sorted((ROOT / "examples" / "robots").glob("*.yaml")):
         robot = omnikin.load_robot(path)
         region = omnikin.feasible_region(robot, LIMIT)
-        fig = limits_figure(region, title=f"{robot.name}: feasible body twists, |u_i| ≤ {LIMIT:g} rad/s")
+        fig = limits_figure(
+            region, title=f"{robot.name}: feasible body twists, |u_i| ≤ {LIMIT:g} rad/s"
+        )
         fig.savefig(OUT / f"limits_{path.stem}.png", dpi=60)
     robot = omnikin.load_robot(ROOT / "examples" / "robots" / "four_mecanum.yaml")
-    poses = np.array([[0.0, 0.0, 0.0], [1.5, 0.5, np.pi / 4], [3.0, 0.0, np.pi / 2],
-                      [3.0, 2.0, np.pi], [0.5, 2.0, np.pi]])
-    traj = omnikin.time_optimal_trajectory(robot, poses, wheel_speed_limit=LIMIT,
-                                           wheel_acceleration_limit=ACC)
-    fig = trajectory_figure(traj, title=f"four mecanum through 5 poses: |u_i| ≤ {LIMIT:g} rad/s, "
-                                        f"|du_i/dt| ≤ {ACC:g} rad/s²")
+    poses = np.array(
+        [
+            [0.0, 0.0, 0.0],
+            [1.5, 0.5, np.pi / 4],
+            [3.0, 0.0, np.pi / 2],
+            [3.0, 2.0, np.pi],
+            [0.5, 2.0, np.pi],
+        ]
+    )
+    traj = omnikin.time_optimal_trajectory(
+        robot, poses, wheel_speed_limit=LIMIT, wheel_acceleration_limit=ACC
+    )
+    fig = trajectory_figure(
+        traj,
+        title=f"four mecanum through 5 poses: |u_i| ≤ {LIMIT:g} rad/s, |du_i/dt| ≤ {ACC:g} rad/s²",
+    )
     fig.savefig(OUT / "limits_trajectory.png", dpi=60)
 
 

@@ -34,24 +34,51 @@ _TESTS = str(Path(__file__).resolve().parent)
 if _TESTS not in sys.path:
     sys.path.insert(0, _TESTS)
 
-settings.register_profile("ci", max_examples=400, deadline=None, print_blob=True,
-                          derandomize=True, database=None,
-                          suppress_health_check=[HealthCheck.too_slow])
-settings.register_profile("fuzz", max_examples=5000, deadline=None, print_blob=True,
-                          suppress_health_check=[HealthCheck.too_slow])
+settings.register_profile(
+    "ci",
+    max_examples=400,
+    deadline=None,
+    print_blob=True,
+    derandomize=True,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+settings.register_profile(
+    "fuzz",
+    max_examples=5000,
+    deadline=None,
+    print_blob=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
 settings.register_profile("quick", max_examples=40, deadline=None, print_blob=True)
 # CI's second pass (.ci/run): 1000 examples per property from a fixed seed (pytest
 # --hypothesis-seed), so it explores beyond ``ci`` and still gives the same verdict every run.
-settings.register_profile("fuzz-ci", max_examples=1000, deadline=None, print_blob=True,
-                          database=None, suppress_health_check=[HealthCheck.too_slow])
+settings.register_profile(
+    "fuzz-ci",
+    max_examples=1000,
+    deadline=None,
+    print_blob=True,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
 PROFILE = os.environ.get("HYPOTHESIS_PROFILE", "ci")
 settings.load_profile(PROFILE)
 
 #: Test modules whose properties are the kinematics and simulator properties.
-KINEMATICS_AND_SIMULATOR = frozenset({
-    "test_robot", "test_wheel", "test_presets", "test_geometry", "test_conventions",
-    "test_odometry", "test_control", "test_simulation", "test_targets", "test_metrics",
-})
+KINEMATICS_AND_SIMULATOR = frozenset(
+    {
+        "test_robot",
+        "test_wheel",
+        "test_presets",
+        "test_geometry",
+        "test_conventions",
+        "test_odometry",
+        "test_control",
+        "test_simulation",
+        "test_targets",
+        "test_metrics",
+    }
+)
 
 _EXAMPLES: dict[str, int] = {}
 
@@ -84,8 +111,12 @@ def pytest_terminal_summary(terminalreporter):
     if not _EXAMPLES:
         return
     total = sum(_EXAMPLES.values())
-    ours = sum(n for key, n in _EXAMPLES.items()
-               if Path(key.split("::", 1)[0]).stem in KINEMATICS_AND_SIMULATOR)
+    ours = sum(
+        n
+        for key, n in _EXAMPLES.items()
+        if Path(key.split("::", 1)[0]).stem in KINEMATICS_AND_SIMULATOR
+    )
     terminalreporter.write_line(
         f"hypothesis examples run: {total} in {len(_EXAMPLES)} property tests "
-        f"(kinematics and simulator: {ours}; profile {PROFILE!r})")
+        f"(kinematics and simulator: {ours}; profile {PROFILE!r})"
+    )

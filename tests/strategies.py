@@ -45,8 +45,11 @@ def robots(draw, min_wheels: int = 3, max_wheels: int = 8) -> Robot:
         phi = 2.0 * math.pi * (i + draw(reals(0.0, 0.8))) / n
         rho = draw(reals(0.1, 1.0))
         alpha = math.remainder(phi + math.pi / 2 + draw(reals(-math.pi, math.pi)), 2 * math.pi)
-        wheels.append(Wheel(rho * math.cos(phi), rho * math.sin(phi), alpha, draw(_beta),
-                            draw(reals(0.02, 0.2))))
+        wheels.append(
+            Wheel(
+                rho * math.cos(phi), rho * math.sin(phi), alpha, draw(_beta), draw(reals(0.02, 0.2))
+            )
+        )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         try:
@@ -65,5 +68,8 @@ def headings() -> st.SearchStrategy[float]:
 def velocities() -> st.SearchStrategy[np.ndarray]:
     """A world-frame velocity (ẋ, ẏ, θ̇) [m/s, m/s, rad/s], not all tiny."""
     comp = reals(-10.0, 10.0)
-    return (st.tuples(comp, comp, comp).map(lambda t: np.array(t, dtype=float))
-            .filter(lambda v: float(np.linalg.norm(v)) > 1e-3))
+    return (
+        st.tuples(comp, comp, comp)
+        .map(lambda t: np.array(t, dtype=float))
+        .filter(lambda v: float(np.linalg.norm(v)) > 1e-3)
+    )

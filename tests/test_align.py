@@ -6,17 +6,20 @@ from hypothesis import given, settings, strategies as st
 
 from omnikin import presets
 from omnikin.errors import ConfigError
-from omnikin.formats.align import align_streams, fit_time_offset, resample, \
-    wheel_rates_from_truth
+from omnikin.formats.align import align_streams, fit_time_offset, resample, wheel_rates_from_truth
 
 TRACKER_HZ, WHEEL_HZ = 120.0, 100.0
 
 
 def motion(t):
     """A wandering planar motion (x, y, θ) with several frequencies (no periodic ambiguity)."""
-    return np.column_stack([0.6 * np.sin(0.5 * t) + 0.2 * np.sin(1.7 * t + 0.3),
-                            0.4 * np.sin(0.37 * t + 1.0) + 0.1 * np.cos(2.3 * t),
-                            0.8 * np.sin(0.29 * t) + 0.3 * np.sin(1.1 * t + 0.5)])
+    return np.column_stack(
+        [
+            0.6 * np.sin(0.5 * t) + 0.2 * np.sin(1.7 * t + 0.3),
+            0.4 * np.sin(0.37 * t + 1.0) + 0.1 * np.cos(2.3 * t),
+            0.8 * np.sin(0.29 * t) + 0.3 * np.sin(1.1 * t + 0.5),
+        ]
+    )
 
 
 def logged(robot, delta, duration=30.0, noise=0.0, seed=0):
@@ -26,16 +29,16 @@ def logged(robot, delta, duration=30.0, noise=0.0, seed=0):
     fine = np.arange(0.0, duration + 1.0, 1e-3)
     pose = motion(fine)
     u = wheel_rates_from_truth(robot, fine, pose)
-    angles = np.vstack([np.zeros(robot.n_wheels),
-                        np.cumsum(0.5 * (u[1:] + u[:-1]) * 1e-3, axis=0)])
+    angles = np.vstack([np.zeros(robot.n_wheels), np.cumsum(0.5 * (u[1:] + u[:-1]) * 1e-3, axis=0)])
     tt = np.arange(0.5, duration, 1 / TRACKER_HZ)
-    tw = np.arange(0.5, duration, 1 / WHEEL_HZ) + 0.0031      # not on the tracker's instants
+    tw = np.arange(0.5, duration, 1 / WHEEL_HZ) + 0.0031  # not on the tracker's instants
     truth = resample(fine, pose, tt) + noise * rng.standard_normal((tt.size, 3))
     return tw - delta, resample(fine, angles, tw), tt, truth
 
 
-@pytest.mark.parametrize("delta", [0.0, 0.0537, -0.0213, 0.1999], ids=["none", "late-53ms",
-                                                                       "early-21ms", "200ms"])
+@pytest.mark.parametrize(
+    "delta", [0.0, 0.0537, -0.0213, 0.1999], ids=["none", "late-53ms", "early-21ms", "200ms"]
+)
 def test_known_offset_recovered_below_a_sample(delta):
     robot = presets.four_mecanum()
     tw, angles, tt, truth = logged(robot, delta)
@@ -83,11 +86,20 @@ def test_onto_wheels_and_gyro():
     robot = presets.three_omni()
     tw, angles, tt, truth = logged(robot, 0.0)
     gyro = truth[:, 2] + 0.01
-    a = align_streams(tw, angles, tt, truth, robot=robot, offset=0.0, onto="wheels",
-                      gyro_t=tt, gyro_theta=gyro, gyro_rate=np.gradient(truth[:, 2], tt))
+    a = align_streams(
+        tw,
+        angles,
+        tt,
+        truth,
+        robot=robot,
+        offset=0.0,
+        onto="wheels",
+        gyro_t=tt,
+        gyro_theta=gyro,
+        gyro_rate=np.gradient(truth[:, 2], tt),
+    )
     assert a.offset is None and a.offset_applied == 0.0
-    np.testing.assert_allclose(a.angles, angles[(tw >= a.t0) & (tw <= a.t0 + a.t[-1])],
-                               atol=1e-12)
+    np.testing.assert_allclose(a.angles, angles[(tw >= a.t0) & (tw <= a.t0 + a.t[-1])], atol=1e-12)
     np.testing.assert_allclose(a.gyro_theta - a.truth[:, 2], 0.01, atol=1e-12)
 
 
@@ -104,12 +116,16 @@ def test_no_motion_refused():
         fit_time_offset(t, np.zeros(t.size), t, np.ones(t.size))
 
 
-@pytest.mark.parametrize("t, values, t_new, match", [
-    ([0.0, 1.0, 1.0], [1.0, 2.0, 3.0], [0.5], "sample 2 is not after sample 1"),
-    ([0.0, 1.0], [1.0, 2.0], [1.5], "outside its time span"),
-    ([0.0, 1.0], [1.0, np.nan], [0.5], "values must be finite"),
-    ([0.0, 1.0], [1.0, 2.0, 3.0], [0.5], "expected 2 samples"),
-], ids=["repeated-time", "extrapolation", "nan", "length"])
+@pytest.mark.parametrize(
+    "t, values, t_new, match",
+    [
+        ([0.0, 1.0, 1.0], [1.0, 2.0, 3.0], [0.5], "sample 2 is not after sample 1"),
+        ([0.0, 1.0], [1.0, 2.0], [1.5], "outside its time span"),
+        ([0.0, 1.0], [1.0, np.nan], [0.5], "values must be finite"),
+        ([0.0, 1.0], [1.0, 2.0, 3.0], [0.5], "expected 2 samples"),
+    ],
+    ids=["repeated-time", "extrapolation", "nan", "length"],
+)
 def test_bad_streams(t, values, t_new, match):
     with pytest.raises(ConfigError, match=match):
         resample(t, values, t_new)

@@ -30,9 +30,11 @@ def short_run(tmp_path_factory):
     return path, load_scenario(path).run()
 
 
-@pytest.mark.parametrize("duration, fps, cap, expected", [(12.0, 15, 240, 180), (12.0, 20, 240, 240),
-                                                          (2.0, 15, 240, 30), (0.05, 15, 240, 2)],
-                         ids=["fig11-default", "capped", "short", "shorter-than-a-frame"])
+@pytest.mark.parametrize(
+    "duration, fps, cap, expected",
+    [(12.0, 15, 240, 180), (12.0, 20, 240, 240), (2.0, 15, 240, 30), (0.05, 15, 240, 2)],
+    ids=["fig11-default", "capped", "short", "shorter-than-a-frame"],
+)
 def test_frames_play_in_real_time_up_to_the_cap(duration, fps, cap, expected):
     t = np.arange(0.0, duration, 0.01)
     frames = animation_frames(t, fps, cap)
@@ -45,8 +47,9 @@ def test_gif_has_the_frames_and_reports_progress(tmp_path, short_run):
 
     _, res = short_run
     calls = []
-    path = animate_result(res, tmp_path / "run.gif", fps=10, progress=lambda k, n: calls.append(
-        (k, n)))
+    path = animate_result(
+        res, tmp_path / "run.gif", fps=10, progress=lambda k, n: calls.append((k, n))
+    )
     n = animation_frames(res.t, 10, 240).size
     assert calls == [(k, n) for k in range(1, n + 1)]
     with Image.open(path) as im:
@@ -55,7 +58,7 @@ def test_gif_has_the_frames_and_reports_progress(tmp_path, short_run):
         first = np.asarray(im.convert("RGB"))
         im.seek(n - 1)
         last = np.asarray(im.convert("RGB"))
-    assert np.any(first != last)               # the robot moved
+    assert np.any(first != last)  # the robot moved
     assert [p.name for p in tmp_path.iterdir()] == ["run.gif"]
 
 
@@ -64,7 +67,7 @@ def test_mp4_is_written_with_ffmpeg(tmp_path, short_run):
     _, res = short_run
     path = animate_result(res, tmp_path / "run.mp4", fps=10)
     head = path.read_bytes()[:12]
-    assert head[4:8] == b"ftyp"                # an ISO-BMFF (MP4) file
+    assert head[4:8] == b"ftyp"  # an ISO-BMFF (MP4) file
     assert [p.name for p in tmp_path.iterdir()] == ["run.mp4"]
 
 
@@ -82,6 +85,9 @@ def test_cli_animate_by_extension_and_refuses_others(tmp_path, short_run, capsys
 def test_library_refuses_other_extensions(tmp_path, short_run):
     from omnikin import ConfigError
 
-    with pytest.raises(ConfigError, match=r"run\.avi: an animation is written as \.gif or \.mp4 "
-                                          r"\(by the extension\); got \.avi"):
+    with pytest.raises(
+        ConfigError,
+        match=r"run\.avi: an animation is written as \.gif or \.mp4 "
+        r"\(by the extension\); got \.avi",
+    ):
         animate_result(short_run[1], tmp_path / "run.avi")

@@ -15,13 +15,34 @@ import omnikin
 SRC = Path(__file__).resolve().parents[1] / "src" / "omnikin"
 
 #: the only modules allowed loose at the top of the package (everything else lives in a package)
-TOP_MODULES = {"__init__", "__main__", "_arrays", "_checks", "_display", "_reads", "budget", "errors", "files",
-               "geometry"}
+TOP_MODULES = {
+    "__init__",
+    "__main__",
+    "_arrays",
+    "_checks",
+    "_display",
+    "_reads",
+    "budget",
+    "errors",
+    "files",
+    "geometry",
+}
 
 #: package → packages it must never import (data flows one way)
 FORBIDDEN = {
-    "kinematics": {"simulation", "control", "targets", "planning", "sensing", "physics", "study",
-                   "web", "cli", "figures", "paper"},
+    "kinematics": {
+        "simulation",
+        "control",
+        "targets",
+        "planning",
+        "sensing",
+        "physics",
+        "study",
+        "web",
+        "cli",
+        "figures",
+        "paper",
+    },
     "geometry": {"simulation", "control", "cli"},
     "targets": {"simulation", "control", "cli", "web", "study", "paper"},
     "control": {"simulation", "cli", "web", "study", "paper", "figures"},
@@ -40,7 +61,7 @@ def _imports(path: Path) -> set[str]:
         if isinstance(node, ast.ImportFrom):
             if node.level:
                 base = package[: len(package) - (node.level - 1)] if node.level > 1 else package
-                names = (base + (node.module.split(".") if node.module else []))
+                names = base + (node.module.split(".") if node.module else [])
                 if names:
                     found.add(names[0])
                 elif node.level and not node.module:
@@ -64,27 +85,35 @@ def test_nothing_loose_at_the_top():
 
 
 def test_the_library_never_imports_the_cli():
-    offenders = [str(p.relative_to(SRC)) for p in _modules()
-                 if p.relative_to(SRC).parts[0] not in ("cli", "__main__.py")
-                 and "cli" in _imports(p)]
+    offenders = [
+        str(p.relative_to(SRC))
+        for p in _modules()
+        if p.relative_to(SRC).parts[0] not in ("cli", "__main__.py") and "cli" in _imports(p)
+    ]
     assert not offenders
 
 
 @pytest.mark.parametrize("package", sorted(FORBIDDEN))
 def test_data_flows_one_way(package):
-    paths = ([SRC / f"{package}.py"] if (SRC / f"{package}.py").exists()
-             else sorted((SRC / package).rglob("*.py")))
+    paths = (
+        [SRC / f"{package}.py"]
+        if (SRC / f"{package}.py").exists()
+        else sorted((SRC / package).rglob("*.py"))
+    )
     bad = {str(p.relative_to(SRC)): sorted(_imports(p) & FORBIDDEN[package]) for p in paths}
     assert not {k: v for k, v in bad.items() if v}
 
 
 def test_import_omnikin_loads_only_the_package_itself():
-    code = ("import sys, omnikin; "
-            "print(sorted(m for m in sys.modules if m.startswith('omnikin')));"
-            "print(sorted(m for m in ('yaml', 'matplotlib', 'sympy', 'control', 'scipy', 'numba')"
-            " if m in sys.modules))")
-    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
-                         text=True).stdout.splitlines()
+    code = (
+        "import sys, omnikin; "
+        "print(sorted(m for m in sys.modules if m.startswith('omnikin')));"
+        "print(sorted(m for m in ('yaml', 'matplotlib', 'sympy', 'control', 'scipy', 'numba')"
+        " if m in sys.modules))"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], check=True, capture_output=True, text=True
+    ).stdout.splitlines()
     assert out == ["['omnikin']", "[]"]
 
 
@@ -111,11 +140,20 @@ def test_every_missing_extra_is_one_error_class():
     from omnikin.study.cluster import ClusterUnavailableError
     from omnikin.web.app import WebUnavailableError
 
-    for cls in (McapUnavailableError, PhysicsUnavailableError, PlanningUnavailableError,
-                ClusterUnavailableError, WebUnavailableError):
+    for cls in (
+        McapUnavailableError,
+        PhysicsUnavailableError,
+        PlanningUnavailableError,
+        ClusterUnavailableError,
+        WebUnavailableError,
+    ):
         assert issubclass(cls, MissingDependencyError), cls
-    others = [f"{p.relative_to(SRC)}: {line}" for p in SRC.rglob("*.py")
-              for line in p.read_text(encoding="utf-8").splitlines()
-              if line.startswith("class ") and "UnavailableError(" in line
-              and "MissingDependencyError" not in line]
+    others = [
+        f"{p.relative_to(SRC)}: {line}"
+        for p in SRC.rglob("*.py")
+        for line in p.read_text(encoding="utf-8").splitlines()
+        if line.startswith("class ")
+        and "UnavailableError(" in line
+        and "MissingDependencyError" not in line
+    ]
     assert not others

@@ -16,7 +16,9 @@ from omnikin import load_robot, presets
 from omnikin.cli import main
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "robots"
-EXAMPLE_FILES = sorted(p for p in EXAMPLES.glob("*.yaml") if not p.stem.startswith("swerve"))  # swerve: test_swerve_cli
+EXAMPLE_FILES = sorted(
+    p for p in EXAMPLES.glob("*.yaml") if not p.stem.startswith("swerve")
+)  # swerve: test_swerve_cli
 SCRIPT = Path(sys.executable).parent / "omnikin"
 
 TRI = """\
@@ -36,8 +38,11 @@ def _run(capsys, *args):
 def _printed_matrix(out: str) -> np.ndarray:
     lines = out.splitlines()
     start = next(i for i, line in enumerate(lines) if line.startswith("G(theta")) + 1
-    rows = [[float(t) for t in re.sub(r"[\[\]]", " ", line).split()] for line in lines[start:]
-            if line.strip()]
+    rows = [
+        [float(t) for t in re.sub(r"[\[\]]", " ", line).split()]
+        for line in lines[start:]
+        if line.strip()
+    ]
     return np.array(rows)
 
 
@@ -49,14 +54,17 @@ def test_check_prints_the_report(capsys, path):
     assert status == 0 and err == ""
     assert out.startswith(f"robot: {robot.name} ({robot.n_wheels} wheels)\n")
     for i, w in enumerate(robot.wheels):
-        assert re.search(rf"^\s+W{i + 1}\s+{w.kind}\s+{w.x:.4f}\s+{w.y:.4f}\s+{w.alpha_deg:.3f}"
-                         rf"\s+{w.beta_deg:.3f}\s+{w.radius:.4f}$", out, re.M), f"W{i + 1}"
+        assert re.search(
+            rf"^\s+W{i + 1}\s+{w.kind}\s+{w.x:.4f}\s+{w.y:.4f}\s+{w.alpha_deg:.3f}"
+            rf"\s+{w.beta_deg:.3f}\s+{w.radius:.4f}$",
+            out,
+            re.M,
+        ), f"W{i + 1}"
     assert "rank G = 3 (3 needed: omnidirectional)" in out
     assert f"condition number = {robot.condition_number:.6g}\n" in out
     assert "controllable (Eq.29-30, A = 0, B = G^+): yes" in out
     assert "G(theta = 0 deg)" in out
-    np.testing.assert_allclose(_printed_matrix(out), robot.inverse_jacobian(0.0), rtol=0,
-                               atol=1e-6)
+    np.testing.assert_allclose(_printed_matrix(out), robot.inverse_jacobian(0.0), rtol=0, atol=1e-6)
 
 
 def test_check_four_mecanum_numbers(capsys):
@@ -67,8 +75,9 @@ def test_check_four_mecanum_numbers(capsys):
     np.testing.assert_allclose(_printed_matrix(out)[0], [27.320508, -7.320508, -7.0], atol=1e-6)
 
 
-@pytest.mark.parametrize("theta_deg", ["0", "30", "-135.5", "720"],
-                         ids=["zero", "thirty", "negative", "two-turns"])
+@pytest.mark.parametrize(
+    "theta_deg", ["0", "30", "-135.5", "720"], ids=["zero", "thirty", "negative", "two-turns"]
+)
 def test_json_matches_the_library(capsys, theta_deg):
     path = EXAMPLES / "mixed_hybrid.yaml"
     status, out, err = _run(capsys, path, "--json", f"--theta-deg={theta_deg}")
@@ -81,8 +90,7 @@ def test_json_matches_the_library(capsys, theta_deg):
     assert rep["theta_rad"] == theta
     assert rep["condition_number"] == robot.condition_number
     assert rep["singular_values"] == robot.singular_values.tolist()
-    np.testing.assert_array_equal(np.array(rep["inverse_jacobian"]),
-                                  robot.inverse_jacobian(theta))
+    np.testing.assert_array_equal(np.array(rep["inverse_jacobian"]), robot.inverse_jacobian(theta))
     assert [w["kind"] for w in rep["wheels"]] == [w.kind for w in robot.wheels]
     assert [w["index"] for w in rep["wheels"]] == [1, 2, 3, 4]
     for got, w in zip(rep["wheels"], robot.wheels):
@@ -95,8 +103,9 @@ def test_check_preset_file(tmp_path, capsys):
     p.write_text("preset: six_omni\nl: 0.4\n", encoding="utf-8")
     status, out, _ = _run(capsys, p, "--json")
     assert status == 0
-    np.testing.assert_array_equal(np.array(json.loads(out)["inverse_jacobian"]),
-                                  presets.six_omni(l=0.4).inverse_jacobian(0.0))
+    np.testing.assert_array_equal(
+        np.array(json.loads(out)["inverse_jacobian"]), presets.six_omni(l=0.4).inverse_jacobian(0.0)
+    )
 
 
 def test_unnamed_robot_is_shown_by_its_file_name(tmp_path, capsys):
@@ -112,26 +121,39 @@ BAD = {
     "nonexistent": (None, r"missing\.yaml: cannot read: No such file or directory"),
     "directory": ("<dir>", r": not a regular file"),
     "not-yaml": ("wheels: [\n", r"bad\.yaml: line \d+, column \d+: "),
-    "negative-radius": (TRI.replace("radius: 0.05}\n  - {x: -0.15, y: 0.26",
-                                    "radius: -0.05}\n  - {x: -0.15, y: 0.26", 1),
-                        r"bad\.yaml: wheels\[0\]\.radius = -0\.05: must be > 0"),
-    "boolean-radius": (TRI.replace("radius: 0.05}", "radius: true}", 1),
-                       r"bad\.yaml: wheels\[0\]\.radius = True: must be a number"),
+    "negative-radius": (
+        TRI.replace(
+            "radius: 0.05}\n  - {x: -0.15, y: 0.26", "radius: -0.05}\n  - {x: -0.15, y: 0.26", 1
+        ),
+        r"bad\.yaml: wheels\[0\]\.radius = -0\.05: must be > 0",
+    ),
+    "boolean-radius": (
+        TRI.replace("radius: 0.05}", "radius: true}", 1),
+        r"bad\.yaml: wheels\[0\]\.radius = True: must be a number",
+    ),
     # omni wheels driving radially: no wheel can turn the robot
-    "degenerate": ("wheels:\n"
-                   "  - {x: 0.3, y: 0, alpha_deg: 0, beta_deg: 0, radius: 0.05}\n"
-                   "  - {x: 0, y: 0.3, alpha_deg: 90, beta_deg: 0, radius: 0.05}\n"
-                   "  - {x: -0.3, y: 0, alpha_deg: 180, beta_deg: 0, radius: 0.05}\n",
-                   r"bad\.yaml: robot is not omnidirectional \(rank G = 2 < 3\): it cannot "
-                   r"rotate in place"),
-    "alias": ("wheels:\n  - &w {x: 0, y: 0, alpha_deg: 0, beta_deg: 0, radius: 0.05}\n"
-              "  - *w\n  - *w\n", r"bad\.yaml: line 3, column 5: aliases \(\*w\) are not "
-                                  r"accepted"),
-    "python-tag": ("name: !!python/object/apply:os.system ['echo pwned']\n" + TRI,
-                   r"bad\.yaml: line 1, .*the tag .*python/object/apply:os.system.* is not accepted"),
+    "degenerate": (
+        "wheels:\n"
+        "  - {x: 0.3, y: 0, alpha_deg: 0, beta_deg: 0, radius: 0.05}\n"
+        "  - {x: 0, y: 0.3, alpha_deg: 90, beta_deg: 0, radius: 0.05}\n"
+        "  - {x: -0.3, y: 0, alpha_deg: 180, beta_deg: 0, radius: 0.05}\n",
+        r"bad\.yaml: robot is not omnidirectional \(rank G = 2 < 3\): it cannot "
+        r"rotate in place",
+    ),
+    "alias": (
+        "wheels:\n  - &w {x: 0, y: 0, alpha_deg: 0, beta_deg: 0, radius: 0.05}\n  - *w\n  - *w\n",
+        r"bad\.yaml: line 3, column 5: aliases \(\*w\) are not "
+        r"accepted",
+    ),
+    "python-tag": (
+        "name: !!python/object/apply:os.system ['echo pwned']\n" + TRI,
+        r"bad\.yaml: line 1, .*the tag .*python/object/apply:os.system.* is not accepted",
+    ),
     "non-utf8": (b"name: \xff\n" + TRI.encode(), r"bad\.yaml: not UTF-8 text"),
-    "two-wheels": ("\n".join(TRI.splitlines()[:3]) + "\n",
-                   r"bad\.yaml: wheels = .*: must have at least 3 entries, has 2"),
+    "two-wheels": (
+        "\n".join(TRI.splitlines()[:3]) + "\n",
+        r"bad\.yaml: wheels = .*: must have at least 3 entries, has 2",
+    ),
 }
 
 
@@ -171,19 +193,25 @@ def test_non_finite_heading_is_a_usage_error(capsys):
 # ----------------------------------------------------------------- installed script
 def test_installed_script_good_file():
     assert SCRIPT.exists(), SCRIPT
-    proc = subprocess.run([str(SCRIPT), "check", str(EXAMPLES / "three_omni.yaml"),
-                           "--theta-deg", "90", "--json"],
-                          capture_output=True, text=True, timeout=60, check=False)
+    proc = subprocess.run(
+        [str(SCRIPT), "check", str(EXAMPLES / "three_omni.yaml"), "--theta-deg", "90", "--json"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
     assert proc.returncode == 0, proc.stderr
     rep = json.loads(proc.stdout)
-    np.testing.assert_array_equal(np.array(rep["inverse_jacobian"]),
-                                  presets.three_omni().inverse_jacobian(math.pi / 2))
+    np.testing.assert_array_equal(
+        np.array(rep["inverse_jacobian"]), presets.three_omni().inverse_jacobian(math.pi / 2)
+    )
 
 
 def test_installed_script_degenerate_file(tmp_path):
     p = _bad_path(tmp_path, BAD["degenerate"][0])
-    proc = subprocess.run([str(SCRIPT), "check", str(p)], capture_output=True, text=True,
-                          timeout=60, check=False)
+    proc = subprocess.run(
+        [str(SCRIPT), "check", str(p)], capture_output=True, text=True, timeout=60, check=False
+    )
     assert proc.returncode == 2
     assert proc.stdout == ""
     lines = proc.stderr.splitlines()

@@ -24,20 +24,23 @@ EXAMPLES = ROOT / "examples" / "scenarios"
 
 def _strict_json(text: str):
     """json.loads that refuses NaN/Infinity (which Python's json would accept)."""
+
     def refuse(token):
         raise ValueError(f"non-standard JSON token {token}")
+
     return json.loads(text, parse_constant=refuse)
 
 
-@pytest.mark.parametrize("stem", ["fig07_three_omni_static_model", "fig10_three_omni_circle_pi",
-                                  "hybrid_limited"])
+@pytest.mark.parametrize(
+    "stem", ["fig07_three_omni_static_model", "fig10_three_omni_circle_pi", "hybrid_limited"]
+)
 def test_writes_csv_and_metrics(tmp_path, capsys, stem):
     scenario = EXAMPLES / f"{stem}.yaml"
-    out = tmp_path / "results" / "nested"           # created on demand
+    out = tmp_path / "results" / "nested"  # created on demand
     assert main(["simulate", str(scenario), "--out", str(out)]) == 0
     captured = capsys.readouterr()
     assert captured.err == ""
-    assert sorted(os.listdir(out)) == [f"{stem}.csv", f"{stem}.metrics.json"]   # no temp files
+    assert sorted(os.listdir(out)) == [f"{stem}.csv", f"{stem}.metrics.json"]  # no temp files
     assert f"wrote {out / (stem + '.csv')}" in captured.out
 
     expected = load_scenario(scenario).run()
@@ -61,8 +64,21 @@ def test_metrics_json_uses_the_settling_band_options(tmp_path, capsys):
     assert doc["metrics"]["settling_time"] == pytest.approx(2.87, abs=1e-9)
     assert doc["metrics"]["rel_tol"] == 0.1
     # a band the run never reaches: settling time inf → null, still strict JSON
-    assert main(["simulate", str(scenario), "--out", str(tmp_path), "--rel-tol", "1e-6",
-                 "--abs-tol", "1e-12"]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                str(scenario),
+                "--out",
+                str(tmp_path),
+                "--rel-tol",
+                "1e-6",
+                "--abs-tol",
+                "1e-12",
+            ]
+        )
+        == 0
+    )
     doc = _strict_json((tmp_path / "fig07_three_omni_static_model.metrics.json").read_text())
     assert doc["metrics"]["settling_time"] is None
     assert "settling time not within the run" in capsys.readouterr().out
@@ -73,8 +89,9 @@ def test_the_same_run_through_the_library(tmp_path):
     scenario = EXAMPLES / "fig08_four_mecanum_static_pi.yaml"
     assert main(["simulate", str(scenario), "--out", str(tmp_path)]) == 0
     load_scenario(scenario).run().to_csv(tmp_path / "lib.csv")
-    assert (tmp_path / "lib.csv").read_bytes() == \
-        (tmp_path / "fig08_four_mecanum_static_pi.csv").read_bytes()
+    assert (tmp_path / "lib.csv").read_bytes() == (
+        tmp_path / "fig08_four_mecanum_static_pi.csv"
+    ).read_bytes()
 
 
 # ------------------------------------------------------------------ bad inputs
@@ -91,20 +108,30 @@ BASE = {
 BAD = {
     "unknown-key": ({"speed": 3}, r"speed: unknown key"),
     "missing-key": ({"dt": None}, r"missing required key 'dt'"),
-    "bad-controller-type": ({"controller": {"type": "pid", "gain": 1}},
-                            r"controller\.type = 'pid': must be one of: exponential, pi"),
-    "string-gain": ({"controller": {"type": "exponential", "gain": "0.8"}},
-                    r"controller\.gain = a string of 3 characters: must be a number"),
+    "bad-controller-type": (
+        {"controller": {"type": "pid", "gain": 1}},
+        r"controller\.type = 'pid': must be one of: exponential, pi",
+    ),
+    "string-gain": (
+        {"controller": {"type": "exponential", "gain": "0.8"}},
+        r"controller\.gain = a string of 3 characters: must be a number",
+    ),
     "negative-dt": ({"dt": -0.01}, r"dt = -0\.01: must be > 0"),
     "dt-over-duration": ({"dt": 20}, r"dt = 20: must not exceed duration"),
-    "unstable-gain": ({"controller": {"type": "exponential", "gain": 200}},
-                      r"controller: the discrete closed loop .* diverges"),
+    "unstable-gain": (
+        {"controller": {"type": "exponential", "gain": 200}},
+        r"controller: the discrete closed loop .* diverges",
+    ),
     "bad-integrator": ({"integrator": "rk4"}, r"integrator = 'rk4': must be one of"),
     "bad-target": ({"target": {"type": "circle"}}, r"target\.type = 'circle'"),
-    "target-undefined": ({"target": {"type": "trajectory", "x": "sqrt(t - 1)", "y": "0"}},
-                         r"target: .*x\* = nan at t = 0 s"),
-    "unsafe-expression": ({"target": {"type": "trajectory", "x": "__import__('os').system('ls')",
-                                      "y": "0"}}, r"target\.x = .*not an allowed function"),
+    "target-undefined": (
+        {"target": {"type": "trajectory", "x": "sqrt(t - 1)", "y": "0"}},
+        r"target: .*x\* = nan at t = 0 s",
+    ),
+    "unsafe-expression": (
+        {"target": {"type": "trajectory", "x": "__import__('os').system('ls')", "y": "0"}},
+        r"target\.x = .*not an allowed function",
+    ),
 }
 
 
@@ -127,7 +154,7 @@ def _assert_refused(capsys, status, out_dir: Path, pattern: str):
     assert len(lines) == 1, captured.err
     assert re.match(r"omnikin: error: " + pattern, lines[0]), lines[0]
     assert "Traceback" not in captured.err and captured.out == ""
-    assert not out_dir.exists()                         # nothing written, not even the folder
+    assert not out_dir.exists()  # nothing written, not even the folder
 
 
 @pytest.mark.parametrize("changes, match", list(BAD.values()), ids=list(BAD))
@@ -138,11 +165,15 @@ def test_bad_scenario_exits_2_with_one_line(tmp_path, capsys, changes, match):
     _assert_refused(capsys, status, out, re.escape(str(path)) + ": " + match)
 
 
-@pytest.mark.parametrize("text, match", [
-    ("robot: [unclosed\n", r"line \d+, column \d+"),
-    ("dt: 0.01\ndt: 0.02\n", r"line 2, column 1: duplicate key 'dt'"),
-    ("\xff\xfe", r"not UTF-8 text"),
-], ids=["not-yaml", "duplicate-key", "not-utf8"])
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("robot: [unclosed\n", r"line \d+, column \d+"),
+        ("dt: 0.01\ndt: 0.02\n", r"line 2, column 1: duplicate key 'dt'"),
+        ("\xff\xfe", r"not UTF-8 text"),
+    ],
+    ids=["not-yaml", "duplicate-key", "not-utf8"],
+)
 def test_malformed_file_exits_2_with_one_line(tmp_path, capsys, text, match):
     path = tmp_path / "broken.yaml"
     path.write_bytes(text.encode("latin-1"))
@@ -158,8 +189,9 @@ def test_missing_scenario_file(tmp_path, capsys):
     _assert_refused(capsys, status, out, re.escape(str(path)) + ": cannot read")
 
 
-def test_a_failure_during_the_run_writes_nothing_and_keeps_old_results(tmp_path, capsys,
-                                                                       monkeypatch):
+def test_a_failure_during_the_run_writes_nothing_and_keeps_old_results(
+    tmp_path, capsys, monkeypatch
+):
     scenario = tmp_path / "fig07.yaml"
     scenario.write_text(yaml.safe_dump(BASE, sort_keys=False))
     out = tmp_path / "out"
@@ -167,40 +199,60 @@ def test_a_failure_during_the_run_writes_nothing_and_keeps_old_results(tmp_path,
     (out / "fig07.csv").write_text("previous\n")
 
     def diverge(self, progress=None):
-        raise SimulationError("the simulation diverged at t = 1 s (step 100): the pose is no "
-                              "longer finite")
+        raise SimulationError(
+            "the simulation diverged at t = 1 s (step 100): the pose is no longer finite"
+        )
 
     monkeypatch.setattr(Scenario, "run", diverge)
     status = main(["simulate", str(scenario), "--out", str(out)])
     captured = capsys.readouterr()
     assert status == 2
-    assert captured.err.splitlines() == ["omnikin: error: the simulation diverged at t = 1 s "
-                                         "(step 100): the pose is no longer finite"]
+    assert captured.err.splitlines() == [
+        "omnikin: error: the simulation diverged at t = 1 s "
+        "(step 100): the pose is no longer finite"
+    ]
     assert sorted(os.listdir(out)) == ["fig07.csv"]
     assert (out / "fig07.csv").read_text() == "previous\n"
 
 
-@pytest.mark.parametrize("option, value", [("--rel-tol", "-1"), ("--rel-tol", "nan"),
-                                           ("--abs-tol", "0"), ("--abs-tol", "inf")],
-                         ids=["rel-negative", "rel-nan", "abs-zero", "abs-inf"])
+@pytest.mark.parametrize(
+    "option, value",
+    [("--rel-tol", "-1"), ("--rel-tol", "nan"), ("--abs-tol", "0"), ("--abs-tol", "inf")],
+    ids=["rel-negative", "rel-nan", "abs-zero", "abs-inf"],
+)
 def test_bad_band_option_exits_2(tmp_path, capsys, option, value):
     out = tmp_path / "out"
-    status = main(["simulate", str(EXAMPLES / "fig07_three_omni_static_model.yaml"), "--out",
-                   str(out), option, value])
+    status = main(
+        [
+            "simulate",
+            str(EXAMPLES / "fig07_three_omni_static_model.yaml"),
+            "--out",
+            str(out),
+            option,
+            value,
+        ]
+    )
     captured = capsys.readouterr()
     assert status == 2
     lines = captured.err.splitlines()
     assert len(lines) == 1, captured.err
-    assert re.fullmatch(rf"omnikin: error: .*{option}: {re.escape(repr(float(value)))}: must be a "
-                        r"finite number > 0.*", lines[0]), lines[0]
+    assert re.fullmatch(
+        rf"omnikin: error: .*{option}: {re.escape(repr(float(value)))}: must be a "
+        r"finite number > 0.*",
+        lines[0],
+    ), lines[0]
     assert "Traceback" not in captured.err and not out.exists()
 
 
-@pytest.mark.parametrize("args, needle", [
-    (["--rel-tol", "abc"], "--rel-tol"),
-    (["--no-such-option"], "--no-such-option"),
-    ([], "SCENARIO_FILE"),
-], ids=["option-not-a-number", "unknown-option", "missing-scenario-argument"])
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["--rel-tol", "abc"], "--rel-tol"),
+        (["--no-such-option"], "--no-such-option"),
+        ([], "SCENARIO_FILE"),
+    ],
+    ids=["option-not-a-number", "unknown-option", "missing-scenario-argument"],
+)
 def test_usage_errors_exit_2_with_one_line(tmp_path, capsys, args, needle):
     out = tmp_path / "out"
     scenario = [] if not args else [str(EXAMPLES / "fig07_three_omni_static_model.yaml")]
@@ -208,6 +260,7 @@ def test_usage_errors_exit_2_with_one_line(tmp_path, capsys, args, needle):
     captured = capsys.readouterr()
     assert status == 2
     lines = captured.err.splitlines()
-    assert len(lines) == 1 and lines[0].startswith("omnikin: error: ") and needle in lines[0], \
+    assert len(lines) == 1 and lines[0].startswith("omnikin: error: ") and needle in lines[0], (
         captured.err
+    )
     assert not out.exists()

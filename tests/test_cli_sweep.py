@@ -40,8 +40,12 @@ def _assert_row_is_the_scenario_run(scenario, row: dict):
     np.testing.assert_allclose(row["iae"], m.iae, rtol=1e-12)
     np.testing.assert_allclose(row["peak_wheel_speed"], m.peak_wheel_speed, rtol=1e-12)
     np.testing.assert_allclose(row["overshoot"], m.overshoot, rtol=1e-12, atol=1e-15)
-    np.testing.assert_allclose([row["final_error_x"], row["final_error_y"],
-                                row["final_error_theta"]], m.final_error, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(
+        [row["final_error_x"], row["final_error_y"], row["final_error_theta"]],
+        m.final_error,
+        rtol=1e-12,
+        atol=1e-12,
+    )
     assert row["settling_time"] == m.settling_time
 
 
@@ -51,14 +55,17 @@ def test_lambda_sweep_writes_csv_and_png(tmp_path, capsys):
     captured = capsys.readouterr()
     assert captured.err == ""
     stem = MODEL.stem
-    assert sorted(os.listdir(out)) == [f"{stem}.sweep.csv", f"{stem}.sweep.png"]   # no temp files
-    assert re.search(r": 5 gain points x 1200 steps in .* s \((numba|numpy)\); fastest settling "
-                     r"[\d.]+ s at lambda = 2$", captured.out.splitlines()[0])
+    assert sorted(os.listdir(out)) == [f"{stem}.sweep.csv", f"{stem}.sweep.png"]  # no temp files
+    assert re.search(
+        r": 5 gain points x 1200 steps in .* s \((numba|numpy)\); fastest settling "
+        r"[\d.]+ s at lambda = 2$",
+        captured.out.splitlines()[0],
+    )
     header, data = _read(out / f"{stem}.sweep.csv")
     assert header[:5] == ["lambda", "settling_time", "overshoot", "iae", "peak_wheel_speed"]
     np.testing.assert_array_equal(data[:, 0], np.linspace(0.4, 2.0, 5))
-    assert np.all(np.diff(data[:, 1]) < 0)            # a larger λ settles sooner ...
-    assert np.all(np.diff(data[:, 4]) > 0)            # ... with faster wheels
+    assert np.all(np.diff(data[:, 1]) < 0)  # a larger λ settles sooner ...
+    assert np.all(np.diff(data[:, 4]) > 0)  # ... with faster wheels
     scenario = load_scenario(MODEL)
     for i in (0, 4):
         _assert_row_is_the_scenario_run(scenario, dict(zip(header, data[i])))
@@ -66,8 +73,10 @@ def test_lambda_sweep_writes_csv_and_png(tmp_path, capsys):
 
 
 def test_pi_grid_is_kp_major_with_heat_maps(tmp_path, capsys):
-    assert main(["sweep", str(PI), "--kp", "0.5:2.0:3", "--ki", "0:0.8:2", "--out",
-                 str(tmp_path)]) == 0
+    assert (
+        main(["sweep", str(PI), "--kp", "0.5:2.0:3", "--ki", "0:0.8:2", "--out", str(tmp_path)])
+        == 0
+    )
     header, data = _read(tmp_path / f"{PI.stem}.sweep.csv")
     assert header[:2] == ["kp", "ki"]
     np.testing.assert_array_equal(data[:, 0], [0.5, 0.5, 1.25, 1.25, 2.0, 2.0])
@@ -81,8 +90,8 @@ def test_pi_grid_is_kp_major_with_heat_maps(tmp_path, capsys):
 def test_one_pi_gain_keeps_the_scenarios_other(tmp_path):
     assert main(["sweep", str(PI), "--ki", "0:1:3", "--out", str(tmp_path), "--no-plot"]) == 0
     header, data = _read(tmp_path / f"{PI.stem}.sweep.csv")
-    np.testing.assert_array_equal(data[:, 0], [0.8, 0.8, 0.8])        # the file's k_p
-    assert os.listdir(tmp_path) == [f"{PI.stem}.sweep.csv"]           # --no-plot
+    np.testing.assert_array_equal(data[:, 0], [0.8, 0.8, 0.8])  # the file's k_p
+    assert os.listdir(tmp_path) == [f"{PI.stem}.sweep.csv"]  # --no-plot
 
 
 def test_moving_target_scenario(tmp_path):
@@ -95,32 +104,55 @@ def test_backends_agree(tmp_path):
     texts = []
     for backend in ("numpy", "auto"):
         out = tmp_path / backend
-        assert main(["sweep", str(MODEL), "--lambda", "0.5:1.5:3", "--out", str(out),
-                     "--backend", backend, "--no-plot"]) == 0
+        assert (
+            main(
+                [
+                    "sweep",
+                    str(MODEL),
+                    "--lambda",
+                    "0.5:1.5:3",
+                    "--out",
+                    str(out),
+                    "--backend",
+                    backend,
+                    "--no-plot",
+                ]
+            )
+            == 0
+        )
         texts.append(_read(out / f"{MODEL.stem}.sweep.csv")[1])
     np.testing.assert_allclose(texts[0], texts[1], rtol=1e-12, atol=1e-12)
 
 
 # ------------------------------------------------------------------------- grid parsing
-@pytest.mark.parametrize("spec, expected", [("0.2:2.0:10", np.linspace(0.2, 2.0, 10)),
-                                            ("0.8", [0.8]), ("1:1:1", [1.0]),
-                                            ("3:1:3", [3.0, 2.0, 1.0])])
+@pytest.mark.parametrize(
+    "spec, expected",
+    [
+        ("0.2:2.0:10", np.linspace(0.2, 2.0, 10)),
+        ("0.8", [0.8]),
+        ("1:1:1", [1.0]),
+        ("3:1:3", [3.0, 2.0, 1.0]),
+    ],
+)
 def test_parse_grid(spec, expected):
     np.testing.assert_array_equal(parse_grid(spec, "lambda"), expected)
 
 
-@pytest.mark.parametrize("spec, match", [
-    ("0.2:2.0", r"expected a:b:n"),
-    ("0.2:2.0:4:5", r"expected a:b:n"),
-    ("a:2:3", r"'a' is not a number"),
-    ("0.2:2:x", r"n = 'x' must be a whole number"),
-    ("0.2:2:2.5", r"n = '2.5' must be a whole number"),
-    ("0.2:2:0", r"n = 0 must be between 1 and"),
-    ("-1:2:3", r"-1 must be a finite number > 0"),
-    ("0:2:3", r"0 must be a finite number > 0"),
-    ("1:inf:3", r"inf must be a finite number"),
-    ("1:2:1", r"one point cannot span 1 to 2"),
-])
+@pytest.mark.parametrize(
+    "spec, match",
+    [
+        ("0.2:2.0", r"expected a:b:n"),
+        ("0.2:2.0:4:5", r"expected a:b:n"),
+        ("a:2:3", r"'a' is not a number"),
+        ("0.2:2:x", r"n = 'x' must be a whole number"),
+        ("0.2:2:2.5", r"n = '2.5' must be a whole number"),
+        ("0.2:2:0", r"n = 0 must be between 1 and"),
+        ("-1:2:3", r"-1 must be a finite number > 0"),
+        ("0:2:3", r"0 must be a finite number > 0"),
+        ("1:inf:3", r"inf must be a finite number"),
+        ("1:2:1", r"one point cannot span 1 to 2"),
+    ],
+)
 def test_parse_grid_refuses(spec, match):
     with pytest.raises(click.BadParameter, match=match):
         parse_grid(spec, "lambda")
@@ -138,26 +170,56 @@ def _assert_refused(capsys, status, out_dir: Path, pattern: str):
     assert len(lines) == 1, captured.err
     assert re.match(r"omnikin: error: " + pattern, lines[0]), lines[0]
     assert "Traceback" not in captured.err and captured.out == ""
-    assert not out_dir.exists()                         # nothing written, not even the folder
+    assert not out_dir.exists()  # nothing written, not even the folder
 
 
-@pytest.mark.parametrize("scenario, args, match", [
-    (MODEL, [], r"nothing to sweep: give --lambda a:b:n"),
-    (PI, [], r"nothing to sweep: give --kp a:b:n and/or --ki a:b:n"),
-    (PI, ["--lambda", "1:2:3"], r"Invalid value for --lambda: the scenario's controller is P-I: "
-                                r"sweep --kp and/or --ki"),
-    (MODEL, ["--kp", "1:2:3"], r"Invalid value for --kp: the scenario's controller is "
-                               r"model-based: sweep --lambda"),
-    (MODEL, ["--lambda", "0.2:2.0"], r"Invalid value for --lambda: '0.2:2.0': expected a:b:n"),
-    (MODEL, ["--lambda", "-1:2:3"], r"Invalid value for --lambda: '-1:2:3': -1 must be"),
-    (PI, ["--ki", "-0.5:1:3"], r"Invalid value for --ki: '-0.5:1:3': -0.5 must be a finite "
-                               r"number >= 0"),
-    (MODEL, ["--lambda", "250:300:3"], r"every one of the 3 gain points gives an unstable "
-                                       r"discrete loop with dt = 0.01 s: reduce the gains or dt"),
-    (MODEL, ["--lambda", "1:2:3", "--rel-tol", "0"], r"Invalid value for --rel-tol: 0.0"),
-    (MODEL, ["--lambda", "1:2:3", "--backend", "gpu"], r"Invalid value for '--backend'"),
-], ids=["model-nothing", "pi-nothing", "lambda-for-pi", "kp-for-model", "bad-spec",
-        "negative", "negative-ki", "all-unstable", "bad-band", "bad-backend"])
+@pytest.mark.parametrize(
+    "scenario, args, match",
+    [
+        (MODEL, [], r"nothing to sweep: give --lambda a:b:n"),
+        (PI, [], r"nothing to sweep: give --kp a:b:n and/or --ki a:b:n"),
+        (
+            PI,
+            ["--lambda", "1:2:3"],
+            r"Invalid value for --lambda: the scenario's controller is P-I: "
+            r"sweep --kp and/or --ki",
+        ),
+        (
+            MODEL,
+            ["--kp", "1:2:3"],
+            r"Invalid value for --kp: the scenario's controller is "
+            r"model-based: sweep --lambda",
+        ),
+        (MODEL, ["--lambda", "0.2:2.0"], r"Invalid value for --lambda: '0.2:2.0': expected a:b:n"),
+        (MODEL, ["--lambda", "-1:2:3"], r"Invalid value for --lambda: '-1:2:3': -1 must be"),
+        (
+            PI,
+            ["--ki", "-0.5:1:3"],
+            r"Invalid value for --ki: '-0.5:1:3': -0.5 must be a finite "
+            r"number >= 0",
+        ),
+        (
+            MODEL,
+            ["--lambda", "250:300:3"],
+            r"every one of the 3 gain points gives an unstable "
+            r"discrete loop with dt = 0.01 s: reduce the gains or dt",
+        ),
+        (MODEL, ["--lambda", "1:2:3", "--rel-tol", "0"], r"Invalid value for --rel-tol: 0.0"),
+        (MODEL, ["--lambda", "1:2:3", "--backend", "gpu"], r"Invalid value for '--backend'"),
+    ],
+    ids=[
+        "model-nothing",
+        "pi-nothing",
+        "lambda-for-pi",
+        "kp-for-model",
+        "bad-spec",
+        "negative",
+        "negative-ki",
+        "all-unstable",
+        "bad-band",
+        "bad-backend",
+    ],
+)
 def test_bad_options_exit_2_with_one_line(tmp_path, capsys, scenario, args, match):
     out = tmp_path / "out"
     status = main(["sweep", str(scenario), "--out", str(out), *args])
@@ -190,10 +252,16 @@ def test_chunked_progress_gives_the_same_columns():
     scenario = load_scenario(MODEL)
     points = {"gain": np.linspace(0.3, 2.5, 600)}
     calls = []
-    chunked, _ = gain_sweep.run_sweep(scenario, points, rel_tol=0.02, abs_tol=1e-3,
-                                     backend="auto", progress=lambda k, n: calls.append((k, n)))
+    chunked, _ = gain_sweep.run_sweep(
+        scenario,
+        points,
+        rel_tol=0.02,
+        abs_tol=1e-3,
+        backend="auto",
+        progress=lambda k, n: calls.append((k, n)),
+    )
     whole, _ = gain_sweep.run_sweep(scenario, points, rel_tol=0.02, abs_tol=1e-3, backend="auto")
-    assert calls[-1] == (600, 600) and len(calls) == 3          # chunks of 256
+    assert calls[-1] == (600, 600) and len(calls) == 3  # chunks of 256
     assert list(chunked) == list(whole)
     for key in whole:
         np.testing.assert_array_equal(chunked[key], whole[key])
@@ -212,9 +280,11 @@ def test_unstable_points_are_marked_and_the_sweep_goes_on(tmp_path, capsys):
     metrics, the others are the scenario's runs; one warning line names the first."""
     assert main(["sweep", str(MODEL), "--lambda", "100:300:3", "--out", str(tmp_path)]) == 0
     captured = capsys.readouterr()
-    assert captured.err == ("omnikin: warning: 2 of 3 gain points give an unstable discrete "
-                            "loop with dt = 0.01 s (first: lambda = 200); they were not run "
-                            "and are marked stable = 0 in the CSV\n")
+    assert captured.err == (
+        "omnikin: warning: 2 of 3 gain points give an unstable discrete "
+        "loop with dt = 0.01 s (first: lambda = 200); they were not run "
+        "and are marked stable = 0 in the CSV\n"
+    )
     header, data = _read(tmp_path / f"{MODEL.stem}.sweep.csv")
     assert header[-1] == "stable"
     np.testing.assert_array_equal(data[:, -1], [1, 0, 0])
@@ -238,8 +308,8 @@ def test_moving_target_sweep_has_a_tracking_metric(tmp_path, capsys):
     keep = np.zeros(run.t.size, dtype=bool)
     keep[::stride] = True
     e = np.hypot(run.error[late & keep, 0], run.error[late & keep, 1])
-    np.testing.assert_allclose(row["tracking_rms"], np.sqrt(np.mean(e ** 2)), rtol=1e-9)
-    assert np.all(np.diff(data[:, header.index("tracking_rms")]) < 0)   # stiffer tracks closer
+    np.testing.assert_allclose(row["tracking_rms"], np.sqrt(np.mean(e**2)), rtol=1e-9)
+    assert np.all(np.diff(data[:, header.index("tracking_rms")]) < 0)  # stiffer tracks closer
     from matplotlib.figure import Figure  # noqa: F401  (the figure module is importable)
 
     cols = {k: data[:, i] for i, k in enumerate(header)}

@@ -25,8 +25,16 @@ from omnikin import Robot, presets
 from omnikin.cli import main
 from omnikin.files import parse_yaml
 from omnikin._checks import printable
-from omnikin.formats.escaping import (c_comment, java_comment, java_string, python_comment,
-                                      python_string, xml_attribute, yaml_comment, yaml_string)
+from omnikin.formats.escaping import (
+    c_comment,
+    java_comment,
+    java_string,
+    python_comment,
+    python_string,
+    xml_attribute,
+    yaml_comment,
+    yaml_string,
+)
 from omnikin.formats.robot_file import load_robot
 from omnikin.formats.robot_yaml import robot_to_yaml
 from omnikin.interop.ros2 import to_ros2_control
@@ -37,10 +45,10 @@ MECANUM = ROOT / "examples" / "robots" / "four_mecanum.yaml"
 
 #: Names that end a comment or a literal in some language if written as they are.
 HOSTILE = [
-    r"x\u000a static { System.exit(3); } //",          # javac's Unicode escape: a newline
-    r"x\u000d static { System.exit(3); } //",          # ... a carriage return
-    r"x\uuu000a static { System.exit(3); } //",        # several u's are one escape too
-    r"x\\u000a static { System.exit(3); } //",         # an escaped backslash, then \u
+    r"x\u000a static { System.exit(3); } //",  # javac's Unicode escape: a newline
+    r"x\u000d static { System.exit(3); } //",  # ... a carriage return
+    r"x\uuu000a static { System.exit(3); } //",  # several u's are one escape too
+    r"x\\u000a static { System.exit(3); } //",  # an escaped backslash, then \u
     "x */ static { System.exit(3); } /* ",
     "x\nstatic { System.exit(3); } //",
     "x\rstatic { System.exit(3); } //",
@@ -52,8 +60,10 @@ HOSTILE = [
     "ünïcødé 😀 \u202eevil",
     "trailing backslash \\",
 ]
-CODEPOINT_TEXT = st.text(st.characters(min_codepoint=0, max_codepoint=0x10FFFF,
-                                       blacklist_categories=("Cs",)), max_size=40)
+CODEPOINT_TEXT = st.text(
+    st.characters(min_codepoint=0, max_codepoint=0x10FFFF, blacklist_categories=("Cs",)),
+    max_size=40,
+)
 
 
 def _robot(name: str) -> Robot:
@@ -62,14 +72,12 @@ def _robot(name: str) -> Robot:
 
 # ----------------------------------------------------------------------------------- Java
 _STUBS = {
-    "edu/wpi/first/math/geometry/Translation2d.java":
-        "package edu.wpi.first.math.geometry;\n"
-        "public class Translation2d { public Translation2d(double x, double y) {} }\n",
-    "edu/wpi/first/math/kinematics/MecanumDriveKinematics.java":
-        "package edu.wpi.first.math.kinematics;\n"
-        "import edu.wpi.first.math.geometry.Translation2d;\n"
-        "public class MecanumDriveKinematics { public MecanumDriveKinematics(Translation2d a, "
-        "Translation2d b, Translation2d c, Translation2d d) {} }\n",
+    "edu/wpi/first/math/geometry/Translation2d.java": "package edu.wpi.first.math.geometry;\n"
+    "public class Translation2d { public Translation2d(double x, double y) {} }\n",
+    "edu/wpi/first/math/kinematics/MecanumDriveKinematics.java": "package edu.wpi.first.math.kinematics;\n"
+    "import edu.wpi.first.math.geometry.Translation2d;\n"
+    "public class MecanumDriveKinematics { public MecanumDriveKinematics(Translation2d a, "
+    "Translation2d b, Translation2d c, Translation2d d) {} }\n",
 }
 
 
@@ -85,10 +93,19 @@ def _javac_run(tmp_path: Path, sources: dict, main_class: str) -> str:
         path.write_text(text, encoding="utf-8")
         files.append(str(path))
     out = tmp_path / "classes"
-    subprocess.run([javac, "-encoding", "UTF-8", "-d", str(out), *files], check=True,
-                   capture_output=True, timeout=120)
-    run = subprocess.run([java, "-cp", str(out), main_class], capture_output=True, text=True,
-                         timeout=60, encoding="utf-8")
+    subprocess.run(
+        [javac, "-encoding", "UTF-8", "-d", str(out), *files],
+        check=True,
+        capture_output=True,
+        timeout=120,
+    )
+    run = subprocess.run(
+        [java, "-cp", str(out), main_class],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        encoding="utf-8",
+    )
     assert run.returncode == 0, (run.returncode, run.stderr)
     return run.stdout
 
@@ -102,8 +119,9 @@ def test_exported_java_compiles_and_runs_nothing_from_any_hostile_name(tmp_path)
         assert all(line.isprintable() for line in java.splitlines())
         sources[f"p{i}/MecanumConstants.java"] = f"package p{i};\n" + java
         loads.append(f"System.out.println(p{i}.MecanumConstants.kFrontLeftMetersPerRadian);")
-    sources["Main.java"] = ("public class Main { public static void main(String[] a) { "
-                            + " ".join(loads) + " } }\n")
+    sources["Main.java"] = (
+        "public class Main { public static void main(String[] a) { " + " ".join(loads) + " } }\n"
+    )
     out = _javac_run(tmp_path, sources, "Main")
     assert out.split() == ["0.05"] * len(HOSTILE)
 
@@ -129,14 +147,17 @@ def _random_texts(n: int, seed: int = 25) -> list[str]:
 def test_java_string_literals_hold_exactly_the_text(tmp_path):
     """javac reads ``java_string(t)`` back as ``t``, code point for code point."""
     texts = _random_texts(300) + HOSTILE
-    fields = "\n".join(f"  static final String S{i} = {java_string(t)};" for i, t in
-                       enumerate(texts))
+    fields = "\n".join(
+        f"  static final String S{i} = {java_string(t)};" for i, t in enumerate(texts)
+    )
     prints = " ".join(f"dump(S{i});" for i in range(len(texts)))
-    main_java = ("public class Main {\n" + fields + "\n"
-                 "  static void dump(String s) { StringBuilder b = new StringBuilder(\"[\");\n"
-                 "    s.codePoints().forEach(c -> b.append(c).append(','));\n"
-                 "    System.out.println(b.append(']')); }\n"
-                 "  public static void main(String[] a) { " + prints + " } }\n")
+    main_java = (
+        "public class Main {\n" + fields + "\n"
+        "  static void dump(String s) { StringBuilder b = new StringBuilder(\"[\");\n"
+        "    s.codePoints().forEach(c -> b.append(c).append(','));\n"
+        "    System.out.println(b.append(']')); }\n"
+        "  public static void main(String[] a) { " + prints + " } }\n"
+    )
     out = _javac_run(tmp_path, {"Main.java": main_java}, "Main")
     got = [[int(c) for c in line.strip("[]").split(",") if c] for line in out.splitlines()]
     assert got == [[ord(c) for c in t] for t in texts]
@@ -185,8 +206,7 @@ def test_a_lone_surrogate_becomes_a_replacement_character():
 @pytest.mark.parametrize("name", [n for n in HOSTILE if n.isprintable()])
 def test_robot_files_keep_printable_hostile_names(tmp_path, name):
     path = tmp_path / "r.yaml"
-    path.write_text(robot_to_yaml(_robot(name), comments=["from x\nwheels: []"]),
-                    encoding="utf-8")
+    path.write_text(robot_to_yaml(_robot(name), comments=["from x\nwheels: []"]), encoding="utf-8")
     assert load_robot(path).name == name
 
 
@@ -200,8 +220,9 @@ def test_ros2_parameter_files_keep_hostile_names_as_values(name):
     assert set(data) == {"controller_manager", "mecanum_drive_controller"}
     if joints is not None:
         params = data["mecanum_drive_controller"]["ros__parameters"]
-        assert sorted(v for k, v in params.items() if k.endswith("command_joint_name")) \
-            == sorted(joints)
+        assert sorted(v for k, v in params.items() if k.endswith("command_joint_name")) == sorted(
+            joints
+        )
 
 
 def test_the_json_form_is_strict_and_keeps_the_name():
@@ -212,8 +233,12 @@ def test_the_json_form_is_strict_and_keeps_the_name():
 
 
 # -------------------------------------------------------------------------------------- C
-C_HOSTILE = HOSTILE + ["x *\\ int evil_injected = 1; /* ", "x ???/\nint evil_injected = 1;",
-                       "x *\\\\/ int evil_injected = 1;", "x \\\nint evil_injected = 1;"]
+C_HOSTILE = HOSTILE + [
+    "x *\\ int evil_injected = 1; /* ",
+    "x ???/\nint evil_injected = 1;",
+    "x *\\\\/ int evil_injected = 1;",
+    "x \\\nint evil_injected = 1;",
+]
 
 
 @given(CODEPOINT_TEXT)
@@ -237,12 +262,29 @@ def test_exported_c_of_a_hostile_name_keeps_it_in_comments(tmp_path, name):
         (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
         (tmp_path / rel).write_text(text, encoding="utf-8")
     for rel in ("omnikin.h", "omnikin.c"):
-        pre = subprocess.run([cc, "-std=c99", "-E", "-P", "-I", str(tmp_path),
-                              str(tmp_path / rel)], check=True, capture_output=True, text=True,
-                             timeout=60).stdout
+        pre = subprocess.run(
+            [cc, "-std=c99", "-E", "-P", "-I", str(tmp_path), str(tmp_path / rel)],
+            check=True,
+            capture_output=True,
+            text=True,
+            timeout=60,
+        ).stdout
         assert not any(w in pre for w in ("evil_injected", "System", "INJECTED", "owned")), rel
-    subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-fsyntax-only",
-                    str(tmp_path / "omnikin.c")], check=True, capture_output=True, timeout=60)
+    subprocess.run(
+        [
+            cc,
+            "-std=c99",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-pedantic",
+            "-fsyntax-only",
+            str(tmp_path / "omnikin.c"),
+        ],
+        check=True,
+        capture_output=True,
+        timeout=60,
+    )
 
 
 # ------------------------------------------------------------------------------------ XML
@@ -266,15 +308,24 @@ def test_mujoco_models_of_hostile_names_are_well_formed_xml(name):
 # ------------------------------------------------------------------------- the CLI, end to end
 def test_export_wpilib_java_of_a_robot_file_with_a_unicode_escape_name(tmp_path, capsys):
     robot = tmp_path / "r.yaml"
-    robot.write_text(MECANUM.read_text().replace(
-        "name: four-mecanum", "name: 'x\\u000a static { System.exit(3); } //'"))
+    robot.write_text(
+        MECANUM.read_text().replace(
+            "name: four-mecanum", "name: 'x\\u000a static { System.exit(3); } //'"
+        )
+    )
     assert "\\u000a" in load_robot(robot).name
     assert main(["export", "wpilib", str(robot), "--format", "java"]) == 0
     java = capsys.readouterr().out
-    out = _javac_run(tmp_path, {"p/MecanumConstants.java": "package p;\n" + java,
-                                "Main.java": "public class Main { public static void main("
-                                             "String[] a) { System.out.println(p.MecanumConstants"
-                                             ".kRearRightMetersPerRadian); } }\n"}, "Main")
+    out = _javac_run(
+        tmp_path,
+        {
+            "p/MecanumConstants.java": "package p;\n" + java,
+            "Main.java": "public class Main { public static void main("
+            "String[] a) { System.out.println(p.MecanumConstants"
+            ".kRearRightMetersPerRadian); } }\n",
+        },
+        "Main",
+    )
     assert out.strip() == "0.05"
 
 
@@ -283,14 +334,16 @@ def test_swerve_wpilib_export_escapes_the_name():
     from omnikin.interop.wpilib_swerve import to_wpilib_swerve
     from omnikin.kinematics.swerve import SwerveModule, SwerveRobot
 
-    robot = SwerveRobot([SwerveModule(x, y, 0.05) for x, y in
-                         ((0.3, 0.3), (0.3, -0.3), (-0.3, 0.3), (-0.3, -0.3))],
-                        name="x\\u000a static { System.exit(3); } //\nimport os")
+    robot = SwerveRobot(
+        [SwerveModule(x, y, 0.05) for x, y in ((0.3, 0.3), (0.3, -0.3), (-0.3, 0.3), (-0.3, -0.3))],
+        name="x\\u000a static { System.exit(3); } //\nimport os",
+    )
     form = to_wpilib_swerve(robot)
     java = form.to_java()
     assert "\\\\u000a" in java and "\nimport os" not in java
-    assert all(line.startswith(("//", "import", "public", "  ", "}", "")) for line in
-               java.splitlines())
+    assert all(
+        line.startswith(("//", "import", "public", "  ", "}", "")) for line in java.splitlines()
+    )
     py = form.to_python()
     assert "\nimport os" not in py
     assert '"NaN"' not in form.to_json() and "NaN" not in form.to_json()

@@ -20,8 +20,13 @@ import pytest
 from hypothesis import given
 
 from omnikin import SimulationError, presets, wrap_angle
-from omnikin.control import (ExponentialController, PIController, desaturate, saturation_scale,
-                             tracking_error)
+from omnikin.control import (
+    ExponentialController,
+    PIController,
+    desaturate,
+    saturation_scale,
+    tracking_error,
+)
 from omnikin.simulation import simulate
 from omnikin.targets import StaticTarget
 from strategies import headings, reals, robots, velocities
@@ -29,8 +34,11 @@ from strategies import headings, reals, robots, velocities
 TOL = 1e-12
 DEG = math.pi / 180.0
 
-ROBOTS = {"three-omni": presets.three_omni, "four-mecanum": presets.four_mecanum,
-          "six-omni": presets.six_omni}
+ROBOTS = {
+    "three-omni": presets.three_omni,
+    "four-mecanum": presets.four_mecanum,
+    "six-omni": presets.six_omni,
+}
 
 # Sec V.A: initial pose x₀ and static target x* of Figs. 7, 8, 9 (erratum 6: Fig. 8's "x₀" target
 # is x*).  Fig. 7's heading error is −90° − 170° = −260° literally, +100° wrapped.
@@ -44,13 +52,17 @@ X0_FIG7, XS_FIG7 = STATIC["fig7"]
 # ------------------------------------------------------------------ tracking error (Eq.31)
 
 
-@pytest.mark.parametrize("theta, theta_ref, wrapped, literal", [
-    (-90 * DEG, 170 * DEG, 100 * DEG, -260 * DEG),
-    (170 * DEG, -170 * DEG, -20 * DEG, 340 * DEG),
-    (0.0, math.pi, math.pi, -math.pi),        # exactly half a turn: wrapped to +π, not −π
-    (3 * math.pi, 0.0, math.pi, 3 * math.pi),
-    (0.25, 0.25, 0.0, 0.0),
-], ids=["fig7", "across-180", "half-turn", "one-and-a-half-turns", "none"])
+@pytest.mark.parametrize(
+    "theta, theta_ref, wrapped, literal",
+    [
+        (-90 * DEG, 170 * DEG, 100 * DEG, -260 * DEG),
+        (170 * DEG, -170 * DEG, -20 * DEG, 340 * DEG),
+        (0.0, math.pi, math.pi, -math.pi),  # exactly half a turn: wrapped to +π, not −π
+        (3 * math.pi, 0.0, math.pi, 3 * math.pi),
+        (0.25, 0.25, 0.0, 0.0),
+    ],
+    ids=["fig7", "across-180", "half-turn", "one-and-a-half-turns", "none"],
+)
 def test_tracking_error_heading(theta, theta_ref, wrapped, literal):
     pose, ref = (1.0, -2.0, theta), (0.5, 0.5, theta_ref)
     e = tracking_error(pose, ref)
@@ -84,10 +96,11 @@ def test_tracking_error_is_vectorised_and_does_not_modify_inputs():
 def test_exponential_law_is_eq35():
     c = ExponentialController(gain=0.8)
     e, ref_vel = np.array([1.0, -2.0, 0.5]), np.array([0.3, 0.1, -0.2])
-    np.testing.assert_allclose(c.velocity(e, ref_vel, c.initial_state()),
-                               ref_vel - 0.8 * e, rtol=0, atol=TOL)
+    np.testing.assert_allclose(
+        c.velocity(e, ref_vel, c.initial_state()), ref_vel - 0.8 * e, rtol=0, atol=TOL
+    )
     state = c.initial_state()
-    assert c.update_state(state, e, 0.01, saturated=True) is state   # no memory
+    assert c.update_state(state, e, 0.01, saturated=True) is state  # no memory
     assert c.name == "model-based"
 
 
@@ -100,16 +113,18 @@ def test_pi_law_is_eq37_with_forward_rectangle_integral():
     # at t_0 the integral over [0, 0) is zero: pure proportional action
     np.testing.assert_allclose(c.velocity(e0, ref_vel, i0), ref_vel - 0.8 * e0, atol=TOL)
     i1 = c.update_state(i0, e0, 0.01)
-    np.testing.assert_allclose(i1, -0.01 * e0, atol=TOL)            # I = ∫(x* − x) = −∫e
+    np.testing.assert_allclose(i1, -0.01 * e0, atol=TOL)  # I = ∫(x* − x) = −∫e
     i2 = c.update_state(i1, e1, 0.01)
     np.testing.assert_allclose(i2, -0.01 * (e0 + e1), atol=TOL)
-    np.testing.assert_allclose(c.velocity(e1, ref_vel, i2), ref_vel - 0.8 * e1 + 0.4 * i2,
-                               atol=TOL)
+    np.testing.assert_allclose(c.velocity(e1, ref_vel, i2), ref_vel - 0.8 * e1 + 0.4 * i2, atol=TOL)
     assert c.name == "P-I"
 
 
-@pytest.mark.parametrize("anti_windup, held", [(True, True), (False, False)],
-                         ids=["anti-windup-holds", "no-anti-windup-integrates"])
+@pytest.mark.parametrize(
+    "anti_windup, held",
+    [(True, True), (False, False)],
+    ids=["anti-windup-holds", "no-anti-windup-integrates"],
+)
 def test_pi_integral_while_saturated(anti_windup, held):
     c = PIController(kp=1.0, ki=0.5, anti_windup=anti_windup)
     state = np.array([0.1, 0.2, 0.3])
@@ -117,8 +132,9 @@ def test_pi_integral_while_saturated(anti_windup, held):
     new = c.update_state(state, e, 0.1, saturated=True)
     np.testing.assert_allclose(new, state if held else state - 0.1 * e, atol=TOL)
     # not saturated: always integrates
-    np.testing.assert_allclose(c.update_state(state, e, 0.1, saturated=False), state - 0.1 * e,
-                               atol=TOL)
+    np.testing.assert_allclose(
+        c.update_state(state, e, 0.1, saturated=False), state - 0.1 * e, atol=TOL
+    )
 
 
 def test_pi_update_is_vectorised_with_per_run_saturation():
@@ -138,8 +154,9 @@ def test_reset_clears_the_integral_without_touching_the_old_state():
     np.testing.assert_array_equal(cleared, 0.0)
     np.testing.assert_array_equal(state, kept)
     e, v_ref = np.array([0.3, -0.2, 0.1]), np.zeros(3)
-    np.testing.assert_array_equal(c.velocity(e, v_ref, c.reset(kept[0])),
-                                  c.velocity(e, v_ref, c.initial_state()))
+    np.testing.assert_array_equal(
+        c.velocity(e, v_ref, c.reset(kept[0])), c.velocity(e, v_ref, c.initial_state())
+    )
 
 
 LAWS = [lambda: ExponentialController(0.8), lambda: PIController(0.8, 0.4)]
@@ -152,8 +169,9 @@ def test_command_is_eq36_eq38_through_g_theta(make):
     pose, ref, v_ref = (0.2, 0.2, -30 * DEG), (-5.0, -8.0, 90 * DEG), (0.1, 0.0, 0.2)
     e = tracking_error(pose, ref)
     expected = robot.inverse_jacobian(pose[2]) @ c.velocity(e, v_ref, c.initial_state())
-    np.testing.assert_allclose(c.command(robot, pose, ref, v_ref), expected, rtol=0,
-                               atol=TOL * np.abs(expected).max())
+    np.testing.assert_allclose(
+        c.command(robot, pose, ref, v_ref), expected, rtol=0, atol=TOL * np.abs(expected).max()
+    )
 
 
 @pytest.mark.parametrize("make", LAWS, ids=["model-based", "P-I"])
@@ -163,21 +181,37 @@ def test_laws_are_frozen(make):
         c.wrap_heading = False
 
 
-@pytest.mark.parametrize("build, match", [
-    (lambda: ExponentialController(0.0), r"gain = 0\.0: must be > 0"),
-    (lambda: ExponentialController(-0.8), r"gain = -0\.8: must be > 0"),
-    (lambda: ExponentialController(math.nan), r"gain = nan: must be a finite number"),
-    (lambda: ExponentialController(math.inf), r"gain = inf: must be a finite number"),
-    (lambda: ExponentialController(True), r"gain = True: must be a number"),
-    (lambda: ExponentialController("fast"), r"gain = 'fast': must be a number"),
-    (lambda: ExponentialController(None), r"gain = None: must be a number"),
-    (lambda: PIController(0.0, 0.4), r"kp = 0\.0: must be > 0"),
-    (lambda: PIController(math.nan, 0.4), r"kp = nan: must be a finite number"),
-    (lambda: PIController(0.8, -0.1), r"ki = -0\.1: must be >= 0"),
-    (lambda: PIController(0.8, math.inf), r"ki = inf: must be a finite number"),
-    (lambda: PIController(0.8, "0.4"), r"ki = '0\.4': must be a number"),
-], ids=["gain-zero", "gain-negative", "gain-nan", "gain-inf", "gain-bool", "gain-word",
-        "gain-none", "kp-zero", "kp-nan", "ki-negative", "ki-inf", "ki-string"])
+@pytest.mark.parametrize(
+    "build, match",
+    [
+        (lambda: ExponentialController(0.0), r"gain = 0\.0: must be > 0"),
+        (lambda: ExponentialController(-0.8), r"gain = -0\.8: must be > 0"),
+        (lambda: ExponentialController(math.nan), r"gain = nan: must be a finite number"),
+        (lambda: ExponentialController(math.inf), r"gain = inf: must be a finite number"),
+        (lambda: ExponentialController(True), r"gain = True: must be a number"),
+        (lambda: ExponentialController("fast"), r"gain = 'fast': must be a number"),
+        (lambda: ExponentialController(None), r"gain = None: must be a number"),
+        (lambda: PIController(0.0, 0.4), r"kp = 0\.0: must be > 0"),
+        (lambda: PIController(math.nan, 0.4), r"kp = nan: must be a finite number"),
+        (lambda: PIController(0.8, -0.1), r"ki = -0\.1: must be >= 0"),
+        (lambda: PIController(0.8, math.inf), r"ki = inf: must be a finite number"),
+        (lambda: PIController(0.8, "0.4"), r"ki = '0\.4': must be a number"),
+    ],
+    ids=[
+        "gain-zero",
+        "gain-negative",
+        "gain-nan",
+        "gain-inf",
+        "gain-bool",
+        "gain-word",
+        "gain-none",
+        "kp-zero",
+        "kp-nan",
+        "ki-negative",
+        "ki-inf",
+        "ki-string",
+    ],
+)
 def test_bad_gains_are_refused(build, match):
     with pytest.raises(SimulationError, match=match):
         build()
@@ -187,9 +221,11 @@ def test_pi_accepts_a_zero_integral_gain():
     assert PIController(0.8, 0).ki == 0.0
 
 
-@pytest.mark.parametrize("gain, dt, rho", [(0.8, 0.01, 0.992), (150.0, 0.01, 0.5),
-                                           (200.0, 0.01, 1.0), (250.0, 0.01, 1.5)],
-                         ids=["paper", "overshooting-step", "lambda-dt-2", "lambda-dt-2.5"])
+@pytest.mark.parametrize(
+    "gain, dt, rho",
+    [(0.8, 0.01, 0.992), (150.0, 0.01, 0.5), (200.0, 0.01, 1.0), (250.0, 0.01, 1.5)],
+    ids=["paper", "overshooting-step", "lambda-dt-2", "lambda-dt-2.5"],
+)
 def test_exponential_spectral_radius_is_abs_one_minus_lambda_dt(gain, dt, rho):
     assert ExponentialController(gain).spectral_radius(dt) == pytest.approx(rho, rel=0, abs=TOL)
 
@@ -218,18 +254,23 @@ def test_pi_without_integral_gain_is_as_stable_as_the_proportional_law(kp, dt):
     """k_i = 0: the integral's mode at z = 1 never reaches e, so it must not make the loop count as
     marginally stable."""
     assert PIController(kp, 0.0).spectral_radius(dt) == pytest.approx(
-        ExponentialController(kp).spectral_radius(dt), rel=0, abs=TOL)
+        ExponentialController(kp).spectral_radius(dt), rel=0, abs=TOL
+    )
 
 
 # ------------------------------------------------------------------ wheel-speed limit
 
 
-@pytest.mark.parametrize("u, limit, scale", [
-    ([10.0, -20.0, 5.0], 40.0, 1.0),
-    ([10.0, -80.0, 5.0], 40.0, 0.5),
-    ([40.0, -40.0, 40.0], 40.0, 1.0),      # exactly at the limit: untouched
-    ([0.0, 0.0, 0.0, 0.0], 1.0, 1.0),      # standing still
-], ids=["within", "twice-over", "at-limit", "zero"])
+@pytest.mark.parametrize(
+    "u, limit, scale",
+    [
+        ([10.0, -20.0, 5.0], 40.0, 1.0),
+        ([10.0, -80.0, 5.0], 40.0, 0.5),
+        ([40.0, -40.0, 40.0], 40.0, 1.0),  # exactly at the limit: untouched
+        ([0.0, 0.0, 0.0, 0.0], 1.0, 1.0),  # standing still
+    ],
+    ids=["within", "twice-over", "at-limit", "zero"],
+)
 def test_saturation_scale(u, limit, scale):
     assert saturation_scale(u, limit) == scale
     out = desaturate(u, limit)
@@ -246,7 +287,7 @@ def test_desaturate_keeps_the_direction_where_clipping_would_not():
     """Four mecanum wheels, forward + spin: clipping wheels one by one changes the realised twist's
     direction; scaling the whole vector (WPILib's desaturate) only slows the robot down."""
     robot = presets.four_mecanum()
-    twist = np.array([1.0, 0.0, 2.0])                       # 1 m/s forward, 2 rad/s CCW
+    twist = np.array([1.0, 0.0, 2.0])  # 1 m/s forward, 2 rad/s CCW
     u = robot.body_wheel_speeds(twist)
     limit = 0.5 * float(np.max(np.abs(u)))
     scaled = robot.body_twist(desaturate(u, limit))
@@ -268,7 +309,7 @@ def test_desaturated_twist_is_parallel_and_within_the_limit(robot, twist, fracti
     assert np.max(np.abs(out)) <= limit * (1 + 1e-15)
     realised = robot.body_twist(out)
     scale = float(np.linalg.norm(twist))
-    np.testing.assert_allclose(np.cross(realised, twist), 0.0, atol=1e-10 * scale ** 2)
+    np.testing.assert_allclose(np.cross(realised, twist), 0.0, atol=1e-10 * scale**2)
     assert float(realised @ twist) > 0.0
 
 
@@ -282,8 +323,15 @@ def test_model_based_euler_error_is_geometric(make_robot, case, wrap):
     """Forward Euler on the ideal plant: e_{k+1} = e_k − λ·dt·e_k, so e_k = e₀(1 − λ·dt)^k."""
     x0, xs = STATIC[case]
     lam, dt = 0.8, 0.01
-    res = simulate(make_robot(), ExponentialController(lam, wrap_heading=wrap), StaticTarget(xs),
-                   x0, 12.0, dt, integrator="euler")
+    res = simulate(
+        make_robot(),
+        ExponentialController(lam, wrap_heading=wrap),
+        StaticTarget(xs),
+        x0,
+        12.0,
+        dt,
+        integrator="euler",
+    )
     e0 = np.subtract(x0, xs)
     if wrap:
         e0[2] = wrap_angle(e0[2])
@@ -293,29 +341,46 @@ def test_model_based_euler_error_is_geometric(make_robot, case, wrap):
     np.testing.assert_allclose(res.error, expected, rtol=0, atol=TOL * np.linalg.norm(e0))
 
 
-@pytest.mark.parametrize("wrap, final_heading_deg, turned_deg", [(True, -190.0, -100.0),
-                                                                  (False, 170.0, 260.0)],
-                         ids=["wrapped-turns-100-cw", "literal-turns-260-ccw"])
+@pytest.mark.parametrize(
+    "wrap, final_heading_deg, turned_deg",
+    [(True, -190.0, -100.0), (False, 170.0, 260.0)],
+    ids=["wrapped-turns-100-cw", "literal-turns-260-ccw"],
+)
 def test_fig7_heading_goes_the_short_way_only_when_wrapped(wrap, final_heading_deg, turned_deg):
     """Fig. 7: from −90° to 170°.  Wrapped, the robot turns 100° clockwise (to −190° ≡ 170°);
     literally (paper), it turns 260° counter-clockwise."""
-    res = simulate(presets.three_omni(), ExponentialController(0.8, wrap_heading=wrap),
-                   StaticTarget(XS_FIG7), X0_FIG7, 30.0, 0.01, integrator="euler")
+    res = simulate(
+        presets.three_omni(),
+        ExponentialController(0.8, wrap_heading=wrap),
+        StaticTarget(XS_FIG7),
+        X0_FIG7,
+        30.0,
+        0.01,
+        integrator="euler",
+    )
     theta = res.pose[:, 2]
     assert theta[-1] == pytest.approx(final_heading_deg * DEG, abs=1e-6)
     assert (theta[-1] - theta[0]) == pytest.approx(turned_deg * DEG, abs=1e-6)
-    assert np.all(np.sign(np.diff(theta)) == np.sign(turned_deg))     # monotone, no reversal
+    assert np.all(np.sign(np.diff(theta)) == np.sign(turned_deg))  # monotone, no reversal
 
 
 def test_model_based_near_the_stability_limit_alternates():
     """λ·dt = 1.99 < 2 still converges, flipping sign every step: e_k = e₀(−0.99)^k."""
     x0, xs = STATIC["fig9"]
-    res = simulate(presets.six_omni(), ExponentialController(199.0), StaticTarget(xs), x0, 1.0,
-                   0.01, integrator="euler")
+    res = simulate(
+        presets.six_omni(),
+        ExponentialController(199.0),
+        StaticTarget(xs),
+        x0,
+        1.0,
+        0.01,
+        integrator="euler",
+    )
     e0 = np.subtract(x0, xs)
     k = np.arange(res.t.size)[:, None]
-    np.testing.assert_allclose(res.error, e0 * (1.0 - 1.99) ** k, rtol=0,
-                               atol=1e-11 * np.linalg.norm(e0))
+    np.testing.assert_allclose(
+        res.error, e0 * (1.0 - 1.99) ** k, rtol=0, atol=1e-11 * np.linalg.norm(e0)
+    )
 
 
 # ------------------------------------------------------------------ P-I law, closed loop
@@ -326,7 +391,7 @@ def _pi_analytic(t, e0, kp, ki):
     (len(t), 3); roots r₁,₂ = (−k_p ± √(k_p² − 4k_i))/2 (complex when under-damped)."""
     d = np.sqrt(complex(kp * kp - 4.0 * ki))
     r1, r2 = (-kp + d) / 2.0, (-kp - d) / 2.0
-    a = np.asarray(e0) * (d - kp) / (2.0 * d)      # A + B = e₀ and r₁A + r₂B = −k_p e₀
+    a = np.asarray(e0) * (d - kp) / (2.0 * d)  # A + B = e₀ and r₁A + r₂B = −k_p e₀
     b = np.asarray(e0) - a
     return (np.outer(np.exp(r1 * t), a) + np.outer(np.exp(r2 * t), b)).real
 
@@ -351,8 +416,15 @@ def test_pi_follows_the_second_order_ode_to_first_order_in_dt(kp, ki):
     x0, xs = STATIC["fig7"]
     errors = []
     for dt in (0.01, 0.005, 0.0025):
-        res = simulate(presets.three_omni(), PIController(kp, ki), StaticTarget(xs), x0, 12.0, dt,
-                       integrator="euler")
+        res = simulate(
+            presets.three_omni(),
+            PIController(kp, ki),
+            StaticTarget(xs),
+            x0,
+            12.0,
+            dt,
+            integrator="euler",
+        )
         e0 = res.error[0]
         gap = np.max(np.abs(res.error - _pi_analytic(res.t, e0, kp, ki)))
         errors.append(gap / np.linalg.norm(e0))
@@ -365,8 +437,15 @@ def test_pi_follows_the_second_order_ode_to_first_order_in_dt(kp, ki):
 def test_pi_paper_gains_match_the_analytic_solution(integrator):
     """Fig. 7 with k_p = 0.8, k_i = 0.4 at the paper's dt = 0.01 s: within 0.5 % of |e₀|."""
     x0, xs = STATIC["fig7"]
-    res = simulate(presets.three_omni(), PIController(0.8, 0.4), StaticTarget(xs), x0, 12.0, 0.01,
-                   integrator=integrator)
+    res = simulate(
+        presets.three_omni(),
+        PIController(0.8, 0.4),
+        StaticTarget(xs),
+        x0,
+        12.0,
+        0.01,
+        integrator=integrator,
+    )
     e0 = res.error[0]
     gap = np.max(np.abs(res.error - _pi_analytic(res.t, e0, 0.8, 0.4)), axis=0)
     assert np.all(gap <= 5e-3 * np.linalg.norm(e0))
@@ -380,8 +459,15 @@ def test_pi_overshoot_and_decay_envelope():
     kp, ki, dt = 0.8, 0.4, 0.005
     sigma, omega = kp / 2.0, math.sqrt(ki - kp * kp / 4.0)
     x0, xs = STATIC["fig7"]
-    res = simulate(presets.three_omni(), PIController(kp, ki), StaticTarget(xs), x0, 30.0, dt,
-                   integrator="euler")
+    res = simulate(
+        presets.three_omni(),
+        PIController(kp, ki),
+        StaticTarget(xs),
+        x0,
+        30.0,
+        dt,
+        integrator="euler",
+    )
     e0 = res.error[0]
     envelope = math.hypot(1.0, sigma / omega) * np.abs(e0) * np.exp(-sigma * res.t)[:, None]
     assert np.all(np.abs(res.error) <= envelope * (1 + 5e-3) + 1e-12)
@@ -390,7 +476,7 @@ def test_pi_overshoot_and_decay_envelope():
     analytic = _pi_analytic(t_fine, e0, kp, ki)
     analytic_overshoot = np.max(-np.sign(e0) * analytic, axis=0) / np.abs(e0)
     simulated_overshoot = np.max(-np.sign(e0) * res.error, axis=0) / np.abs(e0)
-    assert np.all(analytic_overshoot > 0.2)          # about 24 % for the paper's gains
+    assert np.all(analytic_overshoot > 0.2)  # about 24 % for the paper's gains
     np.testing.assert_allclose(simulated_overshoot, analytic_overshoot, rtol=0, atol=2e-3)
     assert res.metrics().overshoot == pytest.approx(float(np.max(simulated_overshoot)), abs=1e-15)
     # successive extremes of |e_x| decay by e^{−σπ/ω} per half period
@@ -406,11 +492,18 @@ def test_pi_always_overshoots_a_static_target(kp, ki):
     """At rest the integral is zero again (v = k_i I = 0), so ∫₀^∞ e dt = 0: every component with
     e₀ ≠ 0 must cross zero, even when the loop is over-damped (the PI zero)."""
     x0, xs = STATIC["fig9"]
-    res = simulate(presets.six_omni(), PIController(kp, ki), StaticTarget(xs), x0, 80.0, 0.01,
-                   integrator="euler")
+    res = simulate(
+        presets.six_omni(),
+        PIController(kp, ki),
+        StaticTarget(xs),
+        x0,
+        80.0,
+        0.01,
+        integrator="euler",
+    )
     e0 = res.error[0]
     assert np.all(np.max(-np.sign(e0) * res.error, axis=0) > 0.0)
-    integral = 0.01 * np.sum(res.error, axis=0)            # J_K = Σ e_k dt → 0
+    integral = 0.01 * np.sum(res.error, axis=0)  # J_K = Σ e_k dt → 0
     np.testing.assert_allclose(integral, 0.0, atol=1e-6 * np.linalg.norm(e0))
 
 
@@ -421,8 +514,9 @@ def test_pi_discrete_recursion_is_exact(make_robot, integrator):
     the exact integrator also advances by dt·θ̇) for both."""
     x0, xs = STATIC["fig8"]
     kp, ki, dt = 0.8, 0.4, 0.01
-    res = simulate(make_robot(), PIController(kp, ki), StaticTarget(xs), x0, 12.0, dt,
-                   integrator=integrator)
+    res = simulate(
+        make_robot(), PIController(kp, ki), StaticTarget(xs), x0, 12.0, dt, integrator=integrator
+    )
     expected = _pi_recursion(res.error[0], kp, ki, dt, res.t.size)
     scale = TOL * np.linalg.norm(res.error[0])
     axes = slice(None) if integrator == "euler" else slice(2, 3)
@@ -438,8 +532,9 @@ def test_pi_wheel_commands_carry_the_integral_of_past_errors():
     integral = -dt * np.vstack([np.zeros(3), np.cumsum(res.error, axis=0)[:-1]])
     v = -kp * res.error + ki * integral
     expected = np.einsum("kij,kj->ki", robot.inverse_jacobian(res.pose[:, 2]), v)
-    np.testing.assert_allclose(res.wheel_speeds, expected, rtol=0,
-                               atol=TOL * np.abs(expected).max())
+    np.testing.assert_allclose(
+        res.wheel_speeds, expected, rtol=0, atol=TOL * np.abs(expected).max()
+    )
 
 
 @pytest.mark.parametrize("limit", [None, 40.0], ids=["unlimited", "limited"])
@@ -447,10 +542,12 @@ def test_pi_wheel_commands_carry_the_integral_of_past_errors():
 def test_pi_with_zero_integral_gain_is_the_proportional_law(integrator, limit):
     x0, xs = STATIC["fig7"]
     kw = dict(integrator=integrator, wheel_speed_limit=limit)
-    p = simulate(presets.three_omni(), ExponentialController(0.8), StaticTarget(xs), x0, 12.0, 0.01,
-                 **kw)
-    pi = simulate(presets.three_omni(), PIController(0.8, 0.0), StaticTarget(xs), x0, 12.0, 0.01,
-                  **kw)
+    p = simulate(
+        presets.three_omni(), ExponentialController(0.8), StaticTarget(xs), x0, 12.0, 0.01, **kw
+    )
+    pi = simulate(
+        presets.three_omni(), PIController(0.8, 0.0), StaticTarget(xs), x0, 12.0, 0.01, **kw
+    )
     for name in ("pose", "error", "wheel_speeds", "saturation"):
         np.testing.assert_array_equal(getattr(pi, name), getattr(p, name), err_msg=name)
 
@@ -465,9 +562,18 @@ def test_anti_windup_holds_the_integral_while_saturated_and_overshoots_less():
     kp, ki, dt, limit = 0.8, 0.4, 0.01, 40.0
     robot = presets.three_omni()
     x0, xs = STATIC["fig7"]
-    runs = {aw: simulate(robot, PIController(kp, ki, anti_windup=aw), StaticTarget(xs), x0, 20.0,
-                         dt, wheel_speed_limit=limit)
-            for aw in (True, False)}
+    runs = {
+        aw: simulate(
+            robot,
+            PIController(kp, ki, anti_windup=aw),
+            StaticTarget(xs),
+            x0,
+            20.0,
+            dt,
+            wheel_speed_limit=limit,
+        )
+        for aw in (True, False)
+    }
     for aw, res in runs.items():
         saturated = res.saturation < 1.0
         assert 50 < saturated.sum() < res.t.size // 2
@@ -476,16 +582,22 @@ def test_anti_windup_holds_the_integral_while_saturated_and_overshoots_less():
         v = -kp * res.error + ki * integral
         u = np.einsum("kij,kj->ki", robot.inverse_jacobian(res.pose[:, 2]), v)
         expected = u * res.saturation[:, None]
-        np.testing.assert_allclose(res.wheel_speeds, expected, rtol=0,
-                                   atol=TOL * np.abs(u).max(), err_msg=f"anti_windup={aw}")
+        np.testing.assert_allclose(
+            res.wheel_speeds,
+            expected,
+            rtol=0,
+            atol=TOL * np.abs(u).max(),
+            err_msg=f"anti_windup={aw}",
+        )
         assert np.max(np.abs(res.wheel_speeds)) <= limit * (1 + 1e-15)
     held, wound = runs[True].metrics(), runs[False].metrics()
     assert wound.overshoot > held.overshoot + 0.1
     assert np.linalg.norm(runs[True].error[-1]) < 1e-2 * np.linalg.norm(runs[True].error[0])
 
 
-@pytest.mark.parametrize("limit", [0.0, -1.0, float("nan"), float("inf")],
-                         ids=["zero", "negative", "nan", "inf"])
+@pytest.mark.parametrize(
+    "limit", [0.0, -1.0, float("nan"), float("inf")], ids=["zero", "negative", "nan", "inf"]
+)
 def test_desaturate_refuses_a_limit_that_is_not_a_positive_speed(limit):
     from omnikin.control import desaturate
     from omnikin.errors import SimulationError
@@ -502,10 +614,15 @@ def test_desaturate_refuses_non_finite_wheel_speeds():
         desaturate([1.0, float("inf"), 0.5], 1.0)
 
 
-@pytest.mark.parametrize("u, limit, match", [
-    ("abc", 1.0, r"wheel_speeds = .abc.: must be an array of real numbers"), ([], 1.0, r"wheel_speeds has shape \(0,\)"),
-    ([1.0, 2.0], "2", r"limit = '2': must be a finite wheel speed"),
-], ids=["text", "empty", "text-limit"])
+@pytest.mark.parametrize(
+    "u, limit, match",
+    [
+        ("abc", 1.0, r"wheel_speeds = .abc.: must be an array of real numbers"),
+        ([], 1.0, r"wheel_speeds has shape \(0,\)"),
+        ([1.0, 2.0], "2", r"limit = '2': must be a finite wheel speed"),
+    ],
+    ids=["text", "empty", "text-limit"],
+)
 def test_desaturate_refuses_what_is_not_a_wheel_vector(u, limit, match):
     from omnikin.control import desaturate
     from omnikin.errors import SimulationError

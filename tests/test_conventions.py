@@ -25,8 +25,8 @@ MecanumDriveWheelSpeeds = wpimath_kinematics.MecanumDriveWheelSpeeds
 Translation2d = wpimath_geometry.Translation2d
 Rotation2d = wpimath_geometry.Rotation2d
 
-ALGEBRA = 1e-12          # relative tolerance for algebra (CONVENTIONS / STYLE)
-SWEEP = 1000             # seeded cases per wpimath cross-check
+ALGEBRA = 1e-12  # relative tolerance for algebra (CONVENTIONS / STYLE)
+SWEEP = 1000  # seeded cases per wpimath cross-check
 
 #: Worst relative disagreement with wpimath seen by each cross-check (printed by the last test).
 WORST: dict[str, float] = {}
@@ -72,33 +72,51 @@ class TestPaperFrames:
 
     @pytest.mark.parametrize(
         "twist, signs",
-        [((1.0, 0.0, 0.0), (1, 1, 1, 1)),      # forward: every wheel forward
-         ((0.0, 1.0, 0.0), (-1, 1, -1, 1)),    # strafe left: FL, RR back; RL, FR forward
-         ((0.0, 0.0, 1.0), (-1, -1, 1, 1))],   # CCW: left side back, right side forward
-        ids=["forward", "strafe-left", "spin-ccw"])
+        [
+            ((1.0, 0.0, 0.0), (1, 1, 1, 1)),  # forward: every wheel forward
+            ((0.0, 1.0, 0.0), (-1, 1, -1, 1)),  # strafe left: FL, RR back; RL, FR forward
+            ((0.0, 0.0, 1.0), (-1, -1, 1, 1)),
+        ],  # CCW: left side back, right side forward
+        ids=["forward", "strafe-left", "spin-ccw"],
+    )
     def test_rep103_signs_on_the_four_mecanum(self, twist, signs):
         robot = presets.four_mecanum(l1=0.25, l2=0.1, radius=0.05)
         u = robot.body_wheel_speeds(twist)
         np.testing.assert_array_equal(np.sign(np.round(u, 12)), signs)
 
-    @pytest.mark.parametrize("robot", [presets.three_omni(), presets.four_mecanum(),
-                                       presets.six_omni()], ids=["three-omni", "four-mecanum",
-                                                                 "six-omni"])
-    @pytest.mark.parametrize("theta", [0.0, 0.7, -2.5, math.pi, 11.0],
-                             ids=["0", "0.7", "-2.5", "pi", "11"])
+    @pytest.mark.parametrize(
+        "robot",
+        [presets.three_omni(), presets.four_mecanum(), presets.six_omni()],
+        ids=["three-omni", "four-mecanum", "six-omni"],
+    )
+    @pytest.mark.parametrize(
+        "theta", [0.0, 0.7, -2.5, math.pi, 11.0], ids=["0", "0.7", "-2.5", "pi", "11"]
+    )
     def test_G_is_body_jacobian_times_world_to_body(self, robot, theta):
         block = np.eye(3)
         block[:2, :2] = rot(theta).T
-        np.testing.assert_allclose(robot.inverse_jacobian(theta), robot.body_jacobian @ block,
-                                   rtol=0, atol=ALGEBRA * np.abs(robot.body_jacobian).max())
+        np.testing.assert_allclose(
+            robot.inverse_jacobian(theta),
+            robot.body_jacobian @ block,
+            rtol=0,
+            atol=ALGEBRA * np.abs(robot.body_jacobian).max(),
+        )
 
     def test_heading_is_counter_clockwise(self):
         # Facing +y (θ = +90°), moving along world +x is moving to the robot's right (−y body).
         robot = presets.four_mecanum()
-        np.testing.assert_allclose(robot.wheel_speeds([1.0, 0.0, 0.0], math.pi / 2),
-                                   robot.body_wheel_speeds([0.0, -1.0, 0.0]), rtol=0, atol=1e-14)
-        np.testing.assert_allclose(cv.from_field_relative_speeds([1.0, 0.0, 0.0], math.pi / 2),
-                                   [0.0, -1.0, 0.0], rtol=0, atol=1e-16)
+        np.testing.assert_allclose(
+            robot.wheel_speeds([1.0, 0.0, 0.0], math.pi / 2),
+            robot.body_wheel_speeds([0.0, -1.0, 0.0]),
+            rtol=0,
+            atol=1e-14,
+        )
+        np.testing.assert_allclose(
+            cv.from_field_relative_speeds([1.0, 0.0, 0.0], math.pi / 2),
+            [0.0, -1.0, 0.0],
+            rtol=0,
+            atol=1e-16,
+        )
 
     def test_world_rates_are_body_origin_velocity_not_spatial_twist(self):
         # A robot at p = (3, 0), heading 0.3, spinning in place: its origin does not move, so
@@ -122,7 +140,7 @@ class TestPaperFrames:
             alpha, beta = rng.uniform(-math.pi, math.pi), rng.uniform(-1.3, 1.3)
             radius = rng.uniform(0.02, 0.2)
             vx, vy, w = rng.normal(size=3)
-            centre = np.array([vx - w * y, vy + w * x])            # v + ω × p
+            centre = np.array([vx - w * y, vy + w * x])  # v + ω × p
             vw = rot(alpha).T @ centre
             expected = (vw[0] + math.tan(beta) * vw[1]) / radius
             row = Wheel(x, y, alpha, beta, radius).body_row()
@@ -132,8 +150,7 @@ class TestPaperFrames:
         l1, l2 = 0.3, 0.2
         robot = presets.four_mecanum(l1=l1, l2=l2, radius=0.05)
         assert cv.PAPER_MECANUM_ORDER == ("front_left", "rear_left", "rear_right", "front_right")
-        np.testing.assert_array_equal(robot.positions,
-                                      [(l1, l2), (-l1, l2), (-l1, -l2), (l1, -l2)])
+        np.testing.assert_array_equal(robot.positions, [(l1, l2), (-l1, l2), (-l1, -l2), (l1, -l2)])
         assert [w.beta_deg for w in robot.wheels] == pytest.approx([-45, 45, -45, 45], abs=1e-12)
         assert [w.alpha for w in robot.wheels] == [0.0] * 4
         # counter-clockwise from front-left
@@ -148,10 +165,17 @@ class TestWpilibOrderAndUnits:
         robot = cv.robot_from_wpilib_mecanum((12, 12), (12, -12), (-12, 12), (-12, -12), radius=1.0)
         ours = cv.to_wpilib_wheel_speeds(robot.body_wheel_speeds([2.0, 3.0, 1.0]), 1.0)
         np.testing.assert_allclose(ours, [-25.0, 29.0, -19.0, 23.0], rtol=ALGEBRA)
-        kin = MecanumDriveKinematics(Translation2d(12, 12), Translation2d(12, -12),
-                                     Translation2d(-12, 12), Translation2d(-12, -12))
-        np.testing.assert_allclose(speeds_array(kin.toWheelSpeeds(ChassisSpeeds(2, 3, 1))),
-                                   [-25.0, 29.0, -19.0, 23.0], rtol=0)
+        kin = MecanumDriveKinematics(
+            Translation2d(12, 12),
+            Translation2d(12, -12),
+            Translation2d(-12, 12),
+            Translation2d(-12, -12),
+        )
+        np.testing.assert_allclose(
+            speeds_array(kin.toWheelSpeeds(ChassisSpeeds(2, 3, 1))),
+            [-25.0, 29.0, -19.0, 23.0],
+            rtol=0,
+        )
 
     def test_symmetric_wpilib_layout_is_the_paper_preset(self):
         l1, l2, r = 0.25, 0.1, 0.05
@@ -159,15 +183,20 @@ class TestWpilibOrderAndUnits:
         assert robot == presets.four_mecanum(l1=l1, l2=l2, radius=r)
 
     def test_accepts_translation2d(self):
-        robot = cv.robot_from_wpilib_mecanum(Translation2d(0.3, 0.2), Translation2d(0.3, -0.2),
-                                             Translation2d(-0.3, 0.2), Translation2d(-0.3, -0.2),
-                                             0.05)
+        robot = cv.robot_from_wpilib_mecanum(
+            Translation2d(0.3, 0.2),
+            Translation2d(0.3, -0.2),
+            Translation2d(-0.3, 0.2),
+            Translation2d(-0.3, -0.2),
+            0.05,
+        )
         assert robot == presets.four_mecanum(l1=0.3, l2=0.2, radius=0.05)
 
     @pytest.mark.parametrize(
         "twist",
         [(1.5, 0.0, 0.0), (0.0, -0.8, 0.0), (0.0, 0.0, 2.0), (0.7, 0.4, -1.3)],
-        ids=["straight", "strafe-right", "spin", "diagonal-spinning"])
+        ids=["straight", "strafe-right", "spin", "diagonal-spinning"],
+    )
     def test_standard_mecanum_formulas(self, twist):
         l1, l2, r = 0.28, 0.19, 0.0762
         k = l1 + l2
@@ -179,12 +208,13 @@ class TestWpilibOrderAndUnits:
         np.testing.assert_allclose(ours, expected, rtol=0, atol=ALGEBRA * max(map(abs, expected)))
 
     def test_order_maps_by_wheel_name(self):
-        paper = np.array([1.0, 2.0, 3.0, 4.0])     # FL, RL, RR, FR
+        paper = np.array([1.0, 2.0, 3.0, 4.0])  # FL, RL, RR, FR
         np.testing.assert_array_equal(cv.to_wpilib_order(paper), [1.0, 4.0, 2.0, 3.0])
         np.testing.assert_array_equal(cv.from_wpilib_order([1.0, 4.0, 2.0, 3.0]), paper)
         named = dict(zip(cv.PAPER_MECANUM_ORDER, paper))
-        np.testing.assert_array_equal(cv.to_wpilib_order(paper),
-                                      [named[w] for w in cv.WPILIB_MECANUM_ORDER])
+        np.testing.assert_array_equal(
+            cv.to_wpilib_order(paper), [named[w] for w in cv.WPILIB_MECANUM_ORDER]
+        )
 
     def test_surface_speed_is_radius_times_spin(self):
         u = np.array([10.0, -20.0, 30.0, -40.0])
@@ -234,7 +264,8 @@ class TestAgainstWpimath:
                 theta = float(rng.uniform(-20, 20))
                 v = rng.normal(size=3) * (3.0, 3.0, 6.0)
                 ref = kin.toWheelSpeeds(
-                    ChassisSpeeds.fromFieldRelativeSpeeds(*map(float, v), Rotation2d(theta)))
+                    ChassisSpeeds.fromFieldRelativeSpeeds(*map(float, v), Rotation2d(theta))
+                )
                 ours = cv.to_wpilib_wheel_speeds(robot.wheel_speeds(v, theta), radius)
                 record("IK world frame", rel_err(ours, speeds_array(ref)))
         assert WORST["IK world frame"] < ALGEBRA
@@ -245,7 +276,7 @@ class TestAgainstWpimath:
             _, radius, kin, robot = wpilib_pair(rng)
             for _ in range(50):
                 theta = float(rng.uniform(-20, 20))
-                s = rng.normal(size=4) * 3.0            # any four speeds: least squares
+                s = rng.normal(size=4) * 3.0  # any four speeds: least squares
                 body = kin.toChassisSpeeds(wheel_speeds_obj(s))
                 ref = ChassisSpeeds.fromRobotRelativeSpeeds(body, Rotation2d(theta))
                 ours = robot.world_velocity(cv.from_wpilib_wheel_speeds(s, radius), theta)
@@ -259,8 +290,9 @@ class TestAgainstWpimath:
             for _ in range(50):
                 c = rng.uniform(-1.0, 1.0, size=2)
                 twist = rng.normal(size=3) * (3.0, 3.0, 6.0)
-                ref = kin.toWheelSpeeds(ChassisSpeeds(*map(float, twist)),
-                                        Translation2d(float(c[0]), float(c[1])))
+                ref = kin.toWheelSpeeds(
+                    ChassisSpeeds(*map(float, twist)), Translation2d(float(c[0]), float(c[1]))
+                )
                 ours = cv.to_wpilib_wheel_speeds(robot.shifted(c).body_wheel_speeds(twist), radius)
                 record("centerOfRotation", rel_err(ours, speeds_array(ref)))
         assert WORST["centerOfRotation"] < ALGEBRA
@@ -288,23 +320,29 @@ class TestAgainstWpimath:
         assert WORST["desaturate"] < 1e-15
         assert WORST["desaturate (rad/s)"] < 1e-14
 
-    @given(theta=headings(), v=velocities(),
-           half=st.tuples(reals(0.05, 1.0), reals(0.05, 1.0)), radius=reals(0.01, 0.2))
+    @given(
+        theta=headings(),
+        v=velocities(),
+        half=st.tuples(reals(0.05, 1.0), reals(0.05, 1.0)),
+        radius=reals(0.01, 0.2),
+    )
     def test_property_world_ik_and_fk(self, theta, v, half, radius):
         vx, vy, w = map(float, v)
         l1, l2 = half
         pos = [(l1, l2), (l1, -l2), (-l1, l2), (-l1, -l2)]
         kin = MecanumDriveKinematics(*(Translation2d(*p) for p in pos))
         robot = cv.robot_from_wpilib_mecanum(*pos, radius)
-        ref = speeds_array(kin.toWheelSpeeds(
-            ChassisSpeeds.fromFieldRelativeSpeeds(vx, vy, w, Rotation2d(theta))))
+        ref = speeds_array(
+            kin.toWheelSpeeds(ChassisSpeeds.fromFieldRelativeSpeeds(vx, vy, w, Rotation2d(theta)))
+        )
         ours = cv.to_wpilib_wheel_speeds(robot.wheel_speeds([vx, vy, w], theta), radius)
         if np.abs(ref).max() > 0:
             err = rel_err(ours, ref)
             record("IK world frame (hypothesis)", err)
             assert err < ALGEBRA
         back = ChassisSpeeds.fromRobotRelativeSpeeds(
-            kin.toChassisSpeeds(wheel_speeds_obj(ref)), Rotation2d(theta))
+            kin.toChassisSpeeds(wheel_speeds_obj(ref)), Rotation2d(theta)
+        )
         fk = robot.world_velocity(cv.from_wpilib_wheel_speeds(ref, radius), theta)
         if max(abs(back.vx), abs(back.vy), abs(back.omega)) > 0:
             err = rel_err(fk, [back.vx, back.vy, back.omega])
@@ -316,10 +354,14 @@ class TestAgainstWpimath:
 def ros2_mecanum_commands(twist, k, r):
     """mecanum_drive_controller.cpp, update_and_write_commands (base_frame_offset = 0)."""
     vx, vy, w = twist
-    return np.array([(vx - vy - k * w) / r,     # front_left
-                     (vx + vy + k * w) / r,     # front_right
-                     (vx - vy + k * w) / r,     # rear_right
-                     (vx + vy - k * w) / r])    # rear_left
+    return np.array(
+        [
+            (vx - vy - k * w) / r,  # front_left
+            (vx + vy + k * w) / r,  # front_right
+            (vx - vy + k * w) / r,  # rear_right
+            (vx + vy - k * w) / r,
+        ]
+    )  # rear_left
 
 
 def ros2_omni_commands(twist, big_r, r, n, offset):
@@ -352,7 +394,7 @@ class TestRos2Mecanum:
 
     def test_order(self):
         assert cv.ROS2_MECANUM_ORDER == ("front_left", "front_right", "rear_right", "rear_left")
-        paper = np.array([1.0, 2.0, 3.0, 4.0])       # FL, RL, RR, FR
+        paper = np.array([1.0, 2.0, 3.0, 4.0])  # FL, RL, RR, FR
         np.testing.assert_array_equal(cv.to_ros2_mecanum_order(paper), [1.0, 4.0, 3.0, 2.0])
         np.testing.assert_array_equal(cv.from_ros2_mecanum_order([1.0, 4.0, 3.0, 2.0]), paper)
 
@@ -360,21 +402,27 @@ class TestRos2Mecanum:
         k, r = 0.35, 0.05
         robot = cv.robot_from_ros2_mecanum(k, r)
         twist = np.array([0.4, -0.2, 0.9])
-        state = ros2_mecanum_commands(twist, k, r)             # joint velocities, ros2 order
-        np.testing.assert_allclose(robot.body_twist(cv.from_ros2_mecanum_order(state)), twist,
-                                   rtol=ALGEBRA)
+        state = ros2_mecanum_commands(twist, k, r)  # joint velocities, ros2 order
+        np.testing.assert_allclose(
+            robot.body_twist(cv.from_ros2_mecanum_order(state)), twist, rtol=ALGEBRA
+        )
 
     def test_is_wpilib_divided_by_radius(self):
         l1, l2, r = 0.25, 0.1, 0.05
-        kin = MecanumDriveKinematics(Translation2d(l1, l2), Translation2d(l1, -l2),
-                                     Translation2d(-l1, l2), Translation2d(-l1, -l2))
+        kin = MecanumDriveKinematics(
+            Translation2d(l1, l2),
+            Translation2d(l1, -l2),
+            Translation2d(-l1, l2),
+            Translation2d(-l1, -l2),
+        )
         twist = (0.3, -0.7, 2.1)
-        wpilib = speeds_array(kin.toWheelSpeeds(ChassisSpeeds(*twist)))       # FL FR RL RR, m/s
-        ros2 = ros2_mecanum_commands(twist, l1 + l2, r)                        # FL FR RR RL, rad/s
+        wpilib = speeds_array(kin.toWheelSpeeds(ChassisSpeeds(*twist)))  # FL FR RL RR, m/s
+        ros2 = ros2_mecanum_commands(twist, l1 + l2, r)  # FL FR RR RL, rad/s
         np.testing.assert_allclose(ros2, wpilib[[0, 1, 3, 2]] / r, rtol=ALGEBRA)
         robot = cv.robot_from_ros2_mecanum(l1 + l2, r, half_wheelbase=l1)
-        np.testing.assert_allclose(cv.to_ros2_mecanum_order(robot.body_wheel_speeds(twist)), ros2,
-                                   rtol=ALGEBRA)
+        np.testing.assert_allclose(
+            cv.to_ros2_mecanum_order(robot.body_wheel_speeds(twist)), ros2, rtol=ALGEBRA
+        )
 
 
 class TestRos2Omni:
@@ -385,26 +433,28 @@ class TestRos2Omni:
         big_r, r = 0.2, 0.04
         robot = cv.robot_from_ros2_omni(big_r, r, n, offset)
         expected = ros2_omni_commands(twist, big_r, r, n, offset)
-        np.testing.assert_allclose(robot.body_wheel_speeds(twist), expected,
-                                   rtol=0, atol=ALGEBRA * np.abs(expected).max())
+        np.testing.assert_allclose(
+            robot.body_wheel_speeds(twist), expected, rtol=0, atol=ALGEBRA * np.abs(expected).max()
+        )
 
     def test_model_is_alpha_theta_minus_90_beta_0(self):
         robot = cv.robot_from_ros2_omni(0.3, 0.05, 5, wheel_offset=0.4)
         theta = 0.4 + 2 * np.pi * np.arange(5) / 5
-        np.testing.assert_allclose(robot.positions, 0.3 * np.c_[np.cos(theta), np.sin(theta)],
-                                   rtol=0, atol=1e-15)
+        np.testing.assert_allclose(
+            robot.positions, 0.3 * np.c_[np.cos(theta), np.sin(theta)], rtol=0, atol=1e-15
+        )
         alpha = np.array([w.alpha for w in robot.wheels])
         np.testing.assert_allclose(np.cos(alpha - (theta - np.pi / 2)), 1.0, rtol=0, atol=1e-15)
         assert all(w.beta == 0.0 for w in robot.wheels)
 
-    @pytest.mark.parametrize("preset", [presets.three_omni, presets.six_omni],
-                             ids=["three-omni", "six-omni"])
+    @pytest.mark.parametrize(
+        "preset", [presets.three_omni, presets.six_omni], ids=["three-omni", "six-omni"]
+    )
     def test_paper_presets_use_theta_plus_90(self, preset):
         robot = preset()
         placement = np.arctan2(robot.positions[:, 1], robot.positions[:, 0])
         alpha = np.array([w.alpha for w in robot.wheels])
-        np.testing.assert_allclose(np.cos(alpha - (placement + np.pi / 2)), 1.0, rtol=0,
-                                   atol=1e-15)
+        np.testing.assert_allclose(np.cos(alpha - (placement + np.pi / 2)), 1.0, rtol=0, atol=1e-15)
 
     @pytest.mark.parametrize("twist", SCENARIOS, ids=SCENARIO_IDS)
     def test_three_omni_spins_the_opposite_sense(self, twist):
@@ -414,13 +464,15 @@ class TestRos2Omni:
         np.testing.assert_allclose(ros2.positions, paper.positions, rtol=0, atol=1e-15)
         theta = 0.8
         u_paper = paper.wheel_speeds(twist, theta)
-        expected = ros2_omni_commands(cv.from_field_relative_speeds(twist, theta), l, r, 3,
-                                      math.pi / 3)
+        expected = ros2_omni_commands(
+            cv.from_field_relative_speeds(twist, theta), l, r, 3, math.pi / 3
+        )
         atol = ALGEBRA * np.abs(expected).max()
         np.testing.assert_allclose(cv.flip_spin_sense(u_paper), expected, rtol=0, atol=atol)
         np.testing.assert_allclose(cv.flip_spin_sense(expected), u_paper, rtol=0, atol=atol)
-        np.testing.assert_allclose(cv.reverse_drive_directions(ros2).wheel_speeds(twist, theta),
-                                   u_paper, rtol=0, atol=atol)
+        np.testing.assert_allclose(
+            cv.reverse_drive_directions(ros2).wheel_speeds(twist, theta), u_paper, rtol=0, atol=atol
+        )
 
     def test_spin_in_place_signs(self):
         # CCW at 1 rad/s: the paper's three-omni turns every wheel +l/r, ros2's −R/r.
@@ -429,22 +481,28 @@ class TestRos2Omni:
         np.testing.assert_allclose(paper.body_wheel_speeds([0, 0, 1]), [10, 10, 10], rtol=1e-15)
         np.testing.assert_allclose(ros2.body_wheel_speeds([0, 0, 1]), [-10, -10, -10], rtol=1e-15)
 
-    @pytest.mark.parametrize("robot", [presets.four_mecanum(), presets.six_omni()],
-                             ids=["four-mecanum", "six-omni"])
+    @pytest.mark.parametrize(
+        "robot", [presets.four_mecanum(), presets.six_omni()], ids=["four-mecanum", "six-omni"]
+    )
     def test_reversing_twice_is_the_identity(self, robot):
         once = cv.reverse_drive_directions(robot, name="reversed")
         assert once.name == "reversed"
         np.testing.assert_allclose(once.body_jacobian, -robot.body_jacobian, rtol=0, atol=1e-14)
-        np.testing.assert_allclose(cv.reverse_drive_directions(once).body_jacobian,
-                                   robot.body_jacobian, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(
+            cv.reverse_drive_directions(once).body_jacobian, robot.body_jacobian, rtol=0, atol=1e-14
+        )
 
 
 # ============================================================================ Modern Robotics
 def mr_h_closed_form(x, y, beta, gamma, r, phi):
     """MR (13.4): h_i(φ) = 1/(r cos γ)·[x sin(β+γ) − y cos(β+γ), cos(β+γ+φ), sin(β+γ+φ)]."""
-    return np.array([x * math.sin(beta + gamma) - y * math.cos(beta + gamma),
-                     math.cos(beta + gamma + phi), math.sin(beta + gamma + phi)]) / (
-        r * math.cos(gamma))
+    return np.array(
+        [
+            x * math.sin(beta + gamma) - y * math.cos(beta + gamma),
+            math.cos(beta + gamma + phi),
+            math.sin(beta + gamma + phi),
+        ]
+    ) / (r * math.cos(gamma))
 
 
 def mr_h_product(x, y, beta, gamma, r, phi):
@@ -457,18 +515,27 @@ def mr_h_product(x, y, beta, gamma, r, phi):
 
 def random_robot(rng, n):
     while True:
-        wheels = [Wheel(*rng.uniform(-0.5, 0.5, size=2), rng.uniform(-math.pi, math.pi),
-                        rng.choice([0.0, math.pi / 4, -math.pi / 4, rng.uniform(-1.2, 1.2)]),
-                        rng.uniform(0.02, 0.1)) for _ in range(n)]
+        wheels = [
+            Wheel(
+                *rng.uniform(-0.5, 0.5, size=2),
+                rng.uniform(-math.pi, math.pi),
+                rng.choice([0.0, math.pi / 4, -math.pi / 4, rng.uniform(-1.2, 1.2)]),
+                rng.uniform(0.02, 0.1),
+            )
+            for _ in range(n)
+        ]
         try:
             return Robot(wheels)
         except GeometryError:
             continue
 
 
-MR_ROBOTS = {"three-omni": presets.three_omni(), "four-mecanum": presets.four_mecanum(),
-             "six-omni": presets.six_omni(),
-             "random-5": random_robot(np.random.default_rng(3), 5)}
+MR_ROBOTS = {
+    "three-omni": presets.three_omni(),
+    "four-mecanum": presets.four_mecanum(),
+    "six-omni": presets.six_omni(),
+    "random-5": random_robot(np.random.default_rng(3), 5),
+}
 
 
 class TestModernRobotics:
@@ -484,10 +551,12 @@ class TestModernRobotics:
 
     @given(robot=robots(), phi=headings())
     def test_property_H_closed_form(self, robot, phi):
-        book = np.stack([mr_h_closed_form(w.x, w.y, w.alpha, w.beta, w.radius, phi)
-                         for w in robot.wheels])
-        np.testing.assert_allclose(cv.modern_robotics_H(robot, phi), book, rtol=0,
-                                   atol=ALGEBRA * np.abs(book).max())
+        book = np.stack(
+            [mr_h_closed_form(w.x, w.y, w.alpha, w.beta, w.radius, phi) for w in robot.wheels]
+        )
+        np.testing.assert_allclose(
+            cv.modern_robotics_H(robot, phi), book, rtol=0, atol=ALGEBRA * np.abs(book).max()
+        )
 
     @pytest.mark.parametrize("name", list(MR_ROBOTS))
     def test_G_is_H_with_columns_reordered(self, name):
@@ -497,10 +566,12 @@ class TestModernRobotics:
         assert h.shape == (3, robot.n_wheels, 3)
         np.testing.assert_array_equal(cv.from_modern_robotics_order(h), robot.inverse_jacobian(phi))
         np.testing.assert_array_equal(h[..., 0], robot.inverse_jacobian(phi)[..., 2])
-        q_dot = np.array([0.5, 1.0, -2.0])              # (φ̇, ẋ, ẏ)
-        np.testing.assert_allclose(h[1] @ q_dot,
-                                   robot.wheel_speeds(cv.from_modern_robotics_order(q_dot), 1.0),
-                                   rtol=ALGEBRA)
+        q_dot = np.array([0.5, 1.0, -2.0])  # (φ̇, ẋ, ẏ)
+        np.testing.assert_allclose(
+            h[1] @ q_dot,
+            robot.wheel_speeds(cv.from_modern_robotics_order(q_dot), 1.0),
+            rtol=ALGEBRA,
+        )
 
     @pytest.mark.parametrize("name", list(MR_ROBOTS))
     def test_F_is_pseudo_inverse_of_H0(self, name):
@@ -509,8 +580,8 @@ class TestModernRobotics:
         h0 = cv.modern_robotics_H(robot, 0.0)
         np.testing.assert_allclose(f, np.linalg.pinv(h0), rtol=0, atol=ALGEBRA * np.abs(f).max())
         np.testing.assert_allclose(f @ h0, np.eye(3), rtol=0, atol=ALGEBRA)
-        twist = np.array([0.3, -0.4, 1.2])              # (v_x, v_y, ω)
-        vb = f @ robot.body_wheel_speeds(twist)         # (ω, v_bx, v_by)
+        twist = np.array([0.3, -0.4, 1.2])  # (v_x, v_y, ω)
+        vb = f @ robot.body_wheel_speeds(twist)  # (ω, v_bx, v_by)
         np.testing.assert_allclose(vb, [1.2, 0.3, -0.4], rtol=ALGEBRA)
 
     def test_order_round_trip_on_any_axis(self):
@@ -527,70 +598,167 @@ GOOD = ((0.3, 0.2), (0.3, -0.2), (-0.3, 0.2), (-0.3, -0.2))
 
 @pytest.mark.parametrize(
     "call, match",
-    [(lambda: cv.robot_from_wpilib_mecanum(*GOOD, radius=0.0), r"radius = 0\.0: must be > 0"),
-     (lambda: cv.robot_from_wpilib_mecanum(*GOOD, radius=-0.05), r"radius = -0\.05: must be > 0"),
-     (lambda: cv.robot_from_wpilib_mecanum(*GOOD, radius=math.nan),
-      r"radius = nan: must be a finite"),
-     (lambda: cv.robot_from_wpilib_mecanum(*GOOD, radius=True), r"radius = True: must be a number"),
-     (lambda: cv.robot_from_wpilib_mecanum(*GOOD, radius="big"), r"radius = 'big': must be a number"),
-     (lambda: cv.robot_from_wpilib_mecanum((0.3, 0.2, 0.0), *GOOD[1:], 0.05),
-      r"front_left has shape \(3,\): expected \(\.\.\., 2\)"),
-     (lambda: cv.robot_from_wpilib_mecanum(GOOD[0], (math.inf, 0.0), *GOOD[2:], 0.05),
-      r"front_right = \(inf, 0\.0\): entries must be finite"),
-     (lambda: cv.robot_from_wpilib_mecanum(GOOD[0], GOOD[0], *GOOD[2:], 0.05),
-      r"wheels W1 and W4 are both at"),
-     (lambda: cv.to_wpilib_wheel_speeds([1.0, 2.0, 3.0], 0.05),
-      r"wheel_speeds has shape \(3,\): expected \(\.\.\., 4\), one entry per wheel in paper"),
-     (lambda: cv.from_wpilib_wheel_speeds([1.0, 2.0, 3.0, 4.0, 5.0], 0.05),
-      r"wheel_speeds has shape \(5,\): expected \(\.\.\., 4\), one entry per wheel in WPILib"),
-     (lambda: cv.to_wpilib_wheel_speeds([1.0, math.nan, 3.0, 4.0], 0.05),
-      r"wheel_speeds = .*nan.*: entries must be finite"),
-     (lambda: cv.to_wpilib_wheel_speeds([1.0] * 4, [0.05, 0.05, -0.05, 0.05]),
-      r"radius\[2\] = -0\.05: must be > 0"),
-     (lambda: cv.to_wpilib_wheel_speeds([1.0] * 4, [0.05, 0.05]),
-      r"radius has shape \(2,\): expected \(\.\.\., 4\)"),
-     (lambda: cv.to_wpilib_order("abcd"), r"values = 'abcd': must be an array of real numbers"),
-     (lambda: cv.from_field_relative_speeds([1.0, 2.0], 0.0),
-      r"velocity has shape \(2,\): expected \(\.\.\., 3\)"),
-     (lambda: cv.from_field_relative_speeds([1.0, 2.0, 3.0], math.nan),
-      r"theta = nan: must be finite"),
-     (lambda: cv.from_robot_relative_speeds([1.0, 2.0, math.inf], 0.0),
-      r"twist = .*inf.*: entries must be finite"),
-     (lambda: cv.robot_from_ros2_mecanum(0.0, 0.05),
-      r"kinematics\.sum_of_robot_center_projection_on_X_Y_axis = 0\.0: must be > 0"),
-     (lambda: cv.robot_from_ros2_mecanum(0.35, -0.05),
-      r"kinematics\.wheels_radius = -0\.05: must be > 0"),
-     (lambda: cv.robot_from_ros2_mecanum(math.inf, 0.05),
-      r"sum_of_robot_center_projection_on_X_Y_axis = inf: must be a finite"),
-     (lambda: cv.robot_from_ros2_mecanum(0.35, 0.05, half_wheelbase=0.35),
-      r"half_wheelbase = 0\.35: must lie strictly between 0 and"),
-     (lambda: cv.robot_from_ros2_omni(0.2, 0.05, 2), r"n_wheels = 2: must be an integer >= 3"),
-     (lambda: cv.robot_from_ros2_omni(0.2, 0.05, 3.0), r"n_wheels = 3\.0: must be an integer >= 3"),
-     (lambda: cv.robot_from_ros2_omni(0.2, 0.05, True), r"n_wheels = True: must be an integer"),
-     (lambda: cv.robot_from_ros2_omni(0.0, 0.05, 3), r"robot_radius = 0\.0: must be > 0"),
-     (lambda: cv.robot_from_ros2_omni(0.2, math.nan, 3), r"wheel_radius = nan: must be a finite"),
-     (lambda: cv.robot_from_ros2_omni(0.2, 0.05, 3, math.inf), r"wheel_offset = inf: must be a"),
-     (lambda: cv.reverse_drive_directions("robot"), r"robot = a string of 5 characters: must be an omnikin\.Robot"),
-     (lambda: cv.flip_spin_sense(3.0), r"wheel_speeds has shape \(\): expected \(\.\.\., n\)"),
-     (lambda: cv.flip_spin_sense([1.0, math.nan, 2.0]),
-      r"wheel_speeds = .*: entries must be finite"),
-     (lambda: cv.modern_robotics_H(None, 0.0), r"robot = None: must be an omnikin\.Robot"),
-     (lambda: cv.modern_robotics_H(presets.three_omni(), math.nan), r"phi = nan: must be finite"),
-     (lambda: cv.modern_robotics_F([1, 2]), r"robot = a list of 2 entries: must be an omnikin\.Robot"),
-     (lambda: cv.to_modern_robotics_order([1.0, 2.0]),
-      r"values has shape \(2,\): expected \(\.\.\., 3\)"),
-     (lambda: cv.from_modern_robotics_order(np.zeros((4, 3)), axis=0),
-      r"values has shape \(4, 3\): expected length 3 along axis 0"),
-     (lambda: cv.to_modern_robotics_order(np.zeros(3), axis=1),
-      r"values has shape \(3,\): expected length 3 along axis 1")],
-    ids=["radius-zero", "radius-negative", "radius-nan", "radius-bool", "radius-str",
-         "position-length", "position-inf", "coincident-wheels", "speeds-short", "speeds-long",
-         "speeds-nan", "radius-array-negative", "radius-array-length", "order-not-numbers",
-         "velocity-length", "theta-nan", "twist-inf", "ros2-k-zero", "ros2-r-negative",
-         "ros2-k-inf", "ros2-l1-out-of-range", "omni-n-2", "omni-n-float", "omni-n-bool",
-         "omni-R-zero", "omni-r-nan", "omni-offset-inf", "reverse-not-robot", "flip-scalar",
-         "flip-nan", "H-not-robot", "H-phi-nan", "F-not-robot", "mr-order-length",
-         "mr-order-axis-length", "mr-order-axis-out-of-range"])
+    [
+        (lambda: cv.robot_from_wpilib_mecanum(*GOOD, radius=0.0), r"radius = 0\.0: must be > 0"),
+        (
+            lambda: cv.robot_from_wpilib_mecanum(*GOOD, radius=-0.05),
+            r"radius = -0\.05: must be > 0",
+        ),
+        (
+            lambda: cv.robot_from_wpilib_mecanum(*GOOD, radius=math.nan),
+            r"radius = nan: must be a finite",
+        ),
+        (
+            lambda: cv.robot_from_wpilib_mecanum(*GOOD, radius=True),
+            r"radius = True: must be a number",
+        ),
+        (
+            lambda: cv.robot_from_wpilib_mecanum(*GOOD, radius="big"),
+            r"radius = 'big': must be a number",
+        ),
+        (
+            lambda: cv.robot_from_wpilib_mecanum((0.3, 0.2, 0.0), *GOOD[1:], 0.05),
+            r"front_left has shape \(3,\): expected \(\.\.\., 2\)",
+        ),
+        (
+            lambda: cv.robot_from_wpilib_mecanum(GOOD[0], (math.inf, 0.0), *GOOD[2:], 0.05),
+            r"front_right = \(inf, 0\.0\): entries must be finite",
+        ),
+        (
+            lambda: cv.robot_from_wpilib_mecanum(GOOD[0], GOOD[0], *GOOD[2:], 0.05),
+            r"wheels W1 and W4 are both at",
+        ),
+        (
+            lambda: cv.to_wpilib_wheel_speeds([1.0, 2.0, 3.0], 0.05),
+            r"wheel_speeds has shape \(3,\): expected \(\.\.\., 4\), one entry per wheel in paper",
+        ),
+        (
+            lambda: cv.from_wpilib_wheel_speeds([1.0, 2.0, 3.0, 4.0, 5.0], 0.05),
+            r"wheel_speeds has shape \(5,\): expected \(\.\.\., 4\), one entry per wheel in WPILib",
+        ),
+        (
+            lambda: cv.to_wpilib_wheel_speeds([1.0, math.nan, 3.0, 4.0], 0.05),
+            r"wheel_speeds = .*nan.*: entries must be finite",
+        ),
+        (
+            lambda: cv.to_wpilib_wheel_speeds([1.0] * 4, [0.05, 0.05, -0.05, 0.05]),
+            r"radius\[2\] = -0\.05: must be > 0",
+        ),
+        (
+            lambda: cv.to_wpilib_wheel_speeds([1.0] * 4, [0.05, 0.05]),
+            r"radius has shape \(2,\): expected \(\.\.\., 4\)",
+        ),
+        (lambda: cv.to_wpilib_order("abcd"), r"values = 'abcd': must be an array of real numbers"),
+        (
+            lambda: cv.from_field_relative_speeds([1.0, 2.0], 0.0),
+            r"velocity has shape \(2,\): expected \(\.\.\., 3\)",
+        ),
+        (
+            lambda: cv.from_field_relative_speeds([1.0, 2.0, 3.0], math.nan),
+            r"theta = nan: must be finite",
+        ),
+        (
+            lambda: cv.from_robot_relative_speeds([1.0, 2.0, math.inf], 0.0),
+            r"twist = .*inf.*: entries must be finite",
+        ),
+        (
+            lambda: cv.robot_from_ros2_mecanum(0.0, 0.05),
+            r"kinematics\.sum_of_robot_center_projection_on_X_Y_axis = 0\.0: must be > 0",
+        ),
+        (
+            lambda: cv.robot_from_ros2_mecanum(0.35, -0.05),
+            r"kinematics\.wheels_radius = -0\.05: must be > 0",
+        ),
+        (
+            lambda: cv.robot_from_ros2_mecanum(math.inf, 0.05),
+            r"sum_of_robot_center_projection_on_X_Y_axis = inf: must be a finite",
+        ),
+        (
+            lambda: cv.robot_from_ros2_mecanum(0.35, 0.05, half_wheelbase=0.35),
+            r"half_wheelbase = 0\.35: must lie strictly between 0 and",
+        ),
+        (lambda: cv.robot_from_ros2_omni(0.2, 0.05, 2), r"n_wheels = 2: must be an integer >= 3"),
+        (
+            lambda: cv.robot_from_ros2_omni(0.2, 0.05, 3.0),
+            r"n_wheels = 3\.0: must be an integer >= 3",
+        ),
+        (lambda: cv.robot_from_ros2_omni(0.2, 0.05, True), r"n_wheels = True: must be an integer"),
+        (lambda: cv.robot_from_ros2_omni(0.0, 0.05, 3), r"robot_radius = 0\.0: must be > 0"),
+        (
+            lambda: cv.robot_from_ros2_omni(0.2, math.nan, 3),
+            r"wheel_radius = nan: must be a finite",
+        ),
+        (lambda: cv.robot_from_ros2_omni(0.2, 0.05, 3, math.inf), r"wheel_offset = inf: must be a"),
+        (
+            lambda: cv.reverse_drive_directions("robot"),
+            r"robot = a string of 5 characters: must be an omnikin\.Robot",
+        ),
+        (lambda: cv.flip_spin_sense(3.0), r"wheel_speeds has shape \(\): expected \(\.\.\., n\)"),
+        (
+            lambda: cv.flip_spin_sense([1.0, math.nan, 2.0]),
+            r"wheel_speeds = .*: entries must be finite",
+        ),
+        (lambda: cv.modern_robotics_H(None, 0.0), r"robot = None: must be an omnikin\.Robot"),
+        (
+            lambda: cv.modern_robotics_H(presets.three_omni(), math.nan),
+            r"phi = nan: must be finite",
+        ),
+        (
+            lambda: cv.modern_robotics_F([1, 2]),
+            r"robot = a list of 2 entries: must be an omnikin\.Robot",
+        ),
+        (
+            lambda: cv.to_modern_robotics_order([1.0, 2.0]),
+            r"values has shape \(2,\): expected \(\.\.\., 3\)",
+        ),
+        (
+            lambda: cv.from_modern_robotics_order(np.zeros((4, 3)), axis=0),
+            r"values has shape \(4, 3\): expected length 3 along axis 0",
+        ),
+        (
+            lambda: cv.to_modern_robotics_order(np.zeros(3), axis=1),
+            r"values has shape \(3,\): expected length 3 along axis 1",
+        ),
+    ],
+    ids=[
+        "radius-zero",
+        "radius-negative",
+        "radius-nan",
+        "radius-bool",
+        "radius-str",
+        "position-length",
+        "position-inf",
+        "coincident-wheels",
+        "speeds-short",
+        "speeds-long",
+        "speeds-nan",
+        "radius-array-negative",
+        "radius-array-length",
+        "order-not-numbers",
+        "velocity-length",
+        "theta-nan",
+        "twist-inf",
+        "ros2-k-zero",
+        "ros2-r-negative",
+        "ros2-k-inf",
+        "ros2-l1-out-of-range",
+        "omni-n-2",
+        "omni-n-float",
+        "omni-n-bool",
+        "omni-R-zero",
+        "omni-r-nan",
+        "omni-offset-inf",
+        "reverse-not-robot",
+        "flip-scalar",
+        "flip-nan",
+        "H-not-robot",
+        "H-phi-nan",
+        "F-not-robot",
+        "mr-order-length",
+        "mr-order-axis-length",
+        "mr-order-axis-out-of-range",
+    ],
+)
 def test_bad_inputs_raise_geometry_error(call, match):
     with pytest.raises(GeometryError, match=match) as info:
         call()

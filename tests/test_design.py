@@ -9,8 +9,13 @@ import numpy as np
 import pytest
 
 from omnikin import presets
-from omnikin.control.design import (error_model, exponential_for_settling_time, lqr_exponential,
-                                    lqr_pi, pi_for_damping)
+from omnikin.control.design import (
+    error_model,
+    exponential_for_settling_time,
+    lqr_exponential,
+    lqr_pi,
+    pi_for_damping,
+)
 from omnikin.errors import SimulationError
 from omnikin.simulation import simulate
 from omnikin.targets import StaticTarget
@@ -20,8 +25,15 @@ from omnikin.targets import StaticTarget
 def test_exponential_gain_settles_on_the_sample_grid_at_the_specified_time(settling_time):
     dt = 0.01
     ctrl = exponential_for_settling_time(settling_time, tolerance=0.02, dt=dt)
-    res = simulate(presets.four_mecanum(), ctrl, StaticTarget((2.0, -1.0, 1.0)), (0.0, 0.0, 0.0),
-                   settling_time + 2.0, dt, integrator="euler")
+    res = simulate(
+        presets.four_mecanum(),
+        ctrl,
+        StaticTarget((2.0, -1.0, 1.0)),
+        (0.0, 0.0, 0.0),
+        settling_time + 2.0,
+        dt,
+        integrator="euler",
+    )
     ts = res.metrics(rel_tol=0.02, abs_tol=1e-15).settling_time
     # (1 − λdt)^k = tol exactly at k = t_s/dt: the first sample inside the band is the next one
     assert ts == pytest.approx(settling_time, abs=dt + 1e-9)
@@ -41,9 +53,9 @@ def test_pi_damping_sets_the_discrete_poles():
     dt, z, wn = 0.01, 0.7, 1.3
     ctrl = pi_for_damping(z, wn)
     eig = np.linalg.eigvals(ctrl.discrete_loop(dt))
-    s = np.log(eig.astype(complex)) / dt        # back to continuous poles
+    s = np.log(eig.astype(complex)) / dt  # back to continuous poles
     expected = -z * wn + 1j * wn * math.sqrt(1 - z * z)
-    assert min(abs(s - expected)) < 5 * dt * wn * wn     # Euler: O(dt) pole shift
+    assert min(abs(s - expected)) < 5 * dt * wn * wn  # Euler: O(dt) pole shift
 
 
 def test_lqr_exponential_is_sqrt_q_over_r():
@@ -80,18 +92,26 @@ def test_discrete_lqr_pi_is_optimal_for_the_sampled_loop():
         assert _discrete_cost(ctrl.kp + dkp, ctrl.ki + dki, dt, q, r) > best
     # and the sampled loop it designs is the one PIController runs
     a, b = error_model(True, dt)
-    np.testing.assert_allclose(a - b @ np.array([[ctrl.kp, ctrl.ki]]), ctrl.discrete_loop(dt),
-                               rtol=0, atol=1e-15)
+    np.testing.assert_allclose(
+        a - b @ np.array([[ctrl.kp, ctrl.ki]]), ctrl.discrete_loop(dt), rtol=0, atol=1e-15
+    )
 
 
-@pytest.mark.parametrize("call, match", [
-    (lambda: exponential_for_settling_time(-1.0), r"settling_time = -1.0: must be > 0"),
-    (lambda: exponential_for_settling_time(2.0, tolerance=1.5), r"tolerance = 1.5: must be < 1"),
-    (lambda: exponential_for_settling_time(2.0, dt=3.0), r"dt = 3.0: must be shorter"),
-    (lambda: pi_for_damping("0.7", 1.0), r"damping = '0.7': must be a number"),
-    (lambda: lqr_pi(1.0, float("nan")), r"q_integral = nan: must be a finite number"),
-    (lambda: lqr_exponential(1.0, 0.0), r"r = 0.0: must be > 0"),
-], ids=["negative-ts", "tolerance", "dt-too-long", "string", "nan", "zero-r"])
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (lambda: exponential_for_settling_time(-1.0), r"settling_time = -1.0: must be > 0"),
+        (
+            lambda: exponential_for_settling_time(2.0, tolerance=1.5),
+            r"tolerance = 1.5: must be < 1",
+        ),
+        (lambda: exponential_for_settling_time(2.0, dt=3.0), r"dt = 3.0: must be shorter"),
+        (lambda: pi_for_damping("0.7", 1.0), r"damping = '0.7': must be a number"),
+        (lambda: lqr_pi(1.0, float("nan")), r"q_integral = nan: must be a finite number"),
+        (lambda: lqr_exponential(1.0, 0.0), r"r = 0.0: must be > 0"),
+    ],
+    ids=["negative-ts", "tolerance", "dt-too-long", "string", "nan", "zero-r"],
+)
 def test_bad_specifications_are_refused(call, match):
     with pytest.raises(SimulationError, match=match):
         call()

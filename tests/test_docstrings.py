@@ -11,8 +11,12 @@ import pytest
 
 import omnikin
 
-NAMES = [n for n in omnikin.__all__ if not n.startswith("_")
-         and (inspect.isfunction(getattr(omnikin, n)) or inspect.isclass(getattr(omnikin, n)))]
+NAMES = [
+    n
+    for n in omnikin.__all__
+    if not n.startswith("_")
+    and (inspect.isfunction(getattr(omnikin, n)) or inspect.isclass(getattr(omnikin, n)))
+]
 
 
 def _section(doc: str, name: str) -> bool:
@@ -25,10 +29,13 @@ def _missing(obj) -> list[str]:
     if not doc.strip():
         return ["a docstring"]
     if inspect.isclass(obj) and issubclass(obj, (BaseException, Warning)):
-        return []                       # the summary line says when it is raised
+        return []  # the summary line says when it is raised
     if inspect.isfunction(obj):
-        params = [p for p in inspect.signature(obj).parameters.values()
-                  if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)]
+        params = [
+            p
+            for p in inspect.signature(obj).parameters.values()
+            if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)
+        ]
         if params and not _section(doc, "Parameters"):
             need.append("Parameters")
         returns_none = inspect.signature(obj).return_annotation in (None, "None")

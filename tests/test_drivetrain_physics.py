@@ -15,10 +15,10 @@ from omnikin.motors.physics_check import check_accelerations
 pytestmark = pytest.mark.physics
 
 
-@pytest.mark.parametrize("robot", [presets.four_mecanum(), presets.three_omni()],
-                         ids=["four_mecanum", "three_omni"])
-@pytest.mark.parametrize("hold, bound", [(0.04, 0.006), (0.1, 0.05)],
-                         ids=["40ms", "100ms"])
+@pytest.mark.parametrize(
+    "robot", [presets.four_mecanum(), presets.three_omni()], ids=["four_mecanum", "three_omni"]
+)
+@pytest.mark.parametrize("hold, bound", [(0.04, 0.006), (0.1, 0.05)], ids=["40ms", "100ms"])
 def test_accelerations_from_rest_agree_with_mujoco(robot, hold, bound):
     c = check_accelerations(robot, hold=hold)
     assert len(c.directions_deg) == 12

@@ -19,8 +19,11 @@ from omnikin.simulation.drivetrain_plant import DrivetrainPlant, feedforward_gai
 def _hobby(**kw):
     base = dict(mass=15.0, mu=2.0, efficiency=0.9, battery=Battery(12.0, 0.0))
     base.update(kw)
-    return Drivetrain(presets.four_mecanum(l1=0.2, l2=0.2, radius=0.048),
-                      DCMotor.from_name("gobilda-5203-312"), **base)
+    return Drivetrain(
+        presets.four_mecanum(l1=0.2, l2=0.2, radius=0.048),
+        DCMotor.from_name("gobilda-5203-312"),
+        **base,
+    )
 
 
 def test_full_throttle_is_the_closed_form_sprint():
@@ -28,7 +31,7 @@ def test_full_throttle_is_the_closed_form_sprint():
     robot sprints forward as a DC motor driving a mass (the closed form of test_dynamics)."""
     dt = _hobby()
     m, r = dt.motor, 0.048
-    m_eff = 15.0 + 4 * dt.wheel_inertia[0] / r ** 2
+    m_eff = 15.0 + 4 * dt.wheel_inertia[0] / r**2
     k = 4 * dt.efficiency * m.k_t / (m.R * r * m_eff)
     v_inf = r * m.k_v * (12.0 - m.R * m.free_current)
     tau = r * m.k_v / k
@@ -43,12 +46,12 @@ def test_full_throttle_is_the_closed_form_sprint():
     np.testing.assert_allclose(plant.wheel_angles(), x / r, rtol=1e-6)
 
 
-@pytest.mark.parametrize("controller", [ExponentialController(2.0), PIController(2.0, 0.5)],
-                         ids=["model", "pi"])
+@pytest.mark.parametrize(
+    "controller", [ExponentialController(2.0), PIController(2.0, 0.5)], ids=["model", "pi"]
+)
 def test_controllers_reach_a_static_target_through_the_motors(controller):
     dt = _hobby(battery=Battery(12.0, 0.05))
-    res = simulate(dt.robot, controller, (0.5, 0.3, 0.4), (0.0, 0.0, 0.0), 6.0, 0.01,
-                   drivetrain=dt)
+    res = simulate(dt.robot, controller, (0.5, 0.3, 0.4), (0.0, 0.0, 0.0), 6.0, 0.01, drivetrain=dt)
     ideal = simulate(dt.robot, controller, (0.5, 0.3, 0.4), (0.0, 0.0, 0.0), 6.0, 0.01)
     # the motors lag the ideal plant (which realises any command at once) but the loop
     # converges as it does there (the PI law is slow on either plant)
@@ -61,8 +64,17 @@ def test_drivetrain_plant_with_wheel_odometry():
     from omnikin.sensing import Sensors, WheelOdometry
 
     dt = _hobby()
-    res = simulate(dt.robot, ExponentialController(2.0), (0.4, -0.2, 0.0), (0.0, 0.0, 0.0),
-                   4.0, 0.01, drivetrain=dt, sensors=Sensors(), estimator=WheelOdometry())
+    res = simulate(
+        dt.robot,
+        ExponentialController(2.0),
+        (0.4, -0.2, 0.0),
+        (0.0, 0.0, 0.0),
+        4.0,
+        0.01,
+        drivetrain=dt,
+        sensors=Sensors(),
+        estimator=WheelOdometry(),
+    )
     # no slip: odometry from the hub angles follows the true pose (to the error of taking the
     # twist constant over each 10 ms step while the robot accelerates)
     np.testing.assert_allclose(res.estimate[-1], res.pose[-1], atol=2e-4)
@@ -71,11 +83,26 @@ def test_drivetrain_plant_with_wheel_odometry():
 
 def test_simulate_refuses_a_drivetrain_of_another_robot():
     with pytest.raises(SimulationError, match="drivetrain.robot: must be the simulated robot"):
-        simulate(presets.three_omni(), ExponentialController(1.0), (0, 0, 0), (0, 0, 0), 1.0,
-                 0.01, drivetrain=_hobby())
+        simulate(
+            presets.three_omni(),
+            ExponentialController(1.0),
+            (0, 0, 0),
+            (0, 0, 0),
+            1.0,
+            0.01,
+            drivetrain=_hobby(),
+        )
     with pytest.raises(SimulationError, match="not both"):
-        simulate(_hobby().robot, ExponentialController(1.0), (0, 0, 0), (0, 0, 0), 1.0, 0.01,
-                 drivetrain=_hobby(), motor_time_constant=0.05)
+        simulate(
+            _hobby().robot,
+            ExponentialController(1.0),
+            (0, 0, 0),
+            (0, 0, 0),
+            1.0,
+            0.01,
+            drivetrain=_hobby(),
+            motor_time_constant=0.05,
+        )
 
 
 def test_sysid_fit_recovers_the_motor_model_from_a_logged_run():
@@ -98,7 +125,7 @@ def test_sysid_fit_recovers_the_motor_model_from_a_logged_run():
     gain = dt.efficiency * m.k_t
     np.testing.assert_allclose(fit.k_s, m.R * m.free_current, rtol=1e-6)
     np.testing.assert_allclose(fit.k_v, 1.0 / m.k_v, rtol=1e-6)
-    j_eff = 15.0 * 0.048 ** 2 / 4 + dt.wheel_inertia[0]
+    j_eff = 15.0 * 0.048**2 / 4 + dt.wheel_inertia[0]
     np.testing.assert_allclose(fit.k_a, m.R * j_eff / gain, rtol=1e-6)
     assert np.all(fit.r_squared > 0.999999)
     # the plant's own feedforward uses the same k_S and k_V

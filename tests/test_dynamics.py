@@ -35,8 +35,9 @@ def _random(robot, motor="neo", **kw):
     origin of a random layout may lie outside the wheels' support)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return Drivetrain(robot, DCMotor.from_name(motor), com_offset=tuple(
-            robot.positions.mean(axis=0)), **kw)
+        return Drivetrain(
+            robot, DCMotor.from_name(motor), com_offset=tuple(robot.positions.mean(axis=0)), **kw
+        )
 
 
 def _frc(**kw):
@@ -53,26 +54,33 @@ def test_contact_forces_are_normal_to_the_rollers_and_sum_to_the_generalised_for
     """The wrench of the contact forces (w_i/r_i)(a_i, b_i) at the wheel centres is G_bᵀ·w
     (virtual work), and each force is normal to its rollers' free direction."""
     dt = _random(robot, mass=20.0, wheel_inertia=0.0)
-    tau = np.array(data.draw(st.lists(reals(-5, 5), min_size=robot.n_wheels,
-                                      max_size=robot.n_wheels)))
-    f = dy.contact_forces(dt, np.zeros(3), tau, np.zeros(3))        # (n, 2)
+    tau = np.array(
+        data.draw(st.lists(reals(-5, 5), min_size=robot.n_wheels, max_size=robot.n_wheels))
+    )
+    f = dy.contact_forces(dt, np.zeros(3), tau, np.zeros(3))  # (n, 2)
     pos = robot.positions
-    wrench = np.array([f[:, 0].sum(), f[:, 1].sum(),
-                       np.sum(pos[:, 0] * f[:, 1] - pos[:, 1] * f[:, 0])])
-    np.testing.assert_allclose(wrench, robot.body_jacobian.T @ tau, rtol=1e-12,
-                               atol=1e-12 * np.abs(tau).sum() / robot.radii.min())
+    wrench = np.array(
+        [f[:, 0].sum(), f[:, 1].sum(), np.sum(pos[:, 0] * f[:, 1] - pos[:, 1] * f[:, 0])]
+    )
+    np.testing.assert_allclose(
+        wrench,
+        robot.body_jacobian.T @ tau,
+        rtol=1e-12,
+        atol=1e-12 * np.abs(tau).sum() / robot.radii.min(),
+    )
     for w, fi, ti in zip(robot.wheels, f, tau):
         free = np.array([-math.sin(w.alpha + w.beta), math.cos(w.alpha + w.beta)])
         assert abs(fi @ free) <= 1e-12 * (abs(ti) / w.radius + 1e-300) * 10
-        assert math.isclose(np.hypot(*fi), abs(ti) / (w.radius * math.cos(w.beta)),
-                            rel_tol=1e-12, abs_tol=1e-300)
+        assert math.isclose(
+            np.hypot(*fi), abs(ti) / (w.radius * math.cos(w.beta)), rel_tol=1e-12, abs_tol=1e-300
+        )
 
 
 @settings(max_examples=80, deadline=None)
 @given(robots(), reals(-2, 2), reals(-2, 2), reals(-3, 3), reals(-0.1, 0.1), reals(-0.1, 0.1))
 def test_coriolis_does_no_work(robot, vx, vy, w, cx, cy):
     dt = _random(robot, mass=20.0)
-    object.__setattr__(dt, "com_offset", (cx, cy))      # (normal forces not needed here)
+    object.__setattr__(dt, "com_offset", (cx, cy))  # (normal forces not needed here)
     xi = np.array([vx, vy, w])
     assert abs(xi @ dy.coriolis(dt, xi)) <= 1e-12 * 20 * (xi @ xi + 1)
 
@@ -83,8 +91,9 @@ def test_free_body_keeps_its_centre_of_mass_velocity_in_the_world():
     from scipy.integrate import solve_ivp
 
     robot = presets.three_omni(l=0.3, radius=0.05)
-    dt = Drivetrain(robot, DCMotor.from_name("neo"), mass=12.0, wheel_inertia=0.0,
-                    com_offset=(0.05, -0.03))
+    dt = Drivetrain(
+        robot, DCMotor.from_name("neo"), mass=12.0, wheel_inertia=0.0, com_offset=(0.05, -0.03)
+    )
     c = np.array(dt.com_offset)
 
     def rhs(_t, y):
@@ -111,10 +120,14 @@ def test_mass_matrix_adds_the_reflected_wheel_inertia():
     dt = _frc(wheel_inertia=0.002)
     gb = dt.robot.body_jacobian
     m = dy.mass_matrix(dt)
-    np.testing.assert_allclose(m - dy.body_mass_matrix(55.0, dt.moment_of_inertia),
-                               0.002 * gb.T @ gb, rtol=1e-14, atol=1e-14)
+    np.testing.assert_allclose(
+        m - dy.body_mass_matrix(55.0, dt.moment_of_inertia),
+        0.002 * gb.T @ gb,
+        rtol=1e-14,
+        atol=1e-14,
+    )
     # forward: every wheel turns at v/r, so the effective mass is m + n·J/r²
-    assert math.isclose(m[0, 0], 55.0 + 4 * 0.002 / 0.0762 ** 2, rel_tol=1e-14)
+    assert math.isclose(m[0, 0], 55.0 + 4 * 0.002 / 0.0762**2, rel_tol=1e-14)
 
 
 # --------------------------------------------------------------------- acceleration limit
@@ -130,8 +143,8 @@ def test_mecanum_traction_limit_forward_is_mu_g_over_sqrt2():
 def test_motor_limited_acceleration_from_rest_is_the_stall_torque():
     dt = _hobby()
     m = dt.motor
-    stall = dt.efficiency * m.k_t * (m.stall_current - m.free_current)      # per wheel [N·m]
-    m_eff = 15.0 + 4 * dt.wheel_inertia[0] / 0.048 ** 2
+    stall = dt.efficiency * m.k_t * (m.stall_current - m.free_current)  # per wheel [N·m]
+    m_eff = 15.0 + 4 * dt.wheel_inertia[0] / 0.048**2
     lim = dy.acceleration_limit(dt, [0.0, math.pi / 2])
     np.testing.assert_allclose(lim.acceleration, 4 * stall / (0.048 * m_eff), rtol=1e-12)
     assert lim.binding == ["motor", "motor"]
@@ -148,10 +161,11 @@ def test_current_limits(kind):
         np.testing.assert_allclose(stator, 40.0, rtol=1e-12)
     else:
         np.testing.assert_allclose(supply, 40.0, rtol=1e-12)
-        assert np.all(stator > 40.0)      # the motor draws more than the battery at low duty
+        assert np.all(stator > 40.0)  # the motor draws more than the battery at low duty
     gain = dt.gearing * m.k_t
     assert lim.acceleration[0] == pytest.approx(
-        4 * gain * (stator[0, 0] - m.free_current) / 0.0762 / 55.0, rel=1e-12)
+        4 * gain * (stator[0, 0] - m.free_current) / 0.0762 / 55.0, rel=1e-12
+    )
 
 
 def test_battery_sag_is_the_fixed_point():
@@ -168,22 +182,34 @@ def test_vertex_enumeration_equals_highs():
     for speed in (0.0, 3.0):
         ang = np.radians(np.arange(0, 360, 20))
         lim = dy.acceleration_limit(dt, ang, speed)
-        b = dt.torque_bounds((speed * np.stack([np.cos(ang), np.sin(ang), 0 * ang], 1))
-                             @ dt.robot.body_jacobian.T, 12.0)
+        b = dt.torque_bounds(
+            (speed * np.stack([np.cos(ang), np.sin(ang), 0 * ang], 1)) @ dt.robot.body_jacobian.T,
+            12.0,
+        )
         old = dy.VERTEX_WHEEL_LIMIT
         try:
             dy.VERTEX_WHEEL_LIMIT = 0
-            acc, *_ = dy._solve(dt, dy._directions(ang),
-                                (speed * np.stack([np.cos(ang), np.sin(ang), 0 * ang], 1))
-                                @ dt.robot.body_jacobian.T, b.low, b.high)
+            acc, *_ = dy._solve(
+                dt,
+                dy._directions(ang),
+                (speed * np.stack([np.cos(ang), np.sin(ang), 0 * ang], 1))
+                @ dt.robot.body_jacobian.T,
+                b.low,
+                b.high,
+            )
         finally:
             dy.VERTEX_WHEEL_LIMIT = old
         np.testing.assert_allclose(lim.acceleration, acc, rtol=1e-8)
 
 
 @settings(max_examples=40, deadline=None)
-@given(robots(max_wheels=6), reals(0.1, 3.0), reals(1.0, 80.0), reals(-math.pi, math.pi),
-       st.sampled_from(["neo", "kraken-x60", "gobilda-5203-435", "cim"]))
+@given(
+    robots(max_wheels=6),
+    reals(0.1, 3.0),
+    reals(1.0, 80.0),
+    reals(-math.pi, math.pi),
+    st.sampled_from(["neo", "kraken-x60", "gobilda-5203-435", "cim"]),
+)
 def test_acceleration_never_exceeds_mu_g(robot, mu, mass, angle, motor):
     dt = _random(robot, motor, mass=mass, mu=mu, wheel_inertia=0.0)
     lim = dy.acceleration_limit(dt, [angle])
@@ -202,12 +228,22 @@ def test_top_speed_symmetry_of_symmetric_robots(l1, l2, mu, k):
     """A rectangular four-mecanum robot is symmetric under x → −x and y → −y: its top speed at
     θ equals that at −θ and π − θ; a regular three-omni robot repeats every 120°."""
     theta = 2 * math.pi * k / 24
-    dt = Drivetrain(presets.four_mecanum(l1=l1, l2=l2, radius=0.05),
-                    DCMotor.from_name("neo"), mass=30.0, gearing=8.0, mu=mu)
+    dt = Drivetrain(
+        presets.four_mecanum(l1=l1, l2=l2, radius=0.05),
+        DCMotor.from_name("neo"),
+        mass=30.0,
+        gearing=8.0,
+        mu=mu,
+    )
     v = top_speed(dt, [theta, -theta, math.pi - theta])
     np.testing.assert_allclose(v, v[0], rtol=1e-9)
-    dt3 = Drivetrain(presets.three_omni(l=l1, radius=0.05), DCMotor.from_name("neo"),
-                     mass=20.0, gearing=10.0, mu=mu)
+    dt3 = Drivetrain(
+        presets.three_omni(l=l1, radius=0.05),
+        DCMotor.from_name("neo"),
+        mass=20.0,
+        gearing=10.0,
+        mu=mu,
+    )
     v3 = top_speed(dt3, [theta, theta + 2 * math.pi / 3, theta - 2 * math.pi / 3])
     np.testing.assert_allclose(v3, v3[0], rtol=1e-9)
 
@@ -215,8 +251,9 @@ def test_top_speed_symmetry_of_symmetric_robots(l1, l2, mu, k):
 def test_top_speed_without_losses_is_the_kinematic_limit():
     dt = _frc(battery=Battery(12.0, 0.0))
     ang = np.radians(np.arange(0, 360, 15))
-    expected = dt.robot.max_speed(np.stack([np.cos(ang), np.sin(ang), 0 * ang], 1),
-                                  dt.wheel_free_speed[0])
+    expected = dt.robot.max_speed(
+        np.stack([np.cos(ang), np.sin(ang), 0 * ang], 1), dt.wheel_free_speed[0]
+    )
     np.testing.assert_allclose(top_speed(dt, ang), expected, rtol=1e-12)
     assert math.isclose(expected[0], 6000 * 2 * math.pi / 60 / 6.75 * 0.0762, rel_tol=1e-12)
 
@@ -227,8 +264,8 @@ def test_sprint_matches_the_closed_form_dc_motor_driving_a_mass():
     4η k_t((V − v/(r k_v))/R − I_free)/r, an exponential approach to v_∞ = r·ω_free."""
     dt = _hobby()
     m, r = dt.motor, 0.048
-    m_eff = 15.0 + 4 * dt.wheel_inertia[0] / r ** 2
-    k = 4 * dt.efficiency * m.k_t / (m.R * r * m_eff)       # v̇ = k·(V − R I_f − v/(r k_v))
+    m_eff = 15.0 + 4 * dt.wheel_inertia[0] / r**2
+    k = 4 * dt.efficiency * m.k_t / (m.R * r * m_eff)  # v̇ = k·(V − R I_f − v/(r k_v))
     v_inf = r * m.k_v * (12.0 - m.R * m.free_current)
     tau = r * m.k_v / k
     assert math.isclose(v_inf, r * m.free_speed, rel_tol=1e-12)
@@ -240,8 +277,9 @@ def test_sprint_matches_the_closed_form_dc_motor_driving_a_mass():
         assert abs(sp.speed_at(t)[0] - v) <= 1e-6 * v_inf
     from scipy.optimize import brentq
 
-    t5 = brentq(lambda t: v_inf * (t - tau * (1 - math.exp(-t / tau))) - 5.0, 0.0, 100.0,
-                xtol=1e-14)
+    t5 = brentq(
+        lambda t: v_inf * (t - tau * (1 - math.exp(-t / tau))) - 5.0, 0.0, 100.0, xtol=1e-14
+    )
     assert abs(sp.time_to_distance(5.0)[0] - t5) <= 1e-6 * t5
     assert abs(sp.time_to_speed(0.99 * v_inf)[0] - tau * math.log(100)) <= 1e-6 * tau
 
@@ -253,8 +291,9 @@ def test_speed_profile_agrees_with_the_time_integration():
     pr = speed_profile(dt, ang)
     np.testing.assert_allclose(pr.top_speed, sp.top_speed, rtol=1e-12)
     np.testing.assert_allclose(pr.time_to_distance(5.0), sp.time_to_distance(5.0), rtol=2e-4)
-    np.testing.assert_allclose(pr.time_to_speed(0.99 * pr.top_speed),
-                               sp.time_to_speed(0.99 * sp.top_speed), rtol=2e-4)
+    np.testing.assert_allclose(
+        pr.time_to_speed(0.99 * pr.top_speed), sp.time_to_speed(0.99 * sp.top_speed), rtol=2e-4
+    )
 
 
 def test_analyse_reports_every_direction_and_implied_limits():
@@ -270,7 +309,8 @@ def test_analyse_reports_every_direction_and_implied_limits():
     for j, deg in enumerate(rep.directions_deg):
         dvec = np.array([math.cos(math.radians(deg)), math.sin(math.radians(deg)), 0.0])
         assert rep.wheel_acceleration_limit <= rep.acceleration[j] * np.abs(gb @ dvec).max() * (
-            1 + 1e-12)
+            1 + 1e-12
+        )
     np.testing.assert_allclose(rep.wheel_speed_limit, 6000 * math.pi / 30 / 6.75, rtol=1e-12)
     assert np.all(rep.min_bus_voltage < 12.0) and np.all(rep.peak_battery_current > 0)
     assert np.all(rep.time_to_distance > 5.0 / rep.top_speed)
@@ -290,11 +330,19 @@ def test_forward_sprint_equals_the_straight_line_closed_form(name, mu):
     from drivetrain_reference import straight_line
 
     motor, g, r, m, lim = CONFIGS[name]
-    dt = Drivetrain(presets.four_mecanum(l1=0.26, l2=0.28, radius=r), DCMotor.from_name(motor),
-                    mass=m, gearing=g, mu=mu, current_limit=lim, wheel_inertia=0.0,
-                    battery=Battery(12.0, 0.0))
-    ref = straight_line(DCMotor.from_name(motor), gearing=g, radius=r, mass=m, mu=mu,
-                        current_limit=lim)
+    dt = Drivetrain(
+        presets.four_mecanum(l1=0.26, l2=0.28, radius=r),
+        DCMotor.from_name(motor),
+        mass=m,
+        gearing=g,
+        mu=mu,
+        current_limit=lim,
+        wheel_inertia=0.0,
+        battery=Battery(12.0, 0.0),
+    )
+    ref = straight_line(
+        DCMotor.from_name(motor), gearing=g, radius=r, mass=m, mu=mu, current_limit=lim
+    )
     sp = sprint(dt, [0.0], rtol=1e-12)
     assert sp.top_speed[0] == pytest.approx(ref["top_speed"], rel=1e-12)
     assert sp.time_to_distance(5.0)[0] == pytest.approx(ref["time_to_distance"], rel=1e-6)
@@ -306,6 +354,7 @@ def test_cumulative_simpson_is_exact_for_quadratics():
     from omnikin.motors.performance import _cumulative_simpson
 
     s = np.linspace(0.0, 2.0, 9)
-    y = 3 * s ** 2 - s + 0.5
-    np.testing.assert_allclose(_cumulative_simpson(y, s[1] - s[0]), s ** 3 - s ** 2 / 2 + s / 2,
-                               rtol=1e-14, atol=1e-14)
+    y = 3 * s**2 - s + 0.5
+    np.testing.assert_allclose(
+        _cumulative_simpson(y, s[1] - s[0]), s**3 - s**2 / 2 + s / 2, rtol=1e-14, atol=1e-14
+    )

@@ -30,16 +30,26 @@ T = time_symbol()
 
 def _fuzz_settings(examples: int = 300) -> settings:
     """~300 examples by default; a profile asking for more (``HYPOTHESIS_PROFILE=fuzz``) wins."""
-    return settings(max_examples=max(examples, settings.default.max_examples), deadline=None,
-                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+    return settings(
+        max_examples=max(examples, settings.default.max_examples),
+        deadline=None,
+        suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
+    )
 
 
 # ------------------------------------------------------------------------------ hostile input
 HOSTILE = [
-    ("import", "__import__('os').system('touch /tmp/pwned')",
-     r"__import__ is not an allowed function \(column 1\)"),
+    (
+        "import",
+        "__import__('os').system('touch /tmp/pwned')",
+        r"__import__ is not an allowed function \(column 1\)",
+    ),
     ("dunder-class", "().__class__", r"attribute access '\.__class__' is not allowed \(column 1\)"),
-    ("mro-walk", "().__class__.__bases__[0].__subclasses__()", r"(not allowed|can be called).*\(column 1\)"),
+    (
+        "mro-walk",
+        "().__class__.__bases__[0].__subclasses__()",
+        r"(not allowed|can be called).*\(column 1\)",
+    ),
     ("lambda", "lambda: 0", r"lambda is not allowed \(column 1\)"),
     ("power-tower", "9**9**9", r"exponent '9\*\*9' is too large.*\(column 4\)"),
     ("comprehension", "[x for x in ()]", r"list comprehension is not allowed \(column 1\)"),
@@ -77,7 +87,11 @@ HOSTILE = [
     ("log-zero", "log(0)", r"'log\(0\)' is undefined"),
     ("imaginary", "sqrt(-1)", r"constant 'sqrt\(-1\)' is not a finite real number"),
     ("imaginary-t", "sqrt(-t**2)", r"is not real-valued"),
-    ("big-constant", "1e6*1e6*1e6", r"= 1\.00e\+18 is larger than 1e\+15 in magnitude \(column 1\)"),
+    (
+        "big-constant",
+        "1e6*1e6*1e6",
+        r"= 1\.00e\+18 is larger than 1e\+15 in magnitude \(column 1\)",
+    ),
     ("big-exp", "exp(exp(exp(10)))", r"is larger than 1e\+15"),
     ("exponent", "t**101", r"exponent '101' is too large: a constant exponent must be at most 100"),
     ("huge-fraction", "((1/999999)**100)**100", r"needs more than 2048 bits"),
@@ -90,8 +104,11 @@ HOSTILE = [
     ("too-deep-unary", "-" * 40 + "t", r"nested more than 24 levels deep"),
     ("parentheses", "(" * 210 + "t" + ")" * 210, r"expression of 421 characters|invalid syntax"),
     ("too-many-nodes", "+".join(["t*t"] * 100), r"more than 250 parts"),
-    ("too-complex", "*".join(f"sin({i}*t+1)" for i in range(1, 21)),
-     r"too complex to differentiate"),
+    (
+        "too-complex",
+        "*".join(f"sin({i}*t+1)" for i in range(1, 21)),
+        r"too complex to differentiate",
+    ),
     ("hexadecimal", "0x10 * t", r"number 0x10 must be written in decimal digits"),
     ("underscore", "1_000", r"number 1_000 must be written in decimal digits"),
     ("escape", r"'\p'", r"invalid syntax: invalid escape sequence"),
@@ -116,10 +133,12 @@ def test_expression_errors_are_config_errors_and_value_errors():
 
 def test_nothing_is_executed(tmp_path):
     target = tmp_path / "pwned"
-    payloads = [f"__import__('os').system('touch {target}')",
-                f"open('{target}', 'w').write('x')",
-                f"[c for c in ().__class__.__base__.__subclasses__()][0]('{target}')",
-                f"(lambda: __import__('pathlib').Path('{target}').touch())()"]
+    payloads = [
+        f"__import__('os').system('touch {target}')",
+        f"open('{target}', 'w').write('x')",
+        f"[c for c in ().__class__.__base__.__subclasses__()][0]('{target}')",
+        f"(lambda: __import__('pathlib').Path('{target}').touch())()",
+    ]
     for text in payloads:
         with pytest.raises(ExpressionError):
             parse_expression(text)
@@ -130,10 +149,29 @@ def test_nothing_is_executed(tmp_path):
     assert Path("/tmp/pwned").exists() == existed
 
 
-@pytest.mark.parametrize("text", ["9**9**9", "9**9**9**9", "(9**9)**(9**9)", "2**2**2**2**2**2",
-                                  "10**10**10", "exp(9**9**9)", "t**(9**9**9)", "(-9)**9**9"],
-                         ids=["9^9^9", "9^9^9^9", "(9^9)^(9^9)", "2-tower", "10-tower", "exp",
-                              "t-power", "negative-base"])
+@pytest.mark.parametrize(
+    "text",
+    [
+        "9**9**9",
+        "9**9**9**9",
+        "(9**9)**(9**9)",
+        "2**2**2**2**2**2",
+        "10**10**10",
+        "exp(9**9**9)",
+        "t**(9**9**9)",
+        "(-9)**9**9",
+    ],
+    ids=[
+        "9^9^9",
+        "9^9^9^9",
+        "(9^9)^(9^9)",
+        "2-tower",
+        "10-tower",
+        "exp",
+        "t-power",
+        "negative-base",
+    ],
+)
 def test_power_towers_are_refused_without_being_computed(text):
     start = time.perf_counter()
     with pytest.raises(ExpressionError, match="too large"):
@@ -169,8 +207,8 @@ def test_bounds_are_inclusive():
     assert parse_expression("t**100").value == T**100
     assert parse_expression("t**-100").value == T**-100
     assert parse_expression("1e6*1e6*1000").value == 10**15
-    assert parse_expression("t+" * 124 + "t").value == 125 * T     # 249 nodes
-    assert parse_expression(" " * 490 + "2*t").value == 2 * T      # 493 characters
+    assert parse_expression("t+" * 124 + "t").value == 125 * T  # 249 nodes
+    assert parse_expression(" " * 490 + "2*t").value == 2 * T  # 493 characters
     assert parse_expression("sin(" * 22 + "t" + ")" * 22).value.has(sp.sin)
     assert ex.MAX_LENGTH == 500 and ex.MAX_EXPONENT == 100 and ex.MAX_LITERAL == 1e6
 
@@ -183,18 +221,27 @@ def test_long_sums_are_one_level_deep():
 # ------------------------------------------------------------------------------ what it accepts
 VALID = [
     ("circle", "2*cos(2*pi*t)", 2 * sp.cos(2 * sp.pi * T)),
-    ("decimals-exact", "1.2 + 0.7*sin(2*pi*t)",
-     sp.Rational(6, 5) + sp.Rational(7, 10) * sp.sin(2 * sp.pi * T)),
+    (
+        "decimals-exact",
+        "1.2 + 0.7*sin(2*pi*t)",
+        sp.Rational(6, 5) + sp.Rational(7, 10) * sp.sin(2 * sp.pi * T),
+    ),
     ("euler", "e**t", sp.exp(T)),
     ("division-exact", "t/3", T / 3),
     ("unary", "-t + +t - -t", T),
     ("polynomial", "0.1*t**3 - 0.5*t**2 + 2", sp.Rational(1, 10) * T**3 - T**2 / 2 + 2),
     ("atan2", "atan2(sin(t), cos(t) + 2)", sp.atan2(sp.sin(T), sp.cos(T) + 2)),
     ("hyperbolic", "sinh(t) + cosh(t) + tanh(t)", sp.sinh(T) + sp.cosh(T) + sp.tanh(T)),
-    ("inverse-trig", "asin(t/2) + acos(t/3) + atan(t)",
-     sp.asin(T / 2) + sp.acos(T / 3) + sp.atan(T)),
-    ("sqrt-log-exp", "sqrt(t**2 + 1) * log(t**2 + 2) * exp(-t)",
-     sp.sqrt(T**2 + 1) * sp.log(T**2 + 2) * sp.exp(-T)),
+    (
+        "inverse-trig",
+        "asin(t/2) + acos(t/3) + atan(t)",
+        sp.asin(T / 2) + sp.acos(T / 3) + sp.atan(T),
+    ),
+    (
+        "sqrt-log-exp",
+        "sqrt(t**2 + 1) * log(t**2 + 2) * exp(-t)",
+        sp.sqrt(T**2 + 1) * sp.log(T**2 + 2) * sp.exp(-T),
+    ),
     ("tan", "tan(t/4)", sp.tan(T / 4)),
     ("spaces", "  2 * t  ", 2 * T),
     ("constant", "3", sp.Integer(3)),
@@ -227,9 +274,10 @@ def test_kinks_are_differentiated_where_smooth():
     np.testing.assert_array_equal(m.evaluate(np.array([0.5, 2.0]))[0], [0.5, 1.0])
     np.testing.assert_array_equal(m.evaluate(np.array([0.5, 2.0]))[1], [1.0, 0.0])
     big = parse_expression("max(sin(t), 0.5)")
-    np.testing.assert_allclose(big.evaluate(np.array([0.0, math.pi / 2]))[0], [0.5, 1.0],
-                               atol=1e-15)
-    assert "abs" in str(parse_expression("abs(t)").value)   # prints back in the language
+    np.testing.assert_allclose(
+        big.evaluate(np.array([0.0, math.pi / 2]))[0], [0.5, 1.0], atol=1e-15
+    )
+    assert "abs" in str(parse_expression("abs(t)").value)  # prints back in the language
 
 
 @pytest.mark.parametrize("shape", [(), (5,), (2, 3)], ids=["scalar", "vector", "matrix"])
@@ -260,14 +308,15 @@ def test_from_sympy():
     with pytest.raises(ExpressionError, match="unknown symbols u"):
         Expression.from_sympy(sp.Symbol("u") * s)
     with pytest.raises(ExpressionError, match="expected a sympy expression"):
-        Expression.from_sympy("t**2")   # text must go through parse_expression
+        Expression.from_sympy("t**2")  # text must go through parse_expression
 
 
 def test_import_omnikin_does_not_load_sympy():
-    code = ("import sys, omnikin, omnikin.targets.expressions, omnikin.targets; "
-            "print('sympy' in sys.modules)")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True)
+    code = (
+        "import sys, omnikin, omnikin.targets.expressions, omnikin.targets; "
+        "print('sympy' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
 
 
@@ -293,26 +342,94 @@ def _check_outcome(text) -> None:
         assert v.shape == t.shape and v.dtype == np.float64
 
 
-_TOKENS = ["t", "pi", "e", "1", "2.5", "0", "100", "1e6", "1e400", "9", "j", "x", "_", "sin", "cos",
-           "atan2", "sqrt", "log", "abs", "min", "foo", "__import__", "lambda", "for", "in", "if",
-           "(", ")", "[", "]", "{", "}", ",", ".", ":", "'", '"', "+", "-", "*", "/", "**", "%",
-           "^", "<", "=", "@", "~", "!", " ", "\\", "#", "\t"]
+_TOKENS = [
+    "t",
+    "pi",
+    "e",
+    "1",
+    "2.5",
+    "0",
+    "100",
+    "1e6",
+    "1e400",
+    "9",
+    "j",
+    "x",
+    "_",
+    "sin",
+    "cos",
+    "atan2",
+    "sqrt",
+    "log",
+    "abs",
+    "min",
+    "foo",
+    "__import__",
+    "lambda",
+    "for",
+    "in",
+    "if",
+    "(",
+    ")",
+    "[",
+    "]",
+    "{",
+    "}",
+    ",",
+    ".",
+    ":",
+    "'",
+    '"',
+    "+",
+    "-",
+    "*",
+    "/",
+    "**",
+    "%",
+    "^",
+    "<",
+    "=",
+    "@",
+    "~",
+    "!",
+    " ",
+    "\\",
+    "#",
+    "\t",
+]
 
 
 @_fuzz_settings()
-@given(st.one_of(st.text(max_size=40),
-                 st.lists(st.sampled_from(_TOKENS), max_size=25).map("".join)))
+@given(
+    st.one_of(st.text(max_size=40), st.lists(st.sampled_from(_TOKENS), max_size=25).map("".join))
+)
 def test_fuzz_random_text(text):
     _check_outcome(text)
 
 
 _LEAVES = st.one_of(
     st.sampled_from(["t", "pi", "e", "t", "t"]),
-    st.integers(-10**7, 10**7).map(str),
+    st.integers(-(10**7), 10**7).map(str),
     st.floats(allow_nan=False, allow_infinity=False).map(repr),
     st.floats(0, 10).map(lambda v: f"{v:.3g}"),
-    st.sampled_from(["x", "'s'", "1j", "True", "None", "().__class__", "t.real", "[t]",
-                     "{}", "...", "b'x'", "f'{t}'", "1e400", "lambda: t"]),
+    st.sampled_from(
+        [
+            "x",
+            "'s'",
+            "1j",
+            "True",
+            "None",
+            "().__class__",
+            "t.real",
+            "[t]",
+            "{}",
+            "...",
+            "b'x'",
+            "f'{t}'",
+            "1e400",
+            "lambda: t",
+        ]
+    ),
 )
 _UNARY = sorted(name for name, n in ex.FUNCTIONS.items() if n == 1)
 _BINARY = sorted(name for name, n in ex.FUNCTIONS.items() if n == 2)
@@ -323,10 +440,12 @@ def _extend(children):
     return st.one_of(
         st.tuples(children, ops, children).map(lambda v: f"({v[0]}{v[1]}{v[2]})"),
         st.tuples(st.sampled_from(["-", "+", "-", "not ", "~"]), children).map("".join),
-        st.tuples(st.sampled_from(_UNARY + ["foo", "open", "__import__"]), children)
-        .map(lambda v: f"{v[0]}({v[1]})"),
-        st.tuples(st.sampled_from(_BINARY + ["sin"]), children, children)
-        .map(lambda v: f"{v[0]}({v[1]}, {v[2]})"),
+        st.tuples(st.sampled_from(_UNARY + ["foo", "open", "__import__"]), children).map(
+            lambda v: f"{v[0]}({v[1]})"
+        ),
+        st.tuples(st.sampled_from(_BINARY + ["sin"]), children, children).map(
+            lambda v: f"{v[0]}({v[1]}, {v[2]})"
+        ),
         st.tuples(children, children).map(lambda v: f"{v[0]}[{v[1]}]"),
         st.tuples(children, st.sampled_from(["real", "__class__"])).map(lambda v: f"{v[0]}.{v[1]}"),
     )
@@ -341,11 +460,14 @@ def test_fuzz_random_syntax_trees(text):
 _CLEAN = st.recursive(
     st.one_of(st.sampled_from(["t", "pi", "e"]), st.floats(-50, 50).map(lambda v: f"{v:.4g}")),
     lambda c: st.one_of(
-        st.tuples(c, st.sampled_from(["+", "-", "*", "/", "**"]), c)
-        .map(lambda v: f"({v[0]}{v[1]}{v[2]})"),
+        st.tuples(c, st.sampled_from(["+", "-", "*", "/", "**"]), c).map(
+            lambda v: f"({v[0]}{v[1]}{v[2]})"
+        ),
         st.tuples(st.sampled_from(_UNARY), c).map(lambda v: f"{v[0]}({v[1]})"),
-        st.tuples(st.sampled_from(_BINARY), c, c).map(lambda v: f"{v[0]}({v[1]}, {v[2]})")),
-    max_leaves=10)
+        st.tuples(st.sampled_from(_BINARY), c, c).map(lambda v: f"{v[0]}({v[1]}, {v[2]})"),
+    ),
+    max_leaves=10,
+)
 
 
 @_fuzz_settings()
@@ -354,9 +476,11 @@ def test_fuzz_grammar_only(text):
     _check_outcome(text)
 
 
-@pytest.mark.parametrize("text, value", [("0.2862**-0.2969", 0.2862 ** -0.2969),
-                                         ("2**0.5", 2 ** 0.5), ("(0.5**0.5)**2", 0.5)],
-                         ids=["fuzz-found-huge-integer", "sqrt2", "nested"])
+@pytest.mark.parametrize(
+    "text, value",
+    [("0.2862**-0.2969", 0.2862**-0.2969), ("2**0.5", 2**0.5), ("(0.5**0.5)**2", 0.5)],
+    ids=["fuzz-found-huge-integer", "sqrt2", "nested"],
+)
 def test_constant_to_a_fractional_power_is_a_number_not_a_huge_rational(text, value):
     """Found by the grammar fuzzer: sympy factored exact rationals into integers of thousands
     of digits (then failed to print them).  Constant powers are evaluated to 30 digits."""

@@ -26,8 +26,7 @@ def _closed_form(robot, limits, d):
 
 # ------------------------------------------------------------------ max_speed
 @settings(max_examples=200)
-@given(robots(), st.tuples(reals(-1, 1), reals(-1, 1), reals(-1, 1)),
-       st.floats(1.0, 500.0))
+@given(robots(), st.tuples(reals(-1, 1), reals(-1, 1), reals(-1, 1)), st.floats(1.0, 500.0))
 def test_max_speed_equals_the_closed_form_on_random_robots(robot, d, limit):
     d = np.array(d)
     d = d / np.linalg.norm(d) if np.linalg.norm(d) >= 1e-3 else np.array([1.0, 0.0, 0.0])
@@ -39,15 +38,20 @@ def test_max_speed_equals_the_closed_form_on_random_robots(robot, d, limit):
     assert abs(u.max() / limit - 1.0) <= 1e-12
     # and the same at any heading, through the world-frame G(θ)
     theta = 0.7
-    world = np.array([math.cos(theta) * d[0] - math.sin(theta) * d[1],
-                      math.sin(theta) * d[0] + math.cos(theta) * d[1], d[2]])
+    world = np.array(
+        [
+            math.cos(theta) * d[0] - math.sin(theta) * d[1],
+            math.sin(theta) * d[0] + math.cos(theta) * d[1],
+            d[2],
+        ]
+    )
     assert abs(np.abs(robot.wheel_speeds(s * world, theta)).max() / limit - 1.0) <= 1e-12
 
 
 @settings(max_examples=60)
 @given(robots(), st.lists(st.floats(5.0, 100.0), min_size=8, max_size=8))
 def test_per_wheel_limits(robot, lims):
-    lim = np.array(lims[:robot.n_wheels])
+    lim = np.array(lims[: robot.n_wheels])
     region = feasible_region(robot, lim)
     d = np.array([0.3, -0.8, 0.5])
     s = region.max_speed(d)
@@ -73,8 +77,13 @@ def test_max_speed_agrees_with_a_linear_programme():
         d = rng.normal(size=3)
         # maximise s subject to -L <= G_b d s <= L
         col = (gb @ d)[:, None]
-        res = linprog([-1.0], A_ub=np.vstack([col, -col]), b_ub=np.full(2 * gb.shape[0], L),
-                      bounds=[(0, None)], method="highs")
+        res = linprog(
+            [-1.0],
+            A_ub=np.vstack([col, -col]),
+            b_ub=np.full(2 * gb.shape[0], L),
+            bounds=[(0, None)],
+            method="highs",
+        )
         assert robot.max_speed(d, L) == pytest.approx(res.x[0], rel=1e-9)
 
 
@@ -86,24 +95,32 @@ def test_max_speed_matches_wpilib_desaturate_on_mecanum():
 
     l1, l2 = 0.25, 0.1
     robot = presets.four_mecanum(l1=l1, l2=l2, radius=R)
-    kin = MecanumDriveKinematics(Translation2d(l1, l2), Translation2d(l1, -l2),
-                                 Translation2d(-l1, l2), Translation2d(-l1, -l2))
+    kin = MecanumDriveKinematics(
+        Translation2d(l1, l2),
+        Translation2d(l1, -l2),
+        Translation2d(-l1, l2),
+        Translation2d(-l1, -l2),
+    )
     rng = np.random.default_rng(1)
     for _ in range(50):
         d = rng.normal(size=3)
         ws = kin.toWheelSpeeds(ChassisSpeeds(*(100.0 * d)))
-        out = ws.desaturate(R * L)           # mutates (2026) or returns a copy (newer)
+        out = ws.desaturate(R * L)  # mutates (2026) or returns a copy (newer)
         got = kin.toChassisSpeeds(ws if out is None else out)
         scale = np.array([got.vx, got.vy, got.omega]) / d
         assert scale == pytest.approx(np.full(3, robot.max_speed(d, L)), rel=1e-9)
 
 
 # ------------------------------------------------------------------ the paper's robots, exactly
-@pytest.mark.parametrize("robot, forward, sideways, spin", [
-    (presets.three_omni(l=0.5, radius=R), 2.0 * R * L / math.sqrt(3.0), R * L, R * L / 0.5),
-    (presets.four_mecanum(l1=0.25, l2=0.1, radius=R), R * L, R * L, R * L / 0.35),
-    (presets.six_omni(l=0.5, radius=R), R * L, R * L, R * L / 0.5),
-], ids=["three_omni", "four_mecanum", "six_omni"])
+@pytest.mark.parametrize(
+    "robot, forward, sideways, spin",
+    [
+        (presets.three_omni(l=0.5, radius=R), 2.0 * R * L / math.sqrt(3.0), R * L, R * L / 0.5),
+        (presets.four_mecanum(l1=0.25, l2=0.1, radius=R), R * L, R * L, R * L / 0.35),
+        (presets.six_omni(l=0.5, radius=R), R * L, R * L, R * L / 0.5),
+    ],
+    ids=["three_omni", "four_mecanum", "six_omni"],
+)
 def test_paper_robots_exact(robot, forward, sideways, spin):
     region = feasible_region(robot, L)
     assert region.top_speed(0.0) == pytest.approx(forward, rel=1e-14)
@@ -116,8 +133,9 @@ def test_paper_robots_exact(robot, forward, sideways, spin):
 def test_four_mecanum_region_is_an_octahedron():
     region = feasible_region(presets.four_mecanum(l1=0.25, l2=0.1, radius=R), L)
     v = region.vertices
-    expected = np.array([[3, 0, 0], [-3, 0, 0], [0, 3, 0], [0, -3, 0],
-                         [0, 0, L * R / 0.35], [0, 0, -L * R / 0.35]])
+    expected = np.array(
+        [[3, 0, 0], [-3, 0, 0], [0, 3, 0], [0, -3, 0], [0, 0, L * R / 0.35], [0, 0, -L * R / 0.35]]
+    )
     assert v.shape == (6, 3)
     for e in expected:
         assert np.min(np.linalg.norm(v - e, axis=1)) < 1e-12
@@ -153,7 +171,7 @@ def test_vertices_are_every_corner_and_only_corners(robot):
     v = region.vertices
     util = (v @ a.T) / b
     assert np.all(util <= 1 + 1e-12)
-    for row in util:                      # each vertex: >= 3 active, independent constraints
+    for row in util:  # each vertex: >= 3 active, independent constraints
         active = np.nonzero(row >= 1 - 1e-9)[0]
         assert np.linalg.matrix_rank(a[active]) == 3
     brute = _brute_vertices(a, b)
@@ -162,7 +180,7 @@ def test_vertices_are_every_corner_and_only_corners(robot):
         assert np.min(np.linalg.norm(v - x, axis=1)) <= 1e-9 * scale
     for x in v:
         assert np.min(np.linalg.norm(brute - x, axis=1)) <= 1e-9 * scale
-        assert np.min(np.linalg.norm(v + x, axis=1)) <= 1e-9 * scale     # central symmetry
+        assert np.min(np.linalg.norm(v + x, axis=1)) <= 1e-9 * scale  # central symmetry
 
 
 # ------------------------------------------------------------------ translation polygon
@@ -190,10 +208,10 @@ def test_polygon_is_convex_ccw_exact_and_gives_the_top_speed(robot, phi, frac):
     assert poly.ndim == 2 and poly.shape[1] == 2 and len(poly) >= 3
     e = np.roll(poly, -1, axis=0) - poly
     cross = e[:, 0] * np.roll(e, -1, axis=0)[:, 1] - e[:, 1] * np.roll(e, -1, axis=0)[:, 0]
-    assert np.all(cross > 0)                                   # convex, counter-clockwise
+    assert np.all(cross > 0)  # convex, counter-clockwise
     pts3 = np.column_stack([poly, np.full(len(poly), omega)])
     util = region.utilisation(pts3)
-    assert np.all(np.abs(util - 1.0) <= 1e-12)                 # every corner on the boundary
+    assert np.all(np.abs(util - 1.0) <= 1e-12)  # every corner on the boundary
     if omega == 0.0:
         assert _ray_hit(poly, phi) == pytest.approx(region.top_speed(phi), rel=1e-12)
     d = np.array([math.cos(phi), math.sin(phi), 0.0])
@@ -231,15 +249,19 @@ def test_fastest_and_slowest_directions_bound_every_direction(robot):
 
 
 # ------------------------------------------------------------------ bad input
-@pytest.mark.parametrize("limit, match", [
-    (0.0, r"wheel_speed_limit = 0.0: must be a finite number > 0"),
-    (-3.0, r"wheel_speed_limit = -3.0: must be a finite number > 0"),
-    (float("nan"), r"wheel_speed_limit = nan"),
-    ([60, 60, 0], r"wheel_speed_limit\[2\] = 0.0"),
-    ([60, 60], r"wheel_speed_limit has shape \(2,\): expected a scalar or \(3,\)"),
-    ("60", r"wheel_speed_limit = '60': must be a number"),
-    (True, r"must be a number"),
-], ids=["zero", "negative", "nan", "one-wheel-zero", "wrong-length", "text", "bool"])
+@pytest.mark.parametrize(
+    "limit, match",
+    [
+        (0.0, r"wheel_speed_limit = 0.0: must be a finite number > 0"),
+        (-3.0, r"wheel_speed_limit = -3.0: must be a finite number > 0"),
+        (float("nan"), r"wheel_speed_limit = nan"),
+        ([60, 60, 0], r"wheel_speed_limit\[2\] = 0.0"),
+        ([60, 60], r"wheel_speed_limit has shape \(2,\): expected a scalar or \(3,\)"),
+        ("60", r"wheel_speed_limit = '60': must be a number"),
+        (True, r"must be a number"),
+    ],
+    ids=["zero", "negative", "nan", "one-wheel-zero", "wrong-length", "text", "bool"],
+)
 def test_bad_limits(limit, match):
     robot = presets.three_omni()
     with pytest.raises(SimulationError, match=match):
@@ -248,13 +270,17 @@ def test_bad_limits(limit, match):
         feasible_region(robot, limit)
 
 
-@pytest.mark.parametrize("direction, match", [
-    ([0, 0, 0], r"direction is \(0, 0, 0\)"),
-    ([1, float("nan"), 0], r"entries must be finite"),
-    ([1, 0], r"expected a body twist"),
-    ("forward", r"expected a body twist"),
-    ([[1, 0, 0], [0, 0, 0]], r"direction\[1\] is \(0, 0, 0\)"),
-], ids=["zero", "nan", "short", "text", "zero-row"])
+@pytest.mark.parametrize(
+    "direction, match",
+    [
+        ([0, 0, 0], r"direction is \(0, 0, 0\)"),
+        ([1, float("nan"), 0], r"entries must be finite"),
+        ([1, 0], r"expected a body twist"),
+        ("forward", r"expected a body twist"),
+        ([[1, 0, 0], [0, 0, 0]], r"direction\[1\] is \(0, 0, 0\)"),
+    ],
+    ids=["zero", "nan", "short", "text", "zero-row"],
+)
 def test_bad_directions(direction, match):
     with pytest.raises(GeometryError, match=match):
         presets.three_omni().max_speed(direction, L)

@@ -10,7 +10,9 @@ pytest.importorskip("matplotlib")
 
 from omnikin.cli import main
 
-FIG07 = str(Path(__file__).resolve().parents[1] / "examples/scenarios/fig07_three_omni_static_model.yaml")
+FIG07 = str(
+    Path(__file__).resolve().parents[1] / "examples/scenarios/fig07_three_omni_static_model.yaml"
+)
 MAGIC = {"png": b"\x89PNG", "svg": b"<?xml", "pdf": b"%PDF"}
 
 
@@ -27,7 +29,7 @@ def test_plot_writes_each_format_by_its_extension(run_csv, tmp_path, ext):
     assert main(["plot", str(run_csv), "--out", str(out)]) == 0
     assert out.read_bytes().startswith(MAGIC[ext])
     if ext == "svg":
-        assert run_csv.stem not in out.read_text(encoding="utf-8")   # no file name as title
+        assert run_csv.stem not in out.read_text(encoding="utf-8")  # no file name as title
 
 
 def test_plot_refuses_an_unknown_extension(run_csv, tmp_path, capsys):

@@ -16,22 +16,31 @@ FIG08 = omnikin.data.example_path("scenarios") / "fig08_four_mecanum_static_mode
 
 
 def _run(controller, dt=0.01):
-    return omnikin.simulate(presets.four_mecanum(), controller, (1.0, -0.5, 0.3), (0, 0, 0),
-                            duration=1.0, dt=dt)
+    return omnikin.simulate(
+        presets.four_mecanum(), controller, (1.0, -0.5, 0.3), (0, 0, 0), duration=1.0, dt=dt
+    )
 
 
 def test_lambda_dt_above_one_warns_and_explains():
-    with pytest.warns(OmnikinWarning, match=r"lambda\*dt = 1\.5 > 1: the sampled error changes "
-                                             r"sign every step .* choose lambda <= 1/dt = 100"):
+    with pytest.warns(
+        OmnikinWarning,
+        match=r"lambda\*dt = 1\.5 > 1: the sampled error changes "
+        r"sign every step .* choose lambda <= 1/dt = 100",
+    ):
         res = _run(omnikin.ExponentialController(gain=150.0))
     # it still converges (|1 - λdt| = 0.5), alternating in sign
     e = res.error[:6, 0]
     assert np.all(np.sign(e[1:]) == -np.sign(e[:-1]))
 
 
-@pytest.mark.parametrize("controller", [omnikin.ExponentialController(gain=100.0),
-                                        omnikin.ExponentialController(gain=0.8),
-                                        omnikin.PIController(kp=0.8, ki=0.4)])
+@pytest.mark.parametrize(
+    "controller",
+    [
+        omnikin.ExponentialController(gain=100.0),
+        omnikin.ExponentialController(gain=0.8),
+        omnikin.PIController(kp=0.8, ki=0.4),
+    ],
+)
 def test_gains_that_decay_monotonically_run_silently(controller):
     with warnings.catch_warnings():
         warnings.simplefilter("error", OmnikinWarning)

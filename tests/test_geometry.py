@@ -10,16 +10,26 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from omnikin.geometry import (body_to_world, integrate_body_twist, rotation, se2_exp,
-                              unwrap_angles, wrap_angle, world_to_body)
+from omnikin.geometry import (
+    body_to_world,
+    integrate_body_twist,
+    rotation,
+    se2_exp,
+    unwrap_angles,
+    wrap_angle,
+    world_to_body,
+)
 from strategies import reals
 
 PI = math.pi
 
 
 # --------------------------------------------------------------------------------- rotation
-@pytest.mark.parametrize("theta", [0.0, 0.3, PI / 2, PI, -2.5, 10.0],
-                         ids=["zero", "small", "quarter", "half", "negative", "many-turns"])
+@pytest.mark.parametrize(
+    "theta",
+    [0.0, 0.3, PI / 2, PI, -2.5, 10.0],
+    ids=["zero", "small", "quarter", "half", "negative", "many-turns"],
+)
 def test_rotation_is_proper_orthogonal(theta):
     r = rotation(theta)
     np.testing.assert_allclose(r.T @ r, np.eye(2), rtol=0, atol=1e-15)
@@ -35,10 +45,33 @@ def test_rotation_is_counter_clockwise():
 # ------------------------------------------------------------------------------- wrap_angle
 @pytest.mark.parametrize(
     "angle, expected",
-    [(0.0, 0.0), (1.0, 1.0), (-1.0, -1.0), (PI, PI), (-PI, PI), (3 * PI, PI), (-3 * PI, PI),
-     (2 * PI, 0.0), (7.0, 7.0 - 2 * PI), (-7.0, -7.0 + 2 * PI), (100.0, 100.0 - 32 * PI)],
-    ids=["zero", "one", "minus-one", "pi", "minus-pi-maps-to-pi", "three-pi", "minus-three-pi",
-         "two-pi", "seven", "minus-seven", "hundred"])
+    [
+        (0.0, 0.0),
+        (1.0, 1.0),
+        (-1.0, -1.0),
+        (PI, PI),
+        (-PI, PI),
+        (3 * PI, PI),
+        (-3 * PI, PI),
+        (2 * PI, 0.0),
+        (7.0, 7.0 - 2 * PI),
+        (-7.0, -7.0 + 2 * PI),
+        (100.0, 100.0 - 32 * PI),
+    ],
+    ids=[
+        "zero",
+        "one",
+        "minus-one",
+        "pi",
+        "minus-pi-maps-to-pi",
+        "three-pi",
+        "minus-three-pi",
+        "two-pi",
+        "seven",
+        "minus-seven",
+        "hundred",
+    ],
+)
 def test_wrap_angle_values(angle, expected):
     assert wrap_angle(angle) == pytest.approx(expected, abs=1e-13)
 
@@ -72,8 +105,9 @@ def test_wrap_angle_on_arrays_keeps_shape():
     a = np.array([[-PI, 0.0, 4.0], [7.0, -7.0, PI]])
     w = wrap_angle(a)
     assert isinstance(w, np.ndarray) and w.shape == (2, 3)
-    np.testing.assert_allclose(w, [[PI, 0.0, 4.0 - 2 * PI], [7.0 - 2 * PI, 2 * PI - 7.0, PI]],
-                               atol=1e-15)
+    np.testing.assert_allclose(
+        w, [[PI, 0.0, 4.0 - 2 * PI], [7.0 - 2 * PI, 2 * PI - 7.0, PI]], atol=1e-15
+    )
 
 
 def test_unwrap_angles_removes_jumps():
@@ -94,13 +128,12 @@ def test_world_and_body_rates_are_inverse(vx, vy, w, theta):
     v = np.array([vx, vy, w])
     back = body_to_world(world_to_body(v, theta), theta)
     np.testing.assert_allclose(back, v, rtol=0, atol=1e-13 * (1 + np.abs(v).max()))
-    np.testing.assert_array_equal(world_to_body(v, theta)[2], w)   # yaw rate is frame-free
+    np.testing.assert_array_equal(world_to_body(v, theta)[2], w)  # yaw rate is frame-free
 
 
 def test_world_to_body_at_quarter_turn():
     # Heading 90°: moving along world +y is moving forward in the body.
-    np.testing.assert_allclose(world_to_body([0.0, 1.0, 0.5], PI / 2), [1.0, 0.0, 0.5],
-                               atol=1e-16)
+    np.testing.assert_allclose(world_to_body([0.0, 1.0, 0.5], PI / 2), [1.0, 0.0, 0.5], atol=1e-16)
 
 
 def test_frame_rotations_broadcast_headings():
@@ -153,7 +186,7 @@ def test_full_circle_returns_to_start():
     pose = np.array([0.3, -0.1, 0.7])
     end = integrate_body_twist(pose, [1.0, 0.5, 2 * PI], 1.0)
     np.testing.assert_allclose(end[:2], pose[:2], atol=1e-15)
-    assert end[2] == pytest.approx(pose[2] + 2 * PI, abs=1e-15)   # heading is not wrapped
+    assert end[2] == pytest.approx(pose[2] + 2 * PI, abs=1e-15)  # heading is not wrapped
 
 
 def test_spin_in_place_does_not_move():
@@ -174,8 +207,7 @@ def _se2_exp_reference(twist, dt):
             return np.array([float(vx * dt), float(vy * dt), 0.0])
         a = mpmath.sin(phi) / phi
         b = (1 - mpmath.cos(phi)) / phi
-        return np.array([float((a * vx - b * vy) * dt), float((b * vx + a * vy) * dt),
-                         float(phi)])
+        return np.array([float((a * vx - b * vy) * dt), float((b * vx + a * vy) * dt), float(phi)])
 
 
 def _around(x, k):
@@ -201,13 +233,18 @@ def test_se2_exp_small_angle_branch_is_continuous_at_switch(sign):
     assert steps.max() <= 1e-15
 
 
-@given(st.floats(1e-9, 1.0).map(lambda x: x * x), st.sampled_from([1.0, -1.0]),
-       reals(-5, 5), reals(-5, 5))
+@given(
+    st.floats(1e-9, 1.0).map(lambda x: x * x),
+    st.sampled_from([1.0, -1.0]),
+    reals(-5, 5),
+    reals(-5, 5),
+)
 def test_se2_exp_accurate_to_rounding_for_small_and_moderate_angles(phi, sign, vx, vy):
     twist = (vx, vy, sign * phi)
     scale = abs(vx) + abs(vy)
-    np.testing.assert_allclose(se2_exp(twist, 1.0), _se2_exp_reference(twist, 1.0),
-                               rtol=0, atol=1e-15 * max(scale, 1e-300))
+    np.testing.assert_allclose(
+        se2_exp(twist, 1.0), _se2_exp_reference(twist, 1.0), rtol=0, atol=1e-15 * max(scale, 1e-300)
+    )
 
 
 @given(reals(-3, 3), reals(-3, 3), reals(-4, 4), reals(0.0, 2.0), reals(0.0, 2.0))
@@ -216,14 +253,15 @@ def test_se2_exp_composes_for_a_constant_twist(vx, vy, w, t1, t2):
     twist = (vx, vy, w)
     two_steps = integrate_body_twist(integrate_body_twist(pose, twist, t1), twist, t2)
     one_step = integrate_body_twist(pose, twist, t1 + t2)
-    np.testing.assert_allclose(two_steps, one_step, rtol=0, atol=1e-12 * (1 + abs(vx) + abs(vy)
-                                                                          + abs(w)))
+    np.testing.assert_allclose(
+        two_steps, one_step, rtol=0, atol=1e-12 * (1 + abs(vx) + abs(vy) + abs(w))
+    )
 
 
 def test_se2_exp_vectorised_equals_loop():
     rng = np.random.default_rng(3)
     twists = rng.uniform(-2, 2, size=(20, 3))
-    twists[:5, 2] = rng.uniform(-1e-5, 1e-5, size=5)          # some on the series branch
+    twists[:5, 2] = rng.uniform(-1e-5, 1e-5, size=5)  # some on the series branch
     batch = se2_exp(twists, 0.1)
     assert batch.shape == (20, 3)
     for k in range(20):
@@ -231,5 +269,6 @@ def test_se2_exp_vectorised_equals_loop():
     poses = rng.uniform(-1, 1, size=(20, 3))
     out = integrate_body_twist(poses, twists, 0.1)
     for k in range(20):
-        np.testing.assert_allclose(out[k], integrate_body_twist(poses[k], twists[k], 0.1),
-                                   rtol=0, atol=1e-15)
+        np.testing.assert_allclose(
+            out[k], integrate_body_twist(poses[k], twists[k], 0.1), rtol=0, atol=1e-15
+        )

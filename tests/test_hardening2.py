@@ -69,8 +69,14 @@ def _scenario(tmp_path, fname="s.yaml", **changes) -> Path:
 def _subprocess(*args, **kw):
     env = {**os.environ, "PYTHONPATH": str(SRC)}
     env.update(kw.pop("env", {}))
-    return subprocess.run([sys.executable, "-m", "omnikin", *map(str, args)], env=env,
-                          capture_output=True, text=True, timeout=120, **kw)
+    return subprocess.run(
+        [sys.executable, "-m", "omnikin", *map(str, args)],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        **kw,
+    )
 
 
 # ------------------------------------------------------------ class 1: nothing echoed
@@ -79,13 +85,15 @@ FOREIGN = {
     "shadow-like": f"root:{SECRET}:19000:0:99999:7:::\ndaemon:*:19000:0:99999:7:::\n",
     "string-wheels": f'wheels: "{SECRET}"\n',
     "string-in-wheel": f"wheels:\n  - {{x: '{SECRET}', y: 0, radius: 0.05, alpha_deg: 0, "
-                       f"beta_deg: 0}}\n",
+    f"beta_deg: 0}}\n",
     "list-top": f"- {SECRET}\n- 2\n",
-    "string-radius": "wheels:\n" + "".join(
+    "string-radius": "wheels:\n"
+    + "".join(
         f"  - {{x: {x}, y: 0.1, radius: '{SECRET}', alpha_deg: 90, beta_deg: 0}}\n"
-        for x in (0.1, 0.2, 0.3)),
+        for x in (0.1, 0.2, 0.3)
+    ),
     "dict-for-number": f"wheels:\n  - {{x: {{k: {SECRET}}}, y: 0, radius: 0.05, alpha_deg: 0,"
-                       f" beta_deg: 0}}\n",
+    f" beta_deg: 0}}\n",
     "preset-secret": f"preset: {SECRET}\n",
 }
 
@@ -99,18 +107,33 @@ def test_a_foreign_file_is_never_quoted(tmp_path, capsys, content, via):
         line = _refused(capsys, "check", secret_file, match=re.escape(str(secret_file)))
     else:
         scen = _scenario(tmp_path, robot=str(secret_file))
-        line = _refused(capsys, "simulate", scen, "--out", tmp_path / "o",
-                        match=re.escape(str(scen)) + ": robot: ")
+        line = _refused(
+            capsys,
+            "simulate",
+            scen,
+            "--out",
+            tmp_path / "o",
+            match=re.escape(str(scen)) + ": robot: ",
+        )
     said = line.replace(str(tmp_path), "<tmp>")
     assert SECRET not in said and "sk-live" not in said and "root" not in said, line
     assert not (tmp_path / "o").exists()
 
 
-@pytest.mark.parametrize("value,expected", [
-    ("sk-live", "a string of 7 characters"), ({"a": 1, "b": 2}, "a mapping of 2 keys"),
-    ([1], "a list of 1 entry"), (None, "None"), (2.5, "2.5"), (10 ** 5000, "an integer of about 5001 digits"),
-    (b"xy", "a byte string of 2 characters"), (object(), "a object object")],
-    ids=["str", "dict", "list", "none", "float", "huge-int", "bytes", "object"])
+@pytest.mark.parametrize(
+    "value,expected",
+    [
+        ("sk-live", "a string of 7 characters"),
+        ({"a": 1, "b": 2}, "a mapping of 2 keys"),
+        ([1], "a list of 1 entry"),
+        (None, "None"),
+        (2.5, "2.5"),
+        (10**5000, "an integer of about 5001 digits"),
+        (b"xy", "a byte string of 2 characters"),
+        (object(), "a object object"),
+    ],
+    ids=["str", "dict", "list", "none", "float", "huge-int", "bytes", "object"],
+)
 def test_describe_names_the_type_not_the_contents(value, expected):
     assert describe(value).startswith(expected)
 
@@ -121,12 +144,14 @@ def test_a_string_where_a_number_belongs_is_never_quoted(text):
     with pytest.raises(ConfigError) as info:
         robot_from_mapping(data, "r.yaml")
     n = len(text)
-    assert str(info.value) == (f"r.yaml: wheels[0].x = a string of {n} character"
-                               f"{'' if n == 1 else 's'}: must be a number")
+    assert str(info.value) == (
+        f"r.yaml: wheels[0].x = a string of {n} character{'' if n == 1 else 's'}: must be a number"
+    )
 
 
-@given(st.text(alphabet=st.characters(min_codepoint=0, max_codepoint=0x2030), min_size=1,
-               max_size=20))
+@given(
+    st.text(alphabet=st.characters(min_codepoint=0, max_codepoint=0x2030), min_size=1, max_size=20)
+)
 def test_escaped_text_is_printable_and_keeps_printable_text(text):
     shown = printable(text)
     assert shown.isprintable()
@@ -153,19 +178,34 @@ def test_a_robot_path_may_leave_the_scenario_folder(tmp_path, capsys):
 
 
 # ------------------------------------------------------------ class 2: budgets
-@pytest.mark.parametrize("call,match", [
-    (lambda: budget.check_simulation(10 ** 7, 64), r"about 6\.3 GB of memory .* budget is 4 GB"),
-    (lambda: budget.check_csv_disk(10 ** 7, 64), r"up to 18 GB of disk .* budget is 4 GB"),
-    (lambda: budget.check_sweep(10 ** 5, 10 ** 7, 3), r"10000000 steps .* wheel-steps"),
-    (lambda: budget.check_animation(2000, 560, 560, scale_value=0.5),
-     r"941 MB of memory \(2000 frames"),
-    (lambda: budget.check_numba_wheels(300), r"compiling for 300 wheels"),
-    (lambda: budget.check_numba_wheels(1024), r"compiling for 1024 wheels"),
-    (lambda: budget.check_plot(10, 8000, "w.csv"), r"w\.csv: 8000 wheel columns"),
-    (lambda: budget.check_plot(10 ** 7, 64, "w.csv"), r"rows x 74 columns"),
-    (lambda: budget.check_physics(10_000, 4), r"4e\+04 roller bodies"),
-], ids=["steps-wheels", "csv-disk", "sweep", "animation", "numba-300", "numba-1024",
-        "plot-wheels", "plot-values", "physics"])
+@pytest.mark.parametrize(
+    "call,match",
+    [
+        (lambda: budget.check_simulation(10**7, 64), r"about 6\.3 GB of memory .* budget is 4 GB"),
+        (lambda: budget.check_csv_disk(10**7, 64), r"up to 18 GB of disk .* budget is 4 GB"),
+        (lambda: budget.check_sweep(10**5, 10**7, 3), r"10000000 steps .* wheel-steps"),
+        (
+            lambda: budget.check_animation(2000, 560, 560, scale_value=0.5),
+            r"941 MB of memory \(2000 frames",
+        ),
+        (lambda: budget.check_numba_wheels(300), r"compiling for 300 wheels"),
+        (lambda: budget.check_numba_wheels(1024), r"compiling for 1024 wheels"),
+        (lambda: budget.check_plot(10, 8000, "w.csv"), r"w\.csv: 8000 wheel columns"),
+        (lambda: budget.check_plot(10**7, 64, "w.csv"), r"rows x 74 columns"),
+        (lambda: budget.check_physics(10_000, 4), r"4e\+04 roller bodies"),
+    ],
+    ids=[
+        "steps-wheels",
+        "csv-disk",
+        "sweep",
+        "animation",
+        "numba-300",
+        "numba-1024",
+        "plot-wheels",
+        "plot-values",
+        "physics",
+    ],
+)
 def test_budgets_refuse_with_the_estimate_and_the_limit(call, match):
     with pytest.raises((SimulationError, ConfigError), match=match) as info:
         call()
@@ -179,78 +219,136 @@ def test_the_budget_scale_raises_every_limit(monkeypatch):
     budget.check_numba_wheels(200)
     for bad in ("0", "-1", "nan", "inf", "lots\x1b"):
         monkeypatch.setenv(budget.ENV, bad)
-        with pytest.raises(SimulationError, match=r"OMNIKIN_BUDGET = .*: must be a finite "
-                                                  r"number > 0") as info:
+        with pytest.raises(
+            SimulationError,
+            match=r"OMNIKIN_BUDGET = .*: must be a finite "
+            r"number > 0",
+        ) as info:
             budget.scale()
         assert "\x1b" not in str(info.value)
 
 
 def test_a_run_over_the_memory_budget_is_refused_before_any_step(monkeypatch):
-    monkeypatch.setenv(budget.ENV, "1e-6")    # 4 kB: a 1 s run at 1 ms needs 144 kB
+    monkeypatch.setenv(budget.ENV, "1e-6")  # 4 kB: a 1 s run at 1 ms needs 144 kB
     t0 = time.perf_counter()
-    with pytest.raises(SimulationError, match=r"run needs about 1\.4e\+02 kB|run needs about "
-                                              r"144 kB"):
+    with pytest.raises(
+        SimulationError,
+        match=r"run needs about 1\.4e\+02 kB|run needs about "
+        r"144 kB",
+    ):
         presets.three_omni().wheel_speeds  # noqa: B018 - the robot builds fine
         from omnikin import simulate
-        simulate(presets.three_omni(), ExponentialController(1.0), (1, 1, 0), (0, 0, 0), 1.0,
-                 0.001)
+
+        simulate(presets.three_omni(), ExponentialController(1.0), (1, 1, 0), (0, 0, 0), 1.0, 0.001)
     assert time.perf_counter() - t0 < 5
 
 
 def test_sweep_of_a_huge_grid_is_refused_before_work(tmp_path, capsys):
-    scen = _scenario(tmp_path, duration=100, dt=0.0001)     # 10^6 steps
-    _refused(capsys, "sweep", scen, "--lambda", "0.1:1:100000", "--no-plot", "--out",
-             tmp_path / "o", match=r"the sweep is 100000 points x 1000000 steps")
+    scen = _scenario(tmp_path, duration=100, dt=0.0001)  # 10^6 steps
+    _refused(
+        capsys,
+        "sweep",
+        scen,
+        "--lambda",
+        "0.1:1:100000",
+        "--no-plot",
+        "--out",
+        tmp_path / "o",
+        match=r"the sweep is 100000 points x 1000000 steps",
+    )
     assert not (tmp_path / "o").exists()
 
 
-def test_animate_max_frames_over_the_budget_is_refused_before_the_run(tmp_path, capsys,
-                                                                      monkeypatch):
+def test_animate_max_frames_over_the_budget_is_refused_before_the_run(
+    tmp_path, capsys, monkeypatch
+):
     monkeypatch.setenv(budget.ENV, "0.1")
     scen = _scenario(tmp_path, duration=40)
-    _refused(capsys, "animate", scen, "--out", tmp_path / "a.gif", "--max-frames", "2000",
-             "--fps", "60",
-             match=r"animation needs about .* \(2000 frames of 560 x 560 pixels\)")
+    _refused(
+        capsys,
+        "animate",
+        scen,
+        "--out",
+        tmp_path / "a.gif",
+        "--max-frames",
+        "2000",
+        "--fps",
+        "60",
+        match=r"animation needs about .* \(2000 frames of 560 x 560 pixels\)",
+    )
     assert not (tmp_path / "a.gif").exists()
 
 
 def _ring(n, r_big=1.0):
-    return Robot([Wheel(r_big * math.cos(2 * math.pi * i / n), r_big * math.sin(2 * math.pi * i
-                                                                               / n),
-                        2 * math.pi * i / n + math.pi / 2, 0.0, 0.05) for i in range(n)])
+    return Robot(
+        [
+            Wheel(
+                r_big * math.cos(2 * math.pi * i / n),
+                r_big * math.sin(2 * math.pi * i / n),
+                2 * math.pi * i / n + math.pi / 2,
+                0.0,
+                0.05,
+            )
+            for i in range(n)
+        ]
+    )
 
 
 def test_numba_is_not_compiled_for_hundreds_of_wheels():
     robot = _ring(300)
     with pytest.raises(SimulationError, match=r"compiling for 300 wheels .* backend='numpy'"):
-        simulate_batch(robot, ExponentialController(1.0), [0, 0, 0], [0.1, 0, 0], 0.05, 0.01,
-                       backend="numba")
-    res = simulate_batch(robot, ExponentialController(1.0), [0, 0, 0], [0.1, 0, 0], 0.05,
-                         0.01, backend="auto")
+        simulate_batch(
+            robot, ExponentialController(1.0), [0, 0, 0], [0.1, 0, 0], 0.05, 0.01, backend="numba"
+        )
+    res = simulate_batch(
+        robot, ExponentialController(1.0), [0, 0, 0], [0.1, 0, 0], 0.05, 0.01, backend="auto"
+    )
     assert res.backend == "numpy"
 
 
 def test_a_plot_of_thousands_of_wheel_columns_is_refused_quickly(tmp_path, capsys):
     from omnikin.simulation import csv_header
+
     n = 8000
     p = tmp_path / "w.csv"
-    p.write_text(",".join(csv_header(n)) + "\n" + ("\n".join(",".join(["0"] * (10 + n))
-                                                              for _ in range(3))) + "\n")
+    p.write_text(
+        ",".join(csv_header(n))
+        + "\n"
+        + ("\n".join(",".join(["0"] * (10 + n)) for _ in range(3)))
+        + "\n"
+    )
     t0 = time.perf_counter()
     _refused(capsys, "plot", p, "--out", tmp_path / "w.png", match=r"8000 wheel columns")
-    assert time.perf_counter() - t0 < 20      # a hang guard: 77 s before
+    assert time.perf_counter() - t0 < 20  # a hang guard: 77 s before
     assert not (tmp_path / "w.png").exists()
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.lists(st.lists(st.floats(allow_nan=False, allow_infinity=False, width=64),
-                         min_size=11, max_size=11), min_size=2, max_size=6))
+@given(
+    st.lists(
+        st.lists(
+            st.floats(allow_nan=False, allow_infinity=False, width=64), min_size=11, max_size=11
+        ),
+        min_size=2,
+        max_size=6,
+    )
+)
 def test_the_streamed_csv_round_trips_every_bit(tmp_path_factory, rows):
     table = np.array(rows)
-    res = SimulationResult(t=table[:, 0], pose=table[:, 1:4], reference=table[:, 4:7],
-                           reference_velocity=None, error=table[:, 7:10],
-                           wheel_speeds=table[:, 10:], saturation=None, dt=1.0, integrator=None,
-                           robot=None, controller=None, target=None)
+    res = SimulationResult(
+        t=table[:, 0],
+        pose=table[:, 1:4],
+        reference=table[:, 4:7],
+        reference_velocity=None,
+        error=table[:, 7:10],
+        wheel_speeds=table[:, 10:],
+        saturation=None,
+        dt=1.0,
+        integrator=None,
+        robot=None,
+        controller=None,
+        target=None,
+    )
     p = tmp_path_factory.mktemp("csv") / "r.csv"
     res.to_csv(p)
     back = SimulationResult.from_csv(p)
@@ -261,13 +359,16 @@ def test_the_streamed_csv_round_trips_every_bit(tmp_path_factory, rows):
 
 def test_to_csv_streams_in_chunks(tmp_path, monkeypatch):
     from omnikin.simulation import result as result_module
-    monkeypatch.setattr(result_module, "CSV_CHUNK_VALUES", 26)    # 2 rows of 13 per chunk
+
+    monkeypatch.setattr(result_module, "CSV_CHUNK_VALUES", 26)  # 2 rows of 13 per chunk
     calls = []
     real = result_module.format_rows
     monkeypatch.setattr(result_module, "format_rows", lambda a: calls.append(len(a)) or real(a))
     from omnikin import simulate
-    res = simulate(presets.three_omni(), ExponentialController(1.0), (1, 1, 0), (0, 0, 0), 0.07,
-                   0.01)
+
+    res = simulate(
+        presets.three_omni(), ExponentialController(1.0), (1, 1, 0), (0, 0, 0), 0.07, 0.01
+    )
     res.to_csv(tmp_path / "r.csv")
     assert calls == [2, 2, 2, 1]
     assert np.array_equal(SimulationResult.from_csv(tmp_path / "r.csv").table(), res.table())
@@ -275,11 +376,15 @@ def test_to_csv_streams_in_chunks(tmp_path, monkeypatch):
 
 def test_from_csv_memory_is_checked_against_the_budget_before_parsing(tmp_path, monkeypatch):
     from omnikin.simulation import csv_header
+
     p = tmp_path / "r.csv"
     p.write_text(",".join(csv_header(3)) + "\n" + "0,0,0,0,0,0,0,0,0,0,0,0,0\n" * 1000)
-    monkeypatch.setenv(budget.ENV, "1e-5")        # 40 kB < 1000 x 13 x 8 bytes
-    with pytest.raises(ConfigError, match=r"reading it needs about 104 kB of memory \(1000 "
-                                          r"rows x 13 columns\)"):
+    monkeypatch.setenv(budget.ENV, "1e-5")  # 40 kB < 1000 x 13 x 8 bytes
+    with pytest.raises(
+        ConfigError,
+        match=r"reading it needs about 104 kB of memory \(1000 "
+        r"rows x 13 columns\)",
+    ):
         SimulationResult.from_csv(p)
 
 
@@ -289,8 +394,11 @@ def test_from_csv_memory_is_checked_against_the_budget_before_parsing(tmp_path, 
 def test_a_fifo_is_refused_without_waiting(tmp_path, capsys, reader):
     fifo = tmp_path / "f.csv"
     os.mkfifo(fifo)
-    args = {"plot": ("plot", fifo, "--out", tmp_path / "x.png"), "check": ("check", fifo),
-            "simulate": ("simulate", fifo, "--out", tmp_path / "o")}[reader]
+    args = {
+        "plot": ("plot", fifo, "--out", tmp_path / "x.png"),
+        "check": ("check", fifo),
+        "simulate": ("simulate", fifo, "--out", tmp_path / "o"),
+    }[reader]
     t0 = time.perf_counter()
     _refused(capsys, *args, match=re.escape(str(fifo)) + ": not a regular file")
     assert time.perf_counter() - t0 < 10
@@ -319,8 +427,9 @@ def test_huge_yaml_integers_are_a_clean_error(tmp_path, capsys, digits):
     with pytest.raises(ConfigError, match=f"an integer of {digits} digits is not accepted"):
         parse_yaml("x: " + "7" * digits)
     p = tmp_path / "r.yaml"
-    p.write_text("wheels:\n  - {x: " + "9" * digits + ", y: 0, radius: 0.05, alpha_deg: 0, "
-                 "beta_deg: 0}\n")
+    p.write_text(
+        "wheels:\n  - {x: " + "9" * digits + ", y: 0, radius: 0.05, alpha_deg: 0, beta_deg: 0}\n"
+    )
     _refused(capsys, "check", p, match=f"an integer of {digits} digits")
 
 
@@ -328,8 +437,7 @@ MATHTEXT = ["$\\frac{$", "$x^{$", "a$b\\$"]
 
 
 @pytest.mark.parametrize("text", MATHTEXT)
-def test_maths_text_in_names_file_names_and_titles_is_printed_as_written(tmp_path, capsys,
-                                                                          text):
+def test_maths_text_in_names_file_names_and_titles_is_printed_as_written(tmp_path, capsys, text):
     data = {**BASE, "duration": 0.05, "name": text}
     scen = tmp_path / f"s{text.replace('/', '_')}.yaml"
     scen.write_text(yaml.safe_dump(data))
@@ -340,26 +448,38 @@ def test_maths_text_in_names_file_names_and_titles_is_printed_as_written(tmp_pat
     assert status == 0, err
     status, out, err = _cli(capsys, "plot", csv, "--out", tmp_path / "q.png")
     assert status == 0, err
-    status, out, err = _cli(capsys, "animate", scen, "--out", tmp_path / "a.gif",
-                            "--max-frames", "2")
+    status, out, err = _cli(
+        capsys, "animate", scen, "--out", tmp_path / "a.gif", "--max-frames", "2"
+    )
     assert status == 0, err
 
 
 def test_a_local_matplotlibrc_and_an_odd_mplbackend_cannot_break_the_cli(tmp_path):
-    (tmp_path / "matplotlibrc").write_text("text.usetex: True\nfont.size: banana\n"
-                                           "backend: nonsense\n")
+    (tmp_path / "matplotlibrc").write_text(
+        "text.usetex: True\nfont.size: banana\nbackend: nonsense\n"
+    )
     scen = _scenario(tmp_path, duration=0.05, name="$\\frac{$")
-    proc = _subprocess("simulate", scen, "--out", tmp_path, cwd=tmp_path,
-                       env={"MPLBACKEND": "no-such-backend"})
+    proc = _subprocess(
+        "simulate", scen, "--out", tmp_path, cwd=tmp_path, env={"MPLBACKEND": "no-such-backend"}
+    )
     assert proc.returncode == 0, proc.stderr
-    proc = _subprocess("plot", tmp_path / "s.csv", "--out", tmp_path / "p.png", "--title",
-                       "$\\frac{$", cwd=tmp_path, env={"MPLBACKEND": "no-such-backend"})
+    proc = _subprocess(
+        "plot",
+        tmp_path / "s.csv",
+        "--out",
+        tmp_path / "p.png",
+        "--title",
+        "$\\frac{$",
+        cwd=tmp_path,
+        env={"MPLBACKEND": "no-such-backend"},
+    )
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "p.png").stat().st_size > 1000
 
 
 def test_the_cli_rc_context_is_restored_after_the_command(tmp_path, capsys):
     import matplotlib
+
     before = matplotlib.rcParams["text.parse_math"]
     scen = _scenario(tmp_path, duration=0.05)
     assert _cli(capsys, "animate", scen, "--out", tmp_path / "a.gif", "--max-frames", "2")[0] == 0
@@ -387,15 +507,21 @@ def test_symlink_loops_as_outputs_are_a_clean_error(tmp_path, capsys, where):
 @pytest.mark.parametrize("value", ["1.7e308", "-1.7976931348623157e308", "1e200", "-1e101"])
 def test_csv_values_near_the_float_limit_are_refused_by_plot(tmp_path, capsys, value):
     from omnikin.simulation import csv_header
+
     p = tmp_path / "r.csv"
-    p.write_text(",".join(csv_header(3)) + "\n" + "0,0,0,0,0,0,0,0,0,0,0,0,0\n"
-                 + f"0.01,{value},0,0,0,0,0,0,0,0,0,0,0\n")
+    p.write_text(
+        ",".join(csv_header(3))
+        + "\n"
+        + "0,0,0,0,0,0,0,0,0,0,0,0,0\n"
+        + f"0.01,{value},0,0,0,0,0,0,0,0,0,0,0\n"
+    )
     _refused(capsys, "plot", p, "--out", tmp_path / "p.png", match=r"cannot be plotted")
     assert not (tmp_path / "p.png").exists()
 
 
-@given(st.floats(min_value=1e9, max_value=1.7e308, allow_nan=False), st.integers(0, 2),
-       st.booleans())
+@given(
+    st.floats(min_value=1e9, max_value=1.7e308, allow_nan=False), st.integers(0, 2), st.booleans()
+)
 @settings(max_examples=40, deadline=None)
 def test_far_poses_in_simulate_batch_are_refused_not_overflowing(big, axis, negative):
     pose = [0.0, 0.0, 0.0]
@@ -403,34 +529,65 @@ def test_far_poses_in_simulate_batch_are_refused_not_overflowing(big, axis, nega
     if big <= 1e9:
         return
     with pytest.raises(SimulationError, match=r"initial_poses\[0\]: must lie within 1e\+09"):
-        simulate_batch(presets.four_mecanum(), ExponentialController(1.0), pose, [1, 0, 0], 0.1,
-                       0.01, backend="numpy")
+        simulate_batch(
+            presets.four_mecanum(),
+            ExponentialController(1.0),
+            pose,
+            [1, 0, 0],
+            0.1,
+            0.01,
+            backend="numpy",
+        )
     with pytest.raises(SimulationError, match=r"targets\[0\]: must lie within 1e\+09"):
-        simulate_batch(presets.four_mecanum(), ExponentialController(1.0), [0, 0, 0], pose, 0.1,
-                       0.01, backend="numpy")
+        simulate_batch(
+            presets.four_mecanum(),
+            ExponentialController(1.0),
+            [0, 0, 0],
+            pose,
+            0.1,
+            0.01,
+            backend="numpy",
+        )
 
 
 def test_a_closed_pipe_ends_quietly_with_status_0():
-    code = ("import sys, os; sys.argv=['omnikin','check',%r,'--json']; r, w = os.pipe(); "
-            "os.close(r); os.dup2(w, 1); from omnikin.cli import main; rc = main(); "
-            "os.write(2, b'rc=%%d' %% rc)" % str(ROBOT))
-    proc = subprocess.run([sys.executable, "-c", code], env={**os.environ, "PYTHONPATH":
-                          str(SRC)}, capture_output=True, timeout=60)
+    code = (
+        "import sys, os; sys.argv=['omnikin','check',%r,'--json']; r, w = os.pipe(); "
+        "os.close(r); os.dup2(w, 1); from omnikin.cli import main; rc = main(); "
+        "os.write(2, b'rc=%%d' %% rc)" % str(ROBOT)
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code],
+        env={**os.environ, "PYTHONPATH": str(SRC)},
+        capture_output=True,
+        timeout=60,
+    )
     assert proc.returncode == 0, proc.stderr
     assert proc.stderr.decode().strip() == "rc=0", proc.stderr
 
 
 # ------------------------------------------------------------ class 5: no wrong result
-@pytest.mark.parametrize("value", [[1j, 0, 0], np.array([1 + 1j, 0, 0]), [np.True_, 0, 0],
-                                   {"x": 1, "y": 0, "theta": 0}, "1,0,0", [1, "0", 0],
-                                   [np.complex128(1), 0, 0]],
-                         ids=["complex", "complex-array", "np-true", "dict", "string",
-                              "string-entry", "np-complex"])
+@pytest.mark.parametrize(
+    "value",
+    [
+        [1j, 0, 0],
+        np.array([1 + 1j, 0, 0]),
+        [np.True_, 0, 0],
+        {"x": 1, "y": 0, "theta": 0},
+        "1,0,0",
+        [1, "0", 0],
+        [np.complex128(1), 0, 0],
+    ],
+    ids=["complex", "complex-array", "np-true", "dict", "string", "string-entry", "np-complex"],
+)
 def test_type_gaps_in_the_kinematics_api_are_refused(value):
     robot = presets.three_omni()
-    for call in (lambda: robot.wheel_speeds(value, 0.0),
-                 lambda: robot.world_velocity(value, 0.0),
-                 lambda: robot.residual(value), lambda: robot.body_wheel_speeds(value)):
+    for call in (
+        lambda: robot.wheel_speeds(value, 0.0),
+        lambda: robot.world_velocity(value, 0.0),
+        lambda: robot.residual(value),
+        lambda: robot.body_wheel_speeds(value),
+    ):
         with pytest.raises(GeometryError, match=r"must be an array of real numbers"):
             call()
 
@@ -446,17 +603,24 @@ def test_complex_or_boolean_gains_and_poses_are_refused(gain):
     with pytest.raises(SimulationError, match="must be a number"):
         ExponentialController(gain)
     from omnikin import simulate
+
     with pytest.raises(SimulationError, match="initial_pose = .*: must be 3 finite numbers"):
-        simulate(presets.three_omni(), ExponentialController(1.0), (1, 1, 0), [gain, 0, 0],
-                 0.1, 0.01)
+        simulate(
+            presets.three_omni(), ExponentialController(1.0), (1, 1, 0), [gain, 0, 0], 0.1, 0.01
+        )
 
 
 @pytest.mark.parametrize("small,big", [(1e-6, 1e3), (2e-6, 1e3), (1e-6, 5e2)])
 def test_mixed_wheel_scales_are_ill_conditioned_not_immobile(small, big):
-    wheels = [Wheel(big * math.cos(a), big * math.sin(a), a + math.pi / 2, 0.0,
-                    small if i == 1 else big) for i, a in enumerate((0.0, 2.1, 4.2))]
-    with pytest.raises(GeometryError, match=r"ill-conditioned .* can produce every planar "
-                                            r"motion") as info:
+    wheels = [
+        Wheel(big * math.cos(a), big * math.sin(a), a + math.pi / 2, 0.0, small if i == 1 else big)
+        for i, a in enumerate((0.0, 2.1, 4.2))
+    ]
+    with pytest.raises(
+        GeometryError,
+        match=r"ill-conditioned .* can produce every planar "
+        r"motion",
+    ) as info:
         Robot(wheels)
     assert "cannot" not in str(info.value) and "turn 0" not in str(info.value)
 
@@ -471,9 +635,10 @@ def test_a_truly_degenerate_robot_still_says_what_it_cannot_do():
 @given(st.floats(-6, 3), st.floats(-6, 3))
 def test_mobility_is_judged_scale_free(log_r, log_d):
     """Scaling every radius or every distance does not change whether a robot can move."""
-    r, d = 10.0 ** log_r, 10.0 ** log_d
-    wheels = [Wheel(d * math.cos(a), d * math.sin(a), a + math.pi / 2, 0.0, r)
-              for a in (0.0, 2.0, 4.0)]
+    r, d = 10.0**log_r, 10.0**log_d
+    wheels = [
+        Wheel(d * math.cos(a), d * math.sin(a), a + math.pi / 2, 0.0, r) for a in (0.0, 2.0, 4.0)
+    ]
     robot = Robot(wheels)
     assert robot.rank == 3
 
@@ -514,6 +679,7 @@ def test_a_failed_pair_write_keeps_the_old_pair(tmp_path):
 def test_a_full_disk_names_the_real_path_not_the_temporary(tmp_path, capsys, monkeypatch):
     import errno
     from omnikin.simulation import result as result_module
+
     scen = _scenario(tmp_path, duration=0.05)
     out = tmp_path / "o"
     out.mkdir()
@@ -522,6 +688,7 @@ def test_a_full_disk_names_the_real_path_not_the_temporary(tmp_path, capsys, mon
 
     def full(*_a, **_k):
         raise OSError(errno.ENOSPC, "No space left on device")
+
     monkeypatch.setattr(result_module, "format_rows", full)
     line = _refused(capsys, "simulate", scen, "--out", out, match="No space left on device")
     assert f"{out / 's.csv'}: No space left" in line, line
@@ -535,8 +702,9 @@ def test_unusable_outputs_are_refused_before_the_work(tmp_path, capsys, option):
     scen = _scenario(tmp_path, duration=0.05)
     if option == "--out-dangling":
         os.symlink(tmp_path / "missing" / "deeper", tmp_path / "d")
-        _refused(capsys, "simulate", scen, "--out", tmp_path / "d",
-                 match="symbolic link to nothing")
+        _refused(
+            capsys, "simulate", scen, "--out", tmp_path / "d", match="symbolic link to nothing"
+        )
     elif option == "--json-dangling":
         gif = tmp_path / "a.gif"
         os.symlink(tmp_path / "nowhere" / "a.gif", gif)
@@ -559,9 +727,13 @@ def test_sigterm_and_sighup_remove_temporary_files(tmp_path, sig):
     out.mkdir()
     (out / "s.csv").write_text("old csv")
     env = {**os.environ, "PYTHONPATH": str(SRC)}
-    proc = subprocess.Popen([sys.executable, "-m", "omnikin", "simulate", str(scen), "--out",
-                             str(out)], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "omnikin", "simulate", str(scen), "--out", str(out)],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     deadline = time.time() + 60
     while time.time() < deadline and not any(p.name.startswith(".") for p in out.iterdir()):
         time.sleep(0.005)
@@ -576,25 +748,51 @@ def test_sigterm_and_sighup_remove_temporary_files(tmp_path, sig):
 
 
 # ------------------------------------------------------------ class 5: poles and folding
-POLES = {"tan": ("tan(t)", 1.5708), "reciprocal": ("1/(t - 0.505)", 0.505),
-         "inverse-square": ("1/(t**2 - 2)", 1.41421), "log-inside": ("log(abs(t - 2.345))", 2.345),
-         "sec-of-fast": ("1/cos(3*t)", 0.523599), "rate-pole": ("sqrt(abs(t - 1.005))", 1.005)}
+POLES = {
+    "tan": ("tan(t)", 1.5708),
+    "reciprocal": ("1/(t - 0.505)", 0.505),
+    "inverse-square": ("1/(t**2 - 2)", 1.41421),
+    "log-inside": ("log(abs(t - 2.345))", 2.345),
+    "sec-of-fast": ("1/cos(3*t)", 0.523599),
+    "rate-pole": ("sqrt(abs(t - 1.005))", 1.005),
+}
 
 
 @pytest.mark.parametrize("text,where", POLES.values(), ids=POLES.keys())
 def test_a_pole_between_the_samples_is_refused_before_the_run(tmp_path, capsys, text, where):
-    scen = _scenario(tmp_path, duration=3, target={"type": "trajectory", "x": text, "y": "0",
-                                                  "theta": "0"})
-    line = _refused(capsys, "simulate", scen, "--out", tmp_path / "o",
-                    match=r"target x\* = .* is unbounded or undefined near t = ")
+    scen = _scenario(
+        tmp_path, duration=3, target={"type": "trajectory", "x": text, "y": "0", "theta": "0"}
+    )
+    line = _refused(
+        capsys,
+        "simulate",
+        scen,
+        "--out",
+        tmp_path / "o",
+        match=r"target x\* = .* is unbounded or undefined near t = ",
+    )
     at = float(re.search(r"near t = ([0-9.e+-]+) s", line).group(1))
     assert abs(at - where) < 1e-3, line
     assert not (tmp_path / "o").exists()
 
 
-SMOOTH = st.sampled_from(["sin(t**2)", "t", "cos(3*t) + t", "exp(-t)*sin(5*t)", "atan(t - 1)",
-                          "tanh(2*t)", "t**3/10", "sqrt(t**2 + 1)", "2*cos(2*pi*t)",
-                          "max(t, 1)", "abs(t - 0.5)", "log(t + 1)", "1/(t**2 + 0.5)"])
+SMOOTH = st.sampled_from(
+    [
+        "sin(t**2)",
+        "t",
+        "cos(3*t) + t",
+        "exp(-t)*sin(5*t)",
+        "atan(t - 1)",
+        "tanh(2*t)",
+        "t**3/10",
+        "sqrt(t**2 + 1)",
+        "2*cos(2*pi*t)",
+        "max(t, 1)",
+        "abs(t - 0.5)",
+        "log(t + 1)",
+        "1/(t**2 + 0.5)",
+    ]
+)
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -602,6 +800,7 @@ SMOOTH = st.sampled_from(["sin(t**2)", "t", "cos(3*t) + t", "exp(-t)*sin(5*t)", 
 def test_smooth_paths_are_never_refused_by_the_bound_check(x, y, duration):
     from omnikin.targets.expressions import check_target_between_samples, parse_expression
     from omnikin.targets import TrajectoryTarget
+
     target = TrajectoryTarget(parse_expression(x), parse_expression(y))
     check_target_between_samples(target, 0.0, duration)
 
@@ -610,24 +809,31 @@ def test_smooth_paths_are_never_refused_by_the_bound_check(x, y, duration):
 @given(st.floats(0.05, 6.0), st.floats(1.0, 4.0))
 def test_a_shifted_pole_is_always_found(at, scale):
     from omnikin.targets.expressions import parse_expression, unbounded_between
+
     e = parse_expression(f"{scale!r}/(t - {at!r})")
     found = unbounded_between(e.value, 0.0, 6.5)
     assert found is not None and abs(found - at) < 1e-6
 
 
 def test_x_t_y_sin_t_squared_runs(tmp_path, capsys):
-    scen = _scenario(tmp_path, duration=4, target={"type": "trajectory", "x": "t",
-                                                  "y": "sin(t**2)"})
+    scen = _scenario(
+        tmp_path, duration=4, target={"type": "trajectory", "x": "t", "y": "sin(t**2)"}
+    )
     status, out, err = _cli(capsys, "simulate", scen, "--out", tmp_path / "o")
     assert status == 0, err
 
 
-@pytest.mark.parametrize("text,expected", [
-    ("asin(sin(10**15))", math.asin(math.sin(1e15))),
-    ("asin(sin(10**15))*t", math.asin(math.sin(1e15))),
-    ("t - 1 + sin(10**15)", math.sin(1e15)),
-    ("sin(10**15)*t", math.sin(1e15))])
+@pytest.mark.parametrize(
+    "text,expected",
+    [
+        ("asin(sin(10**15))", math.asin(math.sin(1e15))),
+        ("asin(sin(10**15))*t", math.asin(math.sin(1e15))),
+        ("t - 1 + sin(10**15)", math.sin(1e15)),
+        ("sin(10**15)*t", math.sin(1e15)),
+    ],
+)
 def test_constant_folding_keeps_its_digits(text, expected):
     from omnikin.targets.expressions import parse_expression
+
     value = parse_expression(text)(np.array([1.0]))[0]
     assert value == pytest.approx(expected, rel=1e-12, abs=1e-12)

@@ -42,8 +42,11 @@ FIG07 = ROOT / "examples" / "scenarios" / "fig07_three_omni_static_model.yaml"
 LONG = {
     "robot": {"preset": "four_mecanum"},
     "controller": {"type": "exponential", "gain": 0.8},
-    "target": {"type": "trajectory", "x": "1.2 + 0.7*sin(2*pi*t/10)",
-               "y": "0.9 + 0.7*sin(4*pi*t/10)"},
+    "target": {
+        "type": "trajectory",
+        "x": "1.2 + 0.7*sin(2*pi*t/10)",
+        "y": "0.9 + 0.7*sin(4*pi*t/10)",
+    },
     "initial_pose": {"x": 0.0, "y": 0.0},
     "duration": 40,
     "dt": 0.001,
@@ -61,6 +64,7 @@ SEED = 20261213
 def _strict_json(text: str):
     def refuse(token):
         raise ValueError(f"non-standard JSON token {token}")
+
     return json.loads(text, parse_constant=refuse)
 
 
@@ -72,8 +76,11 @@ def _scenario(folder: Path, **changes) -> Path:
 
 
 def _simulate(scenario: Path, out: Path) -> subprocess.Popen:
-    return subprocess.Popen([str(SCRIPT), "simulate", str(scenario), "--out", str(out)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    return subprocess.Popen(
+        [str(SCRIPT), "simulate", str(scenario), "--out", str(out)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
 
 
 def _hidden(out: Path) -> list[str]:
@@ -132,12 +139,22 @@ def _kill_once(refs, out: Path, *, at: float | None = None, when=None) -> dict:
         os.kill(proc.pid, signal.SIGKILL)
     proc.wait(timeout=60)
     proc.stderr.close()
-    state = {"killed": killed, "after": time.perf_counter() - start,
-             "returncode": proc.returncode, "hidden": _hidden(out), "visible": _visible(out)}
+    state = {
+        "killed": killed,
+        "after": time.perf_counter() - start,
+        "returncode": proc.returncode,
+        "hidden": _hidden(out),
+        "visible": _visible(out),
+    }
     for name in OUTPUTS:
         data = (out / name).read_bytes()
-        state[name] = ("old" if data == refs["old"][name] else
-                       "new" if data == refs["new"][name] else "CORRUPT")
+        state[name] = (
+            "old"
+            if data == refs["old"][name]
+            else "new"
+            if data == refs["new"][name]
+            else "CORRUPT"
+        )
     return state
 
 
@@ -148,16 +165,18 @@ def _temp_file_exists(out: Path, _inode) -> bool:
 def _csv_replaced(out: Path, inode) -> bool:
     try:
         return (out / "long.csv").stat().st_ino != inode
-    except FileNotFoundError:       # not possible with os.replace; counted as a failure below
+    except FileNotFoundError:  # not possible with os.replace; counted as a failure below
         return True
 
 
 def test_sigkill_at_random_moments_leaves_old_or_complete_outputs(references, tmp_path):
     rng = random.Random(SEED)
     span = references["new_seconds"] * 1.1
-    plans = ([{"at": rng.uniform(0.05, span)} for _ in range(RANDOM_KILLS)]
-             + [{"when": _temp_file_exists} for _ in range(TEMP_FILE_KILLS)]
-             + [{"when": _csv_replaced} for _ in range(AFTER_CSV_KILLS)])
+    plans = (
+        [{"at": rng.uniform(0.05, span)} for _ in range(RANDOM_KILLS)]
+        + [{"when": _temp_file_exists} for _ in range(TEMP_FILE_KILLS)]
+        + [{"when": _csv_replaced} for _ in range(AFTER_CSV_KILLS)]
+    )
     outcomes = []
     for plan in plans:
         state = _kill_once(references, tmp_path / "out", **plan)
@@ -167,34 +186,47 @@ def test_sigkill_at_random_moments_leaves_old_or_complete_outputs(references, tm
         assert state["long.metrics.json"] in ("old", "new"), state
         assert state["visible"] == sorted(OUTPUTS), state
         # what may be left is a hidden temporary file of one of the outputs, nothing else
-        assert all(re.fullmatch(r"\.long\.(csv|metrics\.json)\.[A-Za-z0-9_]+\.(csv|json)", name)
-                   for name in state["hidden"]), state
+        assert all(
+            re.fullmatch(r"\.long\.(csv|metrics\.json)\.[A-Za-z0-9_]+\.(csv|json)", name)
+            for name in state["hidden"]
+        ), state
         if not state["killed"]:
             assert state["returncode"] == 0 and state["long.csv"] == "new", state
         # both are written before either is renamed, the CSV first: a new JSON beside an old
         # CSV cannot happen
         assert not (state["long.csv"] == "old" and state["long.metrics.json"] == "new"), state
-    phases = [("finished before the kill" if not s["killed"] else
-               "before the write" if s["long.csv"] == "old" and not s["hidden"] else
-               "during the CSV write" if s["long.csv"] == "old" else
-               "between or during the JSON write" if s["long.metrics.json"] == "old" else
-               "after the writes") for s in outcomes]
+    phases = [
+        (
+            "finished before the kill"
+            if not s["killed"]
+            else "before the write"
+            if s["long.csv"] == "old" and not s["hidden"]
+            else "during the CSV write"
+            if s["long.csv"] == "old"
+            else "between or during the JSON write"
+            if s["long.metrics.json"] == "old"
+            else "after the writes"
+        )
+        for s in outcomes
+    ]
     summary = ", ".join(f"{p} ({s['after']:.2f} s)" for p, s in zip(phases, outcomes))
     print(f"\n{len(outcomes)} SIGKILLs: {summary}")
     assert "before the write" in phases, summary
-    assert "during the CSV write" in phases, summary        # the temporary file was caught
+    assert "during the CSV write" in phases, summary  # the temporary file was caught
     # the pair is renamed only once both are written, so a kill lands between the two renames
     # only by chance (a window of microseconds): the kills after the CSV's rename see either
-    assert set(phases[-AFTER_CSV_KILLS:]) <= {"between or during the JSON write",
-                                              "after the writes", "finished before the kill"}, \
-        summary
+    assert set(phases[-AFTER_CSV_KILLS:]) <= {
+        "between or during the JSON write",
+        "after the writes",
+        "finished before the kill",
+    }, summary
 
 
 def test_the_run_after_a_kill_succeeds_and_ignores_the_stale_temporary_file(references, tmp_path):
     out = tmp_path / "out"
     state = _kill_once(references, out, when=_temp_file_exists)
     assert state["killed"] and state["long.csv"] == "old"
-    stale = state["hidden"]     # the pair's temporary files: the CSV's, maybe the JSON's too
+    stale = state["hidden"]  # the pair's temporary files: the CSV's, maybe the JSON's too
     assert 1 <= len(stale) <= 2 and any(s.startswith(".long.csv.") for s in stale), state
     stale_bytes = (out / stale[0]).read_bytes()
 
@@ -205,7 +237,7 @@ def test_the_run_after_a_kill_succeeds_and_ignores_the_stale_temporary_file(refe
         assert (out / name).read_bytes() == references["new"][name]
     assert _visible(out) == sorted(OUTPUTS)
     # the killed run's temporary file is still there, untouched, and nothing else was added
-    assert _hidden(out) == stale and (out / stale[0]).read_bytes() == stale_bytes   # untouched
+    assert _hidden(out) == stale and (out / stale[0]).read_bytes() == stale_bytes  # untouched
     # and the outputs are what the next command reads
     png = tmp_path / "long.png"
     status = main(["plot", str(out / "long.csv"), "--out", str(png)])
@@ -280,15 +312,20 @@ def test_simulate_writes_by_rename(tmp_path, monkeypatch, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(names)
 
 
-@pytest.mark.parametrize("failing, expect_csv", [(".csv.", "old"), (".metrics.json.", "old")],
-                         ids=["csv-write-fails", "json-write-fails"])
-def test_simulate_disk_full_mid_write_keeps_the_old_file(tmp_path, monkeypatch, capsys, failing,
-                                                         expect_csv):
+@pytest.mark.parametrize(
+    "failing, expect_csv",
+    [(".csv.", "old"), (".metrics.json.", "old")],
+    ids=["csv-write-fails", "json-write-fails"],
+)
+def test_simulate_disk_full_mid_write_keeps_the_old_file(
+    tmp_path, monkeypatch, capsys, failing, expect_csv
+):
     """The CSV and the JSON are one pair: a failure writing either keeps both old files."""
     names = [f"{STEM}.csv", f"{STEM}.metrics.json"]
     old = _old_outputs(tmp_path, names)
-    if failing == ".csv.":      # the CSV is streamed: fail after its first chunk is written
+    if failing == ".csv.":  # the CSV is streamed: fail after its first chunk is written
         from omnikin.simulation import result as result_module
+
         real = result_module.format_rows
         calls = []
 
@@ -297,16 +334,17 @@ def test_simulate_disk_full_mid_write_keeps_the_old_file(tmp_path, monkeypatch, 
             if len(calls) > 1:
                 raise OSError(28, "No space left on device")
             return real(table)
+
         monkeypatch.setattr(result_module, "CSV_CHUNK_VALUES", 1300)
         monkeypatch.setattr(result_module, "format_rows", half)
     else:
         _fail_writing(monkeypatch, f"{STEM}{failing}")
     _assert_disk_full(capsys, main(["simulate", str(FIG07), "--out", str(tmp_path)]))
-    assert (tmp_path / names[1]).read_bytes() == old[names[1]]          # never half-written
+    assert (tmp_path / names[1]).read_bytes() == old[names[1]]  # never half-written
     csv = (tmp_path / names[0]).read_bytes()
     assert (csv == old[names[0]]) == (expect_csv == "old")
     if expect_csv == "new":
-        assert csv.count(b"\n") == 1201                                 # complete
+        assert csv.count(b"\n") == 1201  # complete
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(names)  # no temporary file left
 
 
@@ -318,6 +356,7 @@ def result_csv(tmp_path):
 
 def _partial_writer(monkeypatch, cls, method: str, magic: bytes):
     """Replace a matplotlib writer by one that writes a few bytes to its path and then fails."""
+
     def broken(self, path, *args, **kwargs):
         Path(path).write_bytes(magic)
         raise OSError(28, "No space left on device", str(path))
@@ -344,8 +383,11 @@ def test_animate_writes_by_rename_and_keeps_the_old_gif(tmp_path, monkeypatch, c
     from PIL.Image import Image
 
     scenario = tmp_path / "short.yaml"
-    scenario.write_text(yaml.safe_dump({**LONG, "duration": 1, "dt": 0.05,
-                                        "target": {"type": "static", "x": 1, "y": 1}}))
+    scenario.write_text(
+        yaml.safe_dump(
+            {**LONG, "duration": 1, "dt": 0.05, "target": {"type": "static", "x": 1, "y": 1}}
+        )
+    )
     out = tmp_path / "anim"
     calls = _renames(monkeypatch)
     args = ["animate", str(scenario), "--out", str(out / "run.gif"), "--max-frames", "3"]
@@ -355,7 +397,7 @@ def test_animate_writes_by_rename_and_keeps_the_old_gif(tmp_path, monkeypatch, c
     assert good[:6] == b"GIF89a"
     _partial_writer(monkeypatch, Image, "save", b"GIF89a-half")
     _assert_disk_full(capsys, main(args))
-    with warnings.catch_warnings():     # the stand-in writer never drew: matplotlib's complaint
+    with warnings.catch_warnings():  # the stand-in writer never drew: matplotlib's complaint
         warnings.simplefilter("ignore")
         gc.collect()
     assert (out / "run.gif").read_bytes() == good
@@ -368,12 +410,14 @@ def test_reproduce_writes_by_rename_and_keeps_the_old_report(tmp_path, monkeypat
     old = _old_outputs(tmp_path, ["report.md", "report.json", "fig07.png"])
     calls = _renames(monkeypatch)
     _fail_writing(monkeypatch, ".report.json.")
-    _assert_disk_full(capsys, main(["reproduce", "--out", str(tmp_path)]),
-                      progress=r"simulated fig\d\d: ")
+    _assert_disk_full(
+        capsys, main(["reproduce", "--out", str(tmp_path)]), progress=r"simulated fig\d\d: "
+    )
     figures = [f"fig{n:02d}.png" for n in range(7, 13)] + ["fig11_literal.png"]
     _assert_renamed_into_place(calls, tmp_path, figures + ["report.md"])
     assert (tmp_path / "report.json").read_bytes() == old["report.json"]
     assert (tmp_path / "report.md").read_bytes() != old["report.md"]
     assert (tmp_path / "fig07.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(figures + ["report.md",
-                                                                           "report.json"])
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        figures + ["report.md", "report.json"]
+    )

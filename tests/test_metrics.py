@@ -48,17 +48,21 @@ def test_defaults_are_two_percent_and_one_millimetre():
     np.testing.assert_allclose(settling_bands([10.0, -0.01, 0.0]), [0.2, 1e-3, 1e-3], atol=TOL)
 
 
-@pytest.mark.parametrize("x, expected", [
-    ([1.0, 0.5, 0.03, 0.019, 0.01], 3.0),          # last sample outside 2 % is t = 2
-    ([1.0, 0.5, 0.01, 0.03, 0.01], 4.0),           # leaves the band again: the last exit counts
-    ([1.0, 0.5, 0.1, 0.05, 0.021], math.inf),      # the last sample is outside
-    ([1.0, 0.02, 0.02, 0.02], 1.0),                # exactly on the band edge is inside
-    ([-4.0, -1.0, 0.09, -0.05], 3.0),              # band 0.08 for e₀ = −4
-], ids=["decaying", "re-entering", "never-settles", "on-the-edge", "negative-start"])
+@pytest.mark.parametrize(
+    "x, expected",
+    [
+        ([1.0, 0.5, 0.03, 0.019, 0.01], 3.0),  # last sample outside 2 % is t = 2
+        ([1.0, 0.5, 0.01, 0.03, 0.01], 4.0),  # leaves the band again: the last exit counts
+        ([1.0, 0.5, 0.1, 0.05, 0.021], math.inf),  # the last sample is outside
+        ([1.0, 0.02, 0.02, 0.02], 1.0),  # exactly on the band edge is inside
+        ([-4.0, -1.0, 0.09, -0.05], 3.0),  # band 0.08 for e₀ = −4
+    ],
+    ids=["decaying", "re-entering", "never-settles", "on-the-edge", "negative-start"],
+)
 def test_settling_time_is_the_first_sample_after_the_last_exit(x, expected):
     m = _metrics(_errors(x))
     assert m.settling_time_components[0] == expected
-    assert m.settling_time == expected                 # y, θ start at 0: settled at t₀
+    assert m.settling_time == expected  # y, θ start at 0: settled at t₀
 
 
 def test_settling_uses_the_absolute_floor_for_small_initial_errors():
@@ -70,8 +74,9 @@ def test_settling_uses_the_absolute_floor_for_small_initial_errors():
 
 
 def test_settling_time_is_the_latest_component_and_starts_at_zero_when_inside():
-    m = _metrics(_errors([1.0, 0.01, 0.0, 0.0], [2.0, 1.0, 0.5, 0.01], [0.0, 0.0, 0.0, 0.0]),
-                 dt=0.5)
+    m = _metrics(
+        _errors([1.0, 0.01, 0.0, 0.0], [2.0, 1.0, 0.5, 0.01], [0.0, 0.0, 0.0, 0.0]), dt=0.5
+    )
     assert m.settling_time_components == (0.5, 1.5, 0.0)
     assert m.settling_time == 1.5
 
@@ -87,13 +92,21 @@ def test_custom_band():
 # ------------------------------------------------------------------ the other summaries
 
 
-@pytest.mark.parametrize("x, y, expected", [
-    ([1.0, 0.2, -0.3, 0.1, 0.0], [0.0] * 5, 0.3),
-    ([-2.0, -0.5, 0.5, 0.1, 0.0], [0.0] * 5, 0.25),
-    ([1.0, 0.5, 0.2, 0.1, 0.0], [0.0] * 5, 0.0),                    # monotone: no overshoot
-    ([1.0, -0.1, 0.0, 0.0, 0.0], [2.0, 1.0, -0.6, 0.0, 0.0], 0.3),  # the largest component
-    ([1.0, 0.5, 0.0, 0.0, 0.0], [0.0005, -0.0009, 0.0, 0.0, 0.0], 0.0),  # below abs_tol: ignored
-], ids=["crosses-30pct", "negative-start", "monotone", "worst-component", "tiny-start-ignored"])
+@pytest.mark.parametrize(
+    "x, y, expected",
+    [
+        ([1.0, 0.2, -0.3, 0.1, 0.0], [0.0] * 5, 0.3),
+        ([-2.0, -0.5, 0.5, 0.1, 0.0], [0.0] * 5, 0.25),
+        ([1.0, 0.5, 0.2, 0.1, 0.0], [0.0] * 5, 0.0),  # monotone: no overshoot
+        ([1.0, -0.1, 0.0, 0.0, 0.0], [2.0, 1.0, -0.6, 0.0, 0.0], 0.3),  # the largest component
+        (
+            [1.0, 0.5, 0.0, 0.0, 0.0],
+            [0.0005, -0.0009, 0.0, 0.0, 0.0],
+            0.0,
+        ),  # below abs_tol: ignored
+    ],
+    ids=["crosses-30pct", "negative-start", "monotone", "worst-component", "tiny-start-ignored"],
+)
 def test_overshoot(x, y, expected):
     assert _metrics(_errors(x, y)).overshoot == pytest.approx(expected, abs=TOL)
 
@@ -104,15 +117,17 @@ def test_iae_rms_peak_and_final_error():
     m = _metrics(e, u, dt=0.1)
     assert m.iae == pytest.approx(0.1 * (5.0 + math.sqrt(2.0) + math.sqrt(0.5)), abs=TOL)
     np.testing.assert_allclose(m.iae_components, [0.1 * 4.5, 0.1 * 4.0, 0.1 * 1.5], atol=TOL)
-    np.testing.assert_allclose(m.rms_error, [math.sqrt(10.25 / 3), math.sqrt(16 / 3),
-                                             math.sqrt(1.25 / 3)], atol=TOL)
+    np.testing.assert_allclose(
+        m.rms_error, [math.sqrt(10.25 / 3), math.sqrt(16 / 3), math.sqrt(1.25 / 3)], atol=TOL
+    )
     assert m.peak_wheel_speed == 7.5
     assert m.final_error == (0.5, 0.0, -0.5)
 
 
-@given(e=st.lists(st.tuples(reals(-10, 10), reals(-10, 10), reals(-3, 3)), min_size=2,
-                  max_size=50),
-       dt=reals(1e-3, 1.0))
+@given(
+    e=st.lists(st.tuples(reals(-10, 10), reals(-10, 10), reals(-3, 3)), min_size=2, max_size=50),
+    dt=reals(1e-3, 1.0),
+)
 def test_metrics_invariants(e, dt):
     e = np.asarray(e)
     m = _metrics(e, np.column_stack([e, -e]), dt=dt)
@@ -156,26 +171,33 @@ FIGS = {
 }
 
 
-@pytest.mark.parametrize("lam, dt", [(0.8, 0.01), (2.0, 0.005), (0.5, 0.02), (5.0, 0.01)],
-                         ids=["paper", "fast-fine", "slow-coarse", "stiff"])
+@pytest.mark.parametrize(
+    "lam, dt",
+    [(0.8, 0.01), (2.0, 0.005), (0.5, 0.02), (5.0, 0.01)],
+    ids=["paper", "fast-fine", "slow-coarse", "stiff"],
+)
 @pytest.mark.parametrize("case", list(FIGS.values()), ids=list(FIGS))
 def test_model_based_settling_time_is_closed_form(case, lam, dt):
     """Euler: |e_k| = |e₀|(1 − λdt)^k, so it enters the 2 % band at the first k with
     (1 − λdt)^k ≤ 1/50: t_s = ⌈ln 50 / (−ln(1 − λdt))⌉·dt (≈ ln 50/λ = 4.89 s for λ = 0.8)."""
     make, x0, xs = case
-    res = simulate(make(), ExponentialController(lam), StaticTarget(xs), x0, 12.0, dt,
-                   integrator="euler")
+    res = simulate(
+        make(), ExponentialController(lam), StaticTarget(xs), x0, 12.0, dt, integrator="euler"
+    )
     k_real = math.log(50.0) / -math.log1p(-lam * dt)
-    assert abs(k_real - round(k_real)) > 1e-6               # not on a sample: no rounding tie
+    assert abs(k_real - round(k_real)) > 1e-6  # not on a sample: no rounding tie
     expected = math.ceil(k_real) * dt
     m = res.metrics()
     assert m.settling_time == pytest.approx(expected, rel=1e-12)
-    np.testing.assert_allclose([c for c, e0 in zip(m.settling_time_components, res.error[0])
-                                if abs(e0) > 0.05], expected, rtol=1e-12)
+    np.testing.assert_allclose(
+        [c for c, e0 in zip(m.settling_time_components, res.error[0]) if abs(e0) > 0.05],
+        expected,
+        rtol=1e-12,
+    )
     assert m.overshoot == 0.0
     # IAE of a geometric sequence: dt·|e₀|·(1 − q^K)/(1 − q)
     q, n = 1.0 - lam * dt, res.t.size
-    iae = dt * np.linalg.norm(res.error[0]) * (1 - q ** n) / (1 - q)
+    iae = dt * np.linalg.norm(res.error[0]) * (1 - q**n) / (1 - q)
     assert m.iae == pytest.approx(iae, rel=1e-10)
     # peak |u| of Eq.36: the heading turns, so G(θ) changes and the peak need not be at t = 0
     robot = make()
@@ -189,8 +211,10 @@ def test_pi_and_model_based_settling_on_fig7():
     overshoots by about 24 % and settles later, near 7.5 s — the paper's "P-I converged faster
     (6 s vs 12 s)" is not reproduced with Eq.37 as written."""
     make, x0, xs = FIGS["fig7-three-omni"]
-    runs = {c.name: simulate(make(), c, StaticTarget(xs), x0, 12.0, 0.01, integrator="euler")
-            for c in (ExponentialController(0.8), PIController(0.8, 0.4))}
+    runs = {
+        c.name: simulate(make(), c, StaticTarget(xs), x0, 12.0, 0.01, integrator="euler")
+        for c in (ExponentialController(0.8), PIController(0.8, 0.4))
+    }
     model, pi = runs["model-based"].metrics(), runs["P-I"].metrics()
     assert model.settling_time == pytest.approx(4.88, abs=1e-9) and model.overshoot == 0.0
     assert 7.0 < pi.settling_time < 8.0
@@ -200,9 +224,10 @@ def test_pi_and_model_based_settling_on_fig7():
 
 def test_result_metrics_pass_the_band_through():
     make, x0, xs = FIGS["fig9-six-omni"]
-    res = simulate(make(), ExponentialController(0.8), StaticTarget(xs), x0, 12.0, 0.01,
-                   integrator="euler")
+    res = simulate(
+        make(), ExponentialController(0.8), StaticTarget(xs), x0, 12.0, 0.01, integrator="euler"
+    )
     loose, tight = res.metrics(rel_tol=0.1), res.metrics(rel_tol=1e-5, abs_tol=1e-9)
     assert loose.settling_time == pytest.approx(math.ceil(math.log(10) / -math.log(0.992)) * 0.01)
-    assert math.isinf(tight.settling_time)        # 10⁻⁵ needs ln(10⁵)/λ ≈ 14.3 s > 12 s
+    assert math.isinf(tight.settling_time)  # 10⁻⁵ needs ln(10⁵)/λ ≈ 14.3 s > 12 s
     assert (tight.rel_tol, tight.abs_tol) == (1e-5, 1e-9)

@@ -19,8 +19,11 @@ from omnikin.motors.time_optimal import straight_line_move
 def _hobby(**kw):
     base = dict(mass=40.0, mu=3.0, efficiency=0.9, battery=Battery(12.0, 0.0))
     base.update(kw)
-    return Drivetrain(presets.four_mecanum(l1=0.2, l2=0.2, radius=0.048),
-                      DCMotor.from_name("gobilda-5203-312"), **base)
+    return Drivetrain(
+        presets.four_mecanum(l1=0.2, l2=0.2, radius=0.048),
+        DCMotor.from_name("gobilda-5203-312"),
+        **base,
+    )
 
 
 @pytest.mark.parametrize("distance", [0.3, 2.0])
@@ -30,7 +33,7 @@ def test_equals_the_bang_bang_closed_form(distance):
     time t_s with x_accel(t_s) + x_brake(v(t_s)) = D (Pontryagin: one switch)."""
     dt = _hobby()
     m, r, v0 = dt.motor, 0.048, 12.0
-    m_eff = 40.0 + 4 * dt.wheel_inertia[0] / r ** 2
+    m_eff = 40.0 + 4 * dt.wheel_inertia[0] / r**2
     tau = m.R * r * r * m.k_v * m_eff / (4 * dt.efficiency * m.k_t)
     v_inf = r * m.k_v * (v0 - m.R * m.free_current)
     v_b = r * m.k_v * (v0 + m.R * m.free_current)
@@ -51,14 +54,19 @@ def test_equals_the_bang_bang_closed_form(distance):
     assert mv.switch_time == pytest.approx(ts, rel=1e-6)
     assert mv.switch_speed == pytest.approx(vs, rel=1e-6)
     assert mv.distance[-1] == pytest.approx(distance, rel=1e-6)
-    assert not np.any(mv.contact_forces > 0.999 * mv.traction)    # traction never bound
+    assert not np.any(mv.contact_forces > 0.999 * mv.traction)  # traction never bound
 
 
 @pytest.mark.parametrize("deg, limit", [(0.0, None), (45.0, 60.0), (100.0, 40.0)])
 def test_no_torque_above_its_curve_no_contact_force_above_mu_n_on_a_1ms_grid(deg, limit):
-    dt = Drivetrain(presets.four_mecanum(l1=0.28, l2=0.26, radius=0.0762),
-                    DCMotor.from_name("kraken-x60"), mass=55.0, gearing=6.75, mu=1.1,
-                    current_limit=limit)
+    dt = Drivetrain(
+        presets.four_mecanum(l1=0.28, l2=0.26, radius=0.0762),
+        DCMotor.from_name("kraken-x60"),
+        mass=55.0,
+        gearing=6.75,
+        mu=1.1,
+        current_limit=limit,
+    )
     mv = straight_line_move(dt, math.radians(deg), 3.0, grid=1e-3)
     assert np.all(np.diff(mv.time) <= 1e-3 + 1e-15)
     scale = np.abs(mv.torque_high).max()

@@ -28,12 +28,16 @@ def _rel(a, b):
 def test_constants_equal_wpimath(name, count):
     ours = DCMotor.from_name(name, count)
     ref = getattr(plant.DCMotor, MOTORS[name].wpilib)(count)
-    for mine, theirs in ((ours.nominal_voltage, ref.nominalVoltage),
-                         (ours.stall_torque, ref.stallTorque),
-                         (ours.stall_current, ref.stallCurrent),
-                         (ours.free_current, ref.freeCurrent),
-                         (ours.free_speed, ref.freeSpeed),
-                         (ours.R, ref.R), (ours.k_v, ref.Kv), (ours.k_t, ref.Kt)):
+    for mine, theirs in (
+        (ours.nominal_voltage, ref.nominalVoltage),
+        (ours.stall_torque, ref.stallTorque),
+        (ours.stall_current, ref.stallCurrent),
+        (ours.free_current, ref.freeCurrent),
+        (ours.free_speed, ref.freeSpeed),
+        (ours.R, ref.R),
+        (ours.k_v, ref.Kv),
+        (ours.k_t, ref.Kt),
+    ):
         assert _rel(mine, theirs) <= 1e-12
 
 
@@ -50,11 +54,13 @@ def test_curves_equal_wpimath(name):
         v = float(rng.uniform(-13, 13))
         i = float(rng.uniform(-400, 400))
         tau = float(rng.uniform(-10, 10))
-        for mine, theirs in ((ours.current(w, v), ref.current(w, v)),
-                             (ours.torque(i), ref.torque(i)),
-                             (ours.current_for_torque(tau), ref.current(tau)),
-                             (ours.voltage(tau, w), ref.voltage(tau, w)),
-                             (ours.speed(tau, v), ref.speed(tau, v))):
+        for mine, theirs in (
+            (ours.current(w, v), ref.current(w, v)),
+            (ours.torque(i), ref.torque(i)),
+            (ours.current_for_torque(tau), ref.current(tau)),
+            (ours.voltage(tau, w), ref.voltage(tau, w)),
+            (ours.speed(tau, v), ref.speed(tau, v)),
+        ):
             assert abs(mine - theirs) <= 1e-12 * max(1.0, abs(theirs))
 
 
@@ -68,13 +74,19 @@ def test_curves_take_arrays():
 def test_shaft_torque_is_zero_at_free_speed_and_loses_free_current_at_stall(name):
     m = DCMotor.from_name(name)
     assert abs(m.shaft_torque(m.free_speed, m.nominal_voltage)) <= 1e-12 * m.stall_torque
-    assert math.isclose(m.shaft_torque(0.0, m.nominal_voltage),
-                        m.k_t * (m.stall_current - m.free_current), rel_tol=1e-14)
+    assert math.isclose(
+        m.shaft_torque(0.0, m.nominal_voltage),
+        m.k_t * (m.stall_current - m.free_current),
+        rel_tol=1e-14,
+    )
     # friction holds a motor at rest until the current exceeds the free current
     assert m.shaft_torque(0.0, 0.5 * m.free_current * m.R) == 0.0
     # backwards: the same line mirrored
-    assert math.isclose(m.shaft_torque(-0.5 * m.free_speed, -m.nominal_voltage),
-                        -m.shaft_torque(0.5 * m.free_speed, m.nominal_voltage), rel_tol=1e-14)
+    assert math.isclose(
+        m.shaft_torque(-0.5 * m.free_speed, -m.nominal_voltage),
+        -m.shaft_torque(0.5 * m.free_speed, m.nominal_voltage),
+        rel_tol=1e-14,
+    )
 
 
 def test_gobilda_312_is_its_data_sheet():
@@ -86,16 +98,25 @@ def test_gobilda_312_is_its_data_sheet():
     assert "5203-2402-0019" in motor_spec("gobilda-5203-312").source
 
 
-@pytest.mark.parametrize("alias, name", [("KrakenX60", "kraken-x60"), ("neo_550", "neo-550"),
-                                         ("vex775Pro", "775pro"), ("Falcon 500 FOC",
-                                                                   "falcon-500-foc")])
+@pytest.mark.parametrize(
+    "alias, name",
+    [
+        ("KrakenX60", "kraken-x60"),
+        ("neo_550", "neo-550"),
+        ("vex775Pro", "775pro"),
+        ("Falcon 500 FOC", "falcon-500-foc"),
+    ],
+)
 def test_wpilib_spellings_are_accepted(alias, name):
     assert DCMotor.from_name(alias) == DCMotor.from_name(name)
 
 
 def test_unknown_motor_lists_the_known_ones():
-    with pytest.raises(ConfigError, match=r"unknown motor 'kraken-x61' \(did you mean "
-                                          r"kraken-x60\?\); known motors: cim, mini-cim"):
+    with pytest.raises(
+        ConfigError,
+        match=r"unknown motor 'kraken-x61' \(did you mean "
+        r"kraken-x60\?\); known motors: cim, mini-cim",
+    ):
         DCMotor.from_name("kraken-x61")
     with pytest.raises(ConfigError, match="a name of 200 characters"):
         DCMotor.from_name("x" * 200)
@@ -103,14 +124,22 @@ def test_unknown_motor_lists_the_known_ones():
         DCMotor.from_name(3)
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(stall_torque=-1.0), "stall_torque = -1.0: must be > 0"),
-    (dict(free_current=200.0), "free_current = 200.0 A: must be below stall_current"),
-    (dict(free_speed=float("nan")), "free_speed = nan: must be a finite number"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(stall_torque=-1.0), "stall_torque = -1.0: must be > 0"),
+        (dict(free_current=200.0), "free_current = 200.0 A: must be below stall_current"),
+        (dict(free_speed=float("nan")), "free_speed = nan: must be a finite number"),
+    ],
+)
 def test_bad_constants_are_refused(kwargs, match):
-    base = dict(nominal_voltage=12.0, stall_torque=2.0, stall_current=100.0, free_current=2.0,
-                free_speed=500.0)
+    base = dict(
+        nominal_voltage=12.0,
+        stall_torque=2.0,
+        stall_current=100.0,
+        free_current=2.0,
+        free_speed=500.0,
+    )
     with pytest.raises(ConfigError, match=match):
         DCMotor(**{**base, **kwargs})
 
@@ -128,8 +157,9 @@ def test_with_count_and_gearing_refuse_nonsense():
 def test_gearing_keeps_power_and_resistance(name, g, n):
     m = DCMotor.from_name(name, n)
     geared = m.with_gearing(g)
-    assert math.isclose(geared.stall_torque * geared.free_speed, m.stall_torque * m.free_speed,
-                        rel_tol=1e-13)
+    assert math.isclose(
+        geared.stall_torque * geared.free_speed, m.stall_torque * m.free_speed, rel_tol=1e-13
+    )
     assert math.isclose(geared.R, m.R, rel_tol=1e-15)
     assert math.isclose(geared.k_t * geared.k_v, m.k_t * m.k_v, rel_tol=1e-13)
 

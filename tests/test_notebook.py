@@ -41,8 +41,12 @@ def executed():
     env_path = os.environ.get("PYTHONPATH", "")
     os.environ["PYTHONPATH"] = SRC + (os.pathsep + env_path if env_path else "")
     try:
-        client = nbclient.NotebookClient(nb, kernel_name=_kernel_name(), timeout=120,
-                                         resources={"metadata": {"path": str(Path.cwd())}})
+        client = nbclient.NotebookClient(
+            nb,
+            kernel_name=_kernel_name(),
+            timeout=120,
+            resources={"metadata": {"path": str(Path.cwd())}},
+        )
         client.execute()
     finally:
         if env_path:
@@ -63,14 +67,16 @@ def _data(cell) -> dict:
 def test_plot_without_axes_shows_an_image(executed):
     data = _data(executed.cells[3])
     assert "image/png" in data, data.keys()
-    assert len(data["image/png"]) > 1000          # base64 of a real figure, not an empty one
+    assert len(data["image/png"]) > 1000  # base64 of a real figure, not an empty one
 
 
 def test_simulation_result_has_a_short_repr_and_an_html_table(executed):
     data = _data(executed.cells[1])
     text = data["text/plain"]
-    assert text.startswith("SimulationResult(4-wheel mecanum robot 'four-mecanum', "
-                           "ExponentialController(λ=0.8), static target (1 m, -0.5 m, 0.7 rad)")
+    assert text.startswith(
+        "SimulationResult(4-wheel mecanum robot 'four-mecanum', "
+        "ExponentialController(λ=0.8), static target (1 m, -0.5 m, 0.7 rad)"
+    )
     assert "array(" not in text and len(text) < 300 and "\n" not in text
     assert "<table>" in data["text/html"] and "settling time" in data["text/html"]
 

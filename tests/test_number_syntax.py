@@ -40,8 +40,11 @@ def _one_line_refusal(capsys, *args, match: str) -> str:
 
 @pytest.mark.parametrize("text", UNDERSCORED)
 def test_underscore_numbers_in_yaml_are_refused_with_line_and_column(text):
-    with pytest.raises(ConfigError, match=r"<string>: line 2, column 4: a number with '_' in "
-                                          r"it is not accepted"):
+    with pytest.raises(
+        ConfigError,
+        match=r"<string>: line 2, column 4: a number with '_' in "
+        r"it is not accepted",
+    ):
         parse_yaml(f"a: 1\nb: {text}\n")
 
 
@@ -51,9 +54,18 @@ def test_the_pure_python_loader_refuses_them_too(text):
         yaml.load(f"b: {text}", Loader=_StrictLoader)
 
 
-@pytest.mark.parametrize("text,value", [("'1_000'", "1_000"), ("snake_case", "snake_case"),
-                                        ("_1", "_1"), ("a1_2", "a1_2"), ("1000", 1000),
-                                        ("0.25", 0.25), ("1e-3", 0.001)])
+@pytest.mark.parametrize(
+    "text,value",
+    [
+        ("'1_000'", "1_000"),
+        ("snake_case", "snake_case"),
+        ("_1", "_1"),
+        ("a1_2", "a1_2"),
+        ("1000", 1000),
+        ("0.25", 0.25),
+        ("1e-3", 0.001),
+    ],
+)
 def test_text_with_underscores_and_plain_numbers_are_unchanged(text, value):
     assert parse_yaml(f"v: {text}") == {"v": value}
 
@@ -67,33 +79,47 @@ def test_a_robot_file_with_an_underscore_radius_is_refused(tmp_path):
 
 def test_a_scenario_with_an_underscore_duration_is_refused(tmp_path):
     path = tmp_path / "s.yaml"
-    path.write_text("robot: {preset: three_omni}\ncontroller: {type: exponential, gain: 0.8}\n"
-                    "target: {type: static, x: 1, y: 1}\nduration: 1_0\ndt: 0.01\n")
+    path.write_text(
+        "robot: {preset: three_omni}\ncontroller: {type: exponential, gain: 0.8}\n"
+        "target: {type: static, x: 1, y: 1}\nduration: 1_0\ndt: 0.01\n"
+    )
     with pytest.raises(ConfigError, match=r"s\.yaml: line 4, column 11: a number with '_'"):
         load_scenario(path)
     with pytest.raises(ConfigError, match="a number with '_'"):
         read_yaml(path)
 
 
-@pytest.mark.parametrize("args,option", [
-    (["ik", ROBOT, "--vx", "1_0"], "--vx"),
-    (["ik", ROBOT, "--omega", "0.2_5"], "--omega"),
-    (["check", ROBOT, "--theta-deg", "9_0"], "--theta-deg"),
-    (["fk", ROBOT, "--wheel-speeds", "1,2_0,3"], "--wheel-speeds"),
-    (["limits", ROBOT, "--wheel-speed-limit", "6_0"], "--wheel-speed-limit"),
-    (["ik", ROBOT, "--vx", "\u0661\u0662"], "--vx"),             # Arabic-Indic digits
-], ids=["vx", "omega", "theta", "wheel-speeds", "limit", "non-ascii-digits"])
+@pytest.mark.parametrize(
+    "args,option",
+    [
+        (["ik", ROBOT, "--vx", "1_0"], "--vx"),
+        (["ik", ROBOT, "--omega", "0.2_5"], "--omega"),
+        (["check", ROBOT, "--theta-deg", "9_0"], "--theta-deg"),
+        (["fk", ROBOT, "--wheel-speeds", "1,2_0,3"], "--wheel-speeds"),
+        (["limits", ROBOT, "--wheel-speed-limit", "6_0"], "--wheel-speed-limit"),
+        (["ik", ROBOT, "--vx", "\u0661\u0662"], "--vx"),  # Arabic-Indic digits
+    ],
+    ids=["vx", "omega", "theta", "wheel-speeds", "limit", "non-ascii-digits"],
+)
 def test_command_line_numbers_with_underscores_are_refused(capsys, args, option):
-    _one_line_refusal(capsys, *args, match=rf"omnikin: error: Invalid value for '?{option}'?: .*"
-                                           rf"(is not accepted|not a decimal number|is not a wheel speed)")
+    _one_line_refusal(
+        capsys,
+        *args,
+        match=rf"omnikin: error: Invalid value for '?{option}'?: .*"
+        rf"(is not accepted|not a decimal number|is not a wheel speed)",
+    )
 
 
-@pytest.mark.parametrize("args,option", [
-    (["animate", "x.yaml", "--fps", "1_5"], "--fps"),
-    (["simulate", "x.yaml", "--log-every", "1_0"], "--log-every"),
-    (["sweep", SCENARIO, "--lambda", "0.5:1_0:3"], "--lambda"),
-    (["sweep", SCENARIO, "--lambda", "0.5:1:1_0"], "--lambda"),
-], ids=["fps", "log-every", "grid-end", "grid-count"])
+@pytest.mark.parametrize(
+    "args,option",
+    [
+        (["animate", "x.yaml", "--fps", "1_5"], "--fps"),
+        (["simulate", "x.yaml", "--log-every", "1_0"], "--log-every"),
+        (["sweep", SCENARIO, "--lambda", "0.5:1_0:3"], "--lambda"),
+        (["sweep", SCENARIO, "--lambda", "0.5:1:1_0"], "--lambda"),
+    ],
+    ids=["fps", "log-every", "grid-end", "grid-count"],
+)
 def test_whole_numbers_and_grids_with_underscores_are_refused(capsys, args, option):
     _one_line_refusal(capsys, *args, match=rf"Invalid value for '?{option}'?: .*(_|whole number)")
 
@@ -121,11 +147,15 @@ def test_trajectory_expressions_refuse_underscores(text):
 
 
 _DIGITS = st.text("0123456789", min_size=1, max_size=6)
-_WHOLE = st.from_regex(r"0|[1-9][0-9]{0,5}", fullmatch=True)     # 017 is octal-looking: text
-_DECIMAL = st.builds(lambda s, i, f, e: f"{s}{i}{f}{e}", st.sampled_from(["", "-", "+"]), _WHOLE,
-                     st.sampled_from(["", "."]) | _DIGITS.map(lambda d: "." + d),
-                     st.sampled_from([""]) | st.builds(lambda sg, d: f"e{sg}{d}",
-                                                       st.sampled_from(["", "-", "+"]), _DIGITS))
+_WHOLE = st.from_regex(r"0|[1-9][0-9]{0,5}", fullmatch=True)  # 017 is octal-looking: text
+_DECIMAL = st.builds(
+    lambda s, i, f, e: f"{s}{i}{f}{e}",
+    st.sampled_from(["", "-", "+"]),
+    _WHOLE,
+    st.sampled_from(["", "."]) | _DIGITS.map(lambda d: "." + d),
+    st.sampled_from([""])
+    | st.builds(lambda sg, d: f"e{sg}{d}", st.sampled_from(["", "-", "+"]), _DIGITS),
+)
 
 
 @given(_DECIMAL, st.data())
@@ -136,7 +166,7 @@ def test_decimal_text_reads_as_float_and_any_underscore_is_refused(text, data):
     assert parse_yaml(f"v: {text}")["v"] == float(text)
     digits = [i for i, c in enumerate(text) if c.isdigit()]
     k = data.draw(st.sampled_from(digits))
-    bad = text[:k + 1] + "_" + text[k + 1:]
+    bad = text[: k + 1] + "_" + text[k + 1 :]
     with pytest.raises(ValueError, match="'_' in a number is not accepted"):
         decimal_number(bad)
     with pytest.raises(ConfigError, match="a number with '_' in it is not accepted"):

@@ -22,9 +22,11 @@ wpimath_kinematics = pytest.importorskip("wpimath.kinematics")
 wpimath_geometry = pytest.importorskip("wpimath.geometry")
 
 ALGEBRA = 1e-12
-ROBOTS = {"three-omni": presets.three_omni(l=0.5, radius=0.05),
-          "four-mecanum": presets.four_mecanum(l1=0.25, l2=0.1, radius=0.05),
-          "six-omni": presets.six_omni(l=0.5, radius=0.05)}
+ROBOTS = {
+    "three-omni": presets.three_omni(l=0.5, radius=0.05),
+    "four-mecanum": presets.four_mecanum(l1=0.25, l2=0.1, radius=0.05),
+    "six-omni": presets.six_omni(l=0.5, radius=0.05),
+}
 WORST: dict[str, float] = {}
 
 
@@ -55,9 +57,14 @@ def wrap(a: float) -> float:
 
 
 # ============================================================================ physical scenarios
-SCENARIOS = {"straight": (1.0, 0.0, 0.0), "strafe": (0.0, -0.6, 0.0), "spin": (0.0, 0.0, 1.3),
-             "arc": (0.8, 0.0, 0.9), "arc-strafing": (0.5, 0.4, -2.0),
-             "tiny-turn": (1.0, 0.2, 1e-7)}
+SCENARIOS = {
+    "straight": (1.0, 0.0, 0.0),
+    "strafe": (0.0, -0.6, 0.0),
+    "spin": (0.0, 0.0, 1.3),
+    "arc": (0.8, 0.0, 0.9),
+    "arc-strafing": (0.5, 0.4, -2.0),
+    "tiny-turn": (1.0, 0.2, 1e-7),
+}
 
 
 @pytest.mark.parametrize("name", list(ROBOTS))
@@ -77,7 +84,7 @@ def test_result_does_not_depend_on_the_sampling(steps):
     # Exact integration: a circle driven in 1 or 100 samples ends at the same place (Euler would
     # not: a chord per sample).
     robot = ROBOTS["four-mecanum"]
-    twist = np.array([1.0, 0.3, 2 * math.pi])               # one full turn plus a strafe
+    twist = np.array([1.0, 0.3, 2 * math.pi])  # one full turn plus a strafe
     odo = Odometry(robot)
     for _ in range(steps):
         odo = odo.update(robot.body_wheel_speeds(twist / steps))
@@ -138,7 +145,7 @@ def test_a_slipping_mecanum_wheel_shows_in_the_residual(slipping):
 
 def test_three_wheels_cannot_detect_slip():
     robot = ROBOTS["three-omni"]
-    odo = Odometry(robot).update([5.0, -3.0, 0.7])          # anything: G_b is square
+    odo = Odometry(robot).update([5.0, -3.0, 0.7])  # anything: G_b is square
     assert odo.residual_norm < ALGEBRA
 
 
@@ -154,23 +161,24 @@ def test_residual_does_not_depend_on_heading(theta):
 # ============================================================================ gyro
 def test_gyro_replaces_the_wheel_heading_and_keeps_translation():
     robot = ROBOTS["four-mecanum"]
-    d = robot.body_wheel_speeds([0.5, 0.0, 0.2])             # wheels say: Δθ = 0.2
+    d = robot.body_wheel_speeds([0.5, 0.0, 0.2])  # wheels say: Δθ = 0.2
     odo = Odometry(robot, (0.0, 0.0, 1.0)).update(d, gyro_angle=1.3)  # gyro says: Δθ = 0.3
     np.testing.assert_allclose(odo.twist, [0.5, 0.0, 0.3], rtol=0, atol=ALGEBRA)
-    np.testing.assert_allclose(odo.pose, arc_end((0.0, 0.0, 1.0), (0.5, 0.0, 0.3)), rtol=0,
-                               atol=ALGEBRA)
+    np.testing.assert_allclose(
+        odo.pose, arc_end((0.0, 0.0, 1.0), (0.5, 0.0, 0.3)), rtol=0, atol=ALGEBRA
+    )
 
 
 def test_gyro_heading_stays_continuous_across_pi():
     robot = ROBOTS["four-mecanum"]
-    odo = Odometry(robot, (0.0, 0.0, 3.1)).update([0.0] * 4, gyro_angle=-3.1)   # wrapped gyro
+    odo = Odometry(robot, (0.0, 0.0, 3.1)).update([0.0] * 4, gyro_angle=-3.1)  # wrapped gyro
     assert odo.theta == pytest.approx(3.1 + (2 * math.pi - 6.2), abs=ALGEBRA)
     assert math.remainder(odo.theta - (-3.1), 2 * math.pi) == pytest.approx(0.0, abs=ALGEBRA)
 
 
 def test_gyro_offset_from_start():
     robot = ROBOTS["four-mecanum"]
-    odo = Odometry.start(robot, (0.0, 0.0, math.pi / 2), gyro_angle=0.25)   # gyro reads 0.25 now
+    odo = Odometry.start(robot, (0.0, 0.0, math.pi / 2), gyro_angle=0.25)  # gyro reads 0.25 now
     assert odo.gyro_offset == pytest.approx(math.pi / 2 - 0.25)
     odo = odo.update([0.0] * 4, gyro_angle=0.35)
     assert odo.theta == pytest.approx(math.pi / 2 + 0.1, abs=ALGEBRA)
@@ -187,7 +195,7 @@ def test_property_rolling_wheels(name, pose, twist):
     odo = Odometry(robot, pose).update(robot.body_wheel_speeds(twist))
     np.testing.assert_allclose(odo.twist, twist, rtol=0, atol=ALGEBRA * 10)
     np.testing.assert_allclose(odo.pose, arc_end(pose, twist), rtol=0, atol=ALGEBRA * 20)
-    back = odo.update(-robot.body_wheel_speeds(twist))      # drive the same arc backwards
+    back = odo.update(-robot.body_wheel_speeds(twist))  # drive the same arc backwards
     np.testing.assert_allclose(back.pose, pose, rtol=0, atol=ALGEBRA * 20)
 
 
@@ -202,13 +210,18 @@ def mr_odometry(q, f, dtheta):
     if w == 0.0:
         dqb, bound = np.array([0.0, vx, vy]), 0.0
     else:
-        dqb = np.array([w, (vx * math.sin(w) + vy * (math.cos(w) - 1.0)) / w,
-                        (vy * math.sin(w) + vx * (1.0 - math.cos(w))) / w])
+        dqb = np.array(
+            [
+                w,
+                (vx * math.sin(w) + vy * (math.cos(w) - 1.0)) / w,
+                (vy * math.sin(w) + vx * (1.0 - math.cos(w))) / w,
+            ]
+        )
         bound = 2.0 * np.finfo(float).eps * max(abs(vx), abs(vy)) / abs(w)
     phi = q[0]
-    turn = np.array([[1.0, 0.0, 0.0],
-                     [0.0, math.cos(phi), -math.sin(phi)],
-                     [0.0, math.sin(phi), math.cos(phi)]])
+    turn = np.array(
+        [[1.0, 0.0, 0.0], [0.0, math.cos(phi), -math.sin(phi)], [0.0, math.sin(phi), math.cos(phi)]]
+    )
     return q + turn @ dqb, bound
 
 
@@ -220,12 +233,13 @@ def test_matches_modern_robotics_odometry(name):
     odo = Odometry(robot, (0.5, -0.2, 0.3))
     for _ in range(300):
         d = robot.body_wheel_speeds(rng.normal(size=3) * (0.05, 0.05, 0.2))
-        d = d + rng.normal(size=robot.n_wheels) * 0.02      # some slip: least squares
+        d = d + rng.normal(size=robot.n_wheels) * 0.02  # some slip: least squares
         previous = odo.pose
-        q, bound = mr_odometry(cv.to_modern_robotics_order(previous), f, d)   # step by step
+        q, bound = mr_odometry(cv.to_modern_robotics_order(previous), f, d)  # step by step
         odo = odo.update(d)
-        np.testing.assert_allclose(cv.to_modern_robotics_order(odo.pose), q, rtol=0,
-                                   atol=ALGEBRA + bound)
+        np.testing.assert_allclose(
+            cv.to_modern_robotics_order(odo.pose), q, rtol=0, atol=ALGEBRA + bound
+        )
         # and where the book's formula cancels, omnikin still matches the exact arc
         np.testing.assert_allclose(odo.pose, arc_end(previous, odo.twist), rtol=0, atol=ALGEBRA)
 
@@ -249,14 +263,18 @@ def test_matches_wpilib_mecanum_drive_odometry(gyro):
         return wp
 
     start, gyro0 = (1.0, 2.0, 0.5), 0.2
-    distance = rng.uniform(-5, 5, size=4)                   # encoders need not start at zero
-    ref = kin_mod.MecanumDriveOdometry(kin, geo.Rotation2d(gyro0), positions(distance),
-                                       geo.Pose2d(start[0], start[1], geo.Rotation2d(start[2])))
+    distance = rng.uniform(-5, 5, size=4)  # encoders need not start at zero
+    ref = kin_mod.MecanumDriveOdometry(
+        kin,
+        geo.Rotation2d(gyro0),
+        positions(distance),
+        geo.Pose2d(start[0], start[1], geo.Rotation2d(start[2])),
+    )
     odo = Odometry.start(robot, start, gyro_angle=gyro0)
     gyro_reading, worst = gyro0, 0.0
     for _ in range(1000):
         d = robot.body_wheel_speeds(rng.normal(size=3) * (0.04, 0.04, 0.15))
-        d = d + rng.normal(size=4) * 0.005                  # slipping wheels
+        d = d + rng.normal(size=4) * 0.005  # slipping wheels
         distance = distance + cv.to_wpilib_wheel_speeds(d, radius)
         if gyro == "wheels":
             odo = odo.update(d)
@@ -266,8 +284,10 @@ def test_matches_wpilib_mecanum_drive_odometry(gyro):
             odo = odo.update(d, gyro_angle=gyro_reading)
         p = ref.update(geo.Rotation2d(gyro_reading), positions(distance))
         scale = max(abs(p.x), abs(p.y), 1.0)
-        err = max(abs(odo.x - p.x), abs(odo.y - p.y),
-                  abs(wrap(odo.theta - p.rotation().radians()))) / scale
+        err = (
+            max(abs(odo.x - p.x), abs(odo.y - p.y), abs(wrap(odo.theta - p.rotation().radians())))
+            / scale
+        )
         worst = max(worst, err)
     WORST[f"odometry ({gyro})"] = worst
     assert worst < ALGEBRA
@@ -288,29 +308,59 @@ FOUR = ROBOTS["four-mecanum"]
 
 @pytest.mark.parametrize(
     "call, match",
-    [(lambda: Odometry(FOUR).update([1.0, 2.0, 3.0]),
-      r"wheel_angle_deltas has shape \(3,\): expected \(\.\.\., 4\), one entry per wheel"),
-     (lambda: Odometry(FOUR).update([1.0, 2.0, math.nan, 3.0]),
-      r"wheel_angle_deltas = .*nan.*: entries must be finite"),
-     (lambda: Odometry(FOUR).update(np.zeros((2, 4))),
-      r"wheel_angle_deltas has shape \(2, 4\): expected \(4,\); use odometry_step"),
-     (lambda: Odometry(FOUR).update([0.0] * 4, gyro_angle=math.inf),
-      r"gyro_angle = inf: must be a finite number"),
-     (lambda: Odometry(FOUR).update([0.0] * 4, gyro_angle="north"),
-      r"gyro_angle = 'north': must be a number"),
-     (lambda: Odometry(FOUR, (0.0, 0.0)), r"pose has shape \(2,\): expected \(\.\.\., 3\)"),
-     (lambda: Odometry(FOUR, (0.0, math.nan, 0.0)), r"pose = .*nan.*: entries must be finite"),
-     (lambda: Odometry("robot"), r"robot = 'robot': must be an omnikin\.Robot"),
-     (lambda: Odometry.start(FOUR, gyro_angle=math.nan), r"gyro_angle = nan: must be a finite"),
-     (lambda: Odometry(FOUR, residual=(0.0,) * 3),
-      r"residual has shape \(3,\): expected \(\.\.\., 4\)"),
-     (lambda: odometry_step(FOUR, (0.0, 0.0, 0.0), [0.0] * 4, heading=math.nan),
-      r"heading = nan: must be finite"),
-     (lambda: odometry_step(FOUR, (0.0, 0.0, 0.0, 0.0), [0.0] * 4),
-      r"pose has shape \(4,\): expected \(\.\.\., 3\)")],
-    ids=["deltas-short", "deltas-nan", "deltas-batch", "gyro-inf", "gyro-str", "pose-short",
-         "pose-nan", "not-a-robot", "start-gyro-nan", "residual-length", "heading-nan",
-         "step-pose-long"])
+    [
+        (
+            lambda: Odometry(FOUR).update([1.0, 2.0, 3.0]),
+            r"wheel_angle_deltas has shape \(3,\): expected \(\.\.\., 4\), one entry per wheel",
+        ),
+        (
+            lambda: Odometry(FOUR).update([1.0, 2.0, math.nan, 3.0]),
+            r"wheel_angle_deltas = .*nan.*: entries must be finite",
+        ),
+        (
+            lambda: Odometry(FOUR).update(np.zeros((2, 4))),
+            r"wheel_angle_deltas has shape \(2, 4\): expected \(4,\); use odometry_step",
+        ),
+        (
+            lambda: Odometry(FOUR).update([0.0] * 4, gyro_angle=math.inf),
+            r"gyro_angle = inf: must be a finite number",
+        ),
+        (
+            lambda: Odometry(FOUR).update([0.0] * 4, gyro_angle="north"),
+            r"gyro_angle = 'north': must be a number",
+        ),
+        (lambda: Odometry(FOUR, (0.0, 0.0)), r"pose has shape \(2,\): expected \(\.\.\., 3\)"),
+        (lambda: Odometry(FOUR, (0.0, math.nan, 0.0)), r"pose = .*nan.*: entries must be finite"),
+        (lambda: Odometry("robot"), r"robot = 'robot': must be an omnikin\.Robot"),
+        (lambda: Odometry.start(FOUR, gyro_angle=math.nan), r"gyro_angle = nan: must be a finite"),
+        (
+            lambda: Odometry(FOUR, residual=(0.0,) * 3),
+            r"residual has shape \(3,\): expected \(\.\.\., 4\)",
+        ),
+        (
+            lambda: odometry_step(FOUR, (0.0, 0.0, 0.0), [0.0] * 4, heading=math.nan),
+            r"heading = nan: must be finite",
+        ),
+        (
+            lambda: odometry_step(FOUR, (0.0, 0.0, 0.0, 0.0), [0.0] * 4),
+            r"pose has shape \(4,\): expected \(\.\.\., 3\)",
+        ),
+    ],
+    ids=[
+        "deltas-short",
+        "deltas-nan",
+        "deltas-batch",
+        "gyro-inf",
+        "gyro-str",
+        "pose-short",
+        "pose-nan",
+        "not-a-robot",
+        "start-gyro-nan",
+        "residual-length",
+        "heading-nan",
+        "step-pose-long",
+    ],
+)
 def test_bad_inputs_raise_geometry_error(call, match):
     with pytest.raises(GeometryError, match=match) as info:
         call()
@@ -322,5 +372,7 @@ def test_bad_inputs_raise_geometry_error(call, match):
 def test_odometry_step_refuses_a_heading_that_is_not_an_angle(heading):
     from omnikin.kinematics.odometry import odometry_step
 
-    with pytest.raises(GeometryError, match=r"heading = .*: must be (an angle in radians|finite \(radians\))"):
+    with pytest.raises(
+        GeometryError, match=r"heading = .*: must be (an angle in radians|finite \(radians\))"
+    ):
         odometry_step(presets.four_mecanum(), (0.0, 0.0, 0.0), [0.1, 0.1, 0.1, 0.1], heading)

@@ -40,8 +40,10 @@ ESC = "\x1b]0;owned\x07\x1b[2J"
 
 def _strict(text: str):
     """``json.loads`` that refuses NaN, Infinity and -Infinity."""
+
     def refuse(word):
         raise AssertionError(f"non-standard JSON constant {word}")
+
     return json.loads(text, parse_constant=refuse)
 
 
@@ -61,12 +63,24 @@ def _refused_one_line(capsys, *args, match: str):
 
 
 # ------------------------------------------------------------------- 13: overflowing results
-@pytest.mark.parametrize("extra", [[], ["--json"], ["--body"], ["--theta-deg", "45"]],
-                         ids=["text", "json", "body", "heading"])
+@pytest.mark.parametrize(
+    "extra",
+    [[], ["--json"], ["--body"], ["--theta-deg", "45"]],
+    ids=["text", "json", "body", "heading"],
+)
 def test_ik_refuses_velocities_whose_wheel_speeds_overflow(capsys, extra):
-    _refused_one_line(capsys, "ik", THREE, "--vx", "1e308", "--vy", "1e308", *extra,
-                      match=r"^omnikin: error: Invalid value for --vx/--vy: the (wheel speeds|"
-                            r"body twist components) overflow the floating-point range")
+    _refused_one_line(
+        capsys,
+        "ik",
+        THREE,
+        "--vx",
+        "1e308",
+        "--vy",
+        "1e308",
+        *extra,
+        match=r"^omnikin: error: Invalid value for --vx/--vy: the (wheel speeds|"
+        r"body twist components) overflow the floating-point range",
+    )
 
 
 def test_ik_names_only_the_options_given(capsys):
@@ -75,17 +89,25 @@ def test_ik_names_only_the_options_given(capsys):
 
 @pytest.mark.parametrize("extra", [[], ["--json"]], ids=["text", "json"])
 def test_fk_refuses_wheel_speeds_whose_norm_overflows(capsys, extra):
-    _refused_one_line(capsys, "fk", FOUR, "--wheel-speeds", "1e308,-1e308,1e308,1e308", *extra,
-                      match=r"Invalid value for --wheel-speeds: the norms \|u\| and \|residual\| "
-                            r"overflow")
+    _refused_one_line(
+        capsys,
+        "fk",
+        FOUR,
+        "--wheel-speeds",
+        "1e308,-1e308,1e308,1e308",
+        *extra,
+        match=r"Invalid value for --wheel-speeds: the norms \|u\| and \|residual\| "
+        r"overflow",
+    )
 
 
 def test_fk_of_huge_but_representable_speeds_is_exact_not_nan(capsys):
     """|u| = 2e200 is representable: numpy's norm squares the entries and overflows; the
     scaled norm gives the same relative residual as for (1, -1, 1, 1)."""
     _, small, _ = _run(capsys, "fk", FOUR, "--wheel-speeds", "1,-1,1,1", "--json")
-    status, big, err = _run(capsys, "fk", FOUR, "--wheel-speeds", "1e200,-1e200,1e200,1e200",
-                            "--json")
+    status, big, err = _run(
+        capsys, "fk", FOUR, "--wheel-speeds", "1e200,-1e200,1e200,1e200", "--json"
+    )
     assert status == 0, err
     small, big = _strict(small), _strict(big)
     assert big["relative_residual"] == pytest.approx(small["relative_residual"], rel=1e-12)
@@ -95,8 +117,12 @@ def test_fk_of_huge_but_representable_speeds_is_exact_not_nan(capsys):
     assert "(50 % of |u|)" in text
 
 
-_MAGNITUDE = st.builds(lambda m, e, s: s * m * 10.0 ** e, st.floats(1, 9.99),
-                       st.integers(-300, 308), st.sampled_from([1, -1])).filter(math.isfinite)
+_MAGNITUDE = st.builds(
+    lambda m, e, s: s * m * 10.0**e,
+    st.floats(1, 9.99),
+    st.integers(-300, 308),
+    st.sampled_from([1, -1]),
+).filter(math.isfinite)
 
 
 @settings(suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -106,8 +132,9 @@ def test_ik_prints_finite_strict_json_or_refuses(capsys, v, body):
     status, out, err = _run(capsys, *(args + (["--body"] if body else [])))
     if status == 0:
         rep = _strict(out)
-        assert all(math.isfinite(x) for k in ("wheel_speeds", "wheel_rpm", "body_twist")
-                   for x in rep[k])
+        assert all(
+            math.isfinite(x) for k in ("wheel_speeds", "wheel_rpm", "body_twist") for x in rep[k]
+        )
     else:
         assert status == 2 and "overflow the floating-point range" in err, err
 
@@ -115,24 +142,36 @@ def test_ik_prints_finite_strict_json_or_refuses(capsys, v, body):
 @settings(suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.lists(_MAGNITUDE, min_size=4, max_size=4))
 def test_fk_prints_finite_strict_json_or_refuses(capsys, u):
-    status, out, err = _run(capsys, "fk", FOUR, "--wheel-speeds", ",".join(map(repr, u)),
-                            "--json")
+    status, out, err = _run(capsys, "fk", FOUR, "--wheel-speeds", ",".join(map(repr, u)), "--json")
     if status == 0:
         rep = _strict(out)
         assert 0.0 <= rep["relative_residual"] <= 1.0 + 1e-9
-        assert all(math.isfinite(x) for k in ("body_twist", "world_velocity", "residual")
-                   for x in rep[k])
+        assert all(
+            math.isfinite(x) for k in ("body_twist", "world_velocity", "residual") for x in rep[k]
+        )
     else:
         assert status == 2 and "--wheel-speeds" in err and "overflow" in err, err
 
 
 # ------------------------------------------------------------------- 13: strict JSON writer
 def test_json_text_writes_null_for_non_finite_values_and_plain_numbers_for_numpy():
-    data = {"settling_time": math.inf, "error": np.float32("nan"), "n": np.int64(3),
-            "flag": np.True_, "u": np.array([1.0, -np.inf]), "t": (np.float64(2.5),)}
+    data = {
+        "settling_time": math.inf,
+        "error": np.float32("nan"),
+        "n": np.int64(3),
+        "flag": np.True_,
+        "u": np.array([1.0, -np.inf]),
+        "t": (np.float64(2.5),),
+    }
     text = json_text(data)
-    assert _strict(text) == {"settling_time": None, "error": None, "n": 3, "flag": True,
-                             "u": [1.0, None], "t": [2.5]}
+    assert _strict(text) == {
+        "settling_time": None,
+        "error": None,
+        "n": 3,
+        "flag": True,
+        "u": [1.0, None],
+        "t": [2.5],
+    }
     assert "Infinity" not in text and "NaN" not in text
     assert json_safe([math.nan]) == [None]
     assert strict_json({"a": np.float32("inf")}) == {"a": None}
@@ -143,9 +182,13 @@ def _json_calls():
     for path in sorted(SRC.rglob("*.py")):
         tree = ast.parse(path.read_text(encoding="utf-8"))
         for node in ast.walk(tree):
-            if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
-                    and node.func.attr in ("dump", "dumps")
-                    and isinstance(node.func.value, ast.Name) and node.func.value.id == "json"):
+            if (
+                isinstance(node, ast.Call)
+                and isinstance(node.func, ast.Attribute)
+                and node.func.attr in ("dump", "dumps")
+                and isinstance(node.func.value, ast.Name)
+                and node.func.value.id == "json"
+            ):
                 yield path.relative_to(SRC).as_posix(), node.lineno, node
 
 
@@ -160,15 +203,24 @@ def test_every_json_writer_refuses_nan_and_infinity():
     for where, line, call in calls:
         if where in _NOT_OUTPUT and not any(k.arg == "allow_nan" for k in call.keywords):
             continue
-        strict = [k for k in call.keywords if k.arg == "allow_nan"
-                  and isinstance(k.value, ast.Constant) and k.value.value is False]
+        strict = [
+            k
+            for k in call.keywords
+            if k.arg == "allow_nan" and isinstance(k.value, ast.Constant) and k.value.value is False
+        ]
         assert strict, f"{where}:{line}: json.{call.func.attr} without allow_nan=False"
 
 
-@pytest.mark.parametrize("args", [["check", THREE, "--json"], ["ik", THREE, "--vx", "1", "--json"],
-                                  ["fk", FOUR, "--wheel-speeds", "1,2,3,4", "--json"],
-                                  ["export", "wpilib", FOUR]],
-                         ids=["check", "ik", "fk", "wpilib"])
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["check", THREE, "--json"],
+        ["ik", THREE, "--vx", "1", "--json"],
+        ["fk", FOUR, "--wheel-speeds", "1,2,3,4", "--json"],
+        ["export", "wpilib", FOUR],
+    ],
+    ids=["check", "ik", "fk", "wpilib"],
+)
 def test_every_json_printed_is_strict(capsys, args):
     status, out, err = _run(capsys, *args)
     assert status == 0, err
@@ -177,8 +229,11 @@ def test_every_json_printed_is_strict(capsys, args):
 
 def test_a_run_that_never_settles_writes_null_not_infinity(tmp_path, capsys):
     scenario = tmp_path / "s.yaml"
-    scenario.write_text(SCENARIO.read_text().replace("duration: 12 ", "duration: 0.05 ")
-                        .replace("robot: ../robots/three_omni.yaml", f"robot: {THREE}"))
+    scenario.write_text(
+        SCENARIO.read_text()
+        .replace("duration: 12 ", "duration: 0.05 ")
+        .replace("robot: ../robots/three_omni.yaml", f"robot: {THREE}")
+    )
     status, _, err = _run(capsys, "simulate", scenario, "--out", tmp_path / "o")
     assert status == 0, err
     metrics = _strict((tmp_path / "o" / "s.metrics.json").read_text())
@@ -215,8 +270,9 @@ def test_no_command_prints_without_the_escaping_echo():
 def test_a_scenario_and_folder_named_with_escape_codes_print_escaped(tmp_path, capsys):
     name = f"lap{ESC}"
     scenario = tmp_path / f"{name}.yaml"
-    scenario.write_text(SCENARIO.read_text().replace("robot: ../robots/three_omni.yaml",
-                                                     f"robot: {THREE}"))
+    scenario.write_text(
+        SCENARIO.read_text().replace("robot: ../robots/three_omni.yaml", f"robot: {THREE}")
+    )
     status, out, err = _run(capsys, "simulate", scenario, "--out", tmp_path / name)
     assert status == 0, err
     assert out and all(line.isprintable() for line in out.splitlines()), out
@@ -224,8 +280,9 @@ def test_a_scenario_and_folder_named_with_escape_codes_print_escaped(tmp_path, c
 
 
 def test_an_error_quoting_a_file_path_is_escaped(tmp_path, capsys):
-    err = _refused_one_line(capsys, "check", tmp_path / f"missing{ESC}.yaml",
-                            match=r"missing\\x1b\]0;owned\\x07")
+    err = _refused_one_line(
+        capsys, "check", tmp_path / f"missing{ESC}.yaml", match=r"missing\\x1b\]0;owned\\x07"
+    )
     assert "\x1b" not in err
 
 

@@ -35,18 +35,28 @@ def installed(tmp_path_factory):
     """(python, omnikin script, working folder) of a fresh venv with the wheel installed."""
     root = tmp_path_factory.mktemp("wheel")
     dist = root / "dist"
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps",
-                    "-q", "-w", str(dist), str(REPO)], check=True, cwd=root)
+    subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(dist), str(REPO)],
+        check=True,
+        cwd=root,
+    )
     wheel = next(dist.glob("omnikin-*.whl"))
     env_dir = root / "venv"
     venv.EnvBuilder(with_pip=True).create(env_dir)
     python = env_dir / "bin" / "python"
-    site = subprocess.run([str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
-                          check=True, capture_output=True, text=True, env=ENV).stdout.strip()
+    site = subprocess.run(
+        [str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+        check=True,
+        capture_output=True,
+        text=True,
+        env=ENV,
+    ).stdout.strip()
     (Path(site) / "_borrowed_deps.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
-    subprocess.run([str(python), "-m", "pip", "install", "-q", "--no-deps", "--ignore-installed",
-                    str(wheel)], check=True,
-                   env=ENV)
+    subprocess.run(
+        [str(python), "-m", "pip", "install", "-q", "--no-deps", "--ignore-installed", str(wheel)],
+        check=True,
+        env=ENV,
+    )
     work = root / "elsewhere"
     work.mkdir()
     return python, env_dir / "bin" / "omnikin", work
@@ -54,21 +64,33 @@ def installed(tmp_path_factory):
 
 def _run(installed, *args, timeout=300):
     python, script, work = installed
-    return subprocess.run([str(script), *args], cwd=work, capture_output=True, text=True,
-                          timeout=timeout, env=ENV)
+    return subprocess.run(
+        [str(script), *args], cwd=work, capture_output=True, text=True, timeout=timeout, env=ENV
+    )
 
 
 def test_the_wheel_is_what_runs(installed):
     python, _, work = installed
-    out = subprocess.run([str(python), "-c", "import omnikin, omnikin.data as d; "
-                          "print(omnikin.__file__); print(d.example_path('scenarios'))"],
-                         cwd=work, check=True, capture_output=True, text=True, env=ENV).stdout.split()
+    out = subprocess.run(
+        [
+            str(python),
+            "-c",
+            "import omnikin, omnikin.data as d; "
+            "print(omnikin.__file__); print(d.example_path('scenarios'))",
+        ],
+        cwd=work,
+        check=True,
+        capture_output=True,
+        text=True,
+        env=ENV,
+    ).stdout.split()
     assert all("site-packages" in line and str(REPO) not in line for line in out)
     assert (Path(out[1]) / "fig07_three_omni_static_model.yaml").is_file()
 
 
 def test_installed_version_is_the_package_version(installed):
     import omnikin
+
     assert _run(installed, "--version").stdout.strip().endswith(omnikin.__version__)
 
 
@@ -81,8 +103,9 @@ def test_reproduce_real_robot_from_a_wheel(installed):
 def test_compare_and_examples_from_a_wheel(installed):
     res = _run(installed, "examples", "--out", "ex")
     assert res.returncode == 0, res.stderr
-    res = _run(installed, "compare", "ex/scenarios/fig10_three_omni_circle_model.yaml",
-               "--out", "cmp")
+    res = _run(
+        installed, "compare", "ex/scenarios/fig10_three_omni_circle_model.yaml", "--out", "cmp"
+    )
     assert res.returncode == 0, res.stderr
     assert any((installed[2] / "cmp").iterdir())
 
@@ -96,8 +119,13 @@ def _free_port() -> int:
 def test_serve_from_a_wheel_lists_the_example_robots(installed):
     port = _free_port()
     python, script, work = installed
-    server = subprocess.Popen([str(script), "serve", "--port", str(port)], cwd=work, env=ENV,
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    server = subprocess.Popen(
+        [str(script), "serve", "--port", str(port)],
+        cwd=work,
+        env=ENV,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     try:
         deadline = time.monotonic() + 60
         while True:
@@ -109,8 +137,9 @@ def test_serve_from_a_wheel_lists_the_example_robots(installed):
                     raise
                 time.sleep(0.2)
         assert b"<html" in page.lower()
-        state = json.loads(urllib.request.urlopen(f"http://127.0.0.1:{port}/api/initial",
-                                                  timeout=5).read())
+        state = json.loads(
+            urllib.request.urlopen(f"http://127.0.0.1:{port}/api/initial", timeout=5).read()
+        )
         ids = {p["id"] for p in state["presets"]}
         assert {"example:four_mecanum", "example:three_omni"} <= ids
     finally:
@@ -123,6 +152,7 @@ def test_serve_from_a_wheel_lists_the_example_robots(installed):
 
 
 # --- omnikin examples (in-process) --------------------------------------------------------------
+
 
 def test_examples_copies_every_kind(tmp_path, capsys):
     assert main(["examples", "--out", str(tmp_path / "ex")]) == 0

@@ -22,9 +22,20 @@ mujoco = pytest.importorskip("mujoco")
 from omnikin import OmnikinWarning, Robot, SimulationError, Wheel, load_robot, presets
 from omnikin.cli import main
 from omnikin.control.laws import ExponentialController
-from omnikin.physics import (DEFAULT_ROLLERS, PhysicsOptions, build_model,
-                             closed_loop, comparison_figure, corrected_robot, default_twists,
-                             load_model, open_loop, roller_axis, roller_gain, twist_error)
+from omnikin.physics import (
+    DEFAULT_ROLLERS,
+    PhysicsOptions,
+    build_model,
+    closed_loop,
+    comparison_figure,
+    corrected_robot,
+    default_twists,
+    load_model,
+    open_loop,
+    roller_axis,
+    roller_gain,
+    twist_error,
+)
 from omnikin.simulation.result import SimulationResult
 from omnikin.simulation.simulate import simulate
 
@@ -69,8 +80,10 @@ def omni():
 
 # --------------------------------------------------------------------------- import hygiene
 def test_import_omnikin_and_physics_does_not_import_mujoco():
-    code = ("import sys, omnikin, omnikin.physics; omnikin.physics.build_model("
-            "omnikin.presets.three_omni()); print('mujoco' in sys.modules)")
+    code = (
+        "import sys, omnikin, omnikin.physics; omnikin.physics.build_model("
+        "omnikin.presets.three_omni()); print('mujoco' in sys.modules)"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
 
@@ -81,10 +94,16 @@ def test_model_compiles_with_the_right_counts(name):
     robot, n_rollers = ROBOTS[name], 10
     pm = load_model(robot, rollers=n_rollers)
     n = robot.n_wheels
-    assert pm.counts() == {"wheels": n, "rollers_per_wheel": n_rollers,
-                           "roller_geoms": n * n_rollers, "hinges": n * (n_rollers + 1),
-                           "free_joints": 1, "actuators": n, "dof": 6 + n * (n_rollers + 1)}
-    for i in range(1, n + 1):   # actuator i drives hub i, in the robot's wheel order
+    assert pm.counts() == {
+        "wheels": n,
+        "rollers_per_wheel": n_rollers,
+        "roller_geoms": n * n_rollers,
+        "hinges": n * (n_rollers + 1),
+        "free_joints": 1,
+        "actuators": n,
+        "dof": 6 + n * (n_rollers + 1),
+    }
+    for i in range(1, n + 1):  # actuator i drives hub i, in the robot's wheel order
         act = mujoco.mj_name2id(pm.model, mujoco.mjtObj.mjOBJ_ACTUATOR, f"motor{i}")
         joint = mujoco.mj_name2id(pm.model, mujoco.mjtObj.mjOBJ_JOINT, f"hub{i}")
         assert pm.model.actuator_trnid[act, 0] == joint
@@ -98,13 +117,20 @@ def test_build_model_is_deterministic_text_and_defaults_to_12_rollers():
     assert DEFAULT_ROLLERS == 12 and xml.count('type="ellipsoid"') == 4 * 12
 
 
-@pytest.mark.parametrize("settings, match", [
-    ({"rollers": 2}, r"rollers = 2: must be a whole number from 3"),
-    ({"rollers": 12.5}, r"rollers = 12.5"),
-    ({"friction": -1.0}, r"friction = -1.0: must be > 0"),
-    ({"colour": "red"}, r"unknown physics setting\(s\) colour"),
-    ({"timestep": 0.002, "contact_timeconst": 0.003}, r"contact_timeconst = 0.003 s: must be >= "),
-], ids=["too-few-rollers", "fractional-rollers", "negative-friction", "unknown", "stiff-contact"])
+@pytest.mark.parametrize(
+    "settings, match",
+    [
+        ({"rollers": 2}, r"rollers = 2: must be a whole number from 3"),
+        ({"rollers": 12.5}, r"rollers = 12.5"),
+        ({"friction": -1.0}, r"friction = -1.0: must be > 0"),
+        ({"colour": "red"}, r"unknown physics setting\(s\) colour"),
+        (
+            {"timestep": 0.002, "contact_timeconst": 0.003},
+            r"contact_timeconst = 0.003 s: must be >= ",
+        ),
+    ],
+    ids=["too-few-rollers", "fractional-rollers", "negative-friction", "unknown", "stiff-contact"],
+)
 def test_bad_settings_are_refused(settings, match):
     with pytest.raises(SimulationError, match=match):
         build_model(ROBOTS["three_omni"], **settings)
@@ -151,7 +177,7 @@ def test_roller_outline_follows_the_wheel_cylinder(name):
         for i, w in enumerate(robot.wheels):
             hub = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"hub{i + 1}")
             rho, b = (1 - k) * w.radius, k * w.radius
-            bound = rho * (1 + rho / b) * gamma ** 4 / 8
+            bound = rho * (1 + rho / b) * gamma**4 / 8
             assert -1e-12 <= lowest[hub] <= 1.02 * bound + 1e-12, (name, i, gamma)
 
 
@@ -163,10 +189,11 @@ def test_free_joint_velocity_is_read_in_the_body_frame(mecanum):
     before = mecanum.pose(d)
     mecanum.step(d, 1)
     after, twist = mecanum.pose(d), mecanum.body_twist(d)
-    rate = (after - before) / mecanum.timestep   # semi-implicit Euler: q₁ = q₀ + h·v₁
+    rate = (after - before) / mecanum.timestep  # semi-implicit Euler: q₁ = q₀ + h·v₁
     c, s = math.cos(before[2]), math.sin(before[2])
-    np.testing.assert_allclose([c * rate[0] + s * rate[1], -s * rate[0] + c * rate[1], rate[2]],
-                               twist, atol=2e-3)
+    np.testing.assert_allclose(
+        [c * rate[0] + s * rate[1], -s * rate[0] + c * rate[1], rate[2]], twist, atol=2e-3
+    )
 
 
 # --------------------------------------------------------------------------- open loop
@@ -185,10 +212,11 @@ def test_open_loop_pure_twists_within_the_acceptance_bounds(request, which, boun
     report = open_loop(pm, _pure(pm.robot))
     for name, case in zip(CASES, report.cases):
         assert case.error <= bound, (which, name, case.achieved)
-        assert case.tracking_error < 0.002, (which, name)     # the speed loops follow u
+        assert case.tracking_error < 0.002, (which, name)  # the speed loops follow u
         assert case.relative_drift <= bound, (which, name)
-        assert case.error == pytest.approx(twist_error(case.achieved, case.commanded,
-                                                       pm.robot.characteristic_length))
+        assert case.error == pytest.approx(
+            twist_error(case.achieved, case.commanded, pm.robot.characteristic_length)
+        )
     assert report.max_error == max(c.error for c in report.cases)
     assert report.real_time_factor > 1.0
 
@@ -202,18 +230,19 @@ def test_mecanum_sign_pattern_strafe_left_goes_left(mecanum):
     assert left[1] > 0.48 and abs(left[0]) < 0.005 and abs(left[2]) < 0.02
     from omnikin.errors import OmnikinWarning
 
-    with pytest.warns(OmnikinWarning, match=r"roller"):     # the O pattern, on purpose
+    with pytest.warns(OmnikinWarning, match=r"roller"):  # the O pattern, on purpose
         mirrored = Robot([Wheel(w.x, w.y, w.alpha, -w.beta, w.radius) for w in robot.wheels])
     wrong = open_loop(load_model(mirrored), xi, kinematics=robot).cases[0].achieved
     assert wrong[1] < -0.48
 
 
 def test_the_residual_mecanum_error_is_the_finite_roller_gain_and_the_correction_removes_it(
-        mecanum):
+    mecanum,
+):
     robot = mecanum.robot
-    xi = _pure(robot)[1:2]                       # strafe: the lateral gain is sinc(π/N)
+    xi = _pure(robot)[1:2]  # strafe: the lateral gain is sinc(π/N)
     plain = open_loop(mecanum, xi).cases[0]
-    loss = 1.0 - roller_gain(mecanum.rollers)    # 1.14 % for N = 12
+    loss = 1.0 - roller_gain(mecanum.rollers)  # 1.14 % for N = 12
     assert plain.achieved[1] / xi[0, 1] == pytest.approx(1.0 - loss, abs=0.3 * loss)
     fixed = open_loop(mecanum, xi, kinematics=corrected_robot(robot, mecanum.rollers)).cases[0]
     assert fixed.error < 0.4 * plain.error
@@ -240,8 +269,10 @@ def test_open_loop_refuses_twists_faster_than_the_model_resolves(omni):
 def static_runs(omni):
     ctrl = ExponentialController(gain=0.8)
     target, x0 = _Static([0.6, 0.3, 0.8]), (0.0, 0.0, 0.0)
-    return (simulate(omni.robot, ctrl, target, x0, 4.0, 0.01),
-            closed_loop(omni, ctrl, target, x0, 4.0, 0.01))
+    return (
+        simulate(omni.robot, ctrl, target, x0, 4.0, 0.01),
+        closed_loop(omni, ctrl, target, x0, 4.0, 0.01),
+    )
 
 
 def test_closed_loop_returns_a_simulation_result_like_the_ideal_plant(static_runs):
@@ -278,8 +309,9 @@ def test_comparison_figure_has_a_row_per_run(static_runs):
 # --------------------------------------------------------------------------- CLI
 def test_cli_json_has_exactly_the_documented_schema(tmp_path, capsys):
     out = tmp_path / "sub" / "physics.json"
-    status = main(["physics", str(EXAMPLES / "three_omni.yaml"), "--rollers", "10",
-                   "--json", str(out)])
+    status = main(
+        ["physics", str(EXAMPLES / "three_omni.yaml"), "--rollers", "10", "--json", str(out)]
+    )
     printed, err = capsys.readouterr()
     assert status == 0 and err == ""
     data = json.loads(out.read_text())
@@ -293,13 +325,17 @@ def test_cli_json_has_exactly_the_documented_schema(tmp_path, capsys):
     assert data["real_time_factor"] > 1.0
     assert "10 rollers per wheel" in printed and "max error:" in printed
     assert "real-time factor:" in printed and printed.count("%") >= 24
-    assert not list(out.parent.glob(".*"))          # no temporary file left behind
+    assert not list(out.parent.glob(".*"))  # no temporary file left behind
 
 
-@pytest.mark.parametrize("args, match", [
-    (["--rollers", "2"], r"--rollers = 2: must be >= 3"),
-    (["--rollers", "-1"], r"--rollers = -1: must be >= 3"),
-], ids=["two-rollers", "negative"])
+@pytest.mark.parametrize(
+    "args, match",
+    [
+        (["--rollers", "2"], r"--rollers = 2: must be >= 3"),
+        (["--rollers", "-1"], r"--rollers = -1: must be >= 3"),
+    ],
+    ids=["two-rollers", "negative"],
+)
 def test_cli_bad_rollers_exit_2_with_one_line(capsys, args, match):
     status = main(["physics", str(EXAMPLES / "three_omni.yaml"), *args])
     out, err = capsys.readouterr()

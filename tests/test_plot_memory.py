@@ -21,22 +21,32 @@ from omnikin.figures.decimate import MAX_LINE_POINTS, envelope_indices
 from omnikin.simulation.result import csv_header, format_rows
 
 ROOT = Path(__file__).resolve().parents[1]
-BOUND = 6.0          # bytes of peak RSS above the baseline per CSV byte
+BOUND = 6.0  # bytes of peak RSS above the baseline per CSV byte
 
-_IMPORTS = ("import matplotlib; matplotlib.use('Agg'); import matplotlib.pyplot, numpy; "
-            "import omnikin.cli.plot, omnikin.figures.run, omnikin.simulation.result; "
-            "import omnikin.cli._common as c; c.use_agg_backend()")
-_PLOT = ("import sys; from omnikin.cli import main; "
-         "assert main(['plot', sys.argv[1], '--out', sys.argv[2]]) == 0")
-_REPORT = ("; import resource, sys; "
-           "sys.stderr.write('MAXRSS %d\\n' % resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
+_IMPORTS = (
+    "import matplotlib; matplotlib.use('Agg'); import matplotlib.pyplot, numpy; "
+    "import omnikin.cli.plot, omnikin.figures.run, omnikin.simulation.result; "
+    "import omnikin.cli._common as c; c.use_agg_backend()"
+)
+_PLOT = (
+    "import sys; from omnikin.cli import main; "
+    "assert main(['plot', sys.argv[1], '--out', sys.argv[2]]) == 0"
+)
+_REPORT = (
+    "; import resource, sys; "
+    "sys.stderr.write('MAXRSS %d\\n' % resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"
+)
 
 
 def _peak_rss(code: str, *args) -> int:
-    proc = subprocess.run([sys.executable, "-c", code + _REPORT, *map(str, args)],
-                          env={**os.environ, "PYTHONPATH": str(ROOT / "src"),
-                               "MPLBACKEND": "Agg"},
-                          capture_output=True, text=True, timeout=600, check=False)
+    proc = subprocess.run(
+        [sys.executable, "-c", code + _REPORT, *map(str, args)],
+        env={**os.environ, "PYTHONPATH": str(ROOT / "src"), "MPLBACKEND": "Agg"},
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+    )
     assert proc.returncode == 0, proc.stderr[-2000:]
     line = [ln for ln in proc.stderr.splitlines() if ln.startswith("MAXRSS ")][-1]
     return int(line.split()[1]) * (1 if sys.platform == "darwin" else 1024)
@@ -46,7 +56,7 @@ def _peak_rss(code: str, *args) -> int:
 def test_plot_of_a_20_mb_csv_needs_a_few_bytes_per_csv_byte(tmp_path):
     rng = np.random.default_rng(0)
     csv = tmp_path / "run.csv"
-    wheels, rows = 4, 75_000                           # noisy values: the renderer's worst case
+    wheels, rows = 4, 75_000  # noisy values: the renderer's worst case
     with csv.open("w", encoding="utf-8", newline="\n") as fh:
         fh.write(",".join(csv_header(wheels)) + "\n")
         for start in range(0, rows, 25_000):
@@ -59,8 +69,10 @@ def test_plot_of_a_20_mb_csv_needs_a_few_bytes_per_csv_byte(tmp_path):
     peak = _peak_rss(_PLOT, csv, tmp_path / "run.png")
     assert (tmp_path / "run.png").stat().st_size > 10_000
     ratio = (peak - base) / size
-    assert ratio <= BOUND, f"{ratio:.2f} bytes per CSV byte (peak {peak / 1e6:.0f} MB, " \
-                           f"baseline {base / 1e6:.0f} MB, CSV {size / 1e6:.1f} MB)"
+    assert ratio <= BOUND, (
+        f"{ratio:.2f} bytes per CSV byte (peak {peak / 1e6:.0f} MB, "
+        f"baseline {base / 1e6:.0f} MB, CSV {size / 1e6:.1f} MB)"
+    )
 
 
 @pytest.mark.parametrize("shape", ["spikes", "noise", "ramp"])
@@ -93,8 +105,9 @@ def test_a_path_keeps_its_extremes_in_x_and_y():
 
 
 def test_short_lines_are_drawn_whole():
-    np.testing.assert_array_equal(envelope_indices(np.arange(MAX_LINE_POINTS, dtype=float)),
-                                  np.arange(MAX_LINE_POINTS))
+    np.testing.assert_array_equal(
+        envelope_indices(np.arange(MAX_LINE_POINTS, dtype=float)), np.arange(MAX_LINE_POINTS)
+    )
 
 
 def _png_pixels(result) -> np.ndarray:
@@ -128,9 +141,20 @@ def test_a_long_run_looks_the_same_as_every_sample_drawn(monkeypatch):
     pose = np.column_stack((np.cos(s) * (1 + 0.05 * np.sin(0.1 * s)), np.sin(s), s))
     ref = np.column_stack((np.cos(s), np.sin(s), s))
     u = np.column_stack([np.sin(0.3 * t + i) + 0.2 * np.sin(40 * t) for i in range(3)])
-    result = SimulationResult(t=t, pose=pose, reference=ref, reference_velocity=None,
-                              error=pose - ref, wheel_speeds=u, saturation=None, dt=1e-3,
-                              integrator=None, robot=None, controller=None, target=None)
+    result = SimulationResult(
+        t=t,
+        pose=pose,
+        reference=ref,
+        reference_velocity=None,
+        error=pose - ref,
+        wheel_speeds=u,
+        saturation=None,
+        dt=1e-3,
+        integrator=None,
+        robot=None,
+        controller=None,
+        target=None,
+    )
     drawn = _png_pixels(result)
     everything = lambda *a, **k: np.arange(len(np.asarray(a[0])))
     monkeypatch.setattr(figures_run, "envelope_indices", everything)

@@ -23,8 +23,11 @@ def _run(robot, controller, target=None, duration=2.0):
     return simulate(robot, controller, target, (0.0, 0.0, 0.0), duration, 0.01)
 
 
-@pytest.mark.parametrize("factory", [presets.three_omni, presets.four_mecanum, presets.six_omni],
-                         ids=["three_omni", "four_mecanum", "six_omni"])
+@pytest.mark.parametrize(
+    "factory",
+    [presets.three_omni, presets.four_mecanum, presets.six_omni],
+    ids=["three_omni", "four_mecanum", "six_omni"],
+)
 def test_one_labelled_line_per_wheel(factory):
     robot = factory()
     res = _run(robot, ExponentialController(0.8))
@@ -91,12 +94,14 @@ def test_plot_on_given_axes_uses_no_pyplot_and_without_axes_makes_a_pyplot_figur
 
 def _inside(ax, bbox):
     a = ax.get_window_extent()
-    return (bbox.x0 < a.x1 - 1 and bbox.x1 > a.x0 + 1 and bbox.y0 < a.y1 - 1
-            and bbox.y1 > a.y0 + 1)
+    return bbox.x0 < a.x1 - 1 and bbox.x1 > a.x0 + 1 and bbox.y0 < a.y1 - 1 and bbox.y1 > a.y0 + 1
 
 
-@pytest.mark.parametrize("target", [StaticTarget((1.0, -0.5, 0.7)), paper_moving_target(
-    "three_omni")], ids=["static", "moving"])
+@pytest.mark.parametrize(
+    "target",
+    [StaticTarget((1.0, -0.5, 0.7)), paper_moving_target("three_omni")],
+    ids=["static", "moving"],
+)
 def test_legends_sit_beside_the_panels_not_over_the_data(target):
     from matplotlib.figure import Figure
 
@@ -129,8 +134,11 @@ def test_posture_view_holds_the_overshoot_and_its_arrows():
     assert ax.get_aspect() == 1.0
 
 
-@pytest.mark.parametrize("ext, magic", [("png", b"\x89PNG"), ("svg", b"<?xml"), ("pdf", b"%PDF")],
-                         ids=["png", "svg", "pdf"])
+@pytest.mark.parametrize(
+    "ext, magic",
+    [("png", b"\x89PNG"), ("svg", b"<?xml"), ("pdf", b"%PDF")],
+    ids=["png", "svg", "pdf"],
+)
 def test_save_figure_writes_the_format_of_the_extension(tmp_path, ext, magic):
     from matplotlib.figure import Figure
 
@@ -150,8 +158,11 @@ def test_save_figure_refuses_other_extensions(tmp_path):
     from omnikin import ConfigError
     from omnikin.figures.run import save_figure
 
-    with pytest.raises(ConfigError, match=r"fig\.jpg: a figure is written as \.png, \.svg, "
-                                          r"\.pdf \(by the extension\); got \.jpg"):
+    with pytest.raises(
+        ConfigError,
+        match=r"fig\.jpg: a figure is written as \.png, \.svg, "
+        r"\.pdf \(by the extension\); got \.jpg",
+    ):
         save_figure(Figure(), tmp_path / "fig.jpg")
     assert list(tmp_path.iterdir()) == []
 
@@ -170,10 +181,11 @@ def test_plot_robot_draws_the_top_rollers_as_an_x_for_the_paper_robot():
         d = (seg[1] - seg[0]) / np.linalg.norm(seg[1] - seg[0])
         towards = -sh.centre / np.linalg.norm(sh.centre)
         diagonal = np.array([np.sign(w.x) * 1.0, np.sign(w.y) * 1.0]) / np.sqrt(2)
-        assert abs(abs(d @ diagonal) - 1.0) < 1e-12          # along the diagonal ...
-        assert abs(d @ towards) > 0.9                         # ... which points at the centre
-    np.testing.assert_allclose(roller_axis_top_view(0.3, 0.0), [np.cos(0.3), np.sin(0.3)],
-                               atol=1e-15)
+        assert abs(abs(d @ diagonal) - 1.0) < 1e-12  # along the diagonal ...
+        assert abs(d @ towards) > 0.9  # ... which points at the centre
+    np.testing.assert_allclose(
+        roller_axis_top_view(0.3, 0.0), [np.cos(0.3), np.sin(0.3)], atol=1e-15
+    )
     ax = Figure().subplots()
     plot_robot(robot, ax)
     labels = [t.get_text() for t in ax.texts]

@@ -26,21 +26,37 @@ def _close(actual, expected, rel=1e-12):
 # ------------------------------------------------------------------ Tables I–II, Sec V
 TABLES = {
     # name: (robot, α_i [deg] W1 first, β_i [deg], (x_i, y_i) from the text)
-    "three-omni": (three_omni(l=0.5), (150.0, -90.0, 30.0), (0.0, 0.0, 0.0),
-                   [(0.5 * math.cos(PI / 3), 0.5 * math.sin(PI / 3)),
-                    (0.5 * math.cos(PI), 0.5 * math.sin(PI)),
-                    (0.5 * math.cos(-PI / 3), 0.5 * math.sin(-PI / 3))]),
-    "four-mecanum": (four_mecanum(l1=0.25, l2=0.1), (0.0, 0.0, 0.0, 0.0),
-                     (-45.0, 45.0, -45.0, 45.0),
-                     [(0.25, 0.1), (-0.25, 0.1), (-0.25, -0.1), (0.25, -0.1)]),
-    "six-omni": (six_omni(l=0.5), (90.0, 180.0, -135.0, -90.0, -45.0, 0.0), (0.0,) * 6,
-                 [(0.5 * math.cos(a), 0.5 * math.sin(a))
-                  for a in (0.0, PI / 2, 3 * PI / 4, PI, -3 * PI / 4, -PI / 2)]),   # Eq.41–46
+    "three-omni": (
+        three_omni(l=0.5),
+        (150.0, -90.0, 30.0),
+        (0.0, 0.0, 0.0),
+        [
+            (0.5 * math.cos(PI / 3), 0.5 * math.sin(PI / 3)),
+            (0.5 * math.cos(PI), 0.5 * math.sin(PI)),
+            (0.5 * math.cos(-PI / 3), 0.5 * math.sin(-PI / 3)),
+        ],
+    ),
+    "four-mecanum": (
+        four_mecanum(l1=0.25, l2=0.1),
+        (0.0, 0.0, 0.0, 0.0),
+        (-45.0, 45.0, -45.0, 45.0),
+        [(0.25, 0.1), (-0.25, 0.1), (-0.25, -0.1), (0.25, -0.1)],
+    ),
+    "six-omni": (
+        six_omni(l=0.5),
+        (90.0, 180.0, -135.0, -90.0, -45.0, 0.0),
+        (0.0,) * 6,
+        [
+            (0.5 * math.cos(a), 0.5 * math.sin(a))
+            for a in (0.0, PI / 2, 3 * PI / 4, PI, -3 * PI / 4, -PI / 2)
+        ],
+    ),  # Eq.41–46
 }
 
 
-@pytest.mark.parametrize("robot, alpha_deg, beta_deg, positions", TABLES.values(),
-                         ids=TABLES.keys())
+@pytest.mark.parametrize(
+    "robot, alpha_deg, beta_deg, positions", TABLES.values(), ids=TABLES.keys()
+)
 def test_preset_matches_tables_and_text(robot, alpha_deg, beta_deg, positions):
     assert robot.n_wheels == len(alpha_deg)
     for i, w in enumerate(robot.wheels):
@@ -52,8 +68,12 @@ def test_preset_matches_tables_and_text(robot, alpha_deg, beta_deg, positions):
 
 def test_four_mecanum_positions_are_exact_and_w1_is_front_left():
     robot = four_mecanum(l1=0.3, l2=0.2)
-    assert [(w.x, w.y) for w in robot.wheels] == [(0.3, 0.2), (-0.3, 0.2), (-0.3, -0.2),
-                                                  (0.3, -0.2)]
+    assert [(w.x, w.y) for w in robot.wheels] == [
+        (0.3, 0.2),
+        (-0.3, 0.2),
+        (-0.3, -0.2),
+        (0.3, -0.2),
+    ]
     assert [w.beta for w in robot.wheels] == [-PI / 4, PI / 4, -PI / 4, PI / 4]
     assert {w.kind for w in robot.wheels} == {"mecanum"}
 
@@ -78,21 +98,25 @@ def test_default_parameters_are_the_papers():
 
 
 def test_preset_registry():
-    assert PRESETS == {"three_omni": three_omni, "four_mecanum": four_mecanum,
-                       "six_omni": six_omni}
+    assert PRESETS == {"three_omni": three_omni, "four_mecanum": four_mecanum, "six_omni": six_omni}
     assert [f().name for f in PRESETS.values()] == ["three-omni", "four-mecanum", "six-omni"]
 
 
-@pytest.mark.parametrize("call", [lambda: three_omni(l=0.0), lambda: six_omni(l=0.0),
-                                  lambda: four_mecanum(l1=0.0, l2=0.0)],
-                         ids=["three-omni-l0", "six-omni-l0", "four-mecanum-l0"])
+@pytest.mark.parametrize(
+    "call",
+    [lambda: three_omni(l=0.0), lambda: six_omni(l=0.0), lambda: four_mecanum(l1=0.0, l2=0.0)],
+    ids=["three-omni-l0", "six-omni-l0", "four-mecanum-l0"],
+)
 def test_collapsed_presets_are_refused(call):
     with pytest.raises(GeometryError, match=r"wheels W1 and W2 are both at \(0, 0\) m"):
         call()
 
 
-@pytest.mark.parametrize("call", [lambda: three_omni(radius=0.0),
-                                  lambda: four_mecanum(radius=-0.05)], ids=["zero", "negative"])
+@pytest.mark.parametrize(
+    "call",
+    [lambda: three_omni(radius=0.0), lambda: four_mecanum(radius=-0.05)],
+    ids=["zero", "negative"],
+)
 def test_preset_radius_must_be_positive(call):
     with pytest.raises(GeometryError, match=r"radius = .*: must be > 0"):
         call()
@@ -100,18 +124,23 @@ def test_preset_radius_must_be_positive(call):
 
 # ------------------------------------------------------------- Eq.39 and erratum 1
 def _eq39(theta, l, r, row1_offset):
-    return np.array([
-        [math.cos(theta + row1_offset), math.sin(theta + row1_offset), l],
-        [math.cos(theta - PI / 2), math.sin(theta - PI / 2), l],
-        [math.cos(theta + PI / 6), math.sin(theta + PI / 6), l],
-    ]) / r
+    return (
+        np.array(
+            [
+                [math.cos(theta + row1_offset), math.sin(theta + row1_offset), l],
+                [math.cos(theta - PI / 2), math.sin(theta - PI / 2), l],
+                [math.cos(theta + PI / 6), math.sin(theta + PI / 6), l],
+            ]
+        )
+        / r
+    )
 
 
 @pytest.mark.parametrize("l, r", [(0.5, DEFAULT_RADIUS), (0.2, 0.03)], ids=["paper", "small"])
 def test_eq39_with_corrected_row_1_is_the_generic_g(l, r):
     robot = three_omni(l=l, radius=r)
     for theta in THETAS:
-        _close(robot.inverse_jacobian(theta), _eq39(theta, l, r, 5 * PI / 6))   # erratum 1
+        _close(robot.inverse_jacobian(theta), _eq39(theta, l, r, 5 * PI / 6))  # erratum 1
 
 
 def test_eq39_as_printed_is_wrong_in_row_1_only():
@@ -124,7 +153,8 @@ def test_eq39_as_printed_is_wrong_in_row_1_only():
         _close(g[1:], printed[1:])
         # ... row 1 as printed drives 30° off α1 = 150° at every heading: |Δ| = 2 sin 15° / r
         assert np.linalg.norm(g[0, :2] - printed[0, :2]) == pytest.approx(
-            2 * math.sin(PI / 12) / r, rel=1e-12)
+            2 * math.sin(PI / 12) / r, rel=1e-12
+        )
         assert not np.allclose(g, printed, atol=1e-3)
 
 
@@ -136,16 +166,24 @@ def test_eq39_corrected_at_any_heading(theta):
 # ------------------------------------------------------------------------------ Eq.40
 def _eq40(theta, l1, l2, r):
     c, s, k = math.cos(theta), math.sin(theta), l1 + l2
-    return np.array([
-        [c + s, s - c, -k],
-        [c - s, s + c, -k],
-        [c + s, s - c, k],
-        [c - s, s + c, k],
-    ]) / r
+    return (
+        np.array(
+            [
+                [c + s, s - c, -k],
+                [c - s, s + c, -k],
+                [c + s, s - c, k],
+                [c - s, s + c, k],
+            ]
+        )
+        / r
+    )
 
 
-@pytest.mark.parametrize("l1, l2, r", [(0.25, 0.1, DEFAULT_RADIUS), (0.3, 0.3, 0.1),
-                                       (0.1, 0.4, 0.03)], ids=["paper", "square", "wide"])
+@pytest.mark.parametrize(
+    "l1, l2, r",
+    [(0.25, 0.1, DEFAULT_RADIUS), (0.3, 0.3, 0.1), (0.1, 0.4, 0.03)],
+    ids=["paper", "square", "wide"],
+)
 def test_eq40_is_the_generic_g(l1, l2, r):
     robot = four_mecanum(l1=l1, l2=l2, radius=r)
     for theta in THETAS:
@@ -206,14 +244,18 @@ def _closed_loop(robot: Robot, x0, target, lam=0.8, dt=0.01, steps=1200):
     return np.array(xs), np.array(us)
 
 
-@pytest.mark.parametrize("factory, x0, target", [
-    (three_omni, (0.2, 0.2, -PI / 2), (7.5, 8.0, math.radians(170))),
-    (four_mecanum, (0.2, 0.2, -PI / 6), (-5.0, -8.0, PI / 2)),
-    (six_omni, (0.0, 0.0, 0.0), (5.0, 3.0, math.radians(135))),
-], ids=list(PRESETS))
+@pytest.mark.parametrize(
+    "factory, x0, target",
+    [
+        (three_omni, (0.2, 0.2, -PI / 2), (7.5, 8.0, math.radians(170))),
+        (four_mecanum, (0.2, 0.2, -PI / 6), (-5.0, -8.0, PI / 2)),
+        (six_omni, (0.0, 0.0, 0.0), (5.0, 3.0, math.radians(135))),
+    ],
+    ids=list(PRESETS),
+)
 def test_closed_loop_posture_does_not_depend_on_radius(factory, x0, target):
     xs_a, us_a = _closed_loop(factory(radius=0.05), x0, target)
     xs_b, us_b = _closed_loop(factory(radius=0.125), x0, target)
-    _close(xs_b, xs_a)                          # the same posture trajectory ...
-    _close(us_b * 2.5, us_a)                    # ... with wheel commands scaled by 1/r
+    _close(xs_b, xs_a)  # the same posture trajectory ...
+    _close(us_b * 2.5, us_a)  # ... with wheel commands scaled by 1/r
     np.testing.assert_allclose(xs_a[-1], target, atol=1e-3)

@@ -10,13 +10,20 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
 #: pages whose every ``python`` block is a complete, runnable example
-PAGES = [README] + [ROOT / "docs" / f"{name}.md" for name in
-                    ("getting-started", "controllers", "figures", "performance", "on-robot")]
+PAGES = [README] + [
+    ROOT / "docs" / f"{name}.md"
+    for name in ("getting-started", "controllers", "figures", "performance", "on-robot")
+]
 
 
 def _python_blocks() -> list[tuple[str, str]]:
-    return [(page.name, block) for page in PAGES for block in
-            re.findall(r"```python\n(.*?)```", page.read_text(encoding="utf-8"), flags=re.S)]
+    return [
+        (page.name, block)
+        for page in PAGES
+        for block in re.findall(
+            r"```python\n(.*?)```", page.read_text(encoding="utf-8"), flags=re.S
+        )
+    ]
 
 
 def test_readme_has_a_quick_start_with_two_commands():

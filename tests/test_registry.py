@@ -12,8 +12,13 @@ import pytest
 import omnikin
 from omnikin.cli import main
 from omnikin.control import ControlOutput
-from omnikin.control.registry import (ALIASES, CONTROLLERS, canonical_name, default_controller,
-                                      register_controller)
+from omnikin.control.registry import (
+    ALIASES,
+    CONTROLLERS,
+    canonical_name,
+    default_controller,
+    register_controller,
+)
 from omnikin.formats import scenario as scenario_file
 from omnikin.paper.comparison import compare, controller_for
 
@@ -23,6 +28,7 @@ FIG07 = omnikin.data.example_path("scenarios") / "fig07_three_omni_static_model.
 @dataclasses.dataclass(frozen=True)
 class HalfGain:
     """u = G(θ)(ẋ* − k e): the model-based law with its own name."""
+
     k: float = 1.0
 
     def start(self, robot, dt):
@@ -48,8 +54,20 @@ def test_scenario_files_and_compare_share_one_registry():
 def test_compare_exponential_by_its_scenario_name(tmp_path, capsys):
     """0.1 ended in 'internal error: TypeError: ... missing ... gain'."""
     out = tmp_path / "cmp"
-    assert main(["compare", str(FIG07), "--controllers", "exponential,pi", "--no-figure",
-                 "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "compare",
+                str(FIG07),
+                "--controllers",
+                "exponential,pi",
+                "--no-figure",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     rows = json.loads((out / f"{FIG07.stem}.compare.json").read_text())["rows"]
     assert [r["controller"] for r in rows] == ["exponential", "pi"]
 
@@ -73,11 +91,23 @@ def test_a_user_law_in_a_scenario_file_and_in_compare(half_gain, tmp_path, capsy
     sc = omnikin.load_scenario(path)
     assert sc.controller == HalfGain(k=0.8)
     mine = sc.run()
-    paper = omnikin.load_scenario(FIG07).run()     # the same law written as ExponentialController
+    paper = omnikin.load_scenario(FIG07).run()  # the same law written as ExponentialController
     np.testing.assert_allclose(mine.pose, paper.pose, rtol=0, atol=1e-12)
     assert controller_for("half_gain", sc) is sc.controller
-    assert main(["compare", str(path), "--controllers", "half_gain,exponential", "--no-figure",
-                 "--out", str(tmp_path / "o")]) == 0
+    assert (
+        main(
+            [
+                "compare",
+                str(path),
+                "--controllers",
+                "half_gain,exponential",
+                "--no-figure",
+                "--out",
+                str(tmp_path / "o"),
+            ]
+        )
+        == 0
+    )
 
 
 def test_a_law_that_needs_parameters_says_so(tmp_path):
@@ -89,41 +119,64 @@ def test_a_law_that_needs_parameters_says_so(tmp_path):
 
     register_controller("needs_gain", NeedsGain)
     try:
-        with pytest.raises(omnikin.SimulationError, match="controller 'needs_gain' needs "
-                                                          "parameters .*default="):
+        with pytest.raises(
+            omnikin.SimulationError, match="controller 'needs_gain' needs parameters .*default="
+        ):
             default_controller("needs_gain")
-        register_controller("needs_gain", NeedsGain, default=lambda: NeedsGain(2.0),
-                            replace=True)
+        register_controller("needs_gain", NeedsGain, default=lambda: NeedsGain(2.0), replace=True)
         assert default_controller("needs_gain") == NeedsGain(2.0)
     finally:
         del CONTROLLERS["needs_gain"]
 
 
-@pytest.mark.parametrize("name, cls, match", [
-    ("Bad", HalfGain, "must be a lower-case identifier"),
-    ("exponential", HalfGain, "already registered"),
-    ("model", HalfGain, "already registered"),
-    ("plain", dict, "must be a dataclass with start"),
-])
+@pytest.mark.parametrize(
+    "name, cls, match",
+    [
+        ("Bad", HalfGain, "must be a lower-case identifier"),
+        ("exponential", HalfGain, "already registered"),
+        ("model", HalfGain, "already registered"),
+        ("plain", dict, "must be a dataclass with start"),
+    ],
+)
 def test_register_refuses(name, cls, match):
     with pytest.raises(omnikin.SimulationError, match=match):
         register_controller(name, cls)
 
 
 def test_unknown_name_lists_the_registered_ones():
-    with pytest.raises(omnikin.SimulationError, match="'lqr': expected one of exponential, pi, "
-                                                      "decoupled, mpc"):
+    with pytest.raises(
+        omnikin.SimulationError, match="'lqr': expected one of exponential, pi, decoupled, mpc"
+    ):
         canonical_name("lqr")
 
 
 def test_compare_names_what_it_compares_with_each_law_s_gains(tmp_path, capsys):
     fig11 = omnikin.data.example_path("scenarios") / "fig11_four_mecanum_eight_model.yaml"
-    assert main(["compare", str(fig11), "--controllers", "exponential,pi", "--no-figure",
-                 "--wheel-speed-limit", "1800rpm", "--wheel-acceleration-limit", "3000",
-                 "--transient", "1", "--out", str(tmp_path)]) == 0
+    assert (
+        main(
+            [
+                "compare",
+                str(fig11),
+                "--controllers",
+                "exponential,pi",
+                "--no-figure",
+                "--wheel-speed-limit",
+                "1800rpm",
+                "--wheel-acceleration-limit",
+                "3000",
+                "--transient",
+                "1",
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 0
+    )
     out = capsys.readouterr().out.splitlines()
-    assert out[0].startswith("four mecanum, figure-8, model-based: exponential vs pi, "
-                             "four-mecanum, |u| ≤ 188.5 rad/s, |du/dt| ≤ 3000 rad/s²")
+    assert out[0].startswith(
+        "four mecanum, figure-8, model-based: exponential vs pi, "
+        "four-mecanum, |u| ≤ 188.5 rad/s, |du/dt| ≤ 3000 rad/s²"
+    )
     rows = {line.split()[0]: line for line in out if line.startswith(("exponential", "pi "))}
     assert rows["exponential"].split()[1] == "moving" and rows["exponential"].endswith("gain=0.8")
     assert rows["pi"].endswith("kp=0.8, ki=0.4")
@@ -133,12 +186,15 @@ def test_compare_names_what_it_compares_with_each_law_s_gains(tmp_path, capsys):
     assert [r["gains"] for r in data["rows"]] == ["gain=0.8", "kp=0.8, ki=0.4"]
 
 
-@pytest.mark.parametrize("args, match", [
-    (["--wheel-speed-limit", "500rpn"], "is not a wheel speed: give a number in rad/s, rpm"),
-    (["--wheel-speed-limit", "60,60"], "one value for every wheel"),
-    (["--wheel-speed-limit", "-5"], "must be > 0"),
-    (["--wheel-acceleration-limit", "1_000"], "is not a wheel acceleration"),
-])
+@pytest.mark.parametrize(
+    "args, match",
+    [
+        (["--wheel-speed-limit", "500rpn"], "is not a wheel speed: give a number in rad/s, rpm"),
+        (["--wheel-speed-limit", "60,60"], "one value for every wheel"),
+        (["--wheel-speed-limit", "-5"], "must be > 0"),
+        (["--wheel-acceleration-limit", "1_000"], "is not a wheel acceleration"),
+    ],
+)
 def test_compare_limit_options_refuse(tmp_path, capsys, args, match):
     assert main(["compare", str(FIG07), "--no-figure", "--out", str(tmp_path / "o"), *args]) == 2
     assert match in capsys.readouterr().err

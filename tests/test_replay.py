@@ -19,16 +19,18 @@ from omnikin.formats.robot_file import load_robot_file
 from omnikin.geometry import wrap_angle
 from omnikin.interop.optiodom import optiodom_robot, read_optiodom_metadata, read_optiodom_run
 from omnikin.sensing.replay import replay_estimator
-from omnikin.kinematics.replay import (body_to_tracker, dead_reckon, replay,
-                                       tracker_to_body)
+from omnikin.kinematics.replay import body_to_tracker, dead_reckon, replay, tracker_to_body
 from omnikin.sensing import GyroOdometry, KalmanFilter, WheelOdometry
 
 from strategies import robots
 
 LOGS = example_path("logs")
 ROBOTS = example_path("robots")
-ROBOTS_UNDER_TEST = {"three_omni": presets.three_omni(), "four_mecanum": presets.four_mecanum(),
-                     "optiodom_omni4": load_robot_file(ROBOTS / "optiodom_omni4.yaml").robot}
+ROBOTS_UNDER_TEST = {
+    "three_omni": presets.three_omni(),
+    "four_mecanum": presets.four_mecanum(),
+    "optiodom_omni4": load_robot_file(ROBOTS / "optiodom_omni4.yaml").robot,
+}
 
 
 def _random_angles(robot, n=3000, seed=0):
@@ -50,7 +52,7 @@ def test_equals_the_odometry_loop(name):
         if k == 1:
             np.testing.assert_allclose(twists[0], odo.twist, rtol=0, atol=1e-15)
     assert worst <= 1e-12
-    assert np.allclose(residuals, 0.0, atol=1e-12)        # the wheels agree: no slip
+    assert np.allclose(residuals, 0.0, atol=1e-12)  # the wheels agree: no slip
 
 
 def test_gyro_heading_equals_the_loop():
@@ -90,8 +92,9 @@ def _synthetic(robot, tracker, n=2500, dt=0.02, seed=5):
     rng = np.random.default_rng(seed)
     t = np.arange(n) * dt
     twist = np.stack([0.3 + 0.1 * np.sin(t / 3), 0.1 * np.cos(t / 2), 0.4 * np.sin(t / 5)], 1)
-    angles = np.vstack([np.zeros(robot.n_wheels),
-                        np.cumsum(robot.body_wheel_speeds(twist[:-1]) * dt, axis=0)])
+    angles = np.vstack(
+        [np.zeros(robot.n_wheels), np.cumsum(robot.body_wheel_speeds(twist[:-1]) * dt, axis=0)]
+    )
     body = dead_reckon(robot, angles, (rng.normal(), rng.normal(), 1.0))[0]
     return WheelLog(t=t, angles=angles, truth=body_to_tracker(body, tracker), source="syn")
 
@@ -102,16 +105,25 @@ def test_replay_reports_the_tracked_point():
     log = _synthetic(robot, tracker)
     r = replay(robot, log, tracker=tracker)
     assert np.max(r.position_error) < 1e-12 and np.max(np.abs(r.heading_error)) < 1e-12
-    off = replay(robot, log)            # ignoring the tracker: the offset shows as error
+    off = replay(robot, log)  # ignoring the tracker: the offset shows as error
     assert off.metrics()["max_position_error"] > 0.01
     m = r.metrics()
-    assert set(m) == {"samples", "duration", "path_length", "final_position_error",
-                      "final_heading_error", "max_position_error", "max_heading_error"}
-    assert m["path_length"] == pytest.approx(float(np.sum(np.hypot(*np.diff(log.truth[:, :2],
-                                                                             axis=0).T))))
+    assert set(m) == {
+        "samples",
+        "duration",
+        "path_length",
+        "final_position_error",
+        "final_heading_error",
+        "max_position_error",
+        "max_heading_error",
+    }
+    assert m["path_length"] == pytest.approx(
+        float(np.sum(np.hypot(*np.diff(log.truth[:, :2], axis=0).T)))
+    )
     # the truth's heading: only the translation comes from the wheels
-    np.testing.assert_allclose(replay(robot, log, tracker=tracker, heading="truth").estimate,
-                               log.truth, atol=1e-10)
+    np.testing.assert_allclose(
+        replay(robot, log, tracker=tracker, heading="truth").estimate, log.truth, atol=1e-10
+    )
 
 
 def _upstream_omni3(log, meta):
@@ -123,7 +135,7 @@ def _upstream_omni3(log, meta):
     x = np.array(log.truth[0], dtype=float)
     for dd in d:
         dx, dy, dth = j @ dd
-        if abs(dth) / 0.04 < 1e-5:                     # upstream's straight-line branch
+        if abs(dth) / 0.04 < 1e-5:  # upstream's straight-line branch
             c, s = math.cos(x[2]), math.sin(x[2])
             x = x + [dx * c - dy * s, dx * s + dy * c, dth]
             continue
@@ -134,16 +146,17 @@ def _upstream_omni3(log, meta):
     return x
 
 
-@pytest.mark.parametrize("run", ["221220201934_run-01", "221220201934_run-02",
-                                 "221220201643_run-01"])
+@pytest.mark.parametrize(
+    "run", ["221220201934_run-01", "221220201934_run-02", "221220201643_run-01"]
+)
 def test_real_runs_reproduce_optiodoms_before(run):
     meta = read_optiodom_metadata(LOGS / f"{run.split('_')[0]}_metadata.csv")
     log = read_optiodom_run(LOGS / f"{run}.csv", meta)
     r = replay(optiodom_robot(meta), log)
     ref = _upstream_omni3(log, meta)
     ours = r.estimate[-1]
-    assert math.hypot(*(ours[:2] - ref[:2])) < 0.02         # the issue's 2 cm
-    assert abs(wrap_angle(ours[2] - ref[2])) < 1e-9          # heading: the same sum
+    assert math.hypot(*(ours[:2] - ref[:2])) < 0.02  # the issue's 2 cm
+    assert abs(wrap_angle(ours[2] - ref[2])) < 1e-9  # heading: the same sum
     m = r.metrics()
     assert 0.05 < m["final_position_error"] < 0.4 and m["final_heading_error"] > math.radians(5)
 
@@ -163,16 +176,22 @@ def test_estimators_fed_by_a_log():
     est, flags = replay_estimator(robot, log, WheelOdometry())
     np.testing.assert_allclose(est, replay(robot, log).estimate, atol=1e-12)
     assert not flags.any()
-    noisy = WheelLog(t=log.t, angles=log.angles * 1.03, truth=log.truth,
-                     gyro_theta=log.truth[:, 2] + 4.0, source="g")
+    noisy = WheelLog(
+        t=log.t,
+        angles=log.angles * 1.03,
+        truth=log.truth,
+        gyro_theta=log.truth[:, 2] + 4.0,
+        source="g",
+    )
     gyro, _ = replay_estimator(robot, noisy, GyroOdometry())
-    np.testing.assert_allclose(gyro[:, 2], log.truth[:, 2], atol=1e-9)   # heading is the gyro's
+    np.testing.assert_allclose(gyro[:, 2], log.truth[:, 2], atol=1e-9)  # heading is the gyro's
     odo_err = replay(robot, noisy).metrics()["final_position_error"]
     ekf, _ = replay_estimator(robot, noisy, KalmanFilter(), fix_every=25)
     assert np.hypot(*(ekf[-1, :2] - log.truth[-1, :2])) < 0.6 * odo_err
     with pytest.raises(ConfigError, match=r"g: heading='gyro' needs|no ground"):
-        replay_estimator(robot, WheelLog(t=log.t, angles=log.angles, source="g"),
-                         WheelOdometry(), fix_every=10)
+        replay_estimator(
+            robot, WheelLog(t=log.t, angles=log.angles, source="g"), WheelOdometry(), fix_every=10
+        )
 
 
 def test_bad_input():
@@ -194,8 +213,18 @@ def test_bad_input():
 
 def test_cli_odometry(tmp_path, capsys):
     out = tmp_path / "odo"
-    assert main(["odometry", str(ROBOTS / "optiodom_omni3.yaml"),
-                 str(LOGS / "omni3_square_run-01.csv"), "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "odometry",
+                str(ROBOTS / "optiodom_omni3.yaml"),
+                str(LOGS / "omni3_square_run-01.csv"),
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     text = capsys.readouterr().out
     assert "omni3_square_run-01" in text and "0.2672" in text and "13.898" in text
     report = json.loads((out / "odometry.json").read_text())
@@ -209,8 +238,18 @@ def test_cli_odometry(tmp_path, capsys):
 
 def test_cli_odometry_bad_input_writes_nothing(tmp_path, capsys):
     out = tmp_path / "odo"
-    assert main(["odometry", str(ROBOTS / "optiodom_omni4.yaml"),
-                 str(LOGS / "omni3_square_run-01.csv"), "--out", str(out)]) == 2
+    assert (
+        main(
+            [
+                "odometry",
+                str(ROBOTS / "optiodom_omni4.yaml"),
+                str(LOGS / "omni3_square_run-01.csv"),
+                "--out",
+                str(out),
+            ]
+        )
+        == 2
+    )
     err = capsys.readouterr().err
     assert "3 wheel columns" in err and "the robot has 4 wheels" in err and "Traceback" not in err
     assert not out.exists()
@@ -220,8 +259,19 @@ def test_cli_odometry_bad_input_writes_nothing(tmp_path, capsys):
     assert "need the encoder counts per wheel revolution" in capsys.readouterr().err
     assert not out.exists()
     # the counts from the robot file or the option
-    assert main(["odometry", str(ROBOTS / "optiodom_omni3.yaml"), str(counts), "--out", str(out),
-                 "--no-figures"]) == 0
+    assert (
+        main(
+            [
+                "odometry",
+                str(ROBOTS / "optiodom_omni3.yaml"),
+                str(counts),
+                "--out",
+                str(out),
+                "--no-figures",
+            ]
+        )
+        == 0
+    )
     assert sorted(p.name for p in out.iterdir()) == ["counts.odometry.csv", "odometry.json"]
 
 
@@ -230,8 +280,9 @@ def test_cli_odometry_bad_input_writes_nothing(tmp_path, capsys):
 def test_any_robot_replays_as_its_odometry_loop(robot, seed):
     """Property: for any valid robot and any wheel motion, the vectorised replay is the loop."""
     rng = np.random.default_rng(seed)
-    angles = np.vstack([np.zeros(robot.n_wheels),
-                        np.cumsum(rng.normal(0.0, 0.2, (40, robot.n_wheels)), axis=0)])
+    angles = np.vstack(
+        [np.zeros(robot.n_wheels), np.cumsum(rng.normal(0.0, 0.2, (40, robot.n_wheels)), axis=0)]
+    )
     poses = dead_reckon(robot, angles, (0.5, -0.5, 1.0))[0]
     odo = Odometry.start(robot, (0.5, -0.5, 1.0))
     for k in range(1, angles.shape[0]):
@@ -244,8 +295,20 @@ def test_cli_odometry_log_without_truth(tmp_path, capsys):
     log = tmp_path / "free.csv"
     log.write_text("t,angle_1,angle_2,angle_3,gyro_rate\n0,0,0,0,0\n1,2,2,2,-0.5\n2,4,4,4,-0.5\n")
     out = tmp_path / "odo"
-    assert main(["odometry", str(ROBOTS / "optiodom_omni3.yaml"), str(log), "--out", str(out),
-                 "--heading", "gyro"]) == 0
+    assert (
+        main(
+            [
+                "odometry",
+                str(ROBOTS / "optiodom_omni3.yaml"),
+                str(log),
+                "--out",
+                str(out),
+                "--heading",
+                "gyro",
+            ]
+        )
+        == 0
+    )
     assert "(no truth)" in capsys.readouterr().out
     m = json.loads((out / "odometry.json").read_text())["logs"][str(log)]
     assert m["samples"] == 3 and "final_position_error" not in m

@@ -27,8 +27,11 @@ def reproduced(tmp_path_factory):
 
 def test_writes_every_file(reproduced):
     names = {p.name for p in reproduced.iterdir()}
-    expected = {f"fig{n:02d}.png" for n in range(7, 13)} | {"fig11_literal.png", "report.md",
-                                                          "report.json"}
+    expected = {f"fig{n:02d}.png" for n in range(7, 13)} | {
+        "fig11_literal.png",
+        "report.md",
+        "report.json",
+    }
     assert expected <= names
     assert not [n for n in names if n.startswith(".")], "temporary files left behind"
     for n in expected:
@@ -48,21 +51,37 @@ def test_report_numbers_equal_the_simulator(reproduced):
         assert got["overshoot"] == pytest.approx(res.metrics().overshoot, rel=1e-12)
         np.testing.assert_allclose(got["final_error"], res.metrics().final_error, rtol=1e-12)
     # Fig. 10 moving target, literal vs wrapped heading
-    res = simulate(robot, ExponentialController(0.8, wrap_heading=False),
-                   paper_moving_target("three_omni"), (0.2, 0.2, math.radians(-30)), 12.0, 0.01,
-                   integrator="euler")
+    res = simulate(
+        robot,
+        ExponentialController(0.8, wrap_heading=False),
+        paper_moving_target("three_omni"),
+        (0.2, 0.2, math.radians(-30)),
+        12.0,
+        0.01,
+        integrator="euler",
+    )
     jumps = int(np.sum(np.abs(np.diff(res.error[:, 2])) > math.pi))
-    assert numbers["errata"]["heading_wrap"]["fig10"]["model_based"][
-        "heading_error_jumps_literal"] == jumps
+    assert (
+        numbers["errata"]["heading_wrap"]["fig10"]["model_based"]["heading_error_jumps_literal"]
+        == jumps
+    )
     assert jumps > 0
-    assert numbers["errata"]["heading_wrap"]["fig10"]["model_based"][
-        "heading_error_jumps_wrapped"] == 0
+    assert (
+        numbers["errata"]["heading_wrap"]["fig10"]["model_based"]["heading_error_jumps_wrapped"]
+        == 0
+    )
 
 
 def test_report_states_the_claims_and_assumptions(reproduced):
     text = (reproduced / "report.md").read_text()
-    for needle in ("Assumptions", "does not hold", "Wheel radius r = 0.05 m", "spikes",
-                   "printed derivatives", "Erratum 2"):
+    for needle in (
+        "Assumptions",
+        "does not hold",
+        "Wheel radius r = 0.05 m",
+        "spikes",
+        "printed derivatives",
+        "Erratum 2",
+    ):
         assert needle in text, needle
     assert "nan" not in text.lower().split("nanosecond")[0]
 

@@ -25,8 +25,11 @@ ROBOTS = ROOT / "examples" / "robots"
 DEG = math.pi / 180.0
 TOL = 1e-12
 
-PRESET_OF = {"three_omni": presets.three_omni, "four_mecanum": presets.four_mecanum,
-             "six_omni": presets.six_omni}
+PRESET_OF = {
+    "three_omni": presets.three_omni,
+    "four_mecanum": presets.four_mecanum,
+    "six_omni": presets.six_omni,
+}
 
 
 def _preset_for(stem: str):
@@ -35,8 +38,7 @@ def _preset_for(stem: str):
 
 def test_the_examples_are_there():
     assert len(SCENARIOS) >= 13
-    assert {p.stem[:5] for p in SCENARIOS} >= {"fig07", "fig08", "fig09", "fig10", "fig11",
-                                               "fig12"}
+    assert {p.stem[:5] for p in SCENARIOS} >= {"fig07", "fig08", "fig09", "fig10", "fig11", "fig12"}
 
 
 @pytest.mark.parametrize("path", SCENARIOS, ids=[p.stem for p in SCENARIOS])
@@ -50,9 +52,10 @@ def test_every_example_loads_and_runs(path):
         assert np.all(np.isfinite(getattr(res, name))), name
     np.testing.assert_allclose(res.pose[0], sc.initial_pose, atol=TOL)
     make = _preset_for(path.stem)
-    if make is not None:          # the paper's robot files are the presets (Tables I–II)
-        np.testing.assert_allclose(sc.robot.body_jacobian, make().body_jacobian, rtol=0,
-                                   atol=TOL * 20)
+    if make is not None:  # the paper's robot files are the presets (Tables I–II)
+        np.testing.assert_allclose(
+            sc.robot.body_jacobian, make().body_jacobian, rtol=0, atol=TOL * 20
+        )
     e0 = np.linalg.norm(res.error[0])
     m = res.metrics()
     if isinstance(sc.target, StaticTarget):
@@ -66,7 +69,7 @@ def test_every_example_loads_and_runs(path):
     else:
         # (issue 11: planned and recorded paths are moving targets too)
         assert isinstance(sc.target, (TrajectoryTarget, Trajectory, RecordedTarget))
-        late = res.t >= 8.0                                     # after the transient
+        late = res.t >= 8.0  # after the transient
         assert np.max(np.linalg.norm(res.error[late, :2], axis=1)) < 0.2
 
 
@@ -92,9 +95,17 @@ def test_limited_example_is_limited():
 def test_run_is_simulate_with_the_scenario_settings():
     sc = load_scenario(ROOT / "examples" / "scenarios" / "hybrid_limited.yaml")
     a = sc.run()
-    b = simulate(sc.robot, sc.controller, sc.target, sc.initial_pose, sc.duration, sc.dt,
-                 integrator=sc.integrator, wheel_speed_limit=sc.wheel_speed_limit,
-                 motor_time_constant=sc.motor_time_constant)
+    b = simulate(
+        sc.robot,
+        sc.controller,
+        sc.target,
+        sc.initial_pose,
+        sc.duration,
+        sc.dt,
+        integrator=sc.integrator,
+        wheel_speed_limit=sc.wheel_speed_limit,
+        motor_time_constant=sc.motor_time_constant,
+    )
     np.testing.assert_array_equal(a.table(), b.table())
     other = sc.with_controller(PIController(1.5, 0.5, anti_windup=False))
     assert other.controller.anti_windup is False and sc.controller.anti_windup is True
@@ -118,22 +129,36 @@ def _write(path: Path, data) -> Path:
 
 
 def test_inline_robot_mapping(tmp_path):
-    wheels = [{"x": 0.5 * math.cos(p * DEG), "y": 0.5 * math.sin(p * DEG), "alpha_deg": a,
-               "beta_deg": 0, "radius": 0.05}
-              for p, a in ((60, 150), (180, -90), (-60, 30))]
+    wheels = [
+        {
+            "x": 0.5 * math.cos(p * DEG),
+            "y": 0.5 * math.sin(p * DEG),
+            "alpha_deg": a,
+            "beta_deg": 0,
+            "radius": 0.05,
+        }
+        for p, a in ((60, 150), (180, -90), (-60, 30))
+    ]
     path = _write(tmp_path / "inline.yaml", {"robot": {"name": "mine", "wheels": wheels}, **BASE})
     sc = load_scenario(path)
     assert sc.robot.name == "mine" and sc.robot.n_wheels == 3
-    np.testing.assert_allclose(sc.robot.body_jacobian, presets.three_omni().body_jacobian,
-                               atol=TOL * 20)
+    np.testing.assert_allclose(
+        sc.robot.body_jacobian, presets.three_omni().body_jacobian, atol=TOL * 20
+    )
 
 
-@pytest.mark.parametrize("robot, expected", [
-    ({"preset": "four_mecanum"}, presets.four_mecanum()),
-    ({"preset": "four_mecanum", "l1": 0.3, "l2": 0.2, "radius": 0.1},
-     presets.four_mecanum(l1=0.3, l2=0.2, radius=0.1)),
-    ({"preset": "six_omni", "l": 0.4}, presets.six_omni(l=0.4)),
-], ids=["four-mecanum", "four-mecanum-sized", "six-omni-sized"])
+@pytest.mark.parametrize(
+    "robot, expected",
+    [
+        ({"preset": "four_mecanum"}, presets.four_mecanum()),
+        (
+            {"preset": "four_mecanum", "l1": 0.3, "l2": 0.2, "radius": 0.1},
+            presets.four_mecanum(l1=0.3, l2=0.2, radius=0.1),
+        ),
+        ({"preset": "six_omni", "l": 0.4}, presets.six_omni(l=0.4)),
+    ],
+    ids=["four-mecanum", "four-mecanum-sized", "six-omni-sized"],
+)
 def test_preset_robot(tmp_path, robot, expected):
     sc = load_scenario(_write(tmp_path / "preset.yaml", {"robot": robot, **BASE}))
     np.testing.assert_allclose(sc.robot.body_jacobian, expected.body_jacobian, atol=TOL * 20)
@@ -145,10 +170,11 @@ def test_robot_path_is_relative_to_the_scenario_file(tmp_path, monkeypatch):
     path = _write(tmp_path / "runs" / "deep" / "s.yaml", {"robot": "../../robots/r.yaml", **BASE})
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
-    monkeypatch.chdir(elsewhere)                     # the working directory must not matter
+    monkeypatch.chdir(elsewhere)  # the working directory must not matter
     sc = load_scenario(path)
-    np.testing.assert_allclose(sc.robot.body_jacobian, presets.four_mecanum().body_jacobian,
-                               atol=TOL * 20)
+    np.testing.assert_allclose(
+        sc.robot.body_jacobian, presets.four_mecanum().body_jacobian, atol=TOL * 20
+    )
     # an absolute path works too
     absolute = _write(tmp_path / "abs.yaml", {"robot": str(tmp_path / "robots" / "r.yaml"), **BASE})
     assert load_scenario(absolute).robot.n_wheels == 4
@@ -173,54 +199,91 @@ def _with(**changes):
 
 
 BAD = {
-    "unknown-key": (_with(speed=3),
-                    r"speed: unknown key; expected one of: controller, dt, duration"),
+    "unknown-key": (
+        _with(speed=3),
+        r"speed: unknown key; expected one of: controller, dt, duration",
+    ),
     "missing-key": (_with(dt=None), r"missing required key 'dt'"),
     "missing-target": (_with(target=None), r"missing required key 'target'"),
-    "bad-controller-type": (_with(controller={"type": "pid", "gain": 1.0}),
-                            r"controller\.type = 'pid': must be one of: exponential, pi"),
-    "string-gain": (_with(controller={"type": "exponential", "gain": "0.8"}),
-                    r"controller\.gain = a string of 3 characters: must be a number"),
-    "string-kp": (_with(controller={"type": "pi", "kp": "fast", "ki": 0.4}),
-                  r"controller\.kp = a string of 4 characters: must be a number"),
-    "negative-ki": (_with(controller={"type": "pi", "kp": 0.8, "ki": -0.4}),
-                    r"controller\.ki = -0\.4: must be >= 0"),
-    "missing-ki": (_with(controller={"type": "pi", "kp": 0.8}),
-                   r"controller: missing required key 'ki'"),
-    "gain-for-pi": (_with(controller={"type": "exponential", "gain": 0.8, "kp": 1.0}),
-                    r"controller\.kp: unknown key"),
-    "wrap-not-bool": (_with(controller={"type": "exponential", "gain": 0.8,
-                                        "wrap_heading": "yes"}),
-                      r"controller\.wrap_heading = a string of 3 characters: must be true or false"),
+    "bad-controller-type": (
+        _with(controller={"type": "pid", "gain": 1.0}),
+        r"controller\.type = 'pid': must be one of: exponential, pi",
+    ),
+    "string-gain": (
+        _with(controller={"type": "exponential", "gain": "0.8"}),
+        r"controller\.gain = a string of 3 characters: must be a number",
+    ),
+    "string-kp": (
+        _with(controller={"type": "pi", "kp": "fast", "ki": 0.4}),
+        r"controller\.kp = a string of 4 characters: must be a number",
+    ),
+    "negative-ki": (
+        _with(controller={"type": "pi", "kp": 0.8, "ki": -0.4}),
+        r"controller\.ki = -0\.4: must be >= 0",
+    ),
+    "missing-ki": (
+        _with(controller={"type": "pi", "kp": 0.8}),
+        r"controller: missing required key 'ki'",
+    ),
+    "gain-for-pi": (
+        _with(controller={"type": "exponential", "gain": 0.8, "kp": 1.0}),
+        r"controller\.kp: unknown key",
+    ),
+    "wrap-not-bool": (
+        _with(controller={"type": "exponential", "gain": 0.8, "wrap_heading": "yes"}),
+        r"controller\.wrap_heading = a string of 3 characters: must be true or false",
+    ),
     "negative-dt": (_with(dt=-0.01), r"dt = -0\.01: must be > 0"),
     "zero-duration": (_with(duration=0), r"duration = 0: must be > 0"),
     "dt-over-duration": (_with(dt=20), r"dt = 20: must not exceed duration \(12 s\)"),
-    "unstable-gain": (_with(controller={"type": "exponential", "gain": 200}),
-                      r"controller: the discrete closed loop of ExponentialController with "
-                      r"dt = 0\.01 s diverges .*lambda\*dt must be < 2"),
-    "unstable-pi": (_with(controller={"type": "pi", "kp": 0.8, "ki": 1000}),
-                    r"controller: the discrete closed loop of PIController .* diverges"),
+    "unstable-gain": (
+        _with(controller={"type": "exponential", "gain": 200}),
+        r"controller: the discrete closed loop of ExponentialController with "
+        r"dt = 0\.01 s diverges .*lambda\*dt must be < 2",
+    ),
+    "unstable-pi": (
+        _with(controller={"type": "pi", "kp": 0.8, "ki": 1000}),
+        r"controller: the discrete closed loop of PIController .* diverges",
+    ),
     "too-many-steps": (_with(duration=1e5, dt=1e-4), r"dt: duration/dt = 1e\+09 steps"),
-    "bad-integrator": (_with(integrator="rk4"),
-                       r"integrator = 'rk4': must be one of: exact, euler"),
+    "bad-integrator": (
+        _with(integrator="rk4"),
+        r"integrator = 'rk4': must be one of: exact, euler",
+    ),
     "bad-limit": (_with(wheel_speed_limit=0), r"wheel_speed_limit = 0: must be > 0"),
     "bad-tau": (_with(motor_time_constant=-1), r"motor_time_constant = -1: must be > 0"),
-    "string-pose": (_with(initial_pose={"x": 0, "y": ".1"}),
-                    r"initial_pose\.y = a string of 2 characters: must be a number"),
-    "bad-target-type": (_with(target={"type": "circle"}),
-                        r"target\.type = 'circle': must be one of: static, trajectory, paper"),
-    "target-missing-y": (_with(target={"type": "static", "x": 1.0}),
-                         r"target: missing required key 'y'"),
-    "bad-paper-target": (_with(target={"type": "paper", "name": "five_omni"}),
-                         r"target\.name = 'five_omni': must be one of"),
-    "unsafe-expression": (_with(target={"type": "trajectory", "x": "__import__('os')", "y": "0"}),
-                          r"target\.x = .*__import__ is not an allowed function"),
-    "target-undefined-in-run": (_with(target={"type": "trajectory", "x": "1/(t - 0.5)", "y": "0"}),
-                                r"target: .*x\* = inf at t = 0\.5 s"),
-    "bad-robot-preset": (_with(robot={"preset": "five_omni"}),
-                         r"robot\.preset = 'five_omni': must be one of"),
-    "robot-not-mapping": (_with(robot=5),
-                          r"robot = 5: must be a robot file path or a robot mapping"),
+    "string-pose": (
+        _with(initial_pose={"x": 0, "y": ".1"}),
+        r"initial_pose\.y = a string of 2 characters: must be a number",
+    ),
+    "bad-target-type": (
+        _with(target={"type": "circle"}),
+        r"target\.type = 'circle': must be one of: static, trajectory, paper",
+    ),
+    "target-missing-y": (
+        _with(target={"type": "static", "x": 1.0}),
+        r"target: missing required key 'y'",
+    ),
+    "bad-paper-target": (
+        _with(target={"type": "paper", "name": "five_omni"}),
+        r"target\.name = 'five_omni': must be one of",
+    ),
+    "unsafe-expression": (
+        _with(target={"type": "trajectory", "x": "__import__('os')", "y": "0"}),
+        r"target\.x = .*__import__ is not an allowed function",
+    ),
+    "target-undefined-in-run": (
+        _with(target={"type": "trajectory", "x": "1/(t - 0.5)", "y": "0"}),
+        r"target: .*x\* = inf at t = 0\.5 s",
+    ),
+    "bad-robot-preset": (
+        _with(robot={"preset": "five_omni"}),
+        r"robot\.preset = 'five_omni': must be one of",
+    ),
+    "robot-not-mapping": (
+        _with(robot=5),
+        r"robot = 5: must be a robot file path or a robot mapping",
+    ),
 }
 
 
@@ -240,16 +303,21 @@ def test_unsafe_expression_is_an_expression_error(tmp_path):
 
 def test_missing_robot_file_names_the_scenario_and_the_robot_file(tmp_path):
     path = _write(tmp_path / "s.yaml", _with(robot="nowhere.yaml"))
-    with pytest.raises(ConfigError, match=re.escape(f"{path}: robot: {tmp_path / 'nowhere.yaml'}: "
-                                                    "cannot read")):
+    with pytest.raises(
+        ConfigError, match=re.escape(f"{path}: robot: {tmp_path / 'nowhere.yaml'}: cannot read")
+    ):
         load_scenario(path)
 
 
-@pytest.mark.parametrize("text, match", [
-    ("robot: [unclosed\n", r"line \d+, column \d+"),
-    ("- just\n- a list\n", r"must be a mapping"),
-    ("dt: 0.01\ndt: 0.02\n", r"duplicate key 'dt'"),
-], ids=["not-yaml", "not-a-mapping", "duplicate-key"])
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("robot: [unclosed\n", r"line \d+, column \d+"),
+        ("- just\n- a list\n", r"must be a mapping"),
+        ("dt: 0.01\ndt: 0.02\n", r"duplicate key 'dt'"),
+    ],
+    ids=["not-yaml", "not-a-mapping", "duplicate-key"],
+)
 def test_malformed_files(tmp_path, text, match):
     path = tmp_path / "broken.yaml"
     path.write_text(text)
@@ -264,9 +332,17 @@ def test_scenario_from_mapping_uses_the_given_source_name():
 
 def test_a_pole_between_the_samples_is_refused_naming_the_file_and_field(tmp_path):
     path = tmp_path / "tan.yaml"
-    path.write_text("robot: {preset: three_omni}\ncontroller: {type: exponential, gain: 0.8}\n"
-                    "target: {type: trajectory, x: \"tan(t)\", y: \"0\"}\n"
-                    "initial_pose: {x: 0, y: 0}\nduration: 3\ndt: 0.01\n", encoding="utf-8")
-    with pytest.raises(ConfigError, match="^" + re.escape(f"{path}: target: target x* = 'tan(t)' "
-                                                          "is unbounded or undefined near t = 1.5708 s")):
+    path.write_text(
+        "robot: {preset: three_omni}\ncontroller: {type: exponential, gain: 0.8}\n"
+        "target: {type: trajectory, x: \"tan(t)\", y: \"0\"}\n"
+        "initial_pose: {x: 0, y: 0}\nduration: 3\ndt: 0.01\n",
+        encoding="utf-8",
+    )
+    with pytest.raises(
+        ConfigError,
+        match="^"
+        + re.escape(
+            f"{path}: target: target x* = 'tan(t)' is unbounded or undefined near t = 1.5708 s"
+        ),
+    ):
         load_scenario(path)

@@ -22,7 +22,7 @@ def test_metrics_json_has_estimate_error_and_slip(tmp_path):
     d = run.estimate - run.pose
     pos = np.hypot(d[:, 0], d[:, 1])
     err = doc["sensing"]["estimate_error"]
-    assert err["rms_position"] == pytest.approx(float(np.sqrt(np.mean(pos ** 2))), rel=1e-12)
+    assert err["rms_position"] == pytest.approx(float(np.sqrt(np.mean(pos**2))), rel=1e-12)
     assert err["final_position"] == pytest.approx(float(pos[-1]), rel=1e-12)
     slip = doc["sensing"]["slip"]
     assert slip["flagged_steps"] == int(np.count_nonzero(run.slip)) > 0
@@ -47,11 +47,14 @@ def test_mcap_has_the_estimate_its_covariance_and_slip(tmp_path):
         reader = make_reader(fh)
         topics = {c.topic for c in reader.get_summary().channels.values()}
         assert "/omnikin/estimate" in topics
-        msgs = [json.loads(m.data) for _, _, m in reader.iter_messages(topics=["/omnikin/estimate"])]
+        msgs = [
+            json.loads(m.data) for _, _, m in reader.iter_messages(topics=["/omnikin/estimate"])
+        ]
     assert len(msgs) == run.t.size
     k = len(msgs) // 2
     assert msgs[k]["x"] == pytest.approx(run.estimate[k, 0], abs=0)
-    np.testing.assert_allclose(np.reshape(msgs[k]["covariance"], (3, 3)),
-                               run.estimate_covariance[k], rtol=1e-15)
+    np.testing.assert_allclose(
+        np.reshape(msgs[k]["covariance"], (3, 3)), run.estimate_covariance[k], rtol=1e-15
+    )
     assert msgs[k]["std_theta"] == pytest.approx(np.sqrt(run.estimate_covariance[k, 2, 2]))
     assert [m["slip"] for m in msgs] == [int(s) for s in run.slip]

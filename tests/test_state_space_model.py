@@ -28,8 +28,9 @@ def test_discrete_model_steps_like_the_euler_plant():
     robot = presets.three_omni()
     sys = robot.state_space_model(theta=0.0, dt=0.01)
     u = robot.wheel_speeds([1.0, -0.5, 0.2], 0.0)
-    t, y = control.forced_response(sys, T=np.arange(3) * 0.01, U=np.tile(u, (3, 1)).T,
-                                   X0=[0.0, 0.0, 0.0])
+    t, y = control.forced_response(
+        sys, T=np.arange(3) * 0.01, U=np.tile(u, (3, 1)).T, X0=[0.0, 0.0, 0.0]
+    )
     np.testing.assert_allclose(y[:, 2], [0.02, -0.01, 0.004], rtol=1e-12)
 
 

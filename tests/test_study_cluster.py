@@ -81,11 +81,12 @@ def test_cluster_results_equal_the_in_process_run(study_file, reference, client,
     run = run_study(s, tmp_path / "out", client=client)
     assert run.chunks_run == 48
     assert equal_tables(run.table, reference.table)
-    assert (reference.table["status"] == "failed").sum() == 3 * 1024   # beta = 0 robots
+    assert (reference.table["status"] == "failed").sum() == 3 * 1024  # beta = 0 robots
 
 
-def test_a_worker_killed_mid_study_still_gives_the_complete_equal_table(study_file, reference,
-                                                                       client, tmp_path):
+def test_a_worker_killed_mid_study_still_gives_the_complete_equal_table(
+    study_file, reference, client, tmp_path
+):
     s = load_study(study_file)
     killed = []
 
@@ -108,12 +109,26 @@ def test_a_worker_killed_mid_study_still_gives_the_complete_equal_table(study_fi
     assert killed[0][1] not in client.run(os.getpid).values()
 
 
-def test_killed_study_process_resumes_without_redoing_a_chunk(study_file, reference, client,
-                                                             tmp_path):
+def test_killed_study_process_resumes_without_redoing_a_chunk(
+    study_file, reference, client, tmp_path
+):
     out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "-m", "omnikin", "study", str(study_file),
-                             "--out", str(out), "--in-process", "--no-plot"], env=_env(),
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "omnikin",
+            "study",
+            str(study_file),
+            "--out",
+            str(out),
+            "--in-process",
+            "--no-plot",
+        ],
+        env=_env(),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
     try:
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline and proc.poll() is None:
@@ -129,10 +144,10 @@ def test_killed_study_process_resumes_without_redoing_a_chunk(study_file, refere
     s = load_study(study_file)
     assert 2 <= len(before) < 48
     assert not (out / "results.parquet").exists()
-    run = run_study(s, out, client=client)          # resumed, on the cluster
+    run = run_study(s, out, client=client)  # resumed, on the cluster
     assert run.chunks_skipped == len(before) and run.chunks_run == 48 - len(before)
     after = files(out)
-    assert {k: after[k] for k in before} == before   # finished chunks untouched
+    assert {k: after[k] for k in before} == before  # finished chunks untouched
     assert equal_tables(run.table, reference.table)
 
 
@@ -142,7 +157,7 @@ def _finished(out):
     found = {}
     for p in (out / "chunks").iterdir():
         if not p.name.startswith("."):
-            st = p.stat()                # a finished chunk is never renamed or removed
+            st = p.stat()  # a finished chunk is never renamed or removed
             found[p.name] = (st.st_ino, st.st_mtime_ns)
     return found
 
@@ -156,33 +171,51 @@ def _closed_port() -> int:
 def test_unreachable_scheduler_is_an_error_within_seconds():
     port = _closed_port()
     t0 = time.monotonic()
-    with pytest.raises(SimulationError, match=rf"--scheduler tcp://127.0.0.1:{port}: no Dask "
-                                              rf"scheduler answered within 1 s"):
+    with pytest.raises(
+        SimulationError,
+        match=rf"--scheduler tcp://127.0.0.1:{port}: no Dask "
+        rf"scheduler answered within 1 s",
+    ):
         with dask_client(f"tcp://127.0.0.1:{port}", timeout=1.0):
             pass
     assert time.monotonic() - t0 < 6
 
 
 def test_silent_scheduler_address_is_an_error_within_seconds(tmp_path, capsys, study_file):
-    with socket.socket() as listener:           # accepts connections, never answers
+    with socket.socket() as listener:  # accepts connections, never answers
         listener.bind(("127.0.0.1", 0))
         listener.listen(8)
         port = listener.getsockname()[1]
         t0 = time.monotonic()
-        code = main(["study", str(study_file), "--out", str(tmp_path / "out"), "--scheduler",
-                     f"tcp://127.0.0.1:{port}", "--timeout", "1"])
+        code = main(
+            [
+                "study",
+                str(study_file),
+                "--out",
+                str(tmp_path / "out"),
+                "--scheduler",
+                f"tcp://127.0.0.1:{port}",
+                "--timeout",
+                "1",
+            ]
+        )
         elapsed = time.monotonic() - t0
     assert code == 2 and elapsed < 8
     err = capsys.readouterr().err
-    assert err.startswith(f"omnikin: error: --scheduler tcp://127.0.0.1:{port}: no Dask "
-                          f"scheduler answered within 1 s") and err.count("\n") == 1
+    assert (
+        err.startswith(
+            f"omnikin: error: --scheduler tcp://127.0.0.1:{port}: no Dask "
+            f"scheduler answered within 1 s"
+        )
+        and err.count("\n") == 1
+    )
     assert not (tmp_path / "out").exists()
 
 
 def test_a_sensing_study_on_the_cluster_equals_the_in_process_run(client, tmp_path):
     from test_study_sensing import sensing_study
 
-    s = sensing_study(chunk_size=3)          # several cases per chunk, chunks on both workers
+    s = sensing_study(chunk_size=3)  # several cases per chunk, chunks on both workers
     ref = run_study(s, tmp_path / "here")
     run = run_study(s, tmp_path / "there", client=client)
     assert run.chunks_run == len(s.chunks) == 3

@@ -33,11 +33,14 @@ def study(tmp_path):
     (sub / "lap.yaml").write_text(
         "robot: robot.yaml\ncontroller: {type: exponential, gain: 2.0}\n"
         "target: {type: recorded, file: lap.csv}\ninitial_pose: {x: 0, y: 0, theta_deg: 0}\n"
-        "duration: 1.5\ndt: 0.01\n")
+        "duration: 1.5\ndt: 0.01\n"
+    )
     spec = tmp_path / "s.yaml"
-    spec.write_text(f"name: lap\nscenario: sub/lap.yaml\nparameters:\n"
-                    f"  controller.gain: {{grid: {GAINS}}}\nmetrics: [mean_error, final_error]\n"
-                    f"chunk_size: 1\n")
+    spec.write_text(
+        f"name: lap\nscenario: sub/lap.yaml\nparameters:\n"
+        f"  controller.gain: {{grid: {GAINS}}}\nmetrics: [mean_error, final_error]\n"
+        f"chunk_size: 1\n"
+    )
     return spec
 
 
@@ -55,9 +58,8 @@ def _run(args, capsys):
     return status, capsys.readouterr()
 
 
-def test_a_changed_recorded_path_is_refused_on_resume_by_name(study, tmp_path, capsys,
-                                                             monkeypatch):
-    monkeypatch.chdir(study.parent / "sub")     # where the scenario's names point, too
+def test_a_changed_recorded_path_is_refused_on_resume_by_name(study, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(study.parent / "sub")  # where the scenario's names point, too
     out = tmp_path / "o"
     args = ["study", study, "--out", out, "--in-process", "--no-plot", "--format", "csv"]
     status, _ = _run(args, capsys)
@@ -65,7 +67,7 @@ def test_a_changed_recorded_path_is_refused_on_resume_by_name(study, tmp_path, c
     full = (out / "results.csv").read_text()
     chunks = sorted((out / "chunks").iterdir())
     assert len(chunks) == 4
-    for p in chunks[2:]:          # killed after two chunks
+    for p in chunks[2:]:  # killed after two chunks
         p.unlink()
     (out / "results.csv").unlink()
     saved = {p.name: p.read_bytes() for p in (out / "chunks").iterdir()}
@@ -74,17 +76,21 @@ def test_a_changed_recorded_path_is_refused_on_resume_by_name(study, tmp_path, c
     _edit_lap(study)
     status, cap = _run(args, capsys)
     assert status == 2
-    assert cap.err == (f"omnikin: error: --out {out}: sub/lap.csv changed since this folder's "
-                       f"results were computed (this study reads it): resuming would mix "
-                       f"results of the old and the new file; restore the file, or use another "
-                       f"--out folder\n")
+    assert cap.err == (
+        f"omnikin: error: --out {out}: sub/lap.csv changed since this folder's "
+        f"results were computed (this study reads it): resuming would mix "
+        f"results of the old and the new file; restore the file, or use another "
+        f"--out folder\n"
+    )
     assert {p.name: p.read_bytes() for p in (out / "chunks").iterdir()} == saved
     assert (out / "manifest.json").read_bytes() == manifest
     assert not (out / "results.csv").exists()
 
     # in a new folder the edited study runs, and its rows differ from the old ones
-    status, _ = _run(["study", study, "--out", tmp_path / "new", "--in-process", "--no-plot",
-                      "--format", "csv"], capsys)
+    status, _ = _run(
+        ["study", study, "--out", tmp_path / "new", "--in-process", "--no-plot", "--format", "csv"],
+        capsys,
+    )
     assert status == 0
     assert (tmp_path / "new" / "results.csv").read_text() != full
 
@@ -108,7 +114,7 @@ def test_the_fingerprint_is_of_the_content_not_the_names(study, tmp_path):
 
     moved = tmp_path / "elsewhere"
     shutil.copytree(tmp_path, moved, ignore=shutil.ignore_patterns("elsewhere"))
-    assert load_study(moved / "s.yaml").fingerprint == first.fingerprint   # same bytes
+    assert load_study(moved / "s.yaml").fingerprint == first.fingerprint  # same bytes
 
     _edit_lap(moved / "s.yaml")
     edited = load_study(moved / "s.yaml")
@@ -117,14 +123,13 @@ def test_the_fingerprint_is_of_the_content_not_the_names(study, tmp_path):
     assert [Path(n).name for n, _ in changed] == ["lap.csv"]
 
     with pytest.raises(ConfigError, match=r"lap\.csv changed since this folder's results"):
-        open_store(tmp_path / "o", first, "csv")         # begun by the first
+        open_store(tmp_path / "o", first, "csv")  # begun by the first
         open_store(tmp_path / "o", edited, "csv", create=False)
     manifest = json.loads((tmp_path / "o" / "manifest.json").read_text())
     assert [e["sha256"] for e in manifest["inputs"]] == [d for _, d in first.inputs]
 
 
-def test_cases_run_on_the_samples_read_when_the_study_was_loaded(study, tmp_path,
-                                                                 monkeypatch):
+def test_cases_run_on_the_samples_read_when_the_study_was_loaded(study, tmp_path, monkeypatch):
     """Run from another folder (the scenario's relative names still resolve) and with the
     recorded file edited after loading: the workers use what the study read and
     fingerprinted."""

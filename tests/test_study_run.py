@@ -20,8 +20,16 @@ import omnikin
 from omnikin import ConfigError, SimulationError
 from omnikin.errors import install_hint
 from omnikin.cli import main
-from omnikin.study import (load_study, open_store, pareto_front, read_table, run_study,
-                           study_from_mapping, summarize, summary_markdown)
+from omnikin.study import (
+    load_study,
+    open_store,
+    pareto_front,
+    read_table,
+    run_study,
+    study_from_mapping,
+    summarize,
+    summary_markdown,
+)
 from omnikin.study.parameters import case_pose, case_robot
 from omnikin.study.store import pyarrow_available
 
@@ -29,12 +37,16 @@ from test_study_spec import base_scenario
 
 
 def design_study(**extra):
-    data = {"scenario": base_scenario(),
-            "parameters": {"wheels[*].beta_deg": {"grid": [0, 30, 45],
-                                                  "signs": [-1, 1, -1, 1]},
-                           "controller.gain": {"grid": [0.5, 2.0, 250.0]},
-                           "initial_pose.theta_deg": {"uniform": [-90, 90]}},
-            "samples": 2, "seed": 5}
+    data = {
+        "scenario": base_scenario(),
+        "parameters": {
+            "wheels[*].beta_deg": {"grid": [0, 30, 45], "signs": [-1, 1, -1, 1]},
+            "controller.gain": {"grid": [0.5, 2.0, 250.0]},
+            "initial_pose.theta_deg": {"uniform": [-90, 90]},
+        },
+        "samples": 2,
+        "seed": 5,
+    }
     data.update(extra)
     return study_from_mapping(data, "design.yaml")
 
@@ -64,24 +76,32 @@ def test_every_ok_case_equals_simulate_of_that_case(design_run):
     assert t["case"].tolist() == list(range(s.n_cases)) == list(range(18))
     assert [str(x) for x in t["case_id"]] == [c.id for c in s.cases]
     ok = t["status"] == "ok"
-    assert ok.sum() == 8       # beta 30 and 45 x the two stable gains x 2 draws
+    assert ok.sum() == 8  # beta 30 and 45 x the two stable gains x 2 draws
     for i in np.flatnonzero(ok):
         p = s.cases[i].params
         robot = case_robot(s.base.robot, p, s.parameters)
         ctrl = dataclasses.replace(s.base.controller, gain=p["controller.gain"])
-        res = omnikin.simulate(robot, ctrl, s.base.target,
-                               case_pose(s.base.initial_pose, p, "initial_pose"),
-                               s.base.duration, s.base.dt, wheel_speed_limit=40.0)
+        res = omnikin.simulate(
+            robot,
+            ctrl,
+            s.base.target,
+            case_pose(s.base.initial_pose, p, "initial_pose"),
+            s.base.duration,
+            s.base.dt,
+            wheel_speed_limit=40.0,
+        )
         m = res.metrics()
         assert t["settling_time"][i] == m.settling_time
         np.testing.assert_allclose(t["iae"][i], m.iae, rtol=1e-12)
         np.testing.assert_allclose(t["mean_error"][i], m.iae / s.base.duration, rtol=1e-12)
         np.testing.assert_allclose(t["peak_wheel_speed"][i], m.peak_wheel_speed, rtol=1e-12)
-        np.testing.assert_allclose(t["final_error"][i], math.hypot(*m.final_error[:2]),
-                                   rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(
+            t["final_error"][i], math.hypot(*m.final_error[:2]), rtol=1e-9, atol=1e-12
+        )
         beta = math.radians(p["wheels[*].beta_deg"])
-        np.testing.assert_allclose(t["top_speed_slowest"][i], 40 * 0.05 * math.cos(beta),
-                                   rtol=1e-12)
+        np.testing.assert_allclose(
+            t["top_speed_slowest"][i], 40 * 0.05 * math.cos(beta), rtol=1e-12
+        )
         assert t["reason"][i] == ""
 
 
@@ -90,8 +110,9 @@ def test_failing_cases_are_recorded_with_their_reason(design_run):
     t = run.table
     beta0 = t["wheels[*].beta_deg"] == 0
     assert np.all(t["status"][beta0] == "failed")
-    assert all(r.startswith("GeometryError: robot is not omnidirectional") for r in
-               t["reason"][beta0])
+    assert all(
+        r.startswith("GeometryError: robot is not omnidirectional") for r in t["reason"][beta0]
+    )
     unstable = (t["controller.gain"] == 250.0) & ~beta0
     assert np.all(t["status"][unstable] == "failed")
     assert all("SimulationError:" in r and "diverges" in r for r in t["reason"][unstable])
@@ -119,15 +140,20 @@ def brute_front(a, b, senses):
     for i, p in enumerate(pts):
         if not np.all(np.isfinite(p)):
             continue
-        dominated = any(np.all(q <= p) and np.any(q < p) for j, q in enumerate(pts)
-                        if j != i and np.all(np.isfinite(q)))
+        dominated = any(
+            np.all(q <= p) and np.any(q < p)
+            for j, q in enumerate(pts)
+            if j != i and np.all(np.isfinite(q))
+        )
         if not dominated:
             keep.append(i)
     return keep
 
 
-@given(st.lists(st.tuples(st.integers(0, 6), st.integers(0, 6)), min_size=1, max_size=30),
-       st.sampled_from([("min", "min"), ("max", "min"), ("max", "max")]))
+@given(
+    st.lists(st.tuples(st.integers(0, 6), st.integers(0, 6)), min_size=1, max_size=30),
+    st.sampled_from([("min", "min"), ("max", "min"), ("max", "max")]),
+)
 def test_pareto_front_is_the_set_of_non_dominated_points(points, senses):
     a = [p[0] for p in points]
     b = [float(p[1]) if p[1] != 6 else math.nan for p in points]
@@ -136,10 +162,13 @@ def test_pareto_front_is_the_set_of_non_dominated_points(points, senses):
 
 # ------------------------------------------------------------------------------ the folder
 def small_study(**extra):
-    data = {"scenario": base_scenario(),
-            "parameters": {"wheels[*].beta_deg": {"grid": [30, 40, 45, 50],
-                                                  "signs": [-1, 1, -1, 1]},
-                           "controller.gain": {"grid": [0.5, 1.0, 2.0]}}}
+    data = {
+        "scenario": base_scenario(),
+        "parameters": {
+            "wheels[*].beta_deg": {"grid": [30, 40, 45, 50], "signs": [-1, 1, -1, 1]},
+            "controller.gain": {"grid": [0.5, 1.0, 2.0]},
+        },
+    }
     data.update(extra)
     return study_from_mapping(data, "small.yaml")
 
@@ -167,18 +196,22 @@ def test_interrupted_study_resumes_without_redoing_a_chunk(tmp_path):
     again = run_study(s, tmp_path / "part", progress=lambda d, n: seen.append(d))
     assert again.chunks_skipped == 2 and again.chunks_run == 2 and seen == [2, 3, 4]
     after = files(tmp_path / "part")
-    assert {k: after[k] for k in before} == before         # same inode, same mtime
+    assert {k: after[k] for k in before} == before  # same inode, same mtime
     assert equal_tables(again.table, whole.table)
     assert sorted(os.listdir(tmp_path / "part" / "chunks")) == sorted(
-        f"{c.id}.parquet" for c in s.chunks)                 # no temporary files left
+        f"{c.id}.parquet" for c in s.chunks
+    )  # no temporary files left
 
 
 def test_a_folder_of_another_study_is_refused(tmp_path):
     run_study(small_study(), tmp_path / "out")
     other = small_study(scenario=base_scenario(wheel_speed_limit=30))
-    with pytest.raises(ConfigError, match=r"--out .*out: holds results of another study "
-                                          r"\('small' from 'small.yaml', fingerprint [0-9a-f]{12}"
-                                          r"\); this study .* does not mix its results"):
+    with pytest.raises(
+        ConfigError,
+        match=r"--out .*out: holds results of another study "
+        r"\('small' from 'small.yaml', fingerprint [0-9a-f]{12}"
+        r"\); this study .* does not mix its results",
+    ):
         run_study(other, tmp_path / "out")
     (tmp_path / "junk").mkdir()
     (tmp_path / "junk" / "notes.txt").write_text("x")
@@ -203,8 +236,11 @@ def test_csv_and_parquet_tables_hold_the_same_numbers(tmp_path):
 
 
 def test_cost_is_bounded_before_anything_is_written(tmp_path):
-    with pytest.raises(SimulationError, match=r"12 cases x 400 steps x 4 wheels = 1.92e\+04 "
-                                              r"wheel-steps: above the budget of 1e\+03"):
+    with pytest.raises(
+        SimulationError,
+        match=r"12 cases x 400 steps x 4 wheels = 1.92e\+04 "
+        r"wheel-steps: above the budget of 1e\+03",
+    ):
         run_study(small_study(), tmp_path / "out", budget=1e3)
     assert not (tmp_path / "out").exists()
 
@@ -214,17 +250,31 @@ def test_physics_plant_cases_equal_closed_loop_runs(tmp_path):
     pytest.importorskip("mujoco")
     from omnikin.physics import closed_loop, load_model
 
-    sc = base_scenario(duration=1.0, dt=0.01, target={"type": "static", "x": 0.2, "y": 0.1,
-                                                      "theta_deg": 10})
-    s = study_from_mapping({"scenario": sc, "plant": {"type": "physics", "rollers": 8},
-                            "parameters": {"controller.gain": {"grid": [1.0, 2.0]}},
-                            "metrics": ["iae", "final_error"]}, "phys.yaml")
+    sc = base_scenario(
+        duration=1.0, dt=0.01, target={"type": "static", "x": 0.2, "y": 0.1, "theta_deg": 10}
+    )
+    s = study_from_mapping(
+        {
+            "scenario": sc,
+            "plant": {"type": "physics", "rollers": 8},
+            "parameters": {"controller.gain": {"grid": [1.0, 2.0]}},
+            "metrics": ["iae", "final_error"],
+        },
+        "phys.yaml",
+    )
     run = run_study(s, tmp_path / "out")
     assert run.table["status"].tolist() == ["ok", "ok"] and len(s.chunks) == 2
     model = load_model(s.base.robot, rollers=8)
     for i, gain in enumerate([1.0, 2.0]):
-        res = closed_loop(model, dataclasses.replace(s.base.controller, gain=gain),
-                          s.base.target, s.base.initial_pose, 1.0, 0.01, wheel_speed_limit=40.0)
+        res = closed_loop(
+            model,
+            dataclasses.replace(s.base.controller, gain=gain),
+            s.base.target,
+            s.base.initial_pose,
+            1.0,
+            0.01,
+            wheel_speed_limit=40.0,
+        )
         assert run.table["iae"][i] == res.metrics().iae
 
 
@@ -254,17 +304,26 @@ def test_cli_runs_in_process_and_writes_table_summary_and_figures(tmp_path, caps
     cap = capsys.readouterr()
     # stderr is no terminal here: plain progress lines (the first and the last at this speed)
     assert cap.err.splitlines()[0] == "study cli study: 0/3 chunks, 0 failed cases, 0 s"
-    assert re.fullmatch(r"study cli study: 3/3 chunks, 2 failed cases, \d+ s",
-                        cap.err.splitlines()[-1])
+    assert re.fullmatch(
+        r"study cli study: 3/3 chunks, 2 failed cases, \d+ s", cap.err.splitlines()[-1]
+    )
     lines = cap.out.splitlines()
-    assert lines[0] == ("study cli study: 6 cases in 3 chunks, ideal plant, 300 steps each "
-                        "(7.2e+03 wheel-steps)")
+    assert lines[0] == (
+        "study cli study: 6 cases in 3 chunks, ideal plant, 300 steps each (7.2e+03 wheel-steps)"
+    )
     assert "done: 6 cases (2 failed); 3 chunks run, 0 already saved" in cap.out
     assert "best by top_speed_slowest: 1.732 at wheels[*].beta_deg = 30" in cap.out
     names = set(os.listdir(out))
-    assert {"manifest.json", "summary.json", "summary.md", "chunks", "pareto.png",
-            "best_design_limits.png",
-            "top_speed_slowest_vs_parameters.png", "mean_error_vs_parameters.png"} <= names
+    assert {
+        "manifest.json",
+        "summary.json",
+        "summary.md",
+        "chunks",
+        "pareto.png",
+        "best_design_limits.png",
+        "top_speed_slowest_vs_parameters.png",
+        "mean_error_vs_parameters.png",
+    } <= names
     assert not [n for n in names if n.startswith(".")]
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["source_sha256"] == hashlib.sha256(path.read_bytes()).hexdigest()
@@ -272,8 +331,10 @@ def test_cli_runs_in_process_and_writes_table_summary_and_figures(tmp_path, caps
     fmt = "parquet" if pyarrow_available() else "csv"
     assert (manifest["n_cases"], manifest["n_chunks"], manifest["format"]) == (6, 3, fmt)
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["n_failed"] == 2 and summary["pareto"]["metrics"] == ["top_speed_slowest",
-                                                                         "mean_error"]
+    assert summary["n_failed"] == 2 and summary["pareto"]["metrics"] == [
+        "top_speed_slowest",
+        "mean_error",
+    ]
     # resuming a finished study runs nothing
     assert main(["study", str(path), "--out", str(out), "--in-process", "--no-plot"]) == 0
     assert "0 chunks run, 3 already saved" in capsys.readouterr().out
@@ -287,13 +348,27 @@ def test_cli_without_dask_runs_in_process_and_says_how_to_install(tmp_path, caps
     path.write_text(STUDY_YAML)
     assert main(["study", str(path), "--out", str(tmp_path / "o"), "--no-plot", "--dask"]) == 0
     err = capsys.readouterr().err
-    assert err.splitlines()[0] == (f'omnikin: dask.distributed is not installed: running in '
-                                   f'this process ({install_hint("cluster")} to run on a Dask '
-                                   f'cluster)')
-    assert main(["study", str(path), "--out", str(tmp_path / "p"), "--scheduler",
-                 "tcp://127.0.0.1:8786"]) == 2
-    assert capsys.readouterr().err == (f'omnikin: error: --scheduler needs dask.distributed '
-                                       f'({install_hint("cluster")})\n')
+    assert err.splitlines()[0] == (
+        f'omnikin: dask.distributed is not installed: running in '
+        f'this process ({install_hint("cluster")} to run on a Dask '
+        f'cluster)'
+    )
+    assert (
+        main(
+            [
+                "study",
+                str(path),
+                "--out",
+                str(tmp_path / "p"),
+                "--scheduler",
+                "tcp://127.0.0.1:8786",
+            ]
+        )
+        == 2
+    )
+    assert capsys.readouterr().err == (
+        f'omnikin: error: --scheduler needs dask.distributed ({install_hint("cluster")})\n'
+    )
 
 
 CLI_BAD = [
@@ -306,8 +381,11 @@ CLI_BAD = [
 @pytest.mark.parametrize("name, extra, match", CLI_BAD, ids=[c[0] for c in CLI_BAD])
 def test_cli_bad_input_is_one_line_exit_2_nothing_written(tmp_path, capsys, name, extra, match):
     path = tmp_path / "study.yaml"
-    path.write_text(STUDY_YAML if extra is None else
-                    STUDY_YAML.replace("parameters:\n", "parameters:\n" + extra))
+    path.write_text(
+        STUDY_YAML
+        if extra is None
+        else STUDY_YAML.replace("parameters:\n", "parameters:\n" + extra)
+    )
     args = ["study", str(path), "--out", str(tmp_path / "out"), "--in-process"]
     args += {"budget": ["--budget", "10"], "max-cases": ["--max-cases", "5"]}.get(name, [])
     assert main(args) == 2
@@ -320,8 +398,9 @@ def test_cli_bad_input_is_one_line_exit_2_nothing_written(tmp_path, capsys, name
 def test_cli_refuses_a_folder_of_another_study_before_running(tmp_path, capsys):
     path = tmp_path / "study.yaml"
     path.write_text(STUDY_YAML)
-    assert main(["study", str(path), "--out", str(tmp_path / "out"), "--in-process",
-                 "--no-plot"]) == 0
+    assert (
+        main(["study", str(path), "--out", str(tmp_path / "out"), "--in-process", "--no-plot"]) == 0
+    )
     before = files(tmp_path / "out")
     path.write_text(STUDY_YAML.replace("gain: 1.0}", "gain: 1.5}"))
     capsys.readouterr()
@@ -331,17 +410,26 @@ def test_cli_refuses_a_folder_of_another_study_before_running(tmp_path, capsys):
 
 
 def test_the_scenarios_wheel_acceleration_limit_applies_to_every_case(tmp_path):
-    s = study_from_mapping({"scenario": base_scenario(wheel_acceleration_limit=30.0),
-                            "parameters": {"controller.gain": {"grid": [1.0, 3.0]}}}, "acc.yaml")
+    s = study_from_mapping(
+        {
+            "scenario": base_scenario(wheel_acceleration_limit=30.0),
+            "parameters": {"controller.gain": {"grid": [1.0, 3.0]}},
+        },
+        "acc.yaml",
+    )
     run = run_study(s, tmp_path / "out")
     for i, gain in enumerate([1.0, 3.0]):
         sc = s.base.with_controller(dataclasses.replace(s.base.controller, gain=gain))
         m = sc.run().metrics()
         np.testing.assert_allclose(run.table["iae"][i], m.iae, rtol=1e-12)
-        np.testing.assert_allclose(run.table["peak_wheel_speed"][i], m.peak_wheel_speed,
-                                   rtol=1e-12)
-    free = run_study(study_from_mapping({"scenario": base_scenario(), "parameters": {
-        "controller.gain": {"grid": [1.0, 3.0]}}}, "free.yaml"), tmp_path / "free")
+        np.testing.assert_allclose(run.table["peak_wheel_speed"][i], m.peak_wheel_speed, rtol=1e-12)
+    free = run_study(
+        study_from_mapping(
+            {"scenario": base_scenario(), "parameters": {"controller.gain": {"grid": [1.0, 3.0]}}},
+            "free.yaml",
+        ),
+        tmp_path / "free",
+    )
     assert np.all(free.table["peak_wheel_speed"] > run.table["peak_wheel_speed"])  # it bites
 
 
@@ -354,6 +442,7 @@ def test_cli_interrupted_says_how_many_chunks_are_saved(tmp_path, capsys, monkey
         def stop(done, total):
             if done == 1:
                 raise KeyboardInterrupt
+
         return real(spec, out, **{**kw, "progress": stop})
 
     monkeypatch.setattr(study_cli, "run_study", interrupted)
@@ -362,9 +451,11 @@ def test_cli_interrupted_says_how_many_chunks_are_saved(tmp_path, capsys, monkey
     out = tmp_path / "out"
     assert main(["study", str(path), "--out", str(out), "--in-process"]) == 130
     err = capsys.readouterr().err
-    err = err.split("\n", 1)[1]          # after the first progress line (stderr is no terminal)
-    assert err.startswith(f"omnikin: interrupted: 1 of 3 chunks are saved in {out}; run the "
-                          f"same command again to resume\n")
+    err = err.split("\n", 1)[1]  # after the first progress line (stderr is no terminal)
+    assert err.startswith(
+        f"omnikin: interrupted: 1 of 3 chunks are saved in {out}; run the "
+        f"same command again to resume\n"
+    )
     assert err.endswith("omnikin: aborted\n")
     monkeypatch.setattr(study_cli, "run_study", real)
     assert main(["study", str(path), "--out", str(out), "--in-process", "--no-plot"]) == 0
@@ -379,8 +470,9 @@ def test_region_figure_draws_the_best_designs_exact_feasible_polygon(design_run)
     summary = summarize(s, run.table)
     robot, region = best_design_region(s, summary)
     best = summary["best"][0]
-    assert robot == case_robot(s.base.robot, {p.name: best[p.name] for p in s.parameters},
-                               s.parameters)
+    assert robot == case_robot(
+        s.base.robot, {p.name: best[p.name] for p in s.parameters}, s.parameters
+    )
     poly = feasible_region(robot, 40.0).translation_polygon(0.0)
     np.testing.assert_allclose(region.translation_polygon(0.0), poly, rtol=0, atol=0)
     fig = region_figure(s, summary)
@@ -401,9 +493,12 @@ def test_a_small_study_runs_in_process_by_default_and_says_so(tmp_path, capsys, 
     path.write_text(STUDY_YAML)
     assert main(["study", str(path), "--out", str(tmp_path / "o"), "--no-plot"]) == 0
     captured = capsys.readouterr()
-    assert re.search(r"^small study \([0-9.e+]+ wheel-steps\): running in this process "
-                     r"\(--dask for a local Dask cluster\)$", captured.err, re.M)
+    assert re.search(
+        r"^small study \([0-9.e+]+ wheel-steps\): running in this process "
+        r"\(--dask for a local Dask cluster\)$",
+        captured.err,
+        re.M,
+    )
     assert "bokeh" not in captured.out + captured.err
-    assert main(["study", str(path), "--out", str(tmp_path / "p"), "--in-process",
-                 "--dask"]) == 2
+    assert main(["study", str(path), "--out", str(tmp_path / "p"), "--in-process", "--dask"]) == 2
     assert "drop --scheduler/--workers/--dask" in capsys.readouterr().err

@@ -34,8 +34,10 @@ def test_check_reports_the_modules_and_the_mobility(capsys, path):
     assert out.startswith(f"robot: {robot.name} ({robot.n_modules} swerve modules)\n")
     for i, m in enumerate(robot.modules):
         assert f"M{i + 1}  swerve {m.x:9.4f} {m.y:9.4f} {m.radius:7.4f}" in out
-    assert ("mobility: Campion type (1, 2): degree of mobility 1, steerability 2, "
-            "manoeuvrability 3: omnidirectional once the modules are steered") in out
+    assert (
+        "mobility: Campion type (1, 2): degree of mobility 1, steerability 2, "
+        "manoeuvrability 3: omnidirectional once the modules are steered"
+    ) in out
     status, out, _ = _run(capsys, "check", path, "--json")
     rep = json.loads(out)
     assert rep["kind"] == "swerve" and rep["mobility"]["degree_of_mobility"] == 1
@@ -43,14 +45,24 @@ def test_check_reports_the_modules_and_the_mobility(capsys, path):
 
 
 def test_ik_json_prints_the_modules_beside_todays_fields(capsys):
-    status, out, _ = _run(capsys, "ik", SQUARE, "--body", "--vx", "1", "--vy", "0.5",
-                          "--omega", "2", "--json")
+    status, out, _ = _run(
+        capsys, "ik", SQUARE, "--body", "--vx", "1", "--vy", "0.5", "--omega", "2", "--json"
+    )
     rep = json.loads(out)
     robot = load_robot(SQUARE, swerve=True)
     states = robot.module_states([1.0, 0.5, 2.0])
     assert status == 0
-    assert {"name", "frame", "theta_deg", "velocity", "body_twist", "wheel_speeds", "wheel_rpm",
-            "wheel_surface_speeds", "modules"} <= set(rep)
+    assert {
+        "name",
+        "frame",
+        "theta_deg",
+        "velocity",
+        "body_twist",
+        "wheel_speeds",
+        "wheel_rpm",
+        "wheel_surface_speeds",
+        "modules",
+    } <= set(rep)
     assert [m["speed"] for m in rep["modules"]] == states.speeds.tolist()
     assert [m["angle_deg"] for m in rep["modules"]] == np.degrees(states.angles).tolist()
     assert all(-180 < m["angle_deg"] <= 180 for m in rep["modules"])
@@ -70,35 +82,50 @@ def test_ik_world_rates_and_text(capsys):
     assert [round(m["angle_deg"], 9) for m in json.loads(out)["modules"]] == [-90.0] * 4
     status, out, _ = _run(capsys, "ik", SQUARE, "--vx", "1", "--theta-deg", "90")
     lines = out.splitlines()
-    assert status == 0 and lines[1].split() == ["module", "u", "[rad/s]", "angle", "[deg]",
-                                                "[rpm]", "r·u", "[m/s]"]
+    assert status == 0 and lines[1].split() == [
+        "module",
+        "u",
+        "[rad/s]",
+        "angle",
+        "[deg]",
+        "[rpm]",
+        "r·u",
+        "[m/s]",
+    ]
     assert [float(line.split()[2]) for line in lines[2:]] == [-90.0] * 4
 
 
 def test_fk_from_module_states_with_the_residual(capsys):
     r = 0.0508
-    status, out, _ = _run(capsys, "fk", SQUARE, "--wheel-speeds", ",".join([str(1 / r)] * 4),
-                          "--angles-deg", "0,0,0,0", "--json")
+    status, out, _ = _run(
+        capsys,
+        "fk",
+        SQUARE,
+        "--wheel-speeds",
+        ",".join([str(1 / r)] * 4),
+        "--angles-deg",
+        "0,0,0,0",
+        "--json",
+    )
     rep = json.loads(out)
     assert status == 0 and np.allclose(rep["body_twist"], [1, 0, 0], atol=1e-12)
     assert rep["residual_norm"] < 1e-12
-    status, out, _ = _run(capsys, "fk", SQUARE, "--wheel-speeds", "20,20,20,20",
-                          "--angles-deg", "0,0,0,30")
+    status, out, _ = _run(
+        capsys, "fk", SQUARE, "--wheel-speeds", "20,20,20,20", "--angles-deg", "0,0,0,30"
+    )
     assert status == 0 and "least-squares residual" in out and "M4 (" in out
 
 
 def test_fk_needs_the_angles(capsys):
     status, _, err = _run(capsys, "fk", SQUARE, "--wheel-speeds", "1,1,1,1")
     assert status == 2 and "--angles-deg" in err and "swerve robot" in err
-    status, _, err = _run(capsys, "fk", SQUARE, "--wheel-speeds", "1,1,1",
-                          "--angles-deg", "0,0,0")
+    status, _, err = _run(capsys, "fk", SQUARE, "--wheel-speeds", "1,1,1", "--angles-deg", "0,0,0")
     assert status == 2 and "--wheel-speeds has 3 values" in err and "4 modules" in err
 
 
 def test_limits_prints_the_exact_region(capsys, tmp_path):
     out_json = tmp_path / "lim.json"
-    status, out, _ = _run(capsys, "limits", SQUARE, "--wheel-speed-limit", "90", "--json",
-                          out_json)
+    status, out, _ = _run(capsys, "limits", SQUARE, "--wheel-speed-limit", "90", "--json", out_json)
     region = swerve_feasible_region(load_robot(SQUARE, swerve=True), 90.0)
     assert status == 0
     assert f"top speed, every direction  {region.top_speed(0.0):.6g} m/s" in out
@@ -119,8 +146,9 @@ def test_export_wpilib_python_builds_the_same_kinematics(capsys):
     robot = load_robot(SQUARE, swerve=True)
     ref = ns["KINEMATICS"].toSwerveModuleStates(ChassisSpeeds(1.0, -0.5, 2.0))
     ours = robot.module_states([1.0, -0.5, 2.0])
-    assert np.allclose([s.speed for s in ref], ours.speeds * np.array(ns["WHEEL_RADIUS_M"]),
-                       atol=1e-12)
+    assert np.allclose(
+        [s.speed for s in ref], ours.speeds * np.array(ns["WHEEL_RADIUS_M"]), atol=1e-12
+    )
     status, out, _ = _run(capsys, "export", "wpilib", SQUARE, "--format", "json")
     assert json.loads(out)["module_translations_m"][1] == [0.29, -0.29]
 
@@ -135,36 +163,63 @@ def test_six_modules_export_to_python_and_java(capsys):
 # ------------------------------------------------------------------------ bad input
 M2 = "{type: swerve, x: -0.3, y: 0.3, radius: 0.05}"
 BAD = {
-    "no-radius": (["{type: swerve, x: 0.3, y: 0.3}", M2],
-                  r"wheels\[0\]: missing required key 'radius'$"),
-    "one-place": (["{type: swerve, x: 0.3, y: 0.3, radius: 0.05}",
-                   "{type: swerve, x: 0.3, y: 0.3, radius: 0.05}"],
-                  (r"wheels\[1\]: at \(0.3, 0.3\) m, the place of wheels\[0\]: two modules "
-                   r"cannot occupy one place$")),
-    "steer-zero": (["{type: swerve, x: 0.3, y: 0.3, radius: 0.05, steering_rate_limit: 0}", M2],
-                   r"wheels\[0\]\.steering_rate_limit = 0: must be > 0$"),
-    "steer-negative": (["{type: swerve, x: 0.3, y: 0.3, radius: 0.05, steering_rate_limit: -2}",
-                        M2], r"wheels\[0\]\.steering_rate_limit = -2: must be > 0$"),
-    "mixed": (["{type: swerve, x: 0.3, y: 0.3, radius: 0.05}",
-               "{x: -0.3, y: 0.3, radius: 0.05, alpha_deg: 0, beta_deg: 0}",
-               "{x: -0.3, y: -0.3, radius: 0.05, alpha_deg: 0, beta_deg: 0}"],
-              (r"wheels\[1\]: an omni/mecanum wheel on a robot of swerve modules \(wheels\[0\] "
-               r"is type: swerve\): mixing them is not supported")),
-    "one-module": (["{type: swerve, x: 0.3, y: 0.3, radius: 0.05}"],
-                   r"wheels: a swerve robot needs at least 2 modules; has 1$"),
-    "castor": (["{type: swerve, x: 0.3, y: 0.3, radius: 0.05, castor_offset: 0.02}", M2],
-               (r"wheels\[0\]\.castor_offset: unknown key; expected one of: radius, "
-                r"steering_rate_limit, type, x, y$")),
-    "type-typo": (["{type: swerv, x: 0.3, y: 0.3, radius: 0.05}", M2],
-                  r"wheels\[0\]\.type = 'swerv': must be one of: swerve \(did you mean swerve\?\)$"),
+    "no-radius": (
+        ["{type: swerve, x: 0.3, y: 0.3}", M2],
+        r"wheels\[0\]: missing required key 'radius'$",
+    ),
+    "one-place": (
+        [
+            "{type: swerve, x: 0.3, y: 0.3, radius: 0.05}",
+            "{type: swerve, x: 0.3, y: 0.3, radius: 0.05}",
+        ],
+        (
+            r"wheels\[1\]: at \(0.3, 0.3\) m, the place of wheels\[0\]: two modules "
+            r"cannot occupy one place$"
+        ),
+    ),
+    "steer-zero": (
+        ["{type: swerve, x: 0.3, y: 0.3, radius: 0.05, steering_rate_limit: 0}", M2],
+        r"wheels\[0\]\.steering_rate_limit = 0: must be > 0$",
+    ),
+    "steer-negative": (
+        ["{type: swerve, x: 0.3, y: 0.3, radius: 0.05, steering_rate_limit: -2}", M2],
+        r"wheels\[0\]\.steering_rate_limit = -2: must be > 0$",
+    ),
+    "mixed": (
+        [
+            "{type: swerve, x: 0.3, y: 0.3, radius: 0.05}",
+            "{x: -0.3, y: 0.3, radius: 0.05, alpha_deg: 0, beta_deg: 0}",
+            "{x: -0.3, y: -0.3, radius: 0.05, alpha_deg: 0, beta_deg: 0}",
+        ],
+        (
+            r"wheels\[1\]: an omni/mecanum wheel on a robot of swerve modules \(wheels\[0\] "
+            r"is type: swerve\): mixing them is not supported"
+        ),
+    ),
+    "one-module": (
+        ["{type: swerve, x: 0.3, y: 0.3, radius: 0.05}"],
+        r"wheels: a swerve robot needs at least 2 modules; has 1$",
+    ),
+    "castor": (
+        ["{type: swerve, x: 0.3, y: 0.3, radius: 0.05, castor_offset: 0.02}", M2],
+        (
+            r"wheels\[0\]\.castor_offset: unknown key; expected one of: radius, "
+            r"steering_rate_limit, type, x, y$"
+        ),
+    ),
+    "type-typo": (
+        ["{type: swerv, x: 0.3, y: 0.3, radius: 0.05}", M2],
+        r"wheels\[0\]\.type = 'swerv': must be one of: swerve \(did you mean swerve\?\)$",
+    ),
 }
 
 
-
 @pytest.mark.parametrize("case", list(BAD))
-@pytest.mark.parametrize("command", [["check"], ["ik", "--body", "--vx", "1"],
-                                     ["limits", "--wheel-speed-limit", "60"]],
-                         ids=["check", "ik", "limits"])
+@pytest.mark.parametrize(
+    "command",
+    [["check"], ["ik", "--body", "--vx", "1"], ["limits", "--wheel-speed-limit", "60"]],
+    ids=["check", "ik", "limits"],
+)
 def test_bad_swerve_files_are_one_line_and_exit_2(capsys, tmp_path, case, command):
     lines, message = BAD[case]
     path = tmp_path / "bad.yaml"
@@ -181,9 +236,11 @@ def test_ros2_export_refuses_a_swerve_robot_and_writes_nothing(capsys, tmp_path,
     args = [str(out_file) if a == "OUT" else a for a in extra]
     status, out, err = _run(capsys, "export", "ros2", SQUARE, *args)
     assert status == 2 and out == "" and not out_file.exists()
-    assert err == (f"omnikin: error: {SQUARE}: wheels[0].type = 'swerve': a swerve robot; this "
-                   f"takes omni/mecanum robots only (swerve robots work with omnikin check, ik, "
-                   f"fk, limits and export wpilib)\n")
+    assert err == (
+        f"omnikin: error: {SQUARE}: wheels[0].type = 'swerve': a swerve robot; this "
+        f"takes omni/mecanum robots only (swerve robots work with omnikin check, ik, "
+        f"fk, limits and export wpilib)\n"
+    )
 
 
 def test_physics_validates_a_swerve_robot(capsys, tmp_path):
@@ -198,8 +255,9 @@ def test_physics_validates_a_swerve_robot(capsys, tmp_path):
     assert status == 2 and "--rollers, --corrected and --out are for omni/mecanum" in err
 
 
-@pytest.mark.parametrize("command", [["check"], ["limits", "--wheel-speed-limit", "90"]],
-                         ids=["check", "limits"])
+@pytest.mark.parametrize(
+    "command", [["check"], ["limits", "--wheel-speed-limit", "90"]], ids=["check", "limits"]
+)
 def test_swerve_figures_are_drawn(capsys, tmp_path, command):
     png = tmp_path / "r.png"
     status, out, _ = _run(capsys, command[0], SQUARE, *command[1:], "--out", png)

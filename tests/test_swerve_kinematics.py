@@ -22,18 +22,24 @@ from omnikin.simulation.swerve_plant import SwervePlant, simulate_swerve
 
 H, R = 0.29, 0.0508
 SQUARE = SwerveRobot.square(H, R, steering_rate_limit=12.0)
-EXAMPLES = {name: load_robot(f"examples/robots/{name}.yaml", swerve=True)
-            for name in ("swerve_square", "swerve_three", "swerve_six_long")}
+EXAMPLES = {
+    name: load_robot(f"examples/robots/{name}.yaml", swerve=True)
+    for name in ("swerve_square", "swerve_three", "swerve_six_long")
+}
 
 
 # ------------------------------------------------------------------ module states
-@pytest.mark.parametrize("twist, speed, angle_deg", [
-    ((1.0, 0.0, 0.0), [1 / R] * 4, [0, 0, 0, 0]),
-    ((-1.0, 0.0, 0.0), [1 / R] * 4, [180, 180, 180, 180]),
-    ((0.0, -2.0, 0.0), [2 / R] * 4, [-90, -90, -90, -90]),
-    ((0.0, 0.0, 1.0), [math.hypot(H, H) / R] * 4, [135, 45, -135, -45]),
-    ((0.0, 0.0, 0.0), [0] * 4, [0, 0, 0, 0]),
-], ids=["forward", "backward", "strafe-right", "spin", "rest"])
+@pytest.mark.parametrize(
+    "twist, speed, angle_deg",
+    [
+        ((1.0, 0.0, 0.0), [1 / R] * 4, [0, 0, 0, 0]),
+        ((-1.0, 0.0, 0.0), [1 / R] * 4, [180, 180, 180, 180]),
+        ((0.0, -2.0, 0.0), [2 / R] * 4, [-90, -90, -90, -90]),
+        ((0.0, 0.0, 1.0), [math.hypot(H, H) / R] * 4, [135, 45, -135, -45]),
+        ((0.0, 0.0, 0.0), [0] * 4, [0, 0, 0, 0]),
+    ],
+    ids=["forward", "backward", "strafe-right", "spin", "rest"],
+)
 def test_module_states_by_scenario(twist, speed, angle_deg):
     s = SQUARE.module_states(twist)
     assert np.allclose(s.speeds, speed, rtol=1e-15, atol=0)
@@ -117,8 +123,10 @@ def test_contact_acceleration_is_the_world_acceleration_in_body_axes():
 
     acc_world = (world(h) - world(-h)) / (2 * h)
     c, s = math.cos(theta), math.sin(theta)
-    acc_body = np.stack([c * acc_world[:, 0] + s * acc_world[:, 1],
-                         -s * acc_world[:, 0] + c * acc_world[:, 1]], axis=1)
+    acc_body = np.stack(
+        [c * acc_world[:, 0] + s * acc_world[:, 1], -s * acc_world[:, 0] + c * acc_world[:, 1]],
+        axis=1,
+    )
     assert np.allclose(SQUARE.module_rates(xi, dxi).accelerations, acc_body, atol=1e-7)
 
 
@@ -140,7 +148,7 @@ def test_discretize_refuses_a_full_turn_per_step():
 
 # ------------------------------------------------------------------ the plant and the loop
 def test_an_unlimited_plant_is_the_kinematic_model():
-    robot = SwerveRobot.square(H, R)            # no steering limit: steered in one step
+    robot = SwerveRobot.square(H, R)  # no steering limit: steered in one step
     model = SwerveCommandModel(robot)
     plant = SwervePlant(robot, (0.0, 0.0, 0.0), dt=0.1)
     plant.apply(model.body_wheel_speeds([1.0, 0.5, 2.0]))
@@ -148,15 +156,21 @@ def test_an_unlimited_plant_is_the_kinematic_model():
 
 
 def test_a_module_at_90_degrees_to_its_command_pushes_nothing():
-    robot = SwerveRobot.square(H, R, steering_rate_limit=1e-3)       # hardly steers
+    robot = SwerveRobot.square(H, R, steering_rate_limit=1e-3)  # hardly steers
     plant = SwervePlant(robot, (0.0, 0.0, 0.0), dt=0.01, module_angles=[math.pi / 2] * 4)
     plant.apply(SwerveCommandModel(robot).body_wheel_speeds([1.0, 0.0, 0.0]))
     assert np.abs(plant.body_twist()).max() < 1e-4
 
 
 def test_steering_rate_limit_bounds_every_turn():
-    run = simulate_swerve(SQUARE, ExponentialController(gain=0.8), StaticTarget((0, 0, 0)),
-                          (-1.0, 1.0, 0.5), 3.0, 0.02)
+    run = simulate_swerve(
+        SQUARE,
+        ExponentialController(gain=0.8),
+        StaticTarget((0, 0, 0)),
+        (-1.0, 1.0, 0.5),
+        3.0,
+        0.02,
+    )
     d = np.angle(np.exp(1j * np.diff(run.module_angles, axis=0)))
     assert np.abs(d).max() <= 12.0 * 0.02 + 1e-12
 
@@ -166,8 +180,9 @@ def test_the_exponential_law_converges_on_a_swerve_robot(name):
     """Once the modules are aligned the error decays as in the paper's sampled loop:
     e_{k+1} = (1 − λ·dt)·e_k per axis (Eq.32 held over each step), to 1e-3 relative."""
     robot, lam, dt = EXAMPLES[name], 0.8, 0.02
-    run = simulate_swerve(robot, ExponentialController(gain=lam), StaticTarget((0, 0, 0)),
-                          (1.0, -0.5, 0.6), 8.0, dt)
+    run = simulate_swerve(
+        robot, ExponentialController(gain=lam), StaticTarget((0, 0, 0)), (1.0, -0.5, 0.6), 8.0, dt
+    )
     e = np.linalg.norm(run.error, axis=1)
     assert e[-1] < 2e-3 * e[0]
     aligned = slice(int(1.0 / dt), None)
@@ -177,8 +192,15 @@ def test_the_exponential_law_converges_on_a_swerve_robot(name):
 
 def test_wheel_speed_limit_applies_to_each_module():
     lim = 40.0
-    run = simulate_swerve(SQUARE, ExponentialController(gain=2.0), StaticTarget((0, 0, 0)),
-                          (3.0, -2.0, 1.0), 2.0, 0.02, wheel_speed_limit=lim)
+    run = simulate_swerve(
+        SQUARE,
+        ExponentialController(gain=2.0),
+        StaticTarget((0, 0, 0)),
+        (3.0, -2.0, 1.0),
+        2.0,
+        0.02,
+        wheel_speed_limit=lim,
+    )
     pairs = run.command.reshape(len(run.t), -1, 2)
     assert np.hypot(pairs[..., 0], pairs[..., 1]).max() <= lim * (1 + 1e-12)
     assert np.hypot(pairs[..., 0], pairs[..., 1]).max() >= lim * (1 - 1e-9)
@@ -202,8 +224,13 @@ def test_bad_modules_and_robots_are_refused():
 
 # ------------------------------------------------------------------ the one-command fast path
 @settings(max_examples=300, deadline=None)
-@given(st.sampled_from(list(EXAMPLES)), st.floats(-4, 4), st.floats(-4, 4), st.floats(-8, 8),
-       st.sampled_from([list, tuple]))
+@given(
+    st.sampled_from(list(EXAMPLES)),
+    st.floats(-4, 4),
+    st.floats(-4, 4),
+    st.floats(-8, 8),
+    st.sampled_from([list, tuple]),
+)
 def test_fast_path_equals_the_general_path(name, vx, vy, w, kind):
     robot = EXAMPLES[name]
     fast = robot.module_states(kind([vx, vy, w]))
@@ -213,9 +240,17 @@ def test_fast_path_equals_the_general_path(name, vx, vy, w, kind):
     assert np.all(fast.angles > -math.pi) and not fast.speeds.flags.writeable
 
 
-@pytest.mark.parametrize("bad", [[1.0, 0.0, float("nan")], [1.0, float("inf"), 0.0],
-                                 [True, 0.0, 0.0], [1.0, 0.0], ["1", 0.0, 0.0]],
-                         ids=["nan", "inf", "bool", "short", "text"])
+@pytest.mark.parametrize(
+    "bad",
+    [
+        [1.0, 0.0, float("nan")],
+        [1.0, float("inf"), 0.0],
+        [True, 0.0, 0.0],
+        [1.0, 0.0],
+        ["1", 0.0, 0.0],
+    ],
+    ids=["nan", "inf", "bool", "short", "text"],
+)
 def test_fast_path_leaves_bad_input_to_the_general_path(bad):
     with pytest.raises(GeometryError, match=r"twist"):
         SQUARE.module_states(bad)
@@ -260,10 +295,17 @@ def test_error_paths_of_the_swerve_layers():
         SQUARE.chassis_acceleration(np.zeros((3, 2)))
     with pytest.raises(GeometryError, match=r"previous_angles has shape \(3,\)"):
         SQUARE.module_states([1.0, 0.0, 0.0], previous_angles=[0.0] * 3, center=(0, 0))
-    five = SwerveRobot([SwerveModule(0.3 * math.cos(a), 0.3 * math.sin(a), 0.05)
-                        for a in np.linspace(0, 2 * math.pi, 5, endpoint=False)])
-    with pytest.raises(NotExpressibleError, match=r"SwerveDrive\{2,3,4,6\}Kinematics only; .* 5 "
-                                                  r"modules"):
+    five = SwerveRobot(
+        [
+            SwerveModule(0.3 * math.cos(a), 0.3 * math.sin(a), 0.05)
+            for a in np.linspace(0, 2 * math.pi, 5, endpoint=False)
+        ]
+    )
+    with pytest.raises(
+        NotExpressibleError,
+        match=r"SwerveDrive\{2,3,4,6\}Kinematics only; .* 5 "
+        r"modules",
+    ):
         to_wpilib_swerve(five).to_python()
     with pytest.raises(SimulationError, match=r"the swerve command has shape \(4,\)"):
         SwervePlant(SQUARE, (0, 0, 0), dt=0.01).apply(np.zeros(4))

@@ -22,8 +22,9 @@ from omnikin.kinematics.swerve_limits import (
 )
 
 SQUARE = SwerveRobot.square(0.29, 0.0508)
-THREE = SwerveRobot([SwerveModule(0.3 * math.cos(a), 0.3 * math.sin(a), 0.05)
-                     for a in np.radians([0, 120, 240])])
+THREE = SwerveRobot(
+    [SwerveModule(0.3 * math.cos(a), 0.3 * math.sin(a), 0.05) for a in np.radians([0, 120, 240])]
+)
 LONG = SwerveRobot([SwerveModule(x, y, 0.08) for y in (0.3, -0.3) for x in (0.6, 0.0, -0.6)])
 ROBOTS = {"square": SQUARE, "three": THREE, "six-long": LONG}
 
@@ -34,7 +35,7 @@ def test_top_speeds_put_one_module_exactly_at_its_limit(name):
     robot = ROBOTS[name]
     region = swerve_feasible_region(robot, 80.0)
     c = 80.0 * robot.radii
-    assert region.top_speed(0.3) == pytest.approx(np.min(c), rel=1e-15)   # every way the same
+    assert region.top_speed(0.3) == pytest.approx(np.min(c), rel=1e-15)  # every way the same
     top_w = region.max_rotation_rate
     assert top_w == pytest.approx(np.min(c / np.hypot(*robot.positions.T)), rel=1e-15)
     for omega in (0.0, 0.3 * top_w, -0.7 * top_w, 0.999 * top_w):
@@ -107,10 +108,9 @@ def test_issue_7332_limiting_after_discretize_does_not_drift():
     for _ in range(1000):
         dt = 0.02
         twist = rng.uniform([-5, -5, -10], [5, 5, 10])
-        top = rng.uniform(1.0, 4.0)                             # m/s at the contact
+        top = rng.uniform(1.0, 4.0)  # m/s at the contact
         disc = ChassisSpeeds.discretize(ChassisSpeeds(*twist), dt)
-        states = SwerveDrive4Kinematics.desaturateWheelSpeeds(kin.toSwerveModuleStates(disc),
-                                                              top)
+        states = SwerveDrive4Kinematics.desaturateWheelSpeeds(kin.toSwerveModuleStates(disc), top)
         held = kin.toChassisSpeeds(states)
         drift_wpi = max(drift_wpi, _drift([held.vx, held.vy, held.omega], twist, dt))
         ours, s = limit_discrete_twist(SQUARE, twist, dt, top / 0.0508)
@@ -118,7 +118,7 @@ def test_issue_7332_limiting_after_discretize_does_not_drift():
         assert np.allclose(se2_exp(ours, dt), s * twist * dt, atol=1e-15, rtol=1e-12)
         drift_ours = max(drift_ours, _drift(ours, twist, dt))
     assert drift_ours <= 1e-12
-    assert drift_wpi > 1e-4         # measured: docs/swerve.md (about 1.8 mm per 20 ms step)
+    assert drift_wpi > 1e-4  # measured: docs/swerve.md (about 1.8 mm per 20 ms step)
 
 
 def test_limit_discrete_twist_is_the_largest_feasible_scale():

@@ -21,7 +21,7 @@ from omnikin.kinematics.swerve_optimise import (
 from omnikin.simulation.swerve_plant import transition_yaw
 
 ROBOT = SwerveRobot.square(0.29, 0.0508, steering_rate_limit=12.0)
-SPEED = 3.0 / 0.0508          # 3 m/s at the contact, in rad/s
+SPEED = 3.0 / 0.0508  # 3 m/s at the contact, in rad/s
 
 
 def _turns(out, current):
@@ -34,17 +34,21 @@ def _no_split(turns) -> bool:
 
 
 # ------------------------------------------------------------------------ allwpilib #5313
-@pytest.mark.parametrize("current_deg, target_deg", [
-    ([0, 0, 0, 0], [88, 88, 88, 92]),            # strafe from forward: targets near 90°
-    ([88, 88, 88, 92], [0, 0, 0, 0]),            # forward from a strafe: currents near 90°
-], ids=["targets-near-90", "currents-near-90"])
+@pytest.mark.parametrize(
+    "current_deg, target_deg",
+    [
+        ([0, 0, 0, 0], [88, 88, 88, 92]),  # strafe from forward: targets near 90°
+        ([88, 88, 88, 92], [0, 0, 0, 0]),  # forward from a strafe: currents near 90°
+    ],
+    ids=["targets-near-90", "currents-near-90"],
+)
 def test_issue_5313_three_at_88_one_at_92_turn_together(current_deg, target_deg):
     current = np.radians(current_deg)
     target = ModuleStates([SPEED] * 4, np.radians(target_deg))
     ours = optimise_modules(ROBOT, target, current)
     wpi = optimise_modules(ROBOT, target, current, method="module")
     assert _no_split(_turns(ours, current))
-    assert not _no_split(_turns(wpi, current))              # WPILib splits: +88° and −88°
+    assert not _no_split(_turns(wpi, current))  # WPILib splits: +88° and −88°
     assert np.max(np.abs(_turns(ours, current))) <= math.radians(92) + 1e-12
     # flips never change what the modules ask of the floor: the twist is the command's
     assert np.allclose(ROBOT.body_twist(ours), ROBOT.body_twist(target), atol=1e-12, rtol=0)
@@ -59,7 +63,7 @@ def test_a_rigid_strafe_from_a_parallel_start_does_not_yaw_at_all():
     """All modules start parallel, the command is a pure translation: they sweep together and
     push equal parallel vectors, so the plant's heading stays 0 to rounding."""
     target = ROBOT.module_states([0.0, 3.0, 0.0])
-    current = np.full(4, math.radians(-1.0))                 # 91° to go: WPILib would flip all
+    current = np.full(4, math.radians(-1.0))  # 91° to go: WPILib would flip all
     assert transition_yaw(ROBOT, target, current) == pytest.approx(0.0, abs=1e-12)
 
 
@@ -74,8 +78,16 @@ def test_1000_random_near_90_degree_cases_never_split():
         current = base + np.radians(rng.uniform(-3, 3, 4))
         vy = rng.uniform(1.0, 4.0) * rng.choice([-1, 1])
         twist = np.array([rng.uniform(-0.05, 0.05) * abs(vy), vy, rng.uniform(-0.1, 0.1) * vy])
-        body = np.array([[math.cos(base), -math.sin(base), 0], [math.sin(base), math.cos(base), 0],
-                         [0, 0, 1]]) @ twist          # the command, turned with the modules
+        body = (
+            np.array(
+                [
+                    [math.cos(base), -math.sin(base), 0],
+                    [math.sin(base), math.cos(base), 0],
+                    [0, 0, 1],
+                ]
+            )
+            @ twist
+        )  # the command, turned with the modules
         target = ROBOT.module_states(body)
         ours = optimise_modules(ROBOT, target, current)
         wpi = optimise_modules(ROBOT, target, current, method="module")
@@ -84,12 +96,11 @@ def test_1000_random_near_90_degree_cases_never_split():
         assert np.allclose(ROBOT.body_twist(ours), body, atol=1e-12, rtol=0)
         splits_ours += not _no_split(t_ours)
         splits_wpi += not _no_split(_turns(wpi, current))
-        if k < 100:       # the plant runs are slower: the first 100 cases
+        if k < 100:  # the plant runs are slower: the first 100 cases
             yaw_ours.append(abs(transition_yaw(ROBOT, target, current, dt=2e-3)))
-            yaw_wpi.append(abs(transition_yaw(ROBOT, target, current, dt=2e-3,
-                                              optimise="module")))
+            yaw_wpi.append(abs(transition_yaw(ROBOT, target, current, dt=2e-3, optimise="module")))
     assert splits_ours == 0
-    assert splits_wpi > 300                       # WPILib splits in a large share of them
+    assert splits_wpi > 300  # WPILib splits in a large share of them
     # measured (docs/swerve.md): omnikin median 0.46°, max 2.0°; WPILib median 3.0°, max 14°
     # (the remaining yaw is the modules' different targets, not a split)
     assert max(yaw_ours) < math.radians(2.5)
@@ -113,8 +124,9 @@ def test_module_states_at_rest_keep_the_previous_angles():
     rest = ROBOT.module_states([0.0, 0.0, 0.0], previous_angles=spin.angles)
     assert np.array_equal(rest.angles, spin.angles) and np.all(rest.speeds == 0.0)
     # rotating about module 1: that module is at rest and keeps its angle, the others move
-    about = ROBOT.module_states([0.0, 0.0, 1.0], center=ROBOT.positions[0],
-                                previous_angles=[0.3, 0.0, 0.0, 0.0])
+    about = ROBOT.module_states(
+        [0.0, 0.0, 1.0], center=ROBOT.positions[0], previous_angles=[0.3, 0.0, 0.0, 0.0]
+    )
     assert about.angles[0] == 0.3 and about.speeds[0] == 0.0
 
 
@@ -132,8 +144,11 @@ angles = st.floats(-math.pi, math.pi, allow_nan=False)
 
 
 @settings(max_examples=300, deadline=None)
-@given(st.lists(angles, min_size=4, max_size=4), st.lists(angles, min_size=4, max_size=4),
-       st.lists(st.floats(-80, 80, allow_nan=False), min_size=4, max_size=4))
+@given(
+    st.lists(angles, min_size=4, max_size=4),
+    st.lists(angles, min_size=4, max_size=4),
+    st.lists(st.floats(-80, 80, allow_nan=False), min_size=4, max_size=4),
+)
 def test_joint_choice_keeps_the_velocities_and_never_costs_more_than_wpilib(cur, tgt, speeds):
     current = np.array(cur)
     target = ModuleStates(speeds, tgt)

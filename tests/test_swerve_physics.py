@@ -26,7 +26,7 @@ def test_open_loop_twist_error_is_below_two_percent(name):
     robot = load_robot(f"examples/robots/{name}.yaml", swerve=True)
     report = swerve_open_loop(load_swerve_model(robot))
     assert report.errors.shape == (12,)
-    assert report.max_error <= 0.02          # measured: 0.13 %, 0.18 %, 0.09 %
+    assert report.max_error <= 0.02  # measured: 0.13 %, 0.18 %, 0.09 %
 
 
 def test_a_module_drives_along_its_angle_not_along_the_command():
@@ -57,8 +57,7 @@ def test_the_papers_laws_drive_the_mujoco_swerve_robot(law):
     from omnikin.simulation.swerve_plant import simulate_swerve
 
     robot = load_robot("examples/robots/swerve_square.yaml", swerve=True)
-    ctrl = ExponentialController(gain=0.8) if law == "exponential" else PIController(kp=0.8,
-                                                                                     ki=0.4)
+    ctrl = ExponentialController(gain=0.8) if law == "exponential" else PIController(kp=0.8, ki=0.4)
     target = StaticTarget((1.0, 0.5, math.pi / 2))
     phys = swerve_closed_loop(load_swerve_model(robot), ctrl, target, (0, 0, 0), 10.0, 0.01)
     ideal = simulate_swerve(robot, ctrl, target, (0, 0, 0), 10.0, 0.01)

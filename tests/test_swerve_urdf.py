@@ -14,25 +14,36 @@ SQUARE = load_robot("examples/robots/swerve_square.yaml", swerve=True)
 NAMES = ("fl", "fr", "rl", "rr")
 
 
-def _urdf(*, castor: float = 0.0, steer_axis: str = "0 0 1", yaw: float = 0.0,
-          steer: bool = True) -> str:
+def _urdf(
+    *, castor: float = 0.0, steer_axis: str = "0 0 1", yaw: float = 0.0, steer: bool = True
+) -> str:
     parts = ['<robot name="swerve-square">', '<link name="base_link"/>']
     for name, m in zip(NAMES, SQUARE.modules):
         parent = "base_link"
         if steer:
-            parts += [(f'<joint name="{name}_steer" type="continuous"><parent link="base_link"/>'
-                      f'<child link="{name}_module"/><origin xyz="{m.x} {m.y} 0" '
-                      f'rpy="0 0 {yaw}"/><axis xyz="{steer_axis}"/>'
-                      f'<limit effort="10" velocity="12.0"/></joint>'),
-                      f'<link name="{name}_module"/>']
+            parts += [
+                (
+                    f'<joint name="{name}_steer" type="continuous"><parent link="base_link"/>'
+                    f'<child link="{name}_module"/><origin xyz="{m.x} {m.y} 0" '
+                    f'rpy="0 0 {yaw}"/><axis xyz="{steer_axis}"/>'
+                    f'<limit effort="10" velocity="12.0"/></joint>'
+                ),
+                f'<link name="{name}_module"/>',
+            ]
             parent, origin = f"{name}_module", f"{castor} 0 0"
         else:
             origin = f"{m.x} {m.y} 0"
-        parts += [(f'<joint name="{name}_drive" type="continuous"><parent link="{parent}"/>'
-                  f'<child link="{name}_wheel"/><origin xyz="{origin}" rpy="0 0 0"/>'
-                  f'<axis xyz="0 1 0"/></joint>'),
-                  (f'<link name="{name}_wheel"><collision><geometry>'
-                  f'<cylinder radius="{m.radius}" length="0.04"/></geometry></collision></link>')]
+        parts += [
+            (
+                f'<joint name="{name}_drive" type="continuous"><parent link="{parent}"/>'
+                f'<child link="{name}_wheel"/><origin xyz="{origin}" rpy="0 0 0"/>'
+                f'<axis xyz="0 1 0"/></joint>'
+            ),
+            (
+                f'<link name="{name}_wheel"><collision><geometry>'
+                f'<cylinder radius="{m.radius}" length="0.04"/></geometry></collision></link>'
+            ),
+        ]
     return "\n".join(parts + ["</robot>"])
 
 
@@ -49,11 +60,18 @@ def test_a_turned_steering_zero_is_an_angle_offset():
     assert imp.robot.positions.tolist() == SQUARE.positions.tolist()
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    ({"castor": 0.02}, r"fl_steer.*passes 0\.02 m from drive joint 'fl_drive' \(a castor offset"),
-    ({"steer_axis": "1 0 0"}, r"steering joint 'fl_steer': its axis .* not vertical"),
-    ({"steer": False}, r"drive joint 'fl_drive': no steering joint above it"),
-], ids=["castor", "tilted-steering", "no-steering"])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (
+            {"castor": 0.02},
+            r"fl_steer.*passes 0\.02 m from drive joint 'fl_drive' \(a castor offset",
+        ),
+        ({"steer_axis": "1 0 0"}, r"steering joint 'fl_steer': its axis .* not vertical"),
+        ({"steer": False}, r"drive joint 'fl_drive': no steering joint above it"),
+    ],
+    ids=["castor", "tilted-steering", "no-steering"],
+)
 def test_what_is_not_a_swerve_module_is_refused(kwargs, message):
     with pytest.raises(ConfigError, match=message):
         swerve_from_urdf(_urdf(**kwargs), [f"{n}_drive" for n in NAMES])

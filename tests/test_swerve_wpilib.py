@@ -67,8 +67,9 @@ def test_module_states_equal_wpilib_on_1000_random_cases():
         center = rng.uniform(-0.5, 0.5, 2) if rng.random() < 0.5 else np.zeros(2)
         ref = kin.toSwerveModuleStates(ChassisSpeeds(*twist), Translation2d(*center))
         ours = robot.module_states(twist, center=center)
-        worst_speed = max(worst_speed, float(np.max(np.abs(
-            ours.speeds * r - [s.speed for s in ref]))))
+        worst_speed = max(
+            worst_speed, float(np.max(np.abs(ours.speeds * r - [s.speed for s in ref])))
+        )
         worst_angle = max(worst_angle, _angle_error(ours.angles, [s.angle.radians() for s in ref]))
     assert worst_speed <= TOL and worst_angle <= TOL
 
@@ -79,10 +80,11 @@ def test_forward_kinematics_equal_wpilib_on_1000_random_cases():
     for _ in range(CASES):
         r = rng.uniform(0.03, 0.08)
         robot, kin = _pair(_random_layout(rng), r)
-        speeds = rng.uniform(-4, 4, 4)          # m/s, consistent or not (slip)
+        speeds = rng.uniform(-4, 4, 4)  # m/s, consistent or not (slip)
         angles = rng.uniform(-math.pi, math.pi, 4)
-        ref = kin.toChassisSpeeds(tuple(SwerveModuleState(s, Rotation2d(a))
-                                        for s, a in zip(speeds, angles)))
+        ref = kin.toChassisSpeeds(
+            tuple(SwerveModuleState(s, Rotation2d(a)) for s, a in zip(speeds, angles))
+        )
         ours = robot.body_twist(ModuleStates(speeds / r, angles))
         worst = max(worst, float(np.max(np.abs(ours - [ref.vx, ref.vy, ref.omega]))))
     assert worst <= TOL
@@ -101,16 +103,23 @@ def test_odometry_equals_wpilib_on_1000_random_steps():
         a0, a1 = rng.uniform(-math.pi, math.pi, (2, 4))
         gyro0 = rng.uniform(-math.pi, math.pi)
         gyro1 = gyro0 + rng.uniform(-0.5, 0.5)
-        odo = SwerveDrive4Odometry(kin, Rotation2d(gyro0),
-                                   tuple(SwerveModulePosition(d, Rotation2d(a))
-                                         for d, a in zip(d0, a0)),
-                                   Pose2d(start[0], start[1], Rotation2d(start[2])))
-        ref = odo.update(Rotation2d(gyro1), tuple(SwerveModulePosition(d, Rotation2d(a))
-                                                  for d, a in zip(d0 + dd, a1)))
-        pose, _, _ = swerve_odometry_step(robot, start, dd, a1,
-                                          heading=start[2] + (gyro1 - gyro0))
-        worst = max(worst, abs(pose[0] - ref.X()), abs(pose[1] - ref.Y()),
-                    _angle_error(pose[2], ref.rotation().radians()))
+        odo = SwerveDrive4Odometry(
+            kin,
+            Rotation2d(gyro0),
+            tuple(SwerveModulePosition(d, Rotation2d(a)) for d, a in zip(d0, a0)),
+            Pose2d(start[0], start[1], Rotation2d(start[2])),
+        )
+        ref = odo.update(
+            Rotation2d(gyro1),
+            tuple(SwerveModulePosition(d, Rotation2d(a)) for d, a in zip(d0 + dd, a1)),
+        )
+        pose, _, _ = swerve_odometry_step(robot, start, dd, a1, heading=start[2] + (gyro1 - gyro0))
+        worst = max(
+            worst,
+            abs(pose[0] - ref.X()),
+            abs(pose[1] - ref.Y()),
+            _angle_error(pose[2], ref.rotation().radians()),
+        )
     assert worst <= TOL
 
 
@@ -120,20 +129,23 @@ def test_odometry_over_a_1000_step_drive_equals_wpilib():
     robot, kin = _pair(positions, 0.0508)
     dist = np.zeros(4)
     angles = np.zeros(4)
-    odo = SwerveDrive4Odometry(kin, Rotation2d(0.0),
-                               tuple(SwerveModulePosition(0.0, Rotation2d(0.0)) for _ in range(4)))
+    odo = SwerveDrive4Odometry(
+        kin, Rotation2d(0.0), tuple(SwerveModulePosition(0.0, Rotation2d(0.0)) for _ in range(4))
+    )
     pose = np.zeros(3)
     gyro = 0.0
     dt = 0.02
     for _ in range(1000):
         twist = rng.uniform([-2, -2, -3], [2, 2, 3])
         states = robot.module_states(twist, previous_angles=angles)
-        dd = states.speeds * robot.radii * dt * (1 + rng.normal(0, 0.02, 4))   # with slip
+        dd = states.speeds * robot.radii * dt * (1 + rng.normal(0, 0.02, 4))  # with slip
         dist += dd
         angles = states.angles
         gyro += twist[2] * dt
-        ref = odo.update(Rotation2d(gyro), tuple(SwerveModulePosition(d, Rotation2d(a))
-                                                 for d, a in zip(dist, angles)))
+        ref = odo.update(
+            Rotation2d(gyro),
+            tuple(SwerveModulePosition(d, Rotation2d(a)) for d, a in zip(dist, angles)),
+        )
         pose, _, _ = swerve_odometry_step(robot, pose, dd, angles, heading=gyro)
     assert abs(pose[0] - ref.X()) <= 1e-10 and abs(pose[1] - ref.Y()) <= 1e-10
     assert _angle_error(pose[2], ref.rotation().radians()) <= 1e-12
@@ -162,7 +174,7 @@ def test_discretize_equals_wpilib_on_1000_random_cases():
         dt = rng.uniform(0.005, 0.5)
         twist = rng.uniform([-5, -5, -0.99 * math.pi / dt], [5, 5, 0.99 * math.pi / dt])
         if rng.random() < 0.2:
-            twist[2] = 10.0 ** rng.uniform(-8, -1) / dt * rng.choice([-1, 1])   # small turns
+            twist[2] = 10.0 ** rng.uniform(-8, -1) / dt * rng.choice([-1, 1])  # small turns
         ref = ChassisSpeeds.discretize(ChassisSpeeds(*twist), dt)
         ours = discretize(twist, dt)
         exact = _exact_discretize(twist, dt)
@@ -170,19 +182,19 @@ def test_discretize_equals_wpilib_on_1000_random_cases():
         worst_exact = max(worst_exact, float(np.max(np.abs(ours - exact))))
         worst_wpilib_exact = max(worst_wpilib_exact, float(np.max(np.abs(wpi - exact))))
         phi = abs(twist[2] * dt)
-        if phi >= 0.05 or 1.0 - math.cos(phi) < 1e-9:      # WPILib right: no cancellation
+        if phi >= 0.05 or 1.0 - math.cos(phi) < 1e-9:  # WPILib right: no cancellation
             compared += 1
             worst = max(worst, float(np.max(np.abs(ours - wpi))))
     assert compared > 800
     assert worst <= TOL
     assert worst_exact <= 1e-13
-    assert worst_wpilib_exact > 1e-11       # WPILib's cancellation, measured
+    assert worst_wpilib_exact > 1e-11  # WPILib's cancellation, measured
 
 
 def test_discretize_beyond_half_a_turn_per_step_is_where_wpilib_wraps():
-    twist, dt = np.array([1.0, 0.0, 4.0]), 1.0          # 4 rad in one step: more than π
+    twist, dt = np.array([1.0, 0.0, 4.0]), 1.0  # 4 rad in one step: more than π
     ref = ChassisSpeeds.discretize(ChassisSpeeds(*twist), dt)
-    assert ref.omega == pytest.approx(4.0 - 2 * math.pi)     # WPILib turns the other way round
+    assert ref.omega == pytest.approx(4.0 - 2 * math.pi)  # WPILib turns the other way round
     from omnikin.geometry import se2_exp
 
     assert se2_exp(discretize(twist, dt), dt) == pytest.approx([1.0, 0.0, 4.0], abs=1e-12)
@@ -195,16 +207,20 @@ def test_desaturate_equals_wpilib_on_1000_random_cases():
         r = rng.uniform(0.03, 0.08)
         robot, kin = _pair(_random_layout(rng), r)
         twist = rng.uniform([-4, -4, -8], [4, 4, 8])
-        top = rng.uniform(0.5, 5.0)                          # m/s
+        top = rng.uniform(0.5, 5.0)  # m/s
         ref = SwerveDrive4Kinematics.desaturateWheelSpeeds(
-            kin.toSwerveModuleStates(ChassisSpeeds(*twist)), top)
+            kin.toSwerveModuleStates(ChassisSpeeds(*twist)), top
+        )
         ours = desaturate_states(robot, robot.module_states(twist), top / r)
-        scaled, _ = limit_twist(robot, twist, top / r)      # the same, as a twist
+        scaled, _ = limit_twist(robot, twist, top / r)  # the same, as a twist
         via_twist = robot.module_states(scaled)
         ref_speed = np.array([s.speed for s in ref])
-        worst = max(worst, float(np.max(np.abs(ours.speeds * r - ref_speed))),
-                    float(np.max(np.abs(via_twist.speeds * r - ref_speed))),
-                    _angle_error(ours.angles, [s.angle.radians() for s in ref]))
+        worst = max(
+            worst,
+            float(np.max(np.abs(ours.speeds * r - ref_speed))),
+            float(np.max(np.abs(via_twist.speeds * r - ref_speed))),
+            _angle_error(ours.angles, [s.angle.radians() for s in ref]),
+        )
     assert worst <= TOL
 
 
@@ -223,10 +239,18 @@ def test_per_module_optimise_and_cosine_scale_equal_wpilib_on_1000_random_cases(
             st.cosineScale(Rotation2d(c))
             ref_s.append(st.speed)
             ref_a.append(st.angle.radians())
-        ours = optimise_modules(robot, ModuleStates(speeds / 0.05, target), current,
-                                method="module", cosine_compensation=True)
-        worst = max(worst, float(np.max(np.abs(ours.speeds * 0.05 - ref_s))),
-                    _angle_error(ours.angles, ref_a))
+        ours = optimise_modules(
+            robot,
+            ModuleStates(speeds / 0.05, target),
+            current,
+            method="module",
+            cosine_compensation=True,
+        )
+        worst = max(
+            worst,
+            float(np.max(np.abs(ours.speeds * 0.05 - ref_s))),
+            _angle_error(ours.angles, ref_a),
+        )
     assert worst <= TOL
 
 
@@ -242,17 +266,22 @@ def _deg(states):
     return np.degrees(states.angles)
 
 
-@pytest.mark.parametrize("twist, speed, angle", [
-    ((5, 0, 0), [5] * 4, [0] * 4),
-    ((0, 5, 0), [5] * 4, [90] * 4),
-], ids=["straight", "strafe"])
+@pytest.mark.parametrize(
+    "twist, speed, angle",
+    [
+        ((5, 0, 0), [5] * 4, [0] * 4),
+        ((0, 5, 0), [5] * 4, [90] * 4),
+    ],
+    ids=["straight", "strafe"],
+)
 def test_wpilib_straight_and_strafe_inverse(twist, speed, angle):
     s = WPI.module_states(twist)
     assert np.allclose(s.speeds, speed, atol=EPS, rtol=0) and np.allclose(_deg(s), angle, atol=EPS)
 
 
-@pytest.mark.parametrize("angle, twist", [(0.0, (5, 0, 0)), (90.0, (0, 5, 0))],
-                         ids=["straight", "strafe"])
+@pytest.mark.parametrize(
+    "angle, twist", [(0.0, (5, 0, 0)), (90.0, (0, 5, 0))], ids=["straight", "strafe"]
+)
 def test_wpilib_straight_and_strafe_forward_and_deltas(angle, twist):
     s = ModuleStates([5.0] * 4, [math.radians(angle)] * 4)
     assert np.allclose(WPI.body_twist(s), twist, atol=EPS, rtol=0)
@@ -265,15 +294,15 @@ def test_wpilib_conserve_and_reset_wheel_angle():
     rest = WPI.module_states([0, 0, 0], previous_angles=spin.angles)
     assert np.allclose(rest.speeds, 0, atol=EPS)
     assert np.allclose(_deg(rest), [135, 45, -135, -45], atol=EPS)
-    reset = WPI.module_states([0, 0, 0], previous_angles=[0, math.pi / 2, math.pi,
-                                                          3 * math.pi / 2])
+    reset = WPI.module_states([0, 0, 0], previous_angles=[0, math.pi / 2, math.pi, 3 * math.pi / 2])
     assert np.allclose(_deg(reset), [0, 90, 180, -90], atol=EPS)
 
 
 def test_wpilib_turn_in_place():
     s = WPI.module_states([0, 0, 2 * math.pi])
-    assert np.allclose(s.speeds, 106.63, atol=0.1) and np.allclose(_deg(s), [135, 45, -135, -45],
-                                                                   atol=EPS)
+    assert np.allclose(s.speeds, 106.63, atol=0.1) and np.allclose(
+        _deg(s), [135, 45, -135, -45], atol=EPS
+    )
     back = ModuleStates([106.629] * 4, np.radians([135, 45, -135, -45]))
     assert np.allclose(WPI.body_twist(back)[:2], 0, atol=EPS)
     assert WPI.body_twist(back)[2] == pytest.approx(2 * math.pi, abs=0.1)
@@ -291,15 +320,17 @@ def test_wpilib_off_centre_rotation_and_translation():
     s = WPI.module_states([0, 3, 1.5], center=(24, 0))
     assert np.allclose(s.speeds, [23.43, 23.43, 54.08, 54.08], atol=0.1)
     assert np.allclose(_deg(s), [-140.19, -39.81, -109.44, -70.56], atol=0.1)
-    back = ModuleStates([23.43, 23.43, 54.08, 54.08], np.radians([-140.19, -39.81, -109.44,
-                                                                  -70.56]))
+    back = ModuleStates(
+        [23.43, 23.43, 54.08, 54.08], np.radians([-140.19, -39.81, -109.44, -70.56])
+    )
     assert np.allclose(WPI.body_twist(back), [0, -33, 1.5], atol=0.1)
 
 
 def test_wpilib_desaturate():
     s = ModuleStates([5, 6, 4, 7], [0] * 4)
-    assert np.allclose(desaturate_states(WPI, s, 5.5).speeds, np.array([5, 6, 4, 7]) * 5.5 / 7,
-                       atol=EPS)
+    assert np.allclose(
+        desaturate_states(WPI, s, 5.5).speeds, np.array([5, 6, 4, 7]) * 5.5 / 7, atol=EPS
+    )
     neg = ModuleStates([1, 1, -2, -2], [0] * 4)
     assert np.allclose(desaturate_states(WPI, neg, 1.0).speeds, [0.5, 0.5, -1, -1], atol=EPS)
 
@@ -319,8 +350,12 @@ def test_desaturate_joystick_equals_wpilib_on_1000_random_cases():
         twist = rng.uniform([-4, -4, -8], [4, 4, 8])
         u_max, v_max, w_max = rng.uniform(1, 5), rng.uniform(1, 5), rng.uniform(2, 10)
         ref = SwerveDrive4Kinematics.desaturateWheelSpeeds(
-            kin.toSwerveModuleStates(ChassisSpeeds(*twist)), ChassisSpeeds(*twist), u_max,
-            v_max, w_max)
+            kin.toSwerveModuleStates(ChassisSpeeds(*twist)),
+            ChassisSpeeds(*twist),
+            u_max,
+            v_max,
+            w_max,
+        )
         ours = desaturate_joystick(robot.module_states(twist), twist, u_max / r, v_max, w_max)
         worst = max(worst, float(np.max(np.abs(ours.speeds * r - [m.speed for m in ref]))))
     assert worst <= TOL
@@ -349,8 +384,9 @@ def test_wpilib_off_centre_rotation_accelerations():
 
 
 def test_wpilib_turn_in_place_forward_accelerations():
-    acc = 106.629 * np.stack([np.cos(np.radians([135, 45, -135, -45])),
-                              np.sin(np.radians([135, 45, -135, -45]))], axis=1)
+    acc = 106.629 * np.stack(
+        [np.cos(np.radians([135, 45, -135, -45])), np.sin(np.radians([135, 45, -135, -45]))], axis=1
+    )
     a = WPI.chassis_acceleration(acc)
     assert np.allclose(a[:2], 0.0, atol=EPS) and a[2] == pytest.approx(2 * math.pi, abs=0.1)
 
@@ -360,15 +396,19 @@ def test_chassis_acceleration_inverts_module_rates():
     for _ in range(100):
         xi, dxi = rng.uniform(-2, 2, 3), rng.uniform(-3, 3, 3)
         acc = WPI.module_rates(xi, dxi).accelerations
-        expected = [dxi[0] - xi[2] * xi[1], dxi[1] + xi[2] * xi[0], dxi[2]]   # a = v̇ + ωJv
+        expected = [dxi[0] - xi[2] * xi[1], dxi[1] + xi[2] * xi[0], dxi[2]]  # a = v̇ + ωJv
         assert WPI.chassis_acceleration(acc) == pytest.approx(expected, abs=1e-9)
 
 
-@pytest.mark.parametrize("deltas, angles_deg, expected", [
-    ([106.629] * 4, [135, 45, -135, -45], (0.0, 0.0, 2 * math.pi)),
-    ([0.0, 150.796, 150.796, 213.258], [0, 0, -90, -45], (75.398, -75.398, 2 * math.pi)),
-    ([23.43, 23.43, 54.08, 54.08], [-140.19, -39.81, -109.44, -70.56], (0.0, -33.0, 1.5)),
-], ids=["turn-in-place", "off-centre", "off-centre-and-translation"])
+@pytest.mark.parametrize(
+    "deltas, angles_deg, expected",
+    [
+        ([106.629] * 4, [135, 45, -135, -45], (0.0, 0.0, 2 * math.pi)),
+        ([0.0, 150.796, 150.796, 213.258], [0, 0, -90, -45], (75.398, -75.398, 2 * math.pi)),
+        ([23.43, 23.43, 54.08, 54.08], [-140.19, -39.81, -109.44, -70.56], (0.0, -33.0, 1.5)),
+    ],
+    ids=["turn-in-place", "off-centre", "off-centre-and-translation"],
+)
 def test_wpilib_forward_kinematics_with_deltas(deltas, angles_deg, expected):
     _, twist, _ = swerve_odometry_step(WPI, [0, 0, 0], deltas, np.radians(angles_deg))
     assert twist == pytest.approx(expected, abs=0.1)
@@ -397,9 +437,13 @@ def test_wpilib_odometry_gyro_offset():
 def _spline_trajectory():
     from wpimath.trajectory import TrajectoryConfig, TrajectoryGenerator
 
-    poses = [Pose2d(0, 0, Rotation2d.fromDegrees(45)), Pose2d(3, 0, Rotation2d.fromDegrees(-90)),
-             Pose2d(0, 0, Rotation2d.fromDegrees(135)), Pose2d(-3, 0, Rotation2d.fromDegrees(-90)),
-             Pose2d(0, 0, Rotation2d.fromDegrees(45))]
+    poses = [
+        Pose2d(0, 0, Rotation2d.fromDegrees(45)),
+        Pose2d(3, 0, Rotation2d.fromDegrees(-90)),
+        Pose2d(0, 0, Rotation2d.fromDegrees(135)),
+        Pose2d(-3, 0, Rotation2d.fromDegrees(-90)),
+        Pose2d(0, 0, Rotation2d.fromDegrees(45)),
+    ]
     return TrajectoryGenerator.generateTrajectory(poses, TrajectoryConfig(0.5, 2))
 
 
@@ -421,12 +465,13 @@ def test_wpilib_odometry_accuracy_on_a_spline(facing):
         st = traj.sample(t)
         truth = np.array([st.pose.X(), st.pose.Y()])
         if facing == "trajectory":
-            s = ACCURACY.module_states([st.velocity, 0.0, st.velocity * st.curvature],
-                                       previous_angles=angles)
+            s = ACCURACY.module_states(
+                [st.velocity, 0.0, st.velocity * st.curvature], previous_angles=angles
+            )
             angles = s.angles + rng.normal(0, 0.005, 4)
             dist = (s.speeds + rng.normal(0, 0.1, 4)) * dt
             gyro = st.pose.rotation().radians() + rng.normal(0, 0.05)
-        else:      # modules point along the path while the robot keeps facing +x
+        else:  # modules point along the path while the robot keeps facing +x
             angles = np.full(4, st.pose.rotation().radians())
             dist = np.full(4, st.velocity * dt + 0.5 * st.acceleration * dt * dt)
             gyro = rng.normal(0, 0.05)

@@ -21,21 +21,25 @@ from omnikin.formats.scenario import load_scenario
 
 
 @settings(max_examples=30, deadline=None)
-@given(robot=st.sampled_from(["three_omni", "four_mecanum", "six_omni"]),
-       ax=st.floats(0.1, 3.0), ay=st.floats(0.1, 3.0), w=st.floats(0.5, 6.0),
-       spin=st.floats(-4.0, 4.0))
+@given(
+    robot=st.sampled_from(["three_omni", "four_mecanum", "six_omni"]),
+    ax=st.floats(0.1, 3.0),
+    ay=st.floats(0.1, 3.0),
+    w=st.floats(0.5, 6.0),
+    spin=st.floats(-4.0, 4.0),
+)
 def test_demand_is_the_inverse_kinematics_along_the_target(robot, ax, ay, w, spin):
     """u*(t) = G(θ*)·ẋ*: peak speed and per-step change against Robot.wheel_speeds (Eq.27)."""
     r = getattr(omnikin.kinematics.presets, robot)()
     target = omnikin.TrajectoryTarget.from_expressions(
-        f"{ax}*sin({w}*t)", f"{ay}*cos({w}*t)", theta=f"{spin}*t")
+        f"{ax}*sin({w}*t)", f"{ay}*cos({w}*t)", theta=f"{spin}*t"
+    )
     t = np.arange(200) * 0.01
     pose, vel = target.evaluate(t)
     u = np.array([r.wheel_speeds(v, th) for v, th in zip(vel, pose[:, 2])])
     d = wheel_demand(r, target, t)
     assert d.peak_speed == pytest.approx(np.abs(u).max(), rel=1e-12)
-    assert d.peak_acceleration == pytest.approx(np.abs(np.diff(u, axis=0)).max() / 0.01,
-                                                rel=1e-9)
+    assert d.peak_acceleration == pytest.approx(np.abs(np.diff(u, axis=0)).max() / 0.01, rel=1e-9)
     assert d.start_speed == pytest.approx(np.abs(u[0]).max(), rel=1e-12)
     assert d.over_speed_fraction == 0.0 and d.within_limits and d.message() == ""
 
@@ -44,8 +48,13 @@ def test_a_straight_line_at_constant_speed_in_closed_form():
     """Four mecanum (r = 5 cm): v along x turns every wheel at v/r = 20·v; no acceleration."""
     line = omnikin.TrajectoryTarget.from_expressions("3*t", "0")
     t = np.arange(100) * 0.02
-    d = wheel_demand(omnikin.presets.four_mecanum(), line, t, wheel_speed_limit=70.0,
-                     wheel_acceleration_limit=1.0)
+    d = wheel_demand(
+        omnikin.presets.four_mecanum(),
+        line,
+        t,
+        wheel_speed_limit=70.0,
+        wheel_acceleration_limit=1.0,
+    )
     assert d.peak_speed == pytest.approx(60.0, rel=1e-12)
     assert d.peak_acceleration == pytest.approx(0.0, abs=1e-9)
     assert d.within_limits and d.start_speed == pytest.approx(60.0, rel=1e-12)
@@ -55,8 +64,13 @@ def test_a_straight_line_at_constant_speed_in_closed_form():
 
 
 def test_holding_still_needs_nothing():
-    d = wheel_demand(omnikin.presets.three_omni(), omnikin.StaticTarget((1.0, 2.0, 0.3)),
-                     np.arange(50) * 0.01, wheel_speed_limit=1e-6, wheel_acceleration_limit=1e-6)
+    d = wheel_demand(
+        omnikin.presets.three_omni(),
+        omnikin.StaticTarget((1.0, 2.0, 0.3)),
+        np.arange(50) * 0.01,
+        wheel_speed_limit=1e-6,
+        wheel_acceleration_limit=1e-6,
+    )
     assert (d.peak_speed, d.peak_acceleration, d.start_speed) == (0.0, 0.0, 0.0)
     assert d.within_limits
 
@@ -70,15 +84,20 @@ def test_the_fig11_figure8_asks_for_318_rad_s():
     assert 0.2 < d.over_speed_fraction < 0.4
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    ({"wheel_speed_limit": 0.0}, r"wheel_speed_limit = 0\.0: must be > 0"),
-    ({"wheel_acceleration_limit": -1.0}, r"wheel_acceleration_limit = -1\.0: must be > 0"),
-    ({"wheel_speed_limit": math.nan}, r"wheel_speed_limit = nan: must be a finite number"),
-], ids=["zero-speed", "negative-acceleration", "nan"])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"wheel_speed_limit": 0.0}, r"wheel_speed_limit = 0\.0: must be > 0"),
+        ({"wheel_acceleration_limit": -1.0}, r"wheel_acceleration_limit = -1\.0: must be > 0"),
+        ({"wheel_speed_limit": math.nan}, r"wheel_speed_limit = nan: must be a finite number"),
+    ],
+    ids=["zero-speed", "negative-acceleration", "nan"],
+)
 def test_bad_limits_are_refused(kwargs, match):
     with pytest.raises(SimulationError, match=match):
-        wheel_demand(omnikin.presets.four_mecanum(), omnikin.StaticTarget((0, 0, 0)), [0.0],
-                     **kwargs)
+        wheel_demand(
+            omnikin.presets.four_mecanum(), omnikin.StaticTarget((0, 0, 0)), [0.0], **kwargs
+        )
 
 
 def test_no_samples_are_refused():
@@ -87,23 +106,40 @@ def test_no_samples_are_refused():
 
 
 def _scenario(tmp_path, limit) -> str:
-    data = {"robot": {"preset": "four_mecanum"}, "controller": {"type": "decoupled"},
-            "target": {"type": "trajectory", "x": "2*t", "y": "0"},
-            "initial_pose": {"x": 0.0, "y": 0.0, "theta_deg": 0}, "duration": 0.3, "dt": 0.01,
-            "wheel_speed_limit": limit}
+    data = {
+        "robot": {"preset": "four_mecanum"},
+        "controller": {"type": "decoupled"},
+        "target": {"type": "trajectory", "x": "2*t", "y": "0"},
+        "initial_pose": {"x": 0.0, "y": 0.0, "theta_deg": 0},
+        "duration": 0.3,
+        "dt": 0.01,
+        "wheel_speed_limit": limit,
+    }
     path = tmp_path / "line.yaml"
     path.write_text(yaml.safe_dump(data))
     return str(path)
 
 
 def test_simulate_and_compare_warn_in_one_line_and_still_run(tmp_path, capsys):
-    path = _scenario(tmp_path, 30.0)                  # 2 m/s needs 40 rad/s
+    path = _scenario(tmp_path, 30.0)  # 2 m/s needs 40 rad/s
     assert main(["simulate", path, "--out", str(tmp_path / "a")]) == 0
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("omnikin: warning: ") and "line.yaml" in err[0]
     assert "wheel speeds up to 40 rad/s" in err[0] and "beyond it at 100% of the samples" in err[0]
-    assert main(["compare", path, "--controllers", "model,decoupled", "--no-figure",
-                 "--out", str(tmp_path / "b")]) == 0
+    assert (
+        main(
+            [
+                "compare",
+                path,
+                "--controllers",
+                "model,decoupled",
+                "--no-figure",
+                "--out",
+                str(tmp_path / "b"),
+            ]
+        )
+        == 0
+    )
     captured = capsys.readouterr()
     assert "wheel speeds up to 40 rad/s" in captured.err
     data = json.loads((tmp_path / "b" / "line.compare.json").read_text())

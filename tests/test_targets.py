@@ -14,9 +14,17 @@ from hypothesis import strategies as st
 
 from omnikin import ConfigError, ExpressionError, SimulationError
 from omnikin.formats.schema import Field
-from omnikin.targets import (MAX_HEADING_TIME, PAPER_MOVING_TARGETS, PRINTED_DENOMINATOR_FLOOR,
-                             PrintedPaperTarget, StaticTarget, Target, TrajectoryTarget,
-                             paper_moving_target, printed_paper_derivatives)
+from omnikin.targets import (
+    MAX_HEADING_TIME,
+    PAPER_MOVING_TARGETS,
+    PRINTED_DENOMINATOR_FLOOR,
+    PrintedPaperTarget,
+    StaticTarget,
+    Target,
+    TrajectoryTarget,
+    paper_moving_target,
+    printed_paper_derivatives,
+)
 from omnikin.formats.scenario import target_from_mapping
 
 PI = math.pi
@@ -39,11 +47,19 @@ def _fresh(name: str) -> TrajectoryTarget:
 def _corrected(name, t):
     w = 2 * PI * t
     if name == "three_omni":
-        return (-4 * PI * np.sin(w), 4 * PI * np.cos(w),
-                -8 * PI**2 * np.cos(w), -8 * PI**2 * np.sin(w))
+        return (
+            -4 * PI * np.sin(w),
+            4 * PI * np.cos(w),
+            -8 * PI**2 * np.cos(w),
+            -8 * PI**2 * np.sin(w),
+        )
     if name == "four_mecanum":
-        return (1.4 * PI * np.cos(w), 2.8 * PI * np.cos(2 * w),
-                -2.8 * PI**2 * np.sin(w), -11.2 * PI**2 * np.sin(2 * w))
+        return (
+            1.4 * PI * np.cos(w),
+            2.8 * PI * np.cos(2 * w),
+            -2.8 * PI**2 * np.sin(w),
+            -11.2 * PI**2 * np.sin(2 * w),
+        )
     return (np.ones_like(t), 8 * PI * np.cos(w), np.zeros_like(t), -16 * PI**2 * np.sin(w))
 
 
@@ -53,8 +69,12 @@ def _printed(name, t):
     if name == "three_omni":
         return (-4 * PI * np.sin(w), 4 * PI * np.cos(w), 8 * PI * np.cos(w), -8 * PI * np.sin(w))
     if name == "four_mecanum":
-        return (1.4 * PI * np.cos(w), 2.8 * np.cos(2 * w),
-                -2.8 * PI * np.sin(w), -4.6 * np.sin(2 * w))
+        return (
+            1.4 * PI * np.cos(w),
+            2.8 * np.cos(2 * w),
+            -2.8 * PI * np.sin(w),
+            -4.6 * np.sin(2 * w),
+        )
     return (np.ones_like(t), 8 * PI * np.sin(w), np.zeros_like(t), -16 * PI * np.sin(w))
 
 
@@ -66,9 +86,11 @@ T_SAMPLE = np.linspace(0.0, 3.0, 601)
 def test_paper_targets_match_eq51(name):
     pose, _ = paper_moving_target(name).evaluate(T_SAMPLE)
     w = 2 * PI * T_SAMPLE
-    want = {"three_omni": (2 * np.cos(w), 2 * np.sin(w)),
-            "four_mecanum": (1.2 + 0.7 * np.sin(w), 0.9 + 0.7 * np.sin(2 * w)),
-            "six_omni": (T_SAMPLE, 4 * np.sin(w))}[name]
+    want = {
+        "three_omni": (2 * np.cos(w), 2 * np.sin(w)),
+        "four_mecanum": (1.2 + 0.7 * np.sin(w), 0.9 + 0.7 * np.sin(2 * w)),
+        "six_omni": (T_SAMPLE, 4 * np.sin(w)),
+    }[name]
     _close(pose[:, 0], want[0])
     _close(pose[:, 1], want[1])
 
@@ -105,7 +127,9 @@ def test_heading_rate_is_the_derivative_of_the_heading(name):
 def test_heading_is_the_tangent_direction():
     for name in NAMES:
         pose, velocity = paper_moving_target(name).evaluate(T_SAMPLE)
-        _close(np.cos(pose[:, 2]) * velocity[:, 1] - np.sin(pose[:, 2]) * velocity[:, 0], 0 * T_SAMPLE)
+        _close(
+            np.cos(pose[:, 2]) * velocity[:, 1] - np.sin(pose[:, 2]) * velocity[:, 0], 0 * T_SAMPLE
+        )
         assert np.all(np.cos(pose[:, 2]) * velocity[:, 0] + np.sin(pose[:, 2]) * velocity[:, 1] > 0)
 
 
@@ -132,20 +156,23 @@ def test_printed_derivatives_are_literal_and_differ_where_the_errata_say(name):
 
 
 def test_printed_spot_values():
-    t = np.array([1 / 8])          # sin(4πt) = 1
+    t = np.array([1 / 8])  # sin(4πt) = 1
     four = printed_paper_derivatives("four_mecanum", t)
     assert four["y_ddot"][0] == pytest.approx(-4.6, abs=1e-12)
     assert paper_moving_target("four_mecanum").derivatives(t)["y_ddot"][0] == pytest.approx(
-        -11.2 * PI**2, rel=1e-12)
+        -11.2 * PI**2, rel=1e-12
+    )
     t = np.array([0.0])
     three = printed_paper_derivatives("three_omni", t)
-    assert three["x_ddot"][0] == pytest.approx(8 * PI, rel=1e-12)           # printed 8π cos
+    assert three["x_ddot"][0] == pytest.approx(8 * PI, rel=1e-12)  # printed 8π cos
     assert paper_moving_target("three_omni").derivatives(t)["x_ddot"][0] == pytest.approx(
-        -8 * PI**2, rel=1e-12)                                              # true −8π² cos
+        -8 * PI**2, rel=1e-12
+    )  # true −8π² cos
     six = printed_paper_derivatives("six_omni", np.array([0.0]))
-    assert six["y_dot"][0] == pytest.approx(0.0, abs=1e-12)                 # printed 8π sin
-    assert paper_moving_target("six_omni").derivatives(np.array([0.0]))["y_dot"][0] == \
-        pytest.approx(8 * PI, rel=1e-12)                                    # true 8π cos
+    assert six["y_dot"][0] == pytest.approx(0.0, abs=1e-12)  # printed 8π sin
+    assert paper_moving_target("six_omni").derivatives(np.array([0.0]))["y_dot"][
+        0
+    ] == pytest.approx(8 * PI, rel=1e-12)  # true 8π cos
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -224,7 +251,7 @@ def test_heading_does_not_depend_on_query_order_or_batch():
     singles = np.array([b.evaluate(v)[0][0, 2] for v in t])
     fine = _fresh("four_mecanum").evaluate(np.concatenate([np.arange(0.0, 12.0, 0.01), t]))[0]
     np.testing.assert_array_equal(batch, singles)
-    np.testing.assert_array_equal(batch, fine[-t.size:, 2])
+    np.testing.assert_array_equal(batch, fine[-t.size :, 2])
     assert late_first == batch[np.argmin(np.abs(t - 11.7))]
 
 
@@ -233,7 +260,7 @@ def test_figure_eight_heading_is_continuous_and_returns_each_lap():
     t = np.arange(0.0, 12.0, 0.001)
     pose, velocity = target.evaluate(t)
     steps = np.abs(np.diff(pose[:, 2]))
-    assert steps.max() < 0.01 * np.abs(velocity[:, 2]).max() + 1e-9   # no jumps, only turning
+    assert steps.max() < 0.01 * np.abs(velocity[:, 2]).max() + 1e-9  # no jumps, only turning
     assert np.abs(np.diff(pose[:, 2])).max() < 0.1
     # one lobe turns +2π, the other −2π: θ*(t + 1) = θ*(t)
     laps, _ = target.evaluate(np.arange(0.0, 12.0, 1.0) + 0.123)
@@ -243,31 +270,35 @@ def test_figure_eight_heading_is_continuous_and_returns_each_lap():
 
 
 _term = st.tuples(st.floats(-2, 2), st.integers(1, 6), st.floats(-3, 3)).map(
-    lambda v: f"{v[0]:.3f}*sin({v[1]}*t + {v[2]:.3f})")
+    lambda v: f"{v[0]:.3f}*sin({v[1]}*t + {v[2]:.3f})"
+)
 
 
 @settings(max_examples=max(40, settings.default.max_examples), deadline=None)
-@given(st.lists(_term, min_size=1, max_size=3).map(" + ".join),
-       st.lists(_term, min_size=1, max_size=3).map(" + ".join),
-       st.floats(-1, 1), st.lists(st.floats(0, 4), min_size=1, max_size=8))
+@given(
+    st.lists(_term, min_size=1, max_size=3).map(" + ".join),
+    st.lists(_term, min_size=1, max_size=3).map(" + ".join),
+    st.floats(-1, 1),
+    st.lists(st.floats(0, 4), min_size=1, max_size=8),
+)
 def test_random_trajectories_have_a_continuous_heading(x, y, drift, samples):
     target = TrajectoryTarget.from_expressions(f"{drift:.3f}*t + {x}", y)
     # an independent reference: np.unwrap of atan2 on a grid 100 times finer than the check
     fine = np.arange(0.0, 4.0, 1e-5)
     reference = np.unwrap(np.arctan2(target.y.callables[1](fine), target.x.callables[1](fine)))
     if np.abs(np.diff(reference)).max() > 1.0:
-        return                                   # turns too fast even for the reference
+        return  # turns too fast even for the reference
     t = fine[::100]
     try:
         pose, _ = target.evaluate(t)
     except SimulationError:
-        return                                   # the drawn trajectory stops somewhere
+        return  # the drawn trajectory stops somewhere
     np.testing.assert_allclose(pose[:, 2], reference[::100], atol=1e-9)
     # any other sampling gives the same values
     single = np.array([target.evaluate(v)[0][0, 2] for v in samples])
     fresh = TrajectoryTarget.from_expressions(f"{drift:.3f}*t + {x}", y)
     np.testing.assert_array_equal(single, fresh.evaluate(samples)[0][:, 2])
-    mixed = target.evaluate(np.concatenate([t, samples]))[0][t.size:, 2]
+    mixed = target.evaluate(np.concatenate([t, samples]))[0][t.size :, 2]
     np.testing.assert_array_equal(single, mixed)
 
 
@@ -290,20 +321,26 @@ def test_a_near_stop_turns_quickly_but_continuously():
     t = np.array([0.0, 0.5, 1.0, 1.5, 2.0])
     pose, velocity = target.evaluate(t)
     _close(pose[:, 2], np.arctan2(1e-3, 1 - t), tol=1e-12)
-    assert velocity[2, 2] == pytest.approx(1e3, rel=1e-9)      # (x'y'' − y'x'')/|v|² at t = 1
+    assert velocity[2, 2] == pytest.approx(1e3, rel=1e-9)  # (x'y'' − y'x'')/|v|² at t = 1
     h = 1e-7
     fd = (target.evaluate([1 + h])[0][0, 2] - target.evaluate([1 - h])[0][0, 2]) / (2 * h)
     assert fd == pytest.approx(1e3, rel=1e-4)
 
 
 # ------------------------------------------------------------------------------ stops, explicit θ
-@pytest.mark.parametrize("x, y", [("t**2", "0"), ("cos(t)", "0"), ("0", "0"), ("t**3", "t**2")],
-                         ids=["accelerating", "cosine", "standing", "cusp"])
+@pytest.mark.parametrize(
+    "x, y",
+    [("t**2", "0"), ("cos(t)", "0"), ("0", "0"), ("t**3", "t**2")],
+    ids=["accelerating", "cosine", "standing", "cusp"],
+)
 def test_a_trajectory_that_stops_at_t0_has_no_tangent_heading(x, y):
     target = TrajectoryTarget.from_expressions(x, y)
     for t in ([0.0], [0.5, 1.0], [-0.5]):
-        with pytest.raises(SimulationError, match=r"tangent heading .* undefined at t = -?0 s"
-                                                  r".*give an explicit theta"):
+        with pytest.raises(
+            SimulationError,
+            match=r"tangent heading .* undefined at t = -?0 s"
+            r".*give an explicit theta",
+        ):
             target.evaluate(t)
 
 
@@ -332,13 +369,17 @@ def test_an_explicit_heading_replaces_the_tangent():
     np.testing.assert_array_equal(velocity[:, 2], 0.0)
 
 
-@pytest.mark.parametrize("x, y, t, pattern", [
-    ("log(t)", "0", [0.0], r"x\* = -inf at t = 0 s: must be finite"),
-    ("t", "sqrt(t)", [1.0, -1.0], r"y\* = nan at t = -1 s"),
-    ("t", "t**1.5", [-1.0], r"y\* = nan at t = -1 s"),
-    ("t", "1/(t - 1)", [0.0, 1.0], r"y\* = inf at t = 1 s"),
-    ("t", "t**1.5", [0.5, 0.0], r"y\*'' = inf at t = 0 s"),
-], ids=["log", "sqrt", "power", "pole", "second-derivative"])
+@pytest.mark.parametrize(
+    "x, y, t, pattern",
+    [
+        ("log(t)", "0", [0.0], r"x\* = -inf at t = 0 s: must be finite"),
+        ("t", "sqrt(t)", [1.0, -1.0], r"y\* = nan at t = -1 s"),
+        ("t", "t**1.5", [-1.0], r"y\* = nan at t = -1 s"),
+        ("t", "1/(t - 1)", [0.0, 1.0], r"y\* = inf at t = 1 s"),
+        ("t", "t**1.5", [0.5, 0.0], r"y\*'' = inf at t = 0 s"),
+    ],
+    ids=["log", "sqrt", "power", "pole", "second-derivative"],
+)
 def test_non_finite_values_raise(x, y, t, pattern):
     with pytest.raises(SimulationError, match=pattern):
         TrajectoryTarget.from_expressions(x, y).evaluate(t)
@@ -370,15 +411,18 @@ def test_no_warnings_from_evaluation():
 def test_from_functions_matches_from_expressions():
     import sympy as sp
 
-    a = TrajectoryTarget.from_functions(lambda t: 1.2 + 0.7 * sp.sin(2 * sp.pi * t),
-                                        lambda t: sp.Rational(9, 10) + 0.7 * sp.sin(4 * sp.pi * t))
+    a = TrajectoryTarget.from_functions(
+        lambda t: 1.2 + 0.7 * sp.sin(2 * sp.pi * t),
+        lambda t: sp.Rational(9, 10) + 0.7 * sp.sin(4 * sp.pi * t),
+    )
     b = paper_moving_target("four_mecanum")
     t = np.linspace(0, 2, 101)
     for u, v in zip(a.evaluate(t), b.evaluate(t)):
         _close(u, v)
     s = sp.Symbol("t")
-    c = TrajectoryTarget.from_functions(2 * sp.cos(2 * sp.pi * s), 2 * sp.sin(2 * sp.pi * s),
-                                        theta=lambda t: t)
+    c = TrajectoryTarget.from_functions(
+        2 * sp.cos(2 * sp.pi * s), 2 * sp.sin(2 * sp.pi * s), theta=lambda t: t
+    )
     assert c.expressions == {"x": "2*cos(2*pi*t)", "y": "2*sin(2*pi*t)", "theta": "t"}
     with pytest.raises(ExpressionError, match="x: expected a sympy expression"):
         TrajectoryTarget.from_functions(lambda t: "2*t", lambda t: t)
@@ -420,13 +464,17 @@ def test_static_target():
         target.pose = (0.0, 0.0, 0.0)
 
 
-@pytest.mark.parametrize("pose, pattern", [
-    ((1.0, 2.0), r"StaticTarget\.pose has shape \(2,\): expected \(\.\.\., 3\)"),
-    ((1.0, math.nan, 0.0), r"entries must be finite"),
-    ((1.0, 2.0, math.inf), r"entries must be finite"),
-    ("abc", r"StaticTarget\.pose = 'abc': must be an array of real numbers"),
-    (((1, 2, 3),), r"shape \(1, 3\)"),
-], ids=["short", "nan", "inf", "text", "nested"])
+@pytest.mark.parametrize(
+    "pose, pattern",
+    [
+        ((1.0, 2.0), r"StaticTarget\.pose has shape \(2,\): expected \(\.\.\., 3\)"),
+        ((1.0, math.nan, 0.0), r"entries must be finite"),
+        ((1.0, 2.0, math.inf), r"entries must be finite"),
+        ("abc", r"StaticTarget\.pose = 'abc': must be an array of real numbers"),
+        (((1, 2, 3),), r"shape \(1, 3\)"),
+    ],
+    ids=["short", "nan", "inf", "text", "nested"],
+)
 def test_static_target_validation(pose, pattern):
     with pytest.raises(SimulationError, match=pattern):
         StaticTarget(pose)
@@ -436,21 +484,36 @@ def test_static_target_validation(pose, pattern):
 F = Field("scenario.yaml", "target")
 
 
-@pytest.mark.parametrize("data, check", [
-    ({"type": "static", "x": 1, "y": 2, "theta_deg": 90},
-     lambda t: t == StaticTarget((1.0, 2.0, PI / 2))),
-    ({"type": "static", "x": 1, "y": 2, "theta_rad": 0.5}, lambda t: t.pose == (1.0, 2.0, 0.5)),
-    ({"type": "static", "x": 1, "y": 2}, lambda t: t.pose == (1.0, 2.0, 0.0)),
-    ({"type": "trajectory", "x": "2*cos(2*pi*t)", "y": "2*sin(2*pi*t)"},
-     lambda t: t == paper_moving_target("three_omni").__class__(
-         paper_moving_target("three_omni").x, paper_moving_target("three_omni").y)),
-    ({"type": "trajectory", "x": "t", "y": 0, "theta": 0.25},
-     lambda t: t.expressions == {"x": "t", "y": "0", "theta": "0.25"}),
-    ({"type": "paper", "name": "six_omni"}, lambda t: t is paper_moving_target("six_omni")),
-    ({"type": "paper", "name": "four_mecanum", "formulas": "printed"},
-     lambda t: t == PrintedPaperTarget("four_mecanum")),
-], ids=["static-deg", "static-rad", "static-default", "trajectory", "numbers", "paper",
-        "printed"])
+@pytest.mark.parametrize(
+    "data, check",
+    [
+        (
+            {"type": "static", "x": 1, "y": 2, "theta_deg": 90},
+            lambda t: t == StaticTarget((1.0, 2.0, PI / 2)),
+        ),
+        ({"type": "static", "x": 1, "y": 2, "theta_rad": 0.5}, lambda t: t.pose == (1.0, 2.0, 0.5)),
+        ({"type": "static", "x": 1, "y": 2}, lambda t: t.pose == (1.0, 2.0, 0.0)),
+        (
+            {"type": "trajectory", "x": "2*cos(2*pi*t)", "y": "2*sin(2*pi*t)"},
+            lambda t: (
+                t
+                == paper_moving_target("three_omni").__class__(
+                    paper_moving_target("three_omni").x, paper_moving_target("three_omni").y
+                )
+            ),
+        ),
+        (
+            {"type": "trajectory", "x": "t", "y": 0, "theta": 0.25},
+            lambda t: t.expressions == {"x": "t", "y": "0", "theta": "0.25"},
+        ),
+        ({"type": "paper", "name": "six_omni"}, lambda t: t is paper_moving_target("six_omni")),
+        (
+            {"type": "paper", "name": "four_mecanum", "formulas": "printed"},
+            lambda t: t == PrintedPaperTarget("four_mecanum"),
+        ),
+    ],
+    ids=["static-deg", "static-rad", "static-default", "trajectory", "numbers", "paper", "printed"],
+)
 def test_target_from_mapping(data, check):
     target = target_from_mapping(data, F)
     assert check(target)
@@ -460,36 +523,94 @@ def test_target_from_mapping(data, check):
         np.testing.assert_array_equal(u, v)
 
 
-@pytest.mark.parametrize("data, error, pattern", [
-    ({"type": "trajectory", "x": "__import__('os').system('touch /tmp/pwned')", "y": "0"},
-     ExpressionError,
-     r"^scenario\.yaml: target\.x = \"__import__\('os'\).*\": __import__ is not an allowed "
-     r"function \(column 1\)"),
-    ({"type": "trajectory", "x": "t", "y": "sin(t, t)"}, ExpressionError,
-     r"^scenario\.yaml: target\.y = 'sin\(t, t\)': sin takes 1 argument, got 2 \(column 1\)$"),
-    ({"type": "trajectory", "x": "t", "y": "0", "theta": "t.real"}, ExpressionError,
-     r"target\.theta = 't\.real': attribute access '\.real' is not allowed"),
-    ({"type": "trajectory", "x": ["t"], "y": "0"}, ConfigError,
-     r"target\.x = a list of 1 entry: must be an expression in t \(a string\) or a number"),
-    ({"type": "trajectory", "x": True, "y": "0"}, ConfigError, r"target\.x = True: must be"),
-    ({"type": "trajectory", "x": "t"}, ConfigError, r"target: missing required key 'y'"),
-    ({"type": "trajectory", "x": "t", "y": "0", "z": "1"}, ConfigError,
-     r"target\.z: unknown key; expected one of: theta, type, x, y"),
-    ({"type": "static", "x": 1, "y": 2, "theta_deg": 90, "theta_rad": 1}, ConfigError,
-     r"give theta_deg or theta_rad, not both"),
-    ({"type": "static", "x": 1, "y": "two"}, ConfigError, r"target\.y = a string of 3 characters: must be a number"),
-    ({"type": "static", "x": 1e9, "y": 0}, ConfigError, r"target\.x = 1000000000\.0: must be at"),
-    ({"type": "static", "x": 1, "y": 2, "theta": 3}, ConfigError, r"target\.theta: unknown key"),
-    ({"type": "paper", "name": "five_omni"}, ConfigError,
-     r"target\.name = 'five_omni': must be one of: three_omni, four_mecanum, six_omni"),
-    ({"type": "paper", "name": "six_omni", "formulas": "scanned"}, ConfigError,
-     r"target\.formulas = 'scanned': must be one of: corrected, printed"),
-    ({"type": "spline"}, ConfigError, r"target\.type = 'spline': must be one of: static, "),
-    ({"x": 1, "y": 2}, ConfigError, r"scenario\.yaml: target: missing required key 'type'"),
-    ([1, 2, 3], ConfigError, r"scenario\.yaml: target = a list of 3 entries: must be a mapping"),
-], ids=["import", "arity", "attribute", "list", "bool", "missing", "unknown-key", "two-angles",
-        "not-number", "too-far", "static-theta", "paper-name", "formulas", "type", "no-type",
-        "not-mapping"])
+@pytest.mark.parametrize(
+    "data, error, pattern",
+    [
+        (
+            {"type": "trajectory", "x": "__import__('os').system('touch /tmp/pwned')", "y": "0"},
+            ExpressionError,
+            r"^scenario\.yaml: target\.x = \"__import__\('os'\).*\": __import__ is not an allowed "
+            r"function \(column 1\)",
+        ),
+        (
+            {"type": "trajectory", "x": "t", "y": "sin(t, t)"},
+            ExpressionError,
+            r"^scenario\.yaml: target\.y = 'sin\(t, t\)': sin takes 1 argument, got 2 \(column 1\)$",
+        ),
+        (
+            {"type": "trajectory", "x": "t", "y": "0", "theta": "t.real"},
+            ExpressionError,
+            r"target\.theta = 't\.real': attribute access '\.real' is not allowed",
+        ),
+        (
+            {"type": "trajectory", "x": ["t"], "y": "0"},
+            ConfigError,
+            r"target\.x = a list of 1 entry: must be an expression in t \(a string\) or a number",
+        ),
+        ({"type": "trajectory", "x": True, "y": "0"}, ConfigError, r"target\.x = True: must be"),
+        ({"type": "trajectory", "x": "t"}, ConfigError, r"target: missing required key 'y'"),
+        (
+            {"type": "trajectory", "x": "t", "y": "0", "z": "1"},
+            ConfigError,
+            r"target\.z: unknown key; expected one of: theta, type, x, y",
+        ),
+        (
+            {"type": "static", "x": 1, "y": 2, "theta_deg": 90, "theta_rad": 1},
+            ConfigError,
+            r"give theta_deg or theta_rad, not both",
+        ),
+        (
+            {"type": "static", "x": 1, "y": "two"},
+            ConfigError,
+            r"target\.y = a string of 3 characters: must be a number",
+        ),
+        (
+            {"type": "static", "x": 1e9, "y": 0},
+            ConfigError,
+            r"target\.x = 1000000000\.0: must be at",
+        ),
+        (
+            {"type": "static", "x": 1, "y": 2, "theta": 3},
+            ConfigError,
+            r"target\.theta: unknown key",
+        ),
+        (
+            {"type": "paper", "name": "five_omni"},
+            ConfigError,
+            r"target\.name = 'five_omni': must be one of: three_omni, four_mecanum, six_omni",
+        ),
+        (
+            {"type": "paper", "name": "six_omni", "formulas": "scanned"},
+            ConfigError,
+            r"target\.formulas = 'scanned': must be one of: corrected, printed",
+        ),
+        ({"type": "spline"}, ConfigError, r"target\.type = 'spline': must be one of: static, "),
+        ({"x": 1, "y": 2}, ConfigError, r"scenario\.yaml: target: missing required key 'type'"),
+        (
+            [1, 2, 3],
+            ConfigError,
+            r"scenario\.yaml: target = a list of 3 entries: must be a mapping",
+        ),
+    ],
+    ids=[
+        "import",
+        "arity",
+        "attribute",
+        "list",
+        "bool",
+        "missing",
+        "unknown-key",
+        "two-angles",
+        "not-number",
+        "too-far",
+        "static-theta",
+        "paper-name",
+        "formulas",
+        "type",
+        "no-type",
+        "not-mapping",
+    ],
+)
 def test_target_from_mapping_errors(data, error, pattern):
     with pytest.raises(error, match=pattern):
         target_from_mapping(data, F)

@@ -15,9 +15,18 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from omnikin import (ExponentialController, GeometryError, Odometry, SimulationError,
-                     StaticTarget, presets, se2_exp, simulate, simulate_batch,
-                     wrap_angle)
+from omnikin import (
+    ExponentialController,
+    GeometryError,
+    Odometry,
+    SimulationError,
+    StaticTarget,
+    presets,
+    se2_exp,
+    simulate,
+    simulate_batch,
+    wrap_angle,
+)
 from omnikin._checks import describe, unordered
 from omnikin.control.limits import desaturate
 from omnikin.control.runtime import DriveLoop
@@ -52,32 +61,61 @@ ENTRY_POINTS = {
     "odometry_step": (lambda v: odometry_step(ROBOT, v, [0.0] * N), 3, "pose"),
     "desaturate": (lambda v: desaturate(v, 1.0), N, "wheel_speeds"),
     "static_target": (StaticTarget, 3, "StaticTarget.pose"),
-    "simulate_initial_pose": (lambda v: simulate(ROBOT, ExponentialController(0.8),
-                                                 StaticTarget((1.0, 0.0, 0.0)), v, 0.1, 0.01),
-                              3, "initial_pose"),
-    "simulate_target": (lambda v: simulate(ROBOT, ExponentialController(0.8), v,
-                                           (0.0, 0.0, 0.0), 0.1, 0.01), 3, "target"),
-    "wheel_odometry_start": (lambda v: WheelOdometry().start(ROBOT, 0.01, v, Sensors()), 3,
-                             "initial_pose"),
-    "kalman_start": (lambda v: KalmanFilter().start(ROBOT, 0.01, v, Sensors()), 3,
-                     "initial_pose"),
+    "simulate_initial_pose": (
+        lambda v: simulate(
+            ROBOT, ExponentialController(0.8), StaticTarget((1.0, 0.0, 0.0)), v, 0.1, 0.01
+        ),
+        3,
+        "initial_pose",
+    ),
+    "simulate_target": (
+        lambda v: simulate(ROBOT, ExponentialController(0.8), v, (0.0, 0.0, 0.0), 0.1, 0.01),
+        3,
+        "target",
+    ),
+    "wheel_odometry_start": (
+        lambda v: WheelOdometry().start(ROBOT, 0.01, v, Sensors()),
+        3,
+        "initial_pose",
+    ),
+    "kalman_start": (lambda v: KalmanFilter().start(ROBOT, 0.01, v, Sensors()), 3, "initial_pose"),
     "to_wpilib_order": (cv.to_wpilib_order, 4, "values"),
-    "from_field_relative_speeds": (lambda v: cv.from_field_relative_speeds(v, 0.0), 3,
-                                   "velocity"),
-    "wpilib_position": (lambda v: cv.robot_from_wpilib_mecanum(v, (0.2, -0.2), (-0.2, 0.2),
-                                                               (-0.2, -0.2), 0.05), 2,
-                        "front_left"),
-    "drive_loop_step": (lambda v: DriveLoop(ROBOT, ExponentialController(0.8),
-                                            StaticTarget((1.0, 0.0, 0.0)), dt=0.01,
-                                            duration=1.0).step(0.0, v), N, "wheel_angles"),
-    "batch_initial_poses": (lambda v: simulate_batch(ROBOT, ExponentialController(0.8), v,
-                                                     (1.0, 0.0, 0.0), 0.1, 0.01),
-                            3, "initial_poses"),
-    "batch_targets": (lambda v: simulate_batch(ROBOT, ExponentialController(0.8),
-                                               (0.0, 0.0, 0.0), v, 0.1, 0.01), 3, "targets"),
-    "batch_gains": (lambda v: simulate_batch(ROBOT, ExponentialController(0.8), (0.0, 0.0, 0.0),
-                                             (1.0, 0.0, 0.0), 0.1, 0.01, gains={"gain": v}),
-                    3, "gains['gain']"),
+    "from_field_relative_speeds": (lambda v: cv.from_field_relative_speeds(v, 0.0), 3, "velocity"),
+    "wpilib_position": (
+        lambda v: cv.robot_from_wpilib_mecanum(v, (0.2, -0.2), (-0.2, 0.2), (-0.2, -0.2), 0.05),
+        2,
+        "front_left",
+    ),
+    "drive_loop_step": (
+        lambda v: DriveLoop(
+            ROBOT, ExponentialController(0.8), StaticTarget((1.0, 0.0, 0.0)), dt=0.01, duration=1.0
+        ).step(0.0, v),
+        N,
+        "wheel_angles",
+    ),
+    "batch_initial_poses": (
+        lambda v: simulate_batch(ROBOT, ExponentialController(0.8), v, (1.0, 0.0, 0.0), 0.1, 0.01),
+        3,
+        "initial_poses",
+    ),
+    "batch_targets": (
+        lambda v: simulate_batch(ROBOT, ExponentialController(0.8), (0.0, 0.0, 0.0), v, 0.1, 0.01),
+        3,
+        "targets",
+    ),
+    "batch_gains": (
+        lambda v: simulate_batch(
+            ROBOT,
+            ExponentialController(0.8),
+            (0.0, 0.0, 0.0),
+            (1.0, 0.0, 0.0),
+            0.1,
+            0.01,
+            gains={"gain": v},
+        ),
+        3,
+        "gains['gain']",
+    ),
 }
 
 
@@ -110,16 +148,22 @@ def _refused(call, value, arg: str):
     assert isinstance(info.value, (GeometryError, SimulationError)), text
     assert text.startswith(f"{arg} "), text
     if not isinstance(value, (str, bytes)):
-        assert re.search(r"^\S+ = an? (mapping|set|\w+ \(an iterator\)).*\((a mapping|a set|an "
-                         r"iterator) is not a vector: pass a list, tuple or array\)$", text), text
+        assert re.search(
+            r"^\S+ = an? (mapping|set|\w+ \(an iterator\)).*\((a mapping|a set|an "
+            r"iterator) is not a vector: pass a list, tuple or array\)$",
+            text,
+        ), text
     assert SECRET not in text and len(text) < 300, text
     return text
 
 
 def test_the_issue_example_is_refused_not_read_by_its_keys():
-    with pytest.raises(GeometryError, match=r"^velocity = a mapping of 3 keys: must be an array "
-                                            r"of real numbers \(a mapping is not a vector: pass "
-                                            r"a list, tuple or array\)$"):
+    with pytest.raises(
+        GeometryError,
+        match=r"^velocity = a mapping of 3 keys: must be an array "
+        r"of real numbers \(a mapping is not a vector: pass "
+        r"a list, tuple or array\)$",
+    ):
         ROBOT.wheel_speeds({0: 1, 1: 2, 2: 3}, 0.0)
 
 
@@ -128,13 +172,15 @@ def test_the_issue_example_is_refused_not_read_by_its_keys():
 def test_every_entry_point_refuses_every_unordered_form(entry, form):
     call, size, arg = ENTRY_POINTS[entry]
     values = [0.5 + i for i in range(size)]
-    call(list(values))                                   # a list of the same values works
+    call(list(values))  # a list of the same values works
     _refused(call, _unordered_forms(values)[form], arg)
 
 
-@given(st.sampled_from(sorted(ENTRY_POINTS)),
-       st.lists(st.floats(-10, 10, allow_nan=False), min_size=1, max_size=8),
-       st.sampled_from(sorted(_unordered_forms([0.0]))))
+@given(
+    st.sampled_from(sorted(ENTRY_POINTS)),
+    st.lists(st.floats(-10, 10, allow_nan=False), min_size=1, max_size=8),
+    st.sampled_from(sorted(_unordered_forms([0.0]))),
+)
 def test_unordered_values_of_any_size_are_refused_everywhere(entry, values, form):
     call, size, arg = ENTRY_POINTS[entry]
     values = (values * size)[:size]
@@ -145,9 +191,11 @@ def test_unordered_values_of_any_size_are_refused_everywhere(entry, values, form
 def test_the_message_never_echoes_what_the_value_holds(entry, form):
     call, size, arg = ENTRY_POINTS[entry]
     values = [float(i) for i in range(size)]
-    value = {"dict": {SECRET: 1.0, **{i: v for i, v in enumerate(values)}},
-             "named-dict": {f"{SECRET}{i}": v for i, v in enumerate(values)},
-             "set": {SECRET, *values}}[form]
+    value = {
+        "dict": {SECRET: 1.0, **{i: v for i, v in enumerate(values)}},
+        "named-dict": {f"{SECRET}{i}": v for i, v in enumerate(values)},
+        "set": {SECRET, *values},
+    }[form]
     _refused(call, value, arg)
 
 
@@ -168,17 +216,20 @@ def test_the_fast_path_leaves_unordered_commands_to_the_general_path():
 def test_lists_tuples_and_arrays_still_agree(values):
     expected = ROBOT.wheel_speeds(np.array(values), 0.3)
     for form in (list(values), tuple(values)):
-        np.testing.assert_allclose(ROBOT.wheel_speeds(form, 0.3), expected, rtol=1e-12,
-                                   atol=1e-12)
+        np.testing.assert_allclose(ROBOT.wheel_speeds(form, 0.3), expected, rtol=1e-12, atol=1e-12)
 
 
-@pytest.mark.parametrize("value,text", [
-    ({0: 1, 1: 2, 2: 3}, "a mapping of 3 keys"),
-    ({1.0, 2.0}, "a set of 2 entries"),
-    (iter([1]), "a list_iterator (an iterator)"),
-    ("abc", "a string of 3 characters"),
-    (np.zeros((2, 3)), "an array of shape (2, 3)"),
-], ids=["dict", "set", "iterator", "str", "array"])
+@pytest.mark.parametrize(
+    "value,text",
+    [
+        ({0: 1, 1: 2, 2: 3}, "a mapping of 3 keys"),
+        ({1.0, 2.0}, "a set of 2 entries"),
+        (iter([1]), "a list_iterator (an iterator)"),
+        ("abc", "a string of 3 characters"),
+        (np.zeros((2, 3)), "an array of shape (2, 3)"),
+    ],
+    ids=["dict", "set", "iterator", "str", "array"],
+)
 def test_describe_names_the_kind_and_size(value, text):
     assert describe(value) == text
     if isinstance(value, (dict, set)) or hasattr(value, "__next__"):

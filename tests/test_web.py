@@ -30,14 +30,24 @@ pytestmark = pytest.mark.browser
 
 CHROMIUM = Path("/usr/bin/chromium")
 ROOT = Path(__file__).resolve().parents[1]
-ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-        "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
 
 if not CHROMIUM.exists():
-    pytest.skip(f"no browser: {CHROMIUM} is missing (apt-get install -y chromium)",
-                allow_module_level=True)
-sync_api = pytest.importorskip("playwright.sync_api",
-                               reason="Playwright is missing (pip install playwright)")
+    pytest.skip(
+        f"no browser: {CHROMIUM} is missing (apt-get install -y chromium)", allow_module_level=True
+    )
+sync_api = pytest.importorskip(
+    "playwright.sync_api", reason="Playwright is missing (pip install playwright)"
+)
 pytest.importorskip("uvicorn", reason="the web extra (pip install \"omnikin[web]\") is missing")
 
 
@@ -51,8 +61,10 @@ def ring_yaml(n: int, radius: float = 0.5) -> str:
     lines = [f"name: ring-{n}", "wheels:"]
     for i in range(n):
         phi = 2 * math.pi * i / n
-        lines.append(f"  - {{x: {radius * math.cos(phi):.6f}, y: {radius * math.sin(phi):.6f}, "
-                     f"alpha_deg: {math.degrees(phi) + 90:.6f}, beta_deg: 0, radius: 0.05}}")
+        lines.append(
+            f"  - {{x: {radius * math.cos(phi):.6f}, y: {radius * math.sin(phi):.6f}, "
+            f"alpha_deg: {math.degrees(phi) + 90:.6f}, beta_deg: 0, radius: 0.05}}"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -80,18 +92,33 @@ def session(browser, artefacts):
     """The server (a fresh ``omnikin serve`` process) and one page on it; the time from starting
     the process to the page's first complete render is ``session["ready_s"]``."""
     port = free_port()
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
-        [str(ROOT / "src")] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p])}
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join(
+            [str(ROOT / "src")]
+            + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
+        ),
+    }
     page = browser.new_page(viewport={"width": 1400, "height": 1500}, accept_downloads=True)
-    page.goto("about:blank")                  # the browser's own start-up is not the server's
+    page.goto("about:blank")  # the browser's own start-up is not the server's
     errors = []
     page.on("pageerror", lambda exc: errors.append(str(exc)))
     # refusals (422, 413) are expected answers, not page errors
-    page.on("console", lambda m: errors.append(m.text) if m.type == "error" and not
-            m.text.startswith("Failed to load resource") else None)
+    page.on(
+        "console",
+        lambda m: (
+            errors.append(m.text)
+            if m.type == "error" and not m.text.startswith("Failed to load resource")
+            else None
+        ),
+    )
     t0 = time.perf_counter()
-    proc = subprocess.Popen([sys.executable, "-m", "omnikin", "serve", "--port", str(port)],
-                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "omnikin", "serve", "--port", str(port)],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
     try:
         url = f"http://127.0.0.1:{port}/"
         deadline = time.monotonic() + 30
@@ -108,12 +135,13 @@ def session(browser, artefacts):
         loaded = time.perf_counter() - t0
         page.wait_for_selector("body[data-ready='1']", timeout=30_000)
         ready = time.perf_counter() - t0
-        print(f"\npage ready {ready * 1000:.0f} ms after starting `omnikin serve` (interpreter "
-              f"start and imports included), {(ready - listening) * 1000:.0f} ms after it "
-              f"listens (listening at {listening * 1000:.0f} ms, page loaded at "
-              f"{loaded * 1000:.0f} ms)")
-        yield {"page": page, "url": url, "ready_s": ready, "errors": errors,
-               "artefacts": artefacts}
+        print(
+            f"\npage ready {ready * 1000:.0f} ms after starting `omnikin serve` (interpreter "
+            f"start and imports included), {(ready - listening) * 1000:.0f} ms after it "
+            f"listens (listening at {listening * 1000:.0f} ms, page loaded at "
+            f"{loaded * 1000:.0f} ms)"
+        )
+        yield {"page": page, "url": url, "ready_s": ready, "errors": errors, "artefacts": artefacts}
     finally:
         page.close()
         proc.terminate()
@@ -127,16 +155,19 @@ def session(browser, artefacts):
 def edit(page, selector: str, value: str) -> float:
     """Set an input as a user would and wait until every panel shows the answer; returns the
     latency the page measured from the edit to the end of its rendering [ms]."""
-    rev = page.evaluate("""([sel, v]) => { const e = document.querySelector(sel); e.value = v;
+    rev = page.evaluate(
+        """([sel, v]) => { const e = document.querySelector(sel); e.value = v;
         e.dispatchEvent(new Event('input', {bubbles: true})); return window.omnikinPage.rev; }""",
-                        [selector, value])
+        [selector, value],
+    )
     page.wait_for_function("rev => Number(document.body.dataset.rev) >= rev", arg=rev)
     return page.evaluate("() => window.omnikinPage.last.ms")
 
 
 def wait_for_upload_error(page, text: str) -> None:
-    page.wait_for_function("t => document.getElementById('err-files').textContent.includes(t)",
-                           arg=text)
+    page.wait_for_function(
+        "t => document.getElementById('err-files').textContent.includes(t)", arg=text
+    )
 
 
 def wheel_cell(i: int, col: str) -> str:
@@ -144,14 +175,16 @@ def wheel_cell(i: int, col: str) -> str:
 
 
 def g_table(page) -> np.ndarray:
-    rows = page.eval_on_selector_all("#gtable tbody tr", "rs => rs.map(r => [...r.cells].slice(1)"
-                                                         ".map(c => Number(c.textContent)))")
+    rows = page.eval_on_selector_all(
+        "#gtable tbody tr",
+        "rs => rs.map(r => [...r.cells].slice(1).map(c => Number(c.textContent)))",
+    )
     return np.array(rows)
 
 
 def test_page_is_ready_quickly_and_shows_the_library_numbers(session):
     page = session["page"]
-    assert session["ready_s"] < 15.0          # generous; the measured number goes in the docs
+    assert session["ready_s"] < 15.0  # generous; the measured number goes in the docs
     assert page.locator("#status").inner_text().startswith("rank G = 3: omnidirectional")
     robot = omnikin.presets.four_mecanum()
     np.testing.assert_allclose(g_table(page), robot.inverse_jacobian(0.0), atol=5e-5)
@@ -180,7 +213,7 @@ def test_dragging_a_wheel_moves_it(session):
     cx, cy = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
     page.mouse.move(cx, cy)
     page.mouse.down()
-    page.mouse.move(cx + 30, cy - 20, steps=5)          # right and up on screen: +x, +y
+    page.mouse.move(cx + 30, cy - 20, steps=5)  # right and up on screen: +x, +y
     page.mouse.up()
     page.wait_for_function("() => !window.omnikinPage.inFlight && !window.omnikinPage.pending")
     x1, y1 = (float(page.input_value(wheel_cell(0, c))) for c in ("x", "y"))
@@ -194,9 +227,11 @@ def test_dragging_a_wheel_moves_it(session):
 def test_degenerate_layout_shows_the_rank_warning(session):
     page = session["page"]
     page.select_option("#preset", "preset:three_omni")
-    page.wait_for_function("() => document.querySelectorAll('#wheels tbody tr').length === 3 && "
-                           "!window.omnikinPage.inFlight && !window.omnikinPage.pending")
-    for i in range(3):                        # every wheel drives along x: nothing senses y
+    page.wait_for_function(
+        "() => document.querySelectorAll('#wheels tbody tr').length === 3 && "
+        "!window.omnikinPage.inFlight && !window.omnikinPage.pending"
+    )
+    for i in range(3):  # every wheel drives along x: nothing senses y
         edit(page, wheel_cell(i, "alpha_deg"), "0")
     status = page.locator("#status").inner_text()
     assert "rank G = 2 < 3: NOT omnidirectional" in status
@@ -219,8 +254,10 @@ def test_a_bad_value_is_shown_beside_its_field(session):
     row_error = page.locator("#wheels tbody tr:nth-child(2) .row-err").inner_text()
     assert row_error == "page: wheels[1].radius = -0.05: must be > 0"
     edit(page, wheel_cell(1, "radius"), "NaN")
-    assert "wheels[1].radius = a string of 3 characters: must be a number" in page.locator(
-        "#wheels tbody tr:nth-child(2) .row-err").inner_text()
+    assert (
+        "wheels[1].radius = a string of 3 characters: must be a number"
+        in page.locator("#wheels tbody tr:nth-child(2) .row-err").inner_text()
+    )
     edit(page, wheel_cell(1, "radius"), "0.05")
     assert page.locator("#wheels .bad").count() == 0
 
@@ -249,7 +286,7 @@ def test_the_feasible_plot_sets_the_twist(session):
     edit(page, "#omega", "0")
     box = page.locator("#feasible").bounding_box()
     cx, cy = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
-    page.mouse.click(cx + box["width"] / 5, cy - box["height"] / 8)   # right of, above the origin
+    page.mouse.click(cx + box["width"] / 5, cy - box["height"] / 8)  # right of, above the origin
     page.wait_for_function("() => !window.omnikinPage.inFlight && !window.omnikinPage.pending")
     vx, vy = float(page.input_value("#vx")), float(page.input_value("#vy"))
     assert vx > 0 and vy > 0
@@ -272,28 +309,37 @@ def test_upload_robot_files(session, tmp_path):
     assert page.locator("#status").inner_text().startswith("rank G = 3")
     # 10 MB: refused with the file limit the server gives (it checks again), the page keeps
     # the design
-    page.set_input_files("#upload", files=[{"name": "huge.yaml", "mimeType": "text/yaml",
-                                            "buffer": b"a" * 10_000_000}])
+    page.set_input_files(
+        "#upload",
+        files=[{"name": "huge.yaml", "mimeType": "text/yaml", "buffer": b"a" * 10_000_000}],
+    )
     page.wait_for_function("() => document.getElementById('err-files').textContent.length > 0")
     assert page.locator("#err-files").inner_text() == (
-        "upload: file is 10000000 bytes; the limit is 1000000 bytes")
-    page.set_input_files("#upload", files=[{"name": "bomb.yaml", "mimeType": "text/yaml",
-                                            "buffer": b"a: &a [1]\nb: *a\n"}])
+        "upload: file is 10000000 bytes; the limit is 1000000 bytes"
+    )
+    page.set_input_files(
+        "#upload",
+        files=[{"name": "bomb.yaml", "mimeType": "text/yaml", "buffer": b"a: &a [1]\nb: *a\n"}],
+    )
     wait_for_upload_error(page, "alias")
     thousand = "wheels:\n" + "".join(
-        f"  - {{x: {i}, y: 0, alpha_deg: 90, beta_deg: 0, radius: 0.05}}\n" for i in range(1000))
-    page.set_input_files("#upload", files=[{"name": "many.yaml", "mimeType": "text/yaml",
-                                            "buffer": thousand.encode()}])
+        f"  - {{x: {i}, y: 0, alpha_deg: 90, beta_deg: 0, radius: 0.05}}\n" for i in range(1000)
+    )
+    page.set_input_files(
+        "#upload",
+        files=[{"name": "many.yaml", "mimeType": "text/yaml", "buffer": thousand.encode()}],
+    )
     wait_for_upload_error(page, "1000")
     assert page.locator("#err-files").inner_text() == (
-        "upload: wheels: has 1000 entries; at most 64 are accepted")
+        "upload: wheels: has 1000 entries; at most 64 are accepted"
+    )
     assert page.locator("#wheels tbody tr").count() == 4
-    assert page.locator("#status").inner_text().startswith("rank G = 3")   # still serving
+    assert page.locator("#status").inner_text().startswith("rank G = 3")  # still serving
 
 
 def test_add_and_remove_wheels(session):
     page = session["page"]
-    page.click("#add-wheel")                  # a new wheel at the origin, driving along y
+    page.click("#add-wheel")  # a new wheel at the origin, driving along y
     page.wait_for_function("() => !window.omnikinPage.inFlight && !window.omnikinPage.pending")
     assert page.locator("#wheels tbody tr").count() == 5
     assert page.locator("#gtable tbody tr").count() == 5
@@ -320,8 +366,9 @@ def test_run_a_drive(session):
     page.select_option("#tgt-type", "trajectory")
     done = page.evaluate("() => Number(document.body.dataset.driveDone || 0)")
     page.click("#run")
-    page.wait_for_function("n => Number(document.body.dataset.driveDone || 0) > n", arg=done,
-                           timeout=30_000)
+    page.wait_for_function(
+        "n => Number(document.body.dataset.driveDone || 0) > n", arg=done, timeout=30_000
+    )
     metrics = page.locator("#drive-metrics").inner_text()
     assert metrics.startswith("1200 steps, 4 wheels")
     assert page.locator("#drive polyline.path").count() == 1
@@ -331,7 +378,7 @@ def test_run_a_drive(session):
     page.click("#run")
     page.wait_for_function("() => document.getElementById('dt').classList.contains('bad')")
     assert "at most 20000" in page.locator("[data-error-for=dt]").inner_text()
-    page.fill("#dt", "0.01")                  # editing the field clears its error
+    page.fill("#dt", "0.01")  # editing the field clears its error
     assert page.locator("[data-error-for=dt]").inner_text() == ""
     assert page.locator("#dt.bad").count() == 0
 
@@ -351,8 +398,9 @@ def test_drive_a_recorded_path_uploaded_as_its_contents(session, tmp_path):
     page.fill("#duration", "4")
     done = page.evaluate("() => Number(document.body.dataset.driveDone || 0)")
     page.click("#run")
-    page.wait_for_function("n => Number(document.body.dataset.driveDone || 0) > n", arg=done,
-                           timeout=30_000)
+    page.wait_for_function(
+        "n => Number(document.body.dataset.driveDone || 0) > n", arg=done, timeout=30_000
+    )
     assert page.locator("#drive-metrics").inner_text().startswith("400 steps")
     sent = page.evaluate("() => scenarioData().target")
     assert set(sent) == {"type", "content_base64"} and "lap.csv" not in str(sent)
@@ -375,8 +423,10 @@ def test_edit_latency_for_a_12_wheel_robot(session, tmp_path, artefacts):
     assert page.locator("#gtable tbody tr").count() == 12
     assert page.locator(".bar-row").count() == 12
     median, worst = statistics.median(times), max(times)
-    print(f"\nedit -> all panels updated, 12 wheels: median {median:.1f} ms, "
-          f"max {worst:.1f} ms over {len(times)} edits")
+    print(
+        f"\nedit -> all panels updated, 12 wheels: median {median:.1f} ms, "
+        f"max {worst:.1f} ms over {len(times)} edits"
+    )
     page.screenshot(path=str(artefacts / "05-twelve-wheels.png"), full_page=True)
-    assert median < 1000.0                    # generous; the target (150 ms) is in docs/web.md
+    assert median < 1000.0  # generous; the target (150 ms) is in docs/web.md
     assert session["errors"] == []

@@ -39,14 +39,25 @@ from omnikin.web.hosts import allowed_hosts
 from omnikin.web.server import build_server
 
 ROOT = Path(__file__).resolve().parents[1]
-DRIVE = {"robot": {"preset": "four_mecanum"}, "controller": {"type": "exponential", "gain": 0.8},
-         "target": {"type": "static", "x": 1, "y": 0}, "initial_pose": {"x": 0, "y": 0},
-         "duration": 4, "dt": 0.01}
+DRIVE = {
+    "robot": {"preset": "four_mecanum"},
+    "controller": {"type": "exponential", "gain": 0.8},
+    "target": {"type": "static", "x": 1, "y": 0},
+    "initial_pose": {"x": 0, "y": 0},
+    "duration": 4,
+    "dt": 0.01,
+}
 #: the attack of item 8: 200 steps of an MPC at 10^6 iterations over a 500-step horizon
-MPC_ATTACK = {**DRIVE, "controller": {"type": "mpc", "horizon": 500, "max_iter": 1_000_000,
-                                      "tolerance": 1e-12}, "duration": 2}
-SECURITY = {"x-content-type-options": "nosniff", "x-frame-options": "DENY",
-            "referrer-policy": "no-referrer"}
+MPC_ATTACK = {
+    **DRIVE,
+    "controller": {"type": "mpc", "horizon": 500, "max_iter": 1_000_000, "tolerance": 1e-12},
+    "duration": 2,
+}
+SECURITY = {
+    "x-content-type-options": "nosniff",
+    "x-frame-options": "DENY",
+    "referrer-policy": "no-referrer",
+}
 
 
 # ----------------------------------------------------------------------------- helpers
@@ -67,12 +78,14 @@ def request(port, method, path, body=None, headers=None, *, host="127.0.0.1", ti
     own address), through http.client (no header of its own but Content-Length)."""
     family = socket.AF_INET6 if ":" in host else socket.AF_INET
     conn = http.client.HTTPConnection(host, port, timeout=timeout)
-    conn.sock = socket.create_connection((host, port), timeout=timeout) if family == \
-        socket.AF_INET else _v6(host, port, timeout)
+    conn.sock = (
+        socket.create_connection((host, port), timeout=timeout)
+        if family == socket.AF_INET
+        else _v6(host, port, timeout)
+    )
     try:
         conn.putrequest(method, path, skip_host=True, skip_accept_encoding=True)
-        sent = {"Host": f"[{host}]:{port}" if ":" in host else f"{host}:{port}",
-                **(headers or {})}
+        sent = {"Host": f"[{host}]:{port}" if ":" in host else f"{host}:{port}", **(headers or {})}
         for k, v in sent.items():
             if v is not None:
                 conn.putheader(k, v)
@@ -155,26 +168,46 @@ def test_no_endpoint_reads_a_file_the_request_names(site, tmp_path):
         if event in ("open", "os.listdir", "os.scandir") and args and "secret.csv" in str(args[0]):
             touched.append((event, str(args[0])))
 
-    sys.addaudithook(hook)                    # (audit hooks stay; this one only records)
+    sys.addaudithook(hook)  # (audit hooks stay; this one only records)
     probes = {
-        "/api/analyse": [{"robot": name}, {"robot": {"preset": name}}, {"robot": {"wheels": name}},
-                         {"robot": {"preset": "three_omni", "name": name}},
-                         {"robot": {"preset": "three_omni"}, "theta_deg": name, "twist": name}],
-        "/api/robot": [name, {"preset": name}, {"preset": "three_omni", "name": name},
-                       {"file": name}, {"include": name}],
-        "/api/upload": [{"content_base64": name}, {"content_base64": b64(name)}, {"file": name},
-                        {"path": name}, name],
+        "/api/analyse": [
+            {"robot": name},
+            {"robot": {"preset": name}},
+            {"robot": {"wheels": name}},
+            {"robot": {"preset": "three_omni", "name": name}},
+            {"robot": {"preset": "three_omni"}, "theta_deg": name, "twist": name},
+        ],
+        "/api/robot": [
+            name,
+            {"preset": name},
+            {"preset": "three_omni", "name": name},
+            {"file": name},
+            {"include": name},
+        ],
+        "/api/upload": [
+            {"content_base64": name},
+            {"content_base64": b64(name)},
+            {"file": name},
+            {"path": name},
+            name,
+        ],
     }
-    scenario_probes = [{**DRIVE, "robot": name}, {**DRIVE, "name": name},
-                       {**DRIVE, "controller": {"type": name}}, {**DRIVE, "integrator": name},
-                       {**DRIVE, "initial_pose": name}, {**DRIVE, "duration": name},
-                       {**DRIVE, "target": {"type": "recorded", "file": name}},
-                       {**DRIVE, "target": {"type": "recorded", "file": "secret.csv"}},
-                       {**DRIVE, "target": {"type": "recorded", "content_base64": name}},
-                       {**DRIVE, "target": {"type": "paper", "name": name}},
-                       {**DRIVE, "target": {"type": "trajectory", "x": name, "y": "0"}},
-                       {**DRIVE, "target": {"type": name}},
-                       {**DRIVE, "sensors": name}, {**DRIVE, "estimator": {"file": name}}]
+    scenario_probes = [
+        {**DRIVE, "robot": name},
+        {**DRIVE, "name": name},
+        {**DRIVE, "controller": {"type": name}},
+        {**DRIVE, "integrator": name},
+        {**DRIVE, "initial_pose": name},
+        {**DRIVE, "duration": name},
+        {**DRIVE, "target": {"type": "recorded", "file": name}},
+        {**DRIVE, "target": {"type": "recorded", "file": "secret.csv"}},
+        {**DRIVE, "target": {"type": "recorded", "content_base64": name}},
+        {**DRIVE, "target": {"type": "paper", "name": name}},
+        {**DRIVE, "target": {"type": "trajectory", "x": name, "y": "0"}},
+        {**DRIVE, "target": {"type": name}},
+        {**DRIVE, "sensors": name},
+        {**DRIVE, "estimator": {"file": name}},
+    ]
     probes["/api/drive"] = probes["/api/scenario"] = scenario_probes
     answers = []
     with mock.patch("os.stat", stat):
@@ -183,24 +216,36 @@ def test_no_endpoint_reads_a_file_the_request_names(site, tmp_path):
                 answers.append((path, body, page_post(site, path, body)))
     assert touched == []
     assert all(a.status < 500 for _, _, a in answers), [(p, a.status) for p, _, a in answers]
-    assert all(a.status == 422 for p, b, a in answers if p in ("/api/drive", "/api/upload")
-               and b != {**DRIVE, "name": name})
+    assert all(
+        a.status == 422
+        for p, b, a in answers
+        if p in ("/api/drive", "/api/upload") and b != {**DRIVE, "name": name}
+    )
 
     # the contents drive exactly as the same file read by the library
-    csv = "t,x,y,theta\n" + "".join(f"{t:.2f},{0.3 * t:.6f},{0.1 * t * t:.6f},{0.2 * t:.6f}\n"
-                                    for t in np.arange(0, 4.01, 0.25))
+    csv = "t,x,y,theta\n" + "".join(
+        f"{t:.2f},{0.3 * t:.6f},{0.1 * t * t:.6f},{0.2 * t:.6f}\n" for t in np.arange(0, 4.01, 0.25)
+    )
     canary.write_text(csv)
-    out = page_post(site, "/api/drive", {**DRIVE, "target": {"type": "recorded",
-                                                             "content_base64": b64(csv)}})
+    out = page_post(
+        site, "/api/drive", {**DRIVE, "target": {"type": "recorded", "content_base64": b64(csv)}}
+    )
     assert out.status == 200, out.body
-    run = omnikin.simulate(omnikin.presets.four_mecanum(), omnikin.ExponentialController(0.8),
-                           RecordedTarget.from_csv(canary), (0, 0, 0), duration=4, dt=0.01)
+    run = omnikin.simulate(
+        omnikin.presets.four_mecanum(),
+        omnikin.ExponentialController(0.8),
+        RecordedTarget.from_csv(canary),
+        (0, 0, 0),
+        duration=4,
+        dt=0.01,
+    )
     idx = np.searchsorted(run.t, out.json()["t"])
     np.testing.assert_allclose(out.json()["reference"], run.reference[idx], atol=1e-12)
     np.testing.assert_allclose(out.json()["pose"], run.pose[idx], atol=1e-12)
     # the scenario file names a CSV beside it, never a path the page sent
-    text = page_post(site, "/api/scenario", {**DRIVE, "target": {
-        "type": "recorded", "content_base64": b64(csv)}}).body.decode()
+    text = page_post(
+        site, "/api/scenario", {**DRIVE, "target": {"type": "recorded", "content_base64": b64(csv)}}
+    ).body.decode()
     assert "file: recorded.csv" in text and "save it as recorded.csv" in text
 
 
@@ -213,37 +258,72 @@ def test_cross_site_requests_are_refused(site):
     page = request(port, "GET", "/")
     token = re.search(rb'<meta name="omnikin-token" content="([A-Za-z0-9_-]{40,})">', page.body)
     assert token and token.group(1).decode() == app.token
-    assert create_app().token != create_app().token            # a new one per start
+    assert create_app().token != create_app().token  # a new one per start
     ok = {"Content-Type": "application/json", "X-Omnikin-Token": app.token}
     assert page_post(site, "/api/analyse", body).status == 200
     with mock.patch.object(api, "analyse", side_effect=AssertionError("must not run")):
-        for kind in ("text/plain", "application/x-www-form-urlencoded",
-                     "multipart/form-data; boundary=x", "application/json; charset=latin-1",
-                     "application/jsonp", None):
+        for kind in (
+            "text/plain",
+            "application/x-www-form-urlencoded",
+            "multipart/form-data; boundary=x",
+            "application/json; charset=latin-1",
+            "application/jsonp",
+            None,
+        ):
             r = request(port, "POST", "/api/analyse", body, {**ok, "Content-Type": kind})
             assert r.status == 415 and "Content-Type: application/json" in r.message, kind
-        for extra in ({"Origin": "http://evil.example"}, {"Origin": "null"},
-                      {"Origin": f"http://127.0.0.1:{port + 1}"},
-                      {"Origin": f"https://127.0.0.1:{port}"},
-                      {"Sec-Fetch-Site": "cross-site"}, {"Sec-Fetch-Site": "same-site"},
-                      {"X-Omnikin-Token": None}, {"X-Omnikin-Token": "guess"},
-                      {"X-Omnikin-Token": app.token[:-1]}):
+        for extra in (
+            {"Origin": "http://evil.example"},
+            {"Origin": "null"},
+            {"Origin": f"http://127.0.0.1:{port + 1}"},
+            {"Origin": f"https://127.0.0.1:{port}"},
+            {"Sec-Fetch-Site": "cross-site"},
+            {"Sec-Fetch-Site": "same-site"},
+            {"X-Omnikin-Token": None},
+            {"X-Omnikin-Token": "guess"},
+            {"X-Omnikin-Token": app.token[:-1]},
+        ):
             r = request(port, "POST", "/api/analyse", body, {**ok, **extra})
             assert r.status == 403, extra
-        r = request(port, "POST", "/api/drive", json.dumps(MPC_ATTACK).encode(),
-                    {"Content-Type": "text/plain", "Origin": "http://evil.example"})
+        r = request(
+            port,
+            "POST",
+            "/api/drive",
+            json.dumps(MPC_ATTACK).encode(),
+            {"Content-Type": "text/plain", "Origin": "http://evil.example"},
+        )
         assert r.status in (403, 415)
     same = {**ok, "Origin": f"http://127.0.0.1:{port}", "Sec-Fetch-Site": "same-origin"}
     assert request(port, "POST", "/api/analyse", body, same).status == 200
     # reads: another site's page gets nothing, a link to the page still opens it
-    assert request(port, "GET", "/api/initial", None, {"Sec-Fetch-Site": "cross-site",
-                                                        "Sec-Fetch-Mode": "cors"}).status == 403
-    assert request(port, "GET", "/static/app.js", None, {"Sec-Fetch-Site": "cross-site",
-                                                          "Sec-Fetch-Mode": "no-cors"}).status == 403
-    assert request(port, "GET", "/", None, {"Sec-Fetch-Site": "cross-site",
-                                            "Sec-Fetch-Mode": "navigate"}).status == 200
+    assert (
+        request(
+            port,
+            "GET",
+            "/api/initial",
+            None,
+            {"Sec-Fetch-Site": "cross-site", "Sec-Fetch-Mode": "cors"},
+        ).status
+        == 403
+    )
+    assert (
+        request(
+            port,
+            "GET",
+            "/static/app.js",
+            None,
+            {"Sec-Fetch-Site": "cross-site", "Sec-Fetch-Mode": "no-cors"},
+        ).status
+        == 403
+    )
+    assert (
+        request(
+            port, "GET", "/", None, {"Sec-Fetch-Site": "cross-site", "Sec-Fetch-Mode": "navigate"}
+        ).status
+        == 200
+    )
     plain = request(port, "GET", "/api/initial")
-    assert plain.status == 200                # same-origin and tools: no token needed to read
+    assert plain.status == 200  # same-origin and tools: no token needed to read
     assert not [h for h in plain.headers if h.startswith("access-control-")]
     assert plain.headers["cross-origin-resource-policy"] == "same-origin"
 
@@ -262,18 +342,22 @@ def test_host_allow_list_holds_for_every_bind():
     with pytest.raises(omnikin.ConfigError, match="wildcards are never accepted"):
         allowed_hosts("0.0.0.0", ["*"])
     from omnikin.cli import main
+
     assert main(["serve", "--host", "0.0.0.0", "--port", "0", "--allow-host", "*"]) == 2
 
     with serving("127.0.0.2") as (port, _):
+
         def status(host):
-            return request(port, "GET", "/api/initial", None, {"Host": host},
-                           host="127.0.0.2").status
+            return request(
+                port, "GET", "/api/initial", None, {"Host": host}, host="127.0.0.2"
+            ).status
+
         assert status(f"127.0.0.2:{port}") == 200
         assert status(f"localhost:{port}") == 200
         assert status(f"{machine}:{port}") == 200
-        assert status(f"evil.example:{port}") == 400           # a DNS-rebound name
-        assert status(f"127.0.0.2:{port + 1}") == 400          # another port
-        assert status("127.0.0.2") == 400                      # (port 80)
+        assert status(f"evil.example:{port}") == 400  # a DNS-rebound name
+        assert status(f"127.0.0.2:{port + 1}") == 400  # another port
+        assert status("127.0.0.2") == 400  # (port 80)
         assert status(f"127.0.0.2:{port}:1") == 400
     try:
         probe = socket.socket(socket.AF_INET6)
@@ -282,13 +366,15 @@ def test_host_allow_list_holds_for_every_bind():
     except OSError as exc:
         pytest.skip(f"no IPv6 loopback on this machine ({exc}): ::1 not tested")
     with serving("::1") as (port, _):
+
         def status6(host):
             return request(port, "GET", "/api/initial", None, {"Host": host}, host="::1").status
+
         assert status6(f"[::1]:{port}") == 200
         assert status6(f"[0:0:0:0:0:0:0:1]:{port}") == 200
         assert status6(f"localhost:{port}") == 200
         assert status6(f"[::2]:{port}") == 400
-        assert status6(f"::1:{port}") == 400                   # unbracketed: malformed
+        assert status6(f"::1:{port}") == 400  # unbracketed: malformed
         assert status6(f"evil.example:{port}") == 400
 
 
@@ -297,8 +383,9 @@ def test_host_allow_list_holds_for_every_bind():
 def test_absurd_wheel_speed_limits_are_refused_not_crashed(site, limit):
     """Limits that segfaulted qhull or raised QhullError (answered 500) are a 422 naming the
     field, and the server keeps serving."""
-    r = page_post(site, "/api/analyse", {"robot": {"preset": "four_mecanum"},
-                                          "wheel_speed_limit": limit})
+    r = page_post(
+        site, "/api/analyse", {"robot": {"preset": "four_mecanum"}, "wheel_speed_limit": limit}
+    )
     assert r.status == 422
     err = r.json()["error"]
     assert err["field"] == "wheel_speed_limit"
@@ -321,13 +408,23 @@ def test_controller_work_is_bounded_before_and_during_the_run():
         assert r.status == 422 and r.json()["error"]["field"] == "controller"
         assert "controller.horizon = 500, controller.max_iter = 1e+06" in r.message
         assert "lower controller.horizon or controller.max_iter" in r.message
-        wide = {**DRIVE, "dt": 0.001, "duration": 20,
-                "controller": {"type": "decoupled", "heading_window": 60}}
+        wide = {
+            **DRIVE,
+            "dt": 0.001,
+            "duration": 20,
+            "controller": {"type": "decoupled", "heading_window": 60},
+        }
         r = page_post(site, "/api/drive", wide)
         assert r.status == 422 and "controller.heading_window = 60" in r.message
         # timing waypoints happens before the run: their number is bounded first
-        many = {**DRIVE, "wheel_speed_limit": 60, "target": {"type": "waypoints", "points": [
-            {"x": 0.001 * i, "y": 0.0} for i in range(api.MAX_PAGE_WAYPOINTS + 1)]}}
+        many = {
+            **DRIVE,
+            "wheel_speed_limit": 60,
+            "target": {
+                "type": "waypoints",
+                "points": [{"x": 0.001 * i, "y": 0.0} for i in range(api.MAX_PAGE_WAYPOINTS + 1)],
+            },
+        }
         t0 = time.monotonic()
         r = page_post(site, "/api/drive", many)
         assert r.status == 422 and r.json()["error"]["field"] == "target.points"
@@ -336,10 +433,13 @@ def test_controller_work_is_bounded_before_and_during_the_run():
         c = controller_from_mapping(MPC_ATTACK["controller"], Field("page", "controller"))
         assert step_work(c, 4, 0.01) == 300 + 70 + 1_000_000 * (500 * 7 + 500)
     # wall clock: a drive within the caps but slower than the limit (here 0.5 s) is stopped
-    slow = {**DRIVE, "controller": {"type": "mpc", "horizon": 20, "max_iter": 500,
-                                    "tolerance": 1e-12}, "duration": 6,
-            "target": {"type": "trajectory", "x": "cos(t)", "y": "sin(2*t)"},
-            "wheel_speed_limit": 30}
+    slow = {
+        **DRIVE,
+        "controller": {"type": "mpc", "horizon": 20, "max_iter": 500, "tolerance": 1e-12},
+        "duration": 6,
+        "target": {"type": "trajectory", "x": "cos(t)", "y": "sin(2*t)"},
+        "wheel_speed_limit": 30,
+    }
     with serving(drive_seconds=0.5) as site:
         # the same drive, short, first: the imports it needs (sympy, seconds on a loaded
         # machine) come before the clock that is checked only once the run has started
@@ -350,14 +450,23 @@ def test_controller_work_is_bounded_before_and_during_the_run():
         assert r.status == 422, r.body
         assert "ran longer than 0.5 s" in r.message
         assert took < 3.0, took
-        assert page_post(site, "/api/drive", DRIVE).status == 200    # the lock was released
+        assert page_post(site, "/api/drive", DRIVE).status == 200  # the lock was released
 
 
 def _serve(*args):
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
-        [str(ROOT / "src")] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p])}
-    proc = subprocess.Popen([sys.executable, "-m", "omnikin", "serve", "--port", "0", *args],
-                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join(
+            [str(ROOT / "src")]
+            + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
+        ),
+    }
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "omnikin", "serve", "--port", "0", *args],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
     line = proc.stderr.readline().decode()
     m = re.search(r"http://127\.0\.0\.1:(\d+)/", line)
     assert m, line
@@ -366,37 +475,70 @@ def _serve(*args):
     token = re.search(rb'name="omnikin-token" content="([^"]+)"', page.body).group(1).decode()
     # one short drive first: the imports a trajectory drive needs (sympy: seconds on a loaded
     # machine) are done before the signal tests' long drive
-    warm = request(port, "POST", "/api/drive", json.dumps({
-        **DRIVE, "duration": 0.1, "controller": {"type": "mpc", "horizon": 5},
-        "target": {"type": "trajectory", "x": "cos(t)", "y": "sin(t)"}}).encode(),
-        {"Content-Type": "application/json", "X-Omnikin-Token": token})
+    warm = request(
+        port,
+        "POST",
+        "/api/drive",
+        json.dumps(
+            {
+                **DRIVE,
+                "duration": 0.1,
+                "controller": {"type": "mpc", "horizon": 5},
+                "target": {"type": "trajectory", "x": "cos(t)", "y": "sin(t)"},
+            }
+        ).encode(),
+        {"Content-Type": "application/json", "X-Omnikin-Token": token},
+    )
     assert warm.status == 200, warm.body
     return proc, port, token
 
 
 def _long_drive(port, token):
     """A drive of several seconds (MPC at its iteration limit, within the caps) in a thread."""
-    body = json.dumps({**DRIVE, "controller": {"type": "mpc", "horizon": 20, "max_iter": 500,
-                                               "tolerance": 1e-12}, "duration": 6,
-                       "target": {"type": "trajectory", "x": "cos(t)", "y": "sin(2*t)"},
-                       "wheel_speed_limit": 30}).encode()
+    body = json.dumps(
+        {
+            **DRIVE,
+            "controller": {"type": "mpc", "horizon": 20, "max_iter": 500, "tolerance": 1e-12},
+            "duration": 6,
+            "target": {"type": "trajectory", "x": "cos(t)", "y": "sin(2*t)"},
+            "wheel_speed_limit": 30,
+        }
+    ).encode()
     out = {}
 
     def go():
         with contextlib.suppress(OSError, http.client.HTTPException):
-            out["r"] = request(port, "POST", "/api/drive", body,
-                               {"Content-Type": "application/json", "X-Omnikin-Token": token})
+            out["r"] = request(
+                port,
+                "POST",
+                "/api/drive",
+                body,
+                {"Content-Type": "application/json", "X-Omnikin-Token": token},
+            )
+
     t = threading.Thread(target=go, daemon=True)
     t.start()
-    time.sleep(1.0)                         # the drive is running
+    time.sleep(1.0)  # the drive is running
     return out
 
 
-@pytest.mark.parametrize("signals,busy", [
-    ((signal.SIGTERM,), False), ((signal.SIGINT,), False), ((signal.SIGTERM,), True),
-    ((signal.SIGINT,), True), ((signal.SIGINT, signal.SIGINT), True)],
-    ids=["SIGTERM idle", "SIGINT idle", "SIGTERM in a drive", "SIGINT in a drive",
-         "SIGINT twice in a drive"])
+@pytest.mark.parametrize(
+    "signals,busy",
+    [
+        ((signal.SIGTERM,), False),
+        ((signal.SIGINT,), False),
+        ((signal.SIGTERM,), True),
+        ((signal.SIGINT,), True),
+        ((signal.SIGINT, signal.SIGINT), True),
+    ],
+    ids=[
+        "SIGTERM idle",
+        "SIGINT idle",
+        "SIGTERM in a drive",
+        "SIGINT in a drive",
+        "SIGINT twice in a drive",
+    ],
+)
 def test_serve_stops_on_signals(signals, busy):
     """`omnikin serve` exits within seconds of SIGTERM or Ctrl-C, even with a drive running (the
     drive is stopped); a second Ctrl-C exits at once."""
@@ -412,8 +554,9 @@ def test_serve_stops_on_signals(signals, busy):
             code = proc.wait(timeout=10)
         except subprocess.TimeoutExpired:
             proc.kill()
-            raise AssertionError(f"still running 10 s after {signals}: "
-                                 f"{proc.communicate()[1].decode()[-2000:]}") from None
+            raise AssertionError(
+                f"still running 10 s after {signals}: {proc.communicate()[1].decode()[-2000:]}"
+            ) from None
         took = time.monotonic() - t0
         # graceful: at most 3 s for answers in flight, the watchdog at 5 s (+ a loaded machine)
         assert took < (2.0 if len(signals) == 2 else 8.0), took
@@ -442,8 +585,20 @@ def test_every_answer_carries_the_security_headers(site):
         "413": page_post(site, "/api/analyse", b" " * (api.MAX_BODY_BYTES + 1)),
         "200": page_post(site, "/api/robot", {"preset": "three_omni"}),
     }
-    assert [a.status for a in answers.values()] == [200, 200, 200, 404, 404, 405, 400, 415,
-                                                     403, 422, 413, 200]
+    assert [a.status for a in answers.values()] == [
+        200,
+        200,
+        200,
+        404,
+        404,
+        405,
+        400,
+        415,
+        403,
+        422,
+        413,
+        200,
+    ]
     for what, a in answers.items():
         for name, value in SECURITY.items():
             assert a.headers.get(name) == value, (what, name)
@@ -485,7 +640,7 @@ def _cut_within(port, first: bytes, drip: bytes, seconds: float) -> float:
                 return time.monotonic() - t0
             if i < len(drip):
                 try:
-                    s.send(drip[i:i + 1])
+                    s.send(drip[i : i + 1])
                 except OSError:
                     return time.monotonic() - t0
                 i += 1
@@ -499,13 +654,18 @@ def test_slow_clients_are_cut():
     is disconnected at the request deadline; others are still served."""
     with serving(request_seconds=1.0, keep_alive_seconds=1.0) as (port, app):
         host = f"Host: 127.0.0.1:{port}\r\n".encode()
-        assert _cut_within(port, b"", b"", 3.0) < 2.5                      # silent
-        assert _cut_within(port, b"GET / HTTP/1.1\r\n", host + b"X-Slow: " + b"a" * 50,
-                           3.0) < 2.5                                       # slowloris
-        head = (b"POST /api/analyse HTTP/1.1\r\n" + host +
-                b"Content-Type: application/json\r\nX-Omnikin-Token: " + app.token.encode() +
-                b"\r\nContent-Length: 400\r\n\r\n")
-        assert _cut_within(port, head, b'{"robot": ' + b" " * 300, 3.0) < 2.5   # slow body
+        assert _cut_within(port, b"", b"", 3.0) < 2.5  # silent
+        assert (
+            _cut_within(port, b"GET / HTTP/1.1\r\n", host + b"X-Slow: " + b"a" * 50, 3.0) < 2.5
+        )  # slowloris
+        head = (
+            b"POST /api/analyse HTTP/1.1\r\n"
+            + host
+            + b"Content-Type: application/json\r\nX-Omnikin-Token: "
+            + app.token.encode()
+            + b"\r\nContent-Length: 400\r\n\r\n"
+        )
+        assert _cut_within(port, head, b'{"robot": ' + b" " * 300, 3.0) < 2.5  # slow body
         # idle keep-alive connections are closed too
         with socket.create_connection(("127.0.0.1", port), timeout=10) as s:
             s.sendall(b"GET /favicon.ico HTTP/1.1\r\n" + host + b"\r\n")
@@ -517,16 +677,30 @@ def test_slow_clients_are_cut():
         assert request(port, "GET", "/api/initial").status == 200
 
 
-@pytest.mark.parametrize("text,field,match", [
-    (b'{"duration": ' + b"9" * 5000 + b"}", "duration",
-     r"^page: duration = an integer of 5000 digits: numbers on the page have at most 30 digits$"),
-    (b'{"robot": {"wheels": [{"x": -' + b"1" * 4300 + b"}]}}", "robot.wheels[0].x",
-     r"= an integer of 4300 digits"),
-    (b'{"duration": NaN}', "duration", r"^page: duration = nan: must be a finite number$"),
-    (b'{"dt": Infinity}', "dt", r"^page: dt = inf: must be a finite number$"),
-    (b'{"dt": -Infinity}', "dt", r"= -inf: must be a finite number$"),
-    (b'{"initial_pose": {"x": 1e999}}', "initial_pose.x", r"overflows a float: must be a finite"),
-], ids=["5000 digits", "4300 digits", "NaN", "Infinity", "-Infinity", "1e999"])
+@pytest.mark.parametrize(
+    "text,field,match",
+    [
+        (
+            b'{"duration": ' + b"9" * 5000 + b"}",
+            "duration",
+            r"^page: duration = an integer of 5000 digits: numbers on the page have at most 30 digits$",
+        ),
+        (
+            b'{"robot": {"wheels": [{"x": -' + b"1" * 4300 + b"}]}}",
+            "robot.wheels[0].x",
+            r"= an integer of 4300 digits",
+        ),
+        (b'{"duration": NaN}', "duration", r"^page: duration = nan: must be a finite number$"),
+        (b'{"dt": Infinity}', "dt", r"^page: dt = inf: must be a finite number$"),
+        (b'{"dt": -Infinity}', "dt", r"= -inf: must be a finite number$"),
+        (
+            b'{"initial_pose": {"x": 1e999}}',
+            "initial_pose.x",
+            r"overflows a float: must be a finite",
+        ),
+    ],
+    ids=["5000 digits", "4300 digits", "NaN", "Infinity", "-Infinity", "1e999"],
+)
 def test_huge_and_non_finite_numbers_are_refused_by_field(site, text, field, match):
     t0 = time.monotonic()
     r = page_post(site, "/api/drive", text)
@@ -543,12 +717,13 @@ def test_ctrl_c_is_not_swallowed_by_an_mpc_solve():
     from omnikin.control.mpc import MPCController
 
     robot = omnikin.presets.four_mecanum()
-    law = MPCController(horizon=20, max_iter=500, tolerance=1e-12)     # every step at max_iter
+    law = MPCController(horizon=20, max_iter=500, tolerance=1e-12)  # every step at max_iter
     target = omnikin.TrajectoryTarget.from_expressions("cos(t)", "sin(2*t)")
 
     def run(duration):
-        omnikin.simulate(robot, law, target, (0.3, 0, 0), duration=duration, dt=0.01,
-                         wheel_speed_limit=30.0)
+        omnikin.simulate(
+            robot, law, target, (0.3, 0, 0), duration=duration, dt=0.01, wheel_speed_limit=30.0
+        )
 
     run(0.05)
     delays = []

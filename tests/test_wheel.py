@@ -35,9 +35,11 @@ def test_wheel_is_frozen():
         w.radius = 0.1
 
 
-@pytest.mark.parametrize("beta, kind", [(0.0, "omni"), (math.pi / 4, "mecanum"),
-                                        (-math.pi / 4, "mecanum"), (0.1, "mecanum")],
-                         ids=["omni", "mecanum+45", "mecanum-45", "odd-roller"])
+@pytest.mark.parametrize(
+    "beta, kind",
+    [(0.0, "omni"), (math.pi / 4, "mecanum"), (-math.pi / 4, "mecanum"), (0.1, "mecanum")],
+    ids=["omni", "mecanum+45", "mecanum-45", "odd-roller"],
+)
 def test_kind(beta, kind):
     assert Wheel(0.0, 0.0, 0.0, beta, R).kind == kind
 
@@ -57,8 +59,11 @@ ROW_CASES = {
     # mecanum wheel: rollers at 45° make a sideways motion turn the wheel too (Eq.19)
     "mecanum-forward": (Wheel(0.25, 0.1, 0.0, math.pi / 4, R), (1.0, 0.0, 0.0), 1.0 / R),
     "mecanum-strafe": (Wheel(0.25, 0.1, 0.0, math.pi / 4, R), (0.0, 1.0, 0.0), 1.0 / R),
-    "mecanum-strafe-other-hand": (Wheel(0.25, 0.1, 0.0, -math.pi / 4, R), (0.0, 1.0, 0.0),
-                                  -1.0 / R),
+    "mecanum-strafe-other-hand": (
+        Wheel(0.25, 0.1, 0.0, -math.pi / 4, R),
+        (0.0, 1.0, 0.0),
+        -1.0 / R,
+    ),
     "mecanum-spin": (Wheel(0.25, 0.1, 0.0, math.pi / 4, R), (0.0, 0.0, 1.0), (0.25 - 0.1) / R),
     "wheel-at-origin-spin": (Wheel(0.0, 0.0, 1.0, 0.3, R), (0.0, 0.0, 1.0), 0.0),
     "backwards-drive": (Wheel(0.0, 0.0, math.pi, 0.0, R), (1.0, 0.0, 0.0), -1.0 / R),
@@ -73,9 +78,9 @@ def test_body_row_physical_cases(wheel, twist, u):
 def _eq24_row(w: Wheel) -> np.ndarray:
     """Eq.24 at θ = 0 as the printed product of matrices (not the expanded Eq.25)."""
     ca, sa = math.cos(w.alpha), math.sin(w.alpha)
-    drive = np.array([1.0, math.tan(w.beta)]) / w.radius              # Eq.22
-    rot_alpha_t = np.array([[ca, sa], [-sa, ca]])                     # Eq.18
-    lever = np.array([[1.0, 0.0, -w.y], [0.0, 1.0, w.x]])             # Eq.8/17
+    drive = np.array([1.0, math.tan(w.beta)]) / w.radius  # Eq.22
+    rot_alpha_t = np.array([[ca, sa], [-sa, ca]])  # Eq.18
+    lever = np.array([[1.0, 0.0, -w.y], [0.0, 1.0, w.x]])  # Eq.8/17
     return drive @ rot_alpha_t @ lever
 
 
@@ -83,12 +88,17 @@ def _eq24_row(w: Wheel) -> np.ndarray:
 def test_body_row_is_eq24_product(x, y, alpha, beta, radius):
     w = Wheel(x, y, alpha, beta, radius)
     expected = _eq24_row(w)
-    np.testing.assert_allclose(w.body_row(), expected, rtol=0,
-                               atol=1e-12 * np.abs(expected).max())
+    np.testing.assert_allclose(w.body_row(), expected, rtol=0, atol=1e-12 * np.abs(expected).max())
 
 
-@given(reals(-1, 1), reals(-1, 1), reals(-4, 4), reals(-BETA_MAX, BETA_MAX), reals(0.01, 0.5),
-       reals(0.1, 10))
+@given(
+    reals(-1, 1),
+    reals(-1, 1),
+    reals(-4, 4),
+    reals(-BETA_MAX, BETA_MAX),
+    reals(0.01, 0.5),
+    reals(0.1, 10),
+)
 def test_body_row_scales_as_one_over_radius(x, y, alpha, beta, radius, k):
     small = Wheel(x, y, alpha, beta, radius).body_row()
     big = Wheel(x, y, alpha, beta, k * radius).body_row()
@@ -112,10 +122,25 @@ def test_radius_must_be_positive(radius):
 
 @pytest.mark.parametrize(
     "beta",
-    [HALF_PI, -HALF_PI, HALF_PI - 0.5 * BETA_LIMIT_MARGIN, -(HALF_PI - 0.5 * BETA_LIMIT_MARGIN),
-     HALF_PI - BETA_LIMIT_MARGIN, 2.0, -3.0],
-    ids=["plus-90", "minus-90", "within-margin", "within-margin-neg", "at-margin", "beyond",
-         "beyond-neg"])
+    [
+        HALF_PI,
+        -HALF_PI,
+        HALF_PI - 0.5 * BETA_LIMIT_MARGIN,
+        -(HALF_PI - 0.5 * BETA_LIMIT_MARGIN),
+        HALF_PI - BETA_LIMIT_MARGIN,
+        2.0,
+        -3.0,
+    ],
+    ids=[
+        "plus-90",
+        "minus-90",
+        "within-margin",
+        "within-margin-neg",
+        "at-margin",
+        "beyond",
+        "beyond-neg",
+    ],
+)
 def test_beta_at_or_near_90_deg_is_refused(beta):
     with pytest.raises(GeometryError, match=r"beta = .*must lie strictly between -90 and 90 deg"):
         Wheel(0.0, 0.0, 0.0, beta, R)
@@ -140,8 +165,11 @@ def test_non_finite_values_are_refused(field, bad):
         Wheel(**args)
 
 
-@pytest.mark.parametrize("bad", [True, False, "0.5", b"1", None, 1 + 2j, [0.1]],
-                         ids=["true", "false", "str", "bytes", "none", "complex", "list"])
+@pytest.mark.parametrize(
+    "bad",
+    [True, False, "0.5", b"1", None, 1 + 2j, [0.1]],
+    ids=["true", "false", "str", "bytes", "none", "complex", "list"],
+)
 def test_non_numbers_are_refused(bad):
     with pytest.raises(GeometryError, match=r"^radius = .*: must be a (finite )?number"):
         Wheel(0.0, 0.0, 0.0, 0.0, bad)

@@ -17,8 +17,20 @@ import numpy as np
 
 from .errors import GeometryError, SimulationError
 
-__all__ = ["show", "describe", "printable", "real_array", "number", "finite_array", "finite_values",
-           "finite_angles", "decimal_number", "unordered", "refuse_unordered", "apart"]
+__all__ = [
+    "show",
+    "describe",
+    "printable",
+    "real_array",
+    "number",
+    "finite_array",
+    "finite_values",
+    "finite_angles",
+    "decimal_number",
+    "unordered",
+    "refuse_unordered",
+    "apart",
+]
 
 
 def show(value) -> str:
@@ -40,12 +52,13 @@ def describe(value) -> str:
     >>> describe({"user": "root"}), describe([1, 2]), describe(True), describe(1e400)
     ('a mapping of 1 key', 'a list of 2 entries', 'True', 'inf')
     """
-    if value is None or isinstance(value, (bool, int, float, np.bool_, np.integer,
-                                            np.floating)):
+    if value is None or isinstance(value, (bool, int, float, np.bool_, np.integer, np.floating)):
         return show(value)
     if isinstance(value, (str, bytes)):
-        return f"a {'string' if isinstance(value, str) else 'byte string'} of {len(value)} " \
-               f"character{'' if len(value) == 1 else 's'}"
+        return (
+            f"a {'string' if isinstance(value, str) else 'byte string'} of {len(value)} "
+            f"character{'' if len(value) == 1 else 's'}"
+        )
     if isinstance(value, Mapping):
         return f"a mapping of {len(value)} key{'' if len(value) == 1 else 's'}"
     if isinstance(value, Set):
@@ -76,14 +89,24 @@ def unordered(value) -> str | None:
     True
     """
     if isinstance(value, _UNORDERED):
-        kind = "a mapping" if isinstance(value, Mapping) else "a set" if isinstance(value, Set) \
+        kind = (
+            "a mapping"
+            if isinstance(value, Mapping)
+            else "a set"
+            if isinstance(value, Set)
             else "an iterator"
+        )
         return f"{kind} is not a vector: pass a list, tuple or array"
     return None
 
 
-def refuse_unordered(name: str, value, expected: str = "must be an array of real numbers", *,
-                     error: type[Exception] = GeometryError):
+def refuse_unordered(
+    name: str,
+    value,
+    expected: str = "must be an array of real numbers",
+    *,
+    error: type[Exception] = GeometryError,
+):
     """``value`` unchanged, or ``error`` naming ``name``, the kind and size of ``value`` (never
     its contents) and ``expected`` if it is a mapping, a set or an iterator (:func:`unordered`).
 
@@ -110,16 +133,22 @@ def printable(text) -> str:
     'run\\x1b[2J.csv'
     """
     text = str(text)
-    return text if text.isprintable() else "".join(
-        c if c.isprintable() else repr(c)[1:-1] for c in text)
+    return (
+        text
+        if text.isprintable()
+        else "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+    )
 
 
 #: A number as text, the one syntax accepted wherever a number is read from text (command-line
 #: options, CSV cells): ASCII digits, one optional dot and exponent; ``inf`` and ``nan`` are
 #: recognised so that the caller can refuse them as not finite.  Python's ``float`` also takes
 #: ``1_000``, ``0.2_5``, non-ASCII digits (``"١٢"``) and inner spaces of other kinds: never here.
-_DECIMAL_TEXT = re.compile(r"[-+]?(?:(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?"
-                           r"|inf|infinity|nan)", re.IGNORECASE)
+_DECIMAL_TEXT = re.compile(
+    r"[-+]?(?:(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?"
+    r"|inf|infinity|nan)",
+    re.IGNORECASE,
+)
 
 
 def decimal_number(text, *, named: bool = True) -> float:
@@ -142,13 +171,21 @@ def decimal_number(text, *, named: bool = True) -> float:
         return float(core)
     if "_" in core and _DECIMAL_TEXT.fullmatch(core.replace("_", "")):
         raise ValueError("'_' in a number is not accepted (write 1000, not 1_000)")
-    raise ValueError("not a decimal number (digits, an optional '.', an optional exponent "
-                     "like e-3)")
+    raise ValueError(
+        "not a decimal number (digits, an optional '.', an optional exponent like e-3)"
+    )
 
 
-def number(name: str, value, *, low: float | None = None, high: float | None = None,
-           low_open: bool = True, high_open: bool = True,
-           error: type[Exception] = SimulationError) -> float:
+def number(
+    name: str,
+    value,
+    *,
+    low: float | None = None,
+    high: float | None = None,
+    low_open: bool = True,
+    high_open: bool = True,
+    error: type[Exception] = SimulationError,
+) -> float:
     """``value`` as a finite float, optionally within (low, high) — each end open unless
     ``low_open``/``high_open`` is False.  Text and booleans are refused.  Messages:
     ``must be a number``, ``must be a finite number``, ``must be > 0 and <= 1`` …
@@ -191,8 +228,15 @@ def flag(name: str, value, *, error: type[Exception] = SimulationError) -> bool:
     raise error(f"{name} = {show(value)}: must be True or False")
 
 
-def finite_array(name: str, value, size: int | None, what: str, *, axis: int = -1,
-                 error: type[Exception] = GeometryError) -> np.ndarray:
+def finite_array(
+    name: str,
+    value,
+    size: int | None,
+    what: str,
+    *,
+    axis: int = -1,
+    error: type[Exception] = GeometryError,
+) -> np.ndarray:
     """``value`` as a finite float array whose ``axis`` has length ``size`` (any length ≥ 1 for
     ``None``); ``what`` names one entry along that axis (``"wheel of the robot"``).  Mappings,
     sets, text and iterators are refused by their kind (:func:`unordered`)."""
@@ -226,7 +270,7 @@ def _reals(value) -> np.ndarray | None:
         return None
     try:
         raw = np.asarray(value)
-        listed = isinstance(value, (list, tuple))     # [np.True_, 0, 0] becomes int64 here
+        listed = isinstance(value, (list, tuple))  # [np.True_, 0, 0] becomes int64 here
         items = np.asarray(value, dtype=object).ravel().tolist() if listed else None
     except (TypeError, ValueError):
         return None
@@ -242,15 +286,19 @@ def _reals(value) -> np.ndarray | None:
         return None
 
 
-def finite_values(name: str, value, what: str, unit: str, *,
-                  error: type[Exception] = GeometryError) -> np.ndarray:
+def finite_values(
+    name: str, value, what: str, unit: str, *, error: type[Exception] = GeometryError
+) -> np.ndarray:
     """``value`` (a number or an array of any shape) as finite floats; text, booleans and
     complex numbers are refused, and so are mappings, sets and iterators (:func:`unordered`).
     ``what`` names one value (``"an angle"``), ``unit`` its unit."""
     refuse_unordered(name, value, f"must be {what} in {unit}", error=error)
     try:
-        a = (None if isinstance(value, (str, bytes, bool, np.bool_, complex, np.complexfloating))
-             else np.asarray(value))
+        a = (
+            None
+            if isinstance(value, (str, bytes, bool, np.bool_, complex, np.complexfloating))
+            else np.asarray(value)
+        )
     except (TypeError, ValueError):
         a = None
     if a is not None and a.dtype.kind not in "iuf":
@@ -284,7 +332,10 @@ def apart(values, target=None, start: int = 6) -> list[str]:
     for digits in range(start, 16):
         text = [f"{v:.{digits}g}" for v in vals]
         # values that differ by more than rounding noise (1e-12 of the largest) must print apart
-        if all(a != b or abs(u - v) <= 1e-12 * size
-               for u, a in zip(vals, text) for v, b in zip(vals, text)):
+        if all(
+            a != b or abs(u - v) <= 1e-12 * size
+            for u, a in zip(vals, text)
+            for v, b in zip(vals, text)
+        ):
             break
-    return text[:len(values)]
+    return text[: len(values)]

@@ -23,11 +23,30 @@ import os
 from ._checks import decimal_number, printable
 from .errors import ConfigError, SimulationError
 
-__all__ = ["ENV", "MEMORY_BYTES", "DISK_BYTES", "ANIMATION_BYTES", "SWEEP_WHEEL_STEPS",
-           "NUMBA_MAX_WHEELS", "PLOT_MAX_WHEELS", "PLOT_MAX_VALUES", "PHYSICS_MAX_BODIES",
-           "scale", "refuse", "simulation_memory", "csv_bytes", "check_simulation",
-           "check_csv_disk", "check_sweep", "check_animation", "check_numba_wheels",
-           "check_plot", "check_physics", "CSV_BYTES_PER_VALUE", "ANIMATION_FRAME_OVERHEAD"]
+__all__ = [
+    "ENV",
+    "MEMORY_BYTES",
+    "DISK_BYTES",
+    "ANIMATION_BYTES",
+    "SWEEP_WHEEL_STEPS",
+    "NUMBA_MAX_WHEELS",
+    "PLOT_MAX_WHEELS",
+    "PLOT_MAX_VALUES",
+    "PHYSICS_MAX_BODIES",
+    "scale",
+    "refuse",
+    "simulation_memory",
+    "csv_bytes",
+    "check_simulation",
+    "check_csv_disk",
+    "check_sweep",
+    "check_animation",
+    "check_numba_wheels",
+    "check_plot",
+    "check_physics",
+    "CSV_BYTES_PER_VALUE",
+    "ANIMATION_FRAME_OVERHEAD",
+]
 
 #: The environment variable whose value multiplies every limit.
 ENV = "OMNIKIN_BUDGET"
@@ -40,7 +59,7 @@ ANIMATION_BYTES = 1_000_000_000
 #: Work of one sweep: gain points × steps × (wheels + 4).  The numba engine does about 8·10⁷ of
 #: these per second on one core (measured: 1.3–2·10⁷ run-steps/s at 4 wheels, 2 cores), so
 #: the limit is about 10 minutes.
-SWEEP_WHEEL_STEPS = 5 * 10 ** 10
+SWEEP_WHEEL_STEPS = 5 * 10**10
 #: The most wheels the numba engine compiles for: compile time grows with the wheel count (110 s
 #: at 300 wheels) and numba fails at about 1000.  ``backend="auto"`` uses numpy above it.
 NUMBA_MAX_WHEELS = 64
@@ -61,13 +80,15 @@ def scale(value=None) -> float:
     raw = os.environ.get(ENV) if value is None else value
     if raw is None or raw == "":
         return 1.0
-    try:        # text (the environment) in decimal digits only: no 1_000
+    try:  # text (the environment) in decimal digits only: no 1_000
         s = decimal_number(raw) if isinstance(raw, str) else float(raw)
     except (TypeError, ValueError):
         s = math.nan
     if not (math.isfinite(s) and s > 0):
-        raise SimulationError(f"{ENV} = {printable(repr(raw))[:40]}: must be a finite number > 0 (a factor on "
-                              f"every budget)")
+        raise SimulationError(
+            f"{ENV} = {printable(repr(raw))[:40]}: must be a finite number > 0 (a factor on "
+            f"every budget)"
+        )
     return s
 
 
@@ -78,17 +99,27 @@ def _size(n: float) -> str:
     return f"{n:.0f} bytes"
 
 
-def refuse(what: str, estimate: float, limit: float, hint: str, *, error=SimulationError,
-           unit: str = "bytes") -> None:
+def refuse(
+    what: str,
+    estimate: float,
+    limit: float,
+    hint: str,
+    *,
+    error=SimulationError,
+    unit: str = "bytes",
+) -> None:
     """Raise ``error`` if ``estimate`` exceeds ``limit``: the message gives both, the hint, and
     the scale that would admit the work."""
     if estimate <= limit:
         return
     need = max(2, math.ceil(estimate / limit))
-    est, lim = (_size(estimate), _size(limit)) if unit == "bytes" else (f"{estimate:.3g}",
-                                                                       f"{limit:.3g}")
-    raise error(f"{what.format(estimate=est)}; the budget is {lim}: {hint}, or raise the budget "
-                f"({ENV}={need} or more multiplies every limit)")
+    est, lim = (
+        (_size(estimate), _size(limit)) if unit == "bytes" else (f"{estimate:.3g}", f"{limit:.3g}")
+    )
+    raise error(
+        f"{what.format(estimate=est)}; the budget is {lim}: {hint}, or raise the budget "
+        f"({ENV}={need} or more multiplies every limit)"
+    )
 
 
 def simulation_memory(steps: int, n_wheels: int) -> int:
@@ -104,56 +135,92 @@ def csv_bytes(steps: int, n_wheels: int) -> int:
 
 def check_simulation(steps: int, n_wheels: int, *, scale_value=None) -> None:
     """Refuse a run whose sample arrays exceed :data:`MEMORY_BYTES` × scale."""
-    refuse(f"the run needs about {{estimate}} of memory ({int(steps)} samples x "
-           f"{15 + int(n_wheels)} numbers of 8 bytes)", simulation_memory(steps, n_wheels),
-           MEMORY_BYTES * scale(scale_value), "use a longer dt or a shorter duration")
+    refuse(
+        f"the run needs about {{estimate}} of memory ({int(steps)} samples x "
+        f"{15 + int(n_wheels)} numbers of 8 bytes)",
+        simulation_memory(steps, n_wheels),
+        MEMORY_BYTES * scale(scale_value),
+        "use a longer dt or a shorter duration",
+    )
 
 
 def check_csv_disk(steps: int, n_wheels: int, *, scale_value=None) -> None:
     """Refuse a result CSV larger than :data:`DISK_BYTES` × scale (estimated)."""
-    refuse(f"the CSV would take up to {{estimate}} of disk ({int(steps)} rows x "
-           f"{10 + int(n_wheels)} values)", csv_bytes(steps, n_wheels),
-           DISK_BYTES * scale(scale_value), "use a longer dt or a shorter duration")
+    refuse(
+        f"the CSV would take up to {{estimate}} of disk ({int(steps)} rows x "
+        f"{10 + int(n_wheels)} values)",
+        csv_bytes(steps, n_wheels),
+        DISK_BYTES * scale(scale_value),
+        "use a longer dt or a shorter duration",
+    )
 
 
 def check_sweep(points: int, steps: int, n_wheels: int, *, scale_value=None) -> None:
     """Refuse a sweep whose work (points × steps × (wheels + 4)) exceeds
     :data:`SWEEP_WHEEL_STEPS` × scale (about 10 minutes of the numba engine)."""
     work = int(points) * int(steps) * (int(n_wheels) + 4)
-    refuse(f"the sweep is {int(points)} points x {int(steps)} steps x ({int(n_wheels)} wheels "
-           f"+ 4) = {{estimate}} wheel-steps (about {work / 8e7:.3g} s)", work,
-           SWEEP_WHEEL_STEPS * scale(scale_value), "use fewer points or fewer steps",
-           unit="wheel-steps")
+    refuse(
+        f"the sweep is {int(points)} points x {int(steps)} steps x ({int(n_wheels)} wheels "
+        f"+ 4) = {{estimate}} wheel-steps (about {work / 8e7:.3g} s)",
+        work,
+        SWEEP_WHEEL_STEPS * scale(scale_value),
+        "use fewer points or fewer steps",
+        unit="wheel-steps",
+    )
 
 
 def check_animation(frames: int, width_px: int, height_px: int, *, scale_value=None) -> None:
     """Refuse an animation whose frames exceed :data:`ANIMATION_BYTES` × scale."""
     need = int(frames) * int(width_px) * int(height_px) * ANIMATION_FRAME_OVERHEAD
-    refuse(f"the animation needs about {{estimate}} of memory ({int(frames)} frames of "
-           f"{int(width_px)} x {int(height_px)} pixels)", need,
-           ANIMATION_BYTES * scale(scale_value), "use fewer frames (--max-frames)")
+    refuse(
+        f"the animation needs about {{estimate}} of memory ({int(frames)} frames of "
+        f"{int(width_px)} x {int(height_px)} pixels)",
+        need,
+        ANIMATION_BYTES * scale(scale_value),
+        "use fewer frames (--max-frames)",
+    )
 
 
 def check_numba_wheels(n_wheels: int, *, scale_value=None) -> None:
     """Refuse compiling the numba engine for more than :data:`NUMBA_MAX_WHEELS` × scale wheels."""
-    refuse(f"backend = 'numba': compiling for {int(n_wheels)} wheels takes minutes (110 s at "
-           f"300) and fails near 1000", n_wheels, NUMBA_MAX_WHEELS * scale(scale_value),
-           "use backend='numpy' (or 'auto', which does so above the limit)", unit="wheels")
+    refuse(
+        f"backend = 'numba': compiling for {int(n_wheels)} wheels takes minutes (110 s at "
+        f"300) and fails near 1000",
+        n_wheels,
+        NUMBA_MAX_WHEELS * scale(scale_value),
+        "use backend='numpy' (or 'auto', which does so above the limit)",
+        unit="wheels",
+    )
 
 
 def check_plot(rows: int, n_wheels: int, source: str, *, scale_value=None) -> None:
     """Refuse a plot of more than :data:`PLOT_MAX_WHEELS` wheel columns or
     :data:`PLOT_MAX_VALUES` values (× scale)."""
     s = scale(scale_value)
-    refuse(f"{source}: {int(n_wheels)} wheel columns to plot", n_wheels, PLOT_MAX_WHEELS * s,
-           "plot a robot of fewer wheels", error=ConfigError, unit="wheels")
-    refuse(f"{source}: {int(rows)} rows x {10 + int(n_wheels)} columns to plot", rows * (
-        10 + n_wheels), PLOT_MAX_VALUES * s, "plot a run with fewer samples", error=ConfigError,
-        unit="values")
+    refuse(
+        f"{source}: {int(n_wheels)} wheel columns to plot",
+        n_wheels,
+        PLOT_MAX_WHEELS * s,
+        "plot a robot of fewer wheels",
+        error=ConfigError,
+        unit="wheels",
+    )
+    refuse(
+        f"{source}: {int(rows)} rows x {10 + int(n_wheels)} columns to plot",
+        rows * (10 + n_wheels),
+        PLOT_MAX_VALUES * s,
+        "plot a run with fewer samples",
+        error=ConfigError,
+        unit="values",
+    )
 
 
 def check_physics(rollers: int, n_wheels: int, *, scale_value=None) -> None:
     """Refuse a MuJoCo model of more than :data:`PHYSICS_MAX_BODIES` × scale roller bodies."""
-    refuse(f"--rollers {int(rollers)} x {int(n_wheels)} wheels = {{estimate}} roller bodies",
-           int(rollers) * int(n_wheels), PHYSICS_MAX_BODIES * scale(scale_value),
-           "use fewer rollers per wheel", unit="bodies")
+    refuse(
+        f"--rollers {int(rollers)} x {int(n_wheels)} wheels = {{estimate}} roller bodies",
+        int(rollers) * int(n_wheels),
+        PHYSICS_MAX_BODIES * scale(scale_value),
+        "use fewer rollers per wheel",
+        unit="bodies",
+    )

@@ -40,15 +40,40 @@ except ImportError:  # pragma: no cover - PyYAML without libyaml
     _CParser = None
 
 from ._checks import printable
-from ._reads import (FileRead, ReadLog, note_read, read_input, reads_in_progress, recording,
-                     recording_reads)
+from ._reads import (
+    FileRead,
+    ReadLog,
+    note_read,
+    read_input,
+    reads_in_progress,
+    recording,
+    recording_reads,
+)
 from .errors import ConfigError
 
-__all__ = ["MAX_FILE_BYTES", "MAX_NESTING", "MAX_NODES", "MAX_INTEGER_DIGITS", "read_yaml",
-           "parse_yaml", "open_regular", "read_regular", "atomic_write_text", "atomic_paths",
-           "errors_name", "json_text", "write_json", "json_safe",
-           "atomic_write_bytes", "atomic_path", "FileRead", "ReadLog", "recording_reads",
-           "reads_in_progress", "read_input"]
+__all__ = [
+    "MAX_FILE_BYTES",
+    "MAX_NESTING",
+    "MAX_NODES",
+    "MAX_INTEGER_DIGITS",
+    "read_yaml",
+    "parse_yaml",
+    "open_regular",
+    "read_regular",
+    "atomic_write_text",
+    "atomic_paths",
+    "errors_name",
+    "json_text",
+    "write_json",
+    "json_safe",
+    "atomic_write_bytes",
+    "atomic_path",
+    "FileRead",
+    "ReadLog",
+    "recording_reads",
+    "reads_in_progress",
+    "read_input",
+]
 
 #: Robot and scenario files larger than this are refused before parsing.
 MAX_FILE_BYTES = 1_000_000
@@ -64,8 +89,9 @@ MAX_INTEGER_DIGITS = 4000
 
 
 #: Explicit tags a data file may carry: the plain YAML types, nothing that builds objects.
-ALLOWED_TAGS = frozenset(f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float", "bool",
-                                                             "null", "seq", "map"))
+ALLOWED_TAGS = frozenset(
+    f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float", "bool", "null", "seq", "map")
+)
 
 
 #: Numbers as YAML 1.2 reads them: decimal integers, and decimals with a dot or an exponent
@@ -73,26 +99,37 @@ ALLOWED_TAGS = frozenset(f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float
 #: that silently change a value — octal ``017`` (= 15), sexagesimal ``1:30`` (= 90) — are left as
 #: strings, so that they are refused as "must be a number" instead of misread.
 _INT = re.compile(r"^[-+]?(?:0|[1-9][0-9]*)$")
-_FLOAT = re.compile(r"^(?:[-+]?(?:\.[0-9]+|[0-9]+\.[0-9]*|[0-9]+(?=[eE]))"
-                    r"(?:[eE][-+]?[0-9]+)?|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$")
+_FLOAT = re.compile(
+    r"^(?:[-+]?(?:\.[0-9]+|[0-9]+\.[0-9]*|[0-9]+(?=[eE]))"
+    r"(?:[eE][-+]?[0-9]+)?|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$"
+)
 #: A plain scalar that is a number with ``_`` in it (``1_000``, ``0.2_5``): YAML 1.1 (PyYAML's
 #: default) reads 1000 and 0.25, YAML 1.2 a string.  Neither reading is safe, so such a scalar
 #: is refused wherever it stands (quote it if it is text).
-_UNDERSCORE_NUMBER = re.compile(r"^[-+]?(?=[0-9_.]*[0-9])(?=[^_]*_)[0-9_]*\.?[0-9_]*"
-                                r"(?:[eE][-+]?[0-9_]+)?$")
+_UNDERSCORE_NUMBER = re.compile(
+    r"^[-+]?(?=[0-9_.]*[0-9])(?=[^_]*_)[0-9_]*\.?[0-9_]*"
+    r"(?:[eE][-+]?[0-9_]+)?$"
+)
 _UNDERSCORE_TAG = "tag:omnikin:underscore-number"
 _NUMBER_TAGS = ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float", "tag:yaml.org,2002:timestamp")
 
 
 def _implicit_resolvers() -> dict:
-    table = {k: [(tag, rx) for tag, rx in v if tag not in _NUMBER_TAGS]
-             for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+    table = {
+        k: [(tag, rx) for tag, rx in v if tag not in _NUMBER_TAGS]
+        for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()
+    }
     for first in "-+0123456789":
-        table.setdefault(first, []).extend([("tag:yaml.org,2002:int", _INT),
-                                            ("tag:yaml.org,2002:float", _FLOAT),
-                                            (_UNDERSCORE_TAG, _UNDERSCORE_NUMBER)])
-    table.setdefault(".", []).extend([("tag:yaml.org,2002:float", _FLOAT),
-                                      (_UNDERSCORE_TAG, _UNDERSCORE_NUMBER)])
+        table.setdefault(first, []).extend(
+            [
+                ("tag:yaml.org,2002:int", _INT),
+                ("tag:yaml.org,2002:float", _FLOAT),
+                (_UNDERSCORE_TAG, _UNDERSCORE_NUMBER),
+            ]
+        )
+    table.setdefault(".", []).extend(
+        [("tag:yaml.org,2002:float", _FLOAT), (_UNDERSCORE_TAG, _UNDERSCORE_NUMBER)]
+    )
     return {k: v for k, v in table.items() if v}
 
 
@@ -109,24 +146,35 @@ class _Strict:
         if self.check_event(yaml.AliasEvent):
             event = self.peek_event()
             raise yaml.MarkedYAMLError(
-                None, None, f"aliases (*{event.anchor}) are not accepted: write the value out",
-                event.start_mark)
+                None,
+                None,
+                f"aliases (*{event.anchor}) are not accepted: write the value out",
+                event.start_mark,
+            )
         event = self.peek_event()
         tag = getattr(event, "tag", None)
         if tag not in (None, "!") and tag not in ALLOWED_TAGS:
             raise yaml.MarkedYAMLError(
-                None, None, f"the tag {tag!r} is not accepted: files are plain data",
-                event.start_mark)
+                None,
+                None,
+                f"the tag {tag!r} is not accepted: files are plain data",
+                event.start_mark,
+            )
         self._nodes += 1
         if self._nodes > MAX_NODES:
             raise yaml.MarkedYAMLError(
-                None, None, f"more than {MAX_NODES} values (list entries, keys and values); a "
-                            f"robot or scenario file needs far fewer", event.start_mark)
+                None,
+                None,
+                f"more than {MAX_NODES} values (list entries, keys and values); a "
+                f"robot or scenario file needs far fewer",
+                event.start_mark,
+            )
         self._depth += 1
         try:
             if self._depth > MAX_NESTING:
                 raise yaml.MarkedYAMLError(
-                    None, None, f"nesting deeper than {MAX_NESTING} levels", event.start_mark)
+                    None, None, f"nesting deeper than {MAX_NESTING} levels", event.start_mark
+                )
             return super().compose_node(parent, index)
         finally:
             self._depth -= 1
@@ -143,12 +191,16 @@ class _Strict:
                 try:
                     hash(key)
                 except TypeError:
-                    raise yaml.MarkedYAMLError(None, None, "a mapping key must be a plain value",
-                                               key_node.start_mark) from None
+                    raise yaml.MarkedYAMLError(
+                        None, None, "a mapping key must be a plain value", key_node.start_mark
+                    ) from None
                 if key in seen:
                     raise yaml.MarkedYAMLError(
-                        None, None, f"duplicate key {key!r} (first at line {seen[key]})",
-                        key_node.start_mark)
+                        None,
+                        None,
+                        f"duplicate key {key!r} (first at line {seen[key]})",
+                        key_node.start_mark,
+                    )
                 seen[key] = key_node.start_mark.line + 1
         return super().construct_mapping(node, deep=deep)
 
@@ -162,6 +214,7 @@ class _StrictLoader(_Strict, yaml.SafeLoader):
 
 
 if _CParser is not None:
+
     class _StrictCLoader(_Strict, Composer, _CParser, SafeConstructor, Resolver):
         """The same checks on libyaml's events (30-200 times faster than the pure-Python
         scanner): the nodes are still composed here, one event at a time."""
@@ -180,16 +233,23 @@ def _construct_int(loader, node):
     digits = sum(c.isdigit() for c in node.value)
     if digits > MAX_INTEGER_DIGITS:
         raise yaml.MarkedYAMLError(
-            None, None, f"an integer of {digits} digits is not accepted (at most "
-                        f"{MAX_INTEGER_DIGITS}): numbers must be of sensible size",
-            node.start_mark)
+            None,
+            None,
+            f"an integer of {digits} digits is not accepted (at most "
+            f"{MAX_INTEGER_DIGITS}): numbers must be of sensible size",
+            node.start_mark,
+        )
     return SafeConstructor.construct_yaml_int(loader, node)
 
 
 def _refuse_underscore_number(loader, node):
     raise yaml.MarkedYAMLError(
-        None, None, "a number with '_' in it is not accepted (YAML 1.1 reads 1_000 as 1000, "
-                    "YAML 1.2 as text): write 1000, or quote it if it is text", node.start_mark)
+        None,
+        None,
+        "a number with '_' in it is not accepted (YAML 1.1 reads 1_000 as 1000, "
+        "YAML 1.2 as text): write 1000, or quote it if it is text",
+        node.start_mark,
+    )
 
 
 for _loader in {_StrictLoader, _StrictCLoader}:
@@ -207,17 +267,18 @@ def parse_yaml(text: str, source: str = "<string>"):
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
         what = printable(" ".join(str(p) for p in (exc.context, exc.problem) if p))
         raise ConfigError(f"{source}: {where}{what}") from None
-    except yaml.reader.ReaderError as exc:     # characters YAML does not allow (NUL, ESC, ...)
+    except yaml.reader.ReaderError as exc:  # characters YAML does not allow (NUL, ESC, ...)
         char = exc.character if isinstance(exc.character, int) else ord(exc.character[:1] or " ")
-        raise ConfigError(f"{source}: character #x{char:04x} at offset {exc.position} is not "
-                          f"accepted: {exc.reason}") from None
+        raise ConfigError(
+            f"{source}: character #x{char:04x} at offset {exc.position} is not "
+            f"accepted: {exc.reason}"
+        ) from None
     except yaml.YAMLError as exc:
         raise ConfigError(f"{source}: not valid YAML: {' '.join(str(exc).split())}") from None
     except RecursionError:
         raise ConfigError(f"{source}: nesting too deep") from None
-    except UnicodeError:   # lone surrogates in a str given to parse_yaml directly
+    except UnicodeError:  # lone surrogates in a str given to parse_yaml directly
         raise ConfigError(f"{source}: not valid Unicode text") from None
-
 
 
 def open_regular(path, max_bytes: int, what: str = "file"):
@@ -231,8 +292,12 @@ def open_regular(path, max_bytes: int, what: str = "file"):
     ``max_bytes + 1`` bytes (a file may grow while it is read).
     """
     shown = printable(path)
-    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0) \
+    flags = (
+        os.O_RDONLY
+        | getattr(os, "O_NONBLOCK", 0)
+        | getattr(os, "O_NOCTTY", 0)
         | getattr(os, "O_CLOEXEC", 0)
+    )
     try:
         fd = os.open(path, flags)
     except OSError as exc:
@@ -242,8 +307,9 @@ def open_regular(path, max_bytes: int, what: str = "file"):
         if not stat.S_ISREG(st.st_mode):
             raise ConfigError(f"{shown}: not a regular file")
         if st.st_size > max_bytes:
-            raise ConfigError(f"{shown}: {what} is {st.st_size} bytes; the limit is {max_bytes} "
-                              f"bytes")
+            raise ConfigError(
+                f"{shown}: {what} is {st.st_size} bytes; the limit is {max_bytes} bytes"
+            )
         os.set_blocking(fd, True)
         note_read(path, st)
         return os.fdopen(fd, "rb")
@@ -262,8 +328,9 @@ def read_regular(path, max_bytes: int, what: str = "file") -> bytes:
         if recording():
             note_read(path, os.fstat(fh.fileno()), hashlib.sha256(raw).hexdigest())
     if len(raw) > max_bytes:
-        raise ConfigError(f"{printable(path)}: {what} is larger than the limit of {max_bytes} "
-                          f"bytes")
+        raise ConfigError(
+            f"{printable(path)}: {what} is larger than the limit of {max_bytes} bytes"
+        )
     return raw
 
 
@@ -276,14 +343,16 @@ def read_yaml(path, *, max_bytes: int = MAX_FILE_BYTES):
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise ConfigError(f"{printable(p)}: not UTF-8 text (invalid byte at offset {exc.start})"
-                          ) from None
+        raise ConfigError(
+            f"{printable(p)}: not UTF-8 text (invalid byte at offset {exc.start})"
+        ) from None
     return parse_yaml(text, str(p))
 
 
 def describe_path(value) -> str:
-    return f"a {type(value).__name__} object" if not isinstance(value, (int, float)) else \
-        repr(value)
+    return (
+        f"a {type(value).__name__} object" if not isinstance(value, (int, float)) else repr(value)
+    )
 
 
 @contextlib.contextmanager
@@ -310,8 +379,10 @@ def atomic_paths(*paths, suffixes=None):
         for dest in dests:
             hit = read_input(dest)
             if hit is not None:
-                raise ConfigError(f"{printable(dest)}: would overwrite an input of this command "
-                                  f"({printable(hit.path)})")
+                raise ConfigError(
+                    f"{printable(dest)}: would overwrite an input of this command "
+                    f"({printable(hit.path)})"
+                )
     temps: list[str] = []
     current = dests[0] if dests else None
     try:

@@ -156,8 +156,11 @@ def se2_exp(twist, dt):
     phi2 = phi * phi
     a = np.where(small, 1.0 - phi2 / 6.0 + phi2 * phi2 / 120.0, np.sin(phi_safe) / phi_safe)
     # (1 − cos φ)/φ written as 2 sin²(φ/2)/φ: 1 − cos φ cancels catastrophically for small φ.
-    b = np.where(small, phi / 2.0 - phi * phi2 / 24.0 + phi * phi2 * phi2 / 720.0,
-                 2.0 * np.sin(0.5 * phi_safe) ** 2 / phi_safe)
+    b = np.where(
+        small,
+        phi / 2.0 - phi * phi2 / 24.0 + phi * phi2 * phi2 / 720.0,
+        2.0 * np.sin(0.5 * phi_safe) ** 2 / phi_safe,
+    )
     vx, vy = v[..., 0] * dt, v[..., 1] * dt
     out = np.empty(np.broadcast_shapes(v.shape, np.shape(phi) + (3,)))
     out[..., 0] = a * vx - b * vy

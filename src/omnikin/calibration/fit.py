@@ -84,20 +84,21 @@ def smooth_heading(t: np.ndarray, theta: np.ndarray, seconds: float) -> np.ndarr
 class _Data:
     """Every log's increments concatenated, with what the residuals need (prepared once)."""
 
-    columns: np.ndarray          # (n, M) angle increments of all intervals of all logs, by wheel
-    block: np.ndarray            # (M,) which log each interval belongs to
-    before: np.ndarray           # (L,) index of the interval before each log's first (−1: none)
-    truth0: np.ndarray           # (L, 3) each log's (smoothed) first truth pose
-    ends: np.ndarray             # (2K,) interval index after which each residual's pose is
-                                 # taken (−1 … : the log's first sample), starts then ends
-    ends_log: np.ndarray         # (2K,) the log of each
-    truth_rel: np.ndarray        # (K, 3) the truth's relative motion of each residual
-    weights: np.ndarray          # (K,) weight of each residual (1, or equal weight per log)
+    columns: np.ndarray  # (n, M) angle increments of all intervals of all logs, by wheel
+    block: np.ndarray  # (M,) which log each interval belongs to
+    before: np.ndarray  # (L,) index of the interval before each log's first (−1: none)
+    truth0: np.ndarray  # (L, 3) each log's (smoothed) first truth pose
+    ends: np.ndarray  # (2K,) interval index after which each residual's pose is
+    # taken (−1 … : the log's first sample), starts then ends
+    ends_log: np.ndarray  # (2K,) the log of each
+    truth_rel: np.ndarray  # (K, 3) the truth's relative motion of each residual
+    weights: np.ndarray  # (K,) weight of each residual (1, or equal weight per log)
     names: list = field(default_factory=list)
 
 
-def _prepare(logs, method: str, segment_length: float, smooth: float,
-             balance: bool = False) -> _Data:
+def _prepare(
+    logs, method: str, segment_length: float, smooth: float, balance: bool = False
+) -> _Data:
     cols, blocks, before, t0 = [], [], [], []
     ea, eb, la, rel = [], [], [], []
     m = 0
@@ -130,10 +131,17 @@ def _prepare(logs, method: str, segment_length: float, smooth: float,
     lg = np.concatenate(la)
     counts = np.bincount(lg, minlength=len(logs)).astype(float)
     weights = np.sqrt(counts.mean() / counts[lg]) if balance else np.ones(lg.shape[0])
-    return _Data(np.ascontiguousarray(np.concatenate(cols).T), np.concatenate(blocks),
-                 np.array(before), np.array(t0), np.concatenate(ea + eb),
-                 np.concatenate([lg, lg]), np.concatenate(rel), weights,
-                 [log.source for log in logs])
+    return _Data(
+        np.ascontiguousarray(np.concatenate(cols).T),
+        np.concatenate(blocks),
+        np.array(before),
+        np.array(t0),
+        np.concatenate(ea + eb),
+        np.concatenate([lg, lg]),
+        np.concatenate(rel),
+        weights,
+        [log.source for log in logs],
+    )
 
 
 def _poses(data: _Data, pinv: np.ndarray, tracker: np.ndarray) -> np.ndarray:
@@ -151,11 +159,11 @@ def _poses(data: _Data, pinv: np.ndarray, tracker: np.ndarray) -> np.ndarray:
         tx += pinv[0, i] * data.columns[i]
         ty += pinv[1, i] * data.columns[i]
         tt += pinv[2, i] * data.columns[i]
-    body0 = tracker_to_body(data.truth0, tracker)                # (L, 3)
+    body0 = tracker_to_body(data.truth0, tracker)  # (L, 3)
     c = np.cumsum(tt)
     c_before = np.where(data.before >= 0, c[np.maximum(data.before, 0)], 0.0)
     half = 0.5 * tt
-    psi = (body0[:, 2] - c_before)[data.block] + (c - half)       # θ_k + φ_k/2
+    psi = (body0[:, 2] - c_before)[data.block] + (c - half)  # θ_k + φ_k/2
     q = np.divide(np.sin(half), half, out=np.ones_like(half), where=half != 0.0)
     cs, sn = np.cos(psi), np.sin(psi)
     wx = np.cumsum(q * (cs * tx - sn * ty))
@@ -165,8 +173,10 @@ def _poses(data: _Data, pinv: np.ndarray, tracker: np.ndarray) -> np.ndarray:
     kk = np.maximum(k, 0)
     b = np.maximum(data.before[j], 0)
     has_before = data.before[j] >= 0
+
     def since(arr):
         return np.where(first, 0.0, arr[kk] - np.where(has_before, arr[b], 0.0))
+
     px = body0[j, 0] + since(wx)
     py = body0[j, 1] + since(wy)
     th = body0[j, 2] + since(c)
@@ -182,12 +192,19 @@ def _relative(poses: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """(dx, dy) of pose b in the frame of pose a, and θ_b − θ_a."""
     d = poses[b, :2] - poses[a, :2]
     c, s = np.cos(poses[a, 2]), np.sin(poses[a, 2])
-    return np.stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1],
-                     poses[b, 2] - poses[a, 2]], axis=1)
+    return np.stack(
+        [c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1], poses[b, 2] - poses[a, 2]], axis=1
+    )
 
 
-def _residuals(model: ParameterModel, data: _Data, p: np.ndarray, weight: float,
-               turn_start: bool = False, f_scale: float | None = None) -> np.ndarray:
+def _residuals(
+    model: ParameterModel,
+    data: _Data,
+    p: np.ndarray,
+    weight: float,
+    turn_start: bool = False,
+    f_scale: float | None = None,
+) -> np.ndarray:
     _, _, _, _, _, tracker = model.unpack(p)
     est = _poses(data, model.pseudo_inverse(p), tracker)
     k = est.shape[0] // 2
@@ -213,10 +230,11 @@ def _turn_starts(rel: np.ndarray, data: _Data, f_scale: float | None) -> np.ndar
         dot = np.bincount(lg, w * (e[:, 0] * t[:, 0] + e[:, 1] * t[:, 1]), minlength=n)
         delta = np.arctan2(cross, dot)[lg]
         c, s = np.cos(delta), np.sin(delta)
-        if f_scale is not None:     # reweighted as soft_l1 does: a glitch does not turn a run
-            d2 = (c * e[:, 0] - s * e[:, 1] - t[:, 0]) ** 2 + (s * e[:, 0] + c * e[:, 1]
-                                                               - t[:, 1]) ** 2
-            w = 1.0 / np.sqrt(1.0 + d2 / f_scale ** 2)
+        if f_scale is not None:  # reweighted as soft_l1 does: a glitch does not turn a run
+            d2 = (c * e[:, 0] - s * e[:, 1] - t[:, 0]) ** 2 + (
+                s * e[:, 0] + c * e[:, 1] - t[:, 1]
+            ) ** 2
+            w = 1.0 / np.sqrt(1.0 + d2 / f_scale**2)
     out = np.empty_like(rel)
     out[:, 0] = c * e[:, 0] - s * e[:, 1]
     out[:, 1] = s * e[:, 0] + c * e[:, 1]
@@ -289,16 +307,28 @@ def _check_logs(robot: Robot, logs) -> list:
         if not isinstance(log, WheelLog):
             raise ConfigError(f"logs: {show(log)}: must be an omnikin WheelLog (read_log)")
         log.require_wheels(robot.n_wheels)
-        log.require_truth("calibration fits the robot to the ground truth (x_true, y_true, "
-                          "theta_true columns)")
+        log.require_truth(
+            "calibration fits the robot to the ground truth (x_true, y_true, theta_true columns)"
+        )
     return logs
 
 
-def calibrate(robot: Robot, logs, *, fit=DEFAULT_FIT, tracker=(0.0, 0.0, 0.0),
-              method: str = "path", segment_length: float = 1.0, loss: str = "soft_l1",
-              f_scale: float = 0.2, smooth: float = 0.2, heading_weight: float | None = None,
-              balance: bool = True, start_heading: str | None = None,
-              check_identifiable: bool = True) -> Calibration:
+def calibrate(
+    robot: Robot,
+    logs,
+    *,
+    fit=DEFAULT_FIT,
+    tracker=(0.0, 0.0, 0.0),
+    method: str = "path",
+    segment_length: float = 1.0,
+    loss: str = "soft_l1",
+    f_scale: float = 0.2,
+    smooth: float = 0.2,
+    heading_weight: float | None = None,
+    balance: bool = True,
+    start_heading: str | None = None,
+    check_identifiable: bool = True,
+) -> Calibration:
     """Fit ``robot``'s parameters (``fit``) to the ground truth of ``logs``.
 
     Parameters
@@ -348,7 +378,7 @@ def calibrate(robot: Robot, logs, *, fit=DEFAULT_FIT, tracker=(0.0, 0.0, 0.0),
     """
     try:
         from scipy.optimize import least_squares
-    except ImportError:     # pragma: no cover - python-control brings scipy
+    except ImportError:  # pragma: no cover - python-control brings scipy
         from ..errors import MissingDependencyError
 
         raise MissingDependencyError("calibrate needs scipy: pip install scipy") from None
@@ -365,7 +395,7 @@ def calibrate(robot: Robot, logs, *, fit=DEFAULT_FIT, tracker=(0.0, 0.0, 0.0),
     f_scale = number("f_scale", f_scale, low=0.0, error=ConfigError)
     smooth = number("smooth", smooth, low=0.0, low_open=False, error=ConfigError)
     if heading_weight is None:
-        heading_weight = float(np.sqrt(np.mean(np.sum(robot.positions ** 2, axis=1))))
+        heading_weight = float(np.sqrt(np.mean(np.sum(robot.positions**2, axis=1))))
     weight = number("heading_weight", heading_weight, low=0.0, low_open=False, error=ConfigError)
     model = ParameterModel(robot, tuple(float(v) for v in tracker), kinds)
     started = time.perf_counter()
@@ -380,14 +410,27 @@ def calibrate(robot: Robot, logs, *, fit=DEFAULT_FIT, tracker=(0.0, 0.0, 0.0),
     fun = lambda p: _residuals(model, data, p, weight, turn, robust)
     r0 = fun(p0)
     if r0.size < p0.size:
-        raise ConfigError(f"{data.names[0]}: the logs give {r0.size} residuals for "
-                          f"{p0.size} parameters: drive longer paths (or shorten "
-                          f"segment_length)")
+        raise ConfigError(
+            f"{data.names[0]}: the logs give {r0.size} residuals for "
+            f"{p0.size} parameters: drive longer paths (or shorten "
+            f"segment_length)"
+        )
     ident = identifiability(model, _jacobian(fun, p0, r0))
     if check_identifiable and ident.unidentifiable:
         raise ConfigError(f"{_sources(data.names)}: {ident.message()}")
-    res = least_squares(fun, p0, loss=loss, f_scale=f_scale, method="trf", x_scale="jac",
-                        diff_step=1e-7, max_nfev=200, ftol=1e-10, xtol=1e-10, gtol=1e-10)
+    res = least_squares(
+        fun,
+        p0,
+        loss=loss,
+        f_scale=f_scale,
+        method="trf",
+        x_scale="jac",
+        diff_step=1e-7,
+        max_nfev=200,
+        ftol=1e-10,
+        xtol=1e-10,
+        gtol=1e-10,
+    )
     p = res.x
     jac = np.asarray(res.jac)
     dof = max(res.fun.size - p.size, 1)
@@ -402,11 +445,21 @@ def calibrate(robot: Robot, logs, *, fit=DEFAULT_FIT, tracker=(0.0, 0.0, 0.0),
     ident = identifiability(model, jac)
     cost0 = float(np.sum(_rho(r0, loss, f_scale)) * 0.5)
     return Calibration(
-        robot=model.robot_of(p), tracker=model.tracker_of(p), names=[q[0] for q in phys],
-        values=[q[1] for q in phys], std_errors=[float(s * q[3]) for s, q in zip(std, phys)],
-        nominal=[q[1] for q in phys0], units=[q[2] for q in phys], identifiability=ident,
-        cost_nominal=cost0, cost=float(res.cost), residuals=int(res.fun.size),
-        seconds=time.perf_counter() - started, method=method, p=p)
+        robot=model.robot_of(p),
+        tracker=model.tracker_of(p),
+        names=[q[0] for q in phys],
+        values=[q[1] for q in phys],
+        std_errors=[float(s * q[3]) for s, q in zip(std, phys)],
+        nominal=[q[1] for q in phys0],
+        units=[q[2] for q in phys],
+        identifiability=ident,
+        cost_nominal=cost0,
+        cost=float(res.cost),
+        residuals=int(res.fun.size),
+        seconds=time.perf_counter() - started,
+        method=method,
+        p=p,
+    )
 
 
 def _sources(names) -> str:
@@ -425,11 +478,10 @@ def _rho(r: np.ndarray, loss: str, f_scale: float) -> np.ndarray:
         rho = np.log1p(z)
     else:
         rho = np.arctan(z)
-    return rho * f_scale ** 2
+    return rho * f_scale**2
 
 
 def evaluate(robot: Robot, logs, tracker=(0.0, 0.0, 0.0)) -> list[dict]:
     """:meth:`~omnikin.kinematics.replay.Replay.metrics` of every log dead-reckoned by
     ``robot`` from its first ground-truth pose."""
     return [replay(robot, log, tracker=tracker).metrics() for log in logs]
-

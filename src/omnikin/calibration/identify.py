@@ -21,8 +21,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Identifiability", "identifiability", "motion_hint", "UNIDENTIFIABLE",
-           "POORLY_SEPARATED"]
+__all__ = [
+    "Identifiability",
+    "identifiability",
+    "motion_hint",
+    "UNIDENTIFIABLE",
+    "POORLY_SEPARATED",
+]
 
 #: Relative singular value at or below which a combination is not identified.
 UNIDENTIFIABLE = 1e-6
@@ -53,35 +58,43 @@ class Identifiability:
         parts = []
         for combo in self.unidentifiable:
             names = [n for n, _ in combo]
-            what = names[0] if len(names) == 1 else " and ".join(
-                [", ".join(names[:-1]), names[-1]])
+            what = names[0] if len(names) == 1 else " and ".join([", ".join(names[:-1]), names[-1]])
             verb = "is not seen by" if len(names) == 1 else "cannot be separated by"
             parts.append(f"{what} {verb} these logs ({motion_hint(names)})")
         return "; ".join(parts) + "; leave them out of --fit or add such runs"
 
     def describe(self) -> list[str]:
         """Lines for a report: the poorly separated combinations."""
-        return [" + ".join(f"{w:+.2f}·{n}" for n, w in combo) + f" ({motion_hint([n for n, _ in combo])})"
-                for combo in self.poorly_separated]
+        return [
+            " + ".join(f"{w:+.2f}·{n}" for n, w in combo)
+            + f" ({motion_hint([n for n, _ in combo])})"
+            for combo in self.poorly_separated
+        ]
 
 
 def motion_hint(names) -> str:
     """What motion separates the named parameters (see the module docstring)."""
     kinds = {n.split()[0] for n in names}
     if {"radius", "alpha"} <= kinds or {"radius", "beta"} <= kinds and "alpha" in kinds:
-        return "a wheel's radius, drive direction and roller angle act on its wheel speed " \
-               "through two numbers only (its sensitive direction and 1/r): with all three " \
-               "fitted no motion separates them; fit two of them"
+        return (
+            "a wheel's radius, drive direction and roller angle act on its wheel speed "
+            "through two numbers only (its sensitive direction and 1/r): with all three "
+            "fitted no motion separates them; fit two of them"
+        )
     has_tracker_xy = any(n in ("tracker x", "tracker y") for n in names)
     if ({"x", "y"} & kinds) and has_tracker_xy:
         return "a common shift of every wheel is the tracker's offset: no motion separates them"
     if "alpha" in kinds and "tracker theta" in names:
-        return "a common turn of every drive direction is the tracker's rotation: no motion " \
-               "separates them"
+        return (
+            "a common turn of every drive direction is the tracker's rotation: no motion "
+            "separates them"
+        )
     if {"x", "y"} & kinds:
-        return "a wheel's position along its own drive direction changes no wheel speed, and a " \
-               "common shift of every wheel is the tracker's offset: no motion separates them " \
-               "(fit the positions alone, without scale and tracker, and expect these)"
+        return (
+            "a wheel's position along its own drive direction changes no wheel speed, and a "
+            "common shift of every wheel is the tracker's offset: no motion separates them "
+            "(fit the positions alone, without scale and tracker, and expect these)"
+        )
     if "scale" in kinds and ({"x", "y"} & kinds):
         return "the size scale is a common factor of the wheel positions: fit one of the two"
     if "scale" in kinds or has_tracker_xy:
@@ -114,5 +127,5 @@ def identifiability(model, jac: np.ndarray) -> Identifiability:
         combo = [(names[idx[j]], float(v[j])) for j in np.argsort(-np.abs(v)) if abs(v[j]) > 0.2]
         (bad if rel[k] <= UNIDENTIFIABLE else poor).append(combo)
     full = np.zeros(len(names))
-    full[:rel.size] = rel
+    full[: rel.size] = rel
     return Identifiability(full, bad, poor)

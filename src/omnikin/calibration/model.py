@@ -35,12 +35,16 @@ DEFAULT_FIT = ("radius", "scale", "tracker")
 
 def parse_fit(text_or_kinds) -> tuple[str, ...]:
     """``"radius,scale"`` or a sequence of kinds → a tuple of kinds in :data:`FIT_KINDS` order."""
-    kinds = [k.strip() for k in text_or_kinds.split(",")] if isinstance(text_or_kinds, str) \
+    kinds = (
+        [k.strip() for k in text_or_kinds.split(",")]
+        if isinstance(text_or_kinds, str)
         else [str(k) for k in text_or_kinds]
+    )
     bad = [k for k in kinds if k not in FIT_KINDS]
     if bad or not kinds:
-        raise ConfigError(f"--fit {','.join(kinds)}: expected a comma-separated list of "
-                          f"{', '.join(FIT_KINDS)}")
+        raise ConfigError(
+            f"--fit {','.join(kinds)}: expected a comma-separated list of {', '.join(FIT_KINDS)}"
+        )
     return tuple(k for k in FIT_KINDS if k in kinds)
 
 
@@ -87,23 +91,23 @@ class ParameterModel:
         scale = 1.0
         for kind in self.kinds:
             if kind == "radius":
-                r = r * (1.0 + p[k:k + n])
+                r = r * (1.0 + p[k : k + n])
                 k += n
             elif kind == "scale":
                 scale = 1.0 + p[k]
                 k += 1
             elif kind == "tracker":
-                tracker = tracker + p[k:k + 3]
+                tracker = tracker + p[k : k + 3]
                 k += 3
             elif kind == "position":
-                x = x + p[k:k + 2 * n:2]
-                y = y + p[k + 1:k + 2 * n:2]
+                x = x + p[k : k + 2 * n : 2]
+                y = y + p[k + 1 : k + 2 * n : 2]
                 k += 2 * n
             elif kind == "alpha":
-                alpha = alpha + p[k:k + n]
+                alpha = alpha + p[k : k + n]
                 k += n
             else:
-                beta = beta + p[k:k + n]
+                beta = beta + p[k : k + n]
                 k += n
         return x * scale, y * scale, alpha, beta, r, tracker
 
@@ -119,8 +123,10 @@ class ParameterModel:
     def robot_of(self, p: np.ndarray, name: str | None = None) -> Robot:
         """The robot p describes (a normal :class:`~omnikin.Robot`)."""
         x, y, alpha, beta, r, _ = self.unpack(p)
-        wheels = [Wheel(float(x[i]), float(y[i]), float(alpha[i]), float(beta[i]), float(r[i]))
-                  for i in range(len(r))]
+        wheels = [
+            Wheel(float(x[i]), float(y[i]), float(alpha[i]), float(beta[i]), float(r[i]))
+            for i in range(len(r))
+        ]
         return Robot(wheels, name=name if name is not None else self.robot.name)
 
     def tracker_of(self, p: np.ndarray) -> tuple[float, float, float]:
@@ -142,18 +148,24 @@ class ParameterModel:
                 out.append(("scale", 1.0 + float(p[k]), "", 1.0))
                 k += 1
             elif kind == "tracker":
-                out += [("tracker x", float(tracker[0]), "m", 1.0),
-                        ("tracker y", float(tracker[1]), "m", 1.0),
-                        ("tracker theta", math.degrees(tracker[2]), "deg", math.degrees(1.0))]
+                out += [
+                    ("tracker x", float(tracker[0]), "m", 1.0),
+                    ("tracker y", float(tracker[1]), "m", 1.0),
+                    ("tracker theta", math.degrees(tracker[2]), "deg", math.degrees(1.0)),
+                ]
                 k += 3
             elif kind == "position":
                 for i in range(n):
-                    out += [(f"x W{i + 1}", float(x[i]), "m", 1.0),
-                            (f"y W{i + 1}", float(y[i]), "m", 1.0)]
+                    out += [
+                        (f"x W{i + 1}", float(x[i]), "m", 1.0),
+                        (f"y W{i + 1}", float(y[i]), "m", 1.0),
+                    ]
                 k += 2 * n
             else:
                 vals = alpha if kind == "alpha" else beta
-                out += [(f"{kind} W{i + 1}", math.degrees(vals[i]), "deg", math.degrees(1.0))
-                        for i in range(n)]
+                out += [
+                    (f"{kind} W{i + 1}", math.degrees(vals[i]), "deg", math.degrees(1.0))
+                    for i in range(n)
+                ]
                 k += n
         return out

@@ -43,9 +43,11 @@ class SlipEvent:
 def _check(robot, log, what: str) -> None:
     log.require_wheels(robot.n_wheels)
     if robot.n_wheels <= 3:
-        raise ConfigError(f"{log.source}: {what} needs the wheels' least-squares residual, and a "
-                          f"robot of {robot.n_wheels} wheels has none (its wheels explain any "
-                          f"motion); use a gyro or ground truth")
+        raise ConfigError(
+            f"{log.source}: {what} needs the wheels' least-squares residual, and a "
+            f"robot of {robot.n_wheels} wheels has none (its wheels explain any "
+            f"motion); use a gyro or ground truth"
+        )
 
 
 def detect_slip(robot, log, detector=None):
@@ -76,7 +78,7 @@ def detect_slip(robot, log, detector=None):
         starts = np.concatenate([[on[0]], on[breaks + 1]])
         ends = np.concatenate([on[breaks], [on[-1]]])
         for a, b in zip(starts, ends):
-            named = flags[a:b + 1][flags[a:b + 1] > 0]
+            named = flags[a : b + 1][flags[a : b + 1] > 0]
             wheel = int(np.bincount(named).argmax()) if named.size else -1
             events.append(SlipEvent(float(log.t[a]), float(log.t[b]), wheel))
     return flags, events
@@ -106,6 +108,9 @@ def sensing_statistics(robot, logs) -> dict:
         den += float(np.sum(d * d * diag))
         count += d.shape[0]
     msq = num / count
-    return {"encoder_noise": math.sqrt(msq / (robot.n_wheels - 3)),
-            "slip_std": math.sqrt(num / den) if den > 0 else 0.0,
-            "residual_rms": math.sqrt(msq), "samples": count}
+    return {
+        "encoder_noise": math.sqrt(msq / (robot.n_wheels - 3)),
+        "slip_std": math.sqrt(num / den) if den > 0 else 0.0,
+        "residual_rms": math.sqrt(msq),
+        "samples": count,
+    }

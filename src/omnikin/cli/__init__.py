@@ -27,7 +27,11 @@ __all__ = ["main", "cli"]
 
 #: command name → (module, attribute, one-line help).  Modules live beside this file.
 COMMANDS = {
-    "check": ("check", "check", "Describe a robot file: wheels, rank, conditioning, G(θ); draw it."),
+    "check": (
+        "check",
+        "check",
+        "Describe a robot file: wheels, rank, conditioning, G(θ); draw it.",
+    ),
     "simulate": ("simulate", "simulate", "Run a scenario file; write CSV and metrics JSON."),
     "reproduce": ("reproduce", "reproduce", "Reproduce the paper's Figures 7-12 and a report."),
     "plot": ("plot", "plot", "Re-plot a saved simulation CSV as the three panels."),
@@ -36,12 +40,23 @@ COMMANDS = {
     "bench": ("bench", "bench", "Run the benchmarks and print a table of ratios."),
     "physics": ("physics", "physics", "Validate the kinematics on a MuJoCo roller-level model."),
     "import-urdf": ("import_urdf", "import_urdf", "Make a robot file from a URDF (or xacro) file."),
-    "import-ros2": ("import_ros2", "import_ros2", "Make a robot file from ros2 controller parameters."),
-    "export": ("export", "export", "Export a robot file: ros2 (ros2_control parameters), wpilib, c."),
+    "import-ros2": (
+        "import_ros2",
+        "import_ros2",
+        "Make a robot file from ros2 controller parameters.",
+    ),
+    "export": (
+        "export",
+        "export",
+        "Export a robot file: ros2 (ros2_control parameters), wpilib, c.",
+    ),
     "compare": ("compare", "compare", "Run one scenario with several controllers; table + figure."),
     "limits": ("limits", "limits", "Top speeds of a robot under a wheel speed limit (exact)."),
-    "drivetrain": ("drivetrain", "drivetrain",
-                   "Top speed, acceleration, sprints, current draw from motors, mass, friction."),
+    "drivetrain": (
+        "drivetrain",
+        "drivetrain",
+        "Top speed, acceleration, sprints, current draw from motors, mass, friction.",
+    ),
     "ik": ("ik", "ik", "Wheel speeds for a velocity or body twist (inverse kinematics)."),
     "fk": ("fk", "fk", "Body twist and residual for wheel speeds (forward kinematics)."),
     "study": ("study", "study", "Run a design/robustness study (Dask or in-process), resumable."),
@@ -70,7 +85,7 @@ class _LazyGroup(click.Group):
     def invoke(self, ctx):
         try:
             return super().invoke(ctx)
-        except BrokenPipeError:       # not stdout's (that one never raises: cli._pipe)
+        except BrokenPipeError:  # not stdout's (that one never raises: cli._pipe)
             raise PipeClosed() from None
 
     def format_commands(self, ctx, formatter):
@@ -80,14 +95,17 @@ class _LazyGroup(click.Group):
                 formatter.write_dl(rows)
 
 
-@click.group(cls=_LazyGroup, context_settings={"help_option_names": ["-h", "--help"]},
-             invoke_without_command=True)
+@click.group(
+    cls=_LazyGroup,
+    context_settings={"help_option_names": ["-h", "--help"]},
+    invoke_without_command=True,
+)
 @click.version_option(package_name="omnikin")
 @click.option("--debug", is_flag=True, help="Show tracebacks of errors.")
 @click.pass_context
 def cli(ctx: click.Context, debug: bool) -> None:
     """omnikin: kinematics, control and simulation of omni/mecanum robots."""
-    if ctx.invoked_subcommand is None:      # bare ``omnikin``: the normal help, exit 0
+    if ctx.invoked_subcommand is None:  # bare ``omnikin``: the normal help, exit 0
         echo(ctx.get_help())
 
 
@@ -102,8 +120,11 @@ def _one_line_warning(message, category, filename, lineno, file=None, line=None)
 
 def _debug_warning(message, category, filename, lineno, file=None, line=None):
     """With ``--debug``: the warning's class and source line too, escaped all the same."""
-    echo(f"omnikin: warning: {category.__name__}: {_one_line(message)} ({_one_line(filename)}:"
-         f"{lineno})", err=True)
+    echo(
+        f"omnikin: warning: {category.__name__}: {_one_line(message)} ({_one_line(filename)}:"
+        f"{lineno})",
+        err=True,
+    )
 
 
 class PipeClosed(Exception):
@@ -155,11 +176,13 @@ def main(argv=None) -> int:
     debug = "--debug" in args
     try:
         with pipe_safe_stdout(), _clean_exit_on_signals(), recording_reads():
-            return _main(args, debug)     # recording_reads: outputs never overwrite these
+            return _main(args, debug)  # recording_reads: outputs never overwrite these
     except (BrokenPipeError, PipeClosed):
         with contextlib.suppress(OSError):
-            echo("omnikin: error: a pipe closed before the command finished: its work "
-                 "is not done", err=True)
+            echo(
+                "omnikin: error: a pipe closed before the command finished: its work is not done",
+                err=True,
+            )
         return 2
     except Terminated as exc:
         with contextlib.suppress(OSError):
@@ -184,8 +207,11 @@ def _main(args, debug: bool) -> int:
         echo("omnikin: aborted", err=True)
         return 130
     except click.UsageError as exc:
-        hint = f" (see 'omnikin {exc.ctx.command_path.split(' ', 1)[-1]} --help')" if (
-            exc.ctx is not None and " " in exc.ctx.command_path) else " (see 'omnikin --help')"
+        hint = (
+            f" (see 'omnikin {exc.ctx.command_path.split(' ', 1)[-1]} --help')"
+            if (exc.ctx is not None and " " in exc.ctx.command_path)
+            else " (see 'omnikin --help')"
+        )
         echo(f"omnikin: error: {_one_line(exc.format_message())}{hint}", err=True)
         return 2
     except click.ClickException as exc:
@@ -196,7 +222,7 @@ def _main(args, debug: bool) -> int:
             raise
         echo(f"omnikin: error: {_one_line(exc)}", err=True)
         return 2
-    except OSError as exc:      # the system refused a read or a write (disk full, permissions)
+    except OSError as exc:  # the system refused a read or a write (disk full, permissions)
         if debug:
             raise
         where = f"{exc.filename}: " if exc.filename else ""
@@ -212,8 +238,11 @@ def _main(args, debug: bool) -> int:
             raise
         text = _one_line(exc)
         text = text if len(text) <= 200 else text[:197] + "..."
-        echo(f"omnikin: internal error: {type(exc).__name__}: {text} "
-             f"(rerun with --debug for the traceback)", err=True)
+        echo(
+            f"omnikin: internal error: {type(exc).__name__}: {text} "
+            f"(rerun with --debug for the traceback)",
+            err=True,
+        )
         return 1
     return status if isinstance(status, int) else 0
 

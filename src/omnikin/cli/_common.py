@@ -41,9 +41,10 @@ def output_path(out_dir: str | Path, name: str) -> Path:
     try:
         resolved = (base / candidate).resolve()
         inside = resolved.parent == base.resolve()
-    except (RuntimeError, OSError):      # a symlink loop (Python raises RuntimeError)
-        raise ConfigError(f"{printable(base / candidate)}: a symbolic link loop: not a usable "
-                          f"output path") from None
+    except (RuntimeError, OSError):  # a symlink loop (Python raises RuntimeError)
+        raise ConfigError(
+            f"{printable(base / candidate)}: a symbolic link loop: not a usable output path"
+        ) from None
     if not inside:
         raise ConfigError(f"output name {name!r}: would be written outside {base}")
     return base / candidate
@@ -71,8 +72,8 @@ def check_output_files(outputs, inputs=(), option: str = "--out") -> None:
     """
     from ..files import reads_in_progress
 
-    ins = {}             # resolved name -> shown name
-    ids = {}             # (device, inode) -> shown name
+    ins = {}  # resolved name -> shown name
+    ids = {}  # (device, inode) -> shown name
     for f in reads_in_progress():
         ins.setdefault(f.real, f.path)
         ids.setdefault((f.device, f.inode), f.path)
@@ -93,14 +94,18 @@ def check_output_files(outputs, inputs=(), option: str = "--out") -> None:
         except (OSError, RuntimeError):
             raise ConfigError(f"{option} {shown}: a symbolic link loop") from None
         if os.path.islink(out) and not os.path.exists(out):
-            raise ConfigError(f"{option} {shown}: a symbolic link to a missing file (or a "
-                              f"loop): remove it or choose another --out")
+            raise ConfigError(
+                f"{option} {shown}: a symbolic link to a missing file (or a "
+                f"loop): remove it or choose another --out"
+            )
         key = _identity(out)
         hit = ids.get(key) if key is not None else None
         hit = ins.get(real) if hit is None else hit
         if hit is not None:
-            raise ConfigError(f"{option} {shown}: would overwrite the input "
-                              f"{printable(hit)}: choose another {option}")
+            raise ConfigError(
+                f"{option} {shown}: would overwrite the input "
+                f"{printable(hit)}: choose another {option}"
+            )
         twin = seen_ids.get(key) if key is not None else None
         twin = seen.get(real) if twin is None else twin
         if twin is not None:
@@ -125,8 +130,10 @@ def check_inputs_outside(folder, option: str = "--out") -> None:
         return
     for f in reads_in_progress():
         if os.path.commonpath([base, f.real]) == base:
-            raise ConfigError(f"{option} {printable(folder)}: holds the input {printable(f.path)}, "
-                              f"which the command could overwrite: choose another --out")
+            raise ConfigError(
+                f"{option} {printable(folder)}: holds the input {printable(f.path)}, "
+                f"which the command could overwrite: choose another --out"
+            )
 
 
 def check_output_dir(out: str | Path, option: str = "--out", *, file: bool = False) -> Path:
@@ -138,9 +145,11 @@ def check_output_dir(out: str | Path, option: str = "--out", *, file: bool = Fal
     if file:
         check_output_files([base], option=option)
     while not probe.exists() and probe != probe.parent:
-        if probe.is_symlink():      # dangling, or a loop: mkdir would fail after the work
-            raise ConfigError(f"{option} {printable(base)}: {printable(probe)} is a symbolic "
-                              f"link to nothing (or a loop)")
+        if probe.is_symlink():  # dangling, or a loop: mkdir would fail after the work
+            raise ConfigError(
+                f"{option} {printable(base)}: {printable(probe)} is a symbolic "
+                f"link to nothing (or a loop)"
+            )
         probe = probe.parent
     if not probe.is_dir():
         raise ConfigError(f"{option} {printable(base)}: {printable(probe)} is not a folder")
@@ -173,18 +182,18 @@ def use_agg_backend() -> None:
     CLI's own settings for the rest of the command: matplotlib's defaults, whatever a local
     ``matplotlibrc`` or ``MPLBACKEND`` says (no ``text.usetex``, no LaTeX run), and no maths
     text (``$...$`` in a name, a file name or ``--title`` is printed as written)."""
-    if "matplotlib" not in sys.modules:     # an unknown MPLBACKEND breaks the import itself
+    if "matplotlib" not in sys.modules:  # an unknown MPLBACKEND breaks the import itself
         os.environ["MPLBACKEND"] = "Agg"
     import warnings
 
-    with warnings.catch_warnings():        # a local matplotlibrc's bad lines: ignored
+    with warnings.catch_warnings():  # a local matplotlibrc's bad lines: ignored
         warnings.simplefilter("ignore")
         import matplotlib
 
     matplotlib.use("Agg", force=True)
     settings = matplotlib.rc_context()
     ctx = click.get_current_context(silent=True)
-    if ctx is not None:                     # restored when the command ends
+    if ctx is not None:  # restored when the command ends
         ctx.with_resource(settings)
     else:
         settings.__enter__()
@@ -199,6 +208,8 @@ def warn_target_demand(scenario, label: str) -> None:
     still happens: every controller reports the limited steps)."""
     demand = scenario.wheel_demand
     if demand is not None and not demand.within_limits:
-        echo(f"omnikin: warning: {printable(label)}: {demand.message()}; no controller can "
-             f"follow it there (the run marks those steps: saturation, controller flags)",
-             err=True)
+        echo(
+            f"omnikin: warning: {printable(label)}: {demand.message()}; no controller can "
+            f"follow it there (the run marks those steps: saturation, controller flags)",
+            err=True,
+        )

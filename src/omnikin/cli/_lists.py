@@ -25,11 +25,13 @@ def number_list(text: str, option: str) -> list[float]:
         try:
             v = decimal_number(p)
         except ValueError as exc:
-            raise click.BadParameter(f"entry {i + 1} ({printable(p[:20])!r}) is not a number: "
-                                     f"{exc}", param_hint=option) from None
+            raise click.BadParameter(
+                f"entry {i + 1} ({printable(p[:20])!r}) is not a number: {exc}", param_hint=option
+            ) from None
         if not math.isfinite(v):
-            raise click.BadParameter(f"entry {i + 1} ({p[:20]!r}) must be finite",
-                                     param_hint=option)
+            raise click.BadParameter(
+                f"entry {i + 1} ({p[:20]!r}) must be finite", param_hint=option
+            )
         out.append(v)
     return out
 
@@ -64,8 +66,9 @@ class Number(click.ParamType):
         if (self.low is not None and v < self.low) or (self.high is not None and v > self.high):
             lo = "" if self.low is None else f">= {self.low:g}"
             hi = "" if self.high is None else f"<= {self.high:g}"
-            self.fail(f"{v:g} is not in the range {' and '.join(x for x in (lo, hi) if x)}",
-                      param, ctx)
+            self.fail(
+                f"{v:g} is not in the range {' and '.join(x for x in (lo, hi) if x)}", param, ctx
+            )
         return v
 
 
@@ -90,15 +93,19 @@ class Whole(click.ParamType):
         else:
             text = str(value).strip(" \t")
             if not _WHOLE.fullmatch(text):
-                why = "'_' in a number is not accepted" if "_" in text else \
-                    "must be a whole number in decimal digits"
+                why = (
+                    "'_' in a number is not accepted"
+                    if "_" in text
+                    else "must be a whole number in decimal digits"
+                )
                 self.fail(f"{printable(text[:20])!r}: {why}", param, ctx)
             v = int(text)
         if (self.low is not None and v < self.low) or (self.high is not None and v > self.high):
             lo = "" if self.low is None else f">= {self.low}"
             hi = "" if self.high is None else f"<= {self.high}"
-            self.fail(f"{v} is not in the range {' and '.join(x for x in (lo, hi) if x)}",
-                      param, ctx)
+            self.fail(
+                f"{v} is not in the range {' and '.join(x for x in (lo, hi) if x)}", param, ctx
+            )
         return v
 
 
@@ -108,8 +115,11 @@ def refuse_overflow(options: str, results: dict) -> None:
     are refused rather than printed as ``inf`` or ``nan``."""
     for what, value in results.items():
         if not np.all(np.isfinite(np.asarray(value, dtype=float))):
-            raise click.BadParameter(f"the {what} overflow the floating-point range (beyond "
-                                     f"1.8e308): give smaller values", param_hint=options)
+            raise click.BadParameter(
+                f"the {what} overflow the floating-point range (beyond "
+                f"1.8e308): give smaller values",
+                param_hint=options,
+            )
 
 
 #: Units a wheel speed may be given in on the command line → factor to rad/s (at the wheel).
@@ -136,10 +146,13 @@ def quantity_list(text: str, option: str, units: dict, what: str, example: str) 
             raise click.BadParameter(
                 f"entry {i + 1} ({p[:20]!r}) is not {what}: give a number in "
                 f"{', '.join(u for u in units if u)} ({example}); a bare number is "
-                f"{next(u for u in units if u)}", param_hint=option) from None
+                f"{next(u for u in units if u)}",
+                param_hint=option,
+            ) from None
         if not math.isfinite(v):
-            raise click.BadParameter(f"entry {i + 1} ({p[:20]!r}) must be finite",
-                                     param_hint=option)
+            raise click.BadParameter(
+                f"entry {i + 1} ({p[:20]!r}) must be finite", param_hint=option
+            )
         out.append(v)
     return out
 
@@ -156,6 +169,7 @@ def wheel_speed_limit(text: str, option: str = "--wheel-speed-limit"):
 
 def wheel_acceleration_limit(text: str, option: str = "--wheel-acceleration-limit"):
     """A wheel acceleration limit [rad/s²] from ``300``, ``3000rpm/s`` or one per wheel."""
-    values = quantity_list(text, option, ACCELERATION_UNITS, "a wheel acceleration",
-                           "300 or 3000rpm/s")
+    values = quantity_list(
+        text, option, ACCELERATION_UNITS, "a wheel acceleration", "300 or 3000rpm/s"
+    )
     return values[0] if len(values) == 1 else values

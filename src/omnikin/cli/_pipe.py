@@ -44,7 +44,7 @@ class PipeSafeStdout:
     def _lost(self) -> None:
         self.pipe_closed = True
         silence_stdout(self._stream)
-        with contextlib.suppress(OSError, ValueError):   # what was buffered: to the null device
+        with contextlib.suppress(OSError, ValueError):  # what was buffered: to the null device
             self._stream.flush()
 
     def write(self, text):

@@ -14,19 +14,30 @@ from .._checks import show
 
 @click.command()
 @click.argument("scenario_file", type=click.Path(dir_okay=False))
-@click.option("--out", "out_file", type=click.Path(dir_okay=False), required=True,
-              help="File to write: .gif, or .mp4 (needs the 'video' extra: imageio-ffmpeg).")
-@click.option("--fps", type=Whole(1, 60), default=15, show_default=True,
-              help="Frames per second of simulated time (the animation plays in real time).")
+@click.option(
+    "--out",
+    "out_file",
+    type=click.Path(dir_okay=False),
+    required=True,
+    help="File to write: .gif, or .mp4 (needs the 'video' extra: imageio-ffmpeg).",
+)
+@click.option(
+    "--fps",
+    type=Whole(1, 60),
+    default=15,
+    show_default=True,
+    help="Frames per second of simulated time (the animation plays in real time).",
+)
 @click.option("--max-frames", type=Whole(2, 2000), default=240, show_default=True)
 def animate(scenario_file: str, out_file: str, fps: int, max_frames: int) -> None:
     """Simulate SCENARIO_FILE and animate the robot, to scale, following its target."""
     from ..figures.animation import ANIMATION_FORMATS
 
     if Path(out_file).suffix.lower().lstrip(".") not in ANIMATION_FORMATS:
-        raise click.BadParameter(f"{show(out_file)}: must end in "
-                                 f"{' or '.join('.' + f for f in ANIMATION_FORMATS)}",
-                                 param_hint="--out")
+        raise click.BadParameter(
+            f"{show(out_file)}: must end in {' or '.join('.' + f for f in ANIMATION_FORMATS)}",
+            param_hint="--out",
+        )
     use_agg_backend()
     from ..figures.animation import animate_result, animation_frames, check_frame_budget
     from ..formats.scenario import load_scenario
@@ -35,9 +46,10 @@ def animate(scenario_file: str, out_file: str, fps: int, max_frames: int) -> Non
     scenario = load_scenario(scenario_file)
     check_output_dir(out_file, file=True)
     check_output_files([out_file], inputs=[scenario_file])
-    ext = Path(out_file).suffix.lower().lstrip(".")     # frames' memory, before the run
-    check_frame_budget(len(animation_frames(time_grid(scenario.duration, scenario.dt), fps,
-                                            max_frames)), ext)
+    ext = Path(out_file).suffix.lower().lstrip(".")  # frames' memory, before the run
+    check_frame_budget(
+        len(animation_frames(time_grid(scenario.duration, scenario.dt), fps, max_frames)), ext
+    )
     result = scenario.run()
     n = len(animation_frames(result.t, fps, max_frames))
     if sys.stderr.isatty():
@@ -48,8 +60,14 @@ def animate(scenario_file: str, out_file: str, fps: int, max_frames: int) -> Non
                 bar.update(k - done[0])
                 done[0] = k
 
-            animate_result(result, out_file, fps=fps, max_frames=max_frames,
-                           title=scenario.name, progress=progress)
+            animate_result(
+                result,
+                out_file,
+                fps=fps,
+                max_frames=max_frames,
+                title=scenario.name,
+                progress=progress,
+            )
     else:
         animate_result(result, out_file, fps=fps, max_frames=max_frames, title=scenario.name)
     echo(f"wrote {out_file} ({n} frames at {fps} fps)")

@@ -11,8 +11,14 @@ from ._common import check_output_dir, echo
 
 @click.command()
 @click.option("--quick", is_flag=True, help="Fewer repeats and 2000 robots (a smoke run).")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="benchmarks/results",
-              show_default=True, help="Folder for performance.json.")
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False),
+    default="benchmarks/results",
+    show_default=True,
+    help="Folder for performance.json.",
+)
 def bench(quick: bool, out_dir: str) -> None:
     """Run the benchmarks; print a table of ratios (all measured in this run) and write JSON."""
     check_output_dir(out_dir)

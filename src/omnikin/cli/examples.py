@@ -12,10 +12,19 @@ from ._common import check_output_dir, echo, printable
 
 
 @click.command("examples")
-@click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False),
-              help="Folder to copy the examples into (created; must not hold them already).")
-@click.option("--kind", type=click.Choice(EXAMPLE_KINDS), multiple=True,
-              help="Copy only these kinds (repeatable); default all.")
+@click.option(
+    "--out",
+    "out_dir",
+    required=True,
+    type=click.Path(file_okay=False),
+    help="Folder to copy the examples into (created; must not hold them already).",
+)
+@click.option(
+    "--kind",
+    type=click.Choice(EXAMPLE_KINDS),
+    multiple=True,
+    help="Copy only these kinds (repeatable); default all.",
+)
 def examples(out_dir: str, kind: tuple[str, ...]) -> None:
     """Copy the example robots, scenarios, paths and studies into OUT.
 
@@ -26,11 +35,17 @@ def examples(out_dir: str, kind: tuple[str, ...]) -> None:
     out = check_output_dir(out_dir)
     kinds = kind or EXAMPLE_KINDS
     sources = [(k, example_path(k)) for k in kinds if example_path(k).is_dir()]
-    clashes = [out / k / f.name for k, src in sources for f in sorted(src.iterdir())
-               if f.is_file() and (out / k / f.name).exists()]
+    clashes = [
+        out / k / f.name
+        for k, src in sources
+        for f in sorted(src.iterdir())
+        if f.is_file() and (out / k / f.name).exists()
+    ]
     if clashes:
-        raise ConfigError(f"--out {printable(out)}: {printable(clashes[0])} exists "
-                          f"({len(clashes)} of the example files do); choose another folder")
+        raise ConfigError(
+            f"--out {printable(out)}: {printable(clashes[0])} exists "
+            f"({len(clashes)} of the example files do); choose another folder"
+        )
     count = 0
     for k, src in sources:
         (out / k).mkdir(parents=True, exist_ok=True)
@@ -38,5 +53,4 @@ def examples(out_dir: str, kind: tuple[str, ...]) -> None:
             if f.is_file() and not f.name.startswith((".", "__")):
                 shutil.copyfile(f, out / k / f.name)
                 count += 1
-    echo(f"copied {count} example files into {printable(out)} "
-         f"({', '.join(k for k, _ in sources)})")
+    echo(f"copied {count} example files into {printable(out)} ({', '.join(k for k, _ in sources)})")

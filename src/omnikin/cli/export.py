@@ -21,7 +21,7 @@ from ._lists import Whole
 @click.pass_context
 def export(ctx) -> None:
     """Export a robot file to the tools of the robot stack (ros2, wpilib) or as C code (c)."""
-    if ctx.invoked_subcommand is None:      # bare `omnikin export`: the normal help
+    if ctx.invoked_subcommand is None:  # bare `omnikin export`: the normal help
         echo(ctx.get_help())
 
 
@@ -39,33 +39,66 @@ def _emit(text: str, out: str | None, notes=()) -> None:
 
 @export.command("ros2")
 @click.argument("robot_file", type=click.Path())
-@click.option("--kind", type=click.Choice(["auto", "omni", "mecanum"]), default="auto",
-              show_default=True, help="Which controller.")
-@click.option("--joints", default=None,
-              help="Wheel joint names, comma-separated, in the robot's order (W1 first).")
+@click.option(
+    "--kind",
+    type=click.Choice(["auto", "omni", "mecanum"]),
+    default="auto",
+    show_default=True,
+    help="Which controller.",
+)
+@click.option(
+    "--joints",
+    default=None,
+    help="Wheel joint names, comma-separated, in the robot's order (W1 first).",
+)
 @click.option("--controller-name", default=None, help="Controller name (default: its type's).")
-@click.option("--update-rate", type=Whole(low=1), default=100, show_default=True,
-              help="controller_manager update_rate [Hz].")
-@click.option("--out", default=None, type=click.Path(dir_okay=False),
-              help="Parameter file to write (default: print it).")
+@click.option(
+    "--update-rate",
+    type=Whole(low=1),
+    default=100,
+    show_default=True,
+    help="controller_manager update_rate [Hz].",
+)
+@click.option(
+    "--out",
+    default=None,
+    type=click.Path(dir_okay=False),
+    help="Parameter file to write (default: print it).",
+)
 def ros2(robot_file, kind, joints, controller_name, update_rate, out) -> None:
     """Write the ros2_control parameters (omni_wheel_drive_controller or
     mecanum_drive_controller) of ROBOT_FILE, or say which conditions it breaks."""
     robot = load_robot(robot_file)
-    if out is not None:     # after the read: never over the robot file (by name or inode)
+    if out is not None:  # after the read: never over the robot file (by name or inode)
         check_output_dir(Path(out), "--out", file=True)
     names = None if joints is None else split_list(joints, "--joints")
-    ctrl = to_ros2_control(robot, kind, joint_names=names, controller_name=controller_name,
-                           update_rate=update_rate, source_name=str(robot_file))
+    ctrl = to_ros2_control(
+        robot,
+        kind,
+        joint_names=names,
+        controller_name=controller_name,
+        update_rate=update_rate,
+        source_name=str(robot_file),
+    )
     _emit(ctrl.to_yaml(), out, ctrl.notes())
 
 
 @export.command("wpilib")
 @click.argument("robot_file", type=click.Path())
-@click.option("--format", "fmt", type=click.Choice(["json", "java", "python"]), default="json",
-              show_default=True, help="Output form.")
-@click.option("--out", default=None, type=click.Path(dir_okay=False),
-              help="File to write (default: print it).")
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["json", "java", "python"]),
+    default="json",
+    show_default=True,
+    help="Output form.",
+)
+@click.option(
+    "--out",
+    default=None,
+    type=click.Path(dir_okay=False),
+    help="File to write (default: print it).",
+)
 def wpilib(robot_file, fmt, out) -> None:
     """Write WPILib's MecanumDriveKinematics form of ROBOT_FILE (module positions, wheel order
     FL, FR, RL, RR, m/s per rad/s) as JSON or a Java / Python snippet; for a swerve robot its
@@ -73,7 +106,7 @@ def wpilib(robot_file, fmt, out) -> None:
     from ..kinematics.swerve import is_swerve
 
     robot = load_robot(robot_file, swerve=True)
-    if out is not None:     # after the read: never over the robot file (by name or inode)
+    if out is not None:  # after the read: never over the robot file (by name or inode)
         check_output_dir(Path(out), "--out", file=True)
     if is_swerve(robot):
         from ..interop.wpilib_swerve import to_wpilib_swerve
@@ -87,12 +120,26 @@ def wpilib(robot_file, fmt, out) -> None:
 
 @export.command("c")
 @click.argument("robot_file", type=click.Path())
-@click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False),
-              help="New (or empty) folder for P.h, P.c, main.c and arduino/P_drive/.")
-@click.option("--double/--float", "double", default=True, show_default=True,
-              help="The float type of the generated code.")
-@click.option("--prefix", default="omnikin", show_default=True,
-              help="Prefix of every generated name (a C identifier).")
+@click.option(
+    "--out",
+    "out_dir",
+    required=True,
+    type=click.Path(file_okay=False),
+    help="New (or empty) folder for P.h, P.c, main.c and arduino/P_drive/.",
+)
+@click.option(
+    "--double/--float",
+    "double",
+    default=True,
+    show_default=True,
+    help="The float type of the generated code.",
+)
+@click.option(
+    "--prefix",
+    default="omnikin",
+    show_default=True,
+    help="Prefix of every generated name (a C identifier).",
+)
 def c_code(robot_file, out_dir, double, prefix) -> None:
     """Write C99 code of ROBOT_FILE for a microcontroller: kinematics (G_b's entries as
     literals), least-squares forward kinematics, the slip residual, desaturation, an exact
@@ -102,13 +149,21 @@ def c_code(robot_file, out_dir, double, prefix) -> None:
     check_prefix(prefix)
     out = Path(out_dir)
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
-        raise ConfigError(f"--out {printable(out)}: exists and is not an empty folder (the C "
-                          f"files are written into a new or empty folder only)")
+        raise ConfigError(
+            f"--out {printable(out)}: exists and is not an empty folder (the C "
+            f"files are written into a new or empty folder only)"
+        )
     check_output_dir(out)
     robot = load_robot(robot_file)
-    code = to_c(robot, c_type="double" if double else "float", prefix=prefix,
-                source_name=Path(robot_file).name)
+    code = to_c(
+        robot,
+        c_type="double" if double else "float",
+        prefix=prefix,
+        source_name=Path(robot_file).name,
+    )
     written = write_c(code, out)
-    echo(f"wrote {len(written)} files to {printable(out)}: {prefix}.h, {prefix}.c, main.c, "
-         f"arduino/{prefix}_drive/ ({robot.n_wheels} wheels, "
-         f"{'double' if double else 'float'})")
+    echo(
+        f"wrote {len(written)} files to {printable(out)}: {prefix}.h, {prefix}.c, main.c, "
+        f"arduino/{prefix}_drive/ ({robot.n_wheels} wheels, "
+        f"{'double' if double else 'float'})"
+    )

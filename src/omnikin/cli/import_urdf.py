@@ -18,8 +18,10 @@ def split_list(text: str, option: str) -> list[str]:
     """``"a, b,c"`` → ``["a", "b", "c"]``; an empty entry is a usage error."""
     items = [s.strip() for s in text.split(",")]
     if not all(items):
-        raise click.BadParameter(f"{show(text)}: expected a comma-separated list with no empty "
-                                 f"entries", param_hint=option)
+        raise click.BadParameter(
+            f"{show(text)}: expected a comma-separated list with no empty entries",
+            param_hint=option,
+        )
     return items
 
 
@@ -31,34 +33,58 @@ def numbers(text: str, option: str, *, positive: bool = False) -> list[float]:
         except ValueError:
             raise click.BadParameter(f"{item!r}: not a number", param_hint=option) from None
         if not math.isfinite(v) or (positive and v <= 0):
-            raise click.BadParameter(f"{show(item)}: must be a finite number"
-                                     f"{' > 0' if positive else ''}", param_hint=option)
+            raise click.BadParameter(
+                f"{show(item)}: must be a finite number{' > 0' if positive else ''}",
+                param_hint=option,
+            )
         values.append(v)
     return values
 
 
 @click.command("import-urdf")
 @click.argument("urdf_file", type=click.Path())
-@click.option("--wheels", default=None,
-              help="Wheel joints, comma-separated, in the order W1, W2, ... of the robot "
-                   "(without it: the file's candidates are listed).")
-@click.option("--beta-deg", default=None,
-              help="Roller angle beta [deg]: one for all wheels or one per wheel (0 = omni).")
-@click.option("--mecanum", is_flag=True,
-              help="Mecanum X pattern: beta = -45 deg where x*y > 0, +45 deg where x*y < 0.")
-@click.option("--radius", default=None,
-              help="Wheel radius [m], one or one per wheel (default: the collision geometry).")
+@click.option(
+    "--wheels",
+    default=None,
+    help="Wheel joints, comma-separated, in the order W1, W2, ... of the robot "
+    "(without it: the file's candidates are listed).",
+)
+@click.option(
+    "--beta-deg",
+    default=None,
+    help="Roller angle beta [deg]: one for all wheels or one per wheel (0 = omni).",
+)
+@click.option(
+    "--mecanum",
+    is_flag=True,
+    help="Mecanum X pattern: beta = -45 deg where x*y > 0, +45 deg where x*y < 0.",
+)
+@click.option(
+    "--radius",
+    default=None,
+    help="Wheel radius [m], one or one per wheel (default: the collision geometry).",
+)
 @click.option("--base-link", default=None, help="Body frame link (default base_link).")
 @click.option("--name", default=None, help="Robot name (default the URDF's).")
-@click.option("--trust-xacro", is_flag=True,
-              help="Follow <xacro:include> of files inside the xacro file's folder (refused "
-                   "without it; $(eval), $(env), load_yaml and files outside stay refused).")
-@click.option("--xacro-arg", "xacro_args", multiple=True, metavar="NAME=VALUE",
-              help="Value of a <xacro:arg> (repeatable).")
-@click.option("--out", required=True, type=click.Path(dir_okay=False),
-              help="Robot file (YAML) to write.")
-def import_urdf(urdf_file, wheels, beta_deg, mecanum, radius, base_link, name, trust_xacro,
-                xacro_args, out) -> None:
+@click.option(
+    "--trust-xacro",
+    is_flag=True,
+    help="Follow <xacro:include> of files inside the xacro file's folder (refused "
+    "without it; $(eval), $(env), load_yaml and files outside stay refused).",
+)
+@click.option(
+    "--xacro-arg",
+    "xacro_args",
+    multiple=True,
+    metavar="NAME=VALUE",
+    help="Value of a <xacro:arg> (repeatable).",
+)
+@click.option(
+    "--out", required=True, type=click.Path(dir_okay=False), help="Robot file (YAML) to write."
+)
+def import_urdf(
+    urdf_file, wheels, beta_deg, mecanum, radius, base_link, name, trust_xacro, xacro_args, out
+) -> None:
     """Make a robot file from URDF_FILE (a .urdf, or a .xacro / .urdf.xacro file).
 
     A .urdf file is never expanded as xacro. A .xacro file is expanded by omnikin's own
@@ -79,15 +105,19 @@ def import_urdf(urdf_file, wheels, beta_deg, mecanum, radius, base_link, name, t
     xacro_options = {"trust": trust_xacro, "xacro_args": xargs or None}
     if wheels is None:
         candidates = wheel_joint_names(urdf_file, **xacro_options)
-        raise click.UsageError(f"give --wheels J1,J2,... (the robot's wheel order W1, W2, ...); "
-                               f"the continuous and revolute joints of {urdf_file} are: "
-                               f"{', '.join(candidates) or 'none'}")
+        raise click.UsageError(
+            f"give --wheels J1,J2,... (the robot's wheel order W1, W2, ...); "
+            f"the continuous and revolute joints of {urdf_file} are: "
+            f"{', '.join(candidates) or 'none'}"
+        )
     joints = split_list(wheels, "--wheels")
     if mecanum and beta_deg is not None:
         raise click.UsageError("give --beta-deg or --mecanum, not both")
     if not mecanum and beta_deg is None:
-        raise click.UsageError("the roller angle beta is not in URDF: give --beta-deg (0 for omni "
-                               "wheels; one value or one per wheel) or --mecanum")
+        raise click.UsageError(
+            "the roller angle beta is not in URDF: give --beta-deg (0 for omni "
+            "wheels; one value or one per wheel) or --mecanum"
+        )
     beta = None
     if beta_deg is not None:
         values = [math.radians(b) for b in numbers(beta_deg, "--beta-deg")]
@@ -99,25 +129,39 @@ def import_urdf(urdf_file, wheels, beta_deg, mecanum, radius, base_link, name, t
     out_path = Path(out)
     check_output_dir(out_path, "--out", file=True)
     check_output_files([out_path], inputs=[urdf_file])
-    read = read_urdf(urdf_file, joints, beta=beta, mecanum=mecanum, radius=radii,
-                     base_link=base_link, name=name, **xacro_options)
-    check_output_files([out_path], inputs=[urdf_file])     # never over what was read
+    read = read_urdf(
+        urdf_file,
+        joints,
+        beta=beta,
+        mecanum=mecanum,
+        radius=radii,
+        base_link=base_link,
+        name=name,
+        **xacro_options,
+    )
+    check_output_files([out_path], inputs=[urdf_file])  # never over what was read
     robot = read.robot
     how = " (xacro expanded)" if read.xacro else ""
     echo(f"read {urdf_file}{how}: {robot.n_wheels} wheels below {read.base_link!r}")
     for i, w in enumerate(read.wheels):
         x, y, _ = w.position
-        echo(f"  W{i + 1} {w.joint}: x = {x:.6g} m, y = {y:.6g} m, "
-                   f"alpha = {math.degrees(w.alpha):.6g} deg, r = {w.radius:.6g} m "
-                   f"({w.radius_source}), beta = {math.degrees(w.beta):.6g} deg"
-                   + ("" if w.friction_beta is None else
-                      f" (its gazebo friction: {math.degrees(w.friction_beta):.6g} deg)"))
+        echo(
+            f"  W{i + 1} {w.joint}: x = {x:.6g} m, y = {y:.6g} m, "
+            f"alpha = {math.degrees(w.alpha):.6g} deg, r = {w.radius:.6g} m "
+            f"({w.radius_source}), beta = {math.degrees(w.beta):.6g} deg"
+            + (
+                ""
+                if w.friction_beta is None
+                else f" (its gazebo friction: {math.degrees(w.friction_beta):.6g} deg)"
+            )
+        )
     echo(f"robot: rank G = {robot.rank}, condition number {robot.condition_number:.6g}")
     used = ("--mecanum: " + read.beta_source) if mecanum else f"--beta-deg {beta_deg}"
     echo(f"note: URDF has no roller angle beta; used {used}")
-    comments = [f"robot from {urdf_file}{how}, base link {read.base_link}, by omnikin import-urdf",
-                "wheel joints: " + ", ".join(f"W{i + 1} = {j}" for i, j in
-                                             enumerate(read.joint_names)),
-                f"beta is not in URDF; used {used}"]
+    comments = [
+        f"robot from {urdf_file}{how}, base link {read.base_link}, by omnikin import-urdf",
+        "wheel joints: " + ", ".join(f"W{i + 1} = {j}" for i, j in enumerate(read.joint_names)),
+        f"beta is not in URDF; used {used}",
+    ]
     write_robot_yaml(robot, out_path, comments)
     echo(f"wrote {out_path}")

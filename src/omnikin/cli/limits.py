@@ -39,24 +39,42 @@ def limits_report(robot, region) -> dict:
 
 @click.command()
 @click.argument("robot_file", type=click.Path())
-@click.option("--wheel-speed-limit", "limit_text", required=True, metavar="L or L1,L2,...",
-              help="Top wheel speed: rad/s, or rpm with the suffix (500rpm), at the wheel; one value, or one per wheel (W1 first). From the motors: omnikin drivetrain.")
-@click.option("--json", "json_file", type=click.Path(dir_okay=False), default=None,
-              help="Also write the report (polygon, vertices, half-spaces) as JSON to this file.")
-@click.option("--out", "png_file", type=click.Path(dir_okay=False), default=None,
-              help="Also draw the feasible region (polygon, slices, 3-D polytope) to this .png, "
-                   ".svg or .pdf file.")
+@click.option(
+    "--wheel-speed-limit",
+    "limit_text",
+    required=True,
+    metavar="L or L1,L2,...",
+    help="Top wheel speed: rad/s, or rpm with the suffix (500rpm), at the wheel; one value, or one per wheel (W1 first). From the motors: omnikin drivetrain.",
+)
+@click.option(
+    "--json",
+    "json_file",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Also write the report (polygon, vertices, half-spaces) as JSON to this file.",
+)
+@click.option(
+    "--out",
+    "png_file",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Also draw the feasible region (polygon, slices, 3-D polytope) to this .png, "
+    ".svg or .pdf file.",
+)
 def limits(robot_file: str, limit_text: str, json_file: str | None, png_file: str | None) -> None:
     """Top speeds of ROBOT_FILE under a wheel speed limit: forward, sideways, rotation, and the
     fastest and slowest directions of travel (exact, body frame, at ω = 0)."""
     limit = wheel_speed_limit(limit_text)
     if png_file is not None:
-        from ..figures.run import FIGURE_FORMATS    # (matplotlib loads only when drawing)
+        from ..figures.run import FIGURE_FORMATS  # (matplotlib loads only when drawing)
 
         if Path(png_file).suffix.lower().lstrip(".") not in FIGURE_FORMATS:
-            raise click.BadParameter(f"{show(png_file)}: must end in "
-                                     f"{', '.join('.' + f for f in FIGURE_FORMATS[:-1])} or "
-                                     f".{FIGURE_FORMATS[-1]}", param_hint="--out")
+            raise click.BadParameter(
+                f"{show(png_file)}: must end in "
+                f"{', '.join('.' + f for f in FIGURE_FORMATS[:-1])} or "
+                f".{FIGURE_FORMATS[-1]}",
+                param_hint="--out",
+            )
     robot = load_robot(robot_file, swerve=True)
     for path, opt in ((json_file, "--json"), (png_file, "--out")):
         if path is not None:
@@ -72,8 +90,12 @@ def limits(robot_file: str, limit_text: str, json_file: str | None, png_file: st
             use_agg_backend()
             from ..figures.run import save_figure
 
-            fig = swerve_limits_figure(swerve_feasible_region(robot, limit), title=(
-                f"{robot.name or robot_file}: feasible translations (|u_i| ≤ {limit_text} rad/s)"))
+            fig = swerve_limits_figure(
+                swerve_feasible_region(robot, limit),
+                title=(
+                    f"{robot.name or robot_file}: feasible translations (|u_i| ≤ {limit_text} rad/s)"
+                ),
+            )
             save_figure(fig, png_file, dpi=90)
         if json_file is not None:
             write_json(json_file, rep)
@@ -89,20 +111,25 @@ def limits(robot_file: str, limit_text: str, json_file: str | None, png_file: st
         from ..figures.run import save_figure
         from ..figures.limits import limits_figure
 
-        fig = limits_figure(region, title=f"{robot.name or robot_file}: feasible body twists "
-                                          f"(|u_i| ≤ {limit_text} rad/s)")
+        fig = limits_figure(
+            region,
+            title=f"{robot.name or robot_file}: feasible body twists (|u_i| ≤ {limit_text} rad/s)",
+        )
         save_figure(fig, png_file, dpi=90)
     if json_file is not None:
         write_json(json_file, rep)
     lim = rep["wheel_speed_limit"]
     shown = f"{lim[0]:g}" if len(set(lim)) == 1 else ",".join(f"{v:g}" for v in lim)
-    echo(f"robot: {rep['name'] or robot_file} ({rep['n_wheels']} wheels), "
-         f"|u_i| <= {shown} rad/s")
-    echo(f"top forward speed    {rep['top_forward_speed']:.6g} m/s "
-         f"(backward {rep['top_backward_speed']:.6g} m/s)")
+    echo(f"robot: {rep['name'] or robot_file} ({rep['n_wheels']} wheels), |u_i| <= {shown} rad/s")
+    echo(
+        f"top forward speed    {rep['top_forward_speed']:.6g} m/s "
+        f"(backward {rep['top_backward_speed']:.6g} m/s)"
+    )
     echo(f"top sideways speed   {rep['top_sideways_speed']:.6g} m/s (to the left)")
-    echo(f"top rotation rate    {rep['top_rotation_rate']:.6g} rad/s "
-         f"({math.degrees(rep['top_rotation_rate']):.6g} deg/s)")
+    echo(
+        f"top rotation rate    {rep['top_rotation_rate']:.6g} rad/s "
+        f"({math.degrees(rep['top_rotation_rate']):.6g} deg/s)"
+    )
     f, s = rep["fastest_direction"], rep["slowest_direction"]
     echo(f"fastest direction    {f['speed']:.6g} m/s at {f['angle_deg']:.4g} deg (body frame)")
     echo(f"slowest direction    {s['speed']:.6g} m/s at {s['angle_deg']:.4g} deg (body frame)")

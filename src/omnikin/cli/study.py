@@ -12,12 +12,32 @@ from pathlib import Path
 import click
 
 from ..files import atomic_path, atomic_write_text, write_json
-from ..study import (DEFAULT_MAX_CASES, FORMATS, INSTALL_HINT, MAX_CASES, check_cost,
-                     dashboard_link, dask_available, dask_client, load_study, metric_figure,
-                     open_store, pareto_figure, region_figure, run_study, summarize,
-                     summary_markdown)
-from ._common import check_inputs_outside, check_output_dir, check_output_files, echo, \
-    output_path, use_agg_backend
+from ..study import (
+    DEFAULT_MAX_CASES,
+    FORMATS,
+    INSTALL_HINT,
+    MAX_CASES,
+    check_cost,
+    dashboard_link,
+    dask_available,
+    dask_client,
+    load_study,
+    metric_figure,
+    open_store,
+    pareto_figure,
+    region_figure,
+    run_study,
+    summarize,
+    summary_markdown,
+)
+from ._common import (
+    check_inputs_outside,
+    check_output_dir,
+    check_output_files,
+    echo,
+    output_path,
+    use_agg_backend,
+)
 from ._lists import Number, Whole
 
 
@@ -79,32 +99,86 @@ SMALL_STUDY = {"ideal": 2e8, "sensing": 2e6, "physics": 0.0}
 
 @click.command()
 @click.argument("study_file", type=click.Path(dir_okay=False))
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), required=True,
-              help="Study folder: manifest, one file per finished chunk, results, summary, "
-                   "figures.  Rerun with the same folder to resume.")
-@click.option("--scheduler", metavar="ADDR", default=None,
-              help="Run on the Dask scheduler at ADDR (tcp://HOST:PORT).")
-@click.option("--workers", type=Whole(1, 1024), default=None,
-              help="Worker processes of the local Dask cluster (default: the cores).")
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False),
+    required=True,
+    help="Study folder: manifest, one file per finished chunk, results, summary, "
+    "figures.  Rerun with the same folder to resume.",
+)
+@click.option(
+    "--scheduler",
+    metavar="ADDR",
+    default=None,
+    help="Run on the Dask scheduler at ADDR (tcp://HOST:PORT).",
+)
+@click.option(
+    "--workers",
+    type=Whole(1, 1024),
+    default=None,
+    help="Worker processes of the local Dask cluster (default: the cores).",
+)
 @click.option("--in-process", is_flag=True, help="Run in this process (no Dask).")
-@click.option("--dask", "force_dask", is_flag=True,
-              help="Use a local Dask cluster even for a small study (which runs in this process "
-                   "by default: starting a cluster costs more than it saves).")
-@click.option("--max-cases", type=Whole(1, MAX_CASES), default=DEFAULT_MAX_CASES,
-              show_default=True, help="Refuse studies of more cases.")
-@click.option("--budget", type=Number(low=1.0), default=None,
-              help="Refuse studies whose cases x steps x wheels exceed this "
-                   "(default 1e11 ideal, 1e8 sensing, 5e7 physics).")
-@click.option("--format", "fmt", type=click.Choice(FORMATS), default="auto", show_default=True,
-              help="Chunk and results tables: Parquet (pyarrow) or CSV.")
-@click.option("--timeout", type=Number(0.1, 600), default=5.0, show_default=True,
-              help="Seconds to wait for --scheduler to answer.")
+@click.option(
+    "--dask",
+    "force_dask",
+    is_flag=True,
+    help="Use a local Dask cluster even for a small study (which runs in this process "
+    "by default: starting a cluster costs more than it saves).",
+)
+@click.option(
+    "--max-cases",
+    type=Whole(1, MAX_CASES),
+    default=DEFAULT_MAX_CASES,
+    show_default=True,
+    help="Refuse studies of more cases.",
+)
+@click.option(
+    "--budget",
+    type=Number(low=1.0),
+    default=None,
+    help="Refuse studies whose cases x steps x wheels exceed this "
+    "(default 1e11 ideal, 1e8 sensing, 5e7 physics).",
+)
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(FORMATS),
+    default="auto",
+    show_default=True,
+    help="Chunk and results tables: Parquet (pyarrow) or CSV.",
+)
+@click.option(
+    "--timeout",
+    type=Number(0.1, 600),
+    default=5.0,
+    show_default=True,
+    help="Seconds to wait for --scheduler to answer.",
+)
 @click.option("--no-plot", is_flag=True, help="Write no figures (no matplotlib).")
-@click.option("--progress-every", "every", type=Number(0, 3600), default=5.0,
-              show_default=True, help="Seconds between progress lines when stderr is not a "
-                                      "terminal (0: a line per chunk).")
-def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, force_dask: bool,
-          max_cases: int, budget, fmt: str, timeout: float, no_plot: bool, every: float) -> None:
+@click.option(
+    "--progress-every",
+    "every",
+    type=Number(0, 3600),
+    default=5.0,
+    show_default=True,
+    help="Seconds between progress lines when stderr is not a terminal (0: a line per chunk).",
+)
+def study(
+    study_file: str,
+    out_dir: str,
+    scheduler,
+    workers,
+    in_process: bool,
+    force_dask: bool,
+    max_cases: int,
+    budget,
+    fmt: str,
+    timeout: float,
+    no_plot: bool,
+    every: float,
+) -> None:
     """Run the study STUDY_FILE into --out: one row per case (parameters, status, metrics),
     a summary (best cases, Pareto front) and a figure of each metric against each parameter.
 
@@ -112,8 +186,9 @@ def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, f
     stopped when the same command runs again.  A case that fails is recorded with its reason.
     """
     if in_process and (scheduler or workers or force_dask):
-        raise click.UsageError("--in-process runs no Dask cluster: drop --scheduler/--workers/"
-                               "--dask")
+        raise click.UsageError(
+            "--in-process runs no Dask cluster: drop --scheduler/--workers/--dask"
+        )
     if scheduler and workers:
         raise click.UsageError("--workers sizes the local cluster; a --scheduler has its own")
     spec = load_study(study_file, max_cases=max_cases)
@@ -122,33 +197,59 @@ def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, f
     names = [output_path(out_dir, n) for n in ("summary.json", "summary.md")]
     # every name the study writes, against every file it read (spec, scenario, robot, paths)
     figures = [f"{_slug(m)}_vs_parameters.png" for m in spec.metrics] + [
-        "best_design_limits.png", "pareto.png"]
-    check_output_files(names + [output_path(out_dir, n) for n in (
-        "manifest.json", "results.csv", "results.parquet", *([] if no_plot else figures))],
-        inputs=[study_file])
+        "best_design_limits.png",
+        "pareto.png",
+    ]
+    check_output_files(
+        names
+        + [
+            output_path(out_dir, n)
+            for n in (
+                "manifest.json",
+                "results.csv",
+                "results.parquet",
+                *([] if no_plot else figures),
+            )
+        ],
+        inputs=[study_file],
+    )
     check_inputs_outside(Path(out_dir) / "chunks")
-    open_store(out_dir, spec, fmt, create=False)     # refuse another study's folder up front
+    open_store(out_dir, spec, fmt, create=False)  # refuse another study's folder up front
     use_dask = not in_process
     small = cost <= SMALL_STUDY.get(spec.plant if not spec.sensing else "sensing", 0.0)
     if use_dask and not (scheduler or workers or force_dask) and small:
-        echo(f"small study ({cost:.3g} wheel-steps): running in this process (--dask for "
-             f"a local Dask cluster)", err=True)
+        echo(
+            f"small study ({cost:.3g} wheel-steps): running in this process (--dask for "
+            f"a local Dask cluster)",
+            err=True,
+        )
         use_dask = False
     if use_dask and not dask_available():
         if scheduler:
             raise click.ClickException(f"--scheduler needs dask.distributed ({INSTALL_HINT})")
-        echo(f"omnikin: dask.distributed is not installed: running in this process "
-             f"({INSTALL_HINT} to run on a Dask cluster)", err=True)
+        echo(
+            f"omnikin: dask.distributed is not installed: running in this process "
+            f"({INSTALL_HINT} to run on a Dask cluster)",
+            err=True,
+        )
         use_dask = False
-    kind = f"{spec.plant} plant" + (", sensing: one closed loop per case" if spec.sensing
-                                    else "")
-    echo(f"study {spec.name}: {spec.n_cases} cases in {len(spec.chunks)} chunks, "
-         f"{kind}, {spec.n_steps} steps each ({cost:.3g} wheel-steps)")
+    kind = f"{spec.plant} plant" + (", sensing: one closed loop per case" if spec.sensing else "")
+    echo(
+        f"study {spec.name}: {spec.n_cases} cases in {len(spec.chunks)} chunks, "
+        f"{kind}, {spec.n_steps} steps each ({cost:.3g} wheel-steps)"
+    )
 
     def go(client):
         with _progress(f"study {spec.name}", len(spec.chunks), every) as report:
-            return run_study(spec, out_dir, client=client, fmt=fmt, report=report,
-                             max_cases=max_cases, budget=budget)
+            return run_study(
+                spec,
+                out_dir,
+                client=client,
+                fmt=fmt,
+                report=report,
+                max_cases=max_cases,
+                budget=budget,
+            )
 
     try:
         if use_dask:
@@ -157,15 +258,18 @@ def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, f
                 where = scheduler or "a local cluster on 127.0.0.1"
                 echo(f"running on {where} ({n} workers)")
                 link = dashboard_link(client)
-                if link:            # (without bokeh the scheduler serves none: nothing to say)
+                if link:  # (without bokeh the scheduler serves none: nothing to say)
                     echo(f"dashboard: {link}")
                 result = go(client)
         else:
             result = go(None)
     except KeyboardInterrupt:
         store = open_store(out_dir, spec, fmt, create=False)
-        echo(f"omnikin: interrupted: {len(store.done())} of {len(spec.chunks)} chunks are "
-             f"saved in {out_dir}; run the same command again to resume", err=True)
+        echo(
+            f"omnikin: interrupted: {len(store.done())} of {len(spec.chunks)} chunks are "
+            f"saved in {out_dir}; run the same command again to resume",
+            err=True,
+        )
         raise
 
     summary = summarize(spec, result.table)
@@ -190,12 +294,17 @@ def study(study_file: str, out_dir: str, scheduler, workers, in_process: bool, f
             with atomic_path(path) as tmp:
                 pareto_figure(spec, result.table, summary).savefig(tmp, dpi=100)
             written.append(path)
-    echo(f"done: {summary['n_cases']} cases ({summary['n_failed']} failed); "
-         f"{result.chunks_run} chunks run, {result.chunks_skipped} already saved; "
-         f"{result.elapsed:.3g} s")
+    echo(
+        f"done: {summary['n_cases']} cases ({summary['n_failed']} failed); "
+        f"{result.chunks_run} chunks run, {result.chunks_skipped} already saved; "
+        f"{result.elapsed:.3g} s"
+    )
     if summary["best"]:
         b = summary["best"][0]
         where = ", ".join(f"{p.name} = {b[p.name]:.4g}" for p in spec.parameters)
         echo(f"best by {spec.best}: {b[spec.best]:.4g} at {where} (case {b['case_id']})")
-    echo(f"wrote {result.results}, {names[1].name}, {names[0].name}"
-         + ("" if no_plot else f" and {len(written) - 3} figures") + f" in {out_dir}")
+    echo(
+        f"wrote {result.results}, {names[1].name}, {names[0].name}"
+        + ("" if no_plot else f" and {len(written) - 3} figures")
+        + f" in {out_dir}"
+    )

@@ -43,7 +43,7 @@ def wheel_bounds(previous, speed_limit, accel_limit, dt: float):
         step = float(accel_limit) * dt * (1.0 - MARGIN)
         lo = np.maximum(lo, p - step)
         hi = np.minimum(hi, p + step)
-    if speed_limit is not None:     # the margin must not push the box off u_{k-1} itself
+    if speed_limit is not None:  # the margin must not push the box off u_{k-1} itself
         lim = float(speed_limit)
         lo = np.minimum(lo, np.clip(p, -lim, lim))
         hi = np.maximum(hi, np.clip(p, -lim, lim))
@@ -58,8 +58,12 @@ def line_interval(c, d, lo, hi):
     (-1.0, 2.0)
     """
     x_lo, x_hi = -math.inf, math.inf
-    for ci, di, li, hi_i in zip(np.asarray(c, float).tolist(), np.asarray(d, float).tolist(),
-                                np.asarray(lo, float).tolist(), np.asarray(hi, float).tolist()):
+    for ci, di, li, hi_i in zip(
+        np.asarray(c, float).tolist(),
+        np.asarray(d, float).tolist(),
+        np.asarray(lo, float).tolist(),
+        np.asarray(hi, float).tolist(),
+    ):
         if di > 0.0:
             x_lo, x_hi = max(x_lo, (li - ci) / di), min(x_hi, (hi_i - ci) / di)
         elif di < 0.0:
@@ -118,7 +122,7 @@ def largest_scale(a, b, lo, hi):
     # s_hi is exact up to the rounding of d/c: a wheel may then sit an ulp outside its bound
     # at s_hi·a (the fuzz profile found one, issue 27).  Step s down until the box holds in
     # floating point as line_interval checks it (at most ~1e-9 relative).
-    step = max(abs(s_hi), 1e-300) * 2.0 ** -52
+    step = max(abs(s_hi), 1e-300) * 2.0**-52
     for _ in range(24):
         x_lo, x_hi = line_interval(s_hi * a, b, lo, hi)
         if x_lo <= x_hi:

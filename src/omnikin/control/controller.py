@@ -65,8 +65,15 @@ import numpy as np
 
 from ..errors import SimulationError
 
-__all__ = ["Controller", "ControlStep", "ControlOutput", "KernelLaw", "check_controller",
-           "controller_name", "wraps_heading"]
+__all__ = [
+    "Controller",
+    "ControlStep",
+    "ControlOutput",
+    "KernelLaw",
+    "check_controller",
+    "controller_name",
+    "wraps_heading",
+]
 
 
 class ControlStep(NamedTuple):
@@ -171,7 +178,8 @@ def check_controller(controller) -> None:
         raise SimulationError(
             f"controller = {type(controller).__name__} object: must implement the "
             f"omnikin.control.Controller interface (methods start(robot, dt) and "
-            f"step(s, state)), like omnikin.ExponentialController")
+            f"step(s, state)), like omnikin.ExponentialController"
+        )
 
 
 def wraps_heading(controller) -> bool:

@@ -194,9 +194,18 @@ class DecoupledController:
     def __post_init__(self) -> None:
         for key in ("kp", "heading_gain", "reference_gain", "max_heading_rate"):
             object.__setattr__(self, key, number(key, getattr(self, key), low=0.0))
-        object.__setattr__(self, "heading_window",
-                           number("heading_window", self.heading_window, low=0.0,
-                                  low_open=False, high=60.0, high_open=False))
+        object.__setattr__(
+            self,
+            "heading_window",
+            number(
+                "heading_window",
+                self.heading_window,
+                low=0.0,
+                low_open=False,
+                high=60.0,
+                high_open=False,
+            ),
+        )
         object.__setattr__(self, "wrap_heading", flag("wrap_heading", self.wrap_heading))
 
     @property
@@ -211,7 +220,8 @@ class DecoupledController:
             if getattr(self, key) * dt >= 2.0:
                 raise SimulationError(
                     f"{key} = {getattr(self, key):g}: with dt = {dt:g} s the sampled loop "
-                    f"diverges ({key}*dt must be < 2): reduce the gain or dt")
+                    f"diverges ({key}*dt must be < 2): reduce the gain or dt"
+                )
         return DecoupledState()
 
     def step(self, s: ControlStep, state: DecoupledState) -> ControlOutput:
@@ -234,10 +244,18 @@ class DecoupledController:
         gb = s.robot.body_jacobian
         a = gb[:, 0] * (c * vx + sn * vy) + gb[:, 1] * (-sn * vx + c * vy)
         omega = rate - self.heading_gain * wrap_scalar(th - th_r)
-        u, scale = self.allocate(a, gb[:, 2], omega, s.previous_command,
-                                 s.wheel_speed_limit, s.wheel_acceleration_limit, s.dt)
-        return ControlOutput(u, DecoupledState(th_r + s.dt * rate, block),
-                             LIMITED if scale < 1.0 else 0)
+        u, scale = self.allocate(
+            a,
+            gb[:, 2],
+            omega,
+            s.previous_command,
+            s.wheel_speed_limit,
+            s.wheel_acceleration_limit,
+            s.dt,
+        )
+        return ControlOutput(
+            u, DecoupledState(th_r + s.dt * rate, block), LIMITED if scale < 1.0 else 0
+        )
 
     @staticmethod
     def allocate(a, b, omega: float, previous, speed_limit, accel_limit, dt: float):
@@ -250,15 +268,19 @@ class DecoupledController:
         if np.all(u >= lo) and np.all(u <= hi):
             return u, 1.0
         # the heading rate between 0 and ω (one more row of the box: 0·s + 1·ω'), else any
-        rows = (np.append(a, 0.0), np.append(b, 1.0), np.append(lo, min(0.0, omega)),
-                np.append(hi, max(0.0, omega)))
+        rows = (
+            np.append(a, 0.0),
+            np.append(b, 1.0),
+            np.append(lo, min(0.0, omega)),
+            np.append(hi, max(0.0, omega)),
+        )
         for aa, bb, ll, hh in (rows, (a, b, lo, hi)):
             scale = largest_scale(aa, bb, ll, hh)
             if scale is not None:
                 w_lo, w_hi = line_interval(scale * aa, bb, ll, hh)
                 if w_lo <= w_hi:
                     w = min(max(omega, w_lo), w_hi)
-                else:                         # s* on the polygon's edge: rounding only
+                else:  # s* on the polygon's edge: rounding only
                     w = 0.5 * (w_lo + w_hi) if math.isfinite(w_lo + w_hi) else 0.0
                 return clip_to_bounds(scale * a + b * w, lo, hi), scale
         p = np.asarray(previous, dtype=float)

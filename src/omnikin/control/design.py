@@ -23,12 +23,18 @@ from .._checks import number, show
 from ..errors import SimulationError
 from .laws import ExponentialController, PIController
 
-__all__ = ["exponential_for_settling_time", "pi_for_damping", "lqr_exponential", "lqr_pi",
-           "error_model"]
+__all__ = [
+    "exponential_for_settling_time",
+    "pi_for_damping",
+    "lqr_exponential",
+    "lqr_pi",
+    "error_model",
+]
 
 
-def exponential_for_settling_time(settling_time: float, tolerance: float = 0.02,
-                                  dt: float | None = None, **kwargs) -> ExponentialController:
+def exponential_for_settling_time(
+    settling_time: float, tolerance: float = 0.02, dt: float | None = None, **kwargs
+) -> ExponentialController:
     """λ such that every error component falls to ``tolerance``·|e(0)| at ``settling_time``.
 
     Continuous time (Eq.32): λ = ln(1/tol)/t_s.  With ``dt`` the sampled Euler loop
@@ -82,8 +88,9 @@ def _lqr(a, b, q, r, dt):
     return np.asarray(k, dtype=float).ravel()
 
 
-def lqr_exponential(q: float, r: float = 1.0, dt: float | None = None,
-                    **kwargs) -> ExponentialController:
+def lqr_exponential(
+    q: float, r: float = 1.0, dt: float | None = None, **kwargs
+) -> ExponentialController:
     """λ minimising ∫(q·e² + r·w²)dt per axis (python-control ``lqr``; ``dlqr`` with ``dt`` on
     the sampled loop, cost weights scaled by dt).  Continuous: λ = √(q/r)."""
     a, b = error_model(False, dt)
@@ -91,8 +98,9 @@ def lqr_exponential(q: float, r: float = 1.0, dt: float | None = None,
     return ExponentialController(float(k[0]), **kwargs)
 
 
-def lqr_pi(q_error: float, q_integral: float, r: float = 1.0, dt: float | None = None,
-           **kwargs) -> PIController:
+def lqr_pi(
+    q_error: float, q_integral: float, r: float = 1.0, dt: float | None = None, **kwargs
+) -> PIController:
     """(k_p, k_i) minimising ∫(q_e·e² + q_J·J² + r·w²)dt per axis with J = ∫e dt.
 
     The LQR state feedback w = −K(e, J) is the P-I law with k_p = K₀, k_i = K₁ (Eq.37, since

@@ -71,15 +71,20 @@ class _Law:
             self._warn_alternating(dt)
             return
         m = self.discrete_loop(dt)
-        rule = ("lambda*dt must be < 2" if m.shape == (1, 1) else
-                "the eigenvalues of [[1 - kp*dt, -ki*dt], [dt, 1]] must lie inside the unit circle")
+        rule = (
+            "lambda*dt must be < 2"
+            if m.shape == (1, 1)
+            else "the eigenvalues of [[1 - kp*dt, -ki*dt], [dt, 1]] must lie inside the unit circle"
+        )
         if np.all(np.abs(np.linalg.eigvals(m) - 1.0) < 1e-9):
             raise SimulationError(
                 f"the discrete closed loop of {type(self).__name__} with dt = {dt:g} s does "
-                f"not contract (spectral radius {rho:.4g}): the gains are negligible for this dt")
+                f"not contract (spectral radius {rho:.4g}): the gains are negligible for this dt"
+            )
         raise SimulationError(
             f"the discrete closed loop of {type(self).__name__} with dt = {dt:g} s diverges "
-            f"(spectral radius {rho:.4g} >= 1; {rule}): reduce the gains or dt")
+            f"(spectral radius {rho:.4g} >= 1; {rule}): reduce the gains or dt"
+        )
 
     def _warn_alternating(self, dt: float) -> None:
         """Warn when the sampled loop converges but flips the error's sign every step (an
@@ -90,14 +95,18 @@ class _Law:
         name = "lambda" if isinstance(self, ExponentialController) else "kp"
         gain = (1.0 - float(m[0, 0])) / dt
         if m.shape == (1, 1):
-            what = (f"{name}*dt = {gain * dt:.4g} > 1: the sampled error changes sign every step "
-                    f"(e[k+1] = (1 - {name}*dt)*e[k] = {1 - gain * dt:.4g}*e[k]) instead of "
-                    f"decaying like exp(-{name}*t); {name} [1/s] is the rate at which the error "
-                    f"decays, so with dt = {dt:g} s choose {name} <= 1/dt = {1 / dt:.4g} 1/s")
+            what = (
+                f"{name}*dt = {gain * dt:.4g} > 1: the sampled error changes sign every step "
+                f"(e[k+1] = (1 - {name}*dt)*e[k] = {1 - gain * dt:.4g}*e[k]) instead of "
+                f"decaying like exp(-{name}*t); {name} [1/s] is the rate at which the error "
+                f"decays, so with dt = {dt:g} s choose {name} <= 1/dt = {1 / dt:.4g} 1/s"
+            )
         else:
-            what = (f"with dt = {dt:g} s the sampled error changes sign every step (the loop "
-                    f"[[1 - kp*dt, -ki*dt], [dt, 1]] has a negative eigenvalue; kp*dt = "
-                    f"{gain * dt:.4g}); kp [1/s] is the error's decay rate: keep kp*dt <= 1")
+            what = (
+                f"with dt = {dt:g} s the sampled error changes sign every step (the loop "
+                f"[[1 - kp*dt, -ki*dt], [dt, 1]] has a negative eigenvalue; kp*dt = "
+                f"{gain * dt:.4g}); kp [1/s] is the error's decay rate: keep kp*dt <= 1"
+            )
         warnings.warn(f"{type(self).__name__}: {what}", OmnikinWarning, stacklevel=4)
 
     # ------------------------------------------------------------------ the array layer
@@ -229,13 +238,17 @@ class PIController(_Law):
     @property
     def kernel_law(self) -> KernelLaw:
         """The batch engine's compiled kernels implement this law (g₁ = k_p, g₂ = k_i)."""
-        return KernelLaw("pi", ("kp", "ki"), (self.kp, self.ki), self.anti_windup,
-                         self.wrap_heading)
+        return KernelLaw(
+            "pi", ("kp", "ki"), (self.kp, self.ki), self.anti_windup, self.wrap_heading
+        )
 
     def velocity(self, error, reference_velocity, state) -> np.ndarray:
         """v = ẋ* − k_p·e + k_i·I with I = ∫(x* − x)dt the state (Eq.37)."""
-        return (np.asarray(reference_velocity, dtype=float) - self.kp * np.asarray(error)
-                + self.ki * np.asarray(state))
+        return (
+            np.asarray(reference_velocity, dtype=float)
+            - self.kp * np.asarray(error)
+            + self.ki * np.asarray(state)
+        )
 
     def update_state(self, state, error, dt: float, saturated=False) -> np.ndarray:
         """I_{k+1} = I_k − dt·e_k, held where ``saturated`` and anti-windup is on."""

@@ -33,7 +33,9 @@ def saturation_scale(wheel_speeds, limit) -> np.ndarray | float:
         raise SimulationError(f"wheel_speeds has shape {u.shape}: expected (..., n) with n >= 1")
     peak = np.max(np.abs(u), axis=-1)
     with np.errstate(divide="ignore", invalid="ignore"):
-        s = np.where(peak > limit, np.asarray(limit, dtype=float) / np.where(peak > 0, peak, 1.0), 1.0)
+        s = np.where(
+            peak > limit, np.asarray(limit, dtype=float) / np.where(peak > 0, peak, 1.0), 1.0
+        )
     return float(s) if s.ndim == 0 else s
 
 
@@ -63,7 +65,7 @@ def desaturate(wheel_speeds, limit) -> np.ndarray:
     >>> desaturate([30.0, -60.0, 15.0], 30.0).tolist()
     [15.0, -30.0, 7.5]
     """
-    scale = saturation_scale(wheel_speeds, limit)       # validates both
+    scale = saturation_scale(wheel_speeds, limit)  # validates both
     return np.asarray(wheel_speeds, dtype=float) * np.asarray(scale)[..., None]
 
 

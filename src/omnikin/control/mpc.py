@@ -92,9 +92,15 @@ LIMITED = 3
 #: The longest horizon accepted [steps].
 MAX_HORIZON = 500
 #: The OSQP settings besides the tolerances, the iteration and the time limit (module docs).
-_OSQP_SETTINGS = {"verbose": False, "warm_starting": True, "polishing": False,
-                  "check_termination": 10, "check_dualgap": False, "adaptive_rho": True,
-                  "adaptive_rho_interval": 50}
+_OSQP_SETTINGS = {
+    "verbose": False,
+    "warm_starting": True,
+    "polishing": False,
+    "check_termination": 10,
+    "check_dualgap": False,
+    "adaptive_rho": True,
+    "adaptive_rho_interval": 50,
+}
 
 
 #: OSQP's status of a solve interrupted by SIGINT (``osqp.constant("OSQP_SIGINT")``).
@@ -105,8 +111,9 @@ def _osqp():
     try:
         import osqp
     except ImportError:
-        raise SimulationError('MPCController needs the OSQP solver: pip install "omnikin[mpc]"') \
-            from None
+        raise SimulationError(
+            'MPCController needs the OSQP solver: pip install "omnikin[mpc]"'
+        ) from None
     return osqp
 
 
@@ -219,17 +226,25 @@ class MPCController:
         if not 1 <= h <= MAX_HORIZON:
             raise SimulationError(f"horizon = {h}: must be >= 1 and <= {MAX_HORIZON} steps")
         object.__setattr__(self, "horizon", int(h))
-        for key in ("position_weight", "heading_weight", "wheel_weight", "rate_weight",
-                    "tolerance", "tracking_tolerance"):
+        for key in (
+            "position_weight",
+            "heading_weight",
+            "wheel_weight",
+            "rate_weight",
+            "tolerance",
+            "tracking_tolerance",
+        ):
             object.__setattr__(self, key, number(key, getattr(self, key), low=0.0))
         m = self.max_iter
         if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or not 1 <= m <= 10**6:
             raise SimulationError(f"max_iter = {show(m)}: must be a whole number >= 1 and <= 1e6")
         object.__setattr__(self, "max_iter", int(m))
         if self.time_limit is not None:
-            object.__setattr__(self, "time_limit",
-                               number("time_limit", self.time_limit, low=0.0, high=1e3,
-                                      high_open=False))
+            object.__setattr__(
+                self,
+                "time_limit",
+                number("time_limit", self.time_limit, low=0.0, high=1e3, high_open=False),
+            )
         object.__setattr__(self, "wrap_heading", flag("wrap_heading", self.wrap_heading))
         object.__setattr__(self, "warm_start", flag("warm_start", self.warm_start))
 
@@ -245,30 +260,41 @@ class MPCController:
 
         n, N = robot.n_wheels, self.horizon
         nx, nu = 3 * N, n * N
-        f = np.asarray(robot.body_pseudo_inverse, dtype=float)       # (3, n): twist = F u
-        scale = 1.0 / float(np.max(np.abs(f[:2])))                   # σ: u = σ v
+        f = np.asarray(robot.body_pseudo_inverse, dtype=float)  # (3, n): twist = F u
+        scale = 1.0 / float(np.max(np.abs(f[:2])))  # σ: u = σ v
         q = np.tile([self.position_weight, self.position_weight, self.heading_weight], N)
         d = sparse.eye(nu, format="csc") - sparse.eye(nu, k=-n, format="csc")
-        p_v = scale ** 2 * (self.wheel_weight * sparse.eye(nu) + self.rate_weight * (d.T @ d))
+        p_v = scale**2 * (self.wheel_weight * sparse.eye(nu) + self.rate_weight * (d.T @ d))
         p_mat = sparse.block_diag([sparse.diags(q), p_v], format="csc")
         rows, cols, vals, dyn = [], [], [], []
-        for j in range(N):                       # dynamics: δ_{j+1} − δ_j − dt·σ·M_j·v_j = 0
+        for j in range(N):  # dynamics: δ_{j+1} − δ_j − dt·σ·M_j·v_j = 0
             for r in range(3):
-                rows.append(3 * j + r); cols.append(3 * j + r); vals.append(1.0)
+                rows.append(3 * j + r)
+                cols.append(3 * j + r)
+                vals.append(1.0)
                 if j > 0:
-                    rows.append(3 * j + r); cols.append(3 * (j - 1) + r); vals.append(-1.0)
+                    rows.append(3 * j + r)
+                    cols.append(3 * (j - 1) + r)
+                    vals.append(-1.0)
                 for i in range(n):
                     if r < 2:
                         dyn.append(len(vals))
-                    rows.append(3 * j + r); cols.append(nx + n * j + i)
+                    rows.append(3 * j + r)
+                    cols.append(nx + n * j + i)
                     vals.append(-dt * scale * f[r, i])
-        for i in range(nu):                      # |σ v_j| ≤ L (j = 0: the box B_k)
-            rows.append(nx + i); cols.append(nx + i); vals.append(1.0)
-        for i in range(n, nu):                   # |σ (v_j − v_{j−1})| ≤ a·dt, j ≥ 1
-            rows.append(nx + nu + i - n); cols.append(nx + i); vals.append(1.0)
-            rows.append(nx + nu + i - n); cols.append(nx + i - n); vals.append(-1.0)
+        for i in range(nu):  # |σ v_j| ≤ L (j = 0: the box B_k)
+            rows.append(nx + i)
+            cols.append(nx + i)
+            vals.append(1.0)
+        for i in range(n, nu):  # |σ (v_j − v_{j−1})| ≤ a·dt, j ≥ 1
+            rows.append(nx + nu + i - n)
+            cols.append(nx + i)
+            vals.append(1.0)
+            rows.append(nx + nu + i - n)
+            cols.append(nx + i - n)
+            vals.append(-1.0)
         rows, cols, vals = np.array(rows), np.array(cols), np.array(vals)
-        order = np.lexsort((rows, cols))         # CSC order, explicit zeros kept
+        order = np.lexsort((rows, cols))  # CSC order, explicit zeros kept
         inverse = np.empty_like(order)
         inverse[order] = np.arange(order.size)
         m_rows = nx + 2 * nu - n
@@ -279,13 +305,13 @@ class MPCController:
         lower = np.full(m_rows, -np.inf)
         upper = np.full(m_rows, np.inf)
         lower[:nx] = upper[:nx] = 0.0
-        settings = dict(_OSQP_SETTINGS, eps_abs=self.tolerance, eps_rel=self.tolerance,
-                        max_iter=self.max_iter)
+        settings = dict(
+            _OSQP_SETTINGS, eps_abs=self.tolerance, eps_rel=self.tolerance, max_iter=self.max_iter
+        )
         if self.time_limit is not None:
             settings["time_limit"] = self.time_limit
         solver.setup(p_mat, np.zeros(nx + nu), a_mat, lower, upper, **settings)
-        return MPCState(solver, a_data, inverse[np.array(dyn)], f[:2], f[2], n, N, dt,
-                        scale)
+        return MPCState(solver, a_data, inverse[np.array(dyn)], f[:2], f[2], n, N, dt, scale)
 
     def step(self, s: ControlStep, state: MPCState) -> ControlOutput:
         """Update and solve the QP; u_k = σ·v_0 of its solution, clipped onto the limits."""
@@ -298,7 +324,7 @@ class MPCController:
         ref = ahead.copy()
         if self.wrap_heading:
             ref[:, 2] += 2.0 * math.pi * round((x[2] - float(s.reference[2])) / (2.0 * math.pi))
-        ref -= x                                 # the target relative to the pose now
+        ref -= x  # the target relative to the pose now
         z = state.z
         # predicted headings: the previous solution shifted by one step
         if z is not None:
@@ -314,40 +340,49 @@ class MPCController:
         qvec = np.zeros(nx + nu)
         weights = np.array([self.position_weight, self.position_weight, self.heading_weight])
         qvec[:nx] = -(ref * weights).reshape(-1)
-        qvec[nx:nx + n] = -self.rate_weight * scale * p
+        qvec[nx : nx + n] = -self.rate_weight * scale * p
         lim = math.inf if s.wheel_speed_limit is None else float(s.wheel_speed_limit) / scale
-        step = (math.inf if s.wheel_acceleration_limit is None
-                else float(s.wheel_acceleration_limit) * dt / scale)
+        step = (
+            math.inf
+            if s.wheel_acceleration_limit is None
+            else float(s.wheel_acceleration_limit) * dt / scale
+        )
         lower = np.concatenate([np.zeros(nx), np.full(nu, -lim), np.full(nu - n, -step)])
         upper = np.concatenate([np.zeros(nx), np.full(nu, lim), np.full(nu - n, step)])
-        lower[nx:nx + n], upper[nx:nx + n] = box_lo / scale, box_hi / scale
+        lower[nx : nx + n], upper[nx : nx + n] = box_lo / scale, box_hi / scale
         solver = state.solver
         solver.update(q=qvec, l=lower, u=upper, Ax=state.a_data)
         if not self.warm_start:
             solver.warm_start(x=np.zeros(nx + nu), y=np.zeros(nx + 2 * nu - n))
-        elif z is not None:                      # shifted by one step, the last step repeated
-            moved = state.pose - x                # the last pose seen from this one
+        elif z is not None:  # shifted by one step, the last step repeated
+            moved = state.pose - x  # the last pose seen from this one
             moved[2] = math.remainder(moved[2], 2.0 * math.pi)
             d = z[:nx].reshape(N, 3) + moved
             d = np.concatenate([d[1:], d[-1:]])
-            v = np.concatenate([z[nx + n:], z[-n:]])
+            v = np.concatenate([z[nx + n :], z[-n:]])
             y = state.y
             # the dual of dynamics row j is −Σ_{i>j} Q e_i: shifted, each gains the new last
             # step's term
             tail = -weights * (d[-1] - ref[-1])
             y_dyn = np.concatenate([y[3:nx].reshape(N - 1, 3) + tail, tail[None]]).reshape(-1)
-            if N > 1:                            # v_1's rate row becomes part of v_0's box
-                box = np.concatenate([y[nx + n:nx + 2 * n] + y[nx + nu:nx + nu + n],
-                                      y[nx + 2 * n:nx + nu], np.zeros(n)])
-                ys = np.concatenate([y_dyn, box, y[nx + nu + n:], np.zeros(n)])
+            if N > 1:  # v_1's rate row becomes part of v_0's box
+                box = np.concatenate(
+                    [
+                        y[nx + n : nx + 2 * n] + y[nx + nu : nx + nu + n],
+                        y[nx + 2 * n : nx + nu],
+                        np.zeros(n),
+                    ]
+                )
+                ys = np.concatenate([y_dyn, box, y[nx + nu + n :], np.zeros(n)])
             else:
                 ys = np.concatenate([y_dyn, np.zeros(n)])
             solver.warm_start(x=np.concatenate([d.reshape(-1), v]), y=ys)
-        else:                                    # first step: hold the previous command
+        else:  # first step: hold the previous command
             v0 = np.clip(p, box_lo, box_hi) / scale
             drift = np.concatenate([-blocks[0] @ v0, [dt * scale * float(state.f_th @ v0)]])
-            solver.warm_start(x=np.concatenate([np.outer(np.arange(1, N + 1), drift).reshape(-1),
-                                                np.tile(v0, N)]))
+            solver.warm_start(
+                x=np.concatenate([np.outer(np.arange(1, N + 1), drift).reshape(-1), np.tile(v0, N)])
+            )
         flag, u = 0, None
         try:
             res = solver.solve(raise_error=False)
@@ -364,25 +399,31 @@ class MPCController:
             signal.raise_signal(signal.SIGINT)
         state.solves += 1
         state.last_status = status
-        ok = (sol is not None and sol.shape == (nx + nu,) and bool(np.all(np.isfinite(sol)))
-              and dual.shape == (nx + 2 * nu - n,) and bool(np.all(np.isfinite(dual))))
-        if ok and code == 1:                  # OSQP_SOLVED
-            u = scale * sol[nx:nx + n]
-        elif ok and code in (2, 7, 8):        # solved inaccurate, iteration or time limit
-            flag, u = 1, scale * sol[nx:nx + n]
+        ok = (
+            sol is not None
+            and sol.shape == (nx + nu,)
+            and bool(np.all(np.isfinite(sol)))
+            and dual.shape == (nx + 2 * nu - n,)
+            and bool(np.all(np.isfinite(dual)))
+        )
+        if ok and code == 1:  # OSQP_SOLVED
+            u = scale * sol[nx : nx + n]
+        elif ok and code in (2, 7, 8):  # solved inaccurate, iteration or time limit
+            flag, u = 1, scale * sol[nx : nx + n]
         else:
             flag = 2
-        if u is None:                         # fallback: brake within the acceleration limit
+        if u is None:  # fallback: brake within the acceleration limit
             state.z = state.y = state.pose = None
             u = self.fallback(p, s.wheel_acceleration_limit, dt)
         else:
             state.z, state.y, state.pose = sol, dual, x.copy()
         u = clip_to_bounds(u, box_lo, box_hi)
         if flag == 0:
-            miss = math.hypot(sol[0] - ref[0, 0], sol[1] - ref[0, 1])    # δ_1 against x*_{k+1}
-            near = 1e-3 * float(np.max(np.minimum(box_hi - box_lo, 1e6)))   # QP tolerance
-            if miss > self.tracking_tolerance and (np.any(u <= box_lo + near)
-                                                   or np.any(u >= box_hi - near)):
+            miss = math.hypot(sol[0] - ref[0, 0], sol[1] - ref[0, 1])  # δ_1 against x*_{k+1}
+            near = 1e-3 * float(np.max(np.minimum(box_hi - box_lo, 1e6)))  # QP tolerance
+            if miss > self.tracking_tolerance and (
+                np.any(u <= box_lo + near) or np.any(u >= box_hi - near)
+            ):
                 flag = LIMITED
         return ControlOutput(u, state, flag)
 

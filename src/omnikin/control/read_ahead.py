@@ -41,9 +41,13 @@ def target_poses(s, block, lead: int, count: int):
     if block is not None:
         k_b, t_b, dt_b, poses, lead_b = block
         i = s.k + lead - (k_b + lead_b)
-        if (dt_b == s.dt and i >= 0 and i + count <= len(poses)
-                and abs(s.t - (t_b + (s.k - k_b) * s.dt)) <= 1e-9 * (1.0 + abs(s.t))):
-            return poses[i:i + count], block
+        if (
+            dt_b == s.dt
+            and i >= 0
+            and i + count <= len(poses)
+            and abs(s.t - (t_b + (s.k - k_b) * s.dt)) <= 1e-9 * (1.0 + abs(s.t))
+        ):
+            return poses[i : i + count], block
     pose, _ = s.target.evaluate(s.t + s.dt * np.arange(lead, lead + count + BLOCK))
     poses = np.array(pose, dtype=float)
     return poses[:count], (s.k, float(s.t), float(s.dt), poses, lead)

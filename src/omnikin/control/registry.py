@@ -48,8 +48,14 @@ from .laws import ExponentialController, PIController
 from .mpc import MPCController
 from .._checks import show
 
-__all__ = ["CONTROLLERS", "ALIASES", "register_controller", "default_controller",
-           "controller_names", "canonical_name"]
+__all__ = [
+    "CONTROLLERS",
+    "ALIASES",
+    "register_controller",
+    "default_controller",
+    "controller_names",
+    "canonical_name",
+]
 
 #: name → controller class (a frozen dataclass with ``start`` and ``step``; its fields are the
 #: keys a scenario file may give, read by their annotated type).
@@ -73,8 +79,9 @@ _DEFAULTS: dict[str, Callable[[], object]] = {
 _NAME = re.compile(r"[a-z][a-z0-9_]{0,39}")
 
 
-def register_controller(name: str, cls: type, *, default: Callable[[], object] | None = None,
-                        replace: bool = False) -> None:
+def register_controller(
+    name: str, cls: type, *, default: Callable[[], object] | None = None, replace: bool = False
+) -> None:
     """Make a control law known by ``name`` to scenario files, ``compare``, studies and the page.
 
     Parameters
@@ -102,15 +109,24 @@ def register_controller(name: str, cls: type, *, default: Callable[[], object] |
     omnikin.errors.SimulationError: controller name 'Bad Name': must be a lower-case identifier ([a-z][a-z0-9_]*, at most 40 characters)
     """
     if not isinstance(name, str) or not _NAME.fullmatch(name):
-        raise SimulationError(f"controller name {show(name)}: must be a lower-case identifier "
-                              f"([a-z][a-z0-9_]*, at most 40 characters)")
-    if not (isinstance(cls, type) and dataclasses.is_dataclass(cls)
-            and callable(getattr(cls, "start", None)) and callable(getattr(cls, "step", None))):
-        raise SimulationError(f"controller {name!r}: {getattr(cls, '__name__', type(cls).__name__)}"
-                              f" must be a dataclass with start(robot, dt) and step(s, state)")
+        raise SimulationError(
+            f"controller name {show(name)}: must be a lower-case identifier "
+            f"([a-z][a-z0-9_]*, at most 40 characters)"
+        )
+    if not (
+        isinstance(cls, type)
+        and dataclasses.is_dataclass(cls)
+        and callable(getattr(cls, "start", None))
+        and callable(getattr(cls, "step", None))
+    ):
+        raise SimulationError(
+            f"controller {name!r}: {getattr(cls, '__name__', type(cls).__name__)}"
+            f" must be a dataclass with start(robot, dt) and step(s, state)"
+        )
     if (name in CONTROLLERS or name in ALIASES) and not replace:
-        raise SimulationError(f"controller name {name!r} is already registered "
-                              f"(pass replace=True to replace it)")
+        raise SimulationError(
+            f"controller name {name!r} is already registered (pass replace=True to replace it)"
+        )
     CONTROLLERS[name] = cls
     if default is not None:
         _DEFAULTS[name] = default
@@ -135,8 +151,9 @@ def canonical_name(name: str) -> str:
         raise SimulationError(f"controller name of type {type(name).__name__}: must be text")
     name = ALIASES.get(name, name)
     if name not in CONTROLLERS:
-        raise SimulationError(f"controller name {show(name)}: expected one of "
-                              f"{', '.join(controller_names())}")
+        raise SimulationError(
+            f"controller name {show(name)}: expected one of {', '.join(controller_names())}"
+        )
     return name
 
 
@@ -169,5 +186,7 @@ def default_controller(name: str):
     try:
         return make()
     except TypeError as exc:
-        raise SimulationError(f"controller {name!r} needs parameters ({exc}); register it with "
-                              f"default=... to give it defaults") from None
+        raise SimulationError(
+            f"controller {name!r} needs parameters ({exc}); register it with "
+            f"default=... to give it defaults"
+        ) from None

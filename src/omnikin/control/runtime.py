@@ -106,13 +106,45 @@ class DriveLoop:
     (3, 1)
     """
 
-    __slots__ = ("robot", "controller", "dt", "duration", "_ik", "_fk", "_gb", "_n", "_ref",
-                 "_scale", "_limit", "_slip", "_kind", "_g1", "_g2", "_wrap", "_last",
-                 "_t_last", "_integral", "pose", "residual", "slipping", "steps")
+    __slots__ = (
+        "robot",
+        "controller",
+        "dt",
+        "duration",
+        "_ik",
+        "_fk",
+        "_gb",
+        "_n",
+        "_ref",
+        "_scale",
+        "_limit",
+        "_slip",
+        "_kind",
+        "_g1",
+        "_g2",
+        "_wrap",
+        "_last",
+        "_t_last",
+        "_integral",
+        "pose",
+        "residual",
+        "slipping",
+        "steps",
+    )
 
-    def __init__(self, robot: Robot, controller, target, *, dt: float, duration: float,
-                 initial_pose=(0.0, 0.0, 0.0), counts_per_revolution: float | None = None,
-                 wheel_speed_limit: float | None = None, slip_threshold: float | None = None):
+    def __init__(
+        self,
+        robot: Robot,
+        controller,
+        target,
+        *,
+        dt: float,
+        duration: float,
+        initial_pose=(0.0, 0.0, 0.0),
+        counts_per_revolution: float | None = None,
+        wheel_speed_limit: float | None = None,
+        slip_threshold: float | None = None,
+    ):
         if not isinstance(robot, Robot):
             raise SimulationError(f"robot of type {type(robot).__name__}: must be an omnikin.Robot")
         if isinstance(controller, ExponentialController):
@@ -120,8 +152,10 @@ class DriveLoop:
         elif isinstance(controller, PIController):
             self._kind, self._g1, self._g2 = "pi", float(controller.kp), float(controller.ki)
         else:
-            raise SimulationError(f"controller of type {type(controller).__name__}: DriveLoop runs "
-                                  f"ExponentialController or PIController")
+            raise SimulationError(
+                f"controller of type {type(controller).__name__}: DriveLoop runs "
+                f"ExponentialController or PIController"
+            )
         self._wrap = bool(controller.wrap_heading)
         self.robot, self.controller = robot, controller
         self.dt = number("dt", dt, low=0.0)
@@ -129,8 +163,10 @@ class DriveLoop:
         self.duration = number("duration", duration, low=0.0)
         samples = int(math.floor(self.duration / self.dt)) + 1
         if samples > MAX_REFERENCE_SAMPLES:
-            raise SimulationError(f"duration / dt = {samples - 1} steps: at most "
-                                  f"{MAX_REFERENCE_SAMPLES - 1} reference samples are prepared")
+            raise SimulationError(
+                f"duration / dt = {samples - 1} steps: at most "
+                f"{MAX_REFERENCE_SAMPLES - 1} reference samples are prepared"
+            )
         if not hasattr(target, "evaluate"):
             target = StaticTarget(target)
         t = np.arange(samples) * self.dt
@@ -139,15 +175,21 @@ class DriveLoop:
         self._n = robot.n_wheels
         self._gb = tuple(tuple(map(float, row)) for row in robot.body_jacobian)
         self._ik = robot.wheel_speeds_tuple
-        self._fk = robot.world_velocity_tuple          # at θ = 0: the body twist G_b†·u
-        self._scale = (1.0 if counts_per_revolution is None else
-                       2.0 * math.pi / number("counts_per_revolution", counts_per_revolution,
-                                              low=0.0))
-        self._limit = (None if wheel_speed_limit is None else
-                       number("wheel_speed_limit", wheel_speed_limit, low=0.0))
+        self._fk = robot.world_velocity_tuple  # at θ = 0: the body twist G_b†·u
+        self._scale = (
+            1.0
+            if counts_per_revolution is None
+            else 2.0 * math.pi / number("counts_per_revolution", counts_per_revolution, low=0.0)
+        )
+        self._limit = (
+            None
+            if wheel_speed_limit is None
+            else number("wheel_speed_limit", wheel_speed_limit, low=0.0)
+        )
         default = 1.0 if self._limit is None else 0.05 * self._limit
-        self._slip = (default if slip_threshold is None else
-                      number("slip_threshold", slip_threshold, low=0.0))
+        self._slip = (
+            default if slip_threshold is None else number("slip_threshold", slip_threshold, low=0.0)
+        )
         p0 = tuple(float(x) for x in np.asarray(initial_pose, dtype=float).reshape(3))
         if not all(math.isfinite(x) for x in p0):
             raise SimulationError(f"initial_pose = {p0}: must be three finite numbers")
@@ -200,9 +242,10 @@ class DriveLoop:
         """
         n = self._n
         k = wheel_angles.__class__
-        if k is not list and k is not tuple and k is not np.ndarray:     # not read by its keys
-            refuse_unordered("wheel_angles", wheel_angles, "must be a sequence of numbers",
-                             error=SimulationError)
+        if k is not list and k is not tuple and k is not np.ndarray:  # not read by its keys
+            refuse_unordered(
+                "wheel_angles", wheel_angles, "must be a sequence of numbers", error=SimulationError
+            )
         if len(wheel_angles) != n:
             raise SimulationError(f"wheel_angles has {len(wheel_angles)} values: expected {n}")
         scale = self._scale
@@ -214,10 +257,12 @@ class DriveLoop:
         last = self._last
         if last is not None:
             if not t > self._t_last:
-                raise SimulationError(f"t = {show(t)}: must increase (last step at {self._t_last!r})")
+                raise SimulationError(
+                    f"t = {show(t)}: must increase (last step at {self._t_last!r})"
+                )
             d = [a - b for a, b in zip(angles, last)]
-            bx, by, w = self._fk(d, 0.0)            # the body increment G_b†·Δφ
-            res2 = 0.0                               # |Δφ − G_b·G_b†·Δφ|²
+            bx, by, w = self._fk(d, 0.0)  # the body increment G_b†·Δφ
+            res2 = 0.0  # |Δφ − G_b·G_b†·Δφ|²
             for (g0, g1, g2), di in zip(self._gb, d):
                 r = di - (g0 * bx + g1 * by + g2 * w)
                 res2 += r * r
@@ -225,8 +270,8 @@ class DriveLoop:
             if gyro_heading is not None:
                 w = wrap_scalar(float(gyro_heading) - th)
             self.slipping = n > 3 and self.residual > self._slip
-            h = 0.5 * w                              # exact SE(2) step (see interop/c_export)
-            k = 1.0 - h * h / 6.0 + h ** 4 / 120.0 if abs(h) < 5e-5 else math.sin(h) / h
+            h = 0.5 * w  # exact SE(2) step (see interop/c_export)
+            k = 1.0 - h * h / 6.0 + h**4 / 120.0 if abs(h) < 5e-5 else math.sin(h) / h
             c, s = math.cos(th + h), math.sin(th + h)
             x, y, th = x + k * (c * bx - s * by), y + k * (s * bx + c * by), th + w
             self.pose = (x, y, th)

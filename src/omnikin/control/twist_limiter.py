@@ -48,9 +48,16 @@ from .controller import ControlOutput, ControlStep, check_controller, controller
 __all__ = ["AxisLimits", "TwistLimiter", "LimitedController", "limit_axis"]
 
 _NAN = math.nan
-_SIGNS = {"max_velocity": 1, "max_acceleration": 1, "max_deceleration_reverse": 1, "max_jerk": 1,
-          "min_velocity": -1, "max_deceleration": -1, "max_acceleration_reverse": -1,
-          "min_jerk": -1}
+_SIGNS = {
+    "max_velocity": 1,
+    "max_acceleration": 1,
+    "max_deceleration_reverse": 1,
+    "max_jerk": 1,
+    "min_velocity": -1,
+    "max_deceleration": -1,
+    "max_acceleration_reverse": -1,
+    "min_jerk": -1,
+}
 
 
 @dataclass(frozen=True)
@@ -94,17 +101,21 @@ class AxisLimits:
             try:
                 v = float(value)
             except (TypeError, ValueError):
-                raise SimulationError(f"{key} = {show(value)}: must be a number or NaN (off)") from None
+                raise SimulationError(
+                    f"{key} = {show(value)}: must be a number or NaN (off)"
+                ) from None
             if math.isinf(v) or (not math.isnan(v) and v * sign < 0):
-                raise SimulationError(f"{key} = {show(value)}: must be {'>=' if sign > 0 else '<='} 0 "
-                                      f"or NaN (off)")
+                raise SimulationError(
+                    f"{key} = {show(value)}: must be {'>=' if sign > 0 else '<='} 0 or NaN (off)"
+                )
             object.__setattr__(self, key, v)
 
     def band(self, v0: float, ros2_reverse_default: bool = True):
         """(dv_min, dv_max) per second for a previous value v0, with ros2's defaults."""
         amax = self.max_acceleration
-        areverse = -amax if math.isnan(self.max_acceleration_reverse) else \
-            self.max_acceleration_reverse
+        areverse = (
+            -amax if math.isnan(self.max_acceleration_reverse) else self.max_acceleration_reverse
+        )
         dec = areverse if math.isnan(self.max_deceleration) else self.max_deceleration
         if math.isnan(self.max_deceleration_reverse):
             drev = amax if ros2_reverse_default else -dec
@@ -117,8 +128,9 @@ class AxisLimits:
         return areverse, amax
 
 
-def limit_axis(v: float, v0: float, v1: float, dt: float, lim: AxisLimits,
-               ros2_reverse_default: bool = True) -> float:
+def limit_axis(
+    v: float, v0: float, v1: float, dt: float, lim: AxisLimits, ros2_reverse_default: bool = True
+) -> float:
     """One axis through jerk, then acceleration, then velocity limits (module documentation).
 
     >>> limit_axis(5.0, 0.0, 0.0, 0.1, AxisLimits(max_velocity=1.0, max_acceleration=2.0))
@@ -169,9 +181,19 @@ class TwistLimiter:
     def limit(self, twist, previous, before_previous, dt: float) -> np.ndarray:
         """The limited body twist (3,) given the last two limited twists."""
         axes = (self.linear_x, self.linear_y, self.angular_z)
-        return np.array([limit_axis(float(twist[i]), float(previous[i]),
-                                    float(before_previous[i]), dt, axes[i],
-                                    self.ros2_reverse_default) for i in range(3)])
+        return np.array(
+            [
+                limit_axis(
+                    float(twist[i]),
+                    float(previous[i]),
+                    float(before_previous[i]),
+                    dt,
+                    axes[i],
+                    self.ros2_reverse_default,
+                )
+                for i in range(3)
+            ]
+        )
 
 
 @dataclass(frozen=True)
@@ -224,12 +246,15 @@ class LimitedController:
         if not isinstance(self.limiter, TwistLimiter):
             raise SimulationError(f"limiter = {show(self.limiter)}: must be a TwistLimiter")
         if self.reference_timeout is not None:
-            object.__setattr__(self, "reference_timeout",
-                               number("reference_timeout", self.reference_timeout, low=0.0,
-                                      low_open=False))
+            object.__setattr__(
+                self,
+                "reference_timeout",
+                number("reference_timeout", self.reference_timeout, low=0.0, low_open=False),
+            )
         if self.message_period is not None:
-            object.__setattr__(self, "message_period",
-                               number("message_period", self.message_period, low=0.0))
+            object.__setattr__(
+                self, "message_period", number("message_period", self.message_period, low=0.0)
+            )
 
     @property
     def name(self) -> str:
@@ -254,12 +279,15 @@ class LimitedController:
             t_msg = s.t
             if self.message_period is not None:
                 t_next = t_next + self.message_period * max(
-                    1, math.floor((s.t - t_next) / self.message_period + 1e-9) + 1)
+                    1, math.floor((s.t - t_next) / self.message_period + 1e-9) + 1
+                )
         timeout = self.reference_timeout
-        stale = timeout is not None and ((timeout == 0.0 and not fresh)
-                                         or (timeout > 0.0 and s.t - t_msg > timeout + 1e-12))
+        stale = timeout is not None and (
+            (timeout == 0.0 and not fresh) or (timeout > 0.0 and s.t - t_msg > timeout + 1e-12)
+        )
         twist = np.zeros(3) if (stale or message is None) else message
         limited = self.limiter.limit(twist, state.v0, state.v1, s.dt)
         u_out = s.robot.body_wheel_speeds(limited)
-        return ControlOutput(u_out, _State(inner_state, limited, state.v0, message, t_msg, t_next),
-                             flag)
+        return ControlOutput(
+            u_out, _State(inner_state, limited, state.v0, message, t_msg, t_next), flag
+        )

@@ -15,8 +15,13 @@ import numpy as np
 
 from .robot import robot_outline, to_world, wheel_shapes
 
-__all__ = ["robot_outline", "animate_result", "ANIMATION_FORMATS", "animation_frames",
-           "check_frame_budget"]
+__all__ = [
+    "robot_outline",
+    "animate_result",
+    "ANIMATION_FORMATS",
+    "animation_frames",
+    "check_frame_budget",
+]
 
 #: File extensions :func:`animate_result` writes.
 ANIMATION_FORMATS = ("gif", "mp4")
@@ -53,13 +58,23 @@ def _ffmpeg():
     except ImportError:
         from ..errors import MissingDependencyError, install_hint
 
-        raise MissingDependencyError(f"writing MP4 needs ffmpeg from the imageio-ffmpeg package: "
-                                     f"{install_hint('video')}") from None
+        raise MissingDependencyError(
+            f"writing MP4 needs ffmpeg from the imageio-ffmpeg package: {install_hint('video')}"
+        ) from None
     return imageio_ffmpeg
 
 
-def animate_result(result, path, *, fps: int = 15, max_frames: int = 240, trail: bool = True,
-                   title: str | None = None, dpi: int = 80, progress=None):
+def animate_result(
+    result,
+    path,
+    *,
+    fps: int = 15,
+    max_frames: int = 240,
+    trail: bool = True,
+    title: str | None = None,
+    dpi: int = 80,
+    progress=None,
+):
     """Write an animation of ``result`` (a SimulationResult) to ``path`` atomically: a GIF or an
     MP4 (H.264), chosen by the extension.
 
@@ -75,11 +90,13 @@ def animate_result(result, path, *, fps: int = 15, max_frames: int = 240, trail:
 
     ext = Path(path).suffix.lower().lstrip(".")
     if ext not in ANIMATION_FORMATS:
-        raise ConfigError(f"{path}: an animation is written as "
-                          f"{' or '.join('.' + f for f in ANIMATION_FORMATS)} (by the "
-                          f"extension); got {('.' + ext) if ext else 'no extension'}")
+        raise ConfigError(
+            f"{path}: an animation is written as "
+            f"{' or '.join('.' + f for f in ANIMATION_FORMATS)} (by the "
+            f"extension); got {('.' + ext) if ext else 'no extension'}"
+        )
     if ext == "mp4":
-        ffmpeg = _ffmpeg()            # before any drawing
+        ffmpeg = _ffmpeg()  # before any drawing
     frames = animation_frames(result.t, fps, max_frames)
     check_frame_budget(len(frames), ext, dpi)
     render = _Renderer(result, trail=trail, title=title, dpi=dpi)
@@ -113,7 +130,7 @@ class _Renderer:
         pose, ref = self.pose, self.ref
         lo = np.minimum(pose[:, :2].min(axis=0), ref[:, :2].min(axis=0)) - reach
         hi = np.maximum(pose[:, :2].max(axis=0), ref[:, :2].max(axis=0)) + reach
-        centre, half = (lo + hi) / 2, float(np.max(hi - lo)) / 2   # square view, equal scales
+        centre, half = (lo + hi) / 2, float(np.max(hi - lo)) / 2  # square view, equal scales
         ax.set_xlim(centre[0] - half, centre[0] + half)
         ax.set_ylim(centre[1] - half, centre[1] + half)
         ax.set_aspect("equal", adjustable="box")
@@ -129,21 +146,30 @@ class _Renderer:
         self.body_pieces = [self.outline, np.array([[0.0, 0.0], [reach / 1.3, 0.0]])]
         self.wheel_pieces = [sh.rect for sh in self.shapes]
         self.roller_pieces = [seg for sh in self.shapes for seg in sh.rollers]
-        self.body, = ax.plot([], [], color="black", lw=1.5, **moving)
-        self.wheels, = ax.plot([], [], color="tab:blue", lw=1.5, **moving)
-        self.rollers, = ax.plot([], [], color="tab:orange", lw=1.0, **moving)
-        self.trail_line, = ax.plot([], [], color="tab:blue", lw=0.8, alpha=0.6, label="trail",
-                                   **moving)
-        self.target, = ax.plot([], [], marker="*", ms=14, color="tab:red", ls="none",
-                               label="target", **moving)
-        self.arrow, = ax.plot([], [], color="tab:red", lw=1.5, **moving)
+        (self.body,) = ax.plot([], [], color="black", lw=1.5, **moving)
+        (self.wheels,) = ax.plot([], [], color="tab:blue", lw=1.5, **moving)
+        (self.rollers,) = ax.plot([], [], color="tab:orange", lw=1.0, **moving)
+        (self.trail_line,) = ax.plot(
+            [], [], color="tab:blue", lw=0.8, alpha=0.6, label="trail", **moving
+        )
+        (self.target,) = ax.plot(
+            [], [], marker="*", ms=14, color="tab:red", ls="none", label="target", **moving
+        )
+        (self.arrow,) = ax.plot([], [], color="tab:red", lw=1.5, **moving)
         self.clock = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", **moving)
         ax.legend(loc="upper right", fontsize="small")
         self.ax = ax
         self.canvas.draw()
         self.background = self.canvas.copy_from_bbox(fig.bbox)
-        self.artists = [self.trail_line, self.body, self.wheels, self.rollers, self.target,
-                        self.arrow, self.clock]
+        self.artists = [
+            self.trail_line,
+            self.body,
+            self.wheels,
+            self.rollers,
+            self.target,
+            self.arrow,
+            self.clock,
+        ]
 
     @property
     def size(self) -> tuple[int, int]:
@@ -152,8 +178,11 @@ class _Renderer:
 
     def frame(self, k: int) -> np.ndarray:
         p, r = self.pose[k], self.ref[k]
-        for line, pieces in ((self.body, self.body_pieces), (self.wheels, self.wheel_pieces),
-                             (self.rollers, self.roller_pieces)):
+        for line, pieces in (
+            (self.body, self.body_pieces),
+            (self.wheels, self.wheel_pieces),
+            (self.rollers, self.roller_pieces),
+        ):
             line.set_data(*to_world(_joined(pieces), p).T)
         if self.trail:
             self.trail_line.set_data(self.pose[: k + 1, 0], self.pose[: k + 1, 1])
@@ -188,14 +217,30 @@ def _write_gif(tmp, render, frames, fps, progress) -> None:
         images.append(img.quantize(palette=palette, dither=Image.Dither.NONE))
         if progress is not None:
             progress(i + 1, len(frames))
-    images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
-                   duration=round(1000 / fps), loop=0, optimize=False, disposal=1)
+    images[0].save(
+        tmp,
+        format="GIF",
+        save_all=True,
+        append_images=images[1:],
+        duration=round(1000 / fps),
+        loop=0,
+        optimize=False,
+        disposal=1,
+    )
 
 
 def _write_mp4(tmp, ffmpeg, render, frames, fps, progress) -> None:
-    writer = ffmpeg.write_frames(str(tmp), render.size, fps=fps, codec="libx264",
-                                 pix_fmt_in="rgb24", pix_fmt_out="yuv420p", quality=6,
-                                 macro_block_size=16, output_params=["-f", "mp4"])
+    writer = ffmpeg.write_frames(
+        str(tmp),
+        render.size,
+        fps=fps,
+        codec="libx264",
+        pix_fmt_in="rgb24",
+        pix_fmt_out="yuv420p",
+        quality=6,
+        macro_block_size=16,
+        output_params=["-f", "mp4"],
+    )
     writer.send(None)
     try:
         for i, k in enumerate(frames):

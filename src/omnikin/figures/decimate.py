@@ -45,9 +45,9 @@ def envelope_indices(columns, max_points: int = MAX_LINE_POINTS) -> np.ndarray:
     k, m = data.shape
     if k <= max_points:
         return np.arange(k)
-    per = 2 * m + 2                            # first, last, argmin and argmax of each column
+    per = 2 * m + 2  # first, last, argmin and argmax of each column
     buckets = max(1, max_points // per)
-    size = -(-k // buckets)                    # ceil: the last bucket may be shorter
+    size = -(-k // buckets)  # ceil: the last bucket may be shorter
     buckets = -(-k // size)
     starts = np.arange(buckets) * size
     picks = [starts, np.minimum(starts + size - 1, k - 1)]
@@ -60,8 +60,9 @@ def envelope_indices(columns, max_points: int = MAX_LINE_POINTS) -> np.ndarray:
     return np.unique(np.minimum(np.concatenate(picks), k - 1))
 
 
-def path_indices(x, y, max_points: int = MAX_LINE_POINTS,
-                 max_length: float = MAX_PATH_LENGTH) -> np.ndarray:
+def path_indices(
+    x, y, max_points: int = MAX_LINE_POINTS, max_length: float = MAX_PATH_LENGTH
+) -> np.ndarray:
     """Increasing indices of the samples to draw of the x-y path (``x``, ``y``): all of them
     when there are at most ``max_points`` or the path is at most ``max_length`` times the
     larger side of its bounding box long, else :func:`envelope_indices` of both coordinates.

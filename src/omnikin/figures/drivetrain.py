@@ -7,8 +7,12 @@ import numpy as np
 
 __all__ = ["drivetrain_figure"]
 
-_BINDING_COLORS = {"traction": "tab:red", "motor": "tab:blue", "motor+traction": "tab:purple",
-                   "none": "tab:gray"}
+_BINDING_COLORS = {
+    "traction": "tab:red",
+    "motor": "tab:blue",
+    "motor+traction": "tab:purple",
+    "none": "tab:gray",
+}
 
 
 def drivetrain_figure(report, *, title: str = "", curves=(0.0, 45.0, 90.0)):
@@ -31,12 +35,11 @@ def drivetrain_figure(report, *, title: str = "", curves=(0.0, 45.0, 90.0)):
     for kind, colour in _BINDING_COLORS.items():
         pick = np.array([b == kind for b in report.binding])
         if pick.any():
-            ax2.scatter(ang[pick], acc[pick], s=14, color=colour, label=f"{kind} limited",
-                        zorder=3)
+            ax2.scatter(ang[pick], acc[pick], s=14, color=colour, label=f"{kind} limited", zorder=3)
     ax2.set_title("acceleration from rest [m/s²]", fontsize=10)
     ax2.legend(loc="lower left", fontsize=7, bbox_to_anchor=(-0.15, -0.18))
     for ax in (ax1, ax2):
-        ax.set_theta_zero_location("N")     # forward (+x) up, left (+y) to the left: CCW
+        ax.set_theta_zero_location("N")  # forward (+x) up, left (+y) to the left: CCW
         ax.set_ylim(bottom=0)
     ax3 = fig.add_subplot(1, 3, 3)
     pr = report.profile

@@ -12,12 +12,28 @@ import math
 
 import numpy as np
 
-__all__ = ["plot_feasible_polygon", "plot_feasible_slices", "plot_feasible_polytope",
-           "plot_trajectory_speed", "plot_trajectory_wheels", "limits_figure",
-           "trajectory_figure"]
+__all__ = [
+    "plot_feasible_polygon",
+    "plot_feasible_slices",
+    "plot_feasible_polytope",
+    "plot_trajectory_speed",
+    "plot_trajectory_wheels",
+    "limits_figure",
+    "trajectory_figure",
+]
 
-_WHEEL_COLORS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown",
-                 "tab:pink", "tab:gray", "tab:olive", "tab:cyan"]
+_WHEEL_COLORS = [
+    "tab:blue",
+    "tab:orange",
+    "tab:green",
+    "tab:red",
+    "tab:purple",
+    "tab:brown",
+    "tab:pink",
+    "tab:gray",
+    "tab:olive",
+    "tab:cyan",
+]
 
 
 def _closed(poly: np.ndarray) -> np.ndarray:
@@ -32,21 +48,34 @@ def plot_feasible_polygon(region, ax, *, omega: float = 0.0, label: str | None =
     if len(poly):
         c = _closed(poly)
         artists += ax.fill(c[:, 0], c[:, 1], color="tab:blue", alpha=0.15)
-        artists += ax.plot(c[:, 0], c[:, 1], color="tab:blue", lw=1.5,
-                           label=label or f"feasible (v_x, v_y) at ω = {omega:g} rad/s")
+        artists += ax.plot(
+            c[:, 0],
+            c[:, 1],
+            color="tab:blue",
+            lw=1.5,
+            label=label or f"feasible (v_x, v_y) at ω = {omega:g} rad/s",
+        )
     if omega == 0.0:
         fast, slow = region.fastest_direction(), region.slowest_direction()
         # forward last, on top and dashed: it often lies on "fastest" or "slowest" (a four
         # mecanum robot is fastest forward) and would hide under them
-        marks = [("fastest", fast.angle, fast.speed, "tab:red", "-", 2.6, 2),
-                 ("slowest", slow.angle, slow.speed, "tab:purple", "-", 2.6, 2),
-                 ("sideways", math.pi / 2, region.top_speed(math.pi / 2), "tab:orange", "-",
-                  1.2, 3),
-                 ("forward", 0.0, region.top_speed(0.0), "tab:green", "--", 1.6, 4)]
+        marks = [
+            ("fastest", fast.angle, fast.speed, "tab:red", "-", 2.6, 2),
+            ("slowest", slow.angle, slow.speed, "tab:purple", "-", 2.6, 2),
+            ("sideways", math.pi / 2, region.top_speed(math.pi / 2), "tab:orange", "-", 1.2, 3),
+            ("forward", 0.0, region.top_speed(0.0), "tab:green", "--", 1.6, 4),
+        ]
         for name, ang, speed, color, ls, lw, z in marks:
             x, y = speed * math.cos(ang), speed * math.sin(ang)
-            artists += ax.plot([0, x], [0, y], color=color, lw=lw, ls=ls, zorder=z,
-                               label=f"{name}: {speed:.3g} m/s at {math.degrees(ang):.1f}°")
+            artists += ax.plot(
+                [0, x],
+                [0, y],
+                color=color,
+                lw=lw,
+                ls=ls,
+                zorder=z,
+                label=f"{name}: {speed:.3g} m/s at {math.degrees(ang):.1f}°",
+            )
             artists += ax.plot([x], [y], marker="o", color=color, ms=4, zorder=z)
     artists += ax.plot([0], [0], marker="+", color="k", ms=8)
     ax.set_aspect("equal", adjustable="datalim")
@@ -66,14 +95,15 @@ def plot_feasible_slices(region, ax, *, fractions=(0.0, 0.25, 0.5, 0.75, 0.95)):
     cmap = matplotlib.colormaps["viridis"]
     artists = []
     for f in fractions:
-        for sign in ((1.0,) if f == 0 else (1.0, -1.0)):
+        for sign in (1.0,) if f == 0 else (1.0, -1.0):
             poly = region.translation_polygon(sign * f * wmax)
             if not len(poly):
                 continue
             c = _closed(poly)
             lab = f"ω = {f * wmax:.3g} rad/s" if sign > 0 else None
-            artists += ax.plot(c[:, 0], c[:, 1], color=cmap(f), lw=1.2,
-                               ls="-" if sign > 0 else "--", label=lab)
+            artists += ax.plot(
+                c[:, 0], c[:, 1], color=cmap(f), lw=1.2, ls="-" if sign > 0 else "--", label=lab
+            )
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("v_x [m/s]")
     ax.set_ylabel("v_y [m/s]")
@@ -113,8 +143,17 @@ def plot_trajectory_speed(traj, ax, *, colorbar: bool = True):
     lc = LineCollection(seg, array=0.5 * (v[:-1] + v[1:]), cmap="viridis", lw=2.5)
     ax.add_collection(lc)
     idx = np.unique(np.linspace(0, len(p) - 1, 16).astype(int))
-    arrows = ax.quiver(p[idx, 0], p[idx, 1], np.cos(p[idx, 2]), np.sin(p[idx, 2]),
-                       color="0.3", angles="xy", scale_units="width", scale=25, width=0.004)
+    arrows = ax.quiver(
+        p[idx, 0],
+        p[idx, 1],
+        np.cos(p[idx, 2]),
+        np.sin(p[idx, 2]),
+        color="0.3",
+        angles="xy",
+        scale_units="width",
+        scale=25,
+        width=0.004,
+    )
     knots = traj.path.evaluate(traj.path.knots)[0]
     pts = ax.plot(knots[:, 0], knots[:, 1], "o", color="tab:red", ms=4, label="poses")
     ax.autoscale()
@@ -134,8 +173,9 @@ def plot_trajectory_wheels(traj, ax, *, accelerations: bool = False):
     lim = traj.wheel_acceleration_limit if accelerations else traj.wheel_speed_limit
     artists = []
     for i in range(data.shape[1]):
-        artists += ax.plot(traj.t, data[:, i], color=_WHEEL_COLORS[i % 10], lw=1.0,
-                           label=f"W{i + 1}")
+        artists += ax.plot(
+            traj.t, data[:, i], color=_WHEEL_COLORS[i % 10], lw=1.0, label=f"W{i + 1}"
+        )
     if lim is not None:
         for value in np.unique(lim):
             artists.append(ax.axhline(value, color="k", ls="--", lw=0.8))

@@ -28,7 +28,7 @@ def replay_figure(replays, labels=None, *, title: str | None = None):
     if first.truth is not None:
         ax.plot(first.truth[:, 0], first.truth[:, 1], color="black", lw=1.6, label="ground truth")
     for r, label in zip(replays, labels):
-        line, = ax.plot(r.estimate[:, 0], r.estimate[:, 1], lw=1.2, label=label)
+        (line,) = ax.plot(r.estimate[:, 0], r.estimate[:, 1], lw=1.2, label=label)
         ax.plot(r.estimate[-1, 0], r.estimate[-1, 1], "o", color=line.get_color(), ms=4)
         if r.truth is not None:
             ep.plot(r.t - r.t[0], r.position_error, color=line.get_color(), lw=1.0, label=label)

@@ -82,16 +82,23 @@ def wheel_shapes(robot) -> list[WheelShape]:
         ey = np.array([-math.sin(w.alpha), math.cos(w.alpha)])
         half_l, half_w = w.radius, 0.35 * w.radius
         centre = np.array([w.x, w.y])
-        rect = np.array([centre + sx * half_l * ex + sy * half_w * ey
-                         for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1), (1, 1))])
+        rect = np.array(
+            [
+                centre + sx * half_l * ex + sy * half_w * ey
+                for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1), (1, 1))
+            ]
+        )
         axis = roller_axis_top_view(w.alpha, w.beta)
         # each roller segment stays inside the wheel's rectangle and clear of its neighbours
         across, lengthwise = abs(float(axis @ ey)), abs(float(axis @ ex))
-        along = 0.9 * min(half_w / across if across > 1e-9 else math.inf,
-                          0.3 * half_l / lengthwise if lengthwise > 1e-9 else math.inf)
+        along = 0.9 * min(
+            half_w / across if across > 1e-9 else math.inf,
+            0.3 * half_l / lengthwise if lengthwise > 1e-9 else math.inf,
+        )
         offsets = np.linspace(-0.55, 0.55, ROLLERS_DRAWN) * half_l
-        rollers = np.array([[centre + o * ex - along * axis, centre + o * ex + along * axis]
-                            for o in offsets])
+        rollers = np.array(
+            [[centre + o * ex - along * axis, centre + o * ex + along * axis] for o in offsets]
+        )
         drive = np.array([centre, centre + w.radius * 1.6 * ex])
         out.append(WheelShape(rect=rect, rollers=rollers, drive=drive, centre=centre))
     return out

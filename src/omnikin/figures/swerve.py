@@ -31,24 +31,53 @@ def plot_swerve_robot(robot, ax, *, states=None, labels: bool = True):
     for i, (m, a) in enumerate(zip(robot.modules, angles)):
         c = np.array([m.x, m.y])
         r = m.radius
-        artists += ax.plot(c[0] + 1.1 * r * np.cos(ring), c[1] + 1.1 * r * np.sin(ring),
-                           color="gray", lw=0.8, ls=":", label="steering circle" if i == 0 else None)
+        artists += ax.plot(
+            c[0] + 1.1 * r * np.cos(ring),
+            c[1] + 1.1 * r * np.sin(ring),
+            color="gray",
+            lw=0.8,
+            ls=":",
+            label="steering circle" if i == 0 else None,
+        )
         ex, ey = np.array([math.cos(a), math.sin(a)]), np.array([-math.sin(a), math.cos(a)])
-        rect = np.array([c + sx * r * ex + sy * 0.35 * r * ey
-                         for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1), (1, 1))])
-        artists += ax.plot(rect[:, 0], rect[:, 1], color="tab:blue", lw=1.4,
-                           label="wheel" if i == 0 else None)
-        artists.append(ax.annotate("", xy=c + 1.8 * r * ex, xytext=c, arrowprops={
-            "arrowstyle": "->", "color": "tab:green", "lw": 1.2}))
+        rect = np.array(
+            [
+                c + sx * r * ex + sy * 0.35 * r * ey
+                for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1), (1, 1))
+            ]
+        )
+        artists += ax.plot(
+            rect[:, 0], rect[:, 1], color="tab:blue", lw=1.4, label="wheel" if i == 0 else None
+        )
+        artists.append(
+            ax.annotate(
+                "",
+                xy=c + 1.8 * r * ex,
+                xytext=c,
+                arrowprops={"arrowstyle": "->", "color": "tab:green", "lw": 1.2},
+            )
+        )
         if labels:
             out = c / max(float(np.linalg.norm(c)), 1e-12)
-            artists.append(ax.text(*(c + out * 2.6 * r), f"M{i + 1}\n{math.degrees(a):.0f}°",
-                                   ha="center", va="center", fontsize="small"))
+            artists.append(
+                ax.text(
+                    *(c + out * 2.6 * r),
+                    f"M{i + 1}\n{math.degrees(a):.0f}°",
+                    ha="center",
+                    va="center",
+                    fontsize="small",
+                )
+            )
     artists += ax.plot([], [], color="tab:green", lw=1.2, label="drive (+u)")
-    for vec, colour, name in (((0.35 * reach, 0), "black", "x"), ((0, 0.35 * reach), "gray",
-                                                                  "y")):
-        artists.append(ax.annotate("", xy=vec, xytext=(0, 0), arrowprops={
-            "arrowstyle": "->", "color": colour, "lw": 1.0}))
+    for vec, colour, name in (((0.35 * reach, 0), "black", "x"), ((0, 0.35 * reach), "gray", "y")):
+        artists.append(
+            ax.annotate(
+                "",
+                xy=vec,
+                xytext=(0, 0),
+                arrowprops={"arrowstyle": "->", "color": colour, "lw": 1.0},
+            )
+        )
         artists.append(ax.text(1.06 * vec[0], 1.06 * vec[1], name, fontsize="small"))
     lim = 1.35 * reach
     ax.set_xlim(-lim, lim)
@@ -78,6 +107,5 @@ def swerve_limits_figure(region, *, title: str = "", fractions=(0.0, 0.25, 0.5, 
     ax.set_ylabel("v_y [m/s] (left)")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper right", fontsize="small")
-    ax.set_title(title or "feasible translations (exact: one disc per module)",
-                 fontsize="medium")
+    ax.set_title(title or "feasible translations (exact: one disc per module)", fontsize="medium")
     return fig

@@ -30,8 +30,16 @@ import numpy as np
 from .._checks import number
 from ..errors import ConfigError
 
-__all__ = ["TimeOffset", "Aligned", "fit_time_offset", "resample", "overlap", "align_streams",
-           "wheel_rates_from_truth", "MAX_GRID"]
+__all__ = [
+    "TimeOffset",
+    "Aligned",
+    "fit_time_offset",
+    "resample",
+    "overlap",
+    "align_streams",
+    "wheel_rates_from_truth",
+    "MAX_GRID",
+]
 
 #: Most points of the uniform grid the offset search uses (a longer log is searched on a coarser
 #: grid; the step is reported).
@@ -60,8 +68,10 @@ class TimeOffset:
     max_offset: float
 
     def __str__(self) -> str:
-        return (f"time offset {self.offset * 1e3:+.2f} ms (correlation {self.correlation:.4f}, "
-                f"searched ±{self.max_offset:g} s in steps of {self.step * 1e3:.3g} ms)")
+        return (
+            f"time offset {self.offset * 1e3:+.2f} ms (correlation {self.correlation:.4f}, "
+            f"searched ±{self.max_offset:g} s in steps of {self.step * 1e3:.3g} ms)"
+        )
 
 
 def _times(name: str, t) -> np.ndarray:
@@ -72,16 +82,16 @@ def _times(name: str, t) -> np.ndarray:
         raise ConfigError(f"{name}: timestamps must be finite")
     bad = np.flatnonzero(np.diff(a) <= 0)
     if bad.size:
-        raise ConfigError(f"{name}: timestamps must increase (sample {bad[0] + 1} is not after "
-                          f"sample {bad[0]})")
+        raise ConfigError(
+            f"{name}: timestamps must increase (sample {bad[0] + 1} is not after sample {bad[0]})"
+        )
     return a
 
 
 def _values(name: str, values, n: int) -> np.ndarray:
     v = np.asarray(values, dtype=float)
     if v.ndim not in (1, 2) or v.shape[0] != n:
-        raise ConfigError(f"{name}: expected {n} samples (one per timestamp), got shape "
-                          f"{v.shape}")
+        raise ConfigError(f"{name}: expected {n} samples (one per timestamp), got shape {v.shape}")
     if not np.all(np.isfinite(v)):
         raise ConfigError(f"{name}: values must be finite")
     return v
@@ -121,12 +131,16 @@ def resample(t, values, t_new, *, name: str = "stream") -> np.ndarray:
     v = _values(f"{name}", values, t.size)
     tn = np.asarray(t_new, dtype=float).ravel()
     if tn.size and (not np.all(np.isfinite(tn)) or tn.min() < t[0] or tn.max() > t[-1]):
-        raise ConfigError(f"{name}: cannot interpolate outside its time span "
-                          f"[{t[0]:.6g}, {t[-1]:.6g}] s")
+        raise ConfigError(
+            f"{name}: cannot interpolate outside its time span [{t[0]:.6g}, {t[-1]:.6g}] s"
+        )
     if v.ndim == 1:
         return np.interp(tn, t, v)
-    return np.column_stack([np.interp(tn, t, v[:, j]) for j in range(v.shape[1])]) \
-        if v.shape[1] else np.empty((tn.size, 0))
+    return (
+        np.column_stack([np.interp(tn, t, v[:, j]) for j in range(v.shape[1])])
+        if v.shape[1]
+        else np.empty((tn.size, 0))
+    )
 
 
 def overlap(t_base, t_other) -> np.ndarray:
@@ -149,8 +163,9 @@ def _xcorr(x: np.ndarray, y: np.ndarray, lags: np.ndarray, size: int) -> np.ndar
     return c[lags % size]
 
 
-def fit_time_offset(t_a, a, t_b, b, *, max_offset: float = 0.5, step: float | None = None,
-                    min_overlap: float = 0.5) -> TimeOffset:
+def fit_time_offset(
+    t_a, a, t_b, b, *, max_offset: float = 0.5, step: float | None = None, min_overlap: float = 0.5
+) -> TimeOffset:
     """The offset δ [s] that lines stream ``b`` up with stream ``a``: ``b`` stamped ``t`` was
     measured at ``t + δ`` on ``a``'s clock.
 
@@ -198,13 +213,19 @@ def fit_time_offset(t_a, a, t_b, b, *, max_offset: float = 0.5, step: float | No
     va = va.reshape(ta.size, -1)
     vb = vb.reshape(tb.size, -1)
     if va.shape[1] != vb.shape[1]:
-        raise ConfigError(f"the two streams have {va.shape[1]} and {vb.shape[1]} columns: "
-                          f"expected the same signals")
+        raise ConfigError(
+            f"the two streams have {va.shape[1]} and {vb.shape[1]} columns: "
+            f"expected the same signals"
+        )
     max_offset = number("max_offset", max_offset, low=0.0, high=3600.0, error=ConfigError)
-    min_overlap = number("min_overlap", min_overlap, low=0.0, high=1.0, high_open=False,
-                         error=ConfigError)
-    h = (min(float(np.median(np.diff(ta))), float(np.median(np.diff(tb)))) if step is None
-         else number("step", step, low=0.0, error=ConfigError))
+    min_overlap = number(
+        "min_overlap", min_overlap, low=0.0, high=1.0, high_open=False, error=ConfigError
+    )
+    h = (
+        min(float(np.median(np.diff(ta))), float(np.median(np.diff(tb))))
+        if step is None
+        else number("step", step, low=0.0, error=ConfigError)
+    )
     lo = min(ta[0], tb[0]) - max_offset
     hi = max(ta[-1], tb[-1]) + max_offset
     if (hi - lo) / h > MAX_GRID:
@@ -213,8 +234,9 @@ def fit_time_offset(t_a, a, t_b, b, *, max_offset: float = 0.5, step: float | No
     ia = overlap(grid, ta)
     ib = overlap(grid, tb)
     if ia.size < 3 or ib.size < 3:
-        raise ConfigError("the two streams are too short for a time offset fit (fewer than 3 "
-                          "grid points each)")
+        raise ConfigError(
+            "the two streams are too short for a time offset fit (fewer than 3 grid points each)"
+        )
     size = 1 << int(math.ceil(math.log2(2 * grid.size)))
     big_k = int(math.ceil(max_offset / h))
     lags = np.arange(-big_k, big_k + 1)
@@ -248,20 +270,28 @@ def fit_time_offset(t_a, a, t_b, b, *, max_offset: float = 0.5, step: float | No
         r = cov / np.sqrt(var_a * var_b)
     ok = enough & np.isfinite(r) & (var_a > 0) & (var_b > 0)
     if not ok.any():
-        raise ConfigError(f"no time offset within ±{max_offset:g} s gives the two streams enough "
-                          f"overlap with motion in both: is there motion in the log?")
+        raise ConfigError(
+            f"no time offset within ±{max_offset:g} s gives the two streams enough "
+            f"overlap with motion in both: is there motion in the log?"
+        )
     r = np.where(ok, r, -np.inf)
     k = int(np.argmax(r))
     # the correlation is of b shifted right by m steps: b(τ − m h) matches a(τ), so δ = m h
     if k == 0 or k == lags.size - 1 or not (ok[k - 1] and ok[k + 1]):
-        raise ConfigError(f"the best time offset is at the edge of the range searched "
-                          f"(±{max_offset:g} s): widen the range")
+        raise ConfigError(
+            f"the best time offset is at the edge of the range searched "
+            f"(±{max_offset:g} s): widen the range"
+        )
     r0, rm, rp = r[k], r[k - 1], r[k + 1]
     curvature = rm - 2.0 * r0 + rp
     p = 0.5 * (rm - rp) / curvature if curvature < 0 else 0.0
     p = min(max(p, -0.5), 0.5)
-    return TimeOffset(offset=float((lags[k] + p) * h), correlation=float(min(r0, 1.0)),
-                      step=float(h), max_offset=float(max_offset))
+    return TimeOffset(
+        offset=float((lags[k] + p) * h),
+        correlation=float(min(r0, 1.0)),
+        step=float(h),
+        max_offset=float(max_offset),
+    )
 
 
 def _rates(t: np.ndarray, values: np.ndarray) -> np.ndarray:
@@ -277,8 +307,9 @@ def _smoothed(t: np.ndarray, values: np.ndarray, span: float):
     if w <= 1 or t.size <= 2 * w + 3:
         return t, values
     kernel = np.ones(w) / w
-    out = np.column_stack([np.convolve(values[:, j], kernel, mode="same")
-                           for j in range(values.shape[1])])
+    out = np.column_stack(
+        [np.convolve(values[:, j], kernel, mode="same") for j in range(values.shape[1])]
+    )
     half = w // 2
     return t[half:-half], out[half:-half]
 
@@ -310,9 +341,21 @@ class Aligned:
     offset: TimeOffset | None
 
 
-def align_streams(wheel_t, angles, truth_t=None, truth=None, *, robot=None, offset="fit",
-                  onto: str = "truth", max_offset: float = 0.5, smooth: float = 0.04,
-                  gyro_t=None, gyro_rate=None, gyro_theta=None) -> Aligned:
+def align_streams(
+    wheel_t,
+    angles,
+    truth_t=None,
+    truth=None,
+    *,
+    robot=None,
+    offset="fit",
+    onto: str = "truth",
+    max_offset: float = 0.5,
+    smooth: float = 0.04,
+    gyro_t=None,
+    gyro_rate=None,
+    gyro_theta=None,
+) -> Aligned:
     """Put the wheel angles, the ground truth and a gyro on one time base.
 
     Parameters
@@ -378,18 +421,25 @@ def align_streams(wheel_t, angles, truth_t=None, truth=None, *, robot=None, offs
         if offset != "fit":
             raise ConfigError(f"offset = {offset!r}: must be 'fit' or a number [s]")
         if not has_truth:
-            raise ConfigError("offset = 'fit' needs ground truth to fit against: give the offset "
-                              "(0 when the clocks agree)")
+            raise ConfigError(
+                "offset = 'fit' needs ground truth to fit against: give the offset "
+                "(0 when the clocks agree)"
+            )
         if robot is None:
-            raise ConfigError("offset = 'fit' needs the robot (its kinematics relate wheel rates "
-                              "to the ground truth's motion)")
+            raise ConfigError(
+                "offset = 'fit' needs the robot (its kinematics relate wheel rates "
+                "to the ground truth's motion)"
+            )
         if ang.shape[1] != robot.n_wheels:
-            raise ConfigError(f"wheels: {ang.shape[1]} wheel angle columns for a robot of "
-                              f"{robot.n_wheels} wheels")
-        smooth = number("smooth", smooth, low=0.0, high=10.0, low_open=False,
-                        error=ConfigError)
-        fit = fit_time_offset(*_smoothed(tt, wheel_rates_from_truth(robot, tt, pose), smooth),
-                              *_smoothed(tw, _rates(tw, ang), smooth), max_offset=max_offset)
+            raise ConfigError(
+                f"wheels: {ang.shape[1]} wheel angle columns for a robot of {robot.n_wheels} wheels"
+            )
+        smooth = number("smooth", smooth, low=0.0, high=10.0, low_open=False, error=ConfigError)
+        fit = fit_time_offset(
+            *_smoothed(tt, wheel_rates_from_truth(robot, tt, pose), smooth),
+            *_smoothed(tw, _rates(tw, ang), smooth),
+            max_offset=max_offset,
+        )
         delta = fit.offset
     else:
         delta = number("offset", offset, low=-3600.0, high=3600.0, error=ConfigError)
@@ -409,12 +459,22 @@ def align_streams(wheel_t, angles, truth_t=None, truth=None, *, robot=None, offs
     if gyro:
         base = base[overlap(base, tg)]
     if base.size < 2:
-        raise ConfigError("the streams overlap in fewer than 2 samples after the time offset "
-                          f"{delta:+.4g} s: nothing to align")
+        raise ConfigError(
+            "the streams overlap in fewer than 2 samples after the time offset "
+            f"{delta:+.4g} s: nothing to align"
+        )
     out_angles = resample(tw, ang, base, name="wheels")
     out_truth = resample(tt, pose, base, name="truth") if has_truth else None
     rate = resample(tg, gyro["rate"], base, name="gyro") if "rate" in gyro else None
     theta = resample(tg, gyro["theta"], base, name="gyro") if "theta" in gyro else None
     t0 = float(base[0])
-    return Aligned(t=base - t0, angles=out_angles, truth=out_truth, gyro_rate=rate,
-                   gyro_theta=theta, t0=t0, offset_applied=float(delta), offset=fit)
+    return Aligned(
+        t=base - t0,
+        angles=out_angles,
+        truth=out_truth,
+        gyro_rate=rate,
+        gyro_theta=theta,
+        t0=t0,
+        offset_applied=float(delta),
+        offset=fit,
+    )

@@ -33,10 +33,22 @@ from .schema import Field
 
 __all__ = ["DRIVETRAIN_KEYS", "check_section", "drivetrain_from_mapping", "load_drivetrain"]
 
-DRIVETRAIN_KEYS = ("motor", "gearing", "motors_per_wheel", "efficiency", "current_limit",
-                   "current_limit_kind", "battery_voltage", "battery_resistance", "mass",
-                   "moment_of_inertia", "wheel_inertia", "mu", "com_offset",
-                   "rolling_resistance")
+DRIVETRAIN_KEYS = (
+    "motor",
+    "gearing",
+    "motors_per_wheel",
+    "efficiency",
+    "current_limit",
+    "current_limit_kind",
+    "battery_voltage",
+    "battery_resistance",
+    "mass",
+    "moment_of_inertia",
+    "wheel_inertia",
+    "mu",
+    "com_offset",
+    "rolling_resistance",
+)
 
 
 def _settings(section, f: Field) -> dict:
@@ -74,27 +86,33 @@ def _settings(section, f: Field) -> dict:
             raise fe.error(m["efficiency"], "must be > 0 and <= 1 (a fraction; 97 % is 0.97)")
         out["efficiency"] = e
     if "current_limit" in m:
-        out["current_limit"] = (f / "current_limit").number(m["current_limit"], positive=True,
-                                                            maximum=1e4)
+        out["current_limit"] = (f / "current_limit").number(
+            m["current_limit"], positive=True, maximum=1e4
+        )
     if "current_limit_kind" in m:
         out["current_limit_kind"] = (f / "current_limit_kind").string(
-            m["current_limit_kind"], choices=CURRENT_LIMIT_KINDS)
+            m["current_limit_kind"], choices=CURRENT_LIMIT_KINDS
+        )
     if "battery_voltage" in m:
-        out["battery_voltage"] = (f / "battery_voltage").number(m["battery_voltage"],
-                                                                positive=True, maximum=1000)
+        out["battery_voltage"] = (f / "battery_voltage").number(
+            m["battery_voltage"], positive=True, maximum=1000
+        )
     if "battery_resistance" in m:
         out["battery_resistance"] = (f / "battery_resistance").number(
-            m["battery_resistance"], nonnegative=True, maximum=10)
+            m["battery_resistance"], nonnegative=True, maximum=10
+        )
     if "moment_of_inertia" in m:
-        out["moment_of_inertia"] = (f / "moment_of_inertia").number(m["moment_of_inertia"],
-                                                                    positive=True, maximum=1e6)
+        out["moment_of_inertia"] = (f / "moment_of_inertia").number(
+            m["moment_of_inertia"], positive=True, maximum=1e6
+        )
     if "wheel_inertia" in m:
         fw = f / "wheel_inertia"
         raw = m["wheel_inertia"]
         if isinstance(raw, list):
-            out["wheel_inertia"] = [(fw / i).number(v, nonnegative=True, maximum=1e3)
-                                    for i, v in enumerate(fw.sequence(raw, min_len=1,
-                                                                      max_len=64))]
+            out["wheel_inertia"] = [
+                (fw / i).number(v, nonnegative=True, maximum=1e3)
+                for i, v in enumerate(fw.sequence(raw, min_len=1, max_len=64))
+            ]
         else:
             out["wheel_inertia"] = fw.number(raw, nonnegative=True, maximum=1e3)
     if "mu" in m:
@@ -107,11 +125,14 @@ def _settings(section, f: Field) -> dict:
     if "com_offset" in m:
         fc = f / "com_offset"
         c = fc.mapping(m["com_offset"], required=("x", "y"))
-        out["com_offset"] = ((fc / "x").number(c["x"], limit=100),
-                             (fc / "y").number(c["y"], limit=100))
+        out["com_offset"] = (
+            (fc / "x").number(c["x"], limit=100),
+            (fc / "y").number(c["y"], limit=100),
+        )
     if "rolling_resistance" in m:
         out["rolling_resistance"] = (f / "rolling_resistance").number(
-            m["rolling_resistance"], nonnegative=True, maximum=1)
+            m["rolling_resistance"], nonnegative=True, maximum=1
+        )
     return out
 
 
@@ -121,8 +142,9 @@ def check_section(section, field: Field) -> None:
     _settings(section, field)
 
 
-def drivetrain_from_mapping(robot, section, source: str = "<robot>", overrides=None,
-                            field: Field | None = None):
+def drivetrain_from_mapping(
+    robot, section, source: str = "<robot>", overrides=None, field: Field | None = None
+):
     """A :class:`~omnikin.motors.drivetrain.Drivetrain` from a robot and the contents of its
     ``drivetrain:`` section (``None``: no section), with ``overrides`` (the same keys, already
     checked, e.g. from the command line) taking precedence.
@@ -141,10 +163,14 @@ def drivetrain_from_mapping(robot, section, source: str = "<robot>", overrides=N
     values.update({k: v for k, v in (overrides or {}).items() if v is not None})
     for key in ("motor", "mass"):
         if key not in values:
-            raise f.fail(f"missing {key!r}: give it in the robot file's drivetrain: section "
-                         f"or on the command line (--{key})")
-    battery = Battery(values.pop("battery_voltage", Battery().voltage),
-                      values.pop("battery_resistance", Battery().resistance))
+            raise f.fail(
+                f"missing {key!r}: give it in the robot file's drivetrain: section "
+                f"or on the command line (--{key})"
+            )
+    battery = Battery(
+        values.pop("battery_voltage", Battery().voltage),
+        values.pop("battery_resistance", Battery().resistance),
+    )
     motor = DCMotor.from_name(values.pop("motor"))
     try:
         return Drivetrain(robot, motor, battery=battery, **values)

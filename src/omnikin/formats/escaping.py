@@ -36,8 +36,16 @@ from __future__ import annotations
 
 from .._checks import printable
 
-__all__ = ["java_comment", "java_string", "python_comment", "python_string", "yaml_comment",
-           "yaml_string", "xml_attribute", "c_comment"]
+__all__ = [
+    "java_comment",
+    "java_string",
+    "python_comment",
+    "python_string",
+    "yaml_comment",
+    "yaml_string",
+    "xml_attribute",
+    "c_comment",
+]
 
 
 def _text(value) -> str:
@@ -63,8 +71,15 @@ def java_comment(text) -> str:
     return "".join(out).replace("*/", "* /")
 
 
-_JAVA_ESCAPES = {"\\": "\\\\", '"': '\\"', "\n": "\\n", "\r": "\\r", "\t": "\\t", "\b": "\\b",
-                 "\f": "\\f"}
+_JAVA_ESCAPES = {
+    "\\": "\\\\",
+    '"': '\\"',
+    "\n": "\\n",
+    "\r": "\\r",
+    "\t": "\\t",
+    "\b": "\\b",
+    "\f": "\\f",
+}
 
 
 def java_string(text) -> str:
@@ -85,8 +100,9 @@ def java_string(text) -> str:
             out.append(f"\\{ord(c):03o}")
         else:
             units = c.encode("utf-16-be", "surrogatepass")
-            out.extend(f"\\u{int.from_bytes(units[i:i + 2], 'big'):04x}"
-                       for i in range(0, len(units), 2))
+            out.extend(
+                f"\\u{int.from_bytes(units[i : i + 2], 'big'):04x}" for i in range(0, len(units), 2)
+            )
     out.append('"')
     return "".join(out)
 

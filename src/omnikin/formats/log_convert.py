@@ -36,19 +36,45 @@ class Converter(NamedTuple):
 
 #: source name → converter.
 CONVERTERS: dict[str, Converter] = {
-    "optiodom": Converter("omnikin.interop.optiodom", "convert_optiodom", ("metadata",),
-                          "OptiOdom run CSV (per-cycle encoder ticks, ground truth); "
-                          "--metadata <id>_metadata.csv"),
-    "rosbag": Converter("omnikin.interop.bags", "convert_rosbag",
-                        ("robot", "wheels_topic", "truth_topic", "truth_frames", "gyro_topic",
-                         "joint_map", "time_offset", "max_offset", "onto"),
-                        "ROS bag (rosbag1 .bag, rosbag2 folder/.db3/.mcap): JointState wheels, "
-                        "PoseStamped/Odometry/tf truth, Imu gyro; --robot, --wheels-topic"),
-    "wpilog": Converter("omnikin.interop.wpilog", "convert_wpilog",
-                        ("robot", "wheel_entries", "wheel_unit", "truth_entry", "gyro_entry",
-                         "gyro_unit", "time_offset", "max_offset", "onto"),
-                        "WPILib .wpilog: encoder entries, Pose2d truth, gyro heading; "
-                        "--robot, --wheel-entries"),
+    "optiodom": Converter(
+        "omnikin.interop.optiodom",
+        "convert_optiodom",
+        ("metadata",),
+        "OptiOdom run CSV (per-cycle encoder ticks, ground truth); --metadata <id>_metadata.csv",
+    ),
+    "rosbag": Converter(
+        "omnikin.interop.bags",
+        "convert_rosbag",
+        (
+            "robot",
+            "wheels_topic",
+            "truth_topic",
+            "truth_frames",
+            "gyro_topic",
+            "joint_map",
+            "time_offset",
+            "max_offset",
+            "onto",
+        ),
+        "ROS bag (rosbag1 .bag, rosbag2 folder/.db3/.mcap): JointState wheels, "
+        "PoseStamped/Odometry/tf truth, Imu gyro; --robot, --wheels-topic",
+    ),
+    "wpilog": Converter(
+        "omnikin.interop.wpilog",
+        "convert_wpilog",
+        (
+            "robot",
+            "wheel_entries",
+            "wheel_unit",
+            "truth_entry",
+            "gyro_entry",
+            "gyro_unit",
+            "time_offset",
+            "max_offset",
+            "onto",
+        ),
+        "WPILib .wpilog: encoder entries, Pose2d truth, gyro heading; --robot, --wheel-entries",
+    ),
 }
 
 
@@ -61,14 +87,18 @@ def convert_log(source: str, path, **options):
         Unknown source, an option that source does not take, or whatever the converter refuses.
     """
     if source not in CONVERTERS:
-        raise ConfigError(f"--from {printable(source)}: unknown log source; expected one of: "
-                          f"{', '.join(sorted(CONVERTERS))}")
+        raise ConfigError(
+            f"--from {printable(source)}: unknown log source; expected one of: "
+            f"{', '.join(sorted(CONVERTERS))}"
+        )
     conv = CONVERTERS[source]
     given = {k: v for k, v in options.items() if v is not None and v != ()}
     extra = sorted(set(given) - set(conv.options))
     if extra:
         opt = extra[0].replace("_", "-")
-        raise ConfigError(f"--{opt}: not an option of --from {source} (it takes: "
-                          f"{', '.join('--' + o.replace('_', '-') for o in conv.options) or 'none'})")
+        raise ConfigError(
+            f"--{opt}: not an option of --from {source} (it takes: "
+            f"{', '.join('--' + o.replace('_', '-') for o in conv.options) or 'none'})"
+        )
     function = getattr(importlib.import_module(conv.module), conv.function)
     return function(path, **given)

@@ -12,8 +12,14 @@ import warnings
 from .._checks import number, printable
 from ..errors import ConfigError, OmnikinWarning
 
-__all__ = ["LogNote", "resolve_robot", "parse_joint_map", "parse_frames", "parse_offset",
-           "emit_notes"]
+__all__ = [
+    "LogNote",
+    "resolve_robot",
+    "parse_joint_map",
+    "parse_frames",
+    "parse_offset",
+    "emit_notes",
+]
 
 _NAME = re.compile(r"^[A-Za-z0-9_./:~-]{1,80}$")
 
@@ -31,8 +37,10 @@ def resolve_robot(robot):
     if isinstance(robot, Robot):
         return robot
     if robot is None:
-        raise ConfigError("--robot: the robot file is needed (wheel order, radii and the "
-                          "kinematics for the time offset)")
+        raise ConfigError(
+            "--robot: the robot file is needed (wheel order, radii and the "
+            "kinematics for the time offset)"
+        )
     return load_robot(robot)
 
 
@@ -49,8 +57,10 @@ def parse_joint_map(text) -> dict | None:
     for part in filter(None, (p.strip() for p in str(text).split(","))):
         name, sep, k = part.rpartition("=")
         if not sep or not _NAME.match(name.strip()) or not re.fullmatch(r"-?\d{1,3}", k.strip()):
-            raise ConfigError(f"--joint-map {printable(part)[:60]}: expected JOINT=WHEEL (wheel "
-                              f"number 1..n, -k for a flipped joint)")
+            raise ConfigError(
+                f"--joint-map {printable(part)[:60]}: expected JOINT=WHEEL (wheel "
+                f"number 1..n, -k for a flipped joint)"
+            )
         if name.strip() in out:
             raise ConfigError(f"--joint-map: joint {printable(name.strip())} is given twice")
         out[name.strip()] = int(k)
@@ -65,8 +75,7 @@ def parse_frames(text) -> tuple[str, str] | None:
         return text
     parent, sep, child = str(text).partition(":")
     if not sep or not _NAME.match(parent) or not _NAME.match(child) or ":" in child:
-        raise ConfigError(f"--truth-frames {printable(text)[:60]}: expected PARENT:CHILD frame "
-                          f"ids")
+        raise ConfigError(f"--truth-frames {printable(text)[:60]}: expected PARENT:CHILD frame ids")
     return parent, child
 
 
@@ -77,8 +86,9 @@ def parse_offset(text):
     try:
         value = float(text)
     except (TypeError, ValueError):
-        raise ConfigError(f"--time-offset {printable(text)[:40]}: expected 'fit' or a number "
-                          f"of seconds") from None
+        raise ConfigError(
+            f"--time-offset {printable(text)[:40]}: expected 'fit' or a number of seconds"
+        ) from None
     return number("--time-offset", value, low=-3600.0, high=3600.0, error=ConfigError)
 
 

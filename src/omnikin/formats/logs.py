@@ -57,8 +57,18 @@ from .._checks import printable, show
 from ..errors import ConfigError
 from ..files import atomic_path, open_regular
 
-__all__ = ["WheelLog", "read_log", "write_log", "write_table", "log_columns", "counts_to_angles",
-           "MAX_LOG_BYTES", "MAX_LOG_ROWS", "MAX_LOG_WHEELS", "TRUTH_COLUMNS"]
+__all__ = [
+    "WheelLog",
+    "read_log",
+    "write_log",
+    "write_table",
+    "log_columns",
+    "counts_to_angles",
+    "MAX_LOG_BYTES",
+    "MAX_LOG_ROWS",
+    "MAX_LOG_WHEELS",
+    "TRUTH_COLUMNS",
+]
 
 #: Log files larger than this are refused before they are read (10 million rows of 8 columns).
 MAX_LOG_BYTES = 2_000_000_000
@@ -78,8 +88,9 @@ def _vector(source: str, name: str, value, shape) -> np.ndarray:
     try:
         a = np.array(value, dtype=float)
     except (TypeError, ValueError):
-        raise ConfigError(f"{source}: {name} = {show(value)}: must be an array of numbers"
-                          ) from None
+        raise ConfigError(
+            f"{source}: {name} = {show(value)}: must be an array of numbers"
+        ) from None
     if a.shape != shape:
         raise ConfigError(f"{source}: {name} has shape {a.shape}: expected {shape}")
     return a
@@ -131,8 +142,11 @@ class WheelLog:
     def __post_init__(self) -> None:
         src = printable(self.source)
         object.__setattr__(self, "source", src)
-        t = np.array(self.t, dtype=float) if not isinstance(self.t, np.ndarray) else \
-            self.t.astype(float, copy=True)
+        t = (
+            np.array(self.t, dtype=float)
+            if not isinstance(self.t, np.ndarray)
+            else self.t.astype(float, copy=True)
+        )
         if t.ndim != 1 or t.shape[0] < 2:
             raise ConfigError(f"{src}: t has shape {t.shape}: expected (N,) with N >= 2 samples")
         n = t.shape[0]
@@ -141,11 +155,14 @@ class WheelLog:
         try:
             angles = np.array(self.angles, dtype=float)
         except (TypeError, ValueError):
-            raise ConfigError(f"{src}: angles = {show(self.angles)}: must be an array of "
-                              f"numbers") from None
+            raise ConfigError(
+                f"{src}: angles = {show(self.angles)}: must be an array of numbers"
+            ) from None
         if angles.ndim != 2 or angles.shape[0] != n or not 1 <= angles.shape[1] <= MAX_LOG_WHEELS:
-            raise ConfigError(f"{src}: angles has shape {angles.shape}: expected ({n}, n) with "
-                              f"1 <= n <= {MAX_LOG_WHEELS} wheels")
+            raise ConfigError(
+                f"{src}: angles has shape {angles.shape}: expected ({n}, n) with "
+                f"1 <= n <= {MAX_LOG_WHEELS} wheels"
+            )
         fields = {"t": t, "angles": angles}
         names = {"t": ["t"], "angles": [f"angle_{i + 1}" for i in range(angles.shape[1])]}
         if self.truth is not None:
@@ -160,15 +177,19 @@ class WheelLog:
             if bad.any():
                 row = _first_bad(bad)
                 col = names[key][int(np.argmax(bad[row])) if a.ndim == 2 else 0]
-                raise ConfigError(f"{src}: row {row + 1}, column {col}: "
-                                  f"{'NaN' if np.isnan(a).any() else 'infinite'}; every sample "
-                                  f"must be a finite number")
+                raise ConfigError(
+                    f"{src}: row {row + 1}, column {col}: "
+                    f"{'NaN' if np.isnan(a).any() else 'infinite'}; every sample "
+                    f"must be a finite number"
+                )
         steps = np.diff(t)
         if not np.all(steps > 0):
             k = int(np.argmax(~(steps > 0)))
-            raise ConfigError(f"{src}: row {k + 2}, column t: t = {float(t[k + 1])!r} s does not "
-                              f"increase (row {k + 1}: t = {float(t[k])!r} s); times must "
-                              f"increase strictly")
+            raise ConfigError(
+                f"{src}: row {k + 2}, column t: t = {float(t[k + 1])!r} s does not "
+                f"increase (row {k + 1}: t = {float(t[k])!r} s); times must "
+                f"increase strictly"
+            )
         for key, a in fields.items():
             object.__setattr__(self, key, readonly(a))
 
@@ -198,31 +219,41 @@ class WheelLog:
     def require_truth(self, why: str = "this needs ground truth") -> np.ndarray:
         """The ground truth (N, 3), or a :class:`ConfigError` naming the file and the columns."""
         if self.truth is None:
-            raise ConfigError(f"{self.source}: no ground-truth columns ({', '.join(TRUTH_COLUMNS)})"
-                              f": {why}")
+            raise ConfigError(
+                f"{self.source}: no ground-truth columns ({', '.join(TRUTH_COLUMNS)}): {why}"
+            )
         return self.truth
 
     def require_wheels(self, n_wheels: int) -> WheelLog:
         """``self`` if it has ``n_wheels`` wheel columns, else a :class:`ConfigError`."""
         if self.n_wheels != n_wheels:
-            raise ConfigError(f"{self.source}: {self.n_wheels} wheel columns (angle_1 .. angle_"
-                              f"{self.n_wheels}), but the robot has {n_wheels} wheels: expected "
-                              f"angle_1 .. angle_{n_wheels} (or count_1 .. count_{n_wheels})")
+            raise ConfigError(
+                f"{self.source}: {self.n_wheels} wheel columns (angle_1 .. angle_"
+                f"{self.n_wheels}), but the robot has {n_wheels} wheels: expected "
+                f"angle_1 .. angle_{n_wheels} (or count_1 .. count_{n_wheels})"
+            )
         return self
 
     def slice(self, start: int = 0, stop: int | None = None) -> WheelLog:
         """The samples ``start:stop`` as a new log (same source)."""
         sl = slice(start, stop)
-        return replace(self, t=self.t[sl], angles=self.angles[sl],
-                       truth=None if self.truth is None else self.truth[sl],
-                       gyro_theta=None if self.gyro_theta is None else self.gyro_theta[sl],
-                       gyro_rate=None if self.gyro_rate is None else self.gyro_rate[sl])
+        return replace(
+            self,
+            t=self.t[sl],
+            angles=self.angles[sl],
+            truth=None if self.truth is None else self.truth[sl],
+            gyro_theta=None if self.gyro_theta is None else self.gyro_theta[sl],
+            gyro_rate=None if self.gyro_rate is None else self.gyro_rate[sl],
+        )
 
     def __repr__(self) -> str:
-        extra = [name for name in ("truth", "gyro_theta", "gyro_rate")
-                 if getattr(self, name) is not None]
-        return (f"WheelLog({self.source!r}, {len(self)} samples over {self.duration:.6g} s, "
-                f"{self.n_wheels} wheels{', ' + ', '.join(extra) if extra else ''})")
+        extra = [
+            name for name in ("truth", "gyro_theta", "gyro_rate") if getattr(self, name) is not None
+        ]
+        return (
+            f"WheelLog({self.source!r}, {len(self)} samples over {self.duration:.6g} s, "
+            f"{self.n_wheels} wheels{', ' + ', '.join(extra) if extra else ''})"
+        )
 
 
 def log_columns(log: WheelLog) -> list[str]:
@@ -234,8 +265,9 @@ def log_columns(log: WheelLog) -> list[str]:
     return cols
 
 
-def counts_to_angles(counts: np.ndarray, counts_per_revolution, source: str = "<log>"
-                     ) -> np.ndarray:
+def counts_to_angles(
+    counts: np.ndarray, counts_per_revolution, source: str = "<log>"
+) -> np.ndarray:
     """Cumulative encoder counts (N, n) → cumulative wheel angles [rad]: 2π·count / cpr.
 
     ``counts_per_revolution`` is one positive number or one per wheel.
@@ -244,13 +276,18 @@ def counts_to_angles(counts: np.ndarray, counts_per_revolution, source: str = "<
     [[0.0, 0.0, 0.0], [3.141593, -6.283185, 0.0]]
     """
     n = counts.shape[1]
-    cpr = np.array(counts_per_revolution, dtype=float) if not isinstance(
-        counts_per_revolution, (str, bytes, bool)) else np.array(np.nan)
+    cpr = (
+        np.array(counts_per_revolution, dtype=float)
+        if not isinstance(counts_per_revolution, (str, bytes, bool))
+        else np.array(np.nan)
+    )
     if cpr.ndim == 0:
         cpr = np.full(n, float(cpr))
     if cpr.shape != (n,) or not np.all(np.isfinite(cpr)) or np.any(cpr <= 0):
-        raise ConfigError(f"{source}: counts_per_revolution = {show(counts_per_revolution)}: "
-                          f"must be one positive number or {n} (one per wheel)")
+        raise ConfigError(
+            f"{source}: counts_per_revolution = {show(counts_per_revolution)}: "
+            f"must be one positive number or {n} (one per wheel)"
+        )
     return counts * (2.0 * math.pi / cpr)
 
 
@@ -263,39 +300,50 @@ def _header(source: str, line: str, n_wheels: int | None) -> tuple[list[str], st
     for j, name in enumerate(cols):
         # a column is named by its position: a header is a file's contents, never echoed
         if name in seen:
-            raise ConfigError(f"{source}: header, column {j + 1}: a second column of the same "
-                              f"name")
+            raise ConfigError(f"{source}: header, column {j + 1}: a second column of the same name")
         seen.add(name)
         m = _WHEEL_COLUMN.match(name)
         if m:
             kinds.add(m.group(1))
             wheel_idx.append(int(m.group(2)))
         elif name not in ("t",) + TRUTH_COLUMNS + GYRO_COLUMNS:
-            raise ConfigError(f"{source}: header, column {j + 1}: unknown column name; expected "
-                              f"{', '.join(allowed)} (a header row is required)")
+            raise ConfigError(
+                f"{source}: header, column {j + 1}: unknown column name; expected "
+                f"{', '.join(allowed)} (a header row is required)"
+            )
     if "t" not in seen:
-        raise ConfigError(f"{source}: header: no column t (time [s]); expected a header row "
-                          f"with t, angle_1 .. angle_n (or count_1 .. count_n)")
+        raise ConfigError(
+            f"{source}: header: no column t (time [s]); expected a header row "
+            f"with t, angle_1 .. angle_n (or count_1 .. count_n)"
+        )
     if len(kinds) > 1:
         raise ConfigError(f"{source}: header: both angle_<i> and count_<i> columns; give one kind")
     if not kinds:
-        raise ConfigError(f"{source}: header: no wheel columns; expected angle_1 .. angle_n "
-                          f"[rad] or count_1 .. count_n")
+        raise ConfigError(
+            f"{source}: header: no wheel columns; expected angle_1 .. angle_n "
+            f"[rad] or count_1 .. count_n"
+        )
     kind = kinds.pop()
     n = len(wheel_idx)
     if sorted(wheel_idx) != list(range(1, n + 1)):
         missing = sorted(set(range(1, max(wheel_idx) + 1)) - set(wheel_idx))
-        raise ConfigError(f"{source}: header: {kind}_{missing[0]} is missing; expected "
-                          f"{kind}_1 .. {kind}_{max(wheel_idx)} without gaps")
+        raise ConfigError(
+            f"{source}: header: {kind}_{missing[0]} is missing; expected "
+            f"{kind}_1 .. {kind}_{max(wheel_idx)} without gaps"
+        )
     if n_wheels is not None and n != n_wheels:
-        raise ConfigError(f"{source}: header: {n} wheel columns ({kind}_1 .. {kind}_{n}), but "
-                          f"the robot has {n_wheels} wheels: expected {kind}_1 .. "
-                          f"{kind}_{n_wheels}")
+        raise ConfigError(
+            f"{source}: header: {n} wheel columns ({kind}_1 .. {kind}_{n}), but "
+            f"the robot has {n_wheels} wheels: expected {kind}_1 .. "
+            f"{kind}_{n_wheels}"
+        )
     truth = [c for c in TRUTH_COLUMNS if c in seen]
     if truth and len(truth) != 3:
         lacking = [c for c in TRUTH_COLUMNS if c not in seen]
-        raise ConfigError(f"{source}: header: ground truth needs {', '.join(TRUTH_COLUMNS)}; "
-                          f"{', '.join(lacking)} missing")
+        raise ConfigError(
+            f"{source}: header: ground truth needs {', '.join(TRUTH_COLUMNS)}; "
+            f"{', '.join(lacking)} missing"
+        )
     return cols, kind, n
 
 
@@ -325,11 +373,18 @@ def read_log(path, *, n_wheels: int | None = None, counts_per_revolution=None) -
         without ``counts_per_revolution``: one line naming the file, the column or row and what
         was expected.
     """
-    if isinstance(path, bool) or not isinstance(path, (str, Path)) and not hasattr(path, "__fspath__"):
+    if (
+        isinstance(path, bool)
+        or not isinstance(path, (str, Path))
+        and not hasattr(path, "__fspath__")
+    ):
         raise ConfigError(f"path = {show(path)}: expected a file name")
     source = printable(path)
-    if n_wheels is not None and (isinstance(n_wheels, bool) or not isinstance(n_wheels, int)
-                                 or not 1 <= n_wheels <= MAX_LOG_WHEELS):
+    if n_wheels is not None and (
+        isinstance(n_wheels, bool)
+        or not isinstance(n_wheels, int)
+        or not 1 <= n_wheels <= MAX_LOG_WHEELS
+    ):
         raise ConfigError(f"n_wheels = {show(n_wheels)}: must be an integer 1 .. {MAX_LOG_WHEELS}")
     with open_regular(path, MAX_LOG_BYTES, "log") as raw:
         text = io.TextIOWrapper(raw, encoding="utf-8-sig", newline="")
@@ -337,23 +392,35 @@ def read_log(path, *, n_wheels: int | None = None, counts_per_revolution=None) -
         try:
             first = text.readline(100_000)
             if not first.strip():
-                raise ConfigError(f"{source}: empty log: expected a header row (t, angle_1 .. "
-                                  f"angle_n, ...) and samples")
+                raise ConfigError(
+                    f"{source}: empty log: expected a header row (t, angle_1 .. "
+                    f"angle_n, ...) and samples"
+                )
             cols, kind, n = _header(source, first, n_wheels)
             if kind == "count" and counts_per_revolution is None:
-                raise ConfigError(f"{source}: header: count_1 .. count_{n} columns need the "
-                                  f"encoder counts per wheel revolution "
-                                  f"(--counts-per-revolution, or counts_per_revolution in the "
-                                  f"robot file)")
+                raise ConfigError(
+                    f"{source}: header: count_1 .. count_{n} columns need the "
+                    f"encoder counts per wheel revolution "
+                    f"(--counts-per-revolution, or counts_per_revolution in the "
+                    f"robot file)"
+                )
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", UserWarning)
-                data = np.loadtxt(text, delimiter=",", comments=None, dtype=float, ndmin=2,
-                                  max_rows=MAX_LOG_ROWS + 1, encoding=None)
+                data = np.loadtxt(
+                    text,
+                    delimiter=",",
+                    comments=None,
+                    dtype=float,
+                    ndmin=2,
+                    max_rows=MAX_LOG_ROWS + 1,
+                    encoding=None,
+                )
         except ConfigError:
             raise
         except UnicodeDecodeError as exc:
-            raise ConfigError(f"{source}: not UTF-8 text (invalid byte at offset {exc.start} of "
-                              f"a block)") from None
+            raise ConfigError(
+                f"{source}: not UTF-8 text (invalid byte at offset {exc.start} of a block)"
+            ) from None
         except ValueError as exc:
             raise _parse_error(source, str(exc), cols) from None
         except OSError as exc:
@@ -363,20 +430,24 @@ def read_log(path, *, n_wheels: int | None = None, counts_per_revolution=None) -
     if data.shape[0] > MAX_LOG_ROWS:
         raise ConfigError(f"{source}: more than {MAX_LOG_ROWS} samples; split the log")
     if data.shape[0] < 2:
-        raise ConfigError(f"{source}: {data.shape[0]} sample(s): a log needs at least 2 rows "
-                          f"after the header")
+        raise ConfigError(
+            f"{source}: {data.shape[0]} sample(s): a log needs at least 2 rows after the header"
+        )
     if data.shape[1] != len(cols):
-        raise ConfigError(f"{source}: row 1: {data.shape[1]} values, but the header has "
-                          f"{len(cols)} columns")
+        raise ConfigError(
+            f"{source}: row 1: {data.shape[1]} values, but the header has {len(cols)} columns"
+        )
     index = {c: j for j, c in enumerate(cols)}
     wheels = data[:, [index[f"{kind}_{i + 1}"] for i in range(n)]]
     bad = ~np.isfinite(data)
     if bad.any():
         row = _first_bad(bad)
         col = cols[int(np.argmax(bad[row]))]
-        raise ConfigError(f"{source}: row {row + 1}, column {col}: "
-                          f"{'NaN' if np.isnan(data[row]).any() else 'infinite'}; every sample "
-                          f"must be a finite number")
+        raise ConfigError(
+            f"{source}: row {row + 1}, column {col}: "
+            f"{'NaN' if np.isnan(data[row]).any() else 'infinite'}; every sample "
+            f"must be a finite number"
+        )
     if kind == "count":
         wheels = counts_to_angles(wheels, counts_per_revolution, source)
     truth = None
@@ -385,20 +456,28 @@ def read_log(path, *, n_wheels: int | None = None, counts_per_revolution=None) -
         truth[:, 2] = np.unwrap(truth[:, 2])
     gyro_theta = np.unwrap(data[:, index["gyro_theta"]]) if "gyro_theta" in index else None
     gyro_rate = data[:, index["gyro_rate"]] if "gyro_rate" in index else None
-    return WheelLog(t=data[:, index["t"]], angles=wheels, truth=truth, gyro_theta=gyro_theta,
-                    gyro_rate=gyro_rate, source=source)
+    return WheelLog(
+        t=data[:, index["t"]],
+        angles=wheels,
+        truth=truth,
+        gyro_theta=gyro_theta,
+        gyro_rate=gyro_rate,
+        source=source,
+    )
 
 
 def _parse_error(source: str, message: str, cols: Sequence[str]) -> ConfigError:
     m = _CONVERT.search(message)
-    if m:                                   # numpy counts these rows from 0
+    if m:  # numpy counts these rows from 0
         row, col = int(m.group(1)) + 1, int(m.group(2))
         name = cols[col - 1] if 1 <= col <= len(cols) else f"#{col}"
         return ConfigError(f"{source}: row {row}, column {name}: not a decimal number")
     m = _CHANGED.search(message)
-    if m:                                   # ... and these from 1
-        return ConfigError(f"{source}: row {int(m.group(3))}: {m.group(2)} values, but the "
-                           f"header has {len(cols)} columns")
+    if m:  # ... and these from 1
+        return ConfigError(
+            f"{source}: row {int(m.group(3))}: {m.group(2)} values, but the "
+            f"header has {len(cols)} columns"
+        )
     return ConfigError(f"{source}: not a log CSV of numbers with the header's {len(cols)} columns")
 
 
@@ -414,8 +493,9 @@ def write_log(path, log: WheelLog) -> Path:
     blocks = [log.t[:, None], log.angles]
     if log.truth is not None:
         blocks.append(log.truth)
-    blocks += [getattr(log, name)[:, None] for name in GYRO_COLUMNS
-               if getattr(log, name) is not None]
+    blocks += [
+        getattr(log, name)[:, None] for name in GYRO_COLUMNS if getattr(log, name) is not None
+    ]
     data = np.hstack(blocks)
     with atomic_path(path) as tmp:
         write_table(tmp, log_columns(log), data)
@@ -429,5 +509,5 @@ def write_table(path, columns: Sequence[str], data: np.ndarray) -> Path:
         fh.write(",".join(columns) + "\n")
         step = 200_000
         for k in range(0, data.shape[0], step):
-            np.savetxt(fh, data[k:k + step], fmt="%.17g", delimiter=",")
+            np.savetxt(fh, data[k : k + step], fmt="%.17g", delimiter=",")
     return Path(path)

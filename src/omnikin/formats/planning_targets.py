@@ -43,13 +43,15 @@ def _waypoints(m, field, robot, wheel_speed_limit, wheel_acceleration_limit):
         f = field / "points" / i
         pm = f.mapping(p, required=("x", "y"), optional=("theta_deg", "theta_rad"))
         theta = f.angle(pm, "theta", required=False, default=None)
-        rows.append(((f / "x").number(pm["x"], limit=1e6), (f / "y").number(pm["y"], limit=1e6),
-                     theta))
+        rows.append(
+            ((f / "x").number(pm["x"], limit=1e6), (f / "y").number(pm["y"], limit=1e6), theta)
+        )
         with_heading.append(theta is not None)
     if any(with_heading) and not all(with_heading):
         k = with_heading.index(not with_heading[0])
         raise (field / "points" / k).fail(
-            "give a heading (theta_deg or theta_rad) for every point or for none")
+            "give a heading (theta_deg or theta_rad) for every point or for none"
+        )
     heading = "poses" if with_heading[0] else "tangent"
     if "heading" in m:
         heading = (field / "heading").string(m["heading"], choices=("poses", "tangent"))
@@ -57,22 +59,30 @@ def _waypoints(m, field, robot, wheel_speed_limit, wheel_acceleration_limit):
             raise (field / "heading").fail("'poses' needs a heading for every point")
     poses = [r if heading == "poses" else r[:2] for r in rows]
     if wheel_speed_limit is None:
-        raise field.fail("type waypoints is timed by the wheel limits: the scenario needs "
-                         "wheel_speed_limit [rad/s]")
+        raise field.fail(
+            "type waypoints is timed by the wheel limits: the scenario needs "
+            "wheel_speed_limit [rad/s]"
+        )
     if "wheel_acceleration_limit" in m:
         wheel_acceleration_limit = (field / "wheel_acceleration_limit").number(
-            m["wheel_acceleration_limit"], positive=True, limit=1e9)
+            m["wheel_acceleration_limit"], positive=True, limit=1e9
+        )
     try:
-        return time_optimal_trajectory(robot, poses, wheel_speed_limit=wheel_speed_limit,
-                                       wheel_acceleration_limit=wheel_acceleration_limit,
-                                       heading=heading)
+        return time_optimal_trajectory(
+            robot,
+            poses,
+            wheel_speed_limit=wheel_speed_limit,
+            wheel_acceleration_limit=wheel_acceleration_limit,
+            heading=heading,
+        )
     except SimulationError as exc:
         # "poses[3] ..." is the point of the same index in the file
         raise field.fail(str(exc).replace("poses[", "points[")) from None
 
 
-def target_from_planning_mapping(data, field, robot, wheel_speed_limit=None,
-                                 wheel_acceleration_limit=None, base_dir=None):
+def target_from_planning_mapping(
+    data, field, robot, wheel_speed_limit=None, wheel_acceleration_limit=None, base_dir=None
+):
     """A :class:`~omnikin.Trajectory` or :class:`RecordedTarget` from a scenario's ``target:``.
 
     ``field`` is the :class:`omnikin.formats.schema.Field` of the mapping; ``wheel_speed_limit`` and
@@ -88,14 +98,16 @@ def target_from_planning_mapping(data, field, robot, wheel_speed_limit=None,
     1.0
     """
     if not isinstance(data, Mapping):
-        raise field.error(data, f"must be a mapping with a 'type' key "
-                                f"({', '.join(PLANNING_TARGET_TYPES)})")
+        raise field.error(
+            data, f"must be a mapping with a 'type' key ({', '.join(PLANNING_TARGET_TYPES)})"
+        )
     if "type" not in data:
         raise field.fail("missing required key 'type'")
     kind = (field / "type").string(data["type"], choices=PLANNING_TARGET_TYPES)
     if kind == "waypoints":
-        m = field.mapping(data, required=("type", "points"),
-                          optional=("heading", "wheel_acceleration_limit"))
+        m = field.mapping(
+            data, required=("type", "points"), optional=("heading", "wheel_acceleration_limit")
+        )
         return _waypoints(m, field, robot, wheel_speed_limit, wheel_acceleration_limit)
     m = field.mapping(data, required=("type", "file"))
     path = Path((field / "file").string(m["file"], max_len=4096))

@@ -14,8 +14,15 @@ import warnings
 
 from ..errors import ImplausibleValueWarning
 
-__all__ = ["RADIUS_PLAUSIBLE", "RADIUS_ABSURD", "DISTANCE_PLAUSIBLE", "check_wheel_radius",
-           "check_wheel_lengths", "check_radians", "likely_metres"]
+__all__ = [
+    "RADIUS_PLAUSIBLE",
+    "RADIUS_ABSURD",
+    "DISTANCE_PLAUSIBLE",
+    "check_wheel_radius",
+    "check_wheel_lengths",
+    "check_radians",
+    "likely_metres",
+]
 
 #: Wheel radii outside this range [m] warn (5 mm to 1 m covers hobby to industrial wheels).
 RADIUS_PLAUSIBLE = (0.005, 1.0)
@@ -36,8 +43,11 @@ def likely_metres(value: float, plausible: tuple[float, float], typical: float):
     >>> likely_metres(3.0, (0.005, 1.0), 0.05)
     ('centimetres', 0.03)
     """
-    options = [(abs(math.log(value * f / typical)), unit, value * f) for unit, f in _UNITS
-               if plausible[0] <= value * f <= plausible[1]]
+    options = [
+        (abs(math.log(value * f / typical)), unit, value * f)
+        for unit, f in _UNITS
+        if plausible[0] <= value * f <= plausible[1]
+    ]
     if not options:
         return None
     _, unit, metres = min(options)
@@ -55,8 +65,9 @@ def _which(indices, n) -> str:
 def check_wheel_radius(field, radius: float) -> float:
     """Refuse a radius above :data:`RADIUS_ABSURD` (no wheeled robot has one)."""
     if radius > RADIUS_ABSURD:
-        raise field.error(radius, f"no wheel has a radius above {RADIUS_ABSURD:g} m "
-                                  f"(lengths are in metres)")
+        raise field.error(
+            radius, f"no wheel has a radius above {RADIUS_ABSURD:g} m (lengths are in metres)"
+        )
     return radius
 
 
@@ -75,24 +86,40 @@ def check_wheel_lengths(field, radii, positions) -> None:
         r = float(radii[bad[0]])
         guess = likely_metres(r, RADIUS_PLAUSIBLE, 0.05) if r > hi else None
         hint = "" if guess is None else f"; in {guess[0]} {r:g} is {guess[1]:g} m"
-        _warn(field.fail(f"wheel radius {r:g} m ({_which(bad, n)}) is implausible (expected "
-                         f"{lo:g} to {hi:g} m; lengths are in metres){hint}"))
+        _warn(
+            field.fail(
+                f"wheel radius {r:g} m ({_which(bad, n)}) is implausible (expected "
+                f"{lo:g} to {hi:g} m; lengths are in metres){hint}"
+            )
+        )
     dist = [math.hypot(x, y) for x, y in positions]
     far = [i for i, d in enumerate(dist) if d > DISTANCE_PLAUSIBLE]
     if far:
         j = max(far, key=lambda i: dist[i])
         d, (x, y) = dist[j], positions[j]
         guess = likely_metres(d, (0.01, DISTANCE_PLAUSIBLE), 0.3)
-        hint = ("" if guess is None else
-                f"; in {guess[0]} W{j + 1} would be at ({x * guess[1] / d:.6g}, "
-                f"{y * guess[1] / d:.6g}) m")
-        _warn(field.fail(f"wheel centres up to {d:g} m from the body origin ({_which(far, n)}) "
-                         f"are implausible for a wheeled robot (lengths are in metres){hint}"))
+        hint = (
+            ""
+            if guess is None
+            else f"; in {guess[0]} W{j + 1} would be at ({x * guess[1] / d:.6g}, "
+            f"{y * guess[1] / d:.6g}) m"
+        )
+        _warn(
+            field.fail(
+                f"wheel centres up to {d:g} m from the body origin ({_which(far, n)}) "
+                f"are implausible for a wheeled robot (lengths are in metres){hint}"
+            )
+        )
 
 
 def check_radians(field, value: float, base: str) -> None:
     """Warn when an angle given in radians is more than a full turn (degrees typed as radians)."""
     if abs(value) > 2 * math.pi:
-        _warn(field.error(value, f"{value:g} rad is {abs(value) / (2 * math.pi):.3g} turns; if "
-                                 f"it is in degrees, write {base}_deg: {value:g} "
-                                 f"({math.radians(value):.4g} rad)"))
+        _warn(
+            field.error(
+                value,
+                f"{value:g} rad is {abs(value) / (2 * math.pi):.3g} turns; if "
+                f"it is in degrees, write {base}_deg: {value:g} "
+                f"({math.radians(value):.4g} rad)",
+            )
+        )

@@ -41,8 +41,16 @@ from ..kinematics.wheel import Wheel
 from .schema import Field
 from .swerve_file import is_swerve_entry, swerve_from_entries
 
-__all__ = ["MAX_WHEELS", "load_robot", "robot_from_mapping", "counts_per_revolution_from_mapping",
-           "load_counts_per_revolution", "tracker_from_mapping", "RobotFile", "load_robot_file"]
+__all__ = [
+    "MAX_WHEELS",
+    "load_robot",
+    "robot_from_mapping",
+    "counts_per_revolution_from_mapping",
+    "load_counts_per_revolution",
+    "tracker_from_mapping",
+    "RobotFile",
+    "load_robot_file",
+]
 
 #: The most wheels a robot file may list.
 MAX_WHEELS = 64
@@ -55,8 +63,9 @@ _EXTRA_KEYS = ("name", "counts_per_revolution", "tracker", "drivetrain")
 _WHEEL_KEYS = ("x", "y", "radius", "alpha_deg", "alpha_rad", "beta_deg", "beta_rad")
 
 
-def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None, *,
-                       swerve: bool = False) -> Robot:
+def robot_from_mapping(
+    data, source: str = "<robot>", field: Field | None = None, *, swerve: bool = False
+) -> Robot:
     """Build a robot from the parsed contents of a robot file (see the module docstring).
 
     With ``swerve=True`` a file of swerve modules (``type: swerve``) gives a
@@ -90,11 +99,16 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
     3
     """
     f = field or Field(source)
-    if (isinstance(data, Mapping) and not {"wheels", "preset"} & set(data)
-            and {"robot", "controller", "target"} <= set(data)):
-        raise f.fail("this is a scenario file (it has robot, controller and target), not a robot "
-                     "file: run it with 'omnikin simulate' or omnikin.load_scenario; its robot: "
-                     "entry is the robot")
+    if (
+        isinstance(data, Mapping)
+        and not {"wheels", "preset"} & set(data)
+        and {"robot", "controller", "target"} <= set(data)
+    ):
+        raise f.fail(
+            "this is a scenario file (it has robot, controller and target), not a robot "
+            "file: run it with 'omnikin simulate' or omnikin.load_scenario; its robot: "
+            "entry is the robot"
+        )
     if isinstance(data, Mapping) and "preset" in data:
         name = (f / "preset").string(data["preset"], choices=tuple(PRESETS))
         factory = PRESETS[name]
@@ -109,14 +123,20 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
         except GeometryError as exc:
             raise GeometryError(f.fail(str(exc)).args[0]) from None
         check_wheel_lengths(f, robot.radii, robot.positions)
-        return robot if "name" not in m else Robot(robot.wheels, name=(f / "name").string(m["name"]))
+        return (
+            robot if "name" not in m else Robot(robot.wheels, name=(f / "name").string(m["name"]))
+        )
     if isinstance(data, Mapping) and "wheels" not in data:
         # a file of some other kind (credentials, /etc/...): no key or value of it is named
-        raise f.fail("not a robot file: expected a mapping with a 'wheels' list or a 'preset' "
-                     f"(it is {describe(data)})")
+        raise f.fail(
+            "not a robot file: expected a mapping with a 'wheels' list or a 'preset' "
+            f"(it is {describe(data)})"
+        )
     if not isinstance(data, Mapping):
-        raise f.fail(f"not a robot file: expected a mapping with a 'wheels' list or a 'preset' "
-                     f"(it is {describe(data)})")
+        raise f.fail(
+            f"not a robot file: expected a mapping with a 'wheels' list or a 'preset' "
+            f"(it is {describe(data)})"
+        )
     m = f.mapping(data, required=("wheels",), optional=_EXTRA_KEYS)
     _check_drivetrain(m, f)
     name = None if "name" not in m else (f / "name").string(m["name"], max_len=200)
@@ -127,8 +147,10 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
         swerve_at = kinds.index(True)
         if not swerve and all(kinds):
             raise (fw / swerve_at / "type").error(
-                "swerve", "a swerve robot; this takes omni/mecanum robots only (swerve robots "
-                "work with omnikin check, ik, fk, limits and export wpilib)")
+                "swerve",
+                "a swerve robot; this takes omni/mecanum robots only (swerve robots "
+                "work with omnikin check, ik, fk, limits and export wpilib)",
+            )
         return swerve_from_entries(fw, f, entries, name)
     entries = fw.sequence(entries, min_len=3)
     wheels = []
@@ -137,8 +159,9 @@ def robot_from_mapping(data, source: str = "<robot>", field: Field | None = None
         w = fi.mapping(entry, required=("x", "y", "radius"), optional=_WHEEL_KEYS)
         x = (fi / "x").number(w["x"], limit=1e3)
         y = (fi / "y").number(w["y"], limit=1e3)
-        radius = check_wheel_radius(fi / "radius",
-                                    (fi / "radius").number(w["radius"], positive=True, limit=1e3))
+        radius = check_wheel_radius(
+            fi / "radius", (fi / "radius").number(w["radius"], positive=True, limit=1e3)
+        )
         alpha = fi.angle(w, "alpha")
         beta = fi.angle(w, "beta")
         try:
@@ -161,8 +184,7 @@ def _check_drivetrain(m, f: Field) -> None:
         check_section(m["drivetrain"], f / "drivetrain")
 
 
-def counts_per_revolution_from_mapping(data, source: str = "<robot>",
-                                       n_wheels: int | None = None):
+def counts_per_revolution_from_mapping(data, source: str = "<robot>", n_wheels: int | None = None):
     """The robot file's optional ``counts_per_revolution`` (encoder counts per wheel revolution,
     for logs of ``count_<i>`` columns): a float, a tuple of one float per wheel, or None.
 
@@ -174,8 +196,11 @@ def counts_per_revolution_from_mapping(data, source: str = "<robot>",
     f = Field(source) / "counts_per_revolution"
     value = data["counts_per_revolution"]
     if isinstance(value, list):
-        n = n_wheels if n_wheels is not None else (
-            len(data["wheels"]) if isinstance(data.get("wheels"), list) else None)
+        n = (
+            n_wheels
+            if n_wheels is not None
+            else (len(data["wheels"]) if isinstance(data.get("wheels"), list) else None)
+        )
         if n is not None and len(value) != n:
             raise f.error(value, f"must be one number or a list of {n} (one per wheel)")
         return tuple((f / i).number(v, positive=True, limit=1e12) for i, v in enumerate(value))
@@ -208,8 +233,11 @@ def load_robot_file(path) -> RobotFile:
     data = read_yaml(path)
     source = str(Path(path))
     robot = robot_from_mapping(data, source)
-    return RobotFile(robot, counts_per_revolution_from_mapping(data, source, robot.n_wheels),
-                     tracker_from_mapping(data, source))
+    return RobotFile(
+        robot,
+        counts_per_revolution_from_mapping(data, source, robot.n_wheels),
+        tracker_from_mapping(data, source),
+    )
 
 
 def load_counts_per_revolution(path):
@@ -250,5 +278,5 @@ def load_robot(path, *, swerve: bool = False) -> Robot:
     >>> load_robot(example_path("robots") / "four_mecanum.yaml").n_wheels
     4
     """
-    data = read_yaml(path)            # checks the path's type first
+    data = read_yaml(path)  # checks the path's type first
     return robot_from_mapping(data, str(Path(path)), swerve=swerve)

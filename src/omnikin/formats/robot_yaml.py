@@ -40,20 +40,35 @@ def robot_to_mapping(robot: Robot) -> dict:
 
     if isinstance(robot, SwerveRobot):
         data = {} if robot.name is None else {"name": robot.name}
-        data["wheels"] = [{"type": "swerve", "x": m.x, "y": m.y, "radius": m.radius,
-                           **({} if m.steering_rate_limit is None else
-                              {"steering_rate_limit": m.steering_rate_limit})}
-                          for m in robot.modules]
+        data["wheels"] = [
+            {
+                "type": "swerve",
+                "x": m.x,
+                "y": m.y,
+                "radius": m.radius,
+                **(
+                    {}
+                    if m.steering_rate_limit is None
+                    else {"steering_rate_limit": m.steering_rate_limit}
+                ),
+            }
+            for m in robot.modules
+        ]
         return data
     if not isinstance(robot, Robot):
         raise GeometryError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     data: dict = {} if robot.name is None else {"name": robot.name}
     size = robot_size(robot)
-    data["wheels"] = [{"x": round_length(w.x, size), "y": round_length(w.y, size),
-                       "alpha_deg": round_degrees(math.degrees(w.alpha)),
-                       "beta_deg": round_degrees(math.degrees(w.beta)),
-                       "radius": round_length(w.radius)}
-                      for w in robot.wheels]
+    data["wheels"] = [
+        {
+            "x": round_length(w.x, size),
+            "y": round_length(w.y, size),
+            "alpha_deg": round_degrees(math.degrees(w.alpha)),
+            "beta_deg": round_degrees(math.degrees(w.beta)),
+            "radius": round_length(w.radius),
+        }
+        for w in robot.wheels
+    ]
     return data
 
 
@@ -67,13 +82,17 @@ def robot_to_yaml(robot: Robot, comments=(), *, counts_per_revolution=None, trac
         lines.append(f"name: {yaml_string(data['name'])}")
     if counts_per_revolution is not None:
         cpr = counts_per_revolution
-        text = (_number(cpr) if isinstance(cpr, (int, float))
-                else "[" + ", ".join(_number(v) for v in cpr) + "]")
+        text = (
+            _number(cpr)
+            if isinstance(cpr, (int, float))
+            else "[" + ", ".join(_number(v) for v in cpr) + "]"
+        )
         lines.append(f"counts_per_revolution: {text}")
     if tracker is not None:
         x, y, th = (float(v) for v in tracker)
-        lines.append(f"tracker: {{x: {_number(x)}, y: {_number(y)}, "
-                     f"theta_deg: {_number(math.degrees(th))}}}")
+        lines.append(
+            f"tracker: {{x: {_number(x)}, y: {_number(y)}, theta_deg: {_number(math.degrees(th))}}}"
+        )
     lines.append("wheels:")
     for w in data["wheels"]:
         body = ", ".join(f"{k}: {v if isinstance(v, str) else _number(v)}" for k, v in w.items())
@@ -81,9 +100,11 @@ def robot_to_yaml(robot: Robot, comments=(), *, counts_per_revolution=None, trac
     return "\n".join(lines) + "\n"
 
 
-def write_robot_yaml(robot: Robot, path, comments=(), *, counts_per_revolution=None,
-                     tracker=None):
+def write_robot_yaml(robot: Robot, path, comments=(), *, counts_per_revolution=None, tracker=None):
     """Write :func:`robot_to_yaml` to ``path`` atomically; returns the path."""
-    return atomic_write_text(path, robot_to_yaml(robot, comments,
-                                                 counts_per_revolution=counts_per_revolution,
-                                                 tracker=tracker))
+    return atomic_write_text(
+        path,
+        robot_to_yaml(
+            robot, comments, counts_per_revolution=counts_per_revolution, tracker=tracker
+        ),
+    )

@@ -18,8 +18,14 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["LENGTH_QUANTUM", "DEGREE_QUANTUM", "round_length", "round_degrees", "round_radians",
-           "robot_size"]
+__all__ = [
+    "LENGTH_QUANTUM",
+    "DEGREE_QUANTUM",
+    "round_length",
+    "round_degrees",
+    "round_radians",
+    "robot_size",
+]
 
 #: Lengths are rounded to this fraction of the robot's size (coordinates) or of themselves.
 LENGTH_QUANTUM = 1e-14
@@ -31,8 +37,8 @@ def _round_to(v: float, quantum: float) -> float:
     v = float(v)
     if not (math.isfinite(v) and math.isfinite(quantum) and quantum > 0.0):
         return v + 0.0
-    places = -math.floor(math.log10(quantum))     # 10**-places <= quantum
-    return round(v, places) + 0.0                 # + 0.0: no "-0.0"
+    places = -math.floor(math.log10(quantum))  # 10**-places <= quantum
+    return round(v, places) + 0.0  # + 0.0: no "-0.0"
 
 
 def round_length(v: float, size: float | None = None) -> float:

@@ -51,13 +51,39 @@ from ..files import read_yaml
 from ..kinematics.robot import Robot
 from .schema import Field
 from ..simulation.plant import INTEGRATORS
-from ..targets import PAPER_MOVING_TARGETS, PrintedPaperTarget, StaticTarget, TrajectoryTarget, paper_moving_target, wheel_demand
+from ..targets import (
+    PAPER_MOVING_TARGETS,
+    PrintedPaperTarget,
+    StaticTarget,
+    TrajectoryTarget,
+    paper_moving_target,
+    wheel_demand,
+)
 
-__all__ = ["Scenario", "load_scenario", "scenario_from_mapping", "controller_from_mapping",
-           "target_from_mapping", "sensing_from_mapping", "robot_from_field", "CONTROLLERS"]
+__all__ = [
+    "Scenario",
+    "load_scenario",
+    "scenario_from_mapping",
+    "controller_from_mapping",
+    "target_from_mapping",
+    "sensing_from_mapping",
+    "robot_from_field",
+    "CONTROLLERS",
+]
 
-_KEYS = ("name", "robot", "controller", "target", "initial_pose", "duration", "dt", "integrator",
-         "wheel_speed_limit", "wheel_acceleration_limit", "motor_time_constant")
+_KEYS = (
+    "name",
+    "robot",
+    "controller",
+    "target",
+    "initial_pose",
+    "duration",
+    "dt",
+    "integrator",
+    "wheel_speed_limit",
+    "wheel_acceleration_limit",
+    "motor_time_constant",
+)
 _SENSING_KEYS = ("sensors", "estimator", "slip_detector", "slip", "latency", "seed")
 
 
@@ -106,13 +132,23 @@ class Scenario:
         """Simulate the scenario; returns a :class:`~omnikin.simulation.SimulationResult`."""
         from ..simulation.simulate import simulate
 
-        return simulate(self.robot, self.controller, self.target, self.initial_pose,
-                        self.duration, self.dt, integrator=self.integrator,
-                        wheel_speed_limit=self.wheel_speed_limit,
-                        wheel_acceleration_limit=self.wheel_acceleration_limit,
-                        motor_time_constant=self.motor_time_constant, progress=progress,
-                        sensors=self.sensors, estimator=self.estimator,
-                        slip_detector=self.slip_detector, imperfections=self.imperfections)
+        return simulate(
+            self.robot,
+            self.controller,
+            self.target,
+            self.initial_pose,
+            self.duration,
+            self.dt,
+            integrator=self.integrator,
+            wheel_speed_limit=self.wheel_speed_limit,
+            wheel_acceleration_limit=self.wheel_acceleration_limit,
+            motor_time_constant=self.motor_time_constant,
+            progress=progress,
+            sensors=self.sensors,
+            estimator=self.estimator,
+            slip_detector=self.slip_detector,
+            imperfections=self.imperfections,
+        )
 
     def with_controller(self, controller) -> Scenario:
         return replace(self, controller=controller)
@@ -127,9 +163,13 @@ class Scenario:
             return None
         from ..simulation.simulate import time_grid
 
-        return wheel_demand(self.robot, self.target, time_grid(self.duration, self.dt),
-                            wheel_speed_limit=self.wheel_speed_limit,
-                            wheel_acceleration_limit=self.wheel_acceleration_limit)
+        return wheel_demand(
+            self.robot,
+            self.target,
+            time_grid(self.duration, self.dt),
+            wheel_speed_limit=self.wheel_speed_limit,
+            wheel_acceleration_limit=self.wheel_acceleration_limit,
+        )
 
 
 #: ``controller: {type: NAME, ...}`` in scenario files → the controller class: the one registry
@@ -152,10 +192,14 @@ def controller_from_mapping(data, f: Field):
         raise f.fail(f"missing required key 'type' ({', '.join(CONTROLLERS)})")
     cls = CONTROLLERS[(f / "type").string(data["type"], choices=tuple(CONTROLLERS))]
     fields = [x for x in dataclasses.fields(cls) if x.init]
-    required = tuple(x.name for x in fields if x.default is dataclasses.MISSING
-                     and x.default_factory is dataclasses.MISSING)
-    m = f.mapping(data, required=("type",) + required,
-                  optional=("type",) + tuple(x.name for x in fields))
+    required = tuple(
+        x.name
+        for x in fields
+        if x.default is dataclasses.MISSING and x.default_factory is dataclasses.MISSING
+    )
+    m = f.mapping(
+        data, required=("type",) + required, optional=("type",) + tuple(x.name for x in fields)
+    )
     values = {}
     for x in fields:
         if x.name not in m:
@@ -175,7 +219,7 @@ def controller_from_mapping(data, f: Field):
             values[x.name] = m[x.name]
     try:
         return cls(**values)
-    except SimulationError as exc:      # the class's own check: name the field it names
+    except SimulationError as exc:  # the class's own check: name the field it names
         msg = str(exc)
         for name in values:
             if msg.startswith(f"{name} = "):
@@ -207,11 +251,15 @@ def target_from_mapping(data, field: Field):
         raise field.fail("missing required key 'type' (static, trajectory or paper)")
     kind = (field / "type").string(data["type"], choices=_TARGET_TYPES)
     if kind == "static":
-        m = field.mapping(data, required=("type", "x", "y"),
-                          optional=("theta_deg", "theta_rad"))
+        m = field.mapping(data, required=("type", "x", "y"), optional=("theta_deg", "theta_rad"))
         theta = field.angle(m, "theta", required=False, default=0.0)
-        return StaticTarget(((field / "x").number(m["x"], limit=1e6),
-                             (field / "y").number(m["y"], limit=1e6), theta))
+        return StaticTarget(
+            (
+                (field / "x").number(m["x"], limit=1e6),
+                (field / "y").number(m["y"], limit=1e6),
+                theta,
+            )
+        )
     if kind == "trajectory":
         m = field.mapping(data, required=("type", "x", "y"), optional=("theta",))
         parsed = {}
@@ -221,7 +269,7 @@ def target_from_mapping(data, field: Field):
             f = field / key
             value = m[key]
             if isinstance(value, (int, float)) and not isinstance(value, bool):
-                f.number(value, limit=MAX_LITERAL)      # inf, nan: "must be a finite number"
+                f.number(value, limit=MAX_LITERAL)  # inf, nan: "must be a finite number"
                 text = repr(value)
             elif isinstance(value, str):
                 text = value
@@ -234,8 +282,11 @@ def target_from_mapping(data, field: Field):
         return TrajectoryTarget(parsed["x"], parsed["y"], parsed.get("theta"))
     m = field.mapping(data, required=("type", "name"), optional=("formulas",))
     name = (field / "name").string(m["name"], choices=tuple(PAPER_MOVING_TARGETS))
-    formulas = "corrected" if "formulas" not in m else (field / "formulas").string(
-        m["formulas"], choices=("corrected", "printed"))
+    formulas = (
+        "corrected"
+        if "formulas" not in m
+        else (field / "formulas").string(m["formulas"], choices=("corrected", "printed"))
+    )
     return paper_moving_target(name) if formulas == "corrected" else PrintedPaperTarget(name)
 
 
@@ -255,17 +306,23 @@ def robot_from_field(raw, f: Field, base_dir: Path | None = None) -> Robot:
     raise f.error(raw, "must be a robot file path or a robot mapping")
 
 
-def scenario_from_mapping(data, source: str = "<scenario>", base_dir: Path | None = None
-                          ) -> Scenario:
+def scenario_from_mapping(
+    data, source: str = "<scenario>", base_dir: Path | None = None
+) -> Scenario:
     """Build a :class:`Scenario` from parsed YAML; robot paths are relative to ``base_dir``."""
     f = Field(source)
     if isinstance(data, Mapping) and "robot" not in data and {"wheels", "preset"} & set(data):
-        raise f.fail("this is a robot file (it has "
-                     f"{'wheels' if 'wheels' in data else 'preset'}), not a scenario file: describe "
-                     "it with 'omnikin check', or name it as robot: in a scenario file (see "
-                     "examples/scenarios/)")
-    m = f.mapping(data, required=("robot", "controller", "target", "initial_pose", "duration",
-                                  "dt"), optional=_KEYS + _SENSING_KEYS)
+        raise f.fail(
+            "this is a robot file (it has "
+            f"{'wheels' if 'wheels' in data else 'preset'}), not a scenario file: describe "
+            "it with 'omnikin check', or name it as robot: in a scenario file (see "
+            "examples/scenarios/)"
+        )
+    m = f.mapping(
+        data,
+        required=("robot", "controller", "target", "initial_pose", "duration", "dt"),
+        optional=_KEYS + _SENSING_KEYS,
+    )
     robot = robot_from_field(m["robot"], f / "robot", base_dir)
     controller = controller_from_mapping(m["controller"], f / "controller")
     # -- planning targets (waypoints, recorded; issue 11) --
@@ -274,10 +331,12 @@ def scenario_from_mapping(data, source: str = "<scenario>", base_dir: Path | Non
     if isinstance(m["target"], Mapping) and m["target"].get("type") in PLANNING_TARGET_TYPES:
         raw, raw_acc = m.get("wheel_speed_limit"), m.get("wheel_acceleration_limit")
         lim = None if raw is None else (f / "wheel_speed_limit").number(raw, positive=True)
-        acc = None if raw_acc is None else (f / "wheel_acceleration_limit").number(
-            raw_acc, positive=True)
-        target = target_from_planning_mapping(m["target"], f / "target", robot, lim, acc,
-                                              base_dir)
+        acc = (
+            None
+            if raw_acc is None
+            else (f / "wheel_acceleration_limit").number(raw_acc, positive=True)
+        )
+        target = target_from_planning_mapping(m["target"], f / "target", robot, lim, acc, base_dir)
     else:
         target = target_from_mapping(m["target"], f / "target")
     # -- end planning targets --
@@ -286,34 +345,46 @@ def scenario_from_mapping(data, source: str = "<scenario>", base_dir: Path | Non
     dt = (f / "dt").number(m["dt"], positive=True, limit=1e3)
     if dt > duration:
         raise (f / "dt").error(m["dt"], f"must not exceed duration ({duration:g} s)")
-    integrator = "exact" if "integrator" not in m else (f / "integrator").string(
-        m["integrator"], choices=INTEGRATORS)
+    integrator = (
+        "exact"
+        if "integrator" not in m
+        else (f / "integrator").string(m["integrator"], choices=INTEGRATORS)
+    )
     limit = m.get("wheel_speed_limit")
     limit = None if limit is None else (f / "wheel_speed_limit").number(limit, positive=True)
     accel = m.get("wheel_acceleration_limit")
-    accel = None if accel is None else (f / "wheel_acceleration_limit").number(accel,
-                                                                                positive=True)
+    accel = None if accel is None else (f / "wheel_acceleration_limit").number(accel, positive=True)
     tau = m.get("motor_time_constant")
     tau = None if tau is None else (f / "motor_time_constant").number(tau, positive=True)
     name = None if m.get("name") is None else (f / "name").string(m["name"], max_len=200)
     sensing = sensing_from_mapping(m, f, robot, dt)
-    scenario = Scenario(robot=robot, controller=controller, target=target, initial_pose=pose,
-                        duration=duration, dt=dt, integrator=integrator, wheel_speed_limit=limit,
-                        motor_time_constant=tau, name=name, wheel_acceleration_limit=accel,
-                        **sensing)
+    scenario = Scenario(
+        robot=robot,
+        controller=controller,
+        target=target,
+        initial_pose=pose,
+        duration=duration,
+        dt=dt,
+        integrator=integrator,
+        wheel_speed_limit=limit,
+        motor_time_constant=tau,
+        name=name,
+        wheel_acceleration_limit=accel,
+        **sensing,
+    )
     from ..simulation.simulate import check_settings, time_grid
 
     try:
         check_settings(duration, dt, integrator, limit, tau)
-    except SimulationError as exc:   # the fields are valid one by one: too many steps is left
+    except SimulationError as exc:  # the fields are valid one by one: too many steps is left
         raise (f / "dt").fail(str(exc)) from None
     try:
-        with warnings.catch_warnings():   # the run warns (once) about a gain*dt above 1
+        with warnings.catch_warnings():  # the run warns (once) about a gain*dt above 1
             warnings.simplefilter("ignore", OmnikinWarning)
-            controller.start(robot, dt)   # the gain-vs-dt stability check of the paper's laws
+            controller.start(robot, dt)  # the gain-vs-dt stability check of the paper's laws
     except SimulationError as exc:
         raise (f / "controller").fail(str(exc)) from None
-    try:   # a target undefined somewhere in the run (1/(t - 0.5), tan(t)) is refused here
+    try:  # a target undefined somewhere in the run (1/(t - 0.5), tan(t)) is refused here
         t = time_grid(duration, dt)
         target.evaluate(t)
         check_target_between_samples(target, t[0], t[-1], error=SimulationError)
@@ -364,8 +435,9 @@ def sensing_from_mapping(m, f: Field, robot: Robot, dt: float) -> dict:
             kw = {}
             if "counts_per_revolution" in em:
                 cpr = em["counts_per_revolution"]
-                kw["counts_per_revolution"] = None if cpr is None else _whole(
-                    ge / "counts_per_revolution", cpr, 1)
+                kw["counts_per_revolution"] = (
+                    None if cpr is None else _whole(ge / "counts_per_revolution", cpr, 1)
+                )
             if "noise" in em:
                 kw["noise"] = (ge / "noise").number(em["noise"], nonnegative=True)
             parts["encoders"] = _built(f, "sensors.", WheelEncoders, **kw)
@@ -378,19 +450,22 @@ def sensing_from_mapping(m, f: Field, robot: Robot, dt: float) -> dict:
         if "pose" in sm:
             gp = g / "pose"
             pm = gp.mapping(sm["pose"], optional=("rate", "noise", "latency"))
-            kw = {k: (gp / k).number(pm[k], nonnegative=True) for k in ("rate", "latency")
-                  if k in pm}
+            kw = {
+                k: (gp / k).number(pm[k], nonnegative=True) for k in ("rate", "latency") if k in pm
+            }
             if "rate" in kw and kw["rate"] == 0:
                 raise (gp / "rate").error(pm["rate"], "must be > 0")
             if "noise" in pm:
                 gn = gp / "noise"
                 nm = gn.mapping(pm["noise"], required=("x", "y", "theta"))
-                kw["noise"] = tuple((gn / k).number(nm[k], nonnegative=True)
-                                    for k in ("x", "y", "theta"))
+                kw["noise"] = tuple(
+                    (gn / k).number(nm[k], nonnegative=True) for k in ("x", "y", "theta")
+                )
             pose = _built(f, "sensors.", PoseSensor, **kw)
             if pose.rate > 1.0 / dt * (1.0 + 1e-9):
-                raise (gp / "rate").error(pm["rate"], f"must not exceed the control rate "
-                                                      f"1/dt = {1.0 / dt:g} Hz")
+                raise (gp / "rate").error(
+                    pm["rate"], f"must not exceed the control rate 1/dt = {1.0 / dt:g} Hz"
+                )
             parts["pose"] = pose
         seed = 0 if m.get("seed") is None else _whole(f / "seed", m["seed"], 0)
         sensors = Sensors(**parts, seed=seed)
@@ -415,8 +490,7 @@ def sensing_from_mapping(m, f: Field, robot: Robot, dt: float) -> dict:
     detector = None
     if "slip_detector" in m:
         g = f / "slip_detector"
-        detector = _built(f, "", SlipDetector, **_floats(SlipDetector,
-                                                                      m["slip_detector"], g))
+        detector = _built(f, "", SlipDetector, **_floats(SlipDetector, m["slip_detector"], g))
         if estimator is None:
             raise g.fail("needs an estimator (the key 'estimator:') and sensors")
         try:
@@ -431,8 +505,9 @@ def sensing_from_mapping(m, f: Field, robot: Robot, dt: float) -> dict:
             tl = sm["traction_limit"]
             if isinstance(tl, list):
                 g.sequence(tl, min_len=1, max_len=robot.n_wheels)
-                imp["traction_limit"] = tuple((g / "traction_limit" / i).number(v, positive=True)
-                                              for i, v in enumerate(tl))
+                imp["traction_limit"] = tuple(
+                    (g / "traction_limit" / i).number(v, positive=True) for i, v in enumerate(tl)
+                )
             else:
                 imp["traction_limit"] = (g / "traction_limit").number(tl, positive=True)
         events = []
@@ -479,6 +554,6 @@ def load_scenario(path) -> Scenario:
     >>> sc = load_scenario(example_path("scenarios") / "fig07_three_omni_static_model.yaml")
     >>> sc.controller, sc.dt
     (ExponentialController(gain=0.8, wrap_heading=True), 0.01)"""
-    data = read_yaml(path)            # checks the path's type first
+    data = read_yaml(path)  # checks the path's type first
     p = Path(path)
     return scenario_from_mapping(data, str(p), p.parent)

@@ -25,7 +25,7 @@ class Field:
     __slots__ = ("source", "path")
 
     def __init__(self, source: str, path: str = "") -> None:
-        self.source = printable(source)     # a file name may hold terminal escapes
+        self.source = printable(source)  # a file name may hold terminal escapes
         self.path = path
 
     def __truediv__(self, key) -> Field:
@@ -58,10 +58,14 @@ class Field:
         for key in value:
             if not isinstance(key, str) or key not in allowed:
                 # a key is shown as written only if it is short printable text (no escapes)
-                shown = key if isinstance(key, str) and key.isprintable() and len(key) <= 60 \
+                shown = (
+                    key
+                    if isinstance(key, str) and key.isprintable() and len(key) <= 60
                     else show(key)
+                )
                 raise (self / shown).fail(
-                    f"unknown key; expected one of: {', '.join(sorted(allowed))}")
+                    f"unknown key; expected one of: {', '.join(sorted(allowed))}"
+                )
         for key in required:
             if key not in value:
                 raise self.fail(f"missing required key {key!r}")
@@ -76,9 +80,16 @@ class Field:
             raise self.fail(f"has {len(value)} entries; at most {max_len} are accepted")
         return value
 
-    def number(self, value, *, positive: bool = False, nonnegative: bool = False,
-               minimum: float | None = None, maximum: float | None = None,
-               limit: float = 1e9) -> float:
+    def number(
+        self,
+        value,
+        *,
+        positive: bool = False,
+        nonnegative: bool = False,
+        minimum: float | None = None,
+        maximum: float | None = None,
+        limit: float = 1e9,
+    ) -> float:
         """A finite real number (YAML ``true`` is not a number); ``limit`` bounds |value|."""
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.error(value, "must be a number")
@@ -105,13 +116,16 @@ class Field:
             raise self.error(value, "must be a string")
         if len(value) > max_len:
             raise self.fail(f"string of {len(value)} characters; at most {max_len} are accepted")
-        if not value.isprintable():     # terminal escapes, newlines, lone surrogates
+        if not value.isprintable():  # terminal escapes, newlines, lone surrogates
             raise self.error(value, "must be printable text (no control characters)", quote=True)
-        if choices is not None and value not in choices:   # a typo is answered, not quoted
+        if choices is not None and value not in choices:  # a typo is answered, not quoted
             close = difflib.get_close_matches(value, choices, n=1, cutoff=0.75)
             hint = f" (did you mean {close[0]}?)" if close else ""
-            raise self.error(value, f"must be one of: {', '.join(choices)}{hint}",
-                             quote=bool(_CHOICE_LIKE.fullmatch(value)))
+            raise self.error(
+                value,
+                f"must be one of: {', '.join(choices)}{hint}",
+                quote=bool(_CHOICE_LIKE.fullmatch(value)),
+            )
         return value
 
     def boolean(self, value) -> bool:
@@ -119,8 +133,9 @@ class Field:
             raise self.error(value, "must be true or false")
         return value
 
-    def angle(self, mapping: Mapping, base: str, *, required: bool = True,
-              default: float | None = None) -> float | None:
+    def angle(
+        self, mapping: Mapping, base: str, *, required: bool = True, default: float | None = None
+    ) -> float | None:
         """Exactly one of ``{base}_deg`` / ``{base}_rad``; returns radians."""
         keys = [k for k in (f"{base}_deg", f"{base}_rad") if k in mapping]
         if len(keys) > 1:
@@ -132,7 +147,7 @@ class Field:
         v = (self / keys[0]).number(mapping[keys[0]], limit=1e6)
         if keys[0].endswith("_deg"):
             return math.radians(v)
-        from .plausibility import check_radians   # a unit slip (theta_rad: 90) warns
+        from .plausibility import check_radians  # a unit slip (theta_rad: 90) warns
 
         check_radians(self / keys[0], v, base)
         return v

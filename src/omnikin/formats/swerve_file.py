@@ -45,7 +45,8 @@ def swerve_from_entries(fw: Field, f: Field, entries: list, name: str | None) ->
             f"an omni/mecanum wheel on a robot of swerve modules (wheels[{k}] is type: swerve): "
             f"mixing them is not supported — with steered modules the wheel map depends on the "
             f"steering angles, and the omni/mecanum kinematics (a fixed G) would be wrong; give "
-            f"every wheel type: swerve, or none")
+            f"every wheel type: swerve, or none"
+        )
     if len(entries) < 2:
         raise fw.fail(f"a swerve robot needs at least 2 modules; has {len(entries)}")
     modules = []
@@ -54,12 +55,14 @@ def swerve_from_entries(fw: Field, f: Field, entries: list, name: str | None) ->
         w = fi.mapping(entry, required=("type", "x", "y", "radius"), optional=SWERVE_KEYS)
         x = (fi / "x").number(w["x"], limit=1e3)
         y = (fi / "y").number(w["y"], limit=1e3)
-        radius = check_wheel_radius(fi / "radius",
-                                    (fi / "radius").number(w["radius"], positive=True, limit=1e3))
+        radius = check_wheel_radius(
+            fi / "radius", (fi / "radius").number(w["radius"], positive=True, limit=1e3)
+        )
         rate = None
         if "steering_rate_limit" in w:
-            rate = (fi / "steering_rate_limit").number(w["steering_rate_limit"], positive=True,
-                                                       limit=1e6)
+            rate = (fi / "steering_rate_limit").number(
+                w["steering_rate_limit"], positive=True, limit=1e6
+            )
         try:
             modules.append(SwerveModule(x, y, radius, rate))
         except GeometryError as exc:
@@ -67,8 +70,10 @@ def swerve_from_entries(fw: Field, f: Field, entries: list, name: str | None) ->
     for j, mj in enumerate(modules):
         for i, mi in enumerate(modules[:j]):
             if abs(mi.x - mj.x) < COINCIDENT_TOLERANCE and abs(mi.y - mj.y) < COINCIDENT_TOLERANCE:
-                raise (fw / j).fail(f"at ({mj.x:g}, {mj.y:g}) m, the place of wheels[{i}]: two "
-                                    f"modules cannot occupy one place")
+                raise (fw / j).fail(
+                    f"at ({mj.x:g}, {mj.y:g}) m, the place of wheels[{i}]: two "
+                    f"modules cannot occupy one place"
+                )
     check_wheel_lengths(fw, [m.radius for m in modules], [(m.x, m.y) for m in modules])
     try:
         return SwerveRobot(modules, name=name)

@@ -59,8 +59,7 @@ def _is_bag_folder(path: Path) -> bool:
         return False
     with os.scandir(path) as entries:
         for k, e in enumerate(entries):
-            if k > 1000 or not e.is_file(follow_symlinks=False) \
-                    or not e.name.endswith(_BAG_FILES):
+            if k > 1000 or not e.is_file(follow_symlinks=False) or not e.name.endswith(_BAG_FILES):
                 return False
     return True
 
@@ -74,8 +73,10 @@ def check_bag_output(path, option: str = "--log") -> Path:
     if p.is_symlink():
         raise ConfigError(f"{option} {shown}: a symbolic link: give the bag folder itself")
     if p.exists() and not _is_bag_folder(p):
-        raise ConfigError(f"{option} {shown}: exists and is not a rosbag2 folder (metadata.yaml "
-                          f"and .mcap/.db3 files): it would not be replaced; choose another name")
+        raise ConfigError(
+            f"{option} {shown}: exists and is not a rosbag2 folder (metadata.yaml "
+            f"and .mcap/.db3 files): it would not be replaced; choose another name"
+        )
     probe = p.absolute().parent
     while not probe.exists() and probe != probe.parent:
         probe = probe.parent
@@ -111,21 +112,30 @@ def _se2_log_twists(t: np.ndarray, pose: np.ndarray) -> np.ndarray:
     dth = np.diff(pose[:, 2])
     c, s = np.cos(pose[:-1, 2]), np.sin(pose[:-1, 2])
     dx, dy = np.diff(pose[:, 0]), np.diff(pose[:, 1])
-    bx, by = c * dx + s * dy, -s * dx + c * dy           # displacement in the body frame at k
+    bx, by = c * dx + s * dy, -s * dx + c * dy  # displacement in the body frame at k
     small = np.abs(dth) < 1e-6
     safe = np.where(small, 1.0, dth)
-    a = np.where(small, 1.0 - dth ** 2 / 6.0, np.sin(safe) / safe)          # sin φ/φ
-    b = np.where(small, dth / 2.0 - dth ** 3 / 24.0, (1.0 - np.cos(safe)) / safe)
-    det = a * a + b * b                                  # V = [[a, −b], [b, a]]
+    a = np.where(small, 1.0 - dth**2 / 6.0, np.sin(safe) / safe)  # sin φ/φ
+    b = np.where(small, dth / 2.0 - dth**3 / 24.0, (1.0 - np.cos(safe)) / safe)
+    det = a * a + b * b  # V = [[a, −b], [b, a]]
     vx = (a * bx + b * by) / det / dt
     vy = (-b * bx + a * by) / det / dt
     out = np.column_stack([vx, vy, dth / dt])
     return np.vstack([out, out[-1:]]) if out.size else np.zeros((1, 3))
 
 
-def write_bag(result, path, *, storage: str = "mcap", every: int = 1, start_time: float = 0.0,
-              world_frame: str = "odom", base_frame: str = "base_link",
-              target_frame: str = "target", joint_names=None) -> Path:
+def write_bag(
+    result,
+    path,
+    *,
+    storage: str = "mcap",
+    every: int = 1,
+    start_time: float = 0.0,
+    world_frame: str = "odom",
+    base_frame: str = "base_link",
+    target_frame: str = "target",
+    joint_names=None,
+) -> Path:
     """Write a :class:`~omnikin.SimulationResult` as a rosbag2 bag folder (see the module's
     table of topics).
 
@@ -178,28 +188,32 @@ def write_bag(result, path, *, storage: str = "mcap", every: int = 1, start_time
 
     robot = getattr(result, "robot", None)
     if not isinstance(robot, Robot):
-        raise SimulationError("result.robot: must be an omnikin.Robot (a run, not a CSV read "
-                              "back)")
+        raise SimulationError("result.robot: must be an omnikin.Robot (a run, not a CSV read back)")
     if storage not in ("mcap", "sqlite3"):
         raise SimulationError(f"storage = {storage!r}: must be 'mcap' or 'sqlite3'")
     if isinstance(every, bool) or not isinstance(every, int) or every < 1:
         raise SimulationError(f"every = {every!r}: must be an integer >= 1")
-    if isinstance(start_time, bool) or not isinstance(start_time, (int, float)) \
-            or not math.isfinite(start_time) or not 0 <= start_time < 1e10:
-        raise SimulationError(f"start_time = {start_time!r}: must be a finite time >= 0 "
-                              f"[s since 1970]")
+    if (
+        isinstance(start_time, bool)
+        or not isinstance(start_time, (int, float))
+        or not math.isfinite(start_time)
+        or not 0 <= start_time < 1e10
+    ):
+        raise SimulationError(
+            f"start_time = {start_time!r}: must be a finite time >= 0 [s since 1970]"
+        )
     n = robot.n_wheels
     names = [f"W{i + 1}" for i in range(n)] if joint_names is None else list(joint_names)
     frames = (world_frame, base_frame, target_frame)
     for name in names + list(frames):
         if not (isinstance(name, str) and name and name.isprintable() and len(name) <= 100):
-            raise SimulationError(f"{name!r}: frame and joint names must be short printable "
-                                  f"names")
+            raise SimulationError(f"{name!r}: frame and joint names must be short printable names")
     if len(names) != n or len(set(names)) != n:
         raise SimulationError(f"joint_names: expected {n} different names, one per wheel")
     if len(set(frames)) != 3 or set(frames) & {f"{j}_link" for j in names}:
-        raise SimulationError("world_frame, base_frame, target_frame and the wheel links must "
-                              "differ")
+        raise SimulationError(
+            "world_frame, base_frame, target_frame and the wheel links must differ"
+        )
     t = np.asarray(result.t, dtype=float)
     pose = np.asarray(result.pose, dtype=float)
     ref = np.asarray(result.reference, dtype=float)
@@ -211,8 +225,14 @@ def write_bag(result, path, *, storage: str = "mcap", every: int = 1, start_time
         if values.shape[:1] != (k,) or not np.all(np.isfinite(values)):
             raise SimulationError(f"result.{label}: must hold {k} finite samples")
     require_rosbags()
-    from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, \
-        QosReliability, QosTime
+    from rosbags.interfaces import (
+        Qos,
+        QosDurability,
+        QosHistory,
+        QosLiveliness,
+        QosReliability,
+        QosTime,
+    )
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
 
@@ -222,10 +242,14 @@ def write_bag(result, path, *, storage: str = "mcap", every: int = 1, start_time
     Vector3, Quaternion = T["geometry_msgs/msg/Vector3"], T["geometry_msgs/msg/Quaternion"]
     Point, Pose = T["geometry_msgs/msg/Point"], T["geometry_msgs/msg/Pose"]
     Twist, Transform = T["geometry_msgs/msg/Twist"], T["geometry_msgs/msg/Transform"]
-    TransformStamped, TFMessage = (T["geometry_msgs/msg/TransformStamped"],
-                                   T["tf2_msgs/msg/TFMessage"])
-    PoseCov, TwistCov = (T["geometry_msgs/msg/PoseWithCovariance"],
-                         T["geometry_msgs/msg/TwistWithCovariance"])
+    TransformStamped, TFMessage = (
+        T["geometry_msgs/msg/TransformStamped"],
+        T["tf2_msgs/msg/TFMessage"],
+    )
+    PoseCov, TwistCov = (
+        T["geometry_msgs/msg/PoseWithCovariance"],
+        T["geometry_msgs/msg/TwistWithCovariance"],
+    )
     Odometry, JointState = T["nav_msgs/msg/Odometry"], T["sensor_msgs/msg/JointState"]
 
     idx = np.arange(0, k, every)
@@ -245,10 +269,13 @@ def write_bag(result, path, *, storage: str = "mcap", every: int = 1, start_time
         return Quaternion(x=0.0, y=0.0, z=math.sin(theta / 2.0), w=math.cos(theta / 2.0))
 
     def transform(ns, parent, child, x, y, theta):
-        return TransformStamped(header=Header(stamp=stamp(ns), frame_id=parent),
-                                child_frame_id=child, transform=Transform(
-                                    translation=Vector3(x=float(x), y=float(y), z=0.0),
-                                    rotation=quat(float(theta))))
+        return TransformStamped(
+            header=Header(stamp=stamp(ns), frame_id=parent),
+            child_frame_id=child,
+            transform=Transform(
+                translation=Vector3(x=float(x), y=float(y), z=0.0), rotation=quat(float(theta))
+            ),
+        )
 
     def vec(x, y=0.0, z=0.0):
         return Vector3(x=float(x), y=float(y), z=float(z))
@@ -256,50 +283,101 @@ def write_bag(result, path, *, storage: str = "mcap", every: int = 1, start_time
     seconds = QosTime(sec=0, nsec=0)
 
     def qos(durability, depth):
-        return Qos(history=QosHistory.KEEP_LAST, depth=depth,
-                   reliability=QosReliability.RELIABLE, durability=durability,
-                   deadline=seconds, lifespan=seconds, liveliness=QosLiveliness.AUTOMATIC,
-                   liveliness_lease_duration=seconds, avoid_ros_namespace_conventions=False)
+        return Qos(
+            history=QosHistory.KEEP_LAST,
+            depth=depth,
+            reliability=QosReliability.RELIABLE,
+            durability=durability,
+            deadline=seconds,
+            lifespan=seconds,
+            liveliness=QosLiveliness.AUTOMATIC,
+            liveliness_lease_duration=seconds,
+            avoid_ros_namespace_conventions=False,
+        )
 
     plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
     writer = Writer(Path(path), version=8, storage_plugin=plugin)
     writer.set_custom_data("omnikin.robot", robot_to_yaml(robot))
-    writer.set_custom_data("omnikin.units", "m, rad, s; REP-103 frames (x forward, y left, "
-                                            "z up); joint position rad, velocity rad/s")
+    writer.set_custom_data(
+        "omnikin.units",
+        "m, rad, s; REP-103 frames (x forward, y left, z up); joint position rad, velocity rad/s",
+    )
     with writer:
         conn = {}
         for topic, msgtype in BAG_TOPICS.items():
             durable = topic == "/tf_static"
             conn[topic] = writer.add_connection(
-                topic, msgtype, typestore=ts, offered_qos_profiles=[
-                    qos(QosDurability.TRANSIENT_LOCAL if durable else QosDurability.VOLATILE,
-                        1 if durable else 100)])
+                topic,
+                msgtype,
+                typestore=ts,
+                offered_qos_profiles=[
+                    qos(
+                        QosDurability.TRANSIENT_LOCAL if durable else QosDurability.VOLATILE,
+                        1 if durable else 100,
+                    )
+                ],
+            )
 
         def put(topic, ns, msg):
             writer.write(conn[topic], ns, ts.serialize_cdr(msg, BAG_TOPICS[topic]))
 
         t0 = start_ns + int(round(float(t[0]) * 1e9))
-        put("/tf_static", t0, TFMessage(transforms=[
-            transform(t0, base_frame, f"{name}_link", w.x, w.y, w.alpha)
-            for name, w in zip(names, robot.wheels)]))
+        put(
+            "/tf_static",
+            t0,
+            TFMessage(
+                transforms=[
+                    transform(t0, base_frame, f"{name}_link", w.x, w.y, w.alpha)
+                    for name, w in zip(names, robot.wheels)
+                ]
+            ),
+        )
         for i in idx:
             ns = start_ns + int(round(float(t[i]) * 1e9))
             x, y, th = (float(v) for v in pose[i])
             header = Header(stamp=stamp(ns), frame_id=world_frame)
-            put("/odom", ns, Odometry(
-                header=header, child_frame_id=base_frame,
-                pose=PoseCov(pose=Pose(position=Point(x=x, y=y, z=0.0), orientation=quat(th)),
-                             covariance=zero36),
-                twist=TwistCov(twist=Twist(linear=vec(twist[i, 0], twist[i, 1]),
-                                           angular=vec(0.0, 0.0, twist[i, 2])),
-                               covariance=zero36)))
-            put("/joint_states", ns, JointState(
-                header=Header(stamp=stamp(ns), frame_id=""), name=names,
-                position=np.array(angles[i], dtype=np.float64),
-                velocity=np.array(u[i], dtype=np.float64), effort=np.zeros(0)))
-            put("/tf", ns, TFMessage(transforms=[
-                transform(ns, world_frame, base_frame, x, y, th),
-                transform(ns, world_frame, target_frame, *ref[i])]))
-            put("/cmd_vel", ns, Twist(linear=vec(cmd[i, 0], cmd[i, 1]),
-                                      angular=vec(0.0, 0.0, cmd[i, 2])))
+            put(
+                "/odom",
+                ns,
+                Odometry(
+                    header=header,
+                    child_frame_id=base_frame,
+                    pose=PoseCov(
+                        pose=Pose(position=Point(x=x, y=y, z=0.0), orientation=quat(th)),
+                        covariance=zero36,
+                    ),
+                    twist=TwistCov(
+                        twist=Twist(
+                            linear=vec(twist[i, 0], twist[i, 1]), angular=vec(0.0, 0.0, twist[i, 2])
+                        ),
+                        covariance=zero36,
+                    ),
+                ),
+            )
+            put(
+                "/joint_states",
+                ns,
+                JointState(
+                    header=Header(stamp=stamp(ns), frame_id=""),
+                    name=names,
+                    position=np.array(angles[i], dtype=np.float64),
+                    velocity=np.array(u[i], dtype=np.float64),
+                    effort=np.zeros(0),
+                ),
+            )
+            put(
+                "/tf",
+                ns,
+                TFMessage(
+                    transforms=[
+                        transform(ns, world_frame, base_frame, x, y, th),
+                        transform(ns, world_frame, target_frame, *ref[i]),
+                    ]
+                ),
+            )
+            put(
+                "/cmd_vel",
+                ns,
+                Twist(linear=vec(cmd[i, 0], cmd[i, 1]), angular=vec(0.0, 0.0, cmd[i, 2])),
+            )
     return Path(path)

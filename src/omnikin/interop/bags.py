@@ -45,13 +45,24 @@ import numpy as np
 from .._checks import printable
 from ..errors import ConfigError, MissingDependencyError, install_hint
 
-__all__ = ["BagStreams", "BagConversion", "read_bag_streams", "bag_to_log", "convert_rosbag",
-           "wheel_aliases",
-           "yaw_from_quaternion", "require_rosbags", "MAX_BAG_BYTES", "MAX_MESSAGES",
-           "JOINT_STATE", "TRUTH_TYPES", "IMU"]
+__all__ = [
+    "BagStreams",
+    "BagConversion",
+    "read_bag_streams",
+    "bag_to_log",
+    "convert_rosbag",
+    "wheel_aliases",
+    "yaw_from_quaternion",
+    "require_rosbags",
+    "MAX_BAG_BYTES",
+    "MAX_MESSAGES",
+    "JOINT_STATE",
+    "TRUTH_TYPES",
+    "IMU",
+]
 
 #: Largest bag read [bytes] (a rosbag2 folder: the sum of its files).
-MAX_BAG_BYTES = 8 * 1024 ** 3
+MAX_BAG_BYTES = 8 * 1024**3
 #: Most messages read from the chosen topics (all of them together): about 2.5 min of reading
 #: at the ~13 000 messages per second rosbags deserialises.
 MAX_MESSAGES = 2_000_000
@@ -59,9 +70,13 @@ MAX_MESSAGES = 2_000_000
 JOINT_STATE = "sensor_msgs/msg/JointState"
 IMU = "sensor_msgs/msg/Imu"
 #: Message types accepted as ground truth.
-TRUTH_TYPES = ("geometry_msgs/msg/PoseStamped", "geometry_msgs/msg/PoseWithCovarianceStamped",
-               "geometry_msgs/msg/TransformStamped", "nav_msgs/msg/Odometry",
-               "tf2_msgs/msg/TFMessage")
+TRUTH_TYPES = (
+    "geometry_msgs/msg/PoseStamped",
+    "geometry_msgs/msg/PoseWithCovarianceStamped",
+    "geometry_msgs/msg/TransformStamped",
+    "nav_msgs/msg/Odometry",
+    "tf2_msgs/msg/TFMessage",
+)
 _NAME = re.compile(r"^[A-Za-z0-9_./:~-]{1,80}$")
 #: Joint names of the numbered wheel forms of :func:`wheel_aliases` (w3, wheel_3_joint, ...).
 _NUMBERED = re.compile(r"^(w|wheel_?|joint_)(\d{1,4})(_joint)?$", re.IGNORECASE)
@@ -76,8 +91,10 @@ def require_rosbags():
     except ImportError as exc:
         raise MissingDependencyError(
             f"reading or writing ROS bags needs the rosbags package, which cannot be imported "
-            f"({exc}); install it with: {install_hint('logs')}") from None
+            f"({exc}); install it with: {install_hint('logs')}"
+        ) from None
     import rosbags
+
     return rosbags
 
 
@@ -105,8 +122,16 @@ def wheel_aliases(robot) -> list[set[str]]:
     """
     out = []
     for i in range(1, robot.n_wheels + 1):
-        out.append({f"w{i}", f"wheel_{i}", f"wheel{i}", f"wheel_{i}_joint", f"wheel{i}_joint",
-                    f"joint_{i}"})
+        out.append(
+            {
+                f"w{i}",
+                f"wheel_{i}",
+                f"wheel{i}",
+                f"wheel_{i}_joint",
+                f"wheel{i}_joint",
+                f"joint_{i}",
+            }
+        )
     corners = []
     for w in robot.wheels:
         if abs(w.x) < 1e-9 or abs(w.y) < 1e-9:
@@ -161,8 +186,9 @@ def _bag_size(path: Path) -> int:
         with os.scandir(path) as entries:
             for k, entry in enumerate(entries):
                 if k > 10_000:
-                    raise ConfigError(f"{printable(path)}: more than 10000 entries: not a bag "
-                                      f"folder")
+                    raise ConfigError(
+                        f"{printable(path)}: more than 10000 entries: not a bag folder"
+                    )
                 if entry.is_file(follow_symlinks=False):
                     total += entry.stat(follow_symlinks=False).st_size
         return total
@@ -193,9 +219,10 @@ def _open_reader(path: Path, max_bytes: int):
         reader.readers = [Reader2(path)]
     try:
         reader.open()
-    except Exception as exc:           # rosbags raises many kinds; none of them is ours
-        raise ConfigError(f"{shown}: not a ROS bag that can be read ({type(exc).__name__})"
-                          ) from None
+    except Exception as exc:  # rosbags raises many kinds; none of them is ours
+        raise ConfigError(
+            f"{shown}: not a ROS bag that can be read ({type(exc).__name__})"
+        ) from None
     return reader
 
 
@@ -205,8 +232,9 @@ def _is_reader_error(exc: BaseException) -> bool:
     if isinstance(exc, (ConfigError, MemoryError)):
         return False
     module = type(exc).__module__ or ""
-    return module.startswith(("rosbags", "backports", "compression", "zstd", "lz4")) or \
-        isinstance(exc, (struct.error, EOFError, UnicodeDecodeError, IndexError, OSError))
+    return module.startswith(("rosbags", "backports", "compression", "zstd", "lz4")) or isinstance(
+        exc, (struct.error, EOFError, UnicodeDecodeError, IndexError, OSError)
+    )
 
 
 def _listing(names, limit: int = 12) -> str:
@@ -220,12 +248,15 @@ def _connections(reader, topic: str, types, what: str, shown: str):
     conns = [c for c in reader.connections if c.topic == topic]
     if not conns:
         topics = {f"{c.topic} ({c.msgtype})" for c in reader.connections}
-        raise ConfigError(f"{shown}: no topic {printable(topic)} ({what}); the bag has "
-                          f"{_listing(topics)}")
+        raise ConfigError(
+            f"{shown}: no topic {printable(topic)} ({what}); the bag has {_listing(topics)}"
+        )
     bad = {c.msgtype for c in conns if c.msgtype not in types}
     if bad:
-        raise ConfigError(f"{shown}: topic {printable(topic)} is {_listing(bad)}; {what} must be "
-                          f"{' or '.join(types)}")
+        raise ConfigError(
+            f"{shown}: topic {printable(topic)} is {_listing(bad)}; {what} must be "
+            f"{' or '.join(types)}"
+        )
     return conns
 
 
@@ -262,20 +293,26 @@ def _wheel_columns(names: tuple[str, ...], robot, joint_map, shown: str, topic: 
     n = robot.n_wheels
     if joint_map is not None:
         if not isinstance(joint_map, dict) or not joint_map:
-            raise ConfigError("joint_map: must map joint names to wheel numbers 1..n (negative "
-                              "for a flipped joint)")
+            raise ConfigError(
+                "joint_map: must map joint names to wheel numbers 1..n (negative "
+                "for a flipped joint)"
+            )
         slots = {}
         for name, k in joint_map.items():
             if isinstance(k, bool) or not isinstance(k, int) or not 1 <= abs(k) <= n:
-                raise ConfigError(f"joint_map[{printable(name)}] = {k!r}: must be a wheel "
-                                  f"number 1..{n} (negative for a flipped joint)")
+                raise ConfigError(
+                    f"joint_map[{printable(name)}] = {k!r}: must be a wheel "
+                    f"number 1..{n} (negative for a flipped joint)"
+                )
             if abs(k) in slots:
                 raise ConfigError(f"joint_map: wheel {abs(k)} is given twice")
             slots[abs(k)] = (name, -1.0 if k < 0 else 1.0)
         missing = [i for i in range(1, n + 1) if i not in slots]
         if missing:
-            raise ConfigError(f"joint_map: no joint for wheel{'s' if len(missing) > 1 else ''} "
-                              f"{', '.join(map(str, missing))} (the robot has {n} wheels)")
+            raise ConfigError(
+                f"joint_map: no joint for wheel{'s' if len(missing) > 1 else ''} "
+                f"{', '.join(map(str, missing))} (the robot has {n} wheels)"
+            )
         wanted = [slots[i] for i in range(1, n + 1)]
     else:
         aliases = wheel_aliases(robot)
@@ -286,14 +323,18 @@ def _wheel_columns(names: tuple[str, ...], robot, joint_map, shown: str, topic: 
                 raise ConfigError(
                     f"{shown}: the joints of {printable(topic)} ({_listing(names)}) do not name "
                     f"the robot's wheel W{i + 1} {'once' if hits else 'at all'}: give a joint "
-                    f"map (--joint-map NAME=1,NAME=2,...; -k for a flipped joint)")
+                    f"map (--joint-map NAME=1,NAME=2,...; -k for a flipped joint)"
+                )
             wanted.append((hits[0], 1.0))
-        beyond = sorted(int(m.group(2)) for m in map(_NUMBERED.match, names)
-                        if m and int(m.group(2)) > n)
+        beyond = sorted(
+            int(m.group(2)) for m in map(_NUMBERED.match, names) if m and int(m.group(2)) > n
+        )
         if beyond:
-            raise ConfigError(f"{shown}: the joints of {printable(topic)} name wheel "
-                              f"{beyond[0]} but the robot has {n} wheels: is it the right robot "
-                              f"file? (give a joint map to use some of the joints)")
+            raise ConfigError(
+                f"{shown}: the joints of {printable(topic)} name wheel "
+                f"{beyond[0]} but the robot has {n} wheels: is it the right robot "
+                f"file? (give a joint map to use some of the joints)"
+            )
     return wanted
 
 
@@ -302,23 +343,31 @@ def _read_joint_states(reader, conns, robot, joint_map, shown, topic, notes, max
     layout = None
     skipped = 0
     first_error = None
-    layouts: dict[tuple, tuple | None] = {}      # joint names → columns, or None: not usable
+    layouts: dict[tuple, tuple | None] = {}  # joint names → columns, or None: not usable
     mapped = None if joint_map is None else _wheel_columns((), robot, joint_map, shown, topic)
     for conn, log_ns, raw in reader.messages(connections=conns):
         msg = reader.deserialize(raw, conn.msgtype)
         names = tuple(msg.name)
         if names not in layouts:
             if len(layouts) > 1000:
-                raise ConfigError(f"{shown}: {printable(topic)}: more than 1000 different sets "
-                                  f"of joint names")
-            try:      # several publishers may share the topic (an arm's joints, casters)
-                wanted = mapped if mapped is not None else _wheel_columns(names, robot, None,
-                                                                          shown, topic)
+                raise ConfigError(
+                    f"{shown}: {printable(topic)}: more than 1000 different sets of joint names"
+                )
+            try:  # several publishers may share the topic (an arm's joints, casters)
+                wanted = (
+                    mapped
+                    if mapped is not None
+                    else _wheel_columns(names, robot, None, shown, topic)
+                )
                 index = {s: j for j, s in enumerate(names)}
                 if any(w[0] not in index for w in wanted):
                     raise ConfigError("not every wheel joint")
-                layouts[names] = (names, np.array([index[w[0]] for w in wanted]),
-                                  np.array([w[1] for w in wanted]), tuple(w[0] for w in wanted))
+                layouts[names] = (
+                    names,
+                    np.array([index[w[0]] for w in wanted]),
+                    np.array([w[1] for w in wanted]),
+                    tuple(w[0] for w in wanted),
+                )
             except ConfigError as exc:
                 first_error = first_error or exc
                 layouts[names] = None
@@ -345,13 +394,17 @@ def _read_joint_states(reader, conns, robot, joint_map, shown, topic, notes, max
         if joint_map is None and first_error is not None:
             raise first_error
         if joint_map is not None:
-            raise ConfigError(f"{shown}: no message on {printable(topic)} holds every joint of "
-                              f"the joint map")
-        raise ConfigError(f"{shown}: no JointState message on {printable(topic)} holds the "
-                          f"robot's wheel joints")
+            raise ConfigError(
+                f"{shown}: no message on {printable(topic)} holds every joint of the joint map"
+            )
+        raise ConfigError(
+            f"{shown}: no JointState message on {printable(topic)} holds the robot's wheel joints"
+        )
     if skipped:
-        notes.append(f"{topic}: {skipped} messages without every wheel joint (or with neither "
-                     f"positions nor velocities for them) skipped")
+        notes.append(
+            f"{topic}: {skipped} messages without every wheel joint (or with neither "
+            f"positions nor velocities for them) skipped"
+        )
     ns = _times(stamps, topic, notes)
     has_pos = np.array([r is not None for r in rows])
     from_velocity = not has_pos.any()
@@ -365,15 +418,23 @@ def _read_joint_states(reader, conns, robot, joint_map, shown, topic, notes, max
         values = np.asarray(rows, dtype=float)
     if not np.all(np.isfinite(values)):
         bad = int(np.flatnonzero(~np.all(np.isfinite(values), axis=1))[0])
-        raise ConfigError(f"{shown}: {printable(topic)} message {bad}: a wheel "
-                          f"{'velocity' if from_velocity else 'position'} is not finite")
+        raise ConfigError(
+            f"{shown}: {printable(topic)} message {bad}: a wheel "
+            f"{'velocity' if from_velocity else 'position'} is not finite"
+        )
     ns, (values,) = _sorted_unique(ns, [values], topic, notes)
     t = ns.astype(float) * 1e-9
     if from_velocity:
-        notes.append(f"{topic}: no positions, only velocities: wheel angles integrated from "
-                     f"them (trapezoidal rule; they drift where encoder positions would not)")
-        values = np.vstack([np.zeros(values.shape[1]), np.cumsum(
-            0.5 * (values[1:] + values[:-1]) * np.diff(t)[:, None], axis=0)])
+        notes.append(
+            f"{topic}: no positions, only velocities: wheel angles integrated from "
+            f"them (trapezoidal rule; they drift where encoder positions would not)"
+        )
+        values = np.vstack(
+            [
+                np.zeros(values.shape[1]),
+                np.cumsum(0.5 * (values[1:] + values[:-1]) * np.diff(t)[:, None], axis=0),
+            ]
+        )
     return ns, values, layout[3], from_velocity
 
 
@@ -383,7 +444,7 @@ def _pose_of(msg, msgtype):
         return p.position, p.orientation
     if msgtype == "geometry_msgs/msg/PoseStamped":
         return msg.pose.position, msg.pose.orientation
-    return msg.transform.translation, msg.transform.rotation    # TransformStamped
+    return msg.transform.translation, msg.transform.rotation  # TransformStamped
 
 
 def _read_truth(reader, conns, frames, shown, topic, notes, max_messages):
@@ -391,34 +452,48 @@ def _read_truth(reader, conns, frames, shown, topic, notes, max_messages):
     count = 0
     for conn, log_ns, raw in reader.messages(connections=conns):
         msg = reader.deserialize(raw, conn.msgtype)
-        items = (list(msg.transforms) if conn.msgtype == "tf2_msgs/msg/TFMessage" else [msg])
+        items = list(msg.transforms) if conn.msgtype == "tf2_msgs/msg/TFMessage" else [msg]
         for m in items:
-            if conn.msgtype in ("tf2_msgs/msg/TFMessage", "geometry_msgs/msg/TransformStamped",
-                                "nav_msgs/msg/Odometry"):
+            if conn.msgtype in (
+                "tf2_msgs/msg/TFMessage",
+                "geometry_msgs/msg/TransformStamped",
+                "nav_msgs/msg/Odometry",
+            ):
                 pair = (m.header.frame_id.lstrip("/"), m.child_frame_id.lstrip("/"))
             else:
                 pair = (m.header.frame_id.lstrip("/"), "")
-            if frames is not None and conn.msgtype in ("tf2_msgs/msg/TFMessage",
-                                                       "geometry_msgs/msg/TransformStamped") \
-                    and pair != frames:
+            if (
+                frames is not None
+                and conn.msgtype in ("tf2_msgs/msg/TFMessage", "geometry_msgs/msg/TransformStamped")
+                and pair != frames
+            ):
                 continue
-            p, q = _pose_of(m, conn.msgtype if conn.msgtype != "tf2_msgs/msg/TFMessage"
-                            else "geometry_msgs/msg/TransformStamped")
+            p, q = _pose_of(
+                m,
+                conn.msgtype
+                if conn.msgtype != "tf2_msgs/msg/TFMessage"
+                else "geometry_msgs/msg/TransformStamped",
+            )
             by_pair.setdefault(pair, []).append(
-                (_stamp(m.header, log_ns), (p.x, p.y, q.x, q.y, q.z, q.w)))
+                (_stamp(m.header, log_ns), (p.x, p.y, q.x, q.y, q.z, q.w))
+            )
             count += 1
             if count > max_messages:
-                raise ConfigError(f"{shown}: more than {max_messages} poses on "
-                                  f"{printable(topic)}")
+                raise ConfigError(f"{shown}: more than {max_messages} poses on {printable(topic)}")
     if not by_pair:
-        what = (f"no transform {printable(frames[0])} -> {printable(frames[1])}"
-                if frames is not None else "no pose")
+        what = (
+            f"no transform {printable(frames[0])} -> {printable(frames[1])}"
+            if frames is not None
+            else "no pose"
+        )
         raise ConfigError(f"{shown}: {what} on {printable(topic)}")
     if len(by_pair) > 1:
         pairs = {f"{a}->{b}" for a, b in by_pair}
-        raise ConfigError(f"{shown}: {printable(topic)} holds {len(by_pair)} frame pairs "
-                          f"({_listing(pairs)}): choose one (--truth-frames PARENT:CHILD)")
-    (pair, samples), = by_pair.items()
+        raise ConfigError(
+            f"{shown}: {printable(topic)} holds {len(by_pair)} frame pairs "
+            f"({_listing(pairs)}): choose one (--truth-frames PARENT:CHILD)"
+        )
+    ((pair, samples),) = by_pair.items()
     ns = _times([s for s, _ in samples], topic, notes)
     v = np.asarray([x for _, x in samples], dtype=float)
     # a tracker that loses the body publishes NaN or a zero quaternion: those samples are dropped
@@ -427,20 +502,26 @@ def _read_truth(reader, conns, frames, shown, topic, notes, max_messages):
     if lost.all():
         raise ConfigError(f"{shown}: no pose on {printable(topic)} is finite")
     if lost.any():
-        notes.append(f"{topic}: {int(lost.sum())} poses with NaN or a zero quaternion (tracking "
-                     f"lost) dropped")
+        notes.append(
+            f"{topic}: {int(lost.sum())} poses with NaN or a zero quaternion (tracking "
+            f"lost) dropped"
+        )
         ns, v = ns[~lost], v[~lost]
     ns, (v,) = _sorted_unique(ns, [v], topic, notes)
     norm = np.linalg.norm(v[:, 2:6], axis=1)
     if np.any(np.abs(norm - 1.0) > 1e-3):
         bad = int(np.argmax(np.abs(norm - 1)))
-        raise ConfigError(f"{shown}: {printable(topic)} pose {bad + 1}: the quaternion is not a "
-                          f"unit quaternion (norm {norm[bad]:.4g})")
+        raise ConfigError(
+            f"{shown}: {printable(topic)} pose {bad + 1}: the quaternion is not a "
+            f"unit quaternion (norm {norm[bad]:.4g})"
+        )
     # the angle between the body's z axis and the world's: 2·asin|(q_x, q_y)|
     tilt = 2.0 * np.arcsin(np.minimum(1.0, np.hypot(v[:, 2], v[:, 3])))
     if np.any(tilt > math.radians(10.0)):
-        notes.append(f"{topic}: the body is tilted by more than 10 degrees in some poses: the "
-                     f"yaw of a 3D pose is used as the heading")
+        notes.append(
+            f"{topic}: the body is tilted by more than 10 degrees in some poses: the "
+            f"yaw of a 3D pose is used as the heading"
+        )
     theta = np.unwrap(yaw_from_quaternion(*v[:, 2:6].T))
     return ns, np.column_stack([v[:, 0], v[:, 1], theta]), pair
 
@@ -469,15 +550,25 @@ def _read_imu(reader, conns, shown, topic, notes, max_messages):
     if has_orientation and np.all(np.abs(np.linalg.norm(quat, axis=1) - 1.0) < 1e-3):
         theta = np.unwrap(yaw_from_quaternion(*quat.T))
     else:
-        notes.append(f"{topic}: no orientation (covariance[0] = -1 or not unit quaternions): "
-                     f"only the rate is used")
+        notes.append(
+            f"{topic}: no orientation (covariance[0] = -1 or not unit quaternions): "
+            f"only the rate is used"
+        )
     return ns, rate, theta
 
 
-def read_bag_streams(path, robot, *, wheels_topic: str, truth_topic: str | None = None,
-                     truth_frames: tuple[str, str] | None = None, gyro_topic: str | None = None,
-                     joint_map: dict | None = None, max_messages: int = MAX_MESSAGES,
-                     max_bytes: int = MAX_BAG_BYTES) -> BagStreams:
+def read_bag_streams(
+    path,
+    robot,
+    *,
+    wheels_topic: str,
+    truth_topic: str | None = None,
+    truth_frames: tuple[str, str] | None = None,
+    gyro_topic: str | None = None,
+    joint_map: dict | None = None,
+    max_messages: int = MAX_MESSAGES,
+    max_bytes: int = MAX_BAG_BYTES,
+) -> BagStreams:
     """Read the wheel, ground-truth and gyro streams of a bag (each on its own timestamps).
 
     Parameters
@@ -518,17 +609,22 @@ def read_bag_streams(path, robot, *, wheels_topic: str, truth_topic: str | None 
 
     if not isinstance(robot, Robot):
         raise ConfigError("robot: must be an omnikin.Robot")
-    for name, topic in (("wheels_topic", wheels_topic), ("truth_topic", truth_topic),
-                        ("gyro_topic", gyro_topic)):
-        if topic is not None and not (isinstance(topic, str) and topic.startswith("/")
-                                      and _NAME.match(topic)):
-            raise ConfigError(f"{name} = {topic!r}: must be a ROS topic name such as "
-                              f"/joint_states")
+    for name, topic in (
+        ("wheels_topic", wheels_topic),
+        ("truth_topic", truth_topic),
+        ("gyro_topic", gyro_topic),
+    ):
+        if topic is not None and not (
+            isinstance(topic, str) and topic.startswith("/") and _NAME.match(topic)
+        ):
+            raise ConfigError(f"{name} = {topic!r}: must be a ROS topic name such as /joint_states")
     if truth_frames is not None:
-        if not (isinstance(truth_frames, tuple) and len(truth_frames) == 2 and all(
-                isinstance(f, str) and f and _NAME.match(f) for f in truth_frames)):
-            raise ConfigError(f"truth_frames = {truth_frames!r}: must be (parent, child) frame "
-                              f"ids")
+        if not (
+            isinstance(truth_frames, tuple)
+            and len(truth_frames) == 2
+            and all(isinstance(f, str) and f and _NAME.match(f) for f in truth_frames)
+        ):
+            raise ConfigError(f"truth_frames = {truth_frames!r}: must be (parent, child) frame ids")
         truth_frames = tuple(f.lstrip("/") for f in truth_frames)
     path = Path(path)
     shown = printable(path)
@@ -536,34 +632,44 @@ def read_bag_streams(path, robot, *, wheels_topic: str, truth_topic: str | None 
     reader = _open_reader(path, max_bytes)
     try:
         wconns = _connections(reader, wheels_topic, (JOINT_STATE,), "the wheels", shown)
-        tconns = (None if truth_topic is None else
-                  _connections(reader, truth_topic, TRUTH_TYPES, "the ground truth", shown))
-        gconns = (None if gyro_topic is None else
-                  _connections(reader, gyro_topic, (IMU,), "the gyro", shown))
+        tconns = (
+            None
+            if truth_topic is None
+            else _connections(reader, truth_topic, TRUTH_TYPES, "the ground truth", shown)
+        )
+        gconns = (
+            None
+            if gyro_topic is None
+            else _connections(reader, gyro_topic, (IMU,), "the gyro", shown)
+        )
         total = sum(c.msgcount for cs in (wconns, tconns, gconns) if cs for c in cs)
         if total > max_messages:
-            raise ConfigError(f"{shown}: the chosen topics hold {total} messages; the limit is "
-                              f"{max_messages}")
+            raise ConfigError(
+                f"{shown}: the chosen topics hold {total} messages; the limit is {max_messages}"
+            )
         wns, angles, used, from_velocity = _read_joint_states(
-            reader, wconns, robot, joint_map, shown, wheels_topic, notes, max_messages)
+            reader, wconns, robot, joint_map, shown, wheels_topic, notes, max_messages
+        )
         if wns.size < 2:
             raise ConfigError(f"{shown}: fewer than 2 wheel samples on {printable(wheels_topic)}")
         truth_t = truth = None
         if tconns is not None:
-            tns, truth, _ = _read_truth(reader, tconns, truth_frames, shown, truth_topic, notes,
-                                        max_messages)
+            tns, truth, _ = _read_truth(
+                reader, tconns, truth_frames, shown, truth_topic, notes, max_messages
+            )
             if tns.size < 2:
                 raise ConfigError(f"{shown}: fewer than 2 poses on {printable(truth_topic)}")
             truth_t = tns
         gyro_t = rate = theta = None
         if gconns is not None:
-            gyro_t, rate, theta = _read_imu(reader, gconns, shown, gyro_topic, notes,
-                                            max_messages)
+            gyro_t, rate, theta = _read_imu(reader, gconns, shown, gyro_topic, notes, max_messages)
     except Exception as exc:
         if not _is_reader_error(exc):
             raise
-        raise ConfigError(f"{shown}: a message that cannot be read ({type(exc).__name__}): a "
-                          f"truncated or damaged bag?") from None
+        raise ConfigError(
+            f"{shown}: a message that cannot be read ({type(exc).__name__}): a "
+            f"truncated or damaged bag?"
+        ) from None
     finally:
         with contextlib.suppress(Exception):
             reader.close()
@@ -573,17 +679,35 @@ def read_bag_streams(path, robot, *, wheels_topic: str, truth_topic: str | None 
     def seconds(ns):
         return None if ns is None else (ns - origin).astype(float) * 1e-9
 
-    return BagStreams(wheel_t=seconds(wns), wheel_angles=angles, joint_names=tuple(used),
-                      from_velocity=from_velocity, truth_t=seconds(truth_t), truth=truth,
-                      gyro_t=seconds(gyro_t), gyro_rate=rate, gyro_theta=theta,
-                      notes=tuple(notes))
+    return BagStreams(
+        wheel_t=seconds(wns),
+        wheel_angles=angles,
+        joint_names=tuple(used),
+        from_velocity=from_velocity,
+        truth_t=seconds(truth_t),
+        truth=truth,
+        gyro_t=seconds(gyro_t),
+        gyro_rate=rate,
+        gyro_theta=theta,
+        notes=tuple(notes),
+    )
 
 
-def bag_to_log(path, robot, *, wheels_topic: str, truth_topic: str | None = None,
-               truth_frames: tuple[str, str] | None = None, gyro_topic: str | None = None,
-               joint_map: dict | None = None, offset="fit", onto: str = "truth",
-               max_offset: float = 0.5, max_messages: int = MAX_MESSAGES,
-               max_bytes: int = MAX_BAG_BYTES) -> BagConversion:
+def bag_to_log(
+    path,
+    robot,
+    *,
+    wheels_topic: str,
+    truth_topic: str | None = None,
+    truth_frames: tuple[str, str] | None = None,
+    gyro_topic: str | None = None,
+    joint_map: dict | None = None,
+    offset="fit",
+    onto: str = "truth",
+    max_offset: float = 0.5,
+    max_messages: int = MAX_MESSAGES,
+    max_bytes: int = MAX_BAG_BYTES,
+) -> BagConversion:
     """A bag as an omnikin :class:`~omnikin.formats.logs.WheelLog`: :func:`read_bag_streams`,
     then :func:`~omnikin.formats.align.align_streams`.
 
@@ -639,40 +763,86 @@ max_bytes
     from ..formats.align import align_streams
     from ..formats.logs import WheelLog
 
-    s = read_bag_streams(path, robot, wheels_topic=wheels_topic, truth_topic=truth_topic,
-                         truth_frames=truth_frames, gyro_topic=gyro_topic, joint_map=joint_map,
-                         max_messages=max_messages, max_bytes=max_bytes)
+    s = read_bag_streams(
+        path,
+        robot,
+        wheels_topic=wheels_topic,
+        truth_topic=truth_topic,
+        truth_frames=truth_frames,
+        gyro_topic=gyro_topic,
+        joint_map=joint_map,
+        max_messages=max_messages,
+        max_bytes=max_bytes,
+    )
     if s.truth is None and isinstance(offset, str):
         offset = 0.0
-    a = align_streams(s.wheel_t, s.wheel_angles, s.truth_t, s.truth, robot=robot, offset=offset,
-                      onto=onto, max_offset=max_offset, gyro_t=s.gyro_t, gyro_rate=s.gyro_rate,
-                      gyro_theta=s.gyro_theta)
+    a = align_streams(
+        s.wheel_t,
+        s.wheel_angles,
+        s.truth_t,
+        s.truth,
+        robot=robot,
+        offset=offset,
+        onto=onto,
+        max_offset=max_offset,
+        gyro_t=s.gyro_t,
+        gyro_rate=s.gyro_rate,
+        gyro_theta=s.gyro_theta,
+    )
     notes = list(s.notes)
     if a.offset is not None:
         notes.append(f"wheels vs ground truth: {a.offset}")
-    log = WheelLog(t=a.t, angles=a.angles, truth=a.truth, gyro_theta=a.gyro_theta,
-                   gyro_rate=a.gyro_rate, source=f"rosbag {Path(path).name}")
+    log = WheelLog(
+        t=a.t,
+        angles=a.angles,
+        truth=a.truth,
+        gyro_theta=a.gyro_theta,
+        gyro_rate=a.gyro_rate,
+        source=f"rosbag {Path(path).name}",
+    )
     return BagConversion(log=log, streams=s, aligned=a, notes=tuple(notes))
 
 
-def convert_rosbag(path, *, robot=None, wheels_topic=None, truth_topic=None, truth_frames=None,
-                   gyro_topic=None, joint_map=None, time_offset=None, max_offset=None,
-                   onto=None):
+def convert_rosbag(
+    path,
+    *,
+    robot=None,
+    wheels_topic=None,
+    truth_topic=None,
+    truth_frames=None,
+    gyro_topic=None,
+    joint_map=None,
+    time_offset=None,
+    max_offset=None,
+    onto=None,
+):
     """The converter behind ``omnikin log convert --from rosbag BAG --robot ROBOT.yaml
     --wheels-topic /joint_states [--truth-topic /mocap/pose] ...``: :func:`bag_to_log`'s log
     (``robot`` a Robot or a robot file; ``joint_map`` a mapping or ``"NAME=1,NAME=-2,..."``;
     ``truth_frames`` ``"PARENT:CHILD"``; ``time_offset`` ``"fit"`` or seconds).  The notes are
     issued as :class:`~omnikin.formats.log_sources.LogNote` warnings."""
-    from ..formats.log_sources import emit_notes, parse_frames, parse_joint_map, parse_offset, \
-        resolve_robot
+    from ..formats.log_sources import (
+        emit_notes,
+        parse_frames,
+        parse_joint_map,
+        parse_offset,
+        resolve_robot,
+    )
 
     robot = resolve_robot(robot)
     if wheels_topic is None:
         raise ConfigError("--wheels-topic: the JointState topic is needed (e.g. /joint_states)")
-    conv = bag_to_log(path, robot, wheels_topic=wheels_topic,
-                      truth_topic=truth_topic, truth_frames=parse_frames(truth_frames),
-                      gyro_topic=gyro_topic, joint_map=parse_joint_map(joint_map),
-                      offset=parse_offset(time_offset), onto=onto or "truth",
-                      max_offset=0.5 if max_offset is None else max_offset)
+    conv = bag_to_log(
+        path,
+        robot,
+        wheels_topic=wheels_topic,
+        truth_topic=truth_topic,
+        truth_frames=parse_frames(truth_frames),
+        gyro_topic=gyro_topic,
+        joint_map=parse_joint_map(joint_map),
+        offset=parse_offset(time_offset),
+        onto=onto or "truth",
+        max_offset=0.5 if max_offset is None else max_offset,
+    )
     emit_notes(conv.notes)
     return conv.log

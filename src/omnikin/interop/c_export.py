@@ -51,9 +51,11 @@ __all__ = ["CCode", "to_c", "write_c", "check_prefix", "C_TYPES"]
 #: The float types the code can be generated for.
 C_TYPES = ("double", "float")
 
-_KEYWORDS = frozenset("""auto break case char const continue default do double else enum extern
+_KEYWORDS = frozenset(
+    """auto break case char const continue default do double else enum extern
 float for goto if inline int long register restrict return short signed sizeof static struct
-switch typedef union unsigned void volatile while _Bool _Complex _Imaginary main""".split())
+switch typedef union unsigned void volatile while _Bool _Complex _Imaginary main""".split()
+)
 
 _IDENT = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,39}")
 
@@ -96,10 +98,15 @@ def check_prefix(prefix) -> str:
     omnikin.errors.ConfigError: --prefix '2fast': must be a C identifier (a letter, then letters, digits or _; at most 40 characters) that is not a C keyword
     """
     if not isinstance(prefix, str) or not _IDENT.fullmatch(prefix) or prefix in _KEYWORDS:
-        shown = repr(prefix) if isinstance(prefix, str) and len(prefix) <= 60 else \
-            f"of type {type(prefix).__name__}"
-        raise ConfigError(f"--prefix {shown}: must be a C identifier (a letter, then letters, "
-                          f"digits or _; at most 40 characters) that is not a C keyword")
+        shown = (
+            repr(prefix)
+            if isinstance(prefix, str) and len(prefix) <= 60
+            else f"of type {type(prefix).__name__}"
+        )
+        raise ConfigError(
+            f"--prefix {shown}: must be a C identifier (a letter, then letters, "
+            f"digits or _; at most 40 characters) that is not a C keyword"
+        )
     return prefix
 
 
@@ -108,7 +115,7 @@ def _lit(x: float, c_type: str) -> str:
     if not math.isfinite(v):
         raise ConfigError(f"a matrix entry is {v!r}: cannot be written as C")
     if v == 0.0:
-        v = 0.0                                  # no "-0.0" literals
+        v = 0.0  # no "-0.0" literals
     text = repr(v)
     if "e" not in text and "." not in text:
         text += ".0"
@@ -117,8 +124,9 @@ def _lit(x: float, c_type: str) -> str:
     return f"({text})" if v < 0 else text
 
 
-def to_c(robot: Robot, *, c_type: str = "double", prefix: str = "omnikin",
-         source_name: str | None = None) -> CCode:
+def to_c(
+    robot: Robot, *, c_type: str = "double", prefix: str = "omnikin", source_name: str | None = None
+) -> CCode:
     """C99 code of ``robot``'s kinematics, odometry and laws.
 
     Parameters
@@ -154,8 +162,11 @@ def to_c(robot: Robot, *, c_type: str = "double", prefix: str = "omnikin",
     if c_type not in C_TYPES:
         raise ConfigError(f"c_type = {show(c_type)}: expected one of {', '.join(C_TYPES)}")
     p = check_prefix(prefix)
-    files = {f"{p}.h": _header(robot, c_type, p, source_name), f"{p}.c": _source(robot, c_type, p),
-             "main.c": _main(robot, c_type, p)}
+    files = {
+        f"{p}.h": _header(robot, c_type, p, source_name),
+        f"{p}.c": _source(robot, c_type, p),
+        "main.c": _main(robot, c_type, p),
+    }
     sketch = f"arduino/{p}_drive"
     files[f"{sketch}/{p}_drive.ino"] = _sketch(robot, c_type, p)
     files[f"{sketch}/{p}.h"] = files[f"{p}.h"]
@@ -180,8 +191,10 @@ def write_c(code: CCode, out_dir) -> list[Path]:
 
     out = Path(out_dir)
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
-        raise ConfigError(f"--out {out}: exists and is not an empty folder (the C files are "
-                          f"written into a new or empty folder only)")
+        raise ConfigError(
+            f"--out {out}: exists and is not an empty folder (the C files are "
+            f"written into a new or empty folder only)"
+        )
     parent = out.absolute().parent
     parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=parent))
@@ -191,7 +204,7 @@ def write_c(code: CCode, out_dir) -> list[Path]:
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(text, encoding="ascii")
         if out.exists():
-            out.rmdir()                  # empty (checked above)
+            out.rmdir()  # empty (checked above)
         os.replace(tmp, out)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -201,10 +214,16 @@ def write_c(code: CCode, out_dir) -> list[Path]:
 
 # ------------------------------------------------------------------------------ the code
 
+
 def _math(c_type: str) -> dict:
     f = "f" if c_type == "float" else ""
-    return {"cos": f"cos{f}", "sin": f"sin{f}", "sqrt": f"sqrt{f}", "fabs": f"fabs{f}",
-            "fmod": f"fmod{f}"}
+    return {
+        "cos": f"cos{f}",
+        "sin": f"sin{f}",
+        "sqrt": f"sqrt{f}",
+        "fabs": f"fabs{f}",
+        "fmod": f"fmod{f}",
+    }
 
 
 def _header(robot: Robot, t: str, p: str, source_name: str | None) -> str:
@@ -214,7 +233,8 @@ def _header(robot: Robot, t: str, p: str, source_name: str | None) -> str:
     wheels = "\n".join(
         f" *   W{i + 1}: x = {w.x:.6g} m, y = {w.y:.6g} m, alpha = {w.alpha_deg:.6g} deg, "
         f"beta = {w.beta_deg:.6g} deg, r = {w.radius:.6g} m ({w.kind})"
-        for i, w in enumerate(robot.wheels))
+        for i, w in enumerate(robot.wheels)
+    )
     src = f" (from {c_comment(source_name)})" if source_name else ""
     return f"""\
 /* {p}.h: kinematics, odometry and control laws of the robot '{c_comment(robot.name)}'{src},
@@ -295,16 +315,21 @@ void {p}_pi(const {t} pose[3], const {t} ref[3], const {t} ref_vel[3], {t} kp, {
 def _source(robot: Robot, t: str, p: str) -> str:
     m = _math(t)
     gb = np.asarray(robot.body_jacobian, dtype=float)
-    gp = np.asarray(robot.body_pseudo_inverse, dtype=float)   # the library's own G_b†
+    gp = np.asarray(robot.body_pseudo_inverse, dtype=float)  # the library's own G_b†
     n = robot.n_wheels
     N = f"{p.upper()}_N_WHEELS"
     L = lambda x: _lit(x, t)
-    ik = "\n".join(f"    u[{i}] = {L(a)} * vx + {L(b)} * vy + {L(c)} * w;"
-                   for i, (a, b, c) in enumerate(gb))
-    fk = "\n".join(f"    twist[{r}] = " + " + ".join(f"{L(gp[r, i])} * u[{i}]" for i in range(n))
-                   + ";" for r in range(3))
-    rows = "\n".join(f"    d = u[{i}] - ({L(a)} * tw[0] + {L(b)} * tw[1] + {L(c)} * tw[2]);\n"
-                     f"    acc += d * d;" for i, (a, b, c) in enumerate(gb))
+    ik = "\n".join(
+        f"    u[{i}] = {L(a)} * vx + {L(b)} * vy + {L(c)} * w;" for i, (a, b, c) in enumerate(gb)
+    )
+    fk = "\n".join(
+        f"    twist[{r}] = " + " + ".join(f"{L(gp[r, i])} * u[{i}]" for i in range(n)) + ";"
+        for r in range(3)
+    )
+    rows = "\n".join(
+        f"    d = u[{i}] - ({L(a)} * tw[0] + {L(b)} * tw[1] + {L(c)} * tw[2]);\n    acc += d * d;"
+        for i, (a, b, c) in enumerate(gb)
+    )
     pi_ = L(math.pi)
     two_pi = L(2.0 * math.pi)
     zero, one, half = L(0.0), L(1.0), L(0.5)

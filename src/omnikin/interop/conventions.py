@@ -126,8 +126,15 @@ def _mecanum_speeds(name: str, value, order: str) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------------------- WPILib
-def robot_from_wpilib_mecanum(front_left, front_right, rear_left, rear_right, radius: float, *,
-                              name: str | None = "wpilib-mecanum") -> Robot:
+def robot_from_wpilib_mecanum(
+    front_left,
+    front_right,
+    rear_left,
+    rear_right,
+    radius: float,
+    *,
+    name: str | None = "wpilib-mecanum",
+) -> Robot:
     """The omnikin robot of a WPILib ``MecanumDriveKinematics(fl, fr, rl, rr)``.
 
     WPILib takes the wheel positions in its order FL, FR, RL, RR; the robot returned lists its
@@ -165,12 +172,14 @@ def robot_from_wpilib_mecanum(front_left, front_right, rear_left, rear_right, ra
     array([-25.,  29., -19.,  23.])
     """
     r = _scalar("radius", radius, positive=True)
-    pos = {"front_left": _point("front_left", front_left),
-           "front_right": _point("front_right", front_right),
-           "rear_left": _point("rear_left", rear_left),
-           "rear_right": _point("rear_right", rear_right)}
+    pos = {
+        "front_left": _point("front_left", front_left),
+        "front_right": _point("front_right", front_right),
+        "rear_left": _point("rear_left", rear_left),
+        "rear_right": _point("rear_right", rear_right),
+    }
     q = math.pi / 4
-    beta = {"front_left": -q, "rear_left": q, "rear_right": -q, "front_right": q}   # Table I
+    beta = {"front_left": -q, "rear_left": q, "rear_right": -q, "front_right": q}  # Table I
     return Robot([Wheel(*pos[w], 0.0, beta[w], r) for w in PAPER_MECANUM_ORDER], name=name)
 
 
@@ -282,9 +291,13 @@ def from_robot_relative_speeds(twist, theta) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------------- ros2_controllers
-def robot_from_ros2_mecanum(sum_of_robot_center_projection_on_X_Y_axis: float,
-                            wheels_radius: float, *, half_wheelbase: float | None = None,
-                            name: str | None = "ros2-mecanum") -> Robot:
+def robot_from_ros2_mecanum(
+    sum_of_robot_center_projection_on_X_Y_axis: float,
+    wheels_radius: float,
+    *,
+    half_wheelbase: float | None = None,
+    name: str | None = "ros2-mecanum",
+) -> Robot:
     """The omnikin robot of a ros2_controllers ``mecanum_drive_controller``.
 
     The controller knows its geometry only through
@@ -324,14 +337,18 @@ def robot_from_ros2_mecanum(sum_of_robot_center_projection_on_X_Y_axis: float,
     >>> to_ros2_mecanum_order(robot.body_wheel_speeds([0.0, 0.0, 1.0]))   # spin: FL, FR, RR, RL
     array([-7.,  7.,  7., -7.])
     """
-    k = _scalar("kinematics.sum_of_robot_center_projection_on_X_Y_axis",
-                sum_of_robot_center_projection_on_X_Y_axis, positive=True)
+    k = _scalar(
+        "kinematics.sum_of_robot_center_projection_on_X_Y_axis",
+        sum_of_robot_center_projection_on_X_Y_axis,
+        positive=True,
+    )
     r = _scalar("kinematics.wheels_radius", wheels_radius, positive=True)
     l1 = k / 2.0 if half_wheelbase is None else _scalar("half_wheelbase", half_wheelbase)
     if not 0.0 < l1 < k:
         raise GeometryError(
             f"half_wheelbase = {show(half_wheelbase)}: must lie strictly between 0 and "
-            f"sum_of_robot_center_projection_on_X_Y_axis = {k!r} (l1 + l2 = k, both > 0)")
+            f"sum_of_robot_center_projection_on_X_Y_axis = {k!r} (l1 + l2 = k, both > 0)"
+        )
     return Robot(four_mecanum(l1=l1, l2=k - l1, radius=r).wheels, name=name)
 
 
@@ -352,8 +369,14 @@ def from_ros2_mecanum_order(wheel_speeds) -> np.ndarray:
     return u[..., _PAPER_FROM_ROS2]
 
 
-def robot_from_ros2_omni(robot_radius: float, wheel_radius: float, n_wheels: int,
-                         wheel_offset: float = 0.0, *, name: str | None = "ros2-omni") -> Robot:
+def robot_from_ros2_omni(
+    robot_radius: float,
+    wheel_radius: float,
+    n_wheels: int,
+    wheel_offset: float = 0.0,
+    *,
+    name: str | None = "ros2-omni",
+) -> Robot:
     """The omnikin robot of a ros2_controllers ``omni_wheel_drive_controller``.
 
     Wheel i (i = 0..n−1, the order of ``wheel_names``) sits at θ_i = ``wheel_offset`` + 2πi/n
@@ -408,11 +431,14 @@ def robot_from_ros2_omni(robot_radius: float, wheel_radius: float, n_wheels: int
     if n is None or isinstance(n_wheels, bool) or n < 3:
         raise GeometryError(
             f"n_wheels = {show(n_wheels)}: must be an integer >= 3 "
-            f"(omni_wheel_drive_controller needs at least 3 wheels)")
+            f"(omni_wheel_drive_controller needs at least 3 wheels)"
+        )
     offset = _scalar("wheel_offset", wheel_offset)
     theta = offset + 2.0 * math.pi * np.arange(n) / n
-    return Robot([Wheel(big_r * math.cos(t), big_r * math.sin(t), t - math.pi / 2, 0.0, r)
-                  for t in theta], name=name)
+    return Robot(
+        [Wheel(big_r * math.cos(t), big_r * math.sin(t), t - math.pi / 2, 0.0, r) for t in theta],
+        name=name,
+    )
 
 
 def reverse_drive_directions(robot: Robot, *, name: str | None = None) -> Robot:
@@ -438,8 +464,9 @@ def reverse_drive_directions(robot: Robot, *, name: str | None = None) -> Robot:
     """
     if not isinstance(robot, Robot):
         raise GeometryError(f"robot = {describe(robot)}: must be an omnikin.Robot")
-    wheels = [Wheel(w.x, w.y, wrap_angle(w.alpha + math.pi), w.beta, w.radius)
-              for w in robot.wheels]
+    wheels = [
+        Wheel(w.x, w.y, wrap_angle(w.alpha + math.pi), w.beta, w.radius) for w in robot.wheels
+    ]
     return Robot(wheels, name=robot.name if name is None else name)
 
 

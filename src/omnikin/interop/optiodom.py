@@ -42,8 +42,14 @@ from .._checks import printable
 from ..errors import ConfigError
 from ..files import read_regular
 
-__all__ = ["OptiOdomMetadata", "read_optiodom_metadata", "read_optiodom_run", "optiodom_robot",
-           "convert_optiodom", "MAX_RUN_BYTES"]
+__all__ = [
+    "OptiOdomMetadata",
+    "read_optiodom_metadata",
+    "read_optiodom_run",
+    "optiodom_robot",
+    "convert_optiodom",
+    "MAX_RUN_BYTES",
+]
 
 #: Run files larger than this are refused (an OptiOdom run is at most a few MB).
 MAX_RUN_BYTES = 500_000_000
@@ -98,7 +104,9 @@ def read_optiodom_metadata(path) -> OptiOdomMetadata:
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        raise ConfigError(f"{source}: not UTF-8 text (invalid byte at offset {exc.start})") from None
+        raise ConfigError(
+            f"{source}: not UTF-8 text (invalid byte at offset {exc.start})"
+        ) from None
     rows: dict[str, list[str]] = {}
     for line in text.splitlines():
         cells = _cells(line)
@@ -112,21 +120,30 @@ def read_optiodom_metadata(path) -> OptiOdomMetadata:
             values = [float(c) for c in rows[key]]
         except ValueError:
             raise ConfigError(f"{source}: row {key}: expected numbers") from None
-        if not values or (count is not None and len(values) != count) or not all(
-                math.isfinite(v) and v > 0 for v in values):
+        if (
+            not values
+            or (count is not None and len(values) != count)
+            or not all(math.isfinite(v) and v > 0 for v in values)
+        ):
             want = "a positive number" if count in (None, 1) else f"{count} positive numbers"
             raise ConfigError(f"{source}: row {key}: expected {want}")
         return values
 
     kind = rows.get("type", [""])[0] if rows.get("type") else ""
     if kind not in _WHEELS:
-        raise ConfigError(f"{source}: row type: expected omni3 or omni4 (the robots omnikin "
-                          f"reads from OptiOdom)")
+        raise ConfigError(
+            f"{source}: row type: expected omni3 or omni4 (the robots omnikin reads from OptiOdom)"
+        )
     n = _WHEELS[kind]
     lengths = numbers("Li", 1 if kind == "omni3" else 2)
-    return OptiOdomMetadata(kind=kind, ngear=numbers("ngear", 1)[0],
-                            enc_res=numbers("encRes", 1)[0], lengths=tuple(lengths),
-                            diameters=tuple(numbers("Di", n)), source=source)
+    return OptiOdomMetadata(
+        kind=kind,
+        ngear=numbers("ngear", 1)[0],
+        enc_res=numbers("encRes", 1)[0],
+        lengths=tuple(lengths),
+        diameters=tuple(numbers("Di", n)),
+        source=source,
+    )
 
 
 def optiodom_robot(meta: OptiOdomMetadata, name: str | None = None):
@@ -144,14 +161,22 @@ def optiodom_robot(meta: OptiOdomMetadata, name: str | None = None):
         (length,) = meta.lengths
         h = length * math.sqrt(3.0) / 2.0
         layout = ((length / 2.0, -h, -150.0), (length / 2.0, h, -30.0), (-length, 0.0, 90.0))
-        wheels = [Wheel.from_degrees(x, y, alpha_deg=a, beta_deg=0.0, radius=ri)
-                  for (x, y, a), ri in zip(layout, r)]
+        wheels = [
+            Wheel.from_degrees(x, y, alpha_deg=a, beta_deg=0.0, radius=ri)
+            for (x, y, a), ri in zip(layout, r)
+        ]
     else:
         hx, hy = meta.lengths[0] / 2.0, meta.lengths[1] / 2.0
-        layout = ((hx, hy, 0.0, -45.0), (hx, -hy, 180.0, 45.0),      # FL, FR (mirrored motor)
-                  (-hx, hy, 0.0, 45.0), (-hx, -hy, 180.0, -45.0))    # RL, RR (mirrored motor)
-        wheels = [Wheel.from_degrees(x, y, alpha_deg=a, beta_deg=b, radius=ri)
-                  for (x, y, a, b), ri in zip(layout, r)]
+        layout = (
+            (hx, hy, 0.0, -45.0),
+            (hx, -hy, 180.0, 45.0),  # FL, FR (mirrored motor)
+            (-hx, hy, 0.0, 45.0),
+            (-hx, -hy, 180.0, -45.0),
+        )  # RL, RR (mirrored motor)
+        wheels = [
+            Wheel.from_degrees(x, y, alpha_deg=a, beta_deg=b, radius=ri)
+            for (x, y, a, b), ri in zip(layout, r)
+        ]
     return Robot(wheels, name=name or f"optiodom-{meta.kind}")
 
 
@@ -173,21 +198,27 @@ def read_optiodom_run(path, meta: OptiOdomMetadata):
                 warnings.simplefilter("ignore", UserWarning)
                 data = np.loadtxt(text, delimiter=",", comments=None, dtype=float, ndmin=2)
         except UnicodeDecodeError as exc:
-            raise ConfigError(f"{source}: not UTF-8 text (invalid byte at offset {exc.start} of "
-                              f"a block)") from None
+            raise ConfigError(
+                f"{source}: not UTF-8 text (invalid byte at offset {exc.start} of a block)"
+            ) from None
         except ValueError as exc:
-            raise ConfigError(_parse_error(source, str(exc), cols).args[0] + " (an OptiOdom "
-                              "run file has no header)") from None
+            raise ConfigError(
+                _parse_error(source, str(exc), cols).args[0] + " (an OptiOdom "
+                "run file has no header)"
+            ) from None
         finally:
             text.detach()
     if data.shape[1] != len(cols):
-        raise ConfigError(f"{source}: {data.shape[1]} columns; an OptiOdom {meta.kind} run has "
-                          f"{len(cols)} (time, x_gt, y_gt, theta_gt, odo_1 .. odo_{n})")
+        raise ConfigError(
+            f"{source}: {data.shape[1]} columns; an OptiOdom {meta.kind} run has "
+            f"{len(cols)} (time, x_gt, y_gt, theta_gt, odo_1 .. odo_{n})"
+        )
     bad = ~np.isfinite(data)
     if bad.any():
         row = int(np.argmax(bad.any(axis=1)))
-        raise ConfigError(f"{source}: row {row + 1}, column {cols[int(np.argmax(bad[row]))]}: "
-                          f"not a finite number")
+        raise ConfigError(
+            f"{source}: row {row + 1}, column {cols[int(np.argmax(bad[row]))]}: not a finite number"
+        )
     counts = np.cumsum(data[:, 4:], axis=0)
     angles = counts * (2.0 * math.pi / meta.counts_per_revolution)
     truth = data[:, 1:4].copy()
@@ -205,9 +236,10 @@ def convert_optiodom(path, *, metadata=None):
         stem = p.name.split("_run-")[0] if "_run-" in p.name else None
         guess = p.with_name(f"{stem}_metadata.csv") if stem else None
         if guess is None or not guess.is_file():
-            raise ConfigError(f"{printable(path)}: give the data set's metadata file "
-                              f"(--metadata <id>_metadata.csv)")
+            raise ConfigError(
+                f"{printable(path)}: give the data set's metadata file "
+                f"(--metadata <id>_metadata.csv)"
+            )
         metadata = guess
     meta = metadata if isinstance(metadata, OptiOdomMetadata) else read_optiodom_metadata(metadata)
     return read_optiodom_run(path, meta)
-

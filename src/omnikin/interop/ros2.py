@@ -46,7 +46,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .conventions import PAPER_MECANUM_ORDER, ROS2_MECANUM_ORDER, robot_from_ros2_mecanum, robot_from_ros2_omni
+from .conventions import (
+    PAPER_MECANUM_ORDER,
+    ROS2_MECANUM_ORDER,
+    robot_from_ros2_mecanum,
+    robot_from_ros2_omni,
+)
 from ..errors import ConfigError, GeometryError, OmnikinWarning
 from ..files import read_yaml
 from ..geometry import wrap_angle
@@ -57,9 +62,17 @@ from ..formats.schema import Field
 from .._checks import apart as _apart, describe, show
 from ..formats.rounding import round_length, round_radians
 
-__all__ = ["OMNI_TYPE", "MECANUM_TYPE", "NotExpressibleError", "Ros2Controller", "Ros2Import",
-           "ros2_conditions", "to_ros2_control", "read_ros2_parameters",
-           "robot_from_ros2_parameters"]
+__all__ = [
+    "OMNI_TYPE",
+    "MECANUM_TYPE",
+    "NotExpressibleError",
+    "Ros2Controller",
+    "Ros2Import",
+    "ros2_conditions",
+    "to_ros2_control",
+    "read_ros2_parameters",
+    "robot_from_ros2_parameters",
+]
 
 #: pluginlib types of the two controllers.
 OMNI_TYPE = "omni_wheel_drive_controller/OmniWheelDriveController"
@@ -79,22 +92,52 @@ ANGLE_TOLERANCE = math.radians(0.05)
 _TOLERANCE_TEXT = "tolerance: 0.1 % on distances, angles 0.05 deg"
 #: Largest |angle| [rad] accepted in a parameter file (wheel_offset, base_frame_offset.theta).
 MAX_ROS2_ANGLE = 1e3
-_CORNER_SIGNS = {"front_left": (1, 1), "front_right": (1, -1), "rear_right": (-1, -1),
-                 "rear_left": (-1, 1)}
+_CORNER_SIGNS = {
+    "front_left": (1, 1),
+    "front_right": (1, -1),
+    "rear_right": (-1, -1),
+    "rear_left": (-1, 1),
+}
 #: The X pattern (Table I): tan β per corner for a wheel driving along +x.
 _CORNER_TAN_BETA = {"front_left": -1.0, "front_right": 1.0, "rear_right": -1.0, "rear_left": 1.0}
 
 #: Parameters each controller declares (generate_parameter_library files, ros2_controllers).
-_OMNI_KEYS = frozenset({
-    "wheel_offset", "wheel_names", "robot_radius", "wheel_radius", "tf_frame_prefix_enable",
-    "tf_frame_prefix", "odom_frame_id", "base_frame_id", "diagonal_covariance", "open_loop",
-    "position_feedback", "enable_odom_tf", "cmd_vel_timeout", "use_sim_time"})
+_OMNI_KEYS = frozenset(
+    {
+        "wheel_offset",
+        "wheel_names",
+        "robot_radius",
+        "wheel_radius",
+        "tf_frame_prefix_enable",
+        "tf_frame_prefix",
+        "odom_frame_id",
+        "base_frame_id",
+        "diagonal_covariance",
+        "open_loop",
+        "position_feedback",
+        "enable_odom_tf",
+        "cmd_vel_timeout",
+        "use_sim_time",
+    }
+)
 _MECANUM_KEYS = frozenset(
     {f"{c}_wheel_command_joint_name" for c in _CORNER_SIGNS}
     | {f"{c}_wheel_state_joint_name" for c in _CORNER_SIGNS}
-    | {"reference_timeout", "kinematics", "tf_frame_prefix_enable", "tf_frame_prefix",
-       "base_frame_id", "odom_frame_id", "enable_odom_tf", "twist_covariance_diagonal",
-       "pose_covariance_diagonal", "linear", "angular", "use_sim_time"})
+    | {
+        "reference_timeout",
+        "kinematics",
+        "tf_frame_prefix_enable",
+        "tf_frame_prefix",
+        "base_frame_id",
+        "odom_frame_id",
+        "enable_odom_tf",
+        "twist_covariance_diagonal",
+        "pose_covariance_diagonal",
+        "linear",
+        "angular",
+        "use_sim_time",
+    }
+)
 
 
 class NotExpressibleError(GeometryError):
@@ -135,15 +178,24 @@ class Ros2Controller:
         notes = []
         n = len(self.wheel_order)
         if self.flipped:
-            which = ("every wheel joint's axis" if len(self.flipped) == n else
-                     "the axes of the joints " + ", ".join(
-                         self.joint_names[self.wheel_order.index(i)] for i in self.flipped))
-            why = (" (the paper's omni presets drive the other way round)"
-                   if self.kind == "omni" else "")
-            notes.append(f"the spin sense differs{why}: {which} must be flipped in the URDF "
-                         f"(or the command and feedback negated) for {self.controller_name}")
-        order = ", ".join(f"{name} = W{i + 1}" for name, i in zip(self.joint_names,
-                                                                  self.wheel_order))
+            which = (
+                "every wheel joint's axis"
+                if len(self.flipped) == n
+                else "the axes of the joints "
+                + ", ".join(self.joint_names[self.wheel_order.index(i)] for i in self.flipped)
+            )
+            why = (
+                " (the paper's omni presets drive the other way round)"
+                if self.kind == "omni"
+                else ""
+            )
+            notes.append(
+                f"the spin sense differs{why}: {which} must be flipped in the URDF "
+                f"(or the command and feedback negated) for {self.controller_name}"
+            )
+        order = ", ".join(
+            f"{name} = W{i + 1}" for name, i in zip(self.joint_names, self.wheel_order)
+        )
         notes.append(f"controller wheel order: {order}")
         if self.fitted:
             notes.append(self.fitted)
@@ -152,17 +204,21 @@ class Ros2Controller:
     def to_mapping(self) -> dict:
         """The parameter file as plain data (controller_manager block and controller block)."""
         return {
-            "controller_manager": {"ros__parameters": {
-                "update_rate": self.update_rate,
-                self.controller_name: {"type": self.type}}},
+            "controller_manager": {
+                "ros__parameters": {
+                    "update_rate": self.update_rate,
+                    self.controller_name: {"type": self.type},
+                }
+            },
             self.controller_name: {"ros__parameters": self.parameters},
         }
 
     def to_yaml(self) -> str:
         """The parameter file's text, with the notes as comments at the top."""
         header = f"{self.controller_name} ({self.type}) written by omnikin" + (
-            f" from {self.source_name}" if self.source_name else "")
-        lines = [f"# {yaml_comment(' '.join(header.split()))}"]   # one line, whatever names hold
+            f" from {self.source_name}" if self.source_name else ""
+        )
+        lines = [f"# {yaml_comment(' '.join(header.split()))}"]  # one line, whatever names hold
         lines += [f"# NOTE: {yaml_comment(' '.join(n.split()))}" for n in self.notes()]
         lines += _yaml_lines(self.to_mapping(), 0)
         return "\n".join(lines) + "\n"
@@ -211,8 +267,7 @@ def _deg(a: float) -> str:
 def _one_radius(robot: Robot) -> list[str]:
     r = robot.radii
     if np.ptp(r) > LENGTH_TOLERANCE * r.max():
-        return [f"the radii differ ({', '.join(_apart(r))} m): the controller has "
-                f"one wheel radius"]
+        return [f"the radii differ ({', '.join(_apart(r))} m): the controller has one wheel radius"]
     return []
 
 
@@ -237,24 +292,30 @@ def _omni_layout(robot: Robot) -> _Layout:
     n = robot.n_wheels
     mecanum = [i for i, w in enumerate(robot.wheels) if abs(w.beta) > ANGLE_TOLERANCE]
     if mecanum:
-        broken.append(f"{_ws(mecanum)} {'has' if len(mecanum) == 1 else 'have'} rollers at beta "
-                      f"!= 0 (omni wheels, beta = 0, needed)")
+        broken.append(
+            f"{_ws(mecanum)} {'has' if len(mecanum) == 1 else 'have'} rollers at beta "
+            f"!= 0 (omni wheels, beta = 0, needed)"
+        )
     broken += _one_radius(robot)
     pos = robot.positions
     rho = np.hypot(pos[:, 0], pos[:, 1])
     scale = max(float(rho.max()), 1e-300)
     if np.ptp(rho) > LENGTH_TOLERANCE * scale:
-        broken.append(f"the wheels are not on one circle about the body origin (distances "
-                      f"{', '.join(_apart(rho))} m)")
+        broken.append(
+            f"the wheels are not on one circle about the body origin (distances "
+            f"{', '.join(_apart(rho))} m)"
+        )
     theta = np.arctan2(pos[:, 1], pos[:, 0])
     rel = np.mod(theta - theta[0], 2 * math.pi)
     rel[0] = 0.0
     order = [int(i) for i in np.argsort(rel, kind="stable")]
     gaps = np.diff(np.append(rel[order], 2 * math.pi))
     if np.max(np.abs(gaps - 2 * math.pi / n)) > ANGLE_TOLERANCE:
-        broken.append(f"the wheels are not equally spaced by 360/{n} = {360 / n:.6g} deg (gaps "
-                      f"{', '.join(_apart(np.degrees(gaps), 360 / n))} deg going "
-                      f"counter-clockwise from W1)")
+        broken.append(
+            f"the wheels are not equally spaced by 360/{n} = {360 / n:.6g} deg (gaps "
+            f"{', '.join(_apart(np.degrees(gaps), 360 / n))} deg going "
+            f"counter-clockwise from W1)"
+        )
     flipped, skew = [], []
     for i, w in enumerate(robot.wheels):
         d = wrap_angle(w.alpha - theta[i])
@@ -267,14 +328,22 @@ def _omni_layout(robot: Robot) -> _Layout:
     if skew:
         devs = [math.degrees(wrap_angle(robot.wheels[i].alpha - theta[i])) for i in skew]
         off = ", ".join(_apart(devs, 90.0 if devs[0] > 0 else -90.0))
-        broken.append(f"{_ws(skew)} {'does' if len(skew) == 1 else 'do'} not drive along the "
-                      f"tangent of the circle (alpha = angle of the wheel +- 90 deg needed; "
-                      f"alpha - angle = {off} deg)")
+        broken.append(
+            f"{_ws(skew)} {'does' if len(skew) == 1 else 'do'} not drive along the "
+            f"tangent of the circle (alpha = angle of the wheel +- 90 deg needed; "
+            f"alpha - angle = {off} deg)"
+        )
     # the fitted ideal layout: mean distance, mean offset of the wheels from their ideal angles
     ideal = 2 * math.pi * np.arange(n) / n
     dev = np.array([wrap_angle(rel[order[j]] - ideal[j]) for j in range(n)])
-    return _Layout(broken, order, flipped, offset=float(wrap_angle(theta[0] + dev.mean())),
-                   robot_radius=float(np.mean(rho)), wheel_radius=float(np.mean(robot.radii)))
+    return _Layout(
+        broken,
+        order,
+        flipped,
+        offset=float(wrap_angle(theta[0] + dev.mean())),
+        robot_radius=float(np.mean(rho)),
+        wheel_radius=float(np.mean(robot.radii)),
+    )
 
 
 def _corner(x: float, y: float, scale: float) -> str | None:
@@ -299,27 +368,36 @@ def mecanum_corners(robot: Robot, what: str) -> MecanumCorners:
     """Check ``robot`` for the four-corner X pattern (``what`` names the tool in messages)."""
     broken = []
     if robot.n_wheels != 4:
-        return MecanumCorners([f"it has {robot.n_wheels} wheels ({what} needs exactly four)"],
-                              {}, [])
-    wrong_beta = [i for i, w in enumerate(robot.wheels)
-                  if abs(abs(w.beta) - math.pi / 4) > ANGLE_TOLERANCE]
+        return MecanumCorners(
+            [f"it has {robot.n_wheels} wheels ({what} needs exactly four)"], {}, []
+        )
+    wrong_beta = [
+        i for i, w in enumerate(robot.wheels) if abs(abs(w.beta) - math.pi / 4) > ANGLE_TOLERANCE
+    ]
     if wrong_beta:
-        broken.append(f"{_ws(wrong_beta)}: rollers at beta = "
-                      f"{', '.join(_deg(robot.wheels[i].beta) for i in wrong_beta)} deg (45 deg "
-                      f"mecanum rollers needed)")
-    off_axis = [i for i, w in enumerate(robot.wheels)
-                if abs(math.sin(w.alpha)) > math.sin(ANGLE_TOLERANCE)]
+        broken.append(
+            f"{_ws(wrong_beta)}: rollers at beta = "
+            f"{', '.join(_deg(robot.wheels[i].beta) for i in wrong_beta)} deg (45 deg "
+            f"mecanum rollers needed)"
+        )
+    off_axis = [
+        i for i, w in enumerate(robot.wheels) if abs(math.sin(w.alpha)) > math.sin(ANGLE_TOLERANCE)
+    ]
     if off_axis:
-        broken.append(f"{_ws(off_axis)} {'drives' if len(off_axis) == 1 else 'drive'} at alpha "
-                      f"= {', '.join(_deg(robot.wheels[i].alpha) for i in off_axis)} deg (along "
-                      f"the body x axis, alpha = 0 or 180 deg, needed)")
+        broken.append(
+            f"{_ws(off_axis)} {'drives' if len(off_axis) == 1 else 'drive'} at alpha "
+            f"= {', '.join(_deg(robot.wheels[i].alpha) for i in off_axis)} deg (along "
+            f"the body x axis, alpha = 0 or 180 deg, needed)"
+        )
     scale = robot.characteristic_length
     corners: dict[str, int] = {}
     for i, w in enumerate(robot.wheels):
         c = _corner(w.x, w.y, scale)
         if c is None or c in corners:
-            broken.append("the wheels are not one per corner (front-left x > 0, y > 0; "
-                          "front-right; rear-right; rear-left)")
+            broken.append(
+                "the wheels are not one per corner (front-left x > 0, y > 0; "
+                "front-right; rear-right; rear-left)"
+            )
             return MecanumCorners(broken, {}, [])
         corners[c] = i
     flipped = []
@@ -330,10 +408,12 @@ def mecanum_corners(robot: Robot, what: str) -> MecanumCorners:
             if sense < 0:
                 flipped.append(i)
             if not wrong_beta and math.tan(w.beta) * np.sign(_CORNER_TAN_BETA[c]) < 0:
-                broken.append(f"W{i + 1} ({c.replace('_', '-')}) has its rollers mirrored: the "
-                              f"X pattern needs beta = "
-                              f"{'-45' if _CORNER_TAN_BETA[c] < 0 else '+45'} deg there "
-                              f"(Table I)")
+                broken.append(
+                    f"W{i + 1} ({c.replace('_', '-')}) has its rollers mirrored: the "
+                    f"X pattern needs beta = "
+                    f"{'-45' if _CORNER_TAN_BETA[c] < 0 else '+45'} deg there "
+                    f"(Table I)"
+                )
     return MecanumCorners(broken, corners, sorted(flipped))
 
 
@@ -352,9 +432,11 @@ def _mecanum_layout(robot: Robot) -> _Layout:
         sums = np.array([abs(w.x) + abs(w.y) for w in robot.wheels])
         k = float(np.mean(sums))
         if np.ptp(sums) > LENGTH_TOLERANCE * k:
-            broken.append(f"|x| + |y| differs between the wheels "
-                          f"({', '.join(_apart(sums))} m): the controller has one "
-                          f"sum_of_robot_center_projection_on_X_Y_axis")
+            broken.append(
+                f"|x| + |y| differs between the wheels "
+                f"({', '.join(_apart(sums))} m): the controller has one "
+                f"sum_of_robot_center_projection_on_X_Y_axis"
+            )
     order = [corners[c] for c in ROS2_MECANUM_ORDER] if corners else []
     return _Layout(broken, order, flipped, k=k, wheel_radius=float(np.mean(robot.radii)))
 
@@ -385,9 +467,10 @@ def _check_rows(robot: Robot, reference: Robot, order, flipped) -> float:
     ref = reference.body_jacobian
     scale = np.abs(ref).max()
     diff = float(np.abs(ours - signs * ref).max() / scale)
-    if diff > _ROWS_BOUND:   # pragma: no cover - a bug, not input
-        raise GeometryError("internal check failed: the exported controller's kinematics "
-                            "differ from the robot's")
+    if diff > _ROWS_BOUND:  # pragma: no cover - a bug, not input
+        raise GeometryError(
+            "internal check failed: the exported controller's kinematics differ from the robot's"
+        )
     return diff
 
 
@@ -396,9 +479,11 @@ def _fitted_note(diff: float) -> str | None:
     measurement tolerances (None when it matches to 1e-7)."""
     if diff <= 1e-7:
         return None
-    return (f"the robot matches the controller's ideal layout within the measurement tolerance "
-            f"({_TOLERANCE_TEXT}): the parameters are the fitted ideal values, whose inverse "
-            f"kinematics differ from the robot's by {diff:.2g} of the largest entry")
+    return (
+        f"the robot matches the controller's ideal layout within the measurement tolerance "
+        f"({_TOLERANCE_TEXT}): the parameters are the fitted ideal values, whose inverse "
+        f"kinematics differ from the robot's by {diff:.2g} of the largest entry"
+    )
 
 
 def _joint_names(joint_names, robot: Robot, kind: str, corners=None) -> list[str]:
@@ -409,18 +494,29 @@ def _joint_names(joint_names, robot: Robot, kind: str, corners=None) -> list[str
             return [by_wheel[i] for i in range(n)]
         return [f"wheel_{i + 1}_joint" for i in range(n)]
     names = list(joint_names) if not isinstance(joint_names, str) else None
-    if names is None or len(names) != n or not all(
-            isinstance(s, str) and s and s.isprintable() and len(s) <= 200 for s in names):
-        raise GeometryError(f"joint_names = {show(joint_names)}: expected {n} joint names, one per "
-                            f"wheel in the robot's order (W1 first)")
+    if (
+        names is None
+        or len(names) != n
+        or not all(isinstance(s, str) and s and s.isprintable() and len(s) <= 200 for s in names)
+    ):
+        raise GeometryError(
+            f"joint_names = {show(joint_names)}: expected {n} joint names, one per "
+            f"wheel in the robot's order (W1 first)"
+        )
     if len(set(names)) != n:
         raise GeometryError(f"joint_names = {joint_names!r}: a joint name is repeated")
     return names
 
 
-def to_ros2_control(robot: Robot, kind: str = "auto", *, joint_names=None,
-                    controller_name: str | None = None, update_rate: int = 100,
-                    source_name: str | None = None) -> Ros2Controller:
+def to_ros2_control(
+    robot: Robot,
+    kind: str = "auto",
+    *,
+    joint_names=None,
+    controller_name: str | None = None,
+    update_rate: int = 100,
+    source_name: str | None = None,
+) -> Ros2Controller:
     """The ros2_control parameters of ``robot``, or :class:`NotExpressibleError`.
 
     Parameters
@@ -463,12 +559,15 @@ def to_ros2_control(robot: Robot, kind: str = "auto", *, joint_names=None,
             parts.append(f"omni_wheel_drive_controller: {'; '.join(omni.broken)}")
         if mec is not None:
             parts.append(f"mecanum_drive_controller: {'; '.join(mec.broken)}")
-        raise NotExpressibleError(f"{label} cannot be expressed by "
-                                  f"{' nor by '.join(parts)} ({_TOLERANCE_TEXT})",
-                                  (omni.broken if omni else []) + (mec.broken if mec else []))
+        raise NotExpressibleError(
+            f"{label} cannot be expressed by {' nor by '.join(parts)} ({_TOLERANCE_TEXT})",
+            (omni.broken if omni else []) + (mec.broken if mec else []),
+        )
     name = controller_name or _DEFAULT_NAMES[kind]
     if not (isinstance(name, str) and name.replace("_", "").isalnum()):
-        raise GeometryError(f"controller_name = {show(name)}: must be a ROS name (letters, digits, _)")
+        raise GeometryError(
+            f"controller_name = {show(name)}: must be a ROS name (letters, digits, _)"
+        )
     r = round_length((omni if kind == "omni" else mec).wheel_radius)
     if kind == "omni":
         layout = omni
@@ -476,12 +575,18 @@ def to_ros2_control(robot: Robot, kind: str = "auto", *, joint_names=None,
         names = _joint_names(joint_names, robot, kind)
         reference = robot_from_ros2_omni(layout.robot_radius, r, robot.n_wheels, layout.offset)
         diff = _check_rows(robot, reference, order, layout.flipped)
-        params = {"wheel_names": [names[i] for i in order],
-                  "wheel_offset": round_radians(layout.offset),
-                  "robot_radius": round_length(layout.robot_radius), "wheel_radius": r,
-                  "base_frame_id": "base_link", "odom_frame_id": "odom",
-                  "open_loop": False, "position_feedback": True, "enable_odom_tf": True,
-                  "cmd_vel_timeout": 0.5}
+        params = {
+            "wheel_names": [names[i] for i in order],
+            "wheel_offset": round_radians(layout.offset),
+            "robot_radius": round_length(layout.robot_radius),
+            "wheel_radius": r,
+            "base_frame_id": "base_link",
+            "odom_frame_id": "odom",
+            "open_loop": False,
+            "position_feedback": True,
+            "enable_odom_tf": True,
+            "cmd_vel_timeout": 0.5,
+        }
         slot_names = [names[i] for i in order]
     else:
         layout = mec
@@ -494,18 +599,31 @@ def to_ros2_control(robot: Robot, kind: str = "auto", *, joint_names=None,
         reference = Robot([ref_paper.wheels[p] for p in perm])
         diff = _check_rows(robot, reference, order, layout.flipped)
         params = {f"{c}_wheel_command_joint_name": names[corners[c]] for c in ROS2_MECANUM_ORDER}
-        params.update({
-            "kinematics": {"base_frame_offset": {"x": 0.0, "y": 0.0, "theta": 0.0},
-                           "wheels_radius": r,
-                           "sum_of_robot_center_projection_on_X_Y_axis":
-                               round_length(layout.k)},
-            "reference_timeout": 0.5, "base_frame_id": "base_link", "odom_frame_id": "odom",
-            "enable_odom_tf": True})
+        params.update(
+            {
+                "kinematics": {
+                    "base_frame_offset": {"x": 0.0, "y": 0.0, "theta": 0.0},
+                    "wheels_radius": r,
+                    "sum_of_robot_center_projection_on_X_Y_axis": round_length(layout.k),
+                },
+                "reference_timeout": 0.5,
+                "base_frame_id": "base_link",
+                "odom_frame_id": "odom",
+                "enable_odom_tf": True,
+            }
+        )
         slot_names = [names[i] for i in order]
-    return Ros2Controller(kind=kind, controller_name=name, parameters=params,
-                          joint_names=tuple(slot_names), wheel_order=tuple(order),
-                          flipped=tuple(sorted(layout.flipped)), update_rate=rate,
-                          source_name=source_name, fitted=_fitted_note(diff))
+    return Ros2Controller(
+        kind=kind,
+        controller_name=name,
+        parameters=params,
+        joint_names=tuple(slot_names),
+        wheel_order=tuple(order),
+        flipped=tuple(sorted(layout.flipped)),
+        update_rate=rate,
+        source_name=source_name,
+        fitted=_fitted_note(diff),
+    )
 
 
 # ------------------------------------------------------------------------------------ import
@@ -520,8 +638,11 @@ def _controller_blocks(data, f: Field) -> dict[str, tuple[Mapping, str | None]]:
                 types[key] = value["type"]
     blocks = {}
     for key, value in top.items():
-        if key == "controller_manager" or not isinstance(key, str) \
-                or not isinstance(value, Mapping):
+        if (
+            key == "controller_manager"
+            or not isinstance(key, str)
+            or not isinstance(value, Mapping)
+        ):
             continue
         params = value.get("ros__parameters")
         if isinstance(params, Mapping):
@@ -546,10 +667,15 @@ def _kind_of(params: Mapping, declared: str | None) -> str | None:
 def _warn_unknown(params: Mapping, known, f: Field, controller: str) -> None:
     unknown = sorted(str(k) for k in params if k not in known)
     if unknown:
-        shown = ", ".join(k if k.isprintable() and len(k) <= 60 else repr(k)[:60]
-                          for k in unknown[:10])
-        warnings.warn(f"{f.source}: {controller}: ignored parameters that {controller} does not "
-                      f"declare: {shown}", OmnikinWarning, stacklevel=3)
+        shown = ", ".join(
+            k if k.isprintable() and len(k) <= 60 else repr(k)[:60] for k in unknown[:10]
+        )
+        warnings.warn(
+            f"{f.source}: {controller}: ignored parameters that {controller} does not "
+            f"declare: {shown}",
+            OmnikinWarning,
+            stacklevel=3,
+        )
 
 
 def _joint(value, f: Field) -> str:
@@ -591,15 +717,19 @@ def read_ros2_parameters(path_or_mapping, *, controller: str | None = None) -> R
     blocks = _controller_blocks(data, f)
     if controller is not None:
         if controller not in blocks:
-            raise f.fail(f"no controller {controller!r} with ros__parameters (found: "
-                         f"{', '.join(blocks) or 'none'})")
+            raise f.fail(
+                f"no controller {controller!r} with ros__parameters (found: "
+                f"{', '.join(blocks) or 'none'})"
+            )
         chosen = {controller: blocks[controller]}
     else:
         chosen = {k: v for k, v in blocks.items() if _kind_of(*v) is not None}
         if len(chosen) != 1:
             found = ", ".join(chosen) if chosen else "none"
-            raise f.fail(f"expected one omni_wheel_drive_controller or mecanum_drive_controller "
-                         f"block (<name>: {{ros__parameters: ...}}); found {found}")
+            raise f.fail(
+                f"expected one omni_wheel_drive_controller or mecanum_drive_controller "
+                f"block (<name>: {{ros__parameters: ...}}); found {found}"
+            )
     name, (params, declared) = next(iter(chosen.items()))
     kind = _kind_of(params, declared)
     fp = f / name / "ros__parameters"
@@ -609,11 +739,17 @@ def read_ros2_parameters(path_or_mapping, *, controller: str | None = None) -> R
     try:
         if kind == "omni":
             _warn_unknown(params, _OMNI_KEYS, f, name)
-            m = fp.mapping(params, required=("wheel_names", "wheel_offset", "robot_radius",
-                                             "wheel_radius"), optional=tuple(params))
-            names = [_joint(v, fp / "wheel_names" / i) for i, v in enumerate(
-                (fp / "wheel_names").sequence(m["wheel_names"], min_len=3,
-                                              max_len=MAX_WHEELS))]
+            m = fp.mapping(
+                params,
+                required=("wheel_names", "wheel_offset", "robot_radius", "wheel_radius"),
+                optional=tuple(params),
+            )
+            names = [
+                _joint(v, fp / "wheel_names" / i)
+                for i, v in enumerate(
+                    (fp / "wheel_names").sequence(m["wheel_names"], min_len=3, max_len=MAX_WHEELS)
+                )
+            ]
             if len(set(names)) != len(names):
                 raise (fp / "wheel_names").fail("a joint name is repeated")
             offset = (fp / "wheel_offset").number(m["wheel_offset"], limit=MAX_ROS2_ANGLE)
@@ -624,25 +760,34 @@ def read_ros2_parameters(path_or_mapping, *, controller: str | None = None) -> R
         _warn_unknown(params, _MECANUM_KEYS, f, name)
         required = tuple(f"{c}_wheel_command_joint_name" for c in ROS2_MECANUM_ORDER)
         m = fp.mapping(params, required=required + ("kinematics",), optional=tuple(params))
-        by_corner = {c: _joint(m[f"{c}_wheel_command_joint_name"],
-                               fp / f"{c}_wheel_command_joint_name") for c in ROS2_MECANUM_ORDER}
+        by_corner = {
+            c: _joint(m[f"{c}_wheel_command_joint_name"], fp / f"{c}_wheel_command_joint_name")
+            for c in ROS2_MECANUM_ORDER
+        }
         if len(set(by_corner.values())) != 4:
             raise fp.fail("the four *_wheel_command_joint_name values must be four joints")
         fk = fp / "kinematics"
-        kin = fk.mapping(m["kinematics"], required=(
-            "wheels_radius", "sum_of_robot_center_projection_on_X_Y_axis"),
-            optional=("base_frame_offset",))
+        kin = fk.mapping(
+            m["kinematics"],
+            required=("wheels_radius", "sum_of_robot_center_projection_on_X_Y_axis"),
+            optional=("base_frame_offset",),
+        )
         r = (fk / "wheels_radius").number(kin["wheels_radius"], positive=True, limit=1e3)
         k = (fk / "sum_of_robot_center_projection_on_X_Y_axis").number(
-            kin["sum_of_robot_center_projection_on_X_Y_axis"], positive=True, limit=1e3)
+            kin["sum_of_robot_center_projection_on_X_Y_axis"], positive=True, limit=1e3
+        )
         if "base_frame_offset" in kin:
             fo = fk / "base_frame_offset"
             off = fo.mapping(kin["base_frame_offset"], optional=("x", "y", "theta"))
-            values = [(fo / a).number(off.get(a, 0.0), limit=MAX_ROS2_ANGLE if a == "theta"
-                                      else 1e3) for a in ("x", "y", "theta")]
+            values = [
+                (fo / a).number(off.get(a, 0.0), limit=MAX_ROS2_ANGLE if a == "theta" else 1e3)
+                for a in ("x", "y", "theta")
+            ]
             if any(values):
-                raise fo.fail("a non-zero base frame offset is not modelled by omnikin; the "
-                              "robot's kinematic centre must be base_link (offset 0)")
+                raise fo.fail(
+                    "a non-zero base frame offset is not modelled by omnikin; the "
+                    "robot's kinematic centre must be base_link (offset 0)"
+                )
         robot = robot_from_ros2_mecanum(k, r, name=robot_name)
         return Ros2Import(robot, kind, name, tuple(by_corner[c] for c in PAPER_MECANUM_ORDER))
     except GeometryError as exc:

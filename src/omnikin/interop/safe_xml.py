@@ -32,6 +32,7 @@ class _Refused(Exception):
 def _refuse(what: str):
     def handler(*_args):
         raise _Refused(what)
+
     return handler
 
 
@@ -45,8 +46,10 @@ def parse_xml(text: str, source: str, max_elements: int = MAX_XML_ELEMENTS) -> E
         Naming ``source`` and what was refused, or where the XML is not well-formed.
     """
     if "<!DOCTYPE" in text or "<!ENTITY" in text:
-        raise ConfigError(f"{source}: DOCTYPE and ENTITY declarations are not accepted (a URDF "
-                          f"file needs none; entities can expand without bound)")
+        raise ConfigError(
+            f"{source}: DOCTYPE and ENTITY declarations are not accepted (a URDF "
+            f"file needs none; entities can expand without bound)"
+        )
     # a first pass with expat's own handlers catches what a text search could miss
     checker = expat.ParserCreate()
     count = [0]
@@ -66,11 +69,15 @@ def parse_xml(text: str, source: str, max_elements: int = MAX_XML_ELEMENTS) -> E
     except _Refused as exc:
         raise ConfigError(f"{source}: {exc} is not accepted") from None
     except expat.ExpatError as exc:
-        raise ConfigError(f"{source}: not well-formed XML (line {exc.lineno}, column "
-                          f"{exc.offset + 1}): {expat.ErrorString(exc.code)}") from None
+        raise ConfigError(
+            f"{source}: not well-formed XML (line {exc.lineno}, column "
+            f"{exc.offset + 1}): {expat.ErrorString(exc.code)}"
+        ) from None
     try:
         return ET.fromstring(text)
-    except ET.ParseError as exc:     # e.g. an unbound namespace prefix (expat alone accepts it)
+    except ET.ParseError as exc:  # e.g. an unbound namespace prefix (expat alone accepts it)
         line, column = exc.position
-        raise ConfigError(f"{source}: not well-formed XML (line {line}, column {column + 1}): "
-                          f"{str(exc).split(':')[0]}") from None
+        raise ConfigError(
+            f"{source}: not well-formed XML (line {line}, column {column + 1}): "
+            f"{str(exc).split(':')[0]}"
+        ) from None

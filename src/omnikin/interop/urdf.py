@@ -62,8 +62,17 @@ from ..kinematics.wheel import Wheel
 from .safe_xml import MAX_XML_ELEMENTS, parse_xml
 from .xacro import XACRO_NS, expand_xacro, is_xacro_path
 
-__all__ = ["MAX_URDF_BYTES", "MAX_URDF_ELEMENTS", "UrdfWheel", "UrdfImport", "read_urdf",
-           "robot_from_urdf", "wheel_joint_names", "UrdfSwerveImport", "swerve_from_urdf"]
+__all__ = [
+    "MAX_URDF_BYTES",
+    "MAX_URDF_ELEMENTS",
+    "UrdfWheel",
+    "UrdfImport",
+    "read_urdf",
+    "robot_from_urdf",
+    "wheel_joint_names",
+    "UrdfSwerveImport",
+    "swerve_from_urdf",
+]
 
 #: URDF (and xacro) files larger than this are refused before parsing.
 MAX_URDF_BYTES = 5_000_000
@@ -140,53 +149,74 @@ def _read_source(path_or_text, max_bytes: int) -> tuple[str, str, Path | None]:
         source = str(path)
         try:
             if not path.is_file():
-                raise ConfigError(f"{source}: not a regular file" if path.exists()
-                                  else f"{source}: no such file")
+                raise ConfigError(
+                    f"{source}: not a regular file" if path.exists() else f"{source}: no such file"
+                )
             size = path.stat().st_size
             if size > max_bytes:
-                raise ConfigError(f"{source}: file is {size} bytes; the limit for a URDF file "
-                                  f"is {max_bytes} bytes")
+                raise ConfigError(
+                    f"{source}: file is {size} bytes; the limit for a URDF file "
+                    f"is {max_bytes} bytes"
+                )
             with path.open("rb") as fh:
                 raw = fh.read(max_bytes + 1)
         except OSError as exc:
             raise ConfigError(f"{source}: cannot read: {exc.strerror or exc}") from None
     else:
-        raise ConfigError(f"path_or_text = {_shown(path_or_text)}: expected a file name or "
-                          f"URDF text")
+        raise ConfigError(
+            f"path_or_text = {_shown(path_or_text)}: expected a file name or URDF text"
+        )
     if len(raw) > max_bytes:
-        raise ConfigError(f"{source}: {len(raw)} bytes; the limit for a URDF file is "
-                          f"{max_bytes} bytes")
+        raise ConfigError(
+            f"{source}: {len(raw)} bytes; the limit for a URDF file is {max_bytes} bytes"
+        )
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise ConfigError(f"{source}: not UTF-8 text (invalid byte at offset {exc.start})") \
-            from None
+        raise ConfigError(
+            f"{source}: not UTF-8 text (invalid byte at offset {exc.start})"
+        ) from None
     return text, source, path
 
 
 def _xacro_elements(root: ET.Element) -> bool:
-    return any(isinstance(el.tag, str) and el.tag.startswith("{" + XACRO_NS + "}")
-               for el in root.iter())
+    return any(
+        isinstance(el.tag, str) and el.tag.startswith("{" + XACRO_NS + "}") for el in root.iter()
+    )
 
 
 # ------------------------------------------------------------------------------------ geometry
-def _floats(text, n: int, what: str, source: str, *, limit: float = MAX_URDF_COORDINATE,
-            unit: str = "m", unexpanded: bool = False) -> np.ndarray:
+def _floats(
+    text,
+    n: int,
+    what: str,
+    source: str,
+    *,
+    limit: float = MAX_URDF_COORDINATE,
+    unit: str = "m",
+    unexpanded: bool = False,
+) -> np.ndarray:
     """``n`` finite numbers of at most ``limit`` in magnitude (decimal literals only: no ``inf``,
     ``nan``, ``1_000``); a ``${...}`` left in a file that was not expanded gets a hint."""
     parts = (text or "").split()
     if len(parts) != n or not all(_NUMBER.fullmatch(p) for p in parts):
         hint = ""
         if unexpanded and text and _SUBSTITUTION.search(text):
-            hint = ("; this is a URDF file and xacro is not expanded in it (rename it .xacro or "
-                    ".urdf.xacro if it is meant as xacro)")
-        raise ConfigError(f"{source}: {what} = {_shown(text)}: expected {n} finite "
-                          f"number{'s' if n > 1 else ''}{hint}")
+            hint = (
+                "; this is a URDF file and xacro is not expanded in it (rename it .xacro or "
+                ".urdf.xacro if it is meant as xacro)"
+            )
+        raise ConfigError(
+            f"{source}: {what} = {_shown(text)}: expected {n} finite "
+            f"number{'s' if n > 1 else ''}{hint}"
+        )
     values = np.array([float(p) for p in parts])
     if not np.all(np.isfinite(values)) or np.any(np.abs(values) > limit):
-        raise ConfigError(f"{source}: {what} = {_shown(text)}: expected {n} finite "
-                          f"number{'s' if n > 1 else ''} of at most {limit:g}{' ' + unit if unit else ''} "
-                          f"in magnitude")
+        raise ConfigError(
+            f"{source}: {what} = {_shown(text)}: expected {n} finite "
+            f"number{'s' if n > 1 else ''} of at most {limit:g}{' ' + unit if unit else ''} "
+            f"in magnitude"
+        )
     return values
 
 
@@ -207,10 +237,18 @@ def _origin(el: ET.Element, what: str, source: str, unexpanded: bool = False) ->
     origin = el.find("origin")
     if origin is None:
         return t
-    xyz = _floats(origin.get("xyz", "0 0 0"), 3, f"{what} origin xyz", source,
-                  unexpanded=unexpanded)
-    rpy = _floats(origin.get("rpy", "0 0 0"), 3, f"{what} origin rpy", source,
-                  limit=MAX_URDF_ANGLE, unit="rad", unexpanded=unexpanded)
+    xyz = _floats(
+        origin.get("xyz", "0 0 0"), 3, f"{what} origin xyz", source, unexpanded=unexpanded
+    )
+    rpy = _floats(
+        origin.get("rpy", "0 0 0"),
+        3,
+        f"{what} origin rpy",
+        source,
+        limit=MAX_URDF_ANGLE,
+        unit="rad",
+        unexpanded=unexpanded,
+    )
     t[:3, :3] = _rpy_matrix(*rpy)
     t[:3, 3] = xyz
     return t
@@ -221,14 +259,15 @@ class _Tree:
 
     def __init__(self, root: ET.Element, source: str, unexpanded: bool = False) -> None:
         if root.tag != "robot":
-            raise ConfigError(f"{source}: the root element is <{_tag(root.tag)}>; a URDF file's "
-                              f"is <robot>")
+            raise ConfigError(
+                f"{source}: the root element is <{_tag(root.tag)}>; a URDF file's is <robot>"
+            )
         self.source = source
-        self.unexpanded = unexpanded      # a URDF file: ${...} in it is text (for messages)
+        self.unexpanded = unexpanded  # a URDF file: ${...} in it is text (for messages)
         self.name = root.get("name")
         self.links: dict[str, ET.Element] = {}
         self.joints: dict[str, ET.Element] = {}
-        self.parent_joint: dict[str, str] = {}       # child link -> joint
+        self.parent_joint: dict[str, str] = {}  # child link -> joint
         self.gazebo = root.findall("gazebo")
         for el in root.findall("link"):
             name = self._name(el, "link")
@@ -245,8 +284,10 @@ class _Tree:
                     raise ConfigError(f"{source}: joint {name!r} has no <{end} link=...>")
             child = el.find("child").get("link")
             if child in self.parent_joint:
-                raise ConfigError(f"{source}: link {child!r} is the child of two joints "
-                                  f"({self.parent_joint[child]!r} and {name!r})")
+                raise ConfigError(
+                    f"{source}: link {child!r} is the child of two joints "
+                    f"({self.parent_joint[child]!r} and {name!r})"
+                )
             self.joints[name] = el
             self.parent_joint[child] = name
         if not self.links:
@@ -255,8 +296,10 @@ class _Tree:
             for end in ("parent", "child"):
                 link = el.find(end).get("link")
                 if link not in self.links:
-                    raise ConfigError(f"{source}: joint {name!r}: its {end} link {link!r} is "
-                                      f"not defined (no <link name={link!r}>)")
+                    raise ConfigError(
+                        f"{source}: joint {name!r}: its {end} link {link!r} is "
+                        f"not defined (no <link name={link!r}>)"
+                    )
 
     def origin(self, el: ET.Element, what: str) -> np.ndarray:
         return _origin(el, what, self.source, self.unexpanded)
@@ -264,8 +307,7 @@ class _Tree:
     def _name(self, el: ET.Element, kind: str) -> str:
         name = el.get("name")
         if not name or not name.isprintable() or len(name) > 200:
-            raise ConfigError(f"{self.source}: a <{kind}> without a usable name "
-                              f"({_shown(name)})")
+            raise ConfigError(f"{self.source}: a <{kind}> without a usable name ({_shown(name)})")
         return name
 
     def roots(self) -> list[str]:
@@ -274,15 +316,19 @@ class _Tree:
     def base(self, base_link: str | None) -> str:
         if base_link is not None:
             if base_link not in self.links:
-                raise ConfigError(f"{self.source}: base link {base_link!r} not found (links: "
-                                  f"{_listing(self.links)})")
+                raise ConfigError(
+                    f"{self.source}: base link {base_link!r} not found (links: "
+                    f"{_listing(self.links)})"
+                )
             return base_link
         if "base_link" in self.links:
             return "base_link"
         roots = self.roots()
         if len(roots) != 1:
-            raise ConfigError(f"{self.source}: no link named 'base_link' and {len(roots)} root "
-                              f"links ({_listing(roots)}); name the base link")
+            raise ConfigError(
+                f"{self.source}: no link named 'base_link' and {len(roots)} root "
+                f"links ({_listing(roots)}); name the base link"
+            )
         return roots[0]
 
     def wheel_joints(self) -> list[str]:
@@ -297,8 +343,10 @@ class _Tree:
         while link != base:
             up = self.parent_joint.get(link)
             if up is None:
-                raise ConfigError(f"{source}: joint {joint!r} is not connected to the base link "
-                                  f"{base!r} (its chain of parents ends at link {link!r})")
+                raise ConfigError(
+                    f"{source}: joint {joint!r} is not connected to the base link "
+                    f"{base!r} (its chain of parents ends at link {link!r})"
+                )
             if up in seen:
                 raise ConfigError(f"{source}: the joints above {joint!r} form a loop")
             seen.add(up)
@@ -314,8 +362,7 @@ def _tag(tag) -> str:
 def _listing(names, limit: int = 12) -> str:
     names = list(names)
     shown = ", ".join(names[:limit])
-    return shown + (f", … ({len(names)} in all)" if len(names) > limit else "") if names \
-        else "none"
+    return shown + (f", … ({len(names)} in all)" if len(names) > limit else "") if names else "none"
 
 
 def _collision_radius(tree: _Tree, link: str) -> tuple[float, str] | None:
@@ -329,15 +376,25 @@ def _collision_radius(tree: _Tree, link: str) -> tuple[float, str] | None:
             continue
         cyl = geom.find("cylinder")
         if cyl is not None:
-            r = _floats(cyl.get("radius"), 1, f"link {link!r} collision cylinder radius",
-                        tree.source, unexpanded=tree.unexpanded)[0]
+            r = _floats(
+                cyl.get("radius"),
+                1,
+                f"link {link!r} collision cylinder radius",
+                tree.source,
+                unexpanded=tree.unexpanded,
+            )[0]
             return float(r), "collision cylinder"
         sph = geom.find("sphere")
         if sph is not None:
             offset = tree.origin(col, f"link {link!r} collision")[:3, 3]
-            if np.all(np.abs(offset) < 1e-9):    # a sphere on the axis (not a roller)
-                r = _floats(sph.get("radius"), 1, f"link {link!r} collision sphere radius",
-                            tree.source, unexpanded=tree.unexpanded)[0]
+            if np.all(np.abs(offset) < 1e-9):  # a sphere on the axis (not a roller)
+                r = _floats(
+                    sph.get("radius"),
+                    1,
+                    f"link {link!r} collision sphere radius",
+                    tree.source,
+                    unexpanded=tree.unexpanded,
+                )[0]
                 spheres.append(float(r))
     return (spheres[0], "collision sphere") if spheres else None
 
@@ -347,8 +404,10 @@ def _per_wheel(value, n: int, name: str, source: str) -> list:
         return [value] * n
     values = list(value)
     if len(values) != n:
-        raise ConfigError(f"{source}: {name} has {len(values)} values for {n} wheels: give one "
-                          f"for all or one per wheel, in the order of the wheel joints")
+        raise ConfigError(
+            f"{source}: {name} has {len(values)} values for {n} wheels: give one "
+            f"for all or one per wheel, in the order of the wheel joints"
+        )
     return values
 
 
@@ -360,8 +419,10 @@ def _number(value, name: str, source: str, *, positive: bool = False) -> float:
     except (TypeError, ValueError):
         raise ConfigError(f"{source}: {name} = {_shown(value)}: must be a number") from None
     if not math.isfinite(v) or (positive and v <= 0):
-        raise ConfigError(f"{source}: {name} = {_shown(value)}: must be a finite number"
-                          f"{' > 0' if positive else ''}")
+        raise ConfigError(
+            f"{source}: {name} = {_shown(value)}: must be a finite number"
+            f"{' > 0' if positive else ''}"
+        )
     return v
 
 
@@ -370,45 +431,68 @@ def _read_wheel(tree: _Tree, joint: str, base: str, radius: float | None) -> Urd
     source = tree.source
     el = tree.joints.get(joint)
     if el is None:
-        raise ConfigError(f"{source}: joint {joint!r} not found (wheel-like joints in the "
-                          f"file: {_listing(tree.wheel_joints())})")
+        raise ConfigError(
+            f"{source}: joint {joint!r} not found (wheel-like joints in the "
+            f"file: {_listing(tree.wheel_joints())})"
+        )
     kind = el.get("type")
     if kind not in _WHEEL_JOINT_TYPES:
-        raise ConfigError(f"{source}: joint {joint!r} is of type {_shown(kind)}; a wheel "
-                          f"joint is continuous or revolute")
+        raise ConfigError(
+            f"{source}: joint {joint!r} is of type {_shown(kind)}; a wheel "
+            f"joint is continuous or revolute"
+        )
     t = tree.chain_transform(joint, base)
     axis_el = el.find("axis")
-    axis = _floats("1 0 0" if axis_el is None else axis_el.get("xyz", "1 0 0"), 3,
-                   f"joint {joint!r} axis xyz", source, unit="",
-                   unexpanded=tree.unexpanded)
+    axis = _floats(
+        "1 0 0" if axis_el is None else axis_el.get("xyz", "1 0 0"),
+        3,
+        f"joint {joint!r} axis xyz",
+        source,
+        unit="",
+        unexpanded=tree.unexpanded,
+    )
     norm = float(np.linalg.norm(axis))
     if norm == 0.0:
         raise ConfigError(f"{source}: joint {joint!r} axis is the zero vector")
     a = t[:3, :3] @ (axis / norm)
     tilt = math.degrees(math.asin(min(1.0, abs(float(a[2])))))
     if tilt > MAX_AXIS_TILT_DEG:
-        raise ConfigError(f"{source}: joint {joint!r}: its spin axis in {base!r} is "
-                          f"({a[0]:.4g}, {a[1]:.4g}, {a[2]:.4g}), {tilt:.3g} deg out of the "
-                          f"floor plane (at most {MAX_AXIS_TILT_DEG:g}): not a wheel that "
-                          f"rolls on the floor")
-    alpha = math.atan2(-float(a[0]), float(a[1])) + 0.0   # d = a × ẑ = (a_y, −a_x, 0)
+        raise ConfigError(
+            f"{source}: joint {joint!r}: its spin axis in {base!r} is "
+            f"({a[0]:.4g}, {a[1]:.4g}, {a[2]:.4g}), {tilt:.3g} deg out of the "
+            f"floor plane (at most {MAX_AXIS_TILT_DEG:g}): not a wheel that "
+            f"rolls on the floor"
+        )
+    alpha = math.atan2(-float(a[0]), float(a[1])) + 0.0  # d = a × ẑ = (a_y, −a_x, 0)
     child = el.find("child").get("link")
     if radius is not None:
         r, r_source = radius, "given"
     else:
         found = _collision_radius(tree, child)
         if found is None:
-            raise ConfigError(f"{source}: joint {joint!r}: its link {child!r} has no "
-                              f"collision cylinder or centred sphere to take the wheel "
-                              f"radius from; give the radius")
+            raise ConfigError(
+                f"{source}: joint {joint!r}: its link {child!r} has no "
+                f"collision cylinder or centred sphere to take the wheel "
+                f"radius from; give the radius"
+            )
         r, r_source = found
     position = tuple(float(c) + 0.0 for c in t[:3, 3])
-    return UrdfWheel(joint, child, position, tuple(float(c) for c in a), alpha, 0.0, r,
-                     r_source, _friction_beta(tree, child, t[:3, :3], alpha, base))
+    return UrdfWheel(
+        joint,
+        child,
+        position,
+        tuple(float(c) for c in a),
+        alpha,
+        0.0,
+        r,
+        r_source,
+        _friction_beta(tree, child, t[:3, :3], alpha, base),
+    )
 
 
-def _friction_beta(tree: _Tree, link: str, rotation: np.ndarray, alpha: float,
-                   base: str) -> float | None:
+def _friction_beta(
+    tree: _Tree, link: str, rotation: np.ndarray, alpha: float, base: str
+) -> float | None:
     """The roller angle a simulator's friction implies: a ``<gazebo reference=link>`` with no grip
     across ``fdir1`` (mu2 = 0) slides along the horizontal perpendicular of fdir1.  ``fdir1`` is in
     the wheel link's frame unless ``expressed_in`` names another link."""
@@ -437,7 +521,7 @@ def _friction_beta(tree: _Tree, link: str, rotation: np.ndarray, alpha: float,
         g = tree.chain_transform(up, base)[:3, :3] @ g
     if math.hypot(g[0], g[1]) < 1e-9:
         return None
-    slide = math.atan2(g[0], -g[1])               # the horizontal perpendicular (−g_y, g_x)
+    slide = math.atan2(g[0], -g[1])  # the horizontal perpendicular (−g_y, g_x)
     beta = math.remainder(slide - alpha - math.pi / 2, math.pi)
     return None if abs(abs(beta) - math.pi / 2) < math.radians(1.0) else beta + 0.0
 
@@ -448,52 +532,74 @@ def _x_pattern(wheels, source: str, base: str) -> list[float]:
     for w in wheels:
         x, y, _ = w.position
         if abs(math.sin(w.alpha)) > 1e-6:
-            raise ConfigError(f"{source}: joint {w.joint!r} drives at alpha = "
-                              f"{math.degrees(w.alpha):.6g} deg; the mecanum X pattern needs "
-                              f"wheels that drive along the body x axis (give beta per "
-                              f"wheel instead)")
+            raise ConfigError(
+                f"{source}: joint {w.joint!r} drives at alpha = "
+                f"{math.degrees(w.alpha):.6g} deg; the mecanum X pattern needs "
+                f"wheels that drive along the body x axis (give beta per "
+                f"wheel instead)"
+            )
         if abs(x) < QUADRANT_TOLERANCE or abs(y) < QUADRANT_TOLERANCE:
-            raise ConfigError(f"{source}: joint {w.joint!r} sits on an axis of {base!r} "
-                              f"(x = {x:.6g}, y = {y:.6g}): no quadrant for the mecanum X "
-                              f"pattern (give beta per wheel instead)")
+            raise ConfigError(
+                f"{source}: joint {w.joint!r} sits on an axis of {base!r} "
+                f"(x = {x:.6g}, y = {y:.6g}): no quadrant for the mecanum X "
+                f"pattern (give beta per wheel instead)"
+            )
         betas.append(-math.pi / 4 if x * y > 0 else math.pi / 4)
     return betas
 
 
-def _load_tree(path_or_text, max_bytes: int, xacro: bool | None = None, trust: bool = False,
-               xacro_args=None) -> tuple[_Tree, bool]:
+def _load_tree(
+    path_or_text, max_bytes: int, xacro: bool | None = None, trust: bool = False, xacro_args=None
+) -> tuple[_Tree, bool]:
     """The parsed robot tree, and whether it was expanded as xacro: a file named ``.xacro`` is
     (or text with ``xacro=True``); anything else is URDF and never expanded."""
     text, source, path = _read_source(path_or_text, max_bytes)
     root = parse_xml(text, source, MAX_URDF_ELEMENTS)
     expanded = (path is not None and is_xacro_path(path)) if xacro is None else bool(xacro)
     if expanded:
-        root = expand_xacro(root, source, path, trust=trust, args=xacro_args,
-                            max_chars=max_bytes)
+        root = expand_xacro(root, source, path, trust=trust, args=xacro_args, max_chars=max_bytes)
     else:
         if xacro_args:
-            raise ConfigError(f"{source}: xacro arguments given, but the file is not expanded "
-                              f"as xacro (its name does not end in .xacro)")
+            raise ConfigError(
+                f"{source}: xacro arguments given, but the file is not expanded "
+                f"as xacro (its name does not end in .xacro)"
+            )
         if _xacro_elements(root):
-            how = ("name it .xacro or .urdf.xacro" if path is not None
-                   else "pass xacro=True")
-            raise ConfigError(f"{source}: has <xacro:...> elements, but it is a URDF file and "
-                              f"xacro is not expanded in it ({how} if it is meant as xacro)")
+            how = "name it .xacro or .urdf.xacro" if path is not None else "pass xacro=True"
+            raise ConfigError(
+                f"{source}: has <xacro:...> elements, but it is a URDF file and "
+                f"xacro is not expanded in it ({how} if it is meant as xacro)"
+            )
     return _Tree(root, source, unexpanded=not expanded), expanded
 
 
-def wheel_joint_names(path_or_text, *, max_bytes: int = MAX_URDF_BYTES,
-                      xacro: bool | None = None, trust: bool = False,
-                      xacro_args=None) -> list[str]:
+def wheel_joint_names(
+    path_or_text,
+    *,
+    max_bytes: int = MAX_URDF_BYTES,
+    xacro: bool | None = None,
+    trust: bool = False,
+    xacro_args=None,
+) -> list[str]:
     """The ``continuous`` and ``revolute`` joints of a URDF (or xacro) file, in file order: the
     candidates for ``read_urdf(..., wheels=...)`` (the keywords as there)."""
     return _load_tree(path_or_text, max_bytes, xacro, trust, xacro_args)[0].wheel_joints()
 
 
-def read_urdf(path_or_text, wheels, *, beta=None, mecanum: bool = False, radius=None,
-              base_link: str | None = None, name: str | None = None,
-              max_bytes: int = MAX_URDF_BYTES, xacro: bool | None = None, trust: bool = False,
-              xacro_args=None) -> UrdfImport:
+def read_urdf(
+    path_or_text,
+    wheels,
+    *,
+    beta=None,
+    mecanum: bool = False,
+    radius=None,
+    base_link: str | None = None,
+    name: str | None = None,
+    max_bytes: int = MAX_URDF_BYTES,
+    xacro: bool | None = None,
+    trust: bool = False,
+    xacro_args=None,
+) -> UrdfImport:
     """Read the wheels of a URDF (or xacro) robot; see the module docstring.
 
     Parameters
@@ -555,15 +661,25 @@ def read_urdf(path_or_text, wheels, *, beta=None, mecanum: bool = False, radius=
     if mecanum and beta is not None:
         raise ConfigError(f"{source}: give beta or mecanum=True, not both")
     if not mecanum and beta is None:
-        raise ConfigError(f"{source}: the roller angle beta is not in URDF: give beta (0 for "
-                          f"omni wheels, one value or one per wheel) or mecanum=True")
+        raise ConfigError(
+            f"{source}: the roller angle beta is not in URDF: give beta (0 for "
+            f"omni wheels, one value or one per wheel) or mecanum=True"
+        )
     base = tree.base(base_link)
     n = len(joints)
-    radii = [None] * n if radius is None else [
-        _number(r, "radius", source, positive=True) for r in _per_wheel(radius, n, "radius",
-                                                                         source)]
-    betas = None if mecanum else [_number(b, "beta", source) for b in
-                                  _per_wheel(beta, n, "beta", source)]
+    radii = (
+        [None] * n
+        if radius is None
+        else [
+            _number(r, "radius", source, positive=True)
+            for r in _per_wheel(radius, n, "radius", source)
+        ]
+    )
+    betas = (
+        None
+        if mecanum
+        else [_number(b, "beta", source) for b in _per_wheel(beta, n, "beta", source)]
+    )
 
     read = [_read_wheel(tree, joint, base, radii[i]) for i, joint in enumerate(joints)]
     if mecanum:
@@ -578,15 +694,21 @@ def read_urdf(path_or_text, wheels, *, beta=None, mecanum: bool = False, radius=
         except GeometryError as exc:
             raise GeometryError(f"{source}: joint {w.joint!r}: {exc}") from None
         urdf_wheels.append(replace(w, beta=b))
-        if w.friction_beta is not None and \
-                abs(math.remainder(b - w.friction_beta, math.pi)) > math.radians(0.5):
-            mismatched.append(f"{w.joint} (beta {math.degrees(b):.6g} deg, friction "
-                              f"{math.degrees(w.friction_beta):.6g} deg)")
+        if w.friction_beta is not None and abs(
+            math.remainder(b - w.friction_beta, math.pi)
+        ) > math.radians(0.5):
+            mismatched.append(
+                f"{w.joint} (beta {math.degrees(b):.6g} deg, friction "
+                f"{math.degrees(w.friction_beta):.6g} deg)"
+            )
     if mismatched:
-        warnings.warn(f"{source}: the <gazebo> friction of the wheels (no grip across fdir1) "
-                      f"lets their rollers slide at another angle than the beta given: "
-                      f"{', '.join(mismatched)}; are the rollers the wrong way round?",
-                      OmnikinWarning, stacklevel=2)
+        warnings.warn(
+            f"{source}: the <gazebo> friction of the wheels (no grip across fdir1) "
+            f"lets their rollers slide at another angle than the beta given: "
+            f"{', '.join(mismatched)}; are the rollers the wrong way round?",
+            OmnikinWarning,
+            stacklevel=2,
+        )
     robot_name = name if name is not None else tree.name
     if robot_name is not None and (not robot_name.isprintable() or len(robot_name) > 200):
         robot_name = None
@@ -594,13 +716,29 @@ def read_urdf(path_or_text, wheels, *, beta=None, mecanum: bool = False, radius=
         robot = Robot(built, name=robot_name)
     except GeometryError as exc:
         raise GeometryError(f"{source}: wheels {', '.join(joints)}: {exc}") from None
-    return UrdfImport(robot=robot, wheels=tuple(urdf_wheels), base_link=base,
-                      beta_source=beta_source, source=source, xacro=expanded)
+    return UrdfImport(
+        robot=robot,
+        wheels=tuple(urdf_wheels),
+        base_link=base,
+        beta_source=beta_source,
+        source=source,
+        xacro=expanded,
+    )
 
 
-def robot_from_urdf(path_or_text, wheels, *, beta=None, mecanum: bool = False, radius=None,
-                    base_link: str | None = None, name: str | None = None,
-                    xacro: bool | None = None, trust: bool = False, xacro_args=None) -> Robot:
+def robot_from_urdf(
+    path_or_text,
+    wheels,
+    *,
+    beta=None,
+    mecanum: bool = False,
+    radius=None,
+    base_link: str | None = None,
+    name: str | None = None,
+    xacro: bool | None = None,
+    trust: bool = False,
+    xacro_args=None,
+) -> Robot:
     """The :class:`~omnikin.Robot` of a URDF (or xacro) file; :func:`read_urdf` with only the
     robot returned.
 
@@ -627,9 +765,18 @@ def robot_from_urdf(path_or_text, wheels, *, beta=None, mecanum: bool = False, r
     ...           "front_right_wheel_joint"]
     >>> robot_from_urdf(demo, joints, mecanum=True).n_wheels if demo.exists() else 4
     4"""
-    return read_urdf(path_or_text, wheels, beta=beta, mecanum=mecanum, radius=radius,
-                     base_link=base_link, name=name, xacro=xacro, trust=trust,
-                     xacro_args=xacro_args).robot
+    return read_urdf(
+        path_or_text,
+        wheels,
+        beta=beta,
+        mecanum=mecanum,
+        radius=radius,
+        base_link=base_link,
+        name=name,
+        xacro=xacro,
+        trust=trust,
+        xacro_args=xacro_args,
+    ).robot
 
 
 # ----------------------------------------------------------------------------- swerve robots
@@ -649,9 +796,15 @@ class UrdfSwerveImport:
     source: str
 
 
-def swerve_from_urdf(path_or_text, drive_joints, *, radius=None, base_link: str | None = None,
-                     name: str | None = None,
-                     max_bytes: int = MAX_URDF_BYTES) -> UrdfSwerveImport:
+def swerve_from_urdf(
+    path_or_text,
+    drive_joints,
+    *,
+    radius=None,
+    base_link: str | None = None,
+    name: str | None = None,
+    max_bytes: int = MAX_URDF_BYTES,
+) -> UrdfSwerveImport:
     """Read a swerve robot: each drive joint (horizontal spin axis) hangs from a steering joint
     (``continuous`` or ``revolute`` about a vertical axis through the same point: no castor).
 
@@ -674,46 +827,66 @@ def swerve_from_urdf(path_or_text, drive_joints, *, radius=None, base_link: str 
     source = tree.source
     joints = None if isinstance(drive_joints, (str, bytes)) else list(drive_joints)
     if joints is None or not all(isinstance(j, str) for j in joints):
-        raise ConfigError(f"{source}: drive_joints = {_shown(drive_joints)}: expected a list of "
-                          f"joint names")
+        raise ConfigError(
+            f"{source}: drive_joints = {_shown(drive_joints)}: expected a list of joint names"
+        )
     if len(joints) < 2:
-        raise ConfigError(f"{source}: {len(joints)} drive joints given; a swerve robot needs at "
-                          f"least 2 modules")
+        raise ConfigError(
+            f"{source}: {len(joints)} drive joints given; a swerve robot needs at least 2 modules"
+        )
     base = tree.base(base_link)
     n = len(joints)
-    radii = [None] * n if radius is None else [
-        _number(r, "radius", source, positive=True) for r in _per_wheel(radius, n, "radius",
-                                                                         source)]
+    radii = (
+        [None] * n
+        if radius is None
+        else [
+            _number(r, "radius", source, positive=True)
+            for r in _per_wheel(radius, n, "radius", source)
+        ]
+    )
     modules, steers, offsets, signs = [], [], [], []
     for joint, r in zip(joints, radii):
         wheel = _read_wheel(tree, joint, base, r)
         parent = tree.joints[joint].find("parent").get("link")
         steer = tree.parent_joint.get(parent)
         if steer is None or tree.joints[steer].get("type") not in _WHEEL_JOINT_TYPES:
-            raise ConfigError(f"{source}: drive joint {joint!r}: no steering joint above it (its "
-                              f"parent link {parent!r} is not moved by a continuous or revolute "
-                              f"joint)")
+            raise ConfigError(
+                f"{source}: drive joint {joint!r}: no steering joint above it (its "
+                f"parent link {parent!r} is not moved by a continuous or revolute "
+                f"joint)"
+            )
         t = tree.chain_transform(steer, base)
         axis_el = tree.joints[steer].find("axis")
-        axis = _floats("1 0 0" if axis_el is None else axis_el.get("xyz", "1 0 0"), 3,
-                       f"joint {steer!r} axis xyz", source)
+        axis = _floats(
+            "1 0 0" if axis_el is None else axis_el.get("xyz", "1 0 0"),
+            3,
+            f"joint {steer!r} axis xyz",
+            source,
+        )
         a = t[:3, :3] @ (axis / max(float(np.linalg.norm(axis)), 1e-300))
         if abs(float(a[2])) < math.cos(math.radians(MAX_AXIS_TILT_DEG)):
-            raise ConfigError(f"{source}: steering joint {steer!r}: its axis in {base!r} is "
-                              f"({a[0]:.4g}, {a[1]:.4g}, {a[2]:.4g}), not vertical")
+            raise ConfigError(
+                f"{source}: steering joint {steer!r}: its axis in {base!r} is "
+                f"({a[0]:.4g}, {a[1]:.4g}, {a[2]:.4g}), not vertical"
+            )
         offset = math.hypot(wheel.position[0] - t[0, 3], wheel.position[1] - t[1, 3])
         if offset > 1e-6:
-            raise ConfigError(f"{source}: steering joint {steer!r}: its axis passes {offset:.4g} m "
-                              f"from drive joint {joint!r} (a castor offset, which omnikin's "
-                              f"swerve model does not include)")
+            raise ConfigError(
+                f"{source}: steering joint {steer!r}: its axis passes {offset:.4g} m "
+                f"from drive joint {joint!r} (a castor offset, which omnikin's "
+                f"swerve model does not include)"
+            )
         limit = tree.joints[steer].find("limit")
         rate = None
         if limit is not None and limit.get("velocity") is not None:
-            rate = float(_floats(limit.get("velocity"), 1, f"joint {steer!r} limit velocity",
-                                 source)[0])
+            rate = float(
+                _floats(limit.get("velocity"), 1, f"joint {steer!r} limit velocity", source)[0]
+            )
             if rate <= 0:
-                raise ConfigError(f"{source}: joint {steer!r} limit velocity = {rate:g}: must "
-                                  f"be > 0 (the steering rate limit, rad/s)")
+                raise ConfigError(
+                    f"{source}: joint {steer!r} limit velocity = {rate:g}: must "
+                    f"be > 0 (the steering rate limit, rad/s)"
+                )
         modules.append(SwerveModule(wheel.position[0], wheel.position[1], wheel.radius, rate))
         steers.append(steer)
         offsets.append(float(wheel.alpha))
@@ -725,5 +898,6 @@ def swerve_from_urdf(path_or_text, drive_joints, *, radius=None, base_link: str 
         robot = SwerveRobot(modules, name=robot_name)
     except GeometryError as exc:
         raise GeometryError(f"{source}: drive joints {', '.join(joints)}: {exc}") from None
-    return UrdfSwerveImport(robot, tuple(joints), tuple(steers), tuple(offsets), tuple(signs),
-                            base, source)
+    return UrdfSwerveImport(
+        robot, tuple(joints), tuple(steers), tuple(offsets), tuple(signs), base, source
+    )

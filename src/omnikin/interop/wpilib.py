@@ -36,8 +36,12 @@ from ..formats.rounding import robot_size, round_length
 
 __all__ = ["WpilibMecanum", "to_wpilib_mecanum"]
 
-_JAVA_NAMES = {"front_left": "FrontLeft", "front_right": "FrontRight", "rear_left": "RearLeft",
-               "rear_right": "RearRight"}
+_JAVA_NAMES = {
+    "front_left": "FrontLeft",
+    "front_right": "FrontRight",
+    "rear_left": "RearLeft",
+    "rear_right": "RearRight",
+}
 
 
 def _num(v: float) -> str:
@@ -71,8 +75,10 @@ class WpilibMecanum:
         [m/s] in the order FL, FR, RL, RR."""
         u = np.asarray(wheel_speeds, dtype=float)
         if u.shape[-1:] != (4,):
-            raise GeometryError(f"wheel_speeds has shape {u.shape}: expected (..., 4), one per "
-                                f"wheel in the robot's order")
+            raise GeometryError(
+                f"wheel_speeds has shape {u.shape}: expected (..., 4), one per "
+                f"wheel in the robot's order"
+            )
         idx = [self.robot_wheel[c] for c in WPILIB_MECANUM_ORDER]
         return u[..., idx] * self.meters_per_second_per_radian_per_second()
 
@@ -81,8 +87,9 @@ class WpilibMecanum:
         robot's order; the inverse of :meth:`surface_speeds`."""
         s = np.asarray(surface_speeds, dtype=float)
         if s.shape[-1:] != (4,):
-            raise GeometryError(f"surface_speeds has shape {s.shape}: expected (..., 4) in the "
-                                f"order FL, FR, RL, RR")
+            raise GeometryError(
+                f"surface_speeds has shape {s.shape}: expected (..., 4) in the order FL, FR, RL, RR"
+            )
         u = np.empty_like(s)
         scale = self.meters_per_second_per_radian_per_second()
         for j, c in enumerate(WPILIB_MECANUM_ORDER):
@@ -99,58 +106,84 @@ class WpilibMecanum:
             "wheel_radius_m": {c: self.radius[c] for c in WPILIB_MECANUM_ORDER},
             "robot_wheel": {c: f"W{self.robot_wheel[c] + 1}" for c in WPILIB_MECANUM_ORDER},
             "spin_sign": {c: self.sign[c] for c in WPILIB_MECANUM_ORDER},
-            "conversion": ("surface speed [m/s] = spin_sign * wheel_radius_m * wheel spin "
-                           "[rad/s]; MecanumDriveWheelSpeeds(frontLeft, frontRight, rearLeft, "
-                           "rearRight) are surface speeds in m/s"),
+            "conversion": (
+                "surface speed [m/s] = spin_sign * wheel_radius_m * wheel spin "
+                "[rad/s]; MecanumDriveWheelSpeeds(frontLeft, frontRight, rearLeft, "
+                "rearRight) are surface speeds in m/s"
+            ),
         }
 
     def to_json(self) -> str:
         return json_text(self.to_dict())
 
     def _comment_lines(self) -> list[str]:
-        lines = [f"omnikin robot {self.name or '(unnamed)'} as WPILib MecanumDriveKinematics.",
-                 "Wheel order FL, FR, RL, RR = omnikin "
-                 + ", ".join(f"W{self.robot_wheel[c] + 1}" for c in WPILIB_MECANUM_ORDER) + ".",
-                 "Surface speed [m/s] = radius [m] * wheel spin [rad/s]"
-                 + ("" if all(s > 0 for s in self.sign.values()) else
-                    " * spin sign (-1 where the wheel drives along -x)") + "."]
+        lines = [
+            f"omnikin robot {self.name or '(unnamed)'} as WPILib MecanumDriveKinematics.",
+            "Wheel order FL, FR, RL, RR = omnikin "
+            + ", ".join(f"W{self.robot_wheel[c] + 1}" for c in WPILIB_MECANUM_ORDER)
+            + ".",
+            "Surface speed [m/s] = radius [m] * wheel spin [rad/s]"
+            + (
+                ""
+                if all(s > 0 for s in self.sign.values())
+                else " * spin sign (-1 where the wheel drives along -x)"
+            )
+            + ".",
+        ]
         return lines
 
     def to_java(self) -> str:
         """A Java class of constants (WPILib)."""
-        out = ["import edu.wpi.first.math.geometry.Translation2d;",
-               "import edu.wpi.first.math.kinematics.MecanumDriveKinematics;", ""]
+        out = [
+            "import edu.wpi.first.math.geometry.Translation2d;",
+            "import edu.wpi.first.math.kinematics.MecanumDriveKinematics;",
+            "",
+        ]
         out += [f"// {java_comment(line)}" for line in self._comment_lines()]
         out.append("public final class MecanumConstants {")
         for c in WPILIB_MECANUM_ORDER:
             x, y = self.positions[c]
-            out.append(f"  public static final Translation2d k{_JAVA_NAMES[c]}Location = "
-                       f"new Translation2d({_num(x)}, {_num(y)}); "
-                       f"// W{self.robot_wheel[c] + 1}, metres")
+            out.append(
+                f"  public static final Translation2d k{_JAVA_NAMES[c]}Location = "
+                f"new Translation2d({_num(x)}, {_num(y)}); "
+                f"// W{self.robot_wheel[c] + 1}, metres"
+            )
         args = ", ".join(f"k{_JAVA_NAMES[c]}Location" for c in WPILIB_MECANUM_ORDER)
         out.append("  public static final MecanumDriveKinematics kKinematics =")
         out.append(f"      new MecanumDriveKinematics({args});")
         for c in WPILIB_MECANUM_ORDER:
-            out.append(f"  public static final double k{_JAVA_NAMES[c]}MetersPerRadian = "
-                       f"{_num(self.sign[c] * self.radius[c])};")
+            out.append(
+                f"  public static final double k{_JAVA_NAMES[c]}MetersPerRadian = "
+                f"{_num(self.sign[c] * self.radius[c])};"
+            )
         out += ["", "  private MecanumConstants() {}", "}"]
         return "\n".join(out) + "\n"
 
     def to_python(self) -> str:
         """A robotpy (wpimath) snippet."""
         out = [f"# {python_comment(line)}" for line in self._comment_lines()]
-        out += ["from wpimath.geometry import Translation2d",
-                "from wpimath.kinematics import MecanumDriveKinematics", ""]
+        out += [
+            "from wpimath.geometry import Translation2d",
+            "from wpimath.kinematics import MecanumDriveKinematics",
+            "",
+        ]
         for c in WPILIB_MECANUM_ORDER:
             x, y = self.positions[c]
-            out.append(f"{c.upper()} = Translation2d({_num(x)}, {_num(y)})  "
-                       f"# W{self.robot_wheel[c] + 1}, metres")
-        out.append("KINEMATICS = MecanumDriveKinematics("
-                   + ", ".join(c.upper() for c in WPILIB_MECANUM_ORDER) + ")")
+            out.append(
+                f"{c.upper()} = Translation2d({_num(x)}, {_num(y)})  "
+                f"# W{self.robot_wheel[c] + 1}, metres"
+            )
+        out.append(
+            "KINEMATICS = MecanumDriveKinematics("
+            + ", ".join(c.upper() for c in WPILIB_MECANUM_ORDER)
+            + ")"
+        )
         out.append("# surface speed [m/s] per wheel spin [rad/s], in the order FL, FR, RL, RR")
-        out.append("METERS_PER_RADIAN = ("
-                   + ", ".join(_num(self.sign[c] * self.radius[c]) for c in WPILIB_MECANUM_ORDER)
-                   + ")")
+        out.append(
+            "METERS_PER_RADIAN = ("
+            + ", ".join(_num(self.sign[c] * self.radius[c]) for c in WPILIB_MECANUM_ORDER)
+            + ")"
+        )
         return "\n".join(out) + "\n"
 
 
@@ -173,16 +206,22 @@ def to_wpilib_mecanum(robot: Robot) -> WpilibMecanum:
     pattern = mecanum_corners(robot, "MecanumDriveKinematics")
     broken, corners, flipped = pattern.broken, pattern.corners, pattern.flipped
     if broken:
-        raise NotExpressibleError(f"{robot.name or 'the robot'} cannot be expressed by WPILib's "
-                                  f"MecanumDriveKinematics: {'; '.join(broken)}", broken)
+        raise NotExpressibleError(
+            f"{robot.name or 'the robot'} cannot be expressed by WPILib's "
+            f"MecanumDriveKinematics: {'; '.join(broken)}",
+            broken,
+        )
     wheels = robot.wheels
-    size = robot_size(robot)      # written numbers rounded to 1e-14 of the robot's size
-    positions = {c: (round_length(wheels[corners[c]].x, size),
-                     round_length(wheels[corners[c]].y, size)) for c in WPILIB_MECANUM_ORDER}
+    size = robot_size(robot)  # written numbers rounded to 1e-14 of the robot's size
+    positions = {
+        c: (round_length(wheels[corners[c]].x, size), round_length(wheels[corners[c]].y, size))
+        for c in WPILIB_MECANUM_ORDER
+    }
     radius = {c: round_length(wheels[corners[c]].radius) for c in WPILIB_MECANUM_ORDER}
     sign = {c: -1 if corners[c] in flipped else 1 for c in WPILIB_MECANUM_ORDER}
-    result = WpilibMecanum(robot.name, positions, radius,
-                           {c: corners[c] for c in WPILIB_MECANUM_ORDER}, sign)
+    result = WpilibMecanum(
+        robot.name, positions, radius, {c: corners[c] for c in WPILIB_MECANUM_ORDER}, sign
+    )
     # WPILib's own rows (radius 1: surface speed) against ours times sign·r
     reference = robot_from_wpilib_mecanum(*(positions[c] for c in WPILIB_MECANUM_ORDER), 1.0)
     # the adapter lists the wheels in paper order FL, RL, RR, FR
@@ -190,6 +229,8 @@ def to_wpilib_mecanum(robot: Robot) -> WpilibMecanum:
     ours = np.stack([robot.body_jacobian[corners[c]] * radius[c] * sign[c] for c in paper])
     # 1e-2: the rollers may be 45 deg within the measurement tolerance (0.05 deg)
     if np.abs(ours - reference.body_jacobian).max() > 1e-2 * np.abs(ours).max():
-        raise GeometryError("internal check failed: WPILib's kinematics from these positions "
-                            "differ from the robot's")  # pragma: no cover - a bug, not input
+        raise GeometryError(
+            "internal check failed: WPILib's kinematics from these positions "
+            "differ from the robot's"
+        )  # pragma: no cover - a bug, not input
     return result

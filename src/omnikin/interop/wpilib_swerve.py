@@ -48,8 +48,10 @@ class WpilibSwerve:
         """omnikin module spin [rad/s] → WPILib ``SwerveModuleState.speed`` [m/s]."""
         u = np.asarray(wheel_speeds, dtype=float)
         if u.shape[-1:] != (len(self.radius),):
-            raise GeometryError(f"wheel_speeds has shape {u.shape}: expected (..., "
-                                f"{len(self.radius)}), one per module")
+            raise GeometryError(
+                f"wheel_speeds has shape {u.shape}: expected (..., "
+                f"{len(self.radius)}), one per module"
+            )
         return u * np.array(self.radius)
 
     def to_dict(self) -> dict:
@@ -59,32 +61,40 @@ class WpilibSwerve:
             "module_translations_m": [list(p) for p in self.positions],
             "wheel_radius_m": list(self.radius),
             "steering_rate_limit_rad_per_s": list(self.steering_rate_limit),
-            "conversion": ("SwerveModuleState.speed [m/s] = wheel_radius_m * module spin "
-                           "[rad/s]; angles are the same (radians, CCW from the robot's x axis)"),
+            "conversion": (
+                "SwerveModuleState.speed [m/s] = wheel_radius_m * module spin "
+                "[rad/s]; angles are the same (radians, CCW from the robot's x axis)"
+            ),
         }
 
     def to_json(self) -> str:
         return json_text(self.to_dict())
 
     def _comments(self) -> list[str]:
-        return [f"omnikin robot {self.name or '(unnamed)'} as WPILib SwerveDriveKinematics.",
-                "Module order as in the robot file (M1 first); translations in metres.",
-                "SwerveModuleState.speed [m/s] = wheel radius [m] * module spin [rad/s]."]
+        return [
+            f"omnikin robot {self.name or '(unnamed)'} as WPILib SwerveDriveKinematics.",
+            "Module order as in the robot file (M1 first); translations in metres.",
+            "SwerveModuleState.speed [m/s] = wheel radius [m] * module spin [rad/s].",
+        ]
 
     def to_java(self) -> str:
-        out = ["import edu.wpi.first.math.geometry.Translation2d;",
-               "import edu.wpi.first.math.kinematics.SwerveDriveKinematics;", ""]
+        out = [
+            "import edu.wpi.first.math.geometry.Translation2d;",
+            "import edu.wpi.first.math.kinematics.SwerveDriveKinematics;",
+            "",
+        ]
         out += [f"// {java_comment(c)}" for c in self._comments()]
         out.append("public final class SwerveConstants {")
         for i, (x, y) in enumerate(self.positions):
-            out.append(f"  public static final Translation2d kModule{i + 1}Location = "
-                       f"new Translation2d({_num(x)}, {_num(y)});")
+            out.append(
+                f"  public static final Translation2d kModule{i + 1}Location = "
+                f"new Translation2d({_num(x)}, {_num(y)});"
+            )
         args = ", ".join(f"kModule{i + 1}Location" for i in range(len(self.positions)))
         out.append("  public static final SwerveDriveKinematics kKinematics =")
         out.append(f"      new SwerveDriveKinematics({args});")
         for i, r in enumerate(self.radius):
-            out.append(f"  public static final double kModule{i + 1}WheelRadiusMeters = "
-                       f"{_num(r)};")
+            out.append(f"  public static final double kModule{i + 1}WheelRadiusMeters = {_num(r)};")
         out += ["", "  private SwerveConstants() {}", "}"]
         return "\n".join(out) + "\n"
 
@@ -94,14 +104,21 @@ class WpilibSwerve:
             raise NotExpressibleError(
                 f"robotpy-wpimath has SwerveDrive{{2,3,4,6}}Kinematics only; "
                 f"{self.name or 'the robot'} has {n} modules (use --format java or json)",
-                [f"{n} modules"])
+                [f"{n} modules"],
+            )
         out = [f"# {python_comment(c)}" for c in self._comments()]
-        out += ["from wpimath.geometry import Translation2d",
-                f"from wpimath.kinematics import SwerveDrive{n}Kinematics", ""]
+        out += [
+            "from wpimath.geometry import Translation2d",
+            f"from wpimath.kinematics import SwerveDrive{n}Kinematics",
+            "",
+        ]
         for i, (x, y) in enumerate(self.positions):
             out.append(f"MODULE_{i + 1} = Translation2d({_num(x)}, {_num(y)})  # metres")
-        out.append(f"KINEMATICS = SwerveDrive{n}Kinematics("
-                   + ", ".join(f"MODULE_{i + 1}" for i in range(n)) + ")")
+        out.append(
+            f"KINEMATICS = SwerveDrive{n}Kinematics("
+            + ", ".join(f"MODULE_{i + 1}" for i in range(n))
+            + ")"
+        )
         out.append("WHEEL_RADIUS_M = (" + ", ".join(_num(r) for r in self.radius) + ")")
         return "\n".join(out) + "\n"
 
@@ -110,6 +127,9 @@ def to_wpilib_swerve(robot: SwerveRobot) -> WpilibSwerve:
     """The WPILib form of a swerve ``robot``."""
     if not isinstance(robot, SwerveRobot):
         raise GeometryError(f"robot = {show(robot)}: must be an omnikin SwerveRobot")
-    return WpilibSwerve(robot.name, tuple((m.x, m.y) for m in robot.modules),
-                        tuple(m.radius for m in robot.modules),
-                        tuple(m.steering_rate_limit for m in robot.modules))
+    return WpilibSwerve(
+        robot.name,
+        tuple((m.x, m.y) for m in robot.modules),
+        tuple(m.radius for m in robot.modules),
+        tuple(m.steering_rate_limit for m in robot.modules),
+    )

@@ -38,18 +38,37 @@ import numpy as np
 from .._checks import printable
 from ..errors import ConfigError, MissingDependencyError, install_hint
 
-__all__ = ["WpilogStreams", "read_wpilog_streams", "wpilog_to_log", "convert_wpilog",
-           "MAX_WPILOG_BYTES", "MAX_RECORDS"]
+__all__ = [
+    "WpilogStreams",
+    "read_wpilog_streams",
+    "wpilog_to_log",
+    "convert_wpilog",
+    "MAX_WPILOG_BYTES",
+    "MAX_RECORDS",
+]
 
 #: Largest .wpilog read [bytes].
-MAX_WPILOG_BYTES = 2 * 1024 ** 3
+MAX_WPILOG_BYTES = 2 * 1024**3
 #: Most records kept from the chosen entries (all of them together).
 MAX_RECORDS = 5_000_000
 
 _SELECTOR = re.compile(r"^(-?)([^\[\].]*(?:\.[^\[\].]+)*?)(?:\[(\d{1,4})\]|\.([A-Za-z_]\w*))?$")
-_PRIMITIVES = {"bool": "?", "char": "c", "int8": "b", "int16": "h", "int32": "i", "int64": "q",
-               "uint8": "B", "uint16": "H", "uint32": "I", "uint64": "Q", "float": "f",
-               "float32": "f", "double": "d", "float64": "d"}
+_PRIMITIVES = {
+    "bool": "?",
+    "char": "c",
+    "int8": "b",
+    "int16": "h",
+    "int32": "i",
+    "int64": "q",
+    "uint8": "B",
+    "uint16": "H",
+    "uint32": "I",
+    "uint64": "Q",
+    "float": "f",
+    "float32": "f",
+    "double": "d",
+    "float64": "d",
+}
 
 
 def _require_wpiutil():
@@ -84,11 +103,16 @@ def _parse_schema(text: str, shown: str, type_name: str):
     fields)."""
     fields = []
     for decl in filter(None, (d.strip() for d in text.split(";"))):
-        m = re.fullmatch(r"(?:enum\s*\{[^}]*\}\s*)?([A-Za-z_]\w*)\s+([A-Za-z_]\w*)"
-                         r"\s*(?:\[\s*(\d{1,4})\s*\])?", decl)
+        m = re.fullmatch(
+            r"(?:enum\s*\{[^}]*\}\s*)?([A-Za-z_]\w*)\s+([A-Za-z_]\w*)"
+            r"\s*(?:\[\s*(\d{1,4})\s*\])?",
+            decl,
+        )
         if m is None:
-            raise ConfigError(f"{shown}: struct {printable(type_name)}: a field declaration "
-                              f"that cannot be read (bit fields are not supported)")
+            raise ConfigError(
+                f"{shown}: struct {printable(type_name)}: a field declaration "
+                f"that cannot be read (bit fields are not supported)"
+            )
         kind, name, count = m.group(1), m.group(2), int(m.group(3) or 1)
         fields.append((name, _PRIMITIVES.get(kind, kind), count))
     return fields
@@ -107,8 +131,9 @@ class _Structs:
         if type_name in self.layouts:
             return self.layouts[type_name]
         if type_name not in self.schemas:
-            raise ConfigError(f"{self.shown}: no schema for struct {printable(type_name)} in the "
-                              f"log")
+            raise ConfigError(
+                f"{self.shown}: no schema for struct {printable(type_name)} in the log"
+            )
         leaves, offset = [], 0
         for name, kind, count in _parse_schema(self.schemas[type_name], self.shown, type_name):
             for j in range(count):
@@ -126,8 +151,10 @@ class _Structs:
     def decode(self, type_name: str, fields: list[str], data: bytes) -> list[float]:
         leaves, size = self.layout(type_name)
         if len(data) < size:
-            raise ConfigError(f"{self.shown}: a struct:{printable(type_name)} record of "
-                              f"{len(data)} bytes; the schema needs {size}")
+            raise ConfigError(
+                f"{self.shown}: a struct:{printable(type_name)} record of "
+                f"{len(data)} bytes; the schema needs {size}"
+            )
         where = {f: (c, o) for f, c, o in leaves}
         out = []
         for f in fields:
@@ -141,18 +168,21 @@ class _Structs:
         code, offset = next((c, o) for f, c, o in leaves if f == field)
         lengths = {len(b) for b in blobs}
         if min(lengths) < size:
-            raise ConfigError(f"{self.shown}: a struct:{printable(type_name)} record of "
-                              f"{min(lengths)} bytes; the schema needs {size}")
+            raise ConfigError(
+                f"{self.shown}: a struct:{printable(type_name)} record of "
+                f"{min(lengths)} bytes; the schema needs {size}"
+            )
         if len(lengths) != 1:
             return np.array([self.decode(type_name, [field], b)[0] for b in blobs])
         width = lengths.pop()
         raw = np.frombuffer(b"".join(blobs), dtype=np.uint8).reshape(len(blobs), width)
         itemsize = struct.calcsize("<" + code)
-        cell = np.ascontiguousarray(raw[:, offset:offset + itemsize])
+        cell = np.ascontiguousarray(raw[:, offset : offset + itemsize])
         dtype = np.dtype("?" if code == "?" else "S1" if code == "c" else "<" + code)
         if dtype.kind not in "biuf":
-            raise ConfigError(f"{self.shown}: struct:{printable(type_name)}.{field} is not a "
-                              f"number")
+            raise ConfigError(
+                f"{self.shown}: struct:{printable(type_name)}.{field} is not a number"
+            )
         return cell.view(dtype).ravel().astype(float)
 
     def has(self, type_name: str, field: str) -> bool:
@@ -165,15 +195,17 @@ class _Want:
     """One value to extract per record of an entry."""
 
     entry: str
-    index: int | None = None           # element of an array entry
-    field: str | None = None           # leaf of a struct entry
+    index: int | None = None  # element of an array entry
+    field: str | None = None  # leaf of a struct entry
 
 
 def _selector(text: str, what: str):
     m = _SELECTOR.match(text.strip()) if isinstance(text, str) else None
     if m is None or not m.group(2) or len(text) > 200:
-        raise ConfigError(f"{what} = {printable(text)[:60]!r}: expected an entry name, "
-                          f"NAME[k] or NAME.field (optionally with a leading '-')")
+        raise ConfigError(
+            f"{what} = {printable(text)[:60]!r}: expected an entry name, "
+            f"NAME[k] or NAME.field (optionally with a leading '-')"
+        )
     sign = -1.0 if m.group(1) else 1.0
     index = None if m.group(3) is None else int(m.group(3))
     return sign, _Want(m.group(2), index, m.group(4))
@@ -183,16 +215,18 @@ def _scan(path: Path, names: set[str], shown: str, max_records: int):
     """{entry name: (type, [(µs, value object)])} for the wanted entries; struct schemas."""
     DataLogReader = _require_wpiutil()
     if not path.is_file():
-        raise ConfigError(f"{shown}: no such file" if not path.exists() else
-                          f"{shown}: not a regular file")
+        raise ConfigError(
+            f"{shown}: no such file" if not path.exists() else f"{shown}: not a regular file"
+        )
     size = path.stat().st_size
     if size > MAX_WPILOG_BYTES:
-        raise ConfigError(f"{shown}: the log is {size} bytes; the limit is {MAX_WPILOG_BYTES} "
-                          f"bytes")
+        raise ConfigError(
+            f"{shown}: the log is {size} bytes; the limit is {MAX_WPILOG_BYTES} bytes"
+        )
     try:
         reader = DataLogReader(str(path))
         valid = reader.isValid()
-    except Exception:                 # robotpy raises what the C++ reader throws
+    except Exception:  # robotpy raises what the C++ reader throws
         valid = False
     if not valid:
         raise ConfigError(f"{shown}: not a WPILib data log (.wpilog)")
@@ -216,8 +250,9 @@ def _scan(path: Path, names: set[str], shown: str, max_records: int):
             continue
         name, typ = entry
         if typ == "structschema" and name.startswith("/.schema/struct:"):
-            schemas[name[len("/.schema/struct:"):]] = bytes(rec.getRaw()).decode("utf-8",
-                                                                                  "replace")
+            schemas[name[len("/.schema/struct:") :]] = bytes(rec.getRaw()).decode(
+                "utf-8", "replace"
+            )
             continue
         if name not in names:
             continue
@@ -237,27 +272,35 @@ def _scan(path: Path, names: set[str], shown: str, max_records: int):
             elif typ.startswith("struct:") and not typ.endswith("[]"):
                 value = bytes(rec.getRaw())
             else:
-                raise ConfigError(f"{shown}: entry {printable(name)} is of type "
-                                  f"{printable(typ)}: expected a number, an array of numbers "
-                                  f"or a struct")
+                raise ConfigError(
+                    f"{shown}: entry {printable(name)} is of type "
+                    f"{printable(typ)}: expected a number, an array of numbers "
+                    f"or a struct"
+                )
         except (TypeError, ValueError):
-            raise ConfigError(f"{shown}: entry {printable(name)}: a record that is not a "
-                              f"{printable(typ)}") from None
+            raise ConfigError(
+                f"{shown}: entry {printable(name)}: a record that is not a {printable(typ)}"
+            ) from None
         found.setdefault(name, (typ, []))[1].append((rec.getTimestamp(), value))
         kept += 1
         if kept > max_records:
             raise ConfigError(f"{shown}: more than {max_records} records in the chosen entries")
     missing = sorted(names - set(found))
     if missing and missing[0] in all_entries:
-        raise ConfigError(f"{shown}: entry {printable(missing[0])} "
-                          f"({printable(all_entries[missing[0]])}) has no records (a log cut "
-                          f"short or damaged?)")
+        raise ConfigError(
+            f"{shown}: entry {printable(missing[0])} "
+            f"({printable(all_entries[missing[0]])}) has no records (a log cut "
+            f"short or damaged?)"
+        )
     if missing:
         listed = sorted(n for n in all_entries if not n.startswith("/.schema/"))
         shown_list = ", ".join(printable(n) for n in listed[:12]) + (
-            f" and {len(listed) - 12} more" if len(listed) > 12 else "")
-        raise ConfigError(f"{shown}: no records of entry {printable(missing[0])}; the log has "
-                          f"{shown_list or 'no entries'}")
+            f" and {len(listed) - 12} more" if len(listed) > 12 else ""
+        )
+        raise ConfigError(
+            f"{shown}: no records of entry {printable(missing[0])}; the log has "
+            f"{shown_list or 'no entries'}"
+        )
     return found, _Structs(schemas, shown)
 
 
@@ -267,21 +310,26 @@ def _series(found, structs, want: _Want, shown: str, what: str):
     label = printable(want.entry)
     stamps = np.array([r[0] for r in records], dtype=np.int64)
     if typ.startswith("struct:"):
-        type_name = typ[len("struct:"):]
+        type_name = typ[len("struct:") :]
         if want.field is None or not structs.has(type_name, want.field):
             leaves = [f for f, _, _ in structs.layout(type_name)[0]]
-            raise ConfigError(f"{shown}: {what}: entry {label} is a struct:"
-                              f"{printable(type_name)}: choose a field ({', '.join(leaves[:12])})")
+            raise ConfigError(
+                f"{shown}: {what}: entry {label} is a struct:"
+                f"{printable(type_name)}: choose a field ({', '.join(leaves[:12])})"
+            )
         values = structs.column(type_name, want.field, [r[1] for r in records])
     elif typ.endswith("[]"):
         if want.index is None:
-            raise ConfigError(f"{shown}: {what}: entry {label} is an array: choose an element "
-                              f"(NAME[k])")
+            raise ConfigError(
+                f"{shown}: {what}: entry {label} is an array: choose an element (NAME[k])"
+            )
         short = [k for k, r in enumerate(records) if len(r[1]) <= want.index]
         if short:
-            raise ConfigError(f"{shown}: {what}: entry {label} record {short[0] + 1} has "
-                              f"{len(records[short[0]][1])} elements; element {want.index} "
-                              f"was asked for")
+            raise ConfigError(
+                f"{shown}: {what}: entry {label} record {short[0] + 1} has "
+                f"{len(records[short[0]][1])} elements; element {want.index} "
+                f"was asked for"
+            )
         values = np.array([r[1][want.index] for r in records], dtype=float)
     else:
         if want.index is not None or want.field is not None:
@@ -297,16 +345,24 @@ def _increasing(stamps, values, shown, label):
     order = np.argsort(stamps, kind="stable")
     stamps, values = stamps[order], values[order]
     keep = np.ones(stamps.size, bool)
-    keep[1:] = stamps[1:] != stamps[:-1]          # a value logged twice in one cycle: the first
+    keep[1:] = stamps[1:] != stamps[:-1]  # a value logged twice in one cycle: the first
     stamps, values = stamps[keep], values[keep]
     if stamps.size < 2:
         raise ConfigError(f"{shown}: entry {label}: fewer than 2 records")
     return stamps, values
 
 
-def read_wpilog_streams(path, robot, *, wheel_entries, wheel_unit: str = "m",
-                        truth_entry: str | None = None, gyro_entry: str | None = None,
-                        gyro_unit: str = "rad", max_records: int = MAX_RECORDS) -> WpilogStreams:
+def read_wpilog_streams(
+    path,
+    robot,
+    *,
+    wheel_entries,
+    wheel_unit: str = "m",
+    truth_entry: str | None = None,
+    gyro_entry: str | None = None,
+    gyro_unit: str = "rad",
+    max_records: int = MAX_RECORDS,
+) -> WpilogStreams:
     """Read the wheel, ground-truth and gyro streams of a .wpilog (see the module's notes).
 
     Parameters
@@ -363,18 +419,25 @@ def read_wpilog_streams(path, robot, *, wheel_entries, wheel_unit: str = "m",
     names |= {w.entry for w in ([truth_sel] if truth_sel else [])}
     names |= {gyro_sel[1].entry} if gyro_sel else set()
     found, structs = _scan(path, names, shown, max_records)
-    if len(selectors) == 1 and found[selectors[0][1].entry][0].endswith("[]") \
-            and selectors[0][1].index is None and n > 1:
+    if (
+        len(selectors) == 1
+        and found[selectors[0][1].entry][0].endswith("[]")
+        and selectors[0][1].index is None
+        and n > 1
+    ):
         sign, w = selectors[0]
         selectors = [(sign, _Want(w.entry, k)) for k in range(n)]
     if len(selectors) != n:
-        for i, (_, w) in enumerate(selectors):    # a selector of the wrong kind: say that first
+        for i, (_, w) in enumerate(selectors):  # a selector of the wrong kind: say that first
             _series(found, structs, w, shown, f"wheel {i + 1}")
-        raise ConfigError(f"wheel_entries: {len(selectors)} selector"
-                          f"{'' if len(selectors) == 1 else 's'} for a robot of {n} wheels "
-                          f"(one per wheel, in the robot's order)")
-    series = [_series(found, structs, w, shown, f"wheel {i + 1}")
-              for i, (_, w) in enumerate(selectors)]
+        raise ConfigError(
+            f"wheel_entries: {len(selectors)} selector"
+            f"{'' if len(selectors) == 1 else 's'} for a robot of {n} wheels "
+            f"(one per wheel, in the robot's order)"
+        )
+    series = [
+        _series(found, structs, w, shown, f"wheel {i + 1}") for i, (_, w) in enumerate(selectors)
+    ]
     notes = []
     base = series[0][0]
     lo, hi = max(s[0][0] for s in series), min(s[0][-1] for s in series)
@@ -382,13 +445,14 @@ def read_wpilog_streams(path, robot, *, wheel_entries, wheel_unit: str = "m",
     if base.size < 2:
         raise ConfigError(f"{shown}: the wheel entries overlap in fewer than 2 records")
     if any(s[0].size != base.size or np.any(s[0] != base) for s in series[1:]):
-        notes.append("the wheel entries are not logged at the same instants: each is "
-                     "interpolated onto the first one's")
+        notes.append(
+            "the wheel entries are not logged at the same instants: each is "
+            "interpolated onto the first one's"
+        )
     cols = []
     for (sign, _), (stamps, values), r in zip(selectors, series, robot.radii):
         v = np.interp(base.astype(float), stamps.astype(float), values) * sign
-        cols.append(v / r if wheel_unit == "m" else v * 2.0 * math.pi if wheel_unit == "rot"
-                    else v)
+        cols.append(v / r if wheel_unit == "m" else v * 2.0 * math.pi if wheel_unit == "rot" else v)
     angles = np.column_stack(cols)
     truth_us = truth = None
     if truth_sel is not None:
@@ -404,19 +468,24 @@ def read_wpilog_streams(path, robot, *, wheel_entries, wheel_unit: str = "m",
         elif typ == "double[]":
             bad = [k for k, r in enumerate(records) if len(r[1]) != 3]
             if bad:
-                raise ConfigError(f"{shown}: truth: entry {label} record {bad[0] + 1} has "
-                                  f"{len(records[bad[0]][1])} values; expected 3 (x, y, theta)")
+                raise ConfigError(
+                    f"{shown}: truth: entry {label} record {bad[0] + 1} has "
+                    f"{len(records[bad[0]][1])} values; expected 3 (x, y, theta)"
+                )
             pose = np.array([r[1] for r in records], dtype=float)
         else:
-            raise ConfigError(f"{shown}: truth: entry {label} is {printable(typ)}; expected "
-                              f"struct:Pose2d or double[] (x, y, theta)")
+            raise ConfigError(
+                f"{shown}: truth: entry {label} is {printable(typ)}; expected "
+                f"struct:Pose2d or double[] (x, y, theta)"
+            )
         stamps = np.array([r[0] for r in records], dtype=np.int64)
-        lost = ~np.all(np.isfinite(pose), axis=1)       # a tracker that lost the robot
+        lost = ~np.all(np.isfinite(pose), axis=1)  # a tracker that lost the robot
         if lost.all():
             raise ConfigError(f"{shown}: truth: entry {label}: no pose is finite")
         if lost.any():
-            notes.append(f"{truth_sel.entry}: {int(lost.sum())} non-finite poses (tracking "
-                         f"lost) dropped")
+            notes.append(
+                f"{truth_sel.entry}: {int(lost.sum())} non-finite poses (tracking lost) dropped"
+            )
             pose, stamps = pose[~lost], stamps[~lost]
         truth_us, pose = _increasing(stamps, pose, shown, label)
         pose[:, 2] = np.unwrap(pose[:, 2])
@@ -438,15 +507,31 @@ def read_wpilog_streams(path, robot, *, wheel_entries, wheel_unit: str = "m",
     def seconds(us):
         return None if us is None else (us - origin).astype(float) * 1e-6
 
-    return WpilogStreams(wheel_t=seconds(base), wheel_angles=angles, truth_t=seconds(truth_us),
-                         truth=truth, gyro_t=seconds(gyro_us), gyro_theta=gyro,
-                         notes=tuple(notes))
+    return WpilogStreams(
+        wheel_t=seconds(base),
+        wheel_angles=angles,
+        truth_t=seconds(truth_us),
+        truth=truth,
+        gyro_t=seconds(gyro_us),
+        gyro_theta=gyro,
+        notes=tuple(notes),
+    )
 
 
-def wpilog_to_log(path, robot, *, wheel_entries, wheel_unit: str = "m",
-                  truth_entry: str | None = None, gyro_entry: str | None = None,
-                  gyro_unit: str = "rad", offset="fit", onto: str = "truth",
-                  max_offset: float = 0.5, max_records: int = MAX_RECORDS):
+def wpilog_to_log(
+    path,
+    robot,
+    *,
+    wheel_entries,
+    wheel_unit: str = "m",
+    truth_entry: str | None = None,
+    gyro_entry: str | None = None,
+    gyro_unit: str = "rad",
+    offset="fit",
+    onto: str = "truth",
+    max_offset: float = 0.5,
+    max_records: int = MAX_RECORDS,
+):
     """A .wpilog as an omnikin :class:`~omnikin.formats.logs.WheelLog`:
     :func:`read_wpilog_streams`, then :func:`~omnikin.formats.align.align_streams`.
 
@@ -498,22 +583,54 @@ def wpilog_to_log(path, robot, *, wheel_entries, wheel_unit: str = "m",
     from ..formats.align import align_streams
     from ..formats.logs import WheelLog
 
-    s = read_wpilog_streams(path, robot, wheel_entries=wheel_entries, wheel_unit=wheel_unit,
-                            truth_entry=truth_entry, gyro_entry=gyro_entry, gyro_unit=gyro_unit,
-                            max_records=max_records)
+    s = read_wpilog_streams(
+        path,
+        robot,
+        wheel_entries=wheel_entries,
+        wheel_unit=wheel_unit,
+        truth_entry=truth_entry,
+        gyro_entry=gyro_entry,
+        gyro_unit=gyro_unit,
+        max_records=max_records,
+    )
     if s.truth is None and isinstance(offset, str):
         offset = 0.0
-    a = align_streams(s.wheel_t, s.wheel_angles, s.truth_t, s.truth, robot=robot, offset=offset,
-                      onto=onto, max_offset=max_offset, gyro_t=s.gyro_t, gyro_theta=s.gyro_theta)
+    a = align_streams(
+        s.wheel_t,
+        s.wheel_angles,
+        s.truth_t,
+        s.truth,
+        robot=robot,
+        offset=offset,
+        onto=onto,
+        max_offset=max_offset,
+        gyro_t=s.gyro_t,
+        gyro_theta=s.gyro_theta,
+    )
     notes = list(s.notes) + ([f"wheels vs ground truth: {a.offset}"] if a.offset else [])
-    log = WheelLog(t=a.t, angles=a.angles, truth=a.truth, gyro_theta=a.gyro_theta,
-                   source=f"wpilog {Path(path).name}")
+    log = WheelLog(
+        t=a.t,
+        angles=a.angles,
+        truth=a.truth,
+        gyro_theta=a.gyro_theta,
+        source=f"wpilog {Path(path).name}",
+    )
     return log, a, tuple(notes)
 
 
-def convert_wpilog(path, *, robot=None, wheel_entries=None, wheel_unit=None, truth_entry=None,
-                   gyro_entry=None, gyro_unit=None, time_offset=None, max_offset=None,
-                   onto=None):
+def convert_wpilog(
+    path,
+    *,
+    robot=None,
+    wheel_entries=None,
+    wheel_unit=None,
+    truth_entry=None,
+    gyro_entry=None,
+    gyro_unit=None,
+    time_offset=None,
+    max_offset=None,
+    onto=None,
+):
     """The converter behind ``omnikin log convert --from wpilog LOG.wpilog --robot ROBOT.yaml
     --wheel-entries ...``: :func:`wpilog_to_log`'s log (``robot`` a Robot or a robot file;
     ``time_offset`` a number [s] or ``"fit"``)."""
@@ -521,12 +638,20 @@ def convert_wpilog(path, *, robot=None, wheel_entries=None, wheel_unit=None, tru
 
     robot = resolve_robot(robot)
     if wheel_entries is None:
-        raise ConfigError("--wheel-entries: the encoder entries are needed, one per wheel in "
-                          "the robot's order")
+        raise ConfigError(
+            "--wheel-entries: the encoder entries are needed, one per wheel in the robot's order"
+        )
     log, _, notes = wpilog_to_log(
-        path, robot, wheel_entries=wheel_entries, wheel_unit=wheel_unit or "m",
-        truth_entry=truth_entry, gyro_entry=gyro_entry, gyro_unit=gyro_unit or "rad",
-        offset=parse_offset(time_offset), onto=onto or "truth",
-        max_offset=0.5 if max_offset is None else max_offset)
+        path,
+        robot,
+        wheel_entries=wheel_entries,
+        wheel_unit=wheel_unit or "m",
+        truth_entry=truth_entry,
+        gyro_entry=gyro_entry,
+        gyro_unit=gyro_unit or "rad",
+        offset=parse_offset(time_offset),
+        onto=onto or "truth",
+        max_offset=0.5 if max_offset is None else max_offset,
+    )
     emit_notes(notes)
     return log

@@ -109,12 +109,32 @@ MAX_EXPRESSION_DEPTH = 50
 
 #: The functions ``${...}`` may call (also as ``math.NAME``), and the constants it knows.
 FUNCTIONS = {
-    "sin": math.sin, "cos": math.cos, "tan": math.tan, "asin": math.asin, "acos": math.acos,
-    "atan": math.atan, "atan2": math.atan2, "sinh": math.sinh, "cosh": math.cosh,
-    "tanh": math.tanh, "sqrt": math.sqrt, "exp": math.exp, "log": math.log,
-    "log10": math.log10, "hypot": math.hypot, "radians": math.radians,
-    "degrees": math.degrees, "abs": abs, "fabs": math.fabs, "floor": math.floor,
-    "ceil": math.ceil, "round": round, "min": min, "max": max, "int": int, "float": float,
+    "sin": math.sin,
+    "cos": math.cos,
+    "tan": math.tan,
+    "asin": math.asin,
+    "acos": math.acos,
+    "atan": math.atan,
+    "atan2": math.atan2,
+    "sinh": math.sinh,
+    "cosh": math.cosh,
+    "tanh": math.tanh,
+    "sqrt": math.sqrt,
+    "exp": math.exp,
+    "log": math.log,
+    "log10": math.log10,
+    "hypot": math.hypot,
+    "radians": math.radians,
+    "degrees": math.degrees,
+    "abs": abs,
+    "fabs": math.fabs,
+    "floor": math.floor,
+    "ceil": math.ceil,
+    "round": round,
+    "min": min,
+    "max": max,
+    "int": int,
+    "float": float,
 }
 CONSTANTS = {"pi": math.pi, "e": math.e, "True": True, "False": False}
 
@@ -135,12 +155,22 @@ _EXTENSIONS_REFUSED = {
     "dirname": "$(dirname) is not supported",
     "cwd": "$(cwd) is not supported",
 }
-_BINOPS = {ast.Add: lambda a, b: a + b, ast.Sub: lambda a, b: a - b,
-           ast.Mult: lambda a, b: a * b, ast.Div: lambda a, b: a / b,
-           ast.FloorDiv: lambda a, b: a // b, ast.Mod: lambda a, b: a % b}
-_COMPARE = {ast.Eq: lambda a, b: a == b, ast.NotEq: lambda a, b: a != b,
-            ast.Lt: lambda a, b: a < b, ast.LtE: lambda a, b: a <= b,
-            ast.Gt: lambda a, b: a > b, ast.GtE: lambda a, b: a >= b}
+_BINOPS = {
+    ast.Add: lambda a, b: a + b,
+    ast.Sub: lambda a, b: a - b,
+    ast.Mult: lambda a, b: a * b,
+    ast.Div: lambda a, b: a / b,
+    ast.FloorDiv: lambda a, b: a // b,
+    ast.Mod: lambda a, b: a % b,
+}
+_COMPARE = {
+    ast.Eq: lambda a, b: a == b,
+    ast.NotEq: lambda a, b: a != b,
+    ast.Lt: lambda a, b: a < b,
+    ast.LtE: lambda a, b: a <= b,
+    ast.Gt: lambda a, b: a > b,
+    ast.GtE: lambda a, b: a >= b,
+}
 
 
 def is_xacro_path(path) -> bool:
@@ -160,7 +190,7 @@ class _Fail(Exception):
 @dataclass
 class _Macro:
     name: str
-    params: list            # (name, kind: "" | "*" | "**", default or None, inherit: bool)
+    params: list  # (name, kind: "" | "*" | "**", default or None, inherit: bool)
     body: ET.Element
     folder: Path | None
 
@@ -169,7 +199,7 @@ class _Macro:
 class _Scope:
     parent: _Scope | None = None
     props: dict = field(default_factory=dict)
-    blocks: dict = field(default_factory=dict)     # block properties / params: list of elements
+    blocks: dict = field(default_factory=dict)  # block properties / params: list of elements
     macros: dict = field(default_factory=dict)
 
     def lookup(self, table: str, name: str):
@@ -193,7 +223,7 @@ _PREFIX = "{" + XACRO_NS + "}"
 
 def _local(tag) -> str | None:
     """The local name of a tag in the xacro namespace, else None."""
-    return tag[len(_PREFIX):] if tag.startswith(_PREFIX) else None
+    return tag[len(_PREFIX) :] if tag.startswith(_PREFIX) else None
 
 
 def _place(where) -> str:
@@ -238,8 +268,9 @@ def _literal(value):
 
 
 class _Expander:
-    def __init__(self, source: str, path: Path | None, trust: bool, args: dict,
-                 max_chars: int) -> None:
+    def __init__(
+        self, source: str, path: Path | None, trust: bool, args: dict, max_chars: int
+    ) -> None:
         self.source = source
         self.top_folder = None if path is None else path.resolve().parent
         self.trust = trust
@@ -263,34 +294,42 @@ class _Expander:
     def step(self, n: int = 1) -> None:
         self.steps += n
         if self.steps > MAX_STEPS:
-            raise self.fail(f"the expansion takes more than {MAX_STEPS} steps (the limit of "
-                            f"work for one xacro file)")
+            raise self.fail(
+                f"the expansion takes more than {MAX_STEPS} steps (the limit of "
+                f"work for one xacro file)"
+            )
 
     def count(self, el: ET.Element) -> None:
         self.elements += 1
         if self.elements > MAX_EXPANDED_ELEMENTS:
-            raise self.fail(f"the expansion makes more than {MAX_EXPANDED_ELEMENTS} elements "
-                            f"(the limit for one xacro file)")
+            raise self.fail(
+                f"the expansion makes more than {MAX_EXPANDED_ELEMENTS} elements "
+                f"(the limit for one xacro file)"
+            )
         attrib = el.attrib
-        self.add_chars(len(el.tag) + 4 * len(attrib) + sum(map(len, attrib))
-                       + sum(map(len, attrib.values())))
+        self.add_chars(
+            len(el.tag) + 4 * len(attrib) + sum(map(len, attrib)) + sum(map(len, attrib.values()))
+        )
 
     def add_chars(self, n: int) -> None:
         self.chars += n
         if self.chars > self.max_chars:
-            raise self.fail(f"the expansion is larger than {self.max_chars} characters (the "
-                            f"limit for one xacro file)")
+            raise self.fail(
+                f"the expansion is larger than {self.max_chars} characters (the "
+                f"limit for one xacro file)"
+            )
 
     def count_call(self) -> None:
         self.calls += 1
         if self.calls > MAX_CALLS:
-            raise self.fail(f"the expansion makes more than {MAX_CALLS} macro calls and block "
-                            f"insertions (the limit for one xacro file)")
+            raise self.fail(
+                f"the expansion makes more than {MAX_CALLS} macro calls and block "
+                f"insertions (the limit for one xacro file)"
+            )
 
     def too_deep(self):
         if self.nesting > MAX_NESTING:
-            raise self.fail(f"elements, macro calls and includes nest more than {MAX_NESTING} "
-                            f"deep")
+            raise self.fail(f"elements, macro calls and includes nest more than {MAX_NESTING} deep")
 
     # ------------------------------------------------------------------- substitution
     def value(self, text: str | None, scope: _Scope, what: str):
@@ -303,7 +342,7 @@ class _Expander:
         self.where = what
         try:
             parts = []
-            made = 0               # characters substituted (the file's own text is bounded)
+            made = 0  # characters substituted (the file's own text is bounded)
             for m in _LEXER.finditer(text):
                 token = m.group()
                 self.step()
@@ -314,7 +353,7 @@ class _Expander:
                     part = self.expression(token[2:-1], scope)
                 elif token.startswith("$("):
                     part = self.extension(token[2:-1])
-                elif token == "$" and text[m.end():m.end() + 1] in ("{", "("):
+                elif token == "$" and text[m.end() : m.end() + 1] in ("{", "("):
                     raise self.fail("a ${ or $( without its closing bracket")
                 else:
                     parts.append(token)
@@ -342,23 +381,28 @@ class _Expander:
             if len(words) != 2:
                 raise self.fail("$(arg NAME) takes one name")
             if words[1] not in self.args:
-                raise self.fail("$(arg ...) of an argument that has no value (no default in "
-                                "<xacro:arg> and none given with --xacro-arg NAME=VALUE)")
+                raise self.fail(
+                    "$(arg ...) of an argument that has no value (no default in "
+                    "<xacro:arg> and none given with --xacro-arg NAME=VALUE)"
+                )
             return self.args[words[1]]
         if kind == "find":
             if len(words) != 2:
                 raise self.fail("$(find PACKAGE) takes one name")
             return f"package://{words[1]}"
-        why = _EXTENSIONS_REFUSED.get(kind, "this $(...) is not supported (only $(arg NAME) "
-                                            "and $(find PACKAGE))")
-        raise self.fail(f"refused: {why}; a xacro file is data and never runs code or reads "
-                        f"the environment")
+        why = _EXTENSIONS_REFUSED.get(
+            kind, "this $(...) is not supported (only $(arg NAME) and $(find PACKAGE))"
+        )
+        raise self.fail(
+            f"refused: {why}; a xacro file is data and never runs code or reads the environment"
+        )
 
     # --------------------------------------------------------------------- expressions
     def expression(self, text: str, scope: _Scope):
         if len(text) > MAX_EXPRESSION_CHARS:
-            raise self.fail(f"an expression of {len(text)} characters (at most "
-                            f"{MAX_EXPRESSION_CHARS})")
+            raise self.fail(
+                f"an expression of {len(text)} characters (at most {MAX_EXPRESSION_CHARS})"
+            )
         try:
             body = _parse(text.strip())
         except (SyntaxError, ValueError, RecursionError, MemoryError):
@@ -372,9 +416,14 @@ class _Expander:
         except ConfigError:
             raise
         except (ZeroDivisionError, OverflowError, ValueError, TypeError) as exc:
-            kind = {ZeroDivisionError: "a division by zero", OverflowError: "an overflow",
-                    }.get(type(exc), "an operation on values of the wrong kind or range "
-                                     "(e.g. sqrt of a negative number, text times a number)")
+            kind = {
+                ZeroDivisionError: "a division by zero",
+                OverflowError: "an overflow",
+            }.get(
+                type(exc),
+                "an operation on values of the wrong kind or range "
+                "(e.g. sqrt of a negative number, text times a number)",
+            )
             raise self.fail(f"{kind} in an expression") from None
         return value
 
@@ -393,7 +442,7 @@ class _Expander:
             if len(v) > MAX_STRING_CHARS:
                 raise _Fail(f"a string longer than {MAX_STRING_CHARS} characters")
             return v
-        raise _Fail("a value that is neither a number nor text")    # pragma: no cover
+        raise _Fail("a value that is neither a number nor text")  # pragma: no cover
 
     def node(self, node, scope: _Scope, depth: int):
         self.step()
@@ -426,8 +475,7 @@ class _Expander:
             if op is None:
                 raise _Fail(f"the operator {type(node.op).__name__}")
             if isinstance(a, str) or isinstance(b, str):
-                if not (isinstance(node.op, ast.Add) and isinstance(a, str)
-                        and isinstance(b, str)):
+                if not (isinstance(node.op, ast.Add) and isinstance(a, str) and isinstance(b, str)):
                     raise _Fail("text in arithmetic (only text + text joins)")
                 if len(a) + len(b) > MAX_STRING_CHARS:
                     raise _Fail(f"a string longer than {MAX_STRING_CHARS} characters")
@@ -458,8 +506,11 @@ class _Expander:
         if isinstance(node, ast.Call):
             return self.call(node, scope, d)
         if isinstance(node, ast.Attribute):
-            if isinstance(node.value, ast.Name) and node.value.id == "math" \
-                    and node.attr in ("pi", "e"):
+            if (
+                isinstance(node.value, ast.Name)
+                and node.value.id == "math"
+                and node.attr in ("pi", "e")
+            ):
                 return CONSTANTS[node.attr]
             raise _Fail(self.attribute_refusal(node))
         if isinstance(node, ast.Subscript):
@@ -482,13 +533,15 @@ class _Expander:
             raise _Fail("text in arithmetic (only text + text joins)")
         a, b = float(a) if isinstance(a, bool) else a, float(b) if isinstance(b, bool) else b
         if a != 0 and abs(a) != 1:
-            size = b * math.log10(abs(a))       # log10 |a ** b|, before computing a ** b
+            size = b * math.log10(abs(a))  # log10 |a ** b|, before computing a ** b
             if size > math.log10(MAX_MAGNITUDE):
-                raise _Fail(f"a power larger than {MAX_MAGNITUDE:g} in magnitude (refused "
-                            f"before it was computed)")
+                raise _Fail(
+                    f"a power larger than {MAX_MAGNITUDE:g} in magnitude (refused "
+                    f"before it was computed)"
+                )
         elif a == 0 and b < 0:
             raise ZeroDivisionError
-        return self.number(a ** b)
+        return self.number(a**b)
 
     def name(self, name: str, scope: _Scope):
         found, value = scope.lookup("props", name)
@@ -500,13 +553,18 @@ class _Expander:
             raise _Fail(_FORBIDDEN[name])
         if name in FUNCTIONS:
             raise _Fail("a function used without calling it")
-        raise _Fail("a name that is no property defined before it, nor pi, e, True or False",
-                    refused=False)
+        raise _Fail(
+            "a name that is no property defined before it, nor pi, e, True or False", refused=False
+        )
 
     def call(self, node: ast.Call, scope: _Scope, depth: int):
         func = node.func
-        if isinstance(func, ast.Attribute) and isinstance(func.value, ast.Name) \
-                and func.value.id == "math" and func.attr in FUNCTIONS:
+        if (
+            isinstance(func, ast.Attribute)
+            and isinstance(func.value, ast.Name)
+            and func.value.id == "math"
+            and func.attr in FUNCTIONS
+        ):
             fname = func.attr
         elif isinstance(func, ast.Name) and func.id in FUNCTIONS:
             fname = func.id
@@ -515,8 +573,10 @@ class _Expander:
         elif isinstance(func, ast.Attribute):
             raise _Fail(self.attribute_refusal(func))
         else:
-            raise _Fail(f"a call of a function that is not whitelisted (the functions: "
-                        f"{', '.join(FUNCTIONS)})")
+            raise _Fail(
+                f"a call of a function that is not whitelisted (the functions: "
+                f"{', '.join(FUNCTIONS)})"
+            )
         if node.keywords or any(isinstance(a, ast.Starred) for a in node.args):
             raise _Fail("keyword or starred arguments")
         args = [self.node(a, scope, depth) for a in node.args]
@@ -550,8 +610,9 @@ class _Expander:
             if not k.startswith(_PREFIX):
                 out.set(k, v)
 
-    def children(self, el: ET.Element, out: ET.Element, scope: _Scope,
-                 folder: Path | None, text: bool = True) -> None:
+    def children(
+        self, el: ET.Element, out: ET.Element, scope: _Scope, folder: Path | None, text: bool = True
+    ) -> None:
         """The content of a directive (``if``, a macro's body, an included file) into ``out``:
         its text, then its elements."""
         if text and el.text and el.text.strip():
@@ -559,10 +620,9 @@ class _Expander:
         for child in el:
             self.element(child, out, scope, folder)
 
-    def element(self, el: ET.Element, out: ET.Element, scope: _Scope,
-                folder: Path | None) -> None:
+    def element(self, el: ET.Element, out: ET.Element, scope: _Scope, folder: Path | None) -> None:
         tag = el.tag
-        if not isinstance(tag, str):        # comments and processing instructions
+        if not isinstance(tag, str):  # comments and processing instructions
             return
         self.steps += 1
         if self.steps > MAX_STEPS:
@@ -574,8 +634,8 @@ class _Expander:
         self.where = tag
         try:
             if tag.startswith(_PREFIX):
-                self.directive(tag[len(_PREFIX):], el, out, scope, folder)
-                if el.tail and el.tail.strip():       # text after a directive stays
+                self.directive(tag[len(_PREFIX) :], el, out, scope, folder)
+                if el.tail and el.tail.strip():  # text after a directive stays
                     self.append_text(out, self.string(el.tail, scope, (tag, "text after")))
                 return
             new = ET.SubElement(out, tag)
@@ -601,8 +661,9 @@ class _Expander:
         else:
             out.text = (out.text or "") + text
 
-    def directive(self, kind: str, el: ET.Element, out: ET.Element, scope: _Scope,
-                  folder: Path | None) -> None:
+    def directive(
+        self, kind: str, el: ET.Element, out: ET.Element, scope: _Scope, folder: Path | None
+    ) -> None:
         where = f"<xacro:{kind}>"
         if kind == "property":
             self.property(el, scope)
@@ -678,7 +739,7 @@ class _Expander:
         params = []
         for word in (el.get("params") or "").split():
             kind = "**" if word.startswith("**") else "*" if word.startswith("*") else ""
-            word = word[len(kind):]
+            word = word[len(kind) :]
             pname, has_default, default = word.partition(":=")
             if not pname.isidentifier():
                 raise self.fail("a macro parameter that is not an identifier")
@@ -689,13 +750,22 @@ class _Expander:
             params.append((pname, kind, default if has_default else None, inherit))
         scope.macros[name] = _Macro(name, params, el, folder)
 
-    def call_macro(self, name: str, el: ET.Element, out: ET.Element, scope: _Scope,
-                   folder: Path | None, skip=()) -> None:
+    def call_macro(
+        self,
+        name: str,
+        el: ET.Element,
+        out: ET.Element,
+        scope: _Scope,
+        folder: Path | None,
+        skip=(),
+    ) -> None:
         found, macro = scope.lookup("macros", name)
         if not found:
-            raise self.fail("a xacro element that is no macro defined before it, nor one "
-                            "omnikin supports (property, arg, macro, if, unless, insert_block, "
-                            "include, call)")
+            raise self.fail(
+                "a xacro element that is no macro defined before it, nor one "
+                "omnikin supports (property, arg, macro, if, unless, insert_block, "
+                "include, call)"
+            )
         self.step()
         self.count_call()
         self.macro_depth += 1
@@ -718,8 +788,9 @@ class _Expander:
                         raise self.fail("a macro call without the block its **parameter needs")
                     inner.blocks[pname] = [c for c in blocks.pop(0) if isinstance(c.tag, str)]
                 elif pname in given:
-                    inner.props[pname] = self.value(given[pname], scope,
-                                                    f"<xacro:{name}> parameter")
+                    inner.props[pname] = self.value(
+                        given[pname], scope, f"<xacro:{name}> parameter"
+                    )
                 else:
                     ok = False
                     if inherit:
@@ -727,36 +798,41 @@ class _Expander:
                         if ok:
                             inner.props[pname] = value
                     if not ok and default is not None:
-                        inner.props[pname] = self.value(default, scope,
-                                                        "<xacro:macro> default")
+                        inner.props[pname] = self.value(default, scope, "<xacro:macro> default")
                         ok = True
                     if not ok:
-                        raise self.fail("a macro call without a value for a parameter that has "
-                                        "no default")
+                        raise self.fail(
+                            "a macro call without a value for a parameter that has no default"
+                        )
             self.children(macro.body, out, inner, macro.folder)
         finally:
             self.macro_depth -= 1
 
-    def include(self, el: ET.Element, out: ET.Element, scope: _Scope,
-                folder: Path | None) -> None:
+    def include(self, el: ET.Element, out: ET.Element, scope: _Scope, folder: Path | None) -> None:
         where = "<xacro:include>"
         name = self.string(self.required(el, "filename", where), scope, f"{where} filename")
         if el.get("ns") is not None:
             raise self.fail("<xacro:include ns=...> is not supported")
         if name.startswith("package://"):
-            raise self.fail("refused: an include through $(find ...): omnikin never resolves "
-                            "ROS packages; copy the file next to the top file")
+            raise self.fail(
+                "refused: an include through $(find ...): omnikin never resolves "
+                "ROS packages; copy the file next to the top file"
+            )
         if not self.trust:
-            raise self.fail("refused: <xacro:include> reads another file; only with "
-                            "--trust-xacro (trust=True), and only inside the top file's folder")
+            raise self.fail(
+                "refused: <xacro:include> reads another file; only with "
+                "--trust-xacro (trust=True), and only inside the top file's folder"
+            )
         if folder is None or self.top_folder is None:
             raise self.fail("refused: <xacro:include> in xacro text that is not a file")
         if any(c in name for c in "*?["):
             raise self.fail("glob patterns in <xacro:include> are not supported")
         target = (folder / name).resolve()
         if not target.is_relative_to(self.top_folder):
-            raise self.fail("refused: <xacro:include> of a file outside the top file's folder "
-                            "(the resolved path, symbolic links followed)")
+            raise self.fail(
+                "refused: <xacro:include> of a file outside the top file's folder "
+                "(the resolved path, symbolic links followed)"
+            )
         if target in self.files:
             raise self.fail("a file includes itself")
         self.includes += 1
@@ -785,7 +861,7 @@ class _Expander:
 def _parse(text: str):
     """The syntax tree of an expression, or why it is refused (macros repeat the same
     expressions: each is parsed once).  The trees are only read, never changed."""
-    with warnings.catch_warnings():           # "invalid decimal literal" for 1if: an error here
+    with warnings.catch_warnings():  # "invalid decimal literal" for 1if: an error here
         warnings.simplefilter("ignore", SyntaxWarning)
         tree = ast.parse(text, mode="eval")
     try:
@@ -806,8 +882,7 @@ def _refuse_escapes(tree: ast.AST) -> None:
             raise _Fail(_FORBIDDEN[node.id])
     for node in nodes:
         if isinstance(node, ast.Attribute) and node.attr.startswith("_"):
-            raise _Fail("attribute access ('.') is not accepted (only math.<function> and "
-                        "math.pi)")
+            raise _Fail("attribute access ('.') is not accepted (only math.<function> and math.pi)")
         if isinstance(node, ast.Name) and node.id.startswith("__"):
             raise _Fail("names starting with __ are not accepted")
 
@@ -816,8 +891,15 @@ def _short(tag: str) -> str:
     return tag.rsplit("}", 1)[-1]
 
 
-def expand_xacro(root: ET.Element, source: str, path=None, *, trust: bool = False,
-                 args=None, max_chars: int = 5_000_000) -> ET.Element:
+def expand_xacro(
+    root: ET.Element,
+    source: str,
+    path=None,
+    *,
+    trust: bool = False,
+    args=None,
+    max_chars: int = 5_000_000,
+) -> ET.Element:
     """Expand a parsed xacro document into plain URDF (a new element tree).
 
     Parameters

@@ -35,7 +35,7 @@ def half_angle_cotangent(phi):
     p = np.asarray(phi, dtype=float)
     small = np.abs(p) < _SERIES
     h = np.where(small, 1.0, 0.5 * p)
-    out = np.where(small, 1.0 - p * p / 12.0 - p ** 4 / 720.0, h / np.tan(h))
+    out = np.where(small, 1.0 - p * p / 12.0 - p**4 / 720.0, h / np.tan(h))
     return float(out) if out.ndim == 0 else out
 
 
@@ -48,8 +48,10 @@ def se2_log(displacement):
     d = finite_array("displacement", displacement, 3, "component (x, y, φ)")
     phi = d[..., 2]
     if np.any(np.abs(phi) >= 2.0 * math.pi):
-        raise GeometryError("displacement: |φ| must be < 2π (a turn of a full revolution or more "
-                            "in one step has no unique constant twist)")
+        raise GeometryError(
+            "displacement: |φ| must be < 2π (a turn of a full revolution or more "
+            "in one step has no unique constant twist)"
+        )
     a = half_angle_cotangent(phi)
     h = 0.5 * phi
     out = np.empty(d.shape)

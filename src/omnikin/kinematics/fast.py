@@ -32,8 +32,15 @@ from collections.abc import Callable
 
 import numpy as np
 
-__all__ = ["SCALAR_TYPES", "ENTRY_TYPES", "single_wheel_speeds", "single_world_velocity",
-           "tuple_wheel_speeds", "tuple_world_velocity", "FastKinematics"]
+__all__ = [
+    "SCALAR_TYPES",
+    "ENTRY_TYPES",
+    "single_wheel_speeds",
+    "single_world_velocity",
+    "tuple_wheel_speeds",
+    "tuple_world_velocity",
+    "FastKinematics",
+]
 
 #: Types of ``theta`` the fast path accepts (anything else takes the general path).
 SCALAR_TYPES = frozenset({float, int, np.float64, np.float32, np.int64, np.int32})
@@ -42,8 +49,14 @@ SCALAR_TYPES = frozenset({float, int, np.float64, np.float32, np.int64, np.int32
 #: (NumPy's promotion), booleans and complex numbers are refused by the general path.
 ENTRY_TYPES = frozenset({float, int, np.float64, np.int64, np.int32})
 
-_GLOBALS = {"_cos": math.cos, "_sin": math.sin, "_array": np.array, "_ndarray": np.ndarray,
-            "_SCALARS": SCALAR_TYPES, "_ENTRIES": ENTRY_TYPES}
+_GLOBALS = {
+    "_cos": math.cos,
+    "_sin": math.sin,
+    "_array": np.array,
+    "_ndarray": np.ndarray,
+    "_SCALARS": SCALAR_TYPES,
+    "_ENTRIES": ENTRY_TYPES,
+}
 
 
 def _literal(x) -> str:
@@ -91,20 +104,25 @@ def single_wheel_speeds(body_jacobian) -> Callable:
     if gb.ndim != 2 or gb.shape[1] != 3:
         raise ValueError(f"body_jacobian has shape {gb.shape}: expected (n, 3)")
     rows = ",\n            ".join(
-        f"{_literal(a)} * bx + {_literal(b)} * by + {_literal(m)} * w" for a, b, m in gb)
-    source = ("def wheel_speeds(velocity, theta):\n" + _PROLOGUE.format(arg="velocity")
-              + "        vx, vy, w = velocity\n"
-              # x - x == 0 only for finite x: NaN/inf take the general path, which refuses them;
-              # so do booleans and complex numbers (their types are not in _SCALARS)
-              + "        if not (vx - vx == 0.0 and vy - vy == 0.0 and w - w == 0.0\n"
-              + "                and theta - theta == 0.0 and vx.__class__ in _ENTRIES\n"
-              + "                and vy.__class__ in _ENTRIES and w.__class__ in _ENTRIES):\n"
-              + "            return None\n"
-              + "        c = _cos(theta)\n"
-              + "        s = _sin(theta)\n"
-              + "        bx = c * vx + s * vy\n"      # R(θ)ᵀ (ẋ, ẏ): the body twist (Eq.14)
-              + "        by = c * vy - s * vx\n"
-              + f"        return _array([\n            {rows}])\n" + _EPILOGUE)
+        f"{_literal(a)} * bx + {_literal(b)} * by + {_literal(m)} * w" for a, b, m in gb
+    )
+    source = (
+        "def wheel_speeds(velocity, theta):\n"
+        + _PROLOGUE.format(arg="velocity")
+        + "        vx, vy, w = velocity\n"
+        # x - x == 0 only for finite x: NaN/inf take the general path, which refuses them;
+        # so do booleans and complex numbers (their types are not in _SCALARS)
+        + "        if not (vx - vx == 0.0 and vy - vy == 0.0 and w - w == 0.0\n"
+        + "                and theta - theta == 0.0 and vx.__class__ in _ENTRIES\n"
+        + "                and vy.__class__ in _ENTRIES and w.__class__ in _ENTRIES):\n"
+        + "            return None\n"
+        + "        c = _cos(theta)\n"
+        + "        s = _sin(theta)\n"
+        + "        bx = c * vx + s * vy\n"  # R(θ)ᵀ (ẋ, ẏ): the body twist (Eq.14)
+        + "        by = c * vy - s * vx\n"
+        + f"        return _array([\n            {rows}])\n"
+        + _EPILOGUE
+    )
     return _build("wheel_speeds", source)
 
 
@@ -121,16 +139,24 @@ def single_world_velocity(body_pseudo_inverse) -> Callable:
     names = ", ".join(f"u{i}" for i in range(n))
     twist = "".join(
         f"        t{r} = " + " + ".join(f"{_literal(gp[r, i])} * u{i}" for i in range(n)) + "\n"
-        for r in range(3))
-    source = ("def world_velocity(wheel_speeds, theta):\n" + _PROLOGUE.format(arg="wheel_speeds")
-              + f"        {names}, = wheel_speeds\n"
-              + "        if not (" + " and ".join(f"u{i} - u{i} == 0.0" for i in range(n))
-              + " and theta - theta == 0.0 and "
-              + " and ".join(f"u{i}.__class__ in _ENTRIES" for i in range(n)) + "):\n"
-              + "            return None\n" + twist
-              + "        c = _cos(theta)\n"
-              + "        s = _sin(theta)\n"
-              + "        return _array([c * t0 - s * t1, s * t0 + c * t1, t2])\n" + _EPILOGUE)
+        for r in range(3)
+    )
+    source = (
+        "def world_velocity(wheel_speeds, theta):\n"
+        + _PROLOGUE.format(arg="wheel_speeds")
+        + f"        {names}, = wheel_speeds\n"
+        + "        if not ("
+        + " and ".join(f"u{i} - u{i} == 0.0" for i in range(n))
+        + " and theta - theta == 0.0 and "
+        + " and ".join(f"u{i}.__class__ in _ENTRIES" for i in range(n))
+        + "):\n"
+        + "            return None\n"
+        + twist
+        + "        c = _cos(theta)\n"
+        + "        s = _sin(theta)\n"
+        + "        return _array([c * t0 - s * t1, s * t0 + c * t1, t2])\n"
+        + _EPILOGUE
+    )
     return _build("world_velocity", source)
 
 
@@ -142,18 +168,21 @@ def tuple_wheel_speeds(body_jacobian) -> Callable:
     """
     gb = np.asarray(body_jacobian, dtype=float)
     rows = ",\n            ".join(
-        f"{_literal(a)} * bx + {_literal(b)} * by + {_literal(m)} * w" for a, b, m in gb)
-    source = ("def wheel_speeds_tuple(vx, vy, w, theta):\n"
-              "    if not (vx.__class__ in _ENTRIES and vy.__class__ in _ENTRIES\n"
-              "            and w.__class__ in _ENTRIES and theta.__class__ in _SCALARS\n"
-              "            and vx - vx == 0.0 and vy - vy == 0.0 and w - w == 0.0\n"
-              "            and theta - theta == 0.0):\n"
-              "        return None\n"
-              "    c = _cos(theta)\n"
-              "    s = _sin(theta)\n"
-              "    bx = c * vx + s * vy\n"
-              "    by = c * vy - s * vx\n"
-              f"    return (\n            {rows},)\n")
+        f"{_literal(a)} * bx + {_literal(b)} * by + {_literal(m)} * w" for a, b, m in gb
+    )
+    source = (
+        "def wheel_speeds_tuple(vx, vy, w, theta):\n"
+        "    if not (vx.__class__ in _ENTRIES and vy.__class__ in _ENTRIES\n"
+        "            and w.__class__ in _ENTRIES and theta.__class__ in _SCALARS\n"
+        "            and vx - vx == 0.0 and vy - vy == 0.0 and w - w == 0.0\n"
+        "            and theta - theta == 0.0):\n"
+        "        return None\n"
+        "    c = _cos(theta)\n"
+        "    s = _sin(theta)\n"
+        "    bx = c * vx + s * vy\n"
+        "    by = c * vy - s * vx\n"
+        f"    return (\n            {rows},)\n"
+    )
     return _build("wheel_speeds_tuple", source)
 
 
@@ -166,24 +195,27 @@ def tuple_world_velocity(body_pseudo_inverse) -> Callable:
     names = ", ".join(f"u{i}" for i in range(n))
     twist = "".join(
         f"    t{r} = " + " + ".join(f"{_literal(gp[r, i])} * u{i}" for i in range(n)) + "\n"
-        for r in range(3))
-    source = ("def world_velocity_tuple(wheel_speeds, theta):\n"
-              # a dict would unpack as its keys, a set in hash order: the general path refuses
-              "    k = wheel_speeds.__class__\n"
-              "    if k is not list and k is not tuple and k is not _ndarray:\n"
-              "        return None\n"
-              "    try:\n"
-              f"        {names}, = wheel_speeds\n"
-              "    except (TypeError, ValueError):\n"
-              "        return None\n"
-              "    if not (" + " and ".join(f"u{i}.__class__ in _ENTRIES" for i in range(n))
-              + " and theta.__class__ in _SCALARS and "
-              + " and ".join(f"u{i} - u{i} == 0.0" for i in range(n))
-              + " and theta - theta == 0.0):\n"
-              "        return None\n" + twist
-              + "    c = _cos(theta)\n"
-              "    s = _sin(theta)\n"
-              "    return (c * t0 - s * t1, s * t0 + c * t1, t2)\n")
+        for r in range(3)
+    )
+    source = (
+        "def world_velocity_tuple(wheel_speeds, theta):\n"
+        # a dict would unpack as its keys, a set in hash order: the general path refuses
+        "    k = wheel_speeds.__class__\n"
+        "    if k is not list and k is not tuple and k is not _ndarray:\n"
+        "        return None\n"
+        "    try:\n"
+        f"        {names}, = wheel_speeds\n"
+        "    except (TypeError, ValueError):\n"
+        "        return None\n"
+        "    if not ("
+        + " and ".join(f"u{i}.__class__ in _ENTRIES" for i in range(n))
+        + " and theta.__class__ in _SCALARS and "
+        + " and ".join(f"u{i} - u{i} == 0.0" for i in range(n))
+        + " and theta - theta == 0.0):\n"
+        "        return None\n" + twist + "    c = _cos(theta)\n"
+        "    s = _sin(theta)\n"
+        "    return (c * t0 - s * t1, s * t0 + c * t1, t2)\n"
+    )
     return _build("world_velocity_tuple", source)
 
 

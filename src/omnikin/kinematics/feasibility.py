@@ -40,10 +40,18 @@ from .._arrays import readonly
 from .._checks import number, refuse_unordered, show
 from ..errors import GeometryError, SimulationError
 
-__all__ = ["FeasibleRegion", "feasible_region", "max_speed", "wheel_limits", "DirectionalSpeed",
-           "SPEED_LIMIT_RANGE", "MAX_LIMIT_RATIO", "speed_limits"]
+__all__ = [
+    "FeasibleRegion",
+    "feasible_region",
+    "max_speed",
+    "wheel_limits",
+    "DirectionalSpeed",
+    "SPEED_LIMIT_RANGE",
+    "MAX_LIMIT_RATIO",
+    "speed_limits",
+]
 
-_ACTIVE_TOL = 1e-9     # relative: a constraint with |g·ξ|/L ≥ 1 − this is active at ξ
+_ACTIVE_TOL = 1e-9  # relative: a constraint with |g·ξ|/L ≥ 1 − this is active at ξ
 
 #: The wheel speed limits [rad/s] the feasible region accepts: from 1e-3 rad/s (a wheel turning
 #: once in an hour and a half) to 1e5 rad/s (a million rpm, far above any motor).  Outside it a
@@ -53,8 +61,9 @@ SPEED_LIMIT_RANGE = (1e-3, 1e5)
 MAX_LIMIT_RATIO = 1e6
 
 
-def wheel_limits(limit, n_wheels: int, name: str = "wheel_speed_limit",
-                 unit: str = "rad/s") -> np.ndarray:
+def wheel_limits(
+    limit, n_wheels: int, name: str = "wheel_speed_limit", unit: str = "rad/s"
+) -> np.ndarray:
     """``limit`` as one finite value > 0 per wheel, shape (n,): a scalar is shared by all wheels.
 
     Raises :class:`~omnikin.SimulationError` naming the wheel (``wheel_speed_limit[2] = 0.0: must
@@ -64,25 +73,32 @@ def wheel_limits(limit, n_wheels: int, name: str = "wheel_speed_limit",
     [60.0, 60.0, 60.0]
     """
     if isinstance(limit, (str, bytes, bool)) or limit is None:
-        raise SimulationError(f"{name} = {show(limit)}: must be a number > 0 [{unit}] or one per wheel")
+        raise SimulationError(
+            f"{name} = {show(limit)}: must be a number > 0 [{unit}] or one per wheel"
+        )
     try:
         a = np.asarray(limit, dtype=float)
     except (TypeError, ValueError):
-        raise SimulationError(f"{name} = {show(limit)}: must be a number > 0 [{unit}] or one per "
-                              f"wheel") from None
+        raise SimulationError(
+            f"{name} = {show(limit)}: must be a number > 0 [{unit}] or one per wheel"
+        ) from None
     if a.ndim == 0:
         a = np.full(n_wheels, float(a))
         scalar = True
     else:
         scalar = False
     if a.shape != (n_wheels,):
-        raise SimulationError(f"{name} has shape {a.shape}: expected a scalar or ({n_wheels},), "
-                              f"one value per wheel [{unit}]")
+        raise SimulationError(
+            f"{name} has shape {a.shape}: expected a scalar or ({n_wheels},), "
+            f"one value per wheel [{unit}]"
+        )
     bad = ~(np.isfinite(a) & (a > 0))
     if bad.any():
         i = int(np.argmax(bad))
         where = "" if scalar else f"[{i}]"
-        raise SimulationError(f"{name}{where} = {float(a[i])!r}: must be a finite number > 0 [{unit}]")
+        raise SimulationError(
+            f"{name}{where} = {float(a[i])!r}: must be a finite number > 0 [{unit}]"
+        )
     return a
 
 
@@ -101,38 +117,46 @@ def speed_limits(limit, n_wheels: int, name: str = "wheel_speed_limit") -> np.nd
     if bad.any():
         i = int(np.argmax(bad))
         where = "" if np.ndim(limit) == 0 else f"[{i}]"
-        raise SimulationError(f"{name}{where} = {float(a[i])!r}: must be between {low:g} and "
-                              f"{high:g} rad/s")
+        raise SimulationError(
+            f"{name}{where} = {float(a[i])!r}: must be between {low:g} and {high:g} rad/s"
+        )
     if a.max() > MAX_LIMIT_RATIO * a.min():
-        raise SimulationError(f"{name}: the highest limit ({a.max():g} rad/s) is more than "
-                              f"{MAX_LIMIT_RATIO:g} times the lowest ({a.min():g} rad/s)")
+        raise SimulationError(
+            f"{name}: the highest limit ({a.max():g} rad/s) is more than "
+            f"{MAX_LIMIT_RATIO:g} times the lowest ({a.min():g} rad/s)"
+        )
     return a
 
 
 def _directions(direction) -> np.ndarray:
-    refuse_unordered("direction", direction, "expected a body twist (v_x, v_y, ω) of shape (3,) "
-                     "or (..., 3)")
+    refuse_unordered(
+        "direction", direction, "expected a body twist (v_x, v_y, ω) of shape (3,) or (..., 3)"
+    )
     try:
         d = None if isinstance(direction, (str, bytes)) else np.asarray(direction, dtype=float)
     except (TypeError, ValueError):
         d = None
     if d is None or d.ndim == 0 or d.shape[-1] != 3:
-        raise GeometryError(f"direction = {show(direction)}: expected a body twist (v_x, v_y, ω) of "
-                            f"shape (3,) or (..., 3)")
+        raise GeometryError(
+            f"direction = {show(direction)}: expected a body twist (v_x, v_y, ω) of "
+            f"shape (3,) or (..., 3)"
+        )
     if not np.all(np.isfinite(d)):
         raise GeometryError(f"direction = {show(direction)}: entries must be finite")
     zero = ~np.any(d != 0.0, axis=-1)
     if np.any(zero):
         idx = np.unravel_index(int(np.argmax(zero)), zero.shape)
         where = "" if d.ndim == 1 else f"[{', '.join(str(int(i)) for i in idx)}]"
-        raise GeometryError(f"direction{where} is (0, 0, 0): a direction of travel must be non-zero")
+        raise GeometryError(
+            f"direction{where} is (0, 0, 0): a direction of travel must be non-zero"
+        )
     return d
 
 
 def max_speed(body_jacobian: np.ndarray, limits: np.ndarray, direction) -> np.ndarray | float:
     """s* = min_i L_i / |g_i·d|: the largest s ≥ 0 with |G_b·(s·d)| ≤ L (``d`` of shape (..., 3))."""
     d = _directions(direction)
-    gd = np.abs(d @ body_jacobian.T)                    # (..., n)
+    gd = np.abs(d @ body_jacobian.T)  # (..., n)
     with np.errstate(divide="ignore", over="ignore"):
         s = np.min(np.where(gd > 0, limits / np.where(gd > 0, gd, 1.0), np.inf), axis=-1)
     return float(s) if s.ndim == 0 else s
@@ -180,8 +204,11 @@ class FeasibleRegion:
         fast, slow = self.fastest_direction(), self.slowest_direction()
         same = float(np.ptp(lim)) == 0.0
         return [
-            ("wheels", f"{self.n_wheels} wheels, |u_i| ≤ " + (
-                f"{lim[0]:.4g} rad/s" if same else f"{lim.min():.4g} … {lim.max():.4g} rad/s")),
+            (
+                "wheels",
+                f"{self.n_wheels} wheels, |u_i| ≤ "
+                + (f"{lim[0]:.4g} rad/s" if same else f"{lim.min():.4g} … {lim.max():.4g} rad/s"),
+            ),
             ("polytope", f"{self.vertices.shape[0]} vertices, {2 * self.n_wheels} half-spaces"),
             ("fastest", f"{fast.speed:.4g} m/s at {fast.angle_deg:.4g}° (body frame)"),
             ("slowest", f"{slow.speed:.4g} m/s at {slow.angle_deg:.4g}°"),
@@ -190,8 +217,10 @@ class FeasibleRegion:
 
     def __repr__(self) -> str:
         f = dict(self._facts())
-        return (f"FeasibleRegion({f['wheels']}; {f['polytope']}; fastest {f['fastest']}, "
-                f"slowest {f['slowest']}, {f['turning in place']} turning in place)")
+        return (
+            f"FeasibleRegion({f['wheels']}; {f['polytope']}; fastest {f['fastest']}, "
+            f"slowest {f['slowest']}, {f['turning in place']} turning in place)"
+        )
 
     def _repr_html_(self) -> str:
         from .._display import facts_table
@@ -242,7 +271,7 @@ class FeasibleRegion:
     def faces(self) -> list[np.ndarray]:
         """One (m, 3) array of vertices per facet of the polytope, ordered around the facet."""
         a, b = self.halfspaces
-        util = (self.vertices @ a.T) / b                    # (V, 2n)
+        util = (self.vertices @ a.T) / b  # (V, 2n)
         out = []
         for k in range(a.shape[0]):
             on = util[:, k] >= 1.0 - 1e-7
@@ -269,15 +298,18 @@ class FeasibleRegion:
         w = _finite_scalar("omega", omega)
         g = self.body_jacobian
         c = np.concatenate([g[:, :2], -g[:, :2]])
-        d = np.concatenate([self.wheel_speed_limit - g[:, 2] * w,
-                            self.wheel_speed_limit + g[:, 2] * w])
+        d = np.concatenate(
+            [self.wheel_speed_limit - g[:, 2] * w, self.wheel_speed_limit + g[:, 2] * w]
+        )
         return _clip_polygon(c, d)
 
     def top_speed(self, direction_angle) -> np.ndarray | float:
         """Top translational speed [m/s] along the body direction angle(s) [rad] at ω = 0."""
         a = np.asarray(direction_angle, dtype=float)
         if not np.all(np.isfinite(a)):
-            raise GeometryError(f"direction_angle = {show(direction_angle)}: must be finite (radians)")
+            raise GeometryError(
+                f"direction_angle = {show(direction_angle)}: must be finite (radians)"
+            )
         d = np.stack([np.cos(a), np.sin(a), np.zeros_like(a)], axis=-1)
         return self.max_speed(d)
 
@@ -329,13 +361,21 @@ def _clip_polygon(c: np.ndarray, d: np.ndarray) -> np.ndarray:
     if sv[-1] <= 0:
         raise GeometryError("the translation constraints do not bound the polygon")
     big = 2.0 * (np.linalg.norm(np.maximum(d, 0.0)) / sv[-1]) + 1.0
-    lines_c = list(c) + [np.array([1.0, 0.0]), np.array([0.0, 1.0]),
-                         np.array([-1.0, 0.0]), np.array([0.0, -1.0])]
+    lines_c = list(c) + [
+        np.array([1.0, 0.0]),
+        np.array([0.0, 1.0]),
+        np.array([-1.0, 0.0]),
+        np.array([0.0, -1.0]),
+    ]
     lines_d = list(d) + [big] * 4
     nb = len(c)
-    verts = [np.array([big, -big]), np.array([big, big]), np.array([-big, big]),
-             np.array([-big, -big])]
-    labels = [nb, nb + 1, nb + 2, nb + 3]          # edge j (verts[j] → verts[j+1]) lies on it
+    verts = [
+        np.array([big, -big]),
+        np.array([big, big]),
+        np.array([-big, big]),
+        np.array([-big, -big]),
+    ]
+    labels = [nb, nb + 1, nb + 2, nb + 3]  # edge j (verts[j] → verts[j+1]) lies on it
     scale = big
     for k in range(nb):
         ck, dk = c[k], d[k]
@@ -396,7 +436,7 @@ def _clip_polygon(c: np.ndarray, d: np.ndarray) -> np.ndarray:
 def _polytope_vertices(gb: np.ndarray, limits: np.ndarray) -> np.ndarray:
     """Vertices of {ξ : |G_b ξ| ≤ L}: the facets of conv{±g_i/L_i} (polar duality), each vertex
     recomputed by least squares from all the constraints active at it, deduplicated by that set."""
-    from scipy.spatial import ConvexHull   # scipy comes with python-control; only loaded here
+    from scipy.spatial import ConvexHull  # scipy comes with python-control; only loaded here
 
     # scale-free: the hull is computed on the points with each column scaled to at most 1
     # (a linear map D keeps the hull's faces), and the vertices are mapped back by D, so the
@@ -404,14 +444,18 @@ def _polytope_vertices(gb: np.ndarray, limits: np.ndarray) -> np.ndarray:
     a = gb / limits[:, None]
     col = np.max(np.abs(a), axis=0)
     if not np.all(np.isfinite(col) & (col > 0)):
-        raise GeometryError("the wheel constraints do not bound every body twist (a zero "
-                            "column of G_b): no feasible region")
+        raise GeometryError(
+            "the wheel constraints do not bound every body twist (a zero "
+            "column of G_b): no feasible region"
+        )
     pts = np.concatenate([a, -a]) / col
     try:
         hull = ConvexHull(pts)
-    except Exception as exc:      # qhull: a flat point set (rank G_b < 3 to rounding)
-        raise GeometryError(f"the wheel constraints do not bound a region of body twists "
-                            f"(qhull: {type(exc).__name__}): is rank G_b = 3?") from None
+    except Exception as exc:  # qhull: a flat point set (rank G_b < 3 to rounding)
+        raise GeometryError(
+            f"the wheel constraints do not bound a region of body twists "
+            f"(qhull: {type(exc).__name__}): is rank G_b = 3?"
+        ) from None
     found = {}
     for simplex in hull.simplices:
         p = pts[simplex]
@@ -427,8 +471,9 @@ def _polytope_vertices(gb: np.ndarray, limits: np.ndarray) -> np.ndarray:
         sol, *_ = np.linalg.lstsq(pts[active], np.ones(active.size), rcond=None)
         found[key] = sol
     v = np.array(list(found.values())) / col
-    order = np.lexsort((np.arctan2(v[:, 1], v[:, 0]),
-                        np.round(v[:, 2] / np.max(np.abs(v[:, 2])), 12)))
+    order = np.lexsort(
+        (np.arctan2(v[:, 1], v[:, 0]), np.round(v[:, 2] / np.max(np.abs(v[:, 2])), 12))
+    )
     return v[order]
 
 
@@ -467,5 +512,8 @@ def feasible_region(robot, wheel_speed_limit) -> FeasibleRegion:
     """
     gb = np.asarray(robot.body_jacobian, dtype=float)
     limits = speed_limits(wheel_speed_limit, gb.shape[0])
-    return FeasibleRegion(readonly(gb, copy=True), readonly(limits, copy=True),
-                          readonly(_polytope_vertices(gb, limits), copy=True))
+    return FeasibleRegion(
+        readonly(gb, copy=True),
+        readonly(limits, copy=True),
+        readonly(_polytope_vertices(gb, limits), copy=True),
+    )

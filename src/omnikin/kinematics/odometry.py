@@ -78,9 +78,13 @@ def odometry_step(robot: Robot, pose, wheel_angle_deltas, heading=None):
     """
     _check_robot(robot)
     p = _finite_array("pose", pose, 3, "coordinate (x, y, θ)")
-    d = _finite_array("wheel_angle_deltas", wheel_angle_deltas, robot.n_wheels,
-                      f"wheel of the robot ({robot.n_wheels} wheels)")
-    twist = robot.body_twist(d)                                     # G_b†·Δφ (Eq.28, erratum 2)
+    d = _finite_array(
+        "wheel_angle_deltas",
+        wheel_angle_deltas,
+        robot.n_wheels,
+        f"wheel of the robot ({robot.n_wheels} wheels)",
+    )
+    twist = robot.body_twist(d)  # G_b†·Δφ (Eq.28, erratum 2)
     residual = robot.residual(d)
     if heading is not None:
         h = finite_angles("heading", heading)
@@ -129,37 +133,55 @@ class Odometry:
             if a.ndim != 1:
                 raise GeometryError(f"{name} has shape {a.shape}: expected (3,)")
             object.__setattr__(self, name, tuple(float(v) for v in a))
-        object.__setattr__(self, "gyro_offset", number("gyro_offset", self.gyro_offset, error=GeometryError))
-        res = np.zeros(robot.n_wheels) if self.residual is None else _finite_array(
-            "residual", self.residual, robot.n_wheels, "wheel of the robot")
+        object.__setattr__(
+            self, "gyro_offset", number("gyro_offset", self.gyro_offset, error=GeometryError)
+        )
+        res = (
+            np.zeros(robot.n_wheels)
+            if self.residual is None
+            else _finite_array("residual", self.residual, robot.n_wheels, "wheel of the robot")
+        )
         if res.ndim != 1:
             raise GeometryError(f"residual has shape {res.shape}: expected ({robot.n_wheels},)")
         object.__setattr__(self, "residual", tuple(float(v) for v in res))
 
     @classmethod
-    def start(cls, robot: Robot, pose=(0.0, 0.0, 0.0), *, gyro_angle: float | None = None
-              ) -> Odometry:
+    def start(
+        cls, robot: Robot, pose=(0.0, 0.0, 0.0), *, gyro_angle: float | None = None
+    ) -> Odometry:
         """Odometry at ``pose``; with ``gyro_angle`` (the gyro's reading now) later gyro readings
         are taken relative to it, as WPILib's ``MecanumDriveOdometry(kinematics, gyroAngle, …,
         initialPose)`` does."""
         odometry = cls(robot, pose)
         if gyro_angle is None:
             return odometry
-        return replace(odometry, gyro_offset=odometry.theta - number("gyro_angle", gyro_angle, error=GeometryError))
+        return replace(
+            odometry,
+            gyro_offset=odometry.theta - number("gyro_angle", gyro_angle, error=GeometryError),
+        )
 
     def update(self, wheel_angle_deltas, *, gyro_angle: float | None = None) -> Odometry:
         """The odometry after the wheels turned by ``wheel_angle_deltas`` (Δφ [rad], shape (n,),
         the robot's wheel order).  With ``gyro_angle`` [rad] the heading is the gyro's (plus
         :attr:`gyro_offset`) and only the translation comes from the wheels."""
-        heading = None if gyro_angle is None else (
-            number("gyro_angle", gyro_angle, error=GeometryError) + self.gyro_offset)
+        heading = (
+            None
+            if gyro_angle is None
+            else (number("gyro_angle", gyro_angle, error=GeometryError) + self.gyro_offset)
+        )
         pose, twist, residual = odometry_step(self.robot, self.pose, wheel_angle_deltas, heading)
         if pose.ndim != 1:
             raise GeometryError(
                 f"wheel_angle_deltas has shape {np.shape(wheel_angle_deltas)}: expected "
-                f"({self.robot.n_wheels},); use odometry_step for batches")
-        return Odometry(self.robot, tuple(pose.tolist()), self.gyro_offset, tuple(twist.tolist()),
-                        tuple(residual.tolist()))
+                f"({self.robot.n_wheels},); use odometry_step for batches"
+            )
+        return Odometry(
+            self.robot,
+            tuple(pose.tolist()),
+            self.gyro_offset,
+            tuple(twist.tolist()),
+            tuple(residual.tolist()),
+        )
 
     @property
     def x(self) -> float:

@@ -49,8 +49,13 @@ def six_omni(l: float = 0.5, radius: float = DEFAULT_RADIUS) -> Robot:
 
     Wheels at 0°, 90°, 135°, 180°, −135°, −90° (Eq.41–46), α = (90°, 180°, −135°, −90°, −45°, 0°).
     """
-    return _on_circle(l, (0.0, 90.0, 135.0, 180.0, -135.0, -90.0),
-                      (90.0, 180.0, -135.0, -90.0, -45.0, 0.0), radius, "six-omni")
+    return _on_circle(
+        l,
+        (0.0, 90.0, 135.0, 180.0, -135.0, -90.0),
+        (90.0, 180.0, -135.0, -90.0, -45.0, 0.0),
+        radius,
+        "six-omni",
+    )
 
 
 #: Preset factories by the names robot and scenario files use (``preset: four_mecanum``).

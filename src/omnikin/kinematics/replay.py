@@ -36,15 +36,21 @@ from ..errors import ConfigError, GeometryError
 from ..geometry import se2_exp, wrap_angle
 from .robot import Robot
 
-__all__ = ["dead_reckon", "replay", "Replay", "tracker_to_body", "heading_of",
-           "body_to_tracker", "HEADINGS"]
+__all__ = [
+    "dead_reckon",
+    "replay",
+    "Replay",
+    "tracker_to_body",
+    "heading_of",
+    "body_to_tracker",
+    "HEADINGS",
+]
 
 #: Where :func:`replay` takes the heading from.
 HEADINGS = ("wheels", "gyro", "truth")
 
 
-def dead_reckon(robot: Robot, angles, pose0=(0.0, 0.0, 0.0), *, heading=None,
-                pseudo_inverse=None):
+def dead_reckon(robot: Robot, angles, pose0=(0.0, 0.0, 0.0), *, heading=None, pseudo_inverse=None):
     """Integrate cumulative wheel angles into world poses, exactly on SE(2), all at once.
 
     Parameters
@@ -91,8 +97,8 @@ def dead_reckon(robot: Robot, angles, pose0=(0.0, 0.0, 0.0), *, heading=None,
         raise GeometryError(f"pose0 has shape {p0.shape}: expected (3,)")
     pinv = robot.body_pseudo_inverse if pseudo_inverse is None else pseudo_inverse
     # wheels along the rows: a (3 × n)·(n × N) product is many times faster than (N × n)·(n × 3)
-    delta = np.diff(np.ascontiguousarray(phi.T), axis=1)             # Δφ_k, shape (n, N − 1)
-    twists = pinv @ delta                                            # ξ_k = G_b†·Δφ_k
+    delta = np.diff(np.ascontiguousarray(phi.T), axis=1)  # Δφ_k, shape (n, N − 1)
+    twists = pinv @ delta  # ξ_k = G_b†·Δφ_k
     residuals = delta - robot.body_jacobian @ twists
     if heading is not None:
         h = finite_array("heading", heading, None, "sample", axis=0)
@@ -110,8 +116,8 @@ def _integrate(p0: np.ndarray, twists: np.ndarray) -> np.ndarray:
     theta = np.empty(n)
     theta[0] = p0[2]
     theta[1:] = twists[2]
-    np.cumsum(theta, out=theta)                     # θ_k, summed in the loop's order
-    local = se2_exp(twists.T, 1.0)                  # δ_k in the frame at the start of step k
+    np.cumsum(theta, out=theta)  # θ_k, summed in the loop's order
+    local = se2_exp(twists.T, 1.0)  # δ_k in the frame at the start of step k
     c, s = np.cos(theta[:-1]), np.sin(theta[:-1])
     x = np.empty(n)
     y = np.empty(n)
@@ -191,8 +197,9 @@ class Replay:
 
     def _truth(self) -> np.ndarray:
         if self.truth is None:
-            raise ConfigError(f"{self.source}: no ground truth: errors need x_true, y_true, "
-                              f"theta_true")
+            raise ConfigError(
+                f"{self.source}: no ground truth: errors need x_true, y_true, theta_true"
+            )
         return self.truth
 
     @property
@@ -205,12 +212,19 @@ class Replay:
         """``final_position_error`` [m], ``final_heading_error`` [rad] (absolute, wrapped),
         ``max_position_error`` [m], ``max_heading_error`` [rad], ``path_length`` [m],
         ``duration`` [s], ``samples``."""
-        out = {"samples": int(self.t.shape[0]), "duration": float(self.t[-1] - self.t[0]),
-               "path_length": self.path_length}
+        out = {
+            "samples": int(self.t.shape[0]),
+            "duration": float(self.t[-1] - self.t[0]),
+            "path_length": self.path_length,
+        }
         if self.truth is not None:
             pe, he = self.position_error, np.abs(self.heading_error)
-            out.update(final_position_error=float(pe[-1]), final_heading_error=float(he[-1]),
-                       max_position_error=float(pe.max()), max_heading_error=float(he.max()))
+            out.update(
+                final_position_error=float(pe[-1]),
+                final_heading_error=float(he[-1]),
+                max_position_error=float(pe.max()),
+                max_heading_error=float(he.max()),
+            )
         return out
 
     def table(self) -> np.ndarray:
@@ -236,15 +250,16 @@ def heading_of(log, heading: str, tracker: np.ndarray) -> np.ndarray | None:
     if log.gyro_theta is not None:
         g = log.gyro_theta
     elif log.gyro_rate is not None:
-        r = log.gyro_rate                       # trapezoidal integral of the rate
+        r = log.gyro_rate  # trapezoidal integral of the rate
         g = np.concatenate([[0.0], np.cumsum(0.5 * (r[1:] + r[:-1]) * np.diff(log.t))])
     else:
         raise ConfigError(f"{log.source}: heading='gyro' needs a gyro_theta or gyro_rate column")
     return g
 
 
-def replay(robot: Robot, log, *, tracker=(0.0, 0.0, 0.0), heading: str = "wheels",
-           start=None) -> Replay:
+def replay(
+    robot: Robot, log, *, tracker=(0.0, 0.0, 0.0), heading: str = "wheels", start=None
+) -> Replay:
     """Dead-reckon ``log`` (a :class:`~omnikin.formats.logs.WheelLog`) from its first
     ground-truth pose.
 
@@ -288,5 +303,11 @@ def replay(robot: Robot, log, *, tracker=(0.0, 0.0, 0.0), heading: str = "wheels
         h = h - h[0] + body0[2]
     poses, twists, residuals = dead_reckon(robot, log.angles, body0, heading=h)
     est = body_to_tracker(poses, x)
-    return Replay(t=log.t, estimate=readonly(est), truth=log.truth, twists=readonly(twists),
-                  residuals=readonly(residuals), source=log.source)
+    return Replay(
+        t=log.t,
+        estimate=readonly(est),
+        truth=log.truth,
+        twists=readonly(twists),
+        residuals=readonly(residuals),
+        source=log.source,
+    )

@@ -16,8 +16,15 @@ from ..errors import GeometryError, IllConditionedWarning, RollerPatternWarning
 from ..geometry import body_to_world, world_to_body
 from .wheel import Wheel
 
-__all__ = ["Robot", "RANK_TOLERANCE", "CONDITION_WARNING_THRESHOLD", "COINCIDENT_TOLERANCE",
-           "MAX_ROBOT_WHEELS", "ROLLER_MIRROR_RATIO", "mirrored_rollers_condition"]
+__all__ = [
+    "Robot",
+    "RANK_TOLERANCE",
+    "CONDITION_WARNING_THRESHOLD",
+    "COINCIDENT_TOLERANCE",
+    "MAX_ROBOT_WHEELS",
+    "ROLLER_MIRROR_RATIO",
+    "mirrored_rollers_condition",
+]
 
 #: A singular value of G below this fraction of the largest counts as zero (lost motion).
 RANK_TOLERANCE = 1e-9
@@ -61,7 +68,7 @@ def mirrored_rollers_condition(wheels) -> tuple[float, float]:
     [1.3, 1.795]
     """
     pos = np.array([(w.x, w.y) for w in wheels])
-    length = float(np.sqrt(np.mean(np.sum(pos ** 2, axis=1)))) or 1.0
+    length = float(np.sqrt(np.mean(np.sum(pos**2, axis=1)))) or 1.0
     own = np.stack([w.body_row() for w in wheels])
     mirrored = np.stack([Wheel(w.x, w.y, w.alpha, -w.beta, w.radius).body_row() for w in wheels])
     return _normalised_condition(own, length), _normalised_condition(mirrored, length)
@@ -73,20 +80,27 @@ def _usual_mecanum_build(wheels) -> bool:
     design.  Irregular layouts (any α, any β) are left alone."""
     mec = [w for w in wheels if w.kind == "mecanum"]
     tol = math.radians(1.0)
-    return (len(mec) >= 2 and all(abs(abs(w.beta) - math.pi / 4) <= tol for w in mec)
-            and all(abs(math.sin(w.alpha - mec[0].alpha)) <= math.sin(tol) for w in mec))
+    return (
+        len(mec) >= 2
+        and all(abs(abs(w.beta) - math.pi / 4) <= tol for w in mec)
+        and all(abs(math.sin(w.alpha - mec[0].alpha)) <= math.sin(tol) for w in mec)
+    )
 
 
 def _roller_hint(wheels) -> str:
     """For a degenerate layout: what the rollers have to do with it, if anything."""
     betas = {w.beta for w in wheels if w.kind == "mecanum"}
     if len(betas) == 1 and all(w.kind == "mecanum" for w in wheels):
-        return (f"; every roller is at {math.degrees(betas.pop()):g} deg: a mecanum robot needs "
-                f"mirrored rollers (β = -45 deg on one diagonal, +45 deg on the other, the X "
-                f"pattern)")
+        return (
+            f"; every roller is at {math.degrees(betas.pop()):g} deg: a mecanum robot needs "
+            f"mirrored rollers (β = -45 deg on one diagonal, +45 deg on the other, the X "
+            f"pattern)"
+        )
     if betas and math.isfinite(mirrored_rollers_condition(wheels)[1]):
-        return ("; with every roller mirrored (beta -> -beta) it would be omnidirectional (an O "
-                "pattern where the X was meant?)")
+        return (
+            "; with every roller mirrored (beta -> -beta) it would be omnidirectional (an O "
+            "pattern where the X was meant?)"
+        )
     return ""
 
 
@@ -99,11 +113,12 @@ def describe_lost_motion(twist: np.ndarray) -> str:
         return "cannot rotate in place (body twist (0, 0, ω))"
     if abs(w) < 1e-9:
         heading = math.degrees(math.atan2(vy, vx))
-        return (f"cannot translate along the body direction ({vx:.4g}, {vy:.4g}) "
-                f"[{heading:.4g} deg]")
+        return f"cannot translate along the body direction ({vx:.4g}, {vy:.4g}) [{heading:.4g} deg]"
     px, py = -vy / w, vx / w
-    return (f"cannot rotate about the body point ({px:.4g}, {py:.4g}) m "
-            f"(body twist (v_x, v_y, ω) ∝ ({vx:.4g}, {vy:.4g}, {w:.4g}))")
+    return (
+        f"cannot rotate about the body point ({px:.4g}, {py:.4g}) m "
+        f"(body twist (v_x, v_y, ω) ∝ ({vx:.4g}, {vy:.4g}, {w:.4g}))"
+    )
 
 
 #: Robot slots that hold generated single-command code (rebuilt after unpickling).
@@ -142,20 +157,32 @@ class Robot:
         A name for messages and files.
     """
 
-    __slots__ = ("_wheels", "_name", "_gb", "_gb_pinv", "_sv", "_ik1", "_fk1", "_ikt", "_fkt",
-                 "__weakref__")
+    __slots__ = (
+        "_wheels",
+        "_name",
+        "_gb",
+        "_gb_pinv",
+        "_sv",
+        "_ik1",
+        "_fk1",
+        "_ikt",
+        "_fkt",
+        "__weakref__",
+    )
 
     def __init__(self, wheels: Iterable[Wheel], *, name: str | None = None) -> None:
         wheels = tuple(wheels)
         if len(wheels) > MAX_ROBOT_WHEELS:
-            raise GeometryError(f"a robot of {len(wheels)} wheels: at most {MAX_ROBOT_WHEELS} "
-                                f"are accepted")
+            raise GeometryError(
+                f"a robot of {len(wheels)} wheels: at most {MAX_ROBOT_WHEELS} are accepted"
+            )
         for i, w in enumerate(wheels):
             if not isinstance(w, Wheel):
                 raise GeometryError(f"wheels[{i}] = {show(w)}: must be an omnikin.Wheel")
         if len(wheels) < 3:
             raise GeometryError(
-                f"a robot needs at least 3 wheels to move in the plane (x, y, θ); got {len(wheels)}")
+                f"a robot needs at least 3 wheels to move in the plane (x, y, θ); got {len(wheels)}"
+            )
         pos = np.array([(w.x, w.y) for w in wheels])
         d = np.linalg.norm(pos[:, None, :] - pos[None, :, :], axis=-1)
         i, j = np.nonzero(np.triu(d < COINCIDENT_TOLERANCE, k=1))
@@ -163,12 +190,15 @@ class Robot:
             a, b = int(i[0]), int(j[0])
             raise GeometryError(
                 f"wheels W{a + 1} and W{b + 1} are both at ({pos[a, 0]:.6g}, {pos[a, 1]:.6g}) m: "
-                f"two wheels cannot occupy one place (model a double wheel as one wheel)")
+                f"two wheels cannot occupy one place (model a double wheel as one wheel)"
+            )
         gb = np.stack([w.body_row() for w in wheels])
-        if not np.all(np.isfinite(gb)):     # e.g. a radius of 1e-320: 1/r overflows
+        if not np.all(np.isfinite(gb)):  # e.g. a radius of 1e-320: 1/r overflows
             bad = int(np.argmax(~np.all(np.isfinite(gb), axis=1)))
-            raise GeometryError(f"wheel W{bad + 1} gives non-finite wheel speeds (radius "
-                                f"{wheels[bad].radius!r} m): not a physical wheel")
+            raise GeometryError(
+                f"wheel W{bad + 1} gives non-finite wheel speeds (radius "
+                f"{wheels[bad].radius!r} m): not a physical wheel"
+            )
         u, sv, vt = np.linalg.svd(gb, full_matrices=False)
         # mobility is judged scale-free: each wheel's row normalised, so a tiny wheel beside a
         # huge one (1e-6 m and 1e3 m) is not mistaken for a lost motion
@@ -180,7 +210,8 @@ class Robot:
                 f"{1 / RANK_TOLERANCE:.0e}): the wheels can produce every planar motion, but "
                 f"their radii and distances span too many orders of magnitude (radii "
                 f"{min(w.radius for w in wheels):.3g} ... {max(w.radius for w in wheels):.3g} m) "
-                f"for wheel speeds to be computed accurately")
+                f"for wheel speeds to be computed accurately"
+            )
         if lost.any():
             null = vt[lost]
             what = "; ".join(describe_lost_motion(v) for v in null)
@@ -188,7 +219,8 @@ class Robot:
                 f"robot is not omnidirectional (rank G = {int((~lost).sum())} < 3): it {what}; "
                 f"no wheel senses that motion ({_wheel_list(range(len(wheels)))} all turn 0 rad/s "
                 f"for it), so the wheels can neither drive nor resist it"
-                f"{_roller_hint(wheels)}")
+                f"{_roller_hint(wheels)}"
+            )
         self._wheels = wheels
         if name is not None and not isinstance(name, str):
             raise GeometryError(f"name = {show(name)}: must be a string")
@@ -196,18 +228,22 @@ class Robot:
         self._gb = readonly(gb)
         pinv = (vt.T / sv) @ u.T
         if not np.all(np.isfinite(pinv)):
-            raise GeometryError(f"the wheel geometry is out of numerical range (singular values "
-                                f"{sv[0]:.3g} ... {sv[-1]:.3g}): check the radii and positions")
+            raise GeometryError(
+                f"the wheel geometry is out of numerical range (singular values "
+                f"{sv[0]:.3g} ... {sv[-1]:.3g}): check the radii and positions"
+            )
         self._gb_pinv = readonly(pinv)
         self._sv = readonly(sv)
-        self._ik1 = self._fk1 = None   # single-command kernels, built on first use (fast.py)
-        self._ikt = self._fkt = None   # their tuple forms (wheel_speeds_tuple, world_velocity_tuple)
+        self._ik1 = self._fk1 = None  # single-command kernels, built on first use (fast.py)
+        self._ikt = self._fkt = None  # their tuple forms (wheel_speeds_tuple, world_velocity_tuple)
         if self.condition_number > CONDITION_WARNING_THRESHOLD:
             warnings.warn(
                 f"robot{'' if name is None else ' ' + repr(name)} is nearly singular: condition "
                 f"number of G is {self.condition_number:.3g} (> {CONDITION_WARNING_THRESHOLD:.0e}); "
                 f"small wheel-speed errors become large motion errors",
-                IllConditionedWarning, stacklevel=2)
+                IllConditionedWarning,
+                stacklevel=2,
+            )
         if _usual_mecanum_build(wheels):
             own, mirrored = mirrored_rollers_condition(wheels)
             if own >= ROLLER_MIRROR_RATIO * mirrored:
@@ -216,7 +252,9 @@ class Robot:
                     f"the wrong way round: condition number {own:.3g} (of (v_x, v_y, L*omega)), "
                     f"with every roller mirrored (beta -> -beta) {mirrored:.3g} (an O pattern "
                     f"where the X was meant?); check each wheel's beta",
-                    RollerPatternWarning, stacklevel=2)
+                    RollerPatternWarning,
+                    stacklevel=2,
+                )
 
     # ----------------------------------------------------------------------------- description
     @property
@@ -247,7 +285,7 @@ class Robot:
 
         Converts a yaw rate into a speed (L·ω) wherever linear and angular motion are compared.
         """
-        return float(np.sqrt(np.mean(np.sum(self.positions ** 2, axis=1))))
+        return float(np.sqrt(np.mean(np.sum(self.positions**2, axis=1))))
 
     @property
     def body_jacobian(self) -> np.ndarray:
@@ -310,21 +348,33 @@ class Robot:
         if self._ik1 is None:
             self._build_fast()
         u = self._ik1(velocity, theta)
-        if u is None:           # not one real command: the general path (which refuses complex)
-            u = world_to_body(_finite_array("velocity", velocity, 3, "world rate (ẋ, ẏ, θ̇)"), _headings(theta)) @ self._gb.T
+        if u is None:  # not one real command: the general path (which refuses complex)
+            u = (
+                world_to_body(
+                    _finite_array("velocity", velocity, 3, "world rate (ẋ, ẏ, θ̇)"), _headings(theta)
+                )
+                @ self._gb.T
+            )
         return u
 
     def __getstate__(self):
         # the single-command kernels are generated code (not picklable): rebuilt on first use
-        return (None, {name: (None if name in _KERNELS else getattr(self, name))
-                       for name in self.__slots__ if name != "__weakref__"})
+        return (
+            None,
+            {
+                name: (None if name in _KERNELS else getattr(self, name))
+                for name in self.__slots__
+                if name != "__weakref__"
+            },
+        )
 
     def __setstate__(self, state):
         for name, value in state[1].items():
             object.__setattr__(self, name, value)
 
-    def wheel_speeds_tuple(self, vx: float, vy: float, omega: float,
-                           theta: float) -> tuple[float, ...]:
+    def wheel_speeds_tuple(
+        self, vx: float, vy: float, omega: float, theta: float
+    ) -> tuple[float, ...]:
         """The control-loop form of :meth:`wheel_speeds`: one world-frame command as four numbers
         in, the n wheel speeds [rad/s] as a tuple of floats out, with no array made.
 
@@ -405,7 +455,7 @@ class Robot:
             f = self._fkt = tuple_world_velocity(self._gb_pinv)
         v = f(wheel_speeds, theta)
         if v is None:
-            return tuple(self.world_velocity(wheel_speeds, theta).tolist())   # raises the error
+            return tuple(self.world_velocity(wheel_speeds, theta).tolist())  # raises the error
         return v
 
     def body_wheel_speeds(self, twist) -> np.ndarray:
@@ -501,16 +551,22 @@ class Robot:
         >>> presets.four_mecanum().state_space_model(dt=0.01).dt
         0.01
         """
-        import control   # a dependency of omnikin, imported only here (import omnikin stays fast)
+        import control  # a dependency of omnikin, imported only here (import omnikin stays fast)
 
         a, b = self.state_space(theta)
-        names = dict(inputs=[f"u{i + 1}" for i in range(self.n_wheels)],
-                     states=["x", "y", "theta"], outputs=["x", "y", "theta"])
+        names = dict(
+            inputs=[f"u{i + 1}" for i in range(self.n_wheels)],
+            states=["x", "y", "theta"],
+            outputs=["x", "y", "theta"],
+        )
         c, d = np.eye(3), np.zeros((3, self.n_wheels))
         if dt is None:
             return control.ss(a, b, c, d, **names)
-        step = float(dt) if isinstance(dt, (int, float, np.floating)) and not isinstance(
-            dt, bool) else math.nan
+        step = (
+            float(dt)
+            if isinstance(dt, (int, float, np.floating)) and not isinstance(dt, bool)
+            else math.nan
+        )
         if not (math.isfinite(step) and step > 0.0):
             raise GeometryError(f"dt = {show(dt)}: must be a finite sample time > 0 [s]")
         return control.ss(np.eye(3), step * b, c, d, step, **names)
@@ -544,8 +600,10 @@ class Robot:
         if c.shape != (2,):
             raise GeometryError(f"center has shape {c.shape}: expected one (x, y) point [m]")
         cx, cy = float(c[0]), float(c[1])
-        return Robot([Wheel(w.x - cx, w.y - cy, w.alpha, w.beta, w.radius) for w in self._wheels],
-                     name=self._name)
+        return Robot(
+            [Wheel(w.x - cx, w.y - cy, w.alpha, w.beta, w.radius) for w in self._wheels],
+            name=self._name,
+        )
 
     # ------------------------------------------------------------------------------ dunder
     def __eq__(self, other: object) -> bool:
@@ -566,9 +624,14 @@ class Robot:
         rows = "".join(
             f"<tr><td>W{i + 1}</td><td>{w.kind}</td><td>{w.x:.4g}</td><td>{w.y:.4g}</td>"
             f"<td>{w.alpha_deg:.4g}</td><td>{w.beta_deg:.4g}</td><td>{w.radius:.4g}</td></tr>"
-            for i, w in enumerate(self._wheels))
-        head = "".join(f"<th>{h}</th>" for h in ("wheel", "kind", "x [m]", "y [m]", "α [deg]",
-                                                  "β [deg]", "r [m]"))
-        return (f"<table><caption style='text-align:left'><b>{html.escape(repr(self))}</b>: "
-                f"rank {self.rank}, condition number {self.condition_number:.4g}</caption>"
-                f"<tr>{head}</tr>{rows}</table>")
+            for i, w in enumerate(self._wheels)
+        )
+        head = "".join(
+            f"<th>{h}</th>"
+            for h in ("wheel", "kind", "x [m]", "y [m]", "α [deg]", "β [deg]", "r [m]")
+        )
+        return (
+            f"<table><caption style='text-align:left'><b>{html.escape(repr(self))}</b>: "
+            f"rank {self.rank}, condition number {self.condition_number:.4g}</caption>"
+            f"<tr>{head}</tr>{rows}</table>"
+        )

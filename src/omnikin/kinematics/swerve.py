@@ -111,16 +111,24 @@ class SwerveModule:
         if self.radius <= 0.0:
             raise GeometryError(f"radius = {self.radius!r}: must be > 0 (metres)")
         if not RADIUS_RANGE[0] <= self.radius <= RADIUS_RANGE[1]:
-            raise GeometryError(f"radius = {self.radius!r}: must lie between {RADIUS_RANGE[0]:g} "
-                                f"and {RADIUS_RANGE[1]:g} m")
+            raise GeometryError(
+                f"radius = {self.radius!r}: must lie between {RADIUS_RANGE[0]:g} "
+                f"and {RADIUS_RANGE[1]:g} m"
+            )
         for name in ("x", "y"):
             if abs(getattr(self, name)) > POSITION_LIMIT:
-                raise GeometryError(f"{name} = {getattr(self, name)!r}: must be at most "
-                                    f"{POSITION_LIMIT:g} m from the body origin")
+                raise GeometryError(
+                    f"{name} = {getattr(self, name)!r}: must be at most "
+                    f"{POSITION_LIMIT:g} m from the body origin"
+                )
         if self.steering_rate_limit is not None:
-            object.__setattr__(self, "steering_rate_limit",
-                               number("steering_rate_limit", self.steering_rate_limit, low=0.0,
-                                      error=GeometryError))
+            object.__setattr__(
+                self,
+                "steering_rate_limit",
+                number(
+                    "steering_rate_limit", self.steering_rate_limit, low=0.0, error=GeometryError
+                ),
+            )
 
     @property
     def kind(self) -> str:
@@ -139,8 +147,9 @@ class ModuleStates:
         s = finite_array("speeds", self.speeds, None, "module")
         a = finite_array("angles", self.angles, None, "module")
         if s.shape != a.shape:
-            raise GeometryError(f"speeds has shape {s.shape} and angles {a.shape}: expected one "
-                                f"of each per module")
+            raise GeometryError(
+                f"speeds has shape {s.shape} and angles {a.shape}: expected one of each per module"
+            )
         object.__setattr__(self, "speeds", readonly(s, copy=True))
         object.__setattr__(self, "angles", readonly(a, copy=True))
 
@@ -157,8 +166,10 @@ class ModuleStates:
         """``[{"speed": rad/s, "angle_deg": deg}, ...]`` (one command; the CLI's JSON form)."""
         if self.speeds.ndim != 1:
             raise GeometryError("to_list: one set of module states expected (shape (n,))")
-        return [{"speed": float(s), "angle_deg": float(math.degrees(a))}
-                for s, a in zip(self.speeds, self.angles)]
+        return [
+            {"speed": float(s), "angle_deg": float(math.degrees(a))}
+            for s, a in zip(self.speeds, self.angles)
+        ]
 
 
 @dataclass(frozen=True)
@@ -188,10 +199,12 @@ class Mobility:
         return self.degree_of_mobility + self.degree_of_steerability
 
     def describe(self) -> str:
-        return (f"Campion type ({self.degree_of_mobility}, {self.degree_of_steerability}): degree "
-                f"of mobility {self.degree_of_mobility}, steerability "
-                f"{self.degree_of_steerability}, manoeuvrability "
-                f"{self.degree_of_maneuverability}: omnidirectional once the modules are steered")
+        return (
+            f"Campion type ({self.degree_of_mobility}, {self.degree_of_steerability}): degree "
+            f"of mobility {self.degree_of_mobility}, steerability "
+            f"{self.degree_of_steerability}, manoeuvrability "
+            f"{self.degree_of_maneuverability}: omnidirectional once the modules are steered"
+        )
 
 
 def _one_command_kernel(modules):
@@ -200,29 +213,42 @@ def _one_command_kernel(modules):
     ``twist`` is not three finite plain numbers.  The source is built from fixed text and the
     reprs of finite floats only.  An angle of −π is returned as π (angles in (−π, π]); a module slower than REST_SPEED at the contact gets angle 0 (the
     fast path runs only without previous angles)."""
-    lines = ["def kernel(twist):",
-             "    if len(twist) != 3:", "        return None",
-             "    vx, vy, w = twist",
-             "    if type(vx) not in _E or type(vy) not in _E or type(w) not in _E:",
-             "        return None",
-             "    t = vx + vy + w",
-             "    if t - t != 0.0:", "        return None"]
+    lines = [
+        "def kernel(twist):",
+        "    if len(twist) != 3:",
+        "        return None",
+        "    vx, vy, w = twist",
+        "    if type(vx) not in _E or type(vy) not in _E or type(w) not in _E:",
+        "        return None",
+        "    t = vx + vy + w",
+        "    if t - t != 0.0:",
+        "        return None",
+    ]
     speeds, angles = [], []
     for i, m in enumerate(modules):
         x, y, k = (f"({float(v)!r})" for v in (m.x, m.y, 1.0 / m.radius))
-        lines += [f"    cx{i} = vx - w * {y}", f"    cy{i} = vy + w * {x}",
-                  f"    v{i} = _hypot(cx{i}, cy{i})",
-                  f"    a{i} = _atan2(cy{i}, cx{i}) if v{i} > {REST_SPEED!r} else 0.0",
-                  f"    if a{i} == _MPI:", f"        a{i} = _PI"]
+        lines += [
+            f"    cx{i} = vx - w * {y}",
+            f"    cy{i} = vy + w * {x}",
+            f"    v{i} = _hypot(cx{i}, cy{i})",
+            f"    a{i} = _atan2(cy{i}, cx{i}) if v{i} > {REST_SPEED!r} else 0.0",
+            f"    if a{i} == _MPI:",
+            f"        a{i} = _PI",
+        ]
         speeds.append(f"v{i} * {k}")
         angles.append(f"a{i}")
     # a read-only float64 array straight from the packed bytes (no copy, no flag to set)
     lines.append(f"    return _frombuffer(_pack({', '.join(speeds + angles)}))")
-    namespace = {"_hypot": math.hypot, "_atan2": math.atan2, "_frombuffer": np.frombuffer,
-                 "_pack": struct.Struct(f"={2 * len(modules)}d").pack, "_E": _ENTRIES,
-                 "_PI": math.pi, "_MPI": -math.pi}
-    exec(compile("\n".join(lines), "<omnikin.kinematics.swerve.kernel>", "exec"),
-         namespace)
+    namespace = {
+        "_hypot": math.hypot,
+        "_atan2": math.atan2,
+        "_frombuffer": np.frombuffer,
+        "_pack": struct.Struct(f"={2 * len(modules)}d").pack,
+        "_E": _ENTRIES,
+        "_PI": math.pi,
+        "_MPI": -math.pi,
+    }
+    exec(compile("\n".join(lines), "<omnikin.kinematics.swerve.kernel>", "exec"), namespace)
     return namespace["kernel"]
 
 
@@ -255,15 +281,19 @@ class SwerveRobot:
     def __init__(self, modules: Iterable[SwerveModule], *, name: str | None = None) -> None:
         modules = tuple(modules)
         if len(modules) > MAX_MODULES:
-            raise GeometryError(f"a swerve robot of {len(modules)} modules: at most "
-                                f"{MAX_MODULES} are accepted")
+            raise GeometryError(
+                f"a swerve robot of {len(modules)} modules: at most {MAX_MODULES} are accepted"
+            )
         for i, m in enumerate(modules):
             if not isinstance(m, SwerveModule):
-                raise GeometryError(f"modules[{i}] = {show(m)}: must be an "
-                                    f"omnikin.kinematics.swerve.SwerveModule")
+                raise GeometryError(
+                    f"modules[{i}] = {show(m)}: must be an omnikin.kinematics.swerve.SwerveModule"
+                )
         if len(modules) < 2:
-            raise GeometryError(f"a swerve robot needs at least 2 modules (one module cannot "
-                                f"resist a rotation about its own axis); got {len(modules)}")
+            raise GeometryError(
+                f"a swerve robot needs at least 2 modules (one module cannot "
+                f"resist a rotation about its own axis); got {len(modules)}"
+            )
         pos = np.array([(m.x, m.y) for m in modules])
         d = np.linalg.norm(pos[:, None, :] - pos[None, :, :], axis=-1)
         i, j = np.nonzero(np.triu(d < COINCIDENT_TOLERANCE, k=1))
@@ -271,14 +301,15 @@ class SwerveRobot:
             a, b = int(i[0]), int(j[0])
             raise GeometryError(
                 f"modules M{a + 1} and M{b + 1} are both at ({pos[a, 0]:.6g}, {pos[a, 1]:.6g}) "
-                f"m: two modules cannot occupy one place")
+                f"m: two modules cannot occupy one place"
+            )
         if name is not None and not isinstance(name, str):
             raise GeometryError(f"name = {show(name)}: must be a string")
         self._modules = modules
         self._name = name
         self._a = readonly(self._matrix(pos))
         self._a_pinv = readonly(np.linalg.pinv(self._a))
-        self._fast_rows = None       # the one-command kernel, built on first use
+        self._fast_rows = None  # the one-command kernel, built on first use
         self._n = len(modules)
 
     @staticmethod
@@ -292,12 +323,23 @@ class SwerveRobot:
         return a
 
     @classmethod
-    def square(cls, half_side: float, radius: float, *, steering_rate_limit: float | None = None,
-               name: str | None = None) -> SwerveRobot:
+    def square(
+        cls,
+        half_side: float,
+        radius: float,
+        *,
+        steering_rate_limit: float | None = None,
+        name: str | None = None,
+    ) -> SwerveRobot:
         """Four modules at (±h, ±h) in WPILib's usual order FL, FR, RL, RR."""
         h = half_side
-        return cls([SwerveModule(x, y, radius, steering_rate_limit)
-                    for x, y in ((h, h), (h, -h), (-h, h), (-h, -h))], name=name)
+        return cls(
+            [
+                SwerveModule(x, y, radius, steering_rate_limit)
+                for x, y in ((h, h), (h, -h), (-h, h), (-h, -h))
+            ],
+            name=name,
+        )
 
     # ----------------------------------------------------------------------------- description
     @property
@@ -337,13 +379,17 @@ class SwerveRobot:
     @property
     def steering_rate_limits(self) -> np.ndarray:
         """Per-module steering rate limit [rad/s] (``inf`` where none is given)."""
-        return np.array([math.inf if m.steering_rate_limit is None else m.steering_rate_limit
-                         for m in self._modules])
+        return np.array(
+            [
+                math.inf if m.steering_rate_limit is None else m.steering_rate_limit
+                for m in self._modules
+            ]
+        )
 
     @property
     def characteristic_length(self) -> float:
         """RMS distance of the module centres from the body origin [m]."""
-        return float(np.sqrt(np.mean(np.sum(self.positions ** 2, axis=1))))
+        return float(np.sqrt(np.mean(np.sum(self.positions**2, axis=1))))
 
     @property
     def velocity_matrix(self) -> np.ndarray:
@@ -383,8 +429,15 @@ class SwerveRobot:
         vx, vy, w = xi[..., 0, None], xi[..., 1, None], xi[..., 2, None]
         return np.stack([vx - w * rel[:, 1], vy + w * rel[:, 0]], axis=-1)
 
-    def module_states(self, twist, *, theta=None, center=None, previous_angles=None,
-                      rest_speed: float = REST_SPEED) -> ModuleStates:
+    def module_states(
+        self,
+        twist,
+        *,
+        theta=None,
+        center=None,
+        previous_angles=None,
+        rest_speed: float = REST_SPEED,
+    ) -> ModuleStates:
         """Module states (spin [rad/s] ≥ 0, angle in (−π, π]) for a twist.
 
         Parameters
@@ -411,8 +464,13 @@ class SwerveRobot:
         >>> s.speeds.round(12).tolist(), s.angles_deg.tolist()
         ([20.0, 20.0, 20.0, 20.0], [90.0, 90.0, 90.0, 90.0])
         """
-        if (type(twist) in _SEQUENCES and theta is None and center is None
-                and previous_angles is None and rest_speed == REST_SPEED):
+        if (
+            type(twist) in _SEQUENCES
+            and theta is None
+            and center is None
+            and previous_angles is None
+            and rest_speed == REST_SPEED
+        ):
             fast = self._one_command(twist)
             if fast is not None:
                 return fast
@@ -421,8 +479,11 @@ class SwerveRobot:
             xi = world_to_body(xi, finite_angles("theta", theta))
         w = self.module_velocities(xi, center=center)
         surface = np.hypot(w[..., 0], w[..., 1])
-        prev = (np.zeros(self.n_modules) if previous_angles is None else
-                finite_array("previous_angles", previous_angles, self.n_modules, "module"))
+        prev = (
+            np.zeros(self.n_modules)
+            if previous_angles is None
+            else finite_array("previous_angles", previous_angles, self.n_modules, "module")
+        )
         angles = _wrap(np.arctan2(w[..., 1], w[..., 0]))
         moving = surface > rest_speed
         angles = np.where(moving, angles, _wrap(prev))
@@ -441,8 +502,8 @@ class SwerveRobot:
             return None
         out = _new(ModuleStates)
         d = out.__dict__
-        d["speeds"] = flat[:self._n]
-        d["angles"] = flat[self._n:]
+        d["speeds"] = flat[: self._n]
+        d["angles"] = flat[self._n :]
         return out
 
     def body_twist(self, states: ModuleStates) -> np.ndarray:
@@ -464,16 +525,20 @@ class SwerveRobot:
 
     def _stacked(self, states: ModuleStates) -> np.ndarray:
         if not isinstance(states, ModuleStates):
-            raise GeometryError(f"states = {show(states)}: must be "
-                                f"omnikin.kinematics.swerve.ModuleStates")
+            raise GeometryError(
+                f"states = {show(states)}: must be omnikin.kinematics.swerve.ModuleStates"
+            )
         if states.speeds.shape[-1:] != (self.n_modules,):
-            raise GeometryError(f"module states have shape {states.speeds.shape}: the robot has "
-                                f"{self.n_modules} modules")
+            raise GeometryError(
+                f"module states have shape {states.speeds.shape}: the robot has "
+                f"{self.n_modules} modules"
+            )
         v = states.vectors(self.radii)
         return v.reshape(v.shape[:-2] + (2 * self.n_modules,))
 
-    def module_rates(self, twist, twist_rate, *, center=None,
-                     rest_speed: float = REST_SPEED) -> ModuleRates:
+    def module_rates(
+        self, twist, twist_rate, *, center=None, rest_speed: float = REST_SPEED
+    ) -> ModuleRates:
         """Second-order kinematics: wheel spin accelerations and steering rates.
 
         ``twist`` = (v_x, v_y, ω) and ``twist_rate`` = (v̇_x, v̇_y, ω̇), the time derivative of
@@ -503,8 +568,9 @@ class SwerveRobot:
         steer = np.where(moving, cross, 0.0)
         om = xi[..., 2, None]
         acc = np.stack([dwv[..., 0] - om * w[..., 1], dwv[..., 1] + om * w[..., 0]], axis=-1)
-        return ModuleRates(readonly(drive, copy=True), readonly(steer, copy=True),
-                           readonly(acc, copy=True))
+        return ModuleRates(
+            readonly(drive, copy=True), readonly(steer, copy=True), readonly(acc, copy=True)
+        )
 
     def chassis_acceleration(self, accelerations, *, center=None) -> np.ndarray:
         """Least-squares chassis acceleration (a_x, a_y, α) from module contact accelerations
@@ -513,8 +579,10 @@ class SwerveRobot:
         (a = v̇ + ω·J·v, the origin's acceleration in body axes; see :meth:`module_rates`)."""
         acc = finite_array("accelerations", accelerations, 2, "component (x, y) [m/s²]")
         if acc.shape[-2:] != (self.n_modules, 2):
-            raise GeometryError(f"accelerations has shape {acc.shape}: expected (..., "
-                                f"{self.n_modules}, 2), one (x, y) per module")
+            raise GeometryError(
+                f"accelerations has shape {acc.shape}: expected (..., "
+                f"{self.n_modules}, 2), one (x, y) per module"
+            )
         rel = self._rel(center)
         m = np.zeros((2 * self.n_modules, 4))
         m[0::2, 0] = 1.0
@@ -527,9 +595,13 @@ class SwerveRobot:
     def shifted(self, center) -> SwerveRobot:
         """The same robot with its body origin moved to ``center`` (x, y) [m]."""
         c = finite_array("center", center, 2, "coordinate (x, y) [m]")
-        return SwerveRobot([SwerveModule(m.x - float(c[0]), m.y - float(c[1]), m.radius,
-                                         m.steering_rate_limit) for m in self._modules],
-                           name=self._name)
+        return SwerveRobot(
+            [
+                SwerveModule(m.x - float(c[0]), m.y - float(c[1]), m.radius, m.steering_rate_limit)
+                for m in self._modules
+            ],
+            name=self._name,
+        )
 
     # ------------------------------------------------------------------------------ dunder
     def __eq__(self, other: object) -> bool:

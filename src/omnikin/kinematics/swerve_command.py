@@ -84,8 +84,12 @@ class SwerveCommandModel:
         u = finite_array("command", command, self.n_wheels, "command component")
         pairs = u.reshape(u.shape[:-1] + (-1, 2))
         spin = np.hypot(pairs[..., 0], pairs[..., 1])
-        prev = (np.zeros(self._robot.n_modules) if previous_angles is None else
-                np.asarray(previous_angles, dtype=float))
-        angle = np.where(spin * self._robot.radii > REST_SPEED,
-                         np.arctan2(pairs[..., 1], pairs[..., 0]), prev)
+        prev = (
+            np.zeros(self._robot.n_modules)
+            if previous_angles is None
+            else np.asarray(previous_angles, dtype=float)
+        )
+        angle = np.where(
+            spin * self._robot.radii > REST_SPEED, np.arctan2(pairs[..., 1], pairs[..., 0]), prev
+        )
         return ModuleStates(spin, _wrap(angle))

@@ -96,8 +96,12 @@ class SwerveFeasibleRegion:
         if np.any(np.all(speed == 0.0, axis=-1)):
             raise GeometryError("direction must be a non-zero twist")
         with np.errstate(divide="ignore"):
-            s = np.min(np.where(speed > 0, self.contact_speed_limit / np.where(speed > 0, speed, 1),
-                                np.inf), axis=-1)
+            s = np.min(
+                np.where(
+                    speed > 0, self.contact_speed_limit / np.where(speed > 0, speed, 1), np.inf
+                ),
+                axis=-1,
+            )
         return float(s) if s.ndim == 0 else s
 
     def top_speed(self, angle: float, omega: float = 0.0) -> float:
@@ -107,13 +111,15 @@ class SwerveFeasibleRegion:
         om = number("omega", omega, error=GeometryError)
         top = self.max_rotation_rate
         if abs(om) > top * (1.0 + 1e-12):
-            raise GeometryError(f"omega = {om!r} rad/s: beyond the top rotation rate "
-                                f"{top:.6g} rad/s, no translation is feasible")
+            raise GeometryError(
+                f"omega = {om!r} rad/s: beyond the top rotation rate "
+                f"{top:.6g} rad/s, no translation is feasible"
+            )
         e = np.array([math.cos(ang), math.sin(ang)])
         p = self.robot.positions
-        wx, wy = -om * p[:, 1], om * p[:, 0]            # ω·J·p_i
+        wx, wy = -om * p[:, 1], om * p[:, 0]  # ω·J·p_i
         b = e[0] * wx + e[1] * wy
-        disc = np.maximum(b * b - (wx * wx + wy * wy) + self.contact_speed_limit ** 2, 0.0)
+        disc = np.maximum(b * b - (wx * wx + wy * wy) + self.contact_speed_limit**2, 0.0)
         return float(np.min(-b + np.sqrt(disc)))
 
     def translation_boundary(self, omega: float = 0.0, points: int = 360) -> np.ndarray:
@@ -149,8 +155,9 @@ def limit_twist(robot: SwerveRobot, twist, wheel_speed_limit) -> tuple[np.ndarra
     return xi * s, s
 
 
-def limit_discrete_twist(robot: SwerveRobot, twist, dt: float,
-                         wheel_speed_limit) -> tuple[np.ndarray, float]:
+def limit_discrete_twist(
+    robot: SwerveRobot, twist, dt: float, wheel_speed_limit
+) -> tuple[np.ndarray, float]:
     """(discretize(s·ξ, dt), s) with s ∈ [0, 1] the largest scale whose discretised twist keeps
     every module within its limit (module documentation): held for dt it reaches
     (s·v_x·dt, s·v_y·dt, s·ω·dt), the command's direction, where WPILib's desaturate-after-
@@ -195,20 +202,26 @@ def desaturate_states(robot: SwerveRobot, states: ModuleStates, wheel_speed_limi
     return ModuleStates(states.speeds * min(1.0, float(k)), states.angles)
 
 
-def desaturate_joystick(states: ModuleStates, twist, module_speed_limit: float,
-                        translation_limit: float, rotation_limit: float) -> ModuleStates:
+def desaturate_joystick(
+    states: ModuleStates,
+    twist,
+    module_speed_limit: float,
+    translation_limit: float,
+    rotation_limit: float,
+) -> ModuleStates:
     """WPILib's ``desaturateWheelSpeeds`` overload with attainable maxima, for joystick input
     scaled to the robot's translation and rotation maxima: k = max(|(v_x, v_y)|/v_max,
     |ω|/ω_max), every speed times min(k·u_max/max_i|u_i|, 1) (units: ``module_speed_limit`` in
     the states' own, rad/s for omnikin's).  Nothing changes when a maximum or every speed is 0.
     A heuristic, not an exact limit: use :func:`limit_twist` for that."""
     xi = finite_array("twist", twist, 3, "body twist component (v_x, v_y, ω)")
-    u_max = number("module_speed_limit", module_speed_limit, low=0.0, low_open=False,
-                   error=GeometryError)
-    v_max = number("translation_limit", translation_limit, low=0.0, low_open=False,
-                   error=GeometryError)
-    w_max = number("rotation_limit", rotation_limit, low=0.0, low_open=False,
-                   error=GeometryError)
+    u_max = number(
+        "module_speed_limit", module_speed_limit, low=0.0, low_open=False, error=GeometryError
+    )
+    v_max = number(
+        "translation_limit", translation_limit, low=0.0, low_open=False, error=GeometryError
+    )
+    w_max = number("rotation_limit", rotation_limit, low=0.0, low_open=False, error=GeometryError)
     real = float(np.max(np.abs(states.speeds)))
     if v_max == 0.0 or w_max == 0.0 or real == 0.0:
         return ModuleStates(states.speeds, states.angles)

@@ -61,9 +61,15 @@ def split_cost(turns) -> float:
     return float(np.max(np.abs(d)) + 0.5 * (np.max(d) - np.min(d)))
 
 
-def optimise_modules(robot: SwerveRobot, states: ModuleStates, current_angles, *,
-                     method: str = "robot", cosine_compensation: bool = False,
-                     rest_speed: float = REST_SPEED) -> ModuleStates:
+def optimise_modules(
+    robot: SwerveRobot,
+    states: ModuleStates,
+    current_angles,
+    *,
+    method: str = "robot",
+    cosine_compensation: bool = False,
+    rest_speed: float = REST_SPEED,
+) -> ModuleStates:
     """Flip modules so that they reach ``states`` with the least and most coherent turning.
 
     Parameters
@@ -97,8 +103,9 @@ def optimise_modules(robot: SwerveRobot, states: ModuleStates, current_angles, *
     if not isinstance(robot, SwerveRobot):
         raise GeometryError(f"robot = {show(robot)}: must be an omnikin SwerveRobot")
     if not isinstance(states, ModuleStates) or states.speeds.shape != (robot.n_modules,):
-        raise GeometryError(f"states: expected ModuleStates of shape ({robot.n_modules},), one "
-                            f"per module")
+        raise GeometryError(
+            f"states: expected ModuleStates of shape ({robot.n_modules},), one per module"
+        )
     if method not in METHODS:
         raise GeometryError(f"method = {show(method)}: must be one of {', '.join(METHODS)}")
     cur = _wrap(finite_array("current_angles", current_angles, robot.n_modules, "module"))
@@ -131,9 +138,9 @@ def _joint_flips(d: np.ndarray, moving: np.ndarray) -> np.ndarray:
     if idx.size == 0:
         return flip
     dm = d[idx]
-    ccw = np.where(dm > 0, dm, dm + math.pi)          # the counter-clockwise option, (0, π]
+    ccw = np.where(dm > 0, dm, dm + math.pi)  # the counter-clockwise option, (0, π]
     order = np.argsort(ccw, kind="stable")
-    per_module = np.abs(dm) > math.pi / 2             # WPILib's choice, as turns
+    per_module = np.abs(dm) > math.pi / 2  # WPILib's choice, as turns
     wpi_turns = np.where(per_module, _wrap(dm + math.pi), dm)
     best = (split_cost(wpi_turns), float(np.sum(np.abs(wpi_turns))), 0)
     best_turns = wpi_turns

@@ -61,12 +61,16 @@ class Wheel:
         if self.radius <= 0.0:
             raise GeometryError(f"radius = {show(self.radius)}: must be > 0 (metres)")
         if not RADIUS_RANGE[0] <= self.radius <= RADIUS_RANGE[1]:
-            raise GeometryError(f"radius = {show(self.radius)}: must lie between {RADIUS_RANGE[0]:g} "
-                                f"and {RADIUS_RANGE[1]:g} m")
+            raise GeometryError(
+                f"radius = {show(self.radius)}: must lie between {RADIUS_RANGE[0]:g} "
+                f"and {RADIUS_RANGE[1]:g} m"
+            )
         for name in ("x", "y"):
             if abs(getattr(self, name)) > POSITION_LIMIT:
-                raise GeometryError(f"{name} = {getattr(self, name)!r}: must be at most "
-                                    f"{POSITION_LIMIT:g} m from the body origin")
+                raise GeometryError(
+                    f"{name} = {getattr(self, name)!r}: must be at most "
+                    f"{POSITION_LIMIT:g} m from the body origin"
+                )
         if abs(self.beta) >= math.pi / 2 - BETA_LIMIT_MARGIN:
             raise GeometryError(
                 f"beta = {self.beta!r} rad ({math.degrees(self.beta):.6g} deg): must lie strictly "
@@ -74,11 +78,17 @@ class Wheel:
             )
 
     @classmethod
-    def from_degrees(cls, x: float, y: float, alpha_deg: float, beta_deg: float,
-                     radius: float) -> Wheel:
+    def from_degrees(
+        cls, x: float, y: float, alpha_deg: float, beta_deg: float, radius: float
+    ) -> Wheel:
         """Build a wheel from angles in degrees (positions and radius stay in metres)."""
-        return cls(x, y, math.radians(_finite("alpha_deg", alpha_deg)),
-                   math.radians(_finite("beta_deg", beta_deg)), radius)
+        return cls(
+            x,
+            y,
+            math.radians(_finite("alpha_deg", alpha_deg)),
+            math.radians(_finite("beta_deg", beta_deg)),
+            radius,
+        )
 
     @property
     def kind(self) -> str:
@@ -101,7 +111,7 @@ class Wheel:
         """
         t = math.tan(self.beta)
         c, s = math.cos(self.alpha), math.sin(self.alpha)
-        a = c - t * s          # drive-sensitive direction, x component (Eq.25 col 1 at θ = 0)
-        b = s + t * c          # ... y component (Eq.25 col 2 at θ = 0)
-        m = self.x * b - self.y * a   # moment arm (Eq.25 col 3)
+        a = c - t * s  # drive-sensitive direction, x component (Eq.25 col 1 at θ = 0)
+        b = s + t * c  # ... y component (Eq.25 col 2 at θ = 0)
+        m = self.x * b - self.y * a  # moment arm (Eq.25 col 3)
         return np.array([a, b, m]) / self.radius

@@ -12,6 +12,8 @@ def scipy_module(name: str, what: str):
     try:
         return importlib.import_module(f"scipy.{name}")
     except ImportError:
-        raise MissingDependencyError(f"{what} needs scipy, which is not installed: pip install "
-                                     f"scipy (or omnikin's planning extra, "
-                                     f"pip install \"omnikin[planning]\")") from None
+        raise MissingDependencyError(
+            f"{what} needs scipy, which is not installed: pip install "
+            f"scipy (or omnikin's planning extra, "
+            f"pip install \"omnikin[planning]\")"
+        ) from None

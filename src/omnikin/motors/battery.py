@@ -28,11 +28,23 @@ class Battery:
     resistance: float = 0.015
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "voltage", number("battery.voltage", self.voltage, low=0.0,
-                                                   high=1000.0, error=ConfigError))
-        object.__setattr__(self, "resistance", number("battery.resistance", self.resistance,
-                                                      low=0.0, high=10.0, low_open=False,
-                                                      error=ConfigError))
+        object.__setattr__(
+            self,
+            "voltage",
+            number("battery.voltage", self.voltage, low=0.0, high=1000.0, error=ConfigError),
+        )
+        object.__setattr__(
+            self,
+            "resistance",
+            number(
+                "battery.resistance",
+                self.resistance,
+                low=0.0,
+                high=10.0,
+                low_open=False,
+                error=ConfigError,
+            ),
+        )
 
     def bus_voltage(self, current):
         """V₀ − R_b·I [V] for a total draw ``current`` [A] (negative: charging)."""

@@ -76,12 +76,16 @@ class DCMotor:
     def __post_init__(self) -> None:
         for f in ("nominal_voltage", "stall_torque", "stall_current", "free_speed"):
             object.__setattr__(self, f, _positive(f, getattr(self, f)))
-        object.__setattr__(self, "free_current",
-                           number("free_current", self.free_current, low=0.0, low_open=False,
-                                  error=ConfigError))
+        object.__setattr__(
+            self,
+            "free_current",
+            number("free_current", self.free_current, low=0.0, low_open=False, error=ConfigError),
+        )
         if self.free_current >= self.stall_current:
-            raise ConfigError(f"free_current = {self.free_current!r} A: must be below "
-                              f"stall_current = {self.stall_current!r} A")
+            raise ConfigError(
+                f"free_current = {self.free_current!r} A: must be below "
+                f"stall_current = {self.stall_current!r} A"
+            )
 
     # --------------------------------------------------------------------------- catalogue
     @classmethod
@@ -99,8 +103,14 @@ class DCMotor:
         from .catalogue import motor_spec
 
         spec = motor_spec(name)
-        motor = cls(spec.nominal_voltage, spec.stall_torque, spec.stall_current,
-                    spec.free_current, spec.free_speed, name=spec.name)
+        motor = cls(
+            spec.nominal_voltage,
+            spec.stall_torque,
+            spec.stall_current,
+            spec.free_current,
+            spec.free_speed,
+            name=spec.name,
+        )
         return motor if count == 1 else motor.with_count(count)
 
     # --------------------------------------------------------------------------- derived
@@ -124,8 +134,10 @@ class DCMotor:
         """Current I = (V − ω/k_v)/R [A] at shaft speed ω [rad/s] and applied voltage V [V]
         (WPILib ``Current(speed, voltage)``; arrays broadcast)."""
         kv, r = self.k_v, self.R
-        return _out(-1.0 / kv / r * np.asarray(speed, dtype=float)
-                    + 1.0 / r * np.asarray(voltage, dtype=float))
+        return _out(
+            -1.0 / kv / r * np.asarray(speed, dtype=float)
+            + 1.0 / r * np.asarray(voltage, dtype=float)
+        )
 
     def current_for_torque(self, torque):
         """Current I = τ/k_t [A] for a torque [N·m] (WPILib ``Current(torque)``)."""
@@ -158,8 +170,9 @@ class DCMotor:
         w = np.asarray(speed, dtype=float)
         i = -1.0 / self.k_v / self.R * w + 1.0 / self.R * np.asarray(voltage, dtype=float)
         loss = self.free_current * np.where(w != 0.0, np.sign(w), np.sign(i))
-        return _out(self.k_t * np.where((w == 0.0) & (np.abs(i) <= self.free_current), 0.0,
-                                        i - loss))
+        return _out(
+            self.k_t * np.where((w == 0.0) & (np.abs(i) <= self.free_current), 0.0, i - loss)
+        )
 
     @property
     def zero_torque_speed(self) -> float:
@@ -171,8 +184,14 @@ class DCMotor:
         """This motor behind a reduction G (G > 1 slows it): τ_stall·G, ω_free/G
         (WPILib ``withReduction``; efficiency is the drivetrain's, not applied here)."""
         g = number("reduction", reduction, low=0.0, error=ConfigError)
-        return DCMotor(self.nominal_voltage, self.stall_torque * g, self.stall_current,
-                       self.free_current, self.free_speed / g, name=self.name)
+        return DCMotor(
+            self.nominal_voltage,
+            self.stall_torque * g,
+            self.stall_current,
+            self.free_current,
+            self.free_speed / g,
+            name=self.name,
+        )
 
     def with_count(self, count: int) -> DCMotor:
         """``count`` of these motors on one shaft: τ_stall, I_stall and I_free times ``count``
@@ -180,11 +199,17 @@ class DCMotor:
         if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
             raise ConfigError(f"count = {count!r}: must be a whole number >= 1 (motors)")
         n = int(count)
-        return replace(self, stall_torque=self.stall_torque * n,
-                       stall_current=self.stall_current * n, free_current=self.free_current * n)
+        return replace(
+            self,
+            stall_torque=self.stall_torque * n,
+            stall_current=self.stall_current * n,
+            free_current=self.free_current * n,
+        )
 
     def __repr__(self) -> str:
         label = f"{self.name!r}, " if self.name else ""
-        return (f"DCMotor({label}{self.nominal_voltage:g} V, stall {self.stall_torque:.4g} N·m "
-                f"{self.stall_current:.4g} A, free {self.free_speed:.4g} rad/s "
-                f"{self.free_current:.4g} A)")
+        return (
+            f"DCMotor({label}{self.nominal_voltage:g} V, stall {self.stall_torque:.4g} N·m "
+            f"{self.stall_current:.4g} A, free {self.free_speed:.4g} rad/s "
+            f"{self.free_current:.4g} A)"
+        )

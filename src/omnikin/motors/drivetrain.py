@@ -136,30 +136,45 @@ class Drivetrain:
         if not isinstance(self.robot, Robot):
             raise ConfigError(f"robot = {type(self.robot).__name__}: must be an omnikin.Robot")
         if not isinstance(self.motor, DCMotor):
-            raise ConfigError(f"motor = {type(self.motor).__name__}: must be an "
-                              f"omnikin.motors.DCMotor (DCMotor.from_name(...))")
+            raise ConfigError(
+                f"motor = {type(self.motor).__name__}: must be an "
+                f"omnikin.motors.DCMotor (DCMotor.from_name(...))"
+            )
         s(self, "mass", check_mass("mass", self.mass))
         s(self, "gearing", _check("gearing", self.gearing, low=0.0, high=1e4))
         k = self.motors_per_wheel
         if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 1 <= k <= 16:
             raise ConfigError(f"motors_per_wheel = {k!r}: must be a whole number from 1 to 16")
         s(self, "motors_per_wheel", int(k))
-        s(self, "efficiency", _check("efficiency", self.efficiency, low=0.0, high=1.0,
-                                     high_open=False))
+        s(
+            self,
+            "efficiency",
+            _check("efficiency", self.efficiency, low=0.0, high=1.0, high_open=False),
+        )
         if self.current_limit is not None:
-            s(self, "current_limit", _check("current_limit", self.current_limit, low=0.0,
-                                            high=1e4))
+            s(self, "current_limit", _check("current_limit", self.current_limit, low=0.0, high=1e4))
         if self.current_limit_kind not in CURRENT_LIMIT_KINDS:
-            raise ConfigError(f"current_limit_kind = {self.current_limit_kind!r}: must be one "
-                              f"of {', '.join(CURRENT_LIMIT_KINDS)}")
+            raise ConfigError(
+                f"current_limit_kind = {self.current_limit_kind!r}: must be one "
+                f"of {', '.join(CURRENT_LIMIT_KINDS)}"
+            )
         if not isinstance(self.battery, Battery):
-            raise ConfigError(f"battery = {type(self.battery).__name__}: must be an "
-                              f"omnikin.motors.Battery")
+            raise ConfigError(
+                f"battery = {type(self.battery).__name__}: must be an omnikin.motors.Battery"
+            )
         s(self, "mu", check_mu("mu", self.mu))
-        s(self, "rolling_resistance", _check("rolling_resistance", self.rolling_resistance,
-                                             low=0.0, low_open=False, high=1.0))
-        com = np.asarray(self.com_offset, dtype=float) if not isinstance(
-            self.com_offset, (str, bytes)) else np.array([np.nan])
+        s(
+            self,
+            "rolling_resistance",
+            _check(
+                "rolling_resistance", self.rolling_resistance, low=0.0, low_open=False, high=1.0
+            ),
+        )
+        com = (
+            np.asarray(self.com_offset, dtype=float)
+            if not isinstance(self.com_offset, (str, bytes))
+            else np.array([np.nan])
+        )
         if com.shape != (2,) or not np.all(np.isfinite(com)):
             raise ConfigError("com_offset: must be two finite numbers (x, y) [m]")
         s(self, "com_offset", (float(com[0]), float(com[1])))
@@ -168,22 +183,38 @@ class Drivetrain:
             ext = pos.max(axis=0) - pos.min(axis=0)
             s(self, "moment_of_inertia", self.mass * float(ext @ ext) / 12.0)
         else:
-            s(self, "moment_of_inertia", _check("moment_of_inertia", self.moment_of_inertia,
-                                                low=0.0, high=1e6))
+            s(
+                self,
+                "moment_of_inertia",
+                _check("moment_of_inertia", self.moment_of_inertia, low=0.0, high=1e6),
+            )
         r = self.robot.radii
         if self.wheel_inertia is None:
-            j = 0.5 * DEFAULT_WHEEL_MASS * r ** 2
+            j = 0.5 * DEFAULT_WHEEL_MASS * r**2
         else:
-            raw = np.atleast_1d(np.asarray(self.wheel_inertia, dtype=float)) if not isinstance(
-                self.wheel_inertia, (str, bytes, bool)) else np.array([np.nan])
-            if raw.ndim != 1 or raw.size not in (1, self.robot.n_wheels) or not np.all(
-                    np.isfinite(raw)) or np.any(raw < 0) or np.any(raw > 1e3):
-                raise ConfigError(f"wheel_inertia: must be one number or {self.robot.n_wheels} "
-                                  f"numbers >= 0 [kg m^2]")
+            raw = (
+                np.atleast_1d(np.asarray(self.wheel_inertia, dtype=float))
+                if not isinstance(self.wheel_inertia, (str, bytes, bool))
+                else np.array([np.nan])
+            )
+            if (
+                raw.ndim != 1
+                or raw.size not in (1, self.robot.n_wheels)
+                or not np.all(np.isfinite(raw))
+                or np.any(raw < 0)
+                or np.any(raw > 1e3)
+            ):
+                raise ConfigError(
+                    f"wheel_inertia: must be one number or {self.robot.n_wheels} "
+                    f"numbers >= 0 [kg m^2]"
+                )
             j = np.broadcast_to(raw, (self.robot.n_wheels,)).astype(float)
         s(self, "wheel_inertia", readonly(j, copy=True))
-        s(self, "_normal", readonly(_normal_forces(pos, self.mass, self.com_offset,
-                                                   self.robot.name)))
+        s(
+            self,
+            "_normal",
+            readonly(_normal_forces(pos, self.mass, self.com_offset, self.robot.name)),
+        )
 
     # ------------------------------------------------------------------------- derived values
     @property
@@ -225,7 +256,7 @@ class Drivetrain:
         """Per-motor current range (I_low, I_high) [A] at full reverse / forward duty within the
         current limit, for wheel speeds u (..., n) and bus voltage V_b (..., 1 or scalar)."""
         m = self.motor
-        e = self.gearing * np.asarray(wheel_speeds, dtype=float) / m.k_v   # back-EMF [V]
+        e = self.gearing * np.asarray(wheel_speeds, dtype=float) / m.k_v  # back-EMF [V]
         vb = np.asarray(bus_voltage, dtype=float)
         hi = (vb - e) / m.R
         lo = (-vb - e) / m.R
@@ -234,7 +265,7 @@ class Drivetrain:
             if self.current_limit_kind == "stator":
                 hi = np.minimum(hi, lim)
                 lo = np.maximum(lo, -lim)
-            else:   # battery current d·I ≤ lim: the duty that reaches it
+            else:  # battery current d·I ≤ lim: the duty that reaches it
                 root = np.sqrt(e * e + 4.0 * vb * m.R * lim)
                 d_hi = np.minimum((e + root) / (2.0 * vb), 1.0)
                 d_lo = np.minimum((-e + root) / (2.0 * vb), 1.0)
@@ -273,11 +304,16 @@ class Drivetrain:
         return self.motors_per_wheel * np.sum(supply, axis=-1)
 
     def __repr__(self) -> str:
-        lim = "" if self.current_limit is None else \
-            f", {self.current_limit:g} A {self.current_limit_kind} limit"
-        return (f"Drivetrain({self.robot!r}, {self.motors_per_wheel} x "
-                f"{self.motor.name or 'motor'} per wheel, {self.gearing:g}:1, "
-                f"{self.mass:g} kg, mu {self.mu:g}{lim})")
+        lim = (
+            ""
+            if self.current_limit is None
+            else f", {self.current_limit:g} A {self.current_limit_kind} limit"
+        )
+        return (
+            f"Drivetrain({self.robot!r}, {self.motors_per_wheel} x "
+            f"{self.motor.name or 'motor'} per wheel, {self.gearing:g}:1, "
+            f"{self.mass:g} kg, mu {self.mu:g}{lim})"
+        )
 
 
 def check_mass(name: str, value) -> float:
@@ -286,17 +322,22 @@ def check_mass(name: str, value) -> float:
     m = number(name, value, low=0.0, error=ConfigError)
     kg = m * _LB
     if m > MASS_ABSURD:
-        raise ConfigError(f"{name} = {m:g}: no wheeled robot of this kind weighs more than "
-                          f"{MASS_ABSURD:g} kg (masses are in kg; {m:g} lb would be "
-                          f"{kg:.4g} kg)")
+        raise ConfigError(
+            f"{name} = {m:g}: no wheeled robot of this kind weighs more than "
+            f"{MASS_ABSURD:g} kg (masses are in kg; {m:g} lb would be "
+            f"{kg:.4g} kg)"
+        )
     if m > MASS_PLAUSIBLE:
         import warnings
 
         from ..errors import ImplausibleValueWarning
 
-        warnings.warn(f"{name} = {m:g} kg is heavy for a robot of this kind; if it is in "
-                      f"pounds, write {name}: {kg:.4g} (kg)", ImplausibleValueWarning,
-                      stacklevel=3)
+        warnings.warn(
+            f"{name} = {m:g} kg is heavy for a robot of this kind; if it is in "
+            f"pounds, write {name}: {kg:.4g} (kg)",
+            ImplausibleValueWarning,
+            stacklevel=3,
+        )
     return m
 
 
@@ -309,8 +350,11 @@ def _normal_forces(pos: np.ndarray, mass: float, com, label) -> np.ndarray:
     a = np.vstack([np.ones(len(pos)), pos[:, 0], pos[:, 1]])
     b = mass * GRAVITY * np.array([1.0, com[0], com[1]])
     n = np.linalg.lstsq(a, b, rcond=None)[0]
-    if np.any(n < -1e-9 * mass * GRAVITY) or not np.allclose(a @ n, b, rtol=1e-9,
-                                                                atol=1e-9 * mass * GRAVITY):
-        raise ConfigError(f"com_offset = ({com[0]:g}, {com[1]:g}) m: the centre of mass lies "
-                          f"outside the wheels' support (a wheel would have to pull the floor)")
+    if np.any(n < -1e-9 * mass * GRAVITY) or not np.allclose(
+        a @ n, b, rtol=1e-9, atol=1e-9 * mass * GRAVITY
+    ):
+        raise ConfigError(
+            f"com_offset = ({com[0]:g}, {com[1]:g}) m: the centre of mass lies "
+            f"outside the wheels' support (a wheel would have to pull the floor)"
+        )
     return np.maximum(n, 0.0)

@@ -53,16 +53,21 @@ _TOL = 1e-9
 def body_mass_matrix(mass: float, inertia: float, com=(0.0, 0.0)) -> np.ndarray:
     """M_b, 3×3, of a rigid body about the body origin with its centre of mass at ``com``."""
     cx, cy = com
-    return np.array([[mass, 0.0, -mass * cy],
-                     [0.0, mass, mass * cx],
-                     [-mass * cy, mass * cx, inertia + mass * (cx * cx + cy * cy)]])
+    return np.array(
+        [
+            [mass, 0.0, -mass * cy],
+            [0.0, mass, mass * cx],
+            [-mass * cy, mass * cx, inertia + mass * (cx * cx + cy * cy)],
+        ]
+    )
 
 
 def mass_matrix(dt: Drivetrain) -> np.ndarray:
     """M = M_b + G_bᵀ·J·G_b [kg, kg·m, kg·m²], 3×3: body plus the wheels' reflected inertia."""
     gb = dt.robot.body_jacobian
-    return (body_mass_matrix(dt.mass, dt.moment_of_inertia, dt.com_offset)
-            + gb.T @ (dt.wheel_inertia[:, None] * gb))
+    return body_mass_matrix(dt.mass, dt.moment_of_inertia, dt.com_offset) + gb.T @ (
+        dt.wheel_inertia[:, None] * gb
+    )
 
 
 def coriolis(dt: Drivetrain, twist) -> np.ndarray:
@@ -87,8 +92,11 @@ def forward_dynamics(dt: Drivetrain, twist, wheel_torques) -> np.ndarray:
     gb = dt.robot.body_jacobian
     u = xi @ gb.T
     rhs = (tau - _rolling(dt, u)) @ gb - coriolis(dt, xi)
-    return np.linalg.solve(mass_matrix(dt), rhs[..., None])[..., 0] if rhs.ndim > 1 else \
-        np.linalg.solve(mass_matrix(dt), rhs)
+    return (
+        np.linalg.solve(mass_matrix(dt), rhs[..., None])[..., 0]
+        if rhs.ndim > 1
+        else np.linalg.solve(mass_matrix(dt), rhs)
+    )
 
 
 def contact_forces(dt: Drivetrain, twist, wheel_torques, acceleration) -> np.ndarray:
@@ -96,8 +104,11 @@ def contact_forces(dt: Drivetrain, twist, wheel_torques, acceleration) -> np.nda
     body twist ξ, wheel torques τ and body acceleration ξ̇ (w = τ − τ_rr − J·G_b·ξ̇)."""
     gb = dt.robot.body_jacobian
     xi = np.asarray(twist, dtype=float)
-    w = (np.asarray(wheel_torques, dtype=float) - _rolling(dt, xi @ gb.T)
-         - dt.wheel_inertia * (np.asarray(acceleration, dtype=float) @ gb.T))
+    w = (
+        np.asarray(wheel_torques, dtype=float)
+        - _rolling(dt, xi @ gb.T)
+        - dt.wheel_inertia * (np.asarray(acceleration, dtype=float) @ gb.T)
+    )
     return w[..., None] * gb[:, :2]
 
 
@@ -121,17 +132,18 @@ class AccelerationLimit:
 
     @property
     def binding(self) -> list[str]:
-        """"traction", "motor" or "motor+traction" per direction."""
+        """ "traction", "motor" or "motor+traction" per direction."""
         out = []
         for t, m in zip(self.traction_bound, self.motor_bound):
-            out.append("motor+traction" if t and m else "traction" if t else "motor" if m
-                       else "none")
+            out.append(
+                "motor+traction" if t and m else "traction" if t else "motor" if m else "none"
+            )
         return out
 
 
 def _directions(directions) -> np.ndarray:
     d = np.asarray(directions, dtype=float)
-    if d.ndim <= 1:     # angles [rad]
+    if d.ndim <= 1:  # angles [rad]
         d = np.atleast_1d(d)
         d = np.stack([np.cos(d), np.sin(d), np.zeros_like(d)], axis=-1)
     elif d.shape[1] == 2:
@@ -144,8 +156,9 @@ def _directions(directions) -> np.ndarray:
     return d / norm[:, None]
 
 
-def acceleration_limit(dt: Drivetrain, directions, speed=0.0, *, sag: bool = True,
-                       iterations: int = 30) -> AccelerationLimit:
+def acceleration_limit(
+    dt: Drivetrain, directions, speed=0.0, *, sag: bool = True, iterations: int = 30
+) -> AccelerationLimit:
     """The largest acceleration a [m/s²] of the body origin along each body ``direction``
     (no rotation, ω̇ = 0), travelling at ``speed`` [m/s] along it, with every wheel's torque
     within its range at the present bus voltage and its contact force within μ·N_i.
@@ -161,7 +174,7 @@ def acceleration_limit(dt: Drivetrain, directions, speed=0.0, *, sag: bool = Tru
     v = np.broadcast_to(np.asarray(speed, dtype=float), (nd,)).astype(float)
     gb = dt.robot.body_jacobian
     xi = v[:, None] * d
-    u = xi @ gb.T                                   # (D, n)
+    u = xi @ gb.T  # (D, n)
     v0 = dt.battery.voltage
 
     def at(vb):
@@ -177,7 +190,7 @@ def acceleration_limit(dt: Drivetrain, directions, speed=0.0, *, sag: bool = Tru
         rb = dt.battery.resistance
         lo_v, hi_v = np.full(nd, 0.05 * v0), vb.copy()
         h_hi = rb * current
-        h_lo = lo_v - v0        # h at the floor, taking I ≥ 0 there (only its sign matters)
+        h_lo = lo_v - v0  # h at the floor, taking I ≥ 0 there (only its sign matters)
         vb = np.clip(v0 - rb * current, lo_v, hi_v)
         side = np.zeros(nd)
         for _ in range(iterations):
@@ -195,8 +208,11 @@ def acceleration_limit(dt: Drivetrain, directions, speed=0.0, *, sag: bool = Tru
             h_hi = np.where(~pos & (side < 0), 0.5 * h_hi, h_hi)
             side = np.where(pos, 1.0, -1.0)
             den = h_hi - h_lo
-            nxt = np.where(den > 0, hi_v - h_hi * (hi_v - lo_v) / np.where(den > 0, den, 1.0),
-                           0.5 * (lo_v + hi_v))
+            nxt = np.where(
+                den > 0,
+                hi_v - h_hi * (hi_v - lo_v) / np.where(den > 0, den, 1.0),
+                0.5 * (lo_v + hi_v),
+            )
             vb = np.clip(nxt, lo_v, hi_v)
     return AccelerationLimit(acc, tau, tb, mb, vb, current)
 
@@ -206,22 +222,23 @@ def _solve(dt: Drivetrain, d, u, lo, hi):
     gb = dt.robot.body_jacobian
     n = gb.shape[0]
     mm = mass_matrix(dt)
-    rr = _rolling(dt, u)                              # (D, n)
+    rr = _rolling(dt, u)  # (D, n)
     # τ = P·(a·M·d + G_bᵀ τ_rr) + Z·λ, P = G_b (G_bᵀG_b)⁻¹, Z a basis of null(G_bᵀ)
-    p = gb @ np.linalg.inv(gb.T @ gb)                 # (n, 3)
-    z = np.linalg.svd(gb.T)[2][3:].T                  # (n, n−3)
-    col_a = (d @ mm.T) @ p.T                          # (D, n): ∂τ/∂a
-    tau0 = (rr @ gb) @ p.T                            # (D, n)
-    k = dt.wheel_inertia * (d @ gb.T)                 # (D, n): J·(G_b d)
+    p = gb @ np.linalg.inv(gb.T @ gb)  # (n, 3)
+    z = np.linalg.svd(gb.T)[2][3:].T  # (n, n−3)
+    col_a = (d @ mm.T) @ p.T  # (D, n): ∂τ/∂a
+    tau0 = (rr @ gb) @ p.T  # (D, n)
+    k = dt.wheel_inertia * (d @ gb.T)  # (D, n): J·(G_b d)
     t_max = dt.traction_torque
     nd = len(d)
     # variables x = (a, λ): τ = tau0 + col_a·a + Z λ;  rows A x ≤ b
     basis = np.concatenate([col_a[:, :, None], np.broadcast_to(z, (nd, n, n - 3))], axis=2)
     slip = basis.copy()
     slip[:, :, 0] -= k
-    a_rows = np.concatenate([basis, -basis, slip, -slip], axis=1)           # (D, 4n, n−2)
-    b_rows = np.concatenate([hi - tau0, tau0 - lo, t_max + rr - tau0, t_max - rr + tau0],
-                            axis=1)                                         # (D, 4n)
+    a_rows = np.concatenate([basis, -basis, slip, -slip], axis=1)  # (D, 4n, n−2)
+    b_rows = np.concatenate(
+        [hi - tau0, tau0 - lo, t_max + rr - tau0, t_max - rr + tau0], axis=1
+    )  # (D, 4n)
     if n <= VERTEX_WHEEL_LIMIT:
         x = _vertex_lp(a_rows, b_rows)
     else:
@@ -231,8 +248,8 @@ def _solve(dt: Drivetrain, d, u, lo, hi):
     slack = b_rows - np.einsum("drk,dk->dr", a_rows, x)
     scale = np.maximum(np.abs(b_rows), 1e-12 * (np.max(np.abs(hi)) + np.max(t_max)))
     active = slack <= 1e-7 * scale
-    motor = active[:, :2 * n].any(axis=1)
-    traction = active[:, 2 * n:].any(axis=1)
+    motor = active[:, : 2 * n].any(axis=1)
+    traction = active[:, 2 * n :].any(axis=1)
     return acc, tau, traction, motor
 
 
@@ -243,45 +260,54 @@ _VERTEX_BATCH = 200_000
 def _vertex_lp(a_rows: np.ndarray, b_rows: np.ndarray) -> np.ndarray:
     """max x₀ s.t. A x ≤ b over a bounded polytope, by trying every vertex (in batches)."""
     nd, m, kdim = a_rows.shape
-    combos = np.array(list(itertools.combinations(range(m), kdim)))        # (C, k)
+    combos = np.array(list(itertools.combinations(range(m), kdim)))  # (C, k)
     step = max(1, _VERTEX_BATCH // len(combos))
     if nd > step:
-        return np.concatenate([_vertices(a_rows[i:i + step], b_rows[i:i + step], combos)
-                               for i in range(0, nd, step)])
+        return np.concatenate(
+            [
+                _vertices(a_rows[i : i + step], b_rows[i : i + step], combos)
+                for i in range(0, nd, step)
+            ]
+        )
     return _vertices(a_rows, b_rows, combos)
 
 
 def _vertices(a_rows: np.ndarray, b_rows: np.ndarray, combos: np.ndarray) -> np.ndarray:
     nd, _, kdim = a_rows.shape
-    mats = a_rows[:, combos, :]                                            # (D, C, k, k)
-    rhs = b_rows[:, combos]                                                # (D, C, k)
+    mats = a_rows[:, combos, :]  # (D, C, k, k)
+    rhs = b_rows[:, combos]  # (D, C, k)
     if kdim == 1:
         det = mats[..., 0, 0]
         norms = np.abs(det)
         ok = np.abs(det) > 1e-300
         pts = rhs / np.where(ok, det, 1.0)[..., None]
-    elif kdim == 2:      # Cramer's rule: numpy's batched solve costs a microsecond a matrix
+    elif kdim == 2:  # Cramer's rule: numpy's batched solve costs a microsecond a matrix
         a11, a12 = mats[..., 0, 0], mats[..., 0, 1]
         a21, a22 = mats[..., 1, 0], mats[..., 1, 1]
         det = a11 * a22 - a12 * a21
         norms = np.hypot(a11, a12) * np.hypot(a21, a22)
         ok = np.abs(det) > 1e-10 * np.maximum(norms, 1e-300)
         inv = 1.0 / np.where(ok, det, 1.0)
-        pts = np.stack([(a22 * rhs[..., 0] - a12 * rhs[..., 1]) * inv,
-                        (a11 * rhs[..., 1] - a21 * rhs[..., 0]) * inv], axis=-1)
+        pts = np.stack(
+            [
+                (a22 * rhs[..., 0] - a12 * rhs[..., 1]) * inv,
+                (a11 * rhs[..., 1] - a21 * rhs[..., 0]) * inv,
+            ],
+            axis=-1,
+        )
     else:
         det = np.linalg.det(mats)
         norms = np.prod(np.linalg.norm(mats, axis=3), axis=2)
         ok = np.abs(det) > 1e-10 * np.maximum(norms, 1e-300)
         safe = np.where(ok[..., None, None], mats, np.eye(kdim))
-        pts = np.linalg.solve(safe, rhs[..., None])[..., 0]                # (D, C, k)
+        pts = np.linalg.solve(safe, rhs[..., None])[..., 0]  # (D, C, k)
     viol = np.einsum("drk,dck->dcr", a_rows, pts, optimize=True) - b_rows[:, None, :]
     tol = _TOL * (1.0 + np.abs(b_rows).max(axis=1))[:, None, None]
     feasible = ok & np.all(viol <= tol, axis=2)
     score = np.where(feasible, pts[..., 0], -np.inf)
     best = np.argmax(score, axis=1)
     out = pts[np.arange(nd), best]
-    out[~feasible.any(axis=1)] = np.nan     # no wheel torques hold that motion at all
+    out[~feasible.any(axis=1)] = np.nan  # no wheel torques hold that motion at all
     return out
 
 
@@ -298,17 +324,23 @@ def _highs_lp(a_rows: np.ndarray, b_rows: np.ndarray) -> np.ndarray:
     out = np.full((nd, kdim), np.nan)
     step = max(1, 20_000 // m)
     for i in range(0, nd, step):
-        blocks = a_rows[i:i + step]
+        blocks = a_rows[i : i + step]
         c = np.zeros((len(blocks), kdim))
         c[:, 0] = -1.0
-        res = linprog(c.ravel(), A_ub=block_diag(list(blocks), format="csr"),
-                      b_ub=b_rows[i:i + step].ravel(), bounds=(None, None), method="highs")
+        res = linprog(
+            c.ravel(),
+            A_ub=block_diag(list(blocks), format="csr"),
+            b_ub=b_rows[i : i + step].ravel(),
+            bounds=(None, None),
+            method="highs",
+        )
         if res.status == 0:
-            out[i:i + step] = res.x.reshape(len(blocks), kdim)
-        else:           # some block infeasible: solve them one by one to find which
+            out[i : i + step] = res.x.reshape(len(blocks), kdim)
+        else:  # some block infeasible: solve them one by one to find which
             for j, blk in enumerate(blocks):
-                r1 = linprog(c[0], A_ub=blk, b_ub=b_rows[i + j], bounds=(None, None),
-                             method="highs")
+                r1 = linprog(
+                    c[0], A_ub=blk, b_ub=b_rows[i + j], bounds=(None, None), method="highs"
+                )
                 if r1.status == 0:
                     out[i + j] = r1.x
     return out

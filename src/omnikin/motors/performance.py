@@ -69,8 +69,9 @@ def _illinois(f, lo, hi, f_lo, f_hi, tol, maxiter=100):
     x = lo.copy()
     for _ in range(maxiter):
         den = f_hi - f_lo
-        x = np.where(den != 0, hi - f_hi * (hi - lo) / np.where(den != 0, den, 1.0),
-                     0.5 * (lo + hi))
+        x = np.where(
+            den != 0, hi - f_hi * (hi - lo) / np.where(den != 0, den, 1.0), 0.5 * (lo + hi)
+        )
         x = np.clip(x, np.minimum(lo, hi), np.maximum(lo, hi))
         fx = f(x)
         same_as_lo = np.sign(fx) == np.sign(f_lo)
@@ -94,11 +95,11 @@ def top_speed(dt: Drivetrain, directions=DEFAULT_DIRECTIONS, *, sag: bool = True
     rows = np.abs(d @ dt.robot.body_jacobian.T)
     v_kin = np.min(dt.wheel_free_speed / np.maximum(rows, 1e-300), axis=1)
 
-    def acc(v):     # NaN (cannot even hold the motion) counts as "too fast"
+    def acc(v):  # NaN (cannot even hold the motion) counts as "too fast"
         return np.nan_to_num(acceleration_limit(dt, ang, v, sag=sag).acceleration, nan=-1.0)
 
     a_top = acc(v_kin)
-    if np.all(a_top >= 0):      # open circuit, no losses: exactly the kinematic limit
+    if np.all(a_top >= 0):  # open circuit, no losses: exactly the kinematic limit
         return v_kin
     a0 = acc(np.zeros_like(v_kin))
     if np.any(a0 <= 0):
@@ -129,16 +130,20 @@ class Sprint:
         out = np.full(len(self.directions), math.nan)
         for j, target in enumerate(values):
             series = self.speed[j] if index else self.distance[j]
-            k = int(np.searchsorted(series, target))     # both rise monotonically
+            k = int(np.searchsorted(series, target))  # both rise monotonically
             if k >= len(self.time) or not math.isfinite(target):
                 continue
             if k == 0:
                 out[j] = self.time[0]
                 continue
             row = index * len(self.directions) + j
-            out[j] = brentq(lambda t, row=row, target=target: self.solution(t)[row] - target,
-                            self.time[k - 1],
-                            self.time[k], xtol=1e-14, rtol=1e-14)
+            out[j] = brentq(
+                lambda t, row=row, target=target: self.solution(t)[row] - target,
+                self.time[k - 1],
+                self.time[k],
+                xtol=1e-14,
+                rtol=1e-14,
+            )
         return out
 
     def time_to_distance(self, distance: float) -> np.ndarray:
@@ -147,16 +152,24 @@ class Sprint:
 
     def time_to_speed(self, speed) -> np.ndarray:
         """Time [s] to reach ``speed`` [m/s] (scalar or per direction; NaN if never)."""
-        return self._first_time(1, np.broadcast_to(np.asarray(speed, dtype=float),
-                                                   (len(self.directions),)))
+        return self._first_time(
+            1, np.broadcast_to(np.asarray(speed, dtype=float), (len(self.directions),))
+        )
 
     def speed_at(self, t) -> np.ndarray:
         """Speeds [m/s], shape (D,) at time ``t`` [s] (within the run)."""
-        return np.asarray(self.solution(float(t)))[len(self.directions):]
+        return np.asarray(self.solution(float(t)))[len(self.directions) :]
 
 
-def sprint(dt: Drivetrain, directions=DEFAULT_DIRECTIONS, *, distance: float = 5.0,
-           sag: bool = True, rtol: float = 1e-10, samples: int = 400) -> Sprint:
+def sprint(
+    dt: Drivetrain,
+    directions=DEFAULT_DIRECTIONS,
+    *,
+    distance: float = 5.0,
+    sag: bool = True,
+    rtol: float = 1e-10,
+    samples: int = 400,
+) -> Sprint:
     """Sprint from rest along each body direction until every direction has covered
     ``distance`` [m] and reached :data:`TOP_FRACTION` of its top speed.
 
@@ -171,9 +184,11 @@ def sprint(dt: Drivetrain, directions=DEFAULT_DIRECTIONS, *, distance: float = 5
     v_top = top_speed(dt, ang, sag=sag)
     a0 = acceleration_limit(dt, ang, 0.0, sag=sag).acceleration
     if np.any(a0 <= 0) or np.any(v_top <= 0):
-        raise SimulationError("the drivetrain cannot accelerate from rest in some direction "
-                              "(check the current limit, the rolling resistance and mu)")
-    tau = v_top / a0        # time constant of the approach, at the least
+        raise SimulationError(
+            "the drivetrain cannot accelerate from rest in some direction "
+            "(check the current limit, the rolling resistance and mu)"
+        )
+    tau = v_top / a0  # time constant of the approach, at the least
     t_end = float(np.max(distance / v_top + 8.0 * tau))
 
     def rhs(_t, y):
@@ -181,14 +196,27 @@ def sprint(dt: Drivetrain, directions=DEFAULT_DIRECTIONS, *, distance: float = 5
         a = acceleration_limit(dt, ang, v, sag=sag).acceleration
         return np.concatenate([v, a])
 
-    sol = solve_ivp(rhs, (0.0, t_end), np.zeros(2 * nd), method="RK45", rtol=rtol,
-                    atol=1e-12 * float(np.max(v_top)), dense_output=True)
+    sol = solve_ivp(
+        rhs,
+        (0.0, t_end),
+        np.zeros(2 * nd),
+        method="RK45",
+        rtol=rtol,
+        atol=1e-12 * float(np.max(v_top)),
+        dense_output=True,
+    )
     if not sol.success:
         raise SimulationError(f"the sprint could not be integrated: {sol.message}")
     t = np.linspace(0.0, t_end, samples)
     y = sol.sol(t)
-    return Sprint(readonly(ang), readonly(v_top), readonly(t), readonly(np.maximum.accumulate(
-        y[nd:], axis=1)), readonly(np.maximum.accumulate(y[:nd], axis=1)), sol.sol)
+    return Sprint(
+        readonly(ang),
+        readonly(v_top),
+        readonly(t),
+        readonly(np.maximum.accumulate(y[nd:], axis=1)),
+        readonly(np.maximum.accumulate(y[:nd], axis=1)),
+        sol.sol,
+    )
 
 
 #: The speed profile samples v = v_top·(1 − e^(−s)) on this many s from 0 to S_END.
@@ -225,26 +253,39 @@ class SpeedProfile:
         out = np.empty(len(self.directions))
         for j in range(len(out)):
             x, t = self.distance[j], self.time[j]
-            out[j] = (np.interp(distance, x, t) if distance <= x[-1]
-                      else t[-1] + (distance - x[-1]) / self.speed[j, -1])
+            out[j] = (
+                np.interp(distance, x, t)
+                if distance <= x[-1]
+                else t[-1] + (distance - x[-1]) / self.speed[j, -1]
+            )
         return out
 
     def time_to_speed(self, speed) -> np.ndarray:
         """Time [s] to reach ``speed`` [m/s] (scalar or per direction; NaN above the profile)."""
         target = np.broadcast_to(np.asarray(speed, dtype=float), (len(self.directions),))
-        return np.array([np.interp(v, self.speed[j], self.time[j]) if v <= self.speed[j, -1]
-                         else math.nan for j, v in enumerate(target)])
+        return np.array(
+            [
+                np.interp(v, self.speed[j], self.time[j]) if v <= self.speed[j, -1] else math.nan
+                for j, v in enumerate(target)
+            ]
+        )
 
     def distance_at_time(self, t) -> np.ndarray:
         """Distance [m] covered at time ``t`` [s] in each direction."""
-        return np.array([np.interp(t, self.time[j], self.distance[j]) if t <= self.time[j, -1]
-                         else self.distance[j, -1] + (t - self.time[j, -1]) * self.speed[j, -1]
-                         for j in range(len(self.directions))])
+        return np.array(
+            [
+                np.interp(t, self.time[j], self.distance[j])
+                if t <= self.time[j, -1]
+                else self.distance[j, -1] + (t - self.time[j, -1]) * self.speed[j, -1]
+                for j in range(len(self.directions))
+            ]
+        )
 
     def speed_at_time(self, t) -> np.ndarray:
         """Speed [m/s] at time ``t`` [s] in each direction."""
-        return np.array([np.interp(t, self.time[j], self.speed[j])
-                         for j in range(len(self.directions))])
+        return np.array(
+            [np.interp(t, self.time[j], self.speed[j]) for j in range(len(self.directions))]
+        )
 
 
 def _cumulative_simpson(y: np.ndarray, h: float) -> np.ndarray:
@@ -257,31 +298,42 @@ def _cumulative_simpson(y: np.ndarray, h: float) -> np.ndarray:
     return np.concatenate([np.zeros(y.shape[:-1] + (1,)), np.cumsum(steps, axis=-1)], axis=-1)
 
 
-def speed_profile(dt: Drivetrain, directions=DEFAULT_DIRECTIONS, *, sag: bool = True,
-                  points: int = PROFILE_POINTS) -> SpeedProfile:
+def speed_profile(
+    dt: Drivetrain, directions=DEFAULT_DIRECTIONS, *, sag: bool = True, points: int = PROFILE_POINTS
+) -> SpeedProfile:
     """Sprints from rest in every direction, in the speed domain (:class:`SpeedProfile`)."""
     ang = _angles(directions)
     nd = len(ang)
     v_top = top_speed(dt, ang, sag=sag)
     if np.any(v_top <= 0):
-        raise SimulationError("the drivetrain cannot accelerate from rest in some direction "
-                              "(check the current limit, the rolling resistance and mu)")
+        raise SimulationError(
+            "the drivetrain cannot accelerate from rest in some direction "
+            "(check the current limit, the rolling resistance and mu)"
+        )
     s = np.linspace(0.0, S_END, points)
-    v = v_top[:, None] * (1.0 - np.exp(-s))[None, :]                     # (D, K)
+    v = v_top[:, None] * (1.0 - np.exp(-s))[None, :]  # (D, K)
     lim = acceleration_limit(dt, np.repeat(ang, points), v.ravel(), sag=sag)
     a = lim.acceleration.reshape(nd, points)
     if not np.all(a > 0):
-        raise SimulationError("the drivetrain stops accelerating below its top speed in some "
-                              "direction (a torque range that does not contain zero)")
+        raise SimulationError(
+            "the drivetrain stops accelerating below its top speed in some "
+            "direction (a torque range that does not contain zero)"
+        )
     dv_ds = v_top[:, None] * np.exp(-s)[None, :]
     t = _cumulative_simpson(dv_ds / a, s[1] - s[0])
     x = _cumulative_simpson(v * dv_ds / a, s[1] - s[0])
     shape = (nd, points)
-    return SpeedProfile(readonly(ang), readonly(v_top), readonly(v), readonly(t), readonly(x),
-                        readonly(a), readonly(lim.battery_current.reshape(shape)),
-                        readonly(lim.bus_voltage.reshape(shape)),
-                        tuple(tuple(lim.binding[j * points:(j + 1) * points])
-                              for j in range(nd)))
+    return SpeedProfile(
+        readonly(ang),
+        readonly(v_top),
+        readonly(v),
+        readonly(t),
+        readonly(x),
+        readonly(a),
+        readonly(lim.battery_current.reshape(shape)),
+        readonly(lim.bus_voltage.reshape(shape)),
+        tuple(tuple(lim.binding[j * points : (j + 1) * points]) for j in range(nd)),
+    )
 
 
 @dataclass(frozen=True)
@@ -326,8 +378,9 @@ class DrivetrainReport:
         }
 
 
-def analyse(dt: Drivetrain, directions=DEFAULT_DIRECTIONS, *, distance: float = 5.0,
-            sag: bool = True) -> DrivetrainReport:
+def analyse(
+    dt: Drivetrain, directions=DEFAULT_DIRECTIONS, *, distance: float = 5.0, sag: bool = True
+) -> DrivetrainReport:
     """The full report: sprints in every direction and what they imply (module docstring).
 
     Examples
@@ -353,18 +406,26 @@ def analyse(dt: Drivetrain, directions=DEFAULT_DIRECTIONS, *, distance: float = 
     vmin = np.empty(len(ang))
     for j in range(len(ang)):
         on = pr.distance[j] <= distance
-        on[: max(1, int(np.argmin(on)) + 1)] = True      # up to the first sample past it
+        on[: max(1, int(np.argmin(on)) + 1)] = True  # up to the first sample past it
         peak[j] = np.max(pr.battery_current[j][on])
         vmin[j] = np.min(pr.bus_voltage[j][on])
     d = np.stack([np.cos(ang), np.sin(ang), np.zeros_like(ang)], axis=-1)
     wheel_rate = np.max(np.abs(d @ dt.robot.body_jacobian.T), axis=1)
     return DrivetrainReport(
-        directions_deg=readonly(np.round(np.degrees(ang), 9)), top_speed=pr.top_speed,
-        acceleration=readonly(rest.acceleration), binding=tuple(rest.binding),
+        directions_deg=readonly(np.round(np.degrees(ang), 9)),
+        top_speed=pr.top_speed,
+        acceleration=readonly(rest.acceleration),
+        binding=tuple(rest.binding),
         acceleration_at_half_speed=readonly(half.acceleration),
-        binding_at_half_speed=tuple(half.binding), time_to_top_speed=readonly(t_top),
-        distance_to_top_speed=readonly(x_top), distance=float(distance),
-        time_to_distance=readonly(t_goal), peak_battery_current=readonly(peak),
-        min_bus_voltage=readonly(vmin), rotation_rate=rotation_limit(dt),
+        binding_at_half_speed=tuple(half.binding),
+        time_to_top_speed=readonly(t_top),
+        distance_to_top_speed=readonly(x_top),
+        distance=float(distance),
+        time_to_distance=readonly(t_goal),
+        peak_battery_current=readonly(peak),
+        min_bus_voltage=readonly(vmin),
+        rotation_rate=rotation_limit(dt),
         wheel_speed_limit=readonly(dt.wheel_free_speed),
-        wheel_acceleration_limit=float(np.min(rest.acceleration * wheel_rate)), profile=pr)
+        wheel_acceleration_limit=float(np.min(rest.acceleration * wheel_rate)),
+        profile=pr,
+    )

@@ -43,7 +43,7 @@ class TorqueCheck:
 def mujoco_drivetrain(pm, motor: DCMotor, *, gearing: float = 1.0, mu: float = 1.0):
     """A :class:`Drivetrain` with the mass, inertia, centre of mass and hub inertias of the
     compiled MuJoCo model ``pm`` (a :class:`omnikin.physics.PhysicsModel`)."""
-    import mujoco       # installed: ``pm`` was compiled by it
+    import mujoco  # installed: ``pm`` was compiled by it
 
     data = pm.make_data()
     full = np.zeros((pm.model.nv, pm.model.nv))
@@ -53,21 +53,37 @@ def mujoco_drivetrain(pm, motor: DCMotor, *, gearing: float = 1.0, mu: float = 1
     cx, cy = float(planar[1, 2]) / m, -float(planar[0, 2]) / m
     inertia = float(planar[2, 2]) - m * (cx * cx + cy * cy)
     hubs = np.array([full[k, k] for k in pm.hub_dof])
-    return Drivetrain(pm.robot, motor, mass=m, gearing=gearing, mu=mu,
-                      moment_of_inertia=inertia, wheel_inertia=hubs, com_offset=(cx, cy))
+    return Drivetrain(
+        pm.robot,
+        motor,
+        mass=m,
+        gearing=gearing,
+        mu=mu,
+        moment_of_inertia=inertia,
+        wheel_inertia=hubs,
+        com_offset=(cx, cy),
+    )
 
 
-def check_accelerations(robot, directions_deg=tuple(range(0, 360, 30)), *,
-                        motor: str = "gobilda-5203-312", friction: float = 1.0,
-                        mu_fraction: float = 0.5, settle: float = 0.3, hold: float = 0.1,
-                        rollers: int = 12, **settings) -> TorqueCheck:
+def check_accelerations(
+    robot,
+    directions_deg=tuple(range(0, 360, 30)),
+    *,
+    motor: str = "gobilda-5203-312",
+    friction: float = 1.0,
+    mu_fraction: float = 0.5,
+    settle: float = 0.3,
+    hold: float = 0.1,
+    rollers: int = 12,
+    **settings,
+) -> TorqueCheck:
     """Drive the MuJoCo model of ``robot`` from rest with the wheel torques of the largest
     acceleration (at μ = ``mu_fraction``·``friction``) in each body direction, and measure."""
     from ..physics.model import load_model
 
     pm = load_model(robot, rollers, friction=friction, **settings)
     mdl = pm.model
-    mdl.actuator_gainprm[:, 0] = 1.0            # ctrl is the hub torque [N·m]
+    mdl.actuator_gainprm[:, 0] = 1.0  # ctrl is the hub torque [N·m]
     mdl.actuator_biasprm[:, :3] = 0.0
     dt = mujoco_drivetrain(pm, DCMotor.from_name(motor), mu=mu_fraction * friction)
     ang = np.radians(np.asarray(directions_deg, dtype=float))
@@ -84,5 +100,6 @@ def check_accelerations(robot, directions_deg=tuple(range(0, 360, 30)), *,
         data.ctrl[:] = tau
         pm.step(data, n_hold)
         measured[j] = (pm.body_twist(data) - v0) / (n_hold * pm.timestep)
-    return TorqueCheck(np.asarray(directions_deg, dtype=float), lim.wheel_torques, predicted,
-                       measured)
+    return TorqueCheck(
+        np.asarray(directions_deg, dtype=float), lim.wheel_torques, predicted, measured
+    )

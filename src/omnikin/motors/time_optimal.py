@@ -63,8 +63,15 @@ def _limits(dt: Drivetrain, ang: float, v: np.ndarray, sag: bool, braking: bool)
     return lim.acceleration, lim
 
 
-def straight_line_move(dt: Drivetrain, direction: float, distance: float, *, sag: bool = True,
-                       grid: float = 1e-3, rtol: float = 1e-10) -> StraightMove:
+def straight_line_move(
+    dt: Drivetrain,
+    direction: float,
+    distance: float,
+    *,
+    sag: bool = True,
+    grid: float = 1e-3,
+    rtol: float = 1e-10,
+) -> StraightMove:
     """The time-optimal move of ``distance`` [m] along the body ``direction`` [rad] from rest
     to rest (module docstring), sampled every ``grid`` [s].
 
@@ -112,26 +119,41 @@ def straight_line_move(dt: Drivetrain, direction: float, distance: float, *, sag
 
     def hit_switch(_t, y):
         return y[1] - v_sw
+
     hit_switch.terminal, hit_switch.direction = True, 1
 
     def stop(_t, y):
         return y[1]
+
     stop.terminal, stop.direction = True, -1
 
     t_guess = 10.0 * (distance / v_top + v_top / acc(0.0) + v_top / brk(0.0))
-    ph1 = solve_ivp(lambda t, y: [y[1], acc(y[1])], (0.0, t_guess), [0.0, 0.0], rtol=rtol,
-                    atol=1e-13, events=hit_switch, dense_output=True)
+    ph1 = solve_ivp(
+        lambda t, y: [y[1], acc(y[1])],
+        (0.0, t_guess),
+        [0.0, 0.0],
+        rtol=rtol,
+        atol=1e-13,
+        events=hit_switch,
+        dense_output=True,
+    )
     if not ph1.t_events[0].size:
         raise SimulationError("the acceleration phase did not reach the switching speed")
     t_sw = float(ph1.t_events[0][0])
     x_sw = float(ph1.y_events[0][0][0])
-    ph2 = solve_ivp(lambda t, y: [y[1], -brk(max(y[1], 0.0))], (t_sw, t_sw + t_guess),
-                    [x_sw, v_sw], rtol=rtol, atol=1e-13, events=stop, dense_output=True)
+    ph2 = solve_ivp(
+        lambda t, y: [y[1], -brk(max(y[1], 0.0))],
+        (t_sw, t_sw + t_guess),
+        [x_sw, v_sw],
+        rtol=rtol,
+        atol=1e-13,
+        events=stop,
+        dense_output=True,
+    )
     t_end = float(ph2.t_events[0][0])
     t = np.arange(0.0, t_end, grid)
     t = np.append(t, t_end) if t[-1] < t_end else t
-    y = np.where(t[None, :] <= t_sw, ph1.sol(np.minimum(t, t_sw)),
-                 ph2.sol(np.clip(t, t_sw, t_end)))
+    y = np.where(t[None, :] <= t_sw, ph1.sol(np.minimum(t, t_sw)), ph2.sol(np.clip(t, t_sw, t_end)))
     x, v = y[0], np.maximum(y[1], 0.0)
     first = t <= t_sw
     a = np.empty_like(t)
@@ -147,7 +169,19 @@ def straight_line_move(dt: Drivetrain, direction: float, distance: float, *, sag
     w = tau - dt.rolling_torque * np.sign(u) - dt.wheel_inertia * (a[:, None] * (gb @ d))
     cb = np.cos([wh.beta for wh in dt.robot.wheels])
     force = np.abs(w) / (dt.robot.radii * cb)
-    return StraightMove(ang, float(distance), t_end, v_sw, t_sw, readonly(t), readonly(x),
-                        readonly(v), readonly(a), readonly(tau), readonly(force),
-                        readonly(bounds.low), readonly(bounds.high),
-                        readonly(dt.mu * dt.normal_forces))
+    return StraightMove(
+        ang,
+        float(distance),
+        t_end,
+        v_sw,
+        t_sw,
+        readonly(t),
+        readonly(x),
+        readonly(v),
+        readonly(a),
+        readonly(tau),
+        readonly(force),
+        readonly(bounds.low),
+        readonly(bounds.high),
+        readonly(dt.mu * dt.normal_forces),
+    )

@@ -47,9 +47,16 @@ import numpy as np
 from ..errors import SimulationError
 from .._checks import show
 
-__all__ = ["ComparisonRow", "Comparison", "compare", "controller_for", "law_parameters",
-           "CONTROLLER_NAMES",
-           "DEFAULT_TRANSIENT", "plot_comparison"]
+__all__ = [
+    "ComparisonRow",
+    "Comparison",
+    "compare",
+    "controller_for",
+    "law_parameters",
+    "CONTROLLER_NAMES",
+    "DEFAULT_TRANSIENT",
+    "plot_comparison",
+]
 
 #: The default transient excluded from the RMS errors [s] (capped at half the run).
 DEFAULT_TRANSIENT = 2.0
@@ -106,7 +113,7 @@ class ComparisonRow:
     limited_steps: int
     speed_limit_excess: float
     acceleration_limit_excess: float
-    gains: str = ""            # the law's parameters, e.g. "gain=0.8" or "kp=0.8, ki=0.4"
+    gains: str = ""  # the law's parameters, e.g. "gain=0.8" or "kp=0.8, ki=0.4"
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -144,7 +151,7 @@ class Comparison:
     results: dict
     rows: tuple
     transient: float
-    demand: object = None       # WheelDemand of the target against the limits, or None
+    demand: object = None  # WheelDemand of the target against the limits, or None
 
     def row(self, name: str) -> ComparisonRow:
         return self.rows[self.names.index(name)]
@@ -155,20 +162,26 @@ class Comparison:
         keys = [f.name for f in fields(ComparisonRow)]
         w.writerow(keys)
         for r in self.rows:
-            w.writerow([repr(v) if isinstance(v, float) else v for v in
-                        (getattr(r, k) for k in keys)])
+            w.writerow(
+                [repr(v) if isinstance(v, float) else v for v in (getattr(r, k) for k in keys)]
+            )
         return buf.getvalue()
 
     def to_dict(self) -> dict:
         sc = self.scenario
-        return {"title": self.title, "scenario": sc.name, "robot": sc.robot.name,
-                "target_moving": not getattr(sc.target, "is_static", True),
-                "duration": sc.duration, "dt": sc.dt,
-                "wheel_speed_limit": sc.wheel_speed_limit,
-                "wheel_acceleration_limit": sc.wheel_acceleration_limit,
-                "transient": self.transient,
-                "target_demand": None if self.demand is None else self.demand.to_dict(),
-                "rows": [r.to_dict() for r in self.rows]}
+        return {
+            "title": self.title,
+            "scenario": sc.name,
+            "robot": sc.robot.name,
+            "target_moving": not getattr(sc.target, "is_static", True),
+            "duration": sc.duration,
+            "dt": sc.dt,
+            "wheel_speed_limit": sc.wheel_speed_limit,
+            "wheel_acceleration_limit": sc.wheel_acceleration_limit,
+            "transient": self.transient,
+            "target_demand": None if self.demand is None else self.demand.to_dict(),
+            "rows": [r.to_dict() for r in self.rows],
+        }
 
     @property
     def title(self) -> str:
@@ -181,25 +194,31 @@ class Comparison:
         if sc.wheel_acceleration_limit is not None:
             limits.append(f"|du/dt| ≤ {sc.wheel_acceleration_limit:.4g} rad/s²")
         robot = getattr(sc.robot, "name", None) or f"{sc.robot.n_wheels}-wheel robot"
-        return ", ".join([f"{sc.name or 'scenario'}: {' vs '.join(self.names)}", robot]
-                         + (limits or ["no wheel limits"]))
+        return ", ".join(
+            [f"{sc.name or 'scenario'}: {' vs '.join(self.names)}", robot]
+            + (limits or ["no wheel limits"])
+        )
 
     def to_text(self) -> str:
         """A fixed-width table for a terminal: the title, then one row per law.  On a moving
         target nothing settles: the tracking metric is the RMS position error after the
         transient, and ``settle`` says ``moving``."""
         moving = not getattr(self.scenario.target, "is_static", True)
-        head = (f"{'controller':<12} {'settle[s]':>9} {'rms pos[m]':>10} {'rms th[rad]':>11} "
-                f"{'peak u':>8} {'peak du/dt':>10} {'limit[s]':>8} {'step p50':>9} "
-                f"{'step p99':>9} {'flags':>5} {'limited':>7}  gains")
+        head = (
+            f"{'controller':<12} {'settle[s]':>9} {'rms pos[m]':>10} {'rms th[rad]':>11} "
+            f"{'peak u':>8} {'peak du/dt':>10} {'limit[s]':>8} {'step p50':>9} "
+            f"{'step p99':>9} {'flags':>5} {'limited':>7}  gains"
+        )
         lines = [self.title, f"(RMS errors after t = {self.transient:g} s)", head]
         for r in self.rows:
             settle = "moving" if moving else f"{r.settling_time:.3g}"
-            lines.append(f"{r.controller:<12} {settle:>9} {r.rms_position_error:>10.4g} "
-                         f"{r.rms_heading_error:>11.4g} {r.peak_wheel_speed:>8.4g} "
-                         f"{r.peak_wheel_acceleration:>10.4g} {r.limit_active_time:>8.3g} "
-                         f"{r.step_time_median * 1e3:>7.3g}ms {r.step_time_p99 * 1e3:>7.3g}ms "
-                         f"{r.flagged_steps:>5d} {r.limited_steps:>7d}  {r.gains}")
+            lines.append(
+                f"{r.controller:<12} {settle:>9} {r.rms_position_error:>10.4g} "
+                f"{r.rms_heading_error:>11.4g} {r.peak_wheel_speed:>8.4g} "
+                f"{r.peak_wheel_acceleration:>10.4g} {r.limit_active_time:>8.3g} "
+                f"{r.step_time_median * 1e3:>7.3g}ms {r.step_time_p99 * 1e3:>7.3g}ms "
+                f"{r.flagged_steps:>5d} {r.limited_steps:>7d}  {r.gains}"
+            )
         return "\n".join(lines)
 
 
@@ -224,18 +243,24 @@ def _row(name, res, times, transient, limit, accel) -> ComparisonRow:
     tt = np.asarray(times) if times else np.zeros(1)
     flags = res.controller_flags
     return ComparisonRow(
-        controller=name, settling_time=float(res.metrics().settling_time),
-        rms_position_error=rms_p, rms_heading_error=rms_h, peak_wheel_speed=float(peak.max()),
-        peak_wheel_acceleration=float(du.max() / dt), limit_active_time=float(active.sum() * dt),
-        limit_active_fraction=float(active.mean()), step_time_median=float(np.median(tt)),
+        controller=name,
+        settling_time=float(res.metrics().settling_time),
+        rms_position_error=rms_p,
+        rms_heading_error=rms_h,
+        peak_wheel_speed=float(peak.max()),
+        peak_wheel_acceleration=float(du.max() / dt),
+        limit_active_time=float(active.sum() * dt),
+        limit_active_fraction=float(active.mean()),
+        step_time_median=float(np.median(tt)),
         step_time_p99=float(np.percentile(tt, 99)),
         flagged_steps=int(0 if flags is None else np.count_nonzero((flags == 1) | (flags == 2))),
         limited_steps=int(0 if flags is None else np.count_nonzero(flags == 3)),
-        speed_limit_excess=speed_excess, acceleration_limit_excess=accel_excess)
+        speed_limit_excess=speed_excess,
+        acceleration_limit_excess=accel_excess,
+    )
 
 
-def compare(scenario, controllers, *, transient: float | None = None,
-            progress=None) -> Comparison:
+def compare(scenario, controllers, *, transient: float | None = None, progress=None) -> Comparison:
     """Run ``scenario`` with each controller (names or Controller objects) → :class:`Comparison`.
 
     ``transient`` [s] (default :data:`DEFAULT_TRANSIENT`, at most half the run) is excluded
@@ -246,14 +271,23 @@ def compare(scenario, controllers, *, transient: float | None = None,
         raise SimulationError("controllers = []: give at least one controller")
     if transient is None:
         transient = min(DEFAULT_TRANSIENT, scenario.duration / 2.0)
-    elif not (isinstance(transient, (int, float)) and math.isfinite(transient)
-              and 0.0 <= transient < scenario.duration):
-        raise SimulationError(f"transient = {show(transient)}: must be >= 0 s and shorter than the "
-                              f"run ({scenario.duration:g} s)")
+    elif not (
+        isinstance(transient, (int, float))
+        and math.isfinite(transient)
+        and 0.0 <= transient < scenario.duration
+    ):
+        raise SimulationError(
+            f"transient = {show(transient)}: must be >= 0 s and shorter than the "
+            f"run ({scenario.duration:g} s)"
+        )
     from ..control.registry import canonical_name
 
-    built = [(canonical_name(c), controller_for(c, scenario)) if isinstance(c, str) else
-             (getattr(c, "name", type(c).__name__), c) for c in items]
+    built = [
+        (canonical_name(c), controller_for(c, scenario))
+        if isinstance(c, str)
+        else (getattr(c, "name", type(c).__name__), c)
+        for c in items
+    ]
     names = [n for n, _ in built]
     if len(set(names)) != len(names):
         raise SimulationError(f"controllers = {names}: each controller may appear only once")
@@ -265,11 +299,22 @@ def compare(scenario, controllers, *, transient: float | None = None,
         res = replace(scenario, controller=timed).run()
         res = replace(res, controller=ctrl)
         results[name] = res
-        rows.append(replace(_row(name, res, timed.times, transient, scenario.wheel_speed_limit,
-                                 scenario.wheel_acceleration_limit),
-                            gains=law_parameters(ctrl)))
-    return Comparison(scenario, tuple(names), results, tuple(rows), float(transient),
-                      scenario.wheel_demand)
+        rows.append(
+            replace(
+                _row(
+                    name,
+                    res,
+                    timed.times,
+                    transient,
+                    scenario.wheel_speed_limit,
+                    scenario.wheel_acceleration_limit,
+                ),
+                gains=law_parameters(ctrl),
+            )
+        )
+    return Comparison(
+        scenario, tuple(names), results, tuple(rows), float(transient), scenario.wheel_demand
+    )
 
 
 def plot_comparison(comparison: Comparison, fig=None):
@@ -291,9 +336,15 @@ def plot_comparison(comparison: Comparison, fig=None):
         ax[1, 1].plot(r.t, r.error[:, 2], lw=1, label=name)
     if sc.wheel_speed_limit is not None:
         ax[0, 1].axhline(sc.wheel_speed_limit, color="k", ls=":", lw=1, label="limit")
-    for a, (xl, yl, title) in zip(ax.flat, [
-            ("x [m]", "y [m]", "posture"), ("t [s]", "max |u_i| [rad/s]", "wheel speeds"),
-            ("t [s]", "|e_xy| [m]", "position error"), ("t [s]", "e_θ [rad]", "heading error")]):
+    for a, (xl, yl, title) in zip(
+        ax.flat,
+        [
+            ("x [m]", "y [m]", "posture"),
+            ("t [s]", "max |u_i| [rad/s]", "wheel speeds"),
+            ("t [s]", "|e_xy| [m]", "position error"),
+            ("t [s]", "e_θ [rad]", "heading error"),
+        ],
+    ):
         a.set_xlabel(xl)
         a.set_ylabel(yl)
         a.set_title(title, fontsize=10)

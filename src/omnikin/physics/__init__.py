@@ -10,16 +10,50 @@ Importing this package does not import MuJoCo; compiling or running a model does
 ``docs/physics.md``.
 """
 
-from .model import (DEFAULT_ROLLERS, MAX_ROLLERS, MIN_ROLLERS, PhysicsModel, PhysicsOptions,
-                    PhysicsUnavailableError, build_model, compile_model, corrected_robot,
-                    load_model, roller_axis, roller_gain)
-from .validate import (OpenLoopReport, TwistCase, closed_loop, comparison_figure, default_twists,
-                       open_loop, plot_comparison, twist_error)
+from .model import (
+    DEFAULT_ROLLERS,
+    MAX_ROLLERS,
+    MIN_ROLLERS,
+    PhysicsModel,
+    PhysicsOptions,
+    PhysicsUnavailableError,
+    build_model,
+    compile_model,
+    corrected_robot,
+    load_model,
+    roller_axis,
+    roller_gain,
+)
+from .validate import (
+    OpenLoopReport,
+    TwistCase,
+    closed_loop,
+    comparison_figure,
+    default_twists,
+    open_loop,
+    plot_comparison,
+    twist_error,
+)
 
 __all__ = [
-    "DEFAULT_ROLLERS", "MIN_ROLLERS", "MAX_ROLLERS", "PhysicsOptions", "PhysicsModel",
-    "PhysicsUnavailableError", "build_model", "compile_model", "load_model", "roller_axis",
-    "roller_gain", "corrected_robot",
-    "TwistCase", "OpenLoopReport", "default_twists", "twist_error", "open_loop", "closed_loop",
-    "plot_comparison", "comparison_figure",
+    "DEFAULT_ROLLERS",
+    "MIN_ROLLERS",
+    "MAX_ROLLERS",
+    "PhysicsOptions",
+    "PhysicsModel",
+    "PhysicsUnavailableError",
+    "build_model",
+    "compile_model",
+    "load_model",
+    "roller_axis",
+    "roller_gain",
+    "corrected_robot",
+    "TwistCase",
+    "OpenLoopReport",
+    "default_twists",
+    "twist_error",
+    "open_loop",
+    "closed_loop",
+    "plot_comparison",
+    "comparison_figure",
 ]

@@ -45,17 +45,33 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from .._checks import number as _number, describe, show
-from ..errors import (MissingDependencyError, OmnikinWarning, SimulationError,
-                      install_hint)
+from ..errors import MissingDependencyError, OmnikinWarning, SimulationError, install_hint
 from ..formats.escaping import xml_attribute
 from ..kinematics.robot import Robot
 from ..kinematics.wheel import Wheel
 
 __all__ = [
-    "DEFAULT_ROLLERS", "MIN_ROLLERS", "MAX_ROLLERS", "PhysicsOptions", "PhysicsModel",
-    "PhysicsUnavailableError", "build_model", "compile_model", "load_model", "roller_axis",
-    "roller_gain", "corrected_robot", "SOLIMP", "CONE", "INTEGRATOR", "ITERATIONS", "TOLERANCE",
-    "RESOLVED_PITCH_FRACTION", "MAX_DAMPING_TO_INERTIA", "hub_inertia", "body_twists",
+    "DEFAULT_ROLLERS",
+    "MIN_ROLLERS",
+    "MAX_ROLLERS",
+    "PhysicsOptions",
+    "PhysicsModel",
+    "PhysicsUnavailableError",
+    "build_model",
+    "compile_model",
+    "load_model",
+    "roller_axis",
+    "roller_gain",
+    "corrected_robot",
+    "SOLIMP",
+    "CONE",
+    "INTEGRATOR",
+    "ITERATIONS",
+    "TOLERANCE",
+    "RESOLVED_PITCH_FRACTION",
+    "MAX_DAMPING_TO_INERTIA",
+    "hub_inertia",
+    "body_twists",
 ]
 
 #: Rollers per wheel unless told otherwise (lateral gain of a mecanum wheel sinc(π/12) = 0.989).
@@ -97,7 +113,8 @@ def _mujoco():
     except ImportError as exc:  # pragma: no cover - depends on the environment
         raise PhysicsUnavailableError(
             f"the physics model needs MuJoCo, which cannot be imported ({exc}); install it with "
-            f"{install_hint('physics')}") from None
+            f"{install_hint('physics')}"
+        ) from None
     return mujoco
 
 
@@ -151,15 +168,23 @@ class PhysicsOptions:
 
     def __post_init__(self) -> None:
         n = self.rollers
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not (
-                MIN_ROLLERS <= int(n) <= MAX_ROLLERS):
-            raise SimulationError(f"rollers = {show(n)}: must be a whole number from {MIN_ROLLERS} "
-                                  f"to {MAX_ROLLERS} (rollers per wheel)")
+        if (
+            isinstance(n, bool)
+            or not isinstance(n, (int, np.integer))
+            or not (MIN_ROLLERS <= int(n) <= MAX_ROLLERS)
+        ):
+            raise SimulationError(
+                f"rollers = {show(n)}: must be a whole number from {MIN_ROLLERS} "
+                f"to {MAX_ROLLERS} (rollers per wheel)"
+            )
         object.__setattr__(self, "rollers", int(n))
         checks = {
             "roller_radius_ratio": dict(low=0.1, high=0.9, low_open=False, high_open=False),
-            "chassis_mass": dict(low=0.0), "wheel_mass": dict(low=0.0), "friction": dict(low=0.0),
-            "kv": dict(low=0.0), "timestep": dict(low=0.0, high=0.05),
+            "chassis_mass": dict(low=0.0),
+            "wheel_mass": dict(low=0.0),
+            "friction": dict(low=0.0),
+            "kv": dict(low=0.0),
+            "timestep": dict(low=0.0, high=0.05),
             "roller_damping": dict(low=0.0, low_open=False),
             "roller_armature": dict(low=0.0, low_open=False),
             "hub_armature": dict(low=0.0, low_open=False),
@@ -171,7 +196,8 @@ class PhysicsOptions:
             if tc < 2.0 * self.timestep * (1 - 1e-12):
                 raise SimulationError(
                     f"contact_timeconst = {tc!r} s: must be >= 2*timestep = "
-                    f"{2 * self.timestep:g} s (MuJoCo cannot integrate a stiffer contact)")
+                    f"{2 * self.timestep:g} s (MuJoCo cannot integrate a stiffer contact)"
+                )
             object.__setattr__(self, "contact_timeconst", tc)
 
     @classmethod
@@ -180,8 +206,10 @@ class PhysicsOptions:
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(settings) - known)
         if unknown:
-            raise SimulationError(f"unknown physics setting(s) {', '.join(unknown)}; known: "
-                                  f"{', '.join(sorted(known - {'rollers'}))}")
+            raise SimulationError(
+                f"unknown physics setting(s) {', '.join(unknown)}; known: "
+                f"{', '.join(sorted(known - {'rollers'}))}"
+            )
         return cls(rollers=rollers, **settings)
 
     @property
@@ -234,9 +262,10 @@ def corrected_robot(robot: Robot, rollers: int) -> Robot:
     wheels are returned unchanged.
     """
     g = roller_gain(rollers)
-    wheels = [w if w.beta == 0.0 else
-              Wheel(w.x, w.y, w.alpha, math.atan(math.tan(w.beta) / g), w.radius)
-              for w in robot.wheels]
+    wheels = [
+        w if w.beta == 0.0 else Wheel(w.x, w.y, w.alpha, math.atan(math.tan(w.beta) / g), w.radius)
+        for w in robot.wheels
+    ]
     name = None if robot.name is None else f"{robot.name} (N={int(rollers)} rollers)"
     return Robot(wheels, name=name)
 
@@ -305,9 +334,9 @@ def hub_inertia(wheel: Wheel, options: PhysicsOptions) -> float:
     rho, b, a = _spheroid(wheel, options.roller_radius_ratio)
     hub = 0.5 * options.wheel_mass
     rollers = 0.5 * options.wheel_mass
-    sb2 = math.sin(wheel.beta) ** 2   # (c·y)²: the roller axis against the axle
-    own = 0.4 * b * b * sb2 + 0.2 * (a * a + b * b) * (1.0 - sb2)   # per kg, about y
-    return hub * rho ** 2 / 2 + rollers * (rho ** 2 + own) + options.hub_armature
+    sb2 = math.sin(wheel.beta) ** 2  # (c·y)²: the roller axis against the axle
+    own = 0.4 * b * b * sb2 + 0.2 * (a * a + b * b) * (1.0 - sb2)  # per kg, about y
+    return hub * rho**2 / 2 + rollers * (rho**2 + own) + options.hub_armature
 
 
 def _check_damping(robot: Robot, opt: PhysicsOptions) -> None:
@@ -317,21 +346,26 @@ def _check_damping(robot: Robot, opt: PhysicsOptions) -> None:
             f"timestep*kv = {opt.timestep * opt.kv:.3g} kg m^2 exceeds {MAX_DAMPING_TO_INERTIA:g}x "
             f"the lightest hub's inertia {worst:.3g} kg m^2: the chassis velocity will lead "
             f"changing wheel commands (a soft-contact artifact); raise hub_armature or lower kv "
-            f"or the timestep", OmnikinWarning, stacklevel=3)
+            f"or the timestep",
+            OmnikinWarning,
+            stacklevel=3,
+        )
 
 
 def _mjcf(robot: Robot, opt: PhysicsOptions) -> str:
     n_r = opt.rollers
     solref = _vec(opt.solref)
     solimp = _vec(SOLIMP)
-    contact = (f'condim="3" friction="{_f(opt.friction)} 0 0" solref="{solref}" '
-               f'solimp="{solimp}"')
+    contact = f'condim="3" friction="{_f(opt.friction)} 0 0" solref="{solref}" solimp="{solimp}"'
     z0 = float(robot.radii.max())
     centre, half = _chassis_geometry(robot)
     m = opt.chassis_mass
     t = CHASSIS_THICKNESS
-    inertia = (m / 12.0 * (4 * half[1] ** 2 + t ** 2), m / 12.0 * (4 * half[0] ** 2 + t ** 2),
-               m / 12.0 * (4 * half[0] ** 2 + 4 * half[1] ** 2))
+    inertia = (
+        m / 12.0 * (4 * half[1] ** 2 + t**2),
+        m / 12.0 * (4 * half[0] ** 2 + t**2),
+        m / 12.0 * (4 * half[0] ** 2 + 4 * half[1] ** 2),
+    )
     name = xml_attribute(robot.name or "omnikin-robot")
     out = [
         f"<mujoco model={name}>",
@@ -357,7 +391,7 @@ def _mjcf(robot: Robot, opt: PhysicsOptions) -> str:
     roller_mass = 0.5 * opt.wheel_mass / n_r
     for i, w in enumerate(robot.wheels, start=1):
         rho, b, a = _spheroid(w, opt.roller_radius_ratio)
-        i_disc = hub_mass * rho ** 2 / 2   # a disc of radius ρ about its axle
+        i_disc = hub_mass * rho**2 / 2  # a disc of radius ρ about its axle
         ha = 0.5 * w.alpha
         out += [
             f'      <body name="hub{i}" pos="{_f(w.x)} {_f(w.y)} {_f(w.radius - z0)}" '
@@ -473,8 +507,9 @@ class PhysicsModel:
         """Set the actuators' target hub spin u [rad/s], shape (n,)."""
         u = np.asarray(wheel_speeds, dtype=float)
         if u.shape != (self.robot.n_wheels,):
-            raise SimulationError(f"wheel_speeds has shape {u.shape}; expected "
-                                  f"({self.robot.n_wheels},)")
+            raise SimulationError(
+                f"wheel_speeds has shape {u.shape}; expected ({self.robot.n_wheels},)"
+            )
         data.ctrl[:] = u
 
     def step(self, data, nstep: int = 1) -> None:
@@ -484,8 +519,10 @@ class PhysicsModel:
         before, t0 = data.warning[bad].number, data.time
         mujoco.mj_step(self.model, data, nstep=int(nstep))
         if data.warning[bad].number != before or not np.all(np.isfinite(data.qvel[:6])):
-            raise SimulationError(f"the MuJoCo simulation diverged (bad accelerations) after "
-                                  f"t = {t0:g} s; try a smaller timestep")
+            raise SimulationError(
+                f"the MuJoCo simulation diverged (bad accelerations) after "
+                f"t = {t0:g} s; try a smaller timestep"
+            )
 
     def counts(self) -> dict:
         """Numbers of wheels, rollers, hinges, collision geoms and actuators in the model."""
@@ -494,9 +531,15 @@ class PhysicsModel:
         hinges = int(np.sum(mdl.jnt_type == mujoco.mjtJoint.mjJNT_HINGE))
         free = int(np.sum(mdl.jnt_type == mujoco.mjtJoint.mjJNT_FREE))
         ell = int(np.sum(mdl.geom_type == mujoco.mjtGeom.mjGEOM_ELLIPSOID))
-        return {"wheels": self.robot.n_wheels, "rollers_per_wheel": self.rollers,
-                "roller_geoms": ell, "hinges": hinges, "free_joints": free,
-                "actuators": int(mdl.nu), "dof": int(mdl.nv)}
+        return {
+            "wheels": self.robot.n_wheels,
+            "rollers_per_wheel": self.rollers,
+            "roller_geoms": ell,
+            "hinges": hinges,
+            "free_joints": free,
+            "actuators": int(mdl.nu),
+            "dof": int(mdl.nv),
+        }
 
 
 def body_twists(quat: np.ndarray, qvel: np.ndarray) -> np.ndarray:
@@ -521,9 +564,16 @@ def load_model(robot: Robot, rollers: int = DEFAULT_ROLLERS, **settings) -> Phys
     text = _mjcf(robot, opt)
     mdl = compile_model(text)
     mujoco = _mujoco()
-    ids = [mujoco.mj_name2id(mdl, mujoco.mjtObj.mjOBJ_JOINT, f"hub{i}")
-           for i in range(1, robot.n_wheels + 1)]
-    return PhysicsModel(robot=robot, options=opt, xml=text, model=mdl,
-                        hub_qpos=np.array([mdl.jnt_qposadr[j] for j in ids]),
-                        hub_dof=np.array([mdl.jnt_dofadr[j] for j in ids]),
-                        rest_height=float(robot.radii.max()))
+    ids = [
+        mujoco.mj_name2id(mdl, mujoco.mjtObj.mjOBJ_JOINT, f"hub{i}")
+        for i in range(1, robot.n_wheels + 1)
+    ]
+    return PhysicsModel(
+        robot=robot,
+        options=opt,
+        xml=text,
+        model=mdl,
+        hub_qpos=np.array([mdl.jnt_qposadr[j] for j in ids]),
+        hub_dof=np.array([mdl.jnt_dofadr[j] for j in ids]),
+        rest_height=float(robot.radii.max()),
+    )

@@ -50,14 +50,21 @@ class SwerveMujocoPlant:
         now = wrap_angle(joint)
         wanted = self.command_model.module_states(command, now)
         target = optimise_modules(self.robot, wanted, now, cosine_compensation=True)
-        goal = joint + wrap_angle(target.angles - now)        # the short way from the hinge
+        goal = joint + wrap_angle(target.angles - now)  # the short way from the hinge
         self.model.command(self.data, goal, target.speeds)
         self.model.step(self.data, self.substeps)
 
 
-def swerve_closed_loop(model: SwervePhysicsModel, controller, target, initial_pose,
-                       duration: float, dt: float = 0.01, *,
-                       wheel_speed_limit: float | None = None):
+def swerve_closed_loop(
+    model: SwervePhysicsModel,
+    controller,
+    target,
+    initial_pose,
+    duration: float,
+    dt: float = 0.01,
+    *,
+    wheel_speed_limit: float | None = None,
+):
     """Run ``controller`` on the MuJoCo swerve model; returns a
     :class:`~omnikin.simulation.swerve_plant.SwerveRun` (module angles from the hinges)."""
     from ..control.controller import wraps_heading
@@ -81,8 +88,9 @@ def swerve_closed_loop(model: SwervePhysicsModel, controller, target, initial_po
     ratio = dt / model.timestep
     substeps = round(ratio)
     if substeps < 1 or abs(ratio - substeps) > 1e-9 * max(1.0, ratio):
-        raise SimulationError(f"dt = {dt!r} s: must be a whole multiple of the physics timestep "
-                              f"{model.timestep:g} s")
+        raise SimulationError(
+            f"dt = {dt!r} s: must be a whole multiple of the physics timestep {model.timestep:g} s"
+        )
     x0 = check_pose(initial_pose)
     plant = SwerveMujocoPlant(model, x0, substeps)
     cmd_model = plant.command_model
@@ -99,7 +107,23 @@ def swerve_closed_loop(model: SwervePhysicsModel, controller, target, initial_po
             angles.append(plant.module_angles())
             plant.apply(u)
 
-    rec = run_closed_loop(cmd_model, controller, target, _Recording(), t, ref, ref_vel, dt=dt,
-                          wheel_speed_limit=limit, state=state)
-    return SwerveRun(t=t, pose=rec.pose, reference=ref, error=rec.error,
-                     command=rec.wheel_speeds, module_angles=np.array(angles))
+    rec = run_closed_loop(
+        cmd_model,
+        controller,
+        target,
+        _Recording(),
+        t,
+        ref,
+        ref_vel,
+        dt=dt,
+        wheel_speed_limit=limit,
+        state=state,
+    )
+    return SwerveRun(
+        t=t,
+        pose=rec.pose,
+        reference=ref,
+        error=rec.error,
+        command=rec.wheel_speeds,
+        module_angles=np.array(angles),
+    )

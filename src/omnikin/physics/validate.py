@@ -26,12 +26,28 @@ from ..geometry import integrate_body_twist, wrap_angle
 from ..kinematics.robot import Robot
 from ..simulation.result import SimulationResult
 from ..simulation.loop import run_closed_loop
-from ..simulation.simulate import (check_parts, check_pose, check_settings, reference_samples,
-                                   sensing_loop, time_grid)
+from ..simulation.simulate import (
+    check_parts,
+    check_pose,
+    check_settings,
+    reference_samples,
+    sensing_loop,
+    time_grid,
+)
 from .model import PhysicsModel, body_twists
 
-__all__ = ["DEFAULT_SPEED", "twist_error", "default_twists", "TwistCase", "OpenLoopReport",
-           "open_loop", "closed_loop", "MujocoPlant", "plot_comparison", "comparison_figure"]
+__all__ = [
+    "DEFAULT_SPEED",
+    "twist_error",
+    "default_twists",
+    "TwistCase",
+    "OpenLoopReport",
+    "open_loop",
+    "closed_loop",
+    "MujocoPlant",
+    "plot_comparison",
+    "comparison_figure",
+]
 
 #: Size ‖(v_x, v_y, L·ω)‖ of the default test twists [m/s].
 DEFAULT_SPEED = 0.5
@@ -60,8 +76,23 @@ def default_twists(robot: Robot, speed: float = DEFAULT_SPEED) -> np.ndarray:
     """
     if not (isinstance(robot, Robot)):
         raise SimulationError(f"robot = {describe(robot)}: must be an omnikin.Robot")
-    dirs = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [-1, 0, 0], [0, -1, 0], [0, 0, -1],
-                     [1, 1, 0], [1, -1, 0], [1, 0, 1], [0, 1, -1], [1, 1, 1], [-1, 1, 1]], float)
+    dirs = np.array(
+        [
+            [1, 0, 0],
+            [0, 1, 0],
+            [0, 0, 1],
+            [-1, 0, 0],
+            [0, -1, 0],
+            [0, 0, -1],
+            [1, 1, 0],
+            [1, -1, 0],
+            [1, 0, 1],
+            [0, 1, -1],
+            [1, 1, 1],
+            [-1, 1, 1],
+        ],
+        float,
+    )
     dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
     out = dirs * float(speed)
     out[:, 2] /= robot.characteristic_length
@@ -124,9 +155,14 @@ class OpenLoopReport:
         """``{"cases": [{"commanded", "achieved", "error"}, …], "max_error", "real_time_factor"}``
         (plain floats; the ``omnikin physics --json`` schema)."""
         return {
-            "cases": [{"commanded": [float(v) for v in c.commanded],
-                       "achieved": [float(v) for v in c.achieved],
-                       "error": float(c.error)} for c in self.cases],
+            "cases": [
+                {
+                    "commanded": [float(v) for v in c.commanded],
+                    "achieved": [float(v) for v in c.achieved],
+                    "error": float(c.error),
+                }
+                for c in self.cases
+            ],
             "max_error": float(self.max_error),
             "real_time_factor": float(self.real_time_factor),
         }
@@ -134,17 +170,28 @@ class OpenLoopReport:
 
 def _kinematics(pm: PhysicsModel, kinematics) -> Robot:
     if not isinstance(pm, PhysicsModel):
-        raise SimulationError(f"model = {show(pm)}: must be an omnikin.physics.PhysicsModel "
-                              f"(see omnikin.physics.load_model)")
+        raise SimulationError(
+            f"model = {show(pm)}: must be an omnikin.physics.PhysicsModel "
+            f"(see omnikin.physics.load_model)"
+        )
     kin = pm.robot if kinematics is None else kinematics
     if not isinstance(kin, Robot) or kin.n_wheels != pm.robot.n_wheels:
-        raise SimulationError(f"kinematics = {show(kinematics)}: must be an omnikin.Robot with "
-                              f"{pm.robot.n_wheels} wheels like the model's")
+        raise SimulationError(
+            f"kinematics = {show(kinematics)}: must be an omnikin.Robot with "
+            f"{pm.robot.n_wheels} wheels like the model's"
+        )
     return kin
 
 
-def open_loop(model: PhysicsModel, twists=None, *, settle: float = 1.0, hold: float = 2.0,
-              ramp: float = 0.3, kinematics: Robot | None = None) -> OpenLoopReport:
+def open_loop(
+    model: PhysicsModel,
+    twists=None,
+    *,
+    settle: float = 1.0,
+    hold: float = 2.0,
+    ramp: float = 0.3,
+    kinematics: Robot | None = None,
+) -> OpenLoopReport:
     """Command u = G_b·ξ for each body twist ξ, hold it, and measure what the chassis does.
 
     Each case starts at rest at the origin; the command ramps up linearly over ``ramp`` seconds
@@ -164,14 +211,16 @@ def open_loop(model: PhysicsModel, twists=None, *, settle: float = 1.0, hold: fl
     """
     kin = _kinematics(model, kinematics)
     robot = model.robot
-    settle, hold, ramp = (number(n, v, low=0.0) for n, v in
-                          (("settle", settle), ("hold", hold), ("ramp", ramp)))
+    settle, hold, ramp = (
+        number(n, v, low=0.0) for n, v in (("settle", settle), ("hold", hold), ("ramp", ramp))
+    )
     if ramp > settle:
         raise SimulationError(f"ramp = {ramp!r} s: must be <= settle = {settle!r} s")
     xis = default_twists(robot) if twists is None else np.asarray(twists, dtype=float)
     if xis.ndim != 2 or xis.shape[1] != 3 or xis.shape[0] == 0 or not np.all(np.isfinite(xis)):
-        raise SimulationError(f"twists has shape {xis.shape}: expected (K, 3) finite body "
-                              f"twists (v_x, v_y, omega)")
+        raise SimulationError(
+            f"twists has shape {xis.shape}: expected (K, 3) finite body twists (v_x, v_y, omega)"
+        )
     length = robot.characteristic_length
     if np.any(np.linalg.norm(xis * [1.0, 1.0, length], axis=1) == 0):
         raise SimulationError("twists: a zero twist has no relative error; give non-zero twists")
@@ -180,7 +229,8 @@ def open_loop(model: PhysicsModel, twists=None, *, settle: float = 1.0, hold: fl
         raise SimulationError(
             f"twists need hub speeds up to {peak:.4g} rad/s, more than the "
             f"{model.max_wheel_speed:.4g} rad/s this model resolves (N = {model.rollers} "
-            f"rollers, timestep {model.timestep:g} s); give slower twists or a smaller timestep")
+            f"rollers, timestep {model.timestep:g} s); give slower twists or a smaller timestep"
+        )
     ts = model.timestep
     n_ramp = max(1, int(round(ramp / ts)))
     n_settle = int(round(settle / ts))
@@ -212,29 +262,60 @@ def open_loop(model: PhysicsModel, twists=None, *, settle: float = 1.0, hold: fl
         achieved = body_twists(quat, vel).mean(axis=0)
         from_wheels = kin.body_twist(hub.mean(axis=0))
         w, qz = quat[:, 0], quat[:, 3]
-        yaw = np.unwrap(np.concatenate([[start[2]], np.arctan2(
-            2.0 * (w * qz + quat[:, 1] * quat[:, 2]),
-            1.0 - 2.0 * (quat[:, 2] ** 2 + qz ** 2))]))
+        yaw = np.unwrap(
+            np.concatenate(
+                [
+                    [start[2]],
+                    np.arctan2(
+                        2.0 * (w * qz + quat[:, 1] * quat[:, 2]),
+                        1.0 - 2.0 * (quat[:, 2] ** 2 + qz**2),
+                    ),
+                ]
+            )
+        )
         ideal = integrate_body_twist(start, xi, window)
         dpos = float(np.hypot(*(end[:2] - ideal[:2])))
         dth = float(yaw[-1] - ideal[2])
         size = float(np.linalg.norm(xi * [1.0, 1.0, length]))
-        cases.append(TwistCase(
-            commanded=xi.copy(), achieved=achieved, from_wheels=from_wheels,
-            error=twist_error(achieved, xi, length),
-            slip_error=twist_error(achieved, from_wheels, length),
-            tracking_error=twist_error(from_wheels, xi, length),
-            drift=dpos, heading_drift=dth,
-            relative_drift=float(np.hypot(dpos, length * dth)) / (size * window)))
-    return OpenLoopReport(robot=robot, rollers=model.rollers, cases=tuple(cases), settle=settle,
-                          hold=window, sim_time=len(cases) * (n_settle + n_hold) * ts,
-                          wall_time=wall, kinematics=kin)
+        cases.append(
+            TwistCase(
+                commanded=xi.copy(),
+                achieved=achieved,
+                from_wheels=from_wheels,
+                error=twist_error(achieved, xi, length),
+                slip_error=twist_error(achieved, from_wheels, length),
+                tracking_error=twist_error(from_wheels, xi, length),
+                drift=dpos,
+                heading_drift=dth,
+                relative_drift=float(np.hypot(dpos, length * dth)) / (size * window),
+            )
+        )
+    return OpenLoopReport(
+        robot=robot,
+        rollers=model.rollers,
+        cases=tuple(cases),
+        settle=settle,
+        hold=window,
+        sim_time=len(cases) * (n_settle + n_hold) * ts,
+        wall_time=wall,
+        kinematics=kin,
+    )
 
 
-def closed_loop(model: PhysicsModel, controller, target, initial_pose, duration: float,
-                dt: float = 0.01, *, wheel_speed_limit: float | None = None,
-                kinematics: Robot | None = None, sensors=None, estimator=None,
-                slip_detector=None) -> SimulationResult:
+def closed_loop(
+    model: PhysicsModel,
+    controller,
+    target,
+    initial_pose,
+    duration: float,
+    dt: float = 0.01,
+    *,
+    wheel_speed_limit: float | None = None,
+    kinematics: Robot | None = None,
+    sensors=None,
+    estimator=None,
+    slip_detector=None,
+) -> SimulationResult:
     """The paper's closed loop with the MuJoCo robot as the plant.
 
     Every control period ``dt`` (a whole number of physics steps): read the pose (x, y, θ) of the
@@ -257,28 +338,55 @@ def closed_loop(model: PhysicsModel, controller, target, initial_pose, duration:
     ratio = dt / model.timestep
     substeps = int(round(ratio))
     if substeps < 1 or abs(ratio - substeps) > 1e-9 * max(1.0, ratio):
-        raise SimulationError(f"dt = {dt!r} s: must be a whole multiple of the physics timestep "
-                              f"{model.timestep:g} s")
+        raise SimulationError(
+            f"dt = {dt!r} s: must be a whole multiple of the physics timestep {model.timestep:g} s"
+        )
     x0 = check_pose(initial_pose)
     sensing = sensing_loop(kin, dt, x0, sensors, estimator, slip_detector)
     state = controller.start(kin, dt)
     t = time_grid(duration, dt)
     ref, ref_vel = reference_samples(target, t, wraps_heading(controller))
     plant = MujocoPlant(model, x0, substeps)
-    rec = run_closed_loop(kin, controller, target, plant, t, ref, ref_vel, dt=dt,
-                          wheel_speed_limit=limit, state=state, sensing=sensing)
+    rec = run_closed_loop(
+        kin,
+        controller,
+        target,
+        plant,
+        t,
+        ref,
+        ref_vel,
+        dt=dt,
+        wheel_speed_limit=limit,
+        state=state,
+        sensing=sensing,
+    )
     if plant.peak > model.max_wheel_speed:
         warnings.warn(
             f"closed_loop: wheel commands reached {plant.peak:.4g} rad/s, beyond the "
             f"{model.max_wheel_speed:.4g} rad/s the model resolves at timestep "
             f"{model.timestep:g} s with {model.rollers} rollers; the physics is inaccurate there "
-            f"(use a smaller timestep or a wheel_speed_limit)", OmnikinWarning, stacklevel=2)
-    return SimulationResult(t=t, pose=rec.pose, reference=ref, reference_velocity=ref_vel,
-                            error=rec.error, wheel_speeds=rec.wheel_speeds,
-                            saturation=rec.saturation, dt=dt, integrator="mujoco",
-                            robot=model.robot, controller=controller, target=target,
-                            controller_flags=rec.flags, estimate=rec.estimate,
-                            estimate_covariance=rec.covariance, slip=rec.slip)
+            f"(use a smaller timestep or a wheel_speed_limit)",
+            OmnikinWarning,
+            stacklevel=2,
+        )
+    return SimulationResult(
+        t=t,
+        pose=rec.pose,
+        reference=ref,
+        reference_velocity=ref_vel,
+        error=rec.error,
+        wheel_speeds=rec.wheel_speeds,
+        saturation=rec.saturation,
+        dt=dt,
+        integrator="mujoco",
+        robot=model.robot,
+        controller=controller,
+        target=target,
+        controller_flags=rec.flags,
+        estimate=rec.estimate,
+        estimate_covariance=rec.covariance,
+        slip=rec.slip,
+    )
 
 
 class MujocoPlant:
@@ -311,13 +419,15 @@ class MujocoPlant:
         except SimulationError as exc:
             raise SimulationError(
                 f"{exc} (control step {self.steps}, peak wheel command {self.peak:.4g} rad/s, "
-                f"resolved up to {self.model.max_wheel_speed:.4g} rad/s)") from None
+                f"resolved up to {self.model.max_wheel_speed:.4g} rad/s)"
+            ) from None
         self.steps += 1
 
 
 # ----------------------------------------------------------------------------- figures
-def plot_comparison(ideal: SimulationResult, physics: SimulationResult, axes, *,
-                    labels=("ideal plant", "MuJoCo")):
+def plot_comparison(
+    ideal: SimulationResult, physics: SimulationResult, axes, *, labels=("ideal plant", "MuJoCo")
+):
     """Ideal plant and physics side by side on three Axes: (a) paths in the x–y plane with the
     target, (b) position error ‖(e_x, e_y)‖ [m] and |e_θ| [rad] against t, (c) wheel commands
     u_i(t) (ideal dashed, physics solid).  Returns the artists drawn."""
@@ -327,25 +437,50 @@ def plot_comparison(ideal: SimulationResult, physics: SimulationResult, axes, *,
     arts = []
     ref = physics.reference
     if np.all(np.ptp(ref, axis=0) == 0.0):
-        arts += a0.plot(ref[0, 0], ref[0, 1], marker="*", ms=14, color="tab:red", ls="none",
-                        label="target x*")
+        arts += a0.plot(
+            ref[0, 0], ref[0, 1], marker="*", ms=14, color="tab:red", ls="none", label="target x*"
+        )
     else:
-        arts += a0.plot(ref[:, 0], ref[:, 1], color="tab:red", ls=":", lw=1.2,
-                        label="target path x*(t)")
-    for res, lab, color, ls in ((ideal, labels[0], "tab:blue", "--"),
-                                (physics, labels[1], "tab:orange", "-")):
+        arts += a0.plot(
+            ref[:, 0], ref[:, 1], color="tab:red", ls=":", lw=1.2, label="target path x*(t)"
+        )
+    for res, lab, color, ls in (
+        (ideal, labels[0], "tab:blue", "--"),
+        (physics, labels[1], "tab:orange", "-"),
+    ):
         arts += a0.plot(res.pose[:, 0], res.pose[:, 1], color=color, ls=ls, lw=1.5, label=lab)
-        arts += a1.plot(res.t, np.hypot(res.error[:, 0], res.error[:, 1]), color=color, ls=ls,
-                        lw=1.3, label=f"‖e_xy‖ [m], {lab}")
-        arts += a1.plot(res.t, np.abs(res.error[:, 2]), color=color, ls=ls, lw=0.9, alpha=0.6,
-                        label=f"|e_θ| [rad], {lab}")
-    arts += a0.plot(physics.pose[0, 0], physics.pose[0, 1], marker="o", ms=7, color="black",
-                    ls="none", label="start x₀")
+        arts += a1.plot(
+            res.t,
+            np.hypot(res.error[:, 0], res.error[:, 1]),
+            color=color,
+            ls=ls,
+            lw=1.3,
+            label=f"‖e_xy‖ [m], {lab}",
+        )
+        arts += a1.plot(
+            res.t,
+            np.abs(res.error[:, 2]),
+            color=color,
+            ls=ls,
+            lw=0.9,
+            alpha=0.6,
+            label=f"|e_θ| [rad], {lab}",
+        )
+    arts += a0.plot(
+        physics.pose[0, 0],
+        physics.pose[0, 1],
+        marker="o",
+        ms=7,
+        color="black",
+        ls="none",
+        label="start x₀",
+    )
     for i in range(physics.wheel_speeds.shape[1]):
         color = WHEEL_COLORS[i % len(WHEEL_COLORS)]
         arts += a2.plot(ideal.t, ideal.wheel_speeds[:, i], color=color, ls="--", lw=0.9)
-        arts += a2.plot(physics.t, physics.wheel_speeds[:, i], color=color, lw=1.1,
-                        label=f"u{i + 1}")
+        arts += a2.plot(
+            physics.t, physics.wheel_speeds[:, i], color=color, lw=1.1, label=f"u{i + 1}"
+        )
     a0.set_aspect("equal", adjustable="datalim")
     a0.set_xlabel("x [m]")
     a0.set_ylabel("y [m]")

@@ -10,5 +10,13 @@ from ..formats.planning_targets import PLANNING_TARGET_TYPES, target_from_planni
 from .time_optimal import time_optimal_trajectory
 from .trajectory import Trajectory
 
-__all__ = ["time_optimal_trajectory", "Trajectory", "PosePath", "pose_path", "RecordedTarget",
-           "read_recorded_csv", "target_from_planning_mapping", "PLANNING_TARGET_TYPES"]
+__all__ = [
+    "time_optimal_trajectory",
+    "Trajectory",
+    "PosePath",
+    "pose_path",
+    "RecordedTarget",
+    "read_recorded_csv",
+    "target_from_planning_mapping",
+    "PLANNING_TARGET_TYPES",
+]

@@ -42,8 +42,8 @@ __all__ = ["PosePath", "pose_path", "HEADINGS", "MAX_POSES"]
 HEADINGS = ("poses", "tangent")
 #: The most poses a path may have.
 MAX_POSES = 100_000
-_TANGENT_SAMPLES = 32       # per segment, to follow the continuous branch of atan2
-_MIN_SPEED = 1e-6           # |dp/ds| below this (relative to 1: s is arc-length-like) is a stop
+_TANGENT_SAMPLES = 32  # per segment, to follow the continuous branch of atan2
+_MIN_SPEED = 1e-6  # |dp/ds| below this (relative to 1: s is arc-length-like) is a stop
 
 
 def _poses(poses) -> np.ndarray:
@@ -53,8 +53,10 @@ def _poses(poses) -> np.ndarray:
         p = None
     if p is None or p.ndim != 2 or p.shape[1] not in (2, 3):
         shape = None if p is None else p.shape
-        raise SimulationError(f"poses has shape {shape}: expected (M, 3) world poses (x, y, θ) "
-                              f"or (M, 2) points (x, y) [m, m, rad]")
+        raise SimulationError(
+            f"poses has shape {shape}: expected (M, 3) world poses (x, y, θ) "
+            f"or (M, 2) points (x, y) [m, m, rad]"
+        )
     if p.shape[0] < 2:
         raise SimulationError(f"poses has {p.shape[0]} pose(s): a path needs at least 2")
     if p.shape[0] > MAX_POSES:
@@ -120,8 +122,11 @@ class PosePath:
         theta = a + 2.0 * math.pi * np.round((guess - a) / (2.0 * math.pi))
         th1 = cross / v2
         th2 = (x1 * y3 - y1 * x3) / v2 - 2.0 * cross * (x1 * x2 + y1 * y2) / (v2 * v2)
-        return (np.column_stack([p[:, 0], p[:, 1], theta]),
-                np.column_stack([x1, y1, th1]), np.column_stack([x2, y2, th2]))
+        return (
+            np.column_stack([p[:, 0], p[:, 1], theta]),
+            np.column_stack([x1, y1, th1]),
+            np.column_stack([x2, y2, th2]),
+        )
 
 
 #: A pose whose shape-preserving tangent is shorter than this (|q′| in the (x, y, L·θ) metric,
@@ -145,7 +150,7 @@ def _monotone_hermite(knots, p, ds, length_scale):
     bessel[0], bessel[-1] = slope[0], slope[-1]
     h0, h1 = ds[:-1, None], ds[1:, None]
     bessel[1:-1] = (slope[:-1] * h1 + slope[1:] * h0) / (h0 + h1)
-    metric = np.array([1.0, 1.0, length_scale])                  # s is measured in (x, y, L·θ)
+    metric = np.array([1.0, 1.0, length_scale])  # s is measured in (x, y, L·θ)
     short = np.linalg.norm(d * metric, axis=1) < _MIN_TANGENT
     # the Bessel direction, no longer than _MIN_TANGENT: the path moves on, and swings out of
     # the box by a fraction of that (about 0.15·|q′|·segment length at most)
@@ -174,8 +179,10 @@ def pose_path(poses, *, heading: str | None = None, length_scale: float = 1.0) -
     if heading not in HEADINGS:
         raise SimulationError(f"heading = {show(heading)}: must be one of {', '.join(HEADINGS)}")
     if heading == "poses" and p.shape[1] == 2:
-        raise SimulationError("heading = 'poses' needs poses of shape (M, 3) (x, y, θ); these are "
-                              "(M, 2): use heading='tangent'")
+        raise SimulationError(
+            "heading = 'poses' needs poses of shape (M, 3) (x, y, θ); these are "
+            "(M, 2): use heading='tangent'"
+        )
     if heading == "poses":
         step = np.diff(p, axis=0) * np.array([1.0, 1.0, length_scale])
         what = "pose"
@@ -192,21 +199,23 @@ def pose_path(poses, *, heading: str | None = None, length_scale: float = 1.0) -
     knots = np.concatenate([[0.0], np.cumsum(ds)])
     points = p[:, :2].copy()
     if heading == "poses":
-        return PosePath(knots, heading, _monotone_hermite(knots, p, ds, length_scale),
-                        _points=points)
+        return PosePath(
+            knots, heading, _monotone_hermite(knots, p, ds, length_scale), _points=points
+        )
     spline = CubicSpline(knots, p, axis=0)
     # the continuous branch of atan2(y', x') on a dense grid, and a check that it exists
     m = knots.size - 1
     frac = np.arange(_TANGENT_SAMPLES) / _TANGENT_SAMPLES
-    dense = np.concatenate([(knots[:-1, None] + np.diff(knots)[:, None] * frac).ravel(),
-                            knots[-1:]])
+    dense = np.concatenate(
+        [(knots[:-1, None] + np.diff(knots)[:, None] * frac).ravel(), knots[-1:]]
+    )
     d1 = spline(dense, 1)
     speed = np.hypot(d1[:, 0], d1[:, 1])
     seg = np.minimum(np.arange(dense.size) // _TANGENT_SAMPLES, m - 1)
     stop = speed < _MIN_SPEED * max(float(np.median(speed)), 1e-300)
     raw = np.arctan2(d1[:, 1], d1[:, 0])
     turn = np.abs(np.diff(np.unwrap(raw)))
-    jump = np.concatenate([turn > 1.0, [False]])     # > 1 rad between close samples: a cusp
+    jump = np.concatenate([turn > 1.0, [False]])  # > 1 rad between close samples: a cusp
     bad = stop | jump
     if bad.any():
         k = int(np.argmax(bad))
@@ -215,5 +224,6 @@ def pose_path(poses, *, heading: str | None = None, length_scale: float = 1.0) -
         raise SimulationError(
             f"poses[{near}]: the path stops or turns back on itself near this point, so the "
             f"tangent heading would jump there (infinite turn rate); give a heading per pose "
-            f"(poses of shape (M, 3)) or move the points")
+            f"(poses of shape (M, 3)) or move the points"
+        )
     return PosePath(knots, heading, spline, dense, np.unwrap(raw), points)

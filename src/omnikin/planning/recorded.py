@@ -26,8 +26,14 @@ from .._checks import decimal_number
 from ..errors import ConfigError, SimulationError
 from .._checks import show
 
-__all__ = ["RecordedTarget", "read_recorded_csv", "parse_recorded_csv", "MAX_CSV_BYTES",
-           "MAX_SAMPLES", "CSV_COLUMNS"]
+__all__ = [
+    "RecordedTarget",
+    "read_recorded_csv",
+    "parse_recorded_csv",
+    "MAX_CSV_BYTES",
+    "MAX_SAMPLES",
+    "CSV_COLUMNS",
+]
 
 #: Recorded-path files larger than this are refused before they are read.
 MAX_CSV_BYTES = 20_000_000
@@ -46,7 +52,7 @@ def _read_text(path) -> tuple[str, str]:
             raise ConfigError(f"{p}: not a regular file" if p.exists() else f"{p}: no such file")
     except OSError as exc:
         raise ConfigError(f"{p}: cannot read: {exc.strerror or exc}") from None
-    from ..files import read_regular     # checked again on the open file; recorded as read
+    from ..files import read_regular  # checked again on the open file; recorded as read
 
     raw = read_regular(p, MAX_CSV_BYTES)
     try:
@@ -74,16 +80,19 @@ def parse_recorded_csv(text: str, name: str = "<recorded path>") -> tuple[np.nda
     lines = text.splitlines()
     header = [c.strip() for c in lines[0].split(",")] if lines else []
     if tuple(header) != CSV_COLUMNS:
-        raise ConfigError(f"{name}: line 1: expected the header {','.join(CSV_COLUMNS)} "
-                          f"(a recorded path: t [s], x [m], y [m], theta [rad])")
+        raise ConfigError(
+            f"{name}: line 1: expected the header {','.join(CSV_COLUMNS)} "
+            f"(a recorded path: t [s], x [m], y [m], theta [rad])"
+        )
     rows = []
     for lineno, line in enumerate(lines[1:], start=2):
         if not line.strip():
             continue
         cells = [c.strip() for c in line.split(",")]
         if len(cells) != 4:
-            raise ConfigError(f"{name}: line {lineno}: expected 4 values (t,x,y,theta), "
-                              f"found {len(cells)}")
+            raise ConfigError(
+                f"{name}: line {lineno}: expected 4 values (t,x,y,theta), found {len(cells)}"
+            )
         row = []
         for col, cell in zip(CSV_COLUMNS, cells):
             try:
@@ -91,8 +100,10 @@ def parse_recorded_csv(text: str, name: str = "<recorded path>") -> tuple[np.nda
             except ValueError as exc:
                 raise ConfigError(f"{name}: line {lineno}, column {col}: {exc}") from None
             if not math.isfinite(v) or abs(v) > 1e9:
-                raise ConfigError(f"{name}: line {lineno}, column {col}: must be a finite number "
-                                  f"of at most 1e9 in magnitude")
+                raise ConfigError(
+                    f"{name}: line {lineno}, column {col}: must be a finite number "
+                    f"of at most 1e9 in magnitude"
+                )
             row.append(v)
         rows.append(row)
         if len(rows) > MAX_SAMPLES:
@@ -106,9 +117,11 @@ def parse_recorded_csv(text: str, name: str = "<recorded path>") -> tuple[np.nda
         k = int(np.argmax(bad))
         # line numbers of the two samples, counting blank lines out
         lineno = [i for i, ln in enumerate(lines[1:], start=2) if ln.strip()]
-        raise ConfigError(f"{name}: line {lineno[k + 1]}: t = {float(t[k + 1])!r} s does not "
-                          f"increase (previous sample t = {float(t[k])!r} s); times must "
-                          f"increase strictly")
+        raise ConfigError(
+            f"{name}: line {lineno[k + 1]}: t = {float(t[k + 1])!r} s does not "
+            f"increase (previous sample t = {float(t[k])!r} s); times must "
+            f"increase strictly"
+        )
     return t, data[:, 1:]
 
 
@@ -146,16 +159,19 @@ class RecordedTarget:
         except (TypeError, ValueError):
             raise SimulationError("t and pose must be arrays of numbers") from None
         if t.ndim != 1 or t.size < 2 or p.shape != (t.size, 3):
-            raise SimulationError(f"t has shape {t.shape} and pose {p.shape}: expected (K,) and "
-                                  f"(K, 3) with K >= 2")
+            raise SimulationError(
+                f"t has shape {t.shape} and pose {p.shape}: expected (K,) and (K, 3) with K >= 2"
+            )
         bad = ~(np.isfinite(t) & np.all(np.isfinite(p), axis=1))
         if bad.any():
             raise SimulationError(f"sample {int(np.argmax(bad))} is not finite")
         dec = np.diff(t) <= 0
         if dec.any():
             k = int(np.argmax(dec)) + 1
-            raise SimulationError(f"t[{k}] = {float(t[k])!r}: times must increase strictly "
-                                  f"(t[{k - 1}] = {float(t[k - 1])!r})")
+            raise SimulationError(
+                f"t[{k}] = {float(t[k])!r}: times must increase strictly "
+                f"(t[{k - 1}] = {float(t[k - 1])!r})"
+            )
         p = p.copy()
         p[:, 2] = np.unwrap(p[:, 2])
         object.__setattr__(self, "t", readonly(t, copy=True))

@@ -25,17 +25,27 @@ import numpy as np
 from .._checks import show
 from ..errors import MissingDependencyError, SimulationError
 
-__all__ = ["path_twists", "solve_parametrization", "conservative_speed_bound", "speed_bound",
-           "time_grid_of", "default_grid", "check_grid_points", "INSTALL_HINT",
-           "PlanningUnavailableError"]
+__all__ = [
+    "path_twists",
+    "solve_parametrization",
+    "conservative_speed_bound",
+    "speed_bound",
+    "time_grid_of",
+    "default_grid",
+    "check_grid_points",
+    "INSTALL_HINT",
+    "PlanningUnavailableError",
+]
 
 INSTALL_HINT = 'time-optimal trajectories need toppra: pip install "omnikin[planning]"'
 
 
 class PlanningUnavailableError(MissingDependencyError):
     """toppra is not installed (``pip install "omnikin[planning]"``)."""
-_END_REFINEMENT = 5      # halvings of the first and last grid interval
-_SUBSAMPLES = 8          # samples inside each grid interval for the conservative speed bound
+
+
+_END_REFINEMENT = 5  # halvings of the first and last grid interval
+_SUBSAMPLES = 8  # samples inside each grid interval for the conservative speed bound
 
 
 def path_twists(path, s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -75,8 +85,8 @@ def conservative_speed_bound(gb, limits, path, grid) -> np.ndarray:
     frac = np.arange(m) / m
     sub = np.concatenate([(grid[:-1, None] + np.diff(grid)[:, None] * frac).ravel(), grid[-1:]])
     bound = speed_bound(gb, limits, path, sub)
-    at_grid = bound[::m]                                   # (n + 1,)
-    inner = bound[:-1].reshape(n, m)[:, 1:]                # (n, m - 1)
+    at_grid = bound[::m]  # (n + 1,)
+    inner = bound[:-1].reshape(n, m)[:, 1:]  # (n, m - 1)
     chord = at_grid[:-1, None] * (1.0 - frac[1:]) + at_grid[1:, None] * frac[1:]
     with np.errstate(invalid="ignore", divide="ignore"):
         ratio = np.max(np.where(np.isfinite(chord), chord / inner, 1.0), axis=1)
@@ -117,8 +127,8 @@ def _interpolated_acceleration(gb, acc, path, grid):
     a_i[-1, n:], b_i[-1, n:] = a[-1], b[-1]
     f1 = np.concatenate([np.eye(n), -np.eye(n)])
     f = np.zeros((4 * n, 2 * n))
-    f[:2 * n, :n] = f1
-    f[2 * n:, n:] = f1
+    f[: 2 * n, :n] = f1
+    f[2 * n :, n:] = f1
     g = np.concatenate([acc, acc, acc, acc])
     return a_i, b_i, np.zeros_like(a_i), f, g, None, None
 
@@ -169,19 +179,22 @@ def solve_parametrization(gb, limits, acc_limits, path, grid) -> tuple[np.ndarra
                 return arrays
 
         constraints.append(_WheelAcceleration())
-    log = logging.getLogger("toppra")          # toppra logs its retries as warnings; we raise
-    level = log.level                          # errors instead, so quieten it while it runs
+    log = logging.getLogger("toppra")  # toppra logs its retries as warnings; we raise
+    level = log.level  # errors instead, so quieten it while it runs
     log.setLevel(logging.ERROR)
     try:
-        algo = toppra.algorithm.TOPPRA(constraints, _Span(), gridpoints=grid,
-                                       solver_wrapper="seidel")
+        algo = toppra.algorithm.TOPPRA(
+            constraints, _Span(), gridpoints=grid, solver_wrapper="seidel"
+        )
         out = algo.compute_parameterization(0.0, 0.0)
     finally:
         log.setLevel(level)
     sd = None if out is None or out[1] is None else np.asarray(out[1], dtype=float)
     if sd is None or not np.all(np.isfinite(sd)):
-        raise SimulationError("no time parametrisation keeps every wheel within its limits along "
-                              "this path (toppra found the path uncontrollable)")
+        raise SimulationError(
+            "no time parametrisation keeps every wheel within its limits along "
+            "this path (toppra found the path uncontrollable)"
+        )
     sd = np.maximum(sd, 0.0)
     sd[0] = sd[-1] = 0.0
     sd = np.minimum(sd, np.sqrt(xmax))
@@ -189,8 +202,10 @@ def solve_parametrization(gb, limits, acc_limits, path, grid) -> tuple[np.ndarra
     stuck = (sd[:-1] + sd[1:]) <= 0
     if stuck.any():
         k = int(np.argmax(stuck))
-        raise SimulationError(f"the path cannot be followed within the wheel limits near path "
-                              f"position s = {grid[k]:.6g} m (the robot would have to stop there)")
+        raise SimulationError(
+            f"the path cannot be followed within the wheel limits near path "
+            f"position s = {grid[k]:.6g} m (the robot would have to stop there)"
+        )
     return sd, sdd
 
 
@@ -214,15 +229,26 @@ def default_grid(knots, points: int | None) -> np.ndarray:
     # first interval from rest takes twice as long as at speed, so it is kept short
     first, last = grid[1] - grid[0], grid[-1] - grid[-2]
     halves = 0.5 ** np.arange(_END_REFINEMENT, 0, -1)
-    return np.unique(np.concatenate([grid[:1], grid[0] + first * halves, grid[1:-1],
-                                     grid[-1] - last * halves[::-1], grid[-1:]]))
+    return np.unique(
+        np.concatenate(
+            [
+                grid[:1],
+                grid[0] + first * halves,
+                grid[1:-1],
+                grid[-1] - last * halves[::-1],
+                grid[-1:],
+            ]
+        )
+    )
 
 
 def check_grid_points(value) -> int | None:
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not (
-            2 <= int(value) <= 200_000):
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, (int, np.integer))
+        or not (2 <= int(value) <= 200_000)
+    ):
         raise SimulationError(f"grid_points = {show(value)}: must be an integer from 2 to 200000")
     return int(value)
-

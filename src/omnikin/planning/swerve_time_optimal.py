@@ -35,12 +35,23 @@ from ..kinematics.feasibility import wheel_limits
 from ..kinematics.swerve import SwerveRobot
 from ..kinematics.swerve_command import SwerveCommandModel
 from .path import pose_path
-from .solver import (INSTALL_HINT, PlanningUnavailableError, check_grid_points, default_grid,
-                     path_twists, time_grid_of)
+from .solver import (
+    INSTALL_HINT,
+    PlanningUnavailableError,
+    check_grid_points,
+    default_grid,
+    path_twists,
+    time_grid_of,
+)
 from .trajectory import Trajectory
 
-__all__ = ["swerve_time_optimal_trajectory", "module_profile", "module_speeds", "module_rates",
-           "SPEED_TOLERANCE"]
+__all__ = [
+    "swerve_time_optimal_trajectory",
+    "module_profile",
+    "module_speeds",
+    "module_rates",
+    "SPEED_TOLERANCE",
+]
 
 #: A planned trajectory is checked at its grid points and interval midpoints: no module faster
 #: than (1 + this)·L_i (and no steering rate above (1 + this)·ρ_i), else the grid is refined.
@@ -60,8 +71,7 @@ def module_profile(robot: SwerveRobot, path, s):
     r = robot.radii
     a = speed / r
     b = np.where(speed > 0, (w[..., 0] * dw[..., 0] + w[..., 1] * dw[..., 1]) / safe, 0.0) / r
-    kappa = np.where(speed > 0, (w[..., 0] * dw[..., 1] - w[..., 1] * dw[..., 0]) / safe ** 2,
-                     0.0)
+    kappa = np.where(speed > 0, (w[..., 0] * dw[..., 1] - w[..., 1] * dw[..., 0]) / safe**2, 0.0)
     return a, b, kappa
 
 
@@ -69,8 +79,9 @@ def _bound(robot, limits, rates, path, s) -> np.ndarray:
     a, _, kappa = module_profile(robot, path, s)
     with np.errstate(divide="ignore", invalid="ignore"):
         speed = np.where(a > 0, limits / np.where(a > 0, a, 1.0), np.inf)
-        steer = np.where(np.abs(kappa) > 0, rates / np.where(np.abs(kappa) > 0,
-                                                              np.abs(kappa), 1.0), np.inf)
+        steer = np.where(
+            np.abs(kappa) > 0, rates / np.where(np.abs(kappa) > 0, np.abs(kappa), 1.0), np.inf
+        )
     return np.min(np.minimum(speed, steer), axis=1) ** 2
 
 
@@ -110,8 +121,8 @@ def _acceleration_arrays(robot, acc, path, grid):
     a_i[-1, n:], b_i[-1, n:] = a[-1], b[-1]
     f1 = np.concatenate([np.eye(n), -np.eye(n)])
     f = np.zeros((4 * n, 2 * n))
-    f[:2 * n, :n] = f1
-    f[2 * n:, n:] = f1
+    f[: 2 * n, :n] = f1
+    f[2 * n :, n:] = f1
     g = np.concatenate([acc, acc, acc, acc])
     return a_i, b_i, np.zeros_like(a_i), f, g, None, None
 
@@ -166,20 +177,25 @@ def _solve(robot, limits, rates, acc, path, grid):
     level = log.level
     log.setLevel(logging.ERROR)
     try:
-        out = toppra.algorithm.TOPPRA(constraints, _Span(), gridpoints=grid,
-                                      solver_wrapper="seidel").compute_parameterization(0.0, 0.0)
+        out = toppra.algorithm.TOPPRA(
+            constraints, _Span(), gridpoints=grid, solver_wrapper="seidel"
+        ).compute_parameterization(0.0, 0.0)
     finally:
         log.setLevel(level)
     sd = None if out is None or out[1] is None else np.asarray(out[1], dtype=float)
     if sd is None or not np.all(np.isfinite(sd)):
-        raise SimulationError("no time parametrisation keeps every module within its limits "
-                              "along this path (toppra found the path uncontrollable)")
+        raise SimulationError(
+            "no time parametrisation keeps every module within its limits "
+            "along this path (toppra found the path uncontrollable)"
+        )
     sd = np.minimum(np.maximum(sd, 0.0), np.sqrt(xmax))
     sd[0] = sd[-1] = 0.0
     if np.any((sd[:-1] + sd[1:]) <= 0):
         k = int(np.argmax((sd[:-1] + sd[1:]) <= 0))
-        raise SimulationError(f"the path cannot be followed within the module limits near path "
-                              f"position s = {grid[k]:.6g} m (the robot would have to stop there)")
+        raise SimulationError(
+            f"the path cannot be followed within the module limits near path "
+            f"position s = {grid[k]:.6g} m (the robot would have to stop there)"
+        )
     return sd
 
 
@@ -198,7 +214,7 @@ def module_rates(trajectory: Trajectory, t) -> tuple[np.ndarray, np.ndarray]:
     dp = du.reshape(du.shape[0], -1, 2)
     spin = np.hypot(p[..., 0], p[..., 1])
     safe = np.where(spin > 0, spin, 1.0)
-    steer = np.where(spin > 0, (p[..., 0] * dp[..., 1] - p[..., 1] * dp[..., 0]) / safe ** 2, 0.0)
+    steer = np.where(spin > 0, (p[..., 0] * dp[..., 1] - p[..., 1] * dp[..., 0]) / safe**2, 0.0)
     return spin, steer
 
 
@@ -211,10 +227,17 @@ def _worst(traj, limits, rates) -> float:
     return float(max(speed, turn))
 
 
-def swerve_time_optimal_trajectory(robot: SwerveRobot, poses, *, wheel_speed_limit,
-                                   wheel_acceleration_limit=None, steering: bool = True,
-                                   dt: float = 0.01, heading: str | None = None,
-                                   grid_points: int | None = None) -> Trajectory:
+def swerve_time_optimal_trajectory(
+    robot: SwerveRobot,
+    poses,
+    *,
+    wheel_speed_limit,
+    wheel_acceleration_limit=None,
+    steering: bool = True,
+    dt: float = 0.01,
+    heading: str | None = None,
+    grid_points: int | None = None,
+) -> Trajectory:
     """The fastest trajectory through ``poses`` that keeps every module within its limits.
 
     Parameters
@@ -242,8 +265,13 @@ def swerve_time_optimal_trajectory(robot: SwerveRobot, poses, *, wheel_speed_lim
         raise SimulationError(f"robot = {show(robot)}: must be an omnikin SwerveRobot")
     dt = number("dt", dt, low=0.0)
     limits = wheel_limits(wheel_speed_limit, robot.n_modules)
-    acc = None if wheel_acceleration_limit is None else wheel_limits(
-        wheel_acceleration_limit, robot.n_modules, "wheel_acceleration_limit", "rad/s²")
+    acc = (
+        None
+        if wheel_acceleration_limit is None
+        else wheel_limits(
+            wheel_acceleration_limit, robot.n_modules, "wheel_acceleration_limit", "rad/s²"
+        )
+    )
     rates = robot.steering_rate_limits if steering else np.full(robot.n_modules, math.inf)
     points = check_grid_points(grid_points)
     path = pose_path(poses, heading=heading, length_scale=max(robot.characteristic_length, 1e-3))
@@ -255,13 +283,16 @@ def swerve_time_optimal_trajectory(robot: SwerveRobot, poses, *, wheel_speed_lim
         sd = _solve(robot, limits, rates, acc, path, grid)
         tg = time_grid_of(grid, sd)
         if not np.all(np.isfinite(tg)):
-            raise SimulationError("the path cannot be followed within the module limits: its "
-                                  "time is not finite")
+            raise SimulationError(
+                "the path cannot be followed within the module limits: its time is not finite"
+            )
         traj = Trajectory.from_profile(model, path, grid, sd, tg, limits, acc, dt)
         worst = _worst(traj, limits, rates)
         if worst <= 1.0 + SPEED_TOLERANCE:
             return traj
         n_points = 2 * (grid.size - 1)
-    raise SimulationError(f"could not time this path within the module limits (after refining "
-                          f"the grid to {grid.size} points the modules reach {worst:.4g}× their "
-                          f"limits)")
+    raise SimulationError(
+        f"could not time this path within the module limits (after refining "
+        f"the grid to {grid.size} points the modules reach {worst:.4g}× their "
+        f"limits)"
+    )

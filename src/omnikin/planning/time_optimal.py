@@ -15,8 +15,13 @@ from .._checks import number
 from ..errors import SimulationError
 from ..kinematics.feasibility import wheel_limits
 from .path import pose_path
-from .solver import (check_grid_points, default_grid, path_twists, solve_parametrization,
-                     time_grid_of)
+from .solver import (
+    check_grid_points,
+    default_grid,
+    path_twists,
+    solve_parametrization,
+    time_grid_of,
+)
 from .trajectory import Trajectory
 
 __all__ = ["time_optimal_trajectory", "SPEED_TOLERANCE", "ACCELERATION_TOLERANCE"]
@@ -45,14 +50,24 @@ def _worst(traj, gb, limits, acc) -> tuple[float, float]:
     _, xir, dxir = path_twists(traj.path, np.maximum(s[1:] - 1e-9 * max(s[-1], 1.0), s[:-1]))
     left = (xi @ gb.T) * sdd[:, None] + (dxi @ gb.T) * (sd[:-1] ** 2)[:, None]
     right = (xir @ gb.T) * sdd[:, None] + (dxir @ gb.T) * (sd[1:] ** 2)[:, None]
-    accel = max(float(np.max(np.abs(du) / acc)), float(np.max(np.abs(left) / acc)),
-                float(np.max(np.abs(right) / acc)))
+    accel = max(
+        float(np.max(np.abs(du) / acc)),
+        float(np.max(np.abs(left) / acc)),
+        float(np.max(np.abs(right) / acc)),
+    )
     return speed, accel
 
 
-def time_optimal_trajectory(robot, poses, *, wheel_speed_limit, wheel_acceleration_limit=None,
-                            dt: float = 0.01, heading: str | None = None,
-                            grid_points: int | None = None) -> Trajectory:
+def time_optimal_trajectory(
+    robot,
+    poses,
+    *,
+    wheel_speed_limit,
+    wheel_acceleration_limit=None,
+    dt: float = 0.01,
+    heading: str | None = None,
+    grid_points: int | None = None,
+) -> Trajectory:
     """The fastest trajectory through ``poses`` that keeps every wheel within its limits.
 
     Parameters
@@ -98,8 +113,13 @@ def time_optimal_trajectory(robot, poses, *, wheel_speed_limit, wheel_accelerati
     """
     dt = number("dt", dt, low=0.0)
     limits = wheel_limits(wheel_speed_limit, robot.n_wheels)
-    acc = None if wheel_acceleration_limit is None else wheel_limits(
-        wheel_acceleration_limit, robot.n_wheels, "wheel_acceleration_limit", "rad/s²")
+    acc = (
+        None
+        if wheel_acceleration_limit is None
+        else wheel_limits(
+            wheel_acceleration_limit, robot.n_wheels, "wheel_acceleration_limit", "rad/s²"
+        )
+    )
     points = check_grid_points(grid_points)
     path = pose_path(poses, heading=heading, length_scale=max(robot.characteristic_length, 1e-3))
     gb = np.asarray(robot.body_jacobian)
@@ -109,13 +129,16 @@ def time_optimal_trajectory(robot, poses, *, wheel_speed_limit, wheel_accelerati
         sd, _ = solve_parametrization(gb, limits, acc, path, grid)
         tg = time_grid_of(grid, sd)
         if not np.all(np.isfinite(tg)):
-            raise SimulationError("the path cannot be followed within the wheel limits: its time "
-                                  "is not finite")
+            raise SimulationError(
+                "the path cannot be followed within the wheel limits: its time is not finite"
+            )
         traj = Trajectory.from_profile(robot, path, grid, sd, tg, limits, acc, dt)
         speed, accel = _worst(traj, gb, limits, acc)
         if speed <= 1.0 + SPEED_TOLERANCE and accel <= 1.0 + ACCELERATION_TOLERANCE:
             return traj
         n_points = 2 * (grid.size - 1)
-    raise SimulationError(f"could not time this path within the wheel limits (after refining the "
-                          f"grid to {grid.size} points the wheels reach {speed:.4g}×L and "
-                          f"{accel:.4g}×α)")
+    raise SimulationError(
+        f"could not time this path within the wheel limits (after refining the "
+        f"grid to {grid.size} points the wheels reach {speed:.4g}×L and "
+        f"{accel:.4g}×α)"
+    )

@@ -60,8 +60,9 @@ class Trajectory:
     is_static: bool = False
 
     @classmethod
-    def from_profile(cls, robot, path, grid, path_speed, grid_times, limits, acc_limits,
-                     dt: float) -> Trajectory:
+    def from_profile(
+        cls, robot, path, grid, path_speed, grid_times, limits, acc_limits, dt: float
+    ) -> Trajectory:
         duration = float(grid_times[-1])
         k = int(np.floor(duration / dt + 1e-9))
         t = np.arange(k + 1) * dt
@@ -70,9 +71,21 @@ class Trajectory:
         for a in (grid, path_speed, grid_times, limits, acc_limits):
             if a is not None:
                 a.setflags(write=False)
-        traj = cls(robot, path, grid, grid_times, path_speed, limits, acc_limits, float(dt),
-                   t, np.empty((0, 3)), np.empty((0, 3)), np.empty((0, robot.n_wheels)),
-                   np.empty((0, robot.n_wheels)))
+        traj = cls(
+            robot,
+            path,
+            grid,
+            grid_times,
+            path_speed,
+            limits,
+            acc_limits,
+            float(dt),
+            t,
+            np.empty((0, 3)),
+            np.empty((0, 3)),
+            np.empty((0, robot.n_wheels)),
+            np.empty((0, robot.n_wheels)),
+        )
         pose, vel, u, du = traj._state(t)
         for a in (t, pose, vel, u, du):
             a.setflags(write=False)
@@ -95,18 +108,26 @@ class Trajectory:
         return [
             ("robot", f"{self.robot.n_wheels}-wheel robot {getattr(self.robot, 'name', '')!r}"),
             ("duration", f"{self.duration:.4g} s, {self.t.size} samples at dt = {self.dt:g} s"),
-            ("path", f"{float(self.grid[-1]):.4g} m from ({start[0]:.4g}, {start[1]:.4g}) to "
-                     f"({end[0]:.4g}, {end[1]:.4g}) m"),
+            (
+                "path",
+                f"{float(self.grid[-1]):.4g} m from ({start[0]:.4g}, {start[1]:.4g}) to "
+                f"({end[0]:.4g}, {end[1]:.4g}) m",
+            ),
             ("top speed", f"{float(self.speed.max()):.4g} m/s"),
-            ("wheel limits", f"|u| ≤ {lim.min():.4g} rad/s" + (
-                "" if acc is None else f", |u̇| ≤ {np.asarray(acc).min():.4g} rad/s²")),
+            (
+                "wheel limits",
+                f"|u| ≤ {lim.min():.4g} rad/s"
+                + ("" if acc is None else f", |u̇| ≤ {np.asarray(acc).min():.4g} rad/s²"),
+            ),
             ("peak |u|", f"{float(u.max()):.4g} rad/s"),
         ]
 
     def __repr__(self) -> str:
         f = dict(self._facts())
-        return (f"Trajectory({f['robot']}, {f['duration']}; {f['path']}; top speed "
-                f"{f['top speed']}, peak |u| {f['peak |u|']} within {f['wheel limits']})")
+        return (
+            f"Trajectory({f['robot']}, {f['duration']}; {f['path']}; top speed "
+            f"{f['top speed']}, peak |u| {f['peak |u|']} within {f['wheel limits']})"
+        )
 
     def _repr_html_(self) -> str:
         from .._display import facts_table

@@ -14,6 +14,18 @@ from .pipeline import Observation, SensingLoop
 from .sensors import Gyro, PoseSensor, SensorReading, Sensors, SensorSuite, WheelEncoders
 from .slip import SlipDetector
 
-__all__ = ["WheelEncoders", "Gyro", "PoseSensor", "Sensors", "SensorReading", "SensorSuite",
-           "WheelOdometry", "GyroOdometry", "KalmanFilter", "ESTIMATORS", "SlipDetector",
-           "SensingLoop", "Observation"]
+__all__ = [
+    "WheelEncoders",
+    "Gyro",
+    "PoseSensor",
+    "Sensors",
+    "SensorReading",
+    "SensorSuite",
+    "WheelOdometry",
+    "GyroOdometry",
+    "KalmanFilter",
+    "ESTIMATORS",
+    "SlipDetector",
+    "SensingLoop",
+    "Observation",
+]

@@ -60,15 +60,24 @@ from ..geometry import integrate_body_twist, wrap_scalar
 from ..kinematics.odometry import Odometry
 from .sensors import Sensors
 
-__all__ = ["WheelOdometry", "GyroOdometry", "KalmanFilter", "ESTIMATORS", "register_estimator",
-           "check_estimator",
-           "OdometryEstimator", "KalmanEstimator"]
+__all__ = [
+    "WheelOdometry",
+    "GyroOdometry",
+    "KalmanFilter",
+    "ESTIMATORS",
+    "register_estimator",
+    "check_estimator",
+    "OdometryEstimator",
+    "KalmanEstimator",
+]
 
 
 def _needs(sensors, what: str, who: str) -> None:
     if not isinstance(sensors, Sensors):
-        raise SimulationError(f"estimator = {who}: needs sensors (pass sensors=omnikin.sensing."
-                              f"Sensors(...); in a scenario file the key 'sensors:')")
+        raise SimulationError(
+            f"estimator = {who}: needs sensors (pass sensors=omnikin.sensing."
+            f"Sensors(...); in a scenario file the key 'sensors:')"
+        )
     if what == "gyro" and sensors.gyro is None:
         raise SimulationError(f"estimator = {who}: needs a gyro (sensors.gyro)")
 
@@ -96,8 +105,11 @@ class OdometryEstimator:
 
     def __init__(self, robot, initial_pose, *, use_gyro: bool) -> None:
         self.robot = robot
-        self.initial_pose = tuple(finite_array("initial_pose", initial_pose, 3, "coordinate "
-                                               "(x, y, theta)", error=SimulationError).tolist())
+        self.initial_pose = tuple(
+            finite_array(
+                "initial_pose", initial_pose, 3, "coordinate (x, y, theta)", error=SimulationError
+            ).tolist()
+        )
         self.use_gyro = use_gyro
         self.odometry = None
         self.previous = None
@@ -105,12 +117,16 @@ class OdometryEstimator:
     def update(self, k: int, reading, slip: int = 0):
         """The pose estimate after the reading of sample ``k``; returns (pose, None)."""
         if self.odometry is None:
-            self.odometry = Odometry.start(self.robot, self.initial_pose, gyro_angle=(
-                reading.gyro_angle if self.use_gyro else None))
+            self.odometry = Odometry.start(
+                self.robot,
+                self.initial_pose,
+                gyro_angle=(reading.gyro_angle if self.use_gyro else None),
+            )
         else:
             delta = reading.wheel_angles - self.previous
             self.odometry = self.odometry.update(
-                delta, gyro_angle=reading.gyro_angle if self.use_gyro else None)
+                delta, gyro_angle=reading.gyro_angle if self.use_gyro else None
+            )
         self.previous = reading.wheel_angles
         return np.array(self.odometry.pose), None
 
@@ -140,12 +156,19 @@ class KalmanFilter:
 
     def __post_init__(self) -> None:
         for name in ("initial_position_std", "initial_heading_std", "slip_std"):
-            object.__setattr__(self, name, number(f"estimator.{name}", getattr(self, name),
-                                                  low=0.0, low_open=False))
-        object.__setattr__(self, "slip_inflation", number(
-            "estimator.slip_inflation", self.slip_inflation, low=1.0, low_open=False))
-        object.__setattr__(self, "divergence_nis", number(
-            "estimator.divergence_nis", self.divergence_nis, low=0.0))
+            object.__setattr__(
+                self,
+                name,
+                number(f"estimator.{name}", getattr(self, name), low=0.0, low_open=False),
+            )
+        object.__setattr__(
+            self,
+            "slip_inflation",
+            number("estimator.slip_inflation", self.slip_inflation, low=1.0, low_open=False),
+        )
+        object.__setattr__(
+            self, "divergence_nis", number("estimator.divergence_nis", self.divergence_nis, low=0.0)
+        )
 
     def start(self, robot, dt: float, initial_pose, sensors: Sensors) -> KalmanEstimator:
         _needs(sensors, "encoders", "KalmanFilter")
@@ -187,21 +210,29 @@ def register_estimator(name: str, cls: type, *, replace: bool = False) -> None:
 
     if not isinstance(name, str) or not re.fullmatch(r"[a-z][a-z0-9_]{0,39}", name):
         raise SimulationError(f"estimator name {show(name)}: must be a lower-case identifier")
-    if not (isinstance(cls, type) and dataclasses.is_dataclass(cls)
-            and callable(getattr(cls, "start", None))):
-        raise SimulationError(f"estimator {show(name)}: must be a dataclass with "
-                              f"start(robot, dt, initial_pose, sensors)")
+    if not (
+        isinstance(cls, type)
+        and dataclasses.is_dataclass(cls)
+        and callable(getattr(cls, "start", None))
+    ):
+        raise SimulationError(
+            f"estimator {show(name)}: must be a dataclass with "
+            f"start(robot, dt, initial_pose, sensors)"
+        )
     if name in ESTIMATORS and not replace:
-        raise SimulationError(f"estimator name {name!r} is already registered "
-                              f"(pass replace=True to replace it)")
+        raise SimulationError(
+            f"estimator name {name!r} is already registered (pass replace=True to replace it)"
+        )
     ESTIMATORS[name] = cls
 
 
 def check_estimator(estimator) -> None:
     """Refuse an object without ``start(robot, dt, initial_pose, sensors)``."""
     if not callable(getattr(estimator, "start", None)):
-        raise SimulationError(f"estimator = {type(estimator).__name__} object: must be an "
-                              f"estimator such as omnikin.sensing.KalmanFilter()")
+        raise SimulationError(
+            f"estimator = {type(estimator).__name__} object: must be an "
+            f"estimator such as omnikin.sensing.KalmanFilter()"
+        )
 
 
 def _step_jacobians(x: np.ndarray, xi: np.ndarray):
@@ -229,23 +260,24 @@ class KalmanEstimator:
         self.gb = robot.body_jacobian
         n = robot.n_wheels
         enc = sensors.encoders
-        self.wheel_var = np.full(n, enc.resolution ** 2 / 6.0 + enc.noise ** 2 + 1e-18)
+        self.wheel_var = np.full(n, enc.resolution**2 / 6.0 + enc.noise**2 + 1e-18)
         g = sensors.gyro
-        p0 = [config.initial_position_std ** 2] * 2 + [config.initial_heading_std ** 2]
-        x0 = finite_array("initial_pose", initial_pose, 3, "coordinate (x, y, theta)",
-                          error=SimulationError).tolist()
+        p0 = [config.initial_position_std**2] * 2 + [config.initial_heading_std**2]
+        x0 = finite_array(
+            "initial_pose", initial_pose, 3, "coordinate (x, y, theta)", error=SimulationError
+        ).tolist()
         if g is None:
             self.gyro_var = self.bias_walk = None
-        else:       # the bias is a state: prior N(0, bias²) (the datasheet's size), random walk
-            self.gyro_var = g.noise_density ** 2 * self.dt + 1e-18
-            self.bias_walk = g.bias_drift ** 2 * self.dt
+        else:  # the bias is a state: prior N(0, bias²) (the datasheet's size), random walk
+            self.gyro_var = g.noise_density**2 * self.dt + 1e-18
+            self.bias_walk = g.bias_drift**2 * self.dt
             x0.append(0.0)
-            p0.append(g.bias ** 2 + 1e-18)
+            p0.append(g.bias**2 + 1e-18)
         self.dim = len(x0)
         self.fix_cov = None if sensors.pose is None else np.diag(np.square(sensors.pose.noise))
         self.keep = 1 + (0 if sensors.pose is None else sensors.pose.latency_steps(self.dt))
-        self.posterior = {0: (np.array(x0), np.diag(p0))}   # step -> (x, P), the last `keep`
-        self.inputs: dict[int, tuple] = {}    # step j -> (Δφ, Δθ_g, slip flag) from j to j + 1
+        self.posterior = {0: (np.array(x0), np.diag(p0))}  # step -> (x, P), the last `keep`
+        self.inputs: dict[int, tuple] = {}  # step j -> (Δφ, Δθ_g, slip flag) from j to j + 1
         self.previous = None
         self.k = 0
         self.nis = float("nan")
@@ -292,16 +324,20 @@ class KalmanEstimator:
             self._diverged(k, "the innovation covariance is singular")
         self.nis = float(y @ s_inv_y)
         if not self.nis <= self.config.divergence_nis:
-            self._diverged(k, f"a pose fix is {self.nis:.3g} standard units (NIS) from the "
-                              f"estimate, beyond divergence_nis = {self.config.divergence_nis:g}")
-        gain = np.linalg.solve(s, p[:3, :]).T     # P·Hᵀ·S⁻¹ with H = [I₃ 0]
+            self._diverged(
+                k,
+                f"a pose fix is {self.nis:.3g} standard units (NIS) from the "
+                f"estimate, beyond divergence_nis = {self.config.divergence_nis:g}",
+            )
+        gain = np.linalg.solve(s, p[:3, :]).T  # P·Hᵀ·S⁻¹ with H = [I₃ 0]
         i_kh = np.eye(self.dim)
         i_kh[:, :3] -= gain
         return x + gain @ y, i_kh @ p @ i_kh.T + gain @ self.fix_cov @ gain.T
 
     def _diverged(self, k: int, why: str):
-        raise SimulationError(f"the Kalman filter diverged at step {k} (t = {k * self.dt:g} s): "
-                              f"{why}")
+        raise SimulationError(
+            f"the Kalman filter diverged at step {k} (t = {k * self.dt:g} s): {why}"
+        )
 
     def _check(self, x, p, k):
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(p))):
@@ -330,7 +366,7 @@ class KalmanEstimator:
             m = reading.fix_step
             x, p = self.posterior[m]
             self.posterior[m] = self._update(x, p, reading.pose_fix, k)
-            for j in range(m, k):                 # re-propagate the delayed fix to now
+            for j in range(m, k):  # re-propagate the delayed fix to now
                 self.posterior[j + 1] = self._predict(*self.posterior[j], *self.inputs[j])
         old = k - self.keep
         self.posterior.pop(old, None)

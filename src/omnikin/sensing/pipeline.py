@@ -30,28 +30,42 @@ class Observation(NamedTuple):
 def check_sensing(sensors, estimator, slip_detector) -> None:
     """Refuse an estimator or detector without sensors, and values of the wrong kind."""
     if sensors is not None and not isinstance(sensors, Sensors):
-        raise SimulationError(f"sensors = {type(sensors).__name__} object: must be an "
-                              f"omnikin.sensing.Sensors")
+        raise SimulationError(
+            f"sensors = {type(sensors).__name__} object: must be an omnikin.sensing.Sensors"
+        )
     if slip_detector is not None and not isinstance(slip_detector, SlipDetector):
-        raise SimulationError(f"slip_detector = {type(slip_detector).__name__} object: must be "
-                              f"an omnikin.sensing.SlipDetector")
+        raise SimulationError(
+            f"slip_detector = {type(slip_detector).__name__} object: must be "
+            f"an omnikin.sensing.SlipDetector"
+        )
     if estimator is None:
         if sensors is not None or slip_detector is not None:
-            raise SimulationError("sensors/slip_detector given without an estimator: pass "
-                                  "estimator= (e.g. omnikin.sensing.WheelOdometry())")
+            raise SimulationError(
+                "sensors/slip_detector given without an estimator: pass "
+                "estimator= (e.g. omnikin.sensing.WheelOdometry())"
+            )
         return
     check_estimator(estimator)
     if sensors is None:
-        raise SimulationError(f"estimator = {type(estimator).__name__}: needs sensors (pass "
-                              f"sensors=omnikin.sensing.Sensors(...); in a scenario file the "
-                              f"key 'sensors:')")
+        raise SimulationError(
+            f"estimator = {type(estimator).__name__}: needs sensors (pass "
+            f"sensors=omnikin.sensing.Sensors(...); in a scenario file the "
+            f"key 'sensors:')"
+        )
 
 
 class SensingLoop:
     """Sensors, slip detector and estimator of one run (see the module documentation)."""
 
-    def __init__(self, robot, dt: float, initial_pose, sensors: Sensors, estimator,
-                 slip_detector: SlipDetector | None = None) -> None:
+    def __init__(
+        self,
+        robot,
+        dt: float,
+        initial_pose,
+        sensors: Sensors,
+        estimator,
+        slip_detector: SlipDetector | None = None,
+    ) -> None:
         check_sensing(sensors, estimator, slip_detector)
         self.suite = SensorSuite(sensors, robot.n_wheels, dt)
         self.detector = None if slip_detector is None else slip_detector.start(robot, dt)

@@ -12,8 +12,9 @@ from ..kinematics.robot import Robot
 __all__ = ["replay_estimator"]
 
 
-def replay_estimator(robot: Robot, log, estimator, *, sensors=None, fix_every: int | None = None,
-                     slip_detector=None):
+def replay_estimator(
+    robot: Robot, log, estimator, *, sensors=None, fix_every: int | None = None, slip_detector=None
+):
     """Run an estimator of :mod:`omnikin.sensing` over a log, sample by sample.
 
     Parameters
@@ -42,16 +43,20 @@ def replay_estimator(robot: Robot, log, estimator, *, sensors=None, fix_every: i
 
     log.require_wheels(robot.n_wheels)
     dt = float(np.median(np.diff(log.t)))
-    gyro = heading_of(log, "gyro", np.zeros(3)) if (
-        log.gyro_theta is not None or log.gyro_rate is not None) else None
+    gyro = (
+        heading_of(log, "gyro", np.zeros(3))
+        if (log.gyro_theta is not None or log.gyro_rate is not None)
+        else None
+    )
     if fix_every is not None:
         fix_every = int(number("fix_every", fix_every, low=1, low_open=False))
         log.require_truth("pose fixes are taken from it")
     if sensors is None:
-        sensors = Sensors(encoders=WheelEncoders(counts_per_revolution=None),
-                          gyro=None if gyro is None else Gyro(),
-                          pose=None if fix_every is None else PoseSensor(
-                              rate=1.0 / (fix_every * dt)))
+        sensors = Sensors(
+            encoders=WheelEncoders(counts_per_revolution=None),
+            gyro=None if gyro is None else Gyro(),
+            pose=None if fix_every is None else PoseSensor(rate=1.0 / (fix_every * dt)),
+        )
     start = log.truth[0] if log.truth is not None else np.zeros(3)
     running = estimator.start(robot, dt, tuple(start), sensors)
     monitor = None if slip_detector is None else slip_detector.start(robot, dt)
@@ -61,9 +66,12 @@ def replay_estimator(robot: Robot, log, estimator, *, sensors=None, fix_every: i
         fix = None
         if fix_every is not None and k > 0 and k % fix_every == 0:
             fix = np.array(log.truth[k])
-        reading = SensorReading(np.array(log.angles[k]),
-                                None if gyro is None else float(gyro[k] - gyro[0]),
-                                fix, k if fix is not None else -1)
+        reading = SensorReading(
+            np.array(log.angles[k]),
+            None if gyro is None else float(gyro[k] - gyro[0]),
+            fix,
+            k if fix is not None else -1,
+        )
         if monitor is not None:
             flags[k] = monitor.update(reading.wheel_angles)
         pose, _ = running.update(k, reading, int(flags[k]))

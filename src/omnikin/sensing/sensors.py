@@ -35,8 +35,15 @@ import numpy as np
 from .._checks import number, show
 from ..errors import SimulationError
 
-__all__ = ["WheelEncoders", "Gyro", "PoseSensor", "Sensors", "SensorReading", "SensorSuite",
-           "DEFAULT_COUNTS_PER_REVOLUTION"]
+__all__ = [
+    "WheelEncoders",
+    "Gyro",
+    "PoseSensor",
+    "Sensors",
+    "SensorReading",
+    "SensorSuite",
+    "DEFAULT_COUNTS_PER_REVOLUTION",
+]
 
 #: Counts per wheel revolution of the default encoder (a 512-line quadrature encoder, ×4).
 DEFAULT_COUNTS_PER_REVOLUTION = 2048
@@ -65,8 +72,10 @@ class WheelEncoders:
         cpr = self.counts_per_revolution
         if cpr is not None:
             if isinstance(cpr, bool) or not isinstance(cpr, (int, np.integer)) or cpr < 1:
-                raise SimulationError(f"encoders.counts_per_revolution = {show(cpr)}: must be a "
-                                      f"whole number >= 1 (or None for an exact angle)")
+                raise SimulationError(
+                    f"encoders.counts_per_revolution = {show(cpr)}: must be a "
+                    f"whole number >= 1 (or None for an exact angle)"
+                )
             object.__setattr__(self, "counts_per_revolution", int(cpr))
         object.__setattr__(self, "noise", _noise("encoders.noise", self.noise))
 
@@ -96,8 +105,7 @@ class Gyro:
     bias_drift: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "noise_density", _noise("gyro.noise_density",
-                                                         self.noise_density))
+        object.__setattr__(self, "noise_density", _noise("gyro.noise_density", self.noise_density))
         object.__setattr__(self, "bias", number("gyro.bias", self.bias))
         object.__setattr__(self, "bias_drift", _noise("gyro.bias_drift", self.bias_drift))
 
@@ -127,18 +135,24 @@ class PoseSensor:
         except TypeError:
             noise = ()
         if len(noise) != 3:
-            raise SimulationError(f"pose.noise = {show(self.noise)}: must be 3 standard "
-                                  f"deviations (x [m], y [m], theta [rad])")
-        object.__setattr__(self, "noise", tuple(
-            _noise(f"pose.noise[{i}]", v) for i, v in enumerate(noise)))
-        object.__setattr__(self, "latency", number("pose.latency", self.latency, low=0.0,
-                                                   low_open=False))
+            raise SimulationError(
+                f"pose.noise = {show(self.noise)}: must be 3 standard "
+                f"deviations (x [m], y [m], theta [rad])"
+            )
+        object.__setattr__(
+            self, "noise", tuple(_noise(f"pose.noise[{i}]", v) for i, v in enumerate(noise))
+        )
+        object.__setattr__(
+            self, "latency", number("pose.latency", self.latency, low=0.0, low_open=False)
+        )
 
     def period_steps(self, dt: float) -> int:
         """Control steps between fixes: round(1/(rate·dt)) ≥ 1; a rate above 1/dt is refused."""
         if self.rate > 1.0 / dt * (1.0 + 1e-9):
-            raise SimulationError(f"pose.rate = {self.rate:g} Hz: must not exceed the control "
-                                  f"rate 1/dt = {1.0 / dt:g} Hz")
+            raise SimulationError(
+                f"pose.rate = {self.rate:g} Hz: must not exceed the control "
+                f"rate 1/dt = {1.0 / dt:g} Hz"
+            )
         return max(1, int(round(1.0 / (self.rate * dt))))
 
     def latency_steps(self, dt: float) -> int:
@@ -163,11 +177,15 @@ class Sensors:
         for name, cls in (("encoders", WheelEncoders), ("gyro", Gyro), ("pose", PoseSensor)):
             value = getattr(self, name)
             if not isinstance(value, cls) and not (value is None and name != "encoders"):
-                raise SimulationError(f"sensors.{name} = {show(value)}: must be an "
-                                      f"omnikin.sensing.{cls.__name__}"
-                                      + ("" if name == "encoders" else " or None"))
-        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) \
-                or self.seed < 0:
+                raise SimulationError(
+                    f"sensors.{name} = {show(value)}: must be an "
+                    f"omnikin.sensing.{cls.__name__}" + ("" if name == "encoders" else " or None")
+                )
+        if (
+            isinstance(self.seed, bool)
+            or not isinstance(self.seed, (int, np.integer))
+            or self.seed < 0
+        ):
             raise SimulationError(f"seed = {show(self.seed)}: must be a whole number >= 0")
 
 

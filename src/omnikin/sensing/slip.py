@@ -64,10 +64,14 @@ class SlipDetector:
     window: float = 0.1
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "threshold", number("slip_detector.threshold", self.threshold,
-                                                     low=0.0))
-        object.__setattr__(self, "hold_time", number("slip_detector.hold_time", self.hold_time,
-                                                     low=0.0, low_open=False))
+        object.__setattr__(
+            self, "threshold", number("slip_detector.threshold", self.threshold, low=0.0)
+        )
+        object.__setattr__(
+            self,
+            "hold_time",
+            number("slip_detector.hold_time", self.hold_time, low=0.0, low_open=False),
+        )
         object.__setattr__(self, "window", number("slip_detector.window", self.window, low=0.0))
 
     def start(self, robot, dt: float) -> SlipMonitor:
@@ -81,19 +85,20 @@ class SlipMonitor:
     def __init__(self, config: SlipDetector, robot, dt: float) -> None:
         n = robot.n_wheels
         gb = robot.body_jacobian
-        self.projector = np.eye(n) - gb @ robot.body_pseudo_inverse      # I − P
+        self.projector = np.eye(n) - gb @ robot.body_pseudo_inverse  # I − P
         if n <= 3 or np.max(np.abs(self.projector)) < 1e-9:
             raise SimulationError(
                 f"slip_detector: the robot has {n} wheels, so the least-squares residual is "
                 f"identically zero and slip cannot be detected from the wheels alone (use a gyro "
-                f"and an absolute pose sensor with the Kalman filter)")
+                f"and an absolute pose sensor with the Kalman filter)"
+            )
         self.config = config
         self.dt = float(dt)
         self.steps = max(1, int(round(config.window / dt)))
         self.hold = int(math.ceil(config.hold_time / dt - 1e-9))
         diag = np.clip(np.diag(self.projector), 0.0, None)
         self.scale = np.where(diag > 1e-12, 1.0 / np.sqrt(np.where(diag > 1e-12, diag, 1.0)), 0.0)
-        cols = self.projector * self.scale      # columns of I − P, normalised
+        cols = self.projector * self.scale  # columns of I − P, normalised
         gram = np.abs(cols.T @ cols)
         np.fill_diagonal(gram, 0.0)
         self.identifiable = bool(np.all(diag > 1e-12) and np.max(gram) < 1.0 - 1e-6)

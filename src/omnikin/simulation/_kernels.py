@@ -33,8 +33,18 @@ import numpy as np
 
 from .kernel_layout import OUT, OUT_COLUMNS
 
-__all__ = ["BLOCK", "SINCOS_FAST_LIMIT", "OUT_COLUMNS", "padded_wheels", "wheel_table", "sincos",
-           "sincos_array", "mod_two_pi_array", "n_blocks", "run_blocks"]
+__all__ = [
+    "BLOCK",
+    "SINCOS_FAST_LIMIT",
+    "OUT_COLUMNS",
+    "padded_wheels",
+    "wheel_table",
+    "sincos",
+    "sincos_array",
+    "mod_two_pi_array",
+    "n_blocks",
+    "run_blocks",
+]
 
 #: Lanes (robots) per block: the trip count of every SIMD loop.
 BLOCK = 64
@@ -53,7 +63,7 @@ _INF = math.inf
 #   Permission to use, copy, modify, and distribute this software is freely granted,
 #   provided that this notice is preserved.
 _INVPIO2 = 6.36619772367581382433e-01
-_PIO2_1 = 1.57079632673412561417e+00
+_PIO2_1 = 1.57079632673412561417e00
 _PIO2_2 = 6.07710050630396597660e-11
 _PIO2_2T = 2.02226624879595063154e-21
 _PIO2_3 = 2.02226624871116645580e-21
@@ -73,24 +83,24 @@ _C6 = -1.13596475577881948265e-11
 _MAGIC = 6755399441055744.0  # 1.5·2^52: (x + M) − M rounds x to the nearest integer
 
 # Rows of the per-block state table.
-_X, _Y, _T = 0, 1, 2                 # pose x_k
-_TX, _TY, _TT = 3, 4, 5              # static target pose x*
-_G1, _G2 = 6, 7                      # lambda (or k_p) and k_i
-_I = 8                               # 8..10  error integral of the P-I law
-_E = 11                              # 11..13 error e_k
-_C, _S = 14, 15                      # cos, sin of theta_k
-_W = 16                              # 16..18 plant body twist G_b^+ u
-_SC = 19                             # wheel-speed limit scale of this step
-_BAND = 20                           # 20..22 settling band
-_SIGN = 23                           # 23..25 sign(e(0))
-_LAST = 26                           # 26..28 last sample outside the band (-1: none)
-_OVER = 29                           # 29..31 max_k (-sign(e_c(0)) e_c(k))
-_SUM, _COMP = 32, 33                 # sum_k ||e_k|| and its Neumaier compensation
-_PEAK, _BAD = 34, 35                 # max |u| so far; first step with a non-finite pose (-1)
-_EI = 36                             # 36..38 e(0)
-_SP, _SH = 39, 40                    # sin(phi), sin(phi/2), phi = omega dt (exact integrator)
-_XS, _YS, _TS = 41, 42, 43           # pose x_k before the step (for stored samples)
-_DIV2, _FAR = 44, 45                 # divergence radius^2 (simulate's guard); first step beyond
+_X, _Y, _T = 0, 1, 2  # pose x_k
+_TX, _TY, _TT = 3, 4, 5  # static target pose x*
+_G1, _G2 = 6, 7  # lambda (or k_p) and k_i
+_I = 8  # 8..10  error integral of the P-I law
+_E = 11  # 11..13 error e_k
+_C, _S = 14, 15  # cos, sin of theta_k
+_W = 16  # 16..18 plant body twist G_b^+ u
+_SC = 19  # wheel-speed limit scale of this step
+_BAND = 20  # 20..22 settling band
+_SIGN = 23  # 23..25 sign(e(0))
+_LAST = 26  # 26..28 last sample outside the band (-1: none)
+_OVER = 29  # 29..31 max_k (-sign(e_c(0)) e_c(k))
+_SUM, _COMP = 32, 33  # sum_k ||e_k|| and its Neumaier compensation
+_PEAK, _BAD = 34, 35  # max |u| so far; first step with a non-finite pose (-1)
+_EI = 36  # 36..38 e(0)
+_SP, _SH = 39, 40  # sin(phi), sin(phi/2), phi = omega dt (exact integrator)
+_XS, _YS, _TS = 41, 42, 43  # pose x_k before the step (for stored samples)
+_DIV2, _FAR = 44, 45  # divergence radius^2 (simulate's guard); first step beyond
 _NROWS = 46
 
 # Output columns (by name, from kernel_layout; numba freezes these module constants).
@@ -122,8 +132,9 @@ def wheel_table(gb, gb_pinv) -> tuple:
     tuples (g_i0, g_i1, g_i2, p_0i, p_1i, p_2i), zeros for the padding wheels.  A tuple's length
     is part of its numba type, so the wheel loops have a compile-time trip count."""
     n = gb.shape[0]
-    rows = [tuple(float(v) for v in gb[i]) + tuple(float(v) for v in gb_pinv[:, i])
-            for i in range(n)]
+    rows = [
+        tuple(float(v) for v in gb[i]) + tuple(float(v) for v in gb_pinv[:, i]) for i in range(n)
+    ]
     rows += [(0.0,) * 6] * (padded_wheels(n) - n)
     return tuple(rows)
 
@@ -208,7 +219,7 @@ def _errors(st, k, moving, wrap, rx, ry, rt, rel_tol, abs_tol):
             y = _PI - a
             slow_wrap |= not ((y >= -_FOUR_PI) & (y < _FOUR_PI))
             a = _PI - _mod_two_pi(y)
-            a = _PI if a <= -_PI else a     # mod may round up to 2π (geometry.wrap_angle)
+            a = _PI if a <= -_PI else a  # mod may round up to 2π (geometry.wrap_angle)
         st[(_E + 2) * B + j] = a
         s, c = sincos(th)
         st[_S * B + j] = s
@@ -219,7 +230,7 @@ def _errors(st, k, moving, wrap, rx, ry, rt, rel_tol, abs_tol):
             tt = rt if moving else st[_TT * B + j]
             y = _PI - (st[_T * B + j] - tt)
             if not (y >= -_FOUR_PI and y < _FOUR_PI):
-                a = _PI - (y % _TWO_PI)          # Python's % is numpy's mod
+                a = _PI - (y % _TWO_PI)  # Python's % is numpy's mod
                 st[(_E + 2) * B + j] = _PI if a <= -_PI else a
     if big:
         for j in range(B):
@@ -235,6 +246,7 @@ def _errors(st, k, moving, wrap, rx, ry, rt, rel_tol, abs_tol):
                 st[(_BAND + c) * B + j] = max(rel_tol * abs(e), abs_tol)
                 st[(_SIGN + c) * B + j] = 1.0 if e > 0.0 else (-1.0 if e < 0.0 else 0.0)
 
+
 @nb.njit(cache=True, error_model="numpy")
 def _control(st, wheels, kf, rvx, rvy, rvt, is_pi, anti_windup, exact, limit, blend, dt):
     """Online metrics of e_k; command v (Eq.35 / Eq.37); wheels u = G_b R(θ)ᵀ v (Eq.27); the
@@ -246,8 +258,8 @@ def _control(st, wheels, kf, rvx, rvy, rvt, is_pi, anti_windup, exact, limit, bl
     """
     B = BLOCK
     nw = len(wheels)
-    uu = _NROWS * B               # rows of this step's wheel commands u_i (after the limit)
-    ua = (_NROWS + nw) * B        # rows of the motors' actual speeds (motor lag)
+    uu = _NROWS * B  # rows of this step's wheel commands u_i (after the limit)
+    ua = (_NROWS + nw) * B  # rows of the motors' actual speeds (motor lag)
     has_lag = blend > 0.0
     for j in range(B):
         e0 = st[(_E + 0) * B + j]
@@ -277,7 +289,7 @@ def _control(st, wheels, kf, rvx, rvy, rvt, is_pi, anti_windup, exact, limit, bl
         v0 = rvx - g * e0
         v1 = rvy - g * e1
         v2 = rvt - g * e2
-        p0 = v0 + ki * i0           # P-I: v = (x*' - k_p e) + k_i I
+        p0 = v0 + ki * i0  # P-I: v = (x*' - k_p e) + k_i I
         p1 = v1 + ki * i1
         p2 = v2 + ki * i2
         v0 = p0 if is_pi else v0
@@ -323,7 +335,7 @@ def _control(st, wheels, kf, rvx, rvy, rvt, is_pi, anti_windup, exact, limit, bl
         st[(_W + 0) * B + j] = w0
         st[(_W + 1) * B + j] = w1
         st[(_W + 2) * B + j] = w2
-        x = st[_X * B + j]          # Euler: x_{k+1} = x_k + R(theta_k) (dt G_b^+ u_k)
+        x = st[_X * B + j]  # Euler: x_{k+1} = x_k + R(theta_k) (dt G_b^+ u_k)
         y = st[_Y * B + j]
         th = st[_T * B + j]
         st[_XS * B + j] = x
@@ -340,6 +352,7 @@ def _control(st, wheels, kf, rvx, rvy, rvt, is_pi, anti_windup, exact, limit, bl
         ok = exact or ((abs(xn) < _INF) & (abs(yn) < _INF) & (abs(tn) < _INF))
         bad = st[_BAD * B + j]
         st[_BAD * B + j] = kf if ((not ok) and bad < 0.0) else bad
+
 
 @nb.njit(cache=True, error_model="numpy")
 def _se2_step(st, kf, dt):
@@ -392,9 +405,30 @@ def _se2_step(st, kf, dt):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _run_block(st, wheels, ref_pose, ref_vel, moving, is_pi, anti_windup, wrap,
-               exact, limit, blend, n_steps, dt, rel_tol, abs_tol, store_every, j0, n_lanes,
-               store_pose, store_err, store_u, store_sat):
+def _run_block(
+    st,
+    wheels,
+    ref_pose,
+    ref_vel,
+    moving,
+    is_pi,
+    anti_windup,
+    wrap,
+    exact,
+    limit,
+    blend,
+    n_steps,
+    dt,
+    rel_tol,
+    abs_tol,
+    store_every,
+    j0,
+    n_lanes,
+    store_pose,
+    store_err,
+    store_u,
+    store_sat,
+):
     """All ``n_steps`` samples of one block (see :func:`run_blocks` for the arguments)."""
     for k in range(n_steps):
         rx = ry = rt = rvx = rvy = rvt = 0.0
@@ -431,9 +465,34 @@ def _store(st, j0, n_lanes, ks, store_pose, store_err, store_u, store_sat):
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def run_blocks(wheels, x0, tgt, gains, div2, ref_pose, ref_vel, moving, is_pi, anti_windup, wrap,
-               exact, limit, blend, n_steps, dt, rel_tol, abs_tol, store_every,
-               out, store_pose, store_err, store_u, store_sat, first_block, end_block):
+def run_blocks(
+    wheels,
+    x0,
+    tgt,
+    gains,
+    div2,
+    ref_pose,
+    ref_vel,
+    moving,
+    is_pi,
+    anti_windup,
+    wrap,
+    exact,
+    limit,
+    blend,
+    n_steps,
+    dt,
+    rel_tol,
+    abs_tol,
+    store_every,
+    out,
+    store_pose,
+    store_err,
+    store_u,
+    store_sat,
+    first_block,
+    end_block,
+):
     """Run the closed loops of blocks ``first_block`` … ``end_block − 1`` (runs
     ``BLOCK·first_block`` … of the N = ``x0.shape[0]``) for ``n_steps`` samples each; per-run
     results into ``out``.  Releases the GIL: threads may run disjoint block ranges at once.
@@ -453,7 +512,7 @@ def run_blocks(wheels, x0, tgt, gains, div2, ref_pose, ref_vel, moving, is_pi, a
         n_lanes = min(B, n_runs - j0)
         st = np.zeros((_NROWS + 2 * nw) * B)
         for j in range(B):
-            r = j0 + (j if j < n_lanes else 0)   # padding lanes repeat the block's first run
+            r = j0 + (j if j < n_lanes else 0)  # padding lanes repeat the block's first run
             for c in range(3):
                 st[(_X + c) * B + j] = x0[r, c]
                 st[(_TX + c) * B + j] = tgt[r, c]
@@ -464,9 +523,30 @@ def run_blocks(wheels, x0, tgt, gains, div2, ref_pose, ref_vel, moving, is_pi, a
             st[_BAD * B + j] = -1.0
             st[_FAR * B + j] = -1.0
             st[_DIV2 * B + j] = div2[r]
-        _run_block(st, wheels, ref_pose, ref_vel, moving, is_pi, anti_windup, wrap,
-                   exact, limit, blend, n_steps, dt, rel_tol, abs_tol, store_every, j0, n_lanes,
-                   store_pose, store_err, store_u, store_sat)
+        _run_block(
+            st,
+            wheels,
+            ref_pose,
+            ref_vel,
+            moving,
+            is_pi,
+            anti_windup,
+            wrap,
+            exact,
+            limit,
+            blend,
+            n_steps,
+            dt,
+            rel_tol,
+            abs_tol,
+            store_every,
+            j0,
+            n_lanes,
+            store_pose,
+            store_err,
+            store_u,
+            store_sat,
+        )
         for j in range(n_lanes):
             r = j0 + j
             for c in range(3):

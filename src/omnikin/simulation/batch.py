@@ -48,8 +48,16 @@ from .simulate import POSE_LIMIT
 from ..budget import NUMBA_MAX_WHEELS, check_numba_wheels
 from ..budget import scale as budget_scale
 
-__all__ = ["simulate_batch", "BatchResult", "BACKENDS", "gain_names", "check_gains",
-           "numba_available", "cpu_count", "MAX_STORED_VALUES"]
+__all__ = [
+    "simulate_batch",
+    "BatchResult",
+    "BACKENDS",
+    "gain_names",
+    "check_gains",
+    "numba_available",
+    "cpu_count",
+    "MAX_STORED_VALUES",
+]
 
 #: ``backend`` values: ``"auto"`` is the fast path for a law with a ``kernel_law`` (``"numba"``
 #: when numba imports, else ``"numpy"``) and ``"general"`` for any other controller.
@@ -77,6 +85,7 @@ def numba_available() -> bool:
     if not _NUMBA:
         try:
             from . import _kernels  # noqa: F401  (imports numba)
+
             _NUMBA.append(True)
         except ImportError:
             _NUMBA.append(False)
@@ -156,25 +165,28 @@ class BatchResult:
 
     def controller_for(self, run: int):
         """The controller of run ``run`` (the batch's controller with that run's gains)."""
-        return dataclasses.replace(self.controller,
-                                   **{k: float(v[run]) for k, v in self.gains.items()})
+        return dataclasses.replace(
+            self.controller, **{k: float(v[run]) for k, v in self.gains.items()}
+        )
 
     def columns(self) -> dict[str, np.ndarray]:
         """Per-run columns, in CSV order: ``run``, the gains, the metrics (SI units)."""
         cols = {"run": np.arange(self.n_runs)}
         cols.update(self.gains)
-        cols.update({
-            "settling_time": self.settling_time,
-            "overshoot": self.overshoot,
-            "iae": self.iae,
-            "peak_wheel_speed": self.peak_wheel_speed,
-            "final_error_x": self.final_error[:, 0],
-            "final_error_y": self.final_error[:, 1],
-            "final_error_theta": self.final_error[:, 2],
-            "settling_time_x": self.settling_time_components[:, 0],
-            "settling_time_y": self.settling_time_components[:, 1],
-            "settling_time_theta": self.settling_time_components[:, 2],
-        })
+        cols.update(
+            {
+                "settling_time": self.settling_time,
+                "overshoot": self.overshoot,
+                "iae": self.iae,
+                "peak_wheel_speed": self.peak_wheel_speed,
+                "final_error_x": self.final_error[:, 0],
+                "final_error_y": self.final_error[:, 1],
+                "final_error_theta": self.final_error[:, 2],
+                "settling_time_x": self.settling_time_components[:, 0],
+                "settling_time_y": self.settling_time_components[:, 1],
+                "settling_time_theta": self.settling_time_components[:, 2],
+            }
+        )
         return cols
 
     def to_csv_text(self) -> str:
@@ -221,8 +233,9 @@ def _broadcast_runs(named: dict) -> int:
     sizes = {k: a.shape[0] for k, a in named.items() if a.shape[0] != 1}
     if len(set(sizes.values())) > 1:
         listed = ", ".join(f"{k} has {v}" for k, v in sizes.items())
-        raise SimulationError(f"the number of runs disagrees ({listed}): give one value or "
-                              f"the same number N of each")
+        raise SimulationError(
+            f"the number of runs disagrees ({listed}): give one value or the same number N of each"
+        )
     return next(iter(sizes.values()), 1)
 
 
@@ -236,18 +249,24 @@ def check_gains(controller, gains, n_runs: int, robot, dt: float, where=None) ->
     """
     names = gain_names(controller)
     if gains and not names:
-        raise SimulationError(f"gains: {type(controller).__name__} has no gains a batch can vary "
-                              f"(a controller's gains must be fields of a dataclass)")
+        raise SimulationError(
+            f"gains: {type(controller).__name__} has no gains a batch can vary "
+            f"(a controller's gains must be fields of a dataclass)"
+        )
     if gains is None:
         gains = {}
     if not isinstance(gains, Mapping):
-        raise SimulationError(f"gains = {show(gains)}: must be a mapping of gain name to values "
-                              f"({', '.join(repr(n) for n in names)})")
+        raise SimulationError(
+            f"gains = {show(gains)}: must be a mapping of gain name to values "
+            f"({', '.join(repr(n) for n in names)})"
+        )
     unknown = sorted(set(gains) - set(names), key=str)
     if unknown:
-        raise SimulationError(f"gains has unknown key {unknown[0]!r}: {type(controller).__name__} "
-                              f"takes {', '.join(repr(n) for n in names)}")
-    if getattr(controller, "kernel_law", None) is None:     # general path: what is given
+        raise SimulationError(
+            f"gains has unknown key {unknown[0]!r}: {type(controller).__name__} "
+            f"takes {', '.join(repr(n) for n in names)}"
+        )
+    if getattr(controller, "kernel_law", None) is None:  # general path: what is given
         names = tuple(n for n in names if n in gains)
     cols = []
     for name in names:
@@ -264,37 +283,56 @@ def check_gains(controller, gains, n_runs: int, robot, dt: float, where=None) ->
         elif v.ndim == 1 and v.shape[0] == 1:
             v = np.full(n_runs, float(v[0]))
         if v.ndim != 1 or v.shape[0] not in (1, n_runs):
-            raise SimulationError(f"gains[{name!r}] has shape {v.shape}: must be one number or "
-                                  f"({n_runs},), one per run")
+            raise SimulationError(
+                f"gains[{name!r}] has shape {v.shape}: must be one number or "
+                f"({n_runs},), one per run"
+            )
         cols.append(np.broadcast_to(v, (n_runs,)).astype(float))
     if not names:
         return np.zeros((n_runs, 2))
     table = np.column_stack(cols + [np.zeros(n_runs)] * max(0, 2 - len(cols)))
-    uniq, first = np.unique(table[:, :len(names)], axis=0, return_index=True)
-    order = np.argsort(first)                       # report the first bad run in run order
+    uniq, first = np.unique(table[:, : len(names)], axis=0, return_index=True)
+    order = np.argsort(first)  # report the first bad run in run order
 
     def fail(exc, row, i):
         values = dict(zip(names, (float(x) for x in row)))
-        label = (where(int(i), values) if where is not None else
-                 ", ".join(f"gains[{n!r}][{i}] = {values[n]!r}" for n in names if n in gains))
+        label = (
+            where(int(i), values)
+            if where is not None
+            else ", ".join(f"gains[{n!r}][{i}] = {values[n]!r}" for n in names if n in gains)
+        )
         raise SimulationError(f"{label}: {exc}" if label else str(exc)) from None
 
     for j in order:
-        try:     # the controller's own checks: the same test simulate applies
-            dataclasses.replace(controller, **dict(zip(names, (float(x) for x in uniq[j])))
-                                ).start(robot, dt)
+        try:  # the controller's own checks: the same test simulate applies
+            dataclasses.replace(controller, **dict(zip(names, (float(x) for x in uniq[j])))).start(
+                robot, dt
+            )
         except SimulationError as exc:
             fail(exc, uniq[j], first[j])
     return np.ascontiguousarray(table)
 
 
 # ------------------------------------------------------------------------------------- engine
-def simulate_batch(robot: Robot, controller, initial_poses, targets, duration: float, dt: float,
-                   *, integrator: str = "exact", wheel_speed_limit: float | None = None,
-                   wheel_acceleration_limit: float | None = None, motor_time_constant: float | None = None, gains=None,
-                   store_every: int | None = None, rel_tol: float = DEFAULT_REL_TOL,
-                   abs_tol: float = DEFAULT_ABS_TOL, backend: str = "auto",
-                   threads: int | None = None) -> BatchResult:
+def simulate_batch(
+    robot: Robot,
+    controller,
+    initial_poses,
+    targets,
+    duration: float,
+    dt: float,
+    *,
+    integrator: str = "exact",
+    wheel_speed_limit: float | None = None,
+    wheel_acceleration_limit: float | None = None,
+    motor_time_constant: float | None = None,
+    gains=None,
+    store_every: int | None = None,
+    rel_tol: float = DEFAULT_REL_TOL,
+    abs_tol: float = DEFAULT_ABS_TOL,
+    backend: str = "auto",
+    threads: int | None = None,
+) -> BatchResult:
     """Simulate N closed loops of ``robot`` at once and return their metrics.
 
     Run i is ``simulate(robot, controller_i, StaticTarget(targets[i]), initial_poses[i],
@@ -356,35 +394,49 @@ def simulate_batch(robot: Robot, controller, initial_poses, targets, duration: f
     if not isinstance(robot, Robot):
         raise SimulationError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     check_controller(controller)
-    duration, dt, limit, tau = check_settings(duration, dt, integrator, wheel_speed_limit,
-                                              motor_time_constant)
+    duration, dt, limit, tau = check_settings(
+        duration, dt, integrator, wheel_speed_limit, motor_time_constant
+    )
     lag = None if tau is None else MotorLag(tau, dt)
     accel = check_acceleration_limit(wheel_acceleration_limit)
     rel_tol = number("rel_tol", rel_tol, low=0.0, low_open=False)
     abs_tol = number("abs_tol", abs_tol, low=0.0, low_open=False)
-    if store_every is not None and (isinstance(store_every, bool)
-                                    or not isinstance(store_every, (int, np.integer))
-                                    or store_every < 1):
-        raise SimulationError(f"store_every = {show(store_every)}: must be an integer >= 1 "
-                              f"(or None to keep no samples)")
+    if store_every is not None and (
+        isinstance(store_every, bool)
+        or not isinstance(store_every, (int, np.integer))
+        or store_every < 1
+    ):
+        raise SimulationError(
+            f"store_every = {show(store_every)}: must be an integer >= 1 "
+            f"(or None to keep no samples)"
+        )
     if backend not in BACKENDS:
         raise SimulationError(f"backend = {show(backend)}: must be one of {', '.join(BACKENDS)}")
-    if threads is not None and (isinstance(threads, bool)
-                                or not isinstance(threads, (int, np.integer)) or threads < 1):
+    if threads is not None and (
+        isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1
+    ):
         raise SimulationError(f"threads = {show(threads)}: must be an integer >= 1")
     law = getattr(controller, "kernel_law", None)
     if law is None and backend in ("numba", "numpy"):
-        raise SimulationError(f"backend = {backend!r}: {type(controller).__name__} declares no "
-                              f"kernel_law for the fast path; use backend='auto' or 'general'")
+        raise SimulationError(
+            f"backend = {backend!r}: {type(controller).__name__} declares no "
+            f"kernel_law for the fast path; use backend='auto' or 'general'"
+        )
     if accel is not None and backend in ("numba", "numpy"):
-        raise SimulationError(f"backend = {backend!r}: the compiled kernels have no wheel "
-                              f"acceleration limit; use backend='auto' or 'general'")
+        raise SimulationError(
+            f"backend = {backend!r}: the compiled kernels have no wheel "
+            f"acceleration limit; use backend='auto' or 'general'"
+        )
 
     t = time_grid(duration, dt)
     k_steps, n = t.size, robot.n_wheels
     wrap = wraps_heading(controller)
-    x0 = _runs_of("initial_poses", initial_poses, (3,),
-                  "(N, 3) or (3,) finite numbers (x [m], y [m], theta [rad])")
+    x0 = _runs_of(
+        "initial_poses",
+        initial_poses,
+        (3,),
+        "(N, 3) or (3,) finite numbers (x [m], y [m], theta [rad])",
+    )
     target_obj = None
     ref = ref_vel = np.zeros((1, 3))
     if callable(getattr(targets, "evaluate", None)):
@@ -397,30 +449,44 @@ def simulate_batch(robot: Robot, controller, initial_poses, targets, duration: f
             ref = ref_vel = np.zeros((1, 3))
     else:
         moving = False
-        tgt = _runs_of("targets", targets, (3,),
-                       "(N, 3) or (3,) finite target poses, or a target object").copy()
+        tgt = _runs_of(
+            "targets", targets, (3,), "(N, 3) or (3,) finite target poses, or a target object"
+        ).copy()
         if not wrap:
             tgt[:, 2] = wrap_angle(tgt[:, 2])
-    gain_rows = {} if gains is None or not isinstance(gains, Mapping) else {
-        k: np.atleast_1d(np.asarray(v, dtype=object)) for k, v in gains.items()}
-    for label, poses in (("initial_poses", x0), ("targets", tgt)):   # squares stay finite
+    gain_rows = (
+        {}
+        if gains is None or not isinstance(gains, Mapping)
+        else {k: np.atleast_1d(np.asarray(v, dtype=object)) for k, v in gains.items()}
+    )
+    for label, poses in (("initial_poses", x0), ("targets", tgt)):  # squares stay finite
         far = np.max(np.abs(poses), axis=1) > POSE_LIMIT
         if far.any():
-            raise SimulationError(f"{label}[{int(np.argmax(far))}]: must lie within "
-                                  f"{POSE_LIMIT:g} of the origin")
-    n_runs = _broadcast_runs({"initial_poses": x0, "targets": tgt,
-                              **{f"gains[{k!r}]": v for k, v in gain_rows.items() if v.ndim == 1}})
+            raise SimulationError(
+                f"{label}[{int(np.argmax(far))}]: must lie within {POSE_LIMIT:g} of the origin"
+            )
+    n_runs = _broadcast_runs(
+        {
+            "initial_poses": x0,
+            "targets": tgt,
+            **{f"gains[{k!r}]": v for k, v in gain_rows.items() if v.ndim == 1},
+        }
+    )
     gain_table = check_gains(controller, gains, n_runs, robot, dt)
-    names = gain_names(controller) if law is not None else tuple(
-        n for n in gain_names(controller) if gains and n in gains)
+    names = (
+        gain_names(controller)
+        if law is not None
+        else tuple(n for n in gain_names(controller) if gains and n in gains)
+    )
     x0 = np.ascontiguousarray(np.broadcast_to(x0, (n_runs, 3)))
     tgt = np.ascontiguousarray(np.broadcast_to(tgt, (n_runs, 3)))
     # the loop's divergence guard: |e_xy| beyond 1000·(|e_xy(0)| + target span + 1 m)
     span = float(np.max(np.ptp(ref[:, :2], axis=0))) if moving else 0.0
     start = ref[0] if moving else tgt
     offsets = np.broadcast_to(x0[:, :2] - start[..., :2], (n_runs, 2)).tolist()
-    div2 = np.array([(DIVERGENCE_FACTOR * (math.hypot(a, b) + span + 1.0)) ** 2
-                     for a, b in offsets])
+    div2 = np.array(
+        [(DIVERGENCE_FACTOR * (math.hypot(a, b) + span + 1.0)) ** 2 for a, b in offsets]
+    )
 
     every = 0 if store_every is None else int(store_every)
     n_stored = 0 if every == 0 else -(-k_steps // every)
@@ -428,34 +494,74 @@ def simulate_batch(robot: Robot, controller, initial_poses, targets, duration: f
         raise SimulationError(
             f"store_every = {store_every}: {n_runs} runs x {n_stored} samples x {7 + n} values "
             f"exceed {MAX_STORED_VALUES:.0e} numbers; store fewer samples (a larger "
-            f"store_every) or fewer runs")
-    store = (np.empty((n_runs, n_stored, 3)), np.empty((n_runs, n_stored, 3)),
-             np.empty((n_runs, n_stored, n)), np.empty((n_runs, n_stored)))
+            f"store_every) or fewer runs"
+        )
+    store = (
+        np.empty((n_runs, n_stored, 3)),
+        np.empty((n_runs, n_stored, 3)),
+        np.empty((n_runs, n_stored, n)),
+        np.empty((n_runs, n_stored)),
+    )
 
     use = backend
     if law is None or accel is not None:
         use = "general"
-    elif backend == "auto":      # numba compiles for minutes above NUMBA_MAX_WHEELS
-        use = "numba" if n <= NUMBA_MAX_WHEELS * budget_scale() and numba_available() \
-            else "numpy"
+    elif backend == "auto":  # numba compiles for minutes above NUMBA_MAX_WHEELS
+        use = "numba" if n <= NUMBA_MAX_WHEELS * budget_scale() and numba_available() else "numpy"
     elif backend == "numba" and not numba_available():
-        raise SimulationError('backend = "numba": numba is not installed (pip install '
-                              '"omnikin[fast]"), or use backend="numpy"')
+        raise SimulationError(
+            'backend = "numba": numba is not installed (pip install '
+            '"omnikin[fast]"), or use backend="numpy"'
+        )
     if use == "numba":
         check_numba_wheels(n)
     out = np.empty((n_runs, len(OUT_COLUMNS)))
     if use == "general":
         run_gains = {name: gain_table[:, i] for i, name in enumerate(names)}
-        _run_general(robot, controller, run_gains, x0, tgt, target_obj, moving, ref, ref_vel,
-                     div2, t, dt, integrator, limit, accel, tau, rel_tol, abs_tol, every, out,
-                     store)
+        _run_general(
+            robot,
+            controller,
+            run_gains,
+            x0,
+            tgt,
+            target_obj,
+            moving,
+            ref,
+            ref_vel,
+            div2,
+            t,
+            dt,
+            integrator,
+            limit,
+            accel,
+            tau,
+            rel_tol,
+            abs_tol,
+            every,
+            out,
+            store,
+        )
     else:
         args = KernelArgs(
-            x0=x0, tgt=tgt, gains=gain_table, div2=div2, ref_pose=np.ascontiguousarray(ref),
-            ref_vel=np.ascontiguousarray(ref_vel), moving=moving, is_pi=law.kind == "pi",
-            anti_windup=bool(law.anti_windup), wrap=wrap, exact=integrator == "exact",
-            limit=math.inf if limit is None else limit, blend=0.0 if lag is None else lag.blend,
-            n_steps=k_steps, dt=dt, rel_tol=rel_tol, abs_tol=abs_tol, store_every=every)
+            x0=x0,
+            tgt=tgt,
+            gains=gain_table,
+            div2=div2,
+            ref_pose=np.ascontiguousarray(ref),
+            ref_vel=np.ascontiguousarray(ref_vel),
+            moving=moving,
+            is_pi=law.kind == "pi",
+            anti_windup=bool(law.anti_windup),
+            wrap=wrap,
+            exact=integrator == "exact",
+            limit=math.inf if limit is None else limit,
+            blend=0.0 if lag is None else lag.blend,
+            n_steps=k_steps,
+            dt=dt,
+            rel_tol=rel_tol,
+            abs_tol=abs_tol,
+            store_every=every,
+        )
         if use == "numba":
             _run_numba(robot, args, out, store, threads)
         else:
@@ -485,21 +591,54 @@ def simulate_batch(robot: Robot, controller, initial_poses, targets, duration: f
         error=readonly(store[1]) if stored else None,
         wheel_speeds=readonly(store[2]) if stored else None,
         saturation=readonly(store[3]) if stored else None,
-        duration=duration, dt=dt, n_steps=k_steps, integrator=integrator,
-        wheel_speed_limit=limit, motor_time_constant=tau, wheel_acceleration_limit=accel,
-        rel_tol=rel_tol, abs_tol=abs_tol, backend=use,
-        robot=robot, controller=controller, target=target_obj)
+        duration=duration,
+        dt=dt,
+        n_steps=k_steps,
+        integrator=integrator,
+        wheel_speed_limit=limit,
+        motor_time_constant=tau,
+        wheel_acceleration_limit=accel,
+        rel_tol=rel_tol,
+        abs_tol=abs_tol,
+        backend=use,
+        robot=robot,
+        controller=controller,
+        target=target_obj,
+    )
 
 
-def _run_general(robot, controller, run_gains, x0, tgt, target_obj, moving, ref, ref_vel, div2,
-                 t, dt, integrator, limit, accel, tau, rel_tol, abs_tol, every, out,
-                 store) -> None:
+def _run_general(
+    robot,
+    controller,
+    run_gains,
+    x0,
+    tgt,
+    target_obj,
+    moving,
+    ref,
+    ref_vel,
+    div2,
+    t,
+    dt,
+    integrator,
+    limit,
+    accel,
+    tau,
+    rel_tol,
+    abs_tol,
+    every,
+    out,
+    store,
+) -> None:
     """Any controller: the closed loop of :func:`~omnikin.simulation.loop.run_closed_loop`, run
     by run on the ideal plant, its metrics written into the kernels' output columns."""
     k_steps = t.size
     for i in range(x0.shape[0]):
-        ctrl = controller if not run_gains else dataclasses.replace(
-            controller, **{k: float(v[i]) for k, v in run_gains.items()})
+        ctrl = (
+            controller
+            if not run_gains
+            else dataclasses.replace(controller, **{k: float(v[i]) for k, v in run_gains.items()})
+        )
         if moving or target_obj is not None:
             target, r, rv = target_obj, ref, ref_vel
             if not moving:
@@ -510,9 +649,19 @@ def _run_general(robot, controller, run_gains, x0, tgt, target_obj, moving, ref,
             r, rv = np.broadcast_to(tgt[i], (k_steps, 3)), np.zeros((k_steps, 3))
         plant = IdealPlant(robot, x0[i], dt=dt, integrator=integrator, motor_time_constant=tau)
         try:
-            rec = run_closed_loop(robot, ctrl, target, plant, t, r, rv, dt=dt,
-                                  wheel_speed_limit=limit, wheel_acceleration_limit=accel,
-                                  diverged2=float(div2[i]))
+            rec = run_closed_loop(
+                robot,
+                ctrl,
+                target,
+                plant,
+                t,
+                r,
+                rv,
+                dt=dt,
+                wheel_speed_limit=limit,
+                wheel_acceleration_limit=accel,
+                diverged2=float(div2[i]),
+            )
         except SimulationError as exc:
             raise SimulationError(f"run {i}: {exc}") from None
         m = compute_metrics(t, rec.error, rec.wheel_speeds, rel_tol=rel_tol, abs_tol=abs_tol)
@@ -520,12 +669,13 @@ def _run_general(robot, controller, run_gains, x0, tgt, target_obj, moving, ref,
         band = np.maximum(rel_tol * np.abs(e[0]), abs_tol)
         outside = np.abs(e) > band
         last = np.where(outside.any(axis=0), k_steps - 1 - np.argmax(outside[::-1], axis=0), -1)
-        out[i, OUT["e_final_x"]:OUT["e_final_x"] + 3] = e[-1]
-        out[i, OUT["e0_x"]:OUT["e0_x"] + 3] = e[0]
-        out[i, OUT["last_out_x"]:OUT["last_out_x"] + 3] = last
-        out[i, OUT["cross_x"]:OUT["cross_x"] + 3] = np.max(-np.sign(e[0]) * e, axis=0)
-        out[i, OUT["iae_sum"]] = m.iae / dt if k_steps > 1 else float(
-            np.sum(np.linalg.norm(e, axis=1)))
+        out[i, OUT["e_final_x"] : OUT["e_final_x"] + 3] = e[-1]
+        out[i, OUT["e0_x"] : OUT["e0_x"] + 3] = e[0]
+        out[i, OUT["last_out_x"] : OUT["last_out_x"] + 3] = last
+        out[i, OUT["cross_x"] : OUT["cross_x"] + 3] = np.max(-np.sign(e[0]) * e, axis=0)
+        out[i, OUT["iae_sum"]] = (
+            m.iae / dt if k_steps > 1 else float(np.sum(np.linalg.norm(e, axis=1)))
+        )
         out[i, OUT["peak_wheel_speed"]] = m.peak_wheel_speed
         out[i, OUT["bad_step"]] = -1.0
         out[i, OUT["far_step"]] = -1.0
@@ -550,10 +700,13 @@ def _raise_failed(out, t) -> None:
             f"{DIVERGENCE_FACTOR:g} x (initial error + target span + 1 m) (the discrete loop "
             f"only contracts for small enough gain*dt and turn per step; with the exact "
             f"integrator lambda*dt must stay below phi*cot(phi/2), phi the heading change per "
-            f"step): reduce the gains or dt")
+            f"step): reduce the gains or dt"
+        )
     k = int(bad[i])
-    raise SimulationError(f"run {i}: the simulation diverged at t = {t[k]:g} s (step {k}): "
-                          f"the pose is no longer finite")
+    raise SimulationError(
+        f"run {i}: the simulation diverged at t = {t[k]:g} s (step {k}): "
+        f"the pose is no longer finite"
+    )
 
 
 def cpu_count() -> int:
@@ -578,7 +731,7 @@ def _run_numba(robot, args, out, store, threads) -> None:
     def part(i):
         kn.run_blocks(wheels, *args, out, *store, int(edges[i]), int(edges[i + 1]))
 
-    kn.run_blocks(wheels, *args, out, *store, 0, 0)   # compile (or load) once, on this thread
+    kn.run_blocks(wheels, *args, out, *store, 0, 0)  # compile (or load) once, on this thread
     if workers == 1:
         part(0)
         return
@@ -589,9 +742,26 @@ def _run_numba(robot, args, out, store, threads) -> None:
 
 def _run_numpy(robot, args: KernelArgs, out, store) -> None:
     """The kernels' loop, vectorised over the runs with numpy (same operations, same order)."""
-    (x0, tgt, gain_table, div2, ref_pose, ref_vel, moving, is_pi, anti_windup, wrap, exact,
-     limit, blend, n_steps, dt, rel_tol, abs_tol, store_every) = (
-        getattr(args, name) for name in KernelArgs._fields)
+    (
+        x0,
+        tgt,
+        gain_table,
+        div2,
+        ref_pose,
+        ref_vel,
+        moving,
+        is_pi,
+        anti_windup,
+        wrap,
+        exact,
+        limit,
+        blend,
+        n_steps,
+        dt,
+        rel_tol,
+        abs_tol,
+        store_every,
+    ) = (getattr(args, name) for name in KernelArgs._fields)
     store_pose, store_err, store_u, store_sat = store
     gb = robot.body_jacobian
     gp = robot.body_pseudo_inverse
@@ -640,7 +810,7 @@ def _run_numpy(robot, args: KernelArgs, out, store) -> None:
             b0 = c * v[0] + s * v[1]
             b1 = -s * v[0] + c * v[1]
             b2 = v[2]
-            u = (b0 * gb[:, 0:1] + b1 * gb[:, 1:2]) + b2 * gb[:, 2:3]      # (n, N)
+            u = (b0 * gb[:, 0:1] + b1 * gb[:, 1:2]) + b2 * gb[:, 2:3]  # (n, N)
             pk = np.max(np.abs(u), axis=0)
             sc = np.where(pk > limit, limit / pk, 1.0)
             peak = np.maximum(peak, pk * sc)
@@ -666,14 +836,17 @@ def _run_numpy(robot, args: KernelArgs, out, store) -> None:
                 store_sat[:, ks] = sc
             phi = w2 * dt
             vx, vy = w0 * dt, w1 * dt
-            if exact:       # plant._step_one: A = sin φ/φ, B = 2 sin²(φ/2)/φ, series near 0
+            if exact:  # plant._step_one: A = sin φ/φ, B = 2 sin²(φ/2)/φ, series near 0
                 small = np.abs(phi) < 1e-4
                 phs = np.where(small, 1.0, phi)
                 p2 = phi * phi
                 fa = np.where(small, (1.0 - p2 / 6.0) + p2 * p2 / 120.0, np.sin(phs) / phs)
                 sh = np.sin(0.5 * phs)
-                fb = np.where(small, (phi / 2.0 - phi * p2 / 24.0) + phi * p2 * p2 / 720.0,
-                              2.0 * (sh * sh) / phs)
+                fb = np.where(
+                    small,
+                    (phi / 2.0 - phi * p2 / 24.0) + phi * p2 * p2 / 720.0,
+                    2.0 * (sh * sh) / phs,
+                )
                 vx, vy = fa * vx - fb * vy, fb * vx + fa * vy
             x = x + (c * vx - s * vy)
             y = y + (s * vx + c * vy)

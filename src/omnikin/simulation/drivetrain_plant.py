@@ -90,23 +90,23 @@ class DrivetrainPlant:
         "voltages",
     )
 
-    def __init__(self, drivetrain, pose, *, dt: float, kp: float | None = None,
-                 substeps: int = 20) -> None:
+    def __init__(
+        self, drivetrain, pose, *, dt: float, kp: float | None = None, substeps: int = 20
+    ) -> None:
         from ..motors.drivetrain import Drivetrain
         from ..motors.dynamics import mass_matrix
 
         if not isinstance(drivetrain, Drivetrain):
-            raise SimulationError(f"drivetrain = {type(drivetrain).__name__}: must be an "
-                                  f"omnikin.motors.Drivetrain")
+            raise SimulationError(
+                f"drivetrain = {type(drivetrain).__name__}: must be an omnikin.motors.Drivetrain"
+            )
         self.drivetrain = drivetrain
         self._dt = number("dt", dt, low=0.0)
         if isinstance(substeps, bool) or not isinstance(substeps, int) or not 1 <= substeps <= 1000:
-            raise SimulationError(f"substeps = {substeps!r}: must be a whole number from 1 to "
-                                  f"1000")
+            raise SimulationError(f"substeps = {substeps!r}: must be a whole number from 1 to 1000")
         self._n = substeps
         self._ff = feedforward_gains(drivetrain)
-        self._kp = 2.0 * self._ff[1] if kp is None else number("kp", kp, low=0.0,
-                                                                 low_open=False)
+        self._kp = 2.0 * self._ff[1] if kp is None else number("kp", kp, low=0.0, low_open=False)
         self._x = np.array(pose, dtype=float)
         self._xi = np.zeros(3)
         nw = drivetrain.robot.n_wheels
@@ -153,7 +153,7 @@ class DrivetrainPlant:
         def torques(xi, vbus):
             u = gb @ xi
             volts = np.clip(ff + self._kp * (cmd - u), -vbus, vbus)
-            lo, hi = dt_.current_range(u, vbus)      # the current limit bounds |I|
+            lo, hi = dt_.current_range(u, vbus)  # the current limit bounds |I|
             m = dt_.motor
             i = np.clip((volts - dt_.gearing * u / m.k_v) / m.R, lo, hi)
             sgn = np.where(u != 0.0, np.sign(u), np.sign(i))
@@ -187,8 +187,7 @@ class DrivetrainPlant:
             t_now, volts, i, _ = torques(xi1, vbus)
             supply = dt_.motors_per_wheel * float(np.sum(volts / vbus * i))
             self._current = supply
-            self._vbus = max(float(dt_.battery.bus_voltage(supply)),
-                             0.05 * dt_.battery.voltage)
+            self._vbus = max(float(dt_.battery.bus_voltage(supply)), 0.05 * dt_.battery.voltage)
             self.voltages, self.torques = volts, t_now
         self.traction_exceeded += int(exceeded)
 

@@ -43,7 +43,7 @@ __all__ = ["Plant", "LoopRecord", "run_closed_loop", "DIVERGENCE_FACTOR", "diver
 #: A run whose position error exceeds this many times (initial error + target span + 1 m) has
 #: diverged: the loop raises instead of returning absurd (if finite) numbers.
 DIVERGENCE_FACTOR = 1000.0
-_START = object()   # run_closed_loop's default: call controller.start
+_START = object()  # run_closed_loop's default: call controller.start
 
 
 class Plant(Protocol):
@@ -62,14 +62,14 @@ class Plant(Protocol):
 class LoopRecord:
     """The samples of one closed-loop run (K samples, n wheels)."""
 
-    pose: np.ndarray            # (K, 3) x_k before the step
-    error: np.ndarray           # (K, 3) e_k
-    wheel_speeds: np.ndarray    # (K, n) u_k sent to the plant (after the limit)
-    saturation: np.ndarray      # (K,) factor the speed and acceleration limits applied (1: none)
-    flags: np.ndarray           # (K,) the controller's per-step flags (0 = normal)
-    estimate: np.ndarray | None = None      # (K, 3) x̂_k the controller saw (with sensing)
-    covariance: np.ndarray | None = None    # (K, 3, 3) its covariance (Kalman filter only)
-    slip: np.ndarray | None = None          # (K,) slip flags: 0, wheel i ≥ 1, or −1
+    pose: np.ndarray  # (K, 3) x_k before the step
+    error: np.ndarray  # (K, 3) e_k
+    wheel_speeds: np.ndarray  # (K, n) u_k sent to the plant (after the limit)
+    saturation: np.ndarray  # (K,) factor the speed and acceleration limits applied (1: none)
+    flags: np.ndarray  # (K,) the controller's per-step flags (0 = normal)
+    estimate: np.ndarray | None = None  # (K, 3) x̂_k the controller saw (with sensing)
+    covariance: np.ndarray | None = None  # (K, 3, 3) its covariance (Kalman filter only)
+    slip: np.ndarray | None = None  # (K,) slip flags: 0, wheel i ≥ 1, or −1
 
 
 def divergence_radius2(x0, reference) -> float:
@@ -84,29 +84,48 @@ def _command(out, n: int, k: int, t: float):
     try:
         u, state, *rest = out
     except (TypeError, ValueError):
-        raise SimulationError(f"the controller's step returned {type(out).__name__} at step {k}: "
-                              f"expected ControlOutput(wheel_speeds, state[, flag])") from None
+        raise SimulationError(
+            f"the controller's step returned {type(out).__name__} at step {k}: "
+            f"expected ControlOutput(wheel_speeds, state[, flag])"
+        ) from None
     if len(rest) > 1:
-        raise SimulationError(f"the controller's step returned {2 + len(rest)} values at step "
-                              f"{k}: expected ControlOutput(wheel_speeds, state[, flag])")
+        raise SimulationError(
+            f"the controller's step returned {2 + len(rest)} values at step "
+            f"{k}: expected ControlOutput(wheel_speeds, state[, flag])"
+        )
     try:
         u = np.asarray(u, dtype=float)
     except (TypeError, ValueError):
         u = None
     if u is None or u.shape != (n,):
-        raise SimulationError(f"the controller's wheel command at step {k} is not {n} real numbers"
-                              f" (one per wheel, rad/s)")
+        raise SimulationError(
+            f"the controller's wheel command at step {k} is not {n} real numbers"
+            f" (one per wheel, rad/s)"
+        )
     if not (np.isfinite(u).all()):
-        raise SimulationError(f"the controller's wheel command is not finite at t = {t:g} s "
-                              f"(step {k})")
+        raise SimulationError(
+            f"the controller's wheel command is not finite at t = {t:g} s (step {k})"
+        )
     return u, state, (int(rest[0]) if rest else 0)
 
 
-def run_closed_loop(robot, controller, target, plant, t: np.ndarray, reference: np.ndarray,
-                    reference_velocity: np.ndarray, *, dt: float,
-                    wheel_speed_limit: float | None = None,
-                    wheel_acceleration_limit: float | None = None, progress=None,
-                    diverged2: float | None = None, state=_START, sensing=None) -> LoopRecord:
+def run_closed_loop(
+    robot,
+    controller,
+    target,
+    plant,
+    t: np.ndarray,
+    reference: np.ndarray,
+    reference_velocity: np.ndarray,
+    *,
+    dt: float,
+    wheel_speed_limit: float | None = None,
+    wheel_acceleration_limit: float | None = None,
+    progress=None,
+    diverged2: float | None = None,
+    state=_START,
+    sensing=None,
+) -> LoopRecord:
     """Run ``controller`` on ``plant`` over the samples ``t`` (see the module documentation).
 
     ``reference``, ``reference_velocity`` are x*(t_k), ẋ*(t_k), shape (K, 3), already checked
@@ -152,7 +171,7 @@ def run_closed_loop(robot, controller, target, plant, t: np.ndarray, reference: 
         if progress is not None and k % every == 0:
             progress(k, k_steps)
         pose[k] = x
-        e = x - reference[k]                                   # Eq.31
+        e = x - reference[k]  # Eq.31
         if wrap:
             e[2] = wrap_scalar(e[2])
         if e[0] * e[0] + e[1] * e[1] > diverged2:
@@ -161,7 +180,8 @@ def run_closed_loop(robot, controller, target, plant, t: np.ndarray, reference: 
                 f"{math.hypot(e[0], e[1]):.3g} m (the sampled loop only contracts for small "
                 f"enough gains*dt and turn per step; with the exact integrator lambda*dt must "
                 f"stay below phi*cot(phi/2), phi the heading change per step): reduce the gains "
-                f"or dt")
+                f"or dt"
+            )
         err[k] = e
         tk = float(t[k])
         seen, e_seen = x, e
@@ -177,8 +197,27 @@ def run_closed_loop(robot, controller, target, plant, t: np.ndarray, reference: 
             if wrap:
                 e_seen[2] = wrap_scalar(e_seen[2])
         u, state, flags[k] = _command(
-            step(ControlStep(k, tk, dt, seen, reference[k], reference_velocity[k], e_seen,
-                             target, robot, u_prev, limit, accel), state), n, k, tk)
+            step(
+                ControlStep(
+                    k,
+                    tk,
+                    dt,
+                    seen,
+                    reference[k],
+                    reference_velocity[k],
+                    e_seen,
+                    target,
+                    robot,
+                    u_prev,
+                    limit,
+                    accel,
+                ),
+                state,
+            ),
+            n,
+            k,
+            tk,
+        )
         if limit is not None:
             peak = float(np.max(np.abs(u))) if command_peak is None else command_peak(u)
             if peak > limit:
@@ -193,11 +232,20 @@ def run_closed_loop(robot, controller, target, plant, t: np.ndarray, reference: 
         u_prev = u
         x = np.array(plant.pose(), dtype=float)
         if not (math.isfinite(x[0]) and math.isfinite(x[1]) and math.isfinite(x[2])):
-            raise SimulationError(f"the simulation diverged at t = {tk:g} s (step {k}): the "
-                                  f"pose is no longer finite")
+            raise SimulationError(
+                f"the simulation diverged at t = {tk:g} s (step {k}): the pose is no longer finite"
+            )
     if progress is not None:
         progress(k_steps, k_steps)
     if sensing is None:
         return LoopRecord(pose=pose, error=err, wheel_speeds=u_log, saturation=sat, flags=flags)
-    return LoopRecord(pose=pose, error=err, wheel_speeds=u_log, saturation=sat, flags=flags,
-                      estimate=est, covariance=cov if has_cov else None, slip=slip)
+    return LoopRecord(
+        pose=pose,
+        error=err,
+        wheel_speeds=u_log,
+        saturation=sat,
+        flags=flags,
+        estimate=est,
+        covariance=cov if has_cov else None,
+        slip=slip,
+    )

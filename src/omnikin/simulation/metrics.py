@@ -7,8 +7,15 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-__all__ = ["DEFAULT_REL_TOL", "DEFAULT_ABS_TOL", "Metrics", "compute_metrics", "settling_bands",
-           "estimate_metrics", "SLIP_CODES"]
+__all__ = [
+    "DEFAULT_REL_TOL",
+    "DEFAULT_ABS_TOL",
+    "Metrics",
+    "compute_metrics",
+    "settling_bands",
+    "estimate_metrics",
+    "SLIP_CODES",
+]
 
 #: Default settling band, relative to each component's initial error |e_c(0)| ...
 DEFAULT_REL_TOL = 0.02
@@ -16,8 +23,9 @@ DEFAULT_REL_TOL = 0.02
 DEFAULT_ABS_TOL = 1e-3
 
 
-def settling_bands(initial_error, rel_tol: float = DEFAULT_REL_TOL,
-                   abs_tol: float = DEFAULT_ABS_TOL) -> np.ndarray:
+def settling_bands(
+    initial_error, rel_tol: float = DEFAULT_REL_TOL, abs_tol: float = DEFAULT_ABS_TOL
+) -> np.ndarray:
     """Per-component band max(rel_tol·|e_c(0)|, abs_tol), shape (..., 3)."""
     return np.maximum(rel_tol * np.abs(np.asarray(initial_error, dtype=float)), abs_tol)
 
@@ -79,7 +87,7 @@ class Metrics:
 
 def _settling(t, error, band) -> np.ndarray:
     """Per component: t of the first sample after the last one outside the band."""
-    outside = np.abs(error) > band          # (K, 3)
+    outside = np.abs(error) > band  # (K, 3)
     k = error.shape[0]
     out = np.zeros(3)
     for c in range(3):
@@ -93,8 +101,9 @@ def _settling(t, error, band) -> np.ndarray:
     return out
 
 
-def compute_metrics(t, error, wheel_speeds, *, rel_tol: float = DEFAULT_REL_TOL,
-                    abs_tol: float = DEFAULT_ABS_TOL) -> Metrics:
+def compute_metrics(
+    t, error, wheel_speeds, *, rel_tol: float = DEFAULT_REL_TOL, abs_tol: float = DEFAULT_ABS_TOL
+) -> Metrics:
     """Metrics of a run from its sample times (K,), errors (K, 3) and wheel speeds (K, n)."""
     t = np.asarray(t, dtype=float)
     e = np.asarray(error, dtype=float)
@@ -113,7 +122,7 @@ def compute_metrics(t, error, wheel_speeds, *, rel_tol: float = DEFAULT_REL_TOL,
         overshoot=overshoot,
         iae=float(np.sum(np.linalg.norm(e, axis=1)) * dt),
         iae_components=tuple(float(x) for x in np.sum(np.abs(e), axis=0) * dt),
-        rms_error=tuple(float(x) for x in np.sqrt(np.mean(e ** 2, axis=0))),
+        rms_error=tuple(float(x) for x in np.sqrt(np.mean(e**2, axis=0))),
         peak_wheel_speed=float(np.max(np.abs(u))) if u.size else 0.0,
         final_error=tuple(float(x) for x in e[-1]),
         rel_tol=float(rel_tol),
@@ -123,7 +132,9 @@ def compute_metrics(t, error, wheel_speeds, *, rel_tol: float = DEFAULT_REL_TOL,
 
 #: What the CSV's ``slip`` column (and ``SimulationResult.slip``) holds, written beside the
 #: numbers in ``metrics.json``.
-SLIP_CODES = "0: no slip detected; i >= 1: wheel i (W1 first) slipping; -1: slip detected, no wheel named"
+SLIP_CODES = (
+    "0: no slip detected; i >= 1: wheel i (W1 first) slipping; -1: slip detected, no wheel named"
+)
 
 
 def estimate_metrics(result) -> dict | None:
@@ -161,12 +172,18 @@ def estimate_metrics(result) -> dict | None:
     hit = np.nonzero(flags != 0)[0]
     return {
         "estimate_error": {
-            "rms_position": float(np.sqrt(np.mean(pos ** 2))), "max_position": float(pos.max()),
-            "final_position": float(pos[-1]), "rms_heading": float(np.sqrt(np.mean(head ** 2))),
-            "max_heading": float(head.max()), "final_heading": float(head[-1]),
-            "units": "m, rad; estimate minus truth"},
-        "slip": {"flagged_steps": int(hit.size),
-                 "first_time": None if hit.size == 0 else float(result.t[hit[0]]),
-                 "wheels_named": sorted({int(w) for w in flags[hit] if w > 0}),
-                 "codes": SLIP_CODES},
+            "rms_position": float(np.sqrt(np.mean(pos**2))),
+            "max_position": float(pos.max()),
+            "final_position": float(pos[-1]),
+            "rms_heading": float(np.sqrt(np.mean(head**2))),
+            "max_heading": float(head.max()),
+            "final_heading": float(head[-1]),
+            "units": "m, rad; estimate minus truth",
+        },
+        "slip": {
+            "flagged_steps": int(hit.size),
+            "first_time": None if hit.size == 0 else float(result.t[hit[0]]),
+            "wheels_named": sorted({int(w) for w in flags[hit] if w > 0}),
+            "codes": SLIP_CODES,
+        },
     }

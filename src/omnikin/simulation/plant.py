@@ -13,8 +13,7 @@ from .._checks import number, show
 from ..errors import SimulationError
 from ..geometry import body_to_world, integrate_body_twist
 
-__all__ = ["INTEGRATORS", "step_pose", "MotorLag", "IdealPlant", "SlipEvent",
-           "PlantImperfections"]
+__all__ = ["INTEGRATORS", "step_pose", "MotorLag", "IdealPlant", "SlipEvent", "PlantImperfections"]
 
 #: ``"euler"``: x_{k+1} = x_k + dt·G(θ_k)†u_k (the paper's).  ``"exact"``: zero-order hold — the
 #: wheel speeds, hence the body twist G_b†u, are constant over the step, and the pose follows the
@@ -50,7 +49,9 @@ def step_pose(pose, body_twist, dt: float, integrator: str) -> np.ndarray:
     if integrator == "euler":
         p = np.asarray(pose, dtype=float)
         return p + dt * body_to_world(body_twist, p[..., 2])
-    raise SimulationError(f"integrator = {show(integrator)}: must be one of {', '.join(INTEGRATORS)}")
+    raise SimulationError(
+        f"integrator = {show(integrator)}: must be one of {', '.join(INTEGRATORS)}"
+    )
 
 
 class MotorLag:
@@ -61,8 +62,10 @@ class MotorLag:
 
     def __init__(self, time_constant: float, dt: float) -> None:
         if not (math.isfinite(time_constant) and time_constant > 0):
-            raise SimulationError(f"motor_time_constant = {show(time_constant)}: must be a finite "
-                                  f"number > 0 [s] (or None for an ideal motor)")
+            raise SimulationError(
+                f"motor_time_constant = {show(time_constant)}: must be a finite "
+                f"number > 0 [s] (or None for an ideal motor)"
+            )
         self.blend = -math.expm1(-dt / time_constant)
 
     def __call__(self, actual: np.ndarray, command: np.ndarray) -> np.ndarray:
@@ -86,20 +89,32 @@ class SlipEvent:
     fraction: float
 
     def __post_init__(self) -> None:
-        if isinstance(self.wheel, bool) or not isinstance(self.wheel, (int, np.integer)) \
-                or self.wheel < 1:
-            raise SimulationError(f"slip.events.wheel = {show(self.wheel)}: must be a wheel "
-                                  f"number >= 1")
+        if (
+            isinstance(self.wheel, bool)
+            or not isinstance(self.wheel, (int, np.integer))
+            or self.wheel < 1
+        ):
+            raise SimulationError(
+                f"slip.events.wheel = {show(self.wheel)}: must be a wheel number >= 1"
+            )
         object.__setattr__(self, "wheel", int(self.wheel))
-        object.__setattr__(self, "start", number("slip.events.start", self.start, low=0.0,
-                                                 low_open=False))
-        object.__setattr__(self, "duration", number("slip.events.duration", self.duration,
-                                                    low=0.0))
-        fraction = number("slip.events.fraction", self.fraction, low=-1.0, high=1.0,
-                          low_open=False, high_open=False)
+        object.__setattr__(
+            self, "start", number("slip.events.start", self.start, low=0.0, low_open=False)
+        )
+        object.__setattr__(self, "duration", number("slip.events.duration", self.duration, low=0.0))
+        fraction = number(
+            "slip.events.fraction",
+            self.fraction,
+            low=-1.0,
+            high=1.0,
+            low_open=False,
+            high_open=False,
+        )
         if fraction == 0.0:
-            raise SimulationError("slip.events.fraction = 0: must be non-zero (a fraction of "
-                                  "the wheel's speed, in [-1, 1])")
+            raise SimulationError(
+                "slip.events.fraction = 0: must be non-zero (a fraction of "
+                "the wheel's speed, in [-1, 1])"
+            )
         object.__setattr__(self, "fraction", fraction)
 
     def active(self, t: float) -> bool:
@@ -135,33 +150,39 @@ class PlantImperfections:
         events = tuple(self.slip_events)
         for e in events:
             if not isinstance(e, SlipEvent):
-                raise SimulationError(f"slip_events: {show(e)} is not an "
-                                      f"omnikin.simulation.plant.SlipEvent")
+                raise SimulationError(
+                    f"slip_events: {show(e)} is not an omnikin.simulation.plant.SlipEvent"
+                )
         object.__setattr__(self, "slip_events", events)
         tl = self.traction_limit
         if tl is not None:
             if np.ndim(tl) == 0:
                 tl = number("slip.traction_limit", tl, low=0.0)
             else:
-                tl = tuple(number(f"slip.traction_limit[{i}]", v, low=0.0)
-                           for i, v in enumerate(tl))
+                tl = tuple(
+                    number(f"slip.traction_limit[{i}]", v, low=0.0) for i, v in enumerate(tl)
+                )
             object.__setattr__(self, "traction_limit", tl)
         lat = self.latency_steps
         if isinstance(lat, bool) or not isinstance(lat, (int, np.integer)) or lat < 0:
-            raise SimulationError(f"latency = {show(lat)}: must be a whole number of control "
-                                  f"steps >= 0")
+            raise SimulationError(
+                f"latency = {show(lat)}: must be a whole number of control steps >= 0"
+            )
         object.__setattr__(self, "latency_steps", int(lat))
 
     def check(self, n_wheels: int) -> None:
         """Refuse wheel numbers and traction limits that do not fit a robot of ``n_wheels``."""
         for e in self.slip_events:
             if e.wheel > n_wheels:
-                raise SimulationError(f"slip.events.wheel = {e.wheel}: the robot has "
-                                      f"{n_wheels} wheels")
+                raise SimulationError(
+                    f"slip.events.wheel = {e.wheel}: the robot has {n_wheels} wheels"
+                )
         tl = self.traction_limit
         if isinstance(tl, tuple) and len(tl) != n_wheels:
-            raise SimulationError(f"slip.traction_limit has {len(tl)} entries: expected one "
-                                  f"per wheel ({n_wheels}) or a single number")
+            raise SimulationError(
+                f"slip.traction_limit has {len(tl)} entries: expected one "
+                f"per wheel ({n_wheels}) or a single number"
+            )
 
 
 class IdealPlant:
@@ -179,15 +200,35 @@ class IdealPlant:
     array([0.1, 0. , 0. ])
     """
 
-    __slots__ = ("_pinv", "_x", "_exact", "_dt", "_lag", "_u", "_gb", "_phi", "_imp", "_queue",
-                 "_t", "_ground")
+    __slots__ = (
+        "_pinv",
+        "_x",
+        "_exact",
+        "_dt",
+        "_lag",
+        "_u",
+        "_gb",
+        "_phi",
+        "_imp",
+        "_queue",
+        "_t",
+        "_ground",
+    )
 
-    def __init__(self, robot, pose, *, dt: float, integrator: str = "exact",
-                 motor_time_constant: float | None = None,
-                 imperfections: PlantImperfections | None = None) -> None:
+    def __init__(
+        self,
+        robot,
+        pose,
+        *,
+        dt: float,
+        integrator: str = "exact",
+        motor_time_constant: float | None = None,
+        imperfections: PlantImperfections | None = None,
+    ) -> None:
         if integrator not in INTEGRATORS:
-            raise SimulationError(f"integrator = {show(integrator)}: must be one of "
-                                  f"{', '.join(INTEGRATORS)}")
+            raise SimulationError(
+                f"integrator = {show(integrator)}: must be one of {', '.join(INTEGRATORS)}"
+            )
         self._pinv = robot.body_pseudo_inverse
         self._x = np.array(pose, dtype=float)
         self._exact = integrator == "exact"
@@ -198,11 +239,16 @@ class IdealPlant:
         self._phi = np.zeros(robot.n_wheels)
         if imperfections is not None:
             if not isinstance(imperfections, PlantImperfections):
-                raise SimulationError(f"imperfections = {show(imperfections)}: must be an "
-                                      f"omnikin.simulation.plant.PlantImperfections")
+                raise SimulationError(
+                    f"imperfections = {show(imperfections)}: must be an "
+                    f"omnikin.simulation.plant.PlantImperfections"
+                )
             imperfections.check(robot.n_wheels)
-            if not (imperfections.slip_events or imperfections.traction_limit is not None
-                    or imperfections.latency_steps):
+            if not (
+                imperfections.slip_events
+                or imperfections.traction_limit is not None
+                or imperfections.latency_steps
+            ):
                 imperfections = None
         self._imp = imperfections
         lat = 0 if imperfections is None else imperfections.latency_steps

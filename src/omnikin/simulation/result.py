@@ -36,16 +36,18 @@ def format_rows(table: np.ndarray) -> str:
     """
     if table.size == 0:
         return ""
-    text = repr(np.asarray(table, dtype=float).tolist())   # C-speed shortest repr of each float
+    text = repr(np.asarray(table, dtype=float).tolist())  # C-speed shortest repr of each float
     return text[2:-2].replace("], [", "\n").replace(", ", ",") + "\n"
 
 
 def csv_header(n_wheels: int, sensing: bool = False) -> list[str]:
     """``t,x,y,theta,x_ref,y_ref,theta_ref,e_x,e_y,e_theta,u_1,…,u_n`` (SI units, radians),
     then ``x_est,y_est,theta_est,slip`` with ``sensing``."""
-    return (["t", "x", "y", "theta", "x_ref", "y_ref", "theta_ref", "e_x", "e_y", "e_theta"]
-            + [f"u_{i + 1}" for i in range(n_wheels)]
-            + (list(SENSING_COLUMNS) if sensing else []))
+    return (
+        ["t", "x", "y", "theta", "x_ref", "y_ref", "theta_ref", "e_x", "e_y", "e_theta"]
+        + [f"u_{i + 1}" for i in range(n_wheels)]
+        + (list(SENSING_COLUMNS) if sensing else [])
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -107,11 +109,14 @@ class SimulationResult:
     def n_wheels(self) -> int:
         return self.wheel_speeds.shape[1]
 
-    def metrics(self, rel_tol: float = DEFAULT_REL_TOL, abs_tol: float = DEFAULT_ABS_TOL) -> Metrics:
+    def metrics(
+        self, rel_tol: float = DEFAULT_REL_TOL, abs_tol: float = DEFAULT_ABS_TOL
+    ) -> Metrics:
         """:class:`~omnikin.simulation.metrics.Metrics` of this run (settling band
         max(rel_tol·|e_c(0)|, abs_tol))."""
-        return compute_metrics(self.t, self.error, self.wheel_speeds, rel_tol=rel_tol,
-                               abs_tol=abs_tol)
+        return compute_metrics(
+            self.t, self.error, self.wheel_speeds, rel_tol=rel_tol, abs_tol=abs_tol
+        )
 
     def table(self) -> np.ndarray:
         """All columns of :func:`csv_header` as one (K, 10 + n) array ((K, 14 + n) with an
@@ -140,8 +145,13 @@ class SimulationResult:
 
     def _table_rows(self, start: int, stop: int) -> np.ndarray:
         sl = slice(start, stop)
-        cols = [self.t[sl], self.pose[sl], self.reference[sl], self.error[sl],
-                self.wheel_speeds[sl]]
+        cols = [
+            self.t[sl],
+            self.pose[sl],
+            self.reference[sl],
+            self.error[sl],
+            self.wheel_speeds[sl],
+        ]
         if self.estimate is not None:
             slip = np.zeros(self.t[sl].size) if self.slip is None else self.slip[sl]
             cols += [self.estimate[sl], slip]
@@ -181,8 +191,10 @@ class SimulationResult:
                 sensing = tuple(header[-4:]) == SENSING_COLUMNS
                 n = len(header) - 10 - (4 if sensing else 0)
                 if len(first) > MAX_HEADER_CHARS or n < 1 or header != csv_header(n, sensing):
-                    raise ConfigError(f"{shown}: header is not an omnikin result header "
-                                      f"(t,x,y,theta,x_ref,...,u_1,...,u_n)")
+                    raise ConfigError(
+                        f"{shown}: header is not an omnikin result header "
+                        f"(t,x,y,theta,x_ref,...,u_1,...,u_n)"
+                    )
                 body = fh.tell()
                 rows = 0
                 while chunk := fh.read(1 << 22):
@@ -190,23 +202,28 @@ class SimulationResult:
                     last = chunk
                 if rows and not last.endswith(b"\n") or not rows and fh.tell() > body:
                     rows += 1
-                budget.refuse(f"{shown}: reading it needs about {{estimate}} of memory "
-                              f"({rows} rows x {len(header)} columns)", rows * len(header) * 8,
-                              budget.MEMORY_BYTES * budget.scale(), "read a smaller file",
-                              error=ConfigError)
+                budget.refuse(
+                    f"{shown}: reading it needs about {{estimate}} of memory "
+                    f"({rows} rows x {len(header)} columns)",
+                    rows * len(header) * 8,
+                    budget.MEMORY_BYTES * budget.scale(),
+                    "read a smaller file",
+                    error=ConfigError,
+                )
                 data = np.empty((rows, len(header)))
                 fh.seek(body)
                 filled = 0
-                with warnings.catch_warnings():     # "input contained no data": said below
+                with warnings.catch_warnings():  # "input contained no data": said below
                     warnings.simplefilter("ignore")
                     while lines := fh.readlines(1 << 22):
-                        block = np.loadtxt([x.decode("utf-8") for x in lines], delimiter=",",
-                                           ndmin=2)
+                        block = np.loadtxt(
+                            [x.decode("utf-8") for x in lines], delimiter=",", ndmin=2
+                        )
                         if block.size == 0:
                             continue
                         if block.shape[1] != len(header) or filled + len(block) > rows:
                             raise ValueError("ragged")
-                        data[filled:filled + len(block)] = block
+                        data[filled : filled + len(block)] = block
                         filled += len(block)
                 data = data[:filled]
         except ConfigError:
@@ -218,22 +235,35 @@ class SimulationResult:
         except ValueError:
             raise ConfigError(f"{shown}: not numeric CSV") from None
         if data.shape[0] < 2 or data.shape[1] != len(header):
-            raise ConfigError(f"{shown}: expected at least 2 rows of {len(header)} columns, "
-                              f"got shape {data.shape}")
+            raise ConfigError(
+                f"{shown}: expected at least 2 rows of {len(header)} columns, "
+                f"got shape {data.shape}"
+            )
         if not np.all(np.isfinite(data)):
             raise ConfigError(f"{shown}: contains non-finite values")
         t = data[:, 0].copy()
         est = slip = None
         if sensing:
-            est, flags = data[:, 10 + n:13 + n].copy(), data[:, 13 + n]
+            est, flags = data[:, 10 + n : 13 + n].copy(), data[:, 13 + n]
             if np.any(flags != np.round(flags)) or np.any(flags < -1) or np.any(flags > n):
                 raise ConfigError(f"{shown}: column slip must hold whole numbers from -1 to {n}")
             slip = flags.astype(np.int64)
-        return cls(t=t, pose=data[:, 1:4].copy(), reference=data[:, 4:7].copy(),
-                   reference_velocity=None, error=data[:, 7:10].copy(),
-                   wheel_speeds=data[:, 10:10 + n].copy(), saturation=None,
-                   dt=float(t[1] - t[0]), integrator=None, robot=None, controller=None,
-                   target=None, estimate=est, slip=slip)
+        return cls(
+            t=t,
+            pose=data[:, 1:4].copy(),
+            reference=data[:, 4:7].copy(),
+            reference_velocity=None,
+            error=data[:, 7:10].copy(),
+            wheel_speeds=data[:, 10 : 10 + n].copy(),
+            saturation=None,
+            dt=float(t[1] - t[0]),
+            integrator=None,
+            robot=None,
+            controller=None,
+            target=None,
+            estimate=est,
+            slip=slip,
+        )
 
     def plot(self, axes=None, **kwargs):
         """Posture, wheel commands and errors on three axes (see :mod:`omnikin.figures.run`)."""

@@ -18,8 +18,18 @@ from .plant import INTEGRATORS, IdealPlant, PlantImperfections
 from ..targets import StaticTarget
 from .result import SimulationResult
 
-__all__ = ["simulate", "time_grid", "MAX_STEPS", "POSE_LIMIT", "check_settings", "check_parts",
-           "check_pose", "reference_samples", "check_acceleration_limit", "sensing_loop"]
+__all__ = [
+    "simulate",
+    "time_grid",
+    "MAX_STEPS",
+    "POSE_LIMIT",
+    "check_settings",
+    "check_parts",
+    "check_pose",
+    "reference_samples",
+    "check_acceleration_limit",
+    "sensing_loop",
+]
 
 #: The most samples one run may have (guards against a dt typo: 1e-9 s over an hour).
 MAX_STEPS = 10_000_000
@@ -36,14 +46,17 @@ def check_parts(controller, target, progress=None) -> None:
     """Refuse a controller, target or progress callback that cannot play its part."""
     check_controller(controller)
     if not callable(getattr(target, "evaluate", None)):
-        raise SimulationError(f"target = {type(target).__name__} object: must be a target with "
-                              f"evaluate(t) (e.g. omnikin.StaticTarget((x, y, theta)))")
+        raise SimulationError(
+            f"target = {type(target).__name__} object: must be a target with "
+            f"evaluate(t) (e.g. omnikin.StaticTarget((x, y, theta)))"
+        )
     if progress is not None and not callable(progress):
         raise SimulationError(f"progress = {show(progress)}: must be a callable progress(k, K)")
 
 
-def check_settings(duration, dt, integrator: str = "exact", wheel_speed_limit=None,
-                   motor_time_constant=None):
+def check_settings(
+    duration, dt, integrator: str = "exact", wheel_speed_limit=None, motor_time_constant=None
+):
     """Validate run settings before any step; returns (duration, dt, limit, motor τ).
     (The wheel acceleration limit is checked by :func:`check_acceleration_limit`.)"""
     duration = number("duration", duration, low=0.0)
@@ -51,15 +64,23 @@ def check_settings(duration, dt, integrator: str = "exact", wheel_speed_limit=No
     if dt > duration:
         raise SimulationError(f"dt = {dt!r} s is longer than duration = {duration!r} s")
     if duration / dt > MAX_STEPS:
-        raise SimulationError(f"duration/dt = {duration / dt:.3g} steps; at most {MAX_STEPS} "
-                              f"are allowed in one run")
+        raise SimulationError(
+            f"duration/dt = {duration / dt:.3g} steps; at most {MAX_STEPS} are allowed in one run"
+        )
     if integrator not in INTEGRATORS:
-        raise SimulationError(f"integrator = {show(integrator)}: must be one of "
-                              f"{', '.join(INTEGRATORS)}")
-    limit = None if wheel_speed_limit is None else number("wheel_speed_limit",
-                                                          wheel_speed_limit, low=0.0)
-    tau = None if motor_time_constant is None else number("motor_time_constant",
-                                                          motor_time_constant, low=0.0)
+        raise SimulationError(
+            f"integrator = {show(integrator)}: must be one of {', '.join(INTEGRATORS)}"
+        )
+    limit = (
+        None
+        if wheel_speed_limit is None
+        else number("wheel_speed_limit", wheel_speed_limit, low=0.0)
+    )
+    tau = (
+        None
+        if motor_time_constant is None
+        else number("motor_time_constant", motor_time_constant, low=0.0)
+    )
     return duration, dt, limit, tau
 
 
@@ -76,15 +97,21 @@ POSE_LIMIT = 1e9
 def check_pose(initial_pose, name: str = "initial_pose") -> np.ndarray:
     """The initial pose as a finite (3,) array within :data:`POSE_LIMIT`, or a
     :class:`SimulationError`."""
-    refuse_unordered(name, initial_pose, "must be 3 finite numbers (x [m], y [m], theta [rad])",
-                     error=SimulationError)
-    x0 = real_array(initial_pose)       # complex, booleans, text, mappings: refused
+    refuse_unordered(
+        name,
+        initial_pose,
+        "must be 3 finite numbers (x [m], y [m], theta [rad])",
+        error=SimulationError,
+    )
+    x0 = real_array(initial_pose)  # complex, booleans, text, mappings: refused
     if x0 is None or x0.shape != (3,) or not np.all(np.isfinite(x0)):
-        raise SimulationError(f"{name} = {show(initial_pose)}: must be 3 finite numbers "
-                              f"(x [m], y [m], theta [rad])")
+        raise SimulationError(
+            f"{name} = {show(initial_pose)}: must be 3 finite numbers (x [m], y [m], theta [rad])"
+        )
     if np.max(np.abs(x0)) > POSE_LIMIT:
-        raise SimulationError(f"{name} = {show(initial_pose)}: must lie within {POSE_LIMIT:g} of the "
-                              f"origin")
+        raise SimulationError(
+            f"{name} = {show(initial_pose)}: must lie within {POSE_LIMIT:g} of the origin"
+        )
     return x0
 
 
@@ -95,27 +122,43 @@ def reference_samples(target, t: np.ndarray, wrap_heading: bool):
     ref = np.array(ref, dtype=float)
     ref_vel = np.array(ref_vel, dtype=float)
     if ref.shape != (t.size, 3) or ref_vel.shape != (t.size, 3):
-        raise SimulationError(f"target.evaluate returned shapes {ref.shape}, {ref_vel.shape}; "
-                              f"expected ({t.size}, 3) each")
+        raise SimulationError(
+            f"target.evaluate returned shapes {ref.shape}, {ref_vel.shape}; "
+            f"expected ({t.size}, 3) each"
+        )
     bad = ~(np.all(np.isfinite(ref), axis=1) & np.all(np.isfinite(ref_vel), axis=1))
     if bad.any():
         raise SimulationError(f"the target is not finite at t = {t[np.argmax(bad)]:g} s")
     far = np.max(np.abs(ref), axis=1) > POSE_LIMIT
     if far.any():
-        raise SimulationError(f"the target is farther than {POSE_LIMIT:g} from the origin at "
-                              f"t = {t[np.argmax(far)]:g} s")
+        raise SimulationError(
+            f"the target is farther than {POSE_LIMIT:g} from the origin at "
+            f"t = {t[np.argmax(far)]:g} s"
+        )
     if not wrap_heading:
-        ref[:, 2] = wrap_angle(ref[:, 2])   # literal Eq.48: atan2's principal value
+        ref[:, 2] = wrap_angle(ref[:, 2])  # literal Eq.48: atan2's principal value
     return ref, ref_vel
 
 
-def simulate(robot: Robot, controller, target, initial_pose, duration: float, dt: float, *,
-             integrator: str = "exact", wheel_speed_limit: float | None = None,
-             wheel_acceleration_limit: float | None = None,
-             motor_time_constant: float | None = None, progress=None, sensors=None,
-             estimator=None, slip_detector=None,
-             imperfections: PlantImperfections | None = None,
-             drivetrain=None) -> SimulationResult:
+def simulate(
+    robot: Robot,
+    controller,
+    target,
+    initial_pose,
+    duration: float,
+    dt: float,
+    *,
+    integrator: str = "exact",
+    wheel_speed_limit: float | None = None,
+    wheel_acceleration_limit: float | None = None,
+    motor_time_constant: float | None = None,
+    progress=None,
+    sensors=None,
+    estimator=None,
+    slip_detector=None,
+    imperfections: PlantImperfections | None = None,
+    drivetrain=None,
+) -> SimulationResult:
     """Simulate ``controller`` steering ``robot`` towards ``target`` from ``initial_pose``.
 
     At each sample t_k = k·dt (t < duration): the error e_k = x_k − x*(t_k) (Eq.31), the
@@ -186,45 +229,81 @@ def simulate(robot: Robot, controller, target, initial_pose, duration: float, dt
     if not isinstance(robot, Robot):
         raise SimulationError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     if not callable(getattr(target, "evaluate", None)):
-        refuse_unordered("target", target, "must be a target or 3 finite numbers (x [m], y [m], "
-                         "theta [rad])", error=SimulationError)     # {0: x, 1: y, 2: θ}
-        try:            # a pose is a static target, as in simulate_batch
+        refuse_unordered(
+            "target",
+            target,
+            "must be a target or 3 finite numbers (x [m], y [m], theta [rad])",
+            error=SimulationError,
+        )  # {0: x, 1: y, 2: θ}
+        try:  # a pose is a static target, as in simulate_batch
             target = StaticTarget(tuple(check_pose(target, "target")))
         except (SimulationError, TypeError):
-            pass        # refused by check_parts
+            pass  # refused by check_parts
     check_parts(controller, target, progress)
-    duration, dt, limit, tau = check_settings(duration, dt, integrator, wheel_speed_limit,
-                                              motor_time_constant)
+    duration, dt, limit, tau = check_settings(
+        duration, dt, integrator, wheel_speed_limit, motor_time_constant
+    )
     accel = check_acceleration_limit(wheel_acceleration_limit)
     x0 = check_pose(initial_pose)
-    check_simulation(time_grid(duration, dt).size, robot.n_wheels)   # memory budget, before work
+    check_simulation(time_grid(duration, dt).size, robot.n_wheels)  # memory budget, before work
     sensing = sensing_loop(robot, dt, x0, sensors, estimator, slip_detector)
-    state = controller.start(robot, dt)    # refuses, e.g., lambda*dt >= 2 before any sampling
+    state = controller.start(robot, dt)  # refuses, e.g., lambda*dt >= 2 before any sampling
     t = time_grid(duration, dt)
     ref, ref_vel = reference_samples(target, t, wraps_heading(controller))
-    check_target_between_samples(target, t[0], t[-1], error=SimulationError)   # tan(t) poles
+    check_target_between_samples(target, t[0], t[-1], error=SimulationError)  # tan(t) poles
     if drivetrain is None:
-        plant = IdealPlant(robot, x0, dt=dt, integrator=integrator, motor_time_constant=tau,
-                           imperfections=imperfections)
+        plant = IdealPlant(
+            robot,
+            x0,
+            dt=dt,
+            integrator=integrator,
+            motor_time_constant=tau,
+            imperfections=imperfections,
+        )
     else:
         plant = _drivetrain_plant(drivetrain, robot, x0, dt, tau, imperfections)
-    rec = run_closed_loop(robot, controller, target, plant, t, ref, ref_vel, dt=dt,
-                          wheel_speed_limit=limit, wheel_acceleration_limit=accel,
-                          progress=progress, state=state, sensing=sensing)
-    return SimulationResult(t=t, pose=rec.pose, reference=ref, reference_velocity=ref_vel,
-                            error=rec.error, wheel_speeds=rec.wheel_speeds,
-                            saturation=rec.saturation, dt=dt, integrator=integrator,
-                            robot=robot, controller=controller, target=target,
-                            controller_flags=rec.flags, estimate=rec.estimate,
-                            estimate_covariance=rec.covariance, slip=rec.slip)
+    rec = run_closed_loop(
+        robot,
+        controller,
+        target,
+        plant,
+        t,
+        ref,
+        ref_vel,
+        dt=dt,
+        wheel_speed_limit=limit,
+        wheel_acceleration_limit=accel,
+        progress=progress,
+        state=state,
+        sensing=sensing,
+    )
+    return SimulationResult(
+        t=t,
+        pose=rec.pose,
+        reference=ref,
+        reference_velocity=ref_vel,
+        error=rec.error,
+        wheel_speeds=rec.wheel_speeds,
+        saturation=rec.saturation,
+        dt=dt,
+        integrator=integrator,
+        robot=robot,
+        controller=controller,
+        target=target,
+        controller_flags=rec.flags,
+        estimate=rec.estimate,
+        estimate_covariance=rec.covariance,
+        slip=rec.slip,
+    )
 
 
 def _drivetrain_plant(drivetrain, robot, x0, dt, tau, imperfections):
     from .drivetrain_plant import DrivetrainPlant
 
     if tau is not None or imperfections is not None:
-        raise SimulationError("drivetrain: give the motors' dynamics or motor_time_constant / "
-                              "imperfections, not both")
+        raise SimulationError(
+            "drivetrain: give the motors' dynamics or motor_time_constant / imperfections, not both"
+        )
     if getattr(drivetrain, "robot", None) != robot:
         raise SimulationError("drivetrain.robot: must be the simulated robot")
     return DrivetrainPlant(drivetrain, x0, dt=dt)

@@ -48,8 +48,16 @@ def _mean_aligned(speed, target, a0, a1) -> np.ndarray:
     small = np.abs(d) < 1e-9
     dd = np.where(small, 1.0, d)
     am = 0.5 * (a0 + a1)
-    cx = np.where(small, np.cos(2 * am - target), (np.sin(2 * a1 - target) - np.sin(2 * a0 - target)) / (2 * dd))
-    cy = np.where(small, np.sin(2 * am - target), (np.cos(2 * a0 - target) - np.cos(2 * a1 - target)) / (2 * dd))
+    cx = np.where(
+        small,
+        np.cos(2 * am - target),
+        (np.sin(2 * a1 - target) - np.sin(2 * a0 - target)) / (2 * dd),
+    )
+    cy = np.where(
+        small,
+        np.sin(2 * am - target),
+        (np.cos(2 * a0 - target) - np.cos(2 * a1 - target)) / (2 * dd),
+    )
     return 0.5 * speed[:, None] * np.stack([np.cos(target) + cx, np.sin(target) + cy], axis=1)
 
 
@@ -94,26 +102,40 @@ class SwervePlant:
         "_x",
     )
 
-    def __init__(self, robot: SwerveRobot, pose, *, dt: float, integrator: str = "exact",
-                 module_angles=None, optimise: str = "robot") -> None:
+    def __init__(
+        self,
+        robot: SwerveRobot,
+        pose,
+        *,
+        dt: float,
+        integrator: str = "exact",
+        module_angles=None,
+        optimise: str = "robot",
+    ) -> None:
         if not isinstance(robot, SwerveRobot):
             raise SimulationError(f"robot = {show(robot)}: must be an omnikin SwerveRobot")
         if integrator not in INTEGRATORS:
-            raise SimulationError(f"integrator = {integrator!r}: must be one of "
-                                  f"{', '.join(INTEGRATORS)}")
+            raise SimulationError(
+                f"integrator = {integrator!r}: must be one of {', '.join(INTEGRATORS)}"
+            )
         if optimise not in METHODS:
-            raise SimulationError(f"optimise = {show(optimise)}: must be one of "
-                                  f"{', '.join(METHODS)}")
+            raise SimulationError(
+                f"optimise = {show(optimise)}: must be one of {', '.join(METHODS)}"
+            )
         self._robot = robot
         self._model = SwerveCommandModel(robot)
         self._x = np.array(pose, dtype=float)
         self._dt = number("dt", dt, low=0.0)
         self._exact = integrator == "exact"
-        self._angles = (np.zeros(robot.n_modules) if module_angles is None
-                        else _wrap(np.array(module_angles, dtype=float)))
+        self._angles = (
+            np.zeros(robot.n_modules)
+            if module_angles is None
+            else _wrap(np.array(module_angles, dtype=float))
+        )
         if self._angles.shape != (robot.n_modules,):
-            raise SimulationError(f"module_angles has shape {self._angles.shape}: expected "
-                                  f"({robot.n_modules},)")
+            raise SimulationError(
+                f"module_angles has shape {self._angles.shape}: expected ({robot.n_modules},)"
+            )
         self._rate = robot.steering_rate_limits
         self._method = optimise
         self._last_twist = np.zeros(3)
@@ -133,8 +155,10 @@ class SwervePlant:
         """Hold the command (2n contact-velocity components [rad/s]) for one step."""
         u = np.asarray(command, dtype=float)
         if u.shape != (self._model.n_wheels,):
-            raise SimulationError(f"the swerve command has shape {u.shape}: expected "
-                                  f"({self._model.n_wheels},), (u_x, u_y) per module")
+            raise SimulationError(
+                f"the swerve command has shape {u.shape}: expected "
+                f"({self._model.n_wheels},), (u_x, u_y) per module"
+            )
         wanted = self._model.module_states(u, self._angles)
         target = optimise_modules(self._robot, wanted, self._angles, method=self._method)
         turn = _wrap(target.angles - self._angles)
@@ -143,8 +167,9 @@ class SwervePlant:
         a1 = a0 + step
         # the share of the step spent turning (at the rate limit); aligned for the rest of it
         with np.errstate(invalid="ignore", divide="ignore"):
-            busy = np.where(np.isinf(self._rate), 0.0,
-                            np.minimum(1.0, np.abs(turn) / (self._rate * self._dt)))
+            busy = np.where(
+                np.isinf(self._rate), 0.0, np.minimum(1.0, np.abs(turn) / (self._rate * self._dt))
+            )
         v = target.speeds * self._robot.radii
         sweep = _mean_aligned(v, target.angles, a0, a1)
         held = _mean_aligned(v, target.angles, a1, a1)
@@ -183,10 +208,19 @@ class _Recording:
         self.plant.apply(u)
 
 
-def simulate_swerve(robot: SwerveRobot, controller, target, initial_pose, duration: float,
-                    dt: float, *, wheel_speed_limit: float | None = None,
-                    integrator: str = "exact", module_angles=None,
-                    optimise: str = "robot") -> SwerveRun:
+def simulate_swerve(
+    robot: SwerveRobot,
+    controller,
+    target,
+    initial_pose,
+    duration: float,
+    dt: float,
+    *,
+    wheel_speed_limit: float | None = None,
+    integrator: str = "exact",
+    module_angles=None,
+    optimise: str = "robot",
+) -> SwerveRun:
     """Run ``controller`` (any :class:`~omnikin.control.Controller`, e.g. the paper's
     :class:`~omnikin.ExponentialController`) on the ideal swerve plant.
 
@@ -216,16 +250,42 @@ def simulate_swerve(robot: SwerveRobot, controller, target, initial_pose, durati
     state = controller.start(model, dt)
     t = time_grid(duration, dt)
     ref, ref_vel = reference_samples(target, t, wraps_heading(controller))
-    plant = _Recording(SwervePlant(robot, x0, dt=dt, integrator=integrator,
-                                   module_angles=module_angles, optimise=optimise))
-    rec = run_closed_loop(model, controller, target, plant, t, ref, ref_vel, dt=dt,
-                          wheel_speed_limit=limit, state=state)
-    return SwerveRun(t=t, pose=rec.pose, reference=ref, error=rec.error,
-                     command=rec.wheel_speeds, module_angles=np.array(plant.angles))
+    plant = _Recording(
+        SwervePlant(
+            robot, x0, dt=dt, integrator=integrator, module_angles=module_angles, optimise=optimise
+        )
+    )
+    rec = run_closed_loop(
+        model,
+        controller,
+        target,
+        plant,
+        t,
+        ref,
+        ref_vel,
+        dt=dt,
+        wheel_speed_limit=limit,
+        state=state,
+    )
+    return SwerveRun(
+        t=t,
+        pose=rec.pose,
+        reference=ref,
+        error=rec.error,
+        command=rec.wheel_speeds,
+        module_angles=np.array(plant.angles),
+    )
 
 
-def transition_yaw(robot: SwerveRobot, states, current_angles, *, dt: float = 1e-3,
-                   optimise: str = "robot", duration: float | None = None) -> float:
+def transition_yaw(
+    robot: SwerveRobot,
+    states,
+    current_angles,
+    *,
+    dt: float = 1e-3,
+    optimise: str = "robot",
+    duration: float | None = None,
+) -> float:
     """Heading change [rad] while the modules steer from ``current_angles`` to ``states`` (held
     as the command) and beyond until all are aligned (or ``duration``), minus the heading
     change the command itself asks for over that time: the yaw the steering transition causes.
@@ -233,8 +293,9 @@ def transition_yaw(robot: SwerveRobot, states, current_angles, *, dt: float = 1e
     model = SwerveCommandModel(robot)
     vec = states.vectors(robot.radii) / robot.radii[:, None]
     command = vec.reshape(-1)
-    plant = SwervePlant(robot, (0.0, 0.0, 0.0), dt=dt, module_angles=current_angles,
-                        optimise=optimise)
+    plant = SwervePlant(
+        robot, (0.0, 0.0, 0.0), dt=dt, module_angles=current_angles, optimise=optimise
+    )
     omega = float((command @ model.body_pseudo_inverse.T)[2])
     rate = float(np.min(robot.steering_rate_limits))
     if duration is None:

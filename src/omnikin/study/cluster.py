@@ -14,8 +14,15 @@ import os
 from ..errors import MissingDependencyError, SimulationError, install_hint
 from .._checks import show
 
-__all__ = ["ClusterUnavailableError", "INSTALL_HINT", "dask_available", "dask_client",
-           "dashboard_link", "cpu_count", "CONNECT_TIMEOUT"]
+__all__ = [
+    "ClusterUnavailableError",
+    "INSTALL_HINT",
+    "dask_available",
+    "dask_client",
+    "dashboard_link",
+    "cpu_count",
+    "CONNECT_TIMEOUT",
+]
 
 INSTALL_HINT = install_hint("cluster")
 #: Seconds to wait for a scheduler before giving up.
@@ -42,14 +49,20 @@ def _distributed():
     try:
         import distributed
     except ImportError:
-        raise ClusterUnavailableError(f"running on Dask needs dask.distributed ({INSTALL_HINT})"
-                                      ) from None
+        raise ClusterUnavailableError(
+            f"running on Dask needs dask.distributed ({INSTALL_HINT})"
+        ) from None
     return distributed
 
 
 @contextlib.contextmanager
-def dask_client(scheduler: str | None = None, *, workers: int | None = None,
-                timeout: float = CONNECT_TIMEOUT, dashboard: bool = True):
+def dask_client(
+    scheduler: str | None = None,
+    *,
+    workers: int | None = None,
+    timeout: float = CONNECT_TIMEOUT,
+    dashboard: bool = True,
+):
     """Yield a ``distributed.Client``: on the scheduler at ``scheduler`` (``tcp://HOST:PORT``), or
     on a new ``LocalCluster`` of ``workers`` processes (default: the cores this process may use),
     one thread each, on 127.0.0.1.  The client (and a cluster started here) is closed on exit.
@@ -60,15 +73,17 @@ def dask_client(scheduler: str | None = None, *, workers: int | None = None,
     distributed = _distributed()
     if scheduler is not None:
         if not isinstance(scheduler, str) or not scheduler.strip():
-            raise SimulationError(f"--scheduler {show(scheduler)}: expected an address such as "
-                                  f"tcp://HOST:8786")
+            raise SimulationError(
+                f"--scheduler {show(scheduler)}: expected an address such as tcp://HOST:8786"
+            )
         try:
             _probe(scheduler, timeout)
             client = distributed.Client(scheduler, timeout=timeout, set_as_default=False)
         except (OSError, TimeoutError, ValueError, TypeError) as exc:
             why = " ".join(str(exc).split()) or type(exc).__name__
-            raise SimulationError(f"--scheduler {scheduler}: no Dask scheduler answered within "
-                                  f"{timeout:g} s ({why})") from None
+            raise SimulationError(
+                f"--scheduler {scheduler}: no Dask scheduler answered within {timeout:g} s ({why})"
+            ) from None
         try:
             yield client
         finally:
@@ -80,9 +95,14 @@ def dask_client(scheduler: str | None = None, *, workers: int | None = None,
     # the scheduler's HTTP server (the dashboard, if bokeh is there) on a free loopback port
     serve_dashboard = bool(dashboard and importlib.util.find_spec("bokeh"))
     cluster = distributed.LocalCluster(
-        n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-        dashboard_address="127.0.0.1:0", scheduler_kwargs={"dashboard": serve_dashboard},
-        silence_logs=logging.ERROR)
+        n_workers=n,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address="127.0.0.1:0",
+        scheduler_kwargs={"dashboard": serve_dashboard},
+        silence_logs=logging.ERROR,
+    )
     try:
         client = distributed.Client(cluster, set_as_default=False)
         try:
@@ -112,7 +132,7 @@ def _probe(address: str, timeout: float) -> None:
         finally:
             comm.abort()
 
-    with ThreadPoolExecutor(1) as pool:       # its own event loop, whatever the caller runs
+    with ThreadPoolExecutor(1) as pool:  # its own event loop, whatever the caller runs
         try:
             reply = pool.submit(asyncio.run, ask()).result()
         except TimeoutError:
@@ -130,5 +150,5 @@ def dashboard_link(client) -> str | None:
     if "dashboard" not in services:
         return None
     if getattr(client, "cluster", None) is not None and importlib.util.find_spec("bokeh") is None:
-        return None          # a local scheduler serves only its health routes without bokeh
+        return None  # a local scheduler serves only its health routes without bokeh
     return client.dashboard_link

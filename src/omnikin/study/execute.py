@@ -32,8 +32,17 @@ from .parameters import case_pose, case_robot, is_geometry, is_grouping
 from .sensing import case_sensing, estimation_metrics, sensor_seed
 from .spec import case_id
 
-__all__ = ["chunk_task", "chunk_payload", "chunk_table", "run_chunk", "STRING_COLUMNS",
-           "INTEGER_COLUMNS", "FIXED_COLUMNS", "SEED_COLUMN", "table_columns"]
+__all__ = [
+    "chunk_task",
+    "chunk_payload",
+    "chunk_table",
+    "run_chunk",
+    "STRING_COLUMNS",
+    "INTEGER_COLUMNS",
+    "FIXED_COLUMNS",
+    "SEED_COLUMN",
+    "table_columns",
+]
 
 #: The columns every chunk table starts with; then (with sensors) :data:`SEED_COLUMN`, then the
 #: parameters, then the metrics.
@@ -51,8 +60,12 @@ _MODELS: dict = {}
 
 def table_columns(study) -> tuple[str, ...]:
     """Column names of a study's table, in order."""
-    return (FIXED_COLUMNS + ((SEED_COLUMN,) if study.has_sensors else ())
-            + tuple(p.name for p in study.parameters) + tuple(study.metrics))
+    return (
+        FIXED_COLUMNS
+        + ((SEED_COLUMN,) if study.has_sensors else ())
+        + tuple(p.name for p in study.parameters)
+        + tuple(study.metrics)
+    )
 
 
 #: The target a worker's base scenario is built with when the study's target was read from a
@@ -65,15 +78,23 @@ def chunk_task(study, *, threads: int | None = None) -> dict:
     """What every chunk of ``study`` needs, as plain picklable data."""
     base, target = study.base_data, None
     raw = base.get("target")
-    if isinstance(raw, Mapping) and "file" in raw:      # a recorded path: its samples, not a name
+    if isinstance(raw, Mapping) and "file" in raw:  # a recorded path: its samples, not a name
         base = {**base, "target": dict(_PLACEHOLDER_TARGET)}
         target = study.base.target
-    return {"fingerprint": study.fingerprint, "source": study.source,
-            "base_data": base, "target": target, "plant": study.plant,
-            "physics": dict(study.physics),
-            "parameters": study.parameters, "metrics": study.metrics,
-            "columns": table_columns(study), "threads": threads, "sensing": study.sensing,
-            "seed": study.seed if study.has_sensors else None}
+    return {
+        "fingerprint": study.fingerprint,
+        "source": study.source,
+        "base_data": base,
+        "target": target,
+        "plant": study.plant,
+        "physics": dict(study.physics),
+        "parameters": study.parameters,
+        "metrics": study.metrics,
+        "columns": table_columns(study),
+        "threads": threads,
+        "sensing": study.sensing,
+        "seed": study.seed if study.has_sensors else None,
+    }
 
 
 def chunk_payload(study, chunk) -> np.ndarray:
@@ -102,8 +123,9 @@ def chunk_table(study, chunk, result: Mapping) -> dict[str, np.ndarray]:
         table[SEED_COLUMN] = study.sensor_seeds[idx].copy()
     values = study.values[idx]
     table.update({p.name: values[:, j].copy() for j, p in enumerate(study.parameters)})
-    table.update({m: np.asarray(result["metrics"][m], dtype=float).reshape(n)
-                  for m in study.metrics})
+    table.update(
+        {m: np.asarray(result["metrics"][m], dtype=float).reshape(n) for m in study.metrics}
+    )
     return table
 
 
@@ -112,7 +134,7 @@ def _base_scenario(task):
     scenario = _BASE.get(key)
     if scenario is None:
         with warnings.catch_warnings():
-            warnings.simplefilter("ignore")     # the study was checked where it was loaded
+            warnings.simplefilter("ignore")  # the study was checked where it was loaded
             scenario = scenario_from_mapping(task["base_data"], task["source"], None)
         if task.get("target") is not None:
             scenario = dataclasses.replace(scenario, target=task["target"])
@@ -161,20 +183,28 @@ def run_chunk(task: Mapping, values) -> dict:
     out = _Rows(n, task["metrics"])
     gcols = [j for j, p in enumerate(params) if is_grouping(p)]
     if gcols and n:
-        _, first, inverse = np.unique(values[:, gcols], axis=0, return_index=True,
-                                      return_inverse=True)
+        _, first, inverse = np.unique(
+            values[:, gcols], axis=0, return_index=True, return_inverse=True
+        )
         inverse = inverse.ravel()
         groups = [np.flatnonzero(inverse == g) for g in np.argsort(first, kind="stable")]
     else:
         groups = [np.arange(n)]
-    run_group = (_physics_group if task["plant"] == "physics" else
-                 _sensing_group if task.get("sensing") else _ideal_group)
+    run_group = (
+        _physics_group
+        if task["plant"] == "physics"
+        else _sensing_group
+        if task.get("sensing")
+        else _ideal_group
+    )
     for rows in groups:
         run_group(task, scenario, values, rows, col, out)
-    return {"failed": out.status == "failed",
-            "reason": {int(i): out.reason[i] for i in np.flatnonzero(out.reason != "")},
-            "note": {int(i): out.note[i] for i in np.flatnonzero(out.note != "")},
-            "metrics": out.metrics}
+    return {
+        "failed": out.status == "failed",
+        "reason": {int(i): out.reason[i] for i in np.flatnonzero(out.reason != "")},
+        "note": {int(i): out.note[i] for i in np.flatnonzero(out.note != "")},
+        "metrics": out.metrics,
+    }
 
 
 def _group_robot(task, scenario, values, rows, col):
@@ -184,10 +214,14 @@ def _group_robot(task, scenario, values, rows, col):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         robot = case_robot(scenario.robot, first, task["parameters"])
-        fixed = {p.field: int(first[p.name]) for p in task["parameters"]
-                 if p.family == "controller" and p.integer}
-        controller = dataclasses.replace(scenario.controller, **fixed) if fixed else \
-            scenario.controller
+        fixed = {
+            p.field: int(first[p.name])
+            for p in task["parameters"]
+            if p.family == "controller" and p.integer
+        }
+        controller = (
+            dataclasses.replace(scenario.controller, **fixed) if fixed else scenario.controller
+        )
     limit = first.get("wheel_speed_limit", scenario.wheel_speed_limit)
     tau = first.get("motor_time_constant", scenario.motor_time_constant)
     return robot, controller, limit, tau, _notes(caught)
@@ -207,8 +241,11 @@ def _poses(base, values, rows, col, family: str) -> np.ndarray:
 def _gains(task, values, rows, col) -> dict[str, np.ndarray]:
     """The per-run controller values of the rows: the varied number fields (whole-number fields
     are per group)."""
-    return {p.field: values[rows, col[p.name]] for p in task["parameters"]
-            if p.family == "controller" and not p.integer}
+    return {
+        p.field: values[rows, col[p.name]]
+        for p in task["parameters"]
+        if p.family == "controller" and not p.integer
+    }
 
 
 def _ideal_group(task, scenario, values, rows, col, out: _Rows) -> None:
@@ -230,13 +267,19 @@ def _ideal_group(task, scenario, values, rows, col, out: _Rows) -> None:
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
                 res = simulate_batch(
-                    robot, controller, poses[lo:hi],
+                    robot,
+                    controller,
+                    poses[lo:hi],
                     targets[lo:hi] if static else scenario.target,
-                    scenario.duration, scenario.dt, integrator=scenario.integrator,
-                    wheel_speed_limit=limit, motor_time_constant=tau,
+                    scenario.duration,
+                    scenario.dt,
+                    integrator=scenario.integrator,
+                    wheel_speed_limit=limit,
+                    motor_time_constant=tau,
                     wheel_acceleration_limit=scenario.wheel_acceleration_limit,
                     gains={k: v[lo:hi] for k, v in gains.items()} or None,
-                    threads=task.get("threads"))
+                    threads=task.get("threads"),
+                )
         except OmnikinError as exc:
             if hi - lo == 1:
                 out.fail(rows[lo:hi], _reason(exc), note)
@@ -246,8 +289,15 @@ def _ideal_group(task, scenario, values, rows, col, out: _Rows) -> None:
             run(mid, hi)
             return
         part = rows[lo:hi]
-        for k, v in run_metrics(res.settling_time, res.overshoot, res.iae, res.peak_wheel_speed,
-                                res.final_error, scenario.duration, task["metrics"]).items():
+        for k, v in run_metrics(
+            res.settling_time,
+            res.overshoot,
+            res.iae,
+            res.peak_wheel_speed,
+            res.final_error,
+            scenario.duration,
+            task["metrics"],
+        ).items():
             out.metrics[k][part] = v
         for k, v in design.items():
             out.metrics[k][part] = v
@@ -260,10 +310,12 @@ def _physics_group(task, scenario, values, rows, col, out: _Rows) -> None:
     from ..physics import closed_loop, load_model
 
     def model_of(robot):
-        key = (task["fingerprint"], tuple(values[rows[0], j] for j, p in enumerate(
-            task["parameters"]) if is_geometry(p)))
+        key = (
+            task["fingerprint"],
+            tuple(values[rows[0], j] for j, p in enumerate(task["parameters"]) if is_geometry(p)),
+        )
         model = _MODELS.get(key)
-        if model is None:             # one compiled model per robot and process (a few kept)
+        if model is None:  # one compiled model per robot and process (a few kept)
             model = load_model(robot, **task["physics"])
             if len(_MODELS) >= 4:
                 _MODELS.pop(next(iter(_MODELS)))
@@ -271,10 +323,18 @@ def _physics_group(task, scenario, values, rows, col, out: _Rows) -> None:
         return model
 
     def run(model, robot, controller, target, pose, limit, tau, sensing):
-        return closed_loop(model, controller, target, pose, scenario.duration, scenario.dt,
-                           wheel_speed_limit=limit, sensors=sensing["sensors"],
-                           estimator=sensing["estimator"],
-                           slip_detector=sensing["slip_detector"])
+        return closed_loop(
+            model,
+            controller,
+            target,
+            pose,
+            scenario.duration,
+            scenario.dt,
+            wheel_speed_limit=limit,
+            sensors=sensing["sensors"],
+            estimator=sensing["estimator"],
+            slip_detector=sensing["slip_detector"],
+        )
 
     _per_case(task, scenario, values, rows, col, out, model_of, run)
 
@@ -283,10 +343,19 @@ def _sensing_group(task, scenario, values, rows, col, out: _Rows) -> None:
     from ..simulation.simulate import simulate
 
     def run(_model, robot, controller, target, pose, limit, tau, sensing):
-        return simulate(robot, controller, target, pose, scenario.duration, scenario.dt,
-                        integrator=scenario.integrator, wheel_speed_limit=limit,
-                        wheel_acceleration_limit=scenario.wheel_acceleration_limit,
-                        motor_time_constant=tau, **sensing)
+        return simulate(
+            robot,
+            controller,
+            target,
+            pose,
+            scenario.duration,
+            scenario.dt,
+            integrator=scenario.integrator,
+            wheel_speed_limit=limit,
+            wheel_acceleration_limit=scenario.wheel_acceleration_limit,
+            motor_time_constant=tau,
+            **sensing,
+        )
 
     _per_case(task, scenario, values, rows, col, out, None, run)
 
@@ -312,34 +381,63 @@ def _per_case(task, scenario, values, rows, col, out: _Rows, model_of, run) -> N
     sensing = task.get("sensing")
     for r in rows:
         case = dict(zip(names, (float(v) for v in values[r])))
-        target = StaticTarget(case_pose(scenario.target.pose, case, "target")) if static else \
-            scenario.target
-        gains = {p.field: case[p.name] for p in params
-                 if p.family == "controller" and not p.integer}
+        target = (
+            StaticTarget(case_pose(scenario.target.pose, case, "target"))
+            if static
+            else scenario.target
+        )
+        gains = {
+            p.field: case[p.name] for p in params if p.family == "controller" and not p.integer
+        }
         try:
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
                 controller = dataclasses.replace(controller0, **gains) if gains else controller0
                 if sensing:
-                    seed = None if task.get("seed") is None else sensor_seed(
-                        task["seed"], case_id(case))
-                    kw = case_sensing(task["base_data"], case, params, seed, robot,
-                                      scenario.dt, source=task["source"])
+                    seed = (
+                        None
+                        if task.get("seed") is None
+                        else sensor_seed(task["seed"], case_id(case))
+                    )
+                    kw = case_sensing(
+                        task["base_data"],
+                        case,
+                        params,
+                        seed,
+                        robot,
+                        scenario.dt,
+                        source=task["source"],
+                    )
                 else:
                     kw = _NO_SENSING
-                res = run(model, robot, controller, target,
-                          case_pose(scenario.initial_pose, case, "initial_pose"), limit, tau, kw)
+                res = run(
+                    model,
+                    robot,
+                    controller,
+                    target,
+                    case_pose(scenario.initial_pose, case, "initial_pose"),
+                    limit,
+                    tau,
+                    kw,
+                )
         except OmnikinError as exc:
             out.fail([r], _reason(exc), note)
             continue
         mt = res.metrics()
-        for name, v in run_metrics([mt.settling_time], [mt.overshoot], [mt.iae],
-                                   [mt.peak_wheel_speed], [mt.final_error], scenario.duration,
-                                   task["metrics"]).items():
+        for name, v in run_metrics(
+            [mt.settling_time],
+            [mt.overshoot],
+            [mt.iae],
+            [mt.peak_wheel_speed],
+            [mt.final_error],
+            scenario.duration,
+            task["metrics"],
+        ).items():
             out.metrics[name][r] = v[0]
         if sensing:
-            for name, v in estimation_metrics(res, kw["imperfections"], kw["slip_detector"],
-                                              task["metrics"]).items():
+            for name, v in estimation_metrics(
+                res, kw["imperfections"], kw["slip_detector"], task["metrics"]
+            ).items():
                 out.metrics[name][r] = v
         for name, v in design.items():
             out.metrics[name][r] = v

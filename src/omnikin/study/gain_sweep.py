@@ -20,10 +20,20 @@ from ..targets import StaticTarget
 #: The most gain points one sweep may have (all axes together).
 MAX_POINTS = 100_000
 #: The metrics of each point, in CSV order after the gains: (column, label, unit).
-METRICS = (("settling_time", "settling time", "s"), ("overshoot", "overshoot", "1"),
-           ("iae", "IAE ∫‖e‖dt", "m·s"), ("peak_wheel_speed", "peak |u|", "rad/s"))
-_EXTRA = ("final_error_x", "final_error_y", "final_error_theta", "settling_time_x",
-          "settling_time_y", "settling_time_theta")
+METRICS = (
+    ("settling_time", "settling time", "s"),
+    ("overshoot", "overshoot", "1"),
+    ("iae", "IAE ∫‖e‖dt", "m·s"),
+    ("peak_wheel_speed", "peak |u|", "rad/s"),
+)
+_EXTRA = (
+    "final_error_x",
+    "final_error_y",
+    "final_error_theta",
+    "settling_time_x",
+    "settling_time_y",
+    "settling_time_theta",
+)
 #: CLI option (and CSV column) of each controller field.
 OPTION = {"gain": "lambda", "kp": "kp", "ki": "ki"}
 #: The tracking metric of moving-target sweeps (CSV column, label, unit).
@@ -32,7 +42,6 @@ TRACKING = ("tracking_rms", "RMS position error, 2nd half", "m")
 TRACKING_SAMPLES = 400
 #: Points per batch call when samples are stored (bounds the memory of a moving-target sweep).
 STORED_CHUNK = 2048
-
 
 
 def stable_points(scenario, points: dict[str, np.ndarray]) -> np.ndarray:
@@ -53,7 +62,7 @@ def stable_points(scenario, points: dict[str, np.ndarray]) -> np.ndarray:
         radius = getattr(ctrl, "spectral_radius", None)
         if radius is not None:
             ok[j] = radius(scenario.dt) < 1.0
-        else:     # any other controller: its own start-up check decides
+        else:  # any other controller: its own start-up check decides
             try:
                 ctrl.start(scenario.robot, scenario.dt)
                 ok[j] = True
@@ -67,8 +76,15 @@ def is_moving(target) -> bool:
     return not isinstance(target, StaticTarget)
 
 
-def run_sweep(scenario, points: dict[str, np.ndarray], *, rel_tol: float, abs_tol: float,
-              backend: str, progress=None) -> tuple[dict[str, np.ndarray], str]:
+def run_sweep(
+    scenario,
+    points: dict[str, np.ndarray],
+    *,
+    rel_tol: float,
+    abs_tol: float,
+    backend: str,
+    progress=None,
+) -> tuple[dict[str, np.ndarray], str]:
     """The metrics of every point (columns of the CSV) and the engine that ran.
 
     Unstable points (:func:`stable_points`) are not run: ``stable`` is 0 and their metrics are
@@ -90,14 +106,23 @@ def run_sweep(scenario, points: dict[str, np.ndarray], *, rel_tol: float, abs_to
     values = {k: np.full(n_points, np.nan) for k in keys}
     engine = backend
     for start in range(0, n_run, max(chunk, 1)):
-        sel = run_idx[start:start + chunk]
+        sel = run_idx[start : start + chunk]
         res = simulate_batch(
-            scenario.robot, scenario.controller, scenario.initial_pose, scenario.target,
-            scenario.duration, scenario.dt, integrator=scenario.integrator,
+            scenario.robot,
+            scenario.controller,
+            scenario.initial_pose,
+            scenario.target,
+            scenario.duration,
+            scenario.dt,
+            integrator=scenario.integrator,
             wheel_speed_limit=scenario.wheel_speed_limit,
             motor_time_constant=scenario.motor_time_constant,
-            gains={k: v[sel] for k, v in points.items()}, rel_tol=rel_tol, abs_tol=abs_tol,
-            backend=backend, store_every=store_every)
+            gains={k: v[sel] for k, v in points.items()},
+            rel_tol=rel_tol,
+            abs_tol=abs_tol,
+            backend=backend,
+            store_every=store_every,
+        )
         engine = res.backend
         cols = res.columns()
         for k in keys:
@@ -106,7 +131,7 @@ def run_sweep(scenario, points: dict[str, np.ndarray], *, rel_tol: float, abs_to
         if moving:
             late = res.t >= 0.5 * scenario.duration
             err = np.hypot(res.error[:, late, 0], res.error[:, late, 1])
-            values[TRACKING[0]][sel] = np.sqrt(np.mean(err ** 2, axis=1))
+            values[TRACKING[0]][sel] = np.sqrt(np.mean(err**2, axis=1))
         if progress is not None:
             progress(start + sel.size, n_run)
     columns = {OPTION[k]: v for k, v in points.items()}
@@ -144,14 +169,26 @@ def sweep_figure(columns: dict[str, np.ndarray], axes: dict[str, np.ndarray], ti
             name = varying[0] if varying else next(iter(axes))
             x = columns[OPTION[name]]
             ax.plot(x, np.where(np.isfinite(values), values, np.nan), marker="o", ms=3, lw=1.2)
-            for mask, what, colour in ((never, "never settles", "tab:orange"),
-                                       (unstable, "unstable: not run", "tab:red")):
-                if mask.any():    # marked along the top edge (axes coordinates in y)
-                    ax.plot(x[mask], np.full(mask.sum(), 0.97), "x", color=colour,
-                            transform=ax.get_xaxis_transform(), label=what)
+            for mask, what, colour in (
+                (never, "never settles", "tab:orange"),
+                (unstable, "unstable: not run", "tab:red"),
+            ):
+                if mask.any():  # marked along the top edge (axes coordinates in y)
+                    ax.plot(
+                        x[mask],
+                        np.full(mask.sum(), 0.97),
+                        "x",
+                        color=colour,
+                        transform=ax.get_xaxis_transform(),
+                        label=what,
+                    )
             if never.any() or unstable.any():
-                ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0,
-                          fontsize="small")
+                ax.legend(
+                    loc="upper left",
+                    bbox_to_anchor=(1.01, 1.0),
+                    borderaxespad=0.0,
+                    fontsize="small",
+                )
             ax.set_xlabel(_symbol(name))
             ax.set_ylabel(f"{label} [{unit}]")
             ax.grid(True, alpha=0.3)
@@ -171,5 +208,3 @@ def sweep_figure(columns: dict[str, np.ndarray], axes: dict[str, np.ndarray], ti
 
 def _symbol(field: str) -> str:
     return {"gain": "λ [1/s]", "kp": "k_p [1/s]", "ki": "k_i [1/s²]"}[field]
-
-

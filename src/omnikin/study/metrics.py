@@ -30,32 +30,62 @@ class StudyMetric:
     needs: tuple[str, ...] = ()
 
 
-METRICS = {m.name: m for m in (
-    StudyMetric("settling_time", "s", "min", "2 % settling time (inf: never within the run)"),
-    StudyMetric("overshoot", "1", "min", "largest overshoot fraction of a component"),
-    StudyMetric("iae", "m·s", "min", "∫‖e‖dt over the run"),
-    StudyMetric("mean_error", "m", "min", "tracking error: mean ‖e‖ = iae / duration"),
-    StudyMetric("final_error", "m", "min", "‖(e_x, e_y)‖ at the last sample"),
-    StudyMetric("final_heading_error", "rad", "min", "|e_θ| at the last sample"),
-    StudyMetric("peak_wheel_speed", "rad/s", "min", "max |u_i| over the run"),
-    StudyMetric("top_speed_slowest", "m/s", "max",
-                "top translation speed in the slowest direction at the wheel speed limit",
-                needs_limit=True),
-    StudyMetric("condition_number", "1", "min", "condition number of G_b"),
-    StudyMetric("estimate_final_error", "m", "min",
-                "‖(x̂ − x, ŷ − y)‖ at the last sample: the estimate's position error",
-                needs=("estimator",)),
-    StudyMetric("estimate_rms_error", "m", "min",
-                "RMS over the run of ‖(x̂ − x, ŷ − y)‖", needs=("estimator",)),
-    StudyMetric("estimate_final_heading_error", "rad", "min",
-                "|θ̂ − θ| at the last sample (wrapped)", needs=("estimator",)),
-    StudyMetric("slip_detection_rate", "1", "max",
-                "injected slip events flagged during the event or its window + hold time after "
-                "it, as a fraction of the events", needs=("slip_detector", "slip_events")),
-    StudyMetric("slip_false_alarms", "1", "min",
-                "flagged episodes starting outside every injected event (and its window + hold "
-                "time)", needs=("slip_detector",)),
-)}
+METRICS = {
+    m.name: m
+    for m in (
+        StudyMetric("settling_time", "s", "min", "2 % settling time (inf: never within the run)"),
+        StudyMetric("overshoot", "1", "min", "largest overshoot fraction of a component"),
+        StudyMetric("iae", "m·s", "min", "∫‖e‖dt over the run"),
+        StudyMetric("mean_error", "m", "min", "tracking error: mean ‖e‖ = iae / duration"),
+        StudyMetric("final_error", "m", "min", "‖(e_x, e_y)‖ at the last sample"),
+        StudyMetric("final_heading_error", "rad", "min", "|e_θ| at the last sample"),
+        StudyMetric("peak_wheel_speed", "rad/s", "min", "max |u_i| over the run"),
+        StudyMetric(
+            "top_speed_slowest",
+            "m/s",
+            "max",
+            "top translation speed in the slowest direction at the wheel speed limit",
+            needs_limit=True,
+        ),
+        StudyMetric("condition_number", "1", "min", "condition number of G_b"),
+        StudyMetric(
+            "estimate_final_error",
+            "m",
+            "min",
+            "‖(x̂ − x, ŷ − y)‖ at the last sample: the estimate's position error",
+            needs=("estimator",),
+        ),
+        StudyMetric(
+            "estimate_rms_error",
+            "m",
+            "min",
+            "RMS over the run of ‖(x̂ − x, ŷ − y)‖",
+            needs=("estimator",),
+        ),
+        StudyMetric(
+            "estimate_final_heading_error",
+            "rad",
+            "min",
+            "|θ̂ − θ| at the last sample (wrapped)",
+            needs=("estimator",),
+        ),
+        StudyMetric(
+            "slip_detection_rate",
+            "1",
+            "max",
+            "injected slip events flagged during the event or its window + hold time after "
+            "it, as a fraction of the events",
+            needs=("slip_detector", "slip_events"),
+        ),
+        StudyMetric(
+            "slip_false_alarms",
+            "1",
+            "min",
+            "flagged episodes starting outside every injected event (and its window + hold time)",
+            needs=("slip_detector",),
+        ),
+    )
+}
 
 
 def top_speed_slowest(robot, wheel_speed_limit: float) -> tuple[float, float]:
@@ -80,15 +110,19 @@ def design_metrics(robot, wheel_speed_limit: float | None, names) -> dict[str, f
     """The design metrics among ``names`` for one robot."""
     out = {}
     if "top_speed_slowest" in names:
-        out["top_speed_slowest"] = (math.nan if wheel_speed_limit is None else
-                                    top_speed_slowest(robot, wheel_speed_limit)[0])
+        out["top_speed_slowest"] = (
+            math.nan
+            if wheel_speed_limit is None
+            else top_speed_slowest(robot, wheel_speed_limit)[0]
+        )
     if "condition_number" in names:
         out["condition_number"] = float(robot.condition_number)
     return out
 
 
-def run_metrics(settling_time, overshoot, iae, peak, final_error, duration: float, names
-                ) -> dict[str, np.ndarray]:
+def run_metrics(
+    settling_time, overshoot, iae, peak, final_error, duration: float, names
+) -> dict[str, np.ndarray]:
     """The run metrics among ``names`` from per-run arrays (final_error of shape (N, 3))."""
     fe = np.asarray(final_error, dtype=float).reshape(-1, 3)
     table = {

@@ -34,9 +34,21 @@ from ..kinematics.wheel import Wheel
 from ..formats.schema import Field
 from .sensing import INTEGER_NAMES, SENSING_FAMILIES, check_sensing_values, locate_sensing
 
-__all__ = ["WHEEL_FIELDS", "POSE_FIELDS", "FAMILIES", "RESERVED", "MAX_GRID", "Parameter",
-           "parse_parameter", "random_draws", "case_robot", "case_pose", "is_geometry",
-           "is_grouping", "controller_fields"]
+__all__ = [
+    "WHEEL_FIELDS",
+    "POSE_FIELDS",
+    "FAMILIES",
+    "RESERVED",
+    "MAX_GRID",
+    "Parameter",
+    "parse_parameter",
+    "random_draws",
+    "case_robot",
+    "case_pose",
+    "is_geometry",
+    "is_grouping",
+    "controller_fields",
+]
 
 #: Wheel fields a study may vary (robot-file names; degrees where the name says so).
 WHEEL_FIELDS = ("x", "y", "alpha_deg", "beta_deg", "radius")
@@ -46,7 +58,7 @@ POSE_FIELDS = ("x", "y", "theta_deg")
 FAMILIES = {
     "wheels": "wheels[i].<field> or wheels[*].<field>, field one of " + ", ".join(WHEEL_FIELDS),
     "controller": "controller.gain (model-based), controller.kp, controller.ki (P-I), "
-                  "controller.<number field> (other laws)",
+    "controller.<number field> (other laws)",
     "initial_pose": "initial_pose." + "|".join(POSE_FIELDS),
     "target": "target." + "|".join(POSE_FIELDS) + " (static targets)",
     "wheel_speed_limit": "wheel_speed_limit [rad/s]",
@@ -54,8 +66,10 @@ FAMILIES = {
     **SENSING_FAMILIES,
 }
 #: Names that are no family but read like one: the family to use instead.
-RESERVED = {"sensor_noise": "sensors.<sensor>.<field> (the scenario's keys, e.g. "
-                            "sensors.encoders.noise, sensors.pose.noise.x)"}
+RESERVED = {
+    "sensor_noise": "sensors.<sensor>.<field> (the scenario's keys, e.g. "
+    "sensors.encoders.noise, sensors.pose.noise.x)"
+}
 #: The most values of one grid axis.
 MAX_GRID = 100_000
 
@@ -105,8 +119,11 @@ def is_grouping(p: Parameter) -> bool:
     """Whether cases differing in ``p`` need their own batch on the ideal plant: the robot, the
     settings :func:`omnikin.simulate_batch` takes once, and whole-number controller fields
     (per-run gains are numbers)."""
-    return (is_geometry(p) or p.family in ("wheel_speed_limit", "motor_time_constant")
-            or (p.family == "controller" and p.integer))
+    return (
+        is_geometry(p)
+        or p.family in ("wheel_speed_limit", "motor_time_constant")
+        or (p.family == "controller" and p.integer)
+    )
 
 
 def controller_fields(controller) -> dict[str, bool]:
@@ -128,13 +145,16 @@ def _known_names() -> str:
     return "; ".join(FAMILIES.values())
 
 
-def _locate(name: str, f: Field, robot: Robot, controller, static_target: bool, scenario,
-            plant: str):
+def _locate(
+    name: str, f: Field, robot: Robot, controller, static_target: bool, scenario, plant: str
+):
     """(family, field, index) of a parameter name, or a ConfigError saying what is accepted."""
     head = name.split(".", 1)[0].split("[", 1)[0]
     if head in RESERVED:
-        return f.fail(f"{head}: {head.replace('_', ' ')} is varied by its scenario key: "
-                      f"{RESERVED[head]}; accepted: {_known_names()}")
+        return f.fail(
+            f"{head}: {head.replace('_', ' ')} is varied by its scenario key: "
+            f"{RESERVED[head]}; accepted: {_known_names()}"
+        )
     if scenario is not None:
         where = locate_sensing(name, f, scenario, plant)
         if where is not None:
@@ -143,14 +163,17 @@ def _locate(name: str, f: Field, robot: Robot, controller, static_target: bool, 
     if m:
         which, field = m.groups()
         if field not in WHEEL_FIELDS:
-            return f.fail(f"unknown wheel field {field!r}; expected one of: "
-                          f"{', '.join(WHEEL_FIELDS)}")
+            return f.fail(
+                f"unknown wheel field {field!r}; expected one of: {', '.join(WHEEL_FIELDS)}"
+            )
         if which == "*":
             return ("wheels", field, None)
         i = int(which)
         if i >= robot.n_wheels:
-            return f.fail(f"the base robot has {robot.n_wheels} wheels (wheels[0] .. "
-                          f"wheels[{robot.n_wheels - 1}])")
+            return f.fail(
+                f"the base robot has {robot.n_wheels} wheels (wheels[0] .. "
+                f"wheels[{robot.n_wheels - 1}])"
+            )
         return ("wheels", field, i)
     m = _DOTTED.match(name)
     if m:
@@ -159,21 +182,30 @@ def _locate(name: str, f: Field, robot: Robot, controller, static_target: bool, 
             fields = controller_fields(controller)
             if getattr(controller, "kernel_law", None) is None:
                 if field not in fields:
-                    return f.fail(f"the base scenario's controller ({type(controller).__name__})"
-                                  f" has no number field {field!r}; expected one of: "
-                                  f"{', '.join(f'controller.{n}' for n in fields)}")
+                    return f.fail(
+                        f"the base scenario's controller ({type(controller).__name__})"
+                        f" has no number field {field!r}; expected one of: "
+                        f"{', '.join(f'controller.{n}' for n in fields)}"
+                    )
                 return (family, field, None)
             if field not in ("gain", "kp", "ki"):
-                return f.fail("unknown controller gain; expected controller.gain, controller.kp "
-                              "or controller.ki")
+                return f.fail(
+                    "unknown controller gain; expected controller.gain, controller.kp "
+                    "or controller.ki"
+                )
             if field not in fields:
-                kind = "model-based (controller.gain)" if tuple(fields) == ("gain",) else \
-                    "P-I (controller.kp, controller.ki)"
+                kind = (
+                    "model-based (controller.gain)"
+                    if tuple(fields) == ("gain",)
+                    else "P-I (controller.kp, controller.ki)"
+                )
                 return f.fail(f"the base scenario's controller is {kind}")
             return (family, field, None)
         if field not in POSE_FIELDS:
-            return f.fail(f"unknown {family} field; expected one of: "
-                          f"{', '.join(f'{family}.{p}' for p in POSE_FIELDS)}")
+            return f.fail(
+                f"unknown {family} field; expected one of: "
+                f"{', '.join(f'{family}.{p}' for p in POSE_FIELDS)}"
+            )
         if family == "target" and not static_target:
             return f.fail("target.* varies a static target; the base scenario's target moves")
         return (family, field, None)
@@ -182,8 +214,18 @@ def _locate(name: str, f: Field, robot: Robot, controller, static_target: bool, 
     return f.fail(f"unknown parameter; accepted: {_known_names()}")
 
 
-def parse_parameter(name, spec, f: Field, *, robot: Robot, controller, static_target: bool,
-                    scenario=None, base_data=None, plant: str = "ideal") -> Parameter:
+def parse_parameter(
+    name,
+    spec,
+    f: Field,
+    *,
+    robot: Robot,
+    controller,
+    static_target: bool,
+    scenario=None,
+    base_data=None,
+    plant: str = "ideal",
+) -> Parameter:
     """One entry of ``parameters:`` (``name: {grid: [...]}`` etc.) → :class:`Parameter`.
 
     ``scenario`` and ``base_data`` (the base scenario and its plain data) enable the sensing
@@ -202,9 +244,10 @@ def parse_parameter(name, spec, f: Field, *, robot: Robot, controller, static_ta
             if v != math.floor(v):
                 raise (f / "grid" / i).error(v, "must be a whole number")
     if p.family == "controller" and getattr(controller, "kernel_law", None) is None:
-        for v in dict.fromkeys(p.values if not p.is_random else
-                               (p.args if p.kind == "uniform" else ())):
-            try:         # the law's own checks of the value
+        for v in dict.fromkeys(
+            p.values if not p.is_random else (p.args if p.kind == "uniform" else ())
+        ):
+            try:  # the law's own checks of the value
                 dataclasses.replace(controller, **{p.field: int(v) if p.integer else v})
             except OmnikinError as exc:
                 raise f.fail(f"the value {v:g} is refused: {exc}") from None
@@ -221,16 +264,17 @@ def _parse_values(name, spec, f: Field, robot: Robot, where) -> Parameter:
     m = f.mapping(spec, optional=optional)
     kinds = [k for k in _KINDS if k in m]
     if len(kinds) != 1:
-        raise f.fail(f"give exactly one of {', '.join(_KINDS)}"
-                     + ("" if not kinds else f" (found {', '.join(kinds)})"))
+        raise f.fail(
+            f"give exactly one of {', '.join(_KINDS)}"
+            + ("" if not kinds else f" (found {', '.join(kinds)})")
+        )
     kind = kinds[0]
     fk = f / kind
     signs = None
     if "signs" in m:
         if field == "radius":
             raise (f / "signs").fail("a radius takes no signs (it must stay > 0)")
-        raw = (f / "signs").sequence(m["signs"], min_len=robot.n_wheels,
-                                     max_len=robot.n_wheels)
+        raw = (f / "signs").sequence(m["signs"], min_len=robot.n_wheels, max_len=robot.n_wheels)
         signs = tuple((f / "signs" / i).number(s) for i, s in enumerate(raw))
         for i, s in enumerate(signs):
             if s not in (-1.0, 1.0):
@@ -243,8 +287,9 @@ def _parse_values(name, spec, f: Field, robot: Robot, where) -> Parameter:
         seen = {}
         for i, v in enumerate(values):
             if v in seen:
-                raise (fk / i).error(raw[i], f"repeats {fk.path}[{seen[v]}]: a grid lists each "
-                                             f"value once")
+                raise (fk / i).error(
+                    raw[i], f"repeats {fk.path}[{seen[v]}]: a grid lists each value once"
+                )
             seen[v] = i
         return Parameter(name, family, field, index, signs, "grid", values=values)
     if kind == "linspace":
@@ -276,7 +321,7 @@ def _value(f: Field, v, field: str) -> float:
         raise f.error(v, "must be > 0")
     if field == "ki" and x < 0:
         raise f.error(v, "must be >= 0")
-    return 0.0 if x == 0 else x       # -0.0 and 0.0 are one case
+    return 0.0 if x == 0 else x  # -0.0 and 0.0 are one case
 
 
 def random_draws(p: Parameter, seed: int, samples: int) -> np.ndarray:
@@ -294,14 +339,16 @@ def random_draws(p: Parameter, seed: int, samples: int) -> np.ndarray:
     rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(key,)))
     a, b = p.args
     x = rng.uniform(a, b, samples) if p.kind == "uniform" else rng.normal(a, b, samples)
-    return x + 0.0            # -0.0 → 0.0
+    return x + 0.0  # -0.0 → 0.0
 
 
 # ----------------------------------------------------------------------------- applying a case
 def case_robot(base: Robot, params: Mapping[str, float], parameters) -> Robot:
     """The base robot with the case's wheel values; raises :class:`~omnikin.GeometryError`."""
-    rows = [{"x": w.x, "y": w.y, "alpha": w.alpha, "beta": w.beta, "radius": w.radius}
-            for w in base.wheels]
+    rows = [
+        {"x": w.x, "y": w.y, "alpha": w.alpha, "beta": w.beta, "radius": w.radius}
+        for w in base.wheels
+    ]
     changed = False
     for p in parameters:
         if p.family != "wheels" or p.name not in params:

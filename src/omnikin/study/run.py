@@ -26,25 +26,33 @@ __all__ = ["StudyRun", "check_cost", "run_study", "DEFAULT_MAX_CASES"]
 DEFAULT_MAX_CASES = 1_000_000
 
 
-def check_cost(study: Study, *, max_cases: int | None = DEFAULT_MAX_CASES,
-               budget: float | None = None) -> float:
+def check_cost(
+    study: Study, *, max_cases: int | None = DEFAULT_MAX_CASES, budget: float | None = None
+) -> float:
     """Refuse, before any work, a study of more than ``max_cases`` cases or whose estimate
     cases × steps × wheels exceeds ``budget`` (default :data:`DEFAULT_BUDGET` of its plant).
     Returns the estimate."""
     n, steps, wheels = study.n_cases, study.n_steps, study.base.robot.n_wheels
     cost = float(n) * steps * wheels
     if max_cases is not None and n > max_cases:
-        raise SimulationError(f"{study.source}: {n} cases: more than --max-cases {max_cases} "
-                              f"(estimate {n} x {steps} steps x {wheels} wheels = {cost:.3g} "
-                              f"wheel-steps)")
+        raise SimulationError(
+            f"{study.source}: {n} cases: more than --max-cases {max_cases} "
+            f"(estimate {n} x {steps} steps x {wheels} wheels = {cost:.3g} "
+            f"wheel-steps)"
+        )
     limit = DEFAULT_BUDGET[study.engine] if budget is None else float(budget)
     if cost > limit:
-        what = {"ideal": "the ideal plant", "physics": "the physics plant",
-                "sensing": "a sensing study (one closed loop per case, about 3e4 wheel-steps/s "
-                           "per core)"}[study.engine]
-        raise SimulationError(f"{study.source}: {n} cases x {steps} steps x {wheels} wheels = "
-                              f"{cost:.3g} wheel-steps: above the budget of {limit:.3g} for "
-                              f"{what} (raise it with --budget, or vary fewer values)")
+        what = {
+            "ideal": "the ideal plant",
+            "physics": "the physics plant",
+            "sensing": "a sensing study (one closed loop per case, about 3e4 wheel-steps/s "
+            "per core)",
+        }[study.engine]
+        raise SimulationError(
+            f"{study.source}: {n} cases x {steps} steps x {wheels} wheels = "
+            f"{cost:.3g} wheel-steps: above the budget of {limit:.3g} for "
+            f"{what} (raise it with --budget, or vary fewer values)"
+        )
     return cost
 
 
@@ -73,9 +81,18 @@ class StudyRun:
         return int((self.table["status"] != "ok").sum())
 
 
-def run_study(study: Study, out, *, client=None, threads: int | None = None,
-              fmt: str = "auto", progress=None, max_cases: int | None = DEFAULT_MAX_CASES,
-              budget: float | None = None, report=None) -> StudyRun:
+def run_study(
+    study: Study,
+    out,
+    *,
+    client=None,
+    threads: int | None = None,
+    fmt: str = "auto",
+    progress=None,
+    max_cases: int | None = DEFAULT_MAX_CASES,
+    budget: float | None = None,
+    report=None,
+) -> StudyRun:
     """Run ``study`` into the folder ``out`` (see :mod:`omnikin.study.store`).
 
     Parameters
@@ -139,9 +156,15 @@ def run_study(study: Study, out, *, client=None, threads: int | None = None,
         _run_on_dask(client, study, todo, threads, written)
     table = store.assemble()
     write_table(store.results_path, table, store.columns, store.format)
-    return StudyRun(study=study, store=store, table=table, chunks_run=len(todo),
-                    chunks_skipped=total - len(todo), elapsed=time.perf_counter() - t0,
-                    results=store.results_path)
+    return StudyRun(
+        study=study,
+        store=store,
+        table=table,
+        chunks_run=len(todo),
+        chunks_skipped=total - len(todo),
+        elapsed=time.perf_counter() - t0,
+        results=store.results_path,
+    )
 
 
 def _run_on_dask(client, study, todo, threads, written) -> None:
@@ -151,8 +174,13 @@ def _run_on_dask(client, study, todo, threads, written) -> None:
     by_key = {}
     futures = []
     for chunk in todo:
-        fut = client.submit(run_chunk, task, chunk_payload(study, chunk), pure=False,
-                            key=f"omnikin-study-{study.fingerprint[:12]}-{chunk.id}")
+        fut = client.submit(
+            run_chunk,
+            task,
+            chunk_payload(study, chunk),
+            pure=False,
+            key=f"omnikin-study-{study.fingerprint[:12]}-{chunk.id}",
+        )
         by_key[fut.key] = chunk
         futures.append(fut)
     try:
@@ -163,9 +191,11 @@ def _run_on_dask(client, study, todo, threads, written) -> None:
             except Exception as exc:
                 kind = type(exc).__name__
                 text = " ".join(str(exc).split())[:300]
-                raise SimulationError(f"chunk {chunk.id} could not be run on the cluster "
-                                      f"({kind}: {text}); the finished chunks are saved: rerun "
-                                      f"the same command to resume") from None
+                raise SimulationError(
+                    f"chunk {chunk.id} could not be run on the cluster "
+                    f"({kind}: {text}); the finished chunks are saved: rerun "
+                    f"the same command to resume"
+                ) from None
             written(chunk, result)
             fut.release()
     finally:

@@ -38,9 +38,20 @@ import numpy as np
 from ..errors import ConfigError
 from ..formats.schema import Field
 
-__all__ = ["SENSING_FAMILIES", "SENSOR_FIELDS", "DETECTOR_FIELDS", "EVENT_FIELDS",
-           "INTEGER_NAMES", "locate_sensing", "is_sensing", "sensor_seed", "sensing_mapping",
-           "case_sensing", "check_sensing_values", "estimation_metrics"]
+__all__ = [
+    "SENSING_FAMILIES",
+    "SENSOR_FIELDS",
+    "DETECTOR_FIELDS",
+    "EVENT_FIELDS",
+    "INTEGER_NAMES",
+    "locate_sensing",
+    "is_sensing",
+    "sensor_seed",
+    "sensing_mapping",
+    "case_sensing",
+    "check_sensing_values",
+    "estimation_metrics",
+]
 
 #: Sensor → the fields a study may vary (the keys of ``sensors.<sensor>`` in a scenario file).
 SENSOR_FIELDS = {
@@ -51,15 +62,19 @@ SENSOR_FIELDS = {
 DETECTOR_FIELDS = ("threshold", "hold_time", "window")
 EVENT_FIELDS = ("start", "duration", "fraction", "wheel")
 #: Parameters (their field, within their family) that take whole numbers only.
-INTEGER_NAMES = {("sensors", "encoders.counts_per_revolution"), ("slip", "events.wheel"),
-                 ("latency", "latency"), ("replicate", "replicate")}
+INTEGER_NAMES = {
+    ("sensors", "encoders.counts_per_revolution"),
+    ("slip", "events.wheel"),
+    ("latency", "latency"),
+    ("replicate", "replicate"),
+}
 #: Family → the names it accepts (for messages).
 SENSING_FAMILIES = {
     "sensors": "; ".join(f"sensors.{s}." + "|".join(v) for s, v in SENSOR_FIELDS.items()),
     "estimator": "estimator.<field> (the base scenario's estimator settings)",
     "slip_detector": "slip_detector." + "|".join(DETECTOR_FIELDS),
     "slip": "slip.traction_limit, slip.events[i].<field> or slip.events[*].<field>, field one "
-            "of " + ", ".join(EVENT_FIELDS),
+    "of " + ", ".join(EVENT_FIELDS),
     "latency": "latency [whole control steps]",
     "replicate": "replicate [whole numbers: one sensor-noise draw each]",
 }
@@ -76,9 +91,11 @@ def is_sensing(family: str) -> bool:
 
 
 def _estimator_fields(estimator) -> tuple[str, ...]:
-    return tuple(x.name for x in dataclasses.fields(estimator)
-                 if (x.type if isinstance(x.type, str) else getattr(x.type, "__name__", ""))
-                 == "float")
+    return tuple(
+        x.name
+        for x in dataclasses.fields(estimator)
+        if (x.type if isinstance(x.type, str) else getattr(x.type, "__name__", "")) == "float"
+    )
 
 
 def locate_sensing(name: str, f: Field, scenario, plant: str):
@@ -88,44 +105,55 @@ def locate_sensing(name: str, f: Field, scenario, plant: str):
     if head not in SENSING_FAMILIES:
         return None
     if head in ("slip", "latency") and plant == "physics":
-        return f.fail("plant physics: the MuJoCo closed loop has no injected slip or command "
-                      "latency (its slip is the physics' own); vary slip.* and latency on the "
-                      "ideal plant")
+        return f.fail(
+            "plant physics: the MuJoCo closed loop has no injected slip or command "
+            "latency (its slip is the physics' own); vary slip.* and latency on the "
+            "ideal plant"
+        )
     needs_estimator = ("sensors", "estimator", "slip_detector")
     if head in needs_estimator and scenario.estimator is None:
-        return f.fail(f"{head}.* varies what the estimator sees: the base scenario needs an "
-                      f"estimator: (and sensors:), see docs/estimation.md")
+        return f.fail(
+            f"{head}.* varies what the estimator sees: the base scenario needs an "
+            f"estimator: (and sensors:), see docs/estimation.md"
+        )
     if name == "latency":
         return ("latency", "latency", None)
     if name == "replicate":
         if scenario.sensors is None:
-            return f.fail("replicate changes only the case's sensor seed: the base scenario has "
-                          "no sensors (every replicate would be the same run)")
+            return f.fail(
+                "replicate changes only the case's sensor seed: the base scenario has "
+                "no sensors (every replicate would be the same run)"
+            )
         return ("replicate", "replicate", None)
     m = _SENSOR.match(name)
     if m:
         sensor, field = m.groups()
         if sensor not in SENSOR_FIELDS:
-            return f.fail(f"unknown sensor {sensor!r}; expected one of: "
-                          f"{', '.join(SENSOR_FIELDS)}")
+            return f.fail(f"unknown sensor {sensor!r}; expected one of: {', '.join(SENSOR_FIELDS)}")
         if field not in SENSOR_FIELDS[sensor]:
-            return f.fail(f"unknown field of sensors.{sensor}; expected one of: "
-                          f"{', '.join(f'sensors.{sensor}.{x}' for x in SENSOR_FIELDS[sensor])}")
+            return f.fail(
+                f"unknown field of sensors.{sensor}; expected one of: "
+                f"{', '.join(f'sensors.{sensor}.{x}' for x in SENSOR_FIELDS[sensor])}"
+            )
         return ("sensors", f"{sensor}.{field}", None)
     m = _EVENT.match(name)
     if m:
         which, field = m.groups()
         if field not in EVENT_FIELDS:
-            return f.fail(f"unknown slip event field {field!r}; expected one of: "
-                          f"{', '.join(EVENT_FIELDS)}")
+            return f.fail(
+                f"unknown slip event field {field!r}; expected one of: {', '.join(EVENT_FIELDS)}"
+            )
         imp = scenario.imperfections
         n = 0 if imp is None else len(imp.slip_events)
         if n == 0:
-            return f.fail("varies a slip event: the base scenario has none (give slip: "
-                          "{events: [{wheel, start, duration, fraction}]})")
+            return f.fail(
+                "varies a slip event: the base scenario has none (give slip: "
+                "{events: [{wheel, start, duration, fraction}]})"
+            )
         if which != "*" and int(which) >= n:
-            return f.fail(f"the base scenario has {n} slip events (slip.events[0] .. "
-                          f"slip.events[{n - 1}])")
+            return f.fail(
+                f"the base scenario has {n} slip events (slip.events[0] .. slip.events[{n - 1}])"
+            )
         return ("slip", f"events.{field}", None if which == "*" else int(which))
     m = _DOTTED.match(name)
     if m:
@@ -134,15 +162,22 @@ def locate_sensing(name: str, f: Field, scenario, plant: str):
             names = _estimator_fields(scenario.estimator)
             if field not in names:
                 kind = type(scenario.estimator).__name__
-                return f.fail(f"the base scenario's estimator ({kind}) has "
-                              + (f"no setting {field!r}; expected one of: "
-                                 f"{', '.join(f'estimator.{x}' for x in names)}" if names
-                                 else "no settings to vary"))
+                return f.fail(
+                    f"the base scenario's estimator ({kind}) has "
+                    + (
+                        f"no setting {field!r}; expected one of: "
+                        f"{', '.join(f'estimator.{x}' for x in names)}"
+                        if names
+                        else "no settings to vary"
+                    )
+                )
             return (family, field, None)
         if family == "slip_detector":
             if field not in DETECTOR_FIELDS:
-                return f.fail(f"unknown slip detector field; expected one of: "
-                              f"{', '.join(f'slip_detector.{x}' for x in DETECTOR_FIELDS)}")
+                return f.fail(
+                    f"unknown slip detector field; expected one of: "
+                    f"{', '.join(f'slip_detector.{x}' for x in DETECTOR_FIELDS)}"
+                )
             return (family, field, None)
         if field == "traction_limit":
             return (family, field, None)
@@ -160,8 +195,9 @@ def _mapping(value) -> dict:
     return dict(value) if isinstance(value, Mapping) else {}
 
 
-def sensing_mapping(base_data: Mapping, params: Mapping[str, float], parameters,
-                    seed: int | None) -> dict:
+def sensing_mapping(
+    base_data: Mapping, params: Mapping[str, float], parameters, seed: int | None
+) -> dict:
     """The sensing keys of the base scenario with the case's values written in (and the sensor
     ``seed`` when there are sensors): a mapping for :func:`omnikin.formats.scenario.sensing_from_mapping`.
     """
@@ -180,8 +216,9 @@ def sensing_mapping(base_data: Mapping, params: Mapping[str, float], parameters,
             if key.startswith("noise."):
                 from ..sensing import PoseSensor
 
-                noise = _mapping(part.get("noise")) or dict(zip(("x", "y", "theta"),
-                                                               PoseSensor().noise))
+                noise = _mapping(part.get("noise")) or dict(
+                    zip(("x", "y", "theta"), PoseSensor().noise)
+                )
                 noise[key.split(".", 1)[1]] = value
                 part["noise"] = noise
             else:
@@ -189,7 +226,7 @@ def sensing_mapping(base_data: Mapping, params: Mapping[str, float], parameters,
         elif p.family in ("estimator", "slip_detector"):
             section = m[p.family] = _mapping(m.get(p.family))
             section[p.field] = value
-        else:       # slip
+        else:  # slip
             slip = m["slip"] = _mapping(m.get("slip"))
             if p.field == "traction_limit":
                 slip["traction_limit"] = value
@@ -203,8 +240,15 @@ def sensing_mapping(base_data: Mapping, params: Mapping[str, float], parameters,
     return m
 
 
-def case_sensing(base_data: Mapping, params: Mapping[str, float], parameters, seed, robot,
-                 dt: float, source: str = "case") -> dict:
+def case_sensing(
+    base_data: Mapping,
+    params: Mapping[str, float],
+    parameters,
+    seed,
+    robot,
+    dt: float,
+    source: str = "case",
+) -> dict:
     """``sensors``, ``estimator``, ``slip_detector``, ``imperfections`` of one case (keyword
     arguments of :func:`omnikin.simulate`); a setting that cannot work is a ConfigError naming
     the scenario key."""
@@ -247,9 +291,11 @@ def estimation_metrics(result, imperfections, detector, names) -> dict[str, floa
     if est is not None:
         d = np.hypot(est[:, 0] - pose[:, 0], est[:, 1] - pose[:, 1])
         dh = est[-1, 2] - pose[-1, 2]
-        table = {"estimate_final_error": float(d[-1]),
-                 "estimate_rms_error": float(np.sqrt(np.mean(d * d))),
-                 "estimate_final_heading_error": abs(math.remainder(float(dh), 2.0 * math.pi))}
+        table = {
+            "estimate_final_error": float(d[-1]),
+            "estimate_rms_error": float(np.sqrt(np.mean(d * d))),
+            "estimate_final_heading_error": abs(math.remainder(float(dh), 2.0 * math.pi)),
+        }
         out.update({k: v for k, v in table.items() if k in names})
     if result.slip is None or detector is None:
         return out
@@ -262,6 +308,7 @@ def estimation_metrics(result, imperfections, detector, names) -> dict[str, floa
         hit = [bool(np.any(flagged[(t >= a) & (t <= b)])) for a, b in spans]
         out["slip_detection_rate"] = float(np.mean(hit)) if hit else math.nan
     if "slip_false_alarms" in names:
-        out["slip_false_alarms"] = float(sum(
-            not any(a <= t[k] <= b for a, b in spans) for k in onsets))
+        out["slip_false_alarms"] = float(
+            sum(not any(a <= t[k] <= b for a, b in spans) for k in onsets)
+        )
     return out

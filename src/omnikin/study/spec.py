@@ -50,9 +50,21 @@ from .parameters import Parameter, is_grouping, parse_parameter, random_draws
 from .sensing import is_sensing, sensor_seed
 from .._checks import show
 
-__all__ = ["Study", "Case", "Chunk", "load_study", "study_from_mapping", "canonical_json",
-           "case_id", "robot_mapping", "PLANTS", "MAX_CASES", "DEFAULT_CHUNK_SIZE",
-           "DEFAULT_BUDGET", "MAX_SAMPLES"]
+__all__ = [
+    "Study",
+    "Case",
+    "Chunk",
+    "load_study",
+    "study_from_mapping",
+    "canonical_json",
+    "case_id",
+    "robot_mapping",
+    "PLANTS",
+    "MAX_CASES",
+    "DEFAULT_CHUNK_SIZE",
+    "DEFAULT_BUDGET",
+    "MAX_SAMPLES",
+]
 
 #: Plants a study can run on.
 PLANTS = ("ideal", "physics")
@@ -67,8 +79,18 @@ DEFAULT_CHUNK_SIZE = {"ideal": 4096, "physics": 1, "sensing": 8}
 #: 1e8 wheel-steps/s, one closed loop with sensing (a Python loop) 3e4, the MuJoCo loop 1e4.
 DEFAULT_BUDGET = {"ideal": 1e11, "physics": 5e7, "sensing": 1e8}
 
-_KEYS = ("name", "scenario", "robot", "plant", "parameters", "samples", "seed", "metrics",
-         "summary", "chunk_size")
+_KEYS = (
+    "name",
+    "scenario",
+    "robot",
+    "plant",
+    "parameters",
+    "samples",
+    "seed",
+    "metrics",
+    "summary",
+    "chunk_size",
+)
 
 
 def canonical_json(params: Mapping[str, float]) -> str:
@@ -117,8 +139,12 @@ class Chunk:
 
 def robot_mapping(robot) -> dict:
     """A robot as an inline robot-file mapping (angles in radians, exact floats)."""
-    data = {"wheels": [{"x": w.x, "y": w.y, "alpha_rad": w.alpha, "beta_rad": w.beta,
-                        "radius": w.radius} for w in robot.wheels]}
+    data = {
+        "wheels": [
+            {"x": w.x, "y": w.y, "alpha_rad": w.alpha, "beta_rad": w.beta, "radius": w.radius}
+            for w in robot.wheels
+        ]
+    }
     if robot.name is not None:
         data["name"] = robot.name
     return data
@@ -188,8 +214,10 @@ class Study:
     def sensor_seeds(self) -> np.ndarray:
         """(n_cases,) int64 sensor seed of every case (:func:`sensor_seed`); empty without
         sensors (read-only)."""
-        out = np.array([sensor_seed(self.seed, i) for i in self.ids] if self.has_sensors
-                       else [], dtype=np.int64)
+        out = np.array(
+            [sensor_seed(self.seed, i) for i in self.ids] if self.has_sensors else [],
+            dtype=np.int64,
+        )
         out.setflags(write=False)
         return out
 
@@ -240,14 +268,22 @@ class Study:
         heads = [f'"{names[j]}":' for j in order]
         cols = self.values[:, order].tolist()
         sha = hashlib.sha256
-        return tuple(sha(("omnikin-case/1:{" + ",".join(h + repr(v) for h, v in zip(heads, row))
-                          + "}").encode()).hexdigest()[:16] for row in cols)
+        return tuple(
+            sha(
+                (
+                    "omnikin-case/1:{" + ",".join(h + repr(v) for h, v in zip(heads, row)) + "}"
+                ).encode()
+            ).hexdigest()[:16]
+            for row in cols
+        )
 
     @functools.cached_property
     def cases(self) -> tuple[Case, ...]:
         names = [p.name for p in self.parameters]
-        return tuple(Case(i, cid, dict(zip(names, row)))
-                     for i, (cid, row) in enumerate(zip(self.ids, self.values.tolist())))
+        return tuple(
+            Case(i, cid, dict(zip(names, row)))
+            for i, (cid, row) in enumerate(zip(self.ids, self.values.tolist()))
+        )
 
     def group_key(self, case: Case) -> tuple:
         """Cases with equal keys share one robot and the run settings simulate_batch takes
@@ -257,14 +293,18 @@ class Study:
     @functools.cached_property
     def chunks(self) -> tuple[Chunk, ...]:
         # a sensing case is its own run: chunks follow the case order, balanced
-        cols = [] if self.engine == "sensing" else [
-            j for j, p in enumerate(self.parameters) if is_grouping(p)]
+        cols = (
+            []
+            if self.engine == "sensing"
+            else [j for j, p in enumerate(self.parameters) if is_grouping(p)]
+        )
         if cols:
-            _, first, inverse = np.unique(self.values[:, cols], axis=0, return_index=True,
-                                          return_inverse=True)
+            _, first, inverse = np.unique(
+                self.values[:, cols], axis=0, return_index=True, return_inverse=True
+            )
             rank = np.empty(first.size, dtype=np.int64)
             rank[np.argsort(first, kind="stable")] = np.arange(first.size)
-            order = np.argsort(rank[inverse.ravel()], kind="stable")   # groups by first case
+            order = np.argsort(rank[inverse.ravel()], kind="stable")  # groups by first case
             bounds = np.flatnonzero(np.diff(rank[inverse.ravel()][order])) + 1
             groups = np.split(order, bounds)
         else:
@@ -273,17 +313,19 @@ class Study:
         ids = self.ids
         for members in groups:
             for start in range(0, len(members), self.chunk_size):
-                part = tuple(int(i) for i in members[start:start + self.chunk_size])
+                part = tuple(int(i) for i in members[start : start + self.chunk_size])
                 digest = hashlib.sha256(",".join(ids[i] for i in part).encode())
-                chunks.append(Chunk(len(chunks), f"{len(chunks):06d}-{digest.hexdigest()[:10]}",
-                                    part))
+                chunks.append(
+                    Chunk(len(chunks), f"{len(chunks):06d}-{digest.hexdigest()[:10]}", part)
+                )
         return tuple(chunks)
 
 
 def _sensing(scenario: Scenario, parameters) -> bool:
-    return (any(getattr(scenario, k, None) is not None
-                for k in ("sensors", "estimator", "slip_detector", "imperfections"))
-            or any(is_sensing(p.family) for p in parameters))
+    return any(
+        getattr(scenario, k, None) is not None
+        for k in ("sensors", "estimator", "slip_detector", "imperfections")
+    ) or any(is_sensing(p.family) for p in parameters)
 
 
 def _resolve_base(m: Mapping, f: Field, base_dir: Path) -> tuple[Scenario, dict, str]:
@@ -320,7 +362,7 @@ def _plant(raw, f: Field, scenario: Scenario) -> tuple[str, dict]:
     if isinstance(raw, str):
         return (f / "plant").string(raw, choices=PLANTS), {}
     fp = f / "plant"
-    from ..physics.model import PhysicsOptions     # no MuJoCo import here
+    from ..physics.model import PhysicsOptions  # no MuJoCo import here
 
     settings = tuple(x.name for x in fields(PhysicsOptions))
     m = fp.mapping(raw, required=("type",), optional=("type",) + settings)
@@ -336,42 +378,52 @@ def _plant(raw, f: Field, scenario: Scenario) -> tuple[str, dict]:
     return kind, options
 
 
-def study_from_mapping(data, source: str = "<study>", base_dir: Path | None = None,
-                       *, max_cases: int = MAX_CASES) -> Study:
+def study_from_mapping(
+    data, source: str = "<study>", base_dir: Path | None = None, *, max_cases: int = MAX_CASES
+) -> Study:
     """Build a :class:`Study` from parsed YAML; paths are relative to ``base_dir``."""
     f = Field(source)
     m = f.mapping(data, required=("scenario", "parameters"), optional=_KEYS)
     base_dir = Path(".") if base_dir is None else Path(base_dir)
-    with recording_reads() as log:          # every file the study reads, for its fingerprint
+    with recording_reads() as log:  # every file the study reads, for its fingerprint
         scenario, base_data, _ = _resolve_base(m, f, base_dir)
     inputs = tuple((_relative(r.path, base_dir), r.sha256 or _digest(r.path)) for r in log.files)
-    name = Path(source).stem if m.get("name") is None else (f / "name").string(m["name"],
-                                                                               max_len=200)
+    name = (
+        Path(source).stem if m.get("name") is None else (f / "name").string(m["name"], max_len=200)
+    )
     plant, physics = _plant(m.get("plant"), f, scenario)
     from ..sensing.pipeline import check_sensing
 
-    try:        # what simulate refuses (sensors without an estimator): refused before any case
+    try:  # what simulate refuses (sensors without an estimator): refused before any case
         check_sensing(scenario.sensors, scenario.estimator, scenario.slip_detector)
     except OmnikinError as exc:
         raise f.fail(f"scenario: {exc}") from None
     if plant == "physics":
         if scenario.imperfections is not None:
-            raise f.fail("plant physics: the scenario's slip/latency (injected imperfections) "
-                         "are not modelled by the MuJoCo closed loop (its slip is the physics' "
-                         "own); remove them, or use the ideal plant")
+            raise f.fail(
+                "plant physics: the scenario's slip/latency (injected imperfections) "
+                "are not modelled by the MuJoCo closed loop (its slip is the physics' "
+                "own); remove them, or use the ideal plant"
+            )
         if scenario.motor_time_constant is not None:
-            raise f.fail("plant physics: the scenario's motor_time_constant does not apply (the "
-                         "MuJoCo actuators have their own dynamics); remove it")
+            raise f.fail(
+                "plant physics: the scenario's motor_time_constant does not apply (the "
+                "MuJoCo actuators have their own dynamics); remove it"
+            )
         if scenario.wheel_acceleration_limit is not None:
-            raise f.fail("plant physics: the scenario's wheel_acceleration_limit is not modelled "
-                         "by the MuJoCo closed loop; remove it")
+            raise f.fail(
+                "plant physics: the scenario's wheel_acceleration_limit is not modelled "
+                "by the MuJoCo closed loop; remove it"
+            )
         from ..physics.model import PhysicsOptions
 
         step = PhysicsOptions(**physics).timestep
         ratio = scenario.dt / step
         if abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio) or round(ratio) < 1:
-            raise f.fail(f"plant physics: the scenario's dt = {scenario.dt:g} s must be a whole "
-                         f"multiple of the physics timestep {step:g} s")
+            raise f.fail(
+                f"plant physics: the scenario's dt = {scenario.dt:g} s must be a whole "
+                f"multiple of the physics timestep {step:g} s"
+            )
 
     fpar = f / "parameters"
     entries = m["parameters"]
@@ -380,18 +432,30 @@ def study_from_mapping(data, source: str = "<study>", base_dir: Path | None = No
     if not entries:
         raise fpar.fail("lists no parameter to vary")
     static = bool(getattr(scenario.target, "is_static", False))
-    params = tuple(parse_parameter(k, v, fpar / k, robot=scenario.robot,
-                                   controller=scenario.controller, static_target=static,
-                                   scenario=scenario, base_data=base_data, plant=plant)
-                   for k, v in entries.items())
+    params = tuple(
+        parse_parameter(
+            k,
+            v,
+            fpar / k,
+            robot=scenario.robot,
+            controller=scenario.controller,
+            static_target=static,
+            scenario=scenario,
+            base_data=base_data,
+            plant=plant,
+        )
+        for k, v in entries.items()
+    )
     wheel_fields: dict[tuple[str, int], str] = {}
     for p in params:
         if p.family == "motor_time_constant" and plant == "physics":
-            raise (fpar / p.name).fail("the physics plant has no motor_time_constant (the MuJoCo "
-                                       "actuators have their own dynamics)")
+            raise (fpar / p.name).fail(
+                "the physics plant has no motor_time_constant (the MuJoCo "
+                "actuators have their own dynamics)"
+            )
         if p.family != "wheels":
             continue
-        for i in (range(scenario.robot.n_wheels) if p.index is None else (p.index,)):
+        for i in range(scenario.robot.n_wheels) if p.index is None else (p.index,):
             other = wheel_fields.get((p.field, i))
             if other is not None:
                 raise (fpar / p.name).fail(f"sets wheels[{i}].{p.field}, which {other} sets too")
@@ -399,48 +463,60 @@ def study_from_mapping(data, source: str = "<study>", base_dir: Path | None = No
     events = [p for p in params if p.family == "slip" and p.field.startswith("events.")]
     for p in events:
         for q in events:
-            if q is not p and q.field == p.field and (p.index is None or q.index is None) \
-                    and q.index != p.index:
-                raise (fpar / q.name).fail(f"sets {p.field.replace('events', 'slip.events')} "
-                                           f"of an event {p.name} sets too")
+            if (
+                q is not p
+                and q.field == p.field
+                and (p.index is None or q.index is None)
+                and q.index != p.index
+            ):
+                raise (fpar / q.name).fail(
+                    f"sets {p.field.replace('events', 'slip.events')} of an event {p.name} sets too"
+                )
     random = [p for p in params if p.is_random]
     sensors = scenario.sensors is not None
     if random:
         for key in ("samples", "seed"):
             if key not in m:
-                raise f.fail(f"missing required key {key!r} (the parameters "
-                             f"{', '.join(p.name for p in random)} are random)")
-        for key, top in (("samples", MAX_SAMPLES), ("seed", 2 ** 63 - 1)):
+                raise f.fail(
+                    f"missing required key {key!r} (the parameters "
+                    f"{', '.join(p.name for p in random)} are random)"
+                )
+        for key, top in (("samples", MAX_SAMPLES), ("seed", 2**63 - 1)):
             v = m[key]
             if isinstance(v, bool) or not isinstance(v, int):
                 raise (f / key).error(v, "must be a whole number")
             if not (1 if key == "samples" else 0) <= v <= top:
-                raise (f / key).error(v, f"must be between {1 if key == 'samples' else 0} "
-                                         f"and {top}")
+                raise (f / key).error(
+                    v, f"must be between {1 if key == 'samples' else 0} and {top}"
+                )
         samples, seed = int(m["samples"]), int(m["seed"])
     else:
         for key in ("samples",) + (() if sensors else ("seed",)):
             if key in m:
-                raise (f / key).fail("only with random parameters ({uniform: ...} or "
-                                     "{normal: ...}); every grid point is one case"
-                                     + ("" if key == "samples" else
-                                        " (or with sensors: the seed of their noise)"))
+                raise (f / key).fail(
+                    "only with random parameters ({uniform: ...} or "
+                    "{normal: ...}); every grid point is one case"
+                    + ("" if key == "samples" else " (or with sensors: the seed of their noise)")
+                )
         samples, seed = 1, None
-        if sensors:        # the sensor noise's seed: the study's, else the scenario's
+        if sensors:  # the sensor noise's seed: the study's, else the scenario's
             raw = m.get("seed", base_data.get("seed"))
             raw = 0 if raw is None else raw
-            if isinstance(raw, bool) or not isinstance(raw, int) or not 0 <= raw <= 2 ** 63 - 1:
-                raise (f / "seed").error(raw, f"must be a whole number between 0 and "
-                                              f"{2 ** 63 - 1}")
+            if isinstance(raw, bool) or not isinstance(raw, int) or not 0 <= raw <= 2**63 - 1:
+                raise (f / "seed").error(raw, f"must be a whole number between 0 and {2**63 - 1}")
             seed = int(raw)
 
-    detector = scenario.slip_detector is not None or any(p.family == "slip_detector"
-                                                         for p in params)
+    detector = scenario.slip_detector is not None or any(
+        p.family == "slip_detector" for p in params
+    )
     metrics = _metrics(m.get("metrics"), f / "metrics", scenario, plant, detector=detector)
     best, pareto, top = _summary(m.get("summary"), f / "summary", metrics)
     n_grid = math.prod(len(p.values) for p in params if not p.is_random)
-    chunk = (min(DEFAULT_CHUNK_SIZE["sensing"], max(1, n_grid * samples // 16))
-             if plant == "ideal" and _sensing(scenario, params) else DEFAULT_CHUNK_SIZE[plant])
+    chunk = (
+        min(DEFAULT_CHUNK_SIZE["sensing"], max(1, n_grid * samples // 16))
+        if plant == "ideal" and _sensing(scenario, params)
+        else DEFAULT_CHUNK_SIZE[plant]
+    )
     if "chunk_size" in m:
         v = (f / "chunk_size").number(m["chunk_size"], minimum=1, maximum=1_000_000)
         if not isinstance(m["chunk_size"], int):
@@ -452,17 +528,38 @@ def study_from_mapping(data, source: str = "<study>", base_dir: Path | None = No
     canon.pop("robot", None)
     # the content of the files read, not their names: an edited recorded path (or robot, or
     # scenario file) is another study, and its folder's results are never mixed with this one's
-    fingerprint = hashlib.sha256(json.dumps(
-        {"omnikin-study": 1, "study": canon, "files": [d for _, d in inputs]}, sort_keys=True,
-        separators=(",", ":"), default=str).encode("utf-8")).hexdigest()
-    study = Study(name=name, source=source, base=scenario, base_data=base_data, plant=plant,
-                  physics=physics, parameters=params, samples=samples, seed=seed,
-                  metrics=metrics, best=best, pareto=pareto, top=top, chunk_size=chunk,
-                  fingerprint=fingerprint, inputs=inputs)
+    fingerprint = hashlib.sha256(
+        json.dumps(
+            {"omnikin-study": 1, "study": canon, "files": [d for _, d in inputs]},
+            sort_keys=True,
+            separators=(",", ":"),
+            default=str,
+        ).encode("utf-8")
+    ).hexdigest()
+    study = Study(
+        name=name,
+        source=source,
+        base=scenario,
+        base_data=base_data,
+        plant=plant,
+        physics=physics,
+        parameters=params,
+        samples=samples,
+        seed=seed,
+        metrics=metrics,
+        best=best,
+        pareto=pareto,
+        top=top,
+        chunk_size=chunk,
+        fingerprint=fingerprint,
+        inputs=inputs,
+    )
     n = study.n_cases
     if n > max_cases:
-        sizes = " x ".join([f"{len(p.values)} ({p.name})" for p in params if not p.is_random]
-                           + ([f"{samples} samples"] if random else []))
+        sizes = " x ".join(
+            [f"{len(p.values)} ({p.name})" for p in params if not p.is_random]
+            + ([f"{samples} samples"] if random else [])
+        )
         raise f.fail(f"{sizes} = {n} cases: more than the {max_cases} accepted")
     return study
 
@@ -471,7 +568,7 @@ def _relative(path, base_dir: Path) -> str:
     """``path`` relative to the study file's folder (the same name wherever the folders are)."""
     try:
         return os.path.relpath(os.path.abspath(path), os.path.abspath(base_dir))
-    except ValueError:          # another drive (Windows)
+    except ValueError:  # another drive (Windows)
         return str(path)
 
 
@@ -482,19 +579,23 @@ def _digest(path) -> str:
     return hashlib.sha256(read_regular(path, max(MAX_CSV_BYTES, 1 << 26))).hexdigest()
 
 
-def _metrics(raw, f: Field, scenario: Scenario, plant: str, *, detector: bool
-             ) -> tuple[str, ...]:
+def _metrics(raw, f: Field, scenario: Scenario, plant: str, *, detector: bool) -> tuple[str, ...]:
     imp = scenario.imperfections
-    have = {"limit": scenario.wheel_speed_limit is not None,
-            "estimator": scenario.estimator is not None, "slip_detector": detector,
-            "slip_events": detector and imp is not None and bool(imp.slip_events)}
-    why = {"limit": "needs the scenario's wheel_speed_limit (the top speed is where a wheel "
-                    "reaches it)",
-           "estimator": "needs an estimator (the base scenario's estimator: and sensors:)",
-           "slip_detector": "needs a slip detector (slip_detector: in the base scenario, or a "
-                            "slip_detector.* parameter)",
-           "slip_events": "needs a slip detector and injected slip events (slip: {events: "
-                          "[...]} in the base scenario)"}
+    have = {
+        "limit": scenario.wheel_speed_limit is not None,
+        "estimator": scenario.estimator is not None,
+        "slip_detector": detector,
+        "slip_events": detector and imp is not None and bool(imp.slip_events),
+    }
+    why = {
+        "limit": "needs the scenario's wheel_speed_limit (the top speed is where a wheel "
+        "reaches it)",
+        "estimator": "needs an estimator (the base scenario's estimator: and sensors:)",
+        "slip_detector": "needs a slip detector (slip_detector: in the base scenario, or a "
+        "slip_detector.* parameter)",
+        "slip_events": "needs a slip detector and injected slip events (slip: {events: "
+        "[...]} in the base scenario)",
+    }
 
     def needs(metric: StudyMetric) -> list[str]:
         return (["limit"] if metric.needs_limit else []) + list(metric.needs)

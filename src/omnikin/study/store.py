@@ -29,8 +29,7 @@ from ..files import atomic_path, atomic_write_text, json_text
 from .execute import INTEGER_COLUMNS, STRING_COLUMNS, table_columns
 from .._checks import show
 
-__all__ = ["FORMATS", "StudyStore", "open_store", "pyarrow_available", "read_table",
-           "write_table"]
+__all__ = ["FORMATS", "StudyStore", "open_store", "pyarrow_available", "read_table", "write_table"]
 
 #: Table formats: ``auto`` is Parquet when pyarrow imports, else CSV.
 FORMATS = ("auto", "parquet", "csv")
@@ -52,7 +51,7 @@ def _typed(columns: dict, names) -> dict[str, np.ndarray]:
         values = columns[name]
         if name in STRING_COLUMNS:
             if isinstance(values, np.ndarray) and values.dtype == object:
-                out[name] = values      # chunk_table's and read_table's text (pyarrow checks it)
+                out[name] = values  # chunk_table's and read_table's text (pyarrow checks it)
                 continue
             out[name] = np.empty(len(values), dtype=object)
             out[name][:] = [v if isinstance(v, str) else str(v) for v in values]
@@ -71,8 +70,12 @@ def write_table(path, columns: dict, names, fmt: str) -> Path:
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        table = pa.table({k: (pa.array(v, type=pa.string()) if k in STRING_COLUMNS
-                              else pa.array(v)) for k, v in cols.items()})
+        table = pa.table(
+            {
+                k: (pa.array(v, type=pa.string()) if k in STRING_COLUMNS else pa.array(v))
+                for k, v in cols.items()
+            }
+        )
         with atomic_path(path) as tmp:
             pq.write_table(table, str(tmp))
         return Path(path)
@@ -81,9 +84,14 @@ def write_table(path, columns: dict, names, fmt: str) -> Path:
     w.writerow(list(names))
     n = len(cols[names[0]]) if names else 0
     for i in range(n):
-        w.writerow([cols[k][i] if k in STRING_COLUMNS else
-                    (int(cols[k][i]) if k in INTEGER_COLUMNS else repr(float(cols[k][i])))
-                    for k in names])
+        w.writerow(
+            [
+                cols[k][i]
+                if k in STRING_COLUMNS
+                else (int(cols[k][i]) if k in INTEGER_COLUMNS else repr(float(cols[k][i])))
+                for k in names
+            ]
+        )
     atomic_write_text(path, buf.getvalue())
     return Path(path)
 
@@ -96,8 +104,14 @@ def read_table(path, names=None) -> dict[str, np.ndarray]:
             import pyarrow.parquet as pq
 
             table = pq.read_table(str(p))
-            raw = {k: (table.column(k).to_pylist() if k in STRING_COLUMNS else
-                       table.column(k).to_numpy()) for k in table.column_names}
+            raw = {
+                k: (
+                    table.column(k).to_pylist()
+                    if k in STRING_COLUMNS
+                    else table.column(k).to_numpy()
+                )
+                for k in table.column_names
+            }
         else:
             with p.open(newline="", encoding="utf-8") as fh:
                 rows = list(csv.reader(fh))
@@ -109,11 +123,13 @@ def read_table(path, names=None) -> dict[str, np.ndarray]:
                 elif k not in STRING_COLUMNS:
                     raw[k] = [float(v) for v in raw[k]]
     except ImportError:
-        raise ConfigError(f"{p}: reading Parquet needs pyarrow ({install_hint('cluster')})"
-                          ) from None
+        raise ConfigError(
+            f"{p}: reading Parquet needs pyarrow ({install_hint('cluster')})"
+        ) from None
     except (OSError, ValueError, IndexError, KeyError) as exc:
-        raise ConfigError(f"{p}: not a study table ({type(exc).__name__}); delete it to have the "
-                          f"chunk run again") from None
+        raise ConfigError(
+            f"{p}: not a study table ({type(exc).__name__}); delete it to have the chunk run again"
+        ) from None
     names = list(raw) if names is None else list(names)
     missing = [k for k in names if k not in raw]
     if missing:
@@ -125,7 +141,7 @@ class StudyStore:
     """The output folder of one study (see the module docstring)."""
 
     def __init__(self, out: Path, study, fmt: str) -> None:
-        self._written: dict[str, dict] = {}      # chunk id -> the table this process wrote
+        self._written: dict[str, dict] = {}  # chunk id -> the table this process wrote
         self.out = Path(out)
         self.study = study
         self.format = fmt
@@ -147,15 +163,20 @@ class StudyStore:
         """Ids of the study's chunks whose files exist (complete by construction)."""
         if not self.chunk_dir.is_dir():
             return set()
-        have = {p.stem for p in self.chunk_dir.iterdir()
-                if p.suffix == self.suffix and not p.name.startswith(".")}
+        have = {
+            p.stem
+            for p in self.chunk_dir.iterdir()
+            if p.suffix == self.suffix and not p.name.startswith(".")
+        }
         return {c.id for c in self.study.chunks} & have
 
     def write_chunk(self, chunk, columns: dict) -> Path:
         cases = [int(i) for i in columns["case"]]
         if cases != list(chunk.cases):
-            raise ConfigError(f"chunk {chunk.id}: the table holds cases {cases[:5]}..., not the "
-                              f"chunk's {list(chunk.cases)[:5]}...")
+            raise ConfigError(
+                f"chunk {chunk.id}: the table holds cases {cases[:5]}..., not the "
+                f"chunk's {list(chunk.cases)[:5]}..."
+            )
         path = write_table(self.chunk_path(chunk), columns, self.columns, self.format)
         # what the file now holds (both formats round-trip every value exactly): the final
         # table needs no second read of it
@@ -178,16 +199,23 @@ class StudyStore:
 
 
 def _manifest(study, fmt: str) -> dict:
-    try:      # the file's bytes, for the record (the fingerprint is what must match)
+    try:  # the file's bytes, for the record (the fingerprint is what must match)
         digest = hashlib.sha256(Path(study.source).read_bytes()).hexdigest()
     except OSError:
         digest = None
-    return {"omnikin_study": 1, "name": study.name, "source": study.source,
-            "source_sha256": digest,
-            "fingerprint": study.fingerprint,
-            "inputs": [{"file": name, "sha256": digest} for name, digest in study.inputs],
-            "plant": study.plant, "n_cases": study.n_cases,
-            "n_chunks": len(study.chunks), "chunk_size": study.chunk_size, "format": fmt}
+    return {
+        "omnikin_study": 1,
+        "name": study.name,
+        "source": study.source,
+        "source_sha256": digest,
+        "fingerprint": study.fingerprint,
+        "inputs": [{"file": name, "sha256": digest} for name, digest in study.inputs],
+        "plant": study.plant,
+        "n_cases": study.n_cases,
+        "n_chunks": len(study.chunks),
+        "chunk_size": study.chunk_size,
+        "format": fmt,
+    }
 
 
 def _changed_input(manifest: dict, study):
@@ -223,33 +251,42 @@ def open_store(out, study, fmt: str = "auto", *, create: bool = True) -> StudySt
             if not isinstance(data, dict) or data.get("omnikin_study") != 1:
                 raise ValueError("not a study manifest")
         except (OSError, ValueError, UnicodeDecodeError):
-            raise ConfigError(f"--out {base}: {MANIFEST} is not an omnikin study manifest; "
-                              f"use another folder") from None
+            raise ConfigError(
+                f"--out {base}: {MANIFEST} is not an omnikin study manifest; use another folder"
+            ) from None
         if data.get("fingerprint") != study.fingerprint:
             changed = _changed_input(data, study)
             if changed is not None:
                 raise ConfigError(
                     f"--out {base}: {changed} changed since this folder's results were computed "
                     f"(this study reads it): resuming would mix results of the old and the new "
-                    f"file; restore the file, or use another --out folder")
+                    f"file; restore the file, or use another --out folder"
+                )
             raise ConfigError(
                 f"--out {base}: holds results of another study ({data.get('name')!r} from "
                 f"{data.get('source')!r}, fingerprint {str(data.get('fingerprint'))[:12]}); "
                 f"this study ({study.name!r}, fingerprint {study.fingerprint[:12]}) does not mix "
-                f"its results with them: use another --out folder")
+                f"its results with them: use another --out folder"
+            )
         kept = data.get("format")
         if kept not in ("parquet", "csv"):
             raise ConfigError(f"--out {base}: {MANIFEST} names no table format")
         if fmt not in ("auto", kept):
-            raise ConfigError(f"--out {base}: this study's chunks are {kept} files; resume with "
-                              f"--format {kept} (or auto)")
+            raise ConfigError(
+                f"--out {base}: this study's chunks are {kept} files; resume with "
+                f"--format {kept} (or auto)"
+            )
         if kept == "parquet" and not pyarrow_available():
-            raise ConfigError(f"--out {base}: the chunks are Parquet files, which need pyarrow "
-                              f"({install_hint('cluster')})")
+            raise ConfigError(
+                f"--out {base}: the chunks are Parquet files, which need pyarrow "
+                f"({install_hint('cluster')})"
+            )
         return StudyStore(base, study, kept)
     if base.is_dir() and any(base.iterdir()):
-        raise ConfigError(f"--out {base}: not empty and not a study folder (no {MANIFEST}); "
-                          f"use a new or empty folder")
+        raise ConfigError(
+            f"--out {base}: not empty and not a study folder (no {MANIFEST}); "
+            f"use a new or empty folder"
+        )
     if fmt == "auto":
         fmt = "parquet" if pyarrow_available() else "csv"
     elif fmt == "parquet" and not pyarrow_available():

@@ -10,8 +10,15 @@ import numpy as np
 
 from .metrics import METRICS
 
-__all__ = ["pareto_front", "summarize", "summary_markdown", "metric_figure", "pareto_figure",
-           "best_design_region", "region_figure"]
+__all__ = [
+    "pareto_front",
+    "summarize",
+    "summary_markdown",
+    "metric_figure",
+    "pareto_figure",
+    "best_design_region",
+    "region_figure",
+]
 
 
 def pareto_front(a, b, senses=("min", "min")) -> np.ndarray:
@@ -37,7 +44,7 @@ def pareto_front(a, b, senses=("min", "min")) -> np.ndarray:
             keep.append(i)
             best_y = y[i]
             last = (x[i], y[i])
-        elif last is not None and (x[i], y[i]) == last:    # an equal point is not dominated
+        elif last is not None and (x[i], y[i]) == last:  # an equal point is not dominated
             keep.append(i)
     return np.array(keep, dtype=int)
 
@@ -59,12 +66,16 @@ def summarize(study, table) -> dict:
     ok = _ok(table)
     sense = METRICS[study.best].sense
     values = np.asarray(table[study.best], dtype=float)
-    key = np.where(ok, values if sense == "min" else -values, np.nan)     # inf ranks last
-    ranked = [i for i in np.argsort(key, kind="stable") if not np.isnan(key[i])][:study.top]
+    key = np.where(ok, values if sense == "min" else -values, np.nan)  # inf ranks last
+    ranked = [i for i in np.argsort(key, kind="stable") if not np.isnan(key[i])][: study.top]
     summary = {
-        "name": study.name, "plant": study.plant, "n_cases": int(len(ok)),
-        "n_ok": int(ok.sum()), "n_failed": int((~ok).sum()),
-        "best_by": study.best, "best_sense": sense,
+        "name": study.name,
+        "plant": study.plant,
+        "n_cases": int(len(ok)),
+        "n_ok": int(ok.sum()),
+        "n_failed": int((~ok).sum()),
+        "best_by": study.best,
+        "best_sense": sense,
         "best": [_row(study, table, i) for i in ranked],
     }
     if study.pareto is not None:
@@ -72,9 +83,11 @@ def summarize(study, table) -> dict:
         a = np.where(ok, table[ma], np.nan)
         b = np.where(ok, table[mb], np.nan)
         front = pareto_front(a, b, (METRICS[ma].sense, METRICS[mb].sense))
-        summary["pareto"] = {"metrics": [ma, mb],
-                             "senses": [METRICS[ma].sense, METRICS[mb].sense],
-                             "cases": [_row(study, table, i) for i in front]}
+        summary["pareto"] = {
+            "metrics": [ma, mb],
+            "senses": [METRICS[ma].sense, METRICS[mb].sense],
+            "cases": [_row(study, table, i) for i in front],
+        }
     reasons = Counter(str(r) for r, good in zip(table["reason"], ok) if not good)
     summary["failures"] = [{"reason": r, "cases": n} for r, n in reasons.most_common(20)]
     return summary
@@ -91,24 +104,34 @@ def summary_markdown(study, summary: dict) -> str:
 
     def table(rows):
         head = "| " + " | ".join(cols) + " |\n|" + "---|" * len(cols) + "\n"
-        return head + "".join("| " + " | ".join(
-            r[c] if c == "case_id" else _fmt(r[c]) for c in cols) + " |\n" for r in rows)
+        return head + "".join(
+            "| " + " | ".join(r[c] if c == "case_id" else _fmt(r[c]) for c in cols) + " |\n"
+            for r in rows
+        )
 
-    text = [f"# Study {summary['name']}\n",
-            f"{summary['n_cases']} cases on the {summary['plant']} plant: {summary['n_ok']} ok, "
-            f"{summary['n_failed']} failed.\n",
-            f"## Best {len(summary['best'])} by {summary['best_by']} "
-            f"({'lower' if summary['best_sense'] == 'min' else 'higher'} is better)\n",
-            table(summary["best"])]
+    text = [
+        f"# Study {summary['name']}\n",
+        f"{summary['n_cases']} cases on the {summary['plant']} plant: {summary['n_ok']} ok, "
+        f"{summary['n_failed']} failed.\n",
+        f"## Best {len(summary['best'])} by {summary['best_by']} "
+        f"({'lower' if summary['best_sense'] == 'min' else 'higher'} is better)\n",
+        table(summary["best"]),
+    ]
     if "pareto" in summary:
         ma, mb = summary["pareto"]["metrics"]
         sa, sb = summary["pareto"]["senses"]
-        text += [f"## Pareto front: {ma} ({sa}) vs {mb} ({sb})\n",
-                 table(summary["pareto"]["cases"])]
+        text += [
+            f"## Pareto front: {ma} ({sa}) vs {mb} ({sb})\n",
+            table(summary["pareto"]["cases"]),
+        ]
     if summary["failures"]:
         text.append("## Failed cases\n")
-        text.append("| cases | reason |\n|---|---|\n" + "".join(
-            f"| {f['cases']} | {f['reason'].replace('|', '/')} |\n" for f in summary["failures"]))
+        text.append(
+            "| cases | reason |\n|---|---|\n"
+            + "".join(
+                f"| {f['cases']} | {f['reason'].replace('|', '/')} |\n" for f in summary["failures"]
+            )
+        )
     return "\n".join(text)
 
 
@@ -130,16 +153,21 @@ def metric_figure(study, table, metric: str):
         x = np.asarray(table[p.name], dtype=float)
         ax.scatter(x[good], y[good], s=10, alpha=0.6)
         if (~ok).any():
-            ax.plot(x[~ok], np.full(int((~ok).sum()), 0.02), "x", color="tab:red",
-                    transform=ax.get_xaxis_transform(), label="failed")
+            ax.plot(
+                x[~ok],
+                np.full(int((~ok).sum()), 0.02),
+                "x",
+                color="tab:red",
+                transform=ax.get_xaxis_transform(),
+                label="failed",
+            )
             ax.legend(loc="best", fontsize="small")
         ax.set_xlabel(p.name)
         ax.set_ylabel(f"{metric} [{m.unit}]")
         ax.grid(True, alpha=0.3)
-    for ax in axes[len(params):]:
+    for ax in axes[len(params) :]:
         ax.set_visible(False)
-    fig.suptitle(f"{study.name}: {metric} ({'higher' if m.sense == 'max' else 'lower'} is "
-                 f"better)")
+    fig.suptitle(f"{study.name}: {metric} ({'higher' if m.sense == 'max' else 'lower'} is better)")
     return fig
 
 
@@ -151,11 +179,16 @@ def pareto_figure(study, table, summary: dict):
     ok = _ok(table)
     fig = Figure(figsize=(6, 4.5), layout="constrained")
     ax = fig.subplots()
-    ax.scatter(np.asarray(table[ma])[ok], np.asarray(table[mb])[ok], s=10, alpha=0.5,
-               label="cases")
+    ax.scatter(np.asarray(table[ma])[ok], np.asarray(table[mb])[ok], s=10, alpha=0.5, label="cases")
     front = summary["pareto"]["cases"]
-    ax.plot([r[ma] for r in front], [r[mb] for r in front], "o-", color="tab:red", ms=4,
-            label="Pareto front")
+    ax.plot(
+        [r[ma] for r in front],
+        [r[mb] for r in front],
+        "o-",
+        color="tab:red",
+        ms=4,
+        label="Pareto front",
+    )
     ax.set_xlabel(f"{ma} [{METRICS[ma].unit}] ({METRICS[ma].sense})")
     ax.set_ylabel(f"{mb} [{METRICS[mb].unit}] ({METRICS[mb].sense})")
     ax.grid(True, alpha=0.3)
@@ -189,5 +222,8 @@ def region_figure(study, summary: dict):
     if found is None:
         return None
     best = summary["best"][0]
-    return limits_figure(found[1], title=f"{study.name}: feasible speeds of the best design by "
-                                         f"{study.best} (case {best['case_id']})")
+    return limits_figure(
+        found[1],
+        title=f"{study.name}: feasible speeds of the best design by "
+        f"{study.best} (case {best['case_id']})",
+    )

@@ -51,8 +51,12 @@ report that compares the two.
 from .base import StaticTarget, Target
 from .demand import WheelDemand, wheel_demand
 from .heading import HEADING_GRID_STEP, HEADING_MAX_BISECTIONS, MAX_HEADING_TIME
-from .printed import (PRINTED_DENOMINATOR_FLOOR, PRINTED_PAPER_DERIVATIVES, PrintedPaperTarget,
-                      printed_paper_derivatives)
+from .printed import (
+    PRINTED_DENOMINATOR_FLOOR,
+    PRINTED_PAPER_DERIVATIVES,
+    PrintedPaperTarget,
+    printed_paper_derivatives,
+)
 from .trajectory import PAPER_MOVING_TARGETS, TrajectoryTarget, paper_moving_target
 
 __all__ = [

@@ -79,11 +79,18 @@ class StaticTarget:
     is_static: bool = field(default=True, init=False)
 
     def __post_init__(self) -> None:
-        arr = finite_array("StaticTarget.pose", self.pose, 3,
-                           "coordinate (x [m], y [m], theta [rad])", error=SimulationError)
+        arr = finite_array(
+            "StaticTarget.pose",
+            self.pose,
+            3,
+            "coordinate (x [m], y [m], theta [rad])",
+            error=SimulationError,
+        )
         if arr.shape != (3,):
-            raise SimulationError(f"StaticTarget.pose has shape {arr.shape}: expected (3,) = "
-                                  "(x [m], y [m], theta [rad])")
+            raise SimulationError(
+                f"StaticTarget.pose has shape {arr.shape}: expected (3,) = "
+                "(x [m], y [m], theta [rad])"
+            )
         object.__setattr__(self, "pose", tuple(float(v) for v in arr))
 
     @classmethod
@@ -111,5 +118,3 @@ class StaticTarget:
     def to_mapping(self) -> dict:
         """The scenario-file form, accepted by :func:`target_from_mapping`."""
         return {"type": "static", "x": self.x, "y": self.y, "theta_rad": self.theta}
-
-

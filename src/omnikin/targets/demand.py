@@ -94,16 +94,20 @@ class WheelDemand:
         parts = []
         if self.over_speed_fraction > 0.0:
             peak, lim = apart([self.peak_speed, self.wheel_speed_limit], start=4)
-            parts.append(f"wheel speeds up to {peak} rad/s (t = "
-                         f"{self.peak_speed_time:.4g} s) against the limit of "
-                         f"{lim} rad/s: beyond it at "
-                         f"{_share(self.over_speed_fraction)} of the samples")
+            parts.append(
+                f"wheel speeds up to {peak} rad/s (t = "
+                f"{self.peak_speed_time:.4g} s) against the limit of "
+                f"{lim} rad/s: beyond it at "
+                f"{_share(self.over_speed_fraction)} of the samples"
+            )
         if self.over_acceleration_fraction > 0.0:
             peak, lim = apart([self.peak_acceleration, self.wheel_acceleration_limit], start=4)
-            parts.append(f"wheel accelerations up to {peak} rad/s² (t = "
-                         f"{self.peak_acceleration_time:.4g} s) against the limit of "
-                         f"{lim} rad/s²: beyond it at "
-                         f"{_share(self.over_acceleration_fraction)} of the steps")
+            parts.append(
+                f"wheel accelerations up to {peak} rad/s² (t = "
+                f"{self.peak_acceleration_time:.4g} s) against the limit of "
+                f"{lim} rad/s²: beyond it at "
+                f"{_share(self.over_acceleration_fraction)} of the steps"
+            )
         return ("the target needs " + "; and ".join(parts)) if parts else ""
 
 
@@ -112,8 +116,14 @@ def _share(fraction: float) -> str:
     return f"{fraction:.0%}" if fraction >= 0.005 else f"{fraction:.2g} (under 1%)"
 
 
-def wheel_demand(robot, target, t, *, wheel_speed_limit: float | None = None,
-                 wheel_acceleration_limit: float | None = None) -> WheelDemand:
+def wheel_demand(
+    robot,
+    target,
+    t,
+    *,
+    wheel_speed_limit: float | None = None,
+    wheel_acceleration_limit: float | None = None,
+) -> WheelDemand:
     """The demand of following ``target`` exactly at the sample times ``t`` (evenly spaced, as
     the simulator's; module documentation).
 
@@ -146,10 +156,16 @@ def wheel_demand(robot, target, t, *, wheel_speed_limit: float | None = None,
     SimulationError
         A limit that is not a number > 0, fewer than one sample, or a target that is not finite.
     """
-    limit = None if wheel_speed_limit is None else number(
-        "wheel_speed_limit", wheel_speed_limit, low=0.0)
-    accel = None if wheel_acceleration_limit is None else number(
-        "wheel_acceleration_limit", wheel_acceleration_limit, low=0.0)
+    limit = (
+        None
+        if wheel_speed_limit is None
+        else number("wheel_speed_limit", wheel_speed_limit, low=0.0)
+    )
+    accel = (
+        None
+        if wheel_acceleration_limit is None
+        else number("wheel_acceleration_limit", wheel_acceleration_limit, low=0.0)
+    )
     times = as_times(t)
     if times.size == 0:
         raise SimulationError("t: expected at least one sample time")
@@ -157,7 +173,7 @@ def wheel_demand(robot, target, t, *, wheel_speed_limit: float | None = None,
     pose, vel = np.asarray(pose, dtype=float), np.asarray(vel, dtype=float)
     if not (np.all(np.isfinite(pose)) and np.all(np.isfinite(vel))):
         raise SimulationError("the target is not finite at the sample times")
-    u = robot.wheel_speeds(vel, pose[:, 2])                            # (K, n), Eq.27
+    u = robot.wheel_speeds(vel, pose[:, 2])  # (K, n), Eq.27
     speed = np.max(np.abs(u), axis=1)
     k_speed = int(np.argmax(speed))
     if times.size > 1:
@@ -169,7 +185,19 @@ def wheel_demand(robot, target, t, *, wheel_speed_limit: float | None = None,
         change = np.zeros(0)
         peak_acc, acc_time = 0.0, float(times[0])
     over_speed = 0.0 if limit is None else float(np.mean(speed > limit * (1.0 + ROUNDING)))
-    over_acc = (0.0 if accel is None or change.size == 0
-                else float(np.mean(change > accel * (1.0 + ROUNDING))))
-    return WheelDemand(float(speed[k_speed]), float(times[k_speed]), peak_acc, acc_time,
-                       float(speed[0]), over_speed, over_acc, limit, accel)
+    over_acc = (
+        0.0
+        if accel is None or change.size == 0
+        else float(np.mean(change > accel * (1.0 + ROUNDING)))
+    )
+    return WheelDemand(
+        float(speed[k_speed]),
+        float(times[k_speed]),
+        peak_acc,
+        acc_time,
+        float(speed[0]),
+        over_speed,
+        over_acc,
+        limit,
+        accel,
+    )

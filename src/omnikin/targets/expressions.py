@@ -104,25 +104,60 @@ MAX_DERIVATIVE_COST = 20_000
 
 #: The allowed functions and their numbers of arguments.
 FUNCTIONS: dict[str, int] = {
-    "sin": 1, "cos": 1, "tan": 1, "asin": 1, "acos": 1, "atan": 1, "atan2": 2,
-    "sinh": 1, "cosh": 1, "tanh": 1, "exp": 1, "log": 1, "sqrt": 1,
-    "abs": 1, "sign": 1, "min": 2, "max": 2,
+    "sin": 1,
+    "cos": 1,
+    "tan": 1,
+    "asin": 1,
+    "acos": 1,
+    "atan": 1,
+    "atan2": 2,
+    "sinh": 1,
+    "cosh": 1,
+    "tanh": 1,
+    "exp": 1,
+    "log": 1,
+    "sqrt": 1,
+    "abs": 1,
+    "sign": 1,
+    "min": 2,
+    "max": 2,
 }
 #: The allowed names: the time and two constants.
 NAMES = ("t", "pi", "e")
 
 _BINOPS = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.Div: "/", ast.Pow: "**"}
-_BAD_BINOPS = {ast.FloorDiv: "//", ast.Mod: "%", ast.MatMult: "@", ast.LShift: "<<",
-               ast.RShift: ">>", ast.BitOr: "|", ast.BitXor: "^", ast.BitAnd: "&"}
+_BAD_BINOPS = {
+    ast.FloorDiv: "//",
+    ast.Mod: "%",
+    ast.MatMult: "@",
+    ast.LShift: "<<",
+    ast.RShift: ">>",
+    ast.BitOr: "|",
+    ast.BitXor: "^",
+    ast.BitAnd: "&",
+}
 _KINDS = {
-    ast.Lambda: "lambda", ast.ListComp: "list comprehension", ast.SetComp: "set comprehension",
-    ast.DictComp: "dict comprehension", ast.GeneratorExp: "generator expression",
-    ast.Compare: "comparison", ast.BoolOp: "boolean operator ('and'/'or')",
-    ast.IfExp: "conditional expression", ast.JoinedStr: "f-string",
-    ast.FormattedValue: "f-string", ast.NamedExpr: "assignment expression (:=)",
-    ast.Tuple: "tuple", ast.List: "list", ast.Set: "set", ast.Dict: "dict",
-    ast.Starred: "starred expression", ast.Await: "await", ast.Yield: "yield",
-    ast.YieldFrom: "yield", ast.Slice: "slice", ast.Subscript: "subscript",
+    ast.Lambda: "lambda",
+    ast.ListComp: "list comprehension",
+    ast.SetComp: "set comprehension",
+    ast.DictComp: "dict comprehension",
+    ast.GeneratorExp: "generator expression",
+    ast.Compare: "comparison",
+    ast.BoolOp: "boolean operator ('and'/'or')",
+    ast.IfExp: "conditional expression",
+    ast.JoinedStr: "f-string",
+    ast.FormattedValue: "f-string",
+    ast.NamedExpr: "assignment expression (:=)",
+    ast.Tuple: "tuple",
+    ast.List: "list",
+    ast.Set: "set",
+    ast.Dict: "dict",
+    ast.Starred: "starred expression",
+    ast.Await: "await",
+    ast.Yield: "yield",
+    ast.YieldFrom: "yield",
+    ast.Slice: "slice",
+    ast.Subscript: "subscript",
     ast.Attribute: "attribute access",
 }
 
@@ -150,8 +185,11 @@ def _smooth_functions():
 
     def numpy_code(name):
         def code(self, printer):
-            return f"{printer._module_format(printer._module + '.' + name)}" \
-                   f"({printer._print(self.args[0])})"
+            return (
+                f"{printer._module_format(printer._module + '.' + name)}"
+                f"({printer._print(self.args[0])})"
+            )
+
         return code
 
     def abs_eval(cls, x):
@@ -176,18 +214,30 @@ def _smooth_functions():
             return -cls(-x)
         return None
 
-    sign = type("sign", (sp.Function,), {
-        "nargs": 1, "eval": classmethod(sign_eval),
-        "fdiff": lambda self, argindex=1: sp.S.Zero,
-        "_numpycode": numpy_code("sign"), "_pythoncode": numpy_code("sign"),
-        "__module__": __name__,
-    })
-    abs_ = type("abs", (sp.Function,), {
-        "nargs": 1, "eval": classmethod(abs_eval),
-        "fdiff": lambda self, argindex=1: sign(self.args[0]),
-        "_numpycode": numpy_code("abs"), "_pythoncode": numpy_code("abs"),
-        "__module__": __name__,
-    })
+    sign = type(
+        "sign",
+        (sp.Function,),
+        {
+            "nargs": 1,
+            "eval": classmethod(sign_eval),
+            "fdiff": lambda self, argindex=1: sp.S.Zero,
+            "_numpycode": numpy_code("sign"),
+            "_pythoncode": numpy_code("sign"),
+            "__module__": __name__,
+        },
+    )
+    abs_ = type(
+        "abs",
+        (sp.Function,),
+        {
+            "nargs": 1,
+            "eval": classmethod(abs_eval),
+            "fdiff": lambda self, argindex=1: sign(self.args[0]),
+            "_numpycode": numpy_code("abs"),
+            "_pythoncode": numpy_code("abs"),
+            "__module__": __name__,
+        },
+    )
     _SYMPY["abs"], _SYMPY["sign"] = abs_, sign
     return abs_, sign
 
@@ -198,9 +248,21 @@ def _function_table():
     sp = _sympy()
     abs_, sign = _smooth_functions()
     table = {
-        "sin": sp.sin, "cos": sp.cos, "tan": sp.tan, "asin": sp.asin, "acos": sp.acos,
-        "atan": sp.atan, "atan2": sp.atan2, "sinh": sp.sinh, "cosh": sp.cosh, "tanh": sp.tanh,
-        "exp": sp.exp, "log": sp.log, "sqrt": sp.sqrt, "abs": abs_, "sign": sign,
+        "sin": sp.sin,
+        "cos": sp.cos,
+        "tan": sp.tan,
+        "asin": sp.asin,
+        "acos": sp.acos,
+        "atan": sp.atan,
+        "atan2": sp.atan2,
+        "sinh": sp.sinh,
+        "cosh": sp.cosh,
+        "tanh": sp.tanh,
+        "exp": sp.exp,
+        "log": sp.log,
+        "sqrt": sp.sqrt,
+        "abs": abs_,
+        "sign": sign,
         "min": lambda a, b: (a + b - abs_(a - b)) / 2,
         "max": lambda a, b: (a + b + abs_(a - b)) / 2,
     }
@@ -243,7 +305,8 @@ class Expression:
         prefix = f"{name}: " if name else ""
         if isinstance(expr, bool) or not isinstance(expr, (int, float, sp.Basic)):
             raise ExpressionError(
-                f"{prefix}expected a sympy expression in t or a number, got {type(expr).__name__}")
+                f"{prefix}expected a sympy expression in t or a number, got {type(expr).__name__}"
+            )
         expr = sp.sympify(expr)  # a number or an existing sympy object: no parsing of text
         if not isinstance(expr, sp.Expr):
             raise ExpressionError(f"{prefix}{expr!r} is not a scalar expression")
@@ -251,7 +314,8 @@ class Expression:
         others = sorted(str(s) for s in expr.free_symbols if s.name != "t")
         if others:
             raise ExpressionError(
-                f"{prefix}unknown symbols {', '.join(others)}: only the time t is allowed")
+                f"{prefix}unknown symbols {', '.join(others)}: only the time t is allowed"
+            )
         expr = expr.subs({s: t for s in expr.free_symbols})
         return _finish(expr, str(expr) if text is None else text, prefix)
 
@@ -327,10 +391,12 @@ def _compile(expr) -> Callable:
     """
     sp = _sympy()
     expr = _fold_constants(expr)
-    numbers = {a: sp.Float(a, 17) for a in expr.atoms(sp.Rational)
-               if not a.is_Integer or abs(a) > 2**53}
-    fn = sp.lambdify(time_symbol(), expr.xreplace(numbers) if numbers else expr,
-                     modules="numpy", cse=True)
+    numbers = {
+        a: sp.Float(a, 17) for a in expr.atoms(sp.Rational) if not a.is_Integer or abs(a) > 2**53
+    }
+    fn = sp.lambdify(
+        time_symbol(), expr.xreplace(numbers) if numbers else expr, modules="numpy", cse=True
+    )
 
     def evaluate(t):
         arr = np.asarray(t, dtype=float)
@@ -373,13 +439,13 @@ def parse_expression(text, *, name: str | None = None) -> Expression:
     except _Reject as exc:
         where = f" (column {exc.column})" if exc.column is not None else ""
         message = str(exc)
-        if where and "; " in message:   # "foo is not an allowed function (column 1); allowed: .."
+        if where and "; " in message:  # "foo is not an allowed function (column 1); allowed: .."
             head, tail = message.split("; ", 1)
             message = f"{head}{where}; {tail}"
         else:
             message += where
         raise ExpressionError(prefix + message) from None
-    except RecursionError:      # not expected within MAX_DEPTH; a last line of defence
+    except RecursionError:  # not expected within MAX_DEPTH; a last line of defence
         raise ExpressionError(prefix + "expression is too deeply nested") from None
     return _finish(value, source, prefix)
 
@@ -403,7 +469,7 @@ def _finish(value, text: str, prefix: str) -> Expression:
 
 def _clean(expr):
     sp = _sympy()
-    if expr.has(sp.DiracDelta):   # from sympy's own Abs/sign/Heaviside, if a caller used them
+    if expr.has(sp.DiracDelta):  # from sympy's own Abs/sign/Heaviside, if a caller used them
         expr = expr.replace(sp.DiracDelta, lambda *args: sp.S.Zero)
     return expr
 
@@ -411,8 +477,11 @@ def _clean(expr):
 def _check_tree(expr, what: str) -> None:
     sp = _sympy()
     if expr.has(sp.Derivative, sp.Subs, sp.Integral):
-        raise _Reject(f"the {what} cannot be written in closed form "
-                      f"(abs or sign of an expression that may be complex?)", None)
+        raise _Reject(
+            f"the {what} cannot be written in closed form "
+            f"(abs or sign of an expression that may be complex?)",
+            None,
+        )
     if expr.has(sp.zoo, sp.nan, sp.oo, -sp.oo):
         raise _Reject(f"the {what} is undefined (division by zero or an infinite limit)", None)
     if expr.has(sp.I):
@@ -423,8 +492,9 @@ def _parse(text):
     if not isinstance(text, str):
         raise _Reject(f"expected a string, got {type(text).__name__}", None)
     if len(text) > MAX_LENGTH:
-        raise _Reject(f"expression of {len(text)} characters; at most {MAX_LENGTH} are accepted",
-                      None)
+        raise _Reject(
+            f"expression of {len(text)} characters; at most {MAX_LENGTH} are accepted", None
+        )
     for i, ch in enumerate(text):
         if not " " <= ch <= "~":
             raise _Reject(f"character {ch!r} is not allowed (printable ASCII only)", i + 1)
@@ -433,7 +503,7 @@ def _parse(text):
         raise _Reject("empty expression", None)
     offset = len(text) - len(stripped)
     try:
-        with warnings.catch_warnings():   # "invalid decimal literal", "invalid escape": refuse
+        with warnings.catch_warnings():  # "invalid decimal literal", "invalid escape": refuse
             warnings.simplefilter("error")
             tree = ast.parse(stripped, mode="eval")
     except Warning as exc:
@@ -517,23 +587,31 @@ class _Builder:
             node, depth = stack.pop()
             nodes += 1
             if nodes > MAX_NODES:
-                raise _Reject(f"expression has more than {MAX_NODES} parts; "
-                              f"at most {MAX_NODES} are accepted", None)
+                raise _Reject(
+                    f"expression has more than {MAX_NODES} parts; at most {MAX_NODES} are accepted",
+                    None,
+                )
             if depth > MAX_DEPTH:
-                raise _Reject(f"expression is nested more than {MAX_DEPTH} levels deep",
-                              self.col(node))
+                raise _Reject(
+                    f"expression is nested more than {MAX_DEPTH} levels deep", self.col(node)
+                )
             try:
                 self.check_syntax(node)
             except _Reject as exc:
                 named = isinstance(node, ast.Name) or (
-                    isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
-                    and node.func.id not in FUNCTIONS)
+                    isinstance(node, ast.Call)
+                    and isinstance(node.func, ast.Name)
+                    and node.func.id not in FUNCTIONS
+                )
                 found.append((exc.column or 0, 0 if named else 1, depth, len(found), exc))
             group = _group(node)
             for child in ast.iter_child_nodes(node):
-                if isinstance(node, ast.Call) and child is node.func \
-                        and isinstance(child, ast.Name):
-                    continue            # checked with the call
+                if (
+                    isinstance(node, ast.Call)
+                    and child is node.func
+                    and isinstance(child, ast.Name)
+                ):
+                    continue  # checked with the call
                 if isinstance(child, ast.keyword):
                     child = child.value
                 if isinstance(child, ast.expr):
@@ -560,8 +638,9 @@ class _Builder:
             symbol = _BAD_BINOPS.get(type(node.op))
             if symbol is not None:
                 hint = " (use ** for powers)" if symbol == "^" else ""
-                raise _Reject(f"operator '{symbol}' is not allowed{hint}",
-                              self.operator_column(node))
+                raise _Reject(
+                    f"operator '{symbol}' is not allowed{hint}", self.operator_column(node)
+                )
         elif isinstance(node, ast.Call):
             self.check_call(node)
         elif isinstance(node, ast.Attribute):
@@ -574,52 +653,66 @@ class _Builder:
 
     def check_call(self, node) -> None:
         if not isinstance(node.func, ast.Name):
-            raise _Reject(f"only named functions can be called, not "
-                          f"'{self.segment(node.func)}'", self.col(node))
+            raise _Reject(
+                f"only named functions can be called, not '{self.segment(node.func)}'",
+                self.col(node),
+            )
         fname = node.func.id
         if fname not in FUNCTIONS:
-            raise _Reject(f"{fname} is not an allowed function; "
-                          f"allowed: {', '.join(sorted(FUNCTIONS))}", self.col(node))
+            raise _Reject(
+                f"{fname} is not an allowed function; allowed: {', '.join(sorted(FUNCTIONS))}",
+                self.col(node),
+            )
         if node.keywords:
             kw = node.keywords[0]
             label = f"'{kw.arg}='" if kw.arg else "'**'"
-            raise _Reject(f"keyword argument {label} is not allowed in {fname}(...)",
-                          self.col(kw))
+            raise _Reject(f"keyword argument {label} is not allowed in {fname}(...)", self.col(kw))
         for arg in node.args:
             if isinstance(arg, ast.Starred):
                 raise _Reject(f"starred argument is not allowed in {fname}(...)", self.col(arg))
         arity = FUNCTIONS[fname]
         if len(node.args) != arity:
             plural = "" if arity == 1 else "s"
-            raise _Reject(f"{fname} takes {arity} argument{plural}, got {len(node.args)}",
-                          self.col(node))
+            raise _Reject(
+                f"{fname} takes {arity} argument{plural}, got {len(node.args)}", self.col(node)
+            )
 
     def check_constant(self, value, node) -> None:
         """A constant sub-expression must be a finite real of bounded size."""
         sp = self.sp
         if not value.is_number:
             if value.has(sp.zoo, sp.nan, sp.oo, -sp.oo):
-                raise _Reject(f"'{self.segment(node)}' is undefined (division by zero?)",
-                              self.col(node))
+                raise _Reject(
+                    f"'{self.segment(node)}' is undefined (division by zero?)", self.col(node)
+                )
             if value.has(sp.I):
                 raise _Reject(f"'{self.segment(node)}' is not real-valued", self.col(node))
             # sympy distributes powers over products: (1000*t)**100 has the factor 10**300
             for number in value.atoms(sp.Rational):
                 if max(abs(number.p).bit_length(), number.q.bit_length()) > MAX_RATIONAL_BITS:
-                    raise _Reject(f"'{self.segment(node)}' has a constant that needs more than "
-                                  f"{MAX_RATIONAL_BITS} bits", self.col(node))
+                    raise _Reject(
+                        f"'{self.segment(node)}' has a constant that needs more than "
+                        f"{MAX_RATIONAL_BITS} bits",
+                        self.col(node),
+                    )
                 if abs(number) > MAX_CONSTANT:
-                    raise _Reject(f"'{self.segment(node)}' has a constant factor "
-                                  f"{float(number):.3g}, larger than {MAX_CONSTANT:g} in "
-                                  f"magnitude", self.col(node))
+                    raise _Reject(
+                        f"'{self.segment(node)}' has a constant factor "
+                        f"{float(number):.3g}, larger than {MAX_CONSTANT:g} in "
+                        f"magnitude",
+                        self.col(node),
+                    )
             return
         if isinstance(value, sp.Rational):
             if max(abs(value.p).bit_length(), value.q.bit_length()) > MAX_RATIONAL_BITS:
-                raise _Reject(f"constant '{self.segment(node)}' needs more than "
-                              f"{MAX_RATIONAL_BITS} bits", self.col(node))
+                raise _Reject(
+                    f"constant '{self.segment(node)}' needs more than {MAX_RATIONAL_BITS} bits",
+                    self.col(node),
+                )
         if value.has(sp.zoo, sp.nan, sp.oo, -sp.oo):
-            raise _Reject(f"'{self.segment(node)}' is undefined (division by zero?)",
-                          self.col(node))
+            raise _Reject(
+                f"'{self.segment(node)}' is undefined (division by zero?)", self.col(node)
+            )
         try:
             number = value.evalf(20, maxn=60)
             real = bool(number.is_real) and bool(number.is_finite)
@@ -627,11 +720,15 @@ class _Builder:
         except (TypeError, ValueError, ArithmeticError):
             real = large = False
         if not real:
-            raise _Reject(f"constant '{self.segment(node)}' is not a finite real number",
-                          self.col(node))
+            raise _Reject(
+                f"constant '{self.segment(node)}' is not a finite real number", self.col(node)
+            )
         if large:
-            raise _Reject(f"constant '{self.segment(node)}' = {str(number.evalf(3)).lower()} is larger "
-                          f"than {MAX_CONSTANT:g} in magnitude", self.col(node))
+            raise _Reject(
+                f"constant '{self.segment(node)}' = {str(number.evalf(3)).lower()} is larger "
+                f"than {MAX_CONSTANT:g} in magnitude",
+                self.col(node),
+            )
 
     # -------------------------------------------------------------------- the translation
     def build(self, node):
@@ -642,14 +739,17 @@ class _Builder:
 
     def afford(self, cost, node):
         if cost[2] > MAX_DERIVATIVE_COST:
-            raise _Reject(f"expression is too complex to differentiate: the second derivative "
-                          f"of '{self.segment(node)}' would have about {cost[2]} nodes "
-                          f"(at most {MAX_DERIVATIVE_COST})", self.col(node))
+            raise _Reject(
+                f"expression is too complex to differentiate: the second derivative "
+                f"of '{self.segment(node)}' would have about {cost[2]} nodes "
+                f"(at most {MAX_DERIVATIVE_COST})",
+                self.col(node),
+            )
         return cost
 
     def _build(self, node):
         sp = self.sp
-        self.check_syntax(node)          # already passed in scan(); kept as a second lock
+        self.check_syntax(node)  # already passed in scan(); kept as a second lock
         if isinstance(node, ast.Constant):
             return self.constant(node), _LEAF
         if isinstance(node, ast.Name):
@@ -675,17 +775,26 @@ class _Builder:
         if isinstance(v, complex):
             raise _Reject(f"complex number {self.segment(node)} is not allowed", self.col(node))
         if not _DECIMAL.fullmatch(self.segment(node, limit=MAX_LENGTH)):
-            raise _Reject(f"number {self.segment(node)} must be written in decimal digits "
-                          f"(like 12, 0.5 or 1e-3)", self.col(node))
+            raise _Reject(
+                f"number {self.segment(node)} must be written in decimal digits "
+                f"(like 12, 0.5 or 1e-3)",
+                self.col(node),
+            )
         if isinstance(v, int):
             if abs(v) > MAX_LITERAL:
-                raise _Reject(f"number {self.segment(node)} is too large "
-                              f"(at most {MAX_LITERAL:g} in magnitude)", self.col(node))
+                raise _Reject(
+                    f"number {self.segment(node)} is too large "
+                    f"(at most {MAX_LITERAL:g} in magnitude)",
+                    self.col(node),
+                )
             return sp.Integer(v)
         if isinstance(v, float):
             if not math.isfinite(v) or abs(v) > MAX_LITERAL:
-                raise _Reject(f"number {self.segment(node)} is too large "
-                              f"(at most {MAX_LITERAL:g} in magnitude)", self.col(node))
+                raise _Reject(
+                    f"number {self.segment(node)} is too large "
+                    f"(at most {MAX_LITERAL:g} in magnitude)",
+                    self.col(node),
+                )
             return sp.Rational(repr(v))
         raise _Reject(f"constant {self.segment(node)} is not allowed", self.col(node))
 
@@ -733,9 +842,11 @@ class _Builder:
         exponent, cexp = self.build(node.right)
         if exponent.is_number:
             if abs(exponent.evalf(20)) > MAX_EXPONENT:
-                raise _Reject(f"exponent '{self.segment(node.right)}' is too large: a constant "
-                              f"exponent must be at most {MAX_EXPONENT} in magnitude",
-                              self.col(node.right))
+                raise _Reject(
+                    f"exponent '{self.segment(node.right)}' is too large: a constant "
+                    f"exponent must be at most {MAX_EXPONENT} in magnitude",
+                    self.col(node.right),
+                )
             if base.is_zero and exponent.is_extended_negative:
                 raise _Reject(f"division by zero ('{self.segment(node)}')", self.col(node))
             if base.is_number and not exponent.is_integer:
@@ -744,11 +855,12 @@ class _Builder:
                 # zero either way, so a 30-digit value loses nothing that matters.
                 value = sp.Pow(base, exponent, evaluate=False).evalf(30)
                 if not (value.is_real and value.is_finite):
-                    raise _Reject(f"'{self.segment(node)}' is not a finite real number",
-                                  self.col(node))
+                    raise _Reject(
+                        f"'{self.segment(node)}' is not a finite real number", self.col(node)
+                    )
                 return value, _LEAF
             cost = _cost_function([cbase])
-        else:   # b**x = exp(x log b)
+        else:  # b**x = exp(x log b)
             cost = _cost_function([_cost_product([cexp, _cost_function([cbase])])])
         self.afford(cost, node)
         return sp.Pow(base, exponent), cost
@@ -758,7 +870,7 @@ class _Builder:
         fname = node.func.id
         built = [self.build(arg) for arg in node.args]
         costs = [b[1] for b in built]
-        if fname in ("min", "max"):     # (a + b ∓ |a − b|) / 2: each argument appears twice
+        if fname in ("min", "max"):  # (a + b ∓ |a − b|) / 2: each argument appears twice
             both = _cost_sum(costs)
             cost = _cost_product([_cost_sum([both, _cost_function([both])]), _LEAF])
         else:
@@ -784,7 +896,7 @@ def _iv_mul(a, b):
     with np.errstate(invalid="ignore"):
         c = np.stack([a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1]])
     lo, hi = np.min(c, axis=0), np.max(c, axis=0)
-    bad = np.isnan(lo) | np.isnan(hi)          # 0 * inf: unbounded
+    bad = np.isnan(lo) | np.isnan(hi)  # 0 * inf: unbounded
     return np.where(bad, -np.inf, lo), np.where(bad, np.inf, hi)
 
 
@@ -818,8 +930,9 @@ def _iv_periodic(a, peak, fn):
 def _iv_domain(a, lo_ok, hi_ok, fn, increasing=True):
     """A monotone function defined on [lo_ok, hi_ok]: any part outside is undefined (nan)."""
     outside = (a[0] < lo_ok) | (a[1] > hi_ok)
-    lo, hi = _iv_monotone(fn, (np.clip(a[0], lo_ok, hi_ok), np.clip(a[1], lo_ok, hi_ok)),
-                          increasing)
+    lo, hi = _iv_monotone(
+        fn, (np.clip(a[0], lo_ok, hi_ok), np.clip(a[1], lo_ok, hi_ok)), increasing
+    )
     return np.where(outside, np.nan, lo), np.where(outside, np.nan, hi)
 
 
@@ -875,7 +988,7 @@ def _iv_eval(expr, box, cache):
                 x, y = np.maximum(a[0], 0.0) ** e, np.maximum(a[1], 0.0) ** e
             lo, hi = (x, y) if e > 0 else (y, x)
             out = (np.where(neg, np.nan, lo), np.where(neg, np.nan, hi))
-        else:   # b**f(t) = exp(f(t) * log(b))
+        else:  # b**f(t) = exp(f(t) * log(b))
             out = _iv_eval(sp.exp(exponent * sp.log(base)), box, cache)
     elif isinstance(expr, sp.Function) or expr.func in (abs_, sign):
         f = expr.func
@@ -899,8 +1012,9 @@ def _iv_eval(expr, box, cache):
             elif f is sp.acos:
                 out = _iv_domain(a, -1.0, 1.0, np.arccos, increasing=False)
             elif f in (sp.atan, sp.tanh, sp.sinh, sp.exp):
-                out = _iv_monotone({sp.atan: np.arctan, sp.tanh: np.tanh, sp.sinh: np.sinh,
-                                    sp.exp: np.exp}[f], a)
+                out = _iv_monotone(
+                    {sp.atan: np.arctan, sp.tanh: np.tanh, sp.sinh: np.sinh, sp.exp: np.exp}[f], a
+                )
             elif f is sp.cosh:
                 lo, hi = _iv_even_pow(a, 1)
                 out = _iv_monotone(np.cosh, (lo, hi))
@@ -947,7 +1061,7 @@ def unbounded_between(expr, t0: float, t1: float) -> float | None:
         return None
     edges = np.linspace(t0, t1, BOUND_START_INTERVALS + 1)
     lo, hi = edges[:-1], edges[1:]
-    min_width = (t1 - t0) / BOUND_START_INTERVALS / 2.0 ** BOUND_BISECTIONS
+    min_width = (t1 - t0) / BOUND_START_INTERVALS / 2.0**BOUND_BISECTIONS
     try:
         for _ in range(BOUND_BISECTIONS + 1):
             bad = _unbounded(expr, lo, hi)
@@ -976,6 +1090,8 @@ def check_target_between_samples(target, t0: float, t1: float, error=ExpressionE
         for what, expr in (("", e.value), ("'s rate", e.first)):
             at = unbounded_between(expr, float(t0), float(t1))
             if at is not None:
-                raise error(f"target {name}* = {e.text[:60]!r}{what} is unbounded or undefined "
-                            f"near t = {at:.6g} s (between the samples, within [{t0:g}, "
-                            f"{t1:g}] s): a trajectory must be finite over the whole run")
+                raise error(
+                    f"target {name}* = {e.text[:60]!r}{what} is unbounded or undefined "
+                    f"near t = {at:.6g} s (between the samples, within [{t0:g}, "
+                    f"{t1:g}] s): a trajectory must be finite over the whole run"
+                )

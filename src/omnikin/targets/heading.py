@@ -11,8 +11,13 @@ import numpy as np
 
 from ..errors import SimulationError
 
-__all__ = ["TangentHeading", "HEADING_GRID_STEP", "HEADING_MAX_BISECTIONS", "MAX_HEADING_TIME",
-           "MAX_HEADING_BISECTION_NODES"]
+__all__ = [
+    "TangentHeading",
+    "HEADING_GRID_STEP",
+    "HEADING_MAX_BISECTIONS",
+    "MAX_HEADING_TIME",
+    "MAX_HEADING_BISECTION_NODES",
+]
 
 #: Base step of the internal grid that fixes the branch of a tangent heading [s].
 HEADING_GRID_STEP = 1.0 / 128.0
@@ -21,16 +26,17 @@ HEADING_MAX_BISECTIONS = 28
 #: Largest |t| [s] at which a tangent heading is resolved (the internal grid grows up to it).
 MAX_HEADING_TIME = 1.0e4
 
-_TURN_TOLERANCE = 0.1   # rad: |wrapped Δatan2 − trapezoid ∫θ̇*| on an accepted interval
-_MAX_TURN = 1.0         # rad: largest |θ̇*|·h at the ends of an accepted interval
-_BLOCK = 1024           # base steps added at a time (8 s)
-_MAX_PENDING = 16384    # unresolved intervals bisected at once; more: the heading is undefined
-_CHUNK = 1024           # failing base intervals bisected together
+_TURN_TOLERANCE = 0.1  # rad: |wrapped Δatan2 − trapezoid ∫θ̇*| on an accepted interval
+_MAX_TURN = 1.0  # rad: largest |θ̇*|·h at the ends of an accepted interval
+_BLOCK = 1024  # base steps added at a time (8 s)
+_MAX_PENDING = 16384  # unresolved intervals bisected at once; more: the heading is undefined
+_CHUNK = 1024  # failing base intervals bisected together
 #: Most nodes bisection may add to one heading's grid (bounds its time, ~1 s, and memory,
 #: ~80 MB); beyond, the heading counts as unresolved where the work ran out.
 #: ``x = t, y = sin(t**2)`` over 200 s needs 2e5.
 MAX_HEADING_BISECTION_NODES = 1_000_000
 _TWO_PI = 2.0 * math.pi
+
 
 # ------------------------------------------------------------------------------ the heading
 class _Side:
@@ -39,22 +45,22 @@ class _Side:
     __slots__ = ("tau", "theta", "reach", "stop", "why")
 
     def __init__(self, tau, theta, reach, stop):
-        self.tau = tau          # node times |t| [s], ascending, starting at 0
-        self.theta = theta      # continuous heading at the nodes [rad]
-        self.reach = reach      # base-grid index covered
-        self.stop = stop        # τ beyond which the heading is undefined, or None
-        self.why = None         # at a stop where the trajectory still moves: why it is unresolved
+        self.tau = tau  # node times |t| [s], ascending, starting at 0
+        self.theta = theta  # continuous heading at the nodes [rad]
+        self.reach = reach  # base-grid index covered
+        self.stop = stop  # τ beyond which the heading is undefined, or None
+        self.why = None  # at a stop where the trajectory still moves: why it is unresolved
 
 
 class TangentHeading:
     """θ*(t) = atan2(ẏ*, ẋ*) + 2πk(t), the branch fixed on an internal grid from t = 0."""
 
     def __init__(self, rates, label: str):
-        self.rates = rates      # t -> (ẋ, ẏ, ẍ, ÿ); the acceleration is d/dt of the velocity
+        self.rates = rates  # t -> (ẋ, ẏ, ẍ, ÿ); the acceleration is d/dt of the velocity
         self._label = label
         self._lock = threading.Lock()
         self._sides: dict[int, _Side] = {}
-        self._bisection_nodes = 0       # nodes added by bisection so far (both sides)
+        self._bisection_nodes = 0  # nodes added by bisection so far (both sides)
 
     def _values(self, t):
         vx, vy, ax, ay = self.rates(t)
@@ -91,11 +97,12 @@ class TangentHeading:
             tau = np.arange(i0, i1 + 1, dtype=float) * h
             phi, omega, ok = self._values(sign * tau)
             bad = ~ok
-            if bad.any():       # nothing beyond the first undefined node matters
+            if bad.any():  # nothing beyond the first undefined node matters
                 j = int(np.argmax(bad))
-                tau, phi, omega, ok = tau[:j + 1], phi[:j + 1], omega[:j + 1], ok[:j + 1]
-            good = self._accept(sign * np.diff(tau), phi[:-1], phi[1:], omega[:-1], omega[1:],
-                                ok[:-1], ok[1:])
+                tau, phi, omega, ok = tau[: j + 1], phi[: j + 1], omega[: j + 1], ok[: j + 1]
+            good = self._accept(
+                sign * np.diff(tau), phi[:-1], phi[1:], omega[:-1], omega[1:], ok[:-1], ok[1:]
+            )
             extra_tau, extra_phi = [], []
             stop = None
             idx = np.flatnonzero(~good)
@@ -106,11 +113,12 @@ class TangentHeading:
             # chunks is bounded by MAX_HEADING_BISECTION_NODES.
             for start in range(0, idx.size, _CHUNK):
                 if self._bisection_nodes > MAX_HEADING_BISECTION_NODES:
-                    stop = float(tau[idx[start]])       # cannot afford more: the heading stops
+                    stop = float(tau[idx[start]])  # cannot afford more: the heading stops
                     side.why = f"more than {MAX_HEADING_BISECTION_NODES:g} refinement points"
                     break
-                stop, side.why = self._bisect(sign, tau, phi, omega, ok,
-                                              idx[start:start + _CHUNK], extra_tau, extra_phi)
+                stop, side.why = self._bisect(
+                    sign, tau, phi, omega, ok, idx[start : start + _CHUNK], extra_tau, extra_phi
+                )
                 if stop is not None:
                     break
             if stop is not None and side.why is None and not bad.any():
@@ -122,7 +130,7 @@ class TangentHeading:
             if stop is not None:
                 keep = all_tau <= stop
                 all_tau, all_phi = all_tau[keep], all_phi[keep]
-            if stop is None and bad.any():          # cannot happen: the last interval fails
+            if stop is None and bad.any():  # cannot happen: the last interval fails
                 stop = float(all_tau[-1])
             # all_tau[0] is the last node already stored (same phi): sum the wrapped steps
             steps = np.pi - np.mod(np.pi - np.diff(all_phi), _TWO_PI)
@@ -163,8 +171,9 @@ class TangentHeading:
             # trajectory that stops doubles the pending intervals at every bisection).
             if not oka.all():
                 ta, tb, pa, pb, wa, wb, oka, okb = (
-                    v[oka] for v in (ta, tb, pa, pb, wa, wb, oka, okb))
-            if ta.size > _MAX_PENDING:      # unresolvable here: the heading stops
+                    v[oka] for v in (ta, tb, pa, pb, wa, wb, oka, okb)
+                )
+            if ta.size > _MAX_PENDING:  # unresolvable here: the heading stops
                 return float(ta.min()), f"more than {_MAX_PENDING} places to refine at once"
         return (float(ta.min()) if ta.size else None), None
 
@@ -178,7 +187,7 @@ class TangentHeading:
         with np.errstate(all="ignore"):
             speed = np.hypot(vx, vy)
         if np.isfinite(speed).all() and speed[0] > 1e-6 * max(speed[1], speed[2]):
-            width = HEADING_GRID_STEP / 2.0 ** HEADING_MAX_BISECTIONS
+            width = HEADING_GRID_STEP / 2.0**HEADING_MAX_BISECTIONS
             return f"it turns by more than {_MAX_TURN:g} rad within {width:.2g} s there"
         return None
 
@@ -188,12 +197,14 @@ class TangentHeading:
                 f"target {self._label}: the tangent heading theta* = atan2(y*', x*') (Eq.48) "
                 f"turns too fast to be resolved past t = {t:.6g} s ({why}), although "
                 f"the trajectory does not stop there; give an explicit theta expression or a "
-                f"shorter run")
+                f"shorter run"
+            )
         return SimulationError(
             f"target {self._label}: the tangent heading theta* = atan2(y*', x*') (Eq.48) is "
             f"undefined at t = {t:.6g} s: the trajectory stops there (x*' = y*' = 0), turns "
             f"faster than can be resolved, or its velocity is not finite, and the heading has no "
-            f"continuous branch past it; give an explicit theta expression")
+            f"continuous branch past it; give an explicit theta expression"
+        )
 
     def evaluate(self, t, vx, vy, ax, ay) -> tuple[np.ndarray, np.ndarray]:
         """Continuous θ* and θ̇* (Eq.50, squared denominator) at the times ``t``."""
@@ -212,7 +223,8 @@ class TangentHeading:
                 raise SimulationError(
                     f"target {self._label}: t = {sign * need:g} s is beyond the "
                     f"{MAX_HEADING_TIME:g} s up to which a tangent heading is resolved; give an "
-                    f"explicit theta expression for longer runs")
+                    f"explicit theta expression for longer runs"
+                )
             with self._lock:
                 side = self._side(sign)
                 self._extend(side, sign, need)
@@ -227,9 +239,7 @@ class TangentHeading:
                 ref = values[i] + w * (values[i + 1] - values[i])
             p = phi[mask]
             theta[mask] = p + _TWO_PI * np.round((ref - p) / _TWO_PI)
-        bad = ~((speed2 > 0) & np.isfinite(omega))   # a stop exactly at a query time
+        bad = ~((speed2 > 0) & np.isfinite(omega))  # a stop exactly at a query time
         if bad.any():
             raise self._undefined(float(t[np.argmax(bad)]))
         return theta, omega
-
-

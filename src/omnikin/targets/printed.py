@@ -17,36 +17,61 @@ from .heading import TangentHeading
 from .trajectory import PAPER_MOVING_TARGETS, check_paper_name
 from .._checks import show
 
-__all__ = ["PrintedPaperTarget", "printed_paper_derivatives", "PRINTED_PAPER_DERIVATIVES",
-           "PRINTED_DENOMINATOR_FLOOR"]
+__all__ = [
+    "PrintedPaperTarget",
+    "printed_paper_derivatives",
+    "PRINTED_PAPER_DERIVATIVES",
+    "PRINTED_DENOMINATOR_FLOOR",
+]
 
 #: Magnitude [m/s] below which the printed denominator ẋ* + ẏ* of Eq.50 is replaced by ±this value.
 PRINTED_DENOMINATOR_FLOOR = 1e-3
 
 #: Eq.53–56 exactly as printed (several are wrong: errata 9–11).  Keys x_dot, y_dot, x_ddot, y_ddot.
-PRINTED_PAPER_DERIVATIVES = MappingProxyType({
-    "three_omni": MappingProxyType({
-        "x_dot": "-4*pi*sin(2*pi*t)", "y_dot": "4*pi*cos(2*pi*t)",
-        "x_ddot": "8*pi*cos(2*pi*t)", "y_ddot": "-8*pi*sin(2*pi*t)"}),
-    "four_mecanum": MappingProxyType({
-        "x_dot": "1.4*pi*cos(2*pi*t)", "y_dot": "2.8*cos(4*pi*t)",
-        "x_ddot": "-2.8*pi*sin(2*pi*t)", "y_ddot": "-4.6*sin(4*pi*t)"}),
-    "six_omni": MappingProxyType({
-        "x_dot": "1", "y_dot": "8*pi*sin(2*pi*t)",
-        "x_ddot": "0", "y_ddot": "-16*pi*sin(2*pi*t)"}),
-})
+PRINTED_PAPER_DERIVATIVES = MappingProxyType(
+    {
+        "three_omni": MappingProxyType(
+            {
+                "x_dot": "-4*pi*sin(2*pi*t)",
+                "y_dot": "4*pi*cos(2*pi*t)",
+                "x_ddot": "8*pi*cos(2*pi*t)",
+                "y_ddot": "-8*pi*sin(2*pi*t)",
+            }
+        ),
+        "four_mecanum": MappingProxyType(
+            {
+                "x_dot": "1.4*pi*cos(2*pi*t)",
+                "y_dot": "2.8*cos(4*pi*t)",
+                "x_ddot": "-2.8*pi*sin(2*pi*t)",
+                "y_ddot": "-4.6*sin(4*pi*t)",
+            }
+        ),
+        "six_omni": MappingProxyType(
+            {
+                "x_dot": "1",
+                "y_dot": "8*pi*sin(2*pi*t)",
+                "x_ddot": "0",
+                "y_ddot": "-16*pi*sin(2*pi*t)",
+            }
+        ),
+    }
+)
 
 
 @cache
 def _printed_expressions(name: str):
     x, y = PAPER_MOVING_TARGETS[name]
     printed = PRINTED_PAPER_DERIVATIVES[name]
-    return (parse_expression(x), parse_expression(y),
-            {key: parse_expression(text) for key, text in printed.items()})
+    return (
+        parse_expression(x),
+        parse_expression(y),
+        {key: parse_expression(text) for key, text in printed.items()},
+    )
 
 
-def printed_paper_derivatives(name: str, t, *,
-                              floor: float = PRINTED_DENOMINATOR_FLOOR) -> dict[str, np.ndarray]:
+def printed_paper_derivatives(
+    name: str, t, *, floor: float = PRINTED_DENOMINATOR_FLOOR
+) -> dict[str, np.ndarray]:
     """The *printed* Eq.53–56 and Eq.50 of the paper for one of its moving targets.
 
     Returns arrays (K,) ``x_dot, y_dot, x_ddot, y_ddot`` (Eq.53–56 as printed, errors included),
@@ -94,19 +119,19 @@ class PrintedPaperTarget:
 
     name: str
     is_static: bool = field(default=False, init=False)
-    _heading: TangentHeading | None = field(default=None, init=False, repr=False,
-                                             compare=False)
+    _heading: TangentHeading | None = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         check_paper_name(self.name)
         printed = _printed_expressions(self.name)[2]
         vx, vy = printed["x_dot"].callables, printed["y_dot"].callables
 
-        def rates(t):   # the printed velocity and its exact time derivative (for the branch)
+        def rates(t):  # the printed velocity and its exact time derivative (for the branch)
             return vx[0](t), vy[0](t), vx[1](t), vy[1](t)
 
-        object.__setattr__(self, "_heading",
-                           TangentHeading(rates, f"{self.name} (printed Eq.53-56)"))
+        object.__setattr__(
+            self, "_heading", TangentHeading(rates, f"{self.name} (printed Eq.53-56)")
+        )
 
     @property
     def expressions(self) -> dict[str, str]:
@@ -130,7 +155,4 @@ class PrintedPaperTarget:
         vx, vy = d["x_dot"], d["y_dot"]
         # the branch of atan2 follows the printed velocity; its own rate is only used for that
         theta, _ = self._heading.evaluate(t, vx, vy, *self._heading.rates(t)[2:])
-        return (np.column_stack([x(t), y(t), theta]),
-                np.column_stack([vx, vy, d["theta_dot"]]))
-
-
+        return (np.column_stack([x(t), y(t), theta]), np.column_stack([vx, vy, d["theta_dot"]]))

@@ -15,15 +15,22 @@ from .base import as_times
 from .heading import TangentHeading
 from .._checks import show
 
-__all__ = ["TrajectoryTarget", "paper_moving_target", "PAPER_MOVING_TARGETS", "require_finite",
-           "check_paper_name"]
+__all__ = [
+    "TrajectoryTarget",
+    "paper_moving_target",
+    "PAPER_MOVING_TARGETS",
+    "require_finite",
+    "check_paper_name",
+]
 
 #: Eq.51–52: x*(t), y*(t) of the three moving targets (t in seconds; the period is 1 s).
-PAPER_MOVING_TARGETS = MappingProxyType({
-    "three_omni": ("2*cos(2*pi*t)", "2*sin(2*pi*t)"),
-    "four_mecanum": ("1.2 + 0.7*sin(2*pi*t)", "0.9 + 0.7*sin(4*pi*t)"),
-    "six_omni": ("t", "4*sin(2*pi*t)"),
-})
+PAPER_MOVING_TARGETS = MappingProxyType(
+    {
+        "three_omni": ("2*cos(2*pi*t)", "2*sin(2*pi*t)"),
+        "four_mecanum": ("1.2 + 0.7*sin(2*pi*t)", "0.9 + 0.7*sin(4*pi*t)"),
+        "six_omni": ("t", "4*sin(2*pi*t)"),
+    }
+)
 
 
 # ------------------------------------------------------------------------------ moving target
@@ -32,8 +39,10 @@ def require_finite(label: str, t: np.ndarray, values: dict) -> None:
         bad = ~np.isfinite(v)
         if bad.any():
             i = int(np.argmax(bad))
-            raise SimulationError(f"target {label}: {name} = {v[i]} at t = {t[i]:.6g} s: "
-                                  "must be finite (is the expression defined there?)")
+            raise SimulationError(
+                f"target {label}: {name} = {v[i]} at t = {t[i]:.6g} s: "
+                "must be finite (is the expression defined there?)"
+            )
 
 
 @dataclass(frozen=True)
@@ -67,8 +76,7 @@ class TrajectoryTarget:
     theta: Expression | None = None
     name: str | None = None
     is_static: bool = field(default=False, init=False)
-    _heading: TangentHeading | None = field(default=None, init=False, repr=False,
-                                             compare=False)
+    _heading: TangentHeading | None = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         for key in ("x", "y", "theta"):
@@ -78,7 +86,8 @@ class TrajectoryTarget:
             if not isinstance(value, Expression):
                 raise SimulationError(
                     f"TrajectoryTarget.{key} = {show(value)}: expected an omnikin Expression (use "
-                    "TrajectoryTarget.from_expressions or .from_functions)")
+                    "TrajectoryTarget.from_expressions or .from_functions)"
+                )
         if self.name is not None and not isinstance(self.name, str):
             raise SimulationError(f"TrajectoryTarget.name = {show(self.name)}: must be a string")
         if self.theta is None:
@@ -86,8 +95,9 @@ class TrajectoryTarget:
 
     # -------------------------------------------------------------------- constructors
     @classmethod
-    def from_expressions(cls, x: str, y: str, theta: str | None = None, *,
-                         name: str | None = None) -> TrajectoryTarget:
+    def from_expressions(
+        cls, x: str, y: str, theta: str | None = None, *, name: str | None = None
+    ) -> TrajectoryTarget:
         """A target from expressions in the language of :mod:`omnikin.targets.expressions`.
 
         Raises :class:`~omnikin.ExpressionError` naming the argument and column.
@@ -95,13 +105,18 @@ class TrajectoryTarget:
         >>> TrajectoryTarget.from_expressions("t", "0", theta="0.5*t").evaluate([2.0])[1].tolist()
         [[1.0, 0.0, 0.5]]
         """
+
         def parse(text, key):
             if isinstance(text, (int, float)) and not isinstance(text, bool):
                 text = repr(text)
             return parse_expression(text, name=key)
 
-        return cls(parse(x, "x"), parse(y, "y"),
-                   None if theta is None else parse(theta, "theta"), name=name)
+        return cls(
+            parse(x, "x"),
+            parse(y, "y"),
+            None if theta is None else parse(theta, "theta"),
+            name=name,
+        )
 
     @classmethod
     def from_functions(cls, x, y, theta=None, *, name: str | None = None) -> TrajectoryTarget:
@@ -122,8 +137,12 @@ class TrajectoryTarget:
                 f = f(time_symbol())
             return Expression.from_sympy(f, name=key)
 
-        return cls(build(x, "x"), build(y, "y"),
-                   None if theta is None else build(theta, "theta"), name=name)
+        return cls(
+            build(x, "x"),
+            build(y, "y"),
+            None if theta is None else build(theta, "theta"),
+            name=name,
+        )
 
     # -------------------------------------------------------------------- description
     @property
@@ -133,8 +152,11 @@ class TrajectoryTarget:
     @property
     def expressions(self) -> dict[str, str | None]:
         """The source texts: ``{"x": ..., "y": ..., "theta": ... or None}``."""
-        return {"x": self.x.text, "y": self.y.text,
-                "theta": None if self.theta is None else self.theta.text}
+        return {
+            "x": self.x.text,
+            "y": self.y.text,
+            "theta": None if self.theta is None else self.theta.text,
+        }
 
     @property
     def heading(self) -> str:
@@ -160,8 +182,7 @@ class TrajectoryTarget:
         _, velocity = self.evaluate(t)
         _, dx, ddx = self.x.evaluate(t)
         _, dy, ddy = self.y.evaluate(t)
-        return {"x_dot": dx, "y_dot": dy, "x_ddot": ddx, "y_ddot": ddy,
-                "theta_dot": velocity[:, 2]}
+        return {"x_dot": dx, "y_dot": dy, "x_ddot": ddx, "y_ddot": ddy, "theta_dot": velocity[:, 2]}
 
     def evaluate(self, t) -> tuple[np.ndarray, np.ndarray]:
         """t: float array (K,) [s] → (pose (K,3) = (x*, y*, θ*), velocity (K,3) = (ẋ*, ẏ*, θ̇*)).
@@ -185,8 +206,9 @@ class TrajectoryTarget:
 # ------------------------------------------------------------------------------ the paper
 def check_paper_name(name) -> str:
     if not isinstance(name, str) or name not in PAPER_MOVING_TARGETS:
-        raise ConfigError(f"unknown paper target {name!r}; expected one of: "
-                          f"{', '.join(PAPER_MOVING_TARGETS)}")
+        raise ConfigError(
+            f"unknown paper target {name!r}; expected one of: {', '.join(PAPER_MOVING_TARGETS)}"
+        )
     return name
 
 
@@ -225,5 +247,3 @@ def paper_moving_target(name: str) -> TrajectoryTarget:
     [[2.0, 0.0, 1.570796]]
     """
     return _paper_target(check_paper_name(name))
-
-

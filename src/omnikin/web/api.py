@@ -47,10 +47,31 @@ from ..kinematics.wheel import Wheel
 from ..kinematics.presets import PRESETS
 from ..formats.schema import Field
 
-__all__ = ["SOURCE", "MAX_WHEELS", "MAX_BODY_BYTES", "MAX_DRIVE_STEPS", "MAX_DRIVE_WHEEL_STEPS",
-           "MAX_FRAMES", "MAX_DRIVE_WORK", "MAX_STEP_WORK", "MAX_PAGE_WAYPOINTS", "DRIVE_SECONDS", "MAX_UPLOAD_BYTES",
-           "MAX_WHEEL_SPEED_LIMIT", "analyse", "drive", "robot_yaml", "scenario_yaml",
-           "read_upload", "upload", "presets", "robot_table", "error_report", "field_of", "strict_json"]
+__all__ = [
+    "SOURCE",
+    "MAX_WHEELS",
+    "MAX_BODY_BYTES",
+    "MAX_DRIVE_STEPS",
+    "MAX_DRIVE_WHEEL_STEPS",
+    "MAX_FRAMES",
+    "MAX_DRIVE_WORK",
+    "MAX_STEP_WORK",
+    "MAX_PAGE_WAYPOINTS",
+    "DRIVE_SECONDS",
+    "MAX_UPLOAD_BYTES",
+    "MAX_WHEEL_SPEED_LIMIT",
+    "analyse",
+    "drive",
+    "robot_yaml",
+    "scenario_yaml",
+    "read_upload",
+    "upload",
+    "presets",
+    "robot_table",
+    "error_report",
+    "field_of",
+    "strict_json",
+]
 
 #: The name page-sent data carries in error messages (where a file's name would be).
 SOURCE = "page"
@@ -85,8 +106,18 @@ DIRECTIONS = 72
 _FIELD = re.compile(r"^((?:[A-Za-z_]\w*|\[\d+\])(?:\.[A-Za-z_]\w*|\[\d+\])*)(?: = |: )")
 _WHEEL_REF = re.compile(r"\bW(\d+)\b")
 _RECORDED_KEYS = ("type", "content_base64")
-_SCENARIO_KEYS = ("name", "robot", "controller", "target", "initial_pose", "duration", "dt",
-                  "integrator", "wheel_speed_limit", "motor_time_constant")
+_SCENARIO_KEYS = (
+    "name",
+    "robot",
+    "controller",
+    "target",
+    "initial_pose",
+    "duration",
+    "dt",
+    "integrator",
+    "wheel_speed_limit",
+    "motor_time_constant",
+)
 
 
 # ------------------------------------------------------------------------------------ errors
@@ -101,7 +132,7 @@ def field_of(message: str, source: str = SOURCE) -> str | None:
     prefix = f"{source}: "
     if not message.startswith(prefix):
         return None
-    m = _FIELD.match(message[len(prefix):])
+    m = _FIELD.match(message[len(prefix) :])
     return None if m is None else m.group(1)
 
 
@@ -114,8 +145,7 @@ def error_report(exc: OmnikinError) -> dict:
     """
     message = str(exc)
     field = field_of(message)
-    wheels = sorted({int(n) - 1 for n in _WHEEL_REF.findall(message)
-                     if 0 < int(n) <= MAX_WHEELS})
+    wheels = sorted({int(n) - 1 for n in _WHEEL_REF.findall(message) if 0 < int(n) <= MAX_WHEELS})
     if field is not None:
         m = re.match(r"^(?:robot\.)?wheels\[(\d+)\]", field)
         if m:
@@ -135,7 +165,7 @@ def strict_json(value):
 # ------------------------------------------------------------------------------------ robots
 def _nice(v: float) -> float:
     """``v`` rounded to 12 significant digits (149.99999999999997 → 150.0) for the page."""
-    return float(f"{round(v, 12):.12g}") + 0.0   # + 0.0: no -0.0
+    return float(f"{round(v, 12):.12g}") + 0.0  # + 0.0: no -0.0
 
 
 def robot_table(robot: Robot) -> dict:
@@ -148,9 +178,18 @@ def robot_table(robot: Robot) -> dict:
 
 
 def _table(wheels, name: str | None = None) -> dict:
-    out = {"wheels": [{"x": _nice(w.x), "y": _nice(w.y), "alpha_deg": _nice(w.alpha_deg),
-                       "beta_deg": _nice(w.beta_deg), "radius": _nice(w.radius)}
-                      for w in wheels]}
+    out = {
+        "wheels": [
+            {
+                "x": _nice(w.x),
+                "y": _nice(w.y),
+                "alpha_deg": _nice(w.alpha_deg),
+                "beta_deg": _nice(w.beta_deg),
+                "radius": _nice(w.radius),
+            }
+            for w in wheels
+        ]
+    }
     return out if name is None else {"name": name, **out}
 
 
@@ -167,8 +206,9 @@ def _raw_wheels(data) -> list[Wheel] | None:
         for w in data["wheels"]:
             a = math.radians(w["alpha_deg"]) if "alpha_deg" in w else w["alpha_rad"]
             b = math.radians(w["beta_deg"]) if "beta_deg" in w else w["beta_rad"]
-            wheels.append(Wheel(float(w["x"]), float(w["y"]), float(a), float(b),
-                                float(w["radius"])))
+            wheels.append(
+                Wheel(float(w["x"]), float(w["y"]), float(a), float(b), float(w["radius"]))
+            )
         return wheels
     except (KeyError, TypeError, ValueError, OmnikinError):
         return None
@@ -180,11 +220,12 @@ def _drawing(wheels) -> dict:
     out = []
     for w in wheels:
         c = np.array([w.x, w.y])
-        d = np.array([math.cos(w.alpha), math.sin(w.alpha)])          # drive direction
+        d = np.array([math.cos(w.alpha), math.sin(w.alpha)])  # drive direction
         n = np.array([-d[1], d[0]])
         half_l, half_w = w.radius, 0.35 * w.radius
-        corners = [c + sx * half_l * d + sy * half_w * n for sx, sy in
-                   ((1, 1), (-1, 1), (-1, -1), (1, -1))]
+        corners = [
+            c + sx * half_l * d + sy * half_w * n for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1))
+        ]
         slide = w.alpha + math.pi / 2 + w.beta
         s = np.array([math.cos(slide), math.sin(slide)])
         rollers = []
@@ -195,9 +236,15 @@ def _drawing(wheels) -> dict:
             across = abs(float(s @ n)) or 1e-12
             half = min(0.9 * half_w / across, 0.45 * half_l)
             rollers.append([(m - half * s).tolist(), (m + half * s).tolist()])
-        out.append({"outline": [p.tolist() for p in corners], "rollers": rollers,
-                    "arrow": [c.tolist(), (c + 1.6 * half_l * d).tolist()],
-                    "center": c.tolist(), "kind": w.kind})
+        out.append(
+            {
+                "outline": [p.tolist() for p in corners],
+                "rollers": rollers,
+                "arrow": [c.tolist(), (c + 1.6 * half_l * d).tolist()],
+                "center": c.tolist(),
+                "kind": w.kind,
+            }
+        )
     pts = np.array([p for item in out for p in item["outline"]] + [[0.0, 0.0]])
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     return {"wheels": out, "bounds": [lo.tolist(), hi.tolist()]}
@@ -208,9 +255,12 @@ def _rank_of(wheels) -> dict:
     gb = np.stack([w.body_row() for w in wheels])
     u, sv, vt = np.linalg.svd(gb, full_matrices=False)
     lost = sv < RANK_TOLERANCE * sv[0]
-    return {"rank": int((~lost).sum()), "singular_values": sv.tolist(),
-            "condition_number": None if lost.any() else float(sv[0] / sv[-1]),
-            "lost_motions": [describe_lost_motion(v) for v in vt[lost]]}
+    return {
+        "rank": int((~lost).sum()),
+        "singular_values": sv.tolist(),
+        "condition_number": None if lost.any() else float(sv[0] / sv[-1]),
+        "lost_motions": [describe_lost_motion(v) for v in vt[lost]],
+    }
 
 
 # ------------------------------------------------------------------------------- page numbers
@@ -225,15 +275,17 @@ def _feasible(robot: Robot, limit: float, omega: float) -> dict:
     region = feasible_region(robot, limit)
     angles = np.linspace(0.0, 2 * math.pi, DIRECTIONS, endpoint=False)
     fast, slow = region.fastest_direction(), region.slowest_direction()
-    return {"omega": omega,
-            "polygon": region.translation_polygon(omega=omega).tolist(),
-            "polygon_at_rest": region.translation_polygon(0.0).tolist(),
-            "directions_deg": np.degrees(angles).tolist(),
-            "top_speed": np.asarray(region.top_speed(angles)).tolist(),
-            "top_spin": region.max_rotation_rate,
-            "fastest": {"speed": fast.speed, "angle_deg": fast.angle_deg},
-            "slowest": {"speed": slow.speed, "angle_deg": slow.angle_deg},
-            "n_vertices": int(region.vertices.shape[0])}
+    return {
+        "omega": omega,
+        "polygon": region.translation_polygon(omega=omega).tolist(),
+        "polygon_at_rest": region.translation_polygon(0.0).tolist(),
+        "directions_deg": np.degrees(angles).tolist(),
+        "top_speed": np.asarray(region.top_speed(angles)).tolist(),
+        "top_spin": region.max_rotation_rate,
+        "fastest": {"speed": fast.speed, "angle_deg": fast.angle_deg},
+        "slowest": {"speed": slow.speed, "angle_deg": slow.angle_deg},
+        "n_vertices": int(region.vertices.shape[0]),
+    }
 
 
 def analyse(data) -> dict:
@@ -249,16 +301,14 @@ def analyse(data) -> dict:
     with ``.report`` holding the drawing and the rank (the page still draws it).
     """
     f = Field(SOURCE)
-    m = f.mapping(data, required=("robot",),
-                  optional=("theta_deg", "twist", "wheel_speed_limit"))
+    m = f.mapping(data, required=("robot",), optional=("theta_deg", "twist", "wheel_speed_limit"))
     theta_deg = _number(f, m, "theta_deg", 0.0, limit=1e6)
     tw = {} if m.get("twist") is None else m["twist"]
     ft = f / "twist"
     ft.mapping(tw, optional=("vx", "vy", "omega"))
     twist = np.array([_number(ft, tw, k, 0.0, limit=1e3) for k in ("vx", "vy", "omega")])
-    limit = _number(f, m, "wheel_speed_limit", 60.0, positive=True,
-                    limit=MAX_WHEEL_SPEED_LIMIT)
-    lo, hi = SPEED_LIMIT_RANGE          # the feasible region's own range (qhull stays sane)
+    limit = _number(f, m, "wheel_speed_limit", 60.0, positive=True, limit=MAX_WHEEL_SPEED_LIMIT)
+    lo, hi = SPEED_LIMIT_RANGE  # the feasible region's own range (qhull stays sane)
     if not lo <= limit <= hi:
         raise (f / "wheel_speed_limit").error(limit, f"must be between {lo:g} and {hi:g} rad/s")
     raw = m["robot"]
@@ -274,24 +324,34 @@ def analyse(data) -> dict:
                 err.report = report
                 raise err from None
             raise
-    out = {"robot": robot_table(robot), "n_wheels": robot.n_wheels,
-           "drawing": _drawing(robot.wheels), "rank": robot.rank,
-           "condition_number": robot.condition_number,
-           "singular_values": robot.singular_values.tolist(),
-           "controllable": robot.rank == 3,   # Eq.30 with A = 0: rank [B, AB, A²B] = rank G†
-           "warnings": [" ".join(str(w.message).split()) for w in caught],
-           "characteristic_length": robot.characteristic_length,
-           "theta_deg": theta_deg,
-           "G": robot.inverse_jacobian(math.radians(theta_deg)).tolist()}
+    out = {
+        "robot": robot_table(robot),
+        "n_wheels": robot.n_wheels,
+        "drawing": _drawing(robot.wheels),
+        "rank": robot.rank,
+        "condition_number": robot.condition_number,
+        "singular_values": robot.singular_values.tolist(),
+        "controllable": robot.rank == 3,  # Eq.30 with A = 0: rank [B, AB, A²B] = rank G†
+        "warnings": [" ".join(str(w.message).split()) for w in caught],
+        "characteristic_length": robot.characteristic_length,
+        "theta_deg": theta_deg,
+        "G": robot.inverse_jacobian(math.radians(theta_deg)).tolist(),
+    }
     u = robot.body_wheel_speeds(twist)
     scale = saturation_scale(u, limit) if np.any(u) else 1.0
     peak = float(np.max(np.abs(u)))
     region = _feasible(robot, limit, float(twist[2]))
     # the factor by which this twist may grow before a wheel reaches the limit (≥ 1: feasible)
     twist_scale = float(robot.max_speed(twist, limit)) if np.any(twist) else None
-    out["wheel_speeds"] = {"twist": twist.tolist(), "u": u.tolist(), "limit": limit,
-                           "peak": peak, "scale": float(scale), "within_limit": peak <= limit,
-                           "twist_scale_to_limit": twist_scale}
+    out["wheel_speeds"] = {
+        "twist": twist.tolist(),
+        "u": u.tolist(),
+        "limit": limit,
+        "peak": peak,
+        "scale": float(scale),
+        "within_limit": peak <= limit,
+        "twist_scale_to_limit": twist_scale,
+    }
     out["feasible"] = region
     return out
 
@@ -316,17 +376,21 @@ def _check_drive_cost(m: Mapping, f: Field) -> None:
     elif isinstance(preset, str) and preset in PRESETS:
         n = PRESETS[preset]().n_wheels
     else:
-        n = 6                                      # presets have at most 6 wheels
+        n = 6  # presets have at most 6 wheels
     if steps > MAX_DRIVE_STEPS:
-        raise (f / "dt").fail(f"duration/dt = {steps:.6g} steps; a drive on the page may have at "
-                              f"most {MAX_DRIVE_STEPS} (raise dt or shorten the duration)")
+        raise (f / "dt").fail(
+            f"duration/dt = {steps:.6g} steps; a drive on the page may have at "
+            f"most {MAX_DRIVE_STEPS} (raise dt or shorten the duration)"
+        )
     if steps * n > MAX_DRIVE_WHEEL_STEPS:
-        raise (f / "dt").fail(f"{steps:.6g} steps × {n} wheels = {steps * n:.6g} wheel-steps; a "
-                              f"drive on the page may have at most {MAX_DRIVE_WHEEL_STEPS}")
+        raise (f / "dt").fail(
+            f"{steps:.6g} steps × {n} wheels = {steps * n:.6g} wheel-steps; a "
+            f"drive on the page may have at most {MAX_DRIVE_WHEEL_STEPS}"
+        )
     fc = f / "controller"
     controller = controller_from_mapping(m["controller"], fc)
     per_step = step_work(controller, n, dt)
-    if per_step is None:                   # only registered laws get here; refuse the unknown
+    if per_step is None:  # only registered laws get here; refuse the unknown
         raise fc.fail("the work of this controller cannot be bounded before the run")
     kind = m["controller"]["type"]
     settings = {"mpc": ("horizon", "max_iter"), "decoupled": ("heading_window",)}.get(kind, ())
@@ -334,13 +398,17 @@ def _check_drive_cost(m: Mapping, f: Field) -> None:
     advice = " or ".join(f"controller.{k}" for k in settings)
     work = math.ceil(steps) * per_step
     if per_step > MAX_STEP_WORK:
-        raise fc.fail(f"one step is {per_step:.3g} work units ({shown}{n} wheels); a step on the "
-                      f"page may do at most {MAX_STEP_WORK:.3g}: lower {advice or 'the work'}")
+        raise fc.fail(
+            f"one step is {per_step:.3g} work units ({shown}{n} wheels); a step on the "
+            f"page may do at most {MAX_STEP_WORK:.3g}: lower {advice or 'the work'}"
+        )
     if work > MAX_DRIVE_WORK:
-        raise fc.fail(f"{math.ceil(steps)} steps (duration/dt) × {per_step:.3g} work units per "
-                      f"step ({shown}{n} wheels) = {work:.3g} units; a drive on the page may do "
-                      f"at most {MAX_DRIVE_WORK:.3g}: {'lower ' + advice + ', ' if advice else ''}raise "
-                      f"dt or shorten the duration")
+        raise fc.fail(
+            f"{math.ceil(steps)} steps (duration/dt) × {per_step:.3g} work units per "
+            f"step ({shown}{n} wheels) = {work:.3g} units; a drive on the page may do "
+            f"at most {MAX_DRIVE_WORK:.3g}: {'lower ' + advice + ', ' if advice else ''}raise "
+            f"dt or shorten the duration"
+        )
 
 
 def _recorded_target(raw: Mapping, f: Field):
@@ -350,14 +418,16 @@ def _recorded_target(raw: Mapping, f: Field):
     if "file" in raw:
         raise (f / "file").fail(
             "the page cannot name files: upload the recorded path's contents instead "
-            "(target: {type: recorded, content_base64: <the t,x,y,theta CSV, base64>})")
+            "(target: {type: recorded, content_base64: <the t,x,y,theta CSV, base64>})"
+        )
     m = f.mapping(raw, required=_RECORDED_KEYS)
     data = _decode_base64(m["content_base64"], f / "content_base64")
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        raise (f / "content_base64").fail(f"not UTF-8 text (invalid byte at offset "
-                                          f"{exc.start})") from None
+        raise (f / "content_base64").fail(
+            f"not UTF-8 text (invalid byte at offset {exc.start})"
+        ) from None
     t, pose = parse_recorded_csv(text, f"{f.source}: {f.path}")
     return RecordedTarget(t, pose, source=f"{f.source} upload")
 
@@ -368,22 +438,31 @@ def _scenario(data):
     from ..formats.scenario import scenario_from_mapping
 
     f = Field(SOURCE)
-    m = f.mapping(data, required=("robot", "controller", "target", "initial_pose", "duration",
-                                  "dt"), optional=_SCENARIO_KEYS)
+    m = f.mapping(
+        data,
+        required=("robot", "controller", "target", "initial_pose", "duration", "dt"),
+        optional=_SCENARIO_KEYS,
+    )
     _check_drive_cost(m, f)
     target = m["target"]
-    if isinstance(target, Mapping) and target.get("type") == "waypoints" and isinstance(
-            target.get("points"), list) and len(target["points"]) > MAX_PAGE_WAYPOINTS:
-        raise (f / "target" / "points").fail(f"has {len(target['points'])} entries; a drive on "
-                                             f"the page may have at most {MAX_PAGE_WAYPOINTS}")
+    if (
+        isinstance(target, Mapping)
+        and target.get("type") == "waypoints"
+        and isinstance(target.get("points"), list)
+        and len(target["points"]) > MAX_PAGE_WAYPOINTS
+    ):
+        raise (f / "target" / "points").fail(
+            f"has {len(target['points'])} entries; a drive on "
+            f"the page may have at most {MAX_PAGE_WAYPOINTS}"
+        )
     recorded = None
     if isinstance(target, Mapping) and target.get("type") == "recorded":
         recorded = _recorded_target(target, f / "target")
-        m = {**m, "target": {"type": "static", "x": 0, "y": 0}}     # replaced below
+        m = {**m, "target": {"type": "static", "x": 0, "y": 0}}  # replaced below
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore")      # the analysis panel shows conditioning warnings
+        warnings.simplefilter("ignore")  # the analysis panel shows conditioning warnings
         scenario = scenario_from_mapping(m, SOURCE, base_dir=None)
-    if recorded is not None:                 # a cubic spline of finite samples: finite everywhere
+    if recorded is not None:  # a cubic spline of finite samples: finite everywhere
         scenario = dataclasses.replace(scenario, target=recorded)
     return scenario
 
@@ -412,15 +491,19 @@ def drive(data, time_limit: float | None = None, cancel=None) -> dict:
     scenario = _scenario(data)
     progress = None
     if time_limit is not None or cancel is not None:
+
         def progress(k, k_steps):
             if cancel is not None and cancel():
-                raise SimulationError(f"{SOURCE}: the drive was stopped at step {k}: the "
-                                      f"server is stopping")
+                raise SimulationError(
+                    f"{SOURCE}: the drive was stopped at step {k}: the server is stopping"
+                )
             if time_limit is not None and time.monotonic() - started > time_limit:
                 raise SimulationError(
                     f"{SOURCE}: the drive was stopped at step {k} of {k_steps}: it ran longer "
                     f"than {time_limit:g} s (raise dt, shorten the duration or lighten the "
-                    f"controller)")
+                    f"controller)"
+                )
+
         progress(0, 0)
     result = scenario.run(progress=progress)
     idx = _frames(result.t.size)
@@ -432,29 +515,40 @@ def drive(data, time_limit: float | None = None, cancel=None) -> dict:
         return v if math.isfinite(v) else None
 
     return {
-        "steps": int(result.t.size), "n_wheels": scenario.robot.n_wheels,
-        "t": result.t[idx].tolist(), "pose": result.pose[idx].tolist(),
-        "reference": result.reference[idx].tolist(), "peak_u": peak[idx].tolist(),
+        "steps": int(result.t.size),
+        "n_wheels": scenario.robot.n_wheels,
+        "t": result.t[idx].tolist(),
+        "pose": result.pose[idx].tolist(),
+        "reference": result.reference[idx].tolist(),
+        "peak_u": peak[idx].tolist(),
         "saturation": result.saturation[idx].tolist(),
         "wheel_speed_limit": scenario.wheel_speed_limit,
         "drawing": _drawing(scenario.robot.wheels),
-        "metrics": {"settling_time": finite(metrics.settling_time),
-                    "overshoot": finite(metrics.overshoot), "iae": finite(metrics.iae),
-                    "peak_wheel_speed": finite(metrics.peak_wheel_speed),
-                    "final_error": [finite(e) for e in metrics.final_error]},
+        "metrics": {
+            "settling_time": finite(metrics.settling_time),
+            "overshoot": finite(metrics.overshoot),
+            "iae": finite(metrics.iae),
+            "peak_wheel_speed": finite(metrics.peak_wheel_speed),
+            "final_error": [finite(e) for e in metrics.final_error],
+        },
     }
 
 
 # ----------------------------------------------------------------------------- files in/out
-_HEADER_ROBOT = ("# omnikin robot file, written by the designer page (omnikin serve)\n"
-                 "# lengths in metres, angles in degrees (README, Robot files)\n")
-_HEADER_SCENARIO = ("# omnikin scenario file, written by the designer page (omnikin serve)\n"
-                    "# run it with: omnikin simulate THIS_FILE --out out\n")
+_HEADER_ROBOT = (
+    "# omnikin robot file, written by the designer page (omnikin serve)\n"
+    "# lengths in metres, angles in degrees (README, Robot files)\n"
+)
+_HEADER_SCENARIO = (
+    "# omnikin scenario file, written by the designer page (omnikin serve)\n"
+    "# run it with: omnikin simulate THIS_FILE --out out\n"
+)
 
 
 def _dump(mapping) -> str:
-    return yaml.safe_dump(mapping, sort_keys=False, default_flow_style=None, allow_unicode=True,
-                          width=100)
+    return yaml.safe_dump(
+        mapping, sort_keys=False, default_flow_style=None, allow_unicode=True, width=100
+    )
 
 
 def robot_yaml(data) -> str:
@@ -481,15 +575,18 @@ def scenario_yaml(data) -> str:
     header = _HEADER_SCENARIO
     if isinstance(m.get("target"), Mapping) and m["target"].get("type") == "recorded":
         m["target"] = {"type": "recorded", "file": "recorded.csv"}
-        header += "# the recorded path uploaded to the page: save it as recorded.csv beside this file\n"
+        header += (
+            "# the recorded path uploaded to the page: save it as recorded.csv beside this file\n"
+        )
     return header + _dump(m)
 
 
 def _decode_base64(value, f: Field) -> bytes:
     text = f.string(value, max_len=MAX_BODY_BYTES)
     if len(text) > 4 * ((MAX_UPLOAD_BYTES + 2) // 3):
-        raise f.fail(f"the file is about {len(text) * 3 // 4} bytes; the limit is "
-                     f"{MAX_UPLOAD_BYTES} bytes")
+        raise f.fail(
+            f"the file is about {len(text) * 3 // 4} bytes; the limit is {MAX_UPLOAD_BYTES} bytes"
+        )
     try:
         return base64.b64decode(text, validate=True)
     except (binascii.Error, ValueError):
@@ -546,14 +643,20 @@ def presets(examples_dir: Path | None = None) -> list[dict]:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         for name, factory in PRESETS.items():
-            out.append({"id": f"preset:{name}", "label": f"paper: {name}",
-                        "robot": robot_table(factory())})
+            out.append(
+                {"id": f"preset:{name}", "label": f"paper: {name}", "robot": robot_table(factory())}
+            )
         if examples_dir is not None and Path(examples_dir).is_dir():
             for path in sorted(Path(examples_dir).glob("*.yaml")):
                 try:
                     robot = load_robot(path)
                 except OmnikinError:
                     continue
-                out.append({"id": f"example:{path.stem}", "label": f"example: {path.name}",
-                            "robot": robot_table(robot)})
+                out.append(
+                    {
+                        "id": f"example:{path.stem}",
+                        "label": f"example: {path.name}",
+                        "robot": robot_table(robot),
+                    }
+                )
     return out

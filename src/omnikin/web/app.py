@@ -65,7 +65,8 @@ def require_web_stack():
     except ImportError as exc:
         raise WebUnavailableError(
             f"omnikin serve needs Starlette and uvicorn, which cannot be imported ({exc}); "
-            f"install them with `pip install \"omnikin[web]\"`") from None
+            f"install them with `pip install \"omnikin[web]\"`"
+        ) from None
 
 
 class _TooLarge(Exception):
@@ -98,7 +99,7 @@ async def _body(request, seconds: float = BODY_SECONDS) -> bytes:
 
 def _robot_relative(path: str) -> str:
     """The analysis names a robot's fields from the robot (``wheels[0].x``)."""
-    return path[len("robot."):] if path.startswith("robot.") else path
+    return path[len("robot.") :] if path.startswith("robot.") else path
 
 
 def _warm_up(robot_table) -> None:
@@ -108,8 +109,15 @@ def _warm_up(robot_table) -> None:
         _log.debug("omnikin serve: warm-up failed", exc_info=True)
 
 
-def create_app(robot=None, *, examples_dir=DEFAULT_EXAMPLES, allowed_hosts=None, port=None,
-               token=None, drive_seconds=api.DRIVE_SECONDS):
+def create_app(
+    robot=None,
+    *,
+    examples_dir=DEFAULT_EXAMPLES,
+    allowed_hosts=None,
+    port=None,
+    token=None,
+    drive_seconds=api.DRIVE_SECONDS,
+):
     """The designer as an ASGI application (a :class:`~omnikin.web.guard.Guard` around the
     routes; its ``token`` attribute is the page's token).
 
@@ -154,36 +162,55 @@ def create_app(robot=None, *, examples_dir=DEFAULT_EXAMPLES, allowed_hosts=None,
         raise RuntimeError("index.html must hold the token's meta element exactly once")
     page = page.replace(marker, f'<meta name="omnikin-token" content="{token}">')
     drive_lock = threading.Lock()
-    stopping = threading.Event()           # set when the server stops: running drives end
-    headers = {}                  # the Guard adds the security headers to every answer
+    stopping = threading.Event()  # set when the server stops: running drives end
+    headers = {}  # the Guard adds the security headers to every answer
 
     def error(exc: OmnikinError, status: int = 422) -> JSONResponse:
         body = {"error": api.error_report(exc)}
         body.update(getattr(exc, "report", None) or {})
         return JSONResponse(body, status_code=status, headers=headers)
 
-    def endpoint(compute, *, text: bool = False, source: str = api.SOURCE, lock=None,
-                 rename=None):
+    def endpoint(compute, *, text: bool = False, source: str = api.SOURCE, lock=None, rename=None):
         async def handler(request):
             try:
                 raw = await _body(request)
             except _TooLarge as exc:
-                return error(ConfigError(f"{source}: the request is {exc.size} bytes; the limit "
-                                         f"is {api.MAX_BODY_BYTES} bytes"), status=413)
-            except ClientDisconnect:           # gone (or cut by the server's deadline)
+                return error(
+                    ConfigError(
+                        f"{source}: the request is {exc.size} bytes; the limit "
+                        f"is {api.MAX_BODY_BYTES} bytes"
+                    ),
+                    status=413,
+                )
+            except ClientDisconnect:  # gone (or cut by the server's deadline)
                 return Response(status_code=400, headers={"Connection": "close"})
             except TimeoutError:
-                body = {"error": {"message": f"{source}: the request did not arrive within "
-                                             f"{BODY_SECONDS:g} s", "field": None, "wheels": [],
-                                  "kind": "Timeout"}}
+                body = {
+                    "error": {
+                        "message": f"{source}: the request did not arrive within "
+                        f"{BODY_SECONDS:g} s",
+                        "field": None,
+                        "wheels": [],
+                        "kind": "Timeout",
+                    }
+                }
                 return JSONResponse(body, status_code=408, headers={"Connection": "close"})
             try:
                 arg = parse_request(raw, source, rename)
                 if lock is not None and not lock.acquire(blocking=False):
-                    return JSONResponse({"error": {
-                        "message": "another drive is running on this server; try again when it "
-                                   "has finished", "field": None, "wheels": [],
-                        "kind": "Busy"}}, status_code=429, headers=headers)
+                    return JSONResponse(
+                        {
+                            "error": {
+                                "message": "another drive is running on this server; try again when it "
+                                "has finished",
+                                "field": None,
+                                "wheels": [],
+                                "kind": "Busy",
+                            }
+                        },
+                        status_code=429,
+                        headers=headers,
+                    )
                 try:
                     result = await run_in_threadpool(compute, arg)
                 finally:
@@ -193,21 +220,30 @@ def create_app(robot=None, *, examples_dir=DEFAULT_EXAMPLES, allowed_hosts=None,
                 return error(exc)
             except Exception as exc:
                 _log.exception("omnikin serve: %s failed", request.url.path)
-                return JSONResponse({"error": {
-                    "message": f"internal error: {type(exc).__name__} (see the server's log)",
-                    "field": None, "wheels": [], "kind": "InternalError"}}, status_code=500,
-                    headers=headers)
+                return JSONResponse(
+                    {
+                        "error": {
+                            "message": f"internal error: {type(exc).__name__} (see the server's log)",
+                            "field": None,
+                            "wheels": [],
+                            "kind": "InternalError",
+                        }
+                    },
+                    status_code=500,
+                    headers=headers,
+                )
             if text:
-                return PlainTextResponse(result, headers=headers,
-                                         media_type="application/yaml")
+                return PlainTextResponse(result, headers=headers, media_type="application/yaml")
             return JSONResponse(api.strict_json(result), headers=headers)
+
         return handler
 
     # The first analysis imports what the feasible region needs (scipy.spatial, 0.5-1 s cold).
     # It starts when the page is first asked for, so that it runs while the browser loads the
     # page and its script — not before the server listens, which it would delay.
-    warm_up = threading.Thread(target=_warm_up, args=(initial,), daemon=True,
-                               name="omnikin-web-warm-up")
+    warm_up = threading.Thread(
+        target=_warm_up, args=(initial,), daemon=True, name="omnikin-web-warm-up"
+    )
     warm_up_lock = threading.Lock()
 
     async def index(request):
@@ -217,15 +253,22 @@ def create_app(robot=None, *, examples_dir=DEFAULT_EXAMPLES, allowed_hosts=None,
         return HTMLResponse(page, headers=headers)
 
     async def initial_state(request):  # nothing secret, and the Guard refuses other sites
-        return JSONResponse({"robot": initial, "presets": preset_list,
-                             "limits": {"max_wheels": api.MAX_WHEELS,
-                                        "max_drive_steps": api.MAX_DRIVE_STEPS,
-                                        "max_drive_wheel_steps": api.MAX_DRIVE_WHEEL_STEPS,
-                                        "max_drive_work": api.MAX_DRIVE_WORK,
-                                        "drive_seconds": drive_seconds,
-                                        "max_request_bytes": api.MAX_BODY_BYTES,
-                                        "max_upload_bytes": api.MAX_UPLOAD_BYTES}},
-                            headers=headers)
+        return JSONResponse(
+            {
+                "robot": initial,
+                "presets": preset_list,
+                "limits": {
+                    "max_wheels": api.MAX_WHEELS,
+                    "max_drive_steps": api.MAX_DRIVE_STEPS,
+                    "max_drive_wheel_steps": api.MAX_DRIVE_WHEEL_STEPS,
+                    "max_drive_work": api.MAX_DRIVE_WORK,
+                    "drive_seconds": drive_seconds,
+                    "max_request_bytes": api.MAX_BODY_BYTES,
+                    "max_upload_bytes": api.MAX_UPLOAD_BYTES,
+                },
+            },
+            headers=headers,
+        )
 
     async def no_icon(request):
         return Response(status_code=204)
@@ -235,21 +278,28 @@ def create_app(robot=None, *, examples_dir=DEFAULT_EXAMPLES, allowed_hosts=None,
         Route("/favicon.ico", no_icon),
         Route("/api/initial", initial_state),
         Route("/api/analyse", endpoint(api.analyse, rename=_robot_relative), methods=["POST"]),
-        Route("/api/drive", endpoint(lambda data: api.drive(data, time_limit=drive_seconds,
-                                                           cancel=stopping.is_set),
-                                     lock=drive_lock), methods=["POST"]),
+        Route(
+            "/api/drive",
+            endpoint(
+                lambda data: api.drive(data, time_limit=drive_seconds, cancel=stopping.is_set),
+                lock=drive_lock,
+            ),
+            methods=["POST"],
+        ),
         Route("/api/robot", endpoint(api.robot_yaml, text=True), methods=["POST"]),
         Route("/api/scenario", endpoint(api.scenario_yaml, text=True), methods=["POST"]),
         Route("/api/upload", endpoint(api.upload, source="upload"), methods=["POST"]),
         Mount("/static", app=StaticFiles(directory=str(static)), name="static"),
     ]
     names = set()
-    for name in (LOOPBACK_HOSTS if allowed_hosts is None else allowed_hosts):
+    for name in LOOPBACK_HOSTS if allowed_hosts is None else allowed_hosts:
         n = normalise_name(name)
         if n is None:
-            raise ValueError(f"allowed_hosts: {str(name)[:80]!r} is not a host name or address "
-                             f"(wildcards are never accepted)")
+            raise ValueError(
+                f"allowed_hosts: {str(name)[:80]!r} is not a host name or address "
+                f"(wildcards are never accepted)"
+            )
         names.add(n)
     guarded = Guard(Starlette(routes=routes), hosts=names, token=token, port=port)
-    guarded.stop = stopping.set            # called by the server on SIGINT/SIGTERM
+    guarded.stop = stopping.set  # called by the server on SIGINT/SIGTERM
     return guarded

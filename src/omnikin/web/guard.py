@@ -33,9 +33,11 @@ __all__ = ["Guard", "SECURITY_HEADERS", "TOKEN_HEADER", "new_token"]
 #: The request header that carries the page's per-start token.
 TOKEN_HEADER = "x-omnikin-token"
 #: The Content-Security-Policy of every answer (the page has no inline script or style).
-CSP = ("default-src 'self'; script-src 'self'; style-src 'self'; img-src 'self' data: blob:; "
-       "connect-src 'self'; object-src 'none'; base-uri 'none'; form-action 'self'; "
-       "frame-ancestors 'none'")
+CSP = (
+    "default-src 'self'; script-src 'self'; style-src 'self'; img-src 'self' data: blob:; "
+    "connect-src 'self'; object-src 'none'; base-uri 'none'; form-action 'self'; "
+    "frame-ancestors 'none'"
+)
 #: Headers added to every answer (names lower case, as ASGI sends them).
 SECURITY_HEADERS = (
     (b"x-content-type-options", b"nosniff"),
@@ -63,8 +65,11 @@ def _headers(scope) -> dict[str, list[str]]:
 
 
 def _with_security_headers(headers) -> list:
-    kept = [(n, v) for n, v in headers if n.lower() not in _OURS
-            and not n.lower().startswith(b"access-control-")]
+    kept = [
+        (n, v)
+        for n, v in headers
+        if n.lower() not in _OURS and not n.lower().startswith(b"access-control-")
+    ]
     return kept + list(SECURITY_HEADERS)
 
 
@@ -100,8 +105,7 @@ class Guard:
 
         async def secured(message):
             if message["type"] == "http.response.start":
-                message = {**message,
-                           "headers": _with_security_headers(message.get("headers", []))}
+                message = {**message, "headers": _with_security_headers(message.get("headers", []))}
             await send(message)
 
         refusal = self.check(scope)
@@ -123,43 +127,74 @@ class Guard:
             return 400, "BadHost", "the Host header is not a host name or address"
         name, port = parsed
         if name not in self.hosts:
-            return 400, "BadHost", ("this server does not answer to that host name (start it "
-                                    "with --allow-host NAME to add one)")
+            return (
+                400,
+                "BadHost",
+                (
+                    "this server does not answer to that host name (start it "
+                    "with --allow-host NAME to add one)"
+                ),
+            )
         if self.port is not None and (80 if port is None else port) != self.port:
             return 400, "BadHost", f"this server listens on port {self.port}, not {port or 80}"
         site = h.get("sec-fetch-site", [None])[-1]
         origin = h.get("origin", [None])[-1]
         if origin is not None and not self._same_origin(origin, hosts[0]):
-            return 403, "CrossOrigin", ("a request from another site's page is refused (its "
-                                        "Origin is not this server)")
+            return (
+                403,
+                "CrossOrigin",
+                ("a request from another site's page is refused (its Origin is not this server)"),
+            )
         method = scope.get("method", "GET")
         if method in ("GET", "HEAD"):
             if site is not None and site.lower() not in _SAFE_SITES:
                 mode = h.get("sec-fetch-mode", [""])[-1].lower()
                 if not (scope.get("path") == "/" and mode == "navigate"):
-                    return 403, "CrossOrigin", ("a request from another site's page is refused "
-                                                "(Sec-Fetch-Site: " + site[:40] + ")")
+                    return (
+                        403,
+                        "CrossOrigin",
+                        (
+                            "a request from another site's page is refused "
+                            "(Sec-Fetch-Site: " + site[:40] + ")"
+                        ),
+                    )
             return None
         if method != "POST":
-            return None                      # the routes answer 405
+            return None  # the routes answer 405
         kinds = h.get("content-type", [])
         if len(kinds) != 1 or not _is_json(kinds[0]):
-            return 415, "UnsupportedMediaType", ("a POST must be sent as Content-Type: "
-                                                 "application/json")
+            return (
+                415,
+                "UnsupportedMediaType",
+                ("a POST must be sent as Content-Type: application/json"),
+            )
         if site is not None and site.lower() not in _SAFE_SITES:
-            return 403, "CrossOrigin", ("a request from another site's page is refused "
-                                        "(Sec-Fetch-Site: " + site[:40] + ")")
+            return (
+                403,
+                "CrossOrigin",
+                (
+                    "a request from another site's page is refused "
+                    "(Sec-Fetch-Site: " + site[:40] + ")"
+                ),
+            )
         tokens = h.get(TOKEN_HEADER, [])
-        if len(tokens) != 1 or not secrets.compare_digest(tokens[0].encode("latin-1"),
-                                                          self.token.encode()):
-            return 403, "BadToken", ("the request lacks this server's page token (reload the "
-                                     "page: the token changes each time the server starts)")
+        if len(tokens) != 1 or not secrets.compare_digest(
+            tokens[0].encode("latin-1"), self.token.encode()
+        ):
+            return (
+                403,
+                "BadToken",
+                (
+                    "the request lacks this server's page token (reload the "
+                    "page: the token changes each time the server starts)"
+                ),
+            )
         return None
 
     def _same_origin(self, origin: str, host_header: str) -> bool:
         if not origin.lower().startswith("http://"):
             return False
-        rest = origin[len("http://"):]
+        rest = origin[len("http://") :]
         if "/" in rest or "@" in rest:
             return False
         mine, theirs = parse_host(host_header), parse_host(rest)
@@ -173,16 +208,26 @@ def _is_json(value: str) -> bool:
     for param in params.split(";"):
         key, _, val = param.partition("=")
         if key.strip().lower() == "charset" and val.strip().strip('"').lower() not in (
-                "utf-8", "utf8"):
+            "utf-8",
+            "utf8",
+        ):
             return False
     return True
 
 
 async def _refuse(send, status: int, kind: str, message: str) -> None:
-    body = json.dumps({"error": {"message": message, "field": None, "wheels": [],
-                                 "kind": kind}}, allow_nan=False).encode()
-    await send({"type": "http.response.start", "status": status,
-                "headers": [(b"content-type", b"application/json"),
-                            (b"content-length", str(len(body)).encode()),
-                            (b"connection", b"close")]})
+    body = json.dumps(
+        {"error": {"message": message, "field": None, "wheels": [], "kind": kind}}, allow_nan=False
+    ).encode()
+    await send(
+        {
+            "type": "http.response.start",
+            "status": status,
+            "headers": [
+                (b"content-type", b"application/json"),
+                (b"content-length", str(len(body)).encode()),
+                (b"connection", b"close"),
+            ],
+        }
+    )
     await send({"type": "http.response.body", "body": body})

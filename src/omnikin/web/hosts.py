@@ -36,7 +36,9 @@ __all__ = ["parse_host", "normalise_name", "allowed_hosts", "LOOPBACK_HOSTS"]
 
 #: The names answered when the server listens on 127.0.0.1 (the default).
 LOOPBACK_HOSTS = frozenset({"127.0.0.1", "localhost"})
-_NAME = re.compile(r"^(?=.{1,253}$)[a-z0-9_](?:[a-z0-9_-]{0,62})(?:\.[a-z0-9_](?:[a-z0-9_-]{0,62}))*$")
+_NAME = re.compile(
+    r"^(?=.{1,253}$)[a-z0-9_](?:[a-z0-9_-]{0,62})(?:\.[a-z0-9_](?:[a-z0-9_-]{0,62}))*$"
+)
 _PORT = re.compile(r"^[0-9]{1,5}$")
 
 
@@ -81,7 +83,7 @@ def parse_host(value: str) -> tuple[str, int | None] | None:
         end = value.find("]")
         if end < 0:
             return None
-        name, rest = value[:end + 1], value[end + 1:]
+        name, rest = value[: end + 1], value[end + 1 :]
         if rest and not rest.startswith(":"):
             return None
         port_text = rest[1:] if rest else None
@@ -131,8 +133,10 @@ def allowed_hosts(bind: str, extra=()) -> frozenset[str]:
         n = normalise_name(item)
         if n is None:
             shown = repr(item)[:80] if isinstance(item, str) else type(item).__name__
-            raise ConfigError(f"--allow-host {shown}: not a host name or address (wildcards are "
-                              f"never accepted: name each host)")
+            raise ConfigError(
+                f"--allow-host {shown}: not a host name or address (wildcards are "
+                f"never accepted: name each host)"
+            )
         names.add(n)
     bound = normalise_name(bind)
     if bound is None:

@@ -44,16 +44,19 @@ class _Refused:
 def _int(text: str):
     digits = len(text) - (text[0] == "-")
     if digits > MAX_INTEGER_DIGITS:
-        return _Refused(f"an integer of {digits} digits",
-                        f"numbers on the page have at most {MAX_INTEGER_DIGITS} digits")
+        return _Refused(
+            f"an integer of {digits} digits",
+            f"numbers on the page have at most {MAX_INTEGER_DIGITS} digits",
+        )
     return int(text)
 
 
 def _float(text: str):
     v = float(text)
     if not math.isfinite(v):
-        return _Refused(f"a number of {len(text)} characters that overflows a float",
-                        "must be a finite number")
+        return _Refused(
+            f"a number of {len(text)} characters that overflows a float", "must be a finite number"
+        )
     return v
 
 
@@ -71,8 +74,12 @@ def _find(value, path: str):
         if isinstance(v, _Refused):
             return v, p
         if isinstance(v, dict):
-            items = [(val, f"{p}.{k}" if p else k) if isinstance(k, str) and _KEY.match(k)
-                     else (val, f"{p}[?]") for k, val in v.items()]
+            items = [
+                (val, f"{p}.{k}" if p else k)
+                if isinstance(k, str) and _KEY.match(k)
+                else (val, f"{p}[?]")
+                for k, val in v.items()
+            ]
             stack.extend(reversed(items))
         elif isinstance(v, list):
             stack.extend(reversed([(val, f"{p}[{i}]") for i, val in enumerate(v)]))
@@ -87,16 +94,19 @@ def parse_request(raw: bytes, source: str = "page", rename=None):
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise ConfigError(f"{source}: the request is not UTF-8 text (invalid byte at offset "
-                          f"{exc.start})") from None
+        raise ConfigError(
+            f"{source}: the request is not UTF-8 text (invalid byte at offset {exc.start})"
+        ) from None
     try:
         value = json.loads(text, parse_int=_int, parse_float=_float, parse_constant=_constant)
     except RecursionError:
         raise ConfigError(f"{source}: the request is nested too deeply") from None
     except json.JSONDecodeError as exc:
-        raise ConfigError(f"{source}: the request is not valid JSON ({exc.msg} at line "
-                          f"{exc.lineno}, column {exc.colno})") from None
-    except ValueError:                   # defensive: no other ValueError is expected here
+        raise ConfigError(
+            f"{source}: the request is not valid JSON ({exc.msg} at line "
+            f"{exc.lineno}, column {exc.colno})"
+        ) from None
+    except ValueError:  # defensive: no other ValueError is expected here
         raise ConfigError(f"{source}: the request is not valid JSON") from None
     bad = _find(value, "")
     if bad is not None:

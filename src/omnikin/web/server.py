@@ -25,8 +25,15 @@ import threading
 from .guard import SECURITY_HEADERS
 from .hosts import allowed_hosts
 
-__all__ = ["REQUEST_SECONDS", "KEEP_ALIVE_SECONDS", "GRACE_SECONDS", "MAX_CONNECTIONS", "listen",
-           "build_server", "serve"]
+__all__ = [
+    "REQUEST_SECONDS",
+    "KEEP_ALIVE_SECONDS",
+    "GRACE_SECONDS",
+    "MAX_CONNECTIONS",
+    "listen",
+    "build_server",
+    "serve",
+]
 
 #: A request (line, headers and body) must arrive within this many seconds of its first byte.
 REQUEST_SECONDS = 15.0
@@ -65,15 +72,15 @@ def _protocol_class(request_seconds: float):
         def _follow(self):
             state = self.conn.their_state
             if state is h11.SEND_BODY or (state is h11.IDLE and self.conn.trailing_data[0]):
-                self._arm()                  # a request is arriving: it has a deadline
+                self._arm()  # a request is arriving: it has a deadline
             else:
-                self._disarm()               # received whole (or idle: the keep-alive timer)
+                self._disarm()  # received whole (or idle: the keep-alive timer)
 
         def _too_slow(self):
             self._request_timer = None
             state = self.conn.their_state
             if state is h11.SEND_BODY or state is h11.IDLE:
-                self.transport.close()       # the app sees a disconnect if it was reading
+                self.transport.close()  # the app sees a disconnect if it was reading
 
         def data_received(self, data):
             super().data_received(data)
@@ -86,11 +93,17 @@ def _protocol_class(request_seconds: float):
 
         def send_400_response(self, msg):
             reason = b"Bad Request"
-            headers = [(b"content-type", b"text/plain; charset=utf-8"),
-                       (b"connection", b"close"), *SECURITY_HEADERS]
+            headers = [
+                (b"content-type", b"text/plain; charset=utf-8"),
+                (b"connection", b"close"),
+                *SECURITY_HEADERS,
+            ]
             try:
-                for event in (h11.Response(status_code=400, headers=headers, reason=reason),
-                              h11.Data(data=msg.encode("ascii", "replace")), h11.EndOfMessage()):
+                for event in (
+                    h11.Response(status_code=400, headers=headers, reason=reason),
+                    h11.Data(data=msg.encode("ascii", "replace")),
+                    h11.EndOfMessage(),
+                ):
                     self.transport.write(self.conn.send(event))
             except h11.LocalProtocolError:
                 pass
@@ -109,17 +122,24 @@ def listen(host: str, port: int) -> socket.socket:
     sock = socket.socket(family, socket.SOCK_STREAM, socket.IPPROTO_TCP)
     try:
         sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-        sock.bind((host, port))          # an address in use is one OSError line, before serving
-        sock.listen(128)                 # connectable as soon as the address is printed
+        sock.bind((host, port))  # an address in use is one OSError line, before serving
+        sock.listen(128)  # connectable as soon as the address is printed
     except OSError:
         sock.close()
         raise
     return sock
 
 
-def build_server(robot, host: str = "127.0.0.1", port: int = 0, allow_hosts=(), *,
-                 request_seconds: float = REQUEST_SECONDS,
-                 keep_alive_seconds: float = KEEP_ALIVE_SECONDS, drive_seconds=None):
+def build_server(
+    robot,
+    host: str = "127.0.0.1",
+    port: int = 0,
+    allow_hosts=(),
+    *,
+    request_seconds: float = REQUEST_SECONDS,
+    keep_alive_seconds: float = KEEP_ALIVE_SECONDS,
+    drive_seconds=None,
+):
     """``(server, sock, app)``: a :class:`uvicorn.Server` for the designer on a socket bound to
     ``host:port`` (port 0: any free one), answering to the names of
     :func:`omnikin.web.hosts.allowed_hosts`; run it with ``server.run(sockets=[sock])``."""
@@ -128,18 +148,27 @@ def build_server(robot, host: str = "127.0.0.1", port: int = 0, allow_hosts=(), 
     from . import api
     from .app import create_app
 
-    names = allowed_hosts(host, allow_hosts)          # before binding: a bad name binds nothing
+    names = allowed_hosts(host, allow_hosts)  # before binding: a bad name binds nothing
     sock = listen(host, port)
     try:
         bound = sock.getsockname()[1]
-        app = create_app(robot, allowed_hosts=names, port=bound,
-                         drive_seconds=api.DRIVE_SECONDS if drive_seconds is None
-                         else drive_seconds)
-        config = uvicorn.Config(app, log_level="warning", server_header=False,
-                                http=_protocol_class(request_seconds), ws="none",
-                                lifespan="off", timeout_keep_alive=keep_alive_seconds,
-                                timeout_graceful_shutdown=GRACE_SECONDS,
-                                limit_concurrency=MAX_CONNECTIONS)
+        app = create_app(
+            robot,
+            allowed_hosts=names,
+            port=bound,
+            drive_seconds=api.DRIVE_SECONDS if drive_seconds is None else drive_seconds,
+        )
+        config = uvicorn.Config(
+            app,
+            log_level="warning",
+            server_header=False,
+            http=_protocol_class(request_seconds),
+            ws="none",
+            lifespan="off",
+            timeout_keep_alive=keep_alive_seconds,
+            timeout_graceful_shutdown=GRACE_SECONDS,
+            limit_concurrency=MAX_CONNECTIONS,
+        )
         server = _Server(config, stop=app.stop)
     except BaseException:
         sock.close()
@@ -164,7 +193,7 @@ class _Server:
 
         class Server(uvicorn.Server):
             def handle_exit(self, sig, frame):
-                stop()                                    # running drives end at once
+                stop()  # running drives end at once
                 if sig == signal.SIGINT and self.should_exit:
                     os.write(2, b"omnikin: stopped (second Ctrl-C)\n")
                     _exit_now(130)
@@ -182,8 +211,7 @@ def serve(robot, host: str, port: int, allow_hosts=(), echo=print) -> None:
     server, sock, _ = build_server(robot, host, port, allow_hosts)
     try:
         shown = f"[{host}]" if ":" in host else host
-        echo(f"omnikin: the designer is at http://{shown}:{sock.getsockname()[1]}/ (Ctrl-C "
-             f"stops)")
+        echo(f"omnikin: the designer is at http://{shown}:{sock.getsockname()[1]}/ (Ctrl-C stops)")
         server.run(sockets=[sock])
     finally:
         sock.close()
