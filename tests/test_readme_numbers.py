@@ -48,8 +48,11 @@ BLOCKS = _console_blocks()
 
 def _keep(lines):
     """Printed lines to compare: no ``wrote ...`` lines (paths); a trailing run time is data."""
-    return [re.sub(r", [0-9.]+ s$", ", <time> s", ln.rstrip()) for ln in lines
-            if not ln.startswith("wrote ")]
+    return [
+        re.sub(r", [0-9.]+ s$", ", <time> s", ln.rstrip())
+        for ln in lines
+        if not ln.startswith("wrote ")
+    ]
 
 
 @pytest.mark.parametrize("index", range(len(BLOCKS)), ids=[" ".join(b[0][0][:2]) for b in BLOCKS])
@@ -60,7 +63,7 @@ def test_readme_console_output_is_what_the_command_prints(index, tmp_path, monke
         assert main(args) == 0, capsys.readouterr().err
         printed = capsys.readouterr().out.rstrip("\n").split("\n")
         if expected:
-            assert _keep(printed)[:len(_keep(expected))] == _keep(expected), args
+            assert _keep(printed)[: len(_keep(expected))] == _keep(expected), args
 
 
 def test_readme_compare_numbers_come_from_its_compare_command(tmp_path, monkeypatch, capsys):
