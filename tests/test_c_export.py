@@ -20,6 +20,9 @@ from omnikin.errors import ConfigError
 from omnikin.interop.c_export import check_prefix, to_c, write_c
 from omnikin.kinematics.odometry import odometry_step
 
+#: builds and runs things outside the interpreter (a wheel and a venv, a C compiler): minutes
+pytestmark = pytest.mark.slow
+
 CC = shutil.which("cc") or shutil.which("gcc")
 needs_cc = pytest.mark.skipif(CC is None, reason="no C compiler (apt-get install gcc)")
 WARNINGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]

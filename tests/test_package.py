@@ -24,6 +24,9 @@ import pytest
 from omnikin.cli import main
 from omnikin.data import EXAMPLE_KINDS, example_path
 
+#: builds and runs things outside the interpreter (a wheel and a venv, a C compiler): minutes
+pytestmark = pytest.mark.slow
+
 REPO = Path(__file__).resolve().parents[1]
 #: the environment of the installed package's processes: no PYTHONPATH (it would put a source
 #: tree ahead of the wheel)
