@@ -37,6 +37,7 @@ __all__ = [
     "resample",
     "overlap",
     "align_streams",
+    "streams_to_log",
     "wheel_rates_from_truth",
     "MAX_GRID",
 ]
@@ -478,3 +479,61 @@ def align_streams(
         offset_applied=float(delta),
         offset=fit,
     )
+
+
+def streams_to_log(streams, robot, *, offset, onto: str, max_offset: float, source: str):
+    """A converter's streams (wheel, truth and gyro samples with their own clocks, as
+    :mod:`omnikin.interop.bags` and :mod:`omnikin.interop.wpilog` read them) aligned into one
+    :class:`~omnikin.formats.logs.WheelLog`.
+
+    Parameters
+    ----------
+    streams : object
+        With ``wheel_t``, ``wheel_angles``, ``truth_t``, ``truth``, ``gyro_t``, ``gyro_theta``,
+        optionally ``gyro_rate``, and ``notes``.
+    robot : Robot
+    offset : float or "fit"
+        The clock offset of the wheels against the truth [s], or fitted (0 without a truth).
+    onto : {"truth", "wheels"}
+        Whose timestamps the log keeps.
+    max_offset : float
+        The fitted offset's search range [s].
+    source : str
+        The log's ``source`` (for messages).
+
+    Returns
+    -------
+    tuple
+        ``(log, aligned, notes)``: the WheelLog, the :class:`Aligned` streams and the notes
+        (the converter's, and the fitted offset).
+    """
+    from .logs import WheelLog
+
+    s = streams
+    if s.truth is None and isinstance(offset, str):
+        offset = 0.0
+    a = align_streams(
+        s.wheel_t,
+        s.wheel_angles,
+        s.truth_t,
+        s.truth,
+        robot=robot,
+        offset=offset,
+        onto=onto,
+        max_offset=max_offset,
+        gyro_t=s.gyro_t,
+        gyro_rate=getattr(s, "gyro_rate", None),
+        gyro_theta=s.gyro_theta,
+    )
+    notes = list(s.notes) + (
+        [f"wheels vs ground truth: {a.offset}"] if a.offset is not None else []
+    )
+    log = WheelLog(
+        t=a.t,
+        angles=a.angles,
+        truth=a.truth,
+        gyro_theta=a.gyro_theta,
+        gyro_rate=a.gyro_rate,
+        source=source,
+    )
+    return log, a, tuple(notes)

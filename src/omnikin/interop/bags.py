@@ -760,8 +760,7 @@ max_bytes
     >>> bool(abs(conv.log.truth - run.pose).max() < 1e-12)
     True
     """
-    from ..formats.align import align_streams
-    from ..formats.logs import WheelLog
+    from ..formats.align import streams_to_log
 
     s = read_bag_streams(
         path,
@@ -774,33 +773,15 @@ max_bytes
         max_messages=max_messages,
         max_bytes=max_bytes,
     )
-    if s.truth is None and isinstance(offset, str):
-        offset = 0.0
-    a = align_streams(
-        s.wheel_t,
-        s.wheel_angles,
-        s.truth_t,
-        s.truth,
-        robot=robot,
+    log, a, notes = streams_to_log(
+        s,
+        robot,
         offset=offset,
         onto=onto,
         max_offset=max_offset,
-        gyro_t=s.gyro_t,
-        gyro_rate=s.gyro_rate,
-        gyro_theta=s.gyro_theta,
-    )
-    notes = list(s.notes)
-    if a.offset is not None:
-        notes.append(f"wheels vs ground truth: {a.offset}")
-    log = WheelLog(
-        t=a.t,
-        angles=a.angles,
-        truth=a.truth,
-        gyro_theta=a.gyro_theta,
-        gyro_rate=a.gyro_rate,
         source=f"rosbag {Path(path).name}",
     )
-    return BagConversion(log=log, streams=s, aligned=a, notes=tuple(notes))
+    return BagConversion(log=log, streams=s, aligned=a, notes=notes)
 
 
 def convert_rosbag(

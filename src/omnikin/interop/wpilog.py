@@ -580,8 +580,7 @@ def wpilog_to_log(
     >>> round(float(out.angles[-1, 0]), 12) == round(0.99 * 2 * math.pi, 12)
     True
     """
-    from ..formats.align import align_streams
-    from ..formats.logs import WheelLog
+    from ..formats.align import streams_to_log
 
     s = read_wpilog_streams(
         path,
@@ -593,29 +592,14 @@ def wpilog_to_log(
         gyro_unit=gyro_unit,
         max_records=max_records,
     )
-    if s.truth is None and isinstance(offset, str):
-        offset = 0.0
-    a = align_streams(
-        s.wheel_t,
-        s.wheel_angles,
-        s.truth_t,
-        s.truth,
-        robot=robot,
+    return streams_to_log(
+        s,
+        robot,
         offset=offset,
         onto=onto,
         max_offset=max_offset,
-        gyro_t=s.gyro_t,
-        gyro_theta=s.gyro_theta,
-    )
-    notes = list(s.notes) + ([f"wheels vs ground truth: {a.offset}"] if a.offset else [])
-    log = WheelLog(
-        t=a.t,
-        angles=a.angles,
-        truth=a.truth,
-        gyro_theta=a.gyro_theta,
         source=f"wpilog {Path(path).name}",
     )
-    return log, a, tuple(notes)
 
 
 def convert_wpilog(
