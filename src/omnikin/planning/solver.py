@@ -30,6 +30,7 @@ __all__ = [
     "solve_parametrization",
     "conservative_speed_bound",
     "speed_bound",
+    "run_toppra",
     "time_grid_of",
     "default_grid",
     "check_grid_points",
@@ -136,10 +137,26 @@ def _interpolated_acceleration(gb, acc, path, grid):
 def solve_parametrization(gb, limits, acc_limits, path, grid) -> tuple[np.ndarray, np.ndarray]:
     """ṡ at each grid point (N+1,) and s̈ on each interval (N,) of the time-optimal profile that
     starts and ends at rest; raises :class:`~omnikin.SimulationError` if toppra finds none."""
+    xmax = conservative_speed_bound(gb, limits, path, grid)
+    arrays = None if acc_limits is None else _interpolated_acceleration(gb, acc_limits, path, grid)
+    sd = run_toppra(path, grid, xmax, arrays, "wheel")
+    sdd = (sd[1:] ** 2 - sd[:-1] ** 2) / (2.0 * np.diff(grid))
+    return sd, sdd
+
+
+def run_toppra(path, grid, xmax, acc_arrays, what: str) -> np.ndarray:
+    """ṡ at each grid point of the time-optimal profile from rest to rest along ``path``, with
+    ṡ² ≤ ``xmax`` and, if given, toppra's interpolated acceleration constraint ``acc_arrays``;
+    ``what`` ("wheel", "module") names the limited parts in the errors.
+
+    Raises
+    ------
+    SimulationError
+        toppra finds no profile, or the profile would stop somewhere inside the path.
+    """
     toppra, AbstractGeometricPath = _import_toppra()
     from toppra.constraint import DiscretizationType, LinearConstraint
 
-    xmax = conservative_speed_bound(gb, limits, path, grid)
     xbound = np.column_stack([np.zeros_like(xmax), xmax])
 
     class _Span(AbstractGeometricPath):
@@ -154,31 +171,30 @@ def solve_parametrization(gb, limits, acc_limits, path, grid) -> tuple[np.ndarra
         def path_interval(self):
             return np.array([grid[0], grid[-1]])
 
-    class _WheelSpeed(LinearConstraint):
+    class _Speed(LinearConstraint):
         def __init__(self):
             super().__init__()
             self.dof = 3
-            self._format_string = "    wheel speed limits\n"
+            self._format_string = f"    {what} speed limits\n"
 
         def compute_constraint_params(self, _path, _grid, *args, **kwargs):
             return None, None, None, None, None, None, xbound
 
-    constraints = [_WheelSpeed()]
-    if acc_limits is not None:
-        arrays = _interpolated_acceleration(gb, acc_limits, path, grid)
+    constraints = [_Speed()]
+    if acc_arrays is not None:
 
-        class _WheelAcceleration(LinearConstraint):
+        class _Acceleration(LinearConstraint):
             def __init__(self):
                 super().__init__()
                 self.dof = 3
                 self.identical = True
                 self.discretization_type = DiscretizationType.Interpolation
-                self._format_string = "    wheel acceleration limits\n"
+                self._format_string = f"    {what} acceleration limits\n"
 
             def compute_constraint_params(self, _path, _grid, *args, **kwargs):
-                return arrays
+                return acc_arrays
 
-        constraints.append(_WheelAcceleration())
+        constraints.append(_Acceleration())
     log = logging.getLogger("toppra")  # toppra logs its retries as warnings; we raise
     level = log.level  # errors instead, so quieten it while it runs
     log.setLevel(logging.ERROR)
@@ -192,21 +208,20 @@ def solve_parametrization(gb, limits, acc_limits, path, grid) -> tuple[np.ndarra
     sd = None if out is None or out[1] is None else np.asarray(out[1], dtype=float)
     if sd is None or not np.all(np.isfinite(sd)):
         raise SimulationError(
-            "no time parametrisation keeps every wheel within its limits along "
+            f"no time parametrisation keeps every {what} within its limits along "
             "this path (toppra found the path uncontrollable)"
         )
     sd = np.maximum(sd, 0.0)
     sd[0] = sd[-1] = 0.0
     sd = np.minimum(sd, np.sqrt(xmax))
-    sdd = (sd[1:] ** 2 - sd[:-1] ** 2) / (2.0 * np.diff(grid))
     stuck = (sd[:-1] + sd[1:]) <= 0
     if stuck.any():
         k = int(np.argmax(stuck))
         raise SimulationError(
-            f"the path cannot be followed within the wheel limits near path "
+            f"the path cannot be followed within the {what} limits near path "
             f"position s = {grid[k]:.6g} m (the robot would have to stop there)"
         )
-    return sd, sdd
+    return sd
 
 
 def time_grid_of(grid, sd) -> np.ndarray:

@@ -24,7 +24,6 @@ target for :func:`omnikin.simulation.swerve_plant.simulate_swerve`.
 
 from __future__ import annotations
 
-import logging
 import math
 
 import numpy as np
@@ -36,8 +35,7 @@ from ..kinematics.swerve import SwerveRobot
 from ..kinematics.swerve_command import SwerveCommandModel
 from .path import pose_path
 from .solver import (
-    INSTALL_HINT,
-    PlanningUnavailableError,
+    run_toppra,
     check_grid_points,
     default_grid,
     path_twists,
@@ -128,75 +126,9 @@ def _acceleration_arrays(robot, acc, path, grid):
 
 
 def _solve(robot, limits, rates, acc, path, grid):
-    try:
-        import toppra
-        import toppra.algorithm
-        from toppra.constraint import DiscretizationType, LinearConstraint
-        from toppra.interpolator import AbstractGeometricPath
-    except ImportError:
-        raise PlanningUnavailableError(INSTALL_HINT) from None
     xmax = _conservative_bound(robot, limits, rates, path, grid)
-    xbound = np.column_stack([np.zeros_like(xmax), xmax])
-
-    class _Span(AbstractGeometricPath):
-        def __call__(self, s, order=0):
-            return path.evaluate(s)[order]
-
-        @property
-        def dof(self):
-            return 3
-
-        @property
-        def path_interval(self):
-            return np.array([grid[0], grid[-1]])
-
-    class _Speed(LinearConstraint):
-        def __init__(self):
-            super().__init__()
-            self.dof = 3
-
-        def compute_constraint_params(self, _path, _grid, *args, **kwargs):
-            return None, None, None, None, None, None, xbound
-
-    constraints = [_Speed()]
-    if acc is not None:
-        arrays = _acceleration_arrays(robot, acc, path, grid)
-
-        class _Acceleration(LinearConstraint):
-            def __init__(self):
-                super().__init__()
-                self.dof = 3
-                self.identical = True
-                self.discretization_type = DiscretizationType.Interpolation
-
-            def compute_constraint_params(self, _path, _grid, *args, **kwargs):
-                return arrays
-
-        constraints.append(_Acceleration())
-    log = logging.getLogger("toppra")
-    level = log.level
-    log.setLevel(logging.ERROR)
-    try:
-        out = toppra.algorithm.TOPPRA(
-            constraints, _Span(), gridpoints=grid, solver_wrapper="seidel"
-        ).compute_parameterization(0.0, 0.0)
-    finally:
-        log.setLevel(level)
-    sd = None if out is None or out[1] is None else np.asarray(out[1], dtype=float)
-    if sd is None or not np.all(np.isfinite(sd)):
-        raise SimulationError(
-            "no time parametrisation keeps every module within its limits "
-            "along this path (toppra found the path uncontrollable)"
-        )
-    sd = np.minimum(np.maximum(sd, 0.0), np.sqrt(xmax))
-    sd[0] = sd[-1] = 0.0
-    if np.any((sd[:-1] + sd[1:]) <= 0):
-        k = int(np.argmax((sd[:-1] + sd[1:]) <= 0))
-        raise SimulationError(
-            f"the path cannot be followed within the module limits near path "
-            f"position s = {grid[k]:.6g} m (the robot would have to stop there)"
-        )
-    return sd
+    arrays = None if acc is None else _acceleration_arrays(robot, acc, path, grid)
+    return run_toppra(path, grid, xmax, arrays, "module")
 
 
 def module_speeds(trajectory: Trajectory) -> np.ndarray:
