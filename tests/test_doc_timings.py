@@ -24,10 +24,13 @@ _DURATION = (
     r"(?:ns|µs|us|ms|s|sec|seconds?|min|minutes?|h|hours?)(?![\w/])"
 )
 #: a verb or word saying how long the code takes, before or after the duration
-_BEFORE = r"\b(?:takes?|took|taking|ran|runs? in|starts? in|finish(?:es)? in|costs?|in about|about)"
+_BEFORE = (
+    r"\b(?:takes?|took|taking|ran|runs? in|starts? in|finish(?:es)? in|costs?|in about|about"
+    r"|(?:accepted|refused|read|written|parsed|solved|compiled) in)"
+)
 _AFTER = (
     r"(?:per (?:step|call|chunk|case|message|frame|command|iteration|robot)"
-    r"|of CPU|(?:wall|CPU)\b|at the median|here\b|on (?:this|the project's|a loaded|a quiet))"
+    r"|of CPU|(?:wall|CPU)\b(?!-clock limit)|at the median|here\b|on (?:this|the project's|a loaded|a quiet))"
 )
 _MEASURE = r"\b(?:median|p50|p90|p99|CPU|wall[- ]clock|wall time|step time)\b"
 TIMING = re.compile(
@@ -53,8 +56,21 @@ def _blocks(text: str) -> list[list[tuple[int, str]]]:
     return blocks
 
 
+def _lines_of(block: list[tuple[int, str]]) -> list[tuple[int, str, list[int]]]:
+    """A table's rows one by one; a paragraph as one line (a sentence may wrap anywhere), with
+    the offset where each of its lines starts."""
+    if block[0][1].lstrip().startswith("|"):
+        return [(number, line, [0]) for number, line in block]
+    starts, offset = [], 0
+    for _, line in block:
+        starts.append(offset)
+        offset += len(line.strip()) + 1
+    return [(block[0][0], " ".join(line.strip() for _, line in block), starts)]
+
+
 def unreferenced_timings(text: str) -> list[tuple[int, str, str]]:
-    """(line number, matched timing, why) for each timing without an existing benchmark."""
+    """(line number, matched timing, why) for each timing without an existing benchmark; the
+    line is the one where the timing starts."""
     found = []
     blocks = _blocks(text)
     for k, block in enumerate(blocks):
@@ -63,14 +79,13 @@ def unreferenced_timings(text: str) -> list[tuple[int, str, str]]:
             context += [line for _, line in blocks[k - 1]]
         scripts = {m.group(1) for line in context for m in BENCHMARK.finditer(line)}
         missing = sorted(s for s in scripts if not (ROOT / "benchmarks" / s).is_file())
-        for number, line in block:
-            m = TIMING.search(line)
-            if not m:
-                continue
-            if not scripts:
-                found.append((number, m.group(0), "names no benchmarks/*.py"))
-            elif missing:
-                found.append((number, m.group(0), f"benchmarks/{missing[0]} does not exist"))
+        for first, line, starts in _lines_of(block):
+            for m in TIMING.finditer(line):
+                number = first + sum(1 for s in starts[1:] if s <= m.start())
+                if not scripts:
+                    found.append((number, m.group(0), "names no benchmarks/*.py"))
+                elif missing:
+                    found.append((number, m.group(0), f"benchmarks/{missing[0]} does not exist"))
     return found
 
 
@@ -84,6 +99,7 @@ def unreferenced_timings(text: str) -> list[tuple[int, str, str]]:
         "a 27-case study ran 23.7 s on the machine",
         "`omnikin check` starts in about 0.3 s (median of fresh processes)",
         "the wall p99 was 4.9–5.6 ms",
+        "a heading is accepted in\n0.67 s with 2·10⁵ nodes",
     ],
 )
 def test_a_timing_without_a_benchmark_is_caught(text):
@@ -116,6 +132,7 @@ def test_a_table_takes_the_benchmark_from_the_paragraph_above():
         "a 10 Hz pose fix (1 cm, 50 ms latency)",
         "no Dask scheduler answered within 5 s",
         "Each run must finish within 1 s, with nothing written.",
+        "a much slower machine reaches the 20 s\nwall-clock limit first",
     ],
 )
 def test_durations_of_the_simulated_world_and_time_outs_are_not_timings(text):
