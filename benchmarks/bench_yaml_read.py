@@ -1,10 +1,12 @@
 """Big YAML lists (docs/hardening.md, Time and memory): PyYAML's pure-Python safe loader
 (``yaml.SafeLoader``, what a plain ``yaml.safe_load`` falls back to without libyaml) against
 omnikin's strict reader (``omnikin.files.parse_yaml``, which stops after ``files.MAX_NODES``
-values), on a flow list of 100 000 entries and on a 1 MB list of 500 000.  Seconds (best of
-``REPEATS``) and peak traced memory of one run.  Prints a table with the load.
+values), on a flow list of 100 000 entries and on a 1 MB list of 500 000 (the pure-Python
+loader on the 500 000 only with ``--full``: about a minute per run on a loaded machine).
+Seconds (best of ``REPEATS``) and peak traced memory of one more run.  Prints a table with the
+load.
 
-    PYTHONPATH=src python benchmarks/bench_yaml_read.py
+    PYTHONPATH=src python benchmarks/bench_yaml_read.py [--full]
 
 Not a test: it reports numbers.
 """
@@ -12,6 +14,7 @@ Not a test: it reports numbers.
 from __future__ import annotations
 
 import os
+import sys
 import time
 import tracemalloc
 
@@ -54,18 +57,20 @@ def _timed(fn, text: str) -> float:
 
 
 def main() -> int:
-    print(f"load average at start {os.getloadavg()[0]:.1f}")
-    print(f"{'input':<32} {'reader':<26} {'seconds':>8} {'peak MB':>8}")
+    full = "--full" in sys.argv[1:]
+    print(f"load average at start {os.getloadavg()[0]:.1f}", flush=True)
+    print(f"{'input':<32} {'reader':<30} {'seconds':>8} {'peak MB':>8}", flush=True)
     for n in (100_000, 500_000):
         text = _flow_list(n)
         for label, fn in (
             ("yaml.SafeLoader (pure Python)", _pure_python),
             ("omnikin parse_yaml", _omnikin),
         ):
+            if fn is _pure_python and n > 100_000 and not full:
+                continue
             sec, peak = _measure(fn, text)
-            print(
-                f"{f'flow list of {n} ({len(text) / 1e6:.1f} MB)':<32} {label:<26} {sec:8.2f} {peak / 1e6:8.1f}"
-            )
+            what = f"flow list of {n} ({len(text) / 1e6:.1f} MB)"
+            print(f"{what:<32} {label:<30} {sec:8.2f} {peak / 1e6:8.1f}", flush=True)
     print(f"load average at end {os.getloadavg()[0]:.1f}")
     return 0
 
