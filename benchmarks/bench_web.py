@@ -4,7 +4,9 @@
 * page ready: from starting the process (interpreter start and imports included) to the page's
   first complete render (``body[data-ready='1']``), and from the moment the server listens;
 * an edit of a 12-wheel robot: 20 edits of a wheel's radius, each from the input event to every
-  panel drawn (the page's own measurement, ``window.omnikinPage.last.ms``): median and slowest.
+  panel drawn (the page's own measurement, ``window.omnikinPage.last.ms``): median and slowest;
+* the server's ``analyse`` alone, in this process, for rings of 12 and 64 wheels (best and
+  median of 20 calls after one warm-up).
 
     PYTHONPATH=src python benchmarks/bench_web.py [--runs 3]
 
@@ -111,6 +113,21 @@ def one_run(browser, ring: Path) -> dict:
     }
 
 
+def analyse_times(n: int, calls: int = 20) -> tuple[float, float]:
+    """(best, median) seconds of ``omnikin.web.api.analyse`` for a ring of ``n`` wheels."""
+    from omnikin.files import parse_yaml
+    from omnikin.web.api import analyse
+
+    body = {"robot": parse_yaml(_ring_yaml(n))}
+    analyse(body)
+    times = []
+    for _ in range(calls):
+        t0 = time.perf_counter()
+        analyse(body)
+        times.append(time.perf_counter() - t0)
+    return min(times), statistics.median(times)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=3)
@@ -136,6 +153,11 @@ def main() -> int:
                 )
         finally:
             browser.close()
+    for n in (12, 64):
+        best, median = analyse_times(n)
+        print(
+            f"analyse, {n} wheels, in-process: best {best * 1e3:.1f} ms, median {median * 1e3:.1f} ms"
+        )
     print(f"load average at end {os.getloadavg()[0]:.1f}")
     return 0
 
