@@ -49,6 +49,7 @@ BASE_SCENARIO = {
 
 # ------------------------------------------------------------------------------ helpers
 def cli(capsys, *args):
+    """Run ``omnikin ARGS`` in this process: (exit status, stdout, stderr)."""
     status = main([str(a) for a in args])
     captured = capsys.readouterr()
     return status, captured.out, captured.err
@@ -84,6 +85,7 @@ def write(path: Path, content) -> Path:
 
 
 def scenario_text(**changes) -> str:
+    """:data:`BASE_SCENARIO` as YAML with ``changes`` (a value of None removes the key)."""
     data = dict(BASE_SCENARIO)
     for key, value in changes.items():
         if value is None:
@@ -121,6 +123,7 @@ def alias_bomb(levels: int = 12) -> str:
 
 
 def flow_list(n: int, key: str = "wheels") -> str:
+    """A one-line YAML flow list of ``n`` zeros under ``key``."""
     return f"{key}: [" + ",".join(["0"] * n) + "]\n"
 
 
@@ -165,6 +168,7 @@ def refused(capsys, *args, match: str) -> str:
 
 
 def scenario_file(tmp_path, fname="s.yaml", **changes) -> Path:
+    """A 1 s scenario (:data:`SHORT_SCENARIO` with ``changes``) written to ``tmp_path/fname``."""
     data = {**SHORT_SCENARIO, **changes}
     p = tmp_path / fname
     p.write_text(yaml.safe_dump(data), encoding="utf-8")
@@ -172,6 +176,7 @@ def scenario_file(tmp_path, fname="s.yaml", **changes) -> Path:
 
 
 def run_omnikin(*args, **kw):
+    """``python -m omnikin ARGS`` in a fresh process on this tree's sources (text, 120 s)."""
     env = {**os.environ, "PYTHONPATH": str(SRC)}
     env.update(kw.pop("env", {}))
     return subprocess.run(
