@@ -6,6 +6,8 @@ consecutive non-blank lines around it; for a table, also the paragraph just abov
 Durations of the simulated world (``dt = 0.01 s``, ``settles in 4.88 s``, ``a 50 ms latency``),
 time-outs and the bounds tests enforce (``within 5 s``, ``under 0.1 s``) are not timings of the
 code and are not matched: the verbs and words below are those of a measurement of the code.
+Not caught: a bare number in a table cell with no such word (``| 0.1 ms |``); such tables carry
+their benchmark in the paragraph above them by convention, not by this test.
 """
 
 from __future__ import annotations
