@@ -47,6 +47,8 @@ from .dynamics import coriolis, mass_matrix
 __all__ = ["PathMove", "path_move", "wheel_rows"]
 
 _REFINEMENTS = 3
+_DEFAULT_POINTS = 2000  # grid points by default (600 costs ~1 % in duration on a figure-8)
+_SPEED_CAP = 2.0  # wheel speeds are capped at this multiple of the free speed
 _X_FLOOR = 1e-9  # tangent points below this fraction of the speed bound are raised to it
 
 
@@ -309,7 +311,8 @@ def path_move(
     heading : str or None
         ``"poses"`` or ``"tangent"`` (:func:`omnikin.planning.path.pose_path`).
     grid_points : int or None
-        Points of the path discretisation (default 600, refined up to three times).
+        Points of the path discretisation (default 2000, refined up to three times when a
+        wheel is found beyond its limits between grid points).
     iterations : int
         Most linearisation rounds per grid (stops when ṡ changes by < 1e-9 relative).
     margin : float
@@ -366,12 +369,17 @@ def path_move(
     free = dt.wheel_free_speed
     if not np.all(free > 0):
         raise SimulationError("the motors cannot turn the wheels at this battery voltage")
-    n_points = points
+    n_points = _DEFAULT_POINTS if points is None else points
     worst = np.inf
     for _attempt in range(_REFINEMENTS + 1):
         grid = default_grid(path.knots, n_points)
-        xmax = conservative_speed_bound(gb, free, path, grid)
-        xbar = np.where(np.isfinite(xmax), xmax, 1.0)
+        # no wheel above twice its free speed (only braking could hold it there); the torque
+        # rows themselves keep the wheels below their free speed wherever they drive
+        xmax = conservative_speed_bound(gb, _SPEED_CAP * free, path, grid)
+        # the first tangents at half the free speed: at rest they leave the driving line at
+        # 3/4 of its stall torque (the tangent of √x at x̄ is (x + x̄)/(2√x̄))
+        x_free = conservative_speed_bound(gb, free, path, grid)
+        xbar = 0.25 * np.where(np.isfinite(x_free), x_free, 1.0)
         sd_prev = None
         durations = []
         for it in range(iterations):

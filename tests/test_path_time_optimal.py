@@ -1,0 +1,226 @@
+"""Time-optimal moves along curved paths under the motors' torque-speed lines and traction
+(omnikin.motors.path_time_optimal), checked on a 1 ms grid and against an independent optimum:
+a fine-grid forward-backward integration in the phase plane (s, ṡ²) written here from the motor
+constants and the rigid-body equations, without omnikin's planner."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("toppra")
+pytest.importorskip("scipy")
+
+from omnikin import presets  # noqa: E402
+from omnikin.errors import SimulationError  # noqa: E402
+from omnikin.motors import DCMotor, Drivetrain  # noqa: E402
+from omnikin.motors.path_time_optimal import path_move  # noqa: E402
+from omnikin.planning.path import pose_path  # noqa: E402
+
+G = 9.80665
+
+
+def _eight(size: float, turn: float) -> np.ndarray:
+    t = np.linspace(0.0, 2.0 * np.pi, 17)
+    p = np.column_stack([size * np.sin(t), 0.5 * size * np.sin(2 * t), turn * np.sin(t)])
+    p[-1] = p[0]
+    p[-1, 0] += 1e-3  # a figure-8 that ends 1 mm after its start (poses must not repeat)
+    return p
+
+
+WAYPOINTS = np.array([[0, 0, 0], [2.0, 1.0, 0.5], [4.0, 0.0, 1.0], [5.0, -1.5, 0.0]])
+
+
+def _omni3(limit, mu):
+    return Drivetrain(
+        presets.three_omni(radius=0.05, l=0.2),
+        DCMotor.from_name("gobilda-5203-312"),
+        mass=15.0,
+        current_limit=limit,
+        mu=mu,
+        wheel_inertia=2e-4,
+    )
+
+
+def _mecanum(limit, mu):
+    return Drivetrain(
+        presets.four_mecanum(l1=0.26, l2=0.28, radius=0.0762),
+        DCMotor.from_name("kraken-x60"),
+        mass=55.0,
+        gearing=6.75,
+        current_limit=limit,
+        mu=mu,
+    )
+
+
+def _within_limits(move, dt):
+    scale = float(np.max(np.abs(move.torque_high)))
+    assert np.all(move.wheel_torques <= move.torque_high + 1e-9 * scale)
+    assert np.all(move.wheel_torques >= move.torque_low - 1e-9 * scale)
+    assert np.all(move.contact_forces <= move.traction * (1.0 + 1e-9))
+    assert np.max(np.diff(move.time)) <= 1e-3 + 1e-12
+
+
+CASES = [
+    ("omni3-eight-no-limit-mu1.5", _omni3, None, 1.5, _eight(3.0, 0.5)),
+    ("omni3-eight-5A", _omni3, 5.0, 1.5, _eight(3.0, 0.5)),
+    ("omni3-waypoints-mu0.6", _omni3, None, 0.6, WAYPOINTS),
+    ("mecanum-eight-60A", _mecanum, 60.0, 1.1, _eight(3.0, 0.5)),
+    ("mecanum-waypoints-no-limit", _mecanum, None, 1.1, WAYPOINTS),
+]
+
+
+@pytest.mark.parametrize("make, limit, mu, poses", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
+def test_no_torque_above_its_curve_and_no_force_above_mu_n_on_a_1ms_grid(make, limit, mu, poses):
+    dt = make(limit, mu)
+    move = path_move(dt, poses)
+    _within_limits(move, dt)
+    # independently of the plan's own torques: the torque the rigid body needs on the check
+    # grid, from the timed trajectory's wheel accelerations (three wheels: unique)
+    if dt.robot.n_wheels == 3:
+        traj = move.trajectory
+        u, du = traj.wheel_state(move.time)
+        gb = dt.robot.body_jacobian
+        gi = np.linalg.inv(gb)
+        xi = u @ gi.T
+        xid = du @ gi.T
+        m, iz = dt.mass, dt.moment_of_inertia
+        w = xi[:, 2]
+        wrench = np.column_stack(
+            [m * (xid[:, 0] - w * xi[:, 1]), m * (xid[:, 1] + w * xi[:, 0]), iz * xid[:, 2]]
+        )
+        tau = wrench @ gi + dt.wheel_inertia * du  # G_b^-T W + J u̇
+        assert np.allclose(tau, move.wheel_torques, atol=1e-6 * np.max(np.abs(tau)))
+    # the linearisation converged: the last two rounds agree
+    assert move.durations[-1] <= move.durations[0] + 1e-12
+    assert abs(move.durations[-1] - move.durations[-2]) <= 1e-9 * move.duration
+
+
+def _reference_time(dt, poses, points=20_000):
+    """Forward-backward integration of the fastest ṡ(s) for a three-wheel drivetrain, with the
+    stator-limited torque-speed line τ ≤ g·(min((V − G u/k_v)/R, I) − I_f sgn u) written here
+    and the body equations m(v̇ − ω×v) = F, I ω̇ = M in the body frame."""
+    path = pose_path(poses, length_scale=max(dt.robot.characteristic_length, 1e-3))
+    s = np.linspace(0.0, path.length, points + 1)
+    q, d1, d2 = path.evaluate(s)
+    th = q[:, 2]
+    c, sn = np.cos(th), np.sin(th)
+    # body twist per unit ṡ and its s-derivative, from the world derivatives
+    bx, by = c * d1[:, 0] + sn * d1[:, 1], -sn * d1[:, 0] + c * d1[:, 1]
+    xi = np.column_stack([bx, by, d1[:, 2]])
+    ddx = c * d2[:, 0] + sn * d2[:, 1] + d1[:, 2] * by
+    ddy = -sn * d2[:, 0] + c * d2[:, 1] - d1[:, 2] * bx
+    dxi = np.column_stack([ddx, ddy, d2[:, 2]])
+    gb = dt.robot.body_jacobian
+    gi_t = np.linalg.inv(gb).T
+    mot = dt.motor
+    gain = dt.efficiency * dt.gearing * mot.k_t
+    v0 = dt.battery.voltage
+    lim = np.inf if dt.current_limit is None else dt.current_limit
+    j = dt.wheel_inertia
+    m, iz = dt.mass, dt.moment_of_inertia
+    aw, bw = xi @ gb.T, dxi @ gb.T
+    # τ = A·s̈ + B·ṡ²: body wrench through G_b^-T, plus the wheels' spin inertia
+    wa = np.column_stack([m * xi[:, 0], m * xi[:, 1], iz * xi[:, 2]])
+    wb = np.column_stack(
+        [
+            m * (dxi[:, 0] - xi[:, 2] * xi[:, 1]),
+            m * (dxi[:, 1] + xi[:, 2] * xi[:, 0]),
+            iz * dxi[:, 2],
+        ]
+    )
+    ta = wa @ gi_t.T + j * aw
+    tb = wb @ gi_t.T + j * bw
+    sg = np.sign(aw)
+    tmax = dt.traction_torque
+
+    def interval(k, x):
+        """(lowest, highest) s̈ at grid point(s) k and ṡ² = x."""
+        u = aw[k] * np.sqrt(x)[..., None]
+        hi = gain * (np.minimum((v0 - dt.gearing * u / mot.k_v) / mot.R, lim) - mot.free_current * sg[k])
+        lo = gain * (np.maximum((-v0 - dt.gearing * u / mot.k_v) / mot.R, -lim) - mot.free_current * sg[k])
+        rows = []
+        for a, b, low, high in (
+            (ta[k], tb[k], lo, hi),  # motor range
+            (ta[k] - j * aw[k], tb[k] - j * bw[k], -tmax, tmax),  # transmitted torque
+        ):
+            base = b * x[..., None]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                r1, r2 = (low - base) / a, (high - base) / a
+            rows.append(np.where(a > 0, r1, np.where(a < 0, r2, -np.inf)))
+            rows.append(np.where(a > 0, r2, np.where(a < 0, r1, np.inf)))
+        low = np.max(np.concatenate([rows[0], rows[2]], axis=-1), axis=-1)
+        high = np.min(np.concatenate([rows[1], rows[3]], axis=-1), axis=-1)
+        return low, high
+
+    # the maximum-velocity curve by bisection at every grid point
+    idx = np.arange(s.size)
+    top = (dt.wheel_free_speed[0] * 2.0 / np.max(np.abs(aw), axis=1)) ** 2
+    lo_x, hi_x = np.zeros(s.size), top
+    for _ in range(60):
+        mid = 0.5 * (lo_x + hi_x)
+        a_lo, a_hi = interval(idx, mid)
+        ok = a_lo <= a_hi
+        lo_x, hi_x = np.where(ok, mid, lo_x), np.where(ok, hi_x, mid)
+    mvc = lo_x
+    ds = np.diff(s)
+    back = np.empty(s.size)
+    back[-1] = 0.0
+    for k in range(s.size - 2, -1, -1):
+        low, _ = interval(np.array([k + 1]), np.array([back[k + 1]]))
+        back[k] = min(mvc[k], back[k + 1] - 2.0 * ds[k] * low[0])
+    fwd = np.empty(s.size)
+    fwd[0] = 0.0
+    for k in range(s.size - 1):
+        _, high = interval(np.array([k]), np.array([fwd[k]]))
+        fwd[k + 1] = min(back[k + 1], fwd[k] + 2.0 * ds[k] * high[0])
+        assert fwd[k + 1] >= 0.0, "the reference stalls"
+    sd = np.sqrt(np.maximum(fwd, 0.0))
+    return float(np.sum(2.0 * ds / (sd[:-1] + sd[1:])))
+
+
+REF = [
+    ("eight-no-limit-mu1.5", None, 1.5, _eight(3.0, 0.5)),
+    ("eight-5A-mu1.5", 5.0, 1.5, _eight(3.0, 0.5)),
+    ("waypoints-mu0.6", None, 0.6, WAYPOINTS),
+]
+
+
+@pytest.mark.parametrize("limit, mu, poses", [c[1:] for c in REF], ids=[c[0] for c in REF])
+def test_within_one_percent_of_an_independent_forward_backward_optimum(limit, mu, poses):
+    dt = _omni3(limit, mu)
+    move = path_move(dt, poses)
+    ref = _reference_time(dt, poses)
+    assert move.duration == pytest.approx(ref, rel=1e-2)
+
+
+def test_a_straight_path_matches_the_straight_line_bang_bang_move():
+    from omnikin.motors.time_optimal import straight_line_move
+
+    dt = _omni3(None, 1.5)
+    straight = straight_line_move(dt, 0.0, 2.0, sag=False)
+    move = path_move(dt, [[0, 0, 0], [2.0, 0, 0]], grid_points=2000)
+    assert move.duration == pytest.approx(straight.duration, rel=2e-3)
+
+
+def test_a_supply_current_limit_is_refused():
+    dt = Drivetrain(
+        presets.three_omni(radius=0.05, l=0.2),
+        DCMotor.from_name("neo"),
+        mass=15.0,
+        gearing=10.0,
+        current_limit=40.0,
+        current_limit_kind="supply",
+    )
+    with pytest.raises(SimulationError, match="supply current limit is not covered"):
+        path_move(dt, WAYPOINTS)
+
+
+def test_bad_arguments_are_refused():
+    dt = _omni3(None, 1.0)
+    with pytest.raises(SimulationError, match="margin = 0.7: must be in"):
+        path_move(dt, WAYPOINTS, margin=0.7)
+    with pytest.raises(SimulationError, match="iterations = 0"):
+        path_move(dt, WAYPOINTS, iterations=0)
+    with pytest.raises(SimulationError, match="must be an omnikin.motors.Drivetrain"):
+        path_move(dt.robot, WAYPOINTS)
