@@ -57,6 +57,11 @@ COMMANDS = {
         "drivetrain",
         "Top speed, acceleration, sprints, current draw from motors, mass, friction.",
     ),
+    "sysid": (
+        "sysid",
+        "sysid",
+        "Fit k_S, k_V, k_A per wheel from logged SysId tests (speeds, voltages).",
+    ),
     "ik": ("ik", "ik", "Wheel speeds for a velocity or body twist (inverse kinematics)."),
     "fk": ("fk", "fk", "Body twist and residual for wheel speeds (forward kinematics)."),
     "study": ("study", "study", "Run a design/robustness study (Dask or in-process), resumable."),

@@ -23,6 +23,10 @@ Columns (any order; names exact, lower case):
     ``theta_true`` may be wrapped to (−π, π]; it is unwrapped on reading.
 ``gyro_theta``, ``gyro_rate``
     Optional gyro heading [rad] (unwrapped on reading) and yaw rate [rad/s].
+``speed_1 … speed_n``, ``voltage_1 … voltage_n``
+    Optional wheel speeds [rad/s] as the motor controllers measure them, and the voltage [V]
+    each wheel's motors were commanded, held from the sample's time to the next (what
+    ``omnikin sysid`` fits k_S, k_V, k_A from); each family for every wheel or for none.
 
 Rows are counted from 1 at the first sample (the header is not a row; blank lines are skipped
 and not counted).  Every cell is a decimal number; NaN and infinities are refused.  Reading is
@@ -79,6 +83,9 @@ MAX_LOG_WHEELS = 64
 #: The ground-truth columns, in order.
 TRUTH_COLUMNS = ("x_true", "y_true", "theta_true")
 GYRO_COLUMNS = ("gyro_theta", "gyro_rate")
+#: Optional per-wheel columns <name>_1 .. <name>_n → WheelLog field.
+WHEEL_EXTRA = {"speed": "speeds", "voltage": "voltages"}
+_EXTRA_COLUMN = re.compile(r"^(speed|voltage)_([1-9][0-9]{0,2})$")
 _WHEEL_COLUMN = re.compile(r"^(angle|count)_([1-9][0-9]{0,2})$")
 _CONVERT = re.compile(r"at row (\d+), column (\d+)")
 _CHANGED = re.compile(r"changed from (\d+) to (\d+) at row (\d+)")
@@ -116,6 +123,10 @@ class WheelLog:
         Gyro heading [rad], unwrapped.
     gyro_rate : array_like, shape (N,), optional
         Gyro yaw rate [rad/s].
+    speeds : array_like, shape (N, n), optional
+        Measured wheel speeds [rad/s] (columns ``speed_<i>``).
+    voltages : array_like, shape (N, n), optional
+        Commanded wheel motor voltages [V], held until the next sample (``voltage_<i>``).
     source : str
         Where the log came from (a file name), for messages.
 
@@ -138,6 +149,8 @@ class WheelLog:
     gyro_theta: np.ndarray | None = None
     gyro_rate: np.ndarray | None = None
     source: str = "<log>"
+    speeds: np.ndarray | None = None
+    voltages: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         src = printable(self.source)
@@ -172,6 +185,10 @@ class WheelLog:
             if getattr(self, name) is not None:
                 fields[name] = _vector(src, name, getattr(self, name), (n,))
                 names[name] = [name]
+        for col, name in WHEEL_EXTRA.items():
+            if getattr(self, name) is not None:
+                fields[name] = _vector(src, name, getattr(self, name), angles.shape)
+                names[name] = [f"{col}_{i + 1}" for i in range(angles.shape[1])]
         for key, a in fields.items():
             bad = ~np.isfinite(a)
             if bad.any():
@@ -244,11 +261,15 @@ class WheelLog:
             truth=None if self.truth is None else self.truth[sl],
             gyro_theta=None if self.gyro_theta is None else self.gyro_theta[sl],
             gyro_rate=None if self.gyro_rate is None else self.gyro_rate[sl],
+            speeds=None if self.speeds is None else self.speeds[sl],
+            voltages=None if self.voltages is None else self.voltages[sl],
         )
 
     def __repr__(self) -> str:
         extra = [
-            name for name in ("truth", "gyro_theta", "gyro_rate") if getattr(self, name) is not None
+            name
+            for name in ("truth", "gyro_theta", "gyro_rate", "speeds", "voltages")
+            if getattr(self, name) is not None
         ]
         return (
             f"WheelLog({self.source!r}, {len(self)} samples over {self.duration:.6g} s, "
@@ -262,6 +283,9 @@ def log_columns(log: WheelLog) -> list[str]:
     if log.truth is not None:
         cols += list(TRUTH_COLUMNS)
     cols += [name for name in GYRO_COLUMNS if getattr(log, name) is not None]
+    for col, name in WHEEL_EXTRA.items():
+        if getattr(log, name) is not None:
+            cols += [f"{col}_{i + 1}" for i in range(log.n_wheels)]
     return cols
 
 
@@ -297,6 +321,8 @@ def _header(source: str, line: str, n_wheels: int | None) -> tuple[list[str], st
     kinds: set[str] = set()
     wheel_idx: list[int] = []
     allowed = ("t", "angle_<i>", "count_<i>") + TRUTH_COLUMNS + GYRO_COLUMNS
+    allowed += ("speed_<i>", "voltage_<i>")
+    extra: dict[str, list[int]] = {}
     for j, name in enumerate(cols):
         # a column is named by its position: a header is a file's contents, never echoed
         if name in seen:
@@ -306,6 +332,9 @@ def _header(source: str, line: str, n_wheels: int | None) -> tuple[list[str], st
         if m:
             kinds.add(m.group(1))
             wheel_idx.append(int(m.group(2)))
+        elif _EXTRA_COLUMN.match(name):
+            e = _EXTRA_COLUMN.match(name)
+            extra.setdefault(e.group(1), []).append(int(e.group(2)))
         elif name not in ("t",) + TRUTH_COLUMNS + GYRO_COLUMNS:
             raise ConfigError(
                 f"{source}: header, column {j + 1}: unknown column name; expected "
@@ -337,6 +366,14 @@ def _header(source: str, line: str, n_wheels: int | None) -> tuple[list[str], st
             f"the robot has {n_wheels} wheels: expected {kind}_1 .. "
             f"{kind}_{n_wheels}"
         )
+    for col, idx in extra.items():
+        if sorted(idx) != list(range(1, n + 1)):
+            missing = sorted(set(range(1, n + 1)) - set(idx))
+            what = f"{col}_{missing[0]} is missing" if missing else f"more {col} than wheels"
+            raise ConfigError(
+                f"{source}: header: {what}; expected {col}_1 .. {col}_{n} (one per "
+                f"wheel) or none"
+            )
     truth = [c for c in TRUTH_COLUMNS if c in seen]
     if truth and len(truth) != 3:
         lacking = [c for c in TRUTH_COLUMNS if c not in seen]
@@ -456,6 +493,11 @@ def read_log(path, *, n_wheels: int | None = None, counts_per_revolution=None) -
         truth[:, 2] = np.unwrap(truth[:, 2])
     gyro_theta = np.unwrap(data[:, index["gyro_theta"]]) if "gyro_theta" in index else None
     gyro_rate = data[:, index["gyro_rate"]] if "gyro_rate" in index else None
+    extra = {
+        name: data[:, [index[f"{col}_{i + 1}"] for i in range(n)]]
+        for col, name in WHEEL_EXTRA.items()
+        if f"{col}_1" in index
+    }
     return WheelLog(
         t=data[:, index["t"]],
         angles=wheels,
@@ -463,6 +505,7 @@ def read_log(path, *, n_wheels: int | None = None, counts_per_revolution=None) -
         gyro_theta=gyro_theta,
         gyro_rate=gyro_rate,
         source=source,
+        **extra,
     )
 
 
@@ -496,6 +539,7 @@ def write_log(path, log: WheelLog) -> Path:
     blocks += [
         getattr(log, name)[:, None] for name in GYRO_COLUMNS if getattr(log, name) is not None
     ]
+    blocks += [getattr(log, n) for n in WHEEL_EXTRA.values() if getattr(log, n) is not None]
     data = np.hstack(blocks)
     with atomic_path(path) as tmp:
         write_table(tmp, log_columns(log), data)

@@ -22,7 +22,7 @@ from .._arrays import readonly
 from .._checks import finite_array, number
 from ..errors import SimulationError
 
-__all__ = ["FeedforwardFit", "fit_feedforward"]
+__all__ = ["FeedforwardFit", "fit_feedforward", "fit_logs", "PERIOD_JITTER", "PERIOD_SPREAD"]
 
 
 @dataclass(frozen=True)
@@ -50,12 +50,42 @@ def fit_feedforward(wheel_speeds, voltages, period: float) -> FeedforwardFit:
     """Fit k_S, k_V, k_A per wheel from speeds u_k [rad/s] and the voltages V_k [V] held over
     each ``period`` [s]; both shape (K, n) (or (K,) for one wheel).
 
+    Parameters
+    ----------
+    wheel_speeds, voltages : array_like
+        (K, n) samples, one row per period.
+    period : float
+        The sample period T [s].
+
+    Returns
+    -------
+    FeedforwardFit
+
     Raises
     ------
     SimulationError
         Arrays of different shapes, fewer than 10 usable samples, or data that do not determine
         a stable first-order model (α outside (0, 1)).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> ks, kv, ka, T = 0.2, 0.1, 0.01, 0.01
+    >>> a = np.exp(-T * kv / ka)
+    >>> v = np.r_[np.full(50, 6.0), np.full(50, 3.0)]
+    >>> u = [0.0]
+    >>> for vk in v[:-1]:
+    ...     u.append(a * u[-1] + (1 - a) / kv * (vk - ks))
+    >>> fit = fit_feedforward(np.array(u[1:]), v[1:], T)
+    >>> [round(float(x[0]), 9) for x in (fit.k_s, fit.k_v, fit.k_a)]
+    [0.2, 0.1, 0.01]
     """
+    u, v = _pair(wheel_speeds, voltages)
+    period = number("period", period, low=0.0)
+    return _fit([(u, v)], period)
+
+
+def _pair(wheel_speeds, voltages):
     u = np.asarray(
         finite_array("wheel_speeds", wheel_speeds, None, "wheel", error=SimulationError),
         dtype=float,
@@ -70,10 +100,18 @@ def fit_feedforward(wheel_speeds, voltages, period: float) -> FeedforwardFit:
             f"wheel_speeds {u.shape} and voltages {v.shape}: must have one "
             f"shape (K samples, n wheels)"
         )
-    period = number("period", period, low=0.0)
-    out = {k: np.empty(u.shape[1]) for k in ("k_s", "k_v", "k_a", "r_squared", "rms")}
-    for i in range(u.shape[1]):
-        now, nxt, volt = u[:-1, i], u[1:, i], v[:-1, i]
+    return u, v
+
+
+def _fit(segments, period: float) -> FeedforwardFit:
+    """SysId's OLS over the samples of every segment (a segment's last sample is not paired
+    with the next segment's first)."""
+    n = segments[0][0].shape[1]
+    out = {k: np.empty(n) for k in ("k_s", "k_v", "k_a", "r_squared", "rms")}
+    for i in range(n):
+        now = np.concatenate([u[:-1, i] for u, _ in segments])
+        nxt = np.concatenate([u[1:, i] for u, _ in segments])
+        volt = np.concatenate([v[:-1, i] for _, v in segments])
         keep = (np.sign(now) == np.sign(nxt)) & (now != 0.0)
         if keep.sum() < 10:
             raise SimulationError(
@@ -98,3 +136,92 @@ def fit_feedforward(wheel_speeds, voltages, period: float) -> FeedforwardFit:
         out["r_squared"][i] = 1.0 - float(res @ res) / max(float(tot @ tot), 1e-300)
         out["rms"][i] = float(np.sqrt(np.mean(res**2)))
     return FeedforwardFit(**{k: readonly(val) for k, val in out.items()})
+
+
+#: Sample periods of one log may differ from its median by at most this fraction …
+PERIOD_JITTER = 0.1
+#: … and the logs of one fit may have medians that differ by at most this fraction.
+PERIOD_SPREAD = 0.01
+
+
+def fit_logs(logs) -> tuple[FeedforwardFit, float]:
+    """Fit k_S, k_V, k_A per wheel from logged tests (:class:`omnikin.formats.logs.WheelLog`
+    with ``speed_<i>`` and ``voltage_<i>`` columns), as WPILib's SysId does from its four
+    tests (quasistatic and dynamic, forward and backward): one OLS over all of them.
+
+    Parameters
+    ----------
+    logs : sequence of WheelLog
+        One log per test, the same wheels, each sampled at a near-constant period.
+
+    Returns
+    -------
+    (FeedforwardFit, float)
+        The fit and the sample period T used [s] (the median step of the logs).
+
+    Raises
+    ------
+    ConfigError
+        A log without speed or voltage columns, logs of different wheel counts, or sample
+        periods that jitter by more than :data:`PERIOD_JITTER` or differ between logs by more
+        than :data:`PERIOD_SPREAD` (one line naming the file).
+    SimulationError
+        Too few usable samples, or data that do not determine the model.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from omnikin.formats.logs import WheelLog
+    >>> ks, kv, ka, T = 0.2, 0.1, 0.01, 0.01
+    >>> a = np.exp(-T * kv / ka)
+    >>> v = np.r_[np.full(50, 6.0), np.full(50, 3.0)]
+    >>> u = [0.0]
+    >>> for vk in v[:-1]:
+    ...     u.append(a * u[-1] + (1 - a) / kv * (vk - ks))
+    >>> log = WheelLog(t=np.arange(100) * T, angles=np.zeros((100, 1)),
+    ...                speeds=np.array(u)[:, None], voltages=v[:, None])
+    >>> fit, period = fit_logs([log])
+    >>> round(float(fit.k_a[0]), 9), period
+    (0.01, 0.01)
+    """
+    from ..errors import ConfigError
+
+    logs = list(logs)
+    if not logs:
+        raise ConfigError("no logs given: expected one log per SysId test")
+    periods = []
+    for log in logs:
+        lacking = [
+            f"{col}_1 .. {col}_{log.n_wheels}"
+            for col, name in (("speed", "speeds"), ("voltage", "voltages"))
+            if getattr(log, name, None) is None
+        ]
+        if lacking:
+            raise ConfigError(
+                f"{log.source}: header: no {' and no '.join(lacking)} columns; SysId needs "
+                f"each wheel's measured speed [rad/s] and commanded voltage [V]"
+            )
+        if log.n_wheels != logs[0].n_wheels:
+            raise ConfigError(
+                f"{log.source}: {log.n_wheels} wheels, but {logs[0].source} has "
+                f"{logs[0].n_wheels}: the logs of one fit must share their wheels"
+            )
+        step = np.diff(log.t)
+        med = float(np.median(step))
+        worst = float(np.max(np.abs(step - med))) / med
+        if worst > PERIOD_JITTER:
+            k = int(np.argmax(np.abs(step - med)))
+            raise ConfigError(
+                f"{log.source}: row {k + 2}, column t: a step of {step[k]:.6g} s against the "
+                f"median {med:.6g} s: the fit needs a near-constant sample period (a gap or "
+                f"a dropped sample? split the log there)"
+            )
+        periods.append(med)
+    period = float(np.median(periods))
+    for log, med in zip(logs, periods):
+        if abs(med - period) > PERIOD_SPREAD * period:
+            raise ConfigError(
+                f"{log.source}: sample period {med:.6g} s, but the logs' median is "
+                f"{period:.6g} s: the logs of one fit must share their period"
+            )
+    return _fit([(log.speeds, log.voltages) for log in logs], period), period
