@@ -42,6 +42,24 @@ def describe(scenario) -> dict:
         "integrator": scenario.integrator,
         "wheel_speed_limit": scenario.wheel_speed_limit,
         "motor_time_constant": scenario.motor_time_constant,
+        **_drivetrain(scenario),
+    }
+
+
+def _drivetrain(scenario) -> dict:
+    """The ``drivetrain`` entry of a scenario whose robot has a drivetrain: section."""
+    if getattr(scenario, "drivetrain", None) is None:
+        return {}
+    from .drivetrain import describe as describe_drivetrain
+
+    lim = scenario.drivetrain_limits
+    return {
+        "wheel_acceleration_limit": scenario.wheel_acceleration_limit,
+        "drivetrain": {
+            **describe_drivetrain(scenario.drivetrain),
+            "replaced_wheel_speed_limit": lim.replaced_speed_limit,
+            "replaced_wheel_acceleration_limit": lim.replaced_acceleration_limit,
+        },
     }
 
 
@@ -131,6 +149,9 @@ def simulate(
         check_output_files([log_file], inputs=[scenario_file, csv_path, json_path], option="--log")
     steps = time_grid(scenario.duration, scenario.dt).size
     check_csv_disk(steps, scenario.robot.n_wheels)
+    if getattr(scenario, "drivetrain", None) is not None:  # the motors drive the run
+        echo(f"plant: {scenario.drivetrain!r}")
+        echo(scenario.drivetrain_limits.describe())
     warn_target_demand(scenario, scenario_file)
     echo_plan(scenario, scenario_file)
     with progress_bar(f"simulating {stem}", steps) as progress:

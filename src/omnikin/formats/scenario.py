@@ -127,6 +127,8 @@ class Scenario:
     estimator: object = None
     slip_detector: object = None
     imperfections: object = None
+    drivetrain: object = None  # robot file's drivetrain: (formats/scenario_drivetrain.py)
+    drivetrain_limits: object = None
 
     def run(self, progress=None):
         """Simulate the scenario; returns a :class:`~omnikin.simulation.SimulationResult`."""
@@ -148,6 +150,7 @@ class Scenario:
             estimator=self.estimator,
             slip_detector=self.slip_detector,
             imperfections=self.imperfections,
+            drivetrain=self.drivetrain,
         )
 
     def with_controller(self, controller) -> Scenario:
@@ -324,6 +327,16 @@ def scenario_from_mapping(
         optional=_KEYS + _SENSING_KEYS,
     )
     robot = robot_from_field(m["robot"], f / "robot", base_dir)
+    # -- a robot with a drivetrain: section drives its motors; its limits replace the hand-set
+    from .scenario_drivetrain import scenario_drivetrain
+
+    drive, drive_limits = scenario_drivetrain(m, robot, f, base_dir)
+    if drive is not None:
+        m = {
+            **m,
+            "wheel_speed_limit": drive_limits.wheel_speed_limit,
+            "wheel_acceleration_limit": drive_limits.wheel_acceleration_limit,
+        }
     controller = controller_from_mapping(m["controller"], f / "controller")
     # -- planning targets (waypoints, recorded; issue 11) --
     from ..planning import PLANNING_TARGET_TYPES, target_from_planning_mapping
@@ -371,6 +384,8 @@ def scenario_from_mapping(
         name=name,
         wheel_acceleration_limit=accel,
         **sensing,
+        drivetrain=drive,
+        drivetrain_limits=drive_limits,
     )
     from ..simulation.simulate import check_settings, time_grid
 
