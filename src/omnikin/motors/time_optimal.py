@@ -8,7 +8,7 @@ and Gibson 1985; Shin and McKay 1985 for path-constrained time-optimal motion): 
 a⁺ until the speed v_s where the distance to stop at b equals the distance left, then brake at b.
 v_s solves x⁺(v_s) + x⁻(v_s) = D with x⁺(v) = ∫₀^v w·dw/a⁺(w) and x⁻(v) = ∫₀^v w·dw/b(w); both
 phases are then integrated in time (RK45, rtol 1e-10) and the trajectory is sampled on a grid.
-Curved paths and rotation are not covered.
+Curved paths and rotation: :mod:`.path_time_optimal`.
 """
 
 from __future__ import annotations
