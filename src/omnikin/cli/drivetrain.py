@@ -188,6 +188,7 @@ def describe(dt) -> dict:
         "wheel_inertia": dt.wheel_inertia.tolist(),
         "mu": dt.mu,
         "com_offset": list(dt.com_offset),
+        "com_height": dt.com_height,
         "rolling_resistance": dt.rolling_resistance,
     }
 

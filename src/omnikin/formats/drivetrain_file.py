@@ -16,6 +16,7 @@ Schema (every key but ``motor`` and ``mass`` optional; SI units)::
       wheel_inertia: 0.0012      # kg m^2 per wheel (one number or one per wheel)
       mu: 1.1                    # (0, 3]
       com_offset: {x: 0.0, y: 0.0}
+      com_height: 0.0            # m above the floor: load transfer under acceleration
       rolling_resistance: 0.0
 
 Unknown keys are errors; every message names the file and the field.
@@ -47,6 +48,7 @@ DRIVETRAIN_KEYS = (
     "wheel_inertia",
     "mu",
     "com_offset",
+    "com_height",
     "rolling_resistance",
 )
 
@@ -129,6 +131,8 @@ def _settings(section, f: Field) -> dict:
             (fc / "x").number(c["x"], limit=100),
             (fc / "y").number(c["y"], limit=100),
         )
+    if "com_height" in m:
+        out["com_height"] = (f / "com_height").number(m["com_height"], nonnegative=True, maximum=10)
     if "rolling_resistance" in m:
         out["rolling_resistance"] = (f / "rolling_resistance").number(
             m["rolling_resistance"], nonnegative=True, maximum=1

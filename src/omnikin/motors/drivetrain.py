@@ -101,6 +101,10 @@ class Drivetrain:
         Friction coefficient μ between rollers and floor, 0 < μ ≤ 3 (default 1).
     com_offset : (float, float)
         Centre of mass in the body frame [m] (default the body origin).
+    com_height : float
+        Height h ≥ 0 of the centre of mass above the floor [m] (default 0: no load transfer).
+        Accelerating the centre of mass at a = (a_x, a_y) moves weight off the leading wheels:
+        N(a) = N_static − m·h·K·a (:meth:`normal_forces_at`).
     rolling_resistance : float
         Coefficient c_rr ≥ 0: each wheel loses the torque c_rr·N_i·r_i against its spin
         (default 0).
@@ -130,6 +134,7 @@ class Drivetrain:
     mu: float = 1.0
     com_offset: tuple = (0.0, 0.0)
     rolling_resistance: float = 0.0
+    com_height: float = 0.0
 
     def __post_init__(self) -> None:
         s = object.__setattr__
@@ -178,6 +183,11 @@ class Drivetrain:
         if com.shape != (2,) or not np.all(np.isfinite(com)):
             raise ConfigError("com_offset: must be two finite numbers (x, y) [m]")
         s(self, "com_offset", (float(com[0]), float(com[1])))
+        s(
+            self,
+            "com_height",
+            _check("com_height", self.com_height, low=0.0, low_open=False, high=10.0),
+        )
         pos = self.robot.positions
         if self.moment_of_inertia is None:
             ext = pos.max(axis=0) - pos.min(axis=0)
@@ -226,6 +236,35 @@ class Drivetrain:
     def normal_forces(self) -> np.ndarray:
         """N_i [N], shape (n,): the weight shared by the wheels (see the module docstring)."""
         return self._normal
+
+    @property
+    def load_transfer(self) -> np.ndarray:
+        """K·m·h, shape (n, 2) [kg·m]: N(a) = N_static − (K·m·h)·a for a centre-of-mass
+        acceleration a = (a_x, a_y) [m/s²] in the body frame.  The moments of the inertial force
+        −m·a at height h about the floor are carried by the wheels: ΣN_i = m·g and
+        ΣN_i·(x_i, y_i) = m·(g·c − h·a); K is the least-norm solution's map of the moment rows,
+        the same share as the static one (zero when ``com_height`` is 0)."""
+        pos = self.robot.positions
+        a = np.vstack([np.ones(len(pos)), pos[:, 0], pos[:, 1]])
+        return np.linalg.pinv(a)[:, 1:] * (self.mass * self.com_height)
+
+    def normal_forces_at(self, acceleration) -> np.ndarray:
+        """N_i [N] with the centre of mass accelerating at ``acceleration`` (..., 2) [m/s²]
+        (body frame), shape (..., n); negative entries mean a wheel would lift.
+
+        Examples
+        --------
+        >>> from omnikin import presets
+        >>> dt = Drivetrain(presets.four_mecanum(l1=0.3, l2=0.3, radius=0.0762),
+        ...                 DCMotor.from_name("kraken-x60"), mass=55.0, gearing=6.75,
+        ...                 com_height=0.3)
+        >>> dt.robot.positions[:, 0].round(2).tolist()
+        [0.3, -0.3, -0.3, 0.3]
+        >>> dt.normal_forces_at([2.0, 0.0]).round(4).tolist()   # front wheels lighter
+        [107.3414, 162.3414, 162.3414, 107.3414]
+        """
+        a = np.asarray(acceleration, dtype=float)
+        return self._normal - a @ self.load_transfer.T
 
     @property
     def traction_torque(self) -> np.ndarray:

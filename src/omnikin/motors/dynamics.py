@@ -167,7 +167,9 @@ def acceleration_limit(
     (D,).  With ``sag`` the bus voltage is the fixed point V_b = V₀ − R_b·I_battery(τ*).
 
     Maximises a over (a, τ): G_bᵀτ = a·M·d + G_bᵀτ_rr; τ_low ≤ τ ≤ τ_high; |τ_i − τ_rr,i −
-    a·J_i·(G_b d)_i| ≤ μ N_i r_i cos β_i.
+    a·J_i·(G_b d)_i| ≤ μ N_i(a·d) r_i cos β_i, with the load transfer of a centre of mass at
+    height ``dt.com_height``, N(a·d) = N_static − a·(K m h)·d (linear in a; the rolling
+    resistance keeps the static N).
     """
     d = _directions(directions)
     nd = len(d)
@@ -235,7 +237,13 @@ def _solve(dt: Drivetrain, d, u, lo, hi):
     basis = np.concatenate([col_a[:, :, None], np.broadcast_to(z, (nd, n, n - 3))], axis=2)
     slip = basis.copy()
     slip[:, :, 0] -= k
-    a_rows = np.concatenate([basis, -basis, slip, -slip], axis=1)  # (D, 4n, n−2)
+    slip_neg = -slip
+    if dt.com_height > 0:  # load transfer: μN_i r_i cos β_i falls by a·μ r_i cos β_i (L d)_i
+        cb = np.cos([w.beta for w in dt.robot.wheels])
+        q = (d[:, :2] @ dt.load_transfer.T) * (dt.mu * dt.robot.radii * cb)  # (D, n)
+        slip[:, :, 0] += q
+        slip_neg[:, :, 0] += q
+    a_rows = np.concatenate([basis, -basis, slip, slip_neg], axis=1)  # (D, 4n, n−2)
     b_rows = np.concatenate(
         [hi - tau0, tau0 - lo, t_max + rr - tau0, t_max - rr + tau0], axis=1
     )  # (D, 4n)

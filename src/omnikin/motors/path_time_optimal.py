@@ -134,7 +134,7 @@ def wheel_rows(dt: Drivetrain, xi, dxi, margin: float = 0.0):
     Raises
     ------
     SimulationError
-        A supply current limit (not covered here).
+        A supply current limit or a centre-of-mass height (not covered here).
 
     Examples
     --------
@@ -146,6 +146,11 @@ def wheel_rows(dt: Drivetrain, xi, dxi, margin: float = 0.0):
     >>> a.shape, c.shape
     ((1, 24), (1, 24, 0))
     """
+    if dt.com_height > 0:
+        raise SimulationError(
+            "time-optimal paths take the static normal forces; a drivetrain with "
+            "com_height > 0 (load transfer) is not covered"
+        )
     if dt.current_limit is not None and dt.current_limit_kind != "stator":
         raise SimulationError(
             "time-optimal paths model a stator current limit (or none); a supply "
