@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from omnikin import presets
-from omnikin.errors import ConfigError, SimulationError
+from omnikin.errors import ConfigError
 from omnikin.formats.drivetrain_file import drivetrain_from_mapping
 from omnikin.motors import DCMotor, Drivetrain
 from omnikin.motors.drivetrain import GRAVITY
@@ -107,9 +107,15 @@ def test_the_robot_file_key_and_its_bad_values():
         drivetrain_from_mapping(robot, {"motor": "neo", "mass": 30, "com_height": -0.1}, "r.yaml")
 
 
-def test_time_optimal_paths_refuse_a_height():
+def test_time_optimal_paths_keep_every_wheel_within_the_transferred_traction():
     pytest.importorskip("toppra")
     from omnikin.motors.path_time_optimal import path_move
 
-    with pytest.raises(SimulationError, match="com_height > 0 \\(load transfer\\) is not covered"):
-        path_move(_mecanum(0.3), [[0, 0, 0], [1, 0.5, 0]])
+    poses = [[0, 0, 0], [2.0, 1.0, 0.5], [4.0, 0.0, 1.0], [5.0, -1.5, 0.0]]
+    high = path_move(_mecanum(0.5, limit=60.0, mu=1.1), poses)
+    flat = path_move(_mecanum(0.0, limit=60.0, mu=1.1), poses)
+    assert high.traction.shape == high.contact_forces.shape
+    assert np.all(high.contact_forces <= high.traction * (1 + 1e-9))
+    assert np.max(np.abs(high.traction - high.traction[0])) > 50.0  # the share moves, in N
+    assert np.allclose(flat.traction, flat.traction[0])
+    assert high.duration > flat.duration  # traction binds on the unloaded wheels

@@ -31,7 +31,7 @@ def _eight(size: float, turn: float) -> np.ndarray:
 WAYPOINTS = np.array([[0, 0, 0], [2.0, 1.0, 0.5], [4.0, 0.0, 1.0], [5.0, -1.5, 0.0]])
 
 
-def _omni3(limit, mu):
+def _omni3(limit, mu, h=0.0):
     return Drivetrain(
         presets.three_omni(radius=0.05, l=0.2),
         DCMotor.from_name("gobilda-5203-312"),
@@ -39,6 +39,7 @@ def _omni3(limit, mu):
         current_limit=limit,
         mu=mu,
         wheel_inertia=2e-4,
+        com_height=h,
     )
 
 
@@ -132,25 +133,40 @@ def _reference_time(dt, poses, points=20_000):
     ta = wa @ gi_t.T + j * aw
     tb = wb @ gi_t.T + j * bw
     sg = np.sign(aw)
-    tmax = dt.traction_torque
+    # traction μ r cos β·N_i with the centre of mass (at the body origin, height h) accelerating
+    # at (v̇_x − ω v_y, v̇_y + ω v_x) = ca·s̈ + cb·ṡ²: N = A⁻¹·m·(g, −h a_x, −h a_y) (three wheels)
+    cosb = np.cos([w.beta for w in dt.robot.wheels])
+    per_n = dt.mu * dt.robot.radii * cosb  # transmitted torque per newton of normal force
+    pos = dt.robot.positions
+    a_inv = np.linalg.inv(np.vstack([np.ones(3), pos[:, 0], pos[:, 1]]))
+    n0 = a_inv @ np.array([m * G, 0.0, 0.0])
+    tr = -m * dt.com_height * a_inv[:, 1:]  # ∂N/∂a_com, (3, 2)
+    ca, cb = wa[:, :2] / m, wb[:, :2] / m
+    qa, qb = (ca @ tr.T) * per_n, (cb @ tr.T) * per_n  # ∂(μ r c N)/∂s̈, /∂ṡ²
+    wa_, wb_ = ta - j * aw, tb - j * bw  # transmitted torque per s̈, per ṡ²
+    tmax = n0 * per_n
 
     def interval(k, x):
         """(lowest, highest) s̈ at grid point(s) k and ṡ² = x."""
         u = aw[k] * np.sqrt(x)[..., None]
         hi = gain * (np.minimum((v0 - dt.gearing * u / mot.k_v) / mot.R, lim) - mot.free_current * sg[k])
         lo = gain * (np.maximum((-v0 - dt.gearing * u / mot.k_v) / mot.R, -lim) - mot.free_current * sg[k])
-        rows = []
-        for a, b, low, high in (
-            (ta[k], tb[k], lo, hi),  # motor range
-            (ta[k] - j * aw[k], tb[k] - j * bw[k], -tmax, tmax),  # transmitted torque
-        ):
-            base = b * x[..., None]
+        xx = x[..., None]
+        # rows c·s̈ ≤ r
+        rows = [
+            (ta[k], hi - tb[k] * xx),  # τ ≤ high
+            (-ta[k], tb[k] * xx - lo),  # τ ≥ low
+            (wa_[k] - qa[k], tmax + (qb[k] - wb_[k]) * xx),  # w ≤ μ r c N(a)
+            (-wa_[k] - qa[k], tmax + (qb[k] + wb_[k]) * xx),  # −w ≤ μ r c N(a)
+        ]
+        low, high = -np.inf, np.inf
+        for c, r in rows:
             with np.errstate(divide="ignore", invalid="ignore"):
-                r1, r2 = (low - base) / a, (high - base) / a
-            rows.append(np.where(a > 0, r1, np.where(a < 0, r2, -np.inf)))
-            rows.append(np.where(a > 0, r2, np.where(a < 0, r1, np.inf)))
-        low = np.max(np.concatenate([rows[0], rows[2]], axis=-1), axis=-1)
-        high = np.min(np.concatenate([rows[1], rows[3]], axis=-1), axis=-1)
+                q = r / c
+            high = np.minimum(high, np.min(np.where(c > 0, q, np.inf), axis=-1))
+            low = np.maximum(low, np.max(np.where(c < 0, q, -np.inf), axis=-1))
+            bad = np.any((c == 0) & (r < 0), axis=-1)
+            low, high = np.where(bad, np.inf, low), np.where(bad, -np.inf, high)
         return low, high
 
     # the maximum-velocity curve by bisection at every grid point
@@ -180,15 +196,16 @@ def _reference_time(dt, poses, points=20_000):
 
 
 REF = [
-    ("eight-no-limit-mu1.5", None, 1.5, _eight(3.0, 0.5)),
-    ("eight-5A-mu1.5", 5.0, 1.5, _eight(3.0, 0.5)),
-    ("waypoints-mu0.6", None, 0.6, WAYPOINTS),
+    ("eight-no-limit-mu1.5", None, 1.5, 0.0, _eight(3.0, 0.5)),
+    ("eight-5A-mu1.5", 5.0, 1.5, 0.0, _eight(3.0, 0.5)),
+    ("waypoints-mu0.6", None, 0.6, 0.0, WAYPOINTS),
+    ("waypoints-mu0.6-com-height-0.15", None, 0.6, 0.15, WAYPOINTS),
 ]
 
 
-@pytest.mark.parametrize("limit, mu, poses", [c[1:] for c in REF], ids=[c[0] for c in REF])
-def test_within_one_percent_of_an_independent_forward_backward_optimum(limit, mu, poses):
-    dt = _omni3(limit, mu)
+@pytest.mark.parametrize("limit, mu, h, poses", [c[1:] for c in REF], ids=[c[0] for c in REF])
+def test_within_one_percent_of_an_independent_forward_backward_optimum(limit, mu, h, poses):
+    dt = _omni3(limit, mu, h)
     move = path_move(dt, poses)
     ref = _reference_time(dt, poses)
     assert move.duration == pytest.approx(ref, rel=1e-2)

@@ -44,7 +44,7 @@ from ..errors import SimulationError
 from .drivetrain import Drivetrain
 from .dynamics import coriolis, mass_matrix
 
-__all__ = ["PathMove", "path_move", "wheel_rows"]
+__all__ = ["PathMove", "com_acceleration", "path_move", "wheel_rows"]
 
 _REFINEMENTS = 3
 _DEFAULT_POINTS = 2000  # grid points by default (600 costs ~1 % in duration on a figure-8)
@@ -72,7 +72,8 @@ class PathMove:
         (K, n) [N·m, N·m, N·m, N]: the torques of the plan and the wheels' exact ranges there,
         and the magnitude of each contact force.
     traction : ndarray
-        μ·N_i [N], shape (n,).
+        μ·N_i [N] on the check grid, shape (K, n): the static share, less the load transfer of
+        the centre of mass's acceleration when the drivetrain has a ``com_height``.
     """
 
     trajectory: object
@@ -134,7 +135,7 @@ def wheel_rows(dt: Drivetrain, xi, dxi, margin: float = 0.0):
     Raises
     ------
     SimulationError
-        A supply current limit or a centre-of-mass height (not covered here).
+        A supply current limit (not covered here).
 
     Examples
     --------
@@ -146,11 +147,6 @@ def wheel_rows(dt: Drivetrain, xi, dxi, margin: float = 0.0):
     >>> a.shape, c.shape
     ((1, 24), (1, 24, 0))
     """
-    if dt.com_height > 0:
-        raise SimulationError(
-            "time-optimal paths take the static normal forces; a drivetrain with "
-            "com_height > 0 (load transfer) is not covered"
-        )
     if dt.current_limit is not None and dt.current_limit_kind != "stator":
         raise SimulationError(
             "time-optimal paths model a stator current limit (or none); a supply "
@@ -203,16 +199,18 @@ def wheel_rows(dt: Drivetrain, xi, dxi, margin: float = 0.0):
         lim = dt.current_limit
         add(1.0, np.where(moving, gain * (lim - f * sg), hi_rest) - tight, np.zeros((k, n)))
         add(-1.0, -np.where(moving, gain * (-lim - f * sg), lo_rest) - tight, np.zeros((k, n)))
-    # traction |τ − τ_rr − J (a u + b x)| ≤ T
+    # traction |τ − τ_rr − J (a u + b x)| ≤ μ r cos β · N(a_com), with the load transfer of
+    # the centre of mass's acceleration a_com = A_c·s̈ + B_c·ṡ² (linear, centripetal included)
     t_max = dt.traction_torque * (1.0 - margin)
     j = dt.wheel_inertia
+    qa, qb = _transfer_rows(dt, xi, dxi, margin)
     for sign in (1.0, -1.0):
         add(
             sign,
             np.broadcast_to(t_max, (k, n)) + sign * rr,
             np.zeros((k, n)),
-            tau_a=a_t - j * aw,
-            tau_b=b_t - j * bw,
+            tau_a=a_t - j * aw + sign * qa,
+            tau_b=b_t - j * bw + sign * qb,
         )
     return (
         np.concatenate(rows_a, axis=1),
@@ -221,6 +219,56 @@ def wheel_rows(dt: Drivetrain, xi, dxi, margin: float = 0.0):
         np.concatenate(rows_c, axis=1),
         np.concatenate(rows_d, axis=1),
     )
+
+
+def com_acceleration(dt: Drivetrain, xi, dxi):
+    """(A_c, B_c), shapes (K, 2): the centre of mass's acceleration in the body frame along the
+    path is A_c·s̈ + B_c·ṡ² (v̇ + ω×v + ω̇×c − ω²c with v = ξ ṡ, ω = ξ_3 ṡ).
+
+    Parameters
+    ----------
+    dt : Drivetrain
+    xi, dxi : ndarray
+        (K, 3) body twists per unit ṡ and their s-derivatives.
+
+    Returns
+    -------
+    tuple of ndarray
+
+    Examples
+    --------
+    >>> from omnikin import presets
+    >>> from omnikin.motors import DCMotor, Drivetrain
+    >>> dt = Drivetrain(presets.three_omni(), DCMotor.from_name("neo"), mass=10.0)
+    >>> a, b = com_acceleration(dt, [[1.0, 0, 0.5]], [[0.0, 0, 0]])   # arc of radius 2 m
+    >>> b.tolist()                                                     # v²/R to the left
+    [[0.0, 0.5]]
+    """
+    xi = np.atleast_2d(np.asarray(xi, dtype=float))
+    dxi = np.atleast_2d(np.asarray(dxi, dtype=float))
+    cx, cy = dt.com_offset
+    w, dw = xi[:, 2], dxi[:, 2]
+    a = np.column_stack([xi[:, 0] - w * cy, xi[:, 1] + w * cx])
+    b = np.column_stack(
+        [
+            dxi[:, 0] - w * xi[:, 1] - dw * cy - w * w * cx,
+            dxi[:, 1] + w * xi[:, 0] + dw * cx - w * w * cy,
+        ]
+    )
+    return a, b
+
+
+def _transfer_rows(dt, xi, dxi, margin):
+    """The traction bound's fall μ r cos β·(K m h)·a_com as (coefficient of s̈, of ṡ²), (K, n)."""
+    n = dt.robot.n_wheels
+    if dt.com_height <= 0:
+        z = np.zeros((np.atleast_2d(xi).shape[0], n))
+        return z, z
+    a, b = com_acceleration(dt, xi, dxi)
+    cb = np.cos([w.beta for w in dt.robot.wheels])
+    scale = dt.mu * dt.robot.radii * cb * (1.0 - margin)
+    lt = dt.load_transfer  # (n, 2)
+    return (a @ lt.T) * scale, (b @ lt.T) * scale
 
 
 def _eliminate(a, b, d, c):
@@ -400,7 +448,7 @@ def path_move(
         check = _check(dt, traj, sample)
         worst = check[-1]
         if worst <= 1e-9:
-            t, s, v, tau, lo, hi, force = check[:-1]
+            t, s, v, tau, lo, hi, force, traction = check[:-1]
             return PathMove(
                 traj,
                 traj.duration,
@@ -413,7 +461,7 @@ def path_move(
                 readonly(lo),
                 readonly(hi),
                 readonly(force),
-                readonly(dt.mu * dt.normal_forces),
+                readonly(traction),
             )
         n_points = 2 * (grid.size - 1)
     raise SimulationError(
@@ -443,11 +491,13 @@ def _check(dt, traj, sample):
     w = tau - dt.rolling_torque * np.sign(u) - dt.wheel_inertia * du
     cb = np.cos([wh.beta for wh in dt.robot.wheels])
     force = np.abs(w) / (dt.robot.radii * cb)
+    ca, cb_ = com_acceleration(dt, xi, dxi)
+    traction = dt.mu * dt.normal_forces_at(ca * sdd[:, None] + cb_ * x[:, None])  # (K, n)
     _, gain, v0 = _motor(dt)
     stall = gain * v0 / dt.motor.R
     excess = max(
         float(np.max(tau - bounds.high)),
         float(np.max(bounds.low - tau)),
-        float(np.max((force - dt.mu * dt.normal_forces) * dt.robot.radii * cb)),
+        float(np.max((force - traction) * dt.robot.radii * cb)),
     )
-    return t, s, sd, tau, bounds.low, bounds.high, force, excess / stall
+    return t, s, sd, tau, bounds.low, bounds.high, force, traction, excess / stall
