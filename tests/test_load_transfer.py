@@ -99,9 +99,7 @@ def test_no_contact_force_exceeds_mu_times_the_transferred_normal_force(ang, h, 
 
 def test_the_robot_file_key_and_its_bad_values():
     robot = presets.four_mecanum(l1=L1, l2=L2, radius=R)
-    dt = drivetrain_from_mapping(
-        robot, {"motor": "neo", "mass": 30, "com_height": 0.2}, "r.yaml"
-    )
+    dt = drivetrain_from_mapping(robot, {"motor": "neo", "mass": 30, "com_height": 0.2}, "r.yaml")
     assert dt.com_height == 0.2
     with pytest.raises(ConfigError, match=r"r\.yaml: drivetrain\.com_height = -0\.1"):
         drivetrain_from_mapping(robot, {"motor": "neo", "mass": 30, "com_height": -0.1}, "r.yaml")

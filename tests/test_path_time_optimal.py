@@ -11,11 +11,11 @@ import pytest
 pytest.importorskip("toppra")
 pytest.importorskip("scipy")
 
-from omnikin import presets  # noqa: E402
-from omnikin.errors import SimulationError  # noqa: E402
-from omnikin.motors import DCMotor, Drivetrain  # noqa: E402
-from omnikin.motors.path_time_optimal import path_move  # noqa: E402
-from omnikin.planning.path import pose_path  # noqa: E402
+from omnikin import presets
+from omnikin.errors import SimulationError
+from omnikin.motors import DCMotor, Drivetrain
+from omnikin.motors.path_time_optimal import path_move
+from omnikin.planning.path import pose_path
 
 G = 9.80665
 
@@ -71,7 +71,9 @@ CASES = [
 ]
 
 
-@pytest.mark.parametrize("make, limit, mu, poses", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
+@pytest.mark.parametrize(
+    "make, limit, mu, poses", [c[1:] for c in CASES], ids=[c[0] for c in CASES]
+)
 def test_no_torque_above_its_curve_and_no_force_above_mu_n_on_a_1ms_grid(make, limit, mu, poses):
     dt = make(limit, mu)
     move = path_move(dt, poses)
@@ -149,8 +151,12 @@ def _reference_time(dt, poses, points=20_000):
     def interval(k, x):
         """(lowest, highest) s̈ at grid point(s) k and ṡ² = x."""
         u = aw[k] * np.sqrt(x)[..., None]
-        hi = gain * (np.minimum((v0 - dt.gearing * u / mot.k_v) / mot.R, lim) - mot.free_current * sg[k])
-        lo = gain * (np.maximum((-v0 - dt.gearing * u / mot.k_v) / mot.R, -lim) - mot.free_current * sg[k])
+        hi = gain * (
+            np.minimum((v0 - dt.gearing * u / mot.k_v) / mot.R, lim) - mot.free_current * sg[k]
+        )
+        lo = gain * (
+            np.maximum((-v0 - dt.gearing * u / mot.k_v) / mot.R, -lim) - mot.free_current * sg[k]
+        )
         xx = x[..., None]
         # rows c·s̈ ≤ r
         rows = [

@@ -371,8 +371,7 @@ def _header(source: str, line: str, n_wheels: int | None) -> tuple[list[str], st
             missing = sorted(set(range(1, n + 1)) - set(idx))
             what = f"{col}_{missing[0]} is missing" if missing else f"more {col} than wheels"
             raise ConfigError(
-                f"{source}: header: {what}; expected {col}_1 .. {col}_{n} (one per "
-                f"wheel) or none"
+                f"{source}: header: {what}; expected {col}_1 .. {col}_{n} (one per wheel) or none"
             )
     truth = [c for c in TRUTH_COLUMNS if c in seen]
     if truth and len(truth) != 3:

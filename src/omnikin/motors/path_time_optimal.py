@@ -435,7 +435,9 @@ def path_move(
         xbar = 0.25 * np.where(np.isfinite(x_free), x_free, 1.0)
         sd_prev = None
         durations = []
-        for it in range(iterations):
+        rounds = 0
+        for _round in range(iterations):
+            rounds += 1
             arrays = _toppra_arrays(dt, path, grid, xbar, xmax, margin)
             sd = run_toppra(path, grid, xmax, arrays, "wheel")
             durations.append(float(time_grid_of(grid, sd)[-1]))
@@ -452,7 +454,7 @@ def path_move(
             return PathMove(
                 traj,
                 traj.duration,
-                it + 1,
+                rounds,
                 readonly(np.array(durations)),
                 readonly(t),
                 readonly(s),
