@@ -114,3 +114,11 @@ def test_a_bad_drivetrain_section_names_the_robot_file(tmp_path, capsys):
     assert not (tmp_path / "out").exists()
     with pytest.raises(ConfigError, match="drivetrain.mu = 4"):
         load_scenario(scen)
+
+
+def test_sweep_refuses_a_drivetrain_scenario(tmp_path, capsys):
+    status = main(["sweep", str(SCENARIO), "--lambda", "1:2:2", "--out", str(tmp_path / "o")])
+    _, err = capsys.readouterr()
+    assert status == 2
+    assert "the sweep runs the ideal plant (batch engine), not the motors" in err
+    assert not (tmp_path / "o").exists()

@@ -176,6 +176,11 @@ def sweep(
         if not (math.isfinite(v) and v > 0):
             raise click.BadParameter(f"{show(v)}: must be a finite number > 0", param_hint=name)
     scenario = load_scenario(scenario_file)
+    if getattr(scenario, "drivetrain", None) is not None:  # the batch engine is ideal-plant only
+        raise SimulationError(
+            f"{printable(scenario_file)}: robot: a drivetrain: section: the sweep runs the "
+            f"ideal plant (batch engine), not the motors; use omnikin simulate or compare"
+        )
     axes = _axes(scenario.controller, lam, kp, ki)
     n_points = math.prod(v.size for v in axes.values())
     if n_points > MAX_POINTS:
