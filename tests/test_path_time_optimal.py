@@ -201,6 +201,110 @@ def _reference_time(dt, poses, points=20_000):
     return float(np.sum(2.0 * ds / (sd[:-1] + sd[1:])))
 
 
+def _reference_time_four(dt, poses, points=2_000):
+    """The same forward-backward integration for a four-wheel drivetrain (no current limit, no
+    load transfer): the torques that move the body are τ_b with G_bᵀτ_b = W, parametrised here
+    by the fourth wheel's, τ_b,4 = λ, and τ_b,1..3 = G₃⁻ᵀ(W − g₄ λ); each (s̈ range) is a
+    two-variable linear programme in (s̈, λ), solved by trying every pair of its rows."""
+    path = pose_path(poses, length_scale=max(dt.robot.characteristic_length, 1e-3))
+    s = np.linspace(0.0, path.length, points + 1)
+    q, d1, d2 = path.evaluate(s)
+    th = q[:, 2]
+    c, sn = np.cos(th), np.sin(th)
+    bx, by = c * d1[:, 0] + sn * d1[:, 1], -sn * d1[:, 0] + c * d1[:, 1]
+    xi = np.column_stack([bx, by, d1[:, 2]])
+    ddx = c * d2[:, 0] + sn * d2[:, 1] + d1[:, 2] * by
+    ddy = -sn * d2[:, 0] + c * d2[:, 1] - d1[:, 2] * bx
+    dxi = np.column_stack([ddx, ddy, d2[:, 2]])
+    gb = dt.robot.body_jacobian
+    g3_inv_t = np.linalg.inv(gb[:3]).T  # (3, 3): τ_b,1..3 = g3_inv_t @ (W − g4 λ)
+    g4 = gb[3]
+    m, iz, j = dt.mass, dt.moment_of_inertia, dt.wheel_inertia
+    mot = dt.motor
+    gain = dt.efficiency * dt.gearing * mot.k_t
+    v0 = dt.battery.voltage
+    aw, bw = xi @ gb.T, dxi @ gb.T
+    wa = np.column_stack([m * xi[:, 0], m * xi[:, 1], iz * xi[:, 2]])
+    wb = np.column_stack(
+        [
+            m * (dxi[:, 0] - xi[:, 2] * xi[:, 1]),
+            m * (dxi[:, 1] + xi[:, 2] * xi[:, 0]),
+            iz * dxi[:, 2],
+        ]
+    )
+    # τ_b = Tu·s̈ + Tx·ṡ² + Tl·λ
+    tu = np.column_stack([wa @ g3_inv_t.T, np.zeros(s.size)])
+    tx = np.column_stack([wb @ g3_inv_t.T, np.zeros(s.size)])
+    tl = np.concatenate([-(g3_inv_t @ g4), [1.0]])
+    sg = np.sign(aw)
+    tmax = dt.traction_torque
+    pairs = np.array([(i, k) for i in range(16) for k in range(i + 1, 16)])
+
+    def rows(k, x):
+        """c_u, c_l, r of the 16 rows c_u s̈ + c_l λ ≤ r, shapes (K, 16)."""
+        xx = x[:, None]
+        u = aw[k] * np.sqrt(xx)
+        hi = gain * ((v0 - dt.gearing * u / mot.k_v) / mot.R - mot.free_current * sg[k])
+        lo = gain * ((-v0 - dt.gearing * u / mot.k_v) / mot.R - mot.free_current * sg[k])
+        # motor: τ = τ_b + J u̇ within [lo, hi]; traction: |τ_b| ≤ T
+        mu_ = tu[k] + j * aw[k]
+        mx = tx[k] * xx + j * bw[k] * xx
+        bu, bxx = tu[k], tx[k] * xx
+        cl = np.broadcast_to(tl, mu_.shape)
+        cu = np.concatenate([mu_, -mu_, bu, -bu], axis=1)
+        cll = np.concatenate([cl, -cl, cl, -cl], axis=1)
+        r = np.concatenate([hi - mx, mx - lo, tmax - bxx, tmax + bxx], axis=1)
+        return cu, cll, r
+
+    def interval(k, x):
+        cu, cl, r = rows(np.atleast_1d(k), np.atleast_1d(x))
+        a1, a2 = cu[:, pairs[:, 0]], cu[:, pairs[:, 1]]
+        b1, b2 = cl[:, pairs[:, 0]], cl[:, pairs[:, 1]]
+        r1, r2 = r[:, pairs[:, 0]], r[:, pairs[:, 1]]
+        det = a1 * b2 - a2 * b1
+        ok = np.abs(det) > 1e-12
+        d = np.where(ok, det, 1.0)
+        uu = (r1 * b2 - r2 * b1) / d
+        ll = (a1 * r2 - a2 * r1) / d
+        slack = r[:, None, :] - cu[:, None, :] * uu[..., None] - cl[:, None, :] * ll[..., None]
+        feas = ok & np.all(slack >= -1e-9 * (1 + np.abs(r[:, None, :])), axis=2)
+        high = np.max(np.where(feas, uu, -np.inf), axis=1)
+        low = np.min(np.where(feas, uu, np.inf), axis=1)
+        return low, high
+
+    idx = np.arange(s.size)
+    top = (dt.wheel_free_speed[0] * 2.0 / np.max(np.abs(aw), axis=1)) ** 2
+    lo_x, hi_x = np.zeros(s.size), top
+    for _ in range(50):
+        mid = 0.5 * (lo_x + hi_x)
+        a_lo, a_hi = interval(idx, mid)
+        ok = a_lo <= a_hi
+        lo_x, hi_x = np.where(ok, mid, lo_x), np.where(ok, hi_x, mid)
+    mvc = lo_x
+    ds = np.diff(s)
+    back = np.empty(s.size)
+    back[-1] = 0.0
+    for k in range(s.size - 2, -1, -1):
+        low, _ = interval(k + 1, back[k + 1])
+        back[k] = min(mvc[k], back[k + 1] - 2.0 * ds[k] * low[0])
+    fwd = np.empty(s.size)
+    fwd[0] = 0.0
+    for k in range(s.size - 1):
+        _, high = interval(k, fwd[k])
+        fwd[k + 1] = min(back[k + 1], fwd[k] + 2.0 * ds[k] * high[0])
+        assert fwd[k + 1] >= 0.0, "the reference stalls"
+    sd = np.sqrt(np.maximum(fwd, 0.0))
+    return float(np.sum(2.0 * ds / (sd[:-1] + sd[1:])))
+
+
+@pytest.mark.slow
+def test_four_mecanum_within_one_percent_of_an_independent_optimum():
+    """(+0.07 % at 3000 and 6000 reference points; 2000 here, about 20 s.)"""
+    dt = _mecanum(None, 1.1)
+    move = path_move(dt, WAYPOINTS)
+    assert move.duration == pytest.approx(_reference_time_four(dt, WAYPOINTS), rel=1e-2)
+
+
 REF = [
     ("eight-no-limit-mu1.5", None, 1.5, 0.0, _eight(3.0, 0.5)),
     ("eight-5A-mu1.5", 5.0, 1.5, 0.0, _eight(3.0, 0.5)),
