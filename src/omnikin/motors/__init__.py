@@ -6,7 +6,10 @@
 * :class:`~omnikin.motors.drivetrain.Drivetrain` — a robot with motors, gearing, mass, inertia
   and friction, and each wheel's torque bounds;
 * :mod:`~omnikin.motors.dynamics` — rigid-body dynamics of any layout, M·ξ̇ + c(ξ) = G_bᵀ·τ;
-* :mod:`~omnikin.motors.performance` — top speed, acceleration, sprints in every direction.
+* :mod:`~omnikin.motors.performance` — top speed, acceleration, sprints in every direction;
+* :mod:`~omnikin.motors.time_optimal` and :mod:`~omnikin.motors.path_time_optimal` — the fastest
+  straight-line and curved moves under the torque-speed lines and traction;
+* :mod:`~omnikin.motors.sysid` — k_S, k_V, k_A from logged SysId tests.
 
 Only numpy is imported with this package; scipy loads when a sprint is integrated.
 """
