@@ -391,6 +391,11 @@ def study_from_mapping(
     name = (
         Path(source).stem if m.get("name") is None else (f / "name").string(m["name"], max_len=200)
     )
+    if scenario.drivetrain is not None:  # the study's plants are the ideal one and MuJoCo
+        raise f.fail(
+            "scenario: the robot has a drivetrain: section; a study runs the ideal plant or "
+            "MuJoCo, not the motors (remove the section, or run omnikin simulate or compare)"
+        )
     plant, physics = _plant(m.get("plant"), f, scenario)
     from ..sensing.pipeline import check_sensing
 
