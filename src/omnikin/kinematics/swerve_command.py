@@ -20,6 +20,8 @@ to the components.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .._arrays import readonly
@@ -77,6 +79,46 @@ class SwerveCommandModel:
         """max_i |u_i| over modules [rad/s]: the module spin the command asks for at most."""
         u = np.asarray(command, dtype=float).reshape(-1, 2)
         return float(np.max(np.hypot(u[:, 0], u[:, 1])))
+
+    def rate_limited(self, command, previous, max_change: float):
+        """The command after a module acceleration limit: every module's |u_i − previous_i| ≤
+        ``max_change`` [rad/s] (a disc about its previous command), with the largest common
+        scale u = s·command, s ∈ [0, 1] (the twist's direction kept); when no scale fits,
+        u = previous + r·(command − previous) with the largest r.  Returns ``(u, s or r)``, as
+        :func:`omnikin.control.limits.rate_limited` does for wheels.
+
+        >>> model = SwerveCommandModel(SwerveRobot.square(0.3, radius=0.05))
+        >>> u, s = model.rate_limited(np.array([3.0, 4.0] * 4), np.zeros(8), 1.0)
+        >>> round(s, 12), round(float(np.hypot(u[0], u[1])), 12)
+        (0.2, 1.0)
+        """
+        c = np.asarray(command, dtype=float).reshape(-1, 2)
+        p = np.asarray(previous, dtype=float).reshape(-1, 2)
+        m = float(max_change)
+        # |s·c − p|² ≤ m²:  |c|²·s² − 2(c·p)·s + |p|² − m² ≤ 0, per module
+        aa = np.sum(c * c, axis=1)
+        bb = np.sum(c * p, axis=1)
+        cc = np.sum(p * p, axis=1) - m * m
+        lo, hi = 0.0, 1.0
+        for a2, b2, c2 in zip(aa.tolist(), bb.tolist(), cc.tolist()):
+            if a2 == 0.0:
+                if c2 > 0.0:
+                    lo, hi = 1.0, 0.0
+                continue
+            disc = b2 * b2 - a2 * c2
+            if disc < 0.0:
+                lo, hi = 1.0, 0.0
+                break
+            root = math.sqrt(disc)
+            lo, hi = max(lo, (b2 - root) / a2), min(hi, (b2 + root) / a2)
+        if lo <= hi:
+            s = min(hi, 1.0)
+            while s > lo and np.any(np.sum((s * c - p) ** 2, axis=1) > m * m):
+                s = max(lo, s - 4e-16 * max(s, 1e-300))  # rounding only
+            return (c * s).reshape(-1), s
+        change = c - p
+        r = m / float(np.max(np.hypot(change[:, 0], change[:, 1])))
+        return (p + r * change).reshape(-1), r
 
     def module_states(self, command, previous_angles=None) -> ModuleStates:
         """Module states (spin ≥ 0 [rad/s], angle) of a command; modules at rest keep

@@ -285,13 +285,7 @@ class KalmanEstimator:
     # ------------------------------------------------------------------ the filter's steps
     def _twist(self, delta: np.ndarray, dgyro, slip: int, bias: float):
         """ξ, Q_ξ and ∂ξ/∂b of the weighted least-squares fit of the increments."""
-        var = self.wheel_var + (self.config.slip_std * delta) ** 2
-        if slip == -1:
-            var = var * self.config.slip_inflation
-        elif slip > 0:
-            var = var.copy()
-            var[slip - 1] *= self.config.slip_inflation
-        a, z, w = self.gb, delta, 1.0 / var
+        a, z, w = self.gb, delta, 1.0 / self._variances(delta, slip)
         if dgyro is not None:
             a = np.vstack([a, [0.0, 0.0, 1.0]])
             z = np.append(z, dgyro - bias * self.dt)
@@ -300,6 +294,16 @@ class KalmanEstimator:
         xi = q @ (a.T @ (w * z))
         dxi_db = None if dgyro is None else -q[:, 2] * (w[-1] * self.dt)
         return xi, 0.5 * (q + q.T), dxi_db
+
+    def _variances(self, delta: np.ndarray, slip: int) -> np.ndarray:
+        """The variance of each wheel increment (module documentation), slip inflated."""
+        var = self.wheel_var + (self.config.slip_std * delta) ** 2
+        if slip == -1:
+            var = var * self.config.slip_inflation
+        elif slip > 0:
+            var = var.copy()
+            var[slip - 1] *= self.config.slip_inflation
+        return var
 
     def _predict(self, x, p, delta, dgyro, slip):
         bias = x[3] if self.dim == 4 else 0.0

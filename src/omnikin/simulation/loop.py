@@ -157,6 +157,7 @@ def run_closed_loop(
     # a robot whose command is not one speed per wheel (a swerve robot's (u_x, u_y) per
     # module) says how fast its command asks the wheels to turn
     command_peak = getattr(robot, "command_peak", None)
+    limit_rate = getattr(robot, "rate_limited", None) or rate_limited  # per module, if it says
     u_prev = np.zeros(n)
     x = np.array(plant.pose(), dtype=float)
     if diverged2 is None:
@@ -225,7 +226,7 @@ def run_closed_loop(
                 u = u * scale
                 sat[k] = scale
         if max_change is not None:
-            u, scale = rate_limited(u, u_prev, max_change)
+            u, scale = limit_rate(u, u_prev, max_change)
             sat[k] *= scale
         u_log[k] = u
         plant.apply(u)

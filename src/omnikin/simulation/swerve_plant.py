@@ -17,7 +17,14 @@ Each step of dt, for module i with commanded contact velocity (from the command'
    the aligned velocity for the rest of the step;
 4. the body moves with the least-squares body twist of those mean contact velocities (two
    equations per module, as Eq.28 for omni and mecanum wheels), held over the step and integrated
-   exactly (SE(2) exponential) or by Euler.
+   exactly (SE(2) exponential) or by Euler;
+5. each module's drive encoder turns with the ground: its wheel rolls with the body's contact
+   velocity along the module's axis, Δφ_i = ∫ (cos a, sin a)·A_i·ξ dt / r_i (exact over the
+   sweep; :meth:`SwervePlant.wheel_angles`), and its absolute steering encoder reads a_i
+   (:meth:`SwervePlant.module_angles`).  A module with an injected
+   :class:`~omnikin.simulation.plant.SlipEvent` (``wheel`` = the module's number) pushes only
+   (1 − fraction) of its aligned velocity while its wheel spins at the full one (the encoder
+   reads it): the slip the residual of :mod:`omnikin.sensing.swerve` detects.
 
 With no steering rate limit the modules reach their targets at once and the plant is the
 kinematic model itself.  The closed loop is :func:`omnikin.simulation.loop.run_closed_loop`,
@@ -28,7 +35,7 @@ shared with every other plant: :func:`simulate_swerve` drives it with a
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -37,9 +44,10 @@ from ..errors import SimulationError
 from ..kinematics.swerve import SwerveRobot, _wrap
 from ..kinematics.swerve_command import SwerveCommandModel
 from ..kinematics.swerve_optimise import METHODS, optimise_modules
-from .plant import INTEGRATORS, _step_one
+from .plant import INTEGRATORS, SlipEvent, _step_one
+from .result import SimulationResult
 
-__all__ = ["SwervePlant", "SwerveRun", "simulate_swerve"]
+__all__ = ["SwervePlant", "SwerveRun", "SwerveSimulationResult", "simulate_swerve"]
 
 
 def _mean_aligned(speed, target, a0, a1) -> np.ndarray:
@@ -61,6 +69,17 @@ def _mean_aligned(speed, target, a0, a1) -> np.ndarray:
     return 0.5 * speed[:, None] * np.stack([np.cos(target) + cx, np.sin(target) + cy], axis=1)
 
 
+def _mean_axis(a0, a1) -> np.ndarray:
+    """Mean of (cos a, sin a) over a linear sweep a0 → a1, shape (n, 2)."""
+    d = a1 - a0
+    small = np.abs(d) < 1e-9
+    dd = np.where(small, 1.0, d)
+    am = 0.5 * (a0 + a1)
+    cx = np.where(small, np.cos(am), (np.sin(a1) - np.sin(a0)) / dd)
+    cy = np.where(small, np.sin(am), (np.cos(a0) - np.cos(a1)) / dd)
+    return np.stack([cx, cy], axis=1)
+
+
 class SwervePlant:
     """The ideal swerve plant (module documentation) as the closed loop drives it.
 
@@ -75,6 +94,8 @@ class SwervePlant:
         The modules' angles at the start [rad] (default 0: unsteered).
     optimise : {"robot", "module"}
         Which flips (omnikin's robot-level choice or WPILib's per-module ``optimize``).
+    slip_events : sequence of omnikin.simulation.plant.SlipEvent
+        Injected slips (``wheel`` = module number, 1-based).
 
     Examples
     --------
@@ -93,6 +114,9 @@ class SwervePlant:
     __slots__ = (
         "_angles",
         "_dt",
+        "_events",
+        "_phi",
+        "_k",
         "_exact",
         "_last_twist",
         "_method",
@@ -111,6 +135,7 @@ class SwervePlant:
         integrator: str = "exact",
         module_angles=None,
         optimise: str = "robot",
+        slip_events=(),
     ) -> None:
         if not isinstance(robot, SwerveRobot):
             raise SimulationError(f"robot = {show(robot)}: must be an omnikin SwerveRobot")
@@ -139,6 +164,18 @@ class SwervePlant:
         self._rate = robot.steering_rate_limits
         self._method = optimise
         self._last_twist = np.zeros(3)
+        self._phi = np.zeros(robot.n_modules)
+        self._k = 0
+        self._events = tuple(slip_events)
+        for e in self._events:
+            if not isinstance(e, SlipEvent):
+                raise SimulationError(
+                    f"slip_events: {show(e)} is not an omnikin.simulation.plant.SlipEvent"
+                )
+            if e.wheel > robot.n_modules:
+                raise SimulationError(
+                    f"slip.events.wheel = {e.wheel}: the robot has {robot.n_modules} modules"
+                )
 
     def pose(self) -> np.ndarray:
         return self._x
@@ -146,6 +183,10 @@ class SwervePlant:
     def module_angles(self) -> np.ndarray:
         """Where each module points now [rad], in (−π, π]."""
         return self._angles.copy()
+
+    def wheel_angles(self) -> np.ndarray:
+        """Each module's accumulated drive-wheel angle [rad] (what its drive encoder reads)."""
+        return self._phi.copy()
 
     def body_twist(self) -> np.ndarray:
         """The body twist the last step held [m/s, m/s, rad/s]."""
@@ -174,16 +215,38 @@ class SwervePlant:
         sweep = _mean_aligned(v, target.angles, a0, a1)
         held = _mean_aligned(v, target.angles, a1, a1)
         w = busy[:, None] * sweep + (1.0 - busy[:, None]) * held
+        slipping = np.zeros(self._robot.n_modules, dtype=bool)
+        if self._events:
+            keep = np.ones(self._robot.n_modules)
+            for e in self._events:
+                if e.active(self._k * self._dt):
+                    keep[e.wheel - 1] *= 1.0 - e.fraction
+                    slipping[e.wheel - 1] = True
+            pushed = w
+            w = w * keep[:, None]
         twist = w.reshape(-1) @ self._robot.velocity_pseudo_inverse.T
+        # the drive encoders: the wheel rolls with the body's contact velocity along its axis
+        # (mean of (cos a, sin a) over the sweep, then aligned at a1); a slipping module's
+        # wheel spins with what it pushes
+        ground = (twist @ self._robot.velocity_matrix.T).reshape(-1, 2)
+        axis = busy[:, None] * _mean_axis(a0, a1) + (1.0 - busy[:, None]) * np.stack(
+            [np.cos(a1), np.sin(a1)], axis=1
+        )
+        roll = np.sum(ground * axis, axis=1)
+        if slipping.any():
+            roll = np.where(slipping, np.sum(pushed * axis, axis=1), roll)
+        self._phi = self._phi + self._dt * roll / self._robot.radii
         self._angles = _wrap(a1)
         self._last_twist = twist
+        self._k += 1
         self._x = _step_one(self._x, twist, self._dt, self._exact)
 
 
 @dataclass(frozen=True, eq=False)
 class SwerveRun:
     """A closed-loop run of a swerve robot: samples t (K,), pose (K, 3), reference (K, 3),
-    error (K, 3), command (K, 2n) [rad/s], module_angles (K, n) [rad] before each step."""
+    error (K, 3), command (K, 2n) [rad/s], module_angles (K, n) [rad] before each step
+    (what :func:`omnikin.physics.swerve_loop.swerve_closed_loop` returns)."""
 
     t: np.ndarray
     pose: np.ndarray
@@ -193,8 +256,37 @@ class SwerveRun:
     module_angles: np.ndarray
 
 
+@dataclass(frozen=True, eq=False)
+class SwerveSimulationResult(SimulationResult):
+    """A :class:`~omnikin.simulation.result.SimulationResult` of a swerve run, plus the modules'
+    angles before each step.
+
+    Attributes
+    ----------
+    module_angles : (K, n) ndarray
+        Where each module pointed before each step [rad].
+
+    ``wheel_speeds`` (also ``command``) holds the command, (u_x, u_y) per module [rad/s] (2n
+    columns); ``robot`` is the :class:`~omnikin.kinematics.swerve.SwerveRobot`.
+    """
+
+    module_angles: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def command(self) -> np.ndarray:
+        """The command sent, (K, 2n) [rad/s]: ``wheel_speeds``."""
+        return self.wheel_speeds
+
+    @property
+    def module_speeds(self) -> np.ndarray:
+        """|u_i| per module and sample, (K, n) [rad/s]: the spin each command asked for."""
+        pairs = self.wheel_speeds.reshape(self.wheel_speeds.shape[0], -1, 2)
+        return np.hypot(pairs[..., 0], pairs[..., 1])
+
+
 class _Recording:
-    """The plant, recording its module angles before each step (the loop sees a Plant)."""
+    """The plant, recording its module angles before each step (the loop sees a Plant; the
+    sensors read its encoders through it)."""
 
     def __init__(self, plant: SwervePlant) -> None:
         self.plant = plant
@@ -202,6 +294,12 @@ class _Recording:
 
     def pose(self) -> np.ndarray:
         return self.plant.pose()
+
+    def wheel_angles(self) -> np.ndarray:
+        return self.plant.wheel_angles()
+
+    def module_angles(self) -> np.ndarray:
+        return self.plant.module_angles()
 
     def apply(self, u) -> None:
         self.angles.append(self.plant.module_angles())
@@ -217,21 +315,76 @@ def simulate_swerve(
     dt: float,
     *,
     wheel_speed_limit: float | None = None,
+    wheel_acceleration_limit: float | None = None,
     integrator: str = "exact",
     module_angles=None,
     optimise: str = "robot",
-) -> SwerveRun:
+    progress=None,
+    sensors=None,
+    estimator=None,
+    slip_detector=None,
+    slip_events=(),
+) -> SwerveSimulationResult:
     """Run ``controller`` (any :class:`~omnikin.control.Controller`, e.g. the paper's
-    :class:`~omnikin.ExponentialController`) on the ideal swerve plant.
+    :class:`~omnikin.ExponentialController`, :class:`~omnikin.control.decoupled.DecoupledController`
+    or :class:`~omnikin.control.mpc.MPCController`) on the ideal swerve plant.
 
-    The controller's robot is the :class:`~omnikin.kinematics.swerve_command.SwerveCommandModel`
-    of ``robot`` (so the paper's laws compute u = G(θ)·v unchanged); ``wheel_speed_limit``
-    [rad/s] bounds every module's spin (the loop scales the whole command).
+    Parameters
+    ----------
+    robot : SwerveRobot
+    controller : Controller
+        Its robot is the :class:`~omnikin.kinematics.swerve_command.SwerveCommandModel` of
+        ``robot`` (so the paper's laws compute u = G(θ)·v unchanged).
+    target : a target, or a pose (x, y, θ)
+    initial_pose : (x, y, θ) [m, m, rad]
+    duration, dt : float [s]
+    wheel_speed_limit : float or None
+        L [rad/s]: every module's spin |u_i| ≤ L (the loop scales the whole command).
+    wheel_acceleration_limit : float or None
+        α [rad/s²]: every module's command changes by |u_i − u_i,prev| ≤ α·dt per step (the
+        contact velocity's change, a disc; the loop scales the whole command as for wheels).
+    integrator : {"exact", "euler"}
+    module_angles : array_like or None
+        The modules' angles at the start [rad] (default 0: unsteered).
+    optimise : {"robot", "module"}
+        The plant's flips (:class:`SwervePlant`).
+    progress : callable or None
+        ``progress(k, K)`` about every 1 % of the steps.
+    sensors, estimator, slip_detector
+        As for :func:`omnikin.simulate` (:mod:`omnikin.sensing.swerve`): drive encoders read
+        each module's spin, absolute steering encoders its angle (to the encoders' resolution);
+        :class:`~omnikin.sensing.WheelOdometry`/:class:`~omnikin.sensing.GyroOdometry` are the
+        swerve odometry, :class:`~omnikin.sensing.KalmanFilter` the EKF on the swerve forward
+        kinematics; the slip detector names the module.
+    slip_events : sequence of omnikin.simulation.plant.SlipEvent
+        Injected slips (``wheel`` = module number).
+
+    Returns
+    -------
+    SwerveSimulationResult
+        The fields of :class:`~omnikin.simulation.result.SimulationResult` (the command as
+        ``wheel_speeds``, 2n columns) and ``module_angles``.
+
+    Raises
+    ------
+    SimulationError
+        Bad settings, before any step; a diverged run.
+
+    Examples
+    --------
+    >>> import omnikin
+    >>> from omnikin.kinematics.swerve import SwerveRobot
+    >>> robot = SwerveRobot.square(0.3, radius=0.05, steering_rate_limit=10.0)
+    >>> res = simulate_swerve(robot, omnikin.ExponentialController(1.0), (1.0, 0.0, 0.0),
+    ...                       (0.0, 0.0, 0.0), 8.0, 0.01, wheel_speed_limit=20.0)
+    >>> bool(res.module_speeds.max() <= 20.0), bool(abs(res.error[-1]).max() < 1e-3)
+    (True, True)
     """
     from ..control.controller import wraps_heading
     from ..targets import StaticTarget
     from .loop import run_closed_loop
     from .simulate import (
+        check_acceleration_limit,
         check_parts,
         check_pose,
         check_settings,
@@ -243,16 +396,28 @@ def simulate_swerve(
         raise SimulationError(f"robot = {show(robot)}: must be an omnikin SwerveRobot")
     if not callable(getattr(target, "evaluate", None)):
         target = StaticTarget(tuple(check_pose(target, "target")))
-    check_parts(controller, target)
+    check_parts(controller, target, progress)
     duration, dt, limit, _ = check_settings(duration, dt, integrator, wheel_speed_limit)
+    accel = check_acceleration_limit(wheel_acceleration_limit)
     x0 = check_pose(initial_pose)
     model = SwerveCommandModel(robot)
+    sensing = None
+    if estimator is not None or sensors is not None or slip_detector is not None:
+        from ..sensing.swerve import SwerveSensingLoop
+
+        sensing = SwerveSensingLoop(model, dt, x0, sensors, estimator, slip_detector)
     state = controller.start(model, dt)
     t = time_grid(duration, dt)
     ref, ref_vel = reference_samples(target, t, wraps_heading(controller))
     plant = _Recording(
         SwervePlant(
-            robot, x0, dt=dt, integrator=integrator, module_angles=module_angles, optimise=optimise
+            robot,
+            x0,
+            dt=dt,
+            integrator=integrator,
+            module_angles=module_angles,
+            optimise=optimise,
+            slip_events=slip_events,
         )
     )
     rec = run_closed_loop(
@@ -265,14 +430,28 @@ def simulate_swerve(
         ref_vel,
         dt=dt,
         wheel_speed_limit=limit,
+        wheel_acceleration_limit=accel,
+        progress=progress,
         state=state,
+        sensing=sensing,
     )
-    return SwerveRun(
+    return SwerveSimulationResult(
         t=t,
         pose=rec.pose,
         reference=ref,
+        reference_velocity=ref_vel,
         error=rec.error,
-        command=rec.wheel_speeds,
+        wheel_speeds=rec.wheel_speeds,
+        saturation=rec.saturation,
+        dt=dt,
+        integrator=integrator,
+        robot=robot,
+        controller=controller,
+        target=target,
+        controller_flags=rec.flags,
+        estimate=rec.estimate,
+        estimate_covariance=rec.covariance,
+        slip=rec.slip,
         module_angles=np.array(plant.angles),
     )
 
