@@ -105,11 +105,20 @@ import numpy as np
 from .._checks import flag, number
 from ..errors import SimulationError
 from ..geometry import wrap_scalar
+from ..kinematics.swerve_command import SwerveCommandModel
 from .capacity import clip_to_bounds, largest_scale, line_interval, wheel_bounds
 from .controller import ControlOutput, ControlStep
 from .read_ahead import target_poses
+from .swerve_capacity import SIDES, from_rows, guard, polygon_rows, shrink
 
-__all__ = ["DecoupledController", "DecoupledState", "window_heading", "window_average", "LIMITED"]
+__all__ = [
+    "DecoupledController",
+    "DecoupledState",
+    "window_heading",
+    "window_average",
+    "swerve_allocate",
+    "LIMITED",
+]
 
 #: The step flag of a step on which the wheel limits could not carry the translation the loop
 #: asked for (s* < 1): the target is not trackable there, reported per step, never silently.
@@ -244,7 +253,8 @@ class DecoupledController:
         gb = s.robot.body_jacobian
         a = gb[:, 0] * (c * vx + sn * vy) + gb[:, 1] * (-sn * vx + c * vy)
         omega = rate - self.heading_gain * wrap_scalar(th - th_r)
-        u, scale = self.allocate(
+        allocate = swerve_allocate if isinstance(s.robot, SwerveCommandModel) else self.allocate
+        u, scale = allocate(
             a,
             gb[:, 2],
             omega,
@@ -286,3 +296,24 @@ class DecoupledController:
         p = np.asarray(previous, dtype=float)
         r = min(max(line_interval(p, u - p, lo, hi)[1], 0.0), 1.0)
         return clip_to_bounds(p + r * (u - p), lo, hi), 0.0
+
+
+def swerve_allocate(a, b, omega: float, previous, speed_limit, accel_limit, dt: float):
+    """:meth:`DecoupledController.allocate` on a swerve robot: the same allocation on y = N·u,
+    the module discs replaced by their inscribed 16-gons
+    (:mod:`omnikin.control.swerve_capacity`), u recovered exactly from y, then
+    :func:`~omnikin.control.swerve_capacity.guard` (rounding only).  Returns ``(u, s*)``."""
+    if speed_limit is None and accel_limit is None:
+        return a + b * omega, 1.0
+    rows = polygon_rows(np.asarray(a).size // 2, SIDES)
+    c = shrink(SIDES)
+    y, scale = DecoupledController.allocate(
+        rows @ a,
+        rows @ b,
+        omega,
+        rows @ np.asarray(previous, dtype=float),
+        None if speed_limit is None else float(speed_limit) * c,
+        None if accel_limit is None else float(accel_limit) * c,
+        dt,
+    )
+    return guard(from_rows(y, SIDES), previous, speed_limit, accel_limit, dt), scale

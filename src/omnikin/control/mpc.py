@@ -53,6 +53,14 @@ every wheel as fast as the acceleration limit allows (direction kept), or stops 
 none.  In every case the command is finally clipped wheel by wheel onto the box of both limits
 (:func:`omnikin.control.capacity.wheel_bounds`), so no limit is ever exceeded.
 
+On a swerve robot (its :class:`~omnikin.kinematics.swerve_command.SwerveCommandModel`: u is
+(u_x, u_y) per module) the speed and acceleration limits are discs per module, and the rows
+above act on T·v_j instead of v_j: T the facet normals of the 16-gon inscribed in each disc
+(:mod:`omnikin.control.swerve_capacity`), bounds cos(π/16)·L and cos(π/16)·a_max·dt (at most
+1.9 % of the limit given up, between the polygon's vertices); the final clip is
+:func:`~omnikin.control.swerve_capacity.guard` onto the exact discs.  The steering rate is the
+plant's (the QP is told nothing of the modules' angles).
+
 Requires the ``mpc`` extra: ``pip install "omnikin[mpc]"``.
 
 Examples
@@ -82,6 +90,8 @@ from ..errors import SimulationError
 from .capacity import clip_to_bounds, wheel_bounds
 from .controller import ControlOutput, ControlStep
 from .read_ahead import target_poses
+from .swerve_capacity import guard, polygon_bounds, polygon_rows
+from .swerve_capacity import shrink as swerve_shrink
 
 __all__ = ["MPCController", "MPCState", "MAX_HORIZON", "LIMITED"]
 
@@ -105,6 +115,16 @@ _OSQP_SETTINGS = {
 
 #: OSQP's status of a solve interrupted by SIGINT (``osqp.constant("OSQP_SIGINT")``).
 _OSQP_SIGINT = 10
+
+
+def _limit_rows(robot):
+    """The rows T the limits act on: None (the wheels themselves) or, for a swerve robot, the
+    polygon rows of :mod:`omnikin.control.swerve_capacity`."""
+    from ..kinematics.swerve_command import SwerveCommandModel
+
+    if isinstance(robot, SwerveCommandModel):
+        return polygon_rows(robot.swerve.n_modules)
+    return None
 
 
 def _osqp():
@@ -138,6 +158,9 @@ class MPCState:
     z, y, pose : numpy.ndarray or None
         The last solution (δ, v), its dual and the pose it was solved from (``None`` before the
         first step and after a failed one).
+    rows : numpy.ndarray or None
+        T, the rows the limits act on: ``None`` for wheels, a swerve robot's polygon rows
+        (:func:`omnikin.control.swerve_capacity.polygon_rows`).
     block : tuple or None
         The target read ahead (:func:`omnikin.control.read_ahead.target_poses`): step index k,
         t_k, dt, the poses at t_k + dt … t_k + (N + BLOCK)·dt, and 1 (the first at step k + 1).
@@ -153,6 +176,8 @@ class MPCState:
         self.horizon = horizon
         self.dt = dt
         self.scale = scale
+        self.rows = None  # the rows T the limits act on (None: the wheels; swerve: polygons)
+        self.nq = n  # rows of T
         self.z = None
         self.y = None
         self.pose = None
@@ -261,6 +286,11 @@ class MPCController:
         n, N = robot.n_wheels, self.horizon
         nx, nu = 3 * N, n * N
         f = np.asarray(robot.body_pseudo_inverse, dtype=float)  # (3, n): twist = F u
+        # the limits act on T·u: T = I (one row per wheel), or a swerve robot's polygon rows
+        rows_t = _limit_rows(robot)
+        nq = n if rows_t is None else rows_t.shape[0]
+        t_mat = np.eye(n) if rows_t is None else rows_t
+        t_nz = [(r, c, float(t_mat[r, c])) for r in range(nq) for c in range(n) if t_mat[r, c]]
         scale = 1.0 / float(np.max(np.abs(f[:2])))  # σ: u = σ v
         q = np.tile([self.position_weight, self.position_weight, self.heading_weight], N)
         d = sparse.eye(nu, format="csc") - sparse.eye(nu, k=-n, format="csc")
@@ -282,22 +312,25 @@ class MPCController:
                     rows.append(3 * j + r)
                     cols.append(nx + n * j + i)
                     vals.append(-dt * scale * f[r, i])
-        for i in range(nu):  # |σ v_j| ≤ L (j = 0: the box B_k)
-            rows.append(nx + i)
-            cols.append(nx + i)
-            vals.append(1.0)
-        for i in range(n, nu):  # |σ (v_j − v_{j−1})| ≤ a·dt, j ≥ 1
-            rows.append(nx + nu + i - n)
-            cols.append(nx + i)
-            vals.append(1.0)
-            rows.append(nx + nu + i - n)
-            cols.append(nx + i - n)
-            vals.append(-1.0)
+        nt = nq * N
+        for j in range(N):  # |σ T v_j| ≤ L (j = 0: the box B_k)
+            for r, c, v in t_nz:
+                rows.append(nx + nq * j + r)
+                cols.append(nx + n * j + c)
+                vals.append(v)
+        for j in range(1, N):  # |σ T (v_j − v_{j−1})| ≤ a·dt, j ≥ 1
+            for r, c, v in t_nz:
+                rows.append(nx + nt + nq * (j - 1) + r)
+                cols.append(nx + n * j + c)
+                vals.append(v)
+                rows.append(nx + nt + nq * (j - 1) + r)
+                cols.append(nx + n * (j - 1) + c)
+                vals.append(-v)
         rows, cols, vals = np.array(rows), np.array(cols), np.array(vals)
         order = np.lexsort((rows, cols))  # CSC order, explicit zeros kept
         inverse = np.empty_like(order)
         inverse[order] = np.arange(order.size)
-        m_rows = nx + 2 * nu - n
+        m_rows = nx + 2 * nt - nq
         indptr = np.concatenate([[0], np.cumsum(np.bincount(cols, minlength=nx + nu))])
         a_data = vals[order].copy()
         a_mat = sparse.csc_matrix((a_data.copy(), rows[order], indptr), shape=(m_rows, nx + nu))
@@ -311,14 +344,26 @@ class MPCController:
         if self.time_limit is not None:
             settings["time_limit"] = self.time_limit
         solver.setup(p_mat, np.zeros(nx + nu), a_mat, lower, upper, **settings)
-        return MPCState(solver, a_data, inverse[np.array(dyn)], f[:2], f[2], n, N, dt, scale)
+        state = MPCState(solver, a_data, inverse[np.array(dyn)], f[:2], f[2], n, N, dt, scale)
+        state.rows = rows_t
+        state.nq = nq
+        return state
 
     def step(self, s: ControlStep, state: MPCState) -> ControlOutput:
         """Update and solve the QP; u_k = σ·v_0 of its solution, clipped onto the limits."""
         n, N, dt, scale = state.n, state.horizon, s.dt, state.scale
         nx, nu = 3 * N, n * N
         p = np.asarray(s.previous_command, dtype=float)
-        box_lo, box_hi = wheel_bounds(p, s.wheel_speed_limit, s.wheel_acceleration_limit, dt)
+        rows_t, nq = state.rows, state.nq
+        nt = nq * N
+        if rows_t is None:
+            box_lo, box_hi = wheel_bounds(p, s.wheel_speed_limit, s.wheel_acceleration_limit, dt)
+            shrink = 1.0
+        else:
+            box_lo, box_hi = polygon_bounds(
+                rows_t, p, s.wheel_speed_limit, s.wheel_acceleration_limit, dt
+            )
+            shrink = swerve_shrink()
         x = np.asarray(s.pose, dtype=float)
         ahead, state.block = target_poses(s, state.block, 1, N)
         ref = ahead.copy()
@@ -341,19 +386,23 @@ class MPCController:
         weights = np.array([self.position_weight, self.position_weight, self.heading_weight])
         qvec[:nx] = -(ref * weights).reshape(-1)
         qvec[nx : nx + n] = -self.rate_weight * scale * p
-        lim = math.inf if s.wheel_speed_limit is None else float(s.wheel_speed_limit) / scale
+        lim = (
+            math.inf
+            if s.wheel_speed_limit is None
+            else float(s.wheel_speed_limit) * shrink / scale
+        )
         step = (
             math.inf
             if s.wheel_acceleration_limit is None
-            else float(s.wheel_acceleration_limit) * dt / scale
+            else float(s.wheel_acceleration_limit) * shrink * dt / scale
         )
-        lower = np.concatenate([np.zeros(nx), np.full(nu, -lim), np.full(nu - n, -step)])
-        upper = np.concatenate([np.zeros(nx), np.full(nu, lim), np.full(nu - n, step)])
-        lower[nx : nx + n], upper[nx : nx + n] = box_lo / scale, box_hi / scale
+        lower = np.concatenate([np.zeros(nx), np.full(nt, -lim), np.full(nt - nq, -step)])
+        upper = np.concatenate([np.zeros(nx), np.full(nt, lim), np.full(nt - nq, step)])
+        lower[nx : nx + nq], upper[nx : nx + nq] = box_lo / scale, box_hi / scale
         solver = state.solver
         solver.update(q=qvec, l=lower, u=upper, Ax=state.a_data)
         if not self.warm_start:
-            solver.warm_start(x=np.zeros(nx + nu), y=np.zeros(nx + 2 * nu - n))
+            solver.warm_start(x=np.zeros(nx + nu), y=np.zeros(nx + 2 * nt - nq))
         elif z is not None:  # shifted by one step, the last step repeated
             moved = state.pose - x  # the last pose seen from this one
             moved[2] = math.remainder(moved[2], 2.0 * math.pi)
@@ -368,17 +417,17 @@ class MPCController:
             if N > 1:  # v_1's rate row becomes part of v_0's box
                 box = np.concatenate(
                     [
-                        y[nx + n : nx + 2 * n] + y[nx + nu : nx + nu + n],
-                        y[nx + 2 * n : nx + nu],
-                        np.zeros(n),
+                        y[nx + nq : nx + 2 * nq] + y[nx + nt : nx + nt + nq],
+                        y[nx + 2 * nq : nx + nt],
+                        np.zeros(nq),
                     ]
                 )
-                ys = np.concatenate([y_dyn, box, y[nx + nu + n :], np.zeros(n)])
+                ys = np.concatenate([y_dyn, box, y[nx + nt + nq :], np.zeros(nq)])
             else:
-                ys = np.concatenate([y_dyn, np.zeros(n)])
+                ys = np.concatenate([y_dyn, np.zeros(nq)])
             solver.warm_start(x=np.concatenate([d.reshape(-1), v]), y=ys)
         else:  # first step: hold the previous command
-            v0 = np.clip(p, box_lo, box_hi) / scale
+            v0 = (np.clip(p, box_lo, box_hi) if rows_t is None else p) / scale
             drift = np.concatenate([-blocks[0] @ v0, [dt * scale * float(state.f_th @ v0)]])
             solver.warm_start(
                 x=np.concatenate([np.outer(np.arange(1, N + 1), drift).reshape(-1), np.tile(v0, N)])
@@ -403,7 +452,7 @@ class MPCController:
             sol is not None
             and sol.shape == (nx + nu,)
             and bool(np.all(np.isfinite(sol)))
-            and dual.shape == (nx + 2 * nu - n,)
+            and dual.shape == (nx + 2 * nt - nq,)
             and bool(np.all(np.isfinite(dual)))
         )
         if ok and code == 1:  # OSQP_SOLVED
@@ -414,25 +463,35 @@ class MPCController:
             flag = 2
         if u is None:  # fallback: brake within the acceleration limit
             state.z = state.y = state.pose = None
-            u = self.fallback(p, s.wheel_acceleration_limit, dt)
+            u = self.fallback(p, s.wheel_acceleration_limit, dt, rows_t is not None)
         else:
             state.z, state.y, state.pose = sol, dual, x.copy()
-        u = clip_to_bounds(u, box_lo, box_hi)
+        if rows_t is None:
+            u = clip_to_bounds(u, box_lo, box_hi)
+            y_u = u
+        else:  # each module within both discs exactly (the QP's polygons are inside them)
+            u = guard(u, p, s.wheel_speed_limit, s.wheel_acceleration_limit, dt)
+            y_u = rows_t @ u
         if flag == 0:
             miss = math.hypot(sol[0] - ref[0, 0], sol[1] - ref[0, 1])  # δ_1 against x*_{k+1}
             near = 1e-3 * float(np.max(np.minimum(box_hi - box_lo, 1e6)))  # QP tolerance
             if miss > self.tracking_tolerance and (
-                np.any(u <= box_lo + near) or np.any(u >= box_hi - near)
+                np.any(y_u <= box_lo + near) or np.any(y_u >= box_hi - near)
             ):
                 flag = LIMITED
         return ControlOutput(u, state, flag)
 
     @staticmethod
-    def fallback(previous, accel_limit, dt: float) -> np.ndarray:
+    def fallback(previous, accel_limit, dt: float, modules: bool = False) -> np.ndarray:
         """The safe command: every wheel slowed towards 0 by the same fraction, as fast as the
-        acceleration limit allows (0 at once without one)."""
+        acceleration limit allows (0 at once without one); ``modules``: a swerve command,
+        whose modules' |u_i| the limit bounds."""
         p = np.asarray(previous, dtype=float)
-        peak = float(np.max(np.abs(p))) if p.size else 0.0
+        if modules and p.size:
+            pairs = p.reshape(-1, 2)
+            peak = float(np.max(np.hypot(pairs[:, 0], pairs[:, 1])))
+        else:
+            peak = float(np.max(np.abs(p))) if p.size else 0.0
         if accel_limit is None or peak == 0.0:
             return np.zeros_like(p)
         r = min(1.0, float(accel_limit) * dt / peak)

@@ -181,6 +181,7 @@ class SwerveSlipMonitor(SlipMonitor):
     def __init__(self, config: SlipDetector, model: SwerveCommandModel, dt: float) -> None:
         super().__init__(config, model, dt)
         self.n_modules = model.swerve.n_modules
+        self.gb = model.body_jacobian
 
     def update(self, contact_path, module_angles=None) -> int:
         """Feed the contact path and the steering angles of the next sample; the step's flag
@@ -193,11 +194,19 @@ class SwerveSlipMonitor(SlipMonitor):
         idx = np.arange(self.n_modules)
         e[2 * idx, idx] = np.cos(a)
         e[2 * idx + 1, idx] = np.sin(a)
-        c = self.projector @ e  # the signature of each module's slip along its axis
+        # module i pushing δ less along e_i: the least-squares body leaves every contact off
+        # its push by (I − P)·E_i·δ; the others' drive encoders read the along-axis parts of
+        # that, the slipping one its full spin: r = (I − P)·E·(Eᵀ·(I − P)·E_i with entry i
+        # zeroed)·δ
+        c_all = self.projector @ e  # (2n, n): (I − P)·E_i
+        along = e.T @ c_all  # (n, n): entry (j, i) the along-axis part at module j
+        np.fill_diagonal(along, 0.0)
+        c = self.projector @ (e @ along)
+        r = self.residual
         norm = np.linalg.norm(c, axis=0)
         if np.any(norm < 1e-9):
             return -1
-        score = np.abs(c.T @ self.residual) / norm
+        score = np.abs(c.T @ r) / norm
         order = np.argsort(score)
         unit = c / norm
         best, second = order[-1], order[-2]
