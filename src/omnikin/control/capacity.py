@@ -96,7 +96,7 @@ def largest_scale(a, b, lo, hi):
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
     s_lo, s_hi = 0.0, 1.0
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         on = b != 0.0
         pos = b[on] > 0.0
         bo, ao = b[on], a[on]
