@@ -112,9 +112,11 @@ class SwerveCommandModel:
             root = math.sqrt(disc)
             lo, hi = max(lo, (b2 - root) / a2), min(hi, (b2 + root) / a2)
         if lo <= hi:
-            s = min(hi, 1.0)
-            while s > lo and np.any(np.sum((s * c - p) ** 2, axis=1) > m * m):
-                s = max(lo, s - 4e-16 * max(s, 1e-300))  # rounding only
+            s, step = min(hi, 1.0), 4e-16 * max(hi, 1e-300)
+            for _ in range(24):  # rounding only: step s down until the discs hold in floats
+                if s <= lo or not np.any(np.sum((s * c - p) ** 2, axis=1) > m * m):
+                    break
+                s, step = max(lo, s - step), 2.0 * step
             return (c * s).reshape(-1), s
         change = c - p
         r = m / float(np.max(np.hypot(change[:, 0], change[:, 1])))

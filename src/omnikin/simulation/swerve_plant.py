@@ -380,8 +380,10 @@ def simulate_swerve(
     >>> bool(res.module_speeds.max() <= 20.0), bool(abs(res.error[-1]).max() < 1e-3)
     (True, True)
     """
+    from ..budget import check_simulation
     from ..control.controller import wraps_heading
     from ..targets import StaticTarget
+    from ..targets.expressions import check_target_between_samples
     from .loop import run_closed_loop
     from .simulate import (
         check_acceleration_limit,
@@ -401,6 +403,7 @@ def simulate_swerve(
     accel = check_acceleration_limit(wheel_acceleration_limit)
     x0 = check_pose(initial_pose)
     model = SwerveCommandModel(robot)
+    check_simulation(time_grid(duration, dt).size, model.n_wheels)  # memory, before work
     sensing = None
     if estimator is not None or sensors is not None or slip_detector is not None:
         from ..sensing.swerve import SwerveSensingLoop
@@ -409,6 +412,7 @@ def simulate_swerve(
     state = controller.start(model, dt)
     t = time_grid(duration, dt)
     ref, ref_vel = reference_samples(target, t, wraps_heading(controller))
+    check_target_between_samples(target, t[0], t[-1], error=SimulationError)
     plant = _Recording(
         SwervePlant(
             robot,
