@@ -45,8 +45,10 @@ def needed(robot, target, duration=10.0):
 
 
 def tracking() -> None:
-    print("target     robot            law          L [rad/s]  pos RMS [m]  head RMS [rad]  "
-          "peak/L - 1   s/run")
+    print(
+        "target     robot            law          L [rad/s]  pos RMS [m]  head RMS [rad]  "
+        "peak/L - 1   s/run"
+    )
     for tname, target in (("figure-8", FIGURE_8), ("circle", CIRCLE)):
         x0 = tuple(target.evaluate(np.array([0.0]))[0][0])
         for name in NAMES:
@@ -73,8 +75,10 @@ def tracking() -> None:
                 pos = math.sqrt(float(np.mean(e[:, 0] ** 2 + e[:, 1] ** 2)))
                 head = math.sqrt(float(np.mean(e[:, 2] ** 2)))
                 peak = float(res.module_speeds.max()) / lim - 1.0
-                print(f"{tname:10s} {name:16s} {law:12s} {lim:9.2f}  {pos:11.4f}  {head:14.4f}  "
-                      f"{peak:10.1e}  {wall:6.2f}")
+                print(
+                    f"{tname:10s} {name:16s} {law:12s} {lim:9.2f}  {pos:11.4f}  {head:14.4f}  "
+                    f"{peak:10.1e}  {wall:6.2f}"
+                )
 
 
 def aligned(robot):
@@ -96,32 +100,60 @@ def sensing() -> None:
         robot = load_robot(ROBOTS / f"{name}.yaml", swerve=True)
         x0, a0 = aligned(robot)
         out = []
-        for est, det in ((WheelOdometry(), None), (KalmanFilter(), None), (KalmanFilter(), SlipDetector())):
+        for est, det in (
+            (WheelOdometry(), None),
+            (KalmanFilter(), None),
+            (KalmanFilter(), SlipDetector()),
+        ):
             res = simulate_swerve(
-                robot, omnikin.ExponentialController(1.0), SENSE_CIRCLE, x0, 12.0, 0.02,
-                module_angles=a0, sensors=Sensors(**noisy, seed=1), estimator=est,
-                slip_detector=det, slip_events=skids,
+                robot,
+                omnikin.ExponentialController(1.0),
+                SENSE_CIRCLE,
+                x0,
+                12.0,
+                0.02,
+                module_angles=a0,
+                sensors=Sensors(**noisy, seed=1),
+                estimator=est,
+                slip_detector=det,
+                slip_events=skids,
             )
             d = res.estimate - res.pose
             out.append(math.sqrt(float(np.mean(d[:, 0] ** 2 + d[:, 1] ** 2))))
         print(f"{name:16s} {out[0]:10.4f} {out[1]:8.4f} {out[2]:8.4f}")
-    print("\nrobot            module  first flag after slip start [s]  named right (share of "
-          "flags in the slip)   flags on 3 clean runs")
+    print(
+        "\nrobot            module  first flag after slip start [s]  named right (share of "
+        "flags in the slip)   flags on 3 clean runs"
+    )
     for name in NAMES:
         robot = load_robot(ROBOTS / f"{name}.yaml", swerve=True)
         x0, a0 = aligned(robot)
         clean = 0
         for seed in range(3):
             res = simulate_swerve(
-                robot, omnikin.ExponentialController(1.0), SENSE_CIRCLE, x0, 8.0, DT,
-                module_angles=a0, sensors=Sensors(**noisy, seed=seed), estimator=KalmanFilter(),
+                robot,
+                omnikin.ExponentialController(1.0),
+                SENSE_CIRCLE,
+                x0,
+                8.0,
+                DT,
+                module_angles=a0,
+                sensors=Sensors(**noisy, seed=seed),
+                estimator=KalmanFilter(),
                 slip_detector=SlipDetector(),
             )
             clean += int(np.count_nonzero(res.slip))
         for module in range(1, robot.n_modules + 1):
             res = simulate_swerve(
-                robot, omnikin.ExponentialController(1.0), SENSE_CIRCLE, x0, 6.0, DT,
-                module_angles=a0, sensors=Sensors(**noisy), estimator=KalmanFilter(),
+                robot,
+                omnikin.ExponentialController(1.0),
+                SENSE_CIRCLE,
+                x0,
+                6.0,
+                DT,
+                module_angles=a0,
+                sensors=Sensors(**noisy),
+                estimator=KalmanFilter(),
                 slip_detector=SlipDetector(),
                 slip_events=[SlipEvent(wheel=module, start=4.0, duration=1.0, fraction=0.3)],
             )

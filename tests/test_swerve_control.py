@@ -184,9 +184,7 @@ def test_tracks_a_circle_at_least_as_well(name):
     pose0 = tuple(CIRCLE.evaluate(np.array([0.0]))[0][0])
     rms = {}
     for law in ("exponential", "decoupled"):
-        res = simulate_swerve(
-            robot, _laws()[law], CIRCLE, pose0, 10.0, DT, wheel_speed_limit=lim
-        )
+        res = simulate_swerve(robot, _laws()[law], CIRCLE, pose0, 10.0, DT, wheel_speed_limit=lim)
         assert res.module_speeds.max() <= lim * (1 + 1e-9)
         rms[law] = _rms_position(res)
     assert rms["decoupled"] <= rms["exponential"]

@@ -387,9 +387,7 @@ class MPCController:
         qvec[:nx] = -(ref * weights).reshape(-1)
         qvec[nx : nx + n] = -self.rate_weight * scale * p
         lim = (
-            math.inf
-            if s.wheel_speed_limit is None
-            else float(s.wheel_speed_limit) * shrink / scale
+            math.inf if s.wheel_speed_limit is None else float(s.wheel_speed_limit) * shrink / scale
         )
         step = (
             math.inf

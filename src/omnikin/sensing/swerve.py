@@ -277,4 +277,3 @@ class SwerveSensingLoop:
         )
         pose, cov = self.estimator.update(k, reading, slip)
         return Observation(np.asarray(pose, dtype=float), cov, slip)
-
