@@ -24,7 +24,7 @@ from omnikin.sensing import (
     WheelEncoders,
     WheelOdometry,
 )
-from omnikin.simulation.plant import SlipEvent
+from omnikin.simulation.plant import PlantImperfections, SlipEvent
 from omnikin.simulation.swerve_plant import SwervePlant, simulate_swerve
 from omnikin.targets import StaticTarget, TrajectoryTarget
 
@@ -230,3 +230,17 @@ def test_sensing_refusals():
         _run(robot, 0.1, sensors=Sensors(), estimator=Mine())
     with pytest.raises(SimulationError, match="the robot has 4 modules"):
         _run(robot, 0.1, slip_events=[SlipEvent(wheel=5, start=0.0, duration=1.0, fraction=0.1)])
+    with pytest.raises(SimulationError, match="slip events only"):
+        _run(robot, 0.1, imperfections=PlantImperfections(latency_steps=2))
+    with pytest.raises(SimulationError, match="must be an omnikin.simulation.plant.Plant"):
+        _run(robot, 0.1, imperfections={"slip_events": []})
+
+
+def test_imperfections_carry_slip_events_as_simulate_takes_them():
+    robot = EXAMPLES["swerve_square"]
+    event = SlipEvent(wheel=2, start=1.0, duration=0.5, fraction=0.3)
+    kw = dict(sensors=Sensors(**NOISY), estimator=KalmanFilter(), slip_detector=SlipDetector())
+    a = _run(robot, 2.0, slip_events=[event], **kw)
+    b = _run(robot, 2.0, imperfections=PlantImperfections(slip_events=(event,)), **kw)
+    assert np.array_equal(a.pose, b.pose) and np.array_equal(a.slip, b.slip)
+    assert np.any(a.slip == 2)

@@ -44,7 +44,7 @@ from ..errors import SimulationError
 from ..kinematics.swerve import SwerveRobot, _wrap
 from ..kinematics.swerve_command import SwerveCommandModel
 from ..kinematics.swerve_optimise import METHODS, optimise_modules
-from .plant import INTEGRATORS, SlipEvent, _step_one
+from .plant import INTEGRATORS, PlantImperfections, SlipEvent, _step_one
 from .result import SimulationResult
 
 __all__ = ["SwervePlant", "SwerveRun", "SwerveSimulationResult", "simulate_swerve"]
@@ -324,6 +324,7 @@ def simulate_swerve(
     estimator=None,
     slip_detector=None,
     slip_events=(),
+    imperfections=None,
 ) -> SwerveSimulationResult:
     """Run ``controller`` (any :class:`~omnikin.control.Controller`, e.g. the paper's
     :class:`~omnikin.ExponentialController`, :class:`~omnikin.control.decoupled.DecoupledController`
@@ -358,6 +359,9 @@ def simulate_swerve(
         kinematics; the slip detector names the module.
     slip_events : sequence of omnikin.simulation.plant.SlipEvent
         Injected slips (``wheel`` = module number).
+    imperfections : omnikin.simulation.plant.PlantImperfections or None
+        As for :func:`omnikin.simulate`: its ``slip_events`` join ``slip_events``; a traction
+        limit or a command latency is refused (not modelled on the swerve plant).
 
     Returns
     -------
@@ -402,6 +406,7 @@ def simulate_swerve(
     duration, dt, limit, _ = check_settings(duration, dt, integrator, wheel_speed_limit)
     accel = check_acceleration_limit(wheel_acceleration_limit)
     x0 = check_pose(initial_pose)
+    slip_events = tuple(slip_events) + _imperfect_slips(imperfections)
     model = SwerveCommandModel(robot)
     check_simulation(time_grid(duration, dt).size, model.n_wheels)  # memory, before work
     sensing = None
@@ -458,6 +463,23 @@ def simulate_swerve(
         slip=rec.slip,
         module_angles=np.array(plant.angles),
     )
+
+
+def _imperfect_slips(imperfections) -> tuple:
+    """The slip events of ``imperfections``; what the swerve plant does not model is refused."""
+    if imperfections is None:
+        return ()
+    if not isinstance(imperfections, PlantImperfections):
+        raise SimulationError(
+            f"imperfections = {show(imperfections)}: must be an "
+            f"omnikin.simulation.plant.PlantImperfections"
+        )
+    if imperfections.traction_limit is not None or imperfections.latency_steps:
+        raise SimulationError(
+            "imperfections: the swerve plant models slip events only (no traction_limit, "
+            "no latency)"
+        )
+    return imperfections.slip_events
 
 
 def transition_yaw(
