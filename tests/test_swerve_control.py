@@ -224,3 +224,27 @@ def test_results_have_the_simulation_result_fields():
     assert res.module_angles.shape == (res.t.size, 3)
     assert res.controller_flags.shape == res.t.shape and res.saturation.shape == res.t.shape
     assert res.metrics().settling_time < 5.0
+
+
+def test_pi_anti_windup_holds_on_the_module_spin():
+    """A diagonal command whose components fit the limit but whose module spin does not: the
+    P-I law's integral is held (anti-windup on |u_i| per module, as the loop limits it)."""
+    from omnikin.control.controller import ControlStep
+
+    robot = EXAMPLES["swerve_square"]
+    model = SwerveCommandModel(robot)
+    law = omnikin.PIController(kp=1.0, ki=0.5)
+    err = np.array([-1.0, -1.0, 0.0])  # v = (1, 1, 0) m/s: every module at 45°
+    u = model.wheel_speeds(-law.kp * err, 0.0)
+    comp, spin = float(np.abs(u).max()), model.command_peak(u)
+    lim = 0.5 * (comp + spin)  # between the largest component and the module spin
+    assert comp < lim < spin
+
+    def step(limit):
+        s = ControlStep(
+            0, 0.0, DT, np.zeros(3), -err, np.zeros(3), err, None, model, np.zeros(8), limit
+        )
+        return law.step(s, law.start(model, DT)).state
+
+    assert np.array_equal(step(lim), np.zeros(3))  # held
+    assert np.allclose(step(2 * spin), -DT * err)  # not saturated: integrates

@@ -60,7 +60,10 @@ class _Law:
         c, sn = math.cos(th), math.sin(th)
         u = s.robot.body_jacobian @ np.array([c * v[0] + sn * v[1], -sn * v[0] + c * v[1], v[2]])
         limit = s.wheel_speed_limit
-        saturated = limit is not None and float(np.max(np.abs(u))) > limit
+        peak = getattr(s.robot, "command_peak", None)  # a swerve command: per module |u_i|
+        saturated = (
+            limit is not None and (float(np.max(np.abs(u))) if peak is None else peak(u)) > limit
+        )
         return ControlOutput(u, self.update_state(state, s.error, s.dt, saturated))
 
     def check_sample_time(self, dt: float) -> None:
