@@ -35,6 +35,7 @@ which for a moving module is a bound on the steering the command asks for.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -70,7 +71,7 @@ def polygon_rows(n_modules: int, sides: int = SIDES) -> np.ndarray:
     Returns
     -------
     ndarray
-        N with N·u the projections n_k·u_i, module by module.
+        N with N·u the projections n_k·u_i, module by module (read-only, shared).
 
     Raises
     ------
@@ -84,9 +85,16 @@ def polygon_rows(n_modules: int, sides: int = SIDES) -> np.ndarray:
     """
     if sides < 4 or sides % 2:
         raise ValueError(f"sides = {sides!r}: must be an even number >= 4")
+    return _rows(int(n_modules), int(sides))
+
+
+@functools.lru_cache(maxsize=32)
+def _rows(n_modules: int, sides: int) -> np.ndarray:
     phi = (2.0 * np.arange(sides // 2) + 1.0) * math.pi / sides
     block = np.stack([np.cos(phi), np.sin(phi)], axis=1)
-    return np.kron(np.eye(n_modules), block)
+    rows = np.kron(np.eye(n_modules), block)
+    rows.flags.writeable = False  # shared between calls
+    return rows
 
 
 def polygon_bounds(rows, previous, speed_limit, accel_limit, dt: float, sides: int = SIDES):

@@ -11,7 +11,8 @@ t_k = k·dt:
 4. apply the run's wheel-speed limit (the whole vector scaled so that max|u_i| ≤ limit, which
    keeps the direction of travel), then its wheel acceleration limit (no wheel changes by more
    than limit·dt from the previous command, u_{−1} = 0: the robot starts at rest;
-   :func:`~omnikin.control.limits.rate_limited`);
+   :func:`~omnikin.control.limits.rate_limited`, or the robot's own ``rate_limited`` when it
+   has one: a swerve command's modules, each |u_i − u_i,prev| ≤ limit·dt);
 5. hold the command on the plant for the step.
 
 With ``sensing`` (a :class:`omnikin.sensing.SensingLoop`) step 1 also reads the plant's sensors
