@@ -156,6 +156,7 @@ def figure_8_runs():
     return runs
 
 
+@pytest.mark.slow  # closed-loop runs of MPC: about a minute on a loaded machine
 @pytest.mark.parametrize("law", ["exponential", "decoupled", "mpc"])
 @pytest.mark.parametrize("name", NAMES)
 def test_no_module_above_its_limits(figure_8_runs, name, law):
@@ -165,6 +166,7 @@ def test_no_module_above_its_limits(figure_8_runs, name, law):
     assert _module_steps(res).max() <= 10.0 * lim * DT * (1 + 1e-9)
 
 
+@pytest.mark.slow  # closed-loop runs of MPC: about a minute on a loaded machine
 @pytest.mark.parametrize("law", ["decoupled", "mpc"])
 @pytest.mark.parametrize("name", NAMES)
 def test_tracks_the_figure_8_better_than_the_exponential_law(figure_8_runs, name, law):
@@ -177,6 +179,7 @@ def test_tracks_the_figure_8_better_than_the_exponential_law(figure_8_runs, name
         assert np.sqrt(np.mean(res.error[:, 2] ** 2)) <= np.sqrt(np.mean(exp.error[:, 2] ** 2))
 
 
+@pytest.mark.slow  # closed-loop runs of MPC: about a minute on a loaded machine
 @pytest.mark.parametrize("name", NAMES)
 def test_tracks_a_circle_at_least_as_well(name):
     robot = EXAMPLES[name]
@@ -190,6 +193,7 @@ def test_tracks_a_circle_at_least_as_well(name):
     assert rms["decoupled"] <= rms["exponential"]
 
 
+@pytest.mark.slow  # closed-loop runs of MPC: about a minute on a loaded machine
 @pytest.mark.parametrize("law", ["decoupled", "mpc"])
 @pytest.mark.parametrize("name", NAMES)
 def test_from_a_misaligned_start_steering_stays_within_its_rate(name, law):

@@ -112,6 +112,7 @@ def test_steering_encoders_are_absolute_and_quantised():
 
 
 # ------------------------------------------------------------------ the EKF
+@pytest.mark.slow  # closed-loop runs with sensing
 @pytest.mark.parametrize("name", NAMES)
 def test_the_ekf_beats_dead_reckoning(name):
     """Two skids (module 1 slips 30 % for 1 s, module 2 skids 30 % for 1 s) at the documented
@@ -153,6 +154,7 @@ def test_gyro_odometry_takes_the_gyro_heading():
 CASES = [(n, m) for n in NAMES for m in range(1, EXAMPLES[n].n_modules + 1)]
 
 
+@pytest.mark.slow  # closed-loop runs with sensing
 @pytest.mark.parametrize("name,module", CASES, ids=[f"{n}-{m}" for n, m in CASES])
 def test_a_slipping_module_is_detected_and_named(name, module):
     """Module `module` slips 30 % for 1 s from t = 4 s: the first flag names it; the modules
@@ -179,6 +181,7 @@ def test_a_slipping_module_is_detected_and_named(name, module):
     assert not np.any(res.slip[res.t > 5.0 + det.window + 0.01])
 
 
+@pytest.mark.slow  # closed-loop runs with sensing
 @pytest.mark.parametrize("name", NAMES)
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_no_false_alarm_on_a_clean_run(name, seed):
