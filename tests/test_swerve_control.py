@@ -252,3 +252,23 @@ def test_pi_anti_windup_holds_on_the_module_spin():
 
     assert np.array_equal(step(lim), np.zeros(3))  # held
     assert np.allclose(step(2 * spin), -DT * err)  # not saturated: integrates
+
+
+def test_the_decoupled_allocation_is_exact_on_the_discs():
+    """A translation along a polygon facet's normal (between two vertices), twice what the
+    modules can take, with no heading command: the 16-gon alone would give cos(π/16) of the
+    limit; the exact allocation (bisection on the discs from the polygon's answer) gives it
+    all, to 1e-9."""
+    model = SwerveCommandModel(EXAMPLES["swerve_square"])
+    gb = model.body_jacobian
+    phi = math.pi / SIDES
+    lim = 20.0
+    a = gb[:, 0] * math.cos(phi) + gb[:, 1] * math.sin(phi)
+    a = a * (2.0 * lim / model.command_peak(a))
+    u, s = swerve_allocate(a, gb[:, 2], 0.0, np.zeros(8), lim, None, DT)
+    assert model.command_peak(u) == pytest.approx(lim, rel=1e-9)
+    assert s == pytest.approx(0.5, rel=1e-9)
+    y, s_poly = DecoupledController.allocate(
+        polygon_rows(4) @ a, polygon_rows(4) @ gb[:, 2], 0.0, np.zeros(32), lim * shrink(), None, DT
+    )
+    assert s_poly == pytest.approx(0.5 * shrink(), rel=1e-9)

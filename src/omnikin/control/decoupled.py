@@ -109,7 +109,7 @@ from ..kinematics.swerve_command import SwerveCommandModel
 from .capacity import clip_to_bounds, largest_scale, line_interval, wheel_bounds
 from .controller import ControlOutput, ControlStep
 from .read_ahead import target_poses
-from .swerve_capacity import SIDES, from_rows, guard, polygon_rows, shrink
+from .swerve_capacity import SIDES, exact_scale, from_rows, guard, polygon_rows, shrink
 
 __all__ = [
     "DecoupledController",
@@ -301,7 +301,9 @@ class DecoupledController:
 def swerve_allocate(a, b, omega: float, previous, speed_limit, accel_limit, dt: float):
     """:meth:`DecoupledController.allocate` on a swerve robot: the same allocation on y = N·u,
     the module discs replaced by their inscribed 16-gons
-    (:mod:`omnikin.control.swerve_capacity`), u recovered exactly from y, then
+    (:mod:`omnikin.control.swerve_capacity`), u recovered exactly from y; from that feasible
+    scale the exact discs' largest scale and heading rate
+    (:func:`~omnikin.control.swerve_capacity.exact_scale`, bisection), then
     :func:`~omnikin.control.swerve_capacity.guard` (rounding only).  Returns ``(u, s*)``."""
     if speed_limit is None and accel_limit is None:
         return a + b * omega, 1.0
@@ -316,4 +318,7 @@ def swerve_allocate(a, b, omega: float, previous, speed_limit, accel_limit, dt: 
         None if accel_limit is None else float(accel_limit) * c,
         dt,
     )
+    exact = exact_scale(a, b, omega, previous, speed_limit, accel_limit, dt, scale)
+    if exact is not None and exact[1] >= scale:
+        return guard(exact[0], previous, speed_limit, accel_limit, dt), exact[1]
     return guard(from_rows(y, SIDES), previous, speed_limit, accel_limit, dt), scale

@@ -42,7 +42,16 @@ import numpy as np
 
 from .capacity import wheel_bounds
 
-__all__ = ["SIDES", "polygon_rows", "polygon_bounds", "from_rows", "guard", "shrink"]
+__all__ = [
+    "SIDES",
+    "polygon_rows",
+    "polygon_bounds",
+    "from_rows",
+    "guard",
+    "shrink",
+    "disc_interval",
+    "exact_scale",
+]
 
 #: Sides of the polygon inscribed in each module's disc (even): 1 − cos(π/16) = 1.9 % lost at
 #: most.
@@ -149,3 +158,83 @@ def guard(u, previous, speed_limit, accel_limit, dt: float) -> np.ndarray:
         if speed_limit is not None and float(np.hypot(*c[i])) > speed_limit:  # rounding
             c[i] *= float(speed_limit) / float(np.hypot(*c[i]))
     return c.reshape(-1)
+
+
+def disc_interval(c, d, centre, radius):
+    """(x_lo, x_hi): the x with |c_i + x·d_i − centre_i| ≤ radius for every module (c, d,
+    centre (n, 2); radius a number); x_lo > x_hi when there is none.  Each module's condition
+    is a quadratic in x, |d|²x² + 2(c − centre)·d·x + |c − centre|² − R² ≤ 0: an interval.
+
+    >>> disc_interval(np.array([[0.0, 0.0]]), np.array([[1.0, 0.0]]), np.zeros((1, 2)), 2.0)
+    (-2.0, 2.0)
+    """
+    q = np.asarray(c, dtype=float) - np.asarray(centre, dtype=float)
+    d = np.asarray(d, dtype=float)
+    aa = np.sum(d * d, axis=1)
+    bb = np.sum(q * d, axis=1)
+    cc = np.sum(q * q, axis=1) - float(radius) ** 2
+    lo, hi = -math.inf, math.inf
+    for a2, b2, c2 in zip(aa.tolist(), bb.tolist(), cc.tolist()):
+        if a2 == 0.0:
+            if c2 > 0.0:
+                return math.inf, -math.inf
+            continue
+        disc = b2 * b2 - a2 * c2
+        if disc < 0.0:
+            return math.inf, -math.inf
+        root = math.sqrt(disc)
+        lo, hi = max(lo, (-b2 - root) / a2), min(hi, (-b2 + root) / a2)
+    return lo, hi
+
+
+def _heading_interval(s, a, b, p, speed_limit, step, band):
+    lo, hi = band
+    if speed_limit is not None:
+        x_lo, x_hi = disc_interval(s * a, b, np.zeros_like(a), speed_limit)
+        lo, hi = max(lo, x_lo), min(hi, x_hi)
+    if step is not None:
+        x_lo, x_hi = disc_interval(s * a, b, p, step)
+        lo, hi = max(lo, x_lo), min(hi, x_hi)
+    return lo, hi
+
+
+def exact_scale(a, b, omega: float, previous, speed_limit, accel_limit, dt: float, start: float):
+    """The decoupled law's allocation on the exact discs (no polygon): the largest
+    s ∈ [``start``, 1] for which a heading rate ω' (between 0 and ω, else any) keeps every module
+    inside both discs, found by bisection (the feasible s form an interval: the set is convex),
+    and ω* = ω clipped to the rates that fit at s*.  ``start`` must be feasible (the polygon's
+    answer is).  Returns ``(u, s*)``, or ``None`` when ``start`` is not feasible on the discs.
+
+    >>> a, b = np.array([10.0, 0.0]), np.array([0.0, 0.0])
+    >>> u, s = exact_scale(a, b, 0.0, np.zeros(2), 5.0, None, 0.01, 0.0)
+    >>> round(s, 9)
+    0.5
+    """
+    a2 = np.asarray(a, dtype=float).reshape(-1, 2)
+    b2 = np.asarray(b, dtype=float).reshape(-1, 2)
+    p2 = np.asarray(previous, dtype=float).reshape(-1, 2)
+    lim = None if speed_limit is None else float(speed_limit) * (1.0 - 1e-12)
+    step = None if accel_limit is None else float(accel_limit) * dt * (1.0 - 1e-12)
+    for band in ((min(0.0, omega), max(0.0, omega)), (-math.inf, math.inf)):
+        lo, hi = _heading_interval(start, a2, b2, p2, lim, step, band)
+        if lo <= hi:
+            break
+    else:
+        return None
+    s_ok, s_bad = start, 1.0
+    lo, hi = _heading_interval(1.0, a2, b2, p2, lim, step, band)
+    if lo <= hi:
+        s_ok = 1.0
+    else:
+        for _ in range(60):
+            mid = 0.5 * (s_ok + s_bad)
+            lo, hi = _heading_interval(mid, a2, b2, p2, lim, step, band)
+            if lo <= hi:
+                s_ok = mid
+            else:
+                s_bad = mid
+    lo, hi = _heading_interval(s_ok, a2, b2, p2, lim, step, band)
+    w = min(max(omega, lo), hi) if lo <= hi else 0.5 * (lo + hi)
+    if not math.isfinite(w):
+        w = 0.0
+    return (s_ok * a2 + w * b2).reshape(-1), s_ok
