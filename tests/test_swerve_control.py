@@ -1,6 +1,6 @@
 """The decoupled law and MPC on swerve robots (issue 22, item 5): module speed and acceleration
-limits as discs (inscribed 16-gons for the linear allocation and the QP), steering at the
-plant's rate."""
+limits as discs (inscribed 16-gons for the QP; the decoupled law's allocation exact on the discs),
+steering at the plant's rate."""
 
 from __future__ import annotations
 

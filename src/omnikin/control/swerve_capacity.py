@@ -12,7 +12,8 @@ n_k = (cos φ_k, sin φ_k), φ_k = (2k + 1)·π/m, k = 0 … m/2 − 1,
     |n_k·(u_i − u_i,prev)| ≤ α·dt·cos(π/m)   (acceleration)
 
 so y = N·u (N block-diagonal, m/2 rows per module, :func:`polygon_rows`) lies in a box
-(:func:`polygon_bounds`), the form every limited law already handles.  Every command in the
+(:func:`polygon_bounds`), the form every limited law already handles (MPC keeps it; the
+decoupled law goes on from its answer to the exact discs, :func:`exact_scale`).  Every command in the
 polygon keeps |u_i| ≤ L (the polygon is inside the disc; its vertices touch it): the limit is
 never exceeded, and what is lost is at most 1 − cos(π/m) of the limit (16 sides: 1.9 %,
 between two vertices; nothing along the 16 vertex directions).  NᵀN = (m/4)·I, so
