@@ -25,11 +25,17 @@ The contact path
   encoder's quantisation q_a moving the increment sideways); a module the detector names has
   both its components' variances multiplied by ``slip_inflation``;
 * :class:`~omnikin.sensing.SlipDetector` — the residual r = (I − G_b·G_b†)·Δz/(W·dt) of the
-  windowed increments (the slip signal of the swerve forward kinematics, [rad/s]); a module
-  slipping along its axis by δ leaves r = (I − P)·e_i·δ with e_i its axis in its two rows, so the
-  module named is the one whose signature c_i = (I − P)·e_i matches r best (largest
-  |c_iᵀr|/|c_i|), −1 when two signatures are parallel (cannot be told apart).  Any swerve robot
-  has a residual (2n ≥ 4 equations for 3 unknowns), three-module robots included.
+  windowed increments (the slip signal of the swerve forward kinematics, [rad/s]) must exceed
+  ``threshold`` for ``hold_time``, as for wheels.  Any swerve robot has this residual (2n ≥ 4
+  equations for 3 unknowns), three-module robots included.  Naming the module: a module whose
+  wheel spins faster than its contact moves (it pushes δ less along its axis e_i than its wheel
+  turns) drags the body, and on the plant's least-squares body (equal traction everywhere) every
+  contact then moves off its push by (I − P)·E_i·δ (E_i: e_i in module i's two rows): the other
+  modules slide, so r does not point at module i itself.  Their drive encoders read the
+  along-axis parts of that and module i its full spin, so r = (I − P)·E·g_i·δ, g_i the
+  along-axis parts Eᵀ·(I − P)·E_i with module i's own entry set to 0.  The module named is the
+  one whose signature (I − P)·E·g_i matches r best (largest normalised |signatureᵀ·r|), −1 when
+  the two best signatures are parallel (they cannot be told apart).
 """
 
 from __future__ import annotations
@@ -41,7 +47,7 @@ import numpy as np
 from ..errors import SimulationError
 from ..kinematics.swerve_command import SwerveCommandModel
 from ..kinematics.swerve_odometry import swerve_odometry_step
-from .estimators import GyroOdometry, KalmanEstimator, KalmanFilter, WheelOdometry, _needs
+from .estimators import GyroOdometry, KalmanEstimator, KalmanFilter, WheelOdometry
 from .pipeline import Observation, check_sensing
 from .sensors import Sensors, SensorSuite
 from .slip import SlipDetector, SlipMonitor
@@ -181,7 +187,6 @@ class SwerveSlipMonitor(SlipMonitor):
     def __init__(self, config: SlipDetector, model: SwerveCommandModel, dt: float) -> None:
         super().__init__(config, model, dt)
         self.n_modules = model.swerve.n_modules
-        self.gb = model.body_jacobian
 
     def update(self, contact_path, module_angles=None) -> int:
         """Feed the contact path and the steering angles of the next sample; the step's flag
@@ -216,14 +221,14 @@ class SwerveSlipMonitor(SlipMonitor):
 
 
 def _estimator(estimator, model, dt, initial_pose, sensors):
+    # (check_sensing has refused an estimator without Sensors)
     if isinstance(estimator, WheelOdometry):
-        _needs(sensors, "encoders", "WheelOdometry")
         return SwerveOdometryEstimator(model, initial_pose, use_gyro=False)
     if isinstance(estimator, GyroOdometry):
-        _needs(sensors, "gyro", "GyroOdometry")
+        if sensors.gyro is None:
+            raise SimulationError("estimator = GyroOdometry: needs a gyro (sensors.gyro)")
         return SwerveOdometryEstimator(model, initial_pose, use_gyro=True)
     if isinstance(estimator, KalmanFilter):
-        _needs(sensors, "encoders", "KalmanFilter")
         return SwerveKalmanEstimator(estimator, model, dt, initial_pose, sensors)
     raise SimulationError(
         f"estimator = {type(estimator).__name__} object: a swerve robot takes "
