@@ -11,7 +11,8 @@ t_k = k·dt:
 4. apply the run's wheel-speed limit (the whole vector scaled so that max|u_i| ≤ limit, which
    keeps the direction of travel), then its wheel acceleration limit (no wheel changes by more
    than limit·dt from the previous command, u_{−1} = 0: the robot starts at rest;
-   :func:`~omnikin.control.limits.rate_limited`);
+   :func:`~omnikin.control.limits.rate_limited`, or the robot's own ``rate_limited`` when it
+   has one: a swerve command's modules, each |u_i − u_i,prev| ≤ limit·dt);
 5. hold the command on the plant for the step.
 
 With ``sensing`` (a :class:`omnikin.sensing.SensingLoop`) step 1 also reads the plant's sensors
@@ -157,6 +158,7 @@ def run_closed_loop(
     # a robot whose command is not one speed per wheel (a swerve robot's (u_x, u_y) per
     # module) says how fast its command asks the wheels to turn
     command_peak = getattr(robot, "command_peak", None)
+    limit_rate = getattr(robot, "rate_limited", None) or rate_limited  # per module, if it says
     u_prev = np.zeros(n)
     x = np.array(plant.pose(), dtype=float)
     if diverged2 is None:
@@ -225,7 +227,7 @@ def run_closed_loop(
                 u = u * scale
                 sat[k] = scale
         if max_change is not None:
-            u, scale = rate_limited(u, u_prev, max_change)
+            u, scale = limit_rate(u, u_prev, max_change)
             sat[k] *= scale
         u_log[k] = u
         plant.apply(u)
