@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 
 from omnikin import Robot, SimulationError, Wheel, presets
 from omnikin.control import ExponentialController, PIController
-from omnikin.simulation import batch
+from omnikin.simulation import batch, batch_checks, batch_run
 from omnikin.simulation.batch import BatchResult, simulate_batch
 from omnikin.simulation.simulate import simulate
 from strategies import robots
@@ -151,10 +151,10 @@ def test_equals_simulate_run_by_run(robot_name, law, integrator, limit):
         res = simulate_batch(
             ROBOTS[robot_name],
             CONTROLLERS[law],
-            X0,
-            TARGETS,
-            3.0,
-            DT,
+            targets=TARGETS,
+            initial_poses=X0,
+            duration=3.0,
+            dt=DT,
             integrator=integrator,
             wheel_speed_limit=limit,
             gains=_gains(CONTROLLERS[law]),
@@ -191,7 +191,14 @@ def test_controller_options(controller, backend):
         for i in range(len(X0))
     ]
     res = simulate_batch(
-        robot, controller, X0, TARGETS, 2.0, DT, wheel_speed_limit=10.0, backend=backend
+        robot,
+        controller,
+        targets=TARGETS,
+        initial_poses=X0,
+        duration=2.0,
+        dt=DT,
+        wheel_speed_limit=10.0,
+        backend=backend,
     )
     _assert_matches(res, refs)
 
@@ -216,10 +223,10 @@ def test_motor_lag(backend):
     res = simulate_batch(
         robot,
         ctrl,
-        X0,
-        TARGETS,
-        2.0,
-        DT,
+        targets=TARGETS,
+        initial_poses=X0,
+        duration=2.0,
+        dt=DT,
         integrator="euler",
         wheel_speed_limit=15.0,
         motor_time_constant=0.1,
@@ -249,7 +256,14 @@ def test_shared_moving_target(integrator, backend):
         simulate(robot, ctrl, _Circle(), X0[i], 4.0, DT, integrator=integrator) for i in range(4)
     ]
     res = simulate_batch(
-        robot, ctrl, X0[:4], _Circle(), 4.0, DT, integrator=integrator, backend=backend
+        robot,
+        ctrl,
+        targets=_Circle(),
+        initial_poses=X0[:4],
+        duration=4.0,
+        dt=DT,
+        integrator=integrator,
+        backend=backend,
     )
     _assert_matches(res, refs)
     assert res.targets is None and isinstance(res.target, _Circle)
@@ -258,8 +272,18 @@ def test_shared_moving_target(integrator, backend):
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_static_target_object_is_a_static_target(backend):
     robot, ctrl = presets.three_omni(), ExponentialController(2.0)
-    res = simulate_batch(robot, ctrl, X0, StaticTarget((1.0, 2.0, 0.3)), 2.0, DT, backend=backend)
-    ref = simulate_batch(robot, ctrl, X0, [1.0, 2.0, 0.3], 2.0, DT, backend=backend)
+    res = simulate_batch(
+        robot,
+        ctrl,
+        targets=StaticTarget((1.0, 2.0, 0.3)),
+        initial_poses=X0,
+        duration=2.0,
+        dt=DT,
+        backend=backend,
+    )
+    ref = simulate_batch(
+        robot, ctrl, targets=[1.0, 2.0, 0.3], initial_poses=X0, duration=2.0, dt=DT, backend=backend
+    )
     np.testing.assert_array_equal(res.final_error, ref.final_error)
     np.testing.assert_array_equal(res.targets, np.tile([1.0, 2.0, 0.3], (len(X0), 1)))
 
@@ -273,7 +297,17 @@ def test_many_runs_across_blocks_and_threads():
     lam = rng.uniform(0.3, 4.0, n)
     robot, ctrl = presets.four_mecanum(), ExponentialController(1.0)
     results = [
-        simulate_batch(robot, ctrl, x0, tg, 1.0, DT, gains={"gain": lam}, backend=b, threads=th)
+        simulate_batch(
+            robot,
+            ctrl,
+            targets=tg,
+            initial_poses=x0,
+            duration=1.0,
+            dt=DT,
+            gains={"gain": lam},
+            backend=b,
+            threads=th,
+        )
         for b in BACKENDS
         for th in (1, 3)
     ]
@@ -324,10 +358,10 @@ def test_random_robots_equal_simulate(robot, exact, limited, law, seed):
     res = simulate_batch(
         robot,
         base,
-        x0,
-        tg,
-        1.0,
-        DT,
+        targets=tg,
+        initial_poses=x0,
+        duration=1.0,
+        dt=DT,
         integrator=integrator,
         wheel_speed_limit=limit,
         gains=gains,
@@ -346,10 +380,10 @@ def test_paper_literal_baseline_is_the_same_simulation():
     res = simulate_batch(
         robot,
         ExponentialController(0.8, wrap_heading=False),
-        X0[0],
-        TARGETS[0],
-        51 * DT,
-        DT,
+        targets=TARGETS[0],
+        initial_poses=X0[0],
+        duration=51 * DT,
+        dt=DT,
         integrator="euler",
         store_every=50,
         backend="numpy",
@@ -363,10 +397,10 @@ def test_broadcasts_one_pose_one_target_to_the_gains():
     res = simulate_batch(
         presets.four_mecanum(),
         ExponentialController(1.0),
-        [0, 0, 0],
-        [1.0, 0.5, 0.2],
-        5.0,
-        DT,
+        targets=[1.0, 0.5, 0.2],
+        initial_poses=[0, 0, 0],
+        duration=5.0,
+        dt=DT,
         gains={"gain": lam},
         backend="numpy",
     )
@@ -381,10 +415,10 @@ def test_pi_gains_partly_overridden():
     res = simulate_batch(
         presets.three_omni(),
         PIController(1.0, 0.5),
-        [0, 0, 0],
-        [1, 1, 0],
-        2.0,
-        DT,
+        targets=[1, 1, 0],
+        initial_poses=[0, 0, 0],
+        duration=2.0,
+        dt=DT,
         gains={"ki": [0.0, 0.5, 1.0]},
         backend="numpy",
     )
@@ -397,10 +431,10 @@ def test_result_is_frozen_and_read_only():
     res = simulate_batch(
         presets.three_omni(),
         ExponentialController(1.0),
-        X0[:2],
-        TARGETS[:2],
-        1.0,
-        DT,
+        targets=TARGETS[:2],
+        initial_poses=X0[:2],
+        duration=1.0,
+        dt=DT,
         store_every=10,
         backend="numpy",
     )
@@ -414,7 +448,13 @@ def test_result_is_frozen_and_read_only():
 
 def test_csv(tmp_path):
     res = simulate_batch(
-        presets.three_omni(), PIController(1.0, 0.5), X0[:3], TARGETS[:3], 0.5, DT, backend="numpy"
+        presets.three_omni(),
+        PIController(1.0, 0.5),
+        targets=TARGETS[:3],
+        initial_poses=X0[:3],
+        duration=0.5,
+        dt=DT,
+        backend="numpy",
     )
     path = tmp_path / "runs.csv"
     res.to_csv(path)
@@ -429,39 +469,44 @@ def test_never_settled_is_inf_and_one_sample_runs():
     res = simulate_batch(
         presets.three_omni(),
         ExponentialController(0.1),
-        [0, 0, 0],
-        [5, 0, 0],
-        1.0,
-        DT,
+        targets=[5, 0, 0],
+        initial_poses=[0, 0, 0],
+        duration=1.0,
+        dt=DT,
         backend="numpy",
     )
     assert res.settling_time[0] == math.inf
     one = simulate_batch(
         presets.three_omni(),
         ExponentialController(1.0),
-        [0, 0, 0],
-        [0, 0, 0],
-        DT,
-        DT,
+        targets=[0, 0, 0],
+        initial_poses=[0, 0, 0],
+        duration=DT,
+        dt=DT,
         backend="numpy",
     )
     assert one.n_steps == 1 and one.iae[0] == 0.0 and one.settling_time[0] == 0.0
 
 
 def test_auto_falls_back_to_numpy_without_numba(monkeypatch):
-    monkeypatch.setattr(batch, "_NUMBA", [False])
+    monkeypatch.setattr(batch_run, "_NUMBA", [False])
     res = simulate_batch(
-        presets.three_omni(), ExponentialController(1.0), [0, 0, 0], [1, 0, 0], 0.2, DT
+        presets.three_omni(),
+        ExponentialController(1.0),
+        targets=[1, 0, 0],
+        initial_poses=[0, 0, 0],
+        duration=0.2,
+        dt=DT,
     )
     assert res.backend == "numpy"
     with pytest.raises(SimulationError, match="numba is not installed"):
         simulate_batch(
             presets.three_omni(),
             ExponentialController(1.0),
-            [0, 0, 0],
-            [1, 0, 0],
-            0.2,
-            DT,
+            targets=[1, 0, 0],
+            initial_poses=[0, 0, 0],
+            duration=0.2,
+            dt=DT,
             backend="numba",
         )
 
@@ -505,7 +550,15 @@ ROBOT, MODEL = presets.four_mecanum(), ExponentialController(1.0)
 )
 def test_refuses_bad_settings_before_running(kwargs, match):
     with pytest.raises(SimulationError, match=match):
-        simulate_batch(ROBOT, MODEL, np.zeros((2, 3)), [1.0, 0.0, 0.0], 1.0, DT, **kwargs)
+        simulate_batch(
+            ROBOT,
+            MODEL,
+            targets=[1.0, 0.0, 0.0],
+            initial_poses=np.zeros((2, 3)),
+            duration=1.0,
+            dt=DT,
+            **kwargs,
+        )
 
 
 @pytest.mark.parametrize(
@@ -526,7 +579,7 @@ def test_refuses_bad_settings_before_running(kwargs, match):
 )
 def test_refuses_bad_shapes(poses, targets, match):
     with pytest.raises(SimulationError, match=match):
-        simulate_batch(ROBOT, MODEL, poses, targets, 1.0, DT)
+        simulate_batch(ROBOT, MODEL, targets=targets, initial_poses=poses, duration=1.0, dt=DT)
 
 
 def test_refuses_other_controllers_and_robots():
@@ -534,17 +587,31 @@ def test_refuses_other_controllers_and_robots():
         SimulationError,
         match=r"controller = object object: must implement the omnikin\.control\.Controller interface",
     ):
-        simulate_batch(ROBOT, object(), [0, 0, 0], [1, 0, 0], 1.0, DT)
+        simulate_batch(
+            ROBOT, object(), targets=[1, 0, 0], initial_poses=[0, 0, 0], duration=1.0, dt=DT
+        )
     with pytest.raises(SimulationError, match="must be an omnikin.Robot"):
-        simulate_batch("robot", MODEL, [0, 0, 0], [1, 0, 0], 1.0, DT)
+        simulate_batch(
+            "robot", MODEL, targets=[1, 0, 0], initial_poses=[0, 0, 0], duration=1.0, dt=DT
+        )
     with pytest.raises(SimulationError, match="dt = 2.0 s is longer than duration"):
-        simulate_batch(ROBOT, MODEL, [0, 0, 0], [1, 0, 0], 1.0, 2.0)
+        simulate_batch(
+            ROBOT, MODEL, targets=[1, 0, 0], initial_poses=[0, 0, 0], duration=1.0, dt=2.0
+        )
 
 
 def test_refuses_too_many_stored_samples(monkeypatch):
-    monkeypatch.setattr(batch, "MAX_STORED_VALUES", 1000)
+    monkeypatch.setattr(batch_checks, "MAX_STORED_VALUES", 1000)
     with pytest.raises(SimulationError, match="store fewer samples"):
-        simulate_batch(ROBOT, MODEL, np.zeros((10, 3)), [1, 0, 0], 1.0, DT, store_every=1)
+        simulate_batch(
+            ROBOT,
+            MODEL,
+            targets=[1, 0, 0],
+            initial_poses=np.zeros((10, 3)),
+            duration=1.0,
+            dt=DT,
+            store_every=1,
+        )
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
@@ -558,7 +625,15 @@ def test_divergence_names_the_run(backend):
     with pytest.raises(
         SimulationError, match=r"run 1: the (closed loop|simulation) diverged"
     ) as got:
-        simulate_batch(robot, ctrl, x0, [1.0, 0.0, 0.0], 2.0, DT, backend=backend)
+        simulate_batch(
+            robot,
+            ctrl,
+            targets=[1.0, 0.0, 0.0],
+            initial_poses=x0,
+            duration=2.0,
+            dt=DT,
+            backend=backend,
+        )
     assert ("position error" in str(ref.value)) == ("position error" in str(got.value))
 
 
@@ -571,10 +646,10 @@ def test_non_finite_pose_names_the_step(backend):
             simulate_batch(
                 ROBOT,
                 ExponentialController(1.0),
-                [1e308, 0, 0],
-                [-1e308, 0, 0],
-                1.0,
-                DT,
+                targets=[-1e308, 0, 0],
+                initial_poses=[1e308, 0, 0],
+                duration=1.0,
+                dt=DT,
                 backend=backend,
             )
 

@@ -131,8 +131,10 @@ def test_fast_and_general_paths_agree_on_the_paper_laws(backend, law, integrator
         motor_time_constant=0.05,
         store_every=5,
     )
-    fast = simulate_batch(robot, law, starts, goals, backend=backend, **kw)
-    general = simulate_batch(robot, law, starts, goals, backend="general", **kw)
+    fast = simulate_batch(robot, law, targets=goals, initial_poses=starts, backend=backend, **kw)
+    general = simulate_batch(
+        robot, law, targets=goals, initial_poses=starts, backend="general", **kw
+    )
     assert (fast.backend, general.backend) == (backend, "general")
     for name in (
         "final_error",
@@ -156,10 +158,20 @@ def test_general_path_on_a_moving_target_with_per_run_gains(backend):
     lam = np.array([0.5, 1.0, 2.0])
     kw = dict(duration=3.0, dt=0.01, gains={"gain": lam}, store_every=10)
     fast = simulate_batch(
-        robot, ExponentialController(1.0), (0.2, 0.0, 0.0), target, backend=backend, **kw
+        robot,
+        ExponentialController(1.0),
+        targets=target,
+        initial_poses=(0.2, 0.0, 0.0),
+        backend=backend,
+        **kw,
     )
     general = simulate_batch(
-        robot, ExponentialController(1.0), (0.2, 0.0, 0.0), target, backend="general", **kw
+        robot,
+        ExponentialController(1.0),
+        targets=target,
+        initial_poses=(0.2, 0.0, 0.0),
+        backend="general",
+        **kw,
     )
     for name in ("final_error", "iae", "peak_wheel_speed", "pose", "wheel_speeds"):
         np.testing.assert_allclose(getattr(general, name), getattr(fast, name), **TOL)
@@ -173,8 +185,8 @@ def test_a_controller_without_kernel_runs_on_the_general_path_and_equals_simulat
     res = simulate_batch(
         robot,
         PaperLawWithoutKernel(0.8),
-        starts,
-        goals,
+        targets=goals,
+        initial_poses=starts,
         duration=6.0,
         dt=0.01,
         wheel_speed_limit=20.0,
@@ -200,7 +212,13 @@ def test_a_users_dataclass_controller_takes_per_run_gains_on_the_general_path():
     robot = presets.three_omni()
     g = np.array([0.5, 1.0, 3.0])
     res = simulate_batch(
-        robot, BodyFrameP(), (0, 0, 0), (1.0, 0.0, 0.0), duration=8.0, dt=0.01, gains={"gain": g}
+        robot,
+        BodyFrameP(),
+        targets=(1.0, 0.0, 0.0),
+        initial_poses=(0, 0, 0),
+        duration=8.0,
+        dt=0.01,
+        gains={"gain": g},
     )
     assert res.backend == "general"
     assert np.all(np.diff(res.settling_time) < 0)  # faster with a larger gain
@@ -218,25 +236,49 @@ def test_a_users_dataclass_controller_takes_per_run_gains_on_the_general_path():
     [
         (
             lambda r: simulate_batch(
-                r, BodyFrameP(), (0, 0, 0), (1, 0, 0), 1.0, 0.01, gains={"gain": [1.0, 300.0]}
+                r,
+                BodyFrameP(),
+                targets=(1, 0, 0),
+                initial_poses=(0, 0, 0),
+                duration=1.0,
+                dt=0.01,
+                gains={"gain": [1.0, 300.0]},
             ),
             r"gains\['gain'\]\[1\] = 300\.0: gain\*dt = 3: must be < 2",
         ),
         (
             lambda r: simulate_batch(
-                r, BodyFrameP(), (0, 0, 0), (1, 0, 0), 1.0, 0.01, gains={"kp": 1.0}
+                r,
+                BodyFrameP(),
+                targets=(1, 0, 0),
+                initial_poses=(0, 0, 0),
+                duration=1.0,
+                dt=0.01,
+                gains={"kp": 1.0},
             ),
             r"gains has unknown key 'kp': BodyFrameP takes 'gain'",
         ),
         (
             lambda r: simulate_batch(
-                r, PaperLawWithoutKernel(1.0), (0, 0, 0), (1, 0, 0), 1.0, 0.01, gains={"gain": 2.0}
+                r,
+                PaperLawWithoutKernel(1.0),
+                targets=(1, 0, 0),
+                initial_poses=(0, 0, 0),
+                duration=1.0,
+                dt=0.01,
+                gains={"gain": 2.0},
             ),
             r"gains: PaperLawWithoutKernel has no gains a batch can vary",
         ),
         (
             lambda r: simulate_batch(
-                r, BodyFrameP(), (0, 0, 0), (1, 0, 0), 1.0, 0.01, backend="numpy"
+                r,
+                BodyFrameP(),
+                targets=(1, 0, 0),
+                initial_poses=(0, 0, 0),
+                duration=1.0,
+                dt=0.01,
+                backend="numpy",
             ),
             r"backend = 'numpy': BodyFrameP declares no kernel_law for the fast path",
         ),
@@ -341,8 +383,8 @@ def test_acceleration_limit_in_batch_runs_the_general_path_and_equals_simulate()
     res = simulate_batch(
         robot,
         law,
-        [(0, 0, 0), (1, 1, 0)],
-        (0.5, -0.5, 0.2),
+        targets=(0.5, -0.5, 0.2),
+        initial_poses=[(0, 0, 0), (1, 1, 0)],
         duration=3.0,
         dt=0.01,
         wheel_acceleration_limit=20.0,
@@ -363,10 +405,10 @@ def test_acceleration_limit_in_batch_runs_the_general_path_and_equals_simulate()
         simulate_batch(
             robot,
             law,
-            (0, 0, 0),
-            (1, 0, 0),
-            1.0,
-            0.01,
+            targets=(1, 0, 0),
+            initial_poses=(0, 0, 0),
+            duration=1.0,
+            dt=0.01,
             backend="numpy",
             wheel_acceleration_limit=20.0,
         )

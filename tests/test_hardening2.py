@@ -298,10 +298,22 @@ def test_numba_is_not_compiled_for_hundreds_of_wheels():
     robot = _ring(300)
     with pytest.raises(SimulationError, match=r"compiling for 300 wheels .* backend='numpy'"):
         simulate_batch(
-            robot, ExponentialController(1.0), [0, 0, 0], [0.1, 0, 0], 0.05, 0.01, backend="numba"
+            robot,
+            ExponentialController(1.0),
+            targets=[0.1, 0, 0],
+            initial_poses=[0, 0, 0],
+            duration=0.05,
+            dt=0.01,
+            backend="numba",
         )
     res = simulate_batch(
-        robot, ExponentialController(1.0), [0, 0, 0], [0.1, 0, 0], 0.05, 0.01, backend="auto"
+        robot,
+        ExponentialController(1.0),
+        targets=[0.1, 0, 0],
+        initial_poses=[0, 0, 0],
+        duration=0.05,
+        dt=0.01,
+        backend="auto",
     )
     assert res.backend == "numpy"
 
@@ -532,20 +544,20 @@ def test_far_poses_in_simulate_batch_are_refused_not_overflowing(big, axis, nega
         simulate_batch(
             presets.four_mecanum(),
             ExponentialController(1.0),
-            pose,
-            [1, 0, 0],
-            0.1,
-            0.01,
+            targets=[1, 0, 0],
+            initial_poses=pose,
+            duration=0.1,
+            dt=0.01,
             backend="numpy",
         )
     with pytest.raises(SimulationError, match=r"targets\[0\]: must lie within 1e\+09"):
         simulate_batch(
             presets.four_mecanum(),
             ExponentialController(1.0),
-            [0, 0, 0],
-            pose,
-            0.1,
-            0.01,
+            targets=pose,
+            initial_poses=[0, 0, 0],
+            duration=0.1,
+            dt=0.01,
             backend="numpy",
         )
 

@@ -52,10 +52,10 @@ def test_batch_repr_summarises_the_runs():
     b = omnikin.simulate_batch(
         presets.four_mecanum(),
         omnikin.ExponentialController(0.8),
-        np.zeros((5, 3)),
-        np.ones((5, 3)),
-        12.0,
-        0.01,
+        targets=np.ones((5, 3)),
+        initial_poses=np.zeros((5, 3)),
+        duration=12.0,
+        dt=0.01,
         gains={"gain": np.linspace(0.2, 2.0, 5)},
     )
     text = batch_repr(b)

@@ -68,6 +68,7 @@ _PUBLIC = {
     # simulation
     "simulate": "simulation",
     "simulate_batch": "simulation",
+    "RunSettings": "simulation.settings",
     "BatchResult": "simulation",
     "SimulationResult": "simulation",
     "Metrics": "simulation",

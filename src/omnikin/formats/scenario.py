@@ -51,6 +51,7 @@ from ..files import read_yaml
 from ..kinematics.robot import Robot
 from .schema import Field
 from ..simulation.plant import INTEGRATORS
+from ..simulation.settings import RunSettings, run_settings
 from ..targets import (
     PAPER_MOVING_TARGETS,
     PrintedPaperTarget,
@@ -68,6 +69,7 @@ __all__ = [
     "target_from_mapping",
     "sensing_from_mapping",
     "robot_from_field",
+    "settings_from_mapping",
     "CONTROLLERS",
 ]
 
@@ -87,7 +89,17 @@ _KEYS = (
 _SENSING_KEYS = ("sensors", "estimator", "slip_detector", "slip", "latency", "seed")
 
 
-@dataclass(frozen=True)
+class _FromSettings:
+    """The default of :class:`Scenario`'s setting keywords: not given (None is a value)."""
+
+    def __repr__(self) -> str:
+        return "<from settings>"
+
+
+_FROM_SETTINGS = _FromSettings()
+
+
+@dataclass(frozen=True, init=False)
 class Scenario:
     """Everything :func:`omnikin.simulate` needs for one run.
 
@@ -99,9 +111,17 @@ class Scenario:
     initial_pose : (x, y, θ)
         [m, m, rad].
     duration, dt : float
-        [s].
-    integrator, wheel_speed_limit, wheel_acceleration_limit, motor_time_constant, ...
-        As :func:`omnikin.simulate`; sensing fields as its keyword arguments.
+        [s]: the keyword form of ``settings`` (with the four below).
+    integrator, wheel_speed_limit, motor_time_constant, wheel_acceleration_limit
+        As :class:`omnikin.RunSettings`.
+    name : str or None
+    sensors, estimator, slip_detector, imperfections
+        As the keyword arguments of :func:`omnikin.simulate`.
+    settings : RunSettings or None
+        The run settings as one checked value (instead of ``duration``, ``dt``, …).  They are
+        the scenario's ``settings`` attribute either way; ``duration``, ``dt``, ``integrator``
+        and the limits stay readable as attributes, and ``dataclasses.replace(scenario,
+        dt=0.005)`` makes new settings.
 
     Examples
     --------
@@ -110,23 +130,99 @@ class Scenario:
     ...               omnikin.StaticTarget((1.0, 0.0, 0.0)), (0.0, 0.0, 0.0), 1.0, 0.01)
     >>> sc.run().t.size
     100
+    >>> sc.settings
+    RunSettings(duration=1.0, dt=0.01, integrator='exact', wheel_speed_limit=None, wheel_acceleration_limit=None, motor_time_constant=None)
     """
 
     robot: Robot
     controller: object
     target: object
     initial_pose: tuple
-    duration: float
-    dt: float
-    integrator: str = "exact"
-    wheel_speed_limit: float | None = None
-    motor_time_constant: float | None = None
+    settings: RunSettings
     name: str | None = None
-    wheel_acceleration_limit: float | None = None
     sensors: object = None
     estimator: object = None
     slip_detector: object = None
     imperfections: object = None
+
+    def __init__(
+        self,
+        robot,
+        controller,
+        target,
+        initial_pose,
+        duration: float | None = _FROM_SETTINGS,
+        dt: float | None = _FROM_SETTINGS,
+        integrator: str = _FROM_SETTINGS,
+        wheel_speed_limit: float | None = _FROM_SETTINGS,
+        motor_time_constant: float | None = _FROM_SETTINGS,
+        name: str | None = None,
+        wheel_acceleration_limit: float | None = _FROM_SETTINGS,
+        sensors=None,
+        estimator=None,
+        slip_detector=None,
+        imperfections=None,
+        *,
+        settings: RunSettings | None = None,
+    ) -> None:
+        keywords = {
+            "duration": duration,
+            "dt": dt,
+            "integrator": integrator,
+            "wheel_speed_limit": wheel_speed_limit,
+            "wheel_acceleration_limit": wheel_acceleration_limit,
+            "motor_time_constant": motor_time_constant,
+        }
+        given = {k: v for k, v in keywords.items() if v is not _FROM_SETTINGS}
+        if settings is None:  # the keyword form
+            settings = run_settings(None, **{"duration": None, "dt": None, **given})
+        else:  # settings, possibly with changes (dataclasses.replace(scenario, dt=...))
+            settings = run_settings(settings)
+            if given:
+                settings = replace(settings, **given)
+        for key, value in (
+            ("robot", robot),
+            ("controller", controller),
+            ("target", target),
+            ("initial_pose", initial_pose),
+            ("settings", settings),
+            ("name", name),
+            ("sensors", sensors),
+            ("estimator", estimator),
+            ("slip_detector", slip_detector),
+            ("imperfections", imperfections),
+        ):
+            object.__setattr__(self, key, value)
+
+    @property
+    def duration(self) -> float:
+        """Length of the run [s] (``settings.duration``)."""
+        return self.settings.duration
+
+    @property
+    def dt(self) -> float:
+        """Control period [s] (``settings.dt``)."""
+        return self.settings.dt
+
+    @property
+    def integrator(self) -> str:
+        """``settings.integrator``."""
+        return self.settings.integrator
+
+    @property
+    def wheel_speed_limit(self) -> float | None:
+        """u_max [rad/s] (``settings.wheel_speed_limit``)."""
+        return self.settings.wheel_speed_limit
+
+    @property
+    def wheel_acceleration_limit(self) -> float | None:
+        """a_max [rad/s²] (``settings.wheel_acceleration_limit``)."""
+        return self.settings.wheel_acceleration_limit
+
+    @property
+    def motor_time_constant(self) -> float | None:
+        """τ [s] (``settings.motor_time_constant``)."""
+        return self.settings.motor_time_constant
 
     def run(self, progress=None):
         """Simulate the scenario; returns a :class:`~omnikin.simulation.SimulationResult`."""
@@ -137,12 +233,7 @@ class Scenario:
             self.controller,
             self.target,
             self.initial_pose,
-            self.duration,
-            self.dt,
-            integrator=self.integrator,
-            wheel_speed_limit=self.wheel_speed_limit,
-            wheel_acceleration_limit=self.wheel_acceleration_limit,
-            motor_time_constant=self.motor_time_constant,
+            settings=self.settings,
             progress=progress,
             sensors=self.sensors,
             estimator=self.estimator,
@@ -161,12 +252,10 @@ class Scenario:
         it)."""
         if self.wheel_speed_limit is None and self.wheel_acceleration_limit is None:
             return None
-        from ..simulation.simulate import time_grid
-
         return wheel_demand(
             self.robot,
             self.target,
-            time_grid(self.duration, self.dt),
+            self.settings.time_grid(),
             wheel_speed_limit=self.wheel_speed_limit,
             wheel_acceleration_limit=self.wheel_acceleration_limit,
         )
@@ -306,6 +395,35 @@ def robot_from_field(raw, f: Field, base_dir: Path | None = None) -> Robot:
     raise f.error(raw, "must be a robot file path or a robot mapping")
 
 
+def settings_from_mapping(m, f: Field) -> RunSettings:
+    """The :class:`~omnikin.RunSettings` of a scenario mapping ``m`` (``duration``, ``dt``,
+    ``integrator``, ``wheel_speed_limit``, ``wheel_acceleration_limit``,
+    ``motor_time_constant``): each key read as the file's number, then checked once together
+    (too many steps is named at ``dt``).
+
+    >>> settings_from_mapping({"duration": 2, "dt": 0.01, "wheel_speed_limit": 30},
+    ...                       Field("s.yaml")).wheel_speed_limit
+    30.0
+    """
+    duration = (f / "duration").number(m["duration"], positive=True, limit=1e6)
+    dt = (f / "dt").number(m["dt"], positive=True, limit=1e3)
+    if dt > duration:
+        raise (f / "dt").error(m["dt"], f"must not exceed duration ({duration:g} s)")
+    integrator = (
+        "exact"
+        if "integrator" not in m
+        else (f / "integrator").string(m["integrator"], choices=INTEGRATORS)
+    )
+    optional = {}
+    for key in ("wheel_speed_limit", "wheel_acceleration_limit", "motor_time_constant"):
+        raw = m.get(key)
+        optional[key] = None if raw is None else (f / key).number(raw, positive=True)
+    try:
+        return RunSettings(duration, dt, integrator, **optional)
+    except SimulationError as exc:  # the fields are valid one by one: too many steps is left
+        raise (f / "dt").fail(str(exc)) from None
+
+
 def scenario_from_mapping(
     data, source: str = "<scenario>", base_dir: Path | None = None
 ) -> Scenario:
@@ -325,59 +443,35 @@ def scenario_from_mapping(
     )
     robot = robot_from_field(m["robot"], f / "robot", base_dir)
     controller = controller_from_mapping(m["controller"], f / "controller")
+    settings = settings_from_mapping(m, f)
     # -- planning targets (waypoints, recorded; issue 11) --
     from ..planning import PLANNING_TARGET_TYPES, target_from_planning_mapping
 
     if isinstance(m["target"], Mapping) and m["target"].get("type") in PLANNING_TARGET_TYPES:
-        raw, raw_acc = m.get("wheel_speed_limit"), m.get("wheel_acceleration_limit")
-        lim = None if raw is None else (f / "wheel_speed_limit").number(raw, positive=True)
-        acc = (
-            None
-            if raw_acc is None
-            else (f / "wheel_acceleration_limit").number(raw_acc, positive=True)
+        target = target_from_planning_mapping(
+            m["target"],
+            f / "target",
+            robot,
+            settings.wheel_speed_limit,
+            settings.wheel_acceleration_limit,
+            base_dir,
         )
-        target = target_from_planning_mapping(m["target"], f / "target", robot, lim, acc, base_dir)
     else:
         target = target_from_mapping(m["target"], f / "target")
     # -- end planning targets --
     pose = (f / "initial_pose").pose(m["initial_pose"])
-    duration = (f / "duration").number(m["duration"], positive=True, limit=1e6)
-    dt = (f / "dt").number(m["dt"], positive=True, limit=1e3)
-    if dt > duration:
-        raise (f / "dt").error(m["dt"], f"must not exceed duration ({duration:g} s)")
-    integrator = (
-        "exact"
-        if "integrator" not in m
-        else (f / "integrator").string(m["integrator"], choices=INTEGRATORS)
-    )
-    limit = m.get("wheel_speed_limit")
-    limit = None if limit is None else (f / "wheel_speed_limit").number(limit, positive=True)
-    accel = m.get("wheel_acceleration_limit")
-    accel = None if accel is None else (f / "wheel_acceleration_limit").number(accel, positive=True)
-    tau = m.get("motor_time_constant")
-    tau = None if tau is None else (f / "motor_time_constant").number(tau, positive=True)
     name = None if m.get("name") is None else (f / "name").string(m["name"], max_len=200)
-    sensing = sensing_from_mapping(m, f, robot, dt)
+    sensing = sensing_from_mapping(m, f, robot, settings.dt)
     scenario = Scenario(
         robot=robot,
         controller=controller,
         target=target,
         initial_pose=pose,
-        duration=duration,
-        dt=dt,
-        integrator=integrator,
-        wheel_speed_limit=limit,
-        motor_time_constant=tau,
+        settings=settings,
         name=name,
-        wheel_acceleration_limit=accel,
         **sensing,
     )
-    from ..simulation.simulate import check_settings, time_grid
-
-    try:
-        check_settings(duration, dt, integrator, limit, tau)
-    except SimulationError as exc:  # the fields are valid one by one: too many steps is left
-        raise (f / "dt").fail(str(exc)) from None
+    dt = settings.dt
     try:
         with warnings.catch_warnings():  # the run warns (once) about a gain*dt above 1
             warnings.simplefilter("ignore", OmnikinWarning)
@@ -385,7 +479,7 @@ def scenario_from_mapping(
     except SimulationError as exc:
         raise (f / "controller").fail(str(exc)) from None
     try:  # a target undefined somewhere in the run (1/(t - 0.5), tan(t)) is refused here
-        t = time_grid(duration, dt)
+        t = settings.time_grid()
         target.evaluate(t)
         check_target_between_samples(target, t[0], t[-1], error=SimulationError)
     except SimulationError as exc:

@@ -26,13 +26,12 @@ from ..geometry import integrate_body_twist, wrap_angle
 from ..kinematics.robot import Robot
 from ..simulation.result import SimulationResult
 from ..simulation.loop import run_closed_loop
+from ..simulation.settings import RunSettings, run_settings
 from ..simulation.simulate import (
     check_parts,
     check_pose,
-    check_settings,
     reference_samples,
     sensing_loop,
-    time_grid,
 )
 from .model import PhysicsModel, body_twists
 
@@ -307,10 +306,12 @@ def closed_loop(
     controller,
     target,
     initial_pose,
-    duration: float,
-    dt: float = 0.01,
+    duration: float | None = None,
+    dt: float | None = None,
     *,
+    settings: RunSettings | None = None,
     wheel_speed_limit: float | None = None,
+    wheel_acceleration_limit: float | None = None,
     kinematics: Robot | None = None,
     sensors=None,
     estimator=None,
@@ -331,10 +332,28 @@ def closed_loop(
 
     ``sensors``, ``estimator``, ``slip_detector`` work as in :func:`omnikin.simulate`; the
     encoders read the hub joints' angles, so any slip is the physics' own.
+
+    The run settings are ``settings=RunSettings(duration, dt, wheel_speed_limit=...,
+    wheel_acceleration_limit=...)`` or the same as keywords (``dt`` defaults to 0.01 s there);
+    MuJoCo integrates the robot and its actuators, so a ``motor_time_constant`` or the
+    ``"euler"`` integrator is refused.
     """
     kin = _kinematics(model, kinematics)
     check_parts(controller, target)
-    duration, dt, limit, _ = check_settings(duration, dt, "exact", wheel_speed_limit)
+    run = run_settings(
+        settings,
+        duration,
+        0.01 if dt is None and settings is None else dt,
+        wheel_speed_limit=wheel_speed_limit,
+        wheel_acceleration_limit=wheel_acceleration_limit,
+    )
+    if run.motor_time_constant is not None or run.integrator != "exact":
+        raise SimulationError(
+            "closed_loop: settings.motor_time_constant and settings.integrator do not apply to "
+            "the MuJoCo plant (it integrates the robot and its actuators itself); leave them "
+            "at None and 'exact'"
+        )
+    dt = run.dt
     ratio = dt / model.timestep
     substeps = int(round(ratio))
     if substeps < 1 or abs(ratio - substeps) > 1e-9 * max(1.0, ratio):
@@ -344,7 +363,7 @@ def closed_loop(
     x0 = check_pose(initial_pose)
     sensing = sensing_loop(kin, dt, x0, sensors, estimator, slip_detector)
     state = controller.start(kin, dt)
-    t = time_grid(duration, dt)
+    t = run.time_grid()
     ref, ref_vel = reference_samples(target, t, wraps_heading(controller))
     plant = MujocoPlant(model, x0, substeps)
     rec = run_closed_loop(
@@ -356,7 +375,8 @@ def closed_loop(
         ref,
         ref_vel,
         dt=dt,
-        wheel_speed_limit=limit,
+        wheel_speed_limit=run.wheel_speed_limit,
+        wheel_acceleration_limit=run.wheel_acceleration_limit,
         state=state,
         sensing=sensing,
     )

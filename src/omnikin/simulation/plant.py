@@ -215,6 +215,19 @@ class IdealPlant:
         "_ground",
     )
 
+    @classmethod
+    def from_settings(cls, robot, pose, settings, *, imperfections=None) -> IdealPlant:
+        """The plant of a run with ``settings`` (a :class:`~omnikin.RunSettings`: its dt,
+        integrator and motor time constant)."""
+        return cls(
+            robot,
+            pose,
+            dt=settings.dt,
+            integrator=settings.integrator,
+            motor_time_constant=settings.motor_time_constant,
+            imperfections=imperfections,
+        )
+
     def __init__(
         self,
         robot,

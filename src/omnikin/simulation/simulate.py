@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from .._checks import describe, number, real_array, refuse_unordered, show
+from .._checks import describe, real_array, refuse_unordered, show
 from ..budget import check_simulation
 from ..control.controller import check_controller, wraps_heading
 from ..errors import SimulationError
@@ -14,9 +12,17 @@ from ..targets.expressions import check_target_between_samples
 from ..geometry import wrap_angle
 from ..kinematics.robot import Robot
 from .loop import run_closed_loop
-from .plant import INTEGRATORS, IdealPlant, PlantImperfections
+from .plant import IdealPlant, PlantImperfections
 from ..targets import StaticTarget
 from .result import SimulationResult
+from .settings import (  # re-exported: their home is .settings
+    MAX_STEPS,
+    RunSettings,
+    check_acceleration_limit,
+    check_settings,
+    run_settings,
+    time_grid,
+)
 
 __all__ = [
     "simulate",
@@ -29,17 +35,9 @@ __all__ = [
     "reference_samples",
     "check_acceleration_limit",
     "sensing_loop",
+    "RunSettings",
+    "run_settings",
 ]
-
-#: The most samples one run may have (guards against a dt typo: 1e-9 s over an hour).
-MAX_STEPS = 10_000_000
-
-
-def time_grid(duration: float, dt: float) -> np.ndarray:
-    """t_k = k·dt for k = 0 … K−1 with t_{K−1} < duration (tolerant of rounding in duration/dt)."""
-    k = duration / dt
-    n = int(round(k)) if abs(k - round(k)) < 1e-9 * max(1.0, k) else int(math.ceil(k))
-    return np.arange(n) * dt
 
 
 def check_parts(controller, target, progress=None) -> None:
@@ -52,41 +50,6 @@ def check_parts(controller, target, progress=None) -> None:
         )
     if progress is not None and not callable(progress):
         raise SimulationError(f"progress = {show(progress)}: must be a callable progress(k, K)")
-
-
-def check_settings(
-    duration, dt, integrator: str = "exact", wheel_speed_limit=None, motor_time_constant=None
-):
-    """Validate run settings before any step; returns (duration, dt, limit, motor τ).
-    (The wheel acceleration limit is checked by :func:`check_acceleration_limit`.)"""
-    duration = number("duration", duration, low=0.0)
-    dt = number("dt", dt, low=0.0)
-    if dt > duration:
-        raise SimulationError(f"dt = {dt!r} s is longer than duration = {duration!r} s")
-    if duration / dt > MAX_STEPS:
-        raise SimulationError(
-            f"duration/dt = {duration / dt:.3g} steps; at most {MAX_STEPS} are allowed in one run"
-        )
-    if integrator not in INTEGRATORS:
-        raise SimulationError(
-            f"integrator = {show(integrator)}: must be one of {', '.join(INTEGRATORS)}"
-        )
-    limit = (
-        None
-        if wheel_speed_limit is None
-        else number("wheel_speed_limit", wheel_speed_limit, low=0.0)
-    )
-    tau = (
-        None
-        if motor_time_constant is None
-        else number("motor_time_constant", motor_time_constant, low=0.0)
-    )
-    return duration, dt, limit, tau
-
-
-def check_acceleration_limit(value) -> float | None:
-    """The wheel acceleration limit [rad/s²] as a finite number > 0, or None."""
-    return None if value is None else number("wheel_acceleration_limit", value, low=0.0)
 
 
 #: Poses and targets farther than this from the origin [m, rad] are refused (the arithmetic of a
@@ -145,9 +108,10 @@ def simulate(
     controller,
     target,
     initial_pose,
-    duration: float,
-    dt: float,
+    duration: float | None = None,
+    dt: float | None = None,
     *,
+    settings: RunSettings | None = None,
     integrator: str = "exact",
     wheel_speed_limit: float | None = None,
     wheel_acceleration_limit: float | None = None,
@@ -178,6 +142,10 @@ def simulate(
         or a pose (x, y, θ), which is a :class:`~omnikin.StaticTarget`
     initial_pose : (x, y, θ) [m, m, rad]
     duration, dt : float [s]
+        The keyword form of the run settings (with the four below); or give ``settings``.
+    settings : RunSettings or None
+        duration, dt, integrator and limits as one value checked when it was made
+        (:class:`~omnikin.RunSettings`); not together with the keyword form.
     integrator : ``"exact"`` (zero-order hold + SE(2) exponential, default) or ``"euler"`` (the
         paper's ẋ = G†u forward Euler step)
     wheel_speed_limit : float or None
@@ -240,28 +208,27 @@ def simulate(
         except (SimulationError, TypeError):
             pass  # refused by check_parts
     check_parts(controller, target, progress)
-    duration, dt, limit, tau = check_settings(
-        duration, dt, integrator, wheel_speed_limit, motor_time_constant
+    run = run_settings(
+        settings,
+        duration,
+        dt,
+        integrator=integrator,
+        wheel_speed_limit=wheel_speed_limit,
+        wheel_acceleration_limit=wheel_acceleration_limit,
+        motor_time_constant=motor_time_constant,
     )
-    accel = check_acceleration_limit(wheel_acceleration_limit)
+    dt = run.dt
     x0 = check_pose(initial_pose)
-    check_simulation(time_grid(duration, dt).size, robot.n_wheels)  # memory budget, before work
+    t = run.time_grid()
+    check_simulation(t.size, robot.n_wheels)  # memory budget, before work
     sensing = sensing_loop(robot, dt, x0, sensors, estimator, slip_detector)
     state = controller.start(robot, dt)  # refuses, e.g., lambda*dt >= 2 before any sampling
-    t = time_grid(duration, dt)
     ref, ref_vel = reference_samples(target, t, wraps_heading(controller))
     check_target_between_samples(target, t[0], t[-1], error=SimulationError)  # tan(t) poles
     if drivetrain is None:
-        plant = IdealPlant(
-            robot,
-            x0,
-            dt=dt,
-            integrator=integrator,
-            motor_time_constant=tau,
-            imperfections=imperfections,
-        )
+        plant = IdealPlant.from_settings(robot, x0, run, imperfections=imperfections)
     else:
-        plant = _drivetrain_plant(drivetrain, robot, x0, dt, tau, imperfections)
+        plant = _drivetrain_plant(drivetrain, robot, x0, dt, run.motor_time_constant, imperfections)
     rec = run_closed_loop(
         robot,
         controller,
@@ -271,8 +238,8 @@ def simulate(
         ref,
         ref_vel,
         dt=dt,
-        wheel_speed_limit=limit,
-        wheel_acceleration_limit=accel,
+        wheel_speed_limit=run.wheel_speed_limit,
+        wheel_acceleration_limit=run.wheel_acceleration_limit,
         progress=progress,
         state=state,
         sensing=sensing,
@@ -286,7 +253,7 @@ def simulate(
         wheel_speeds=rec.wheel_speeds,
         saturation=rec.saturation,
         dt=dt,
-        integrator=integrator,
+        integrator=run.integrator,
         robot=robot,
         controller=controller,
         target=target,

@@ -227,6 +227,14 @@ def _group_robot(task, scenario, values, rows, col):
     return robot, controller, limit, tau, _notes(caught)
 
 
+def _group_settings(scenario, limit, tau):
+    """The scenario's :class:`~omnikin.RunSettings` with a group's limit and motor lag (the same
+    value, not checked again, when the study does not vary them)."""
+    if (limit, tau) == (scenario.wheel_speed_limit, scenario.motor_time_constant):
+        return scenario.settings
+    return dataclasses.replace(scenario.settings, wheel_speed_limit=limit, motor_time_constant=tau)
+
+
 def _poses(base, values, rows, col, family: str) -> np.ndarray:
     """(k, 3) poses: ``base`` with the rows' values of ``family.x|y|theta_deg``."""
     out = np.tile(np.asarray(base, dtype=float), (len(rows), 1))
@@ -259,6 +267,11 @@ def _ideal_group(task, scenario, values, rows, col, out: _Rows) -> None:
         return
     static = getattr(scenario.target, "is_static", False)
     gains = _gains(task, values, rows, col)
+    try:
+        settings = _group_settings(scenario, limit, tau)
+    except OmnikinError as exc:
+        out.fail(rows, _reason(exc))
+        return
     poses = _poses(scenario.initial_pose, values, rows, col, "initial_pose")
     targets = _poses(scenario.target.pose, values, rows, col, "target") if static else None
 
@@ -269,14 +282,9 @@ def _ideal_group(task, scenario, values, rows, col, out: _Rows) -> None:
                 res = simulate_batch(
                     robot,
                     controller,
-                    poses[lo:hi],
-                    targets[lo:hi] if static else scenario.target,
-                    scenario.duration,
-                    scenario.dt,
-                    integrator=scenario.integrator,
-                    wheel_speed_limit=limit,
-                    motor_time_constant=tau,
-                    wheel_acceleration_limit=scenario.wheel_acceleration_limit,
+                    targets=targets[lo:hi] if static else scenario.target,
+                    initial_poses=poses[lo:hi],
+                    settings=settings,
                     gains={k: v[lo:hi] for k, v in gains.items()} or None,
                     threads=task.get("threads"),
                 )
@@ -308,6 +316,7 @@ def _ideal_group(task, scenario, values, rows, col, out: _Rows) -> None:
 
 def _physics_group(task, scenario, values, rows, col, out: _Rows) -> None:
     from ..physics import closed_loop, load_model
+    from ..simulation.settings import RunSettings  # MuJoCo: no integrator, lag or rate limit
 
     def model_of(robot):
         key = (
@@ -328,9 +337,7 @@ def _physics_group(task, scenario, values, rows, col, out: _Rows) -> None:
             controller,
             target,
             pose,
-            scenario.duration,
-            scenario.dt,
-            wheel_speed_limit=limit,
+            settings=RunSettings(scenario.duration, scenario.dt, wheel_speed_limit=limit),
             sensors=sensing["sensors"],
             estimator=sensing["estimator"],
             slip_detector=sensing["slip_detector"],
@@ -348,12 +355,7 @@ def _sensing_group(task, scenario, values, rows, col, out: _Rows) -> None:
             controller,
             target,
             pose,
-            scenario.duration,
-            scenario.dt,
-            integrator=scenario.integrator,
-            wheel_speed_limit=limit,
-            wheel_acceleration_limit=scenario.wheel_acceleration_limit,
-            motor_time_constant=tau,
+            settings=_group_settings(scenario, limit, tau),
             **sensing,
         )
 
