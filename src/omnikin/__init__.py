@@ -53,6 +53,7 @@ _PUBLIC = {
     "AxisLimits": "control.twist_limiter",
     "register_controller": "control.registry",
     "register_estimator": "sensing.estimators",
+    "register_target": "targets.registry",
     "DriveLoop": "control.runtime",
     # targets and planning
     "Target": "targets",

@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import inspect
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
@@ -52,6 +53,7 @@ from ..kinematics.robot import Robot
 from .schema import Field
 from ..simulation.plant import INTEGRATORS
 from ..simulation.settings import RunSettings, run_settings
+from ..targets.registry import PLANNED, TARGETS, target_names
 from ..targets import (
     PAPER_MOVING_TARGETS,
     PrintedPaperTarget,
@@ -289,23 +291,7 @@ def controller_from_mapping(data, f: Field):
     m = f.mapping(
         data, required=("type",) + required, optional=("type",) + tuple(x.name for x in fields)
     )
-    values = {}
-    for x in fields:
-        if x.name not in m:
-            continue
-        kind = x.type if isinstance(x.type, str) else getattr(x.type, "__name__", "")
-        g = f / x.name
-        if kind == "bool":
-            values[x.name] = g.boolean(m[x.name])
-        elif kind == "int":
-            v = g.number(m[x.name], limit=1e9)
-            if v != int(v) or isinstance(m[x.name], float):
-                raise g.error(m[x.name], "must be a whole number")
-            values[x.name] = int(v)
-        elif kind == "float":
-            values[x.name] = g.number(m[x.name], limit=1e6)
-        else:
-            values[x.name] = m[x.name]
+    values = _typed_values(m, f, [(x.name, x.type) for x in fields])
     try:
         return cls(**values)
     except SimulationError as exc:  # the class's own check: name the field it names
@@ -316,7 +302,77 @@ def controller_from_mapping(data, f: Field):
         raise f.fail(msg) from None
 
 
+def _typed_values(m, f: Field, params) -> dict:
+    """The values in mapping ``m`` of the ``(name, annotation)`` pairs ``params``, read by the
+    annotated type (``bool``, ``int``, ``float``; anything else as parsed)."""
+    values = {}
+    for name, annotation in params:
+        if name not in m:
+            continue
+        kind = annotation if isinstance(annotation, str) else getattr(annotation, "__name__", "")
+        g = f / name
+        if kind == "bool":
+            values[name] = g.boolean(m[name])
+        elif kind == "int":
+            v = g.number(m[name], limit=1e9)
+            if v != int(v) or isinstance(m[name], float):
+                raise g.error(m[name], "must be a whole number")
+            values[name] = int(v)
+        elif kind == "float":
+            values[name] = g.number(m[name], limit=1e6)
+        elif kind == "str":
+            values[name] = g.string(m[name])
+        else:
+            values[name] = m[name]
+    return values
+
+
 _TARGET_TYPES = ("static", "trajectory", "paper")
+
+
+def _registered_target(kind: str, data, field: Field):
+    """A target of a type registered with :func:`omnikin.targets.registry.register_target`: its
+    factory called with the mapping's keys (its parameters), the result checked."""
+    factory = TARGETS[kind]
+    if dataclasses.is_dataclass(factory) and isinstance(factory, type):
+        params = [
+            (
+                x.name,
+                x.type,
+                x.default is dataclasses.MISSING and x.default_factory is dataclasses.MISSING,
+            )
+            for x in dataclasses.fields(factory)
+            if x.init
+        ]
+    else:
+        try:
+            sig = inspect.signature(factory)
+        except (TypeError, ValueError):
+            sig = None
+        params = (
+            []
+            if sig is None
+            else [
+                (p.name, p.annotation, p.default is inspect.Parameter.empty)
+                for p in sig.parameters.values()
+                if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)
+            ]
+        )
+    required = tuple(name for name, _, needed in params if needed)
+    m = field.mapping(
+        data, required=("type",) + required, optional=("type",) + tuple(p[0] for p in params)
+    )
+    values = _typed_values(m, field, [(name, annotation) for name, annotation, _ in params])
+    try:
+        target = factory(**values)
+    except (OmnikinError, ValueError) as exc:
+        raise field.fail(f"type {kind!r}: {exc}") from None
+    if not callable(getattr(target, "evaluate", None)):
+        raise field.fail(
+            f"type {kind!r}: the registered factory returned a {type(target).__name__}, "
+            f"not a target with evaluate(t)"
+        )
+    return target
 
 
 def target_from_mapping(data, field: Field):
@@ -327,6 +383,7 @@ def target_from_mapping(data, field: Field):
         {type: static, x: 1.0, y: 2.0, theta_deg: 90}     # or theta_rad; default 0
         {type: trajectory, x: "2*cos(2*pi*t)", y: "2*sin(2*pi*t)"}   # optional theta: "..."
         {type: paper, name: three_omni}                   # optional formulas: corrected|printed
+        {type: NAME, ...}             # a type registered with omnikin.targets.register_target
 
     Errors name the file and field: ``scenario.yaml: target.x = '__import__(...)': __import__ is
     not an allowed function (column 1); ...``.
@@ -334,11 +391,19 @@ def target_from_mapping(data, field: Field):
     >>> target_from_mapping({"type": "paper", "name": "six_omni"}, Field("s.yaml", "target")).name
     'six_omni'
     """
+    names = target_names()
     if not isinstance(data, Mapping):
-        raise field.error(data, "must be a mapping with a 'type' key (static, trajectory, paper)")
+        raise field.error(data, f"must be a mapping with a 'type' key ({', '.join(names)})")
     if "type" not in data:
-        raise field.fail("missing required key 'type' (static, trajectory or paper)")
-    kind = (field / "type").string(data["type"], choices=_TARGET_TYPES)
+        raise field.fail(f"missing required key 'type' ({', '.join(names)})")
+    kind = (field / "type").string(data["type"], choices=names)
+    if kind in PLANNED:
+        raise (field / "type").fail(
+            f"{kind!r} targets are planned from the robot's wheel limits: give them in a "
+            f"scenario file (with wheel_speed_limit)"
+        )
+    if kind not in _TARGET_TYPES:
+        return _registered_target(kind, data, field)
     if kind == "static":
         m = field.mapping(data, required=("type", "x", "y"), optional=("theta_deg", "theta_rad"))
         theta = field.angle(m, "theta", required=False, default=0.0)

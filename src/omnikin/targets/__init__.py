@@ -58,6 +58,7 @@ from .printed import (
     printed_paper_derivatives,
 )
 from .trajectory import PAPER_MOVING_TARGETS, TrajectoryTarget, paper_moving_target
+from .registry import TARGETS, register_target, target_names
 
 __all__ = [
     "Target",
@@ -74,4 +75,7 @@ __all__ = [
     "MAX_HEADING_TIME",
     "WheelDemand",
     "wheel_demand",
+    "TARGETS",
+    "register_target",
+    "target_names",
 ]
