@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import number, show
+from .._checks import describe, number, show
 from ..errors import SimulationError
 from .plant import INTEGRATORS
 
@@ -177,7 +177,7 @@ def run_settings(settings=None, duration=None, dt=None, **keywords) -> RunSettin
     if settings is not None:
         if not isinstance(settings, RunSettings):
             raise SimulationError(
-                f"settings = {show(settings)}: must be an omnikin.RunSettings "
+                f"settings = {describe(settings)}: must be an omnikin.RunSettings "
                 f"(e.g. RunSettings(duration=5.0, dt=0.01))"
             )
         given = [
