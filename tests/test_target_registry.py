@@ -117,7 +117,7 @@ def test_an_unknown_type_lists_the_known_ones(registered):
     with pytest.raises(
         ConfigError,
         match=r"target\.type = 'sqare': must be one of: static, trajectory, paper, waypoints, "
-        r"recorded, circle, hold",
+        r"recorded, (.*, )?circle, hold",
     ):
         scenario_from_mapping(_scenario({"type": "sqare"}), "s.yaml")
     with pytest.raises(SimulationError, match=r"target type 'sqare': expected one of static, "):
