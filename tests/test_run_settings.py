@@ -349,3 +349,35 @@ def test_a_study_runs_with_its_scenarios_settings(counted, tmp_path):
     # case runs with its settings: no check per run
     assert len(counted) - n_parse <= 1
     assert run.n_failed == 0 and study.n_cases == 3
+
+
+def test_a_batch_result_and_a_study_carry_their_settings():
+    s = RunSettings(1.0, 0.01, integrator="euler", wheel_speed_limit=9.0, motor_time_constant=0.1)
+    res = simulate_batch(ROBOT, LAW, targets=TARGETS, initial_poses=STARTS, settings=s)
+    assert res.settings == s
+    from omnikin.study import study_from_mapping
+
+    study = study_from_mapping(
+        {"scenario": SCENARIO, "parameters": {"controller.gain": {"grid": [1.0, 2.0]}}}
+    )
+    assert study.settings is study.base.settings and study.n_steps == 200
+
+
+# -------------------------------------------------------------------------------- physics
+def test_the_physics_loop_takes_the_settings(counted):
+    pytest.importorskip("mujoco")
+    from omnikin.physics import closed_loop, load_model
+
+    model = load_model(presets.three_omni())
+    target, x0 = StaticTarget((0.3, 0.1, 0.2)), (0.0, 0.0, 0.0)
+    s = RunSettings(0.3, 0.01, wheel_speed_limit=8.0)
+    n = len(counted)
+    a = closed_loop(model, LAW, target, x0, settings=s)
+    assert len(counted) == n  # not checked again
+    b = closed_loop(model, LAW, target, x0, 0.3, 0.01, wheel_speed_limit=8.0)
+    np.testing.assert_array_equal(a.pose, b.pose)
+    assert a.integrator == "mujoco" and np.max(np.abs(a.wheel_speeds)) <= 8.0 + 1e-12
+    with pytest.raises(SimulationError, match=r"motor_time_constant and settings.integrator do"):
+        closed_loop(
+            model, LAW, target, x0, settings=dataclasses.replace(s, motor_time_constant=0.1)
+        )

@@ -43,6 +43,7 @@ import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 from .robot_file import load_robot, robot_from_mapping
 from ..control.registry import CONTROLLERS as _CONTROLLER_REGISTRY
@@ -98,7 +99,7 @@ class _FromSettings:
         return "<from settings>"
 
 
-_FROM_SETTINGS = _FromSettings()
+_FROM_SETTINGS: Any = _FromSettings()
 
 
 @dataclass(frozen=True, init=False)
@@ -333,8 +334,9 @@ _TARGET_TYPES = ("static", "trajectory", "paper")
 def _registered_target(kind: str, data, field: Field):
     """A target of a type registered with :func:`omnikin.targets.registry.register_target`: its
     factory called with the mapping's keys (its parameters), the result checked."""
-    factory = TARGETS[kind]
-    if dataclasses.is_dataclass(factory) and isinstance(factory, type):
+    factory: Any = TARGETS[kind]
+    is_dataclass_type = isinstance(factory, type) and dataclasses.is_dataclass(factory)
+    if is_dataclass_type:
         params = [
             (
                 x.name,
@@ -364,7 +366,7 @@ def _registered_target(kind: str, data, field: Field):
     )
     values = _typed_values(m, field, [(name, annotation) for name, annotation, _ in params])
     try:
-        target = factory(**values)
+        target: Any = factory(**values)
     except (OmnikinError, ValueError) as exc:
         raise field.fail(f"type {kind!r}: {exc}") from None
     if not callable(getattr(target, "evaluate", None)):

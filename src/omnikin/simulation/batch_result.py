@@ -84,6 +84,20 @@ class BatchResult:
     wheel_acceleration_limit: float | None = None
 
     @property
+    def settings(self):
+        """The :class:`~omnikin.RunSettings` the runs had."""
+        from .settings import RunSettings
+
+        return RunSettings(
+            self.duration,
+            self.dt,
+            self.integrator,
+            self.wheel_speed_limit,
+            self.wheel_acceleration_limit,
+            self.motor_time_constant,
+        )
+
+    @property
     def n_runs(self) -> int:
         return self.final_error.shape[0]
 

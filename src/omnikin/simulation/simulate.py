@@ -37,6 +37,7 @@ __all__ = [
     "sensing_loop",
     "RunSettings",
     "run_settings",
+    "as_target",
 ]
 
 
@@ -196,17 +197,7 @@ def simulate(
     """
     if not isinstance(robot, Robot):
         raise SimulationError(f"robot = {describe(robot)}: must be an omnikin.Robot")
-    if not callable(getattr(target, "evaluate", None)):
-        refuse_unordered(
-            "target",
-            target,
-            "must be a target or 3 finite numbers (x [m], y [m], theta [rad])",
-            error=SimulationError,
-        )  # {0: x, 1: y, 2: θ}
-        try:  # a pose is a static target, as in simulate_batch
-            target = StaticTarget(tuple(check_pose(target, "target")))
-        except (SimulationError, TypeError):
-            pass  # refused by check_parts
+    target = as_target(target)
     check_parts(controller, target, progress)
     run = run_settings(
         settings,
@@ -262,6 +253,24 @@ def simulate(
         estimate_covariance=rec.covariance,
         slip=rec.slip,
     )
+
+
+def as_target(target):
+    """``target`` itself if it has ``evaluate``; a pose (x, y, θ) as a
+    :class:`~omnikin.StaticTarget` (as in ``simulate_batch``); anything else unchanged, for
+    :func:`check_parts` to refuse."""
+    if callable(getattr(target, "evaluate", None)):
+        return target
+    refuse_unordered(
+        "target",
+        target,
+        "must be a target or 3 finite numbers (x [m], y [m], theta [rad])",
+        error=SimulationError,
+    )  # {0: x, 1: y, 2: θ}
+    try:
+        return StaticTarget(tuple(check_pose(target, "target")))
+    except (SimulationError, TypeError):
+        return target
 
 
 def _drivetrain_plant(drivetrain, robot, x0, dt, tau, imperfections):

@@ -228,11 +228,15 @@ class Study:
         return math.prod(grid) * self.samples
 
     @property
+    def settings(self):
+        """The :class:`~omnikin.RunSettings` every case runs with (the base scenario's; a
+        varied ``wheel_speed_limit`` or ``motor_time_constant`` replaces its field per group)."""
+        return self.base.settings
+
+    @property
     def n_steps(self) -> int:
         """Samples per case (duration / dt)."""
-        from ..simulation.simulate import time_grid
-
-        return int(time_grid(self.base.duration, self.base.dt).size)
+        return self.settings.n_steps
 
     @property
     def cost(self) -> float:
