@@ -139,20 +139,20 @@ def test_far_poses_in_simulate_batch_are_refused_not_overflowing(big, axis, nega
         simulate_batch(
             presets.four_mecanum(),
             ExponentialController(1.0),
-            pose,
-            [1, 0, 0],
-            0.1,
-            0.01,
+            targets=[1, 0, 0],
+            initial_poses=pose,
+            duration=0.1,
+            dt=0.01,
             backend="numpy",
         )
     with pytest.raises(SimulationError, match=r"targets\[0\]: must lie within 1e\+09"):
         simulate_batch(
             presets.four_mecanum(),
             ExponentialController(1.0),
-            [0, 0, 0],
-            pose,
-            0.1,
-            0.01,
+            targets=pose,
+            initial_poses=[0, 0, 0],
+            duration=0.1,
+            dt=0.01,
             backend="numpy",
         )
 

@@ -143,10 +143,22 @@ def test_numba_is_not_compiled_for_hundreds_of_wheels():
     robot = _ring(300)
     with pytest.raises(SimulationError, match=r"compiling for 300 wheels .* backend='numpy'"):
         simulate_batch(
-            robot, ExponentialController(1.0), [0, 0, 0], [0.1, 0, 0], 0.05, 0.01, backend="numba"
+            robot,
+            ExponentialController(1.0),
+            targets=[0.1, 0, 0],
+            initial_poses=[0, 0, 0],
+            duration=0.05,
+            dt=0.01,
+            backend="numba",
         )
     res = simulate_batch(
-        robot, ExponentialController(1.0), [0, 0, 0], [0.1, 0, 0], 0.05, 0.01, backend="auto"
+        robot,
+        ExponentialController(1.0),
+        targets=[0.1, 0, 0],
+        initial_poses=[0, 0, 0],
+        duration=0.05,
+        dt=0.01,
+        backend="auto",
     )
     assert res.backend == "numpy"
 

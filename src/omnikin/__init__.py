@@ -53,6 +53,7 @@ _PUBLIC = {
     "AxisLimits": "control.twist_limiter",
     "register_controller": "control.registry",
     "register_estimator": "sensing.estimators",
+    "register_target": "targets.registry",
     "DriveLoop": "control.runtime",
     # targets and planning
     "Target": "targets",
@@ -68,6 +69,7 @@ _PUBLIC = {
     # simulation
     "simulate": "simulation",
     "simulate_batch": "simulation",
+    "RunSettings": "simulation.settings",
     "BatchResult": "simulation",
     "SimulationResult": "simulation",
     "Metrics": "simulation",

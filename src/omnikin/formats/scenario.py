@@ -38,10 +38,12 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import inspect
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 from .robot_file import load_robot, robot_from_mapping
 from ..control.registry import CONTROLLERS as _CONTROLLER_REGISTRY
@@ -51,6 +53,8 @@ from ..files import read_yaml
 from ..kinematics.robot import Robot
 from .schema import Field
 from ..simulation.plant import INTEGRATORS
+from ..simulation.settings import RunSettings, run_settings
+from ..targets.registry import PLANNED, TARGETS, target_names
 from ..targets import (
     PAPER_MOVING_TARGETS,
     PrintedPaperTarget,
@@ -68,6 +72,7 @@ __all__ = [
     "target_from_mapping",
     "sensing_from_mapping",
     "robot_from_field",
+    "settings_from_mapping",
     "CONTROLLERS",
 ]
 
@@ -87,7 +92,17 @@ _KEYS = (
 _SENSING_KEYS = ("sensors", "estimator", "slip_detector", "slip", "latency", "seed")
 
 
-@dataclass(frozen=True)
+class _FromSettings:
+    """The default of :class:`Scenario`'s setting keywords: not given (None is a value)."""
+
+    def __repr__(self) -> str:
+        return "<from settings>"
+
+
+_FROM_SETTINGS: Any = _FromSettings()
+
+
+@dataclass(frozen=True, init=False)
 class Scenario:
     """Everything :func:`omnikin.simulate` needs for one run.
 
@@ -99,9 +114,17 @@ class Scenario:
     initial_pose : (x, y, θ)
         [m, m, rad].
     duration, dt : float
-        [s].
-    integrator, wheel_speed_limit, wheel_acceleration_limit, motor_time_constant, ...
-        As :func:`omnikin.simulate`; sensing fields as its keyword arguments.
+        [s]: the keyword form of ``settings`` (with the four below).
+    integrator, wheel_speed_limit, motor_time_constant, wheel_acceleration_limit
+        As :class:`omnikin.RunSettings`.
+    name : str or None
+    sensors, estimator, slip_detector, imperfections
+        As the keyword arguments of :func:`omnikin.simulate`.
+    settings : RunSettings or None
+        The run settings as one checked value (instead of ``duration``, ``dt``, …).  They are
+        the scenario's ``settings`` attribute either way; ``duration``, ``dt``, ``integrator``
+        and the limits stay readable as attributes, and ``dataclasses.replace(scenario,
+        dt=0.005)`` makes new settings.
 
     Examples
     --------
@@ -110,25 +133,101 @@ class Scenario:
     ...               omnikin.StaticTarget((1.0, 0.0, 0.0)), (0.0, 0.0, 0.0), 1.0, 0.01)
     >>> sc.run().t.size
     100
+    >>> sc.settings
+    RunSettings(duration=1.0, dt=0.01, integrator='exact', wheel_speed_limit=None, wheel_acceleration_limit=None, motor_time_constant=None)
     """
 
     robot: Robot
     controller: object
     target: object
     initial_pose: tuple
-    duration: float
-    dt: float
-    integrator: str = "exact"
-    wheel_speed_limit: float | None = None
-    motor_time_constant: float | None = None
+    settings: RunSettings
     name: str | None = None
-    wheel_acceleration_limit: float | None = None
     sensors: object = None
     estimator: object = None
     slip_detector: object = None
     imperfections: object = None
     drivetrain: object = None  # robot file's drivetrain: (formats/scenario_drivetrain.py)
     drivetrain_limits: object = None
+
+    def __init__(
+        self,
+        robot,
+        controller,
+        target,
+        initial_pose,
+        duration: float | None = _FROM_SETTINGS,
+        dt: float | None = _FROM_SETTINGS,
+        integrator: str = _FROM_SETTINGS,
+        wheel_speed_limit: float | None = _FROM_SETTINGS,
+        motor_time_constant: float | None = _FROM_SETTINGS,
+        name: str | None = None,
+        wheel_acceleration_limit: float | None = _FROM_SETTINGS,
+        sensors=None,
+        estimator=None,
+        slip_detector=None,
+        imperfections=None,
+        *,
+        settings: RunSettings | None = None,
+    ) -> None:
+        keywords = {
+            "duration": duration,
+            "dt": dt,
+            "integrator": integrator,
+            "wheel_speed_limit": wheel_speed_limit,
+            "wheel_acceleration_limit": wheel_acceleration_limit,
+            "motor_time_constant": motor_time_constant,
+        }
+        given = {k: v for k, v in keywords.items() if v is not _FROM_SETTINGS}
+        if settings is None:  # the keyword form
+            settings = run_settings(None, **{"duration": None, "dt": None, **given})
+        else:  # settings, possibly with changes (dataclasses.replace(scenario, dt=...))
+            settings = run_settings(settings)
+            if given:
+                settings = replace(settings, **given)
+        for key, value in (
+            ("robot", robot),
+            ("controller", controller),
+            ("target", target),
+            ("initial_pose", initial_pose),
+            ("settings", settings),
+            ("name", name),
+            ("sensors", sensors),
+            ("estimator", estimator),
+            ("slip_detector", slip_detector),
+            ("imperfections", imperfections),
+        ):
+            object.__setattr__(self, key, value)
+
+    @property
+    def duration(self) -> float:
+        """Length of the run [s] (``settings.duration``)."""
+        return self.settings.duration
+
+    @property
+    def dt(self) -> float:
+        """Control period [s] (``settings.dt``)."""
+        return self.settings.dt
+
+    @property
+    def integrator(self) -> str:
+        """``settings.integrator``."""
+        return self.settings.integrator
+
+    @property
+    def wheel_speed_limit(self) -> float | None:
+        """u_max [rad/s] (``settings.wheel_speed_limit``)."""
+        return self.settings.wheel_speed_limit
+
+    @property
+    def wheel_acceleration_limit(self) -> float | None:
+        """a_max [rad/s²] (``settings.wheel_acceleration_limit``)."""
+        return self.settings.wheel_acceleration_limit
+
+    @property
+    def motor_time_constant(self) -> float | None:
+        """τ [s] (``settings.motor_time_constant``)."""
+        return self.settings.motor_time_constant
 
     def run(self, progress=None):
         """Simulate the scenario; returns a :class:`~omnikin.simulation.SimulationResult`."""
@@ -139,12 +238,7 @@ class Scenario:
             self.controller,
             self.target,
             self.initial_pose,
-            self.duration,
-            self.dt,
-            integrator=self.integrator,
-            wheel_speed_limit=self.wheel_speed_limit,
-            wheel_acceleration_limit=self.wheel_acceleration_limit,
-            motor_time_constant=self.motor_time_constant,
+            settings=self.settings,
             progress=progress,
             sensors=self.sensors,
             estimator=self.estimator,
@@ -164,12 +258,10 @@ class Scenario:
         it)."""
         if self.wheel_speed_limit is None and self.wheel_acceleration_limit is None:
             return None
-        from ..simulation.simulate import time_grid
-
         return wheel_demand(
             self.robot,
             self.target,
-            time_grid(self.duration, self.dt),
+            self.settings.time_grid(),
             wheel_speed_limit=self.wheel_speed_limit,
             wheel_acceleration_limit=self.wheel_acceleration_limit,
         )
@@ -203,23 +295,7 @@ def controller_from_mapping(data, f: Field):
     m = f.mapping(
         data, required=("type",) + required, optional=("type",) + tuple(x.name for x in fields)
     )
-    values = {}
-    for x in fields:
-        if x.name not in m:
-            continue
-        kind = x.type if isinstance(x.type, str) else getattr(x.type, "__name__", "")
-        g = f / x.name
-        if kind == "bool":
-            values[x.name] = g.boolean(m[x.name])
-        elif kind == "int":
-            v = g.number(m[x.name], limit=1e9)
-            if v != int(v) or isinstance(m[x.name], float):
-                raise g.error(m[x.name], "must be a whole number")
-            values[x.name] = int(v)
-        elif kind == "float":
-            values[x.name] = g.number(m[x.name], limit=1e6)
-        else:
-            values[x.name] = m[x.name]
+    values = _typed_values(m, f, [(x.name, x.type) for x in fields])
     try:
         return cls(**values)
     except SimulationError as exc:  # the class's own check: name the field it names
@@ -230,7 +306,78 @@ def controller_from_mapping(data, f: Field):
         raise f.fail(msg) from None
 
 
+def _typed_values(m, f: Field, params) -> dict:
+    """The values in mapping ``m`` of the ``(name, annotation)`` pairs ``params``, read by the
+    annotated type (``bool``, ``int``, ``float``; anything else as parsed)."""
+    values = {}
+    for name, annotation in params:
+        if name not in m:
+            continue
+        kind = annotation if isinstance(annotation, str) else getattr(annotation, "__name__", "")
+        g = f / name
+        if kind == "bool":
+            values[name] = g.boolean(m[name])
+        elif kind == "int":
+            v = g.number(m[name], limit=1e9)
+            if v != int(v) or isinstance(m[name], float):
+                raise g.error(m[name], "must be a whole number")
+            values[name] = int(v)
+        elif kind == "float":
+            values[name] = g.number(m[name], limit=1e6)
+        elif kind == "str":
+            values[name] = g.string(m[name])
+        else:
+            values[name] = m[name]
+    return values
+
+
 _TARGET_TYPES = ("static", "trajectory", "paper")
+
+
+def _registered_target(kind: str, data, field: Field):
+    """A target of a type registered with :func:`omnikin.targets.registry.register_target`: its
+    factory called with the mapping's keys (its parameters), the result checked."""
+    factory: Any = TARGETS[kind]
+    is_dataclass_type = isinstance(factory, type) and dataclasses.is_dataclass(factory)
+    if is_dataclass_type:
+        params = [
+            (
+                x.name,
+                x.type,
+                x.default is dataclasses.MISSING and x.default_factory is dataclasses.MISSING,
+            )
+            for x in dataclasses.fields(factory)
+            if x.init
+        ]
+    else:
+        try:
+            sig = inspect.signature(factory)
+        except (TypeError, ValueError):
+            sig = None
+        params = (
+            []
+            if sig is None
+            else [
+                (p.name, p.annotation, p.default is inspect.Parameter.empty)
+                for p in sig.parameters.values()
+                if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)
+            ]
+        )
+    required = tuple(name for name, _, needed in params if needed)
+    m = field.mapping(
+        data, required=("type",) + required, optional=("type",) + tuple(p[0] for p in params)
+    )
+    values = _typed_values(m, field, [(name, annotation) for name, annotation, _ in params])
+    try:
+        target: Any = factory(**values)
+    except (OmnikinError, ValueError) as exc:
+        raise field.fail(f"type {kind!r}: {exc}") from None
+    if not callable(getattr(target, "evaluate", None)):
+        raise field.fail(
+            f"type {kind!r}: the registered factory returned a {type(target).__name__}, "
+            f"not a target with evaluate(t)"
+        )
+    return target
 
 
 def target_from_mapping(data, field: Field):
@@ -241,6 +388,7 @@ def target_from_mapping(data, field: Field):
         {type: static, x: 1.0, y: 2.0, theta_deg: 90}     # or theta_rad; default 0
         {type: trajectory, x: "2*cos(2*pi*t)", y: "2*sin(2*pi*t)"}   # optional theta: "..."
         {type: paper, name: three_omni}                   # optional formulas: corrected|printed
+        {type: NAME, ...}             # a type registered with omnikin.targets.register_target
 
     Errors name the file and field: ``scenario.yaml: target.x = '__import__(...)': __import__ is
     not an allowed function (column 1); ...``.
@@ -248,11 +396,19 @@ def target_from_mapping(data, field: Field):
     >>> target_from_mapping({"type": "paper", "name": "six_omni"}, Field("s.yaml", "target")).name
     'six_omni'
     """
+    names = target_names()
     if not isinstance(data, Mapping):
-        raise field.error(data, "must be a mapping with a 'type' key (static, trajectory, paper)")
+        raise field.error(data, f"must be a mapping with a 'type' key ({', '.join(names)})")
     if "type" not in data:
-        raise field.fail("missing required key 'type' (static, trajectory or paper)")
-    kind = (field / "type").string(data["type"], choices=_TARGET_TYPES)
+        raise field.fail(f"missing required key 'type' ({', '.join(names)})")
+    kind = (field / "type").string(data["type"], choices=names)
+    if kind in PLANNED:
+        raise (field / "type").fail(
+            f"{kind!r} targets are planned from the robot's wheel limits: give them in a "
+            f"scenario file (with wheel_speed_limit)"
+        )
+    if kind not in _TARGET_TYPES:
+        return _registered_target(kind, data, field)
     if kind == "static":
         m = field.mapping(data, required=("type", "x", "y"), optional=("theta_deg", "theta_rad"))
         theta = field.angle(m, "theta", required=False, default=0.0)
@@ -309,6 +465,35 @@ def robot_from_field(raw, f: Field, base_dir: Path | None = None) -> Robot:
     raise f.error(raw, "must be a robot file path or a robot mapping")
 
 
+def settings_from_mapping(m, f: Field) -> RunSettings:
+    """The :class:`~omnikin.RunSettings` of a scenario mapping ``m`` (``duration``, ``dt``,
+    ``integrator``, ``wheel_speed_limit``, ``wheel_acceleration_limit``,
+    ``motor_time_constant``): each key read as the file's number, then checked once together
+    (too many steps is named at ``dt``).
+
+    >>> settings_from_mapping({"duration": 2, "dt": 0.01, "wheel_speed_limit": 30},
+    ...                       Field("s.yaml")).wheel_speed_limit
+    30.0
+    """
+    duration = (f / "duration").number(m["duration"], positive=True, limit=1e6)
+    dt = (f / "dt").number(m["dt"], positive=True, limit=1e3)
+    if dt > duration:
+        raise (f / "dt").error(m["dt"], f"must not exceed duration ({duration:g} s)")
+    integrator = (
+        "exact"
+        if "integrator" not in m
+        else (f / "integrator").string(m["integrator"], choices=INTEGRATORS)
+    )
+    optional = {}
+    for key in ("wheel_speed_limit", "wheel_acceleration_limit", "motor_time_constant"):
+        raw = m.get(key)
+        optional[key] = None if raw is None else (f / key).number(raw, positive=True)
+    try:
+        return RunSettings(duration, dt, integrator, **optional)
+    except SimulationError as exc:  # the fields are valid one by one: too many steps is left
+        raise (f / "dt").fail(str(exc)) from None
+
+
 def scenario_from_mapping(
     data, source: str = "<scenario>", base_dir: Path | None = None
 ) -> Scenario:
@@ -338,61 +523,37 @@ def scenario_from_mapping(
             "wheel_acceleration_limit": drive_limits.wheel_acceleration_limit,
         }
     controller = controller_from_mapping(m["controller"], f / "controller")
+    settings = settings_from_mapping(m, f)
     # -- planning targets (waypoints, recorded; issue 11) --
     from ..planning import PLANNING_TARGET_TYPES, target_from_planning_mapping
 
     if isinstance(m["target"], Mapping) and m["target"].get("type") in PLANNING_TARGET_TYPES:
-        raw, raw_acc = m.get("wheel_speed_limit"), m.get("wheel_acceleration_limit")
-        lim = None if raw is None else (f / "wheel_speed_limit").number(raw, positive=True)
-        acc = (
-            None
-            if raw_acc is None
-            else (f / "wheel_acceleration_limit").number(raw_acc, positive=True)
+        target = target_from_planning_mapping(
+            m["target"],
+            f / "target",
+            robot,
+            settings.wheel_speed_limit,
+            settings.wheel_acceleration_limit,
+            base_dir,
         )
-        target = target_from_planning_mapping(m["target"], f / "target", robot, lim, acc, base_dir)
     else:
         target = target_from_mapping(m["target"], f / "target")
     # -- end planning targets --
     pose = (f / "initial_pose").pose(m["initial_pose"])
-    duration = (f / "duration").number(m["duration"], positive=True, limit=1e6)
-    dt = (f / "dt").number(m["dt"], positive=True, limit=1e3)
-    if dt > duration:
-        raise (f / "dt").error(m["dt"], f"must not exceed duration ({duration:g} s)")
-    integrator = (
-        "exact"
-        if "integrator" not in m
-        else (f / "integrator").string(m["integrator"], choices=INTEGRATORS)
-    )
-    limit = m.get("wheel_speed_limit")
-    limit = None if limit is None else (f / "wheel_speed_limit").number(limit, positive=True)
-    accel = m.get("wheel_acceleration_limit")
-    accel = None if accel is None else (f / "wheel_acceleration_limit").number(accel, positive=True)
-    tau = m.get("motor_time_constant")
-    tau = None if tau is None else (f / "motor_time_constant").number(tau, positive=True)
     name = None if m.get("name") is None else (f / "name").string(m["name"], max_len=200)
-    sensing = sensing_from_mapping(m, f, robot, dt)
+    sensing = sensing_from_mapping(m, f, robot, settings.dt)
     scenario = Scenario(
         robot=robot,
         controller=controller,
         target=target,
         initial_pose=pose,
-        duration=duration,
-        dt=dt,
-        integrator=integrator,
-        wheel_speed_limit=limit,
-        motor_time_constant=tau,
+        settings=settings,
         name=name,
-        wheel_acceleration_limit=accel,
         **sensing,
         drivetrain=drive,
         drivetrain_limits=drive_limits,
     )
-    from ..simulation.simulate import check_settings, time_grid
-
-    try:
-        check_settings(duration, dt, integrator, limit, tau)
-    except SimulationError as exc:  # the fields are valid one by one: too many steps is left
-        raise (f / "dt").fail(str(exc)) from None
+    dt = settings.dt
     try:
         with warnings.catch_warnings():  # the run warns (once) about a gain*dt above 1
             warnings.simplefilter("ignore", OmnikinWarning)
@@ -400,7 +561,7 @@ def scenario_from_mapping(
     except SimulationError as exc:
         raise (f / "controller").fail(str(exc)) from None
     try:  # a target undefined somewhere in the run (1/(t - 0.5), tan(t)) is refused here
-        t = time_grid(duration, dt)
+        t = settings.time_grid()
         target.evaluate(t)
         check_target_between_samples(target, t[0], t[-1], error=SimulationError)
     except SimulationError as exc:
