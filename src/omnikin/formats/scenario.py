@@ -167,6 +167,8 @@ class Scenario:
         estimator=None,
         slip_detector=None,
         imperfections=None,
+        drivetrain=None,
+        drivetrain_limits=None,
         *,
         settings: RunSettings | None = None,
     ) -> None:
@@ -196,6 +198,8 @@ class Scenario:
             ("estimator", estimator),
             ("slip_detector", slip_detector),
             ("imperfections", imperfections),
+            ("drivetrain", drivetrain),
+            ("drivetrain_limits", drivetrain_limits),
         ):
             object.__setattr__(self, key, value)
 
