@@ -13,6 +13,7 @@ from ..errors import SimulationError
 from ..targets.expressions import check_target_between_samples
 from ..geometry import wrap_angle
 from ..kinematics.robot import Robot
+from ..kinematics.swerve import is_swerve
 from .loop import run_closed_loop
 from .plant import INTEGRATORS, IdealPlant, PlantImperfections
 from ..targets import StaticTarget
@@ -30,6 +31,12 @@ __all__ = [
     "check_acceleration_limit",
     "sensing_loop",
 ]
+
+#: simulate's keywords handed to the swerve plant (simulation/swerve_result.py decides)
+_SWERVE_KEYS = frozenset(
+    "integrator wheel_speed_limit wheel_acceleration_limit motor_time_constant progress sensors "
+    "estimator slip_detector imperfections drivetrain".split()
+)
 
 #: The most samples one run may have (guards against a dt typo: 1e-9 s over an hour).
 MAX_STEPS = 10_000_000
@@ -226,6 +233,18 @@ def simulate(
     >>> round(res.metrics().settling_time, 2)
     4.89
     """
+    if is_swerve(robot):  # issue 22: the ideal swerve plant (simulation/swerve_result.py)
+        from .swerve_result import simulate_swerve_result
+
+        return simulate_swerve_result(
+            robot,
+            controller,
+            target,
+            initial_pose,
+            duration,
+            dt,
+            **{k: v for k, v in locals().items() if k in _SWERVE_KEYS},
+        )
     if not isinstance(robot, Robot):
         raise SimulationError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     if not callable(getattr(target, "evaluate", None)):
