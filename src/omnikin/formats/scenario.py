@@ -85,6 +85,7 @@ _KEYS = (
     "motor_time_constant",
 )
 _SENSING_KEYS = ("sensors", "estimator", "slip_detector", "slip", "latency", "seed")
+_SWERVE_KEYS = ("steering_rate_limit",)  # formats/swerve_scenario.py (issue 22)
 
 
 @dataclass(frozen=True)
@@ -163,8 +164,10 @@ class Scenario:
             return None
         from ..simulation.simulate import time_grid
 
+        from .swerve_scenario import demand_model
+
         return wheel_demand(
-            self.robot,
+            demand_model(self.robot),
             self.target,
             time_grid(self.duration, self.dt),
             wheel_speed_limit=self.wheel_speed_limit,
@@ -290,19 +293,20 @@ def target_from_mapping(data, field: Field):
     return paper_moving_target(name) if formulas == "corrected" else PrintedPaperTarget(name)
 
 
-def robot_from_field(raw, f: Field, base_dir: Path | None = None) -> Robot:
+def robot_from_field(raw, f: Field, base_dir: Path | None = None, *, swerve: bool = False) -> Robot:
     """The ``robot:`` of a scenario (or study) file: a robot file path (relative to
-    ``base_dir``) or an inline robot mapping; errors name the file that names it."""
+    ``base_dir``) or an inline robot mapping; errors name the file that names it.
+    ``swerve=True`` accepts a robot of swerve modules (a ``SwerveRobot``)."""
     if isinstance(raw, str):
         path = Path(f.string(raw))
         if not path.is_absolute():
             path = (base_dir or Path(".")) / path
         try:
-            return load_robot(path)
+            return load_robot(path, swerve=swerve)
         except OmnikinError as exc:
             raise type(exc)(f"{f.source}: robot: {exc}") from None
     if isinstance(raw, Mapping):
-        return robot_from_mapping(raw, f.source, f)
+        return robot_from_mapping(raw, f.source, f, swerve=swerve)
     raise f.error(raw, "must be a robot file path or a robot mapping")
 
 
@@ -321,9 +325,15 @@ def scenario_from_mapping(
     m = f.mapping(
         data,
         required=("robot", "controller", "target", "initial_pose", "duration", "dt"),
-        optional=_KEYS + _SENSING_KEYS,
+        optional=_KEYS + _SENSING_KEYS + _SWERVE_KEYS,
     )
-    robot = robot_from_field(m["robot"], f / "robot", base_dir)
+    robot = robot_from_field(m["robot"], f / "robot", base_dir, swerve=True)
+    from ..kinematics.swerve import is_swerve
+    from .swerve_scenario import check_swerve_scenario, command_model, swerve_robot_for
+
+    check_swerve_scenario(m, f, is_swerve(robot))
+    if is_swerve(robot):
+        robot = swerve_robot_for(robot, m, f)
     controller = controller_from_mapping(m["controller"], f / "controller")
     # -- planning targets (waypoints, recorded; issue 11) --
     from ..planning import PLANNING_TARGET_TYPES, target_from_planning_mapping
@@ -357,7 +367,7 @@ def scenario_from_mapping(
     tau = m.get("motor_time_constant")
     tau = None if tau is None else (f / "motor_time_constant").number(tau, positive=True)
     name = None if m.get("name") is None else (f / "name").string(m["name"], max_len=200)
-    sensing = sensing_from_mapping(m, f, robot, dt)
+    sensing = {} if is_swerve(robot) else sensing_from_mapping(m, f, robot, dt)
     scenario = Scenario(
         robot=robot,
         controller=controller,
@@ -381,7 +391,9 @@ def scenario_from_mapping(
     try:
         with warnings.catch_warnings():  # the run warns (once) about a gain*dt above 1
             warnings.simplefilter("ignore", OmnikinWarning)
-            controller.start(robot, dt)  # the gain-vs-dt stability check of the paper's laws
+            controller.start(
+                command_model(robot), dt
+            )  # the gain-vs-dt stability check of the paper's laws
     except SimulationError as exc:
         raise (f / "controller").fail(str(exc)) from None
     try:  # a target undefined somewhere in the run (1/(t - 0.5), tan(t)) is refused here
