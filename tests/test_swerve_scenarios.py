@@ -1,0 +1,273 @@
+"""Swerve robots through ``omnikin.simulate``, scenario files, ``omnikin simulate`` and
+``omnikin compare`` (issue 22, item 5): the run is the swerve plant's, the result is a
+SimulationResult with module angles, the CSV and metrics are written as for any robot, and bad
+scenario files are refused in one line, exit 2, nothing written."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+import omnikin
+from omnikin import ExponentialController, PIController, StaticTarget, TrajectoryTarget
+from omnikin.cli import main
+from omnikin.errors import ConfigError, SimulationError
+from omnikin.formats.scenario import load_scenario
+from omnikin.kinematics.swerve import SwerveRobot
+from omnikin.simulation.swerve_plant import simulate_swerve
+from omnikin.simulation.swerve_result import SwerveSimulationResult, swerve_csv_header
+
+ROOT = Path(__file__).resolve().parents[1]
+EIGHT = ROOT / "examples" / "scenarios" / "swerve_square_eight.yaml"
+ROBOTS = ROOT / "examples" / "robots"
+SQUARE = SwerveRobot.square(0.29, radius=0.0508, steering_rate_limit=6.0)
+
+
+def _run(capsys, *args):
+    status = main([str(a) for a in args])
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+# ------------------------------------------------------------------- omnikin.simulate dispatch
+@pytest.mark.parametrize(
+    "controller, limit",
+    [
+        (ExponentialController(1.5), None),
+        (ExponentialController(1.5), 25.0),
+        (PIController(0.8, 0.4), 25.0),
+    ],
+    ids=["exponential", "exponential-limited", "pi-limited"],
+)
+def test_simulate_on_a_swerve_robot_is_the_swerve_plant_run(controller, limit):
+    target = TrajectoryTarget.from_expressions(x="cos(t)", y="0.5*sin(2*t)")
+    args = (SQUARE, controller, target, (0.3, -0.2, 0.4), 6.0, 0.01)
+    res = omnikin.simulate(*args, wheel_speed_limit=limit)
+    run = simulate_swerve(*args, wheel_speed_limit=limit)
+    assert isinstance(res, SwerveSimulationResult) and res.robot is SQUARE
+    for name in ("t", "pose", "reference", "error", "command", "module_angles"):
+        np.testing.assert_array_equal(getattr(res, name), getattr(run, name), err_msg=name)
+    pairs = run.command.reshape(run.t.size, 4, 2)
+    np.testing.assert_array_equal(res.wheel_speeds, np.hypot(pairs[..., 0], pairs[..., 1]))
+    assert res.n_wheels == 4 and res.controller is controller
+    np.testing.assert_allclose(res.reference_velocity, target.evaluate(res.t)[1], rtol=0, atol=0)
+    if limit is None:
+        assert np.all(res.saturation == 1.0)
+    else:  # where the limit acted, the busiest module spins at the limit exactly
+        hit = res.saturation < 1.0
+        assert hit.any() and np.all(res.saturation > 0.0)
+        np.testing.assert_allclose(res.wheel_speeds[hit].max(axis=1), limit, rtol=1e-12)
+        assert np.all(res.wheel_speeds[~hit].max(axis=1) <= limit * (1 + 1e-12))
+    assert res.controller_flags.shape == res.t.shape
+    m = res.metrics()
+    assert m.peak_wheel_speed == pytest.approx(float(res.wheel_speeds.max()), rel=1e-15)
+
+
+def test_the_saturation_factor_is_the_loops_own():
+    # a far static target: the exponential law asks for λ·e, the limit scales it by limit/peak
+    robot = SwerveRobot.square(0.3, radius=0.05)  # no steering limit: aligned at once
+    res = omnikin.simulate(
+        robot,
+        ExponentialController(1.0),
+        (4.0, 0.0, 0.0),
+        (0, 0, 0),
+        0.02,
+        0.01,
+        wheel_speed_limit=10.0,
+    )
+    # step 0: e = (−4, 0, 0), v = (4, 0, 0) m/s → 80 rad/s per module → scale 1/8
+    assert res.saturation[0] == pytest.approx(10.0 / 80.0, rel=1e-14)
+    np.testing.assert_allclose(res.wheel_speeds[0], 10.0, rtol=1e-14)
+
+
+def test_progress_is_reported_on_a_swerve_run():
+    calls = []
+    omnikin.simulate(
+        SQUARE,
+        ExponentialController(1.0),
+        (1.0, 0.0, 0.0),
+        (0, 0, 0),
+        1.0,
+        0.01,
+        progress=lambda k, n: calls.append((k, n)),
+    )
+    assert calls[0] == (0, 100) and calls[-1] == (100, 100) and len(calls) == 101
+
+
+@pytest.mark.parametrize(
+    "keyword, value",
+    [
+        ("wheel_acceleration_limit", 100.0),
+        ("motor_time_constant", 0.05),
+    ],
+)
+def test_what_the_swerve_plant_does_not_model_is_refused(keyword, value):
+    with pytest.raises(
+        SimulationError, match=rf"^{keyword} = float object: the ideal swerve plant does not model"
+    ):
+        omnikin.simulate(
+            SQUARE,
+            ExponentialController(1.0),
+            (1.0, 0.0, 0.0),
+            (0, 0, 0),
+            1.0,
+            0.01,
+            **{keyword: value},
+        )
+
+
+def test_a_swerve_result_csv_has_the_module_angles():
+    res = omnikin.simulate(
+        SQUARE, ExponentialController(1.0), (0.0, 1.0, 0.5), (0, 0, 0), 0.5, 0.01
+    )
+    lines = res.to_csv_text().splitlines()
+    assert lines[0].split(",") == swerve_csv_header(4)
+    assert lines[0].endswith("u_1,u_2,u_3,u_4,a_1,a_2,a_3,a_4")
+    table = np.array([[float(x) for x in line.split(",")] for line in lines[1:]])
+    np.testing.assert_array_equal(table, res.table())
+    np.testing.assert_array_equal(table[:, -4:], res.module_angles)
+    np.testing.assert_array_equal(table[:, 10:14], res.wheel_speeds)
+
+
+# ---------------------------------------------------------------------------- scenario files
+def test_the_example_scenario_reads_as_written():
+    sc = load_scenario(EIGHT)
+    assert isinstance(sc.robot, SwerveRobot) and sc.robot.n_modules == 4
+    np.testing.assert_array_equal(sc.robot.steering_rate_limits, [8.0] * 4)  # file says 12
+    assert sc.wheel_speed_limit == 40.0 and sc.controller == ExponentialController(2.0)
+    file_robot = omnikin.load_robot(ROBOTS / "swerve_square.yaml", swerve=True)
+    np.testing.assert_array_equal(sc.robot.positions, file_robot.positions)
+
+
+def test_the_example_scenario_follows_the_eight_within_its_limits():
+    sc = load_scenario(EIGHT)
+    res = sc.run()
+    assert res.t.size == 1600
+    # every module spins at most 40 rad/s, steers at most 8 rad/s
+    assert res.wheel_speeds.max() <= 40.0 * (1 + 1e-12)
+    turn = np.abs(np.angle(np.exp(1j * np.diff(res.module_angles, axis=0))))
+    assert turn.max() <= 8.0 * sc.dt * (1 + 1e-12)
+    assert turn.max() >= 8.0 * sc.dt * (1 - 1e-12)  # the limit was reached
+    late = res.t >= 4.0
+    assert np.max(np.hypot(res.error[late, 0], res.error[late, 1])) < 0.02
+    # the demand check sees module spins: the eight asks at most about 1.4 m/s / 5.08 cm
+    d = sc.wheel_demand
+    assert d is not None and 20.0 < d.peak_speed < 40.0 and d.within_limits
+
+
+def _scenario(tmp_path, **changes):
+    data = yaml.safe_load(EIGHT.read_text())
+    data["robot"] = str(ROBOTS / "swerve_square.yaml")
+    for k, v in changes.items():
+        if v is None:
+            data.pop(k, None)
+        else:
+            data[k] = v
+    p = tmp_path / "s.yaml"
+    p.write_text(yaml.safe_dump(data))
+    return p
+
+
+REFUSALS = {
+    "motor-lag": (
+        {"motor_time_constant": 0.05},
+        "motor_time_constant: not modelled for a swerve robot (the ideal swerve plant has its "
+        "steering rate and a wheel speed limit; see docs/swerve.md)",
+    ),
+    "acceleration-limit": (
+        {"wheel_acceleration_limit": 300},
+        "wheel_acceleration_limit: not modelled for a swerve robot",
+    ),
+    "sensors": ({"sensors": {"gyro": {}}}, "sensors: not modelled for a swerve robot"),
+    "waypoints": (
+        {"target": {"type": "waypoints", "points": [{"x": 0, "y": 0}, {"x": 1, "y": 0}]}},
+        "target.type: 'waypoints' targets are planned for omni/mecanum robots; a swerve robot "
+        "takes static, trajectory and paper targets",
+    ),
+    "zero-steering-rate": (
+        {"steering_rate_limit": 0},
+        "steering_rate_limit = 0: must be > 0",
+    ),
+    "text-steering-rate": (
+        {"steering_rate_limit": "fast"},
+        "steering_rate_limit = a string of 4 characters: must be a number",
+    ),
+    "omni-robot-steering-rate": (
+        {"robot": str(ROBOTS / "three_omni.yaml")},
+        "steering_rate_limit: only for a robot of swerve modules (type: swerve)",
+    ),
+}
+
+
+@pytest.mark.parametrize("changes, message", REFUSALS.values(), ids=REFUSALS.keys())
+def test_bad_swerve_scenarios_are_refused_in_one_line_and_nothing_is_written(
+    capsys, tmp_path, changes, message
+):
+    path = _scenario(tmp_path, **changes)
+    with pytest.raises(ConfigError, match="^" + __import__("re").escape(f"{path}: {message}")):
+        load_scenario(path)
+    out_dir = tmp_path / "out"
+    for command in ("simulate", "compare"):
+        status, out, err = _run(capsys, command, path, "--out", out_dir)
+        assert status == 2 and out == "", command
+        assert err.startswith(f"omnikin: error: {path}: {message}") and err.count("\n") == 1
+        assert not out_dir.exists()
+
+
+def test_the_gain_check_runs_on_the_swerve_command(tmp_path):
+    path = _scenario(tmp_path, controller={"type": "exponential", "gain": 250.0})
+    with pytest.raises(ConfigError, match=rf"^{path}: controller: .*gain"):
+        load_scenario(path)
+
+
+# ----------------------------------------------------------------------------- command line
+def test_omnikin_simulate_writes_the_run_of_the_library(capsys, tmp_path):
+    status, out, err = _run(capsys, "simulate", EIGHT, "--out", tmp_path)
+    assert status == 0 and err == ""
+    assert out.startswith("swerve_square_eight: 1600 steps; settling time ")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "swerve_square_eight.csv",
+        "swerve_square_eight.metrics.json",
+    ]
+    res = load_scenario(EIGHT).run()
+    text = (tmp_path / "swerve_square_eight.csv").read_text()
+    assert text == res.to_csv_text()
+    header = text.split("\n", 1)[0].split(",")
+    assert header[-8:] == ["u_1", "u_2", "u_3", "u_4", "a_1", "a_2", "a_3", "a_4"]
+    doc = json.loads((tmp_path / "swerve_square_eight.metrics.json").read_text())
+    assert doc["scenario"]["robot"] == "swerve-square" and doc["scenario"]["n_wheels"] == 4
+    assert doc["metrics"] == json.loads(json.dumps(res.metrics(0.02, 1e-3).to_dict()))
+
+
+def test_omnikin_compare_runs_the_papers_laws_on_a_swerve_robot(capsys, tmp_path):
+    pytest.importorskip("matplotlib")
+    status, out, err = _run(
+        capsys, "compare", EIGHT, "--controllers", "exponential,pi", "--out", tmp_path
+    )
+    assert status == 0 and err == ""
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        f"swerve_square_eight.compare.{e}" for e in ("csv", "json", "png")
+    ]
+    doc = json.loads((tmp_path / "swerve_square_eight.compare.json").read_text())
+    rows = {r["controller"]: r for r in doc["rows"]}
+    sc = load_scenario(EIGHT)
+    for name, law in (("exponential", sc.controller), ("pi", PIController(0.8, 0.4))):
+        res = sc.with_controller(law).run()
+        assert rows[name]["peak_wheel_speed"] == float(res.wheel_speeds.max()) <= 40.0
+    assert rows["exponential"]["rms_position_error"] < 0.005  # the model-based law tracks
+    assert rows["pi"]["rms_position_error"] > rows["exponential"]["rms_position_error"]
+
+
+def test_a_static_swerve_scenario_gets_there(tmp_path):
+    path = _scenario(
+        tmp_path,
+        target={"type": "static", "x": 1.0, "y": -0.5, "theta_deg": 90},
+        duration=10,
+    )
+    res = load_scenario(path).run()
+    assert isinstance(res.target, StaticTarget)
+    assert np.linalg.norm(res.error[-1]) < 1e-6
