@@ -38,6 +38,7 @@ from ..targets.expressions import check_target_between_samples
 from ..files import atomic_write_text
 from ..geometry import wrap_angle
 from ..kinematics.robot import Robot
+from ..kinematics.swerve import is_swerve
 from ..targets import StaticTarget
 from .kernel_layout import OUT, OUT_COLUMNS, KernelArgs, out_columns
 from .loop import DIVERGENCE_FACTOR, run_closed_loop
@@ -391,12 +392,17 @@ def simulate_batch(
     >>> res.settling_time          # faster with a larger lambda (2% band)
     array([7.81, 3.9 , 1.94])
     """
-    if not isinstance(robot, Robot):
+    swerve = is_swerve(robot)  # a swerve robot: the general path (simulation/swerve_batch.py)
+    if not isinstance(robot, Robot) and not swerve:
         raise SimulationError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     check_controller(controller)
     duration, dt, limit, tau = check_settings(
         duration, dt, integrator, wheel_speed_limit, motor_time_constant
     )
+    if swerve:
+        from .swerve_batch import check_swerve_batch
+
+        check_swerve_batch(backend, wheel_acceleration_limit, motor_time_constant)
     lag = None if tau is None else MotorLag(tau, dt)
     accel = check_acceleration_limit(wheel_acceleration_limit)
     rel_tol = number("rel_tol", rel_tol, low=0.0, low_open=False)
@@ -472,7 +478,12 @@ def simulate_batch(
             **{f"gains[{k!r}]": v for k, v in gain_rows.items() if v.ndim == 1},
         }
     )
-    gain_table = check_gains(controller, gains, n_runs, robot, dt)
+    model = robot
+    if swerve:
+        from ..kinematics.swerve_command import SwerveCommandModel
+
+        model = SwerveCommandModel(robot)  # the controller's robot
+    gain_table = check_gains(controller, gains, n_runs, model, dt)
     names = (
         gain_names(controller)
         if law is not None
@@ -504,7 +515,7 @@ def simulate_batch(
     )
 
     use = backend
-    if law is None or accel is not None:
+    if law is None or accel is not None or swerve:
         use = "general"
     elif backend == "auto":  # numba compiles for minutes above NUMBA_MAX_WHEELS
         use = "numba" if n <= NUMBA_MAX_WHEELS * budget_scale() and numba_available() else "numpy"
@@ -633,6 +644,9 @@ def _run_general(
     """Any controller: the closed loop of :func:`~omnikin.simulation.loop.run_closed_loop`, run
     by run on the ideal plant, its metrics written into the kernels' output columns."""
     k_steps = t.size
+    swerve = is_swerve(robot)
+    if swerve:
+        from .swerve_batch import module_spins, swerve_loop_parts
     for i in range(x0.shape[0]):
         ctrl = (
             controller
@@ -647,10 +661,14 @@ def _run_general(
         else:
             target = StaticTarget(tuple(tgt[i]))
             r, rv = np.broadcast_to(tgt[i], (k_steps, 3)), np.zeros((k_steps, 3))
-        plant = IdealPlant(robot, x0[i], dt=dt, integrator=integrator, motor_time_constant=tau)
+        if swerve:
+            model, plant = swerve_loop_parts(robot, x0[i], dt, integrator)
+        else:
+            model = robot
+            plant = IdealPlant(robot, x0[i], dt=dt, integrator=integrator, motor_time_constant=tau)
         try:
             rec = run_closed_loop(
-                robot,
+                model,
                 ctrl,
                 target,
                 plant,
@@ -664,7 +682,8 @@ def _run_general(
             )
         except SimulationError as exc:
             raise SimulationError(f"run {i}: {exc}") from None
-        m = compute_metrics(t, rec.error, rec.wheel_speeds, rel_tol=rel_tol, abs_tol=abs_tol)
+        u = module_spins(rec.wheel_speeds) if swerve else rec.wheel_speeds
+        m = compute_metrics(t, rec.error, u, rel_tol=rel_tol, abs_tol=abs_tol)
         e = rec.error
         band = np.maximum(rel_tol * np.abs(e[0]), abs_tol)
         outside = np.abs(e) > band
@@ -682,7 +701,7 @@ def _run_general(
         if every:
             store[0][i] = rec.pose[::every]
             store[1][i] = rec.error[::every]
-            store[2][i] = rec.wheel_speeds[::every]
+            store[2][i] = u[::every]
             store[3][i] = rec.saturation[::every]
 
 
