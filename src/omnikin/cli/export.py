@@ -154,7 +154,7 @@ def c_code(robot_file, out_dir, double, prefix) -> None:
             f"files are written into a new or empty folder only)"
         )
     check_output_dir(out)
-    robot = load_robot(robot_file)
+    robot = load_robot(robot_file, swerve=True)  # a swerve robot: interop/swerve_c_export.py
     code = to_c(
         robot,
         c_type="double" if double else "float",
@@ -162,8 +162,16 @@ def c_code(robot_file, out_dir, double, prefix) -> None:
         source_name=Path(robot_file).name,
     )
     written = write_c(code, out)
+    kind = "double" if double else "float"
+    from ..kinematics.swerve import is_swerve
+
+    if is_swerve(robot):  # module states, FK, odometry; no Arduino sketch
+        echo(
+            f"wrote {len(written)} files to {printable(out)}: {prefix}.h, {prefix}.c, main.c "
+            f"({robot.n_wheels} swerve modules, {kind})"
+        )
+        return
     echo(
         f"wrote {len(written)} files to {printable(out)}: {prefix}.h, {prefix}.c, main.c, "
-        f"arduino/{prefix}_drive/ ({robot.n_wheels} wheels, "
-        f"{'double' if double else 'float'})"
+        f"arduino/{prefix}_drive/ ({robot.n_wheels} wheels, {kind})"
     )

@@ -46,7 +46,7 @@ from ..formats.escaping import c_comment
 from ..kinematics.robot import Robot
 from .._checks import show
 
-__all__ = ["CCode", "to_c", "write_c", "check_prefix", "C_TYPES"]
+__all__ = ["CCode", "to_c", "write_c", "check_prefix", "c_literal", "c_math", "C_TYPES"]
 
 #: The float types the code can be generated for.
 C_TYPES = ("double", "float")
@@ -110,7 +110,30 @@ def check_prefix(prefix) -> str:
     return prefix
 
 
-def _lit(x: float, c_type: str) -> str:
+def c_literal(x: float, c_type: str) -> str:
+    """``x`` as a C literal of ``c_type`` that reads back exactly (``repr``; ``f`` for float;
+    negative numbers in parentheses).
+
+    Parameters
+    ----------
+    x : float
+        A finite number.
+    c_type : {"double", "float"}
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ConfigError
+        A number that is not finite.
+
+    Examples
+    --------
+    >>> c_literal(-0.25, "float"), c_literal(2, "double")
+    ('(-0.25f)', '2.0')
+    """
     v = float(x)
     if not math.isfinite(v):
         raise ConfigError(f"a matrix entry is {v!r}: cannot be written as C")
@@ -131,8 +154,9 @@ def to_c(
 
     Parameters
     ----------
-    robot : Robot
-        Any omnikin robot (full rank: every robot omnikin builds is).
+    robot : Robot or SwerveRobot
+        Any omnikin robot (full rank: every robot omnikin builds is); a swerve robot gets its
+        module states, forward kinematics and odometry (:mod:`omnikin.interop.swerve_c_export`).
     c_type : {"double", "float"}
         The float type ``T`` of every argument and computation.
     prefix : str
@@ -157,6 +181,12 @@ def to_c(
     >>> "void kiwi_ik_body(const float twist[3], float u[KIWI_N_WHEELS]);" in code.header
     True
     """
+    from ..kinematics.swerve import is_swerve
+
+    if is_swerve(robot):  # module states, FK, odometry: interop/swerve_c_export.py
+        from .swerve_c_export import swerve_to_c
+
+        return swerve_to_c(robot, c_type=c_type, prefix=prefix, source_name=source_name)
     if not isinstance(robot, Robot):
         raise ConfigError(f"robot of type {type(robot).__name__}: must be an omnikin.Robot")
     if c_type not in C_TYPES:
@@ -212,10 +242,28 @@ def write_c(code: CCode, out_dir) -> list[Path]:
     return [out / rel for rel in code.files]
 
 
+_lit = c_literal
+
+
 # ------------------------------------------------------------------------------ the code
 
 
-def _math(c_type: str) -> dict:
+def c_math(c_type: str) -> dict:
+    """The ``<math.h>`` names for ``c_type``: ``{"cos": "cosf", ...}`` for float.
+
+    Parameters
+    ----------
+    c_type : {"double", "float"}
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> c_math("float")["sqrt"]
+    'sqrtf'
+    """
     f = "f" if c_type == "float" else ""
     return {
         "cos": f"cos{f}",
@@ -223,7 +271,12 @@ def _math(c_type: str) -> dict:
         "sqrt": f"sqrt{f}",
         "fabs": f"fabs{f}",
         "fmod": f"fmod{f}",
+        "atan2": f"atan2{f}",
+        "hypot": f"hypot{f}",
     }
+
+
+_math = c_math
 
 
 def _header(robot: Robot, t: str, p: str, source_name: str | None) -> str:
