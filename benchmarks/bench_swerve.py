@@ -37,16 +37,21 @@ def per_call(fn, calls: int = 20000, repeats: int = 7) -> float:
 
 
 def ik_timing() -> None:
-    """Interleaved repeats (a busy machine slows both alike), best repeat of each."""
+    """Interleaved repeats (a busy machine slows both alike), best repeat of each: the
+    ModuleStates path and the control-loop tuple path, each against wpimath from three
+    numbers (ChassisSpeeds built in the call, as a robot program does)."""
     ours_fn = lambda: ROBOT.module_states([1.0, 0.5, 2.0])
+    tuple_fn = lambda: ROBOT.module_states_tuple(1.0, 0.5, 2.0)
     wpi_fn = lambda: KIN.toSwerveModuleStates(ChassisSpeeds(1.0, 0.5, 2.0))
-    ours = wpi = math.inf
+    ours = tup = wpi = math.inf
     for _ in range(15):
         ours = min(ours, per_call(ours_fn, 5000, 1))
+        tup = min(tup, per_call(tuple_fn, 5000, 1))
         wpi = min(wpi, per_call(wpi_fn, 5000, 1))
     print(
-        f"IK one command, 4 modules: omnikin {ours * 1e6:.2f} us, wpimath "
-        f"{wpi * 1e6:.2f} us, ratio omnikin/wpimath {ours / wpi:.2f}"
+        f"IK one command, 4 modules: wpimath toSwerveModuleStates {wpi * 1e6:.2f} us; omnikin "
+        f"module_states_tuple {tup * 1e6:.2f} us (ratio omnikin/wpimath {tup / wpi:.2f}), "
+        f"module_states -> ModuleStates {ours * 1e6:.2f} us (ratio {ours / wpi:.2f})"
     )
 
 

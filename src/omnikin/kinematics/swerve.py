@@ -276,7 +276,16 @@ class SwerveRobot:
     [135.0, 45.0, -135.0, -45.0]
     """
 
-    __slots__ = ("__weakref__", "_a", "_a_pinv", "_fast_rows", "_modules", "_n", "_name")
+    __slots__ = (
+        "__weakref__",
+        "_a",
+        "_a_pinv",
+        "_fast_rows",
+        "_fast_tuple",
+        "_modules",
+        "_n",
+        "_name",
+    )
 
     def __init__(self, modules: Iterable[SwerveModule], *, name: str | None = None) -> None:
         modules = tuple(modules)
@@ -310,6 +319,7 @@ class SwerveRobot:
         self._a = readonly(self._matrix(pos))
         self._a_pinv = readonly(np.linalg.pinv(self._a))
         self._fast_rows = None  # the one-command kernel, built on first use
+        self._fast_tuple = None  # module_states_tuple's kernel (kinematics/swerve_fast.py)
         self._n = len(modules)
 
     @staticmethod
@@ -488,6 +498,61 @@ class SwerveRobot:
         moving = surface > rest_speed
         angles = np.where(moving, angles, _wrap(prev))
         return ModuleStates(surface / self.radii, angles)
+
+    def module_states_tuple(
+        self, vx: float, vy: float, omega: float, previous_angles=None
+    ) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """The control-loop form of :meth:`module_states`: one body twist as three numbers in,
+        ``(speeds, angles)`` out — two tuples of n floats, no array made.
+
+        Meant for a robot program's loop (robotpy's ``robotPeriodic``, 50–250 times a second):
+        faster than robotpy-wpimath's ``toSwerveModuleStates`` (``python
+        benchmarks/bench_swerve.py``).  The inputs are checked (plain real and finite numbers;
+        else :meth:`module_states`' error); the arithmetic is :meth:`module_states`'.
+
+        Parameters
+        ----------
+        vx, vy : float
+            Body velocity (v_x, v_y) [m/s].
+        omega : float
+            Rotation rate ω [rad/s].
+        previous_angles : tuple or list of float, optional
+            Each module's angle now [rad]; a module at rest keeps it (default: 0).
+
+        Returns
+        -------
+        speeds : tuple of float
+            Wheel spin |w_i|/r_i ≥ 0 [rad/s], in the robot's module order.
+        angles : tuple of float
+            Module angles [rad] in (−π, π].
+
+        Raises
+        ------
+        GeometryError
+            An input that is not a finite real number, or previous angles of the wrong size.
+
+        Examples
+        --------
+        >>> robot = SwerveRobot.square(0.3, radius=0.05)
+        >>> speeds, angles = robot.module_states_tuple(0.0, 1.0, 0.0)
+        >>> [round(s, 9) for s in speeds], [round(math.degrees(a), 9) for a in angles]
+        ([20.0, 20.0, 20.0, 20.0], [90.0, 90.0, 90.0, 90.0])
+        >>> robot.module_states_tuple(0.0, 0.0, 0.0, (0.5, 0.5, -1.0, 1.0))[1]   # at rest: kept
+        (0.5, 0.5, -1.0, 1.0)
+        """
+        f = self._fast_tuple
+        if f is None:
+            from .swerve_fast import tuple_module_states
+
+            f = self._fast_tuple = tuple_module_states(self._modules, REST_SPEED)
+        out = f(vx, vy, omega, previous_angles)
+        if out is None:  # the general path: its checks and errors
+            s = self.module_states(
+                [vx, vy, omega],
+                previous_angles=None if previous_angles is None else list(previous_angles),
+            )
+            return tuple(s.speeds.tolist()), tuple(s.angles.tolist())
+        return out
 
     def _one_command(self, twist) -> ModuleStates | None:
         """The fast path of :meth:`module_states` for one body twist given as a list or tuple
