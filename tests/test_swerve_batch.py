@@ -98,3 +98,135 @@ def test_what_a_swerve_batch_cannot_do_is_refused(kwargs, message):
             0.01,
             **kwargs,
         )
+
+
+# ------------------------------------------------------------------------------------ studies
+STUDY_EXAMPLE = omnikin.data.example_path("studies") / "swerve_gain_steering.yaml"
+EIGHT = omnikin.data.example_path("scenarios") / "swerve_square_eight.yaml"
+
+
+def _study(tmp_path, parameters, duration=16.0, **extra):
+    import yaml
+
+    scenario = yaml.safe_load(EIGHT.read_text())
+    scenario["robot"] = str(omnikin.data.example_path("robots") / "swerve_square.yaml")
+    scenario["duration"] = duration
+    (tmp_path / "eight.yaml").write_text(yaml.safe_dump(scenario))
+    data = {
+        "name": "swerve test",
+        "scenario": "eight.yaml",
+        "parameters": parameters,
+        "metrics": ["mean_error", "final_error", "peak_wheel_speed", "settling_time"],
+        **extra,
+    }
+    p = tmp_path / "study.yaml"
+    p.write_text(yaml.safe_dump(data))
+    return p
+
+
+def test_a_study_over_a_swerve_robot_runs_each_case_as_simulate(tmp_path):
+    import dataclasses
+
+    from omnikin.formats.scenario import load_scenario
+    from omnikin.study.run import run_study
+    from omnikin.study.spec import load_study
+
+    path = _study(
+        tmp_path,
+        {"controller.gain": {"grid": [1.0, 3.0]}, "steering_rate_limit": {"grid": [3.0, 20.0]}},
+        duration=3.0,  # a short run: the first 3 s of the eight
+    )
+    study = load_study(path)
+    assert study.engine == "swerve" and study.n_cases == 4
+    run = run_study(study, tmp_path / "out")
+    assert run.n_failed == 0
+    base = load_scenario(EIGHT)
+    for k in range(4):
+        gain, rate = run.table["controller.gain"][k], run.table["steering_rate_limit"][k]
+        robot = SwerveRobot(
+            [dataclasses.replace(m, steering_rate_limit=rate) for m in base.robot.modules]
+        )
+        res = omnikin.simulate(
+            robot,
+            ExponentialController(gain),
+            base.target,
+            base.initial_pose,
+            3.0,
+            base.dt,
+            wheel_speed_limit=base.wheel_speed_limit,
+        )
+        m = res.metrics()
+        assert run.table["mean_error"][k] == pytest.approx(m.iae / 3.0, rel=TOL)
+        assert run.table["peak_wheel_speed"][k] == pytest.approx(m.peak_wheel_speed, rel=TOL)
+        assert run.table["final_error"][k] == pytest.approx(
+            float(np.hypot(*res.error[-1, :2])), rel=TOL
+        )
+    # a faster steering servo tracks better at either gain
+    err = {
+        (g, r): e
+        for g, r, e in zip(
+            run.table["controller.gain"], run.table["steering_rate_limit"], run.table["mean_error"]
+        )
+    }
+    assert err[(1.0, 20.0)] < err[(1.0, 3.0)] and err[(3.0, 20.0)] < err[(3.0, 3.0)]
+
+
+def test_the_example_swerve_study_reads_as_written():
+    from omnikin.study.spec import load_study
+
+    study = load_study(STUDY_EXAMPLE)
+    assert study.engine == "swerve" and study.n_cases == 9
+    assert [p.name for p in study.parameters] == ["controller.gain", "steering_rate_limit"]
+    assert study.cost == 9 * 1600 * 4
+
+
+@pytest.mark.parametrize(
+    "parameters, extra, message",
+    [
+        (
+            {"wheels[*].x": {"grid": [0.2, 0.3]}},
+            {},
+            r"parameters\.wheels\[\*\]\.x: a swerve "
+            r"robot's module layout is not varied by a study",
+        ),
+        (
+            {"motor_time_constant": {"grid": [0.01]}},
+            {},
+            r"parameters\.motor_time_constant: not "
+            r"modelled for a swerve robot",
+        ),
+        (
+            {"steering_rate_limit": {"grid": [0, 4]}},
+            {},
+            r"steering_rate_limit\.grid\[0\] = 0: "
+            r"must be > 0",
+        ),
+        (
+            {"controller.gain": {"grid": [1.0]}},
+            {"plant": "physics"},
+            r"plant: a swerve robot's "
+            r"study runs on the ideal swerve plant",
+        ),
+    ],
+    ids=["module-layout", "motor-lag", "zero-rate", "physics"],
+)
+def test_what_a_swerve_study_cannot_vary_is_refused(tmp_path, parameters, extra, message):
+    from omnikin.errors import ConfigError
+    from omnikin.study.spec import load_study
+
+    with pytest.raises(ConfigError, match=message):
+        load_study(_study(tmp_path, parameters, **extra))
+
+
+def test_steering_rate_limit_is_only_for_swerve_robots(tmp_path):
+    from omnikin.errors import ConfigError
+    from omnikin.study.spec import load_study
+
+    path = _study(
+        tmp_path,
+        {"steering_rate_limit": {"grid": [4.0]}},
+        robot=str(omnikin.data.example_path("robots") / "four_mecanum.yaml"),
+    )
+    # the base scenario keeps its own steering_rate_limit key: refused for a mecanum robot
+    with pytest.raises(ConfigError, match=r"steering_rate_limit: only for a robot of swerve"):
+        load_study(path)

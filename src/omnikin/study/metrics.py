@@ -108,6 +108,12 @@ def top_speed_slowest(robot, wheel_speed_limit: float) -> tuple[float, float]:
 
 def design_metrics(robot, wheel_speed_limit: float | None, names) -> dict[str, float]:
     """The design metrics among ``names`` for one robot."""
+    from ..kinematics.swerve import is_swerve
+
+    if is_swerve(robot):
+        from .swerve import swerve_design_metrics
+
+        return swerve_design_metrics(robot, wheel_speed_limit, names)
     out = {}
     if "top_speed_slowest" in names:
         out["top_speed_slowest"] = (

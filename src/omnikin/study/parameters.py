@@ -63,6 +63,7 @@ FAMILIES = {
     "target": "target." + "|".join(POSE_FIELDS) + " (static targets)",
     "wheel_speed_limit": "wheel_speed_limit [rad/s]",
     "motor_time_constant": "motor_time_constant [s]",
+    "steering_rate_limit": "steering_rate_limit [rad/s] (swerve robots)",
     **SENSING_FAMILIES,
 }
 #: Names that are no family but read like one: the family to use instead.
@@ -121,7 +122,7 @@ def is_grouping(p: Parameter) -> bool:
     (per-run gains are numbers)."""
     return (
         is_geometry(p)
-        or p.family in ("wheel_speed_limit", "motor_time_constant")
+        or p.family in ("wheel_speed_limit", "motor_time_constant", "steering_rate_limit")
         or (p.family == "controller" and p.integer)
     )
 
@@ -211,6 +212,12 @@ def _locate(
         return (family, field, None)
     if name in ("wheel_speed_limit", "motor_time_constant"):
         return (name, name, None)
+    if name == "steering_rate_limit":  # study/swerve.py
+        from ..kinematics.swerve import is_swerve
+
+        if not is_swerve(robot):
+            return f.fail("only for a robot of swerve modules (type: swerve)")
+        return (name, name, None)
     return f.fail(f"unknown parameter; accepted: {_known_names()}")
 
 
@@ -235,6 +242,14 @@ def parse_parameter(
     where = _locate(name, f, robot, controller, static_target, scenario, plant)
     if not isinstance(where, tuple):
         raise where
+    from ..kinematics.swerve import is_swerve
+
+    if is_swerve(robot):  # what a swerve study varies: study/swerve.py
+        from .swerve import refusal
+
+        why = refusal(where[0], plant)
+        if why is not None:
+            raise f.fail(why)
     p = _parse_values(name, spec, f, robot, where)
     if p.family == "controller" and controller_fields(controller)[p.field]:
         p = dataclasses.replace(p, integer=True)
@@ -317,7 +332,8 @@ def _parse_values(name, spec, f: Field, robot: Robot, where) -> Parameter:
 
 def _value(f: Field, v, field: str) -> float:
     x = f.number(v, limit=1e6)
-    if field in ("radius", "wheel_speed_limit", "motor_time_constant", "gain", "kp") and x <= 0:
+    positive = ("radius", "wheel_speed_limit", "motor_time_constant", "gain", "kp")
+    if field in positive + ("steering_rate_limit",) and x <= 0:
         raise f.error(v, "must be > 0")
     if field == "ki" and x < 0:
         raise f.error(v, "must be >= 0")
@@ -345,6 +361,12 @@ def random_draws(p: Parameter, seed: int, samples: int) -> np.ndarray:
 # ----------------------------------------------------------------------------- applying a case
 def case_robot(base: Robot, params: Mapping[str, float], parameters) -> Robot:
     """The base robot with the case's wheel values; raises :class:`~omnikin.GeometryError`."""
+    from ..kinematics.swerve import is_swerve
+
+    if is_swerve(base):  # its steering rate limit: study/swerve.py
+        from .swerve import swerve_case_robot
+
+        return swerve_case_robot(base, params, parameters)
     rows = [
         {"x": w.x, "y": w.y, "alpha": w.alpha, "beta": w.beta, "radius": w.radius}
         for w in base.wheels

@@ -47,6 +47,8 @@ def check_cost(
             "physics": "the physics plant",
             "sensing": "a sensing study (one closed loop per case, about 3e4 wheel-steps/s "
             "per core)",
+            "swerve": "a swerve study (the swerve plant run by run, about 5e3 wheel-steps/s "
+            "per core)",
         }[study.engine]
         raise SimulationError(
             f"{study.source}: {n} cases x {steps} steps x {wheels} wheels = "

@@ -77,7 +77,7 @@ MAX_SAMPLES = 1_000_000
 DEFAULT_CHUNK_SIZE = {"ideal": 4096, "physics": 1, "sensing": 8}
 #: Default bound on cases × steps × wheels, by engine (``--budget``): the batch engine runs about
 #: 1e8 wheel-steps/s, one closed loop with sensing (a Python loop) 3e4, the MuJoCo loop 1e4.
-DEFAULT_BUDGET = {"ideal": 1e11, "physics": 5e7, "sensing": 1e8}
+DEFAULT_BUDGET = {"ideal": 1e11, "physics": 5e7, "sensing": 1e8, "swerve": 2e7}
 
 _KEYS = (
     "name",
@@ -139,6 +139,12 @@ class Chunk:
 
 def robot_mapping(robot) -> dict:
     """A robot as an inline robot-file mapping (angles in radians, exact floats)."""
+    from ..kinematics.swerve import is_swerve
+
+    if is_swerve(robot):  # study/swerve.py
+        from .swerve import swerve_robot_mapping
+
+        return swerve_robot_mapping(robot)
     data = {
         "wheels": [
             {"x": w.x, "y": w.y, "alpha_rad": w.alpha, "beta_rad": w.beta, "radius": w.radius}
@@ -203,6 +209,10 @@ class Study:
         or ``"physics"`` (one MuJoCo loop per case): the key of the defaults by engine."""
         if self.plant == "physics":
             return "physics"
+        from ..kinematics.swerve import is_swerve
+
+        if is_swerve(self.base.robot):  # the swerve plant, run by run (study/swerve.py)
+            return "swerve"
         return "sensing" if self.sensing else "ideal"
 
     @property
@@ -347,7 +357,7 @@ def _resolve_base(m: Mapping, f: Field, base_dir: Path) -> tuple[Scenario, dict,
         raise ConfigError(f"{ssrc}: must be a mapping (key: value)")
     data = dict(data)
     if "robot" in m:
-        robot = robot_from_field(m["robot"], f / "robot", base_dir)
+        robot = robot_from_field(m["robot"], f / "robot", base_dir, swerve=True)
         data["robot"] = robot_mapping(robot)
     elif "robot" not in data:
         raise f.fail("the scenario names no robot: give robot: (a file or a mapping)")
@@ -392,6 +402,12 @@ def study_from_mapping(
         Path(source).stem if m.get("name") is None else (f / "name").string(m["name"], max_len=200)
     )
     plant, physics = _plant(m.get("plant"), f, scenario)
+    from ..kinematics.swerve import is_swerve
+
+    if is_swerve(scenario.robot) and plant != "ideal":
+        raise (f / "plant").fail(
+            "a swerve robot's study runs on the ideal swerve plant (plant: ideal)"
+        )
     from ..sensing.pipeline import check_sensing
 
     try:  # what simulate refuses (sensors without an estimator): refused before any case

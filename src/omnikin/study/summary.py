@@ -198,12 +198,14 @@ def pareto_figure(study, table, summary: dict):
 
 
 def best_design_region(study, summary: dict):
-    """(robot, :class:`~omnikin.FeasibleRegion`) of the best case, or None when no case is ok or
-    the study has no wheel-speed limit."""
+    """(robot, :class:`~omnikin.FeasibleRegion`) of the best case, or None when no case is ok,
+    the study has no wheel-speed limit or its robot is a swerve robot."""
     from ..kinematics.feasibility import feasible_region
     from .parameters import case_robot
 
-    if not summary["best"]:
+    from ..kinematics.swerve import is_swerve
+
+    if not summary["best"] or is_swerve(study.base.robot):  # swerve: `omnikin limits` draws it
         return None
     params = {p.name: summary["best"][0][p.name] for p in study.parameters}
     limit = params.get("wheel_speed_limit", study.base.wheel_speed_limit)
