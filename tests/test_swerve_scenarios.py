@@ -271,3 +271,53 @@ def test_a_static_swerve_scenario_gets_there(tmp_path):
     res = load_scenario(path).run()
     assert isinstance(res.target, StaticTarget)
     assert np.linalg.norm(res.error[-1]) < 1e-6
+
+
+def test_omnikin_simulate_logs_a_swerve_run_as_mcap(capsys, tmp_path):
+    pytest.importorskip("mcap")
+    from mcap.reader import make_reader
+
+    log = tmp_path / "run.mcap"
+    status, out, err = _run(
+        capsys, "simulate", EIGHT, "--out", tmp_path, "--log", log, "--log-every", 100
+    )
+    assert status == 0 and err == "" and log.exists()
+    res = load_scenario(EIGHT).run()
+    with open(log, "rb") as fh:
+        summary = make_reader(fh).get_summary()
+        counts = {
+            c.topic: summary.statistics.channel_message_counts[i]
+            for i, c in summary.channels.items()
+        }
+    assert counts["/omnikin/modules"] == counts["/omnikin/wheels"] == 17  # every 100th + last
+    with open(log, "rb") as fh:
+        msgs = [
+            json.loads(m.data)
+            for _, _, m in make_reader(fh).iter_messages(
+                topics=["/omnikin/modules", "/omnikin/scene"]
+            )
+        ]
+    scene = next(m for m in msgs if "entities" in m)
+    assert [e["id"] for e in scene["entities"]][:5] == [
+        "body",
+        "module_1",
+        "module_2",
+        "module_3",
+        "module_4",
+    ]
+    modules = [m for m in msgs if "angle" in m]
+    assert modules[0]["name"] == ["M1", "M2", "M3", "M4"]
+    assert len(modules) == 17
+    for j, k in enumerate(list(range(0, 1600, 100)) + [1599]):
+        assert modules[j]["angle"] == res.module_angles[k].tolist()
+        assert modules[j]["speed"] == res.wheel_speeds[k].tolist()
+
+
+def test_a_ros2_bag_of_a_swerve_run_is_refused_before_the_run(capsys, tmp_path):
+    pytest.importorskip("rosbags")
+    status, out, err = _run(
+        capsys, "simulate", EIGHT, "--out", tmp_path / "o", "--log", tmp_path / "run.bag"
+    )
+    assert status == 2 and out == "" and err.count("\n") == 1
+    assert "a swerve robot's run is logged as MCAP (NAME.mcap)" in err
+    assert not (tmp_path / "o").exists() and not (tmp_path / "run.bag").exists()

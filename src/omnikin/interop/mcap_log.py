@@ -19,6 +19,8 @@ topic                 schema                    what
 ``/omnikin/state``    omnikin.State             x, y, θ, the reference, e = x − x*, saturation:
                                                 the CSV's columns, for the Plot panel
 ``/omnikin/wheels``   omnikin.WheelSpeeds       wheel names W1..Wn and spin u [rad/s]
+``/omnikin/modules``  omnikin.ModuleStates      a swerve run only: M1..Mn, spin [rad/s], angle
+                                                [rad] before each step
 ``/omnikin/path``     foxglove.PosesInFrame     the robot's whole path (one message at t0)
 ``/omnikin/target_path`` foxglove.PosesInFrame  the reference path (one message at t0)
 ``/omnikin/scene``    foxglove.SceneUpdate      the robot drawn in base_link (body outline,
@@ -47,6 +49,7 @@ __all__ = [
     "McapUnavailableError",
     "MCAP_TOPICS",
     "ESTIMATE_TOPICS",
+    "MODULE_TOPICS",
     "SCHEMAS",
     "write_mcap",
     "yaw_quaternion",
@@ -263,6 +266,15 @@ SCHEMAS = {
 #: (``omnikin.simulation.metrics.SLIP_CODES``); the estimate is also a ``/tf`` frame
 #: ``<base_frame>_estimate``.
 ESTIMATE_TOPICS = {"/omnikin/estimate": "omnikin.Estimate"}
+#: The topic a swerve robot's run adds: module names M1..Mn, spin [rad/s], angle [rad].
+MODULE_TOPICS = {"/omnikin/modules": "omnikin.ModuleStates"}
+SCHEMAS["omnikin.ModuleStates"] = _obj(
+    "omnikin.ModuleStates",
+    timestamp=_TIME,
+    name=_array(_STR),
+    speed=_array(_NUM),
+    angle=_array(_NUM),
+)
 
 
 # ----------------------------------------------------------------------------------- messages
@@ -391,6 +403,61 @@ def _robot_entities(robot: Robot, ns: int, base_frame: str) -> list[dict]:
     return entities
 
 
+def _swerve_entities(robot, angles, ns: int, base_frame: str) -> list[dict]:
+    """A swerve robot in base_link: the outline through the modules, a heading arrow, and each
+    module as a wheel box at its angle at t0 with its drive arrow and label."""
+    pos = robot.positions
+    length = max(robot.characteristic_length, 1e-3)
+    z = float(np.mean(robot.radii))
+    order = np.argsort(np.arctan2(pos[:, 1], pos[:, 0]))
+    outline = {
+        "type": 1,
+        "pose": _pose(0, 0, 0),
+        "thickness": 0.02 * length,
+        "scale_invariant": False,
+        "points": [_vec(pos[i, 0], pos[i, 1], z) for i in order],
+        "color": _color(0.85, 0.45, 0.1),
+        "colors": [],
+        "indices": [],
+    }
+    heading = {
+        "pose": _pose(0, 0, 0, z),
+        "shaft_length": 0.6 * length,
+        "shaft_diameter": 0.03 * length,
+        "head_length": 0.15 * length,
+        "head_diameter": 0.08 * length,
+        "color": _color(0.85, 0.45, 0.1),
+    }
+    entities = [_entity(ns, base_frame, "body", lines=[outline], arrows=[heading])]
+    for i, m in enumerate(robot.modules):
+        a = float(angles[i])
+        wheel = {
+            "pose": _pose(m.x, m.y, a, m.radius),
+            "size": _vec(2 * m.radius, 0.5 * m.radius, 2 * m.radius),
+            "color": _color(0.15, 0.15, 0.15, 0.9),
+        }
+        drive = {
+            "pose": _pose(m.x, m.y, a, 2.05 * m.radius),
+            "shaft_length": 1.5 * m.radius,
+            "shaft_diameter": 0.15 * m.radius,
+            "head_length": 0.5 * m.radius,
+            "head_diameter": 0.35 * m.radius,
+            "color": _color(0.2, 0.5, 0.95),
+        }
+        label = {
+            "pose": _pose(m.x, m.y, 0.0, 2.6 * m.radius),
+            "billboard": True,
+            "font_size": 14.0,
+            "scale_invariant": True,
+            "color": _color(1, 1, 1),
+            "text": f"M{i + 1} (swerve)",
+        }
+        entities.append(
+            _entity(ns, base_frame, f"module_{i + 1}", cubes=[wheel], arrows=[drive], texts=[label])
+        )
+    return entities
+
+
 def _target_entity(robot: Robot, ns: int, target_frame: str) -> dict:
     length = max(robot.characteristic_length, 1e-3)
     arrow = {
@@ -510,14 +577,24 @@ def write_mcap(
     ...        for i, c in summary.channels.items())[:3]                   # and the last
     [('/omnikin/path', 1), ('/omnikin/scene', 1), ('/omnikin/state', 11)]
     """
+    from ..kinematics.swerve import is_swerve
+
     robot = getattr(result, "robot", None)
+    swerve = is_swerve(robot)  # a swerve run: modules drawn at their angles, /omnikin/modules
     for attr in ("t", "pose", "reference", "error", "wheel_speeds", "saturation"):
         if not hasattr(result, attr):
             raise SimulationError(
                 f"result = {type(result).__name__}: must be a SimulationResult (no {attr!r})"
             )
-    if not isinstance(robot, Robot):
+    if not isinstance(robot, Robot) and not swerve:
         raise SimulationError("result.robot: must be an omnikin.Robot")
+    angles = None
+    if swerve:
+        angles = np.asarray(getattr(result, "module_angles", None), dtype=float)
+        if angles.shape != (np.shape(result.t)[0], robot.n_modules):
+            raise SimulationError(
+                "result.module_angles: a swerve run's module angles (K, n) are needed"
+            )
     if isinstance(every, bool) or not isinstance(every, int) or every < 1:
         raise SimulationError(f"every = {show(every)}: must be an integer >= 1")
     if (
@@ -571,7 +648,7 @@ def write_mcap(
         idx = np.append(idx, k - 1)
     start_ns = int(round(start_time * 1e9))
     stamps = [start_ns + int(round(float(t[i]) * 1e9)) for i in idx]
-    names = [f"W{i + 1}" for i in range(robot.n_wheels)]
+    names = [f"{'M' if swerve else 'W'}{i + 1}" for i in range(robot.n_wheels)]
     path_idx = (
         idx
         if idx.size <= MAX_PATH_POSES
@@ -584,7 +661,11 @@ def write_mcap(
         channels = {}
         est = getattr(result, "estimate", None)
         est = None if est is None else np.asarray(est, dtype=float)
-        topics = dict(MCAP_TOPICS) | (ESTIMATE_TOPICS if est is not None else {})
+        topics = (
+            dict(MCAP_TOPICS)
+            | (ESTIMATE_TOPICS if est is not None else {})
+            | (MODULE_TOPICS if swerve else {})
+        )
         for topic, schema_name in topics.items():
             schema_id = writer.register_schema(
                 name=schema_name,
@@ -607,7 +688,11 @@ def write_mcap(
             {
                 "deletions": [],
                 "entities": (
-                    _robot_entities(robot, t0, base_frame)
+                    (
+                        _swerve_entities(robot, angles[0], t0, base_frame)
+                        if swerve
+                        else _robot_entities(robot, t0, base_frame)
+                    )
                     + [_target_entity(robot, t0, target_frame)]
                 ),
             },
@@ -669,6 +754,17 @@ def write_mcap(
                 ns,
                 {"timestamp": stamp, "name": names, "velocity": [float(v) for v in u[i]]},
             )
+            if swerve:
+                add(
+                    "/omnikin/modules",
+                    ns,
+                    {
+                        "timestamp": stamp,
+                        "name": names,
+                        "speed": [float(v) for v in u[i]],
+                        "angle": [float(v) for v in angles[i]],
+                    },
+                )
             if est is not None:
                 add(
                     "/omnikin/estimate",
