@@ -149,9 +149,7 @@ def test_absurd_radius_is_refused(tmp_path):
 def test_the_examples_raise_no_unit_or_roller_warning(path):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        (load_robot if path.parent == ROBOTS else load_scenario)(
-            path, **({"swerve": True} if path.parent == ROBOTS else {})
-        )
+        (load_robot if path.parent == ROBOTS else load_scenario)(path, swerve=True)
 
 
 # --------------------------------------------------------------------------- bare omnikin

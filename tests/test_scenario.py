@@ -43,7 +43,7 @@ def test_the_examples_are_there():
 
 @pytest.mark.parametrize("path", SCENARIOS, ids=[p.stem for p in SCENARIOS])
 def test_every_example_loads_and_runs(path):
-    sc = load_scenario(path)
+    sc = load_scenario(path, swerve=True)  # swerve_square_eight: tests/test_swerve_scenarios.py
     assert isinstance(sc, Scenario) and sc.name
     res = sc.run()
     assert res.t.size == round(sc.duration / sc.dt)

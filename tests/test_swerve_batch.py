@@ -140,7 +140,7 @@ def test_a_study_over_a_swerve_robot_runs_each_case_as_simulate(tmp_path):
     assert study.engine == "swerve" and study.n_cases == 4
     run = run_study(study, tmp_path / "out")
     assert run.n_failed == 0
-    base = load_scenario(EIGHT)
+    base = load_scenario(EIGHT, swerve=True)
     for k in range(4):
         gain, rate = run.table["controller.gain"][k], run.table["steering_rate_limit"][k]
         robot = SwerveRobot(

@@ -135,7 +135,7 @@ def test_a_swerve_result_csv_has_the_module_angles():
 
 # ---------------------------------------------------------------------------- scenario files
 def test_the_example_scenario_reads_as_written():
-    sc = load_scenario(EIGHT)
+    sc = load_scenario(EIGHT, swerve=True)
     assert isinstance(sc.robot, SwerveRobot) and sc.robot.n_modules == 4
     np.testing.assert_array_equal(sc.robot.steering_rate_limits, [8.0] * 4)  # file says 12
     assert sc.wheel_speed_limit == 40.0 and sc.controller == ExponentialController(2.0)
@@ -144,7 +144,7 @@ def test_the_example_scenario_reads_as_written():
 
 
 def test_the_example_scenario_follows_the_eight_within_its_limits():
-    sc = load_scenario(EIGHT)
+    sc = load_scenario(EIGHT, swerve=True)
     res = sc.run()
     assert res.t.size == 1600
     # every module spins at most 40 rad/s, steers at most 8 rad/s
@@ -209,7 +209,7 @@ def test_bad_swerve_scenarios_are_refused_in_one_line_and_nothing_is_written(
 ):
     path = _scenario(tmp_path, **changes)
     with pytest.raises(ConfigError, match="^" + __import__("re").escape(f"{path}: {message}")):
-        load_scenario(path)
+        load_scenario(path, swerve=True)
     out_dir = tmp_path / "out"
     for command in ("simulate", "compare"):
         status, out, err = _run(capsys, command, path, "--out", out_dir)
@@ -221,7 +221,7 @@ def test_bad_swerve_scenarios_are_refused_in_one_line_and_nothing_is_written(
 def test_the_gain_check_runs_on_the_swerve_command(tmp_path):
     path = _scenario(tmp_path, controller={"type": "exponential", "gain": 250.0})
     with pytest.raises(ConfigError, match=rf"^{path}: controller: .*gain"):
-        load_scenario(path)
+        load_scenario(path, swerve=True)
 
 
 # ----------------------------------------------------------------------------- command line
@@ -233,7 +233,7 @@ def test_omnikin_simulate_writes_the_run_of_the_library(capsys, tmp_path):
         "swerve_square_eight.csv",
         "swerve_square_eight.metrics.json",
     ]
-    res = load_scenario(EIGHT).run()
+    res = load_scenario(EIGHT, swerve=True).run()
     text = (tmp_path / "swerve_square_eight.csv").read_text()
     assert text == res.to_csv_text()
     header = text.split("\n", 1)[0].split(",")
@@ -254,7 +254,7 @@ def test_omnikin_compare_runs_the_papers_laws_on_a_swerve_robot(capsys, tmp_path
     ]
     doc = json.loads((tmp_path / "swerve_square_eight.compare.json").read_text())
     rows = {r["controller"]: r for r in doc["rows"]}
-    sc = load_scenario(EIGHT)
+    sc = load_scenario(EIGHT, swerve=True)
     for name, law in (("exponential", sc.controller), ("pi", PIController(0.8, 0.4))):
         res = sc.with_controller(law).run()
         assert rows[name]["peak_wheel_speed"] == float(res.wheel_speeds.max()) <= 40.0
@@ -268,7 +268,7 @@ def test_a_static_swerve_scenario_gets_there(tmp_path):
         target={"type": "static", "x": 1.0, "y": -0.5, "theta_deg": 90},
         duration=10,
     )
-    res = load_scenario(path).run()
+    res = load_scenario(path, swerve=True).run()
     assert isinstance(res.target, StaticTarget)
     assert np.linalg.norm(res.error[-1]) < 1e-6
 
@@ -282,7 +282,7 @@ def test_omnikin_simulate_logs_a_swerve_run_as_mcap(capsys, tmp_path):
         capsys, "simulate", EIGHT, "--out", tmp_path, "--log", log, "--log-every", 100
     )
     assert status == 0 and err == "" and log.exists()
-    res = load_scenario(EIGHT).run()
+    res = load_scenario(EIGHT, swerve=True).run()
     with open(log, "rb") as fh:
         summary = make_reader(fh).get_summary()
         counts = {
@@ -321,3 +321,17 @@ def test_a_ros2_bag_of_a_swerve_run_is_refused_before_the_run(capsys, tmp_path):
     assert status == 2 and out == "" and err.count("\n") == 1
     assert "a swerve robot's run is logged as MCAP (NAME.mcap)" in err
     assert not (tmp_path / "o").exists() and not (tmp_path / "run.bag").exists()
+
+
+def test_without_swerve_support_a_swerve_scenario_is_refused_naming_the_field(capsys, tmp_path):
+    robot_file = EIGHT.parent / "../robots/swerve_square.yaml"  # as the scenario names it
+    message = (
+        f"{EIGHT}: robot: {robot_file}: wheels[0].type = 'swerve': a swerve robot; this takes "
+        f"omni/mecanum robots only"
+    )
+    with pytest.raises(ConfigError, match="^" + __import__("re").escape(message)):
+        load_scenario(EIGHT)
+    out_file = tmp_path / "a.gif"
+    status, out, err = _run(capsys, "animate", EIGHT, "--out", out_file)  # animate: not swerve
+    assert status == 2 and out == "" and err.count("\n") == 1
+    assert err.startswith(f"omnikin: error: {message}") and not out_file.exists()

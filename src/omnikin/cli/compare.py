@@ -94,7 +94,7 @@ def compare(
         limits["wheel_acceleration_limit"] = _one(
             wheel_acceleration_limit(accel_text), "--wheel-acceleration-limit"
         )
-    scenario = load_scenario(scenario_file)
+    scenario = load_scenario(scenario_file, swerve=True)
     if limits:
         scenario = dataclasses.replace(scenario, **limits)
     for name in names:  # refuse a bad name before any run

@@ -115,7 +115,7 @@ def simulate(
             )
         check_output_dir(log_file, "--log", file=True)
         require_mcap()
-    scenario = load_scenario(scenario_file)
+    scenario = load_scenario(scenario_file, swerve=True)
     if bag and getattr(scenario.robot, "kind", None) == "swerve":  # before the run
         raise click.BadParameter(
             f"{log_file!r}: a swerve robot's run is logged as MCAP (NAME.mcap); the ROS 2 bag "

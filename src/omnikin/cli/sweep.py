@@ -175,7 +175,7 @@ def sweep(
     for name, v in (("--rel-tol", rel_tol), ("--abs-tol", abs_tol)):
         if not (math.isfinite(v) and v > 0):
             raise click.BadParameter(f"{show(v)}: must be a finite number > 0", param_hint=name)
-    scenario = load_scenario(scenario_file)
+    scenario = load_scenario(scenario_file, swerve=True)
     axes = _axes(scenario.controller, lam, kp, ki)
     n_points = math.prod(v.size for v in axes.values())
     if n_points > MAX_POINTS:

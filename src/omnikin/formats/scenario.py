@@ -311,9 +311,11 @@ def robot_from_field(raw, f: Field, base_dir: Path | None = None, *, swerve: boo
 
 
 def scenario_from_mapping(
-    data, source: str = "<scenario>", base_dir: Path | None = None
+    data, source: str = "<scenario>", base_dir: Path | None = None, *, swerve: bool = False
 ) -> Scenario:
-    """Build a :class:`Scenario` from parsed YAML; robot paths are relative to ``base_dir``."""
+    """Build a :class:`Scenario` from parsed YAML; robot paths are relative to ``base_dir``.
+    ``swerve=True`` accepts a robot of swerve modules (:mod:`omnikin.formats.swerve_scenario`;
+    refused otherwise, naming the field, as :func:`load_robot` does)."""
     f = Field(source)
     if isinstance(data, Mapping) and "robot" not in data and {"wheels", "preset"} & set(data):
         raise f.fail(
@@ -327,7 +329,7 @@ def scenario_from_mapping(
         required=("robot", "controller", "target", "initial_pose", "duration", "dt"),
         optional=_KEYS + _SENSING_KEYS + _SWERVE_KEYS,
     )
-    robot = robot_from_field(m["robot"], f / "robot", base_dir, swerve=True)
+    robot = robot_from_field(m["robot"], f / "robot", base_dir, swerve=swerve)
     from ..kinematics.swerve import is_swerve
     from .swerve_scenario import check_swerve_scenario, command_model, swerve_robot_for
 
@@ -541,7 +543,7 @@ def sensing_from_mapping(m, f: Field, robot: Robot, dt: float) -> dict:
     return out
 
 
-def load_scenario(path) -> Scenario:
+def load_scenario(path, *, swerve: bool = False) -> Scenario:
     """Read a scenario file (safe YAML).
 
     Parameters
@@ -549,6 +551,8 @@ def load_scenario(path) -> Scenario:
     path : str or path-like
         The scenario file: robot, controller, target, initial pose, duration, dt, limits,
         sensing (docs/robot-files.md).
+    swerve : bool
+        Accept a robot of swerve modules (it runs on the ideal swerve plant; docs/swerve.md).
 
     Returns
     -------
@@ -568,4 +572,4 @@ def load_scenario(path) -> Scenario:
     (ExponentialController(gain=0.8, wrap_heading=True), 0.01)"""
     data = read_yaml(path)  # checks the path's type first
     p = Path(path)
-    return scenario_from_mapping(data, str(p), p.parent)
+    return scenario_from_mapping(data, str(p), p.parent, swerve=swerve)

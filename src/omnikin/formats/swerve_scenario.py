@@ -1,7 +1,8 @@
 """Scenario files with a swerve robot (issue 22): what such a file may hold, and the command
 form the scenario's checks see.
 
-A scenario whose ``robot:`` is a robot of swerve modules (``type: swerve``) runs on the ideal
+A scenario whose ``robot:`` is a robot of swerve modules (``type: swerve``), read with
+``swerve=True`` (:func:`~omnikin.formats.scenario.load_scenario`), runs on the ideal
 swerve plant (:mod:`omnikin.simulation.swerve_plant`, through :func:`omnikin.simulate`): the
 robot, a controller, a static, trajectory or paper target, the initial pose, duration, dt,
 integrator and ``wheel_speed_limit`` (each module's spin [rad/s]), plus one key only a swerve

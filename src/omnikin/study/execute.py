@@ -135,7 +135,7 @@ def _base_scenario(task):
     if scenario is None:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # the study was checked where it was loaded
-            scenario = scenario_from_mapping(task["base_data"], task["source"], None)
+            scenario = scenario_from_mapping(task["base_data"], task["source"], None, swerve=True)
         if task.get("target") is not None:
             scenario = dataclasses.replace(scenario, target=task["target"])
         _BASE.clear()

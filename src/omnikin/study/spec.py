@@ -361,7 +361,7 @@ def _resolve_base(m: Mapping, f: Field, base_dir: Path) -> tuple[Scenario, dict,
         data["robot"] = robot_mapping(robot)
     elif "robot" not in data:
         raise f.fail("the scenario names no robot: give robot: (a file or a mapping)")
-    scenario = scenario_from_mapping(data, ssrc, sdir)
+    scenario = scenario_from_mapping(data, ssrc, sdir, swerve=True)
     data["robot"] = robot_mapping(scenario.robot)
     return scenario, data, ssrc
 
