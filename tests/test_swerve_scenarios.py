@@ -335,3 +335,34 @@ def test_without_swerve_support_a_swerve_scenario_is_refused_naming_the_field(ca
     status, out, err = _run(capsys, "animate", EIGHT, "--out", out_file)  # animate: not swerve
     assert status == 2 and out == "" and err.count("\n") == 1
     assert err.startswith(f"omnikin: error: {message}") and not out_file.exists()
+
+
+def test_a_swerve_csv_reads_back_bit_for_bit_and_plots(capsys, tmp_path):
+    from omnikin.simulation.result import SimulationResult
+
+    res = omnikin.simulate(
+        SQUARE,
+        ExponentialController(1.0),
+        (0.5, 1.0, 0.5),
+        (0, 0, 0),
+        1.0,
+        0.01,
+        wheel_speed_limit=15.0,
+    )
+    path = tmp_path / "run.csv"
+    res.to_csv(path)
+    back = SimulationResult.from_csv(path)
+    assert isinstance(back, SwerveSimulationResult)
+    for name in ("t", "pose", "reference", "error", "wheel_speeds", "module_angles"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(res, name), err_msg=name)
+    pytest.importorskip("matplotlib")
+    status, out, err = _run(capsys, "plot", path, "--out", tmp_path / "run.png")
+    assert status == 0 and err == "" and (tmp_path / "run.png").stat().st_size > 0
+    # module angle columns that do not match the module spins are refused
+    lines = path.read_text().splitlines()
+    lines[0] = lines[0].rsplit(",", 1)[0]
+    lines[1:] = [ln.rsplit(",", 1)[0] for ln in lines[1:]]
+    bad = tmp_path / "bad.csv"
+    bad.write_text("\n".join(lines) + "\n")
+    with pytest.raises(ConfigError, match=r"header is not an omnikin result header"):
+        SimulationResult.from_csv(bad)

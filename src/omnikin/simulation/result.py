@@ -188,9 +188,19 @@ class SimulationResult:
             with open_regular(p, MAX_CSV_BYTES) as fh:
                 first = fh.readline(MAX_HEADER_CHARS + 1).decode("utf-8")
                 header = first.strip().split(",")
-                sensing = tuple(header[-4:]) == SENSING_COLUMNS
-                n = len(header) - 10 - (4 if sensing else 0)
-                if len(first) > MAX_HEADER_CHARS or n < 1 or header != csv_header(n, sensing):
+                m = 0  # a swerve run's module angles a_1..a_m after the other columns
+                while m < len(header) and header[-1 - m].startswith("a_"):
+                    m += 1
+                core = header[: len(header) - m]
+                sensing = tuple(core[-4:]) == SENSING_COLUMNS
+                n = len(core) - 10 - (4 if sensing else 0)
+                if (
+                    len(first) > MAX_HEADER_CHARS
+                    or n < 1
+                    or core != csv_header(n, sensing)
+                    or header[len(core) :] != [f"a_{i + 1}" for i in range(m)]
+                    or m not in (0, n)
+                ):
                     raise ConfigError(
                         f"{shown}: header is not an omnikin result header "
                         f"(t,x,y,theta,x_ref,...,u_1,...,u_n)"
@@ -248,7 +258,13 @@ class SimulationResult:
             if np.any(flags != np.round(flags)) or np.any(flags < -1) or np.any(flags > n):
                 raise ConfigError(f"{shown}: column slip must hold whole numbers from -1 to {n}")
             slip = flags.astype(np.int64)
+        extra = {}
+        if m:  # a swerve run: simulation/swerve_result.py
+            from .swerve_result import SwerveSimulationResult
+
+            cls, extra = SwerveSimulationResult, {"module_angles": data[:, -m:].copy()}
         return cls(
+            **extra,
             t=t,
             pose=data[:, 1:4].copy(),
             reference=data[:, 4:7].copy(),
