@@ -177,7 +177,9 @@ def simulate(
 
     Parameters
     ----------
-    robot : Robot
+    robot : Robot or SwerveRobot
+        A swerve robot runs on the ideal swerve plant and returns a
+        :class:`~omnikin.simulation.swerve_result.SwerveSimulationResult` (docs/swerve.md).
     controller : Controller
         Any :class:`omnikin.control.Controller` (``start`` and ``step``), e.g.
         :class:`~omnikin.ExponentialController` or :class:`~omnikin.PIController`.
