@@ -9,6 +9,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 import omnikin
 from omnikin.errors import GeometryError
@@ -99,3 +101,17 @@ def test_other_inputs_give_the_general_paths_result(args):
 def test_bad_input_raises_the_general_paths_error(args, message):
     with pytest.raises(GeometryError, match=message):
         ROBOTS["square"].module_states_tuple(*args)
+
+
+_REAL = st.floats(-50.0, 50.0, allow_nan=False, allow_infinity=False)
+
+
+@given(_REAL, _REAL, _REAL, st.lists(st.floats(-math.pi, math.pi), min_size=4, max_size=4))
+def test_property_the_tuple_path_is_the_general_path(vx, vy, w, prev):
+    robot = ROBOTS["square"]
+    prev = tuple(math.pi if a == -math.pi else a for a in prev)
+    speeds, angles = robot.module_states_tuple(vx, vy, w, prev)
+    ref = robot.module_states([vx, vy, w], previous_angles=prev)
+    np.testing.assert_allclose(speeds, ref.speeds, rtol=1e-15, atol=0)
+    np.testing.assert_array_equal(angles, ref.angles)
+    assert all(-math.pi < a <= math.pi for a in angles)
