@@ -136,7 +136,8 @@ def simulate(
     if log_file is not None and not bag:
         check_output_files([log_file], inputs=[scenario_file, csv_path, json_path], option="--log")
     steps = time_grid(scenario.duration, scenario.dt).size
-    check_csv_disk(steps, scenario.robot.n_wheels)
+    swerve = getattr(scenario.robot, "kind", None) == "swerve"  # + a_1..a_n columns
+    check_csv_disk(steps, scenario.robot.n_wheels * (2 if swerve else 1))
     warn_target_demand(scenario, scenario_file)
     echo_plan(scenario, scenario_file)
     with progress_bar(f"simulating {stem}", steps) as progress:
