@@ -224,7 +224,8 @@ def test_results_have_the_simulation_result_fields():
     res = simulate_swerve(
         EXAMPLES["swerve_three"], DecoupledController(), (0.5, 0.0, 0.0), (0, 0, 0), 5.0, DT
     )
-    assert res.wheel_speeds.shape == (res.t.size, 6) and res.command is res.wheel_speeds
+    assert res.wheel_speeds.shape == (res.t.size, 3) and res.command.shape == (res.t.size, 6)
+    assert res.module_speeds is res.wheel_speeds
     assert res.module_angles.shape == (res.t.size, 3)
     assert res.controller_flags.shape == res.t.shape and res.saturation.shape == res.t.shape
     assert res.metrics().settling_time < 5.0

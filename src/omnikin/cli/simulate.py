@@ -133,7 +133,13 @@ def simulate(
             )
         check_output_dir(log_file, "--log", file=True)
         require_mcap()
-    scenario = load_scenario(scenario_file)
+    scenario = load_scenario(scenario_file, swerve=True)
+    if bag and getattr(scenario.robot, "kind", None) == "swerve":  # before the run
+        raise click.BadParameter(
+            f"{log_file!r}: a swerve robot's run is logged as MCAP (NAME.mcap); the ROS 2 bag "
+            f"writer takes omni/mecanum robots",
+            param_hint="--log",
+        )
     stem = Path(scenario_file).stem
     if stem.endswith(RESERVED_STEMS):  # x.sweep.csv is sweep's output for x.yaml
         raise ConfigError(
@@ -148,7 +154,8 @@ def simulate(
     if log_file is not None and not bag:
         check_output_files([log_file], inputs=[scenario_file, csv_path, json_path], option="--log")
     steps = time_grid(scenario.duration, scenario.dt).size
-    check_csv_disk(steps, scenario.robot.n_wheels)
+    swerve = getattr(scenario.robot, "kind", None) == "swerve"  # + a_1..a_n columns
+    check_csv_disk(steps, scenario.robot.n_wheels * (2 if swerve else 1))
     if getattr(scenario, "drivetrain", None) is not None:  # the motors drive the run
         echo(f"plant: {scenario.drivetrain!r}")
         echo(scenario.drivetrain_limits.describe())

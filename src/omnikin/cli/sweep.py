@@ -175,7 +175,7 @@ def sweep(
     for name, v in (("--rel-tol", rel_tol), ("--abs-tol", abs_tol)):
         if not (math.isfinite(v) and v > 0):
             raise click.BadParameter(f"{show(v)}: must be a finite number > 0", param_hint=name)
-    scenario = load_scenario(scenario_file)
+    scenario = load_scenario(scenario_file, swerve=True)
     if getattr(scenario, "drivetrain", None) is not None:  # the batch engine is ideal-plant only
         raise SimulationError(
             f"{printable(scenario_file)}: robot: a drivetrain: section: the sweep runs the "

@@ -90,6 +90,7 @@ _KEYS = (
     "motor_time_constant",
 )
 _SENSING_KEYS = ("sensors", "estimator", "slip_detector", "slip", "latency", "seed")
+_SWERVE_KEYS = ("steering_rate_limit",)  # formats/swerve_scenario.py (issue 22)
 
 
 class _FromSettings:
@@ -262,8 +263,10 @@ class Scenario:
         it)."""
         if self.wheel_speed_limit is None and self.wheel_acceleration_limit is None:
             return None
+        from .swerve_scenario import demand_model
+
         return wheel_demand(
-            self.robot,
+            demand_model(self.robot),
             self.target,
             self.settings.time_grid(),
             wheel_speed_limit=self.wheel_speed_limit,
@@ -453,19 +456,20 @@ def target_from_mapping(data, field: Field):
     return paper_moving_target(name) if formulas == "corrected" else PrintedPaperTarget(name)
 
 
-def robot_from_field(raw, f: Field, base_dir: Path | None = None) -> Robot:
+def robot_from_field(raw, f: Field, base_dir: Path | None = None, *, swerve: bool = False) -> Robot:
     """The ``robot:`` of a scenario (or study) file: a robot file path (relative to
-    ``base_dir``) or an inline robot mapping; errors name the file that names it."""
+    ``base_dir``) or an inline robot mapping; errors name the file that names it.
+    ``swerve=True`` accepts a robot of swerve modules (a ``SwerveRobot``)."""
     if isinstance(raw, str):
         path = Path(f.string(raw))
         if not path.is_absolute():
             path = (base_dir or Path(".")) / path
         try:
-            return load_robot(path)
+            return load_robot(path, swerve=swerve)
         except OmnikinError as exc:
             raise type(exc)(f"{f.source}: robot: {exc}") from None
     if isinstance(raw, Mapping):
-        return robot_from_mapping(raw, f.source, f)
+        return robot_from_mapping(raw, f.source, f, swerve=swerve)
     raise f.error(raw, "must be a robot file path or a robot mapping")
 
 
@@ -499,9 +503,11 @@ def settings_from_mapping(m, f: Field) -> RunSettings:
 
 
 def scenario_from_mapping(
-    data, source: str = "<scenario>", base_dir: Path | None = None
+    data, source: str = "<scenario>", base_dir: Path | None = None, *, swerve: bool = False
 ) -> Scenario:
-    """Build a :class:`Scenario` from parsed YAML; robot paths are relative to ``base_dir``."""
+    """Build a :class:`Scenario` from parsed YAML; robot paths are relative to ``base_dir``.
+    ``swerve=True`` accepts a robot of swerve modules (:mod:`omnikin.formats.swerve_scenario`;
+    refused otherwise, naming the field, as :func:`load_robot` does)."""
     f = Field(source)
     if isinstance(data, Mapping) and "robot" not in data and {"wheels", "preset"} & set(data):
         raise f.fail(
@@ -513,13 +519,20 @@ def scenario_from_mapping(
     m = f.mapping(
         data,
         required=("robot", "controller", "target", "initial_pose", "duration", "dt"),
-        optional=_KEYS + _SENSING_KEYS,
+        optional=_KEYS + _SENSING_KEYS + _SWERVE_KEYS,
     )
-    robot = robot_from_field(m["robot"], f / "robot", base_dir)
-    # -- a robot with a drivetrain: section drives its motors; its limits replace the hand-set
-    from .scenario_drivetrain import scenario_drivetrain
+    robot = robot_from_field(m["robot"], f / "robot", base_dir, swerve=swerve)
+    from ..kinematics.swerve import is_swerve
+    from .swerve_scenario import check_swerve_scenario, command_model, swerve_robot_for
 
-    drive, drive_limits = scenario_drivetrain(m, robot, f, base_dir)
+    check_swerve_scenario(m, f, is_swerve(robot))
+    if is_swerve(robot):
+        robot = swerve_robot_for(robot, m, f)
+        drive, drive_limits = None, None
+    else:  # a robot with a drivetrain: section drives its motors; its limits replace the hand-set
+        from .scenario_drivetrain import scenario_drivetrain
+
+        drive, drive_limits = scenario_drivetrain(m, robot, f, base_dir)
     if drive is not None:
         m = {
             **m,
@@ -545,7 +558,7 @@ def scenario_from_mapping(
     # -- end planning targets --
     pose = (f / "initial_pose").pose(m["initial_pose"])
     name = None if m.get("name") is None else (f / "name").string(m["name"], max_len=200)
-    sensing = sensing_from_mapping(m, f, robot, settings.dt)
+    sensing = {} if is_swerve(robot) else sensing_from_mapping(m, f, robot, settings.dt)
     scenario = Scenario(
         robot=robot,
         controller=controller,
@@ -561,7 +574,9 @@ def scenario_from_mapping(
     try:
         with warnings.catch_warnings():  # the run warns (once) about a gain*dt above 1
             warnings.simplefilter("ignore", OmnikinWarning)
-            controller.start(robot, dt)  # the gain-vs-dt stability check of the paper's laws
+            controller.start(
+                command_model(robot), dt
+            )  # the gain-vs-dt stability check of the paper's laws
     except SimulationError as exc:
         raise (f / "controller").fail(str(exc)) from None
     try:  # a target undefined somewhere in the run (1/(t - 0.5), tan(t)) is refused here
@@ -709,7 +724,7 @@ def sensing_from_mapping(m, f: Field, robot: Robot, dt: float) -> dict:
     return out
 
 
-def load_scenario(path) -> Scenario:
+def load_scenario(path, *, swerve: bool = False) -> Scenario:
     """Read a scenario file (safe YAML).
 
     Parameters
@@ -717,6 +732,8 @@ def load_scenario(path) -> Scenario:
     path : str or path-like
         The scenario file: robot, controller, target, initial pose, duration, dt, limits,
         sensing (docs/robot-files.md).
+    swerve : bool
+        Accept a robot of swerve modules (it runs on the ideal swerve plant; docs/swerve.md).
 
     Returns
     -------
@@ -736,4 +753,4 @@ def load_scenario(path) -> Scenario:
     (ExponentialController(gain=0.8, wrap_heading=True), 0.01)"""
     data = read_yaml(path)  # checks the path's type first
     p = Path(path)
-    return scenario_from_mapping(data, str(p), p.parent)
+    return scenario_from_mapping(data, str(p), p.parent, swerve=swerve)

@@ -32,6 +32,7 @@ from .._checks import describe
 from ..control.controller import check_controller
 from ..errors import SimulationError
 from ..kinematics.robot import Robot
+from ..kinematics.swerve import is_swerve
 from .batch_checks import BACKENDS, MAX_STORED_VALUES, check_gains, check_options, gain_names
 from .batch_plan import plan_batch
 from .batch_result import BatchResult, collect
@@ -144,7 +145,8 @@ def simulate_batch(
     given = _old_positional(
         positional, initial_poses=initial_poses, targets=targets, duration=duration, dt=dt
     )
-    if not isinstance(robot, Robot):
+    swerve = is_swerve(robot)  # a swerve robot: the general path (simulation/swerve_batch.py)
+    if not isinstance(robot, Robot) and not swerve:
         raise SimulationError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     check_controller(controller)
     run = run_settings(
@@ -156,6 +158,10 @@ def simulate_batch(
         wheel_acceleration_limit=wheel_acceleration_limit,
         motor_time_constant=motor_time_constant,
     )
+    if swerve:
+        from .swerve_batch import check_swerve_batch
+
+        check_swerve_batch(backend, run.motor_time_constant)
     rel_tol, abs_tol = check_options(
         controller,
         run,

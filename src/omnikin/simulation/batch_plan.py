@@ -21,6 +21,7 @@ from .batch_checks import broadcast_runs, check_gains, gain_names, runs_of
 from .loop import DIVERGENCE_FACTOR
 from .settings import RunSettings
 from .simulate import POSE_LIMIT, reference_samples
+from ..kinematics.swerve import is_swerve
 
 __all__ = ["BatchPlan", "plan_batch", "choose_backend"]
 
@@ -52,9 +53,11 @@ class BatchPlan:
         return self.x0.shape[0]
 
 
-def choose_backend(controller, settings: RunSettings, backend: str, n_wheels: int) -> str:
-    """The engine that runs: ``"general"`` for a law without a ``kernel_law`` or with a wheel
-    acceleration limit, else ``backend`` (``"auto"``: numba when it imports and the robot has
+def choose_backend(
+    controller, settings: RunSettings, backend: str, n_wheels: int, swerve: bool = False
+) -> str:
+    """The engine that runs: ``"general"`` for a law without a ``kernel_law``, with a wheel
+    acceleration limit or on a swerve robot, else ``backend`` (``"auto"``: numba when it imports and the robot has
     few enough wheels to compile quickly, else numpy)."""
     from .batch_run import numba_available
 
@@ -62,6 +65,7 @@ def choose_backend(controller, settings: RunSettings, backend: str, n_wheels: in
     if (
         getattr(controller, "kernel_law", None) is None
         or settings.wheel_acceleration_limit is not None
+        or swerve
     ):
         use = "general"
     elif backend == "auto":  # numba compiles for minutes above NUMBA_MAX_WHEELS
@@ -139,7 +143,12 @@ def plan_batch(
             **{f"gains[{k!r}]": v for k, v in gain_rows.items() if v.ndim == 1},
         }
     )
-    gain_table = check_gains(controller, gains, n_runs, robot, dt)
+    model = robot
+    if is_swerve(robot):
+        from ..kinematics.swerve_command import SwerveCommandModel
+
+        model = SwerveCommandModel(robot)  # the controller's robot
+    gain_table = check_gains(controller, gains, n_runs, model, dt)
     names = (
         gain_names(controller)
         if getattr(controller, "kernel_law", None) is not None
@@ -183,7 +192,7 @@ def plan_batch(
         div2=div2,
         store_every=every,
         store=store,
-        backend=choose_backend(controller, settings, backend, n),
+        backend=choose_backend(controller, settings, backend, n, is_swerve(robot)),
         wrap=wrap,
         rel_tol=rel_tol,
         abs_tol=abs_tol,

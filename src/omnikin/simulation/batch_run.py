@@ -18,6 +18,7 @@ from .kernel_layout import OUT, OUT_COLUMNS, KernelArgs, out_columns
 from .loop import DIVERGENCE_FACTOR, run_closed_loop
 from .metrics import compute_metrics
 from .plant import IdealPlant, MotorLag
+from ..kinematics.swerve import is_swerve
 
 __all__ = ["run_plan", "numba_available", "cpu_count"]
 
@@ -87,6 +88,9 @@ def _run_general(robot, controller, plan, out) -> None:
     rel_tol, abs_tol = plan.rel_tol, plan.abs_tol
     run_gains = {name: plan.gain_table[:, i] for i, name in enumerate(plan.gain_names)}
     k_steps = t.size
+    swerve = is_swerve(robot)
+    if swerve:
+        from .swerve_batch import module_spins, swerve_loop_parts
     for i in range(x0.shape[0]):
         ctrl = (
             controller
@@ -101,10 +105,13 @@ def _run_general(robot, controller, plan, out) -> None:
         else:
             target = StaticTarget(tuple(tgt[i]))
             r, rv = np.broadcast_to(tgt[i], (k_steps, 3)), np.zeros((k_steps, 3))
-        plant = IdealPlant.from_settings(robot, x0[i], settings)
+        if swerve:
+            model, plant = swerve_loop_parts(robot, x0[i], dt, settings.integrator)
+        else:
+            model, plant = robot, IdealPlant.from_settings(robot, x0[i], settings)
         try:
             rec = run_closed_loop(
-                robot,
+                model,
                 ctrl,
                 target,
                 plant,
@@ -118,7 +125,8 @@ def _run_general(robot, controller, plan, out) -> None:
             )
         except SimulationError as exc:
             raise SimulationError(f"run {i}: {exc}") from None
-        m = compute_metrics(t, rec.error, rec.wheel_speeds, rel_tol=rel_tol, abs_tol=abs_tol)
+        u = module_spins(rec.wheel_speeds) if swerve else rec.wheel_speeds
+        m = compute_metrics(t, rec.error, u, rel_tol=rel_tol, abs_tol=abs_tol)
         e = rec.error
         band = np.maximum(rel_tol * np.abs(e[0]), abs_tol)
         outside = np.abs(e) > band
@@ -136,7 +144,7 @@ def _run_general(robot, controller, plan, out) -> None:
         if every:
             store[0][i] = rec.pose[::every]
             store[1][i] = rec.error[::every]
-            store[2][i] = rec.wheel_speeds[::every]
+            store[2][i] = u[::every]
             store[3][i] = rec.saturation[::every]
 
 

@@ -11,6 +11,7 @@ from ..errors import SimulationError
 from ..targets.expressions import check_target_between_samples
 from ..geometry import wrap_angle
 from ..kinematics.robot import Robot
+from ..kinematics.swerve import is_swerve
 from .loop import run_closed_loop
 from .plant import IdealPlant, PlantImperfections
 from ..targets import StaticTarget
@@ -39,6 +40,12 @@ __all__ = [
     "run_settings",
     "as_target",
 ]
+
+#: simulate's keywords handed to the swerve plant (simulation/swerve_result.py decides)
+_SWERVE_KEYS = frozenset(
+    "settings integrator wheel_speed_limit wheel_acceleration_limit motor_time_constant "
+    "progress sensors estimator slip_detector imperfections drivetrain".split()
+)
 
 
 def check_parts(controller, target, progress=None) -> None:
@@ -135,7 +142,9 @@ def simulate(
 
     Parameters
     ----------
-    robot : Robot
+    robot : Robot or SwerveRobot
+        A swerve robot runs on the ideal swerve plant and returns a
+        :class:`~omnikin.simulation.swerve_result.SwerveSimulationResult` (docs/swerve.md).
     controller : Controller
         Any :class:`omnikin.control.Controller` (``start`` and ``step``), e.g.
         :class:`~omnikin.ExponentialController` or :class:`~omnikin.PIController`.
@@ -195,6 +204,18 @@ def simulate(
     >>> round(res.metrics().settling_time, 2)
     4.89
     """
+    if is_swerve(robot):  # issue 22: the ideal swerve plant (simulation/swerve_result.py)
+        from .swerve_result import simulate_swerve_result
+
+        return simulate_swerve_result(
+            robot,
+            controller,
+            target,
+            initial_pose,
+            duration,
+            dt,
+            **{k: v for k, v in locals().items() if k in _SWERVE_KEYS},
+        )
     if not isinstance(robot, Robot):
         raise SimulationError(f"robot = {describe(robot)}: must be an omnikin.Robot")
     target = as_target(target)

@@ -35,7 +35,7 @@ shared with every other plant: :func:`simulate_swerve` drives it with a
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -45,7 +45,8 @@ from ..kinematics.swerve import SwerveRobot, _wrap
 from ..kinematics.swerve_command import SwerveCommandModel
 from ..kinematics.swerve_optimise import METHODS, optimise_modules
 from .plant import INTEGRATORS, PlantImperfections, SlipEvent, _step_one
-from .result import SimulationResult
+from .swerve_batch import module_spins
+from .swerve_result import SwerveSimulationResult  # re-exported: its home is .swerve_result
 
 __all__ = ["SwervePlant", "SwerveRun", "SwerveSimulationResult", "simulate_swerve"]
 
@@ -256,34 +257,6 @@ class SwerveRun:
     module_angles: np.ndarray
 
 
-@dataclass(frozen=True, eq=False)
-class SwerveSimulationResult(SimulationResult):
-    """A :class:`~omnikin.simulation.result.SimulationResult` of a swerve run, plus the modules'
-    angles before each step.
-
-    Attributes
-    ----------
-    module_angles : (K, n) ndarray
-        Where each module pointed before each step [rad].
-
-    ``wheel_speeds`` (also ``command``) holds the command, (u_x, u_y) per module [rad/s] (2n
-    columns); ``robot`` is the :class:`~omnikin.kinematics.swerve.SwerveRobot`.
-    """
-
-    module_angles: np.ndarray | None = field(default=None, repr=False)
-
-    @property
-    def command(self) -> np.ndarray:
-        """The command sent, (K, 2n) [rad/s]: ``wheel_speeds``."""
-        return self.wheel_speeds
-
-    @property
-    def module_speeds(self) -> np.ndarray:
-        """|u_i| per module and sample, (K, n) [rad/s]: the spin each command asked for."""
-        pairs = self.wheel_speeds.reshape(self.wheel_speeds.shape[0], -1, 2)
-        return np.hypot(pairs[..., 0], pairs[..., 1])
-
-
 class _Recording:
     """The plant, recording its module angles before each step (the loop sees a Plant; the
     sensors read its encoders through it)."""
@@ -366,8 +339,9 @@ def simulate_swerve(
     Returns
     -------
     SwerveSimulationResult
-        The fields of :class:`~omnikin.simulation.result.SimulationResult` (the command as
-        ``wheel_speeds``, 2n columns) and ``module_angles``.
+        The fields of :class:`~omnikin.simulation.result.SimulationResult` (``wheel_speeds``:
+        each module's commanded spin |u_i| [rad/s], n columns), ``command`` (the stacked
+        (u_ix, u_iy) per module, 2n columns) and ``module_angles``.
 
     Raises
     ------
@@ -450,7 +424,7 @@ def simulate_swerve(
         reference=ref,
         reference_velocity=ref_vel,
         error=rec.error,
-        wheel_speeds=rec.wheel_speeds,
+        wheel_speeds=module_spins(rec.wheel_speeds),
         saturation=rec.saturation,
         dt=dt,
         integrator=integrator,
@@ -462,6 +436,7 @@ def simulate_swerve(
         estimate_covariance=rec.covariance,
         slip=rec.slip,
         module_angles=np.array(plant.angles),
+        command=rec.wheel_speeds,
     )
 
 
