@@ -39,7 +39,7 @@ def _one(value, option: str) -> float:
     "--controllers",
     default="exponential,pi,decoupled,mpc",
     show_default=True,
-    help="Comma-separated registered laws: exponential, pi, decoupled, mpc, or any law added with omnikin.control.registry.register_controller.",
+    help="Comma-separated registered laws: exponential, pi, decoupled, mpc, limited, or any law added with omnikin.control.registry.register_controller.",
 )
 @click.option(
     "--out",

@@ -11,6 +11,11 @@ exponential    :class:`~omnikin.ExponentialController`      λ = 0.8 (the paper'
 pi             :class:`~omnikin.PIController`               k_p = 0.8, k_i = 0.4
 decoupled      :class:`~omnikin.DecoupledController`        its own
 mpc            :class:`~omnikin.MPCController`              its own (needs OSQP)
+limited        :class:`~omnikin.LimitedController`          the scenario's law behind a
+                                                            twist limiter whose per-axis
+                                                            limits are what the
+                                                            scenario's wheel limits allow
+                                                            along each axis alone
 =============  ===========================================  ==========================
 
 ``model`` (the name ``compare`` used in 0.1 for the exponential law) is still accepted there and
@@ -46,6 +51,7 @@ from ..errors import SimulationError
 from .decoupled import DecoupledController
 from .laws import ExponentialController, PIController
 from .mpc import MPCController
+from .twist_limiter import LimitedController, TwistLimiter
 from .._checks import show
 
 __all__ = [
@@ -64,6 +70,7 @@ CONTROLLERS: dict[str, type] = {
     "pi": PIController,
     "decoupled": DecoupledController,
     "mpc": MPCController,
+    "limited": LimitedController,
 }
 
 #: names accepted for a registered law (0.1's ``compare`` names).
@@ -74,13 +81,35 @@ ALIASES: dict[str, str] = {"model": "exponential"}
 _DEFAULTS: dict[str, Callable[[], object]] = {
     "exponential": lambda: ExponentialController(0.8),
     "pi": lambda: PIController(0.8, 0.4),
+    "limited": lambda: LimitedController(ExponentialController(0.8)),
 }
+
+
+def _limited_for(scenario):
+    """``limited`` for a scenario: its own law (λ = 0.8 if that is itself limited) behind
+    :meth:`TwistLimiter.from_wheel_limits` of the scenario's robot and wheel limits."""
+    inner = scenario.controller
+    if isinstance(inner, LimitedController):
+        inner = ExponentialController(0.8)
+    limiter = TwistLimiter.from_wheel_limits(
+        scenario.robot, scenario.wheel_speed_limit, scenario.wheel_acceleration_limit
+    )
+    return LimitedController(inner, limiter)
+
+
+#: name → the instance for a given scenario (``compare`` prefers it to :data:`_DEFAULTS`).
+_SCENARIO_DEFAULTS: dict[str, Callable[[object], object]] = {"limited": _limited_for}
 
 _NAME = re.compile(r"[a-z][a-z0-9_]{0,39}")
 
 
 def register_controller(
-    name: str, cls: type, *, default: Callable[[], object] | None = None, replace: bool = False
+    name: str,
+    cls: type,
+    *,
+    default: Callable[[], object] | None = None,
+    for_scenario: Callable[[object], object] | None = None,
+    replace: bool = False,
 ) -> None:
     """Make a control law known by ``name`` to scenario files, ``compare``, studies and the page.
 
@@ -93,6 +122,9 @@ def register_controller(
         Its init fields are the keys ``controller: {type: name, ...}`` may give.
     default : callable, optional
         Makes the instance ``compare`` runs; default ``cls()`` (every field needs a default then).
+    for_scenario : callable, optional
+        ``for_scenario(scenario)`` makes the instance ``compare`` runs on that scenario (e.g. a
+        wrapper around the scenario's own law); preferred to ``default`` when given.
     replace : bool
         Allow replacing a registered law of the same name.
 
@@ -132,6 +164,10 @@ def register_controller(
         _DEFAULTS[name] = default
     else:
         _DEFAULTS.pop(name, None)
+    if for_scenario is not None:
+        _SCENARIO_DEFAULTS[name] = for_scenario
+    else:
+        _SCENARIO_DEFAULTS.pop(name, None)
 
 
 def canonical_name(name: str) -> str:
@@ -162,14 +198,26 @@ def controller_names() -> tuple[str, ...]:
 
     Examples
     --------
-    >>> controller_names()[:4]
-    ('exponential', 'pi', 'decoupled', 'mpc')
+    >>> controller_names()[:5]
+    ('exponential', 'pi', 'decoupled', 'mpc', 'limited')
     """
     return tuple(CONTROLLERS)
 
 
-def default_controller(name: str):
-    """The law called ``name`` with its default parameters.
+def default_controller(name: str, scenario=None):
+    """The law called ``name`` with its default parameters (for ``scenario`` when the law was
+    registered with ``for_scenario``).
+
+    Parameters
+    ----------
+    name : str
+        A registered name or alias.
+    scenario : Scenario, optional
+        The scenario the law will run (``compare``); ``None``: the scenario-free default.
+
+    Returns
+    -------
+    Controller
 
     Raises
     ------
@@ -182,6 +230,8 @@ def default_controller(name: str):
     PIController(kp=0.8, ki=0.4, wrap_heading=True, anti_windup=True)
     """
     name = canonical_name(name)
+    if scenario is not None and name in _SCENARIO_DEFAULTS:
+        return _SCENARIO_DEFAULTS[name](scenario)
     make = _DEFAULTS.get(name, CONTROLLERS[name])
     try:
         return make()

@@ -43,7 +43,13 @@ import numpy as np
 
 from .._checks import number, show
 from ..errors import SimulationError
-from .controller import ControlOutput, ControlStep, check_controller, controller_name
+from .controller import (
+    ControlOutput,
+    ControlStep,
+    Controller,
+    check_controller,
+    controller_name,
+)
 
 __all__ = ["AxisLimits", "TwistLimiter", "LimitedController", "limit_axis"]
 
@@ -178,6 +184,50 @@ class TwistLimiter:
             if not isinstance(getattr(self, key), AxisLimits):
                 raise SimulationError(f"{key} = {getattr(self, key)!r}: must be an AxisLimits")
 
+    @classmethod
+    def from_wheel_limits(
+        cls, robot, wheel_speed_limit=None, wheel_acceleration_limit=None
+    ) -> TwistLimiter:
+        """Per-axis limits that a wheel limit allows along each axis alone.
+
+        For each body axis e (v_x, v_y, ω) the velocity limit is the largest s with every
+        |g_i·s e| ≤ L_i (:meth:`omnikin.Robot.max_speed`), the acceleration limit the same with
+        the wheel acceleration limit (the map u = G_b·ξ is linear, so it holds for du/dt as for
+        u).  A motion along several axes at once can still need more than a wheel gives: the
+        loop's wheel limits apply after the limiter.
+
+        Parameters
+        ----------
+        robot : Robot
+        wheel_speed_limit : float or array_like, optional
+            [rad/s], one value or one per wheel; ``None``: no velocity limits.
+        wheel_acceleration_limit : float or array_like, optional
+            [rad/s²]; ``None``: no acceleration limits.
+
+        Returns
+        -------
+        TwistLimiter
+            Velocity limits in m/s (rad/s for ω) and acceleration limits in m/s² (rad/s²),
+            symmetric (``min_*`` unset = −max).
+
+        Examples
+        --------
+        >>> from omnikin import presets
+        >>> lim = TwistLimiter.from_wheel_limits(presets.four_mecanum(l1=0.25, l2=0.1,
+        ...                                      radius=0.05), 60.0, 600.0)
+        >>> round(lim.linear_x.max_velocity, 12), round(lim.linear_x.max_acceleration, 12)
+        (3.0, 30.0)
+        """
+        axes = []
+        for e in np.eye(3):
+            kw = {}
+            if wheel_speed_limit is not None:
+                kw["max_velocity"] = float(robot.max_speed(e, wheel_speed_limit))
+            if wheel_acceleration_limit is not None:
+                kw["max_acceleration"] = float(robot.max_speed(e, wheel_acceleration_limit))
+            axes.append(AxisLimits(**kw))
+        return cls(*axes)
+
     def limit(self, twist, previous, before_previous, dt: float) -> np.ndarray:
         """The limited body twist (3,) given the last two limited twists."""
         axes = (self.linear_x, self.linear_y, self.angular_z)
@@ -236,7 +286,7 @@ class LimitedController:
         The inner law's command is renewed every this many seconds (a ``cmd_vel`` rate).
     """
 
-    inner: object
+    inner: Controller
     limiter: TwistLimiter = field(default_factory=TwistLimiter)
     reference_timeout: float | None = None
     message_period: float | None = None

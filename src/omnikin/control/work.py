@@ -14,6 +14,7 @@ law                        units per step (n wheels)
 exponential, P-I           ``STEP_OVERHEAD + 10·(n + 3)`` (the loop's own per-step cost)
 decoupled                  the above + ``2·round(W / (2·dt)) + 1`` window samples + ``n²``
 MPC                        the above + ``max_iter · (horizon·(n + 3) + ITERATION_OVERHEAD)``
+limited (twist limiter)    its inner law's + ``10·(n + 3)`` (twist in, limit, wheels out)
 a law of your own          its ``work_per_step(n_wheels, dt)`` method, if it has one; else
                            None (unknown: a caller that must bound the run refuses it)
 ========================  ===================================================================
@@ -54,6 +55,7 @@ def step_work(controller, n_wheels: int, dt: float) -> int | None:
     from .decoupled import DecoupledController
     from .laws import ExponentialController, PIController
     from .mpc import MPCController
+    from .twist_limiter import LimitedController
 
     n = int(n_wheels)
     base = STEP_OVERHEAD + 10 * (n + 3)
@@ -62,6 +64,9 @@ def step_work(controller, n_wheels: int, dt: float) -> int | None:
     if isinstance(controller, DecoupledController):
         window = 2 * round(0.5 * controller.heading_window / dt) + 1
         return base + window + n * n
+    if isinstance(controller, LimitedController):
+        inner = step_work(controller.inner, n, dt)
+        return None if inner is None else inner + 10 * (n + 3)
     if isinstance(controller, MPCController):
         return base + controller.max_iter * (controller.horizon * (n + 3) + ITERATION_OVERHEAD)
     own = getattr(controller, "work_per_step", None)

@@ -191,20 +191,35 @@ def controller_from_mapping(data, f: Field):
     if "type" not in data:
         raise f.fail(f"missing required key 'type' ({', '.join(CONTROLLERS)})")
     cls = CONTROLLERS[(f / "type").string(data["type"], choices=tuple(CONTROLLERS))]
+    m, values = _fields_from_mapping(cls, data, f, ("type",))
+    try:
+        return cls(**values)
+    except SimulationError as exc:  # the class's own check: name the field it names
+        msg = str(exc)
+        for name in values:
+            if msg.startswith(f"{name} = "):
+                raise (f / name).error(m[name], msg.split(": ", 1)[1]) from None
+        raise f.fail(msg) from None
+
+
+def _fields_from_mapping(cls, data, f: Field, extra: tuple = ()):
+    """The init fields of dataclass ``cls`` read from mapping ``data`` by their annotated type:
+    bool, int, float; a field annotated ``Controller`` is a nested ``{type: ...}`` law; a field
+    whose default factory is a dataclass (e.g. a limiter) is a nested mapping of that class's
+    fields.  Returns (the checked mapping, the values given)."""
     fields = [x for x in dataclasses.fields(cls) if x.init]
     required = tuple(
         x.name
         for x in fields
         if x.default is dataclasses.MISSING and x.default_factory is dataclasses.MISSING
     )
-    m = f.mapping(
-        data, required=("type",) + required, optional=("type",) + tuple(x.name for x in fields)
-    )
+    m = f.mapping(data, required=extra + required, optional=extra + tuple(x.name for x in fields))
     values = {}
     for x in fields:
         if x.name not in m:
             continue
         kind = x.type if isinstance(x.type, str) else getattr(x.type, "__name__", "")
+        factory = x.default_factory
         g = f / x.name
         if kind == "bool":
             values[x.name] = g.boolean(m[x.name])
@@ -213,13 +228,24 @@ def controller_from_mapping(data, f: Field):
             if v != int(v) or isinstance(m[x.name], float):
                 raise g.error(m[x.name], "must be a whole number")
             values[x.name] = int(v)
-        elif kind == "float":
+        elif kind == "float" or (kind == "float | None" and m[x.name] is not None):
             values[x.name] = g.number(m[x.name], limit=1e6)
+        elif kind == "Controller":
+            values[x.name] = controller_from_mapping(m[x.name], g)
+        elif isinstance(factory, type) and dataclasses.is_dataclass(factory):
+            values[x.name] = _dataclass_from_mapping(factory, m[x.name], g)
         else:
             values[x.name] = m[x.name]
+    return m, values
+
+
+def _dataclass_from_mapping(cls, data, f: Field):
+    """A nested settings dataclass (a limiter, its axes) from its mapping, errors named by
+    field."""
+    m, values = _fields_from_mapping(cls, data, f)
     try:
         return cls(**values)
-    except SimulationError as exc:  # the class's own check: name the field it names
+    except SimulationError as exc:
         msg = str(exc)
         for name in values:
             if msg.startswith(f"{name} = "):

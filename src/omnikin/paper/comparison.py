@@ -16,8 +16,9 @@ target, start, limits and integrator) and measures each run (:class:`ComparisonR
 Controllers are named as in ``omnikin compare --controllers``: ``model`` (the paper's
 model-based law, Eq.36), ``pi`` (P-I, Eq.38) — each with the scenario's own gains when the
 scenario uses that law, else the paper's (λ = 0.8; k_p = 0.8, k_i = 0.4) — ``decoupled`` and
-``mpc`` with their defaults, or any type of :data:`omnikin.formats.scenario.CONTROLLERS` with its
-defaults.
+``mpc`` with their defaults, ``limited`` (the scenario's law behind a twist limiter with the
+per-axis limits its wheel limits allow), or any type of
+:data:`omnikin.formats.scenario.CONTROLLERS` with its defaults.
 
 Examples
 --------
@@ -61,7 +62,7 @@ __all__ = [
 #: The default transient excluded from the RMS errors [s] (capped at half the run).
 DEFAULT_TRANSIENT = 2.0
 #: The short names ``omnikin compare`` knows besides the scenario controller types.
-CONTROLLER_NAMES = ("exponential", "pi", "decoupled", "mpc")
+CONTROLLER_NAMES = ("exponential", "pi", "decoupled", "mpc", "limited")
 
 
 def controller_for(name: str, scenario):
@@ -74,7 +75,7 @@ def controller_for(name: str, scenario):
     own = scenario.controller
     if type(own) is CONTROLLERS[name]:
         return own
-    return default_controller(name)
+    return default_controller(name, scenario)
 
 
 class _Timed:
@@ -120,23 +121,39 @@ class ComparisonRow:
 
 
 def law_parameters(controller) -> str:
-    """The numeric parameters of a dataclass law as ``"name=value, ..."`` (``""`` otherwise).
+    """The numeric parameters of a dataclass law as ``"name=value, ..."`` (``""`` otherwise);
+    a field that is itself a dataclass (a wrapped law, a limiter) as ``field(...)`` with its
+    own parameters (``field(none set)`` for a field of the law without any; deeper, left out),
+    NaN (a limit that is off) and ``None`` left out.
 
-    >>> from omnikin import PIController
+    >>> from omnikin import PIController, LimitedController
+    >>> from omnikin.control.twist_limiter import AxisLimits, TwistLimiter
     >>> law_parameters(PIController(0.8, 0.4))
     'kp=0.8, ki=0.4'
+    >>> law_parameters(LimitedController(PIController(0.8, 0.4),
+    ...                TwistLimiter(linear_x=AxisLimits(max_velocity=0.5))))
+    'inner(kp=0.8, ki=0.4), limiter(linear_x(max_velocity=0.5))'
     """
+    return _parameters(controller, 0)
+
+
+def _parameters(controller, depth: int) -> str:
     import dataclasses
 
     inner = getattr(controller, "inner", None)
     if inner is not None and not dataclasses.is_dataclass(controller):
         controller = inner
-    if not dataclasses.is_dataclass(controller):
+    if not dataclasses.is_dataclass(controller) or isinstance(controller, type):
         return ""
     out = []
     for f in dataclasses.fields(controller):
         v = getattr(controller, f.name, None)
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
+        if dataclasses.is_dataclass(v) and not isinstance(v, type):
+            nested = _parameters(v, depth + 1)
+            if nested or depth == 0:
+                out.append(f"{f.name}({nested or 'none set'})")
+            continue
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or math.isnan(v):
             continue
         out.append(f"{f.name}={v:.4g}")
     return ", ".join(out)
