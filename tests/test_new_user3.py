@@ -220,12 +220,14 @@ def test_a_path_with_headings_does_not_overshoot_its_waypoints():
 def test_the_tangent_heading_spline_states_its_overshoot():
     from omnikin.cli._plan import plan_lines
     from omnikin.formats.scenario import load_scenario
-    from omnikin.planning.path import pose_path
+    from omnikin.planning.path import TANGENT_OVERSHOOT, pose_path
 
     straight = pose_path([[0, 0, 0], [1, 0, 0], [2, 0, 0]])
     assert straight.overshoot == 0.0
     corner = pose_path([[0, 0], [3, 0], [3, 2], [0.5, 2]], heading="tangent")
-    assert corner.overshoot > 0.1
+    # the C² spline swung out by 0.9 m here; the shape-preserving C² path leaves the box only
+    # beside the corner (3, 0), where both coordinates turn, within its stated bound
+    assert 0.0 < corner.overshoot <= TANGENT_OVERSHOOT * 3.0
     notes, _ = plan_lines(load_scenario(EXAMPLES / "scenarios" / "waypoints_four_mecanum.yaml"))
     assert not any("leaves the waypoints' box" in n for n in notes)  # 0.028 m: < 1 %
 

@@ -16,10 +16,13 @@ either
   every pose).  Or
 * ``"tangent"``: θ(s) = atan2(y′, x′), the direction of travel (as WPILib does), on its
   continuous branch from the first segment; s is then the chord length in (x, y).  Its turn rate
-  is made of x″, y″, so the points are joined by a C² cubic spline (scipy's ``CubicSpline``,
-  not-a-knot ends) and θ is C¹ (its second derivative jumps at the poses).  Such a spline can
-  overshoot its points at a sharp corner: :attr:`PosePath.overshoot` says by how much, and
-  ``omnikin simulate`` says it when it is more than 1 % of the waypoints' size.
+  is made of x″, y″, so the points are joined by a C² shape-preserving quintic: scipy's C²
+  cubic spline (not-a-knot) where that stays between the points, with tangents and second
+  derivatives limited elsewhere so that each coordinate of each segment stays between its end
+  values (``_shape_preserving_c2``); θ is C¹ (its second derivative jumps at the poses).  Only
+  beside a corner (every coordinate turns at a point) the path leaves the points' box, by at
+  most :data:`TANGENT_OVERSHOOT` of its longest segment; :attr:`PosePath.overshoot` says by how
+  much, and ``omnikin simulate`` says it when it is more than 1 % of the waypoints' size.
 
 Errors (:class:`~omnikin.SimulationError`) name the pose: fewer than two poses, non-finite values,
 a pose repeating the previous one, and — for the tangent heading — a path that stops or turns back
@@ -36,13 +39,17 @@ import numpy as np
 from ..errors import SimulationError
 from .._checks import show
 
-__all__ = ["PosePath", "pose_path", "HEADINGS", "MAX_POSES"]
+__all__ = ["PosePath", "pose_path", "HEADINGS", "MAX_POSES", "TANGENT_OVERSHOOT"]
 
 #: The heading choices of :func:`pose_path`.
 HEADINGS = ("poses", "tangent")
 #: The most poses a path may have.
 MAX_POSES = 100_000
-_TANGENT_SAMPLES = 32  # per segment, to follow the continuous branch of atan2
+#: The tangent-heading path leaves its points' bounding box by at most this fraction of its
+#: longest segment (chord length), and only beside a point where every coordinate turns.
+TANGENT_OVERSHOOT = 0.04
+_TANGENT_SAMPLES = 32
+_REFINE_ROUNDS = 40  # halvings of a sample interval where the heading turns fast  # per segment, to follow the continuous branch of atan2
 _MIN_SPEED = 1e-6  # |dp/ds| below this (relative to 1: s is arc-length-like) is a stop
 
 
@@ -160,6 +167,110 @@ def _monotone_hermite(knots, p, ds, length_scale):
     return CubicHermiteSpline(knots, p, d, axis=0)
 
 
+#: Tangents of the tangent-heading path are at most this many times the secant slope of each
+#: neighbouring segment (coordinate by coordinate): then the quintic's Bernstein coefficients
+#: can all lie between each segment's end values (PCHIP's own bound is 3).
+_TANGENT_CAP = 2.5
+
+
+def _shape_preserving_c2(knots, p, ds):
+    """The C² quintic Hermite path through points ``p`` (M, 2) for the tangent heading.
+
+    Where it does not overshoot, this is the C² cubic spline through the points (scipy's
+    not-a-knot ``CubicSpline``: a quintic with its q′ and q″ at the points is that cubic).
+    Elsewhere: tangents q′ are the spline's where they have the sign of PCHIP's (Fritsch–Carlson,
+    0 where a coordinate turns), else PCHIP's, capped at 2.5× each neighbouring secant slope;
+    second derivatives q″ are the spline's, clipped to the interval that puts each segment's
+    inner Bernstein coefficients b₁…b₄ between its end values.  By the convex-hull property
+    each coordinate of each segment then stays between its values at the segment's ends: the
+    path does not overshoot.  Where every coordinate is at a turning point or flat at a point
+    (a corner of the box, a hairpin) the path would have to stop there: the point takes the
+    Bessel tangent's direction with |q′| = 0.1 (q″ clipped as far as it can be), and the two
+    segments beside it may leave their box by at most 0.4·h·|q′| = 0.04·h (h the segment's
+    chord length; from b₁, b₂ and b₃, b₄: :data:`TANGENT_OVERSHOOT`).
+    """
+    from scipy.interpolate import BPoly, CubicSpline, PchipInterpolator
+
+    h = ds[:, None]
+    slope = np.diff(p, axis=0) / h  # (m, 2), |slope| = 1 per segment
+    spline = CubicSpline(knots, p, axis=0)  # not-a-knot: what the path is where it can be
+    d_spline, a_spline = spline(knots, 1), spline(knots, 2)
+    d_pchip = PchipInterpolator(knots, p, axis=0).derivative()(knots)
+    # the sign a tangent may have: the secants' where they agree, else 0 (a coordinate turns);
+    # the spline's tangent where it has that sign, else PCHIP's where it has, else 0
+    sign = np.empty_like(p)
+    sign[0], sign[-1] = np.sign(slope[0]), np.sign(slope[-1])
+    sl, sr = np.sign(slope[:-1]), np.sign(slope[1:])
+    sign[1:-1] = np.where(sl == sr, sl, 0.0)
+    d = np.where(
+        (np.sign(d_spline) == sign) & (sign != 0.0),
+        d_spline,
+        np.where((np.sign(d_pchip) == sign) & (sign != 0.0), d_pchip, 0.0),
+    )
+    cap = np.empty_like(p)
+    cap[0], cap[-1] = np.abs(slope[0]), np.abs(slope[-1])
+    cap[1:-1] = np.minimum(np.abs(slope[:-1]), np.abs(slope[1:]))
+    d = np.sign(d) * np.minimum(np.abs(d), _TANGENT_CAP * cap)
+    # a spline tangent too short to keep the path moving: PCHIP's (between the neighbouring
+    # secant slopes, so at least 0.1 long unless the point is a corner)
+    pchip = np.where(sign != 0.0, d_pchip, 0.0)
+    pchip = np.sign(pchip) * np.minimum(np.abs(pchip), _TANGENT_CAP * cap)
+    weak = np.linalg.norm(d, axis=1) < _MIN_TANGENT
+    d[weak] = pchip[weak]
+    bessel = np.empty_like(p)
+    bessel[0], bessel[-1] = slope[0], slope[-1]
+    h0, h1 = ds[:-1, None], ds[1:, None]
+    bessel[1:-1] = (slope[:-1] * h1 + slope[1:] * h0) / (h0 + h1)
+    short = np.linalg.norm(d, axis=1) < _MIN_TANGENT
+    size = np.linalg.norm(bessel, axis=1)
+    shrink = np.minimum(1.0, _MIN_TANGENT / np.maximum(size, 1e-300))[:, None]
+    d[short] = (bessel * shrink)[short]
+    # the one-sided second derivatives of the C¹ cubic with these tangents, averaged: the
+    # second derivative where the spline's cannot be kept
+    right = (6.0 * slope - 4.0 * d[:-1] - 2.0 * d[1:]) / h  # at the start of each segment
+    left = (-6.0 * slope + 2.0 * d[:-1] + 4.0 * d[1:]) / h  # at its end
+    a_cubic = np.empty_like(p)
+    a_cubic[0], a_cubic[-1] = right[0], left[-1]
+    a_cubic[1:-1] = 0.5 * (right[1:] + left[:-1])
+    lo_v, hi_v = np.minimum(p[:-1], p[1:]), np.maximum(p[:-1], p[1:])  # each segment's range
+    lo, hi = np.full_like(p, -np.inf), np.full_like(p, np.inf)
+    # b2 = p_k + 0.4·h·d_k + h²·a_k/20 within the range of segment k (to the knot's right)
+    c = 20.0 / h**2
+    lo[:-1] = np.maximum(lo[:-1], c * (lo_v - p[:-1] - 0.4 * h * d[:-1]))
+    hi[:-1] = np.minimum(hi[:-1], c * (hi_v - p[:-1] - 0.4 * h * d[:-1]))
+    # b3 = p_k − 0.4·h·d_k + h²·a_k/20 within the range of segment k − 1 (to its left)
+    lo[1:] = np.maximum(lo[1:], c * (lo_v - p[1:] + 0.4 * h * d[1:]))
+    hi[1:] = np.minimum(hi[1:], c * (hi_v - p[1:] + 0.4 * h * d[1:]))
+    # b2 − b1 and b4 − b3 with the sign of d (b1 − b0 = b5 − b4 = h·d/5): the segment does not
+    # turn back right after (before) the point
+    sg = np.sign(d)
+    bound = 4.0 * np.abs(d)
+    lo[:-1] = np.maximum(lo[:-1], np.where(sg[:-1] > 0, -bound[:-1] / h, -np.inf))
+    hi[:-1] = np.minimum(hi[:-1], np.where(sg[:-1] < 0, bound[:-1] / h, np.inf))
+    hi[1:] = np.minimum(hi[1:], np.where(sg[1:] > 0, bound[1:] / h, np.inf))
+    lo[1:] = np.maximum(lo[1:], np.where(sg[1:] < 0, -bound[1:] / h, -np.inf))
+    # At a point that keeps PCHIP's tangent, 0 is inside [lo, hi] (|d| ≤ 2.5·|slope| with the
+    # slope's sign, or d = 0 at a turn).  At a point with a Bessel tangent the interval may be
+    # empty or miss 0: clipped into [min(lo, 0), max(hi, 0)], each coefficient's excess is at
+    # most what it is with a = 0 (each bound is linear in a), i.e. ≤ 0.4·h·|d|.
+    lo, hi = np.minimum(lo, 0.0), np.maximum(hi, 0.0)
+    keep = (a_spline >= lo) & (a_spline <= hi) & (d == d_spline)
+    a = np.where(keep, a_spline, np.minimum(np.maximum(a_cubic, lo), hi))
+    # Bernstein coefficients of each quintic segment
+    dl, dr, al, ar = d[:-1], d[1:], a[:-1], a[1:]
+    coeffs = np.stack(
+        [
+            p[:-1],
+            p[:-1] + h * dl / 5.0,
+            p[:-1] + 0.4 * h * dl + h**2 * al / 20.0,
+            p[1:] - 0.4 * h * dr + h**2 * ar / 20.0,
+            p[1:] - h * dr / 5.0,
+            p[1:],
+        ]
+    )
+    return BPoly(coeffs, knots)
+
+
 def pose_path(poses, *, heading: str | None = None, length_scale: float = 1.0) -> PosePath:
     """The path through ``poses`` ((M, 3) or (M, 2)); ``length_scale`` is L [m] for θ
     (module documentation: shape-preserving C¹ for ``"poses"``, C² for ``"tangent"``).
@@ -171,8 +282,6 @@ def pose_path(poses, *, heading: str | None = None, length_scale: float = 1.0) -
     >>> path.knots.tolist()
     [0.0, 1.0, 1.75]
     """
-    from scipy.interpolate import CubicSpline
-
     p = _poses(poses)
     if heading is None:
         heading = "poses" if p.shape[1] == 3 else "tangent"
@@ -202,16 +311,26 @@ def pose_path(poses, *, heading: str | None = None, length_scale: float = 1.0) -
         return PosePath(
             knots, heading, _monotone_hermite(knots, p, ds, length_scale), _points=points
         )
-    spline = CubicSpline(knots, p, axis=0)
+    spline = _shape_preserving_c2(knots, p, ds)
     # the continuous branch of atan2(y', x') on a dense grid, and a check that it exists
     m = knots.size - 1
     frac = np.arange(_TANGENT_SAMPLES) / _TANGENT_SAMPLES
     dense = np.concatenate(
         [(knots[:-1, None] + np.diff(knots)[:, None] * frac).ravel(), knots[-1:]]
     )
+    # a corner turns the heading fast near its point: halve the sample intervals over which the
+    # direction turns by more than 0.5 rad until none does (or the interval is 1e-9 of the
+    # path: a cusp, refused below)
+    for _ in range(_REFINE_ROUNDS):
+        d1 = spline(dense, 1)
+        turn = np.abs(np.diff(np.unwrap(np.arctan2(d1[:, 1], d1[:, 0]))))
+        wide = (turn > 0.5) & (np.diff(dense) > 1e-9 * knots[-1])
+        if not wide.any():
+            break
+        dense = np.sort(np.concatenate([dense, 0.5 * (dense[:-1][wide] + dense[1:][wide])]))
     d1 = spline(dense, 1)
     speed = np.hypot(d1[:, 0], d1[:, 1])
-    seg = np.minimum(np.arange(dense.size) // _TANGENT_SAMPLES, m - 1)
+    seg = np.clip(np.searchsorted(knots, dense, side="right") - 1, 0, m - 1)
     stop = speed < _MIN_SPEED * max(float(np.median(speed)), 1e-300)
     raw = np.arctan2(d1[:, 1], d1[:, 0])
     turn = np.abs(np.diff(np.unwrap(raw)))

@@ -13,8 +13,8 @@ Speed and steering limits bound ṡ² ≤ min_i min((L_i/a_i)², (ρ_i/κ_i)²);
 linear in (s̈, ṡ²) — the form toppra solves, as for omni and mecanum robots (whose a_i and b_i are
 fixed rows of G_b), only with rows that change along the path.  The squared-speed bounds at the
 grid points are lowered so that the chord of ṡ² (linear in s under constant s̈) stays under the
-bound between them; the result is checked at the grid points and interval midpoints and the grid
-refined when a module exceeds a limit by more than :data:`SPEED_TOLERANCE`.
+bound between them; the result is checked at the grid points and at ¼, ½, ¾ of each interval
+and the grid refined when a module exceeds a limit by more than :data:`SPEED_TOLERANCE`.
 
 The result is a :class:`~omnikin.planning.Trajectory` whose robot is the
 :class:`~omnikin.kinematics.swerve_command.SwerveCommandModel` (its ``wheel_speeds`` are the
@@ -51,10 +51,13 @@ __all__ = [
     "SPEED_TOLERANCE",
 ]
 
-#: A planned trajectory is checked at its grid points and interval midpoints: no module faster
+#: A planned trajectory is checked at its grid points and inside each interval: no module faster
 #: than (1 + this)·L_i (and no steering rate above (1 + this)·ρ_i), else the grid is refined.
 SPEED_TOLERANCE = 1e-3
 _SUBSAMPLES = 8
+#: where in each time interval the plan is checked besides its ends (a sharp turn of a
+#: shape-preserving path peaks between the midpoints)
+_CHECK_FRACTIONS = np.array([0.25, 0.5, 0.75])
 _REFINEMENTS = 3
 
 
@@ -152,7 +155,8 @@ def module_rates(trajectory: Trajectory, t) -> tuple[np.ndarray, np.ndarray]:
 
 def _worst(traj, limits, rates) -> float:
     tg = traj.grid_times
-    spin, steer = module_rates(traj, np.concatenate([tg, 0.5 * (tg[:-1] + tg[1:])]))
+    inner = (tg[:-1, None] + np.diff(tg)[:, None] * _CHECK_FRACTIONS).ravel()
+    spin, steer = module_rates(traj, np.concatenate([tg, inner]))
     speed = np.max(spin / limits)
     with np.errstate(divide="ignore", invalid="ignore"):
         turn = np.max(np.where(np.isfinite(rates), np.abs(steer) / rates, 0.0))

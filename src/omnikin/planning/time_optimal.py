@@ -34,9 +34,11 @@ _REFINEMENTS = 3
 
 
 def _worst(traj, gb, limits, acc) -> tuple[float, float]:
-    """Largest |u_i|/L_i and |u̇_i|/α_i at the grid points and the interval midpoints (in time)."""
+    """Largest |u_i|/L_i and |u̇_i|/α_i at the grid points and at ¼, ½, ¾ of each interval (in
+    time: a turn of a shape-preserving path can peak between the midpoints)."""
     tg = traj.grid_times
-    t = np.concatenate([tg, 0.5 * (tg[:-1] + tg[1:])])
+    inner = (tg[:-1, None] + np.diff(tg)[:, None] * np.array([0.25, 0.5, 0.75])).ravel()
+    t = np.concatenate([tg, inner])
     u, du = traj.wheel_state(t)
     # s̈ is constant per interval: evaluate the acceleration at both ends of each interval with the
     # interval's own s̈ (at a grid point the two neighbouring intervals differ)
@@ -74,7 +76,7 @@ def time_optimal_trajectory(
     ----------
     robot : Robot
     poses : (M, 3) world poses (x, y, θ) [m, m, rad], or (M, 2) points (x, y), M ≥ 2, passed in
-        order and joined by :func:`omnikin.planning.path.pose_path` (no overshoot with headings).
+        order and joined by :func:`omnikin.planning.path.pose_path` (no overshoot but beside corners).
     wheel_speed_limit : L_i [rad/s], a scalar or one per wheel (> 0).
     wheel_acceleration_limit : α_i [rad/s²], a scalar or one per wheel, or None (speed only:
         the robot then reaches the path's top speed at once).
