@@ -430,3 +430,110 @@ def test_edit_latency_for_a_12_wheel_robot(session, tmp_path, artefacts):
     page.screenshot(path=str(artefacts / "05-twelve-wheels.png"), full_page=True)
     assert median < 1000.0  # generous; the target (150 ms) is in docs/web.md
     assert session["errors"] == []
+
+
+# ------------------------------------------------------------------ issues 24 and 27 (item 13)
+# Every form control of the page, generated ones included, must have an accessible name: a
+# <label> around it or pointing at it, an aria-label or aria-labelledby, or (buttons) its text.
+UNNAMED = """() => [...document.querySelectorAll('input, select, textarea, button')]
+  .filter(e => !(e.labels && e.labels.length) && !(e.getAttribute('aria-label') || '').trim()
+               && !e.getAttribute('aria-labelledby')
+               && !(e.tagName === 'BUTTON' && e.textContent.trim().length > 1))
+  .map(e => e.outerHTML.slice(0, 80))"""
+
+
+def test_every_input_has_an_accessible_name(session):
+    page = session["page"]
+    assert page.evaluate(UNNAMED) == []
+    # the wheel table's inputs are named by wheel number and column, as a screen reader says them
+    for i, (col, name) in enumerate(
+        [("x", "x [m]"), ("y", "y [m]"), ("alpha_deg", "α [deg]"), ("beta_deg", "β [deg]")]
+    ):
+        box = page.get_by_role("textbox", name=f"wheel {i + 1} {name}", exact=True)
+        assert box.count() == 1
+        assert box.get_attribute("data-field") == f"wheels[{i}].{col}"
+    assert page.get_by_role("button", name="remove wheel 3", exact=True).count() == 1
+    # added and removed rows are renamed with their numbers
+    n = page.locator("#wheels tbody tr").count()
+    page.click("#add-wheel")
+    new = page.get_by_role("textbox", name=f"wheel {n + 1} r [m]", exact=True)
+    assert new.count() == 1 and new.input_value() == "0.05"
+    first_y = page.locator(wheel_cell(1, "y")).input_value()
+    page.get_by_role("button", name="remove wheel 1", exact=True).click()
+    assert page.get_by_role("textbox", name="wheel 1 y [m]", exact=True).input_value() == first_y
+    assert page.get_by_role("textbox", name=f"wheel {n} r [m]", exact=True).count() == 1
+    assert page.evaluate(UNNAMED) == []
+    page.select_option("#preset", "preset:four_mecanum")
+    page.wait_for_function("() => !window.omnikinPage.inFlight && !window.omnikinPage.pending")
+    assert page.locator("#wheels tbody tr").count() == 4
+
+
+@pytest.mark.parametrize("width", [1280, 800, 1400, 1920])
+def test_no_panel_scrolls_sideways(session, width):
+    """The 8-direction table scrolled sideways in a 420-px column (1300–1400 px and 1920 px wide
+    windows): it is now two blocks of four directions, and the panels are at least 460 px."""
+    page = session["page"]
+    page.set_viewport_size({"width": width, "height": 1500})
+    try:
+        page.wait_for_function("w => window.innerWidth === w", arg=width)
+        wide = page.evaluate(
+            """() => [...document.querySelectorAll('html, body, main, section, table, #feasible-table')]
+              .filter(e => e.scrollWidth > e.clientWidth)
+              .map(e => `${e.id || e.className || e.tagName}: ${e.scrollWidth} > ${e.clientWidth}`)"""
+        )
+        assert wide == []
+        assert page.locator("#feasible-table table.dirs td").count() == 16  # 8 × (angle, speed)
+        page.screenshot(path=str(session["artefacts"] / f"06-width-{width}.png"), full_page=True)
+    finally:
+        page.set_viewport_size({"width": 1400, "height": 1500})
+
+
+def test_the_drive_canvas_has_axes_in_metres_and_a_scale_bar(session):
+    page = session["page"]
+    page.select_option("#ctl-type", "exponential")
+    page.select_option("#tgt-type", "static")
+    for sel, v in (("#tgt-x", "2"), ("#tgt-y", "1"), ("#duration", "12"), ("#dt", "0.01")):
+        page.fill(sel, v)
+    done = page.evaluate("() => Number(document.body.dataset.driveDone || 0)")
+    page.click("#run")
+    page.wait_for_function(
+        "n => Number(document.body.dataset.driveDone || 0) > n", arg=done, timeout=30_000
+    )
+    axes = page.locator("#drive g.axes")
+    assert axes.count() == 1
+    step = float(axes.get_attribute("data-step"))
+    mantissa = step / 10 ** math.floor(math.log10(step))
+    assert min(abs(mantissa - m) for m in (1, 2, 5, 10)) < 1e-9
+    ticks = {}
+    for kind, coord, sign in (("x", "x", 1.0), ("y", "y", -1.0)):
+        rows = page.eval_on_selector_all(
+            f"#drive text.tick.{kind}",
+            "ts => ts.map(t => [t.textContent, Number(t.getAttribute(arg)), t.dataset.value])".replace(
+                "arg", repr(coord)
+            ),
+        )
+        values = np.array([float(text) for text, _, _ in rows])
+        # each label is the world coordinate [m] of the place it stands at (SVG y is −y)
+        np.testing.assert_allclose([sign * pos for _, pos, _ in rows], values, atol=1e-9)
+        assert [text for text, _, v in rows] == [v for _, _, v in rows]
+        np.testing.assert_allclose(np.diff(values), step, rtol=1e-9)
+        ticks[kind] = values
+    # the run from (0, 0) to (2, 1) lies inside the labelled range
+    assert ticks["x"].min() <= 0.0 and ticks["x"].max() >= 2.0
+    assert ticks["y"].min() <= 0.0 and ticks["y"].max() >= 1.0 - step
+    end = page.eval_on_selector("#drive polyline.path", "p => p.getAttribute('points')")
+    x_end, y_end = (float(v) for v in end.split()[-1].split(","))
+    assert abs(x_end - 2.0) < 0.01 and abs(-y_end - 1.0) < 0.01
+    # the scale bar is one tick long and says so
+    bar = page.locator("#drive g.scalebar")
+    assert float(bar.get_attribute("data-length")) == step
+    x1, x2 = page.eval_on_selector(
+        "#drive g.scalebar line.bar",
+        "l => [Number(l.getAttribute('x1')), Number(l.getAttribute('x2'))]",
+    )
+    assert x2 - x1 == pytest.approx(step, rel=1e-12)
+    assert bar.locator("text").text_content() == f"{ticks['x'][1] - ticks['x'][0]:g} m"
+    titles = page.eval_on_selector_all("#drive text.axis-title", "ts => ts.map(t => t.textContent)")
+    assert titles == ["x [m]", "y [m]"]
+    page.locator("#panel-drive").screenshot(path=str(session["artefacts"] / "07-drive-axes.png"))
+    assert session["errors"] == []

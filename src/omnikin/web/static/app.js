@@ -22,6 +22,8 @@ function value(el) {
 }
 
 const COLS = ["x", "y", "alpha_deg", "beta_deg", "radius"];
+// what a screen reader says for each wheel-table input ("wheel 2 x [m]"), as the table's headers
+const COL_NAMES = { x: "x [m]", y: "y [m]", alpha_deg: "α [deg]", beta_deg: "β [deg]", radius: "r [m]" };
 
 function addRow(w) {
   const tbody = $("wheels").tBodies[0];
@@ -39,7 +41,14 @@ function addRow(w) {
 function renumber() {
   [...$("wheels").tBodies[0].rows].forEach((tr, i) => {
     tr.querySelector(".idx").textContent = `W${i + 1}`;
-    COLS.forEach((c) => { tr.querySelector(`[data-col=${c}]`).dataset.field = `wheels[${i}].${c}`; });
+    COLS.forEach((c) => {
+      const input = tr.querySelector(`[data-col=${c}]`);
+      input.dataset.field = `wheels[${i}].${c}`;
+      input.setAttribute("aria-label", `wheel ${i + 1} ${COL_NAMES[c]}`);
+    });
+    const remove = tr.querySelector(".remove");
+    remove.setAttribute("aria-label", `remove wheel ${i + 1}`);
+    remove.title = `remove wheel W${i + 1}`;
     tr.dataset.field = `wheels[${i}]`;
   });
 }
@@ -272,11 +281,13 @@ function renderFeasible(f, ws) {
     cells.push([f.directions_deg[k].toFixed(0), f.top_speed[k].toFixed(3)]);
   }
   const scale = ws.twist_scale_to_limit;
+  const block = (part) => `<tr><th scope="row">direction (ω = 0)</th>${part.map((c) => `<td>${c[0]}°</td>`).join("")}</tr>` +
+    `<tr><th scope="row">top speed [m/s]</th>${part.map((c) => `<td>${c[1]}</td>`).join("")}</tr>`;
   table.innerHTML = `<p>polygon: translation speeds (v<sub>x</sub>, v<sub>y</sub>) [m/s] allowed at ω = ${fmt(f.omega, 2)} rad/s${poly.length ? "" : " (none: this ω is beyond the top spin)"}; dashed: at ω = 0; dot: this twist. ` +
     `Top spin ${f.top_spin.toFixed(3)} rad/s · fastest ${f.fastest.speed.toFixed(3)} m/s at ${f.fastest.angle_deg.toFixed(1)}° · slowest ${f.slowest.speed.toFixed(3)} m/s at ${f.slowest.angle_deg.toFixed(1)}°` +
     (scale != null ? ` · this twist × ${scale.toFixed(3)} reaches the limit` : "") + `</p>` +
-    `<table class="dirs"><tr><th>direction (ω = 0)</th>${cells.map((c) => `<td>${c[0]}°</td>`).join("")}</tr>` +
-    `<tr><th>top speed [m/s]</th>${cells.map((c) => `<td>${c[1]}</td>`).join("")}</tr></table>`;
+    // eight directions in two blocks of four, so that the table fits the narrowest panel
+    `<table class="dirs">${block(cells.slice(0, 4))}${block(cells.slice(4))}</table>`;
 }
 
 function render(r) {
@@ -394,6 +405,53 @@ function enableJoystick() {
 // ---------------------------------------------------------------------------------------- drive
 function stopAnimation() { if (state.anim) cancelAnimationFrame(state.anim); state.anim = null; }
 
+// A tick step of 1, 2 or 5 × 10^k metres giving about six ticks across ``span`` [m].
+function tickStep(span) {
+  const raw = span / 6, p = 10 ** Math.floor(Math.log10(raw));
+  return [1, 2, 5, 10].map((m) => m * p).find((s) => s >= raw * (1 - 1e-9));
+}
+
+// Grid lines, tick labels in metres along the bottom and left edges, the world axes through the
+// origin and a scale bar one tick long, in the drive's world coordinates (y up).
+function drawAxes(svg, span) {
+  // the region on screen: the view box, widened to the element's shape (it is centred, "meet")
+  const vb = svg.viewBox.baseVal;
+  const w = svg.clientWidth || 1, h = svg.clientHeight || 1;
+  const k = Math.min(w / vb.width, h / vb.height);
+  const cx = vb.x + vb.width / 2, cy = vb.y + vb.height / 2;
+  const x0 = cx - w / k / 2, x1 = cx + w / k / 2, top = cy - h / k / 2, bottom = cy + h / k / 2;  // SVG y down
+  const step = tickStep(span);
+  const digits = Math.max(0, -Math.floor(Math.log10(step) + 1e-9));
+  const label = (v) => (Math.abs(v) < step * 1e-9 ? 0 : v).toFixed(digits);
+  const font = span * 0.026;
+  const g = el("g", { class: "axes", "data-step": String(step) }, svg);
+  for (let i = Math.ceil(x0 / step); i * step <= x1; i++) {
+    const x = i * step;
+    el("line", { x1: x, y1: top, x2: x, y2: bottom, class: "grid" }, g);
+    const t = el("text", { x, y: bottom - font * 0.4, "font-size": font, class: "tick x", "data-value": label(x) }, g);
+    t.textContent = label(x);
+  }
+  for (let i = Math.ceil(-bottom / step); i * step <= -top; i++) {
+    const y = i * step;                                        // world y; SVG y is −y
+    el("line", { x1: x0, y1: -y, x2: x1, y2: -y, class: "grid" }, g);
+    if (-y < top + font * 2 || -y > bottom - font * 1.5) continue;   // room for the titles
+    const t = el("text", { x: x0 + font * 0.3, y: -y, dy: -font * 0.25, "font-size": font, class: "tick y", "data-value": label(y) }, g);
+    t.textContent = label(y);
+  }
+  if (x0 < 0 && x1 > 0) el("line", { x1: 0, y1: top, x2: 0, y2: bottom, class: "axis y" }, g);
+  if (top < 0 && bottom > 0) el("line", { x1: x0, y1: 0, x2: x1, y2: 0, class: "axis x" }, g);
+  const title = (x, y, text, cls) => { const t = el("text", { x, y, "font-size": font, class: cls }, g); t.textContent = text; };
+  title(x1 - font * 0.4, bottom - font * 1.6, "x [m]", "axis-title end");
+  title(x0 + font * 0.3, top + font * 1.2, "y [m]", "axis-title");
+  // scale bar: one tick step, bottom right, above the x labels
+  const bx = x1 - font * 1.2 - step, by = bottom - font * 3.2;
+  const bar = el("g", { class: "scalebar", "data-length": String(step) }, g);
+  el("line", { x1: bx, y1: by, x2: bx + step, y2: by, class: "bar" }, bar);
+  for (const x of [bx, bx + step]) el("line", { x1: x, y1: by - font * 0.35, x2: x, y2: by + font * 0.35, class: "bar" }, bar);
+  const t = el("text", { x: bx + step / 2, y: by - font * 0.6, "font-size": font, class: "label" }, bar);
+  t.textContent = `${label(step)} m`;
+}
+
 function drawDrive(res) {
   stopAnimation();
   const svg = $("drive");
@@ -404,7 +462,8 @@ function drawDrive(res) {
   const hi = [Math.max(...all.map((p) => p[0])), Math.max(...all.map((p) => p[1]))];
   const b = res.drawing.bounds;
   const r = Math.max(Math.abs(b[0][0]), Math.abs(b[0][1]), Math.abs(b[1][0]), Math.abs(b[1][1]));
-  const span = fit(svg, [lo[0] - r, lo[1] - r], [hi[0] + r, hi[1] + r], 0.05);
+  const span = fit(svg, [lo[0] - r, lo[1] - r], [hi[0] + r, hi[1] + r], 0.12);
+  drawAxes(svg, span);
   el("polyline", { points: res.reference.map(pt).join(" "), class: "reference" }, svg);
   el("polyline", { points: res.pose.map(pt).join(" "), class: "path" }, svg);
   const robot = el("g", { class: "moving" }, svg);
