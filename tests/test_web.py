@@ -537,3 +537,46 @@ def test_the_drive_canvas_has_axes_in_metres_and_a_scale_bar(session):
     assert titles == ["x [m]", "y [m]"]
     page.locator("#panel-drive").screenshot(path=str(session["artefacts"] / "07-drive-axes.png"))
     assert session["errors"] == []
+
+
+def test_a_swerve_robot_file_is_shown_with_its_module_states_and_limits(session):
+    """Issue 22 item 5: the shipped swerve robots, read-only, for the twist of the sliders."""
+    page = session["page"]
+    options = page.eval_on_selector_all("#swerve-preset option", "os => os.map(o => o.value)")
+    assert options == [
+        "",
+        "swerve:swerve_six_long",
+        "swerve:swerve_square",
+        "swerve:swerve_three",
+    ]
+    n = page.evaluate("() => Number(document.body.dataset.swerve || 0)")
+    page.select_option("#swerve-preset", "swerve:swerve_square")
+    page.wait_for_function("n => Number(document.body.dataset.swerve || 0) > n", arg=n)
+    robot = omnikin.load_robot(
+        omnikin.data.example_path("robots") / "swerve_square.yaml", swerve=True
+    )
+    twist = [float(page.input_value(f"#{k}")) for k in ("vx", "vy", "omega")]
+    states = robot.module_states(np.array(twist))
+    rows = page.eval_on_selector_all(
+        "#swerve-modules tbody tr", "rs => rs.map(r => [...r.cells].map(c => c.textContent))"
+    )
+    assert [r[0] for r in rows] == ["M1", "M2", "M3", "M4"]
+    np.testing.assert_allclose([float(r[5]) for r in rows], states.speeds, atol=5e-4)
+    np.testing.assert_allclose([float(r[6]) for r in rows], states.angles_deg, atol=0.05)
+    assert [r[4] for r in rows] == ["12.00"] * 4  # steering rate limits from the file
+    # a new twist from the sliders updates the panel
+    n = page.evaluate("() => Number(document.body.dataset.swerve || 0)")
+    edit(page, "#vy", "1")
+    page.wait_for_function("n => Number(document.body.dataset.swerve || 0) > n", arg=n)
+    angles = page.eval_on_selector_all(
+        "#swerve-modules tbody tr", "rs => rs.map(r => Number(r.cells[6].textContent))"
+    )
+    expected = robot.module_states(np.array([twist[0], 1.0, twist[2]])).angles_deg
+    np.testing.assert_allclose(angles, expected, atol=0.05)
+    limit = float(page.input_value("#limit"))
+    top = page.locator("#swerve-limits p").inner_text()
+    assert f"top spin {limit * 0.0508 / math.hypot(0.29, 0.29):.3f} rad/s" in top
+    edit(page, "#vy", "0")
+    page.locator("#panel-swerve").screenshot(path=str(session["artefacts"] / "08-swerve.png"))
+    assert page.evaluate(UNNAMED) == []
+    assert session["errors"] == []

@@ -184,6 +184,13 @@ def test_no_endpoint_reads_a_file_the_request_names(site, tmp_path):
             {"file": name},
             {"include": name},
         ],
+        "/api/swerve": [  # the swerve panel (issue 22 item 5)
+            {"robot": name},
+            {"robot": {"preset": name}},
+            {"robot": {"wheels": name}},
+            {"robot": {"wheels": [{"type": "swerve", "x": name, "y": 0, "radius": 0.05}]}},
+            {"robot": {"file": name}, "twist": name, "wheel_speed_limit": name},
+        ],
         "/api/upload": [
             {"content_base64": name},
             {"content_base64": b64(name)},

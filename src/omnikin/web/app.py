@@ -153,6 +153,9 @@ def create_app(
         warnings.simplefilter("ignore")
         initial = api.robot_table(robot if robot is not None else four_mecanum())
     preset_list = api.presets(examples_dir)
+    from .swerve_api import swerve_analyse, swerve_presets
+
+    swerve_list = swerve_presets(examples_dir)
 
     static = resources.files("omnikin.web") / "static"
     token = new_token() if token is None else token
@@ -257,6 +260,7 @@ def create_app(
             {
                 "robot": initial,
                 "presets": preset_list,
+                "swerve_presets": swerve_list,
                 "limits": {
                     "max_wheels": api.MAX_WHEELS,
                     "max_drive_steps": api.MAX_DRIVE_STEPS,
@@ -286,6 +290,7 @@ def create_app(
             ),
             methods=["POST"],
         ),
+        Route("/api/swerve", endpoint(swerve_analyse), methods=["POST"]),
         Route("/api/robot", endpoint(api.robot_yaml, text=True), methods=["POST"]),
         Route("/api/scenario", endpoint(api.scenario_yaml, text=True), methods=["POST"]),
         Route("/api/upload", endpoint(api.upload, source="upload"), methods=["POST"]),

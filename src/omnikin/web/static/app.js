@@ -6,7 +6,8 @@ const $ = (id) => document.getElementById(id);
 const SVGNS = "http://www.w3.org/2000/svg";
 // rev: edits so far; shown: the edit the panels show; last: {rev, ms} of the last answer drawn
 const state = { dragging: false, joystick: false, rev: 0, shown: 0, inFlight: false, pending: null,
-                editAt: 0, last: null, presets: [], anim: null, limits: {}, recorded: null };
+                editAt: 0, last: null, presets: [], anim: null, limits: {}, recorded: null,
+                swervePresets: [] };
 // The server's per-start token, embedded in the page: every request carries it (another site's
 // page cannot read it, so it cannot send requests the server accepts).
 const TOKEN = document.querySelector('meta[name="omnikin-token"]').content;
@@ -402,6 +403,45 @@ function enableJoystick() {
   svg.addEventListener("pointercancel", stop);
 }
 
+// ------------------------------------------------------------------------------------- swerve
+// A swerve robot file (the server's examples) shown read-only: its module states for the twist
+// of the sliders and its limits under the wheel limit, all computed by the server.
+async function updateSwerve() {
+  const p = state.swervePresets.find((q) => q.id === $("swerve-preset").value);
+  $("err-swerve").textContent = "";
+  if (!p) { $("swerve-out").hidden = true; return; }
+  const body = { robot: p.robot, twist: { vx: value($("vx")), vy: value($("vy")), omega: value($("omega")) },
+                 wheel_speed_limit: value($("limit")) };
+  const { payload } = await post("/api/swerve", body);
+  if (payload.error) { $("err-swerve").textContent = payload.error.message; $("swerve-out").hidden = true; return; }
+  renderSwerve(payload);
+  document.body.dataset.swerve = String(Number(document.body.dataset.swerve || 0) + 1);
+}
+
+function renderSwerve(r) {
+  $("swerve-out").hidden = false;
+  $("swerve-mobility").textContent = r.mobility;
+  const tb = $("swerve-modules").tBodies[0];
+  tb.textContent = "";
+  r.modules.wheels.forEach((w, i) => {
+    const tr = tb.insertRow();
+    const s = r.states[i];
+    const rate = w.steering_rate_limit === undefined ? "any" : fmt(w.steering_rate_limit, 2);
+    [`M${i + 1}`, fmt(w.x, 3), fmt(w.y, 3), fmt(w.radius, 4), rate, fmt(s.speed, 3), fmt(s.angle_deg, 1)]
+      .forEach((text) => { tr.insertCell().textContent = text; });
+  });
+  $("swerve-note").textContent = r.within_limit
+    ? `peak spin ${fmt(r.peak, 3)} rad/s, within the limit ${fmt(r.limit, 2)} rad/s` +
+      (r.scale_to_limit != null ? ` · this twist × ${fmt(r.scale_to_limit, 3)} reaches it` : "")
+    : `peak spin ${fmt(r.peak, 3)} rad/s exceeds the limit ${fmt(r.limit, 2)} rad/s (× ${fmt(r.scale_to_limit, 3)} to keep within it)`;
+  const f = r.feasible;
+  const cells = f.directions_deg.map((d, k) => [d.toFixed(0), f.top_speed[k].toFixed(3)]);
+  const block = (part) => `<tr><th scope="row">direction (ω = 0)</th>${part.map((c) => `<td>${c[0]}°</td>`).join("")}</tr>` +
+    `<tr><th scope="row">top speed [m/s]</th>${part.map((c) => `<td>${c[1]}</td>`).join("")}</tr>`;
+  $("swerve-limits").innerHTML = `<p>under the wheel limit: top spin ${f.top_spin.toFixed(3)} rad/s (in place)</p>` +
+    `<table class="dirs">${block(cells.slice(0, 4))}${block(cells.slice(4))}</table>`;
+}
+
 // ---------------------------------------------------------------------------------------- drive
 function stopAnimation() { if (state.anim) cancelAnimationFrame(state.anim); state.anim = null; }
 
@@ -570,6 +610,11 @@ async function start() {
     if (p) { setRobot(p.robot); update(); }
   });
   setRobot(init.robot);
+  state.swervePresets = init.swerve_presets || [];
+  const ssel = $("swerve-preset");
+  state.swervePresets.forEach((p) => { const o = document.createElement("option"); o.value = p.id; o.textContent = p.label; ssel.appendChild(o); });
+  ssel.addEventListener("change", updateSwerve);
+  for (const id of ["vx", "vy", "omega", "limit"]) $(id).addEventListener("input", () => { if ($("swerve-preset").value) updateSwerve(); });
   $("wheels").addEventListener("input", update);
   $("wheels").addEventListener("click", (ev) => {
     if (ev.target.classList.contains("remove")) { ev.target.closest("tr").remove(); renumber(); update(); }

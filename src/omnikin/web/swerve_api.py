@@ -1,0 +1,186 @@
+"""The designer page's swerve panel (issue 22 item 5): a swerve robot's modules, their states for
+a body twist and the robot's limits, computed by the library.
+
+The page shows a swerve robot file read-only (the wheel table edits omni and mecanum wheels):
+the shipped ``examples/robots/swerve_*.yaml`` are offered by the server (read once, here), and
+the page sends back only the robot mapping, the twist and the wheel limit.  Like the rest of the
+page's API it knows nothing of HTTP and reads no file a request names.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import OmnikinError
+from ..formats.robot_file import load_robot, robot_from_mapping
+from ..formats.schema import Field
+from ..kinematics.swerve import SwerveRobot
+from ..kinematics.swerve_limits import swerve_feasible_region
+from .api import MAX_WHEEL_SPEED_LIMIT, MAX_WHEELS, SOURCE
+
+__all__ = ["swerve_table", "swerve_presets", "swerve_analyse", "DIRECTIONS"]
+
+#: Directions of travel (ω = 0) whose top speed the panel lists.
+DIRECTIONS = 8
+
+
+def swerve_table(robot: SwerveRobot) -> dict:
+    """The robot as a robot-file mapping of swerve modules (what the page sends back).
+
+    Parameters
+    ----------
+    robot : SwerveRobot
+
+    Returns
+    -------
+    dict
+        ``{"name": ..., "wheels": [{"type": "swerve", "x", "y", "radius",
+        "steering_rate_limit"}, ...]}`` [m, m, m, rad/s]; no ``steering_rate_limit`` for a
+        module that steers at any rate.
+
+    Examples
+    --------
+    >>> from omnikin.kinematics.swerve import SwerveRobot
+    >>> swerve_table(SwerveRobot.square(0.3, radius=0.05))["wheels"][0]["x"]
+    0.3
+    """
+    wheels = []
+    for m in robot.modules:
+        w = {"type": "swerve", "x": float(m.x), "y": float(m.y), "radius": float(m.radius)}
+        if m.steering_rate_limit is not None:  # None: steers at any rate
+            w["steering_rate_limit"] = float(m.steering_rate_limit)
+        wheels.append(w)
+    return {"wheels": wheels} if robot.name is None else {"name": robot.name, "wheels": wheels}
+
+
+def swerve_presets(examples_dir: Path | None) -> list[dict]:
+    """The swerve robot files of ``examples_dir`` (``swerve_*.yaml``, the strict reader; a file
+    that fails is left out) as ``{"id", "label", "robot"}``.
+
+    Parameters
+    ----------
+    examples_dir : Path or None
+        The folder of example robot files (the server's own, never one a request names).
+
+    Returns
+    -------
+    list of dict
+
+    Examples
+    --------
+    >>> import omnikin
+    >>> [p["id"] for p in swerve_presets(omnikin.data.example_path("robots"))]
+    ['swerve:swerve_six_long', 'swerve:swerve_square', 'swerve:swerve_three']
+    """
+    out = []
+    if examples_dir is None or not Path(examples_dir).is_dir():
+        return out
+    for path in sorted(Path(examples_dir).glob("swerve_*.yaml")):
+        try:
+            robot = load_robot(path, swerve=True)
+        except OmnikinError:
+            continue
+        if isinstance(robot, SwerveRobot):
+            out.append(
+                {
+                    "id": f"swerve:{path.stem}",
+                    "label": f"example: {path.name}",
+                    "robot": swerve_table(robot),
+                }
+            )
+    return out
+
+
+def _number(f: Field, data: Mapping, key: str, default: float, **kw) -> float:
+    return default if data.get(key) is None else (f / key).number(data[key], **kw)
+
+
+def swerve_analyse(data) -> dict:
+    """What the swerve panel shows for one robot, twist and wheel limit.
+
+    Parameters
+    ----------
+    data : mapping
+        ``{"robot": <robot-file mapping of swerve modules>, "twist": {"vx", "vy", "omega"}
+        (body frame, m/s and rad/s), "wheel_speed_limit": L [rad/s]}`` (all but ``robot``
+        optional; L default 60).
+
+    Returns
+    -------
+    dict
+        ``modules`` (the table), ``states`` (spin [rad/s] and angle [deg] per module, from an
+        unsteered start, :meth:`~omnikin.kinematics.swerve.SwerveRobot.module_states`),
+        ``peak`` and ``within_limit``, ``scale_to_limit`` (the factor by which the twist may
+        grow before a module reaches L), ``mobility`` (Campion's words), and ``feasible``: the
+        top spin, the top speed in :data:`DIRECTIONS` directions at ω = 0 and the exact boundary
+        of the feasible translations at the twist's ω [m/s] (:func:`swerve_feasible_region`).
+
+    Raises
+    ------
+    ConfigError
+        A robot that is not a robot file of swerve modules, or a bad number (the message names
+        ``page: robot.wheels[i].field`` as for a file).
+
+    Examples
+    --------
+    >>> r = swerve_analyse({"robot": {"wheels": [
+    ...     {"type": "swerve", "x": x, "y": y, "radius": 0.05, "steering_rate_limit": 10}
+    ...     for x, y in ((0.3, 0.3), (0.3, -0.3), (-0.3, 0.3), (-0.3, -0.3))]},
+    ...     "twist": {"vx": 0.0, "vy": 1.0, "omega": 0.0}, "wheel_speed_limit": 40})
+    >>> [round(s["speed"], 9) for s in r["states"]], [s["angle_deg"] for s in r["states"]]
+    ([20.0, 20.0, 20.0, 20.0], [90.0, 90.0, 90.0, 90.0])
+    >>> round(r["feasible"]["top_speed"][0], 12)
+    2.0
+    """
+    f = Field(SOURCE)
+    m = f.mapping(data, required=("robot",), optional=("twist", "wheel_speed_limit"))
+    tw = {} if m.get("twist") is None else m["twist"]
+    ft = f / "twist"
+    ft.mapping(tw, optional=("vx", "vy", "omega"))
+    twist = np.array([_number(ft, tw, k, 0.0, limit=1e3) for k in ("vx", "vy", "omega")])
+    limit = _number(f, m, "wheel_speed_limit", 60.0, positive=True, limit=MAX_WHEEL_SPEED_LIMIT)
+    fr = f / "robot"
+    raw = m["robot"]
+    if isinstance(raw, Mapping) and isinstance(raw.get("wheels"), list):
+        if len(raw["wheels"]) > MAX_WHEELS:
+            raise (fr / "wheels").fail(
+                f"has {len(raw['wheels'])} modules: the page takes at most {MAX_WHEELS}"
+            )
+    robot = robot_from_mapping(raw, SOURCE, fr, swerve=True)
+    if not isinstance(robot, SwerveRobot):
+        raise fr.fail(
+            "is not a swerve robot (every wheel {type: swerve, ...}): use the wheel table"
+        )
+    states = robot.module_states(twist)
+    region = swerve_feasible_region(robot, limit)
+    ratio = float(np.max(states.speeds)) / limit
+    angles = np.linspace(0.0, 2 * math.pi, DIRECTIONS, endpoint=False)
+    top_spin = region.max_rotation_rate
+    omega = float(twist[2])
+    boundary = (
+        region.translation_boundary(omega, points=180).tolist()
+        if abs(omega) <= top_spin * (1 - 1e-12)
+        else []
+    )
+    return {
+        "modules": swerve_table(robot),
+        "n_modules": robot.n_modules,
+        "mobility": robot.mobility.describe(),
+        "twist": twist.tolist(),
+        "limit": limit,
+        "states": states.to_list(),
+        "peak": float(np.max(states.speeds)),
+        "within_limit": ratio <= 1.0 + 1e-12,
+        "scale_to_limit": None if ratio == 0.0 else 1.0 / ratio,
+        "feasible": {
+            "omega": omega,
+            "top_spin": top_spin,
+            "directions_deg": np.degrees(angles).tolist(),
+            "top_speed": [region.top_speed(a) for a in angles],
+            "boundary": boundary,
+        },
+    }

@@ -1,0 +1,86 @@
+"""Issue 22 item 5, the designer page: a swerve robot file shown with its module states and
+limits (omnikin.web.swerve_api and ``POST /api/swerve``), numbers against the library."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import omnikin
+from omnikin.formats.robot_file import load_robot
+from omnikin.kinematics.swerve_limits import swerve_feasible_region
+from omnikin.web.swerve_api import swerve_analyse, swerve_presets, swerve_table
+
+ROBOTS = omnikin.data.example_path("robots")
+
+
+def test_the_shipped_swerve_robots_are_offered_and_read_back():
+    presets = swerve_presets(ROBOTS)
+    assert [p["id"] for p in presets] == [
+        "swerve:swerve_six_long",
+        "swerve:swerve_square",
+        "swerve:swerve_three",
+    ]
+    for p in presets:
+        robot = load_robot(ROBOTS / f"{p['id'].split(':')[1]}.yaml", swerve=True)
+        assert p["robot"] == swerve_table(robot)
+        again = swerve_analyse({"robot": p["robot"]})
+        assert again["modules"] == p["robot"] and again["n_modules"] == robot.n_modules
+
+
+@pytest.mark.parametrize(
+    "twist", [(1.0, 0.0, 0.0), (0.3, -0.8, 1.5), (0.0, 0.0, -2.0)], ids=["forward", "mixed", "spin"]
+)
+def test_module_states_and_limits_are_the_library_s(twist):
+    robot = load_robot(ROBOTS / "swerve_square.yaml", swerve=True)
+    r = swerve_analyse(
+        {
+            "robot": swerve_table(robot),
+            "twist": dict(zip(("vx", "vy", "omega"), twist)),
+            "wheel_speed_limit": 80.0,
+        }
+    )
+    states = robot.module_states(np.array(twist))
+    np.testing.assert_allclose([s["speed"] for s in r["states"]], states.speeds, rtol=1e-12)
+    np.testing.assert_allclose([s["angle_deg"] for s in r["states"]], states.angles_deg, atol=1e-12)
+    # spin = |contact velocity| / r for each module (independent of the library's states)
+    w = robot.module_velocities(np.array(twist))
+    np.testing.assert_allclose(
+        np.abs([s["speed"] for s in r["states"]]), np.hypot(w[:, 0], w[:, 1]) / 0.0508, rtol=1e-12
+    )
+    region = swerve_feasible_region(robot, 80.0)
+    f = r["feasible"]
+    assert f["top_spin"] == pytest.approx(80.0 * 0.0508 / math.hypot(0.29, 0.29), rel=1e-12)
+    assert f["top_speed"][0] == pytest.approx(80.0 * 0.0508, rel=1e-12)  # all modules along x
+    np.testing.assert_allclose(
+        f["top_speed"], [region.top_speed(math.radians(a)) for a in f["directions_deg"]], rtol=0
+    )
+    peak = float(np.max(np.abs(states.speeds)))
+    assert r["peak"] == pytest.approx(peak, rel=1e-12)
+    assert r["within_limit"] == (peak <= 80.0)
+    assert r["scale_to_limit"] == pytest.approx(80.0 / peak, rel=1e-12)
+    assert "omnidirectional" in r["mobility"]
+
+
+@pytest.mark.parametrize(
+    "body, match",
+    [
+        ({"robot": {"preset": "three_omni"}}, "not a swerve robot"),
+        (
+            {"robot": {"wheels": [{"type": "swerve", "x": 0, "y": 0, "radius": -1}] * 2}},
+            r"page: robot\.wheels\[0\]\.radius",
+        ),
+        (
+            {"robot": {"wheels": []}, "twist": {"vx": "fast"}},
+            r"page: twist\.vx = a string of 4 characters: must be a number",
+        ),
+        ({"robot": {"wheels": []}, "wheel_speed_limit": 0}, r"wheel_speed_limit = 0: must be > 0"),
+        ({"robot": {"wheels": []}, "file": "x.yaml"}, "file"),
+    ],
+    ids=["not-swerve", "bad-radius", "bad-twist", "bad-limit", "unknown-key"],
+)
+def test_bad_input_is_named_by_its_field(body, match):
+    with pytest.raises(omnikin.OmnikinError, match=match):
+        swerve_analyse(body)
