@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 import omnikin
 from omnikin.cli import main
+from omnikin.planning.path import _SPLINE_TOLERANCE as SPLINE_TOLERANCE
 from omnikin.planning.path import TANGENT_OVERSHOOT, pose_path
 
 # a lawn-mower path over a 4 m × 3 m field: the old spline reached y = 4.99 m and y = −1.99 m
@@ -145,7 +146,7 @@ def test_no_path_leaves_its_points_box_by_more_than_the_stated_bound(points, sca
     over = _outside(pts, q[:, :2])
     longest = float(np.diff(path.knots).max())
     assert over <= TANGENT_OVERSHOOT * longest * (1 + 1e-9) + 1e-12 * scale
-    if not _corners(pts):
-        assert over <= 1e-12 * scale  # only a corner may take the path out of the box
+    if not _corners(pts):  # elsewhere at most the spline's own 2 % of a segment
+        assert over <= SPLINE_TOLERANCE * longest * (1 + 1e-9) + 1e-12 * scale
     travel = np.arctan2(d1[:, 1], d1[:, 0])
     assert np.allclose(omnikin.wrap_angle(q[:, 2] - travel), 0.0, atol=1e-9)

@@ -19,7 +19,7 @@ either
   is made of x″, y″, so the points are joined by a C² shape-preserving quintic: scipy's C²
   cubic spline (not-a-knot) where that stays between the points, with tangents and second
   derivatives limited elsewhere so that each coordinate of each segment stays between its end
-  values (``_shape_preserving_c2``); θ is C¹ (its second derivative jumps at the poses).  Only
+  values (up to 2 % of a segment where the spline is kept, ``_shape_preserving_c2``); θ is C¹ (its second derivative jumps at the poses).  Only
   beside a corner (every coordinate turns at a point) the path leaves the points' box, by at
   most :data:`TANGENT_OVERSHOOT` of its longest segment; :attr:`PosePath.overshoot` says by how
   much, and ``omnikin simulate`` says it when it is more than 1 % of the waypoints' size.
@@ -171,13 +171,19 @@ def _monotone_hermite(knots, p, ds, length_scale):
 #: neighbouring segment (coordinate by coordinate): then the quintic's Bernstein coefficients
 #: can all lie between each segment's end values (PCHIP's own bound is 3).
 _TANGENT_CAP = 2.5
+#: A point keeps the C² spline's q′ and q″ where the spline's Bernstein coefficients beside it
+#: leave the neighbouring segments' ranges by at most this fraction of the segment's length.
+_SPLINE_TOLERANCE = 0.02
 
 
 def _shape_preserving_c2(knots, p, ds):
     """The C² quintic Hermite path through points ``p`` (M, 2) for the tangent heading.
 
     Where it does not overshoot, this is the C² cubic spline through the points (scipy's
-    not-a-knot ``CubicSpline``: a quintic with its q′ and q″ at the points is that cubic).
+    not-a-knot ``CubicSpline``: a quintic with its q′ and q″ at the points is that cubic): a
+    point keeps the spline's q′ and q″ where the spline's Bernstein coefficients beside it stay
+    within 2 % of a segment's length of the segments' ranges (dense points along a smooth
+    curve, whose extrema fall between the points, are not bent to put each extremum at a point).
     Elsewhere: tangents q′ are the spline's where they have the sign of PCHIP's (Fritsch–Carlson,
     0 where a coordinate turns), else PCHIP's, capped at 2.5× each neighbouring secant slope;
     second derivatives q″ are the spline's, clipped to the interval that puts each segment's
@@ -189,7 +195,7 @@ def _shape_preserving_c2(knots, p, ds):
     segments beside it may leave their box by at most 0.4·h·|q′| = 0.04·h (h the segment's
     chord length; from b₁, b₂ and b₃, b₄: :data:`TANGENT_OVERSHOOT`).
     """
-    from scipy.interpolate import BPoly, CubicSpline, PchipInterpolator
+    from scipy.interpolate import BPoly, CubicSpline, PchipInterpolator, PPoly
 
     h = ds[:, None]
     slope = np.diff(p, axis=0) / h  # (m, 2), |slope| = 1 per segment
@@ -256,6 +262,29 @@ def _shape_preserving_c2(knots, p, ds):
     lo, hi = np.minimum(lo, 0.0), np.maximum(hi, 0.0)
     keep = (a_spline >= lo) & (a_spline <= hi) & (d == d_spline)
     a = np.where(keep, a_spline, np.minimum(np.maximum(a_cubic, lo), hi))
+
+    # A point where the spline's own coefficients stay within 2 % of the segment's length of
+    # each neighbouring segment's range keeps the spline (its q′ and q″): dense points along a
+    # smooth curve, whose extrema fall between points, are not bent to put them at a point.
+    def excess(b, k):  # |b − [lo, hi]| per segment k, over both coordinates, / h
+        out = np.maximum(lo_v[k] - b, 0.0) + np.maximum(b - hi_v[k], 0.0)
+        return np.linalg.norm(out, axis=-1) / ds[k]
+
+    seg = np.arange(ds.size)
+    hs = h[:, 0][:, None]
+    start = np.maximum(
+        excess(p[:-1] + hs * d_spline[:-1] / 5.0, seg),
+        excess(p[:-1] + 0.4 * hs * d_spline[:-1] + hs**2 * a_spline[:-1] / 20.0, seg),
+    )
+    end = np.maximum(
+        excess(p[1:] - hs * d_spline[1:] / 5.0, seg),
+        excess(p[1:] - 0.4 * hs * d_spline[1:] + hs**2 * a_spline[1:] / 20.0, seg),
+    )
+    worst = np.zeros(p.shape[0])
+    worst[:-1] = start
+    worst[1:] = np.maximum(worst[1:], end)
+    keep = worst <= _SPLINE_TOLERANCE
+    d[keep], a[keep] = d_spline[keep], a_spline[keep]
     # Bernstein coefficients of each quintic segment
     dl, dr, al, ar = d[:-1], d[1:], a[:-1], a[1:]
     coeffs = np.stack(
@@ -268,7 +297,8 @@ def _shape_preserving_c2(knots, p, ds):
             p[1:],
         ]
     )
-    return BPoly(coeffs, knots)
+    # evaluated in the power basis (scipy's PPoly evaluates derivatives in compiled code)
+    return PPoly.from_bernstein_basis(BPoly(coeffs, knots))
 
 
 def pose_path(poses, *, heading: str | None = None, length_scale: float = 1.0) -> PosePath:

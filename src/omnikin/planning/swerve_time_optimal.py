@@ -13,8 +13,9 @@ Speed and steering limits bound ṡ² ≤ min_i min((L_i/a_i)², (ρ_i/κ_i)²);
 linear in (s̈, ṡ²) — the form toppra solves, as for omni and mecanum robots (whose a_i and b_i are
 fixed rows of G_b), only with rows that change along the path.  The squared-speed bounds at the
 grid points are lowered so that the chord of ṡ² (linear in s under constant s̈) stays under the
-bound between them; the result is checked at the grid points and at ¼, ½, ¾ of each interval
-and the grid refined when a module exceeds a limit by more than :data:`SPEED_TOLERANCE`.
+bound between them (each interval's end approached from inside counts: with the tangent heading
+θ″ and so the steering rate jump at the poses); the result is checked at the grid points, at ¼,
+½, ¾ of each interval and at its end from inside, and the grid refined when a module exceeds a limit by more than :data:`SPEED_TOLERANCE`.
 
 The result is a :class:`~omnikin.planning.Trajectory` whose robot is the
 :class:`~omnikin.kinematics.swerve_command.SwerveCommandModel` (its ``wheel_speeds`` are the
@@ -55,9 +56,10 @@ __all__ = [
 #: than (1 + this)·L_i (and no steering rate above (1 + this)·ρ_i), else the grid is refined.
 SPEED_TOLERANCE = 1e-3
 _SUBSAMPLES = 8
-#: where in each time interval the plan is checked besides its ends (a sharp turn of a
-#: shape-preserving path peaks between the midpoints)
-_CHECK_FRACTIONS = np.array([0.25, 0.5, 0.75])
+#: where in each time interval the plan is checked besides its start (a sharp turn of a
+#: shape-preserving path peaks between the midpoints; the steering rate jumps at a pose, so the
+#: end is checked from inside too)
+_CHECK_FRACTIONS = np.array([0.25, 0.5, 0.75, 1.0 - 1e-9])
 _REFINEMENTS = 3
 
 
@@ -93,11 +95,14 @@ def _conservative_bound(robot, limits, rates, path, grid) -> np.ndarray:
     :func:`omnikin.planning.solver.conservative_speed_bound` does for fixed rows)."""
     n = grid.size - 1
     m = _SUBSAMPLES + 1
-    frac = np.arange(m) / m
+    # interior samples, and the interval's end approached from inside: the steering rate jumps
+    # at a pose with the tangent heading (θ″ does), and the bound must hold on both sides
+    frac = np.concatenate([np.arange(m) / m, [1.0 - 1e-9]])
+    k = frac.size
     sub = np.concatenate([(grid[:-1, None] + np.diff(grid)[:, None] * frac).ravel(), grid[-1:]])
     bound = _bound(robot, limits, rates, path, sub)
-    at_grid = bound[::m]
-    inner = bound[:-1].reshape(n, m)[:, 1:]
+    at_grid = bound[::k]
+    inner = bound[:-1].reshape(n, k)[:, 1:]
     chord = at_grid[:-1, None] * (1.0 - frac[1:]) + at_grid[1:, None] * frac[1:]
     with np.errstate(invalid="ignore", divide="ignore"):
         ratio = np.max(np.where(np.isfinite(chord), chord / inner, 1.0), axis=1)
