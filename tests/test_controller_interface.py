@@ -419,7 +419,7 @@ def test_a_new_law_is_one_registry_line_for_scenario_files(monkeypatch):
         ({"type": "bodyp", "gain": 300.0}, r"^s\.yaml: controller: gain\*dt = 3: must be < 2$"),
         (
             {"type": "nope"},
-            r"^s\.yaml: controller\.type = 'nope': must be one of: exponential, pi, decoupled, mpc, bodyp$",
+            r"^s\.yaml: controller\.type = 'nope': must be one of: exponential, pi, decoupled, mpc, limited, bodyp$",
         ),
     ]:
         with pytest.raises(ConfigError, match=match):
