@@ -293,19 +293,60 @@ def controller_from_mapping(data, f: Field):
     if "type" not in data:
         raise f.fail(f"missing required key 'type' ({', '.join(CONTROLLERS)})")
     cls = CONTROLLERS[(f / "type").string(data["type"], choices=tuple(CONTROLLERS))]
+    m, values = _fields_from_mapping(cls, data, f, ("type",))
+    try:
+        return cls(**values)
+    except SimulationError as exc:  # the class's own check: name the field it names
+        msg = str(exc)
+        for name in values:
+            if msg.startswith(f"{name} = "):
+                raise (f / name).error(m[name], msg.split(": ", 1)[1]) from None
+        raise f.fail(msg) from None
+
+
+def _fields_from_mapping(cls, data, f: Field, extra: tuple = ()):
+    """The init fields of dataclass ``cls`` read from mapping ``data`` by their annotated type:
+    bool, int, float; a field annotated ``Controller`` is a nested ``{type: ...}`` law; a field
+    whose default factory is a dataclass (e.g. a limiter) is a nested mapping of that class's
+    fields.  Returns (the checked mapping, the values given)."""
     fields = [x for x in dataclasses.fields(cls) if x.init]
     required = tuple(
         x.name
         for x in fields
         if x.default is dataclasses.MISSING and x.default_factory is dataclasses.MISSING
     )
-    m = f.mapping(
-        data, required=("type",) + required, optional=("type",) + tuple(x.name for x in fields)
+    m = f.mapping(data, required=extra + required, optional=extra + tuple(x.name for x in fields))
+    values = _typed_values(m, f, [(x.name, x.type) for x in fields if not _nested(x)])
+    for x in fields:
+        if x.name in m and _nested(x):
+            g = f / x.name
+            if _kind(x.type) == "Controller":
+                values[x.name] = controller_from_mapping(m[x.name], g)
+            else:
+                values[x.name] = _dataclass_from_mapping(x.default_factory, m[x.name], g)
+    return m, values
+
+
+def _nested(x: dataclasses.Field) -> bool:
+    """Whether field ``x`` is read as a nested mapping: a law (annotated ``Controller``) or a
+    settings dataclass (its default factory, e.g. a limiter)."""
+    factory = x.default_factory
+    return _kind(x.type) == "Controller" or (
+        isinstance(factory, type) and dataclasses.is_dataclass(factory)
     )
-    values = _typed_values(m, f, [(x.name, x.type) for x in fields])
+
+
+def _kind(annotation) -> str:
+    return annotation if isinstance(annotation, str) else getattr(annotation, "__name__", "")
+
+
+def _dataclass_from_mapping(cls, data, f: Field):
+    """A nested settings dataclass (a limiter, its axes) from its mapping, errors named by
+    field."""
+    m, values = _fields_from_mapping(cls, data, f)
     try:
         return cls(**values)
-    except SimulationError as exc:  # the class's own check: name the field it names
+    except SimulationError as exc:
         msg = str(exc)
         for name in values:
             if msg.startswith(f"{name} = "):
@@ -320,7 +361,7 @@ def _typed_values(m, f: Field, params) -> dict:
     for name, annotation in params:
         if name not in m:
             continue
-        kind = annotation if isinstance(annotation, str) else getattr(annotation, "__name__", "")
+        kind = _kind(annotation)
         g = f / name
         if kind == "bool":
             values[name] = g.boolean(m[name])
@@ -329,7 +370,7 @@ def _typed_values(m, f: Field, params) -> dict:
             if v != int(v) or isinstance(m[name], float):
                 raise g.error(m[name], "must be a whole number")
             values[name] = int(v)
-        elif kind == "float":
+        elif kind == "float" or (kind == "float | None" and m[name] is not None):
             values[name] = g.number(m[name], limit=1e6)
         elif kind == "str":
             values[name] = g.string(m[name])
