@@ -63,6 +63,7 @@ import warnings
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, Union, overload
 
 from ..errors import ConfigError
 from ..files import read_regular
@@ -187,6 +188,12 @@ class _Fail(Exception):
         self.refused = refused
 
 
+# A value in an expression: a number, a truth value or text.
+_Value = Union[bool, int, float, str]
+# Where a message points: a tag, or a tag and a detail (an attribute, "text", "text after").
+_Where = Union[str, tuple[str, str]]
+
+
 @dataclass
 class _Macro:
     name: str
@@ -198,11 +205,14 @@ class _Macro:
 @dataclass
 class _Scope:
     parent: _Scope | None = None
-    props: dict = field(default_factory=dict)
-    blocks: dict = field(default_factory=dict)  # block properties / params: list of elements
-    macros: dict = field(default_factory=dict)
+    props: dict[str, _Value] = field(default_factory=dict)
+    # block properties / params: list of elements
+    blocks: dict[str, list[ET.Element]] = field(default_factory=dict)
+    macros: dict[str, _Macro] = field(default_factory=dict)
 
-    def lookup(self, table: str, name: str):
+    def lookup(self, table: str, name: str) -> tuple[bool, Any]:
+        """(found, value) of ``name`` in ``table`` ("props", "blocks" or "macros") of this
+        scope or the nearest enclosing one; the value's type is the table's."""
         scope = self
         while scope is not None:
             values = getattr(scope, table)
@@ -285,7 +295,7 @@ class _Expander:
         self.nesting = 0
         self.macro_depth = 0
         self.files: list[Path] = [] if path is None else [path.resolve()]
-        self.where = "<robot>"
+        self.where: _Where = "<robot>"
 
     # ------------------------------------------------------------------------- bounds
     def fail(self, message: str) -> ConfigError:
@@ -332,7 +342,11 @@ class _Expander:
             raise self.fail(f"elements, macro calls and includes nest more than {MAX_NESTING} deep")
 
     # ------------------------------------------------------------------- substitution
-    def value(self, text: str | None, scope: _Scope, what: str):
+    @overload
+    def value(self, text: str, scope: _Scope, what: _Where) -> _Value: ...
+    @overload
+    def value(self, text: None, scope: _Scope, what: _Where) -> None: ...
+    def value(self, text: str | None, scope: _Scope, what: _Where) -> _Value | None:
         """The value of an attribute or text: one ``${...}`` keeps its type, else a string."""
         if text is None:
             return None
@@ -341,7 +355,7 @@ class _Expander:
         before = self.where
         self.where = what
         try:
-            parts = []
+            parts: list[_Value] = []
             made = 0  # characters substituted (the file's own text is bounded)
             for m in _LEXER.finditer(text):
                 token = m.group()
@@ -368,7 +382,11 @@ class _Expander:
         finally:
             self.where = before
 
-    def string(self, text: str | None, scope: _Scope, what: str) -> str | None:
+    @overload
+    def string(self, text: str, scope: _Scope, what: _Where) -> str: ...
+    @overload
+    def string(self, text: None, scope: _Scope, what: _Where) -> None: ...
+    def string(self, text: str | None, scope: _Scope, what: _Where) -> str | None:
         v = self.value(text, scope, what)
         return None if v is None else _text(v)
 
@@ -398,7 +416,7 @@ class _Expander:
         )
 
     # --------------------------------------------------------------------- expressions
-    def expression(self, text: str, scope: _Scope):
+    def expression(self, text: str, scope: _Scope) -> _Value:
         if len(text) > MAX_EXPRESSION_CHARS:
             raise self.fail(
                 f"an expression of {len(text)} characters (at most {MAX_EXPRESSION_CHARS})"
@@ -427,7 +445,7 @@ class _Expander:
             raise self.fail(f"{kind} in an expression") from None
         return value
 
-    def number(self, v):
+    def number(self, v: object) -> _Value:
         if isinstance(v, bool):
             return v
         if isinstance(v, complex):
@@ -444,7 +462,7 @@ class _Expander:
             return v
         raise _Fail("a value that is neither a number nor text")  # pragma: no cover
 
-    def node(self, node, scope: _Scope, depth: int):
+    def node(self, node: ast.AST, scope: _Scope, depth: int) -> _Value:
         self.step()
         if depth > MAX_EXPRESSION_DEPTH:
             raise _Fail(f"an expression nested more than {MAX_EXPRESSION_DEPTH} deep")
@@ -481,7 +499,7 @@ class _Expander:
                     raise _Fail(f"a string longer than {MAX_STRING_CHARS} characters")
             return self.number(op(a, b))
         if isinstance(node, ast.BoolOp):
-            value = None
+            value: _Value = False  # always replaced: a BoolOp has two operands or more
             for operand in node.values:
                 value = self.node(operand, scope, d)
                 if isinstance(node.op, ast.And) and not value:
@@ -528,7 +546,7 @@ class _Expander:
             return _FORBIDDEN["python"]
         return "attribute access ('.') is not accepted (only math.<function> and math.pi)"
 
-    def power(self, a, b):
+    def power(self, a: _Value, b: _Value) -> _Value:
         if isinstance(a, str) or isinstance(b, str):
             raise _Fail("text in arithmetic (only text + text joins)")
         a, b = float(a) if isinstance(a, bool) else a, float(b) if isinstance(b, bool) else b
@@ -543,7 +561,7 @@ class _Expander:
             raise ZeroDivisionError
         return self.number(a**b)
 
-    def name(self, name: str, scope: _Scope):
+    def name(self, name: str, scope: _Scope) -> _Value:
         found, value = scope.lookup("props", name)
         if found:
             return self.number(_literal(value))
@@ -557,7 +575,7 @@ class _Expander:
             "a name that is no property defined before it, nor pi, e, True or False", refused=False
         )
 
-    def call(self, node: ast.Call, scope: _Scope, depth: int):
+    def call(self, node: ast.Call, scope: _Scope, depth: int) -> _Value:
         func = node.func
         if (
             isinstance(func, ast.Attribute)
@@ -724,12 +742,13 @@ class _Expander:
             target = scope.top()
         elif where_to is not None:
             raise self.fail("scope= must be parent or global")
-        if el.get("value") is not None:
-            target.props[name] = self.value(el.get("value"), scope, f"{where} value")
-        elif el.get("default") is not None:
+        value, default = el.get("value"), el.get("default")
+        if value is not None:
+            target.props[name] = self.value(value, scope, f"{where} value")
+        elif default is not None:
             found, _ = scope.lookup("props", name)
             if not found:
-                target.props[name] = self.value(el.get("default"), scope, f"{where} default")
+                target.props[name] = self.value(default, scope, f"{where} default")
         else:
             target.blocks[name] = [c for c in el if isinstance(c.tag, str)]
 
