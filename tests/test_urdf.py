@@ -106,6 +106,12 @@ def test_fdir1_in_the_wheel_links_frame():
     assert {w.friction_beta for w in read_urdf(no_grip, DEMO_JOINTS, mecanum=True).wheels} == {None}
 
 
+def test_empty_mu2_implies_no_roller_angle():
+    # an empty <mu2/> is read like a mu2 that is not a number: no friction_beta (was a TypeError)
+    text = DEMO.read_text().replace("<mu2>0.0</mu2>", "<mu2></mu2>")
+    assert {w.friction_beta for w in read_urdf(text, DEMO_JOINTS, mecanum=True).wheels} == {None}
+
+
 def test_wheel_joint_candidates_in_file_order():
     assert wheel_joint_names(OMNI) == [
         "wheel_1_joint",

@@ -268,6 +268,7 @@ class _Tree:
         self.links: dict[str, ET.Element] = {}
         self.joints: dict[str, ET.Element] = {}
         self.parent_joint: dict[str, str] = {}  # child link -> joint
+        self.ends: dict[str, tuple[str, str]] = {}  # joint -> (parent link, child link)
         self.gazebo = root.findall("gazebo")
         for el in root.findall("link"):
             name = self._name(el, "link")
@@ -278,11 +279,14 @@ class _Tree:
             name = self._name(el, "joint")
             if name in self.joints:
                 raise ConfigError(f"{source}: joint {name!r} is defined twice")
+            ends = []
             for end in ("parent", "child"):
                 node = el.find(end)
-                if node is None or not node.get("link"):
+                link = None if node is None else node.get("link")
+                if not link:
                     raise ConfigError(f"{source}: joint {name!r} has no <{end} link=...>")
-            child = el.find("child").get("link")
+                ends.append(link)
+            parent, child = ends
             if child in self.parent_joint:
                 raise ConfigError(
                     f"{source}: link {child!r} is the child of two joints "
@@ -290,11 +294,11 @@ class _Tree:
                 )
             self.joints[name] = el
             self.parent_joint[child] = name
+            self.ends[name] = (parent, child)
         if not self.links:
             raise ConfigError(f"{source}: no <link> elements: not a URDF robot")
-        for name, el in self.joints.items():
-            for end in ("parent", "child"):
-                link = el.find(end).get("link")
+        for name, links in self.ends.items():
+            for end, link in zip(("parent", "child"), links):
                 if link not in self.links:
                     raise ConfigError(
                         f"{source}: joint {name!r}: its {end} link {link!r} is "
@@ -338,7 +342,7 @@ class _Tree:
         """Base-frame transform of ``joint``'s frame (joint positions zero)."""
         source = self.source
         t = self.origin(self.joints[joint], f"joint {joint!r}")
-        link = self.joints[joint].find("parent").get("link")
+        link = self.ends[joint][0]
         seen = {joint}
         while link != base:
             up = self.parent_joint.get(link)
@@ -351,7 +355,7 @@ class _Tree:
                 raise ConfigError(f"{source}: the joints above {joint!r} form a loop")
             seen.add(up)
             t = self.origin(self.joints[up], f"joint {up!r}") @ t
-            link = self.joints[up].find("parent").get("link")
+            link = self.ends[up][0]
         return t
 
 
@@ -464,7 +468,7 @@ def _read_wheel(tree: _Tree, joint: str, base: str, radius: float | None) -> Urd
             f"rolls on the floor"
         )
     alpha = math.atan2(-float(a[0]), float(a[1])) + 0.0  # d = a × ẑ = (a_y, −a_x, 0)
-    child = el.find("child").get("link")
+    child = tree.ends[joint][1]
     if radius is not None:
         r, r_source = radius, "given"
     else:
@@ -476,12 +480,13 @@ def _read_wheel(tree: _Tree, joint: str, base: str, radius: float | None) -> Urd
                 f"radius from; give the radius"
             )
         r, r_source = found
-    position = tuple(float(c) + 0.0 for c in t[:3, 3])
+    px, py, pz = (float(c) + 0.0 for c in t[:3, 3])
+    ax, ay, az = (float(c) for c in a)
     return UrdfWheel(
         joint,
         child,
-        position,
-        tuple(float(c) for c in a),
+        (px, py, pz),
+        (ax, ay, az),
         alpha,
         0.0,
         r,
@@ -504,7 +509,7 @@ def _friction_beta(
     if mu2 is None or fdir is None:
         return None
     try:
-        if abs(float(mu2.text)) > 1e-9:
+        if abs(float(mu2.text or "")) > 1e-9:  # an empty <mu2/> is no number either
             return None
         g = np.array([float(v) for v in (fdir.text or "").split()])
     except ValueError:
@@ -682,7 +687,7 @@ def read_urdf(
     )
 
     read = [_read_wheel(tree, joint, base, radii[i]) for i, joint in enumerate(joints)]
-    if mecanum:
+    if betas is None:  # mecanum
         betas = _x_pattern(read, source, base)
         beta_source = "the mecanum X pattern (beta = -45 deg where x*y > 0, +45 deg where x*y < 0)"
     else:
@@ -847,7 +852,7 @@ def swerve_from_urdf(
     modules, steers, offsets, signs = [], [], [], []
     for joint, r in zip(joints, radii):
         wheel = _read_wheel(tree, joint, base, r)
-        parent = tree.joints[joint].find("parent").get("link")
+        parent = tree.ends[joint][0]
         steer = tree.parent_joint.get(parent)
         if steer is None or tree.joints[steer].get("type") not in _WHEEL_JOINT_TYPES:
             raise ConfigError(
