@@ -390,6 +390,7 @@ def test_asking_for_one_controller_lists_only_its_conditions():
         ({"kind": "swerve"}, r"kind = 'swerve': must be 'auto', 'omni' or 'mecanum'"),
         ({"joint_names": ["a", "b"]}, r"joint_names = \['a', 'b'\]: expected 3 joint names"),
         ({"joint_names": ["a", "a", "b"]}, r"a joint name is repeated"),
+        ({"joint_names": 3}, r"joint_names = 3: expected 3 joint names"),
         ({"update_rate": 0}, r"update_rate = 0: must be an integer > 0"),
         ({"update_rate": 99.5}, r"update_rate = 99.5: must be an integer > 0"),
         (
@@ -398,7 +399,15 @@ def test_asking_for_one_controller_lists_only_its_conditions():
             r"name",
         ),
     ],
-    ids=["kind", "names-length", "names-repeated", "rate-zero", "rate-float", "name"],
+    ids=[
+        "kind",
+        "names-length",
+        "names-repeated",
+        "names-not-a-list",
+        "rate-zero",
+        "rate-float",
+        "name",
+    ],
 )
 def test_bad_export_arguments(kwargs, message):
     with pytest.raises(GeometryError, match=message):

@@ -40,9 +40,10 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -160,7 +161,7 @@ class Ros2Controller:
 
     kind: str
     controller_name: str
-    parameters: dict
+    parameters: dict[str, Any]  # the ros__parameters mapping (nested, YAML-like)
     joint_names: tuple[str, ...]
     wheel_order: tuple[int, ...]
     flipped: tuple[int, ...]
@@ -486,14 +487,24 @@ def _fitted_note(diff: float) -> str | None:
     )
 
 
-def _joint_names(joint_names, robot: Robot, kind: str, corners=None) -> list[str]:
+def _joint_names(
+    joint_names: Iterable[str] | None,
+    robot: Robot,
+    kind: str,
+    corners: Mapping[str, int] | None = None,
+) -> list[str]:
     n = robot.n_wheels
     if joint_names is None:
         if kind == "mecanum":
+            assert corners is not None  # the mecanum branch always passes its corners
             by_wheel = {i: f"{c}_wheel_joint" for c, i in corners.items()}
             return [by_wheel[i] for i in range(n)]
         return [f"wheel_{i + 1}_joint" for i in range(n)]
-    names = list(joint_names) if not isinstance(joint_names, str) else None
+    names = (
+        list(joint_names)
+        if isinstance(joint_names, Iterable) and not isinstance(joint_names, str)
+        else None
+    )
     if (
         names is None
         or len(names) != n
@@ -512,7 +523,7 @@ def to_ros2_control(
     robot: Robot,
     kind: str = "auto",
     *,
-    joint_names=None,
+    joint_names: Iterable[str] | None = None,
     controller_name: str | None = None,
     update_rate: int = 100,
     source_name: str | None = None,
@@ -568,14 +579,15 @@ def to_ros2_control(
         raise GeometryError(
             f"controller_name = {show(name)}: must be a ROS name (letters, digits, _)"
         )
-    r = round_length((omni if kind == "omni" else mec).wheel_radius)
     if kind == "omni":
         layout = omni
+        assert layout is not None  # kind is "omni" only when its layout was made, unbroken
+        r = round_length(layout.wheel_radius)
         order = layout.order
         names = _joint_names(joint_names, robot, kind)
         reference = robot_from_ros2_omni(layout.robot_radius, r, robot.n_wheels, layout.offset)
         diff = _check_rows(robot, reference, order, layout.flipped)
-        params = {
+        params: dict[str, Any] = {
             "wheel_names": [names[i] for i in order],
             "wheel_offset": round_radians(layout.offset),
             "robot_radius": round_length(layout.robot_radius),
@@ -590,8 +602,10 @@ def to_ros2_control(
         slot_names = [names[i] for i in order]
     else:
         layout = mec
+        assert layout is not None  # kind is "mecanum" only when its layout was made, unbroken
+        r = round_length(layout.wheel_radius)
         order = layout.order
-        corners = dict(zip(ROS2_MECANUM_ORDER, order))
+        corners: dict[str, int] = dict(zip(ROS2_MECANUM_ORDER, order))
         names = _joint_names(joint_names, robot, kind, corners)
         # the adapter lists its wheels in paper order; put them in the controller's
         ref_paper = robot_from_ros2_mecanum(layout.k, r)

@@ -63,7 +63,7 @@ import warnings
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Union, overload
+from typing import Any, overload
 
 from ..errors import ConfigError
 from ..files import read_regular
@@ -189,9 +189,9 @@ class _Fail(Exception):
 
 
 # A value in an expression: a number, a truth value or text.
-_Value = Union[bool, int, float, str]
+_Value = bool | int | float | str
 # Where a message points: a tag, or a tag and a detail (an attribute, "text", "text after").
-_Where = Union[str, tuple[str, str]]
+_Where = str | tuple[str, str]
 
 
 @dataclass

@@ -40,12 +40,23 @@ import csv
 import io
 import math
 import time
+from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass, fields, replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import SimulationError
 from .._checks import show
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from ..control.controller import Controller, ControlOutput, ControlStep
+    from ..formats.scenario import Scenario
+    from ..kinematics.robot import Robot
+    from ..simulation.result import SimulationResult
+    from ..targets.demand import WheelDemand
 
 __all__ = [
     "ComparisonRow",
@@ -64,7 +75,7 @@ DEFAULT_TRANSIENT = 2.0
 CONTROLLER_NAMES = ("exponential", "pi", "decoupled", "mpc")
 
 
-def controller_for(name: str, scenario):
+def controller_for(name: str, scenario: Scenario) -> Controller:
     """The controller called ``name`` for ``scenario``: the scenario's own law when it is of
     that type (its gains kept), else the registered law with its defaults
     (:mod:`omnikin.control.registry`; ``model`` is an alias of ``exponential``)."""
@@ -80,15 +91,15 @@ def controller_for(name: str, scenario):
 class _Timed:
     """``inner`` with the wall time of each ``step`` recorded (a run-scoped helper)."""
 
-    def __init__(self, inner):
+    def __init__(self, inner: Controller) -> None:
         self.inner = inner
         self.times: list[float] = []
         self.wrap_heading = bool(getattr(inner, "wrap_heading", True))
 
-    def start(self, robot, dt):
+    def start(self, robot: Robot, dt: float) -> Any:
         return self.inner.start(robot, dt)
 
-    def step(self, s, state):
+    def step(self, s: ControlStep, state: Any) -> ControlOutput:
         t0 = time.perf_counter()
         out = self.inner.step(s, state)
         self.times.append(time.perf_counter() - t0)
@@ -119,7 +130,7 @@ class ComparisonRow:
         return asdict(self)
 
 
-def law_parameters(controller) -> str:
+def law_parameters(controller: object) -> str:
     """The numeric parameters of a dataclass law as ``"name=value, ..."`` (``""`` otherwise).
 
     >>> from omnikin import PIController
@@ -146,12 +157,12 @@ def law_parameters(controller) -> str:
 class Comparison:
     """The runs (``results[name]``, :class:`~omnikin.SimulationResult`) and the table."""
 
-    scenario: object
-    names: tuple
-    results: dict
-    rows: tuple
+    scenario: Scenario
+    names: tuple[str, ...]
+    results: dict[str, SimulationResult]
+    rows: tuple[ComparisonRow, ...]
     transient: float
-    demand: object = None  # WheelDemand of the target against the limits, or None
+    demand: WheelDemand | None = None  # the target's demand against the limits, or None
 
     def row(self, name: str) -> ComparisonRow:
         return self.rows[self.names.index(name)]
@@ -222,7 +233,14 @@ class Comparison:
         return "\n".join(lines)
 
 
-def _row(name, res, times, transient, limit, accel) -> ComparisonRow:
+def _row(
+    name: str,
+    res: SimulationResult,
+    times: list[float],
+    transient: float,
+    limit: float | None,
+    accel: float | None,
+) -> ComparisonRow:
     t, e, u, dt = res.t, res.error, res.wheel_speeds, res.dt
     after = t >= transient - 1e-12
     if not after.any():
@@ -260,7 +278,13 @@ def _row(name, res, times, transient, limit, accel) -> ComparisonRow:
     )
 
 
-def compare(scenario, controllers, *, transient: float | None = None, progress=None) -> Comparison:
+def compare(
+    scenario: Scenario,
+    controllers: Iterable[str | Controller],
+    *,
+    transient: float | None = None,
+    progress: Callable[[int, int], object] | None = None,
+) -> Comparison:
     """Run ``scenario`` with each controller (names or Controller objects) → :class:`Comparison`.
 
     ``transient`` [s] (default :data:`DEFAULT_TRANSIENT`, at most half the run) is excluded
@@ -317,7 +341,7 @@ def compare(scenario, controllers, *, transient: float | None = None, progress=N
     )
 
 
-def plot_comparison(comparison: Comparison, fig=None):
+def plot_comparison(comparison: Comparison, fig: Figure | None = None) -> Figure:
     """One figure: the paths (x, y) against the target, the wheel speeds against their limit,
     the position and heading errors.  Returns the figure (matplotlib, imported here)."""
     import matplotlib.pyplot as plt
