@@ -27,17 +27,13 @@ import signal
 import stat
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import yaml
 from yaml.composer import Composer
 from yaml.constructor import SafeConstructor
 from yaml.resolver import Resolver
-
-try:
-    from yaml.cyaml import CParser as _CParser
-except ImportError:  # pragma: no cover - PyYAML without libyaml
-    _CParser = None
 
 from ._checks import printable
 from ._reads import (
@@ -133,7 +129,18 @@ def _implicit_resolvers() -> dict:
     return {k: v for k, v in table.items() if v}
 
 
-class _Strict:
+if TYPE_CHECKING:
+    from yaml.parser import Parser
+
+    class _LoaderParts(Parser, Composer, SafeConstructor):
+        """What :class:`_Strict` uses of the loaders it is mixed into (for the type checker:
+        at run time the mixin's base is ``object``)."""
+
+else:
+    _LoaderParts = object
+
+
+class _Strict(_LoaderParts):
     """The checks shared by the strict loaders: no aliases, no explicit object tags, no
     timestamps, no duplicate keys, at most :data:`MAX_NESTING` levels and :data:`MAX_NODES`
     values."""
@@ -209,24 +216,34 @@ class _StrictLoader(_Strict, yaml.SafeLoader):
     """The pure-Python strict loader (used when PyYAML is built without libyaml)."""
 
     def __init__(self, stream):
-        super().__init__(stream)
+        yaml.SafeLoader.__init__(self, stream)
         self._start()
 
 
-if _CParser is not None:
+def _libyaml_loader() -> type[_Strict] | None:
+    """The strict loader on libyaml's events, or None when PyYAML is built without libyaml."""
+    try:
+        # (the PyYAML stubs keep CParser in yaml._yaml; yaml.cyaml re-exports it at run time)
+        from yaml.cyaml import CParser  # pyright: ignore[reportAttributeAccessIssue]
+    except ImportError:  # pragma: no cover - PyYAML without libyaml
+        return None
 
-    class _StrictCLoader(_Strict, Composer, _CParser, SafeConstructor, Resolver):
+    class _StrictCLoader(_Strict, Composer, CParser, SafeConstructor, Resolver):
         """The same checks on libyaml's events (30-200 times faster than the pure-Python
         scanner): the nodes are still composed here, one event at a time."""
 
         def __init__(self, stream):
-            _CParser.__init__(self, stream)
+            CParser.__init__(self, stream)
             SafeConstructor.__init__(self)
             Resolver.__init__(self)
             Composer.__init__(self)
             self._start()
-else:  # pragma: no cover - PyYAML without libyaml
-    _StrictCLoader = _StrictLoader
+
+    return _StrictCLoader
+
+
+#: The loader parse_yaml uses: libyaml's when PyYAML has it, else the pure-Python one.
+_StrictCLoader: type[_Strict] = _libyaml_loader() or _StrictLoader
 
 
 def _construct_int(loader, node):
@@ -261,7 +278,8 @@ def parse_yaml(text: str, source: str = "<string>"):
     """Parse YAML text with the strict safe loader; errors name ``source`` and the line."""
     source = printable(source)
     try:
-        return yaml.load(text, Loader=_StrictCLoader)
+        # (yaml.load takes any loader class; the stubs name only PyYAML's own)
+        return yaml.load(text, Loader=_StrictCLoader)  # pyright: ignore[reportArgumentType]
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
