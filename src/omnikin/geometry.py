@@ -7,8 +7,10 @@ REP-103: x forward, y left, angles counter-clockwise positive, radians.
 from __future__ import annotations
 
 import math
+from typing import overload
 
 import numpy as np
+import numpy.typing as npt
 
 from ._checks import describe, refuse_unordered
 from .errors import GeometryError
@@ -41,7 +43,11 @@ def rotation(theta: float) -> np.ndarray:
     return np.array([[c, -s], [s, c]])
 
 
-def wrap_angle(angle):
+@overload
+def wrap_angle(angle: float) -> float: ...
+@overload
+def wrap_angle(angle: npt.ArrayLike) -> float | np.ndarray: ...
+def wrap_angle(angle: npt.ArrayLike) -> float | np.ndarray:
     """Wrap angles to the half-open interval (−π, π].
 
     Parameters

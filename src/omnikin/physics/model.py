@@ -40,15 +40,21 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
+from typing import TYPE_CHECKING, TypedDict
 
 import numpy as np
+import numpy.typing as npt
 
 from .._checks import number as _number, describe, show
 from ..errors import MissingDependencyError, OmnikinWarning, SimulationError, install_hint
 from ..formats.escaping import xml_attribute
 from ..kinematics.robot import Robot
 from ..kinematics.wheel import Wheel
+
+if TYPE_CHECKING:
+    from mujoco import MjData, MjModel
 
 __all__ = [
     "DEFAULT_ROLLERS",
@@ -118,6 +124,15 @@ def _mujoco():
     return mujoco
 
 
+class _Bounds(TypedDict, total=False):
+    """The range keywords of :func:`omnikin._checks.number` for one option."""
+
+    low: float
+    high: float
+    low_open: bool
+    high_open: bool
+
+
 @dataclass(frozen=True)
 class PhysicsOptions:
     """Everything that shapes the MuJoCo model besides the robot.  SI units.
@@ -178,16 +193,16 @@ class PhysicsOptions:
                 f"to {MAX_ROLLERS} (rollers per wheel)"
             )
         object.__setattr__(self, "rollers", int(n))
-        checks = {
-            "roller_radius_ratio": dict(low=0.1, high=0.9, low_open=False, high_open=False),
-            "chassis_mass": dict(low=0.0),
-            "wheel_mass": dict(low=0.0),
-            "friction": dict(low=0.0),
-            "kv": dict(low=0.0),
-            "timestep": dict(low=0.0, high=0.05),
-            "roller_damping": dict(low=0.0, low_open=False),
-            "roller_armature": dict(low=0.0, low_open=False),
-            "hub_armature": dict(low=0.0, low_open=False),
+        checks: dict[str, _Bounds] = {
+            "roller_radius_ratio": {"low": 0.1, "high": 0.9, "low_open": False, "high_open": False},
+            "chassis_mass": {"low": 0.0},
+            "wheel_mass": {"low": 0.0},
+            "friction": {"low": 0.0},
+            "kv": {"low": 0.0},
+            "timestep": {"low": 0.0, "high": 0.05},
+            "roller_damping": {"low": 0.0, "low_open": False},
+            "roller_armature": {"low": 0.0, "low_open": False},
+            "hub_armature": {"low": 0.0, "low_open": False},
         }
         for name, kw in checks.items():
             object.__setattr__(self, name, _number(name, getattr(self, name), **kw))
@@ -431,7 +446,7 @@ def _mjcf(robot: Robot, opt: PhysicsOptions) -> str:
     return "\n".join(out)
 
 
-def compile_model(xml_text: str):
+def compile_model(xml_text: str) -> MjModel:
     """Compile MJCF text to a ``mujoco.MjModel``; a MuJoCo error becomes a SimulationError."""
     mujoco = _mujoco()
     try:
@@ -453,7 +468,7 @@ class PhysicsModel:
     robot: Robot
     options: PhysicsOptions
     xml: str = field(repr=False)
-    model: object = field(repr=False)
+    model: MjModel = field(repr=False)
     hub_qpos: np.ndarray = field(repr=False)
     hub_dof: np.ndarray = field(repr=False)
     rest_height: float = field(repr=False)
@@ -473,13 +488,13 @@ class PhysicsModel:
         along the rollers and the twist errors grow; use a smaller ``timestep``."""
         return RESOLVED_PITCH_FRACTION * (2.0 * math.pi / self.rollers) / self.timestep
 
-    def make_data(self, pose=(0.0, 0.0, 0.0)):
+    def make_data(self, pose: Sequence[float] = (0.0, 0.0, 0.0)) -> MjData:
         """A new ``mujoco.MjData`` at rest at ``pose``."""
         d = _mujoco().MjData(self.model)
         self.reset(d, pose)
         return d
 
-    def reset(self, data, pose=(0.0, 0.0, 0.0)) -> None:
+    def reset(self, data: MjData, pose: Sequence[float] = (0.0, 0.0, 0.0)) -> None:
         """Put the robot at rest at ``pose`` (x, y, θ): wheels on the floor, every joint at 0."""
         mujoco = _mujoco()
         x, y, th = (float(v) for v in pose)
@@ -488,22 +503,22 @@ class PhysicsModel:
         data.qpos[3:7] = (math.cos(th / 2), 0.0, 0.0, math.sin(th / 2))
         mujoco.mj_forward(self.model, data)
 
-    def pose(self, data) -> np.ndarray:
+    def pose(self, data: MjData) -> np.ndarray:
         """(x, y, θ) of the body origin in the world frame, θ = yaw in (−π, π]."""
         w, qx, qy, qz = data.qpos[3:7]
         yaw = math.atan2(2.0 * (w * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
         return np.array([data.qpos[0], data.qpos[1], yaw])
 
-    def body_twist(self, data) -> np.ndarray:
+    def body_twist(self, data: MjData) -> np.ndarray:
         """(v_x, v_y, ω) from the free joint: its linear velocity (world frame) turned into the
         heading frame, and the yaw rate (the world-z part of its body-frame angular velocity)."""
         return body_twists(data.qpos[None, 3:7], data.qvel[None, 0:6])[0]
 
-    def wheel_speeds(self, data) -> np.ndarray:
+    def wheel_speeds(self, data: MjData) -> np.ndarray:
         """Measured hub spin u_i [rad/s], shape (n,)."""
         return data.qvel[self.hub_dof].copy()
 
-    def command(self, data, wheel_speeds) -> None:
+    def command(self, data: MjData, wheel_speeds: npt.ArrayLike) -> None:
         """Set the actuators' target hub spin u [rad/s], shape (n,)."""
         u = np.asarray(wheel_speeds, dtype=float)
         if u.shape != (self.robot.n_wheels,):
@@ -512,7 +527,7 @@ class PhysicsModel:
             )
         data.ctrl[:] = u
 
-    def step(self, data, nstep: int = 1) -> None:
+    def step(self, data: MjData, nstep: int = 1) -> None:
         """Advance ``nstep`` physics steps; a diverged state is a SimulationError."""
         mujoco = _mujoco()
         bad = int(mujoco.mjtWarning.mjWARN_BADQACC)
@@ -524,7 +539,7 @@ class PhysicsModel:
                 f"t = {t0:g} s; try a smaller timestep"
             )
 
-    def counts(self) -> dict:
+    def counts(self) -> dict[str, int]:
         """Numbers of wheels, rollers, hinges, collision geoms and actuators in the model."""
         mujoco = _mujoco()
         mdl = self.model

@@ -43,7 +43,7 @@ class SwerveMujocoPlant:
 
     def module_angles(self) -> np.ndarray:
         """The steering hinges' angles, wrapped to (−π, π] [rad]."""
-        return wrap_angle(self.data.qpos[self.model.steer_qpos])
+        return np.asarray(wrap_angle(self.data.qpos[self.model.steer_qpos]))  # (n,) stays (n,)
 
     def apply(self, command) -> None:
         joint = self.data.qpos[self.model.steer_qpos].copy()

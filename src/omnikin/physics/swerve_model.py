@@ -30,9 +30,12 @@ from __future__ import annotations
 import math
 import time
 import xml.sax.saxutils
+from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
+from typing import TYPE_CHECKING
 
 import numpy as np
+import numpy.typing as npt
 
 from .._checks import number, show
 from ..errors import SimulationError, install_hint
@@ -45,6 +48,9 @@ from .model import (
     compile_model,
 )
 from .validate import twist_error
+
+if TYPE_CHECKING:
+    from mujoco import MjData, MjModel
 
 __all__ = [
     "SwerveOpenLoopReport",
@@ -96,8 +102,10 @@ class SwervePhysicsOptions:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            kw = {"low": 0.0, "high": 0.05} if f.name == "timestep" else {"low": 0.0}
-            object.__setattr__(self, f.name, number(f.name, getattr(self, f.name), **kw))
+            high = 0.05 if f.name == "timestep" else None
+            object.__setattr__(
+                self, f.name, number(f.name, getattr(self, f.name), low=0.0, high=high)
+            )
 
     @classmethod
     def from_settings(cls, **settings) -> SwervePhysicsOptions:
@@ -214,7 +222,7 @@ class SwervePhysicsModel:
     robot: SwerveRobot
     options: SwervePhysicsOptions
     xml: str = field(repr=False)
-    model: object = field(repr=False)
+    model: MjModel = field(repr=False)
     steer_qpos: np.ndarray = field(repr=False)
     steer_dof: np.ndarray = field(repr=False)
     wheel_dof: np.ndarray = field(repr=False)
@@ -223,7 +231,9 @@ class SwervePhysicsModel:
     def timestep(self) -> float:
         return float(self.model.opt.timestep)
 
-    def make_data(self, module_angles=None, pose=(0.0, 0.0, 0.0)):
+    def make_data(
+        self, module_angles: npt.ArrayLike | None = None, pose: Sequence[float] = (0.0, 0.0, 0.0)
+    ) -> MjData:
         """A new ``mujoco.MjData`` at rest at ``pose``, the modules at ``module_angles``."""
         mujoco = _mujoco()
         d = mujoco.MjData(self.model)
@@ -235,13 +245,15 @@ class SwervePhysicsModel:
         mujoco.mj_forward(self.model, d)
         return d
 
-    def command(self, data, module_angles, wheel_speeds) -> None:
+    def command(
+        self, data: MjData, module_angles: npt.ArrayLike, wheel_speeds: npt.ArrayLike
+    ) -> None:
         """Steering targets [rad] and drive spin targets [rad/s], one each per module."""
         n = self.robot.n_modules
         data.ctrl[:n] = module_angles
         data.ctrl[n:] = wheel_speeds
 
-    def step(self, data, nstep: int = 1) -> None:
+    def step(self, data: MjData, nstep: int = 1) -> None:
         mujoco = _mujoco()
         mujoco.mj_step(self.model, data, nstep=int(nstep))
         if not np.all(np.isfinite(data.qvel[:6])):
@@ -258,7 +270,7 @@ def load_swerve_model(robot: SwerveRobot, **settings) -> SwervePhysicsModel:
     mdl = compile_model(text)
     mujoco = _mujoco()
 
-    def joint(name):
+    def joint(name: str) -> int:
         return mujoco.mj_name2id(mdl, mujoco.mjtObj.mjOBJ_JOINT, name)
 
     n = robot.n_modules
