@@ -141,22 +141,21 @@ class _Renderer:
             ax.set_title(title)
         if np.ptp(ref[:, :2], axis=0).max() > 0:
             ax.plot(ref[:, 0], ref[:, 1], color="tab:red", ls="--", lw=0.8, label="target path")
-        moving = dict(animated=True)
         # three lines for the whole robot (pieces joined by NaN breaks): few artists per frame
         self.body_pieces = [self.outline, np.array([[0.0, 0.0], [reach / 1.3, 0.0]])]
         self.wheel_pieces = [sh.rect for sh in self.shapes]
         self.roller_pieces = [seg for sh in self.shapes for seg in sh.rollers]
-        (self.body,) = ax.plot([], [], color="black", lw=1.5, **moving)
-        (self.wheels,) = ax.plot([], [], color="tab:blue", lw=1.5, **moving)
-        (self.rollers,) = ax.plot([], [], color="tab:orange", lw=1.0, **moving)
+        (self.body,) = ax.plot([], [], color="black", lw=1.5, animated=True)
+        (self.wheels,) = ax.plot([], [], color="tab:blue", lw=1.5, animated=True)
+        (self.rollers,) = ax.plot([], [], color="tab:orange", lw=1.0, animated=True)
         (self.trail_line,) = ax.plot(
-            [], [], color="tab:blue", lw=0.8, alpha=0.6, label="trail", **moving
+            [], [], color="tab:blue", lw=0.8, alpha=0.6, label="trail", animated=True
         )
         (self.target,) = ax.plot(
-            [], [], marker="*", ms=14, color="tab:red", ls="none", label="target", **moving
+            [], [], marker="*", ms=14, color="tab:red", ls="none", label="target", animated=True
         )
-        (self.arrow,) = ax.plot([], [], color="tab:red", lw=1.5, **moving)
-        self.clock = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", **moving)
+        (self.arrow,) = ax.plot([], [], color="tab:red", lw=1.5, animated=True)
+        self.clock = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", animated=True)
         ax.legend(loc="upper right", fontsize="small")
         self.ax = ax
         self.canvas.draw()

@@ -3,7 +3,12 @@ sprints' speed against time."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, cast
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from matplotlib.projections.polar import PolarAxes
 
 __all__ = ["drivetrain_figure"]
 
@@ -26,10 +31,11 @@ def drivetrain_figure(report, *, title: str = "", curves=(0.0, 45.0, 90.0)):
     fig = Figure(figsize=(13, 4.4))
     ang = np.radians(report.directions_deg)
     closed = np.append(ang, ang[0])
-    ax1 = fig.add_subplot(1, 3, 1, projection="polar")
+    # (add_subplot is typed as returning Axes; projection="polar" makes a PolarAxes)
+    ax1 = cast("PolarAxes", fig.add_subplot(1, 3, 1, projection="polar"))
     ax1.plot(closed, np.append(report.top_speed, report.top_speed[0]), color="tab:green")
     ax1.set_title("top speed [m/s]", fontsize=10)
-    ax2 = fig.add_subplot(1, 3, 2, projection="polar")
+    ax2 = cast("PolarAxes", fig.add_subplot(1, 3, 2, projection="polar"))
     acc = report.acceleration
     ax2.plot(closed, np.append(acc, acc[0]), color="0.5", lw=1)
     for kind, colour in _BINDING_COLORS.items():

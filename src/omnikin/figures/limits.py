@@ -140,7 +140,7 @@ def plot_trajectory_speed(traj, ax, *, colorbar: bool = True):
 
     p, v = traj.pose, traj.speed
     seg = np.stack([p[:-1, :2], p[1:, :2]], axis=1)
-    lc = LineCollection(seg, array=0.5 * (v[:-1] + v[1:]), cmap="viridis", lw=2.5)
+    lc = LineCollection(list(seg), array=0.5 * (v[:-1] + v[1:]), cmap="viridis", lw=2.5)
     ax.add_collection(lc)
     idx = np.unique(np.linspace(0, len(p) - 1, 16).astype(int))
     arrows = ax.quiver(
