@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -44,6 +45,12 @@ class _Law:
     """Shared behaviour of the two laws."""
 
     wrap_heading: bool
+
+    if TYPE_CHECKING:  # what each law defines (declared here for the shared methods)
+
+        def velocity(self, error, reference_velocity, state) -> np.ndarray: ...
+        def update_state(self, state, error, dt: float, saturated=False) -> np.ndarray: ...
+        def discrete_loop(self, dt: float) -> np.ndarray: ...
 
     # ------------------------------------------------------------ the Controller interface
     def start(self, robot, dt: float) -> np.ndarray:

@@ -51,6 +51,8 @@ Examples
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -60,6 +62,9 @@ from ..geometry import wrap_scalar
 from ..kinematics.robot import Robot
 from ..targets import StaticTarget
 from .laws import ExponentialController, PIController
+
+if TYPE_CHECKING:
+    from ..targets.base import Target
 
 __all__ = ["DriveLoop", "MAX_REFERENCE_SAMPLES"]
 
@@ -135,16 +140,16 @@ class DriveLoop:
     def __init__(
         self,
         robot: Robot,
-        controller,
-        target,
+        controller: ExponentialController | PIController,
+        target: Target | Sequence[float],
         *,
         dt: float,
         duration: float,
-        initial_pose=(0.0, 0.0, 0.0),
+        initial_pose: Sequence[float] = (0.0, 0.0, 0.0),
         counts_per_revolution: float | None = None,
         wheel_speed_limit: float | None = None,
         slip_threshold: float | None = None,
-    ):
+    ) -> None:
         if not isinstance(robot, Robot):
             raise SimulationError(f"robot of type {type(robot).__name__}: must be an omnikin.Robot")
         if isinstance(controller, ExponentialController):
@@ -167,10 +172,14 @@ class DriveLoop:
                 f"duration / dt = {samples - 1} steps: at most "
                 f"{MAX_REFERENCE_SAMPLES - 1} reference samples are prepared"
             )
-        if not hasattr(target, "evaluate"):
-            target = StaticTarget(target)
+        # (duck-typed: anything with evaluate() is a target, else a pose StaticTarget checks)
+        reference = (
+            cast("Target", target)
+            if hasattr(target, "evaluate")
+            else StaticTarget(cast("tuple[float, float, float]", target))
+        )
         t = np.arange(samples) * self.dt
-        pose, vel = target.evaluate(t)
+        pose, vel = reference.evaluate(t)
         self._ref = [tuple(map(float, p)) + tuple(map(float, v)) for p, v in zip(pose, vel)]
         self._n = robot.n_wheels
         self._gb = tuple(tuple(map(float, row)) for row in robot.body_jacobian)
@@ -194,8 +203,8 @@ class DriveLoop:
         if not all(math.isfinite(x) for x in p0):
             raise SimulationError(f"initial_pose = {p0}: must be three finite numbers")
         self.pose = p0
-        self._last = None
-        self._t_last = None
+        self._last: tuple[float, ...] | None = None
+        self._t_last: float | None = None  # set with _last
         self._integral = (0.0, 0.0, 0.0)
         self.residual = 0.0
         self.slipping = False
@@ -254,19 +263,17 @@ class DriveLoop:
             if not a - a == 0.0:
                 raise SimulationError(f"wheel_angles at t = {show(t)}: must be finite numbers")
         x, y, th = self.pose
-        last = self._last
-        if last is not None:
-            if not t > self._t_last:
-                raise SimulationError(
-                    f"t = {show(t)}: must increase (last step at {self._t_last!r})"
-                )
+        last, t_last = self._last, self._t_last
+        if last is not None and t_last is not None:  # (both set by the first step)
+            if not t > t_last:
+                raise SimulationError(f"t = {show(t)}: must increase (last step at {t_last!r})")
             d = [a - b for a, b in zip(angles, last)]
             bx, by, w = self._fk(d, 0.0)  # the body increment G_b†·Δφ
             res2 = 0.0  # |Δφ − G_b·G_b†·Δφ|²
             for (g0, g1, g2), di in zip(self._gb, d):
                 r = di - (g0 * bx + g1 * by + g2 * w)
                 res2 += r * r
-            self.residual = math.sqrt(res2) / (t - self._t_last)
+            self.residual = math.sqrt(res2) / (t - t_last)
             if gyro_heading is not None:
                 w = wrap_scalar(float(gyro_heading) - th)
             self.slipping = n > 3 and self.residual > self._slip
@@ -275,7 +282,7 @@ class DriveLoop:
             c, s = math.cos(th + h), math.sin(th + h)
             x, y, th = x + k * (c * bx - s * by), y + k * (s * bx + c * by), th + w
             self.pose = (x, y, th)
-        dt_meas = self.dt if self._t_last is None else t - self._t_last
+        dt_meas = self.dt if t_last is None else t - t_last
         self._last, self._t_last = angles, t
         rx, ry, rth, vx, vy, vw = self.reference(t)
         ex, ey, eth = x - rx, y - ry, th - rth
@@ -291,10 +298,12 @@ class DriveLoop:
         limit = self._limit
         peak = max(abs(v) for v in u)
         saturated = limit is not None and peak > limit
-        if self._kind == "pi" and not (saturated and self.controller.anti_windup):
+        if isinstance(self.controller, PIController) and not (
+            saturated and self.controller.anti_windup
+        ):
             ix, iy, ith = self._integral
             self._integral = (ix - dt_meas * ex, iy - dt_meas * ey, ith - dt_meas * eth)
-        if saturated:
+        if saturated and limit is not None:  # (saturated implies a limit)
             f = limit / peak
             u = tuple([v * f for v in u])
         self.steps += 1

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
 import numpy as np
+import numpy.typing as npt
 
 from .._checks import finite_array, number
 from ..errors import SimulationError
@@ -30,9 +31,12 @@ class Target(Protocol):
     True
     """
 
-    is_static: bool
+    @property
+    def is_static(self) -> bool:
+        """True when the velocity is always zero (read-only: frozen targets satisfy it)."""
+        ...
 
-    def evaluate(self, t) -> tuple[np.ndarray, np.ndarray]:
+    def evaluate(self, t: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """t: float array (K,) [s] → (pose (K,3) = (x*, y*, θ*), velocity (K,3) = (ẋ*, ẏ*, θ̇*)), world frame.
         θ* is continuous (unwrapped: no 2π jumps along t, for any sampling)."""
         ...
