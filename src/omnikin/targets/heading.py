@@ -8,6 +8,7 @@ import math
 import threading
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import SimulationError
 
@@ -44,12 +45,13 @@ class _Side:
 
     __slots__ = ("tau", "theta", "reach", "stop", "why")
 
-    def __init__(self, tau, theta, reach, stop):
+    def __init__(self, tau: np.ndarray, theta: np.ndarray, reach: int, stop: float | None):
         self.tau = tau  # node times |t| [s], ascending, starting at 0
         self.theta = theta  # continuous heading at the nodes [rad]
         self.reach = reach  # base-grid index covered
         self.stop = stop  # τ beyond which the heading is undefined, or None
-        self.why = None  # at a stop where the trajectory still moves: why it is unresolved
+        # at a stop where the trajectory still moves: why it is unresolved
+        self.why: str | None = None
 
 
 class TangentHeading:
@@ -62,7 +64,7 @@ class TangentHeading:
         self._sides: dict[int, _Side] = {}
         self._bisection_nodes = 0  # nodes added by bisection so far (both sides)
 
-    def _values(self, t):
+    def _values(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, npt.NDArray[np.bool_]]:
         vx, vy, ax, ay = self.rates(t)
         with np.errstate(all="ignore"):
             speed2 = vx * vx + vy * vy
@@ -103,8 +105,9 @@ class TangentHeading:
             good = self._accept(
                 sign * np.diff(tau), phi[:-1], phi[1:], omega[:-1], omega[1:], ok[:-1], ok[1:]
             )
-            extra_tau, extra_phi = [], []
-            stop = None
+            extra_tau: list[np.ndarray] = []
+            extra_phi: list[np.ndarray] = []
+            stop: float | None = None
             idx = np.flatnonzero(~good)
             # The failing intervals are bisected a chunk at a time, in time order: the pending
             # intervals of one chunk are bounded by _MAX_PENDING whatever the span of the pass
@@ -140,7 +143,17 @@ class TangentHeading:
             side.reach = i1
             side.stop = stop
 
-    def _bisect(self, sign, tau, phi, omega, ok, idx, extra_tau, extra_phi):
+    def _bisect(
+        self,
+        sign: int,
+        tau: np.ndarray,
+        phi: np.ndarray,
+        omega: np.ndarray,
+        ok: npt.NDArray[np.bool_],
+        idx: npt.NDArray[np.intp],
+        extra_tau: list[np.ndarray],
+        extra_phi: list[np.ndarray],
+    ) -> tuple[float | None, str | None]:
         """Halve the failing base intervals ``idx`` until each piece is accepted (up to
         :data:`HEADING_MAX_BISECTIONS` times); the new nodes go to ``extra_tau``/``extra_phi``.
         Returns (the earliest τ left unresolved, where the heading stops, or None; why, if the
@@ -170,9 +183,9 @@ class TangentHeading:
             # that ends there, to its left: the stop lies left of it, so drop it (else a
             # trajectory that stops doubles the pending intervals at every bisection).
             if not oka.all():
-                ta, tb, pa, pb, wa, wb, oka, okb = (
-                    v[oka] for v in (ta, tb, pa, pb, wa, wb, oka, okb)
-                )
+                keep = oka
+                ta, tb, pa, pb, wa, wb = (v[keep] for v in (ta, tb, pa, pb, wa, wb))
+                oka, okb = oka[keep], okb[keep]
             if ta.size > _MAX_PENDING:  # unresolvable here: the heading stops
                 return float(ta.min()), f"more than {_MAX_PENDING} places to refine at once"
         return (float(ta.min()) if ta.size else None), None
