@@ -677,3 +677,41 @@ def test_cli_convert_bad(bags, tmp_path, capsys, args, match):
     assert status == 2 and match in err and "Traceback" not in err
     assert len(err.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def test_another_publisher_last_on_the_topic(run, tmp_path):
+    """An arm's joint state after the last wheel message: skipped, the wheel joints kept (the
+    layout of the last message read was taken, and an unusable one was None: a TypeError)."""
+    path = tmp_path / "arm_last"
+    t_end = float(run.tw[-1]) + LAG + 0.01  # after the last wheel message (logged at t + LAG)
+    with Bag(path, "mcap") as bag:
+        bag.joint_states(run)
+        js = bag.T["sensor_msgs/msg/JointState"]
+        bag.write(
+            "/joint_states",
+            "sensor_msgs/msg/JointState",
+            t_end,
+            js(
+                header=bag.header(t_end),
+                name=["arm_shoulder", "arm_elbow"],
+                position=np.array([0.1, 0.2]),
+                velocity=np.array([0.0, 0.0]),
+                effort=np.array([], dtype=float),
+            ),
+        )
+    s = read_bag_streams(path, run.robot, wheels_topic="/joint_states")
+    assert s.wheel_t.size == run.tw.size
+    assert (
+        s.joint_names
+        == read_bag_streams(
+            _wheels_only(run, tmp_path), run.robot, wheels_topic="/joint_states"
+        ).joint_names
+    )
+    assert any("1 messages without every wheel joint" in n for n in s.notes)
+
+
+def _wheels_only(run, tmp_path):
+    path = tmp_path / "wheels_only"
+    with Bag(path, "mcap") as bag:
+        bag.joint_states(run)
+    return path

@@ -340,7 +340,7 @@ def _wheel_columns(names: tuple[str, ...], robot, joint_map, shown: str, topic: 
 
 def _read_joint_states(reader, conns, robot, joint_map, shown, topic, notes, max_messages):
     stamps, rows, speeds = [], [], []
-    layout = None
+    wheel_joints: tuple[str, ...] = ()  # the wheel joints of the last message used
     skipped = 0
     first_error = None
     layouts: dict[tuple, tuple | None] = {}  # joint names → columns, or None: not usable
@@ -375,7 +375,7 @@ def _read_joint_states(reader, conns, robot, joint_map, shown, topic, notes, max
         if layout is None:
             skipped += 1
             continue
-        _, cols, signs, _ = layout
+        _, cols, signs, joints = layout
         pos = np.asarray(msg.position, dtype=float)
         vel = np.asarray(msg.velocity, dtype=float)
         if pos.size == len(names):
@@ -388,6 +388,7 @@ def _read_joint_states(reader, conns, robot, joint_map, shown, topic, notes, max
             skipped += 1
             continue
         stamps.append(_stamp(msg.header, log_ns))
+        wheel_joints = joints
         if len(stamps) > max_messages:
             raise ConfigError(f"{shown}: more than {max_messages} messages on {printable(topic)}")
     if not stamps:
@@ -435,7 +436,7 @@ def _read_joint_states(reader, conns, robot, joint_map, shown, topic, notes, max
                 np.cumsum(0.5 * (values[1:] + values[:-1]) * np.diff(t)[:, None], axis=0),
             ]
         )
-    return ns, values, layout[3], from_velocity
+    return ns, values, wheel_joints, from_velocity
 
 
 def _pose_of(msg, msgtype):
@@ -625,7 +626,8 @@ def read_bag_streams(
             and all(isinstance(f, str) and f and _NAME.match(f) for f in truth_frames)
         ):
             raise ConfigError(f"truth_frames = {truth_frames!r}: must be (parent, child) frame ids")
-        truth_frames = tuple(f.lstrip("/") for f in truth_frames)
+        parent, child = truth_frames
+        truth_frames = (parent.lstrip("/"), child.lstrip("/"))
     path = Path(path)
     shown = printable(path)
     notes: list[str] = []
@@ -676,17 +678,17 @@ def read_bag_streams(
     # one origin for every stream (ns integers first: epoch times lose precision as floats)
     origin = min(int(x[0]) for x in (wns, truth_t, gyro_t) if x is not None)
 
-    def seconds(ns):
-        return None if ns is None else (ns - origin).astype(float) * 1e-9
+    def seconds(ns: np.ndarray) -> np.ndarray:
+        return (ns - origin).astype(float) * 1e-9
 
     return BagStreams(
         wheel_t=seconds(wns),
         wheel_angles=angles,
         joint_names=tuple(used),
         from_velocity=from_velocity,
-        truth_t=seconds(truth_t),
+        truth_t=None if truth_t is None else seconds(truth_t),
         truth=truth,
-        gyro_t=seconds(gyro_t),
+        gyro_t=None if gyro_t is None else seconds(gyro_t),
         gyro_rate=rate,
         gyro_theta=theta,
         notes=tuple(notes),
@@ -702,7 +704,7 @@ def bag_to_log(
     truth_frames: tuple[str, str] | None = None,
     gyro_topic: str | None = None,
     joint_map: dict | None = None,
-    offset="fit",
+    offset: float | str = "fit",
     onto: str = "truth",
     max_offset: float = 0.5,
     max_messages: int = MAX_MESSAGES,
