@@ -105,7 +105,7 @@ def refuse(
     limit: float,
     hint: str,
     *,
-    error=SimulationError,
+    error: type[Exception] = SimulationError,
     unit: str = "bytes",
 ) -> None:
     """Raise ``error`` if ``estimate`` exceeds ``limit``: the message gives both, the hint, and

@@ -185,6 +185,7 @@ def bench_paper_literal(quick: bool = False) -> dict:
         backend="numpy",
         store_every=steps,
     )  # samples 0 and `steps`: the final pose
+    assert ref.pose is not None  # store_every: the poses are kept
     agree = float(np.max(np.abs(ref.pose[:, 1] - np.array(finals))))
     return {
         "robots": n,
@@ -308,10 +309,10 @@ def bench_import(repeats: int = 9) -> dict:
 
 
 # ---------------------------------------------------------------------------------- report
-def _versions() -> dict:
+def _versions() -> dict[str, str | None]:
     from importlib import metadata
 
-    out = {"python": platform.python_version()}
+    out: dict[str, str | None] = {"python": platform.python_version()}
     for name, dist in (("numpy", "numpy"), ("numba", "numba"), ("wpimath", "robotpy-wpimath")):
         try:
             out[name] = metadata.version(dist)

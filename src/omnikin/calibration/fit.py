@@ -397,7 +397,8 @@ def calibrate(
     if heading_weight is None:
         heading_weight = float(np.sqrt(np.mean(np.sum(robot.positions**2, axis=1))))
     weight = number("heading_weight", heading_weight, low=0.0, low_open=False, error=ConfigError)
-    model = ParameterModel(robot, tuple(float(v) for v in tracker), kinds)
+    tx, ty, tth = float(tracker[0]), float(tracker[1]), float(tracker[2])
+    model = ParameterModel(robot, (tx, ty, tth), kinds)
     started = time.perf_counter()
     data = _prepare(logs, method, segment_length, smooth, balance)
     if start_heading is None:

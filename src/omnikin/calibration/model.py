@@ -130,7 +130,8 @@ class ParameterModel:
         return Robot(wheels, name=name if name is not None else self.robot.name)
 
     def tracker_of(self, p: np.ndarray) -> tuple[float, float, float]:
-        return tuple(float(v) for v in self.unpack(p)[5])
+        t = self.unpack(p)[5]
+        return (float(t[0]), float(t[1]), float(t[2]))
 
     def physical(self, p: np.ndarray) -> list[tuple[str, float, str, float]]:
         """Per parameter: (name, value in its unit, unit, factor from p to that unit) — radii

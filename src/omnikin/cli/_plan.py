@@ -14,7 +14,7 @@ def plan_lines(scenario) -> tuple[list[str], list[str]]:
     target = scenario.target
     path = getattr(target, "path", None)
     points = getattr(path, "points", None)
-    if points is None or not hasattr(target, "duration"):
+    if path is None or points is None or not hasattr(target, "duration"):
         return [], []
     plan = float(target.duration)
     notes = [

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..files import json_text
 from ..formats.robot_file import load_robot
-from ..kinematics.swerve import is_swerve
+from ..kinematics.swerve import SwerveRobot
 from ._common import check_output_dir, echo
 from ._lists import NUMBER
 from .._checks import show
@@ -94,7 +94,7 @@ def check(robot_file: str, theta_deg: float, as_json: bool, out_file: str | None
     robot = load_robot(robot_file, swerve=True)
     if out_file is not None:  # after the read: never over the robot file
         check_output_dir(out_file, file=True)
-    if is_swerve(robot):
+    if isinstance(robot, SwerveRobot):
         from ._swerve import print_check
 
         print_check(robot, robot_file, as_json)

@@ -103,12 +103,12 @@ def wpilib(robot_file, fmt, out) -> None:
     """Write WPILib's MecanumDriveKinematics form of ROBOT_FILE (module positions, wheel order
     FL, FR, RL, RR, m/s per rad/s) as JSON or a Java / Python snippet; for a swerve robot its
     SwerveDriveKinematics form (module translations, wheel radii)."""
-    from ..kinematics.swerve import is_swerve
+    from ..kinematics.swerve import SwerveRobot
 
     robot = load_robot(robot_file, swerve=True)
     if out is not None:  # after the read: never over the robot file (by name or inode)
         check_output_dir(Path(out), "--out", file=True)
-    if is_swerve(robot):
+    if isinstance(robot, SwerveRobot):
         from ..interop.wpilib_swerve import to_wpilib_swerve
 
         form = to_wpilib_swerve(robot)

@@ -11,7 +11,7 @@ from ..files import json_text
 from ..formats.robot_file import load_robot
 from ..errors import GeometryError
 from ..geometry import body_to_world
-from ..kinematics.swerve import is_swerve
+from ..kinematics.swerve import SwerveRobot
 from ._lists import NUMBER, number_list, refuse_overflow
 from ._common import echo
 from .._checks import show
@@ -57,7 +57,7 @@ def fk(
         raise click.BadParameter(f"{show(theta_deg)}: must be finite", param_hint="--theta-deg")
     u = np.array(number_list(speeds_text, "--wheel-speeds"))
     robot = load_robot(robot_file, swerve=True)
-    if is_swerve(robot):
+    if isinstance(robot, SwerveRobot):
         from ._swerve import fk_report, print_fk
 
         if angles_text is None:

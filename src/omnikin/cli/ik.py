@@ -11,7 +11,7 @@ from ..files import json_text
 from ..formats.robot_file import load_robot
 from .._checks import show
 from ..geometry import world_to_body
-from ..kinematics.swerve import is_swerve
+from ..kinematics.swerve import SwerveRobot
 from ._lists import NUMBER, refuse_overflow
 from ._common import echo
 
@@ -64,7 +64,7 @@ def ik(
     vel = np.array([vx, vy, omega])
     with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused below
         twist = vel if body else world_to_body(vel, theta)
-    if is_swerve(robot):
+    if isinstance(robot, SwerveRobot):
         from ._swerve import ik_report, print_ik
 
         rep = ik_report(

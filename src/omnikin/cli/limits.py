@@ -9,7 +9,7 @@ import click
 
 from ..formats.robot_file import load_robot
 from ..kinematics.feasibility import feasible_region
-from ..kinematics.swerve import is_swerve
+from ..kinematics.swerve import SwerveRobot
 from ..files import write_json
 from ._common import check_output_dir, echo, use_agg_backend
 from ._lists import wheel_speed_limit
@@ -79,7 +79,7 @@ def limits(robot_file: str, limit_text: str, json_file: str | None, png_file: st
     for path, opt in ((json_file, "--json"), (png_file, "--out")):
         if path is not None:
             check_output_dir(path, opt, file=True)
-    if is_swerve(robot):
+    if isinstance(robot, SwerveRobot):
         from ._swerve import limits_report as swerve_report, print_limits
 
         rep = swerve_report(robot, limit)

@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 
 from ..formats.robot_file import load_robot
-from ..kinematics.swerve import is_swerve
+from ..kinematics.swerve import SwerveRobot
 from ..errors import SimulationError
 from ..files import atomic_path
 from ..budget import check_physics
@@ -132,7 +132,7 @@ def physics(
         raise SimulationError(f"--rollers = {n}: must be >= {MIN_ROLLERS} (rollers per wheel)")
     robot = load_robot(robot_file, swerve=True)
     check_output_files([json_out], inputs=[robot_file], option="--json")  # before any work
-    if is_swerve(robot):
+    if isinstance(robot, SwerveRobot):
         from ._swerve import run_physics
 
         if rollers is not None or corrected or out_dir is not None:

@@ -50,7 +50,9 @@ def serve(robot_file: str | None, port: int, host: str, allow_hosts: tuple[str, 
 
     name = normalise_name(host)
     try:
-        loopback = name in LOOPBACK_HOSTS or ipaddress.ip_address(name).is_loopback
+        loopback = name in LOOPBACK_HOSTS or (
+            name is not None and ipaddress.ip_address(name).is_loopback
+        )
     except ValueError:
         loopback = False
     if not loopback:

@@ -349,7 +349,7 @@ def align_streams(
     truth=None,
     *,
     robot=None,
-    offset="fit",
+    offset: float | str = "fit",
     onto: str = "truth",
     max_offset: float = 0.5,
     smooth: float = 0.04,

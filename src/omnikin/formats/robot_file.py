@@ -27,9 +27,10 @@ here and read by :func:`omnikin.formats.drivetrain_file.load_drivetrain`.
 from __future__ import annotations
 
 import inspect
+import os
 from collections.abc import Mapping
 from pathlib import Path
-from typing import NamedTuple
+from typing import TYPE_CHECKING, Literal, NamedTuple, overload
 
 from .._checks import describe
 from ..errors import GeometryError
@@ -40,6 +41,9 @@ from ..kinematics.robot import Robot
 from ..kinematics.wheel import Wheel
 from .schema import Field
 from .swerve_file import is_swerve_entry, swerve_from_entries
+
+if TYPE_CHECKING:
+    from ..kinematics.swerve import SwerveRobot
 
 __all__ = [
     "MAX_WHEELS",
@@ -63,9 +67,21 @@ _EXTRA_KEYS = ("name", "counts_per_revolution", "tracker", "drivetrain")
 _WHEEL_KEYS = ("x", "y", "radius", "alpha_deg", "alpha_rad", "beta_deg", "beta_rad")
 
 
+@overload
 def robot_from_mapping(
-    data, source: str = "<robot>", field: Field | None = None, *, swerve: bool = False
-) -> Robot:
+    data: object,
+    source: str = "<robot>",
+    field: Field | None = None,
+    *,
+    swerve: Literal[False] = False,
+) -> Robot: ...
+@overload
+def robot_from_mapping(
+    data: object, source: str = "<robot>", field: Field | None = None, *, swerve: bool
+) -> Robot | SwerveRobot: ...
+def robot_from_mapping(
+    data: object, source: str = "<robot>", field: Field | None = None, *, swerve: bool = False
+) -> Robot | SwerveRobot:
     """Build a robot from the parsed contents of a robot file (see the module docstring).
 
     With ``swerve=True`` a file of swerve modules (``type: swerve``) gives a
@@ -245,7 +261,11 @@ def load_counts_per_revolution(path):
     return counts_per_revolution_from_mapping(read_yaml(path), str(Path(path)))
 
 
-def load_robot(path, *, swerve: bool = False) -> Robot:
+@overload
+def load_robot(path: str | os.PathLike[str], *, swerve: Literal[False] = False) -> Robot: ...
+@overload
+def load_robot(path: str | os.PathLike[str], *, swerve: bool) -> Robot | SwerveRobot: ...
+def load_robot(path: str | os.PathLike[str], *, swerve: bool = False) -> Robot | SwerveRobot:
     """Read a robot file (YAML, safe loading only).
 
     ``swerve=True``: a robot of swerve modules is returned as a

@@ -7,6 +7,7 @@ import difflib
 import math
 import re
 from collections.abc import Mapping
+from typing import Literal, overload
 
 from .._checks import describe, printable, show
 from ..errors import ConfigError
@@ -133,6 +134,23 @@ class Field:
             raise self.error(value, "must be true or false")
         return value
 
+    @overload
+    def angle(
+        self,
+        mapping: Mapping,
+        base: str,
+        *,
+        required: Literal[True] = True,
+        default: float | None = None,
+    ) -> float: ...
+    @overload
+    def angle(
+        self, mapping: Mapping, base: str, *, required: bool = True, default: float
+    ) -> float: ...
+    @overload
+    def angle(
+        self, mapping: Mapping, base: str, *, required: bool = True, default: None = None
+    ) -> float | None: ...
     def angle(
         self, mapping: Mapping, base: str, *, required: bool = True, default: float | None = None
     ) -> float | None:

@@ -122,9 +122,10 @@ class _Structs:
     def __init__(self, schemas: dict[str, str], shown: str) -> None:
         self.schemas = schemas
         self.shown = shown
-        self.layouts: dict[str, list] = {}
+        # type name -> ([(dotted field, struct code, offset)], size)
+        self.layouts: dict[str, tuple[list[tuple[str, str, int]], int]] = {}
 
-    def layout(self, type_name: str, depth: int = 0):
+    def layout(self, type_name: str, depth: int = 0) -> tuple[list[tuple[str, str, int]], int]:
         """[(dotted field, struct code, offset)] of the numeric leaves, and the size."""
         if depth > 8:
             raise ConfigError(f"{self.shown}: struct {printable(type_name)}: nested too deeply")
@@ -504,15 +505,15 @@ def read_wpilog_streams(
         gyro = np.unwrap(gyro * sign)
     origin = min(int(x[0]) for x in (base, truth_us, gyro_us) if x is not None)
 
-    def seconds(us):
-        return None if us is None else (us - origin).astype(float) * 1e-6
+    def seconds(us: np.ndarray) -> np.ndarray:
+        return (us - origin).astype(float) * 1e-6
 
     return WpilogStreams(
         wheel_t=seconds(base),
         wheel_angles=angles,
-        truth_t=seconds(truth_us),
+        truth_t=None if truth_us is None else seconds(truth_us),
         truth=truth,
-        gyro_t=seconds(gyro_us),
+        gyro_t=None if gyro_us is None else seconds(gyro_us),
         gyro_theta=gyro,
         notes=tuple(notes),
     )
@@ -527,7 +528,7 @@ def wpilog_to_log(
     truth_entry: str | None = None,
     gyro_entry: str | None = None,
     gyro_unit: str = "rad",
-    offset="fit",
+    offset: float | str = "fit",
     onto: str = "truth",
     max_offset: float = 0.5,
     max_records: int = MAX_RECORDS,
