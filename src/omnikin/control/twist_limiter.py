@@ -38,12 +38,19 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from .._checks import number, show
 from ..errors import SimulationError
-from .controller import ControlOutput, ControlStep, check_controller, controller_name
+from .controller import (
+    ControlOutput,
+    ControlStep,
+    Controller,
+    check_controller,
+    controller_name,
+)
 
 __all__ = ["AxisLimits", "TwistLimiter", "LimitedController", "limit_axis"]
 
@@ -198,7 +205,7 @@ class TwistLimiter:
 
 @dataclass(frozen=True)
 class _State:
-    inner: object
+    inner: Any  # the inner law's memory
     v0: np.ndarray
     v1: np.ndarray
     message: np.ndarray | None
@@ -236,7 +243,7 @@ class LimitedController:
         The inner law's command is renewed every this many seconds (a ``cmd_vel`` rate).
     """
 
-    inner: object
+    inner: Controller
     limiter: TwistLimiter = field(default_factory=TwistLimiter)
     reference_timeout: float | None = None
     message_period: float | None = None

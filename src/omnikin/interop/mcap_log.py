@@ -409,7 +409,7 @@ def _target_entity(robot: Robot, ns: int, target_frame: str) -> dict:
     return _entity(ns, target_frame, "target", arrows=[arrow], spheres=[ring])
 
 
-def _estimate_message(result, est, pose, i: int, stamp: dict, t: float) -> dict:
+def _estimate_message(result, est, pose, i: int | np.integer, stamp: dict, t: float) -> dict:
     d = est[i] - pose[i]
     d_theta = float(np.angle(np.exp(1j * d[2])))
     cov = getattr(result, "estimate_covariance", None)

@@ -223,7 +223,8 @@ def to_wpilib_mecanum(robot: Robot) -> WpilibMecanum:
         robot.name, positions, radius, {c: corners[c] for c in WPILIB_MECANUM_ORDER}, sign
     )
     # WPILib's own rows (radius 1: surface speed) against ours times sign·r
-    reference = robot_from_wpilib_mecanum(*(positions[c] for c in WPILIB_MECANUM_ORDER), 1.0)
+    fl, fr, rl, rr = (positions[c] for c in WPILIB_MECANUM_ORDER)
+    reference = robot_from_wpilib_mecanum(fl, fr, rl, rr, 1.0)
     # the adapter lists the wheels in paper order FL, RL, RR, FR
     paper = ("front_left", "rear_left", "rear_right", "front_right")
     ours = np.stack([robot.body_jacobian[corners[c]] * radius[c] * sign[c] for c in paper])

@@ -201,4 +201,6 @@ class Odometry:
     @property
     def residual_norm(self) -> float:
         """‖Δφ − G_b·G_b†·Δφ‖₂ of the last update [rad]: 0 when the wheels agree (slip)."""
-        return float(np.linalg.norm(self.residual))
+        residual = self.residual
+        assert residual is not None  # __post_init__ always sets it
+        return float(np.linalg.norm(residual))

@@ -345,9 +345,12 @@ class Robot:
         Returns shape (..., n).  One command (three numbers and a scalar θ) takes a fast path
         (:mod:`omnikin.kinematics.fast`) with the same arithmetic.
         """
-        if self._ik1 is None:
+        ik = self._ik1
+        if ik is None:
             self._build_fast()
-        u = self._ik1(velocity, theta)
+            ik = self._ik1
+            assert ik is not None  # built just now
+        u = ik(velocity, theta)
         if u is None:  # not one real command: the general path (which refuses complex)
             u = (
                 world_to_body(
@@ -472,9 +475,12 @@ class Robot:
         The printed Eq.28 uses Gᵀ(GGᵀ)⁻¹, which does not exist for n > 3 (erratum 2); this is
         (GᵀG)⁻¹Gᵀ.  Wheel speeds no rigid motion explains leave a :meth:`residual`.
         """
-        if self._fk1 is None:
+        fk = self._fk1
+        if fk is None:
             self._build_fast()
-        v = self._fk1(wheel_speeds, theta)
+            fk = self._fk1
+            assert fk is not None  # built just now
+        v = fk(wheel_speeds, theta)
         if v is None or v.dtype.kind != "f":
             v = body_to_world(self.body_twist(wheel_speeds), _headings(theta))
         return v

@@ -154,5 +154,7 @@ class PrintedPaperTarget:
         d = printed_paper_derivatives(self.name, t)
         vx, vy = d["x_dot"], d["y_dot"]
         # the branch of atan2 follows the printed velocity; its own rate is only used for that
-        theta, _ = self._heading.evaluate(t, vx, vy, *self._heading.rates(t)[2:])
+        heading = self._heading
+        assert heading is not None  # set by __post_init__
+        theta, _ = heading.evaluate(t, vx, vy, *heading.rates(t)[2:])
         return (np.column_stack([x(t), y(t), theta]), np.column_stack([vx, vy, d["theta_dot"]]))

@@ -196,7 +196,9 @@ class TrajectoryTarget:
         require_finite(self.label, t, {"x*": x, "y*": y, "x*'": dx, "y*'": dy})
         if self.theta is None:
             require_finite(self.label, t, {"x*''": ddx, "y*''": ddy})
-            theta, omega = self._heading.evaluate(t, dx, dy, ddx, ddy)
+            heading = self._heading
+            assert heading is not None  # set by __post_init__ when theta is None
+            theta, omega = heading.evaluate(t, dx, dy, ddx, ddy)
         else:
             theta, omega, _ = self.theta.evaluate(t)
             require_finite(self.label, t, {"theta*": theta, "theta*'": omega})
