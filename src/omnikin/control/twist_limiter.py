@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -248,7 +249,7 @@ class TwistLimiter:
 
 @dataclass(frozen=True)
 class _State:
-    inner: object
+    inner: Any  # the inner law's memory
     v0: np.ndarray
     v1: np.ndarray
     message: np.ndarray | None
