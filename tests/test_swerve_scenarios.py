@@ -18,6 +18,7 @@ from omnikin.cli import main
 from omnikin.errors import ConfigError, SimulationError
 from omnikin.formats.scenario import load_scenario
 from omnikin.kinematics.swerve import SwerveRobot
+from omnikin.simulation.result import SimulationResult
 from omnikin.simulation.swerve_plant import simulate_swerve
 from omnikin.simulation.swerve_result import SwerveSimulationResult, swerve_csv_header
 
@@ -186,7 +187,16 @@ REFUSALS = {
         "motor_time_constant: not modelled for a swerve robot (the ideal swerve plant has its "
         "steering rate, wheel speed and acceleration limits; see docs/swerve.md)",
     ),
-    "sensors": ({"sensors": {"gyro": {}}}, "sensors: not modelled for a swerve robot"),
+    "latency": ({"latency": 2}, "latency: not modelled for a swerve robot"),
+    "traction-limit": (
+        {"slip": {"traction_limit": 30}},
+        "slip.traction_limit: not modelled for a swerve robot (the swerve plant takes slip "
+        "events: {wheel: module number, start, duration, fraction})",
+    ),
+    "slip-module": (
+        {"slip": {"events": [{"wheel": 5, "start": 1, "duration": 1, "fraction": 0.5}]}},
+        "slip.events[0].wheel = 5: the robot has 4 wheels",
+    ),
     "waypoints": (
         {"target": {"type": "waypoints", "points": [{"x": 0, "y": 0}, {"x": 1, "y": 0}]}},
         "target.type: 'waypoints' targets are planned for omni/mecanum robots; a swerve robot "
@@ -379,3 +389,68 @@ def test_a_swerve_csv_reads_back_bit_for_bit_and_plots(capsys, tmp_path):
     bad.write_text("\n".join(lines) + "\n")
     with pytest.raises(ConfigError, match=r"header is not an omnikin result header"):
         SimulationResult.from_csv(bad)
+
+
+# ----------------------------------------------------------------------------- sensing
+SENSING = {
+    "sensors": {
+        "encoders": {"counts_per_revolution": 4096, "noise": 0.0005},
+        "gyro": {"noise_density": 2.0e-4, "bias": 2.0e-3},
+    },
+    "estimator": {"type": "ekf"},
+    "slip_detector": {"threshold": 0.15, "hold_time": 0.05, "window": 0.1},
+    "slip": {"events": [{"wheel": 3, "start": 6.0, "duration": 1.0, "fraction": 0.4}]},
+    "seed": 2,
+}
+
+
+def test_a_swerve_scenario_with_sensing_runs_the_swerve_ekf_and_names_the_module(tmp_path):
+    from omnikin.sensing import KalmanFilter
+
+    sc = load_scenario(_scenario(tmp_path, **SENSING), swerve=True)
+    assert isinstance(sc.estimator, KalmanFilter) and sc.imperfections.slip_events[0].wheel == 3
+    res = sc.run()
+    # the same run as simulate_swerve with the same parts
+    run = simulate_swerve(
+        sc.robot,
+        sc.controller,
+        sc.target,
+        sc.initial_pose,
+        sc.duration,
+        sc.dt,
+        wheel_speed_limit=sc.wheel_speed_limit,
+        sensors=sc.sensors,
+        estimator=sc.estimator,
+        slip_detector=sc.slip_detector,
+        imperfections=sc.imperfections,
+    )
+    np.testing.assert_array_equal(res.estimate, run.estimate)
+    np.testing.assert_array_equal(res.slip, run.slip)
+    drift = np.hypot(*(res.estimate[:, :2] - res.pose[:, :2]).T)
+    assert drift[res.t < 5.9].max() < 0.02  # encoders and gyro, no absolute sensor
+    assert drift.max() < 0.1  # the 1 s slip of module 3 costs a few centimetres
+    during = (res.t >= 6.0) & (res.t < 7.1)
+    named, counts = np.unique(res.slip[during][res.slip[during] > 0], return_counts=True)
+    assert named[np.argmax(counts)] == 3 and counts.max() > 50  # the slipping module, named
+    assert not np.any(res.slip[(res.t > 0.5) & (res.t < 5.9)] != 0)  # after the start's turn
+
+
+def test_omnikin_simulate_of_a_swerve_sensing_scenario_reports_the_estimate(capsys, tmp_path):
+    path = _scenario(tmp_path, **SENSING)
+    out_dir = tmp_path / "out"
+    status, out, err = _run(capsys, "simulate", path, "--out", out_dir)
+    assert status == 0 and err == "", err
+    doc = json.loads((out_dir / "s.metrics.json").read_text())
+    res = load_scenario(path, swerve=True).run()
+    text = (out_dir / "s.csv").read_text()
+    assert text == res.to_csv_text()
+    header = text.split("\n", 1)[0].split(",")
+    assert header[-4:] == ["a_1", "a_2", "a_3", "a_4"]
+    assert {"x_est", "y_est", "theta_est", "slip"} <= set(header)
+    back = SimulationResult.from_csv(out_dir / "s.csv")
+    assert isinstance(back, SwerveSimulationResult)
+    np.testing.assert_array_equal(back.module_angles, res.module_angles)
+    np.testing.assert_array_equal(back.estimate, res.estimate)
+    sensing = doc["sensing"]
+    assert sensing["estimate_error"]["max_position"] < 0.1
+    assert 3 in sensing["slip"]["wheels_named"] and sensing["slip"]["flagged_steps"] > 50

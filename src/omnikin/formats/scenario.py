@@ -599,7 +599,7 @@ def scenario_from_mapping(
     # -- end planning targets --
     pose = (f / "initial_pose").pose(m["initial_pose"])
     name = None if m.get("name") is None else (f / "name").string(m["name"], max_len=200)
-    sensing = {} if is_swerve(robot) else sensing_from_mapping(m, f, robot, settings.dt)
+    sensing = sensing_from_mapping(m, f, robot, settings.dt)
     scenario = Scenario(
         robot=robot,
         controller=controller,
@@ -652,13 +652,17 @@ def _whole(g: Field, value, low: int) -> int:
     return value
 
 
-def sensing_from_mapping(m, f: Field, robot: Robot, dt: float) -> dict:
+def sensing_from_mapping(m, f: Field, robot, dt: float) -> dict:
     """The sensing parts of a scenario mapping ``m`` (keys ``sensors``, ``estimator``,
     ``slip_detector``, ``slip``, ``latency``, ``seed``) as keyword arguments of
-    :class:`Scenario`; errors name the file and the field."""
+    :class:`Scenario`; errors name the file and the field.  ``robot`` is a
+    :class:`~omnikin.Robot` or a :class:`~omnikin.kinematics.swerve.SwerveRobot` (slip events
+    name its modules; :mod:`omnikin.sensing.swerve` runs the estimator)."""
+    from ..kinematics.swerve import is_swerve
     from ..sensing import ESTIMATORS, Gyro, PoseSensor, Sensors, SlipDetector, WheelEncoders
     from ..simulation.plant import PlantImperfections, SlipEvent
 
+    swerve = is_swerve(robot)
     out = {}
     sensors = None
     if "sensors" in m:
@@ -720,7 +724,8 @@ def sensing_from_mapping(m, f: Field, robot: Robot, dt: float) -> dict:
         if sensors is None:
             raise g.fail("needs sensors (the key 'sensors:', at least {} for the encoders)")
         try:
-            estimator.start(robot, dt, (0.0, 0.0, 0.0), sensors)
+            if not swerve:  # a swerve robot's estimator is checked with its loop, below
+                estimator.start(robot, dt, (0.0, 0.0, 0.0), sensors)
         except SimulationError as exc:
             raise g.fail(str(exc)) from None
     detector = None
@@ -730,7 +735,8 @@ def sensing_from_mapping(m, f: Field, robot: Robot, dt: float) -> dict:
         if estimator is None:
             raise g.fail("needs an estimator (the key 'estimator:') and sensors")
         try:
-            detector.start(robot, dt)
+            if not swerve:
+                detector.start(robot, dt)
         except SimulationError as exc:
             raise g.fail(str(exc)) from None
     imp = {}
@@ -761,6 +767,14 @@ def sensing_from_mapping(m, f: Field, robot: Robot, dt: float) -> dict:
     if imp:
         out["imperfections"] = _built(f, "", PlantImperfections, **imp)
         out["imperfections"].check(robot.n_wheels)
+    if swerve and estimator is not None:  # the swerve sensing loop checks what it is given
+        from ..sensing.swerve import SwerveSensingLoop
+        from .swerve_scenario import command_model
+
+        try:
+            SwerveSensingLoop(command_model(robot), dt, (0.0, 0.0, 0.0), sensors, estimator, detector)
+        except SimulationError as exc:
+            raise (f / "estimator").fail(str(exc)) from None
     out.update(sensors=sensors, estimator=estimator, slip_detector=detector)
     return out
 

@@ -6,15 +6,15 @@ A scenario whose ``robot:`` is a robot of swerve modules (``type: swerve``), rea
 swerve plant (:mod:`omnikin.simulation.swerve_plant`, through :func:`omnikin.simulate`): the
 robot, a controller, a static, trajectory or paper target, the initial pose, duration, dt,
 integrator, ``wheel_speed_limit`` (each module's spin [rad/s]) and ``wheel_acceleration_limit``
-(each module's change of command [rad/s²]), plus one key only a swerve
-scenario has:
+(each module's change of command [rad/s²]), the sensing keys (``sensors``, ``estimator``,
+``slip_detector``, ``seed``; slip ``events`` naming a module: :mod:`omnikin.sensing.swerve`), plus
+one key only a swerve scenario has:
 
 ``steering_rate_limit``
     [rad/s] > 0: every module's steering rate limit, in place of the robot file's.
 
 Everything the swerve plant does not model is refused with one line naming the field: the
-motor lag, sensing and slip keys, planned targets
-(``waypoints``, ``recorded``).
+motor lag, a command latency, a traction limit, planned targets (``waypoints``, ``recorded``).
 """
 
 from __future__ import annotations
@@ -37,15 +37,7 @@ __all__ = [
 #: Scenario keys only a swerve robot's scenario takes.
 SWERVE_ONLY_KEYS = ("steering_rate_limit",)
 #: Scenario keys a swerve scenario refuses (the ideal swerve plant does not model them).
-_REFUSED = (
-    "motor_time_constant",
-    "sensors",
-    "estimator",
-    "slip_detector",
-    "slip",
-    "latency",
-    "seed",
-)
+_REFUSED = ("motor_time_constant", "latency")
 _PLANNED = ("waypoints", "recorded")
 
 
@@ -85,6 +77,12 @@ def check_swerve_scenario(m: Mapping, f: Field, swerve: bool) -> None:
                 "not modelled for a swerve robot (the ideal swerve plant has its steering "
                 "rate, wheel speed and acceleration limits; see docs/swerve.md)"
             )
+    slip = m.get("slip")
+    if isinstance(slip, Mapping) and slip.get("traction_limit") is not None:
+        raise (f / "slip" / "traction_limit").fail(
+            "not modelled for a swerve robot (the swerve plant takes slip events: "
+            "{wheel: module number, start, duration, fraction})"
+        )
     target = m.get("target")
     if isinstance(target, Mapping) and target.get("type") in _PLANNED:
         raise (f / "target" / "type").fail(
