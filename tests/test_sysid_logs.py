@@ -188,3 +188,92 @@ def test_speed_and_voltage_columns_round_trip(tmp_path):
     assert np.array_equal(back.speeds, log.speeds)
     assert np.array_equal(back.voltages, log.voltages)
     assert back.slice(0, 10).voltages.shape == (10, 4)
+
+
+# --------------------------------------------------------------- currents instead of voltages
+ROBOT_FILE = (
+    "preset: four_mecanum\nl1: 0.26\nl2: 0.28\nradius: 0.0762\n"
+    "drivetrain:\n  motor: neo\n  gearing: 8.45\n  mass: 30\n"
+)
+
+
+def _current_logs():
+    """The four tests with each wheel's measured motor current instead of its voltage: the
+    armature equation I = (V − G·u/k_v)/R of the motor that ran them (at rest, V/R)."""
+    m = MOTOR
+    out = []
+    for log in _tests():
+        amps = (log.voltages - GEARING * log.speeds / m.k_v) / m.R
+        out.append(
+            WheelLog(
+                t=log.t, angles=log.angles, speeds=log.speeds, currents=amps, source=log.source
+            )
+        )
+    return out
+
+
+def _drivetrain(tmp_path):
+    from omnikin.formats.drivetrain_file import load_drivetrain
+
+    robot = tmp_path / "robot.yaml"
+    robot.write_text(ROBOT_FILE)
+    return robot, load_drivetrain(robot, {})[1]
+
+
+def test_currents_with_the_drivetrain_give_the_fit_of_the_voltages(tmp_path):
+    robot, drive = _drivetrain(tmp_path)
+    paths = _write(tmp_path, _current_logs())
+    read = [read_log(p, n_wheels=4) for p in paths]
+    assert all(log.voltages is None and log.currents is not None for log in read)
+    fit, period = fit_logs(read, drive)
+    ref, _ = fit_logs(_tests())
+    for name in ("k_s", "k_v", "k_a"):
+        np.testing.assert_allclose(getattr(fit, name), getattr(ref, name), rtol=1e-9)
+    ks, kv, ka = _model()
+    assert np.allclose(fit.k_a, ka, rtol=1e-6) and np.allclose(fit.k_s, ks, rtol=1e-6)
+    assert period == pytest.approx(T, rel=1e-9)
+
+
+def test_the_cli_fits_currents_with_the_robot_file(tmp_path, capsys):
+    robot, _ = _drivetrain(tmp_path)
+    (tmp_path / "v").mkdir()
+    (tmp_path / "a").mkdir()
+    volts = _write(tmp_path / "v", _tests())
+    amps = _write(tmp_path / "a", _current_logs())
+    status, by_volts, err = _cli(capsys, "sysid", *volts, "--robot", robot)
+    assert status == 0, err
+    status, by_amps, err = _cli(capsys, "sysid", *amps, "--robot", robot)
+    assert status == 0, err
+    assert by_amps.splitlines()[1:] == by_volts.splitlines()[1:]  # the table, to 5 digits
+
+
+def test_currents_without_the_motor_model_are_one_line_and_exit_2(tmp_path, capsys):
+    p = _write(tmp_path, _current_logs()[:1])[0]
+    status, text, err = _cli(capsys, "sysid", p)
+    assert status == 2 and text == "" and len(err.strip().splitlines()) == 1
+    assert (
+        "current_<i> columns without voltages: turning currents into the motors' voltages " in err
+    )
+    assert "--robot" in err and "Traceback" not in err
+    with pytest.raises(ConfigError, match=r"current_<i> columns without voltages"):
+        fit_logs([read_log(p)])
+
+
+def test_the_drivetrain_must_have_the_logs_wheels(tmp_path):
+    _, drive = _drivetrain(tmp_path)
+    log = _current_logs()[0]
+    three = WheelLog(
+        t=log.t, angles=log.angles[:, :3], speeds=log.speeds[:, :3], currents=log.currents[:, :3]
+    )
+    with pytest.raises(ConfigError, match=r"^<log>: 3 wheels, but the drivetrain's robot has 4$"):
+        fit_logs([three], drive)
+
+
+def test_current_columns_round_trip(tmp_path):
+    log = _current_logs()[1]
+    p = tmp_path / "rt.csv"
+    write_log(p, log)
+    back = read_log(p)
+    assert np.array_equal(back.currents, log.currents) and back.voltages is None
+    assert "current_4" in p.read_text().split("\n", 1)[0]
+    assert back.slice(0, 10).currents.shape == (10, 4)

@@ -1,5 +1,6 @@
 """``omnikin sysid LOG...``: k_S, k_V, k_A per wheel from logged SysId tests (wheel speeds and
-voltages), as WPILib's SysId fits them; with ``--robot`` beside the drivetrain model's values."""
+voltages, or currents with ``--robot``), as WPILib's SysId fits them; with ``--robot`` beside the
+drivetrain model's values."""
 
 from __future__ import annotations
 
@@ -16,7 +17,8 @@ from ._common import check_output_dir, echo
     "robot_file",
     type=click.Path(),
     default=None,
-    help="Robot file with a drivetrain: section: print the motor model's k_S, k_V, k_A too.",
+    help="Robot file with a drivetrain: section: print the motor model's k_S, k_V, k_A too "
+    "(and turn current_<i> columns into the motors' voltages).",
 )
 @click.option(
     "--json",
@@ -27,25 +29,26 @@ from ._common import check_output_dir, echo
 )
 def sysid(logs, robot_file, json_file) -> None:
     """Fit k_S [V], k_V [V/(rad/s)] and k_A [V/(rad/s^2)] of every wheel from LOGS: omnikin log
-    CSVs with speed_<i> [rad/s] and voltage_<i> [V] columns, one per test (quasistatic and
-    dynamic, forward and backward), all in one least-squares fit."""
+    CSVs with speed_<i> [rad/s] and voltage_<i> [V] columns (or current_<i> [A] with --robot),
+    one per test (quasistatic and dynamic, forward and backward), all in one least-squares
+    fit."""
     from ..formats.logs import read_log
     from ..motors.sysid import fit_logs
 
-    model = None
+    model = drive = None
     if robot_file is not None:
         from ..formats.drivetrain_file import load_drivetrain
         from ..simulation.drivetrain_plant import feedforward_gains
 
-        robot, dt = load_drivetrain(robot_file, {})
+        robot, drive = load_drivetrain(robot_file, {})
         n = robot.n_wheels
-        model = feedforward_gains(dt)
+        model = feedforward_gains(drive)
     else:
         n = None
     if json_file is not None and json_file != "-":
         check_output_dir(json_file, "--json", file=True)
     read = [read_log(path, n_wheels=n) for path in logs]
-    fit, period = fit_logs(read)
+    fit, period = fit_logs(read, drive)
     data = {"logs": list(logs), "period": period, **fit.to_dict()}
     if model is not None:
         ks, kv, ka = model

@@ -23,10 +23,11 @@ Columns (any order; names exact, lower case):
     ``theta_true`` may be wrapped to (−π, π]; it is unwrapped on reading.
 ``gyro_theta``, ``gyro_rate``
     Optional gyro heading [rad] (unwrapped on reading) and yaw rate [rad/s].
-``speed_1 … speed_n``, ``voltage_1 … voltage_n``
-    Optional wheel speeds [rad/s] as the motor controllers measure them, and the voltage [V]
-    each wheel's motors were commanded, held from the sample's time to the next (what
-    ``omnikin sysid`` fits k_S, k_V, k_A from); each family for every wheel or for none.
+``speed_1 … speed_n``, ``voltage_1 … voltage_n``, ``current_1 … current_n``
+    Optional wheel speeds [rad/s] as the motor controllers measure them, the voltage [V]
+    each wheel's motors were commanded, held from the sample's time to the next, and the
+    wheel's measured motor current [A] (summed over its motors, signed as its speed): what
+    ``omnikin sysid`` fits k_S, k_V, k_A from; each family for every wheel or for none.
 
 Rows are counted from 1 at the first sample (the header is not a row; blank lines are skipped
 and not counted).  Every cell is a decimal number; NaN and infinities are refused.  Reading is
@@ -84,8 +85,8 @@ MAX_LOG_WHEELS = 64
 TRUTH_COLUMNS = ("x_true", "y_true", "theta_true")
 GYRO_COLUMNS = ("gyro_theta", "gyro_rate")
 #: Optional per-wheel columns <name>_1 .. <name>_n → WheelLog field.
-WHEEL_EXTRA = {"speed": "speeds", "voltage": "voltages"}
-_EXTRA_COLUMN = re.compile(r"^(speed|voltage)_([1-9][0-9]{0,2})$")
+WHEEL_EXTRA = {"speed": "speeds", "voltage": "voltages", "current": "currents"}
+_EXTRA_COLUMN = re.compile(r"^(speed|voltage|current)_([1-9][0-9]{0,2})$")
 _WHEEL_COLUMN = re.compile(r"^(angle|count)_([1-9][0-9]{0,2})$")
 _CONVERT = re.compile(r"at row (\d+), column (\d+)")
 _CHANGED = re.compile(r"changed from (\d+) to (\d+) at row (\d+)")
@@ -127,6 +128,9 @@ class WheelLog:
         Measured wheel speeds [rad/s] (columns ``speed_<i>``).
     voltages : array_like, shape (N, n), optional
         Commanded wheel motor voltages [V], held until the next sample (``voltage_<i>``).
+    currents : array_like, shape (N, n), optional
+        Measured motor current of each wheel [A], the sum over the wheel's motors, signed as the
+        wheel's speed (``current_<i>``).
     source : str
         Where the log came from (a file name), for messages.
 
@@ -151,6 +155,7 @@ class WheelLog:
     source: str = "<log>"
     speeds: np.ndarray | None = None
     voltages: np.ndarray | None = None
+    currents: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         src = printable(self.source)
@@ -263,12 +268,13 @@ class WheelLog:
             gyro_rate=None if self.gyro_rate is None else self.gyro_rate[sl],
             speeds=None if self.speeds is None else self.speeds[sl],
             voltages=None if self.voltages is None else self.voltages[sl],
+            currents=None if self.currents is None else self.currents[sl],
         )
 
     def __repr__(self) -> str:
         extra = [
             name
-            for name in ("truth", "gyro_theta", "gyro_rate", "speeds", "voltages")
+            for name in ("truth", "gyro_theta", "gyro_rate", "speeds", "voltages", "currents")
             if getattr(self, name) is not None
         ]
         return (
@@ -321,7 +327,7 @@ def _header(source: str, line: str, n_wheels: int | None) -> tuple[list[str], st
     kinds: set[str] = set()
     wheel_idx: list[int] = []
     allowed = ("t", "angle_<i>", "count_<i>") + TRUTH_COLUMNS + GYRO_COLUMNS
-    allowed += ("speed_<i>", "voltage_<i>")
+    allowed += ("speed_<i>", "voltage_<i>", "current_<i>")
     extra: dict[str, list[int]] = {}
     for j, name in enumerate(cols):
         # a column is named by its position: a header is a file's contents, never echoed

@@ -9,6 +9,15 @@ and SysId's ordinary least squares on (u_k, V_k, sgn u_k) → u_{k+1} gives k_V 
 k_S = −γ/β, k_A = −k_V·T/ln α (WPILib ``sysid`` FeedforwardAnalysis, the discrete-time OLS).
 Samples where a wheel's speed changes sign within the period are left out (the friction term
 switches inside them).
+
+Currents instead of voltages
+    A log with each wheel's measured motor current I_i (``current_<i>``, summed over its m
+    motors) and no voltages is fitted on the voltage the motors had, V_i = R·I_i/m + G·u_i/K_v
+    (the DC motor's armature equation, K_v its speed constant [rad/s per V], G the reduction,
+    R its winding resistance: WPILib's ``DCMotor.getVoltage(torque, speed)`` with
+    torque = K_t·I): :func:`voltages_from_currents`, which needs the drivetrain's motor and
+    gearing.  The identity holds whatever limited the current (a current limit, battery sag), so
+    the fit sees the friction and inertia the motor model does not know.
 """
 
 from __future__ import annotations
@@ -22,7 +31,14 @@ from .._arrays import readonly
 from .._checks import finite_array, number
 from ..errors import SimulationError
 
-__all__ = ["FeedforwardFit", "fit_feedforward", "fit_logs", "PERIOD_JITTER", "PERIOD_SPREAD"]
+__all__ = [
+    "FeedforwardFit",
+    "fit_feedforward",
+    "fit_logs",
+    "voltages_from_currents",
+    "PERIOD_JITTER",
+    "PERIOD_SPREAD",
+]
 
 
 @dataclass(frozen=True)
@@ -85,19 +101,17 @@ def fit_feedforward(wheel_speeds, voltages, period: float) -> FeedforwardFit:
     return _fit([(u, v)], period)
 
 
-def _pair(wheel_speeds, voltages):
+def _pair(wheel_speeds, voltages, name: str = "voltages"):
     u = np.asarray(
         finite_array("wheel_speeds", wheel_speeds, None, "wheel", error=SimulationError),
         dtype=float,
     )
-    v = np.asarray(
-        finite_array("voltages", voltages, None, "wheel", error=SimulationError), dtype=float
-    )
+    v = np.asarray(finite_array(name, voltages, None, "wheel", error=SimulationError), dtype=float)
     if u.ndim == 1:
         u, v = u[:, None], v[:, None] if v.ndim == 1 else v
     if u.shape != v.shape or u.ndim != 2:
         raise SimulationError(
-            f"wheel_speeds {u.shape} and voltages {v.shape}: must have one "
+            f"wheel_speeds {u.shape} and {name} {v.shape}: must have one "
             f"shape (K samples, n wheels)"
         )
     return u, v
@@ -144,15 +158,51 @@ PERIOD_JITTER = 0.1
 PERIOD_SPREAD = 0.01
 
 
-def fit_logs(logs) -> tuple[FeedforwardFit, float]:
+def voltages_from_currents(wheel_speeds, currents, drivetrain) -> np.ndarray:
+    """The voltage each wheel's motors had, V = R·I/m + G·u/K_v, from the wheel speeds u
+    [rad/s] and the wheel's measured motor current I [A] (the sum over its m motors).
+
+    Parameters
+    ----------
+    wheel_speeds, currents : array_like, shape (K, n)
+    drivetrain : omnikin.motors.Drivetrain
+        Its ``motor`` (R, K_v), ``gearing`` G and ``motors_per_wheel`` m.
+
+    Returns
+    -------
+    ndarray, shape (K, n)
+        [V].
+
+    Examples
+    --------
+    >>> from omnikin import presets
+    >>> from omnikin.motors import DCMotor, Drivetrain
+    >>> dt = Drivetrain(presets.four_mecanum(), DCMotor.from_name("neo"), mass=20.0, gearing=8.45)
+    >>> m = dt.motor
+    >>> # at free speed, drawing the free current, the motor has its nominal voltage
+    >>> u = m.free_speed / 8.45
+    >>> v = voltages_from_currents([[u, u, u, u]], [[m.free_current] * 4], dt)
+    >>> bool(abs(v[0, 0] - m.nominal_voltage) < 1e-12)
+    True
+    """
+    u, i = _pair(wheel_speeds, currents, "currents")
+    m = drivetrain.motor
+    return m.R * i / drivetrain.motors_per_wheel + drivetrain.gearing * u / m.k_v
+
+
+def fit_logs(logs, drivetrain=None) -> tuple[FeedforwardFit, float]:
     """Fit k_S, k_V, k_A per wheel from logged tests (:class:`omnikin.formats.logs.WheelLog`
-    with ``speed_<i>`` and ``voltage_<i>`` columns), as WPILib's SysId does from its four
-    tests (quasistatic and dynamic, forward and backward): one OLS over all of them.
+    with ``speed_<i>`` and ``voltage_<i>`` columns, or ``current_<i>`` columns and the
+    ``drivetrain``), as WPILib's SysId does from its four tests (quasistatic and dynamic,
+    forward and backward): one OLS over all of them.
 
     Parameters
     ----------
     logs : sequence of WheelLog
         One log per test, the same wheels, each sampled at a near-constant period.
+    drivetrain : omnikin.motors.Drivetrain, optional
+        The motor model that turns a log's currents into the motors' voltages
+        (:func:`voltages_from_currents`); a log with voltages uses them (measured, not modelled).
 
     Returns
     -------
@@ -162,7 +212,8 @@ def fit_logs(logs) -> tuple[FeedforwardFit, float]:
     Raises
     ------
     ConfigError
-        A log without speed or voltage columns, logs of different wheel counts, or sample
+        A log without speed columns or without voltage columns (and without currents and a
+        ``drivetrain``), logs of different wheel counts, or sample
         periods that jitter by more than :data:`PERIOD_JITTER` or differ between logs by more
         than :data:`PERIOD_SPREAD` (one line naming the file).
     SimulationError
@@ -190,17 +241,36 @@ def fit_logs(logs) -> tuple[FeedforwardFit, float]:
     if not logs:
         raise ConfigError("no logs given: expected one log per SysId test")
     periods = []
+    volts = []
     for log in logs:
         lacking = [
             f"{col}_1 .. {col}_{log.n_wheels}"
             for col, name in (("speed", "speeds"), ("voltage", "voltages"))
             if getattr(log, name, None) is None
+            and not (name == "voltages" and getattr(log, "currents", None) is not None)
         ]
         if lacking:
             raise ConfigError(
                 f"{log.source}: header: no {' and no '.join(lacking)} columns; SysId needs "
-                f"each wheel's measured speed [rad/s] and commanded voltage [V]"
+                f"each wheel's measured speed [rad/s] and commanded voltage [V] (or measured "
+                f"current [A], current_<i>, with the robot's drivetrain)"
             )
+        if log.voltages is None and drivetrain is None:
+            raise ConfigError(
+                f"{log.source}: current_<i> columns without voltages: turning currents into "
+                f"the motors' voltages needs the motor model (pass the robot file with its "
+                f"drivetrain: section, --robot)"
+            )
+        if log.voltages is None and log.n_wheels != drivetrain.robot.n_wheels:
+            raise ConfigError(
+                f"{log.source}: {log.n_wheels} wheels, but the drivetrain's robot has "
+                f"{drivetrain.robot.n_wheels}"
+            )
+        volts.append(
+            log.voltages
+            if log.voltages is not None
+            else voltages_from_currents(log.speeds, log.currents, drivetrain)
+        )
         if log.n_wheels != logs[0].n_wheels:
             raise ConfigError(
                 f"{log.source}: {log.n_wheels} wheels, but {logs[0].source} has "
@@ -224,4 +294,4 @@ def fit_logs(logs) -> tuple[FeedforwardFit, float]:
                 f"{log.source}: sample period {med:.6g} s, but the logs' median is "
                 f"{period:.6g} s: the logs of one fit must share their period"
             )
-    return _fit([(log.speeds, log.voltages) for log in logs], period), period
+    return _fit([(log.speeds, v) for log, v in zip(logs, volts)], period), period
