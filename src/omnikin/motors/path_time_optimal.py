@@ -144,8 +144,12 @@ def wheel_rows(dt: Drivetrain, xi, dxi, margin: float = 0.0):
     >>> dt = Drivetrain(presets.three_omni(radius=0.05, l=0.2), DCMotor.from_name("neo"),
     ...                 mass=10.0, gearing=10.0)
     >>> a, b, s, c, d = wheel_rows(dt, [[1.0, 0, 0]], [[0.0, 0, 0]])
-    >>> a.shape, c.shape
-    ((1, 24), (1, 24, 0))
+    >>> a.shape, c.shape  # 4 rows per wheel: driving and braking lines, traction both ways
+    ((1, 12), (1, 12, 0))
+    >>> import dataclasses
+    >>> limited = dataclasses.replace(dt, current_limit=40.0)  # + the current limit both ways
+    >>> wheel_rows(limited, [[1.0, 0, 0]], [[0.0, 0, 0]])[0].shape
+    (1, 18)
     """
     if dt.current_limit is not None and dt.current_limit_kind != "stator":
         raise SimulationError(
