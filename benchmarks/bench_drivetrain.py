@@ -1,5 +1,6 @@
 """Drivetrain analysis speed: the acceleration LP's two solvers, the speed-domain profile against
-the time integration, and the report of ``omnikin drivetrain``.
+the time integration, the report of ``omnikin drivetrain``, and the dynamic plant (a closed-loop
+run on the motors, what a drivetrain study runs per case) against the ideal plant.
 
     python benchmarks/bench_drivetrain.py [--quick]
 
@@ -73,6 +74,18 @@ def main() -> None:
     )
     t_four, _ = _best(lambda: analyse(frc, 24), repeats)
     t_six, _ = _best(lambda: analyse(six, 12), 1)
+    import omnikin
+
+    neo = Drivetrain(
+        presets.four_mecanum(l1=0.26, l2=0.28, radius=0.0762),
+        DCMotor.from_name("neo"),
+        mass=30.0,
+        gearing=8.45,
+    )
+    args = (neo.robot, omnikin.ExponentialController(3.0), (0.6, 0.3, 0.3), (0, 0, 0), 2.0, 0.01)
+    t_motors, _ = _best(lambda: omnikin.simulate(*args, drivetrain=neo), 1)
+    t_ideal, _ = _best(lambda: omnikin.simulate(*args), repeats)
+    steps = 200 * neo.robot.n_wheels
     rows = {
         "LP, 3840 problems, four wheels: vertex enumeration [s]": t_vertex,
         "LP, same, block-diagonal HiGHS [s]": t_highs,
@@ -84,6 +97,9 @@ def main() -> None:
         "  largest relative difference of the 5 m times": diff,
         "report, four mecanum, 24 directions [s]": t_four,
         "report, six omni, 12 directions [s]": t_six,
+        "closed loop on the motors, 200 steps, four wheels [s]": t_motors,
+        "  wheel-steps per second on the motors": steps / t_motors,
+        "  ratio motors / ideal plant": t_motors / t_ideal,
     }
     width = max(len(k) for k in rows)
     for k, v in rows.items():

@@ -122,11 +122,3 @@ def test_sweep_refuses_a_drivetrain_scenario(tmp_path, capsys):
     assert status == 2
     assert "the sweep runs the ideal plant (batch engine), not the motors" in err
     assert not (tmp_path / "o").exists()
-
-
-def test_a_study_refuses_a_drivetrain_scenario(tmp_path):
-    from omnikin.study.spec import study_from_mapping
-
-    study = {"scenario": str(SCENARIO), "parameters": {"controller.gain": [1.0, 2.0]}}
-    with pytest.raises(ConfigError, match="a study runs the ideal plant or MuJoCo, not the motors"):
-        study_from_mapping(study, "study.yaml", tmp_path)

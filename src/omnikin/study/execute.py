@@ -93,6 +93,7 @@ def chunk_task(study, *, threads: int | None = None) -> dict:
         "columns": table_columns(study),
         "threads": threads,
         "sensing": study.sensing,
+        "drivetrain": study.base.drivetrain is not None,
         "seed": study.seed if study.has_sensors else None,
     }
 
@@ -193,6 +194,8 @@ def run_chunk(task: Mapping, values) -> dict:
     run_group = (
         _physics_group
         if task["plant"] == "physics"
+        else _drivetrain_group
+        if task.get("drivetrain")
         else _sensing_group
         if task.get("sensing")
         else _ideal_group
@@ -356,6 +359,24 @@ def _sensing_group(task, scenario, values, rows, col, out: _Rows) -> None:
             target,
             pose,
             settings=_group_settings(scenario, limit, tau),
+            **sensing,
+        )
+
+    _per_case(task, scenario, values, rows, col, out, None, run)
+
+
+def _drivetrain_group(task, scenario, values, rows, col, out: _Rows) -> None:
+    """Each case :func:`omnikin.simulate` on the scenario's drivetrain (study/drivetrain.py)."""
+    from ..simulation.simulate import simulate
+
+    def run(_model, robot, controller, target, pose, limit, tau, sensing):
+        return simulate(
+            robot,
+            controller,
+            target,
+            pose,
+            settings=scenario.settings,
+            drivetrain=scenario.drivetrain,
             **sensing,
         )
 

@@ -250,6 +250,12 @@ def parse_parameter(
         why = refusal(where[0], plant)
         if why is not None:
             raise f.fail(why)
+    if scenario is not None and getattr(scenario, "drivetrain", None) is not None:
+        from .drivetrain import refusal as drivetrain_refusal
+
+        why = drivetrain_refusal(where[0], plant, where[0] in SENSING_FAMILIES)
+        if why is not None:
+            raise f.fail(why)
     p = _parse_values(name, spec, f, robot, where)
     if p.family == "controller" and controller_fields(controller)[p.field]:
         p = dataclasses.replace(p, integer=True)

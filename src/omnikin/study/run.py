@@ -49,6 +49,8 @@ def check_cost(
             "per core)",
             "swerve": "a swerve study (the swerve plant run by run, about 5e3 wheel-steps/s "
             "per core)",
+            "drivetrain": "a drivetrain study (the motors' dynamic plant case by case, about "
+            "4e2 wheel-steps/s per core)",
         }[study.engine]
         raise SimulationError(
             f"{study.source}: {n} cases x {steps} steps x {wheels} wheels = "

@@ -47,6 +47,7 @@ from ..formats.scenario import Scenario, robot_from_field, scenario_from_mapping
 from ..formats.schema import Field
 from .metrics import METRICS, StudyMetric
 from .parameters import Parameter, is_grouping, parse_parameter, random_draws
+from .drivetrain import drivetrain_section
 from .sensing import is_sensing, sensor_seed
 from .._checks import show
 
@@ -73,11 +74,14 @@ MAX_CASES = 10_000_000
 #: The most random draws per grid point.
 MAX_SAMPLES = 1_000_000
 #: Cases per chunk by engine: big enough for the batch engine, small enough to balance physics;
-#: a sensing study takes n_cases // 16 cases per chunk, from 1 to this.
-DEFAULT_CHUNK_SIZE = {"ideal": 4096, "physics": 1, "sensing": 8}
+#: a sensing study takes n_cases // 16 cases per chunk, from 1 to this; a drivetrain case is
+#: seconds of work (the motors' dynamics), a chunk of its own.
+DEFAULT_CHUNK_SIZE = {"ideal": 4096, "physics": 1, "sensing": 8, "drivetrain": 1}
 #: Default bound on cases × steps × wheels, by engine (``--budget``): the batch engine runs about
-#: 1e8 wheel-steps/s, one closed loop with sensing (a Python loop) 3e4, the MuJoCo loop 1e4.
-DEFAULT_BUDGET = {"ideal": 1e11, "physics": 5e7, "sensing": 1e8, "swerve": 2e7}
+#: 1e8 wheel-steps/s, one closed loop with sensing (a Python loop) 3e4, the MuJoCo loop 1e4, the
+#: swerve plant 5e3, the drivetrain's dynamic plant about 4e2 (RK4 substeps in Python,
+#: benchmarks/bench_drivetrain.py).
+DEFAULT_BUDGET = {"ideal": 1e11, "physics": 5e7, "sensing": 1e8, "swerve": 2e7, "drivetrain": 1e6}
 
 _KEYS = (
     "name",
@@ -205,14 +209,18 @@ class Study:
 
     @property
     def engine(self) -> str:
-        """``"ideal"`` (the batch engine), ``"sensing"`` (one :func:`omnikin.simulate` per case)
-        or ``"physics"`` (one MuJoCo loop per case): the key of the defaults by engine."""
+        """``"ideal"`` (the batch engine), ``"sensing"`` (one :func:`omnikin.simulate` per case),
+        ``"physics"`` (one MuJoCo loop per case), ``"swerve"`` (the swerve plant run by run) or
+        ``"drivetrain"`` (one :func:`omnikin.simulate` on the motors per case): the key of the
+        defaults by engine."""
         if self.plant == "physics":
             return "physics"
         from ..kinematics.swerve import is_swerve
 
         if is_swerve(self.base.robot):  # the swerve plant, run by run (study/swerve.py)
             return "swerve"
+        if self.base.drivetrain is not None:  # the motors, case by case (study/drivetrain.py)
+            return "drivetrain"
         return "sensing" if self.sensing else "ideal"
 
     @property
@@ -309,7 +317,7 @@ class Study:
         # a sensing case is its own run: chunks follow the case order, balanced
         cols = (
             []
-            if self.engine == "sensing"
+            if self.engine in ("sensing", "drivetrain")
             else [j for j, p in enumerate(self.parameters) if is_grouping(p)]
         )
         if cols:
@@ -360,13 +368,19 @@ def _resolve_base(m: Mapping, f: Field, base_dir: Path) -> tuple[Scenario, dict,
     if not isinstance(data, Mapping):
         raise ConfigError(f"{ssrc}: must be a mapping (key: value)")
     data = dict(data)
+    raw_robot, robot_dir = data.get("robot"), sdir
     if "robot" in m:
         robot = robot_from_field(m["robot"], f / "robot", base_dir, swerve=True)
         data["robot"] = robot_mapping(robot)
+        raw_robot, robot_dir = m["robot"], base_dir
     elif "robot" not in data:
         raise f.fail("the scenario names no robot: give robot: (a file or a mapping)")
     scenario = scenario_from_mapping(data, ssrc, sdir, swerve=True)
     data["robot"] = robot_mapping(scenario.robot)
+    section = drivetrain_section(raw_robot, robot_dir) if raw_robot is not None else None
+    if section is not None:  # the motors travel with the inline robot (study/drivetrain.py)
+        data["robot"]["drivetrain"] = dict(section)
+        scenario = scenario_from_mapping(data, ssrc, sdir, swerve=True)
     return scenario, data, ssrc
 
 
@@ -405,12 +419,11 @@ def study_from_mapping(
     name = (
         Path(source).stem if m.get("name") is None else (f / "name").string(m["name"], max_len=200)
     )
-    if scenario.drivetrain is not None:  # the study's plants are the ideal one and MuJoCo
-        raise f.fail(
-            "scenario: the robot has a drivetrain: section; a study runs the ideal plant or "
-            "MuJoCo, not the motors (remove the section, or run omnikin simulate or compare)"
-        )
     plant, physics = _plant(m.get("plant"), f, scenario)
+    if scenario.drivetrain is not None and plant != "ideal":  # study/drivetrain.py
+        raise (f / "plant").fail(
+            "the robot has a drivetrain: its motors are the plant (remove plant: physics)"
+        )
     from ..kinematics.swerve import is_swerve
 
     if is_swerve(scenario.robot) and plant != "ideal":
@@ -538,7 +551,9 @@ def study_from_mapping(
     best, pareto, top = _summary(m.get("summary"), f / "summary", metrics)
     n_grid = math.prod(len(p.values) for p in params if not p.is_random)
     chunk = (
-        min(DEFAULT_CHUNK_SIZE["sensing"], max(1, n_grid * samples // 16))
+        DEFAULT_CHUNK_SIZE["drivetrain"]
+        if scenario.drivetrain is not None
+        else min(DEFAULT_CHUNK_SIZE["sensing"], max(1, n_grid * samples // 16))
         if plant == "ideal" and _sensing(scenario, params)
         else DEFAULT_CHUNK_SIZE[plant]
     )
