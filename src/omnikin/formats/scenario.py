@@ -772,7 +772,9 @@ def sensing_from_mapping(m, f: Field, robot, dt: float) -> dict:
         from .swerve_scenario import command_model
 
         try:
-            SwerveSensingLoop(command_model(robot), dt, (0.0, 0.0, 0.0), sensors, estimator, detector)
+            SwerveSensingLoop(
+                command_model(robot), dt, (0.0, 0.0, 0.0), sensors, estimator, detector
+            )
         except SimulationError as exc:
             raise (f / "estimator").fail(str(exc)) from None
     out.update(sensors=sensors, estimator=estimator, slip_detector=detector)
