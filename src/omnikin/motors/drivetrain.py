@@ -135,6 +135,7 @@ class Drivetrain:
     com_offset: tuple = (0.0, 0.0)
     rolling_resistance: float = 0.0
     com_height: float = 0.0
+    _normal: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         s = object.__setattr__

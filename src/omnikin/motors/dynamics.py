@@ -29,6 +29,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import SimulationError
 from .drivetrain import Drivetrain
@@ -65,9 +66,10 @@ def body_mass_matrix(mass: float, inertia: float, com=(0.0, 0.0)) -> np.ndarray:
 def mass_matrix(dt: Drivetrain) -> np.ndarray:
     """M = M_b + G_bᵀ·J·G_b [kg, kg·m, kg·m²], 3×3: body plus the wheels' reflected inertia."""
     gb = dt.robot.body_jacobian
-    return body_mass_matrix(dt.mass, dt.moment_of_inertia, dt.com_offset) + gb.T @ (
-        dt.wheel_inertia[:, None] * gb
-    )
+    inertia = dt.moment_of_inertia
+    assert inertia is not None  # Drivetrain.__post_init__ fills the default
+    wheel_inertia = np.asarray(dt.wheel_inertia)  # (n,) after Drivetrain.__post_init__
+    return body_mass_matrix(dt.mass, inertia, dt.com_offset) + gb.T @ (wheel_inertia[:, None] * gb)
 
 
 def coriolis(dt: Drivetrain, twist) -> np.ndarray:
@@ -157,7 +159,12 @@ def _directions(directions) -> np.ndarray:
 
 
 def acceleration_limit(
-    dt: Drivetrain, directions, speed=0.0, *, sag: bool = True, iterations: int = 30
+    dt: Drivetrain,
+    directions: npt.ArrayLike,
+    speed: npt.ArrayLike = 0.0,
+    *,
+    sag: bool = True,
+    iterations: int = 30,
 ) -> AccelerationLimit:
     """The largest acceleration a [m/s²] of the body origin along each body ``direction``
     (no rotation, ω̇ = 0), travelling at ``speed`` [m/s] along it, with every wheel's torque

@@ -21,9 +21,11 @@ the motors and the floor can give.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
 
 from .._arrays import readonly
 from ..errors import SimulationError
@@ -50,7 +52,7 @@ TOP_FRACTION = 0.99
 DEFAULT_DIRECTIONS = 24
 
 
-def _angles(directions) -> np.ndarray:
+def _angles(directions: int | npt.ArrayLike) -> np.ndarray:
     if isinstance(directions, (int, np.integer)) and not isinstance(directions, bool):
         if not 1 <= directions <= 720:
             raise SimulationError(f"directions = {directions}: must be 1 to 720")
@@ -87,7 +89,9 @@ def _illinois(f, lo, hi, f_lo, f_hi, tol, maxiter=100):
     return x
 
 
-def top_speed(dt: Drivetrain, directions=DEFAULT_DIRECTIONS, *, sag: bool = True) -> np.ndarray:
+def top_speed(
+    dt: Drivetrain, directions: int | npt.ArrayLike = DEFAULT_DIRECTIONS, *, sag: bool = True
+) -> np.ndarray:
     """Top speed [m/s] along each body direction (angles [rad] or a count of equally spaced
     ones): the speed where the largest acceleration falls to zero."""
     ang = _angles(directions)
@@ -122,7 +126,7 @@ class Sprint:
     time: np.ndarray
     speed: np.ndarray
     distance: np.ndarray
-    solution: object = field(repr=False)
+    solution: Callable[[float], np.ndarray] = field(repr=False)
 
     def _first_time(self, index: int, values: np.ndarray) -> np.ndarray:
         brentq = scipy_module("optimize", "Sprint times").brentq
@@ -163,7 +167,7 @@ class Sprint:
 
 def sprint(
     dt: Drivetrain,
-    directions=DEFAULT_DIRECTIONS,
+    directions: int | npt.ArrayLike = DEFAULT_DIRECTIONS,
     *,
     distance: float = 5.0,
     sag: bool = True,
@@ -299,7 +303,11 @@ def _cumulative_simpson(y: np.ndarray, h: float) -> np.ndarray:
 
 
 def speed_profile(
-    dt: Drivetrain, directions=DEFAULT_DIRECTIONS, *, sag: bool = True, points: int = PROFILE_POINTS
+    dt: Drivetrain,
+    directions: int | npt.ArrayLike = DEFAULT_DIRECTIONS,
+    *,
+    sag: bool = True,
+    points: int = PROFILE_POINTS,
 ) -> SpeedProfile:
     """Sprints from rest in every direction, in the speed domain (:class:`SpeedProfile`)."""
     ang = _angles(directions)
@@ -379,7 +387,11 @@ class DrivetrainReport:
 
 
 def analyse(
-    dt: Drivetrain, directions=DEFAULT_DIRECTIONS, *, distance: float = 5.0, sag: bool = True
+    dt: Drivetrain,
+    directions: int | npt.ArrayLike = DEFAULT_DIRECTIONS,
+    *,
+    distance: float = 5.0,
+    sag: bool = True,
 ) -> DrivetrainReport:
     """The full report: sprints in every direction and what they imply (module docstring).
 

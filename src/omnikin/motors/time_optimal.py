@@ -17,6 +17,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from .._arrays import readonly
 from ._deps import scipy_module
@@ -52,7 +53,7 @@ class StraightMove:
     traction: np.ndarray
 
 
-def _limits(dt: Drivetrain, ang: float, v: np.ndarray, sag: bool, braking: bool):
+def _limits(dt: Drivetrain, ang: float, v: npt.ArrayLike, sag: bool, braking: bool):
     """(acceleration along d [m/s²], the limit object) at speeds v ≥ 0 along d, accelerating
     (braking=False) or braking (True: the largest deceleration, returned negative)."""
     v = np.atleast_1d(np.asarray(v, dtype=float))
@@ -166,7 +167,8 @@ def straight_line_move(
     gb = dt.robot.body_jacobian
     u = v[:, None] * (gb @ d)[None, :]
     bounds = dt.torque_bounds(u, vb[:, None])
-    w = tau - dt.rolling_torque * np.sign(u) - dt.wheel_inertia * (a[:, None] * (gb @ d))
+    j = np.asarray(dt.wheel_inertia)  # (n,) after Drivetrain.__post_init__
+    w = tau - dt.rolling_torque * np.sign(u) - j * (a[:, None] * (gb @ d))
     cb = np.cos([wh.beta for wh in dt.robot.wheels])
     force = np.abs(w) / (dt.robot.radii * cb)
     return StraightMove(
