@@ -68,6 +68,7 @@ def run_numpy(robot, args: KernelArgs, out, store) -> None:
                 e_init = e.copy()
                 band = np.maximum(rel_tol * np.abs(e_init), abs_tol)
                 sign = np.sign(e_init)
+            assert sign is not None  # set at k == 0
             last = np.where(np.abs(e) > band, float(k), last)
             over = np.maximum(over, -sign * e)
             norm = np.sqrt((e[0] * e[0] + e[1] * e[1]) + e[2] * e[2])
@@ -124,6 +125,7 @@ def run_numpy(robot, args: KernelArgs, out, store) -> None:
             th = th + phi
             ok = np.isfinite(x) & np.isfinite(y) & np.isfinite(th)
             bad = np.where(~ok & (bad < 0), float(k), bad)
+    assert e_init is not None, "n_steps must be at least 1"
     out_columns(out, "e_final")[:] = e.T
     out_columns(out, "e0")[:] = e_init.T
     out_columns(out, "last_out")[:] = last.T

@@ -42,7 +42,8 @@ class BatchPlan:
     gain_names: tuple  # the names of the table's columns that were varied / kept
     div2: np.ndarray  # (N,) squared position error at which run i has diverged
     store_every: int  # 0: keep no samples
-    store: tuple  # (pose, error, wheel speeds, limit factor) arrays for stored samples
+    #: (pose, error, wheel speeds, limit factor) arrays for stored samples
+    store: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
     backend: str  # "numba", "numpy" or "general"
     wrap: bool  # the controller wraps the heading error
     rel_tol: float

@@ -106,9 +106,10 @@ class BatchResult:
 
     def controller_for(self, run: int):
         """The controller of run ``run`` (the batch's controller with that run's gains)."""
-        return dataclasses.replace(
-            self.controller, **{k: float(v[run]) for k, v in self.gains.items()}
-        )
+        c = self.controller
+        if not dataclasses.is_dataclass(c) or isinstance(c, type):  # what replace() raises
+            raise TypeError(f"controller_for: {type(c).__name__} is not a dataclass instance")
+        return dataclasses.replace(c, **{k: float(v[run]) for k, v in self.gains.items()})
 
     def columns(self) -> dict[str, np.ndarray]:
         """Per-run columns, in CSV order: ``run``, the gains, the metrics (SI units)."""

@@ -179,7 +179,13 @@ def cpu_count() -> int:
         return os.cpu_count() or 1
 
 
-def _run_numba(robot, args, out, store, threads) -> None:
+def _run_numba(
+    robot,
+    args: KernelArgs,
+    out: np.ndarray,
+    store: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    threads: int | None,
+) -> None:
     from concurrent.futures import ThreadPoolExecutor
 
     from . import _kernels as kn

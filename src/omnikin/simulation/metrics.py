@@ -82,7 +82,9 @@ class Metrics:
         """Plain data for JSON (``inf`` becomes ``None``)."""
         from ..files import json_safe
 
-        return json_safe(asdict(self))
+        out = json_safe(asdict(self))
+        assert isinstance(out, dict)  # json_safe maps a dict to a dict
+        return out
 
 
 def _settling(t, error, band) -> np.ndarray:

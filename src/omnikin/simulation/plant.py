@@ -156,7 +156,7 @@ class PlantImperfections:
         object.__setattr__(self, "slip_events", events)
         tl = self.traction_limit
         if tl is not None:
-            if np.ndim(tl) == 0:
+            if isinstance(tl, (int, float)) or np.ndim(tl) == 0:
                 tl = number("slip.traction_limit", tl, low=0.0)
             else:
                 tl = tuple(
@@ -298,6 +298,7 @@ class IdealPlant:
         """Ground speeds g, body twist G_b†g, and the spins the encoders see (see
         :class:`PlantImperfections`); returns the body twist."""
         imp, t = self._imp, self._t
+        assert imp is not None  # apply() steps here only with imperfections
         ground = spin.copy()
         slipping = np.zeros(spin.size, dtype=bool)
         if imp.traction_limit is not None:

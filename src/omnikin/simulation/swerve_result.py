@@ -93,9 +93,9 @@ class SwerveSimulationResult(SimulationResult):
         return self._table_rows(0, self.t.size)
 
     def _table_rows(self, start: int, stop: int) -> np.ndarray:
-        return np.column_stack(
-            [super()._table_rows(start, stop), self.module_angles[slice(start, stop)]]
-        )
+        angles = self.module_angles
+        assert angles is not None  # every swerve run and swerve CSV has them
+        return np.column_stack([super()._table_rows(start, stop), angles[slice(start, stop)]])
 
     def write_csv(self, fh) -> None:
         """Write the CSV (header of :func:`swerve_csv_header`) to the open text file ``fh``."""
