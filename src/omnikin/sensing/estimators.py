@@ -288,6 +288,7 @@ class KalmanEstimator:
         a, z, w = self.gb, delta, 1.0 / self._variances(delta, slip)
         if dgyro is not None:
             a = np.vstack([a, [0.0, 0.0, 1.0]])
+            assert self.gyro_var is not None  # gyro readings come with Sensors.gyro
             z = np.append(z, dgyro - bias * self.dt)
             w = np.append(w, 1.0 / self.gyro_var)
         q = np.linalg.inv(a.T @ (w[:, None] * a))

@@ -65,6 +65,7 @@ def replay_estimator(
     for k in range(len(log)):
         fix = None
         if fix_every is not None and k > 0 and k % fix_every == 0:
+            assert log.truth is not None  # log.require_truth above
             fix = np.array(log.truth[k])
         reading = SensorReading(
             np.array(log.angles[k]),

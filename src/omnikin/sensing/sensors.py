@@ -253,6 +253,7 @@ class SensorSuite:
         fix, fix_step = None, -1
         if self.period is not None:
             if k % self.period == 0:
+                assert cfg.pose is not None  # period is set only with a pose sensor
                 sd = np.asarray(cfg.pose.noise)
                 self.in_flight[k] = truth + rng.normal(0.0, 1.0, 3) * sd
             due = k - self.delay

@@ -144,11 +144,10 @@ class SwerveOdometryEstimator:
             self.heading0 = float(self.pose[2])
         else:
             d = (reading.wheel_angles - self.previous) * self.robot.radii
-            heading = (
-                self.heading0 + (reading.gyro_angle - self.gyro0)
-                if self.use_gyro and reading.gyro_angle is not None
-                else None
-            )
+            heading = None
+            if self.use_gyro and reading.gyro_angle is not None:
+                assert self.gyro0 is not None  # every reading of a run with a gyro has an angle
+                heading = self.heading0 + (reading.gyro_angle - self.gyro0)
             self.pose, _, _ = swerve_odometry_step(
                 self.robot, self.pose, d, reading.module_angles, heading=heading
             )
