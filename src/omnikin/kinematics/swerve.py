@@ -36,6 +36,7 @@ import math
 import struct
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -44,6 +45,9 @@ from .._checks import finite_angles, finite_array, number, show
 from ..errors import GeometryError
 from ..geometry import body_to_world, world_to_body
 from .wheel import POSITION_LIMIT, RADIUS_RANGE
+
+if TYPE_CHECKING:
+    from typing_extensions import TypeIs  # typing.TypeIs from Python 3.13
 
 __all__ = [
     "MAX_MODULES",
@@ -252,7 +256,7 @@ def _one_command_kernel(modules):
     return namespace["kernel"]
 
 
-def is_swerve(robot) -> bool:
+def is_swerve(robot: object) -> TypeIs[SwerveRobot]:
     """Whether ``robot`` is a :class:`SwerveRobot`."""
     return isinstance(robot, SwerveRobot)
 
