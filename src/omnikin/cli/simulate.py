@@ -158,6 +158,7 @@ def simulate(
     check_csv_disk(steps, scenario.robot.n_wheels * (2 if swerve else 1))
     if getattr(scenario, "drivetrain", None) is not None:  # the motors drive the run
         echo(f"plant: {scenario.drivetrain!r}")
+        assert scenario.drivetrain_limits is not None  # set with the drivetrain
         echo(scenario.drivetrain_limits.describe())
     warn_target_demand(scenario, scenario_file)
     echo_plan(scenario, scenario_file)

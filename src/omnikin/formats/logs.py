@@ -332,8 +332,7 @@ def _header(source: str, line: str, n_wheels: int | None) -> tuple[list[str], st
         if m:
             kinds.add(m.group(1))
             wheel_idx.append(int(m.group(2)))
-        elif _EXTRA_COLUMN.match(name):
-            e = _EXTRA_COLUMN.match(name)
+        elif e := _EXTRA_COLUMN.match(name):
             extra.setdefault(e.group(1), []).append(int(e.group(2)))
         elif name not in ("t",) + TRUTH_COLUMNS + GYRO_COLUMNS:
             raise ConfigError(

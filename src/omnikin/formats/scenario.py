@@ -43,7 +43,7 @@ import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Literal, overload
 
 from .robot_file import load_robot, robot_from_mapping
 from ..control.registry import CONTROLLERS as _CONTROLLER_REGISTRY
@@ -52,7 +52,7 @@ from ..targets.expressions import MAX_LITERAL, check_target_between_samples, par
 from ..files import read_yaml
 from ..kinematics.robot import Robot
 from .schema import Field
-from ..simulation.plant import INTEGRATORS
+from ..simulation.plant import INTEGRATORS, PlantImperfections
 from ..simulation.settings import RunSettings, run_settings
 from ..targets.registry import PLANNED, TARGETS, target_names
 from ..targets import (
@@ -63,6 +63,11 @@ from ..targets import (
     paper_moving_target,
     wheel_demand,
 )
+
+if TYPE_CHECKING:
+    from ..kinematics.swerve import SwerveRobot
+    from ..motors.drivetrain import Drivetrain
+    from .scenario_drivetrain import DrivetrainLimits
 
 __all__ = [
     "Scenario",
@@ -138,7 +143,7 @@ class Scenario:
     RunSettings(duration=1.0, dt=0.01, integrator='exact', wheel_speed_limit=None, wheel_acceleration_limit=None, motor_time_constant=None)
     """
 
-    robot: Robot
+    robot: Robot | SwerveRobot
     controller: object
     target: object
     initial_pose: tuple
@@ -147,9 +152,11 @@ class Scenario:
     sensors: object = None
     estimator: object = None
     slip_detector: object = None
-    imperfections: object = None
-    drivetrain: object = None  # robot file's drivetrain: (formats/scenario_drivetrain.py)
-    drivetrain_limits: object = None
+    imperfections: PlantImperfections | None = None
+    drivetrain: Drivetrain | None = (
+        None  # robot file's drivetrain: (formats/scenario_drivetrain.py)
+    )
+    drivetrain_limits: DrivetrainLimits | None = None
 
     def __init__(
         self,
@@ -497,7 +504,17 @@ def target_from_mapping(data, field: Field):
     return paper_moving_target(name) if formulas == "corrected" else PrintedPaperTarget(name)
 
 
-def robot_from_field(raw, f: Field, base_dir: Path | None = None, *, swerve: bool = False) -> Robot:
+@overload
+def robot_from_field(
+    raw, f: Field, base_dir: Path | None = None, *, swerve: Literal[False] = False
+) -> Robot: ...
+@overload
+def robot_from_field(
+    raw, f: Field, base_dir: Path | None = None, *, swerve: bool
+) -> Robot | SwerveRobot: ...
+def robot_from_field(
+    raw, f: Field, base_dir: Path | None = None, *, swerve: bool = False
+) -> Robot | SwerveRobot:
     """The ``robot:`` of a scenario (or study) file: a robot file path (relative to
     ``base_dir``) or an inline robot mapping; errors name the file that names it.
     ``swerve=True`` accepts a robot of swerve modules (a ``SwerveRobot``)."""
@@ -575,6 +592,7 @@ def scenario_from_mapping(
 
         drive, drive_limits = scenario_drivetrain(m, robot, f, base_dir)
     if drive is not None:
+        assert drive_limits is not None  # scenario_drivetrain gives both or neither
         m = {
             **m,
             "wheel_speed_limit": drive_limits.wheel_speed_limit,
@@ -686,18 +704,18 @@ def sensing_from_mapping(m, f: Field, robot: Robot, dt: float) -> dict:
         if "pose" in sm:
             gp = g / "pose"
             pm = gp.mapping(sm["pose"], optional=("rate", "noise", "latency"))
-            kw = {
+            pose_kw: dict[str, float | tuple[float, ...]] = {
                 k: (gp / k).number(pm[k], nonnegative=True) for k in ("rate", "latency") if k in pm
             }
-            if "rate" in kw and kw["rate"] == 0:
+            if "rate" in pose_kw and pose_kw["rate"] == 0:
                 raise (gp / "rate").error(pm["rate"], "must be > 0")
             if "noise" in pm:
                 gn = gp / "noise"
                 nm = gn.mapping(pm["noise"], required=("x", "y", "theta"))
-                kw["noise"] = tuple(
+                pose_kw["noise"] = tuple(
                     (gn / k).number(nm[k], nonnegative=True) for k in ("x", "y", "theta")
                 )
-            pose = _built(f, "sensors.", PoseSensor, **kw)
+            pose = _built(f, "sensors.", PoseSensor, **pose_kw)
             if pose.rate > 1.0 / dt * (1.0 + 1e-9):
                 raise (gp / "rate").error(
                     pm["rate"], f"must not exceed the control rate 1/dt = {1.0 / dt:g} Hz"

@@ -23,12 +23,16 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import OmnikinError
 from ..files import read_yaml
 from .schema import Field
+
+if TYPE_CHECKING:
+    from ..motors.drivetrain import Drivetrain
 
 __all__ = ["DrivetrainLimits", "implied_limits", "scenario_drivetrain"]
 
@@ -103,7 +107,9 @@ def implied_limits(dt) -> tuple[float, float]:
     return float(np.min(dt.wheel_free_speed)), float(np.min(rest.acceleration * rate))
 
 
-def scenario_drivetrain(m, robot, f: Field, base_dir: Path | None = None):
+def scenario_drivetrain(
+    m, robot, f: Field, base_dir: Path | None = None
+) -> tuple[Drivetrain, DrivetrainLimits] | tuple[None, None]:
     """The drivetrain of a scenario mapping ``m`` (its robot's ``drivetrain:`` section) and the
     limits it implies, or ``(None, None)`` when the robot has no such section.
 

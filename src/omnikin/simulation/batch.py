@@ -32,7 +32,7 @@ from .._checks import describe
 from ..control.controller import check_controller
 from ..errors import SimulationError
 from ..kinematics.robot import Robot
-from ..kinematics.swerve import is_swerve
+from ..kinematics.swerve import SwerveRobot, is_swerve
 from .batch_checks import BACKENDS, MAX_STORED_VALUES, check_gains, check_options, gain_names
 from .batch_plan import plan_batch
 from .batch_result import BatchResult, collect
@@ -56,7 +56,7 @@ _OLD_ORDER = ("initial_poses", "targets", "duration", "dt")
 
 
 def simulate_batch(
-    robot: Robot,
+    robot: Robot | SwerveRobot,
     controller,
     *positional,
     targets=None,

@@ -11,7 +11,7 @@ from ..errors import SimulationError
 from ..targets.expressions import check_target_between_samples
 from ..geometry import wrap_angle
 from ..kinematics.robot import Robot
-from ..kinematics.swerve import is_swerve
+from ..kinematics.swerve import SwerveRobot, is_swerve
 from .loop import run_closed_loop
 from .plant import IdealPlant, PlantImperfections
 from ..targets import StaticTarget
@@ -112,7 +112,7 @@ def reference_samples(target, t: np.ndarray, wrap_heading: bool):
 
 
 def simulate(
-    robot: Robot,
+    robot: Robot | SwerveRobot,
     controller,
     target,
     initial_pose,
