@@ -282,7 +282,7 @@ def _ideal_group(task, scenario, values, rows, col, out: _Rows) -> None:
                 res = simulate_batch(
                     robot,
                     controller,
-                    targets=targets[lo:hi] if static else scenario.target,
+                    targets=targets[lo:hi] if targets is not None else scenario.target,
                     initial_poses=poses[lo:hi],
                     settings=settings,
                     gains={k: v[lo:hi] for k, v in gains.items()} or None,

@@ -125,6 +125,7 @@ def run_sweep(
             if k != TRACKING[0]:
                 values[k][sel] = cols[k]
         if moving:
+            assert res.t is not None and res.error is not None  # stored: store_every is set
             late = res.t >= 0.5 * scenario.duration
             err = np.hypot(res.error[:, late, 0], res.error[:, late, 1])
             values[TRACKING[0]][sel] = np.sqrt(np.mean(err**2, axis=1))

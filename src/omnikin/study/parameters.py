@@ -25,6 +25,7 @@ import re
 import zlib
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -33,6 +34,9 @@ from ..kinematics.robot import Robot
 from ..kinematics.wheel import Wheel
 from ..formats.schema import Field
 from .sensing import INTEGER_NAMES, SENSING_FAMILIES, check_sensing_values, locate_sensing
+
+if TYPE_CHECKING:
+    from ..kinematics.swerve import SwerveRobot
 
 __all__ = [
     "WHEEL_FIELDS",
@@ -147,7 +151,13 @@ def _known_names() -> str:
 
 
 def _locate(
-    name: str, f: Field, robot: Robot, controller, static_target: bool, scenario, plant: str
+    name: str,
+    f: Field,
+    robot: Robot | SwerveRobot,
+    controller,
+    static_target: bool,
+    scenario,
+    plant: str,
 ):
     """(family, field, index) of a parameter name, or a ConfigError saying what is accepted."""
     head = name.split(".", 1)[0].split("[", 1)[0]
@@ -226,11 +236,11 @@ def parse_parameter(
     spec,
     f: Field,
     *,
-    robot: Robot,
+    robot: Robot | SwerveRobot,
     controller,
     static_target: bool,
     scenario=None,
-    base_data=None,
+    base_data: Mapping | None = None,
     plant: str = "ideal",
 ) -> Parameter:
     """One entry of ``parameters:`` (``name: {grid: [...]}`` etc.) → :class:`Parameter`.
@@ -269,11 +279,12 @@ def parse_parameter(
     if scenario is not None and (p.family, p.field) in INTEGER_NAMES:
         p = dataclasses.replace(p, integer=True)
     if scenario is not None and p.family in SENSING_FAMILIES:
+        assert base_data is not None  # given with the scenario (study_from_mapping)
         check_sensing_values(p, f, base_data, robot, scenario.dt)
     return p
 
 
-def _parse_values(name, spec, f: Field, robot: Robot, where) -> Parameter:
+def _parse_values(name, spec, f: Field, robot: Robot | SwerveRobot, where) -> Parameter:
     family, field, index = where
     optional = _KINDS + (("signs",) if family == "wheels" and index is None else ())
     m = f.mapping(spec, optional=optional)
@@ -359,7 +370,9 @@ def random_draws(p: Parameter, seed: int, samples: int) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------------- applying a case
-def case_robot(base: Robot, params: Mapping[str, float], parameters) -> Robot:
+def case_robot(
+    base: Robot | SwerveRobot, params: Mapping[str, float], parameters
+) -> Robot | SwerveRobot:
     """The base robot with the case's wheel values; raises :class:`~omnikin.GeometryError`."""
     from ..kinematics.swerve import is_swerve
 

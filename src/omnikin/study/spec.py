@@ -224,10 +224,12 @@ class Study:
     def sensor_seeds(self) -> np.ndarray:
         """(n_cases,) int64 sensor seed of every case (:func:`sensor_seed`); empty without
         sensors (read-only)."""
-        out = np.array(
-            [sensor_seed(self.seed, i) for i in self.ids] if self.has_sensors else [],
-            dtype=np.int64,
-        )
+        seeds = []
+        if self.has_sensors:
+            seed = self.seed
+            assert seed is not None  # study_from_mapping sets it whenever the cases have sensors
+            seeds = [sensor_seed(seed, i) for i in self.ids]
+        out = np.array(seeds, dtype=np.int64)
         out.setflags(write=False)
         return out
 
@@ -267,6 +269,7 @@ class Study:
             for (j, _), m in zip(grid, mesh):
                 out[:, j] = np.repeat(m.ravel(), self.samples)
         for j, p in rand:
+            assert self.seed is not None  # required with random parameters
             out[:, j] = np.tile(random_draws(p, self.seed, self.samples), n_grid)
         out += 0.0
         out.setflags(write=False)
@@ -640,15 +643,16 @@ def _metrics(raw, f: Field, scenario: Scenario, plant: str, *, detector: bool) -
     return tuple(out)
 
 
-def _summary(raw, f: Field, metrics: tuple[str, ...]):
+def _summary(raw, f: Field, metrics: tuple[str, ...]) -> tuple[str, tuple[str, str] | None, int]:
     if raw is None:
         raw = {}
     m = f.mapping(raw, optional=("best", "pareto", "top"))
     best = metrics[0] if "best" not in m else (f / "best").string(m["best"], choices=metrics)
-    pareto = None
+    pareto: tuple[str, str] | None = None
     if "pareto" in m:
         pair = (f / "pareto").sequence(m["pareto"], min_len=2, max_len=2)
-        pareto = tuple((f / "pareto" / i).string(v, choices=metrics) for i, v in enumerate(pair))
+        first, second = ((f / "pareto" / i).string(v, choices=metrics) for i, v in enumerate(pair))
+        pareto = (first, second)
         if pareto[0] == pareto[1]:
             raise (f / "pareto").error(pair, "must name two different metrics")
     elif len(metrics) >= 2:

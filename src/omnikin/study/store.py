@@ -116,6 +116,7 @@ def read_table(path, names=None) -> dict[str, np.ndarray]:
             with p.open(newline="", encoding="utf-8") as fh:
                 rows = list(csv.reader(fh))
             header, body = rows[0], rows[1:]
+            raw: dict[str, list[str] | list[int] | list[float]]
             raw = {k: [r[j] for r in body] for j, k in enumerate(header)}
             for k in raw:
                 if k in INTEGER_COLUMNS:

@@ -21,8 +21,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from ..kinematics.swerve import SwerveRobot
 
 __all__ = [
     "STEERING_RATE",
@@ -67,7 +72,7 @@ def swerve_robot_mapping(robot) -> dict:
     return data
 
 
-def swerve_case_robot(base, params, parameters):
+def swerve_case_robot(base: SwerveRobot, params: Mapping[str, float], parameters) -> SwerveRobot:
     """The base swerve robot with the case's ``steering_rate_limit`` (if varied).
 
     Parameters
