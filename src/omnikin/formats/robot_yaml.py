@@ -16,6 +16,7 @@ True
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 from ..errors import GeometryError
 from .escaping import yaml_comment, yaml_string
@@ -23,6 +24,9 @@ from ..files import atomic_write_text
 from ..kinematics.robot import Robot
 from .._checks import describe
 from .rounding import robot_size, round_degrees, round_length
+
+if TYPE_CHECKING:
+    from ..kinematics.swerve import SwerveRobot
 
 __all__ = ["robot_to_mapping", "robot_to_yaml", "write_robot_yaml"]
 
@@ -32,7 +36,7 @@ def _number(v: float) -> str:
     return repr(float(v) + 0.0)
 
 
-def robot_to_mapping(robot: Robot) -> dict:
+def robot_to_mapping(robot: Robot | SwerveRobot) -> dict:
     """The robot file's contents as plain data: ``{name?, wheels: [{x, y, alpha_deg, beta_deg,
     radius}, ...]}`` (SI lengths, degrees); for a swerve robot ``{type: swerve, x, y, radius,
     steering_rate_limit?}`` per module."""
@@ -72,7 +76,9 @@ def robot_to_mapping(robot: Robot) -> dict:
     return data
 
 
-def robot_to_yaml(robot: Robot, comments=(), *, counts_per_revolution=None, tracker=None) -> str:
+def robot_to_yaml(
+    robot: Robot | SwerveRobot, comments=(), *, counts_per_revolution=None, tracker=None
+) -> str:
     """The robot file's text; ``comments`` are written first, one ``# ...`` line each;
     ``counts_per_revolution`` (a number or one per wheel) and ``tracker`` ((x, y, θ) [m, m,
     rad], the tracked frame in the body frame) are written when given."""
@@ -100,7 +106,9 @@ def robot_to_yaml(robot: Robot, comments=(), *, counts_per_revolution=None, trac
     return "\n".join(lines) + "\n"
 
 
-def write_robot_yaml(robot: Robot, path, comments=(), *, counts_per_revolution=None, tracker=None):
+def write_robot_yaml(
+    robot: Robot | SwerveRobot, path, comments=(), *, counts_per_revolution=None, tracker=None
+):
     """Write :func:`robot_to_yaml` to ``path`` atomically; returns the path."""
     return atomic_write_text(
         path,
