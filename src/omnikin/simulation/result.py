@@ -91,12 +91,12 @@ class SimulationResult:
     t: np.ndarray
     pose: np.ndarray
     reference: np.ndarray
-    reference_velocity: np.ndarray
+    reference_velocity: np.ndarray | None  # None: read back from a CSV (from_csv)
     error: np.ndarray
     wheel_speeds: np.ndarray
-    saturation: np.ndarray
+    saturation: np.ndarray | None  # None: read back from a CSV
     dt: float
-    integrator: str
+    integrator: str | None  # None: read back from a CSV
     robot: object = field(repr=False)
     controller: object = field(repr=False)
     target: object = field(repr=False)
