@@ -81,10 +81,12 @@ def error_model(integral: bool, dt: float | None = None):
 def _lqr(a, b, q, r, dt):
     import control  # python-control (imports scipy): only when a design is asked for
 
+    # the ignores: a pyright run outside the venv (python-control not found) takes this import
+    # for the package omnikin.control, which has no lqr
     if dt is None:
-        k, _, _ = control.lqr(a, b, q, r)
+        k, _, _ = control.lqr(a, b, q, r)  # pyright: ignore[reportAttributeAccessIssue]
     else:
-        k, _, _ = control.dlqr(a, b, q * dt, r * dt)
+        k, _, _ = control.dlqr(a, b, q * dt, r * dt)  # pyright: ignore[reportAttributeAccessIssue]
     return np.asarray(k, dtype=float).ravel()
 
 

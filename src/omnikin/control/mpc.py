@@ -176,12 +176,13 @@ class MPCState:
         self.horizon = horizon
         self.dt = dt
         self.scale = scale
-        self.rows = None  # the rows T the limits act on (None: the wheels; swerve: polygons)
+        # the rows T the limits act on (None: the wheels; swerve: polygons)
+        self.rows: np.ndarray | None = None
         self.nq = n  # rows of T
-        self.z = None
-        self.y = None
-        self.pose = None
-        self.block = None
+        self.z: np.ndarray | None = None
+        self.y: np.ndarray | None = None
+        self.pose: np.ndarray | None = None
+        self.block: tuple | None = None
         self.setups = 1
         self.solves = 0
         self.iterations = 0
@@ -373,6 +374,7 @@ class MPCController:
         z = state.z
         # predicted headings: the previous solution shifted by one step
         if z is not None:
+            assert state.pose is not None  # set with z
             th = np.concatenate([[x[2]], state.pose[2] + z[5:nx:3]])
         else:
             th = np.full(N, x[2])
@@ -402,6 +404,7 @@ class MPCController:
         if not self.warm_start:
             solver.warm_start(x=np.zeros(nx + nu), y=np.zeros(nx + 2 * nt - nq))
         elif z is not None:  # shifted by one step, the last step repeated
+            assert state.pose is not None and state.y is not None  # set with z
             moved = state.pose - x  # the last pose seen from this one
             moved[2] = math.remainder(moved[2], 2.0 * math.pi)
             d = z[:nx].reshape(N, 3) + moved
@@ -439,7 +442,8 @@ class MPCController:
             state.last_iterations = int(res.info.iter)
             state.iterations += state.last_iterations
         except Exception as exc:
-            status, code, sol, dual = f"error: {exc}", -1, None, None
+            # no solution: empty arrays, which fail the shape checks below
+            status, code, sol, dual = f"error: {exc}", -1, np.empty(0), np.empty(0)
         if code == _OSQP_SIGINT:
             # OSQP catches SIGINT while it solves (to stop the solve) and so swallows the
             # user's Ctrl-C: give it back to the program (its own handler is in place again)
@@ -447,8 +451,7 @@ class MPCController:
         state.solves += 1
         state.last_status = status
         ok = (
-            sol is not None
-            and sol.shape == (nx + nu,)
+            sol.shape == (nx + nu,)
             and bool(np.all(np.isfinite(sol)))
             and dual.shape == (nx + 2 * nt - nq,)
             and bool(np.all(np.isfinite(dual)))
