@@ -32,6 +32,7 @@ on itself, where the direction of travel and hence the heading would jump.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -84,7 +85,7 @@ class PosePath:
 
     knots: np.ndarray
     heading: str
-    _spline: object
+    _spline: Callable[..., np.ndarray]  # spline(s, nu): the nu-th derivative of q at s
     _branch_s: np.ndarray | None = None
     _branch_theta: np.ndarray | None = None
     _points: np.ndarray | None = None
@@ -96,6 +97,7 @@ class PosePath:
     @property
     def points(self) -> np.ndarray:
         """The poses' (x, y) [m], (M, 2)."""
+        assert self._points is not None  # set by pose_path
         return self._points
 
     @property
@@ -106,7 +108,7 @@ class PosePath:
         k = self.knots
         s = np.concatenate([(k[:-1, None] + np.diff(k)[:, None] * frac).ravel(), k[-1:]])
         xy = self._spline(s)[:, :2]
-        lo, hi = self._points.min(axis=0), self._points.max(axis=0)
+        lo, hi = self.points.min(axis=0), self.points.max(axis=0)
         out = np.maximum(lo - xy, 0.0) + np.maximum(xy - hi, 0.0)
         return float(np.max(np.hypot(out[:, 0], out[:, 1])))
 
@@ -125,6 +127,8 @@ class PosePath:
         v2 = x1 * x1 + y1 * y1
         cross = x1 * y2 - y1 * x2
         a = np.arctan2(y1, x1)
+        # set by pose_path for the tangent heading
+        assert self._branch_s is not None and self._branch_theta is not None
         guess = np.interp(s, self._branch_s, self._branch_theta)
         theta = a + 2.0 * math.pi * np.round((guess - a) / (2.0 * math.pi))
         th1 = cross / v2

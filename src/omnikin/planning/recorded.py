@@ -16,8 +16,10 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -149,6 +151,10 @@ class RecordedTarget:
     pose: np.ndarray
     source: str | None = None
     is_static: bool = False
+    if TYPE_CHECKING:
+        # set in __post_init__; declared for the type checker only, so that it is no field at
+        # run time (not in fields(), asdict() or replace())
+        _spline: Callable[..., np.ndarray] = field(init=False)
 
     def __post_init__(self) -> None:
         from scipy.interpolate import CubicSpline

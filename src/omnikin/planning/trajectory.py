@@ -7,6 +7,7 @@ world velocity); before t = 0 it holds the first pose and after ``duration`` the
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -15,6 +16,17 @@ from .path import PosePath
 from .solver import path_twists
 
 __all__ = ["Trajectory"]
+
+
+class _Drive(Protocol):
+    """What a trajectory needs of its robot: a :class:`~omnikin.Robot` or a swerve robot's
+    command model (:class:`~omnikin.kinematics.swerve_command.SwerveCommandModel`)."""
+
+    @property
+    def n_wheels(self) -> int: ...
+
+    @property
+    def body_jacobian(self) -> np.ndarray: ...
 
 
 @dataclass(frozen=True, eq=False)
@@ -44,7 +56,7 @@ class Trajectory:
     1.0
     """
 
-    robot: object
+    robot: _Drive
     path: PosePath
     grid: np.ndarray
     grid_times: np.ndarray
