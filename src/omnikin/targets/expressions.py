@@ -334,7 +334,8 @@ class Expression:
         if not isinstance(expr, sp.Expr):
             raise ExpressionError(f"{prefix}{expr!r} is not a scalar expression")
         t = time_symbol()
-        others = sorted(str(s) for s in expr.free_symbols if s.name != "t")
+        # free symbols are typed as sympy.Basic: read the name of each (symbol) by getattr
+        others = sorted(str(s) for s in expr.free_symbols if getattr(s, "name", None) != "t")
         if others:
             raise ExpressionError(
                 f"{prefix}unknown symbols {', '.join(others)}: only the time t is allowed"
@@ -345,7 +346,7 @@ class Expression:
     # -------------------------------------------------------------------- numerical evaluation
     @cached_property
     def _callables(self) -> tuple[Callable, Callable, Callable]:
-        return tuple(_compile(e) for e in (self.value, self.first, self.second))
+        return _compile(self.value), _compile(self.first), _compile(self.second)
 
     @property
     def callables(self) -> tuple[Callable, Callable, Callable]:
@@ -429,7 +430,7 @@ def _compile(expr) -> Callable:
             except (ArithmeticError, ValueError):
                 return np.full(arr.shape, np.nan)
             if np.iscomplexobj(out):
-                out = np.where(out.imag == 0, out.real, np.nan)
+                out = np.where(np.imag(out) == 0, np.real(out), np.nan)
             return np.array(np.broadcast_to(out, arr.shape), dtype=float)
 
     evaluate.__doc__ = f"Evaluate {expr} on an array of times."
