@@ -38,6 +38,7 @@ import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -45,6 +46,9 @@ from ..errors import ConfigError
 from ..formats.escaping import c_comment
 from ..kinematics.robot import Robot
 from .._checks import show
+
+if TYPE_CHECKING:
+    from ..kinematics.swerve import SwerveRobot
 
 __all__ = ["CCode", "to_c", "write_c", "check_prefix", "c_literal", "c_math", "C_TYPES"]
 
@@ -148,7 +152,11 @@ def c_literal(x: float, c_type: str) -> str:
 
 
 def to_c(
-    robot: Robot, *, c_type: str = "double", prefix: str = "omnikin", source_name: str | None = None
+    robot: Robot | SwerveRobot,
+    *,
+    c_type: str = "double",
+    prefix: str = "omnikin",
+    source_name: str | None = None,
 ) -> CCode:
     """C99 code of ``robot``'s kinematics, odometry and laws.
 
@@ -181,9 +189,9 @@ def to_c(
     >>> "void kiwi_ik_body(const float twist[3], float u[KIWI_N_WHEELS]);" in code.header
     True
     """
-    from ..kinematics.swerve import is_swerve
+    from ..kinematics.swerve import SwerveRobot
 
-    if is_swerve(robot):  # module states, FK, odometry: interop/swerve_c_export.py
+    if isinstance(robot, SwerveRobot):  # module states, FK, odometry: interop/swerve_c_export.py
         from .swerve_c_export import swerve_to_c
 
         return swerve_to_c(robot, c_type=c_type, prefix=prefix, source_name=source_name)

@@ -36,6 +36,7 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -44,6 +45,9 @@ from ..files import atomic_path
 from ..kinematics.robot import Robot
 from ..formats.robot_yaml import robot_to_yaml
 from .._checks import show
+
+if TYPE_CHECKING:
+    from ..kinematics.swerve import SwerveRobot
 
 __all__ = [
     "McapUnavailableError",
@@ -458,7 +462,7 @@ def _swerve_entities(robot, angles, ns: int, base_frame: str) -> list[dict]:
     return entities
 
 
-def _target_entity(robot: Robot, ns: int, target_frame: str) -> dict:
+def _target_entity(robot: Robot | SwerveRobot, ns: int, target_frame: str) -> dict:
     length = max(robot.characteristic_length, 1e-3)
     arrow = {
         "pose": _pose(0, 0, 0, 0.01 * length),
@@ -577,19 +581,20 @@ def write_mcap(
     ...        for i, c in summary.channels.items())[:3]                   # and the last
     [('/omnikin/path', 1), ('/omnikin/scene', 1), ('/omnikin/state', 11)]
     """
-    from ..kinematics.swerve import is_swerve
+    from ..kinematics.swerve import SwerveRobot
 
     robot = getattr(result, "robot", None)
-    swerve = is_swerve(robot)  # a swerve run: modules drawn at their angles, /omnikin/modules
+    # a swerve run: modules drawn at their angles, /omnikin/modules
+    swerve = isinstance(robot, SwerveRobot)
     for attr in ("t", "pose", "reference", "error", "wheel_speeds", "saturation"):
         if not hasattr(result, attr):
             raise SimulationError(
                 f"result = {type(result).__name__}: must be a SimulationResult (no {attr!r})"
             )
-    if not isinstance(robot, Robot) and not swerve:
+    if not isinstance(robot, (Robot, SwerveRobot)):
         raise SimulationError("result.robot: must be an omnikin.Robot")
-    angles = None
-    if swerve:
+    angles = np.empty((0, 0))  # a swerve run's module angles (K, n); used only for one
+    if isinstance(robot, SwerveRobot):
         angles = np.asarray(getattr(result, "module_angles", None), dtype=float)
         if angles.shape != (np.shape(result.t)[0], robot.n_modules):
             raise SimulationError(
