@@ -46,8 +46,10 @@ from __future__ import annotations
 import dataclasses
 import re
 from collections.abc import Callable
+from typing import Any
 
 from ..errors import SimulationError
+from .controller import Controller
 from .decoupled import DecoupledController
 from .laws import ExponentialController, PIController
 from .mpc import MPCController
@@ -78,14 +80,14 @@ ALIASES: dict[str, str] = {"model": "exponential"}
 
 #: name → the default instance for ``compare`` (for classes whose fields all have defaults the
 #: class itself is called).
-_DEFAULTS: dict[str, Callable[[], object]] = {
+_DEFAULTS: dict[str, Callable[[], Controller]] = {
     "exponential": lambda: ExponentialController(0.8),
     "pi": lambda: PIController(0.8, 0.4),
     "limited": lambda: LimitedController(ExponentialController(0.8)),
 }
 
 
-def _limited_for(scenario):
+def _limited_for(scenario) -> Controller:
     """``limited`` for a scenario: its own law (λ = 0.8 if that is itself limited) behind
     :meth:`TwistLimiter.from_wheel_limits` of the scenario's robot and wheel limits."""
     inner = scenario.controller
@@ -98,7 +100,7 @@ def _limited_for(scenario):
 
 
 #: name → the instance for a given scenario (``compare`` prefers it to :data:`_DEFAULTS`).
-_SCENARIO_DEFAULTS: dict[str, Callable[[object], object]] = {"limited": _limited_for}
+_SCENARIO_DEFAULTS: dict[str, Callable[[Any], Controller]] = {"limited": _limited_for}
 
 _NAME = re.compile(r"[a-z][a-z0-9_]{0,39}")
 
@@ -107,8 +109,8 @@ def register_controller(
     name: str,
     cls: type,
     *,
-    default: Callable[[], object] | None = None,
-    for_scenario: Callable[[object], object] | None = None,
+    default: Callable[[], Controller] | None = None,
+    for_scenario: Callable[[Any], Controller] | None = None,
     replace: bool = False,
 ) -> None:
     """Make a control law known by ``name`` to scenario files, ``compare``, studies and the page.
@@ -204,7 +206,7 @@ def controller_names() -> tuple[str, ...]:
     return tuple(CONTROLLERS)
 
 
-def default_controller(name: str, scenario=None):
+def default_controller(name: str, scenario=None) -> Controller:
     """The law called ``name`` with its default parameters (for ``scenario`` when the law was
     registered with ``for_scenario``).
 

@@ -363,9 +363,8 @@ def plot_comparison(comparison: Comparison, fig: Figure | None = None) -> Figure
     the position and heading errors.  Returns the figure (matplotlib, imported here)."""
     import matplotlib.pyplot as plt
 
-    if fig is None:
-        fig = plt.figure(figsize=(11, 7.5))
-    ax = fig.subplots(2, 2)
+    figure = plt.figure(figsize=(11, 7.5)) if fig is None else fig
+    ax = figure.subplots(2, 2)
     sc = comparison.scenario
     first = comparison.results[comparison.names[0]]
     ax[0, 0].plot(first.reference[:, 0], first.reference[:, 1], "k--", lw=1, label="target")
@@ -392,6 +391,6 @@ def plot_comparison(comparison: Comparison, fig: Figure | None = None) -> Figure
         a.grid(alpha=0.3)
     ax[0, 0].set_aspect("equal", adjustable="datalim")
     ax[0, 0].legend(fontsize=8)
-    fig.suptitle(comparison.title, fontsize=11)
-    fig.tight_layout()
-    return fig
+    figure.suptitle(comparison.title, fontsize=11)
+    figure.tight_layout()
+    return figure

@@ -19,6 +19,7 @@ import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -76,6 +77,7 @@ class Experiment:
         from ..targets import PrintedPaperTarget, StaticTarget, paper_moving_target
 
         if self.kind == "static":
+            assert self.target_pose is not None  # every static experiment has its pose
             return StaticTarget(self.target_pose)
         return PrintedPaperTarget(self.robot) if printed else paper_moving_target(self.robot)
 
@@ -198,7 +200,7 @@ def measure_claims(runs: dict, extra: dict) -> dict:
     tolerances = (0.05, 0.02, 0.01)
     for exp in EXPERIMENTS:
         model, pi = runs[exp.stem]
-        entry = {"title": exp.title}
+        entry: dict[str, Any] = {"title": exp.title}  # JSON-ready: a title and a dict per law
         for name, res in (("model_based", model), ("pi", pi)):
             m = res.metrics()
             rate, resid = _exp_rate(res)
