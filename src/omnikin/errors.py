@@ -27,7 +27,13 @@ class OmnikinError(Exception):
 
 
 class GeometryError(OmnikinError, ValueError):
-    """A wheel or a robot whose geometry cannot work (degenerate, non-finite, out of range)."""
+    """A wheel or a robot whose geometry cannot work (degenerate, non-finite, out of range).
+
+    ``report`` is the designer page's drawing and rank of a rank-deficient robot, set by
+    :func:`omnikin.web.api.analyse` (the page still draws it); ``None`` otherwise.
+    """
+
+    report: dict | None = None
 
 
 class ConfigError(OmnikinError, ValueError):

@@ -31,7 +31,7 @@ import math
 import re
 import time
 import warnings
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 import numpy as np
@@ -489,10 +489,10 @@ def drive(data, time_limit: float | None = None, cancel=None) -> dict:
     """
     started = time.monotonic()
     scenario = _scenario(data)
-    progress = None
+    progress: Callable[[int, int], None] | None = None
     if time_limit is not None or cancel is not None:
 
-        def progress(k, k_steps):
+        def check(k: int, k_steps: int) -> None:
             if cancel is not None and cancel():
                 raise SimulationError(
                     f"{SOURCE}: the drive was stopped at step {k}: the server is stopping"
@@ -504,6 +504,7 @@ def drive(data, time_limit: float | None = None, cancel=None) -> dict:
                     f"controller)"
                 )
 
+        progress = check
         progress(0, 0)
     result = scenario.run(progress=progress)
     idx = _frames(result.t.size)

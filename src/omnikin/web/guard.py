@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import json
 import secrets
+from collections.abc import Callable
 
 from .hosts import parse_host
 
@@ -87,6 +88,10 @@ class Guard:
         The port the server listens on: a ``Host`` naming another port is refused (None: any
         port, for servers whose port is chosen after the app is built, such as tests on port 0).
     """
+
+    #: Stops the app's running drives; set by :func:`omnikin.web.app.create_app` (the server
+    #: calls it on SIGINT/SIGTERM).
+    stop: Callable[[], None]
 
     def __init__(self, app, *, hosts, token: str, port: int | None = None):
         if not token or not isinstance(token, str):

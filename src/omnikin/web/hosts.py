@@ -109,7 +109,10 @@ def _addresses(name: str) -> set[str]:
         return set()
     out = set()
     for info in infos:
-        n = normalise_name(info[4][0].split("%")[0])
+        address = info[4][0]  # an IPv4 or IPv6 address (a str) for these TCP families
+        if not isinstance(address, str):
+            continue
+        n = normalise_name(address.split("%")[0])
         if n is not None:
             out.add(n)
     return out

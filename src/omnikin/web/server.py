@@ -165,8 +165,9 @@ def build_server(
             http=_protocol_class(request_seconds),
             ws="none",
             lifespan="off",
-            timeout_keep_alive=keep_alive_seconds,
-            timeout_graceful_shutdown=GRACE_SECONDS,
+            # uvicorn annotates both int but takes seconds as float (asyncio timers)
+            timeout_keep_alive=keep_alive_seconds,  # pyright: ignore[reportArgumentType]
+            timeout_graceful_shutdown=GRACE_SECONDS,  # pyright: ignore[reportArgumentType]
             limit_concurrency=MAX_CONNECTIONS,
         )
         server = _Server(config, stop=app.stop)
