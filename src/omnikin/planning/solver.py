@@ -180,7 +180,7 @@ def run_toppra(path, grid, xmax, acc_arrays, what: str) -> np.ndarray:
         def compute_constraint_params(self, _path, _grid, *args, **kwargs):
             return None, None, None, None, None, None, xbound
 
-    constraints = [_Speed()]
+    constraints: list[LinearConstraint] = [_Speed()]
     if acc_arrays is not None:
 
         class _Acceleration(LinearConstraint):
