@@ -65,7 +65,9 @@ from ..targets import (
 )
 
 if TYPE_CHECKING:
+    from ..control.controller import Controller
     from ..kinematics.swerve import SwerveRobot
+    from ..targets.base import Target
     from ..motors.drivetrain import Drivetrain
     from .scenario_drivetrain import DrivetrainLimits
 
@@ -144,8 +146,8 @@ class Scenario:
     """
 
     robot: Robot | SwerveRobot
-    controller: object
-    target: object
+    controller: Controller
+    target: Target
     initial_pose: tuple
     settings: RunSettings
     name: str | None = None

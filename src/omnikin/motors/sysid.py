@@ -255,22 +255,21 @@ def fit_logs(logs, drivetrain=None) -> tuple[FeedforwardFit, float]:
                 f"each wheel's measured speed [rad/s] and commanded voltage [V] (or measured "
                 f"current [A], current_<i>, with the robot's drivetrain)"
             )
-        if log.voltages is None and drivetrain is None:
+        if log.voltages is not None:
+            volts.append(log.voltages)
+        elif drivetrain is None:
             raise ConfigError(
                 f"{log.source}: current_<i> columns without voltages: turning currents into "
                 f"the motors' voltages needs the motor model (pass the robot file with its "
                 f"drivetrain: section, --robot)"
             )
-        if log.voltages is None and log.n_wheels != drivetrain.robot.n_wheels:
+        elif log.n_wheels != drivetrain.robot.n_wheels:
             raise ConfigError(
                 f"{log.source}: {log.n_wheels} wheels, but the drivetrain's robot has "
                 f"{drivetrain.robot.n_wheels}"
             )
-        volts.append(
-            log.voltages
-            if log.voltages is not None
-            else voltages_from_currents(log.speeds, log.currents, drivetrain)
-        )
+        else:
+            volts.append(voltages_from_currents(log.speeds, log.currents, drivetrain))
         if log.n_wheels != logs[0].n_wheels:
             raise ConfigError(
                 f"{log.source}: {log.n_wheels} wheels, but {logs[0].source} has "

@@ -266,6 +266,7 @@ def _row(
     rms_h = float(np.sqrt(np.mean(e[after, 2] ** 2)))
     du = np.abs(np.diff(np.vstack([np.zeros((1, u.shape[1])), u]), axis=0))
     peak = np.max(np.abs(u), axis=1)
+    assert res.saturation is not None  # a run's result (only a CSV read back lacks it)
     active = res.saturation < 1.0
     speed_excess = accel_excess = 0.0
     if limit is not None:

@@ -122,7 +122,7 @@ def _probe(address: str, timeout: float) -> None:
     import asyncio
     from concurrent.futures import ThreadPoolExecutor
 
-    from distributed.comm import connect
+    from distributed.comm.core import connect
 
     async def ask():
         comm = await asyncio.wait_for(connect(address, timeout=timeout), timeout)

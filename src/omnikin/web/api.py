@@ -507,6 +507,7 @@ def drive(data, time_limit: float | None = None, cancel=None) -> dict:
         progress = check
         progress(0, 0)
     result = scenario.run(progress=progress)
+    assert result.saturation is not None  # a run's result (only a CSV read back lacks it)
     idx = _frames(result.t.size)
     metrics = result.metrics()
     peak = np.max(np.abs(result.wheel_speeds), axis=1)
@@ -571,6 +572,7 @@ def scenario_yaml(data) -> str:
     path uploaded to the page is named ``recorded.csv`` (scenario files name their CSV file):
     the header says to save the path beside the scenario under that name."""
     scenario = _scenario(data)
+    assert isinstance(scenario.robot, Robot)  # the page's scenarios are read without swerve
     m = dict(data)
     m["robot"] = robot_table(scenario.robot)
     header = _HEADER_SCENARIO
