@@ -118,3 +118,30 @@ def test_the_drivetrain_budget_is_its_own(tmp_path, capsys):
     )
     assert "a drivetrain study (the motors' dynamic plant case by case" in err
     assert not (tmp_path / "out").exists()
+
+
+def test_a_robot_override_with_a_drivetrain_times_waypoints_on_its_motors(tmp_path):
+    # the scenario has no wheel limits: its waypoints are timed by the override's drivetrain
+    scenario = {
+        **SCENARIO,
+        "robot": {"preset": "four_mecanum"},
+        "target": {"type": "waypoints", "points": [{"x": 0, "y": 0}, {"x": 0.5, "y": 0.2}]},
+    }
+    study = study_from_mapping(
+        {
+            "scenario": scenario,
+            "robot": str(ROBOT),
+            "parameters": {"controller.gain": {"grid": [2.0]}},
+        },
+        str(tmp_path / "s.yaml"),
+        tmp_path,
+    )
+    assert study.engine == "drivetrain" and study.base.drivetrain is not None
+    assert study.base.wheel_speed_limit == pytest.approx(
+        float(study.base.drivetrain.wheel_free_speed[0])
+    )
+
+
+def test_a_command_latency_beside_a_drivetrain_is_refused_naming_it(tmp_path):
+    with pytest.raises(ConfigError, match=r"latency: not with a robot that has a drivetrain"):
+        scenario_from_mapping({**SCENARIO, "latency": 2}, "s.yaml")

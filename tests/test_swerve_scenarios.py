@@ -116,7 +116,7 @@ def test_simulate_passes_the_acceleration_limit_and_sensing_to_the_swerve_plant(
 @pytest.mark.parametrize("keyword, value", [("motor_time_constant", 0.05)])
 def test_what_the_swerve_plant_does_not_model_is_refused(keyword, value):
     with pytest.raises(
-        SimulationError, match=rf"^{keyword} = float object: the ideal swerve plant does not model"
+        SimulationError, match=rf"^{keyword} = 0.05: the ideal swerve plant does not model"
     ):
         omnikin.simulate(
             SQUARE,
@@ -454,3 +454,77 @@ def test_omnikin_simulate_of_a_swerve_sensing_scenario_reports_the_estimate(caps
     sensing = doc["sensing"]
     assert sensing["estimate_error"]["max_position"] < 0.1
     assert 3 in sensing["slip"]["wheels_named"] and sensing["slip"]["flagged_steps"] > 50
+
+
+# ----------------------------------------------------------------------------- review fixes
+def test_the_limited_law_runs_on_a_swerve_robot_and_in_compare(capsys, tmp_path):
+    from omnikin import LimitedController
+    from omnikin.control.twist_limiter import TwistLimiter
+
+    lim = TwistLimiter.from_wheel_limits(SQUARE, 40.0, 400.0)
+    # each axis alone, the busiest module at its limit: v = r·L, ω = r·L / (corner distance)
+    r = float(SQUARE.radii[0])
+    assert lim.linear_x.max_velocity == pytest.approx(r * 40.0, rel=1e-12)
+    corner = float(np.hypot(*SQUARE.positions[0]))
+    assert lim.angular_z.max_velocity == pytest.approx(r * 40.0 / corner, rel=1e-12)
+    res = omnikin.simulate(
+        SQUARE,
+        LimitedController(ExponentialController(2.0), lim),
+        (1.0, 0.5, 0.3),
+        (0, 0, 0),
+        4.0,
+        0.01,
+    )
+    assert np.abs(res.error[-1]).max() < 1e-3
+    status, out, err = _run(
+        capsys, "compare", EIGHT, "--controllers", "exponential,limited", "--out", tmp_path
+    )
+    assert status == 0 and err == "", err
+    assert "limiter(linear_x(max_velocity=2.032)" in out
+
+
+def test_the_demand_check_sees_the_acceleration_disc(tmp_path):
+    # heading held on a circle: the spins stay constant, the modules' command turns at 2 rad/s
+    path = _scenario(
+        tmp_path,
+        target={"type": "trajectory", "x": "cos(2*t)", "y": "sin(2*t)", "theta": "0"},
+        wheel_acceleration_limit=20.0,
+    )
+    d = load_scenario(path, swerve=True).wheel_demand
+    v = 2.0  # m/s; the command (u_x, u_y) = v/r turns at 2 rad/s: |du/dt| = 2·v/r
+    assert d.peak_acceleration == pytest.approx(2.0 * v / 0.0508, rel=1e-3)
+    assert d.over_acceleration_fraction == 1.0 and d.peak_speed == pytest.approx(v / 0.0508)
+
+
+def test_a_swerve_robot_with_a_drivetrain_section_is_refused(tmp_path):
+    robot = tmp_path / "r.yaml"
+    robot.write_text((ROBOTS / "swerve_square.yaml").read_text() + "drivetrain: {motor: neo}\n")
+    path = _scenario(tmp_path, robot=str(robot))
+    with pytest.raises(
+        ConfigError,
+        match=rf"^{__import__('re').escape(str(robot))}: drivetrain: not modelled for a swerve",
+    ):
+        load_scenario(path, swerve=True)
+
+
+def test_a_swerve_result_has_the_one_line_repr_and_plain_csvs_read_back_plain(tmp_path):
+    res = omnikin.simulate(SQUARE, ExponentialController(1.0), (0.5, 0, 0), (0, 0, 0), 0.5, 0.01)
+    assert "\n" not in repr(res) and len(repr(res)) < 300
+    plain = omnikin.simulate(
+        omnikin.presets.three_omni(), ExponentialController(1.0), (0.5, 0, 0), (0, 0, 0), 0.5, 0.01
+    )
+    p = tmp_path / "plain.csv"
+    p.write_text(plain.to_csv_text())
+    back = SwerveSimulationResult.from_csv(p)
+    assert type(back) is SimulationResult and back.to_csv_text() == plain.to_csv_text()
+
+
+def test_a_swerve_study_has_small_chunks(tmp_path):
+    from omnikin.study.spec import study_from_mapping
+
+    study = study_from_mapping(
+        {"scenario": str(EIGHT), "parameters": {"controller.gain": {"linspace": [1, 3, 40]}}},
+        str(tmp_path / "s.yaml"),
+        tmp_path,
+    )
+    assert study.engine == "swerve" and study.chunk_size == 16 and len(study.chunks) == 3

@@ -199,9 +199,10 @@ class TwistLimiter:
 
         Parameters
         ----------
-        robot : Robot
+        robot : Robot or SwerveRobot
         wheel_speed_limit : float or array_like, optional
-            [rad/s], one value or one per wheel; ``None``: no velocity limits.
+            [rad/s], one value or one per wheel (a swerve robot: one value, each module's
+            spin); ``None``: no velocity limits.
         wheel_acceleration_limit : float or array_like, optional
             [rad/s²]; ``None``: no acceleration limits.
 
@@ -219,13 +220,27 @@ class TwistLimiter:
         >>> round(lim.linear_x.max_velocity, 12), round(lim.linear_x.max_acceleration, 12)
         (3.0, 30.0)
         """
+        from ..kinematics.swerve import SwerveRobot
+
+        if isinstance(robot, SwerveRobot):  # a module's spin |u_i| is bounded, not a component
+            from ..kinematics.swerve_command import SwerveCommandModel
+
+            model = SwerveCommandModel(robot)
+
+            def top(e, limit):
+                return float(limit) / model.command_peak(model.body_wheel_speeds(e))
+        else:
+
+            def top(e, limit):
+                return float(robot.max_speed(e, limit))
+
         axes = []
         for e in np.eye(3):
             kw = {}
             if wheel_speed_limit is not None:
-                kw["max_velocity"] = float(robot.max_speed(e, wheel_speed_limit))
+                kw["max_velocity"] = top(e, wheel_speed_limit)
             if wheel_acceleration_limit is not None:
-                kw["max_acceleration"] = float(robot.max_speed(e, wheel_acceleration_limit))
+                kw["max_acceleration"] = top(e, wheel_acceleration_limit)
             axes.append(AxisLimits(**kw))
         return cls(*axes)
 

@@ -587,6 +587,14 @@ def scenario_from_mapping(
 
     check_swerve_scenario(m, f, is_swerve(robot))
     if is_swerve(robot):
+        from .scenario_drivetrain import drivetrain_section
+
+        section, where = drivetrain_section(m["robot"], f, base_dir)
+        if section is not None:
+            raise where.fail(
+                "not modelled for a swerve robot (the swerve plant has its steering rate, "
+                "wheel speed and acceleration limits; see docs/swerve.md)"
+            )
         robot = swerve_robot_for(robot, m, f)
         drive, drive_limits = None, None
     else:  # a robot with a drivetrain: section drives its motors; its limits replace the hand-set

@@ -107,6 +107,42 @@ def implied_limits(dt) -> tuple[float, float]:
     return float(np.min(dt.wheel_free_speed)), float(np.min(rest.acceleration * rate))
 
 
+def drivetrain_section(raw, f: Field, base_dir: Path | None = None) -> tuple[Mapping | None, Field]:
+    """The ``drivetrain:`` section of a scenario's ``robot:`` entry ``raw`` (a robot file's
+    path, relative to ``base_dir``, or an inline mapping), or None, and the field that names it
+    in messages (the robot file's ``drivetrain``, or the scenario's ``robot.drivetrain``).
+
+    Parameters
+    ----------
+    raw : str or Mapping
+        The scenario's ``robot:`` value as written.
+    f : Field
+        The scenario file's field.
+    base_dir : Path or None
+        The folder a relative robot path starts from.
+
+    Returns
+    -------
+    (Mapping or None, Field)
+
+    Examples
+    --------
+    >>> section, field = drivetrain_section({"preset": "three_omni", "drivetrain": {"mass": 9}},
+    ...                                     Field("s.yaml"))
+    >>> section, str(field.path)
+    ({'mass': 9}, 'robot.drivetrain')
+    """
+    if isinstance(raw, str):
+        path = Path(raw)
+        if not path.is_absolute():
+            path = (base_dir or Path(".")) / path
+        data = read_yaml(path)
+        section = data.get("drivetrain") if isinstance(data, Mapping) else None
+        return section, Field(str(path), "drivetrain")
+    section = raw.get("drivetrain") if isinstance(raw, Mapping) else None
+    return section, f / "robot" / "drivetrain"
+
+
 def scenario_drivetrain(
     m, robot, f: Field, base_dir: Path | None = None
 ) -> tuple[Drivetrain, DrivetrainLimits] | tuple[None, None]:
@@ -137,23 +173,14 @@ def scenario_drivetrain(
     from .drivetrain_file import drivetrain_from_mapping
 
     raw = m["robot"]
-    if isinstance(raw, str):
-        path = Path(raw)
-        if not path.is_absolute():
-            path = (base_dir or Path(".")) / path
-        data = read_yaml(path)
-        source = str(path)
-        section = data.get("drivetrain") if isinstance(data, Mapping) else None
-        field = Field(source, "drivetrain")
-    else:
-        section = raw.get("drivetrain") if isinstance(raw, Mapping) else None
-        source = f.source
-        field = f / "robot" / "drivetrain"
+    section, field = drivetrain_section(raw, f, base_dir)
+    source = field.source
     if section is None:
         return None, None
     for key, why in (
         ("motor_time_constant", "the motors' own dynamics replace the first-order lag"),
         ("slip", "the dynamic plant counts traction violations; slip events are not modelled"),
+        ("latency", "the dynamic plant has no command latency"),
     ):
         if m.get(key) is not None:
             raise (f / key).fail(f"not with a robot that has a drivetrain: section ({why})")

@@ -128,18 +128,24 @@ def swerve_robot_for(robot, m: Mapping, f: Field):
 
 
 class _ModuleSpins:
-    """A swerve robot as :func:`omnikin.targets.wheel_demand` sees it: world rates → each
-    module's spin |u_i| [rad/s] (what the scenario's wheel speed limit bounds)."""
+    """A swerve robot as :func:`omnikin.targets.wheel_demand` sees it: world rates → the
+    command, the stacked contact velocities (u_ix, u_iy) [rad/s]; its ``magnitudes`` are each
+    module's spin |u_i| (what the wheel speed limit bounds) and, of a change of command, the
+    disc the acceleration limit bounds (as the loop limits them)."""
 
     def __init__(self, robot) -> None:
         from ..kinematics.swerve_command import SwerveCommandModel
 
         self._model = SwerveCommandModel(robot)
-        self.n_wheels = robot.n_modules
+        self.n_wheels = self._model.n_wheels
 
     def wheel_speeds(self, velocity, theta) -> np.ndarray:
-        u = self._model.wheel_speeds(velocity, theta)
-        pairs = u.reshape(u.shape[:-1] + (-1, 2))
+        return self._model.wheel_speeds(velocity, theta)
+
+    @staticmethod
+    def magnitudes(u) -> np.ndarray:
+        pairs = np.asarray(u, dtype=float)
+        pairs = pairs.reshape(pairs.shape[:-1] + (-1, 2))
         return np.hypot(pairs[..., 0], pairs[..., 1])
 
 

@@ -75,6 +75,11 @@ class SwerveCommandModel:
     def body_wheel_speeds(self, twist) -> np.ndarray:
         return finite_array("twist", twist, 3, "body twist component") @ self._gb.T
 
+    def body_twist(self, command) -> np.ndarray:
+        """The least-squares body twist G_b†·u of a command (what the modules push for once
+        aligned), as :meth:`omnikin.Robot.body_twist` of a wheel command."""
+        return finite_array("command", command, self.n_wheels, "command component") @ self._pinv.T
+
     def command_peak(self, command) -> float:
         """max_i |u_i| over modules [rad/s]: the module spin the command asks for at most."""
         u = np.asarray(command, dtype=float).reshape(-1, 2)

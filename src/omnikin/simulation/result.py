@@ -263,6 +263,8 @@ class SimulationResult:
             from .swerve_result import SwerveSimulationResult
 
             cls, extra = SwerveSimulationResult, {"module_angles": data[:, -m:].copy()}
+        else:  # a run of wheels, also when read through SwerveSimulationResult.from_csv
+            cls = SimulationResult
         return cls(
             **extra,
             t=t,

@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._checks import describe
 from ..errors import SimulationError
 from .result import SimulationResult, csv_header, format_rows, CSV_CHUNK_VALUES
 
@@ -52,7 +53,7 @@ def swerve_csv_header(n_modules: int, sensing: bool = False) -> list[str]:
     return csv_header(n_modules, sensing) + [f"a_{i + 1}" for i in range(n_modules)]
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)  # SimulationResult's one-line repr
 class SwerveSimulationResult(SimulationResult):
     """A :class:`~omnikin.simulation.result.SimulationResult` of a swerve robot (module
     documentation): ``wheel_speeds`` are the module spins |u_i| [rad/s], ``robot`` the
@@ -183,7 +184,7 @@ wheel_acceleration_limit, progress
             passed[name] = value
             continue
         raise SimulationError(
-            f"{name} = {type(value).__name__} object: the ideal swerve plant does not model it "
+            f"{name} = {describe(value)}: the ideal swerve plant does not model it "
             f"(a swerve robot is simulated with its steering, wheel-speed and acceleration "
             f"limits)"
         )

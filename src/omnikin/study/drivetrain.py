@@ -18,12 +18,7 @@ their own dynamics), and ``plant: physics`` (the motors are the plant).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from pathlib import Path
-
-from ..files import read_yaml
-
-__all__ = ["refusal", "drivetrain_section"]
+__all__ = ["refusal"]
 
 #: The families a drivetrain study may vary besides the sensing families.
 ALLOWED = ("controller", "initial_pose", "target")
@@ -53,7 +48,7 @@ def refusal(family: str, plant: str, sensing: bool) -> str | None:
     >>> refusal("wheel_speed_limit", "ideal", False)
     'the robot has a drivetrain: its motors set the wheel limits (vary controller.*, initial_pose.*, target.* or the sensing keys)'
     """
-    if plant != "ideal":
+    if plant != "ideal":  # study_from_mapping refuses it first, naming plant:
         return "the robot has a drivetrain: its motors are the plant (remove plant: physics)"
     if family in ALLOWED or sensing:
         return None
@@ -71,31 +66,3 @@ def refusal(family: str, plant: str, sensing: bool) -> str | None:
         f"the robot has a drivetrain: {what} (vary controller.*, initial_pose.*, target.* or "
         f"the sensing keys)"
     )
-
-
-def drivetrain_section(raw_robot, base_dir: Path) -> Mapping | None:
-    """The ``drivetrain:`` section of a scenario's ``robot:`` entry (a robot file's path,
-    relative to ``base_dir``, or an inline mapping), as plain data, or None.
-
-    Parameters
-    ----------
-    raw_robot : str or Mapping
-        The scenario's ``robot:`` value as written.
-    base_dir : Path
-        The folder a relative robot path starts from.
-
-    Returns
-    -------
-    Mapping or None
-
-    Examples
-    --------
-    >>> drivetrain_section({"preset": "four_mecanum", "drivetrain": {"motor": "neo"}}, Path("."))
-    {'motor': 'neo'}
-    """
-    if isinstance(raw_robot, str):
-        path = Path(raw_robot)
-        data = read_yaml(path if path.is_absolute() else base_dir / path)
-    else:
-        data = raw_robot
-    return data.get("drivetrain") if isinstance(data, Mapping) else None

@@ -47,7 +47,6 @@ from ..formats.scenario import Scenario, robot_from_field, scenario_from_mapping
 from ..formats.schema import Field
 from .metrics import METRICS, StudyMetric
 from .parameters import Parameter, is_grouping, parse_parameter, random_draws
-from .drivetrain import drivetrain_section
 from .sensing import is_sensing, sensor_seed
 from .._checks import show
 
@@ -74,9 +73,10 @@ MAX_CASES = 10_000_000
 #: The most random draws per grid point.
 MAX_SAMPLES = 1_000_000
 #: Cases per chunk by engine: big enough for the batch engine, small enough to balance physics;
-#: a sensing study takes n_cases // 16 cases per chunk, from 1 to this; a drivetrain case is
-#: seconds of work (the motors' dynamics), a chunk of its own.
-DEFAULT_CHUNK_SIZE = {"ideal": 4096, "physics": 1, "sensing": 8, "drivetrain": 1}
+#: a sensing study takes n_cases // 16 cases per chunk, from 1 to this; a swerve case is a
+#: Python loop (chunks small enough to spread and save often), a drivetrain case seconds of
+#: work (the motors' dynamics), a chunk of its own.
+DEFAULT_CHUNK_SIZE = {"ideal": 4096, "physics": 1, "sensing": 8, "swerve": 16, "drivetrain": 1}
 #: Default bound on cases × steps × wheels, by engine (``--budget``): the batch engine runs about
 #: 1e8 wheel-steps/s, one closed loop with sensing (a Python loop) 3e4, the MuJoCo loop 1e4, the
 #: swerve plant 5e3, the drivetrain's dynamic plant about 4e2 (RK4 substeps in Python,
@@ -371,19 +371,25 @@ def _resolve_base(m: Mapping, f: Field, base_dir: Path) -> tuple[Scenario, dict,
     if not isinstance(data, Mapping):
         raise ConfigError(f"{ssrc}: must be a mapping (key: value)")
     data = dict(data)
-    raw_robot, robot_dir = data.get("robot"), sdir
     if "robot" in m:
+        from ..formats.scenario_drivetrain import drivetrain_section
+
         robot = robot_from_field(m["robot"], f / "robot", base_dir, swerve=True)
         data["robot"] = robot_mapping(robot)
-        raw_robot, robot_dir = m["robot"], base_dir
+        section, _ = drivetrain_section(m["robot"], f, base_dir)
+        if section is not None:  # the motors travel with the robot (study/drivetrain.py)
+            data["robot"]["drivetrain"] = section
     elif "robot" not in data:
         raise f.fail("the scenario names no robot: give robot: (a file or a mapping)")
     scenario = scenario_from_mapping(data, ssrc, sdir, swerve=True)
+    section = data["robot"].get("drivetrain") if isinstance(data["robot"], Mapping) else None
+    if scenario.drivetrain is not None and section is None:  # from the scenario's robot file
+        from ..formats.scenario_drivetrain import drivetrain_section
+
+        section, _ = drivetrain_section(data["robot"], Field(ssrc), sdir)
     data["robot"] = robot_mapping(scenario.robot)
-    section = drivetrain_section(raw_robot, robot_dir) if raw_robot is not None else None
     if section is not None:  # the motors travel with the inline robot (study/drivetrain.py)
-        data["robot"]["drivetrain"] = dict(section)
-        scenario = scenario_from_mapping(data, ssrc, sdir, swerve=True)
+        data["robot"]["drivetrain"] = section
     return scenario, data, ssrc
 
 
@@ -553,9 +559,13 @@ def study_from_mapping(
     metrics = _metrics(m.get("metrics"), f / "metrics", scenario, plant, detector=detector)
     best, pareto, top = _summary(m.get("summary"), f / "summary", metrics)
     n_grid = math.prod(len(p.values) for p in params if not p.is_random)
+    from ..kinematics.swerve import is_swerve as _is_swerve
+
     chunk = (
         DEFAULT_CHUNK_SIZE["drivetrain"]
         if scenario.drivetrain is not None
+        else DEFAULT_CHUNK_SIZE["swerve"]
+        if _is_swerve(scenario.robot)
         else min(DEFAULT_CHUNK_SIZE["sensing"], max(1, n_grid * samples // 16))
         if plant == "ideal" and _sensing(scenario, params)
         else DEFAULT_CHUNK_SIZE[plant]

@@ -174,11 +174,14 @@ def wheel_demand(
     if not (np.all(np.isfinite(pose)) and np.all(np.isfinite(vel))):
         raise SimulationError("the target is not finite at the sample times")
     u = robot.wheel_speeds(vel, pose[:, 2])  # (K, n), Eq.27
-    speed = np.max(np.abs(u), axis=1)
+    # what a limit bounds: |u_i| per wheel, or a model's own magnitudes (a swerve module's
+    # spin |(u_ix, u_iy)|, and the change of its command as a disc)
+    size = getattr(robot, "magnitudes", np.abs)
+    speed = np.max(size(u), axis=1)
     k_speed = int(np.argmax(speed))
     if times.size > 1:
         dt = float(times[1] - times[0])
-        change = np.max(np.abs(np.diff(u, axis=0)), axis=1) / dt
+        change = np.max(size(np.diff(u, axis=0)), axis=1) / dt
         k_acc = int(np.argmax(change))
         peak_acc, acc_time = float(change[k_acc]), float(times[k_acc + 1])
     else:
