@@ -357,3 +357,20 @@ def test_physics_settings_type_is_a_frozen_value():
     with pytest.raises(AttributeError), warnings.catch_warnings():
         warnings.simplefilter("ignore")
         opt.rollers = 3
+
+
+def test_a_model_string_where_a_model_is_expected_is_described_not_echoed():
+    # issue 27 item 14: an MJCF string passed for a robot or a loaded model is named by its
+    # type and size, never quoted
+    xml = build_model(presets.three_omni())
+    for call, name in (
+        (lambda: load_model(xml), "robot"),
+        (
+            lambda: closed_loop(
+                xml, ExponentialController(1.0), (1, 0, 0), (0, 0, 0), duration=0.1, dt=0.01
+            ),
+            "model",
+        ),
+    ):
+        with pytest.raises(SimulationError, match=rf"^{name} = a string of {len(xml)} characters:"):
+            call()

@@ -37,7 +37,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import numpy.typing as npt
 
-from .._checks import number, show
+from .._checks import describe, number
 from ..errors import SimulationError, install_hint
 from ..kinematics.swerve import SwerveRobot
 from .model import (
@@ -127,7 +127,7 @@ def build_swerve_model(robot: SwerveRobot, **settings) -> str:
     (4, 4, 4)
     """
     if not isinstance(robot, SwerveRobot):
-        raise SimulationError(f"robot = {show(robot)}: must be an omnikin SwerveRobot")
+        raise SimulationError(f"robot = {describe(robot)}: must be an omnikin SwerveRobot")
     opt = SwervePhysicsOptions.from_settings(**settings)
     return _mjcf(robot, opt)
 
@@ -346,7 +346,7 @@ def swerve_open_loop(
     ``ramp`` s), hold it, and average the chassis' body twist over [settle, settle + hold]."""
     if not isinstance(model, SwervePhysicsModel):
         raise SimulationError(
-            f"model = {show(model)}: must be a SwervePhysicsModel "
+            f"model = {describe(model)}: must be a SwervePhysicsModel "
             f"(omnikin.physics.swerve_model.load_swerve_model)"
         )
     robot = model.robot

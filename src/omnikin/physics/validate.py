@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import number, describe, show
+from .._checks import describe, number
 from ..control.controller import wraps_heading
 from ..errors import OmnikinWarning, SimulationError
 from ..geometry import integrate_body_twist, wrap_angle
@@ -170,13 +170,13 @@ class OpenLoopReport:
 def _kinematics(pm: PhysicsModel, kinematics) -> Robot:
     if not isinstance(pm, PhysicsModel):
         raise SimulationError(
-            f"model = {show(pm)}: must be an omnikin.physics.PhysicsModel "
+            f"model = {describe(pm)}: must be an omnikin.physics.PhysicsModel "
             f"(see omnikin.physics.load_model)"
         )
     kin = pm.robot if kinematics is None else kinematics
     if not isinstance(kin, Robot) or kin.n_wheels != pm.robot.n_wheels:
         raise SimulationError(
-            f"kinematics = {show(kinematics)}: must be an omnikin.Robot with "
+            f"kinematics = {describe(kinematics)}: must be an omnikin.Robot with "
             f"{pm.robot.n_wheels} wheels like the model's"
         )
     return kin
