@@ -67,6 +67,8 @@ from ..targets import (
 if TYPE_CHECKING:
     from ..control.controller import Controller
     from ..kinematics.swerve import SwerveRobot
+    from ..sensing.sensors import Sensors
+    from ..sensing.slip import SlipDetector
     from ..targets.base import Target
     from ..motors.drivetrain import Drivetrain
     from .scenario_drivetrain import DrivetrainLimits
@@ -151,9 +153,9 @@ class Scenario:
     initial_pose: tuple
     settings: RunSettings
     name: str | None = None
-    sensors: object = None
+    sensors: Sensors | None = None
     estimator: object = None
-    slip_detector: object = None
+    slip_detector: SlipDetector | None = None
     imperfections: PlantImperfections | None = None
     drivetrain: Drivetrain | None = (
         None  # robot file's drivetrain: (formats/scenario_drivetrain.py)

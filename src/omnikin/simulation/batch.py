@@ -27,6 +27,7 @@ kernels' arguments and output columns are named once, in
 from __future__ import annotations
 
 import warnings
+from typing import TYPE_CHECKING
 
 from .._checks import describe
 from ..control.controller import check_controller
@@ -39,6 +40,9 @@ from .batch_result import BatchResult, collect
 from .batch_run import cpu_count, numba_available, run_plan
 from .metrics import DEFAULT_ABS_TOL, DEFAULT_REL_TOL
 from .settings import RunSettings, run_settings
+
+if TYPE_CHECKING:
+    from ..control.controller import Controller
 
 __all__ = [
     "simulate_batch",
@@ -57,7 +61,7 @@ _OLD_ORDER = ("initial_poses", "targets", "duration", "dt")
 
 def simulate_batch(
     robot: Robot | SwerveRobot,
-    controller,
+    controller: Controller,
     *positional,
     targets=None,
     initial_poses=None,

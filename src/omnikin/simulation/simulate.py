@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._checks import describe, real_array, refuse_unordered, show
 from ..budget import check_simulation
@@ -16,6 +20,14 @@ from .loop import run_closed_loop
 from .plant import IdealPlant, PlantImperfections
 from ..targets import StaticTarget
 from .result import SimulationResult
+
+if TYPE_CHECKING:
+    from ..control.controller import Controller
+    from ..motors.drivetrain import Drivetrain
+    from ..sensing.sensors import Sensors
+    from ..sensing.slip import SlipDetector
+    from ..targets.base import Target
+
 from .settings import (  # re-exported: their home is .settings
     MAX_STEPS,
     RunSettings,
@@ -113,9 +125,9 @@ def reference_samples(target, t: np.ndarray, wrap_heading: bool):
 
 def simulate(
     robot: Robot | SwerveRobot,
-    controller,
-    target,
-    initial_pose,
+    controller: Controller,
+    target: Target | ArrayLike,
+    initial_pose: ArrayLike,
     duration: float | None = None,
     dt: float | None = None,
     *,
@@ -124,12 +136,12 @@ def simulate(
     wheel_speed_limit: float | None = None,
     wheel_acceleration_limit: float | None = None,
     motor_time_constant: float | None = None,
-    progress=None,
-    sensors=None,
-    estimator=None,
-    slip_detector=None,
+    progress: Callable[[int, int], object] | None = None,
+    sensors: Sensors | None = None,
+    estimator=None,  # any registered estimator (omnikin.sensing: WheelOdometry, KalmanFilter, …)
+    slip_detector: SlipDetector | None = None,
     imperfections: PlantImperfections | None = None,
-    drivetrain=None,
+    drivetrain: Drivetrain | None = None,
 ) -> SimulationResult:
     """Simulate ``controller`` steering ``robot`` towards ``target`` from ``initial_pose``.
 
