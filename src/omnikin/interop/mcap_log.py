@@ -328,11 +328,9 @@ def _entity(ns: int, frame: str, ident: str, **primitives) -> dict:
     return entity
 
 
-def _robot_entities(robot: Robot, ns: int, base_frame: str) -> list[dict]:
-    pos = robot.positions
-    length = max(robot.characteristic_length, 1e-3)
-    r = robot.radii
-    z = float(np.mean(r))
+def _outline_and_heading(pos, length: float, z: float) -> tuple[dict, dict]:
+    """The body's outline through the wheels (by angle about the centre) and its heading
+    arrow, as Foxglove line and arrow primitives in base_link."""
     order = np.argsort(np.arctan2(pos[:, 1], pos[:, 0]))
     outline = {
         "type": 1,
@@ -352,6 +350,15 @@ def _robot_entities(robot: Robot, ns: int, base_frame: str) -> list[dict]:
         "head_diameter": 0.08 * length,
         "color": _color(0.85, 0.45, 0.1),
     }
+    return outline, heading
+
+
+def _robot_entities(robot: Robot, ns: int, base_frame: str) -> list[dict]:
+    pos = robot.positions
+    length = max(robot.characteristic_length, 1e-3)
+    r = robot.radii
+    z = float(np.mean(r))
+    outline, heading = _outline_and_heading(pos, length, z)
     body = _entity(ns, base_frame, "body", lines=[outline], arrows=[heading])
     entities = [body]
     for i, w in enumerate(robot.wheels):
@@ -413,25 +420,7 @@ def _swerve_entities(robot, angles, ns: int, base_frame: str) -> list[dict]:
     pos = robot.positions
     length = max(robot.characteristic_length, 1e-3)
     z = float(np.mean(robot.radii))
-    order = np.argsort(np.arctan2(pos[:, 1], pos[:, 0]))
-    outline = {
-        "type": 1,
-        "pose": _pose(0, 0, 0),
-        "thickness": 0.02 * length,
-        "scale_invariant": False,
-        "points": [_vec(pos[i, 0], pos[i, 1], z) for i in order],
-        "color": _color(0.85, 0.45, 0.1),
-        "colors": [],
-        "indices": [],
-    }
-    heading = {
-        "pose": _pose(0, 0, 0, z),
-        "shaft_length": 0.6 * length,
-        "shaft_diameter": 0.03 * length,
-        "head_length": 0.15 * length,
-        "head_diameter": 0.08 * length,
-        "color": _color(0.85, 0.45, 0.1),
-    }
+    outline, heading = _outline_and_heading(pos, length, z)
     entities = [_entity(ns, base_frame, "body", lines=[outline], arrows=[heading])]
     for i, m in enumerate(robot.modules):
         a = float(angles[i])

@@ -194,10 +194,8 @@ def run_chunk(task: Mapping, values) -> dict:
     run_group = (
         _physics_group
         if task["plant"] == "physics"
-        else _drivetrain_group
-        if task.get("drivetrain")
         else _sensing_group
-        if task.get("sensing")
+        if task.get("sensing") or task.get("drivetrain")
         else _ideal_group
     )
     for rows in groups:
@@ -350,6 +348,8 @@ def _physics_group(task, scenario, values, rows, col, out: _Rows) -> None:
 
 
 def _sensing_group(task, scenario, values, rows, col, out: _Rows) -> None:
+    """Each case its own :func:`omnikin.simulate`: with sensing, or on the scenario's
+    drivetrain (its limits are not varied: study/drivetrain.py)."""
     from ..simulation.simulate import simulate
 
     def run(_model, robot, controller, target, pose, limit, tau, sensing):
@@ -359,23 +359,6 @@ def _sensing_group(task, scenario, values, rows, col, out: _Rows) -> None:
             target,
             pose,
             settings=_group_settings(scenario, limit, tau),
-            **sensing,
-        )
-
-    _per_case(task, scenario, values, rows, col, out, None, run)
-
-
-def _drivetrain_group(task, scenario, values, rows, col, out: _Rows) -> None:
-    """Each case :func:`omnikin.simulate` on the scenario's drivetrain (study/drivetrain.py)."""
-    from ..simulation.simulate import simulate
-
-    def run(_model, robot, controller, target, pose, limit, tau, sensing):
-        return simulate(
-            robot,
-            controller,
-            target,
-            pose,
-            settings=scenario.settings,
             drivetrain=scenario.drivetrain,
             **sensing,
         )

@@ -145,10 +145,10 @@ def robot_mapping(robot) -> dict:
     """A robot as an inline robot-file mapping (angles in radians, exact floats)."""
     from ..kinematics.swerve import is_swerve
 
-    if is_swerve(robot):  # study/swerve.py
-        from .swerve import swerve_robot_mapping
+    if is_swerve(robot):  # the robot file's form of its modules
+        from ..formats.robot_yaml import robot_to_mapping
 
-        return swerve_robot_mapping(robot)
+        return robot_to_mapping(robot)
     data = {
         "wheels": [
             {"x": w.x, "y": w.y, "alpha_rad": w.alpha, "beta_rad": w.beta, "radius": w.radius}

@@ -31,7 +31,6 @@ if TYPE_CHECKING:
 
 __all__ = [
     "STEERING_RATE",
-    "swerve_robot_mapping",
     "swerve_case_robot",
     "swerve_design_metrics",
     "refusal",
@@ -39,37 +38,6 @@ __all__ = [
 
 #: The parameter name (and family) of the modules' steering rate limit.
 STEERING_RATE = "steering_rate_limit"
-
-
-def swerve_robot_mapping(robot) -> dict:
-    """A swerve robot as an inline robot-file mapping (exact floats).
-
-    Parameters
-    ----------
-    robot : SwerveRobot
-
-    Returns
-    -------
-    dict
-        ``{"wheels": [{"type": "swerve", "x", "y", "radius"[, "steering_rate_limit"]}, ...]}``
-        (and ``name``).
-
-    Examples
-    --------
-    >>> from omnikin.kinematics.swerve import SwerveRobot
-    >>> swerve_robot_mapping(SwerveRobot.square(0.3, radius=0.05))["wheels"][1]
-    {'type': 'swerve', 'x': 0.3, 'y': -0.3, 'radius': 0.05}
-    """
-    wheels = []
-    for m in robot.modules:
-        entry = {"type": "swerve", "x": m.x, "y": m.y, "radius": m.radius}
-        if m.steering_rate_limit is not None:
-            entry["steering_rate_limit"] = m.steering_rate_limit
-        wheels.append(entry)
-    data = {"wheels": wheels}
-    if robot.name is not None:
-        data["name"] = robot.name
-    return data
 
 
 def swerve_case_robot(base: SwerveRobot, params: Mapping[str, float], parameters) -> SwerveRobot:

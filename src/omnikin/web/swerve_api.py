@@ -48,13 +48,9 @@ def swerve_table(robot: SwerveRobot) -> dict:
     >>> swerve_table(SwerveRobot.square(0.3, radius=0.05))["wheels"][0]["x"]
     0.3
     """
-    wheels = []
-    for m in robot.modules:
-        w = {"type": "swerve", "x": float(m.x), "y": float(m.y), "radius": float(m.radius)}
-        if m.steering_rate_limit is not None:  # None: steers at any rate
-            w["steering_rate_limit"] = float(m.steering_rate_limit)
-        wheels.append(w)
-    return {"wheels": wheels} if robot.name is None else {"name": robot.name, "wheels": wheels}
+    from ..formats.robot_yaml import robot_to_mapping
+
+    return robot_to_mapping(robot)
 
 
 def swerve_presets(examples_dir: Path | None) -> list[dict]:
