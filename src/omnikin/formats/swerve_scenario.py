@@ -151,7 +151,7 @@ class _ModuleSpins:
 
 def demand_model(robot):
     """What :func:`omnikin.targets.wheel_demand` takes for ``robot``: the robot itself, or for
-    a swerve robot its module spins.
+    a swerve robot its command with the module spins as its ``magnitudes``.
 
     Parameters
     ----------
@@ -159,14 +159,15 @@ def demand_model(robot):
 
     Returns
     -------
-    object with ``wheel_speeds(velocity, theta)``
+    object with ``wheel_speeds(velocity, theta)`` (and, for a swerve robot, ``magnitudes(u)``)
 
     Examples
     --------
     >>> from omnikin.kinematics.swerve import SwerveRobot
-    >>> spins = demand_model(SwerveRobot.square(0.3, radius=0.05))
-    >>> spins.wheel_speeds([0.0, 1.0, 0.0], 0.0).round(12).tolist()   # 1 m/s / 0.05 m
-    [20.0, 20.0, 20.0, 20.0]
+    >>> model = demand_model(SwerveRobot.square(0.3, radius=0.05))
+    >>> u = model.wheel_speeds([0.0, 1.0, 0.0], 0.0)   # 1 m/s sideways: (0, 20) per module
+    >>> u.round(12).tolist()[:2], model.magnitudes(u).round(12).tolist()
+    ([0.0, 20.0], [20.0, 20.0, 20.0, 20.0])
     """
     from ..kinematics.swerve import is_swerve
 
