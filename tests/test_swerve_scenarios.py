@@ -528,3 +528,71 @@ def test_a_swerve_study_has_small_chunks(tmp_path):
         tmp_path,
     )
     assert study.engine == "swerve" and study.chunk_size == 16 and len(study.chunks) == 3
+
+
+def test_a_swerve_study_varies_sensing_and_each_case_is_its_simulate(tmp_path):
+    from omnikin.sensing import Gyro, KalmanFilter, Sensors, SlipDetector, WheelEncoders
+    from omnikin.simulation.plant import PlantImperfections, SlipEvent
+    from omnikin.study.run import run_study
+    from omnikin.study.sensing import sensor_seed
+    from omnikin.study.spec import study_from_mapping
+
+    path = _scenario(tmp_path, **SENSING, duration=7)  # the slip of module 3 is at 6-7 s
+    study = study_from_mapping(
+        {
+            "scenario": str(path),
+            "parameters": {
+                "sensors.encoders.noise": {"grid": [0.0, 2e-3]},
+                "slip.events[0].fraction": {"grid": [0.2, 0.6]},
+            },
+            "seed": 4,
+        },
+        str(tmp_path / "s.yaml"),
+        tmp_path,
+    )
+    assert study.engine == "swerve" and study.n_cases == 4
+    t = run_study(study, tmp_path / "out").table
+    assert t["status"].tolist() == ["ok"] * 4
+    base = study.base
+    for i, case in enumerate(study.cases):
+        p = case.params
+        res = omnikin.simulate(
+            base.robot,
+            base.controller,
+            base.target,
+            base.initial_pose,
+            settings=base.settings,
+            sensors=Sensors(
+                encoders=WheelEncoders(4096, noise=p["sensors.encoders.noise"]),
+                gyro=Gyro(noise_density=2.0e-4, bias=2.0e-3),
+                seed=sensor_seed(4, case.id),
+            ),
+            estimator=KalmanFilter(),
+            slip_detector=SlipDetector(0.15, 0.05, 0.1),
+            imperfections=PlantImperfections(
+                slip_events=(
+                    SlipEvent(
+                        wheel=3, start=6.0, duration=1.0, fraction=p["slip.events[0].fraction"]
+                    ),
+                )
+            ),
+        )
+        d = np.hypot(*(res.estimate[:, :2] - res.pose[:, :2]).T)
+        assert t["estimate_final_error"][i] == d[-1]
+        assert t["iae"][i] == res.metrics().iae
+    named = t["slip_detection_rate"]  # the 60 % slip is seen in both noise settings
+    assert np.all(named[t["slip.events[0].fraction"] == 0.6] == 1.0)
+
+
+@pytest.mark.parametrize(
+    "name, spec",
+    [("latency", {"grid": [0, 1]}), ("slip.traction_limit", {"grid": [10, 20]})],
+)
+def test_a_swerve_study_refuses_what_the_swerve_plant_does_not_model(tmp_path, name, spec):
+    from omnikin.study.spec import study_from_mapping
+
+    path = _scenario(tmp_path, **SENSING)
+    with pytest.raises(ConfigError, match=rf"parameters\.{name}: not modelled for a swerve robot"):
+        study_from_mapping(
+            {"scenario": str(path), "parameters": {name: spec}}, str(tmp_path / "s.yaml"), tmp_path
+        )

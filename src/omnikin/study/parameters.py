@@ -257,7 +257,7 @@ def parse_parameter(
     if is_swerve(robot):  # what a swerve study varies: study/swerve.py
         from .swerve import refusal
 
-        why = refusal(where[0], plant)
+        why = refusal(where[0], plant, where[1])
         if why is not None:
             raise f.fail(why)
     if scenario is not None and getattr(scenario, "drivetrain", None) is not None:

@@ -109,7 +109,7 @@ def swerve_design_metrics(robot, wheel_speed_limit, names) -> dict[str, float]:
     return out
 
 
-def refusal(family: str, plant: str) -> str | None:
+def refusal(family: str, plant: str, field: str = "") -> str | None:
     """Why a swerve study may not vary a parameter of ``family`` on ``plant`` (None: it may).
 
     Parameters
@@ -118,6 +118,8 @@ def refusal(family: str, plant: str) -> str | None:
         The parameter's family (``wheels``, ``controller``, ``steering_rate_limit``, …).
     plant : str
         ``"ideal"`` or ``"physics"``.
+    field : str
+        The field within the family (``traction_limit`` of ``slip``, …).
 
     Returns
     -------
@@ -139,4 +141,11 @@ def refusal(family: str, plant: str) -> str | None:
         )
     if family in ("controller", "initial_pose", "target", "wheel_speed_limit", STEERING_RATE):
         return None
-    return "not modelled for a swerve robot (the ideal swerve plant: steering and wheel speed)"
+    if family in ("sensors", "estimator", "slip_detector", "replicate") or (
+        family == "slip" and field != "traction_limit"
+    ):  # the swerve sensing of omnikin.sensing.swerve; slip events name a module
+        return None
+    return (
+        "not modelled for a swerve robot (the ideal swerve plant: steering, wheel speed and "
+        "acceleration limits, sensing and slip events; no latency or traction limit)"
+    )
