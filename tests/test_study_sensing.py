@@ -750,3 +750,32 @@ def test_replicates_are_independent_noise_draws_of_one_setting(tmp_path):
             {"scenario": sensing_scenario(), "parameters": {"replicate": {"grid": [0, 0.5]}}},
             "r.yaml",
         )
+
+
+def test_a_study_varies_an_optional_number_field_of_a_law(tmp_path):
+    # the limited law's command timeout is `float | None`: a study gives it numbers
+    sc = {
+        "robot": {"preset": "three_omni"},
+        "controller": {
+            "type": "limited",
+            "inner": {"type": "exponential", "gain": 2.0},
+            "limiter": {"linear_x": {"max_velocity": 0.5}},
+        },
+        "target": {"type": "static", "x": 1.0, "y": 0.0, "theta_deg": 0},
+        "initial_pose": {"x": 0, "y": 0},
+        "duration": 3.0,
+        "dt": 0.01,
+    }
+    s = study_from_mapping(
+        {"scenario": sc, "parameters": {"controller.message_period": {"grid": [0.01, 0.05]}}},
+        "limited.yaml",
+    )
+    run = run_study(s, tmp_path / "out")
+    assert run.table["status"].tolist() == ["ok"] * 2
+    for i, c in enumerate(s.cases):
+        law = dataclasses.replace(
+            s.base.controller, message_period=c.params["controller.message_period"]
+        )
+        m = omnikin.simulate(s.base.robot, law, s.base.target, (0, 0, 0), 3.0, 0.01).metrics()
+        assert run.table["iae"][i] == m.iae
+    assert run.table["iae"][0] != run.table["iae"][1]

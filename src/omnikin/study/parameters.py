@@ -134,14 +134,14 @@ def is_grouping(p: Parameter) -> bool:
 def controller_fields(controller) -> dict[str, bool]:
     """The controller fields a study may vary → whether each takes whole numbers: the gains of
     the batch kernels' law (``gain``; ``kp``, ``ki``), or every ``float``/``int`` field of another
-    dataclass law."""
+    dataclass law (an optional ``float | None`` one too: a study gives it numbers)."""
     law = getattr(controller, "kernel_law", None)
     if law is not None:
         return {n: False for n in law.gain_names}
     out = {}
     for x in dataclasses.fields(controller) if dataclasses.is_dataclass(controller) else ():
         kind = x.type if isinstance(x.type, str) else getattr(x.type, "__name__", "")
-        if kind in ("float", "int"):
+        if kind in ("float", "int", "float | None"):
             out[x.name] = kind == "int"
     return out
 
