@@ -2,7 +2,9 @@
 exponential law, the decoupled law and MPC on the three example swerve robots tracking a figure-8
 and a circle under a tight module limit (position and heading RMS error, peak module spin over
 the limit), and the swerve EKF against dead reckoning with two skids, and slip detection per
-module.  No target is asserted; run ``python benchmarks/bench_swerve_control.py``."""
+module; then the decoupled law and MPC with and without their steering wedges
+(``steering=True``) on the figure-8 and a spinning drive (tracking, and the share of the
+commanded contact speed pointing beyond the modules' reach).  No target is asserted; run ``python benchmarks/bench_swerve_control.py``."""
 
 from __future__ import annotations
 
@@ -164,6 +166,60 @@ def sensing() -> None:
             print(f"{name:16s} {module:6d}  {first:31.2f}  {right:38.3f}   {clean}")
 
 
+SPIN = TrajectoryTarget.from_expressions("0.5*t", "0", theta="3*t")
+
+
+def beyond_reach(res, robot) -> float:
+    """The share of the commanded contact speed pointing beyond the modules' reach: Σ|u_i|·
+    sin(max(0, |a(u_i) − a_i| − ρ_i·dt)) / Σ|u_i| (angles mod π, a_i the module's angle)."""
+    c = res.command.reshape(len(res.t), -1, 2)
+    speed = np.hypot(c[..., 0], c[..., 1])
+    off = np.abs(
+        (np.arctan2(c[..., 1], c[..., 0]) - res.module_angles + math.pi / 2) % math.pi - math.pi / 2
+    )
+    beyond = np.maximum(0.0, off - robot.steering_rate_limits * DT)
+    return float(np.sum(speed * np.sin(beyond)) / np.sum(speed))
+
+
+def steering() -> None:
+    """The laws with and without the steering wedges (``steering=True``), same runs."""
+    print(
+        "\nsteering   robot            law         steering  pos RMS [m]  head RMS [rad]  "
+        "beyond reach   s/run"
+    )
+    for tname, target in (("figure-8", FIGURE_8), ("spin", SPIN)):
+        x0 = tuple(target.evaluate(np.array([0.0]))[0][0])
+        for name in NAMES:
+            robot = load_robot(ROBOTS / f"{name}.yaml", swerve=True)
+            lim = 0.8 * needed(robot, target)
+            for law, make in (
+                ("decoupled", lambda st: DecoupledController(steering=st)),
+                ("mpc", lambda st: MPCController(horizon=20, steering=st)),
+            ):
+                for st in (False, True):
+                    t0 = time.perf_counter()
+                    res = simulate_swerve(
+                        robot,
+                        make(st),
+                        target,
+                        x0,
+                        10.0,
+                        DT,
+                        wheel_speed_limit=lim,
+                        wheel_acceleration_limit=10.0 * lim,
+                    )
+                    wall = time.perf_counter() - t0
+                    e = res.error
+                    pos = math.sqrt(float(np.mean(e[:, 0] ** 2 + e[:, 1] ** 2)))
+                    head = math.sqrt(float(np.mean(e[:, 2] ** 2)))
+                    print(
+                        f"{tname:10s} {name:16s} {law:11s} {'on' if st else 'off':8s}  "
+                        f"{pos:11.4f}  {head:14.4f}  {beyond_reach(res, robot):12.5f}  "
+                        f"{wall:6.2f}"
+                    )
+
+
 if __name__ == "__main__":
     tracking()
     sensing()
+    steering()

@@ -109,6 +109,9 @@ class ControlStep(NamedTuple):
     wheel_acceleration_limit : float or None
         The run's wheel acceleration limit [rad/s²] (``None``: none): the command sent may
         differ from ``previous_command`` by at most this·dt per wheel.
+    module_angles : (n,) ndarray or None
+        Where a swerve robot's modules point now [rad] (its steering encoders: the plant's
+        ``module_angles()``); ``None`` for other robots and plants that do not say.
     """
 
     k: int
@@ -123,6 +126,7 @@ class ControlStep(NamedTuple):
     previous_command: np.ndarray
     wheel_speed_limit: float | None
     wheel_acceleration_limit: float | None = None
+    module_angles: np.ndarray | None = None
 
 
 class ControlOutput(NamedTuple):

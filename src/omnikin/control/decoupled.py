@@ -77,6 +77,19 @@ max_heading_rate : float
     ω_r,max > 0 [rad/s], the rate limit of the heading reference (default 40).
 wrap_heading : bool
     Wrap the heading error (default ``True``).
+steering, steering_slack : bool, float
+    On a swerve robot whose modules have a steering rate limit ρ_i (and a loop that reads their
+    angles: :attr:`omnikin.control.ControlStep.module_angles`), ``steering=True`` makes the
+    command steerable: the allocated command is blended with the previous one
+    (:func:`omnikin.control.swerve_capacity.steer_blend`) so that no module is asked to point
+    further than ρ_i·dt from where it points now, within a slack δ = ``steering_slack``·L
+    [rad/s] (L the speed limit; default 0.02).  Default ``False``: the plant steers each
+    module at its rate and it pushes only its aligned component meanwhile.  On the example
+    swerve robots (``benchmarks/bench_swerve_control.py``) steering cuts the commanded
+    misalignment beyond the modules' reach 2–10× but costs 1.8–7.6× the position RMS: the
+    decoupled law's blend keeps the previous command's speed while the modules turn, so it
+    rounds the path's corners; :class:`~omnikin.control.mpc.MPCController` plans with the
+    same wedges at no cost in tracking.
 
 The defaults were chosen on the Fig. 11 figure-8 with 150–350 rad/s wheel limits and 2000–6000
 rad/s² and checked on the other Sec V scenarios (docs/real-robot.md gives the measurements).
@@ -109,7 +122,16 @@ from ..kinematics.swerve_command import SwerveCommandModel
 from .capacity import clip_to_bounds, largest_scale, line_interval, wheel_bounds
 from .controller import ControlOutput, ControlStep
 from .read_ahead import target_poses
-from .swerve_capacity import SIDES, exact_scale, from_rows, guard, polygon_rows, shrink
+from .swerve_capacity import (
+    SIDES,
+    exact_scale,
+    from_rows,
+    guard,
+    polygon_rows,
+    shrink,
+    steer_blend,
+    wedge_slack,
+)
 
 __all__ = [
     "DecoupledController",
@@ -183,6 +205,13 @@ class DecoupledController:
         How fast the heading reference follows the windowed target heading [1/s].
     max_heading_rate : float
         The largest heading rate the law asks for [rad/s].
+    wrap_heading : bool
+        Wrap the heading error.
+    steering : bool
+        On a swerve robot, keep each module's command within its steering reach ρ_i·dt of its
+        angle (module documentation).
+    steering_slack : float
+        δ as a fraction of the wheel-speed limit, in (0, 1].
 
     Examples
     --------
@@ -199,6 +228,8 @@ class DecoupledController:
     reference_gain: float = 50.0
     max_heading_rate: float = 40.0
     wrap_heading: bool = True
+    steering: bool = False
+    steering_slack: float = 0.02
 
     def __post_init__(self) -> None:
         for key in ("kp", "heading_gain", "reference_gain", "max_heading_rate"):
@@ -216,6 +247,12 @@ class DecoupledController:
             ),
         )
         object.__setattr__(self, "wrap_heading", flag("wrap_heading", self.wrap_heading))
+        object.__setattr__(self, "steering", flag("steering", self.steering))
+        object.__setattr__(
+            self,
+            "steering_slack",
+            number("steering_slack", self.steering_slack, low=0.0, high=1.0, high_open=False),
+        )
 
     @property
     def name(self) -> str:
@@ -253,7 +290,8 @@ class DecoupledController:
         gb = s.robot.body_jacobian
         a = gb[:, 0] * (c * vx + sn * vy) + gb[:, 1] * (-sn * vx + c * vy)
         omega = rate - self.heading_gain * wrap_scalar(th - th_r)
-        allocate = swerve_allocate if isinstance(s.robot, SwerveCommandModel) else self.allocate
+        swerve = isinstance(s.robot, SwerveCommandModel)
+        allocate = swerve_allocate if swerve else self.allocate
         u, scale = allocate(
             a,
             gb[:, 2],
@@ -263,6 +301,19 @@ class DecoupledController:
             s.wheel_acceleration_limit,
             s.dt,
         )
+        if swerve and self.steering and s.module_angles is not None:
+            rates = s.robot.swerve.steering_rate_limits
+            if np.isfinite(rates).any():
+                u, share = steer_blend(
+                    u,
+                    s.previous_command,
+                    s.module_angles,
+                    rates * s.dt,
+                    wedge_slack(self.steering_slack, s, u),
+                    s.wheel_acceleration_limit,
+                    s.dt,
+                )
+                scale = min(scale, share)
         return ControlOutput(
             u, DecoupledState(th_r + s.dt * rate, block), LIMITED if scale < 1.0 else 0
         )

@@ -58,8 +58,16 @@ On a swerve robot (its :class:`~omnikin.kinematics.swerve_command.SwerveCommandM
 above act on T·v_j instead of v_j: T the facet normals of the 16-gon inscribed in each disc
 (:mod:`omnikin.control.swerve_capacity`), bounds cos(π/16)·L and cos(π/16)·a_max·dt (at most
 1.9 % of the limit given up, between the polygon's vertices); the final clip is
-:func:`~omnikin.control.swerve_capacity.guard` onto the exact discs.  The steering rate is the
-plant's (the QP is told nothing of the modules' angles).
+:func:`~omnikin.control.swerve_capacity.guard` onto the exact discs.  With ``steering=True`` and
+modules with a steering rate limit ρ_i, the QP also keeps each module's command at step j
+within ρ_i·dt·(j + 1) of the angle a_i the module points at now (the loop reads it:
+:attr:`~omnikin.control.ControlStep.module_angles`), on the side (a_i or a_i + π) of the
+previous solution, within a slack δ = ``steering_slack``·L: two rows per module and step,
+W_j·σ·v_j ≥ −δ (:func:`~omnikin.control.swerve_capacity.steering_rows`), a convex cone that
+holds 0 (the QP stays feasible).  Step 0's wedge is exact (the command sent is one the modules
+can point at by the end of the step); the later ones are the angles reachable by then, an outer
+bound.  Without it the steering is the plant's: it turns each module at its rate and the module
+pushes only its aligned component meanwhile.
 
 Requires the ``mpc`` extra: ``pip install "omnikin[mpc]"``.
 
@@ -90,7 +98,7 @@ from ..errors import SimulationError
 from .capacity import clip_to_bounds, wheel_bounds
 from .controller import ControlOutput, ControlStep
 from .read_ahead import target_poses
-from .swerve_capacity import guard, polygon_bounds, polygon_rows
+from .swerve_capacity import guard, polygon_bounds, polygon_rows, steering_rows, wedge_slack
 from .swerve_capacity import shrink as swerve_shrink
 
 __all__ = ["MPCController", "MPCState", "MAX_HORIZON", "LIMITED"]
@@ -125,6 +133,14 @@ def _limit_rows(robot):
     if isinstance(robot, SwerveCommandModel):
         return polygon_rows(robot.swerve.n_modules)
     return None
+
+
+def _row_pairs(w) -> np.ndarray:
+    """The two non-zeros of each row of a block-diagonal wedge matrix W (2n, 2n): row r's
+    entries in its module's columns 2⌊r/2⌋, 2⌊r/2⌋ + 1, shape (2n, 2)."""
+    r = np.arange(w.shape[0])
+    first = r - r % 2
+    return np.stack([w[r, first], w[r, first + 1]], axis=1)
 
 
 def _osqp():
@@ -179,6 +195,10 @@ class MPCState:
         # the rows T the limits act on (None: the wheels; swerve: polygons)
         self.rows: np.ndarray | None = None
         self.nq = n  # rows of T
+        self.m_rows = 3 * horizon + (2 * horizon - 1) * n  # rows of A
+        # the steering wedges' places in A's data (None: no wedges) and the modules' rates
+        self.wedge_pos: np.ndarray | None = None
+        self.rates: np.ndarray | None = None
         self.z: np.ndarray | None = None
         self.y: np.ndarray | None = None
         self.pose: np.ndarray | None = None
@@ -222,6 +242,15 @@ class MPCController:
         Start each solve from the previous primal and dual solution shifted by one step
         (default ``True``); ``False`` starts every solve from zero (slower; the same solution
         to the tolerance).
+    steering : bool
+        On a swerve robot with steering rate limits, plan with each module's steering wedge
+        (module documentation; default ``False``).  On the example swerve robots
+        (``benchmarks/bench_swerve_control.py``, docs/swerve.md) it cuts the commanded
+        misalignment beyond the modules' reach 5–20× at about the same tracking (position RMS
+        0.86–1.02×, once 1.7×), for 1.3–2.0× the time per step.
+    steering_slack : float
+        δ as a fraction of the wheel-speed limit (default 0.02), in (0, 1]: how far beyond its
+        wedge a module's command may go (a module at rest can start turning with it).
 
     Examples
     --------
@@ -244,6 +273,8 @@ class MPCController:
     wrap_heading: bool = True
     time_limit: float | None = None
     warm_start: bool = True
+    steering: bool = False
+    steering_slack: float = 0.02
 
     def __post_init__(self) -> None:
         h = self.horizon
@@ -273,6 +304,12 @@ class MPCController:
             )
         object.__setattr__(self, "wrap_heading", flag("wrap_heading", self.wrap_heading))
         object.__setattr__(self, "warm_start", flag("warm_start", self.warm_start))
+        object.__setattr__(self, "steering", flag("steering", self.steering))
+        object.__setattr__(
+            self,
+            "steering_slack",
+            number("steering_slack", self.steering_slack, low=0.0, high=1.0, high_open=False),
+        )
 
     @property
     def name(self) -> str:
@@ -327,11 +364,21 @@ class MPCController:
                 rows.append(nx + nt + nq * (j - 1) + r)
                 cols.append(nx + n * (j - 1) + c)
                 vals.append(-v)
+        m_rows = nx + 2 * nt - nq
+        wedge = []  # the steering wedges: two rows per module per step, values set each step
+        if self._steers(robot):
+            for j in range(N):
+                for r in range(n):  # row 2i, 2i+1 act on u_ix, u_iy of module i
+                    for c in (r - r % 2, r - r % 2 + 1):
+                        wedge.append(len(vals))
+                        rows.append(m_rows + n * j + r)
+                        cols.append(nx + n * j + c)
+                        vals.append(1.0)  # a placeholder (off until set): never a zero
+            m_rows += nu
         rows, cols, vals = np.array(rows), np.array(cols), np.array(vals)
         order = np.lexsort((rows, cols))  # CSC order, explicit zeros kept
         inverse = np.empty_like(order)
         inverse[order] = np.arange(order.size)
-        m_rows = nx + 2 * nt - nq
         indptr = np.concatenate([[0], np.cumsum(np.bincount(cols, minlength=nx + nu))])
         a_data = vals[order].copy()
         a_mat = sparse.csc_matrix((a_data.copy(), rows[order], indptr), shape=(m_rows, nx + nu))
@@ -348,7 +395,51 @@ class MPCController:
         state = MPCState(solver, a_data, inverse[np.array(dyn)], f[:2], f[2], n, N, dt, scale)
         state.rows = rows_t
         state.nq = nq
+        state.m_rows = m_rows
+        if wedge:
+            state.wedge_pos = inverse[np.array(wedge)]
+            state.rates = np.asarray(robot.swerve.steering_rate_limits, dtype=float)
         return state
+
+    def _steers(self, robot) -> bool:
+        """Whether the QP has steering wedges: ``steering`` on, a swerve robot, a rate limit."""
+        from ..kinematics.swerve_command import SwerveCommandModel
+
+        return (
+            self.steering
+            and isinstance(robot, SwerveCommandModel)
+            and bool(np.isfinite(robot.swerve.steering_rate_limits).any())
+        )
+
+    def _wedges(self, s: ControlStep, state: MPCState, p, v_next):
+        """The wedge rows' values (each step's W_j, in the pattern's order) and their lower
+        bounds (−δ/σ on, −inf off): module i at step j points within ρ_i·dt·(j + 1) of its
+        angle now, on the side of v_next_j (the previous solution shifted), if the run gives
+        the modules' angles."""
+        n, N = state.n, state.horizon
+        values = np.zeros((N, n, 2))
+        lower = np.full(N * n, -np.inf)
+        if s.module_angles is None:
+            return values.reshape(-1), lower
+        slack = wedge_slack(self.steering_slack, s, p) / state.scale
+        accel = s.wheel_acceleration_limit
+        rates = state.rates
+        assert rates is not None  # set with wedge_pos
+        for j in range(N):
+            flip = None if accel is None else float(accel) * s.dt * (j + 1) * swerve_shrink()
+            w, on = steering_rows(
+                s.module_angles,
+                rates * s.dt * (j + 1),
+                None if v_next is None else v_next[j],
+                p,
+                flip,
+            )
+            if not on.any():
+                break  # later steps reach further still
+            # row r of module i acts on its two columns: the pattern keeps (u_ix, u_iy)
+            values[j] = _row_pairs(w)
+            lower[n * j : n * (j + 1)] = np.where(on, -slack, -np.inf)
+        return values.reshape(-1), lower
 
     def step(self, s: ControlStep, state: MPCState) -> ControlOutput:
         """Update and solve the QP; u_k = σ·v_0 of its solution, clipped onto the limits."""
@@ -399,10 +490,18 @@ class MPCController:
         lower = np.concatenate([np.zeros(nx), np.full(nt, -lim), np.full(nt - nq, -step)])
         upper = np.concatenate([np.zeros(nx), np.full(nt, lim), np.full(nt - nq, step)])
         lower[nx : nx + nq], upper[nx : nx + nq] = box_lo / scale, box_hi / scale
+        if state.wedge_pos is not None:
+            v_next = None
+            if z is not None:  # the previous solution's commands, shifted by one step
+                v_next = np.concatenate([z[nx + n :], z[-n:]]).reshape(N, n)
+            values, w_lower = self._wedges(s, state, p, v_next)
+            state.a_data[state.wedge_pos] = values
+            lower = np.concatenate([lower, w_lower])
+            upper = np.concatenate([upper, np.full(nu, np.inf)])
         solver = state.solver
         solver.update(q=qvec, l=lower, u=upper, Ax=state.a_data)
         if not self.warm_start:
-            solver.warm_start(x=np.zeros(nx + nu), y=np.zeros(nx + 2 * nt - nq))
+            solver.warm_start(x=np.zeros(nx + nu), y=np.zeros(state.m_rows))
         elif z is not None:  # shifted by one step, the last step repeated
             assert state.pose is not None and state.y is not None  # set with z
             moved = state.pose - x  # the last pose seen from this one
@@ -423,9 +522,12 @@ class MPCController:
                         np.zeros(nq),
                     ]
                 )
-                ys = np.concatenate([y_dyn, box, y[nx + nt + nq :], np.zeros(nq)])
+                ys = np.concatenate([y_dyn, box, y[nx + nt + nq : nx + 2 * nt - nq], np.zeros(nq)])
             else:
                 ys = np.concatenate([y_dyn, np.zeros(nq)])
+            if state.wedge_pos is not None:  # the wedges' duals, shifted by one step
+                m0 = nx + 2 * nt - nq
+                ys = np.concatenate([ys, y[m0 + n :], np.zeros(n)])
             solver.warm_start(x=np.concatenate([d.reshape(-1), v]), y=ys)
         else:  # first step: hold the previous command
             v0 = (np.clip(p, box_lo, box_hi) if rows_t is None else p) / scale
@@ -453,7 +555,7 @@ class MPCController:
         ok = (
             sol.shape == (nx + nu,)
             and bool(np.all(np.isfinite(sol)))
-            and dual.shape == (nx + 2 * nt - nq,)
+            and dual.shape == (state.m_rows,)
             and bool(np.all(np.isfinite(dual)))
         )
         if ok and code == 1:  # OSQP_SOLVED

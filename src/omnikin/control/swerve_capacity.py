@@ -23,11 +23,22 @@ u = (4/m)·Nᵀ·y recovers the command from y exactly (:func:`from_rows`).
 towards its previous one, the least it takes to keep both discs exactly (the polygon's answer
 is already inside; the guard catches a QP solved only to its tolerance).
 
-The steering rate limit is not a constraint here: the plant
-(:class:`~omnikin.simulation.swerve_plant.SwervePlant`) turns each module at its rate and a
-misaligned module pushes only its aligned component; the laws are told nothing of it.  The
-acceleration disc bounds how fast the command's direction can change, Δangle ≤ α·dt / |u_i|,
-which for a moving module is a bound on the steering the command asks for.
+The steering rate limit ρ_i is a third constraint, the *wedge* of :func:`steering_rows`: a
+module moving with the previous command p_i ≠ 0 can turn by at most h_i = ρ_i·dt in one step,
+so its next command must point within h_i of p_i's direction β_i (or of β_i + π, the flipped
+module, when the law wants to reverse it and |p_i| is small enough to reach 0 in that step):
+
+    n₁·u_i ≥ 0,  n₂·u_i ≥ 0,    n₁ = (cos(β_i − h_i + π/2), sin(…)),  n₂ = (cos(β_i + h_i − π/2), sin(…))
+
+a convex cone (h_i < π/2), which contains 0 and, on its own side, p_i.  A module at rest
+(p_i = 0) may be commanded any way (the plant turns it at its rate before it pushes), and a
+module with h_i ≥ π/2 has no wedge: a flip reaches every direction within π/2.  Over a horizon
+(MPC) step j's wedge has h_i·(j + 1), the angles reachable by then.  The plant
+(:class:`~omnikin.simulation.swerve_plant.SwervePlant`) still turns each module at its rate and
+a misaligned module pushes only its aligned component: with the wedge the laws ask for nothing
+the modules cannot follow, so every module points where the law wants it at the end of the
+step, and the body twist is the one the law chose (no yaw or drift from modules that lag
+behind, as with a command the modules cannot follow).
 
 >>> rows = polygon_rows(1, 16)
 >>> rows.shape, bool(np.allclose(rows.T @ rows, 4.0 * np.eye(2)))
@@ -41,7 +52,7 @@ import math
 
 import numpy as np
 
-from .capacity import wheel_bounds
+from .capacity import largest_scale, line_interval, wheel_bounds
 
 __all__ = [
     "SIDES",
@@ -52,6 +63,9 @@ __all__ = [
     "shrink",
     "disc_interval",
     "exact_scale",
+    "steering_rows",
+    "wedge_slack",
+    "steer_blend",
 ]
 
 #: Sides of the polygon inscribed in each module's disc (even): 1 − cos(π/16) = 1.9 % lost at
@@ -124,6 +138,129 @@ def from_rows(y, sides: int = SIDES) -> np.ndarray:
     y = np.asarray(y, dtype=float)
     n = y.size // (sides // 2)
     return (4.0 / sides) * (polygon_rows(n, sides).T @ y)
+
+
+def steering_rows(angles, reach, desired=None, previous=None, flip_reach=None):
+    """The wedge rows of every module (module documentation): ``(W, active)`` with W of shape
+    (2n, 2n), two unit rows per module (block-diagonal), and ``active`` (2n,) the rows that
+    hold (the rows of a module with ``reach`` ≥ π/2 are zero and inactive).  The wedge is
+    W·u ≥ 0; the laws relax it by their slack δ, W·u ≥ −δ: every command within δ of the wedge.
+
+    Parameters
+    ----------
+    angles : (n,) array_like
+        a_i, where each module points now [rad] (its steering encoder).
+    reach : (n,) array_like
+        h_i = ρ_i·dt (or ρ_i·dt·(j + 1) over a horizon) [rad]; ``inf`` for no limit.
+    desired : (2n,) array_like, optional
+        The command the law wants: its pair picks the side of each wedge (about a_i, or about
+        a_i + π, the module flipped, when the pair points against a_i).
+    previous : (2n,) array_like, optional
+        p, the previous command, with ``flip_reach``: a side against p_i is taken only when p_i
+        can reach 0 in time, p_i·(cos β, sin β) ≥ −``flip_reach`` (α·dt·(j + 1), the
+        acceleration limit's reach; ``None``: no limit).
+
+    Examples
+    --------
+    >>> w, on = steering_rows([0.0], [0.1])        # pointing along +x: ±0.1 rad
+    >>> bool(np.all(w @ [1.0, 0.09] >= 0)), bool(np.all(w @ [1.0, 0.11] >= 0)), on.tolist()
+    (True, False, [True, True])
+    >>> w, on = steering_rows([0.0], [0.1], desired=[-1.0, 0.0])   # reversed: the flipped wedge
+    >>> bool(np.all(w @ [-1.0, 0.05] >= 0))
+    True
+    """
+    a = np.asarray(angles, dtype=float).reshape(-1)
+    n = a.size
+    h = np.broadcast_to(np.asarray(reach, dtype=float), (n,))
+    w = np.zeros((2 * n, 2 * n))
+    active = np.zeros(2 * n, dtype=bool)
+    want = None if desired is None else np.asarray(desired, dtype=float).reshape(-1, 2)
+    prev = None if previous is None else np.asarray(previous, dtype=float).reshape(-1, 2)
+    for i in range(n):
+        if not h[i] < 0.5 * math.pi:
+            continue
+        beta = float(a[i])
+        axis = np.array([math.cos(beta), math.sin(beta)])
+        pref = None if want is None else want[i]
+        if (pref is None or not pref.any()) and prev is not None:
+            pref = prev[i]
+        if pref is not None and float(pref @ axis) < 0.0:
+            beta, axis = beta + math.pi, -axis
+        if prev is not None and flip_reach is not None and float(prev[i] @ axis) < -flip_reach:
+            beta += math.pi  # still moving the other way: it must slow down along its axis
+        for r, phi in (
+            (2 * i, beta - h[i] + 0.5 * math.pi),
+            (2 * i + 1, beta + h[i] - 0.5 * math.pi),
+        ):
+            w[r, 2 * i], w[r, 2 * i + 1] = math.cos(phi), math.sin(phi)
+            active[r] = True
+    return w, active
+
+
+def wedge_slack(fraction: float, s, desired) -> float:
+    """δ [rad/s] for a law's wedges: ``fraction`` of the run's wheel-speed limit, or of the
+    fastest module of the ``desired`` command when there is no limit (never 0: a module at rest
+    must be able to start turning towards a command it cannot point at yet).
+
+    >>> class S: wheel_speed_limit = 50.0
+    >>> wedge_slack(0.02, S(), np.zeros(4))
+    1.0
+    """
+    if s.wheel_speed_limit is not None:
+        scale = float(s.wheel_speed_limit)
+    else:
+        pairs = np.asarray(desired, dtype=float).reshape(-1, 2)
+        scale = float(np.max(np.hypot(pairs[:, 0], pairs[:, 1]))) if pairs.size else 0.0
+    return max(fraction * scale, 1e-9)
+
+
+def steer_blend(u, previous, angles, reach, slack: float, accel_limit, dt: float):
+    """A law's command ``u`` made steerable: the largest share r ∈ [0, 1] of it, blended with
+    the previous command p and with braking, that every module can point at in this step
+    (its wedge, :func:`steering_rows`, relaxed by ``slack`` δ [rad/s]).
+
+    The commands tried are the convex combinations u(r, q) = p + r·(u − p) + q·(z − p)
+    (r, q ≥ 0, r + q ≤ 1) of p, u and z, p braked by the same fraction on every module as far
+    as the acceleration limit allows in one step (0 without one): each of the three is inside
+    every module's speed and acceleration discs when u is (a law's allocated command), so all
+    of them are — no limit is given up.  r* is found exactly (a 2-D linear program,
+    :func:`~omnikin.control.capacity.largest_scale`); q then the least that fits with r* (the
+    speed kept where the steering allows it).
+
+    Returns ``(u', r*)``: ``u`` itself (r* = 1) when it already fits, or when no blend does
+    (a module that lags its previous command, from a standing start; the plant then steers it
+    at its rate and it pushes only its aligned component meanwhile: r* = 0 flags it).
+
+    >>> u, r = steer_blend([0.0, 1.0], [1.0, 0.0], [0.0], [0.1], 1e-9, None, 0.01)
+    >>> round(r, 6), round(math.degrees(math.atan2(u[1], u[0])), 6)   # turned 0.1 rad
+    (0.091186, 5.729578)
+    """
+    u = np.asarray(u, dtype=float)
+    p = np.asarray(previous, dtype=float)
+    flip = None if accel_limit is None else float(accel_limit) * dt
+    w, on = steering_rows(angles, reach, u, p, flip)
+    if not on.any():
+        return u, 1.0
+    w = w[on]
+    if np.all(w @ u >= -slack):
+        return u, 1.0
+    pairs = p.reshape(-1, 2)
+    peak = float(np.max(np.hypot(pairs[:, 0], pairs[:, 1])))
+    keep = 0.0 if flip is None or peak == 0.0 else max(0.0, 1.0 - flip / peak)
+    z = keep * p
+    m = w.shape[0]
+    aa = np.concatenate([w @ (u - p), [0.0, 1.0]])
+    bb = np.concatenate([w @ (z - p), [1.0, 1.0]])
+    lo = np.concatenate([-slack - w @ p, [0.0, -math.inf]])
+    hi = np.concatenate([np.full(m, math.inf), [1.0, 1.0]])
+    r = largest_scale(aa, bb, lo, hi)
+    if r is None:
+        return u, 0.0
+    q_lo, q_hi = line_interval(r * aa, bb, lo, hi)
+    if q_lo > q_hi:
+        return u, 0.0
+    q = min(max(q_lo, 0.0), 1.0 - r)
+    return p + r * (u - p) + q * (z - p), r
 
 
 def guard(u, previous, speed_limit, accel_limit, dt: float) -> np.ndarray:

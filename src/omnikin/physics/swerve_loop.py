@@ -103,6 +103,9 @@ def swerve_closed_loop(
         def pose(self):
             return plant.pose()
 
+        def module_angles(self):
+            return plant.module_angles()
+
         def apply(self, u):
             angles.append(plant.module_angles())
             plant.apply(u)

@@ -160,6 +160,7 @@ def run_closed_loop(
     command_peak = getattr(robot, "command_peak", None)
     limit_rate = getattr(robot, "rate_limited", None) or rate_limited  # per module, if it says
     u_prev = np.zeros(n)
+    angles_of = getattr(plant, "module_angles", None)  # a swerve plant's steering encoders
     x = np.array(plant.pose(), dtype=float)
     if diverged2 is None:
         diverged2 = divergence_radius2(x, reference)
@@ -213,6 +214,7 @@ def run_closed_loop(
                     u_prev,
                     limit,
                     accel,
+                    None if angles_of is None else np.array(angles_of(), dtype=float),
                 ),
                 state,
             ),
