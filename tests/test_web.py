@@ -25,6 +25,7 @@ import pytest
 
 import omnikin
 from omnikin.files import parse_yaml
+from omnikin.kinematics.swerve import SwerveModule, SwerveRobot
 
 pytestmark = pytest.mark.browser
 
@@ -563,7 +564,10 @@ def test_a_swerve_robot_file_is_shown_with_its_module_states_and_limits(session)
     assert [r[0] for r in rows] == ["M1", "M2", "M3", "M4"]
     np.testing.assert_allclose([float(r[5]) for r in rows], states.speeds, atol=5e-4)
     np.testing.assert_allclose([float(r[6]) for r in rows], states.angles_deg, atol=0.05)
-    assert [r[4] for r in rows] == ["12.00"] * 4  # steering rate limits from the file
+    rates = page.eval_on_selector_all(
+        "#swerve-modules tbody input[data-col=steering_rate_limit]", "es => es.map(e => e.value)"
+    )
+    assert rates == ["12"] * 4  # steering rate limits from the file
     # a new twist from the sliders updates the panel
     n = page.evaluate("() => Number(document.body.dataset.swerve || 0)")
     edit(page, "#vy", "1")
@@ -579,4 +583,103 @@ def test_a_swerve_robot_file_is_shown_with_its_module_states_and_limits(session)
     edit(page, "#vy", "0")
     page.locator("#panel-swerve").screenshot(path=str(session["artefacts"] / "08-swerve.png"))
     assert page.evaluate(UNNAMED) == []
+    assert session["errors"] == []
+
+
+def swerve_answer(page, action) -> None:
+    """Do ``action()`` and wait until the swerve panel has drawn the server's answer."""
+    n = page.evaluate("() => Number(document.body.dataset.swerve || 0)")
+    action()
+    page.wait_for_function("n => Number(document.body.dataset.swerve || 0) > n", arg=n)
+
+
+def swerve_cell(i: int, col: str) -> str:
+    return f"#swerve-modules tbody tr:nth-child({i}) input[data-col={col}]"
+
+
+def swerve_set(page, selector: str, value: str) -> None:
+    swerve_answer(
+        page,
+        lambda: page.evaluate(
+            """([sel, v]) => { const e = document.querySelector(sel); e.value = v;
+            e.dispatchEvent(new Event('input', {bubbles: true})); }""",
+            [selector, value],
+        ),
+    )
+
+
+def shown_states(page):
+    rows = page.eval_on_selector_all(
+        "#swerve-modules tbody tr",
+        "rs => rs.map(r => [r.querySelector('.spin').textContent, "
+        "r.querySelector('.angle').textContent])",
+    )
+    return np.array([[float(a), float(b)] for a, b in rows])
+
+
+def test_the_swerve_robot_is_edited_and_downloaded(session, tmp_path):
+    """Issue 22 item 5: move, remove and add modules, a bad value named on its field, the robot
+    file of what the panel shows, and a swerve robot file uploaded into the panel."""
+    page = session["page"]
+    swerve_answer(page, lambda: page.select_option("#swerve-preset", "swerve:swerve_square"))
+    twist = np.array([float(page.input_value(f"#{k}")) for k in ("vx", "vy", "omega")])
+    swerve_answer(page, lambda: edit(page, "#omega", "1.5"))
+    twist[2] = 1.5
+    # move module 1 forward: its state is the library's for the edited robot
+    swerve_set(page, swerve_cell(1, "x"), "0.45")
+    pos = [(0.45, 0.29), (0.29, -0.29), (-0.29, 0.29), (-0.29, -0.29)]
+    robot = SwerveRobot([SwerveModule(x, y, 0.0508, 12.0) for x, y in pos])
+    states = robot.module_states(twist)
+    np.testing.assert_allclose(shown_states(page)[:, 0], states.speeds, atol=5e-4)
+    np.testing.assert_allclose(shown_states(page)[:, 1], states.angles_deg, atol=0.05)
+    assert page.locator("#swerve-view g.wheel").count() == 4
+    # a bad radius: one line naming the field, on the field; the panel keeps the table
+    swerve_set(page, swerve_cell(2, "radius"), "0")
+    assert page.locator("#err-swerve").inner_text() == (
+        "page: robot.wheels[1].radius = 0: must be > 0"
+    )
+    assert "bad" in (page.get_attribute(swerve_cell(2, "radius"), "class") or "")
+    swerve_set(page, swerve_cell(2, "radius"), "0.0508")
+    assert page.locator("#err-swerve").inner_text() == ""
+    # remove module 4, add one behind, without a steering limit
+    swerve_answer(page, lambda: page.click("#swerve-modules tbody tr:nth-child(4) .remove"))
+    assert page.locator("#swerve-modules tbody tr").count() == 3
+    swerve_answer(page, lambda: page.click("#add-module"))
+    swerve_set(page, swerve_cell(4, "x"), "-0.5")
+    pos = [(0.45, 0.29), (0.29, -0.29), (-0.29, 0.29), (-0.5, 0.0)]
+    rows = page.eval_on_selector_all(
+        "#swerve-modules tbody tr", "rs => rs.map(r => r.cells[0].textContent)"
+    )
+    assert rows == ["M1", "M2", "M3", "M4"]
+    assert page.evaluate(UNNAMED) == []
+    # the robot file of what the panel shows reads back as that robot
+    with page.expect_download() as info:
+        page.click("#download-swerve")
+    path = tmp_path / "swerve.yaml"
+    info.value.save_as(path)
+    back = omnikin.load_robot(path, swerve=True)
+    np.testing.assert_array_equal(back.positions, np.array(pos))
+    assert back.steering_rate_limits.tolist() == [12.0, 12.0, 12.0, math.inf]
+    assert back.name == "swerve-square"
+    spins = np.abs(back.module_states(twist).speeds)
+    np.testing.assert_allclose(np.abs(shown_states(page)[:, 0]), spins, atol=5e-4)
+    # a swerve robot file uploaded from the header lands in the panel
+    n = page.evaluate("() => Number(document.body.dataset.uploaded || 0)")
+    swerve_answer(
+        page,
+        lambda: page.set_input_files(
+            "#upload", str(omnikin.data.example_path("robots") / "swerve_three.yaml")
+        ),
+    )
+    page.wait_for_function("n => Number(document.body.dataset.uploaded || 0) > n", arg=n)
+    assert page.locator("#swerve-modules tbody tr").count() == 3
+    three = omnikin.load_robot(
+        omnikin.data.example_path("robots") / "swerve_three.yaml", swerve=True
+    )
+    np.testing.assert_allclose(
+        shown_states(page)[:, 1], three.module_states(twist).angles_deg, atol=0.05
+    )
+    assert page.locator("#wheels tbody tr").count() == 4  # the wheel table kept its robot
+    edit(page, "#omega", "0")
+    page.locator("#panel-swerve").screenshot(path=str(session["artefacts"] / "09-swerve-edit.png"))
     assert session["errors"] == []

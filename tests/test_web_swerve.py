@@ -11,7 +11,8 @@ import pytest
 import omnikin
 from omnikin.formats.robot_file import load_robot
 from omnikin.kinematics.swerve_limits import swerve_feasible_region
-from omnikin.web.swerve_api import swerve_analyse, swerve_presets, swerve_table
+from omnikin.web.api import read_upload
+from omnikin.web.swerve_api import swerve_analyse, swerve_presets, swerve_robot_yaml, swerve_table
 
 ROBOTS = omnikin.data.example_path("robots")
 
@@ -84,3 +85,51 @@ def test_module_states_and_limits_are_the_library_s(twist):
 def test_bad_input_is_named_by_its_field(body, match):
     with pytest.raises(omnikin.OmnikinError, match=match):
         swerve_analyse(body)
+
+
+def test_the_panel_s_robot_file_reads_back_as_the_robot_it_shows():
+    robot = load_robot(ROBOTS / "swerve_six_long.yaml", swerve=True)
+    text = swerve_robot_yaml(swerve_table(robot))
+    assert text.startswith("# omnikin robot file, written by the designer page")
+    back = load_robot_text(text)
+    np.testing.assert_array_equal(back.positions, robot.positions)
+    np.testing.assert_array_equal(back.radii, robot.radii)
+    np.testing.assert_array_equal(back.steering_rate_limits, robot.steering_rate_limits)
+    assert back.name == robot.name
+
+
+def load_robot_text(text: str):
+    from omnikin.files import parse_yaml
+    from omnikin.formats.robot_file import robot_from_mapping
+
+    return robot_from_mapping(parse_yaml(text), "download", swerve=True)
+
+
+@pytest.mark.parametrize(
+    "body, match",
+    [
+        ({"preset": "three_omni"}, r"page: robot: is not a swerve robot"),
+        (
+            {"wheels": [{"type": "swerve", "x": 0, "y": 0, "radius": 0.05}] * 2},
+            r"two modules|same place|one place",
+        ),
+        ({"wheels": [{"type": "swerve", "x": 0, "y": 0, "radius": 0.05, "file": "a"}] * 2}, "file"),
+    ],
+    ids=["omni", "two-at-one-place", "unknown-key"],
+)
+def test_a_bad_panel_robot_gets_no_file(body, match):
+    with pytest.raises(omnikin.OmnikinError, match=match):
+        swerve_robot_yaml(body)
+
+
+def test_an_uploaded_swerve_robot_file_goes_to_the_swerve_panel():
+    raw = (ROBOTS / "swerve_square.yaml").read_bytes()
+    got = read_upload(raw)
+    assert got == {
+        "swerve_robot": swerve_table(load_robot(ROBOTS / "swerve_square.yaml", swerve=True))
+    }
+    bad = raw.replace(b"radius: 0.0508", b"radius: -1", 1)
+    with pytest.raises(omnikin.OmnikinError, match=r"upload: wheels\[0\]\.radius = -1"):
+        read_upload(bad)
+    # an omni robot still fills the wheel table
+    assert "robot" in read_upload(b"preset: three_omni")

@@ -609,8 +609,19 @@ def upload(data) -> dict:
     return read_upload(_decode_base64(m["content_base64"], f / "content_base64"))
 
 
+def _swerve_file(data) -> bool:
+    """Whether ``data`` is a robot mapping whose every wheel is a swerve module."""
+    wheels = data.get("wheels") if isinstance(data, Mapping) else None
+    return (
+        isinstance(wheels, list)
+        and bool(wheels)
+        and all(isinstance(w, Mapping) and w.get("type") == "swerve" for w in wheels)
+    )
+
+
 def read_upload(raw: bytes, size: int | None = None) -> dict:
-    """A robot file uploaded by the page → its wheel table (the strict reader's rules).
+    """A robot file uploaded by the page → its wheel table (the strict reader's rules), or, for
+    a robot of swerve modules, ``{"swerve_robot": ...}`` for the swerve panel.
 
     ``raw`` is the file's first bytes (at most :data:`MAX_UPLOAD_BYTES` + 1 are needed) and
     ``size`` its full size if known.  A robot file that parses but describes a robot the library
@@ -624,6 +635,10 @@ def read_upload(raw: bytes, size: int | None = None) -> dict:
     except UnicodeDecodeError as exc:
         raise ConfigError(f"upload: not UTF-8 text (invalid byte at offset {exc.start})") from None
     data = parse_yaml(text, "upload")
+    if _swerve_file(data):  # the swerve panel's robot
+        from .swerve_api import swerve_robot, swerve_table
+
+        return {"swerve_robot": swerve_table(swerve_robot(data, Field("upload"), "upload"))}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         try:

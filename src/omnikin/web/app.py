@@ -6,15 +6,18 @@ not arrive in time, 429 while another drive runs; the outer layer :class:`omniki
 answers 400 for a foreign ``Host``, 415 for a ``POST`` that is not JSON, 403 for a cross-site
 request or a missing page token):
 
-=====================  ==========================================================================
-``GET /``              the page (static HTML + JS + CSS from this package; the JS only draws)
-``GET /api/initial``   the robot given on the command line (or a preset) and the preset list
-``POST /api/analyse``  rank, conditioning, G(θ), feasible region, wheel speeds for a twist
-``POST /api/drive``    a scenario run with :func:`omnikin.simulate` (cost bounded first)
-``POST /api/robot``    the robot file (YAML text) of the design
-``POST /api/scenario`` the scenario file (YAML text) of a drive
-``POST /api/upload``   ``{"content_base64"}``: a robot file's contents → its wheel table
-=====================  ==========================================================================
+==========================  =====================================================================
+``GET /``                   the page (static HTML + JS + CSS from this package; the JS only draws)
+``GET /api/initial``        the robot given on the command line (or a preset) and the preset list
+``POST /api/analyse``       rank, conditioning, G(θ), feasible region, wheel speeds for a twist
+``POST /api/drive``         a scenario run with :func:`omnikin.simulate` (cost bounded first)
+``POST /api/robot``         the robot file (YAML text) of the design
+``POST /api/scenario``      the scenario file (YAML text) of a drive
+``POST /api/swerve``        a swerve robot's module states for a twist and its limits (swerve panel)
+``POST /api/swerve-robot``  the robot file (YAML text) of the swerve panel's robot
+``POST /api/upload``        ``{"content_base64"}``: a robot file's contents → its wheel table
+                            (a swerve robot's: the swerve panel's module table)
+==========================  =====================================================================
 
 The server never reads or writes a path the page names; it serves only its own package files.
 Requests are read with a size cap (:data:`omnikin.web.api.MAX_BODY_BYTES`) and a deadline
@@ -153,7 +156,7 @@ def create_app(
         warnings.simplefilter("ignore")
         initial = api.robot_table(robot if robot is not None else four_mecanum())
     preset_list = api.presets(examples_dir)
-    from .swerve_api import swerve_analyse, swerve_presets
+    from .swerve_api import swerve_analyse, swerve_presets, swerve_robot_yaml
 
     swerve_list = swerve_presets(examples_dir)
 
@@ -291,6 +294,7 @@ def create_app(
             methods=["POST"],
         ),
         Route("/api/swerve", endpoint(swerve_analyse), methods=["POST"]),
+        Route("/api/swerve-robot", endpoint(swerve_robot_yaml, text=True), methods=["POST"]),
         Route("/api/robot", endpoint(api.robot_yaml, text=True), methods=["POST"]),
         Route("/api/scenario", endpoint(api.scenario_yaml, text=True), methods=["POST"]),
         Route("/api/upload", endpoint(api.upload, source="upload"), methods=["POST"]),

@@ -1,9 +1,11 @@
 """The designer page's swerve panel (issue 22 item 5): a swerve robot's modules, their states for
 a body twist and the robot's limits, computed by the library.
 
-The page shows a swerve robot file read-only (the wheel table edits omni and mecanum wheels):
-the shipped ``examples/robots/swerve_*.yaml`` are offered by the server (read once, here), and
-the page sends back only the robot mapping, the twist and the wheel limit.  Like the rest of the
+The panel edits a swerve robot (the wheel table edits omni and mecanum wheels): the shipped
+``examples/robots/swerve_*.yaml`` are offered by the server (read once, here), an uploaded
+swerve robot file lands in it (:func:`omnikin.web.api.read_upload`), the user moves, adds and
+removes modules, and the page sends back only the robot mapping, the twist and the wheel limit,
+or asks for the robot file of what it shows (:func:`swerve_robot_yaml`).  Like the rest of the
 page's API it knows nothing of HTTP and reads no file a request names.
 """
 
@@ -20,9 +22,16 @@ from ..formats.robot_file import load_robot, robot_from_mapping
 from ..formats.schema import Field
 from ..kinematics.swerve import SwerveRobot
 from ..kinematics.swerve_limits import swerve_feasible_region
-from .api import MAX_WHEEL_SPEED_LIMIT, MAX_WHEELS, SOURCE
+from .api import _HEADER_ROBOT, MAX_WHEEL_SPEED_LIMIT, MAX_WHEELS, SOURCE, _dump
 
-__all__ = ["swerve_table", "swerve_presets", "swerve_analyse", "DIRECTIONS"]
+__all__ = [
+    "swerve_table",
+    "swerve_presets",
+    "swerve_analyse",
+    "swerve_robot",
+    "swerve_robot_yaml",
+    "DIRECTIONS",
+]
 
 #: Directions of travel (ω = 0) whose top speed the panel lists.
 DIRECTIONS = 8
@@ -139,18 +148,7 @@ def swerve_analyse(data) -> dict:
     ft.mapping(tw, optional=("vx", "vy", "omega"))
     twist = np.array([_number(ft, tw, k, 0.0, limit=1e3) for k in ("vx", "vy", "omega")])
     limit = _number(f, m, "wheel_speed_limit", 60.0, positive=True, limit=MAX_WHEEL_SPEED_LIMIT)
-    fr = f / "robot"
-    raw = m["robot"]
-    if isinstance(raw, Mapping) and isinstance(raw.get("wheels"), list):
-        if len(raw["wheels"]) > MAX_WHEELS:
-            raise (fr / "wheels").fail(
-                f"has {len(raw['wheels'])} modules: the page takes at most {MAX_WHEELS}"
-            )
-    robot = robot_from_mapping(raw, SOURCE, fr, swerve=True)
-    if not isinstance(robot, SwerveRobot):
-        raise fr.fail(
-            "is not a swerve robot (every wheel {type: swerve, ...}): use the wheel table"
-        )
+    robot = swerve_robot(m["robot"], f / "robot")
     states = robot.module_states(twist)
     region = swerve_feasible_region(robot, limit)
     ratio = float(np.max(states.speeds)) / limit
@@ -180,3 +178,40 @@ def swerve_analyse(data) -> dict:
             "boundary": boundary,
         },
     }
+
+
+def swerve_robot(raw, fr: Field | None = None, source: str = SOURCE) -> SwerveRobot:
+    """The page's robot mapping of swerve modules as a :class:`SwerveRobot` (the robot file's
+    rules, at most :data:`~omnikin.web.api.MAX_WHEELS` modules; errors name
+    ``page: robot.wheels[i].field``).
+
+    >>> swerve_robot({"wheels": [{"type": "swerve", "x": 0.0, "y": 0.0, "radius": 0.05}]})
+    Traceback (most recent call last):
+    ...
+    omnikin.errors.ConfigError: page: robot.wheels: a swerve robot needs at least 2 modules; has 1
+    """
+    fr = Field(source) / "robot" if fr is None else fr
+    if isinstance(raw, Mapping) and isinstance(raw.get("wheels"), list):
+        if len(raw["wheels"]) > MAX_WHEELS:
+            raise (fr / "wheels").fail(
+                f"has {len(raw['wheels'])} modules: the page takes at most {MAX_WHEELS}"
+            )
+    robot = robot_from_mapping(raw, source, fr, swerve=True)
+    if not isinstance(robot, SwerveRobot):
+        raise fr.fail(
+            "is not a swerve robot (every wheel {type: swerve, ...}): use the wheel table"
+        )
+    return robot
+
+
+def swerve_robot_yaml(data) -> str:
+    """The robot file of the swerve panel's robot (validated first), as YAML text the strict
+    reader reads back: ``data`` is the robot mapping the page shows.
+
+    >>> from omnikin.files import parse_yaml
+    >>> robot = SwerveRobot.square(0.3, radius=0.05, steering_rate_limit=9.0)
+    >>> back = swerve_robot(parse_yaml(swerve_robot_yaml(swerve_table(robot))))
+    >>> bool(np.array_equal(back.positions, robot.positions)), back.steering_rate_limits.tolist()
+    (True, [9.0, 9.0, 9.0, 9.0])
+    """
+    return _HEADER_ROBOT + _dump(swerve_table(swerve_robot(data)))

@@ -404,32 +404,119 @@ function enableJoystick() {
 }
 
 // ------------------------------------------------------------------------------------- swerve
-// A swerve robot file (the server's examples) shown read-only: its module states for the twist
-// of the sliders and its limits under the wheel limit, all computed by the server.
+// A swerve robot (a shipped example, an uploaded file, or edited here): its module table is the
+// robot; the server answers with its module states for the twist of the sliders and its limits.
+const SCOLS = ["x", "y", "radius", "steering_rate_limit"];
+const SCOL_NAMES = { x: "x [m]", y: "y [m]", radius: "r [m]", steering_rate_limit: "steering rate limit [rad/s]" };
+
+function addModule(w) {
+  const tbody = $("swerve-modules").tBodies[0];
+  const tr = document.createElement("tr");
+  tr.innerHTML = `<td class="idx"></td>` +
+    SCOLS.map((c) => `<td><input data-col="${c}" size="7"></td>`).join("") +
+    `<td class="out spin"></td><td class="out angle"></td>` +
+    `<td><button type="button" class="remove" title="remove this module">×</button></td>`;
+  SCOLS.forEach((c) => {
+    const v = w ? w[c] : undefined;
+    tr.querySelector(`[data-col=${c}]`).value = v === undefined || v === null ? "" : String(v);
+  });
+  tbody.appendChild(tr);
+  renumberModules();
+}
+
+function renumberModules() {
+  [...$("swerve-modules").tBodies[0].rows].forEach((tr, i) => {
+    tr.querySelector(".idx").textContent = `M${i + 1}`;
+    SCOLS.forEach((c) => {
+      const input = tr.querySelector(`[data-col=${c}]`);
+      input.dataset.swerveField = `robot.wheels[${i}].${c}`;
+      input.setAttribute("aria-label", `module ${i + 1} ${SCOL_NAMES[c]}`);
+    });
+    const remove = tr.querySelector(".remove");
+    remove.setAttribute("aria-label", `remove module ${i + 1}`);
+    remove.title = `remove module M${i + 1}`;
+  });
+}
+
+function setSwerve(robot) {
+  $("swerve-modules").tBodies[0].innerHTML = "";
+  $("swerve-name").value = robot.name || "";
+  robot.wheels.forEach((w) => addModule(w));
+  $("swerve-out").hidden = false;
+  updateSwerve();
+}
+
+// The robot mapping of the module table (a blank steering rate: no limit).
+function swerveData() {
+  const wheels = [...$("swerve-modules").tBodies[0].rows].map((tr) => {
+    const w = { type: "swerve" };
+    SCOLS.forEach((c) => {
+      const input = tr.querySelector(`[data-col=${c}]`);
+      if (c !== "steering_rate_limit" || input.value.trim() !== "") w[c] = value(input);
+    });
+    return w;
+  });
+  const name = $("swerve-name").value.trim();
+  return name ? { name, wheels } : { wheels };
+}
+
+// Answers may come back out of order: only the newest request's is drawn.
 async function updateSwerve() {
-  const p = state.swervePresets.find((q) => q.id === $("swerve-preset").value);
-  $("err-swerve").textContent = "";
-  if (!p) { $("swerve-out").hidden = true; return; }
-  const body = { robot: p.robot, twist: { vx: value($("vx")), vy: value($("vy")), omega: value($("omega")) },
+  if ($("swerve-out").hidden) return;
+  const rev = state.swerveRev = (state.swerveRev || 0) + 1;
+  const body = { robot: swerveData(), twist: { vx: value($("vx")), vy: value($("vy")), omega: value($("omega")) },
                  wheel_speed_limit: value($("limit")) };
   const { payload } = await post("/api/swerve", body);
-  if (payload.error) { $("err-swerve").textContent = payload.error.message; $("swerve-out").hidden = true; return; }
-  renderSwerve(payload);
+  if (rev !== state.swerveRev) return;
+  const table = $("swerve-modules");
+  table.querySelectorAll(".bad").forEach((e) => { e.classList.remove("bad"); e.removeAttribute("title"); });
+  if (payload.error) {
+    $("err-swerve").textContent = payload.error.message;
+    const f = payload.error.field;
+    const input = f && table.querySelector(`[data-swerve-field="${CSS.escape(f)}"]`);
+    if (input) { input.classList.add("bad"); input.title = payload.error.message; }
+    table.querySelectorAll("td.out").forEach((td) => { td.textContent = "—"; });
+    $("swerve-view").innerHTML = "";
+  } else {
+    $("err-swerve").textContent = "";
+    renderSwerve(payload);
+  }
   document.body.dataset.swerve = String(Number(document.body.dataset.swerve || 0) + 1);
 }
 
-function renderSwerve(r) {
-  $("swerve-out").hidden = false;
-  $("swerve-mobility").textContent = r.mobility;
-  const tb = $("swerve-modules").tBodies[0];
-  tb.textContent = "";
+// Each module at its place, pointing at its angle, its arrow as long as its share of the peak
+// spin (backwards for a negative spin); the lengths and angles are the server's.
+function drawSwerve(r) {
+  const svg = $("swerve-view");
+  svg.innerHTML = "";
+  defs(svg);
+  const xs = r.modules.wheels.map((w) => w.x), ys = r.modules.wheels.map((w) => w.y);
+  const span = fit(svg, [Math.min(...xs), Math.min(...ys)], [Math.max(...xs), Math.max(...ys)], 0.25);
+  const L = span * 0.08;
+  el("line", { x1: 0, y1: 0, x2: L, y2: 0, class: "axis x" }, svg);
+  el("line", { x1: 0, y1: 0, x2: 0, y2: -L, class: "axis y" }, svg);
+  const peak = Math.max(...r.states.map((s) => Math.abs(s.speed))) || 1;
   r.modules.wheels.forEach((w, i) => {
-    const tr = tb.insertRow();
-    const s = r.states[i];
-    const rate = w.steering_rate_limit === undefined ? "any" : fmt(w.steering_rate_limit, 2);
-    [`M${i + 1}`, fmt(w.x, 3), fmt(w.y, 3), fmt(w.radius, 4), rate, fmt(s.speed, 3), fmt(s.angle_deg, 1)]
-      .forEach((text) => { tr.insertCell().textContent = text; });
+    const g = el("g", { class: "wheel swerve", "data-module": i }, svg);
+    const a = (r.states[i].angle_deg * Math.PI) / 180, c = Math.cos(a), s = Math.sin(a);
+    const half = Math.max(w.radius, span * 0.01), width = half * 0.5;
+    const corner = (u, v) => pt([w.x + u * c - v * s, w.y + u * s + v * c]);
+    el("polygon", { points: [corner(half, width), corner(-half, width), corner(-half, -width), corner(half, -width)].join(" "), class: "outline" }, g);
+    const k = (r.states[i].speed / peak) * span * 0.15;
+    if (k !== 0) el("line", { x1: w.x, y1: -w.y, x2: w.x + k * c, y2: -(w.y + k * s), class: "arrow", "marker-end": "url(#head)" }, g);
+    const t = el("text", { x: w.x + span * 0.03, y: -w.y - span * 0.03, "font-size": 0.035 * span, class: "label" }, g);
+    t.textContent = `M${i + 1}`;
   });
+}
+
+function renderSwerve(r) {
+  $("swerve-mobility").textContent = r.mobility;
+  [...$("swerve-modules").tBodies[0].rows].forEach((tr, i) => {
+    const s = r.states[i];
+    tr.querySelector(".spin").textContent = fmt(s.speed, 3);
+    tr.querySelector(".angle").textContent = fmt(s.angle_deg, 1);
+  });
+  drawSwerve(r);
   $("swerve-note").textContent = r.within_limit
     ? `peak spin ${fmt(r.peak, 3)} rad/s, within the limit ${fmt(r.limit, 2)} rad/s` +
       (r.scale_to_limit != null ? ` · this twist × ${fmt(r.scale_to_limit, 3)} reaches it` : "")
@@ -440,6 +527,13 @@ function renderSwerve(r) {
     `<tr><th scope="row">top speed [m/s]</th>${part.map((c) => `<td>${c[1]}</td>`).join("")}</tr>`;
   $("swerve-limits").innerHTML = `<p>under the wheel limit: top spin ${f.top_spin.toFixed(3)} rad/s (in place)</p>` +
     `<table class="dirs">${block(cells.slice(0, 4))}${block(cells.slice(4))}</table>`;
+}
+
+async function downloadSwerve() {
+  $("err-swerve").textContent = "";
+  const { ok, payload } = await post("/api/swerve-robot", swerveData());
+  if (!ok) { $("err-swerve").textContent = payload.error ? payload.error.message : "download refused"; return; }
+  saveText(payload, `${($("swerve-name").value.trim() || "swerve").replace(/[^\w.-]+/g, "_")}.yaml`);
 }
 
 // ---------------------------------------------------------------------------------------- drive
@@ -581,6 +675,12 @@ async function upload() {
   catch (exc) { $("upload").value = ""; $("err-files").textContent = exc.message || `upload failed: ${exc}`; return; }
   $("upload").value = "";
   if (!res.ok) { $("err-files").textContent = res.payload.error ? res.payload.error.message : `upload refused (${res.status})`; return; }
+  if (res.payload.swerve_robot) {          // a swerve robot file: the swerve panel's robot
+    $("swerve-preset").value = "";
+    setSwerve(res.payload.swerve_robot);
+    document.body.dataset.uploaded = String(Number(document.body.dataset.uploaded || 0) + 1);
+    return;
+  }
   setRobot(res.payload.robot);
   $("preset").value = "";
   if (res.payload.error) $("err-files").textContent = res.payload.error;
@@ -613,8 +713,18 @@ async function start() {
   state.swervePresets = init.swerve_presets || [];
   const ssel = $("swerve-preset");
   state.swervePresets.forEach((p) => { const o = document.createElement("option"); o.value = p.id; o.textContent = p.label; ssel.appendChild(o); });
-  ssel.addEventListener("change", updateSwerve);
-  for (const id of ["vx", "vy", "omega", "limit"]) $(id).addEventListener("input", () => { if ($("swerve-preset").value) updateSwerve(); });
+  ssel.addEventListener("change", () => {
+    const p = state.swervePresets.find((q) => q.id === ssel.value);
+    if (p) setSwerve(JSON.parse(JSON.stringify(p.robot)));
+  });
+  for (const id of ["vx", "vy", "omega", "limit"]) $(id).addEventListener("input", updateSwerve);
+  $("swerve-modules").addEventListener("input", updateSwerve);
+  $("swerve-name").addEventListener("input", updateSwerve);
+  $("swerve-modules").addEventListener("click", (ev) => {
+    if (ev.target.classList.contains("remove")) { ev.target.closest("tr").remove(); renumberModules(); updateSwerve(); }
+  });
+  $("add-module").addEventListener("click", () => { addModule({ x: 0, y: 0, radius: 0.05 }); updateSwerve(); });
+  $("download-swerve").addEventListener("click", downloadSwerve);
   $("wheels").addEventListener("input", update);
   $("wheels").addEventListener("click", (ev) => {
     if (ev.target.classList.contains("remove")) { ev.target.closest("tr").remove(); renumber(); update(); }
