@@ -30,7 +30,8 @@ from .._checks import show
 )
 @click.option("--max-frames", type=Whole(2, 2000), default=240, show_default=True)
 def animate(scenario_file: str, out_file: str, fps: int, max_frames: int) -> None:
-    """Simulate SCENARIO_FILE and animate the robot, to scale, following its target."""
+    """Simulate SCENARIO_FILE and animate the robot, to scale, following its target (a swerve
+    robot's modules at their angles)."""
     from ..figures.animation import ANIMATION_FORMATS
 
     if Path(out_file).suffix.lower().lstrip(".") not in ANIMATION_FORMATS:
@@ -43,7 +44,7 @@ def animate(scenario_file: str, out_file: str, fps: int, max_frames: int) -> Non
     from ..formats.scenario import load_scenario
     from ..simulation.simulate import time_grid
 
-    scenario = load_scenario(scenario_file)
+    scenario = load_scenario(scenario_file, swerve=True)
     check_output_dir(out_file, file=True)
     check_output_files([out_file], inputs=[scenario_file])
     ext = Path(out_file).suffix.lower().lstrip(".")  # frames' memory, before the run

@@ -78,8 +78,9 @@ def animate_result(
     """Write an animation of ``result`` (a SimulationResult) to ``path`` atomically: a GIF or an
     MP4 (H.264), chosen by the extension.
 
-    The robot (outline, wheels along their drive direction, top rollers marked) follows the
-    pose; the target is drawn with its heading and (for moving targets) its path; a trail shows
+    The robot (outline, wheels along their drive direction, top rollers marked; a swerve run's
+    modules at their angles of the frame, from its ``module_angles``) follows the pose; the
+    target is drawn with its heading and (for moving targets) its path; a trail shows
     the path so far.  Frames play in real time at ``fps`` (see :func:`animation_frames`), at most
     ``max_frames``.  ``progress(k, K)``, if given, is called after each frame.
 
@@ -119,7 +120,12 @@ class _Renderer:
 
         robot = result.robot
         self.outline = robot_outline(robot)
-        self.shapes = wheel_shapes(robot)
+        # a swerve run: each module's wheel drawn at its angle of the frame (no rollers)
+        self.angles = getattr(result, "module_angles", None)
+        self.shapes = [] if self.angles is not None else wheel_shapes(robot)
+        if self.angles is not None:
+            self.centres = np.asarray(robot.positions, dtype=float)
+            self.half = np.asarray(robot.radii, dtype=float)
         self.pose, self.ref, self.t = result.pose, result.reference, result.t
         self.trail = trail
         # 7 in x 80 dpi = 560 px: a multiple of 16, as H.264 encoders want
@@ -144,7 +150,9 @@ class _Renderer:
         # three lines for the whole robot (pieces joined by NaN breaks): few artists per frame
         self.body_pieces = [self.outline, np.array([[0.0, 0.0], [reach / 1.3, 0.0]])]
         self.wheel_pieces = [sh.rect for sh in self.shapes]
-        self.roller_pieces = [seg for sh in self.shapes for seg in sh.rollers]
+        self.roller_pieces = [seg for sh in self.shapes for seg in sh.rollers] or [
+            np.full((1, 2), np.nan)
+        ]
         (self.body,) = ax.plot([], [], color="black", lw=1.5, animated=True)
         (self.wheels,) = ax.plot([], [], color="tab:blue", lw=1.5, animated=True)
         (self.rollers,) = ax.plot([], [], color="tab:orange", lw=1.0, animated=True)
@@ -175,8 +183,23 @@ class _Renderer:
         w, h = self.canvas.get_width_height()
         return int(w), int(h)
 
+    def module_pieces(self, k: int) -> list:
+        """A swerve run's wheels at sample k: a rectangle 2r long along each module's angle
+        and a tick from its centre along it (body frame)."""
+        assert self.angles is not None
+        out = []
+        corners = np.array([(1, 1), (-1, 1), (-1, -1), (1, -1), (1, 1)], dtype=float)
+        for c, h, a in zip(self.centres, self.half, self.angles[k]):
+            ex = np.array([math.cos(a), math.sin(a)])
+            ey = np.array([-ex[1], ex[0]])
+            out.append(c + corners[:, :1] * h * ex + corners[:, 1:] * 0.35 * h * ey)
+            out.append(np.array([c, c + 1.6 * h * ex]))
+        return out
+
     def frame(self, k: int) -> np.ndarray:
         p, r = self.pose[k], self.ref[k]
+        if self.angles is not None:
+            self.wheel_pieces = self.module_pieces(k)
         for line, pieces in (
             (self.body, self.body_pieces),
             (self.wheels, self.wheel_pieces),

@@ -165,8 +165,8 @@ def robot_from_mapping(
             raise (fw / swerve_at / "type").error(
                 "swerve",
                 "a swerve robot; this takes omni/mecanum robots only (swerve robots "
-                "work with omnikin check, ik, fk, limits, physics, simulate, compare, study "
-                "and export wpilib and c)",
+                "work with omnikin check, ik, fk, limits, physics, simulate, compare, study, "
+                "animate and export wpilib and c)",
             )
         return swerve_from_entries(fw, f, entries, name)
     entries = fw.sequence(entries, min_len=3)
