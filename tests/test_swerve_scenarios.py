@@ -336,14 +336,50 @@ def test_omnikin_simulate_logs_a_swerve_run_as_mcap(capsys, tmp_path):
         assert modules[j]["speed"] == res.wheel_speeds[k].tolist()
 
 
-def test_a_ros2_bag_of_a_swerve_run_is_refused_before_the_run(capsys, tmp_path):
+def test_a_ros2_bag_of_a_swerve_run_has_each_module_s_drive_and_steering_joint(capsys, tmp_path):
     pytest.importorskip("rosbags")
+    from rosbags.highlevel import AnyReader
+
+    from omnikin.kinematics.swerve_command import SwerveCommandModel
+
+    bag = tmp_path / "run.bag"
     status, out, err = _run(
-        capsys, "simulate", EIGHT, "--out", tmp_path / "o", "--log", tmp_path / "run.bag"
+        capsys, "simulate", EIGHT, "--out", tmp_path / "o", "--log", bag, "--log-every", "100"
     )
-    assert status == 2 and out == "" and err.count("\n") == 1
-    assert "a swerve robot's run is logged as MCAP (NAME.mcap)" in err
-    assert not (tmp_path / "o").exists() and not (tmp_path / "run.bag").exists()
+    assert status == 0, err
+    res = load_scenario(EIGHT, swerve=True).run()
+    logged = list(range(0, 1600, 100)) + [1599]
+    joints, odom, cmd, static = [], [], [], []
+    with AnyReader([bag / "run.bag.mcap"]) as reader:
+        for conn, _, raw in reader.messages():
+            msg = reader.deserialize(raw, conn.msgtype)
+            {"/joint_states": joints, "/odom": odom, "/cmd_vel": cmd, "/tf_static": static}.get(
+                conn.topic, []
+            ).append(msg)
+    assert len(joints) == len(odom) == len(cmd) == 17
+    names = [f"M{i}_drive" for i in range(1, 5)] + [f"M{i}_steer" for i in range(1, 5)]
+    assert list(joints[0].name) == names
+    for msg, k in zip(joints, logged):
+        np.testing.assert_array_equal(msg.position[4:], res.module_angles[k])  # steering
+        np.testing.assert_array_equal(np.abs(msg.velocity[:4]), res.wheel_speeds[k])  # |spin|
+    for msg, k in zip(odom, logged):
+        p = msg.pose.pose.position
+        assert (p.x, p.y) == (res.pose[k, 0], res.pose[k, 1])
+    twist = SwerveCommandModel(res.robot).body_twist(res.command)
+    for msg, k in zip(cmd, logged):
+        assert (msg.linear.x, msg.linear.y, msg.angular.z) == tuple(twist[k])
+    links = {
+        tf.child_frame_id: (tf.transform.translation.x, tf.transform.translation.y)
+        for tf in static[0].transforms
+    }
+    assert links == {f"M{i + 1}_link": tuple(p) for i, p in enumerate(res.robot.positions.tolist())}
+    # a module pushing forward along where it points spins forward: the drive's sign
+    k = 800
+    pairs = res.command[k].reshape(4, 2)
+    a = res.module_angles[k + 1]
+    along = pairs[:, 0] * np.cos(a) + pairs[:, 1] * np.sin(a)
+    j = logged.index(800)
+    np.testing.assert_array_equal(np.sign(joints[j].velocity[:4]), np.sign(along))
 
 
 def test_without_swerve_support_a_swerve_scenario_is_refused_naming_the_field(capsys, tmp_path):

@@ -134,12 +134,6 @@ def simulate(
         check_output_dir(log_file, "--log", file=True)
         require_mcap()
     scenario = load_scenario(scenario_file, swerve=True)
-    if bag and getattr(scenario.robot, "kind", None) == "swerve":  # before the run
-        raise click.BadParameter(
-            f"{log_file!r}: a swerve robot's run is logged as MCAP (NAME.mcap); the ROS 2 bag "
-            f"writer takes omni/mecanum robots",
-            param_hint="--log",
-        )
     stem = Path(scenario_file).stem
     if stem.endswith(RESERVED_STEMS):  # x.sweep.csv is sweep's output for x.yaml
         raise ConfigError(

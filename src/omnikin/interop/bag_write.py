@@ -22,6 +22,16 @@ topic            type                         what
 ``/cmd_vel``     ``geometry_msgs/msg/Twist``  the commanded body twist G_b†·u (v_x, v_y, ω)
 ================ ============================ =====================================================
 
+For a swerve run (a :class:`~omnikin.kinematics.swerve.SwerveRobot`'s result, with its
+``module_angles`` and ``command``) the joints are each module's drive and steering joint,
+``M1_drive..Mn_drive`` then ``M1_steer..Mn_steer`` (or ``<name>_drive``/``<name>_steer`` for the
+``joint_names``): a drive joint's ``velocity`` is the module's commanded spin |u_i| signed by the
+way the module points after the step, s_i = sign(u_i·(cos a_i, sin a_i))·|u_i| (what its motor
+is asked to turn, flips included), its ``position`` that integrated; a steering joint's
+``position`` is the module angle a_i [rad] before the step and its ``velocity`` the turn to the
+next sample per second.  ``/tf_static`` places ``Mi_link`` at each steering axis (yaw 0: the
+module's angle is its joint), and ``/cmd_vel`` is the command's least-squares body twist.
+
 The robot file is kept in the bag's ``custom_data`` (``omnikin.robot``).
 """
 
@@ -155,7 +165,8 @@ def write_bag(
     world_frame, base_frame, target_frame : str
         Frame ids.
     joint_names : sequence of str, optional
-        The wheel joints in the robot's order; default ``W1..Wn``.
+        The wheel joints in the robot's order; default ``W1..Wn`` (a swerve robot: the module
+        names, default ``M1..Mn``, each with a ``_drive`` and a ``_steer`` joint).
 
     Returns
     -------
@@ -184,10 +195,12 @@ def write_bag(
     [('/cmd_vel', 11), ('/joint_states', 11), ('/odom', 11), ('/tf', 11), ('/tf_static', 1)]
     """
     from ..kinematics.robot import Robot
+    from ..kinematics.swerve import SwerveRobot
     from ..formats.robot_yaml import robot_to_yaml
 
     robot = getattr(result, "robot", None)
-    if not isinstance(robot, Robot):
+    swerve = isinstance(robot, SwerveRobot)
+    if not isinstance(robot, (Robot, SwerveRobot)):
         raise SimulationError("result.robot: must be an omnikin.Robot (a run, not a CSV read back)")
     if storage not in ("mcap", "sqlite3"):
         raise SimulationError(f"storage = {storage!r}: must be 'mcap' or 'sqlite3'")
@@ -203,7 +216,8 @@ def write_bag(
             f"start_time = {start_time!r}: must be a finite time >= 0 [s since 1970]"
         )
     n = robot.n_wheels
-    names = [f"W{i + 1}" for i in range(n)] if joint_names is None else list(joint_names)
+    prefix = "M" if swerve else "W"
+    names = [f"{prefix}{i + 1}" for i in range(n)] if joint_names is None else list(joint_names)
     frames = (world_frame, base_frame, target_frame)
     for name in names + list(frames):
         if not (isinstance(name, str) and name and name.isprintable() and len(name) <= 100):
@@ -221,7 +235,17 @@ def write_bag(
     k = t.size
     if k == 0:
         raise SimulationError("result has no samples to log")
-    for label, values in (("t", t), ("pose", pose), ("reference", ref), ("wheel_speeds", u)):
+    checked = [("t", t), ("pose", pose), ("reference", ref), ("wheel_speeds", u)]
+    if swerve:
+        assert isinstance(robot, SwerveRobot)
+        module_angles = np.asarray(getattr(result, "module_angles", None), dtype=float)
+        command = np.asarray(getattr(result, "command", None), dtype=float)
+        checked += [("module_angles", module_angles), ("command", command)]
+        if module_angles.shape != (k, n) or command.shape != (k, 2 * n):
+            raise SimulationError(
+                "result: a swerve run's module_angles (K, n) and command (K, 2n) are needed"
+            )
+    for label, values in checked:
         if values.shape[:1] != (k,) or not np.all(np.isfinite(values)):
             raise SimulationError(f"result.{label}: must hold {k} finite samples")
     require_rosbags()
@@ -256,9 +280,16 @@ def write_bag(
     if idx[-1] != k - 1:
         idx = np.append(idx, k - 1)
     dt_steps = np.diff(t, append=t[-1])
-    angles = np.vstack([np.zeros(n), np.cumsum(u[:-1] * dt_steps[:-1, None], axis=0)])
     twist = _se2_log_twists(t, pose)
-    cmd = robot.body_twist(u)
+    if swerve:
+        joints, velocity, positions, cmd, links = _swerve_joints(
+            robot, names, t, module_angles, command
+        )
+    else:
+        joints, velocity = names, u
+        positions = np.vstack([np.zeros(n), np.cumsum(u[:-1] * dt_steps[:-1, None], axis=0)])
+        cmd = robot.body_twist(u)
+        links = [(f"{name}_link", w.x, w.y, w.alpha) for name, w in zip(names, robot.wheels)]
     start_ns = int(round(start_time * 1e9))
     zero36 = np.zeros(36)
 
@@ -326,10 +357,7 @@ def write_bag(
             "/tf_static",
             t0,
             TFMessage(
-                transforms=[
-                    transform(t0, base_frame, f"{name}_link", w.x, w.y, w.alpha)
-                    for name, w in zip(names, robot.wheels)
-                ]
+                transforms=[transform(t0, base_frame, link, x, y, yaw) for link, x, y, yaw in links]
             ),
         )
         for i in idx:
@@ -359,9 +387,9 @@ def write_bag(
                 ns,
                 JointState(
                     header=Header(stamp=stamp(ns), frame_id=""),
-                    name=names,
-                    position=np.array(angles[i], dtype=np.float64),
-                    velocity=np.array(u[i], dtype=np.float64),
+                    name=joints,
+                    position=np.array(positions[i], dtype=np.float64),
+                    velocity=np.array(velocity[i], dtype=np.float64),
                     effort=np.zeros(0),
                 ),
             )
@@ -381,3 +409,25 @@ def write_bag(
                 Twist(linear=vec(cmd[i, 0], cmd[i, 1]), angular=vec(0.0, 0.0, cmd[i, 2])),
             )
     return Path(path)
+
+
+def _swerve_joints(robot, names, t, module_angles, command):
+    """A swerve run's joints (module documentation): (joint names, velocities (K, 2n),
+    positions (K, 2n), the command's body twist (K, 3), the module links of /tf_static)."""
+    from ..kinematics.swerve_command import SwerveCommandModel
+
+    k, n = module_angles.shape
+    pairs = command.reshape(k, n, 2)
+    after = np.vstack([module_angles[1:], module_angles[-1:]])  # where each points after
+    along = pairs[..., 0] * np.cos(after) + pairs[..., 1] * np.sin(after)
+    spin = np.sign(along) * np.hypot(pairs[..., 0], pairs[..., 1])
+    dt = np.diff(t)
+    drive = np.vstack([np.zeros(n), np.cumsum(spin[:-1] * dt[:, None], axis=0)])
+    turn = np.remainder(np.diff(module_angles, axis=0) + math.pi, 2 * math.pi) - math.pi
+    steer_rate = np.vstack([turn / dt[:, None], np.zeros((1, n))]) if k > 1 else np.zeros((1, n))
+    joints = [f"{m}_drive" for m in names] + [f"{m}_steer" for m in names]
+    velocity = np.hstack([spin, steer_rate])
+    positions = np.hstack([drive, module_angles])
+    cmd = SwerveCommandModel(robot).body_twist(command)
+    links = [(f"{m}_link", mod.x, mod.y, 0.0) for m, mod in zip(names, robot.modules)]
+    return joints, velocity, positions, cmd, links
