@@ -2,7 +2,8 @@
 -Werror -pedantic``, and under AddressSanitizer + UBSan) and every function — module states
 (body, world), WPILib's per-module flip and omnikin's whole-robot flips (with and without cosine
 compensation), desaturation, least-squares forward kinematics, the residual, the odometry step
-(with and without a gyro) and the exponential law — equals the library on 1000 random inputs
+(with and without a gyro), the exponential and P-I laws, module states about a centre of rotation
+and the steering rate limit — equals the library on 1000 random inputs
 (1e-12 relative in double, 1e-5 in float)."""
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from omnikin.geometry import wrap_angle
 from omnikin.interop.c_export import to_c, write_c
 from omnikin.kinematics.swerve import ModuleStates, SwerveModule, SwerveRobot
 from omnikin.kinematics.swerve_odometry import swerve_odometry_step
-from omnikin.kinematics.swerve_optimise import optimise_modules
+from omnikin.kinematics.swerve_optimise import optimise_modules, steer_towards
 
 #: builds and runs a C compiler
 pytestmark = pytest.mark.slow
@@ -65,11 +66,12 @@ static void put(const T *x, int k) { int i; for (i = 0; i < k; ++i) printf(" %.1
 static void states(T *s, T *a, const T *s0, const T *a0) { int i; for (i = 0; i < N; ++i) { s[i] = s0[i]; a[i] = a0[i]; } }
 int main(void) {
     T twist[3], theta, prev[N], speed[N], angle[N], cur[N], limit, pose[3], dphi[N], heading;
-    T ref[3], rv[3], gain, s[N], a[N], v[3], x, p2[3];
+    T ref[3], rv[3], gain, s[N], a[N], v[3], x, p2[3], centre[2], dt, integral[3], ki;
     int i, c;
     while (get(twist, 3) && get(&theta, 1) && get(prev, N) && get(speed, N) && get(angle, N)
            && get(cur, N) && get(&limit, 1) && get(pose, 3) && get(dphi, N) && get(&heading, 1)
-           && get(ref, 3) && get(rv, 3) && get(&gain, 1)) {
+           && get(ref, 3) && get(rv, 3) && get(&gain, 1) && get(centre, 2) && get(&dt, 1)
+           && get(integral, 3) && get(&ki, 1)) {
         sw_module_states(twist, prev, s, a); put(s, N); put(a, N);
         sw_module_states(twist, NULL, s, a); put(s, N); put(a, N);
         sw_module_states_world(twist, theta, prev, s, a); put(s, N); put(a, N);
@@ -87,13 +89,19 @@ int main(void) {
         for (i = 0; i < 3; ++i) p2[i] = pose[i];
         sw_odometry_step_gyro(p2, dphi, angle, heading); put(p2, 3);
         sw_exponential(pose, ref, rv, gain, prev, s, a); put(s, N); put(a, N);
+        sw_pi(pose, ref, rv, gain, ki, dt, limit, integral, prev, s, a);
+        put(s, N); put(a, N); put(integral, 3);
+        sw_module_states_about(twist, centre, prev, s, a); put(s, N); put(a, N);
+        states(s, a, speed, angle); sw_steer_limit(a, cur, dt); put(a, N);
         printf("\n");
     }
     return 0;
 }
 """
 
-ORDER = "twist theta prev speed angle cur limit pose dphi heading ref rv gain".split()
+ORDER = (
+    "twist theta prev speed angle cur limit pose dphi heading ref rv gain centre dt integral ki"
+).split()
 
 
 def _build(tmp_path, robot, c_type, flags):
@@ -151,6 +159,10 @@ def _inputs(robot, seed, c_type, near_share=0.3):
         "ref": rng.uniform(-5, 5, (CASES, 3)),
         "rv": rng.uniform(-2, 2, (CASES, 3)),
         "gain": rng.uniform(0.1, 5, (CASES, 1)),
+        "centre": rng.uniform(-0.5, 0.5, (CASES, 2)),
+        "dt": rng.choice([0.005, 0.02, 0.5], (CASES, 1)),
+        "integral": rng.uniform(-1, 1, (CASES, 3)),
+        "ki": rng.uniform(0.0, 2.0, (CASES, 1)),
     }
     if c_type == "float":  # the C code sees float inputs: give Python the same
         cols = {k: v.astype(np.float32).astype(float) for k, v in cols.items()}
@@ -191,6 +203,16 @@ def _expected(robot, c):
         v = c["rv"][k] - float(c["gain"][k, 0]) * e
         s = robot.module_states(v, theta=float(pose[2]), previous_angles=prev)
         row += [("speed", s.speeds), ("angle", s.angles)]
+        # the P-I law (Eq.38) with anti-windup on the module spins, its kp = gain
+        integral, dt = c["integral"][k], float(c["dt"][k, 0])
+        v = c["rv"][k] - float(c["gain"][k, 0]) * e + float(c["ki"][k, 0]) * integral
+        s = robot.module_states(v, theta=float(pose[2]), previous_angles=prev)
+        held = float(np.max(s.speeds)) > lim
+        row += [("speed", s.speeds), ("angle", s.angles)]
+        row += [("integral", integral if held else integral - dt * e)]
+        s = robot.module_states(tw, center=c["centre"][k], previous_angles=prev)
+        row += [("speed", s.speeds), ("angle", s.angles)]
+        row += [("angle", steer_towards(cur, st.angles, robot.steering_rate_limits * dt))]
         rows.append(row)
     return rows
 

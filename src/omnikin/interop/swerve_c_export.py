@@ -20,6 +20,9 @@ function                                                                      wh
 ``void P_odometry_step(T pose[3], const T dphi[N], const T angle[N])``          exact SE(2) step (wheel angle increments)
 ``void P_odometry_step_gyro(T pose[3], const T dphi[N], const T angle[N], T heading)``  the heading from a gyro
 ``void P_exponential(pose, ref, ref_vel, gain, previous, speed, angle)``       the paper's law (Eq.36) as module states
+``void P_pi(pose, ref, ref_vel, kp, ki, dt, limit, integral, previous, ...)``  the P-I law (Eq.38), anti-windup on the spins
+``void P_module_states_about(twist, centre, previous, speed, angle)``         module states about a centre of rotation
+``void P_steer_limit(T angle[N], const T current[N], T dt)``                  each module turned at most its rate·dt
 ============================================================================  =====================================
 
 Module states follow :meth:`~omnikin.kinematics.swerve.SwerveRobot.module_states`: a module whose
@@ -140,6 +143,9 @@ extern "C" {{
 #define {N} {robot.n_modules}
 #define {p.upper()}_N_WHEELS {N}
 
+/* Each module's steering rate limit [rad/s] (-1: none), M1 first. */
+extern const {t} {p}_STEERING_RATE[{N}];
+
 /* Module states for a body twist (v_x, v_y, omega): speed = |w_i| / r_i >= 0 [rad/s] and
  * angle = atan2 of the contact velocity w_i = (v_x - omega y_i, v_y + omega x_i) [rad].  A
  * module whose contact moves slower than 1e-6 m/s gets speed 0 and keeps previous[i] [rad]
@@ -196,6 +202,27 @@ void {p}_odometry_step_gyro({t} pose[3], const {t} dphi[{N}], const {t} angle[{N
 void {p}_exponential(const {t} pose[3], const {t} ref[3], const {t} ref_vel[3], {t} gain,
                      const {t} previous[{N}], {t} speed[{N}], {t} angle[{N}]);
 
+/* The paper's P-I law (Eq.38) as module states: the world velocity
+ * ref_vel - kp * e + ki * integral (e = pose - ref, heading error wrapped) through
+ * {p}_module_states_world (previous as there); then, unless a module's spin exceeds limit
+ * (anti-windup; limit <= 0: no limit), integral -= dt * e.  integral[3] is the law's memory:
+ * zero it at the start.  kp [1/s], ki [1/s^2], dt [s]. */
+void {p}_pi(const {t} pose[3], const {t} ref[3], const {t} ref_vel[3], {t} kp, {t} ki,
+            {t} dt, {t} limit, {t} integral[3], const {t} previous[{N}], {t} speed[{N}],
+            {t} angle[{N}]);
+
+/* Module states for a body twist about a centre of rotation centre = (c_x, c_y) [m] in the
+ * body frame (WPILib's centerOfRotation): (v_x, v_y) is that point's velocity and omega turns
+ * the robot about it, w_i = (v_x - omega (y_i - c_y), v_y + omega (x_i - c_x)).  Rest and
+ * previous as {p}_module_states. */
+void {p}_module_states_about(const {t} twist[3], const {t} centre[2], const {t} previous[{N}],
+                             {t} speed[{N}], {t} angle[{N}]);
+
+/* Each module's steering over one step of dt [s], in place: from current[i] it turns the short
+ * way towards angle[i] by at most its steering rate limit * dt ({p}_STEERING_RATE; a module
+ * without a limit gets there at once); angle in (-pi, pi]. */
+void {p}_steer_limit({t} angle[{N}], const {t} current[{N}], {t} dt);
+
 #ifdef __cplusplus
 }}
 #endif
@@ -218,6 +245,9 @@ def _source(robot: SwerveRobot, t: str, p: str) -> str:
     xs = ", ".join(L(v) for v in pos[:, 0])
     ys = ", ".join(L(v) for v in pos[:, 1])
     rs = ", ".join(L(v) for v in radii)
+    rates = ", ".join(
+        L(-1.0 if m.steering_rate_limit is None else m.steering_rate_limit) for m in robot.modules
+    )
     fk = "\n".join(
         f"    twist[{r}] = " + " + ".join(f"{L(ap[r, j])} * w[{j}]" for j in range(2 * n)) + ";"
         for r in range(3)
@@ -240,6 +270,7 @@ def _source(robot: SwerveRobot, t: str, p: str) -> str:
 static const {t} {p}_X[{N}] = {{{xs}}};
 static const {t} {p}_Y[{N}] = {{{ys}}};
 static const {t} {p}_R[{N}] = {{{rs}}};
+const {t} {p}_STEERING_RATE[{N}] = {{{rates}}};
 
 {t} {p}_wrap({t} angle)
 {{
@@ -490,6 +521,57 @@ void {p}_exponential(const {t} pose[3], const {t} ref[3], const {t} ref_vel[3], 
     v[1] = ref_vel[1] - gain * (pose[1] - ref[1]);
     v[2] = ref_vel[2] - gain * {p}_wrap(pose[2] - ref[2]);
     {p}_module_states_world(v, pose[2], previous, speed, angle);
+}}
+
+void {p}_pi(const {t} pose[3], const {t} ref[3], const {t} ref_vel[3], {t} kp, {t} ki,
+            {t} dt, {t} limit, {t} integral[3], const {t} previous[{N}], {t} speed[{N}],
+            {t} angle[{N}])
+{{
+    {t} e[3], v[3], peak = {zero};
+    int i;
+    e[0] = pose[0] - ref[0];
+    e[1] = pose[1] - ref[1];
+    e[2] = {p}_wrap(pose[2] - ref[2]);
+    for (i = 0; i < 3; ++i) v[i] = ref_vel[i] - kp * e[i] + ki * integral[i];
+    {p}_module_states_world(v, pose[2], previous, speed, angle);
+    for (i = 0; i < {N}; ++i) {{
+        if (speed[i] > peak) peak = speed[i];
+    }}
+    if (!(limit > {zero} && peak > limit)) {{
+        for (i = 0; i < 3; ++i) integral[i] = integral[i] - dt * e[i];
+    }}
+}}
+
+void {p}_module_states_about(const {t} twist[3], const {t} centre[2], const {t} previous[{N}],
+                             {t} speed[{N}], {t} angle[{N}])
+{{
+    int i;
+    for (i = 0; i < {N}; ++i) {{
+        const {t} wx = twist[0] - twist[2] * ({p}_Y[i] - centre[1]);
+        const {t} wy = twist[1] + twist[2] * ({p}_X[i] - centre[0]);
+        const {t} v = {m['hypot']}(wx, wy);
+        if (v > {rest}) {{
+            angle[i] = {p}_wrap({m['atan2']}(wy, wx));
+        }} else {{
+            angle[i] = previous ? {p}_wrap(previous[i]) : {zero};
+        }}
+        speed[i] = v / {p}_R[i];
+    }}
+}}
+
+void {p}_steer_limit({t} angle[{N}], const {t} current[{N}], {t} dt)
+{{
+    int i;
+    for (i = 0; i < {N}; ++i) {{
+        const {t} cur = {p}_wrap(current[i]);
+        {t} d = {p}_wrap(angle[i] - cur);
+        if ({p}_STEERING_RATE[i] >= {zero}) {{
+            const {t} most = {p}_STEERING_RATE[i] * dt;
+            if (d > most) d = most;
+            if (d < -most) d = -most;
+        }}
+        angle[i] = {p}_wrap(cur + d);
+    }}
 }}
 """
 

@@ -42,7 +42,7 @@ from .._checks import finite_array, show
 from ..errors import GeometryError
 from .swerve import REST_SPEED, ModuleStates, SwerveRobot, _wrap
 
-__all__ = ["METHODS", "optimise_modules", "split_cost", "steering_turns"]
+__all__ = ["METHODS", "optimise_modules", "split_cost", "steering_turns", "steer_towards"]
 
 #: ``"robot"``: joint choice (this module); ``"module"``: WPILib's per-module rule.
 METHODS = ("robot", "module")
@@ -51,6 +51,20 @@ METHODS = ("robot", "module")
 def steering_turns(current_angles, target_angles) -> np.ndarray:
     """δ = wrap(target − current) ∈ (−π, π]: the shortest turn from each current angle."""
     return _wrap(np.asarray(target_angles, dtype=float) - np.asarray(current_angles, dtype=float))
+
+
+def steer_towards(current_angles, target_angles, max_turn) -> np.ndarray:
+    """Where each module points after one step of its steering: it turns the short way towards
+    its target by at most ``max_turn`` [rad] (ρ_i·dt; ``inf``: there at once), the result in
+    (−π, π] — the ideal swerve plant's steering
+    (:class:`~omnikin.simulation.swerve_plant.SwervePlant`).
+
+    >>> steer_towards([0.0, 3.0], [1.0, -3.0], [0.25, 1.0]).round(6).tolist()  # across ±π
+    [0.25, -3.0]
+    """
+    cur = np.asarray(current_angles, dtype=float)
+    step = np.clip(steering_turns(cur, target_angles), -np.asarray(max_turn), np.asarray(max_turn))
+    return _wrap(cur + step)
 
 
 def split_cost(turns) -> float:
