@@ -80,3 +80,74 @@ def test_what_is_not_a_swerve_module_is_refused(kwargs, message):
 def test_one_module_is_refused():
     with pytest.raises(ConfigError, match=r"1 drive joints given; a swerve robot needs at least 2"):
         swerve_from_urdf(_urdf(), ["fl_drive"])
+
+
+def _cli(capsys, *args):
+    from omnikin.cli import main
+
+    status = main([str(a) for a in args])
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def test_import_urdf_swerve_writes_the_robot_file(capsys, tmp_path):
+    urdf = tmp_path / "square.urdf"
+    urdf.write_text(_urdf(yaw=math.pi / 2))
+    out = tmp_path / "square.yaml"
+    drives = ",".join(f"{n}_drive" for n in NAMES)
+    status, text, err = _cli(
+        capsys, "import-urdf", urdf, "--swerve", "--wheels", drives, "--out", out
+    )
+    assert status == 0, err
+    back = load_robot(out, swerve=True)
+    assert back.positions.tolist() == SQUARE.positions.tolist()
+    assert back.radii.tolist() == SQUARE.radii.tolist()
+    assert back.steering_rate_limits.tolist() == [12.0] * 4
+    lines = text.splitlines()
+    assert lines[0] == f"read {urdf}: 4 swerve modules below 'base_link'"
+    assert lines[1] == (
+        "  M1 fl_drive (steered by fl_steer): x = 0.29 m, y = 0.29 m, r = 0.0508 m, steering "
+        "rate limit 12 rad/s; module angle = 90 deg + fl_steer"
+    )
+    assert "omnidirectional once the modules are steered" in lines[5]
+    assert "# module angle [deg] = offset + sign * steering joint: M1 90 +" in out.read_text()
+
+
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (["--beta-deg", "0"], "--swerve modules have standard wheels: no --beta-deg or --mecanum"),
+        (["--mecanum"], "--swerve modules have standard wheels"),
+    ],
+)
+def test_import_urdf_swerve_refuses_roller_options(capsys, tmp_path, extra, message):
+    urdf = tmp_path / "square.urdf"
+    urdf.write_text(_urdf())
+    out = tmp_path / "square.yaml"
+    status, _, err = _cli(
+        capsys,
+        "import-urdf",
+        urdf,
+        "--swerve",
+        "--wheels",
+        "fl_drive,fr_drive",
+        *extra,
+        "--out",
+        out,
+    )
+    assert status == 2 and message in err and not out.exists()
+
+
+def test_import_urdf_swerve_names_a_castor_and_writes_nothing(capsys, tmp_path):
+    urdf = tmp_path / "castor.urdf"
+    urdf.write_text(_urdf(castor=0.03))
+    out = tmp_path / "castor.yaml"
+    drives = ",".join(f"{n}_drive" for n in NAMES)
+    status, text, err = _cli(
+        capsys, "import-urdf", urdf, "--swerve", "--wheels", drives, "--out", out
+    )
+    assert status == 2 and text == "" and not out.exists()
+    assert err == (
+        f"omnikin: error: {urdf}: steering joint 'fl_steer': its axis passes 0.03 m from drive "
+        f"joint 'fl_drive' (a castor offset, which omnikin's swerve model does not include)\n"
+    )

@@ -1,5 +1,5 @@
-"""``omnikin import-urdf ROBOT.urdf --wheels J1,J2,... (--beta-deg B | --mecanum) --out FILE``: a
-robot file from a URDF (or xacro) file."""
+"""``omnikin import-urdf ROBOT.urdf --wheels J1,J2,... (--beta-deg B | --mecanum | --swerve) --out
+FILE``: a robot file from a URDF (or xacro) file."""
 
 from __future__ import annotations
 
@@ -60,6 +60,12 @@ def numbers(text: str, option: str, *, positive: bool = False) -> list[float]:
     help="Mecanum X pattern: beta = -45 deg where x*y > 0, +45 deg where x*y < 0.",
 )
 @click.option(
+    "--swerve",
+    is_flag=True,
+    help="A swerve robot: --wheels names the drive joints, each below a steering joint "
+    "about a vertical axis through its wheel (its <limit velocity> is the steering rate limit).",
+)
+@click.option(
     "--radius",
     default=None,
     help="Wheel radius [m], one or one per wheel (default: the collision geometry).",
@@ -83,7 +89,17 @@ def numbers(text: str, option: str, *, positive: bool = False) -> list[float]:
     "--out", required=True, type=click.Path(dir_okay=False), help="Robot file (YAML) to write."
 )
 def import_urdf(
-    urdf_file, wheels, beta_deg, mecanum, radius, base_link, name, trust_xacro, xacro_args, out
+    urdf_file,
+    wheels,
+    beta_deg,
+    mecanum,
+    swerve,
+    radius,
+    base_link,
+    name,
+    trust_xacro,
+    xacro_args,
+    out,
 ) -> None:
     """Make a robot file from URDF_FILE (a .urdf, or a .xacro / .urdf.xacro file).
 
@@ -94,7 +110,8 @@ def import_urdf(
     Wheel positions come from the joint origins composed down from the base link, drive
     directions from the joint axes (the wheel rolls along axis x z), radii from the wheel links'
     collision cylinders or spheres. The roller angle beta is not in URDF: give --beta-deg or
-    --mecanum.
+    --mecanum. With --swerve, --wheels names the drive joints of swerve modules (a steering
+    joint above each, no castor offset).
     """
     xargs = {}
     for item in xacro_args:
@@ -111,6 +128,15 @@ def import_urdf(
             f"{', '.join(candidates) or 'none'}"
         )
     joints = split_list(wheels, "--wheels")
+    if swerve and (mecanum or beta_deg is not None):
+        raise click.UsageError("--swerve modules have standard wheels: no --beta-deg or --mecanum")
+    radii = None
+    if radius is not None:
+        values = numbers(radius, "--radius", positive=True)
+        radii = values[0] if len(values) == 1 else values
+    if swerve:
+        _import_swerve(urdf_file, joints, radii, base_link, name, xacro_options, Path(out))
+        return
     if mecanum and beta_deg is not None:
         raise click.UsageError("give --beta-deg or --mecanum, not both")
     if not mecanum and beta_deg is None:
@@ -122,10 +148,6 @@ def import_urdf(
     if beta_deg is not None:
         values = [math.radians(b) for b in numbers(beta_deg, "--beta-deg")]
         beta = values[0] if len(values) == 1 else values
-    radii = None
-    if radius is not None:
-        values = numbers(radius, "--radius", positive=True)
-        radii = values[0] if len(values) == 1 else values
     out_path = Path(out)
     check_output_dir(out_path, "--out", file=True)
     check_output_files([out_path], inputs=[urdf_file])
@@ -162,6 +184,45 @@ def import_urdf(
         f"robot from {urdf_file}{how}, base link {read.base_link}, by omnikin import-urdf",
         "wheel joints: " + ", ".join(f"W{i + 1} = {j}" for i, j in enumerate(read.joint_names)),
         f"beta is not in URDF; used {used}",
+    ]
+    write_robot_yaml(robot, out_path, comments)
+    echo(f"wrote {out_path}")
+
+
+def _import_swerve(urdf_file, joints, radii, base_link, name, xacro_options, out_path) -> None:
+    """``--swerve``: the swerve robot file of ``urdf_file``'s modules (drive joints ``joints``)."""
+    from ..interop.urdf import swerve_from_urdf
+
+    check_output_dir(out_path, "--out", file=True)
+    check_output_files([out_path], inputs=[urdf_file])
+    read = swerve_from_urdf(
+        urdf_file, joints, radius=radii, base_link=base_link, name=name, **xacro_options
+    )
+    check_output_files([out_path], inputs=[urdf_file])  # never over what was read
+    robot = read.robot
+    echo(f"read {urdf_file}: {robot.n_modules} swerve modules below {read.base_link!r}")
+    for i, (m, drive, steer, off, sign) in enumerate(
+        zip(robot.modules, read.drive_joints, read.steer_joints, read.angle_offset, read.steer_sign)
+    ):
+        rate = "none" if m.steering_rate_limit is None else f"{m.steering_rate_limit:.6g} rad/s"
+        echo(
+            f"  M{i + 1} {drive} (steered by {steer}): x = {m.x:.6g} m, y = {m.y:.6g} m, "
+            f"r = {m.radius:.6g} m, steering rate limit {rate}; module angle = "
+            f"{math.degrees(off):.6g} deg {'+' if sign > 0 else '-'} {steer}"
+        )
+    echo(f"mobility: {robot.mobility.describe()}")
+    comments = [
+        f"swerve robot from {urdf_file}, base link {read.base_link}, by omnikin import-urdf",
+        "modules: "
+        + ", ".join(
+            f"M{i + 1} = {d} (steer {s})"
+            for i, (d, s) in enumerate(zip(read.drive_joints, read.steer_joints))
+        ),
+        "module angle [deg] = offset + sign * steering joint: "
+        + ", ".join(
+            f"M{i + 1} {math.degrees(o):.6g} {'+' if g > 0 else '-'}"
+            for i, (o, g) in enumerate(zip(read.angle_offset, read.steer_sign))
+        ),
     ]
     write_robot_yaml(robot, out_path, comments)
     echo(f"wrote {out_path}")

@@ -809,13 +809,17 @@ def swerve_from_urdf(
     base_link: str | None = None,
     name: str | None = None,
     max_bytes: int = MAX_URDF_BYTES,
+    xacro: bool | None = None,
+    trust: bool = False,
+    xacro_args=None,
 ) -> UrdfSwerveImport:
     """Read a swerve robot: each drive joint (horizontal spin axis) hangs from a steering joint
     (``continuous`` or ``revolute`` about a vertical axis through the same point: no castor).
 
     The module's position is the drive joint's origin in the base frame; the radius its link's
     collision cylinder or centred sphere (or ``radius``); the steering rate limit the steering
-    joint's ``<limit velocity>`` when given.
+    joint's ``<limit velocity>`` when given.  ``xacro``, ``trust`` and ``xacro_args`` as for
+    :func:`read_urdf` (a ``.xacro`` file is expanded by omnikin's whitelist expander).
 
     Raises
     ------
@@ -828,7 +832,7 @@ def swerve_from_urdf(
     """
     from ..kinematics.swerve import SwerveModule, SwerveRobot
 
-    tree, _ = _load_tree(path_or_text, max_bytes)
+    tree, _ = _load_tree(path_or_text, max_bytes, xacro, trust, xacro_args)
     source = tree.source
     joints = None if isinstance(drive_joints, (str, bytes)) else list(drive_joints)
     if joints is None or not all(isinstance(j, str) for j in joints):
