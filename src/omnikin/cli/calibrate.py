@@ -116,6 +116,7 @@ def calibrate(
     from ..formats.logs import read_log
     from ..formats.robot_file import load_robot_file
     from ..formats.robot_yaml import robot_to_yaml
+    from ..kinematics.robot import Robot
 
     kinds = parse_fit(fit_text)
     check_output_dir(out_file, "--out", file=True)
@@ -124,6 +125,7 @@ def calibrate(
         check_output_dir(report_dir, "--report")
     spec = load_robot_file(robot_file)
     robot = spec.robot
+    assert isinstance(robot, Robot)  # read without swerve: a swerve robot file is refused
     cpr = (
         scalar_or_list(cpr_text, "--counts-per-revolution")
         if cpr_text

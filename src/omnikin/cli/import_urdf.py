@@ -192,6 +192,7 @@ def import_urdf(
 def _import_swerve(urdf_file, joints, radii, base_link, name, xacro_options, out_path) -> None:
     """``--swerve``: the swerve robot file of ``urdf_file``'s modules (drive joints ``joints``)."""
     from ..interop.urdf import swerve_from_urdf
+    from ..kinematics.swerve import SwerveRobot
 
     check_output_dir(out_path, "--out", file=True)
     check_output_files([out_path], inputs=[urdf_file])
@@ -200,6 +201,7 @@ def _import_swerve(urdf_file, joints, radii, base_link, name, xacro_options, out
     )
     check_output_files([out_path], inputs=[urdf_file])  # never over what was read
     robot = read.robot
+    assert isinstance(robot, SwerveRobot)
     echo(f"read {urdf_file}: {robot.n_modules} swerve modules below {read.base_link!r}")
     for i, (m, drive, steer, off, sign) in enumerate(
         zip(robot.modules, read.drive_joints, read.steer_joints, read.angle_offset, read.steer_sign)

@@ -61,7 +61,8 @@ def odometry(
     no_figures: bool,
 ) -> None:
     """Dead-reckon each LOG with ROBOT_FILE from its first ground-truth pose (exact SE(2) steps,
-    the whole log at once) and compare with the truth.  Prints a table; writes per log a CSV
+    the whole log at once) and compare with the truth (a swerve robot: its logs carry each
+    module's angle, steer_1 .. steer_n, beside its drive wheel's angle_1 .. angle_n).  Prints a table; writes per log a CSV
     (estimate beside truth, errors) and a figure, and DIR/odometry.json with
     final_position_error [m], final_heading_error [rad], max_position_error [m] and
     path_length [m] per log."""
@@ -72,7 +73,7 @@ def odometry(
 
     out = check_output_dir(out_dir)
     stems = _stems(logs)
-    spec = load_robot_file(robot_file)
+    spec = load_robot_file(robot_file, swerve=True)
     cpr = (
         scalar_or_list(cpr_text, "--counts-per-revolution")
         if cpr_text
@@ -115,7 +116,8 @@ def odometry(
                 fig.savefig(temps[k], format="png", dpi=90)
                 k += 1
         Path(temps[k]).write_text(json_text(report), encoding="utf-8")
-    echo(f"robot: {robot.name or robot_file} ({robot.n_wheels} wheels), heading from the {heading}")
+    what = "swerve modules" if getattr(robot, "kind", None) == "swerve" else "wheels"
+    echo(f"robot: {robot.name or robot_file} ({robot.n_wheels} {what}), heading from the {heading}")
     echo(
         f"{'log':<28} {'samples':>8} {'path [m]':>9} {'final [m]':>10} "
         f"{'final [deg]':>11} {'max [m]':>8}"

@@ -28,6 +28,11 @@ Columns (any order; names exact, lower case):
     each wheel's motors were commanded, held from the sample's time to the next, and the
     wheel's measured motor current [A] (summed over its motors, signed as its speed): what
     ``omnikin sysid`` fits k_S, k_V, k_A from; each family for every wheel or for none.
+``steer_1 … steer_n``
+    A swerve robot's module angles [rad] (its absolute steering encoders), counter-clockwise
+    from the body x axis; ``angle_i`` is then module i's drive wheel, positive when it rolls
+    its contact along the module's direction.  What ``omnikin odometry`` dead-reckons a swerve
+    robot from.
 
 Rows are counted from 1 at the first sample (the header is not a row; blank lines are skipped
 and not counted).  Every cell is a decimal number; NaN and infinities are refused.  Reading is
@@ -85,8 +90,13 @@ MAX_LOG_WHEELS = 64
 TRUTH_COLUMNS = ("x_true", "y_true", "theta_true")
 GYRO_COLUMNS = ("gyro_theta", "gyro_rate")
 #: Optional per-wheel columns <name>_1 .. <name>_n → WheelLog field.
-WHEEL_EXTRA = {"speed": "speeds", "voltage": "voltages", "current": "currents"}
-_EXTRA_COLUMN = re.compile(r"^(speed|voltage|current)_([1-9][0-9]{0,2})$")
+WHEEL_EXTRA = {
+    "speed": "speeds",
+    "voltage": "voltages",
+    "current": "currents",
+    "steer": "steering",
+}
+_EXTRA_COLUMN = re.compile(r"^(speed|voltage|current|steer)_([1-9][0-9]{0,2})$")
 _WHEEL_COLUMN = re.compile(r"^(angle|count)_([1-9][0-9]{0,2})$")
 _CONVERT = re.compile(r"at row (\d+), column (\d+)")
 _CHANGED = re.compile(r"changed from (\d+) to (\d+) at row (\d+)")
@@ -131,6 +141,8 @@ class WheelLog:
     currents : array_like, shape (N, n), optional
         Measured motor current of each wheel [A], the sum over the wheel's motors, signed as the
         wheel's speed (``current_<i>``).
+    steering : array_like, shape (N, n), optional
+        A swerve robot's module angles [rad] (``steer_<i>``).
     source : str
         Where the log came from (a file name), for messages.
 
@@ -156,6 +168,7 @@ class WheelLog:
     speeds: np.ndarray | None = None
     voltages: np.ndarray | None = None
     currents: np.ndarray | None = None
+    steering: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         src = printable(self.source)
@@ -269,12 +282,21 @@ class WheelLog:
             speeds=None if self.speeds is None else self.speeds[sl],
             voltages=None if self.voltages is None else self.voltages[sl],
             currents=None if self.currents is None else self.currents[sl],
+            steering=None if self.steering is None else self.steering[sl],
         )
 
     def __repr__(self) -> str:
         extra = [
             name
-            for name in ("truth", "gyro_theta", "gyro_rate", "speeds", "voltages", "currents")
+            for name in (
+                "truth",
+                "gyro_theta",
+                "gyro_rate",
+                "speeds",
+                "voltages",
+                "currents",
+                "steering",
+            )
             if getattr(self, name) is not None
         ]
         return (
@@ -327,7 +349,7 @@ def _header(source: str, line: str, n_wheels: int | None) -> tuple[list[str], st
     kinds: set[str] = set()
     wheel_idx: list[int] = []
     allowed = ("t", "angle_<i>", "count_<i>") + TRUTH_COLUMNS + GYRO_COLUMNS
-    allowed += ("speed_<i>", "voltage_<i>", "current_<i>")
+    allowed += ("speed_<i>", "voltage_<i>", "current_<i>", "steer_<i>")
     extra: dict[str, list[int]] = {}
     for j, name in enumerate(cols):
         # a column is named by its position: a header is a file's contents, never echoed

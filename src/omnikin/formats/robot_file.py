@@ -166,7 +166,7 @@ def robot_from_mapping(
                 "swerve",
                 "a swerve robot; this takes omni/mecanum robots only (swerve robots "
                 "work with omnikin check, ik, fk, limits, physics, simulate, compare, study, "
-                "animate and export wpilib and c)",
+                "animate, odometry and export wpilib and c)",
             )
         return swerve_from_entries(fw, f, entries, name)
     entries = fw.sequence(entries, min_len=3)
@@ -240,16 +240,17 @@ def tracker_from_mapping(data, source: str = "<robot>") -> tuple[float, float, f
 class RobotFile(NamedTuple):
     """A robot file's robot and the extra keys the log tools read."""
 
-    robot: Robot
+    robot: Robot | SwerveRobot
     counts_per_revolution: float | tuple | None
     tracker: tuple[float, float, float]
 
 
-def load_robot_file(path) -> RobotFile:
-    """Read a robot file once: the robot, its ``counts_per_revolution`` and its ``tracker``."""
+def load_robot_file(path, *, swerve: bool = False) -> RobotFile:
+    """Read a robot file once: the robot, its ``counts_per_revolution`` and its ``tracker``
+    (``swerve=True``: a robot of swerve modules is a :class:`~omnikin.kinematics.swerve.SwerveRobot`)."""
     data = read_yaml(path)
     source = str(Path(path))
-    robot = robot_from_mapping(data, source)
+    robot = robot_from_mapping(data, source, swerve=swerve)
     return RobotFile(
         robot,
         counts_per_revolution_from_mapping(data, source, robot.n_wheels),

@@ -38,6 +38,7 @@ from .robot import Robot
 
 __all__ = [
     "dead_reckon",
+    "swerve_dead_reckon",
     "replay",
     "Replay",
     "tracker_to_body",
@@ -109,6 +110,67 @@ def dead_reckon(robot: Robot, angles, pose0=(0.0, 0.0, 0.0), *, heading=None, ps
     return _integrate(p0, twists), twists.T, residuals.T
 
 
+def swerve_dead_reckon(robot, angles, steering, pose0=(0.0, 0.0, 0.0), *, heading=None):
+    """:func:`dead_reckon` for a swerve robot: each interval's module displacements
+    Δd_i·(cos a_i, sin a_i), Δd_i = r_i·Δφ_i (the drive wheel's angle increment) and a_i the
+    module angle at the *end* of the interval (as WPILib's ``SwerveDriveOdometry`` and
+    :func:`~omnikin.kinematics.swerve_odometry.swerve_odometry_step` take it), their
+    least-squares body twist increment A†·w, integrated exactly on SE(2) — a loop of
+    ``swerve_odometry_step`` over the samples, to rounding, without a Python call per sample.
+
+    Parameters
+    ----------
+    robot : SwerveRobot
+    angles : array_like, shape (N, n)
+        Cumulative drive wheel angles [rad], positive rolling along the module's direction.
+    steering : array_like, shape (N, n)
+        Module angles [rad] at every sample.
+    pose0, heading
+        As for :func:`dead_reckon`.
+
+    Returns
+    -------
+    poses (N, 3), twists (N − 1, 3), residuals (N − 1, n): each module's displacement that no
+    rigid motion explains, |w_i − (A·A†·w)_i| [m].
+
+    Examples
+    --------
+    >>> from omnikin.kinematics.swerve import SwerveRobot
+    >>> robot = SwerveRobot.square(0.3, radius=0.05)
+    >>> phi = np.outer(np.arange(3), [20.0] * 4)          # 1 m per interval ...
+    >>> steer = np.full((3, 4), np.pi / 2)                 # ... to the left
+    >>> swerve_dead_reckon(robot, phi, steer)[0].round(12) + 0.0
+    array([[0., 0., 0.],
+           [0., 1., 0.],
+           [0., 2., 0.]])
+    """
+    from .swerve import SwerveRobot
+
+    if not isinstance(robot, SwerveRobot):
+        raise GeometryError(f"robot = {show(robot)}: must be an omnikin SwerveRobot")
+    n = robot.n_modules
+    phi = finite_array("angles", angles, n, "module of the robot")
+    a = finite_array("steering", steering, n, "module of the robot")
+    if phi.ndim != 2 or phi.shape[0] < 1 or a.shape != phi.shape:
+        raise GeometryError(
+            f"angles has shape {phi.shape}, steering {a.shape}: expected both (N, {n})"
+        )
+    p0 = finite_array("pose0", pose0, 3, "coordinate (x, y, θ)")
+    if p0.shape != (3,):
+        raise GeometryError(f"pose0 has shape {p0.shape}: expected (3,)")
+    d = np.diff(phi, axis=0) * robot.radii  # Δd_k [m], (N − 1, n)
+    end = a[1:]
+    w = np.stack([d * np.cos(end), d * np.sin(end)], axis=-1).reshape(d.shape[0], 2 * n)
+    twists = robot.velocity_pseudo_inverse @ w.T  # (3, N − 1)
+    left = (w - (robot.velocity_matrix @ twists).T).reshape(-1, n, 2)
+    if heading is not None:
+        h = finite_array("heading", heading, None, "sample", axis=0)
+        if h.shape != (phi.shape[0],):
+            raise GeometryError(f"heading has shape {h.shape}: expected ({phi.shape[0]},)")
+        twists[2] = wrap_angle(np.diff(np.concatenate([p0[2:3], h[1:]])))
+    return _integrate(p0, twists), twists.T, np.hypot(left[..., 0], left[..., 1])
+
+
 def _integrate(p0: np.ndarray, twists: np.ndarray) -> np.ndarray:
     """Poses after the body increments ``twists`` (3, N − 1) from ``p0``: the SE(2) steps in
     closed form (:func:`omnikin.geometry.se2_exp`, the function the loop uses)."""
@@ -173,7 +235,8 @@ class Replay:
     t : (N,) [s]
     estimate : (N, 3) world pose estimate of the tracked frame [m, m, rad]
     truth : (N, 3) or None, the log's ground truth
-    twists : (N − 1, 3) body twist increments; residuals : (N − 1, n) LS residuals [rad]
+    twists : (N − 1, 3) body twist increments; residuals : (N − 1, n) LS residuals [rad] (a
+    swerve robot's: each module's unexplained displacement [m])
     source : str
     """
 
@@ -258,16 +321,17 @@ def heading_of(log, heading: str, tracker: np.ndarray) -> np.ndarray | None:
 
 
 def replay(
-    robot: Robot, log, *, tracker=(0.0, 0.0, 0.0), heading: str = "wheels", start=None
+    robot, log, *, tracker=(0.0, 0.0, 0.0), heading: str = "wheels", start=None
 ) -> Replay:
     """Dead-reckon ``log`` (a :class:`~omnikin.formats.logs.WheelLog`) from its first
     ground-truth pose.
 
     Parameters
     ----------
-    robot : Robot
+    robot : Robot or SwerveRobot
     log : WheelLog
-        Its wheel columns must match the robot's wheels.
+        Its wheel columns must match the robot's wheels (a swerve robot: drive wheel angles
+        and the module angles ``steer_<i>``, :func:`swerve_dead_reckon`).
     tracker : (x, y, θ)
         The tracked frame's pose in the body frame [m, m, rad] (see the module docstring).
     heading : {"wheels", "gyro", "truth"}
@@ -293,6 +357,14 @@ def replay(
     if heading not in HEADINGS:
         raise ConfigError(f"heading = {show(heading)}: expected one of {', '.join(HEADINGS)}")
     log.require_wheels(robot.n_wheels)
+    from .swerve import SwerveRobot
+
+    swerve = isinstance(robot, SwerveRobot)
+    if swerve and log.steering is None:
+        raise ConfigError(
+            f"{log.source}: no module angle columns (steer_1 .. steer_{robot.n_wheels}): a "
+            f"swerve robot's odometry needs each module's angle beside its drive wheel's"
+        )
     x = _tracker(tracker)
     if start is None:
         start = log.truth[0] if log.truth is not None else (0.0, 0.0, 0.0)
@@ -301,7 +373,12 @@ def replay(
     h = heading_of(log, heading, x)
     if h is not None and heading == "gyro":
         h = h - h[0] + body0[2]
-    poses, twists, residuals = dead_reckon(robot, log.angles, body0, heading=h)
+    if swerve:
+        poses, twists, residuals = swerve_dead_reckon(
+            robot, log.angles, log.steering, body0, heading=h
+        )
+    else:
+        poses, twists, residuals = dead_reckon(robot, log.angles, body0, heading=h)
     est = body_to_tracker(poses, x)
     return Replay(
         t=log.t,
