@@ -320,9 +320,7 @@ def heading_of(log, heading: str, tracker: np.ndarray) -> np.ndarray | None:
     return g
 
 
-def replay(
-    robot, log, *, tracker=(0.0, 0.0, 0.0), heading: str = "wheels", start=None
-) -> Replay:
+def replay(robot, log, *, tracker=(0.0, 0.0, 0.0), heading: str = "wheels", start=None) -> Replay:
     """Dead-reckon ``log`` (a :class:`~omnikin.formats.logs.WheelLog`) from its first
     ground-truth pose.
 
