@@ -197,10 +197,13 @@ REFUSALS = {
         {"slip": {"events": [{"wheel": 5, "start": 1, "duration": 1, "fraction": 0.5}]}},
         "slip.events[0].wheel = 5: the robot has 4 wheels",
     ),
-    "waypoints": (
-        {"target": {"type": "waypoints", "points": [{"x": 0, "y": 0}, {"x": 1, "y": 0}]}},
-        "target.type: 'waypoints' targets are planned for omni/mecanum robots; a swerve robot "
-        "takes static, trajectory and paper targets",
+    "waypoints-without-limit": (
+        {
+            "target": {"type": "waypoints", "points": [{"x": 0, "y": 0}, {"x": 1, "y": 0}]},
+            "wheel_speed_limit": None,
+        },
+        "target: type waypoints is timed by the wheel limits: the scenario needs "
+        "wheel_speed_limit [rad/s]",
     ),
     "zero-steering-rate": (
         {"steering_rate_limit": 0},
@@ -390,10 +393,15 @@ def test_without_swerve_support_a_swerve_scenario_is_refused_naming_the_field(ca
     )
     with pytest.raises(ConfigError, match="^" + __import__("re").escape(message)):
         load_scenario(EIGHT)
-    out_file = tmp_path / "a.gif"
-    status, out, err = _run(capsys, "animate", EIGHT, "--out", out_file)  # animate: not swerve
+    out_file = tmp_path / "cal.yaml"  # calibrate: omni/mecanum robots only
+    log = tmp_path / "log.csv"
+    log.write_text("t,angle_1,angle_2,angle_3,angle_4\n0,0,0,0,0\n1,0,0,0,0\n")
+    status, out, err = _run(
+        capsys, "calibrate", EIGHT.parent / "../robots/swerve_square.yaml", log, "--out", out_file
+    )
     assert status == 2 and out == "" and err.count("\n") == 1
-    assert err.startswith(f"omnikin: error: {message}") and not out_file.exists()
+    assert "a swerve robot; this takes omni/mecanum robots only" in err
+    assert not out_file.exists()
 
 
 def test_a_swerve_csv_reads_back_bit_for_bit_and_plots(capsys, tmp_path):
@@ -632,3 +640,54 @@ def test_a_swerve_study_refuses_what_the_swerve_plant_does_not_model(tmp_path, n
         study_from_mapping(
             {"scenario": str(path), "parameters": {name: spec}}, str(tmp_path / "s.yaml"), tmp_path
         )
+
+
+def test_waypoints_are_timed_for_the_swerve_modules(tmp_path):
+    """Issue 22 item 5: a swerve scenario's waypoints are planned time-optimally under every
+    module's spin, acceleration and steering rate limits (the scenario's 8 rad/s)."""
+    from omnikin.planning.swerve_time_optimal import swerve_time_optimal_trajectory
+    from omnikin import Trajectory
+
+    points = [{"x": 0, "y": 0}, {"x": 1.5, "y": 0.5}, {"x": 2.5, "y": -0.5}, {"x": 3.5, "y": 0}]
+    path = _scenario(
+        tmp_path,
+        target={"type": "waypoints", "points": points, "heading": "tangent"},
+        initial_pose={"x": 0, "y": 0, "theta_deg": 0},
+        wheel_acceleration_limit=200,
+        duration=6,
+    )
+    sc = load_scenario(path, swerve=True)
+    assert isinstance(sc.target, Trajectory)
+    robot = sc.robot
+    assert robot.steering_rate_limits.tolist() == [8.0] * 4
+    direct = swerve_time_optimal_trajectory(
+        robot,
+        [(p["x"], p["y"]) for p in points],
+        wheel_speed_limit=40.0,
+        wheel_acceleration_limit=200.0,
+        heading="tangent",
+    )
+    assert sc.target.duration == direct.duration
+    res = sc.run()
+    assert float(res.module_speeds.max()) <= 40.0 * (1 + 1e-9)
+    assert np.hypot(*(res.pose[-1, :2] - [3.5, 0.0])) < 0.02
+
+
+def test_a_recorded_target_drives_a_swerve_robot(tmp_path):
+    csv = tmp_path / "lap.csv"
+    t = np.arange(0.0, 4.01, 0.1)
+    np.savetxt(
+        csv,
+        np.column_stack([t, 0.5 * t, 0.2 * np.sin(t), 0.1 * t]),
+        delimiter=",",
+        header="t,x,y,theta",
+        comments="",
+    )
+    path = _scenario(
+        tmp_path,
+        target={"type": "recorded", "file": str(csv)},
+        initial_pose={"x": 0, "y": 0, "theta_deg": 0},
+        duration=4,
+    )
+    res = load_scenario(path, swerve=True).run()
+    assert np.hypot(*res.error[-1, :2]) < 0.02

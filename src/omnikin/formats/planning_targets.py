@@ -14,7 +14,9 @@
     target: {type: recorded, file: paths/lap.csv}     # t,x,y,theta; relative to the scenario
 
 Waypoints are timed by :func:`omnikin.time_optimal_trajectory` with the scenario's
-``wheel_speed_limit`` (required for them) and ``wheel_acceleration_limit`` (optional).  Errors are :class:`~omnikin.ConfigError` naming the
+``wheel_speed_limit`` (required for them) and ``wheel_acceleration_limit`` (optional); for a
+swerve robot by :func:`~omnikin.planning.swerve_time_optimal.swerve_time_optimal_trajectory`
+(each module's spin and its acceleration, and its steering rate limit).  Errors are :class:`~omnikin.ConfigError` naming the
 file and field (``s.yaml: target.points[2]: repeats points[1] ...``).
 """
 
@@ -35,7 +37,14 @@ MAX_WAYPOINTS = 10_000
 
 
 def _waypoints(m, field, robot, wheel_speed_limit, wheel_acceleration_limit):
+    from ..kinematics.swerve import SwerveRobot
     from ..planning.time_optimal import time_optimal_trajectory
+
+    plan = time_optimal_trajectory
+    if isinstance(robot, SwerveRobot):  # every module's spin, acceleration and steering rate
+        from ..planning.swerve_time_optimal import swerve_time_optimal_trajectory
+
+        plan = swerve_time_optimal_trajectory
 
     pts = (field / "points").sequence(m["points"], min_len=2, max_len=MAX_WAYPOINTS)
     rows, with_heading = [], []
@@ -68,7 +77,7 @@ def _waypoints(m, field, robot, wheel_speed_limit, wheel_acceleration_limit):
             m["wheel_acceleration_limit"], positive=True, limit=1e9
         )
     try:
-        return time_optimal_trajectory(
+        return plan(
             robot,
             poses,
             wheel_speed_limit=wheel_speed_limit,

@@ -38,7 +38,6 @@ __all__ = [
 SWERVE_ONLY_KEYS = ("steering_rate_limit",)
 #: Scenario keys a swerve scenario refuses (the ideal swerve plant does not model them).
 _REFUSED = ("motor_time_constant", "latency")
-_PLANNED = ("waypoints", "recorded")
 
 
 def check_swerve_scenario(m: Mapping, f: Field, swerve: bool) -> None:
@@ -82,12 +81,6 @@ def check_swerve_scenario(m: Mapping, f: Field, swerve: bool) -> None:
         raise (f / "slip" / "traction_limit").fail(
             "not modelled for a swerve robot (the swerve plant takes slip events: "
             "{wheel: module number, start, duration, fraction})"
-        )
-    target = m.get("target")
-    if isinstance(target, Mapping) and target.get("type") in _PLANNED:
-        raise (f / "target" / "type").fail(
-            f"{target.get('type')!r} targets are planned for omni/mecanum robots; a swerve "
-            f"robot takes static, trajectory and paper targets"
         )
 
 
