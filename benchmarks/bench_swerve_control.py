@@ -46,13 +46,26 @@ def needed(robot, target, duration=10.0):
     return max(model.command_peak(model.wheel_speeds(v, p[2])) for p, v in zip(pose, vel))
 
 
+def run(robot, ctrl, target, lim):
+    """One 10 s run under the module limit L and 10·L/s; (result, wall time, position RMS,
+    heading RMS)."""
+    x0 = tuple(target.evaluate(np.array([0.0]))[0][0])
+    t0 = time.perf_counter()
+    res = simulate_swerve(
+        robot, ctrl, target, x0, 10.0, DT, wheel_speed_limit=lim, wheel_acceleration_limit=10 * lim
+    )
+    wall = time.perf_counter() - t0
+    e = res.error
+    pos = math.sqrt(float(np.mean(e[:, 0] ** 2 + e[:, 1] ** 2)))
+    return res, wall, pos, math.sqrt(float(np.mean(e[:, 2] ** 2)))
+
+
 def tracking() -> None:
     print(
         "target     robot            law          L [rad/s]  pos RMS [m]  head RMS [rad]  "
         "peak/L - 1   s/run"
     )
     for tname, target in (("figure-8", FIGURE_8), ("circle", CIRCLE)):
-        x0 = tuple(target.evaluate(np.array([0.0]))[0][0])
         for name in NAMES:
             robot = load_robot(ROBOTS / f"{name}.yaml", swerve=True)
             lim = 0.8 * needed(robot, target)
@@ -61,21 +74,7 @@ def tracking() -> None:
                 ("decoupled", DecoupledController()),
                 ("mpc", MPCController(horizon=20)),
             ):
-                t0 = time.perf_counter()
-                res = simulate_swerve(
-                    robot,
-                    ctrl,
-                    target,
-                    x0,
-                    10.0,
-                    DT,
-                    wheel_speed_limit=lim,
-                    wheel_acceleration_limit=10.0 * lim,
-                )
-                wall = time.perf_counter() - t0
-                e = res.error
-                pos = math.sqrt(float(np.mean(e[:, 0] ** 2 + e[:, 1] ** 2)))
-                head = math.sqrt(float(np.mean(e[:, 2] ** 2)))
+                res, wall, pos, head = run(robot, ctrl, target, lim)
                 peak = float(res.module_speeds.max()) / lim - 1.0
                 print(
                     f"{tname:10s} {name:16s} {law:12s} {lim:9.2f}  {pos:11.4f}  {head:14.4f}  "
@@ -188,7 +187,6 @@ def steering() -> None:
         "beyond reach   s/run"
     )
     for tname, target in (("figure-8", FIGURE_8), ("spin", SPIN)):
-        x0 = tuple(target.evaluate(np.array([0.0]))[0][0])
         for name in NAMES:
             robot = load_robot(ROBOTS / f"{name}.yaml", swerve=True)
             lim = 0.8 * needed(robot, target)
@@ -197,21 +195,7 @@ def steering() -> None:
                 ("mpc", lambda st: MPCController(horizon=20, steering=st)),
             ):
                 for st in (False, True):
-                    t0 = time.perf_counter()
-                    res = simulate_swerve(
-                        robot,
-                        make(st),
-                        target,
-                        x0,
-                        10.0,
-                        DT,
-                        wheel_speed_limit=lim,
-                        wheel_acceleration_limit=10.0 * lim,
-                    )
-                    wall = time.perf_counter() - t0
-                    e = res.error
-                    pos = math.sqrt(float(np.mean(e[:, 0] ** 2 + e[:, 1] ** 2)))
-                    head = math.sqrt(float(np.mean(e[:, 2] ** 2)))
+                    res, wall, pos, head = run(robot, make(st), target, lim)
                     print(
                         f"{tname:10s} {name:16s} {law:11s} {'on' if st else 'off':8s}  "
                         f"{pos:11.4f}  {head:14.4f}  {beyond_reach(res, robot):12.5f}  "

@@ -282,13 +282,13 @@ const {t} {p}_STEERING_RATE[{N}] = {{{rates}}};
     return (w <= -{pi_}) ? {pi_} : w;
 }}
 
-void {p}_module_states(const {t} twist[3], const {t} previous[{N}], {t} speed[{N}],
-                       {t} angle[{N}])
+void {p}_module_states_about(const {t} twist[3], const {t} centre[2], const {t} previous[{N}],
+                             {t} speed[{N}], {t} angle[{N}])
 {{
     int i;
     for (i = 0; i < {N}; ++i) {{
-        const {t} wx = twist[0] - twist[2] * {p}_Y[i];
-        const {t} wy = twist[1] + twist[2] * {p}_X[i];
+        const {t} wx = twist[0] - twist[2] * ({p}_Y[i] - centre[1]);
+        const {t} wy = twist[1] + twist[2] * ({p}_X[i] - centre[0]);
         const {t} v = {m['hypot']}(wx, wy);
         if (v > {rest}) {{
             angle[i] = {p}_wrap({m['atan2']}(wy, wx));
@@ -297,6 +297,13 @@ void {p}_module_states(const {t} twist[3], const {t} previous[{N}], {t} speed[{N
         }}
         speed[i] = v / {p}_R[i];
     }}
+}}
+
+void {p}_module_states(const {t} twist[3], const {t} previous[{N}], {t} speed[{N}],
+                       {t} angle[{N}])
+{{
+    static const {t} origin[2] = {{{zero}, {zero}}};
+    {p}_module_states_about(twist, origin, previous, speed, angle);
 }}
 
 void {p}_module_states_world(const {t} v[3], {t} theta, const {t} previous[{N}],
@@ -539,23 +546,6 @@ void {p}_pi(const {t} pose[3], const {t} ref[3], const {t} ref_vel[3], {t} kp, {
     }}
     if (!(limit > {zero} && peak > limit)) {{
         for (i = 0; i < 3; ++i) integral[i] = integral[i] - dt * e[i];
-    }}
-}}
-
-void {p}_module_states_about(const {t} twist[3], const {t} centre[2], const {t} previous[{N}],
-                             {t} speed[{N}], {t} angle[{N}])
-{{
-    int i;
-    for (i = 0; i < {N}; ++i) {{
-        const {t} wx = twist[0] - twist[2] * ({p}_Y[i] - centre[1]);
-        const {t} wy = twist[1] + twist[2] * ({p}_X[i] - centre[0]);
-        const {t} v = {m['hypot']}(wx, wy);
-        if (v > {rest}) {{
-            angle[i] = {p}_wrap({m['atan2']}(wy, wx));
-        }} else {{
-            angle[i] = previous ? {p}_wrap(previous[i]) : {zero};
-        }}
-        speed[i] = v / {p}_R[i];
     }}
 }}
 
