@@ -25,6 +25,7 @@ import pytest
 
 import omnikin
 from omnikin.files import parse_yaml
+from omnikin.formats.scenario import scenario_from_mapping
 from omnikin.kinematics.swerve import SwerveModule, SwerveRobot
 
 pytestmark = pytest.mark.browser
@@ -682,4 +683,35 @@ def test_the_swerve_robot_is_edited_and_downloaded(session, tmp_path):
     assert page.locator("#wheels tbody tr").count() == 4  # the wheel table kept its robot
     edit(page, "#omega", "0")
     page.locator("#panel-swerve").screenshot(path=str(session["artefacts"] / "09-swerve-edit.png"))
+    assert session["errors"] == []
+
+
+def test_drive_the_swerve_panel_s_robot(session):
+    """A drive of the swerve panel's robot (swerve_three, uploaded above): the modules turn to
+    the run's module angles of each frame; the numbers are the library's run."""
+    page = session["page"]
+    page.select_option("#drive-robot", "swerve")
+    page.select_option("#ctl-type", "exponential")
+    page.select_option("#tgt-type", "static")
+    page.fill("#tgt-x", "1")
+    page.fill("#tgt-y", "0.5")
+    page.fill("#tgt-theta", "0")
+    page.fill("#duration", "6")
+    done = page.evaluate("() => Number(document.body.dataset.driveDone || 0)")
+    page.click("#run")
+    page.wait_for_function(
+        "n => Number(document.body.dataset.driveDone || 0) > n", arg=done, timeout=30_000
+    )
+    assert page.locator("#drive-metrics").inner_text().startswith("600 steps, 3 modules")
+    angles = page.eval_on_selector_all(
+        "#drive g.moving g.wheel.swerve polygon", "ps => ps.map(p => Number(p.dataset.angle))"
+    )
+    scenario = page.evaluate("() => scenarioData()")
+    sc = scenario_from_mapping(scenario, swerve=True)
+    res = sc.run()
+    np.testing.assert_allclose(angles, res.module_angles[-1], rtol=0, atol=1e-12)
+    page.locator("#panel-drive").screenshot(path=str(session["artefacts"] / "10-swerve-drive.png"))
+    page.select_option("#drive-robot", "wheels")
+    for sel, v in (("#duration", "12"), ("#tgt-x", "2"), ("#tgt-y", "1"), ("#tgt-theta", "90")):
+        page.fill(sel, v)
     assert session["errors"] == []

@@ -133,3 +133,42 @@ def test_an_uploaded_swerve_robot_file_goes_to_the_swerve_panel():
         read_upload(bad)
     # an omni robot still fills the wheel table
     assert "robot" in read_upload(b"preset: three_omni")
+
+
+def _swerve_drive():
+    robot = load_robot(ROBOTS / "swerve_three.yaml", swerve=True)
+    return {
+        "robot": swerve_table(robot),
+        "controller": {"type": "exponential", "gain": 1.0},
+        "target": {"type": "static", "x": 1.0, "y": -0.5, "theta_deg": 30},
+        "initial_pose": {"x": 0, "y": 0, "theta_deg": 0},
+        "duration": 5,
+        "dt": 0.01,
+        "wheel_speed_limit": 30,
+    }
+
+
+def test_a_drive_of_a_swerve_robot_is_the_library_s_run():
+    from omnikin.formats.scenario import scenario_from_mapping
+    from omnikin.web.api import MAX_FRAMES, drive
+
+    data = _swerve_drive()
+    r = drive(data)
+    res = scenario_from_mapping(data, swerve=True).run()
+    frames = np.unique(np.linspace(0, 499, min(500, MAX_FRAMES)).round().astype(int))
+    np.testing.assert_array_equal(np.array(r["module_angles"]), res.module_angles[frames])
+    np.testing.assert_array_equal(np.array(r["pose"]), res.pose[frames])
+    np.testing.assert_array_equal(np.array(r["peak_u"]), res.module_speeds[frames].max(axis=1))
+    assert r["n_wheels"] == 3 and r["drawing"]["wheels"] == []
+    assert [m["center"] for m in r["drawing"]["modules"]] == res.robot.positions.tolist()
+
+
+def test_a_swerve_drive_s_scenario_file_reads_back_as_the_same_run():
+    from omnikin.files import parse_yaml
+    from omnikin.formats.scenario import scenario_from_mapping
+    from omnikin.web.api import scenario_yaml
+
+    data = _swerve_drive()
+    back = scenario_from_mapping(parse_yaml(scenario_yaml(data)), swerve=True)
+    again = scenario_from_mapping(data, swerve=True)
+    np.testing.assert_array_equal(back.run().pose, again.run().pose)

@@ -43,6 +43,8 @@ from ..errors import ConfigError, GeometryError, OmnikinError, SimulationError
 from ..files import MAX_FILE_BYTES, json_safe, parse_yaml
 from ..kinematics.feasibility import SPEED_LIMIT_RANGE, feasible_region
 from ..kinematics.robot import RANK_TOLERANCE, Robot, describe_lost_motion
+from ..kinematics.swerve import SwerveRobot
+from ..simulation.swerve_result import SwerveSimulationResult
 from ..kinematics.wheel import Wheel
 from ..kinematics.presets import PRESETS
 from ..formats.schema import Field
@@ -250,6 +252,18 @@ def _drawing(wheels) -> dict:
     return {"wheels": out, "bounds": [lo.tolist(), hi.tolist()]}
 
 
+def _swerve_drawing(robot) -> dict:
+    """A swerve robot's top view for a drive: no fixed wheels; each module's centre and radius
+    (the page draws its wheel at the run's module angle of the frame)."""
+    pos, radii = robot.positions, robot.radii
+    reach = np.concatenate([pos - radii[:, None], pos + radii[:, None], [[0.0, 0.0]]])
+    return {
+        "wheels": [],
+        "modules": [{"center": p.tolist(), "radius": float(r)} for p, r in zip(pos, radii)],
+        "bounds": [reach.min(axis=0).tolist(), reach.max(axis=0).tolist()],
+    }
+
+
 def _rank_of(wheels) -> dict:
     """Rank, singular values and lost motions of the stacked wheel rows of Eq.25 (θ = 0)."""
     gb = np.stack([w.body_row() for w in wheels])
@@ -371,8 +385,8 @@ def _check_drive_cost(m: Mapping, f: Field) -> None:
         raise (f / "robot").fail("must be an inline robot mapping (the page cannot name files)")
     wheels = raw.get("wheels")
     preset = raw.get("preset")
-    if isinstance(wheels, list):
-        n = len(wheels)
+    if isinstance(wheels, list):  # a swerve module's command has two components
+        n = sum(2 if isinstance(w, Mapping) and w.get("type") == "swerve" else 1 for w in wheels)
     elif isinstance(preset, str) and preset in PRESETS:
         n = PRESETS[preset]().n_wheels
     else:
@@ -461,7 +475,7 @@ def _scenario(data):
         m = {**m, "target": {"type": "static", "x": 0, "y": 0}}  # replaced below
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the analysis panel shows conditioning warnings
-        scenario = scenario_from_mapping(m, SOURCE, base_dir=None)
+        scenario = scenario_from_mapping(m, SOURCE, base_dir=None, swerve=True)
     if recorded is not None:  # a cubic spline of finite samples: finite everywhere
         scenario = dataclasses.replace(scenario, target=recorded)
     return scenario
@@ -516,7 +530,12 @@ def drive(data, time_limit: float | None = None, cancel=None) -> dict:
         v = float(v)
         return v if math.isfinite(v) else None
 
+    swerve = isinstance(scenario.robot, SwerveRobot)
+    extra = {}
+    if isinstance(result, SwerveSimulationResult):  # each module's angle at the frames
+        extra["module_angles"] = np.asarray(result.module_angles)[idx].tolist()
     return {
+        **extra,
         "steps": int(result.t.size),
         "n_wheels": scenario.robot.n_wheels,
         "t": result.t[idx].tolist(),
@@ -525,7 +544,7 @@ def drive(data, time_limit: float | None = None, cancel=None) -> dict:
         "peak_u": peak[idx].tolist(),
         "saturation": result.saturation[idx].tolist(),
         "wheel_speed_limit": scenario.wheel_speed_limit,
-        "drawing": _drawing(scenario.robot.wheels),
+        "drawing": (_swerve_drawing(scenario.robot) if swerve else _drawing(scenario.robot.wheels)),
         "metrics": {
             "settling_time": finite(metrics.settling_time),
             "overshoot": finite(metrics.overshoot),
@@ -572,9 +591,13 @@ def scenario_yaml(data) -> str:
     path uploaded to the page is named ``recorded.csv`` (scenario files name their CSV file):
     the header says to save the path beside the scenario under that name."""
     scenario = _scenario(data)
-    assert isinstance(scenario.robot, Robot)  # the page's scenarios are read without swerve
     m = dict(data)
-    m["robot"] = robot_table(scenario.robot)
+    if isinstance(scenario.robot, SwerveRobot):
+        from .swerve_api import swerve_table
+
+        m["robot"] = swerve_table(scenario.robot)
+    else:
+        m["robot"] = robot_table(scenario.robot)
     header = _HEADER_SCENARIO
     if isinstance(m.get("target"), Mapping) and m["target"].get("type") == "recorded":
         m["target"] = {"type": "recorded", "file": "recorded.csv"}

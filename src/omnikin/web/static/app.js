@@ -86,7 +86,8 @@ function scenarioData() {
   else if (kind === "trajectory") target = { type: "trajectory", x: $("tgt-xt").value, y: $("tgt-yt").value };
   else if (kind === "recorded") target = { type: "recorded", content_base64: state.recorded || "" };
   else target = { type: "paper", name: $("tgt-paper").value };
-  const s = { robot: robotData(), controller: ctl, target,
+  const robot = $("drive-robot").value === "swerve" ? swerveData() : robotData();
+  const s = { robot, controller: ctl, target,
               initial_pose: { x: value($("ini-x")), y: value($("ini-y")), theta_deg: value($("ini-theta")) },
               duration: value($("duration")), dt: value($("dt")), integrator: $("integrator").value };
   if ($("use-limit").checked) s.wheel_speed_limit = value($("limit"));
@@ -602,6 +603,14 @@ function drawDrive(res) {
   el("polyline", { points: res.pose.map(pt).join(" "), class: "path" }, svg);
   const robot = el("g", { class: "moving" }, svg);
   drawRobot(robot, res.drawing, 0);
+  // a swerve robot: each module's wheel (2r long) turned to the run's module angle of the frame
+  const modules = (res.drawing.modules || []).map((m) => ({ ...m, shape: el("polygon", { class: "outline" }, el("g", { class: "wheel swerve" }, robot)) }));
+  const turn = (k) => modules.forEach((m, i) => {
+    const a = res.module_angles[k][i], c = Math.cos(a), s = Math.sin(a), h = m.radius, w = 0.35 * m.radius;
+    const corner = (u, v) => pt([m.center[0] + u * c - v * s, m.center[1] + u * s + v * c]);
+    m.shape.setAttribute("points", [corner(h, w), corner(-h, w), corner(-h, -w), corner(h, -w)].join(" "));
+    m.shape.dataset.angle = String(a);
+  });
   const marker = el("circle", { r: span * 0.01, class: "target" }, svg);
   const clock = el("text", { x: lo[0] - r, y: -hi[1] - r + span * 0.03, "font-size": span * 0.03, class: "label" }, svg);
   const n = res.t.length, duration = res.t[n - 1] || 1;
@@ -611,6 +620,7 @@ function drawDrive(res) {
     const k = Math.min(n - 1, Math.floor(((performance.now() - start) / 1000) / seconds * (n - 1)));
     const p = res.pose[k], q = res.reference[k];
     robot.setAttribute("transform", `translate(${p[0]},${-p[1]}) rotate(${-p[2] * 180 / Math.PI})`);
+    if (modules.length) turn(k);
     marker.setAttribute("cx", q[0]); marker.setAttribute("cy", -q[1]);
     clock.textContent = `t = ${res.t[k].toFixed(2)} s   peak |u| = ${res.peak_u[k].toFixed(2)} rad/s`;
     if (k < n - 1) state.anim = requestAnimationFrame(step);
@@ -618,7 +628,7 @@ function drawDrive(res) {
   };
   step();
   const m = res.metrics;
-  $("drive-metrics").textContent = `${res.steps} steps, ${res.n_wheels} wheels · settling time (2 % band) ` +
+  $("drive-metrics").textContent = `${res.steps} steps, ${res.n_wheels} ${modules.length ? "modules" : "wheels"} · settling time (2 % band) ` +
     `${m.settling_time === null ? "not within the run" : m.settling_time.toFixed(2) + " s"} · overshoot ${(m.overshoot * 100).toFixed(1)} % · ` +
     `peak |u| ${m.peak_wheel_speed.toFixed(2)} rad/s · final error (${m.final_error.map((e) => fmt(e, 4)).join(", ")})`;
 }
