@@ -239,7 +239,7 @@ def test_ros2_export_refuses_a_swerve_robot_and_writes_nothing(capsys, tmp_path,
     assert err == (
         f"omnikin: error: {SQUARE}: wheels[0].type = 'swerve': a swerve robot; this "
         f"takes omni/mecanum robots only (swerve robots work with omnikin check, ik, "
-        f"fk, limits, physics, simulate, compare, study, animate, odometry and export wpilib and c)\n"
+        f"fk, limits, physics, simulate, compare, study, animate, odometry, calibrate and export wpilib and c)\n"
     )
 
 

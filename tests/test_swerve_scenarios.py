@@ -393,15 +393,8 @@ def test_without_swerve_support_a_swerve_scenario_is_refused_naming_the_field(ca
     )
     with pytest.raises(ConfigError, match="^" + __import__("re").escape(message)):
         load_scenario(EIGHT)
-    out_file = tmp_path / "cal.yaml"  # calibrate: omni/mecanum robots only
-    log = tmp_path / "log.csv"
-    log.write_text("t,angle_1,angle_2,angle_3,angle_4\n0,0,0,0,0\n1,0,0,0,0\n")
-    status, out, err = _run(
-        capsys, "calibrate", EIGHT.parent / "../robots/swerve_square.yaml", log, "--out", out_file
-    )
-    assert status == 2 and out == "" and err.count("\n") == 1
-    assert "a swerve robot; this takes omni/mecanum robots only" in err
-    assert not out_file.exists()
+    # the commands that take omni/mecanum robots only refuse it the same way
+    # (tests/test_swerve_cli.py: export ros2)
 
 
 def test_a_swerve_csv_reads_back_bit_for_bit_and_plots(capsys, tmp_path):

@@ -45,10 +45,26 @@ from ..errors import ConfigError
 from ..geometry import wrap_angle
 from ..kinematics.replay import replay, tracker_to_body
 from ..kinematics.robot import Robot
+from ..kinematics.swerve import SwerveRobot
 from .identify import Identifiability, identifiability
-from .model import DEFAULT_FIT, ParameterModel, parse_fit
+from .model import (
+    DEFAULT_FIT,
+    SWERVE_FIT_KINDS,
+    ParameterModel,
+    SwerveParameterModel,
+    parse_fit,
+)
 
-__all__ = ["calibrate", "Calibration", "METHODS", "LOSSES", "smooth_heading", "evaluate"]
+__all__ = [
+    "calibrate",
+    "Calibration",
+    "METHODS",
+    "LOSSES",
+    "smooth_heading",
+    "evaluate",
+    "swerve_columns",
+    "with_offsets",
+]
 
 METHODS = ("segments", "path")
 LOSSES = ("linear", "soft_l1", "huber", "cauchy", "arctan")
@@ -94,10 +110,25 @@ class _Data:
     truth_rel: np.ndarray  # (K, 3) the truth's relative motion of each residual
     weights: np.ndarray  # (K,) weight of each residual (1, or equal weight per log)
     names: list = field(default_factory=list)
+    consistency: float = 0.0  # a swerve robot's weight of the modules' disagreement
+
+
+def swerve_columns(log) -> np.ndarray:
+    """A swerve log's calibration columns, (N − 1, 2n): per interval and module
+    (Δφ_i cos a_i, Δφ_i sin a_i), a_i the module angle at the end of the interval (as the
+    odometry takes it, :func:`omnikin.kinematics.replay.swerve_dead_reckon`)."""
+    d = np.diff(log.angles, axis=0)
+    a = np.asarray(log.steering, dtype=float)[1:]
+    return np.stack([d * np.cos(a), d * np.sin(a)], axis=-1).reshape(d.shape[0], -1)
 
 
 def _prepare(
-    logs, method: str, segment_length: float, smooth: float, balance: bool = False
+    logs,
+    method: str,
+    segment_length: float,
+    smooth: float,
+    balance: bool = False,
+    columns=None,
 ) -> _Data:
     cols, blocks, before, t0 = [], [], [], []
     ea, eb, la, rel = [], [], [], []
@@ -105,7 +136,7 @@ def _prepare(
     for j, log in enumerate(logs):
         tr = np.array(log.truth, dtype=float)
         heading = smooth_heading(log.t, tr[:, 2], smooth)
-        d = np.diff(log.angles, axis=0)
+        d = np.diff(log.angles, axis=0) if columns is None else columns(log)
         arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(tr[:, :2], axis=0).T))])
         marks = np.searchsorted(arc, np.arange(segment_length, arc[-1] + 1e-12, segment_length))
         marks = np.unique(np.concatenate([marks[marks < len(arc)], [len(arc) - 1]]))
@@ -198,14 +229,14 @@ def _relative(poses: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _residuals(
-    model: ParameterModel,
+    model: ParameterModel | SwerveParameterModel,
     data: _Data,
     p: np.ndarray,
     weight: float,
     turn_start: bool = False,
     f_scale: float | None = None,
 ) -> np.ndarray:
-    _, _, _, _, _, tracker = model.unpack(p)
+    tracker = np.asarray(model.tracker_of(p), dtype=float)
     est = _poses(data, model.pseudo_inverse(p), tracker)
     k = est.shape[0] // 2
     rel = _relative(est, np.arange(k), np.arange(k, 2 * k))
@@ -213,7 +244,13 @@ def _residuals(
         rel = _turn_starts(rel, data, f_scale)
     r = rel - data.truth_rel
     r[:, 2] = wrap_angle(r[:, 2]) * weight
-    return (r * data.weights[:, None]).ravel()
+    out = (r * data.weights[:, None]).ravel()
+    if isinstance(model, SwerveParameterModel):  # and what the modules disagree on
+        a, m = model.maps(p)
+        w = m @ data.columns  # the module displacements of every interval [m], (2n, M)
+        left = w - a @ (np.linalg.pinv(a) @ w)
+        out = np.concatenate([out, data.consistency * left.ravel()])
+    return out
 
 
 def _turn_starts(rel: np.ndarray, data: _Data, f_scale: float | None) -> np.ndarray:
@@ -258,7 +295,7 @@ class Calibration:
 
     Attributes
     ----------
-    robot : Robot
+    robot : Robot or SwerveRobot
         The calibrated robot.
     tracker : (x, y, θ)
         The calibrated tracked frame in the body frame [m, m, rad].
@@ -275,9 +312,12 @@ class Calibration:
         Number of residuals (3 per stretch).
     seconds : float
         Wall time of the fit.
+    steering_offsets : tuple of float or None
+        A swerve robot's steering encoder offsets δ_i [rad] (0 unless ``steer`` is fitted):
+        module i points at a_i + δ_i when its encoder reads a_i.  ``None`` for other robots.
     """
 
-    robot: Robot
+    robot: Robot | SwerveRobot
     tracker: tuple
     names: list
     values: list
@@ -291,13 +331,14 @@ class Calibration:
     seconds: float
     method: str
     p: np.ndarray
+    steering_offsets: tuple | None = None
 
     def table(self) -> list[tuple]:
         """(name, nominal, calibrated, standard error, unit) per parameter."""
         return list(zip(self.names, self.nominal, self.values, self.std_errors, self.units))
 
 
-def _check_logs(robot: Robot, logs) -> list:
+def _check_logs(robot, logs) -> list:
     from ..formats.logs import WheelLog
 
     logs = list(logs)
@@ -310,11 +351,16 @@ def _check_logs(robot: Robot, logs) -> list:
         log.require_truth(
             "calibration fits the robot to the ground truth (x_true, y_true, theta_true columns)"
         )
+        if isinstance(robot, SwerveRobot) and log.steering is None:
+            raise ConfigError(
+                f"{log.source}: no module angle columns (steer_1 .. steer_{robot.n_wheels}): "
+                f"a swerve robot is calibrated from its modules' angles beside its drive wheels'"
+            )
     return logs
 
 
 def calibrate(
-    robot: Robot,
+    robot,
     logs,
     *,
     fit=DEFAULT_FIT,
@@ -333,13 +379,16 @@ def calibrate(
 
     Parameters
     ----------
-    robot : Robot
+    robot : Robot or SwerveRobot
         The nominal robot (starting point and reference of the parameters).
     logs : sequence of WheelLog
-        Logs with ground truth, in the robot's wheel order.
+        Logs with ground truth, in the robot's wheel order (a swerve robot's: with the module
+        angles ``steer_<i>``).
     fit : str or sequence of str
         Kinds to fit, of ``radius, scale, tracker, position, alpha, beta`` (default: radius,
-        scale, tracker).
+        scale, tracker); for a swerve robot of ``radius, scale, tracker, position, steer``
+        (:class:`~omnikin.calibration.model.SwerveParameterModel`: ``steer`` is each module's
+        steering encoder offset).
     tracker : (x, y, θ)
         The nominal tracked frame in the body frame [m, m, rad].
     method : {"segments", "path"}
@@ -383,10 +432,11 @@ def calibrate(
 
         raise MissingDependencyError("calibrate needs scipy: pip install scipy") from None
 
-    if not isinstance(robot, Robot):
+    swerve = isinstance(robot, SwerveRobot)
+    if not isinstance(robot, (Robot, SwerveRobot)):
         raise ConfigError(f"robot = {show(robot)}: must be an omnikin.Robot")
     logs = _check_logs(robot, logs)
-    kinds = parse_fit(fit)
+    kinds = parse_fit(fit, SWERVE_FIT_KINDS if swerve else None)
     if method not in METHODS:
         raise ConfigError(f"method = {show(method)}: expected one of {', '.join(METHODS)}")
     if loss not in LOSSES:
@@ -398,9 +448,17 @@ def calibrate(
         heading_weight = float(np.sqrt(np.mean(np.sum(robot.positions**2, axis=1))))
     weight = number("heading_weight", heading_weight, low=0.0, low_open=False, error=ConfigError)
     tx, ty, tth = float(tracker[0]), float(tracker[1]), float(tracker[2])
-    model = ParameterModel(robot, (tx, ty, tth), kinds)
+    model: ParameterModel | SwerveParameterModel = (
+        SwerveParameterModel(robot, (tx, ty, tth), kinds)
+        if isinstance(robot, SwerveRobot)
+        else ParameterModel(robot, (tx, ty, tth), kinds)
+    )
     started = time.perf_counter()
-    data = _prepare(logs, method, segment_length, smooth, balance)
+    data = _prepare(
+        logs, method, segment_length, smooth, balance, swerve_columns if swerve else None
+    )
+    if swerve:  # the disagreement's weight: as much in all as the pose residuals have
+        data.consistency = float(np.sqrt(3.0 * data.truth_rel.shape[0] / data.columns.size))
     if start_heading is None:
         start_heading = "fit" if method == "path" else "truth"
     if start_heading not in ("fit", "truth"):
@@ -460,6 +518,7 @@ def calibrate(
         seconds=time.perf_counter() - started,
         method=method,
         p=p,
+        steering_offsets=model.offsets_of(p) if isinstance(model, SwerveParameterModel) else None,
     )
 
 
@@ -482,7 +541,21 @@ def _rho(r: np.ndarray, loss: str, f_scale: float) -> np.ndarray:
     return rho * f_scale**2
 
 
-def evaluate(robot: Robot, logs, tracker=(0.0, 0.0, 0.0)) -> list[dict]:
+def evaluate(robot, logs, tracker=(0.0, 0.0, 0.0), steering_offsets=None) -> list[dict]:
     """:meth:`~omnikin.kinematics.replay.Replay.metrics` of every log dead-reckoned by
-    ``robot`` from its first ground-truth pose."""
-    return [replay(robot, log, tracker=tracker).metrics() for log in logs]
+    ``robot`` from its first ground-truth pose (a swerve robot's logs with its steering
+    encoder offsets added to their module angles, :func:`with_offsets`)."""
+    return [
+        replay(robot, with_offsets(log, steering_offsets), tracker=tracker).metrics()
+        for log in logs
+    ]
+
+
+def with_offsets(log, steering_offsets):
+    """``log`` with each module's steering offset δ_i [rad] added to its ``steer_<i>`` column
+    (``None``: the log itself)."""
+    if steering_offsets is None or log.steering is None:
+        return log
+    import dataclasses
+
+    return dataclasses.replace(log, steering=log.steering + np.asarray(steering_offsets))

@@ -84,6 +84,11 @@ def motion_hint(names) -> str:
     has_tracker_xy = any(n in ("tracker x", "tracker y") for n in names)
     if ({"x", "y"} & kinds) and has_tracker_xy:
         return "a common shift of every wheel is the tracker's offset: no motion separates them"
+    if "steer" in kinds and "tracker theta" in names:
+        return (
+            "a common offset of every module's steering encoder turns every translation like "
+            "the tracker's rotation: runs that spin in place separate them (or fit one)"
+        )
     if "alpha" in kinds and "tracker theta" in names:
         return (
             "a common turn of every drive direction is the tracker's rotation: no motion "

@@ -34,7 +34,8 @@ def _summary(metrics) -> tuple[float, float, float, float]:
     "fit_text",
     default="radius,scale,tracker",
     show_default=True,
-    help="What to fit: comma-separated of radius, scale, tracker, position, alpha, beta.",
+    help="What to fit: comma-separated of radius, scale, tracker, position, alpha, beta "
+    "(a swerve robot: radius, scale, tracker, position, steer — its steering encoder offsets).",
 )
 @click.option(
     "--validate",
@@ -115,17 +116,19 @@ def calibrate(
     from ..files import atomic_paths, json_text
     from ..formats.logs import read_log
     from ..formats.robot_file import load_robot_file
+    from ..calibration.fit import with_offsets
+    from ..calibration.model import SWERVE_FIT_KINDS
     from ..formats.robot_yaml import robot_to_yaml
-    from ..kinematics.robot import Robot
+    from ..kinematics.swerve import SwerveRobot
 
-    kinds = parse_fit(fit_text)
     check_output_dir(out_file, "--out", file=True)
     check_output_files([out_file], inputs=[robot_file, *logs, *validate])
     if report_dir is not None:
         check_output_dir(report_dir, "--report")
-    spec = load_robot_file(robot_file)
+    spec = load_robot_file(robot_file, swerve=True)
     robot = spec.robot
-    assert isinstance(robot, Robot)  # read without swerve: a swerve robot file is refused
+    swerve = isinstance(robot, SwerveRobot)
+    kinds = parse_fit(fit_text, SWERVE_FIT_KINDS if swerve else None)
     cpr = (
         scalar_or_list(cpr_text, "--counts-per-revolution")
         if cpr_text
@@ -159,16 +162,22 @@ def calibrate(
         f"{n} = {v:.6g} {u} +/- {s:.2g} (nominal {v0:.6g})".replace("  ", " ")
         for n, v0, v, s, u in cal.table()
     ]
+    offsets = cal.steering_offsets if "steer" in kinds else None
+    if offsets is not None:
+        comments.append(
+            "steering encoder offsets [deg], to add to each module's encoder angle: "
+            + ", ".join(f"M{i + 1} {math.degrees(d):+.4f}" for i, d in enumerate(offsets))
+        )
     text = robot_to_yaml(
         cal.robot, comments, counts_per_revolution=spec.counts_per_revolution, tracker=cal.tracker
     )
     sensing = None
-    if robot.n_wheels > 3:
+    if robot.n_wheels > 3 and not swerve:
         from ..calibration.slip import sensing_statistics
 
         sensing = sensing_statistics(cal.robot, fitted)
     nominal_metrics = evaluate(robot, checks, spec.tracker) if checks else []
-    calibrated_metrics = evaluate(cal.robot, checks, cal.tracker) if checks else []
+    calibrated_metrics = evaluate(cal.robot, checks, cal.tracker, offsets) if checks else []
     outputs = [Path(out_file)]
     figures = []
     if report_dir is not None:
@@ -197,6 +206,7 @@ def calibrate(
             for n, v0, v, s, u in cal.table()
         ],
         "tracker": list(cal.tracker),
+        "steering_offsets_deg": None if offsets is None else [math.degrees(d) for d in offsets],
         "singular_values": cal.identifiability.singular_values.tolist(),
         "poorly_separated": cal.identifiability.describe(),
         "sensing": sensing,
@@ -217,7 +227,7 @@ def calibrate(
                 fig = replay_figure(
                     [
                         replay(robot, lg, tracker=spec.tracker),
-                        replay(cal.robot, lg, tracker=cal.tracker),
+                        replay(cal.robot, with_offsets(lg, offsets), tracker=cal.tracker),
                     ],
                     ["nominal", "calibrated"],
                     title=f"{printable(Path(p).name)}: {name}, nominal and calibrated",
@@ -233,6 +243,11 @@ def calibrate(
         echo(f"{n:<16} {v0:>10.5g} {v:>11.6g} ± {s:.2g}{unit}")
     for line in cal.identifiability.describe():
         echo(f"poorly separated by these logs: {line}")
+    if offsets is not None:
+        echo(
+            "steering encoder offsets (add to each module's encoder angle): "
+            + ", ".join(f"M{i + 1} {math.degrees(d):+.4f} deg" for i, d in enumerate(offsets))
+        )
     if sensing is not None:
         echo(
             f"from the wheels' residual: encoder noise {sensing['encoder_noise']:.3g} rad "

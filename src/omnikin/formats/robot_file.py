@@ -166,7 +166,7 @@ def robot_from_mapping(
                 "swerve",
                 "a swerve robot; this takes omni/mecanum robots only (swerve robots "
                 "work with omnikin check, ik, fk, limits, physics, simulate, compare, study, "
-                "animate, odometry and export wpilib and c)",
+                "animate, odometry, calibrate and export wpilib and c)",
             )
         return swerve_from_entries(fw, f, entries, name)
     entries = fw.sequence(entries, min_len=3)
