@@ -253,12 +253,17 @@ def _drawing(wheels) -> dict:
 
 
 def _swerve_drawing(robot) -> dict:
-    """A swerve robot's top view for a drive: no fixed wheels; each module's centre and radius
-    (the page draws its wheel at the run's module angle of the frame)."""
+    """A swerve robot's top view for a drive: no fixed wheels; the body outline (the modules'
+    hull grown by a wheel radius) and each module's centre and radius (the page draws its wheel
+    at the run's module angle of the frame)."""
+    from ..figures.robot import robot_outline
+
     pos, radii = robot.positions, robot.radii
-    reach = np.concatenate([pos - radii[:, None], pos + radii[:, None], [[0.0, 0.0]]])
+    outline = robot_outline(robot)
+    reach = np.concatenate([pos - radii[:, None], pos + radii[:, None], outline, [[0.0, 0.0]]])
     return {
         "wheels": [],
+        "outline": outline.tolist(),
         "modules": [{"center": p.tolist(), "radius": float(r)} for p, r in zip(pos, radii)],
         "bounds": [reach.min(axis=0).tolist(), reach.max(axis=0).tolist()],
     }

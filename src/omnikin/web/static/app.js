@@ -602,6 +602,7 @@ function drawDrive(res) {
   el("polyline", { points: res.reference.map(pt).join(" "), class: "reference" }, svg);
   el("polyline", { points: res.pose.map(pt).join(" "), class: "path" }, svg);
   const robot = el("g", { class: "moving" }, svg);
+  if (res.drawing.outline) el("polygon", { points: res.drawing.outline.map(pt).join(" "), class: "body" }, robot);
   drawRobot(robot, res.drawing, 0);
   // a swerve robot: each module's wheel (2r long) turned to the run's module angle of the frame
   const modules = (res.drawing.modules || []).map((m) => ({ ...m, shape: el("polygon", { class: "outline" }, el("g", { class: "wheel swerve" }, robot)) }));
