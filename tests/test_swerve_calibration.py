@@ -130,3 +130,38 @@ def test_omnikin_calibrate_writes_the_calibrated_swerve_robot(capsys, tmp_path):
     )
     calibrated = next(ln for ln in text.splitlines() if ln.startswith("  calibrated"))
     assert float(calibrated.split()[1]) < 1e-3  # final position error on the held-out log [m]
+
+
+def test_the_disagreement_weighs_the_same_whatever_the_sample_rate():
+    """The modules' disagreement grows with an interval's length: weighted by the log's mean
+    distance per interval, what a radius pattern adds to it does not depend on the sample
+    rate (the same 12 s drive logged at 200, 50 and 12.5 Hz)."""
+    from omnikin.calibration.fit import (
+        _consistency_weights,
+        _prepare,
+        _residuals,
+        swerve_columns,
+    )
+    from omnikin.calibration.model import SwerveParameterModel
+
+    fine = _log(7, dt=0.005)
+    model = SwerveParameterModel(TRUE, (0.0, 0.0, 0.0), ("radius",))
+    pattern = np.array([0.01, -0.01, -0.01, 0.01])  # diagonals against each other
+    added = []
+    for every in (1, 4, 16):
+        idx = np.arange(0, len(fine), every)
+        log = WheelLog(
+            t=fine.t[idx],
+            angles=fine.angles[idx],
+            steering=fine.steering[idx] + OFFSETS,  # the true angles: the true robot
+            truth=fine.truth[idx],
+        )
+        data = _prepare([log], "path", 1.0, 0.0, True, swerve_columns)
+        data.consistency = _consistency_weights(data, [log], 1.0, True)
+        k = data.truth_rel.size
+        change = (
+            _residuals(model, data, pattern, 0.3)[k:]
+            - _residuals(model, data, 0 * pattern, 0.3)[k:]
+        )
+        added.append(float(np.sum(change**2)))
+    assert max(added) / min(added) < 1.2, added

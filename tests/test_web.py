@@ -711,6 +711,18 @@ def test_drive_the_swerve_panel_s_robot(session):
     res = sc.run()
     np.testing.assert_allclose(angles, res.module_angles[-1], rtol=0, atol=1e-12)
     page.locator("#panel-drive").screenshot(path=str(session["artefacts"] / "10-swerve-drive.png"))
+    # a bad module: the drive's error is named on the swerve panel's field, not the wheel table's
+    swerve_set(page, swerve_cell(2, "radius"), "0")
+    page.click("#run")
+    page.wait_for_function(
+        "() => document.getElementById('err-drive').textContent.includes('radius')"
+    )
+    assert page.locator("#err-drive").inner_text() == (
+        "page: robot.wheels[1].radius = 0: must be > 0"
+    )
+    assert "bad" in (page.get_attribute(swerve_cell(2, "radius"), "class") or "")
+    assert page.locator("#wheels tbody tr.bad").count() == 0
+    swerve_set(page, swerve_cell(2, "radius"), "0.05")
     page.select_option("#drive-robot", "wheels")
     for sel, v in (("#duration", "12"), ("#tgt-x", "2"), ("#tgt-y", "1"), ("#tgt-theta", "90")):
         page.fill(sel, v)

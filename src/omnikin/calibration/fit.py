@@ -35,6 +35,7 @@ identifiability from the singular values of J with its columns normalised (:mod:
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -110,7 +111,8 @@ class _Data:
     truth_rel: np.ndarray  # (K, 3) the truth's relative motion of each residual
     weights: np.ndarray  # (K,) weight of each residual (1, or equal weight per log)
     names: list = field(default_factory=list)
-    consistency: float = 0.0  # a swerve robot's weight of the modules' disagreement
+    # a swerve robot's weight of the modules' disagreement, per interval (M,); empty: none
+    consistency: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
 def swerve_columns(log) -> np.ndarray:
@@ -249,7 +251,7 @@ def _residuals(
         a, m = model.maps(p)
         w = m @ data.columns  # the module displacements of every interval [m], (2n, M)
         left = w - a @ (np.linalg.pinv(a) @ w)
-        out = np.concatenate([out, data.consistency * left.ravel()])
+        out = np.concatenate([out, (left * data.consistency).ravel()])
     return out
 
 
@@ -336,6 +338,26 @@ class Calibration:
     def table(self) -> list[tuple]:
         """(name, nominal, calibrated, standard error, unit) per parameter."""
         return list(zip(self.names, self.nominal, self.values, self.std_errors, self.units))
+
+
+def _consistency_weights(data: _Data, logs, segment_length: float, balance: bool) -> np.ndarray:
+    """Per interval, the weight of a swerve robot's disagreement residual: √(L/ℓ̄_j) for the
+    intervals of log j (L the segment length, ℓ̄_j the log's mean distance per interval), times
+    the log's balance weight.  An interval's disagreement grows with how far it drives, so its
+    squared sum over a log is about ε²·ℓ̄_j·D_j (ε the modules' relative disagreement, D_j the
+    path): weighted so, it is ε²·L·D_j, what pose residuals of ε·L every L metres add up to —
+    the same whatever the log's sample rate."""
+    counts = np.bincount(data.ends_log[: data.truth_rel.shape[0]], minlength=len(logs))
+    counts = counts.astype(float)
+    out = np.empty(data.block.shape[0])
+    for j, log in enumerate(logs):
+        tr = np.asarray(log.truth, dtype=float)
+        step = float(np.mean(np.hypot(*np.diff(tr[:, :2], axis=0).T)))
+        w = math.sqrt(segment_length / max(step, 1e-9))
+        if balance:
+            w *= math.sqrt(counts.mean() / max(counts[j], 1.0))
+        out[data.block == j] = w
+    return out
 
 
 def _check_logs(robot, logs) -> list:
@@ -434,7 +456,7 @@ def calibrate(
 
     swerve = isinstance(robot, SwerveRobot)
     if not isinstance(robot, (Robot, SwerveRobot)):
-        raise ConfigError(f"robot = {show(robot)}: must be an omnikin.Robot")
+        raise ConfigError(f"robot = {show(robot)}: must be an omnikin.Robot or SwerveRobot")
     logs = _check_logs(robot, logs)
     kinds = parse_fit(fit, SWERVE_FIT_KINDS if swerve else None)
     if method not in METHODS:
@@ -457,8 +479,8 @@ def calibrate(
     data = _prepare(
         logs, method, segment_length, smooth, balance, swerve_columns if swerve else None
     )
-    if swerve:  # the disagreement's weight: as much in all as the pose residuals have
-        data.consistency = float(np.sqrt(3.0 * data.truth_rel.shape[0] / data.columns.size))
+    if swerve:
+        data.consistency = _consistency_weights(data, logs, segment_length, balance)
     if start_heading is None:
         start_heading = "fit" if method == "path" else "truth"
     if start_heading not in ("fit", "truth"):
@@ -468,9 +490,9 @@ def calibrate(
     robust = None if loss == "linear" else f_scale
     fun = lambda p: _residuals(model, data, p, weight, turn, robust)
     r0 = fun(p0)
-    if r0.size < p0.size:
+    if data.truth_rel.size < p0.size:
         raise ConfigError(
-            f"{data.names[0]}: the logs give {r0.size} residuals for "
+            f"{data.names[0]}: the logs give {data.truth_rel.size} residuals for "
             f"{p0.size} parameters: drive longer paths (or shorten "
             f"segment_length)"
         )

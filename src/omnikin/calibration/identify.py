@@ -94,6 +94,12 @@ def motion_hint(names) -> str:
             "a common turn of every drive direction is the tracker's rotation: no motion "
             "separates them"
         )
+    if ({"x", "y"} & kinds) and any(n.split()[-1].startswith("M") for n in names):
+        return (
+            "a common shift of every module is the tracker's offset, and a common scale of "
+            "the layout is the scale: fit the module positions without scale and tracker, "
+            "with runs that turn while they translate"
+        )
     if {"x", "y"} & kinds:
         return (
             "a wheel's position along its own drive direction changes no wheel speed, and a "

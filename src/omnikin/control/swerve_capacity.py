@@ -24,21 +24,23 @@ towards its previous one, the least it takes to keep both discs exactly (the pol
 is already inside; the guard catches a QP solved only to its tolerance).
 
 The steering rate limit ρ_i is a third constraint, the *wedge* of :func:`steering_rows`: a
-module moving with the previous command p_i ≠ 0 can turn by at most h_i = ρ_i·dt in one step,
-so its next command must point within h_i of p_i's direction β_i (or of β_i + π, the flipped
-module, when the law wants to reverse it and |p_i| is small enough to reach 0 in that step):
+module that points at a_i now (its steering encoder) can turn by at most h_i = ρ_i·dt in one
+step, so its next command should point within h_i of a_i — or of a_i + π, the module flipped
+with its speed negated, when the law wants it reversed and its previous command p_i is small
+enough to reach 0 in that step (else it slows down along its axis first):
 
     n₁·u_i ≥ 0,  n₂·u_i ≥ 0,    n₁ = (cos(β_i − h_i + π/2), sin(…)),  n₂ = (cos(β_i + h_i − π/2), sin(…))
 
-a convex cone (h_i < π/2), which contains 0 and, on its own side, p_i.  A module at rest
-(p_i = 0) may be commanded any way (the plant turns it at its rate before it pushes), and a
-module with h_i ≥ π/2 has no wedge: a flip reaches every direction within π/2.  Over a horizon
-(MPC) step j's wedge has h_i·(j + 1), the angles reachable by then.  The plant
-(:class:`~omnikin.simulation.swerve_plant.SwervePlant`) still turns each module at its rate and
-a misaligned module pushes only its aligned component: with the wedge the laws ask for nothing
-the modules cannot follow, so every module points where the law wants it at the end of the
-step, and the body twist is the one the law chose (no yaw or drift from modules that lag
-behind, as with a command the modules cannot follow).
+with β_i = a_i or a_i + π: a convex cone (h_i < π/2) that contains 0 (it need not contain p_i:
+a module may lag its previous command).  A module with h_i ≥ π/2 has no wedge (a flip reaches
+every direction within π/2).  The laws relax each wedge by a slack δ, n·u_i ≥ −δ
+(:func:`wedge_slack`: a small share of the limit, never 0), so that a module at rest can start
+turning towards a command it cannot point at yet: a command of size up to about δ in any
+direction.  Over a horizon (MPC) step j's wedge has h_i·(j + 1), the angles reachable by then.
+The plant (:class:`~omnikin.simulation.swerve_plant.SwervePlant`) still turns each module at its
+rate and a misaligned module pushes only its aligned component: with the wedge the laws ask for
+nothing the modules cannot follow (beyond δ), so every module points where the law wants it at
+the end of the step and the body twist is the one the law chose.
 
 >>> rows = polygon_rows(1, 16)
 >>> rows.shape, bool(np.allclose(rows.T @ rows, 4.0 * np.eye(2)))

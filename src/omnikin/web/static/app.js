@@ -634,9 +634,14 @@ function drawDrive(res) {
     `peak |u| ${m.peak_wheel_speed.toFixed(2)} rad/s · final error (${m.final_error.map((e) => fmt(e, 4)).join(", ")})`;
 }
 
-// A drive's robot errors (``robot.wheels[1].x``) belong beside the wheel table's fields.
+// A drive's robot errors (``robot.wheels[1].x``) belong beside the fields of the robot driven:
+// the wheel table's, or the swerve panel's module table.
 function showDriveError(e) {
-  if (e.field && e.field.startsWith("robot.")) {
+  if (e.field && e.field.startsWith("robot") && $("drive-robot").value === "swerve") {
+    const input = $("swerve-modules").querySelector(`[data-swerve-field="${CSS.escape(e.field)}"]`);
+    if (input) { input.classList.add("bad"); input.title = e.message; }
+    $("err-drive").textContent = e.message;
+  } else if (e.field && e.field.startsWith("robot.")) {
     showError(document.querySelector("main"), { ...e, field: e.field.slice(6) }, $("err-drive"));
     $("err-drive").textContent = e.message;
   } else showError($("drive-form"), e, $("err-drive"));
@@ -646,6 +651,10 @@ async function runDrive(ev) {
   ev.preventDefault();
   const form = $("drive-form");
   clearErrors(form);
+  if ($("drive-robot").value === "swerve" && $("swerve-out").hidden) {
+    $("err-drive").textContent = "the swerve panel has no robot: choose one there (or upload a swerve robot file) first";
+    return;
+  }
   $("err-drive").textContent = "running…";
   const { payload } = await post("/api/drive", scenarioData());
   $("err-drive").textContent = "";
