@@ -58,6 +58,84 @@ def parse_fit(text_or_kinds, allowed=None) -> tuple[str, ...]:
     return tuple(k for k in allowed if k in kinds)
 
 
+def _names(kinds, n: int, tag: str) -> list[str]:
+    """One name per entry of p: ``radius W1``, ``scale``, ``tracker x`` … (``tag``: W for
+    wheels, M for swerve modules)."""
+    out: list[str] = []
+    for kind in kinds:
+        if kind == "scale":
+            out.append("scale")
+        elif kind == "tracker":
+            out += ["tracker x", "tracker y", "tracker theta"]
+        elif kind == "position":
+            out += [f"{c} {tag}{i + 1}" for i in range(n) for c in ("x", "y")]
+        else:  # radius and the per-wheel angles
+            out += [f"{kind} {tag}{i + 1}" for i in range(n)]
+    return out
+
+
+def _walk(kinds, p: np.ndarray, x, y, r, tracker, angles: dict):
+    """Apply the parameter vector p: (x·scale, y·scale, r, tracker, angles) with ``angles``
+    {kind: per-wheel nominal angles [rad]} each increased by its entries of p."""
+    x, y, r = np.array(x, dtype=float), np.array(y, dtype=float), np.array(r, dtype=float)
+    tracker = np.array(tracker, dtype=float)
+    angles = {key: np.array(v, dtype=float) for key, v in angles.items()}
+    n, k, scale = r.size, 0, 1.0
+    for kind in kinds:
+        if kind == "radius":
+            r = r * (1.0 + p[k : k + n])
+            k += n
+        elif kind == "scale":
+            scale = 1.0 + p[k]
+            k += 1
+        elif kind == "tracker":
+            tracker = tracker + p[k : k + 3]
+            k += 3
+        elif kind == "position":
+            x = x + p[k : k + 2 * n : 2]
+            y = y + p[k + 1 : k + 2 * n : 2]
+            k += 2 * n
+        else:
+            angles[kind] = angles[kind] + p[k : k + n]
+            k += n
+    return x * scale, y * scale, r, tracker, angles
+
+
+def _physical(kinds, p: np.ndarray, tag: str, walked, r0) -> list[tuple[str, float, str, float]]:
+    """Per parameter (name, value in its unit, unit, factor from p to that unit) of
+    :func:`_walk`'s result ``walked``; ``r0`` the nominal radii."""
+    x, y, r, tracker, angles = walked
+    n, k, out = r.size, 0, []
+    for kind in kinds:
+        if kind == "radius":
+            out += [(f"radius {tag}{i + 1}", float(r[i]), "m", float(r0[i])) for i in range(n)]
+            k += n
+        elif kind == "scale":
+            out.append(("scale", 1.0 + float(p[k]), "", 1.0))
+            k += 1
+        elif kind == "tracker":
+            out += [
+                ("tracker x", float(tracker[0]), "m", 1.0),
+                ("tracker y", float(tracker[1]), "m", 1.0),
+                ("tracker theta", math.degrees(tracker[2]), "deg", math.degrees(1.0)),
+            ]
+            k += 3
+        elif kind == "position":
+            for i in range(n):
+                out += [
+                    (f"x {tag}{i + 1}", float(x[i]), "m", 1.0),
+                    (f"y {tag}{i + 1}", float(y[i]), "m", 1.0),
+                ]
+            k += 2 * n
+        else:
+            out += [
+                (f"{kind} {tag}{i + 1}", math.degrees(angles[kind][i]), "deg", math.degrees(1.0))
+                for i in range(n)
+            ]
+            k += n
+    return out
+
+
 @dataclass(frozen=True)
 class ParameterModel:
     """The nominal robot and tracker, and which parameters vary (see the module docstring)."""
@@ -69,57 +147,28 @@ class ParameterModel:
     @property
     def names(self) -> list[str]:
         """One name per entry of p: ``radius W1``, ``scale``, ``tracker x`` …"""
-        n = self.robot.n_wheels
-        out: list[str] = []
-        for kind in self.kinds:
-            if kind == "radius":
-                out += [f"radius W{i + 1}" for i in range(n)]
-            elif kind == "scale":
-                out.append("scale")
-            elif kind == "tracker":
-                out += ["tracker x", "tracker y", "tracker theta"]
-            elif kind == "position":
-                out += [f"{c} W{i + 1}" for i in range(n) for c in ("x", "y")]
-            else:
-                out += [f"{kind} W{i + 1}" for i in range(n)]
-        return out
+        return _names(self.kinds, self.robot.n_wheels, "W")
 
     @property
     def size(self) -> int:
         return len(self.names)
 
+    def _walked(self, p: np.ndarray):
+        w = self.robot.wheels
+        return _walk(
+            self.kinds,
+            p,
+            [v.x for v in w],
+            [v.y for v in w],
+            [v.radius for v in w],
+            self.tracker,
+            {"alpha": [v.alpha for v in w], "beta": [v.beta for v in w]},
+        )
+
     def unpack(self, p: np.ndarray):
         """(x, y, α, β, r per wheel, tracker (3,)) for the parameter vector p."""
-        w = self.robot.wheels
-        x = np.array([v.x for v in w])
-        y = np.array([v.y for v in w])
-        alpha = np.array([v.alpha for v in w])
-        beta = np.array([v.beta for v in w])
-        r = np.array([v.radius for v in w])
-        tracker = np.array(self.tracker, dtype=float)
-        n, k = len(w), 0
-        scale = 1.0
-        for kind in self.kinds:
-            if kind == "radius":
-                r = r * (1.0 + p[k : k + n])
-                k += n
-            elif kind == "scale":
-                scale = 1.0 + p[k]
-                k += 1
-            elif kind == "tracker":
-                tracker = tracker + p[k : k + 3]
-                k += 3
-            elif kind == "position":
-                x = x + p[k : k + 2 * n : 2]
-                y = y + p[k + 1 : k + 2 * n : 2]
-                k += 2 * n
-            elif kind == "alpha":
-                alpha = alpha + p[k : k + n]
-                k += n
-            else:
-                beta = beta + p[k : k + n]
-                k += n
-        return x * scale, y * scale, alpha, beta, r, tracker
+        x, y, r, tracker, angles = self._walked(p)
+        return x, y, angles["alpha"], angles["beta"], r, tracker
 
     def pseudo_inverse(self, p: np.ndarray) -> np.ndarray:
         """G_b(p)† (3 × n): the least-squares forward kinematics of the robot p describes."""
@@ -146,40 +195,7 @@ class ParameterModel:
     def physical(self, p: np.ndarray) -> list[tuple[str, float, str, float]]:
         """Per parameter: (name, value in its unit, unit, factor from p to that unit) — radii
         in m, the scale as a factor, lengths in m, angles in degrees."""
-        x, y, alpha, beta, r, tracker = self.unpack(p)
-        w = self.robot.wheels
-        n = len(w)
-        out = []
-        k = 0
-        for kind in self.kinds:
-            if kind == "radius":
-                out += [(f"radius W{i + 1}", float(r[i]), "m", w[i].radius) for i in range(n)]
-                k += n
-            elif kind == "scale":
-                out.append(("scale", 1.0 + float(p[k]), "", 1.0))
-                k += 1
-            elif kind == "tracker":
-                out += [
-                    ("tracker x", float(tracker[0]), "m", 1.0),
-                    ("tracker y", float(tracker[1]), "m", 1.0),
-                    ("tracker theta", math.degrees(tracker[2]), "deg", math.degrees(1.0)),
-                ]
-                k += 3
-            elif kind == "position":
-                for i in range(n):
-                    out += [
-                        (f"x W{i + 1}", float(x[i]), "m", 1.0),
-                        (f"y W{i + 1}", float(y[i]), "m", 1.0),
-                    ]
-                k += 2 * n
-            else:
-                vals = alpha if kind == "alpha" else beta
-                out += [
-                    (f"{kind} W{i + 1}", math.degrees(vals[i]), "deg", math.degrees(1.0))
-                    for i in range(n)
-                ]
-                k += n
-        return out
+        return _physical(self.kinds, p, "W", self._walked(p), self.robot.radii)
 
 
 #: What ``--fit`` may name for a swerve robot: ``steer`` is each module's steering encoder
@@ -216,52 +232,23 @@ class SwerveParameterModel:
 
     @property
     def names(self) -> list[str]:
-        n = self.robot.n_modules
-        out: list[str] = []
-        for kind in self.kinds:
-            if kind == "radius":
-                out += [f"radius M{i + 1}" for i in range(n)]
-            elif kind == "scale":
-                out.append("scale")
-            elif kind == "tracker":
-                out += ["tracker x", "tracker y", "tracker theta"]
-            elif kind == "position":
-                out += [f"{c} M{i + 1}" for i in range(n) for c in ("x", "y")]
-            else:
-                out += [f"steer M{i + 1}" for i in range(n)]
-        return out
+        return _names(self.kinds, self.robot.n_modules, "M")
 
     @property
     def size(self) -> int:
         return len(self.names)
 
+    def _walked(self, p: np.ndarray):
+        pos = np.asarray(self.robot.positions, dtype=float)
+        r = np.asarray(self.robot.radii, dtype=float)
+        return _walk(
+            self.kinds, p, pos[:, 0], pos[:, 1], r, self.tracker, {"steer": np.zeros(r.size)}
+        )
+
     def unpack(self, p: np.ndarray):
         """(x, y, r, δ per module, tracker (3,)) for the parameter vector p."""
-        robot = self.robot
-        pos = np.asarray(robot.positions, dtype=float)
-        x, y = pos[:, 0].copy(), pos[:, 1].copy()
-        r = np.asarray(robot.radii, dtype=float).copy()
-        offset = np.zeros(r.size)
-        tracker = np.array(self.tracker, dtype=float)
-        n, k, scale = r.size, 0, 1.0
-        for kind in self.kinds:
-            if kind == "radius":
-                r = r * (1.0 + p[k : k + n])
-                k += n
-            elif kind == "scale":
-                scale = 1.0 + p[k]
-                k += 1
-            elif kind == "tracker":
-                tracker = tracker + p[k : k + 3]
-                k += 3
-            elif kind == "position":
-                x = x + p[k : k + 2 * n : 2]
-                y = y + p[k + 1 : k + 2 * n : 2]
-                k += 2 * n
-            else:
-                offset = offset + p[k : k + n]
-                k += n
-        return x * scale, y * scale, r, offset, tracker
+        x, y, r, tracker, angles = self._walked(p)
+        return x, y, r, angles["steer"], tracker
 
     def maps(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(A(p), M(p)): the module velocity map (2n × 3) of the modules' places and the map
@@ -305,34 +292,4 @@ class SwerveParameterModel:
 
     def physical(self, p: np.ndarray) -> list[tuple[str, float, str, float]]:
         """As :meth:`ParameterModel.physical`; steering offsets in degrees."""
-        x, y, r, d, tracker = self.unpack(p)
-        r0 = np.asarray(self.robot.radii, dtype=float)
-        n, k, out = r.size, 0, []
-        for kind in self.kinds:
-            if kind == "radius":
-                out += [(f"radius M{i + 1}", float(r[i]), "m", float(r0[i])) for i in range(n)]
-                k += n
-            elif kind == "scale":
-                out.append(("scale", 1.0 + float(p[k]), "", 1.0))
-                k += 1
-            elif kind == "tracker":
-                out += [
-                    ("tracker x", float(tracker[0]), "m", 1.0),
-                    ("tracker y", float(tracker[1]), "m", 1.0),
-                    ("tracker theta", math.degrees(tracker[2]), "deg", math.degrees(1.0)),
-                ]
-                k += 3
-            elif kind == "position":
-                for i in range(n):
-                    out += [
-                        (f"x M{i + 1}", float(x[i]), "m", 1.0),
-                        (f"y M{i + 1}", float(y[i]), "m", 1.0),
-                    ]
-                k += 2 * n
-            else:
-                out += [
-                    (f"steer M{i + 1}", math.degrees(d[i]), "deg", math.degrees(1.0))
-                    for i in range(n)
-                ]
-                k += n
-        return out
+        return _physical(self.kinds, p, "M", self._walked(p), self.robot.radii)
