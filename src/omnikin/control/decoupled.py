@@ -89,7 +89,7 @@ steering, steering_slack : bool, float
     misalignment beyond the modules' reach 2–10× but costs 1.8–7.6× the position RMS: the
     decoupled law's blend keeps the previous command's speed while the modules turn, so it
     rounds the path's corners; :class:`~omnikin.control.mpc.MPCController` plans with the
-    same wedges at no cost in tracking.
+    same wedges at about the same tracking (docs/swerve.md).
 
 The defaults were chosen on the Fig. 11 figure-8 with 150–350 rad/s wheel limits and 2000–6000
 rad/s² and checked on the other Sec V scenarios (docs/real-robot.md gives the measurements).
